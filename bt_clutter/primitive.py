@@ -1,0 +1,84 @@
+"""The contract every manipulation primitive fulfils.
+
+A primitive is a pure planning step and an execution step::
+
+    class Nudge:
+        params = {"distance": Param(float, 0.05)}
+
+        def plan(self, belief, target, **params) -> Plan:
+            if target is None:
+                raise PrimitiveFailure(FailureReason.NO_TARGET, "nothing to nudge")
+            return Plan("nudge", target, {"distance": params["distance"]})
+
+        def execute(self, robot, plan):
+            yield from robot.push_along([...])   # one tree tick per yield
+            return {"moved": True}               # optional outcome
+
+``plan`` never touches the world, so it is unit-tested on hand-made beliefs.
+``execute`` is a generator: the generic tree node
+(:class:`bt_clutter.nodes.primitive_action.PrimitiveAction`) advances it by one
+step per tick (RUNNING), turns its return value into the outcome on the
+blackboard, and turns a :class:`PrimitiveFailure` into FAILURE with the reason.
+Primitives may define ``halt(robot)`` to stop the robot safely when the tree
+pre-empts them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+from bt_clutter.params import Param
+
+
+class FailureReason(StrEnum):
+    """Why a primitive failed; trees branch on it and metrics count it."""
+
+    UNREACHABLE = "unreachable"
+    EMPTY_GRASP = "empty_grasp"
+    DOUBLE_GRASP = "double_grasp"
+    OBJECT_LOST = "object_lost"
+    NO_TARGET = "no_target"
+    BLOCKED = "blocked"
+    TIMEOUT = "timeout"
+    ERROR = "error"
+
+
+class PrimitiveFailure(Exception):
+    """Raised by ``plan`` or ``execute`` when the primitive cannot do its job."""
+
+    def __init__(self, reason: FailureReason | str, detail: str = "") -> None:
+        self.reason = FailureReason(reason)
+        self.detail = detail
+        super().__init__(f"{self.reason.value}: {detail}" if detail else self.reason.value)
+
+
+@dataclass
+class Plan:
+    """What ``plan`` decided: which primitive, on what, and its geometry."""
+
+    primitive: str
+    target: Any
+    data: dict[str, Any] = field(default_factory=dict)
+
+
+@runtime_checkable
+class Primitive(Protocol):
+    """Structural type of a primitive implementation (see module docstring)."""
+
+    params: ClassVar[Mapping[str, Param]]
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan: ...
+
+    def execute(self, robot: Any, plan: Plan) -> Iterator[None]: ...
+
+
+def is_primitive_class(obj: object) -> bool:
+    """True when ``obj`` is a class with callable ``plan`` and ``execute``."""
+    return (
+        isinstance(obj, type)
+        and callable(getattr(obj, "plan", None))
+        and callable(getattr(obj, "execute", None))
+    )

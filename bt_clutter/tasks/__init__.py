@@ -1,0 +1,1 @@
+"""Task-specific node types (sorting, exploration)."""

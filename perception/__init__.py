@@ -1,0 +1,1 @@
+"""Perception: depth -> cloud -> table plane -> regions -> bricks -> states."""

@@ -1,0 +1,86 @@
+"""The tabletop belief: what perception tells the sorting tree about the table.
+
+Everything here is computed from a :class:`~perception.frame.CameraFrame`
+only; the simulator's ground truth never enters a belief.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+
+
+class RegionState(StrEnum):
+    """Thesis section 2.3 (Fig. 2.3)."""
+
+    UNCLUTTERED = "uncluttered"  # no two objects touching or too close to segment/grasp
+    CLUTTERED = "cluttered"  # every object close to another, all lie on the table
+    PILED = "piled"  # some objects lie on top of others
+
+
+@dataclass
+class Brick:
+    """One segmented object (spatial + colour clustering)."""
+
+    id: int
+    region: int
+    points: np.ndarray  # (N, 3) world frame, metres
+    colors: np.ndarray  # (N, 3) float in [0, 1]
+    centroid: np.ndarray  # (3,)
+    yaw: float  # principal axis in the table plane, radians, in (-pi/2, pi/2]
+    extent: np.ndarray  # (3,) length along principal axis, width across, height above table
+    top_z: float  # highest point, metres (world)
+    color: str  # nearest named colour ("red", "blue", ...)
+    size: str  # "2x2" or "2x4", from the extent
+    neighbours: int = 0  # number of bricks it is close to or touches
+
+    def label(self, sort_by: str) -> str:
+        """The bin label this brick belongs to when sorting by ``sort_by``."""
+        return self.color if sort_by == "color" else self.size
+
+
+@dataclass
+class Region:
+    """A spatial cluster of object points, separated from others by a minimum gap."""
+
+    id: int
+    state: RegionState
+    brick_ids: list[int]
+    bbox_min: np.ndarray  # (3,)
+    bbox_max: np.ndarray  # (3,)
+    points: np.ndarray  # (N, 3)
+
+    @property
+    def center(self) -> np.ndarray:
+        return (self.bbox_min + self.bbox_max) / 2.0
+
+
+@dataclass
+class TableBelief:
+    """The whole table as perceived at ``stamp``."""
+
+    stamp: float
+    table_z: float  # height of the table plane
+    bricks: list[Brick] = field(default_factory=list)
+    regions: list[Region] = field(default_factory=list)
+    cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # object points
+
+    def brick(self, brick_id: int) -> Brick:
+        return next(b for b in self.bricks if b.id == brick_id)
+
+    def region(self, region_id: int) -> Region:
+        return next(r for r in self.regions if r.id == region_id)
+
+    def bricks_in(self, region: Region) -> list[Brick]:
+        return [b for b in self.bricks if b.region == region.id]
+
+    def isolated_bricks(self) -> list[Brick]:
+        """Bricks of uncluttered regions: safe to pick directly."""
+        free = {r.id for r in self.regions if r.state == RegionState.UNCLUTTERED}
+        return [b for b in self.bricks if b.region in free]
+
+    @property
+    def empty(self) -> bool:
+        return not self.bricks

@@ -1,0 +1,1 @@
+"""Manipulation primitives: one module each, grid and pybullet implementations."""

@@ -1,0 +1,1 @@
+"""Simulated worlds: the pybullet tabletop with a Panda, the grid world, scenes."""
