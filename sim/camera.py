@@ -1,0 +1,122 @@
+"""A simulated RGB-D camera (the thesis' head-mounted Kinect) rendered by pybullet.
+
+The camera renders with pybullet's CPU ``ER_TINY_RENDERER`` (no GUI, no
+OpenGL context), so it works headless and deterministically. A render returns
+a :class:`~perception.frame.CameraFrame`: what the real sensor gives, nothing
+more. The segmentation mask (body ids per pixel) is simulator ground truth and
+is only for tests and evaluation::
+
+    cam = Camera(client, **HEAD_CAMERA)
+    frame = cam.render(stamp=clock.now)      # perception input
+    seg = cam.segmentation()                 # oracle, never for decisions
+
+Matrices are stored row-major so that ``clip = projection @ view @ world_h``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from perception.frame import CameraFrame
+
+# The head camera over the tabletop (sim/layout.py): it stands behind the robot
+# base (x ~ 0) at head height and looks down at the scene area centred at
+# (0.5, 0). At 320x240 and a 45 deg vertical field of view it sees the whole
+# table top (x 0.25..0.85, y +-0.4; corners at u 11..309, v 40..209) with
+# ~3 mm per pixel on the scene area, so a 31.8 mm brick spans ~10 px. Bins
+# beside the table must stay inside that view to be seen (|y| < ~0.4 near x 0.5).
+HEAD_CAMERA: dict[str, Any] = {
+    "eye": (0.10, 0.0, 0.80),
+    "target": (0.52, 0.0, 0.0),
+    "up": (0.0, 0.0, 1.0),
+    "width": 320,
+    "height": 240,
+    "fov_deg": 45.0,
+    "near": 0.1,
+    "far": 3.0,
+}
+
+
+def _mat4(flat: Sequence[float]) -> np.ndarray:
+    """pybullet's column-major 16-list -> row-major 4x4 array."""
+    return np.asarray(flat, dtype=np.float64).reshape(4, 4).T
+
+
+class Camera:
+    """A pinhole RGB-D camera at a fixed pose in one pybullet client."""
+
+    def __init__(
+        self,
+        client: int,
+        eye: Sequence[float] = HEAD_CAMERA["eye"],
+        target: Sequence[float] = HEAD_CAMERA["target"],
+        up: Sequence[float] = (0.0, 0.0, 1.0),
+        width: int = 320,
+        height: int = 240,
+        fov_deg: float = HEAD_CAMERA["fov_deg"],
+        near: float = 0.1,
+        far: float = 3.0,
+    ) -> None:
+        self.client = client
+        self.eye = tuple(float(v) for v in eye)
+        self.target = tuple(float(v) for v in target)
+        self.up = tuple(float(v) for v in up)
+        self.width = int(width)
+        self.height = int(height)
+        self.fov_deg = float(fov_deg)
+        self.near = float(near)
+        self.far = float(far)
+        self._view_flat = p.computeViewMatrix(self.eye, self.target, self.up)
+        self._proj_flat = p.computeProjectionMatrixFOV(
+            self.fov_deg, self.width / self.height, self.near, self.far
+        )
+        self.view = _mat4(self._view_flat)
+        self.projection = _mat4(self._proj_flat)
+
+    def _render(self, segmentation: bool) -> tuple[Any, Any, Any]:
+        flags = 0 if segmentation else p.ER_NO_SEGMENTATION_MASK
+        _, _, rgba, depth, seg = p.getCameraImage(
+            self.width,
+            self.height,
+            viewMatrix=self._view_flat,
+            projectionMatrix=self._proj_flat,
+            renderer=p.ER_TINY_RENDERER,
+            flags=flags,
+            physicsClientId=self.client,
+        )
+        return rgba, depth, seg
+
+    def _frame(self, rgba: Any, depth: Any, stamp: float) -> CameraFrame:
+        rgb = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]
+        dep = np.asarray(depth, dtype=np.float32).reshape(self.height, self.width)
+        return CameraFrame(
+            rgb=np.ascontiguousarray(rgb),
+            depth_buffer=dep,
+            view=self.view.copy(),
+            projection=self.projection.copy(),
+            near=self.near,
+            far=self.far,
+            stamp=float(stamp),
+        )
+
+    def render(self, stamp: float) -> CameraFrame:
+        """Render an RGB-D frame (no segmentation mask, for speed)."""
+        rgba, depth, _ = self._render(segmentation=False)
+        return self._frame(rgba, depth, stamp)
+
+    def render_with_segmentation(self, stamp: float) -> tuple[CameraFrame, np.ndarray]:
+        """One render giving the frame and the ground-truth body-id mask (evaluation only)."""
+        rgba, depth, seg = self._render(segmentation=True)
+        return self._frame(rgba, depth, stamp), self._seg(seg)
+
+    def segmentation(self) -> np.ndarray:
+        """(H, W) int array of pybullet body ids, -1 for background. Ground truth only."""
+        _, _, seg = self._render(segmentation=True)
+        return self._seg(seg)
+
+    def _seg(self, seg: Any) -> np.ndarray:
+        return np.asarray(seg, dtype=np.int64).reshape(self.height, self.width)

@@ -1,0 +1,66 @@
+"""The head camera renders headless and its matrices project the world as pybullet does."""
+
+from __future__ import annotations
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from sim.camera import HEAD_CAMERA, Camera
+
+
+@pytest.fixture()
+def client():
+    cid = p.connect(p.DIRECT)
+    yield cid
+    p.disconnect(cid)
+
+
+def _box(cid: int, center, half, rgba) -> int:
+    col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+    vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=rgba, physicsClientId=cid)
+    return p.createMultiBody(0, col, vis, center, physicsClientId=cid)
+
+
+def _pixel(cam: Camera, point) -> tuple[int, int]:
+    clip = cam.projection @ cam.view @ np.array([*point, 1.0])
+    ndc = clip[:3] / clip[3]
+    u = (ndc[0] + 1.0) / 2.0 * cam.width
+    v = (1.0 - ndc[1]) / 2.0 * cam.height
+    return int(u), int(v)
+
+
+def test_render_shapes_and_stamp(client):
+    cam = Camera(client, **HEAD_CAMERA)
+    frame = cam.render(stamp=1.25)
+    assert frame.rgb.shape == (240, 320, 3) and frame.rgb.dtype == np.uint8
+    assert frame.depth_buffer.shape == (240, 320)
+    assert frame.stamp == 1.25 and frame.near == 0.1 and frame.far == 3.0
+    # Empty world: everything at the far plane.
+    assert np.all(frame.depth_buffer > 0.999)
+
+
+def test_segmentation_marks_box_where_the_matrices_project_it(client):
+    table = _box(client, [0.55, 0.0, -0.02], [0.3, 0.4, 0.02], [0.5, 0.5, 0.5, 1])
+    brick = _box(client, [0.5, 0.1, 0.0096], [0.0159, 0.0159, 0.0096], [0.85, 0.1, 0.1, 1])
+    cam = Camera(client, **HEAD_CAMERA)
+    frame, seg = cam.render_with_segmentation(stamp=0.0)
+    assert seg.shape == (240, 320)
+    u, v = _pixel(cam, (0.5, 0.1, 0.0192))
+    assert seg[v, u] == brick
+    assert frame.rgb[v, u, 0] > 150 and frame.rgb[v, u, 2] < 80  # red
+    # Whole table top in view: its corners project inside the image.
+    for x in (0.26, 0.84):
+        for y in (-0.39, 0.39):
+            u, v = _pixel(cam, (x, y, 0.0))
+            assert 0 <= u < 320 and 0 <= v < 240
+            assert seg[v, u] == table
+    np.testing.assert_array_equal(cam.segmentation(), seg)
+
+
+def test_head_camera_resolves_bricks(client):
+    cam = Camera(client, **HEAD_CAMERA)
+    for x in (0.35, 0.65):
+        u0, _ = _pixel(cam, (x, 0.0, 0.0))
+        u1, _ = _pixel(cam, (x, 0.0318, 0.0))
+        assert abs(u1 - u0) >= 8
