@@ -92,6 +92,9 @@ def register_node(
     """
 
     def deco(target: Any) -> Any:
+        if isinstance(target, type):
+            target.bt_reads = tuple(reads)
+            target.bt_writes = tuple(writes)
         _register(
             "node",
             name,
