@@ -35,6 +35,9 @@ class Brick:
     color: str  # nearest named colour ("red", "blue", ...)
     size: str  # "2x2" or "2x4", from the extent
     neighbours: int = 0  # number of bricks it is close to or touches
+    # Axis-aligned bounds of its points (world frame), for display and planners.
+    bbox_min: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    bbox_max: np.ndarray = field(default_factory=lambda: np.zeros(3))
 
     def label(self, sort_by: str) -> str:
         """The bin label this brick belongs to when sorting by ``sort_by``."""
@@ -72,6 +75,13 @@ class TableBelief:
 
     def region(self, region_id: int) -> Region:
         return next(r for r in self.regions if r.id == region_id)
+
+    @property
+    def objects_bbox(self) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds of the area occupied by objects (Fig. 2.7's red rectangle); zeros if empty."""
+        if not len(self.cloud):
+            return np.zeros(3), np.zeros(3)
+        return self.cloud.min(axis=0), self.cloud.max(axis=0)
 
     def bricks_in(self, region: Region) -> list[Brick]:
         return [b for b in self.bricks if b.region == region.id]

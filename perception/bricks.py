@@ -1,0 +1,170 @@
+"""Segmenting a region into bricks and measuring each one (thesis 2.5.1).
+
+Duplos are single-coloured, so the spatial clustering takes colour into its
+distance metric: points are linked when their distance in
+``(x, y, z, w * chromaticity)`` space is below ``radius``. Chromaticity
+(``rgb / sum(rgb)``) ignores shading, and with ``w = 0.1 m`` two palette
+colours lie >= 2 cm apart in that space while one brick's shading varies by
+< 0.1 mm, so touching bricks of different colours separate and a brick's own
+faces stay together. Two touching bricks of the same colour may merge; the
+thesis accepts that (the region then shows an over-long "brick", which
+:mod:`perception.states` treats as clutter)::
+
+    labels = color_clusters(points, colors)
+    m = measure_brick(points[labels == 0], colors[labels == 0], table_z)
+    m.yaw, m.extent, m.color, m.size
+
+A brick's yaw is the principal axis of its top-view (XY) points (PCA); for a
+nearly square footprint (a 2x2, where PCA's axis is arbitrary) it comes from
+the minimum-area rectangle around the points instead.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from perception.palette import BRICK_SIZES, nearest_color, size_from_length
+from perception.regions import drop_small, min_distance, radius_components
+
+BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
+
+
+def chromaticity(colors: np.ndarray) -> np.ndarray:
+    """``rgb / (r + g + b)`` per row: colour without brightness (shading)."""
+    s = np.sum(colors, axis=1, keepdims=True)
+    return colors / np.maximum(s, 1e-6)
+
+
+def color_clusters(
+    points: np.ndarray,
+    colors: np.ndarray,
+    *,
+    radius: float = 0.006,
+    color_weight: float = 0.1,
+    min_points: int = 8,
+) -> np.ndarray:
+    """Brick label per point (0..K-1 in order of first point; -1 for fragments < ``min_points``)."""
+    features = np.hstack([points, color_weight * chromaticity(colors)])
+    return drop_small(radius_components(features, radius), min_points)
+
+
+def _wrap_half_pi(angle: float) -> float:
+    """Angle of an undirected axis in (-pi/2, pi/2]."""
+    a = float(np.arctan2(np.sin(angle), np.cos(angle)))
+    if a <= -np.pi / 2:
+        a += np.pi
+    elif a > np.pi / 2:
+        a -= np.pi
+    return a
+
+
+def _extents_along(xy: np.ndarray, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    """(min, max) of the points in the frame rotated by ``yaw`` (columns: along, across)."""
+    c, s = np.cos(yaw), np.sin(yaw)
+    local = xy @ np.array([[c, -s], [s, c]])
+    return local.min(axis=0), local.max(axis=0)
+
+
+def min_area_rect_yaw(xy: np.ndarray) -> float:
+    """Direction of the longer side of the minimum-area rectangle enclosing ``xy``."""
+    try:
+        hull = xy[ConvexHull(xy).vertices]
+    except (QhullError, ValueError):
+        hull = xy
+    edges = np.diff(np.vstack([hull, hull[:1]]), axis=0)
+    angles = np.mod(np.arctan2(edges[:, 1], edges[:, 0]), np.pi / 2)
+    best, best_area = 0.0, np.inf
+    for a in np.unique(np.round(angles, 6)):
+        lo, hi = _extents_along(hull, float(a))
+        size = hi - lo
+        area = float(size[0] * size[1])
+        if area < best_area - 1e-12:
+            best_area = area
+            best = float(a) if size[0] >= size[1] else float(a) + np.pi / 2
+    return _wrap_half_pi(best)
+
+
+def principal_yaw(xy: np.ndarray, square_ratio: float = 2.0) -> float:
+    """Yaw of the top-view principal axis; min-area rectangle when the footprint is square-ish.
+
+    A uniformly sampled 2x4 footprint has a variance ratio of 4 along/across,
+    a 2x2 one of 1; ``square_ratio`` sits between.
+    """
+    if len(xy) < 3:
+        return 0.0
+    cov = np.cov((xy - xy.mean(axis=0)).T)
+    evals, evecs = np.linalg.eigh(cov)
+    if evals[0] <= 0 or evals[1] / evals[0] < square_ratio:
+        return min_area_rect_yaw(xy)
+    major = evecs[:, 1]
+    return _wrap_half_pi(float(np.arctan2(major[1], major[0])))
+
+
+@dataclass(frozen=True)
+class BrickMeasure:
+    """What the points of one brick tell: pose, size and colour."""
+
+    centroid: np.ndarray  # (3,): footprint centre; z = middle of the top brick layer
+    yaw: float
+    extent: np.ndarray  # (3,): length, width (top view, along/across yaw), height above table
+    top_z: float
+    color: str
+    size: str
+    bbox_min: np.ndarray
+    bbox_max: np.ndarray
+
+
+def measure_brick(points: np.ndarray, colors: np.ndarray, table_z: float) -> BrickMeasure:
+    """Measure one brick from its points (world frame) and colours."""
+    xy = points[:, :2]
+    yaw = principal_yaw(xy)
+    lo, hi = _extents_along(xy, yaw)
+    length, width = (hi - lo).tolist()
+    mid = (lo + hi) / 2.0
+    c, s = np.cos(yaw), np.sin(yaw)
+    center_xy = np.array([c * mid[0] - s * mid[1], s * mid[0] + c * mid[1]])
+    top_z = float(points[:, 2].max())
+    height = top_z - table_z
+    # Grasp height: the middle of the topmost brick layer (a brick is BRICK_HEIGHT tall).
+    z = top_z - min(height, BRICK_HEIGHT) / 2.0
+    return BrickMeasure(
+        centroid=np.array([center_xy[0], center_xy[1], z]),
+        yaw=yaw,
+        extent=np.array([length, width, height]),
+        top_z=top_z,
+        color=nearest_color(colors.mean(axis=0)),
+        size=size_from_length(length),
+        bbox_min=points.min(axis=0),
+        bbox_max=points.max(axis=0),
+    )
+
+
+def neighbour_pairs(clouds: list[np.ndarray], gap: float = 0.01) -> list[tuple[int, int]]:
+    """Pairs ``(i, j)``, i < j, of clouds whose closest points are nearer than ``gap``."""
+    if not clouds:
+        return []
+    lo = np.array([c.min(axis=0) for c in clouds])
+    hi = np.array([c.max(axis=0) for c in clouds])
+    trees: dict[int, cKDTree] = {}
+    pairs = []
+    for i in range(len(clouds)):
+        sep = np.maximum(lo[i + 1 :] - hi[i], lo[i] - hi[i + 1 :])
+        close = np.flatnonzero(np.linalg.norm(np.maximum(sep, 0.0), axis=1) < gap) + i + 1
+        for j in close:
+            if j not in trees:
+                trees[j] = cKDTree(clouds[j])
+            if min_distance(clouds[i], trees[j], bound=gap) < gap:
+                pairs.append((i, int(j)))
+    return pairs
+
+
+def neighbour_counts(clouds: list[np.ndarray], gap: float = 0.01) -> np.ndarray:
+    """For each cloud, how many others come closer than ``gap`` (close to or touching)."""
+    counts = np.zeros(len(clouds), dtype=np.int64)
+    for i, j in neighbour_pairs(clouds, gap):
+        counts[i] += 1
+        counts[j] += 1
+    return counts

@@ -1,0 +1,339 @@
+"""How well the tabletop pipeline sees: brick counts and region states against ground truth.
+
+Scenes are built in a bare pybullet client (a static table with its top at
+z = 0 and dynamic Duplo boxes that settle for a moment), rendered by the head
+camera, perceived from the frame alone, and only *then* compared with the
+simulator's truth:
+
+* true neighbours: pairs of bricks whose collision shapes come closer than
+  ``neighbour_gap`` (``p.getClosestPoints``); true regions: bricks connected
+  by distances below ``region_gap``; a true region is piled when some brick's
+  lowest point is clearly above the table, cluttered when some pair in it are
+  neighbours, else uncluttered;
+* a true region is matched to the perceived region holding most of its
+  pixels (segmentation mask; the points map back to their pixels exactly);
+  a perceived brick to the body owning most of its pixels.
+
+    result = evaluate(scenes)            # list of list[BrickSpec]
+    print(format_report(result))
+    benchmark()                           # ms per stage of one update
+
+The ground truth here is for measuring only; no belief ever contains it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pybullet as p
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from perception.cloud import points_to_pixels
+from perception.frame import CameraFrame
+from perception.palette import BRICK_SIZES, COLORS
+from perception.tabletop import DEFAULTS, run_pipeline
+from perception.types import RegionState, TableBelief
+from sim.camera import HEAD_CAMERA, Camera
+from sim.layout import TABLE_CENTER_XY, TABLE_HALF_EXTENTS, TABLE_TOP_Z, BrickSpec
+
+TABLE_RGBA = (0.55, 0.55, 0.55, 1.0)
+ELEVATED = 0.005  # a brick whose lowest point is this far above the table lies on something
+
+
+class StandaloneScene:
+    """A bare pybullet tabletop with bricks and the head camera (tests, evaluation)."""
+
+    def __init__(
+        self,
+        bricks: Sequence[BrickSpec],
+        *,
+        settle_steps: int = 120,
+        camera: Mapping[str, Any] | None = None,
+    ) -> None:
+        self.client = p.connect(p.DIRECT)
+        cid = self.client
+        p.setGravity(0, 0, -9.81, physicsClientId=cid)
+        half = [TABLE_HALF_EXTENTS[0], TABLE_HALF_EXTENTS[1], 0.02]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+        vis = p.createVisualShape(
+            p.GEOM_BOX, halfExtents=half, rgbaColor=TABLE_RGBA, physicsClientId=cid
+        )
+        self.table = p.createMultiBody(
+            0, col, vis, [*TABLE_CENTER_XY, TABLE_TOP_Z - 0.02], physicsClientId=cid
+        )
+        self.bodies: list[int] = []
+        self.specs = list(bricks)
+        for b in self.specs:
+            hx, hy, hz = (s / 2.0 for s in BRICK_SIZES[b.size])
+            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=[hx, hy, hz], physicsClientId=cid)
+            vis = p.createVisualShape(
+                p.GEOM_BOX,
+                halfExtents=[hx, hy, hz],
+                rgbaColor=[*COLORS[b.color], 1.0],
+                physicsClientId=cid,
+            )
+            body = p.createMultiBody(
+                0.05,
+                col,
+                vis,
+                [b.x, b.y, TABLE_TOP_Z + b.z],
+                p.getQuaternionFromEuler([0, 0, b.yaw]),
+                physicsClientId=cid,
+            )
+            p.changeDynamics(body, -1, lateralFriction=0.8, physicsClientId=cid)
+            self.bodies.append(body)
+        for _ in range(settle_steps):
+            p.stepSimulation(physicsClientId=cid)
+        self.camera = Camera(cid, **(dict(camera) if camera else HEAD_CAMERA))
+
+    def render(self, stamp: float = 0.0) -> CameraFrame:
+        return self.camera.render(stamp)
+
+    def render_with_segmentation(self, stamp: float = 0.0) -> tuple[CameraFrame, np.ndarray]:
+        return self.camera.render_with_segmentation(stamp)
+
+    def pose(self, body: int) -> tuple[np.ndarray, float]:
+        pos, quat = p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        return np.asarray(pos), float(p.getEulerFromQuaternion(quat)[2])
+
+    def close(self) -> None:
+        if self.client >= 0:
+            p.disconnect(self.client)
+            self.client = -1
+
+    def __enter__(self) -> StandaloneScene:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+@dataclass(frozen=True)
+class Truth:
+    """Ground-truth regions and states of a settled scene."""
+
+    regions: list[list[int]]  # body ids per true region
+    states: list[RegionState]
+    neighbours: dict[int, int]  # body -> number of true neighbours
+
+
+def _components(n: int, pairs: list[tuple[int, int]]) -> np.ndarray:
+    if not pairs:
+        return np.arange(n)
+    a = np.asarray(pairs)
+    g = coo_matrix((np.ones(len(a)), (a[:, 0], a[:, 1])), (n, n))
+    return connected_components(g, directed=False)[1]
+
+
+def ground_truth(scene: StandaloneScene, region_gap: float, neighbour_gap: float) -> Truth:
+    """True regions and states from the simulator (collision geometry and poses)."""
+    cid, bodies = scene.client, scene.bodies
+    n = len(bodies)
+    near_pairs, touch_pairs = [], []
+    for i in range(n):
+        for j in range(i + 1, n):
+            pts = p.getClosestPoints(bodies[i], bodies[j], region_gap, physicsClientId=cid)
+            if not pts:
+                continue
+            d = min(c[8] for c in pts)
+            if d < region_gap:
+                near_pairs.append((i, j))
+            if d < neighbour_gap:
+                touch_pairs.append((i, j))
+    labels = _components(n, near_pairs)
+    elevated = [p.getAABB(b, physicsClientId=cid)[0][2] > TABLE_TOP_Z + ELEVATED for b in bodies]
+    counts = {b: 0 for b in bodies}
+    for i, j in touch_pairs:
+        counts[bodies[i]] += 1
+        counts[bodies[j]] += 1
+    regions, states = [], []
+    for r in sorted(set(labels.tolist()), key=lambda r: int(np.flatnonzero(labels == r)[0])):
+        members = [i for i in range(n) if labels[i] == r]
+        regions.append([bodies[i] for i in members])
+        if any(elevated[i] for i in members):
+            states.append(RegionState.PILED)
+        elif any(counts[bodies[i]] > 0 for i in members):
+            states.append(RegionState.CLUTTERED)
+        else:
+            states.append(RegionState.UNCLUTTERED)
+    return Truth(regions=regions, states=states, neighbours=counts)
+
+
+def _owner(frame: CameraFrame, seg: np.ndarray, points: np.ndarray) -> np.ndarray:
+    u, v = points_to_pixels(frame, points)
+    return seg[v, u]
+
+
+def score_scene(scene: StandaloneScene, params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Perceive one settled scene and compare with its ground truth."""
+    prm = {**DEFAULTS, **(params or {})}
+    frame, seg = scene.render_with_segmentation()
+    belief: TableBelief = run_pipeline(frame, prm)
+    truth = ground_truth(scene, prm["region_gap"], prm["neighbour_gap"])
+    body_index = {b: i for i, b in enumerate(scene.bodies)}
+
+    # Regions: each true region -> perceived region with most of its pixels.
+    region_owner = [_owner(frame, seg, r.points) for r in belief.regions]
+    state_hits, state_pairs = 0, []
+    for members, true_state in zip(truth.regions, truth.states, strict=True):
+        votes = [int(np.isin(o, members).sum()) for o in region_owner]
+        if not votes or max(votes) == 0:
+            state_pairs.append((true_state.value, "unseen"))
+            continue
+        got = belief.regions[int(np.argmax(votes))].state
+        state_pairs.append((true_state.value, got.value))
+        state_hits += int(got == true_state)
+
+    # Bricks: each perceived brick -> body owning most of its points.
+    color_hits = size_hits = matched = 0
+    yaw_errors = []
+    seen_bodies: set[int] = set()
+    for brick in belief.bricks:
+        owners = _owner(frame, seg, brick.points)
+        owners = owners[np.isin(owners, scene.bodies)]
+        if len(owners) == 0:
+            continue
+        body = int(np.bincount(owners).argmax())
+        spec = scene.specs[body_index[body]]
+        matched += 1
+        seen_bodies.add(body)
+        color_hits += int(brick.color == spec.color)
+        size_hits += int(brick.size == spec.size)
+        if spec.size == "2x4" and brick.neighbours == 0 and brick.size == "2x4":
+            _, true_yaw = scene.pose(body)
+            d = (brick.yaw - true_yaw) % math.pi
+            yaw_errors.append(math.degrees(min(d, math.pi - d)))
+    visible = {int(b) for b in np.unique(seg) if int(b) in body_index}
+    return {
+        "true_bricks": len(scene.bodies),
+        "visible_bricks": len(visible),
+        "perceived_bricks": len(belief.bricks),
+        "true_regions": len(truth.regions),
+        "perceived_regions": len(belief.regions),
+        "region_states": state_pairs,
+        "state_hits": state_hits,
+        "matched_bricks": matched,
+        "distinct_matched": len(seen_bodies),
+        "color_hits": color_hits,
+        "size_hits": size_hits,
+        "yaw_errors_deg": yaw_errors,
+    }
+
+
+def default_scenes(seed: int = 0) -> list[list[BrickSpec]]:
+    """The evaluation set: the thesis' three densities (section 2.6) x 3 seeds, 12-18 bricks."""
+    from sim.scenes import generate_scene  # noqa: PLC0415 - sim is optional for pure users
+
+    scenes = []
+    for rep in range(3):
+        for n, density, piled in [(12, 276.5, 0), (18, 526.3, 2), (18, 857.1, 4)]:
+            for attempt in range(5):  # a packing may fail for a seed: try the next one
+                try:
+                    scenes.append(
+                        generate_scene(
+                            n_bricks=n,
+                            density=density,
+                            piled=piled,
+                            seed=seed + 100 * rep + attempt,
+                        )
+                    )
+                    break
+                except ValueError:
+                    continue
+    return scenes
+
+
+def evaluate(
+    scenes: Iterable[Sequence[BrickSpec]] | None = None,
+    *,
+    params: Mapping[str, Any] | None = None,
+    settle_steps: int = 120,
+) -> dict[str, Any]:
+    """Perception accuracy over ``scenes`` (default :func:`default_scenes`)."""
+    per_scene = []
+    for bricks in default_scenes() if scenes is None else scenes:
+        with StandaloneScene(bricks, settle_steps=settle_steps) as scene:
+            per_scene.append(score_scene(scene, params))
+    n_true_regions = sum(s["true_regions"] for s in per_scene)
+    matched = sum(s["matched_bricks"] for s in per_scene)
+    count_err = [s["perceived_bricks"] - s["true_bricks"] for s in per_scene]
+    vis_err = [s["perceived_bricks"] - s["visible_bricks"] for s in per_scene]
+    confusion: dict[str, dict[str, int]] = {}
+    for s in per_scene:
+        for t, g in s["region_states"]:
+            confusion.setdefault(t, {}).setdefault(g, 0)
+            confusion[t][g] += 1
+    yaws = [e for s in per_scene for e in s["yaw_errors_deg"]]
+    return {
+        "scenes": len(per_scene),
+        "brick_count_mean_abs_error": float(np.mean(np.abs(count_err))) if per_scene else 0.0,
+        "brick_count_mean_error": float(np.mean(count_err)) if per_scene else 0.0,
+        "brick_count_vs_visible_mean_abs_error": float(np.mean(np.abs(vis_err)))
+        if per_scene
+        else 0.0,
+        "region_count_mean_abs_error": float(
+            np.mean([abs(s["perceived_regions"] - s["true_regions"]) for s in per_scene])
+        )
+        if per_scene
+        else 0.0,
+        "region_state_accuracy": sum(s["state_hits"] for s in per_scene) / max(n_true_regions, 1),
+        "region_state_confusion": confusion,
+        "color_accuracy": sum(s["color_hits"] for s in per_scene) / max(matched, 1),
+        "size_accuracy": sum(s["size_hits"] for s in per_scene) / max(matched, 1),
+        "yaw_error_deg_median": float(np.median(yaws)) if yaws else float("nan"),
+        "per_scene": per_scene,
+    }
+
+
+def format_report(result: Mapping[str, Any]) -> str:
+    """A short human-readable table of :func:`evaluate`'s result."""
+    lines = [
+        f"scenes: {result['scenes']}",
+        f"brick count |error| (vs all bricks): {result['brick_count_mean_abs_error']:.2f}"
+        f"  (signed {result['brick_count_mean_error']:+.2f})",
+        f"brick count |error| (vs visible bricks): {result['brick_count_vs_visible_mean_abs_error']:.2f}",
+        f"region count |error|: {result['region_count_mean_abs_error']:.2f}",
+        f"region state accuracy: {result['region_state_accuracy']:.1%}",
+        f"colour accuracy (matched bricks): {result['color_accuracy']:.1%}",
+        f"size accuracy (matched bricks): {result['size_accuracy']:.1%}",
+        f"yaw error, isolated 2x4 (median deg): {result['yaw_error_deg_median']:.1f}",
+        "region state confusion (true -> perceived: count):",
+    ]
+    for t, row in sorted(result["region_state_confusion"].items()):
+        cells = ", ".join(f"{g}: {c}" for g, c in sorted(row.items()))
+        lines.append(f"  {t} -> {cells}")
+    lines.append("per scene: true/visible/perceived bricks, true/perceived regions, states ok")
+    for i, s in enumerate(result["per_scene"]):
+        lines.append(
+            f"  {i:2d}: {s['true_bricks']}/{s['visible_bricks']}/{s['perceived_bricks']}"
+            f"  {s['true_regions']}/{s['perceived_regions']}  {s['state_hits']}/{s['true_regions']}"
+        )
+    return "\n".join(lines)
+
+
+def benchmark(
+    bricks: Sequence[BrickSpec] | None = None,
+    *,
+    repeats: int = 20,
+    params: Mapping[str, Any] | None = None,
+) -> dict[str, float]:
+    """Milliseconds per stage of one perception update (render included), mean of ``repeats``."""
+    if bricks is None:
+        bricks = default_scenes()[1]
+    totals: dict[str, float] = {}
+    with StandaloneScene(bricks) as scene:
+        run_pipeline(scene.render(), params)  # warm-up (imports, allocations)
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            frame = scene.render()
+            totals["render"] = totals.get("render", 0.0) + (time.perf_counter() - t0) * 1000.0
+            run_pipeline(frame, params, timings=totals)
+    out = {k: v / repeats for k, v in totals.items()}
+    out["total"] = sum(out.values())
+    return out

@@ -1,0 +1,51 @@
+"""The state of a region (thesis 2.3, Fig. 2.3) from its bricks and its cloud height.
+
+* piled: the region's cloud rises clearly above one brick layer
+  (``pile_height``, default 1.5 x 19.2 mm): something lies on something;
+* cluttered: some brick is close to or touches another (``neighbours > 0``),
+  or a "brick" is larger than any known brick, i.e. same-coloured bricks in
+  contact that colour clustering could not separate;
+* uncluttered: otherwise — every brick can be segmented and grasped alone.
+
+    >>> region_state(max_height=0.019, neighbours=[0, 0], footprints=[(0.032, 0.032)])
+    <RegionState.UNCLUTTERED: 'uncluttered'>
+
+A brick lying on its side (2x2: 31.8 mm tall) also reads as piled; tumbling
+it is harmless, which is why the height criterion is kept as simple as the
+thesis states it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+
+from perception.palette import BRICK_SIZES
+from perception.types import RegionState
+
+BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
+PILE_HEIGHT = 1.5 * BRICK_HEIGHT
+MAX_LENGTH = max(s[0] for s in BRICK_SIZES.values())
+MAX_WIDTH = max(s[1] for s in BRICK_SIZES.values())
+
+
+def is_oversize(length: float, width: float, tolerance: float = 0.01) -> bool:
+    """True when a footprint cannot be one known brick (several bricks merged)."""
+    return length > MAX_LENGTH + tolerance or width > MAX_WIDTH + tolerance
+
+
+def region_state(
+    max_height: float,
+    neighbours: Iterable[int],
+    footprints: Iterable[Sequence[float]] = (),
+    *,
+    pile_height: float = PILE_HEIGHT,
+    size_tolerance: float = 0.01,
+) -> RegionState:
+    """State of one region from its height above the table, neighbour counts and footprints."""
+    if max_height > pile_height:
+        return RegionState.PILED
+    if any(n > 0 for n in neighbours):
+        return RegionState.CLUTTERED
+    if any(is_oversize(float(f[0]), float(f[1]), size_tolerance) for f in footprints):
+        return RegionState.CLUTTERED
+    return RegionState.UNCLUTTERED

@@ -1,0 +1,207 @@
+"""The tabletop perception pipeline (thesis 2.5.1, Fig. 2.8): frame -> TableBelief.
+
+    frame --unproject--> cloud --pass-through--> table volume --RANSAC--> table plane
+          --> object points --Euclidean clustering--> regions
+          --> colour-aware clustering--> bricks --neighbours, height--> region states
+
+Only the camera frame enters; nothing of the simulator's ground truth does::
+
+    belief = perceive(world.observe())
+    [r.state for r in belief.regions]
+
+Registered as perception pipeline ``tabletop``; every tunable is a parameter
+(see :data:`PARAMS`). :func:`run_pipeline` does the work and can record the
+milliseconds of each stage for :func:`perception.evaluate.benchmark`.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.params import Param
+from bt_clutter.registry import register_perception
+from perception.bricks import color_clusters, measure_brick, neighbour_counts
+from perception.cloud import frame_to_points
+from perception.frame import CameraFrame
+from perception.regions import regions_by_gap
+from perception.states import PILE_HEIGHT, region_state
+from perception.table import fit_table_plane, height_above, passthrough, plane_z_at
+from perception.types import Brick, Region, TableBelief
+from sim.layout import SCENE_CENTER_XY, TABLE_CENTER_XY, TABLE_HALF_EXTENTS, TABLE_TOP_Z
+
+_ROI_MARGIN = 0.005
+ROI_MIN = [
+    TABLE_CENTER_XY[0] - TABLE_HALF_EXTENTS[0] + _ROI_MARGIN,
+    TABLE_CENTER_XY[1] - TABLE_HALF_EXTENTS[1] + _ROI_MARGIN,
+    TABLE_TOP_Z - 0.05,
+]
+ROI_MAX = [
+    TABLE_CENTER_XY[0] + TABLE_HALF_EXTENTS[0] - _ROI_MARGIN,
+    TABLE_CENTER_XY[1] + TABLE_HALF_EXTENTS[1] - _ROI_MARGIN,
+    TABLE_TOP_Z + 0.25,
+]
+
+PARAMS: dict[str, Param] = {
+    "roi_min": Param(list, ROI_MIN, "pass-through box, low corner [x, y, z] (the table volume)"),
+    "roi_max": Param(list, ROI_MAX, "pass-through box, high corner [x, y, z]"),
+    "plane_threshold": Param(float, 0.003, "RANSAC inlier distance to the table plane, m"),
+    "plane_iterations": Param(int, 200, "RANSAC iterations"),
+    "seed": Param(int, 0, "seed of open3d's RANSAC"),
+    "object_margin": Param(float, 0.004, "object points lie this far above the table plane, m"),
+    "region_gap": Param(float, 0.02, "minimum distance between points of different regions, m"),
+    "link_radius": Param(float, 0.006, "point spacing that links a surface (a few pixels), m"),
+    "min_region_points": Param(int, 10, "smaller regions are noise"),
+    "brick_radius": Param(float, 0.006, "spatial link radius of colour-aware clustering, m"),
+    "color_weight": Param(float, 0.1, "metres per unit of chromaticity difference"),
+    "min_brick_points": Param(int, 8, "smaller colour clusters are fragments, not bricks"),
+    "neighbour_gap": Param(float, 0.01, "bricks closer than this are neighbours (clutter), m"),
+    "pile_height": Param(float, PILE_HEIGHT, "a region higher than this above the table is piled"),
+    "size_tolerance": Param(float, 0.01, "footprint slack before a brick counts as merged, m"),
+}
+
+DEFAULTS: dict[str, Any] = {k: v.default for k, v in PARAMS.items()}
+
+
+class _Stages:
+    """Accumulates wall-clock milliseconds per pipeline stage (when asked)."""
+
+    def __init__(self, timings: dict[str, float] | None) -> None:
+        self.timings = timings
+        self._t = time.perf_counter()
+
+    def mark(self, stage: str) -> None:
+        if self.timings is None:
+            return
+        now = time.perf_counter()
+        self.timings[stage] = self.timings.get(stage, 0.0) + (now - self._t) * 1000.0
+        self._t = now
+
+
+def _empty(frame: CameraFrame, table_z: float) -> TableBelief:
+    return TableBelief(stamp=frame.stamp, table_z=table_z)
+
+
+def run_pipeline(
+    frame: CameraFrame,
+    params: Mapping[str, Any] | None = None,
+    timings: dict[str, float] | None = None,
+) -> TableBelief:
+    """Frame -> belief; ``timings`` (if given) receives milliseconds per stage."""
+    prm = {**DEFAULTS, **(params or {})}
+    unknown = set(prm) - set(DEFAULTS)
+    if unknown:
+        raise TypeError(f"unknown tabletop perception parameter(s): {sorted(unknown)}")
+    st = _Stages(timings)
+
+    points, colors = frame_to_points(frame)
+    st.mark("cloud")
+
+    keep = passthrough(points, prm["roi_min"], prm["roi_max"])
+    points, colors = points[keep], colors[keep]
+    st.mark("passthrough")
+    if len(points) < 3:
+        return _empty(frame, TABLE_TOP_Z)
+
+    plane, inliers = fit_table_plane(
+        points,
+        distance_threshold=prm["plane_threshold"],
+        iterations=prm["plane_iterations"],
+        seed=prm["seed"],
+    )
+    table_z = plane_z_at(plane, *SCENE_CENTER_XY)
+    # Objects: above the plane and over the table's extent (the inliers' footprint).
+    lo_xy = points[inliers, :2].min(axis=0)
+    hi_xy = points[inliers, :2].max(axis=0)
+    over = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
+    obj = over & (height_above(points, plane) > prm["object_margin"])
+    points, colors = points[obj], colors[obj]
+    st.mark("plane")
+    if len(points) == 0:
+        return _empty(frame, table_z)
+
+    region_of = regions_by_gap(
+        points, gap=prm["region_gap"], link=prm["link_radius"], min_points=prm["min_region_points"]
+    )
+    st.mark("regions")
+
+    heights = height_above(points, plane)
+    bricks: list[Brick] = []
+    regions: list[Region] = []
+    n_regions = int(region_of.max()) + 1 if len(region_of) else 0
+    for r in range(n_regions):
+        idx = np.flatnonzero(region_of == r)
+        rp, rc = points[idx], colors[idx]
+        labels = color_clusters(
+            rp,
+            rc,
+            radius=prm["brick_radius"],
+            color_weight=prm["color_weight"],
+            min_points=prm["min_brick_points"],
+        )
+        k = int(labels.max()) + 1 if len(labels) else 0
+        if k == 0:
+            continue  # only fragments: not a graspable object
+        clouds = [rp[labels == i] for i in range(k)]
+        counts = neighbour_counts(clouds, prm["neighbour_gap"])
+        region_id = len(regions)
+        ids = []
+        footprints = []
+        for i, cloud in enumerate(clouds):
+            m = measure_brick(cloud, rc[labels == i], table_z)
+            brick = Brick(
+                id=len(bricks),
+                region=region_id,
+                points=cloud,
+                colors=rc[labels == i],
+                centroid=m.centroid,
+                yaw=m.yaw,
+                extent=m.extent,
+                top_z=m.top_z,
+                color=m.color,
+                size=m.size,
+                neighbours=int(counts[i]),
+                bbox_min=m.bbox_min,
+                bbox_max=m.bbox_max,
+            )
+            bricks.append(brick)
+            ids.append(brick.id)
+            footprints.append((m.extent[0], m.extent[1]))
+        state = region_state(
+            float(heights[idx].max()),
+            counts.tolist(),
+            footprints,
+            pile_height=prm["pile_height"],
+            size_tolerance=prm["size_tolerance"],
+        )
+        regions.append(
+            Region(
+                id=region_id,
+                state=state,
+                brick_ids=ids,
+                bbox_min=rp.min(axis=0),
+                bbox_max=rp.max(axis=0),
+                points=rp,
+            )
+        )
+    st.mark("bricks_states")
+    kept = region_of >= 0
+    return TableBelief(
+        stamp=frame.stamp, table_z=table_z, bricks=bricks, regions=regions, cloud=points[kept]
+    )
+
+
+@register_perception("tabletop", params=PARAMS)
+def perceive(frame: CameraFrame, previous: TableBelief | None = None, **params: Any) -> TableBelief:
+    """Tabletop belief from one head-camera frame: table plane, regions with states, bricks.
+
+    ``previous`` is accepted for the pipeline contract; each belief is built
+    from the current frame alone (ids are per belief, not tracked).
+    """
+    return run_pipeline(frame, params)
+
+
+PerceiveFn = Callable[..., TableBelief]
