@@ -1,9 +1,11 @@
 """What a node can reach besides the blackboard: the run's context.
 
-One :class:`Context` is made per run (and one child per included subtree,
-which differs only in blackboard scope, key remapping and parameters). When a
-tree is only validated, ``world`` is None: nodes must not touch the world in
-their constructor.
+A :class:`Context` is what every node gets at construction. Run-wide state
+(world, clock, recorder, rng, primitive instances, event log) lives in one
+shared :class:`RunState`; each included subtree gets a child context that
+differs only in blackboard scope, key remapping and parameters. While a tree
+is only validated there is no world: nodes must not touch ``ctx.world`` in
+their constructor, only when ticked.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ class Event:
     tick: int
     sim_time: float
     node: str
-    kind: str  # started | succeeded | failed | error | info
+    kind: str  # started | succeeded | failed | error | interrupted
     message: str = ""
 
 
@@ -31,23 +33,55 @@ class Event:
 class RunState:
     """Mutable state shared by every context of one run."""
 
+    world: Any = None
+    clock: SimClock = field(default_factory=SimClock)
+    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    recorder: NullRecorder = field(default_factory=NullRecorder)
+    primitives: dict[str, Any] = field(default_factory=dict)  # slot -> instance
     tick: int = 0
     events: list[Event] = field(default_factory=list)
     # slot -> {"executions": n, "successes": n, "failures": {reason: n}}
     primitive_stats: dict[str, dict[str, Any]] = field(default_factory=dict)
 
+    def event(self, node: str, kind: str, message: str = "") -> None:
+        """Append to the event log and the recording's ``bt/events``."""
+        self.events.append(Event(self.tick, self.clock.now, node, kind, message))
+        if self.recorder.enabled:
+            level = {"failed": "WARN", "error": "ERROR"}.get(kind, "INFO")
+            text = f"[{kind}] {node}" + (f": {message}" if message else "")
+            self.recorder.text("bt/events", text, level=level)
+
+    def attach_world(self, world: Any) -> None:
+        self.world = world
+        self.clock = world.clock
+
 
 @dataclass
 class Context:
-    world: Any = None
-    clock: SimClock = field(default_factory=SimClock)
-    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
-    recorder: NullRecorder = field(default_factory=NullRecorder)
+    run: RunState = field(default_factory=RunState)
     params: Mapping[str, Any] = field(default_factory=dict)
-    primitives: Mapping[str, Any] = field(default_factory=dict)
     scope: str = "/"
     remap: Mapping[str, str] = field(default_factory=dict)
-    run: RunState = field(default_factory=RunState)
+
+    @property
+    def world(self) -> Any:
+        return self.run.world
+
+    @property
+    def clock(self) -> SimClock:
+        return self.run.clock
+
+    @property
+    def rng(self) -> np.random.Generator:
+        return self.run.rng
+
+    @property
+    def recorder(self) -> NullRecorder:
+        return self.run.recorder
+
+    @property
+    def primitives(self) -> Mapping[str, Any]:
+        return self.run.primitives
 
     def key(self, name: str) -> str:
         """The absolute blackboard key a node's logical key ``name`` refers to."""
@@ -61,8 +95,4 @@ class Context:
         return replace(self, scope=scope, params=dict(params), remap=dict(remap))
 
     def event(self, node: str, kind: str, message: str = "") -> None:
-        ev = Event(self.run.tick, self.clock.now, node, kind, message)
-        self.run.events.append(ev)
-        level = {"failed": "WARN", "error": "ERROR"}.get(kind, "INFO")
-        text = f"[{kind}] {node}" + (f": {message}" if message else "")
-        self.recorder.text("bt/events", text, level=level)
+        self.run.event(node, kind, message)

@@ -13,11 +13,16 @@ from typing import Any
 
 REQUIRED: Any = object()
 
+
+class NodeRef:
+    """Type of a parameter whose value is a node (a subtree), built by the loader."""
+
 _TYPE_NAMES = {
     bool: "a boolean",
     int: "an integer",
     float: "a number",
     str: "a string",
+    NodeRef: "a node",
     list: "a list",
     dict: "a mapping",
 }
@@ -68,11 +73,7 @@ class Param:
             types = self.type if isinstance(self.type, tuple) else (self.type,)
             ok = False
             for t in types:
-                if t is float and isinstance(value, int | float) and not isinstance(value, bool):
-                    ok = True
-                elif t is int and isinstance(value, int) and not isinstance(value, bool):
-                    ok = True
-                elif t not in (int, float) and isinstance(value, t):
+                if t is float and isinstance(value, int | float) and not isinstance(value, bool) or t is int and isinstance(value, int) and not isinstance(value, bool) or t not in (int, float) and isinstance(value, t):
                     ok = True
             if not ok:
                 return f"expected {self.type_name()}, got {describe(value)}"

@@ -35,6 +35,7 @@ PLUGIN_GROUP = "bt_clutter.plugins"
 # is used from a source checkout without installed entry points.
 BUILTIN_PLUGINS = (
     "bt_clutter.nodes",
+    "bt_clutter.testing",
     "bt_clutter.tasks",
     "primitives",
     "perception",
@@ -55,6 +56,8 @@ class Entry:
     doc: str = ""
     # True when the node accepts parameters beyond ``params`` (validated elsewhere).
     open_params: bool = False
+    # "leaf", "decorator" (takes ``child``) or "composite" (takes ``children``).
+    arity: str = "leaf"
 
     @property
     def summary(self) -> str:
@@ -84,11 +87,16 @@ def register_node(
     writes: tuple[str, ...] | list[str] = (),
     doc: str | None = None,
     open_params: bool = False,
+    arity: str = "leaf",
 ) -> Callable[[Any], Any]:
-    """Register a node type. The target is called ``target(name=..., ctx=..., **params)``.
+    """Register a node type, called ``target(name=..., ctx=..., **params)``.
+
+    Decorators (``arity="decorator"``) also get ``child=``, composites
+    (``arity="composite"``) get ``children=``.
 
     ``reads``/``writes`` name blackboard keys; an entry ``"$param"`` means
-    "the key named by parameter ``param``" so wiring is checked at load time.
+    "the key named by parameter ``param``" so wiring is checked at load time;
+    a trailing ``?`` marks a read the node can do without (not checked).
     """
 
     def deco(target: Any) -> Any:
@@ -104,6 +112,7 @@ def register_node(
             writes=tuple(writes),
             doc=doc,
             open_params=open_params,
+            arity=arity,
         )
         return target
 

@@ -27,6 +27,7 @@ def resolve_keys(declared: tuple[str, ...], params: dict[str, Any]) -> list[str]
     """Turn declared keys (``"belief"``, ``"$items"``) into logical key names."""
     keys = []
     for k in declared:
+        k = k.rstrip("?")  # "key?" marks an optional read (not checked at load time)
         if k.startswith("$"):
             value = params.get(k[1:])
             if isinstance(value, str) and value:

@@ -1,0 +1,587 @@
+"""Load a YAML tree file into a py_trees tree, validating everything first.
+
+The file format is documented in ``docs/tree-format.md``. Loading is one pass
+that builds the tree and collects every problem it meets (unknown node types
+with a "did you mean", bad parameters, missing children, unbound primitive
+slots, blackboard keys nobody writes, include cycles), then raises one
+:class:`~bt_clutter.yamlsrc.SourceFileError` listing them all with positions.
+Nothing is ticked and no world is needed to load, so ``bt-clutter validate``
+and ``bt-clutter run`` check exactly the same things.
+
+    loaded = load_tree("trees/explore.yaml")
+    loaded.root          # a py_trees behaviour
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import py_trees
+
+from bt_clutter import registry
+from bt_clutter.context import Context, RunState
+from bt_clutter.nodes.base import resolve_keys
+from bt_clutter.params import REQUIRED, NodeRef, Param, describe
+from bt_clutter.primitive import is_primitive_class
+from bt_clutter.yamlsrc import (
+    Problem,
+    SourceFileError,
+    YList,
+    YMap,
+    YNode,
+    YScalar,
+    load_yaml_file,
+)
+
+TOP_LEVEL_KEYS = ("tree", "doc", "world", "primitives", "params", "blackboard", "inputs", "root")
+STRUCTURE_KEYS = ("name", "children", "child")
+
+
+def suggest(word: str, choices: Any) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices``, or empty."""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""
+
+
+@dataclass
+class NodeInfo:
+    """Where a built behaviour came from, for errors, rendering and recording."""
+
+    type: str
+    file: str
+    line: int
+    col: int
+    reads: list[str] = field(default_factory=list)  # absolute keys
+    writes: list[str] = field(default_factory=list)
+
+
+@dataclass
+class LoadedTree:
+    path: Path
+    name: str
+    doc: str
+    root: py_trees.behaviour.Behaviour
+    ctx: Context
+    world_type: str | None
+    world_params: dict[str, Any]
+    params: dict[str, Any]
+    bindings: dict[str, str]  # slot -> implementation spec
+    blackboard: dict[str, Any]  # absolute key -> initial value
+    info: dict[int, NodeInfo]  # id(behaviour) -> info
+
+    @property
+    def node_count(self) -> int:
+        return sum(1 for _ in self.root.iterate())
+
+
+class _Loader:
+    def __init__(self, ctx: Context, param_overrides: Mapping[str, Any],
+                 primitive_overrides: Mapping[str, str]) -> None:
+        self.ctx = ctx
+        self.param_overrides = dict(param_overrides)
+        self.primitive_overrides = dict(primitive_overrides)
+        self.problems: list[Problem] = []
+        self.info: dict[int, NodeInfo] = {}
+        self.bindings: dict[str, str] = {}
+        self.binding_nodes: dict[str, YNode] = {}
+        self.primitive_classes: dict[str, type] = {}
+        self.attempted: set[str] = set()  # slots with a binding (valid or reported)
+        self.used_slots: list[tuple[str, YNode]] = []
+        self.provided: set[str] = set()  # absolute keys given from outside
+        self.blackboard: dict[str, Any] = {}
+
+    # ---------------------------------------------------------------- files
+    def read_file(self, path: Path, stack: tuple[Path, ...]) -> YMap | None:
+        try:
+            doc = load_yaml_file(path)
+        except SourceFileError as exc:
+            self.problems.extend(exc.problems)
+            return None
+        if not isinstance(doc, YMap):
+            self.problems.append(doc.problem(f"expected a tree file (a mapping with {', '.join(TOP_LEVEL_KEYS)}), got {doc.kind}"))
+            return None
+        for key, _node in doc.items():
+            if key not in TOP_LEVEL_KEYS:
+                self.problems.append(doc.key_node(key).problem(
+                    f"unknown top-level key {key!r}{suggest(key, TOP_LEVEL_KEYS)}; "
+                    f"expected one of {', '.join(TOP_LEVEL_KEYS)}"))
+        if "root" not in doc:
+            self.problems.append(doc.problem("missing 'root': the tree's root node"))
+        return doc
+
+    def mapping(self, doc: YMap, key: str) -> YMap | None:
+        node = doc.get(key)
+        if node is None or (isinstance(node, YScalar) and node.value is None):
+            return None
+        if not isinstance(node, YMap):
+            self.problems.append(node.problem(f"'{key}' must be a mapping, got {node.kind}"))
+            return None
+        return node
+
+    def scalar_str(self, node: YNode, what: str) -> str | None:
+        if isinstance(node, YScalar) and isinstance(node.value, str) and node.value:
+            return node.value
+        self.problems.append(node.problem(f"{what} must be a string, got {describe(node.plain())}"))
+        return None
+
+    # ------------------------------------------------------------ top level
+    def load_root_file(self, path: Path) -> dict[str, Any]:
+        doc = self.read_file(path, ())
+        if doc is None:
+            raise SourceFileError(self.problems)
+        name = doc.get("tree")
+        tree_name = path.stem
+        if name is not None:
+            tree_name = self.scalar_str(name, "'tree' (the tree's name)") or tree_name
+        doc_node = doc.get("doc")
+        doc_text = str(doc_node.plain()) if doc_node is not None and doc_node.plain() else ""
+
+        params = self.tree_params(doc, path, self.param_overrides, top=True)
+        ctx = self.ctx.child("/", params, {})
+        world_type, world_params = self.world_section(doc, params)
+        self.primitives_section(doc, params, override=True)
+        self.blackboard_section(doc, ctx, params)
+        root = self.build_root(doc, ctx, path, (path.resolve(),))
+        self.check_slots()
+        self.check_blackboard()
+        if self.problems or root is None:
+            raise SourceFileError(self.problems or [doc.problem("the tree could not be built")])
+        return {"name": tree_name, "doc": doc_text, "root": root, "world_type": world_type,
+                "world_params": world_params, "params": params, "ctx": ctx}
+
+    def tree_params(self, doc: YMap, path: Path, overrides: Mapping[str, Any],
+                    top: bool, at: YNode | None = None) -> dict[str, Any]:
+        section = self.mapping(doc, "params")
+        params = section.plain() if section is not None else {}
+        for key, value in overrides.items():
+            if key not in params and not top:
+                where = at or doc
+                self.problems.append(where.problem(
+                    f"{path.name} has no parameter {key!r}{suggest(key, params)}"
+                    + (f"; it takes {', '.join(params)}" if params else "")))
+                continue
+            params[key] = value
+        return params
+
+    def world_section(self, doc: YMap, params: Mapping[str, Any]) -> tuple[str | None, dict[str, Any]]:
+        node = doc.get("world")
+        if node is None:
+            return None, {}
+        if isinstance(node, YScalar):
+            node_type, body = node, YMap(node.file, node.line, node.col)
+        elif isinstance(node, YMap) and "type" in node:
+            node_type, body = node["type"], node
+        else:
+            self.problems.append(node.problem("'world' must be a world type name or a mapping "
+                                              "with 'type' and its parameters"))
+            return None, {}
+        type_name = self.scalar_str(node_type, "world type")
+        if type_name is None:
+            return None, {}
+        entry = registry.get("world", type_name)
+        if entry is None:
+            self.problems.append(node_type.problem(
+                f"unknown world type {type_name!r}{suggest(type_name, registry.entries('world'))}"))
+            return None, {}
+        values = {k: v for k, v in body.items() if k != "type"}
+        checked = self.check_params(entry.params, values, body, f"world {type_name!r}", params,
+                                    fill_defaults=False)
+        return type_name, checked
+
+    def primitives_section(self, doc: YMap, params: Mapping[str, Any], override: bool) -> None:
+        section = self.mapping(doc, "primitives")
+        items: list[tuple[str, str | None, YNode]] = []
+        if section is not None:
+            for slot, node in section.items():
+                if override and slot in self.primitive_overrides:
+                    continue  # the command line rebinds this slot
+                items.append((slot, self.scalar_str(node, f"implementation of slot {slot!r}"), node))
+        if override:
+            for slot, spec in self.primitive_overrides.items():
+                items.append((slot, spec, YScalar("<command line>", 1, 1, spec)))
+        for slot, spec, node in items:
+            if spec is None or (not override and slot in self.attempted):
+                continue
+            self.attempted.add(slot)
+            cls = self.resolve_primitive(spec, node)
+            if cls is not None:
+                self.bindings[slot] = spec
+                self.binding_nodes[slot] = node
+                self.primitive_classes[slot] = cls
+
+    def resolve_primitive(self, spec: str, node: YNode) -> type | None:
+        if ":" in spec:
+            try:
+                target = registry.import_target(spec)
+            except (ImportError, AttributeError) as exc:
+                self.problems.append(node.problem(f"cannot import primitive {spec!r}: {exc}"))
+                return None
+        else:
+            entry = registry.get("primitive", spec)
+            if entry is None:
+                self.problems.append(node.problem(
+                    f"unknown primitive {spec!r}{suggest(spec, registry.entries('primitive'))}; "
+                    "use a registered name (see `bt-clutter nodes`) or 'package.module:Class'"))
+                return None
+            target = entry.target
+        if not is_primitive_class(target):
+            self.problems.append(node.problem(
+                f"{spec!r} is not a primitive: expected a class with plan() and execute()"))
+            return None
+        return target
+
+    def blackboard_section(self, doc: YMap, ctx: Context, params: Mapping[str, Any]) -> None:
+        section = self.mapping(doc, "blackboard")
+        if section is not None:
+            for key, node in section.items():
+                value = self.substitute(node, params)
+                self.blackboard[ctx.key(key)] = value
+                self.provided.add(ctx.key(key))
+        inputs = doc.get("inputs")
+        if inputs is not None:
+            if not isinstance(inputs, YList):
+                self.problems.append(inputs.problem("'inputs' must be a list of blackboard keys"))
+            else:
+                for item in inputs:
+                    key = self.scalar_str(item, "an input key")
+                    if key:
+                        self.provided.add(ctx.key(key))
+
+    def build_root(self, doc: YMap, ctx: Context, path: Path,
+                   stack: tuple[Path, ...]) -> py_trees.behaviour.Behaviour | None:
+        root = doc.get("root")
+        if root is None:
+            return None
+        return self.build(root, ctx, path, stack)
+
+    # ---------------------------------------------------------------- nodes
+    def substitute(self, node: YNode, params: Mapping[str, Any]) -> Any:
+        """Plain value of ``node`` with ``$name`` strings replaced by parameters."""
+        if isinstance(node, YScalar):
+            value = node.value
+            if isinstance(value, str) and value.startswith("$") and len(value) > 1:
+                name = value[1:]
+                if name in params:
+                    return params[name]
+                self.problems.append(node.problem(
+                    f"unknown parameter {value!r}{suggest(name, params)}"
+                    + (f"; the tree's params are {', '.join(params)}" if params else
+                       "; the tree has no params section")))
+                return None
+            return value
+        if isinstance(node, YList):
+            return [self.substitute(i, params) for i in node]
+        if isinstance(node, YMap):
+            return {k: self.substitute(v, params) for k, v in node.items()}
+        return None
+
+    def check_params(self, specs: Mapping[str, Param], values: Mapping[str, YNode], at: YNode,
+                     what: str, params: Mapping[str, Any], open_params: bool = False,
+                     fill_defaults: bool = True) -> dict[str, Any]:
+        result: dict[str, Any] = {}
+        for key, vnode in values.items():
+            if key not in specs:
+                if open_params:
+                    result[key] = self.substitute(vnode, params)
+                    continue
+                known = ", ".join(specs) if specs else "none"
+                knode = at.key_node(key) if isinstance(at, YMap) else vnode
+                self.problems.append(knode.problem(
+                    f"{what} has no parameter {key!r}{suggest(key, specs)}; its parameters: {known}"))
+                continue
+            value = self.substitute(vnode, params)
+            error = specs[key].check(value)
+            if error:
+                self.problems.append(vnode.problem(f"{what}: parameter {key!r} {error}"))
+                continue
+            result[key] = value
+        for key, spec in specs.items():
+            if key in result or key in values:
+                continue
+            if spec.required:
+                self.problems.append(at.problem(
+                    f"{what} needs parameter {key!r} ({spec.type_name()}"
+                    + (f": {spec.doc}" if spec.doc else "") + ")"))
+            elif fill_defaults:
+                result[key] = spec.default
+        return result
+
+    def build(self, node: YNode, ctx: Context, path: Path,
+              stack: tuple[Path, ...]) -> py_trees.behaviour.Behaviour | None:
+        if isinstance(node, YScalar) and isinstance(node.value, str):
+            type_node: YNode = node
+            type_name, body = node.value, None
+        elif isinstance(node, YMap) and len(node) == 1:
+            type_name, body = next(iter(node.items()))
+            type_node = node.key_node(type_name)
+        elif isinstance(node, YMap):
+            keys = ", ".join(k for k, _ in node.items()) or "none"
+            self.problems.append(node.problem(
+                f"a node is a mapping with exactly one key, its type (e.g. 'sequence:'); got keys: {keys}"))
+            return None
+        else:
+            self.problems.append(node.problem(f"expected a node (a type name or a one-key mapping), got {node.kind}"))
+            return None
+        if type_name == "include":
+            return self.include(type_node, body, ctx, path, stack)
+        entry = registry.get("node", type_name)
+        if entry is None:
+            self.problems.append(type_node.problem(
+                f"unknown node type {type_name!r}{suggest(type_name, registry.entries('node'))}"))
+            self.scan_children(body, ctx, path, stack)
+            return None
+        return self.build_entry(entry, type_node, body, ctx, path, stack)
+
+    def scan_children(self, body: YNode | None, ctx: Context, path: Path,
+                      stack: tuple[Path, ...]) -> None:
+        """Check the subtrees under a node that could not be built, so all errors show."""
+        if isinstance(body, YList):
+            for child in body:
+                self.build(child, ctx, path, stack)
+        elif isinstance(body, YMap):
+            for key in ("children", "child", "condition"):
+                if key in body:
+                    self.scan_children(body[key] if key == "children" else
+                                       YList(body.file, body.line, body.col, [body[key]]),
+                                       ctx, path, stack)
+
+    def build_entry(self, entry: registry.Entry, type_node: YNode, body: YNode | None,
+                    ctx: Context, path: Path, stack: tuple[Path, ...]) -> Any:
+        what = f"node {entry.name!r}"
+        values: dict[str, YNode] = {}
+        at: YNode = type_node
+        children_node: YNode | None = None
+        child_keys: tuple[str, ...] = getattr(entry.target, "child_keys", ())
+        if body is None or (isinstance(body, YScalar) and body.value is None):
+            pass
+        elif isinstance(body, YList) and entry.arity == "composite" and not child_keys:
+            children_node = body
+        elif isinstance(body, YMap):
+            at = body
+            values = dict(body.items())
+        else:
+            expected = ("a list of children or a mapping with 'children'"
+                        if entry.arity == "composite" else "a mapping of parameters")
+            self.problems.append(body.problem(f"{what}: expected {expected}, got {body.kind}"))
+            return None
+        name_node = values.pop("name", None)
+        name = entry.name
+        if name_node is not None:
+            name = self.scalar_str(name_node, "'name'") or name
+        kwargs: dict[str, Any] = {}
+        # children
+        if entry.arity == "composite" and child_keys:
+            children = []
+            for key in child_keys:
+                cnode = values.pop(key, None)
+                if cnode is None:
+                    self.problems.append(at.problem(f"{what} needs '{key}': a node"))
+                    children.append(None)
+                    continue
+                children.append(self.build(cnode, ctx, path, stack))
+            kwargs["children"] = children
+        elif entry.arity == "composite":
+            children_node = children_node if children_node is not None else values.pop("children", None)
+            if not isinstance(children_node, YList) or len(children_node) == 0:
+                self.problems.append((children_node or at).problem(
+                    f"{what} needs at least one child (a non-empty 'children' list)"))
+                kwargs["children"] = []
+            else:
+                kwargs["children"] = [self.build(c, ctx, path, stack) for c in children_node]
+        elif entry.arity == "decorator":
+            cnode = values.pop("child", None)
+            if "children" in values:
+                self.problems.append(at.key_node("children").problem(
+                    f"{what} is a decorator: it takes exactly one 'child', not 'children'"))
+                values.pop("children")
+            if cnode is None:
+                self.problems.append(at.problem(f"{what} is a decorator: it needs exactly one 'child'"))
+                kwargs["child"] = None
+            elif isinstance(cnode, YList):
+                self.problems.append(cnode.problem(
+                    f"{what} is a decorator: 'child' must be one node, not a list"))
+                kwargs["child"] = None
+            else:
+                kwargs["child"] = self.build(cnode, ctx, path, stack)
+        else:
+            for key in ("children", "child"):
+                if key in values:
+                    self.problems.append(at.key_node(key).problem(
+                        f"{what} is a leaf: it takes no '{key}'"))
+                    values.pop(key)
+        # node-valued params (e.g. eternal_guard's condition)
+        node_params = {k for k, p in entry.params.items() if p.type is NodeRef}
+        for key in node_params:
+            if key in values:
+                kwargs[key] = self.build(values.pop(key), ctx, path, stack)
+            elif entry.params[key].required:
+                self.problems.append(at.problem(f"{what} needs '{key}': a node"))
+                kwargs[key] = None
+        params = self.check_params({k: p for k, p in entry.params.items() if k not in node_params},
+                                   values, at, what, ctx.params, open_params=entry.open_params)
+        self.check_open_params(entry, params, at)
+        if entry.name == "primitive" and isinstance(params.get("slot"), str):
+            self.used_slots.append((params["slot"], values.get("slot", at)))
+        if any(v is None for k, v in kwargs.items() if k in ("child", *node_params)) or \
+                any(c is None for c in kwargs.get("children", [])):
+            return None
+        try:
+            behaviour = entry.target(name=name, ctx=ctx, **kwargs, **params)
+        except Exception as exc:  # a node constructor rejecting its params
+            self.problems.append(at.problem(f"{what} could not be built: {exc}"))
+            return None
+        required = tuple(k for k in entry.reads if not k.endswith("?"))
+        reads = [ctx.key(k) for k in resolve_keys(required, params)]
+        writes = [ctx.key(k) for k in resolve_keys(entry.writes, params)]
+        self.info[id(behaviour)] = NodeInfo(entry.name, type_node.file, type_node.line,
+                                            type_node.col, reads, writes)
+        return behaviour
+
+    def check_open_params(self, entry: registry.Entry, params: dict[str, Any], at: YNode) -> None:
+        """Validate the extra params of ``primitive`` and ``observe`` against their targets."""
+        if entry.name == "primitive":
+            slot = params.get("slot")
+            cls = self.primitive_classes.get(slot) if isinstance(slot, str) else None
+            specs: Mapping[str, Param] = getattr(cls, "params", {}) or {} if cls else {}
+            owner = f"primitive slot {slot!r}"
+            fixed = set(entry.params)
+        elif entry.name == "observe":
+            pipeline = params.get("pipeline")
+            pentry = registry.get("perception", pipeline) if isinstance(pipeline, str) else None
+            if pentry is None:
+                if isinstance(pipeline, str):
+                    node = at.get("pipeline") if isinstance(at, YMap) else at
+                    self.problems.append((node or at).problem(
+                        f"unknown perception pipeline {pipeline!r}"
+                        f"{suggest(pipeline, registry.entries('perception'))}"))
+                return
+            specs, owner, fixed = pentry.params, f"perception pipeline {pipeline!r}", set(entry.params)
+            cls = pentry.target
+        else:
+            return
+        if cls is None:
+            return
+        for key in list(params):
+            if key in fixed:
+                continue
+            knode = at.key_node(key) if isinstance(at, YMap) else at
+            if key not in specs:
+                known = ", ".join(specs) if specs else "none"
+                self.problems.append(knode.problem(
+                    f"{owner} has no parameter {key!r}{suggest(key, specs)}; its parameters: {known}"))
+                continue
+            error = specs[key].check(params[key])
+            if error:
+                self.problems.append(knode.problem(f"{owner}: parameter {key!r} {error}"))
+        for key, spec in specs.items():
+            if key not in params:
+                if spec.default is REQUIRED:
+                    self.problems.append(at.problem(f"{owner} needs parameter {key!r}"))
+                else:
+                    params[key] = spec.default
+
+    def include(self, type_node: YNode, body: YNode | None, ctx: Context, path: Path,
+                stack: tuple[Path, ...]) -> Any:
+        if not isinstance(body, YMap) or "file" not in body:
+            self.problems.append((body or type_node).problem(
+                "include needs a mapping with 'file' (and optionally params, scope, remap, name)"))
+            return None
+        for key in body.entries:
+            if key not in ("file", "params", "scope", "remap", "name"):
+                self.problems.append(body.key_node(key).problem(
+                    f"include has no field {key!r}"
+                    f"{suggest(key, ('file', 'params', 'scope', 'remap', 'name'))}"))
+        file_value = self.substitute(body["file"], ctx.params)
+        if not isinstance(file_value, str):
+            self.problems.append(body["file"].problem("include 'file' must be a path string"))
+            return None
+        sub_path = (path.parent / file_value)
+        resolved = sub_path.resolve()
+        if resolved in stack:
+            chain = " -> ".join(p.name for p in (*stack, resolved))
+            self.problems.append(body["file"].problem(f"include cycle: {chain}"))
+            return None
+        if not sub_path.is_file():
+            self.problems.append(body["file"].problem(f"included file not found: {sub_path}"))
+            return None
+        doc = self.read_file(sub_path, stack)
+        if doc is None:
+            return None
+        overrides = {}
+        pnode = body.get("params")
+        if isinstance(pnode, YMap):
+            overrides = {k: self.substitute(v, ctx.params) for k, v in pnode.items()}
+        elif pnode is not None:
+            self.problems.append(pnode.problem("include 'params' must be a mapping"))
+        sub_params = self.tree_params(doc, sub_path, overrides, top=False, at=pnode or body)
+        scope_node = body.get("scope")
+        scope_name = sub_path.stem
+        if scope_node is not None:
+            scope_name = self.scalar_str(scope_node, "include 'scope'") or scope_name
+        remap: dict[str, str] = {}
+        rnode = body.get("remap")
+        if isinstance(rnode, YMap):
+            for key, target in rnode.items():
+                tname = self.scalar_str(target, f"remap target of {key!r}")
+                if tname:
+                    remap[key] = ctx.key(tname)
+        elif rnode is not None:
+            self.problems.append(rnode.problem("include 'remap' must be a mapping of key: parent_key"))
+        sub_ctx = ctx.child(f"{ctx.scope}{scope_name}/", sub_params, remap)
+        self.primitives_section(doc, sub_params, override=False)
+        section = self.mapping(doc, "blackboard")
+        if section is not None:
+            for key, node in section.items():
+                self.blackboard[sub_ctx.key(key)] = self.substitute(node, sub_params)
+                self.provided.add(sub_ctx.key(key))
+        built = self.build_root(doc, sub_ctx, sub_path, (*stack, resolved))
+        if built is not None and "name" in body:
+            built.name = self.scalar_str(body["name"], "'name'") or built.name
+        return built
+
+    # --------------------------------------------------------------- checks
+    def check_slots(self) -> None:
+        for slot, node in self.used_slots:
+            if slot not in self.attempted:
+                bound = ", ".join(self.bindings) or "none"
+                self.problems.append(node.problem(
+                    f"primitive slot {slot!r} is not bound{suggest(slot, self.bindings)}; "
+                    f"bind it under 'primitives:' (bound slots: {bound})"))
+
+    def check_blackboard(self) -> None:
+        written = set(self.provided)
+        for info in self.info.values():
+            written.update(info.writes)
+        for info in sorted(self.info.values(), key=lambda i: (i.file, i.line, i.col)):
+            for key in info.reads:
+                if key not in written:
+                    self.problems.append(Problem(info.file, info.line, info.col,
+                        f"node {info.type!r} reads blackboard key {key!r} but nothing writes it"
+                        f"{suggest(key, written)}; declare it under 'inputs:' if it comes from outside"))
+                    written.add(key)  # report each key once
+
+
+def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
+              primitives: Mapping[str, str] | None = None,
+              run: RunState | None = None) -> LoadedTree:
+    """Load and validate ``path``; raise SourceFileError listing every problem."""
+    registry.load_plugins()
+    path = Path(path)
+    ctx = Context(run=run or RunState())
+    loader = _Loader(ctx, params or {}, primitives or {})
+    if not path.is_file():
+        raise SourceFileError([Problem(str(path), 1, 1, "no such tree file")])
+    built = loader.load_root_file(path)
+    ctx = built["ctx"]
+    for slot, cls in loader.primitive_classes.items():
+        ctx.run.primitives[slot] = cls()
+    return LoadedTree(
+        path=path, name=built["name"], doc=built["doc"], root=built["root"], ctx=ctx,
+        world_type=built["world_type"], world_params=built["world_params"],
+        params=built["params"], bindings=dict(loader.bindings), blackboard=loader.blackboard,
+        info=loader.info,
+    )

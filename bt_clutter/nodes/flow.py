@@ -1,0 +1,223 @@
+"""Control flow on the simulated clock, plus blackboard conditions and loops.
+
+* ``timeout`` / ``wait`` count simulated seconds (py_trees' Timeout counts
+  wall-clock seconds, which would make runs non-deterministic);
+* ``repeat_until`` loops a body until a condition holds, with an iteration cap
+  so "no progress possible" ends the run instead of hanging;
+* ``for_each`` runs its child once per item of a blackboard list.
+"""
+
+from __future__ import annotations
+
+import operator
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from bt_clutter.nodes.base import Node
+from bt_clutter.nodes.builtins import OPERATORS
+from bt_clutter.params import Param
+from bt_clutter.registry import register_node
+
+
+@register_node("timeout", arity="decorator",
+               params={"seconds": Param(float, doc="simulated seconds before FAILURE")},
+               doc="FAILURE (reason 'timeout') when the child runs longer than `seconds` of sim time.")
+class SimTimeout(py_trees.decorators.Decorator):
+    def __init__(self, name: str, ctx: Any, child: Any, seconds: float) -> None:
+        super().__init__(name=name, child=child)
+        self.ctx = ctx
+        self.seconds = seconds
+        self._deadline = 0.0
+
+    def initialise(self) -> None:
+        self._deadline = self.ctx.clock.now + self.seconds
+
+    def update(self) -> Status:
+        if self.decorated.status == Status.RUNNING and self.ctx.clock.now >= self._deadline:
+            self.decorated.stop(Status.INVALID)
+            self.feedback_message = f"timeout: child ran over {self.seconds:g} s of sim time"
+            return Status.FAILURE
+        self.feedback_message = self.decorated.feedback_message
+        return self.decorated.status
+
+
+@register_node("wait", params={"seconds": Param(float, doc="simulated seconds to wait")},
+               doc="RUNNING until `seconds` of simulated time have passed, then SUCCESS.")
+class Wait(Node):
+    def initialise(self) -> None:
+        self._until = self.ctx.clock.now + float(self.params["seconds"])
+
+    def update(self) -> Status:
+        return Status.SUCCESS if self.ctx.clock.now >= self._until else Status.RUNNING
+
+
+@register_node("repeat_until", arity="composite",
+               params={"max": Param(int, 1000, "iterations before giving up (FAILURE)")},
+               doc="Tick `condition`; SUCCESS when it holds, else run `child` to completion and repeat.")
+class RepeatUntil(py_trees.composites.Composite):
+    """``repeat_until: {condition: NODE, child: NODE, max: N}``.
+
+    py_trees has no loop-until-condition composite; building it from a
+    Selector + Repeat would re-tick the body after the condition holds and
+    cannot cap iterations, so it is written here. Children: [condition, body].
+    A failing body ends the loop with FAILURE (wrap it in ``failure_is_success``
+    to keep going).
+    """
+
+    child_keys = ("condition", "child")
+
+    def __init__(self, name: str, ctx: Any, children: list, max: int = 1000) -> None:
+        super().__init__(name=name, children=children)
+        self.max_iterations = max
+        self.iterations = 0
+        self._in_body = False
+
+    def initialise(self) -> None:
+        self.iterations = 0
+        self._in_body = False
+
+    def tick(self):  # type: ignore[override]
+        self.logger.debug(f"{self.__class__.__name__}.tick()")
+        if self.status != Status.RUNNING:
+            self.status = Status.INVALID
+            self.initialise()
+        condition, body = self.children
+        if not self._in_body:
+            for node in condition.tick():
+                yield node
+            if condition.status == Status.SUCCESS:
+                self.current_child = condition
+                self.stop(Status.SUCCESS)
+                yield self
+                return
+            if self.iterations >= self.max_iterations:
+                self.feedback_message = f"no progress after {self.iterations} iterations"
+                self.current_child = condition
+                self.stop(Status.FAILURE)
+                yield self
+                return
+            self._in_body = True
+            self.iterations += 1
+        for node in body.tick():
+            yield node
+        self.current_child = body
+        if body.status == Status.RUNNING:
+            self.status = Status.RUNNING
+        elif body.status == Status.FAILURE:
+            self.feedback_message = body.feedback_message
+            self.stop(Status.FAILURE)
+        else:
+            self._in_body = False
+            self.status = Status.RUNNING
+        yield self
+
+    def stop(self, new_status: Status = Status.INVALID) -> None:
+        for child in self.children:
+            if child.status == Status.RUNNING:
+                child.stop(Status.INVALID)
+        self._in_body = False
+        py_trees.behaviour.Behaviour.stop(self, new_status)
+
+
+@register_node("for_each", arity="decorator",
+               params={"items": Param(str, doc="blackboard key holding a list"),
+                       "as": Param(str, doc="blackboard key set to the current item")},
+               reads=("$items",), writes=("$as",),
+               doc="Run the child once per item of a blackboard list; FAILURE when the child fails.")
+class ForEach(py_trees.decorators.Decorator):
+    """Like py_trees' ForEach, except that an empty list succeeds without ticking
+    the child (py_trees' ticks the child once with no item set)."""
+
+    def __init__(self, name: str, ctx: Any, child: Any, items: str, **params: Any) -> None:
+        super().__init__(name=name, child=child)
+        self.source = ctx.key(items)
+        self.target = ctx.key(params["as"])
+        self.bb = self.attach_blackboard_client(name=f"{name}-bb")
+        self.bb.register_key(self.source, access=py_trees.common.Access.READ)
+        self.bb.register_key(self.target, access=py_trees.common.Access.WRITE)
+        self._items: list[Any] = []
+        self._index = 0
+
+    def initialise(self) -> None:
+        try:
+            value = self.bb.get(self.source)
+        except KeyError:
+            value = None
+        self._items = list(value or [])
+        self._index = 0
+        if self._items:
+            self.bb.set(self.target, self._items[0], overwrite=True)
+
+    def tick(self):  # type: ignore[override]
+        if self.status != Status.RUNNING:
+            self.status = Status.INVALID
+            self.initialise()
+        if not self._items:
+            self.stop(Status.SUCCESS)
+            yield self
+            return
+        yield from super().tick()
+
+    def update(self) -> Status:
+        child_status = self.decorated.status
+        if child_status == Status.SUCCESS:
+            self._index += 1
+            if self._index < len(self._items):
+                self.bb.set(self.target, self._items[self._index], overwrite=True)
+                return Status.RUNNING
+            return Status.SUCCESS
+        self.feedback_message = self.decorated.feedback_message
+        return child_status
+
+
+@register_node("condition",
+               params={"key": Param(str, doc="blackboard key"),
+                       "op": Param(str, "truthy", choices=(*OPERATORS, "truthy", "falsy")),
+                       "value": Param(object, None, "compared with the key's value")},
+               reads=("$key",),
+               doc="SUCCESS when blackboard `key` compares true with `value` (or is truthy).")
+class Condition(Node):
+    def update(self) -> Status:
+        try:
+            current = self.read(self.params["key"])
+        except KeyError as exc:
+            return self.fail(str(exc))
+        op = self.params.get("op", "truthy")
+        if op == "truthy":
+            ok = bool(current)
+        elif op == "falsy":
+            ok = not current
+        else:
+            try:
+                ok = bool(OPERATORS[op](current, self.params.get("value")))
+            except TypeError as exc:
+                return self.fail(f"cannot compare: {exc}")
+        return Status.SUCCESS if ok else self.fail(f"{self.params['key']} is {current!r}")
+
+
+@register_node("set", params={"key": Param(str), "value": Param(object, None)},
+               writes=("$key",), doc="Write `value` to blackboard `key`; SUCCESS.")
+class SetValue(Node):
+    def update(self) -> Status:
+        self.write(self.params["key"], self.params.get("value"))
+        return Status.SUCCESS
+
+
+@register_node("increment",
+               params={"key": Param(str), "by": Param(float, 1), "max": Param(float, None)},
+               reads=("$key",), writes=("$key",),
+               doc="Add `by` to numeric blackboard `key`; FAILURE when that would exceed `max`.")
+class Increment(Node):
+    def update(self) -> Status:
+        key = self.params["key"]
+        value = self.read(key, 0)
+        new = operator.add(value, self.params.get("by", 1))
+        if isinstance(value, int) and float(new).is_integer():
+            new = int(new)
+        limit = self.params.get("max")
+        if limit is not None and new > limit:
+            return self.fail(f"{key} would exceed {limit:g}")
+        self.write(key, new)
+        return Status.SUCCESS

@@ -1,0 +1,81 @@
+"""Test doubles that ship with the executive: a clock-only world and a scripted primitive.
+
+``world: clock`` gives a tree a simulated clock and nothing else, for trees of
+pure logic and for tests. The ``testing.scripted`` primitive runs for
+``steps`` ticks (each advancing the clock by ``dt``) and then succeeds or fails
+with a given reason, so trees' failure handling is tested deterministically::
+
+    primitives: {spread: testing.scripted}
+    ... - primitive: {slot: spread, steps: 3, fail: empty_grasp}
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+from bt_clutter.clock import SimClock
+from bt_clutter.params import Param
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.registry import register_primitive, register_world
+
+
+class ClockWorld:
+    """A world with a simulated clock, no sensors and a robot that only counts."""
+
+    def __init__(self, seed: int = 0) -> None:
+        self.clock = SimClock()
+        self.robot = self
+        self.seed = seed
+        self.moves = 0
+        self.halts = 0
+
+    def observe(self) -> dict[str, Any]:
+        return {"time": self.clock.now, "moves": self.moves}
+
+    def metrics(self) -> dict[str, Any]:
+        return {"moves": self.moves, "halts": self.halts}
+
+    def log_to(self, recorder: Any) -> None:
+        recorder.scalar("world/moves", self.moves)
+
+    def halt(self) -> None:
+        self.halts += 1
+
+    def close(self) -> None: ...
+
+
+@register_world("clock", doc="A world with only a simulated clock (pure-logic trees, tests).")
+def make_clock_world(scene: Any, seed: int, gui: bool = False) -> ClockWorld:
+    return ClockWorld(seed)
+
+
+@register_primitive("testing.scripted")
+class ScriptedPrimitive:
+    """Run `steps` ticks of `dt` simulated seconds, then succeed or fail with `fail`."""
+
+    params = {
+        "steps": Param(int, 1, "ticks the execution takes"),
+        "dt": Param(float, 0.1, "simulated seconds per tick"),
+        "fail": Param(str, None, "failure reason to end with (null: succeed)",
+                      choices=tuple(r.value for r in FailureReason)),
+        "fail_in_plan": Param(bool, False, "fail while planning instead"),
+    }
+
+    def plan(self, belief: Any, target: Any, steps: int = 1, dt: float = 0.1,
+             fail: str | None = None, fail_in_plan: bool = False) -> Plan:
+        if fail and fail_in_plan:
+            raise PrimitiveFailure(fail, "scripted planning failure")
+        return Plan("testing.scripted", target, {"steps": steps, "dt": dt, "fail": fail})
+
+    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+        for _ in range(plan.data["steps"]):
+            robot.clock.advance(plan.data["dt"])
+            yield
+        if plan.data["fail"]:
+            raise PrimitiveFailure(plan.data["fail"], "scripted failure")
+        robot.moves += 1
+        return {"target": plan.target}
+
+    def halt(self, robot: Any) -> None:
+        robot.halt()
