@@ -28,7 +28,7 @@ Conventions: ``BrickSpec.z`` is the brick centre's height above the table top
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -183,18 +183,20 @@ class SceneProblem:
 def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
                     table_center: tuple[float, float] = TABLE_CENTER_XY,
                     table_half_extents: tuple[float, float] = TABLE_HALF_EXTENTS,
+                    name: Callable[[int], str] = lambda i: f"brick {i}",
                     ) -> list[SceneProblem]:
     """Every problem of a scene: unknown size/colour, off the table, overlapping,
     floating or sunk into the table. Shared by the generators' tests and the scene
-    file loader (which turns the indices into file positions)."""
+    file loader, which names bricks by their line (``name(i)`` words the messages)
+    and turns the indices into file positions."""
     problems: list[SceneProblem] = []
     known = []
     for i, b in enumerate(bricks):
         if b.size not in BRICK_SIZES:
-            problems.append(SceneProblem((i,), f"unknown brick size {b.size!r}"))
+            problems.append(SceneProblem((i,), f"{name(i)} has an unknown size {b.size!r}"))
             continue
         if b.color not in COLORS:
-            problems.append(SceneProblem((i,), f"unknown colour {b.color!r}"))
+            problems.append(SceneProblem((i,), f"{name(i)} has an unknown colour {b.color!r}"))
         known.append(i)
     tx, ty = table_center
     thx, thy = table_half_extents
@@ -204,14 +206,14 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
         if (pts[:, 0].min() < tx - thx or pts[:, 0].max() > tx + thx
                 or pts[:, 1].min() < ty - thy or pts[:, 1].max() > ty + thy):
             problems.append(SceneProblem(
-                (i,), f"brick at x={b.x:.3f}, y={b.y:.3f} is off the table (the table top spans "
+                (i,), f"{name(i)} (x={b.x:.3f}, y={b.y:.3f}) is off the table (the table top spans "
                       f"x {tx - thx:.2f}..{tx + thx:.2f}, y {ty - thy:.2f}..{ty + thy:.2f} m)"))
     for n, i in enumerate(known):
         for j in known[n + 1:]:
             a, b = bricks[i], bricks[j]
             if overlaps(a, b, clearance):
                 problems.append(SceneProblem(
-                    (i, j), f"bricks {i} and {j} overlap (footprints "
+                    (i, j), f"{name(i)} and {name(j)} overlap (footprints "
                             f"{-footprint_gap(a, b) * 1000:.1f} mm into each other at "
                             f"overlapping heights)"))
     for i in known:
@@ -222,7 +224,7 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
             continue
         if bottom < 0:
             problems.append(SceneProblem(
-                (i,), f"brick {i} is {-bottom * 1000:.1f} mm into the table (z={b.z:.4f}; "
+                (i,), f"{name(i)} is {-bottom * 1000:.1f} mm into the table (z={b.z:.4f}; "
                       f"a brick on the table has z={half_h:.4f})"))
             continue
         below = [bricks[j] for j in known if j != i
@@ -230,11 +232,11 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
                  and footprint_gap(bricks[j], b) < 0.0]
         if not below:
             problems.append(SceneProblem(
-                (i,), f"brick {i} floats: its bottom is {bottom * 1000:.1f} mm above the table "
+                (i,), f"{name(i)} floats: its bottom is {bottom * 1000:.1f} mm above the table "
                       f"and no brick top is there to rest on"))
         elif support_fraction(b, below) < 0.5:
             problems.append(SceneProblem(
-                (i,), f"brick {i} is barely supported: under half of its footprint rests on "
+                (i,), f"{name(i)} is barely supported: under half of its footprint rests on "
                       f"the bricks below it"))
     return problems
 
