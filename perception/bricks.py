@@ -2,7 +2,7 @@
 
 Duplos are single-coloured, so the spatial clustering takes colour into its
 distance metric: points are linked when their distance in
-``(x, y, z, w * chromaticity)`` space is below ``radius``. Chromaticity
+``(x, y, s * z, w * chromaticity)`` space is below ``radius``. Chromaticity
 (``rgb / sum(rgb)``) ignores shading, and with ``w = 0.1 m`` two palette
 colours lie >= 2 cm apart in that space while one brick's shading varies by
 < 0.1 mm, so touching bricks of different colours separate and a brick's own
@@ -44,10 +44,18 @@ def color_clusters(
     *,
     radius: float = 0.006,
     color_weight: float = 0.1,
+    z_scale: float = 0.5,
     min_points: int = 8,
 ) -> np.ndarray:
-    """Brick label per point (0..K-1 in order of first point; -1 for fragments < ``min_points``)."""
-    features = np.hstack([points, color_weight * chromaticity(colors)])
+    """Brick label per point (0..K-1 in order of first point; -1 for fragments < ``min_points``).
+
+    ``z_scale`` shrinks heights in the metric: the head camera sees a brick's
+    side faces nearly edge-on, sampled only every 6-10 mm in z, while the top
+    faces are sampled every ~3 mm; without it a side face splits off its top.
+    """
+    features = np.hstack(
+        [points[:, :2], z_scale * points[:, 2:3], color_weight * chromaticity(colors)]
+    )
     return drop_small(radius_components(features, radius), min_points)
 
 

@@ -9,9 +9,9 @@ plane are the tabletop objects::
     plane, inliers = fit_table_plane(points[keep], seed=0)
     above = height_above(points, plane) > 0.004
 
-RANSAC is open3d's ``segment_plane``; it draws from open3d's global random
-state, so :func:`fit_table_plane` seeds it (``o3d.utility.random.seed``) on
-every call to keep results reproducible.
+RANSAC is a seeded numpy implementation by default (exactly reproducible);
+open3d's ``segment_plane`` is available as ``solver="open3d"``, but it is not
+reproducible under multithreading even when seeded (see :func:`fit_table_plane`).
 """
 
 from __future__ import annotations
@@ -33,23 +33,33 @@ def passthrough(points: np.ndarray, lo: Sequence[float], hi: Sequence[float]) ->
     return np.all((points >= lo_a) & (points <= hi_a), axis=1)
 
 
-def _ransac_numpy(
-    points: np.ndarray, threshold: float, iterations: int, seed: int
-) -> np.ndarray:  # pragma: no cover - fallback when open3d is unavailable
+def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: int) -> np.ndarray:
+    """Seeded, vectorised RANSAC: the plane through 3 sampled points with the most inliers.
+
+    All ``iterations`` hypotheses are scored at once (one matrix product);
+    ties go to the first hypothesis, so a seed fixes the result exactly.
+    """
     rng = np.random.default_rng(seed)
-    best, best_n = np.array([0.0, 0.0, 1.0, 0.0]), -1
-    for _ in range(iterations):
-        a, b, c = points[rng.choice(len(points), 3, replace=False)]
-        n = np.cross(b - a, c - a)
-        norm = np.linalg.norm(n)
-        if norm < 1e-12:
-            continue
-        n /= norm
-        plane = np.array([*n, -float(n @ a)])
-        count = int(np.sum(np.abs(points @ plane[:3] + plane[3]) < threshold))
-        if count > best_n:
-            best, best_n = plane, count
-    return best
+    idx = rng.integers(0, len(points), size=(iterations, 3))
+    a, b, c = points[idx[:, 0]], points[idx[:, 1]], points[idx[:, 2]]
+    normals = np.cross(b - a, c - a)
+    norms = np.linalg.norm(normals, axis=1)
+    ok = norms > 1e-12
+    if not ok.any():
+        raise ValueError("degenerate cloud: no plane through any sampled triple")
+    normals = normals[ok] / norms[ok, None]
+    offsets = -np.einsum("ij,ij->i", normals, a[ok])
+    counts = (np.abs(points @ normals.T + offsets) < threshold).sum(axis=0)
+    best = int(np.argmax(counts))
+    return np.array([*normals[best], offsets[best]])
+
+
+def refine_plane(points: np.ndarray) -> np.ndarray:
+    """Least-squares plane ``(a, b, c, d)`` through ``points`` (smallest principal axis)."""
+    center = points.mean(axis=0)
+    _, _, vt = np.linalg.svd(points - center, full_matrices=False)
+    normal = vt[2]
+    return np.array([*normal, -float(normal @ center)])
 
 
 def fit_table_plane(
@@ -58,31 +68,47 @@ def fit_table_plane(
     distance_threshold: float = 0.003,
     iterations: int = 200,
     seed: int = 0,
-    max_points: int = 20000,
+    max_points: int = 4000,
+    solver: str = "numpy",
 ) -> tuple[np.ndarray, np.ndarray]:
     """Largest plane of ``points``: ``(a, b, c, d)`` with unit normal pointing up, and its inliers.
 
     RANSAC runs on an evenly strided subset of at most ``max_points`` points
     (the table dominates the cut cloud, so a subset finds it as surely and
-    faster); the inlier mask is then computed on all points.
+    faster); the plane is then refined by least squares on its inliers among
+    all points, and the inlier mask recomputed.
+
+    ``solver="numpy"`` (default) is :func:`ransac_plane`. ``solver="open3d"``
+    uses ``PointCloud.segment_plane`` after ``o3d.utility.random.seed``, as
+    PCL-style pipelines do; but open3d 0.20's multithreaded RANSAC is *not*
+    reproducible even when seeded (measured: 3 different planes in 20 calls on
+    the same cloud and seed; cf. isl-org/Open3D#5647), which breaks the
+    project's same-seed-same-run rule, hence the default.
     """
     if len(points) < 3:
         raise ValueError("too few points to fit the table plane")
     stride = max(1, len(points) // max_points)
     sample = points[::stride]
-    if o3d is not None:
+    if solver == "open3d":
+        if o3d is None:  # pragma: no cover
+            raise ImportError("open3d is not available")
         o3d.utility.random.seed(int(seed))
         cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(sample))
         model, _ = cloud.segment_plane(
             distance_threshold=distance_threshold, ransac_n=3, num_iterations=iterations
         )
         plane = np.asarray(model, dtype=np.float64)
-    else:  # pragma: no cover
-        plane = _ransac_numpy(sample, distance_threshold, iterations, seed)
+    elif solver == "numpy":
+        plane = ransac_plane(sample, distance_threshold, iterations, seed)
+    else:
+        raise ValueError(f"unknown plane solver {solver!r} (expected 'numpy' or 'open3d')")
     plane = plane / np.linalg.norm(plane[:3])
+    inliers = np.abs(points @ plane[:3] + plane[3]) < distance_threshold
+    if inliers.sum() >= 3:
+        plane = refine_plane(points[inliers])
+        inliers = np.abs(points @ plane[:3] + plane[3]) < distance_threshold
     if plane[2] < 0:
         plane = -plane
-    inliers = np.abs(points @ plane[:3] + plane[3]) < distance_threshold
     return plane, inliers
 
 

@@ -50,13 +50,15 @@ PARAMS: dict[str, Param] = {
     "roi_max": Param(list, ROI_MAX, "pass-through box, high corner [x, y, z]"),
     "plane_threshold": Param(float, 0.003, "RANSAC inlier distance to the table plane, m"),
     "plane_iterations": Param(int, 200, "RANSAC iterations"),
-    "seed": Param(int, 0, "seed of open3d's RANSAC"),
+    "seed": Param(int, 0, "seed of the plane RANSAC"),
+    "plane_solver": Param(str, "numpy", "RANSAC implementation", choices=("numpy", "open3d")),
     "object_margin": Param(float, 0.004, "object points lie this far above the table plane, m"),
     "region_gap": Param(float, 0.02, "minimum distance between points of different regions, m"),
     "link_radius": Param(float, 0.006, "point spacing that links a surface (a few pixels), m"),
     "min_region_points": Param(int, 10, "smaller regions are noise"),
     "brick_radius": Param(float, 0.006, "spatial link radius of colour-aware clustering, m"),
     "color_weight": Param(float, 0.1, "metres per unit of chromaticity difference"),
+    "brick_z_scale": Param(float, 0.5, "height scale in that metric (side faces sample sparsely)"),
     "min_brick_points": Param(int, 8, "smaller colour clusters are fragments, not bricks"),
     "neighbour_gap": Param(float, 0.01, "bricks closer than this are neighbours (clutter), m"),
     "pile_height": Param(float, PILE_HEIGHT, "a region higher than this above the table is piled"),
@@ -111,6 +113,7 @@ def run_pipeline(
         distance_threshold=prm["plane_threshold"],
         iterations=prm["plane_iterations"],
         seed=prm["seed"],
+        solver=prm["plane_solver"],
     )
     table_z = plane_z_at(plane, *SCENE_CENTER_XY)
     # Objects: above the plane and over the table's extent (the inliers' footprint).
@@ -140,6 +143,7 @@ def run_pipeline(
             rc,
             radius=prm["brick_radius"],
             color_weight=prm["color_weight"],
+            z_scale=prm["brick_z_scale"],
             min_points=prm["min_brick_points"],
         )
         k = int(labels.max()) + 1 if len(labels) else 0

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from enum import StrEnum
+from typing import Any
 
 import numpy as np
 
@@ -94,3 +95,38 @@ class TableBelief:
     @property
     def empty(self) -> bool:
         return not self.bricks
+
+    def summary(self) -> str:
+        """One line for logs and the recording's blackboard view."""
+        states = ", ".join(f"{r.id}:{r.state.value}({len(r.brick_ids)})" for r in self.regions)
+        return f"TableBelief t={self.stamp:.2f}s: {len(self.bricks)} bricks; regions {states or 'none'}"
+
+    def log_to(self, recorder: Any) -> None:
+        """Object cloud, region boxes (coloured by state) and brick boxes under ``world/``."""
+        recorder.points("world/cloud", self.cloud, radii=0.0015)
+        if self.regions:
+            recorder.boxes(
+                "world/regions",
+                centers=[r.center for r in self.regions],
+                half_sizes=[(r.bbox_max - r.bbox_min) / 2.0 for r in self.regions],
+                labels=[f"region {r.id}: {r.state.value}" for r in self.regions],
+                colors=[STATE_COLORS[r.state] for r in self.regions],
+            )
+        else:
+            recorder.clear("world/regions")
+        if self.bricks:
+            recorder.boxes(
+                "world/bricks",
+                centers=[b.centroid for b in self.bricks],
+                half_sizes=[b.extent / 2.0 for b in self.bricks],
+                labels=[f"{b.color} {b.size} (n={b.neighbours})" for b in self.bricks],
+            )
+        else:
+            recorder.clear("world/bricks")
+
+
+STATE_COLORS = {
+    RegionState.UNCLUTTERED: (40, 200, 40),
+    RegionState.CLUTTERED: (240, 180, 20),
+    RegionState.PILED: (230, 40, 40),
+}

@@ -1,0 +1,75 @@
+"""Brick measurement (yaw, extent, size, colour) and colour-aware clustering, without a simulator."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from perception.bricks import (
+    color_clusters,
+    measure_brick,
+    neighbour_counts,
+    principal_yaw,
+)
+from perception.palette import BRICK_SIZES, COLORS
+
+
+def _top_face(size: str, x: float, y: float, yaw: float, step: float = 0.003) -> np.ndarray:
+    length, width, height = BRICK_SIZES[size]
+    a = np.arange(-length / 2, length / 2 + 1e-9, step)
+    b = np.arange(-width / 2, width / 2 + 1e-9, step)
+    aa, bb = np.meshgrid(a, b)
+    c, s = math.cos(yaw), math.sin(yaw)
+    xs = x + c * aa - s * bb
+    ys = y + s * aa + c * bb
+    return np.column_stack([xs.ravel(), ys.ravel(), np.full(xs.size, height)])
+
+
+def _angle_err(a: float, b: float, period: float = math.pi) -> float:
+    d = (a - b) % period
+    return math.degrees(min(d, period - d))
+
+
+@pytest.mark.parametrize("yaw_deg", [-80, -35, 0, 20, 60, 89])
+def test_2x4_yaw_from_principal_axis(yaw_deg):
+    yaw = math.radians(yaw_deg)
+    pts = _top_face("2x4", 0.5, 0.0, yaw)
+    assert _angle_err(principal_yaw(pts[:, :2]), yaw) < 2
+    m = measure_brick(pts, np.tile(COLORS["red"], (len(pts), 1)), table_z=0.0)
+    assert m.size == "2x4" and m.color == "red"
+    assert -math.pi / 2 < m.yaw <= math.pi / 2
+    np.testing.assert_allclose(m.centroid[:2], [0.5, 0.0], atol=0.002)
+
+
+@pytest.mark.parametrize("yaw_deg", [10, 30, 44])
+def test_2x2_yaw_from_min_area_rectangle(yaw_deg):
+    yaw = math.radians(yaw_deg)
+    pts = _top_face("2x2", 0.4, 0.1, yaw)
+    m = measure_brick(pts, np.tile(COLORS["yellow"], (len(pts), 1)), table_z=0.0)
+    assert m.size == "2x2" and m.color == "yellow"
+    assert _angle_err(m.yaw, yaw, period=math.pi / 2) < 3  # a square's yaw is defined mod 90
+    assert abs(m.extent[2] - 0.0192) < 1e-9
+
+
+def test_touching_colours_split_same_colour_merges():
+    a = _top_face("2x2", 0.5, 0.0, 0.0)
+    b = _top_face("2x2", 0.5, 0.0318, 0.0)  # touching along y
+    red, green = COLORS["red"], COLORS["green"]
+    pts = np.vstack([a, b])
+    shade = np.linspace(0.6, 1.0, len(pts))[:, None]  # shading must not split a brick
+    two = np.vstack([np.tile(red, (len(a), 1)), np.tile(green, (len(b), 1))]) * shade
+    labels = color_clusters(pts, two)
+    assert len(set(labels[: len(a)])) == 1 and len(set(labels[len(a) :])) == 1
+    assert labels[0] != labels[-1]
+    one = np.tile(red, (len(pts), 1)) * shade
+    assert len(set(color_clusters(pts, one).tolist())) == 1
+
+
+def test_neighbour_counts_by_gap():
+    a = _top_face("2x2", 0.5, 0.0, 0.0)
+    b = _top_face("2x2", 0.5, 0.0318 + 0.005, 0.0)  # 5 mm apart: neighbours
+    c = _top_face("2x2", 0.5, 0.2, 0.0)  # far
+    np.testing.assert_array_equal(neighbour_counts([a, b, c], gap=0.01), [1, 1, 0])
+    np.testing.assert_array_equal(neighbour_counts([a, b, c], gap=0.003), [0, 0, 0])

@@ -1,0 +1,124 @@
+"""The whole pipeline on small settled pybullet scenes (thesis 2.3 states)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from bt_clutter.registry import get
+from perception.evaluate import StandaloneScene
+from perception.palette import BRICK_SIZES
+from perception.tabletop import perceive, run_pipeline
+from perception.types import RegionState
+from sim.layout import BrickSpec
+
+H = BRICK_SIZES["2x2"][2]
+
+
+def brick(size: str, color: str, x: float, y: float, level: int = 0, yaw: float = 0.0) -> BrickSpec:
+    return BrickSpec(size=size, color=color, x=x, y=y, z=H / 2 + level * H, yaw=yaw)
+
+
+def test_empty_table_gives_empty_belief(perceive):
+    belief = perceive([])
+    assert belief.empty and belief.regions == []
+    assert abs(belief.table_z) < 1e-3
+
+
+def test_table_plane_removed(perceive):
+    belief = perceive([brick("2x2", "red", 0.5, 0.0)])
+    assert abs(belief.table_z) < 1e-3
+    assert belief.cloud[:, 2].min() > belief.table_z + 0.003  # no table points left
+    assert len(belief.bricks) == 1
+
+
+def test_two_separated_bricks_two_uncluttered_regions(perceive):
+    belief = perceive([brick("2x2", "red", 0.45, -0.05), brick("2x4", "blue", 0.55, 0.08)])
+    assert len(belief.regions) == 2
+    assert all(r.state == RegionState.UNCLUTTERED for r in belief.regions)
+    assert sorted(b.color for b in belief.bricks) == ["blue", "red"]
+    assert all(b.neighbours == 0 for b in belief.bricks)
+    red = next(b for b in belief.bricks if b.color == "red")
+    np.testing.assert_allclose(red.centroid[:2], [0.45, -0.05], atol=0.004)
+    assert abs(red.extent[2] - 0.0192) < 0.002 and abs(red.top_z - 0.0192) < 0.002
+    r = belief.region(red.region)
+    assert np.all(r.bbox_min[:2] <= red.centroid[:2]) and np.all(red.centroid[:2] <= r.bbox_max[:2])
+
+
+def test_touching_bricks_of_different_colours_one_cluttered_region(perceive):
+    w = 0.0318
+    belief = perceive([brick("2x2", "red", 0.5, 0.0), brick("2x2", "green", 0.5, w + 0.0005)])
+    assert len(belief.regions) == 1
+    region = belief.regions[0]
+    assert region.state == RegionState.CLUTTERED
+    assert sorted(b.color for b in belief.bricks_in(region)) == ["green", "red"]
+    assert all(b.neighbours == 1 for b in belief.bricks)
+
+
+def test_brick_on_two_others_is_piled(perceive):
+    w = 0.0318
+    belief = perceive(
+        [
+            brick("2x2", "red", 0.5, -w / 2 - 0.0005),
+            brick("2x2", "green", 0.5, w / 2 + 0.0005),
+            brick("2x4", "yellow", 0.5, 0.0, level=1, yaw=math.pi / 2),
+        ]
+    )
+    assert len(belief.regions) == 1
+    assert belief.regions[0].state == RegionState.PILED
+    top = max(belief.bricks, key=lambda b: b.top_z)
+    assert top.color == "yellow" and abs(top.top_z - 2 * 0.0192) < 0.003
+
+
+def test_rotated_2x4_yaw_and_sizes(perceive):
+    yaw = math.radians(35)
+    belief = perceive([brick("2x4", "blue", 0.5, 0.05, yaw=yaw), brick("2x2", "red", 0.5, -0.08)])
+    blue = next(b for b in belief.bricks if b.color == "blue")
+    red = next(b for b in belief.bricks if b.color == "red")
+    err = (blue.yaw - yaw) % math.pi
+    assert math.degrees(min(err, math.pi - err)) < 5
+    assert blue.size == "2x4" and red.size == "2x2"
+    assert abs(blue.extent[0] - 0.0636) < 0.006 and abs(blue.extent[1] - 0.0318) < 0.006
+
+
+def test_same_frame_same_belief():
+    bricks = [
+        brick("2x2", "red", 0.45, 0.0),
+        brick("2x4", "green", 0.45, 0.0318 + 0.0005, yaw=0.2),
+        brick("2x2", "blue", 0.6, -0.1),
+    ]
+    with StandaloneScene(bricks, settle_steps=60) as scene:
+        frame = scene.render()
+    a, b = run_pipeline(frame), run_pipeline(frame)
+    assert [r.state for r in a.regions] == [r.state for r in b.regions]
+    for x, y in zip(a.bricks, b.bricks, strict=True):
+        assert (x.id, x.region, x.color, x.size, x.neighbours) == (
+            y.id,
+            y.region,
+            y.color,
+            y.size,
+            y.neighbours,
+        )
+        np.testing.assert_array_equal(x.points, y.points)
+        assert x.yaw == y.yaw
+    assert a.table_z == b.table_z
+
+
+def test_registered_with_params():
+    entry = get("perception", "tabletop")
+    assert entry is not None and entry.target is perceive
+    assert {"region_gap", "neighbour_gap", "pile_height", "seed"} <= set(entry.params)
+    for name, prm in entry.params.items():
+        assert prm.check(prm.default) is None, name
+
+
+def test_unknown_parameter_rejected():
+    with StandaloneScene([], settle_steps=0) as scene:
+        frame = scene.render()
+    try:
+        perceive(frame, regoin_gap=0.01)
+    except TypeError as exc:
+        assert "regoin_gap" in str(exc)
+    else:
+        raise AssertionError("expected TypeError")
