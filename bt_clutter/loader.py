@@ -37,6 +37,8 @@ from bt_clutter.yamlsrc import (
     load_yaml_file,
 )
 
+_BAD = object()  # a value already reported as a problem
+
 TOP_LEVEL_KEYS = ("tree", "doc", "world", "primitives", "params", "blackboard", "inputs", "root")
 STRUCTURE_KEYS = ("name", "children", "child")
 
@@ -271,7 +273,7 @@ class _Loader:
                     f"unknown parameter {value!r}{suggest(name, params)}"
                     + (f"; the tree's params are {', '.join(params)}" if params else
                        "; the tree has no params section")))
-                return None
+                return _BAD
             return value
         if isinstance(node, YList):
             return [self.substitute(i, params) for i in node]
@@ -294,6 +296,8 @@ class _Loader:
                     f"{what} has no parameter {key!r}{suggest(key, specs)}; its parameters: {known}"))
                 continue
             value = self.substitute(vnode, params)
+            if value is _BAD:
+                continue
             error = specs[key].check(value)
             if error:
                 self.problems.append(vnode.problem(f"{what}: parameter {key!r} {error}"))
@@ -387,7 +391,7 @@ class _Loader:
         elif entry.arity == "composite":
             children_node = children_node if children_node is not None else values.pop("children", None)
             if not isinstance(children_node, YList) or len(children_node) == 0:
-                self.problems.append((children_node or at).problem(
+                self.problems.append((children_node if children_node is not None else at).problem(
                     f"{what} needs at least one child (a non-empty 'children' list)"))
                 kwargs["children"] = []
             else:
@@ -421,13 +425,15 @@ class _Loader:
             elif entry.params[key].required:
                 self.problems.append(at.problem(f"{what} needs '{key}': a node"))
                 kwargs[key] = None
+        before = len(self.problems)
         params = self.check_params({k: p for k, p in entry.params.items() if k not in node_params},
                                    values, at, what, ctx.params, open_params=entry.open_params)
         self.check_open_params(entry, params, at)
+        own_problems = len(self.problems) > before
         if entry.name == "primitive" and isinstance(params.get("slot"), str):
             self.used_slots.append((params["slot"], values.get("slot", at)))
-        if any(v is None for k, v in kwargs.items() if k in ("child", *node_params)) or \
-                any(c is None for c in kwargs.get("children", [])):
+        if own_problems or any(v is None for k, v in kwargs.items() if k in ("child", *node_params)) \
+                or any(c is None for c in kwargs.get("children", [])):
             return None
         try:
             behaviour = entry.target(name=name, ctx=ctx, **kwargs, **params)

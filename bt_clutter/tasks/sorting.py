@@ -1,0 +1,117 @@
+"""Node types of the sorting task (thesis chapter 2): region-state checks and lists.
+
+They read the tabletop belief (``perception.types.TableBelief``) written by
+``observe`` and never look at the simulator. The tree decides what to do with
+them (``trees/sort.yaml``, ``trees/naive_sort.yaml``)::
+
+    - list_regions: {into: regions, states: [cluttered, piled]}
+    - for_each:
+        items: regions
+        as: region
+        child:
+          selector:
+            - sequence: [{region_is: {state: cluttered}}, {primitive: {slot: spread, target: region}}]
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from bt_clutter.nodes.base import Node
+from bt_clutter.params import Param
+from bt_clutter.registry import register_node
+
+STATES = ("uncluttered", "cluttered", "piled")
+
+
+def _belief(node: Node) -> Any:
+    belief = node.read("belief", None)
+    if belief is None:
+        raise KeyError("no belief yet: observe first")
+    return belief
+
+
+@register_node("table_clear", reads=("belief",),
+               doc="SUCCESS when the belief shows no brick left on the table.")
+class TableClear(Node):
+    def update(self) -> Status:
+        belief = self.read("belief", None)
+        if belief is None:
+            return self.fail("not observed yet")
+        if not belief.bricks:
+            return Status.SUCCESS
+        return self.fail(f"{len(belief.bricks)} bricks on the table")
+
+
+@register_node("region_is",
+               params={"state": Param(str, choices=STATES),
+                       "region": Param(str, "region", "blackboard key of the region")},
+               reads=("$region",),
+               doc="SUCCESS when the region in blackboard `region` is in `state`.")
+class RegionIs(Node):
+    def update(self) -> Status:
+        region = self.read(self.params["region"], None)
+        if region is None:
+            return self.fail("no region")
+        if region.state.value == self.params["state"]:
+            return Status.SUCCESS
+        return self.fail(f"region {region.id} is {region.state.value}")
+
+
+@register_node("list_regions",
+               params={"into": Param(str, "regions", "blackboard key receiving the list"),
+                       "states": Param(list, list(STATES), "region states to include")},
+               reads=("belief",), writes=("$into",),
+               doc="Write the belief's regions in the given states (largest first) to `into`.")
+class ListRegions(Node):
+    def update(self) -> Status:
+        belief = _belief(self)
+        wanted = set(self.params["states"])
+        regions = [r for r in belief.regions if r.state.value in wanted]
+        regions.sort(key=lambda r: (-len(r.brick_ids), r.id))
+        self.write(self.params["into"], regions)
+        return Status.SUCCESS
+
+
+@register_node("list_bricks",
+               params={"into": Param(str, "bricks", "blackboard key receiving the list"),
+                       "isolated_only": Param(bool, False, "only bricks of uncluttered regions")},
+               reads=("belief",), writes=("$into",),
+               doc="Write the belief's bricks (optionally only isolated ones) to `into`.")
+class ListBricks(Node):
+    def update(self) -> Status:
+        belief = _belief(self)
+        bricks = belief.isolated_bricks() if self.params["isolated_only"] else list(belief.bricks)
+        # Nearest to the robot first: shorter carries, fewer sweeps over the pile.
+        bricks.sort(key=lambda b: (float(b.centroid[0]), float(b.centroid[1])))
+        self.write(self.params["into"], bricks)
+        return Status.SUCCESS
+
+
+@register_node("check_progress",
+               params={"patience": Param(int, 3, "rounds without fewer bricks before giving up")},
+               reads=("belief",), writes=("stop_reason",),
+               doc="FAILURE ('no progress possible') when the perceived brick count stops falling.")
+class CheckProgress(Node):
+    """Ends a sorting loop that cannot improve: the thesis' loop runs until the
+    table is clear, which a brick out of reach would make endless."""
+
+    def __init__(self, name: str, ctx: Any, **params: Any) -> None:
+        super().__init__(name, ctx, **params)
+        self.best: int | None = None
+        self.stalled = 0
+
+    def update(self) -> Status:
+        count = len(_belief(self).bricks)
+        if self.best is None or count < self.best:
+            self.best, self.stalled = count, 0
+            return Status.SUCCESS
+        self.stalled += 1
+        if self.stalled >= self.params["patience"]:
+            reason = (f"no progress possible: {count} bricks left after "
+                      f"{self.stalled} rounds without fewer bricks")
+            self.write("stop_reason", reason)
+            return self.fail(reason)
+        return Status.SUCCESS
