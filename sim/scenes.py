@@ -425,6 +425,10 @@ def _pile(base_bricks: list[BrickSpec], size: str, color: str, box: tuple[float,
             bl, bw = half_extents(base)
             if yaw_mode == "aligned":
                 yaw = base.yaw + float(rng.integers(0, 2)) * math.pi / 2.0
+            elif size != base.size or rng.random() < 0.6:
+                # a long brick on a short one needs the neighbours' support: stay near aligned
+                yaw = base.yaw + float(rng.integers(0, 2)) * math.pi / 2.0 + float(
+                    rng.normal(0.0, math.radians(12.0)))
             else:
                 yaw = float(rng.uniform(0.0, math.pi))
             lx, ly = rng.uniform(-0.5, 0.5) * bl, rng.uniform(-0.5, 0.5) * bw
@@ -500,12 +504,15 @@ def generate_scene(n_bricks: int = 18, density: float = 526.3, piled: int = 2, s
     box = _box(n_bricks, density, rng)
     brick_sizes = _assign(size_names, n_bricks, rng, size_weights)
     brick_colors = _assign(color_names, n_bricks, rng)
-    for extra in range(n_bricks - 1 - piled):
-        for attempt in range(4):
-            sub = np.random.default_rng([seed, extra, attempt])
-            scene = _try_scene(box, brick_sizes, brick_colors, piled + extra, sub, yaw)
-            if scene is not None:
-                return scene
+    for round_ in range(3):
+        if round_:  # another box shape (same area) when this one never worked out
+            box = _box(n_bricks, density, np.random.default_rng([seed, 1000 + round_]))
+        for extra in range(n_bricks - 1 - piled):
+            for attempt in range(3):
+                sub = np.random.default_rng([seed, round_, extra, attempt])
+                scene = _try_scene(box, brick_sizes, brick_colors, piled + extra, sub, yaw)
+                if scene is not None:
+                    return scene
     raise ValueError(f"could not place {n_bricks} bricks at {density} bricks/m²")
 
 

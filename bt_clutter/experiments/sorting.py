@@ -1,0 +1,404 @@
+"""Chapter 2 experiment: naive vs manipulation-aided sorting over clutter densities.
+
+The thesis (section 2.6, Table 2.1, Figs. 2.16-2.18) sorts 18 Duplo bricks at
+three occupancy densities (276.5, 526.3, 857.1 bricks/m²), 5 trials per
+approach and scene, and compares failures, correctly sorted bricks and
+manipulations with paired t-tests. This module does the same in simulation:
+
+* one scene per (density, trial), generated once from a seed derived from the
+  base seed, and run by *every* approach (so the t-tests are paired);
+  piling grows with density (:func:`piled_for`);
+* runs go through ``bt_clutter.runner.run_tree`` (injectable as ``run`` for
+  tests), in parallel over ``workers`` processes;
+* ``out_dir`` gets ``runs.csv`` (one row per run), ``summary.csv`` and
+  ``summary.md`` (Table 2.1 layout plus t-tests), ``ttests.csv``, one scene file
+  per generated scene under ``scenes/`` and PNG figures like Fig. 2.16/2.18.
+
+    bt-clutter experiment sorting --trials 5 --workers 4 --out out/sorting
+
+Python: ``run_experiment(trials=2, densities=(526.3,))`` returns a :class:`Result`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.experiments import stats
+from bt_clutter.experiments.progress import Progress
+
+DEFAULT_TREES: dict[str, str] = {"naive": "trees/naive_sort.yaml",
+                                 "manipulation": "trees/sort.yaml"}
+DENSITIES = (276.5, 526.3, 857.1)
+
+# Keys of the run summary's "metrics" dict (bt_clutter.runner).
+METRICS = ("objects", "sorted_correctly", "empty_grasps", "double_grasps", "lost_objects",
+           "failures", "manipulations", "pickup_attempts", "spreads", "tumbles", "sim_time_s",
+           "wall_time_s", "occupancy_density")
+# Per-run ratios the thesis reports (Fig. 2.16, 2.18, section 2.6 text).
+DERIVED = ("pct_sorted", "pct_failures", "pickups_per_object", "manipulations_per_sorted",
+           "spreads_per_object", "tumbles_per_object")
+TESTED = ("failures", "sorted_correctly", "manipulations")
+
+# Table 2.1 columns: (row key, header, decimals)
+TABLE_COLUMNS = (
+    ("empty_grasps", "Empty grasps", 1),
+    ("double_grasps", "Double grasps", 1),
+    ("lost_objects", "Lost objects", 1),
+    ("failures", "Failures", 1),
+    ("sorted_correctly", "Sorted correctly", 1),
+    ("pct_sorted", "% sorted", 1),
+    ("manipulations", "Manipulations", 1),
+    ("manipulations_per_sorted", "Manipulations / sorted brick", 2),
+    ("pickups_per_object", "Pickups / object", 2),
+    ("spreads", "Spreads", 1),
+    ("tumbles", "Tumbles", 1),
+    ("sim_time_s", "Sim time (s)", 0),
+)
+# Figures: (row key, title, y label)
+FIGURES = (
+    ("pct_failures", "Failures (% of objects)", "%"),
+    ("pct_sorted", "Successfully sorted (% of objects)", "%"),
+    ("pickups_per_object", "Pickup attempts per object (ideal = 1)", "attempts / object"),
+    ("sim_time_s", "Time taken (simulated)", "s"),
+    ("manipulations_per_sorted", "Manipulations per sorted brick", "manipulations / brick"),
+    ("spreads_per_object", "Spreads per object", "spreads / object"),
+    ("tumbles_per_object", "Tumbles per object", "tumbles / object"),
+)
+
+RunFn = Callable[..., dict[str, Any]]
+
+
+def default_run(tree_path: str, **kwargs: Any) -> dict[str, Any]:
+    """``bt_clutter.runner.run_tree``, imported when first used (picklable)."""
+    from bt_clutter.runner import run_tree
+
+    return run_tree(tree_path, **kwargs)
+
+
+def piled_for(density: float) -> int:
+    """Bricks asked to be piled at ``density``: none in sparse scenes, more as it grows
+    (the generator piles more by itself when the table area cannot hold the rest)."""
+    if density < 400.0:
+        return 0
+    if density < 700.0:
+        return 2
+    return 4
+
+
+def scene_seed(base_seed: int, density_index: int, trial: int) -> int:
+    """Seed of the scene for one (density, trial), derived from the base seed."""
+    return int(np.random.SeedSequence([base_seed, density_index, trial]).generate_state(1)[0])
+
+
+@dataclass(frozen=True)
+class Job:
+    """One run: an approach's tree on one scene."""
+
+    approach: str
+    tree: str
+    density: float
+    trial: int
+    seed: int
+    bricks: tuple[Any, ...]
+    scene_file: str
+    params: dict[str, Any]
+    max_ticks: int | None
+
+
+@dataclass
+class Result:
+    """What :func:`run_experiment` produced (rows also written to ``out_dir``)."""
+
+    runs: list[dict[str, Any]]
+    summary: list[dict[str, Any]]
+    ttests: list[dict[str, Any]]
+    markdown: str
+    files: dict[str, Path] = field(default_factory=dict)
+
+
+def _ratio(num: Any, den: Any, scale: float = 1.0) -> float:
+    try:
+        n, d = float(num), float(den)
+    except (TypeError, ValueError):
+        return math.nan
+    return scale * n / d if d > 0 else math.nan
+
+
+def derive(row: dict[str, Any]) -> dict[str, Any]:
+    """Add the :data:`DERIVED` ratios to a run row (NaN when undefined)."""
+    row["pct_sorted"] = _ratio(row.get("sorted_correctly"), row.get("objects"), 100.0)
+    row["pct_failures"] = _ratio(row.get("failures"), row.get("objects"), 100.0)
+    row["pickups_per_object"] = _ratio(row.get("pickup_attempts"), row.get("objects"))
+    row["manipulations_per_sorted"] = _ratio(row.get("manipulations"), row.get("sorted_correctly"))
+    row["spreads_per_object"] = _ratio(row.get("spreads"), row.get("objects"))
+    row["tumbles_per_object"] = _ratio(row.get("tumbles"), row.get("objects"))
+    return row
+
+
+def run_job(job: Job, run: RunFn) -> dict[str, Any]:
+    """Run one job and flatten its summary into a row; errors become a row too."""
+    row: dict[str, Any] = {"density": job.density, "trial": job.trial, "approach": job.approach,
+                           "tree": job.tree, "seed": job.seed, "scene": job.scene_file}
+    start = time.perf_counter()
+    try:
+        summary = run(job.tree, scene=list(job.bricks), seed=job.seed, params=dict(job.params),
+                      max_ticks=job.max_ticks)
+    except Exception as exc:  # one broken run must not lose the others
+        row.update(status="error", error=f"{type(exc).__name__}: {exc}"[:300])
+        row["wall_time_s"] = time.perf_counter() - start
+        return derive(row)
+    row["status"] = summary.get("status")
+    row["ticks"] = summary.get("ticks")
+    metrics = summary.get("metrics") or {}
+    for key in METRICS:
+        row[key] = metrics.get(key)
+    if row.get("wall_time_s") is None:
+        row["wall_time_s"] = time.perf_counter() - start
+    row["error"] = ""
+    return derive(row)
+
+
+def _make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int, trials: int,
+               seed: int, sort_by: str, max_ticks: int | None,
+               scene_dir: Path) -> tuple[list[Job], list[dict[str, Any]]]:
+    from sim import scenes
+    from sim.scene_file import Scene, scene_to_yaml
+
+    jobs: list[Job] = []
+    scene_rows: list[dict[str, Any]] = []
+    scene_dir.mkdir(parents=True, exist_ok=True)
+    for di, density in enumerate(densities):
+        for trial in range(trials):
+            s = scene_seed(seed, di, trial)
+            bricks = scenes.generate_scene(n_bricks=n_bricks, density=density,
+                                           piled=min(piled_for(density), n_bricks - 2), seed=s)
+            name = f"d{density:g}-t{trial}"
+            path = scene_dir / f"{name}.yaml"
+            path.write_text(
+                f"# generate_scene(n_bricks={n_bricks}, density={density}, "
+                f"piled={piled_for(density)}, seed={s})\n"
+                + scene_to_yaml(Scene(bricks, sort_by=sort_by, name=name)), encoding="utf-8")
+            scene_rows.append({"density": density, "trial": trial, "seed": s,
+                               "scene_density": scenes.occupancy_density(bricks),
+                               "piled": scenes.piled_count(bricks)})
+            for approach, tree in trees.items():
+                jobs.append(Job(approach, tree, density, trial, s, tuple(bricks), str(path),
+                                {"sort_by": sort_by}, max_ticks))
+    return jobs, scene_rows
+
+
+def _run_all(jobs: Sequence[Job], run: RunFn, workers: int,
+             progress: Progress) -> list[dict[str, Any]]:
+    rows: list[dict[str, Any] | None] = [None] * len(jobs)
+    if workers <= 1:
+        for i, job in enumerate(jobs):
+            rows[i] = run_job(job, run)
+            progress.update(note=f"{job.approach} d={job.density:g} t={job.trial}")
+    else:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(run_job, job, run): i for i, job in enumerate(jobs)}
+            for fut in as_completed(futures):
+                i = futures[fut]
+                rows[i] = fut.result()
+                progress.update(note=f"{jobs[i].approach} d={jobs[i].density:g} t={jobs[i].trial}")
+    return [r for r in rows if r is not None]
+
+
+def _markdown(summary: list[dict[str, Any]], ttests: list[dict[str, Any]],
+              approaches: Sequence[str], header: str, n_bricks: int) -> str:
+    heads = ["Density (bricks/m²)", "Approach", "Runs"] + [
+        f"{h} (of {n_bricks})" if k == "sorted_correctly" else h for k, h, _ in TABLE_COLUMNS]
+    body = []
+    for g in summary:
+        runs = f"{g['n_ok']}" + (f" ({g['n_errors']} failed)" if g["n_errors"] else "")
+        body.append([f"{g['density']:g}", g["approach"], runs] + [
+            stats.fmt_mean_std(g[f"{k}_mean"], g[f"{k}_std"], d) for k, _, d in TABLE_COLUMNS])
+    parts = [header, "", "## Results (mean ± std over trials)", "",
+             stats.markdown_table(heads, body, ["r", "l", "r"] + ["r"] * len(TABLE_COLUMNS))]
+    if len(approaches) >= 2 and ttests:
+        a, b = approaches[0], approaches[1]
+        theads = ["Density (bricks/m²)", "Metric", f"mean {a}", f"mean {b}", "pairs", "t", "p"]
+        tbody = [[f"{t['density']:g}", t["metric"], stats.fmt_number(t[f"mean_{a}"]),
+                  stats.fmt_number(t[f"mean_{b}"]), t["n"], stats.fmt_number(t["t"], 3),
+                  stats.fmt_p(t["p"])] for t in ttests]
+        parts += ["", f"## Paired t-tests ({a} vs {b}, paired by scene)", "",
+                  stats.markdown_table(theads, tbody, ["r", "l", "r", "r", "r", "r", "r"]),
+                  "", "n/a: undefined (the paired differences have zero variance, or fewer "
+                      "than 2 pairs)."]
+    return "\n".join(parts) + "\n"
+
+
+def _figures(summary: list[dict[str, Any]], approaches: Sequence[str], densities: Sequence[float],
+             out_dir: Path) -> dict[str, Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    files: dict[str, Path] = {}
+    by = {(g["density"], g["approach"]): g for g in summary}
+    x = np.arange(len(densities))
+    width = 0.8 / max(1, len(approaches))
+
+    def draw(ax: Any, key: str, title: str, ylabel: str) -> None:
+        for k, approach in enumerate(approaches):
+            means = [by.get((d, approach), {}).get(f"{key}_mean", math.nan) for d in densities]
+            stds = [by.get((d, approach), {}).get(f"{key}_std", math.nan) for d in densities]
+            means = [0.0 if not math.isfinite(m) else m for m in means]
+            stds = [0.0 if not math.isfinite(s) else s for s in stds]
+            ax.bar(x + (k - (len(approaches) - 1) / 2) * width, means, width, yerr=stds,
+                   capsize=3, label=approach)
+        ax.set_xticks(x, [f"{d:g}" for d in densities])
+        ax.set_xlabel("occupancy density (bricks/m²)")
+        ax.set_ylabel(ylabel)
+        ax.set_title(title)
+        ax.legend()
+
+    for key, title, ylabel in FIGURES:
+        fig, ax = plt.subplots(figsize=(5, 3.6))
+        draw(ax, key, title, ylabel)
+        fig.tight_layout()
+        path = out_dir / f"fig_{key}.png"
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        files[f"fig_{key}"] = path
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    for ax, (key, title, ylabel) in zip(axes.ravel(), FIGURES[:4], strict=True):
+        draw(ax, key, title, ylabel)
+    fig.suptitle("Naive vs manipulation-aided sorting (cf. thesis Fig. 2.16)")
+    fig.tight_layout()
+    path = out_dir / "figures.png"
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    files["figures"] = path
+    return files
+
+
+def run_experiment(trees: Mapping[str, str] | None = None,
+                   densities: Sequence[float] = DENSITIES, n_bricks: int = 18, trials: int = 5,
+                   seed: int = 0, workers: int = 1, out_dir: str | Path = "out/sorting",
+                   sort_by: str = "color", run: RunFn = default_run,
+                   max_ticks: int | None = None, progress: Progress | None = None,
+                   figures: bool = True) -> Result:
+    """Run every approach in ``trees`` on ``trials`` scenes per density; write the
+    tables and figures to ``out_dir`` and return them. ``run`` is called as
+    ``run(tree_path, scene=bricks, seed=s, params={"sort_by": ...}, max_ticks=...)``
+    and must return a run summary (``status``, ``ticks``, ``metrics``); with
+    ``workers > 1`` it must be picklable (a module-level function)."""
+    trees = dict(DEFAULT_TREES if trees is None else trees)
+    if not trees:
+        raise ValueError("no trees to compare")
+    if trials < 1:
+        raise ValueError("trials must be at least 1")
+    densities = [float(d) for d in densities]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs, scene_rows = _make_jobs(trees, densities, n_bricks, trials, seed, sort_by, max_ticks,
+                                  out / "scenes")
+    bar = progress or Progress(len(jobs), "sorting runs")
+    with bar:
+        rows = _run_all(jobs, run, workers, bar)
+    extra = {(s["density"], s["trial"]): s for s in scene_rows}
+    for r in rows:
+        s = extra[(r["density"], r["trial"])]
+        r["scene_density"] = s["scene_density"]
+        r["piled"] = s["piled"]
+    approaches = list(trees)
+    ok = [r for r in rows if r.get("status") != "error"]
+    metrics = list(METRICS) + list(DERIVED)
+    summary = []
+    for d in densities:
+        for a in approaches:
+            group = [r for r in ok if r["density"] == d and r["approach"] == a]
+            g = stats.group_summary(group, ["density", "approach"], metrics)
+            entry = g[0] if g else {"density": d, "approach": a, "n": 0, **{
+                f"{m}_{s}": math.nan for m in metrics for s in ("mean", "std")}}
+            entry["n_ok"] = entry.pop("n")
+            entry["n_errors"] = sum(1 for r in rows if r["density"] == d and r["approach"] == a
+                                    and r.get("status") == "error")
+            summary.append(entry)
+    ttests: list[dict[str, Any]] = []
+    if len(approaches) >= 2:
+        ttests = stats.paired_tests(ok, group="density", approach="approach", pair="trial",
+                                    a=approaches[0], b=approaches[1], metrics=TESTED)
+    header = (f"# Sorting in clutter: {' vs '.join(approaches)}\n\n"
+              f"{n_bricks} bricks, {trials} trials per density, base seed {seed}, sort by "
+              f"{sort_by}; trees: " + ", ".join(f"{a} = `{t}`" for a, t in trees.items()) + ".")
+    md = _markdown(summary, ttests, approaches, header, n_bricks)
+    files = {
+        "runs": stats.write_csv(out / "runs.csv", rows),
+        "summary": stats.write_csv(out / "summary.csv", summary),
+        "ttests": stats.write_csv(out / "ttests.csv", ttests,
+                                  fieldnames=None if ttests else ["density", "metric"]),
+    }
+    (out / "summary.md").write_text(md, encoding="utf-8")
+    files["summary_md"] = out / "summary.md"
+    if figures:
+        files.update(_figures(summary, approaches, densities, out))
+    return Result(rows, summary, ttests, md, files)
+
+
+# --------------------------------------------------------------------------- CLI
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Options of ``bt-clutter experiment sorting``."""
+    parser.add_argument("--densities", type=float, nargs="+", default=list(DENSITIES),
+                        metavar="D", help="occupancy densities in bricks/m² "
+                                          "(default: the thesis' 276.5 526.3 857.1)")
+    parser.add_argument("--trials", type=int, default=5, help="scenes per density (default 5)")
+    parser.add_argument("--bricks", type=int, default=18, help="bricks per scene (default 18)")
+    parser.add_argument("--seed", type=int, default=0, help="base seed of the scenes (default 0)")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="parallel processes (default 1)")
+    parser.add_argument("--out", default="out/sorting", help="output directory")
+    parser.add_argument("--sort-by", choices=("color", "size"), default="color",
+                        help="sort into bins by colour or size (default color)")
+    parser.add_argument("--naive", default=DEFAULT_TREES["naive"], metavar="TREE",
+                        help=f"tree of the naive approach (default {DEFAULT_TREES['naive']})")
+    parser.add_argument("--manipulation", default=DEFAULT_TREES["manipulation"], metavar="TREE",
+                        help="tree of the manipulation-aided approach "
+                             f"(default {DEFAULT_TREES['manipulation']})")
+    parser.add_argument("--max-ticks", type=int, default=None,
+                        help="tick limit per run (default: the runner's)")
+
+
+def main(args: argparse.Namespace) -> int:
+    """Run the experiment from parsed options; print the Markdown summary."""
+    if args.trials < 1 or args.bricks < 2 or args.workers < 1:
+        print("error: --trials and --workers must be at least 1, --bricks at least 2",
+              file=sys.stderr)
+        return 2
+    try:
+        result = run_experiment(trees={"naive": args.naive, "manipulation": args.manipulation},
+                                densities=args.densities, n_bricks=args.bricks,
+                                trials=args.trials, seed=args.seed, workers=args.workers,
+                                out_dir=args.out, sort_by=args.sort_by,
+                                max_ticks=args.max_ticks)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(result.markdown)
+    print(f"wrote {', '.join(str(p) for p in result.files.values())}", file=sys.stderr)
+    errors = sum(1 for r in result.runs if r.get("status") == "error")
+    if errors:
+        print(f"{errors} of {len(result.runs)} runs raised errors (see runs.csv)",
+              file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    p = argparse.ArgumentParser(prog="bt-clutter experiment sorting")
+    add_arguments(p)
+    raise SystemExit(main(p.parse_args()))
