@@ -1,0 +1,106 @@
+"""Node types of exploration in clutter (thesis chapter 3, Algorithm 1) on grid beliefs.
+
+* ``plan_exploration`` — one planning step at the blackboard ``horizon``:
+  writes ``plan`` (a list of moves ``[[r, c], [r, c]]``) and ``plan_gain``.
+  It FAILS with ``no valid moves`` (and writes ``stop_reason``) when no plan
+  with gain exists at any horizon, or — fixed-horizon baseline — with
+  ``no information gain`` when its horizon finds none. An adaptive plan with
+  zero gain SUCCEEDS with ``plan_gain: 0`` so the tree's selector can raise
+  the horizon (``trees/explore.yaml``) — the adaptive loop is a tree branch.
+* ``explored`` — SUCCESS when every cell is known (``stop_when: explored``)
+  or the target has been seen (``stop_when: target``, object search).
+
+The search itself is :mod:`bt_clutter.planners.exploration`, the same code
+:func:`bt_clutter.experiments.exploration.explore_episode` runs directly.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from bt_clutter.nodes.base import Node
+from bt_clutter.params import Param
+from bt_clutter.planners.exploration import GAIN_MODELS, PLANNERS, plan, valid_moves
+from bt_clutter.registry import register_node
+
+
+@register_node(
+    "plan_exploration",
+    params={
+        "planner": Param(str, "adaptive", "adaptive (Algorithm 1), fixed or random",
+                         choices=PLANNERS),
+        "gain_model": Param(str, "optimistic", "line of sight through unknown cells when "
+                            "simulating a plan", choices=GAIN_MODELS),
+        "max_horizon": Param(int, 0, "longest horizon worth trying (0: rows x cols)"),
+    },
+    reads=("belief", "horizon"),
+    writes=("plan", "plan_gain", "plan_horizon", "stop_reason"),
+    doc="Plan the move sequence of length `horizon` that reveals the most unknown cells.",
+)
+class PlanExploration(Node):
+    def update(self) -> Status:
+        belief = self.read("belief", None)
+        if belief is None or not callable(getattr(belief, "knowledge", None)):
+            return self.fail("no grid belief (observe with pipeline: grid first)")
+        horizon = int(self.read("horizon", 1))
+        k = belief.knowledge()
+        planner = self.params.get("planner", "adaptive")
+        max_h = int(self.params.get("max_horizon", 0)) or None
+        result = plan(planner, k, horizon, self.ctx.rng, self.params.get("gain_model", "optimistic"),
+                      max_h)
+        moves = [[list(src), list(dst)] for src, dst in result.moves]
+        self.write("plan", moves)
+        self.write("plan_gain", result.gain)
+        self.write("plan_horizon", horizon)
+        self._log(moves, result.gain, horizon)
+        if result.exhausted or (planner == "fixed" and result.gain == 0):
+            reason = ("no information gain" if planner == "fixed" and valid_moves(k)
+                      else "no valid moves")
+            self.write("stop_reason", reason)
+            return self.fail(reason)
+        self.write("stop_reason", None)
+        return Status.SUCCESS
+
+    def _log(self, moves: list[list[list[int]]], gain: int, horizon: int) -> None:
+        recorder = self.ctx.recorder
+        if not recorder.enabled:
+            return
+        text = " ; ".join(f"{s} -> {d}" for s, d in moves) or "(no move)"
+        recorder.text("world/plan/text", f"H={horizon} gain={gain}: {text}")
+        recorder.scalar("metrics/plan_gain", gain)
+        recorder.scalar("metrics/horizon", horizon)
+        if moves:
+            import numpy as np
+
+            strips = [np.array([[s[1], s[0], 1.2], [d[1], d[0], 1.2]], dtype=float)
+                      for s, d in moves]
+            recorder.strips("world/plan/moves", strips)
+        else:
+            recorder.clear("world/plan/moves")
+
+
+@register_node(
+    "explored",
+    params={
+        "stop_when": Param(str, "explored", "explored: every cell known; target: target seen",
+                           choices=("explored", "target")),
+        "target": Param(str, "target", "label of the searched object (stop_when: target)"),
+    },
+    reads=("belief",),
+    doc="SUCCESS when the grid belief has no unknown cell (or the target has been seen).",
+)
+class Explored(Node):
+    def update(self) -> Status:
+        belief: Any = self.read("belief", None)
+        if belief is None:
+            return self.fail("nothing observed yet")
+        if self.params.get("stop_when", "explored") == "target":
+            label = self.params.get("target", "target")
+            if belief.find(label) is not None:
+                return Status.SUCCESS
+            return self.fail(f"{label!r} not seen yet")
+        if belief.explored:
+            return Status.SUCCESS
+        return self.fail(f"{belief.unknown_count} unknown cells")

@@ -1,0 +1,60 @@
+tree: explore
+doc: |
+  Adaptive-horizon exploration in clutter (thesis chapter 3, Algorithm 1) on a
+  grid world seen from the front. Each iteration observes, plans the move
+  sequence that reveals the most unknown cells at horizon $h0, raises the
+  horizon while no plan has gain (a selector branch, Algorithm 1 lines 12-14),
+  executes the moves through the `relocate` slot observing after each one, and
+  falls back to $h0. Ends with SUCCESS when every cell is known (or, with
+  stop_when: target, when the target object has been seen) and with FAILURE
+  "no valid moves" when no move sequence can reveal anything.
+  Baselines: planner: fixed (with h0: 1) never raises the horizon;
+  planner: random executes random valid sequences of h0 moves.
+world: {type: grid, rows: 3, cols: 4, objects: 6, target: true}   # target: labels one object (used by stop_when: target)
+primitives:
+  relocate: grid.relocate
+params:
+  h0: 2                 # starting horizon H0
+  planner: adaptive     # adaptive | fixed | random
+  stop_when: explored   # explored | target (object search)
+  max_horizon: 12       # longest horizon tried before "no valid moves"
+  max_iterations: 200
+blackboard: {horizon: $h0, plan_gain: 0}
+root:
+  repeat_until:
+    name: explore until done
+    max: $max_iterations
+    condition: {explored: {stop_when: $stop_when}}
+    child:
+      sequence:
+        name: one iteration
+        memory: true
+        children:
+          - observe: {pipeline: grid}
+          - set: {name: fall back to H0, key: horizon, value: $h0}
+          - set: {key: plan_gain, value: 0}
+          - repeat_until:
+              name: plan with gain
+              max: $max_horizon
+              condition: {condition: {key: plan_gain, op: ">", value: 0}}
+              child:
+                sequence:
+                  memory: true
+                  children:
+                    - plan_exploration: {planner: $planner, max_horizon: $max_horizon}
+                    - selector:
+                        name: gain or longer horizon
+                        memory: true
+                        children:
+                          - condition: {key: plan_gain, op: ">", value: 0}
+                          - increment: {name: increase horizon, key: horizon, max: $max_horizon}
+          - for_each:
+              name: execute the plan
+              items: plan
+              as: move
+              child:
+                sequence:
+                  memory: true
+                  children:
+                    - primitive: {slot: relocate, target: move}
+                    - observe: {pipeline: grid}
