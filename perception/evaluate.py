@@ -227,12 +227,13 @@ def score_scene(scene: StandaloneScene, params: Mapping[str, Any] | None = None)
 
 
 def default_scenes(seed: int = 0) -> list[list[BrickSpec]]:
-    """The evaluation set: the thesis' three densities (section 2.6) x 3 seeds, 12-18 bricks."""
+    """The evaluation set, 3 seeds each: a sparse scene (8 bricks, 120 /m², mostly isolated
+    bricks) and the thesis' three densities (section 2.6: 276.5, 526.3, 857.1 /m²)."""
     from sim.scenes import generate_scene  # noqa: PLC0415 - sim is optional for pure users
 
     scenes = []
     for rep in range(3):
-        for n, density, piled in [(12, 276.5, 0), (18, 526.3, 2), (18, 857.1, 4)]:
+        for n, density, piled in [(8, 120.0, 0), (12, 276.5, 0), (18, 526.3, 2), (18, 857.1, 4)]:
             for attempt in range(5):  # a packing may fail for a seed: try the next one
                 try:
                     scenes.append(
@@ -323,17 +324,28 @@ def benchmark(
     repeats: int = 20,
     params: Mapping[str, Any] | None = None,
 ) -> dict[str, float]:
-    """Milliseconds per stage of one perception update (render included), mean of ``repeats``."""
+    """Milliseconds per stage of one perception update (render included).
+
+    Stages are means over ``repeats``; ``total`` is the mean, ``total_min``
+    and ``total_median`` the best and median run. Default scene: 18 bricks at
+    526.3 /m² with 2 piled (the thesis' middle density).
+    """
     if bricks is None:
-        bricks = default_scenes()[1]
-    totals: dict[str, float] = {}
+        bricks = default_scenes()[2]
+    runs: list[dict[str, float]] = []
     with StandaloneScene(bricks) as scene:
         run_pipeline(scene.render(), params)  # warm-up (imports, allocations)
         for _ in range(repeats):
             t0 = time.perf_counter()
             frame = scene.render()
-            totals["render"] = totals.get("render", 0.0) + (time.perf_counter() - t0) * 1000.0
-            run_pipeline(frame, params, timings=totals)
-    out = {k: v / repeats for k, v in totals.items()}
-    out["total"] = sum(out.values())
+            stages = {"render": (time.perf_counter() - t0) * 1000.0}
+            run_pipeline(frame, params, timings=stages)
+            runs.append(stages)
+    out = {k: float(np.mean([r.get(k, 0.0) for r in runs])) for k in runs[0]}
+    totals = [sum(r.values()) for r in runs]
+    out["total"] = float(np.mean(totals))
+    # On a shared machine the mean includes other processes' load; the best
+    # run is closer to what one free core does.
+    out["total_min"] = float(np.min(totals))
+    out["total_median"] = float(np.median(totals))
     return out

@@ -79,31 +79,53 @@ def min_distance(a: np.ndarray, tree_b: cKDTree, bound: float = np.inf) -> float
 
 
 def regions_by_gap(
-    points: np.ndarray, gap: float = 0.02, link: float = 0.006, min_points: int = 10
+    points: np.ndarray,
+    gap: float = 0.02,
+    link: float = 0.006,
+    min_points: int = 10,
+    z_scale: float = 0.5,
 ) -> np.ndarray:
-    """Region label per point: components at distance ``gap``; regions under ``min_points`` -> -1."""
+    """Region label per point: components at distance ``gap``; regions under ``min_points`` -> -1.
+
+    Blobs link points closer than ``link`` in ``(x, y, z_scale * z)`` (side
+    faces are sampled sparsely in z); any such link is a true distance below
+    ``link / z_scale``, which must not exceed ``gap`` so blobs stay inside
+    regions. Blob pairs are tested exactly (closest points) only when their
+    bounding boxes come within ``gap`` and they are not already joined.
+    """
     n = len(points)
     if n == 0:
         return np.zeros(0, dtype=np.int64)
-    link = min(link, gap)
-    blobs = radius_components(points, link)
+    z_scale = max(z_scale, link / gap)
+    blobs = radius_components(points * np.array([1.0, 1.0, z_scale]), link)
     k = int(blobs.max()) + 1
-    lo = np.full((k, 3), np.inf)
-    hi = np.full((k, 3), -np.inf)
-    np.minimum.at(lo, blobs, points)
-    np.maximum.at(hi, blobs, points)
-    members = [np.flatnonzero(blobs == i) for i in range(k)]
+    order = np.argsort(blobs, kind="stable")
+    starts = np.searchsorted(blobs[order], np.arange(k + 1))
+    members = [order[starts[i] : starts[i + 1]] for i in range(k)]
+    lo = np.array([points[m].min(axis=0) for m in members])
+    hi = np.array([points[m].max(axis=0) for m in members])
+    parent = list(range(k))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
     trees: dict[int, cKDTree] = {}
-    pairs = []
     for i in range(k):
-        # Candidate blobs: bounding boxes closer than gap (cheap test before the exact one).
         sep = np.maximum(lo[i + 1 :] - hi[i], lo[i] - hi[i + 1 :])
         close = np.flatnonzero(np.linalg.norm(np.maximum(sep, 0.0), axis=1) < gap) + i + 1
-        for j in close:
-            if j not in trees:
-                trees[j] = cKDTree(points[members[j]])
-            if min_distance(points[members[i]], trees[j], bound=gap) < gap:
-                pairs.append((i, j))
-    merged = _components(k, np.asarray(pairs, dtype=np.int64).reshape(-1, 2))
-    labels = _relabel_in_order(merged[blobs])
+        for j in close.tolist():
+            ri, rj = find(i), find(j)
+            if ri == rj:
+                continue
+            # Query the smaller blob against the larger one's tree.
+            a, b = (i, j) if len(members[i]) <= len(members[j]) else (j, i)
+            if b not in trees:
+                trees[b] = cKDTree(points[members[b]])
+            if min_distance(points[members[a]], trees[b], bound=gap) < gap:
+                parent[max(ri, rj)] = min(ri, rj)
+    roots = np.array([find(i) for i in range(k)])
+    labels = _relabel_in_order(roots[blobs])
     return drop_small(labels, min_points)

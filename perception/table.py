@@ -57,8 +57,9 @@ def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: in
 def refine_plane(points: np.ndarray) -> np.ndarray:
     """Least-squares plane ``(a, b, c, d)`` through ``points`` (smallest principal axis)."""
     center = points.mean(axis=0)
-    _, _, vt = np.linalg.svd(points - center, full_matrices=False)
-    normal = vt[2]
+    d = points - center
+    _, vecs = np.linalg.eigh(d.T @ d)
+    normal = vecs[:, 0]
     return np.array([*normal, -float(normal @ center)])
 
 
@@ -66,9 +67,9 @@ def fit_table_plane(
     points: np.ndarray,
     *,
     distance_threshold: float = 0.003,
-    iterations: int = 200,
+    iterations: int = 100,
     seed: int = 0,
-    max_points: int = 4000,
+    max_points: int = 2000,
     solver: str = "numpy",
 ) -> tuple[np.ndarray, np.ndarray]:
     """Largest plane of ``points``: ``(a, b, c, d)`` with unit normal pointing up, and its inliers.

@@ -17,7 +17,7 @@ milliseconds of each stage for :func:`perception.evaluate.benchmark`.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -49,7 +49,7 @@ PARAMS: dict[str, Param] = {
     "roi_min": Param(list, ROI_MIN, "pass-through box, low corner [x, y, z] (the table volume)"),
     "roi_max": Param(list, ROI_MAX, "pass-through box, high corner [x, y, z]"),
     "plane_threshold": Param(float, 0.003, "RANSAC inlier distance to the table plane, m"),
-    "plane_iterations": Param(int, 200, "RANSAC iterations"),
+    "plane_iterations": Param(int, 100, "RANSAC iterations"),
     "seed": Param(int, 0, "seed of the plane RANSAC"),
     "plane_solver": Param(str, "numpy", "RANSAC implementation", choices=("numpy", "open3d")),
     "object_margin": Param(float, 0.004, "object points lie this far above the table plane, m"),
@@ -127,7 +127,11 @@ def run_pipeline(
         return _empty(frame, table_z)
 
     region_of = regions_by_gap(
-        points, gap=prm["region_gap"], link=prm["link_radius"], min_points=prm["min_region_points"]
+        points,
+        gap=prm["region_gap"],
+        link=prm["link_radius"],
+        min_points=prm["min_region_points"],
+        z_scale=prm["brick_z_scale"],
     )
     st.mark("regions")
 
@@ -198,14 +202,31 @@ def run_pipeline(
     )
 
 
+def _as_frame(observation: Any) -> CameraFrame:
+    """The head-camera frame of an observation: a CameraFrame, or something holding one."""
+    if isinstance(observation, CameraFrame):
+        return observation
+    for key in ("frame", "head", "camera"):
+        value = getattr(observation, key, None)
+        if value is None and isinstance(observation, Mapping):
+            value = observation.get(key)
+        if isinstance(value, CameraFrame):
+            return value
+    raise TypeError(
+        f"tabletop perception needs a CameraFrame (or an observation with .frame), "
+        f"got {type(observation).__name__}"
+    )
+
+
 @register_perception("tabletop", params=PARAMS)
-def perceive(frame: CameraFrame, previous: TableBelief | None = None, **params: Any) -> TableBelief:
+def perceive(
+    frame: CameraFrame | Any, previous: TableBelief | None = None, **params: Any
+) -> TableBelief:
     """Tabletop belief from one head-camera frame: table plane, regions with states, bricks.
 
-    ``previous`` is accepted for the pipeline contract; each belief is built
-    from the current frame alone (ids are per belief, not tracked).
+    ``frame`` is a :class:`CameraFrame` or an observation carrying one (as
+    ``.frame``/``["frame"]``). ``previous`` is accepted for the pipeline
+    contract; each belief is built from the current frame alone (ids are per
+    belief, not tracked).
     """
-    return run_pipeline(frame, params)
-
-
-PerceiveFn = Callable[..., TableBelief]
+    return run_pipeline(_as_frame(frame), params)

@@ -1,0 +1,51 @@
+"""Evaluation against ground truth and the timing benchmark, on tiny scene sets."""
+
+from __future__ import annotations
+
+from perception.evaluate import benchmark, evaluate, format_report
+from perception.palette import BRICK_SIZES
+from sim.layout import BrickSpec
+
+H = BRICK_SIZES["2x2"][2]
+
+
+def _spec(size, color, x, y, level=0):
+    return BrickSpec(size=size, color=color, x=x, y=y, z=H / 2 + level * H)
+
+
+SPARSE = [_spec("2x2", "red", 0.42, -0.1), _spec("2x4", "blue", 0.58, 0.1)]
+CLUTTER = [
+    _spec("2x2", "red", 0.5, -0.0164),
+    _spec("2x2", "green", 0.5, 0.0164),
+    _spec("2x2", "yellow", 0.5, 0.0, level=1),
+]
+
+
+def test_evaluate_scores_regions_and_bricks():
+    result = evaluate([SPARSE, CLUTTER], settle_steps=60)
+    assert result["scenes"] == 2
+    sparse, clutter = result["per_scene"]
+    assert sparse["true_regions"] == 2 and sparse["region_states"] == [
+        ("uncluttered", "uncluttered"),
+        ("uncluttered", "uncluttered"),
+    ]
+    assert clutter["true_regions"] == 1 and clutter["region_states"] == [("piled", "piled")]
+    assert result["region_state_accuracy"] == 1.0
+    assert result["brick_count_mean_abs_error"] == 0.0
+    assert result["color_accuracy"] == 1.0 and result["size_accuracy"] == 1.0
+    report = format_report(result)
+    assert "region state accuracy: 100.0%" in report and "piled -> piled: 1" in report
+
+
+def test_wrong_parameters_show_in_the_score():
+    # A pile threshold above two layers hides the pile: the evaluation must notice.
+    result = evaluate([CLUTTER], settle_steps=60, params={"pile_height": 0.05})
+    assert result["region_state_accuracy"] == 0.0
+    assert result["region_state_confusion"] == {"piled": {"cluttered": 1}}
+
+
+def test_benchmark_reports_every_stage():
+    ms = benchmark(SPARSE, repeats=2)
+    for stage in ("render", "cloud", "passthrough", "plane", "regions", "bricks_states", "total"):
+        assert ms[stage] >= 0.0
+    assert ms["total"] > 0 and ms["total_min"] <= ms["total"] + 1e-9
