@@ -153,12 +153,38 @@ def register_perception(
     return deco
 
 
+def _import_pybullet_quietly() -> None:
+    """pybullet prints its build time from C on import; keep the CLI's output clean."""
+    import os
+    import sys
+
+    if "pybullet" in sys.modules:
+        return
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        saved = os.dup(1), os.dup(2)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        try:
+            importlib.import_module("pybullet")
+        finally:
+            os.dup2(saved[0], 1)
+            os.dup2(saved[1], 2)
+            for fd in (*saved, devnull):
+                os.close(fd)
+    except (ImportError, OSError):
+        pass  # no pybullet or no real file descriptors: plugins report it themselves
+
+
 def load_plugins() -> list[str]:
     """Import every plugin module once; return messages for those that failed."""
     global _loaded
     if _loaded:
         return list(_plugin_errors)
     _loaded = True
+    _import_pybullet_quietly()
     modules = list(BUILTIN_PLUGINS)
     for ep in entry_points(group=PLUGIN_GROUP):
         if ep.value not in modules:

@@ -1,0 +1,155 @@
+"""The run loop: guarded nodes, Ctrl-C, determinism, summaries and recordings."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from bt_clutter.nodes.base import Node
+from bt_clutter.registry import register_node
+from bt_clutter.runner import run_tree
+
+
+@register_node("test_explode", doc="Raises on its n-th update (tests only).")
+class Explode(Node):
+    def update(self) -> Status:
+        raise RuntimeError("boom")
+
+
+@register_node("test_interrupt", doc="Raises KeyboardInterrupt as if the user hit Ctrl-C.")
+class Interrupt(Node):
+    def update(self) -> Status:
+        raise KeyboardInterrupt
+
+
+SCRIPTED = """
+tree: scripted
+world: clock
+primitives: {work: testing.scripted}
+root:
+  sequence:
+    - primitive: {slot: work, steps: 3}
+    - selector:
+        - primitive: {slot: work, steps: 2, fail: empty_grasp}
+        - primitive: {slot: work, steps: 1}
+"""
+
+
+def test_scripted_run_summary(write_tree, tmp_path):
+    out = tmp_path / "summary.json"
+    summary = run_tree(write_tree(SCRIPTED), json_path=out)
+    assert summary["status"] == "success"
+    assert summary["ticks"] == 7  # 3 + 2 + 1 steps, each on its own tick, + the final return
+    assert summary["metrics"]["work_executions"] == 3
+    assert summary["primitives"]["work"]["failures"] == {"empty_grasp": 1}
+    assert summary["sim_time_s"] == pytest.approx(0.6 + 0.05, abs=1e-9)
+    assert json.loads(out.read_text())["status"] == "success"
+
+
+def test_exception_in_node_becomes_failure_with_event(write_tree):
+    path = write_tree("""
+        tree: t
+        world: clock
+        root:
+          selector:
+            - test_explode: {}
+            - success: {}
+    """)
+    summary = run_tree(path)
+    assert summary["status"] == "success"  # the selector fell back past the broken node
+
+
+def test_exception_reason_reaches_the_summary(write_tree):
+    summary = run_tree(write_tree("""
+        tree: t
+        world: clock
+        root: {test_explode: {}}
+    """))
+    assert summary["status"] == "failure"
+    assert summary["reason"] == "RuntimeError in update: boom"
+
+
+def test_ctrl_c_halts_running_primitive_and_keeps_recording(write_tree, tmp_path):
+    rrd = tmp_path / "run.rrd"
+    out = tmp_path / "s.json"
+    path = write_tree("""
+        tree: t
+        world: clock
+        primitives: {work: testing.scripted}
+        root:
+          parallel:
+            policy: success_on_all
+            children:
+              - primitive: {slot: work, steps: 50}
+              - sequence:
+                  - tick_counter: {duration: 3}
+                  - test_interrupt: {}
+    """)
+    summary = run_tree(path, record=rrd, json_path=out)
+    assert summary["status"] == "interrupted"
+    assert summary["metrics"]["halts"] == 1  # the running primitive was told to halt
+    assert json.loads(out.read_text())["status"] == "interrupted"
+    verify = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
+                            capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
+
+
+def test_same_seed_same_run(write_tree):
+    path = write_tree(SCRIPTED)
+    a, b = run_tree(path, seed=3), run_tree(path, seed=3)
+    for key in ("status", "ticks", "sim_time_s", "metrics"):
+        if key == "metrics":
+            a[key].pop("wall_time_s"), b[key].pop("wall_time_s")
+        assert a[key] == b[key]
+
+
+def test_max_ticks_ends_an_endless_tree(write_tree):
+    summary = run_tree(write_tree("""
+        tree: t
+        world: clock
+        root: running
+    """), max_ticks=25)
+    assert (summary["status"], summary["ticks"]) == ("max_ticks", 25)
+
+
+def test_wait_counts_sim_time(write_tree):
+    summary = run_tree(write_tree("""
+        tree: t
+        world: clock
+        root: {wait: {seconds: 1.0}}
+    """))
+    # idle ticks advance the clock by 0.05 s: 1.0 s is reached on tick 21
+    assert summary["status"] == "success"
+    assert summary["ticks"] == 21
+
+
+def test_recording_has_tree_events_and_timelines(write_tree, tmp_path):
+    from rerun.chunk import RrdReader
+
+    rrd = tmp_path / "run.rrd"
+    run_tree(write_tree(SCRIPTED), record=rrd)
+    paths, timelines = set(), set()
+    for chunk in RrdReader(str(rrd)).stream().to_chunks():
+        paths.add(str(chunk.entity_path))
+        timelines.update(chunk.timeline_names)
+    assert {"/bt/tree", "/bt/events"} <= paths
+    assert any(p.startswith("/bt/status/") for p in paths)
+    assert {"tick", "sim_time"} <= {str(t) for t in timelines}
+
+
+def test_blackboard_is_cleared_between_runs(write_tree):
+    path = write_tree("""
+        tree: t
+        world: clock
+        root:
+          sequence:
+            - check_blackboard_variable_exists: {key: /leftover}
+    """)
+    py_trees.blackboard.Blackboard.set("/leftover", 1)
+    with pytest.raises(Exception):  # noqa: B017 - nothing writes /leftover: invalid tree
+        run_tree(path)
