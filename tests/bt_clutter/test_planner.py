@@ -1,0 +1,227 @@
+"""Algorithm 1 planner: hand-built grids with known answers, and a brute-force oracle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bt_clutter.planners.exploration import (
+    Knowledge,
+    best_plan,
+    min_informative_horizon,
+    plan_adaptive,
+    plan_fixed,
+    plan_random,
+    simulate,
+    valid_moves,
+)
+
+
+def test_single_move_reveals_the_column_behind_it() -> None:
+    k = Knowledge.parse("""
+        ? ? .
+        ? ? .
+        o o .
+    """)
+    r = best_plan(k, 1)
+    assert r.gain == 2
+    assert len(r.moves) == 1
+    src, dst = r.moves[0]
+    assert src in ((0, 0), (0, 1)) and dst[1] == 2
+    assert simulate(k, r.moves) == 2
+
+
+def test_two_moves_open_two_columns() -> None:
+    k = Knowledge.parse("""
+        ? ? . .
+        ? ? . .
+        o o . .
+    """)
+    assert best_plan(k, 1).gain == 2
+    r = best_plan(k, 2)
+    assert r.gain == 4 and len(r.moves) == 2
+    assert simulate(k, r.moves) == 4
+    # the first move must not block the column the second one opens
+    assert r.moves[0][1][1] != r.moves[1][0][1]
+
+
+def test_known_object_behind_needs_horizon_two() -> None:
+    # Column 0: a visible object in front of a known object hiding an unknown cell.
+    k = Knowledge.parse("""
+        ? .
+        o .
+        o .
+    """)
+    assert best_plan(k, 1).gain == 0
+    assert min_informative_horizon(k, 10) == 2
+    r = plan_adaptive(k, 1)
+    assert (r.gain, r.horizon, r.horizons_tried) == (1, 2, (1, 2))
+    assert r.moves[0][0] == (0, 0) and r.moves[1][0] == (1, 0)
+
+
+def test_shortest_plan_among_equal_gain() -> None:
+    k = Knowledge.parse("""
+        ? .
+        o .
+    """)
+    r = best_plan(k, 4)
+    assert r.gain == 1 and len(r.moves) == 1
+
+
+def test_guaranteed_model_counts_only_the_first_unknown_cell() -> None:
+    k = Knowledge.parse("""
+        ? .
+        ? .
+        o .
+    """)
+    assert best_plan(k, 1, "optimistic").gain == 2
+    assert best_plan(k, 1, "guaranteed").gain == 1
+
+
+def test_no_valid_moves_is_exhausted() -> None:
+    full_front = Knowledge.parse("""
+        ? ?
+        o o
+    """)
+    assert valid_moves(full_front) == []
+    r = plan_adaptive(full_front, 2)
+    assert r.exhausted and r.gain == 0 and r.moves == ()
+    assert plan_fixed(full_front).exhausted
+
+
+def test_moves_that_never_reveal_anything_are_exhausted() -> None:
+    # One column: objects can shuffle forward but nothing behind can ever be seen.
+    k = Knowledge.parse("""
+        ?
+        o
+        .
+    """)
+    assert valid_moves(k) == [((1, 0), (0, 0))]
+    assert min_informative_horizon(k, 20) is None
+    assert plan_adaptive(k, 1).exhausted
+
+
+def test_fixed_horizon_stops_where_adaptive_goes_on() -> None:
+    k = Knowledge.parse("""
+        ? .
+        o .
+        o .
+    """)
+    assert plan_fixed(k, 1).gain == 0 and plan_fixed(k, 1).exhausted
+    assert plan_adaptive(k, 1).gain == 1
+
+
+def test_random_plan_is_valid_and_seeded() -> None:
+    k = Knowledge.parse("""
+        ? ? . ?
+        o ? . o
+        o o . .
+    """)
+    a = plan_random(k, 3, np.random.default_rng(5))
+    b = plan_random(k, 3, np.random.default_rng(5))
+    assert a.moves == b.moves and len(a.moves) == 3
+    assert simulate(k, a.moves) == a.gain
+
+
+def test_invalid_move_is_rejected_by_simulate() -> None:
+    k = Knowledge.parse("""
+        o .
+        o .
+    """)
+    with pytest.raises(ValueError):
+        simulate(k, [((1, 0), (0, 1))])  # (1, 0) is occluded by (0, 0)
+
+
+# --- brute force oracle: a straightforward re-implementation on cell lists -------------
+
+def _brute(k: Knowledge, horizon: int, model: str) -> int:
+    rows, cols = k.rows, k.cols
+    state = {(r, c): k.state((r, c)) for r in range(rows) for c in range(cols)}
+
+    def moves(s: dict) -> list:
+        srcs, dsts = [], []
+        for c in range(cols):
+            for r in range(rows):
+                if s[(r, c)] == "occupied":
+                    srcs.append((r, c))
+                    break
+                if s[(r, c)] == "free":
+                    dsts.append((r, c))
+                    continue
+                break
+        return [(a, b) for a in srcs for b in dsts]
+
+    def revealed(s: dict) -> set:
+        seen = set()
+        for c in range(cols):
+            for r in range(rows):
+                v = s[(r, c)]
+                if v == "occupied":
+                    break
+                if v == "unknown":
+                    seen.add((r, c))
+                    if model == "guaranteed":
+                        break
+        return seen
+
+    def go(s: dict, rev: frozenset, depth: int) -> int:
+        best = len(rev)
+        if depth == 0:
+            return best
+        for a, b in moves(s):
+            t = dict(s)
+            t[a], t[b] = "free", "occupied"
+            # cells revealed earlier stay counted; in the guaranteed model a
+            # revealed cell still blocks the view behind it
+            new = frozenset(rev | revealed_with(t, rev))
+            best = max(best, go(t, new, depth - 1))
+        return best
+
+    def revealed_with(s: dict, rev: frozenset) -> set:
+        if model == "optimistic":
+            return revealed(s)
+        out = set()
+        for c in range(cols):
+            for r in range(rows):
+                v = s[(r, c)]
+                if v == "occupied":
+                    break
+                if v == "unknown":
+                    if (r, c) not in rev:
+                        out.add((r, c))
+                    break
+        return out
+
+    start = frozenset()  # cells visible now are not gain
+    initially = revealed_with(state, start) if model == "guaranteed" else revealed(state)
+    return go(state, frozenset(initially), horizon) - len(initially)
+
+
+@st.composite
+def knowledge(draw: st.DrawFn) -> Knowledge:
+    """Consistent knowledge: what a front view accumulates over a random world."""
+    rows = draw(st.integers(2, 3))
+    cols = draw(st.integers(2, 3))
+    cells = [(r, c) for r in range(rows) for c in range(cols)]
+    objs = set(draw(st.lists(st.sampled_from(cells), unique=True, max_size=rows * cols - 1)))
+    known = occupied = 0
+    for c in range(cols):
+        for r in range(rows):
+            b = 1 << (r * cols + c)
+            known |= b
+            if (r, c) in objs:
+                occupied |= b
+                break
+    return Knowledge(rows, cols, known, occupied)
+
+
+@settings(max_examples=60, deadline=None)
+@given(k=knowledge(), horizon=st.integers(1, 3), model=st.sampled_from(["optimistic", "guaranteed"]))
+def test_gain_equals_brute_force(k: Knowledge, horizon: int, model: str) -> None:
+    r = best_plan(k, horizon, model)
+    assert r.gain == _brute(k, horizon, model)
+    assert len(r.moves) <= horizon
+    if r.moves:
+        assert simulate(k, r.moves, model) == r.gain
