@@ -287,14 +287,16 @@ def _figures(summary: list[dict[str, Any]], approaches: Sequence[str], densities
 def run_experiment(trees: Mapping[str, str] | None = None,
                    densities: Sequence[float] = DENSITIES, n_bricks: int = 18, trials: int = 5,
                    seed: int = 0, workers: int = 1, out_dir: str | Path = "out/sorting",
-                   sort_by: str = "color", run: RunFn = default_run,
+                   sort_by: str = "color", run: RunFn | None = None,
                    max_ticks: int | None = None, progress: Progress | None = None,
                    figures: bool = True) -> Result:
     """Run every approach in ``trees`` on ``trials`` scenes per density; write the
     tables and figures to ``out_dir`` and return them. ``run`` is called as
     ``run(tree_path, scene=bricks, seed=s, params={"sort_by": ...}, max_ticks=...)``
     and must return a run summary (``status``, ``ticks``, ``metrics``); with
-    ``workers > 1`` it must be picklable (a module-level function)."""
+    ``workers > 1`` it must be picklable (a module-level function). ``None`` means
+    :func:`default_run` (``bt_clutter.runner.run_tree``)."""
+    run = run if run is not None else default_run
     trees = dict(DEFAULT_TREES if trees is None else trees)
     if not trees:
         raise ValueError("no trees to compare")
