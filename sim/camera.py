@@ -23,19 +23,20 @@ import pybullet as p
 
 from perception.frame import CameraFrame
 
-# The head camera over the tabletop (sim/layout.py): it stands behind the robot
-# base (x ~ 0) at head height and looks down at the scene area centred at
-# (0.5, 0). At 320x240 and a 45 deg vertical field of view it sees the whole
-# table top (x 0.25..0.85, y +-0.4; corners at u 11..309, v 40..209) with
-# ~3 mm per pixel on the scene area, so a 31.8 mm brick spans ~10 px. Bins
-# beside the table must stay inside that view to be seen (|y| < ~0.4 near x 0.5).
+# The head camera over the tabletop (sim/layout.py): the thesis' head-mounted
+# Kinect, high above the robot's side of the table (robot base at x = 0.1),
+# looking down and slightly towards -Y where the bins stand. At 320x240 and a
+# 48 deg vertical field of view it sees the whole table top (x 0.25..0.85,
+# y +-0.4), the scene area (x 0.35..0.65, y +-0.2) with >= 8 px per 31.8 mm
+# brick side at its far corners (~10 px at its centre), and the row of bins
+# beside the -Y edge (y -0.52..-0.40, x 0.14..0.62) with their walls.
 HEAD_CAMERA: dict[str, Any] = {
-    "eye": (0.10, 0.0, 0.80),
-    "target": (0.52, 0.0, 0.0),
+    "eye": (0.20, -0.10, 0.90),
+    "target": (0.40, -0.10, 0.0),
     "up": (0.0, 0.0, 1.0),
     "width": 320,
     "height": 240,
-    "fov_deg": 45.0,
+    "fov_deg": 48.0,
     "near": 0.1,
     "far": 3.0,
 }

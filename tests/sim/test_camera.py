@@ -58,9 +58,17 @@ def test_segmentation_marks_box_where_the_matrices_project_it(client):
     np.testing.assert_array_equal(cam.segmentation(), seg)
 
 
-def test_head_camera_resolves_bricks(client):
+def test_head_camera_resolves_bricks_and_sees_the_bins(client):
     cam = Camera(client, **HEAD_CAMERA)
-    for x in (0.35, 0.65):
-        u0, _ = _pixel(cam, (x, 0.0, 0.0))
-        u1, _ = _pixel(cam, (x, 0.0318, 0.0))
-        assert abs(u1 - u0) >= 8
+    side = 0.0318
+    for x in (0.35, 0.5, 0.65):  # scene area corners and centre
+        for y in (-0.2, 0.0, 0.2):
+            o = np.array(_pixel(cam, (x, y, 0.0)))
+            for d in ((side, 0.0), (0.0, side)):
+                q = np.array(_pixel(cam, (x + d[0], y + d[1], 0.0)))
+                assert np.hypot(*(q - o)) >= 7.5
+    for x in (0.14, 0.62):  # bin row beside the -Y edge (sim.layout), floor and wall tops
+        for y in (-0.52, -0.40):
+            for z in (0.0, 0.05):
+                u, v = _pixel(cam, (x, y, z))
+                assert 0 <= u < 320 and 0 <= v < 240
