@@ -208,15 +208,19 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
             problems.append(SceneProblem(
                 (i,), f"{name(i)} (x={b.x:.3f}, y={b.y:.3f}) is off the table (the table top spans "
                       f"x {tx - thx:.2f}..{tx + thx:.2f}, y {ty - thy:.2f}..{ty + thy:.2f} m)"))
+    clashing: set[int] = set()
     for n, i in enumerate(known):
         for j in known[n + 1:]:
             a, b = bricks[i], bricks[j]
             if overlaps(a, b, clearance):
+                clashing.update((i, j))
                 problems.append(SceneProblem(
                     (i, j), f"{name(i)} and {name(j)} overlap (footprints "
                             f"{-footprint_gap(a, b) * 1000:.1f} mm into each other at "
                             f"overlapping heights)"))
     for i in known:
+        if i in clashing:  # already reported; its support is moot
+            continue
         b = bricks[i]
         half_h = BRICK_SIZES[b.size][2] / 2.0
         bottom = b.z - half_h
