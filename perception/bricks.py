@@ -45,18 +45,39 @@ def color_clusters(
     radius: float = 0.006,
     color_weight: float = 0.1,
     z_scale: float = 0.5,
-    min_points: int = 8,
+    min_points: int = 20,
+    attach_radius: float = 0.02,
 ) -> np.ndarray:
-    """Brick label per point (0..K-1 in order of first point; -1 for fragments < ``min_points``).
+    """Brick label per point (0..K-1 in order of first point; -1 for unattached fragments).
 
     ``z_scale`` shrinks heights in the metric: the head camera sees a brick's
-    side faces nearly edge-on, sampled only every 6-10 mm in z, while the top
-    faces are sampled every ~3 mm; without it a side face splits off its top.
+    side faces nearly edge-on, sampled only every 10-20 mm in z, while the top
+    faces are sampled every ~3 mm. A side face that still splits off is a
+    cluster smaller than ``min_points``: such a fragment joins the nearest
+    brick of the same colour within ``attach_radius`` (in the same metric),
+    or is dropped.
     """
     features = np.hstack(
         [points[:, :2], z_scale * points[:, 2:3], color_weight * chromaticity(colors)]
     )
-    return drop_small(radius_components(features, radius), min_points)
+    labels = radius_components(features, radius)
+    if len(labels) == 0:
+        return labels
+    counts = np.bincount(labels)
+    big = counts >= min_points
+    if big.all():
+        return labels
+    out = np.where(big[labels], labels, -1)
+    if big.any():
+        tree = cKDTree(features[out >= 0])
+        owner = out[out >= 0]
+        for frag in np.flatnonzero(~big):
+            idx = np.flatnonzero(labels == frag)
+            d, j = tree.query(features[idx], k=1, distance_upper_bound=attach_radius)
+            hit = np.isfinite(d)
+            if hit.any():
+                out[idx] = owner[j[hit][np.argmin(d[hit])]]
+    return drop_small(out, 1)
 
 
 def _wrap_half_pi(angle: float) -> float:

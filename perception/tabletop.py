@@ -59,7 +59,8 @@ PARAMS: dict[str, Param] = {
     "brick_radius": Param(float, 0.006, "spatial link radius of colour-aware clustering, m"),
     "color_weight": Param(float, 0.1, "metres per unit of chromaticity difference"),
     "brick_z_scale": Param(float, 0.5, "height scale in that metric (side faces sample sparsely)"),
-    "min_brick_points": Param(int, 8, "smaller colour clusters are fragments, not bricks"),
+    "min_brick_points": Param(int, 20, "smaller colour clusters are fragments, not bricks"),
+    "fragment_attach": Param(float, 0.02, "a fragment joins a same-coloured brick this close, m"),
     "neighbour_gap": Param(float, 0.01, "bricks closer than this are neighbours (clutter), m"),
     "pile_height": Param(float, PILE_HEIGHT, "a region higher than this above the table is piled"),
     "size_tolerance": Param(float, 0.01, "footprint slack before a brick counts as merged, m"),
@@ -149,6 +150,7 @@ def run_pipeline(
             color_weight=prm["color_weight"],
             z_scale=prm["brick_z_scale"],
             min_points=prm["min_brick_points"],
+            attach_radius=prm["fragment_attach"],
         )
         k = int(labels.max()) + 1 if len(labels) else 0
         if k == 0:

@@ -73,3 +73,19 @@ def test_neighbour_counts_by_gap():
     c = _top_face("2x2", 0.5, 0.2, 0.0)  # far
     np.testing.assert_array_equal(neighbour_counts([a, b, c], gap=0.01), [1, 1, 0])
     np.testing.assert_array_equal(neighbour_counts([a, b, c], gap=0.003), [0, 0, 0])
+
+
+def test_side_face_fragment_joins_its_brick_not_a_neighbour():
+    top = _top_face("2x2", 0.5, 0.0, 0.0)
+    # A sparse row on the -X side face, 12 mm below the top edge: too far to link directly.
+    side = np.column_stack(
+        [np.full(9, 0.5 - 0.0159), np.linspace(-0.015, 0.015, 9), np.full(9, 0.0192 - 0.012)]
+    )
+    other = _top_face("2x2", 0.5 - 0.0318 - 0.001, 0.0, 0.0)  # a green brick touching that side
+    pts = np.vstack([top, side, other])
+    red, green = COLORS["red"], COLORS["green"]
+    cols = np.vstack([np.tile(red, (len(top) + len(side), 1)), np.tile(green, (len(other), 1))])
+    labels = color_clusters(pts, cols, z_scale=1.0)
+    n = len(top)
+    assert set(labels[: n + 9].tolist()) == {labels[0]}
+    assert set(labels[n + 9 :].tolist()) == {labels[-1]} and labels[-1] != labels[0]
