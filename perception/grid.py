@@ -4,9 +4,11 @@ In the grid world (thesis section 3.2) "perception" is the visibility rule:
 from the front, the robot sees in each column the cells up to and including
 the first object. A :class:`GridView` is one such view; :func:`grid_perception`
 folds views into a :class:`GridBelief` — every cell free, occupied or unknown.
-Seen cells keep their state until seen again (nothing moves in the grid but
-what the robot moves, and it sees both ends of every move), so the belief is
-exact about every cell ever seen and holds nothing that was never seen.
+Seen cells keep their state until seen again: nothing moves in the grid but
+what the robot moves, and the view reports the robot's own moves (``moved``)
+because moving an object forward in its own column hides the cell it left.
+So the belief is exact about every cell ever seen and holds nothing that was
+never seen.
 
     >>> view = GridView(2, 2, free=frozenset({(0, 1), (1, 1)}), objects={(0, 0): "obj0"})
     >>> b = grid_perception(view, None)
@@ -44,6 +46,9 @@ class GridView:
     free: frozenset[Cell]
     objects: Mapping[Cell, str]  # visible object cells -> object label
     time: float = 0.0
+    # The robot's own moves since the previous view (it knows where it picked and
+    # placed, even when the emptied cell is hidden behind the placed object).
+    moved: tuple[tuple[Cell, Cell], ...] = ()
 
     @property
     def cells(self) -> frozenset[Cell]:
@@ -65,8 +70,9 @@ class GridBelief:
         return cls(rows, cols, np.zeros((rows, cols), dtype=np.int8))
 
     def copy(self) -> GridBelief:
-        return GridBelief(self.rows, self.cols, self.state.copy(), dict(self.labels),
-                          self.observations)
+        return GridBelief(
+            self.rows, self.cols, self.state.copy(), dict(self.labels), self.observations
+        )
 
     @property
     def unknown_count(self) -> int:
@@ -123,6 +129,16 @@ class GridBelief:
                 return cell
         return None
 
+    def log_to(self, recorder: object) -> None:
+        """Known/unknown cells under ``world/belief`` (image, back row at the top)."""
+        if not getattr(recorder, "enabled", False):
+            return
+        colors = np.array([(40, 40, 40), (235, 235, 235), (70, 110, 200)], dtype=np.uint8)
+        img = colors[self.state[::-1]]
+        img = np.kron(img, np.ones((24, 24, 1), dtype=np.uint8))
+        recorder.image("world/belief", img)  # type: ignore[attr-defined]
+        recorder.scalar("metrics/belief_unknown_cells", self.unknown_count)  # type: ignore[attr-defined]
+
     def render(self) -> str:
         """Text picture, back row first: ``?`` unknown, ``.`` free, ``o`` object, ``T`` target."""
         lines = []
@@ -146,6 +162,11 @@ def update_belief(previous: GridBelief | None, view: GridView) -> GridBelief:
         belief = GridBelief.empty(view.rows, view.cols)
     else:
         belief = previous.copy()
+    for src, dst in view.moved:
+        label = belief.labels.pop(src, "")
+        belief.state[src] = CellState.FREE
+        belief.state[dst] = CellState.OCCUPIED
+        belief.labels[dst] = label
     for cell in view.free:
         belief.state[cell] = CellState.FREE
         belief.labels.pop(cell, None)
@@ -156,11 +177,15 @@ def update_belief(previous: GridBelief | None, view: GridView) -> GridBelief:
     return belief
 
 
-@register_perception("grid", params={
-    "reset": Param(bool, False, doc="forget previous knowledge (see only the current view)"),
-})
-def grid_perception(observation: GridView, previous: GridBelief | None = None,
-                    reset: bool = False, **_: object) -> GridBelief:
+@register_perception(
+    "grid",
+    params={
+        "reset": Param(bool, False, doc="forget previous knowledge (see only the current view)"),
+    },
+)
+def grid_perception(
+    observation: GridView, previous: GridBelief | None = None, reset: bool = False, **_: object
+) -> GridBelief:
     """Grid view -> free/occupied/unknown belief, accumulated over observations."""
     if not isinstance(observation, GridView):
         raise TypeError(f"grid perception needs a GridView, got {type(observation).__name__}")

@@ -36,18 +36,12 @@ def test_move_reveals_and_advances_the_clock() -> None:
     assert w.metrics()["actions"] == 1
 
 
-@pytest.mark.parametrize("src,dst", [((1, 0), (0, 0)),   # occluded source... (1,0) is visible
-                                     ((2, 1), (0, 0)),   # occluded source
+@pytest.mark.parametrize("src,dst", [((2, 1), (0, 0)),   # occluded source
                                      ((0, 1), (1, 0)),   # occupied destination
                                      ((0, 0), (0, 0)),   # no object
                                      ((0, 1), (5, 0))])  # outside
 def test_invalid_moves_fail(src: tuple[int, int], dst: tuple[int, int]) -> None:
     w = _world()
-    if src == (1, 0):
-        # destination behind nothing: (0,0) is visible free, so this one is valid
-        w.robot.move(src, dst, 1.0)
-        assert w.objects[(0, 0)]
-        return
     with pytest.raises(PrimitiveFailure):
         w.robot.move(src, dst, 1.0)
     assert w.actions == 0
