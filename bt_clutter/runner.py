@@ -223,7 +223,10 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
     for key, value in loaded.blackboard.items():
         py_trees.blackboard.Blackboard.set(key, value)
     for behaviour in root.iterate():
-        _guard(behaviour, ctx)
+        # py_trees' own behaviours are trusted library code; guarding them would
+        # only add a frame per tick. Project and plugin nodes are guarded.
+        if not type(behaviour).__module__.startswith("py_trees."):
+            _guard(behaviour, ctx)
     root.setup_with_descendants()
     observer = TreeObserver(loaded, run)
     bar = Progress(progress)

@@ -187,8 +187,8 @@ def cmd_nodes(args: argparse.Namespace) -> int:
 
 def _mount(sub: argparse._SubParsersAction, table: dict[str, tuple[str, str]], group: str) -> None:
     for name, (module, help_text) in table.items():
+        # Options go to the module's own parser (see cmd_module), so none here.
         parser = sub.add_parser(name, help=help_text, add_help=False)
-        parser.add_argument("rest", nargs=argparse.REMAINDER)
         parser.set_defaults(module=module, prog=f"bt-clutter {group} {name}", about=help_text)
 
 
@@ -256,7 +256,11 @@ def cmd_module(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args, rest = parser.parse_known_args(argv)
+    if getattr(args, "module", None):
+        args.rest = rest
+    elif rest:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
     try:
         return int(args.func(args))
     except KeyboardInterrupt:
