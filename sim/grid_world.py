@@ -83,6 +83,7 @@ class GridWorld:
         self.seen = np.zeros((self.rows, self.cols), dtype=bool)
         self.actions = 0
         self.moves: list[tuple[Cell, Cell]] = []
+        self._unreported = 0  # moves not yet reported in a view
 
     # -- sensing -------------------------------------------------------------
     def visible_cells(self) -> list[Cell]:
@@ -101,7 +102,9 @@ class GridWorld:
             self.seen[cell] = True
         free = frozenset(c for c in cells if c not in self.objects)
         objs = {c: self.objects[c] for c in cells if c in self.objects}
-        return GridView(self.rows, self.cols, free, objs, self.clock.now)
+        moved = tuple(self.moves[len(self.moves) - self._unreported:]) if self._unreported else ()
+        self._unreported = 0
+        return GridView(self.rows, self.cols, free, objs, self.clock.now, moved)
 
     # -- acting --------------------------------------------------------------
     def _inside(self, cell: Cell) -> bool:
@@ -123,6 +126,7 @@ class GridWorld:
         self.objects[dst] = self.objects.pop(src)
         self.actions += 1
         self.moves.append((src, dst))
+        self._unreported += 1
 
     # -- ground truth --------------------------------------------------------
     def target_cell(self) -> Cell | None:
@@ -196,8 +200,9 @@ def _spec_from(scene: Any, seed: int, rows: int, cols: int, objects: int,
     if isinstance(scene, str | Path):
         return load_grid_file(scene)
     if isinstance(scene, Mapping):
-        from sim.grid_file import loads_grid
         import yaml
+
+        from sim.grid_file import loads_grid
 
         return loads_grid(yaml.safe_dump(dict(scene)), "<scene>")
     raise TypeError(f"grid scene must be None, a file path or a GridSpec, got {type(scene).__name__}")

@@ -230,6 +230,10 @@ class _Search:
         self.memo[key] = best
         return best
 
+    def has_move(self, objs: int) -> bool:
+        srcs, dsts = self.expand(objs)
+        return bool(srcs) and bool(dsts)
+
     def cell(self, b: int) -> Cell:
         i = b.bit_length() - 1
         return divmod(i, self.k.cols)
@@ -355,7 +359,11 @@ def plan_fixed(k: Knowledge, horizon: int = 1, model: str = "optimistic") -> Pla
 
 def plan_random(k: Knowledge, horizon: int, rng: np.random.Generator,
                 model: str = "optimistic") -> PlanResult:
-    """Random baseline: ``horizon`` moves drawn uniformly among the valid ones, step by step."""
+    """Random baseline: ``horizon`` moves drawn uniformly among the valid ones, step by step.
+
+    Moves after which no move at all would be possible are skipped when others
+    exist, so the baseline keeps going until the grid is explored.
+    """
     t0 = time.perf_counter()
     s = _Search(k, model)
     objs, rev, gain = k.occupied, 0, 0
@@ -365,6 +373,10 @@ def plan_random(k: Knowledge, horizon: int, rng: np.random.Generator,
         options = [(c, r, sb, dc, db) for c, r, sb in srcs for dc, db in dsts]
         if not options:
             break
+        # A move forward within its own column can leave no move at all (the
+        # only dead end of the grid); the baseline does not paint itself into it.
+        lively = [o for o in options if o[3] != o[0] or s.has_move(objs ^ o[2] ^ o[4])]
+        options = lively or options
         c, r, sb, dc, db = options[int(rng.integers(len(options)))]
         if dc != c:
             g, rev = s.reveal(c, r, objs & ~sb, rev)
