@@ -28,9 +28,11 @@ except ImportError:  # pragma: no cover - exercised only on a broken install
 
 def passthrough(points: np.ndarray, lo: Sequence[float], hi: Sequence[float]) -> np.ndarray:
     """Boolean mask of the points inside the axis-aligned box ``[lo, hi]``."""
-    lo_a = np.asarray(lo, dtype=np.float64)
-    hi_a = np.asarray(hi, dtype=np.float64)
-    return np.all((points >= lo_a) & (points <= hi_a), axis=1)
+    keep = np.ones(len(points), dtype=bool)
+    for axis in range(3):
+        column = points[:, axis]
+        keep &= (column >= float(lo[axis])) & (column <= float(hi[axis]))
+    return keep
 
 
 def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: int) -> np.ndarray:
@@ -76,8 +78,8 @@ def fit_table_plane(
 
     RANSAC runs on an evenly strided subset of at most ``max_points`` points
     (the table dominates the cut cloud, so a subset finds it as surely and
-    faster); the plane is then refined by least squares on its inliers among
-    all points, and the inlier mask recomputed.
+    faster); the plane is then refined by least squares on the subset's
+    inliers, and the inlier mask computed on all points.
 
     ``solver="numpy"`` (default) is :func:`ransac_plane`. ``solver="open3d"``
     uses ``PointCloud.segment_plane`` after ``o3d.utility.random.seed``, as
@@ -104,12 +106,12 @@ def fit_table_plane(
     else:
         raise ValueError(f"unknown plane solver {solver!r} (expected 'numpy' or 'open3d')")
     plane = plane / np.linalg.norm(plane[:3])
-    inliers = np.abs(points @ plane[:3] + plane[3]) < distance_threshold
-    if inliers.sum() >= 3:
-        plane = refine_plane(points[inliers])
-        inliers = np.abs(points @ plane[:3] + plane[3]) < distance_threshold
+    near = np.abs(sample @ plane[:3] + plane[3]) < distance_threshold
+    if near.sum() >= 3:
+        plane = refine_plane(sample[near])
     if plane[2] < 0:
         plane = -plane
+    inliers = np.abs(points @ plane[:3] + plane[3]) < distance_threshold
     return plane, inliers
 
 
