@@ -153,7 +153,7 @@ def register_perception(
     return deco
 
 
-def _import_pybullet_quietly() -> None:
+def quiet_pybullet_import() -> None:
     """pybullet prints its build time from C on import; keep the CLI's output clean."""
     import os
     import sys
@@ -184,7 +184,7 @@ def load_plugins() -> list[str]:
     if _loaded:
         return list(_plugin_errors)
     _loaded = True
-    _import_pybullet_quietly()
+    quiet_pybullet_import()
     modules = list(BUILTIN_PLUGINS)
     for ep in entry_points(group=PLUGIN_GROUP):
         if ep.value not in modules:

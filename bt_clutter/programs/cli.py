@@ -26,6 +26,7 @@ EXIT_OK, EXIT_FAILURE, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
 EXPERIMENTS = {
     "sorting": ("bt_clutter.experiments.sorting", "Table 2.1 / Fig. 2.16: naive vs manipulation-aided sorting"),
     "exploration": ("bt_clutter.experiments.exploration", "Figs 3.4-3.7: adaptive-horizon exploration"),
+    "perception": ("bt_clutter.experiments.perception", "perception accuracy vs ground truth"),
 }
 BENCHMARKS = {
     "executive": ("bt_clutter.benchmarks.executive", "tick cost of a loaded tree vs hand-built py_trees; load time"),
@@ -255,6 +256,9 @@ def cmd_module(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    from bt_clutter.registry import quiet_pybullet_import
+
+    quiet_pybullet_import()
     parser = build_parser()
     args, rest = parser.parse_known_args(argv)
     if getattr(args, "module", None):
