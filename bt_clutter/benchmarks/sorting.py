@@ -1,0 +1,68 @@
+"""Benchmark: real-time factor of a sorting episode (target: at least 5x real time).
+
+Runs ``trees/sort.yaml`` on a generated 18-brick scene at 857.1 bricks/m² in
+pybullet DIRECT mode on one BLAS thread and prints simulated seconds, wall
+seconds and their ratio, with the share of wall time spent in perception.
+
+    bt-clutter bench sorting [--seed 0] [--density 857.1] [--bricks 18]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+from bt_clutter.benchmarks.single_core import reexec_single_core
+
+TREES = Path(__file__).resolve().parents[2] / "trees"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--density", type=float, default=857.1)
+    parser.add_argument("--bricks", type=int, default=18)
+    parser.add_argument("--tree", default=str(TREES / "sort.yaml"))
+    parser.add_argument("--max-ticks", type=int, default=20000)
+
+
+def main(args: argparse.Namespace) -> int:
+    code = reexec_single_core(["bench", "sorting", "--seed", str(args.seed), "--density",
+                               str(args.density), "--bricks", str(args.bricks), "--tree", args.tree,
+                               "--max-ticks", str(args.max_ticks)])
+    if code is not None:
+        return code
+    from bt_clutter.runner import run_tree
+    from sim.scenes import generate_scene
+
+    scene = generate_scene(n_bricks=args.bricks, density=args.density, seed=args.seed)
+    spent = {"perception": 0.0}
+    from bt_clutter import registry
+
+    # Time perception by wrapping the registered pipeline for this one run.
+    entry = registry.get("perception", "tabletop")
+    assert entry is not None
+    pipeline = entry.target
+
+    def timed(*a, **k):
+        start = time.perf_counter()
+        try:
+            return pipeline(*a, **k)
+        finally:
+            spent["perception"] += time.perf_counter() - start
+
+    registry._ENTRIES["perception"]["tabletop"] = registry.Entry(
+        kind=entry.kind, name=entry.name, target=timed, params=entry.params, doc=entry.doc)
+    try:
+        summary = run_tree(args.tree, scene=scene, seed=args.seed, max_ticks=args.max_ticks)
+    finally:
+        registry._ENTRIES["perception"]["tabletop"] = entry
+    sim, wall = summary["sim_time_s"], summary["wall_time_s"]
+    m = summary["metrics"]
+    print(f"{args.bricks} bricks at {args.density} bricks/m^2 (seed {args.seed}), {args.tree}")
+    print(f"  status {summary['status']}: {summary['reason'] or 'table clear'}")
+    print(f"  sorted {m.get('sorted_correctly')}/{m.get('objects')}, "
+          f"{m.get('manipulations')} manipulations, {summary['ticks']} ticks")
+    print(f"  simulated {sim:.1f} s in {wall:.1f} s wall: {sim / wall:.1f}x real time "
+          f"(target >= 5x); perception {spent['perception'] / wall:.0%} of wall time")
+    return 0
