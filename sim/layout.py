@@ -35,3 +35,38 @@ class BrickSpec:
     yaw: float = 0.0  # radians about Z
     line: int | None = None  # where it came from in a scene file (for errors)
     col: int | None = None
+
+
+# --------------------------------------------------------------------------- the rest of the world
+# (used by sim/tabletop.py and sim/panda.py; see their docstrings)
+
+# The Panda stands on a pedestal before the table's near edge, facing +X, its
+# base level with the table top, right below and behind the head camera
+# (sim/camera.py) so that, folded at home, it stays out of the camera's view.
+ROBOT_BASE_XYZ = (0.0, 0.0, 0.0)
+# The table top is this high above the floor (the floor plane lies at -TABLE_HEIGHT).
+TABLE_HEIGHT = 0.70
+FLOOR_Z = TABLE_TOP_Z - TABLE_HEIGHT
+
+# Bins: open boxes standing on a side stand level with the table top, in a row
+# beside the table's -Y edge (thesis: "bins placed on one side of the table at
+# known locations"). Inner size, wall thickness and height (metres).
+BIN_INNER_HALF = (0.055, 0.055)
+BIN_WALL = 0.005
+BIN_WALL_HEIGHT = 0.07
+BIN_ROW_Y = -0.47
+BIN_ROW_CENTER_X = 0.32
+BIN_PITCH = 0.13
+# Height of the grasp target above the bin floor where a brick is released.
+BIN_DROP_HEIGHT = 0.16
+
+# Horizontal distance from the robot base beyond which a brick on the table
+# cannot be picked top-down: such a brick counts as lost (thesis 2.6).
+REACH_RADIUS = 0.72
+
+
+def bin_centers(labels: list[str] | tuple[str, ...]) -> dict[str, tuple[float, float]]:
+    """Centres (x, y) of one bin per label, in the row beside the table, in label order."""
+    n = len(labels)
+    x0 = BIN_ROW_CENTER_X - BIN_PITCH * (n - 1) / 2.0
+    return {label: (x0 + i * BIN_PITCH, BIN_ROW_Y) for i, label in enumerate(labels)}

@@ -1,0 +1,128 @@
+"""Helpers shared by the Panda primitives: choosing targets on a belief, brick geometry.
+
+Everything here is pure: it reads a :class:`~perception.types.TableBelief`
+and never touches a simulator.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from perception.palette import BRICK_SIZES
+from perception.types import Brick, Region, RegionState, TableBelief
+
+# Every Duplo brick is this tall (known a priori, like the palette).
+BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
+# The narrower side of every brick: what a single grasp closes on.
+BRICK_WIDTH = min(min(s[0], s[1]) for s in BRICK_SIZES.values())
+# Half thickness of the closed finger pair along a push (finger pads are 21 mm wide).
+PUSHER_HALF = 0.0105
+
+
+def require_belief(belief: Any) -> TableBelief:
+    if belief is None or not hasattr(belief, "bricks"):
+        raise PrimitiveFailure(FailureReason.NO_TARGET, "no belief yet (observe first)")
+    return belief
+
+
+def top_center(brick: Brick, depth: float = 0.005) -> np.ndarray:
+    """(x, y) of the brick's top face: the mean of its points near ``top_z``.
+
+    The camera also sees side faces, which pull the plain centroid towards the
+    camera; the top face is what a top-down grasp or push aims at.
+    """
+    pts = np.asarray(brick.points, dtype=float)
+    if len(pts):
+        top = pts[pts[:, 2] >= brick.top_z - depth]
+        if len(top) >= 3:
+            return top[:, :2].mean(axis=0)
+    return np.asarray(brick.centroid, dtype=float)[:2]
+
+
+def _nearest_distances(belief: TableBelief, bricks: list[Brick]) -> dict[int, float]:
+    out: dict[int, float] = {}
+    for b in bricks:
+        others = [o for o in belief.bricks if o.id != b.id]
+        if not others:
+            out[b.id] = np.inf
+            continue
+        c = np.asarray(b.centroid)[:2]
+        out[b.id] = float(min(np.linalg.norm(np.asarray(o.centroid)[:2] - c) for o in others))
+    return out
+
+
+def most_isolated(belief: TableBelief, bricks: list[Brick]) -> Brick:
+    """Fewest neighbours first, then farthest from any other brick, then lowest id."""
+    dist = _nearest_distances(belief, bricks)
+    return min(bricks, key=lambda b: (b.neighbours, -dist[b.id], b.id))
+
+
+def most_neighbours(bricks: list[Brick], center: np.ndarray | None = None) -> Brick:
+    """The brick touching most others (thesis: B); ties: nearest ``center``, then lowest id."""
+    def key(b: Brick) -> tuple[float, float, int]:
+        d = 0.0 if center is None else float(np.linalg.norm(np.asarray(b.centroid)[:2] - center[:2]))
+        return (-b.neighbours, d, b.id)
+
+    return min(bricks, key=key)
+
+
+def resolve_brick(belief: Any, target: Any) -> Brick:
+    """A Brick, a brick id, a Region (its most isolated brick) or None (the most isolated
+    brick of the belief, preferring uncluttered regions)."""
+    belief = require_belief(belief)
+    if isinstance(target, Brick):
+        return target
+    if isinstance(target, int | np.integer) and not isinstance(target, bool):
+        try:
+            return belief.brick(int(target))
+        except StopIteration:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"no brick {target} in the belief") from None
+    if isinstance(target, Region):
+        bricks = belief.bricks_in(target)
+        if not bricks:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"region {target.id} holds no brick")
+        return most_isolated(belief, bricks)
+    if target is None:
+        if not belief.bricks:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, "no brick on the table")
+        candidates = belief.isolated_bricks() or list(belief.bricks)
+        return most_isolated(belief, candidates)
+    raise PrimitiveFailure(FailureReason.NO_TARGET, f"cannot pick {type(target).__name__} {target!r}")
+
+
+def resolve_region(belief: Any, target: Any, prefer: tuple[RegionState, ...]) -> Region:
+    """A Region, a region id, a Brick (its region) or None: the region in the first state of
+    ``prefer`` that has most bricks (any region with most bricks if none is)."""
+    belief = require_belief(belief)
+    if isinstance(target, Region):
+        return target
+    if isinstance(target, Brick):
+        target = target.region
+    if isinstance(target, int | np.integer) and not isinstance(target, bool):
+        try:
+            return belief.region(int(target))
+        except StopIteration:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"no region {target} in the belief") from None
+    if target is None:
+        regions = [r for r in belief.regions if belief.bricks_in(r)]
+        if not regions:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, "no region with bricks")
+        for state in prefer:
+            of_state = [r for r in regions if r.state == state]
+            if of_state:
+                return max(of_state, key=lambda r: (len(belief.bricks_in(r)), -r.id))
+        return max(regions, key=lambda r: (len(belief.bricks_in(r)), -r.id))
+    raise PrimitiveFailure(FailureReason.NO_TARGET, f"not a region: {type(target).__name__} {target!r}")
+
+
+def retreat(robot: Any) -> Iterator[None]:
+    """Best effort: open nothing, just go home so the camera sees the table (never raises)."""
+    try:
+        if not robot.at_home():
+            yield from robot.go_home()
+    except Exception:  # a failing retreat must not hide the primitive's own failure
+        robot.halt()

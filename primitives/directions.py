@@ -1,0 +1,118 @@
+"""Direction rules of the spread and tumble primitives (thesis 2.5.2, Fig. 2.10).
+
+Pure functions of point arrays, no simulator. The rule, for both primitives:
+push along an axis in the direction where the point cloud around the pushed
+object (spread: the brick B with most neighbours; tumble: the topmost brick's
+centroid p) extends *less*, because the region's boundary is closer there and
+a small motion takes the object away from the others::
+
+    >>> import numpy as np
+    >>> pts = np.array([[0.0, 0.0, 0.01], [0.10, 0.0, 0.01], [0.02, 0.0, 0.01]])
+    >>> smaller_extent_direction(pts, center=(0.02, 0.0), axis="x")   # 0.02 behind, 0.08 ahead
+    -1
+    >>> spread_directions(pts, center=(0.02, 0.0))
+    (-1, 1)
+
+``axis`` is ``"x"`` (0) or ``"y"`` (1); a direction is ``+1`` or ``-1`` along it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+AXES = {"x": 0, "y": 1}
+
+
+def _axis(axis: str | int) -> int:
+    if isinstance(axis, str):
+        if axis not in AXES:
+            raise ValueError(f"axis must be 'x' or 'y', not {axis!r}")
+        return AXES[axis]
+    if axis not in (0, 1):
+        raise ValueError(f"axis must be 0 or 1, not {axis!r}")
+    return int(axis)
+
+
+def _xy(points: np.ndarray) -> np.ndarray:
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] < 2:
+        raise ValueError(f"expected an (N, 2) or (N, 3) array of points, got shape {pts.shape}")
+    return pts[:, :2]
+
+
+def extents_along(points: np.ndarray, center: Sequence[float], axis: str | int,
+                  band: float | None = None) -> tuple[float, float]:
+    """How far the cloud reaches from ``center`` towards ``-axis`` and ``+axis`` (both >= 0).
+
+    ``band``: only points within this distance of ``center`` across the axis
+    count (the neighbourhood "around" the object); ``None`` uses every point,
+    i.e. the distances to the region's bounding box (thesis Fig. 2.10a). When
+    the band holds no point the whole cloud is used.
+    """
+    a = _axis(axis)
+    pts = _xy(points)
+    c = np.asarray(center, dtype=float)[:2]
+    if len(pts) == 0:
+        return 0.0, 0.0
+    if band is not None:
+        near = np.abs(pts[:, 1 - a] - c[1 - a]) <= band
+        if near.any():
+            pts = pts[near]
+    coord = pts[:, a]
+    return max(0.0, float(c[a] - coord.min())), max(0.0, float(coord.max() - c[a]))
+
+
+def smaller_extent_direction(points: np.ndarray, center: Sequence[float], axis: str | int,
+                             band: float | None = None) -> int:
+    """``+1`` or ``-1``: the direction along ``axis`` in which the cloud extends less from
+    ``center``. Ties go away from the cloud's mean, then to ``+1``."""
+    neg, pos = extents_along(points, center, axis, band)
+    if abs(neg - pos) > 1e-9:
+        return 1 if pos < neg else -1
+    pts = _xy(points)
+    if len(pts):
+        a = _axis(axis)
+        mean = float(pts[:, a].mean())
+        c = float(np.asarray(center, dtype=float)[a])
+        if abs(c - mean) > 1e-9:
+            return 1 if c > mean else -1
+    return 1
+
+
+def spread_directions(points: np.ndarray, center: Sequence[float],
+                      band: float | None = None) -> tuple[int, int]:
+    """Spread (thesis Fig. 2.10a): directions along X and along Y to push the brick at ``center``."""
+    return (smaller_extent_direction(points, center, "x", band),
+            smaller_extent_direction(points, center, "y", band))
+
+
+def tumble_direction(points: np.ndarray, center: Sequence[float], axis: str | int = "x",
+                     band: float | None = None) -> int:
+    """Tumble (thesis Fig. 2.10b): direction along ``axis`` to sweep through the pile at ``center``."""
+    return smaller_extent_direction(points, center, axis, band)
+
+
+def unit(axis: str | int, sign: int) -> np.ndarray:
+    """The (2,) unit vector of direction ``sign`` along ``axis``."""
+    v = np.zeros(2)
+    v[_axis(axis)] = 1.0 if sign >= 0 else -1.0
+    return v
+
+
+def quadrant_masks(points: np.ndarray, center: Sequence[float] | None = None) -> list[np.ndarray]:
+    """Split a cloud into four quadrants about ``center`` (default: its bounding-box centre).
+
+    Returns four boolean masks in the order (-x,-y), (+x,-y), (-x,+y), (+x,+y);
+    every point is in exactly one (thesis: large cluttered regions are spread
+    quadrant by quadrant).
+    """
+    pts = _xy(points)
+    if center is None:
+        c = (pts.min(0) + pts.max(0)) / 2.0 if len(pts) else np.zeros(2)
+    else:
+        c = np.asarray(center, dtype=float)[:2]
+    px = pts[:, 0] >= c[0]
+    py = pts[:, 1] >= c[1]
+    return [~px & ~py, px & ~py, ~px & py, px & py]

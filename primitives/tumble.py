@@ -1,0 +1,116 @@
+"""``panda.tumble``: sweep the hand through the top of a pile to topple it.
+
+Thesis 2.5.2 ("Tumble"): in a piled-up region, locate the centroid p of the
+topmost object; the hand moves through three waypoints along X -- before p,
+p, and beyond p -- in the direction in which the point cloud around p
+extends less (:func:`primitives.directions.tumble_direction`, Fig. 2.10b),
+because the pile falls more easily that way. The sweep runs with closed
+fingers ``contact_depth`` below the pile's top (and above the layer under
+the top brick), so it strikes the top brick high and pushes it off the pile
+-- or topples a brick standing on its side.
+
+``axis`` (``"x"``, default, or ``"y"``) chooses the sweep axis. When a
+waypoint has no IK solution the primitive fails with ``UNREACHABLE`` before
+the robot moves; the tree then tries ``axis: y``, then spread (that fallback
+is tree structure, thesis 2.5.2). Ends at home. Outcome::
+
+    {"region": 1, "brick": 4, "axis": "x", "sign": 1}
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any, ClassVar
+
+import numpy as np
+
+from bt_clutter.params import Param
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.registry import register_primitive
+from perception.types import RegionState
+from primitives._common import BRICK_HEIGHT, PUSHER_HALF, require_belief, resolve_region, retreat, top_center
+from primitives.directions import extents_along, tumble_direction, unit
+from sim.panda import FINGERTIP_BELOW_TARGET
+
+
+@register_primitive("panda.tumble")
+class Tumble:
+    """Sweep through the topmost brick of a pile along X (or Y) to topple the pile."""
+
+    params: ClassVar[dict[str, Param]] = {
+        "axis": Param(str, "x", "sweep axis", choices=("x", "y")),
+        "band": Param(float, None, "only points within this distance across the axis count for "
+                                   "the extents (null: the whole region)"),
+        "contact_depth": Param(float, 0.008, "fingertips this far below the pile's top: the sweep "
+                                              "strikes the top brick high, so it topples (m)"),
+        "clearance": Param(float, 0.004, "but at least this far above the top brick's bottom (m)"),
+        "margin": Param(float, 0.01, "start this far outside the region's cloud (m)"),
+        "overshoot": Param(float, 0.04, "end this far beyond the region's cloud (m)"),
+        "sweep_speed": Param(float, 0.15, "speed of the sweep (m/s)"),
+        "speed": Param(float, 0.25, "speed of the other motions (m/s)"),
+        "height": Param(float, 0.04, "height above the pile's top for the approach (m)"),
+        "return_home": Param(bool, True, "go home (out of the camera's view) at the end"),
+    }
+
+    def plan(self, belief: Any, target: Any = None, **params: Any) -> Plan:
+        opts = {k: p.default for k, p in self.params.items()}
+        opts.update({k: v for k, v in params.items() if k in self.params})
+        belief = require_belief(belief)
+        region = resolve_region(belief, target, (RegionState.PILED,))
+        bricks = belief.bricks_in(region)
+        if not bricks:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"region {region.id} holds no brick")
+        axis = opts["axis"]
+        if axis not in ("x", "y"):
+            raise PrimitiveFailure(FailureReason.ERROR, f"axis must be 'x' or 'y', not {axis!r}")
+        top = max(bricks, key=lambda b: (float(b.top_z), -b.id))
+        p = top_center(top)
+        points = np.asarray(region.points, dtype=float)
+        if len(points) == 0:
+            points = np.concatenate([np.asarray(b.points, dtype=float).reshape(-1, 3) for b in bricks])
+        sign = tumble_direction(points, p, axis, opts["band"])
+        neg, pos = extents_along(points, p, axis, opts["band"])
+        behind, ahead = (neg, pos) if sign > 0 else (pos, neg)
+        d = unit(axis, sign)
+        table_z = float(belief.table_z)
+        tip = max(float(top.top_z) - float(opts["contact_depth"]),
+                  max(float(top.top_z) - BRICK_HEIGHT, table_z) + float(opts["clearance"]))
+        z = tip + FINGERTIP_BELOW_TARGET
+        before = p - d * (behind + PUSHER_HALF + float(opts["margin"]))
+        beyond = p + d * (ahead + PUSHER_HALF + float(opts["overshoot"]))
+        waypoints = [np.array([q[0], q[1], z]) for q in (before, p, beyond)]
+        pile_top = max(float(np.max(points[:, 2])), float(top.top_z))
+        safe_z = max(pile_top + float(opts["height"]), table_z + 0.06)
+        yaw = 0.0 if axis == "x" else np.pi / 2
+        return Plan("panda.tumble", region, {
+            "region": region.id, "brick": top.id, "axis": axis, "sign": sign,
+            "waypoints": waypoints, "safe_z": safe_z, "yaw": yaw,
+            **{k: opts[k] for k in ("sweep_speed", "speed", "return_home")},
+        })
+
+    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+        d = plan.data
+        wps, yaw, safe_z = d["waypoints"], d["yaw"], d["safe_z"]
+        first, last = wps[0], wps[-1]
+        checks = [(first[0], first[1], safe_z), *wps, (last[0], last[1], safe_z)]
+        for pos in checks:
+            if not robot.can_reach(pos, yaw):
+                raise PrimitiveFailure(
+                    FailureReason.UNREACHABLE,
+                    f"tumble along {d['axis']}: ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) "
+                    "has no IK solution")
+        try:
+            yield from robot.transit_to(checks[0], yaw)
+            yield from robot.close_gripper(grasp=False)
+            yield from robot.move_to(first, yaw, speed=d["sweep_speed"])
+            yield from robot.move_through(wps[1:], yaw, speed=d["sweep_speed"])
+            yield from robot.move_to(checks[-1], yaw, speed=d["sweep_speed"])
+        except PrimitiveFailure:
+            yield from retreat(robot)
+            raise
+        if d["return_home"]:
+            yield from robot.go_home()
+        return {"region": d["region"], "brick": d["brick"], "axis": d["axis"], "sign": d["sign"]}
+
+    def halt(self, robot: Any) -> None:
+        robot.halt()

@@ -1,0 +1,617 @@
+"""The Franka Panda that primitives drive in the pybullet tabletop world.
+
+A :class:`PandaRobot` lives on one pybullet client (never the global default
+one). It controls the seven arm joints (0-6) and the two fingers (9, 10, tied
+by a gear constraint as in pybullet's own Panda example) with position
+control, and plans with inverse kinematics on link 11 (``panda_grasptarget``,
+the point between the fingertips, ~7 mm above them).
+
+Motions are generators: each ``next()`` advances the simulation by one
+*control tick* of :data:`CONTROL_DT` seconds of simulated time (the physics
+steps inside it advance the world's clock), so a behaviour-tree node can run
+one control tick per tree tick::
+
+    robot = world.robot
+    yield from robot.open_gripper()
+    yield from robot.move_to((0.5, 0.0, 0.10), yaw=0.3)        # straight line, top-down
+    yield from robot.move_to((0.5, 0.0, 0.012), yaw=0.3, speed=0.08)
+    yield from robot.close_gripper()
+    width = robot.gripper_width()                              # sensed, metres
+
+Orientation is always top-down (fingers pointing at the table). ``yaw`` turns
+the hand about the vertical: the fingers close along the world direction
+``(-sin yaw, cos yaw)``, so a brick whose long axis has angle ``yaw`` is
+grasped across its short side. The gripper is symmetric, so yaw only matters
+modulo pi; it is normalised into (-pi/2, pi/2].
+
+Every Cartesian motion is planned completely (IK along the whole path, on a
+private kinematic copy of the arm in a second DIRECT client) before the robot
+moves: a path that leaves the workspace or has no IK solution within
+tolerance raises ``PrimitiveFailure(UNREACHABLE)`` on the first ``next()``,
+with the robot still where it was. A motion that cannot settle at its goal
+within :data:`SETTLE_TIMEOUT` simulated seconds raises ``TIMEOUT``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, Protocol
+
+import numpy as np
+import pybullet as p
+import pybullet_data
+
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from sim.layout import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
+
+# Simulated seconds per control tick: one ``next()`` of a motion generator.
+# 0.1 s keeps an 18-brick sorting episode at a few thousand tree ticks.
+CONTROL_DT = 0.1
+# Default physics step when the robot steps a client on its own (the world passes its own).
+PHYSICS_DT = 1.0 / 240.0
+
+ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
+FINGER_JOINTS = (9, 10)
+EE_LINK = 11  # panda_grasptarget
+ARM_LOWER = np.array([-2.9671, -1.8326, -2.9671, -3.1416, -2.9671, -0.0873, -2.9671])
+ARM_UPPER = np.array([2.9671, 1.8326, 2.9671, 0.0, 2.9671, 3.8223, 2.9671])
+ARM_MAX_VELOCITY = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
+ARM_FORCE = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
+FINGER_MAX = 0.04  # each finger opens 0..4 cm: gripper width 0..8 cm
+FINGER_FORCE = 2.0  # N per finger: light Duplos squeezed harder slip out of the solver
+FINGER_SPEED = 0.12  # m/s per finger
+
+# The fingertips reach this far below the grasp target (link 11).
+FINGERTIP_BELOW_TARGET = 0.0072
+
+# Posture the IK null space pulls towards (elbow up, hand down).
+REST_Q = np.array([0.0, -0.35, 0.0, -2.45, 0.0, 2.1, math.pi / 4])
+# Home: the arm turned towards +Y, folded, hand down; out of the head camera's view
+# (only the top of the shoulder shows, below the table's near edge).
+HOME_Q = np.array([1.2, -0.4, 0.0, -2.4, 0.0, 1.8, math.pi / 4 + 1.2])
+# IK seeds for targets far from the base (outstretched) and near it (folded).
+EXTENDED_Q = np.array([0.0, 0.6, 0.0, -1.2, 0.0, 1.8, math.pi / 4])
+FOLDED_Q = np.array([0.0, 0.25, 0.0, -2.85, 0.0, 3.1, math.pi / 4])
+
+# Cartesian workspace of the grasp target (world frame). Below MIN_Z the fingertips
+# would dig into the table.
+WORKSPACE_MIN_Z = TABLE_TOP_Z + 0.006
+WORKSPACE_MAX_Z = 0.75
+WORKSPACE_MIN_RADIUS = 0.22  # horizontal distance from the base axis
+
+DEFAULT_SPEED = 0.30  # m/s, average along a straight line
+ANGULAR_SPEED = 1.5  # rad/s, hand yaw
+POSITION_TOLERANCE = 0.004  # m: a motion has arrived when the grasp target is this close
+IK_TOLERANCE = 0.0015  # m: an IK solution must reach its point this closely
+IK_ANGLE_TOLERANCE = 0.02  # rad
+SETTLE_TIMEOUT = 1.5  # s of simulated time allowed to settle at a motion's goal
+GRIPPER_TIMEOUT = 1.0  # s of simulated time for the fingers to open or close
+PATH_STEP = 0.01  # m between IK samples along a path (continuity check)
+POSITION_GAIN = 0.3
+VELOCITY_GAIN = 1.0
+
+TOP_DOWN_ROLL = math.pi
+
+
+class GraspListener(Protocol):
+    """What the world hears from the robot (it labels grasps from ground truth)."""
+
+    def gripper_closed(self, grasp: bool) -> None: ...
+
+    def gripper_opened(self) -> None: ...
+
+    def control_tick(self) -> None: ...
+
+
+def normalize_yaw(yaw: float) -> float:
+    """``yaw`` modulo pi, in (-pi/2, pi/2] (the gripper is symmetric)."""
+    y = math.fmod(float(yaw), math.pi)
+    if y <= -math.pi / 2:
+        y += math.pi
+    elif y > math.pi / 2:
+        y -= math.pi
+    return y
+
+
+def top_down_quaternion(yaw: float) -> tuple[float, float, float, float]:
+    """Orientation of the grasp target pointing down, fingers closing along (-sin yaw, cos yaw)."""
+    return tuple(p.getQuaternionFromEuler((TOP_DOWN_ROLL, 0.0, float(yaw))))  # type: ignore[return-value]
+
+
+def _smoothstep(u: np.ndarray) -> np.ndarray:
+    u = np.clip(u, 0.0, 1.0)
+    return u * u * (3.0 - 2.0 * u)
+
+
+def _angle_between(qa: Sequence[float], qb: Sequence[float]) -> float:
+    d = abs(float(np.dot(np.asarray(qa), np.asarray(qb))))
+    return 2.0 * math.acos(min(1.0, d))
+
+
+def _slerp(qa: np.ndarray, qb: np.ndarray, t: float) -> np.ndarray:
+    d = float(np.dot(qa, qb))
+    if d < 0.0:
+        qb, d = -qb, -d
+    if d > 0.9995:
+        q = qa + t * (qb - qa)
+        return q / np.linalg.norm(q)
+    theta = math.acos(d)
+    s = math.sin(theta)
+    return (math.sin((1 - t) * theta) * qa + math.sin(t * theta) * qb) / s
+
+
+class PandaRobot:
+    """A Franka Panda on pybullet client ``client``; see the module docstring.
+
+    ``step`` performs one physics step of the world (and advances its clock);
+    without it the robot steps ``client`` itself. ``listener`` (the world) is
+    told about gripper closes/opens and every control tick. ``bins`` and
+    ``sort_by`` are a priori task knowledge the world fills in (label -> drop
+    position above the bin, and the property sorted by).
+    """
+
+    def __init__(
+        self,
+        client: int,
+        *,
+        base_position: Sequence[float] = ROBOT_BASE_XYZ,
+        step: Callable[[], None] | None = None,
+        physics_dt: float = PHYSICS_DT,
+        listener: GraspListener | None = None,
+        home_q: Sequence[float] = HOME_Q,
+    ) -> None:
+        self.client = client
+        self.base_position = np.asarray(base_position, dtype=float)
+        self.physics_dt = float(physics_dt)
+        self.steps_per_tick = max(1, round(CONTROL_DT / self.physics_dt))
+        self._step_fn = step
+        self.listener = listener
+        self.home_q = np.asarray(home_q, dtype=float)
+        self.bins: dict[str, np.ndarray] = {}
+        self.sort_by: str = "color"
+        self.body = self._load(client)
+        c = p.createConstraint(
+            self.body, 9, self.body, 10, jointType=p.JOINT_GEAR, jointAxis=[1, 0, 0],
+            parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
+            physicsClientId=client,
+        )
+        p.changeConstraint(c, gearRatio=-1, erp=0.1, maxForce=50, physicsClientId=client)
+        for j in range(p.getNumJoints(self.body, physicsClientId=client)):
+            p.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0,
+                             physicsClientId=client)
+        self._reset_arm(self.home_q, FINGER_MAX)
+        self._finger_target = FINGER_MAX
+        self._hold(self.home_q)
+        self._command_fingers(FINGER_MAX, FINGER_FORCE)
+        # A kinematic copy for IK and forward kinematics: planning never touches the world.
+        self._shadow = p.connect(p.DIRECT)
+        self._shadow_body = self._load(self._shadow)
+        self._closed = False
+
+    # ------------------------------------------------------------------ setup
+
+    def _load(self, client: int) -> int:
+        p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
+        return p.loadURDF("franka_panda/panda.urdf", self.base_position.tolist(), [0, 0, 0, 1],
+                          useFixedBase=True, physicsClientId=client)
+
+    def _reset_arm(self, q: Sequence[float], finger: float) -> None:
+        for j, v in zip(ARM_JOINTS, q, strict=True):
+            p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
+        for j in FINGER_JOINTS:
+            p.resetJointState(self.body, j, float(finger), 0.0, physicsClientId=self.client)
+
+    def close(self) -> None:
+        """Disconnect the private kinematics client (the world disconnects its own)."""
+        if self._shadow is not None and self._shadow >= 0:
+            try:
+                p.disconnect(physicsClientId=self._shadow)
+            except p.error:
+                pass
+            self._shadow = -1
+
+    # ------------------------------------------------------------------ sensing
+
+    def joint_positions(self) -> np.ndarray:
+        """Sensed arm joint angles (7,)."""
+        states = p.getJointStates(self.body, ARM_JOINTS, physicsClientId=self.client)
+        return np.array([s[0] for s in states])
+
+    def gripper_width(self) -> float:
+        """Sensed distance between the fingers' inner faces, metres (0 closed .. 0.08 open)."""
+        states = p.getJointStates(self.body, FINGER_JOINTS, physicsClientId=self.client)
+        return float(states[0][0] + states[1][0])
+
+    def ee_pose(self) -> tuple[np.ndarray, float]:
+        """Sensed grasp-target position (3,) and hand yaw (see module docstring)."""
+        ls = p.getLinkState(self.body, EE_LINK, computeForwardKinematics=True,
+                            physicsClientId=self.client)
+        return np.array(ls[4]), self._yaw_of(ls[5])
+
+    @staticmethod
+    def _yaw_of(quat: Sequence[float]) -> float:
+        m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
+
+    # ------------------------------------------------------------------ kinematics (shadow)
+
+    def _shadow_set(self, q: np.ndarray) -> None:
+        for j, v in zip(ARM_JOINTS, q, strict=True):
+            p.resetJointState(self._shadow_body, j, float(v), physicsClientId=self._shadow)
+
+    def _shadow_fk(self, q: np.ndarray) -> tuple[np.ndarray, tuple[float, ...]]:
+        self._shadow_set(q)
+        ls = p.getLinkState(self._shadow_body, EE_LINK, computeForwardKinematics=True,
+                            physicsClientId=self._shadow)
+        return np.array(ls[4]), tuple(ls[5])
+
+    def forward_kinematics(self, q: Sequence[float]) -> tuple[np.ndarray, float]:
+        """Grasp-target position and yaw for arm joints ``q`` (no effect on the world)."""
+        pos, quat = self._shadow_fk(np.asarray(q, dtype=float))
+        return pos, self._yaw_of(quat)
+
+    def _solve_ik(self, pos: np.ndarray, quat: Sequence[float], seed: np.ndarray,
+                  rest: np.ndarray | None = None, rounds: int = 6) -> np.ndarray | None:
+        """Joint angles putting the grasp target at ``pos``/``quat``, found from ``seed`` with
+        the null space pulled towards ``rest``; None when not within tolerance."""
+        q = np.asarray(seed, dtype=float).copy()
+        rest_q = 0.5 * q + 0.5 * REST_Q if rest is None else np.asarray(rest, dtype=float)
+        lower = list(ARM_LOWER) + [0.0, 0.0]
+        upper = list(ARM_UPPER) + [FINGER_MAX, FINGER_MAX]
+        ranges = [u - lo for u, lo in zip(upper, lower, strict=True)]
+        rest_list = list(rest_q) + [0.0, 0.0]
+        best: tuple[float, np.ndarray] | None = None
+        for _ in range(rounds):
+            self._shadow_set(q)
+            sol = p.calculateInverseKinematics(
+                self._shadow_body, EE_LINK, pos.tolist(), list(quat),
+                lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest_list,
+                maxNumIterations=60, residualThreshold=1e-6, physicsClientId=self._shadow,
+            )
+            q = np.clip(np.array(sol[:7]), ARM_LOWER, ARM_UPPER)
+            got_pos, got_quat = self._shadow_fk(q)
+            err = float(np.linalg.norm(got_pos - pos))
+            ang = _angle_between(got_quat, quat)
+            score = err + 0.05 * ang
+            if best is None or score < best[0]:
+                best = (score, q.copy())
+            if err < IK_TOLERANCE / 3 and ang < IK_ANGLE_TOLERANCE / 3:
+                return q
+        assert best is not None
+        q = best[1]
+        got_pos, got_quat = self._shadow_fk(q)
+        if (np.linalg.norm(got_pos - pos) <= IK_TOLERANCE
+                and _angle_between(got_quat, quat) <= IK_ANGLE_TOLERANCE):
+            return q
+        return None
+
+    def facing_seed(self, pos: Sequence[float], yaw: float = 0.0,
+                    posture: np.ndarray = REST_Q) -> np.ndarray:
+        """``posture`` (default :data:`REST_Q`) turned towards ``pos`` with the hand at ``yaw``."""
+        q = np.asarray(posture, dtype=float).copy()
+        q[0] = math.atan2(float(pos[1]) - self.base_position[1], float(pos[0]) - self.base_position[0])
+        q[6] = math.pi / 4 + q[0] - normalize_yaw(yaw)
+        # Keep the wrist inside its range (yaw is only defined modulo pi).
+        while q[6] > ARM_UPPER[6]:
+            q[6] -= math.pi
+        while q[6] < ARM_LOWER[6]:
+            q[6] += math.pi
+        return q
+
+    def solve_ik(self, pos: Sequence[float], yaw: float = 0.0,
+                 seed: Sequence[float] | None = None) -> np.ndarray | None:
+        """Arm joints for a top-down pose (tried from ``seed``/the current posture, then from
+        postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``); None when
+        unreachable. No effect on the world."""
+        target = np.asarray(pos, dtype=float)
+        if not self.in_workspace(target):
+            return None
+        found = self._solve_pose(target, yaw, seed)
+        return None if found is None else found[0]
+
+    def _solve_pose(self, target: np.ndarray, yaw: float, seed: Sequence[float] | None = None,
+                    ) -> tuple[np.ndarray, np.ndarray] | None:
+        """(joints, quaternion reached) for a top-down pose at ``yaw`` or ``yaw + pi``."""
+        first = self.joint_positions() if seed is None else np.asarray(seed, dtype=float)
+        y0 = normalize_yaw(yaw)
+        for y in (y0, y0 - math.pi if y0 > 0 else y0 + math.pi):
+            quat = top_down_quaternion(y)
+            attempts = [first] + [self.facing_seed(target, y, posture)
+                                  for posture in (REST_Q, FOLDED_Q, EXTENDED_Q)]
+            for s in attempts:
+                q = self._solve_ik(target, quat, s)
+                if q is not None:
+                    return q, np.asarray(quat)
+        return None
+
+    def in_workspace(self, pos: Sequence[float]) -> bool:
+        """Whether a grasp-target position lies in the robot's allowed workspace."""
+        x, y, z = (float(v) for v in pos)
+        r = math.hypot(x - self.base_position[0], y - self.base_position[1])
+        return (WORKSPACE_MIN_Z - 1e-9 <= z <= WORKSPACE_MAX_Z
+                and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + 0.04)
+
+    def can_reach(self, pos: Sequence[float], yaw: float = 0.0) -> bool:
+        """IK feasibility of a top-down pose; the simulation state is left unchanged."""
+        return self.solve_ik(pos, yaw) is not None
+
+    # ------------------------------------------------------------------ low-level control
+
+    def _physics_step(self) -> None:
+        if self._step_fn is not None:
+            self._step_fn()
+        else:
+            p.stepSimulation(physicsClientId=self.client)
+
+    def _end_tick(self) -> None:
+        if self.listener is not None:
+            self.listener.control_tick()
+
+    def _command_arm(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
+        p.setJointMotorControlArray(
+            self.body, ARM_JOINTS, p.POSITION_CONTROL,
+            targetPositions=[float(v) for v in q],
+            targetVelocities=[0.0] * 7 if qd is None else [float(v) for v in qd],
+            forces=ARM_FORCE.tolist(),
+            positionGains=[POSITION_GAIN] * 7, velocityGains=[VELOCITY_GAIN] * 7,
+            physicsClientId=self.client,
+        )
+
+    def _command_fingers(self, each: float, force: float) -> None:
+        for j in FINGER_JOINTS:
+            p.setJointMotorControl2(self.body, j, p.POSITION_CONTROL, targetPosition=float(each),
+                                    force=float(force), maxVelocity=FINGER_SPEED,
+                                    physicsClientId=self.client)
+
+    def _hold(self, q: np.ndarray) -> None:
+        self._target_q = np.asarray(q, dtype=float).copy()
+        self._command_arm(self._target_q)
+
+    def _tick(self) -> None:
+        """One control tick holding the current targets."""
+        for _ in range(self.steps_per_tick):
+            self._physics_step()
+        self._end_tick()
+
+    def halt(self) -> None:
+        """Stop where the arm is now and hold that pose (fingers keep their command)."""
+        self._hold(self.joint_positions())
+
+    def wait(self, seconds: float) -> Iterator[None]:
+        """Hold the current targets for ``seconds`` of simulated time."""
+        for _ in range(max(1, math.ceil(seconds / CONTROL_DT - 1e-9))):
+            self._tick()
+            yield
+
+    # ------------------------------------------------------------------ planning
+
+    def _check_target(self, pos: np.ndarray) -> None:
+        if not np.all(np.isfinite(pos)):
+            raise PrimitiveFailure(FailureReason.UNREACHABLE, f"non-finite target {pos}")
+        if not self.in_workspace(pos):
+            r = math.hypot(pos[0] - self.base_position[0], pos[1] - self.base_position[1])
+            raise PrimitiveFailure(
+                FailureReason.UNREACHABLE,
+                f"target ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) is outside the workspace "
+                f"(z {WORKSPACE_MIN_Z:.3f}..{WORKSPACE_MAX_Z:.2f}, reach "
+                f"{WORKSPACE_MIN_RADIUS:.2f}..{REACH_RADIUS + 0.04:.2f} m, here {r:.3f} m)",
+            )
+
+    def plan_path(self, waypoints: Sequence[Sequence[float]], yaw: float | Sequence[float] = 0.0,
+                  speed: float = DEFAULT_SPEED) -> np.ndarray:
+        """Joint trajectory (one row per control tick, first row = now) along straight lines
+        through ``waypoints``; raises UNREACHABLE. No effect on the world."""
+        pts = [np.asarray(w, dtype=float) for w in waypoints]
+        if not pts:
+            raise ValueError("no waypoints")
+        yaws = [float(yaw)] * len(pts) if np.isscalar(yaw) else [float(v) for v in yaw]  # type: ignore[arg-type]
+        if len(yaws) != len(pts):
+            raise ValueError("one yaw per waypoint expected")
+        for w in pts:
+            self._check_target(w)
+        if speed <= 0:
+            raise ValueError("speed must be positive")
+        q0 = self.joint_positions()
+        start_pos, start_quat = self._shadow_fk(q0)
+        nodes = [start_pos] + pts
+        # Each waypoint's posture first (robust: several seeds, either equivalent yaw).
+        goals = [q0]
+        quats = [np.asarray(start_quat)]
+        for w, yaw_w in zip(pts, yaws, strict=True):
+            found = self._solve_pose(w, yaw_w, goals[-1])
+            if found is None:
+                raise PrimitiveFailure(
+                    FailureReason.UNREACHABLE,
+                    f"no IK solution at ({w[0]:.3f}, {w[1]:.3f}, {w[2]:.3f})",
+                )
+            goals.append(found[0])
+            quats.append(found[1])
+        seg_len = np.array([np.linalg.norm(b - a) for a, b in zip(nodes[:-1], nodes[1:], strict=True)])
+        seg_ang = np.array([_angle_between(a, b) for a, b in zip(quats[:-1], quats[1:], strict=True)])
+        length = float(seg_len.sum())
+        # Arc-length parameter that also gives rotation its share of time.
+        seg_cost = np.maximum(seg_len / speed, seg_ang / ANGULAR_SPEED)
+        total = float(seg_cost.sum())
+        if total < 1e-6:
+            return q0[None, :].copy()
+        cum = np.concatenate([[0.0], np.cumsum(seg_cost)])
+
+        def pose_at(u: float) -> tuple[np.ndarray, np.ndarray]:
+            c = u * total
+            i = int(np.clip(np.searchsorted(cum, c, side="right") - 1, 0, len(seg_cost) - 1))
+            f = 0.0 if seg_cost[i] <= 0 else (c - cum[i]) / seg_cost[i]
+            f = float(np.clip(f, 0.0, 1.0))
+            return nodes[i] + f * (nodes[i + 1] - nodes[i]), _slerp(quats[i], quats[i + 1], f)
+
+        # Dense IK along each segment, seeded and pulled towards the joint-space
+        # interpolation between the waypoints' postures (continuity).
+        n_dense = max(2, int(math.ceil(max(length / PATH_STEP, float(seg_ang.sum()) / 0.05))) + 1)
+        us = np.linspace(0.0, 1.0, n_dense)
+        qs = [q0]
+        q = q0
+        for u in us[1:]:
+            pos, quat = pose_at(float(u))
+            c = u * total
+            i = int(np.clip(np.searchsorted(cum, c, side="right") - 1, 0, len(seg_cost) - 1))
+            f = 0.0 if seg_cost[i] <= 0 else float(np.clip((c - cum[i]) / seg_cost[i], 0.0, 1.0))
+            guide = goals[i] + f * (goals[i + 1] - goals[i])
+            sol = self._solve_ik(pos, quat, 0.5 * (q + guide), guide)
+            if sol is None:
+                sol = self._solve_ik(pos, quat, q)
+            if sol is None:
+                raise PrimitiveFailure(
+                    FailureReason.UNREACHABLE,
+                    f"no IK solution at ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
+                )
+            if np.max(np.abs(sol - q)) > 0.5:
+                raise PrimitiveFailure(
+                    FailureReason.UNREACHABLE,
+                    f"no continuous IK path near ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
+                )
+            qs.append(sol)
+            q = sol
+        dense = np.array(qs)
+        # Time-parametrise with a smooth start and stop; stretch if a joint would be too fast.
+        duration = max(total, CONTROL_DT)
+        for _ in range(4):
+            n_ticks = max(1, int(math.ceil(duration / CONTROL_DT - 1e-9)))
+            u_tick = _smoothstep(np.arange(n_ticks + 1) / n_ticks)
+            traj = np.stack([np.interp(u_tick, us, dense[:, j]) for j in range(7)], axis=1)
+            rate = np.max(np.abs(np.diff(traj, axis=0)) / CONTROL_DT / ARM_MAX_VELOCITY)
+            if rate <= 0.8:
+                return traj
+            duration *= rate / 0.8 * 1.05
+        return traj
+
+    # ------------------------------------------------------------------ motions
+
+    def _follow(self, traj: np.ndarray, goal: np.ndarray | None) -> Iterator[None]:
+        """Execute a joint trajectory tick by tick, then settle at ``goal`` (grasp-target pos)."""
+        n = self.steps_per_tick
+        for k in range(len(traj) - 1):
+            qa, qb = traj[k], traj[k + 1]
+            qd = (qb - qa) / CONTROL_DT
+            for i in range(n):
+                f = (i + 1) / n
+                self._target_q = qa + f * (qb - qa)
+                self._command_arm(self._target_q, qd)
+                self._physics_step()
+            self._end_tick()
+            yield
+        self._hold(traj[-1])
+        if goal is None:
+            return
+        waited = 0.0
+        while True:
+            pos, _ = self.ee_pose()
+            err = float(np.linalg.norm(pos - goal))
+            if err <= POSITION_TOLERANCE:
+                return
+            if waited >= SETTLE_TIMEOUT - 1e-9:
+                raise PrimitiveFailure(
+                    FailureReason.TIMEOUT,
+                    f"arm did not reach ({goal[0]:.3f}, {goal[1]:.3f}, {goal[2]:.3f}) within "
+                    f"{SETTLE_TIMEOUT} s (off by {err * 1000:.1f} mm)",
+                )
+            self._tick()
+            waited += CONTROL_DT
+            yield
+
+    def move_to(self, pos: Sequence[float], yaw: float = 0.0,
+                speed: float = DEFAULT_SPEED) -> Iterator[None]:
+        """Move the grasp target in a straight line to ``pos``, hand top-down at ``yaw``."""
+        yield from self.move_through([pos], yaw, speed)
+
+    def move_through(self, waypoints: Sequence[Sequence[float]],
+                     yaw: float | Sequence[float] = 0.0,
+                     speed: float = DEFAULT_SPEED) -> Iterator[None]:
+        """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint)."""
+        traj = self.plan_path(waypoints, yaw, speed)
+        yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
+
+    def move_joints(self, q: Sequence[float], speed_scale: float = 0.5) -> Iterator[None]:
+        """Joint-space motion to ``q`` (smooth; joints at most ``speed_scale`` of their limit)."""
+        q0 = self.joint_positions()
+        q1 = np.clip(np.asarray(q, dtype=float), ARM_LOWER, ARM_UPPER)
+        span = np.abs(q1 - q0) / (ARM_MAX_VELOCITY * speed_scale)
+        duration = max(CONTROL_DT, 1.5 * float(span.max()))
+        n_ticks = max(1, int(math.ceil(duration / CONTROL_DT - 1e-9)))
+        u = _smoothstep(np.arange(n_ticks + 1) / n_ticks)
+        traj = q0[None, :] + u[:, None] * (q1 - q0)[None, :]
+        goal, _ = self.forward_kinematics(q1)
+        yield from self._follow(traj, goal)
+
+    def transit_to(self, pos: Sequence[float], yaw: float = 0.0,
+                   speed_scale: float = 0.5) -> Iterator[None]:
+        """Joint-space motion to a top-down pose (the hand's path is not straight: use it
+        high above the table, e.g. between home, pre-grasp poses and bins)."""
+        target = np.asarray(pos, dtype=float)
+        self._check_target(target)
+        q = self.solve_ik(target, yaw)
+        if q is None:
+            raise PrimitiveFailure(
+                FailureReason.UNREACHABLE,
+                f"no IK solution at ({target[0]:.3f}, {target[1]:.3f}, {target[2]:.3f})",
+            )
+        yield from self.move_joints(q, speed_scale)
+
+    def go_home(self, lift_to: float = 0.15) -> Iterator[None]:
+        """Lift straight up (if low), then move in joint space to the home pose out of view."""
+        pos, yaw = self.ee_pose()
+        if pos[2] < lift_to - 0.01 and self.in_workspace((pos[0], pos[1], lift_to)):
+            try:
+                traj = self.plan_path([(pos[0], pos[1], lift_to)], yaw, DEFAULT_SPEED)
+            except PrimitiveFailure:
+                traj = None
+            if traj is not None:
+                yield from self._follow(traj, np.array([pos[0], pos[1], lift_to]))
+        yield from self.move_joints(self.home_q)
+
+    def at_home(self, tolerance: float = 0.05) -> bool:
+        return bool(np.max(np.abs(self.joint_positions() - self.home_q)) < tolerance)
+
+    # ------------------------------------------------------------------ gripper
+
+    def _move_fingers(self, each: float, force: float) -> Iterator[None]:
+        self._finger_target = each
+        self._command_fingers(each, force)
+        waited = 0.0
+        last = self.gripper_width()
+        while waited < GRIPPER_TIMEOUT - 1e-9:
+            self._tick()
+            waited += CONTROL_DT
+            yield
+            width = self.gripper_width()
+            if abs(width - 2 * each) < 0.001 or (waited >= 0.2 and abs(width - last) < 2e-4):
+                return
+            last = width
+
+    def open_gripper(self) -> Iterator[None]:
+        """Open the fingers fully (8 cm)."""
+        was_closed = self._closed
+        self._closed = False
+        if was_closed and self.listener is not None:
+            self.listener.gripper_opened()
+        yield from self._move_fingers(FINGER_MAX, FINGER_FORCE)
+
+    def close_gripper(self, grasp: bool = True) -> Iterator[None]:
+        """Close the fingers until they stop (on an object or each other).
+
+        ``grasp=False`` closes them to push with (not counted as a pickup attempt).
+        """
+        yield from self._move_fingers(0.0, FINGER_FORCE)
+        self._closed = True
+        if self.listener is not None:
+            self.listener.gripper_closed(grasp)
+
+    @property
+    def gripper_closed(self) -> bool:
+        return self._closed
+
+
+def describe(robot: Any) -> str:
+    """One line about a robot's state (for logs)."""
+    pos, yaw = robot.ee_pose()
+    return (f"grasp target ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) yaw {yaw:.2f}, "
+            f"gripper {robot.gripper_width() * 1000:.1f} mm")

@@ -1,0 +1,464 @@
+"""The pybullet tabletop world of thesis chapter 2: Duplo bricks, bins, a Panda, a head camera.
+
+A :class:`TabletopWorld` owns one pybullet client (``p.DIRECT``, or ``p.GUI``
+when asked and a display exists) holding, in this creation order: the floor,
+the table (:mod:`sim.layout`), the bin stand and one open bin per label
+(:mod:`sim.bins`), the Franka Panda at the table's near edge
+(:class:`sim.panda.PandaRobot`) and the bricks of the scene (:mod:`sim.bricks`).
+The head camera (:class:`sim.camera.Camera`, a Kinect looking down at the
+table from the robot's side) gives the observations::
+
+    world = TabletopWorld([BrickSpec("2x2", "red", 0.5, 0.0, 0.0096)], sort_by="color")
+    frame = world.observe()              # CameraFrame -> perception
+    robot = world.robot                  # PandaRobot: primitives drive it
+    robot.bins["red"]                    # drop position above the red bin (a priori)
+    ...
+    world.metrics()                      # ground truth, for the run summary only
+    world.close()
+
+Physics runs at a fixed :data:`PHYSICS_DT`; every physics step advances
+``world.clock`` (a :class:`~bt_clutter.clock.SimClock`), and the robot's
+motions step it, one control tick (:data:`sim.panda.CONTROL_DT`) per
+generator step. The same bricks, seed and creation order give a bit-identical
+run on one machine.
+
+Robustness: once per control tick the world checks every brick. A brick that
+left the workspace box (:data:`sim.layout.WORKSPACE_MIN`/``MAX``: flung off,
+fallen to the floor) or whose state became non-finite is counted lost for
+good and parked, frozen, outside the scene, so the episode goes on.
+
+Ground truth (which brick is where, which bodies the gripper holds) stays in
+here: primitives only see the camera and what the robot senses (gripper
+width, its own pose). The world labels every gripper close from ground truth
+once the hand has lifted (empty / single / double grasp), for the metrics.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet as p
+
+from bt_clutter.clock import SimClock
+from bt_clutter.params import Param
+from bt_clutter.registry import register_world
+from perception.frame import CameraFrame
+from perception.palette import BRICK_SIZES, COLORS
+from sim.bins import Bin, create_bins
+from sim.bricks import BrickBody, spawn_bricks, yaw_of
+from sim.layout import (
+    FLOOR_Z,
+    REACH_RADIUS,
+    ROBOT_BASE_XYZ,
+    SCENE_CENTER_XY,
+    TABLE_CENTER_XY,
+    TABLE_HALF_EXTENTS,
+    TABLE_TOP_Z,
+    WORKSPACE_MAX,
+    WORKSPACE_MIN,
+    BrickSpec,
+)
+from sim.panda import EE_LINK, PandaRobot
+
+PHYSICS_DT = 1.0 / 240.0
+SOLVER_ITERATIONS = 30
+TABLE_THICKNESS = 0.04
+TABLE_FRICTION = 0.4
+TABLE_COLOR = (0.80, 0.72, 0.58, 1.0)
+FLOOR_COLOR = (0.55, 0.55, 0.55, 1.0)
+SORT_BY = ("color", "size")
+# A brick is "held" when it rose at least this much with the hand after a close.
+HELD_RISE = 0.015
+# The hand must rise this much above where it closed before a grasp is labelled.
+LIFT_TO_LABEL = 0.03
+# Bricks moving faster than this off the table are "in transit" (falling, carried).
+RESTING_SPEED = 0.05
+
+_BUILTIN_SCENE = [
+    BrickSpec("2x2", "red", SCENE_CENTER_XY[0] - 0.08, SCENE_CENTER_XY[1] + 0.10, 0.0096, 0.2),
+    BrickSpec("2x4", "blue", SCENE_CENTER_XY[0] + 0.06, SCENE_CENTER_XY[1] - 0.08, 0.0096, 1.1),
+    BrickSpec("2x2", "green", SCENE_CENTER_XY[0], SCENE_CENTER_XY[1], 0.0096, 0.0),
+    BrickSpec("2x2", "yellow", SCENE_CENTER_XY[0] + 0.0335, SCENE_CENTER_XY[1], 0.0096, 0.0),
+]
+
+
+def bin_labels(sort_by: str) -> list[str]:
+    """The bins the world builds: one per colour or one per size class."""
+    if sort_by not in SORT_BY:
+        raise ValueError(f"sort_by must be one of {SORT_BY}, not {sort_by!r}")
+    return list(COLORS) if sort_by == "color" else list(BRICK_SIZES)
+
+
+def occupancy_density(centers_xy: np.ndarray, yaws: np.ndarray, sizes: Sequence[str]) -> float:
+    """Thesis 2.6: number of bricks over the area of the bounding box of their footprints."""
+    if len(sizes) == 0:
+        return 0.0
+    corners = []
+    for (x, y), yaw, size in zip(centers_xy, yaws, sizes, strict=True):
+        hl, hw = BRICK_SIZES[size][0] / 2, BRICK_SIZES[size][1] / 2
+        c, s = math.cos(yaw), math.sin(yaw)
+        for lx, ly in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)):
+            corners.append((x + c * lx - s * ly, y + s * lx + c * ly))
+    pts = np.array(corners)
+    area = float(np.prod(pts.max(0) - pts.min(0)))
+    return len(sizes) / max(area, 1e-12)
+
+
+class TabletopWorld:
+    """Sorting Duplo bricks into bins with a Panda (see the module docstring).
+
+    ``bricks``: the scene, in creation order. ``sort_by``: ``"color"`` or
+    ``"size"`` (which bins exist). ``settle_time``: simulated seconds the
+    bricks settle before the clock starts at 0. ``camera``: keyword arguments
+    for :class:`sim.camera.Camera` (default: ``sim.camera.HEAD_CAMERA``).
+    """
+
+    def __init__(
+        self,
+        bricks: Sequence[BrickSpec],
+        *,
+        seed: int = 0,
+        sort_by: str = "color",
+        gui: bool = False,
+        settle_time: float = 0.25,
+        camera: dict[str, Any] | None = None,
+    ) -> None:
+        labels = bin_labels(sort_by)
+        self.seed = int(seed)
+        self.sort_by = sort_by
+        self.physics_dt = PHYSICS_DT
+        use_gui = bool(gui) and bool(os.environ.get("DISPLAY"))
+        self.client = p.connect(p.GUI if use_gui else p.DIRECT)
+        self.gui = use_gui
+        self._closed = False
+        self.robot: PandaRobot | None = None  # type: ignore[assignment]
+        try:
+            self._build(bricks, labels, sort_by, use_gui, settle_time, camera)
+        except BaseException:
+            self.close()
+            raise
+
+    def _build(self, bricks: Sequence[BrickSpec], labels: list[str], sort_by: str, use_gui: bool,
+               settle_time: float, camera: dict[str, Any] | None) -> None:
+        cid = self.client
+        if use_gui:
+            p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=cid)
+            p.resetDebugVisualizerCamera(1.1, 60, -40, [0.45, -0.1, 0.0], physicsClientId=cid)
+        p.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_DT, numSolverIterations=SOLVER_ITERATIONS,
+                                    deterministicOverlappingPairs=1, physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        self.clock = SimClock()
+        self._build_static()
+        self._bins: dict[str, Bin] = create_bins(cid, labels)
+        for b in self._bins.values():
+            p.changeDynamics(b.body, -1, lateralFriction=0.5, physicsClientId=cid)
+        self.bins: dict[str, np.ndarray] = {k: b.drop_position for k, b in self._bins.items()}
+        self.robot = PandaRobot(cid, base_position=ROBOT_BASE_XYZ, step=self._physics_step,
+                                physics_dt=PHYSICS_DT, listener=self)
+        self.robot.bins = dict(self.bins)
+        self.robot.sort_by = sort_by
+        self._bricks: list[BrickBody] = spawn_bricks(cid, list(bricks))
+        self._lost = [False] * len(self._bricks)
+        from sim.camera import HEAD_CAMERA, Camera
+
+        cam_args = dict(HEAD_CAMERA)
+        cam_args.update(camera or {})
+        self.camera = Camera(cid, **cam_args)
+        self._last_frame: CameraFrame | None = None
+        # Grasp labelling (ground truth, private).
+        self._pending: dict[str, Any] | None = None
+        self._counts = {"pickup_attempts": 0, "empty_grasps": 0, "double_grasps": 0,
+                        "single_grasps": 0}
+        self.grasp_log: list[dict[str, Any]] = []
+        for _ in range(max(0, round(settle_time / PHYSICS_DT))):
+            p.stepSimulation(physicsClientId=cid)
+        self._police()
+        self.clock = SimClock()  # the episode starts after settling
+        poses = [bb.pose(cid) for bb in self._bricks]
+        self._initial_density = occupancy_density(
+            np.array([q[0][:2] for q in poses]).reshape(-1, 2),
+            np.array([yaw_of(q[1]) for q in poses]), [bb.size for bb in self._bricks])
+
+    # ------------------------------------------------------------------ construction
+
+    def _box(self, half: Sequence[float], pos: Sequence[float], rgba: Sequence[float],
+             friction: float = 0.5) -> int:
+        cid = self.client
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half), physicsClientId=cid)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(half), rgbaColor=list(rgba),
+                                  physicsClientId=cid)
+        body = p.createMultiBody(0.0, col, vis, basePosition=list(pos), physicsClientId=cid)
+        p.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=cid)
+        return body
+
+    def _build_static(self) -> None:
+        cid = self.client
+        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[3.0, 3.0, 0.001],
+                                        rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
+        self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, FLOOR_Z],
+                                       physicsClientId=cid)
+        tx, ty = TABLE_CENTER_XY
+        hx, hy = TABLE_HALF_EXTENTS
+        self.table = self._box((hx, hy, TABLE_THICKNESS / 2),
+                               (tx, ty, TABLE_TOP_Z - TABLE_THICKNESS / 2), TABLE_COLOR,
+                               TABLE_FRICTION)
+        leg_h = TABLE_TOP_Z - TABLE_THICKNESS - FLOOR_Z
+        for sx in (-1, 1):
+            for sy in (-1, 1):
+                self._box((0.02, 0.02, leg_h / 2),
+                          (tx + sx * (hx - 0.04), ty + sy * (hy - 0.04), FLOOR_Z + leg_h / 2),
+                          TABLE_COLOR)
+        bx, by, bz = ROBOT_BASE_XYZ
+        ped_h = bz - FLOOR_Z
+        self._box((0.09, 0.09, ped_h / 2), (bx - 0.02, by, FLOOR_Z + ped_h / 2),
+                  (0.25, 0.25, 0.28, 1.0))
+
+    # ------------------------------------------------------------------ stepping
+
+    def _physics_step(self) -> None:
+        p.stepSimulation(physicsClientId=self.client)
+        self.clock.advance(PHYSICS_DT)
+
+    def step(self, seconds: float) -> None:
+        """Let the physics run for ``seconds`` with the robot holding its targets."""
+        for _ in self.robot.wait(seconds):
+            pass
+
+    # GraspListener (called by the robot)
+    def control_tick(self) -> None:
+        self._police()
+        if self._pending is not None:
+            pos = self._hand()[0]
+            if pos[2] - self._pending["hand_z"] >= LIFT_TO_LABEL:
+                self._label_grasp()
+
+    def gripper_closed(self, grasp: bool) -> None:
+        if self._pending is not None:
+            self._label_grasp()
+        if not grasp:
+            return
+        self._counts["pickup_attempts"] += 1
+        pos, _ = self._hand()
+        self._pending = {
+            "hand_z": float(pos[2]),
+            "time": self.clock.now,
+            "z": [bb.pose(self.client)[0][2] for bb in self._bricks],
+        }
+
+    def gripper_opened(self) -> None:
+        if self._pending is not None:
+            self._label_grasp()
+
+    # ------------------------------------------------------------------ ground truth (private)
+
+    def _hand(self) -> tuple[np.ndarray, np.ndarray]:
+        ls = p.getLinkState(self.robot.body, EE_LINK, computeForwardKinematics=True,
+                            physicsClientId=self.client)
+        return np.array(ls[4]), np.array(ls[5])
+
+    def _held(self, rise_from: Sequence[float] | None = None) -> list[int]:
+        """Indices of bricks between the fingers (and, if given, risen since ``rise_from``)."""
+        hand_pos, hand_orn = self._hand()
+        rot = np.array(p.getMatrixFromQuaternion(hand_orn.tolist())).reshape(3, 3)
+        half_gap = self.robot.gripper_width() / 2
+        held = []
+        for bb in self._bricks:
+            if self._lost[bb.index]:
+                continue
+            pos, _ = bb.pose(self.client)
+            local = rot.T @ (pos - hand_pos)
+            if not (abs(local[0]) < 0.04 and abs(local[1]) < half_gap + 0.02
+                    and -0.035 < local[2] < 0.03):
+                continue
+            if rise_from is not None and pos[2] - rise_from[bb.index] < HELD_RISE:
+                continue
+            held.append(bb.index)
+        return held
+
+    def _label_grasp(self) -> None:
+        pending, self._pending = self._pending, None
+        if pending is None:
+            return
+        held = self._held(pending["z"])
+        kind = "empty" if not held else ("single" if len(held) == 1 else "double")
+        self._counts[f"{kind}_grasps"] += 1
+        self.grasp_log.append({"time": pending["time"], "kind": kind, "bricks": held})
+
+    def _park(self, bb: BrickBody) -> None:
+        """Freeze a lost brick far outside the scene."""
+        h = bb.dims[2]
+        spot = (WORKSPACE_MIN[0] - 0.5 - 0.08 * bb.index, WORKSPACE_MIN[1] - 0.5, FLOOR_Z + h / 2)
+        p.resetBasePositionAndOrientation(bb.body, spot, (0, 0, 0, 1), physicsClientId=self.client)
+        p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+        p.changeDynamics(bb.body, -1, mass=0.0, physicsClientId=self.client)
+
+    def _police(self) -> None:
+        lo, hi = np.array(WORKSPACE_MIN), np.array(WORKSPACE_MAX)
+        for bb in self._bricks:
+            if self._lost[bb.index]:
+                continue
+            pos, orn = bb.pose(self.client)
+            if (not np.all(np.isfinite(pos)) or not np.all(np.isfinite(orn))
+                    or np.any(pos < lo) or np.any(pos > hi)):
+                self._lost[bb.index] = True
+                self._park(bb)
+
+    def _on_table(self, pos: np.ndarray) -> bool:
+        tx, ty = TABLE_CENTER_XY
+        hx, hy = TABLE_HALF_EXTENTS
+        return (abs(pos[0] - tx) <= hx and abs(pos[1] - ty) <= hy
+                and TABLE_TOP_Z - 0.01 <= pos[2] <= TABLE_TOP_Z + 0.12)
+
+    def _where(self, bb: BrickBody) -> str:
+        """``lost``, ``bin:<label>``, ``table``, ``transit`` (ground truth)."""
+        if self._lost[bb.index]:
+            return "lost"
+        pos, _ = bb.pose(self.client)
+        for label, b in self._bins.items():
+            if b.contains(pos):
+                return f"bin:{label}"
+        lin, _ = p.getBaseVelocity(bb.body, physicsClientId=self.client)
+        moving = float(np.linalg.norm(lin)) > RESTING_SPEED
+        if self._on_table(pos):
+            r = math.hypot(pos[0] - ROBOT_BASE_XYZ[0], pos[1] - ROBOT_BASE_XYZ[1])
+            if r > REACH_RADIUS and not moving:
+                return "lost"  # too far on the table to be picked
+            return "table"
+        if moving or self._held():
+            return "transit"
+        return "lost"  # resting off the table and not in a bin: unreachable
+
+    # ------------------------------------------------------------------ World protocol
+
+    def observe(self) -> CameraFrame:
+        """Render the head camera (RGB-D) at the current simulated time."""
+        self._last_frame = self.camera.render(self.clock.now)
+        return self._last_frame
+
+    def metrics(self) -> dict[str, Any]:
+        """Ground-truth figures of the episode so far (thesis 2.6)."""
+        if self._pending is not None:
+            self._label_grasp()
+        where = [self._where(bb) for bb in self._bricks]
+        correct = sum(1 for bb, w in zip(self._bricks, where, strict=True)
+                      if w == f"bin:{bb.label(self.sort_by)}")
+        in_bins = sum(1 for w in where if w.startswith("bin:"))
+        return {
+            "objects": len(self._bricks),
+            "sorted_correctly": correct,
+            "misplaced": in_bins - correct,
+            "lost_objects": where.count("lost"),
+            "remaining_on_table": where.count("table"),
+            "in_transit": where.count("transit"),
+            "pickup_attempts": self._counts["pickup_attempts"],
+            "empty_grasps": self._counts["empty_grasps"],
+            "double_grasps": self._counts["double_grasps"],
+            "occupancy_density": self._initial_density,
+            "sim_time": self.clock.now,
+        }
+
+    def log_to(self, recorder: Any) -> None:
+        """Camera images of the last observation and the true brick boxes."""
+        frame = self._last_frame or self.observe()
+        recorder.image("world/camera/rgb", frame.rgb)
+        d = frame.depth_buffer.astype(np.float64)
+        depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
+        recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
+        centers, halves, labels, colors = [], [], [], []
+        for bb in self._bricks:
+            if self._lost[bb.index]:
+                continue
+            lo, hi = p.getAABB(bb.body, physicsClientId=self.client)
+            centers.append((np.array(lo) + np.array(hi)) / 2)
+            halves.append((np.array(hi) - np.array(lo)) / 2)
+            labels.append(f"{bb.color} {bb.size}")
+            colors.append([int(255 * c) for c in COLORS[bb.color]])
+        if centers:
+            recorder.boxes("world/truth/bricks", np.array(centers), np.array(halves),
+                           labels=labels, colors=np.array(colors, dtype=np.uint8))
+        else:
+            recorder.clear("world/truth/bricks")
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        if self.robot is not None:
+            self.robot.close()
+        try:
+            p.disconnect(physicsClientId=self.client)
+        except p.error:
+            pass
+
+    def __enter__(self) -> TabletopWorld:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ for tests and oracles only
+
+    def truth_bricks(self) -> list[BrickSpec]:
+        """Current true poses as BrickSpecs (z above the table top). Tests/oracles only."""
+        out = []
+        for bb in self._bricks:
+            pos, orn = bb.pose(self.client)
+            out.append(BrickSpec(bb.size, bb.color, float(pos[0]), float(pos[1]),
+                                 float(pos[2] - TABLE_TOP_Z), yaw_of(orn)))
+        return out
+
+    def truth_body_ids(self) -> list[int]:
+        """pybullet body ids of the bricks, in scene order (to read segmentation masks)."""
+        return [bb.body for bb in self._bricks]
+
+    def truth_where(self) -> list[str]:
+        """Per brick: ``lost``, ``bin:<label>``, ``table`` or ``transit``."""
+        return [self._where(bb) for bb in self._bricks]
+
+    def teleport_brick(self, index: int, pos: Sequence[float], yaw: float = 0.0) -> None:
+        """Put brick ``index`` at ``pos`` (world frame, its centre) at rest. Tests only."""
+        bb = self._bricks[index]
+        p.resetBasePositionAndOrientation(bb.body, list(pos), p.getQuaternionFromEuler([0, 0, yaw]),
+                                          physicsClientId=self.client)
+        p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+
+
+def _scene_bricks(scene: Any, seed: int) -> tuple[list[BrickSpec], str | None]:
+    if scene is None:
+        try:
+            from sim.scenes import default_scene
+        except ImportError:
+            return list(_BUILTIN_SCENE), None
+        return list(default_scene(seed)), None
+    if isinstance(scene, str | Path):
+        from sim.scene_file import load_scene_file
+
+        loaded = load_scene_file(scene)
+        return list(loaded.bricks), getattr(loaded, "sort_by", None)
+    if isinstance(scene, Sequence) and all(isinstance(b, BrickSpec) for b in scene):
+        return list(scene), None
+    bricks = getattr(scene, "bricks", None)
+    if bricks is not None:
+        return list(bricks), getattr(scene, "sort_by", None)
+    raise TypeError(f"a tabletop scene is None, a scene file path or a list of BrickSpec, not {scene!r}")
+
+
+@register_world(
+    "tabletop",
+    params={
+        "sort_by": Param(str, "color", "sort into one bin per colour or per size class",
+                         choices=SORT_BY),
+        "settle_time": Param(float, 0.25, "simulated seconds the bricks settle before the clock starts"),
+    },
+)
+def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:
+    """Pybullet table with Duplo bricks, bins beside it, a Franka Panda and a head camera."""
+    bricks, scene_sort_by = _scene_bricks(scene, seed)
+    sort_by = params.pop("sort_by", None) or scene_sort_by or "color"
+    return TabletopWorld(bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
