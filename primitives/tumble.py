@@ -4,10 +4,11 @@ Thesis 2.5.2 ("Tumble"): in a piled-up region, locate the centroid p of the
 topmost object; the hand moves through three waypoints along X -- before p,
 p, and beyond p -- in the direction in which the point cloud around p
 extends less (:func:`primitives.directions.tumble_direction`, Fig. 2.10b),
-because the pile falls more easily that way. The sweep runs with closed
-fingers ``contact_depth`` below the pile's top (and above the layer under
-the top brick), so it strikes the top brick high and pushes it off the pile
--- or topples a brick standing on its side.
+because the pile falls more easily that way. The sweep starts at the nearest
+point behind p where the cloud leaves room to lower the fingers. The sweep runs with closed
+fingers just above the bricks lying on the table (``clearance``), so it
+strikes everything piled on them along the line -- the top brick included
+-- low, and slides it off rather than flipping it onto its side.
 
 ``axis`` (``"x"``, default, or ``"y"``) chooses the sweep axis. When a
 waypoint has no IK solution the primitive fails with ``UNREACHABLE`` before
@@ -28,9 +29,35 @@ from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
 from perception.types import RegionState
-from primitives._common import BRICK_HEIGHT, PUSHER_HALF, require_belief, resolve_region, retreat, top_center
+from primitives._common import (
+    BRICK_HEIGHT,
+    PUSHER_HALF,
+    require_belief,
+    resolve_region,
+    retreat,
+    top_center,
+)
 from primitives.directions import extents_along, tumble_direction, unit
 from sim.panda import FINGERTIP_BELOW_TARGET
+
+
+def clear_start(points: np.ndarray, p: np.ndarray, d: np.ndarray, tip: float, max_back: float,
+                step: float = 0.005, across: float = 0.03) -> np.ndarray:
+    """The nearest point behind ``p`` (against ``d``) where the closed fingers can come down to
+    fingertip height ``tip`` without landing on the cloud; at most ``max_back`` behind."""
+    pts = np.asarray(points, dtype=float)
+    perp = np.array([-d[1], d[0]])
+    high = pts[pts[:, 2] > tip - 0.002] if len(pts) else pts
+    first = BRICK_HEIGHT / 2 + PUSHER_HALF
+    for s in np.arange(first, max_back, step):
+        c = p - d * s
+        if len(high) == 0:
+            return c
+        rel = high[:, :2] - c
+        blocked = (np.abs(rel @ d) <= PUSHER_HALF + 0.004) & (np.abs(rel @ perp) <= across)
+        if not blocked.any():
+            return c
+    return p - d * max_back
 
 
 @register_primitive("panda.tumble")
@@ -41,11 +68,12 @@ class Tumble:
         "axis": Param(str, "x", "sweep axis", choices=("x", "y")),
         "band": Param(float, None, "only points within this distance across the axis count for "
                                    "the extents (null: the whole region)"),
-        "contact_depth": Param(float, 0.008, "fingertips this far below the pile's top: the sweep "
-                                              "strikes the top brick high, so it topples (m)"),
-        "clearance": Param(float, 0.004, "but at least this far above the top brick's bottom (m)"),
+        "sweep_height": Param(float, None, "fingertip height above the table during the sweep (m); "
+                                           "null: `clearance` above the bricks lying on the table"),
+        "clearance": Param(float, 0.004, "fingertips this far above the first layer of bricks (m)"),
         "margin": Param(float, 0.01, "start this far outside the region's cloud (m)"),
         "overshoot": Param(float, 0.04, "end this far beyond the region's cloud (m)"),
+        "max_ahead": Param(float, 0.08, "but sweep at most this far past p plus the overshoot (m)"),
         "sweep_speed": Param(float, 0.15, "speed of the sweep (m/s)"),
         "speed": Param(float, 0.25, "speed of the other motions (m/s)"),
         "height": Param(float, 0.04, "height above the pile's top for the approach (m)"),
@@ -73,11 +101,14 @@ class Tumble:
         behind, ahead = (neg, pos) if sign > 0 else (pos, neg)
         d = unit(axis, sign)
         table_z = float(belief.table_z)
-        tip = max(float(top.top_z) - float(opts["contact_depth"]),
-                  max(float(top.top_z) - BRICK_HEIGHT, table_z) + float(opts["clearance"]))
+        if opts["sweep_height"] is not None:
+            tip = table_z + float(opts["sweep_height"])
+        else:
+            tip = table_z + BRICK_HEIGHT + float(opts["clearance"])
+        tip = min(tip, float(top.top_z) - 0.004)  # always strike the top brick
         z = tip + FINGERTIP_BELOW_TARGET
-        before = p - d * (behind + PUSHER_HALF + float(opts["margin"]))
-        beyond = p + d * (ahead + PUSHER_HALF + float(opts["overshoot"]))
+        before = clear_start(points, p, d, tip, behind + PUSHER_HALF + float(opts["margin"]))
+        beyond = p + d * (min(ahead, float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"]))
         waypoints = [np.array([q[0], q[1], z]) for q in (before, p, beyond)]
         pile_top = max(float(np.max(points[:, 2])), float(top.top_z))
         safe_z = max(pile_top + float(opts["height"]), table_z + 0.06)

@@ -91,6 +91,8 @@ def spawn_bricks(client: int, specs: Sequence[BrickSpec]) -> list[BrickBody]:
             baseVisualShapeIndex=visual[key],
             basePosition=[spec.x, spec.y, TABLE_TOP_Z + spec.z],
             baseOrientation=p.getQuaternionFromEuler([0.0, 0.0, spec.yaw]),
+            # A plain rigid body (not a multibody): about twice as fast in piles.
+            useMaximalCoordinates=True,
             physicsClientId=client,
         )
         p.changeDynamics(body, -1, lateralFriction=BRICK_LATERAL_FRICTION,

@@ -34,6 +34,7 @@ within :data:`SETTLE_TIMEOUT` simulated seconds raises ``TIMEOUT``.
 
 from __future__ import annotations
 
+import contextlib
 import math
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Protocol
@@ -205,10 +206,8 @@ class PandaRobot:
     def close(self) -> None:
         """Disconnect the private kinematics client (the world disconnects its own)."""
         if self._shadow is not None and self._shadow >= 0:
-            try:
+            with contextlib.suppress(p.error):
                 p.disconnect(physicsClientId=self._shadow)
-            except p.error:
-                pass
             self._shadow = -1
 
     # ------------------------------------------------------------------ sensing
@@ -606,7 +605,7 @@ class PandaRobot:
             self.listener.gripper_closed(grasp)
 
     @property
-    def gripper_closed(self) -> bool:
+    def fingers_closed(self) -> bool:
         return self._closed
 
 

@@ -35,6 +35,7 @@ once the hand has lifted (empty / single / double grasp), for the metrics.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from collections.abc import Sequence
@@ -149,8 +150,11 @@ class TabletopWorld:
         if use_gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=cid)
             p.resetDebugVisualizerCamera(1.1, 60, -40, [0.45, -0.1, 0.0], physicsClientId=cid)
+        # Pyramid friction (no cone) and 30 solver iterations: ~0.3 ms per step with 18
+        # bricks in a pile; fewer iterations let 5 g bricks squeezed by the fingers slip.
         p.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_DT, numSolverIterations=SOLVER_ITERATIONS,
-                                    deterministicOverlappingPairs=1, physicsClientId=cid)
+                                    deterministicOverlappingPairs=1, enableConeFriction=0,
+                                    physicsClientId=cid)
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
         self.clock = SimClock()
         self._build_static()
@@ -391,10 +395,8 @@ class TabletopWorld:
         self._closed = True
         if self.robot is not None:
             self.robot.close()
-        try:
+        with contextlib.suppress(p.error):
             p.disconnect(physicsClientId=self.client)
-        except p.error:
-            pass
 
     def __enter__(self) -> TabletopWorld:
         return self

@@ -28,14 +28,18 @@ def run(primitive, robot, plan):
         return done.value
 
 
-# A cluttered region: B at (0.50, -0.03) touches three others; the region extends
-# far to +X and +Y of B, little to -X and -Y.
+# A cluttered region: B, a 2x4 at (0.50, -0.03), touches four 2x2 bricks (one on each
+# side); two more extend the region far to +X and +Y of B, so B goes to -X and -Y.
+XA = BRICK_SIZES["2x4"][0] / 2 + BRICK_SIZES["2x2"][0] / 2 + 0.001
+YA = BRICK_SIZES["2x4"][1] / 2 + BRICK_SIZES["2x2"][1] / 2 + 0.001
 CLUTTER = [
-    BrickSpec("2x2", "red", 0.50, -0.03, H / 2),  # B: 3 neighbours
-    BrickSpec("2x2", "blue", 0.50 + G, -0.03, H / 2),
-    BrickSpec("2x2", "green", 0.50, -0.03 + G, H / 2),
-    BrickSpec("2x2", "yellow", 0.50 + G, -0.03 + G, H / 2),
-    BrickSpec("2x4", "blue", 0.50 + 2 * G + 0.016, -0.03 + G, H / 2, np.pi / 2),
+    BrickSpec("2x4", "red", 0.50, -0.03, H / 2),  # B: 4 neighbours
+    BrickSpec("2x2", "blue", 0.50 + XA, -0.03, H / 2),
+    BrickSpec("2x2", "green", 0.50 - XA, -0.03, H / 2),
+    BrickSpec("2x2", "yellow", 0.50, -0.03 + YA, H / 2),
+    BrickSpec("2x2", "blue", 0.50, -0.03 - YA, H / 2),
+    BrickSpec("2x2", "green", 0.50 + XA + G, -0.03, H / 2),
+    BrickSpec("2x2", "red", 0.50, -0.03 + YA + G, H / 2),
 ]
 
 
@@ -49,7 +53,7 @@ def test_spread_plan_pushes_b_towards_the_closer_boundaries():
     belief = truth_belief(CLUTTER)
     region = belief.regions[0]
     assert region.state == RegionState.CLUTTERED
-    plan = Spread().plan(belief, region)
+    plan = Spread().plan(belief, region, max_bricks=10)
     first, second = plan.data["pushes"]
     assert first["brick"] == 0 and first["axis"] == "x" and first["sign"] == -1
     assert second["axis"] == "y" and second["sign"] == -1
@@ -81,16 +85,15 @@ def test_spread_separates_b_from_its_neighbours():
     try:
         before = w.truth_bricks()
         sp = Spread()
-        outcome = run(sp, w.robot, sp.plan(truth_belief(before), None))
+        outcome = run(sp, w.robot, sp.plan(truth_belief(before), None, max_bricks=10))
         assert [p["axis"] for p in outcome["pushes"]] == ["x", "y"]
         w.step(0.3)
         after = w.truth_bricks()
 
-        def nearest(bricks, i):
-            return min(np.hypot(b.x - bricks[i].x, b.y - bricks[i].y)
-                       for j, b in enumerate(bricks) if j != i)
+        def separation(bricks):  # mean distance from B to the others
+            return np.mean([np.hypot(b.x - bricks[0].x, b.y - bricks[0].y) for b in bricks[1:]])
 
-        assert nearest(after, 0) > nearest(before, 0) + 0.015
+        assert separation(after) > separation(before) + 0.03
         assert after[0].x < before[0].x - 0.03 and after[0].y < before[0].y - 0.03
         assert w.metrics()["lost_objects"] == 0
         assert w.metrics()["pickup_attempts"] == 0

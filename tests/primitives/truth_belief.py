@@ -85,7 +85,7 @@ def truth_belief(specs: Sequence[BrickSpec], stamp: float = 0.0, region_gap: flo
             neighbours=int(sum(1 for j in range(n) if j != i and gaps[i, j] < neighbour_gap)),
         ))
     regions = []
-    for r, k in rid.items():
+    for _r, k in rid.items():
         members = [b for b in bricks if b.region == k]
         pts = np.concatenate([b.points for b in members])
         if any(b.top_z - TABLE_TOP_Z > 1.5 * BRICK_SIZES["2x2"][2] for b in members):
