@@ -63,7 +63,7 @@ def _relabel_in_order(labels: np.ndarray) -> np.ndarray:
 
 def drop_small(labels: np.ndarray, min_points: int) -> np.ndarray:
     """Set labels of components smaller than ``min_points`` to -1 and renumber in order."""
-    if len(labels) == 0:
+    if not np.any(labels >= 0):  # empty, or every point already unlabelled
         return labels
     counts = np.bincount(labels[labels >= 0])
     out = labels.copy()

@@ -10,9 +10,9 @@
     >>> region_state(max_height=0.019, neighbours=[0, 0], footprints=[(0.032, 0.032)])
     <RegionState.UNCLUTTERED: 'uncluttered'>
 
-A brick lying on its side (2x2: 31.8 mm tall) also reads as piled; tumbling
-it is harmless, which is why the height criterion is kept as simple as the
-thesis states it.
+"Piled" needs something on top of something: a region holding one brick of a
+known footprint is never piled unless it is taller than a brick lying on its
+side (31.8 mm), so a brick a tumble knocked over is picked, not tumbled again.
 """
 
 from __future__ import annotations
@@ -26,6 +26,8 @@ BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
 PILE_HEIGHT = 1.5 * BRICK_HEIGHT
 MAX_LENGTH = max(s[0] for s in BRICK_SIZES.values())
 MAX_WIDTH = max(s[1] for s in BRICK_SIZES.values())
+# Tallest a single brick stands when lying on its side, with a rendering margin.
+SINGLE_BRICK_HEIGHT = max(s[1] for s in BRICK_SIZES.values()) + 0.004
 
 
 def is_oversize(length: float, width: float, tolerance: float = 0.01) -> bool:
@@ -42,7 +44,10 @@ def region_state(
     size_tolerance: float = 0.01,
 ) -> RegionState:
     """State of one region from its height above the table, neighbour counts and footprints."""
-    if max_height > pile_height:
+    neighbours, footprints = list(neighbours), list(footprints)
+    single = len(footprints) == 1 and not is_oversize(float(footprints[0][0]),
+                                                      float(footprints[0][1]), size_tolerance)
+    if max_height > (max(pile_height, SINGLE_BRICK_HEIGHT) if single else pile_height):
         return RegionState.PILED
     if any(n > 0 for n in neighbours):
         return RegionState.CLUTTERED

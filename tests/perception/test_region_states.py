@@ -11,7 +11,10 @@ def test_states():
     assert region_state(0.0192, [0, 0], one * 2) == RegionState.UNCLUTTERED
     assert region_state(0.0192, [1, 1], one * 2) == RegionState.CLUTTERED
     assert region_state(0.0384, [1, 1], one * 2) == RegionState.PILED
-    assert region_state(PILE_HEIGHT + 1e-4, [0], one) == RegionState.PILED
+    assert region_state(PILE_HEIGHT + 1e-4, [0, 0], one * 2) == RegionState.PILED
+    # One brick of a known footprint is a pile only above a brick-on-its-side height.
+    assert region_state(PILE_HEIGHT + 1e-4, [0], one) == RegionState.UNCLUTTERED
+    assert region_state(0.0384, [0], one) == RegionState.PILED
     # Two same-coloured 2x4 merged end to end: one over-long "brick" is clutter.
     assert region_state(0.0192, [0], [(0.127, 0.0318)]) == RegionState.CLUTTERED
 

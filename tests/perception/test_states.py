@@ -1,0 +1,24 @@
+"""Region-state rule edge cases (pure)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from perception.regions import drop_small
+from perception.states import region_state
+from perception.types import RegionState
+
+
+def test_single_brick_on_its_side_is_not_a_pile():
+    # a 2x2 knocked onto its side: 31.8 mm tall, footprint 31.8 x 19.2 mm
+    assert region_state(0.0318, [0], [(0.0318, 0.0192)]) == RegionState.UNCLUTTERED
+
+
+def test_two_stacked_bricks_are_a_pile_even_when_merged():
+    assert region_state(0.0384, [0], [(0.0318, 0.0318)]) == RegionState.PILED
+    assert region_state(0.0318, [1, 1], [(0.0318, 0.0318)] * 2) == RegionState.PILED
+
+
+def test_drop_small_with_nothing_labelled():
+    labels = np.array([-1, -1, -1])
+    assert drop_small(labels, 5).tolist() == [-1, -1, -1]
