@@ -91,27 +91,40 @@ class ListBricks(Node):
 
 
 @register_node("check_progress",
-               params={"patience": Param(int, 3, "rounds without fewer bricks before giving up")},
+               params={"patience": Param(int, 4, "rounds without progress before giving up"),
+                       "slot": Param(str, "pick_drop", "primitive slot whose successes count")},
                reads=("belief",), writes=("stop_reason",),
-               doc="FAILURE ('no progress possible') when the perceived brick count stops falling.")
+               doc="FAILURE ('no progress possible') after `patience` rounds without progress.")
 class CheckProgress(Node):
     """Ends a sorting loop that cannot improve: the thesis' loop runs until the
-    table is clear, which a brick out of reach would make endless."""
+    table is clear, which a brick out of reach would make endless.
+
+    A round made progress when the robot sensed a successful pick-and-drop
+    (the slot's success count grew) or the belief shows fewer bricks than
+    ever before. Perceived counts alone are not enough: spreading a pile
+    reveals hidden bricks, so the count can stay level while bricks leave.
+    """
 
     def __init__(self, name: str, ctx: Any, **params: Any) -> None:
         super().__init__(name, ctx, **params)
-        self.best: int | None = None
+        self.fewest: int | None = None
+        self.successes = 0
         self.stalled = 0
 
     def update(self) -> Status:
         count = len(_belief(self).bricks)
-        if self.best is None or count < self.best:
-            self.best, self.stalled = count, 0
+        stats = self.ctx.run.primitive_stats.get(self.params["slot"], {})
+        successes = int(stats.get("successes", 0))
+        progressed = self.fewest is None or count < self.fewest or successes > self.successes
+        self.fewest = count if self.fewest is None else min(self.fewest, count)
+        self.successes = successes
+        if progressed:
+            self.stalled = 0
             return Status.SUCCESS
         self.stalled += 1
         if self.stalled >= self.params["patience"]:
             reason = (f"no progress possible: {count} bricks left after "
-                      f"{self.stalled} rounds without fewer bricks")
+                      f"{self.stalled} rounds without a successful pick")
             self.write("stop_reason", reason)
             return self.fail(reason)
         return Status.SUCCESS
