@@ -116,3 +116,26 @@ def quadrant_masks(points: np.ndarray, center: Sequence[float] | None = None) ->
     px = pts[:, 0] >= c[0]
     py = pts[:, 1] >= c[1]
     return [~px & ~py, px & ~py, ~px & py, px & py]
+
+
+def keep_inside(point: Sequence[float], axis: str | int, sign: int, distance: float,
+                lo: Sequence[float], hi: Sequence[float]) -> int:
+    """``sign``, or its opposite when moving ``point`` by ``distance`` along it would leave
+    the box ``[lo, hi]`` (xy) while the opposite would not.
+
+    The thesis' rule alone pushes bricks at the far edge of a pile further away,
+    out of the arm's reach, where they are lost; the box is the area the arm
+    can still pick from (``sim.layout.WORK_AREA_MIN/MAX``), known a priori.
+
+    >>> keep_inside((0.66, 0.0), "x", +1, 0.05, (0.32, -0.23), (0.68, 0.23))
+    -1
+    """
+    a = _axis(axis)
+    c = float(np.asarray(point, dtype=float)[a])
+
+    def inside(v: float) -> bool:
+        return float(lo[a]) <= v <= float(hi[a])
+
+    if not inside(c + sign * distance) and inside(c - sign * distance):
+        return -sign
+    return sign

@@ -41,7 +41,8 @@ from primitives._common import (
     retreat,
     top_center,
 )
-from primitives.directions import quadrant_masks, spread_directions, unit
+from primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
+from sim.layout import WORK_AREA_MAX, WORK_AREA_MIN
 from sim.panda import FINGERTIP_BELOW_TARGET
 
 
@@ -128,6 +129,8 @@ class Spread:
             sx, sy = spread_directions(pts, c, opts["band"])
             pos = c
             for axis, sign in (("x", sx), ("y", sy)):
+                sign = keep_inside(pos, axis, sign, float(opts["push_distance"]),
+                                   WORK_AREA_MIN, WORK_AREA_MAX)
                 start, end = push_geometry(pos, float(b.top_z), table_z, axis, sign,
                                            float(opts["push_distance"]), opts["contact"],
                                            float(opts["press_depth"]), _half_extent(b, axis))

@@ -37,7 +37,8 @@ from primitives._common import (
     retreat,
     top_center,
 )
-from primitives.directions import extents_along, tumble_direction, unit
+from primitives.directions import extents_along, keep_inside, tumble_direction, unit
+from sim.layout import WORK_AREA_MAX, WORK_AREA_MIN
 from sim.panda import FINGERTIP_BELOW_TARGET
 
 
@@ -98,6 +99,9 @@ class Tumble:
             points = np.concatenate([np.asarray(b.points, dtype=float).reshape(-1, 3) for b in bricks])
         sign = tumble_direction(points, p, axis, opts["band"])
         neg, pos = extents_along(points, p, axis, opts["band"])
+        ahead_of = {1: pos, -1: neg}
+        reach = min(ahead_of[sign], float(opts["max_ahead"])) + float(opts["overshoot"])
+        sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX)
         behind, ahead = (neg, pos) if sign > 0 else (pos, neg)
         d = unit(axis, sign)
         table_z = float(belief.table_z)

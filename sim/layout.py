@@ -18,6 +18,13 @@ TABLE_TOP_Z = 0.0
 SCENE_CENTER_XY = (0.50, 0.0)
 SCENE_MAX_HALF_EXTENTS = (0.15, 0.20)
 
+# Where pushes may move bricks: the scene area plus a margin, still in top-down
+# reach (spread and tumble turn a push around rather than leave it).
+WORK_AREA_MIN = (SCENE_CENTER_XY[0] - SCENE_MAX_HALF_EXTENTS[0] - 0.03,
+                 SCENE_CENTER_XY[1] - SCENE_MAX_HALF_EXTENTS[1] - 0.03)
+WORK_AREA_MAX = (SCENE_CENTER_XY[0] + SCENE_MAX_HALF_EXTENTS[0] + 0.03,
+                 SCENE_CENTER_XY[1] + SCENE_MAX_HALF_EXTENTS[1] + 0.03)
+
 # Bricks beyond this box (or below the table top) have escaped: counted as lost.
 WORKSPACE_MIN = (-0.2, -0.8, -0.05)
 WORKSPACE_MAX = (1.2, 0.8, 1.0)

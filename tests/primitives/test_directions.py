@@ -88,3 +88,14 @@ def test_unit_vectors_and_bad_axes():
         unit("z", 1)
     with pytest.raises(ValueError):
         extents_along(np.zeros((3,)), (0, 0), "x")
+
+
+def test_keep_inside_turns_a_push_that_would_leave_the_work_area():
+    from primitives.directions import keep_inside
+
+    lo, hi = (0.32, -0.23), (0.68, 0.23)
+    assert keep_inside((0.66, 0.0), "x", +1, 0.05, lo, hi) == -1   # would reach 0.71
+    assert keep_inside((0.50, 0.0), "x", +1, 0.05, lo, hi) == +1   # stays inside
+    assert keep_inside((0.50, -0.21), "y", -1, 0.05, lo, hi) == +1
+    # neither way is inside: keep the thesis' direction
+    assert keep_inside((0.50, 0.0), "y", -1, 1.0, lo, hi) == -1
