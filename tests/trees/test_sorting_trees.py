@@ -1,0 +1,50 @@
+"""Short end-to-end sorting episodes: both shipped trees on a small scene, real physics."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from bt_clutter.loader import load_tree
+from bt_clutter.runner import run_tree
+from sim.layout import BrickSpec
+
+TREES = Path(__file__).resolve().parents[2] / "trees"
+Z = 0.0096  # a brick resting on the table
+
+# Two isolated bricks and a touching pair of different colours (a cluttered region).
+SCENE = [
+    BrickSpec("2x2", "red", 0.42, -0.12, Z),
+    BrickSpec("2x4", "blue", 0.58, 0.12, Z, yaw=0.4),
+    BrickSpec("2x2", "green", 0.50, 0.0, Z),
+    BrickSpec("2x4", "yellow", 0.50, 0.0335, Z),
+]
+
+
+@pytest.mark.parametrize("tree", sorted(p.name for p in TREES.glob("*.yaml")))
+def test_shipped_trees_validate(tree):
+    assert load_tree(TREES / tree).node_count > 3
+
+
+def test_manipulation_aided_sort_clears_a_small_scene():
+    summary = run_tree(TREES / "sort.yaml", scene=SCENE, seed=1, max_ticks=3000)
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert m["objects"] == 4
+    assert m["sorted_correctly"] == 4
+    assert m["lost_objects"] == 0
+    assert m["pickup_attempts"] >= 4
+    assert summary["sim_time_s"] > 10  # the robot really moved, in simulated time
+
+
+def test_naive_sort_runs_to_a_clear_end_and_sorts_by_size():
+    summary = run_tree(TREES / "naive_sort.yaml", scene=SCENE, seed=1, max_ticks=3000,
+                       params={"sort_by": "size"})
+    m = summary["metrics"]
+    assert summary["status"] in ("success", "failure")
+    assert summary["status"] == "success" or summary["reason"].startswith("no progress possible")
+    assert m["sorted_correctly"] + m["misplaced"] + m["lost_objects"] + m["remaining_on_table"] \
+        + m.get("in_transit", 0) == 4
+    assert m["sorted_correctly"] >= 2
+    assert "spreads" not in m and "tumbles" not in m  # the baseline never perturbs
