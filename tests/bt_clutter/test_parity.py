@@ -176,16 +176,16 @@ def test_timeout_counts_simulated_time(write_tree):
 
 
 def test_subtree_include_ticks_like_inline(write_tree):
-    write_tree(f"""
+    write_tree("""
         tree: sub
-        params: {{first: failure}}
+        params: {first: failure}
         root:
           selector:
             name: sub
             memory: true
             children:
-              - {{status_queue: {{name: a, queue: [$first, success], eventually: success}}}}
-              - {{status_queue: {{name: b, queue: [running, success], eventually: success}}}}
+              - {status_queue: {name: a, queue: [$first, success], eventually: success}}
+              - {status_queue: {name: b, queue: [running, success], eventually: success}}
     """, name="sub.yaml")
     path = write_tree("""
         tree: main
