@@ -145,7 +145,6 @@ class GridWorld:
             "explored": unknown == 0,
             "actions": self.actions,
             "target_found": bool(tgt is not None and self.seen[tgt]),
-            "sim_time": self.clock.now,
         }
 
     def image(self) -> np.ndarray:

@@ -364,7 +364,6 @@ class TabletopWorld:
             "empty_grasps": self._counts["empty_grasps"],
             "double_grasps": self._counts["double_grasps"],
             "occupancy_density": self._initial_density,
-            "sim_time": self.clock.now,
         }
 
     def log_to(self, recorder: Any) -> None:
