@@ -75,6 +75,11 @@ class LoadedTree:
     blackboard: dict[str, Any]  # absolute key -> initial value
     info: dict[int, NodeInfo]  # id(behaviour) -> info
 
+    def seed_blackboard(self) -> None:
+        """Write the tree's initial ``blackboard:`` values (the runner does this first)."""
+        for key, value in self.blackboard.items():
+            py_trees.blackboard.Blackboard.set(key, value)
+
     @property
     def node_count(self) -> int:
         return sum(1 for _ in self.root.iterate())

@@ -220,8 +220,7 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
                on_tick: Callable[[int, LoadedTree], None] | None) -> dict[str, Any]:
     root = loaded.root
     ctx = loaded.ctx
-    for key, value in loaded.blackboard.items():
-        py_trees.blackboard.Blackboard.set(key, value)
+    loaded.seed_blackboard()
     for behaviour in root.iterate():
         # py_trees' own behaviours are trusted library code; guarding them would
         # only add a frame per tick. Project and plugin nodes are guarded.
