@@ -9,6 +9,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -65,6 +66,9 @@ def _print_problems(exc: SourceFileError) -> int:
 def cmd_run(args: argparse.Namespace) -> int:
     from bt_clutter.runner import RunError, run_tree
 
+    # Ctrl-C must halt the tree even when started from a shell that ignores
+    # SIGINT for background jobs: the runner turns it into a clean stop.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         summary = run_tree(
             args.tree, scene=args.scene, seed=args.seed, params=dict(args.param or []),

@@ -101,3 +101,32 @@ def test_nodes_lists_everything_with_params(capsys):
 def test_usage_errors_exit_2(args):
     result = cli(*args)
     assert result.returncode == 2 and "usage:" in result.stderr
+
+
+def test_sigint_stops_a_run_and_leaves_a_readable_recording(write_tree, tmp_path):
+    import signal
+    import time
+
+    path = write_tree("""
+        tree: forever
+        world: clock
+        primitives: {work: testing.scripted}
+        root: {primitive: {slot: work, steps: 100000000, dt: 0.01}}
+    """)
+    rrd, out = tmp_path / "run.rrd", tmp_path / "s.json"
+    proc = subprocess.Popen([sys.executable, "-m", "bt_clutter", "run", str(path), "--record",
+                             str(rrd), "--json", str(out)], cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stderr is not None
+    first = proc.stderr.readline()  # the progress line: the tree is ticking
+    assert first.startswith("tick"), first
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGINT)
+    stdout, _ = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "status    interrupted" in stdout
+    summary = json.loads(out.read_text())
+    assert summary["status"] == "interrupted" and summary["metrics"]["halts"] == 1
+    verify = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
+                            capture_output=True, text=True)
+    assert verify.returncode == 0, verify.stderr
