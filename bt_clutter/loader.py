@@ -14,7 +14,6 @@ and ``bt-clutter run`` check exactly the same things.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -34,6 +33,7 @@ from bt_clutter.yamlsrc import (
     YMap,
     YNode,
     YScalar,
+    did_you_mean,
     load_yaml_file,
 )
 
@@ -43,10 +43,7 @@ TOP_LEVEL_KEYS = ("tree", "doc", "world", "primitives", "params", "blackboard", 
 STRUCTURE_KEYS = ("name", "children", "child")
 
 
-def suggest(word: str, choices: Any) -> str:
-    """`` (did you mean 'x'?)`` for the closest of ``choices``, or empty."""
-    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+suggest = did_you_mean
 
 
 @dataclass

@@ -16,7 +16,8 @@ Reading is ``yaml.safe_load``-level safe and hostile input fails fast:
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+import difflib
+from collections.abc import Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -239,6 +240,12 @@ def load_yaml_file(path: str | Path) -> YNode:
     except OSError as exc:
         raise SourceFileError([Problem(name, 1, 1, f"cannot read file: {exc.strerror}")]) from None
     return loads(text, name)
+
+
+def did_you_mean(word: str, choices: Iterable[str], cutoff: float = 0.6) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices``, or an empty string."""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=cutoff)
+    return f" (did you mean {close[0]!r}?)" if close else ""
 
 
 def expect_map(node: YNode, what: str) -> YMap:

@@ -23,7 +23,6 @@ Every problem of a file is reported at once as ``FILE:LINE:COL: message``
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -34,6 +33,7 @@ from bt_clutter.yamlsrc import (
     YMap,
     YNode,
     YScalar,
+    did_you_mean,
     load_yaml_file,
     loads,
 )
@@ -82,9 +82,7 @@ class GridSpec:
         return f"name: {self.name}\nlayout:\n{body}\n"
 
 
-def _suggest(word: str, options: tuple[str, ...]) -> str:
-    close = difflib.get_close_matches(word, options, n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
+_suggest = did_you_mean
 
 
 def _int(node: YNode | None, what: str, problems: list[Problem], lo: int, hi: int) -> int | None:
