@@ -437,6 +437,9 @@ class _Loader:
         if own_problems or any(v is None for k, v in kwargs.items() if k in ("child", *node_params)) \
                 or any(c is None for c in kwargs.get("children", [])):
             return None
+        naming = getattr(entry.target, "display_name", None)
+        if name_node is None and callable(naming):
+            name = naming({k: params[k] for k in values if k in params})  # as written
         try:
             behaviour = entry.target(name=name, ctx=ctx, **kwargs, **params)
         except Exception as exc:  # a node constructor rejecting its params

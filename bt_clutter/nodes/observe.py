@@ -34,6 +34,10 @@ class Observe(Node):
         self.pipeline = entry.target
         self.pipeline_params = {k: v for k, v in params.items() if k != "pipeline"}
 
+    @staticmethod
+    def display_name(params: dict[str, Any]) -> str:
+        return f"observe:{params.get('pipeline')}"
+
     def update(self) -> Status:
         world = self.ctx.world
         if world is None:

@@ -43,6 +43,13 @@ class PrimitiveAction(Node):
         self._execution: Iterator[None] | None = None
         self._failure: PrimitiveFailure | None = None
 
+    @staticmethod
+    def display_name(params: dict[str, Any]) -> str:
+        """Default node name: the slot and its options, e.g. ``tumble(axis=x)``."""
+        options = ", ".join(f"{k}={v}" for k, v in params.items()
+                            if k not in ("slot", "target", "belief") and v is not None)
+        return f"{params.get('slot')}({options})" if options else str(params.get("slot"))
+
     @property
     def primitive(self) -> Any:
         return self.ctx.primitives[self.slot]

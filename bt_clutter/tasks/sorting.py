@@ -51,6 +51,10 @@ class TableClear(Node):
                reads=("$region",),
                doc="SUCCESS when the region in blackboard `region` is in `state`.")
 class RegionIs(Node):
+    @staticmethod
+    def display_name(params: dict[str, Any]) -> str:
+        return f"region_is:{params.get('state')}"
+
     def update(self) -> Status:
         region = self.read(self.params["region"], None)
         if region is None:

@@ -81,7 +81,7 @@ def test_param_override_and_failure_exit_code(write_tree, capsys):
 def test_render_terminal_and_dot(write_tree, tmp_path, capsys):
     path = write_tree(GOOD)
     assert main(["render", str(path)]) == 0
-    assert "primitive" in capsys.readouterr().out
+    assert "work" in capsys.readouterr().out  # a primitive node is named by its slot
     dot = tmp_path / "t.dot"
     assert main(["render", str(path), "-o", str(dot)]) == 0
     assert dot.read_text().startswith("digraph")
