@@ -99,7 +99,7 @@ class _Loader:
         self.blackboard: dict[str, Any] = {}
 
     # ---------------------------------------------------------------- files
-    def read_file(self, path: Path, stack: tuple[Path, ...]) -> YMap | None:
+    def read_file(self, path: Path) -> YMap | None:
         try:
             doc = load_yaml_file(path)
         except SourceFileError as exc:
@@ -134,7 +134,7 @@ class _Loader:
 
     # ------------------------------------------------------------ top level
     def load_root_file(self, path: Path) -> dict[str, Any]:
-        doc = self.read_file(path, ())
+        doc = self.read_file(path)
         if doc is None:
             raise SourceFileError(self.problems)
         name = doc.get("tree")
@@ -519,7 +519,7 @@ class _Loader:
         if not sub_path.is_file():
             self.problems.append(body["file"].problem(f"included file not found: {sub_path}"))
             return None
-        doc = self.read_file(sub_path, stack)
+        doc = self.read_file(sub_path)
         if doc is None:
             return None
         overrides = {}
