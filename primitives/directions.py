@@ -119,23 +119,58 @@ def quadrant_masks(points: np.ndarray, center: Sequence[float] | None = None) ->
 
 
 def keep_inside(point: Sequence[float], axis: str | int, sign: int, distance: float,
-                lo: Sequence[float], hi: Sequence[float]) -> int:
+                lo: Sequence[float], hi: Sequence[float], *, margin: float = 0.0,
+                radius: float | None = None,
+                origin: Sequence[float] = (0.0, 0.0)) -> int:
     """``sign``, or its opposite when moving ``point`` by ``distance`` along it would leave
-    the box ``[lo, hi]`` (xy) while the opposite would not.
+    the allowed area while the opposite would not.
+
+    The allowed area is the box ``[lo, hi]`` (xy) and, when ``radius`` is given, the disc
+    of that radius about ``origin`` (the robot base: the arm's reach is radial, so the
+    box's far corners are barely reachable). ``margin`` is added to ``distance`` for the
+    check: a push also drives whatever lies ahead of the pushed brick (and the brick's
+    own front) beyond the fingers' end point, and those bricks must stay reachable too.
 
     The thesis' rule alone pushes bricks at the far edge of a pile further away,
-    out of the arm's reach, where they are lost; the box is the area the arm
-    can still pick from (``sim.layout.WORK_AREA_MIN/MAX``), known a priori.
+    out of the arm's reach, where they are lost; the area is what the arm can
+    still pick from (``sim.layout.WORK_AREA_MIN/MAX``, ``PUSH_RADIUS``), known a priori.
 
     >>> keep_inside((0.66, 0.0), "x", +1, 0.05, (0.32, -0.23), (0.68, 0.23))
     -1
+    >>> keep_inside((0.60, 0.20), "x", +1, 0.03, (0.32, -0.23), (0.68, 0.23), radius=0.66)
+    -1
     """
     a = _axis(axis)
-    c = float(np.asarray(point, dtype=float)[a])
+    c = np.asarray(point, dtype=float)[:2]
+    o = np.asarray(origin, dtype=float)[:2]
 
-    def inside(v: float) -> bool:
-        return float(lo[a]) <= v <= float(hi[a])
+    def inside(s: int) -> bool:
+        v = c + unit(a, s) * (float(distance) + float(margin))
+        in_box = float(lo[a]) <= float(v[a]) <= float(hi[a])
+        return in_box and (radius is None or float(np.linalg.norm(v - o)) <= float(radius))
 
-    if not inside(c + sign * distance) and inside(c - sign * distance):
+    if not inside(sign) and inside(-sign):
         return -sign
     return sign
+
+
+def path_blocked(points: np.ndarray, start: Sequence[float], axis: str | int, sign: int,
+                 length: float, half_width: float) -> bool:
+    """True when some of ``points`` lie in the corridor a push sweeps: from ``start``
+    ``length`` along direction ``sign`` of ``axis``, ``half_width`` to either side.
+
+    Used with the clouds of the *other* regions of the belief: a tumble whose sweep
+    would drive bricks into a neighbouring region turns around instead.
+
+    >>> pts = np.array([[0.60, 0.0, 0.01]])
+    >>> path_blocked(pts, (0.50, 0.0), "x", +1, 0.12, 0.03), path_blocked(pts, (0.50, 0.0), "x", -1, 0.12, 0.03)
+    (True, False)
+    """
+    pts = _xy(points)
+    if len(pts) == 0:
+        return False
+    a = _axis(axis)
+    c = np.asarray(start, dtype=float)[:2]
+    along = (pts[:, a] - c[a]) * (1.0 if sign >= 0 else -1.0)
+    across = np.abs(pts[:, 1 - a] - c[1 - a])
+    return bool(np.any((along > 0.0) & (along <= length) & (across <= half_width)))

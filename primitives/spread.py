@@ -42,7 +42,7 @@ from primitives._common import (
     top_center,
 )
 from primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
-from sim.layout import WORK_AREA_MAX, WORK_AREA_MIN
+from sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
 from sim.panda import FINGERTIP_BELOW_TARGET
 
 
@@ -130,7 +130,8 @@ class Spread:
             pos = c
             for axis, sign in (("x", sx), ("y", sy)):
                 sign = keep_inside(pos, axis, sign, float(opts["push_distance"]),
-                                   WORK_AREA_MIN, WORK_AREA_MAX)
+                                   WORK_AREA_MIN, WORK_AREA_MAX,
+                                   margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
                 start, end = push_geometry(pos, float(b.top_z), table_z, axis, sign,
                                            float(opts["push_distance"]), opts["contact"],
                                            float(opts["press_depth"]), _half_extent(b, axis))

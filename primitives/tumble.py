@@ -37,9 +37,12 @@ from primitives._common import (
     retreat,
     top_center,
 )
-from primitives.directions import extents_along, keep_inside, tumble_direction, unit
-from sim.layout import WORK_AREA_MAX, WORK_AREA_MIN
+from primitives.directions import extents_along, keep_inside, path_blocked, tumble_direction, unit
+from sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
 from sim.panda import FINGERTIP_BELOW_TARGET
+
+# Half width of the strip a sweep clears: a brick's half length plus the fingers.
+CORRIDOR_HALF_WIDTH = 0.03
 
 
 def clear_start(points: np.ndarray, p: np.ndarray, d: np.ndarray, tip: float, max_back: float,
@@ -75,7 +78,13 @@ class Tumble:
         "margin": Param(float, 0.01, "start this far outside the region's cloud (m)"),
         "overshoot": Param(float, 0.04, "end this far beyond the region's cloud (m)"),
         "max_ahead": Param(float, 0.08, "but sweep at most this far past p plus the overshoot (m)"),
-        "sweep_speed": Param(float, 0.15, "speed of the sweep (m/s)"),
+        "avoid_regions": Param(bool, True, "turn a sweep around that would run into another region"),
+        "min_pile_height": Param(float, 0.035, "refuse (NO_TARGET) when the topmost brick's top is "
+                                                "lower than this above the table: nothing lies on "
+                                                "anything, the region is only taller than one layer "
+                                                "because of bricks on their side (m)"),
+        "sweep_speed": Param(float, 0.05, "speed of the sweep (m/s); slow, so that struck bricks "
+                                                 "do not slide far beyond its end"),
         "speed": Param(float, 0.25, "speed of the other motions (m/s)"),
         "height": Param(float, 0.04, "height above the pile's top for the approach (m)"),
         "return_home": Param(bool, True, "go home (out of the camera's view) at the end"),
@@ -93,6 +102,15 @@ class Tumble:
         if axis not in ("x", "y"):
             raise PrimitiveFailure(FailureReason.ERROR, f"axis must be 'x' or 'y', not {axis!r}")
         top = max(bricks, key=lambda b: (float(b.top_z), -b.id))
+        # Deviation (measured at 857 bricks/m²): perception calls a region piled when its
+        # cloud rises above 1.5 layers, which bricks lying on their side (31.8 mm) do
+        # alone. A sweep slides such bricks instead of toppling them, round after round;
+        # failing here sends the tree's "tumble X, else Y, else spread" to the spread.
+        if float(top.top_z) - float(belief.table_z) < float(opts["min_pile_height"]):
+            raise PrimitiveFailure(
+                FailureReason.NO_TARGET,
+                f"region {region.id}: top at {1000 * (float(top.top_z) - float(belief.table_z)):.1f} mm "
+                "is no pile (bricks on their side); spread it")
         p = top_center(top)
         points = np.asarray(region.points, dtype=float)
         if len(points) == 0:
@@ -100,8 +118,27 @@ class Tumble:
         sign = tumble_direction(points, p, axis, opts["band"])
         neg, pos = extents_along(points, p, axis, opts["band"])
         ahead_of = {1: pos, -1: neg}
-        reach = min(ahead_of[sign], float(opts["max_ahead"])) + float(opts["overshoot"])
-        sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX)
+        # The guard checks where the sweep ends (fingers' front, as ``beyond`` below)
+        # plus what the sweep drives ahead of it, against the box and the radial reach.
+        reach = min(ahead_of[sign], float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"])
+        sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX,
+                           margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
+        # Deviation from the thesis' rule (which looks at this region only): a sweep
+        # that would drive the struck brick into another region merges the two (and a
+        # small region next to a big one is then swept back and forth, round after
+        # round); turn it around when the other way is free and stays in reach.
+        others = [np.asarray(r.points, dtype=float).reshape(-1, 3) for r in belief.regions
+                  if r.id != region.id and len(r.points)]
+        if others and opts["avoid_regions"]:
+            other_pts = np.concatenate(others)
+            length = reach + PUSH_FRONT_MARGIN
+            if path_blocked(other_pts, p, axis, sign, length, CORRIDOR_HALF_WIDTH):
+                back = min(ahead_of[-sign], float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"])
+                if (not path_blocked(other_pts, p, axis, -sign, back + PUSH_FRONT_MARGIN,
+                                     CORRIDOR_HALF_WIDTH)
+                        and keep_inside(p, axis, -sign, back, WORK_AREA_MIN, WORK_AREA_MAX,
+                                        margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS) == -sign):
+                    sign = -sign
         behind, ahead = (neg, pos) if sign > 0 else (pos, neg)
         d = unit(axis, sign)
         table_z = float(belief.table_z)

@@ -77,3 +77,11 @@ def bin_centers(labels: list[str] | tuple[str, ...]) -> dict[str, tuple[float, f
     n = len(labels)
     x0 = BIN_ROW_CENTER_X - BIN_PITCH * (n - 1) / 2.0
     return {label: (x0 + i * BIN_PITCH, BIN_ROW_Y) for i, label in enumerate(labels)}
+
+# Pushes (spread, tumble) keep the bricks they drive within this distance of the
+# robot base: inside REACH_RADIUS with room for a brick's length, so a brick
+# pushed along with the target does not end beyond reach either.
+PUSH_RADIUS = REACH_RADIUS - 0.05
+# How far ahead of the fingers' end point a push may drive bricks: the pushed
+# brick's own half length plus one more brick shoved ahead of it.
+PUSH_FRONT_MARGIN = 0.05

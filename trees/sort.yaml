@@ -28,7 +28,6 @@ root:
         name: one round
         memory: true
         children:
-          - check_progress: {patience: $patience}
           # Thesis 2.5.2: objects isolated by the last perturbation are sorted
           # before the next perturbation, so they cannot form new clutter.
           - list_bricks: {into: isolated, isolated_only: true}
@@ -40,6 +39,9 @@ root:
                 failure_is_success:
                   child: {primitive: {slot: pick_drop, target: brick}}
           - observe: {pipeline: tabletop}
+          # After the picks: a round whose perturbation isolated bricks is never
+          # the one that gives up before picking them.
+          - check_progress: {patience: $patience}
           - list_regions: {into: regions, states: [cluttered, piled]}
           - for_each:
               name: perturb each region

@@ -99,3 +99,31 @@ def test_keep_inside_turns_a_push_that_would_leave_the_work_area():
     assert keep_inside((0.50, -0.21), "y", -1, 0.05, lo, hi) == +1
     # neither way is inside: keep the thesis' direction
     assert keep_inside((0.50, 0.0), "y", -1, 1.0, lo, hi) == -1
+
+
+def test_keep_inside_counts_the_margin_and_the_radial_reach():
+    from primitives.directions import keep_inside
+
+    lo, hi = (0.32, -0.23), (0.68, 0.23)
+    # end point 0.65 inside the box, but what the push drives 0.05 ahead is not
+    assert keep_inside((0.60, 0.0), "x", +1, 0.05, lo, hi) == +1
+    assert keep_inside((0.60, 0.0), "x", +1, 0.05, lo, hi, margin=0.05) == -1
+    # inside the box but beyond the disc about the robot base
+    assert keep_inside((0.60, 0.20), "x", +1, 0.03, lo, hi, radius=0.66) == -1
+    assert keep_inside((0.60, 0.20), "x", +1, 0.03, lo, hi, radius=0.70) == +1
+    # neither way is allowed: the thesis' direction stays
+    assert keep_inside((0.50, 0.0), "x", +1, 0.5, lo, hi, radius=0.66) == +1
+
+
+def test_path_blocked_looks_only_ahead_and_within_the_corridor():
+    import numpy as np
+
+    from primitives.directions import path_blocked
+
+    pts = np.array([[0.60, 0.05, 0.01]])
+    assert not path_blocked(pts, (0.50, 0.0), "x", +1, 0.12, 0.03)   # beside the corridor
+    assert path_blocked(pts, (0.50, 0.0), "x", +1, 0.12, 0.06)
+    assert not path_blocked(pts, (0.50, 0.0), "x", +1, 0.05, 0.06)   # beyond its end
+    assert not path_blocked(pts, (0.50, 0.0), "x", -1, 0.12, 0.06)   # behind
+    assert path_blocked(pts, (0.60, -0.05), "y", +1, 0.12, 0.01)
+    assert not path_blocked(np.zeros((0, 3)), (0.5, 0.0), "x", +1, 1.0, 1.0)

@@ -162,3 +162,22 @@ def test_no_region_is_no_target():
         with pytest.raises(PrimitiveFailure) as err:
             prim.plan(empty, None)
         assert err.value.reason == FailureReason.NO_TARGET
+
+
+def test_tumble_refuses_a_region_no_higher_than_a_brick_on_its_side():
+    belief = truth_belief(PILE)
+    with pytest.raises(PrimitiveFailure) as err:
+        Tumble().plan(belief, belief.regions[0], axis="x", min_pile_height=0.05)
+    assert err.value.reason == FailureReason.NO_TARGET
+
+
+def test_tumble_turns_away_from_another_region():
+    # the pile's top brick lies at its +x end, so the thesis' rule sweeps +x -- into
+    # the region just beyond it; the sweep turns around instead
+    pile = [BrickSpec("2x4", "red", 0.50, 0.00, H / 2), BrickSpec("2x2", "blue", 0.52, 0.0, 1.5 * H)]
+    alone = truth_belief(pile)
+    assert Tumble().plan(alone, alone.regions[0], axis="x").data["sign"] == 1
+    crowded = truth_belief([*pile, BrickSpec("2x2", "green", 0.60, 0.0, H / 2)])
+    region = next(r for r in crowded.regions if len(r.brick_ids) == 2)
+    assert Tumble().plan(crowded, region, axis="x").data["sign"] == -1
+    assert Tumble().plan(crowded, region, axis="x", avoid_regions=False).data["sign"] == 1
