@@ -70,3 +70,14 @@ root:
                                     - primitive: {slot: tumble, target: region, axis: x}
                                     - primitive: {slot: tumble, target: region, axis: y}
                                     - primitive: {slot: spread, target: region}
+                              # Thesis Fig. 2.12: a tumble followed by spreads. A big
+                              # pile (more bricks than the spread's quadrant threshold)
+                              # loses one brick per tumble; spreading it by quadrants
+                              # in the same round takes it apart in fewer rounds.
+                              - failure_is_success:
+                                  child:
+                                    sequence:
+                                      memory: true
+                                      children:
+                                        - region_larger: {than: 6}
+                                        - primitive: {slot: spread, target: region}

@@ -64,6 +64,22 @@ class RegionIs(Node):
         return self.fail(f"region {region.id} is {region.state.value}")
 
 
+@register_node("region_larger",
+               params={"than": Param(int, 6, "SUCCESS when the region holds more bricks than this"),
+                       "region": Param(str, "region", "blackboard key of the region")},
+               reads=("$region",),
+               doc="SUCCESS when the region in blackboard `region` holds more than `than` bricks.")
+class RegionLarger(Node):
+    def update(self) -> Status:
+        region = self.read(self.params["region"], None)
+        if region is None:
+            return self.fail("no region")
+        n = len(region.brick_ids)
+        if n > self.params["than"]:
+            return Status.SUCCESS
+        return self.fail(f"region {region.id} holds {n} bricks")
+
+
 @register_node("list_regions",
                params={"into": Param(str, "regions", "blackboard key receiving the list"),
                        "states": Param(list, list(STATES), "region states to include")},
@@ -94,6 +110,12 @@ class ListBricks(Node):
         return Status.SUCCESS
 
 
+def largest_clutter(regions: Any) -> int:
+    """Bricks in the largest region that is not uncluttered (0 when there is none)."""
+    sizes = [len(r.brick_ids) for r in regions if r.state.value != "uncluttered"]
+    return max(sizes, default=0)
+
+
 @register_node("check_progress",
                params={"patience": Param(int, 4, "rounds without progress before giving up"),
                        "slot": Param(str, "pick_drop", "primitive slot whose successes count")},
@@ -104,23 +126,34 @@ class CheckProgress(Node):
     table is clear, which a brick out of reach would make endless.
 
     A round made progress when the robot sensed a successful pick-and-drop
-    (the slot's success count grew) or the belief shows fewer bricks than
-    ever before. Perceived counts alone are not enough: spreading a pile
-    reveals hidden bricks, so the count can stay level while bricks leave.
+    (the slot's success count grew), the belief shows fewer bricks than
+    ever before, or its largest cluttered or piled region holds fewer bricks
+    than ever before (a big pile being taken apart: at 857 bricks/m² several
+    rounds of tumbling and spreading can pass before the first brick is
+    isolated, while the perceived count grows as hidden bricks appear).
+    Perceived counts alone are not enough: spreading a pile reveals hidden
+    bricks, so the count can stay level while bricks leave. Every criterion
+    is a strict new minimum, so a loop without picks still ends.
     """
 
     def __init__(self, name: str, ctx: Any, **params: Any) -> None:
         super().__init__(name, ctx, **params)
         self.fewest: int | None = None
+        self.smallest_clutter: int | None = None
         self.successes = 0
         self.stalled = 0
 
     def update(self) -> Status:
-        count = len(_belief(self).bricks)
+        belief = _belief(self)
+        count = len(belief.bricks)
+        clutter = largest_clutter(belief.regions)
         stats = self.ctx.run.primitive_stats.get(self.params["slot"], {})
         successes = int(stats.get("successes", 0))
-        progressed = self.fewest is None or count < self.fewest or successes > self.successes
+        progressed = (self.fewest is None or count < self.fewest or successes > self.successes
+                      or (self.smallest_clutter is not None and clutter < self.smallest_clutter))
         self.fewest = count if self.fewest is None else min(self.fewest, count)
+        self.smallest_clutter = (clutter if self.smallest_clutter is None
+                                 else min(self.smallest_clutter, clutter))
         self.successes = successes
         if progressed:
             self.stalled = 0

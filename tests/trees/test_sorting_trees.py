@@ -48,3 +48,18 @@ def test_naive_sort_runs_to_a_clear_end_and_sorts_by_size():
         + m.get("in_transit", 0) == 4
     assert m["sorted_correctly"] >= 2
     assert "spreads" not in m and "tumbles" not in m  # the baseline never perturbs
+
+
+def test_largest_clutter_counts_only_cluttered_and_piled_regions():
+    from types import SimpleNamespace
+
+    from bt_clutter.tasks.sorting import largest_clutter
+    from perception.types import RegionState
+
+    def region(state, n):
+        return SimpleNamespace(state=state, brick_ids=list(range(n)))
+
+    assert largest_clutter([]) == 0
+    assert largest_clutter([region(RegionState.UNCLUTTERED, 5)]) == 0
+    assert largest_clutter([region(RegionState.PILED, 7), region(RegionState.CLUTTERED, 3),
+                            region(RegionState.UNCLUTTERED, 9)]) == 7
