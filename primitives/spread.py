@@ -83,6 +83,8 @@ class Spread:
 
     params: ClassVar[dict[str, Param]] = {
         "push_distance": Param(float, 0.05, "how far B is moved along each axis (m)"),
+        "front_margin": Param(float, PUSH_FRONT_MARGIN, "room kept ahead of a push inside the "
+                              "work area, for bricks driven along with B (m)"),
         "max_bricks": Param(int, 6, "regions with more bricks are spread quadrant by quadrant"),
         "band": Param(float, None, "only points within this distance across the push axis count "
                                    "for the extents (null: the whole region, thesis Fig. 2.10a)"),
@@ -131,7 +133,7 @@ class Spread:
             for axis, sign in (("x", sx), ("y", sy)):
                 sign = keep_inside(pos, axis, sign, float(opts["push_distance"]),
                                    WORK_AREA_MIN, WORK_AREA_MAX,
-                                   margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
+                                   margin=float(opts["front_margin"]), radius=PUSH_RADIUS)
                 start, end = push_geometry(pos, float(b.top_z), table_z, axis, sign,
                                            float(opts["push_distance"]), opts["contact"],
                                            float(opts["press_depth"]), _half_extent(b, axis))
