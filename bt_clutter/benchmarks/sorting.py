@@ -64,5 +64,6 @@ def main(args: argparse.Namespace) -> int:
     print(f"  sorted {m.get('sorted_correctly')}/{m.get('objects')}, "
           f"{m.get('manipulations')} manipulations, {summary['ticks']} ticks")
     print(f"  simulated {sim:.1f} s in {wall:.1f} s wall: {sim / wall:.1f}x real time "
-          f"(target >= 5x); perception {spent['perception'] / wall:.0%} of wall time")
+          f"(target >= 5x); perception pipeline (render excluded) "
+          f"{spent['perception'] / wall:.0%} of wall time")
     return 0
