@@ -83,8 +83,10 @@ class Spread:
 
     params: ClassVar[dict[str, Param]] = {
         "push_distance": Param(float, 0.05, "how far B is moved along each axis (m)"),
-        "front_margin": Param(float, PUSH_FRONT_MARGIN, "room kept ahead of a push inside the "
-                              "work area, for bricks driven along with B (m)"),
+        # Half the tumble's margin: measured over 5 scenes x 3 densities, 0.025 m
+        # needed fewer spreads than 0.05 m and lost no more bricks than 0 m.
+        "front_margin": Param(float, PUSH_FRONT_MARGIN / 2, "room kept ahead of a push inside "
+                              "the work area, for bricks driven along with B (m)"),
         "max_bricks": Param(int, 6, "regions with more bricks are spread quadrant by quadrant"),
         "band": Param(float, None, "only points within this distance across the push axis count "
                                    "for the extents (null: the whole region, thesis Fig. 2.10a)"),

@@ -234,6 +234,11 @@ class TabletopWorld:
         for _ in self.robot.wait(seconds):
             pass
 
+    def idle(self, seconds: float) -> None:
+        """A tree tick in which nothing moved (the runner calls this): physics runs on,
+        so simulated time and the physics stay one clock."""
+        self.step(seconds)
+
     # GraspListener (called by the robot)
     def control_tick(self) -> None:
         self._police()
