@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from truth_belief import truth_belief
+from truth_belief import run, truth_belief
 
 from bt_clutter import registry
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
@@ -21,15 +21,6 @@ SCENE = [
     BrickSpec("2x2", "green", 0.55, -0.05, H / 2, 0.0),  # two touching bricks
     BrickSpec("2x2", "yellow", 0.55 + 0.0328, -0.05, H / 2, 0.0),
 ]
-
-
-def run(primitive, robot, plan):
-    gen = primitive.execute(robot, plan)
-    try:
-        while True:
-            next(gen)
-    except StopIteration as done:
-        return done.value
 
 
 def test_registered_with_params():

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from truth_belief import truth_belief
+from truth_belief import run, truth_belief
 
 from bt_clutter import registry
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
@@ -17,15 +17,6 @@ from sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 G = BRICK_SIZES["2x2"][0] + 0.001  # centre distance of touching 2x2 bricks
-
-
-def run(primitive, robot, plan):
-    gen = primitive.execute(robot, plan)
-    try:
-        while True:
-            next(gen)
-    except StopIteration as done:
-        return done.value
 
 
 # A cluttered region: B, a 2x4 at (0.50, -0.03), touches four 2x2 bricks (one on each

@@ -98,3 +98,13 @@ def truth_belief(specs: Sequence[BrickSpec], stamp: float = 0.0, region_gap: flo
                               bbox_min=pts.min(0), bbox_max=pts.max(0), points=pts))
     cloud = np.concatenate(clouds) if clouds else np.zeros((0, 3))
     return TableBelief(stamp=stamp, table_z=TABLE_TOP_Z, bricks=bricks, regions=regions, cloud=cloud)
+
+
+def run(primitive, robot, plan):
+    """Drive a primitive's execution to the end; return its outcome (test helper)."""
+    gen = primitive.execute(robot, plan)
+    try:
+        while True:
+            next(gen)
+    except StopIteration as done:
+        return done.value
