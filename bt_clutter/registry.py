@@ -37,9 +37,9 @@ BUILTIN_PLUGINS = (
     "bt_clutter.nodes",
     "bt_clutter.testing",
     "bt_clutter.tasks",
-    "primitives",
-    "perception",
-    "sim",
+    "bt_clutter.primitives",
+    "bt_clutter.perception",
+    "bt_clutter.sim",
 )
 
 

@@ -24,10 +24,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from bt_clutter.perception.palette import BRICK_SIZES, nearest_color, size_from_length
+from bt_clutter.perception.regions import drop_small, min_distance, radius_components
 from scipy.spatial import ConvexHull, QhullError, cKDTree
-
-from perception.palette import BRICK_SIZES, nearest_color, size_from_length
-from perception.regions import drop_small, min_distance, radius_components
 
 BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
 

@@ -31,16 +31,15 @@ from typing import Any
 
 import numpy as np
 import pybullet as p
+from bt_clutter.perception.cloud import points_to_pixels
+from bt_clutter.perception.frame import CameraFrame
+from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+from bt_clutter.perception.tabletop import DEFAULTS, run_pipeline
+from bt_clutter.perception.types import RegionState, TableBelief
+from bt_clutter.sim.camera import HEAD_CAMERA, Camera
+from bt_clutter.sim.layout import TABLE_CENTER_XY, TABLE_HALF_EXTENTS, TABLE_TOP_Z, BrickSpec
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
-
-from perception.cloud import points_to_pixels
-from perception.frame import CameraFrame
-from perception.palette import BRICK_SIZES, COLORS
-from perception.tabletop import DEFAULTS, run_pipeline
-from perception.types import RegionState, TableBelief
-from sim.camera import HEAD_CAMERA, Camera
-from sim.layout import TABLE_CENTER_XY, TABLE_HALF_EXTENTS, TABLE_TOP_Z, BrickSpec
 
 TABLE_RGBA = (0.55, 0.55, 0.55, 1.0)
 ELEVATED = 0.005  # a brick whose lowest point is this far above the table lies on something
@@ -229,7 +228,7 @@ def score_scene(scene: StandaloneScene, params: Mapping[str, Any] | None = None)
 def default_scenes(seed: int = 0) -> list[list[BrickSpec]]:
     """The evaluation set, 3 seeds each: a sparse scene (8 bricks, 120 /m², mostly isolated
     bricks) and the thesis' three densities (section 2.6: 276.5, 526.3, 857.1 /m²)."""
-    from sim.scenes import generate_scene  # noqa: PLC0415 - sim is optional for pure users
+    from bt_clutter.sim.scenes import generate_scene  # noqa: PLC0415 - sim is optional for pure users
 
     scenes = []
     for rep in range(3):

@@ -19,8 +19,8 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-from perception.palette import BRICK_SIZES
-from perception.types import RegionState
+from bt_clutter.perception.palette import BRICK_SIZES
+from bt_clutter.perception.types import RegionState
 
 BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
 PILE_HEIGHT = 1.5 * BRICK_HEIGHT

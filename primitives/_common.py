@@ -10,10 +10,10 @@ from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
+from bt_clutter.perception.palette import BRICK_SIZES
+from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from perception.palette import BRICK_SIZES
-from perception.types import Brick, Region, RegionState, TableBelief
 
 # Every Duplo brick is this tall (known a priori, like the palette).
 BRICK_HEIGHT = BRICK_SIZES["2x2"][2]

@@ -31,12 +31,18 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
+from bt_clutter.primitives._common import (
+    BRICK_HEIGHT,
+    BRICK_WIDTH,
+    resolve_brick,
+    retreat,
+    top_center,
+)
+from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
 
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
-from primitives._common import BRICK_HEIGHT, BRICK_WIDTH, resolve_brick, retreat, top_center
-from sim.panda import FINGERTIP_BELOW_TARGET
 
 
 @register_primitive("panda.pick_drop")

@@ -27,12 +27,8 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
-
-from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
-from bt_clutter.registry import register_primitive
-from perception.types import Brick, RegionState
-from primitives._common import (
+from bt_clutter.perception.types import Brick, RegionState
+from bt_clutter.primitives._common import (
     BRICK_HEIGHT,
     PUSHER_HALF,
     most_neighbours,
@@ -41,9 +37,13 @@ from primitives._common import (
     retreat,
     top_center,
 )
-from primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
-from sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
-from sim.panda import FINGERTIP_BELOW_TARGET
+from bt_clutter.primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
+from bt_clutter.sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
+from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
+
+from bt_clutter.params import Param
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.registry import register_primitive
 
 
 def _options(params: dict[str, Param], given: dict[str, Any]) -> dict[str, Any]:

@@ -24,12 +24,8 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
-
-from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
-from bt_clutter.registry import register_primitive
-from perception.types import RegionState
-from primitives._common import (
+from bt_clutter.perception.types import RegionState
+from bt_clutter.primitives._common import (
     BRICK_HEIGHT,
     PUSHER_HALF,
     require_belief,
@@ -37,9 +33,19 @@ from primitives._common import (
     retreat,
     top_center,
 )
-from primitives.directions import extents_along, keep_inside, path_blocked, tumble_direction, unit
-from sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
-from sim.panda import FINGERTIP_BELOW_TARGET
+from bt_clutter.primitives.directions import (
+    extents_along,
+    keep_inside,
+    path_blocked,
+    tumble_direction,
+    unit,
+)
+from bt_clutter.sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
+from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
+
+from bt_clutter.params import Param
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.registry import register_primitive
 
 # Half width of the strip a sweep clears: a brick's half length plus the fingers.
 CORRIDOR_HALF_WIDTH = 0.03

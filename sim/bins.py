@@ -17,9 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
-
-from perception.palette import COLORS
-from sim.layout import (
+from bt_clutter.perception.palette import COLORS
+from bt_clutter.sim.layout import (
     BIN_DROP_HEIGHT,
     BIN_INNER_HALF,
     BIN_WALL,

@@ -42,9 +42,9 @@ from typing import Any, Protocol
 import numpy as np
 import pybullet as p
 import pybullet_data
+from bt_clutter.sim.layout import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
 
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from sim.layout import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
 
 # Simulated seconds per control tick: one ``next()`` of a motion generator.
 # 0.1 s keeps an 18-brick sorting episode at a few thousand tree ticks.

@@ -30,6 +30,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+from bt_clutter.sim import scenes
+from bt_clutter.sim.layout import BrickSpec
+
 from bt_clutter.yamlsrc import (
     Problem,
     SourceFileError,
@@ -39,9 +43,6 @@ from bt_clutter.yamlsrc import (
     YScalar,
     load_yaml_file,
 )
-from perception.palette import BRICK_SIZES, COLORS
-from sim import scenes
-from sim.layout import BrickSpec
 
 SORT_KEYS = ("color", "size")
 TOP_KEYS = {

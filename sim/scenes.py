@@ -32,9 +32,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-
-from perception.palette import BRICK_SIZES, COLORS
-from sim.layout import (
+from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+from bt_clutter.sim.layout import (
     SCENE_CENTER_XY,
     SCENE_MAX_HALF_EXTENTS,
     TABLE_CENTER_XY,

@@ -44,15 +44,11 @@ from typing import Any
 
 import numpy as np
 import pybullet as p
-
-from bt_clutter.clock import SimClock
-from bt_clutter.params import Param
-from bt_clutter.registry import register_world
-from perception.frame import CameraFrame
-from perception.palette import BRICK_SIZES, COLORS
-from sim.bins import Bin, create_bins
-from sim.bricks import BrickBody, spawn_bricks, yaw_of
-from sim.layout import (
+from bt_clutter.perception.frame import CameraFrame
+from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+from bt_clutter.sim.bins import Bin, create_bins
+from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
+from bt_clutter.sim.layout import (
     FLOOR_Z,
     REACH_RADIUS,
     ROBOT_BASE_XYZ,
@@ -64,7 +60,11 @@ from sim.layout import (
     WORKSPACE_MIN,
     BrickSpec,
 )
-from sim.panda import EE_LINK, PandaRobot
+from bt_clutter.sim.panda import EE_LINK, PandaRobot
+
+from bt_clutter.clock import SimClock
+from bt_clutter.params import Param
+from bt_clutter.registry import register_world
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30
@@ -168,7 +168,7 @@ class TabletopWorld:
         self.robot.sort_by = sort_by
         self._bricks: list[BrickBody] = spawn_bricks(cid, list(bricks))
         self._lost = [False] * len(self._bricks)
-        from sim.camera import HEAD_CAMERA, Camera
+        from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
         cam_args = dict(HEAD_CAMERA)
         cam_args.update(camera or {})
@@ -438,12 +438,12 @@ class TabletopWorld:
 def _scene_bricks(scene: Any, seed: int) -> tuple[list[BrickSpec], str | None]:
     if scene is None:
         try:
-            from sim.scenes import default_scene
+            from bt_clutter.sim.scenes import default_scene
         except ImportError:
             return list(_BUILTIN_SCENE), None
         return list(default_scene(seed)), None
     if isinstance(scene, str | Path):
-        from sim.scene_file import load_scene_file
+        from bt_clutter.sim.scene_file import load_scene_file
 
         loaded = load_scene_file(scene)
         return list(loaded.bricks), getattr(loaded, "sort_by", None)

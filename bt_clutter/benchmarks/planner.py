@@ -17,9 +17,9 @@ import statistics
 import time
 
 from bt_clutter.experiments.exploration import explore_episode
+from bt_clutter.perception.grid import grid_perception
 from bt_clutter.planners.exploration import best_plan
-from perception.grid import grid_perception
-from sim.grid_world import make_grid
+from bt_clutter.sim.grid_world import make_grid
 
 
 def _summary(name: str, values: list[float], target: float) -> str:

@@ -33,7 +33,7 @@ def main(args: argparse.Namespace) -> int:
     if code is not None:
         return code
     from bt_clutter.runner import run_tree
-    from sim.scenes import generate_scene
+    from bt_clutter.sim.scenes import generate_scene
 
     scene = generate_scene(n_bricks=args.bricks, density=args.density, seed=args.seed)
     spent = {"perception": 0.0}

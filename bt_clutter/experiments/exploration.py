@@ -72,8 +72,8 @@ def explore_episode(world: Any, planner: str = "adaptive", h0: int = 2, *,
     ``rng``). Every move goes through the ``grid.relocate`` primitive and is
     followed by an observation, as in ``trees/explore.yaml``.
     """
-    from perception.grid import grid_perception
-    from primitives.grid_relocate import GridRelocate
+    from bt_clutter.perception.grid import grid_perception
+    from bt_clutter.primitives.grid_relocate import GridRelocate
 
     if stop_when not in STOP_WHEN:
         raise ValueError(f"stop_when must be one of {STOP_WHEN}, got {stop_when!r}")
@@ -159,7 +159,7 @@ class Task:
 
 def run_task(task: Task) -> dict[str, Any]:
     """Run one episode; a flat CSV row."""
-    from sim.grid_world import make_grid
+    from bt_clutter.sim.grid_world import make_grid
 
     world = make_grid(None, task.world_seed, rows=task.rows, cols=task.cols, objects=task.objects)
     rng = np.random.default_rng(task.planner_seed)

@@ -20,7 +20,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from perception.evaluate import default_scenes, evaluate, format_report
+    from bt_clutter.perception.evaluate import default_scenes, evaluate, format_report
 
     result = evaluate(default_scenes(args.seed))
     report = format_report(result)

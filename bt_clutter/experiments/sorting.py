@@ -171,8 +171,8 @@ def run_job(job: Job, run: RunFn) -> dict[str, Any]:
 def _make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int, trials: int,
                seed: int, sort_by: str, max_ticks: int | None,
                scene_dir: Path) -> tuple[list[Job], list[dict[str, Any]]]:
-    from sim import scenes
-    from sim.scene_file import Scene, scene_to_yaml
+    from bt_clutter.sim import scenes
+    from bt_clutter.sim.scene_file import Scene, scene_to_yaml
 
     jobs: list[Job] = []
     scene_rows: list[dict[str, Any]] = []

@@ -5,11 +5,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import pytest
-
-from perception.evaluate import StandaloneScene
-from perception.tabletop import run_pipeline
-from perception.types import TableBelief
-from sim.layout import BrickSpec
+from bt_clutter.perception.evaluate import StandaloneScene
+from bt_clutter.perception.tabletop import run_pipeline
+from bt_clutter.perception.types import TableBelief
+from bt_clutter.sim.layout import BrickSpec
 
 
 def perceive_scene(bricks: Sequence[BrickSpec], **params) -> TableBelief:

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from perception.evaluate import benchmark, evaluate, format_report
-from perception.palette import BRICK_SIZES
-from sim.layout import BrickSpec
+from bt_clutter.perception.evaluate import benchmark, evaluate, format_report
+from bt_clutter.perception.palette import BRICK_SIZES
+from bt_clutter.sim.layout import BrickSpec
 
 H = BRICK_SIZES["2x2"][2]
 

@@ -3,10 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-
-from perception.grid import CellState, GridView, grid_perception
-from sim.grid_file import GridSpec
-from sim.grid_world import GridWorld
+from bt_clutter.perception.grid import CellState, GridView, grid_perception
+from bt_clutter.sim.grid_file import GridSpec
+from bt_clutter.sim.grid_world import GridWorld
 
 
 def test_belief_never_contains_unseen_cells() -> None:

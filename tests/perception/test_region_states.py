@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
-from perception.states import PILE_HEIGHT, is_oversize, region_state
-from perception.types import RegionState
+from bt_clutter.perception.states import PILE_HEIGHT, is_oversize, region_state
+from bt_clutter.perception.types import RegionState
 
 
 def test_states():

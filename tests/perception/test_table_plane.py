@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
-
-from perception.table import fit_table_plane, height_above, passthrough, plane_z_at
+from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
 
 
 def _table_with_box(seed: int = 0):

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
-from primitives.directions import (
+from bt_clutter.primitives.directions import (
     extents_along,
     quadrant_masks,
     smaller_extent_direction,
@@ -91,7 +90,7 @@ def test_unit_vectors_and_bad_axes():
 
 
 def test_keep_inside_turns_a_push_that_would_leave_the_work_area():
-    from primitives.directions import keep_inside
+    from bt_clutter.primitives.directions import keep_inside
 
     lo, hi = (0.32, -0.23), (0.68, 0.23)
     assert keep_inside((0.66, 0.0), "x", +1, 0.05, lo, hi) == -1   # would reach 0.71
@@ -102,7 +101,7 @@ def test_keep_inside_turns_a_push_that_would_leave_the_work_area():
 
 
 def test_keep_inside_counts_the_margin_and_the_radial_reach():
-    from primitives.directions import keep_inside
+    from bt_clutter.primitives.directions import keep_inside
 
     lo, hi = (0.32, -0.23), (0.68, 0.23)
     # end point 0.65 inside the box, but what the push drives 0.05 ahead is not
@@ -117,8 +116,7 @@ def test_keep_inside_counts_the_margin_and_the_radial_reach():
 
 def test_path_blocked_looks_only_ahead_and_within_the_corridor():
     import numpy as np
-
-    from primitives.directions import path_blocked
+    from bt_clutter.primitives.directions import path_blocked
 
     pts = np.array([[0.60, 0.05, 0.01]])
     assert not path_blocked(pts, (0.50, 0.0), "x", +1, 0.12, 0.03)   # beside the corridor

@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from bt_clutter.perception.palette import BRICK_SIZES
+from bt_clutter.perception.types import TableBelief
+from bt_clutter.primitives.pick_drop import PickDrop
+from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
+from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
+from bt_clutter.sim.tabletop import TabletopWorld
 from truth_belief import run, truth_belief
 
 from bt_clutter import registry
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from perception.palette import BRICK_SIZES
-from perception.types import TableBelief
-from primitives.pick_drop import PickDrop
-from sim.layout import TABLE_TOP_Z, BrickSpec
-from sim.panda import FINGERTIP_BELOW_TARGET
-from sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 SCENE = [

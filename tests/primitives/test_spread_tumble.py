@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from bt_clutter.perception.palette import BRICK_SIZES
+from bt_clutter.perception.types import RegionState
+from bt_clutter.primitives.spread import Spread
+from bt_clutter.primitives.tumble import Tumble
+from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
+from bt_clutter.sim.tabletop import TabletopWorld
 from truth_belief import run, truth_belief
 
 from bt_clutter import registry
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from perception.palette import BRICK_SIZES
-from perception.types import RegionState
-from primitives.spread import Spread
-from primitives.tumble import Tumble
-from sim.layout import TABLE_TOP_Z, BrickSpec
-from sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 G = BRICK_SIZES["2x2"][0] + 0.001  # centre distance of touching 2x2 bricks
@@ -146,7 +146,7 @@ def test_tumble_out_of_reach_fails_unreachable_before_moving():
 
 
 def test_no_region_is_no_target():
-    from perception.types import TableBelief
+    from bt_clutter.perception.types import TableBelief
 
     empty = TableBelief(stamp=0.0, table_z=0.0)
     for prim in (Spread(), Tumble()):

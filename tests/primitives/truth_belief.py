@@ -14,10 +14,9 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-
-from perception.palette import BRICK_SIZES, COLORS
-from perception.types import Brick, Region, RegionState, TableBelief
-from sim.layout import TABLE_TOP_Z, BrickSpec
+from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
+from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
 
 SPACING = 0.003
 

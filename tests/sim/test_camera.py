@@ -5,8 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 import pytest
-
-from sim.camera import HEAD_CAMERA, Camera
+from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
 
 @pytest.fixture()

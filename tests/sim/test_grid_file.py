@@ -5,9 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from bt_clutter.sim.grid_file import GridSpec, load_grid_file, loads_grid
 
 from bt_clutter.yamlsrc import SourceFileError
-from sim.grid_file import GridSpec, load_grid_file, loads_grid
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -6,12 +6,12 @@ import math
 
 import numpy as np
 import pytest
+from bt_clutter.perception.palette import BRICK_SIZES
+from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
+from bt_clutter.sim.panda import CONTROL_DT, FINGERTIP_BELOW_TARGET, normalize_yaw
+from bt_clutter.sim.tabletop import TabletopWorld
 
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from perception.palette import BRICK_SIZES
-from sim.layout import TABLE_TOP_Z, BrickSpec
-from sim.panda import CONTROL_DT, FINGERTIP_BELOW_TARGET, normalize_yaw
-from sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 

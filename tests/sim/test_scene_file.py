@@ -6,10 +6,10 @@ import math
 from pathlib import Path
 
 import pytest
+from bt_clutter.sim import scenes
+from bt_clutter.sim.scene_file import Scene, load_scene_file, resolve_scene, scene_to_yaml
 
 from bt_clutter.yamlsrc import SourceFileError
-from sim import scenes
-from sim.scene_file import Scene, load_scene_file, resolve_scene, scene_to_yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 H = scenes.BRICK_HEIGHT

@@ -6,11 +6,10 @@ import math
 
 import numpy as np
 import pytest
+from bt_clutter.sim import scenes
+from bt_clutter.sim.layout import SCENE_CENTER_XY, SCENE_MAX_HALF_EXTENTS, BrickSpec
 from hypothesis import given, settings
 from hypothesis import strategies as st
-
-from sim import scenes
-from sim.layout import SCENE_CENTER_XY, SCENE_MAX_HALF_EXTENTS, BrickSpec
 
 H = scenes.BRICK_HEIGHT
 

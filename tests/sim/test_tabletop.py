@@ -6,13 +6,13 @@ import math
 
 import numpy as np
 import pytest
+from bt_clutter.perception.frame import CameraFrame
+from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+from bt_clutter.sim.layout import TABLE_TOP_Z, WORKSPACE_MAX, BrickSpec
+from bt_clutter.sim.tabletop import PHYSICS_DT, TabletopWorld, make_tabletop
 
 from bt_clutter import registry
 from bt_clutter.world import World
-from perception.frame import CameraFrame
-from perception.palette import BRICK_SIZES, COLORS
-from sim.layout import TABLE_TOP_Z, WORKSPACE_MAX, BrickSpec
-from sim.tabletop import PHYSICS_DT, TabletopWorld, make_tabletop
 
 H = BRICK_SIZES["2x2"][2]
 SCENE = [

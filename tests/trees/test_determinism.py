@@ -4,8 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from bt_clutter.sim.layout import BrickSpec
+
 from bt_clutter.runner import run_tree
-from sim.layout import BrickSpec
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
 SCENE = [

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from bt_clutter.sim.layout import BrickSpec
 
 from bt_clutter.loader import load_tree
 from bt_clutter.runner import run_tree
-from sim.layout import BrickSpec
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
 Z = 0.0096  # a brick resting on the table
@@ -53,8 +53,9 @@ def test_naive_sort_runs_to_a_clear_end_and_sorts_by_size():
 def test_largest_clutter_counts_only_cluttered_and_piled_regions():
     from types import SimpleNamespace
 
+    from bt_clutter.perception.types import RegionState
+
     from bt_clutter.tasks.sorting import largest_clutter
-    from perception.types import RegionState
 
     def region(state, n):
         return SimpleNamespace(state=state, brick_ids=list(range(n)))
