@@ -1,0 +1,102 @@
+"""The shelf of interactive object search (thesis 3.4), known a priori to the robot.
+
+Frame: the floor is the plane z = 0, X points away from the robot (into the
+shelf), the Panda's base stands at the origin facing +X. The shelf's open
+front faces the robot; a fixed RGB-D camera above the robot base looks into
+it from the front, a little above the support board, so objects hide what
+stands behind them and the shelf's top board denies any view from above.
+
+What is known a priori (the thesis: "the approximate size and location of
+the shelf need to be known"): :data:`SHELF` (where the shelf stands), the
+target's size and colour (:data:`TARGET`, "identified by its size or
+colour") and the holding tray beside the shelf (:data:`TRAY`). The simulator
+builds the shelf from these figures, perception crops its cloud to the shelf
+volume, generators place objects inside it. All lengths in metres.
+
+    >>> round(SHELF.back_x - SHELF.front_x, 2)
+    0.3
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ShelfLayout:
+    """The shelf's interior: a box open towards -X, standing on its support board."""
+
+    front_x: float = 0.38  # the support board's front edge
+    depth: float = 0.30  # front edge to the back wall
+    center_y: float = 0.0
+    half_width: float = 0.27  # centre to either side wall
+    support_z: float = 0.70  # top surface of the support board
+    clear_height: float = 0.36  # support top to the top board's underside
+    board: float = 0.02  # thickness of every board
+
+    @property
+    def back_x(self) -> float:
+        return self.front_x + self.depth
+
+    @property
+    def top_z(self) -> float:
+        """Underside of the top board."""
+        return self.support_z + self.clear_height
+
+    @property
+    def interior_min(self) -> tuple[float, float, float]:
+        return (self.front_x, self.center_y - self.half_width, self.support_z)
+
+    @property
+    def interior_max(self) -> tuple[float, float, float]:
+        return (self.back_x, self.center_y + self.half_width, self.top_z)
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    """The searched object: an upright box of known size and a colour no other object has."""
+
+    size: tuple[float, float, float] = (0.04, 0.04, 0.10)  # x, y, height (Fig. 3.10's salt shaker)
+    color_name: str = "red"
+    rgb: tuple[float, float, float] = (0.85, 0.10, 0.10)
+
+
+@dataclass(frozen=True)
+class TrayLayout:
+    """A holding tray beside the shelf's -Y side, level with the support: ``remove``
+    puts objects there, ``replace`` takes them back. Slots are spaced along X."""
+
+    center_x: float = 0.50
+    center_y: float = -0.44
+    half_x: float = 0.12
+    half_y: float = 0.08
+    top_z: float = 0.70
+    slots: int = 3
+
+    def slot_xy(self, index: int) -> tuple[float, float]:
+        """Centre of slot ``index`` (0 nearest the robot)."""
+        if not 0 <= index < self.slots:
+            raise IndexError(f"tray slot {index} (the tray has {self.slots})")
+        pitch = 2.0 * self.half_x / self.slots
+        return (self.center_x - self.half_x + pitch * (index + 0.5), self.center_y)
+
+
+SHELF = ShelfLayout()
+TARGET = TargetSpec()
+TRAY = TrayLayout()
+# Where the head camera sits (above the robot base, 19 cm above the support board): scene
+# generators line objects up along its rays so that "behind" means hidden from it.
+CAMERA_EYE = (0.0, 0.0, SHELF.support_z + 0.19)
+
+# Colours objects are painted in: saturated or neutral, none close to the target's red,
+# so that rendered shading keeps the target identifiable by colour alone.
+SHELF_COLORS: dict[str, tuple[float, float, float]] = {
+    "red": TARGET.rgb,
+    "blue": (0.15, 0.30, 0.85),
+    "green": (0.15, 0.62, 0.25),
+    "yellow": (0.92, 0.82, 0.15),
+    "white": (0.90, 0.90, 0.88),
+    "purple": (0.50, 0.25, 0.72),
+    "cyan": (0.15, 0.70, 0.78),
+    "grey": (0.45, 0.45, 0.48),
+}

@@ -1,0 +1,440 @@
+"""The pybullet shelf world of interactive object search (thesis 3.4, Fig. 3.8).
+
+A :class:`ShelfWorld` owns one pybullet client holding, in this creation
+order: the floor, the shelf (a cabinet whose top is the support board, a back
+wall, two sides and a top board that denies a view from above:
+:data:`bt_clutter.domain.shelf.SHELF`), the holding tray beside it
+(:data:`~bt_clutter.domain.shelf.TRAY`), the Franka Panda in front of the
+shelf and the scene's objects (:mod:`bt_clutter.sim.shelf_scenes`). A fixed
+RGB-D camera (:data:`SHELF_CAMERA`) above the robot base looks into the
+shelf from the front, 19 cm above the support, like the PR2's head Kinect::
+
+    world = ShelfWorld(generate_shelf_scene(n_objects=4, target_depth=1, seed=0))
+    frame = world.observe()        # CameraFrame -> perception
+    world.robot                    # PandaRobot: primitives drive it
+    world.metrics()                # ground truth, for the run summary only
+    world.close()
+
+Physics runs at a fixed step; every step advances ``world.clock``. The same
+scene and creation order give a bit-identical run on one machine.
+
+Ground truth stays in here, for metrics and tests only: whether the target
+is in view (``target_visible_pixels`` counts its pixels in the segmentation
+mask), objects dropped off the support or lost (flung out of the workspace:
+parked, frozen, far away, DESIGN.md section 7), objects knocked over (tilted
+more than :data:`KNOCKED_OVER_TILT`), and every new contact between the
+robot and the shelf or the tray (``shelf_collisions``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import pybullet as p
+
+from bt_clutter.clock import SimClock
+from bt_clutter.domain.shelf import SHELF, SHELF_COLORS, TRAY, ShelfLayout, TrayLayout
+from bt_clutter.perception.frame import CameraFrame
+from bt_clutter.sim.camera import Camera
+from bt_clutter.sim.panda import PandaRobot
+from bt_clutter.sim.shelf_scenes import ShelfObjectSpec, ShelfScene, generate_shelf_scene
+
+PHYSICS_DT = 1.0 / 240.0
+SOLVER_ITERATIONS = 30
+OBJECT_FRICTION = 0.8
+SHELF_FRICTION = 0.5
+FINGER_FRICTION = 1.5  # rubber-like pads: a light grip holds a 250 g object
+SHELF_COLOR = (0.78, 0.66, 0.50, 1.0)
+CABINET_COLOR = (0.62, 0.52, 0.40, 1.0)
+TRAY_COLOR = (0.35, 0.35, 0.38, 1.0)
+FLOOR_COLOR = (0.55, 0.55, 0.55, 1.0)
+TRAY_THICKNESS = 0.02
+
+# The head camera: above the robot base, 19 cm above the support board, looking into the
+# shelf and slightly down so the support shows. A 58 deg vertical field of view at 4:3
+# spans the whole interior from its front corners to the back wall.
+SHELF_CAMERA: dict[str, Any] = {
+    "eye": (0.0, 0.0, SHELF.support_z + 0.19),
+    "target": (SHELF.front_x + 0.22, 0.0, SHELF.support_z + 0.03),
+    "up": (0.0, 0.0, 1.0),
+    "width": 320,
+    "height": 240,
+    "fov_deg": 58.0,
+    "near": 0.1,
+    "far": 3.0,
+}
+
+# Home: the arm folded down and turned towards +Y (away from the tray), below and beside the camera's view.
+SHELF_HOME_Q = np.array([1.3, -0.6, 0.0, -2.7, 0.0, 2.2, math.pi / 4 + 1.3])
+
+# An object tilted more than this from upright has been knocked over.
+KNOCKED_OVER_TILT = math.radians(30.0)
+# A target with at least this many pixels in the camera image is in view (ground truth).
+VISIBLE_PIXELS = 30
+# Objects beyond this box have escaped the workspace: lost.
+WORKSPACE_MIN = (-0.3, -1.0, -0.05)
+WORKSPACE_MAX = (1.3, 1.0, 1.6)
+
+
+@dataclass
+class ObjectBody:
+    """One object in the simulation: its spec and pybullet body id."""
+
+    index: int
+    body: int
+    spec: ShelfObjectSpec
+
+
+def _upright_tilt(orn: Sequence[float]) -> float:
+    """Angle between the object's up axis and the world's vertical."""
+    m = np.array(p.getMatrixFromQuaternion(list(orn))).reshape(3, 3)
+    return float(math.acos(float(np.clip(m[2, 2], -1.0, 1.0))))
+
+
+class ShelfWorld:
+    """Searching a shelf for a target with a Panda (see the module docstring).
+
+    ``scene``: a :class:`ShelfScene` (or a list of object specs, one of them the
+    target). ``settle_time``: simulated seconds the objects settle before the
+    clock starts at 0. ``camera``: keyword arguments overriding :data:`SHELF_CAMERA`.
+    """
+
+    slot_metrics: ClassVar[Mapping[str, str]] = {
+        "relocate": "relocations", "push": "pushes", "remove": "removals",
+        "replace": "replacements"}
+
+    def __init__(self, scene: ShelfScene | Sequence[ShelfObjectSpec], *, seed: int = 0,
+                 gui: bool = False, settle_time: float = 0.3,
+                 camera: dict[str, Any] | None = None) -> None:
+        if not isinstance(scene, ShelfScene):
+            scene = ShelfScene(list(scene), name="objects")
+        self.scene = scene
+        self.layout: ShelfLayout = scene.layout
+        self.tray: TrayLayout = TRAY
+        self.seed = int(seed)
+        use_gui = bool(gui) and bool(os.environ.get("DISPLAY"))
+        self.client = p.connect(p.GUI if use_gui else p.DIRECT)
+        self.gui = use_gui
+        self._closed = False
+        self.robot: PandaRobot | None = None  # type: ignore[assignment]
+        try:
+            self._build(settle_time, camera)
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------ construction
+
+    def _build(self, settle_time: float, camera: dict[str, Any] | None) -> None:
+        cid = self.client
+        p.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_DT, numSolverIterations=SOLVER_ITERATIONS,
+                                    deterministicOverlappingPairs=1, physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        self.clock = SimClock()
+        self.static_bodies: list[int] = []
+        self._build_static()
+        self.robot = PandaRobot(cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step,
+                                physics_dt=PHYSICS_DT, listener=self, home_q=SHELF_HOME_Q)
+        for link in (9, 10):
+            p.changeDynamics(self.robot.body, link, lateralFriction=FINGER_FRICTION,
+                             physicsClientId=cid)
+        self._objects = [self._spawn(i, o) for i, o in enumerate(self.scene.objects)]
+        self._lost = [False] * len(self._objects)
+        cam = dict(SHELF_CAMERA)
+        cam.update(camera or {})
+        self.camera = Camera(cid, **cam)
+        self._last_frame: CameraFrame | None = None
+        self._touching = False
+        self._counts = {"shelf_collisions": 0, "collision_ticks": 0}
+        for _ in range(max(0, round(settle_time / PHYSICS_DT))):
+            p.stepSimulation(physicsClientId=cid)
+        self._police()
+        self.clock = SimClock()  # the episode starts after settling
+        self._start = [self._pose(ob) for ob in self._objects]
+
+    def _box(self, half: Sequence[float], pos: Sequence[float], rgba: Sequence[float],
+             friction: float = SHELF_FRICTION) -> int:
+        cid = self.client
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half), physicsClientId=cid)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(half), rgbaColor=list(rgba),
+                                  physicsClientId=cid)
+        body = p.createMultiBody(0.0, col, vis, basePosition=list(pos), physicsClientId=cid)
+        p.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=cid)
+        self.static_bodies.append(body)
+        return body
+
+    def _build_static(self) -> None:
+        cid = self.client
+        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
+        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[3.0, 3.0, 0.001],
+                                        rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
+        self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, 0],
+                                       physicsClientId=cid)
+        s, b = self.layout, self.layout.board
+        cx = (s.front_x + s.back_x + b) / 2.0
+        hx = (s.back_x + b - s.front_x) / 2.0
+        outer_hy = s.half_width + b
+        # The cabinet below the support board (its top face is the support).
+        self.shelf_bodies = [
+            self._box((hx, outer_hy, s.support_z / 2.0), (cx, s.center_y, s.support_z / 2.0),
+                      CABINET_COLOR),
+            # Back wall, sides and top board.
+            self._box((b / 2.0, outer_hy, s.clear_height / 2.0),
+                      (s.back_x + b / 2.0, s.center_y, s.support_z + s.clear_height / 2.0),
+                      SHELF_COLOR),
+            self._box((hx, b / 2.0, s.clear_height / 2.0),
+                      (cx, s.center_y - s.half_width - b / 2.0, s.support_z + s.clear_height / 2.0),
+                      SHELF_COLOR),
+            self._box((hx, b / 2.0, s.clear_height / 2.0),
+                      (cx, s.center_y + s.half_width + b / 2.0, s.support_z + s.clear_height / 2.0),
+                      SHELF_COLOR),
+            self._box((hx, outer_hy, b / 2.0), (cx, s.center_y, s.top_z + b / 2.0), SHELF_COLOR),
+        ]
+        t = self.tray
+        self.tray_body = self._box((t.half_x, t.half_y, t.top_z / 2.0),
+                                   (t.center_x, t.center_y, t.top_z / 2.0), TRAY_COLOR)
+
+    def _spawn(self, index: int, o: ShelfObjectSpec) -> ObjectBody:
+        cid = self.client
+        rgba = [*SHELF_COLORS[o.color], 1.0]
+        if o.shape == "cylinder":
+            col = p.createCollisionShape(p.GEOM_CYLINDER, radius=o.size[0] / 2.0, height=o.height,
+                                         physicsClientId=cid)
+            vis = p.createVisualShape(p.GEOM_CYLINDER, radius=o.size[0] / 2.0, length=o.height,
+                                      rgbaColor=rgba, specularColor=[0.1, 0.1, 0.1],
+                                      physicsClientId=cid)
+        else:
+            half = [o.size[0] / 2.0, o.size[1] / 2.0, o.height / 2.0]
+            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=rgba,
+                                      specularColor=[0.1, 0.1, 0.1], physicsClientId=cid)
+        body = p.createMultiBody(
+            baseMass=o.mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
+            basePosition=[o.x, o.y, self.layout.support_z + o.height / 2.0],
+            baseOrientation=p.getQuaternionFromEuler([0.0, 0.0, o.yaw]),
+            physicsClientId=cid)
+        p.changeDynamics(body, -1, lateralFriction=OBJECT_FRICTION, spinningFriction=0.002,
+                         rollingFriction=0.0005, restitution=0.0, linearDamping=0.04,
+                         angularDamping=0.04, physicsClientId=cid)
+        return ObjectBody(index, body, o)
+
+    # ------------------------------------------------------------------ stepping
+
+    def _physics_step(self) -> None:
+        p.stepSimulation(physicsClientId=self.client)
+        self.clock.advance(PHYSICS_DT)
+
+    def step(self, seconds: float) -> None:
+        """Let the physics run for ``seconds`` with the robot holding its targets."""
+        assert self.robot is not None
+        for _ in self.robot.wait(seconds):
+            pass
+
+    def idle(self, seconds: float) -> None:
+        """A tree tick in which nothing moved: the physics runs on with the clock."""
+        self.step(seconds)
+
+    # GraspListener (called by the robot)
+    def control_tick(self) -> None:
+        self._police()
+        assert self.robot is not None
+        touching = any(
+            p.getContactPoints(self.robot.body, body, physicsClientId=self.client)
+            for body in (*self.shelf_bodies, self.tray_body))
+        if touching:
+            self._counts["collision_ticks"] += 1
+            if not self._touching:
+                self._counts["shelf_collisions"] += 1
+        self._touching = touching
+
+    def gripper_closed(self, grasp: bool) -> None:
+        pass
+
+    def gripper_opened(self) -> None:
+        pass
+
+    # ------------------------------------------------------------------ ground truth (private)
+
+    def _pose(self, ob: ObjectBody) -> tuple[np.ndarray, np.ndarray]:
+        pos, orn = p.getBasePositionAndOrientation(ob.body, physicsClientId=self.client)
+        return np.array(pos), np.array(orn)
+
+    def _park(self, ob: ObjectBody) -> None:
+        spot = (WORKSPACE_MIN[0] - 0.5 - 0.2 * ob.index, WORKSPACE_MIN[1] - 0.5,
+                ob.spec.height / 2.0)
+        p.resetBasePositionAndOrientation(ob.body, spot, (0, 0, 0, 1), physicsClientId=self.client)
+        p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+        p.changeDynamics(ob.body, -1, mass=0.0, physicsClientId=self.client)
+
+    def _police(self) -> None:
+        lo, hi = np.array(WORKSPACE_MIN), np.array(WORKSPACE_MAX)
+        for ob in self._objects:
+            if self._lost[ob.index]:
+                continue
+            pos, orn = self._pose(ob)
+            if (not np.all(np.isfinite(pos)) or not np.all(np.isfinite(orn))
+                    or np.any(pos < lo) or np.any(pos > hi)):
+                self._lost[ob.index] = True
+                self._park(ob)
+
+    def _where(self, ob: ObjectBody) -> str:
+        """``lost``, ``shelf``, ``tray``, ``held`` (above the floor, off both) or ``dropped``."""
+        if self._lost[ob.index]:
+            return "lost"
+        pos, _ = self._pose(ob)
+        s, t = self.layout, self.tray
+        bottom = pos[2] - ob.spec.height / 2.0
+        if (s.front_x - 0.02 <= pos[0] <= s.back_x and abs(pos[1] - s.center_y) <= s.half_width
+                and abs(bottom - s.support_z) < 0.05):
+            return "shelf"
+        if (abs(pos[0] - t.center_x) <= t.half_x + 0.02 and abs(pos[1] - t.center_y) <= t.half_y + 0.02
+                and abs(bottom - t.top_z) < 0.05):
+            return "tray"
+        if bottom > min(s.support_z, t.top_z) - 0.05:
+            return "held"
+        return "dropped"
+
+    # ------------------------------------------------------------------ World protocol
+
+    def observe(self) -> CameraFrame:
+        """Render the head camera (RGB-D) at the current simulated time."""
+        self._last_frame = self.camera.render(self.clock.now)
+        return self._last_frame
+
+    def target_visible_pixels(self) -> int:
+        """Pixels of the target in the camera image now (ground truth, metrics only)."""
+        seg = self.camera.segmentation()
+        target = self._objects[self.scene.target_index].body
+        return int(np.count_nonzero((seg & ((1 << 24) - 1)) == target))
+
+    def metrics(self) -> dict[str, Any]:
+        """Ground-truth figures of the episode so far."""
+        where = [self._where(ob) for ob in self._objects]
+        tilted = sum(1 for ob, w in zip(self._objects, where, strict=True)
+                     if w not in ("lost",) and _upright_tilt(self._pose(ob)[1]) > KNOCKED_OVER_TILT)
+        pixels = self.target_visible_pixels()
+        return {
+            "objects": len(self._objects),
+            "target_found": pixels >= VISIBLE_PIXELS,
+            "target_pixels": pixels,
+            "dropped_objects": where.count("dropped"),
+            "lost_objects": where.count("lost"),
+            "knocked_over": tilted,
+            "on_tray": where.count("tray"),
+            "shelf_collisions": self._counts["shelf_collisions"],
+            "shelf_contact_ticks": self._counts["collision_ticks"],
+            "moved_objects": sum(
+                1 for ob, start in zip(self._objects, self._start, strict=True)
+                if np.linalg.norm(self._pose(ob)[0][:2] - start[0][:2]) > 0.02),
+        }
+
+    def log_to(self, recorder: Any) -> None:
+        """Camera images of the last observation and the true object boxes."""
+        frame = self._last_frame or self.observe()
+        recorder.image("world/camera/rgb", frame.rgb)
+        d = frame.depth_buffer.astype(np.float64)
+        depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
+        recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
+        centers, halves, labels, colors = [], [], [], []
+        for ob in self._objects:
+            if self._lost[ob.index]:
+                continue
+            lo, hi = p.getAABB(ob.body, physicsClientId=self.client)
+            centers.append((np.array(lo) + np.array(hi)) / 2)
+            halves.append((np.array(hi) - np.array(lo)) / 2)
+            labels.append(f"{ob.spec.kind} ({ob.spec.color})" + (" TARGET" if ob.spec.target else ""))
+            colors.append([int(255 * c) for c in SHELF_COLORS[ob.spec.color]])
+        if centers:
+            recorder.boxes("world/truth/objects", np.array(centers), np.array(halves),
+                           labels=labels, colors=np.array(colors, dtype=np.uint8))
+        else:
+            recorder.clear("world/truth/objects")
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        if self.robot is not None:
+            self.robot.close()
+        with contextlib.suppress(p.error):
+            p.disconnect(physicsClientId=self.client)
+
+    def __enter__(self) -> ShelfWorld:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    # ------------------------------------------------------------------ for tests and oracles only
+
+    def truth_objects(self) -> list[ShelfObjectSpec]:
+        """Current true poses as specs (lost objects keep their last spec). Tests only."""
+        out = []
+        for ob in self._objects:
+            pos, orn = self._pose(ob)
+            m = np.array(p.getMatrixFromQuaternion(orn.tolist())).reshape(3, 3)
+            out.append(replace(ob.spec, x=float(pos[0]), y=float(pos[1]),
+                               yaw=math.atan2(m[1, 0], m[0, 0])))
+        return out
+
+    def truth_body_ids(self) -> list[int]:
+        """pybullet body ids of the objects, in scene order (to read segmentation masks)."""
+        return [ob.body for ob in self._objects]
+
+    def truth_where(self) -> list[str]:
+        return [self._where(ob) for ob in self._objects]
+
+    def truth_render(self) -> tuple[CameraFrame, np.ndarray]:
+        """The camera's frame and its body-id mask. Evaluation only."""
+        return self.camera.render_with_segmentation(self.clock.now)
+
+    def truth_contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
+        """Which world points lie inside (or within ``margin`` of) an object. Tests only."""
+        inside = np.zeros(len(points), dtype=bool)
+        for ob in self._objects:
+            if self._lost[ob.index]:
+                continue
+            pos, orn = self._pose(ob)
+            rot = np.array(p.getMatrixFromQuaternion(orn.tolist())).reshape(3, 3)
+            local = (points - pos) @ rot
+            o = ob.spec
+            in_z = np.abs(local[:, 2]) <= o.height / 2.0 + margin
+            if o.shape == "cylinder":
+                in_xy = np.hypot(local[:, 0], local[:, 1]) <= o.size[0] / 2.0 + margin
+            else:
+                in_xy = ((np.abs(local[:, 0]) <= o.size[0] / 2.0 + margin)
+                         & (np.abs(local[:, 1]) <= o.size[1] / 2.0 + margin))
+            inside |= in_z & in_xy
+        return inside
+
+    def teleport_object(self, index: int, x: float, y: float, yaw: float = 0.0) -> None:
+        """Stand object ``index`` upright at ``(x, y)`` on the support, at rest. Tests only."""
+        ob = self._objects[index]
+        z = self.layout.support_z + ob.spec.height / 2.0
+        p.resetBasePositionAndOrientation(ob.body, [x, y, z], p.getQuaternionFromEuler([0, 0, yaw]),
+                                          physicsClientId=self.client)
+        p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+
+
+def resolve_shelf_scene(scene: Any, seed: int = 0) -> ShelfScene:
+    """A :class:`ShelfScene` from a scene file path, a ShelfScene, a list of specs, or
+    ``None`` (a generated scene with 4 objects, the target at depth 1, seeded)."""
+    if scene is None:
+        return generate_shelf_scene(n_objects=4, target_depth=1, seed=seed)
+    if isinstance(scene, ShelfScene):
+        return scene
+    if isinstance(scene, str | Path):
+        from bt_clutter.sim.shelf_scene_file import load_shelf_scene
+
+        return load_shelf_scene(scene)
+    if isinstance(scene, Sequence) and all(isinstance(o, ShelfObjectSpec) for o in scene):
+        return ShelfScene(list(scene), name="objects")
+    raise TypeError(f"a shelf scene is None, a scene file path, a ShelfScene or a list of "
+                    f"ShelfObjectSpec, not {scene!r}")
