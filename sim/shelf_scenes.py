@@ -73,6 +73,9 @@ WALL_MARGIN = 0.005
 # Random offset of an object from its cell centre (m) and yaw of boxes (rad).
 JITTER = 0.008
 BOX_YAW = 0.15
+# Front-row objects stand this far behind the shelf's front edge (plus up to FRONT_JITTER).
+FRONT_GAP = 0.012
+FRONT_JITTER = 0.006
 
 
 @dataclass(frozen=True)
@@ -181,7 +184,7 @@ def footprint_gap(a: ShelfObjectSpec, b: ShelfObjectSpec) -> float:
     return float(best)
 
 
-def cell_centers(layout: ShelfLayout = SHELF, columns: int = 5, rows: int = 3,
+def cell_centers(layout: ShelfLayout = SHELF, columns: int = 4, rows: int = 3,
                  eye: Sequence[float] = CAMERA_EYE) -> np.ndarray:
     """``(rows, columns, 2)`` centres (x, y) of the grid cells, row 0 at the front.
 
@@ -198,7 +201,7 @@ def cell_centers(layout: ShelfLayout = SHELF, columns: int = 5, rows: int = 3,
     return np.stack([np.broadcast_to(xs[:, None], ys.shape), ys], axis=-1)
 
 
-def cell_of(o: ShelfObjectSpec, layout: ShelfLayout = SHELF, columns: int = 5, rows: int = 3,
+def cell_of(o: ShelfObjectSpec, layout: ShelfLayout = SHELF, columns: int = 4, rows: int = 3,
             eye: Sequence[float] = CAMERA_EYE) -> tuple[int, int]:
     """``(row, column)`` of the grid cell (:func:`cell_centers`) holding the object's centre."""
     r = int(np.clip((o.x - layout.front_x) / (layout.depth / rows), 0, rows - 1))
@@ -276,7 +279,7 @@ def validate_objects(objects: Sequence[ShelfObjectSpec], layout: ShelfLayout = S
 
 
 def generate_shelf_scene(n_objects: int = 5, target_depth: int = 1, hidden: int | None = None,
-                         large: int | None = None, seed: int = 0, columns: int = 5,
+                         large: int | None = None, seed: int = 0, columns: int = 4,
                          rows: int = 3, layout: ShelfLayout = SHELF,
                          attempts: int = 200) -> ShelfScene:
     """A random scene of ``n_objects`` objects plus the target (seeded).
@@ -360,6 +363,10 @@ def _try_scene(rng: np.random.Generator, n_objects: int, depth: int, hidden: int
         jx, jy = rng.uniform(-JITTER, JITTER, size=2)
         yaw = float(rng.uniform(-BOX_YAW, BOX_YAW)) if KINDS[kind].shape == "box" else 0.0
         x, y = centers[r, c]
+        if r == 0:  # the front row stands at the shelf's front, as on a stocked shelf
+            half_depth = make_object(kind, "grey", 0.0, 0.0, yaw).half_extents_xy()[0]
+            x = layout.front_x + FRONT_GAP + half_depth
+            jx = rng.uniform(0.0, FRONT_JITTER)
         objects.append(make_object(kind, colors[i % len(colors)], x + jx, y + jy, yaw))
     jx, jy = rng.uniform(-JITTER, JITTER, size=2)
     x, y = centers[depth, tc]

@@ -100,3 +100,45 @@ SHELF_COLORS: dict[str, tuple[float, float, float]] = {
     "cyan": (0.15, 0.70, 0.78),
     "grey": (0.45, 0.45, 0.48),
 }
+
+
+@dataclass(frozen=True)
+class FrontHand:
+    """The Panda hand reaching into the shelf along +X, as footprints the planner keeps
+    clear (metres, relative to the grasp target; measured from the collision meshes of
+    pybullet_data's franka_panda in a front pose: fingers, hand and link 7's AABBs).
+
+    Fingers closing along Y (a grasp): they open to the object's width plus
+    ``open_margin``; their pads (``pad_depth`` thick) reach ``finger_reach`` past
+    the grasp target, which goes ``grasp_depth`` behind the object's front face.
+    The hand's housing (``palm_half_width`` either side) starts ``palm_behind``
+    behind the grasp target, the wrist (``wrist_half_width``) ``wrist_behind``
+    behind it. Turned a quarter about the approach axis (a push), the hand is
+    only ``pusher_half_width`` thick across Y (its wrist ``pusher_wrist_half_width``).
+    """
+
+    pad_depth: float = 0.0143
+    finger_clearance: float = 0.002  # kept between a finger and a neighbour
+    open_margin: float = 0.012  # opening beyond the object's width
+    finger_reach: float = 0.011
+    palm_half_width: float = 0.108
+    palm_behind: float = 0.035
+    wrist_half_width: float = 0.121
+    wrist_behind: float = 0.101
+    max_opening: float = 0.08
+    grasp_depth: float = 0.02
+    pusher_half_width: float = 0.036
+    pusher_wrist_half_width: float = 0.094
+
+    @property
+    def max_grasp_width(self) -> float:
+        """The widest object the fingers open around."""
+        return self.max_opening - self.open_margin
+
+    def finger_half_span(self, width: float) -> float:
+        """Centre to the outer face of a finger opened around an object ``width`` wide."""
+        return min(width + self.open_margin, self.max_opening) / 2.0 + self.pad_depth + (
+            self.finger_clearance)
+
+
+FRONT_HAND = FrontHand()

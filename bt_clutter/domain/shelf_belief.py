@@ -1,0 +1,197 @@
+"""What the robot believes about the shelf: object boxes and a free/occupied/hidden voxel grid.
+
+Perception (:mod:`bt_clutter.perception.shelf`) builds a :class:`ShelfBelief`
+from each camera frame; the shelf planner (:mod:`bt_clutter.planners.shelf`)
+and the shelf primitives read it. Nothing in it comes from the simulator's
+ground truth.
+
+The voxel grid covers the *planning bounding box* (thesis 3.4.1 c: the
+extent of the support plane) from the support up to a little above the
+target's height, which is all the search needs: the target stands on the
+support, and every object does too, so an object's lower part tells where it
+stands. Each voxel is
+
+* ``FREE`` — seen empty at some time and not inside an object box now
+  (knowledge is kept across moves: a voxel seen free behind an object that
+  was moved stays free, Fig. 3.10l);
+* ``OCCUPIED`` — inside a perceived object box;
+* ``HIDDEN`` — never seen: what could hold the target.
+
+    >>> grid = VoxelGrid.from_bounds((0, 0, 0), (0.1, 0.05, 0.02), 0.01)
+    >>> grid.shape, grid.count
+    ((10, 5, 2), 100)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+FREE = 0
+OCCUPIED = 1
+HIDDEN = 2
+STATE_NAMES = ("free", "occupied", "hidden")
+
+
+@dataclass(frozen=True)
+class VoxelGrid:
+    """An axis-aligned grid of cubic voxels; flat index ``(i * ny + j) * nz + k``."""
+
+    origin: tuple[float, float, float]  # low corner
+    size: float  # edge length, metres
+    shape: tuple[int, int, int]
+
+    @classmethod
+    def from_bounds(cls, lo: tuple[float, float, float] | np.ndarray,
+                    hi: tuple[float, float, float] | np.ndarray, size: float) -> VoxelGrid:
+        """The grid of ``size`` voxels covering ``lo..hi`` (rounded to whole voxels)."""
+        lo_a, hi_a = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+        if size <= 0 or np.any(hi_a <= lo_a):
+            raise ValueError(f"empty voxel grid {lo_a}..{hi_a} at size {size}")
+        shape = tuple(int(v) for v in np.maximum(1, np.round((hi_a - lo_a) / size)))
+        return cls(tuple(float(v) for v in lo_a), float(size), shape)  # type: ignore[arg-type]
+
+    @property
+    def count(self) -> int:
+        return int(np.prod(self.shape))
+
+    @property
+    def lo(self) -> np.ndarray:
+        return np.asarray(self.origin, dtype=float)
+
+    @property
+    def hi(self) -> np.ndarray:
+        return self.lo + self.size * np.asarray(self.shape, dtype=float)
+
+    def centers(self) -> np.ndarray:
+        """(count, 3) voxel centres in flat-index order."""
+        axes = [self.origin[a] + (np.arange(self.shape[a]) + 0.5) * self.size for a in range(3)]
+        gx, gy, gz = np.meshgrid(*axes, indexing="ij")
+        return np.stack([gx.ravel(), gy.ravel(), gz.ravel()], axis=1)
+
+    def index(self, points: np.ndarray) -> np.ndarray:
+        """Flat index of the voxel holding each point (..., 3); -1 outside the grid."""
+        ijk = np.floor((np.asarray(points, dtype=float) - self.lo) / self.size).astype(np.int64)
+        shape = np.asarray(self.shape)
+        inside = np.all((ijk >= 0) & (ijk < shape), axis=-1)
+        flat = (ijk[..., 0] * shape[1] + ijk[..., 1]) * shape[2] + ijk[..., 2]
+        return np.where(inside, flat, -1)
+
+    def in_boxes(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+        """(count,) bool: voxels whose centres lie inside any of the boxes ``lo[i]..hi[i]``."""
+        out = np.zeros(self.shape, dtype=bool)
+        lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
+        shape = np.asarray(self.shape)
+        for a, b in zip(lo, hi, strict=True):
+            # Centre of voxel i is origin + (i + 0.5) size: inside when lo <= it <= hi.
+            i0 = np.clip(np.ceil((a - self.lo) / self.size - 0.5), 0, shape).astype(int)
+            i1 = np.clip(np.floor((b - self.lo) / self.size - 0.5) + 1, 0, shape).astype(int)
+            if np.all(i1 > i0):
+                out[i0[0]:i1[0], i0[1]:i1[1], i0[2]:i1[2]] = True
+        return out.ravel()
+
+
+@dataclass(frozen=True)
+class VoxelBelief:
+    """Free / occupied / hidden state of every voxel (see the module docstring)."""
+
+    grid: VoxelGrid
+    seen_free: np.ndarray  # (count,) bool: ever observed empty (kept across moves)
+    occupied: np.ndarray  # (count,) bool: inside a perceived object box now
+
+    @property
+    def state(self) -> np.ndarray:
+        """(count,) uint8 of FREE / OCCUPIED / HIDDEN."""
+        s = np.full(self.grid.count, HIDDEN, dtype=np.uint8)
+        s[self.seen_free] = FREE
+        s[self.occupied] = OCCUPIED
+        return s
+
+    @property
+    def free(self) -> np.ndarray:
+        return self.seen_free & ~self.occupied
+
+    @property
+    def hidden(self) -> np.ndarray:
+        return ~self.seen_free & ~self.occupied
+
+    def counts(self) -> dict[str, int]:
+        st = self.state
+        return {name: int(np.count_nonzero(st == i)) for i, name in enumerate(STATE_NAMES)}
+
+
+@dataclass(frozen=True)
+class ObjectBox:
+    """One perceived object: an axis-aligned box around its cluster (thesis 3.4.1 d).
+
+    ``lo``/``hi`` are the planning box: the cluster's bounds, given extra depth
+    when the measured depth is small (``deepened``) and extended down to the
+    support when the cluster does not touch it (``occluded``: something in
+    front hides its lower part). ``measured_lo``/``measured_hi`` are the
+    cluster's own bounds.
+    """
+
+    id: int
+    lo: np.ndarray  # (3,)
+    hi: np.ndarray  # (3,)
+    measured_lo: np.ndarray
+    measured_hi: np.ndarray
+    color: np.ndarray  # (3,) mean RGB in [0, 1]
+    points: int  # cluster size (downsampled)
+    occluded: bool = False
+    deepened: bool = False
+    is_target: bool = False
+
+    @property
+    def center(self) -> np.ndarray:
+        return (self.lo + self.hi) / 2.0
+
+    @property
+    def half(self) -> np.ndarray:
+        return (self.hi - self.lo) / 2.0
+
+    @property
+    def width(self) -> float:
+        """Extent along Y: what a front grasp closes on."""
+        return float(self.hi[1] - self.lo[1])
+
+    @property
+    def height(self) -> float:
+        return float(self.hi[2] - self.lo[2])
+
+    def moved_to(self, x: float, y: float) -> ObjectBox:
+        """The same box with its footprint centre at ``(x, y)``."""
+        d = np.array([x, y, 0.0]) - np.array([*self.center[:2], 0.0])
+        return ObjectBox(self.id, self.lo + d, self.hi + d, self.measured_lo + d,
+                         self.measured_hi + d, self.color, self.points, self.occluded,
+                         self.deepened, self.is_target)
+
+
+@dataclass
+class ShelfBelief:
+    """Everything perception tells the shelf search (one per observation)."""
+
+    stamp: float
+    plane: np.ndarray  # (4,) support plane a, b, c, d (normal up)
+    support_z: float
+    box_lo: np.ndarray  # (3,) planning bounding box (support extent, up to the grid's top)
+    box_hi: np.ndarray
+    camera_eye: np.ndarray  # (3,) camera position in the world (from the frame's view matrix)
+    objects: list[ObjectBox] = field(default_factory=list)  # not the target
+    target: ObjectBox | None = None  # the target, when perception sees it
+    voxels: VoxelBelief | None = None
+    cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # downsampled object cloud
+    cloud_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    support_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    timings_ms: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def target_visible(self) -> bool:
+        return self.target is not None
+
+    def object(self, object_id: int) -> ObjectBox:
+        for o in self.objects:
+            if o.id == object_id:
+                return o
+        raise KeyError(f"no object {object_id} in the belief")

@@ -1,0 +1,754 @@
+"""Interactive object search on a shelf (thesis 3.4.1 planning b-f, Algorithm 1), pure.
+
+One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
+
+1. **target-pose samples** (planning c): ``k_t`` poses of the target (upright, on the
+   support, turned about the vertical), each a lattice of ~100 points of the
+   target's known size, none of them in known-free space;
+2. **movable objects** (planning b): not partly hidden by another object's box,
+   with a clear path for the hand's front grasp (fingers, hand housing and
+   wrist footprints, :data:`~bt_clutter.domain.shelf.FRONT_HAND`);
+3. **moves** (planning d): ``k_v`` destinations per object — anywhere free for an
+   object the gripper can hold (``pick``), sideways into neighbouring free
+   space for one too wide to grasp (``push``) — whose footprint, the path of the
+   carried object and the hand's footprints collide with no other object;
+4. **gain** (planning e): the fraction of the target samples a move sequence
+   reveals, simulated on the belief: a sample is revealed when at least
+   ``min_visible`` of its points are in the camera's line of sight once the
+   moved objects' boxes stand at their destinations;
+5. **search** (planning f): the sequence of at most ``horizon`` moves with the
+   most gain, never moving one object twice in a row (each object moves at most
+   once per plan).
+
+Simulating moves is fast because lines of sight are computed once per voxel:
+every sample point is taken at its voxel's centre, and each such voxel gets the
+bit set of the object boxes between it and the camera (its *occluder mask*) and,
+per candidate destination, whether the box placed there would hide it. Moving
+the objects ``X`` reveals a point exactly when its mask is a subset of ``X`` and
+no placed box hides it, so counting revealed points is sparse-matrix algebra.
+
+The search is **exact** over the sampled moves. Horizon 1 evaluates every move.
+Horizon 2 is a branch and bound: an upper bound per first move (its own gain plus
+everything the second object could reveal if its destination hid nothing) orders
+the first moves, each is expanded exactly over all second moves, and the search
+stops when no remaining bound beats the best sequence found — so no sequence that
+could be better is skipped. :func:`search_exhaustive` evaluates every sequence
+one by one (the reference the tests compare with, and the path for horizons >= 3).
+
+    problem = SearchProblem.build(belief, SearchParams(k_t=20_000, k_v=50), seed=0)
+    plan = problem.best_plan(horizon=1)       # ShelfPlan: moves, gain, ...
+    plan_step("adaptive", belief, horizon, params, rng)   # what the tree's node calls
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy import sparse
+
+from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TARGET, FrontHand
+from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBelief
+from bt_clutter.planners.shelf_geometry import (
+    FreeMap,
+    box_rects,
+    occluder_masks,
+    rects_overlap,
+    segments_hit_boxes,
+)
+
+PLANNERS: tuple[str, ...] = ("adaptive", "greedy", "random")
+NOT_HERE = "target not here"
+NO_MOVES = "no valid moves"
+NO_GAIN = "no information gain"
+# Rectangles of the hand start this far in front of the shelf (it enters from outside).
+OUTSIDE = 0.10
+
+
+@dataclass(frozen=True)
+class SearchParams:
+    """The planner's knobs (defaults: the thesis' k_t = 20,000 and k_v = 50)."""
+
+    k_t: int = 20_000  # target-pose samples
+    k_v: int = 50  # destinations per object
+    target_size: tuple[float, float, float] = TARGET.size
+    target_points: tuple[int, int, int] = (4, 4, 6)  # lattice per sample: 96 points
+    min_visible: int = 5  # points of a sample in view for it to count as revealed
+    clearance: float = 0.01  # kept between a destination and anything else, m
+    min_displacement: float = 0.04  # shortest move worth making, m
+    min_push: float = 0.04
+    max_push: float = 0.15  # "neighbouring free space" of a push, m
+    max_reach_x: float = 0.60  # deepest destination centre the hand reaches, m
+    front_x: float = SHELF.front_x  # where the hand enters the shelf
+    face_margin: float = 0.01  # inset of the face points tested for partial occlusion
+    sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
+    candidates_per_destination: int = 30
+    hand: FrontHand = FRONT_HAND
+
+    def __post_init__(self) -> None:
+        if self.k_t < 1 or self.k_v < 1:
+            raise ValueError("k_t and k_v must be at least 1")
+        if self.min_visible < 1:
+            raise ValueError("min_visible must be at least 1")
+
+
+@dataclass(frozen=True)
+class Move:
+    """Move one perceived object: its box before and after, and how (pick or push)."""
+
+    object: int  # id in the belief the plan was made on
+    kind: str  # "pick" (front pick-and-place) | "push" (sideways)
+    source_lo: tuple[float, float, float]
+    source_hi: tuple[float, float, float]
+    dest_lo: tuple[float, float, float]
+    dest_hi: tuple[float, float, float]
+
+    @property
+    def displacement(self) -> np.ndarray:
+        return (np.asarray(self.dest_lo) + np.asarray(self.dest_hi)
+                - np.asarray(self.source_lo) - np.asarray(self.source_hi)) / 2.0
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain data for the blackboard and recordings."""
+        return {"object": self.object, "kind": self.kind,
+                "source": [list(self.source_lo), list(self.source_hi)],
+                "destination": [list(self.dest_lo), list(self.dest_hi)]}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Move:
+        (slo, shi), (dlo, dhi) = d["source"], d["destination"]
+        return cls(int(d["object"]), str(d["kind"]), tuple(slo), tuple(shi), tuple(dlo),
+                   tuple(dhi))
+
+
+@dataclass(frozen=True)
+class ShelfPlan:
+    """A planned move sequence and what the planner knows about it."""
+
+    moves: tuple[Move, ...]
+    gain: float  # fraction of the target samples the sequence reveals
+    revealed: int  # how many samples
+    samples: int  # valid target samples (0: the target cannot be here)
+    horizon: int
+    exhausted: bool = False  # no plan with gain exists (stop: see reason)
+    reason: str = ""
+    seconds: float = 0.0  # wall-clock planning time (experiments only)
+    evaluated: int = 0  # move sequences whose gain was computed exactly
+    stats: dict[str, Any] = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------------- samples
+
+
+def target_lattice(size: Sequence[float], counts: Sequence[int], skip_bottom: float) -> np.ndarray:
+    """(P, 3) points filling the target's box in its own frame, z from the support up
+    (the lowest ``skip_bottom`` left out: that layer is never seen free anyway)."""
+    nx, ny, nz = counts
+    sx, sy, sz = size
+    xs = (np.arange(nx) + 0.5) / nx * sx - sx / 2.0
+    ys = (np.arange(ny) + 0.5) / ny * sy - sy / 2.0
+    zs = skip_bottom + (np.arange(nz) + 0.5) / nz * (sz - skip_bottom)
+    g = np.stack(np.meshgrid(xs, ys, zs, indexing="ij"), axis=-1)
+    return g.reshape(-1, 3)
+
+
+def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchParams,
+                        rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Up to ``k_t`` valid target poses ``(x, y, yaw)`` and their points' voxel indices (k, P).
+
+    Candidate centres are drawn uniformly over the voxel columns that are not free
+    up to the target's height (a valid pose's centre must stand in one), yaw
+    uniformly; a pose is valid when every point lies in the grid and none in a
+    free voxel (thesis 3.4.1 planning c). A pose whose points all stand on such
+    columns is valid at once, so only the poses near an edge of the hidden space
+    have their points checked one by one.
+    """
+    grid = voxels.grid
+    lattice = target_lattice(params.target_size, params.target_points, grid.size)
+    lattice[:, 2] += support_z
+    state = voxels.state.reshape(grid.shape)
+    top = min(grid.shape[2], int(math.ceil(params.target_size[2] / grid.size)))
+    column_ok = (state[:, :, 1:top] != FREE).all(axis=2)
+    cells = np.argwhere(column_ok)
+    empty = (np.zeros((0, 3)), np.zeros((0, len(lattice)), dtype=np.int64))
+    if len(cells) == 0:
+        return empty
+    # The lattice's distinct (x, y) positions: a pose whose points all stand on such
+    # columns is valid at once; only the others have each point checked.
+    columns_xy = np.unique(lattice[:, :2], axis=0)
+    flat_state = voxels.state
+    poses: list[np.ndarray] = []
+    have = 0
+    for _ in range(params.sample_batches):
+        n = 2 * params.k_t
+        pick = cells[rng.integers(len(cells), size=n)]
+        xy = grid.lo[:2] + (pick + rng.random((n, 2))) * grid.size
+        yaw = rng.random(n) * (math.pi / 2.0)  # the target's square section: yaw mod 90 deg
+        c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+        px = xy[:, 0:1] + c * columns_xy[None, :, 0] - s * columns_xy[None, :, 1]
+        py = xy[:, 1:2] + s * columns_xy[None, :, 0] + c * columns_xy[None, :, 1]
+        i = np.floor((px - grid.origin[0]) / grid.size).astype(np.int64)
+        j = np.floor((py - grid.origin[1]) / grid.size).astype(np.int64)
+        inside = ((i >= 0) & (i < grid.shape[0]) & (j >= 0) & (j < grid.shape[1])).all(axis=1)
+        sure = np.zeros(n, dtype=bool)
+        sure[inside] = column_ok[i[inside], j[inside]].all(axis=1)
+        check = np.flatnonzero(inside & ~sure)
+        valid = sure
+        if len(check):
+            idx = _lattice_voxels(grid, lattice, xy[check], yaw[check])
+            ok = np.all(idx >= 0, axis=1)
+            ok[ok] = np.all(flat_state[idx[ok]] != FREE, axis=1)
+            valid[check] = ok
+        take = np.flatnonzero(valid)[: params.k_t - have]
+        poses.append(np.stack([xy[take, 0], xy[take, 1], yaw[take]], axis=1))
+        have += len(take)
+        if have >= params.k_t:
+            break
+    if have == 0:
+        return empty
+    out = np.concatenate(poses)
+    return out, _lattice_voxels(grid, lattice, out[:, :2], out[:, 2])
+
+
+def _lattice_voxels(grid: Any, lattice: np.ndarray, xy: np.ndarray, yaw: np.ndarray) -> np.ndarray:
+    """(n, P) voxel index of every lattice point of the poses ``xy``, ``yaw`` (-1 outside).
+
+    The lattice is a stack of identical layers: the (x, y) positions are turned once
+    per pose and combined with each layer's height."""
+    columns_xy, col_of = np.unique(lattice[:, :2], axis=0, return_inverse=True)
+    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
+    px = xy[:, 0:1] + c * columns_xy[None, :, 0] - s * columns_xy[None, :, 1]
+    py = xy[:, 1:2] + s * columns_xy[None, :, 0] + c * columns_xy[None, :, 1]
+    shape = grid.shape
+    i = np.floor((px - grid.origin[0]) / grid.size).astype(np.int64)
+    j = np.floor((py - grid.origin[1]) / grid.size).astype(np.int64)
+    column = np.where((i >= 0) & (i < shape[0]) & (j >= 0) & (j < shape[1]),
+                      (i * shape[1] + j) * shape[2], -1)[:, col_of.ravel()]
+    k = np.floor((lattice[:, 2] - grid.origin[2]) / grid.size).astype(np.int64)[None, :]
+    ok = (column >= 0) & (k >= 0) & (k < shape[2])
+    return np.where(ok, column + k, -1)
+
+
+# --------------------------------------------------------------------------- hand footprints
+
+
+def _rects(*rects: tuple[float, float, float, float]) -> np.ndarray:
+    """The non-empty rectangles among ``rects``."""
+    r = np.array(rects, dtype=np.float64).reshape(-1, 4)
+    return r[(r[:, 2] > r[:, 0]) & (r[:, 3] > r[:, 1])]
+
+
+def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
+                width: float) -> np.ndarray:
+    """Footprints of the hand, opened around an object ``width`` wide, reaching from the
+    front to a grasp at ``(x_grasp, y)``."""
+    x0 = front_x - OUTSIDE
+    span = hand.finger_half_span(width)
+    return _rects(
+        (x0, y - span, x_grasp + hand.finger_reach, y + span),
+        (x0, y - hand.palm_half_width, x_grasp - hand.palm_behind, y + hand.palm_half_width),
+        (x0, y - hand.wrist_half_width, x_grasp - hand.wrist_behind, y + hand.wrist_half_width),
+    )
+
+
+def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: float) -> np.ndarray:
+    """Footprints of the turned hand entering beside an object at ``y0`` and pushing to ``y1``."""
+    x_start = front_x - OUTSIDE
+    lo_y, hi_y = min(y0, y1), max(y0, y1)
+    return _rects(
+        (x_start, lo_y - hand.pusher_half_width, x_tip + hand.finger_reach,
+         hi_y + hand.pusher_half_width),
+        (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.wrist_behind,
+         hi_y + hand.pusher_wrist_half_width),
+    )
+
+
+def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> float:
+    """Where the grasp target goes: ``grasp_depth`` behind the front face (at most mid-depth)."""
+    lo, hi = (box.lo, box.hi) if isinstance(box, ObjectBox) else box
+    return float(lo[0] + min(hand.grasp_depth, (hi[0] - lo[0]) / 2.0))
+
+
+# --------------------------------------------------------------------------- the problem
+
+
+@dataclass
+class _Destinations:
+    """The sampled destinations of every object, flat (index d)."""
+
+    obj: np.ndarray  # (n,) object index
+    kind: list[str]
+    lo: np.ndarray  # (n, 3) the object's box at the destination
+    hi: np.ndarray
+    rects: list[np.ndarray]  # footprints that must stay clear (besides the box itself)
+    occ: np.ndarray  # (n_voxels_used, n) bool: the box there hides the voxel
+    hides_face: np.ndarray  # (n, N) bool: the box there hides part of object j's front face
+    blocks_access: np.ndarray  # (n, N) bool: ... or stands in object j's grasp corridor
+    of_object: list[np.ndarray]  # per object, its destination indices
+
+    def __post_init__(self) -> None:
+        self.occ_f = self.occ.astype(np.float32)  # for sparse products
+
+
+class SearchProblem:
+    """One planning iteration's precomputation on a belief (see the module docstring)."""
+
+    def __init__(self, belief: ShelfBelief, params: SearchParams, rng: np.random.Generator,
+                 poses: np.ndarray, sample_voxels: np.ndarray) -> None:
+        t0 = time.perf_counter()
+        self.belief = belief
+        self.params = params
+        self.rng = rng
+        self.eye = np.asarray(belief.camera_eye, dtype=float)
+        assert belief.voxels is not None
+        self.voxels = belief.voxels
+        self.objects: list[ObjectBox] = list(belief.objects)
+        n = len(self.objects)
+        if n > 60:
+            raise ValueError(f"the planner handles at most 60 objects, got {n}")
+        self.lo = np.array([o.lo for o in self.objects]).reshape(-1, 3)
+        self.hi = np.array([o.hi for o in self.objects]).reshape(-1, 3)
+        self.bits = np.int64(1) << np.arange(n, dtype=np.int64)
+        self.timings: dict[str, float] = {}
+        # Lines of sight: occluder masks of the voxels the samples use.
+        count = self.voxels.grid.count
+        hit = np.bincount(sample_voxels.ravel(), minlength=count) > 0 if sample_voxels.size else (
+            np.zeros(count, dtype=bool))
+        used = np.flatnonzero(hit)
+        lookup = np.full(count, -1, dtype=np.int64)
+        lookup[used] = np.arange(len(used))
+        local = lookup[sample_voxels]
+        self.used_voxels = used
+        self.centers = self.voxels.grid.centers()[used] if len(used) else np.zeros((0, 3))
+        self.mask = occluder_masks(self.eye, self.centers, self.lo, self.hi)
+        sv = local.reshape(sample_voxels.shape)
+        # Samples the camera would see already are not where the target is.
+        unseen = ((self.mask[sv] == 0).sum(axis=1) < params.min_visible) if len(sv) else np.zeros(
+            0, bool)
+        self.poses = poses[unseen]
+        self.sv = sv[unseen]
+        self.msv = self.mask[self.sv]
+        self.k = len(self.sv)
+        self._mark("occlusion", t0)
+        # Movable objects: not partly hidden, hand path clear.
+        t1 = time.perf_counter()
+        self.face_points = [self._face(o) for o in self.objects]
+        self.hidden_by = np.zeros(n, dtype=np.int64)
+        for i, pts in enumerate(self.face_points):
+            others = [j for j in range(n) if j != i]
+            if others and len(pts):
+                hits = segments_hit_boxes(self.eye, pts, self.lo[others], self.hi[others]).any(0)
+                self.hidden_by[i] = int(sum(int(self.bits[j]) for j, h in zip(others, hits,
+                                                                               strict=True) if h))
+        self.graspable = np.array([o.width <= params.hand.max_grasp_width for o in self.objects],
+                                  dtype=bool)
+        self.box_rects = box_rects(self.lo, self.hi)
+        self.access_rects = [grasp_rects(params.hand, params.front_x, grasp_x(o, params.hand),
+                                         float(o.center[1]), o.width) if self.graspable[i] else np.zeros(
+            (0, 4)) for i, o in enumerate(self.objects)]
+        self.access_blockers = np.array([self._blockers(r, i) for i, r in
+                                         enumerate(self.access_rects)], dtype=np.int64)
+        self._mark("movable", t1)
+        t2 = time.perf_counter()
+        self.free_map = FreeMap(self.voxels)
+        self.dest = self._sample_destinations()
+        self._mark("destinations", t2)
+        self.timings["samples_ms"] = self.timings.get("samples_ms", 0.0)
+
+    # ------------------------------------------------------------------ construction
+
+    @classmethod
+    def build(cls, belief: ShelfBelief, params: SearchParams | None = None,
+              seed: int | np.random.Generator = 0) -> SearchProblem:
+        """Sample target poses on the belief and precompute everything the search needs."""
+        params = params or SearchParams()
+        rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+        if belief.voxels is None:
+            raise ValueError("the belief has no voxel grid (observe with pipeline: shelf first)")
+        t0 = time.perf_counter()
+        poses, idx = sample_target_poses(belief.voxels, belief.support_z, params, rng)
+        sample_ms = (time.perf_counter() - t0) * 1000.0
+        problem = cls(belief, params, rng, poses, idx)
+        problem.timings["samples_ms"] = sample_ms
+        return problem
+
+    def _mark(self, name: str, since: float) -> None:
+        self.timings[f"{name}_ms"] = (time.perf_counter() - since) * 1000.0
+
+    def _face(self, o: ObjectBox) -> np.ndarray:
+        """Points on the box's front face, inset by ``face_margin`` (tested for occlusion)."""
+        m = self.params.face_margin
+        ys = np.linspace(o.lo[1] + m, o.hi[1] - m, 5) if o.hi[1] - o.lo[1] > 2 * m else [o.center[1]]
+        zs = np.linspace(o.lo[2] + m, o.hi[2] - m, 5) if o.hi[2] - o.lo[2] > 2 * m else [o.center[2]]
+        gy, gz = np.meshgrid(ys, zs, indexing="ij")
+        return np.stack([np.full(gy.size, o.lo[0] - 1e-3), gy.ravel(), gz.ravel()], axis=1)
+
+    def _blockers(self, rects: np.ndarray, own: int, margin: float = 0.0) -> int:
+        """Bit set of the objects (other than ``own``) whose footprints meet ``rects``."""
+        if len(rects) == 0 or len(self.objects) == 0:
+            return 0
+        hit = rects_overlap(rects, self.box_rects, margin).any(axis=0)
+        hit[own] = False
+        return int((hit.astype(np.int64) * self.bits).sum())
+
+    def _blockers_many(self, rects: np.ndarray, own: int) -> np.ndarray:
+        """(n,) bit sets of the objects (other than ``own``) meeting any of ``rects`` (n, r, 4)."""
+        n, r = rects.shape[:2]
+        if n == 0 or len(self.objects) == 0:
+            return np.zeros(n, dtype=np.int64)
+        flat = rects.reshape(-1, 4)
+        empty = (flat[:, 2] <= flat[:, 0]) | (flat[:, 3] <= flat[:, 1])
+        hit = rects_overlap(flat, self.box_rects) & ~empty[:, None]
+        hit[:, own] = False
+        hit = hit.reshape(n, r, -1).any(axis=1)
+        return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1)
+
+    def _sample_destinations(self) -> _Destinations:
+        p = self.params
+        hand = p.hand
+        objs, kinds, los, his, rects = [], [], [], [], []
+        blo, bhi = self.belief.box_lo, self.belief.box_hi
+        x_out = p.front_x - OUTSIDE
+        for i, o in enumerate(self.objects):
+            depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
+            n = p.candidates_per_destination * p.k_v
+            if self.graspable[i]:
+                x_hi = min(p.max_reach_x, bhi[0] - depth / 2 - p.clearance)
+                x_lo = blo[0] + depth / 2 + p.clearance
+                y_lo, y_hi = blo[1] + width / 2 + p.clearance, bhi[1] - width / 2 - p.clearance
+                if x_hi <= x_lo or y_hi <= y_lo:
+                    continue
+                cx = x_lo + self.rng.random(n) * (x_hi - x_lo)
+                cy = y_lo + self.rng.random(n) * (y_hi - y_lo)
+                shift = np.stack([cx - o.center[0], cy - o.center[1], np.zeros(n)], axis=1)
+                dlo, dhi = o.lo[None] + shift, o.hi[None] + shift
+                c = p.clearance
+                footprint = np.stack([dlo[:, 0] - c, dlo[:, 1] - c, dhi[:, 0] + c, dhi[:, 1] + c],
+                                     axis=1)
+                ok = np.hypot(shift[:, 0], shift[:, 1]) >= p.min_displacement
+                ok &= self.free_map.free(footprint)
+                xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
+                span = hand.finger_half_span(width)
+                z = np.zeros(n)
+                r = np.stack([
+                    np.stack([z + x_out, dlo[:, 1], dhi[:, 0], dhi[:, 1]], 1),  # carried in
+                    np.stack([z + x_out, cy - span, xg + hand.finger_reach, cy + span], 1),
+                    np.stack([z + x_out, cy - hand.palm_half_width, xg - hand.palm_behind,
+                              cy + hand.palm_half_width], 1),
+                    np.stack([z + x_out, cy - hand.wrist_half_width, xg - hand.wrist_behind,
+                              cy + hand.wrist_half_width], 1),
+                    footprint], axis=1)
+                kind = "pick"
+            else:
+                mag = p.min_push + self.rng.random(n) * (p.max_push - p.min_push)
+                sign = np.where(self.rng.random(n) < 0.5, -1.0, 1.0)
+                dy = sign * mag
+                dlo = o.lo[None] + np.stack([np.zeros(n), dy, np.zeros(n)], 1)
+                dhi = o.hi[None] + np.stack([np.zeros(n), dy, np.zeros(n)], 1)
+                c = p.clearance
+                ok = (dlo[:, 1] >= blo[1] + c) & (dhi[:, 1] <= bhi[1] - c)
+                # The newly covered strip must be free; the hand pushes from the far side.
+                strip = np.stack([np.full(n, o.lo[0] - c),
+                                  np.where(sign > 0, o.hi[1], dlo[:, 1] - c),
+                                  np.full(n, o.hi[0] + c),
+                                  np.where(sign > 0, dhi[:, 1] + c, o.lo[1])], axis=1)
+                ok &= self.free_map.free(strip)
+                y_hand = np.where(sign > 0, o.lo[1] - hand.pusher_half_width - 0.005,
+                                  o.hi[1] + hand.pusher_half_width + 0.005)
+                y_end = y_hand + dy
+                y0, y1 = np.minimum(y_hand, y_end), np.maximum(y_hand, y_end)
+                x_tip = float(o.center[0])
+                z = np.zeros(n)
+                r = np.stack([
+                    strip,
+                    np.stack([z + x_out, y0 - hand.pusher_half_width, z + x_tip + hand.finger_reach,
+                              y1 + hand.pusher_half_width], 1),
+                    np.stack([z + x_out, y0 - hand.pusher_wrist_half_width,
+                              z + x_tip - hand.wrist_behind, y1 + hand.pusher_wrist_half_width], 1),
+                ], axis=1)
+                kind = "push"
+            cand = np.flatnonzero(ok)
+            clear = cand[self._blockers_many(r[cand], i) == 0][: p.k_v]
+            for k in clear:
+                objs.append(i)
+                kinds.append(kind)
+                los.append(dlo[k])
+                his.append(dhi[k])
+                rr = r[k]
+                rects.append(rr[(rr[:, 2] > rr[:, 0]) & (rr[:, 3] > rr[:, 1])])
+        n_obj = len(self.objects)
+        lo = np.array(los).reshape(-1, 3)
+        hi = np.array(his).reshape(-1, 3)
+        occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
+        hides_face = np.zeros((len(lo), n_obj), dtype=bool)
+        blocks = np.zeros((len(lo), n_obj), dtype=bool)
+        if len(lo):
+            drects = box_rects(lo, hi)
+            for j in range(n_obj):
+                hides_face[:, j] = segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(0)
+                if len(self.access_rects[j]):
+                    blocks[:, j] = rects_overlap(drects, self.access_rects[j]).any(axis=1)
+        obj_arr = np.array(objs, dtype=np.int64)
+        return _Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
+                             [np.flatnonzero(obj_arr == i) for i in range(n_obj)])
+
+    # ------------------------------------------------------------------ feasibility
+
+    def movable_now(self) -> np.ndarray:
+        """(N,) bool: thesis 3.4.1 planning b, and at least one valid destination."""
+        return np.array([self.hidden_by[i] == 0 and self.access_blockers[i] == 0
+                         and len(self.dest.of_object[i]) > 0 for i in range(len(self.objects))],
+                        dtype=bool)
+
+    def movable_after(self, d1: int) -> np.ndarray:
+        """(N,) bool: movable once the first move (destination ``d1``) has been made."""
+        o1 = int(self.dest.obj[d1])
+        keep = ~self.bits[o1]
+        out = np.zeros(len(self.objects), dtype=bool)
+        for j in range(len(self.objects)):
+            if j == o1 or len(self.dest.of_object[j]) == 0:
+                continue
+            out[j] = ((self.hidden_by[j] & keep) == 0 and (self.access_blockers[j] & keep) == 0
+                      and not self.dest.hides_face[d1, j] and not self.dest.blocks_access[d1, j])
+        return out
+
+    def compatible(self, d1: int, d2s: np.ndarray) -> np.ndarray:
+        """(len(d2s),) bool: destination ``d2`` is still valid with the first object at ``d1``."""
+        if len(d2s) == 0:
+            return np.zeros(0, dtype=bool)
+        c = self.params.clearance
+        r1 = box_rects(self.dest.lo[d1], self.dest.hi[d1])
+        r1 = r1 + np.array([[-c, -c, c, c]])
+        out = np.ones(len(d2s), dtype=bool)
+        for k, d2 in enumerate(d2s):
+            out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
+        return out
+
+    # ------------------------------------------------------------------ gain
+
+    def _incidence(self, removed_bits: int) -> tuple[np.ndarray, sparse.csr_matrix, np.ndarray]:
+        """Samples that removing ``removed_bits`` could reveal, their point-voxel incidence
+        (rows: those samples, columns: used voxels, values: point counts) and point counts."""
+        ok = (self.msv & ~np.int64(removed_bits)) == 0
+        counts = ok.sum(axis=1)
+        rel = np.flatnonzero(counts >= self.params.min_visible)
+        cols = self.sv[rel][ok[rel]]  # row-major: the rows' points in order, so CSR directly
+        indptr = np.concatenate([[0], np.cumsum(counts[rel])])
+        a = sparse.csr_matrix((np.ones(len(cols), dtype=np.float32), cols, indptr),
+                              shape=(len(rel), len(self.used_voxels)))
+        return rel, a, counts[rel].astype(np.float32)
+
+    def _single(self, o: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """For object ``o``: destination indices, revealed counts per destination, and the
+        (samples x destinations) bool of which sample each destination reveals."""
+        ds = self.dest.of_object[o]
+        rel, a, cnt = self._incidence(int(self.bits[o]))
+        if len(ds) == 0 or len(rel) == 0:
+            return ds, np.zeros(len(ds), dtype=np.int64), np.zeros((len(rel), len(ds)), bool)
+        blocked = np.asarray(a @ self.dest.occ_f[:, ds])
+        revealed = (cnt[:, None] - blocked) >= self.params.min_visible
+        full = np.zeros((self.k, len(ds)), dtype=bool)
+        full[rel] = revealed
+        return ds, revealed.sum(axis=0), full
+
+    def _plan(self, dests: Sequence[int], revealed: int, horizon: int, evaluated: int,
+              t0: float, stats: dict[str, Any] | None = None) -> ShelfPlan:
+        moves = tuple(self.move(d) for d in dests)
+        return ShelfPlan(moves, revealed / self.k if self.k else 0.0, int(revealed), self.k,
+                         horizon, seconds=time.perf_counter() - t0, evaluated=evaluated,
+                         stats={**self.timings, **(stats or {})})
+
+    def move(self, d: int) -> Move:
+        i = int(self.dest.obj[d])
+        o = self.objects[i]
+        return Move(o.id, self.dest.kind[d], tuple(map(float, o.lo)), tuple(map(float, o.hi)),
+                    tuple(map(float, self.dest.lo[d])), tuple(map(float, self.dest.hi[d])))
+
+    def best_plan(self, horizon: int) -> ShelfPlan:
+        """The shortest sequence of at most ``horizon`` moves with the most gain (exact)."""
+        if horizon < 1:
+            raise ValueError(f"horizon must be at least 1, got {horizon}")
+        t0 = time.perf_counter()
+        if self.k == 0:
+            return ShelfPlan((), 0.0, 0, 0, horizon, exhausted=True, reason=NOT_HERE,
+                             seconds=time.perf_counter() - t0, stats=dict(self.timings))
+        movable = np.flatnonzero(self.movable_now())
+        if len(movable) == 0:
+            return ShelfPlan((), 0.0, 0, self.k, horizon, exhausted=True, reason=NO_MOVES,
+                             seconds=time.perf_counter() - t0, stats=dict(self.timings))
+        if horizon >= 3:
+            return search_exhaustive(self, horizon)
+        singles = {int(o): self._single(int(o)) for o in movable}
+        best: tuple[int, list[int]] = (0, [])
+        evaluated = 0
+        for o in movable:
+            ds, gains, _ = singles[int(o)]
+            evaluated += len(ds)
+            if len(ds) and int(gains.max()) > best[0]:
+                best = (int(gains.max()), [int(ds[int(np.argmax(gains))])])
+        if horizon == 1:
+            return self._plan(best[1], best[0], 1, evaluated, t0)
+        return self._best_pair(movable, singles, best, evaluated, t0)
+
+    def _best_pair(self, movable: np.ndarray, singles: dict[int, Any],
+                   best: tuple[int, list[int]], evaluated: int, t0: float) -> ShelfPlan:
+        """Horizon 2 by branch and bound (see the module docstring)."""
+        m = self.params.min_visible
+        candidates: list[tuple[int, int, int, int]] = []  # (-bound, o1, o2, d1)
+        pair_data: dict[tuple[int, int], tuple[Any, ...]] = {}
+        n = len(self.objects)
+        for o1 in movable:
+            o1 = int(o1)
+            ds1, gains1, full1 = singles[o1]
+            if len(ds1) == 0:
+                continue
+            for o2 in range(n):
+                if o2 == o1 or len(self.dest.of_object[o2]) == 0:
+                    continue
+                keep = ~self.bits[o1]
+                if (self.hidden_by[o2] & keep) != 0 or (self.access_blockers[o2] & keep) != 0:
+                    continue
+                bits = int(self.bits[o1] | self.bits[o2])
+                rel, a, cnt = self._incidence(bits)
+                if len(rel) == 0:
+                    continue
+                after1 = cnt[:, None] - np.asarray(a @ self.dest.occ_f[:, ds1])
+                r1 = full1[rel]  # (rel, d1): revealed by the first move already
+                bound = gains1 + ((after1 >= m) & ~r1).sum(axis=0)
+                pair_data[(o1, o2)] = (rel, a, cnt, after1, r1)
+                for j, b in enumerate(bound):
+                    if b > best[0]:
+                        candidates.append((-int(b), o1, o2, j))
+        candidates.sort()
+        expanded = 0
+        for neg_bound, o1, o2, j in candidates:
+            if -neg_bound <= best[0]:
+                break
+            ds1, gains1, _ = singles[o1]
+            d1 = int(ds1[j])
+            if not self.movable_after(d1)[o2]:
+                continue
+            ds2 = self.dest.of_object[o2]
+            ok = self.compatible(d1, ds2)
+            if not ok.any():
+                continue
+            rel, a, cnt, after1, r1 = pair_data[(o1, o2)]
+            rows = np.flatnonzero((after1[:, j] >= m) & ~r1[:, j])
+            expanded += 1
+            evaluated += int(ok.sum())
+            if len(rows) == 0:
+                continue
+            z = (self.dest.occ[:, ds2] | self.dest.occ[:, [d1]]).astype(np.float32)
+            seen = (cnt[rows, None] - np.asarray(a[rows] @ z)) >= m
+            total = int(gains1[j]) + seen.sum(axis=0)
+            total[~ok] = -1
+            k = int(np.argmax(total))
+            if total[k] > best[0]:
+                best = (int(total[k]), [d1, int(ds2[k])])
+        stats = {"bound_candidates": len(candidates), "expanded_first_moves": expanded}
+        return self._plan(best[1], best[0], 2, evaluated, t0, stats)
+
+    # ------------------------------------------------------------------ for exhaustive search
+
+    def revealed_by(self, placed: Sequence[int], removed_bits: int) -> np.ndarray:
+        """(k,) bool: samples in view once the objects ``removed_bits`` have left and the
+        destinations ``placed`` are occupied (the definition the fast paths implement)."""
+        ok = (self.msv & ~np.int64(removed_bits)) == 0
+        for d in placed:
+            ok &= ~self.dest.occ[self.sv, d]
+        return ok.sum(axis=1) >= self.params.min_visible
+
+
+def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
+    """Every sequence of at most ``horizon`` moves, one by one (each object at most once):
+    the reference for the fast searches, and the search for horizons of 3 and more."""
+    t0 = time.perf_counter()
+    p = problem
+    if p.k == 0:
+        return ShelfPlan((), 0.0, 0, 0, horizon, exhausted=True, reason=NOT_HERE)
+    evaluated = 0
+    best: tuple[int, int, tuple[int, ...]] = (0, 0, ())
+
+    def valid_moves(placed: tuple[int, ...], removed: int) -> list[int]:
+        out = []
+        for o in range(len(p.objects)):
+            if removed & int(p.bits[o]):
+                continue
+            keep = ~np.int64(removed)
+            if (p.hidden_by[o] & keep) != 0 or (p.access_blockers[o] & keep) != 0:
+                continue
+            if any(p.dest.hides_face[d, o] or p.dest.blocks_access[d, o] for d in placed):
+                continue
+            for d in p.dest.of_object[o]:
+                if all(p.compatible(q, np.array([d]))[0] for q in placed):
+                    out.append(int(d))
+        return out
+
+    def recurse(placed: tuple[int, ...], removed: int, revealed: np.ndarray, depth: int) -> None:
+        nonlocal best, evaluated
+        for d in valid_moves(placed, removed):
+            o = int(p.dest.obj[d])
+            new_placed, new_removed = (*placed, d), removed | int(p.bits[o])
+            now = revealed | p.revealed_by(new_placed, new_removed)
+            evaluated += 1
+            gain = int(now.sum())
+            length = len(new_placed)
+            if gain > best[0] or (gain == best[0] and gain > 0 and length < best[1]):
+                best = (gain, length, new_placed)
+            if depth > 1:
+                recurse(new_placed, new_removed, now, depth - 1)
+
+    recurse((), 0, np.zeros(p.k, dtype=bool), horizon)
+    if not valid_moves((), 0):
+        return ShelfPlan((), 0.0, 0, p.k, horizon, exhausted=True, reason=NO_MOVES,
+                         seconds=time.perf_counter() - t0)
+    return p._plan(best[2], best[0], horizon, evaluated, t0)
+
+
+# --------------------------------------------------------------------------- the tree's step
+
+
+def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
+    """Random baseline: one valid move drawn uniformly (its gain reported, not used)."""
+    t0 = time.perf_counter()
+    if problem.k == 0:
+        return ShelfPlan((), 0.0, 0, 0, 1, exhausted=True, reason=NOT_HERE)
+    movable = np.flatnonzero(problem.movable_now())
+    options = [int(d) for o in movable for d in problem.dest.of_object[int(o)]]
+    if not options:
+        return ShelfPlan((), 0.0, 0, problem.k, 1, exhausted=True, reason=NO_MOVES)
+    d = options[int(rng.integers(len(options)))]
+    o = int(problem.dest.obj[d])
+    gain = int(problem.revealed_by([d], int(problem.bits[o])).sum())
+    return problem._plan([d], gain, 1, 1, t0)
+
+
+def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
+              rng: np.random.Generator, max_horizon: int = 2) -> ShelfPlan:
+    """One planning step for the tree: the named planner at the current horizon.
+
+    ``adaptive``: the best plan at ``horizon``; zero gain is ``exhausted`` only when
+    ``horizon >= max_horizon`` (the tree raises the horizon otherwise, Algorithm 1
+    lines 12-14). ``greedy``: horizon 1, zero gain is final. ``random``: one random
+    valid move. Every planner stops with ``target not here`` when no target pose is
+    left, and with ``no valid moves`` when nothing can be moved.
+    """
+    if planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
+    problem = SearchProblem.build(belief, params, rng)
+    if planner == "random":
+        return random_plan(problem, rng)
+    h = 1 if planner == "greedy" else int(horizon)
+    plan = problem.best_plan(h)
+    if plan.gain > 0 or plan.exhausted:
+        return plan
+    final = planner == "greedy" or h >= max_horizon
+    if final:
+        return ShelfPlan((), 0.0, 0, plan.samples, h, exhausted=True,
+                         reason=NO_GAIN if planner == "greedy" else NO_MOVES,
+                         seconds=plan.seconds, evaluated=plan.evaluated, stats=plan.stats)
+    return plan

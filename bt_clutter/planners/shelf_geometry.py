@@ -1,0 +1,134 @@
+"""Geometry the shelf planner decides with: lines of sight and footprints, vectorised numpy.
+
+* :func:`segments_hit_boxes` — which boxes cut the segment from the camera to
+  each point (the slab test, all points against all boxes at once). A point
+  inside a box counts as hidden by it, so moving the box reveals it;
+* :func:`occluder_masks` — per point, the bit set of the boxes hiding it:
+  the per-voxel occluder masks that make simulating a move cheap (a voxel is
+  revealed by removing a set of objects exactly when its mask is a subset);
+* rectangles ``(x0, y0, x1, y1)`` in the support plane: :func:`rects_overlap`
+  and :class:`FreeMap`, a summed-area table of the voxel columns that are free
+  all the way up, for O(1) "is this footprint free" queries.
+
+    >>> eye = np.zeros(3)
+    >>> pts = np.array([[2.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
+    >>> segments_hit_boxes(eye, pts, np.array([[0.9, -0.1, -0.1]]), np.array([[1.1, 0.1, 0.1]]))[:, 0]
+    array([ True, False])
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bt_clutter.domain.shelf_belief import FREE, VoxelBelief
+
+
+def segments_hit_boxes(eye: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                       chunk: int = 32) -> np.ndarray:
+    """(n_points, n_boxes) bool: whether the segment ``eye -> point`` meets box ``lo..hi``.
+
+    The slab test, vectorised; points whose direction from the eye lies outside a
+    box's angular extent (the bounds of its projected corners, on the plane
+    facing the points' mean direction) are skipped for that box.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    lo = np.asarray(lo, dtype=np.float64).reshape(-1, 3)
+    hi = np.asarray(hi, dtype=np.float64).reshape(-1, 3)
+    out = np.zeros((len(points), len(lo)), dtype=bool)
+    if len(points) == 0 or len(lo) == 0:
+        return out
+    d = points - eye
+    forward = d.mean(axis=0)
+    forward /= max(float(np.linalg.norm(forward)), 1e-12)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    if np.linalg.norm(right) < 1e-6:
+        right = np.cross(forward, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    depth = d @ forward
+    usable = depth > 1e-9
+    uv = np.stack([d @ right, d @ up], axis=1) / np.where(usable, depth, 1.0)[:, None]
+    corners = np.stack(np.meshgrid([0, 1], [0, 1], [0, 1], indexing="ij"), -1).reshape(-1, 3)
+    d = np.where(np.abs(d) < 1e-12, 1e-12, d)
+    inv = 1.0 / d
+    for b in range(len(lo)):
+        c = np.where(corners, hi[b], lo[b]) - eye
+        cd = c @ forward
+        if np.all(cd > 1e-9):
+            cuv = np.stack([c @ right, c @ up], axis=1) / cd[:, None]
+            umin, vmin = cuv.min(axis=0)
+            umax, vmax = cuv.max(axis=0)
+            sel = np.flatnonzero(usable & (uv[:, 0] >= umin) & (uv[:, 0] <= umax)
+                                 & (uv[:, 1] >= vmin) & (uv[:, 1] <= vmax))
+        else:
+            sel = np.arange(len(points))
+        if len(sel) == 0:
+            continue
+        a = (lo[b] - eye) * inv[sel]
+        e = (hi[b] - eye) * inv[sel]
+        t_near = np.minimum(a, e).max(axis=1)
+        t_far = np.maximum(a, e).min(axis=1)
+        out[sel, b] = (t_far >= np.maximum(t_near, 0.0)) & (t_near <= 1.0)
+    return out
+
+
+def occluder_masks(eye: np.ndarray, points: np.ndarray, lo: np.ndarray,
+                   hi: np.ndarray) -> np.ndarray:
+    """(n_points,) int64: bit ``i`` set when box ``i`` hides the point (at most 62 boxes)."""
+    if len(lo) > 62:
+        raise ValueError(f"at most 62 occluding boxes, got {len(lo)}")
+    hits = segments_hit_boxes(eye, points, lo, hi)
+    weights = (np.int64(1) << np.arange(hits.shape[1], dtype=np.int64))
+    return (hits.astype(np.int64) * weights).sum(axis=1) if hits.shape[1] else np.zeros(
+        len(points), dtype=np.int64)
+
+
+def rects_overlap(a: np.ndarray, b: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """(len(a), len(b)) bool: rectangles ``(x0, y0, x1, y1)`` closer than ``margin``."""
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 4)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 4)
+    return ((a[:, None, 0] < b[None, :, 2] + margin) & (b[None, :, 0] < a[:, None, 2] + margin)
+            & (a[:, None, 1] < b[None, :, 3] + margin) & (b[None, :, 1] < a[:, None, 3] + margin))
+
+
+def box_rects(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Footprints ``(x0, y0, x1, y1)`` of boxes ``lo..hi`` (n, 3)."""
+    lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
+    return np.stack([lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]], axis=1)
+
+
+class FreeMap:
+    """Which footprints stand on voxel columns that are free from ``first_layer`` up.
+
+    The layer touching the support is never seen free (its bottom lies on the
+    support), so columns start one layer up by default; every object stands on
+    the support and fills the layers above it, so a free column holds none.
+    """
+
+    def __init__(self, voxels: VoxelBelief, first_layer: int = 1) -> None:
+        grid = voxels.grid
+        free = (voxels.state.reshape(grid.shape) == FREE)[:, :, first_layer:]
+        column_free = free.all(axis=2) if free.shape[2] else np.ones(grid.shape[:2], bool)
+        blocked = (~column_free).astype(np.int32)
+        self.sat = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1), dtype=np.int32)
+        self.sat[1:, 1:] = blocked.cumsum(0).cumsum(1)
+        self.lo = grid.lo[:2]
+        self.size = grid.size
+        self.shape = np.asarray(grid.shape[:2])
+        self.column_free = column_free
+
+    def free(self, rects: np.ndarray) -> np.ndarray:
+        """(n,) bool: every column any part of rectangle ``(x0, y0, x1, y1)`` covers is free
+        (rectangles reaching outside the grid are not free)."""
+        r = np.asarray(rects, dtype=np.float64).reshape(-1, 4)
+        i0 = np.floor((r[:, 0] - self.lo[0]) / self.size + 1e-9).astype(np.int64)
+        j0 = np.floor((r[:, 1] - self.lo[1]) / self.size + 1e-9).astype(np.int64)
+        i1 = np.ceil((r[:, 2] - self.lo[0]) / self.size - 1e-9).astype(np.int64)
+        j1 = np.ceil((r[:, 3] - self.lo[1]) / self.size - 1e-9).astype(np.int64)
+        inside = (i0 >= 0) & (j0 >= 0) & (i1 <= self.shape[0]) & (j1 <= self.shape[1]) & (
+            i1 > i0) & (j1 > j0)
+        i0, i1 = np.clip(i0, 0, self.shape[0]), np.clip(i1, 0, self.shape[0])
+        j0, j1 = np.clip(j0, 0, self.shape[1]), np.clip(j1, 0, self.shape[1])
+        s = self.sat
+        blocked = s[i1, j1] - s[i0, j1] - s[i1, j0] + s[i0, j0]
+        return inside & (blocked == 0)

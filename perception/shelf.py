@@ -1,0 +1,318 @@
+"""The shelf perception pipeline (thesis 3.4.1, perception a-d and planning a): frame -> ShelfBelief.
+
+    frame --unproject--> cloud --pass-through--> shelf volume --RANSAC--> support plane
+          (its extent: the planning bounding box) --> object points --downsample-->
+          --spatial clustering, split by colour--> object clusters --> boxes (extra depth,
+          occluded ones extended down to the support) --> target by colour and size
+          --> voxel belief (free / occupied / hidden, kept across moves)
+
+Only the camera frame enters, plus what is known a priori: the shelf's
+approximate place (:data:`bt_clutter.domain.shelf.SHELF`) and the target's
+size and colour (:data:`~bt_clutter.domain.shelf.TARGET`)::
+
+    belief = perceive(world.observe())                 # first observation
+    belief = perceive(world.observe(), belief)         # keeps the voxel knowledge
+    belief.target, [o.occluded for o in belief.objects], belief.voxels.counts()
+
+Registered as perception pipeline ``shelf``; every tunable is a parameter
+(:data:`PARAMS`). The planning box (and so the voxel grid) is fixed by the
+first observation and kept after, so the knowledge of every voxel carries
+over from one observation to the next.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+from bt_clutter.perception.bricks import chromaticity, color_clusters
+from bt_clutter.perception.frame import CameraFrame
+from bt_clutter.perception.table import fit_table_plane, height_above, passthrough
+from bt_clutter.perception.voxels import camera_eye, linear_depth, update_voxels
+
+from bt_clutter.domain.shelf import SHELF, TARGET
+from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief, VoxelGrid
+from bt_clutter.params import Param
+from bt_clutter.registry import register_perception
+
+_WALL = 0.008  # keep this far inside the walls: their faces are not objects
+ROI_MIN = [SHELF.front_x - 0.02, SHELF.center_y - SHELF.half_width + _WALL, SHELF.support_z - 0.03]
+ROI_MAX = [SHELF.back_x - _WALL, SHELF.center_y + SHELF.half_width - _WALL, SHELF.top_z - 0.02]
+TARGET_CHROMA = [float(v) for v in chromaticity(np.array([TARGET.rgb]))[0]]
+
+PARAMS: dict[str, Param] = {
+    "roi_min": Param(list, ROI_MIN, "pass-through box, low corner [x, y, z] (the shelf volume)"),
+    "roi_max": Param(list, ROI_MAX, "pass-through box, high corner [x, y, z]"),
+    "support_z": Param(float, SHELF.support_z, "approximate height of the support board, m"),
+    "support_band": Param(float, 0.03, "RANSAC looks for the support this close to support_z, m"),
+    "plane_threshold": Param(float, 0.003, "RANSAC inlier distance to the support plane, m"),
+    "plane_iterations": Param(int, 100, "RANSAC iterations"),
+    "seed": Param(int, 0, "seed of the plane RANSAC"),
+    "object_margin": Param(float, 0.004, "object points lie this far above the support, m"),
+    "downsample": Param(float, 0.005, "voxel size of the downsampled object cloud, m"),
+    "cluster_gap": Param(float, 0.012, "points closer than this (in the linking metric) are one object"),
+    "depth_scale": Param(float, 0.5, "x is scaled by this when linking points (sparse top faces)"),
+    "min_cluster_points": Param(int, 10, "smaller clusters (downsampled) join a neighbour or are noise"),
+    "color_weight": Param(float, 0.1, "metres per unit of chromaticity difference"),
+    "fragment_gap": Param(float, 0.02, "clusters of one colour this close are one object, m"),
+    "fragment_chroma": Param(float, 0.05, "chromaticity difference still taken as one colour"),
+    "depth_threshold": Param(float, 0.045, "a cluster shallower than this (x) gets extra depth, m"),
+    "assumed_depth": Param(float, 0.065, "depth given to a shallow cluster's box, m"),
+    "touch_tolerance": Param(float, 0.012, "a cluster this close to the support touches it, m"),
+    "target_chroma": Param(list, TARGET_CHROMA, "the target's chromaticity (r, g, b) / sum"),
+    "target_chroma_tolerance": Param(float, 0.12, "colour distance still taken for the target"),
+    "target_size": Param(list, list(TARGET.size), "the target's size x, y, height, m"),
+    "target_size_tolerance": Param(float, 0.015, "a target-coloured cluster larger than the "
+                                   "target's size by this is not the target, m"),
+    "min_target_pixels": Param(int, 30, "target-coloured pixels needed to see the target"),
+    "voxel_size": Param(float, 0.01, "edge of the belief's voxels, m"),
+    "grid_height": Param(float, 0.12, "the voxel grid covers this much above the support, m"),
+}
+
+DEFAULTS: dict[str, Any] = {k: v.default for k, v in PARAMS.items()}
+
+
+def downsample(points: np.ndarray, colors: np.ndarray,
+               size: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean point and colour per ``size`` voxel, and each output's source point count.
+
+    Deterministic (output ordered by voxel key), unlike thread-parallel reductions."""
+    if len(points) == 0:
+        return points, colors, np.zeros(0, dtype=np.int64)
+    ijk = np.floor(points / size).astype(np.int64)
+    ijk -= ijk.min(axis=0)
+    dims = ijk.max(axis=0) + 1
+    keys = (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2]
+    uniq, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    n = len(uniq)
+    out_p = np.stack([np.bincount(inverse, points[:, a], n) for a in range(3)], axis=1)
+    out_c = np.stack([np.bincount(inverse, colors[:, a], n) for a in range(3)], axis=1)
+    return out_p / counts[:, None], out_c / counts[:, None], counts
+
+
+_RAYS: dict[bytes, np.ndarray] = {}
+
+
+def unproject(frame: CameraFrame) -> tuple[np.ndarray, np.ndarray]:
+    """World points (N, 3) and colours of every pixel that hit something, in row-major
+    pixel order: the same points as :func:`bt_clutter.perception.cloud.frame_to_points`,
+    computed as ``eye + depth * ray`` with the per-pixel rays cached per camera (a fixed
+    camera renders every frame with the same matrices), about 5x faster."""
+    key = frame.view.tobytes() + frame.projection.tobytes() + bytes([frame.width % 256,
+                                                                     frame.height % 256])
+    rays = _RAYS.get(key)
+    eye = camera_eye(frame)
+    if rays is None:
+        u = np.arange(frame.width, dtype=np.float64)
+        v = np.arange(frame.height, dtype=np.float64)
+        x_ndc = np.broadcast_to(((2.0 * u - frame.width) / frame.width)[None, :],
+                                (frame.height, frame.width))
+        y_ndc = np.broadcast_to((-(2.0 * (v + 1.0) - frame.height) / frame.height)[:, None],
+                                (frame.height, frame.width))
+        ndc = np.stack([x_ndc.ravel(), y_ndc.ravel(), np.zeros(x_ndc.size),
+                        np.ones(x_ndc.size)])
+        world = np.linalg.inv(frame.projection @ frame.view) @ ndc
+        direction = (world[:3] / world[3]).T - eye
+        forward = -frame.view[2, :3]  # the optical axis in the world
+        rays = direction / (direction @ forward)[:, None]
+        if len(_RAYS) > 8:
+            _RAYS.clear()
+        _RAYS[key] = rays
+    depth = linear_depth(frame).ravel()
+    rgb = frame.rgb.reshape(-1, 3)
+    valid = np.isfinite(depth)
+    if not valid.all():  # (boolean indexing costs more than the arithmetic: skip it if it can)
+        idx = np.flatnonzero(valid)
+        depth, rays, rgb = depth[idx], rays[idx], rgb[idx]
+    return eye + depth[:, None] * rays, rgb * (1.0 / 255.0)
+
+
+class _Stages:
+    def __init__(self) -> None:
+        self.timings: dict[str, float] = {}
+        self._t = time.perf_counter()
+
+    def mark(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.timings[stage] = (now - self._t) * 1000.0
+        self._t = now
+
+
+def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
+                    depth_scale: float, gap: float, chroma_tolerance: float) -> np.ndarray:
+    """Join clusters of one colour whose boxes nearly touch (x scaled by ``depth_scale``).
+
+    The camera sees a tall object's top face nearly edge-on: only its far rim
+    shows, centimetres behind the front face, and clusters on its own. Two
+    objects of the same colour standing this close are taken as one, as the
+    thesis' segmentation would (3.6: "incorrectly segmented as one cluster").
+    """
+    k = int(labels.max()) + 1 if len(labels) and labels.max() >= 0 else 0
+    if k < 2:
+        return labels
+    scale = np.array([depth_scale, 1.0, 1.0])
+    lo = np.array([points[labels == i].min(axis=0) for i in range(k)]) * scale
+    hi = np.array([points[labels == i].max(axis=0) for i in range(k)]) * scale
+    chroma = np.array([chromaticity(colors[labels == i]).mean(axis=0) for i in range(k)])
+    parent = list(range(k))
+
+    def find(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i in range(k):
+        for j in range(i + 1, k):
+            sep = np.maximum(lo[j] - hi[i], lo[i] - hi[j]).max()
+            if sep < gap and np.linalg.norm(chroma[i] - chroma[j]) < chroma_tolerance:
+                a, b = find(i), find(j)
+                parent[max(a, b)] = min(a, b)
+    roots = np.array([find(i) for i in range(k)])
+    _, merged = np.unique(roots, return_inverse=True)
+    return np.where(labels >= 0, merged[np.clip(labels, 0, None)], -1)
+
+
+def _planning_box(support: np.ndarray, plane_z: float, grid_height: float,
+                  voxel: float) -> tuple[np.ndarray, np.ndarray]:
+    """The support's extent (thesis 3.4.1 c), snapped inwards to whole voxels."""
+    lo_xy, hi_xy = support[:, :2].min(axis=0), support[:, :2].max(axis=0)
+    n = np.floor((hi_xy - lo_xy) / voxel)
+    hi_xy = lo_xy + n * voxel
+    return (np.array([lo_xy[0], lo_xy[1], plane_z]),
+            np.array([hi_xy[0], hi_xy[1], plane_z + grid_height]))
+
+
+def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: np.ndarray,
+           support_z: float, prm: Mapping[str, Any]) -> tuple[list[ObjectBox], ObjectBox | None]:
+    """One box per cluster; the target-coloured cluster of the target's size is the target."""
+    objects: list[ObjectBox] = []
+    target: ObjectBox | None = None
+    chroma = chromaticity(colors)
+    t_chroma = np.asarray(prm["target_chroma"], dtype=float)
+    t_size = np.asarray(prm["target_size"], dtype=float)
+    for k in range(int(labels.max()) + 1 if len(labels) else 0):
+        idx = labels == k
+        pts = points[idx]
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        color = colors[idx].mean(axis=0)
+        pixels = int(counts[idx].sum())
+        is_target_color = float(np.linalg.norm(chroma[idx].mean(axis=0) - t_chroma)) < float(
+            prm["target_chroma_tolerance"])
+        box_lo, box_hi = lo.copy(), hi.copy()
+        occluded = bool(lo[2] > support_z + float(prm["touch_tolerance"]))
+        if occluded:
+            box_lo[2] = support_z
+        else:
+            box_lo[2] = max(box_lo[2], support_z)
+        deepened = False
+        if is_target_color:
+            # The target's size is known: its box is the known size behind what is seen.
+            box_hi[0] = max(box_hi[0], box_lo[0] + min(t_size[0], t_size[1]))
+        elif hi[0] - lo[0] < float(prm["depth_threshold"]):
+            box_hi[0] = lo[0] + float(prm["assumed_depth"])
+            deepened = True
+        box = ObjectBox(len(objects), box_lo, box_hi, lo, hi, color, pixels, occluded, deepened)
+        if is_target_color:
+            extent = hi - lo
+            fits = (max(extent[0], extent[1]) <= np.hypot(t_size[0], t_size[1])
+                    + float(prm["target_size_tolerance"])
+                    and extent[2] <= t_size[2] + float(prm["target_size_tolerance"]))
+            if fits and pixels >= int(prm["min_target_pixels"]):
+                if target is None or pixels > target.points:
+                    target = ObjectBox(-1, box_lo, box_hi, lo, hi, color, pixels, occluded,
+                                       False, is_target=True)
+                continue
+            if fits:
+                continue  # a glimpse of the target too small to be sure: neither target nor object
+        objects.append(box)
+    objects = [ObjectBox(i, o.lo, o.hi, o.measured_lo, o.measured_hi, o.color, o.points,
+                         o.occluded, o.deepened) for i, o in enumerate(objects)]
+    return objects, target
+
+
+def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None = None,
+                 params: Mapping[str, Any] | None = None) -> ShelfBelief:
+    """Frame (and the previous belief, for its voxel knowledge) -> belief."""
+    prm = {**DEFAULTS, **(params or {})}
+    unknown = set(prm) - set(DEFAULTS)
+    if unknown:
+        raise TypeError(f"unknown shelf perception parameter(s): {sorted(unknown)}")
+    st = _Stages()
+    eye = camera_eye(frame)
+    points, colors = unproject(frame)
+    keep = np.flatnonzero(passthrough(points, prm["roi_min"], prm["roi_max"]))
+    points, colors = points.take(keep, axis=0), colors.take(keep, axis=0)
+    st.mark("cloud")
+
+    # (b) the support: the largest plane near its a-priori height.
+    near = np.abs(points[:, 2] - float(prm["support_z"])) < float(prm["support_band"])
+    if near.sum() < 50:
+        raise ValueError("shelf perception: the support board is not in view")
+    plane, _ = fit_table_plane(points[near], distance_threshold=prm["plane_threshold"],
+                               iterations=prm["plane_iterations"], seed=prm["seed"])
+    heights = height_above(points, plane)
+    support = near & (np.abs(heights) < float(prm["plane_threshold"]))
+    plane_z = float(-(plane[3] + plane[0] * points[support, 0].mean()
+                      + plane[1] * points[support, 1].mean()) / plane[2])
+    # (c) the planning bounding box: the support's extent (fixed by the first observation).
+    if previous is not None and previous.voxels is not None:
+        box_lo, box_hi = previous.box_lo, previous.box_hi
+        grid = previous.voxels.grid
+    else:
+        box_lo, box_hi = _planning_box(points[support], plane_z, float(prm["grid_height"]),
+                                       float(prm["voxel_size"]))
+        grid = VoxelGrid.from_bounds(box_lo, box_hi, float(prm["voxel_size"]))
+    inside = np.all((points[:, :2] >= box_lo[:2]) & (points[:, :2] <= box_hi[:2]), axis=1)
+    obj = inside & (heights > float(prm["object_margin"]))
+    obj_points, obj_colors = points[obj], colors[obj]
+    st.mark("plane")
+
+    # Downsampling, then (d) spatial clustering split by colour.
+    cloud, cloud_colors, counts = downsample(obj_points, obj_colors, float(prm["downsample"]))
+    st.mark("downsample")
+    labels = np.full(len(cloud), -1, dtype=np.int64)
+    if len(cloud):
+        # Depth (x) is scaled down in the linking metric: the camera sees top faces nearly
+        # edge-on, their rows of points a centimetre or more apart in x.
+        scaled = cloud * np.array([float(prm["depth_scale"]), 1.0, 1.0])
+        labels = color_clusters(scaled, cloud_colors, radius=float(prm["cluster_gap"]),
+                                color_weight=float(prm["color_weight"]), z_scale=1.0,
+                                min_points=int(prm["min_cluster_points"]),
+                                attach_radius=2.5 * float(prm["cluster_gap"]))
+    labels = merge_fragments(cloud, cloud_colors, labels, float(prm["depth_scale"]),
+                             float(prm["fragment_gap"]), float(prm["fragment_chroma"]))
+    objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm)
+    st.mark("clusters")
+
+    everything = objects + ([target] if target is not None else [])
+    voxels = update_voxels(previous.voxels if previous is not None else None, grid, frame,
+                           np.array([o.lo for o in everything]).reshape(-1, 3),
+                           np.array([o.hi for o in everything]).reshape(-1, 3))
+    st.mark("voxels")
+    stride = max(1, int(support.sum()) // 3000)
+    return ShelfBelief(
+        stamp=frame.stamp, plane=plane, support_z=plane_z, box_lo=box_lo, box_hi=box_hi,
+        camera_eye=eye, objects=objects, target=target, voxels=voxels,
+        cloud=cloud[labels >= 0], cloud_colors=cloud_colors[labels >= 0],
+        support_points=points[support][::stride], timings_ms=st.timings)
+
+
+def _as_frame(observation: Any) -> CameraFrame:
+    if isinstance(observation, CameraFrame):
+        return observation
+    value = getattr(observation, "frame", None)
+    if isinstance(value, CameraFrame):
+        return value
+    raise TypeError(f"shelf perception needs a CameraFrame, got {type(observation).__name__}")
+
+
+@register_perception("shelf", params=PARAMS)
+def perceive(frame: CameraFrame | Any, previous: ShelfBelief | None = None,
+             **params: Any) -> ShelfBelief:
+    """Shelf belief from one front-camera frame: support, planning box, object boxes, the
+    target if seen, and the voxel belief carried over from ``previous``."""
+    prev = previous if isinstance(previous, ShelfBelief) else None
+    return run_pipeline(_as_frame(frame), prev, params)
