@@ -24,11 +24,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from bt_clutter.perception.palette import BRICK_SIZES, nearest_color, size_from_length
-from bt_clutter.perception.regions import drop_small, min_distance, radius_components
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
+from bt_clutter.domain.duplo import BRICK_HEIGHT
+from bt_clutter.perception.palette import nearest_color, size_from_length
+from bt_clutter.perception.regions import drop_small, min_distance, radius_components
 
 
 def chromaticity(colors: np.ndarray) -> np.ndarray:

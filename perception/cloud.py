@@ -16,7 +16,8 @@ Far-plane pixels (nothing hit) are dropped.
 from __future__ import annotations
 
 import numpy as np
-from bt_clutter.perception.frame import CameraFrame
+
+from bt_clutter.domain.frames import CameraFrame
 
 # Depth-buffer values at or beyond this are background (the far plane).
 FAR_EPS = 1e-6

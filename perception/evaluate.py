@@ -31,15 +31,16 @@ from typing import Any
 
 import numpy as np
 import pybullet as p
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.domain.tabletop import TABLE_CENTER_XY, TABLE_HALF_EXTENTS, TABLE_TOP_Z
 from bt_clutter.perception.cloud import points_to_pixels
-from bt_clutter.perception.frame import CameraFrame
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
 from bt_clutter.perception.tabletop import DEFAULTS, run_pipeline
 from bt_clutter.perception.types import RegionState, TableBelief
 from bt_clutter.sim.camera import HEAD_CAMERA, Camera
-from bt_clutter.sim.layout import TABLE_CENTER_XY, TABLE_HALF_EXTENTS, TABLE_TOP_Z, BrickSpec
-from scipy.sparse import coo_matrix
-from scipy.sparse.csgraph import connected_components
 
 TABLE_RGBA = (0.55, 0.55, 0.55, 1.0)
 ELEVATED = 0.005  # a brick whose lowest point is this far above the table lies on something

@@ -18,41 +18,20 @@ never seen.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from enum import IntEnum
 
 import numpy as np
 
+from bt_clutter.domain.grid import Cell, GridView, Knowledge
 from bt_clutter.params import Param
-from bt_clutter.planners.exploration import Knowledge
 from bt_clutter.registry import register_perception
-
-Cell = tuple[int, int]
 
 
 class CellState(IntEnum):
     UNKNOWN = 0
     FREE = 1
     OCCUPIED = 2
-
-
-@dataclass(frozen=True)
-class GridView:
-    """One observation of a grid from the front: the visible cells and what they hold."""
-
-    rows: int
-    cols: int
-    free: frozenset[Cell]
-    objects: Mapping[Cell, str]  # visible object cells -> object label
-    time: float = 0.0
-    # The robot's own moves since the previous view (it knows where it picked and
-    # placed, even when the emptied cell is hidden behind the placed object).
-    moved: tuple[tuple[Cell, Cell], ...] = ()
-
-    @property
-    def cells(self) -> frozenset[Cell]:
-        return self.free | frozenset(self.objects)
 
 
 @dataclass
@@ -110,16 +89,6 @@ class GridBelief:
                     out.append((r, c))
                 if s != CellState.FREE:
                     break
-        return out
-
-    def visible_free(self) -> list[Cell]:
-        """Known-free cells that no object occludes (valid move destinations)."""
-        out = []
-        for c in range(self.cols):
-            for r in range(self.rows):
-                if self.state[r, c] != CellState.FREE:
-                    break
-                out.append((r, c))
         return out
 
     def find(self, label: str) -> Cell | None:

@@ -1,26 +1,15 @@
-"""The brick colours and sizes known a priori (like the bins' labels).
+"""Classify a perceived brick against the palette and sizes known a priori.
 
-The simulator paints bricks with these colours and perception classifies a
-brick's mean colour to the nearest one; the sizes are the Duplo footprints.
+The tables themselves (:data:`~bt_clutter.domain.duplo.COLORS`,
+:data:`~bt_clutter.domain.duplo.BRICK_SIZES`) live in the neutral domain
+module, shared with the simulator that paints and sizes the bricks.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-# name -> RGB in [0, 1]; saturated and far apart so rendered shading keeps them separable.
-COLORS: dict[str, tuple[float, float, float]] = {
-    "red": (0.85, 0.10, 0.10),
-    "green": (0.10, 0.65, 0.15),
-    "blue": (0.10, 0.25, 0.85),
-    "yellow": (0.95, 0.85, 0.10),
-}
-
-# Duplo brick footprints, metres: (length, width, height). 2x2 and 2x4 studs.
-BRICK_SIZES: dict[str, tuple[float, float, float]] = {
-    "2x2": (0.0318, 0.0318, 0.0192),
-    "2x4": (0.0636, 0.0318, 0.0192),
-}
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS
 
 
 def nearest_color(rgb: np.ndarray) -> str:

@@ -19,10 +19,9 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-from bt_clutter.perception.palette import BRICK_SIZES
+from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 from bt_clutter.perception.types import RegionState
 
-BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
 PILE_HEIGHT = 1.5 * BRICK_HEIGHT
 MAX_LENGTH = max(s[0] for s in BRICK_SIZES.values())
 MAX_WIDTH = max(s[1] for s in BRICK_SIZES.values())

@@ -21,16 +21,21 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+
+from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.domain.tabletop import (
+    SCENE_CENTER_XY,
+    TABLE_CENTER_XY,
+    TABLE_HALF_EXTENTS,
+    TABLE_TOP_Z,
+)
+from bt_clutter.params import Param
 from bt_clutter.perception.bricks import color_clusters, measure_brick, neighbour_counts
 from bt_clutter.perception.cloud import frame_to_points
-from bt_clutter.perception.frame import CameraFrame
 from bt_clutter.perception.regions import regions_by_gap
 from bt_clutter.perception.states import PILE_HEIGHT, region_state
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
 from bt_clutter.perception.types import Brick, Region, TableBelief
-from bt_clutter.sim.layout import SCENE_CENTER_XY, TABLE_CENTER_XY, TABLE_HALF_EXTENTS, TABLE_TOP_Z
-
-from bt_clutter.params import Param
 from bt_clutter.registry import register_perception
 
 _ROI_MARGIN = 0.005

@@ -10,17 +10,9 @@ from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
-from bt_clutter.perception.palette import BRICK_SIZES
+
 from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
-
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-
-# Every Duplo brick is this tall (known a priori, like the palette).
-BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
-# The narrower side of every brick: what a single grasp closes on.
-BRICK_WIDTH = min(min(s[0], s[1]) for s in BRICK_SIZES.values())
-# Half thickness of the closed finger pair along a push (finger pads are 21 mm wide).
-PUSHER_HALF = 0.0105
 
 
 def require_belief(belief: Any) -> TableBelief:

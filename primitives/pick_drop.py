@@ -31,17 +31,16 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
+
+from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_WIDTH
+from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.params import Param
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
-    BRICK_HEIGHT,
-    BRICK_WIDTH,
     resolve_brick,
     retreat,
     top_center,
 )
-from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
-
-from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
 
 
@@ -79,7 +78,7 @@ class PickDrop:
         table_z = float(belief.table_z)
         xy = top_center(brick)
         bottom = max(table_z, float(brick.top_z) - BRICK_HEIGHT)
-        grasp_z = bottom + float(opts["finger_clearance"]) + FINGERTIP_BELOW_TARGET
+        grasp_z = bottom + float(opts["finger_clearance"]) + PANDA_HAND.fingertip_below_target
         approach_z = max(float(brick.top_z) + float(opts["approach_height"]), table_z + 0.08)
         lift_z = max(table_z + float(opts["lift_height"]), grasp_z + 0.08)
         return Plan(

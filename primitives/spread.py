@@ -27,10 +27,14 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
+
+from bt_clutter.domain.duplo import BRICK_HEIGHT
+from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
+from bt_clutter.params import Param
 from bt_clutter.perception.types import Brick, RegionState
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
-    BRICK_HEIGHT,
-    PUSHER_HALF,
     most_neighbours,
     require_belief,
     resolve_region,
@@ -38,11 +42,6 @@ from bt_clutter.primitives._common import (
     top_center,
 )
 from bt_clutter.primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
-from bt_clutter.sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
-from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
-
-from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
 
 
@@ -59,11 +58,11 @@ def push_geometry(center_xy: np.ndarray, top_z: float, table_z: float, axis: str
     d = unit(axis, sign)
     c = np.asarray(center_xy, dtype=float)[:2]
     if contact == "top":
-        z = top_z + FINGERTIP_BELOW_TARGET - press_depth
+        z = top_z + PANDA_HAND.fingertip_below_target - press_depth
         start, end = c, c + d * distance
     else:  # side: fingertips 3 mm above the table, pad against B's rear face
-        z = max(table_z + 0.003 + FINGERTIP_BELOW_TARGET, top_z - BRICK_HEIGHT / 2)
-        back = half_extent + PUSHER_HALF
+        z = max(table_z + 0.003 + PANDA_HAND.fingertip_below_target, top_z - BRICK_HEIGHT / 2)
+        back = half_extent + PANDA_HAND.pusher_half
         start = c - d * (back + 0.01)
         end = c + d * (distance - back)
     return np.array([start[0], start[1], z]), np.array([end[0], end[1], z])

@@ -24,10 +24,14 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
+
+from bt_clutter.domain.duplo import BRICK_HEIGHT
+from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
+from bt_clutter.params import Param
 from bt_clutter.perception.types import RegionState
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
-    BRICK_HEIGHT,
-    PUSHER_HALF,
     require_belief,
     resolve_region,
     retreat,
@@ -40,11 +44,6 @@ from bt_clutter.primitives.directions import (
     tumble_direction,
     unit,
 )
-from bt_clutter.sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
-from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
-
-from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
 
 # Half width of the strip a sweep clears: a brick's half length plus the fingers.
@@ -58,13 +57,13 @@ def clear_start(points: np.ndarray, p: np.ndarray, d: np.ndarray, tip: float, ma
     pts = np.asarray(points, dtype=float)
     perp = np.array([-d[1], d[0]])
     high = pts[pts[:, 2] > tip - 0.002] if len(pts) else pts
-    first = BRICK_HEIGHT / 2 + PUSHER_HALF
+    first = BRICK_HEIGHT / 2 + PANDA_HAND.pusher_half
     for s in np.arange(first, max_back, step):
         c = p - d * s
         if len(high) == 0:
             return c
         rel = high[:, :2] - c
-        blocked = (np.abs(rel @ d) <= PUSHER_HALF + 0.004) & (np.abs(rel @ perp) <= across)
+        blocked = (np.abs(rel @ d) <= PANDA_HAND.pusher_half + 0.004) & (np.abs(rel @ perp) <= across)
         if not blocked.any():
             return c
     return p - d * max_back
@@ -126,7 +125,7 @@ class Tumble:
         ahead_of = {1: pos, -1: neg}
         # The guard checks where the sweep ends (fingers' front, as ``beyond`` below)
         # plus what the sweep drives ahead of it, against the box and the radial reach.
-        reach = min(ahead_of[sign], float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"])
+        reach = min(ahead_of[sign], float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"])
         sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX,
                            margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
         # Deviation from the thesis' rule (which looks at this region only): a sweep
@@ -139,7 +138,7 @@ class Tumble:
             other_pts = np.concatenate(others)
             length = reach + PUSH_FRONT_MARGIN
             if path_blocked(other_pts, p, axis, sign, length, CORRIDOR_HALF_WIDTH):
-                back = min(ahead_of[-sign], float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"])
+                back = min(ahead_of[-sign], float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"])
                 if (not path_blocked(other_pts, p, axis, -sign, back + PUSH_FRONT_MARGIN,
                                      CORRIDOR_HALF_WIDTH)
                         and keep_inside(p, axis, -sign, back, WORK_AREA_MIN, WORK_AREA_MAX,
@@ -153,9 +152,9 @@ class Tumble:
         else:
             tip = table_z + BRICK_HEIGHT + float(opts["clearance"])
         tip = min(tip, float(top.top_z) - 0.004)  # always strike the top brick
-        z = tip + FINGERTIP_BELOW_TARGET
-        before = clear_start(points, p, d, tip, behind + PUSHER_HALF + float(opts["margin"]))
-        beyond = p + d * (min(ahead, float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"]))
+        z = tip + PANDA_HAND.fingertip_below_target
+        before = clear_start(points, p, d, tip, behind + PANDA_HAND.pusher_half + float(opts["margin"]))
+        beyond = p + d * (min(ahead, float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"]))
         waypoints = [np.array([q[0], q[1], z]) for q in (before, p, beyond)]
         pile_top = max(float(np.max(points[:, 2])), float(top.top_z))
         safe_z = max(pile_top + float(opts["height"]), table_z + 0.06)

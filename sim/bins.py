@@ -17,14 +17,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
-from bt_clutter.perception.palette import COLORS
+
+from bt_clutter.domain.duplo import COLORS
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.sim.layout import (
     BIN_DROP_HEIGHT,
     BIN_INNER_HALF,
     BIN_WALL,
     BIN_WALL_HEIGHT,
     FLOOR_Z,
-    TABLE_TOP_Z,
     bin_centers,
 )
 

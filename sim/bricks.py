@@ -18,8 +18,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import pybullet as p
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
-from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
+
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
 
 # Mass per size class, kg (real Duplo: ~4-6 g for a 2x2, ~8-12 g for a 2x4).
 BRICK_MASS = {"2x2": 0.005, "2x4": 0.010}

@@ -23,13 +23,13 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from bt_clutter.perception.grid import GridView
-from bt_clutter.sim.grid_file import MAX_SIDE, GridSpec, load_grid_file
 
 from bt_clutter.clock import SimClock
+from bt_clutter.domain.grid import GridView
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.registry import register_world
+from bt_clutter.sim.grid_file import MAX_SIDE, GridSpec, load_grid_file
 
 Cell = tuple[int, int]
 TARGET_LABEL = "target"
@@ -200,6 +200,7 @@ def _spec_from(scene: Any, seed: int, rows: int, cols: int, objects: int,
         return load_grid_file(scene)
     if isinstance(scene, Mapping):
         import yaml
+
         from bt_clutter.sim.grid_file import loads_grid
 
         return loads_grid(yaml.safe_dump(dict(scene)), "<scene>")

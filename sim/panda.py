@@ -42,8 +42,9 @@ from typing import Any, Protocol
 import numpy as np
 import pybullet as p
 import pybullet_data
-from bt_clutter.sim.layout import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
 
+from bt_clutter.domain.gripper import PANDA_HAND, GripperGeometry
+from bt_clutter.domain.tabletop import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 # Simulated seconds per control tick: one ``next()`` of a motion generator.
@@ -59,12 +60,9 @@ ARM_LOWER = np.array([-2.9671, -1.8326, -2.9671, -3.1416, -2.9671, -0.0873, -2.9
 ARM_UPPER = np.array([2.9671, 1.8326, 2.9671, 0.0, 2.9671, 3.8223, 2.9671])
 ARM_MAX_VELOCITY = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
 ARM_FORCE = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
-FINGER_MAX = 0.04  # each finger opens 0..4 cm: gripper width 0..8 cm
+FINGER_MAX = PANDA_HAND.finger_travel  # each finger opens 0..4 cm: gripper width 0..8 cm
 FINGER_FORCE = 2.0  # N per finger: light Duplos squeezed harder slip out of the solver
 FINGER_SPEED = 0.12  # m/s per finger
-
-# The fingertips reach this far below the grasp target (link 11).
-FINGERTIP_BELOW_TARGET = 0.0072
 
 # Posture the IK null space pulls towards (elbow up, hand down).
 REST_Q = np.array([0.0, -0.35, 0.0, -2.45, 0.0, 2.1, math.pi / 4])
@@ -171,6 +169,7 @@ class PandaRobot:
         self.home_q = np.asarray(home_q, dtype=float)
         self.bins: dict[str, np.ndarray] = {}
         self.sort_by: str = "color"
+        self.gripper: GripperGeometry = PANDA_HAND
         self.body = self._load(client)
         c = p.createConstraint(
             self.body, 9, self.body, 10, jointType=p.JOINT_GEAR, jointAxis=[1, 0, 0],

@@ -30,10 +30,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.sim import scenes
-from bt_clutter.sim.layout import BrickSpec
-
 from bt_clutter.yamlsrc import (
     Problem,
     SourceFileError,

@@ -32,21 +32,19 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
-from bt_clutter.sim.layout import (
+
+from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.domain.tabletop import (
     SCENE_CENTER_XY,
     SCENE_MAX_HALF_EXTENTS,
     TABLE_CENTER_XY,
     TABLE_HALF_EXTENTS,
-    BrickSpec,
 )
 
 # Gap kept between neighbouring bricks so bodies never start interpenetrating (m).
 CLEARANCE = 0.001
 # Gap between bricks of the pathological, tightly packed scene (m).
 PATHOLOGICAL_GAP = 0.0015
-# Height of every brick (both sizes are equally tall).
-BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
 # Tolerances when checking that a brick rests on something (m).
 Z_TOLERANCE = 0.002
 # A piled brick must have at least this fraction of its footprint over bricks below.

@@ -44,27 +44,24 @@ from typing import Any
 
 import numpy as np
 import pybullet as p
-from bt_clutter.perception.frame import CameraFrame
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
-from bt_clutter.sim.bins import Bin, create_bins
-from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
-from bt_clutter.sim.layout import (
-    FLOOR_Z,
+
+from bt_clutter.clock import SimClock
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.domain.tabletop import (
     REACH_RADIUS,
     ROBOT_BASE_XYZ,
     SCENE_CENTER_XY,
     TABLE_CENTER_XY,
     TABLE_HALF_EXTENTS,
     TABLE_TOP_Z,
-    WORKSPACE_MAX,
-    WORKSPACE_MIN,
-    BrickSpec,
 )
-from bt_clutter.sim.panda import EE_LINK, PandaRobot
-
-from bt_clutter.clock import SimClock
 from bt_clutter.params import Param
 from bt_clutter.registry import register_world
+from bt_clutter.sim.bins import Bin, create_bins
+from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
+from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
+from bt_clutter.sim.panda import EE_LINK, PandaRobot
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30

@@ -49,89 +49,13 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Literal
 
 import numpy as np
 
-Cell = tuple[int, int]  # (row, col), row 0 = front
-Move = tuple[Cell, Cell]  # (src, dst)
-GainModel = Literal["optimistic", "guaranteed"]
+from bt_clutter.domain.grid import Cell, Knowledge, Move
+
 GAIN_MODELS: tuple[str, ...] = ("optimistic", "guaranteed")
 PLANNERS: tuple[str, ...] = ("adaptive", "fixed", "random")
-
-
-@dataclass(frozen=True)
-class Knowledge:
-    """What the robot knows of the grid, as bit masks (bit ``r * cols + c``).
-
-    ``known`` holds free and occupied cells; ``occupied`` is a subset of it.
-    """
-
-    rows: int
-    cols: int
-    known: int
-    occupied: int
-
-    def __post_init__(self) -> None:
-        if self.rows < 1 or self.cols < 1:
-            raise ValueError(f"grid must be at least 1x1, got {self.rows}x{self.cols}")
-        if self.occupied & ~self.known:
-            raise ValueError("occupied cells must be known")
-
-    @property
-    def full(self) -> int:
-        return (1 << (self.rows * self.cols)) - 1
-
-    @property
-    def unknown(self) -> int:
-        return self.full & ~self.known
-
-    @property
-    def unknown_count(self) -> int:
-        return self.unknown.bit_count()
-
-    def bit(self, cell: Cell) -> int:
-        return 1 << (cell[0] * self.cols + cell[1])
-
-    def state(self, cell: Cell) -> str:
-        b = self.bit(cell)
-        if not self.known & b:
-            return "unknown"
-        return "occupied" if self.occupied & b else "free"
-
-    @classmethod
-    def parse(cls, text: str) -> Knowledge:
-        """A grid drawn as text: top line = back row, bottom line = front row.
-
-        ``.`` free, ``o`` (or ``#``, ``T``) occupied, ``?`` unknown; spaces ignored.
-        """
-        lines = [ln.replace(" ", "") for ln in text.strip().splitlines() if ln.strip()]
-        if not lines or len({len(ln) for ln in lines}) != 1:
-            raise ValueError("grid text needs rows of equal length")
-        rows, cols = len(lines), len(lines[0])
-        known = occupied = 0
-        for i, line in enumerate(lines):
-            r = rows - 1 - i
-            for c, ch in enumerate(line):
-                b = 1 << (r * cols + c)
-                if ch == ".":
-                    known |= b
-                elif ch in "o#T":
-                    known |= b
-                    occupied |= b
-                elif ch != "?":
-                    raise ValueError(f"unknown grid character {ch!r}")
-        return cls(rows, cols, known, occupied)
-
-    def render(self) -> str:
-        lines = []
-        for r in reversed(range(self.rows)):
-            line = []
-            for c in range(self.cols):
-                s = self.state((r, c))
-                line.append({"unknown": "?", "free": ".", "occupied": "o"}[s])
-            lines.append(" ".join(line))
-        return "\n".join(lines)
 
 
 @dataclass(frozen=True)
@@ -270,13 +194,6 @@ def valid_moves(k: Knowledge) -> list[Move]:
     s = _Search(k)
     srcs, dsts = s.expand(k.occupied)
     return [(s.cell(sb), s.cell(db)) for _, _, sb in srcs for _, db in dsts]
-
-
-def apply_move(k: Knowledge, move: Move) -> Knowledge:
-    """Knowledge after a move, before observing (the object moves, nothing is revealed)."""
-    src, dst = move
-    sb, db = k.bit(src), k.bit(dst)
-    return Knowledge(k.rows, k.cols, k.known, k.occupied ^ sb ^ db)
 
 
 def simulate(k: Knowledge, moves: Sequence[Move], model: str = "optimistic") -> int:

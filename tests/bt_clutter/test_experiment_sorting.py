@@ -10,12 +10,12 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from bt_clutter.sim import scenes
-from bt_clutter.sim.scene_file import load_scene_file
 from scipy import stats as sps
 
 from bt_clutter.experiments import sorting
 from bt_clutter.experiments.progress import Progress
+from bt_clutter.sim import scenes
+from bt_clutter.sim.scene_file import load_scene_file
 
 TREES = {"naive": "trees/naive_sort.yaml", "manipulation": "trees/sort.yaml"}
 

@@ -7,12 +7,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from bt_clutter.sim.grid_file import GridSpec
-from bt_clutter.sim.grid_world import GridWorld, make_grid
 
 from bt_clutter.experiments import exploration as exp
 from bt_clutter.experiments.exploration import explore_episode
 from bt_clutter.runner import run_tree
+from bt_clutter.sim.grid_file import GridSpec
+from bt_clutter.sim.grid_world import GridWorld, make_grid
 
 ROOT = Path(__file__).resolve().parents[2]
 TREE = ROOT / "trees" / "explore.yaml"

@@ -5,10 +5,11 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import pytest
+
+from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.perception.evaluate import StandaloneScene
 from bt_clutter.perception.tabletop import run_pipeline
 from bt_clutter.perception.types import TableBelief
-from bt_clutter.sim.layout import BrickSpec
 
 
 def perceive_scene(bricks: Sequence[BrickSpec], **params) -> TableBelief:

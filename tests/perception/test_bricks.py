@@ -6,13 +6,14 @@ import math
 
 import numpy as np
 import pytest
+
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS
 from bt_clutter.perception.bricks import (
     color_clusters,
     measure_brick,
     neighbour_counts,
     principal_yaw,
 )
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
 
 
 def _top_face(size: str, x: float, y: float, yaw: float, step: float = 0.003) -> np.ndarray:

@@ -2,9 +2,8 @@
 
 from __future__ import annotations
 
+from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.perception.evaluate import benchmark, evaluate, format_report
-from bt_clutter.perception.palette import BRICK_SIZES
-from bt_clutter.sim.layout import BrickSpec
 
 H = BRICK_SIZES["2x2"][2]
 

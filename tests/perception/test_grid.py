@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
-from bt_clutter.perception.grid import CellState, GridView, grid_perception
+
+from bt_clutter.domain.grid import GridView
+from bt_clutter.perception.grid import CellState, grid_perception
 from bt_clutter.sim.grid_file import GridSpec
 from bt_clutter.sim.grid_world import GridWorld
 

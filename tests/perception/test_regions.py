@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import numpy as np
-from bt_clutter.perception.regions import drop_small, radius_components, regions_by_gap
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.spatial.distance import cdist
+
+from bt_clutter.perception.regions import drop_small, radius_components, regions_by_gap
 
 
 def _brute_force(points: np.ndarray, gap: float) -> np.ndarray:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from bt_clutter.perception.regions import drop_small
 from bt_clutter.perception.states import region_state
 from bt_clutter.perception.types import RegionState

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
 
 

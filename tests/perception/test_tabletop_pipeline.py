@@ -5,12 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+
+from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.perception.evaluate import StandaloneScene
-from bt_clutter.perception.palette import BRICK_SIZES
 from bt_clutter.perception.tabletop import perceive, run_pipeline
 from bt_clutter.perception.types import RegionState
-from bt_clutter.sim.layout import BrickSpec
-
 from bt_clutter.registry import get
 
 H = BRICK_SIZES["2x2"][2]

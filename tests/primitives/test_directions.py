@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from bt_clutter.primitives.directions import (
     extents_along,
     quadrant_masks,
@@ -116,6 +117,7 @@ def test_keep_inside_counts_the_margin_and_the_radial_reach():
 
 def test_path_blocked_looks_only_ahead_and_within_the_corridor():
     import numpy as np
+
     from bt_clutter.primitives.directions import path_blocked
 
     pts = np.array([[0.60, 0.05, 0.01]])

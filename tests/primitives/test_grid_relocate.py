@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import pytest
+
 from bt_clutter.perception.grid import grid_perception
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.grid_relocate import GridRelocate
+from bt_clutter.registry import get
 from bt_clutter.sim.grid_file import GridSpec
 from bt_clutter.sim.grid_world import GridWorld
-
-from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from bt_clutter.registry import get
 
 
 def _setup() -> tuple[GridWorld, object]:

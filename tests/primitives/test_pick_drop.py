@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from bt_clutter.perception.palette import BRICK_SIZES
-from bt_clutter.perception.types import TableBelief
-from bt_clutter.primitives.pick_drop import PickDrop
-from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
-from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
-from bt_clutter.sim.tabletop import TabletopWorld
 from truth_belief import run, truth_belief
 
 from bt_clutter import registry
+from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
+from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
+from bt_clutter.perception.types import TableBelief
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.primitives.pick_drop import PickDrop
+from bt_clutter.sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 SCENE = [
@@ -37,7 +37,7 @@ def test_plan_picks_the_most_isolated_brick_with_a_grasp_across_it():
     grasp = plan.data["grasp"]
     assert np.allclose(grasp[:2], [0.45, 0.12], atol=0.002)
     # fingertips a few millimetres above the brick's bottom (the table)
-    assert grasp[2] - FINGERTIP_BELOW_TARGET == pytest.approx(TABLE_TOP_Z + 0.004, abs=0.001)
+    assert grasp[2] - PANDA_HAND.fingertip_below_target == pytest.approx(TABLE_TOP_Z + 0.004, abs=0.001)
     assert plan.data["approach"][2] > grasp[2] + 0.05
 
 

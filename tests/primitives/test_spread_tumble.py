@@ -4,16 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from bt_clutter.perception.palette import BRICK_SIZES
-from bt_clutter.perception.types import RegionState
-from bt_clutter.primitives.spread import Spread
-from bt_clutter.primitives.tumble import Tumble
-from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
-from bt_clutter.sim.tabletop import TabletopWorld
 from truth_belief import run, truth_belief
 
 from bt_clutter import registry
+from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
+from bt_clutter.perception.types import RegionState
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.primitives.spread import Spread
+from bt_clutter.primitives.tumble import Tumble
+from bt_clutter.sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 G = BRICK_SIZES["2x2"][0] + 0.001  # centre distance of touching 2x2 bricks

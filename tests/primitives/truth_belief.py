@@ -14,9 +14,10 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
+
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
-from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
 
 SPACING = 0.003
 

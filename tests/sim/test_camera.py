@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pybullet as p
 import pytest
+
 from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
 

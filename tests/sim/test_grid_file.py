@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from bt_clutter.sim.grid_file import GridSpec, load_grid_file, loads_grid
 
+from bt_clutter.sim.grid_file import GridSpec, load_grid_file, loads_grid
 from bt_clutter.yamlsrc import SourceFileError
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -3,11 +3,11 @@
 from __future__ import annotations
 
 import pytest
-from bt_clutter.sim.grid_file import GridSpec
-from bt_clutter.sim.grid_world import GridWorld, generate_grid, make_grid
 
 from bt_clutter.primitive import PrimitiveFailure
 from bt_clutter.recording import NullRecorder
+from bt_clutter.sim.grid_file import GridSpec
+from bt_clutter.sim.grid_world import GridWorld, generate_grid, make_grid
 
 
 def _world() -> GridWorld:

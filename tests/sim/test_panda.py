@@ -6,12 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from bt_clutter.perception.palette import BRICK_SIZES
-from bt_clutter.sim.layout import TABLE_TOP_Z, BrickSpec
-from bt_clutter.sim.panda import CONTROL_DT, FINGERTIP_BELOW_TARGET, normalize_yaw
-from bt_clutter.sim.tabletop import TabletopWorld
 
+from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
+from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.sim.panda import CONTROL_DT, normalize_yaw
+from bt_clutter.sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 
@@ -89,7 +90,7 @@ def test_gripper_closes_on_a_brick_to_its_width_and_holds_it(world):
     run(robot.open_gripper())
     assert robot.gripper_width() == pytest.approx(0.08, abs=0.002)
     run(robot.transit_to((x, y, 0.12), 0.3))
-    run(robot.move_to((x, y, TABLE_TOP_Z + 0.004 + FINGERTIP_BELOW_TARGET), 0.3, speed=0.1))
+    run(robot.move_to((x, y, TABLE_TOP_Z + 0.004 + PANDA_HAND.fingertip_below_target), 0.3, speed=0.1))
     run(robot.close_gripper())
     assert robot.gripper_width() == pytest.approx(BRICK_SIZES["2x2"][1], abs=0.004)
     run(robot.move_to((x, y, 0.15), 0.3, speed=0.1))

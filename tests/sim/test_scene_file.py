@@ -6,9 +6,9 @@ import math
 from pathlib import Path
 
 import pytest
+
 from bt_clutter.sim import scenes
 from bt_clutter.sim.scene_file import Scene, load_scene_file, resolve_scene, scene_to_yaml
-
 from bt_clutter.yamlsrc import SourceFileError
 
 ROOT = Path(__file__).resolve().parents[2]

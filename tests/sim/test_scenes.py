@@ -6,10 +6,12 @@ import math
 
 import numpy as np
 import pytest
-from bt_clutter.sim import scenes
-from bt_clutter.sim.layout import SCENE_CENTER_XY, SCENE_MAX_HALF_EXTENTS, BrickSpec
 from hypothesis import given, settings
 from hypothesis import strategies as st
+
+from bt_clutter.domain.duplo import BrickSpec
+from bt_clutter.domain.tabletop import SCENE_CENTER_XY, SCENE_MAX_HALF_EXTENTS
+from bt_clutter.sim import scenes
 
 H = scenes.BRICK_HEIGHT
 

@@ -6,12 +6,13 @@ import math
 
 import numpy as np
 import pytest
-from bt_clutter.perception.frame import CameraFrame
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
-from bt_clutter.sim.layout import TABLE_TOP_Z, WORKSPACE_MAX, BrickSpec
-from bt_clutter.sim.tabletop import PHYSICS_DT, TabletopWorld, make_tabletop
 
 from bt_clutter import registry
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
+from bt_clutter.sim.layout import WORKSPACE_MAX
+from bt_clutter.sim.tabletop import PHYSICS_DT, TabletopWorld, make_tabletop
 from bt_clutter.world import World
 
 H = BRICK_SIZES["2x2"][2]

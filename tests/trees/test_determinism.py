@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from bt_clutter.sim.layout import BrickSpec
-
+from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.runner import run_tree
 
 TREES = Path(__file__).resolve().parents[2] / "trees"

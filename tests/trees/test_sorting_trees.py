@@ -5,8 +5,8 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-from bt_clutter.sim.layout import BrickSpec
 
+from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.loader import load_tree
 from bt_clutter.runner import run_tree
 
@@ -54,7 +54,6 @@ def test_largest_clutter_counts_only_cluttered_and_piled_regions():
     from types import SimpleNamespace
 
     from bt_clutter.perception.types import RegionState
-
     from bt_clutter.tasks.sorting import largest_clutter
 
     def region(state, n):
