@@ -1,7 +1,7 @@
 """What a node can reach besides the blackboard: the run's context.
 
 A :class:`Context` is what every node gets at construction. Run-wide state
-(world, clock, recorder, rng, primitive instances, event log) lives in one
+(registry, world, clock, recorder, rng, primitive instances, event log) lives in one
 shared :class:`RunState`; each included subtree gets a child context that
 differs only in blackboard scope, key remapping and parameters. While a tree
 is only validated there is no world: nodes must not touch ``ctx.world`` in
@@ -18,6 +18,7 @@ import numpy as np
 
 from bt_clutter.clock import SimClock
 from bt_clutter.recording import NullRecorder
+from bt_clutter.registry import Registry, default_registry
 
 
 @dataclass
@@ -33,6 +34,7 @@ class Event:
 class RunState:
     """Mutable state shared by every context of one run."""
 
+    registry: Registry = field(default_factory=default_registry)
     world: Any = None
     clock: SimClock = field(default_factory=SimClock)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))

@@ -21,11 +21,11 @@ from typing import Any
 
 import py_trees
 
-from bt_clutter import registry
 from bt_clutter.context import Context, RunState
+from bt_clutter.contracts import is_primitive_class
 from bt_clutter.nodes.base import resolve_keys
 from bt_clutter.params import REQUIRED, NodeRef, Param, describe
-from bt_clutter.primitive import is_primitive_class
+from bt_clutter.registry import KIND_NAMES, Entry, Registry, import_target
 from bt_clutter.yamlsrc import (
     Problem,
     SourceFileError,
@@ -86,6 +86,7 @@ class _Loader:
     def __init__(self, ctx: Context, param_overrides: Mapping[str, Any],
                  primitive_overrides: Mapping[str, str]) -> None:
         self.ctx = ctx
+        self.registry: Registry = ctx.run.registry
         self.param_overrides = dict(param_overrides)
         self.primitive_overrides = dict(primitive_overrides)
         self.problems: list[Problem] = []
@@ -97,6 +98,23 @@ class _Loader:
         self.used_slots: list[tuple[str, YNode]] = []
         self.provided: set[str] = set()  # absolute keys given from outside
         self.blackboard: dict[str, Any] = {}
+
+    def lookup(self, kind: str, name: str, node: YNode, hint: str = "") -> Entry | None:
+        """The registry entry, or None with a problem that says why it is unavailable."""
+        entry = self.registry.get(kind, name)
+        if entry is not None:
+            return entry
+        names = self.registry.names(kind)
+        if self.registry.is_claimed(kind, name):
+            self.problems.append(node.problem(
+                f"{KIND_NAMES[kind]} {name!r} is unavailable: {self.registry.problem(kind, name)}"))
+            return None
+        message = f"unknown {KIND_NAMES[kind]} {name!r}{suggest(name, names)}{hint}"
+        broken = self.registry.problem(kind, name)
+        if broken:
+            message += f" (note: {broken})"
+        self.problems.append(node.problem(message))
+        return None
 
     # ---------------------------------------------------------------- files
     def read_file(self, path: Path) -> YMap | None:
@@ -186,10 +204,8 @@ class _Loader:
         type_name = self.scalar_str(node_type, "world type")
         if type_name is None:
             return None, {}
-        entry = registry.get("world", type_name)
+        entry = self.lookup("world", type_name, node_type)
         if entry is None:
-            self.problems.append(node_type.problem(
-                f"unknown world type {type_name!r}{suggest(type_name, registry.entries('world'))}"))
             return None, {}
         values = {k: v for k, v in body.items() if k != "type"}
         checked = self.check_params(entry.params, values, body, f"world {type_name!r}", params,
@@ -220,16 +236,15 @@ class _Loader:
     def resolve_primitive(self, spec: str, node: YNode) -> type | None:
         if ":" in spec:
             try:
-                target = registry.import_target(spec)
+                target = import_target(spec)
             except (ImportError, AttributeError) as exc:
                 self.problems.append(node.problem(f"cannot import primitive {spec!r}: {exc}"))
                 return None
         else:
-            entry = registry.get("primitive", spec)
+            entry = self.lookup("primitive", spec, node,
+                                "; use a registered name (see `bt-clutter nodes`) or "
+                                "'package.module:Class'")
             if entry is None:
-                self.problems.append(node.problem(
-                    f"unknown primitive {spec!r}{suggest(spec, registry.entries('primitive'))}; "
-                    "use a registered name (see `bt-clutter nodes`) or 'package.module:Class'"))
                 return None
             target = entry.target
         if not is_primitive_class(target):
@@ -334,10 +349,8 @@ class _Loader:
             return None
         if type_name == "include":
             return self.include(type_node, body, ctx, path, stack)
-        entry = registry.get("node", type_name)
+        entry = self.lookup("node", type_name, type_node)
         if entry is None:
-            self.problems.append(type_node.problem(
-                f"unknown node type {type_name!r}{suggest(type_name, registry.entries('node'))}"))
             self.scan_children(body, ctx, path, stack)
             return None
         return self.build_entry(entry, type_node, body, ctx, path, stack)
@@ -355,7 +368,7 @@ class _Loader:
                                        YList(body.file, body.line, body.col, [body[key]]),
                                        ctx, path, stack)
 
-    def build_entry(self, entry: registry.Entry, type_node: YNode, body: YNode | None,
+    def build_entry(self, entry: Entry, type_node: YNode, body: YNode | None,
                     ctx: Context, path: Path, stack: tuple[Path, ...]) -> Any:
         what = f"node {entry.name!r}"
         values: dict[str, YNode] = {}
@@ -452,7 +465,7 @@ class _Loader:
                                             type_node.col, reads, writes)
         return behaviour
 
-    def check_open_params(self, entry: registry.Entry, params: dict[str, Any], at: YNode) -> None:
+    def check_open_params(self, entry: Entry, params: dict[str, Any], at: YNode) -> None:
         """Validate the extra params of ``primitive`` and ``observe`` against their targets."""
         if entry.name == "primitive":
             slot = params.get("slot")
@@ -462,13 +475,11 @@ class _Loader:
             fixed = set(entry.params)
         elif entry.name == "observe":
             pipeline = params.get("pipeline")
-            pentry = registry.get("perception", pipeline) if isinstance(pipeline, str) else None
+            if not isinstance(pipeline, str):
+                return
+            node = at.get("pipeline") if isinstance(at, YMap) else at
+            pentry = self.lookup("perception", pipeline, node or at)
             if pentry is None:
-                if isinstance(pipeline, str):
-                    node = at.get("pipeline") if isinstance(at, YMap) else at
-                    self.problems.append((node or at).problem(
-                        f"unknown perception pipeline {pipeline!r}"
-                        f"{suggest(pipeline, registry.entries('perception'))}"))
                 return
             specs, owner, fixed = pentry.params, f"perception pipeline {pipeline!r}", set(entry.params)
             cls = pentry.target
@@ -578,11 +589,18 @@ class _Loader:
 
 def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
               primitives: Mapping[str, str] | None = None,
-              run: RunState | None = None) -> LoadedTree:
-    """Load and validate ``path``; raise SourceFileError listing every problem."""
-    registry.load_plugins()
+              run: RunState | None = None, registry: Registry | None = None) -> LoadedTree:
+    """Load and validate ``path``; raise SourceFileError listing every problem.
+
+    Node types, primitives, worlds and pipelines come from ``registry`` (default:
+    the run's, else the installed plugins').
+    """
     path = Path(path)
-    ctx = Context(run=run or RunState())
+    if run is None:
+        run = RunState() if registry is None else RunState(registry=registry)
+    elif registry is not None:
+        run.registry = registry
+    ctx = Context(run=run)
     loader = _Loader(ctx, params or {}, primitives or {})
     if not path.is_file():
         raise SourceFileError([Problem(str(path), 1, 1, "no such tree file")])

@@ -1,6 +1,7 @@
-"""The contract every manipulation primitive fulfils.
+"""What a manipulation primitive returns and raises: its Plan and its failure reasons.
 
-A primitive is a pure planning step and an execution step::
+A primitive (the :class:`~bt_clutter.contracts.Primitive` protocol) is a pure
+planning step and an execution step::
 
     class Nudge:
         params = {"distance": Param(float, 0.05)}
@@ -25,12 +26,9 @@ pre-empts them.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any, ClassVar, Protocol, runtime_checkable
-
-from bt_clutter.params import Param
+from typing import Any
 
 
 class FailureReason(StrEnum):
@@ -62,23 +60,3 @@ class Plan:
     primitive: str
     target: Any
     data: dict[str, Any] = field(default_factory=dict)
-
-
-@runtime_checkable
-class Primitive(Protocol):
-    """Structural type of a primitive implementation (see module docstring)."""
-
-    params: ClassVar[Mapping[str, Param]]
-
-    def plan(self, belief: Any, target: Any, **params: Any) -> Plan: ...
-
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]: ...
-
-
-def is_primitive_class(obj: object) -> bool:
-    """True when ``obj`` is a class with callable ``plan`` and ``execute``."""
-    return (
-        isinstance(obj, type)
-        and callable(getattr(obj, "plan", None))
-        and callable(getattr(obj, "execute", None))
-    )

@@ -1,46 +1,52 @@
-"""The registry of everything a tree file can name.
+"""The registry of everything a tree file can name, loaded lazily from plugins.
 
-Four kinds of entries, each registered by a decorator where it is defined:
+Four kinds of entries, each declared by a decorator where it is defined:
 
 * node types (``@register_node``): py_trees behaviours built from a tree file;
 * primitives (``@register_primitive``): implementations bound to a slot;
 * worlds (``@register_world``): factories of simulated worlds;
 * perception pipelines (``@register_perception``): observation -> belief.
 
-Modules that register things are loaded from the ``bt_clutter.plugins``
-entry-point group (this project's own ones included), so third-party packages
-add node types and primitives with no change here::
+Decorators only *declare* (per defining module); a :class:`Registry` object
+adopts the declarations of the modules its plugins name. Plugins come from
+the ``bt_clutter.plugins`` entry-point group, this project's own included::
 
     [project.entry-points."bt_clutter.plugins"]
-    my_nodes = "my_pkg.bt_nodes"
+    my_nodes = "my_pkg.bt_nodes"            # imported when the registry starts
+    my_sim = "my_pkg.sim:PLUGIN"            # a manifest: imported on first use
+
+A manifest maps modules to the names they register,
+``{"my_pkg.sim.world": {"world": ["my_world"]}}``, so a module (and whatever
+it imports: pybullet, open3d) is imported only when a tree names one of its
+entries. A name registered twice is an error naming both sources; a plugin
+that fails to import is reported wherever a tree names one of its entries.
 
 Every entry lists itself (``bt-clutter nodes``): name, parameters with types
-and defaults, blackboard keys read and written, and the first line of its doc.
+and defaults, blackboard keys read and written, the first line of its doc,
+and the plugin that registered it.
 """
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 import inspect
-from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+import os
+import sys
+from collections.abc import Callable, Iterator, Mapping
+from dataclasses import dataclass, field, replace
 from importlib.metadata import entry_points
 from typing import Any
 
 from bt_clutter.params import Param
 
 PLUGIN_GROUP = "bt_clutter.plugins"
+KINDS = ("node", "primitive", "world", "perception")
+KIND_NAMES = {"node": "node type", "primitive": "primitive", "world": "world type",
+              "perception": "perception pipeline"}
 
-# Modules of this project that register entries; loaded even when the package
-# is used from a source checkout without installed entry points.
-BUILTIN_PLUGINS = (
-    "bt_clutter.nodes",
-    "bt_clutter.testing",
-    "bt_clutter.tasks",
-    "bt_clutter.primitives",
-    "bt_clutter.perception",
-    "bt_clutter.sim",
-)
+# A manifest: module -> kind -> names that importing the module registers.
+Manifest = Mapping[str, Mapping[str, list[str] | tuple[str, ...]]]
 
 
 @dataclass(frozen=True)
@@ -58,25 +64,32 @@ class Entry:
     open_params: bool = False
     # "leaf", "decorator" (takes ``child``) or "composite" (takes ``children``).
     arity: str = "leaf"
+    source: str = ""  # "module.qualname" of the declaration
+    plugin: str = ""  # the plugin that brought it into a registry
 
     @property
     def summary(self) -> str:
         return self.doc.strip().splitlines()[0] if self.doc.strip() else ""
 
-
-_ENTRIES: dict[str, dict[str, Entry]] = {
-    "node": {},
-    "primitive": {},
-    "world": {},
-    "perception": {},
-}
-_loaded = False
-_plugin_errors: list[str] = []
+    @property
+    def module(self) -> str:
+        return self.source.rpartition(":")[0]
 
 
-def _register(kind: str, name: str, target: Any, **info: Any) -> None:
+class DuplicateEntryError(Exception):
+    """Two sources register the same name of one kind."""
+
+
+# Declarations made by the decorators, per defining module, in declaration order.
+_DECLARED: dict[str, list[Entry]] = {}
+
+
+def _declare(kind: str, name: str, target: Any, **info: Any) -> None:
     doc = info.pop("doc", None) or inspect.getdoc(target) or ""
-    _ENTRIES[kind][name] = Entry(kind=kind, name=name, target=target, doc=doc, **info)
+    module = getattr(target, "__module__", None) or "?"
+    source = f"{module}:{getattr(target, '__qualname__', name)}"
+    _DECLARED.setdefault(module, []).append(
+        Entry(kind=kind, name=name, target=target, doc=doc, source=source, **info))
 
 
 def register_node(
@@ -89,7 +102,7 @@ def register_node(
     open_params: bool = False,
     arity: str = "leaf",
 ) -> Callable[[Any], Any]:
-    """Register a node type, called ``target(name=..., ctx=..., **params)``.
+    """Declare a node type, called ``target(name=..., ctx=..., **params)``.
 
     Decorators (``arity="decorator"``) also get ``child=``, composites
     (``arity="composite"``) get ``children=``.
@@ -103,27 +116,20 @@ def register_node(
         if isinstance(target, type):
             target.bt_reads = tuple(reads)
             target.bt_writes = tuple(writes)
-        _register(
-            "node",
-            name,
-            target,
-            params=dict(params or getattr(target, "params", {}) or {}),
-            reads=tuple(reads),
-            writes=tuple(writes),
-            doc=doc,
-            open_params=open_params,
-            arity=arity,
-        )
+        _declare("node", name, target,
+                 params=dict(params or getattr(target, "params", {}) or {}),
+                 reads=tuple(reads), writes=tuple(writes), doc=doc,
+                 open_params=open_params, arity=arity)
         return target
 
     return deco
 
 
 def register_primitive(name: str, *, doc: str | None = None) -> Callable[[type], type]:
-    """Register a primitive class (see :mod:`bt_clutter.primitive`) under ``name``."""
+    """Declare a primitive class (see :mod:`bt_clutter.contracts`) under ``name``."""
 
     def deco(cls: type) -> type:
-        _register("primitive", name, cls, params=dict(getattr(cls, "params", {}) or {}), doc=doc)
+        _declare("primitive", name, cls, params=dict(getattr(cls, "params", {}) or {}), doc=doc)
         return cls
 
     return deco
@@ -132,10 +138,10 @@ def register_primitive(name: str, *, doc: str | None = None) -> Callable[[type],
 def register_world(
     name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None
 ) -> Callable[[Any], Any]:
-    """Register a world factory ``factory(scene, seed, gui=False, **params) -> World``."""
+    """Declare a world factory ``factory(scene, seed, gui=False, **params) -> World``."""
 
     def deco(factory: Any) -> Any:
-        _register("world", name, factory, params=dict(params or {}), doc=doc)
+        _declare("world", name, factory, params=dict(params or {}), doc=doc)
         return factory
 
     return deco
@@ -144,66 +150,206 @@ def register_world(
 def register_perception(
     name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None
 ) -> Callable[[Any], Any]:
-    """Register a perception pipeline ``pipeline(observation, previous, **params) -> belief``."""
+    """Declare a perception pipeline ``pipeline(observation, previous, **params) -> belief``."""
 
     def deco(fn: Any) -> Any:
-        _register("perception", name, fn, params=dict(params or {}), doc=doc)
+        _declare("perception", name, fn, params=dict(params or {}), doc=doc)
         return fn
 
     return deco
 
 
-def quiet_pybullet_import() -> None:
-    """pybullet prints its build time from C on import; keep the CLI's output clean."""
-    import os
-    import sys
-
-    if "pybullet" in sys.modules:
-        return
+@contextlib.contextmanager
+def quiet_c_output() -> Iterator[None]:
+    """Silence the process's C-level stdout and stderr for a moment: pybullet prints
+    its build time from C when imported. Python exceptions still propagate."""
     try:
         sys.stdout.flush()
         sys.stderr.flush()
         saved = os.dup(1), os.dup(2)
-        devnull = os.open(os.devnull, os.O_WRONLY)
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        try:
-            importlib.import_module("pybullet")
-        finally:
-            os.dup2(saved[0], 1)
-            os.dup2(saved[1], 2)
-            for fd in (*saved, devnull):
-                os.close(fd)
-    except (ImportError, OSError):
-        pass  # no pybullet or no real file descriptors: plugins report it themselves
+    except (OSError, ValueError):  # no real file descriptors (captured output)
+        yield
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, 1)
+    os.dup2(devnull, 2)
+    try:
+        yield
+    finally:
+        os.dup2(saved[0], 1)
+        os.dup2(saved[1], 2)
+        for fd in (*saved, devnull):
+            os.close(fd)
 
 
-def load_plugins() -> list[str]:
-    """Import every plugin module once; return messages for those that failed."""
-    global _loaded
-    if _loaded:
-        return list(_plugin_errors)
-    _loaded = True
-    quiet_pybullet_import()
-    modules = list(BUILTIN_PLUGINS)
-    for ep in entry_points(group=PLUGIN_GROUP):
-        if ep.value not in modules:
-            modules.append(ep.value)
-    for module in modules:
+def import_quietly(module: str) -> Any:
+    """``importlib.import_module`` with pybullet's import banner silenced."""
+    if module in sys.modules:
+        return sys.modules[module]
+    with quiet_c_output():
+        return importlib.import_module(module)
+
+
+@dataclass
+class _Lazy:
+    plugin: str
+    module: str
+
+
+class Registry:
+    """The entries one loader or run sees (see the module docstring)."""
+
+    def __init__(self) -> None:
+        self._entries: dict[str, dict[str, Entry]] = {k: {} for k in KINDS}
+        self._lazy: dict[str, dict[str, _Lazy]] = {k: {} for k in KINDS}
+        self._adopted: set[str] = set()
+        self._problems: dict[tuple[str, str], str] = {}  # (kind, name) -> why unusable
+        self.errors: list[str] = []  # plugin failures, in the order met
+
+    # ------------------------------------------------------------ building
+    @classmethod
+    def from_entry_points(cls, group: str = PLUGIN_GROUP) -> Registry:
+        """A registry of every plugin installed in ``group`` (this project's own included)."""
+        reg = cls()
+        for ep in sorted(entry_points(group=group), key=lambda e: e.name):
+            reg.add_plugin(ep.name, ep.value)
+        return reg
+
+    def add_plugin(self, name: str, spec: str) -> None:
+        """``spec`` is ``module`` (imported now) or ``module:MANIFEST`` (imported on use)."""
+        module, _, attr = spec.partition(":")
+        module, attr = module.strip(), attr.strip()
         try:
-            importlib.import_module(module)
+            if attr:
+                manifest = getattr(import_quietly(module), attr)
+                self._add_manifest(name, manifest)
+            else:
+                self._import(name, module)
+        except DuplicateEntryError as exc:
+            self.errors.append(str(exc))
         except Exception as exc:  # a broken plugin must not take the tool down
-            _plugin_errors.append(f"plugin {module!r} failed to load: {exc}")
-    return list(_plugin_errors)
+            self.errors.append(f"plugin {name!r} failed to load: {type(exc).__name__}: {exc}")
+
+    def _add_manifest(self, plugin: str, manifest: Manifest) -> None:
+        for module, kinds in manifest.items():
+            for kind, names in kinds.items():
+                if kind not in KINDS:
+                    raise ValueError(f"manifest of {module!r} names unknown kind {kind!r}")
+                for entry_name in names:
+                    other = self._lazy[kind].get(entry_name) or self._entries[kind].get(entry_name)
+                    if other is not None:
+                        where = (f"plugin {other.plugin!r} (module {other.module})")
+                        message = (f"{KIND_NAMES[kind]} {entry_name!r} is registered twice: by "
+                                   f"{where} and by plugin {plugin!r} (module {module})")
+                        self._problems[(kind, entry_name)] = message
+                        self.errors.append(message)
+                        continue
+                    self._lazy[kind][entry_name] = _Lazy(plugin, module)
+
+    def _import(self, plugin: str, module: str) -> None:
+        before = set(_DECLARED)
+        import_quietly(module)
+        for mod in [m for m in _DECLARED
+                    if m not in before or m == module or m.startswith(module + ".")]:
+            self._adopt(plugin, mod)
+
+    def _adopt(self, plugin: str, module: str) -> None:
+        if module in self._adopted:
+            return
+        self._adopted.add(module)
+        for entry in _DECLARED.get(module, []):
+            self.add(replace(entry, plugin=entry.plugin or plugin))
+
+    def add(self, entry: Entry) -> None:
+        """Add one entry; a second source for the same name raises DuplicateEntryError."""
+        table = self._entries[entry.kind]
+        other = table.get(entry.name)
+        if other is not None and other.source != entry.source:
+            message = (f"{KIND_NAMES[entry.kind]} {entry.name!r} is registered twice: by "
+                       f"{other.source} (plugin {other.plugin!r}) and by {entry.source} "
+                       f"(plugin {entry.plugin!r})")
+            self._problems[(entry.kind, entry.name)] = message
+            raise DuplicateEntryError(message)
+        table[entry.name] = entry
+        self._lazy[entry.kind].pop(entry.name, None)
+
+    def replace(self, entry: Entry) -> Entry | None:
+        """Swap in ``entry`` for its name (test doubles, benchmarks); returns the old one."""
+        old = self.get(entry.kind, entry.name)
+        self._entries[entry.kind][entry.name] = entry
+        return old
+
+    # ------------------------------------------------------------ lookups
+    def get(self, kind: str, name: str) -> Entry | None:
+        """The entry, importing its plugin module on first use; None if unavailable."""
+        if (kind, name) in self._problems:
+            return None
+        entry = self._entries[kind].get(name)
+        if entry is not None:
+            return entry
+        lazy = self._lazy[kind].get(name)
+        if lazy is None:
+            return None
+        try:
+            self._import(lazy.plugin, lazy.module)
+        except DuplicateEntryError:
+            return None
+        except Exception as exc:
+            message = (f"plugin {lazy.plugin!r} failed to import {lazy.module}: "
+                       f"{type(exc).__name__}: {exc}")
+            self._lazy[kind].pop(name, None)
+            self._problems[(kind, name)] = message
+            self.errors.append(message)
+            return None
+        entry = self._entries[kind].get(name)
+        if entry is None:
+            message = (f"plugin {lazy.plugin!r} lists {KIND_NAMES[kind]} {name!r} in module "
+                       f"{lazy.module}, but importing it did not register it")
+            self._lazy[kind].pop(name, None)
+            self._problems[(kind, name)] = message
+            self.errors.append(message)
+        return entry
+
+    def is_claimed(self, kind: str, name: str) -> bool:
+        """Whether some plugin registers (or claims, in its manifest) ``name``."""
+        return (name in self._entries[kind] or name in self._lazy[kind]
+                or (kind, name) in self._problems)
+
+    def names(self, kind: str) -> list[str]:
+        """Every name of ``kind`` (loaded or not), for listings and did-you-mean."""
+        return sorted({*self._entries[kind], *self._lazy[kind]})
+
+    def entries(self, kind: str) -> dict[str, Entry]:
+        """Every entry of ``kind``, importing whatever that takes (``bt-clutter nodes``)."""
+        for name in list(self._lazy[kind]):
+            self.get(kind, name)
+        return dict(self._entries[kind])
+
+    def problem(self, kind: str, name: str) -> str | None:
+        """Why ``name`` cannot be used although something claims it (import error, duplicate);
+        for an unknown name, the plugins that failed to load (they might have had it)."""
+        if (kind, name) in self._problems:
+            return self._problems[(kind, name)]
+        if name not in self._entries[kind] and name not in self._lazy[kind] and self.errors:
+            return "; ".join(self.errors)
+        return None
 
 
-def entries(kind: str) -> dict[str, Entry]:
-    load_plugins()
-    return _ENTRIES[kind]
+_default: Registry | None = None
 
 
-def get(kind: str, name: str) -> Entry | None:
-    return entries(kind).get(name)
+def default_registry() -> Registry:
+    """The process-wide registry of the installed plugins (built on first use)."""
+    global _default
+    if _default is None:
+        _default = Registry.from_entry_points()
+    return _default
+
+
+def reset_default_registry() -> None:
+    """Forget the process-wide registry (tests that install plugins)."""
+    global _default
+    _default = None
 
 
 def import_target(spec: str) -> Any:
@@ -211,7 +357,7 @@ def import_target(spec: str) -> Any:
     module_name, _, attr = spec.partition(":")
     if not module_name or not attr:
         raise ImportError(f"expected 'package.module:Name', got {spec!r}")
-    module = importlib.import_module(module_name)
+    module = import_quietly(module_name)
     obj: Any = module
     for part in attr.split("."):
         obj = getattr(obj, part)

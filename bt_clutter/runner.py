@@ -29,27 +29,14 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from bt_clutter import registry
 from bt_clutter.context import Context, RunState
 from bt_clutter.loader import LoadedTree, load_tree
 from bt_clutter.recording import NullRecorder, Recorder
+from bt_clutter.registry import Registry, default_registry
 from bt_clutter.tree_observer import TreeObserver
 
 IDLE_DT = 0.05
 DEFAULT_MAX_TICKS = 200_000
-
-# Run-summary metric name of each primitive slot's execution count.
-SLOT_COUNT_NAMES = {
-    "pick_drop": "pickup_attempts",
-    "spread": "spreads",
-    "tumble": "tumbles",
-    "push": "pushes",
-    "relocate": "relocations",
-    "remove": "removals",
-    "replace": "replacements",
-    "categorize": "categorizations",
-}
-
 
 class RunError(Exception):
     """A run could not start (bad world parameters, missing world)."""
@@ -92,7 +79,7 @@ def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool,
                world_params: Mapping[str, Any] | None) -> Any:
     if loaded.world_type is None:
         raise RunError(f"{loaded.path}: the tree names no world (add 'world: {{type: ...}}')")
-    entry = registry.get("world", loaded.world_type)
+    entry = loaded.ctx.run.registry.get("world", loaded.world_type)
     assert entry is not None  # checked when the tree loaded
     params = dict(loaded.world_params)
     for key, value in (world_params or {}).items():
@@ -127,16 +114,14 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
     sim_time = run.clock.now
     executions = 0
     primitive_failures = 0
+    names: Mapping[str, str] = getattr(world, "slot_metrics", {})
     for slot, stats in run.primitive_stats.items():
         executions += stats["executions"]
         primitive_failures += sum(v for k, v in stats["failures"].items() if k != "no_target")
-        metrics.setdefault(SLOT_COUNT_NAMES.get(slot, f"{slot}_executions"), stats["executions"])
+        metrics.setdefault(names.get(slot, f"{slot}_executions"), stats["executions"])
     for slot in loaded.bindings:
-        metrics.setdefault(SLOT_COUNT_NAMES.get(slot, f"{slot}_executions"), 0)
+        metrics.setdefault(names.get(slot, f"{slot}_executions"), 0)
     metrics.setdefault("manipulations", executions)
-    if {"empty_grasps", "double_grasps", "lost_objects"} <= metrics.keys():
-        metrics.setdefault("failures", metrics["empty_grasps"] + metrics["double_grasps"]
-                           + metrics["lost_objects"])
     metrics.setdefault("failures", primitive_failures)
     metrics["sim_time_s"] = round(sim_time, 4)
     metrics["wall_time_s"] = round(wall, 3)
@@ -193,15 +178,20 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
              primitives: Mapping[str, str] | None = None, max_ticks: int | None = None,
              record: str | Path | None = None, json_path: str | Path | None = None,
              gui: bool = False, progress: bool = False,
-             on_tick: Callable[[int, LoadedTree], None] | None = None) -> dict[str, Any]:
+             on_tick: Callable[[int, LoadedTree], None] | None = None,
+             registry: Registry | None = None) -> dict[str, Any]:
     """Load ``tree_path``, build its world and tick it to the end; return the summary.
+
+    ``registry`` supplies node types, primitives, worlds and pipelines (default:
+    the installed plugins').
 
     Raises :class:`~bt_clutter.yamlsrc.SourceFileError` for an invalid tree or
     scene file and :class:`RunError` when the run cannot start.
     """
     py_trees.blackboard.Blackboard.clear()
     recorder: NullRecorder = Recorder(record) if record else NullRecorder()
-    run = RunState(rng=np.random.default_rng(seed), recorder=recorder)
+    run = RunState(rng=np.random.default_rng(seed), recorder=recorder,
+                   registry=registry or default_registry())
     world = None
     try:
         loaded = load_tree(tree_path, params=params, primitives=primitives, run=run)
@@ -229,7 +219,6 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
     root.setup_with_descendants()
     observer = TreeObserver(loaded, run)
     bar = Progress(progress)
-    idle = getattr(run.world, "idle", None)
     started = time.perf_counter()
     status, reason, tick = "max_ticks", f"stopped after {max_ticks} ticks", 0
     try:
@@ -244,10 +233,7 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
                 status, reason = "error", f"{type(exc).__name__}: {exc}"
                 break
             if run.clock.now == before:
-                if callable(idle):
-                    idle(IDLE_DT)
-                else:
-                    run.clock.advance(IDLE_DT)
+                run.world.idle(IDLE_DT)
             observer.after_tick(tick)
             if on_tick is not None:
                 on_tick(tick, loaded)
@@ -263,9 +249,6 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
         status, reason = "interrupted", "interrupted by the user (Ctrl-C)"
     bar.done()
     wall = time.perf_counter() - started
-    stop_reason = py_trees.blackboard.Blackboard.storage.get("/stop_reason")
-    if stop_reason and status != "success":
-        reason = str(stop_reason)
     summary = summarise(loaded, run, status, reason, tick, wall, seed, record)
     for name, value in summary["metrics"].items():
         if isinstance(value, int | float) and not isinstance(value, bool):

@@ -11,8 +11,8 @@ with a given reason, so trees' failure handling is tested deterministically::
 
 from __future__ import annotations
 
-from collections.abc import Iterator
-from typing import Any
+from collections.abc import Iterator, Mapping
+from typing import Any, ClassVar
 
 from bt_clutter.clock import SimClock
 from bt_clutter.params import Param
@@ -22,6 +22,8 @@ from bt_clutter.registry import register_primitive, register_world
 
 class ClockWorld:
     """A world with a simulated clock, no sensors and a robot that only counts."""
+
+    slot_metrics: ClassVar[Mapping[str, str]] = {}
 
     def __init__(self, seed: int = 0) -> None:
         self.clock = SimClock()
@@ -41,6 +43,9 @@ class ClockWorld:
 
     def halt(self) -> None:
         self.halts += 1
+
+    def idle(self, seconds: float) -> None:
+        self.clock.advance(seconds)
 
     def close(self) -> None: ...
 

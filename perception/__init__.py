@@ -1,5 +1,11 @@
-"""Perception: depth -> cloud -> table plane -> regions -> bricks -> states; grid views."""
+"""Perception: depth -> cloud -> table plane -> regions -> bricks -> states; grid views.
 
-from bt_clutter.plugin_modules import import_submodules
+Importing this package is cheap: :data:`PLUGIN` tells the registry which module
+registers which pipeline, so open3d is imported only when a tree observes with
+a pipeline that needs it.
+"""
 
-import_submodules(__name__, ("tabletop", "grid"))
+PLUGIN = {
+    "bt_clutter.perception.tabletop": {"perception": ["tabletop"]},
+    "bt_clutter.perception.grid": {"perception": ["grid"]},
+}

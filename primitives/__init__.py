@@ -1,5 +1,12 @@
-"""Manipulation primitives: one module each, grid and pybullet implementations."""
+"""Manipulation primitives: one module each, grid and pybullet implementations.
 
-from bt_clutter.plugin_modules import import_submodules
+Importing this package is cheap: :data:`PLUGIN` tells the registry which module
+registers which primitive; a module is imported when a tree binds it to a slot.
+"""
 
-import_submodules(__name__, ("pick_drop", "spread", "tumble", "grid_relocate"))
+PLUGIN = {
+    "bt_clutter.primitives.pick_drop": {"primitive": ["panda.pick_drop"]},
+    "bt_clutter.primitives.spread": {"primitive": ["panda.spread"]},
+    "bt_clutter.primitives.tumble": {"primitive": ["panda.tumble"]},
+    "bt_clutter.primitives.grid_relocate": {"primitive": ["grid.relocate"]},
+}

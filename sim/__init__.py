@@ -1,5 +1,11 @@
-"""Simulated worlds: the pybullet tabletop with a Panda, the grid world, scenes."""
+"""Simulated worlds: the pybullet tabletop with a Panda, the grid world, scenes.
 
-from bt_clutter.plugin_modules import import_submodules
+Importing this package is cheap: :data:`PLUGIN` tells the registry which module
+registers which world, so pybullet is imported only when a tree names a
+pybullet world.
+"""
 
-import_submodules(__name__, ("tabletop", "grid_world"))
+PLUGIN = {
+    "bt_clutter.sim.tabletop": {"world": ["tabletop"]},
+    "bt_clutter.sim.grid_world": {"world": ["grid"]},
+}

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -68,9 +68,14 @@ class GridRobot:
         self.world._move(src, dst)
         self.world.clock.advance(duration)
 
+    def halt(self) -> None:
+        """A grid move is instantaneous: there is never a motion to stop."""
+
 
 class GridWorld:
     """Ground truth of a grid world plus the robot and the front camera."""
+
+    slot_metrics: ClassVar[Mapping[str, str]] = {"relocate": "relocations"}
 
     def __init__(self, spec: GridSpec) -> None:
         self.spec = spec
@@ -185,6 +190,10 @@ class GridWorld:
         for k, v in self.metrics().items():
             if isinstance(v, bool | int | float):
                 recorder.scalar(f"metrics/{k}", float(v))
+
+    def idle(self, seconds: float) -> None:
+        """Nothing moves in a grid by itself: only the clock advances."""
+        self.clock.advance(seconds)
 
     def close(self) -> None:
         pass

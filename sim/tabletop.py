@@ -38,9 +38,9 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 import pybullet as p
@@ -115,6 +115,10 @@ class TabletopWorld:
     bricks settle before the clock starts at 0. ``camera``: keyword arguments
     for :class:`sim.camera.Camera` (default: ``sim.camera.HEAD_CAMERA``).
     """
+
+    # Summary metric counting each primitive slot's executions (thesis Table 2.1).
+    slot_metrics: ClassVar[Mapping[str, str]] = {
+        "pick_drop": "pickup_attempts", "spread": "spreads", "tumble": "tumbles"}
 
     def __init__(
         self,
@@ -355,17 +359,20 @@ class TabletopWorld:
         correct = sum(1 for bb, w in zip(self._bricks, where, strict=True)
                       if w == f"bin:{bb.label(self.sort_by)}")
         in_bins = sum(1 for w in where if w.startswith("bin:"))
+        lost = where.count("lost")
         return {
             "objects": len(self._bricks),
             "sorted_correctly": correct,
             "misplaced": in_bins - correct,
-            "lost_objects": where.count("lost"),
+            "lost_objects": lost,
             "remaining_on_table": where.count("table"),
             "in_transit": where.count("transit"),
             "pickup_attempts": self._counts["pickup_attempts"],
             "empty_grasps": self._counts["empty_grasps"],
             "double_grasps": self._counts["double_grasps"],
             "occupancy_density": self._initial_density,
+            # Thesis Table 2.1: a failure is an empty grasp, a double grasp or a lost object.
+            "failures": self._counts["empty_grasps"] + self._counts["double_grasps"] + lost,
         }
 
     def log_to(self, recorder: Any) -> None:
@@ -423,6 +430,26 @@ class TabletopWorld:
     def truth_where(self) -> list[str]:
         """Per brick: ``lost``, ``bin:<label>``, ``table`` or ``transit``."""
         return [self._where(bb) for bb in self._bricks]
+
+    def truth_render(self) -> tuple[CameraFrame, np.ndarray]:
+        """The head camera's frame and its body-id mask. Evaluation only."""
+        return self.camera.render_with_segmentation(self.clock.now)
+
+    def truth_gaps(self, max_distance: float) -> list[tuple[int, int, float]]:
+        """``(i, j, distance)`` of every brick pair whose collision shapes come closer
+        than ``max_distance`` (indices in scene order). Evaluation only."""
+        out = []
+        for a in self._bricks:
+            for b in self._bricks[a.index + 1:]:
+                pts = p.getClosestPoints(a.body, b.body, max_distance, physicsClientId=self.client)
+                if pts:
+                    out.append((a.index, b.index, float(min(c[8] for c in pts))))
+        return out
+
+    def truth_lowest_points(self) -> list[float]:
+        """Height of each brick's lowest point above the table top. Evaluation only."""
+        return [float(p.getAABB(bb.body, physicsClientId=self.client)[0][2]) - TABLE_TOP_Z
+                for bb in self._bricks]
 
     def teleport_brick(self, index: int, pos: Sequence[float], yaw: float = 0.0) -> None:
         """Put brick ``index`` at ``pos`` (world frame, its centre) at rest. Tests only."""

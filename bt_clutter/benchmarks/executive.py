@@ -22,7 +22,7 @@ import yaml
 
 from bt_clutter.context import Context
 from bt_clutter.loader import load_tree
-from bt_clutter.registry import load_plugins
+from bt_clutter.registry import default_registry
 from bt_clutter.runner import _guard
 
 
@@ -59,7 +59,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    load_plugins()
+    default_registry().entries("node")
     with tempfile.TemporaryDirectory() as tmp:
         small = write_tree(Path(tmp), "t61.yaml", tree_spec(20))
         big = write_tree(Path(tmp), "t500.yaml", {"sequence": {"memory": False, "children": [

@@ -21,7 +21,7 @@ def main(args: argparse.Namespace) -> int:
     code = reexec_single_core(["bench", "perception", "--repeats", str(args.repeats)])
     if code is not None:
         return code
-    from bt_clutter.perception.evaluate import benchmark
+    from bt_clutter.experiments.perception import benchmark
 
     timings = benchmark(repeats=args.repeats)
     print("one perception update, 18 bricks at 526.3 bricks/m^2, 320x240, one BLAS thread")

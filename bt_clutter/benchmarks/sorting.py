@@ -37,9 +37,12 @@ def main(args: argparse.Namespace) -> int:
 
     scene = generate_scene(n_bricks=args.bricks, density=args.density, seed=args.seed)
     spent = {"perception": 0.0}
-    from bt_clutter import registry
+    from dataclasses import replace
 
-    # Time perception by wrapping the registered pipeline for this one run.
+    from bt_clutter.registry import Registry
+
+    # Time perception by wrapping the registered pipeline, in a registry of this run's own.
+    registry = Registry.from_entry_points()
     entry = registry.get("perception", "tabletop")
     assert entry is not None
     pipeline = entry.target
@@ -51,12 +54,9 @@ def main(args: argparse.Namespace) -> int:
         finally:
             spent["perception"] += time.perf_counter() - start
 
-    registry._ENTRIES["perception"]["tabletop"] = registry.Entry(
-        kind=entry.kind, name=entry.name, target=timed, params=entry.params, doc=entry.doc)
-    try:
-        summary = run_tree(args.tree, scene=scene, seed=args.seed, max_ticks=args.max_ticks)
-    finally:
-        registry._ENTRIES["perception"]["tabletop"] = entry
+    registry.replace(replace(entry, target=timed))
+    summary = run_tree(args.tree, scene=scene, seed=args.seed, max_ticks=args.max_ticks,
+                       registry=registry)
     sim, wall = summary["sim_time_s"], summary["wall_time_s"]
     m = summary["metrics"]
     print(f"{args.bricks} bricks at {args.density} bricks/m^2 (seed {args.seed}), {args.tree}")

@@ -1,17 +1,286 @@
-"""``bt-clutter experiment perception``: perception accuracy against ground truth.
+"""``bt-clutter experiment perception``: how well the tabletop pipeline sees, in the task world.
 
-Renders generated scenes (a sparse one and the thesis' three densities,
-several seeds), runs the tabletop pipeline on the depth and colour only, and
-scores it with the segmentation mask and true poses: brick-count error,
-region-count error, region-state accuracy (with a confusion table), colour,
-size and yaw accuracy. Writes ``perception.json`` and ``perception.md``.
+Each scene is built by the sorting task's own world
+(:class:`~bt_clutter.sim.tabletop.TabletopWorld`: the same bricks, masses,
+friction, table and camera the robot works with), rendered by the head
+camera, perceived from the frame alone, and only *then* compared with the
+simulator's truth through the world's oracle methods:
+
+* true neighbours: pairs of bricks whose collision shapes come closer than
+  ``neighbour_gap``; true regions: bricks connected by distances below
+  ``region_gap``; a true region is piled when some brick's lowest point is
+  clearly above the table, cluttered when some pair in it are neighbours,
+  else uncluttered;
+* a true region is matched to the perceived region holding most of its
+  pixels (segmentation mask; the points map back to their pixels exactly);
+  a perceived brick to the body owning most of its pixels.
+
+Writes ``perception.json`` and ``perception.md``::
+
+    bt-clutter experiment perception --out out/perception
+
+The ground truth here is for measuring only; no belief ever contains it.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
+import time
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from bt_clutter.domain.duplo import BrickSpec
+from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.perception.cloud import points_to_pixels
+from bt_clutter.perception.tabletop import DEFAULTS, run_pipeline
+from bt_clutter.perception.types import RegionState, TableBelief
+from bt_clutter.sim.scenes import generate_scene
+from bt_clutter.sim.tabletop import TabletopWorld
+
+# A brick whose lowest point is this far above the table lies on something, metres.
+ELEVATED = 0.005
+
+
+@dataclass(frozen=True)
+class Truth:
+    """Ground-truth regions and states of a settled scene."""
+
+    regions: list[list[int]]  # body ids per true region
+    states: list[RegionState]
+    neighbours: dict[int, int]  # body -> number of true neighbours
+
+
+def _components(n: int, pairs: list[tuple[int, int]]) -> np.ndarray:
+    if not pairs:
+        return np.arange(n)
+    a = np.asarray(pairs)
+    g = coo_matrix((np.ones(len(a)), (a[:, 0], a[:, 1])), (n, n))
+    return connected_components(g, directed=False)[1]
+
+
+def ground_truth(world: TabletopWorld, region_gap: float, neighbour_gap: float) -> Truth:
+    """True regions and states from the simulator (collision geometry and poses)."""
+    bodies = world.truth_body_ids()
+    n = len(bodies)
+    near_pairs, touch_pairs = [], []
+    for i, j, d in world.truth_gaps(region_gap):
+        if d < region_gap:
+            near_pairs.append((i, j))
+        if d < neighbour_gap:
+            touch_pairs.append((i, j))
+    labels = _components(n, near_pairs)
+    elevated = [low > ELEVATED for low in world.truth_lowest_points()]
+    counts = {b: 0 for b in bodies}
+    for i, j in touch_pairs:
+        counts[bodies[i]] += 1
+        counts[bodies[j]] += 1
+    regions, states = [], []
+    for r in sorted(set(labels.tolist()), key=lambda r: int(np.flatnonzero(labels == r)[0])):
+        members = [i for i in range(n) if labels[i] == r]
+        regions.append([bodies[i] for i in members])
+        if any(elevated[i] for i in members):
+            states.append(RegionState.PILED)
+        elif any(counts[bodies[i]] > 0 for i in members):
+            states.append(RegionState.CLUTTERED)
+        else:
+            states.append(RegionState.UNCLUTTERED)
+    return Truth(regions=regions, states=states, neighbours=counts)
+
+
+def _owner(frame: CameraFrame, seg: np.ndarray, points: np.ndarray) -> np.ndarray:
+    u, v = points_to_pixels(frame, points)
+    return seg[v, u]
+
+
+def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """Perceive one settled scene and compare with its ground truth."""
+    prm = {**DEFAULTS, **(params or {})}
+    frame, seg = world.truth_render()
+    belief: TableBelief = run_pipeline(frame, prm)
+    truth = ground_truth(world, prm["region_gap"], prm["neighbour_gap"])
+    bodies = world.truth_body_ids()
+    specs = world.truth_bricks()
+    body_index = {b: i for i, b in enumerate(bodies)}
+
+    # Regions: each true region -> perceived region with most of its pixels.
+    region_owner = [_owner(frame, seg, r.points) for r in belief.regions]
+    state_hits, state_pairs = 0, []
+    for members, true_state in zip(truth.regions, truth.states, strict=True):
+        votes = [int(np.isin(o, members).sum()) for o in region_owner]
+        if not votes or max(votes) == 0:
+            state_pairs.append((true_state.value, "unseen"))
+            continue
+        got = belief.regions[int(np.argmax(votes))].state
+        state_pairs.append((true_state.value, got.value))
+        state_hits += int(got == true_state)
+
+    # Bricks: each perceived brick -> body owning most of its points.
+    color_hits = size_hits = matched = 0
+    yaw_errors = []
+    seen_bodies: set[int] = set()
+    for brick in belief.bricks:
+        owners = _owner(frame, seg, brick.points)
+        owners = owners[np.isin(owners, bodies)]
+        if len(owners) == 0:
+            continue
+        body = int(np.bincount(owners).argmax())
+        spec = specs[body_index[body]]
+        matched += 1
+        seen_bodies.add(body)
+        color_hits += int(brick.color == spec.color)
+        size_hits += int(brick.size == spec.size)
+        if spec.size == "2x4" and brick.neighbours == 0 and brick.size == "2x4":
+            true_yaw = spec.yaw
+            d = (brick.yaw - true_yaw) % math.pi
+            yaw_errors.append(math.degrees(min(d, math.pi - d)))
+    visible = {int(b) for b in np.unique(seg) if int(b) in body_index}
+    return {
+        "true_bricks": len(bodies),
+        "visible_bricks": len(visible),
+        "perceived_bricks": len(belief.bricks),
+        "true_regions": len(truth.regions),
+        "perceived_regions": len(belief.regions),
+        "region_states": state_pairs,
+        "state_hits": state_hits,
+        "matched_bricks": matched,
+        "distinct_matched": len(seen_bodies),
+        "color_hits": color_hits,
+        "size_hits": size_hits,
+        "yaw_errors_deg": yaw_errors,
+    }
+
+
+def default_scenes(seed: int = 0) -> list[list[BrickSpec]]:
+    """The evaluation set, 3 seeds each: a sparse scene (8 bricks, 120 /m², mostly isolated
+    bricks) and the thesis' three densities (section 2.6: 276.5, 526.3, 857.1 /m²)."""
+    scenes = []
+    for rep in range(3):
+        for n, density, piled in [(8, 120.0, 0), (12, 276.5, 0), (18, 526.3, 2), (18, 857.1, 4)]:
+            for attempt in range(5):  # a packing may fail for a seed: try the next one
+                try:
+                    scenes.append(
+                        generate_scene(
+                            n_bricks=n,
+                            density=density,
+                            piled=piled,
+                            seed=seed + 100 * rep + attempt,
+                        )
+                    )
+                    break
+                except ValueError:
+                    continue
+    return scenes
+
+
+def evaluate(
+    scenes: Iterable[Sequence[BrickSpec]] | None = None,
+    *,
+    params: Mapping[str, Any] | None = None,
+    settle_time: float | None = None,
+) -> dict[str, Any]:
+    """Perception accuracy over ``scenes`` (default :func:`default_scenes`), each built
+    by the task world (settling for ``settle_time`` s, default the world's own)."""
+    per_scene = []
+    settle = {} if settle_time is None else {"settle_time": settle_time}
+    for bricks in default_scenes() if scenes is None else scenes:
+        with TabletopWorld(bricks, **settle) as world:
+            per_scene.append(score_scene(world, params))
+    n_true_regions = sum(s["true_regions"] for s in per_scene)
+    matched = sum(s["matched_bricks"] for s in per_scene)
+    count_err = [s["perceived_bricks"] - s["true_bricks"] for s in per_scene]
+    vis_err = [s["perceived_bricks"] - s["visible_bricks"] for s in per_scene]
+    confusion: dict[str, dict[str, int]] = {}
+    for s in per_scene:
+        for t, g in s["region_states"]:
+            confusion.setdefault(t, {}).setdefault(g, 0)
+            confusion[t][g] += 1
+    yaws = [e for s in per_scene for e in s["yaw_errors_deg"]]
+    return {
+        "scenes": len(per_scene),
+        "brick_count_mean_abs_error": float(np.mean(np.abs(count_err))) if per_scene else 0.0,
+        "brick_count_mean_error": float(np.mean(count_err)) if per_scene else 0.0,
+        "brick_count_vs_visible_mean_abs_error": float(np.mean(np.abs(vis_err)))
+        if per_scene
+        else 0.0,
+        "region_count_mean_abs_error": float(
+            np.mean([abs(s["perceived_regions"] - s["true_regions"]) for s in per_scene])
+        )
+        if per_scene
+        else 0.0,
+        "region_state_accuracy": sum(s["state_hits"] for s in per_scene) / max(n_true_regions, 1),
+        "region_state_confusion": confusion,
+        "color_accuracy": sum(s["color_hits"] for s in per_scene) / max(matched, 1),
+        "size_accuracy": sum(s["size_hits"] for s in per_scene) / max(matched, 1),
+        "yaw_error_deg_median": float(np.median(yaws)) if yaws else float("nan"),
+        "per_scene": per_scene,
+    }
+
+
+def format_report(result: Mapping[str, Any]) -> str:
+    """A short human-readable table of :func:`evaluate`'s result."""
+    lines = [
+        f"scenes: {result['scenes']}",
+        f"brick count |error| (vs all bricks): {result['brick_count_mean_abs_error']:.2f}"
+        f"  (signed {result['brick_count_mean_error']:+.2f})",
+        f"brick count |error| (vs visible bricks): {result['brick_count_vs_visible_mean_abs_error']:.2f}",
+        f"region count |error|: {result['region_count_mean_abs_error']:.2f}",
+        f"region state accuracy: {result['region_state_accuracy']:.1%}",
+        f"colour accuracy (matched bricks): {result['color_accuracy']:.1%}",
+        f"size accuracy (matched bricks): {result['size_accuracy']:.1%}",
+        f"yaw error, isolated 2x4 (median deg): {result['yaw_error_deg_median']:.1f}",
+        "region state confusion (true -> perceived: count):",
+    ]
+    for t, row in sorted(result["region_state_confusion"].items()):
+        cells = ", ".join(f"{g}: {c}" for g, c in sorted(row.items()))
+        lines.append(f"  {t} -> {cells}")
+    lines.append("per scene: true/visible/perceived bricks, true/perceived regions, states ok")
+    for i, s in enumerate(result["per_scene"]):
+        lines.append(
+            f"  {i:2d}: {s['true_bricks']}/{s['visible_bricks']}/{s['perceived_bricks']}"
+            f"  {s['true_regions']}/{s['perceived_regions']}  {s['state_hits']}/{s['true_regions']}"
+        )
+    return "\n".join(lines)
+
+
+def benchmark(
+    bricks: Sequence[BrickSpec] | None = None,
+    *,
+    repeats: int = 20,
+    params: Mapping[str, Any] | None = None,
+) -> dict[str, float]:
+    """Milliseconds per stage of one perception update (render included).
+
+    Stages are means over ``repeats``; ``total`` is the mean, ``total_min``
+    and ``total_median`` the best and median run. Default scene: 18 bricks at
+    526.3 /m² with 2 piled (the thesis' middle density).
+    """
+    if bricks is None:
+        bricks = default_scenes()[2]
+    runs: list[dict[str, float]] = []
+    with TabletopWorld(bricks) as world:
+        run_pipeline(world.observe(), params)  # warm-up (imports, allocations)
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            frame = world.observe()
+            stages = {"render": (time.perf_counter() - t0) * 1000.0}
+            run_pipeline(frame, params, timings=stages)
+            runs.append(stages)
+    out = {k: float(np.mean([r.get(k, 0.0) for r in runs])) for k in runs[0]}
+    totals = [sum(r.values()) for r in runs]
+    out["total"] = float(np.mean(totals))
+    # On a shared machine the mean includes other processes' load; the best
+    # run is closer to what one free core does.
+    out["total_min"] = float(np.min(totals))
+    out["total_median"] = float(np.median(totals))
+    return out
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -20,8 +289,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    from bt_clutter.perception.evaluate import default_scenes, evaluate, format_report
-
     result = evaluate(default_scenes(args.seed))
     report = format_report(result)
     print(report)

@@ -12,12 +12,12 @@ from typing import Any
 
 from py_trees.common import Status
 
-from bt_clutter import registry
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
+from bt_clutter.registry import register_node
 
 
-@registry.register_node(
+@register_node(
     "observe",
     params={"pipeline": Param(str, doc="perception pipeline (see `bt-clutter nodes`)")},
     reads=(),
@@ -28,7 +28,7 @@ from bt_clutter.params import Param
 class Observe(Node):
     def __init__(self, name: str, ctx: Any, **params: Any) -> None:
         super().__init__(name, ctx, **params)
-        entry = registry.get("perception", params["pipeline"])
+        entry = ctx.run.registry.get("perception", params["pipeline"])
         if entry is None:  # the loader reports this with a position first
             raise ValueError(f"unknown perception pipeline {params['pipeline']!r}")
         self.pipeline = entry.target

@@ -7,7 +7,6 @@ Invalid input (tree, scene or world files, bad options) prints
 from __future__ import annotations
 
 import argparse
-import importlib
 import json
 import signal
 import sys
@@ -155,16 +154,16 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def cmd_nodes(args: argparse.Namespace) -> int:
-    from bt_clutter import registry
+    from bt_clutter.registry import KINDS, default_registry
 
-    errors = registry.load_plugins()
-    kinds = [args.kind] if args.kind else ["node", "primitive", "world", "perception"]
+    registry = default_registry()
+    kinds = [args.kind] if args.kind else list(KINDS)
     records = []
     for kind in kinds:
         for name, entry in sorted(registry.entries(kind).items()):
             records.append({
                 "kind": kind, "name": name, "arity": entry.arity if kind == "node" else None,
-                "summary": entry.summary,
+                "plugin": entry.plugin, "summary": entry.summary,
                 "params": {k: {"type": p.type_name(), "default": p.default_text(), "doc": p.doc}
                            for k, p in entry.params.items()},
                 "reads": list(entry.reads), "writes": list(entry.writes),
@@ -185,7 +184,7 @@ def cmd_nodes(args: argparse.Namespace) -> int:
             if rec["writes"]:
                 print(f"    writes: {', '.join(rec['writes'])}")
         print()
-    for error in errors:
+    for error in registry.errors:
         print(f"warning: {error}", file=sys.stderr)
     return EXIT_OK
 
@@ -245,8 +244,10 @@ def build_parser() -> argparse.ArgumentParser:
 
 def cmd_module(args: argparse.Namespace) -> int:
     """Import the experiment/benchmark module only now, and let it parse its own options."""
+    from bt_clutter.registry import import_quietly
+
     try:
-        module = importlib.import_module(args.module)
+        module = import_quietly(args.module)
     except ModuleNotFoundError as exc:
         print(f"error: {args.prog} is not available ({exc})", file=sys.stderr)
         return EXIT_INVALID
@@ -260,9 +261,6 @@ def cmd_module(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    from bt_clutter.registry import quiet_pybullet_import
-
-    quiet_pybullet_import()
     parser = build_parser()
     args, rest = parser.parse_known_args(argv)
     if getattr(args, "module", None):

@@ -1,5 +1,7 @@
-"""Task-specific node types (sorting, exploration)."""
+"""Task-specific node types (sorting, exploration), registered through :data:`PLUGIN`."""
 
-from bt_clutter.plugin_modules import import_submodules
-
-import_submodules(__name__, ("sorting", "exploration"))
+PLUGIN = {
+    "bt_clutter.tasks.sorting": {"node": ["table_clear", "region_is", "region_larger",
+                                          "list_regions", "list_bricks", "check_progress"]},
+    "bt_clutter.tasks.exploration": {"node": ["plan_exploration", "explored"]},
+}

@@ -2,7 +2,7 @@
 
 * ``plan_exploration`` — one planning step at the blackboard ``horizon``:
   writes ``plan`` (a list of moves ``[[r, c], [r, c]]``) and ``plan_gain``.
-  It FAILS with ``no valid moves`` (and writes ``stop_reason``) when no plan
+  It FAILS with ``no valid moves`` when no plan
   with gain exists at any horizon, or — fixed-horizon baseline — with
   ``no information gain`` when its horizon finds none. An adaptive plan with
   zero gain SUCCEEDS with ``plan_gain: 0`` so the tree's selector can raise
@@ -36,7 +36,7 @@ from bt_clutter.registry import register_node
         "max_horizon": Param(int, 0, "longest horizon worth trying (0: rows x cols)"),
     },
     reads=("belief", "horizon"),
-    writes=("plan", "plan_gain", "plan_horizon", "stop_reason"),
+    writes=("plan", "plan_gain", "plan_horizon"),
     doc="Plan the move sequence of length `horizon` that reveals the most unknown cells.",
 )
 class PlanExploration(Node):
@@ -58,9 +58,7 @@ class PlanExploration(Node):
         if result.exhausted or (planner == "fixed" and result.gain == 0):
             reason = ("no information gain" if planner == "fixed" and valid_moves(k)
                       else "no valid moves")
-            self.write("stop_reason", reason)
             return self.fail(reason)
-        self.write("stop_reason", None)
         return Status.SUCCESS
 
     def _log(self, moves: list[list[list[int]]], gain: int, horizon: int) -> None:

@@ -119,7 +119,7 @@ def largest_clutter(regions: Any) -> int:
 @register_node("check_progress",
                params={"patience": Param(int, 4, "rounds without progress before giving up"),
                        "slot": Param(str, "pick_drop", "primitive slot whose successes count")},
-               reads=("belief",), writes=("stop_reason",),
+               reads=("belief",),
                doc="FAILURE ('no progress possible') after `patience` rounds without progress.")
 class CheckProgress(Node):
     """Ends a sorting loop that cannot improve: the thesis' loop runs until the
@@ -162,6 +162,5 @@ class CheckProgress(Node):
         if self.stalled >= self.params["patience"]:
             reason = (f"no progress possible: {count} bricks left after "
                       f"{self.stalled} rounds without a successful pick")
-            self.write("stop_reason", reason)
             return self.fail(reason)
         return Status.SUCCESS

@@ -11,7 +11,7 @@ import pytest
 from py_trees.common import Status
 
 from bt_clutter.nodes.base import Node
-from bt_clutter.registry import register_node
+from bt_clutter.registry import Registry, register_node
 from bt_clutter.runner import run_tree
 
 
@@ -40,6 +40,11 @@ root:
 """
 
 
+# The installed plugins plus this module's test nodes.
+REGISTRY = Registry.from_entry_points()
+REGISTRY.add_plugin("tests", __name__)
+
+
 def test_scripted_run_summary(write_tree, tmp_path):
     out = tmp_path / "summary.json"
     summary = run_tree(write_tree(SCRIPTED), json_path=out)
@@ -60,7 +65,7 @@ def test_exception_in_node_becomes_failure_with_event(write_tree):
             - test_explode: {}
             - success: {}
     """)
-    summary = run_tree(path)
+    summary = run_tree(path, registry=REGISTRY)
     assert summary["status"] == "success"  # the selector fell back past the broken node
 
 
@@ -69,7 +74,7 @@ def test_exception_reason_reaches_the_summary(write_tree):
         tree: t
         world: clock
         root: {test_explode: {}}
-    """))
+    """), registry=REGISTRY)
     assert summary["status"] == "failure"
     assert summary["reason"] == "RuntimeError in update: boom"
 
@@ -90,7 +95,7 @@ def test_ctrl_c_halts_running_primitive_and_keeps_recording(write_tree, tmp_path
                   - tick_counter: {duration: 3}
                   - test_interrupt: {}
     """)
-    summary = run_tree(path, record=rrd, json_path=out)
+    summary = run_tree(path, record=rrd, json_path=out, registry=REGISTRY)
     assert summary["status"] == "interrupted"
     assert summary["metrics"]["halts"] == 1  # the running primitive was told to halt
     assert json.loads(out.read_text())["status"] == "interrupted"

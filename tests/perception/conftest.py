@@ -7,14 +7,14 @@ from collections.abc import Sequence
 import pytest
 
 from bt_clutter.domain.duplo import BrickSpec
-from bt_clutter.perception.evaluate import StandaloneScene
 from bt_clutter.perception.tabletop import run_pipeline
 from bt_clutter.perception.types import TableBelief
+from bt_clutter.sim.tabletop import TabletopWorld
 
 
 def perceive_scene(bricks: Sequence[BrickSpec], **params) -> TableBelief:
-    with StandaloneScene(bricks, settle_steps=60) as scene:
-        return run_pipeline(scene.render(), params)
+    with TabletopWorld(bricks) as world:
+        return run_pipeline(world.observe(), params)
 
 
 @pytest.fixture()

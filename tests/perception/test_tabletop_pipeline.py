@@ -7,10 +7,10 @@ import math
 import numpy as np
 
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
-from bt_clutter.perception.evaluate import StandaloneScene
 from bt_clutter.perception.tabletop import perceive, run_pipeline
 from bt_clutter.perception.types import RegionState
-from bt_clutter.registry import get
+from bt_clutter.registry import default_registry
+from bt_clutter.sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
 
@@ -87,8 +87,8 @@ def test_same_frame_same_belief():
         brick("2x4", "green", 0.45, 0.0318 + 0.0005, yaw=0.2),
         brick("2x2", "blue", 0.6, -0.1),
     ]
-    with StandaloneScene(bricks, settle_steps=60) as scene:
-        frame = scene.render()
+    with TabletopWorld(bricks) as world:
+        frame = world.observe()
     a, b = run_pipeline(frame), run_pipeline(frame)
     assert [r.state for r in a.regions] == [r.state for r in b.regions]
     for x, y in zip(a.bricks, b.bricks, strict=True):
@@ -105,7 +105,7 @@ def test_same_frame_same_belief():
 
 
 def test_registered_with_params():
-    entry = get("perception", "tabletop")
+    entry = default_registry().get("perception", "tabletop")
     assert entry is not None and entry.target is perceive
     assert {"region_gap", "neighbour_gap", "pile_height", "seed"} <= set(entry.params)
     for name, prm in entry.params.items():
@@ -113,8 +113,8 @@ def test_registered_with_params():
 
 
 def test_unknown_parameter_rejected():
-    with StandaloneScene([], settle_steps=0) as scene:
-        frame = scene.render()
+    with TabletopWorld([], settle_time=0.0) as world:
+        frame = world.observe()
     try:
         perceive(frame, regoin_gap=0.01)
     except TypeError as exc:

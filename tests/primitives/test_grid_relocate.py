@@ -7,7 +7,7 @@ import pytest
 from bt_clutter.perception.grid import grid_perception
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.grid_relocate import GridRelocate
-from bt_clutter.registry import get
+from bt_clutter.registry import default_registry
 from bt_clutter.sim.grid_file import GridSpec
 from bt_clutter.sim.grid_world import GridWorld
 
@@ -18,7 +18,7 @@ def _setup() -> tuple[GridWorld, object]:
 
 
 def test_registered() -> None:
-    assert get("primitive", "grid.relocate").target is GridRelocate
+    assert default_registry().get("primitive", "grid.relocate").target is GridRelocate
 
 
 def test_plan_and_execute() -> None:

@@ -24,7 +24,7 @@ SCENE = [
 
 
 def test_registered_with_params():
-    entry = registry.get("primitive", "panda.pick_drop")
+    entry = registry.default_registry().get("primitive", "panda.pick_drop")
     assert entry is not None and entry.target is PickDrop
     assert "sort_by" in entry.params and "approach_height" in entry.params
 

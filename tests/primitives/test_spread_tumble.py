@@ -35,9 +35,9 @@ CLUTTER = [
 
 
 def test_registered():
-    assert registry.get("primitive", "panda.spread").target is Spread
-    assert registry.get("primitive", "panda.tumble").target is Tumble
-    assert registry.get("primitive", "panda.tumble").params["axis"].choices == ("x", "y")
+    assert registry.default_registry().get("primitive", "panda.spread").target is Spread
+    assert registry.default_registry().get("primitive", "panda.tumble").target is Tumble
+    assert registry.default_registry().get("primitive", "panda.tumble").params["axis"].choices == ("x", "y")
 
 
 def test_spread_plan_pushes_b_towards_the_closer_boundaries():

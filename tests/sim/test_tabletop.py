@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from bt_clutter import registry
+from bt_clutter.contracts import ArmRobot, World
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.sim.layout import WORKSPACE_MAX
 from bt_clutter.sim.tabletop import PHYSICS_DT, TabletopWorld, make_tabletop
-from bt_clutter.world import World
 
 H = BRICK_SIZES["2x2"][2]
 SCENE = [
@@ -45,6 +45,7 @@ class _Recorder:
 
 def test_is_a_world_with_clock_robot_bins(world):
     assert isinstance(world, World)
+    assert isinstance(world.robot, ArmRobot)
     assert world.clock.now == 0.0
     assert world.robot is not None
     assert set(world.bins) == set(COLORS)
@@ -166,7 +167,7 @@ def test_same_seed_same_run():
 
 
 def test_registered_factory_takes_lists_none_and_sort_by():
-    entry = registry.get("world", "tabletop")
+    entry = registry.default_registry().get("world", "tabletop")
     assert entry is not None and entry.target is make_tabletop
     assert entry.params["sort_by"].choices == ("color", "size")
     w = entry.target(SCENE[:1], 0, sort_by="size")

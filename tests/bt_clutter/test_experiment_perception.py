@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
-from bt_clutter.perception.evaluate import benchmark, evaluate, format_report
+from bt_clutter.experiments.perception import benchmark, evaluate, format_report
 
 H = BRICK_SIZES["2x2"][2]
 
@@ -21,7 +21,7 @@ CLUTTER = [
 
 
 def test_evaluate_scores_regions_and_bricks():
-    result = evaluate([SPARSE, CLUTTER], settle_steps=60)
+    result = evaluate([SPARSE, CLUTTER], settle_time=0.25)
     assert result["scenes"] == 2
     sparse, clutter = result["per_scene"]
     assert sparse["true_regions"] == 2 and sparse["region_states"] == [
@@ -38,7 +38,7 @@ def test_evaluate_scores_regions_and_bricks():
 
 def test_wrong_parameters_show_in_the_score():
     # A pile threshold above two layers hides the pile: the evaluation must notice.
-    result = evaluate([CLUTTER], settle_steps=60, params={"pile_height": 0.05})
+    result = evaluate([CLUTTER], settle_time=0.25, params={"pile_height": 0.05})
     assert result["region_state_accuracy"] == 0.0
     assert result["region_state_confusion"] == {"piled": {"cluttered": 1}}
 

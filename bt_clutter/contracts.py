@@ -1,0 +1,171 @@
+"""The contracts between the parts: what a world, a robot, a primitive and a perception
+pipeline must offer, as :class:`typing.Protocol` s that mypy checks.
+
+The executive (loader, runner, nodes) knows these shapes only; every world
+and robot implements them, so a tree runs on any world whose robot offers
+what its primitives call. ``docs/contracts.md`` explains each with examples.
+
+    World ──observe()──> Perception ──belief──> tree ──> Primitive.plan(belief)
+      ^                                                        │
+      └──── robot (ArmRobot | GridRobot) <── Primitive.execute(robot, plan)
+
+Ground truth stays behind ``World.metrics`` (and test-only ``truth_*``
+methods): trees, planners and primitives never call them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator, Mapping, Sequence
+from typing import Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+
+from bt_clutter.clock import SimClock
+from bt_clutter.domain.gripper import GripperGeometry
+from bt_clutter.params import Param
+from bt_clutter.primitive import Plan
+from bt_clutter.recording import NullRecorder
+
+
+@runtime_checkable
+class Robot(Protocol):
+    """What every robot offers: a way to stop safely (the tree pre-empts primitives)."""
+
+    def halt(self) -> None:
+        """Stop now and hold still; never raises."""
+        ...
+
+
+@runtime_checkable
+class ArmRobot(Robot, Protocol):
+    """A manipulator with a parallel gripper (the pybullet Panda).
+
+    Motions are generators: each ``next()`` advances the world by one control
+    tick of simulated time, so a primitive yields once per tree tick. Every
+    Cartesian motion is planned completely before the arm moves; an
+    unreachable one raises ``PrimitiveFailure(UNREACHABLE)`` on the first
+    ``next()`` with the arm still.
+    """
+
+    gripper: GripperGeometry  # fingertip geometry primitives plan with
+    bins: Mapping[str, np.ndarray]  # a-priori drop positions per bin label
+    sort_by: str  # the property the task sorts by ("color" | "size")
+
+    def move_to(self, pos: Sequence[float], yaw: float = 0.0,
+                speed: float = ...) -> Iterator[None]:
+        """Straight line of the grasp target to ``pos``, hand pointing down at ``yaw``."""
+        ...
+
+    def move_through(self, waypoints: Sequence[Sequence[float]],
+                     yaw: float | Sequence[float] = 0.0, speed: float = ...) -> Iterator[None]:
+        """Straight lines through ``waypoints`` (one yaw, or one per waypoint)."""
+        ...
+
+    def transit_to(self, pos: Sequence[float], yaw: float = 0.0,
+                   speed_scale: float = ...) -> Iterator[None]:
+        """Joint-space motion to a pose (the hand's path is not straight: keep it high)."""
+        ...
+
+    def go_home(self, lift_to: float = ...) -> Iterator[None]:
+        """Lift, then move to the home pose out of the camera's view."""
+        ...
+
+    def at_home(self, tolerance: float = ...) -> bool: ...
+
+    def wait(self, seconds: float) -> Iterator[None]:
+        """Hold still for ``seconds`` of simulated time."""
+        ...
+
+    def open_gripper(self) -> Iterator[None]: ...
+
+    def close_gripper(self, grasp: bool = True) -> Iterator[None]:
+        """Close until the fingers stop; ``grasp=False`` closes them to push with."""
+        ...
+
+    def gripper_width(self) -> float:
+        """Sensed distance between the fingers, metres."""
+        ...
+
+    def ee_pose(self) -> tuple[np.ndarray, float]:
+        """Sensed grasp-target position and hand yaw."""
+        ...
+
+    def can_reach(self, pos: Sequence[float], yaw: float = 0.0) -> bool:
+        """Whether IK reaches a top-down pose; the world is left unchanged."""
+        ...
+
+
+@runtime_checkable
+class GridRobot(Robot, Protocol):
+    """The robot of a grid world: moves one visible object at a time (thesis 3.2)."""
+
+    def move(self, src: tuple[int, int], dst: tuple[int, int], duration: float) -> None:
+        """Move the object at ``src`` to ``dst``; raises PrimitiveFailure when impossible."""
+        ...
+
+
+@runtime_checkable
+class World(Protocol):
+    """A simulated world the runner ticks a tree against.
+
+    ``slot_metrics`` names, per primitive slot, the summary metric that counts
+    its executions (e.g. ``{"spread": "spreads"}``); slots not named get
+    ``<slot>_executions``. ``metrics()`` may report ``failures`` itself (the
+    task's own definition, e.g. Table 2.1's empty + double grasps + lost
+    objects); otherwise the runner counts primitive failures.
+    """
+
+    clock: SimClock
+    robot: Any  # a Robot; primitives state the kind they need (ArmRobot, GridRobot)
+    slot_metrics: ClassVar[Mapping[str, str]]
+
+    def observe(self) -> Any:
+        """Raw sensor data (a CameraFrame, a GridView); perception turns it into a belief."""
+        ...
+
+    def idle(self, seconds: float) -> None:
+        """A tick in which nothing moved: advance the clock (and the physics) by ``seconds``."""
+        ...
+
+    def metrics(self) -> dict[str, Any]:
+        """Ground-truth task metrics for the run summary (never used to decide)."""
+        ...
+
+    def log_to(self, recorder: NullRecorder) -> None:
+        """Log the world's current state (camera, poses) to a recorder."""
+        ...
+
+    def close(self) -> None: ...
+
+
+@runtime_checkable
+class Primitive(Protocol):
+    """A manipulation primitive: a pure planning step and a stepwise execution.
+
+    ``plan`` reads only the belief (never the world) and raises
+    ``PrimitiveFailure`` when there is nothing sensible to do; ``execute`` is
+    a generator that yields once per tick and may return an outcome dict.
+    ``halt(robot)``, when defined, stops the robot safely on pre-emption.
+    """
+
+    params: ClassVar[Mapping[str, Param]]
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan: ...
+
+    def execute(self, robot: Any, plan: Plan) -> Iterator[None]: ...
+
+
+@runtime_checkable
+class Perception(Protocol):
+    """A perception pipeline: one observation (and the previous belief) -> a belief."""
+
+    def __call__(self, observation: Any, previous: Any = None, **params: Any) -> Any: ...
+
+
+def is_primitive_class(obj: object) -> bool:
+    """True when ``obj`` is a class with callable ``plan`` and ``execute``."""
+    return (
+        isinstance(obj, type)
+        and callable(getattr(obj, "plan", None))
+        and callable(getattr(obj, "execute", None))
+    )
