@@ -40,10 +40,8 @@ from bt_clutter.yamlsrc import (
 _BAD = object()  # a value already reported as a problem
 
 TOP_LEVEL_KEYS = ("tree", "doc", "world", "primitives", "params", "blackboard", "inputs", "root")
-STRUCTURE_KEYS = ("name", "children", "child")
 
 
-suggest = did_you_mean
 
 
 @dataclass
@@ -109,7 +107,7 @@ class _Loader:
             self.problems.append(node.problem(
                 f"{KIND_NAMES[kind]} {name!r} is unavailable: {self.registry.problem(kind, name)}"))
             return None
-        message = f"unknown {KIND_NAMES[kind]} {name!r}{suggest(name, names)}{hint}"
+        message = f"unknown {KIND_NAMES[kind]} {name!r}{did_you_mean(name, names)}{hint}"
         broken = self.registry.problem(kind, name)
         if broken:
             message += f" (note: {broken})"
@@ -129,7 +127,7 @@ class _Loader:
         for key, _node in doc.items():
             if key not in TOP_LEVEL_KEYS:
                 self.problems.append(doc.key_node(key).problem(
-                    f"unknown top-level key {key!r}{suggest(key, TOP_LEVEL_KEYS)}; "
+                    f"unknown top-level key {key!r}{did_you_mean(key, TOP_LEVEL_KEYS)}; "
                     f"expected one of {', '.join(TOP_LEVEL_KEYS)}"))
         if "root" not in doc:
             self.problems.append(doc.problem("missing 'root': the tree's root node"))
@@ -183,7 +181,7 @@ class _Loader:
             if key not in params and not top:
                 where = at or doc
                 self.problems.append(where.problem(
-                    f"{path.name} has no parameter {key!r}{suggest(key, params)}"
+                    f"{path.name} has no parameter {key!r}{did_you_mean(key, params)}"
                     + (f"; it takes {', '.join(params)}" if params else "")))
                 continue
             params[key] = value
@@ -287,7 +285,7 @@ class _Loader:
                 if name in params:
                     return params[name]
                 self.problems.append(node.problem(
-                    f"unknown parameter {value!r}{suggest(name, params)}"
+                    f"unknown parameter {value!r}{did_you_mean(name, params)}"
                     + (f"; the tree's params are {', '.join(params)}" if params else
                        "; the tree has no params section")))
                 return _BAD
@@ -310,7 +308,7 @@ class _Loader:
                 known = ", ".join(specs) if specs else "none"
                 knode = at.key_node(key) if isinstance(at, YMap) else vnode
                 self.problems.append(knode.problem(
-                    f"{what} has no parameter {key!r}{suggest(key, specs)}; its parameters: {known}"))
+                    f"{what} has no parameter {key!r}{did_you_mean(key, specs)}; its parameters: {known}"))
                 continue
             value = self.substitute(vnode, params)
             if value is _BAD:
@@ -494,7 +492,7 @@ class _Loader:
             if key not in specs:
                 known = ", ".join(specs) if specs else "none"
                 self.problems.append(knode.problem(
-                    f"{owner} has no parameter {key!r}{suggest(key, specs)}; its parameters: {known}"))
+                    f"{owner} has no parameter {key!r}{did_you_mean(key, specs)}; its parameters: {known}"))
                 continue
             error = specs[key].check(params[key])
             if error:
@@ -516,7 +514,7 @@ class _Loader:
             if key not in ("file", "params", "scope", "remap", "name"):
                 self.problems.append(body.key_node(key).problem(
                     f"include has no field {key!r}"
-                    f"{suggest(key, ('file', 'params', 'scope', 'remap', 'name'))}"))
+                    f"{did_you_mean(key, ('file', 'params', 'scope', 'remap', 'name'))}"))
         file_value = self.substitute(body["file"], ctx.params)
         if not isinstance(file_value, str):
             self.problems.append(body["file"].problem("include 'file' must be a path string"))
@@ -571,7 +569,7 @@ class _Loader:
             if slot not in self.attempted:
                 bound = ", ".join(self.bindings) or "none"
                 self.problems.append(node.problem(
-                    f"primitive slot {slot!r} is not bound{suggest(slot, self.bindings)}; "
+                    f"primitive slot {slot!r} is not bound{did_you_mean(slot, self.bindings)}; "
                     f"bind it under 'primitives:' (bound slots: {bound})"))
 
     def check_blackboard(self) -> None:
@@ -583,7 +581,7 @@ class _Loader:
                 if key not in written:
                     self.problems.append(Problem(info.file, info.line, info.col,
                         f"node {info.type!r} reads blackboard key {key!r} but nothing writes it"
-                        f"{suggest(key, written)}; declare it under 'inputs:' if it comes from outside"))
+                        f"{did_you_mean(key, written)}; declare it under 'inputs:' if it comes from outside"))
                     written.add(key)  # report each key once
 
 

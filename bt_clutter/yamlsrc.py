@@ -246,10 +246,3 @@ def did_you_mean(word: str, choices: Iterable[str], cutoff: float = 0.6) -> str:
     """`` (did you mean 'x'?)`` for the closest of ``choices``, or an empty string."""
     close = difflib.get_close_matches(word, list(choices), n=1, cutoff=cutoff)
     return f" (did you mean {close[0]!r}?)" if close else ""
-
-
-def expect_map(node: YNode, what: str) -> YMap:
-    """``node`` as a mapping or a SourceFileError saying what was expected."""
-    if not isinstance(node, YMap):
-        raise SourceFileError([node.problem(f"expected {what} (a mapping), got {node.kind}")])
-    return node

@@ -8,7 +8,7 @@ millisecond::
 
     points, colors = frame_to_points(frame)   # (N, 3) metres, (N, 3) in [0, 1]
 
-Pixel convention of pybullet's TINY renderer (DESIGN.md section 7): NDC x is
+Pixel convention of pybullet's TINY renderer (measured against rendered boxes): NDC x is
 taken at pixel ``u`` and NDC y at ``v + 1`` (pixel corners, not centres).
 Far-plane pixels (nothing hit) are dropped.
 """

@@ -20,11 +20,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-try:  # open3d needs libusb at import time on a fresh machine (DESIGN.md section 7)
-    import open3d as o3d
-except ImportError:  # pragma: no cover - exercised only on a broken install
-    o3d = None
-
 
 def passthrough(points: np.ndarray, lo: Sequence[float], hi: Sequence[float]) -> np.ndarray:
     """Boolean mask of the points inside the axis-aligned box ``[lo, hi]``."""
@@ -93,8 +88,10 @@ def fit_table_plane(
     stride = max(1, len(points) // max_points)
     sample = points[::stride]
     if solver == "open3d":
-        if o3d is None:  # pragma: no cover
-            raise ImportError("open3d is not available")
+        # Imported here: open3d is slow to import and needs libusb-1.0 at import time
+        # (missing on a fresh Debian machine); the default solver does without it.
+        import open3d as o3d
+
         o3d.utility.random.seed(int(seed))
         cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(sample))
         model, _ = cloud.segment_plane(

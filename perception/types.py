@@ -77,13 +77,6 @@ class TableBelief:
     def region(self, region_id: int) -> Region:
         return next(r for r in self.regions if r.id == region_id)
 
-    @property
-    def objects_bbox(self) -> tuple[np.ndarray, np.ndarray]:
-        """Bounds of the area occupied by objects (Fig. 2.7's red rectangle); zeros if empty."""
-        if not len(self.cloud):
-            return np.zeros(3), np.zeros(3)
-        return self.cloud.min(axis=0), self.cloud.max(axis=0)
-
     def bricks_in(self, region: Region) -> list[Brick]:
         return [b for b in self.bricks if b.region == region.id]
 

@@ -6,11 +6,12 @@ and never touches a simulator.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from typing import Any
 
 import numpy as np
 
+from bt_clutter.contracts import ArmRobot
 from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
@@ -111,10 +112,42 @@ def resolve_region(belief: Any, target: Any, prefer: tuple[RegionState, ...]) ->
     raise PrimitiveFailure(FailureReason.NO_TARGET, f"not a region: {type(target).__name__} {target!r}")
 
 
-def retreat(robot: Any) -> Iterator[None]:
+def retreat(robot: ArmRobot) -> Iterator[None]:
     """Best effort: open nothing, just go home so the camera sees the table (never raises)."""
     try:
         if not robot.at_home():
             yield from robot.go_home()
     except Exception:  # a failing retreat must not hide the primitive's own failure
+        robot.halt()
+
+
+def require_reachable(robot: ArmRobot, poses: Iterable[tuple[str, Sequence[float], float]]) -> None:
+    """Check every ``(what, position, yaw)`` of a motion before the arm moves: the first
+    without an IK solution raises UNREACHABLE naming it, with the arm still."""
+    for what, pos, yaw in poses:
+        if not robot.can_reach(pos, yaw):
+            raise PrimitiveFailure(
+                FailureReason.UNREACHABLE,
+                f"{what} ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) has no IK solution")
+
+
+def guarded(robot: ArmRobot, motion: Iterator[None], return_home: bool,
+            open_on_failure: bool = False) -> Iterator[None]:
+    """Run ``motion``; when it fails, (open the gripper and) retreat home, then re-raise;
+    when it succeeds, go home if ``return_home`` (out of the camera's view)."""
+    try:
+        yield from motion
+    except PrimitiveFailure:
+        if open_on_failure:
+            yield from robot.open_gripper()
+        yield from retreat(robot)
+        raise
+    if return_home:
+        yield from robot.go_home()
+
+
+class ArmPrimitive:
+    """Base of the Panda primitives: halting on pre-emption holds the arm where it is."""
+
+    def halt(self, robot: ArmRobot) -> None:
         robot.halt()

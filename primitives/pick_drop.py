@@ -32,20 +32,26 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
+    ArmPrimitive,
+    guarded,
+    require_reachable,
     resolve_brick,
-    retreat,
     top_center,
 )
 from bt_clutter.registry import register_primitive
 
+# Simulated seconds the open hand waits over the bin so the brick falls clear.
+RELEASE_WAIT = 0.3
+
 
 @register_primitive("panda.pick_drop")
-class PickDrop:
+class PickDrop(ArmPrimitive):
     """Pick a brick top-down and drop it into the bin of its perceived label."""
 
     params: ClassVar[dict[str, Param]] = {
@@ -109,36 +115,14 @@ class PickDrop:
         ox, oy = self._DROP_PATTERN[self._drops % len(self._DROP_PATTERN)]
         self._drops += 1
         drop = np.asarray(bins[label], dtype=float) + float(d["drop_jitter"]) * np.array([ox, oy, 0.0])
-        yaw = d["yaw"]
         # Check the whole pick before moving (the robot stays put when it fails).
-        for name in ("approach", "grasp", "lift"):
-            if not robot.can_reach(d[name], yaw):
-                pos = d[name]
-                raise PrimitiveFailure(
-                    FailureReason.UNREACHABLE,
-                    f"brick {d['brick']}: {name} pose ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) "
-                    "has no IK solution",
-                )
-        try:
-            yield from robot.open_gripper()
-            yield from robot.transit_to(d["approach"], yaw)
-            yield from robot.move_to(d["grasp"], yaw, speed=d["approach_speed"])
-            yield from robot.close_gripper(grasp=True)
-            yield from robot.move_to(d["lift"], yaw, speed=d["approach_speed"])
-            width = float(robot.gripper_width())
-            if width < d["empty_width"]:
-                raise PrimitiveFailure(FailureReason.EMPTY_GRASP,
-                                       f"brick {d['brick']}: gripper closed on nothing")
-            double = width > d["double_ratio"] * d["expected_width"]
-            yield from self._carry(robot, drop, d, width)
-            yield from robot.open_gripper()
-            yield from robot.wait(0.3)
-        except PrimitiveFailure:
-            yield from robot.open_gripper()
-            yield from retreat(robot)
-            raise
-        if d["return_home"]:
-            yield from robot.go_home()
+        require_reachable(robot, [(f"brick {d['brick']}: {name} pose", d[name], d["yaw"])
+                                  for name in ("approach", "grasp", "lift")])
+        sensed: dict[str, float] = {}
+        yield from guarded(robot, self._pick_and_drop(robot, d, drop, sensed), d["return_home"],
+                           open_on_failure=True)
+        width = sensed["width"]
+        double = width > d["double_ratio"] * d["expected_width"]
         outcome = {"brick": d["brick"], "label": label, "grasp_width": width, "double": double}
         if double and d["fail_on_double"]:
             raise PrimitiveFailure(
@@ -148,7 +132,24 @@ class PickDrop:
             )
         return outcome
 
-    def _carry(self, robot: Any, drop: np.ndarray, d: dict[str, Any], width: float) -> Iterator[None]:
+    def _pick_and_drop(self, robot: ArmRobot, d: dict[str, Any], drop: np.ndarray,
+                       sensed: dict[str, float]) -> Iterator[None]:
+        """Descend, close, lift, check the grasp, carry to the bin and release."""
+        yaw = d["yaw"]
+        yield from robot.open_gripper()
+        yield from robot.transit_to(d["approach"], yaw)
+        yield from robot.move_to(d["grasp"], yaw, speed=d["approach_speed"])
+        yield from robot.close_gripper(grasp=True)
+        yield from robot.move_to(d["lift"], yaw, speed=d["approach_speed"])
+        sensed["width"] = width = float(robot.gripper_width())
+        if width < d["empty_width"]:
+            raise PrimitiveFailure(FailureReason.EMPTY_GRASP,
+                                   f"brick {d['brick']}: gripper closed on nothing")
+        yield from self._carry(robot, drop, d, width)
+        yield from robot.open_gripper()
+        yield from robot.wait(RELEASE_WAIT)
+
+    def _carry(self, robot: ArmRobot, drop: np.ndarray, d: dict[str, Any], width: float) -> Iterator[None]:
         """Move to the bin, failing with OBJECT_LOST when the fingers close on nothing."""
         try:
             motion = robot.move_to(drop, 0.0, speed=d["speed"])
@@ -172,5 +173,4 @@ class PickDrop:
             raise PrimitiveFailure(FailureReason.OBJECT_LOST,
                                    f"brick {d['brick']} slipped out of the gripper on the way to the bin")
 
-    def halt(self, robot: Any) -> None:
-        robot.halt()
+

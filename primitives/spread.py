@@ -28,6 +28,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
@@ -35,10 +36,12 @@ from bt_clutter.params import Param
 from bt_clutter.perception.types import Brick, RegionState
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
+    ArmPrimitive,
+    guarded,
     most_neighbours,
     require_belief,
+    require_reachable,
     resolve_region,
-    retreat,
     top_center,
 )
 from bt_clutter.primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
@@ -77,7 +80,7 @@ def _half_extent(brick: Brick, axis: str) -> float:
 
 
 @register_primitive("panda.spread")
-class Spread:
+class Spread(ArmPrimitive):
     """Push the brick with most neighbours along X, then Y, out of its cluttered region."""
 
     params: ClassVar[dict[str, Param]] = {
@@ -147,36 +150,29 @@ class Spread:
             **{k: opts[k] for k in ("push_speed", "speed", "return_home")},
         })
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: ArmRobot, plan: Plan) -> Iterator[None]:
         d = plan.data
         safe_z = d["safe_z"]
-        for push in d["pushes"]:
-            for pos in (push["start"], push["end"]):
-                for z in (pos[2], safe_z):
-                    if not robot.can_reach((pos[0], pos[1], z), push["yaw"]):
-                        raise PrimitiveFailure(
-                            FailureReason.UNREACHABLE,
-                            f"push of brick {push['brick']} along {push['axis']}: "
-                            f"({pos[0]:.3f}, {pos[1]:.3f}, {z:.3f}) has no IK solution")
-        try:
-            first = d["pushes"][0]
-            above = np.array([first["start"][0], first["start"][1], safe_z])
-            yield from robot.transit_to(above, first["yaw"])
-            yield from robot.close_gripper(grasp=False)
-            for push in d["pushes"]:
-                s, e, yaw = push["start"], push["end"], push["yaw"]
-                yield from robot.move_to((s[0], s[1], safe_z), yaw, speed=d["speed"])
-                yield from robot.move_to(s, yaw, speed=d["push_speed"] * 2)
-                yield from robot.move_to(e, yaw, speed=d["push_speed"])
-                yield from robot.move_to((e[0], e[1], safe_z), yaw, speed=d["push_speed"] * 2)
-        except PrimitiveFailure:
-            yield from retreat(robot)
-            raise
-        if d["return_home"]:
-            yield from robot.go_home()
+        require_reachable(robot, [
+            (f"push of brick {push['brick']} along {push['axis']}:", (pos[0], pos[1], z),
+             push["yaw"])
+            for push in d["pushes"] for pos in (push["start"], push["end"])
+            for z in (pos[2], safe_z)])
+        yield from guarded(robot, self._pushes(robot, d), d["return_home"])
         return {"region": d["region"],
                 "pushes": [{"brick": p["brick"], "axis": p["axis"], "sign": p["sign"]}
                            for p in d["pushes"]]}
 
-    def halt(self, robot: Any) -> None:
-        robot.halt()
+    @staticmethod
+    def _pushes(robot: ArmRobot, d: dict[str, Any]) -> Iterator[None]:
+        safe_z = d["safe_z"]
+        first = d["pushes"][0]
+        above = np.array([first["start"][0], first["start"][1], safe_z])
+        yield from robot.transit_to(above, first["yaw"])
+        yield from robot.close_gripper(grasp=False)
+        for push in d["pushes"]:
+            s, e, yaw = push["start"], push["end"], push["yaw"]
+            yield from robot.move_to((s[0], s[1], safe_z), yaw, speed=d["speed"])
+            yield from robot.move_to(s, yaw, speed=d["push_speed"] * 2)
+            yield from robot.move_to(e, yaw, speed=d["push_speed"])
+            yield from robot.move_to((e[0], e[1], safe_z), yaw, speed=d["push_speed"] * 2)

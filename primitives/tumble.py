@@ -25,6 +25,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
@@ -32,9 +33,11 @@ from bt_clutter.params import Param
 from bt_clutter.perception.types import RegionState
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
+    ArmPrimitive,
+    guarded,
     require_belief,
+    require_reachable,
     resolve_region,
-    retreat,
     top_center,
 )
 from bt_clutter.primitives.directions import (
@@ -70,7 +73,7 @@ def clear_start(points: np.ndarray, p: np.ndarray, d: np.ndarray, tip: float, ma
 
 
 @register_primitive("panda.tumble")
-class Tumble:
+class Tumble(ArmPrimitive):
     """Sweep through the topmost brick of a pile along X (or Y) to topple the pile."""
 
     params: ClassVar[dict[str, Param]] = {
@@ -165,29 +168,20 @@ class Tumble:
             **{k: opts[k] for k in ("sweep_speed", "speed", "return_home")},
         })
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: ArmRobot, plan: Plan) -> Iterator[None]:
         d = plan.data
         wps, yaw, safe_z = d["waypoints"], d["yaw"], d["safe_z"]
         first, last = wps[0], wps[-1]
         checks = [(first[0], first[1], safe_z), *wps, (last[0], last[1], safe_z)]
-        for pos in checks:
-            if not robot.can_reach(pos, yaw):
-                raise PrimitiveFailure(
-                    FailureReason.UNREACHABLE,
-                    f"tumble along {d['axis']}: ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) "
-                    "has no IK solution")
-        try:
-            yield from robot.transit_to(checks[0], yaw)
-            yield from robot.close_gripper(grasp=False)
-            yield from robot.move_to(first, yaw, speed=d["sweep_speed"])
-            yield from robot.move_through(wps[1:], yaw, speed=d["sweep_speed"])
-            yield from robot.move_to(checks[-1], yaw, speed=d["sweep_speed"])
-        except PrimitiveFailure:
-            yield from retreat(robot)
-            raise
-        if d["return_home"]:
-            yield from robot.go_home()
+        require_reachable(robot, [(f"tumble along {d['axis']}:", pos, yaw) for pos in checks])
+        yield from guarded(robot, self._sweep(robot, d, checks), d["return_home"])
         return {"region": d["region"], "brick": d["brick"], "axis": d["axis"], "sign": d["sign"]}
 
-    def halt(self, robot: Any) -> None:
-        robot.halt()
+    @staticmethod
+    def _sweep(robot: ArmRobot, d: dict[str, Any], checks: list[Any]) -> Iterator[None]:
+        wps, yaw = d["waypoints"], d["yaw"]
+        yield from robot.transit_to(checks[0], yaw)
+        yield from robot.close_gripper(grasp=False)
+        yield from robot.move_to(wps[0], yaw, speed=d["sweep_speed"])
+        yield from robot.move_through(wps[1:], yaw, speed=d["sweep_speed"])
+        yield from robot.move_to(checks[-1], yaw, speed=d["sweep_speed"])

@@ -82,7 +82,7 @@ class GridSpec:
         return f"name: {self.name}\nlayout:\n{body}\n"
 
 
-_suggest = did_you_mean
+
 
 
 def _int(node: YNode | None, what: str, problems: list[Problem], lo: int, hi: int) -> int | None:
@@ -120,7 +120,7 @@ def parse_grid(doc: YNode) -> GridSpec:
     for key in doc.entries:
         if key not in KEYS:
             problems.append(doc.key_node(key).problem(
-                f"unknown key {key!r}{_suggest(key, KEYS)}; expected one of {', '.join(KEYS)}"))
+                f"unknown key {key!r}{did_you_mean(key, KEYS)}; expected one of {', '.join(KEYS)}"))
     name_node = doc.get("name")
     name = "grid"
     if name_node is not None:

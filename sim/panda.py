@@ -37,7 +37,7 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 import pybullet as p
@@ -606,10 +606,3 @@ class PandaRobot:
     @property
     def fingers_closed(self) -> bool:
         return self._closed
-
-
-def describe(robot: Any) -> str:
-    """One line about a robot's state (for logs)."""
-    pos, yaw = robot.ee_pose()
-    return (f"grasp target ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) yaw {yaw:.2f}, "
-            f"gripper {robot.gripper_width() * 1000:.1f} mm")

@@ -23,7 +23,6 @@ bricks) are collected and raised as one :class:`SourceFileError`.
 
 from __future__ import annotations
 
-import difflib
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -39,6 +38,7 @@ from bt_clutter.yamlsrc import (
     YMap,
     YNode,
     YScalar,
+    did_you_mean,
     load_yaml_file,
 )
 
@@ -93,9 +93,8 @@ class Scene:
 
 
 def _suggest(word: str, choices: Sequence[str]) -> str:
-    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.5)
-    hint = f"; did you mean {close[0]!r}?" if close else ""
-    return f"{hint} (known: {', '.join(choices)})"
+    """The project's did-you-mean, then every known choice (scene files list few)."""
+    return f"{did_you_mean(word, choices)}; known: {', '.join(choices)}"
 
 
 def _check_keys(node: YMap, known: dict[str, str], what: str, out: list[Problem]) -> None:

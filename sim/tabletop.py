@@ -39,7 +39,6 @@ import contextlib
 import math
 import os
 from collections.abc import Mapping, Sequence
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -51,7 +50,6 @@ from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.tabletop import (
     REACH_RADIUS,
     ROBOT_BASE_XYZ,
-    SCENE_CENTER_XY,
     TABLE_CENTER_XY,
     TABLE_HALF_EXTENTS,
     TABLE_TOP_Z,
@@ -62,6 +60,8 @@ from bt_clutter.sim.bins import Bin, create_bins
 from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
 from bt_clutter.sim.panda import EE_LINK, PandaRobot
+from bt_clutter.sim.scene_file import resolve_scene
+from bt_clutter.sim.scenes import occupancy_density
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30
@@ -77,34 +77,11 @@ LIFT_TO_LABEL = 0.03
 # Bricks moving faster than this off the table are "in transit" (falling, carried).
 RESTING_SPEED = 0.05
 
-_BUILTIN_SCENE = [
-    BrickSpec("2x2", "red", SCENE_CENTER_XY[0] - 0.08, SCENE_CENTER_XY[1] + 0.10, 0.0096, 0.2),
-    BrickSpec("2x4", "blue", SCENE_CENTER_XY[0] + 0.06, SCENE_CENTER_XY[1] - 0.08, 0.0096, 1.1),
-    BrickSpec("2x2", "green", SCENE_CENTER_XY[0], SCENE_CENTER_XY[1], 0.0096, 0.0),
-    BrickSpec("2x2", "yellow", SCENE_CENTER_XY[0] + 0.0335, SCENE_CENTER_XY[1], 0.0096, 0.0),
-]
-
-
 def bin_labels(sort_by: str) -> list[str]:
     """The bins the world builds: one per colour or one per size class."""
     if sort_by not in SORT_BY:
         raise ValueError(f"sort_by must be one of {SORT_BY}, not {sort_by!r}")
     return list(COLORS) if sort_by == "color" else list(BRICK_SIZES)
-
-
-def occupancy_density(centers_xy: np.ndarray, yaws: np.ndarray, sizes: Sequence[str]) -> float:
-    """Thesis 2.6: number of bricks over the area of the bounding box of their footprints."""
-    if len(sizes) == 0:
-        return 0.0
-    corners = []
-    for (x, y), yaw, size in zip(centers_xy, yaws, sizes, strict=True):
-        hl, hw = BRICK_SIZES[size][0] / 2, BRICK_SIZES[size][1] / 2
-        c, s = math.cos(yaw), math.sin(yaw)
-        for lx, ly in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)):
-            corners.append((x + c * lx - s * ly, y + s * lx + c * ly))
-    pts = np.array(corners)
-    area = float(np.prod(pts.max(0) - pts.min(0)))
-    return len(sizes) / max(area, 1e-12)
 
 
 class TabletopWorld:
@@ -184,10 +161,8 @@ class TabletopWorld:
             p.stepSimulation(physicsClientId=cid)
         self._police()
         self.clock = SimClock()  # the episode starts after settling
-        poses = [bb.pose(cid) for bb in self._bricks]
-        self._initial_density = occupancy_density(
-            np.array([q[0][:2] for q in poses]).reshape(-1, 2),
-            np.array([yaw_of(q[1]) for q in poses]), [bb.size for bb in self._bricks])
+        settled = self.truth_bricks()
+        self._initial_density = occupancy_density(settled) if settled else 0.0
 
     # ------------------------------------------------------------------ construction
 
@@ -459,26 +434,6 @@ class TabletopWorld:
         p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
 
-def _scene_bricks(scene: Any, seed: int) -> tuple[list[BrickSpec], str | None]:
-    if scene is None:
-        try:
-            from bt_clutter.sim.scenes import default_scene
-        except ImportError:
-            return list(_BUILTIN_SCENE), None
-        return list(default_scene(seed)), None
-    if isinstance(scene, str | Path):
-        from bt_clutter.sim.scene_file import load_scene_file
-
-        loaded = load_scene_file(scene)
-        return list(loaded.bricks), getattr(loaded, "sort_by", None)
-    if isinstance(scene, Sequence) and all(isinstance(b, BrickSpec) for b in scene):
-        return list(scene), None
-    bricks = getattr(scene, "bricks", None)
-    if bricks is not None:
-        return list(bricks), getattr(scene, "sort_by", None)
-    raise TypeError(f"a tabletop scene is None, a scene file path or a list of BrickSpec, not {scene!r}")
-
-
 @register_world(
     "tabletop",
     params={
@@ -489,6 +444,6 @@ def _scene_bricks(scene: Any, seed: int) -> tuple[list[BrickSpec], str | None]:
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:
     """Pybullet table with Duplo bricks, bins beside it, a Franka Panda and a head camera."""
-    bricks, scene_sort_by = _scene_bricks(scene, seed)
-    sort_by = params.pop("sort_by", None) or scene_sort_by or "color"
-    return TabletopWorld(bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
+    resolved = resolve_scene(scene, seed)
+    sort_by = params.pop("sort_by", None) or resolved.sort_by or "color"
+    return TabletopWorld(resolved.bricks, seed=seed, sort_by=sort_by, gui=gui, **params)

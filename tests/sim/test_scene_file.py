@@ -99,8 +99,8 @@ def test_unknown_colour_and_size_suggest_the_closest_name(tmp_path: Path) -> Non
     got = problems(tmp_path, "bricks:\n"
                              "  - {size: 2x44, color: rde, x: 0.5, y: 0.0}\n")
     assert got == [
-        (2, 12, "unknown brick size '2x44'; did you mean '2x4'? (known: 2x2, 2x4)"),
-        (2, 25, "unknown colour 'rde'; did you mean 'red'? (known: red, green, blue, yellow)"),
+        (2, 12, "unknown brick size '2x44' (did you mean '2x4'?); known: 2x2, 2x4"),
+        (2, 25, "unknown colour 'rde' (did you mean 'red'?); known: red, green, blue, yellow"),
     ]
 
 
@@ -110,8 +110,8 @@ def test_unknown_key_suggests_and_missing_field_is_named(tmp_path: Path) -> None
                              "    colour: red\n"
                              "    x: 0.5\n"
                              "    y: 0.0\n")
-    assert (3, 5, "unknown key 'colour' in a brick; did you mean 'color'? (known: size, color, "
-                  "x, y, z, yaw, on, id)") in got
+    assert (3, 5, "unknown key 'colour' in a brick (did you mean 'color'?); known: size, color, "
+                  "x, y, z, yaw, on, id") in got
     assert (2, 5, "brick 0 is missing 'color' (the brick colour, one of red, green, blue, "
                   "yellow)") in got
 
@@ -120,7 +120,7 @@ def test_mistyped_fields(tmp_path: Path) -> None:
     got = problems(tmp_path, "sort_by: colour\n"
                              "bricks:\n"
                              "  - {size: 2x2, color: red, x: near, y: true, yaw: [1]}\n")
-    assert (1, 10, "unknown sort_by 'colour'; did you mean 'color'? (known: color, size)") in got
+    assert (1, 10, "unknown sort_by 'colour' (did you mean 'color'?); known: color, size") in got
     assert (3, 32, "x (metres) must be a number, got 'near'") in got
     assert (3, 41, "y (metres) must be a number, got True") in got
     assert (3, 52, "yaw (degrees) must be a number, got a list") in got
@@ -161,7 +161,7 @@ def test_bad_on_references(tmp_path: Path) -> None:
                              "  - {size: 2x2, color: red, x: 0.4, y: 0.1, z: 0.03, on: 0}\n")
     msgs = {(line, col): m for line, col, m in got}
     assert msgs[(2, 56)].startswith("on: 7 is not a brick index")
-    assert msgs[(3, 49)] == "on: no brick has id 'b' (known: a)"
+    assert msgs[(3, 49)] == "on: no brick has id 'b'; known: a"
     assert msgs[(4, 49)] == "a brick cannot rest on itself"
     assert msgs[(5, 54)] == "give either z or on, not both"
 
@@ -171,8 +171,8 @@ def test_file_level_errors(tmp_path: Path) -> None:
         (1, 1, "a scene file needs bricks: (a list) or generate: (generator parameters)")]
     got = problems(tmp_path, "bricks: []\ngenerate: {}\nsortby: color\n")
     assert (2, 1, "give either bricks or generate, not both") in got
-    assert (3, 1, "unknown key 'sortby' in a scene file; did you mean 'sort_by'? (known: name, "
-                  "sort_by, bricks, generate)") in got
+    assert (3, 1, "unknown key 'sortby' in a scene file (did you mean 'sort_by'?); known: name, "
+                  "sort_by, bricks, generate") in got
     assert problems(tmp_path, "- 1\n") == [
         (1, 1, "a scene file must be a mapping with bricks: or generate:, got list")]
 
@@ -184,8 +184,8 @@ def test_generate_errors(tmp_path: Path) -> None:
                              "  colors: [red, bleu]\n"
                              "  seeds: 3\n")
     assert (2, 13, "n_bricks must be a whole number, got 18.5") in got
-    assert (4, 17, "unknown colour 'bleu'; did you mean 'blue'? (known: red, green, blue, "
-                   "yellow)") in got
+    assert (4, 17, "unknown colour 'bleu' (did you mean 'blue'?); known: red, green, blue, "
+                   "yellow") in got
     assert any(line == 5 and "did you mean 'seed'?" in m for line, _, m in got)
     got = problems(tmp_path, "generate: {n_bricks: 18, density: 5}\n")
     assert got[0][:2] == (1, 11) and got[0][2].startswith("cannot generate this scene:")
