@@ -15,6 +15,10 @@ from bt_clutter.contracts import ArmRobot
 from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
+# The lowest a hand moving between pushes or above a brick may travel over the table
+# (m, grasp target): clear of any brick lying flat or on its side.
+MIN_TRAVEL_HEIGHT = 0.06
+
 
 def require_belief(belief: Any) -> TableBelief:
     if belief is None or not hasattr(belief, "bricks"):

@@ -48,6 +48,8 @@ from bt_clutter.registry import register_primitive
 
 # Simulated seconds the open hand waits over the bin so the brick falls clear.
 RELEASE_WAIT = 0.3
+# The pre-grasp and the lift are at least this high above the table and the grasp (m).
+MIN_APPROACH_HEIGHT = 0.08
 
 
 @register_primitive("panda.pick_drop")
@@ -85,8 +87,9 @@ class PickDrop(ArmPrimitive):
         xy = top_center(brick)
         bottom = max(table_z, float(brick.top_z) - BRICK_HEIGHT)
         grasp_z = bottom + float(opts["finger_clearance"]) + PANDA_HAND.fingertip_below_target
-        approach_z = max(float(brick.top_z) + float(opts["approach_height"]), table_z + 0.08)
-        lift_z = max(table_z + float(opts["lift_height"]), grasp_z + 0.08)
+        approach_z = max(float(brick.top_z) + float(opts["approach_height"]),
+                         table_z + MIN_APPROACH_HEIGHT)
+        lift_z = max(table_z + float(opts["lift_height"]), grasp_z + MIN_APPROACH_HEIGHT)
         return Plan(
             "panda.pick_drop",
             brick,

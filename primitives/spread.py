@@ -36,6 +36,7 @@ from bt_clutter.params import Param
 from bt_clutter.perception.types import Brick, RegionState
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
+    MIN_TRAVEL_HEIGHT,
     ArmPrimitive,
     guarded,
     most_neighbours,
@@ -46,6 +47,11 @@ from bt_clutter.primitives._common import (
 )
 from bt_clutter.primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
 from bt_clutter.registry import register_primitive
+
+# A side push: fingertips this high above the table (m), starting this far behind the
+# contact with B's rear face.
+SIDE_PUSH_TIP_HEIGHT = 0.003
+SIDE_PUSH_RUN_UP = 0.01
 
 
 def _options(params: dict[str, Param], given: dict[str, Any]) -> dict[str, Any]:
@@ -64,9 +70,10 @@ def push_geometry(center_xy: np.ndarray, top_z: float, table_z: float, axis: str
         z = top_z + PANDA_HAND.fingertip_below_target - press_depth
         start, end = c, c + d * distance
     else:  # side: fingertips 3 mm above the table, pad against B's rear face
-        z = max(table_z + 0.003 + PANDA_HAND.fingertip_below_target, top_z - BRICK_HEIGHT / 2)
+        z = max(table_z + SIDE_PUSH_TIP_HEIGHT + PANDA_HAND.fingertip_below_target,
+                top_z - BRICK_HEIGHT / 2)
         back = half_extent + PANDA_HAND.pusher_half
-        start = c - d * (back + 0.01)
+        start = c - d * (back + SIDE_PUSH_RUN_UP)
         end = c + d * (distance - back)
     return np.array([start[0], start[1], z]), np.array([end[0], end[1], z])
 
@@ -126,7 +133,7 @@ class Spread(ArmPrimitive):
         table_z = float(belief.table_z)
         top = max(float(np.max(points[:, 2])) if len(points) else table_z,
                   max(float(b.top_z) for b in bricks))
-        safe_z = max(top + float(opts["clearance"]), table_z + 0.06)
+        safe_z = max(top + float(opts["clearance"]), table_z + MIN_TRAVEL_HEIGHT)
         pushes = []
         for members, pts in groups:
             sub_center = (pts[:, :2].min(0) + pts[:, :2].max(0)) / 2

@@ -33,6 +33,7 @@ from bt_clutter.params import Param
 from bt_clutter.perception.types import RegionState
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
+    MIN_TRAVEL_HEIGHT,
     ArmPrimitive,
     guarded,
     require_belief,
@@ -53,20 +54,29 @@ from bt_clutter.registry import register_primitive
 CORRIDOR_HALF_WIDTH = 0.03
 
 
+# The fingertips sweep at least this far (m) below the top brick's top, so they strike it.
+STRIKE_DEPTH = 0.004
+# Cloud points within this height (m) below the fingertips still block their descent;
+# points within this distance (m) beyond the pusher's half thickness block a start.
+DESCENT_SLACK = 0.002
+START_CLEARANCE = 0.004
+
+
 def clear_start(points: np.ndarray, p: np.ndarray, d: np.ndarray, tip: float, max_back: float,
                 step: float = 0.005, across: float = 0.03) -> np.ndarray:
     """The nearest point behind ``p`` (against ``d``) where the closed fingers can come down to
     fingertip height ``tip`` without landing on the cloud; at most ``max_back`` behind."""
     pts = np.asarray(points, dtype=float)
     perp = np.array([-d[1], d[0]])
-    high = pts[pts[:, 2] > tip - 0.002] if len(pts) else pts
+    high = pts[pts[:, 2] > tip - DESCENT_SLACK] if len(pts) else pts
     first = BRICK_HEIGHT / 2 + PANDA_HAND.pusher_half
     for s in np.arange(first, max_back, step):
         c = p - d * s
         if len(high) == 0:
             return c
         rel = high[:, :2] - c
-        blocked = (np.abs(rel @ d) <= PANDA_HAND.pusher_half + 0.004) & (np.abs(rel @ perp) <= across)
+        blocked = ((np.abs(rel @ d) <= PANDA_HAND.pusher_half + START_CLEARANCE)
+                   & (np.abs(rel @ perp) <= across))
         if not blocked.any():
             return c
     return p - d * max_back
@@ -154,13 +164,13 @@ class Tumble(ArmPrimitive):
             tip = table_z + float(opts["sweep_height"])
         else:
             tip = table_z + BRICK_HEIGHT + float(opts["clearance"])
-        tip = min(tip, float(top.top_z) - 0.004)  # always strike the top brick
+        tip = min(tip, float(top.top_z) - STRIKE_DEPTH)
         z = tip + PANDA_HAND.fingertip_below_target
         before = clear_start(points, p, d, tip, behind + PANDA_HAND.pusher_half + float(opts["margin"]))
         beyond = p + d * (min(ahead, float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"]))
         waypoints = [np.array([q[0], q[1], z]) for q in (before, p, beyond)]
         pile_top = max(float(np.max(points[:, 2])), float(top.top_z))
-        safe_z = max(pile_top + float(opts["height"]), table_z + 0.06)
+        safe_z = max(pile_top + float(opts["height"]), table_z + MIN_TRAVEL_HEIGHT)
         yaw = 0.0 if axis == "x" else np.pi / 2
         return Plan("panda.tumble", region, {
             "region": region.id, "brick": top.id, "axis": axis, "sign": sign,

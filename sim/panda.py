@@ -89,6 +89,35 @@ GRIPPER_TIMEOUT = 1.0  # s of simulated time for the fingers to open or close
 PATH_STEP = 0.01  # m between IK samples along a path (continuity check)
 POSITION_GAIN = 0.3
 VELOCITY_GAIN = 1.0
+# The gear constraint tying finger 10 to finger 9 (pybullet's Panda example values).
+FINGER_GEAR_ERP = 0.1
+FINGER_GEAR_FORCE = 50.0  # N
+# The grasp target may go this far (m) beyond the pickable radius (ends of pushes).
+REACH_SLACK = 0.04
+# IK scoring: metres of position error one radian of orientation error is worth.
+IK_ANGLE_WEIGHT = 0.05
+# Densest IK sampling of a rotation along a path (rad between samples).
+PATH_ANGLE_STEP = 0.05
+# A jump of any joint larger than this (rad) between path samples breaks continuity.
+MAX_JOINT_JUMP = 0.5
+# Trajectories keep every joint below this fraction of its velocity limit, stretching
+# the timing by this margin when one would exceed it.
+JOINT_SPEED_FRACTION = 0.8
+TIMING_STRETCH = 1.05
+# A smoothstep profile peaks at 1.5x its average speed: joint motions last this much
+# longer than the slowest joint's distance over its allowed speed.
+SMOOTHSTEP_PEAK = 1.5
+# Going home: lift straight up to this height above the table first (m), unless the
+# hand is within LIFT_TOLERANCE of it already.
+HOME_LIFT_HEIGHT = 0.15
+LIFT_TOLERANCE = 0.01
+# The arm is at home when every joint is within this of its home angle (rad).
+HOME_TOLERANCE = 0.05
+# Fingers have arrived within this (m) of their target width, or stalled (on an
+# object) once they move less than FINGER_STALL_STEP per tick after FINGER_STALL_AFTER s.
+FINGER_ARRIVED = 0.001
+FINGER_STALL_STEP = 2e-4
+FINGER_STALL_AFTER = 0.2
 
 TOP_DOWN_ROLL = math.pi
 
@@ -176,7 +205,8 @@ class PandaRobot:
             parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
             physicsClientId=client,
         )
-        p.changeConstraint(c, gearRatio=-1, erp=0.1, maxForce=50, physicsClientId=client)
+        p.changeConstraint(c, gearRatio=-1, erp=FINGER_GEAR_ERP, maxForce=FINGER_GEAR_FORCE,
+                           physicsClientId=client)
         for j in range(p.getNumJoints(self.body, physicsClientId=client)):
             p.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0,
                              physicsClientId=client)
@@ -271,7 +301,7 @@ class PandaRobot:
             got_pos, got_quat = self._shadow_fk(q)
             err = float(np.linalg.norm(got_pos - pos))
             ang = _angle_between(got_quat, quat)
-            score = err + 0.05 * ang
+            score = err + IK_ANGLE_WEIGHT * ang
             if best is None or score < best[0]:
                 best = (score, q.copy())
             if err < IK_TOLERANCE / 3 and ang < IK_ANGLE_TOLERANCE / 3:
@@ -328,7 +358,7 @@ class PandaRobot:
         x, y, z = (float(v) for v in pos)
         r = math.hypot(x - self.base_position[0], y - self.base_position[1])
         return (WORKSPACE_MIN_Z - 1e-9 <= z <= WORKSPACE_MAX_Z
-                and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + 0.04)
+                and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + REACH_SLACK)
 
     def can_reach(self, pos: Sequence[float], yaw: float = 0.0) -> bool:
         """IK feasibility of a top-down pose; the simulation state is left unchanged."""
@@ -393,7 +423,7 @@ class PandaRobot:
                 FailureReason.UNREACHABLE,
                 f"target ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) is outside the workspace "
                 f"(z {WORKSPACE_MIN_Z:.3f}..{WORKSPACE_MAX_Z:.2f}, reach "
-                f"{WORKSPACE_MIN_RADIUS:.2f}..{REACH_RADIUS + 0.04:.2f} m, here {r:.3f} m)",
+                f"{WORKSPACE_MIN_RADIUS:.2f}..{REACH_RADIUS + REACH_SLACK:.2f} m, here {r:.3f} m)",
             )
 
     def plan_path(self, waypoints: Sequence[Sequence[float]], yaw: float | Sequence[float] = 0.0,
@@ -444,7 +474,7 @@ class PandaRobot:
 
         # Dense IK along each segment, seeded and pulled towards the joint-space
         # interpolation between the waypoints' postures (continuity).
-        n_dense = max(2, int(math.ceil(max(length / PATH_STEP, float(seg_ang.sum()) / 0.05))) + 1)
+        n_dense = max(2, int(math.ceil(max(length / PATH_STEP, float(seg_ang.sum()) / PATH_ANGLE_STEP))) + 1)
         us = np.linspace(0.0, 1.0, n_dense)
         qs = [q0]
         q = q0
@@ -462,7 +492,7 @@ class PandaRobot:
                     FailureReason.UNREACHABLE,
                     f"no IK solution at ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
                 )
-            if np.max(np.abs(sol - q)) > 0.5:
+            if np.max(np.abs(sol - q)) > MAX_JOINT_JUMP:
                 raise PrimitiveFailure(
                     FailureReason.UNREACHABLE,
                     f"no continuous IK path near ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
@@ -477,9 +507,9 @@ class PandaRobot:
             u_tick = _smoothstep(np.arange(n_ticks + 1) / n_ticks)
             traj = np.stack([np.interp(u_tick, us, dense[:, j]) for j in range(7)], axis=1)
             rate = np.max(np.abs(np.diff(traj, axis=0)) / CONTROL_DT / ARM_MAX_VELOCITY)
-            if rate <= 0.8:
+            if rate <= JOINT_SPEED_FRACTION:
                 return traj
-            duration *= rate / 0.8 * 1.05
+            duration *= rate / JOINT_SPEED_FRACTION * TIMING_STRETCH
         return traj
 
     # ------------------------------------------------------------------ motions
@@ -533,7 +563,7 @@ class PandaRobot:
         q0 = self.joint_positions()
         q1 = np.clip(np.asarray(q, dtype=float), ARM_LOWER, ARM_UPPER)
         span = np.abs(q1 - q0) / (ARM_MAX_VELOCITY * speed_scale)
-        duration = max(CONTROL_DT, 1.5 * float(span.max()))
+        duration = max(CONTROL_DT, SMOOTHSTEP_PEAK * float(span.max()))
         n_ticks = max(1, int(math.ceil(duration / CONTROL_DT - 1e-9)))
         u = _smoothstep(np.arange(n_ticks + 1) / n_ticks)
         traj = q0[None, :] + u[:, None] * (q1 - q0)[None, :]
@@ -554,10 +584,10 @@ class PandaRobot:
             )
         yield from self.move_joints(q, speed_scale)
 
-    def go_home(self, lift_to: float = 0.15) -> Iterator[None]:
+    def go_home(self, lift_to: float = HOME_LIFT_HEIGHT) -> Iterator[None]:
         """Lift straight up (if low), then move in joint space to the home pose out of view."""
         pos, yaw = self.ee_pose()
-        if pos[2] < lift_to - 0.01 and self.in_workspace((pos[0], pos[1], lift_to)):
+        if pos[2] < lift_to - LIFT_TOLERANCE and self.in_workspace((pos[0], pos[1], lift_to)):
             try:
                 traj = self.plan_path([(pos[0], pos[1], lift_to)], yaw, DEFAULT_SPEED)
             except PrimitiveFailure:
@@ -566,7 +596,7 @@ class PandaRobot:
                 yield from self._follow(traj, np.array([pos[0], pos[1], lift_to]))
         yield from self.move_joints(self.home_q)
 
-    def at_home(self, tolerance: float = 0.05) -> bool:
+    def at_home(self, tolerance: float = HOME_TOLERANCE) -> bool:
         return bool(np.max(np.abs(self.joint_positions() - self.home_q)) < tolerance)
 
     # ------------------------------------------------------------------ gripper
@@ -581,7 +611,8 @@ class PandaRobot:
             waited += CONTROL_DT
             yield
             width = self.gripper_width()
-            if abs(width - 2 * each) < 0.001 or (waited >= 0.2 and abs(width - last) < 2e-4):
+            if abs(width - 2 * each) < FINGER_ARRIVED or (
+                    waited >= FINGER_STALL_AFTER and abs(width - last) < FINGER_STALL_STEP):
                 return
             last = width
 

@@ -76,6 +76,29 @@ HELD_RISE = 0.015
 LIFT_TO_LABEL = 0.03
 # Bricks moving faster than this off the table are "in transit" (falling, carried).
 RESTING_SPEED = 0.05
+GRAVITY = 9.81  # m/s²
+# The GUI's view (distance m, yaw deg, pitch deg, target) when run with --gui.
+GUI_CAMERA = (1.1, 60, -40, [0.45, -0.1, 0.0])
+BIN_FRICTION = 0.5
+# The floor's visual slab (half extents, m) and the pedestal the Panda stands on.
+FLOOR_VISUAL_HALF = (3.0, 3.0, 0.001)
+TABLE_LEG_HALF = 0.02  # legs are 4 cm square
+TABLE_LEG_INSET = 0.04  # from the table's corners
+PEDESTAL_HALF = 0.09
+PEDESTAL_OFFSET_X = -0.02  # behind the robot base
+PEDESTAL_COLOR = (0.25, 0.25, 0.28, 1.0)
+# Ground truth of a grasp: a brick is between the fingers when its centre lies within
+# this box of the grasp target's frame (x along the fingers' faces, y across the gap
+# beyond the open fingers, z along the approach).
+HELD_BOX_X = 0.04
+HELD_BOX_Y_MARGIN = 0.02
+HELD_BOX_Z = (-0.035, 0.03)
+# Where lost bricks are parked (beyond the workspace, a row along -X) and the heights
+# counted as "on the table" (a brick this far below the top has fallen; this far
+# above is in the air).
+PARK_OFFSET = 0.5
+PARK_PITCH = 0.08
+ON_TABLE_Z = (-0.01, 0.12)
 
 def bin_labels(sort_by: str) -> list[str]:
     """The bins the world builds: one per colour or one per size class."""
@@ -127,18 +150,18 @@ class TabletopWorld:
         cid = self.client
         if use_gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=cid)
-            p.resetDebugVisualizerCamera(1.1, 60, -40, [0.45, -0.1, 0.0], physicsClientId=cid)
+            p.resetDebugVisualizerCamera(*GUI_CAMERA, physicsClientId=cid)
         # Pyramid friction (no cone) and 30 solver iterations: ~0.3 ms per step with 18
         # bricks in a pile; fewer iterations let 5 g bricks squeezed by the fingers slip.
         p.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_DT, numSolverIterations=SOLVER_ITERATIONS,
                                     deterministicOverlappingPairs=1, enableConeFriction=0,
                                     physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=cid)
         self.clock = SimClock()
         self._build_static()
         self._bins: dict[str, Bin] = create_bins(cid, labels)
         for b in self._bins.values():
-            p.changeDynamics(b.body, -1, lateralFriction=0.5, physicsClientId=cid)
+            p.changeDynamics(b.body, -1, lateralFriction=BIN_FRICTION, physicsClientId=cid)
         self.bins: dict[str, np.ndarray] = {k: b.drop_position for k, b in self._bins.items()}
         self.robot = PandaRobot(cid, base_position=ROBOT_BASE_XYZ, step=self._physics_step,
                                 physics_dt=PHYSICS_DT, listener=self)
@@ -179,7 +202,7 @@ class TabletopWorld:
     def _build_static(self) -> None:
         cid = self.client
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
-        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[3.0, 3.0, 0.001],
+        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(FLOOR_VISUAL_HALF),
                                         rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
         self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, FLOOR_Z],
                                        physicsClientId=cid)
@@ -191,13 +214,14 @@ class TabletopWorld:
         leg_h = TABLE_TOP_Z - TABLE_THICKNESS - FLOOR_Z
         for sx in (-1, 1):
             for sy in (-1, 1):
-                self._box((0.02, 0.02, leg_h / 2),
-                          (tx + sx * (hx - 0.04), ty + sy * (hy - 0.04), FLOOR_Z + leg_h / 2),
+                self._box((TABLE_LEG_HALF, TABLE_LEG_HALF, leg_h / 2),
+                          (tx + sx * (hx - TABLE_LEG_INSET), ty + sy * (hy - TABLE_LEG_INSET),
+                           FLOOR_Z + leg_h / 2),
                           TABLE_COLOR)
         bx, by, bz = ROBOT_BASE_XYZ
         ped_h = bz - FLOOR_Z
-        self._box((0.09, 0.09, ped_h / 2), (bx - 0.02, by, FLOOR_Z + ped_h / 2),
-                  (0.25, 0.25, 0.28, 1.0))
+        self._box((PEDESTAL_HALF, PEDESTAL_HALF, ped_h / 2),
+                  (bx + PEDESTAL_OFFSET_X, by, FLOOR_Z + ped_h / 2), PEDESTAL_COLOR)
 
     # ------------------------------------------------------------------ stepping
 
@@ -258,8 +282,8 @@ class TabletopWorld:
                 continue
             pos, _ = bb.pose(self.client)
             local = rot.T @ (pos - hand_pos)
-            if not (abs(local[0]) < 0.04 and abs(local[1]) < half_gap + 0.02
-                    and -0.035 < local[2] < 0.03):
+            if not (abs(local[0]) < HELD_BOX_X and abs(local[1]) < half_gap + HELD_BOX_Y_MARGIN
+                    and HELD_BOX_Z[0] < local[2] < HELD_BOX_Z[1]):
                 continue
             if rise_from is not None and pos[2] - rise_from[bb.index] < HELD_RISE:
                 continue
@@ -278,7 +302,8 @@ class TabletopWorld:
     def _park(self, bb: BrickBody) -> None:
         """Freeze a lost brick far outside the scene."""
         h = bb.dims[2]
-        spot = (WORKSPACE_MIN[0] - 0.5 - 0.08 * bb.index, WORKSPACE_MIN[1] - 0.5, FLOOR_Z + h / 2)
+        spot = (WORKSPACE_MIN[0] - PARK_OFFSET - PARK_PITCH * bb.index, WORKSPACE_MIN[1] - PARK_OFFSET,
+                FLOOR_Z + h / 2)
         p.resetBasePositionAndOrientation(bb.body, spot, (0, 0, 0, 1), physicsClientId=self.client)
         p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
         p.changeDynamics(bb.body, -1, mass=0.0, physicsClientId=self.client)
@@ -298,7 +323,7 @@ class TabletopWorld:
         tx, ty = TABLE_CENTER_XY
         hx, hy = TABLE_HALF_EXTENTS
         return (abs(pos[0] - tx) <= hx and abs(pos[1] - ty) <= hy
-                and TABLE_TOP_Z - 0.01 <= pos[2] <= TABLE_TOP_Z + 0.12)
+                and TABLE_TOP_Z + ON_TABLE_Z[0] <= pos[2] <= TABLE_TOP_Z + ON_TABLE_Z[1])
 
     def _where(self, bb: BrickBody) -> str:
         """``lost``, ``bin:<label>``, ``table``, ``transit`` (ground truth)."""
