@@ -44,6 +44,9 @@ class RunState:
     events: list[Event] = field(default_factory=list)
     # slot -> {"executions": n, "successes": n, "failures": {reason: n}}
     primitive_stats: dict[str, dict[str, Any]] = field(default_factory=dict)
+    # What nodes report about their own work (planning time, plans per horizon), added
+    # to the summary's metrics. Belief-side counts only: ground truth is the world's.
+    metrics: dict[str, Any] = field(default_factory=dict)
 
     def event(self, node: str, kind: str, message: str = "") -> None:
         """Append to the event log and the recording's ``bt/events``."""

@@ -95,14 +95,22 @@ def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool,
 
 
 def failure_reason(root: py_trees.behaviour.Behaviour) -> str:
-    """The deepest non-empty feedback message along the failing branch."""
+    """The deepest non-empty feedback message along the failing branch.
+
+    A composite whose failure is its own (``failure_cause()`` returns None, as
+    ``repeat_until`` does when it runs out of iterations) ends the descent.
+    """
     node = root
     reason = root.feedback_message
     while True:
-        children = [c for c in getattr(node, "children", []) if c.status == Status.FAILURE]
-        if not children:
+        cause = getattr(node, "failure_cause", None)
+        if callable(cause):
+            node = cause()
+        else:
+            failed = [c for c in getattr(node, "children", []) if c.status == Status.FAILURE]
+            node = failed[-1] if failed else None
+        if node is None:
             return reason
-        node = children[-1]
         if node.feedback_message:
             reason = node.feedback_message
 
@@ -111,6 +119,8 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
               wall: float, seed: int, record: str | None) -> dict[str, Any]:
     world = run.world
     metrics: dict[str, Any] = dict(world.metrics()) if world is not None else {}
+    for name, value in run.metrics.items():
+        metrics.setdefault(name, value)
     sim_time = run.clock.now
     executions = 0
     primitive_failures = 0

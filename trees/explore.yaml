@@ -18,25 +18,29 @@ params:
   planner: adaptive     # adaptive | fixed | random
   stop_when: explored   # explored | target (object search)
   max_horizon: 12       # longest horizon tried before "no valid moves"
-  max_iterations: 200
-blackboard: {horizon: $h0, plan_gain: 0}
+  max_iterations: 200   # executed plans before giving up
+blackboard: {horizon: $h0, plan_ready: false}
 root:
   repeat_until:
     name: explore until done
     max: $max_iterations
-    condition: {explored: {stop_when: $stop_when}}
+    condition:
+      sequence:
+        memory: false
+        children:
+          - observe: {pipeline: grid}
+          - explored: {stop_when: $stop_when}
     child:
       sequence:
         name: one iteration
         memory: true
         children:
-          - observe: {pipeline: grid}
           - set: {name: fall back to H0, key: horizon, value: $h0}
-          - set: {key: plan_gain, value: 0}
+          - set: {key: plan_ready, value: false}
           - repeat_until:
               name: plan with gain
               max: $max_horizon
-              condition: {condition: {key: plan_gain, op: ">", value: 0}}
+              condition: {condition: {key: plan_ready}}
               child:
                 sequence:
                   memory: true
@@ -46,7 +50,7 @@ root:
                         name: gain or longer horizon
                         memory: true
                         children:
-                          - condition: {key: plan_gain, op: ">", value: 0}
+                          - condition: {key: plan_ready}
                           - increment: {name: increase horizon, key: horizon, max: $max_horizon}
           - for_each:
               name: execute the plan

@@ -7,7 +7,7 @@ Prints figures (it is not a timed test):
 2. one plan at H = 3 on a 4x4 grid with 8 objects, from the first view of a
    random placement (target: under 200 ms).
 
-    /work/venv/bin/python benchmarks/planner.py --episodes 200
+    bt-clutter bench planner --episodes 200
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ import argparse
 import statistics
 import time
 
-from bt_clutter.experiments.exploration import explore_episode
+from bt_clutter.experiments.exploration import Task, episode_summary
 from bt_clutter.perception.grid import grid_perception
 from bt_clutter.planners.exploration import best_plan
 from bt_clutter.sim.grid_world import make_grid
@@ -41,10 +41,9 @@ def main(args: argparse.Namespace) -> int:
     full: list[float] = []
     actions: list[int] = []
     for i in range(args.episodes):
-        world = make_grid(None, args.seed + i, rows=3, cols=4, objects=6)
-        r = explore_episode(world, "adaptive", 2)
-        full.append(r.planning_seconds)
-        actions.append(r.actions)
+        m = episode_summary(Task(3, 4, 6, i, "adaptive", 2, args.seed))["metrics"]
+        full.append(m.get("planning_ms", 0.0) / 1000.0)
+        actions.append(m["actions"])
     print(_summary("3x4 grid, 6 objects, full exploration at H0=2 (planning time)", full, 0.030))
     print(f"  mean actions {statistics.fmean(actions):.2f}")
 
@@ -61,8 +60,3 @@ def main(args: argparse.Namespace) -> int:
     print(f"  mean search states {statistics.fmean(states):.0f}, max {max(states)}")
     return 0
 
-
-if __name__ == "__main__":
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    raise SystemExit(main(parser.parse_args()))

@@ -1,11 +1,10 @@
 """Thesis chapter 3 grid experiments (Figs 3.4-3.7): ``bt-clutter experiment exploration``.
 
-Thousands of episodes would be slow through the YAML tree, so they run the
-same parts directly: :func:`explore_episode` is Algorithm 1's loop over the
-grid world, the ``grid`` perception, the ``grid.relocate`` primitive and the
-planners of :mod:`bt_clutter.planners.exploration` — exactly what
-``trees/explore.yaml`` wires together (a test checks both give the same
-actions on the same seed).
+Every episode runs the shipped tree ``explore.yaml`` (Algorithm 1 as a tree:
+observe, plan, raise the horizon on zero gain, relocate through the
+``grid.relocate`` primitive) on a generated grid, through the same runner as
+``bt-clutter run``. The tree's planning node reports the executed plans per
+horizon and the planning time in the run's metrics.
 
     bt-clutter experiment exploration --figure all --workers 2 --out out/exploration
 
@@ -21,108 +20,16 @@ import argparse
 import math
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bt_clutter.planners.exploration import (
-    Knowledge,
-    PlanResult,
-    plan,
-    plan_adaptive,
-    valid_moves,
-)
-
-STOP_WHEN = ("explored", "target")
-
-
-@dataclass
-class EpisodeResult:
-    """How one exploration episode went (planner view + ground truth at the end)."""
-
-    status: str  # "explored" | "target found" | "incomplete: <reason>"
-    stop_reason: str  # explored | target found | no valid moves | no information gain | ...
-    actions: int = 0
-    iterations: int = 0  # planning iterations (plans executed)
-    planning_seconds: float = 0.0
-    horizons: list[int] = field(default_factory=list)  # horizon of each executed plan
-    unknown_cells: int = 0  # ground truth: cells never seen
-    explored: bool = False
-    target_found: bool = False
-    moves: list[tuple[tuple[int, int], tuple[int, int]]] = field(default_factory=list)
-
-
-def _done(belief: Any, stop_when: str, target_label: str) -> bool:
-    if stop_when == "target":
-        return belief.find(target_label) is not None
-    return belief.explored
-
-
-def explore_episode(world: Any, planner: str = "adaptive", h0: int = 2, *,
-                    rng: np.random.Generator | None = None, model: str = "optimistic",
-                    stop_when: str = "explored", target_label: str = "target",
-                    max_horizon: int | None = None, max_iterations: int = 1000,
-                    max_actions: int = 1000, duration: float = 1.0) -> EpisodeResult:
-    """Algorithm 1 on a grid world: observe, plan (raising the horizon on zero gain), act.
-
-    ``planner``: ``adaptive`` (Algorithm 1), ``fixed`` (horizon ``h0``, stops at
-    zero gain) or ``random`` (random valid sequences of ``h0`` moves, needs
-    ``rng``). Every move goes through the ``grid.relocate`` primitive and is
-    followed by an observation, as in ``trees/explore.yaml``.
-    """
-    from bt_clutter.perception.grid import grid_perception
-    from bt_clutter.primitives.grid_relocate import GridRelocate
-
-    if stop_when not in STOP_WHEN:
-        raise ValueError(f"stop_when must be one of {STOP_WHEN}, got {stop_when!r}")
-    relocate = GridRelocate()
-    belief = grid_perception(world.observe(), None)
-    result = EpisodeResult(status="", stop_reason="")
-    while True:
-        if _done(belief, stop_when, target_label):
-            result.stop_reason = "target found" if stop_when == "target" else "explored"
-            break
-        if result.iterations >= max_iterations:
-            result.stop_reason = "iteration limit"
-            break
-        if result.actions >= max_actions:
-            result.stop_reason = "action limit"
-            break
-        k = belief.knowledge()
-        step: PlanResult
-        if planner == "adaptive":
-            step = plan_adaptive(k, h0, model, max_horizon)
-        else:
-            step = plan(planner, k, h0, rng, model, max_horizon)
-        result.planning_seconds += step.seconds
-        if step.exhausted or (planner != "random" and step.gain == 0):
-            result.stop_reason = stop_reason(planner, k)
-            break
-        result.iterations += 1
-        result.horizons.append(step.horizon)
-        for move in step.moves:
-            p = relocate.plan(belief, [list(move[0]), list(move[1])], duration=duration)
-            for _ in relocate.execute(world.robot, p):
-                pass
-            result.actions += 1
-            result.moves.append(move)
-            belief = grid_perception(world.observe(), belief)
-    m = world.metrics()
-    result.unknown_cells = int(m["unknown_cells"])
-    result.explored = bool(m["explored"])
-    result.target_found = bool(m.get("target_found", False))
-    done = result.stop_reason in ("explored", "target found")
-    result.status = result.stop_reason if done else f"incomplete: {result.stop_reason}"
-    return result
-
-
-def stop_reason(planner: str, k: Knowledge) -> str:
-    """Why a planner stopped short: no move at all, or (fixed horizon) none with gain."""
-    if planner == "fixed" and valid_moves(k):
-        return "no information gain"
-    return "no valid moves"
+# The random baseline is capped at this many actions (it may never finish).
+MAX_ACTIONS = 1000
+# Longest horizon the adaptive planner tries before "no valid moves".
+MAX_HORIZON = 12
 
 
 # --- experiments -----------------------------------------------------------------
@@ -157,25 +64,47 @@ class Task:
         return int(ss.generate_state(1)[0])
 
 
+def episode_summary(task: Task, stop_when: str = "explored") -> dict[str, Any]:
+    """Run ``explore.yaml`` on the task's grid and planner; the run summary."""
+    from bt_clutter.runner import run_tree
+    from bt_clutter.shipped import tree_path
+    from bt_clutter.sim.grid_world import generate_grid
+
+    grid = generate_grid(task.rows, task.cols, task.objects, task.world_seed,
+                         target=stop_when == "target")
+    max_iterations = -(-MAX_ACTIONS // task.h0) if task.planner == "random" else MAX_ACTIONS
+    return run_tree(tree_path("explore"), scene=grid, seed=task.planner_seed, params={
+        "planner": task.planner, "h0": task.h0, "stop_when": stop_when,
+        "max_horizon": MAX_HORIZON, "max_iterations": max_iterations})
+
+
+def stop_reason(summary: dict[str, Any], stop_when: str = "explored") -> str:
+    """``explored`` / ``target found``, or why the tree stopped short."""
+    if summary["status"] == "success":
+        return "target found" if stop_when == "target" else "explored"
+    reason = str(summary["reason"])
+    return "action limit" if reason.startswith("no progress after") else reason
+
+
 def run_task(task: Task) -> dict[str, Any]:
     """Run one episode; a flat CSV row."""
-    from bt_clutter.sim.grid_world import make_grid
-
-    world = make_grid(None, task.world_seed, rows=task.rows, cols=task.cols, objects=task.objects)
-    rng = np.random.default_rng(task.planner_seed)
-    r = explore_episode(world, task.planner, task.h0, rng=rng)
+    summary = episode_summary(task)
+    m = summary["metrics"]
+    why = stop_reason(summary)
     row: dict[str, Any] = {
         "rows": task.rows, "cols": task.cols, "objects": task.objects,
         "placement": task.placement, "planner": task.planner, "h0": task.h0,
-        "world_seed": task.world_seed, "status": r.status, "stop_reason": r.stop_reason,
-        "actions": r.actions, "iterations": r.iterations,
-        "planning_ms": 1000.0 * r.planning_seconds, "unknown_cells": r.unknown_cells,
-        "explored": int(r.explored), "horizons": " ".join(map(str, r.horizons)),
-        "max_horizon": max(r.horizons, default=0),
+        "world_seed": task.world_seed,
+        "status": why if why == "explored" else f"incomplete: {why}", "stop_reason": why,
+        "actions": m["actions"], "iterations": m.get("plans", 0),
+        "planning_ms": m.get("planning_ms", 0.0), "unknown_cells": m["unknown_cells"],
+        "explored": int(m["explored"]),
+        "max_horizon": max((h for h in range(1, MAX_HORIZON + 1) if m.get(f"plans_h{h}")),
+                           default=0),
     }
     for h in range(1, 7):
-        row[f"plans_h{h}"] = sum(1 for x in r.horizons if x == h)
-    row["plans_h7plus"] = sum(1 for x in r.horizons if x >= 7)
+        row[f"plans_h{h}"] = m.get(f"plans_h{h}", 0)
+    row["plans_h7plus"] = sum(m.get(f"plans_h{h}", 0) for h in range(7, MAX_HORIZON + 1))
     return row
 
 

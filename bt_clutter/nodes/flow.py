@@ -78,6 +78,12 @@ class RepeatUntil(py_trees.composites.Composite):
         self.iterations = 0
         self._in_body = False
 
+    def failure_cause(self) -> py_trees.behaviour.Behaviour | None:
+        """The failed body, or None when the loop gave up on its own (out of iterations):
+        a failing condition only means "not yet"."""
+        body = self.children[1]
+        return body if body.status == Status.FAILURE else None
+
     def tick(self):  # type: ignore[override]
         self.logger.debug(f"{self.__class__.__name__}.tick()")
         if self.status != Status.RUNNING:

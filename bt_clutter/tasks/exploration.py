@@ -1,17 +1,20 @@
 """Node types of exploration in clutter (thesis chapter 3, Algorithm 1) on grid beliefs.
 
 * ``plan_exploration`` — one planning step at the blackboard ``horizon``:
-  writes ``plan`` (a list of moves ``[[r, c], [r, c]]``) and ``plan_gain``.
-  It FAILS with ``no valid moves`` when no plan
-  with gain exists at any horizon, or — fixed-horizon baseline — with
-  ``no information gain`` when its horizon finds none. An adaptive plan with
-  zero gain SUCCEEDS with ``plan_gain: 0`` so the tree's selector can raise
+  writes ``plan`` (a list of moves ``[[r, c], [r, c]]``), ``plan_gain`` and
+  ``plan_ready`` (whether the plan is worth executing: it has gain, or it is
+  the random baseline's). It FAILS with ``no valid moves`` when no plan with
+  gain exists at any horizon, or — fixed-horizon baseline — with ``no
+  information gain`` when its horizon finds none. An adaptive plan with zero
+  gain SUCCEEDS with ``plan_ready: false`` so the tree's selector can raise
   the horizon (``trees/explore.yaml``) — the adaptive loop is a tree branch.
+  Each ready plan adds to the run's metrics: ``plans`` (count), ``plans_h<H>``
+  (per horizon) and ``planning_ms`` (all planning steps).
 * ``explored`` — SUCCESS when every cell is known (``stop_when: explored``)
   or the target has been seen (``stop_when: target``, object search).
 
-The search itself is :mod:`bt_clutter.planners.exploration`, the same code
-:func:`bt_clutter.experiments.exploration.explore_episode` runs directly.
+The search itself is :mod:`bt_clutter.planners.exploration`; the chapter-3
+experiments run this tree (``bt-clutter experiment exploration``).
 """
 
 from __future__ import annotations
@@ -36,7 +39,7 @@ from bt_clutter.registry import register_node
         "max_horizon": Param(int, 0, "longest horizon worth trying (0: rows x cols)"),
     },
     reads=("belief", "horizon"),
-    writes=("plan", "plan_gain", "plan_horizon"),
+    writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
     doc="Plan the move sequence of length `horizon` that reveals the most unknown cells.",
 )
 class PlanExploration(Node):
@@ -51,10 +54,17 @@ class PlanExploration(Node):
         result = plan(planner, k, horizon, self.ctx.rng, self.params.get("gain_model", "optimistic"),
                       max_h)
         moves = [[list(src), list(dst)] for src, dst in result.moves]
+        ready = bool(moves) and (result.gain > 0 or planner == "random")
         self.write("plan", moves)
         self.write("plan_gain", result.gain)
         self.write("plan_horizon", horizon)
+        self.write("plan_ready", ready)
         self._log(moves, result.gain, horizon)
+        metrics = self.ctx.run.metrics
+        metrics["planning_ms"] = metrics.get("planning_ms", 0.0) + 1000.0 * result.seconds
+        if ready:
+            metrics["plans"] = metrics.get("plans", 0) + 1
+            metrics[f"plans_h{horizon}"] = metrics.get(f"plans_h{horizon}", 0) + 1
         if result.exhausted or (planner == "fixed" and result.gain == 0):
             reason = ("no information gain" if planner == "fixed" and valid_moves(k)
                       else "no valid moves")

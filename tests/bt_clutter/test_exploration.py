@@ -1,4 +1,4 @@
-"""Exploration: the direct loop, the YAML tree on the same seeds, search, experiments."""
+"""Exploration: the YAML tree against a direct Algorithm 1 loop, search, experiments."""
 
 from __future__ import annotations
 
@@ -9,72 +9,83 @@ import numpy as np
 import pytest
 
 from bt_clutter.experiments import exploration as exp
-from bt_clutter.experiments.exploration import explore_episode
+from bt_clutter.perception.grid import grid_perception
+from bt_clutter.planners.exploration import plan, plan_adaptive
+from bt_clutter.primitives.grid_relocate import GridRelocate
 from bt_clutter.runner import run_tree
+from bt_clutter.shipped import scene_path, tree_path
 from bt_clutter.sim.grid_file import GridSpec
-from bt_clutter.sim.grid_world import GridWorld, make_grid
+from bt_clutter.sim.grid_world import GridWorld, generate_grid
 
-ROOT = Path(__file__).resolve().parents[2]
-TREE = ROOT / "trees" / "explore.yaml"
-
-
-def test_episode_explores_and_every_plan_has_gain() -> None:
-    w = make_grid(None, 2, rows=3, cols=4, objects=6)
-    r = explore_episode(w, "adaptive", 2)
-    assert r.status == "explored" and r.explored and r.unknown_cells == 0
-    assert r.actions == w.metrics()["actions"] == len(r.moves) > 0
-    assert r.iterations == len(r.horizons) and all(h >= 2 for h in r.horizons)
-    assert w.clock.now == pytest.approx(r.actions * 1.0)
+TREE = tree_path("explore")
 
 
-def test_stuck_episode_ends_with_no_valid_moves() -> None:
-    w = GridWorld(GridSpec(2, 2, ((0, 0), (0, 1))))  # full front row
-    r = explore_episode(w, "adaptive", 1)
-    assert r.status == "incomplete: no valid moves" and r.actions == 0 and r.unknown_cells == 2
+def direct_loop(world: GridWorld, planner: str = "adaptive", h0: int = 2,
+                rng: np.random.Generator | None = None) -> tuple[int, str]:
+    """Algorithm 1 written out without a tree (the oracle): (actions, stop reason)."""
+    belief = grid_perception(world.observe(), None)
+    actions = 0
+    while not belief.explored:
+        k = belief.knowledge()
+        step = (plan_adaptive(k, h0, max_horizon=exp.MAX_HORIZON) if planner == "adaptive"
+                else plan(planner, k, h0, rng))
+        if step.exhausted:
+            return actions, "no valid moves"
+        if planner == "fixed" and step.gain == 0:
+            return actions, "no information gain"
+        for src, dst in step.moves:
+            for _ in GridRelocate().execute(world.robot, GridRelocate().plan(
+                    belief, [list(src), list(dst)])):
+                pass
+            actions += 1
+            belief = grid_perception(world.observe(), belief)
+    return actions, "explored"
 
 
-def test_fixed_horizon_stops_without_gain() -> None:
-    # column 0: object in front of a known object hiding one cell; horizon 1 has no gain
-    w = GridWorld(GridSpec(3, 2, ((0, 0), (1, 0))))
-    fixed = explore_episode(w, "fixed", 1)
-    assert fixed.status == "incomplete: no information gain" and fixed.unknown_cells == 1
-    adaptive = explore_episode(GridWorld(GridSpec(3, 2, ((0, 0), (1, 0)))), "adaptive", 1)
-    assert adaptive.explored and adaptive.horizons[0] == 1 and max(adaptive.horizons) > 1
-
-
-def test_random_baseline_is_seeded() -> None:
-    runs = [explore_episode(make_grid(None, 4, rows=3, cols=4, objects=5), "random", 2,
-                            rng=np.random.default_rng(9)) for _ in range(2)]
-    assert runs[0].moves == runs[1].moves and runs[0].explored
+def _grid(seed: int, objects: int = 6, target: bool = True) -> GridSpec:
+    return generate_grid(3, 4, objects, seed, target=target)
 
 
 @pytest.mark.parametrize("seed", [0, 1, 3])
 def test_tree_gives_the_same_actions_as_the_direct_loop(seed: int) -> None:
     summary = run_tree(TREE, seed=seed)
-    direct = explore_episode(make_grid(None, seed, rows=3, cols=4, objects=6, target=True),
-                             "adaptive", 2)
-    assert summary["status"] == "success"
-    assert summary["metrics"]["actions"] == direct.actions
+    actions, why = direct_loop(GridWorld(_grid(seed)))
+    assert summary["status"] == "success" and why == "explored"
+    assert summary["metrics"]["actions"] == actions
     assert summary["metrics"]["explored"] is True
+    assert summary["metrics"]["plans"] >= 1 and summary["metrics"]["planning_ms"] > 0
 
 
 def test_tree_stuck_fails_with_no_valid_moves() -> None:
     # seed 1 with 8 objects fills the front row: nothing can move
-    direct = explore_episode(make_grid(None, 1, rows=3, cols=4, objects=8, target=True))
-    assert direct.status == "incomplete: no valid moves"
+    assert direct_loop(GridWorld(_grid(1, 8))) == (0, "no valid moves")
     summary = run_tree(TREE, seed=1, world_params={"objects": 8})
     assert summary["status"] == "failure" and summary["reason"] == "no valid moves"
 
 
-def test_tree_fixed_baseline_stops_with_no_information_gain() -> None:
-    summary = run_tree(TREE, seed=0, params={"planner": "fixed", "h0": 1})
-    direct = explore_episode(make_grid(None, 0, rows=3, cols=4, objects=6, target=True), "fixed", 1)
-    assert summary["reason"] == direct.stop_reason == "no information gain"
-    assert summary["metrics"]["actions"] == direct.actions
+def test_fixed_horizon_stops_without_gain_where_adaptive_goes_on() -> None:
+    # column 0: an object in front of a known object hiding one cell; H = 1 has no gain
+    grid = GridSpec(3, 2, ((0, 0), (1, 0)))
+    fixed = run_tree(TREE, scene=grid, params={"planner": "fixed", "h0": 1})
+    assert fixed["reason"] == "no information gain" and fixed["metrics"]["unknown_cells"] == 1
+    adaptive = run_tree(TREE, scene=grid, params={"h0": 1})
+    assert adaptive["status"] == "success" and adaptive["metrics"]["plans_h1"] == 1
+    assert any(adaptive["metrics"].get(f"plans_h{h}") for h in range(2, 6))
+
+
+def test_random_baseline_is_seeded_and_executes_plans_without_gain() -> None:
+    task = exp.Task(3, 4, 5, 0, "random", 2, 9)
+    a, b = exp.run_task(task), exp.run_task(task)
+    assert a == {**b, "planning_ms": a["planning_ms"]}
+    assert a["explored"] == 1 and a["actions"] >= 2
+    # the tree's random planner runs exactly as the direct loop with the run's rng
+    actions, _ = direct_loop(GridWorld(generate_grid(3, 4, 5, task.world_seed)), "random", 2,
+                             np.random.default_rng(task.planner_seed))
+    assert a["actions"] == actions
 
 
 def test_search_stops_when_the_target_is_seen() -> None:
-    scene = ROOT / "trees" / "grids" / "search_4x4.yaml"
+    scene = scene_path("search_4x4")
     summary = run_tree(TREE, scene=str(scene), params={"stop_when": "target", "h0": 1})
     assert summary["status"] == "success" and summary["metrics"]["target_found"] is True
     explore = run_tree(TREE, scene=str(scene), params={"h0": 1})
