@@ -22,8 +22,9 @@ import numpy as np
 
 from bt_clutter.clock import SimClock
 from bt_clutter.domain.gripper import GripperGeometry
+from bt_clutter.domain.vectors import Point
 from bt_clutter.params import Param
-from bt_clutter.primitive import Plan
+from bt_clutter.primitive import Execution, Plan
 from bt_clutter.recording import NullRecorder
 
 
@@ -51,17 +52,17 @@ class ArmRobot(Robot, Protocol):
     bins: Mapping[str, np.ndarray]  # a-priori drop positions per bin label
     sort_by: str  # the property the task sorts by ("color" | "size")
 
-    def move_to(self, pos: Sequence[float], yaw: float = 0.0,
+    def move_to(self, pos: Point, yaw: float = 0.0,
                 speed: float = ...) -> Iterator[None]:
         """Straight line of the grasp target to ``pos``, hand pointing down at ``yaw``."""
         ...
 
-    def move_through(self, waypoints: Sequence[Sequence[float]],
-                     yaw: float | Sequence[float] = 0.0, speed: float = ...) -> Iterator[None]:
+    def move_through(self, waypoints: Sequence[Point],
+                     yaw: float | Point = 0.0, speed: float = ...) -> Iterator[None]:
         """Straight lines through ``waypoints`` (one yaw, or one per waypoint)."""
         ...
 
-    def transit_to(self, pos: Sequence[float], yaw: float = 0.0,
+    def transit_to(self, pos: Point, yaw: float = 0.0,
                    speed_scale: float = ...) -> Iterator[None]:
         """Joint-space motion to a pose (the hand's path is not straight: keep it high)."""
         ...
@@ -90,7 +91,7 @@ class ArmRobot(Robot, Protocol):
         """Sensed grasp-target position and hand yaw."""
         ...
 
-    def can_reach(self, pos: Sequence[float], yaw: float = 0.0) -> bool:
+    def can_reach(self, pos: Point, yaw: float = 0.0) -> bool:
         """Whether IK reaches a top-down pose; the world is left unchanged."""
         ...
 
@@ -152,7 +153,7 @@ class Primitive(Protocol):
 
     def plan(self, belief: Any, target: Any, **params: Any) -> Plan: ...
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]: ...
+    def execute(self, robot: Any, plan: Plan) -> Execution: ...
 
 
 @runtime_checkable

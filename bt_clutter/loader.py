@@ -26,6 +26,7 @@ from bt_clutter.contracts import is_primitive_class
 from bt_clutter.nodes.base import resolve_keys
 from bt_clutter.params import REQUIRED, NodeRef, Param, describe
 from bt_clutter.registry import KIND_NAMES, Entry, Registry, import_target
+from bt_clutter.shipped import tree_path
 from bt_clutter.yamlsrc import (
     Problem,
     SourceFileError,
@@ -78,6 +79,11 @@ class LoadedTree:
     @property
     def node_count(self) -> int:
         return sum(1 for _ in self.root.iterate())
+
+
+def _key_node(node: YNode, key: str) -> YNode:
+    """Where ``key`` is written in a mapping (the mapping itself otherwise)."""
+    return node.key_node(key) if isinstance(node, YMap) else node
 
 
 class _Loader:
@@ -191,6 +197,7 @@ class _Loader:
         node = doc.get("world")
         if node is None:
             return None, {}
+        node_type: YNode
         if isinstance(node, YScalar):
             node_type, body = node, YMap(node.file, node.line, node.col)
         elif isinstance(node, YMap) and "type" in node:
@@ -219,8 +226,9 @@ class _Loader:
                     continue  # the command line rebinds this slot
                 items.append((slot, self.scalar_str(node, f"implementation of slot {slot!r}"), node))
         if override:
-            for slot, spec in self.primitive_overrides.items():
-                items.append((slot, spec, YScalar("<command line>", 1, 1, spec)))
+            for slot, override_spec in self.primitive_overrides.items():
+                items.append((slot, override_spec,
+                               YScalar("<command line>", 1, 1, override_spec)))
         for slot, spec, node in items:
             if spec is None or (not override and slot in self.attempted):
                 continue
@@ -264,9 +272,9 @@ class _Loader:
                 self.problems.append(inputs.problem("'inputs' must be a list of blackboard keys"))
             else:
                 for item in inputs:
-                    key = self.scalar_str(item, "an input key")
-                    if key:
-                        self.provided.add(ctx.key(key))
+                    input_key = self.scalar_str(item, "an input key")
+                    if input_key:
+                        self.provided.add(ctx.key(input_key))
 
     def build_root(self, doc: YMap, ctx: Context, path: Path,
                    stack: tuple[Path, ...]) -> py_trees.behaviour.Behaviour | None:
@@ -392,7 +400,7 @@ class _Loader:
         kwargs: dict[str, Any] = {}
         # children
         if entry.arity == "composite" and child_keys:
-            children = []
+            children: list[Any] = []
             for key in child_keys:
                 cnode = values.pop(key, None)
                 if cnode is None:
@@ -412,7 +420,7 @@ class _Loader:
         elif entry.arity == "decorator":
             cnode = values.pop("child", None)
             if "children" in values:
-                self.problems.append(at.key_node("children").problem(
+                self.problems.append(_key_node(at, "children").problem(
                     f"{what} is a decorator: it takes exactly one 'child', not 'children'"))
                 values.pop("children")
             if cnode is None:
@@ -427,7 +435,7 @@ class _Loader:
         else:
             for key in ("children", "child"):
                 if key in values:
-                    self.problems.append(at.key_node(key).problem(
+                    self.problems.append(_key_node(at, key).problem(
                         f"{what} is a leaf: it takes no '{key}'"))
                     values.pop(key)
         # node-valued params (e.g. eternal_guard's condition)
@@ -588,12 +596,16 @@ class _Loader:
 def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
               primitives: Mapping[str, str] | None = None,
               run: RunState | None = None, registry: Registry | None = None) -> LoadedTree:
-    """Load and validate ``path``; raise SourceFileError listing every problem.
+    """Load and validate ``path`` (a file, or a shipped tree's name such as ``sort``);
+    raise SourceFileError listing every problem.
 
     Node types, primitives, worlds and pipelines come from ``registry`` (default:
     the run's, else the installed plugins').
     """
-    path = Path(path)
+    try:
+        path = tree_path(path)
+    except FileNotFoundError as exc:
+        raise SourceFileError([Problem(str(path), 1, 1, str(exc))]) from None
     if run is None:
         run = RunState() if registry is None else RunState(registry=registry)
     elif registry is not None:

@@ -26,6 +26,7 @@ pre-empts them.
 
 from __future__ import annotations
 
+from collections.abc import Generator
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -42,6 +43,10 @@ class FailureReason(StrEnum):
     BLOCKED = "blocked"
     TIMEOUT = "timeout"
     ERROR = "error"
+
+
+# What ``execute`` returns: a generator yielding once per tick, returning an outcome.
+Execution = Generator[None, None, Any]
 
 
 class PrimitiveFailure(Exception):

@@ -113,9 +113,9 @@ def register_node(
     """
 
     def deco(target: Any) -> Any:
-        if isinstance(target, type):
-            target.bt_reads = tuple(reads)
-            target.bt_writes = tuple(writes)
+        if isinstance(target, type):  # Node subclasses read their declared keys back
+            setattr(target, "bt_reads", tuple(reads))  # noqa: B010
+            setattr(target, "bt_writes", tuple(writes))  # noqa: B010
         _declare("node", name, target,
                  params=dict(params or getattr(target, "params", {}) or {}),
                  reads=tuple(reads), writes=tuple(writes), doc=doc,

@@ -100,19 +100,18 @@ def failure_reason(root: py_trees.behaviour.Behaviour) -> str:
     A composite whose failure is its own (``failure_cause()`` returns None, as
     ``repeat_until`` does when it runs out of iterations) ends the descent.
     """
-    node = root
+    node: py_trees.behaviour.Behaviour | None = root
     reason = root.feedback_message
-    while True:
+    while node is not None:
         cause = getattr(node, "failure_cause", None)
         if callable(cause):
             node = cause()
         else:
             failed = [c for c in getattr(node, "children", []) if c.status == Status.FAILURE]
             node = failed[-1] if failed else None
-        if node is None:
-            return reason
-        if node.feedback_message:
+        if node is not None and node.feedback_message:
             reason = node.feedback_message
+    return reason
 
 
 def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks: int,

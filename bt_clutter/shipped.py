@@ -10,6 +10,7 @@ so a name works from any directory, installed or not::
 
 from __future__ import annotations
 
+import re
 from importlib.resources import files
 from pathlib import Path
 
@@ -52,8 +53,8 @@ def scene_path(name: str | Path) -> Path:
     return _resolve(name, trees_dir() / "scenes", "scene")
 
 
-def tree_summary(path: Path) -> str:
-    """The first line of a tree file's ``doc:`` (without loading the tree)."""
+def tree_summary(path: Path, width: int = 90) -> str:
+    """The first sentence of a tree file's ``doc:`` (read without loading the tree)."""
     import yaml
 
     try:
@@ -61,4 +62,8 @@ def tree_summary(path: Path) -> str:
     except (OSError, yaml.YAMLError):
         return ""
     text = str(doc.get("doc") or "") if isinstance(doc, dict) else ""
-    return text.strip().splitlines()[0] if text.strip() else ""
+    paragraph = " ".join(text.strip().split("\n\n")[0].split())
+    sentence = re.split(r"(?<=\.)\s+(?=[A-Z])", paragraph)[0]
+    if len(sentence) <= width:
+        return sentence
+    return sentence[: width - 3].rsplit(" ", 1)[0] + "..."

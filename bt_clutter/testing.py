@@ -11,12 +11,12 @@ with a given reason, so trees' failure handling is tested deterministically::
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Mapping
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 from bt_clutter.clock import SimClock
 from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive, register_world
 
 
@@ -73,7 +73,7 @@ class ScriptedPrimitive:
             raise PrimitiveFailure(fail, "scripted planning failure")
         return Plan("testing.scripted", target, {"steps": steps, "dt": dt, "fail": fail})
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: Any, plan: Plan) -> Execution:
         for _ in range(plan.data["steps"]):
             robot.clock.advance(plan.data["dt"])
             yield

@@ -30,8 +30,8 @@ def short_repr(value: Any, limit: int = 200) -> str:
     elif isinstance(value, list | tuple):
         text = f"{type(value).__name__} of {len(value)}: " + repr(value)[:limit]
     else:
-        text = getattr(value, "summary", None)
-        text = text() if callable(text) else f"<{type(value).__name__}>"
+        summary = getattr(value, "summary", None)
+        text = str(summary()) if callable(summary) else f"<{type(value).__name__}>"
     return text if len(text) <= limit else text[: limit - 3] + "..."
 
 

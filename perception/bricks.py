@@ -181,11 +181,11 @@ def neighbour_pairs(clouds: list[np.ndarray], gap: float = 0.01) -> list[tuple[i
     for i in range(len(clouds)):
         sep = np.maximum(lo[i + 1 :] - hi[i], lo[i] - hi[i + 1 :])
         close = np.flatnonzero(np.linalg.norm(np.maximum(sep, 0.0), axis=1) < gap) + i + 1
-        for j in close:
+        for j in map(int, close):
             if j not in trees:
                 trees[j] = cKDTree(clouds[j])
             if min_distance(clouds[i], trees[j], bound=gap) < gap:
-                pairs.append((i, int(j)))
+                pairs.append((i, j))
     return pairs
 
 

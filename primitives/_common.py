@@ -6,12 +6,13 @@ and never touches a simulator.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from typing import Any
 
 import numpy as np
 
 from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.vectors import Point
 from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
@@ -125,7 +126,7 @@ def retreat(robot: ArmRobot) -> Iterator[None]:
         robot.halt()
 
 
-def require_reachable(robot: ArmRobot, poses: Iterable[tuple[str, Sequence[float], float]]) -> None:
+def require_reachable(robot: ArmRobot, poses: Iterable[tuple[str, Point, float]]) -> None:
     """Check every ``(what, position, yaw)`` of a motion before the arm moves: the first
     without an IK solution raises UNREACHABLE naming it, with the arm still."""
     for what, pos, yaw in poses:

@@ -18,9 +18,9 @@ a small motion takes the object away from the others::
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
+
+from bt_clutter.domain.vectors import Point
 
 AXES = {"x": 0, "y": 1}
 
@@ -42,7 +42,7 @@ def _xy(points: np.ndarray) -> np.ndarray:
     return pts[:, :2]
 
 
-def extents_along(points: np.ndarray, center: Sequence[float], axis: str | int,
+def extents_along(points: np.ndarray, center: Point, axis: str | int,
                   band: float | None = None) -> tuple[float, float]:
     """How far the cloud reaches from ``center`` towards ``-axis`` and ``+axis`` (both >= 0).
 
@@ -64,7 +64,7 @@ def extents_along(points: np.ndarray, center: Sequence[float], axis: str | int,
     return max(0.0, float(c[a] - coord.min())), max(0.0, float(coord.max() - c[a]))
 
 
-def smaller_extent_direction(points: np.ndarray, center: Sequence[float], axis: str | int,
+def smaller_extent_direction(points: np.ndarray, center: Point, axis: str | int,
                              band: float | None = None) -> int:
     """``+1`` or ``-1``: the direction along ``axis`` in which the cloud extends less from
     ``center``. Ties go away from the cloud's mean, then to ``+1``."""
@@ -81,14 +81,14 @@ def smaller_extent_direction(points: np.ndarray, center: Sequence[float], axis: 
     return 1
 
 
-def spread_directions(points: np.ndarray, center: Sequence[float],
+def spread_directions(points: np.ndarray, center: Point,
                       band: float | None = None) -> tuple[int, int]:
     """Spread (thesis Fig. 2.10a): directions along X and along Y to push the brick at ``center``."""
     return (smaller_extent_direction(points, center, "x", band),
             smaller_extent_direction(points, center, "y", band))
 
 
-def tumble_direction(points: np.ndarray, center: Sequence[float], axis: str | int = "x",
+def tumble_direction(points: np.ndarray, center: Point, axis: str | int = "x",
                      band: float | None = None) -> int:
     """Tumble (thesis Fig. 2.10b): direction along ``axis`` to sweep through the pile at ``center``."""
     return smaller_extent_direction(points, center, axis, band)
@@ -101,7 +101,7 @@ def unit(axis: str | int, sign: int) -> np.ndarray:
     return v
 
 
-def quadrant_masks(points: np.ndarray, center: Sequence[float] | None = None) -> list[np.ndarray]:
+def quadrant_masks(points: np.ndarray, center: Point | None = None) -> list[np.ndarray]:
     """Split a cloud into four quadrants about ``center`` (default: its bounding-box centre).
 
     Returns four boolean masks in the order (-x,-y), (+x,-y), (-x,+y), (+x,+y);
@@ -118,10 +118,10 @@ def quadrant_masks(points: np.ndarray, center: Sequence[float] | None = None) ->
     return [~px & ~py, px & ~py, ~px & py, px & py]
 
 
-def keep_inside(point: Sequence[float], axis: str | int, sign: int, distance: float,
-                lo: Sequence[float], hi: Sequence[float], *, margin: float = 0.0,
+def keep_inside(point: Point, axis: str | int, sign: int, distance: float,
+                lo: Point, hi: Point, *, margin: float = 0.0,
                 radius: float | None = None,
-                origin: Sequence[float] = (0.0, 0.0)) -> int:
+                origin: Point = (0.0, 0.0)) -> int:
     """``sign``, or its opposite when moving ``point`` by ``distance`` along it would leave
     the allowed area while the opposite would not.
 
@@ -154,7 +154,7 @@ def keep_inside(point: Sequence[float], axis: str | int, sign: int, distance: fl
     return sign
 
 
-def path_blocked(points: np.ndarray, start: Sequence[float], axis: str | int, sign: int,
+def path_blocked(points: np.ndarray, start: Point, axis: str | int, sign: int,
                  length: float, half_width: float) -> bool:
     """True when some of ``points`` lie in the corridor a push sweeps: from ``start``
     ``length`` along direction ``sign`` of ``axis``, ``half_width`` to either side.

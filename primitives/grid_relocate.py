@@ -16,12 +16,11 @@ to move the object, which takes ``duration`` simulated seconds, in one tick.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from typing import Any, ClassVar
 
 from bt_clutter.params import Param
 from bt_clutter.perception.grid import CellState, GridBelief
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
 
 Cell = tuple[int, int]
@@ -84,7 +83,7 @@ class GridRelocate:
         return Plan("grid.relocate", [list(src), list(dst)],
                     {"src": src, "dst": dst, "duration": float(duration)})
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: Any, plan: Plan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
         robot.move(plan.data["src"], plan.data["dst"], plan.data["duration"])

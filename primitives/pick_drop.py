@@ -36,7 +36,7 @@ from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
     ArmPrimitive,
     guarded,
@@ -108,7 +108,7 @@ class PickDrop(ArmPrimitive):
             },
         )
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: Any, plan: Plan) -> Execution:
         d = plan.data
         sort_by = d["sort_by"] or getattr(robot, "sort_by", "color")
         label = d["color"] if sort_by == "color" else d["size"]

@@ -34,7 +34,7 @@ from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
 from bt_clutter.params import Param
 from bt_clutter.perception.types import Brick, RegionState
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
     MIN_TRAVEL_HEIGHT,
     ArmPrimitive,
@@ -157,7 +157,7 @@ class Spread(ArmPrimitive):
             **{k: opts[k] for k in ("push_speed", "speed", "return_home")},
         })
 
-    def execute(self, robot: ArmRobot, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
         d = plan.data
         safe_z = d["safe_z"]
         require_reachable(robot, [

@@ -31,7 +31,7 @@ from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
 from bt_clutter.params import Param
 from bt_clutter.perception.types import RegionState
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
     MIN_TRAVEL_HEIGHT,
     ArmPrimitive,
@@ -178,7 +178,7 @@ class Tumble(ArmPrimitive):
             **{k: opts[k] for k in ("sweep_speed", "speed", "return_home")},
         })
 
-    def execute(self, robot: ArmRobot, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
         d = plan.data
         wps, yaw, safe_z = d["waypoints"], d["yaw"], d["safe_z"]
         first, last = wps[0], wps[-1]

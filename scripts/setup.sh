@@ -17,7 +17,7 @@ if [ ! -x .venv/bin/python ]; then
     echo "setup: creating .venv" >&2
     "$PYTHON" -m venv .venv
 fi
-if ! .venv/bin/python -c "import bt_clutter, py_trees, pybullet, open3d, rerun, pytest, hypothesis" 2>/dev/null \
+if ! .venv/bin/python -c "import bt_clutter, py_trees, pybullet, open3d, rerun, pytest, hypothesis, importlinter, mypy, build" 2>/dev/null \
    || [ pyproject.toml -nt .venv/.installed ]; then
     echo "setup: installing bt-clutter and its dependencies into .venv" >&2
     if ! { .venv/bin/python -m pip install -q --upgrade pip &&

@@ -20,6 +20,7 @@ import pybullet as p
 
 from bt_clutter.domain.duplo import COLORS
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
+from bt_clutter.domain.vectors import Point
 from bt_clutter.sim.layout import (
     BIN_DROP_HEIGHT,
     BIN_INNER_HALF,
@@ -49,7 +50,7 @@ class Bin:
         """Grasp-target position above the bin's centre where a brick is released."""
         return np.array([self.center[0], self.center[1], TABLE_TOP_Z + BIN_DROP_HEIGHT])
 
-    def contains(self, pos: Sequence[float], margin: float = 0.002) -> bool:
+    def contains(self, pos: Point, margin: float = 0.002) -> bool:
         """Whether a point (a brick centre) lies inside the bin's inner volume."""
         x, y, z = (float(v) for v in pos)
         hx, hy = BIN_INNER_HALF
@@ -58,7 +59,7 @@ class Bin:
                 and TABLE_TOP_Z - margin <= z <= TABLE_TOP_Z + 0.5)
 
 
-def _bin_body(client: int, center: tuple[float, float], floor_rgba: Sequence[float]) -> int:
+def _bin_body(client: int, center: tuple[float, float], floor_rgba: Point) -> int:
     hx, hy = BIN_INNER_HALF
     w, h, t = BIN_WALL, BIN_WALL_HEIGHT, BIN_FLOOR_THICKNESS
     # (half extents, centre relative to the bin origin at table height)

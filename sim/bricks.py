@@ -21,6 +21,7 @@ import pybullet as p
 
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
+from bt_clutter.domain.vectors import Point
 
 # Mass per size class, kg (real Duplo: ~4-6 g for a 2x2, ~8-12 g for a 2x4).
 BRICK_MASS = {"2x2": 0.005, "2x4": 0.010}
@@ -105,7 +106,7 @@ def spawn_bricks(client: int, specs: Sequence[BrickSpec]) -> list[BrickBody]:
     return bodies
 
 
-def yaw_of(orn: Sequence[float]) -> float:
+def yaw_of(orn: Point) -> float:
     """Rotation about Z of a quaternion, radians."""
     x, y, z, w = (float(v) for v in orn)
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))

@@ -40,6 +40,8 @@ COLOR_OBJECT = (70, 110, 200)
 COLOR_TARGET = (220, 50, 50)
 COLOR_UNSEEN = (40, 40, 40)
 CELL_PIXELS = 24
+# Cells never seen are drawn at this fraction of their colour.
+UNSEEN_SHADE = 0.45
 
 
 def generate_grid(rows: int, cols: int, objects: int, seed: int, target: bool = False) -> GridSpec:
@@ -158,10 +160,10 @@ class GridWorld:
         for r in range(self.rows):
             for c in range(self.cols):
                 label = self.objects.get((r, c))
-                color = (COLOR_TARGET if label == TARGET_LABEL else COLOR_OBJECT if label
-                         else COLOR_FREE)
+                color: tuple[int, ...] = (COLOR_TARGET if label == TARGET_LABEL
+                                          else COLOR_OBJECT if label else COLOR_FREE)
                 if not self.seen[r, c]:
-                    color = tuple(int(v * 0.45) for v in color)
+                    color = tuple(int(v * UNSEEN_SHADE) for v in color)
                 img[self.rows - 1 - r, c] = color
         return np.kron(img, np.ones((CELL_PIXELS, CELL_PIXELS, 1), dtype=np.uint8))
 

@@ -45,6 +45,7 @@ import pybullet_data
 
 from bt_clutter.domain.gripper import PANDA_HAND, GripperGeometry
 from bt_clutter.domain.tabletop import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
+from bt_clutter.domain.vectors import Point
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 # Simulated seconds per control tick: one ``next()`` of a motion generator.
@@ -144,7 +145,8 @@ def normalize_yaw(yaw: float) -> float:
 
 def top_down_quaternion(yaw: float) -> tuple[float, float, float, float]:
     """Orientation of the grasp target pointing down, fingers closing along (-sin yaw, cos yaw)."""
-    return tuple(p.getQuaternionFromEuler((TOP_DOWN_ROLL, 0.0, float(yaw))))  # type: ignore[return-value]
+    x, y, z, w = p.getQuaternionFromEuler((TOP_DOWN_ROLL, 0.0, float(yaw)))
+    return x, y, z, w
 
 
 def _smoothstep(u: np.ndarray) -> np.ndarray:
@@ -152,7 +154,7 @@ def _smoothstep(u: np.ndarray) -> np.ndarray:
     return u * u * (3.0 - 2.0 * u)
 
 
-def _angle_between(qa: Sequence[float], qb: Sequence[float]) -> float:
+def _angle_between(qa: Point, qb: Point) -> float:
     d = abs(float(np.dot(np.asarray(qa), np.asarray(qb))))
     return 2.0 * math.acos(min(1.0, d))
 
@@ -183,11 +185,11 @@ class PandaRobot:
         self,
         client: int,
         *,
-        base_position: Sequence[float] = ROBOT_BASE_XYZ,
+        base_position: Point = ROBOT_BASE_XYZ,
         step: Callable[[], None] | None = None,
         physics_dt: float = PHYSICS_DT,
         listener: GraspListener | None = None,
-        home_q: Sequence[float] = HOME_Q,
+        home_q: Point = HOME_Q,
     ) -> None:
         self.client = client
         self.base_position = np.asarray(base_position, dtype=float)
@@ -226,7 +228,7 @@ class PandaRobot:
         return p.loadURDF("franka_panda/panda.urdf", self.base_position.tolist(), [0, 0, 0, 1],
                           useFixedBase=True, physicsClientId=client)
 
-    def _reset_arm(self, q: Sequence[float], finger: float) -> None:
+    def _reset_arm(self, q: Point, finger: float) -> None:
         for j, v in zip(ARM_JOINTS, q, strict=True):
             p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
         for j in FINGER_JOINTS:
@@ -258,7 +260,7 @@ class PandaRobot:
         return np.array(ls[4]), self._yaw_of(ls[5])
 
     @staticmethod
-    def _yaw_of(quat: Sequence[float]) -> float:
+    def _yaw_of(quat: Point) -> float:
         m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
         return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
 
@@ -274,12 +276,12 @@ class PandaRobot:
                             physicsClientId=self._shadow)
         return np.array(ls[4]), tuple(ls[5])
 
-    def forward_kinematics(self, q: Sequence[float]) -> tuple[np.ndarray, float]:
+    def forward_kinematics(self, q: Point) -> tuple[np.ndarray, float]:
         """Grasp-target position and yaw for arm joints ``q`` (no effect on the world)."""
         pos, quat = self._shadow_fk(np.asarray(q, dtype=float))
         return pos, self._yaw_of(quat)
 
-    def _solve_ik(self, pos: np.ndarray, quat: Sequence[float], seed: np.ndarray,
+    def _solve_ik(self, pos: np.ndarray, quat: Point, seed: np.ndarray,
                   rest: np.ndarray | None = None, rounds: int = 6) -> np.ndarray | None:
         """Joint angles putting the grasp target at ``pos``/``quat``, found from ``seed`` with
         the null space pulled towards ``rest``; None when not within tolerance."""
@@ -314,7 +316,7 @@ class PandaRobot:
             return q
         return None
 
-    def facing_seed(self, pos: Sequence[float], yaw: float = 0.0,
+    def facing_seed(self, pos: Point, yaw: float = 0.0,
                     posture: np.ndarray = REST_Q) -> np.ndarray:
         """``posture`` (default :data:`REST_Q`) turned towards ``pos`` with the hand at ``yaw``."""
         q = np.asarray(posture, dtype=float).copy()
@@ -327,8 +329,8 @@ class PandaRobot:
             q[6] += math.pi
         return q
 
-    def solve_ik(self, pos: Sequence[float], yaw: float = 0.0,
-                 seed: Sequence[float] | None = None) -> np.ndarray | None:
+    def solve_ik(self, pos: Point, yaw: float = 0.0,
+                 seed: Point | None = None) -> np.ndarray | None:
         """Arm joints for a top-down pose (tried from ``seed``/the current posture, then from
         postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``); None when
         unreachable. No effect on the world."""
@@ -338,7 +340,7 @@ class PandaRobot:
         found = self._solve_pose(target, yaw, seed)
         return None if found is None else found[0]
 
-    def _solve_pose(self, target: np.ndarray, yaw: float, seed: Sequence[float] | None = None,
+    def _solve_pose(self, target: np.ndarray, yaw: float, seed: Point | None = None,
                     ) -> tuple[np.ndarray, np.ndarray] | None:
         """(joints, quaternion reached) for a top-down pose at ``yaw`` or ``yaw + pi``."""
         first = self.joint_positions() if seed is None else np.asarray(seed, dtype=float)
@@ -353,14 +355,14 @@ class PandaRobot:
                     return q, np.asarray(quat)
         return None
 
-    def in_workspace(self, pos: Sequence[float]) -> bool:
+    def in_workspace(self, pos: Point) -> bool:
         """Whether a grasp-target position lies in the robot's allowed workspace."""
         x, y, z = (float(v) for v in pos)
         r = math.hypot(x - self.base_position[0], y - self.base_position[1])
         return (WORKSPACE_MIN_Z - 1e-9 <= z <= WORKSPACE_MAX_Z
                 and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + REACH_SLACK)
 
-    def can_reach(self, pos: Sequence[float], yaw: float = 0.0) -> bool:
+    def can_reach(self, pos: Point, yaw: float = 0.0) -> bool:
         """IK feasibility of a top-down pose; the simulation state is left unchanged."""
         return self.solve_ik(pos, yaw) is not None
 
@@ -426,14 +428,15 @@ class PandaRobot:
                 f"{WORKSPACE_MIN_RADIUS:.2f}..{REACH_RADIUS + REACH_SLACK:.2f} m, here {r:.3f} m)",
             )
 
-    def plan_path(self, waypoints: Sequence[Sequence[float]], yaw: float | Sequence[float] = 0.0,
+    def plan_path(self, waypoints: Sequence[Point], yaw: float | Point = 0.0,
                   speed: float = DEFAULT_SPEED) -> np.ndarray:
         """Joint trajectory (one row per control tick, first row = now) along straight lines
         through ``waypoints``; raises UNREACHABLE. No effect on the world."""
         pts = [np.asarray(w, dtype=float) for w in waypoints]
         if not pts:
             raise ValueError("no waypoints")
-        yaws = [float(yaw)] * len(pts) if np.isscalar(yaw) else [float(v) for v in yaw]  # type: ignore[arg-type]
+        yaws = ([float(yaw)] * len(pts) if np.ndim(yaw) == 0  # type: ignore[arg-type]
+                else [float(v) for v in np.atleast_1d(yaw)])
         if len(yaws) != len(pts):
             raise ValueError("one yaw per waypoint expected")
         for w in pts:
@@ -546,19 +549,19 @@ class PandaRobot:
             waited += CONTROL_DT
             yield
 
-    def move_to(self, pos: Sequence[float], yaw: float = 0.0,
+    def move_to(self, pos: Point, yaw: float = 0.0,
                 speed: float = DEFAULT_SPEED) -> Iterator[None]:
         """Move the grasp target in a straight line to ``pos``, hand top-down at ``yaw``."""
         yield from self.move_through([pos], yaw, speed)
 
-    def move_through(self, waypoints: Sequence[Sequence[float]],
-                     yaw: float | Sequence[float] = 0.0,
+    def move_through(self, waypoints: Sequence[Point],
+                     yaw: float | Point = 0.0,
                      speed: float = DEFAULT_SPEED) -> Iterator[None]:
         """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint)."""
         traj = self.plan_path(waypoints, yaw, speed)
         yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
 
-    def move_joints(self, q: Sequence[float], speed_scale: float = 0.5) -> Iterator[None]:
+    def move_joints(self, q: Point, speed_scale: float = 0.5) -> Iterator[None]:
         """Joint-space motion to ``q`` (smooth; joints at most ``speed_scale`` of their limit)."""
         q0 = self.joint_positions()
         q1 = np.clip(np.asarray(q, dtype=float), ARM_LOWER, ARM_UPPER)
@@ -570,7 +573,7 @@ class PandaRobot:
         goal, _ = self.forward_kinematics(q1)
         yield from self._follow(traj, goal)
 
-    def transit_to(self, pos: Sequence[float], yaw: float = 0.0,
+    def transit_to(self, pos: Point, yaw: float = 0.0,
                    speed_scale: float = 0.5) -> Iterator[None]:
         """Joint-space motion to a top-down pose (the hand's path is not straight: use it
         high above the table, e.g. between home, pre-grasp poses and bins)."""

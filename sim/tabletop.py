@@ -138,7 +138,7 @@ class TabletopWorld:
         self.client = p.connect(p.GUI if use_gui else p.DIRECT)
         self.gui = use_gui
         self._closed = False
-        self.robot: PandaRobot | None = None  # type: ignore[assignment]
+        self.robot: PandaRobot
         try:
             self._build(bricks, labels, sort_by, use_gui, settle_time, camera)
         except BaseException:
@@ -401,8 +401,9 @@ class TabletopWorld:
         if self._closed:
             return
         self._closed = True
-        if self.robot is not None:
-            self.robot.close()
+        robot = getattr(self, "robot", None)  # absent when building failed early
+        if robot is not None:
+            robot.close()
         with contextlib.suppress(p.error):
             p.disconnect(physicsClientId=self.client)
 

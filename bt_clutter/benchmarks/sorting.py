@@ -11,18 +11,15 @@ from __future__ import annotations
 
 import argparse
 import time
-from pathlib import Path
 
 from bt_clutter.benchmarks.single_core import reexec_single_core
-
-TREES = Path(__file__).resolve().parents[2] / "trees"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--density", type=float, default=857.1)
     parser.add_argument("--bricks", type=int, default=18)
-    parser.add_argument("--tree", default=str(TREES / "sort.yaml"))
+    parser.add_argument("--tree", default="sort", help="tree file or shipped tree name")
     parser.add_argument("--max-ticks", type=int, default=20000)
 
 

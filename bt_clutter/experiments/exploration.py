@@ -215,21 +215,21 @@ def plot(fig: str, summary: Sequence[dict[str, Any]], path: Path) -> Path:
     import matplotlib.pyplot as plt
 
     if fig == "3.4":
-        h = [d["h0"] for d in summary]
+        h0s = [d["h0"] for d in summary]
         f, (a, b) = plt.subplots(1, 2, figsize=(9, 3.5))
-        a.errorbar(h, [d["iterations_mean"] for d in summary], [d["iterations_std"] for d in summary],
+        a.errorbar(h0s, [d["iterations_mean"] for d in summary], [d["iterations_std"] for d in summary],
                    marker="o", capsize=3, label="Total iterations")
-        a.errorbar(h, [d["actions_mean"] for d in summary], [d["actions_std"] for d in summary],
+        a.errorbar(h0s, [d["actions_mean"] for d in summary], [d["actions_std"] for d in summary],
                    marker="s", capsize=3, label="Total actions")
         a.set_xlabel("Starting horizon H0")
-        a.set_xticks(h)
+        a.set_xticks(h0s)
         a.legend()
         a.set_title("(a) iterations and actions")
-        b.errorbar(h, [d["planning_ms_mean"] for d in summary],
+        b.errorbar(h0s, [d["planning_ms_mean"] for d in summary],
                    [d["planning_ms_std"] for d in summary], marker="o", capsize=3)
         b.set_xlabel("Starting horizon H0")
         b.set_ylabel("Planning time per episode (ms)")
-        b.set_xticks(h)
+        b.set_xticks(h0s)
         b.set_title("(b) planning time")
         f.suptitle("Fig. 3.4: 3x4 grid, 5 objects")
     elif fig == "3.5":

@@ -189,7 +189,7 @@ def evaluate(
     """Perception accuracy over ``scenes`` (default :func:`default_scenes`), each built
     by the task world (settling for ``settle_time`` s, default the world's own)."""
     per_scene = []
-    settle = {} if settle_time is None else {"settle_time": settle_time}
+    settle: dict[str, Any] = {} if settle_time is None else {"settle_time": settle_time}
     for bricks in default_scenes() if scenes is None else scenes:
         with TabletopWorld(bricks, **settle) as world:
             per_scene.append(score_scene(world, params))

@@ -36,8 +36,8 @@ import numpy as np
 from bt_clutter.experiments import stats
 from bt_clutter.experiments.progress import Progress
 
-DEFAULT_TREES: dict[str, str] = {"naive": "trees/naive_sort.yaml",
-                                 "manipulation": "trees/sort.yaml"}
+# Shipped trees by name (bt_clutter.shipped): they work from any directory.
+DEFAULT_TREES: dict[str, str] = {"naive": "naive_sort", "manipulation": "sort"}
 DENSITIES = (276.5, 526.3, 857.1)
 
 # Keys of the run summary's "metrics" dict (bt_clutter.runner).

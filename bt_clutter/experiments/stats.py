@@ -104,7 +104,7 @@ class TTest:
                 "p": NA if self.pvalue is None else self.pvalue}
 
 
-def paired_ttest(a: Sequence[float], b: Sequence[float]) -> TTest:
+def paired_ttest(a: Sequence[float | None], b: Sequence[float | None]) -> TTest:
     """Paired t-test (:func:`scipy.stats.ttest_rel`) of equal-length samples; pairs
     with a missing/NaN side are dropped. Undefined cases give ``None``, never NaN."""
     from scipy import stats

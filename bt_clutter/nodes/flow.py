@@ -10,6 +10,7 @@
 from __future__ import annotations
 
 import operator
+from collections.abc import Iterator
 from typing import Any
 
 import py_trees
@@ -84,7 +85,7 @@ class RepeatUntil(py_trees.composites.Composite):
         body = self.children[1]
         return body if body.status == Status.FAILURE else None
 
-    def tick(self):  # type: ignore[override]
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         self.logger.debug(f"{self.__class__.__name__}.tick()")
         if self.status != Status.RUNNING:
             self.status = Status.INVALID
@@ -156,7 +157,7 @@ class ForEach(py_trees.decorators.Decorator):
         if self._items:
             self.bb.set(self.target, self._items[0], overwrite=True)
 
-    def tick(self):  # type: ignore[override]
+    def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
         if self.status != Status.RUNNING:
             self.status = Status.INVALID
             self.initialise()
@@ -197,7 +198,8 @@ class Condition(Node):
             ok = not current
         else:
             try:
-                ok = bool(OPERATORS[op](current, self.params.get("value")))
+                value: Any = self.params.get("value")
+                ok = bool(OPERATORS[op](current, value))
             except TypeError as exc:
                 return self.fail(f"cannot compare: {exc}")
         return Status.SUCCESS if ok else self.fail(f"{self.params['key']} is {current!r}")

@@ -85,8 +85,8 @@ class PrimitiveAction(Node):
                 self._stats()["successes"] += 1
                 self.feedback_message = ""
                 return Status.SUCCESS
-            except PrimitiveFailure as failure:
-                self._failure = failure
+            except PrimitiveFailure as raised:
+                self._failure = raised
         failure = self._failure or PrimitiveFailure("error", "primitive did not start")
         if self._execution is None:
             self._stats()["plan_failures"] += 1

@@ -68,9 +68,18 @@ def cmd_run(args: argparse.Namespace) -> int:
     # Ctrl-C must halt the tree even when started from a shell that ignores
     # SIGINT for background jobs: the runner turns it into a clean stop.
     signal.signal(signal.SIGINT, signal.default_int_handler)
+    scene = args.scene
+    if scene is not None:
+        from bt_clutter.shipped import scene_path
+
+        try:
+            scene = str(scene_path(scene))
+        except FileNotFoundError as exc:
+            print(f"{args.scene}:1:1: {exc}", file=sys.stderr)
+            return EXIT_INVALID
     try:
         summary = run_tree(
-            args.tree, scene=args.scene, seed=args.seed, params=dict(args.param or []),
+            args.tree, scene=scene, seed=args.seed, params=dict(args.param or []),
             world_params=dict(args.world_param or []), primitives=dict(args.primitive or []),
             max_ticks=args.max_ticks, record=args.record, json_path=args.json, gui=args.gui,
             progress=not args.quiet,
@@ -103,6 +112,17 @@ def print_summary(summary: dict[str, Any]) -> None:
             print(f"  {key.ljust(width)}  {shown}")
     if summary.get("recording"):
         print(f"recording {summary['recording']}  (view with: rerun {summary['recording']})")
+
+
+def cmd_trees(args: argparse.Namespace) -> int:
+    from bt_clutter.shipped import shipped_trees, tree_summary, trees_dir
+
+    trees = shipped_trees()
+    width = max(len(name) for name in trees)
+    for name, path in trees.items():
+        print(f"{name.ljust(width)}  {tree_summary(path)}")
+    print(f"\n{len(trees)} trees in {trees_dir()}; run one with `bt-clutter run NAME`")
+    return EXIT_OK
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -158,7 +178,7 @@ def cmd_nodes(args: argparse.Namespace) -> int:
 
     registry = default_registry()
     kinds = [args.kind] if args.kind else list(KINDS)
-    records = []
+    records: list[dict[str, Any]] = []
     for kind in kinds:
         for name, entry in sorted(registry.entries(kind).items()):
             records.append({
@@ -201,8 +221,9 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a tree file", description="Run a YAML tree on its world.")
-    run.add_argument("tree", help="tree file (YAML)")
-    run.add_argument("--scene", help="scene / world file for the tree's world (default: built-in)")
+    run.add_argument("tree", help="tree file (YAML) or shipped tree name (see `bt-clutter trees`)")
+    run.add_argument("--scene", help="scene / grid file, or a shipped one's name, for the tree's "
+                     "world (default: built-in)")
     run.add_argument("--seed", type=int, default=0, help="seed fixing the whole run (default 0)")
     run.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording")
     run.add_argument("--max-ticks", type=int, default=None, help="stop after N ticks")
@@ -216,6 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--gui", action="store_true", help="pybullet GUI (needs a display)")
     run.add_argument("--quiet", action="store_true", help="no progress line")
     run.set_defaults(func=cmd_run)
+
+    trees = sub.add_parser("trees", help="list the shipped trees")
+    trees.set_defaults(func=cmd_trees)
 
     validate = sub.add_parser("validate", help="check tree files without running them")
     validate.add_argument("files", nargs="+")

@@ -1,0 +1,66 @@
+#!/usr/bin/env python3
+"""Layer contracts (import-linter) and types (mypy) of the installed package layout.
+
+``sim/``, ``perception/``, ``primitives/`` and ``trees/`` install as
+``bt_clutter.*`` through setuptools' package-dir mapping, which neither
+import-linter nor mypy can follow in a source tree. This script stages that
+layout with symlinks in a temporary directory, runs both tools there, and
+prints their findings with the repository's own paths.
+
+    python scripts/check_types.py          # both; exit status non-zero on a finding
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def stage(into: Path) -> dict[str, str]:
+    """Symlink the package as installed under ``into``; staged -> real path prefixes."""
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    mapping: dict[str, str] = config["package-dir"]
+    package = into / "bt_clutter"
+    package.mkdir()
+    for entry in (ROOT / "bt_clutter").iterdir():
+        (package / entry.name).symlink_to(entry)
+    prefixes = {}
+    for name, folder in mapping.items():
+        if name == "bt_clutter":
+            continue
+        sub = name.split(".", 1)[1]
+        (package / sub).symlink_to(ROOT / folder)
+        prefixes[f"bt_clutter/{sub}/"] = f"{folder}/"
+    return prefixes
+
+
+def run(command: list[str], cwd: Path, prefixes: dict[str, str]) -> int:
+    env = dict(os.environ, PYTHONPATH=str(cwd))
+    proc = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True)
+    for line in (proc.stdout + proc.stderr).splitlines():
+        for staged, real in prefixes.items():
+            line = line.replace(staged, real)
+        print(line)
+    return proc.returncode
+
+
+def main() -> int:
+    bin_dir = Path(sys.executable).parent
+    with tempfile.TemporaryDirectory(prefix="bt-clutter-stage-") as tmp:
+        here = Path(tmp)
+        prefixes = stage(here)
+        lint = run([str(bin_dir / "lint-imports"), "--no-cache", str(ROOT / "pyproject.toml")],
+                   here, prefixes)
+        types = run([sys.executable, "-m", "mypy", "--config-file", str(ROOT / "pyproject.toml"),
+                     "-p", "bt_clutter"], here, prefixes)
+    return 1 if lint or types else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,70 @@
+"""The wheel: one top-level package with its trees, usable from outside the clone."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import zipfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@pytest.fixture(scope="module")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("dist")
+    proc = subprocess.run([sys.executable, "-m", "build", "--wheel", "--outdir", str(out), str(ROOT)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    (path,) = out.glob("bt_clutter-*.whl")
+    return path
+
+
+def test_wheel_holds_only_bt_clutter_and_its_trees(wheel: Path) -> None:
+    names = zipfile.ZipFile(wheel).namelist()
+    dist_info = "-".join(wheel.name.split("-")[:2]) + ".dist-info"
+    assert {n.split("/")[0] for n in names} == {"bt_clutter", dist_info}
+    for expected in ("bt_clutter/trees/sort.yaml", "bt_clutter/trees/explore.yaml",
+                     "bt_clutter/trees/scenes/pathological.yaml",
+                     "bt_clutter/trees/grids/search_4x4.yaml", "bt_clutter/sim/tabletop.py",
+                     "bt_clutter/perception/tabletop.py", "bt_clutter/primitives/pick_drop.py",
+                     "bt_clutter/py.typed"):
+        assert expected in names
+    entry_points = next(n for n in names if n.endswith("entry_points.txt"))
+    text = zipfile.ZipFile(wheel).read(entry_points).decode()
+    assert "[bt_clutter.plugins]" in text and "sim = bt_clutter.sim:PLUGIN" in text
+
+
+def test_installed_wheel_runs_shipped_trees_from_any_directory(wheel: Path,
+                                                               tmp_path: Path) -> None:
+    site = tmp_path / "site"
+    subprocess.run([sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target",
+                    str(site), str(wheel)], check=True, capture_output=True)
+    env = dict(os.environ, PYTHONPATH=str(site))
+    work = tmp_path / "elsewhere"
+    work.mkdir()
+
+    def cli(*args: str) -> subprocess.CompletedProcess[str]:
+        return subprocess.run([sys.executable, "-m", "bt_clutter", *args], cwd=work, env=env,
+                              capture_output=True, text=True, timeout=600)
+
+    where = subprocess.run([sys.executable, "-c",
+                            "import bt_clutter.sim; print(bt_clutter.sim.__file__)"],
+                           cwd=work, env=env, capture_output=True, text=True)
+    assert where.stdout.startswith(str(site)), where
+    listing = cli("trees")
+    assert listing.returncode == 0 and "sort " in listing.stdout
+    assert cli("validate", "sort", "naive_sort", "explore").returncode == 0
+    run = cli("run", "explore", "--quiet", "--json", "explore.json")
+    assert run.returncode == 0, run.stderr
+    assert json.loads((work / "explore.json").read_text())["status"] == "success"
+    sort = cli("run", "sort", "--quiet", "--max-ticks", "30", "--json", "sort.json")
+    assert json.loads((work / "sort.json").read_text())["status"] == "max_ticks", sort.stderr
+    exp = cli("experiment", "exploration", "--figure", "3.5", "--placements", "1",
+              "--no-progress", "--out", "exp")
+    assert exp.returncode == 0, exp.stderr
+    assert (work / "exp" / "fig3_5.png").is_file()
