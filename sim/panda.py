@@ -54,9 +54,12 @@ CONTROL_DT = 0.1
 # Default physics step when the robot steps a client on its own (the world passes its own).
 PHYSICS_DT = 1.0 / 240.0
 
+# Joint and link indices of pybullet_data's franka_panda/panda.urdf.
 ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
 FINGER_JOINTS = (9, 10)
 EE_LINK = 11  # panda_grasptarget
+# Arm joint limits (rad), velocity limits (rad/s) and torque limits (N m): Franka
+# Emika's published Panda limits, as in the URDF.
 ARM_LOWER = np.array([-2.9671, -1.8326, -2.9671, -3.1416, -2.9671, -0.0873, -2.9671])
 ARM_UPPER = np.array([2.9671, 1.8326, 2.9671, 0.0, 2.9671, 3.8223, 2.9671])
 ARM_MAX_VELOCITY = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
@@ -76,7 +79,7 @@ FOLDED_Q = np.array([0.0, 0.25, 0.0, -2.85, 0.0, 3.1, math.pi / 4])
 
 # Cartesian workspace of the grasp target (world frame). Below MIN_Z the fingertips
 # would dig into the table.
-WORKSPACE_MIN_Z = TABLE_TOP_Z + 0.006
+WORKSPACE_MIN_Z = TABLE_TOP_Z + 0.006  # m
 WORKSPACE_MAX_Z = 0.75
 WORKSPACE_MIN_RADIUS = 0.22  # horizontal distance from the base axis
 
