@@ -24,11 +24,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from bt_clutter.perception.palette import BRICK_SIZES, nearest_color, size_from_length
-from bt_clutter.perception.regions import drop_small, min_distance, radius_components
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
-BRICK_HEIGHT = BRICK_SIZES["2x2"][2]
+from bt_clutter.domain.duplo import BRICK_HEIGHT
+from bt_clutter.perception.palette import nearest_color, size_from_length
+from bt_clutter.perception.regions import drop_small, min_distance, radius_components
 
 
 def chromaticity(colors: np.ndarray) -> np.ndarray:
@@ -181,11 +181,11 @@ def neighbour_pairs(clouds: list[np.ndarray], gap: float = 0.01) -> list[tuple[i
     for i in range(len(clouds)):
         sep = np.maximum(lo[i + 1 :] - hi[i], lo[i] - hi[i + 1 :])
         close = np.flatnonzero(np.linalg.norm(np.maximum(sep, 0.0), axis=1) < gap) + i + 1
-        for j in close:
+        for j in map(int, close):
             if j not in trees:
                 trees[j] = cKDTree(clouds[j])
             if min_distance(clouds[i], trees[j], bound=gap) < gap:
-                pairs.append((i, int(j)))
+                pairs.append((i, j))
     return pairs
 
 

@@ -8,7 +8,7 @@ millisecond::
 
     points, colors = frame_to_points(frame)   # (N, 3) metres, (N, 3) in [0, 1]
 
-Pixel convention of pybullet's TINY renderer (DESIGN.md section 7): NDC x is
+Pixel convention of pybullet's TINY renderer (measured against rendered boxes): NDC x is
 taken at pixel ``u`` and NDC y at ``v + 1`` (pixel corners, not centres).
 Far-plane pixels (nothing hit) are dropped.
 """
@@ -16,7 +16,8 @@ Far-plane pixels (nothing hit) are dropped.
 from __future__ import annotations
 
 import numpy as np
-from bt_clutter.perception.frame import CameraFrame
+
+from bt_clutter.domain.frames import CameraFrame
 
 # Depth-buffer values at or beyond this are background (the far plane).
 FAR_EPS = 1e-6

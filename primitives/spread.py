@@ -27,23 +27,31 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
+
+from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.duplo import BRICK_HEIGHT
+from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
+from bt_clutter.params import Param
 from bt_clutter.perception.types import Brick, RegionState
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
-    BRICK_HEIGHT,
-    PUSHER_HALF,
+    MIN_TRAVEL_HEIGHT,
+    ArmPrimitive,
+    guarded,
     most_neighbours,
     require_belief,
+    require_reachable,
     resolve_region,
-    retreat,
     top_center,
 )
 from bt_clutter.primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
-from bt_clutter.sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
-from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
-
-from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
+
+# A side push: fingertips this high above the table (m), starting this far behind the
+# contact with B's rear face.
+SIDE_PUSH_TIP_HEIGHT = 0.003
+SIDE_PUSH_RUN_UP = 0.01
 
 
 def _options(params: dict[str, Param], given: dict[str, Any]) -> dict[str, Any]:
@@ -59,12 +67,13 @@ def push_geometry(center_xy: np.ndarray, top_z: float, table_z: float, axis: str
     d = unit(axis, sign)
     c = np.asarray(center_xy, dtype=float)[:2]
     if contact == "top":
-        z = top_z + FINGERTIP_BELOW_TARGET - press_depth
+        z = top_z + PANDA_HAND.fingertip_below_target - press_depth
         start, end = c, c + d * distance
     else:  # side: fingertips 3 mm above the table, pad against B's rear face
-        z = max(table_z + 0.003 + FINGERTIP_BELOW_TARGET, top_z - BRICK_HEIGHT / 2)
-        back = half_extent + PUSHER_HALF
-        start = c - d * (back + 0.01)
+        z = max(table_z + SIDE_PUSH_TIP_HEIGHT + PANDA_HAND.fingertip_below_target,
+                top_z - BRICK_HEIGHT / 2)
+        back = half_extent + PANDA_HAND.pusher_half
+        start = c - d * (back + SIDE_PUSH_RUN_UP)
         end = c + d * (distance - back)
     return np.array([start[0], start[1], z]), np.array([end[0], end[1], z])
 
@@ -78,7 +87,7 @@ def _half_extent(brick: Brick, axis: str) -> float:
 
 
 @register_primitive("panda.spread")
-class Spread:
+class Spread(ArmPrimitive):
     """Push the brick with most neighbours along X, then Y, out of its cluttered region."""
 
     params: ClassVar[dict[str, Param]] = {
@@ -124,7 +133,7 @@ class Spread:
         table_z = float(belief.table_z)
         top = max(float(np.max(points[:, 2])) if len(points) else table_z,
                   max(float(b.top_z) for b in bricks))
-        safe_z = max(top + float(opts["clearance"]), table_z + 0.06)
+        safe_z = max(top + float(opts["clearance"]), table_z + MIN_TRAVEL_HEIGHT)
         pushes = []
         for members, pts in groups:
             sub_center = (pts[:, :2].min(0) + pts[:, :2].max(0)) / 2
@@ -148,36 +157,29 @@ class Spread:
             **{k: opts[k] for k in ("push_speed", "speed", "return_home")},
         })
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
         d = plan.data
         safe_z = d["safe_z"]
-        for push in d["pushes"]:
-            for pos in (push["start"], push["end"]):
-                for z in (pos[2], safe_z):
-                    if not robot.can_reach((pos[0], pos[1], z), push["yaw"]):
-                        raise PrimitiveFailure(
-                            FailureReason.UNREACHABLE,
-                            f"push of brick {push['brick']} along {push['axis']}: "
-                            f"({pos[0]:.3f}, {pos[1]:.3f}, {z:.3f}) has no IK solution")
-        try:
-            first = d["pushes"][0]
-            above = np.array([first["start"][0], first["start"][1], safe_z])
-            yield from robot.transit_to(above, first["yaw"])
-            yield from robot.close_gripper(grasp=False)
-            for push in d["pushes"]:
-                s, e, yaw = push["start"], push["end"], push["yaw"]
-                yield from robot.move_to((s[0], s[1], safe_z), yaw, speed=d["speed"])
-                yield from robot.move_to(s, yaw, speed=d["push_speed"] * 2)
-                yield from robot.move_to(e, yaw, speed=d["push_speed"])
-                yield from robot.move_to((e[0], e[1], safe_z), yaw, speed=d["push_speed"] * 2)
-        except PrimitiveFailure:
-            yield from retreat(robot)
-            raise
-        if d["return_home"]:
-            yield from robot.go_home()
+        require_reachable(robot, [
+            (f"push of brick {push['brick']} along {push['axis']}:", (pos[0], pos[1], z),
+             push["yaw"])
+            for push in d["pushes"] for pos in (push["start"], push["end"])
+            for z in (pos[2], safe_z)])
+        yield from guarded(robot, self._pushes(robot, d), d["return_home"])
         return {"region": d["region"],
                 "pushes": [{"brick": p["brick"], "axis": p["axis"], "sign": p["sign"]}
                            for p in d["pushes"]]}
 
-    def halt(self, robot: Any) -> None:
-        robot.halt()
+    @staticmethod
+    def _pushes(robot: ArmRobot, d: dict[str, Any]) -> Iterator[None]:
+        safe_z = d["safe_z"]
+        first = d["pushes"][0]
+        above = np.array([first["start"][0], first["start"][1], safe_z])
+        yield from robot.transit_to(above, first["yaw"])
+        yield from robot.close_gripper(grasp=False)
+        for push in d["pushes"]:
+            s, e, yaw = push["start"], push["end"], push["yaw"]
+            yield from robot.move_to((s[0], s[1], safe_z), yaw, speed=d["speed"])
+            yield from robot.move_to(s, yaw, speed=d["push_speed"] * 2)
+            yield from robot.move_to(e, yaw, speed=d["push_speed"])
+            yield from robot.move_to((e[0], e[1], safe_z), yaw, speed=d["push_speed"] * 2)

@@ -24,13 +24,21 @@ from collections.abc import Iterator
 from typing import Any, ClassVar
 
 import numpy as np
+
+from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.duplo import BRICK_HEIGHT
+from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
+from bt_clutter.params import Param
 from bt_clutter.perception.types import RegionState
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
-    BRICK_HEIGHT,
-    PUSHER_HALF,
+    MIN_TRAVEL_HEIGHT,
+    ArmPrimitive,
+    guarded,
     require_belief,
+    require_reachable,
     resolve_region,
-    retreat,
     top_center,
 )
 from bt_clutter.primitives.directions import (
@@ -40,15 +48,18 @@ from bt_clutter.primitives.directions import (
     tumble_direction,
     unit,
 )
-from bt_clutter.sim.layout import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
-from bt_clutter.sim.panda import FINGERTIP_BELOW_TARGET
-
-from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive
 
 # Half width of the strip a sweep clears: a brick's half length plus the fingers.
 CORRIDOR_HALF_WIDTH = 0.03
+
+
+# The fingertips sweep at least this far (m) below the top brick's top, so they strike it.
+STRIKE_DEPTH = 0.004
+# Cloud points within this height (m) below the fingertips still block their descent;
+# points within this distance (m) beyond the pusher's half thickness block a start.
+DESCENT_SLACK = 0.002
+START_CLEARANCE = 0.004
 
 
 def clear_start(points: np.ndarray, p: np.ndarray, d: np.ndarray, tip: float, max_back: float,
@@ -57,21 +68,22 @@ def clear_start(points: np.ndarray, p: np.ndarray, d: np.ndarray, tip: float, ma
     fingertip height ``tip`` without landing on the cloud; at most ``max_back`` behind."""
     pts = np.asarray(points, dtype=float)
     perp = np.array([-d[1], d[0]])
-    high = pts[pts[:, 2] > tip - 0.002] if len(pts) else pts
-    first = BRICK_HEIGHT / 2 + PUSHER_HALF
+    high = pts[pts[:, 2] > tip - DESCENT_SLACK] if len(pts) else pts
+    first = BRICK_HEIGHT / 2 + PANDA_HAND.pusher_half
     for s in np.arange(first, max_back, step):
         c = p - d * s
         if len(high) == 0:
             return c
         rel = high[:, :2] - c
-        blocked = (np.abs(rel @ d) <= PUSHER_HALF + 0.004) & (np.abs(rel @ perp) <= across)
+        blocked = ((np.abs(rel @ d) <= PANDA_HAND.pusher_half + START_CLEARANCE)
+                   & (np.abs(rel @ perp) <= across))
         if not blocked.any():
             return c
     return p - d * max_back
 
 
 @register_primitive("panda.tumble")
-class Tumble:
+class Tumble(ArmPrimitive):
     """Sweep through the topmost brick of a pile along X (or Y) to topple the pile."""
 
     params: ClassVar[dict[str, Param]] = {
@@ -126,7 +138,7 @@ class Tumble:
         ahead_of = {1: pos, -1: neg}
         # The guard checks where the sweep ends (fingers' front, as ``beyond`` below)
         # plus what the sweep drives ahead of it, against the box and the radial reach.
-        reach = min(ahead_of[sign], float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"])
+        reach = min(ahead_of[sign], float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"])
         sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX,
                            margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
         # Deviation from the thesis' rule (which looks at this region only): a sweep
@@ -139,7 +151,7 @@ class Tumble:
             other_pts = np.concatenate(others)
             length = reach + PUSH_FRONT_MARGIN
             if path_blocked(other_pts, p, axis, sign, length, CORRIDOR_HALF_WIDTH):
-                back = min(ahead_of[-sign], float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"])
+                back = min(ahead_of[-sign], float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"])
                 if (not path_blocked(other_pts, p, axis, -sign, back + PUSH_FRONT_MARGIN,
                                      CORRIDOR_HALF_WIDTH)
                         and keep_inside(p, axis, -sign, back, WORK_AREA_MIN, WORK_AREA_MAX,
@@ -152,13 +164,13 @@ class Tumble:
             tip = table_z + float(opts["sweep_height"])
         else:
             tip = table_z + BRICK_HEIGHT + float(opts["clearance"])
-        tip = min(tip, float(top.top_z) - 0.004)  # always strike the top brick
-        z = tip + FINGERTIP_BELOW_TARGET
-        before = clear_start(points, p, d, tip, behind + PUSHER_HALF + float(opts["margin"]))
-        beyond = p + d * (min(ahead, float(opts["max_ahead"])) + PUSHER_HALF + float(opts["overshoot"]))
+        tip = min(tip, float(top.top_z) - STRIKE_DEPTH)
+        z = tip + PANDA_HAND.fingertip_below_target
+        before = clear_start(points, p, d, tip, behind + PANDA_HAND.pusher_half + float(opts["margin"]))
+        beyond = p + d * (min(ahead, float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"]))
         waypoints = [np.array([q[0], q[1], z]) for q in (before, p, beyond)]
         pile_top = max(float(np.max(points[:, 2])), float(top.top_z))
-        safe_z = max(pile_top + float(opts["height"]), table_z + 0.06)
+        safe_z = max(pile_top + float(opts["height"]), table_z + MIN_TRAVEL_HEIGHT)
         yaw = 0.0 if axis == "x" else np.pi / 2
         return Plan("panda.tumble", region, {
             "region": region.id, "brick": top.id, "axis": axis, "sign": sign,
@@ -166,29 +178,20 @@ class Tumble:
             **{k: opts[k] for k in ("sweep_speed", "speed", "return_home")},
         })
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
         d = plan.data
         wps, yaw, safe_z = d["waypoints"], d["yaw"], d["safe_z"]
         first, last = wps[0], wps[-1]
         checks = [(first[0], first[1], safe_z), *wps, (last[0], last[1], safe_z)]
-        for pos in checks:
-            if not robot.can_reach(pos, yaw):
-                raise PrimitiveFailure(
-                    FailureReason.UNREACHABLE,
-                    f"tumble along {d['axis']}: ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) "
-                    "has no IK solution")
-        try:
-            yield from robot.transit_to(checks[0], yaw)
-            yield from robot.close_gripper(grasp=False)
-            yield from robot.move_to(first, yaw, speed=d["sweep_speed"])
-            yield from robot.move_through(wps[1:], yaw, speed=d["sweep_speed"])
-            yield from robot.move_to(checks[-1], yaw, speed=d["sweep_speed"])
-        except PrimitiveFailure:
-            yield from retreat(robot)
-            raise
-        if d["return_home"]:
-            yield from robot.go_home()
+        require_reachable(robot, [(f"tumble along {d['axis']}:", pos, yaw) for pos in checks])
+        yield from guarded(robot, self._sweep(robot, d, checks), d["return_home"])
         return {"region": d["region"], "brick": d["brick"], "axis": d["axis"], "sign": d["sign"]}
 
-    def halt(self, robot: Any) -> None:
-        robot.halt()
+    @staticmethod
+    def _sweep(robot: ArmRobot, d: dict[str, Any], checks: list[Any]) -> Iterator[None]:
+        wps, yaw = d["waypoints"], d["yaw"]
+        yield from robot.transit_to(checks[0], yaw)
+        yield from robot.close_gripper(grasp=False)
+        yield from robot.move_to(wps[0], yaw, speed=d["sweep_speed"])
+        yield from robot.move_through(wps[1:], yaw, speed=d["sweep_speed"])
+        yield from robot.move_to(checks[-1], yaw, speed=d["sweep_speed"])

@@ -37,13 +37,15 @@ from __future__ import annotations
 import contextlib
 import math
 from collections.abc import Callable, Iterator, Sequence
-from typing import Any, Protocol
+from typing import Protocol
 
 import numpy as np
 import pybullet as p
 import pybullet_data
-from bt_clutter.sim.layout import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
 
+from bt_clutter.domain.gripper import PANDA_HAND, GripperGeometry
+from bt_clutter.domain.tabletop import REACH_RADIUS, ROBOT_BASE_XYZ, TABLE_TOP_Z
+from bt_clutter.domain.vectors import Point
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 # Simulated seconds per control tick: one ``next()`` of a motion generator.
@@ -52,19 +54,19 @@ CONTROL_DT = 0.1
 # Default physics step when the robot steps a client on its own (the world passes its own).
 PHYSICS_DT = 1.0 / 240.0
 
+# Joint and link indices of pybullet_data's franka_panda/panda.urdf.
 ARM_JOINTS = (0, 1, 2, 3, 4, 5, 6)
 FINGER_JOINTS = (9, 10)
 EE_LINK = 11  # panda_grasptarget
+# Arm joint limits (rad), velocity limits (rad/s) and torque limits (N m): Franka
+# Emika's published Panda limits, as in the URDF.
 ARM_LOWER = np.array([-2.9671, -1.8326, -2.9671, -3.1416, -2.9671, -0.0873, -2.9671])
 ARM_UPPER = np.array([2.9671, 1.8326, 2.9671, 0.0, 2.9671, 3.8223, 2.9671])
 ARM_MAX_VELOCITY = np.array([2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61])
 ARM_FORCE = np.array([87.0, 87.0, 87.0, 87.0, 12.0, 12.0, 12.0])
-FINGER_MAX = 0.04  # each finger opens 0..4 cm: gripper width 0..8 cm
+FINGER_MAX = PANDA_HAND.finger_travel  # each finger opens 0..4 cm: gripper width 0..8 cm
 FINGER_FORCE = 2.0  # N per finger: light Duplos squeezed harder slip out of the solver
 FINGER_SPEED = 0.12  # m/s per finger
-
-# The fingertips reach this far below the grasp target (link 11).
-FINGERTIP_BELOW_TARGET = 0.0072
 
 # Posture the IK null space pulls towards (elbow up, hand down).
 REST_Q = np.array([0.0, -0.35, 0.0, -2.45, 0.0, 2.1, math.pi / 4])
@@ -77,7 +79,7 @@ FOLDED_Q = np.array([0.0, 0.25, 0.0, -2.85, 0.0, 3.1, math.pi / 4])
 
 # Cartesian workspace of the grasp target (world frame). Below MIN_Z the fingertips
 # would dig into the table.
-WORKSPACE_MIN_Z = TABLE_TOP_Z + 0.006
+WORKSPACE_MIN_Z = TABLE_TOP_Z + 0.006  # m
 WORKSPACE_MAX_Z = 0.75
 WORKSPACE_MIN_RADIUS = 0.22  # horizontal distance from the base axis
 
@@ -91,6 +93,35 @@ GRIPPER_TIMEOUT = 1.0  # s of simulated time for the fingers to open or close
 PATH_STEP = 0.01  # m between IK samples along a path (continuity check)
 POSITION_GAIN = 0.3
 VELOCITY_GAIN = 1.0
+# The gear constraint tying finger 10 to finger 9 (pybullet's Panda example values).
+FINGER_GEAR_ERP = 0.1
+FINGER_GEAR_FORCE = 50.0  # N
+# The grasp target may go this far (m) beyond the pickable radius (ends of pushes).
+REACH_SLACK = 0.04
+# IK scoring: metres of position error one radian of orientation error is worth.
+IK_ANGLE_WEIGHT = 0.05
+# Densest IK sampling of a rotation along a path (rad between samples).
+PATH_ANGLE_STEP = 0.05
+# A jump of any joint larger than this (rad) between path samples breaks continuity.
+MAX_JOINT_JUMP = 0.5
+# Trajectories keep every joint below this fraction of its velocity limit, stretching
+# the timing by this margin when one would exceed it.
+JOINT_SPEED_FRACTION = 0.8
+TIMING_STRETCH = 1.05
+# A smoothstep profile peaks at 1.5x its average speed: joint motions last this much
+# longer than the slowest joint's distance over its allowed speed.
+SMOOTHSTEP_PEAK = 1.5
+# Going home: lift straight up to this height above the table first (m), unless the
+# hand is within LIFT_TOLERANCE of it already.
+HOME_LIFT_HEIGHT = 0.15
+LIFT_TOLERANCE = 0.01
+# The arm is at home when every joint is within this of its home angle (rad).
+HOME_TOLERANCE = 0.05
+# Fingers have arrived within this (m) of their target width, or stalled (on an
+# object) once they move less than FINGER_STALL_STEP per tick after FINGER_STALL_AFTER s.
+FINGER_ARRIVED = 0.001
+FINGER_STALL_STEP = 2e-4
+FINGER_STALL_AFTER = 0.2
 
 TOP_DOWN_ROLL = math.pi
 
@@ -117,7 +148,8 @@ def normalize_yaw(yaw: float) -> float:
 
 def top_down_quaternion(yaw: float) -> tuple[float, float, float, float]:
     """Orientation of the grasp target pointing down, fingers closing along (-sin yaw, cos yaw)."""
-    return tuple(p.getQuaternionFromEuler((TOP_DOWN_ROLL, 0.0, float(yaw))))  # type: ignore[return-value]
+    x, y, z, w = p.getQuaternionFromEuler((TOP_DOWN_ROLL, 0.0, float(yaw)))
+    return x, y, z, w
 
 
 def _smoothstep(u: np.ndarray) -> np.ndarray:
@@ -125,7 +157,7 @@ def _smoothstep(u: np.ndarray) -> np.ndarray:
     return u * u * (3.0 - 2.0 * u)
 
 
-def _angle_between(qa: Sequence[float], qb: Sequence[float]) -> float:
+def _angle_between(qa: Point, qb: Point) -> float:
     d = abs(float(np.dot(np.asarray(qa), np.asarray(qb))))
     return 2.0 * math.acos(min(1.0, d))
 
@@ -156,11 +188,11 @@ class PandaRobot:
         self,
         client: int,
         *,
-        base_position: Sequence[float] = ROBOT_BASE_XYZ,
+        base_position: Point = ROBOT_BASE_XYZ,
         step: Callable[[], None] | None = None,
         physics_dt: float = PHYSICS_DT,
         listener: GraspListener | None = None,
-        home_q: Sequence[float] = HOME_Q,
+        home_q: Point = HOME_Q,
     ) -> None:
         self.client = client
         self.base_position = np.asarray(base_position, dtype=float)
@@ -171,13 +203,15 @@ class PandaRobot:
         self.home_q = np.asarray(home_q, dtype=float)
         self.bins: dict[str, np.ndarray] = {}
         self.sort_by: str = "color"
+        self.gripper: GripperGeometry = PANDA_HAND
         self.body = self._load(client)
         c = p.createConstraint(
             self.body, 9, self.body, 10, jointType=p.JOINT_GEAR, jointAxis=[1, 0, 0],
             parentFramePosition=[0, 0, 0], childFramePosition=[0, 0, 0],
             physicsClientId=client,
         )
-        p.changeConstraint(c, gearRatio=-1, erp=0.1, maxForce=50, physicsClientId=client)
+        p.changeConstraint(c, gearRatio=-1, erp=FINGER_GEAR_ERP, maxForce=FINGER_GEAR_FORCE,
+                           physicsClientId=client)
         for j in range(p.getNumJoints(self.body, physicsClientId=client)):
             p.changeDynamics(self.body, j, linearDamping=0.0, angularDamping=0.0,
                              physicsClientId=client)
@@ -197,7 +231,7 @@ class PandaRobot:
         return p.loadURDF("franka_panda/panda.urdf", self.base_position.tolist(), [0, 0, 0, 1],
                           useFixedBase=True, physicsClientId=client)
 
-    def _reset_arm(self, q: Sequence[float], finger: float) -> None:
+    def _reset_arm(self, q: Point, finger: float) -> None:
         for j, v in zip(ARM_JOINTS, q, strict=True):
             p.resetJointState(self.body, j, float(v), 0.0, physicsClientId=self.client)
         for j in FINGER_JOINTS:
@@ -229,7 +263,7 @@ class PandaRobot:
         return np.array(ls[4]), self._yaw_of(ls[5])
 
     @staticmethod
-    def _yaw_of(quat: Sequence[float]) -> float:
+    def _yaw_of(quat: Point) -> float:
         m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
         return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
 
@@ -245,12 +279,12 @@ class PandaRobot:
                             physicsClientId=self._shadow)
         return np.array(ls[4]), tuple(ls[5])
 
-    def forward_kinematics(self, q: Sequence[float]) -> tuple[np.ndarray, float]:
+    def forward_kinematics(self, q: Point) -> tuple[np.ndarray, float]:
         """Grasp-target position and yaw for arm joints ``q`` (no effect on the world)."""
         pos, quat = self._shadow_fk(np.asarray(q, dtype=float))
         return pos, self._yaw_of(quat)
 
-    def _solve_ik(self, pos: np.ndarray, quat: Sequence[float], seed: np.ndarray,
+    def _solve_ik(self, pos: np.ndarray, quat: Point, seed: np.ndarray,
                   rest: np.ndarray | None = None, rounds: int = 6) -> np.ndarray | None:
         """Joint angles putting the grasp target at ``pos``/``quat``, found from ``seed`` with
         the null space pulled towards ``rest``; None when not within tolerance."""
@@ -272,7 +306,7 @@ class PandaRobot:
             got_pos, got_quat = self._shadow_fk(q)
             err = float(np.linalg.norm(got_pos - pos))
             ang = _angle_between(got_quat, quat)
-            score = err + 0.05 * ang
+            score = err + IK_ANGLE_WEIGHT * ang
             if best is None or score < best[0]:
                 best = (score, q.copy())
             if err < IK_TOLERANCE / 3 and ang < IK_ANGLE_TOLERANCE / 3:
@@ -285,7 +319,7 @@ class PandaRobot:
             return q
         return None
 
-    def facing_seed(self, pos: Sequence[float], yaw: float = 0.0,
+    def facing_seed(self, pos: Point, yaw: float = 0.0,
                     posture: np.ndarray = REST_Q) -> np.ndarray:
         """``posture`` (default :data:`REST_Q`) turned towards ``pos`` with the hand at ``yaw``."""
         q = np.asarray(posture, dtype=float).copy()
@@ -298,8 +332,8 @@ class PandaRobot:
             q[6] += math.pi
         return q
 
-    def solve_ik(self, pos: Sequence[float], yaw: float = 0.0,
-                 seed: Sequence[float] | None = None) -> np.ndarray | None:
+    def solve_ik(self, pos: Point, yaw: float = 0.0,
+                 seed: Point | None = None) -> np.ndarray | None:
         """Arm joints for a top-down pose (tried from ``seed``/the current posture, then from
         postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``); None when
         unreachable. No effect on the world."""
@@ -309,7 +343,7 @@ class PandaRobot:
         found = self._solve_pose(target, yaw, seed)
         return None if found is None else found[0]
 
-    def _solve_pose(self, target: np.ndarray, yaw: float, seed: Sequence[float] | None = None,
+    def _solve_pose(self, target: np.ndarray, yaw: float, seed: Point | None = None,
                     ) -> tuple[np.ndarray, np.ndarray] | None:
         """(joints, quaternion reached) for a top-down pose at ``yaw`` or ``yaw + pi``."""
         first = self.joint_positions() if seed is None else np.asarray(seed, dtype=float)
@@ -324,14 +358,14 @@ class PandaRobot:
                     return q, np.asarray(quat)
         return None
 
-    def in_workspace(self, pos: Sequence[float]) -> bool:
+    def in_workspace(self, pos: Point) -> bool:
         """Whether a grasp-target position lies in the robot's allowed workspace."""
         x, y, z = (float(v) for v in pos)
         r = math.hypot(x - self.base_position[0], y - self.base_position[1])
         return (WORKSPACE_MIN_Z - 1e-9 <= z <= WORKSPACE_MAX_Z
-                and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + 0.04)
+                and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + REACH_SLACK)
 
-    def can_reach(self, pos: Sequence[float], yaw: float = 0.0) -> bool:
+    def can_reach(self, pos: Point, yaw: float = 0.0) -> bool:
         """IK feasibility of a top-down pose; the simulation state is left unchanged."""
         return self.solve_ik(pos, yaw) is not None
 
@@ -394,17 +428,18 @@ class PandaRobot:
                 FailureReason.UNREACHABLE,
                 f"target ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) is outside the workspace "
                 f"(z {WORKSPACE_MIN_Z:.3f}..{WORKSPACE_MAX_Z:.2f}, reach "
-                f"{WORKSPACE_MIN_RADIUS:.2f}..{REACH_RADIUS + 0.04:.2f} m, here {r:.3f} m)",
+                f"{WORKSPACE_MIN_RADIUS:.2f}..{REACH_RADIUS + REACH_SLACK:.2f} m, here {r:.3f} m)",
             )
 
-    def plan_path(self, waypoints: Sequence[Sequence[float]], yaw: float | Sequence[float] = 0.0,
+    def plan_path(self, waypoints: Sequence[Point], yaw: float | Point = 0.0,
                   speed: float = DEFAULT_SPEED) -> np.ndarray:
         """Joint trajectory (one row per control tick, first row = now) along straight lines
         through ``waypoints``; raises UNREACHABLE. No effect on the world."""
         pts = [np.asarray(w, dtype=float) for w in waypoints]
         if not pts:
             raise ValueError("no waypoints")
-        yaws = [float(yaw)] * len(pts) if np.isscalar(yaw) else [float(v) for v in yaw]  # type: ignore[arg-type]
+        yaws = ([float(yaw)] * len(pts) if np.ndim(yaw) == 0  # type: ignore[arg-type]
+                else [float(v) for v in np.atleast_1d(yaw)])
         if len(yaws) != len(pts):
             raise ValueError("one yaw per waypoint expected")
         for w in pts:
@@ -445,7 +480,7 @@ class PandaRobot:
 
         # Dense IK along each segment, seeded and pulled towards the joint-space
         # interpolation between the waypoints' postures (continuity).
-        n_dense = max(2, int(math.ceil(max(length / PATH_STEP, float(seg_ang.sum()) / 0.05))) + 1)
+        n_dense = max(2, int(math.ceil(max(length / PATH_STEP, float(seg_ang.sum()) / PATH_ANGLE_STEP))) + 1)
         us = np.linspace(0.0, 1.0, n_dense)
         qs = [q0]
         q = q0
@@ -463,7 +498,7 @@ class PandaRobot:
                     FailureReason.UNREACHABLE,
                     f"no IK solution at ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
                 )
-            if np.max(np.abs(sol - q)) > 0.5:
+            if np.max(np.abs(sol - q)) > MAX_JOINT_JUMP:
                 raise PrimitiveFailure(
                     FailureReason.UNREACHABLE,
                     f"no continuous IK path near ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
@@ -478,9 +513,9 @@ class PandaRobot:
             u_tick = _smoothstep(np.arange(n_ticks + 1) / n_ticks)
             traj = np.stack([np.interp(u_tick, us, dense[:, j]) for j in range(7)], axis=1)
             rate = np.max(np.abs(np.diff(traj, axis=0)) / CONTROL_DT / ARM_MAX_VELOCITY)
-            if rate <= 0.8:
+            if rate <= JOINT_SPEED_FRACTION:
                 return traj
-            duration *= rate / 0.8 * 1.05
+            duration *= rate / JOINT_SPEED_FRACTION * TIMING_STRETCH
         return traj
 
     # ------------------------------------------------------------------ motions
@@ -517,31 +552,31 @@ class PandaRobot:
             waited += CONTROL_DT
             yield
 
-    def move_to(self, pos: Sequence[float], yaw: float = 0.0,
+    def move_to(self, pos: Point, yaw: float = 0.0,
                 speed: float = DEFAULT_SPEED) -> Iterator[None]:
         """Move the grasp target in a straight line to ``pos``, hand top-down at ``yaw``."""
         yield from self.move_through([pos], yaw, speed)
 
-    def move_through(self, waypoints: Sequence[Sequence[float]],
-                     yaw: float | Sequence[float] = 0.0,
+    def move_through(self, waypoints: Sequence[Point],
+                     yaw: float | Point = 0.0,
                      speed: float = DEFAULT_SPEED) -> Iterator[None]:
         """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint)."""
         traj = self.plan_path(waypoints, yaw, speed)
         yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
 
-    def move_joints(self, q: Sequence[float], speed_scale: float = 0.5) -> Iterator[None]:
+    def move_joints(self, q: Point, speed_scale: float = 0.5) -> Iterator[None]:
         """Joint-space motion to ``q`` (smooth; joints at most ``speed_scale`` of their limit)."""
         q0 = self.joint_positions()
         q1 = np.clip(np.asarray(q, dtype=float), ARM_LOWER, ARM_UPPER)
         span = np.abs(q1 - q0) / (ARM_MAX_VELOCITY * speed_scale)
-        duration = max(CONTROL_DT, 1.5 * float(span.max()))
+        duration = max(CONTROL_DT, SMOOTHSTEP_PEAK * float(span.max()))
         n_ticks = max(1, int(math.ceil(duration / CONTROL_DT - 1e-9)))
         u = _smoothstep(np.arange(n_ticks + 1) / n_ticks)
         traj = q0[None, :] + u[:, None] * (q1 - q0)[None, :]
         goal, _ = self.forward_kinematics(q1)
         yield from self._follow(traj, goal)
 
-    def transit_to(self, pos: Sequence[float], yaw: float = 0.0,
+    def transit_to(self, pos: Point, yaw: float = 0.0,
                    speed_scale: float = 0.5) -> Iterator[None]:
         """Joint-space motion to a top-down pose (the hand's path is not straight: use it
         high above the table, e.g. between home, pre-grasp poses and bins)."""
@@ -555,10 +590,10 @@ class PandaRobot:
             )
         yield from self.move_joints(q, speed_scale)
 
-    def go_home(self, lift_to: float = 0.15) -> Iterator[None]:
+    def go_home(self, lift_to: float = HOME_LIFT_HEIGHT) -> Iterator[None]:
         """Lift straight up (if low), then move in joint space to the home pose out of view."""
         pos, yaw = self.ee_pose()
-        if pos[2] < lift_to - 0.01 and self.in_workspace((pos[0], pos[1], lift_to)):
+        if pos[2] < lift_to - LIFT_TOLERANCE and self.in_workspace((pos[0], pos[1], lift_to)):
             try:
                 traj = self.plan_path([(pos[0], pos[1], lift_to)], yaw, DEFAULT_SPEED)
             except PrimitiveFailure:
@@ -567,7 +602,7 @@ class PandaRobot:
                 yield from self._follow(traj, np.array([pos[0], pos[1], lift_to]))
         yield from self.move_joints(self.home_q)
 
-    def at_home(self, tolerance: float = 0.05) -> bool:
+    def at_home(self, tolerance: float = HOME_TOLERANCE) -> bool:
         return bool(np.max(np.abs(self.joint_positions() - self.home_q)) < tolerance)
 
     # ------------------------------------------------------------------ gripper
@@ -582,7 +617,8 @@ class PandaRobot:
             waited += CONTROL_DT
             yield
             width = self.gripper_width()
-            if abs(width - 2 * each) < 0.001 or (waited >= 0.2 and abs(width - last) < 2e-4):
+            if abs(width - 2 * each) < FINGER_ARRIVED or (
+                    waited >= FINGER_STALL_AFTER and abs(width - last) < FINGER_STALL_STEP):
                 return
             last = width
 
@@ -607,10 +643,3 @@ class PandaRobot:
     @property
     def fingers_closed(self) -> bool:
         return self._closed
-
-
-def describe(robot: Any) -> str:
-    """One line about a robot's state (for logs)."""
-    pos, yaw = robot.ee_pose()
-    return (f"grasp target ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) yaw {yaw:.2f}, "
-            f"gripper {robot.gripper_width() * 1000:.1f} mm")

@@ -38,33 +38,30 @@ from __future__ import annotations
 import contextlib
 import math
 import os
-from collections.abc import Sequence
-from pathlib import Path
-from typing import Any
+from collections.abc import Mapping, Sequence
+from typing import Any, ClassVar
 
 import numpy as np
 import pybullet as p
-from bt_clutter.perception.frame import CameraFrame
-from bt_clutter.perception.palette import BRICK_SIZES, COLORS
-from bt_clutter.sim.bins import Bin, create_bins
-from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
-from bt_clutter.sim.layout import (
-    FLOOR_Z,
+
+from bt_clutter.clock import SimClock
+from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.domain.tabletop import (
     REACH_RADIUS,
     ROBOT_BASE_XYZ,
-    SCENE_CENTER_XY,
     TABLE_CENTER_XY,
     TABLE_HALF_EXTENTS,
     TABLE_TOP_Z,
-    WORKSPACE_MAX,
-    WORKSPACE_MIN,
-    BrickSpec,
 )
-from bt_clutter.sim.panda import EE_LINK, PandaRobot
-
-from bt_clutter.clock import SimClock
 from bt_clutter.params import Param
 from bt_clutter.registry import register_world
+from bt_clutter.sim.bins import Bin, create_bins
+from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
+from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
+from bt_clutter.sim.panda import EE_LINK, PandaRobot
+from bt_clutter.sim.scene_file import resolve_scene
+from bt_clutter.sim.scenes import occupancy_density
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30
@@ -79,35 +76,35 @@ HELD_RISE = 0.015
 LIFT_TO_LABEL = 0.03
 # Bricks moving faster than this off the table are "in transit" (falling, carried).
 RESTING_SPEED = 0.05
-
-_BUILTIN_SCENE = [
-    BrickSpec("2x2", "red", SCENE_CENTER_XY[0] - 0.08, SCENE_CENTER_XY[1] + 0.10, 0.0096, 0.2),
-    BrickSpec("2x4", "blue", SCENE_CENTER_XY[0] + 0.06, SCENE_CENTER_XY[1] - 0.08, 0.0096, 1.1),
-    BrickSpec("2x2", "green", SCENE_CENTER_XY[0], SCENE_CENTER_XY[1], 0.0096, 0.0),
-    BrickSpec("2x2", "yellow", SCENE_CENTER_XY[0] + 0.0335, SCENE_CENTER_XY[1], 0.0096, 0.0),
-]
-
+GRAVITY = 9.81  # m/s²
+# The GUI's view (distance m, yaw deg, pitch deg, target) when run with --gui.
+GUI_CAMERA = (1.1, 60, -40, [0.45, -0.1, 0.0])
+BIN_FRICTION = 0.5
+# The floor's visual slab (half extents, m) and the pedestal the Panda stands on.
+FLOOR_VISUAL_HALF = (3.0, 3.0, 0.001)
+TABLE_LEG_HALF = 0.02  # legs are 4 cm square
+TABLE_LEG_INSET = 0.04  # from the table's corners
+PEDESTAL_HALF = 0.09
+PEDESTAL_OFFSET_X = -0.02  # behind the robot base
+PEDESTAL_COLOR = (0.25, 0.25, 0.28, 1.0)
+# Ground truth of a grasp: a brick is between the fingers when its centre lies within
+# this box of the grasp target's frame (x along the fingers' faces, y across the gap
+# beyond the open fingers, z along the approach).
+HELD_BOX_X = 0.04
+HELD_BOX_Y_MARGIN = 0.02
+HELD_BOX_Z = (-0.035, 0.03)
+# Where lost bricks are parked (beyond the workspace, a row along -X) and the heights
+# counted as "on the table" (a brick this far below the top has fallen; this far
+# above is in the air).
+PARK_OFFSET = 0.5
+PARK_PITCH = 0.08
+ON_TABLE_Z = (-0.01, 0.12)
 
 def bin_labels(sort_by: str) -> list[str]:
     """The bins the world builds: one per colour or one per size class."""
     if sort_by not in SORT_BY:
         raise ValueError(f"sort_by must be one of {SORT_BY}, not {sort_by!r}")
     return list(COLORS) if sort_by == "color" else list(BRICK_SIZES)
-
-
-def occupancy_density(centers_xy: np.ndarray, yaws: np.ndarray, sizes: Sequence[str]) -> float:
-    """Thesis 2.6: number of bricks over the area of the bounding box of their footprints."""
-    if len(sizes) == 0:
-        return 0.0
-    corners = []
-    for (x, y), yaw, size in zip(centers_xy, yaws, sizes, strict=True):
-        hl, hw = BRICK_SIZES[size][0] / 2, BRICK_SIZES[size][1] / 2
-        c, s = math.cos(yaw), math.sin(yaw)
-        for lx, ly in ((hl, hw), (-hl, hw), (-hl, -hw), (hl, -hw)):
-            corners.append((x + c * lx - s * ly, y + s * lx + c * ly))
-    pts = np.array(corners)
-    area = float(np.prod(pts.max(0) - pts.min(0)))
-    return len(sizes) / max(area, 1e-12)
 
 
 class TabletopWorld:
@@ -118,6 +115,10 @@ class TabletopWorld:
     bricks settle before the clock starts at 0. ``camera``: keyword arguments
     for :class:`sim.camera.Camera` (default: ``sim.camera.HEAD_CAMERA``).
     """
+
+    # Summary metric counting each primitive slot's executions (thesis Table 2.1).
+    slot_metrics: ClassVar[Mapping[str, str]] = {
+        "pick_drop": "pickup_attempts", "spread": "spreads", "tumble": "tumbles"}
 
     def __init__(
         self,
@@ -137,7 +138,7 @@ class TabletopWorld:
         self.client = p.connect(p.GUI if use_gui else p.DIRECT)
         self.gui = use_gui
         self._closed = False
-        self.robot: PandaRobot | None = None  # type: ignore[assignment]
+        self.robot: PandaRobot
         try:
             self._build(bricks, labels, sort_by, use_gui, settle_time, camera)
         except BaseException:
@@ -149,18 +150,18 @@ class TabletopWorld:
         cid = self.client
         if use_gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=cid)
-            p.resetDebugVisualizerCamera(1.1, 60, -40, [0.45, -0.1, 0.0], physicsClientId=cid)
+            p.resetDebugVisualizerCamera(*GUI_CAMERA, physicsClientId=cid)
         # Pyramid friction (no cone) and 30 solver iterations: ~0.3 ms per step with 18
         # bricks in a pile; fewer iterations let 5 g bricks squeezed by the fingers slip.
         p.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_DT, numSolverIterations=SOLVER_ITERATIONS,
                                     deterministicOverlappingPairs=1, enableConeFriction=0,
                                     physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=cid)
         self.clock = SimClock()
         self._build_static()
         self._bins: dict[str, Bin] = create_bins(cid, labels)
         for b in self._bins.values():
-            p.changeDynamics(b.body, -1, lateralFriction=0.5, physicsClientId=cid)
+            p.changeDynamics(b.body, -1, lateralFriction=BIN_FRICTION, physicsClientId=cid)
         self.bins: dict[str, np.ndarray] = {k: b.drop_position for k, b in self._bins.items()}
         self.robot = PandaRobot(cid, base_position=ROBOT_BASE_XYZ, step=self._physics_step,
                                 physics_dt=PHYSICS_DT, listener=self)
@@ -183,10 +184,8 @@ class TabletopWorld:
             p.stepSimulation(physicsClientId=cid)
         self._police()
         self.clock = SimClock()  # the episode starts after settling
-        poses = [bb.pose(cid) for bb in self._bricks]
-        self._initial_density = occupancy_density(
-            np.array([q[0][:2] for q in poses]).reshape(-1, 2),
-            np.array([yaw_of(q[1]) for q in poses]), [bb.size for bb in self._bricks])
+        settled = self.truth_bricks()
+        self._initial_density = occupancy_density(settled) if settled else 0.0
 
     # ------------------------------------------------------------------ construction
 
@@ -203,7 +202,7 @@ class TabletopWorld:
     def _build_static(self) -> None:
         cid = self.client
         plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
-        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[3.0, 3.0, 0.001],
+        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(FLOOR_VISUAL_HALF),
                                         rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
         self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, FLOOR_Z],
                                        physicsClientId=cid)
@@ -215,13 +214,14 @@ class TabletopWorld:
         leg_h = TABLE_TOP_Z - TABLE_THICKNESS - FLOOR_Z
         for sx in (-1, 1):
             for sy in (-1, 1):
-                self._box((0.02, 0.02, leg_h / 2),
-                          (tx + sx * (hx - 0.04), ty + sy * (hy - 0.04), FLOOR_Z + leg_h / 2),
+                self._box((TABLE_LEG_HALF, TABLE_LEG_HALF, leg_h / 2),
+                          (tx + sx * (hx - TABLE_LEG_INSET), ty + sy * (hy - TABLE_LEG_INSET),
+                           FLOOR_Z + leg_h / 2),
                           TABLE_COLOR)
         bx, by, bz = ROBOT_BASE_XYZ
         ped_h = bz - FLOOR_Z
-        self._box((0.09, 0.09, ped_h / 2), (bx - 0.02, by, FLOOR_Z + ped_h / 2),
-                  (0.25, 0.25, 0.28, 1.0))
+        self._box((PEDESTAL_HALF, PEDESTAL_HALF, ped_h / 2),
+                  (bx + PEDESTAL_OFFSET_X, by, FLOOR_Z + ped_h / 2), PEDESTAL_COLOR)
 
     # ------------------------------------------------------------------ stepping
 
@@ -282,8 +282,8 @@ class TabletopWorld:
                 continue
             pos, _ = bb.pose(self.client)
             local = rot.T @ (pos - hand_pos)
-            if not (abs(local[0]) < 0.04 and abs(local[1]) < half_gap + 0.02
-                    and -0.035 < local[2] < 0.03):
+            if not (abs(local[0]) < HELD_BOX_X and abs(local[1]) < half_gap + HELD_BOX_Y_MARGIN
+                    and HELD_BOX_Z[0] < local[2] < HELD_BOX_Z[1]):
                 continue
             if rise_from is not None and pos[2] - rise_from[bb.index] < HELD_RISE:
                 continue
@@ -302,7 +302,8 @@ class TabletopWorld:
     def _park(self, bb: BrickBody) -> None:
         """Freeze a lost brick far outside the scene."""
         h = bb.dims[2]
-        spot = (WORKSPACE_MIN[0] - 0.5 - 0.08 * bb.index, WORKSPACE_MIN[1] - 0.5, FLOOR_Z + h / 2)
+        spot = (WORKSPACE_MIN[0] - PARK_OFFSET - PARK_PITCH * bb.index, WORKSPACE_MIN[1] - PARK_OFFSET,
+                FLOOR_Z + h / 2)
         p.resetBasePositionAndOrientation(bb.body, spot, (0, 0, 0, 1), physicsClientId=self.client)
         p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
         p.changeDynamics(bb.body, -1, mass=0.0, physicsClientId=self.client)
@@ -322,7 +323,7 @@ class TabletopWorld:
         tx, ty = TABLE_CENTER_XY
         hx, hy = TABLE_HALF_EXTENTS
         return (abs(pos[0] - tx) <= hx and abs(pos[1] - ty) <= hy
-                and TABLE_TOP_Z - 0.01 <= pos[2] <= TABLE_TOP_Z + 0.12)
+                and TABLE_TOP_Z + ON_TABLE_Z[0] <= pos[2] <= TABLE_TOP_Z + ON_TABLE_Z[1])
 
     def _where(self, bb: BrickBody) -> str:
         """``lost``, ``bin:<label>``, ``table``, ``transit`` (ground truth)."""
@@ -358,17 +359,20 @@ class TabletopWorld:
         correct = sum(1 for bb, w in zip(self._bricks, where, strict=True)
                       if w == f"bin:{bb.label(self.sort_by)}")
         in_bins = sum(1 for w in where if w.startswith("bin:"))
+        lost = where.count("lost")
         return {
             "objects": len(self._bricks),
             "sorted_correctly": correct,
             "misplaced": in_bins - correct,
-            "lost_objects": where.count("lost"),
+            "lost_objects": lost,
             "remaining_on_table": where.count("table"),
             "in_transit": where.count("transit"),
             "pickup_attempts": self._counts["pickup_attempts"],
             "empty_grasps": self._counts["empty_grasps"],
             "double_grasps": self._counts["double_grasps"],
             "occupancy_density": self._initial_density,
+            # Thesis Table 2.1: a failure is an empty grasp, a double grasp or a lost object.
+            "failures": self._counts["empty_grasps"] + self._counts["double_grasps"] + lost,
         }
 
     def log_to(self, recorder: Any) -> None:
@@ -397,8 +401,9 @@ class TabletopWorld:
         if self._closed:
             return
         self._closed = True
-        if self.robot is not None:
-            self.robot.close()
+        robot = getattr(self, "robot", None)  # absent when building failed early
+        if robot is not None:
+            robot.close()
         with contextlib.suppress(p.error):
             p.disconnect(physicsClientId=self.client)
 
@@ -427,32 +432,32 @@ class TabletopWorld:
         """Per brick: ``lost``, ``bin:<label>``, ``table`` or ``transit``."""
         return [self._where(bb) for bb in self._bricks]
 
+    def truth_render(self) -> tuple[CameraFrame, np.ndarray]:
+        """The head camera's frame and its body-id mask. Evaluation only."""
+        return self.camera.render_with_segmentation(self.clock.now)
+
+    def truth_gaps(self, max_distance: float) -> list[tuple[int, int, float]]:
+        """``(i, j, distance)`` of every brick pair whose collision shapes come closer
+        than ``max_distance`` (indices in scene order). Evaluation only."""
+        out = []
+        for a in self._bricks:
+            for b in self._bricks[a.index + 1:]:
+                pts = p.getClosestPoints(a.body, b.body, max_distance, physicsClientId=self.client)
+                if pts:
+                    out.append((a.index, b.index, float(min(c[8] for c in pts))))
+        return out
+
+    def truth_lowest_points(self) -> list[float]:
+        """Height of each brick's lowest point above the table top. Evaluation only."""
+        return [float(p.getAABB(bb.body, physicsClientId=self.client)[0][2]) - TABLE_TOP_Z
+                for bb in self._bricks]
+
     def teleport_brick(self, index: int, pos: Sequence[float], yaw: float = 0.0) -> None:
         """Put brick ``index`` at ``pos`` (world frame, its centre) at rest. Tests only."""
         bb = self._bricks[index]
         p.resetBasePositionAndOrientation(bb.body, list(pos), p.getQuaternionFromEuler([0, 0, yaw]),
                                           physicsClientId=self.client)
         p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
-
-
-def _scene_bricks(scene: Any, seed: int) -> tuple[list[BrickSpec], str | None]:
-    if scene is None:
-        try:
-            from bt_clutter.sim.scenes import default_scene
-        except ImportError:
-            return list(_BUILTIN_SCENE), None
-        return list(default_scene(seed)), None
-    if isinstance(scene, str | Path):
-        from bt_clutter.sim.scene_file import load_scene_file
-
-        loaded = load_scene_file(scene)
-        return list(loaded.bricks), getattr(loaded, "sort_by", None)
-    if isinstance(scene, Sequence) and all(isinstance(b, BrickSpec) for b in scene):
-        return list(scene), None
-    bricks = getattr(scene, "bricks", None)
-    if bricks is not None:
-        return list(bricks), getattr(scene, "sort_by", None)
-    raise TypeError(f"a tabletop scene is None, a scene file path or a list of BrickSpec, not {scene!r}")
 
 
 @register_world(
@@ -465,6 +470,6 @@ def _scene_bricks(scene: Any, seed: int) -> tuple[list[BrickSpec], str | None]:
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:
     """Pybullet table with Duplo bricks, bins beside it, a Franka Panda and a head camera."""
-    bricks, scene_sort_by = _scene_bricks(scene, seed)
-    sort_by = params.pop("sort_by", None) or scene_sort_by or "color"
-    return TabletopWorld(bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
+    resolved = resolve_scene(scene, seed)
+    sort_by = params.pop("sort_by", None) or resolved.sort_by or "color"
+    return TabletopWorld(resolved.bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
