@@ -27,14 +27,14 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
-from bt_clutter.perception.bricks import chromaticity, color_clusters
-from bt_clutter.perception.frame import CameraFrame
-from bt_clutter.perception.table import fit_table_plane, height_above, passthrough
-from bt_clutter.perception.voxels import camera_eye, linear_depth, update_voxels
 
+from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief, VoxelGrid
 from bt_clutter.params import Param
+from bt_clutter.perception.bricks import chromaticity, color_clusters
+from bt_clutter.perception.table import fit_table_plane, height_above, passthrough
+from bt_clutter.perception.voxels import camera_eye, linear_depth, update_voxels
 from bt_clutter.registry import register_perception
 
 _WALL = 0.008  # keep this far inside the walls: their faces are not objects

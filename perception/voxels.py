@@ -22,9 +22,9 @@ milliseconds, and the planner needs the states as flat arrays anyway.
 from __future__ import annotations
 
 import numpy as np
-from bt_clutter.perception.frame import CameraFrame
 from scipy.ndimage import minimum_filter
 
+from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.shelf_belief import VoxelBelief, VoxelGrid
 
 # Depth-buffer values at or beyond this are background (nothing hit).

@@ -18,11 +18,21 @@ one control tick per tree tick::
     yield from robot.close_gripper()
     width = robot.gripper_width()                              # sensed, metres
 
-Orientation is always top-down (fingers pointing at the table). ``yaw`` turns
-the hand about the vertical: the fingers close along the world direction
-``(-sin yaw, cos yaw)``, so a brick whose long axis has angle ``yaw`` is
-grasped across its short side. The gripper is symmetric, so yaw only matters
-modulo pi; it is normalised into (-pi/2, pi/2].
+Two hand orientations, chosen per motion by ``approach``:
+
+* ``"down"`` (default): top-down, fingers pointing at the table. ``yaw`` turns
+  the hand about the vertical: the fingers close along the world direction
+  ``(-sin yaw, cos yaw)``, so a brick whose long axis has angle ``yaw`` is
+  grasped across its short side;
+* ``"front"``: the gripper axis horizontal, approaching along +X (into a
+  shelf). ``yaw`` turns the hand about that axis: at 0 the fingers close along
+  Y (a front grasp), at pi/2 along Z (the hand edge-on, thin across Y, to push
+  sideways)::
+
+      yield from robot.move_to((0.45, 0.0, 0.70), approach="front")
+
+The gripper is symmetric, so yaw only matters modulo pi; it is normalised into
+(-pi/2, pi/2]. Either way ``yaw`` is the hand's turn about its approach axis.
 
 Every Cartesian motion is planned completely (IK along the whole path, on a
 private kinematic copy of the arm in a second DIRECT client) before the robot
@@ -124,6 +134,22 @@ FINGER_STALL_STEP = 2e-4
 FINGER_STALL_AFTER = 0.2
 
 TOP_DOWN_ROLL = math.pi
+APPROACHES = ("down", "front")
+# The front hand at yaw 0: gripper axis (link 11's z) along +X, fingers closing along Y.
+FRONT_EULER = (math.pi, -math.pi / 2, 0.0)
+# IK seeds of the front hand: the arm turned towards the target and folded so the hand
+# points along +X, by horizontal distance from the base (shoulder, elbow and wrist pitch
+# found by sweeping forward kinematics for a level hand at shelf height, 0.6-0.8 m).
+FRONT_SEED_RADII = np.array([0.40, 0.49, 0.59, 0.69, 0.77])
+FRONT_SEED_SHOULDER = np.array([-0.9, -0.6, -0.3, 0.0, 0.3])
+FRONT_SEED_ELBOW = np.array([-2.5, -2.3, -2.1, -1.7, -1.3])
+FRONT_SEED_WRIST = np.array([3.15, 3.3, 3.4, 3.25, 3.15])
+# Variants of that posture, as (joint 2 and joint 4 turned by these fractions of the
+# base's turn, plus joint 4 rolled by this many radians): targets to the side need
+# the forearm rolled to keep the hand along +X (measured coverage of x 0.34-0.70,
+# y -0.42..0.27 at 0.64-0.74 m high).
+FRONT_SEED_VARIANTS = ((0.0, 0.0, 0.0), (0.0, -1.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 0.0, 0.9),
+                       (0.0, 0.0, -0.9), (-1.0, 0.0, 0.9), (-1.0, 0.0, -0.9))
 
 
 class GraspListener(Protocol):
@@ -149,6 +175,19 @@ def normalize_yaw(yaw: float) -> float:
 def top_down_quaternion(yaw: float) -> tuple[float, float, float, float]:
     """Orientation of the grasp target pointing down, fingers closing along (-sin yaw, cos yaw)."""
     x, y, z, w = p.getQuaternionFromEuler((TOP_DOWN_ROLL, 0.0, float(yaw)))
+    return x, y, z, w
+
+
+def hand_quaternion(yaw: float, approach: str = "down") -> tuple[float, float, float, float]:
+    """Orientation of the grasp target for ``approach`` and ``yaw`` (module docstring)."""
+    if approach == "down":
+        return top_down_quaternion(yaw)
+    if approach != "front":
+        raise ValueError(f"approach must be one of {APPROACHES}, got {approach!r}")
+    turn = (math.sin(yaw / 2.0), 0.0, 0.0, math.cos(yaw / 2.0))  # about world X
+    _, quat = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0),
+                                   p.getQuaternionFromEuler(FRONT_EULER))
+    x, y, z, w = quat
     return x, y, z, w
 
 
@@ -256,15 +295,18 @@ class PandaRobot:
         states = p.getJointStates(self.body, FINGER_JOINTS, physicsClientId=self.client)
         return float(states[0][0] + states[1][0])
 
-    def ee_pose(self) -> tuple[np.ndarray, float]:
-        """Sensed grasp-target position (3,) and hand yaw (see module docstring)."""
+    def ee_pose(self, approach: str = "down") -> tuple[np.ndarray, float]:
+        """Sensed grasp-target position (3,) and the hand's yaw about its ``approach``
+        axis (see module docstring)."""
         ls = p.getLinkState(self.body, EE_LINK, computeForwardKinematics=True,
                             physicsClientId=self.client)
-        return np.array(ls[4]), self._yaw_of(ls[5])
+        return np.array(ls[4]), self._yaw_of(ls[5], approach)
 
     @staticmethod
-    def _yaw_of(quat: Point) -> float:
+    def _yaw_of(quat: Point, approach: str = "down") -> float:
         m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        if approach == "front":  # the fingers' closing axis, turned about X from -Y
+            return normalize_yaw(math.atan2(-m[2, 1], -m[1, 1]))
         return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
 
     # ------------------------------------------------------------------ kinematics (shadow)
@@ -332,24 +374,53 @@ class PandaRobot:
             q[6] += math.pi
         return q
 
-    def solve_ik(self, pos: Point, yaw: float = 0.0,
-                 seed: Point | None = None) -> np.ndarray | None:
-        """Arm joints for a top-down pose (tried from ``seed``/the current posture, then from
-        postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``); None when
-        unreachable. No effect on the world."""
+    def front_seeds(self, pos: Point, yaw: float = 0.0) -> list[np.ndarray]:
+        """IK seeds for a front pose at ``pos``: the front posture for its distance from
+        the base, turned towards it, in each of :data:`FRONT_SEED_VARIANTS`."""
+        dx = float(pos[0]) - self.base_position[0]
+        dy = float(pos[1]) - self.base_position[1]
+        r, turn = math.hypot(dx, dy), math.atan2(dy, dx)
+        base = np.array([turn, np.interp(r, FRONT_SEED_RADII, FRONT_SEED_SHOULDER), 0.0,
+                         np.interp(r, FRONT_SEED_RADII, FRONT_SEED_ELBOW), 0.0,
+                         np.interp(r, FRONT_SEED_RADII, FRONT_SEED_WRIST), 0.0])
+        seeds = []
+        for j2, j4, roll in FRONT_SEED_VARIANTS:
+            q = base.copy()
+            q[2], q[4] = turn * j2, turn * j4 + roll
+            for wrap in (0.0, -math.pi, math.pi):  # joint 7 is the hand's turn about its axis
+                q6 = math.pi / 4 + yaw + wrap
+                if ARM_LOWER[6] <= q6 <= ARM_UPPER[6]:
+                    s = q.copy()
+                    s[6] = q6
+                    seeds.append(s)
+        return seeds
+
+    def solve_ik(self, pos: Point, yaw: float = 0.0, seed: Point | None = None,
+                 approach: str = "down") -> np.ndarray | None:
+        """Arm joints for a pose of the hand (tried from ``seed``/the current posture, then
+        from postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``);
+        None when unreachable. No effect on the world."""
         target = np.asarray(pos, dtype=float)
         if not self.in_workspace(target):
             return None
-        found = self._solve_pose(target, yaw, seed)
+        found = self._solve_pose(target, yaw, seed, approach)
         return None if found is None else found[0]
 
     def _solve_pose(self, target: np.ndarray, yaw: float, seed: Point | None = None,
-                    ) -> tuple[np.ndarray, np.ndarray] | None:
-        """(joints, quaternion reached) for a top-down pose at ``yaw`` or ``yaw + pi``."""
+                    approach: str = "down") -> tuple[np.ndarray, np.ndarray] | None:
+        """(joints, quaternion reached) for a pose at ``yaw`` or ``yaw + pi``."""
         first = self.joint_positions() if seed is None else np.asarray(seed, dtype=float)
         y0 = normalize_yaw(yaw)
         for y in (y0, y0 - math.pi if y0 > 0 else y0 + math.pi):
-            quat = top_down_quaternion(y)
+            quat = hand_quaternion(y, approach)
+            if approach == "front":
+                # The null space pulls towards each seed itself (the top-down rest
+                # posture would fold the wrist away from a level hand).
+                for s in [first, *self.front_seeds(target, y)]:
+                    q = self._solve_ik(target, quat, s, rest=s)
+                    if q is not None:
+                        return q, np.asarray(quat)
+                continue
             attempts = [first] + [self.facing_seed(target, y, posture)
                                   for posture in (REST_Q, FOLDED_Q, EXTENDED_Q)]
             for s in attempts:
@@ -365,9 +436,9 @@ class PandaRobot:
         return (WORKSPACE_MIN_Z - 1e-9 <= z <= WORKSPACE_MAX_Z
                 and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + REACH_SLACK)
 
-    def can_reach(self, pos: Point, yaw: float = 0.0) -> bool:
-        """IK feasibility of a top-down pose; the simulation state is left unchanged."""
-        return self.solve_ik(pos, yaw) is not None
+    def can_reach(self, pos: Point, yaw: float = 0.0, approach: str = "down") -> bool:
+        """IK feasibility of a hand pose; the simulation state is left unchanged."""
+        return self.solve_ik(pos, yaw, approach=approach) is not None
 
     # ------------------------------------------------------------------ low-level control
 
@@ -432,9 +503,10 @@ class PandaRobot:
             )
 
     def plan_path(self, waypoints: Sequence[Point], yaw: float | Point = 0.0,
-                  speed: float = DEFAULT_SPEED) -> np.ndarray:
+                  speed: float = DEFAULT_SPEED, approach: str = "down") -> np.ndarray:
         """Joint trajectory (one row per control tick, first row = now) along straight lines
-        through ``waypoints``; raises UNREACHABLE. No effect on the world."""
+        through ``waypoints`` with the hand at ``approach``/``yaw``; raises UNREACHABLE.
+        No effect on the world."""
         pts = [np.asarray(w, dtype=float) for w in waypoints]
         if not pts:
             raise ValueError("no waypoints")
@@ -453,7 +525,7 @@ class PandaRobot:
         goals = [q0]
         quats = [np.asarray(start_quat)]
         for w, yaw_w in zip(pts, yaws, strict=True):
-            found = self._solve_pose(w, yaw_w, goals[-1])
+            found = self._solve_pose(w, yaw_w, goals[-1], approach)
             if found is None:
                 raise PrimitiveFailure(
                     FailureReason.UNREACHABLE,
@@ -552,16 +624,17 @@ class PandaRobot:
             waited += CONTROL_DT
             yield
 
-    def move_to(self, pos: Point, yaw: float = 0.0,
-                speed: float = DEFAULT_SPEED) -> Iterator[None]:
-        """Move the grasp target in a straight line to ``pos``, hand top-down at ``yaw``."""
-        yield from self.move_through([pos], yaw, speed)
+    def move_to(self, pos: Point, yaw: float = 0.0, speed: float = DEFAULT_SPEED,
+                approach: str = "down") -> Iterator[None]:
+        """Move the grasp target in a straight line to ``pos``, the hand at ``approach``
+        (top-down by default) and ``yaw``."""
+        yield from self.move_through([pos], yaw, speed, approach)
 
     def move_through(self, waypoints: Sequence[Point],
                      yaw: float | Point = 0.0,
-                     speed: float = DEFAULT_SPEED) -> Iterator[None]:
+                     speed: float = DEFAULT_SPEED, approach: str = "down") -> Iterator[None]:
         """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint)."""
-        traj = self.plan_path(waypoints, yaw, speed)
+        traj = self.plan_path(waypoints, yaw, speed, approach)
         yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
 
     def move_joints(self, q: Point, speed_scale: float = 0.5) -> Iterator[None]:
@@ -577,12 +650,13 @@ class PandaRobot:
         yield from self._follow(traj, goal)
 
     def transit_to(self, pos: Point, yaw: float = 0.0,
-                   speed_scale: float = 0.5) -> Iterator[None]:
-        """Joint-space motion to a top-down pose (the hand's path is not straight: use it
-        high above the table, e.g. between home, pre-grasp poses and bins)."""
+                   speed_scale: float = 0.5, approach: str = "down") -> Iterator[None]:
+        """Joint-space motion to a hand pose (the hand's path is not straight: use it
+        high above the table or clear of the shelf, e.g. between home, pre-grasp poses
+        and bins)."""
         target = np.asarray(pos, dtype=float)
         self._check_target(target)
-        q = self.solve_ik(target, yaw)
+        q = self.solve_ik(target, yaw, approach=approach)
         if q is None:
             raise PrimitiveFailure(
                 FailureReason.UNREACHABLE,
@@ -622,13 +696,15 @@ class PandaRobot:
                 return
             last = width
 
-    def open_gripper(self) -> Iterator[None]:
-        """Open the fingers fully (8 cm)."""
+    def open_gripper(self, width: float | None = None) -> Iterator[None]:
+        """Open the fingers fully (8 cm), or to ``width`` between them (a narrower opening
+        fits between neighbours on a shelf)."""
         was_closed = self._closed
         self._closed = False
         if was_closed and self.listener is not None:
             self.listener.gripper_opened()
-        yield from self._move_fingers(FINGER_MAX, FINGER_FORCE)
+        each = FINGER_MAX if width is None else float(np.clip(width / 2.0, 0.0, FINGER_MAX))
+        yield from self._move_fingers(each, FINGER_FORCE)
 
     def close_gripper(self, grasp: bool = True) -> Iterator[None]:
         """Close the fingers until they stop (on an object or each other).

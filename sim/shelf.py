@@ -38,13 +38,13 @@ from typing import Any, ClassVar
 
 import numpy as np
 import pybullet as p
-from bt_clutter.perception.frame import CameraFrame
+
+from bt_clutter.clock import SimClock
+from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.domain.shelf import SHELF, SHELF_COLORS, TRAY, ShelfLayout, TrayLayout
 from bt_clutter.sim.camera import Camera
 from bt_clutter.sim.panda import PandaRobot
 from bt_clutter.sim.shelf_scenes import ShelfObjectSpec, ShelfScene, generate_shelf_scene
-
-from bt_clutter.clock import SimClock
-from bt_clutter.domain.shelf import SHELF, SHELF_COLORS, TRAY, ShelfLayout, TrayLayout
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30

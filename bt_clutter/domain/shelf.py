@@ -30,7 +30,8 @@ class ShelfLayout:
     depth: float = 0.30  # front edge to the back wall
     center_y: float = 0.0
     half_width: float = 0.27  # centre to either side wall
-    support_z: float = 0.70  # top surface of the support board
+    support_z: float = 0.62  # top surface of the support board (front grasps 5-9 cm above it
+    # stay where the Panda reaches a level hand: grasp targets 0.64-0.74 m high)
     clear_height: float = 0.36  # support top to the top board's underside
     board: float = 0.02  # thickness of every board
 
@@ -67,10 +68,10 @@ class TrayLayout:
     puts objects there, ``replace`` takes them back. Slots are spaced along X."""
 
     center_x: float = 0.50
-    center_y: float = -0.44
+    center_y: float = -0.42
     half_x: float = 0.12
     half_y: float = 0.08
-    top_z: float = 0.70
+    top_z: float = 0.62
     slots: int = 3
 
     def slot_xy(self, index: int) -> tuple[float, float]:
