@@ -53,17 +53,19 @@ class ArmRobot(Robot, Protocol):
     sort_by: str  # the property the task sorts by ("color" | "size")
 
     def move_to(self, pos: Point, yaw: float = 0.0,
-                speed: float = ...) -> Iterator[None]:
-        """Straight line of the grasp target to ``pos``, hand pointing down at ``yaw``."""
+                speed: float = ..., approach: str = "down") -> Iterator[None]:
+        """Straight line of the grasp target to ``pos``, hand pointing down at ``yaw``
+        (``approach="front"``: gripper axis horizontal along +X, ``yaw`` about it)."""
         ...
 
     def move_through(self, waypoints: Sequence[Point],
-                     yaw: float | Point = 0.0, speed: float = ...) -> Iterator[None]:
+                     yaw: float | Point = 0.0, speed: float = ...,
+                     approach: str = "down") -> Iterator[None]:
         """Straight lines through ``waypoints`` (one yaw, or one per waypoint)."""
         ...
 
     def transit_to(self, pos: Point, yaw: float = 0.0,
-                   speed_scale: float = ...) -> Iterator[None]:
+                   speed_scale: float = ..., approach: str = "down") -> Iterator[None]:
         """Joint-space motion to a pose (the hand's path is not straight: keep it high)."""
         ...
 
@@ -77,7 +79,9 @@ class ArmRobot(Robot, Protocol):
         """Hold still for ``seconds`` of simulated time."""
         ...
 
-    def open_gripper(self) -> Iterator[None]: ...
+    def open_gripper(self, width: float | None = None) -> Iterator[None]:
+        """Open fully, or to ``width`` between the fingers."""
+        ...
 
     def close_gripper(self, grasp: bool = True) -> Iterator[None]:
         """Close until the fingers stop; ``grasp=False`` closes them to push with."""
@@ -87,12 +91,12 @@ class ArmRobot(Robot, Protocol):
         """Sensed distance between the fingers, metres."""
         ...
 
-    def ee_pose(self) -> tuple[np.ndarray, float]:
-        """Sensed grasp-target position and hand yaw."""
+    def ee_pose(self, approach: str = "down") -> tuple[np.ndarray, float]:
+        """Sensed grasp-target position and the hand's yaw about its ``approach`` axis."""
         ...
 
-    def can_reach(self, pos: Point, yaw: float = 0.0) -> bool:
-        """Whether IK reaches a top-down pose; the world is left unchanged."""
+    def can_reach(self, pos: Point, yaw: float = 0.0, approach: str = "down") -> bool:
+        """Whether IK reaches a hand pose; the world is left unchanged."""
         ...
 
 

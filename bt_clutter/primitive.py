@@ -43,6 +43,12 @@ class FailureReason(StrEnum):
     BLOCKED = "blocked"
     TIMEOUT = "timeout"
     ERROR = "error"
+    # Shelf search (thesis 3.4): the moved object did not end within tolerance of its
+    # destination (sensed from the next observation); the planned path would hit
+    # something; the object fell out of the gripper.
+    SLIPPED = "slipped"
+    COLLISION = "collision"
+    DROPPED = "dropped"
 
 
 # What ``execute`` returns: a generator yielding once per tick, returning an outcome.

@@ -1,4 +1,4 @@
-"""Simulated worlds: the pybullet tabletop with a Panda, the grid world, scenes.
+"""Simulated worlds: the pybullet tabletop and shelf with a Panda, the grid world, scenes.
 
 Importing this package is cheap: :data:`PLUGIN` tells the registry which module
 registers which world, so pybullet is imported only when a tree names a
@@ -8,4 +8,5 @@ pybullet world.
 PLUGIN = {
     "bt_clutter.sim.tabletop": {"world": ["tabletop"]},
     "bt_clutter.sim.grid_world": {"world": ["grid"]},
+    "bt_clutter.sim.shelf": {"world": ["shelf"]},
 }

@@ -127,6 +127,9 @@ HOME_LIFT_HEIGHT = 0.15
 LIFT_TOLERANCE = 0.01
 # The arm is at home when every joint is within this of its home angle (rad).
 HOME_TOLERANCE = 0.05
+# A joint-space motion turning the base by more than this (rad) goes through the tuck
+# posture (when the robot has one).
+FOLD_TURN = 0.4
 # Fingers have arrived within this (m) of their target width, or stalled (on an
 # object) once they move less than FINGER_STALL_STEP per tick after FINGER_STALL_AFTER s.
 FINGER_ARRIVED = 0.001
@@ -232,6 +235,7 @@ class PandaRobot:
         physics_dt: float = PHYSICS_DT,
         listener: GraspListener | None = None,
         home_q: Point = HOME_Q,
+        tuck_q: Point | None = None,
     ) -> None:
         self.client = client
         self.base_position = np.asarray(base_position, dtype=float)
@@ -240,6 +244,9 @@ class PandaRobot:
         self._step_fn = step
         self.listener = listener
         self.home_q = np.asarray(home_q, dtype=float)
+        # Joint-space motions that turn the base far go through this folded posture (see
+        # move_joints): a turning arm sweeps its hand around a circle, through a shelf.
+        self.tuck_q = None if tuck_q is None else np.asarray(tuck_q, dtype=float)
         self.bins: dict[str, np.ndarray] = {}
         self.sort_by: str = "color"
         self.gripper: GripperGeometry = PANDA_HAND
@@ -637,8 +644,29 @@ class PandaRobot:
         traj = self.plan_path(waypoints, yaw, speed, approach)
         yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
 
+    def tucked(self, like: np.ndarray) -> np.ndarray:
+        """The tuck posture with the base and the hand's roll of ``like``."""
+        assert self.tuck_q is not None
+        q = self.tuck_q.copy()
+        q[0], q[6] = like[0], like[6]
+        return q
+
     def move_joints(self, q: Point, speed_scale: float = 0.5) -> Iterator[None]:
-        """Joint-space motion to ``q`` (smooth; joints at most ``speed_scale`` of their limit)."""
+        """Joint-space motion to ``q`` (smooth; joints at most ``speed_scale`` of their limit).
+
+        With a ``tuck_q`` posture, a motion turning the base by more than
+        :data:`FOLD_TURN` folds the arm into it first (at the current base angle),
+        turns folded, and unfolds at the goal's base angle: the hand keeps close to
+        the base instead of sweeping a wide arc."""
+        goal_q = np.asarray(q, dtype=float)
+        now = self.joint_positions()
+        if self.tuck_q is not None and abs(float(goal_q[0] - now[0])) > FOLD_TURN:
+            for via in (self.tucked(now), self.tucked(goal_q)):
+                if float(np.max(np.abs(via - self.joint_positions()))) > HOME_TOLERANCE:
+                    yield from self._move_joints(via, speed_scale)
+        yield from self._move_joints(goal_q, speed_scale)
+
+    def _move_joints(self, q: Point, speed_scale: float) -> Iterator[None]:
         q0 = self.joint_positions()
         q1 = np.clip(np.asarray(q, dtype=float), ARM_LOWER, ARM_UPPER)
         span = np.abs(q1 - q0) / (ARM_MAX_VELOCITY * speed_scale)

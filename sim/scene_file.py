@@ -31,14 +31,18 @@ from typing import Any
 
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.sim import scenes
+from bt_clutter.sim.scene_fields import check_keys as _check_keys
+from bt_clutter.sim.scene_fields import read_choice as _name
+from bt_clutter.sim.scene_fields import read_choices as _names
+from bt_clutter.sim.scene_fields import read_integer as _integer
+from bt_clutter.sim.scene_fields import read_number as _number
+from bt_clutter.sim.scene_fields import suggest as _suggest
 from bt_clutter.yamlsrc import (
     Problem,
     SourceFileError,
     YList,
     YMap,
     YNode,
-    YScalar,
-    did_you_mean,
     load_yaml_file,
 )
 
@@ -87,71 +91,6 @@ class Scene:
     def density(self) -> float:
         """Occupancy density (bricks/m²) of the bricks' bounding box."""
         return scenes.occupancy_density(self.bricks)
-
-
-# --------------------------------------------------------------------------- helpers
-
-
-def _suggest(word: str, choices: Sequence[str]) -> str:
-    """The project's did-you-mean, then every known choice (scene files list few)."""
-    return f"{did_you_mean(word, choices)}; known: {', '.join(choices)}"
-
-
-def _check_keys(node: YMap, known: dict[str, str], what: str, out: list[Problem]) -> None:
-    for key in node.entries:
-        if key not in known:
-            out.append(node.key_node(key).problem(f"unknown key {key!r} in {what}"
-                                                  + _suggest(key, list(known))))
-
-
-def _number(node: YNode | None, what: str, out: list[Problem]) -> float | None:
-    if node is None:
-        return None
-    value = node.plain() if isinstance(node, YScalar) else None
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        shown = repr(value) if isinstance(node, YScalar) else f"a {node.kind}"
-        out.append(node.problem(f"{what} must be a number, got {shown}"))
-        return None
-    return float(value)
-
-
-def _integer(node: YNode | None, what: str, out: list[Problem], minimum: int = 0) -> int | None:
-    if node is None:
-        return None
-    value = node.plain() if isinstance(node, YScalar) else None
-    if isinstance(value, bool) or not isinstance(value, int):
-        shown = repr(value) if isinstance(node, YScalar) else f"a {node.kind}"
-        out.append(node.problem(f"{what} must be a whole number, got {shown}"))
-        return None
-    if value < minimum:
-        out.append(node.problem(f"{what} must be at least {minimum}, got {value}"))
-        return None
-    return value
-
-
-def _name(node: YNode | None, choices: Sequence[str], what: str, out: list[Problem]) -> str | None:
-    if node is None:
-        return None
-    value = node.plain() if isinstance(node, YScalar) else None
-    if not isinstance(value, str):
-        shown = repr(value) if isinstance(node, YScalar) else f"a {node.kind}"
-        out.append(node.problem(f"{what} must be one of {', '.join(choices)}, got {shown}"))
-        return None
-    if value not in choices:
-        out.append(node.problem(f"unknown {what} {value!r}" + _suggest(value, choices)))
-        return None
-    return value
-
-
-def _names(node: YNode | None, choices: Sequence[str], what: str,
-           out: list[Problem]) -> list[str] | None:
-    if node is None:
-        return None
-    if not isinstance(node, YList) or not node.items:
-        out.append(node.problem(f"{what}s must be a non-empty list"))
-        return None
-    names = [_name(item, choices, what, out) for item in node.items]
-    return None if any(n is None for n in names) else [n for n in names if n is not None]
 
 
 # --------------------------------------------------------------------------- bricks

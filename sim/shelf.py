@@ -42,6 +42,8 @@ import pybullet as p
 from bt_clutter.clock import SimClock
 from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.shelf import SHELF, SHELF_COLORS, TRAY, ShelfLayout, TrayLayout
+from bt_clutter.params import Param
+from bt_clutter.registry import register_world
 from bt_clutter.sim.camera import Camera
 from bt_clutter.sim.panda import PandaRobot
 from bt_clutter.sim.shelf_scenes import ShelfObjectSpec, ShelfScene, generate_shelf_scene
@@ -73,6 +75,12 @@ SHELF_CAMERA: dict[str, Any] = {
 
 # Home: the arm folded down and turned towards +Y (away from the tray), below and beside the camera's view.
 SHELF_HOME_Q = np.array([1.3, -0.6, 0.0, -2.7, 0.0, 2.2, math.pi / 4 + 1.3])
+
+# Tucked: upper arm tilted back, elbow folded, hand level near the shoulder. Turning the
+# base in this posture keeps every link within 0.30 m of the base axis, clear of the
+# shelf's front (0.42 m) and the tray; folding into it from a front pose in front of the
+# shelf keeps the hand in front of the shelf (measured on the kinematic model).
+SHELF_TUCK_Q = np.array([0.0, -1.3, 0.0, -2.7, 0.0, 3.0, math.pi / 4])
 
 # An object tilted more than this from upright has been knocked over.
 KNOCKED_OVER_TILT = math.radians(30.0)
@@ -141,7 +149,8 @@ class ShelfWorld:
         self.static_bodies: list[int] = []
         self._build_static()
         self.robot = PandaRobot(cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step,
-                                physics_dt=PHYSICS_DT, listener=self, home_q=SHELF_HOME_Q)
+                                physics_dt=PHYSICS_DT, listener=self, home_q=SHELF_HOME_Q,
+                                tuck_q=SHELF_TUCK_Q)
         for link in (9, 10):
             p.changeDynamics(self.robot.body, link, lateralFriction=FINGER_FRICTION,
                              physicsClientId=cid)
@@ -423,11 +432,14 @@ class ShelfWorld:
         p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
 
-def resolve_shelf_scene(scene: Any, seed: int = 0) -> ShelfScene:
+def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_depth: int = 1,
+                        hidden: int | None = None) -> ShelfScene:
     """A :class:`ShelfScene` from a scene file path, a ShelfScene, a list of specs, or
-    ``None`` (a generated scene with 4 objects, the target at depth 1, seeded)."""
+    ``None`` (generated: ``objects`` besides the target, the target at ``target_depth``,
+    seeded by ``seed``)."""
     if scene is None:
-        return generate_shelf_scene(n_objects=4, target_depth=1, seed=seed)
+        return generate_shelf_scene(n_objects=objects, target_depth=target_depth, hidden=hidden,
+                                    seed=seed)
     if isinstance(scene, ShelfScene):
         return scene
     if isinstance(scene, str | Path):
@@ -438,3 +450,22 @@ def resolve_shelf_scene(scene: Any, seed: int = 0) -> ShelfScene:
         return ShelfScene(list(scene), name="objects")
     raise TypeError(f"a shelf scene is None, a scene file path, a ShelfScene or a list of "
                     f"ShelfObjectSpec, not {scene!r}")
+
+
+@register_world(
+    "shelf",
+    params={
+        "objects": Param(int, 4, "generated scenes: objects besides the target"),
+        "target_depth": Param(int, 1, "generated scenes: objects in front of the target"),
+        "hidden": Param(int, -1, "generated scenes: objects behind another (-1: random)"),
+        "settle_time": Param(float, 0.3, "simulated seconds the objects settle before the "
+                             "clock starts"),
+    },
+    doc="Thesis 3.4 shelf: objects on a shelf seen from the front, a Panda, a holding tray.",
+)
+def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, target_depth: int = 1,
+               hidden: int = -1, settle_time: float = 0.3) -> ShelfWorld:
+    """Pybullet shelf with objects, the target hidden among them, a Panda and a front camera."""
+    resolved = resolve_shelf_scene(scene, seed, objects, target_depth,
+                                   None if hidden < 0 else hidden)
+    return ShelfWorld(resolved, seed=seed, gui=gui, settle_time=settle_time)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 class ShelfLayout:
     """The shelf's interior: a box open towards -X, standing on its support board."""
 
-    front_x: float = 0.38  # the support board's front edge
+    front_x: float = 0.42  # the support board's front edge (objects pulled out stay in reach)
     depth: float = 0.30  # front edge to the back wall
     center_y: float = 0.0
     half_width: float = 0.27  # centre to either side wall
@@ -119,7 +119,7 @@ class FrontHand:
     """
 
     pad_depth: float = 0.0143
-    finger_clearance: float = 0.002  # kept between a finger and a neighbour
+    finger_clearance: float = 0.006  # kept between a finger and a neighbour
     open_margin: float = 0.012  # opening beyond the object's width
     finger_reach: float = 0.011
     palm_half_width: float = 0.108

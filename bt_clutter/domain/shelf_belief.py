@@ -25,6 +25,7 @@ stands. Each voxel is
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -166,6 +167,35 @@ class ObjectBox:
         return ObjectBox(self.id, self.lo + d, self.hi + d, self.measured_lo + d,
                          self.measured_hi + d, self.color, self.points, self.occluded,
                          self.deepened, self.is_target)
+
+
+@dataclass(frozen=True)
+class Move:
+    """Move one perceived object: its box before and after, and how (pick or push)."""
+
+    object: int  # id in the belief the plan was made on
+    kind: str  # "pick" (front pick-and-place) | "push" (sideways)
+    source_lo: tuple[float, float, float]
+    source_hi: tuple[float, float, float]
+    dest_lo: tuple[float, float, float]
+    dest_hi: tuple[float, float, float]
+
+    @property
+    def displacement(self) -> np.ndarray:
+        return (np.asarray(self.dest_lo) + np.asarray(self.dest_hi)
+                - np.asarray(self.source_lo) - np.asarray(self.source_hi)) / 2.0
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain data for the blackboard and recordings."""
+        return {"object": self.object, "kind": self.kind,
+                "source": [list(self.source_lo), list(self.source_hi)],
+                "destination": [list(self.dest_lo), list(self.dest_hi)]}
+
+    @classmethod
+    def from_dict(cls, d: dict[str, Any]) -> Move:
+        (slo, shi), (dlo, dhi) = d["source"], d["destination"]
+        return cls(int(d["object"]), str(d["kind"]), tuple(slo), tuple(shi), tuple(dlo),
+                   tuple(dhi))
 
 
 @dataclass

@@ -51,22 +51,27 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TARGET, FrontHand
-from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBelief
-from bt_clutter.planners.shelf_geometry import (
+from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TARGET, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
+from bt_clutter.domain.shelf_geometry import (
+    OUTSIDE,
     FreeMap,
     box_rects,
+    grasp_rects,
+    grasp_x,
     occluder_masks,
     rects_overlap,
     segments_hit_boxes,
+    wall_rects,
 )
 
 PLANNERS: tuple[str, ...] = ("adaptive", "greedy", "random")
 NOT_HERE = "target not here"
 NO_MOVES = "no valid moves"
 NO_GAIN = "no information gain"
-# Rectangles of the hand start this far in front of the shelf (it enters from outside).
-OUTSIDE = 0.10
+# Blocker bit of the shelf's walls (object bits are 0..60): a move blocked by a wall is
+# never valid, whatever is moved first.
+WALL = np.int64(1) << np.int64(62)
 
 
 @dataclass(frozen=True)
@@ -82,8 +87,8 @@ class SearchParams:
     min_displacement: float = 0.04  # shortest move worth making, m
     min_push: float = 0.04
     max_push: float = 0.15  # "neighbouring free space" of a push, m
-    max_reach_x: float = 0.60  # deepest destination centre the hand reaches, m
-    front_x: float = SHELF.front_x  # where the hand enters the shelf
+    max_reach_x: float = 0.66  # deepest destination centre the hand reaches, m
+    layout: ShelfLayout = SHELF  # where the hand enters the shelf, its walls
     face_margin: float = 0.01  # inset of the face points tested for partial occlusion
     sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
     candidates_per_destination: int = 30
@@ -94,35 +99,6 @@ class SearchParams:
             raise ValueError("k_t and k_v must be at least 1")
         if self.min_visible < 1:
             raise ValueError("min_visible must be at least 1")
-
-
-@dataclass(frozen=True)
-class Move:
-    """Move one perceived object: its box before and after, and how (pick or push)."""
-
-    object: int  # id in the belief the plan was made on
-    kind: str  # "pick" (front pick-and-place) | "push" (sideways)
-    source_lo: tuple[float, float, float]
-    source_hi: tuple[float, float, float]
-    dest_lo: tuple[float, float, float]
-    dest_hi: tuple[float, float, float]
-
-    @property
-    def displacement(self) -> np.ndarray:
-        return (np.asarray(self.dest_lo) + np.asarray(self.dest_hi)
-                - np.asarray(self.source_lo) - np.asarray(self.source_hi)) / 2.0
-
-    def as_dict(self) -> dict[str, Any]:
-        """Plain data for the blackboard and recordings."""
-        return {"object": self.object, "kind": self.kind,
-                "source": [list(self.source_lo), list(self.source_hi)],
-                "destination": [list(self.dest_lo), list(self.dest_hi)]}
-
-    @classmethod
-    def from_dict(cls, d: dict[str, Any]) -> Move:
-        (slo, shi), (dlo, dhi) = d["source"], d["destination"]
-        return cls(int(d["object"]), str(d["kind"]), tuple(slo), tuple(shi), tuple(dlo),
-                   tuple(dhi))
 
 
 @dataclass(frozen=True)
@@ -233,46 +209,6 @@ def _lattice_voxels(grid: Any, lattice: np.ndarray, xy: np.ndarray, yaw: np.ndar
     return np.where(ok, column + k, -1)
 
 
-# --------------------------------------------------------------------------- hand footprints
-
-
-def _rects(*rects: tuple[float, float, float, float]) -> np.ndarray:
-    """The non-empty rectangles among ``rects``."""
-    r = np.array(rects, dtype=np.float64).reshape(-1, 4)
-    return r[(r[:, 2] > r[:, 0]) & (r[:, 3] > r[:, 1])]
-
-
-def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
-                width: float) -> np.ndarray:
-    """Footprints of the hand, opened around an object ``width`` wide, reaching from the
-    front to a grasp at ``(x_grasp, y)``."""
-    x0 = front_x - OUTSIDE
-    span = hand.finger_half_span(width)
-    return _rects(
-        (x0, y - span, x_grasp + hand.finger_reach, y + span),
-        (x0, y - hand.palm_half_width, x_grasp - hand.palm_behind, y + hand.palm_half_width),
-        (x0, y - hand.wrist_half_width, x_grasp - hand.wrist_behind, y + hand.wrist_half_width),
-    )
-
-
-def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: float) -> np.ndarray:
-    """Footprints of the turned hand entering beside an object at ``y0`` and pushing to ``y1``."""
-    x_start = front_x - OUTSIDE
-    lo_y, hi_y = min(y0, y1), max(y0, y1)
-    return _rects(
-        (x_start, lo_y - hand.pusher_half_width, x_tip + hand.finger_reach,
-         hi_y + hand.pusher_half_width),
-        (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.wrist_behind,
-         hi_y + hand.pusher_wrist_half_width),
-    )
-
-
-def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> float:
-    """Where the grasp target goes: ``grasp_depth`` behind the front face (at most mid-depth)."""
-    lo, hi = (box.lo, box.hi) if isinstance(box, ObjectBox) else box
-    return float(lo[0] + min(hand.grasp_depth, (hi[0] - lo[0]) / 2.0))
-
-
 # --------------------------------------------------------------------------- the problem
 
 
@@ -347,7 +283,8 @@ class SearchProblem:
         self.graspable = np.array([o.width <= params.hand.max_grasp_width for o in self.objects],
                                   dtype=bool)
         self.box_rects = box_rects(self.lo, self.hi)
-        self.access_rects = [grasp_rects(params.hand, params.front_x, grasp_x(o, params.hand),
+        self.walls = wall_rects(params.layout)
+        self.access_rects = [grasp_rects(params.hand, params.layout.front_x, grasp_x(o, params.hand),
                                          float(o.center[1]), o.width) if self.graspable[i] else np.zeros(
             (0, 4)) for i, o in enumerate(self.objects)]
         self.access_blockers = np.array([self._blockers(r, i) for i, r in
@@ -387,13 +324,17 @@ class SearchProblem:
         gy, gz = np.meshgrid(ys, zs, indexing="ij")
         return np.stack([np.full(gy.size, o.lo[0] - 1e-3), gy.ravel(), gz.ravel()], axis=1)
 
-    def _blockers(self, rects: np.ndarray, own: int, margin: float = 0.0) -> int:
-        """Bit set of the objects (other than ``own``) whose footprints meet ``rects``."""
-        if len(rects) == 0 or len(self.objects) == 0:
+    def _blockers(self, rects: np.ndarray, own: int) -> int:
+        """Bit set of the objects (other than ``own``) whose footprints meet ``rects``,
+        with :data:`WALL` set when they reach into the shelf's walls."""
+        if len(rects) == 0:
             return 0
-        hit = rects_overlap(rects, self.box_rects, margin).any(axis=0)
+        wall = WALL if rects_overlap(rects, self.walls).any() else 0
+        if len(self.objects) == 0:
+            return wall
+        hit = rects_overlap(rects, self.box_rects).any(axis=0)
         hit[own] = False
-        return int((hit.astype(np.int64) * self.bits).sum())
+        return int((hit.astype(np.int64) * self.bits).sum()) | wall
 
     def _blockers_many(self, rects: np.ndarray, own: int) -> np.ndarray:
         """(n,) bit sets of the objects (other than ``own``) meeting any of ``rects`` (n, r, 4)."""
@@ -405,14 +346,15 @@ class SearchProblem:
         hit = rects_overlap(flat, self.box_rects) & ~empty[:, None]
         hit[:, own] = False
         hit = hit.reshape(n, r, -1).any(axis=1)
-        return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1)
+        walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
+        return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
 
     def _sample_destinations(self) -> _Destinations:
         p = self.params
         hand = p.hand
         objs, kinds, los, his, rects = [], [], [], [], []
         blo, bhi = self.belief.box_lo, self.belief.box_hi
-        x_out = p.front_x - OUTSIDE
+        x_out = p.layout.front_x - OUTSIDE
         for i, o in enumerate(self.objects):
             depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
             n = p.candidates_per_destination * p.k_v

@@ -1,4 +1,4 @@
-"""Geometry the shelf planner decides with: lines of sight and footprints, vectorised numpy.
+"""Geometry the shelf planner and primitives decide with: lines of sight and footprints.
 
 * :func:`segments_hit_boxes` — which boxes cut the segment from the camera to
   each point (the slab test, all points against all boxes at once). A point
@@ -8,7 +8,9 @@
   revealed by removing a set of objects exactly when its mask is a subset);
 * rectangles ``(x0, y0, x1, y1)`` in the support plane: :func:`rects_overlap`
   and :class:`FreeMap`, a summed-area table of the voxel columns that are free
-  all the way up, for O(1) "is this footprint free" queries.
+  all the way up, for O(1) "is this footprint free" queries;
+* the front hand's footprints reaching into the shelf to grasp
+  (:func:`grasp_rects`) or push (:func:`push_rects`).
 
     >>> eye = np.zeros(3)
     >>> pts = np.array([[2.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
@@ -20,7 +22,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from bt_clutter.domain.shelf_belief import FREE, VoxelBelief
+from bt_clutter.domain.shelf import FrontHand, ShelfLayout
+from bt_clutter.domain.shelf_belief import FREE, ObjectBox, VoxelBelief
+
+# Rectangles of the hand start this far in front of the shelf (it enters from outside).
+OUTSIDE = 0.10
 
 
 def segments_hit_boxes(eye: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -132,3 +138,54 @@ class FreeMap:
         s = self.sat
         blocked = s[i1, j1] - s[i0, j1] - s[i1, j0] + s[i0, j0]
         return inside & (blocked == 0)
+
+
+# --------------------------------------------------------------------------- the hand's footprints
+
+
+def wall_rects(layout: ShelfLayout) -> np.ndarray:
+    """Footprints of the shelf's side walls and back wall (the hand must keep out of them)."""
+    lo_y, hi_y = layout.center_y - layout.half_width, layout.center_y + layout.half_width
+    b = layout.board
+    return np.array([
+        (layout.front_x, lo_y - b, layout.back_x + b, lo_y),
+        (layout.front_x, hi_y, layout.back_x + b, hi_y + b),
+        (layout.back_x, lo_y - b, layout.back_x + b, hi_y + b),
+    ])
+
+
+def _rects(*rects: tuple[float, float, float, float]) -> np.ndarray:
+    """The non-empty rectangles among ``rects``."""
+    r = np.array(rects, dtype=np.float64).reshape(-1, 4)
+    return r[(r[:, 2] > r[:, 0]) & (r[:, 3] > r[:, 1])]
+
+
+def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
+                width: float) -> np.ndarray:
+    """Footprints of the hand, opened around an object ``width`` wide, reaching from the
+    front to a grasp at ``(x_grasp, y)``."""
+    x0 = front_x - OUTSIDE
+    span = hand.finger_half_span(width)
+    return _rects(
+        (x0, y - span, x_grasp + hand.finger_reach, y + span),
+        (x0, y - hand.palm_half_width, x_grasp - hand.palm_behind, y + hand.palm_half_width),
+        (x0, y - hand.wrist_half_width, x_grasp - hand.wrist_behind, y + hand.wrist_half_width),
+    )
+
+
+def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: float) -> np.ndarray:
+    """Footprints of the turned hand entering beside an object at ``y0`` and pushing to ``y1``."""
+    x_start = front_x - OUTSIDE
+    lo_y, hi_y = min(y0, y1), max(y0, y1)
+    return _rects(
+        (x_start, lo_y - hand.pusher_half_width, x_tip + hand.finger_reach,
+         hi_y + hand.pusher_half_width),
+        (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.wrist_behind,
+         hi_y + hand.pusher_wrist_half_width),
+    )
+
+
+def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> float:
+    """Where the grasp target goes: ``grasp_depth`` behind the front face (at most mid-depth)."""
+    lo, hi = (box.lo, box.hi) if isinstance(box, ObjectBox) else box
+    return float(lo[0] + min(hand.grasp_depth, (hi[0] - lo[0]) / 2.0))

@@ -1,0 +1,185 @@
+"""What the shelf primitives share: finding a move's object in the belief, front-grasp poses,
+the belief-side collision check, and the reach-in / pull-out motions of the front hand.
+
+Everything that decides reads the :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`
+and the a-priori shelf and hand geometry (:mod:`bt_clutter.domain.shelf`); the
+motions go through the Robot protocol with ``approach="front"`` (gripper axis
+horizontal, along +X).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.shelf import FRONT_HAND, SHELF, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
+from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, rects_overlap, wall_rects
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
+
+FRONT = "front"
+# Grasp height above the support: half the object's height, within these bounds (m): low
+# enough to hold it steadily, high enough for the hand's housing to clear the support.
+MIN_GRASP_HEIGHT = 0.05
+MAX_GRASP_HEIGHT = 0.09
+# How far a move's object may have drifted from where it was planned (m, footprint centre).
+MATCH_DISTANCE = 0.04
+# The hand waits this far in front of the shelf before reaching in (m, grasp target).
+OUTSIDE_MARGIN = 0.05
+
+
+def require_shelf_belief(belief: Any) -> ShelfBelief:
+    if not isinstance(belief, ShelfBelief):
+        raise PrimitiveFailure(FailureReason.NO_TARGET,
+                               "no shelf belief yet (observe with pipeline: shelf first)")
+    return belief
+
+
+def as_move(target: Any) -> Move:
+    """A :class:`Move` from a Move or its blackboard dict (``Move.as_dict``)."""
+    if isinstance(target, Move):
+        return target
+    if isinstance(target, dict):
+        try:
+            return Move.from_dict(target)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"not a shelf move: {exc}") from None
+    raise PrimitiveFailure(FailureReason.NO_TARGET,
+                           f"a shelf primitive needs a move, got {type(target).__name__}")
+
+
+def find_object(belief: ShelfBelief, lo: Any, hi: Any,
+                tolerance: float = MATCH_DISTANCE) -> ObjectBox:
+    """The perceived object standing where the box ``lo..hi`` was (ids change between
+    observations): the one whose footprint centre is nearest, within ``tolerance``."""
+    center = (np.asarray(lo, dtype=float)[:2] + np.asarray(hi, dtype=float)[:2]) / 2.0
+    best, best_d = None, np.inf
+    for o in belief.objects:
+        d = float(np.linalg.norm(o.center[:2] - center))
+        if d < best_d:
+            best, best_d = o, d
+    if best is None or best_d > tolerance:
+        raise PrimitiveFailure(FailureReason.NO_TARGET,
+                               f"no object near ({center[0]:.3f}, {center[1]:.3f}) any more")
+    return best
+
+
+@dataclass(frozen=True)
+class FrontGrasp:
+    """Where the hand closes on an object from the front, and where it waits outside."""
+
+    x: float  # grasp target
+    y: float
+    z: float
+    width: float  # the object's width across the fingers
+    outside_x: float  # the grasp target in front of the shelf, before reaching in
+    out_x: float  # the grasp target once the held object has been pulled out of the shelf
+
+    def point(self, x: float | None = None, y: float | None = None,
+              dz: float = 0.0) -> np.ndarray:
+        return np.array([self.x if x is None else x, self.y if y is None else y, self.z + dz])
+
+
+def front_grasp(lo: np.ndarray, hi: np.ndarray, support_z: float, hand: FrontHand = FRONT_HAND,
+                layout: ShelfLayout = SHELF) -> FrontGrasp:
+    """The front grasp of the box ``lo..hi`` standing on the support at ``support_z``."""
+    depth, height = float(hi[0] - lo[0]), float(hi[2] - support_z)
+    x = float(lo[0]) + min(hand.grasp_depth, depth / 2.0)
+    z = support_z + float(np.clip(height / 2.0, MIN_GRASP_HEIGHT, MAX_GRASP_HEIGHT))
+    outside = layout.front_x - OUTSIDE_MARGIN
+    # Pulled out: the object's back a little in front of the shelf's front edge.
+    out = min(outside, layout.front_x - 0.01 - (float(hi[0]) - x))
+    return FrontGrasp(x, float((lo[1] + hi[1]) / 2.0), z, float(hi[1] - lo[1]), outside, out)
+
+
+def check_path(belief: ShelfBelief, moving: ObjectBox, rects: np.ndarray,
+               what: str, layout: ShelfLayout = SHELF) -> None:
+    """``COLLISION`` (before moving) when footprints ``rects`` meet another object's box
+    or the shelf's walls."""
+    if len(rects) and rects_overlap(rects, wall_rects(layout)).any():
+        raise PrimitiveFailure(FailureReason.COLLISION, f"{what} would hit the shelf's wall")
+    others = [o for o in belief.objects if o.id != moving.id]
+    if belief.target is not None:
+        others.append(belief.target)
+    if not others or len(rects) == 0:
+        return
+    boxes = box_rects(np.array([o.lo for o in others]), np.array([o.hi for o in others]))
+    hit = rects_overlap(rects, boxes).any(axis=0)
+    if hit.any():
+        names = ", ".join(f"object {others[i].id}" for i in np.flatnonzero(hit))
+        raise PrimitiveFailure(FailureReason.COLLISION, f"{what} would hit {names}")
+
+
+def check_free(belief: ShelfBelief, rect: tuple[float, float, float, float], what: str) -> None:
+    """``COLLISION`` when a footprint is not known-free space in the voxel belief."""
+    if belief.voxels is None:
+        return
+    if not FreeMap(belief.voxels).free(np.array([rect]))[0]:
+        raise PrimitiveFailure(FailureReason.COLLISION, f"{what} is not known free space")
+
+
+def require_front_reachable(robot: ArmRobot, poses: list[tuple[str, np.ndarray, float]]) -> None:
+    """Every front pose checked before the arm moves (UNREACHABLE names the first)."""
+    for what, pos, yaw in poses:
+        if not robot.can_reach(pos, yaw, approach=FRONT):
+            raise PrimitiveFailure(
+                FailureReason.UNREACHABLE,
+                f"{what} ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) has no IK solution "
+                "for a front grasp")
+
+
+def reach_in(robot: ArmRobot, outside: np.ndarray, inside: np.ndarray, yaw: float,
+             speed: float, slow: float) -> Iterator[None]:
+    """From wherever the arm is to ``outside`` (in front of the shelf), then straight in."""
+    pos, _ = robot.ee_pose(FRONT)
+    if float(np.linalg.norm(pos - outside)) > 0.01:
+        try:
+            yield from robot.move_to(outside, yaw, speed, approach=FRONT)
+        except PrimitiveFailure as failure:
+            if failure.reason != FailureReason.UNREACHABLE:
+                raise
+            yield from robot.transit_to(outside, yaw, approach=FRONT)
+    yield from robot.move_to(inside, yaw, slow, approach=FRONT)
+
+
+def pull_out(robot: ArmRobot, layout: ShelfLayout = SHELF, speed: float = 0.08,
+             yaw: float = 0.0) -> Iterator[None]:
+    """Straight back out of the shelf (the hand's grasp target to in front of it)."""
+    pos, _ = robot.ee_pose(FRONT)
+    x_out = layout.front_x - OUTSIDE_MARGIN
+    if pos[0] > x_out:
+        yield from robot.move_to((x_out, pos[1], pos[2]), yaw, speed, approach=FRONT)
+
+
+def retreat_from_shelf(robot: ArmRobot, yaw: float = 0.0) -> Iterator[None]:
+    """Best effort after a failure: open, pull out of the shelf, go home (never raises)."""
+    try:
+        yield from robot.open_gripper()
+        yield from pull_out(robot, yaw=yaw)
+    except PrimitiveFailure:
+        pass
+    try:
+        yield from robot.go_home()
+    except Exception:  # a failing retreat must not hide the primitive's own failure
+        robot.halt()
+
+
+def held(robot: ArmRobot, empty_width: float) -> bool:
+    """Whether the fingers still hold something (sensed gripper width)."""
+    return robot.gripper_width() >= empty_width
+
+
+def carry(robot: ArmRobot, motion: Iterator[None], empty_width: float,
+          what: str) -> Iterator[None]:
+    """Run ``motion`` while holding an object: ``DROPPED`` as soon as the fingers close on
+    nothing."""
+    for _ in motion:
+        if not held(robot, empty_width):
+            raise PrimitiveFailure(FailureReason.DROPPED, f"{what} fell out of the gripper")
+        yield
+    if not held(robot, empty_width):
+        raise PrimitiveFailure(FailureReason.DROPPED, f"{what} fell out of the gripper")
