@@ -99,6 +99,12 @@ class ArmRobot(Robot, Protocol):
         """Whether IK reaches a hand pose; the world is left unchanged."""
         ...
 
+    def check_lines(self, start: Point, segments: Sequence[tuple[Sequence[Point], float]],
+                    approach: str = "down", speed: float = ...) -> None:
+        """Plan a chain of straight-line motions from the hand at ``start`` without moving;
+        raise ``PrimitiveFailure(UNREACHABLE)`` naming the first that cannot be followed."""
+        ...
+
 
 @runtime_checkable
 class GridRobot(Robot, Protocol):

@@ -38,7 +38,8 @@ from bt_clutter.perception.voxels import camera_eye, linear_depth, update_voxels
 from bt_clutter.registry import register_perception
 
 _WALL = 0.008  # keep this far inside the walls: their faces are not objects
-ROI_MIN = [SHELF.front_x - 0.02, SHELF.center_y - SHELF.half_width + _WALL, SHELF.support_z - 0.03]
+# From just inside the support's front edge: the cabinet's front face below it is no support.
+ROI_MIN = [SHELF.front_x + 0.002, SHELF.center_y - SHELF.half_width + _WALL, SHELF.support_z - 0.03]
 ROI_MAX = [SHELF.back_x - _WALL, SHELF.center_y + SHELF.half_width - _WALL, SHELF.top_z - 0.02]
 TARGET_CHROMA = [float(v) for v in chromaticity(np.array([TARGET.rgb]))[0]]
 
@@ -253,6 +254,9 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None = None,
         raise ValueError("shelf perception: the support board is not in view")
     plane, _ = fit_table_plane(points[near], distance_threshold=prm["plane_threshold"],
                                iterations=prm["plane_iterations"], seed=prm["seed"])
+    if abs(float(plane[2])) < 0.9:
+        raise ValueError("shelf perception: the largest plane near the support height is not "
+                         f"horizontal (normal {np.round(plane[:3], 2).tolist()})")
     heights = height_above(points, plane)
     support = near & (np.abs(heights) < float(prm["plane_threshold"]))
     plane_z = float(-(plane[3] + plane[0] * points[support, 0].mean()

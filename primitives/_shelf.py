@@ -133,16 +133,12 @@ def require_front_reachable(robot: ArmRobot, poses: list[tuple[str, np.ndarray, 
 
 
 def reach_in(robot: ArmRobot, outside: np.ndarray, inside: np.ndarray, yaw: float,
-             speed: float, slow: float) -> Iterator[None]:
-    """From wherever the arm is to ``outside`` (in front of the shelf), then straight in."""
+             speed: float, slow: float) -> Iterator[None]:  # noqa: ARG001 (speed: joint space)
+    """From wherever the arm is to ``outside`` (in front of the shelf: joint space, folded
+    on the way when the base turns far), then straight in."""
     pos, _ = robot.ee_pose(FRONT)
     if float(np.linalg.norm(pos - outside)) > 0.01:
-        try:
-            yield from robot.move_to(outside, yaw, speed, approach=FRONT)
-        except PrimitiveFailure as failure:
-            if failure.reason != FailureReason.UNREACHABLE:
-                raise
-            yield from robot.transit_to(outside, yaw, approach=FRONT)
+        yield from robot.transit_to(outside, yaw, approach=FRONT)
     yield from robot.move_to(inside, yaw, slow, approach=FRONT)
 
 

@@ -95,20 +95,42 @@ def plan_pick_place(name: str, belief: ShelfBelief, obj: ObjectBox, dest_xy: np.
                             "dest_xy": [float(dest_xy[0]), float(dest_xy[1])], **opts})
 
 
+def pick_lines(d: dict[str, Any]) -> list[tuple[list[np.ndarray], float]]:
+    """The straight lines of a pick from its pre-grasp pose: in, then lift and pull out."""
+    src: FrontGrasp = d["source"]
+    lift = float(d["lift"])
+    return [([src.point()], d["approach_speed"]),
+            ([src.point(dz=lift), src.point(x=src.out_x, dz=lift)], d["approach_speed"])]
+
+
+def place_lines(d: dict[str, Any], src: FrontGrasp,
+                dst: FrontGrasp) -> list[tuple[list[np.ndarray], float]]:
+    """The straight lines of a place after a pick: across, in, down, and (after letting go)
+    the hand back out."""
+    lift = float(d["lift"])
+    return [([dst.point(x=src.out_x, dz=lift)], d["speed"]),
+            ([dst.point(dz=lift), dst.point(dz=0.002)], d["approach_speed"]),
+            ([dst.point(x=dst.outside_x)], d["approach_speed"])]
+
+
+def check_lines(robot: ArmRobot, start: np.ndarray,
+                lines: list[tuple[list[np.ndarray], float]]) -> None:
+    """Every line of the motion planned from ``start`` before the arm moves."""
+    robot.check_lines(start, [(w, 0.0) for w, _ in lines], approach=FRONT)
+
+
 def pick_motion(robot: ArmRobot, d: dict[str, Any]) -> Execution:
     """Open, reach in, close, lift and pull the object out of the shelf (in front of it)."""
     src: FrontGrasp = d["source"]
-    lift = float(d["lift"])
+    (inside, slow), (out, _) = pick_lines(d)
     yield from robot.open_gripper(min(src.width + FRONT_HAND.open_margin, FRONT_HAND.max_opening))
-    yield from reach_in(robot, src.point(x=src.outside_x), src.point(), 0.0, d["speed"],
-                        d["approach_speed"])
+    yield from reach_in(robot, src.point(x=src.outside_x), inside[0], 0.0, d["speed"], slow)
     yield from robot.close_gripper(grasp=True)
     width = float(robot.gripper_width())
     if width < d["empty_width"]:
         raise PrimitiveFailure(FailureReason.EMPTY_GRASP,
                                f"object {d['object']}: the gripper closed on nothing")
-    yield from carry(robot, robot.move_through([src.point(dz=lift), src.point(x=src.out_x, dz=lift)],
-                                               0.0, d["approach_speed"], approach=FRONT),
+    yield from carry(robot, robot.move_through(out, 0.0, d["approach_speed"], approach=FRONT),
                      d["empty_width"], f"object {d['object']}")
     return width
 
@@ -117,16 +139,15 @@ def place_motion(robot: ArmRobot, d: dict[str, Any], src: FrontGrasp,
                  dst: FrontGrasp) -> Execution:
     """Carry the held object (pulled out at ``src.out_x``) to in front of ``dst``, push it
     in, set it down, let go and pull the hand out."""
-    lift = float(d["lift"])
     what = f"object {d['object']}"
-    yield from carry(robot, robot.move_to(dst.point(x=src.out_x, dz=lift), 0.0, d["speed"],
-                                          approach=FRONT), d["empty_width"], what)
-    yield from carry(robot, robot.move_through([dst.point(dz=lift), dst.point(dz=0.002)], 0.0,
-                                               d["approach_speed"], approach=FRONT),
+    (across, fast), (down, slow), (back, _) = place_lines(d, src, dst)
+    yield from carry(robot, robot.move_through(across, 0.0, fast, approach=FRONT),
+                     d["empty_width"], what)
+    yield from carry(robot, robot.move_through(down, 0.0, slow, approach=FRONT),
                      d["empty_width"], what)
     yield from robot.open_gripper(min(dst.width + FRONT_HAND.open_margin, FRONT_HAND.max_opening))
     yield from robot.wait(0.2)
-    yield from robot.move_to(dst.point(x=dst.outside_x), 0.0, d["approach_speed"], approach=FRONT)
+    yield from robot.move_through(back, 0.0, slow, approach=FRONT)
 
 
 def pick_place_poses(d: dict[str, Any]) -> list[tuple[str, np.ndarray, float]]:
@@ -159,6 +180,9 @@ class Relocate(ArmPrimitive):
     def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
         d = plan.data
         require_front_reachable(robot, pick_place_poses(d))
+        src: FrontGrasp = d["source"]
+        check_lines(robot, src.point(x=src.outside_x),
+                    pick_lines(d) + place_lines(d, src, d["destination"]))
         try:
             width = yield from pick_motion(robot, d)
             yield from place_motion(robot, d, d["source"], d["destination"])

@@ -127,6 +127,10 @@ HOME_LIFT_HEIGHT = 0.15
 LIFT_TOLERANCE = 0.01
 # The arm is at home when every joint is within this of its home angle (rad).
 HOME_TOLERANCE = 0.05
+# A front-hand line planned from its end may start with a reconfiguration of the arm
+# that moves the hand at most this far (m), at this fraction of the joints' speed limits.
+REPOSTURE_DRIFT = 0.05
+REPOSTURE_SPEED = 0.3
 # A joint-space motion turning the base by more than this (rad) goes through the tuck
 # posture (when the robot has one).
 FOLD_TURN = 0.4
@@ -140,17 +144,25 @@ TOP_DOWN_ROLL = math.pi
 APPROACHES = ("down", "front")
 # The front hand at yaw 0: gripper axis (link 11's z) along +X, fingers closing along Y.
 FRONT_EULER = (math.pi, -math.pi / 2, 0.0)
-# IK seeds of the front hand: the arm turned towards the target and folded so the hand
-# points along +X, by horizontal distance from the base (shoulder, elbow and wrist pitch
-# found by sweeping forward kinematics for a level hand at shelf height, 0.6-0.8 m).
+# IK seeds of the front hand. First, postures of one IK family that reaches every
+# level-hand pose at shelf height (x 0.28-0.70, 0.64-0.74 m high) continuously along
+# straight lines, found by searching random seeds: for a target at lateral offset y
+# (metres, y <= 0; y > 0 mirrored about the XZ plane) the posture at x ~0.5.
+FRONT_FAMILY_Y = np.array([-0.36, -0.18, 0.0])
+FRONT_FAMILY_Q = np.array([[1.17, -1.32, -1.12, -1.88, -1.27, 2.81, 0.88],
+                           [0.68, -0.69, -0.78, -2.31, 0.11, 3.36, 0.22],
+                           [0.0, -0.69, 0.0, -2.31, 0.0, 3.36, math.pi / 4]])
+# Then, as fallbacks, the arm turned towards the target and folded so the hand points
+# along +X, by horizontal distance from the base (shoulder, elbow and wrist pitch from
+# a forward-kinematics sweep for a level hand at shelf height).
 FRONT_SEED_RADII = np.array([0.40, 0.49, 0.59, 0.69, 0.77])
 FRONT_SEED_SHOULDER = np.array([-0.9, -0.6, -0.3, 0.0, 0.3])
 FRONT_SEED_ELBOW = np.array([-2.5, -2.3, -2.1, -1.7, -1.3])
 FRONT_SEED_WRIST = np.array([3.15, 3.3, 3.4, 3.25, 3.15])
-# Variants of that posture, as (joint 2 and joint 4 turned by these fractions of the
-# base's turn, plus joint 4 rolled by this many radians): targets to the side need
-# the forearm rolled to keep the hand along +X (measured coverage of x 0.34-0.70,
-# y -0.42..0.27 at 0.64-0.74 m high).
+# The current posture seeds a front pose first when its hand is within this angle (rad).
+FRONT_SEED_ANGLE = 0.6
+# Variants of the fallback posture, as (joint 2 and joint 4 turned by these fractions of
+# the base's turn, plus joint 4 rolled by this many radians).
 FRONT_SEED_VARIANTS = ((0.0, 0.0, 0.0), (0.0, -1.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 0.0, 0.9),
                        (0.0, 0.0, -0.9), (-1.0, 0.0, 0.9), (-1.0, 0.0, -0.9))
 
@@ -382,20 +394,30 @@ class PandaRobot:
         return q
 
     def front_seeds(self, pos: Point, yaw: float = 0.0) -> list[np.ndarray]:
-        """IK seeds for a front pose at ``pos``: the front posture for its distance from
-        the base, turned towards it, in each of :data:`FRONT_SEED_VARIANTS`."""
+        """IK seeds for a front pose at ``pos``: the reaching family's posture for its
+        lateral offset (:data:`FRONT_FAMILY_Q`), then the front posture for its distance
+        from the base turned towards it, in each of :data:`FRONT_SEED_VARIANTS`."""
         dx = float(pos[0]) - self.base_position[0]
         dy = float(pos[1]) - self.base_position[1]
         r, turn = math.hypot(dx, dy), math.atan2(dy, dx)
+        family = np.array([np.interp(-abs(dy), FRONT_FAMILY_Y, FRONT_FAMILY_Q[:, j])
+                           for j in range(7)])
+        if dy > 0:  # mirrored: the joints turning about vertical axes change sign
+            family[[0, 2, 4]] *= -1.0
+            family[6] = math.pi / 2 - family[6]
         base = np.array([turn, np.interp(r, FRONT_SEED_RADII, FRONT_SEED_SHOULDER), 0.0,
                          np.interp(r, FRONT_SEED_RADII, FRONT_SEED_ELBOW), 0.0,
                          np.interp(r, FRONT_SEED_RADII, FRONT_SEED_WRIST), 0.0])
-        seeds = []
+        postures = [family]
         for j2, j4, roll in FRONT_SEED_VARIANTS:
             q = base.copy()
             q[2], q[4] = turn * j2, turn * j4 + roll
+            q[6] = math.pi / 4
+            postures.append(q)
+        seeds = []
+        for q in postures:
             for wrap in (0.0, -math.pi, math.pi):  # joint 7 is the hand's turn about its axis
-                q6 = math.pi / 4 + yaw + wrap
+                q6 = float(q[6]) + yaw + wrap
                 if ARM_LOWER[6] <= q6 <= ARM_UPPER[6]:
                     s = q.copy()
                     s[6] = q6
@@ -422,8 +444,12 @@ class PandaRobot:
             quat = hand_quaternion(y, approach)
             if approach == "front":
                 # The null space pulls towards each seed itself (the top-down rest
-                # posture would fold the wrist away from a level hand).
-                for s in [first, *self.front_seeds(target, y)]:
+                # posture would fold the wrist away from a level hand). The current
+                # posture seeds first only when its hand is level already: from a
+                # top-down posture IK lands in a twisted family that cannot reach far.
+                _, first_quat = self._shadow_fk(first)
+                level = _angle_between(first_quat, quat) < FRONT_SEED_ANGLE
+                for s in [first] * level + self.front_seeds(target, y):
                     q = self._solve_ik(target, quat, s, rest=s)
                     if q is not None:
                         return q, np.asarray(quat)
@@ -510,10 +536,11 @@ class PandaRobot:
             )
 
     def plan_path(self, waypoints: Sequence[Point], yaw: float | Point = 0.0,
-                  speed: float = DEFAULT_SPEED, approach: str = "down") -> np.ndarray:
-        """Joint trajectory (one row per control tick, first row = now) along straight lines
-        through ``waypoints`` with the hand at ``approach``/``yaw``; raises UNREACHABLE.
-        No effect on the world."""
+                  speed: float = DEFAULT_SPEED, approach: str = "down",
+                  start: Point | None = None) -> np.ndarray:
+        """Joint trajectory (one row per control tick, first row = ``start``, by default the
+        arm's posture now) along straight lines through ``waypoints`` with the hand at
+        ``approach``/``yaw``; raises UNREACHABLE. No effect on the world."""
         pts = [np.asarray(w, dtype=float) for w in waypoints]
         if not pts:
             raise ValueError("no waypoints")
@@ -525,7 +552,7 @@ class PandaRobot:
             self._check_target(w)
         if speed <= 0:
             raise ValueError("speed must be positive")
-        q0 = self.joint_positions()
+        q0 = self.joint_positions() if start is None else np.asarray(start, dtype=float)
         start_pos, start_quat = self._shadow_fk(q0)
         nodes = [start_pos] + pts
         # Each waypoint's posture first (robust: several seeds, either equivalent yaw).
@@ -569,7 +596,13 @@ class PandaRobot:
             i = int(np.clip(np.searchsorted(cum, c, side="right") - 1, 0, len(seg_cost) - 1))
             f = 0.0 if seg_cost[i] <= 0 else float(np.clip((c - cum[i]) / seg_cost[i], 0.0, 1.0))
             guide = goals[i] + f * (goals[i + 1] - goals[i])
-            sol = self._solve_ik(pos, quat, 0.5 * (q + guide), guide)
+            sol = None
+            if approach == "front":
+                # Continue the posture along the line: the level hand's IK has several
+                # families, and the waypoints' postures may lie in different ones.
+                sol = self._solve_ik(pos, quat, q, rest=q)
+            if sol is None:
+                sol = self._solve_ik(pos, quat, 0.5 * (q + guide), guide)
             if sol is None:
                 sol = self._solve_ik(pos, quat, q)
             if sol is None:
@@ -640,9 +673,71 @@ class PandaRobot:
     def move_through(self, waypoints: Sequence[Point],
                      yaw: float | Point = 0.0,
                      speed: float = DEFAULT_SPEED, approach: str = "down") -> Iterator[None]:
-        """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint)."""
-        traj = self.plan_path(waypoints, yaw, speed, approach)
+        """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint).
+
+        A front-hand line the current posture cannot follow (the level hand's IK has
+        several families, each ending at joint limits somewhere) is planned backwards
+        from its end instead: when the posture that gives at the start differs from the
+        current one by a reconfiguration that keeps the hand within
+        :data:`REPOSTURE_DRIFT` of where it is, the arm first moves to it."""
+        try:
+            traj = self.plan_path(waypoints, yaw, speed, approach)
+        except PrimitiveFailure as failure:
+            if approach != "front" or failure.reason != FailureReason.UNREACHABLE:
+                raise
+            traj = self._plan_from_the_end(waypoints, yaw, speed, failure)
         yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
+
+    def check_lines(self, start: Point, segments: Sequence[tuple[Sequence[Point], float]],
+                    approach: str = "down", speed: float = DEFAULT_SPEED) -> None:
+        """Plan, without moving, a chain of straight-line motions that begins with the hand
+        at ``start`` (reached in joint space): each segment ``(waypoints, yaw)`` from where
+        the previous one ends, as :meth:`move_through` would plan it. Raises UNREACHABLE
+        naming the first motion that cannot be followed; the world is left unchanged."""
+        q = self.solve_ik(start, segments[0][1] if segments else 0.0, approach=approach)
+        if q is None:
+            p0 = np.asarray(start, dtype=float)
+            raise PrimitiveFailure(FailureReason.UNREACHABLE,
+                                   f"no IK solution at ({p0[0]:.3f}, {p0[1]:.3f}, {p0[2]:.3f})")
+        for waypoints, yaw in segments:
+            try:
+                traj = self.plan_path(waypoints, yaw, speed, approach, start=q)
+            except PrimitiveFailure as failure:
+                if approach != "front" or failure.reason != FailureReason.UNREACHABLE:
+                    raise
+                traj = self._plan_from_the_end(waypoints, yaw, speed, failure, start=q)
+            q = traj[-1]
+
+    def _plan_from_the_end(self, waypoints: Sequence[Point], yaw: float | Point, speed: float,
+                           failure: PrimitiveFailure, start: Point | None = None) -> np.ndarray:
+        """A reconfiguration then the front-hand line (see move_through), else ``failure``."""
+        q_now = self.joint_positions() if start is None else np.asarray(start, dtype=float)
+        here, here_quat = self._shadow_fk(q_now)
+        pts = [np.asarray(w, dtype=float) for w in waypoints]
+        yaws = ([float(yaw)] * len(pts) if np.ndim(yaw) == 0  # type: ignore[arg-type]
+                else [float(v) for v in np.atleast_1d(yaw)])
+        end = self.solve_ik(pts[-1], yaws[-1], approach="front")
+        if end is None:
+            raise failure
+        hand_now = self._yaw_of(here_quat, "front")
+        back = [*pts[:-1][::-1], here]
+        back_yaws = [*yaws[:-1][::-1], hand_now]
+        try:
+            reverse = self.plan_path(back, back_yaws, speed, "front", start=end)
+        except PrimitiveFailure:
+            raise failure from None
+        q_start = reverse[-1]
+        span = np.abs(q_start - q_now) / (ARM_MAX_VELOCITY * REPOSTURE_SPEED)
+        n = max(2, int(math.ceil(SMOOTHSTEP_PEAK * float(span.max()) / CONTROL_DT)))
+        blend = q_now[None, :] + _smoothstep(np.arange(n + 1) / n)[:, None] * (q_start - q_now)
+        for q in blend[:: max(1, n // 10)]:
+            if float(np.linalg.norm(self._shadow_fk(q)[0] - here)) > REPOSTURE_DRIFT:
+                raise failure
+        try:
+            line = self.plan_path(waypoints, yaw, speed, "front", start=q_start)
+        except PrimitiveFailure:
+            raise failure from None
+        return np.vstack([blend, line[1:]])
 
     def tucked(self, like: np.ndarray) -> np.ndarray:
         """The tuck posture with the base and the hand's roll of ``like``."""

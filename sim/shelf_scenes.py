@@ -73,9 +73,12 @@ WALL_MARGIN = 0.005
 # Random offset of an object from its cell centre (m) and yaw of boxes (rad).
 JITTER = 0.008
 BOX_YAW = 0.15
-# Front-row objects stand this far behind the shelf's front edge (plus up to FRONT_JITTER).
-FRONT_GAP = 0.012
-FRONT_JITTER = 0.006
+# Front-row objects stand this far behind the shelf's front edge (plus up to FRONT_JITTER):
+# in line, with room in front of them.
+FRONT_GAP = 0.09
+FRONT_JITTER = 0.01
+# Depth of one row of the generator's grid (m).
+ROW_DEPTH = 0.09
 
 
 @dataclass(frozen=True)
@@ -188,12 +191,13 @@ def cell_centers(layout: ShelfLayout = SHELF, columns: int = 4, rows: int = 3,
                  eye: Sequence[float] = CAMERA_EYE) -> np.ndarray:
     """``(rows, columns, 2)`` centres (x, y) of the grid cells, row 0 at the front.
 
-    Rows are equal bands of depth; columns are sectors of the camera's view
+    Rows are bands of :data:`ROW_DEPTH` behind a free strip of :data:`FRONT_GAP` at the
+    front; columns are sectors of the camera's view
     (equal widths at mid-depth), so the cells of one column line up along the
     camera's rays and an object in a cell hides the cells behind it.
     """
-    xs = layout.front_x + (np.arange(rows) + 0.5) * layout.depth / rows
-    x_mid = layout.front_x + layout.depth / 2.0
+    xs = layout.front_x + FRONT_GAP + ROW_DEPTH / 2.0 + np.arange(rows) * ROW_DEPTH
+    x_mid = float(xs[len(xs) // 2])
     y_mid = layout.center_y - layout.half_width + (np.arange(columns) + 0.5) * (
         2.0 * layout.half_width / columns)
     scale = (xs - eye[0]) / (x_mid - eye[0])
@@ -204,8 +208,8 @@ def cell_centers(layout: ShelfLayout = SHELF, columns: int = 4, rows: int = 3,
 def cell_of(o: ShelfObjectSpec, layout: ShelfLayout = SHELF, columns: int = 4, rows: int = 3,
             eye: Sequence[float] = CAMERA_EYE) -> tuple[int, int]:
     """``(row, column)`` of the grid cell (:func:`cell_centers`) holding the object's centre."""
-    r = int(np.clip((o.x - layout.front_x) / (layout.depth / rows), 0, rows - 1))
-    x_mid = layout.front_x + layout.depth / 2.0
+    r = int(np.clip(np.floor((o.x - layout.front_x - FRONT_GAP) / ROW_DEPTH), 0, rows - 1))
+    x_mid = float(cell_centers(layout, columns, rows, eye)[rows // 2, 0, 0])
     y_mid = eye[1] + (o.y - eye[1]) * (x_mid - eye[0]) / max(o.x - eye[0], 1e-6)
     c = int(np.clip((y_mid - layout.center_y + layout.half_width)
                     / (2.0 * layout.half_width / columns), 0, columns - 1))
@@ -363,7 +367,7 @@ def _try_scene(rng: np.random.Generator, n_objects: int, depth: int, hidden: int
         jx, jy = rng.uniform(-JITTER, JITTER, size=2)
         yaw = float(rng.uniform(-BOX_YAW, BOX_YAW)) if KINDS[kind].shape == "box" else 0.0
         x, y = centers[r, c]
-        if r == 0:  # the front row stands at the shelf's front, as on a stocked shelf
+        if r == 0:  # the front row stands in line near the front, as on a stocked shelf
             half_depth = make_object(kind, "grey", 0.0, 0.0, yaw).half_extents_xy()[0]
             x = layout.front_x + FRONT_GAP + half_depth
             jx = rng.uniform(0.0, FRONT_JITTER)

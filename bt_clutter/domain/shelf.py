@@ -27,7 +27,7 @@ class ShelfLayout:
     """The shelf's interior: a box open towards -X, standing on its support board."""
 
     front_x: float = 0.42  # the support board's front edge (objects pulled out stay in reach)
-    depth: float = 0.30  # front edge to the back wall
+    depth: float = 0.36  # front edge to the back wall
     center_y: float = 0.0
     half_width: float = 0.27  # centre to either side wall
     support_z: float = 0.62  # top surface of the support board (front grasps 5-9 cm above it
@@ -64,15 +64,17 @@ class TargetSpec:
 
 @dataclass(frozen=True)
 class TrayLayout:
-    """A holding tray beside the shelf's -Y side, level with the support: ``remove``
-    puts objects there, ``replace`` takes them back. Slots are spaced along X."""
+    """A holding tray in front of the shelf's -Y side, level with the support: ``remove``
+    puts objects there, ``replace`` takes them back. It stands where the Panda reaches a
+    level hand (x 0.28-0.40 m at y -0.34 m) and outside the camera's lines of sight into
+    the shelf. Slots are spaced along X."""
 
-    center_x: float = 0.50
-    center_y: float = -0.42
-    half_x: float = 0.12
-    half_y: float = 0.08
+    center_x: float = 0.33
+    center_y: float = -0.34
+    half_x: float = 0.08
+    half_y: float = 0.05
     top_z: float = 0.62
-    slots: int = 3
+    slots: int = 2
 
     def slot_xy(self, index: int) -> tuple[float, float]:
         """Centre of slot ``index`` (0 nearest the robot)."""

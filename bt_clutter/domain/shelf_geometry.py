@@ -20,6 +20,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from bt_clutter.domain.shelf import FrontHand, ShelfLayout
@@ -183,6 +185,27 @@ def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: flo
         (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.wrist_behind,
          hi_y + hand.pusher_wrist_half_width),
     )
+
+
+@dataclass(frozen=True)
+class PushPose:
+    """A sideways push: the turned hand enters beside the object at ``y_start`` (grasp
+    target at ``x_tip``, its housing's front face at the object's mid-depth) and slides to
+    ``y_end``; the object moves by ``dy``."""
+
+    x_tip: float
+    y_start: float
+    y_end: float
+    dy: float
+
+
+def push_pose(lo: np.ndarray, hi: np.ndarray, dy: float, hand: FrontHand,
+              gap: float = 0.005) -> PushPose:
+    """The push moving the box ``lo..hi`` by ``dy`` along Y."""
+    x_tip = float((lo[0] + hi[0]) / 2.0) + hand.palm_behind
+    y = (float(lo[1]) - hand.pusher_half_width - gap if dy > 0
+         else float(hi[1]) + hand.pusher_half_width + gap)
+    return PushPose(x_tip, y, y + dy, dy)
 
 
 def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> float:

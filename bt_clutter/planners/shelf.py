@@ -60,6 +60,7 @@ from bt_clutter.domain.shelf_geometry import (
     grasp_rects,
     grasp_x,
     occluder_masks,
+    push_pose,
     rects_overlap,
     segments_hit_boxes,
     wall_rects,
@@ -83,11 +84,12 @@ class SearchParams:
     target_size: tuple[float, float, float] = TARGET.size
     target_points: tuple[int, int, int] = (4, 4, 6)  # lattice per sample: 96 points
     min_visible: int = 5  # points of a sample in view for it to count as revealed
-    clearance: float = 0.01  # kept between a destination and anything else, m
+    clearance: float = 0.006  # kept between a destination and anything else, m
     min_displacement: float = 0.04  # shortest move worth making, m
     min_push: float = 0.04
     max_push: float = 0.15  # "neighbouring free space" of a push, m
-    max_reach_x: float = 0.66  # deepest destination centre the hand reaches, m
+    min_push_height: float = 0.13  # shorter objects cannot be pushed by the edge-on hand, m
+    max_hand_x: float = 0.70  # deepest the Panda's level hand reaches (grasp target x), m
     layout: ShelfLayout = SHELF  # where the hand enters the shelf, its walls
     face_margin: float = 0.01  # inset of the face points tested for partial occlusion
     sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
@@ -289,6 +291,11 @@ class SearchProblem:
             (0, 4)) for i, o in enumerate(self.objects)]
         self.access_blockers = np.array([self._blockers(r, i) for i, r in
                                          enumerate(self.access_rects)], dtype=np.int64)
+        # Beyond the hand's reach: never movable (the wall bit makes that final).
+        reach_x = np.array([grasp_x(o, params.hand) if self.graspable[i]
+                            else push_pose(o.lo, o.hi, 1.0, params.hand).x_tip
+                            for i, o in enumerate(self.objects)]).reshape(-1)
+        self.access_blockers[reach_x > params.max_hand_x] |= WALL
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
@@ -359,7 +366,8 @@ class SearchProblem:
             depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
             n = p.candidates_per_destination * p.k_v
             if self.graspable[i]:
-                x_hi = min(p.max_reach_x, bhi[0] - depth / 2 - p.clearance)
+                x_grasp_off = min(hand.grasp_depth, depth / 2.0) - depth / 2.0  # centre -> grasp
+                x_hi = min(p.max_hand_x - x_grasp_off, bhi[0] - depth / 2 - p.clearance)
                 x_lo = blo[0] + depth / 2 + p.clearance
                 y_lo, y_hi = blo[1] + width / 2 + p.clearance, bhi[1] - width / 2 - p.clearance
                 if x_hi <= x_lo or y_hi <= y_lo:
@@ -385,7 +393,7 @@ class SearchProblem:
                               cy + hand.wrist_half_width], 1),
                     footprint], axis=1)
                 kind = "pick"
-            else:
+            elif o.hi[2] - self.belief.support_z >= p.min_push_height:
                 mag = p.min_push + self.rng.random(n) * (p.max_push - p.min_push)
                 sign = np.where(self.rng.random(n) < 0.5, -1.0, 1.0)
                 dy = sign * mag
@@ -399,11 +407,11 @@ class SearchProblem:
                                   np.full(n, o.hi[0] + c),
                                   np.where(sign > 0, dhi[:, 1] + c, o.lo[1])], axis=1)
                 ok &= self.free_map.free(strip)
-                y_hand = np.where(sign > 0, o.lo[1] - hand.pusher_half_width - 0.005,
-                                  o.hi[1] + hand.pusher_half_width + 0.005)
+                pose_pos, pose_neg = push_pose(o.lo, o.hi, 1.0, hand), push_pose(o.lo, o.hi, -1.0, hand)
+                y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
                 y_end = y_hand + dy
                 y0, y1 = np.minimum(y_hand, y_end), np.maximum(y_hand, y_end)
-                x_tip = float(o.center[0])
+                x_tip = pose_pos.x_tip
                 z = np.zeros(n)
                 r = np.stack([
                     strip,
@@ -413,6 +421,8 @@ class SearchProblem:
                               z + x_tip - hand.wrist_behind, y1 + hand.pusher_wrist_half_width], 1),
                 ], axis=1)
                 kind = "push"
+            else:
+                continue
             cand = np.flatnonzero(ok)
             clear = cand[self._blockers_many(r[cand], i) == 0][: p.k_v]
             for k in clear:

@@ -1,0 +1,162 @@
+"""``panda.push``: slide a shelf object sideways into neighbouring free space.
+
+Thesis 3.4.1: an object too big to grasp is pushed to "the neighbouring free
+space"; depending on the direction of displacement, waypoints are generated
+for the hand, displacing the object. The hand keeps its axis horizontal and
+turns a quarter about it (``approach="front"``, ``yaw=pi/2``): edge-on it is
+only a few centimetres thick across Y, so it fits beside the object. It enters
+from the front beside the object, on the side away from the destination, at a
+height where its housing clears the support and its fingers stay below the
+object's top, and slides along Y until the object has moved by the planned
+distance; then it backs off, pulls out and goes home.
+
+``plan`` takes a move: a planned push (its destination), or a pick-and-place
+that failed (the tree's fallback): then the object is pushed sideways towards
+the pick's destination as far as known-free space allows (at most
+``max_push``), or the other way when that side is blocked; ``blocked`` when
+neither is free or the object is too short to push. The path of the hand, the
+swept strip and the object's new footprint are checked on the belief
+(``collision``, walls included); every pose is checked for IK before moving
+(``unreachable``). Outcome::
+
+    {"object": 0, "kind": "push", "destination": [0.47, 0.12], "distance": 0.09}
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.shelf import FRONT_HAND, SHELF
+from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
+from bt_clutter.domain.shelf_geometry import FreeMap, PushPose, push_pose, push_rects
+from bt_clutter.params import Param
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._shelf import (
+    FRONT,
+    OUTSIDE_MARGIN,
+    as_move,
+    check_path,
+    find_object,
+    require_front_reachable,
+    require_shelf_belief,
+    retreat_from_shelf,
+)
+from bt_clutter.registry import register_primitive
+
+EDGE_ON = np.pi / 2  # the hand turned a quarter about its axis: thin across Y
+# The turned hand's housing reaches this far below its grasp target (m).
+HOUSING_BELOW = 0.105
+
+
+def push_strip(obj: ObjectBox, dy: float, clearance: float) -> tuple[float, float, float, float]:
+    """The footprint the object newly covers while pushed by ``dy`` (plus clearance)."""
+    if dy > 0:
+        return (obj.lo[0] - clearance, obj.hi[1], obj.hi[0] + clearance, obj.hi[1] + dy + clearance)
+    return (obj.lo[0] - clearance, obj.lo[1] + dy - clearance, obj.hi[0] + clearance, obj.lo[1])
+
+
+def feasible_push(belief: ShelfBelief, obj: ObjectBox, dy: float, clearance: float) -> bool:
+    """Whether pushing ``obj`` by ``dy`` keeps to known-free space and meets nothing."""
+    if belief.voxels is None:
+        return False
+    if not FreeMap(belief.voxels).free(np.array([push_strip(obj, dy, clearance)]))[0]:
+        return False
+    pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND)
+    try:
+        check_path(belief, obj, push_rects(FRONT_HAND, SHELF.front_x, pose.x_tip, pose.y_start,
+                                           pose.y_end), "the push")
+    except PrimitiveFailure:
+        return False
+    return True
+
+
+def fallback_push(belief: ShelfBelief, obj: ObjectBox, toward: float, opts: dict[str, Any]) -> float:
+    """The longest feasible sideways push towards ``toward`` (a y), else the other way."""
+    step = 0.01
+    first = 1.0 if toward >= obj.center[1] else -1.0
+    for sign in (first, -first):
+        wanted = abs(toward - obj.center[1]) if sign == first else float(opts["max_push"])
+        longest = min(float(opts["max_push"]), max(wanted, float(opts["min_push"])))
+        for mag in np.arange(longest, float(opts["min_push"]) - 1e-9, -step):
+            if feasible_push(belief, obj, sign * float(mag), float(opts["clearance"])):
+                return sign * float(mag)
+    raise PrimitiveFailure(FailureReason.BLOCKED,
+                           f"object {obj.id}: no free space beside it to push it into")
+
+
+@register_primitive("panda.push")
+class Push(ArmPrimitive):
+    """Push a shelf object sideways with the edge-on hand (planned push or fallback)."""
+
+    params: ClassVar[dict[str, Param]] = {
+        "speed": Param(float, 0.25, "speed of motions in front of the shelf (m/s)"),
+        "approach_speed": Param(float, 0.08, "speed of the hand entering the shelf (m/s)"),
+        "push_speed": Param(float, 0.04, "speed of the push itself (m/s)"),
+        "min_push": Param(float, 0.04, "shortest fallback push (m)"),
+        "max_push": Param(float, 0.15, "longest fallback push (m)"),
+        "clearance": Param(float, 0.01, "free space kept around the pushed object (m)"),
+        "back_off": Param(float, 0.01, "the hand backs off this far after pushing (m)"),
+        "check_collisions": Param(bool, True, "refuse pushes whose path meets another object"),
+        "return_home": Param(bool, True, "go home (out of the camera's view) at the end"),
+    }
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
+        opts = {k: p.default for k, p in self.params.items()}
+        opts.update({k: v for k, v in params.items() if k in self.params})
+        belief = require_shelf_belief(belief)
+        move = as_move(target)
+        obj = find_object(belief, move.source_lo, move.source_hi)
+        dest_y = (move.dest_lo[1] + move.dest_hi[1]) / 2.0
+        if move.kind == "push":
+            dy = float(dest_y - obj.center[1])
+        else:
+            dy = fallback_push(belief, obj, float(dest_y), opts)
+        height = float(obj.hi[2] - belief.support_z)
+        z = belief.support_z + HOUSING_BELOW + 0.005
+        if height - 0.02 < z - belief.support_z:
+            raise PrimitiveFailure(FailureReason.BLOCKED,
+                                   f"object {obj.id} is {height * 100:.0f} cm tall: too short to "
+                                   "push with the hand edge-on")
+        pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND)
+        if opts["check_collisions"]:
+            check_path(belief, obj, push_rects(FRONT_HAND, SHELF.front_x, pose.x_tip,
+                                               pose.y_start, pose.y_end),
+                       f"the hand pushing object {obj.id}")
+        dest = [float(obj.center[0]), float(obj.center[1] + dy)]
+        return Plan("panda.push", obj, {"object": obj.id, "pose": pose, "z": z,
+                                        "destination": dest, **opts})
+
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
+        d = plan.data
+        pose: PushPose = d["pose"]
+        z = float(d["z"])
+        outside = np.array([SHELF.front_x - OUTSIDE_MARGIN, pose.y_start, z])
+        enter = np.array([pose.x_tip, pose.y_start, z])
+        end = np.array([pose.x_tip, pose.y_end, z])
+        back = end - np.array([0.0, np.sign(pose.dy) * float(d["back_off"]), 0.0])
+        out = np.array([SHELF.front_x - OUTSIDE_MARGIN, back[1], z])
+        require_front_reachable(robot, [("the pre-push pose", outside, EDGE_ON),
+                                        ("the push start", enter, EDGE_ON),
+                                        ("the push end", end, EDGE_ON),
+                                        ("the retreat", out, EDGE_ON)])
+        robot.check_lines(outside, [([enter], EDGE_ON), ([end], EDGE_ON), ([back, out], EDGE_ON)],
+                          approach=FRONT)
+        try:
+            yield from robot.close_gripper(grasp=False)
+            yield from robot.transit_to(outside, EDGE_ON, approach=FRONT)
+            yield from robot.move_to(enter, EDGE_ON, d["approach_speed"], approach=FRONT)
+            yield from robot.move_to(end, EDGE_ON, d["push_speed"], approach=FRONT)
+            yield from robot.move_through([back, out], EDGE_ON, d["approach_speed"],
+                                          approach=FRONT)
+        except PrimitiveFailure:
+            yield from retreat_from_shelf(robot, EDGE_ON)
+            raise
+        if d["return_home"]:
+            yield from robot.open_gripper()
+            yield from robot.go_home()
+        return {"object": d["object"], "kind": "push", "destination": d["destination"],
+                "distance": abs(pose.dy)}

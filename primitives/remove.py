@@ -1,0 +1,191 @@
+"""``panda.remove``: take a shelf object out to the holding tray (``panda.replace`` puts it back).
+
+The contextual object search (thesis chapter 4) removes objects from the
+shelf to look behind them and puts them back later. Here both are front
+pick-and-places (the same motions as ``panda.relocate``) between the shelf and
+the holding tray in front of the shelf's -Y side
+(:data:`bt_clutter.domain.shelf.TRAY`, known a priori, like the bins of the
+sorting task).
+
+``remove`` takes a move (its source box), an object id of the belief, or an
+:class:`~bt_clutter.domain.shelf_belief.ObjectBox`; it puts the object on the
+first free tray slot and returns what it removed, which is also the target
+``replace`` takes back::
+
+    {"object": 1, "tray_slot": 0, "size": [0.05, 0.065, 0.17], "from": [0.55, -0.17]}
+
+``replace`` takes such a record and stands the object on a free shelf pose:
+the record's ``destination`` ``[x, y]`` if given, else the free place nearest
+to where it came from (``from``) whose footprint is known-free and whose path
+from the front meets nothing (searched on a 1 cm lattice of the planning box).
+The camera does not see the tray: which slots hold what is the primitives'
+own record (a robot knows what it put down), kept per primitive instance and
+shared between the two through the records.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TRAY
+from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
+from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, grasp_rects, rects_overlap
+from bt_clutter.params import Param
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._shelf import (
+    FrontGrasp,
+    find_object,
+    front_grasp,
+    require_front_reachable,
+    require_shelf_belief,
+    retreat_from_shelf,
+)
+from bt_clutter.primitives.relocate import (
+    PARAMS,
+    check_lines,
+    pick_lines,
+    pick_motion,
+    pick_place_poses,
+    place_lines,
+    place_motion,
+    place_rects,
+    plan_pick_place,
+)
+from bt_clutter.registry import register_primitive
+
+# Objects on the tray: slot -> record. Shared by every remove/replace instance of a run
+# through the world's robot (one tray per robot).
+_TRAY_ATTR = "shelf_tray"
+
+
+def tray_contents(robot: Any) -> dict[int, dict[str, Any]]:
+    """What the robot put on the tray: slot -> the record remove returned."""
+    if robot is None:
+        return {}
+    tray = getattr(robot, _TRAY_ATTR, None)
+    if tray is None:
+        tray = {}
+        setattr(robot, _TRAY_ATTR, tray)
+    return tray
+
+
+def resolve_object(belief: ShelfBelief, target: Any) -> ObjectBox:
+    """The object a remove names: a move, a move's dict, an object id or an ObjectBox."""
+    if isinstance(target, ObjectBox):
+        return find_object(belief, target.lo, target.hi)
+    if isinstance(target, int | np.integer) and not isinstance(target, bool):
+        try:
+            return belief.object(int(target))
+        except KeyError:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"no object {target} in the belief") from None
+    if isinstance(target, dict) and "source" in target:
+        target = Move.from_dict({"object": -1, "kind": "pick", "destination": target["source"],
+                                 **target})
+    if isinstance(target, Move):
+        return find_object(belief, target.source_lo, target.source_hi)
+    raise PrimitiveFailure(FailureReason.NO_TARGET,
+                           f"remove needs a move or an object, got {type(target).__name__}")
+
+
+def tray_grasp(slot: int, size: np.ndarray) -> FrontGrasp:
+    """The front grasp of an object of ``size`` standing on tray slot ``slot``."""
+    x, y = TRAY.slot_xy(slot)
+    lo = np.array([x - size[0] / 2.0, y - size[1] / 2.0, TRAY.top_z])
+    hi = np.array([x + size[0] / 2.0, y + size[1] / 2.0, TRAY.top_z + size[2]])
+    g = front_grasp(lo, hi, TRAY.top_z)
+    # In front of the tray, and "pulled out" means back in front of it too.
+    before = float(lo[0]) - 0.03
+    return FrontGrasp(g.x, g.y, g.z, g.width, before, before)
+
+
+def free_place(belief: ShelfBelief, size: np.ndarray, near: np.ndarray,
+               clearance: float = 0.006) -> np.ndarray:
+    """The known-free shelf place nearest ``near`` for a footprint of ``size`` that the
+    hand can put it on from the front (no other box in the way)."""
+    if belief.voxels is None:
+        raise PrimitiveFailure(FailureReason.BLOCKED, "no voxel belief to find free space in")
+    fm = FreeMap(belief.voxels)
+    step = 0.01
+    half = size[:2] / 2.0
+    xs = np.arange(belief.box_lo[0] + half[0] + clearance, belief.box_hi[0] - half[0] - clearance,
+                   step)
+    ys = np.arange(belief.box_lo[1] + half[1] + clearance, belief.box_hi[1] - half[1] - clearance,
+                   step)
+    if len(xs) == 0 or len(ys) == 0:
+        raise PrimitiveFailure(FailureReason.BLOCKED, "the object does not fit on the shelf")
+    gx, gy = np.meshgrid(xs, ys, indexing="ij")
+    cx, cy = gx.ravel(), gy.ravel()
+    rect = np.stack([cx - half[0] - clearance, cy - half[1] - clearance,
+                     cx + half[0] + clearance, cy + half[1] + clearance], axis=1)
+    order = np.argsort(np.hypot(cx - near[0], cy - near[1]), kind="stable")
+    ok = fm.free(rect)
+    others = box_rects(np.array([o.lo for o in belief.objects]).reshape(-1, 3),
+                       np.array([o.hi for o in belief.objects]).reshape(-1, 3))
+    for k in order[ok[order]]:
+        lo = np.array([cx[k] - half[0], cy[k] - half[1], belief.support_z])
+        hi = np.array([cx[k] + half[0], cy[k] + half[1], belief.support_z + size[2]])
+        g = front_grasp(lo, hi, belief.support_z)
+        rects = place_rects(lo, hi, g)
+        if len(others) == 0 or not rects_overlap(rects, others).any():
+            return np.array([cx[k], cy[k]])
+    raise PrimitiveFailure(FailureReason.BLOCKED, "no free place on the shelf to put it back")
+
+
+@register_primitive("panda.remove")
+class Remove(ArmPrimitive):
+    """Take a shelf object out to the first free slot of the holding tray."""
+
+    params: ClassVar[dict[str, Param]] = PARAMS
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
+        opts = {k: p.default for k, p in self.params.items()}
+        opts.update({k: v for k, v in params.items() if k in self.params})
+        belief = require_shelf_belief(belief)
+        obj = resolve_object(belief, target)
+        if obj.width > FRONT_HAND.max_grasp_width:
+            raise PrimitiveFailure(FailureReason.BLOCKED,
+                                   f"object {obj.id} is too wide for the gripper")
+        # The tray slot is chosen when executing (the tray is the robot's record).
+        plan = plan_pick_place("panda.remove", belief, obj, obj.center[:2], {**opts,
+                                                                             "check_collisions": False})
+        if opts["check_collisions"]:
+            from bt_clutter.primitives._shelf import check_path
+
+            src: FrontGrasp = plan.data["source"]
+            check_path(belief, obj, grasp_rects(FRONT_HAND, SHELF.front_x, src.x, src.y, src.width),
+                       f"the hand reaching for object {obj.id}")
+        size = obj.hi - obj.lo
+        size[2] = obj.hi[2] - belief.support_z
+        plan.data["size"] = size
+        plan.data["from"] = [float(obj.center[0]), float(obj.center[1])]
+        return plan
+
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
+        d = plan.data
+        tray = tray_contents(robot)
+        free = [i for i in range(TRAY.slots) if i not in tray]
+        if not free:
+            raise PrimitiveFailure(FailureReason.BLOCKED, "the holding tray is full")
+        slot = free[0]
+        dst = tray_grasp(slot, d["size"])
+        d = {**d, "destination": dst}
+        require_front_reachable(robot, pick_place_poses(d)[:3] + [
+            ("the tray slot", dst.point(dz=float(d["lift"])), 0.0)])
+        src: FrontGrasp = d["source"]
+        check_lines(robot, src.point(x=src.outside_x), pick_lines(d) + place_lines(d, src, dst))
+        try:
+            yield from pick_motion(robot, d)
+            yield from place_motion(robot, d, d["source"], dst)
+        except PrimitiveFailure:
+            yield from retreat_from_shelf(robot)
+            raise
+        record = {"object": d["object"], "tray_slot": slot,
+                  "size": [float(v) for v in d["size"]], "from": d["from"]}
+        tray[slot] = record
+        if d["return_home"]:
+            yield from robot.go_home()
+        return record

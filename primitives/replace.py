@@ -1,0 +1,93 @@
+"""``panda.replace``: take an object from the holding tray back onto a free shelf pose.
+
+The counterpart of ``panda.remove`` (its module docstring has the tray and the
+records): the target is the record ``remove`` returned. The destination is the
+record's ``destination`` ``[x, y]`` if given, else the free place nearest to
+where the object came from whose footprint is known-free and whose path from
+the front meets nothing. The same front pick-and-place motions, from the tray
+to the shelf; every pose and line is checked before the arm moves.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from bt_clutter.contracts import ArmRobot
+from bt_clutter.params import Param
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._shelf import (
+    FrontGrasp,
+    front_grasp,
+    require_front_reachable,
+    require_shelf_belief,
+    retreat_from_shelf,
+)
+from bt_clutter.primitives.relocate import (
+    PARAMS,
+    check_lines,
+    pick_lines,
+    pick_motion,
+    place_lines,
+    place_motion,
+)
+from bt_clutter.primitives.remove import free_place, tray_contents, tray_grasp
+from bt_clutter.registry import register_primitive
+
+
+@register_primitive("panda.replace")
+class Replace(ArmPrimitive):
+    """Take an object from the holding tray back onto a free shelf pose."""
+
+    params: ClassVar[dict[str, Param]] = PARAMS
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
+        opts = {k: p.default for k, p in self.params.items()}
+        opts.update({k: v for k, v in params.items() if k in self.params})
+        belief = require_shelf_belief(belief)
+        if not isinstance(target, dict) or "tray_slot" not in target or "size" not in target:
+            raise PrimitiveFailure(FailureReason.NO_TARGET,
+                                   "replace needs what remove returned ({tray_slot, size, ...})")
+        size = np.asarray(target["size"], dtype=float)
+        if "destination" in target:
+            dest = np.asarray(target["destination"], dtype=float)
+        else:
+            near = np.asarray(target.get("from", (belief.box_lo + belief.box_hi)[:2] / 2.0))
+            dest = free_place(belief, size, near)
+        lo = np.array([dest[0] - size[0] / 2.0, dest[1] - size[1] / 2.0, belief.support_z])
+        hi = np.array([dest[0] + size[0] / 2.0, dest[1] + size[1] / 2.0, belief.support_z + size[2]])
+        slot = int(target["tray_slot"])
+        return Plan("panda.replace", target, {
+            "object": target.get("object"), "slot": slot,
+            "source": tray_grasp(slot, size), "destination": front_grasp(lo, hi, belief.support_z),
+            "dest_xy": [float(dest[0]), float(dest[1])], **opts})
+
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
+        d = plan.data
+        tray = tray_contents(robot)
+        if d["slot"] not in tray:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"tray slot {d['slot']} is empty")
+        src: FrontGrasp = d["source"]
+        dst: FrontGrasp = d["destination"]
+        lift = float(d["lift"])
+        require_front_reachable(robot, [
+            ("the tray pre-grasp", src.point(x=src.outside_x), 0.0),
+            ("the tray grasp", src.point(), 0.0),
+            ("the pose in front of the shelf", dst.point(x=dst.outside_x, dz=lift), 0.0),
+            ("the place", dst.point(dz=lift), 0.0)])
+        # Off the tray, the object is carried to in front of the shelf, then placed.
+        lifted = FrontGrasp(src.x, src.y, src.z, src.width, src.outside_x, dst.outside_x)
+        check_lines(robot, src.point(x=src.outside_x),
+                    pick_lines(d) + place_lines(d, lifted, dst))
+        try:
+            yield from pick_motion(robot, d)
+            yield from place_motion(robot, d, lifted, dst)
+        except PrimitiveFailure:
+            yield from retreat_from_shelf(robot)
+            raise
+        del tray[d["slot"]]
+        if d["return_home"]:
+            yield from robot.go_home()
+        return {"object": d["object"], "kind": "replace", "destination": d["dest_xy"]}
