@@ -9,4 +9,8 @@ PLUGIN = {
     "bt_clutter.primitives.spread": {"primitive": ["panda.spread"]},
     "bt_clutter.primitives.tumble": {"primitive": ["panda.tumble"]},
     "bt_clutter.primitives.grid_relocate": {"primitive": ["grid.relocate"]},
+    "bt_clutter.primitives.relocate": {"primitive": ["panda.relocate"]},
+    "bt_clutter.primitives.push": {"primitive": ["panda.push"]},
+    "bt_clutter.primitives.remove": {"primitive": ["panda.remove"]},
+    "bt_clutter.primitives.replace": {"primitive": ["panda.replace"]},
 }

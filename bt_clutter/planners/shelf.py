@@ -302,6 +302,9 @@ class SearchProblem:
         self.dest = self._sample_destinations()
         self._mark("destinations", t2)
         self.timings["samples_ms"] = self.timings.get("samples_ms", 0.0)
+        # Wall-clock seconds of building this problem (samples included), added to every
+        # plan's time: a planning iteration is the build and the search.
+        self.build_seconds = time.perf_counter() - t0
 
     # ------------------------------------------------------------------ construction
 
@@ -318,6 +321,7 @@ class SearchProblem:
         sample_ms = (time.perf_counter() - t0) * 1000.0
         problem = cls(belief, params, rng, poses, idx)
         problem.timings["samples_ms"] = sample_ms
+        problem.build_seconds = time.perf_counter() - t0
         return problem
 
     def _mark(self, name: str, since: float) -> None:
@@ -511,8 +515,8 @@ class SearchProblem:
               t0: float, stats: dict[str, Any] | None = None) -> ShelfPlan:
         moves = tuple(self.move(d) for d in dests)
         return ShelfPlan(moves, revealed / self.k if self.k else 0.0, int(revealed), self.k,
-                         horizon, seconds=time.perf_counter() - t0, evaluated=evaluated,
-                         stats={**self.timings, **(stats or {})})
+                         horizon, seconds=time.perf_counter() - t0 + self.build_seconds,
+                         evaluated=evaluated, stats={**self.timings, **(stats or {})})
 
     def move(self, d: int) -> Move:
         i = int(self.dest.obj[d])
@@ -527,11 +531,11 @@ class SearchProblem:
         t0 = time.perf_counter()
         if self.k == 0:
             return ShelfPlan((), 0.0, 0, 0, horizon, exhausted=True, reason=NOT_HERE,
-                             seconds=time.perf_counter() - t0, stats=dict(self.timings))
+                             seconds=time.perf_counter() - t0 + self.build_seconds, stats=dict(self.timings))
         movable = np.flatnonzero(self.movable_now())
         if len(movable) == 0:
             return ShelfPlan((), 0.0, 0, self.k, horizon, exhausted=True, reason=NO_MOVES,
-                             seconds=time.perf_counter() - t0, stats=dict(self.timings))
+                             seconds=time.perf_counter() - t0 + self.build_seconds, stats=dict(self.timings))
         if horizon >= 3:
             return search_exhaustive(self, horizon)
         singles = {int(o): self._single(int(o)) for o in movable}
@@ -680,8 +684,9 @@ def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
 
 
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
-              rng: np.random.Generator, max_horizon: int = 2) -> ShelfPlan:
-    """One planning step for the tree: the named planner at the current horizon.
+              rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
+    """One planning step for the tree: the named planner at the current horizon, and the
+    problem it searched (its samples and movable objects, for recordings).
 
     ``adaptive``: the best plan at ``horizon``; zero gain is ``exhausted`` only when
     ``horizon >= max_horizon`` (the tree raises the horizon otherwise, Algorithm 1
@@ -693,14 +698,14 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
     problem = SearchProblem.build(belief, params, rng)
     if planner == "random":
-        return random_plan(problem, rng)
+        return random_plan(problem, rng), problem
     h = 1 if planner == "greedy" else int(horizon)
     plan = problem.best_plan(h)
     if plan.gain > 0 or plan.exhausted:
-        return plan
-    final = planner == "greedy" or h >= max_horizon
-    if final:
+        return plan, problem
+    if planner == "greedy" or h >= max_horizon:
         return ShelfPlan((), 0.0, 0, plan.samples, h, exhausted=True,
                          reason=NO_GAIN if planner == "greedy" else NO_MOVES,
-                         seconds=plan.seconds, evaluated=plan.evaluated, stats=plan.stats)
-    return plan
+                         seconds=plan.seconds, evaluated=plan.evaluated,
+                         stats=plan.stats), problem
+    return plan, problem

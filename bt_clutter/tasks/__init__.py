@@ -1,7 +1,9 @@
-"""Task-specific node types (sorting, exploration), registered through :data:`PLUGIN`."""
+"""Task-specific node types (sorting, exploration, shelf search), registered through :data:`PLUGIN`."""
 
 PLUGIN = {
     "bt_clutter.tasks.sorting": {"node": ["table_clear", "region_is", "region_larger",
                                           "list_regions", "list_bricks", "check_progress"]},
     "bt_clutter.tasks.exploration": {"node": ["plan_exploration", "explored"]},
+    "bt_clutter.tasks.shelf": {"node": ["plan_shelf_search", "target_found", "move_is",
+                                        "move_landed"]},
 }

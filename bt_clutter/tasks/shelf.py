@@ -1,0 +1,187 @@
+"""Node types of interactive object search on a shelf (thesis 3.4, Fig. 3.9).
+
+* ``plan_shelf_search`` — one planning step at the blackboard ``horizon``
+  (:func:`bt_clutter.planners.shelf.plan_step` on the ``belief``): writes
+  ``plan`` (a list of moves, ``Move.as_dict``), ``plan_gain`` (the fraction of
+  target-pose samples the plan reveals), ``plan_horizon`` and ``plan_ready``.
+  Like ``plan_exploration`` it SUCCEEDS with ``plan_ready: false`` when an
+  adaptive plan has no gain, so the tree raises the horizon (the shared
+  ``trees/subtrees/adaptive_horizon.yaml``); it FAILS with ``target not here``
+  (no hidden space can hold the target), ``no valid moves`` or, for the greedy
+  baseline, ``no information gain``. Run metrics: ``plans``, ``plans_h<H>``,
+  ``planning_ms``, ``planning_ms_h<H>`` and ``planning_steps_h<H>`` (every
+  planning step at horizon H), ``target_samples`` (of the last step). With a
+  recording it logs Fig. 3.10's planning panels: the target-pose samples, the
+  movable objects and the chosen moves as source and destination boxes.
+* ``target_found`` — SUCCESS when perception sees the target (its size and colour).
+* ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick or push).
+* ``move_landed`` — after a move and an observation: SUCCESS when an object
+  stands within ``tolerance`` of where the move put it, else FAILURE
+  ``slipped`` (written to ``last_failure``, counted as metric ``slips``).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from py_trees.common import Status
+
+from bt_clutter.domain.shelf_belief import Move, ShelfBelief
+from bt_clutter.nodes.base import Node
+from bt_clutter.params import Param
+from bt_clutter.planners.shelf import PLANNERS, SearchParams, SearchProblem, ShelfPlan, plan_step
+from bt_clutter.registry import register_node
+
+# Colours of the recording's planning panels (RGB 0-255).
+SAMPLE_COLOR = (40, 200, 60)
+MOVABLE_COLOR = (240, 200, 40)
+SOURCE_COLOR = (170, 60, 200)
+DEST_COLOR = (40, 200, 90)
+MAX_LOGGED_SAMPLES = 2000
+
+
+@register_node(
+    "plan_shelf_search",
+    params={
+        "planner": Param(str, "adaptive", "adaptive (Algorithm 1), greedy (horizon 1) or random",
+                         choices=PLANNERS),
+        "max_horizon": Param(int, 2, "longest horizon tried before 'no valid moves'"),
+        "k_t": Param(int, 20_000, "target-pose samples"),
+        "k_v": Param(int, 50, "destinations sampled per object"),
+        "min_visible": Param(int, 5, "points of a target sample in view to count it revealed"),
+    },
+    reads=("belief", "horizon"),
+    writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
+    doc="Plan the moves (pick or push) that reveal the most target-pose samples at `horizon`.",
+)
+class PlanShelfSearch(Node):
+    def update(self) -> Status:
+        belief = self.read("belief", None)
+        if not isinstance(belief, ShelfBelief):
+            return self.fail("no shelf belief (observe with pipeline: shelf first)")
+        horizon = int(self.read("horizon", 1))
+        planner = self.params.get("planner", "adaptive")
+        params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),
+                              k_v=int(self.params.get("k_v", 50)),
+                              min_visible=int(self.params.get("min_visible", 5)))
+        result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
+                                    int(self.params.get("max_horizon", 2)))
+        moves = [m.as_dict() for m in result.moves]
+        ready = bool(moves) and (result.gain > 0 or planner == "random")
+        self.write("plan", moves)
+        self.write("plan_gain", result.gain)
+        self.write("plan_horizon", result.horizon)
+        self.write("plan_ready", ready)
+        metrics = self.ctx.run.metrics
+        ms = 1000.0 * result.seconds
+        h = result.horizon
+        metrics["planning_ms"] = metrics.get("planning_ms", 0.0) + ms
+        metrics[f"planning_ms_h{h}"] = metrics.get(f"planning_ms_h{h}", 0.0) + ms
+        metrics[f"planning_steps_h{h}"] = metrics.get(f"planning_steps_h{h}", 0) + 1
+        metrics["target_samples"] = result.samples
+        if ready:
+            metrics["plans"] = metrics.get("plans", 0) + 1
+            metrics[f"plans_h{h}"] = metrics.get(f"plans_h{h}", 0) + 1
+        self._log(result, problem)
+        if result.exhausted:
+            return self.fail(result.reason)
+        return Status.SUCCESS
+
+    def _log(self, result: ShelfPlan, problem: SearchProblem) -> None:
+        recorder = self.ctx.recorder
+        if not recorder.enabled:
+            return
+        text = " ; ".join(f"{m.kind} object {m.object} by ({m.displacement[0]:+.3f}, "
+                          f"{m.displacement[1]:+.3f})" for m in result.moves) or "(no move)"
+        recorder.text("world/plan/text", f"H={result.horizon} gain={result.gain:.3f} "
+                      f"({result.revealed}/{result.samples} samples, {result.seconds * 1000:.0f} ms): "
+                      f"{text}" + (f" -- {result.reason}" if result.reason else ""))
+        recorder.scalar("metrics/plan_gain", result.gain)
+        recorder.scalar("metrics/horizon", result.horizon)
+        if problem.k:
+            keep = np.linspace(0, problem.k - 1, min(problem.k, MAX_LOGGED_SAMPLES)).astype(int)
+            xy = problem.poses[keep, :2]
+            z = np.full(len(keep), problem.belief.support_z + problem.params.target_size[2] / 2.0)
+            recorder.points("world/plan/target_samples", np.column_stack([xy, z]),
+                            colors=np.array([SAMPLE_COLOR] * len(keep), dtype=np.uint8),
+                            radii=0.002)
+        else:
+            recorder.clear("world/plan/target_samples")
+        movable = [o for o, m in zip(problem.objects, problem.movable_now(), strict=True) if m]
+        if movable:
+            recorder.boxes("world/plan/movable", [o.center for o in movable],
+                           [o.half for o in movable], labels=[f"movable {o.id}" for o in movable],
+                           colors=np.array([MOVABLE_COLOR] * len(movable), dtype=np.uint8))
+        else:
+            recorder.clear("world/plan/movable")
+        if result.moves:
+            for name, lo, hi, color in (("source", "source_lo", "source_hi", SOURCE_COLOR),
+                                        ("destination", "dest_lo", "dest_hi", DEST_COLOR)):
+                los = np.array([getattr(m, lo) for m in result.moves])
+                his = np.array([getattr(m, hi) for m in result.moves])
+                recorder.boxes(f"world/plan/move_{name}", (los + his) / 2.0, (his - los) / 2.0,
+                               labels=[f"{i + 1}: {m.kind} {m.object}"
+                                       for i, m in enumerate(result.moves)],
+                               colors=np.array([color] * len(result.moves), dtype=np.uint8))
+        else:
+            recorder.clear("world/plan/move_source")
+            recorder.clear("world/plan/move_destination")
+
+
+@register_node("target_found", reads=("belief",),
+               doc="SUCCESS when perception sees the target (by its known size and colour).")
+class TargetFound(Node):
+    def update(self) -> Status:
+        belief: Any = self.read("belief", None)
+        if not isinstance(belief, ShelfBelief):
+            return self.fail("nothing observed yet")
+        if belief.target is not None:
+            return Status.SUCCESS
+        return self.fail("target not seen yet")
+
+
+@register_node("move_is",
+               params={"kind": Param(str, doc="pick or push", choices=("pick", "push"))},
+               reads=("move",), doc="SUCCESS when the blackboard `move` is a pick or a push.")
+class MoveIs(Node):
+    def update(self) -> Status:
+        move = self.read("move", None)
+        kind = move.get("kind") if isinstance(move, dict) else getattr(move, "kind", None)
+        if kind == self.params["kind"]:
+            return Status.SUCCESS
+        return self.fail(f"the move is a {kind}")
+
+
+@register_node(
+    "move_landed",
+    params={"tolerance": Param(float, 0.04, "how far (m) the object may end from where the "
+                                            "move put it")},
+    reads=("move", "belief", "last_outcome?"),
+    writes=("last_failure",),
+    doc="After a move: FAILURE 'slipped' when no object stands where the move put it.",
+)
+class MoveLanded(Node):
+    def update(self) -> Status:
+        belief = self.read("belief", None)
+        move = self.read("move", None)
+        if not isinstance(belief, ShelfBelief) or move is None:
+            return self.fail("no move or belief to check")
+        if belief.target is not None:
+            return Status.SUCCESS  # the search is over; where the object went does not matter
+        outcome = self.read("last_outcome", None)
+        if isinstance(outcome, dict) and "destination" in outcome:
+            where = np.asarray(outcome["destination"], dtype=float)[:2]
+        else:
+            m = Move.from_dict(move) if isinstance(move, dict) else move
+            where = (np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
+        tolerance = float(self.params.get("tolerance", 0.04))
+        dists = [float(np.linalg.norm(o.center[:2] - where)) for o in belief.objects]
+        if dists and min(dists) <= tolerance:
+            return Status.SUCCESS
+        metrics = self.ctx.run.metrics
+        metrics["slips"] = metrics.get("slips", 0) + 1
+        self.write("last_failure", "slipped")
+        nearest = f"{min(dists) * 100:.1f} cm" if dists else "no object seen"
+        return self.fail(f"slipped: no object within {tolerance * 100:.0f} cm of "
+                         f"({where[0]:.3f}, {where[1]:.3f}) (nearest {nearest})")

@@ -1,0 +1,93 @@
+tree: shelf_search
+doc: |
+  Interactive object search on a shelf (thesis 3.4, Fig. 3.9). Each iteration
+  observes (support plane, object boxes, voxel belief kept across moves), plans
+  the moves that reveal the most target-pose samples at horizon $h0, raises the
+  horizon while no plan has gain (the adaptive-horizon branch shared with
+  explore.yaml), executes the moves one by one - a front pick-and-place, or a
+  sideways push for an object too wide to grasp; a failed pick falls back to a
+  push where there is room - observing after each, and falls back to $h0. A
+  failed move, or an object that did not land where planned (slipped), ends
+  the iteration: the next one re-plans on a fresh observation.
+  Ends with SUCCESS when perception sees the target (by its size and colour),
+  with FAILURE "target not here" when no hidden space can still hold it, "no
+  valid moves" when nothing can reveal any, or when $max_moves moves are spent.
+  Baselines: planner: greedy (horizon 1, never raised); planner: random (one
+  random valid move per iteration).
+world: {type: shelf, objects: 4, target_depth: 1}
+primitives:
+  relocate: panda.relocate
+  push: panda.push
+params:
+  h0: 1                 # starting horizon H0
+  planner: adaptive     # adaptive | greedy | random
+  max_horizon: 2        # longest horizon tried before "no valid moves"
+  max_moves: 10         # moves (executed or attempted) before giving up
+  k_t: 20000            # target-pose samples
+  k_v: 50               # destinations per object
+blackboard: {horizon: $h0, plan_ready: false, moves: 0}
+root:
+  repeat_until:
+    name: search until the target is seen
+    max: $max_moves
+    condition:
+      sequence:
+        memory: false
+        children:
+          - observe: {pipeline: shelf}
+          - target_found
+    child:
+      sequence:
+        name: one iteration
+        memory: true
+        children:
+          - condition: {name: moves left, key: moves, op: "<", value: $max_moves}
+          - set: {name: fall back to H0, key: horizon, value: $h0}
+          - set: {key: plan_ready, value: false}
+          - repeat_until:
+              name: plan with gain
+              max: $max_horizon
+              condition: {condition: {key: plan_ready}}
+              child:
+                sequence:
+                  memory: true
+                  children:
+                    - plan_shelf_search: {planner: $planner, max_horizon: $max_horizon,
+                                          k_t: $k_t, k_v: $k_v}
+                    - include:
+                        file: subtrees/adaptive_horizon.yaml
+                        params: {max_horizon: $max_horizon}
+                        remap: {plan_ready: plan_ready, horizon: horizon}
+          - failure_is_success:
+              name: a failed move re-plans
+              child:
+                for_each:
+                  name: execute the plan
+                  items: plan
+                  as: move
+                  child:
+                    sequence:
+                      memory: true
+                      children:
+                        - condition: {name: moves left, key: moves, op: "<", value: $max_moves}
+                        - increment: {name: count the move, key: moves}
+                        - selector:
+                            name: pick or push
+                            memory: true
+                            children:
+                              - sequence:
+                                  memory: true
+                                  children:
+                                    - move_is: {kind: pick}
+                                    - primitive: {slot: relocate, target: move}
+                              - sequence:
+                                  name: push (planned, or where a pick failed)
+                                  memory: true
+                                  children:
+                                    - observe: {pipeline: shelf}
+                                    - primitive: {slot: push, target: move}
+                        - observe: {pipeline: shelf}
+                        - move_landed
+                        - inverter:
+                            name: stop once the target is seen
+                            child: target_found
