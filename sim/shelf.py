@@ -62,7 +62,7 @@ FLOOR_COLOR = (0.55, 0.55, 0.55, 1.0)
 TRAY_THICKNESS = 0.02
 
 # The head camera: above the robot base, 19 cm above the support board, looking into the
-# shelf and slightly down so the support shows. A 58 deg vertical field of view at 4:3
+# shelf and slightly down so the support shows. A 62 deg vertical field of view at 4:3
 # spans the whole interior from its front corners to the back wall.
 SHELF_CAMERA: dict[str, Any] = {
     "eye": (0.0, 0.0, SHELF.support_z + 0.19),
@@ -70,7 +70,7 @@ SHELF_CAMERA: dict[str, Any] = {
     "up": (0.0, 0.0, 1.0),
     "width": 320,
     "height": 240,
-    "fov_deg": 58.0,
+    "fov_deg": 62.0,
     "near": 0.1,
     "far": 3.0,
 }

@@ -35,6 +35,7 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF, SHELF_COLORS, TARGET, ShelfLayout
+from bt_clutter.domain.shelf_geometry import segments_hit_boxes
 
 SHAPES = ("box", "cylinder")
 
@@ -379,7 +380,50 @@ def _try_scene(rng: np.random.Generator, n_objects: int, depth: int, hidden: int
     objects = [_fit(o, layout) for o in objects]
     if validate_objects(objects, layout, clearance=CLEARANCE):
         return None
+    if depth > 0 and visible_points(objects, depth, CAMERA_EYE) > 0:
+        return None  # jitter and perspective left part of the target in view
     return objects
+
+
+def occluder_box(o: ShelfObjectSpec, support_z: float) -> tuple[np.ndarray, np.ndarray]:
+    """A box inside the object (cylinders: the square inscribed in their circle, a
+    little smaller), so that what it hides the object surely hides."""
+    if o.shape == "cylinder":
+        h = o.size[0] / 2.0 * 0.70
+        hx = hy = h
+    else:
+        hx, hy = o.half_extents_xy()
+        if abs(math.sin(2.0 * o.yaw)) > 1e-6:  # a turned box: its inscribed aligned box
+            hx, hy = o.size[0] / 2.0 * 0.8, o.size[1] / 2.0 * 0.8
+    return (np.array([o.x - hx, o.y - hy, support_z]),
+            np.array([o.x + hx, o.y + hy, support_z + o.height]))
+
+
+def visible_points(objects: Sequence[ShelfObjectSpec], target_index: int,
+                   eye: Sequence[float], layout: ShelfLayout = SHELF, n: int = 6) -> int:
+    """How many of ``n`` x ``n`` points on each face of the target the camera could see
+    past the other objects (the faces towards the camera: front, top and the side facing
+    it)."""
+    t = objects[target_index]
+    hx, hy = t.half_extents_xy()
+    z0, z1 = layout.support_z + 0.005, layout.support_z + t.height - 0.002
+    u = (np.arange(n) + 0.5) / n
+    faces = []
+    gy, gz = np.meshgrid(t.y - hy + u * 2 * hy, z0 + u * (z1 - z0))
+    faces.append(np.stack([np.full(gy.size, t.x - hx - 0.001), gy.ravel(), gz.ravel()], 1))
+    gx, gy = np.meshgrid(t.x - hx + u * 2 * hx, t.y - hy + u * 2 * hy)
+    faces.append(np.stack([gx.ravel(), gy.ravel(), np.full(gx.size, z1 + 0.001)], 1))
+    side = t.y + hy + 0.001 if eye[1] > t.y else t.y - hy - 0.001
+    gx, gz = np.meshgrid(t.x - hx + u * 2 * hx, z0 + u * (z1 - z0))
+    faces.append(np.stack([gx.ravel(), np.full(gx.size, side), gz.ravel()], 1))
+    pts = np.vstack(faces)
+    others = [o for i, o in enumerate(objects) if i != target_index]
+    if not others:
+        return len(pts)
+    boxes = [occluder_box(o, layout.support_z) for o in others]
+    hit = segments_hit_boxes(np.asarray(eye, dtype=float), pts, np.array([b[0] for b in boxes]),
+                             np.array([b[1] for b in boxes]))
+    return int((~hit.any(axis=1)).sum())
 
 
 def _kinds(rng: np.random.Generator, cells: list[tuple[int, int]], depth: int,

@@ -29,7 +29,8 @@ class ShelfLayout:
     front_x: float = 0.42  # the support board's front edge (objects pulled out stay in reach)
     depth: float = 0.36  # front edge to the back wall
     center_y: float = 0.0
-    half_width: float = 0.27  # centre to either side wall
+    half_width: float = 0.33  # centre to either side wall (room for the hand's 22 cm
+    # housing beside an object near a wall)
     support_z: float = 0.62  # top surface of the support board (front grasps 5-9 cm above it
     # stay where the Panda reaches a level hand: grasp targets 0.64-0.74 m high)
     clear_height: float = 0.36  # support top to the top board's underside
@@ -66,11 +67,11 @@ class TargetSpec:
 class TrayLayout:
     """A holding tray in front of the shelf's -Y side, level with the support: ``remove``
     puts objects there, ``replace`` takes them back. It stands where the Panda reaches a
-    level hand (x 0.28-0.40 m at y -0.34 m) and outside the camera's lines of sight into
+    level hand (x 0.28-0.40 m at y -0.40 m) and outside the camera's lines of sight into
     the shelf. Slots are spaced along X."""
 
     center_x: float = 0.33
-    center_y: float = -0.34
+    center_y: float = -0.40
     half_x: float = 0.08
     half_y: float = 0.05
     top_z: float = 0.62
@@ -108,8 +109,9 @@ SHELF_COLORS: dict[str, tuple[float, float, float]] = {
 @dataclass(frozen=True)
 class FrontHand:
     """The Panda hand reaching into the shelf along +X, as footprints the planner keeps
-    clear (metres, relative to the grasp target; measured from the collision meshes of
-    pybullet_data's franka_panda in a front pose: fingers, hand and link 7's AABBs).
+    clear (metres, relative to the grasp target; measured from the vertices of the
+    collision meshes of pybullet_data's franka_panda in a front pose, a few millimetres
+    added: fingers, hand housing and link 7, the wrist).
 
     Fingers closing along Y (a grasp): they open to the object's width plus
     ``open_margin``; their pads (``pad_depth`` thick) reach ``finger_reach`` past
@@ -124,14 +126,14 @@ class FrontHand:
     finger_clearance: float = 0.006  # kept between a finger and a neighbour
     open_margin: float = 0.012  # opening beyond the object's width
     finger_reach: float = 0.011
-    palm_half_width: float = 0.108
+    palm_half_width: float = 0.106
     palm_behind: float = 0.035
-    wrist_half_width: float = 0.121
+    wrist_half_width: float = 0.092
     wrist_behind: float = 0.101
     max_opening: float = 0.08
     grasp_depth: float = 0.02
     pusher_half_width: float = 0.036
-    pusher_wrist_half_width: float = 0.094
+    pusher_wrist_half_width: float = 0.048
 
     @property
     def max_grasp_width(self) -> float:
