@@ -25,6 +25,7 @@ params:
   max_moves: 10         # moves (executed or attempted) before giving up
   k_t: 20000            # target-pose samples
   k_v: 50               # destinations per object
+  min_gain: 0.10        # adaptive: a plan revealing less (fraction of samples) raises the horizon
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
 root:
   repeat_until:
@@ -53,7 +54,7 @@ root:
                   memory: true
                   children:
                     - plan_shelf_search: {planner: $planner, max_horizon: $max_horizon,
-                                          k_t: $k_t, k_v: $k_v}
+                                          k_t: $k_t, k_v: $k_v, min_gain: $min_gain}
                     - include:
                         file: subtrees/adaptive_horizon.yaml
                         params: {max_horizon: $max_horizon}

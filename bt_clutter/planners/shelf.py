@@ -84,12 +84,15 @@ class SearchParams:
     target_size: tuple[float, float, float] = TARGET.size
     target_points: tuple[int, int, int] = (4, 4, 6)  # lattice per sample: 96 points
     min_visible: int = 5  # points of a sample in view for it to count as revealed
+    # An adaptive plan revealing less than this fraction of the samples (slivers along the
+    # edges of shadows) below the longest horizon raises the horizon instead.
+    min_gain: float = 0.10
     clearance: float = 0.006  # kept between a destination and anything else, m
     min_displacement: float = 0.04  # shortest move worth making, m
     min_push: float = 0.04
     max_push: float = 0.15  # "neighbouring free space" of a push, m
     min_push_height: float = 0.13  # shorter objects cannot be pushed by the edge-on hand, m
-    max_hand_x: float = 0.70  # deepest the Panda's level hand reaches (grasp target x), m
+    max_hand_x: float = 0.65  # deepest the level hand reaches reliably (grasp target x), m
     layout: ShelfLayout = SHELF  # where the hand enters the shelf, its walls
     face_margin: float = 0.01  # inset of the face points tested for partial occlusion
     sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
@@ -688,9 +691,11 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
     """One planning step for the tree: the named planner at the current horizon, and the
     problem it searched (its samples and movable objects, for recordings).
 
-    ``adaptive``: the best plan at ``horizon``; zero gain is ``exhausted`` only when
-    ``horizon >= max_horizon`` (the tree raises the horizon otherwise, Algorithm 1
-    lines 12-14). ``greedy``: horizon 1, zero gain is final. ``random``: one random
+    ``adaptive``: the best plan at ``horizon``; below ``max_horizon`` a plan revealing
+    less than ``min_gain`` of the samples comes back empty, so the tree raises the
+    horizon (Algorithm 1 lines 12-14: the thesis' zero gain, here with a small
+    threshold against slivers along shadow edges); at ``max_horizon`` any gain is
+    taken and zero gain is ``exhausted``. ``greedy``: horizon 1, zero gain is final. ``random``: one random
     valid move. Every planner stops with ``target not here`` when no target pose is
     left, and with ``no valid moves`` when nothing can be moved.
     """
@@ -701,11 +706,16 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
         return random_plan(problem, rng), problem
     h = 1 if planner == "greedy" else int(horizon)
     plan = problem.best_plan(h)
-    if plan.gain > 0 or plan.exhausted:
+    if plan.exhausted:
         return plan, problem
-    if planner == "greedy" or h >= max_horizon:
+    longest = planner == "greedy" or h >= max_horizon
+    if plan.gain > 0 and (longest or plan.gain >= params.min_gain):
+        return plan, problem
+    if longest:
         return ShelfPlan((), 0.0, 0, plan.samples, h, exhausted=True,
                          reason=NO_GAIN if planner == "greedy" else NO_MOVES,
                          seconds=plan.seconds, evaluated=plan.evaluated,
                          stats=plan.stats), problem
-    return plan, problem
+    # Not worth a move at this horizon: no plan, so the tree raises the horizon.
+    return ShelfPlan((), plan.gain, plan.revealed, plan.samples, h, seconds=plan.seconds,
+                     evaluated=plan.evaluated, stats=plan.stats), problem

@@ -50,6 +50,8 @@ MAX_LOGGED_SAMPLES = 2000
         "k_t": Param(int, 20_000, "target-pose samples"),
         "k_v": Param(int, 50, "destinations sampled per object"),
         "min_visible": Param(int, 5, "points of a target sample in view to count it revealed"),
+        "min_gain": Param(float, 0.10, "adaptive: below the longest horizon, a plan revealing "
+                          "less than this fraction of the samples raises the horizon"),
     },
     reads=("belief", "horizon"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
@@ -64,7 +66,8 @@ class PlanShelfSearch(Node):
         planner = self.params.get("planner", "adaptive")
         params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),
                               k_v=int(self.params.get("k_v", 50)),
-                              min_visible=int(self.params.get("min_visible", 5)))
+                              min_visible=int(self.params.get("min_visible", 5)),
+                              min_gain=float(self.params.get("min_gain", 0.10)))
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     int(self.params.get("max_horizon", 2)))
         moves = [m.as_dict() for m in result.moves]
