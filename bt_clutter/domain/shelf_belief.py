@@ -80,14 +80,15 @@ class VoxelGrid:
         return np.where(inside, flat, -1)
 
     def in_boxes(self, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-        """(count,) bool: voxels whose centres lie inside any of the boxes ``lo[i]..hi[i]``."""
+        """(count,) bool: voxels any part of which lies inside one of the boxes
+        ``lo[i]..hi[i]`` (n, 3): what an object there may fill."""
         out = np.zeros(self.shape, dtype=bool)
-        lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
+        lo = np.asarray(lo, dtype=float).reshape(-1, 3)
+        hi = np.asarray(hi, dtype=float).reshape(-1, 3)
         shape = np.asarray(self.shape)
         for a, b in zip(lo, hi, strict=True):
-            # Centre of voxel i is origin + (i + 0.5) size: inside when lo <= it <= hi.
-            i0 = np.clip(np.ceil((a - self.lo) / self.size - 0.5), 0, shape).astype(int)
-            i1 = np.clip(np.floor((b - self.lo) / self.size - 0.5) + 1, 0, shape).astype(int)
+            i0 = np.clip(np.floor((a - self.lo) / self.size + 1e-9), 0, shape).astype(int)
+            i1 = np.clip(np.ceil((b - self.lo) / self.size - 1e-9), 0, shape).astype(int)
             if np.all(i1 > i0):
                 out[i0[0]:i1[0], i0[1]:i1[1], i0[2]:i1[2]] = True
         return out.ravel()

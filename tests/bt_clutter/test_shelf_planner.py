@@ -1,0 +1,156 @@
+"""The shelf planner (thesis 3.4.1 planning b-f): samples, gain against brute force, search."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from bt_clutter.domain.shelf import SHELF
+from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
+from bt_clutter.perception.shelf import perceive
+from bt_clutter.planners.shelf import (
+    NOT_HERE,
+    SearchParams,
+    SearchProblem,
+    plan_step,
+    search_exhaustive,
+    target_lattice,
+)
+from bt_clutter.sim.shelf import ShelfWorld
+from bt_clutter.sim.shelf_scenes import generate_shelf_scene
+
+EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
+
+
+@pytest.fixture(scope="module")
+def belief() -> ShelfBelief:
+    with ShelfWorld(generate_shelf_scene(n_objects=5, target_depth=1, seed=0)) as world:
+        return perceive(world.observe())
+
+
+def _box(i: int, lo, hi) -> ObjectBox:
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return ObjectBox(i, lo, hi, lo, hi, np.array([0.2, 0.2, 0.8]), 100)
+
+
+def synthetic_belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
+    """A belief on the shelf's grid with voxels free where ``free_fn(centres)`` says."""
+    lo = np.array([SHELF.front_x, SHELF.center_y - 0.3, SHELF.support_z])
+    hi = np.array([SHELF.back_x, SHELF.center_y + 0.3, SHELF.support_z + 0.12])
+    grid = VoxelGrid.from_bounds(lo, hi, 0.01)
+    occupied = grid.in_boxes(np.array([o.lo for o in objects]), np.array([o.hi for o in objects]))
+    free = free_fn(grid.centers()) & ~occupied
+    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, lo, hi, EYE,
+                       objects, None, VoxelBelief(grid, free, occupied))
+
+
+def test_target_samples_are_valid(belief):
+    params = SearchParams(k_t=3000, k_v=10)
+    problem = SearchProblem.build(belief, params, seed=1)
+    assert 1000 < problem.k <= 3000
+    grid = belief.voxels.grid
+    lattice = target_lattice(params.target_size, params.target_points, grid.size)
+    state = belief.voxels.state
+    for x, y, yaw in problem.poses[::97]:
+        c, s = math.cos(yaw), math.sin(yaw)
+        pts = np.column_stack([x + c * lattice[:, 0] - s * lattice[:, 1],
+                               y + s * lattice[:, 0] + c * lattice[:, 1],
+                               belief.support_z + lattice[:, 2]])
+        idx = grid.index(pts)
+        assert (idx >= 0).all()  # inside the planning box
+        assert (state[idx] != FREE).all()  # no point in known-free space
+        assert pts[:, 2].min() >= belief.support_z  # standing on the support, upright
+        assert pts[:, 2].max() <= belief.support_z + params.target_size[2]
+    # None is in view already (those are where the target is not).
+    assert ((problem.msv == 0).sum(axis=1) < params.min_visible).all()
+
+
+def test_no_hidden_space_means_target_not_here():
+    everything_free = synthetic_belief([], lambda c: np.ones(len(c), dtype=bool))
+    plan, _ = plan_step("adaptive", everything_free, 1, SearchParams(k_t=500), np.random.default_rng(0))
+    assert plan.exhausted and plan.reason == NOT_HERE and plan.samples == 0
+
+
+def _occluded_by_pybullet(points: np.ndarray, boxes: list[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:
+    """Independent oracle: pybullet ray casts from the eye against the boxes."""
+    cid = p.connect(p.DIRECT)
+    try:
+        for lo, hi in boxes:
+            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=((hi - lo) / 2).tolist(),
+                                           physicsClientId=cid)
+            p.createMultiBody(0, shape, basePosition=((lo + hi) / 2).tolist(), physicsClientId=cid)
+        out = []
+        for i in range(0, len(points), 5000):
+            chunk = points[i:i + 5000]
+            out += [h[0] >= 0 for h in p.rayTestBatch([EYE.tolist()] * len(chunk), chunk.tolist(),
+                                                        physicsClientId=cid)]
+        return np.array(out)
+    finally:
+        p.disconnect(physicsClientId=cid)
+
+
+def test_gain_of_a_hand_built_move_against_brute_force():
+    """One box in front, its shadow hidden; moving it aside reveals what it hid, less what the
+    box hides at its destination. The planner's count equals ray casts one point at a time."""
+    front = _box(0, (0.50, -0.06, SHELF.support_z), (0.56, 0.0, SHELF.support_z + 0.16))
+    other = _box(1, (0.50, 0.12, SHELF.support_z), (0.56, 0.18, SHELF.support_z + 0.16))
+    objects = [front, other]
+
+    def seen_free(centres: np.ndarray) -> np.ndarray:
+        boxes = [(o.lo, o.hi) for o in objects]
+        return ~_occluded_by_pybullet(centres, boxes)
+
+    belief = synthetic_belief(objects, seen_free)
+    params = SearchParams(k_t=1500, k_v=12)
+    problem = SearchProblem.build(belief, params, seed=3)
+    assert problem.k > 500
+    assert problem.movable_now()[0]
+    ds, gains, _ = problem._single(0)
+    assert len(ds) >= 5
+    centres = problem.centers[problem.sv]  # (k, P, 3): each sample point at its voxel's centre
+    for j in (0, len(ds) // 2, len(ds) - 1):
+        d = int(ds[j])
+        boxes = [(problem.dest.lo[d], problem.dest.hi[d]), (other.lo, other.hi)]
+        hidden = _occluded_by_pybullet(centres.reshape(-1, 3), boxes).reshape(problem.k, -1)
+        brute = int(((~hidden).sum(axis=1) >= params.min_visible).sum())
+        assert gains[j] == brute
+
+
+def test_fast_searches_equal_exhaustive_search(belief):
+    problem = SearchProblem.build(belief, SearchParams(k_t=400, k_v=5), seed=2)
+    assert problem.movable_now().sum() >= 2
+    for horizon in (1, 2):
+        fast = problem.best_plan(horizon)
+        slow = search_exhaustive(problem, horizon)
+        assert fast.revealed == slow.revealed, horizon
+        assert slow.evaluated >= fast.evaluated
+    assert problem.best_plan(2).revealed >= problem.best_plan(1).revealed
+
+
+def test_moves_are_valid(belief):
+    problem = SearchProblem.build(belief, SearchParams(k_t=2000, k_v=20), seed=4)
+    plan = problem.best_plan(2)
+    assert plan.moves and plan.gain > 0
+    for i, m in enumerate(plan.moves):
+        if i == 1:
+            assert m.object != plan.moves[0].object  # no two consecutive moves of one object
+        dlo, dhi = np.array(m.dest_lo), np.array(m.dest_hi)
+        assert np.all(dlo[:2] >= belief.box_lo[:2]) and np.all(dhi[:2] <= belief.box_hi[:2])
+        # The destination's footprint is known-free space.
+        grid = belief.voxels.grid
+        cells = grid.in_boxes(dlo[None] + [0, 0, grid.size], dhi[None])
+        assert (belief.voxels.state[cells] == FREE).mean() > 0.9
+        obj = belief.object(m.object)
+        if m.kind == "push":
+            assert obj.width > problem.params.hand.max_grasp_width
+            assert m.displacement[0] == pytest.approx(0.0)
+            assert abs(m.displacement[1]) <= problem.params.max_push + 1e-9
+
+
+def test_same_seed_same_plan(belief):
+    a = plan_step("adaptive", belief, 1, SearchParams(k_t=2000), np.random.default_rng(7))[0]
+    b = plan_step("adaptive", belief, 1, SearchParams(k_t=2000), np.random.default_rng(7))[0]
+    assert a.moves == b.moves and a.revealed == b.revealed
