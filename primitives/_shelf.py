@@ -151,6 +151,15 @@ def pull_out(robot: ArmRobot, layout: ShelfLayout = SHELF, speed: float = 0.08,
         yield from robot.move_to((x_out, pos[1], pos[2]), yaw, speed, approach=FRONT)
 
 
+def as_shelf_failure(failure: PrimitiveFailure) -> PrimitiveFailure:
+    """A motion that timed out short of its goal inside the shelf was stopped by
+    something in its way: that is a ``collision`` (sensed: the arm's tracking)."""
+    if failure.reason == FailureReason.TIMEOUT:
+        return PrimitiveFailure(FailureReason.COLLISION, f"stopped short of the goal "
+                                f"(something in the way): {failure.detail}")
+    return failure
+
+
 def retreat_from_shelf(robot: ArmRobot, yaw: float = 0.0) -> Iterator[None]:
     """Best effort after a failure: open, pull out of the shelf, go home (never raises)."""
     try:

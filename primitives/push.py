@@ -31,7 +31,7 @@ import numpy as np
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, SHELF
 from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
-from bt_clutter.domain.shelf_geometry import FreeMap, PushPose, push_pose, push_rects
+from bt_clutter.domain.shelf_geometry import FreeMap, PushPose, push_front, push_pose, push_rects
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
@@ -39,6 +39,7 @@ from bt_clutter.primitives._shelf import (
     FRONT,
     OUTSIDE_MARGIN,
     as_move,
+    as_shelf_failure,
     check_path,
     find_object,
     require_front_reachable,
@@ -63,7 +64,12 @@ def feasible_push(belief: ShelfBelief, obj: ObjectBox, dy: float, clearance: flo
     """Whether pushing ``obj`` by ``dy`` keeps to known-free space and meets nothing."""
     if belief.voxels is None:
         return False
-    if not FreeMap(belief.voxels).free(np.array([push_strip(obj, dy, clearance)]))[0]:
+    strip = np.array([push_strip(obj, dy, clearance)])
+    if not FreeMap(belief.voxels).free(push_front(strip, obj, dy, belief.voxels.grid.size))[0]:
+        return False
+    try:
+        check_path(belief, obj, strip, "the pushed object")
+    except PrimitiveFailure:
         return False
     pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND)
     try:
@@ -152,9 +158,9 @@ class Push(ArmPrimitive):
             yield from robot.move_to(end, EDGE_ON, d["push_speed"], approach=FRONT)
             yield from robot.move_through([back, out], EDGE_ON, d["approach_speed"],
                                           approach=FRONT)
-        except PrimitiveFailure:
+        except PrimitiveFailure as failure:
             yield from retreat_from_shelf(robot, EDGE_ON)
-            raise
+            raise as_shelf_failure(failure) from None
         if d["return_home"]:
             yield from robot.open_gripper()
             yield from robot.go_home()

@@ -43,6 +43,7 @@ from bt_clutter.primitives._shelf import (
     FRONT,
     FrontGrasp,
     as_move,
+    as_shelf_failure,
     carry,
     check_free,
     check_path,
@@ -186,9 +187,9 @@ class Relocate(ArmPrimitive):
         try:
             width = yield from pick_motion(robot, d)
             yield from place_motion(robot, d, d["source"], d["destination"])
-        except PrimitiveFailure:
+        except PrimitiveFailure as failure:
             yield from retreat_from_shelf(robot)
-            raise
+            raise as_shelf_failure(failure) from None
         if d["return_home"]:
             yield from robot.go_home()
         return {"object": d["object"], "kind": "pick", "destination": d["dest_xy"],

@@ -38,6 +38,7 @@ from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailur
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
+    as_shelf_failure,
     find_object,
     front_grasp,
     require_front_reachable,
@@ -180,9 +181,9 @@ class Remove(ArmPrimitive):
         try:
             yield from pick_motion(robot, d)
             yield from place_motion(robot, d, d["source"], dst)
-        except PrimitiveFailure:
+        except PrimitiveFailure as failure:
             yield from retreat_from_shelf(robot)
-            raise
+            raise as_shelf_failure(failure) from None
         record = {"object": d["object"], "tray_slot": slot,
                   "size": [float(v) for v in d["size"]], "from": d["from"]}
         tray[slot] = record

@@ -20,6 +20,7 @@ from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailur
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
+    as_shelf_failure,
     front_grasp,
     require_front_reachable,
     require_shelf_belief,
@@ -84,9 +85,9 @@ class Replace(ArmPrimitive):
         try:
             yield from pick_motion(robot, d)
             yield from place_motion(robot, d, lifted, dst)
-        except PrimitiveFailure:
+        except PrimitiveFailure as failure:
             yield from retreat_from_shelf(robot)
-            raise
+            raise as_shelf_failure(failure) from None
         del tray[d["slot"]]
         if d["return_home"]:
             yield from robot.go_home()

@@ -119,7 +119,9 @@ class FrontHand:
     The hand's housing (``palm_half_width`` either side) starts ``palm_behind``
     behind the grasp target, the wrist (``wrist_half_width``) ``wrist_behind``
     behind it. Turned a quarter about the approach axis (a push), the hand is
-    only ``pusher_half_width`` thick across Y (its wrist ``pusher_wrist_half_width``).
+    only ``pusher_half_width`` thick across Y, its closed fingers
+    ``pusher_finger_half_width`` (its wrist ``pusher_wrist_half_width``); they push the
+    object's side, reaching ``push_depth`` past its front face.
     """
 
     pad_depth: float = 0.0143
@@ -132,8 +134,10 @@ class FrontHand:
     wrist_behind: float = 0.101
     max_opening: float = 0.08
     grasp_depth: float = 0.02
-    pusher_half_width: float = 0.036
+    pusher_half_width: float = 0.036  # the turned hand's housing
+    pusher_finger_half_width: float = 0.0125  # the closed fingers, turned (pads 21 mm wide)
     pusher_wrist_half_width: float = 0.048
+    push_depth: float = 0.03  # the grasp target this far behind the front face of a pushed object
 
     @property
     def max_grasp_width(self) -> float:

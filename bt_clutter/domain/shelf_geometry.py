@@ -176,11 +176,14 @@ def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
 
 
 def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: float) -> np.ndarray:
-    """Footprints of the turned hand entering beside an object at ``y0`` and pushing to ``y1``."""
+    """Footprints of the turned hand entering beside an object at ``y0`` and pushing to
+    ``y1``: its closed fingers (thin), the housing behind them and the wrist."""
     x_start = front_x - OUTSIDE
     lo_y, hi_y = min(y0, y1), max(y0, y1)
+    fingers = hand.pusher_finger_half_width
     return _rects(
-        (x_start, lo_y - hand.pusher_half_width, x_tip + hand.finger_reach,
+        (x_tip - hand.palm_behind, lo_y - fingers, x_tip + hand.finger_reach, hi_y + fingers),
+        (x_start, lo_y - hand.pusher_half_width, x_tip - hand.palm_behind,
          hi_y + hand.pusher_half_width),
         (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.wrist_behind,
          hi_y + hand.pusher_wrist_half_width),
@@ -190,8 +193,8 @@ def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: flo
 @dataclass(frozen=True)
 class PushPose:
     """A sideways push: the turned hand enters beside the object at ``y_start`` (grasp
-    target at ``x_tip``, its housing's front face at the object's mid-depth) and slides to
-    ``y_end``; the object moves by ``dy``."""
+    target at ``x_tip``: its closed fingers beside the object's front, its housing in
+    front of the object) and slides to ``y_end``; the object moves by ``dy``."""
 
     x_tip: float
     y_start: float
@@ -201,11 +204,27 @@ class PushPose:
 
 def push_pose(lo: np.ndarray, hi: np.ndarray, dy: float, hand: FrontHand,
               gap: float = 0.005) -> PushPose:
-    """The push moving the box ``lo..hi`` by ``dy`` along Y."""
-    x_tip = float((lo[0] + hi[0]) / 2.0) + hand.palm_behind
-    y = (float(lo[1]) - hand.pusher_half_width - gap if dy > 0
-         else float(hi[1]) + hand.pusher_half_width + gap)
+    """The push moving the box ``lo..hi`` by ``dy`` along Y (the fingers reach
+    ``hand.grasp_depth`` past its front face, at most to mid-depth, plus the 7 mm to the
+    fingertips: the hand stays as shallow as it can)."""
+    x_tip = float(lo[0]) + min(hand.push_depth, float(hi[0] - lo[0]) / 2.0)
+    y = (float(lo[1]) - hand.pusher_finger_half_width - gap if dy > 0
+         else float(hi[1]) + hand.pusher_finger_half_width + gap)
     return PushPose(x_tip, y, y + dy, dy)
+
+
+def push_front(strip: np.ndarray, obj: ObjectBox, sign: np.ndarray | float,
+               cell: float) -> np.ndarray:
+    """The part of a push's swept strip (n, 4) that must be seen free: beside the object's
+    front third, two voxel columns away from it. Further back its own shadow (the camera
+    looks from the front) and the carving's margin at depth edges leave the space beside
+    it unseen; that part only has to hold no known object."""
+    out = np.array(strip, dtype=float).reshape(-1, 4).copy()
+    out[:, 2] = obj.lo[0] + (obj.hi[0] - obj.lo[0]) / 3.0
+    sign = np.broadcast_to(np.asarray(sign, dtype=float), (len(out),))
+    out[:, 1] = np.where(sign > 0, out[:, 1] + 2 * cell, out[:, 1])
+    out[:, 3] = np.where(sign > 0, out[:, 3], out[:, 3] - 2 * cell)
+    return out
 
 
 def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> float:

@@ -60,7 +60,9 @@ from bt_clutter.domain.shelf_geometry import (
     grasp_rects,
     grasp_x,
     occluder_masks,
+    push_front,
     push_pose,
+    push_rects,
     rects_overlap,
     segments_hit_boxes,
     wall_rects,
@@ -92,7 +94,10 @@ class SearchParams:
     min_push: float = 0.04
     max_push: float = 0.15  # "neighbouring free space" of a push, m
     min_push_height: float = 0.13  # shorter objects cannot be pushed by the edge-on hand, m
-    max_hand_x: float = 0.65  # deepest the level hand reaches reliably (grasp target x), m
+    # Deepest grasp target (x, m) the level hand reaches without its forearm meeting the
+    # support's front edge (measured along straight reaches into the shelf: 0.58 m at
+    # |y| <= 0.15 m, less towards the walls; deeper reaches fail as collisions).
+    max_hand_x: float = 0.60
     layout: ShelfLayout = SHELF  # where the hand enters the shelf, its walls
     face_margin: float = 0.01  # inset of the face points tested for partial occlusion
     sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
@@ -408,25 +413,21 @@ class SearchProblem:
                 dhi = o.hi[None] + np.stack([np.zeros(n), dy, np.zeros(n)], 1)
                 c = p.clearance
                 ok = (dlo[:, 1] >= blo[1] + c) & (dhi[:, 1] <= bhi[1] - c)
-                # The newly covered strip must be free; the hand pushes from the far side.
+                # The newly covered strip; the hand pushes from the far side.
                 strip = np.stack([np.full(n, o.lo[0] - c),
                                   np.where(sign > 0, o.hi[1], dlo[:, 1] - c),
                                   np.full(n, o.hi[0] + c),
                                   np.where(sign > 0, dhi[:, 1] + c, o.lo[1])], axis=1)
-                ok &= self.free_map.free(strip)
+                # Its front must be seen free (push_front); behind, the object's own shadow
+                # hides the space beside it, which must only hold no known object.
+                ok &= self.free_map.free(push_front(strip, o, sign, self.voxels.grid.size))
                 pose_pos, pose_neg = push_pose(o.lo, o.hi, 1.0, hand), push_pose(o.lo, o.hi, -1.0, hand)
                 y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
-                y_end = y_hand + dy
-                y0, y1 = np.minimum(y_hand, y_end), np.maximum(y_hand, y_end)
                 x_tip = pose_pos.x_tip
-                z = np.zeros(n)
-                r = np.stack([
-                    strip,
-                    np.stack([z + x_out, y0 - hand.pusher_half_width, z + x_tip + hand.finger_reach,
-                              y1 + hand.pusher_half_width], 1),
-                    np.stack([z + x_out, y0 - hand.pusher_wrist_half_width,
-                              z + x_tip - hand.wrist_behind, y1 + hand.pusher_wrist_half_width], 1),
-                ], axis=1)
+                r = np.stack([strip] + [
+                    np.array([push_rects(hand, p.layout.front_x, x_tip, float(y_hand[k]),
+                                         float(y_hand[k] + dy[k])) for k in range(n)])[:, i]
+                    for i in range(3)], axis=1) if n else np.zeros((0, 4, 4))
                 kind = "push"
             else:
                 continue

@@ -1,0 +1,146 @@
+"""The pybullet shelf world, its scene generator, and the Panda's front grasp."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from bt_clutter.domain.shelf import SHELF, TRAY
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.sim.panda import hand_quaternion
+from bt_clutter.sim.shelf import ShelfWorld
+from bt_clutter.sim.shelf_scenes import (
+    KINDS,
+    LARGE_KINDS,
+    cell_of,
+    generate_shelf_scene,
+    make_object,
+    make_target,
+    validate_objects,
+    visible_points,
+)
+
+
+def run(motion) -> int:
+    n = 0
+    for _ in motion:
+        n += 1
+    return n
+
+
+@pytest.fixture(scope="module")
+def world():
+    w = ShelfWorld([make_object("can", "green", 0.55, 0.0), make_target(0.62, 0.18)])
+    yield w
+    w.close()
+
+
+@pytest.mark.parametrize(("n", "depth"), [(3, 1), (5, 1), (6, 2), (8, 2)])
+def test_generated_scenes_are_valid_and_hide_the_target(n, depth):
+    for seed in range(6):
+        scene = generate_shelf_scene(n_objects=n, target_depth=depth, seed=seed)
+        assert len(scene.objects) == n + 1
+        assert validate_objects(scene.objects) == []
+        t = scene.target_index
+        assert visible_points(scene.objects, t, (0.0, 0.0, SHELF.support_z + 0.19)) == 0
+        row, col = cell_of(scene.objects[t])
+        assert row == depth  # behind `depth` objects in its column
+        assert sum(1 for o in scene.objects if o.kind in LARGE_KINDS) == 1
+
+
+def test_generator_is_seeded_and_refuses_impossible_requests():
+    a = generate_shelf_scene(n_objects=5, target_depth=1, seed=4).objects
+    b = generate_shelf_scene(n_objects=5, target_depth=1, seed=4).objects
+    assert a == b
+    with pytest.raises(ValueError, match="target_depth"):
+        generate_shelf_scene(n_objects=1, target_depth=2)
+    with pytest.raises(ValueError, match="do not fit"):
+        generate_shelf_scene(n_objects=20, target_depth=1)
+
+
+def test_generated_targets_are_hidden_in_the_rendered_image():
+    for seed in (0, 1):
+        with ShelfWorld(generate_shelf_scene(n_objects=4, target_depth=1, seed=seed)) as w:
+            assert w.target_visible_pixels() == 0
+            assert not w.metrics()["target_found"]
+
+
+def test_world_metrics_and_static_geometry(world):
+    m = world.metrics()
+    assert m["objects"] == 2 and m["target_found"]  # the target stands in plain view here
+    assert m["dropped_objects"] == m["lost_objects"] == m["knocked_over"] == 0
+    assert m["shelf_collisions"] == 0
+    assert world.truth_where() == ["shelf", "shelf"]
+    frame = world.observe()
+    assert frame.rgb.shape == (240, 320, 3)
+    # The camera sits 19 cm above the support, looking into the shelf.
+    eye = np.linalg.inv(frame.view)[:3, 3]
+    assert eye[2] == pytest.approx(SHELF.support_z + 0.19)
+
+
+def test_objects_knocked_over_and_dropped_are_counted():
+    with ShelfWorld([make_object("bottle", "blue", 0.56, 0.0), make_target(0.66, 0.1)]) as w:
+        import pybullet as p
+
+        body = w.truth_body_ids()[0]
+        p.resetBasePositionAndOrientation(body, [0.56, 0.0, SHELF.support_z + 0.031],
+                                          p.getQuaternionFromEuler([math.pi / 2, 0, 0]),
+                                          physicsClientId=w.client)
+        w.step(0.5)
+        assert w.metrics()["knocked_over"] == 1
+        p.resetBasePositionAndOrientation(body, [0.2, 0.6, 0.2], [0, 0, 0, 1],
+                                          physicsClientId=w.client)
+        w.step(0.5)
+        assert w.metrics()["dropped_objects"] == 1
+
+
+@pytest.mark.parametrize(("pos", "yaw"), [((0.48, 0.0, 0.69), 0.0), ((0.62, -0.25, 0.70), 0.0),
+                                          ((0.55, 0.2, 0.735), math.pi / 2),
+                                          ((TRAY.slot_xy(0)[0], TRAY.center_y, 0.68), 0.0)])
+def test_front_grasp_ik_reaches_shelf_poses(world, pos, yaw):
+    import pybullet as p
+
+    robot = world.robot
+    q = robot.solve_ik(pos, yaw, approach="front")
+    assert q is not None
+    got, quat = robot._shadow_fk(q)
+    assert np.linalg.norm(got - np.array(pos)) < 0.002
+    # Gripper axis horizontal along +X, turned `yaw` about it (either symmetric hand).
+    m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+    assert m[:, 2] == pytest.approx([1.0, 0.0, 0.0], abs=0.03)
+    want = np.array(p.getMatrixFromQuaternion(hand_quaternion(yaw, "front"))).reshape(3, 3)
+    assert abs(abs(float(m[:, 1] @ want[:, 1])) - 1.0) < 0.03
+
+
+@pytest.mark.parametrize("pos", [(0.95, 0.0, 0.69), (0.60, 0.55, 0.69), (0.10, 0.0, 0.69)])
+def test_front_grasp_ik_refuses_unreachable_poses_with_the_arm_still(world, pos):
+    robot = world.robot
+    assert robot.solve_ik(pos, approach="front") is None
+    assert not robot.can_reach(pos, approach="front")
+    before = robot.joint_positions()
+    with pytest.raises(PrimitiveFailure) as failure:
+        next(iter(robot.move_to(pos, approach="front")))
+    assert failure.value.reason == FailureReason.UNREACHABLE
+    assert np.allclose(robot.joint_positions(), before)
+
+
+def test_front_motion_follows_a_straight_line_into_the_shelf(world):
+    robot = world.robot
+    # Beside the can, its housing clear of it (the hand is 21 cm wide across Y).
+    run(robot.transit_to((0.37, -0.18, 0.69), approach="front"))
+    robot.check_lines((0.37, -0.18, 0.69), [([(0.55, -0.18, 0.69)], 0.0)], approach="front")
+    run(robot.move_to((0.55, -0.18, 0.69), speed=0.1, approach="front"))
+    pos, yaw = robot.ee_pose("front")
+    assert np.linalg.norm(pos - [0.55, -0.18, 0.69]) < 0.005
+    assert abs(yaw) < 0.05
+    run(robot.move_to((0.37, -0.18, 0.69), speed=0.2, approach="front"))
+    run(robot.go_home())
+    assert robot.at_home()
+    assert world.metrics()["shelf_collisions"] == 0
+
+
+def test_kinds_are_known():
+    assert {"salt_shaker", "cereal_box", "pot"} <= set(KINDS)
+    assert KINDS["salt_shaker"].size == (0.04, 0.04, 0.10)
