@@ -1,0 +1,124 @@
+"""The shelf primitives on the physics world: relocate, push, remove and replace."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bt_clutter.domain.shelf_belief import Move
+from bt_clutter.perception.shelf import perceive
+from bt_clutter.planners.shelf import SearchParams, SearchProblem
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.primitives.push import Push
+from bt_clutter.primitives.relocate import Relocate
+from bt_clutter.primitives.remove import Remove
+from bt_clutter.primitives.replace import Replace
+from bt_clutter.sim.shelf import ShelfWorld
+from bt_clutter.sim.shelf_scenes import make_object, make_target
+
+SCENE = [make_object("cereal_box", "blue", 0.545, 0.02), make_object("can", "yellow", 0.545, -0.17),
+         make_object("bottle", "green", 0.55, 0.21), make_target(0.66, 0.03, 0.3)]
+CEREAL, CAN, BOTTLE = 0, 1, 2
+
+
+def run(execution) -> object:
+    try:
+        while True:
+            next(execution)
+    except StopIteration as done:
+        return done.value
+
+
+def nearest(belief, spec):
+    return min(belief.objects, key=lambda o: np.linalg.norm(o.center[:2] - [spec.x, spec.y]))
+
+
+def planned_move(belief, obj, kind: str) -> Move:
+    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=10), seed=0)
+    i = next(k for k, o in enumerate(problem.objects) if o.id == obj.id)
+    ds = problem.dest.of_object[i]
+    assert len(ds) and problem.dest.kind[int(ds[0])] == kind
+    return problem.move(int(ds[0]))
+
+
+def test_relocate_moves_the_object_to_its_destination():
+    with ShelfWorld(SCENE) as world:
+        belief = perceive(world.observe())
+        can = nearest(belief, SCENE[CAN])
+        move = planned_move(belief, can, "pick")
+        outcome = run(Relocate().execute(world.robot, Relocate().plan(belief, move.as_dict())))
+        truth = world.truth_objects()
+        dest = (np.array(move.dest_lo[:2]) + move.dest_hi[:2]) / 2
+        assert np.linalg.norm([truth[CAN].x - dest[0], truth[CAN].y - dest[1]]) < 0.03
+        assert outcome["kind"] == "pick" and outcome["grasp_width"] > 0.05
+        for i in (CEREAL, BOTTLE):  # nothing else was disturbed
+            assert np.hypot(truth[i].x - SCENE[i].x, truth[i].y - SCENE[i].y) < 0.01
+        m = world.metrics()
+        assert m["shelf_collisions"] == 0 and m["knocked_over"] == 0 and m["dropped_objects"] == 0
+        assert world.robot.at_home()
+
+
+def test_relocate_refuses_what_it_cannot_do_before_moving():
+    with ShelfWorld(SCENE) as world:
+        belief = perceive(world.observe())
+        cereal, can = nearest(belief, SCENE[CEREAL]), nearest(belief, SCENE[CAN])
+        with pytest.raises(PrimitiveFailure) as wide:
+            Relocate().plan(belief, Move(cereal.id, "pick", tuple(cereal.lo), tuple(cereal.hi),
+                                         tuple(cereal.lo), tuple(cereal.hi)))
+        assert wide.value.reason == FailureReason.BLOCKED
+        # Onto the bottle: the destination is not free.
+        bottle = nearest(belief, SCENE[BOTTLE])
+        with pytest.raises(PrimitiveFailure) as onto:
+            Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
+                                         tuple(bottle.lo), tuple(bottle.hi)))
+        assert onto.value.reason == FailureReason.COLLISION
+        # Beyond the hand's reach (checked for IK before the arm moves).
+        deep = can.moved_to(0.95, -0.17)
+        plan = Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
+                                            tuple(deep.lo), tuple(deep.hi)), check_collisions=False)
+        before = world.robot.joint_positions()
+        with pytest.raises(PrimitiveFailure) as far:
+            next(Relocate().execute(world.robot, plan))
+        assert far.value.reason == FailureReason.UNREACHABLE
+        assert np.allclose(world.robot.joint_positions(), before)
+
+
+def test_push_slides_a_wide_object_sideways_and_reveals_the_target():
+    with ShelfWorld(SCENE) as world:
+        belief = perceive(world.observe())
+        cereal = nearest(belief, SCENE[CEREAL])
+        shifted = cereal.moved_to(cereal.center[0], cereal.center[1] - 0.08)
+        move = Move(cereal.id, "push", tuple(cereal.lo), tuple(cereal.hi), tuple(shifted.lo),
+                    tuple(shifted.hi))
+        outcome = run(Push().execute(world.robot, Push().plan(belief, move.as_dict())))
+        truth = world.truth_objects()
+        assert outcome["kind"] == "push"
+        assert truth[CEREAL].y < SCENE[CEREAL].y - 0.05  # slid towards -Y
+        assert world.metrics()["target_found"] and world.metrics()["knocked_over"] == 0
+        after = perceive(world.observe(), belief)
+        assert after.target is not None  # and perception sees it
+
+
+def test_a_failed_pick_falls_back_to_a_push_towards_the_destination():
+    with ShelfWorld(SCENE) as world:
+        belief = perceive(world.observe())
+        cereal = nearest(belief, SCENE[CEREAL])
+        far = cereal.moved_to(0.47, 0.10)
+        plan = Push().plan(belief, Move(cereal.id, "pick", tuple(cereal.lo), tuple(cereal.hi),
+                                        tuple(far.lo), tuple(far.hi)).as_dict())
+        assert plan.data["pose"].dy > 0.03  # towards the pick's destination (+Y), where free
+
+
+def test_remove_to_the_tray_and_replace():
+    with ShelfWorld(SCENE) as world:
+        belief = perceive(world.observe())
+        can = nearest(belief, SCENE[CAN])
+        record = run(Remove().execute(world.robot, Remove().plan(belief, can.id)))
+        assert record["tray_slot"] == 0
+        assert world.truth_where()[CAN] == "tray"
+        belief = perceive(world.observe(), belief)
+        back = run(Replace().execute(world.robot, Replace().plan(belief, record)))
+        assert world.truth_where()[CAN] == "shelf"
+        truth = world.truth_objects()[CAN]
+        assert np.hypot(truth.x - back["destination"][0], truth.y - back["destination"][1]) < 0.03
+        assert world.metrics()["dropped_objects"] == 0

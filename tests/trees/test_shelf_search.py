@@ -1,0 +1,38 @@
+"""The shelf search tree end to end: a short search on the physics world."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from bt_clutter.loader import load_tree
+from bt_clutter.runner import run_tree
+
+TREE = Path(__file__).resolve().parents[2] / "trees" / "shelf_search.yaml"
+
+
+def test_the_tree_validates_and_shares_the_horizon_subtree():
+    loaded = load_tree(TREE)
+    names = [b.name for b in loaded.root.iterate()]
+    assert "gain or longer horizon" in names and "increase horizon" in names
+    assert loaded.world_type == "shelf"
+
+
+def test_a_short_search_finds_the_target():
+    t0 = time.perf_counter()
+    summary = run_tree(TREE, seed=0, world_params={"objects": 3, "target_depth": 1},
+                       params={"k_t": 5000})
+    assert time.perf_counter() - t0 < 60
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert m["target_found"]  # ground truth agrees with perception
+    assert 1 <= m["relocations"] + m["pushes"] <= 4
+    assert m["plans_h1"] >= 1 and m["planning_ms"] > 0
+    assert m["dropped_objects"] == 0 and m["lost_objects"] == 0
+    assert summary["real_time_factor"] > 1
+
+
+def test_target_in_view_needs_no_move():
+    summary = run_tree(TREE, seed=1, world_params={"objects": 2, "target_depth": 0, "hidden": 0})
+    assert summary["status"] == "success"
+    assert summary["metrics"]["relocations"] + summary["metrics"]["pushes"] == 0
