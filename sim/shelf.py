@@ -369,6 +369,20 @@ class ShelfWorld:
                            labels=labels, colors=np.array(colors, dtype=np.uint8))
         else:
             recorder.clear("world/truth/objects")
+        self.log_arm(recorder)
+
+    def log_arm(self, recorder: Any) -> None:
+        """The arm as a line through its joints and the fingers (Fig. 3.10's robot)."""
+        assert self.robot is not None
+        body = self.robot.body
+        chain = [p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0]]
+        for link in (0, 1, 2, 3, 4, 5, 6, 8, 11):
+            chain.append(p.getLinkState(body, link, computeForwardKinematics=True,
+                                        physicsClientId=self.client)[4])
+        fingers = [p.getLinkState(body, link, computeForwardKinematics=True,
+                                  physicsClientId=self.client)[4] for link in (9, 10)]
+        recorder.strips("world/robot/arm", [np.array(chain), np.array(fingers)],
+                        colors=np.array([[240, 240, 240], [250, 180, 60]], dtype=np.uint8))
 
     def close(self) -> None:
         if self._closed:

@@ -221,6 +221,49 @@ class ShelfBelief:
     def target_visible(self) -> bool:
         return self.target is not None
 
+    def log_to(self, recorder: Any, max_free: int = 4000) -> None:
+        """Fig. 3.10's perception panels: the cloud and the support, the planning box, the
+        object boxes (and the target's, once seen) and the voxel belief by state."""
+        if len(self.cloud):
+            recorder.points("world/belief/cloud", self.cloud,
+                            colors=(np.clip(self.cloud_colors, 0, 1) * 255).astype(np.uint8),
+                            radii=0.002)
+        if len(self.support_points):
+            recorder.points("world/belief/support", self.support_points,
+                            colors=np.full((len(self.support_points), 3), 235, dtype=np.uint8),
+                            radii=0.0015)
+        recorder.boxes("world/belief/planning_box", [(self.box_lo + self.box_hi) / 2.0],
+                       [(self.box_hi - self.box_lo) / 2.0], labels=["planning box"],
+                       colors=np.array([[230, 120, 200]], dtype=np.uint8))
+        if self.objects:
+            labels = [f"object {o.id}" + (" occluded" if o.occluded else "")
+                      + (" deepened" if o.deepened else "") for o in self.objects]
+            recorder.boxes("world/belief/objects", [o.center for o in self.objects],
+                           [o.half for o in self.objects], labels=labels,
+                           colors=(np.array([o.color for o in self.objects]) * 255).astype(np.uint8))
+        else:
+            recorder.clear("world/belief/objects")
+        if self.target is not None:
+            recorder.boxes("world/belief/target", [self.target.center], [self.target.half],
+                           labels=["TARGET"], colors=np.array([[255, 40, 40]], dtype=np.uint8))
+        else:
+            recorder.clear("world/belief/target")
+        if self.voxels is None:
+            return
+        centres = self.voxels.grid.centers()
+        state = self.voxels.state
+        colors = {FREE: (60, 200, 80), OCCUPIED: (220, 60, 60), HIDDEN: (120, 120, 130)}
+        for value, name in enumerate(STATE_NAMES):
+            idx = np.flatnonzero(state == value)
+            if value == FREE and len(idx) > max_free:
+                idx = idx[np.linspace(0, len(idx) - 1, max_free).astype(int)]
+            if len(idx):
+                recorder.points(f"world/belief/voxels/{name}", centres[idx],
+                                colors=np.array([colors[value]] * len(idx), dtype=np.uint8),
+                                radii=0.003 if value != FREE else 0.0015)
+            else:
+                recorder.clear(f"world/belief/voxels/{name}")
+
     def object(self, object_id: int) -> ObjectBox:
         for o in self.objects:
             if o.id == object_id:
