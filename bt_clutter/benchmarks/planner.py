@@ -41,7 +41,7 @@ def main(args: argparse.Namespace) -> int:
     full: list[float] = []
     actions: list[int] = []
     for i in range(args.episodes):
-        m = episode_summary(Task(3, 4, 6, i, "adaptive", 2, args.seed))["metrics"]
+        m = episode_summary(Task(3, 4, 6, i, "adaptive", 2, args.seed).job)["metrics"]
         full.append(m.get("planning_ms", 0.0) / 1000.0)
         actions.append(m["actions"])
     print(_summary("3x4 grid, 6 objects, full exploration at H0=2 (planning time)", full, 0.030))

@@ -8,23 +8,32 @@ horizon and the planning time in the run's metrics.
 
     bt-clutter experiment exploration --figure all --workers 2 --out out/exploration
 
-writes, per figure, ``fig3_X.csv`` (one row per episode), ``fig3_X.png`` and
-a Markdown report ``exploration.md`` with the reproduced numbers next to the
-thesis' ones. Every episode's seed derives from ``--seed``, the figure and the
-placement index, so results do not depend on ``--workers``.
+runs the episodes on the experiment engine (``results.jsonl``, one row per
+episode, ``--resume``, ``--backend ray``; :mod:`bt_clutter.experiments.engine`)
+and writes from those rows alone ``episodes.csv``, per figure ``fig3_X.csv``
+and ``fig3_X.png``, and a Markdown report ``exploration.md`` with the
+reproduced numbers next to the thesis' ones (``bt-clutter experiment report
+DIR`` redraws them). Every episode's seed derives from ``--seed``, the grid
+size, the object count and the placement index, so results do not depend on
+``--workers`` or the backend.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import sys
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from bt_clutter.experiments import engine
+from bt_clutter.experiments.backends import Backend
+from bt_clutter.experiments.engine import ERROR, Experiment, Job, execute, run_sweep
+from bt_clutter.experiments.results import Results
 
 # The random baseline is capped at this many actions (it may never finish).
 MAX_ACTIONS = 1000
@@ -64,18 +73,33 @@ class Task:
         return int(ss.generate_state(1)[0])
 
 
-def episode_summary(task: Task, stop_when: str = "explored") -> dict[str, Any]:
-    """Run ``explore.yaml`` on the task's grid and planner; the run summary."""
+    @property
+    def job(self) -> Job:
+        """The engine's job: the ``explore`` tree on this task's grid with its planner."""
+        max_iterations = -(-MAX_ACTIONS // self.h0) if self.planner == "random" else MAX_ACTIONS
+        return Job(
+            f"{self.rows}x{self.cols}-k{self.objects}-{self.planner}-h{self.h0}-p{self.placement}",
+            seed=self.planner_seed, tree="explore",
+            scene={"rows": self.rows, "cols": self.cols, "objects": self.objects,
+                   "seed": self.world_seed},
+            params={"planner": self.planner, "h0": self.h0, "stop_when": "explored",
+                    "max_horizon": MAX_HORIZON, "max_iterations": max_iterations},
+            labels={"rows": self.rows, "cols": self.cols, "objects": self.objects,
+                    "placement": self.placement, "planner": self.planner, "h0": self.h0,
+                    "world_seed": self.world_seed})
+
+
+def episode_summary(job: Job) -> dict[str, Any]:
+    """Run ``explore.yaml`` on the job's generated grid and planner; the run summary."""
     from bt_clutter.runner import run_tree
     from bt_clutter.shipped import tree_path
     from bt_clutter.sim.grid_world import generate_grid
 
-    grid = generate_grid(task.rows, task.cols, task.objects, task.world_seed,
-                         target=stop_when == "target")
-    max_iterations = -(-MAX_ACTIONS // task.h0) if task.planner == "random" else MAX_ACTIONS
-    return run_tree(tree_path("explore"), scene=grid, seed=task.planner_seed, params={
-        "planner": task.planner, "h0": task.h0, "stop_when": stop_when,
-        "max_horizon": MAX_HORIZON, "max_iterations": max_iterations})
+    g = job.scene
+    grid = generate_grid(g["rows"], g["cols"], g["objects"], g["seed"],
+                         target=job.params.get("stop_when") == "target")
+    return run_tree(tree_path(job.tree or "explore"), scene=grid, seed=job.seed,
+                    params=dict(job.params))
 
 
 def stop_reason(summary: dict[str, Any], stop_when: str = "explored") -> str:
@@ -86,15 +110,12 @@ def stop_reason(summary: dict[str, Any], stop_when: str = "explored") -> str:
     return "action limit" if reason.startswith("no progress after") else reason
 
 
-def run_task(task: Task) -> dict[str, Any]:
-    """Run one episode; a flat CSV row."""
-    summary = episode_summary(task)
+def episode(job: Job) -> dict[str, Any]:
+    """Run one episode; a flat row (the engine adds the job's labels in front)."""
+    summary = episode_summary(job)
     m = summary["metrics"]
-    why = stop_reason(summary)
+    why = stop_reason(summary, str(job.params.get("stop_when", "explored")))
     row: dict[str, Any] = {
-        "rows": task.rows, "cols": task.cols, "objects": task.objects,
-        "placement": task.placement, "planner": task.planner, "h0": task.h0,
-        "world_seed": task.world_seed,
         "status": why if why == "explored" else f"incomplete: {why}", "stop_reason": why,
         "actions": m["actions"], "iterations": m.get("plans", 0),
         "planning_ms": m.get("planning_ms", 0.0), "unknown_cells": m["unknown_cells"],
@@ -106,6 +127,11 @@ def run_task(task: Task) -> dict[str, Any]:
         row[f"plans_h{h}"] = m.get(f"plans_h{h}", 0)
     row["plans_h7plus"] = sum(m.get(f"plans_h{h}", 0) for h in range(7, MAX_HORIZON + 1))
     return row
+
+
+def run_task(task: Task) -> dict[str, Any]:
+    """One episode run here, without the engine: its row (labels included)."""
+    return execute(episode, task.job)
 
 
 def figure_tasks(fig: str, seed: int, placements: int | None) -> list[Task]:
@@ -128,23 +154,26 @@ def figure_tasks(fig: str, seed: int, placements: int | None) -> list[Task]:
     return out
 
 
-def run_tasks(tasks: Sequence[Task], workers: int = 1, progress: bool = True) -> list[dict[str, Any]]:
-    """Run the episodes (in parallel over ``workers`` processes), rows in task order."""
-    from bt_clutter.experiments.progress import Progress
+def unique_tasks(figs: Sequence[str], seed: int, placements: int | None) -> list[Task]:
+    """The tasks of ``figs`` in figure order, each once (3.7 reuses 3.6's adaptive runs)."""
+    tasks: list[Task] = []
+    seen: set[Task] = set()
+    for fig in figs:
+        for t in figure_tasks(fig, seed, placements):
+            if t not in seen:
+                seen.add(t)
+                tasks.append(t)
+    return tasks
 
-    rows: list[dict[str, Any]] = []
-    with Progress(len(tasks), "exploration episodes", enabled=progress) as bar:
-        if workers <= 1:
-            for t in tasks:
-                rows.append(run_task(t))
-                bar.update()
-        else:
-            chunk = max(1, min(64, len(tasks) // (workers * 8) or 1))
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for row in pool.map(run_task, tasks, chunksize=chunk):
-                    rows.append(row)
-                    bar.update()
-    return rows
+
+def run_tasks(tasks: Sequence[Task], out_dir: str | Path, *, backend: Backend | None = None,
+              config: dict[str, Any] | None = None, resume: bool = False,
+              progress: bool = True) -> list[dict[str, Any]]:
+    """Run the episodes on the engine (default: one local worker), rows in task order."""
+    results = run_sweep(EXPERIMENT, [t.job for t in tasks], out_dir,
+                        config=config if config is not None else {"tasks": len(tasks)},
+                        backend=backend, resume=resume, progress=progress)
+    return results.rows
 
 
 def _select(table: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
@@ -286,7 +315,7 @@ THESIS_TEXT = {
 }
 
 
-def report(fig: str, summary: Sequence[dict[str, Any]]) -> str:
+def figure_report(fig: str, summary: Sequence[dict[str, Any]]) -> str:
     """Markdown section of one figure: the reproduced numbers and the thesis' ones."""
     from bt_clutter.experiments.stats import fmt_mean_std, fmt_number, markdown_table
 
@@ -331,45 +360,62 @@ def report(fig: str, summary: Sequence[dict[str, Any]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def report(results: Results, out_dir: Path) -> str:
+    """Per figure a CSV, a PNG and a Markdown section, from the results file alone."""
+    from bt_clutter.experiments.stats import write_csv
+
+    config = results.config
+    figs, placements, rows = list(config["figures"]), config["placements"], results.rows
+    write_csv(out_dir / "episodes.csv", rows)
+    ok = [r for r in rows if r.get("status") != ERROR]
+    sections = ["# Exploration in clutter — thesis chapter 3 grid experiments", "",
+                f"Seed {config['seed']}, {len(ok)} episodes; gain model: optimistic line of "
+                "sight. Planning time is this machine's wall clock (Python), the thesis' is "
+                "MATLAB.", ""]
+    if len(ok) < len(results.header.jobs):
+        sections += [f"{len(results.header.jobs) - len(ok)} of {len(results.header.jobs)} "
+                     "episodes are missing or failed (see results.jsonl); the figures use "
+                     "the rest.", ""]
+    for fig in figs:
+        summary = summarise(fig, ok, placements)
+        name = "fig" + fig.replace(".", "_")
+        write_csv(out_dir / f"{name}.csv", summary)
+        if fig != "3.3":
+            plot(fig, summary, out_dir / f"{name}.png")
+        sections.append(figure_report(fig, summary))
+    markdown = "\n".join(sections)
+    (out_dir / "exploration.md").write_text(markdown, encoding="utf-8")
+    return markdown
+
+
+EXPERIMENT = Experiment("exploration", episode=episode, report=report,
+                        wall_clock=("wall_time_s", "planning_ms"))
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--figure", default="all", choices=(*FIGURES, "3.3", "all"),
                         help="which thesis figure to reproduce (default: all)")
-    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="base seed of every placement")
     parser.add_argument("--out", default="out/exploration", help="output directory")
     parser.add_argument("--placements", type=int, default=None,
                         help="placements per condition (default: the thesis' 5/50/20/20)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    engine.add_arguments(parser)
 
 
 def main(args: argparse.Namespace) -> int:
-    from bt_clutter.experiments.stats import write_csv
-
     figs = ["3.3", *FIGURES] if args.figure == "all" else [args.figure]
-    tasks: list[Task] = []
-    seen: set[Task] = set()
-    for fig in figs:
-        for t in figure_tasks(fig, args.seed, args.placements):
-            if t not in seen:
-                seen.add(t)
-                tasks.append(t)
-    rows = run_tasks(tasks, workers=max(1, args.workers), progress=not args.no_progress)
+    tasks = unique_tasks(figs, args.seed, args.placements)
     out = Path(args.out)
-    write_csv(out / "episodes.csv", rows)
-    sections = ["# Exploration in clutter — thesis chapter 3 grid experiments", "",
-                f"Seed {args.seed}, {len(rows)} episodes; gain model: optimistic line of sight. "
-                "Planning time is this machine's wall clock (Python), the thesis' is MATLAB.", ""]
-    for fig in figs:
-        summary = summarise(fig, rows, args.placements)
-        name = "fig" + fig.replace(".", "_")
-        write_csv(out / f"{name}.csv", summary)
-        if fig != "3.3":
-            plot(fig, summary, out / f"{name}.png")
-        sections.append(report(fig, summary))
-    (out / "exploration.md").write_text("\n".join(sections), encoding="utf-8")
-    print("\n".join(sections))
-    print(f"wrote {out}/exploration.md, episodes.csv, fig3_*.csv/png")
-    return 0
+    config = {"figures": figs, "seed": args.seed, "placements": args.placements}
+    try:
+        results = engine.sweep_from(args, EXPERIMENT, [t.job for t in tasks], out, config)
+    except ValueError as exc:  # an unresumable results file, a missing backend
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report(results, out))
+    print(f"wrote {out}/results.jsonl, exploration.md, episodes.csv, fig3_*.csv/png",
+          file=sys.stderr)
+    return 1 if results.errors else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -15,9 +15,12 @@ simulator's truth through the world's oracle methods:
   pixels (segmentation mask; the points map back to their pixels exactly);
   a perceived brick to the body owning most of its pixels.
 
-Writes ``perception.json`` and ``perception.md``::
+Each scene is one job of the experiment engine (``results.jsonl``,
+``--workers``, ``--backend ray``, ``--resume``); the report writes
+``perception.json`` and ``perception.md`` from those rows alone::
 
     bt-clutter experiment perception --out out/perception
+    bt-clutter experiment report out/perception
 
 The ground truth here is for measuring only; no belief ever contains it.
 """
@@ -27,6 +30,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -39,6 +43,9 @@ from scipy.sparse.csgraph import connected_components
 
 from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.experiments import engine
+from bt_clutter.experiments.engine import ERROR, Experiment, Job
+from bt_clutter.experiments.results import Results
 from bt_clutter.perception.cloud import points_to_pixels
 from bt_clutter.perception.tabletop import DEFAULTS, run_pipeline
 from bt_clutter.perception.types import RegionState, TableBelief
@@ -187,12 +194,19 @@ def evaluate(
     settle_time: float | None = None,
 ) -> dict[str, Any]:
     """Perception accuracy over ``scenes`` (default :func:`default_scenes`), each built
-    by the task world (settling for ``settle_time`` s, default the world's own)."""
+    by the task world (settling for ``settle_time`` s, default the world's own), in
+    this process. ``bt-clutter experiment perception`` runs the same scoring as a
+    sweep on the experiment engine."""
     per_scene = []
     settle: dict[str, Any] = {} if settle_time is None else {"settle_time": settle_time}
     for bricks in default_scenes() if scenes is None else scenes:
         with TabletopWorld(bricks, **settle) as world:
             per_scene.append(score_scene(world, params))
+    return aggregate(per_scene)
+
+
+def aggregate(per_scene: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """Accuracy figures over scored scenes (rows of :func:`score_scene`)."""
     n_true_regions = sum(s["true_regions"] for s in per_scene)
     matched = sum(s["matched_bricks"] for s in per_scene)
     count_err = [s["perceived_bricks"] - s["true_bricks"] for s in per_scene]
@@ -220,7 +234,7 @@ def evaluate(
         "color_accuracy": sum(s["color_hits"] for s in per_scene) / max(matched, 1),
         "size_accuracy": sum(s["size_hits"] for s in per_scene) / max(matched, 1),
         "yaw_error_deg_median": float(np.median(yaws)) if yaws else float("nan"),
-        "per_scene": per_scene,
+        "per_scene": list(per_scene),
     }
 
 
@@ -283,18 +297,54 @@ def benchmark(
     return out
 
 
+# --------------------------------------------------------------------------- sweep
+
+
+def episode(job: Job) -> dict[str, Any]:
+    """Build one scene in the task world, perceive it, score it against the truth."""
+    with TabletopWorld(list(job.scene), **dict(job.world_params)) as world:
+        return score_scene(world, job.params)
+
+
+def make_jobs(seed: int = 0, params: Mapping[str, Any] | None = None) -> list[Job]:
+    """One job per scene of :func:`default_scenes`."""
+    return [Job(f"scene{i:02d}", seed=seed, scene=tuple(bricks), params=dict(params or {}),
+                labels={"scene": i, "bricks": len(bricks)})
+            for i, bricks in enumerate(default_scenes(seed))]
+
+
+def report(results: Results, out_dir: Path) -> str:
+    """``perception.json`` and ``perception.md`` from the results file alone."""
+    rows = [r for r in results.rows if r.get("status") != ERROR]
+    result = aggregate(rows)
+    text = format_report(result)
+    if len(rows) < len(results.header.jobs):
+        text += (f"\n{len(results.header.jobs) - len(rows)} of {len(results.header.jobs)} "
+                 "scenes missing or failed (see results.jsonl)")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "perception.json").write_text(json.dumps(result, indent=2, default=str) + "\n")
+    (out_dir / "perception.md").write_text("# Perception accuracy\n\n```\n" + text + "\n```\n")
+    return text
+
+
+EXPERIMENT = Experiment("perception", episode=episode, report=report, label="scenes")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="base seed of the scene set")
     parser.add_argument("--out", default="out/perception", help="output directory")
+    engine.add_arguments(parser)
 
 
 def main(args: argparse.Namespace) -> int:
-    result = evaluate(default_scenes(args.seed))
-    report = format_report(result)
-    print(report)
     out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "perception.json").write_text(json.dumps(result, indent=2, default=str) + "\n")
-    (out / "perception.md").write_text("# Perception accuracy\n\n```\n" + report + "\n```\n")
-    print(f"wrote {out / 'perception.json'} and {out / 'perception.md'}")
-    return 0
+    try:
+        results = engine.sweep_from(args, EXPERIMENT, make_jobs(args.seed), out,
+                                    {"seed": args.seed})
+    except ValueError as exc:  # an unresumable results file, a missing backend
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report(results, out))
+    print(f"wrote {out / 'results.jsonl'}, {out / 'perception.json'} and "
+          f"{out / 'perception.md'}", file=sys.stderr)
+    return 1 if results.errors else 0

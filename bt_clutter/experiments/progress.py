@@ -1,66 +1,134 @@
-"""A tiny progress bar on stderr, shared by the experiment commands.
+"""Progress of a sweep on stderr: done, failed, remaining, episodes per minute and an ETA.
 
-Experiments run for minutes; a bar says how far they are without mixing into
-stdout (which carries results). On a terminal the bar redraws in place; into a
-file or pipe it writes a plain line every 10 % so logs stay readable.
+On a terminal a rich progress bar redraws in place; into a file or a pipe
+(CI logs, ``nohup``) a plain line is written every 10 % and at least every
+minute, so logs stay readable. stdout stays free for the results.
+
+The rate counts only the episodes finished by *this* process, from its start
+(jobs resumed from an earlier run are done but took no time here), so with
+20-45 s episodes the figure settles after a few completions instead of
+jumping with rich's 30 s sliding window.
 
     >>> import io
     >>> out = io.StringIO()
-    >>> with Progress(2, "runs", stream=out) as bar:
-    ...     bar.update()
-    ...     bar.update()
+    >>> with SweepProgress(2, "demo", stream=out, clock=iter([0.0, 30.0, 60.0, 60.0]).__next__) as bar:
+    ...     bar.advance()
+    ...     bar.advance(failed=True)
     >>> out.getvalue().splitlines()[-1]
-    'runs [##############################] 2/2'
+    'demo: 2/2 done, 1 failed, 0 remaining, 2.0 episodes/min, ETA 0s'
 """
 
 from __future__ import annotations
 
+import math
 import sys
-from typing import TextIO
+import time
+from collections.abc import Callable
+from typing import Any, TextIO
+
+PLAIN_EVERY_S = 60.0
 
 
-class Progress:
-    """Counts finished items out of ``total`` and draws ``label [###   ] done/total``."""
+def format_duration(seconds: float) -> str:
+    """``1h02m``, ``3m05s``, ``42s``; ``?`` when unknown."""
+    if not math.isfinite(seconds) or seconds < 0:
+        return "?"
+    s = int(round(seconds))
+    if s >= 3600:
+        return f"{s // 3600}h{s % 3600 // 60:02d}m"
+    if s >= 60:
+        return f"{s // 60}m{s % 60:02d}s"
+    return f"{s}s"
 
-    def __init__(self, total: int, label: str = "", stream: TextIO | None = None,
-                 width: int = 30, enabled: bool = True) -> None:
+
+class SweepProgress:
+    """Counts finished jobs out of ``total`` (``done`` of them finished before this run)."""
+
+    def __init__(self, total: int, label: str = "episodes", *, done: int = 0, failed: int = 0,
+                 enabled: bool = True, stream: TextIO | None = None,
+                 clock: Callable[[], float] = time.monotonic) -> None:
         self.total = max(0, total)
         self.label = label
-        self.stream = stream if stream is not None else sys.stderr
-        self.width = width
+        self.done = done
+        self.failed = failed
         self.enabled = enabled
-        self.done = 0
+        self.stream = stream if stream is not None else sys.stderr
+        self._clock = clock
+        self._started = clock()
+        self._resumed = done
         self._tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self._last_decile = -1
+        self._last_line = self._started
+        self._rich: Any = None
+        self._task: Any = None
 
-    def line(self, note: str = "") -> str:
-        frac = self.done / self.total if self.total else 1.0
-        filled = int(round(frac * self.width))
-        bar = "#" * filled + " " * (self.width - filled)
-        text = f"{self.label} [{bar}] {self.done}/{self.total}".lstrip()
-        return f"{text} {note}" if note else text
+    # -- figures -----------------------------------------------------------------------
 
-    def update(self, n: int = 1, note: str = "") -> None:
-        self.done = min(self.total, self.done + n)
-        if not self.enabled:
-            return
-        if self._tty:
-            self.stream.write("\r" + self.line(note))
-        else:
-            decile = int(10 * self.done / self.total) if self.total else 10
-            if decile == self._last_decile and self.done != self.total:
-                return
-            self._last_decile = decile
-            self.stream.write(self.line(note) + "\n")
-        self.stream.flush()
+    @property
+    def remaining(self) -> int:
+        return max(0, self.total - self.done)
 
-    def close(self) -> None:
+    def rate_per_min(self, now: float | None = None) -> float:
+        """Episodes finished by this process per minute of its wall time."""
+        elapsed = (self._clock() if now is None else now) - self._started
+        ran = self.done - self._resumed
+        return 60.0 * ran / elapsed if elapsed > 0 and ran > 0 else math.nan
+
+    def eta_s(self, now: float | None = None) -> float:
+        if self.remaining == 0:
+            return 0.0
+        rate = self.rate_per_min(now)
+        return 60.0 * self.remaining / rate if rate > 0 else math.nan
+
+    def status(self, now: float | None = None) -> str:
+        now = self._clock() if now is None else now
+        rate = self.rate_per_min(now)
+        shown = f"{rate:.1f}" if math.isfinite(rate) else "?"
+        return (f"{self.done}/{self.total} done, {self.failed} failed, {self.remaining} "
+                f"remaining, {shown} episodes/min, ETA {format_duration(self.eta_s(now))}")
+
+    # -- drawing ---------------------------------------------------------------------
+
+    def __enter__(self) -> SweepProgress:
         if self.enabled and self._tty:
-            self.stream.write("\n")
-            self.stream.flush()
+            from rich.console import Console
+            from rich.progress import BarColumn, Progress, TextColumn
 
-    def __enter__(self) -> Progress:
+            self._rich = Progress(TextColumn("{task.description}"), BarColumn(),
+                                  TextColumn("{task.fields[status]}"),
+                                  console=Console(file=self.stream), transient=False)
+            self._rich.start()
+            self._task = self._rich.add_task(self.label, total=self.total or None,
+                                             completed=self.done, status=self.status())
+        elif self.enabled and self.done:
+            self._plain(force=True)
         return self
 
+    def advance(self, failed: bool = False, note: str = "") -> None:
+        """One more job finished (``failed``: it raised and was recorded as an error)."""
+        self.done = min(self.total, self.done + 1)
+        self.failed += int(failed)
+        if not self.enabled:
+            return
+        if self._rich is not None:
+            status = self.status() + (f"  {note}" if note else "")
+            self._rich.update(self._task, completed=self.done, status=status)
+        else:
+            self._plain()
+
+    def _plain(self, force: bool = False) -> None:
+        now = self._clock()
+        decile = int(10 * self.done / self.total) if self.total else 10
+        due = (force or decile != self._last_decile or self.done == self.total
+               or now - self._last_line >= PLAIN_EVERY_S)
+        if not due:
+            return
+        self._last_decile, self._last_line = decile, now
+        self.stream.write(f"{self.label}: {self.status(now)}\n")
+        self.stream.flush()
+
     def __exit__(self, *exc: object) -> None:
-        self.close()
+        if self._rich is not None:
+            self._rich.update(self._task, completed=self.done, status=self.status())
+            self._rich.stop()
+            self._rich = None

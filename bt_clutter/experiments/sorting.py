@@ -8,13 +8,18 @@ manipulations with paired t-tests. This module does the same in simulation:
 * one scene per (density, trial), generated once from a seed derived from the
   base seed, and run by *every* approach (so the t-tests are paired);
   piling grows with density (:func:`piled_for`);
-* runs go through ``bt_clutter.runner.run_tree`` (injectable as ``run`` for
-  tests), in parallel over ``workers`` processes;
-* ``out_dir`` gets ``runs.csv`` (one row per run), ``summary.csv`` and
-  ``summary.md`` (Table 2.1 layout plus t-tests), ``ttests.csv``, one scene file
-  per generated scene under ``scenes/`` and PNG figures like Fig. 2.16/2.18.
+* one job per (density, trial, approach) on the experiment engine
+  (:mod:`bt_clutter.experiments.engine`): each run goes through
+  ``bt_clutter.runner.run_tree`` (injectable as ``run`` for tests) on local
+  worker processes or Ray, and its row is appended to ``results.jsonl`` as it
+  finishes (``--resume`` continues a stopped sweep);
+* :func:`report` computes everything else from that file alone:
+  ``runs.csv`` (one row per run), ``summary.csv`` and ``summary.md`` (Table 2.1
+  layout plus t-tests), ``ttests.csv`` and PNG figures like Fig. 2.16/2.18;
+  one scene file per generated scene is under ``scenes/``.
 
-    bt-clutter experiment sorting --trials 5 --workers 4 --out out/sorting
+    bt-clutter experiment sorting --trials 5 --workers 2 --out out/sorting
+    bt-clutter experiment report out/sorting        # redraw without rerunning
 
 Python: ``run_experiment(trials=2, densities=(526.3,))`` returns a :class:`Result`.
 """
@@ -24,17 +29,18 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import time
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bt_clutter.experiments import stats
-from bt_clutter.experiments.progress import Progress
+from bt_clutter.experiments import engine, stats
+from bt_clutter.experiments.backends import Backend, LocalBackend
+from bt_clutter.experiments.engine import ERROR, Experiment, Job, run_sweep
+from bt_clutter.experiments.results import Results
 
 # Shipped trees by name (bt_clutter.shipped): they work from any directory.
 DEFAULT_TREES: dict[str, str] = {"naive": "naive_sort", "manipulation": "sort"}
@@ -100,21 +106,6 @@ def scene_seed(base_seed: int, density_index: int, trial: int) -> int:
     return int(np.random.SeedSequence([base_seed, density_index, trial]).generate_state(1)[0])
 
 
-@dataclass(frozen=True)
-class Job:
-    """One run: an approach's tree on one scene."""
-
-    approach: str
-    tree: str
-    density: float
-    trial: int
-    seed: int
-    bricks: tuple[Any, ...]
-    scene_file: str
-    params: dict[str, Any]
-    max_ticks: int | None
-
-
 @dataclass
 class Result:
     """What :func:`run_experiment` produced (rows also written to ``out_dir``)."""
@@ -145,37 +136,31 @@ def derive(row: dict[str, Any]) -> dict[str, Any]:
     return row
 
 
-def run_job(job: Job, run: RunFn) -> dict[str, Any]:
-    """Run one job and flatten its summary into a row; errors become a row too."""
-    row: dict[str, Any] = {"density": job.density, "trial": job.trial, "approach": job.approach,
-                           "tree": job.tree, "seed": job.seed, "scene": job.scene_file}
-    start = time.perf_counter()
-    try:
-        summary = run(job.tree, scene=list(job.bricks), seed=job.seed, params=dict(job.params),
-                      max_ticks=job.max_ticks)
-    except Exception as exc:  # one broken run must not lose the others
-        row.update(status="error", error=f"{type(exc).__name__}: {exc}"[:300])
-        row["wall_time_s"] = time.perf_counter() - start
-        return derive(row)
-    row["status"] = summary.get("status")
-    row["ticks"] = summary.get("ticks")
+# --------------------------------------------------------------------------- jobs
+
+
+def episode(job: Job, run: RunFn | None = None) -> dict[str, Any]:
+    """Run one approach's tree on one scene; the run summary flattened into a row.
+    ``run`` stands in for :func:`default_run` in tests (module-level, so picklable)."""
+    summary = (run or default_run)(job.tree, scene=list(job.scene), seed=job.seed,
+                                   params=dict(job.params), max_ticks=job.max_ticks)
+    row: dict[str, Any] = {"status": summary.get("status"), "reason": summary.get("reason", ""),
+                           "ticks": summary.get("ticks")}
     metrics = summary.get("metrics") or {}
     for key in METRICS:
         row[key] = metrics.get(key)
-    if row.get("wall_time_s") is None:
-        row["wall_time_s"] = time.perf_counter() - start
-    row["error"] = ""
-    return derive(row)
+    return row
 
 
-def _make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int, trials: int,
-               seed: int, sort_by: str, max_ticks: int | None,
-               scene_dir: Path) -> tuple[list[Job], list[dict[str, Any]]]:
+def make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int, trials: int,
+              seed: int, sort_by: str, max_ticks: int | None, out_dir: Path) -> list[Job]:
+    """One job per (density, trial, approach); every approach gets the same scene, which
+    is also written to ``out_dir/scenes/`` (the row's ``scene`` is relative to ``out_dir``)."""
     from bt_clutter.sim import scenes
     from bt_clutter.sim.scene_file import Scene, scene_to_yaml
 
     jobs: list[Job] = []
-    scene_rows: list[dict[str, Any]] = []
+    scene_dir = out_dir / "scenes"
     scene_dir.mkdir(parents=True, exist_ok=True)
     for di, density in enumerate(densities):
         for trial in range(trials):
@@ -188,30 +173,16 @@ def _make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: i
                 f"# generate_scene(n_bricks={n_bricks}, density={density}, "
                 f"piled={piled_for(density)}, seed={s})\n"
                 + scene_to_yaml(Scene(bricks, sort_by=sort_by, name=name)), encoding="utf-8")
-            scene_rows.append({"density": density, "trial": trial, "seed": s,
-                               "scene_density": scenes.occupancy_density(bricks),
-                               "piled": scenes.piled_count(bricks)})
+            labels = {"seed": s,
+                      "scene": str(path.relative_to(out_dir)),
+                      "scene_density": scenes.occupancy_density(bricks),
+                      "piled": scenes.piled_count(bricks)}
             for approach, tree in trees.items():
-                jobs.append(Job(approach, tree, density, trial, s, tuple(bricks), str(path),
-                                {"sort_by": sort_by}, max_ticks))
-    return jobs, scene_rows
-
-
-def _run_all(jobs: Sequence[Job], run: RunFn, workers: int,
-             progress: Progress) -> list[dict[str, Any]]:
-    rows: list[dict[str, Any] | None] = [None] * len(jobs)
-    if workers <= 1:
-        for i, job in enumerate(jobs):
-            rows[i] = run_job(job, run)
-            progress.update(note=f"{job.approach} d={job.density:g} t={job.trial}")
-    else:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(run_job, job, run): i for i, job in enumerate(jobs)}
-            for fut in as_completed(futures):
-                i = futures[fut]
-                rows[i] = fut.result()
-                progress.update(note=f"{jobs[i].approach} d={jobs[i].density:g} t={jobs[i].trial}")
-    return [r for r in rows if r is not None]
+                jobs.append(Job(f"{name}-{approach}", seed=s, tree=tree, scene=tuple(bricks),
+                                params={"sort_by": sort_by}, max_ticks=max_ticks,
+                                labels={"density": density, "trial": trial,
+                                        "approach": approach, "tree": tree, **labels}))
+    return jobs
 
 
 def _markdown(summary: list[dict[str, Any]], ttests: list[dict[str, Any]],
@@ -284,39 +255,15 @@ def _figures(summary: list[dict[str, Any]], approaches: Sequence[str], densities
     return files
 
 
-def run_experiment(trees: Mapping[str, str] | None = None,
-                   densities: Sequence[float] = DENSITIES, n_bricks: int = 18, trials: int = 5,
-                   seed: int = 0, workers: int = 1, out_dir: str | Path = "out/sorting",
-                   sort_by: str = "color", run: RunFn | None = None,
-                   max_ticks: int | None = None, progress: Progress | None = None,
-                   figures: bool = True) -> Result:
-    """Run every approach in ``trees`` on ``trials`` scenes per density; write the
-    tables and figures to ``out_dir`` and return them. ``run`` is called as
-    ``run(tree_path, scene=bricks, seed=s, params={"sort_by": ...}, max_ticks=...)``
-    and must return a run summary (``status``, ``ticks``, ``metrics``); with
-    ``workers > 1`` it must be picklable (a module-level function). ``None`` means
-    :func:`default_run` (``bt_clutter.runner.run_tree``)."""
-    run = run if run is not None else default_run
-    trees = dict(DEFAULT_TREES if trees is None else trees)
-    if not trees:
-        raise ValueError("no trees to compare")
-    if trials < 1:
-        raise ValueError("trials must be at least 1")
-    densities = [float(d) for d in densities]
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    jobs, scene_rows = _make_jobs(trees, densities, n_bricks, trials, seed, sort_by, max_ticks,
-                                  out / "scenes")
-    bar = progress or Progress(len(jobs), "sorting runs")
-    with bar:
-        rows = _run_all(jobs, run, workers, bar)
-    extra = {(s["density"], s["trial"]): s for s in scene_rows}
-    for r in rows:
-        s = extra[(r["density"], r["trial"])]
-        r["scene_density"] = s["scene_density"]
-        r["piled"] = s["piled"]
+def analyse(rows: Sequence[Mapping[str, Any]], config: Mapping[str, Any],
+            ) -> tuple[list[dict[str, Any]], list[dict[str, Any]], list[dict[str, Any]], str]:
+    """Rows of a sweep -> (runs with derived ratios, summary per density and approach,
+    paired t-tests, Markdown report). Needs nothing but the rows and the sweep's config."""
+    runs = [derive(dict(r)) for r in rows]
+    trees: dict[str, str] = dict(config["trees"])
+    densities = [float(d) for d in config["densities"]]
     approaches = list(trees)
-    ok = [r for r in rows if r.get("status") != "error"]
+    ok = [r for r in runs if r.get("status") != ERROR]
     metrics = list(METRICS) + list(DERIVED)
     summary = []
     for d in densities:
@@ -326,28 +273,92 @@ def run_experiment(trees: Mapping[str, str] | None = None,
             entry = g[0] if g else {"density": d, "approach": a, "n": 0, **{
                 f"{m}_{s}": math.nan for m in metrics for s in ("mean", "std")}}
             entry["n_ok"] = entry.pop("n")
-            entry["n_errors"] = sum(1 for r in rows if r["density"] == d and r["approach"] == a
-                                    and r.get("status") == "error")
+            entry["n_errors"] = sum(1 for r in runs if r["density"] == d and r["approach"] == a
+                                    and r.get("status") == ERROR)
             summary.append(entry)
     ttests: list[dict[str, Any]] = []
     if len(approaches) >= 2:
         ttests = stats.paired_tests(ok, group="density", approach="approach", pair="trial",
                                     a=approaches[0], b=approaches[1], metrics=TESTED)
+    n_bricks = int(config["bricks"])
     header = (f"# Sorting in clutter: {' vs '.join(approaches)}\n\n"
-              f"{n_bricks} bricks, {trials} trials per density, base seed {seed}, sort by "
-              f"{sort_by}; trees: " + ", ".join(f"{a} = `{t}`" for a, t in trees.items()) + ".")
-    md = _markdown(summary, ttests, approaches, header, n_bricks)
+              f"{n_bricks} bricks, {config['trials']} trials per density, base seed "
+              f"{config['seed']}, sort by {config['sort_by']}; trees: "
+              + ", ".join(f"{a} = `{t}`" for a, t in trees.items()) + ".")
+    return runs, summary, ttests, _markdown(summary, ttests, approaches, header, n_bricks)
+
+
+def write_report(results: Results, out_dir: Path, figures: bool = True) -> Result:
+    """Tables (``runs.csv``, ``summary.csv``, ``ttests.csv``, ``summary.md``) and figures
+    from a sweep's results alone."""
+    runs, summary, ttests, md = analyse(results.rows, results.config)
+    if results.missing:
+        md += (f"\n{len(results.missing)} of {len(results.header.jobs)} runs have not run yet "
+               "(the sweep was stopped; `--resume` finishes it).\n")
+    out_dir.mkdir(parents=True, exist_ok=True)
     files = {
-        "runs": stats.write_csv(out / "runs.csv", rows),
-        "summary": stats.write_csv(out / "summary.csv", summary),
-        "ttests": stats.write_csv(out / "ttests.csv", ttests,
+        "results": results.path,
+        "runs": stats.write_csv(out_dir / "runs.csv", runs),
+        "summary": stats.write_csv(out_dir / "summary.csv", summary),
+        "ttests": stats.write_csv(out_dir / "ttests.csv", ttests,
                                   fieldnames=None if ttests else ["density", "metric"]),
     }
-    (out / "summary.md").write_text(md, encoding="utf-8")
-    files["summary_md"] = out / "summary.md"
+    (out_dir / "summary.md").write_text(md, encoding="utf-8")
+    files["summary_md"] = out_dir / "summary.md"
     if figures:
-        files.update(_figures(summary, approaches, densities, out))
-    return Result(rows, summary, ttests, md, files)
+        approaches = list(results.config["trees"])
+        densities = [float(d) for d in results.config["densities"]]
+        files.update(_figures(summary, approaches, densities, out_dir))
+    return Result(runs, summary, ttests, md, files)
+
+
+def report(results: Results, out_dir: Path) -> str:
+    """The experiment's report (``bt-clutter experiment report DIR``): Markdown."""
+    return write_report(results, out_dir).markdown
+
+
+EXPERIMENT = Experiment("sorting", episode=episode, report=report, label="runs")
+
+
+def sweep_config(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int,
+                 trials: int, seed: int, sort_by: str, max_ticks: int | None) -> dict[str, Any]:
+    """The options that define the jobs (stored in the results header)."""
+    return {"trees": dict(trees), "densities": [float(d) for d in densities],
+            "bricks": n_bricks, "trials": trials, "seed": seed, "sort_by": sort_by,
+            "max_ticks": max_ticks}
+
+
+def run_experiment(trees: Mapping[str, str] | None = None,
+                   densities: Sequence[float] = DENSITIES, n_bricks: int = 18, trials: int = 5,
+                   seed: int = 0, workers: int = 1, out_dir: str | Path = "out/sorting",
+                   sort_by: str = "color", run: RunFn | None = None,
+                   max_ticks: int | None = None, progress: bool = True,
+                   figures: bool = True, backend: Backend | None = None,
+                   resume: bool = False) -> Result:
+    """Run every approach in ``trees`` on ``trials`` scenes per density; write the
+    results, tables and figures to ``out_dir`` and return them. ``run`` is called as
+    ``run(tree_path, scene=bricks, seed=s, params={"sort_by": ...}, max_ticks=...)``
+    and must return a run summary (``status``, ``ticks``, ``metrics``); it must be
+    a module-level function (it is pickled into the worker processes). ``None``
+    means :func:`default_run` (``bt_clutter.runner.run_tree``). ``backend``
+    defaults to ``workers`` local processes."""
+    trees = dict(DEFAULT_TREES if trees is None else trees)
+    if not trees:
+        raise ValueError("no trees to compare")
+    if trials < 1:
+        raise ValueError("trials must be at least 1")
+    densities = [float(d) for d in densities]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = make_jobs(trees, densities, n_bricks, trials, seed, sort_by, max_ticks, out)
+    experiment = EXPERIMENT if run is None else replace(EXPERIMENT,
+                                                        episode=partial(episode, run=run))
+    results = run_sweep(experiment, jobs, out,
+                        config=sweep_config(trees, densities, n_bricks, trials, seed, sort_by,
+                                            max_ticks),
+                        backend=backend or LocalBackend(workers), resume=resume,
+                        progress=progress)
+    return write_report(results, out, figures=figures)
 
 
 # --------------------------------------------------------------------------- CLI
@@ -361,8 +372,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--trials", type=int, default=5, help="scenes per density (default 5)")
     parser.add_argument("--bricks", type=int, default=18, help="bricks per scene (default 18)")
     parser.add_argument("--seed", type=int, default=0, help="base seed of the scenes (default 0)")
-    parser.add_argument("--workers", type=int, default=1,
-                        help="parallel processes (default 1)")
     parser.add_argument("--out", default="out/sorting", help="output directory")
     parser.add_argument("--sort-by", choices=("color", "size"), default="color",
                         help="sort into bins by colour or size (default color)")
@@ -373,6 +382,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              f"(default {DEFAULT_TREES['manipulation']})")
     parser.add_argument("--max-ticks", type=int, default=None,
                         help="tick limit per run (default: the runner's)")
+    engine.add_arguments(parser)
 
 
 def main(args: argparse.Namespace) -> int:
@@ -384,15 +394,16 @@ def main(args: argparse.Namespace) -> int:
     try:
         result = run_experiment(trees={"naive": args.naive, "manipulation": args.manipulation},
                                 densities=args.densities, n_bricks=args.bricks,
-                                trials=args.trials, seed=args.seed, workers=args.workers,
-                                out_dir=args.out, sort_by=args.sort_by,
-                                max_ticks=args.max_ticks)
-    except ValueError as exc:
+                                trials=args.trials, seed=args.seed, out_dir=args.out,
+                                sort_by=args.sort_by, max_ticks=args.max_ticks,
+                                backend=engine.backend_from(args), resume=args.resume,
+                                progress=not args.no_progress)
+    except ValueError as exc:  # bad options, an unresumable results file, a missing backend
         print(f"error: {exc}", file=sys.stderr)
         return 2
     print(result.markdown)
     print(f"wrote {', '.join(str(p) for p in result.files.values())}", file=sys.stderr)
-    errors = sum(1 for r in result.runs if r.get("status") == "error")
+    errors = sum(1 for r in result.runs if r.get("status") == ERROR)
     if errors:
         print(f"{errors} of {len(result.runs)} runs raised errors (see runs.csv)",
               file=sys.stderr)

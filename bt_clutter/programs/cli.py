@@ -27,12 +27,14 @@ EXPERIMENTS = {
     "sorting": ("bt_clutter.experiments.sorting", "Table 2.1 / Fig. 2.16: naive vs manipulation-aided sorting"),
     "exploration": ("bt_clutter.experiments.exploration", "Figs 3.4-3.7: adaptive-horizon exploration"),
     "perception": ("bt_clutter.experiments.perception", "perception accuracy vs ground truth"),
+    "report": ("bt_clutter.experiments.report", "redraw a sweep's tables and figures from DIR/results.jsonl"),
 }
 BENCHMARKS = {
     "executive": ("bt_clutter.benchmarks.executive", "tick cost of a loaded tree vs hand-built py_trees; load time"),
     "perception": ("bt_clutter.benchmarks.perception", "one perception update (render + cloud + plane + clusters)"),
     "sorting": ("bt_clutter.benchmarks.sorting", "real-time factor of an 18-brick sorting episode"),
     "planner": ("bt_clutter.benchmarks.planner", "exploration planner timings (Algorithm 1)"),
+    "experiments": ("bt_clutter.benchmarks.experiments", "sweep throughput: 1 vs 2 local workers, Ray vs local"),
 }
 
 
