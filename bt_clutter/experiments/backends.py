@@ -135,6 +135,7 @@ class LocalBackend:
         running: dict[Future[Row], int] = {}
         pool = self._pool()
         finished = False
+        idle_breaks = 0  # pools in a row that broke before finishing any job
         try:
             while True:
                 for i, job in queue:
@@ -149,6 +150,7 @@ class LocalBackend:
                     i = running.pop(future)
                     try:
                         row = future.result()
+                        idle_breaks = 0
                     except BrokenProcessPool as exc:
                         broken = True
                         row = error_row(jobs[i], f"a worker process died ({exc})")
@@ -158,6 +160,10 @@ class LocalBackend:
                         i = running.pop(future)
                         yield i, error_row(jobs[i], "a worker process died (pool broken)")
                     pool.shutdown(wait=False, cancel_futures=True)
+                    idle_breaks += 1
+                    if idle_breaks >= 2:  # workers that cannot even start: stop, say why
+                        raise BackendError("local worker processes keep dying before they "
+                                           "finish a job (their error output is above)")
                     pool = self._pool()
             finished = True
         finally:

@@ -140,7 +140,7 @@ def import_report(path: str) -> Callable[[Results, Path], str]:
             target = getattr(target, part)
     except (ImportError, AttributeError) as exc:
         raise ResultsError(f"cannot import the report function {path!r}: {exc}") from None
-    return target  # type: ignore[no-any-return]
+    return target
 
 
 # --------------------------------------------------------------------------- sweeps

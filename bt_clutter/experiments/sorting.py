@@ -142,6 +142,8 @@ def derive(row: dict[str, Any]) -> dict[str, Any]:
 def episode(job: Job, run: RunFn | None = None) -> dict[str, Any]:
     """Run one approach's tree on one scene; the run summary flattened into a row.
     ``run`` stands in for :func:`default_run` in tests (module-level, so picklable)."""
+    if job.tree is None:
+        raise ValueError(f"sorting job {job.id} names no tree")
     summary = (run or default_run)(job.tree, scene=list(job.scene), seed=job.seed,
                                    params=dict(job.params), max_ticks=job.max_ticks)
     row: dict[str, Any] = {"status": summary.get("status"), "reason": summary.get("reason", ""),

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import io
 import zlib
 from pathlib import Path
 from typing import Any
@@ -13,7 +12,8 @@ import pytest
 from scipy import stats as sps
 
 from bt_clutter.experiments import sorting
-from bt_clutter.experiments.progress import Progress
+from bt_clutter.experiments.backends import InlineBackend, LocalBackend
+from bt_clutter.experiments.engine import redraw
 from bt_clutter.sim import scenes
 from bt_clutter.sim.scene_file import load_scene_file
 
@@ -47,8 +47,8 @@ def broken_run(tree_path: str, **kwargs: Any) -> dict[str, Any]:
 
 def fast(tmp_path: Path, **kwargs: Any) -> sorting.Result:
     args: dict[str, Any] = dict(trees=TREES, densities=(276.5, 526.3), n_bricks=8, trials=3,
-                                seed=1, out_dir=tmp_path, run=fake_run,
-                                progress=Progress(12, stream=io.StringIO()), figures=False)
+                                seed=1, out_dir=tmp_path, run=fake_run, progress=False,
+                                figures=False, backend=InlineBackend())
     args.update(kwargs)
     return sorting.run_experiment(**args)
 
@@ -68,7 +68,7 @@ def test_runs_csv_has_one_row_per_run_on_shared_scenes(tmp_path: Path) -> None:
         assert naive["seed"] == manip["seed"] and naive["scene"] == manip["scene"]
     assert len({r["seed"] for r in rows}) == 6
     for r in rows:
-        scene = load_scene_file(r["scene"])
+        scene = load_scene_file(tmp_path / r["scene"])
         assert len(scene.bricks) == 8
         assert scene.density == pytest.approx(float(r["density"]), rel=0.01)
         assert float(r["pct_sorted"]) == pytest.approx(
@@ -117,12 +117,21 @@ def test_summary_table_and_figures(tmp_path: Path) -> None:
 
 def test_parallel_workers_give_the_same_rows(tmp_path: Path) -> None:
     serial = fast(tmp_path / "a", densities=(526.3,), trials=2)
-    parallel = fast(tmp_path / "b", densities=(526.3,), trials=2, workers=2)
+    parallel = fast(tmp_path / "b", densities=(526.3,), trials=2, backend=LocalBackend(2))
 
     def strip(rows: list[dict]) -> list[dict]:
-        return [{k: v for k, v in r.items() if k not in ("scene", "wall_time_s")} for r in rows]
+        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in rows]
 
     assert strip(serial.runs) == strip(parallel.runs)
+
+
+def test_report_redraws_the_tables_from_the_results_file(tmp_path: Path) -> None:
+    result = fast(tmp_path)
+    for name in ("summary.md", "runs.csv", "ttests.csv"):
+        (tmp_path / name).unlink()
+    results, markdown = redraw(tmp_path)
+    assert markdown == result.markdown == (tmp_path / "summary.md").read_text()
+    assert len(read_csv(tmp_path / "runs.csv")) == len(results.rows) == 12
 
 
 def test_a_crashing_run_is_recorded_not_fatal(tmp_path: Path) -> None:
@@ -150,6 +159,7 @@ def test_cli_options_and_main(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                               "--seed", "3", "--out", str(tmp_path), "--sort-by", "color"])
     assert (args.densities, args.trials, args.bricks, args.workers) == ([300.0], 2, 6, 1)
     monkeypatch.setattr(sorting, "default_run", fake_run)
+    monkeypatch.setattr(sorting.engine, "backend_from", lambda args: InlineBackend())
     assert sorting.main(args) == 0
     out = capsys.readouterr()
     assert "## Paired t-tests (naive vs manipulation" in out.out

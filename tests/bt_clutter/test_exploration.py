@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 
 from bt_clutter.experiments import exploration as exp
+from bt_clutter.experiments.backends import InlineBackend, LocalBackend
+from bt_clutter.experiments.engine import comparable
 from bt_clutter.perception.grid import grid_perception
 from bt_clutter.planners.exploration import plan, plan_adaptive
 from bt_clutter.primitives.grid_relocate import GridRelocate
@@ -76,7 +78,7 @@ def test_fixed_horizon_stops_without_gain_where_adaptive_goes_on() -> None:
 def test_random_baseline_is_seeded_and_executes_plans_without_gain() -> None:
     task = exp.Task(3, 4, 5, 0, "random", 2, 9)
     a, b = exp.run_task(task), exp.run_task(task)
-    assert a == {**b, "planning_ms": a["planning_ms"]}
+    assert comparable([a], exp.EXPERIMENT.wall_clock) == comparable([b], exp.EXPERIMENT.wall_clock)
     assert a["explored"] == 1 and a["actions"] >= 2
     # the tree's random planner runs exactly as the direct loop with the run's rng
     actions, _ = direct_loop(GridWorld(generate_grid(3, 4, 5, task.world_seed)), "random", 2,
@@ -106,10 +108,9 @@ def test_experiment_writes_csv_markdown_and_figures(tmp_path: Path) -> None:
     assert len(rows) == 1 + 8  # header + 2..9 objects
 
 
-def test_parallel_rows_equal_serial_rows() -> None:
+def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
     tasks = exp.figure_tasks("3.4", seed=1, placements=2)
-    serial = exp.run_tasks(tasks, workers=1, progress=False)
-    parallel = exp.run_tasks(tasks, workers=2, progress=False)
-    drop = ("planning_ms",)
-    assert [{k: v for k, v in r.items() if k not in drop} for r in serial] == \
-        [{k: v for k, v in r.items() if k not in drop} for r in parallel]
+    here = exp.run_tasks(tasks, tmp_path / "a", backend=InlineBackend(), progress=False)
+    workers = exp.run_tasks(tasks, tmp_path / "b", backend=LocalBackend(2), progress=False)
+    assert comparable(here, exp.EXPERIMENT.wall_clock) == \
+        comparable(workers, exp.EXPERIMENT.wall_clock)
