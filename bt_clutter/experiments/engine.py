@@ -164,17 +164,23 @@ def _sigterm_stops() -> Iterator[None]:
             signal.signal(signal.SIGTERM, previous)
 
 
-def _check_resumable(previous: Results, header: Header) -> None:
-    old = previous.header
-    if old.experiment != header.experiment:
-        raise SweepError(f"{previous.path}: holds the {old.experiment!r} experiment, not "
-                         f"{header.experiment!r}; use another --out or drop --resume")
-    new_config = plain(header.config)
+def check_resumable(out_dir: str | Path, experiment: str, config: Mapping[str, Any]) -> None:
+    """Raise :class:`SweepError` unless ``out_dir``'s results (if any) were written by
+    ``experiment`` with ``config``. Call it before preparing jobs with side effects
+    (scene files); :func:`run_sweep` checks again."""
+    path = Path(out_dir) / FILENAME
+    if not path.exists():
+        return
+    old = load(path).header
+    if old.experiment != experiment:
+        raise SweepError(f"{path}: holds the {old.experiment!r} experiment, not "
+                         f"{experiment!r}; use another --out or drop --resume")
+    new_config = plain(config)
     if dict(old.config) != new_config:
         keys = sorted(set(old.config) | set(new_config))
         diff = ", ".join(f"{k}: {old.config.get(k)!r} then, {new_config.get(k)!r} now"
                          for k in keys if old.config.get(k) != new_config.get(k))
-        raise SweepError(f"{previous.path}: written with other options ({diff}); resume with "
+        raise SweepError(f"{path}: written with other options ({diff}); resume with "
                          "the same options, or drop --resume to start over")
 
 
@@ -198,8 +204,8 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
     path = Path(out_dir) / FILENAME
     kept: dict[str, Row] = {}
     if resume and path.exists():
+        check_resumable(out_dir, experiment.name, config)
         previous = load(path)
-        _check_resumable(previous, header)
         kept = {r["job"]: r for r in previous.rows if r["job"] in set(ids)}
         out = ResultsFile.reopen(Results(path, header, list(kept.values())))
     else:
@@ -211,21 +217,21 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
     todo = [job for job in jobs if job.id not in finished]
     bar = SweepProgress(len(jobs), f"{experiment.name} {experiment.label}",
                         done=len(finished), enabled=progress)
-    with out, _sigterm_stops(), bar:
-        try:
+    try:
+        with out, _sigterm_stops(), bar:
             for _, row in backend.run(execute, experiment.episode, todo, error_row):
                 if row.get("status") == INTERRUPTED:
                     continue
                 out.append(row)
                 kept[row["job"]] = row
                 bar.advance(failed=row.get("status") == ERROR, note=str(row["job"]))
-        except KeyboardInterrupt:
-            done = sum(1 for r in kept.values() if r.get("status") != ERROR)
-            print(f"\nstopped: {done} of {len(jobs)} jobs recorded in {path}; continue "
-                  "with the same command and --resume", file=sys.stderr)
-            raise
-        rows = [kept[i] for i in ids if i in kept]
-        out.compact(header, rows)
+            rows = [kept[i] for i in ids if i in kept]
+            out.compact(header, rows)
+    except KeyboardInterrupt:
+        done = sum(1 for r in kept.values() if r.get("status") != ERROR)
+        print(f"stopped: {done} of {len(jobs)} jobs recorded in {path}; continue with the "
+              "same command and --resume", file=sys.stderr)
+        raise
     return Results(path, header, rows)
 
 
@@ -268,5 +274,6 @@ def sweep_from(args: argparse.Namespace, experiment: Experiment, jobs: Sequence[
 
 
 __all__ = ["BackendError", "Episode", "Experiment", "Job", "Results", "ResultsError",
-           "SweepError", "add_arguments", "backend_from", "comparable", "error_row", "execute",
+           "SweepError", "add_arguments", "backend_from", "check_resumable", "comparable",
+           "error_row", "execute",
            "load", "redraw", "run_sweep", "sweep_from"]

@@ -351,13 +351,14 @@ def run_experiment(trees: Mapping[str, str] | None = None,
         raise ValueError("trials must be at least 1")
     densities = [float(d) for d in densities]
     out = Path(out_dir)
+    config = sweep_config(trees, densities, n_bricks, trials, seed, sort_by, max_ticks)
+    if resume:
+        engine.check_resumable(out, EXPERIMENT.name, config)
     out.mkdir(parents=True, exist_ok=True)
     jobs = make_jobs(trees, densities, n_bricks, trials, seed, sort_by, max_ticks, out)
     experiment = EXPERIMENT if run is None else replace(EXPERIMENT,
                                                         episode=partial(episode, run=run))
-    results = run_sweep(experiment, jobs, out,
-                        config=sweep_config(trees, densities, n_bricks, trials, seed, sort_by,
-                                            max_ticks),
+    results = run_sweep(experiment, jobs, out, config=config,
                         backend=backend or LocalBackend(workers), resume=resume,
                         progress=progress)
     return write_report(results, out, figures=figures)
