@@ -25,9 +25,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     try:
         results, markdown = redraw(args.dir)
-    except ResultsError as exc:
-        print(f"error: {exc}" if not str(exc).startswith(str(args.dir)) else str(exc),
-              file=sys.stderr)
+    except ResultsError as exc:  # its message starts with FILE[:LINE:COL]
+        print(exc, file=sys.stderr)
         return 2
     print(markdown)
     done = len(results.rows)

@@ -48,3 +48,19 @@ def test_benchmark_reports_every_stage():
     for stage in ("render", "cloud", "passthrough", "plane", "regions", "bricks_states", "total"):
         assert ms[stage] >= 0.0
     assert ms["total"] > 0 and ms["total_min"] <= ms["total"] + 1e-9
+
+
+def test_the_sweep_scores_like_evaluate_and_reports_from_its_results(tmp_path):
+    from bt_clutter.experiments import perception
+    from bt_clutter.experiments.backends import InlineBackend
+    from bt_clutter.experiments.engine import Job, redraw, run_sweep
+
+    jobs = [Job(f"scene{i}", seed=0, scene=tuple(s), world_params={"settle_time": 0.25},
+                labels={"scene": i}) for i, s in enumerate([SPARSE, CLUTTER])]
+    results = run_sweep(perception.EXPERIMENT, jobs, tmp_path, config={}, backend=InlineBackend(),
+                        progress=False)
+    direct = evaluate([SPARSE, CLUTTER], settle_time=0.25)
+    _, text = redraw(tmp_path)
+    assert text == format_report(direct)
+    saved = (tmp_path / "perception.json").read_text()
+    assert '"region_state_accuracy": 1.0' in saved and len(results.rows) == 2
