@@ -6,12 +6,26 @@ import json
 import os
 import subprocess
 import sys
+import tomllib
 import zipfile
 from pathlib import Path
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_every_package_folder_is_listed_for_the_wheel() -> None:
+    config = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    listed = set(config["packages"])
+    found = set()
+    for name, folder in config["package-dir"].items():
+        for init in (ROOT / folder).rglob("__init__.py"):
+            rel = init.parent.relative_to(ROOT / folder)
+            if "__pycache__" not in rel.parts:
+                found.add(".".join((name, *rel.parts)))
+    assert found - listed == set(), "add these to [tool.setuptools] packages"
+    assert listed - found == set()
 
 
 @pytest.fixture(scope="module")
@@ -47,15 +61,24 @@ def test_installed_wheel_runs_shipped_trees_from_any_directory(wheel: Path,
     env = dict(os.environ, PYTHONPATH=str(site))
     work = tmp_path / "elsewhere"
     work.mkdir()
+    # The test venv holds an editable install of the clone: its import finder must not
+    # fill in what the wheel lacks, so the interpreter drops it first.
+    only_wheel = ("import sys; sys.meta_path[:] = [f for f in sys.meta_path "
+                  "if 'editable' not in type(f).__module__]; ")
 
     def cli(*args: str) -> subprocess.CompletedProcess[str]:
-        return subprocess.run([sys.executable, "-m", "bt_clutter", *args], cwd=work, env=env,
+        code = only_wheel + "from bt_clutter.programs.cli import main; sys.exit(main())"
+        return subprocess.run([sys.executable, "-c", code, *args], cwd=work, env=env,
                               capture_output=True, text=True, timeout=600)
 
-    where = subprocess.run([sys.executable, "-c",
-                            "import bt_clutter.sim; print(bt_clutter.sim.__file__)"],
-                           cwd=work, env=env, capture_output=True, text=True)
-    assert where.stdout.startswith(str(site)), where
+    where = subprocess.run([sys.executable, "-c", only_wheel + (
+        "import importlib, pkgutil, bt_clutter\n"
+        "mods = [m.name for m in pkgutil.walk_packages(bt_clutter.__path__, 'bt_clutter.')\n"
+        "        if not m.name.endswith('__main__')]\n"
+        "files = [importlib.import_module(m).__file__ for m in mods]\n"
+        "print(len(files), all(f.startswith(sys.argv[1]) for f in files))")
+        , str(site)], cwd=work, env=env, capture_output=True, text=True)
+    assert where.returncode == 0 and where.stdout.split()[1] == "True", where
     listing = cli("trees")
     assert listing.returncode == 0 and "sort " in listing.stdout
     assert cli("validate", "sort", "naive_sort", "explore").returncode == 0
