@@ -14,6 +14,11 @@ start-up (about 2 s per process) and Ray's start (reported apart) do not
 count against a sweep that runs for hours; the whole wall time is printed too.
 Every episode's row must be the same, which the benchmark checks as well.
 
+On a machine shared with other work the ratios say little by themselves, so
+each line also prints the CPU the episodes got (their CPU seconds over the
+wall time, in cores): two workers that got one core between them cannot run
+twice as fast, whatever the backend.
+
     bt-clutter bench experiments [--episodes 8] [--workers 2] [--bricks 4] [--no-ray]
 """
 
@@ -24,6 +29,7 @@ import tempfile
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import Any
 
 from bt_clutter.benchmarks.single_core import reexec_single_core
 from bt_clutter.experiments.backends import Backend
@@ -47,8 +53,18 @@ def _argv(args: argparse.Namespace) -> list[str]:
     return argv + (["--no-ray"] if args.no_ray else [])
 
 
+def timed_episode(job: Job) -> dict[str, Any]:
+    """The sorting episode, with the CPU time its worker spent on it."""
+    from bt_clutter.experiments import sorting
+
+    start = time.process_time()
+    row = sorting.episode(job)
+    row["cpu_s"] = time.process_time() - start
+    return row
+
+
 def measure(backend: Backend, jobs: list[Job], episode: Episode) -> dict[str, float]:
-    """Run ``jobs`` on ``backend``: wall time, steady episodes/min, rows."""
+    """Run ``jobs`` on ``backend``: wall time, steady episodes/min, cores used, rows."""
     from bt_clutter.experiments.engine import comparable, error_row, execute
 
     start = time.perf_counter()
@@ -63,8 +79,10 @@ def measure(backend: Backend, jobs: list[Job], episode: Episode) -> dict[str, fl
     ran = len(stamps) - min(workers, len(stamps))
     steady = 60.0 * ran / span if span > 0 and ran > 0 else float("nan")
     keys = comparable([{k: v for k, v in r.items() if k != "job"} for r in rows],
-                      ("wall_time_s",))
+                      ("wall_time_s", "cpu_s"))
+    cpu = sum(float(r.get("cpu_s") or 0.0) for r in rows)
     return {"wall_s": wall, "per_min": steady, "whole_per_min": 60.0 * len(rows) / wall,
+            "cores": cpu / wall, "cpu_per_episode": cpu / len(rows),
             "errors": float(sum(r.get("status") == "error" for r in rows)),
             "distinct_rows": float(len({repr(k) for k in keys}))}
 
@@ -95,11 +113,12 @@ def main(args: argparse.Namespace) -> int:
             print("ray: not installed (pip install 'bt-clutter[ray]'), skipped")
     figures: dict[str, dict[str, float]] = {}
     for name, backend in runs:
-        figures[name] = m = measure(backend, jobs, sorting.episode)
+        figures[name] = m = measure(backend, jobs, timed_episode)
         extra = (f", Ray start {backend.init_seconds:.1f} s not counted"
                  if isinstance(backend, RayBackend) else "")
         print(f"  {name:<18} {m['per_min']:6.2f} episodes/min steady "
               f"({m['whole_per_min']:.2f} over the whole {m['wall_s']:.1f} s{extra}); "
+              f"episodes got {m['cores']:.2f} cores ({m['cpu_per_episode']:.1f} CPU s each); "
               f"{int(m['errors'])} errors, {int(m['distinct_rows'])} distinct row(s)")
     one, many = figures[runs[0][0]], figures[runs[1][0]]
     print(f"  {args.workers} workers / 1 worker: {many['per_min'] / one['per_min']:.2f}x "
