@@ -38,6 +38,7 @@ import signal
 import sys
 import time
 import traceback
+from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -196,8 +197,8 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
     again. Ctrl-C or SIGTERM stops the sweep (``KeyboardInterrupt`` propagates)
     and keeps every row already written."""
     ids = [job.id for job in jobs]
-    if len(set(ids)) != len(ids):
-        twice = sorted({i for i in ids if ids.count(i) > 1})
+    twice = sorted(i for i, n in Counter(ids).items() if n > 1)
+    if twice:
         raise SweepError(f"job ids must be unique; repeated: {', '.join(twice[:5])}")
     backend = backend if backend is not None else LocalBackend(1)
     header = Header(experiment.name, _import_path(experiment.report), config, ids)
@@ -205,11 +206,11 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
     kept: dict[str, Row] = {}
     if resume and path.exists():
         check_resumable(out_dir, experiment.name, config)
-        previous = load(path)
-        kept = {r["job"]: r for r in previous.rows if r["job"] in set(ids)}
+        wanted = set(ids)
+        kept = {r["job"]: r for r in load(path).rows if r["job"] in wanted}
         out = ResultsFile.reopen(Results(path, header, list(kept.values())))
     else:
-        if path.exists() and not resume:
+        if path.exists():
             print(f"note: starting over; {path} is replaced (--resume continues it)",
                   file=sys.stderr)
         out = ResultsFile.create(path, header)
