@@ -27,6 +27,7 @@ EXPERIMENTS = {
     "sorting": ("bt_clutter.experiments.sorting", "Table 2.1 / Fig. 2.16: naive vs manipulation-aided sorting"),
     "exploration": ("bt_clutter.experiments.exploration", "Figs 3.4-3.7: adaptive-horizon exploration"),
     "perception": ("bt_clutter.experiments.perception", "perception accuracy vs ground truth"),
+    "shelf": ("bt_clutter.experiments.shelf", "thesis 3.4: object search on a shelf, adaptive vs greedy vs random"),
     "report": ("bt_clutter.experiments.report", "redraw a sweep's tables and figures from DIR/results.jsonl"),
 }
 BENCHMARKS = {
@@ -34,6 +35,7 @@ BENCHMARKS = {
     "perception": ("bt_clutter.benchmarks.perception", "one perception update (render + cloud + plane + clusters)"),
     "sorting": ("bt_clutter.benchmarks.sorting", "real-time factor of an 18-brick sorting episode"),
     "planner": ("bt_clutter.benchmarks.planner", "exploration planner timings (Algorithm 1)"),
+    "shelf": ("bt_clutter.benchmarks.shelf", "shelf search: perception + belief update, planning at H=1/H=2, real-time factor"),
     "experiments": ("bt_clutter.benchmarks.experiments", "sweep throughput: 1 vs 2 local workers, Ray vs local"),
 }
 

@@ -1,0 +1,286 @@
+"""Interactive object search on a shelf (thesis 3.4): ``bt-clutter experiment shelf``.
+
+Every episode runs the shipped tree ``shelf_search.yaml`` on a generated shelf
+(``objects`` besides the target, the target behind ``depth`` of them), through
+the same runner as ``bt-clutter run``, with one of three policies on the same
+scenes (paired):
+
+* ``adaptive`` — Algorithm 1 with H0 = 1 (the horizon rises to 2 when no plan is
+  worth a move);
+* ``greedy`` — horizon 1, never raised: zero gain ends the search;
+* ``random`` — one random valid move per iteration.
+
+A success is the target seen (by perception, and in the ground truth) within
+``--budget`` moves (default 10). The report gives success rates, moves to find,
+planning time per iteration by horizon, and failures by reason (the stop reasons
+and the primitives' failure reasons), next to the anchors: the thesis' PR2 (16 s
+per planning iteration at H = 1, 60 s at H = 2, 4-6 objects) and LAX-RAY
+(87.3 % of simulated episodes found with a 2-step lookahead)::
+
+    bt-clutter experiment shelf --scenes 50 --workers 2 --out out/shelf
+
+writes ``results.jsonl`` (one row per episode, kept by the engine), ``episodes.csv``,
+``summary.csv``, ``shelf.md`` and ``shelf_success.png`` / ``shelf_moves.png``.
+Seeds derive from ``--seed``, the setting and the scene index, so rows do not
+depend on ``--workers``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from collections import Counter
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.experiments import engine
+from bt_clutter.experiments.engine import ERROR, Experiment, Job
+from bt_clutter.experiments.results import Results
+
+POLICIES = ("adaptive", "greedy", "random")
+OBJECTS = (3, 4, 5, 6, 7, 8)
+DEPTHS = (1, 2)
+BUDGET = 10
+MAX_HORIZON = 2
+REASONS = ("unreachable", "collision", "slipped", "dropped", "blocked", "empty_grasp",
+           "no_target", "timeout", "object_lost", "error")
+ANCHORS = ("Anchors: the thesis' PR2 planned 16 s per iteration at H = 1 and 60 s at H = 2 "
+           "for 4-6 objects (3.5); LAX-RAY's 2-step lookahead found an occluded shelf target "
+           "in 87.3 % of simulated episodes.")
+
+
+def _seed(*parts: int) -> int:
+    return int(np.random.SeedSequence(list(parts)).generate_state(1)[0])
+
+
+def make_jobs(objects: Sequence[int], depths: Sequence[int], scenes: int, policies: Sequence[str],
+              seed: int, budget: int = BUDGET, k_t: int = 20_000, k_v: int = 50) -> list[Job]:
+    """One job per (objects, depth, scene, policy); the scene's seed is the policy's too."""
+    jobs = []
+    for n in objects:
+        for d in depths:
+            if n < d:
+                continue
+            for s in range(scenes):
+                world_seed = _seed(seed, n, d, s)
+                for policy in policies:
+                    jobs.append(Job(
+                        f"n{n}-d{d}-s{s}-{policy}", seed=_seed(seed, n, d, s, POLICIES.index(policy)),
+                        tree="shelf_search",
+                        scene={"n_objects": n, "target_depth": d, "seed": world_seed},
+                        params={"planner": policy, "h0": 1, "max_horizon": MAX_HORIZON,
+                                "max_moves": budget, "k_t": k_t, "k_v": k_v},
+                        labels={"objects": n, "depth": d, "scene": s, "policy": policy,
+                                "world_seed": world_seed}))
+    return jobs
+
+
+def stop_reason(summary: dict[str, Any], budget: int) -> str:
+    """``found``, or why the search stopped short."""
+    if summary["status"] == "success":
+        return "found"
+    reason = str(summary["reason"])
+    if reason.startswith("no progress after") or reason.startswith("moves is") or (
+            "moves" in reason and str(budget) in reason):
+        return "move budget spent"
+    return reason or str(summary["status"])
+
+
+def episode(job: Job) -> dict[str, Any]:
+    """Run one search; a flat row (the engine adds the job's labels in front)."""
+    from bt_clutter.runner import run_tree
+    from bt_clutter.shipped import tree_path
+    from bt_clutter.sim.shelf_scenes import generate_shelf_scene
+
+    scene = generate_shelf_scene(**job.scene)
+    summary = run_tree(tree_path(job.tree or "shelf_search"), scene=scene, seed=job.seed,
+                       params=dict(job.params))
+    m = summary["metrics"]
+    budget = int(job.params.get("max_moves", BUDGET))
+    moves = int(m.get("relocations", 0)) + int(m.get("pushes", 0))
+    why = stop_reason(summary, budget)
+    found = bool(m.get("target_found")) and why == "found"
+    row: dict[str, Any] = {
+        "status": "ok", "found": int(found), "perceived": int(why == "found"),
+        "truth_found": int(bool(m.get("target_found"))), "stop_reason": why, "moves": moves,
+        "relocations": int(m.get("relocations", 0)), "pushes": int(m.get("pushes", 0)),
+        "planning_ms": float(m.get("planning_ms", 0.0)),
+        "dropped": int(m.get("dropped_objects", 0)) + int(m.get("lost_objects", 0)),
+        "knocked_over": int(m.get("knocked_over", 0)),
+        "shelf_collisions": int(m.get("shelf_collisions", 0)),
+        "slipped": int(m.get("slips", 0)),
+        "sim_time_s": float(summary["sim_time_s"]),
+        "real_time_factor": float(summary["real_time_factor"] or 0.0),
+    }
+    for h in range(1, MAX_HORIZON + 1):
+        row[f"plans_h{h}"] = int(m.get(f"plans_h{h}", 0))
+        row[f"planning_ms_h{h}"] = float(m.get(f"planning_ms_h{h}", 0.0))
+        row[f"planning_steps_h{h}"] = int(m.get(f"planning_steps_h{h}", 0))
+    failures: Counter[str] = Counter()
+    for stats in summary["primitives"].values():
+        failures.update(stats["failures"])
+    for reason in REASONS:
+        if reason != "slipped":
+            row[f"fail_{reason}"] = int(failures.get(reason, 0))
+    return row
+
+
+def _rate(rows: Sequence[dict[str, Any]], key: str = "found") -> float:
+    return float(np.mean([r[key] for r in rows])) if rows else math.nan
+
+
+def summarise(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per (policy, objects, depth): success, moves, planning time per iteration by horizon."""
+    out = []
+    keys = sorted({(r["policy"], r["objects"], r["depth"]) for r in rows},
+                  key=lambda k: (POLICIES.index(k[0]), k[1], k[2]))
+    for policy, n, d in keys:
+        rs = [r for r in rows if (r["policy"], r["objects"], r["depth"]) == (policy, n, d)]
+        found = [r for r in rs if r["found"]]
+        entry: dict[str, Any] = {
+            "policy": policy, "objects": n, "depth": d, "n": len(rs),
+            "success": _rate(rs),
+            "moves_to_find": float(np.mean([r["moves"] for r in found])) if found else math.nan,
+            "moves": float(np.mean([r["moves"] for r in rs])),
+            "rtf": float(np.median([r["real_time_factor"] for r in rs])),
+        }
+        for h in range(1, MAX_HORIZON + 1):
+            steps = sum(r[f"planning_steps_h{h}"] for r in rs)
+            entry[f"ms_per_iteration_h{h}"] = (sum(r[f"planning_ms_h{h}"] for r in rs) / steps
+                                               if steps else math.nan)
+            entry[f"plans_h{h}"] = float(np.mean([r[f"plans_h{h}"] for r in rs]))
+        out.append(entry)
+    return out
+
+
+def plot(summary: Sequence[dict[str, Any]], out_dir: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for key, ylabel, name in (("success", "found within the budget", "shelf_success.png"),
+                              ("moves_to_find", "moves to find (found episodes)",
+                               "shelf_moves.png")):
+        fig, axes = plt.subplots(1, len(DEPTHS), figsize=(9, 3.5), sharey=True)
+        for ax, d in zip(np.atleast_1d(axes), DEPTHS, strict=True):
+            for policy in POLICIES:
+                pts = [(s["objects"], s[key]) for s in summary
+                       if s["policy"] == policy and s["depth"] == d]
+                if pts:
+                    xs, ys = zip(*pts, strict=True)
+                    ax.plot(xs, ys, marker="o", label=policy)
+            ax.set_title(f"target behind {d} object{'s' if d > 1 else ''}")
+            ax.set_xlabel("objects besides the target")
+            ax.grid(alpha=0.3)
+        np.atleast_1d(axes)[0].set_ylabel(ylabel)
+        np.atleast_1d(axes)[0].legend()
+        fig.tight_layout()
+        path = out_dir / name
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def report(results: Results, out_dir: Path) -> str:
+    """Tables and figures from the results file alone (``experiment report DIR`` redraws)."""
+    from bt_clutter.experiments.stats import fmt_number, markdown_table, write_csv
+
+    config = results.config
+    rows = results.rows
+    ok = [r for r in rows if r.get("status") != ERROR]
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(out_dir / "episodes.csv", rows)
+    summary = summarise(ok)
+    write_csv(out_dir / "summary.csv", summary)
+    if summary:
+        plot(summary, out_dir)
+    lines = ["# Interactive object search on a shelf (thesis 3.4)", "",
+             f"Seed {config.get('seed')}, {config.get('scenes')} scenes per setting, the same "
+             f"scenes for every policy; budget {config.get('budget')} moves; k_t = "
+             f"{config.get('k_t')}, k_v = {config.get('k_v')}; {len(ok)} episodes. Planning "
+             "times are this machine's wall clock (Python, shared cores).", "", ANCHORS, ""]
+    if len(ok) < len(results.header.jobs):
+        lines += [f"{len(results.header.jobs) - len(ok)} of {len(results.header.jobs)} episodes "
+                  "are missing or raised (see results.jsonl).", ""]
+    lines += ["## Success within the budget", ""]
+    small = {p: [r for r in ok if r["policy"] == p and r["objects"] <= 6] for p in POLICIES}
+    lines.append(markdown_table(
+        ["policy", "episodes (<= 6 objects)", "found", "all episodes", "found"],
+        [[p, len(small[p]), fmt_number(100 * _rate(small[p]), 1) + " %",
+          len([r for r in ok if r["policy"] == p]),
+          fmt_number(100 * _rate([r for r in ok if r["policy"] == p]), 1) + " %"]
+         for p in POLICIES if any(r["policy"] == p for r in ok)]))
+    lines += ["", "## Per setting", ""]
+    lines.append(markdown_table(
+        ["policy", "objects", "depth", "n", "found", "moves to find", "moves",
+         "ms / iteration H=1", "ms / iteration H=2", "plans H=2", "real time x"],
+        [[s["policy"], s["objects"], s["depth"], s["n"], fmt_number(100 * s["success"], 0) + " %",
+          fmt_number(s["moves_to_find"]), fmt_number(s["moves"]),
+          fmt_number(s["ms_per_iteration_h1"], 0), fmt_number(s["ms_per_iteration_h2"], 0),
+          fmt_number(s["plans_h2"]), fmt_number(s["rtf"], 1)] for s in summary]))
+    lines += ["", "## Why searches stopped, and failed primitive runs", ""]
+    stops = Counter((r["policy"], r["stop_reason"]) for r in ok)
+    lines.append(markdown_table(["policy", "stop reason", "episodes"],
+                                [[p, why, c] for (p, why), c in sorted(stops.items())]))
+    fail_cols = [f"fail_{k}" for k in REASONS if k != "slipped"]
+    lines += [""]
+    lines.append(markdown_table(
+        ["policy", *[c[5:] for c in fail_cols], "slipped", "dropped objects", "knocked over",
+         "shelf contacts"],
+        [[p, *[sum(r[c] for r in ok if r["policy"] == p) for c in fail_cols],
+          sum(r["slipped"] for r in ok if r["policy"] == p),
+          sum(r["dropped"] for r in ok if r["policy"] == p),
+          sum(r["knocked_over"] for r in ok if r["policy"] == p),
+          sum(r["shelf_collisions"] for r in ok if r["policy"] == p)]
+         for p in POLICIES if any(r["policy"] == p for r in ok)]))
+    lines += ["", "Failed primitive runs are counted per reason over all episodes (a failed "
+              "move re-plans, so an episode may still find the target); `slipped` is a move "
+              "whose object did not land where planned (seen in the next observation).", ""]
+    markdown = "\n".join(lines) + "\n"
+    (out_dir / "shelf.md").write_text(markdown, encoding="utf-8")
+    return markdown
+
+
+EXPERIMENT = Experiment("shelf", episode=episode, report=report,
+                        wall_clock=("wall_time_s", "planning_ms", "planning_ms_h1",
+                                    "planning_ms_h2", "real_time_factor"))
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--objects", type=int, nargs="+", default=list(OBJECTS),
+                        help="objects besides the target (default 3 4 5 6 7 8)")
+    parser.add_argument("--depths", type=int, nargs="+", default=list(DEPTHS),
+                        help="objects in front of the target (default 1 2)")
+    parser.add_argument("--scenes", type=int, default=50, help="scenes per setting (default 50)")
+    parser.add_argument("--policies", nargs="+", default=list(POLICIES), choices=POLICIES)
+    parser.add_argument("--budget", type=int, default=BUDGET, help="moves before giving up")
+    parser.add_argument("--k-t", type=int, default=20_000, help="target-pose samples")
+    parser.add_argument("--k-v", type=int, default=50, help="destinations per object")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", default="out/shelf", help="output directory")
+    engine.add_arguments(parser)
+
+
+def main(args: argparse.Namespace) -> int:
+    jobs = make_jobs(args.objects, args.depths, args.scenes, args.policies, args.seed,
+                     args.budget, args.k_t, args.k_v)
+    out = Path(args.out)
+    config = {"objects": args.objects, "depths": args.depths, "scenes": args.scenes,
+              "policies": args.policies, "budget": args.budget, "k_t": args.k_t,
+              "k_v": args.k_v, "seed": args.seed}
+    try:
+        results = engine.sweep_from(args, EXPERIMENT, jobs, out, config)
+    except ValueError as exc:  # an unresumable results file, a missing backend
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report(results, out))
+    print(f"wrote {out}/results.jsonl, shelf.md, episodes.csv, summary.csv, shelf_*.png",
+          file=sys.stderr)
+    return 1 if results.errors else 0
