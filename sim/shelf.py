@@ -133,7 +133,7 @@ class ShelfWorld:
         self.client = p.connect(p.GUI if use_gui else p.DIRECT)
         self.gui = use_gui
         self._closed = False
-        self.robot: PandaRobot | None = None  # type: ignore[assignment]
+        self.robot: PandaRobot | None = None
         try:
             self._build(settle_time, camera)
         except BaseException:
@@ -331,7 +331,7 @@ class ShelfWorld:
         """Ground-truth figures of the episode so far."""
         where = [self._where(ob) for ob in self._objects]
         tilted = sum(1 for ob, w in zip(self._objects, where, strict=True)
-                     if w not in ("lost",) and _upright_tilt(self._pose(ob)[1]) > KNOCKED_OVER_TILT)
+                     if w != "lost" and _upright_tilt(self._pose(ob)[1].tolist()) > KNOCKED_OVER_TILT)
         pixels = self.target_visible_pixels()
         return {
             "objects": len(self._objects),

@@ -287,9 +287,10 @@ class SearchProblem:
         for i, pts in enumerate(self.face_points):
             others = [j for j in range(n) if j != i]
             if others and len(pts):
-                hits = segments_hit_boxes(self.eye, pts, self.lo[others], self.hi[others]).any(0)
-                self.hidden_by[i] = int(sum(int(self.bits[j]) for j, h in zip(others, hits,
-                                                                               strict=True) if h))
+                hits = np.asarray(
+                    segments_hit_boxes(self.eye, pts, self.lo[others], self.hi[others]).any(axis=0))
+                self.hidden_by[i] = int(sum(int(self.bits[j]) for j, h in
+                                            zip(others, hits.tolist(), strict=True) if h))
         self.graspable = np.array([o.width <= params.hand.max_grasp_width for o in self.objects],
                                   dtype=bool)
         self.box_rects = box_rects(self.lo, self.hi)
@@ -348,12 +349,12 @@ class SearchProblem:
         with :data:`WALL` set when they reach into the shelf's walls."""
         if len(rects) == 0:
             return 0
-        wall = WALL if rects_overlap(rects, self.walls).any() else 0
+        wall = int(WALL) if rects_overlap(rects, self.walls).any() else 0
         if len(self.objects) == 0:
             return wall
-        hit = rects_overlap(rects, self.box_rects).any(axis=0)
+        hit = np.asarray(rects_overlap(rects, self.box_rects).any(axis=0))
         hit[own] = False
-        return int((hit.astype(np.int64) * self.bits).sum()) | wall
+        return int((hit.astype(np.int64) * self.bits).sum()) | int(wall)
 
     def _blockers_many(self, rects: np.ndarray, own: int) -> np.ndarray:
         """(n,) bit sets of the objects (other than ``own``) meeting any of ``rects`` (n, r, 4)."""
@@ -362,9 +363,9 @@ class SearchProblem:
             return np.zeros(n, dtype=np.int64)
         flat = rects.reshape(-1, 4)
         empty = (flat[:, 2] <= flat[:, 0]) | (flat[:, 3] <= flat[:, 1])
-        hit = rects_overlap(flat, self.box_rects) & ~empty[:, None]
+        hit = np.asarray(rects_overlap(flat, self.box_rects) & ~empty[:, None])
         hit[:, own] = False
-        hit = hit.reshape(n, r, -1).any(axis=1)
+        hit = np.asarray(hit.reshape(n, r, -1).any(axis=1))
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
         return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
 
@@ -525,8 +526,11 @@ class SearchProblem:
     def move(self, d: int) -> Move:
         i = int(self.dest.obj[d])
         o = self.objects[i]
-        return Move(o.id, self.dest.kind[d], tuple(map(float, o.lo)), tuple(map(float, o.hi)),
-                    tuple(map(float, self.dest.lo[d])), tuple(map(float, self.dest.hi[d])))
+        def point(v: np.ndarray) -> tuple[float, float, float]:
+            return float(v[0]), float(v[1]), float(v[2])
+
+        return Move(o.id, self.dest.kind[d], point(o.lo), point(o.hi), point(self.dest.lo[d]),
+                    point(self.dest.hi[d]))
 
     def best_plan(self, horizon: int) -> ShelfPlan:
         """The shortest sequence of at most ``horizon`` moves with the most gain (exact)."""
