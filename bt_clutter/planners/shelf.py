@@ -62,7 +62,6 @@ from bt_clutter.domain.shelf_geometry import (
     occluder_masks,
     push_front,
     push_pose,
-    push_rects,
     rects_overlap,
     segments_hit_boxes,
     wall_rects,
@@ -209,17 +208,17 @@ def _lattice_voxels(grid: Any, lattice: np.ndarray, xy: np.ndarray, yaw: np.ndar
     c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
     px = xy[:, 0:1] + c * columns_xy[None, :, 0] - s * columns_xy[None, :, 1]
     py = xy[:, 1:2] + s * columns_xy[None, :, 0] + c * columns_xy[None, :, 1]
-    shape = grid.shape
-    i = np.floor((px - grid.origin[0]) / grid.size).astype(np.int64)
-    j = np.floor((py - grid.origin[1]) / grid.size).astype(np.int64)
-    column = np.where((i >= 0) & (i < shape[0]) & (j >= 0) & (j < shape[1]),
-                      (i * shape[1] + j) * shape[2], -1)[:, col_of.ravel()]
-    k = np.floor((lattice[:, 2] - grid.origin[2]) / grid.size).astype(np.int64)[None, :]
-    ok = (column >= 0) & (k >= 0) & (k < shape[2])
-    return np.where(ok, column + k, -1)
-
-
-# --------------------------------------------------------------------------- the problem
+    nx, ny, nz = grid.shape
+    i = np.floor((px - grid.origin[0]) / grid.size).astype(np.int32)
+    j = np.floor((py - grid.origin[1]) / grid.size).astype(np.int32)
+    column = (i * ny + j) * nz
+    column[(i < 0) | (i >= nx) | (j < 0) | (j >= ny)] = -(nx * ny * nz + nz)  # stays negative
+    k = np.floor((lattice[:, 2] - grid.origin[2]) / grid.size).astype(np.int32)
+    if k.min() < 0 or k.max() >= nz:
+        raise ValueError("the target lattice does not fit in the voxel grid's height")
+    out = column[:, col_of.ravel()] + k[None, :]
+    out[out < 0] = -1
+    return out.astype(np.int64)
 
 
 @dataclass
@@ -271,13 +270,15 @@ class SearchProblem:
         self.used_voxels = used
         self.centers = self.voxels.grid.centers()[used] if len(used) else np.zeros((0, 3))
         self.mask = occluder_masks(self.eye, self.centers, self.lo, self.hi)
-        sv = local.reshape(sample_voxels.shape)
+        sv = local.reshape(sample_voxels.shape).astype(np.int32)
+        msv = self.mask[sv]
         # Samples the camera would see already are not where the target is.
-        unseen = ((self.mask[sv] == 0).sum(axis=1) < params.min_visible) if len(sv) else np.zeros(
-            0, bool)
-        self.poses = poses[unseen]
-        self.sv = sv[unseen]
-        self.msv = self.mask[self.sv]
+        unseen = (msv == 0).sum(axis=1) < params.min_visible
+        if not unseen.all():
+            poses, sv, msv = poses[unseen], sv[unseen], msv[unseen]
+        self.poses = poses
+        self.sv = sv
+        self.msv = msv
         self.k = len(self.sv)
         self._mark("occlusion", t0)
         # Movable objects: not partly hidden, hand path clear.
@@ -424,11 +425,20 @@ class SearchProblem:
                 ok &= self.free_map.free(push_front(strip, o, sign, self.voxels.grid.size))
                 pose_pos, pose_neg = push_pose(o.lo, o.hi, 1.0, hand), push_pose(o.lo, o.hi, -1.0, hand)
                 y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
+                y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
                 x_tip = pose_pos.x_tip
-                r = np.stack([strip] + [
-                    np.array([push_rects(hand, p.layout.front_x, x_tip, float(y_hand[k]),
-                                         float(y_hand[k] + dy[k])) for k in range(n)])[:, i]
-                    for i in range(3)], axis=1) if n else np.zeros((0, 4, 4))
+                z = np.zeros(n)
+                fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
+                wrist = hand.pusher_wrist_half_width
+                # push_rects, for every candidate at once.
+                r = np.stack([
+                    strip,
+                    np.stack([z + x_tip - hand.palm_behind, y0 - fingers,
+                              z + x_tip + hand.finger_reach, y1 + fingers], 1),
+                    np.stack([z + x_out, y0 - housing, z + x_tip - hand.palm_behind,
+                              y1 + housing], 1),
+                    np.stack([z + x_out, y0 - wrist, z + x_tip - hand.wrist_behind, y1 + wrist], 1),
+                ], axis=1)
                 kind = "push"
             else:
                 continue

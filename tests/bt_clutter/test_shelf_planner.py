@@ -139,11 +139,13 @@ def test_moves_are_valid(belief):
             assert m.object != plan.moves[0].object  # no two consecutive moves of one object
         dlo, dhi = np.array(m.dest_lo), np.array(m.dest_hi)
         assert np.all(dlo[:2] >= belief.box_lo[:2]) and np.all(dhi[:2] <= belief.box_hi[:2])
-        # The destination's footprint is known-free space.
+        # The destination's footprint is known-free space (a push's overlaps where the
+        # object stands now).
         grid = belief.voxels.grid
-        cells = grid.in_boxes(dlo[None] + [0, 0, grid.size], dhi[None])
-        assert (belief.voxels.state[cells] == FREE).mean() > 0.9
         obj = belief.object(m.object)
+        cells = grid.in_boxes(dlo[None] + [0, 0, grid.size], dhi[None]) & ~grid.in_boxes(
+            obj.lo[None], obj.hi[None])
+        assert (belief.voxels.state[cells] == FREE).mean() > 0.9
         if m.kind == "push":
             assert obj.width > problem.params.hand.max_grasp_width
             assert m.displacement[0] == pytest.approx(0.0)
