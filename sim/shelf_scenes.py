@@ -78,6 +78,9 @@ BOX_YAW = 0.15
 # in line, with room in front of them.
 FRONT_GAP = 0.09
 FRONT_JITTER = 0.01
+# The grid's columns keep this far from the side walls (m): room for the hand's housing
+# beside an object in the outer columns.
+COLUMN_INSET = 0.03
 # Depth of one row of the generator's grid (m).
 ROW_DEPTH = 0.09
 
@@ -199,8 +202,8 @@ def cell_centers(layout: ShelfLayout = SHELF, columns: int = 4, rows: int = 3,
     """
     xs = layout.front_x + FRONT_GAP + ROW_DEPTH / 2.0 + np.arange(rows) * ROW_DEPTH
     x_mid = float(xs[len(xs) // 2])
-    y_mid = layout.center_y - layout.half_width + (np.arange(columns) + 0.5) * (
-        2.0 * layout.half_width / columns)
+    span = layout.half_width - COLUMN_INSET
+    y_mid = layout.center_y - span + (np.arange(columns) + 0.5) * (2.0 * span / columns)
     scale = (xs - eye[0]) / (x_mid - eye[0])
     ys = eye[1] + (y_mid[None, :] - eye[1]) * scale[:, None]
     return np.stack([np.broadcast_to(xs[:, None], ys.shape), ys], axis=-1)
@@ -212,8 +215,8 @@ def cell_of(o: ShelfObjectSpec, layout: ShelfLayout = SHELF, columns: int = 4, r
     r = int(np.clip(np.floor((o.x - layout.front_x - FRONT_GAP) / ROW_DEPTH), 0, rows - 1))
     x_mid = float(cell_centers(layout, columns, rows, eye)[rows // 2, 0, 0])
     y_mid = eye[1] + (o.y - eye[1]) * (x_mid - eye[0]) / max(o.x - eye[0], 1e-6)
-    c = int(np.clip((y_mid - layout.center_y + layout.half_width)
-                    / (2.0 * layout.half_width / columns), 0, columns - 1))
+    span = layout.half_width - COLUMN_INSET
+    c = int(np.clip((y_mid - layout.center_y + span) / (2.0 * span / columns), 0, columns - 1))
     return r, c
 
 

@@ -93,6 +93,9 @@ class SearchParams:
     min_push: float = 0.04
     max_push: float = 0.15  # "neighbouring free space" of a push, m
     min_push_height: float = 0.13  # shorter objects cannot be pushed by the edge-on hand, m
+    # Never put an object where it hides, or blocks the hand's path to, another object
+    # that can be moved now (a one-step plan cannot see that it walls a search in).
+    keep_others_movable: bool = True
     # Deepest grasp target (x, m) the level hand reaches without its forearm meeting the
     # support's front edge (measured along straight reaches into the shelf: 0.58 m at
     # |y| <= 0.15 m, less towards the walls; deeper reaches fail as collisions).
@@ -370,6 +373,19 @@ class SearchProblem:
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
         return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
 
+    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
+        """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
+        of, another object that is movable now."""
+        out = np.zeros(len(lo), dtype=bool)
+        rects = box_rects(lo, hi)
+        for j in range(len(self.objects)):
+            if j == own or self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
+                continue
+            out |= segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
+            if len(self.access_rects[j]):
+                out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
+        return out
+
     def _sample_destinations(self) -> _Destinations:
         p = self.params
         hand = p.hand
@@ -443,7 +459,10 @@ class SearchProblem:
             else:
                 continue
             cand = np.flatnonzero(ok)
-            clear = cand[self._blockers_many(r[cand], i) == 0][: p.k_v]
+            cand = cand[self._blockers_many(r[cand], i) == 0]
+            if p.keep_others_movable and len(cand):
+                cand = cand[~self._spoils(dlo[cand], dhi[cand], i)]
+            clear = cand[: p.k_v]
             for k in clear:
                 objs.append(i)
                 kinds.append(kind)
