@@ -1,0 +1,43 @@
+"""The shelf experiment's jobs and summaries (episodes themselves: tests/trees)."""
+
+from __future__ import annotations
+
+import math
+
+from bt_clutter.experiments.shelf import POLICIES, make_jobs, stop_reason, summarise
+
+
+def test_jobs_pair_the_policies_on_the_same_scenes():
+    jobs = make_jobs([3, 5], [1, 2], scenes=4, policies=POLICIES, seed=7)
+    assert len(jobs) == 2 * 2 * 4 * 3
+    assert len({j.id for j in jobs}) == len(jobs)
+    by_scene: dict[tuple, set] = {}
+    for j in jobs:
+        key = (j.labels["objects"], j.labels["depth"], j.labels["scene"])
+        by_scene.setdefault(key, set()).add(j.scene["seed"])
+        assert j.params["planner"] == j.labels["policy"] and j.params["h0"] == 1
+    assert all(len(seeds) == 1 for seeds in by_scene.values())  # one scene for every policy
+    assert make_jobs([3], [1], 2, ["adaptive"], 7)[0].scene == jobs[0].scene
+
+
+def test_stop_reasons():
+    assert stop_reason({"status": "success", "reason": ""}, 10) == "found"
+    assert stop_reason({"status": "failure", "reason": "no progress after 10 iterations"},
+                       10) == "move budget spent"
+    assert stop_reason({"status": "failure", "reason": "target not here"}, 10) == "target not here"
+
+
+def test_summary_per_setting():
+    def row(policy, found, moves, ms1=100.0, steps1=1):
+        return {"policy": policy, "objects": 4, "depth": 1, "found": found, "moves": moves,
+                "real_time_factor": 8.0, "planning_ms_h1": ms1, "planning_steps_h1": steps1,
+                "planning_ms_h2": 0.0, "planning_steps_h2": 0, "plans_h1": 1, "plans_h2": 0}
+
+    rows = [row("adaptive", 1, 1), row("adaptive", 1, 3, 300.0, 2), row("adaptive", 0, 10),
+            row("greedy", 0, 2)]
+    s = {d["policy"]: d for d in summarise(rows)}
+    assert s["adaptive"]["success"] == 2 / 3
+    assert s["adaptive"]["moves_to_find"] == 2.0
+    assert s["adaptive"]["ms_per_iteration_h1"] == 400.0 / 3
+    assert math.isnan(s["adaptive"]["ms_per_iteration_h2"])
+    assert math.isnan(s["greedy"]["moves_to_find"])
