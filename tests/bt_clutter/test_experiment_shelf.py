@@ -38,6 +38,6 @@ def test_summary_per_setting():
     s = {d["policy"]: d for d in summarise(rows)}
     assert s["adaptive"]["success"] == 2 / 3
     assert s["adaptive"]["moves_to_find"] == 2.0
-    assert s["adaptive"]["ms_per_iteration_h1"] == 400.0 / 3
+    assert s["adaptive"]["ms_per_iteration_h1"] == (100 + 300 + 100) / 4  # all steps, summed
     assert math.isnan(s["adaptive"]["ms_per_iteration_h2"])
     assert math.isnan(s["greedy"]["moves_to_find"])
