@@ -27,6 +27,8 @@ from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
 
 from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.shelf import SHELF, TARGET
@@ -157,22 +159,19 @@ def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
     lo = np.array([points[labels == i].min(axis=0) for i in range(k)]) * scale
     hi = np.array([points[labels == i].max(axis=0) for i in range(k)]) * scale
     chroma = np.array([chromaticity(colors[labels == i]).mean(axis=0) for i in range(k)])
-    parent = list(range(k))
-
-    def find(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for i in range(k):
-        for j in range(i + 1, k):
-            sep = np.maximum(lo[j] - hi[i], lo[i] - hi[j]).max()
-            if sep < gap and np.linalg.norm(chroma[i] - chroma[j]) < chroma_tolerance:
-                a, b = find(i), find(j)
-                parent[max(a, b)] = min(a, b)
-    roots = np.array([find(i) for i in range(k)])
-    _, merged = np.unique(roots, return_inverse=True)
+    pairs = [(i, j) for i in range(k) for j in range(i + 1, k)
+             if np.maximum(lo[j] - hi[i], lo[i] - hi[j]).max() < gap
+             and np.linalg.norm(chroma[i] - chroma[j]) < chroma_tolerance]
+    if not pairs:
+        return labels
+    rows, cols = np.array(pairs).T
+    graph = coo_matrix((np.ones(len(pairs)), (rows, cols)), shape=(k, k))
+    _, merged = connected_components(graph, directed=False)
+    # Renumber by first cluster, so labels stay in order of their first point.
+    _, first = np.unique(merged, return_index=True)
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first)] = np.arange(len(first))
+    merged = rank[merged]
     return np.where(labels >= 0, merged[np.clip(labels, 0, None)], -1)
 
 
