@@ -133,7 +133,7 @@ def require_front_reachable(robot: ArmRobot, poses: list[tuple[str, np.ndarray, 
 
 
 def reach_in(robot: ArmRobot, outside: np.ndarray, inside: np.ndarray, yaw: float,
-             speed: float, slow: float) -> Iterator[None]:  # noqa: ARG001 (speed: joint space)
+             slow: float) -> Iterator[None]:
     """From wherever the arm is to ``outside`` (in front of the shelf: joint space, folded
     on the way when the base turns far), then straight in."""
     pos, _ = robot.ee_pose(FRONT)

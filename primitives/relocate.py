@@ -125,7 +125,7 @@ def pick_motion(robot: ArmRobot, d: dict[str, Any]) -> Execution:
     src: FrontGrasp = d["source"]
     (inside, slow), (out, _) = pick_lines(d)
     yield from robot.open_gripper(min(src.width + FRONT_HAND.open_margin, FRONT_HAND.max_opening))
-    yield from reach_in(robot, src.point(x=src.outside_x), inside[0], 0.0, d["speed"], slow)
+    yield from reach_in(robot, src.point(x=src.outside_x), inside[0], 0.0, slow)
     yield from robot.close_gripper(grasp=True)
     width = float(robot.gripper_width())
     if width < d["empty_width"]:

@@ -39,6 +39,7 @@ from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
     as_shelf_failure,
+    check_path,
     find_object,
     front_grasp,
     require_front_reachable,
@@ -154,8 +155,6 @@ class Remove(ArmPrimitive):
         plan = plan_pick_place("panda.remove", belief, obj, obj.center[:2], {**opts,
                                                                              "check_collisions": False})
         if opts["check_collisions"]:
-            from bt_clutter.primitives._shelf import check_path
-
             src: FrontGrasp = plan.data["source"]
             check_path(belief, obj, grasp_rects(FRONT_HAND, SHELF.front_x, src.x, src.y, src.width),
                        f"the hand reaching for object {obj.id}")

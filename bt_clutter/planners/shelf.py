@@ -11,14 +11,20 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
 3. **moves** (planning d): ``k_v`` destinations per object — anywhere free for an
    object the gripper can hold (``pick``), sideways into neighbouring free
    space for one too wide to grasp (``push``) — whose footprint, the path of the
-   carried object and the hand's footprints collide with no other object;
+   carried object and the hand's footprints collide with no other object nor
+   the shelf's walls, within the hand's reach (``max_hand_x``); beyond the
+   thesis, a destination may not hide, or stand in the hand's path to, another
+   object that can be moved now (``keep_others_movable``: a one-step plan cannot
+   see that it walls the search in);
 4. **gain** (planning e): the fraction of the target samples a move sequence
    reveals, simulated on the belief: a sample is revealed when at least
    ``min_visible`` of its points are in the camera's line of sight once the
    moved objects' boxes stand at their destinations;
 5. **search** (planning f): the sequence of at most ``horizon`` moves with the
    most gain, never moving one object twice in a row (each object moves at most
-   once per plan).
+   once per plan). In the tree (:func:`plan_step`), an adaptive plan revealing
+   less than ``min_gain`` of the samples below the longest horizon raises the
+   horizon instead, like a plan without gain in Algorithm 1.
 
 Simulating moves is fast because lines of sight are computed once per voxel:
 every sample point is taken at its voxel's centre, and each such voxel gets the
