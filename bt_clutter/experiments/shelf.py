@@ -169,12 +169,13 @@ def plot(summary: Sequence[dict[str, Any]], out_dir: Path) -> list[Path]:
                                "shelf_moves.png")):
         fig, axes = plt.subplots(1, len(DEPTHS), figsize=(9, 3.5), sharey=True)
         for ax, d in zip(np.atleast_1d(axes), DEPTHS, strict=True):
-            for policy in POLICIES:
+            for policy, marker, style in zip(POLICIES, "os^", ("-", "--", ":"), strict=True):
                 pts = [(s["objects"], s[key]) for s in summary
                        if s["policy"] == policy and s["depth"] == d]
                 if pts:
                     xs, ys = zip(*pts, strict=True)
-                    ax.plot(xs, ys, marker="o", label=policy)
+                    ax.plot(xs, ys, marker=marker, linestyle=style, label=policy, alpha=0.85)
+                    ax.set_xticks(sorted({s["objects"] for s in summary}))
             ax.set_title(f"target behind {d} object{'s' if d > 1 else ''}")
             ax.set_xlabel("objects besides the target")
             ax.grid(alpha=0.3)
