@@ -129,6 +129,12 @@ def episode(job: Job) -> dict[str, Any]:
     return row
 
 
+def _percent(value: float, digits: int = 1) -> str:
+    from bt_clutter.experiments.stats import fmt_number
+
+    return "n/a" if math.isnan(value) else fmt_number(100 * value, digits) + " %"
+
+
 def _rate(rows: Sequence[dict[str, Any]], key: str = "found") -> float:
     return float(np.mean([r[key] for r in rows])) if rows else math.nan
 
@@ -214,15 +220,14 @@ def report(results: Results, out_dir: Path) -> str:
     small = {p: [r for r in ok if r["policy"] == p and r["objects"] <= 6] for p in POLICIES}
     lines.append(markdown_table(
         ["policy", "episodes (<= 6 objects)", "found", "all episodes", "found"],
-        [[p, len(small[p]), fmt_number(100 * _rate(small[p]), 1) + " %",
-          len([r for r in ok if r["policy"] == p]),
-          fmt_number(100 * _rate([r for r in ok if r["policy"] == p]), 1) + " %"]
+        [[p, len(small[p]), _percent(_rate(small[p])), len([r for r in ok if r["policy"] == p]),
+          _percent(_rate([r for r in ok if r["policy"] == p]))]
          for p in POLICIES if any(r["policy"] == p for r in ok)]))
     lines += ["", "## Per setting", ""]
     lines.append(markdown_table(
         ["policy", "objects", "depth", "n", "found", "moves to find", "moves",
          "ms / iteration H=1", "ms / iteration H=2", "plans H=2", "real time x"],
-        [[s["policy"], s["objects"], s["depth"], s["n"], fmt_number(100 * s["success"], 0) + " %",
+        [[s["policy"], s["objects"], s["depth"], s["n"], _percent(s["success"], 0),
           fmt_number(s["moves_to_find"]), fmt_number(s["moves"]),
           fmt_number(s["ms_per_iteration_h1"], 0), fmt_number(s["ms_per_iteration_h2"], 0),
           fmt_number(s["plans_h2"]), fmt_number(s["rtf"], 1)] for s in summary]))
