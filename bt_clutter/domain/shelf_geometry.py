@@ -27,6 +27,8 @@ import numpy as np
 from bt_clutter.domain.shelf import FrontHand, ShelfLayout
 from bt_clutter.domain.shelf_belief import FREE, ObjectBox, VoxelBelief
 
+# Point-box pairs up to which the slab test runs on all pairs at once (no culling loop).
+DIRECT_PAIRS = 200_000
 # Rectangles of the hand start this far in front of the shelf (it enters from outside).
 OUTSIDE = 0.10
 
@@ -46,6 +48,14 @@ def segments_hit_boxes(eye: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: 
     if len(points) == 0 or len(lo) == 0:
         return out
     d = points - eye
+    if len(points) * len(lo) <= DIRECT_PAIRS:  # few pairs: all at once beats a loop over boxes
+        dd = np.where(np.abs(d) < 1e-12, 1e-12, d)
+        inv = (1.0 / dd)[:, None, :]
+        a = (lo[None] - eye) * inv
+        e = (hi[None] - eye) * inv
+        t_near = np.minimum(a, e).max(axis=2)
+        t_far = np.maximum(a, e).min(axis=2)
+        return (t_far >= np.maximum(t_near, 0.0)) & (t_near <= 1.0)
     forward = d.mean(axis=0)
     forward /= max(float(np.linalg.norm(forward)), 1e-12)
     right = np.cross(forward, [0.0, 0.0, 1.0])

@@ -156,3 +156,32 @@ def test_same_seed_same_plan(belief):
     a = plan_step("adaptive", belief, 1, SearchParams(k_t=2000), np.random.default_rng(7))[0]
     b = plan_step("adaptive", belief, 1, SearchParams(k_t=2000), np.random.default_rng(7))[0]
     assert a.moves == b.moves and a.revealed == b.revealed
+
+
+def test_lines_of_sight_match_a_point_by_point_slab_test():
+    from bt_clutter.domain.shelf_geometry import DIRECT_PAIRS, segments_hit_boxes
+
+    rng = np.random.default_rng(0)
+    pts = rng.uniform([0.42, -0.3, 0.62], [0.78, 0.3, 0.74], (3000, 3))
+    lo = rng.uniform([0.45, -0.3, 0.62], [0.7, 0.25, 0.62], (80, 3))
+    hi = lo + rng.uniform([0.03, 0.03, 0.1], [0.09, 0.12, 0.22], (80, 3))
+
+    def one(point, a, b) -> bool:
+        t0, t1 = 0.0, 1.0
+        for k in range(3):
+            d = point[k] - EYE[k]
+            if abs(d) < 1e-12:
+                if not a[k] <= EYE[k] <= b[k]:
+                    return False
+                continue
+            u, v = sorted(((a[k] - EYE[k]) / d, (b[k] - EYE[k]) / d))
+            t0, t1 = max(t0, u), min(t1, v)
+        return t0 <= t1
+
+    assert len(pts) * len(lo) > DIRECT_PAIRS  # the culled path
+    got = segments_hit_boxes(EYE, pts, lo, hi)
+    small = segments_hit_boxes(EYE, pts[:100], lo[:20], hi[:20])  # the direct path
+    for i in range(0, 3000, 37):
+        for j in range(80):
+            assert got[i, j] == one(pts[i], lo[j], hi[j])
+    assert (small == got[:100, :20]).all()
