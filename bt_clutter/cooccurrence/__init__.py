@@ -1,0 +1,15 @@
+"""The co-occurrence model of contextual object search (thesis chapter 4), pure numpy.
+
+* :mod:`.model` — categories, correlated groups, potential levels, distance bands;
+* :mod:`.context_file` — the YAML context files (``docs/context-format.md``);
+* :mod:`.mrf` — the fully connected pairwise MRF of eq. 4.1 over grid cells;
+* :mod:`.evidence` — eq. 4.6's conditioning (known states, known occupied);
+* :mod:`.lbp` — vectorised loopy belief propagation; :mod:`.exact` — enumeration;
+* :mod:`.gibbs` — sampling worlds from the MRF;
+* :mod:`.target` — P_Y (eq. 4.3) and H(Y) (eq. 4.4);
+* :mod:`.search_state`, :mod:`.belief`, :mod:`.view` — the belief interface
+  shared by worlds, perception, planners and task nodes.
+
+Imports only numpy, scipy and the executive's core, so sim, perception and
+planners can all use it.
+"""

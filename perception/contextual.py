@@ -1,0 +1,174 @@
+"""Contextual perception: grid views folded into the contextual belief of chapter 4.
+
+The ``contextual`` pipeline keeps a :class:`~bt_clutter.cooccurrence.search_state.SearchState`
+(cells free / occupied / unknown, objects with their original cells and
+categories, the held object, the task) up to date from each
+:class:`~bt_clutter.cooccurrence.view.ContextualView`, then conditions the
+context's MRF on it and runs loopy BP (:class:`~bt_clutter.cooccurrence.belief.ContextualBelief`:
+marginals, P_Y, H(Y)), warm-started from the previous belief's messages.
+
+The result, :class:`ContextualGridBelief`, is also a :class:`GridBelief` (cell
+states, visibility, labels) so the grid world's own primitives — the landed
+``grid.relocate`` — plan on it unchanged; task nodes use its ``contextual``
+part. Categories learnt from the categorizer enter with
+:meth:`ContextualGridBelief.with_categories`.
+
+    >>> from bt_clutter.cooccurrence.view import ContextualView
+    >>> v = ContextualView(2, 2, frozenset({(0, 1), (1, 1)}), {(0, 0): "obj0"},
+    ...                    target_category="Bowls")
+    >>> b = contextual_perception(v, None)
+    >>> b.unknown_count, b.visible_objects(), round(float(b.contextual.p_y.sum()), 6)
+    (1, [(0, 0)], 1.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.cooccurrence.belief import ContextualBelief
+from bt_clutter.cooccurrence.context_file import load_context
+from bt_clutter.cooccurrence.lbp import DEFAULT_DAMPING, DEFAULT_MAX_ITER, DEFAULT_TOL, LBPSettings
+from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
+from bt_clutter.cooccurrence.view import ContextualView
+from bt_clutter.params import Param
+from bt_clutter.perception.grid import GridBelief
+from bt_clutter.registry import register_perception
+
+Cell = tuple[int, int]
+PIXELS = 24
+CATEGORY_COLORS = [(214, 39, 40), (31, 119, 180), (44, 160, 44), (255, 127, 14), (148, 103, 189),
+                   (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
+UNKNOWN = (20, 20, 20)
+VISIBLE = (250, 250, 250)
+HIDDEN = (150, 150, 150)
+UNCATEGORIZED = (90, 90, 110)
+
+
+@dataclass
+class ContextualGridBelief(GridBelief):
+    """A grid belief (for grid primitives) carrying the contextual belief (for planning)."""
+
+    contextual: ContextualBelief | None = None
+
+    @classmethod
+    def wrap(cls, contextual: ContextualBelief, observations: int = 0) -> ContextualGridBelief:
+        s = contextual.state
+        state = s.status.reshape(s.rows, s.cols).astype(np.int8).copy()
+        labels = {s.cell(o.cell): o.label for o in s.objects.values() if o.cell is not None}
+        return cls(s.rows, s.cols, state, labels, observations, contextual)
+
+    def with_contextual(self, contextual: ContextualBelief) -> ContextualGridBelief:
+        return ContextualGridBelief.wrap(contextual, self.observations)
+
+    def with_categories(self, categories: Mapping[str, str]) -> ContextualGridBelief:
+        """The belief after the categorizer said ``label -> category name``."""
+        assert self.contextual is not None
+        return self.with_contextual(learn_categories(self.contextual, categories))
+
+    def log_to(self, recorder: object) -> None:
+        if self.contextual is not None:
+            log_contextual(self.contextual, recorder)
+
+
+def learn_categories(belief: ContextualBelief, categories: Mapping[str, str]) -> ContextualBelief:
+    """``belief`` with the categories ``label -> category name`` known (re-inferred)."""
+    state = belief.state
+    for label, name in categories.items():
+        state = state.with_category(label, belief.model.state_of(name))
+    return belief.updated(state)
+
+
+def update_state(previous: SearchState | None, view: ContextualView, target_state: int) -> SearchState:
+    if previous is None or (previous.rows, previous.cols) != (view.rows, view.cols):
+        previous = SearchState.empty(view.rows, view.cols, target_state, view.target_label)
+    return previous.observed(view.free, view.objects, view.moved, view.held)
+
+
+@register_perception(
+    "contextual",
+    params={
+        "context": Param(str, "default", doc="context file (or shipped name) of the prior"),
+        "damping": Param(float, DEFAULT_DAMPING, doc="loopy BP message damping in [0, 1)"),
+        "tol": Param(float, DEFAULT_TOL, doc="loopy BP convergence tolerance (log-messages)"),
+        "max_iter": Param(int, DEFAULT_MAX_ITER, doc="loopy BP iteration cap"),
+    },
+    doc="Contextual grid view -> search state + co-occurrence belief (LBP, P_Y, H(Y)).",
+)
+def contextual_perception(observation: Any, previous: Any = None, context: str = "default",
+                          damping: float = DEFAULT_DAMPING, tol: float = DEFAULT_TOL,
+                          max_iter: int = DEFAULT_MAX_ITER, **_: Any) -> ContextualGridBelief:
+    """Fold one view into the belief and re-run inference."""
+    if not isinstance(observation, ContextualView):
+        raise TypeError(f"contextual perception needs a ContextualView, got "
+                        f"{type(observation).__name__}")
+    prev = previous.contextual if isinstance(previous, ContextualGridBelief) else None
+    model = prev.model if prev is not None else load_context(context)
+    if observation.target_category not in model.categories:
+        raise ValueError(f"target category {observation.target_category!r} is not in the "
+                         f"context {model.name!r} ({', '.join(model.categories)})")
+    target_state = model.state_of(observation.target_category)
+    state = update_state(prev.state if prev else None, observation, target_state)
+    if prev is not None and (prev.state.rows, prev.state.cols) == (state.rows, state.cols):
+        belief = prev.updated(state)
+    else:
+        belief = ContextualBelief.create(state, model, LBPSettings(damping, tol, max_iter))
+    obs = previous.observations + 1 if isinstance(previous, GridBelief) else 1
+    return ContextualGridBelief.wrap(belief, obs)
+
+
+# --- pictures (thesis Fig. 4.5) --------------------------------------------------------
+
+
+def _block(img: np.ndarray, r: int, c: int, rows: int, color: tuple[int, ...], inset: int = 0) -> None:
+    y0, x0 = (rows - 1 - r) * PIXELS + inset, c * PIXELS + inset
+    img[y0:y0 + PIXELS - 2 * inset, x0:x0 + PIXELS - 2 * inset] = color
+
+
+def knowledge_image(belief: ContextualBelief) -> np.ndarray:
+    """The grid as the robot knows it, back row on top (Fig. 4.5b): unknown black,
+    visible white, known but hidden grey; objects drawn inside, in their category's
+    colour once categorized; the target outlined."""
+    s = belief.state
+    img = np.zeros((s.rows * PIXELS, s.cols * PIXELS, 3), dtype=np.uint8)
+    for i in range(s.n_cells):
+        r, c = s.cell(i)
+        st = s.status[i]
+        base = UNKNOWN if st == CellStatus.UNKNOWN else VISIBLE if s.is_visible(i) else HIDDEN
+        _block(img, r, c, s.rows, base, 1)
+        o = s.object_at(i)
+        if o is not None:
+            color = UNCATEGORIZED if o.category is None else \
+                CATEGORY_COLORS[(o.category - 1) % len(CATEGORY_COLORS)]
+            _block(img, r, c, s.rows, color, 5)
+            if o.label == s.target_label:
+                _block(img, r, c, s.rows, (255, 215, 0), 9)
+    return img
+
+
+def heat_image(values: np.ndarray, rows: int, cols: int) -> np.ndarray:
+    """A per-cell heat map (back row on top), black (0) to yellow (max)."""
+    v = np.asarray(values, dtype=float).reshape(rows, cols)[::-1]
+    top = float(v.max()) if v.size and v.max() > 0 else 1.0
+    t = np.clip(v / top, 0.0, 1.0)
+    rgb = np.stack([255 * np.clip(2 * t, 0, 1), 255 * np.clip(2 * t - 1, 0, 1),
+                    60 * (1 - t)], axis=-1).astype(np.uint8)
+    return np.kron(rgb, np.ones((PIXELS, PIXELS, 1), dtype=np.uint8))
+
+
+def log_contextual(belief: ContextualBelief, recorder: Any) -> None:
+    """Fig. 4.5 per tick: known grid, P_Y heat map, H(Y) and search counters."""
+    if not getattr(recorder, "enabled", False):
+        return
+    s = belief.state
+    recorder.image("world/belief/grid", knowledge_image(belief))
+    recorder.image("world/belief/p_y", heat_image(belief.p_y, s.rows, s.cols))
+    recorder.scalar("metrics/entropy_y", belief.entropy)
+    recorder.scalar("metrics/p_y_max", float(belief.p_y.max()) if belief.p_y.size else 0.0)
+    recorder.scalar("metrics/belief_unknown_cells", s.unknown_count)
+    recorder.scalar("metrics/categorized",
+                    sum(o.category is not None for o in s.objects.values()))
+    recorder.text("world/belief/text", s.render())

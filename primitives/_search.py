@@ -1,0 +1,62 @@
+"""Shared checks of the contextual-search primitives (remove, replace, categorize).
+
+They plan on the search state of a contextual belief
+(:func:`bt_clutter.cooccurrence.belief.as_search_state`), so they work with any
+world whose perception produces one, and take cells as ``[row, col]``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
+
+from bt_clutter.cooccurrence.belief import as_search_state
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
+
+Cell = tuple[int, int]
+
+
+def search_state(belief: Any, primitive: str) -> SearchState:
+    state = as_search_state(belief)
+    if state is None:
+        raise PrimitiveFailure(FailureReason.ERROR, f"{primitive} needs a contextual belief "
+                               "(observe with pipeline: contextual)")
+    return state
+
+
+def parse_cell(target: Any) -> Cell:
+    """``[row, col]`` -> (row, col); PrimitiveFailure(no_target) otherwise."""
+    try:
+        r, c = target
+        if isinstance(r, bool) or isinstance(c, bool):
+            raise TypeError
+        return int(r), int(c)
+    except (TypeError, ValueError):
+        raise PrimitiveFailure(FailureReason.NO_TARGET,
+                               f"expected a cell [row, col], got {target!r}") from None
+
+
+def cell_index(state: SearchState, cell: Cell) -> int:
+    if not (0 <= cell[0] < state.rows and 0 <= cell[1] < state.cols):
+        raise PrimitiveFailure(FailureReason.UNREACHABLE,
+                               f"cell {list(cell)} is outside the {state.rows}x{state.cols} grid")
+    return state.index(cell)
+
+
+def check_visible_object(state: SearchState, cell: Cell) -> str:
+    """The label of the visible object at ``cell``; PrimitiveFailure otherwise."""
+    i = cell_index(state, cell)
+    if state.status[i] != CellStatus.OCCUPIED or i not in state.occupants:
+        raise PrimitiveFailure(FailureReason.NO_TARGET, f"no known object at {list(cell)}")
+    if not state.is_visible(i):
+        raise PrimitiveFailure(FailureReason.UNREACHABLE, f"object at {list(cell)} is occluded")
+    return state.occupants[i]
+
+
+def check_visible_free(state: SearchState, cell: Cell) -> None:
+    i = cell_index(state, cell)
+    if state.status[i] != CellStatus.FREE:
+        raise PrimitiveFailure(FailureReason.BLOCKED, f"destination {list(cell)} is not known free")
+    if not state.is_visible(i):
+        raise PrimitiveFailure(FailureReason.BLOCKED, f"destination {list(cell)} is occluded")
