@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import ContextualBelief
+from bt_clutter.cooccurrence.belief import METHODS, ContextualBelief
 from bt_clutter.cooccurrence.context_file import load_context
 from bt_clutter.cooccurrence.lbp import DEFAULT_DAMPING, DEFAULT_MAX_ITER, DEFAULT_TOL, LBPSettings
 from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
@@ -95,12 +95,15 @@ def update_state(previous: SearchState | None, view: ContextualView, target_stat
         "damping": Param(float, DEFAULT_DAMPING, doc="loopy BP message damping in [0, 1)"),
         "tol": Param(float, DEFAULT_TOL, doc="loopy BP convergence tolerance (log-messages)"),
         "max_iter": Param(int, DEFAULT_MAX_ITER, doc="loopy BP iteration cap"),
+        "inference": Param(str, "lbp", doc="lbp, or exact enumeration (grids up to ~10 cells)",
+                           choices=METHODS),
     },
     doc="Contextual grid view -> search state + co-occurrence belief (LBP, P_Y, H(Y)).",
 )
 def contextual_perception(observation: Any, previous: Any = None, context: str = "default",
                           damping: float = DEFAULT_DAMPING, tol: float = DEFAULT_TOL,
-                          max_iter: int = DEFAULT_MAX_ITER, **_: Any) -> ContextualGridBelief:
+                          max_iter: int = DEFAULT_MAX_ITER, inference: str = "lbp",
+                          **_: Any) -> ContextualGridBelief:
     """Fold one view into the belief and re-run inference."""
     if not isinstance(observation, ContextualView):
         raise TypeError(f"contextual perception needs a ContextualView, got "
@@ -115,7 +118,8 @@ def contextual_perception(observation: Any, previous: Any = None, context: str =
     if prev is not None and (prev.state.rows, prev.state.cols) == (state.rows, state.cols):
         belief = prev.updated(state)
     else:
-        belief = ContextualBelief.create(state, model, LBPSettings(damping, tol, max_iter))
+        belief = ContextualBelief.create(state, model, LBPSettings(damping, tol, max_iter),
+                                         method=inference)
     obs = previous.observations + 1 if isinstance(previous, GridBelief) else 1
     return ContextualGridBelief.wrap(belief, obs)
 

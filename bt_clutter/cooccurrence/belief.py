@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from bt_clutter.cooccurrence.evidence import Evidence
+from bt_clutter.cooccurrence.exact import exact_marginals
 from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import PairwiseMRF, grid_mrf
@@ -41,6 +42,9 @@ class Inference:
     lbp: LBPResult
 
 
+METHODS: tuple[str, ...] = ("lbp", "exact")
+
+
 class Solver:
     """Conditioned inference on one MRF, cached by evidence.
 
@@ -50,15 +54,22 @@ class Solver:
     would make a belief depend on the order beliefs were computed in, not only
     on the evidence, and the tree and the direct loop could then disagree.
 
+    ``method: exact`` enumerates instead (grids of up to about 10 cells), the
+    oracle of the tests and an option for tiny worlds.
+
     The cache holds the last ``cache_size`` solves (a decision conditions on the
     same few evidence sets many times: each categorize outcome, each revealed
     prefix of a column)."""
 
     cache_size = 1024
 
-    def __init__(self, mrf: PairwiseMRF, settings: LBPSettings | None = None) -> None:
+    def __init__(self, mrf: PairwiseMRF, settings: LBPSettings | None = None,
+                 method: str = "lbp") -> None:
+        if method not in METHODS:
+            raise ValueError(f"inference method must be one of {METHODS}, got {method!r}")
         self.mrf = mrf
         self.settings = settings or LBPSettings()
+        self.method = method
         self._cache: dict[object, LBPResult] = {}
         self.solves = 0
         self.iterations = 0
@@ -69,7 +80,12 @@ class Solver:
         if hit is not None:
             return hit
         allowed = evidence.allowed(self.mrf.n_vars, self.mrf.n_states)
-        result = loopy_bp(self.mrf, allowed, self.settings)
+        if self.method == "exact":
+            m, n = self.mrf.n_vars, self.mrf.n_states
+            result = LBPResult(exact_marginals(self.mrf, allowed), np.zeros((m, m, n)), 0, True,
+                               0.0)
+        else:
+            result = loopy_bp(self.mrf, allowed, self.settings)
         self.solves += 1
         self.iterations += result.iterations
         if len(self._cache) >= self.cache_size:
@@ -92,9 +108,9 @@ class ContextualBelief:
 
     @classmethod
     def create(cls, state: SearchState, model: ContextModel, settings: LBPSettings | None = None,
-               solver: Solver | None = None) -> ContextualBelief:
+               solver: Solver | None = None, method: str = "lbp") -> ContextualBelief:
         if solver is None or (solver.mrf.rows, solver.mrf.cols) != (state.rows, state.cols):
-            solver = Solver(grid_mrf(model, state.rows, state.cols), settings)
+            solver = Solver(grid_mrf(model, state.rows, state.cols), settings, method)
         inf = solver.infer(state.evidence(), state.unseen(), state.target_category)
         return cls(state, model, solver, inf)
 

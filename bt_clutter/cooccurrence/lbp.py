@@ -40,7 +40,7 @@ import numpy as np
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 
 DEFAULT_DAMPING = 0.5
-DEFAULT_TOL = 1e-6
+DEFAULT_TOL = 1e-4  # same decisions as 1e-5 and 1e-6 on sampled searches, 2-3x faster
 DEFAULT_MAX_ITER = 200
 
 

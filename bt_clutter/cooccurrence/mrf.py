@@ -70,15 +70,21 @@ class PairwiseMRF:
     def directed(self) -> tuple[np.ndarray, np.ndarray]:
         """``(tables, index)`` for ordered pairs: ``tables[index[i, j]][a, b] = psi_ij(a, b)``.
 
-        Holds the tables, their transposes (for ``i > j``) and a table of ones
-        (the diagonal and unlisted pairs: no factor)."""
+        Holds the tables, the transposes of the asymmetric ones (for ``i > j``) and a
+        table of ones (the diagonal and unlisted pairs: no factor)."""
         k, s = len(self.tables), self.n_states
-        tables = np.concatenate([self.tables, self.tables.transpose(0, 2, 1),
+        transposed = np.arange(k)
+        extra = []
+        for t in range(k):
+            if not np.array_equal(self.tables[t], self.tables[t].T):
+                transposed[t] = k + len(extra)
+                extra.append(self.tables[t].T)
+        tables = np.concatenate([self.tables, np.array(extra).reshape(-1, s, s),
                                  np.ones((1, s, s))])
-        index = np.full((self.n_vars, self.n_vars), 2 * k, dtype=np.int64)
+        index = np.full((self.n_vars, self.n_vars), len(tables) - 1, dtype=np.int64)
         i, j = self.pairs[:, 0], self.pairs[:, 1]
         index[i, j] = self.table_index
-        index[j, i] = self.table_index + k
+        index[j, i] = transposed[self.table_index]
         return tables, index
 
     @cached_property

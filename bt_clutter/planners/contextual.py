@@ -82,7 +82,7 @@ PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual
 CONTEXTUAL: tuple[str, ...] = ("contextual-sc", "contextual-mc")
 KINDS: tuple[str, ...] = ("categorize", "relocate", "remove", "replace")
 DEFAULT_THRESHOLD = 0.5
-DEFAULT_MAX_HORIZON = 4
+DEFAULT_MAX_HORIZON = 8
 MIN_GAIN = 1e-9  # gains below this count as zero (floating-point noise of LBP)
 
 
