@@ -1,0 +1,148 @@
+"""The four planners on hand-built states where the right action is known."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bt_clutter.cooccurrence.belief import ContextualBelief
+from bt_clutter.cooccurrence.context_file import default_context
+from bt_clutter.cooccurrence.search_state import CellStatus, SearchObject, SearchState
+from bt_clutter.planners.contextual import (
+    decide,
+    decide_adaptive,
+    move_out,
+    plans_at_horizon,
+    reveal_plan,
+    valid_moves,
+)
+
+MODEL = default_context()
+CSTAR = MODEL.state_of("Breakfast Drinks")
+FOOD = MODEL.state_of("Breakfast Food")
+MUGS = MODEL.state_of("Mugs & Glasses")
+RNG = np.random.default_rng
+
+
+def front_row(rows: int = 3, cols: int = 5, free_cols: tuple[int, ...] = ()) -> SearchState:
+    """Objects across the front row except ``free_cols`` (seen free to the back)."""
+    s = SearchState.empty(rows, cols, target_category=CSTAR)
+    free = [(r, c) for c in free_cols for r in range(rows)]
+    objects = {(0, c): f"obj{c}" for c in range(cols) if c not in free_cols}
+    return s.observed(free=free, objects=objects)
+
+
+def belief(s: SearchState) -> ContextualBelief:
+    return ContextualBelief.create(s, MODEL)
+
+
+def test_move_only_opens_the_deepest_unknown_column() -> None:
+    # column 0 hides 2 unknown cells, column 1 one (its object stands at row 1), column 2 is free
+    s = SearchState.empty(3, 3, target_category=CSTAR).observed(
+        free=[(0, 1), (0, 2), (1, 2), (2, 2)], objects={(0, 0): "a", (1, 1): "b"})
+    d = decide(belief(s), "move-only", rng=RNG(0))
+    assert d.action.kind == "relocate" and d.action.cells[0] == 0 and d.gain == 2.0
+    assert d.action.cells[1] == 8  # deepest cell of the fully seen column: hides nothing
+
+
+def test_contextual_first_action_is_a_categorization() -> None:
+    b = belief(front_row(free_cols=(4,)))
+    sc = decide(b, "contextual-sc")
+    assert sc.branch == "first" and sc.action.kind == "categorize" and len(sc.action.cells) == 1
+    assert sc.gain == max(a.gain for a in sc.alternatives)
+    mc = decide(b, "contextual-mc")
+    assert mc.action.kind == "categorize" and mc.action.cells == (0, 1, 2, 3)
+
+
+def test_contextual_searches_next_to_related_categories() -> None:
+    """Drinks' group mates on the left, unrelated mugs on the right: the best move opens
+    a column on the left; with every front object categorized, no categorization left."""
+    s = front_row(free_cols=(2,))
+    for c, cat in ((0, FOOD), (1, FOOD), (3, MUGS), (4, MUGS)):
+        s = s.with_category(f"obj{c}", cat)
+    b = belief(s)
+    d = decide(b, "contextual-sc", use_threshold=False)
+    assert d.branch == "gain" and d.action.is_move
+    assert d.action.cells[0] in (0, 1)
+    p = b.p_y.reshape(3, 5)
+    assert p[:, :2].sum() > p[:, 3:].sum()
+
+
+def test_threshold_reveals_the_likeliest_cell() -> None:
+    s = front_row(free_cols=(2,))
+    for c, cat in ((0, CSTAR), (1, FOOD), (3, MUGS), (4, MUGS)):
+        s = s.with_category(f"obj{c}", cat)
+    b = belief(s)
+    cell = int(np.argmax(b.p_y))
+    d = decide(b, "contextual-sc", threshold=float(b.p_y.max()) - 1e-6)
+    assert d.branch == "threshold"
+    assert d.action.cells[0] == cell % 5  # the object in front of that cell
+    assert decide(b, "contextual-sc", threshold=1.0).branch != "threshold"
+
+
+def test_remove_when_nowhere_to_put_it() -> None:
+    s = front_row(rows=2, cols=3)  # front row full: no visible free cell
+    a = move_out(s, 0, None)
+    assert a is not None and a.kind == "remove"
+    held = s.removed(0).observed(free=[(0, 0)], objects={(1, 0): "x"}, held="obj0")
+    # holding, and the only free cell is in the column the object must leave
+    assert move_out(held, 3, None) is None
+    # the other columns open by moving their object into (0, 0)
+    plans = plans_at_horizon(held, 1, None)
+    assert sorted(m[-1].cells for m, _ in plans) == [(1, 0), (2, 0)]
+    assert all(m[-1].kind == "relocate" for m, _ in plans)
+
+
+def placed_in_front() -> SearchState:
+    """4x3. Objects 'x' and 'y' (first seen in the middle column) were put at (0,0)
+    and (0,2), in front of the known objects 'deep0' (2,0) and 'deep2' (2,2), behind
+    which (3,0) and (3,2) are unseen; 'front' stands at (1,1). The visible objects
+    are categorized (mugs), so no categorization is left to do."""
+    U, F, O = CellStatus.UNKNOWN, CellStatus.FREE, CellStatus.OCCUPIED
+    status = np.array([O, F, O, F, O, F, O, F, O, U, F, U], dtype=np.int8)
+    original = np.array([0, 0, 0, 0, 1, 0, 1, 1, 1, -1, 1, -1], dtype=np.int8)
+    objects = {"x": SearchObject("x", 10, 0, MUGS), "y": SearchObject("y", 7, 2, MUGS),
+               "front": SearchObject("front", 4, 4, MUGS), "deep0": SearchObject("deep0", 6, 6),
+               "deep2": SearchObject("deep2", 8, 8)}
+    return SearchState(4, 3, status, original, objects, None, "target", CSTAR)
+
+
+def test_horizon_is_raised_when_placed_objects_hide_known_ones() -> None:
+    s = placed_in_front()
+    assert [s.reveal_order(i) for i in s.visible_objects()] == [[], [], []]
+    b = belief(s)
+    d1 = decide(b, "contextual-sc", horizon=1, use_threshold=False)
+    assert d1.actions == () and not d1.exhausted
+    d = decide_adaptive(b, "contextual-sc", use_threshold=False)
+    assert d.horizon == 2 and len(d.actions) == 2 and d.gain > 0
+    assert d.actions[0].cells[0] in (0, 2)  # clear 'x' or 'y' first ...
+    assert d.actions[1].cells[0] in (6, 8)  # ... then move the object it hid
+
+
+def test_fallback_when_no_positive_gain_at_max_horizon() -> None:
+    b = belief(placed_in_front())
+    d = decide_adaptive(b, "contextual-sc", use_threshold=False, max_horizon=1)
+    assert d.branch == "fallback" and d.exhausted
+    assert d.action is not None and d.action.cells[0] in (0, 2)
+
+
+def test_reveal_plan_moves_every_object_in_front() -> None:
+    s = placed_in_front()
+    plan = reveal_plan(s, 9, None)  # (3, 0): behind 'x' and 'deep0'
+    assert plan is not None and [a.cells[0] for a in plan] == [0, 6]
+    assert reveal_plan(s, 4, None) is None  # a seen cell needs no revealing
+
+
+def test_random_is_seeded_and_valid() -> None:
+    s = front_row(free_cols=(4,))
+    b = belief(s)
+    a = [decide(b, "random", rng=RNG(5)).action for _ in range(3)]
+    assert a[0] == a[1] == a[2]
+    assert a[0] in valid_moves(s)
+    kinds = {decide(b, "random", rng=RNG(k)).action.kind for k in range(40)}
+    assert kinds <= {"relocate", "remove"} and "relocate" in kinds
+
+
+def test_unknown_planner() -> None:
+    with pytest.raises(ValueError, match="planner must be one of"):
+        decide(belief(front_row()), "greedy")
