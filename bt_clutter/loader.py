@@ -21,11 +21,12 @@ from typing import Any
 
 import py_trees
 
-from bt_clutter import registry
 from bt_clutter.context import Context, RunState
+from bt_clutter.contracts import is_primitive_class
 from bt_clutter.nodes.base import resolve_keys
 from bt_clutter.params import REQUIRED, NodeRef, Param, describe
-from bt_clutter.primitive import is_primitive_class
+from bt_clutter.registry import KIND_NAMES, Entry, Registry, import_target
+from bt_clutter.shipped import tree_path
 from bt_clutter.yamlsrc import (
     Problem,
     SourceFileError,
@@ -40,10 +41,8 @@ from bt_clutter.yamlsrc import (
 _BAD = object()  # a value already reported as a problem
 
 TOP_LEVEL_KEYS = ("tree", "doc", "world", "primitives", "params", "blackboard", "inputs", "root")
-STRUCTURE_KEYS = ("name", "children", "child")
 
 
-suggest = did_you_mean
 
 
 @dataclass
@@ -82,10 +81,16 @@ class LoadedTree:
         return sum(1 for _ in self.root.iterate())
 
 
+def _key_node(node: YNode, key: str) -> YNode:
+    """Where ``key`` is written in a mapping (the mapping itself otherwise)."""
+    return node.key_node(key) if isinstance(node, YMap) else node
+
+
 class _Loader:
     def __init__(self, ctx: Context, param_overrides: Mapping[str, Any],
                  primitive_overrides: Mapping[str, str]) -> None:
         self.ctx = ctx
+        self.registry: Registry = ctx.run.registry
         self.param_overrides = dict(param_overrides)
         self.primitive_overrides = dict(primitive_overrides)
         self.problems: list[Problem] = []
@@ -97,6 +102,23 @@ class _Loader:
         self.used_slots: list[tuple[str, YNode]] = []
         self.provided: set[str] = set()  # absolute keys given from outside
         self.blackboard: dict[str, Any] = {}
+
+    def lookup(self, kind: str, name: str, node: YNode, hint: str = "") -> Entry | None:
+        """The registry entry, or None with a problem that says why it is unavailable."""
+        entry = self.registry.get(kind, name)
+        if entry is not None:
+            return entry
+        names = self.registry.names(kind)
+        if self.registry.is_claimed(kind, name):
+            self.problems.append(node.problem(
+                f"{KIND_NAMES[kind]} {name!r} is unavailable: {self.registry.problem(kind, name)}"))
+            return None
+        message = f"unknown {KIND_NAMES[kind]} {name!r}{did_you_mean(name, names)}{hint}"
+        broken = self.registry.problem(kind, name)
+        if broken:
+            message += f" (note: {broken})"
+        self.problems.append(node.problem(message))
+        return None
 
     # ---------------------------------------------------------------- files
     def read_file(self, path: Path) -> YMap | None:
@@ -111,7 +133,7 @@ class _Loader:
         for key, _node in doc.items():
             if key not in TOP_LEVEL_KEYS:
                 self.problems.append(doc.key_node(key).problem(
-                    f"unknown top-level key {key!r}{suggest(key, TOP_LEVEL_KEYS)}; "
+                    f"unknown top-level key {key!r}{did_you_mean(key, TOP_LEVEL_KEYS)}; "
                     f"expected one of {', '.join(TOP_LEVEL_KEYS)}"))
         if "root" not in doc:
             self.problems.append(doc.problem("missing 'root': the tree's root node"))
@@ -165,7 +187,7 @@ class _Loader:
             if key not in params and not top:
                 where = at or doc
                 self.problems.append(where.problem(
-                    f"{path.name} has no parameter {key!r}{suggest(key, params)}"
+                    f"{path.name} has no parameter {key!r}{did_you_mean(key, params)}"
                     + (f"; it takes {', '.join(params)}" if params else "")))
                 continue
             params[key] = value
@@ -175,6 +197,7 @@ class _Loader:
         node = doc.get("world")
         if node is None:
             return None, {}
+        node_type: YNode
         if isinstance(node, YScalar):
             node_type, body = node, YMap(node.file, node.line, node.col)
         elif isinstance(node, YMap) and "type" in node:
@@ -186,10 +209,8 @@ class _Loader:
         type_name = self.scalar_str(node_type, "world type")
         if type_name is None:
             return None, {}
-        entry = registry.get("world", type_name)
+        entry = self.lookup("world", type_name, node_type)
         if entry is None:
-            self.problems.append(node_type.problem(
-                f"unknown world type {type_name!r}{suggest(type_name, registry.entries('world'))}"))
             return None, {}
         values = {k: v for k, v in body.items() if k != "type"}
         checked = self.check_params(entry.params, values, body, f"world {type_name!r}", params,
@@ -205,8 +226,9 @@ class _Loader:
                     continue  # the command line rebinds this slot
                 items.append((slot, self.scalar_str(node, f"implementation of slot {slot!r}"), node))
         if override:
-            for slot, spec in self.primitive_overrides.items():
-                items.append((slot, spec, YScalar("<command line>", 1, 1, spec)))
+            for slot, override_spec in self.primitive_overrides.items():
+                items.append((slot, override_spec,
+                               YScalar("<command line>", 1, 1, override_spec)))
         for slot, spec, node in items:
             if spec is None or (not override and slot in self.attempted):
                 continue
@@ -220,16 +242,15 @@ class _Loader:
     def resolve_primitive(self, spec: str, node: YNode) -> type | None:
         if ":" in spec:
             try:
-                target = registry.import_target(spec)
+                target = import_target(spec)
             except (ImportError, AttributeError) as exc:
                 self.problems.append(node.problem(f"cannot import primitive {spec!r}: {exc}"))
                 return None
         else:
-            entry = registry.get("primitive", spec)
+            entry = self.lookup("primitive", spec, node,
+                                "; use a registered name (see `bt-clutter nodes`) or "
+                                "'package.module:Class'")
             if entry is None:
-                self.problems.append(node.problem(
-                    f"unknown primitive {spec!r}{suggest(spec, registry.entries('primitive'))}; "
-                    "use a registered name (see `bt-clutter nodes`) or 'package.module:Class'"))
                 return None
             target = entry.target
         if not is_primitive_class(target):
@@ -251,9 +272,9 @@ class _Loader:
                 self.problems.append(inputs.problem("'inputs' must be a list of blackboard keys"))
             else:
                 for item in inputs:
-                    key = self.scalar_str(item, "an input key")
-                    if key:
-                        self.provided.add(ctx.key(key))
+                    input_key = self.scalar_str(item, "an input key")
+                    if input_key:
+                        self.provided.add(ctx.key(input_key))
 
     def build_root(self, doc: YMap, ctx: Context, path: Path,
                    stack: tuple[Path, ...]) -> py_trees.behaviour.Behaviour | None:
@@ -272,7 +293,7 @@ class _Loader:
                 if name in params:
                     return params[name]
                 self.problems.append(node.problem(
-                    f"unknown parameter {value!r}{suggest(name, params)}"
+                    f"unknown parameter {value!r}{did_you_mean(name, params)}"
                     + (f"; the tree's params are {', '.join(params)}" if params else
                        "; the tree has no params section")))
                 return _BAD
@@ -295,7 +316,7 @@ class _Loader:
                 known = ", ".join(specs) if specs else "none"
                 knode = at.key_node(key) if isinstance(at, YMap) else vnode
                 self.problems.append(knode.problem(
-                    f"{what} has no parameter {key!r}{suggest(key, specs)}; its parameters: {known}"))
+                    f"{what} has no parameter {key!r}{did_you_mean(key, specs)}; its parameters: {known}"))
                 continue
             value = self.substitute(vnode, params)
             if value is _BAD:
@@ -334,10 +355,8 @@ class _Loader:
             return None
         if type_name == "include":
             return self.include(type_node, body, ctx, path, stack)
-        entry = registry.get("node", type_name)
+        entry = self.lookup("node", type_name, type_node)
         if entry is None:
-            self.problems.append(type_node.problem(
-                f"unknown node type {type_name!r}{suggest(type_name, registry.entries('node'))}"))
             self.scan_children(body, ctx, path, stack)
             return None
         return self.build_entry(entry, type_node, body, ctx, path, stack)
@@ -355,7 +374,7 @@ class _Loader:
                                        YList(body.file, body.line, body.col, [body[key]]),
                                        ctx, path, stack)
 
-    def build_entry(self, entry: registry.Entry, type_node: YNode, body: YNode | None,
+    def build_entry(self, entry: Entry, type_node: YNode, body: YNode | None,
                     ctx: Context, path: Path, stack: tuple[Path, ...]) -> Any:
         what = f"node {entry.name!r}"
         values: dict[str, YNode] = {}
@@ -381,7 +400,7 @@ class _Loader:
         kwargs: dict[str, Any] = {}
         # children
         if entry.arity == "composite" and child_keys:
-            children = []
+            children: list[Any] = []
             for key in child_keys:
                 cnode = values.pop(key, None)
                 if cnode is None:
@@ -401,7 +420,7 @@ class _Loader:
         elif entry.arity == "decorator":
             cnode = values.pop("child", None)
             if "children" in values:
-                self.problems.append(at.key_node("children").problem(
+                self.problems.append(_key_node(at, "children").problem(
                     f"{what} is a decorator: it takes exactly one 'child', not 'children'"))
                 values.pop("children")
             if cnode is None:
@@ -416,7 +435,7 @@ class _Loader:
         else:
             for key in ("children", "child"):
                 if key in values:
-                    self.problems.append(at.key_node(key).problem(
+                    self.problems.append(_key_node(at, key).problem(
                         f"{what} is a leaf: it takes no '{key}'"))
                     values.pop(key)
         # node-valued params (e.g. eternal_guard's condition)
@@ -452,7 +471,7 @@ class _Loader:
                                             type_node.col, reads, writes)
         return behaviour
 
-    def check_open_params(self, entry: registry.Entry, params: dict[str, Any], at: YNode) -> None:
+    def check_open_params(self, entry: Entry, params: dict[str, Any], at: YNode) -> None:
         """Validate the extra params of ``primitive`` and ``observe`` against their targets."""
         if entry.name == "primitive":
             slot = params.get("slot")
@@ -462,13 +481,11 @@ class _Loader:
             fixed = set(entry.params)
         elif entry.name == "observe":
             pipeline = params.get("pipeline")
-            pentry = registry.get("perception", pipeline) if isinstance(pipeline, str) else None
+            if not isinstance(pipeline, str):
+                return
+            node = at.get("pipeline") if isinstance(at, YMap) else at
+            pentry = self.lookup("perception", pipeline, node or at)
             if pentry is None:
-                if isinstance(pipeline, str):
-                    node = at.get("pipeline") if isinstance(at, YMap) else at
-                    self.problems.append((node or at).problem(
-                        f"unknown perception pipeline {pipeline!r}"
-                        f"{suggest(pipeline, registry.entries('perception'))}"))
                 return
             specs, owner, fixed = pentry.params, f"perception pipeline {pipeline!r}", set(entry.params)
             cls = pentry.target
@@ -483,7 +500,7 @@ class _Loader:
             if key not in specs:
                 known = ", ".join(specs) if specs else "none"
                 self.problems.append(knode.problem(
-                    f"{owner} has no parameter {key!r}{suggest(key, specs)}; its parameters: {known}"))
+                    f"{owner} has no parameter {key!r}{did_you_mean(key, specs)}; its parameters: {known}"))
                 continue
             error = specs[key].check(params[key])
             if error:
@@ -505,7 +522,7 @@ class _Loader:
             if key not in ("file", "params", "scope", "remap", "name"):
                 self.problems.append(body.key_node(key).problem(
                     f"include has no field {key!r}"
-                    f"{suggest(key, ('file', 'params', 'scope', 'remap', 'name'))}"))
+                    f"{did_you_mean(key, ('file', 'params', 'scope', 'remap', 'name'))}"))
         file_value = self.substitute(body["file"], ctx.params)
         if not isinstance(file_value, str):
             self.problems.append(body["file"].problem("include 'file' must be a path string"))
@@ -560,7 +577,7 @@ class _Loader:
             if slot not in self.attempted:
                 bound = ", ".join(self.bindings) or "none"
                 self.problems.append(node.problem(
-                    f"primitive slot {slot!r} is not bound{suggest(slot, self.bindings)}; "
+                    f"primitive slot {slot!r} is not bound{did_you_mean(slot, self.bindings)}; "
                     f"bind it under 'primitives:' (bound slots: {bound})"))
 
     def check_blackboard(self) -> None:
@@ -572,17 +589,28 @@ class _Loader:
                 if key not in written:
                     self.problems.append(Problem(info.file, info.line, info.col,
                         f"node {info.type!r} reads blackboard key {key!r} but nothing writes it"
-                        f"{suggest(key, written)}; declare it under 'inputs:' if it comes from outside"))
+                        f"{did_you_mean(key, written)}; declare it under 'inputs:' if it comes from outside"))
                     written.add(key)  # report each key once
 
 
 def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
               primitives: Mapping[str, str] | None = None,
-              run: RunState | None = None) -> LoadedTree:
-    """Load and validate ``path``; raise SourceFileError listing every problem."""
-    registry.load_plugins()
-    path = Path(path)
-    ctx = Context(run=run or RunState())
+              run: RunState | None = None, registry: Registry | None = None) -> LoadedTree:
+    """Load and validate ``path`` (a file, or a shipped tree's name such as ``sort``);
+    raise SourceFileError listing every problem.
+
+    Node types, primitives, worlds and pipelines come from ``registry`` (default:
+    the run's, else the installed plugins').
+    """
+    try:
+        path = tree_path(path)
+    except FileNotFoundError as exc:
+        raise SourceFileError([Problem(str(path), 1, 1, str(exc))]) from None
+    if run is None:
+        run = RunState() if registry is None else RunState(registry=registry)
+    elif registry is not None:
+        run.registry = registry
+    ctx = Context(run=run)
     loader = _Loader(ctx, params or {}, primitives or {})
     if not path.is_file():
         raise SourceFileError([Problem(str(path), 1, 1, "no such tree file")])

@@ -20,16 +20,16 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
-from bt_clutter.perception.grid import GridView
-from bt_clutter.sim.grid_file import MAX_SIDE, GridSpec, load_grid_file
 
 from bt_clutter.clock import SimClock
+from bt_clutter.domain.grid import GridView
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.registry import register_world
+from bt_clutter.sim.grid_file import MAX_SIDE, GridSpec, load_grid_file
 
 Cell = tuple[int, int]
 TARGET_LABEL = "target"
@@ -40,6 +40,8 @@ COLOR_OBJECT = (70, 110, 200)
 COLOR_TARGET = (220, 50, 50)
 COLOR_UNSEEN = (40, 40, 40)
 CELL_PIXELS = 24
+# Cells never seen are drawn at this fraction of their colour.
+UNSEEN_SHADE = 0.45
 
 
 def generate_grid(rows: int, cols: int, objects: int, seed: int, target: bool = False) -> GridSpec:
@@ -68,9 +70,14 @@ class GridRobot:
         self.world._move(src, dst)
         self.world.clock.advance(duration)
 
+    def halt(self) -> None:
+        """A grid move is instantaneous: there is never a motion to stop."""
+
 
 class GridWorld:
     """Ground truth of a grid world plus the robot and the front camera."""
+
+    slot_metrics: ClassVar[Mapping[str, str]] = {"relocate": "relocations"}
 
     def __init__(self, spec: GridSpec) -> None:
         self.spec = spec
@@ -153,10 +160,10 @@ class GridWorld:
         for r in range(self.rows):
             for c in range(self.cols):
                 label = self.objects.get((r, c))
-                color = (COLOR_TARGET if label == TARGET_LABEL else COLOR_OBJECT if label
-                         else COLOR_FREE)
+                color: tuple[int, ...] = (COLOR_TARGET if label == TARGET_LABEL
+                                          else COLOR_OBJECT if label else COLOR_FREE)
                 if not self.seen[r, c]:
-                    color = tuple(int(v * 0.45) for v in color)
+                    color = tuple(int(v * UNSEEN_SHADE) for v in color)
                 img[self.rows - 1 - r, c] = color
         return np.kron(img, np.ones((CELL_PIXELS, CELL_PIXELS, 1), dtype=np.uint8))
 
@@ -186,6 +193,10 @@ class GridWorld:
             if isinstance(v, bool | int | float):
                 recorder.scalar(f"metrics/{k}", float(v))
 
+    def idle(self, seconds: float) -> None:
+        """Nothing moves in a grid by itself: only the clock advances."""
+        self.clock.advance(seconds)
+
     def close(self) -> None:
         pass
 
@@ -200,6 +211,7 @@ def _spec_from(scene: Any, seed: int, rows: int, cols: int, objects: int,
         return load_grid_file(scene)
     if isinstance(scene, Mapping):
         import yaml
+
         from bt_clutter.sim.grid_file import loads_grid
 
         return loads_grid(yaml.safe_dump(dict(scene)), "<scene>")
