@@ -8,4 +8,5 @@ a pipeline that needs it.
 PLUGIN = {
     "bt_clutter.perception.tabletop": {"perception": ["tabletop"]},
     "bt_clutter.perception.grid": {"perception": ["grid"]},
+    "bt_clutter.perception.contextual": {"perception": ["contextual"]},
 }

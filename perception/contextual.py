@@ -32,20 +32,14 @@ import numpy as np
 from bt_clutter.cooccurrence.belief import METHODS, ContextualBelief
 from bt_clutter.cooccurrence.context_file import load_context
 from bt_clutter.cooccurrence.lbp import DEFAULT_DAMPING, DEFAULT_MAX_ITER, DEFAULT_TOL, LBPSettings
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
+from bt_clutter.cooccurrence.pictures import log_contextual
+from bt_clutter.cooccurrence.search_state import SearchState
 from bt_clutter.cooccurrence.view import ContextualView
 from bt_clutter.params import Param
 from bt_clutter.perception.grid import GridBelief
 from bt_clutter.registry import register_perception
 
 Cell = tuple[int, int]
-PIXELS = 24
-CATEGORY_COLORS = [(214, 39, 40), (31, 119, 180), (44, 160, 44), (255, 127, 14), (148, 103, 189),
-                   (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)]
-UNKNOWN = (20, 20, 20)
-VISIBLE = (250, 250, 250)
-HIDDEN = (150, 150, 150)
-UNCATEGORIZED = (90, 90, 110)
 
 
 @dataclass
@@ -67,19 +61,11 @@ class ContextualGridBelief(GridBelief):
     def with_categories(self, categories: Mapping[str, str]) -> ContextualGridBelief:
         """The belief after the categorizer said ``label -> category name``."""
         assert self.contextual is not None
-        return self.with_contextual(learn_categories(self.contextual, categories))
+        return self.with_contextual(self.contextual.with_categories(categories))
 
     def log_to(self, recorder: object) -> None:
         if self.contextual is not None:
             log_contextual(self.contextual, recorder)
-
-
-def learn_categories(belief: ContextualBelief, categories: Mapping[str, str]) -> ContextualBelief:
-    """``belief`` with the categories ``label -> category name`` known (re-inferred)."""
-    state = belief.state
-    for label, name in categories.items():
-        state = state.with_category(label, belief.model.state_of(name))
-    return belief.updated(state)
 
 
 def update_state(previous: SearchState | None, view: ContextualView, target_state: int) -> SearchState:
@@ -122,57 +108,3 @@ def contextual_perception(observation: Any, previous: Any = None, context: str =
                                          method=inference)
     obs = previous.observations + 1 if isinstance(previous, GridBelief) else 1
     return ContextualGridBelief.wrap(belief, obs)
-
-
-# --- pictures (thesis Fig. 4.5) --------------------------------------------------------
-
-
-def _block(img: np.ndarray, r: int, c: int, rows: int, color: tuple[int, ...], inset: int = 0) -> None:
-    y0, x0 = (rows - 1 - r) * PIXELS + inset, c * PIXELS + inset
-    img[y0:y0 + PIXELS - 2 * inset, x0:x0 + PIXELS - 2 * inset] = color
-
-
-def knowledge_image(belief: ContextualBelief) -> np.ndarray:
-    """The grid as the robot knows it, back row on top (Fig. 4.5b): unknown black,
-    visible white, known but hidden grey; objects drawn inside, in their category's
-    colour once categorized; the target outlined."""
-    s = belief.state
-    img = np.zeros((s.rows * PIXELS, s.cols * PIXELS, 3), dtype=np.uint8)
-    for i in range(s.n_cells):
-        r, c = s.cell(i)
-        st = s.status[i]
-        base = UNKNOWN if st == CellStatus.UNKNOWN else VISIBLE if s.is_visible(i) else HIDDEN
-        _block(img, r, c, s.rows, base, 1)
-        o = s.object_at(i)
-        if o is not None:
-            color = UNCATEGORIZED if o.category is None else \
-                CATEGORY_COLORS[(o.category - 1) % len(CATEGORY_COLORS)]
-            _block(img, r, c, s.rows, color, 5)
-            if o.label == s.target_label:
-                _block(img, r, c, s.rows, (255, 215, 0), 9)
-    return img
-
-
-def heat_image(values: np.ndarray, rows: int, cols: int) -> np.ndarray:
-    """A per-cell heat map (back row on top), black (0) to yellow (max)."""
-    v = np.asarray(values, dtype=float).reshape(rows, cols)[::-1]
-    top = float(v.max()) if v.size and v.max() > 0 else 1.0
-    t = np.clip(v / top, 0.0, 1.0)
-    rgb = np.stack([255 * np.clip(2 * t, 0, 1), 255 * np.clip(2 * t - 1, 0, 1),
-                    60 * (1 - t)], axis=-1).astype(np.uint8)
-    return np.kron(rgb, np.ones((PIXELS, PIXELS, 1), dtype=np.uint8))
-
-
-def log_contextual(belief: ContextualBelief, recorder: Any) -> None:
-    """Fig. 4.5 per tick: known grid, P_Y heat map, H(Y) and search counters."""
-    if not getattr(recorder, "enabled", False):
-        return
-    s = belief.state
-    recorder.image("world/belief/grid", knowledge_image(belief))
-    recorder.image("world/belief/p_y", heat_image(belief.p_y, s.rows, s.cols))
-    recorder.scalar("metrics/entropy_y", belief.entropy)
-    recorder.scalar("metrics/p_y_max", float(belief.p_y.max()) if belief.p_y.size else 0.0)
-    recorder.scalar("metrics/belief_unknown_cells", s.unknown_count)
-    recorder.scalar("metrics/categorized",
-                    sum(o.category is not None for o in s.objects.values()))
-    recorder.text("world/belief/text", s.render())

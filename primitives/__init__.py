@@ -9,4 +9,7 @@ PLUGIN = {
     "bt_clutter.primitives.spread": {"primitive": ["panda.spread"]},
     "bt_clutter.primitives.tumble": {"primitive": ["panda.tumble"]},
     "bt_clutter.primitives.grid_relocate": {"primitive": ["grid.relocate"]},
+    "bt_clutter.primitives.grid_remove": {"primitive": ["grid.remove"]},
+    "bt_clutter.primitives.grid_replace": {"primitive": ["grid.replace"]},
+    "bt_clutter.primitives.categorize": {"primitive": ["categorize.oracle", "categorize.cloud"]},
 }

@@ -9,9 +9,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
-
 from bt_clutter.cooccurrence.belief import as_search_state
+from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 Cell = tuple[int, int]

@@ -39,17 +39,17 @@ from __future__ import annotations
 import math
 import zlib
 from collections import Counter
-from collections.abc import Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol
 
 import numpy as np
-from bt_clutter.cooccurrence.view import ObjectImage
-from bt_clutter.primitives._search import check_visible_object, parse_cell, search_state
 
 from bt_clutter.cooccurrence.belief import as_contextual
+from bt_clutter.cooccurrence.view import ObjectImage
 from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._search import check_visible_object, parse_cell, search_state
 from bt_clutter.registry import register_primitive
 
 # Assumed median MTurk response time (minutes) per reward ($), shaped after Fig. 4.9.
@@ -167,7 +167,7 @@ class _Categorize:
                     {"labels": labels, "categories": categories, "poll": float(poll),
                      "seed": int(seed), "categorizer": self.categorizer(**params)})
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: Any, plan: Plan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
         images = [robot.photograph(label) for label in plan.data["labels"]]

@@ -14,13 +14,11 @@ belief (a visible known object, nothing held yet — else FAILURE ``blocked``);
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from typing import Any, ClassVar
 
-from bt_clutter.primitives._search import check_visible_object, parse_cell, search_state
-
 from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._search import check_visible_object, parse_cell, search_state
 from bt_clutter.registry import register_primitive
 
 
@@ -42,7 +40,7 @@ class GridRemove:
         return Plan("grid.remove", list(src), {"src": src, "label": label,
                                                "duration": float(duration)})
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: Any, plan: Plan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
         robot.remove(plan.data["src"], plan.data["duration"])

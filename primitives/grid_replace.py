@@ -14,13 +14,11 @@ gain in the thesis' planner), it frees the gripper for the next removal.
 
 from __future__ import annotations
 
-from collections.abc import Iterator
 from typing import Any, ClassVar
 
-from bt_clutter.primitives._search import check_visible_free, parse_cell, search_state
-
 from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._search import check_visible_free, parse_cell, search_state
 from bt_clutter.registry import register_primitive
 
 
@@ -41,7 +39,7 @@ class GridReplace:
         return Plan("grid.replace", list(dst), {"dst": dst, "label": state.held,
                                                 "duration": float(duration)})
 
-    def execute(self, robot: Any, plan: Plan) -> Iterator[None]:
+    def execute(self, robot: Any, plan: Plan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
         robot.replace(plan.data["dst"], plan.data["duration"])

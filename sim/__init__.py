@@ -8,4 +8,5 @@ pybullet world.
 PLUGIN = {
     "bt_clutter.sim.tabletop": {"world": ["tabletop"]},
     "bt_clutter.sim.grid_world": {"world": ["grid"]},
+    "bt_clutter.sim.contextual_grid": {"world": ["contextual_grid"]},
 }

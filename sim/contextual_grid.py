@@ -31,7 +31,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
@@ -127,7 +127,7 @@ def _count_ok(n: int, objects: int | tuple[int, int]) -> bool:
 
 def _at_depth(x: np.ndarray, rows: int, cols: int, depth: int | None) -> list[Cell]:
     grid = x.reshape(rows, cols) > 0
-    ahead = np.cumsum(grid, axis=0) - grid  # objects in front of each cell
+    ahead: np.ndarray = np.cumsum(grid, axis=0) - grid  # objects in front of each cell
     want = ahead >= 1 if depth is None else ahead == depth
     return [(int(r), int(c)) for r, c in np.argwhere(grid & want)]
 
@@ -194,9 +194,16 @@ class ContextualGridRobot:
         self.world.service_cost += cost
         self.world.clock.advance(seconds)
 
+    def halt(self) -> None:
+        """Grid moves are instantaneous: there is never a motion to stop."""
+
 
 class ContextualGridWorld:
     """Ground truth of a contextual grid world plus the robot and the front camera."""
+
+    slot_metrics: ClassVar[Mapping[str, str]] = {
+        "categorize": "categorize_actions", "relocate": "relocations", "remove": "removals",
+        "replace": "replacements"}
 
     def __init__(self, spec: ContextualGridSpec, model: ContextModel | None = None) -> None:
         self.spec = spec
@@ -334,7 +341,7 @@ class ContextualGridWorld:
         for r in range(self.rows):
             for c in range(self.cols):
                 o = self.objects.get((r, c))
-                color = COLOR_FREE if o is None else CATEGORY_COLORS[
+                color: tuple[int, ...] = COLOR_FREE if o is None else CATEGORY_COLORS[
                     names.index(o.category) % len(CATEGORY_COLORS)]
                 if not self.seen[r, c]:
                     color = tuple(int(v * 0.45) for v in color)
@@ -354,6 +361,10 @@ class ContextualGridWorld:
         for k, v in self.metrics().items():
             if isinstance(v, bool | int | float):
                 recorder.scalar(f"metrics/{k}", float(v))
+
+    def idle(self, seconds: float) -> None:
+        """Nothing moves in a grid by itself: only the clock advances."""
+        self.clock.advance(seconds)
 
     def close(self) -> None:
         pass

@@ -19,6 +19,7 @@ from. Perception builds one per observation; task nodes read it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -118,6 +119,13 @@ class ContextualBelief:
         """The belief of a new state (same context, MRF and solver)."""
         inf = self.solver.infer(state.evidence(), state.unseen(), state.target_category)
         return replace(self, state=state, inference=inf)
+
+    def with_categories(self, categories: Mapping[str, str]) -> ContextualBelief:
+        """The belief after a categorizer said ``label -> category name`` (re-inferred)."""
+        state = self.state
+        for label, name in categories.items():
+            state = state.with_category(label, self.model.state_of(name))
+        return self.updated(state)
 
     @property
     def mrf(self) -> PairwiseMRF:

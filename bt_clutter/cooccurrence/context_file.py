@@ -145,7 +145,8 @@ def parse_context(doc: YNode) -> ContextModel:
     cat_node = doc.get("categories")
     if cat_node is None:
         problems.append(doc.problem("a context needs 'categories'"))
-        names, objects = [], []
+        names: list[str] = []
+        objects: list[tuple[str, ...]] = []
     else:
         names, objects = _categories(cat_node, problems)
     groups: list[tuple[int, ...]] = []

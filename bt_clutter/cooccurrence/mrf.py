@@ -74,7 +74,7 @@ class PairwiseMRF:
         table of ones (the diagonal and unlisted pairs: no factor)."""
         k, s = len(self.tables), self.n_states
         transposed = np.arange(k)
-        extra = []
+        extra: list[np.ndarray] = []
         for t in range(k):
             if not np.array_equal(self.tables[t], self.tables[t].T):
                 transposed[t] = k + len(extra)

@@ -367,7 +367,7 @@ def _with_gain(moves: tuple[Action, ...], gain: float) -> tuple[Action, ...]:
 
 def _categorize_candidates(gains: GainModel, cells: Sequence[int]
                            ) -> list[tuple[tuple[Action, ...], float]]:
-    out = []
+    out: list[tuple[tuple[Action, ...], float]] = []
     for c in cells:
         g = gains.categorize_gain(c)
         out.append(((Action("categorize", (c,), g),), g))
@@ -379,63 +379,59 @@ def _ranked(cands: list[tuple[tuple[Action, ...], float]], k: int = 4) -> tuple[
     return tuple(cands[j][0][-1] for j in order[:k])
 
 
-def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
-           rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
-           max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
-           use_threshold: bool = True) -> Decision:
-    """One planning step of ``planner`` at ``horizon`` (the tree's ``plan_contextual``).
+BRANCHES: tuple[str, ...] = ("first", "threshold", "gain", "fallback")
 
-    A decision with no actions and ``exhausted`` False means "no positive gain
-    at this horizon: raise it"; ``exhausted`` means no horizon up to
-    ``max_horizon`` helps (contextual planners then return their fallback)."""
+
+def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon: int = 1,
+                rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
+                max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False
+                ) -> Decision:
+    """One branch of Algorithm 2's decision (the tree's ``plan_search`` node).
+
+    ``first``: contextual planners' forced first categorization (before anything
+    is categorized); ``threshold``: the fewest moves revealing the cell whose
+    P_Y exceeds ``threshold`` (contextual planners); ``gain``: the action of
+    largest positive gain at ``horizon`` (every planner; random: a random move);
+    ``fallback``: reveal the likeliest cell when no horizon helps (contextual).
+    A decision without actions means the branch does not apply or found nothing."""
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
+    if branch not in BRANCHES:
+        raise ValueError(f"branch must be one of {BRANCHES}, got {branch!r}")
     t0 = time.perf_counter()
     solves0 = belief.solver.solves
     state = belief.state
 
-    def done(actions: Sequence[Action], gain: float, branch: str, alts: Sequence[Action] = (),
+    def done(actions: Sequence[Action], gain: float, name: str, alts: Sequence[Action] = (),
              exhausted: bool = False) -> Decision:
-        return Decision(tuple(actions), float(gain), horizon, branch, exhausted, tuple(alts),
+        return Decision(tuple(actions), float(gain), horizon, name, exhausted, tuple(alts),
                         time.perf_counter() - t0, belief.solver.solves - solves0)
 
-    if planner == "random":
+    if planner not in CONTEXTUAL:
+        if branch != "gain":
+            return done((), 0.0, "none", exhausted=branch == "fallback")
         if rng is None:
-            raise ValueError("the random planner needs a numpy Generator")
-        # "randomly selects which object to move and where": an object uniformly (the
-        # held one included), then a destination uniformly (the gripper included).
-        # Filling the last visible free cell while holding an object leaves no move at
-        # all (the grid's only dead end); the baseline does not paint itself into it.
-        lively = [a for a in valid_moves(state) if valid_moves(apply(state, a))] \
-            or valid_moves(state)
-        if not lively:
-            return done((), 0.0, "none", exhausted=True)
-        by_object: dict[int, list[Action]] = {}
-        for a in lively:
-            by_object.setdefault(-1 if a.kind == "replace" else a.cells[0], []).append(a)
-        objects = sorted(by_object)
-        options = by_object[objects[int(rng.integers(len(objects)))]]
-        return done((options[int(rng.integers(len(options)))],), 0.0, "random")
-
-    if planner == "move-only":
-        if rng is None:
-            raise ValueError("the move-only planner needs a numpy Generator")
+            raise ValueError(f"the {planner} planner needs a numpy Generator")
+        if planner == "random":
+            return _random_move(state, rng, done)
         cands = [(_with_gain(moves, float(len(order))), float(len(order)))
                  for moves, order in plans_at_horizon(state, horizon, None)]
         if not cands:
-            return done((), 0.0, "none", exhausted=horizon >= max_horizon)
-        best = max(g for _, g in cands)
-        ties = [c for c in cands if c[1] == best]
+            return done((), 0.0, "none")
+        top = max(g for _, g in cands)
+        ties = [c for c in cands if c[1] == top]
         shortest = min(len(m) for m, _ in ties)
         ties = [c for c in ties if len(c[0]) == shortest]
         chosen = ties[int(rng.integers(len(ties)))]
         alts = (chosen[0][-1], *[a for a in _ranked(cands) if a != chosen[0][-1]][:3])
-        return done(chosen[0], best, "gain", alts)
+        return done(chosen[0], top, "gain", alts)
 
     gains = GainModel(belief, target_outcome)
     uncategorized = state.uncategorized_visible()
-    first = not any(o.category is not None for o in state.objects.values())
-    if first and uncategorized:
+    if branch == "first":
+        first = not any(o.category is not None for o in state.objects.values())
+        if not (first and uncategorized):
+            return done((), 0.0, "none")
         cands = _categorize_candidates(gains, uncategorized)
         if planner == "contextual-mc":
             total = float(sum(g for _, g in cands))
@@ -445,28 +441,30 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
         return done(best[0], best[1], "first", _ranked(cands))
 
     p_y = belief.p_y
-    if use_threshold and p_y.size and float(p_y.max()) > threshold:
-        cell = int(np.argmax(p_y))
-        plan = reveal_plan(state, cell, p_y)
-        if plan:
-            return done(plan, float(p_y[cell]), "threshold")
+    if branch == "threshold":
+        if p_y.size and float(p_y.max()) > threshold:
+            cell = int(np.argmax(p_y))
+            plan = reveal_plan(state, cell, p_y)
+            if plan:
+                return done(plan, float(p_y[cell]), "threshold")
+        return done((), 0.0, "none")
 
     cands = _categorize_candidates(gains, uncategorized)
     for moves, order in plans_at_horizon(state, horizon, p_y):
         g = gains.reveal_gain(order)
         cands.append((_with_gain(moves, g), g))
+    if branch == "fallback":
+        return _fallback(belief, done, cands)
     positive = [c for c in cands if c[1] > MIN_GAIN]
     if positive:
         # largest gain; among equal gains the shorter plan, then categorize first
         best = max(positive, key=lambda c: (c[1], -len(c[0])))
         return done(best[0], best[1], "gain", _ranked(cands))
-    if horizon < max_horizon:
-        return done((), max((g for _, g in cands), default=0.0), "none", _ranked(cands))
-    return fallback(belief, done, cands)
+    return done((), max((g for _, g in cands), default=0.0), "none", _ranked(cands))
 
 
-def fallback(belief: ContextualBelief, done: Any, cands: list[tuple[tuple[Action, ...], float]]
-             ) -> Decision:
+def _fallback(belief: ContextualBelief, done: Any, cands: list[tuple[tuple[Action, ...], float]]
+              ) -> Decision:
     """No positive gain at any horizon: reveal the likeliest cell, else the best move."""
     state, p_y = belief.state, belief.p_y
     for cell in np.argsort(-p_y, kind="stable"):
@@ -480,6 +478,52 @@ def fallback(belief: ContextualBelief, done: Any, cands: list[tuple[tuple[Action
         best = max(moves, key=lambda c: c[1])
         return done(best[0], best[1], "fallback", _ranked(cands), exhausted=True)
     return done((), 0.0, "none", _ranked(cands), exhausted=True)
+
+
+def _random_move(state: SearchState, rng: np.random.Generator, done: Any) -> Decision:
+    """The random baseline, which "randomly selects which object to move and where": an
+    object uniformly (the held one included), then a destination uniformly (the
+    gripper included). Filling the
+    last visible free cell while holding an object leaves no move at all (the grid's
+    only dead end); the baseline does not paint itself into it."""
+    lively = [a for a in valid_moves(state) if valid_moves(apply(state, a))] \
+        or valid_moves(state)
+    if not lively:
+        return done((), 0.0, "none", exhausted=True)
+    by_object: dict[int, list[Action]] = {}
+    for a in lively:
+        by_object.setdefault(-1 if a.kind == "replace" else a.cells[0], []).append(a)
+    objects = sorted(by_object)
+    options = by_object[objects[int(rng.integers(len(objects)))]]
+    return done((options[int(rng.integers(len(options)))],), 0.0, "random")
+
+
+def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
+           rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
+           max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
+           use_threshold: bool = True) -> Decision:
+    """One planning step of ``planner`` at ``horizon``: the branches in the tree's order.
+
+    A decision with no actions and ``exhausted`` False means "no positive gain
+    at this horizon: raise it"; ``exhausted`` means no horizon up to
+    ``max_horizon`` helps (contextual planners then return their fallback)."""
+    kw: dict[str, Any] = {"horizon": horizon, "rng": rng, "threshold": threshold,
+                          "max_horizon": max_horizon, "target_outcome": target_outcome}
+    seconds, solves = 0.0, 0
+    d: Decision | None = None
+    branches = ["first", "threshold", "gain"] if use_threshold else ["first", "gain"]
+    if horizon >= max_horizon:
+        branches.append("fallback")
+    for branch in branches:
+        d = plan_branch(belief, planner, branch, **kw)
+        seconds += d.seconds
+        solves += d.solves
+        if d.actions:
+            break
+    assert d is not None
+    exhausted = not d.actions and horizon >= max_horizon
+    return Decision(d.actions, d.gain, horizon, d.branch, d.exhausted or exhausted,
+                    d.alternatives, seconds, solves)
 
 
 def decide_adaptive(belief: ContextualBelief, planner: str, *, h0: int = 1, **kwargs: Any

@@ -4,4 +4,5 @@ PLUGIN = {
     "bt_clutter.tasks.sorting": {"node": ["table_clear", "region_is", "region_larger",
                                           "list_regions", "list_bricks", "check_progress"]},
     "bt_clutter.tasks.exploration": {"node": ["plan_exploration", "explored"]},
+    "bt_clutter.tasks.contextual": {"node": ["plan_search", "target_visible", "learn_categories"]},
 }

@@ -7,15 +7,11 @@ import pytest
 
 from bt_clutter.cooccurrence.context_file import default_context
 from bt_clutter.cooccurrence.view import ContextualView
-from bt_clutter.perception.contextual import (
-    ContextualGridBelief,
-    contextual_perception,
-    heat_image,
-    knowledge_image,
-)
+from bt_clutter.cooccurrence.pictures import action_image, heat_image, knowledge_image
+from bt_clutter.perception.contextual import ContextualGridBelief, contextual_perception
 from bt_clutter.perception.grid import CellState, GridBelief
 from bt_clutter.primitives.grid_relocate import GridRelocate
-from bt_clutter.registry import get
+from bt_clutter.registry import default_registry
 from bt_clutter.sim.contextual_grid import ContextualGridSpec, ContextualGridWorld
 
 MODEL = default_context()
@@ -27,7 +23,7 @@ def world() -> ContextualGridWorld:
 
 
 def test_registered_pipeline() -> None:
-    assert get("perception", "contextual").target is contextual_perception
+    assert default_registry().get("perception", "contextual").target is contextual_perception
 
 
 def test_first_view_belief() -> None:
@@ -79,3 +75,5 @@ def test_pictures() -> None:
     cell = heat[(2 - r) * 24 + 12, c * 24 + 12]
     assert int(cell.sum()) == max(int(heat[y * 24 + 12, x * 24 + 12].sum())
                                   for y in range(3) for x in range(3))
+    drawn = action_image(b, "relocate", (0, 2))
+    assert not np.array_equal(drawn, img) and np.array_equal(drawn[30:42, 30:42], img[30:42, 30:42])

@@ -98,8 +98,8 @@ def placed_in_front() -> SearchState:
     and (0,2), in front of the known objects 'deep0' (2,0) and 'deep2' (2,2), behind
     which (3,0) and (3,2) are unseen; 'front' stands at (1,1). The visible objects
     are categorized (mugs), so no categorization is left to do."""
-    U, F, O = CellStatus.UNKNOWN, CellStatus.FREE, CellStatus.OCCUPIED
-    status = np.array([O, F, O, F, O, F, O, F, O, U, F, U], dtype=np.int8)
+    u, f, o = CellStatus.UNKNOWN, CellStatus.FREE, CellStatus.OCCUPIED
+    status = np.array([o, f, o, f, o, f, o, f, o, u, f, u], dtype=np.int8)
     original = np.array([0, 0, 0, 0, 1, 0, 1, 1, 1, -1, 1, -1], dtype=np.int8)
     objects = {"x": SearchObject("x", 10, 0, MUGS), "y": SearchObject("y", 7, 2, MUGS),
                "front": SearchObject("front", 4, 4, MUGS), "deep0": SearchObject("deep0", 6, 6),

@@ -15,7 +15,7 @@ from bt_clutter.primitives.categorize import (
     CloudCategorizer,
     median_minutes,
 )
-from bt_clutter.registry import get
+from bt_clutter.registry import default_registry
 from bt_clutter.sim.contextual_grid import ContextualGridSpec, ContextualGridWorld
 
 MODEL = default_context()
@@ -40,8 +40,8 @@ def run(prim, w, plan) -> tuple[dict, int]:
 
 
 def test_registered() -> None:
-    assert get("primitive", "categorize.oracle").target is CategorizeOracle
-    assert get("primitive", "categorize.cloud").target is CategorizeCloud
+    assert default_registry().get("primitive", "categorize.oracle").target is CategorizeOracle
+    assert default_registry().get("primitive", "categorize.cloud").target is CategorizeCloud
 
 
 def test_oracle_categorizes_in_one_tick() -> None:

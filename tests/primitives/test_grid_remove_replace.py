@@ -9,7 +9,7 @@ from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.grid_remove import GridRemove
 from bt_clutter.primitives.grid_replace import GridReplace
-from bt_clutter.registry import get
+from bt_clutter.registry import default_registry
 from bt_clutter.sim.contextual_grid import ContextualGridSpec, ContextualGridWorld
 
 MODEL = default_context()
@@ -30,8 +30,8 @@ def execute(prim, w, plan) -> dict:
 
 
 def test_registered() -> None:
-    assert get("primitive", "grid.remove").target is GridRemove
-    assert get("primitive", "grid.replace").target is GridReplace
+    assert default_registry().get("primitive", "grid.remove").target is GridRemove
+    assert default_registry().get("primitive", "grid.replace").target is GridReplace
 
 
 def test_remove_then_replace() -> None:

@@ -1,0 +1,178 @@
+"""Node types of contextual object search (thesis chapter 4, Algorithm 2).
+
+They talk to the contextual belief interface only
+(:func:`bt_clutter.cooccurrence.belief.as_contextual`: cells free / occupied /
+categorized / unknown, visible objects, the MRF belief with P_Y and H(Y)), so
+``trees/contextual_search.yaml`` runs on any world whose perception produces
+one — the contextual grid here, a shelf later — with only the world and the
+primitive slots rebound.
+
+* ``plan_search`` — one branch of Algorithm 2's decision at the blackboard
+  ``horizon`` (:func:`bt_clutter.planners.contextual.plan_branch`): ``first``
+  (the forced first categorization), ``threshold`` (reveal the cell whose P_Y
+  exceeds the threshold), ``gain`` (the action of largest positive gain) or
+  ``fallback`` (no horizon helped: reveal the likeliest cell). SUCCESS writes
+  the action (``action_kind``, ``action_target`` for the primitive slot,
+  ``action_gain``, ``plan_ready: true``); FAILURE says why the branch does
+  not apply. Each decision adds to the run's metrics: ``decisions``,
+  ``planning_ms``, ``max_decision_ms``, ``lbp_solves``, ``horizon_raises``,
+  ``branch_<name>``.
+* ``target_visible`` — SUCCESS once the target object has been seen.
+* ``learn_categories`` — folds the categorizer's answer (``last_outcome`` of the
+  categorize primitive) into the belief; counts ``categorized_objects``.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from py_trees.common import Status
+
+from bt_clutter.cooccurrence.belief import ContextualBelief, as_contextual
+from bt_clutter.cooccurrence.pictures import action_image
+from bt_clutter.nodes.base import Node
+from bt_clutter.params import Param
+from bt_clutter.planners.contextual import (
+    BRANCHES,
+    DEFAULT_MAX_HORIZON,
+    DEFAULT_THRESHOLD,
+    PLANNERS,
+    Decision,
+    plan_branch,
+)
+from bt_clutter.registry import register_node
+
+NO_BELIEF = "no contextual belief (observe with pipeline: contextual first)"
+
+
+def _contextual(node: Node) -> ContextualBelief | None:
+    return as_contextual(node.read("belief", None))
+
+
+@register_node(
+    "plan_search",
+    params={
+        "planner": Param(str, "contextual-sc", "random, move-only, contextual-sc or contextual-mc",
+                         choices=PLANNERS),
+        "branch": Param(str, "gain", "first, threshold, gain or fallback (Algorithm 2)",
+                        choices=BRANCHES),
+        "threshold": Param(float, DEFAULT_THRESHOLD, "P_Y above which the likeliest cell is "
+                           "revealed directly (threshold branch)"),
+        "max_horizon": Param(int, DEFAULT_MAX_HORIZON, "longest horizon the gain branch tries"),
+        "target_outcome": Param(bool, False, "score 'the revealed object is the target' as "
+                                "its own next state (not in the thesis)"),
+    },
+    reads=("belief", "horizon"),
+    writes=("action_kind", "action_target", "action_gain", "plan_ready", "decision_ms"),
+    doc="One branch of Algorithm 2: write the action it chooses, or FAIL when it has none.",
+)
+class PlanSearch(Node):
+    def update(self) -> Status:
+        belief = _contextual(self)
+        if belief is None:
+            return self.fail(NO_BELIEF)
+        branch = self.params.get("branch", "gain")
+        horizon = int(self.read("horizon", 1))
+        d = plan_branch(belief, self.params.get("planner", "contextual-sc"), branch,
+                        horizon=horizon, rng=self.ctx.rng,
+                        threshold=float(self.params.get("threshold", DEFAULT_THRESHOLD)),
+                        max_horizon=int(self.params.get("max_horizon", DEFAULT_MAX_HORIZON)),
+                        target_outcome=bool(self.params.get("target_outcome", False)))
+        self._count(d, horizon)
+        action = d.action
+        if action is None:
+            self.write("plan_ready", False)
+            reasons = {"first": "something is categorized already (or nothing to categorize)",
+                       "threshold": "no cell's P_Y exceeds the threshold",
+                       "gain": f"no action with positive gain at horizon {horizon}",
+                       "fallback": "no valid moves"}
+            return self.fail(reasons[branch])
+        self.write("action_kind", action.kind)
+        self.write("action_target", action.target(belief.state))
+        self.write("action_gain", d.gain)
+        self.write("plan_ready", True)
+        self._log(belief, d)
+        return Status.SUCCESS
+
+    def _count(self, d: Decision, horizon: int) -> None:
+        m = self.ctx.run.metrics
+        ms = 1000.0 * d.seconds
+        m["planning_ms"] = m.get("planning_ms", 0.0) + ms
+        m["lbp_solves"] = m.get("lbp_solves", 0) + d.solves
+        # a decision's time: every branch and horizon tried since the last decision
+        so_far = float(self.read("decision_ms", 0.0)) + ms
+        if d.action is None:
+            self.write("decision_ms", so_far)
+            return
+        self.write("decision_ms", 0.0)
+        m["decisions"] = m.get("decisions", 0) + 1
+        m["horizon_raises"] = m.get("horizon_raises", 0) + horizon - 1
+        m[f"branch_{d.branch}"] = m.get(f"branch_{d.branch}", 0) + 1
+        m["max_decision_ms"] = max(m.get("max_decision_ms", 0.0), so_far)
+
+    def _log(self, belief: ContextualBelief, d: Decision) -> None:
+        recorder = self.ctx.recorder
+        if not recorder.enabled:
+            return
+        state = belief.state
+        assert d.action is not None
+        lines = [f"[{d.branch}, horizon {d.horizon}] {d.action.describe(state)}  "
+                 f"gain {d.gain:.4f}"]
+        for a in d.alternatives:
+            lines.append(f"    {a.describe(state):28s} gain {a.gain:.4f}")
+        if len(d.actions) > 1:
+            lines.append("plan: " + " ; ".join(a.describe(state) for a in d.actions))
+        recorder.text("world/plan/text", "\n".join(lines))
+        recorder.scalar("metrics/plan_gain", d.gain)
+        recorder.scalar("metrics/horizon", d.horizon)
+        recorder.image("world/plan/action", action_image(belief, d.action.kind, d.action.cells))
+
+
+@register_node(
+    "target_visible",
+    reads=("belief",),
+    doc="SUCCESS once the contextual belief has seen the target object.",
+)
+class TargetVisible(Node):
+    def update(self) -> Status:
+        belief = _contextual(self)
+        if belief is None:
+            return self.fail(NO_BELIEF)
+        if belief.target_visible:
+            return Status.SUCCESS
+        return self.fail(f"target not seen; {len(belief.state.unseen_cells())} cells unseen, "
+                         f"H(Y) = {belief.entropy:.3f}")
+
+
+@register_node(
+    "learn_categories",
+    reads=("belief", "last_outcome"),
+    writes=("belief",),
+    doc="Fold the categorizer's answer (the categorize primitive's outcome) into the belief.",
+)
+class LearnCategories(Node):
+    def update(self) -> Status:
+        belief: Any = self.read("belief", None)
+        contextual = as_contextual(belief)
+        if contextual is None:
+            return self.fail(NO_BELIEF)
+        outcome = self.read("last_outcome", None)
+        categories = outcome.get("categories") if isinstance(outcome, dict) else None
+        if not categories:
+            return self.fail("the last outcome holds no categories")
+        try:
+            new = belief.with_categories(categories)
+        except KeyError as exc:
+            return self.fail(f"cannot learn {categories}: {exc}")
+        self.write("belief", new)
+        m = self.ctx.run.metrics
+        m["categorized_objects"] = m.get("categorized_objects", 0) + len(categories)
+        m["categorize_latency_s"] = m.get("categorize_latency_s", 0.0) + \
+            float(outcome.get("latency_s", 0.0))
+        m["categorize_cost"] = m.get("categorize_cost", 0.0) + float(outcome.get("cost", 0.0))
+        log = getattr(new, "log_to", None)
+        if callable(log):
+            log(self.ctx.recorder)
+        return Status.SUCCESS
+
+
