@@ -46,12 +46,10 @@ root:
                   memory: true
                   children:
                     - plan_exploration: {planner: $planner, max_horizon: $max_horizon}
-                    - selector:
-                        name: gain or longer horizon
-                        memory: true
-                        children:
-                          - condition: {key: plan_ready}
-                          - increment: {name: increase horizon, key: horizon, max: $max_horizon}
+                    - include:
+                        file: subtrees/horizon.yaml
+                        params: {max_horizon: $max_horizon}
+                        remap: {plan_ready: /plan_ready, horizon: /horizon}
           - for_each:
               name: execute the plan
               items: plan

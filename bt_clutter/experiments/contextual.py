@@ -1,166 +1,65 @@
 """Thesis chapter 4 experiments (Fig. 4.6, 4.7, Table 4.1): ``bt-clutter experiment contextual``.
 
-Hundreds of searches would be slow through the YAML tree, so they run the same
-parts directly: :func:`search_episode` is Algorithm 2's loop over the
-contextual grid world, the ``contextual`` perception, the grid primitives
-(``grid.relocate``, ``grid.remove``, ``grid.replace``, ``categorize.*``) and
-the planners of :mod:`bt_clutter.planners.contextual` — what
-``trees/contextual_search.yaml`` wires together (a test checks both take the
-same actions on the same world).
+Every search runs the shipped tree ``contextual_search.yaml`` (Algorithm 2:
+observe, decide by branch and horizon, categorize / relocate / remove / replace
+through the primitive slots) on a contextual grid world sampled from the
+co-occurrence MRF, through the same runner as ``bt-clutter run``.
 
-A job (:class:`Job`) is one search: a world index, a planner and the
-condition (grid size, object count, target depth, planner's context). Its
-world comes from a seed derived from the experiment seed, the condition and
-the index only, so every planner searches the same worlds for the same
-targets (paired tests), and :func:`run_job` is a pure function of the job
-returning one flat row. Summaries and figures are computed from the rows.
+    bt-clutter experiment contextual --workers 2 --out out/contextual
+
+Three studies (``--study``):
+
+* ``thesis`` — Fig. 4.6 / 4.7 / Table 4.1: a 4x5 grid, the default context's 5
+  categories, 14-16 objects, target depth 1-3; ``--searches`` (210) searches
+  per planner, search ``k`` with ``14 + k % 3`` objects and depth
+  ``1 + (k // 3) % 3`` (70 per depth and per object count), every planner on
+  the same worlds and targets;
+* ``prior`` — the contextual planners believing the wrong prior
+  (``trees/contexts/swapped.yaml``) on the first ``--prior-searches`` of
+  those worlds, against move-only and the right prior;
+* ``scaling`` — moves and planning time from 4x5 to 6x8.
+
+A job (:class:`Job`) is one search; :func:`run_job` is a pure function of it
+(its world's seed derives from the experiment seed, the condition and the
+index only) returning one flat row, so results do not depend on ``--workers``
+and the summary, tables and figures are computed from the rows alone
+(:func:`report_from_rows`). Output: ``searches.csv``, ``contextual.md`` and
+``fig4_6.png``, ``fig4_7.png``, ``prior.png``, ``scaling.png``.
 """
 
 from __future__ import annotations
 
+import argparse
+import itertools
+import math
 import time
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass
 from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from bt_clutter.planners.contextual import (
-    CONTEXTUAL,
-    DEFAULT_MAX_HORIZON,
-    DEFAULT_THRESHOLD,
-    Decision,
-    decide_adaptive,
-)
-
-
-@dataclass
-class SearchResult:
-    """How one search went: the planner's view plus ground truth at the end."""
-
-    found: bool
-    stop_reason: str  # target found | step limit | no valid moves | primitive failure: ...
-    moves: int = 0  # relocate + remove + replace
-    relocations: int = 0
-    removals: int = 0
-    replacements: int = 0
-    categorize_actions: int = 0
-    categorized_objects: int = 0
-    steps: int = 0  # actions executed (moves + categorize actions)
-    planning_seconds: float = 0.0
-    max_decision_seconds: float = 0.0
-    decisions: int = 0
-    lbp_solves: int = 0
-    horizon_raises: int = 0
-    branches: dict[str, int] = field(default_factory=dict)
-    service_seconds: float = 0.0
-    service_cost: float = 0.0
-    sim_seconds: float = 0.0
-    entropy: list[float] = field(default_factory=list)  # H(Y) before each decision
-    log: list[str] = field(default_factory=list)  # one line per action
-
-
-def execute_action(world: Any, belief: Any, decision: Decision, primitives: dict[str, Any],
-                   options: dict[str, dict[str, Any]] | None = None) -> tuple[Any, Any]:
-    """Plan and run the decision's first action through its primitive; returns
-    ``(primitive outcome, belief with any learnt categories)``."""
-    action = decision.action
-    assert action is not None
-    state = belief.contextual.state
-    prim = primitives[action.kind]
-    plan = prim.plan(belief, action.target(state), **(options or {}).get(action.kind, {}))
-    gen = prim.execute(world.robot, plan)
-    outcome = None
-    try:
-        while True:
-            next(gen)
-    except StopIteration as done:
-        outcome = done.value
-    if action.kind == "categorize" and outcome:
-        belief = belief.with_categories(outcome["categories"])
-    return outcome, belief
-
-
-def default_primitives(categorizer: str = "oracle") -> dict[str, Any]:
-    from bt_clutter.primitives.categorize import CategorizeCloud, CategorizeOracle
-    from bt_clutter.primitives.grid_relocate import GridRelocate
-    from bt_clutter.primitives.grid_remove import GridRemove
-    from bt_clutter.primitives.grid_replace import GridReplace
-
-    cat = CategorizeCloud() if categorizer == "cloud" else CategorizeOracle()
-    return {"categorize": cat, "relocate": GridRelocate(), "remove": GridRemove(),
-            "replace": GridReplace()}
-
-
-def search_episode(world: Any, planner: str, *, context: str = "default",
-                   rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
-                   max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
-                   max_steps: int = 200, primitives: dict[str, Any] | None = None,
-                   options: dict[str, dict[str, Any]] | None = None,
-                   keep_log: bool = False) -> SearchResult:
-    """Algorithm 2 on a contextual grid world: observe, decide (raising the horizon while
-    nothing has gain), act through the primitives, until the target is visible."""
-    from bt_clutter.perception.contextual import contextual_perception
-
-    rng = rng if rng is not None else np.random.default_rng(0)
-    prims = primitives or default_primitives()
-    belief = contextual_perception(world.observe(), None, context=context)
-    result = SearchResult(False, "")
-    while True:
-        if belief.contextual.target_visible:
-            result.found, result.stop_reason = True, "target found"
-            break
-        if result.steps >= max_steps:
-            result.stop_reason = "step limit"
-            break
-        cb = belief.contextual
-        result.entropy.append(cb.entropy)
-        d = decide_adaptive(cb, planner, h0=1, rng=rng, threshold=threshold,
-                            max_horizon=max_horizon, target_outcome=target_outcome)
-        result.decisions += 1
-        result.planning_seconds += d.seconds
-        result.max_decision_seconds = max(result.max_decision_seconds, d.seconds)
-        result.lbp_solves += d.solves
-        result.horizon_raises += d.horizon - 1
-        result.branches[d.branch] = result.branches.get(d.branch, 0) + 1
-        if d.action is None:
-            result.stop_reason = "no valid moves"
-            break
-        if keep_log:
-            alts = ", ".join(f"{a.describe(cb.state)} ({a.gain:.3f})" for a in d.alternatives)
-            result.log.append(f"H(Y)={cb.entropy:.3f} [{d.branch}, h={d.horizon}] "
-                              f"{d.action.describe(cb.state)} gain={d.gain:.3f} | {alts}")
-        from bt_clutter.primitive import PrimitiveFailure
-
-        try:
-            _, belief = execute_action(world, belief, d, prims, options)
-        except PrimitiveFailure as failure:
-            result.stop_reason = f"primitive failure: {failure}"
-            break
-        result.steps += 1
-        if d.action.kind == "categorize":
-            result.categorize_actions += 1
-            result.categorized_objects += len(d.action.cells)
-        belief = contextual_perception(world.observe(), belief)
-    m = world.metrics()
-    result.moves = int(m["moves"])
-    result.relocations = int(m["relocations"])
-    result.removals = int(m["removals"])
-    result.replacements = int(m["replacements"])
-    result.service_seconds = float(m["service_seconds"])
-    result.service_cost = float(m["service_cost"])
-    result.sim_seconds = float(world.clock.now)
-    return result
-
-
-# --- jobs ----------------------------------------------------------------------------
-
-PLANNER_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc")
+PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
+LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
+          "contextual-mc": "Contextual-MC"}
+STUDIES = ("thesis", "prior", "scaling")
+# Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
+THESIS_TABLE_4_1 = {
+    ("move-only", "contextual-sc"): (0.1, 1e-05, 0.17, 0.002, 1.7e-03, 0.03),
+    ("move-only", "contextual-mc"): (7e-05, 8e-09, 3e-05, 3e-05, 5e-08, 0.04),
+    ("contextual-sc", "contextual-mc"): (4e-05, 9e-06, 7e-05, 0.002, 1.7e-03, 0.03),
+}
+# Grids of the scaling study and their object counts (about 3/4 of the cells, as 15/20).
+SCALING = ((4, 5, 15), (5, 6, 22), (6, 7, 31), (6, 8, 36))
+RANDOM_MAX_STEPS = 300  # the random baseline may wander; searches are capped
 
 
 @dataclass(frozen=True)
 class Job:
-    """One search: which world (condition + index) and which planner."""
+    """One search: which world (condition + index) and which planner, believing which prior."""
 
     index: int
     planner: str
@@ -169,13 +68,14 @@ class Job:
     objects: int = 15
     depth: int = 1
     seed: int = 0
+    study: str = "thesis"
     world_context: str = "default"  # the prior the world is sampled from
     planner_context: str = "default"  # the prior the planner believes
-    threshold: float = DEFAULT_THRESHOLD
-    max_horizon: int = DEFAULT_MAX_HORIZON
+    categorizer: str = "oracle"  # categorize slot: oracle | cloud
+    threshold: float = 0.5
+    max_horizon: int = 8
     target_outcome: bool = False
-    max_steps: int = 200
-    tag: str = "main"  # which study the job belongs to
+    max_steps: int = RANDOM_MAX_STEPS
 
     @property
     def world_seed(self) -> int:
@@ -186,54 +86,497 @@ class Job:
 
     @property
     def planner_seed(self) -> int:
-        ss = np.random.SeedSequence([self.seed, 7, self.index, PLANNER_ORDER.index(self.planner)])
+        ss = np.random.SeedSequence([self.seed, 7, self.rows, self.cols, self.index,
+                                     PLANNERS.index(self.planner)])
         return int(ss.generate_state(1)[0])
 
-    def as_dict(self) -> dict[str, Any]:
-        from dataclasses import asdict
 
-        return asdict(self)
-
-
-@lru_cache(maxsize=16)
-def _world_spec(context: str, rows: int, cols: int, objects: int, depth: int, seed: int) -> Any:
+@lru_cache(maxsize=8)
+def world_spec(context: str, rows: int, cols: int, objects: int, depth: int, seed: int) -> Any:
+    """The Gibbs-sampled world of a job (cached: every planner searches it)."""
     from bt_clutter.cooccurrence.context_file import load_context
     from bt_clutter.sim.contextual_grid import sample_spec
 
     return sample_spec(load_context(context), rows, cols, objects=objects, depth=depth, seed=seed)
 
 
-def run_job(job: Job) -> dict[str, Any]:
-    """Run one search; a flat row (job fields + outcome)."""
-    from bt_clutter.cooccurrence.context_file import load_context
-    from bt_clutter.sim.contextual_grid import ContextualGridWorld
+def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]:
+    """Run ``contextual_search.yaml`` on the job's world; the run summary."""
+    from bt_clutter.runner import run_tree
+    from bt_clutter.shipped import tree_path
 
+    spec = world_spec(job.world_context, job.rows, job.cols, job.objects, job.depth,
+                      job.world_seed)
+    slots = {"categorize": f"categorize.{job.categorizer}"}
+    return run_tree(tree_path("contextual_search"), scene=spec, seed=job.planner_seed,
+                    params={"planner": job.planner, "context": job.planner_context,
+                            "threshold": job.threshold, "max_horizon": job.max_horizon,
+                            "target_outcome": job.target_outcome, "max_steps": job.max_steps},
+                    world_params={"context": job.world_context}, primitives=slots,
+                    record=record)
+
+
+def run_job(job: Job) -> dict[str, Any]:
+    """One search; a flat row (the job's fields, then the outcome)."""
     t0 = time.perf_counter()
-    spec = _world_spec(job.world_context, job.rows, job.cols, job.objects, job.depth,
-                       job.world_seed)
-    world = ContextualGridWorld(spec, load_context(job.world_context))
-    r = search_episode(world, job.planner, context=job.planner_context,
-                       rng=np.random.default_rng(job.planner_seed), threshold=job.threshold,
-                       max_horizon=job.max_horizon, target_outcome=job.target_outcome,
-                       max_steps=job.max_steps)
-    row = job.as_dict()
+    summary = search_summary(job)
+    m = summary["metrics"]
+    spec = world_spec(job.world_context, job.rows, job.cols, job.objects, job.depth,
+                      job.world_seed)
+    row = asdict(job)
     row.update({
-        "world_seed": job.world_seed, "target_category": spec.target_category,
-        "gibbs_sweeps": spec.sweeps, "found": int(r.found), "stop_reason": r.stop_reason,
-        "moves": r.moves, "relocations": r.relocations, "removals": r.removals,
-        "replacements": r.replacements, "categorize_actions": r.categorize_actions,
-        "categorized_objects": r.categorized_objects, "steps": r.steps,
-        "decisions": r.decisions, "lbp_solves": r.lbp_solves,
-        "horizon_raises": r.horizon_raises,
-        "threshold_branch": r.branches.get("threshold", 0),
-        "fallback_branch": r.branches.get("fallback", 0),
-        "planning_ms": 1000.0 * r.planning_seconds,
-        "max_decision_ms": 1000.0 * r.max_decision_seconds,
-        "initial_entropy": r.entropy[0] if r.entropy else 0.0,
-        "service_seconds": r.service_seconds, "service_cost": r.service_cost,
-        "sim_seconds": r.sim_seconds, "wall_ms": 1000.0 * (time.perf_counter() - t0),
+        "world_seed": job.world_seed, "target_category": m["target_category"],
+        "gibbs_sweeps": spec.sweeps, "status": summary["status"],
+        "reason": summary["reason"], "found": int(bool(m["target_found"])),
+        "moves": m["moves"], "relocations": m["relocations"], "removals": m["removals"],
+        "replacements": m["replacements"], "categorize_actions": m.get("categorize_actions", 0),
+        "categorized_objects": m.get("categorized_objects", 0),
+        "decisions": m.get("decisions", 0), "lbp_solves": m.get("lbp_solves", 0),
+        "horizon_raises": m.get("horizon_raises", 0),
+        "branch_first": m.get("branch_first", 0), "branch_threshold": m.get("branch_threshold", 0),
+        "branch_gain": m.get("branch_gain", 0), "branch_fallback": m.get("branch_fallback", 0),
+        "planning_ms": m.get("planning_ms", 0.0), "max_decision_ms": m.get("max_decision_ms", 0.0),
+        "decision_ms": m.get("planning_ms", 0.0) / max(1, m.get("decisions", 0)),
+        "categorize_latency_s": m.get("categorize_latency_s", 0.0),
+        "categorize_cost": m.get("categorize_cost", 0.0),
+        "ticks": summary["ticks"], "sim_time_s": summary["sim_time_s"],
+        "wall_ms": 1000.0 * (time.perf_counter() - t0),
     })
     return row
 
 
-__all__ = ["CONTEXTUAL", "Job", "SearchResult", "run_job", "search_episode"]
+def thesis_jobs(n: int, seed: int, categorizer: str = "oracle") -> list[Job]:
+    """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3."""
+    return [Job(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
+                categorizer=categorizer) for k in range(n) for p in PLANNERS]
+
+
+def prior_jobs(n: int, seed: int) -> list[Job]:
+    """The contextual planners with the swapped prior on the first ``n`` thesis worlds."""
+    return [Job(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed, study="prior",
+                planner_context="swapped")
+            for k in range(n) for p in ("contextual-sc", "contextual-mc")]
+
+
+def scaling_jobs(n: int, seed: int) -> list[Job]:
+    return [Job(k, p, rows=r, cols=c, objects=o, depth=2, seed=seed, study="scaling")
+            for (r, c, o) in SCALING for k in range(n)
+            for p in ("move-only", "contextual-sc", "contextual-mc")]
+
+
+def run_jobs(jobs: Sequence[Job], workers: int = 1, progress: bool = True) -> list[dict[str, Any]]:
+    """Run the searches (over ``workers`` processes), rows in job order."""
+    from bt_clutter.experiments.progress import Progress
+
+    rows: list[dict[str, Any]] = []
+    with Progress(len(jobs), "contextual searches", enabled=progress) as bar:
+        if workers <= 1:
+            for j in jobs:
+                rows.append(run_job(j))
+                bar.update()
+        else:
+            # jobs of one world are adjacent: chunks of whole worlds keep the world cache hot
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                for row in pool.map(run_job, jobs, chunksize=4):
+                    rows.append(row)
+                    bar.update()
+    return rows
+
+
+# --- summaries (from rows alone) ----------------------------------------------------
+
+
+def _num(rows: Sequence[dict[str, Any]], key: str) -> list[float]:
+    return [float(r[key]) for r in rows]
+
+
+def _sel(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
+    return [r for r in rows if all(str(r.get(k)) == str(v) for k, v in where.items())]
+
+
+def by_condition(rows: Sequence[dict[str, Any]], key: str, values: Sequence[int]
+                 ) -> list[dict[str, Any]]:
+    """Mean / median / std of moves per planner for each value of ``key`` (depth, objects)."""
+    out = []
+    for v in values:
+        d: dict[str, Any] = {key: v}
+        for p in PLANNERS:
+            moves = _num(_sel(rows, planner=p, **{key: v}), "moves")
+            d[f"{p}_n"] = len(moves)
+            d[f"{p}_mean"] = float(np.mean(moves)) if moves else math.nan
+            d[f"{p}_median"] = float(np.median(moves)) if moves else math.nan
+            d[f"{p}_std"] = float(np.std(moves, ddof=1)) if len(moves) > 1 else math.nan
+        out.append(d)
+    return out
+
+
+def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]],
+           metric: str = "moves") -> Any:
+    """Paired t-test of two planners' searches, matched by world (index)."""
+    from bt_clutter.experiments.stats import paired_ttest
+
+    a = {r["index"]: r for r in rows_a}
+    b = {r["index"]: r for r in rows_b}
+    keys = sorted(k for k in a if k in b)
+    return paired_ttest([a[k][metric] for k in keys], [b[k][metric] for k in keys])
+
+
+def table_4_1(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """p-values per planner pair and condition (depth 1-3, objects 14-16)."""
+    out = []
+    for a, b in itertools.combinations(PLANNERS, 2):
+        d: dict[str, Any] = {"pair": f"{LABELS[a]} & {LABELS[b]}", "a": a, "b": b}
+        for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
+            for v in values:
+                t = paired(_sel(rows, planner=a, **{key: v}), _sel(rows, planner=b, **{key: v}))
+                d[f"{key}{v}_p"] = t.pvalue
+                d[f"{key}{v}_diff"] = t.mean_diff
+        t = paired(_sel(rows, planner=a), _sel(rows, planner=b))
+        d["all_p"], d["all_diff"], d["n"] = t.pvalue, t.mean_diff, t.n
+        out.append(d)
+    return out
+
+
+def planner_totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for p in PLANNERS:
+        rs = _sel(rows, planner=p)
+        if not rs:
+            continue
+        out.append({
+            "planner": p, "n": len(rs), "found": sum(int(r["found"]) for r in rs),
+            "moves_mean": float(np.mean(_num(rs, "moves"))),
+            "moves_median": float(np.median(_num(rs, "moves"))),
+            "categorize_actions": float(np.mean(_num(rs, "categorize_actions"))),
+            "categorized_objects": float(np.mean(_num(rs, "categorized_objects"))),
+            "removals": float(np.mean(_num(rs, "removals"))),
+            "replacements": float(np.mean(_num(rs, "replacements"))),
+            "threshold_branch": float(np.mean(_num(rs, "branch_threshold"))),
+            "fallback_branch": float(np.mean(_num(rs, "branch_fallback"))),
+            "horizon_raises": float(np.mean(_num(rs, "horizon_raises"))),
+            "decision_ms": float(np.mean(_num(rs, "decision_ms"))),
+            "max_decision_ms": float(np.max(_num(rs, "max_decision_ms"))),
+            "latency_min": float(np.mean(_num(rs, "categorize_latency_s"))) / 60.0,
+            "cost": float(np.mean(_num(rs, "categorize_cost"))),
+        })
+    return out
+
+
+# --- figures ----------------------------------------------------------------------
+
+
+def _plt() -> Any:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    for ax, key, values, label in ((axes[0], "depth", (1, 2, 3), "Depth of target object"),
+                                   (axes[1], "objects", (14, 15, 16), "Total number of objects")):
+        table = by_condition(rows, key, values)
+        for p, marker in zip(PLANNERS, "osD^", strict=True):
+            means = [d[f"{p}_mean"] for d in table]
+            errs = [d[f"{p}_std"] for d in table]
+            ax.errorbar(values, means, errs, marker=marker, capsize=3, label=LABELS[p])
+        ax.set_xticks(values)
+        ax.set_xlabel(label)
+        ax.set_ylabel("Average number of moves")
+        ax.grid(alpha=0.3)
+    axes[0].legend()
+    axes[0].set_title("(a) by target depth")
+    axes[1].set_title("(b) by number of objects")
+    n = len(_sel(rows, planner="move-only"))
+    fig.suptitle(f"Fig. 4.6 reproduced: 4x5 grid, 5 categories, {n} searches per planner "
+                 "(mean ± std)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
+    plt = _plt()
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
+    colors = {"random": "#9467bd", "move-only": "#1f77b4", "contextual-sc": "#ff7f0e",
+              "contextual-mc": "#2ca02c"}
+    for ax, key, values, label in ((axes[0], "depth", (1, 2, 3), "Depth of target object"),
+                                   (axes[1], "objects", (14, 15, 16), "Number of objects")):
+        data, pos, cols = [], [], []
+        for i, v in enumerate(values):
+            for j, p in enumerate(PLANNERS):
+                data.append(_num(_sel(rows, planner=p, **{key: v}), "moves"))
+                pos.append(i * 5 + j)
+                cols.append(colors[p])
+        box = ax.boxplot(data, positions=pos, widths=0.8, patch_artist=True, showfliers=True)
+        for patch, c in zip(box["boxes"], cols, strict=True):
+            patch.set_facecolor(c)
+            patch.set_alpha(0.6)
+        ax.set_xticks([i * 5 + 1.5 for i in range(len(values))], [str(v) for v in values])
+        ax.set_xlabel(label)
+        ax.set_ylabel("Number of moves")
+        ax.set_yscale("symlog", linthresh=10)
+        ax.grid(alpha=0.3, axis="y")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colors[p], alpha=0.6) for p in PLANNERS]
+    axes[0].legend(handles, [LABELS[p] for p in PLANNERS], fontsize=8)
+    axes[0].set_title("(a) moves vs target depth")
+    axes[1].set_title("(b) moves vs number of objects")
+    fig.suptitle("Fig. 4.7 reproduced (log scale above 10 moves: the random baseline's tail)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_prior(rows: Sequence[dict[str, Any]], prior_rows: Sequence[dict[str, Any]],
+               path: Path) -> Path:
+    plt = _plt()
+    idx = sorted({r["index"] for r in prior_rows})
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    series = [("move-only", "default", rows), ("contextual-sc", "default", rows),
+              ("contextual-sc", "swapped", prior_rows), ("contextual-mc", "default", rows),
+              ("contextual-mc", "swapped", prior_rows)]
+    labels, means, errs = [], [], []
+    for p, ctx, rs in series:
+        sel = [r for r in _sel(rs, planner=p) if r["index"] in idx]
+        m = _num(sel, "moves")
+        labels.append(f"{LABELS[p]}\n({ctx})" if p != "move-only" else LABELS[p])
+        means.append(float(np.mean(m)) if m else math.nan)
+        errs.append(float(np.std(m, ddof=1) / math.sqrt(len(m))) if len(m) > 1 else 0.0)
+    ax.bar(range(len(means)), means, yerr=errs, capsize=3,
+           color=["#1f77b4", "#ff7f0e", "#ffbb78", "#2ca02c", "#98df8a"])
+    ax.set_xticks(range(len(means)), labels, fontsize=8)
+    ax.set_ylabel("Average number of moves (± s.e.)")
+    ax.set_title(f"Right vs wrong (swapped) prior, {len(idx)} worlds")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def scaling_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for r, c, o in SCALING:
+        for p in ("move-only", "contextual-sc", "contextual-mc"):
+            rs = [x for x in _sel(rows, planner=p, rows=r, cols=c) if x["study"] == "scaling"]
+            if not rs:
+                continue
+            out.append({"grid": f"{r}x{c}", "cells": r * c, "objects": o, "planner": p,
+                        "n": len(rs), "found": sum(int(x["found"]) for x in rs),
+                        "moves_mean": float(np.mean(_num(rs, "moves"))),
+                        "moves_median": float(np.median(_num(rs, "moves"))),
+                        "decision_ms": float(np.mean(_num(rs, "decision_ms"))),
+                        "max_decision_ms": float(np.max(_num(rs, "max_decision_ms"))),
+                        "planning_s": float(np.mean(_num(rs, "planning_ms"))) / 1000.0,
+                        "lbp_solves": float(np.mean(_num(rs, "lbp_solves")))})
+    return out
+
+
+def plot_scaling(table: Sequence[dict[str, Any]], path: Path) -> Path:
+    plt = _plt()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 3.8))
+    for p, marker in (("move-only", "s"), ("contextual-sc", "D"), ("contextual-mc", "^")):
+        ts = [t for t in table if t["planner"] == p]
+        cells = [t["cells"] for t in ts]
+        a.plot(cells, [t["moves_mean"] for t in ts], marker=marker, label=LABELS[p])
+        if p != "move-only":
+            b.plot(cells, [t["decision_ms"] for t in ts], marker=marker, label=LABELS[p])
+    grids = sorted({(t["cells"], t["grid"]) for t in table})
+    for ax in (a, b):
+        ax.set_xticks([g[0] for g in grids], [g[1] for g in grids])
+        ax.set_xlabel("Grid (3/4 of the cells occupied, target depth 2)")
+        ax.grid(alpha=0.3)
+        ax.legend()
+    a.set_ylabel("Average number of moves")
+    b.set_ylabel("Mean time per decision (ms)")
+    b.set_yscale("log")
+    fig.suptitle("Scaling from 4x5 to 6x8")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+# --- report -----------------------------------------------------------------------
+
+
+def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[str, float] | None = None,
+                     workers: int = 1) -> str:
+    """Tables and figures of every study present in ``rows``; returns the Markdown."""
+    from bt_clutter.experiments.stats import fmt_number, fmt_p, markdown_table
+
+    out.mkdir(parents=True, exist_ok=True)
+    thesis = [r for r in rows if r["study"] == "thesis"]
+    prior = [r for r in rows if r["study"] == "prior"]
+    scaling = [r for r in rows if r["study"] == "scaling"]
+    lines = ["# Contextual object search — thesis chapter 4 experiments", ""]
+    if seconds:
+        lines.append("Wall time per study (" + ", ".join(f"{k}: {v:.0f} s" for k, v in
+                                                         seconds.items())
+                     + f", {workers} worker{'s' if workers > 1 else ''}; machine shared, "
+                     "times are noisy).")
+        lines.append("")
+    if thesis:
+        plot_fig_4_6(thesis, out / "fig4_6.png")
+        plot_fig_4_7(thesis, out / "fig4_7.png")
+        n = len(_sel(thesis, planner="move-only"))
+        lines += [f"## Fig. 4.6 / 4.7: {n} searches per planner, 4x5 grid, 14-16 objects", "",
+                  "Moves until the target is visible (relocate + remove + replace), mean / "
+                  "median per condition:", ""]
+        for key, values, name in (("depth", (1, 2, 3), "target depth"),
+                                  ("objects", (14, 15, 16), "objects")):
+            tab = by_condition(thesis, key, values)
+            lines.append(markdown_table(
+                [name, "n", *[LABELS[p] for p in PLANNERS]],
+                [[d[key], d["move-only_n"],
+                  *[f"{fmt_number(d[f'{p}_mean'])} / {fmt_number(d[f'{p}_median'], 1)}"
+                    for p in PLANNERS]] for d in tab]))
+            lines.append("")
+        tot = planner_totals(thesis)
+        lines.append(markdown_table(
+            ["planner", "found", "moves mean", "median", "categorize actions",
+             "objects categorized", "removals", "threshold branch", "fallbacks",
+             "horizon raises", "ms / decision", "max ms"],
+            [[LABELS[t["planner"]], f"{t['found']}/{t['n']}", fmt_number(t["moves_mean"]),
+              fmt_number(t["moves_median"], 1), fmt_number(t["categorize_actions"]),
+              fmt_number(t["categorized_objects"]), fmt_number(t["removals"]),
+              fmt_number(t["threshold_branch"]), fmt_number(t["fallback_branch"]),
+              fmt_number(t["horizon_raises"]), fmt_number(t["decision_ms"], 0),
+              fmt_number(t["max_decision_ms"], 0)] for t in tot]))
+        lines.append("")
+        if any(r["categorizer"] == "cloud" for r in thesis):
+            lines.append(markdown_table(
+                ["planner", "categorizer latency per search (min)", "fees per search ($)"],
+                [[LABELS[t["planner"]], fmt_number(t["latency_min"]), fmt_number(t["cost"])]
+                 for t in tot]))
+            lines.append("")
+        lines += ["## Table 4.1: paired t-tests (p-values; ours / thesis)", ""]
+        tab41 = table_4_1(thesis)
+        heads = ["pair", "depth 1", "depth 2", "depth 3", "14 objects", "15 objects",
+                 "16 objects", "all"]
+        conds = ["depth1", "depth2", "depth3", "objects14", "objects15", "objects16"]
+        body = []
+        for d in tab41:
+            th = THESIS_TABLE_4_1.get((d["a"], d["b"]))
+            cells = [f"{fmt_p(d[c + '_p'])} / {th[i]:g}" if th else fmt_p(d[c + "_p"])
+                     for i, c in enumerate(conds)]
+            body.append([d["pair"], *cells, fmt_p(d["all_p"])])
+        lines.append(markdown_table(heads, body))
+        lines += ["", "Mean difference in moves (second planner minus first):", ""]
+        lines.append(markdown_table(heads, [[d["pair"], *[fmt_number(d[c + "_diff"])
+                                                         for c in conds],
+                                             fmt_number(d["all_diff"])] for d in tab41]))
+        lines += ["", "![Fig 4.6](fig4_6.png)", "", "![Fig 4.7](fig4_7.png)", ""]
+    if prior:
+        plot_prior(thesis, prior, out / "prior.png")
+        idx = {r["index"] for r in prior}
+        lines += [f"## Wrong prior: the groups swapped ({len(idx)} worlds)", "",
+                  "Worlds sampled from the default context; the planner believes "
+                  "`trees/contexts/swapped.yaml`.", ""]
+        body = []
+        mo = [r for r in _sel(thesis, planner="move-only") if r["index"] in idx]
+        for p in ("contextual-sc", "contextual-mc"):
+            right = [r for r in _sel(thesis, planner=p) if r["index"] in idx]
+            wrong = _sel(prior, planner=p)
+            t_mo = paired(mo, wrong)
+            t_right = paired(right, wrong)
+            body.append([LABELS[p], fmt_number(float(np.mean(_num(right, "moves")))),
+                         fmt_number(float(np.mean(_num(wrong, "moves")))),
+                         fmt_number(float(np.mean(_num(mo, "moves")))),
+                         fmt_p(t_right.pvalue), fmt_p(t_mo.pvalue)])
+        lines.append(markdown_table(["planner", "moves, right prior", "moves, swapped prior",
+                                     "move-only", "p right vs swapped", "p move-only vs swapped"],
+                                    body))
+        lines += ["", "![prior](prior.png)", ""]
+    if scaling:
+        table = scaling_table(scaling)
+        plot_scaling(table, out / "scaling.png")
+        lines += ["## Scaling from 4x5 to 6x8 (target depth 2, 3/4 of the cells occupied)", ""]
+        lines.append(markdown_table(
+            ["grid", "objects", "planner", "n", "found", "moves mean", "median",
+             "ms / decision", "max ms", "planning s / search", "LBP solves / search"],
+            [[t["grid"], t["objects"], LABELS[t["planner"]], t["n"], t["found"],
+              fmt_number(t["moves_mean"]), fmt_number(t["moves_median"], 1),
+              fmt_number(t["decision_ms"], 0), fmt_number(t["max_decision_ms"], 0),
+              fmt_number(t["planning_s"]), fmt_number(t["lbp_solves"], 0)] for t in table]))
+        lines += ["", "![scaling](scaling.png)", ""]
+    text = "\n".join(lines) + "\n"
+    (out / "contextual.md").write_text(text, encoding="utf-8")
+    return text
+
+
+def read_rows(path: Path) -> list[dict[str, Any]]:
+    """Rows back from ``searches.csv`` (numbers as numbers)."""
+    import csv
+
+    def conv(v: str) -> Any:
+        for t in (int, float):
+            try:
+                return t(v)
+            except ValueError:
+                pass
+        return {"True": True, "False": False}.get(v, v)
+
+    with path.open(encoding="utf-8") as f:
+        return [{k: conv(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--study", default="all", choices=(*STUDIES, "all"),
+                        help="which study to run (default: all)")
+    parser.add_argument("--searches", type=int, default=210,
+                        help="searches per planner in the thesis study (default 210)")
+    parser.add_argument("--prior-searches", type=int, default=105,
+                        help="worlds of the wrong-prior study (default 105)")
+    parser.add_argument("--scaling-searches", type=int, default=20,
+                        help="searches per planner and grid in the scaling study (default 20)")
+    parser.add_argument("--categorizer", default="oracle", choices=("oracle", "cloud"),
+                        help="the categorize slot in the thesis study (default oracle)")
+    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
+    parser.add_argument("--seed", type=int, default=0, help="base seed of every world")
+    parser.add_argument("--out", default="out/contextual", help="output directory")
+    parser.add_argument("--report-only", action="store_true",
+                        help="recompute tables and figures from OUT/searches.csv")
+    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+
+
+def main(args: argparse.Namespace) -> int:
+    from bt_clutter.experiments.stats import write_csv
+
+    out = Path(args.out)
+    if args.report_only:
+        print(report_from_rows(read_rows(out / "searches.csv"), out))
+        return 0
+    studies = list(STUDIES) if args.study == "all" else [args.study]
+    if "prior" in studies and "thesis" not in studies:
+        studies.insert(0, "thesis")  # the prior study is compared with the thesis rows
+    rows: list[dict[str, Any]] = []
+    seconds: dict[str, float] = {}
+    workers = max(1, args.workers)
+    for study in studies:
+        if study == "thesis":
+            n = args.searches if args.study != "prior" else args.prior_searches
+            jobs = thesis_jobs(n, args.seed, args.categorizer)
+        elif study == "prior":
+            jobs = prior_jobs(min(args.prior_searches, args.searches), args.seed)
+        else:
+            jobs = scaling_jobs(args.scaling_searches, args.seed)
+        t0 = time.perf_counter()
+        rows += run_jobs(jobs, workers, progress=not args.no_progress)
+        seconds[study] = time.perf_counter() - t0
+    write_csv(out / "searches.csv", rows)
+    text = report_from_rows(rows, out, seconds, workers)
+    print(text)
+    print(f"wrote {out}/contextual.md, searches.csv and figures")
+    return 0
+
+
+if __name__ == "__main__":  # pragma: no cover
+    ap = argparse.ArgumentParser(description="Thesis chapter 4 experiments")
+    add_arguments(ap)
+    raise SystemExit(main(ap.parse_args()))

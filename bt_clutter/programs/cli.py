@@ -27,12 +27,14 @@ EXPERIMENTS = {
     "sorting": ("bt_clutter.experiments.sorting", "Table 2.1 / Fig. 2.16: naive vs manipulation-aided sorting"),
     "exploration": ("bt_clutter.experiments.exploration", "Figs 3.4-3.7: adaptive-horizon exploration"),
     "perception": ("bt_clutter.experiments.perception", "perception accuracy vs ground truth"),
+    "contextual": ("bt_clutter.experiments.contextual", "Figs 4.6-4.7 / Table 4.1: contextual object search"),
 }
 BENCHMARKS = {
     "executive": ("bt_clutter.benchmarks.executive", "tick cost of a loaded tree vs hand-built py_trees; load time"),
     "perception": ("bt_clutter.benchmarks.perception", "one perception update (render + cloud + plane + clusters)"),
     "sorting": ("bt_clutter.benchmarks.sorting", "real-time factor of an 18-brick sorting episode"),
     "planner": ("bt_clutter.benchmarks.planner", "exploration planner timings (Algorithm 1)"),
+    "contextual": ("bt_clutter.benchmarks.contextual", "loopy BP solve, contextual-SC decision, the 210x4 experiment"),
 }
 
 

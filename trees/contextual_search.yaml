@@ -1,0 +1,108 @@
+tree: contextual_search
+doc: |
+  Contextual object search in clutter (thesis chapter 4, Algorithm 2). The
+  robot looks for a hidden target object of a known category among objects it
+  sees from the front, using a co-occurrence prior ($context) over which
+  categories are placed near which. Each step observes (the belief: loopy BP
+  on the prior's MRF given what was seen and categorized, with P_Y and H(Y)),
+  then decides in a selector: the forced first categorization; the fewest
+  moves revealing a cell whose P_Y exceeds $threshold; the categorize or move
+  action of largest expected entropy reduction at the current horizon; a
+  longer horizon (subtrees/horizon.yaml, shared with explore.yaml); and, when
+  no horizon up to $max_horizon helps, revealing the likeliest cell. The
+  chosen action runs through its slot (categorize, relocate, remove, replace).
+  Ends with SUCCESS when the target is visible.
+  Planners: contextual-sc (Algorithm 2), contextual-mc (categorize every
+  visible object first), move-only (reveal the most unknown cells), random.
+  To run it on another world, rebind `world:` and the four primitive slots;
+  the nodes read only the contextual belief its perception produces.
+world: {type: contextual_grid, rows: 4, cols: 5, objects: 15, depth: 2, context: default}
+primitives:
+  categorize: categorize.oracle   # or categorize.cloud (appendix 4.7.2: latency, fees, votes)
+  relocate: grid.relocate
+  remove: grid.remove
+  replace: grid.replace
+params:
+  planner: contextual-sc  # contextual-sc | contextual-mc | move-only | random
+  context: default        # the prior the robot believes (a context file or shipped name)
+  threshold: 0.5          # P_Y above which the likeliest cell is revealed directly
+  max_horizon: 8          # longest horizon tried before the fallback
+  target_outcome: false   # also score "the revealed object is the target" (not in the thesis)
+  max_steps: 300          # actions before giving up
+blackboard: {horizon: 1, plan_ready: false, decision_ms: 0.0}
+root:
+  repeat_until:
+    name: search until the target is visible
+    max: $max_steps
+    condition:
+      sequence:
+        memory: false
+        children:
+          - observe: {pipeline: contextual, context: $context}
+          - target_visible: {}
+    child:
+      sequence:
+        name: one step
+        memory: true
+        children:
+          - set: {name: horizon 1, key: horizon, value: 1}
+          - set: {key: plan_ready, value: false}
+          - repeat_until:
+              name: decide
+              max: $max_horizon
+              condition: {condition: {key: plan_ready}}
+              child:
+                selector:
+                  name: first, threshold, gain, longer horizon, fallback
+                  memory: true
+                  children:
+                    - plan_search: {name: first categorization, branch: first, planner: $planner}
+                    - plan_search:
+                        name: reveal the likeliest cell
+                        branch: threshold
+                        planner: $planner
+                        threshold: $threshold
+                    - plan_search:
+                        name: best gain
+                        branch: gain
+                        planner: $planner
+                        max_horizon: $max_horizon
+                        target_outcome: $target_outcome
+                    - include:
+                        file: subtrees/horizon.yaml
+                        params: {max_horizon: $max_horizon}
+                        remap: {plan_ready: /plan_ready, horizon: /horizon}
+                    - plan_search:
+                        name: no horizon helps
+                        branch: fallback
+                        planner: $planner
+                        max_horizon: $max_horizon
+                        target_outcome: $target_outcome
+          - failure_is_success:
+              name: act (a failed action is re-planned)
+              child:
+                selector:
+                  name: by kind
+                  memory: true
+                  children:
+                    - sequence:
+                        memory: true
+                        children:
+                          - condition: {key: action_kind, op: "==", value: categorize}
+                          - primitive: {slot: categorize, target: action_target}
+                          - learn_categories: {}
+                    - sequence:
+                        memory: true
+                        children:
+                          - condition: {key: action_kind, op: "==", value: relocate}
+                          - primitive: {slot: relocate, target: action_target}
+                    - sequence:
+                        memory: true
+                        children:
+                          - condition: {key: action_kind, op: "==", value: remove}
+                          - primitive: {slot: remove, target: action_target}
+                    - sequence:
+                        memory: true
+                        children:
+                          - condition: {key: action_kind, op: "==", value: replace}
+                          - primitive: {slot: replace, target: action_target}
