@@ -219,6 +219,8 @@ class ContextualGridWorld:
         self.service_seconds = 0.0
         self.service_cost = 0.0
         self._moved: list[tuple[Cell, Cell]] = []
+        # every action the robot carried out, for tests and metrics (ground truth)
+        self.history: list[tuple[Any, ...]] = []
         self._initial_depth = spec.depth(spec.target)
         self._target_found_after: int | None = None
 
@@ -272,6 +274,7 @@ class ContextualGridWorld:
         self.objects[dst] = self.objects.pop(src)
         self.counts["relocate"] += 1
         self._moved.append((src, dst))
+        self.history.append(("relocate", src, dst))
 
     def _remove(self, src: Cell) -> None:
         src = (int(src[0]), int(src[1]))
@@ -281,6 +284,7 @@ class ContextualGridWorld:
         self._check_source(src)
         self.held = self.objects.pop(src)
         self.counts["remove"] += 1
+        self.history.append(("remove", src))
 
     def _replace(self, dst: Cell) -> None:
         dst = (int(dst[0]), int(dst[1]))
@@ -290,6 +294,7 @@ class ContextualGridWorld:
         self.objects[dst] = self.held
         self.held = None
         self.counts["replace"] += 1
+        self.history.append(("replace", dst))
 
     def _photograph(self, label: str) -> ObjectImage:
         visible = {self.objects[c].label: self.objects[c] for c in self.visible_cells()
@@ -298,6 +303,7 @@ class ContextualGridWorld:
             raise PrimitiveFailure(FailureReason.UNREACHABLE, f"object {label!r} is not visible")
         self.photographs += 1
         o = visible[label]
+        self.history.append(("photograph", label))
         return ObjectImage(o.label, o.name, o.category)
 
     # -- ground truth --------------------------------------------------------

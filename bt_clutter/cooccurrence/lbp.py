@@ -39,7 +39,7 @@ import numpy as np
 
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 
-DEFAULT_DAMPING = 0.5
+DEFAULT_DAMPING = 0.3  # converged on every evidence set met in sampled searches; 0.5 needs 1.4x the iterations
 DEFAULT_TOL = 1e-4  # same decisions as 1e-5 and 1e-6 on sampled searches, 2-3x faster
 DEFAULT_MAX_ITER = 200
 

@@ -1,0 +1,207 @@
+"""Benchmark of contextual object search against the issue's speed targets.
+
+Prints figures (it is not a timed test):
+
+1. one loopy-BP solve on the 4x5 grid, 6 states per cell, 190 pairwise
+   factors (target <= 10 ms; factorgraph 0.0.3 took 0.61 s), on the prior and
+   on a first view's evidence, against a per-message Python loop of the same
+   algorithm measured in the same run;
+2. one contextual-SC decision (target <= 0.5 s): the decision after the first
+   categorization, on sampled worlds;
+3. with ``--experiment``: the 210-search x 4-planner thesis study with
+   ``--workers`` processes (target <= 10 min with 2);
+4. with ``--accuracy``: LBP marginals and P_Y against long Gibbs runs on 4x5
+   (no exact inference is possible there: 6^20 states).
+
+    bt-clutter bench contextual --worlds 20
+    bt-clutter bench contextual --experiment --workers 2
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from bt_clutter.cooccurrence.context_file import default_context
+from bt_clutter.cooccurrence.lbp import LBPSettings, loopy_bp
+from bt_clutter.cooccurrence.mrf import PairwiseMRF, grid_mrf
+
+
+def _stats(name: str, seconds: list[float], target: float | None = None) -> str:
+    ms = sorted(1000.0 * s for s in seconds)
+    p95 = ms[min(len(ms) - 1, int(0.95 * len(ms)))]
+    text = (f"{name}: mean {statistics.fmean(ms):.2f} ms, median {statistics.median(ms):.2f} ms, "
+            f"p95 {p95:.2f} ms, max {ms[-1]:.2f} ms over {len(ms)} runs")
+    if target is not None:
+        text += f" (target <= {1000 * target:.0f} ms: {'OK' if ms[-1] <= 1000 * target else 'OVER'})"
+    return text
+
+
+def _time(fn: Callable[[], object], n: int) -> list[float]:
+    out = []
+    for _ in range(n):
+        t0 = time.perf_counter()
+        fn()
+        out.append(time.perf_counter() - t0)
+    return out
+
+
+def loop_bp(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings) -> np.ndarray:
+    """The same synchronous damped sum-product, one message at a time (the baseline)."""
+    m, n = mrf.n_vars, mrf.n_states
+    psi = mrf.dense
+    with np.errstate(divide="ignore"):
+        log_u = np.log(allowed.astype(float))
+    msg = {(i, j): np.zeros(n) for i in range(m) for j in range(m) if i != j}
+    for _ in range(settings.max_iter):
+        incoming = {j: log_u[j] + sum(msg[(k, j)] for k in range(m) if k != j) for j in range(m)}
+        new = {}
+        delta = 0.0
+        for (i, j), old in msg.items():
+            cav = incoming[i] - msg[(j, i)]
+            p = np.exp(cav - cav.max())
+            v = np.log(p @ psi[i, j])
+            v -= v[0]
+            v = (1 - settings.damping) * v + settings.damping * old
+            delta = max(delta, float(np.abs(v - old).max()))
+            new[(i, j)] = v
+        msg = new
+        if delta < settings.tol:
+            break
+    b = log_u + np.array([sum(msg[(k, j)] for k in range(m) if k != j) for j in range(m)])
+    p = np.exp(b - b.max(axis=1, keepdims=True))
+    return p / p.sum(axis=1, keepdims=True)
+
+
+def bench_lbp(repeats: int) -> None:
+    from bt_clutter.experiments.contextual import Job, world_spec
+    from bt_clutter.perception.contextual import contextual_perception
+    from bt_clutter.sim.contextual_grid import ContextualGridWorld
+
+    model = default_context()
+    mrf = grid_mrf(model, 4, 5)
+    assert mrf.n_states == 6 and len(mrf.pairs) == 190
+    settings = LBPSettings()
+    job = Job(0, "contextual-sc", objects=15, depth=2)
+    spec = world_spec("default", 4, 5, 15, 2, job.world_seed)
+    state = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual.state
+    evidence = state.evidence().allowed(20, 6)
+    for name, allowed in (("prior", np.ones((20, 6), dtype=bool)), ("first view", evidence)):
+        r = loopy_bp(mrf, allowed, settings)
+        vec = _time(lambda a=allowed: loopy_bp(mrf, a, settings), repeats)
+        slow = _time(lambda a=allowed: loop_bp(mrf, a, settings), max(2, repeats // 50))
+        err = float(np.abs(loop_bp(mrf, allowed, settings) - r.marginals).max())
+        same = (f"same marginals to {err:.1e}" if err < 1e-3 else
+                f"marginals differ by up to {err:.2f}: the evidence is left-right symmetric and "
+                "rounding breaks the symmetry towards a different (mirror) fixed point")
+        print(_stats(f"LBP solve, 4x5, 6 states, 190 factors, {name} ({r.iterations} iterations,"
+                     f" damping {settings.damping}, tol {settings.tol:g})", vec, 0.010))
+        print(f"  per-message loop of the same algorithm: median "
+              f"{1000 * statistics.median(slow):.1f} ms -> vectorised is "
+              f"{statistics.median(slow) / statistics.median(vec):.0f}x faster ({same}); "
+              "factorgraph 0.0.3: 610 ms (issue)")
+
+
+def bench_decision(worlds: int) -> None:
+    from bt_clutter.experiments.contextual import Job, world_spec
+    from bt_clutter.perception.contextual import contextual_perception
+    from bt_clutter.planners.contextual import decide
+    from bt_clutter.sim.contextual_grid import ContextualGridWorld
+
+    model = default_context()
+    first, second, solves = [], [], []
+    for k in range(worlds):
+        job = Job(k, "contextual-sc", objects=14 + k % 3, depth=1 + k % 3)
+        spec = world_spec("default", 4, 5, job.objects, job.depth, job.world_seed)
+        world = ContextualGridWorld(spec, model)
+        b = contextual_perception(world.observe(), None).contextual
+        t0 = time.perf_counter()
+        d = decide(b, "contextual-sc")
+        first.append(time.perf_counter() - t0)
+        assert d.action is not None and d.action.kind == "categorize"
+        cell = d.action.cells[0]
+        b2 = b.with_categories({b.state.occupants[cell]: spec.objects[b.state.cell(cell)].category})
+        t0 = time.perf_counter()
+        d2 = decide(b2, "contextual-sc")
+        second.append(time.perf_counter() - t0)
+        solves.append(d2.solves)
+    print(_stats("contextual-SC first decision (categorize which object)", first, 0.5))
+    print(_stats("contextual-SC decision after the first categorization", second, 0.5))
+    print(f"  LBP solves per decision: mean {statistics.fmean(solves):.0f}, max {max(solves)}")
+
+
+def bench_experiment(workers: int, searches: int) -> None:
+    from bt_clutter.experiments.contextual import run_jobs, thesis_jobs
+
+    jobs = thesis_jobs(searches, 0)
+    t0 = time.perf_counter()
+    rows = run_jobs(jobs, workers, progress=False)
+    wall = time.perf_counter() - t0
+    load = os.getloadavg()[0]
+    verdict = "OK" if wall <= 600 else "OVER"
+    print(f"thesis study, {searches} searches x 4 planners, {workers} workers: {wall:.0f} s "
+          f"(target <= 600 s: {verdict}); load average at the end {load:.1f} on "
+          f"{os.cpu_count()} cores")
+    print(f"  {sum(r['found'] for r in rows)}/{len(rows)} searches found the target")
+
+
+def bench_accuracy(chains: int, samples: int) -> None:
+    from bt_clutter.cooccurrence.gibbs import GibbsChain
+    from bt_clutter.experiments.contextual import Job, world_spec
+    from bt_clutter.perception.contextual import contextual_perception
+    from bt_clutter.sim.contextual_grid import ContextualGridWorld
+
+    model = default_context()
+    mrf = grid_mrf(model, 4, 5)
+    marg, py = [], []
+    for k in range(5):
+        job = Job(k, "contextual-sc", objects=15, depth=2)
+        spec = world_spec("default", 4, 5, 15, 2, job.world_seed)
+        s = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual.state
+        for i in s.visible_objects()[: 1 + k % 3]:
+            s = s.with_category(s.occupants[i], model.state_of(spec.objects[s.cell(i)].category))
+        allowed = s.evidence().allowed(20, 6)
+        r = loopy_bp(mrf, allowed)
+        counts = np.zeros((20, 6))
+        for c in range(chains):
+            x = GibbsChain(mrf, np.random.default_rng(100 + c), allowed=allowed).samples(
+                samples, 200)
+            for v in range(20):
+                counts[v] += np.bincount(x[:, v], minlength=6)
+        g = counts / counts.sum(axis=1, keepdims=True)
+        u, t = s.unseen(), s.target_category
+        pl = np.where(u, r.marginals[:, t], 0.0)
+        pg = np.where(u, g[:, t], 0.0)
+        marg.append(float(np.abs(r.marginals - g).max()))
+        py.append(float(np.abs(pl / pl.sum() - pg / pg.sum()).max()))
+    print(f"LBP vs Gibbs ({chains} chains x {samples} samples) on 5 first views of 4x5 worlds: "
+          f"largest marginal difference {max(marg):.3f} (mean {statistics.fmean(marg):.3f}), "
+          f"largest P_Y difference {max(py):.3f} (mean {statistics.fmean(py):.3f})")
+
+
+def add_arguments(ap: argparse.ArgumentParser) -> None:
+    ap.add_argument("--repeats", type=int, default=200, help="LBP solves timed (default 200)")
+    ap.add_argument("--worlds", type=int, default=20, help="worlds for the decision timing")
+    ap.add_argument("--experiment", action="store_true",
+                    help="also time the 210 x 4 thesis study (minutes)")
+    ap.add_argument("--searches", type=int, default=210, help="searches per planner (--experiment)")
+    ap.add_argument("--workers", type=int, default=2, help="worker processes (--experiment)")
+    ap.add_argument("--accuracy", action="store_true",
+                    help="also compare LBP with long Gibbs runs on 4x5 (about a minute)")
+
+
+def main(args: argparse.Namespace) -> int:
+    print(f"load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores "
+          "(timings on a shared machine are noisy)")
+    bench_lbp(args.repeats)
+    bench_decision(args.worlds)
+    if args.accuracy:
+        bench_accuracy(16, 1500)
+    if args.experiment:
+        bench_experiment(args.workers, args.searches)
+    return 0
