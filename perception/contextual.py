@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.cooccurrence.belief import METHODS, ContextualBelief
-from bt_clutter.cooccurrence.context_file import load_context
+from bt_clutter.cooccurrence.context_file import ContextParam, load_context
 from bt_clutter.cooccurrence.lbp import DEFAULT_DAMPING, DEFAULT_MAX_ITER, DEFAULT_TOL, LBPSettings
 from bt_clutter.cooccurrence.pictures import log_contextual
 from bt_clutter.cooccurrence.search_state import SearchState
@@ -77,7 +77,7 @@ def update_state(previous: SearchState | None, view: ContextualView, target_stat
 @register_perception(
     "contextual",
     params={
-        "context": Param(str, "default", doc="context file (or shipped name) of the prior"),
+        "context": ContextParam(str, "default", doc="context file (or shipped name) of the prior"),
         "damping": Param(float, DEFAULT_DAMPING, doc="loopy BP message damping in [0, 1)"),
         "tol": Param(float, DEFAULT_TOL, doc="loopy BP convergence tolerance (log-messages)"),
         "max_iter": Param(int, DEFAULT_MAX_ITER, doc="loopy BP iteration cap"),

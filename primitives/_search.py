@@ -2,18 +2,44 @@
 
 They plan on the search state of a contextual belief
 (:func:`bt_clutter.cooccurrence.belief.as_search_state`), so they work with any
-world whose perception produces one, and take cells as ``[row, col]``.
+world whose perception produces one, and take cells as ``[row, col]``. What
+they ask of the robot is :class:`SearchRobot` (the contextual grid's robot
+implements it; a shelf robot that wants these primitives would too).
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, Protocol
 
 from bt_clutter.cooccurrence.belief import as_search_state
 from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 Cell = tuple[int, int]
+
+
+class SearchRobot(Protocol):
+    """The robot of a contextual search: a second gripper and a categorizer's camera."""
+
+    def move(self, src: Cell, dst: Cell, duration: float) -> None:
+        """Relocate the visible object at ``src`` to the visible free cell ``dst``."""
+        ...
+
+    def remove(self, src: Cell, duration: float) -> None:
+        """Take the visible object at ``src`` into the second gripper (one at most)."""
+        ...
+
+    def replace(self, dst: Cell, duration: float) -> None:
+        """Put the held object on the visible free cell ``dst``."""
+        ...
+
+    def photograph(self, label: str) -> Any:
+        """The picture of a visible object a categorizer is shown (an ``ObjectImage``)."""
+        ...
+
+    def wait_for_service(self, seconds: float, cost: float = 0.0) -> None:
+        """Wait ``seconds`` of simulated time for an external service charging ``cost``."""
+        ...
 
 
 def search_state(belief: Any, primitive: str) -> SearchState:

@@ -36,6 +36,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from bt_clutter.clock import SimClock
+from bt_clutter.cooccurrence.context_file import ContextParam
 from bt_clutter.cooccurrence.gibbs import GibbsChain
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import grid_mrf
@@ -381,8 +382,8 @@ class ContextualGridWorld:
     "cols": Param(int, 5, doc="grid columns"),
     "objects": Param(int, 15, doc="number of objects (the Gibbs sample is conditioned on it)"),
     "depth": Param(int, 2, doc="target depth: objects in front of it at the start"),
-    "context": Param(str, "default", doc="context file of the world's prior (or a shipped "
-                     "name: default, swapped)"),
+    "context": ContextParam(str, "default", doc="context file of the world's prior (or a "
+                            "shipped name: default, swapped)"),
 }, doc="Thesis ch. 4 grid of categorized objects, sampled from the co-occurrence MRF.")
 def make_contextual_grid(scene: Any, seed: int, gui: bool = False, rows: int = 4, cols: int = 5,
                          objects: int = 15, depth: int = 2, context: str = "default",

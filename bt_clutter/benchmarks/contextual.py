@@ -24,6 +24,7 @@ import os
 import statistics
 import time
 from collections.abc import Callable
+from functools import partial
 
 import numpy as np
 
@@ -93,8 +94,8 @@ def bench_lbp(repeats: int) -> None:
     evidence = state.evidence().allowed(20, 6)
     for name, allowed in (("prior", np.ones((20, 6), dtype=bool)), ("first view", evidence)):
         r = loopy_bp(mrf, allowed, settings)
-        vec = _time(lambda a=allowed: loopy_bp(mrf, a, settings), repeats)
-        slow = _time(lambda a=allowed: loop_bp(mrf, a, settings), max(2, repeats // 50))
+        vec = _time(partial(loopy_bp, mrf, allowed, settings), repeats)
+        slow = _time(partial(loop_bp, mrf, allowed, settings), max(2, repeats // 50))
         err = float(np.abs(loop_bp(mrf, allowed, settings) - r.marginals).max())
         same = (f"same marginals to {err:.1e}" if err < 1e-3 else
                 f"marginals differ by up to {err:.2f}: the evidence is left-right symmetric and "

@@ -25,9 +25,11 @@ takes the name of a shipped context (``default``, ``swapped``).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 from bt_clutter.cooccurrence.model import (
     BANDS,
@@ -38,6 +40,7 @@ from bt_clutter.cooccurrence.model import (
     THESIS_TABLE,
     ContextModel,
 )
+from bt_clutter.params import Param
 from bt_clutter.yamlsrc import (
     Problem,
     SourceFileError,
@@ -266,6 +269,23 @@ def load_context(source: str | Path) -> ContextModel:
     except OSError:
         mtime = 0.0
     return _load_cached(str(path), mtime)
+
+
+@dataclass(frozen=True)
+class ContextParam(Param):
+    """A parameter naming a context: checked by loading it, so a bad context file is
+    reported when the tree loads (with the file's own positions), not on first use."""
+
+    def check(self, value: Any) -> str | None:
+        error = super().check(value)
+        if error is not None or value is None:
+            return error
+        try:
+            load_context(str(value))
+        except SourceFileError as exc:
+            return "names a context with problems:\n  " + "\n  ".join(
+                str(p) for p in exc.problems)
+        return None
 
 
 def default_context() -> ContextModel:

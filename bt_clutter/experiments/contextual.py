@@ -52,8 +52,11 @@ THESIS_TABLE_4_1 = {
     ("move-only", "contextual-mc"): (7e-05, 8e-09, 3e-05, 3e-05, 5e-08, 0.04),
     ("contextual-sc", "contextual-mc"): (4e-05, 9e-06, 7e-05, 0.002, 1.7e-03, 0.03),
 }
-# Grids of the scaling study and their object counts (about 3/4 of the cells, as 15/20).
-SCALING = ((4, 5, 15), (5, 6, 22), (6, 7, 31), (6, 8, 36))
+# Grids of the scaling study and the object counts their worlds are conditioned on: the
+# range the default prior itself produces there (Gibbs, 6 chains each: 5x6 25-29,
+# 6x7 37-39, 6x8 41-47 objects). A fully connected MRF packs a bigger grid denser with
+# the same potentials; the prior is kept, so density grows from 3/4 to about 9/10.
+SCALING = ((4, 5, 14, 16), (5, 6, 25, 28), (6, 7, 36, 39), (6, 8, 41, 46))
 RANDOM_MAX_STEPS = 300  # the random baseline may wander; searches are capped
 
 
@@ -66,6 +69,7 @@ class Job:
     rows: int = 4
     cols: int = 5
     objects: int = 15
+    objects_max: int = 0  # > objects: the world has objects..objects_max objects
     depth: int = 1
     seed: int = 0
     study: str = "thesis"
@@ -81,8 +85,13 @@ class Job:
     def world_seed(self) -> int:
         """The same world for every planner and prior (paired comparisons)."""
         ss = np.random.SeedSequence([self.seed, self.rows, self.cols, self.objects, self.depth,
-                                     self.index])
+                                     self.index, self.objects_max])
         return int(ss.generate_state(1)[0])
+
+    @property
+    def object_count(self) -> int | tuple[int, int]:
+        return (self.objects, self.objects_max) if self.objects_max > self.objects \
+            else self.objects
 
     @property
     def planner_seed(self) -> int:
@@ -92,7 +101,8 @@ class Job:
 
 
 @lru_cache(maxsize=8)
-def world_spec(context: str, rows: int, cols: int, objects: int, depth: int, seed: int) -> Any:
+def world_spec(context: str, rows: int, cols: int, objects: int | tuple[int, int], depth: int,
+               seed: int) -> Any:
     """The Gibbs-sampled world of a job (cached: every planner searches it)."""
     from bt_clutter.cooccurrence.context_file import load_context
     from bt_clutter.sim.contextual_grid import sample_spec
@@ -105,7 +115,7 @@ def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]
     from bt_clutter.runner import run_tree
     from bt_clutter.shipped import tree_path
 
-    spec = world_spec(job.world_context, job.rows, job.cols, job.objects, job.depth,
+    spec = world_spec(job.world_context, job.rows, job.cols, job.object_count, job.depth,
                       job.world_seed)
     slots = {"categorize": f"categorize.{job.categorizer}"}
     return run_tree(tree_path("contextual_search"), scene=spec, seed=job.planner_seed,
@@ -121,11 +131,12 @@ def run_job(job: Job) -> dict[str, Any]:
     t0 = time.perf_counter()
     summary = search_summary(job)
     m = summary["metrics"]
-    spec = world_spec(job.world_context, job.rows, job.cols, job.objects, job.depth,
+    spec = world_spec(job.world_context, job.rows, job.cols, job.object_count, job.depth,
                       job.world_seed)
     row = asdict(job)
     row.update({
-        "world_seed": job.world_seed, "target_category": m["target_category"],
+        "world_seed": job.world_seed, "world_objects": m["objects"],
+        "target_category": m["target_category"],
         "gibbs_sweeps": spec.sweeps, "status": summary["status"],
         "reason": summary["reason"], "found": int(bool(m["target_found"])),
         "moves": m["moves"], "relocations": m["relocations"], "removals": m["removals"],
@@ -159,8 +170,9 @@ def prior_jobs(n: int, seed: int) -> list[Job]:
 
 
 def scaling_jobs(n: int, seed: int) -> list[Job]:
-    return [Job(k, p, rows=r, cols=c, objects=o, depth=2, seed=seed, study="scaling")
-            for (r, c, o) in SCALING for k in range(n)
+    return [Job(k, p, rows=r, cols=c, objects=lo, objects_max=hi, depth=2, seed=seed,
+                study="scaling")
+            for (r, c, lo, hi) in SCALING for k in range(n)
             for p in ("move-only", "contextual-sc", "contextual-mc")]
 
 
@@ -361,12 +373,14 @@ def plot_prior(rows: Sequence[dict[str, Any]], prior_rows: Sequence[dict[str, An
 
 def scaling_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
-    for r, c, o in SCALING:
+    for r, c, _, _ in SCALING:
         for p in ("move-only", "contextual-sc", "contextual-mc"):
-            rs = [x for x in _sel(rows, planner=p, rows=r, cols=c) if x["study"] == "scaling"]
+            rs = [x for x in _sel(rows, planner=p, study="scaling")
+                  if (int(x["rows"]), int(x["cols"])) == (r, c)]
             if not rs:
                 continue
-            out.append({"grid": f"{r}x{c}", "cells": r * c, "objects": o, "planner": p,
+            out.append({"grid": f"{r}x{c}", "cells": r * c,
+                        "objects": float(np.mean(_num(rs, "world_objects"))), "planner": p,
                         "n": len(rs), "found": sum(int(x["found"]) for x in rs),
                         "moves_mean": float(np.mean(_num(rs, "moves"))),
                         "moves_median": float(np.median(_num(rs, "moves"))),
@@ -389,7 +403,7 @@ def plot_scaling(table: Sequence[dict[str, Any]], path: Path) -> Path:
     grids = sorted({(t["cells"], t["grid"]) for t in table})
     for ax in (a, b):
         ax.set_xticks([g[0] for g in grids], [g[1] for g in grids])
-        ax.set_xlabel("Grid (3/4 of the cells occupied, target depth 2)")
+        ax.set_xlabel("Grid (target depth 2)")
         ax.grid(alpha=0.3)
         ax.legend()
     a.set_ylabel("Average number of moves")
@@ -496,11 +510,13 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[st
     if scaling:
         table = scaling_table(scaling)
         plot_scaling(table, out / "scaling.png")
-        lines += ["## Scaling from 4x5 to 6x8 (target depth 2, 3/4 of the cells occupied)", ""]
+        lines += ["## Scaling from 4x5 to 6x8 (target depth 2)", "",
+                  "The same prior on every grid; worlds conditioned on the object counts it "
+                  "produces there (a fully connected MRF packs bigger grids denser).", ""]
         lines.append(markdown_table(
             ["grid", "objects", "planner", "n", "found", "moves mean", "median",
              "ms / decision", "max ms", "planning s / search", "LBP solves / search"],
-            [[t["grid"], t["objects"], LABELS[t["planner"]], t["n"], t["found"],
+            [[t["grid"], fmt_number(t["objects"], 1), LABELS[t["planner"]], t["n"], t["found"],
               fmt_number(t["moves_mean"]), fmt_number(t["moves_median"], 1),
               fmt_number(t["decision_ms"], 0), fmt_number(t["max_decision_ms"], 0),
               fmt_number(t["planning_s"]), fmt_number(t["lbp_solves"], 0)] for t in table]))
@@ -569,7 +585,7 @@ def main(args: argparse.Namespace) -> int:
         t0 = time.perf_counter()
         rows += run_jobs(jobs, workers, progress=not args.no_progress)
         seconds[study] = time.perf_counter() - t0
-    write_csv(out / "searches.csv", rows)
+        write_csv(out / "searches.csv", rows)  # after every study: a stopped run keeps its rows
     text = report_from_rows(rows, out, seconds, workers)
     print(text)
     print(f"wrote {out}/contextual.md, searches.csv and figures")

@@ -107,3 +107,16 @@ def test_recording_shows_fig_4_5(tmp_path) -> None:
     for entity in ("/world/belief/grid", "/world/belief/p_y", "/metrics/entropy_y",
                    "/world/plan/text", "/world/plan/action", "/world/truth"):
         assert entity in paths, entity
+
+
+def test_bad_context_file_is_reported_when_the_tree_loads(tmp_path, capsys) -> None:
+    from bt_clutter.programs.cli import main
+
+    bad = tmp_path / "ctx.yaml"
+    bad.write_text("categories: [Bowls, Plates]\ngroups: [[Bowls, Plate]]\n")
+    assert main(["run", "contextual_search", "--quiet", "--param", f"context={bad}"]) == 2
+    err = capsys.readouterr()
+    text = err.out + err.err
+    assert "contextual_search.yaml:" in text and "parameter 'context'" in text
+    assert f"{bad}:2:18: unknown category 'Plate' (did you mean 'Plates'?)" in text
+    assert "Traceback" not in text
