@@ -28,6 +28,7 @@ params:
   threshold: 0.5          # P_Y above which the likeliest cell is revealed directly
   max_horizon: 8          # longest horizon tried before the fallback
   target_outcome: false   # also score "the revealed object is the target" (not in the thesis)
+  max_categorized: 0      # stop categorizing after this many objects (0: never)
   max_steps: 300          # actions before giving up
 blackboard: {horizon: 1, plan_ready: false, decision_ms: 0.0}
 root:
@@ -68,6 +69,7 @@ root:
                         planner: $planner
                         max_horizon: $max_horizon
                         target_outcome: $target_outcome
+                        max_categorized: $max_categorized
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
@@ -78,6 +80,7 @@ root:
                         planner: $planner
                         max_horizon: $max_horizon
                         target_outcome: $target_outcome
+                        max_categorized: $max_categorized
           - failure_is_success:
               name: act (a failed action is re-planned)
               child:

@@ -14,6 +14,9 @@ Three studies (``--study``):
   per planner, search ``k`` with ``14 + k % 3`` objects and depth
   ``1 + (k // 3) % 3`` (70 per depth and per object count), every planner on
   the same worlds and targets;
+* ``once`` — contextual-SC allowed a single categorization per search (one
+  reading of the thesis' "categorization of at most one of the visible
+  objects"; Algorithm 2 itself may categorize at every step), on the same worlds;
 * ``prior`` — the contextual planners believing the wrong prior
   (``trees/contexts/swapped.yaml``) on the first ``--prior-searches`` of
   those worlds, against move-only and the right prior;
@@ -45,7 +48,7 @@ import numpy as np
 PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
 LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
           "contextual-mc": "Contextual-MC"}
-STUDIES = ("thesis", "prior", "scaling")
+STUDIES = ("thesis", "once", "prior", "scaling")
 # Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
 THESIS_TABLE_4_1 = {
     ("move-only", "contextual-sc"): (0.1, 1e-05, 0.17, 0.002, 1.7e-03, 0.03),
@@ -79,6 +82,7 @@ class Job:
     threshold: float = 0.5
     max_horizon: int = 8
     target_outcome: bool = False
+    max_categorized: int = 0  # 1: contextual-SC categorizing one object per search
     max_steps: int = RANDOM_MAX_STEPS
 
     @property
@@ -121,7 +125,8 @@ def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]
     return run_tree(tree_path("contextual_search"), scene=spec, seed=job.planner_seed,
                     params={"planner": job.planner, "context": job.planner_context,
                             "threshold": job.threshold, "max_horizon": job.max_horizon,
-                            "target_outcome": job.target_outcome, "max_steps": job.max_steps},
+                            "target_outcome": job.target_outcome, "max_steps": job.max_steps,
+                            "max_categorized": job.max_categorized},
                     world_params={"context": job.world_context}, primitives=slots,
                     record=record)
 
@@ -167,6 +172,12 @@ def prior_jobs(n: int, seed: int) -> list[Job]:
     return [Job(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed, study="prior",
                 planner_context="swapped")
             for k in range(n) for p in ("contextual-sc", "contextual-mc")]
+
+
+def once_jobs(n: int, seed: int) -> list[Job]:
+    """Contextual-SC allowed one categorization per search, on the thesis worlds."""
+    return [Job(k, "contextual-sc", objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
+                study="once", max_categorized=1) for k in range(n)]
 
 
 def scaling_jobs(n: int, seed: int) -> list[Job]:
@@ -427,6 +438,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[st
     out.mkdir(parents=True, exist_ok=True)
     thesis = [r for r in rows if r["study"] == "thesis"]
     prior = [r for r in rows if r["study"] == "prior"]
+    once = [r for r in rows if r["study"] == "once"]
     scaling = [r for r in rows if r["study"] == "scaling"]
     lines = ["# Contextual object search — thesis chapter 4 experiments", ""]
     if seconds:
@@ -486,6 +498,30 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[st
                                                          for c in conds],
                                              fmt_number(d["all_diff"])] for d in tab41]))
         lines += ["", "![Fig 4.6](fig4_6.png)", "", "![Fig 4.7](fig4_7.png)", ""]
+    if once:
+        idx = {r["index"] for r in once}
+        lines += [f"## One categorization per search ({len(idx)} worlds)", "",
+                  "Contextual-SC with `max_categorized: 1` (the forced first categorization "
+                  "only) against the planners of the thesis study on the same worlds:", ""]
+        body = []
+        sc1 = [{**r, "planner": "sc-once"} for r in once]
+        for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
+            for v in values:
+                a = _sel(sc1, **{key: v})
+                line = [f"{key} {v}", fmt_number(float(np.mean(_num(a, "moves"))))]
+                for p in ("move-only", "contextual-sc", "contextual-mc"):
+                    b = [r for r in _sel(thesis, planner=p, **{key: v}) if r["index"] in idx]
+                    line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
+                body.append(line)
+        a = sc1
+        line = ["all", fmt_number(float(np.mean(_num(a, "moves"))))]
+        for p in ("move-only", "contextual-sc", "contextual-mc"):
+            b = [r for r in _sel(thesis, planner=p) if r["index"] in idx]
+            line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
+        body.append(line)
+        lines.append(markdown_table(["condition", "SC once", "move-only", "p", "SC", "p", "MC",
+                                     "p"], body))
+        lines.append("")
     if prior:
         plot_prior(thesis, prior, out / "prior.png")
         idx = {r["index"] for r in prior}
@@ -569,8 +605,8 @@ def main(args: argparse.Namespace) -> int:
         print(report_from_rows(read_rows(out / "searches.csv"), out))
         return 0
     studies = list(STUDIES) if args.study == "all" else [args.study]
-    if "prior" in studies and "thesis" not in studies:
-        studies.insert(0, "thesis")  # the prior study is compared with the thesis rows
+    if {"prior", "once"} & set(studies) and "thesis" not in studies:
+        studies.insert(0, "thesis")  # these studies are compared with the thesis rows
     rows: list[dict[str, Any]] = []
     seconds: dict[str, float] = {}
     workers = max(1, args.workers)
@@ -580,6 +616,8 @@ def main(args: argparse.Namespace) -> int:
             jobs = thesis_jobs(n, args.seed, args.categorizer)
         elif study == "prior":
             jobs = prior_jobs(min(args.prior_searches, args.searches), args.seed)
+        elif study == "once":
+            jobs = once_jobs(args.searches, args.seed)
         else:
             jobs = scaling_jobs(args.scaling_searches, args.seed)
         t0 = time.perf_counter()

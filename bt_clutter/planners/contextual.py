@@ -384,8 +384,8 @@ BRANCHES: tuple[str, ...] = ("first", "threshold", "gain", "fallback")
 
 def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon: int = 1,
                 rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
-                max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False
-                ) -> Decision:
+                max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
+                max_categorized: int = 0) -> Decision:
     """One branch of Algorithm 2's decision (the tree's ``plan_search`` node).
 
     ``first``: contextual planners' forced first categorization (before anything
@@ -393,6 +393,8 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     P_Y exceeds ``threshold`` (contextual planners); ``gain``: the action of
     largest positive gain at ``horizon`` (every planner; random: a random move);
     ``fallback``: reveal the likeliest cell when no horizon helps (contextual).
+    ``max_categorized`` > 0 stops categorizing once that many objects are
+    categorized (1: the thesis' "at most one" read as one per search).
     A decision without actions means the branch does not apply or found nothing."""
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
@@ -449,6 +451,9 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
                 return done(plan, float(p_y[cell]), "threshold")
         return done((), 0.0, "none")
 
+    categorized = sum(o.category is not None for o in state.objects.values())
+    if max_categorized and categorized >= max_categorized:
+        uncategorized = []
     cands = _categorize_candidates(gains, uncategorized)
     for moves, order in plans_at_horizon(state, horizon, p_y):
         g = gains.reveal_gain(order)
@@ -501,14 +506,15 @@ def _random_move(state: SearchState, rng: np.random.Generator, done: Any) -> Dec
 def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
            rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
            max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
-           use_threshold: bool = True) -> Decision:
+           use_threshold: bool = True, max_categorized: int = 0) -> Decision:
     """One planning step of ``planner`` at ``horizon``: the branches in the tree's order.
 
     A decision with no actions and ``exhausted`` False means "no positive gain
     at this horizon: raise it"; ``exhausted`` means no horizon up to
     ``max_horizon`` helps (contextual planners then return their fallback)."""
     kw: dict[str, Any] = {"horizon": horizon, "rng": rng, "threshold": threshold,
-                          "max_horizon": max_horizon, "target_outcome": target_outcome}
+                          "max_horizon": max_horizon, "target_outcome": target_outcome,
+                          "max_categorized": max_categorized}
     seconds, solves = 0.0, 0
     d: Decision | None = None
     branches = ["first", "threshold", "gain"] if use_threshold else ["first", "gain"]

@@ -61,6 +61,8 @@ def _contextual(node: Node) -> ContextualBelief | None:
         "max_horizon": Param(int, DEFAULT_MAX_HORIZON, "longest horizon the gain branch tries"),
         "target_outcome": Param(bool, False, "score 'the revealed object is the target' as "
                                 "its own next state (not in the thesis)"),
+        "max_categorized": Param(int, 0, "stop categorizing once this many objects are "
+                                 "categorized (0: never stop)"),
     },
     reads=("belief", "horizon"),
     writes=("action_kind", "action_target", "action_gain", "plan_ready", "decision_ms"),
@@ -77,7 +79,8 @@ class PlanSearch(Node):
                         horizon=horizon, rng=self.ctx.rng,
                         threshold=float(self.params.get("threshold", DEFAULT_THRESHOLD)),
                         max_horizon=int(self.params.get("max_horizon", DEFAULT_MAX_HORIZON)),
-                        target_outcome=bool(self.params.get("target_outcome", False)))
+                        target_outcome=bool(self.params.get("target_outcome", False)),
+                        max_categorized=int(self.params.get("max_categorized", 0)))
         self._count(d, horizon)
         action = d.action
         if action is None:

@@ -46,7 +46,9 @@ def test_wheel_holds_only_bt_clutter_and_its_trees(wheel: Path) -> None:
                      "bt_clutter/trees/scenes/pathological.yaml",
                      "bt_clutter/trees/grids/search_4x4.yaml", "bt_clutter/sim/tabletop.py",
                      "bt_clutter/perception/tabletop.py", "bt_clutter/primitives/pick_drop.py",
-                     "bt_clutter/py.typed"):
+                     "bt_clutter/trees/contexts/default.yaml",
+                     "bt_clutter/trees/subtrees/horizon.yaml",
+                     "bt_clutter/cooccurrence/lbp.py", "bt_clutter/py.typed"):
         assert expected in names
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
     text = zipfile.ZipFile(wheel).read(entry_points).decode()
