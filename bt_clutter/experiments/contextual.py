@@ -297,6 +297,10 @@ def _plt() -> Any:
     return plt
 
 
+COLORS = {"random": "#9467bd", "move-only": "#1f77b4", "contextual-sc": "#ff7f0e",
+          "contextual-mc": "#2ca02c"}
+
+
 def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
@@ -305,18 +309,20 @@ def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
         table = by_condition(rows, key, values)
         for p, marker in zip(PLANNERS, "osD^", strict=True):
             means = [d[f"{p}_mean"] for d in table]
-            errs = [d[f"{p}_std"] for d in table]
-            ax.errorbar(values, means, errs, marker=marker, capsize=3, label=LABELS[p])
+            errs = [d[f"{p}_std"] / math.sqrt(max(1, d[f"{p}_n"])) for d in table]
+            ax.errorbar(values, means, errs, marker=marker, capsize=3, label=LABELS[p],
+                        color=COLORS[p])
         ax.set_xticks(values)
         ax.set_xlabel(label)
-        ax.set_ylabel("Average number of moves")
-        ax.grid(alpha=0.3)
+        ax.set_ylabel("Average number of moves (log scale)")
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3, which="both")
     axes[0].legend()
     axes[0].set_title("(a) by target depth")
     axes[1].set_title("(b) by number of objects")
     n = len(_sel(rows, planner="move-only"))
     fig.suptitle(f"Fig. 4.6 reproduced: 4x5 grid, 5 categories, {n} searches per planner "
-                 "(mean ± std)")
+                 "(mean ± s.e.; random capped at its step limit)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -326,8 +332,7 @@ def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
 def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     plt = _plt()
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.2))
-    colors = {"random": "#9467bd", "move-only": "#1f77b4", "contextual-sc": "#ff7f0e",
-              "contextual-mc": "#2ca02c"}
+    colors = COLORS
     for ax, key, values, label in ((axes[0], "depth", (1, 2, 3), "Depth of target object"),
                                    (axes[1], "objects", (14, 15, 16), "Number of objects")):
         data, pos, cols = [], [], []
@@ -344,9 +349,10 @@ def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
         ax.set_xlabel(label)
         ax.set_ylabel("Number of moves")
         ax.set_yscale("symlog", linthresh=10)
+        ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3, axis="y")
     handles = [plt.Rectangle((0, 0), 1, 1, color=colors[p], alpha=0.6) for p in PLANNERS]
-    axes[0].legend(handles, [LABELS[p] for p in PLANNERS], fontsize=8)
+    axes[0].legend(handles, [LABELS[p] for p in PLANNERS], fontsize=8, loc="upper left")
     axes[0].set_title("(a) moves vs target depth")
     axes[1].set_title("(b) moves vs number of objects")
     fig.suptitle("Fig. 4.7 reproduced (log scale above 10 moves: the random baseline's tail)")
@@ -430,10 +436,17 @@ def plot_scaling(table: Sequence[dict[str, Any]], path: Path) -> Path:
 # --- report -----------------------------------------------------------------------
 
 
+def fmt_p(p: Any) -> str:
+    """A p-value with two significant digits (tiny ones too, to compare with Table 4.1)."""
+    if p is None or isinstance(p, str) or not math.isfinite(float(p)):
+        return "n/a"
+    return f"{float(p):.2g}"
+
+
 def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[str, float] | None = None,
                      workers: int = 1) -> str:
     """Tables and figures of every study present in ``rows``; returns the Markdown."""
-    from bt_clutter.experiments.stats import fmt_number, fmt_p, markdown_table
+    from bt_clutter.experiments.stats import fmt_number, markdown_table
 
     out.mkdir(parents=True, exist_ok=True)
     thesis = [r for r in rows if r["study"] == "thesis"]

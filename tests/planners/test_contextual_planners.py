@@ -146,3 +146,12 @@ def test_random_is_seeded_and_valid() -> None:
 def test_unknown_planner() -> None:
     with pytest.raises(ValueError, match="planner must be one of"):
         decide(belief(front_row()), "greedy")
+
+
+def test_max_categorized_stops_categorizing() -> None:
+    s = front_row(free_cols=(4,)).with_category("obj0", FOOD)
+    b = belief(s)
+    free = decide(b, "contextual-sc", use_threshold=False)
+    once = decide(b, "contextual-sc", use_threshold=False, max_categorized=1)
+    assert any(a.kind == "categorize" for a in free.alternatives)
+    assert once.action.is_move and all(a.is_move for a in once.alternatives)
