@@ -80,7 +80,7 @@ def loop_bp(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings) -> np.
 
 
 def bench_lbp(repeats: int) -> None:
-    from bt_clutter.experiments.contextual import Job, world_spec
+    from bt_clutter.experiments.contextual import Search, world_spec
     from bt_clutter.perception.contextual import contextual_perception
     from bt_clutter.sim.contextual_grid import ContextualGridWorld
 
@@ -88,7 +88,7 @@ def bench_lbp(repeats: int) -> None:
     mrf = grid_mrf(model, 4, 5)
     assert mrf.n_states == 6 and len(mrf.pairs) == 190
     settings = LBPSettings()
-    job = Job(0, "contextual-sc", objects=15, depth=2)
+    job = Search(0, "contextual-sc", objects=15, depth=2)
     spec = world_spec("default", 4, 5, 15, 2, job.world_seed)
     state = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual.state
     evidence = state.evidence().allowed(20, 6)
@@ -109,7 +109,7 @@ def bench_lbp(repeats: int) -> None:
 
 
 def bench_decision(worlds: int) -> None:
-    from bt_clutter.experiments.contextual import Job, world_spec
+    from bt_clutter.experiments.contextual import Search, world_spec
     from bt_clutter.perception.contextual import contextual_perception
     from bt_clutter.planners.contextual import decide
     from bt_clutter.sim.contextual_grid import ContextualGridWorld
@@ -117,7 +117,7 @@ def bench_decision(worlds: int) -> None:
     model = default_context()
     first, second, solves = [], [], []
     for k in range(worlds):
-        job = Job(k, "contextual-sc", objects=14 + k % 3, depth=1 + k % 3)
+        job = Search(k, "contextual-sc", objects=14 + k % 3, depth=1 + k % 3)
         spec = world_spec("default", 4, 5, job.objects, job.depth, job.world_seed)
         world = ContextualGridWorld(spec, model)
         b = contextual_perception(world.observe(), None).contextual
@@ -137,23 +137,27 @@ def bench_decision(worlds: int) -> None:
 
 
 def bench_experiment(workers: int, searches: int) -> None:
-    from bt_clutter.experiments.contextual import run_jobs, thesis_jobs
+    import tempfile
 
-    jobs = thesis_jobs(searches, 0)
-    t0 = time.perf_counter()
-    rows = run_jobs(jobs, workers, progress=False)
-    wall = time.perf_counter() - t0
+    from bt_clutter.experiments.backends import LocalBackend
+    from bt_clutter.experiments.contextual import run_searches, thesis_searches
+
+    with tempfile.TemporaryDirectory() as out:
+        t0 = time.perf_counter()
+        rows = run_searches(thesis_searches(searches, 0), out, backend=LocalBackend(workers),
+                            progress=False)
+        wall = time.perf_counter() - t0
     load = os.getloadavg()[0]
     verdict = "OK" if wall <= 600 else "OVER"
-    print(f"thesis study, {searches} searches x 4 planners, {workers} workers: {wall:.0f} s "
-          f"(target <= 600 s: {verdict}); load average at the end {load:.1f} on "
+    print(f"thesis study, {searches} searches x 4 planners, {workers} local workers: "
+          f"{wall:.0f} s (target <= 600 s: {verdict}); load average at the end {load:.1f} on "
           f"{os.cpu_count()} cores")
-    print(f"  {sum(r['found'] for r in rows)}/{len(rows)} searches found the target")
+    print(f"  {sum(int(r.get('found', 0)) for r in rows)}/{len(rows)} searches found the target")
 
 
 def bench_accuracy(chains: int, samples: int) -> None:
     from bt_clutter.cooccurrence.gibbs import GibbsChain
-    from bt_clutter.experiments.contextual import Job, world_spec
+    from bt_clutter.experiments.contextual import Search, world_spec
     from bt_clutter.perception.contextual import contextual_perception
     from bt_clutter.sim.contextual_grid import ContextualGridWorld
 
@@ -161,7 +165,7 @@ def bench_accuracy(chains: int, samples: int) -> None:
     mrf = grid_mrf(model, 4, 5)
     marg, py = [], []
     for k in range(5):
-        job = Job(k, "contextual-sc", objects=15, depth=2)
+        job = Search(k, "contextual-sc", objects=15, depth=2)
         spec = world_spec("default", 4, 5, 15, 2, job.world_seed)
         s = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual.state
         for i in s.visible_objects()[: 1 + k % 3]:

@@ -22,11 +22,15 @@ Three studies (``--study``):
   those worlds, against move-only and the right prior;
 * ``scaling`` — moves and planning time from 4x5 to 6x8.
 
-A job (:class:`Job`) is one search; :func:`run_job` is a pure function of it
-(its world's seed derives from the experiment seed, the condition and the
-index only) returning one flat row, so results do not depend on ``--workers``
-and the summary, tables and figures are computed from the rows alone
-(:func:`report_from_rows`). Output: ``searches.csv``, ``contextual.md`` and
+A :class:`Search` is one search; its engine job
+(:mod:`bt_clutter.experiments.engine`: ``results.jsonl`` appended per search,
+``--resume``, ``--backend ray``) carries the world's generator arguments as
+data, and :func:`episode` is a pure function of it returning one flat row:
+the world's seed derives from the experiment seed, the condition and the index
+only, so every planner searches the same worlds and results do not depend on
+``--workers`` or the backend. The report (tables, t-tests, figures) is computed
+from the rows alone (:func:`report`; ``bt-clutter experiment report DIR``
+redraws it). Output: ``results.jsonl``, ``searches.csv``, ``contextual.md`` and
 ``fig4_6.png``, ``fig4_7.png``, ``prior.png``, ``scaling.png``.
 """
 
@@ -35,15 +39,19 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
-import time
+import sys
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from bt_clutter.experiments import engine
+from bt_clutter.experiments.backends import Backend
+from bt_clutter.experiments.engine import ERROR, Experiment, Job, run_sweep
+from bt_clutter.experiments.results import Results
 
 PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
 LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
@@ -64,7 +72,7 @@ RANDOM_MAX_STEPS = 300  # the random baseline may wander; searches are capped
 
 
 @dataclass(frozen=True)
-class Job:
+class Search:
     """One search: which world (condition + index) and which planner, believing which prior."""
 
     index: int
@@ -103,15 +111,46 @@ class Job:
                                      PLANNERS.index(self.planner)])
         return int(ss.generate_state(1)[0])
 
+    @property
+    def job(self) -> Job:
+        """The engine's job: the tree's parameters, the world's generator arguments as data."""
+        objects = list(self.object_count) if isinstance(self.object_count, tuple) \
+            else self.object_count
+        suffix = "" if self.planner_context == "default" else f"-{self.planner_context}"
+        if self.max_categorized:
+            suffix += f"-cat{self.max_categorized}"
+        return Job(
+            f"{self.study}-{self.rows}x{self.cols}-k{self.index}-{self.planner}{suffix}",
+            seed=self.planner_seed, tree="contextual_search",
+            scene={"context": self.world_context, "rows": self.rows, "cols": self.cols,
+                   "objects": objects, "depth": self.depth, "seed": self.world_seed,
+                   "categorizer": self.categorizer},
+            params={"planner": self.planner, "context": self.planner_context,
+                    "threshold": self.threshold, "max_horizon": self.max_horizon,
+                    "target_outcome": self.target_outcome, "max_steps": self.max_steps,
+                    "max_categorized": self.max_categorized},
+            world_params={"context": self.world_context},
+            labels={"study": self.study, "index": self.index, "planner": self.planner,
+                    "rows": self.rows, "cols": self.cols, "objects": self.objects,
+                    "depth": self.depth, "planner_context": self.planner_context,
+                    "categorizer": self.categorizer, "max_categorized": self.max_categorized,
+                    "world_seed": self.world_seed})
+
 
 @lru_cache(maxsize=8)
 def world_spec(context: str, rows: int, cols: int, objects: int | tuple[int, int], depth: int,
                seed: int) -> Any:
-    """The Gibbs-sampled world of a job (cached: every planner searches it)."""
+    """The Gibbs-sampled world of a search (cached: every planner searches it)."""
     from bt_clutter.cooccurrence.context_file import load_context
     from bt_clutter.sim.contextual_grid import sample_spec
 
     return sample_spec(load_context(context), rows, cols, objects=objects, depth=depth, seed=seed)
+
+
+def _spec(job: Job) -> Any:
+    g = job.scene
+    objects = tuple(g["objects"]) if isinstance(g["objects"], list | tuple) else g["objects"]
+    return world_spec(g["context"], g["rows"], g["cols"], objects, g["depth"], g["seed"])
 
 
 def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]:
@@ -119,30 +158,19 @@ def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]
     from bt_clutter.runner import run_tree
     from bt_clutter.shipped import tree_path
 
-    spec = world_spec(job.world_context, job.rows, job.cols, job.object_count, job.depth,
-                      job.world_seed)
-    slots = {"categorize": f"categorize.{job.categorizer}"}
-    return run_tree(tree_path("contextual_search"), scene=spec, seed=job.planner_seed,
-                    params={"planner": job.planner, "context": job.planner_context,
-                            "threshold": job.threshold, "max_horizon": job.max_horizon,
-                            "target_outcome": job.target_outcome, "max_steps": job.max_steps,
-                            "max_categorized": job.max_categorized},
-                    world_params={"context": job.world_context}, primitives=slots,
-                    record=record)
+    slots = {"categorize": f"categorize.{job.scene['categorizer']}"}
+    return run_tree(tree_path(job.tree or "contextual_search"), scene=_spec(job), seed=job.seed,
+                    params=dict(job.params), world_params=dict(job.world_params),
+                    primitives=slots, record=record)
 
 
-def run_job(job: Job) -> dict[str, Any]:
-    """One search; a flat row (the job's fields, then the outcome)."""
-    t0 = time.perf_counter()
+def episode(job: Job) -> dict[str, Any]:
+    """One search; a flat row (the engine puts the job's labels in front)."""
     summary = search_summary(job)
     m = summary["metrics"]
-    spec = world_spec(job.world_context, job.rows, job.cols, job.object_count, job.depth,
-                      job.world_seed)
-    row = asdict(job)
-    row.update({
-        "world_seed": job.world_seed, "world_objects": m["objects"],
-        "target_category": m["target_category"],
-        "gibbs_sweeps": spec.sweeps, "status": summary["status"],
+    return {
+        "world_objects": m["objects"], "target_category": m["target_category"],
+        "gibbs_sweeps": _spec(job).sweeps, "status": summary["status"],
         "reason": summary["reason"], "found": int(bool(m["target_found"])),
         "moves": m["moves"], "relocations": m["relocations"], "removals": m["removals"],
         "replacements": m["replacements"], "categorize_actions": m.get("categorize_actions", 0),
@@ -156,54 +184,43 @@ def run_job(job: Job) -> dict[str, Any]:
         "categorize_latency_s": m.get("categorize_latency_s", 0.0),
         "categorize_cost": m.get("categorize_cost", 0.0),
         "ticks": summary["ticks"], "sim_time_s": summary["sim_time_s"],
-        "wall_ms": 1000.0 * (time.perf_counter() - t0),
-    })
-    return row
+    }
 
 
-def thesis_jobs(n: int, seed: int, categorizer: str = "oracle") -> list[Job]:
+def thesis_searches(n: int, seed: int, categorizer: str = "oracle") -> list[Search]:
     """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3."""
-    return [Job(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
-                categorizer=categorizer) for k in range(n) for p in PLANNERS]
+    return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
+                   categorizer=categorizer) for k in range(n) for p in PLANNERS]
 
 
-def prior_jobs(n: int, seed: int) -> list[Job]:
+def prior_searches(n: int, seed: int) -> list[Search]:
     """The contextual planners with the swapped prior on the first ``n`` thesis worlds."""
-    return [Job(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed, study="prior",
-                planner_context="swapped")
+    return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed, study="prior",
+                   planner_context="swapped")
             for k in range(n) for p in ("contextual-sc", "contextual-mc")]
 
 
-def once_jobs(n: int, seed: int) -> list[Job]:
+def once_searches(n: int, seed: int) -> list[Search]:
     """Contextual-SC allowed one categorization per search, on the thesis worlds."""
-    return [Job(k, "contextual-sc", objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
-                study="once", max_categorized=1) for k in range(n)]
+    return [Search(k, "contextual-sc", objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
+                   study="once", max_categorized=1) for k in range(n)]
 
 
-def scaling_jobs(n: int, seed: int) -> list[Job]:
-    return [Job(k, p, rows=r, cols=c, objects=lo, objects_max=hi, depth=2, seed=seed,
-                study="scaling")
+def scaling_searches(n: int, seed: int) -> list[Search]:
+    return [Search(k, p, rows=r, cols=c, objects=lo, objects_max=hi, depth=2, seed=seed,
+                   study="scaling")
             for (r, c, lo, hi) in SCALING for k in range(n)
             for p in ("move-only", "contextual-sc", "contextual-mc")]
 
 
-def run_jobs(jobs: Sequence[Job], workers: int = 1, progress: bool = True) -> list[dict[str, Any]]:
-    """Run the searches (over ``workers`` processes), rows in job order."""
-    from bt_clutter.experiments.progress import Progress
-
-    rows: list[dict[str, Any]] = []
-    with Progress(len(jobs), "contextual searches", enabled=progress) as bar:
-        if workers <= 1:
-            for j in jobs:
-                rows.append(run_job(j))
-                bar.update()
-        else:
-            # jobs of one world are adjacent: chunks of whole worlds keep the world cache hot
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                for row in pool.map(run_job, jobs, chunksize=4):
-                    rows.append(row)
-                    bar.update()
-    return rows
+def run_searches(searches: Sequence[Search], out_dir: str | Path, *,
+                 backend: Backend | None = None, config: dict[str, Any] | None = None,
+                 resume: bool = False, progress: bool = True) -> list[dict[str, Any]]:
+    """Run the searches on the engine (default: one local worker), rows in order."""
+    results = run_sweep(EXPERIMENT, [s.job for s in searches], out_dir,
+                        config=config if config is not None else {"searches": len(searches)},
+                        backend=backend, resume=resume, progress=progress)
+    return results.rows
 
 
 # --- summaries (from rows alone) ----------------------------------------------------
@@ -443,8 +460,7 @@ def fmt_p(p: Any) -> str:
     return f"{float(p):.2g}"
 
 
-def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[str, float] | None = None,
-                     workers: int = 1) -> str:
+def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
     """Tables and figures of every study present in ``rows``; returns the Markdown."""
     from bt_clutter.experiments.stats import fmt_number, markdown_table
 
@@ -454,12 +470,10 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[st
     once = [r for r in rows if r["study"] == "once"]
     scaling = [r for r in rows if r["study"] == "scaling"]
     lines = ["# Contextual object search — thesis chapter 4 experiments", ""]
-    if seconds:
-        lines.append("Wall time per study (" + ", ".join(f"{k}: {v:.0f} s" for k, v in
-                                                         seconds.items())
-                     + f", {workers} worker{'s' if workers > 1 else ''}; machine shared, "
-                     "times are noisy).")
-        lines.append("")
+    spent = {st: sum(float(r.get("wall_time_s", 0.0)) for r in rows if r["study"] == st)
+             for st in STUDIES if any(r["study"] == st for r in rows)}
+    lines += ["Episode time per study, summed over the searches (" + ", ".join(
+        f"{k}: {v:.0f} s" for k, v in spent.items()) + "; a shared machine's wall clock).", ""]
     if thesis:
         plot_fig_4_6(thesis, out / "fig4_6.png")
         plot_fig_4_7(thesis, out / "fig4_7.png")
@@ -575,25 +589,41 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path, seconds: dict[st
     return text
 
 
-def read_rows(path: Path) -> list[dict[str, Any]]:
-    """Rows back from ``searches.csv`` (numbers as numbers)."""
-    import csv
+def report(results: Results, out_dir: Path) -> str:
+    """``searches.csv``, ``contextual.md`` and the figures, from the results file alone."""
+    from bt_clutter.experiments.stats import write_csv
 
-    def conv(v: str) -> Any:
-        for t in (int, float):
-            try:
-                return t(v)
-            except ValueError:
-                pass
-        return {"True": True, "False": False}.get(v, v)
+    rows = results.rows
+    write_csv(out_dir / "searches.csv", rows)
+    ok = [r for r in rows if r.get("status") != ERROR]
+    text = report_from_rows(ok, out_dir)
+    missing = len(results.header.jobs) - len(ok)
+    if missing:
+        note = (f"{missing} of {len(results.header.jobs)} searches are missing or failed "
+                "(see results.jsonl); the tables use the rest.\n\n")
+        text = text.replace("\n\n", "\n\n" + note, 1)
+        (out_dir / "contextual.md").write_text(text, encoding="utf-8")
+    return text
 
-    with path.open(encoding="utf-8") as f:
-        return [{k: conv(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+EXPERIMENT = Experiment("contextual", episode=episode, report=report, label="searches",
+                        wall_clock=("wall_time_s", "planning_ms", "max_decision_ms",
+                                    "decision_ms"))
+
+
+def study_searches(study: str, args: argparse.Namespace) -> list[Search]:
+    if study == "thesis":
+        return thesis_searches(args.searches, args.seed, args.categorizer)
+    if study == "prior":
+        return prior_searches(min(args.prior_searches, args.searches), args.seed)
+    if study == "once":
+        return once_searches(args.searches, args.seed)
+    return scaling_searches(args.scaling_searches, args.seed)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--study", default="all", choices=(*STUDIES, "all"),
-                        help="which study to run (default: all)")
+                        help="which study to run (default: all; once and prior include thesis)")
     parser.add_argument("--searches", type=int, default=210,
                         help="searches per planner in the thesis study (default 210)")
     parser.add_argument("--prior-searches", type=int, default=105,
@@ -602,45 +632,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="searches per planner and grid in the scaling study (default 20)")
     parser.add_argument("--categorizer", default="oracle", choices=("oracle", "cloud"),
                         help="the categorize slot in the thesis study (default oracle)")
-    parser.add_argument("--workers", type=int, default=1, help="worker processes (default 1)")
     parser.add_argument("--seed", type=int, default=0, help="base seed of every world")
     parser.add_argument("--out", default="out/contextual", help="output directory")
-    parser.add_argument("--report-only", action="store_true",
-                        help="recompute tables and figures from OUT/searches.csv")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    engine.add_arguments(parser)
 
 
 def main(args: argparse.Namespace) -> int:
-    from bt_clutter.experiments.stats import write_csv
-
-    out = Path(args.out)
-    if args.report_only:
-        print(report_from_rows(read_rows(out / "searches.csv"), out))
-        return 0
     studies = list(STUDIES) if args.study == "all" else [args.study]
     if {"prior", "once"} & set(studies) and "thesis" not in studies:
         studies.insert(0, "thesis")  # these studies are compared with the thesis rows
-    rows: list[dict[str, Any]] = []
-    seconds: dict[str, float] = {}
-    workers = max(1, args.workers)
-    for study in studies:
-        if study == "thesis":
-            n = args.searches if args.study != "prior" else args.prior_searches
-            jobs = thesis_jobs(n, args.seed, args.categorizer)
-        elif study == "prior":
-            jobs = prior_jobs(min(args.prior_searches, args.searches), args.seed)
-        elif study == "once":
-            jobs = once_jobs(args.searches, args.seed)
-        else:
-            jobs = scaling_jobs(args.scaling_searches, args.seed)
-        t0 = time.perf_counter()
-        rows += run_jobs(jobs, workers, progress=not args.no_progress)
-        seconds[study] = time.perf_counter() - t0
-        write_csv(out / "searches.csv", rows)  # after every study: a stopped run keeps its rows
-    text = report_from_rows(rows, out, seconds, workers)
-    print(text)
-    print(f"wrote {out}/contextual.md, searches.csv and figures")
-    return 0
+    searches = [s for study in studies for s in study_searches(study, args)]
+    out = Path(args.out)
+    config = {"studies": studies, "searches": args.searches,
+              "prior_searches": args.prior_searches, "scaling_searches": args.scaling_searches,
+              "categorizer": args.categorizer, "seed": args.seed}
+    try:
+        results = engine.sweep_from(args, EXPERIMENT, [s.job for s in searches], out, config)
+    except ValueError as exc:  # an unresumable results file, a missing backend
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report(results, out))
+    print(f"wrote {out}/results.jsonl, contextual.md, searches.csv and figures", file=sys.stderr)
+    return 1 if results.errors else 0
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -28,6 +28,7 @@ EXPERIMENTS = {
     "exploration": ("bt_clutter.experiments.exploration", "Figs 3.4-3.7: adaptive-horizon exploration"),
     "perception": ("bt_clutter.experiments.perception", "perception accuracy vs ground truth"),
     "contextual": ("bt_clutter.experiments.contextual", "Figs 4.6-4.7 / Table 4.1: contextual object search"),
+    "report": ("bt_clutter.experiments.report", "redraw a sweep's tables and figures from DIR/results.jsonl"),
 }
 BENCHMARKS = {
     "executive": ("bt_clutter.benchmarks.executive", "tick cost of a loaded tree vs hand-built py_trees; load time"),
@@ -35,6 +36,7 @@ BENCHMARKS = {
     "sorting": ("bt_clutter.benchmarks.sorting", "real-time factor of an 18-brick sorting episode"),
     "planner": ("bt_clutter.benchmarks.planner", "exploration planner timings (Algorithm 1)"),
     "contextual": ("bt_clutter.benchmarks.contextual", "loopy BP solve, contextual-SC decision, the 210x4 experiment"),
+    "experiments": ("bt_clutter.benchmarks.experiments", "sweep throughput: 1 vs 2 local workers, Ray vs local"),
 }
 
 

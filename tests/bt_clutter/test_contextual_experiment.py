@@ -1,4 +1,4 @@
-"""experiment contextual: pure seeded jobs, rows -> tables and figures, CLI."""
+"""experiment contextual: seeded searches on the engine, rows -> tables and figures."""
 
 from __future__ import annotations
 
@@ -6,52 +6,53 @@ import argparse
 from pathlib import Path
 
 from bt_clutter.experiments import contextual as exp
-
-VOLATILE = ("wall_ms", "planning_ms", "max_decision_ms", "decision_ms")
-
-
-def stable(row: dict) -> dict:
-    return {k: v for k, v in row.items() if k not in VOLATILE}
+from bt_clutter.experiments.backends import InlineBackend, LocalBackend
+from bt_clutter.experiments.engine import comparable, redraw
 
 
-def test_jobs_pair_planners_on_the_same_worlds() -> None:
-    jobs = exp.thesis_jobs(6, seed=0)
-    assert len(jobs) == 24
-    by_planner = {p: [j.world_seed for j in jobs if j.planner == p] for p in exp.PLANNERS}
+def test_searches_pair_planners_on_the_same_worlds() -> None:
+    searches = exp.thesis_searches(6, seed=0)
+    assert len(searches) == 24
+    by_planner = {p: [s.world_seed for s in searches if s.planner == p] for p in exp.PLANNERS}
     assert len({tuple(v) for v in by_planner.values()}) == 1
-    assert sorted({(j.objects, j.depth) for j in jobs if j.planner == "random"}) == [
+    assert sorted({(s.objects, s.depth) for s in searches if s.planner == "random"}) == [
         (14, 1), (14, 2), (15, 1), (15, 2), (16, 1), (16, 2)]
-    assert {j.planner_context for j in exp.prior_jobs(3, 0)} == {"swapped"}
+    assert {s.planner_context for s in exp.prior_searches(3, 0)} == {"swapped"}
+    jobs = [s.job for s in searches + exp.prior_searches(6, 0) + exp.once_searches(6, 0)]
+    assert len({j.id for j in jobs}) == len(jobs)
 
 
-def test_run_job_is_a_pure_function_of_the_job() -> None:
-    job = exp.Job(1, "contextual-sc", objects=14, depth=2)
-    a, b = exp.run_job(job), exp.run_job(job)
-    assert stable(a) == stable(b)
+def test_episode_is_a_pure_function_of_the_job() -> None:
+    job = exp.Search(1, "contextual-sc", objects=14, depth=2).job
+    a, b = exp.episode(job), exp.episode(job)
+    drop = exp.EXPERIMENT.wall_clock
+    assert comparable([a], drop) == comparable([b], drop)
     assert a["found"] == 1 and a["status"] == "success" and a["moves"] >= 2
-    assert a["categorize_actions"] >= 1 and a["planner_context"] == "default"
+    assert a["categorize_actions"] >= 1
 
 
-def test_parallel_rows_equal_serial_rows() -> None:
-    jobs = exp.thesis_jobs(2, seed=3)
-    serial = exp.run_jobs(jobs, workers=1, progress=False)
-    parallel = exp.run_jobs(jobs, workers=2, progress=False)
-    assert [stable(r) for r in serial] == [stable(r) for r in parallel]
+def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
+    searches = exp.thesis_searches(2, seed=3)
+    here = exp.run_searches(searches, tmp_path / "a", backend=InlineBackend(), progress=False)
+    workers = exp.run_searches(searches, tmp_path / "b", backend=LocalBackend(2),
+                               progress=False)
+    assert comparable(here, exp.EXPERIMENT.wall_clock) == \
+        comparable(workers, exp.EXPERIMENT.wall_clock)
 
 
-def test_experiment_writes_csv_markdown_and_figures(tmp_path: Path) -> None:
+def test_experiment_writes_results_markdown_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "ctx"
-    args = argparse.Namespace(study="prior", searches=3, prior_searches=3, scaling_searches=1,
-                              categorizer="oracle", workers=1, seed=0, out=str(out),
-                              report_only=False, no_progress=True)
+    ap = argparse.ArgumentParser()
+    exp.add_arguments(ap)
+    args = ap.parse_args(["--study", "prior", "--searches", "3", "--prior-searches", "3",
+                          "--out", str(out), "--no-progress"])
     assert exp.main(args) == 0
-    for name in ("searches.csv", "contextual.md", "fig4_6.png", "fig4_7.png", "prior.png"):
+    for name in ("results.jsonl", "searches.csv", "contextual.md", "fig4_6.png", "fig4_7.png",
+                 "prior.png"):
         assert (out / name).is_file(), name
     text = (out / "contextual.md").read_text()
     assert "Table 4.1" in text and "Wrong prior" in text and "/ 7e-05" in text
-    rows = exp.read_rows(out / "searches.csv")
-    assert len(rows) == 3 * 4 + 3 * 2
-    again = exp.report_from_rows(rows, tmp_path / "again")
+    _, again = redraw(out)
     assert again.split("## Table 4.1")[1] == text.split("## Table 4.1")[1]
 
 
