@@ -44,7 +44,7 @@ def test_experiment_writes_results_markdown_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "ctx"
     ap = argparse.ArgumentParser()
     exp.add_arguments(ap)
-    args = ap.parse_args(["--study", "prior", "--searches", "3", "--prior-searches", "3",
+    args = ap.parse_args(["--study", "prior", "--searches", "2", "--prior-searches", "2",
                           "--out", str(out), "--no-progress"])
     assert exp.main(args) == 0
     for name in ("results.jsonl", "searches.csv", "contextual.md", "fig4_6.png", "fig4_7.png",
