@@ -13,4 +13,7 @@ PLUGIN = {
     "bt_clutter.primitives.push": {"primitive": ["panda.push"]},
     "bt_clutter.primitives.remove": {"primitive": ["panda.remove"]},
     "bt_clutter.primitives.replace": {"primitive": ["panda.replace"]},
+    "bt_clutter.primitives.grid_remove": {"primitive": ["grid.remove"]},
+    "bt_clutter.primitives.grid_replace": {"primitive": ["grid.replace"]},
+    "bt_clutter.primitives.categorize": {"primitive": ["categorize.oracle", "categorize.cloud"]},
 }

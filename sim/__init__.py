@@ -9,4 +9,5 @@ PLUGIN = {
     "bt_clutter.sim.tabletop": {"world": ["tabletop"]},
     "bt_clutter.sim.grid_world": {"world": ["grid"]},
     "bt_clutter.sim.shelf": {"world": ["shelf"]},
+    "bt_clutter.sim.contextual_grid": {"world": ["contextual_grid"]},
 }

@@ -47,9 +47,9 @@ root:
                   children:
                     - plan_exploration: {planner: $planner, max_horizon: $max_horizon}
                     - include:
-                        file: subtrees/adaptive_horizon.yaml
+                        file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
-                        remap: {plan_ready: plan_ready, horizon: horizon}
+                        remap: {plan_ready: /plan_ready, horizon: /horizon}
           - for_each:
               name: execute the plan
               items: plan

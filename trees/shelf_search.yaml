@@ -56,9 +56,9 @@ root:
                     - plan_shelf_search: {planner: $planner, max_horizon: $max_horizon,
                                           k_t: $k_t, k_v: $k_v, min_gain: $min_gain}
                     - include:
-                        file: subtrees/adaptive_horizon.yaml
+                        file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
-                        remap: {plan_ready: plan_ready, horizon: horizon}
+                        remap: {plan_ready: /plan_ready, horizon: /horizon}
           - failure_is_success:
               name: a failed move re-plans
               child:

@@ -6,4 +6,5 @@ PLUGIN = {
     "bt_clutter.tasks.exploration": {"node": ["plan_exploration", "explored"]},
     "bt_clutter.tasks.shelf": {"node": ["plan_shelf_search", "target_found", "move_is",
                                         "move_landed"]},
+    "bt_clutter.tasks.contextual": {"node": ["plan_search", "target_visible", "learn_categories"]},
 }
