@@ -6,7 +6,7 @@
   target-pose samples the plan reveals), ``plan_horizon`` and ``plan_ready``.
   Like ``plan_exploration`` it SUCCEEDS with ``plan_ready: false`` when an
   adaptive plan has no gain, so the tree raises the horizon (the shared
-  ``trees/subtrees/adaptive_horizon.yaml``); it FAILS with ``target not here``
+  ``trees/subtrees/horizon.yaml``); it FAILS with ``target not here``
   (no hidden space can hold the target), ``no valid moves`` or, for the greedy
   baseline, ``no information gain``. Run metrics: ``plans``, ``plans_h<H>``,
   ``planning_ms``, ``planning_ms_h<H>`` and ``planning_steps_h<H>`` (every

@@ -14,7 +14,7 @@ TREE = Path(__file__).resolve().parents[2] / "trees" / "shelf_search.yaml"
 def test_the_tree_validates_and_shares_the_horizon_subtree():
     loaded = load_tree(TREE)
     names = [b.name for b in loaded.root.iterate()]
-    assert "gain or longer horizon" in names and "increase horizon" in names
+    assert "plan ready or a longer horizon" in names and "increase horizon" in names
     assert loaded.world_type == "shelf"
 
 
