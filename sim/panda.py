@@ -18,11 +18,21 @@ one control tick per tree tick::
     yield from robot.close_gripper()
     width = robot.gripper_width()                              # sensed, metres
 
-Orientation is always top-down (fingers pointing at the table). ``yaw`` turns
-the hand about the vertical: the fingers close along the world direction
-``(-sin yaw, cos yaw)``, so a brick whose long axis has angle ``yaw`` is
-grasped across its short side. The gripper is symmetric, so yaw only matters
-modulo pi; it is normalised into (-pi/2, pi/2].
+Two hand orientations, chosen per motion by ``approach``:
+
+* ``"down"`` (default): top-down, fingers pointing at the table. ``yaw`` turns
+  the hand about the vertical: the fingers close along the world direction
+  ``(-sin yaw, cos yaw)``, so a brick whose long axis has angle ``yaw`` is
+  grasped across its short side;
+* ``"front"``: the gripper axis horizontal, approaching along +X (into a
+  shelf). ``yaw`` turns the hand about that axis: at 0 the fingers close along
+  Y (a front grasp), at pi/2 along Z (the hand edge-on, thin across Y, to push
+  sideways)::
+
+      yield from robot.move_to((0.45, 0.0, 0.70), approach="front")
+
+The gripper is symmetric, so yaw only matters modulo pi; it is normalised into
+(-pi/2, pi/2]. Either way ``yaw`` is the hand's turn about its approach axis.
 
 Every Cartesian motion is planned completely (IK along the whole path, on a
 private kinematic copy of the arm in a second DIRECT client) before the robot
@@ -117,6 +127,13 @@ HOME_LIFT_HEIGHT = 0.15
 LIFT_TOLERANCE = 0.01
 # The arm is at home when every joint is within this of its home angle (rad).
 HOME_TOLERANCE = 0.05
+# A front-hand line planned from its end may start with a reconfiguration of the arm
+# that moves the hand at most this far (m), at this fraction of the joints' speed limits.
+REPOSTURE_DRIFT = 0.05
+REPOSTURE_SPEED = 0.3
+# A joint-space motion turning the base by more than this (rad) goes through the tuck
+# posture (when the robot has one).
+FOLD_TURN = 0.4
 # Fingers have arrived within this (m) of their target width, or stalled (on an
 # object) once they move less than FINGER_STALL_STEP per tick after FINGER_STALL_AFTER s.
 FINGER_ARRIVED = 0.001
@@ -124,6 +141,30 @@ FINGER_STALL_STEP = 2e-4
 FINGER_STALL_AFTER = 0.2
 
 TOP_DOWN_ROLL = math.pi
+APPROACHES = ("down", "front")
+# The front hand at yaw 0: gripper axis (link 11's z) along +X, fingers closing along Y.
+FRONT_EULER = (math.pi, -math.pi / 2, 0.0)
+# IK seeds of the front hand. First, postures of one IK family that reaches every
+# level-hand pose at shelf height (x 0.28-0.70, 0.64-0.74 m high) continuously along
+# straight lines, found by searching random seeds: for a target at lateral offset y
+# (metres, y <= 0; y > 0 mirrored about the XZ plane) the posture at x ~0.5.
+FRONT_FAMILY_Y = np.array([-0.36, -0.18, 0.0])
+FRONT_FAMILY_Q = np.array([[1.17, -1.32, -1.12, -1.88, -1.27, 2.81, 0.88],
+                           [0.68, -0.69, -0.78, -2.31, 0.11, 3.36, 0.22],
+                           [0.0, -0.69, 0.0, -2.31, 0.0, 3.36, math.pi / 4]])
+# Then, as fallbacks, the arm turned towards the target and folded so the hand points
+# along +X, by horizontal distance from the base (shoulder, elbow and wrist pitch from
+# a forward-kinematics sweep for a level hand at shelf height).
+FRONT_SEED_RADII = np.array([0.40, 0.49, 0.59, 0.69, 0.77])
+FRONT_SEED_SHOULDER = np.array([-0.9, -0.6, -0.3, 0.0, 0.3])
+FRONT_SEED_ELBOW = np.array([-2.5, -2.3, -2.1, -1.7, -1.3])
+FRONT_SEED_WRIST = np.array([3.15, 3.3, 3.4, 3.25, 3.15])
+# The current posture seeds a front pose first when its hand is within this angle (rad).
+FRONT_SEED_ANGLE = 0.6
+# Variants of the fallback posture, as (joint 2 and joint 4 turned by these fractions of
+# the base's turn, plus joint 4 rolled by this many radians).
+FRONT_SEED_VARIANTS = ((0.0, 0.0, 0.0), (0.0, -1.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 0.0, 0.9),
+                       (0.0, 0.0, -0.9), (-1.0, 0.0, 0.9), (-1.0, 0.0, -0.9))
 
 
 class GraspListener(Protocol):
@@ -149,6 +190,19 @@ def normalize_yaw(yaw: float) -> float:
 def top_down_quaternion(yaw: float) -> tuple[float, float, float, float]:
     """Orientation of the grasp target pointing down, fingers closing along (-sin yaw, cos yaw)."""
     x, y, z, w = p.getQuaternionFromEuler((TOP_DOWN_ROLL, 0.0, float(yaw)))
+    return x, y, z, w
+
+
+def hand_quaternion(yaw: float, approach: str = "down") -> tuple[float, float, float, float]:
+    """Orientation of the grasp target for ``approach`` and ``yaw`` (module docstring)."""
+    if approach == "down":
+        return top_down_quaternion(yaw)
+    if approach != "front":
+        raise ValueError(f"approach must be one of {APPROACHES}, got {approach!r}")
+    turn = (math.sin(yaw / 2.0), 0.0, 0.0, math.cos(yaw / 2.0))  # about world X
+    _, quat = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0),
+                                   p.getQuaternionFromEuler(FRONT_EULER))
+    x, y, z, w = quat
     return x, y, z, w
 
 
@@ -193,6 +247,7 @@ class PandaRobot:
         physics_dt: float = PHYSICS_DT,
         listener: GraspListener | None = None,
         home_q: Point = HOME_Q,
+        tuck_q: Point | None = None,
     ) -> None:
         self.client = client
         self.base_position = np.asarray(base_position, dtype=float)
@@ -201,6 +256,9 @@ class PandaRobot:
         self._step_fn = step
         self.listener = listener
         self.home_q = np.asarray(home_q, dtype=float)
+        # Joint-space motions that turn the base far go through this folded posture (see
+        # move_joints): a turning arm sweeps its hand around a circle, through a shelf.
+        self.tuck_q = None if tuck_q is None else np.asarray(tuck_q, dtype=float)
         self.bins: dict[str, np.ndarray] = {}
         self.sort_by: str = "color"
         self.gripper: GripperGeometry = PANDA_HAND
@@ -256,15 +314,18 @@ class PandaRobot:
         states = p.getJointStates(self.body, FINGER_JOINTS, physicsClientId=self.client)
         return float(states[0][0] + states[1][0])
 
-    def ee_pose(self) -> tuple[np.ndarray, float]:
-        """Sensed grasp-target position (3,) and hand yaw (see module docstring)."""
+    def ee_pose(self, approach: str = "down") -> tuple[np.ndarray, float]:
+        """Sensed grasp-target position (3,) and the hand's yaw about its ``approach``
+        axis (see module docstring)."""
         ls = p.getLinkState(self.body, EE_LINK, computeForwardKinematics=True,
                             physicsClientId=self.client)
-        return np.array(ls[4]), self._yaw_of(ls[5])
+        return np.array(ls[4]), self._yaw_of(ls[5], approach)
 
     @staticmethod
-    def _yaw_of(quat: Point) -> float:
+    def _yaw_of(quat: Point, approach: str = "down") -> float:
         m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        if approach == "front":  # the fingers' closing axis, turned about X from -Y
+            return normalize_yaw(math.atan2(-m[2, 1], -m[1, 1]))
         return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
 
     # ------------------------------------------------------------------ kinematics (shadow)
@@ -332,24 +393,67 @@ class PandaRobot:
             q[6] += math.pi
         return q
 
-    def solve_ik(self, pos: Point, yaw: float = 0.0,
-                 seed: Point | None = None) -> np.ndarray | None:
-        """Arm joints for a top-down pose (tried from ``seed``/the current posture, then from
-        postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``); None when
-        unreachable. No effect on the world."""
+    def front_seeds(self, pos: Point, yaw: float = 0.0) -> list[np.ndarray]:
+        """IK seeds for a front pose at ``pos``: the reaching family's posture for its
+        lateral offset (:data:`FRONT_FAMILY_Q`), then the front posture for its distance
+        from the base turned towards it, in each of :data:`FRONT_SEED_VARIANTS`."""
+        dx = float(pos[0]) - self.base_position[0]
+        dy = float(pos[1]) - self.base_position[1]
+        r, turn = math.hypot(dx, dy), math.atan2(dy, dx)
+        family = np.array([np.interp(-abs(dy), FRONT_FAMILY_Y, FRONT_FAMILY_Q[:, j])
+                           for j in range(7)])
+        if dy > 0:  # mirrored: the joints turning about vertical axes change sign
+            family[[0, 2, 4]] *= -1.0
+            family[6] = math.pi / 2 - family[6]
+        base = np.array([turn, np.interp(r, FRONT_SEED_RADII, FRONT_SEED_SHOULDER), 0.0,
+                         np.interp(r, FRONT_SEED_RADII, FRONT_SEED_ELBOW), 0.0,
+                         np.interp(r, FRONT_SEED_RADII, FRONT_SEED_WRIST), 0.0])
+        postures = [family]
+        for j2, j4, roll in FRONT_SEED_VARIANTS:
+            q = base.copy()
+            q[2], q[4] = turn * j2, turn * j4 + roll
+            q[6] = math.pi / 4
+            postures.append(q)
+        seeds = []
+        for q in postures:
+            for wrap in (0.0, -math.pi, math.pi):  # joint 7 is the hand's turn about its axis
+                q6 = float(q[6]) + yaw + wrap
+                if ARM_LOWER[6] <= q6 <= ARM_UPPER[6]:
+                    s = q.copy()
+                    s[6] = q6
+                    seeds.append(s)
+        return seeds
+
+    def solve_ik(self, pos: Point, yaw: float = 0.0, seed: Point | None = None,
+                 approach: str = "down") -> np.ndarray | None:
+        """Arm joints for a pose of the hand (tried from ``seed``/the current posture, then
+        from postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``);
+        None when unreachable. No effect on the world."""
         target = np.asarray(pos, dtype=float)
         if not self.in_workspace(target):
             return None
-        found = self._solve_pose(target, yaw, seed)
+        found = self._solve_pose(target, yaw, seed, approach)
         return None if found is None else found[0]
 
     def _solve_pose(self, target: np.ndarray, yaw: float, seed: Point | None = None,
-                    ) -> tuple[np.ndarray, np.ndarray] | None:
-        """(joints, quaternion reached) for a top-down pose at ``yaw`` or ``yaw + pi``."""
+                    approach: str = "down") -> tuple[np.ndarray, np.ndarray] | None:
+        """(joints, quaternion reached) for a pose at ``yaw`` or ``yaw + pi``."""
         first = self.joint_positions() if seed is None else np.asarray(seed, dtype=float)
         y0 = normalize_yaw(yaw)
         for y in (y0, y0 - math.pi if y0 > 0 else y0 + math.pi):
-            quat = top_down_quaternion(y)
+            quat = hand_quaternion(y, approach)
+            if approach == "front":
+                # The null space pulls towards each seed itself (the top-down rest
+                # posture would fold the wrist away from a level hand). The current
+                # posture seeds first only when its hand is level already: from a
+                # top-down posture IK lands in a twisted family that cannot reach far.
+                _, first_quat = self._shadow_fk(first)
+                level = _angle_between(first_quat, quat) < FRONT_SEED_ANGLE
+                for s in [first] * level + self.front_seeds(target, y):
+                    q = self._solve_ik(target, quat, s, rest=s)
+                    if q is not None:
+                        return q, np.asarray(quat)
+                continue
             attempts = [first] + [self.facing_seed(target, y, posture)
                                   for posture in (REST_Q, FOLDED_Q, EXTENDED_Q)]
             for s in attempts:
@@ -365,9 +469,9 @@ class PandaRobot:
         return (WORKSPACE_MIN_Z - 1e-9 <= z <= WORKSPACE_MAX_Z
                 and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + REACH_SLACK)
 
-    def can_reach(self, pos: Point, yaw: float = 0.0) -> bool:
-        """IK feasibility of a top-down pose; the simulation state is left unchanged."""
-        return self.solve_ik(pos, yaw) is not None
+    def can_reach(self, pos: Point, yaw: float = 0.0, approach: str = "down") -> bool:
+        """IK feasibility of a hand pose; the simulation state is left unchanged."""
+        return self.solve_ik(pos, yaw, approach=approach) is not None
 
     # ------------------------------------------------------------------ low-level control
 
@@ -432,9 +536,11 @@ class PandaRobot:
             )
 
     def plan_path(self, waypoints: Sequence[Point], yaw: float | Point = 0.0,
-                  speed: float = DEFAULT_SPEED) -> np.ndarray:
-        """Joint trajectory (one row per control tick, first row = now) along straight lines
-        through ``waypoints``; raises UNREACHABLE. No effect on the world."""
+                  speed: float = DEFAULT_SPEED, approach: str = "down",
+                  start: Point | None = None) -> np.ndarray:
+        """Joint trajectory (one row per control tick, first row = ``start``, by default the
+        arm's posture now) along straight lines through ``waypoints`` with the hand at
+        ``approach``/``yaw``; raises UNREACHABLE. No effect on the world."""
         pts = [np.asarray(w, dtype=float) for w in waypoints]
         if not pts:
             raise ValueError("no waypoints")
@@ -446,14 +552,14 @@ class PandaRobot:
             self._check_target(w)
         if speed <= 0:
             raise ValueError("speed must be positive")
-        q0 = self.joint_positions()
+        q0 = self.joint_positions() if start is None else np.asarray(start, dtype=float)
         start_pos, start_quat = self._shadow_fk(q0)
         nodes = [start_pos] + pts
         # Each waypoint's posture first (robust: several seeds, either equivalent yaw).
         goals = [q0]
         quats = [np.asarray(start_quat)]
         for w, yaw_w in zip(pts, yaws, strict=True):
-            found = self._solve_pose(w, yaw_w, goals[-1])
+            found = self._solve_pose(w, yaw_w, goals[-1], approach)
             if found is None:
                 raise PrimitiveFailure(
                     FailureReason.UNREACHABLE,
@@ -490,7 +596,13 @@ class PandaRobot:
             i = int(np.clip(np.searchsorted(cum, c, side="right") - 1, 0, len(seg_cost) - 1))
             f = 0.0 if seg_cost[i] <= 0 else float(np.clip((c - cum[i]) / seg_cost[i], 0.0, 1.0))
             guide = goals[i] + f * (goals[i + 1] - goals[i])
-            sol = self._solve_ik(pos, quat, 0.5 * (q + guide), guide)
+            sol = None
+            if approach == "front":
+                # Continue the posture along the line: the level hand's IK has several
+                # families, and the waypoints' postures may lie in different ones.
+                sol = self._solve_ik(pos, quat, q, rest=q)
+            if sol is None:
+                sol = self._solve_ik(pos, quat, 0.5 * (q + guide), guide)
             if sol is None:
                 sol = self._solve_ik(pos, quat, q)
             if sol is None:
@@ -552,20 +664,104 @@ class PandaRobot:
             waited += CONTROL_DT
             yield
 
-    def move_to(self, pos: Point, yaw: float = 0.0,
-                speed: float = DEFAULT_SPEED) -> Iterator[None]:
-        """Move the grasp target in a straight line to ``pos``, hand top-down at ``yaw``."""
-        yield from self.move_through([pos], yaw, speed)
+    def move_to(self, pos: Point, yaw: float = 0.0, speed: float = DEFAULT_SPEED,
+                approach: str = "down") -> Iterator[None]:
+        """Move the grasp target in a straight line to ``pos``, the hand at ``approach``
+        (top-down by default) and ``yaw``."""
+        yield from self.move_through([pos], yaw, speed, approach)
 
     def move_through(self, waypoints: Sequence[Point],
                      yaw: float | Point = 0.0,
-                     speed: float = DEFAULT_SPEED) -> Iterator[None]:
-        """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint)."""
-        traj = self.plan_path(waypoints, yaw, speed)
+                     speed: float = DEFAULT_SPEED, approach: str = "down") -> Iterator[None]:
+        """Straight lines through ``waypoints`` (one yaw for all, or one per waypoint).
+
+        A front-hand line the current posture cannot follow (the level hand's IK has
+        several families, each ending at joint limits somewhere) is planned backwards
+        from its end instead: when the posture that gives at the start differs from the
+        current one by a reconfiguration that keeps the hand within
+        :data:`REPOSTURE_DRIFT` of where it is, the arm first moves to it."""
+        try:
+            traj = self.plan_path(waypoints, yaw, speed, approach)
+        except PrimitiveFailure as failure:
+            if approach != "front" or failure.reason != FailureReason.UNREACHABLE:
+                raise
+            traj = self._plan_from_the_end(waypoints, yaw, speed, failure)
         yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
 
+    def check_lines(self, start: Point, segments: Sequence[tuple[Sequence[Point], float]],
+                    approach: str = "down", speed: float = DEFAULT_SPEED) -> None:
+        """Plan, without moving, a chain of straight-line motions that begins with the hand
+        at ``start`` (reached in joint space): each segment ``(waypoints, yaw)`` from where
+        the previous one ends, as :meth:`move_through` would plan it. Raises UNREACHABLE
+        naming the first motion that cannot be followed; the world is left unchanged."""
+        q = self.solve_ik(start, segments[0][1] if segments else 0.0, approach=approach)
+        if q is None:
+            p0 = np.asarray(start, dtype=float)
+            raise PrimitiveFailure(FailureReason.UNREACHABLE,
+                                   f"no IK solution at ({p0[0]:.3f}, {p0[1]:.3f}, {p0[2]:.3f})")
+        for waypoints, yaw in segments:
+            try:
+                traj = self.plan_path(waypoints, yaw, speed, approach, start=q)
+            except PrimitiveFailure as failure:
+                if approach != "front" or failure.reason != FailureReason.UNREACHABLE:
+                    raise
+                traj = self._plan_from_the_end(waypoints, yaw, speed, failure, start=q)
+            q = traj[-1]
+
+    def _plan_from_the_end(self, waypoints: Sequence[Point], yaw: float | Point, speed: float,
+                           failure: PrimitiveFailure, start: Point | None = None) -> np.ndarray:
+        """A reconfiguration then the front-hand line (see move_through), else ``failure``."""
+        q_now = self.joint_positions() if start is None else np.asarray(start, dtype=float)
+        here, here_quat = self._shadow_fk(q_now)
+        pts = [np.asarray(w, dtype=float) for w in waypoints]
+        yaws = ([float(yaw)] * len(pts) if np.ndim(yaw) == 0  # type: ignore[arg-type]
+                else [float(v) for v in np.atleast_1d(yaw)])
+        end = self.solve_ik(pts[-1], yaws[-1], approach="front")
+        if end is None:
+            raise failure
+        hand_now = self._yaw_of(here_quat, "front")
+        back = [*pts[:-1][::-1], here]
+        back_yaws = [*yaws[:-1][::-1], hand_now]
+        try:
+            reverse = self.plan_path(back, back_yaws, speed, "front", start=end)
+        except PrimitiveFailure:
+            raise failure from None
+        q_start = reverse[-1]
+        span = np.abs(q_start - q_now) / (ARM_MAX_VELOCITY * REPOSTURE_SPEED)
+        n = max(2, int(math.ceil(SMOOTHSTEP_PEAK * float(span.max()) / CONTROL_DT)))
+        blend = q_now[None, :] + _smoothstep(np.arange(n + 1) / n)[:, None] * (q_start - q_now)
+        for q in blend[:: max(1, n // 10)]:
+            if float(np.linalg.norm(self._shadow_fk(q)[0] - here)) > REPOSTURE_DRIFT:
+                raise failure
+        try:
+            line = self.plan_path(waypoints, yaw, speed, "front", start=q_start)
+        except PrimitiveFailure:
+            raise failure from None
+        return np.vstack([blend, line[1:]])
+
+    def tucked(self, like: np.ndarray) -> np.ndarray:
+        """The tuck posture with the base and the hand's roll of ``like``."""
+        assert self.tuck_q is not None
+        q = self.tuck_q.copy()
+        q[0], q[6] = like[0], like[6]
+        return q
+
     def move_joints(self, q: Point, speed_scale: float = 0.5) -> Iterator[None]:
-        """Joint-space motion to ``q`` (smooth; joints at most ``speed_scale`` of their limit)."""
+        """Joint-space motion to ``q`` (smooth; joints at most ``speed_scale`` of their limit).
+
+        With a ``tuck_q`` posture, a motion turning the base by more than
+        :data:`FOLD_TURN` folds the arm into it first (at the current base angle),
+        turns folded, and unfolds at the goal's base angle: the hand keeps close to
+        the base instead of sweeping a wide arc."""
+        goal_q = np.asarray(q, dtype=float)
+        now = self.joint_positions()
+        if self.tuck_q is not None and abs(float(goal_q[0] - now[0])) > FOLD_TURN:
+            for via in (self.tucked(now), self.tucked(goal_q)):
+                if float(np.max(np.abs(via - self.joint_positions()))) > HOME_TOLERANCE:
+                    yield from self._move_joints(via, speed_scale)
+        yield from self._move_joints(goal_q, speed_scale)
+
+    def _move_joints(self, q: Point, speed_scale: float) -> Iterator[None]:
         q0 = self.joint_positions()
         q1 = np.clip(np.asarray(q, dtype=float), ARM_LOWER, ARM_UPPER)
         span = np.abs(q1 - q0) / (ARM_MAX_VELOCITY * speed_scale)
@@ -577,12 +773,13 @@ class PandaRobot:
         yield from self._follow(traj, goal)
 
     def transit_to(self, pos: Point, yaw: float = 0.0,
-                   speed_scale: float = 0.5) -> Iterator[None]:
-        """Joint-space motion to a top-down pose (the hand's path is not straight: use it
-        high above the table, e.g. between home, pre-grasp poses and bins)."""
+                   speed_scale: float = 0.5, approach: str = "down") -> Iterator[None]:
+        """Joint-space motion to a hand pose (the hand's path is not straight: use it
+        high above the table or clear of the shelf, e.g. between home, pre-grasp poses
+        and bins)."""
         target = np.asarray(pos, dtype=float)
         self._check_target(target)
-        q = self.solve_ik(target, yaw)
+        q = self.solve_ik(target, yaw, approach=approach)
         if q is None:
             raise PrimitiveFailure(
                 FailureReason.UNREACHABLE,
@@ -622,13 +819,15 @@ class PandaRobot:
                 return
             last = width
 
-    def open_gripper(self) -> Iterator[None]:
-        """Open the fingers fully (8 cm)."""
+    def open_gripper(self, width: float | None = None) -> Iterator[None]:
+        """Open the fingers fully (8 cm), or to ``width`` between them (a narrower opening
+        fits between neighbours on a shelf)."""
         was_closed = self._closed
         self._closed = False
         if was_closed and self.listener is not None:
             self.listener.gripper_opened()
-        yield from self._move_fingers(FINGER_MAX, FINGER_FORCE)
+        each = FINGER_MAX if width is None else float(np.clip(width / 2.0, 0.0, FINGER_MAX))
+        yield from self._move_fingers(each, FINGER_FORCE)
 
     def close_gripper(self, grasp: bool = True) -> Iterator[None]:
         """Close the fingers until they stop (on an object or each other).
