@@ -24,7 +24,7 @@ import py_trees
 from bt_clutter.context import Context, RunState
 from bt_clutter.contracts import is_primitive_class
 from bt_clutter.nodes.base import resolve_keys
-from bt_clutter.params import REQUIRED, NodeRef, Param, describe
+from bt_clutter.params import REQUIRED, NodeRef, Param, ParamError, declared_param, describe
 from bt_clutter.registry import KIND_NAMES, Entry, Registry, import_target
 from bt_clutter.shipped import tree_path
 from bt_clutter.yamlsrc import (
@@ -41,8 +41,21 @@ from bt_clutter.yamlsrc import (
 _BAD = object()  # a value already reported as a problem
 
 TOP_LEVEL_KEYS = ("tree", "doc", "world", "primitives", "params", "blackboard", "inputs", "root")
+COMMAND_LINE = "<command line>"  # where --param / --primitive / --world-param problems point
+# Keys that give away a file of another kind (docs/scene-format.md, docs/grid-format.md).
+OTHER_FILE_KINDS = {"scene": ("bricks", "generate"), "grid": ("rows", "cols", "layout")}
 
 
+def file_kind(doc: YNode) -> str | None:
+    """``"tree"``, ``"scene"`` or ``"grid"`` by a file's top-level keys (None: unclear)."""
+    if not isinstance(doc, YMap):
+        return None
+    if "root" in doc:
+        return "tree"
+    for kind, markers in OTHER_FILE_KINDS.items():
+        if any(key in doc for key in markers):
+            return kind
+    return None
 
 
 @dataclass
@@ -55,6 +68,7 @@ class NodeInfo:
     col: int
     reads: list[str] = field(default_factory=list)  # absolute keys
     writes: list[str] = field(default_factory=list)
+    path: str = ""  # unique, readable: "root/one round/pick isolated bricks"
 
 
 @dataclass
@@ -70,6 +84,7 @@ class LoadedTree:
     bindings: dict[str, str]  # slot -> implementation spec
     blackboard: dict[str, Any]  # absolute key -> initial value
     info: dict[int, NodeInfo]  # id(behaviour) -> info
+    paths: dict[int, str] = field(default_factory=dict)  # id(behaviour) -> unique path
 
     def seed_blackboard(self) -> None:
         """Write the tree's initial ``blackboard:`` values (the runner does this first)."""
@@ -86,21 +101,53 @@ def _key_node(node: YNode, key: str) -> YNode:
     return node.key_node(key) if isinstance(node, YMap) else node
 
 
+def _cli_node(text: str = "") -> YScalar:
+    return YScalar(COMMAND_LINE, 1, 1, text)
+
+
+def unique_paths(root: py_trees.behaviour.Behaviour) -> dict[int, str]:
+    """A unique, readable path per node: names from the root joined by ``/``, with a
+    ``[k]`` suffix where siblings share a name (``one round/sequence[2]/spread``)."""
+    def clean(name: str) -> str:
+        return " ".join(str(name).split())
+
+    paths = {id(root): clean(root.name)}
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        children = list(getattr(node, "children", []))
+        names = [clean(c.name) for c in children]
+        seen: dict[str, int] = {}
+        for child, name in zip(children, names, strict=True):
+            seen[name] = seen.get(name, 0) + 1
+            label = f"{name}[{seen[name]}]" if names.count(name) > 1 else name
+            paths[id(child)] = f"{paths[id(node)]}/{label}"
+            stack.append(child)
+    return paths
+
+
 class _Loader:
     def __init__(self, ctx: Context, param_overrides: Mapping[str, Any],
-                 primitive_overrides: Mapping[str, str]) -> None:
+                 primitive_overrides: Mapping[str, str],
+                 world_overrides: Mapping[str, Any]) -> None:
         self.ctx = ctx
         self.registry: Registry = ctx.run.registry
         self.param_overrides = dict(param_overrides)
         self.primitive_overrides = dict(primitive_overrides)
+        self.world_overrides = dict(world_overrides)
         self.problems: list[Problem] = []
         self.info: dict[int, NodeInfo] = {}
         self.bindings: dict[str, str] = {}
         self.binding_nodes: dict[str, YNode] = {}
         self.primitive_classes: dict[str, type] = {}
         self.attempted: set[str] = set()  # slots with a binding (valid or reported)
+        self.declared_slots: set[str] = set()  # slots named in any primitives: section
         self.used_slots: list[tuple[str, YNode]] = []
         self.provided: set[str] = set()  # absolute keys given from outside
+        self.rejected_writes: set[str] = set()  # declared writes of nodes that were rejected
+        # (absolute key, include node, subtree file, input name): a subtree's inputs,
+        # which the including tree must provide.
+        self.include_inputs: list[tuple[str, YNode, str, str]] = []
         self.blackboard: dict[str, Any] = {}
 
     def lookup(self, kind: str, name: str, node: YNode, hint: str = "") -> Entry | None:
@@ -129,6 +176,13 @@ class _Loader:
             return None
         if not isinstance(doc, YMap):
             self.problems.append(doc.problem(f"expected a tree file (a mapping with {', '.join(TOP_LEVEL_KEYS)}), got {doc.kind}"))
+            return None
+        kind = file_kind(doc)
+        if kind in OTHER_FILE_KINDS:
+            self.problems.append(doc.problem(
+                f"this is a {kind} file, not a tree file: give it to a tree's world with "
+                f"`bt-clutter run TREE --scene {path.name}` (`bt-clutter validate` checks it "
+                f"by the {kind} file rules)"))
             return None
         for key, _node in doc.items():
             if key not in TOP_LEVEL_KEYS:
@@ -181,14 +235,35 @@ class _Loader:
 
     def tree_params(self, doc: YMap, path: Path, overrides: Mapping[str, Any],
                     top: bool, at: YNode | None = None) -> dict[str, Any]:
+        """The file's parameters with ``overrides`` applied, each typed by its declaration."""
         section = self.mapping(doc, "params")
-        params = section.plain() if section is not None else {}
+        params: dict[str, Any] = {}
+        specs: dict[str, Param] = {}
+        for key, node in section.items() if section is not None else ():
+            declared = declared_param(node.plain())
+            if isinstance(declared, str):
+                self.problems.append(node.problem(f"parameter {key!r}: {declared}"))
+                continue
+            params[key], specs[key] = declared
         for key, value in overrides.items():
-            if key not in params and not top:
-                where = at or doc
+            where = at or doc
+            if top:
+                where = _cli_node()
+            if key not in params:
                 self.problems.append(where.problem(
-                    f"{path.name} has no parameter {key!r}{did_you_mean(key, params)}"
-                    + (f"; it takes {', '.join(params)}" if params else "")))
+                    (f"--param {key}: " if top else "")
+                    + f"{path.name} has no parameter {key!r}{did_you_mean(key, params)}"
+                    + (f"; it takes {', '.join(params)}" if params else "; it takes none")))
+                continue
+            spec = specs[key]
+            if spec.type is str and isinstance(value, int | float) and not isinstance(value, bool):
+                value = str(value)  # command-line text that happened to look like a number
+            error = spec.check(value)
+            if error:
+                self.problems.append(where.problem(
+                    (f"--param {key}: " if top else "") + f"{path.name}: parameter {key!r} {error}"
+                    + (f" (declared {spec.type_name()} by its default {spec.default!r})"
+                       if "expected" in error and spec.default is not None else "")))
                 continue
             params[key] = value
         return params
@@ -196,6 +271,9 @@ class _Loader:
     def world_section(self, doc: YMap, params: Mapping[str, Any]) -> tuple[str | None, dict[str, Any]]:
         node = doc.get("world")
         if node is None:
+            if self.world_overrides:
+                self.problems.append(_cli_node().problem(
+                    "--world-param: the tree names no world (add 'world: {type: ...}')"))
             return None, {}
         node_type: YNode
         if isinstance(node, YScalar):
@@ -213,8 +291,32 @@ class _Loader:
         if entry is None:
             return None, {}
         values = {k: v for k, v in body.items() if k != "type"}
-        checked = self.check_params(entry.params, values, body, f"world {type_name!r}", params,
-                                    fill_defaults=False)
+        what = f"world {type_name!r}"
+        before = len(self.problems)
+        checked = self.check_params(entry.params, values, body, what, params,
+                                    fill_defaults=False, whole=node_type)
+        for key, value in self.world_overrides.items():
+            cli = _cli_node()
+            if key not in entry.params:
+                known = ", ".join(entry.params) or "none"
+                self.problems.append(cli.problem(
+                    f"--world-param {key}: {what} has no parameter {key!r}"
+                    f"{did_you_mean(key, entry.params)}; its parameters: {known}"))
+                continue
+            error = entry.params[key].check(value)
+            if error:
+                self.problems.append(cli.problem(f"--world-param {key}: {what}: parameter "
+                                                 f"{key!r} {error}"))
+                continue
+            checked[key] = value
+        # Constraints between parameters (e.g. objects <= rows x cols), checked now so
+        # that `validate` catches what the world's constructor would raise.
+        check = getattr(entry.target, "check_params", None)
+        if callable(check) and len(self.problems) == before:
+            merged = {k: p.default for k, p in entry.params.items() if not p.required}
+            merged.update(checked)
+            for message in check(merged) or ():
+                self.problems.append(node_type.problem(f"{what}: {message}"))
         return type_name, checked
 
     def primitives_section(self, doc: YMap, params: Mapping[str, Any], override: bool) -> None:
@@ -222,13 +324,19 @@ class _Loader:
         items: list[tuple[str, str | None, YNode]] = []
         if section is not None:
             for slot, node in section.items():
+                self.declared_slots.add(slot)
                 if override and slot in self.primitive_overrides:
                     continue  # the command line rebinds this slot
                 items.append((slot, self.scalar_str(node, f"implementation of slot {slot!r}"), node))
         if override:
             for slot, override_spec in self.primitive_overrides.items():
-                items.append((slot, override_spec,
-                               YScalar("<command line>", 1, 1, override_spec)))
+                node = _cli_node(override_spec)
+                if not slot or not override_spec:
+                    self.problems.append(node.problem(
+                        f"--primitive {slot}={override_spec}: expected SLOT=IMPLEMENTATION "
+                        "(e.g. spread=panda.spread)"))
+                    continue
+                items.append((slot, override_spec, node))
         for slot, spec, node in items:
             if spec is None or (not override and slot in self.attempted):
                 continue
@@ -245,6 +353,17 @@ class _Loader:
                 target = import_target(spec)
             except (ImportError, AttributeError) as exc:
                 self.problems.append(node.problem(f"cannot import primitive {spec!r}: {exc}"))
+                return None
+            except SyntaxError as exc:
+                where = f"{exc.filename}:{exc.lineno}:{exc.offset or 1}" if exc.filename else ""
+                self.problems.append(node.problem(
+                    f"cannot import primitive {spec!r}: syntax error in its module"
+                    + (f" at {where}" if where else "") + f": {exc.msg}"))
+                return None
+            except Exception as exc:  # the module raised while being imported
+                self.problems.append(node.problem(
+                    f"cannot import primitive {spec!r}: importing its module raised "
+                    f"{type(exc).__name__}: {exc}"))
                 return None
         else:
             entry = self.lookup("primitive", spec, node,
@@ -266,15 +385,19 @@ class _Loader:
                 value = self.substitute(node, params)
                 self.blackboard[ctx.key(key)] = value
                 self.provided.add(ctx.key(key))
-        inputs = doc.get("inputs")
-        if inputs is not None:
-            if not isinstance(inputs, YList):
-                self.problems.append(inputs.problem("'inputs' must be a list of blackboard keys"))
-            else:
-                for item in inputs:
-                    input_key = self.scalar_str(item, "an input key")
-                    if input_key:
-                        self.provided.add(ctx.key(input_key))
+        for input_key in self.inputs(doc):
+            self.provided.add(ctx.key(input_key))
+
+    def inputs(self, doc: YMap) -> list[str]:
+        """The keys a file's ``inputs:`` lists."""
+        node = doc.get("inputs")
+        if node is None:
+            return []
+        if not isinstance(node, YList):
+            self.problems.append(node.problem("'inputs' must be a list of blackboard keys"))
+            return []
+        keys = [self.scalar_str(item, "an input key") for item in node]
+        return [k for k in keys if k]
 
     def build_root(self, doc: YMap, ctx: Context, path: Path,
                    stack: tuple[Path, ...]) -> py_trees.behaviour.Behaviour | None:
@@ -306,8 +429,11 @@ class _Loader:
 
     def check_params(self, specs: Mapping[str, Param], values: Mapping[str, YNode], at: YNode,
                      what: str, params: Mapping[str, Any], open_params: bool = False,
-                     fill_defaults: bool = True) -> dict[str, Any]:
+                     fill_defaults: bool = True, whole: YNode | None = None) -> dict[str, Any]:
+        """Check ``values`` against ``specs``; problems about one value point at it,
+        problems about the whole node (a missing parameter) at ``whole``."""
         result: dict[str, Any] = {}
+        whole = whole or at
         for key, vnode in values.items():
             if key not in specs:
                 if open_params:
@@ -325,17 +451,30 @@ class _Loader:
             if error:
                 self.problems.append(vnode.problem(f"{what}: parameter {key!r} {error}"))
                 continue
+            if isinstance(value, list) and not self.check_items(specs[key], key, value, vnode, what):
+                continue
             result[key] = value
         for key, spec in specs.items():
             if key in result or key in values:
                 continue
             if spec.required:
-                self.problems.append(at.problem(
+                self.problems.append(whole.problem(
                     f"{what} needs parameter {key!r} ({spec.type_name()}"
                     + (f": {spec.doc}" if spec.doc else "") + ")"))
             elif fill_defaults:
                 result[key] = spec.default
         return result
+
+    def check_items(self, spec: Param, key: str, value: list, vnode: YNode, what: str) -> bool:
+        """Check each element of a list parameter, pointing at the bad one."""
+        ok = True
+        for index, item in enumerate(value):
+            error = spec.check_item(item)
+            if error:
+                where = vnode.items[index] if isinstance(vnode, YList) and index < len(vnode) else vnode
+                self.problems.append(where.problem(f"{what}: {key}[{index}] {error}"))
+                ok = False
+        return ok
 
     def build(self, node: YNode, ctx: Context, path: Path,
               stack: tuple[Path, ...]) -> py_trees.behaviour.Behaviour | None:
@@ -378,7 +517,7 @@ class _Loader:
                     ctx: Context, path: Path, stack: tuple[Path, ...]) -> Any:
         what = f"node {entry.name!r}"
         values: dict[str, YNode] = {}
-        at: YNode = type_node
+        at: YNode = type_node  # where problems about the whole node point: its key
         children_node: YNode | None = None
         child_keys: tuple[str, ...] = getattr(entry.target, "child_keys", ())
         if body is None or (isinstance(body, YScalar) and body.value is None):
@@ -386,17 +525,23 @@ class _Loader:
         elif isinstance(body, YList) and entry.arity == "composite" and not child_keys:
             children_node = body
         elif isinstance(body, YMap):
-            at = body
             values = dict(body.items())
         else:
             expected = ("a list of children or a mapping with 'children'"
                         if entry.arity == "composite" else "a mapping of parameters")
             self.problems.append(body.problem(f"{what}: expected {expected}, got {body.kind}"))
             return None
+        mapping = body if isinstance(body, YMap) else None
         name_node = values.pop("name", None)
         name = entry.name
         if name_node is not None:
-            name = self.scalar_str(name_node, "'name'") or name
+            named = self.substitute(name_node, ctx.params)
+            if named is not _BAD:
+                if isinstance(named, str) and named:
+                    name = named
+                else:
+                    self.problems.append(name_node.problem(
+                        f"'name' must be a string, got {describe(named)}"))
         kwargs: dict[str, Any] = {}
         # children
         if entry.arity == "composite" and child_keys:
@@ -412,30 +557,31 @@ class _Loader:
         elif entry.arity == "composite":
             children_node = children_node if children_node is not None else values.pop("children", None)
             if not isinstance(children_node, YList) or len(children_node) == 0:
-                self.problems.append((children_node if children_node is not None else at).problem(
+                where = children_node if isinstance(children_node, YList | YMap) else at
+                self.problems.append(where.problem(
                     f"{what} needs at least one child (a non-empty 'children' list)"))
                 kwargs["children"] = []
             else:
                 kwargs["children"] = [self.build(c, ctx, path, stack) for c in children_node]
         elif entry.arity == "decorator":
             cnode = values.pop("child", None)
-            if "children" in values:
-                self.problems.append(_key_node(at, "children").problem(
+            wrong = values.pop("children", None)
+            kwargs["child"] = None
+            if wrong is not None:
+                self.problems.append(_key_node(mapping or at, "children").problem(
                     f"{what} is a decorator: it takes exactly one 'child', not 'children'"))
-                values.pop("children")
-            if cnode is None:
+                self.scan_children(wrong, ctx, path, stack)
+            elif cnode is None:
                 self.problems.append(at.problem(f"{what} is a decorator: it needs exactly one 'child'"))
-                kwargs["child"] = None
             elif isinstance(cnode, YList):
                 self.problems.append(cnode.problem(
                     f"{what} is a decorator: 'child' must be one node, not a list"))
-                kwargs["child"] = None
             else:
                 kwargs["child"] = self.build(cnode, ctx, path, stack)
         else:
             for key in ("children", "child"):
                 if key in values:
-                    self.problems.append(_key_node(at, key).problem(
+                    self.problems.append(_key_node(mapping or at, key).problem(
                         f"{what} is a leaf: it takes no '{key}'"))
                     values.pop(key)
         # node-valued params (e.g. eternal_guard's condition)
@@ -448,30 +594,43 @@ class _Loader:
                 kwargs[key] = None
         before = len(self.problems)
         params = self.check_params({k: p for k, p in entry.params.items() if k not in node_params},
-                                   values, at, what, ctx.params, open_params=entry.open_params)
-        self.check_open_params(entry, params, at)
+                                   values, mapping or at, what, ctx.params,
+                                   open_params=entry.open_params, whole=at)
+        self.check_open_params(entry, params, mapping or at, at)
         own_problems = len(self.problems) > before
         if entry.name == "primitive" and isinstance(params.get("slot"), str):
             self.used_slots.append((params["slot"], values.get("slot", at)))
+        writes = [ctx.key(k) for k in resolve_keys(entry.writes, params)]
         if own_problems or any(v is None for k, v in kwargs.items() if k in ("child", *node_params)) \
                 or any(c is None for c in kwargs.get("children", [])):
+            # Keep what the node would have written, so one mistake does not also
+            # report "nothing writes it" for every key it provides.
+            self.rejected_writes.update(writes)
             return None
         naming = getattr(entry.target, "display_name", None)
         if name_node is None and callable(naming):
             name = naming({k: params[k] for k in values if k in params})  # as written
         try:
             behaviour = entry.target(name=name, ctx=ctx, **kwargs, **params)
+        except ParamError as exc:  # a builder rejecting one of its params
+            where = values.get(exc.param)
+            if exc.index is not None and isinstance(where, YList) and exc.index < len(where):
+                where = where.items[exc.index]
+            self.problems.append((where or at).problem(f"{what}: parameter {exc.param!r}: {exc}"))
+            self.rejected_writes.update(writes)
+            return None
         except Exception as exc:  # a node constructor rejecting its params
             self.problems.append(at.problem(f"{what} could not be built: {exc}"))
+            self.rejected_writes.update(writes)
             return None
         required = tuple(k for k in entry.reads if not k.endswith("?"))
         reads = [ctx.key(k) for k in resolve_keys(required, params)]
-        writes = [ctx.key(k) for k in resolve_keys(entry.writes, params)]
         self.info[id(behaviour)] = NodeInfo(entry.name, type_node.file, type_node.line,
                                             type_node.col, reads, writes)
         return behaviour
 
-    def check_open_params(self, entry: Entry, params: dict[str, Any], at: YNode) -> None:
+    def check_open_params(self, entry: Entry, params: dict[str, Any], at: YNode,
+                          whole: YNode) -> None:
         """Validate the extra params of ``primitive`` and ``observe`` against their targets."""
         if entry.name == "primitive":
             slot = params.get("slot")
@@ -504,11 +663,12 @@ class _Loader:
                 continue
             error = specs[key].check(params[key])
             if error:
-                self.problems.append(knode.problem(f"{owner}: parameter {key!r} {error}"))
+                vnode = at.get(key) if isinstance(at, YMap) else None
+                self.problems.append((vnode or knode).problem(f"{owner}: parameter {key!r} {error}"))
         for key, spec in specs.items():
             if key not in params:
                 if spec.default is REQUIRED:
-                    self.problems.append(at.problem(f"{owner} needs parameter {key!r}"))
+                    self.problems.append(whole.problem(f"{owner} needs parameter {key!r}"))
                 else:
                     params[key] = spec.default
 
@@ -566,6 +726,11 @@ class _Loader:
             for key, node in section.items():
                 self.blackboard[sub_ctx.key(key)] = self.substitute(node, sub_params)
                 self.provided.add(sub_ctx.key(key))
+        # The subtree's inputs come from the including tree: its reads of them are
+        # satisfied here, and check_blackboard checks that the includer provides them.
+        for input_key in self.inputs(doc):
+            self.include_inputs.append((sub_ctx.key(input_key), type_node, sub_path.name,
+                                        input_key))
         built = self.build_root(doc, sub_ctx, sub_path, (*stack, resolved))
         if built is not None and "name" in body:
             built.name = self.scalar_str(body["name"], "'name'") or built.name
@@ -579,11 +744,27 @@ class _Loader:
                 self.problems.append(node.problem(
                     f"primitive slot {slot!r} is not bound{did_you_mean(slot, self.bindings)}; "
                     f"bind it under 'primitives:' (bound slots: {bound})"))
+        known = self.declared_slots | {slot for slot, _ in self.used_slots}
+        for slot in self.primitive_overrides:
+            if slot and slot not in known:
+                self.problems.append(_cli_node().problem(
+                    f"--primitive {slot}=...: the tree has no primitive slot {slot!r}"
+                    f"{did_you_mean(slot, known)}; its slots: {', '.join(sorted(known)) or 'none'}"))
 
     def check_blackboard(self) -> None:
-        written = set(self.provided)
+        written = set(self.provided) | self.rejected_writes
         for info in self.info.values():
             written.update(info.writes)
+        reported: set[str] = set()
+        for key, include_node, sub_name, input_name in self.include_inputs:
+            if key in written or key in reported:
+                continue
+            reported.add(key)
+            self.problems.append(include_node.problem(
+                f"{sub_name} takes input {input_name!r} ({key}) but nothing in the including "
+                f"tree writes it{did_you_mean(key, written)}; write it, remap it to a key that "
+                f"is written (remap: {{{input_name}: /key}}) or list it under 'inputs:'"))
+        written |= {key for key, *_ in self.include_inputs}
         for info in sorted(self.info.values(), key=lambda i: (i.file, i.line, i.col)):
             for key in info.reads:
                 if key not in written:
@@ -595,12 +776,16 @@ class _Loader:
 
 def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
               primitives: Mapping[str, str] | None = None,
+              world_params: Mapping[str, Any] | None = None,
               run: RunState | None = None, registry: Registry | None = None) -> LoadedTree:
     """Load and validate ``path`` (a file, or a shipped tree's name such as ``sort``);
     raise SourceFileError listing every problem.
 
-    Node types, primitives, worlds and pipelines come from ``registry`` (default:
-    the run's, else the installed plugins').
+    ``params``, ``primitives`` and ``world_params`` override the file's (as
+    ``--param``, ``--primitive`` and ``--world-param`` do): unknown names and
+    values of the wrong type are problems too. Node types, primitives, worlds
+    and pipelines come from ``registry`` (default: the run's, else the installed
+    plugins').
     """
     try:
         path = tree_path(path)
@@ -611,16 +796,19 @@ def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
     elif registry is not None:
         run.registry = registry
     ctx = Context(run=run)
-    loader = _Loader(ctx, params or {}, primitives or {})
+    loader = _Loader(ctx, params or {}, primitives or {}, world_params or {})
     if not path.is_file():
         raise SourceFileError([Problem(str(path), 1, 1, "no such tree file")])
     built = loader.load_root_file(path)
     ctx = built["ctx"]
     for slot, cls in loader.primitive_classes.items():
         ctx.run.primitives[slot] = cls()
+    paths = unique_paths(built["root"])
+    for key, info in loader.info.items():
+        info.path = paths.get(key, "")
     return LoadedTree(
         path=path, name=built["name"], doc=built["doc"], root=built["root"], ctx=ctx,
         world_type=built["world_type"], world_params=built["world_params"],
         params=built["params"], bindings=dict(loader.bindings), blackboard=loader.blackboard,
-        info=loader.info,
+        info=loader.info, paths=paths,
     )

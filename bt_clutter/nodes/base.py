@@ -24,11 +24,20 @@ _MISSING = object()
 
 
 def resolve_keys(declared: tuple[str, ...], params: dict[str, Any]) -> list[str]:
-    """Turn declared keys (``"belief"``, ``"$items"``) into logical key names."""
+    """Turn declared keys into logical key names: ``"belief"`` as it is, ``"$items"``
+    the key named by parameter ``items``, ``"$checks[].key"`` the ``key`` field of
+    every entry of list parameter ``checks``."""
     keys = []
     for k in declared:
         k = k.rstrip("?")  # "key?" marks an optional read (not checked at load time)
-        if k.startswith("$"):
+        if k.startswith("$") and "[]." in k:
+            name, _, field = k[1:].partition("[].")
+            entries = params.get(name)
+            for entry in entries if isinstance(entries, list) else ():
+                value = entry.get(field) if isinstance(entry, dict) else None
+                if isinstance(value, str) and value:
+                    keys.append(value)
+        elif k.startswith("$"):
             value = params.get(k[1:])
             if isinstance(value, str) and value:
                 keys.append(value)

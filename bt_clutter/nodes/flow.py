@@ -21,11 +21,19 @@ from bt_clutter.nodes.builtins import OPERATORS
 from bt_clutter.params import Param
 from bt_clutter.registry import register_node
 
+# Simulated time is a float sum of steps (20 x 0.05 s is 1.0000000000000002 s): a
+# deadline counts as reached within this tolerance, so "1.0 s" means 1.0 s.
+TIME_EPSILON = 1e-9
+
 
 @register_node("timeout", arity="decorator",
-               params={"seconds": Param(float, doc="simulated seconds before FAILURE")},
+               params={"seconds": Param(float, doc="simulated seconds before FAILURE",
+                                        minimum=0.0)},
                doc="FAILURE (reason 'timeout') when the child runs longer than `seconds` of sim time.")
 class SimTimeout(py_trees.decorators.Decorator):
+    """py_trees' Timeout on the simulated clock: the child fails once it has run
+    *longer* than ``seconds`` (py_trees compares ``now > finish_time`` too)."""
+
     def __init__(self, name: str, ctx: Any, child: Any, seconds: float) -> None:
         super().__init__(name=name, child=child)
         self.ctx = ctx
@@ -36,7 +44,8 @@ class SimTimeout(py_trees.decorators.Decorator):
         self._deadline = self.ctx.clock.now + self.seconds
 
     def update(self) -> Status:
-        if self.decorated.status == Status.RUNNING and self.ctx.clock.now >= self._deadline:
+        overdue = self.ctx.clock.now > self._deadline + TIME_EPSILON
+        if self.decorated.status == Status.RUNNING and overdue:
             self.decorated.stop(Status.INVALID)
             self.feedback_message = f"timeout: child ran over {self.seconds:g} s of sim time"
             return Status.FAILURE
@@ -44,14 +53,16 @@ class SimTimeout(py_trees.decorators.Decorator):
         return self.decorated.status
 
 
-@register_node("wait", params={"seconds": Param(float, doc="simulated seconds to wait")},
+@register_node("wait", params={"seconds": Param(float, doc="simulated seconds to wait",
+                                                minimum=0.0)},
                doc="RUNNING until `seconds` of simulated time have passed, then SUCCESS.")
 class Wait(Node):
     def initialise(self) -> None:
         self._until = self.ctx.clock.now + float(self.params["seconds"])
 
     def update(self) -> Status:
-        return Status.SUCCESS if self.ctx.clock.now >= self._until else Status.RUNNING
+        reached = self.ctx.clock.now >= self._until - TIME_EPSILON
+        return Status.SUCCESS if reached else Status.RUNNING
 
 
 @register_node("repeat_until", arity="composite",
@@ -132,10 +143,13 @@ class RepeatUntil(py_trees.composites.Composite):
                params={"items": Param(str, doc="blackboard key holding a list"),
                        "as": Param(str, doc="blackboard key set to the current item")},
                reads=("$items",), writes=("$as",),
-               doc="Run the child once per item of a blackboard list; FAILURE when the child fails.")
+               doc="Run the child once per item of a blackboard list; FAILURE when the child "
+                   "fails; an empty list succeeds without ticking the child.")
 class ForEach(py_trees.decorators.Decorator):
-    """Like py_trees' ForEach, except that an empty list succeeds without ticking
-    the child (py_trees' ticks the child once with no item set)."""
+    """Like py_trees' ForEach (``py_trees_for_each``), with two differences: an empty
+    list succeeds without ticking the child (py_trees ticks the child once with no
+    item set, so it acts on a stale or missing item), and a ``None`` item is an
+    item like any other (py_trees stops at it)."""
 
     def __init__(self, name: str, ctx: Any, child: Any, items: str, **params: Any) -> None:
         super().__init__(name=name, child=child)

@@ -7,9 +7,8 @@ import pytest
 from py_trees.common import ParallelPolicy, Status
 
 from bt_clutter.clock import SimClock
-from bt_clutter.context import Context, RunState
+from bt_clutter.context import RunState
 from bt_clutter.loader import load_tree
-from bt_clutter.nodes.flow import SimTimeout
 
 S, F, R = Status.SUCCESS, Status.FAILURE, Status.RUNNING
 
@@ -155,7 +154,8 @@ def test_yaml_tree_ticks_like_hand_built(case, write_tree):
     assert any("RUNNING" in s for step in expected for s in step)  # non-trivial trace
 
 
-def test_timeout_counts_simulated_time(write_tree):
+def test_timeout_counts_simulated_time_like_py_trees_timeout(write_tree, monkeypatch):
+    """Against py_trees' own Timeout with its clock replaced by the simulated one."""
     path = write_tree("""
         tree: t
         root:
@@ -167,12 +167,14 @@ def test_timeout_counts_simulated_time(write_tree):
     run = RunState()
     loaded = load_tree(path, run=run)
     hand_clock = SimClock()
-    hand = SimTimeout("root", Context(run=RunState(clock=hand_clock)),
-                      child=py_trees.behaviours.Running(name="work"), seconds=1.0)
-    got = statuses(loaded.root, 6, run.clock)
-    assert got == statuses(hand, 6, hand_clock)
-    # 0.25 s per tick: RUNNING while now < 1.0 s, FAILURE on the tick that sees 1.0 s.
-    assert [step[-1] for step in got] == ["root=RUNNING"] * 4 + ["root=FAILURE", "root=RUNNING"]
+    monkeypatch.setattr(py_trees.decorators.time, "monotonic", lambda: hand_clock.now)
+    hand = py_trees.decorators.Timeout("root", child=py_trees.behaviours.Running(name="work"),
+                                       duration=1.0)
+    got = statuses(loaded.root, 7, run.clock)
+    assert got == statuses(hand, 7, hand_clock)
+    # 0.25 s per tick: the child has run exactly 1.0 s on tick 5, which is not longer
+    # than 1.0 s; it fails on tick 6 (1.25 s) and restarts on tick 7.
+    assert [step[-1] for step in got] == ["root=RUNNING"] * 5 + ["root=FAILURE", "root=RUNNING"]
 
 
 def test_subtree_include_ticks_like_inline(write_tree):

@@ -47,7 +47,7 @@ def test_missing_required_parameter(write_tree):
           for_each: {as: item, child: success}
     """)
     msg = only(path)
-    assert msg.startswith(f"{path}:3:13: node 'for_each' needs parameter 'items'")
+    assert msg.startswith(f"{path}:3:3: node 'for_each' needs parameter 'items'")
 
 
 def test_mistyped_parameter(write_tree):
@@ -89,7 +89,7 @@ def test_decorator_needs_exactly_one_child(write_tree):
             - inverter: {children: [success]}
     """)
     found = problems(path)
-    assert f"{path}:4:17: node 'inverter' is a decorator: it needs exactly one 'child'" in found
+    assert f"{path}:4:7: node 'inverter' is a decorator: it needs exactly one 'child'" in found
     assert (f"{path}:5:25: node 'inverter' is a decorator: 'child' must be one node, "
             "not a list") in found
     assert any(p.startswith(f"{path}:6:18: node 'inverter' is a decorator: it takes exactly "
