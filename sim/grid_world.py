@@ -219,12 +219,25 @@ def _spec_from(scene: Any, seed: int, rows: int, cols: int, objects: int,
 
 
 @register_world("grid", params={
-    "rows": Param(int, 3, doc="grid rows (depth seen from the front)"),
-    "cols": Param(int, 4, doc="grid columns"),
-    "objects": Param(int, 6, doc="number of objects placed at random"),
+    "rows": Param(int, 3, doc="grid rows (depth seen from the front)", minimum=1, maximum=MAX_SIDE),
+    "cols": Param(int, 4, doc="grid columns", minimum=1, maximum=MAX_SIDE),
+    "objects": Param(int, 6, doc="number of objects placed at random", minimum=0),
     "target": Param(bool, False, doc="mark one random object as the search target"),
 }, doc="Thesis 3.2 grid world seen from the front (seeded generator or a world file).")
 def make_grid(scene: Any, seed: int, gui: bool = False, rows: int = 3, cols: int = 4,
               objects: int = 6, target: bool = False, **_: Any) -> GridWorld:
     """A grid world from a file / description (``scene``) or generated from ``seed``."""
     return GridWorld(_spec_from(scene, seed, rows, cols, objects, target))
+
+
+def _check_grid_params(params: Mapping[str, Any]) -> list[str]:
+    """What :func:`generate_grid` would reject, for the loader to report at load time."""
+    rows, cols, objects = params["rows"], params["cols"], params["objects"]
+    if objects > rows * cols:
+        return [f"cannot place {objects} objects in a {rows}x{cols} grid (at most {rows * cols})"]
+    if params.get("target") and objects < 1:
+        return ["a target needs at least one object"]
+    return []
+
+
+make_grid.check_params = _check_grid_params  # type: ignore[attr-defined]

@@ -252,3 +252,178 @@ def test_unknown_perception_pipeline(write_tree):
           observe: {pipeline: nothing_like_it}
     """)
     assert "unknown perception pipeline 'nothing_like_it'" in only(path)
+
+
+# ---------------------------------------------------------------- issue 8
+
+
+def test_parallel_selected_names_are_checked_with_a_suggestion(write_tree):
+    path = write_tree("""
+        tree: t
+        root:
+          parallel:
+            policy: success_on_selected
+            selected: [fetch, wach]
+            children: [{success: {name: fetch}}, {running: {name: watch}}]
+    """)
+    assert only(path) == (f"{path}:5:23: node 'parallel': parameter 'selected': no child named "
+                          "'wach' (did you mean 'watch'?); children: fetch, watch")
+
+
+def test_parallel_success_on_selected_needs_selected(write_tree):
+    path = write_tree("""
+        tree: t
+        root:
+          parallel:
+            policy: success_on_selected
+            children: [success, running]
+    """)
+    assert only(path).startswith(f"{path}:3:3: node 'parallel': parameter 'selected': policy "
+                                 "success_on_selected needs 'selected'")
+
+
+def test_whole_node_errors_point_at_the_node_key_in_block_style(write_tree):
+    path = write_tree("""
+        tree: t
+        root:
+          sequence:
+            - timeout:
+                child: success
+            - parallel:
+                policy: success_on_one
+            - retry:
+                attempts: 2
+                children: [success]
+    """)
+    found = problems(path)
+    assert found == [
+        f"{path}:4:7: node 'timeout' needs parameter 'seconds' (a number: simulated seconds "
+        "before FAILURE)",
+        f"{path}:6:7: node 'parallel' needs at least one child (a non-empty 'children' list)",
+        f"{path}:10:9: node 'retry' is a decorator: it takes exactly one 'child', not 'children'",
+    ]
+
+
+def test_name_is_substituted_from_params(write_tree):
+    path = write_tree("""
+        tree: t
+        params: {label: first step}
+        root:
+          sequence:
+            - success: {name: $label}
+    """)
+    loaded = load_tree(path)
+    assert [n.name for n in loaded.root.iterate()] == ["first step", "sequence"]
+    assert load_tree(path, params={"label": "other"}).root.children[0].name == "other"
+
+
+def test_included_subtree_inputs_are_provided_by_the_including_tree(write_tree):
+    write_tree("""
+        tree: sub
+        inputs: [target]
+        root: {condition: {key: target}}
+    """, name="sub.yaml")
+    ok = write_tree("""
+        tree: main
+        blackboard: {goal: 1}
+        root:
+          include: {file: sub.yaml, remap: {target: goal}}
+    """, name="ok.yaml")
+    assert load_tree(ok).node_count == 1
+    missing = write_tree("""
+        tree: main
+        root:
+          include: {file: sub.yaml}
+    """, name="missing.yaml")
+    assert only(missing) == (
+        f"{missing}:3:3: sub.yaml takes input 'target' (/sub/target) but nothing in the "
+        "including tree writes it; write it, remap it to a key that is written "
+        "(remap: {target: /key}) or list it under 'inputs:'")
+
+
+def test_a_rejected_node_keeps_its_writes(write_tree):
+    path = write_tree("""
+        tree: t
+        blackboard: {items: [1, 2]}
+        root:
+          sequence:
+            - set: {key: plan, value: 1, valu: 2}
+            - for_each: {items: items, as: item, child: {condition: {key: item}}, max: 3}
+            - condition: {key: plan}
+    """)
+    found = problems(path)
+    assert len(found) == 2, found  # no "'/plan' ... nothing writes it", no "'/item' ..."
+    assert all("has no parameter" in p for p in found)
+
+
+def test_scene_and_grid_files_are_recognised(write_tree):
+    scene = write_tree("bricks:\n  - {size: 2x2, color: red, x: 0.5, y: 0.0}\n", name="s.yaml")
+    grid = write_tree("rows: 3\ncols: 3\nobjects: [[0, 0]]\n", name="g.yaml")
+    assert only(scene).startswith(f"{scene}:1:1: this is a scene file, not a tree file")
+    assert only(grid).startswith(f"{grid}:1:1: this is a grid file, not a tree file")
+
+
+def test_world_params_are_validated_at_load_time(write_tree):
+    path = write_tree("""
+        tree: t
+        world: {type: grid, rows: 40}
+        root: success
+    """)
+    assert only(path) == f"{path}:2:27: world 'grid': parameter 'rows' must be at most 16, got 40"
+    crowded = write_tree("""
+        tree: t
+        world: {type: grid, rows: 3, cols: 3, objects: 20}
+        root: success
+    """, name="crowded.yaml")
+    assert only(crowded) == (f"{crowded}:2:15: world 'grid': cannot place 20 objects in a 3x3 "
+                             "grid (at most 9)")
+    with pytest.raises(SourceFileError) as info:
+        load_tree(crowded, world_params={"objects": 4, "rws": 2})
+    assert [str(p) for p in info.value.problems] == [
+        "<command line>:1:1: --world-param rws: world 'grid' has no parameter 'rws' (did you "
+        "mean 'rows'?); its parameters: rows, cols, objects, target"]
+    assert load_tree(crowded, world_params={"objects": 4}).world_params["objects"] == 4
+
+
+def test_unknown_overrides_are_errors_with_suggestions(write_tree):
+    path = write_tree("""
+        tree: t
+        primitives: {spread: testing.scripted}
+        params: {horizon: 2}
+        root: {primitive: {slot: spread}}
+    """)
+    with pytest.raises(SourceFileError) as info:
+        load_tree(path, params={"horizn": 3}, primitives={"spred": "testing.scripted",
+                                                     "": "panda.spread"})
+    assert [str(p) for p in info.value.problems] == [
+        "<command line>:1:1: --param horizn: tree.yaml has no parameter 'horizn' (did you mean "
+        "'horizon'?); it takes horizon",
+        "<command line>:1:1: --primitive =panda.spread: expected SLOT=IMPLEMENTATION "
+        "(e.g. spread=panda.spread)",
+        "<command line>:1:1: --primitive spred=...: the tree has no primitive slot 'spred' "
+        "(did you mean 'spread'?); its slots: spread",
+    ]
+
+
+def test_params_are_typed_by_their_default_or_declared_type(write_tree):
+    path = write_tree("""
+        tree: t
+        params:
+          h0: 2
+          gain: {default: 0.5, type: float, doc: a weight}
+          label: {type: str}
+        blackboard: {horizon: $h0, gain: $gain, label: $label}
+        root: success
+    """)
+    with pytest.raises(SourceFileError) as info:
+        load_tree(path, params={"h0": "abc", "gain": "high"})
+    assert [str(p) for p in info.value.problems] == [
+        "<command line>:1:1: --param gain: tree.yaml: parameter 'gain' expected a number, got "
+        "string \"high\" (declared a number by its default 0.5)",
+        "<command line>:1:1: --param h0: tree.yaml: parameter 'h0' expected an integer, got "
+        "string \"abc\" (declared an integer by its default 2)",
+    ]
+    with pytest.raises(SourceFileError):
+        load_tree(path, params={"h0": 2.5})
+    loaded = load_tree(path, params={"h0": 3, "gain": 1, "label": 7})
+    assert loaded.blackboard == {"/horizon": 3, "/gain": 1, "/label": "7"}
