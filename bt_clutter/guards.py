@@ -1,0 +1,155 @@
+"""Exception guards on every node: an exception becomes that node's FAILURE, not a crash.
+
+    guard_tree(root, report)     # report(node, exc, "update") is called for each error
+
+After guarding, an exception raised by a node's ``initialise``, ``update`` or
+``terminate`` (a py_trees behaviour reading an unset blackboard key, a
+primitive's bug) is reported and the node returns FAILURE with the error as its
+feedback message, so the tree's fallbacks run on the same tick.
+
+How, per kind of node, at (almost) no cost per tick:
+
+* leaves and decorators that use py_trees' own ``tick`` get a copy of it whose
+  calls into the node's hooks sit in ``try`` blocks. A ``try`` costs nothing in
+  CPython 3.11+ until it catches, whereas wrapping each hook in a function adds a
+  Python call per node per tick (``bt-clutter bench executive`` measures both);
+* nodes with a ``tick`` of their own that is not py_trees' (the project's
+  ``repeat_until``, ``for_each``, plugins' composites) run inside a guarding
+  generator;
+* py_trees' composites (sequence, selector, parallel, one_shot) run py_trees'
+  own logic, which raises nothing; their children are guarded;
+* a ``terminate`` that is not py_trees' own is wrapped (it runs once per
+  completion, not per tick).
+
+The copies follow py_trees 2.6 (``pyproject.toml`` pins ``py-trees<2.7``);
+``tests/bt_clutter/test_guards.py`` ticks the parity trees guarded and unguarded
+and compares every status.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+from types import MethodType
+from typing import Any
+
+import py_trees
+from py_trees.behaviour import Behaviour
+from py_trees.common import Status
+from py_trees.decorators import Decorator
+
+Report = Callable[[Behaviour, Exception, str], str]  # returns the feedback message
+
+
+def _py_trees_class(cls: type) -> bool:
+    return cls.__module__.startswith("py_trees.")
+
+
+def _hook_name(exc: BaseException) -> str:
+    """The node hook an exception came from (the frame the guard called)."""
+    tb = exc.__traceback__
+    return tb.tb_next.tb_frame.f_code.co_name if tb is not None and tb.tb_next else "tick"
+
+
+def _fail(node: Any, exc: Exception) -> Status:
+    node.feedback_message = node._bt_report(node, exc, _hook_name(exc))
+    return Status.FAILURE
+
+
+# The two copies below add no operation to py_trees' own on the path without an
+# exception (the try blocks are free), so guarded trees tick as fast as unguarded ones.
+
+
+def _guarded_behaviour_tick(self: Any) -> Iterator[Behaviour]:
+    """py_trees 2.6 ``Behaviour.tick`` with the node's hooks guarded."""
+    self.logger.debug(f"{self.__class__.__name__}.tick()")
+    try:
+        if self.status != Status.RUNNING:
+            self.initialise()
+        # don't set self.status yet, terminate() may need to check what the current state is first
+        new_status = self.update()
+    except Exception as exc:
+        new_status = _fail(self, exc)
+    if new_status not in list(Status):  # as py_trees does (same cost)
+        self.logger.error(f"A behaviour returned an invalid status, setting to INVALID [{new_status}][{self.name}]")
+        new_status = Status.INVALID
+    if new_status != Status.RUNNING:
+        self.stop(new_status)
+    self.status = new_status
+    yield self
+
+
+def _guarded_decorator_tick(self: Any) -> Iterator[Behaviour]:
+    """py_trees 2.6 ``Decorator.tick`` with the decorator's own hooks guarded."""
+    self.logger.debug(f"{self.__class__.__name__}.tick()")
+    if self.status != Status.RUNNING:
+        try:
+            self.initialise()
+        except Exception as exc:  # the child is not ticked by a decorator that failed to start
+            self.stop(_fail(self, exc))
+            yield self
+            return
+    yield from self.decorated.tick()
+    try:
+        new_status = self.update()
+    except Exception as exc:
+        new_status = _fail(self, exc)
+    if new_status not in list(Status):  # as py_trees does (same cost)
+        self.logger.error(f"A behaviour returned an invalid status, setting to INVALID [{new_status}][{self.name}]")
+        new_status = Status.INVALID
+    if new_status != Status.RUNNING:
+        self.stop(new_status)
+    self.status = new_status
+    yield self
+
+
+def _guarded_custom_tick(node: Behaviour, original: Callable[[], Iterator[Behaviour]],
+                         report: Report) -> Callable[[], Iterator[Behaviour]]:
+    def tick() -> Iterator[Behaviour]:
+        try:
+            yield from original()
+        except Exception as exc:
+            message = report(node, exc, "tick")
+            try:
+                node.stop(Status.FAILURE)
+            except Exception as stop_error:  # already failing: report it and go on
+                report(node, stop_error, "stop")
+            node.status = Status.FAILURE
+            node.feedback_message = message
+            yield node
+
+    return tick
+
+
+def _guarded_terminate(node: Behaviour, original: Callable[[Status], None],
+                       report: Report) -> Callable[[Status], None]:
+    def terminate(new_status: Status) -> None:
+        try:
+            original(new_status)
+        except Exception as exc:
+            report(node, exc, "terminate")
+
+    return terminate
+
+
+def guard(node: Behaviour, report: Report) -> None:
+    """Guard one node (see the module docstring); idempotent."""
+    if getattr(node, "_bt_report", None) is not None:
+        return
+    node._bt_report = report  # type: ignore[attr-defined]
+    cls = type(node)
+    if cls.tick is Behaviour.tick:
+        node.tick = MethodType(_guarded_behaviour_tick, node)  # type: ignore[method-assign]
+    elif cls.tick is Decorator.tick:
+        node.tick = MethodType(_guarded_decorator_tick, node)  # type: ignore[method-assign]
+    elif not _py_trees_class(cls):
+        node.tick = _guarded_custom_tick(node, node.tick, report)  # type: ignore[method-assign]
+    if not _py_trees_class(cls) and cls.terminate is not Behaviour.terminate:
+        node.terminate = _guarded_terminate(node, node.terminate, report)  # type: ignore[method-assign]
+    # Behaviour.stop() re-creates ``self.iterator`` from ``self.tick``: use the guarded one.
+    node.iterator = node.tick()
+
+
+def guard_tree(root: py_trees.behaviour.Behaviour, report: Report) -> None:
+    """Guard every node of the tree under ``root``."""
+    for node in root.iterate():
+        guard(node, report)
