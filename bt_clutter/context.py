@@ -23,11 +23,35 @@ from bt_clutter.registry import Registry, default_registry
 
 @dataclass
 class Event:
+    """One line of the event log: what happened to which node, when (tick, sim time)."""
+
+    tick: int
+    sim_time: float
+    node: str  # the node's unique path ("sort/one round/pick isolated bricks")
+    kind: str  # started | succeeded | failed | halted | error | interrupted
+    message: str = ""
+
+    def text(self) -> str:
+        """``[failed] tumble(axis=x): unreachable: ...   (in sort/one round/...)``: the
+        node and what happened first, where it sits in the tree after."""
+        parent, _, leaf = self.node.rpartition("/")
+        body = f"[{self.kind}] {leaf}" + (f": {self.message}" if self.message else "")
+        return body + (f"   (in {parent})" if parent else "")
+
+
+@dataclass(frozen=True)
+class Transition:
+    """One status change of one node, as py_trees made it (BehaviorTree.CPP's
+    StatusChangeLogger records the same: previous and new status, with the time)."""
+
     tick: int
     sim_time: float
     node: str
-    kind: str  # started | succeeded | failed | error | interrupted
-    message: str = ""
+    previous: str  # "INVALID", "RUNNING", "SUCCESS", "FAILURE"
+    status: str
+
+
+_LEVELS = {"failed": "WARN", "halted": "WARN", "error": "ERROR", "interrupted": "WARN"}
 
 
 @dataclass
@@ -42,19 +66,46 @@ class RunState:
     primitives: dict[str, Any] = field(default_factory=dict)  # slot -> instance
     tick: int = 0
     events: list[Event] = field(default_factory=list)
-    # slot -> {"executions": n, "successes": n, "failures": {reason: n}}
+    transitions: list[Transition] = field(default_factory=list)
+    paths: dict[int, str] = field(default_factory=dict)  # id(behaviour) -> unique path
+    # slot -> {"executions": n, "successes": n, "failures": {reason: n}, "plan_failures": n,
+    #          "errors": n}
     primitive_stats: dict[str, dict[str, Any]] = field(default_factory=dict)
     # What nodes report about their own work (planning time, plans per horizon), added
     # to the summary's metrics. Belief-side counts only: ground truth is the world's.
     metrics: dict[str, Any] = field(default_factory=dict)
+    errors: int = 0  # exceptions caught inside nodes
+    _logged: int = 0  # events already sent to the recording
 
-    def event(self, node: str, kind: str, message: str = "") -> None:
-        """Append to the event log and the recording's ``bt/events``."""
-        self.events.append(Event(self.tick, self.clock.now, node, kind, message))
+    def node_path(self, node: Any) -> str:
+        """The unique path of a behaviour (its name when it has none), or ``node`` itself."""
+        if isinstance(node, str):
+            return node
+        return self.paths.get(id(node)) or str(getattr(node, "name", node))
+
+    def event(self, node: Any, kind: str, message: str = "") -> Event:
+        """Append to the event log (sent to the recording's ``bt/events`` at the end of
+        the tick, each line stamped with its own tick and sim time)."""
+        event = Event(self.tick, self.clock.now, self.node_path(node), kind, message)
+        self.events.append(event)
+        if kind == "error":
+            self.errors += 1
+        return event
+
+    def retract(self, event: Event) -> None:
+        """Drop an event not yet recorded (a start folded into its completion)."""
+        for index in range(len(self.events) - 1, self._logged - 1, -1):
+            if self.events[index] is event:
+                del self.events[index]
+                return
+
+    def flush_events(self) -> None:
+        """Send the events logged since the last flush to the recording."""
         if self.recorder.enabled:
-            level = {"failed": "WARN", "error": "ERROR"}.get(kind, "INFO")
-            text = f"[{kind}] {node}" + (f": {message}" if message else "")
-            self.recorder.text("bt/events", text, level=level)
+            for event in self.events[self._logged:]:
+                self.recorder.set_time(event.tick, event.sim_time)
+                self.recorder.text("bt/events", event.text(), level=_LEVELS.get(event.kind, "INFO"))
+        self._logged = len(self.events)
 
     def attach_world(self, world: Any) -> None:
         self.world = world
@@ -99,5 +150,5 @@ class Context:
     def child(self, scope: str, params: Mapping[str, Any], remap: Mapping[str, str]) -> Context:
         return replace(self, scope=scope, params=dict(params), remap=dict(remap))
 
-    def event(self, node: str, kind: str, message: str = "") -> None:
-        self.run.event(node, kind, message)
+    def event(self, node: Any, kind: str, message: str = "") -> Event:
+        return self.run.event(node, kind, message)

@@ -140,6 +140,29 @@ class World(Protocol):
 
 
 @runtime_checkable
+class WorldExtras(Protocol):
+    """What a World may offer besides the protocol above; the runner uses each part
+    only when present (``getattr``), so a world offers any subset.
+
+    ``scene_name`` names the scene or grid in the run summary; ``progress()`` is a
+    short status of the task for the live progress line (ground truth is fine
+    here: it is shown, never decided on); ``blueprint()`` is the rerun viewer
+    layout its recordings open with (``bt_clutter.recording.default_blueprint``
+    otherwise).
+    """
+
+    scene_name: str
+
+    def progress(self) -> str:
+        """E.g. ``"sorted 5/18, failures 1"`` or ``"cells known 9/12"``."""
+        ...
+
+    def blueprint(self) -> Any:
+        """A ``rerun.blueprint.Blueprint``."""
+        ...
+
+
+@runtime_checkable
 class Primitive(Protocol):
     """A manipulation primitive: a pure planning step and a stepwise execution.
 

@@ -1,20 +1,26 @@
-"""The rerun timeline of a run.
+"""The rerun timeline of a run, and the viewer layout it opens with.
 
 A :class:`Recorder` owns one ``rerun.RecordingStream`` saved to an ``.rrd``
 file, with two timelines: ``tick`` (tree ticks) and ``sim_time`` (simulated
-seconds). Entity paths used across the project:
+seconds), and a blueprint (the viewer's layout) sent with the recording, so
+``rerun run.rrd`` opens on a usable layout. Entity paths used across the
+project:
 
 ========================  ==================================================
 ``bt/tree``               text snapshot of the tree with each node's status
-``bt/events``             node started / succeeded / failed (with reason)
-``bt/status/<node>``      status code per node (scalar: 0 invalid .. 3 failure)
-``blackboard/<key>``      blackboard keys that changed this tick
-``world/...``             camera, clouds, regions, beliefs, grid (by the world)
+``bt/events``             node started / succeeded / failed / halted (with reason)
+``bt/errors``             exceptions caught inside nodes, with a traceback
+``bt/blackboard``         every blackboard key and its value
+``blackboard/<key>``      one key, each time its value changes
+``world/...``             camera, clouds, regions, beliefs, grid, arm (by the world)
+``world/primitive/...``   the running primitive's plan: text, path, target
 ``metrics/<name>``        task metrics over time
 ========================  ==================================================
 
 When no path is given, :class:`NullRecorder` makes every call a no-op, so
-nodes and worlds log unconditionally.
+nodes and worlds log unconditionally. Labels of boxes and points are shown on
+hover or selection only (``show_labels=False``): many at once overlap into
+unreadable text.
 """
 
 from __future__ import annotations
@@ -34,15 +40,22 @@ class NullRecorder:
 
     def set_time(self, tick: int, sim_time: float) -> None: ...
     def text(self, path: str, text: str, level: str = "INFO") -> None: ...
-    def document(self, path: str, text: str) -> None: ...
-    def scalar(self, path: str, value: float) -> None: ...
+    def document(self, path: str, text: str, markdown: bool = False) -> None: ...
+    def scalar(self, path: str, value: float | Sequence[float]) -> None: ...
     def image(self, path: str, rgb: np.ndarray) -> None: ...
     def depth(self, path: str, depth: np.ndarray, meter: float = 1.0) -> None: ...
     def points(self, path: str, positions: np.ndarray, colors: Any = None,
-               radii: float | None = None) -> None: ...
+               radii: Any = None, labels: Sequence[str] | None = None) -> None: ...
     def boxes(self, path: str, centers: Any, half_sizes: Any, labels: Sequence[str] | None = None,
-              colors: Any = None) -> None: ...
-    def strips(self, path: str, strips: Sequence[np.ndarray], colors: Any = None) -> None: ...
+              colors: Any = None, quaternions: Any = None, solid: bool = False,
+              static: bool = False) -> None: ...
+    def strips(self, path: str, strips: Sequence[np.ndarray], colors: Any = None,
+               radii: Any = None) -> None: ...
+    def transform(self, path: str, translation: Any, quaternion: Any = None) -> None: ...
+    def pinhole(self, path: str, focal_length: float, width: int, height: int,
+                opengl: bool = True, image_plane_distance: float | None = None) -> None: ...
+    def mesh(self, path: str, vertices: np.ndarray, triangles: np.ndarray,
+             color: Any = None, normals: np.ndarray | None = None) -> None: ...
     def clear(self, path: str) -> None: ...
     def flush(self) -> None: ...
     def close(self) -> None: ...
@@ -53,14 +66,20 @@ class Recorder(NullRecorder):
 
     enabled = True
 
-    def __init__(self, path: str | Path, application_id: str = "bt-clutter") -> None:
+    def __init__(self, path: str | Path, application_id: str = "bt-clutter",
+                 blueprint: Any = None, flush_interval: float = 2.0) -> None:
         import rerun as rr
 
         self._rr = rr
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self.stream = rr.RecordingStream(application_id)
-        self.stream.save(str(self.path))
+        # Batches of up to ``flush_interval`` seconds: a killed run loses at most that
+        # much, and the file holds few, large chunks (the viewer loads it faster than
+        # rerun's default 200 ms batches).
+        batching = rr.ChunkBatcherConfig(flush_tick=flush_interval, flush_num_bytes=64 << 20,
+                                         flush_num_rows=1 << 40)
+        self.stream = rr.RecordingStream(application_id, batcher_config=batching)
+        self.stream.save(str(self.path), default_blueprint=blueprint)
 
     def set_time(self, tick: int, sim_time: float) -> None:
         self.stream.set_time("tick", sequence=int(tick))
@@ -69,11 +88,12 @@ class Recorder(NullRecorder):
     def text(self, path: str, text: str, level: str = "INFO") -> None:
         self.stream.log(path, self._rr.TextLog(text, level=level))
 
-    def document(self, path: str, text: str) -> None:
-        self.stream.log(path, self._rr.TextDocument(text))
+    def document(self, path: str, text: str, markdown: bool = False) -> None:
+        media = "text/markdown" if markdown else None
+        self.stream.log(path, self._rr.TextDocument(text, media_type=media))
 
-    def scalar(self, path: str, value: float) -> None:
-        self.stream.log(path, self._rr.Scalars(float(value)))
+    def scalar(self, path: str, value: float | Sequence[float]) -> None:
+        self.stream.log(path, self._rr.Scalars(np.atleast_1d(np.asarray(value, dtype=float))))
 
     def image(self, path: str, rgb: np.ndarray) -> None:
         self.stream.log(path, self._rr.Image(np.ascontiguousarray(rgb)))
@@ -82,18 +102,47 @@ class Recorder(NullRecorder):
         self.stream.log(path, self._rr.DepthImage(np.ascontiguousarray(depth), meter=meter))
 
     def points(self, path: str, positions: np.ndarray, colors: Any = None,
-               radii: float | None = None) -> None:
-        self.stream.log(path, self._rr.Points3D(positions, colors=colors, radii=radii))
+               radii: Any = None, labels: Sequence[str] | None = None) -> None:
+        self.stream.log(path, self._rr.Points3D(positions, colors=colors, radii=radii,
+                                                labels=labels, show_labels=False))
 
     def boxes(self, path: str, centers: Any, half_sizes: Any, labels: Sequence[str] | None = None,
-              colors: Any = None) -> None:
+              colors: Any = None, quaternions: Any = None, solid: bool = False,
+              static: bool = False) -> None:
+        fill = "solid" if solid else None
         self.stream.log(
             path, self._rr.Boxes3D(centers=centers, half_sizes=half_sizes, labels=labels,
-                                   colors=colors)
-        )
+                                   colors=colors, quaternions=quaternions, show_labels=False,
+                                   fill_mode=fill), static=static)
 
-    def strips(self, path: str, strips: Sequence[np.ndarray], colors: Any = None) -> None:
-        self.stream.log(path, self._rr.LineStrips3D(strips, colors=colors))
+    def strips(self, path: str, strips: Sequence[np.ndarray], colors: Any = None,
+               radii: Any = None) -> None:
+        self.stream.log(path, self._rr.LineStrips3D(strips, colors=colors, radii=radii,
+                                                    show_labels=False))
+
+    def transform(self, path: str, translation: Any, quaternion: Any = None) -> None:
+        """Place entity ``path`` (and its children) in its parent's frame;
+        ``quaternion`` is (x, y, z, w)."""
+        rotation = None if quaternion is None else self._rr.Quaternion(xyzw=list(quaternion))
+        self.stream.log(path, self._rr.Transform3D(translation=list(translation),
+                                                   rotation=rotation))
+
+    def pinhole(self, path: str, focal_length: float, width: int, height: int,
+                opengl: bool = True, image_plane_distance: float | None = None) -> None:
+        """A camera at ``path``: images logged under it are placed in 3D. ``opengl``:
+        the camera looks along -Z with +Y up (pybullet's view matrix)."""
+        xyz = self._rr.ViewCoordinates.RUB if opengl else self._rr.ViewCoordinates.RDF
+        self.stream.log(path, self._rr.Pinhole(focal_length=focal_length, width=width,
+                                               height=height, camera_xyz=xyz,
+                                               image_plane_distance=image_plane_distance))
+
+    def mesh(self, path: str, vertices: np.ndarray, triangles: np.ndarray,
+             color: Any = None, normals: np.ndarray | None = None) -> None:
+        """A triangle mesh logged once, for the whole recording (place it with
+        :meth:`transform` on its parent)."""
+        self.stream.log(path, self._rr.Mesh3D(vertex_positions=vertices,
+                                              triangle_indices=triangles, vertex_normals=normals,
+                                              albedo_factor=color), static=True)
 
     def clear(self, path: str) -> None:
         self.stream.log(path, self._rr.Clear(recursive=True))
@@ -104,3 +153,42 @@ class Recorder(NullRecorder):
     def close(self) -> None:
         self.stream.flush()
         self.stream.disconnect()
+
+
+# ------------------------------------------------------------------ viewer layouts
+
+
+def executive_views() -> dict[str, Any]:
+    """The panels every recording has, by role: ``tree`` (snapshot and blackboard as
+    tabs), ``events`` (the event log), ``metrics`` (time series)."""
+    import rerun.blueprint as rrb
+
+    return {
+        "tree": rrb.Tabs(
+            rrb.TextDocumentView(origin="bt/tree", name="tree"),
+            rrb.TextDocumentView(origin="bt/blackboard", name="blackboard"),
+            rrb.TextDocumentView(origin="summary", name="summary"),
+            name="tree",
+        ),
+        "events": rrb.TextLogView(
+            origin="/", contents=["/bt/events", "/bt/errors", "/world/truth/**"], name="events",
+            columns=rrb.TextLogColumns(
+                timeline_columns=[rrb.encodings.TimelineColumn("tick"),
+                                  rrb.encodings.TimelineColumn("sim_time", visible=False)],
+                text_log_columns=[rrb.encodings.TextLogColumn("loglevel"),
+                                  rrb.encodings.TextLogColumn("body"),
+                                  rrb.encodings.TextLogColumn("entitypath", visible=False)])),
+        "metrics": rrb.TimeSeriesView(origin="metrics", name="metrics"),
+    }
+
+
+def default_blueprint() -> Any:
+    """The layout of a world that offers none: tree and metrics, events below."""
+    import rerun.blueprint as rrb
+
+    views = executive_views()
+    return rrb.Blueprint(
+        rrb.Vertical(rrb.Horizontal(views["tree"], views["metrics"], column_shares=[1, 1]),
+                     views["events"], row_shares=[2, 1]),
+        rrb.TimePanel(state="collapsed", play_state="following"), rrb.SelectionPanel(state="collapsed"),
+        rrb.BlueprintPanel(state="collapsed"), auto_views=False)

@@ -3,22 +3,24 @@
 One tick of the tree is one control step: a running primitive advances the
 world's simulated clock inside its ``execute`` generator; a tick in which
 nothing moved still advances the clock by ``IDLE_DT`` (through the world's
-``idle`` when it has one), so waits and timeouts always progress and a seed
-fixes the whole run.
+``idle``), so waits and timeouts always progress and a seed fixes the whole run.
 
 Guarantees the CLI relies on:
 
-* an exception inside a node becomes that node's FAILURE with the error in the
-  event log and the recording, not a crash;
-* Ctrl-C interrupts the tree (running primitives are terminated and halt the
-  robot), and the summary and recording are still written;
-* the run ends: on the root's SUCCESS/FAILURE, or at ``max_ticks``.
+* everything that can be wrong with the input is found before the first tick
+  (the tree, its parameters, the world's parameters, node setup, output paths);
+* an exception inside any node becomes that node's FAILURE with the error in the
+  event log and the recording, not a crash (:mod:`bt_clutter.guards`);
+* an interrupt (Ctrl-C, or SIGTERM through the CLI) halts the tree (running
+  primitives are terminated and halt the robot), and the summary and recording
+  are still written; the recording is flushed every ``FLUSH_INTERVAL`` seconds,
+  so a killed run loses at most that much;
+* the run ends: on the root's SUCCESS/FAILURE, or after ``max_ticks`` ticks.
 """
 
 from __future__ import annotations
 
 import json
-import sys
 import time
 import traceback
 from collections.abc import Callable, Mapping
@@ -29,69 +31,75 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
-from bt_clutter.context import Context, RunState
+from bt_clutter.context import RunState
+from bt_clutter.guards import guard_tree
 from bt_clutter.loader import LoadedTree, load_tree
-from bt_clutter.recording import NullRecorder, Recorder
+from bt_clutter.progress import Progress, outer_loop
+from bt_clutter.recording import NullRecorder, Recorder, default_blueprint
 from bt_clutter.registry import Registry, default_registry
 from bt_clutter.tree_observer import TreeObserver
+from bt_clutter.yamlsrc import Problem, SourceFileError
 
 IDLE_DT = 0.05
 DEFAULT_MAX_TICKS = 200_000
+FLUSH_INTERVAL = 2.0  # wall seconds between flushes of the recording to disk
+
 
 class RunError(Exception):
-    """A run could not start (bad world parameters, missing world)."""
+    """A run could not start (bad options, a world that cannot be built)."""
 
 
-def _guard(behaviour: py_trees.behaviour.Behaviour, ctx: Context) -> None:
-    """Make exceptions in ``initialise``/``update`` a FAILURE with the error recorded."""
-    original_initialise, original_update = behaviour.initialise, behaviour.update
-    state: dict[str, BaseException | None] = {"error": None}
+class Interrupted(KeyboardInterrupt):
+    """Stops a run like Ctrl-C; ``reason`` says what stopped it (e.g. SIGTERM)."""
 
-    def report(exc: Exception, where: str) -> str:
-        message = f"{type(exc).__name__} in {where}: {exc}"
-        ctx.event(behaviour.name, "error", message)
-        ctx.recorder.text("bt/errors", message + "\n" + traceback.format_exc(limit=8),
-                          level="ERROR")
-        return message
-
-    def initialise() -> None:
-        state["error"] = None
-        try:
-            original_initialise()
-        except Exception as exc:
-            state["error"] = exc
-            behaviour.feedback_message = report(exc, "initialise")
-
-    def update() -> Status:
-        if state["error"] is not None:
-            return Status.FAILURE
-        try:
-            return original_update()
-        except Exception as exc:
-            behaviour.feedback_message = report(exc, "update")
-            return Status.FAILURE
-
-    behaviour.initialise = initialise  # type: ignore[method-assign]
-    behaviour.update = update  # type: ignore[method-assign]
+    def __init__(self, reason: str = "interrupted by the user (Ctrl-C)") -> None:
+        super().__init__(reason)
+        self.reason = reason
 
 
-def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool,
-               world_params: Mapping[str, Any] | None) -> Any:
+def check_output(path: str | Path | None, option: str) -> None:
+    """Raise RunError unless ``path`` can be written (checked before the run, so a long
+    run is not lost to a bad path at its end). Missing parent folders are created."""
+    if path is None:
+        return
+    target = Path(path)
+    if target.is_dir():
+        raise RunError(f"{option} {path}: is a directory; give a file name")
+    existed = target.exists()
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+        with open(target, "ab"):
+            pass
+    except OSError as exc:
+        raise RunError(f"{option} {path}: cannot write there ({exc.strerror})") from None
+    if not existed:
+        target.unlink(missing_ok=True)
+
+
+def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool) -> Any:
     if loaded.world_type is None:
         raise RunError(f"{loaded.path}: the tree names no world (add 'world: {{type: ...}}')")
     entry = loaded.ctx.run.registry.get("world", loaded.world_type)
     assert entry is not None  # checked when the tree loaded
-    params = dict(loaded.world_params)
-    for key, value in (world_params or {}).items():
-        if key not in entry.params:
-            known = ", ".join(entry.params) or "none"
-            raise RunError(f"world {loaded.world_type!r} has no parameter {key!r}; "
-                           f"its parameters: {known}")
-        error = entry.params[key].check(value)
-        if error:
-            raise RunError(f"world {loaded.world_type!r}: parameter {key!r} {error}")
-        params[key] = value
-    return entry.target(scene, seed, gui=gui, **params)
+    try:
+        return entry.target(scene, seed, gui=gui, **loaded.world_params)
+    except (ValueError, TypeError) as exc:
+        raise RunError(f"world {loaded.world_type!r} could not be built: {exc}") from None
+
+
+def setup_nodes(loaded: LoadedTree) -> None:
+    """Run every node's ``setup``; a failure is a problem at the node's position."""
+    problems = []
+    for node in loaded.root.iterate():
+        try:
+            node.setup()
+        except Exception as exc:
+            info = loaded.info.get(id(node))
+            where = (info.file, info.line, info.col) if info else (str(loaded.path), 1, 1)
+            problems.append(Problem(*where, f"node {loaded.paths.get(id(node), node.name)!r} "
+                                            f"failed its setup: {type(exc).__name__}: {exc}"))
+    if problems:
+        raise SourceFileError(problems)
 
 
 def failure_reason(root: py_trees.behaviour.Behaviour) -> str:
@@ -114,6 +122,12 @@ def failure_reason(root: py_trees.behaviour.Behaviour) -> str:
     return reason
 
 
+def success_reason(root: py_trees.behaviour.Behaviour) -> str:
+    """Why the root succeeded: its own message (``repeat_until``: which condition held),
+    else the name of the root."""
+    return root.feedback_message or f"{' '.join(root.name.split())} succeeded"
+
+
 def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks: int,
               wall: float, seed: int, record: str | None) -> dict[str, Any]:
     world = run.world
@@ -123,21 +137,32 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
     sim_time = run.clock.now
     executions = 0
     primitive_failures = 0
+    crashes = 0
     names: Mapping[str, str] = getattr(world, "slot_metrics", {})
     for slot, stats in run.primitive_stats.items():
         executions += stats["executions"]
         primitive_failures += sum(v for k, v in stats["failures"].items() if k != "no_target")
+        crashes += stats["failures"].get("error", 0)
         metrics.setdefault(names.get(slot, f"{slot}_executions"), stats["executions"])
     for slot in loaded.bindings:
         metrics.setdefault(names.get(slot, f"{slot}_executions"), 0)
     metrics.setdefault("manipulations", executions)
-    metrics.setdefault("failures", primitive_failures)
+    if "failures" in metrics:
+        metrics["failures"] += crashes  # the world's definition plus primitives that crashed
+    else:
+        metrics["failures"] = primitive_failures
     metrics["sim_time_s"] = round(sim_time, 4)
     metrics["wall_time_s"] = round(wall, 3)
+    primitives = {slot: {**stats, "implementation": loaded.bindings.get(slot, "?")}
+                  for slot, stats in run.primitive_stats.items()}
+    for slot, spec in loaded.bindings.items():
+        primitives.setdefault(slot, {"implementation": spec, "executions": 0, "successes": 0,
+                                     "failures": {}, "plan_failures": 0})
     return {
         "tree": loaded.name,
         "tree_file": str(loaded.path),
         "world": loaded.world_type,
+        "scene": getattr(world, "scene_name", None),
         "seed": seed,
         "status": status,
         "reason": reason,
@@ -145,40 +170,14 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
         "sim_time_s": round(sim_time, 4),
         "wall_time_s": round(wall, 3),
         "real_time_factor": round(sim_time / wall, 2) if wall > 0 else None,
+        "bindings": dict(loaded.bindings),
+        "params": dict(loaded.params),
         "metrics": metrics,
-        "primitives": run.primitive_stats,
+        "primitives": primitives,
         "events": len(run.events),
+        "errors": run.errors,
         "recording": record,
     }
-
-
-class Progress:
-    """One status line on stderr, refreshed at most twice a second."""
-
-    def __init__(self, enabled: bool) -> None:
-        self.enabled = enabled
-        self.tty = sys.stderr.isatty()
-        self.last = 0.0
-
-    def update(self, tick: int, run: RunState, root: py_trees.behaviour.Behaviour,
-               force: bool = False) -> None:
-        if not self.enabled:
-            return
-        now = time.monotonic()
-        if not force and now - self.last < (0.5 if self.tty else 10.0):
-            return
-        self.last = now
-        tip = root.tip()
-        line = f"tick {tick:6d}  sim {run.clock.now:8.1f} s  {tip.name if tip else '-'}"
-        if self.tty:
-            sys.stderr.write("\r" + line[:100].ljust(100))
-        else:
-            sys.stderr.write(line + "\n")
-        sys.stderr.flush()
-
-    def done(self) -> None:
-        if self.enabled and self.tty:
-            sys.stderr.write("\n")
 
 
 def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
@@ -192,78 +191,133 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
     """Load ``tree_path``, build its world and tick it to the end; return the summary.
 
     ``registry`` supplies node types, primitives, worlds and pipelines (default:
-    the installed plugins').
+    the installed plugins'). ``max_ticks`` must be positive (default
+    ``DEFAULT_MAX_TICKS``).
 
     Raises :class:`~bt_clutter.yamlsrc.SourceFileError` for an invalid tree or
     scene file and :class:`RunError` when the run cannot start.
     """
+    if max_ticks is not None and max_ticks <= 0:
+        raise RunError(f"max ticks must be a positive number of ticks, got {max_ticks}")
+    if seed < 0:
+        raise RunError(f"the seed must be a non-negative integer, got {seed}")
+    check_output(json_path, "--json")
+    check_output(record, "--record")
     py_trees.blackboard.Blackboard.clear()
-    recorder: NullRecorder = Recorder(record) if record else NullRecorder()
-    run = RunState(rng=np.random.default_rng(seed), recorder=recorder,
-                   registry=registry or default_registry())
+    run = RunState(rng=np.random.default_rng(seed), registry=registry or default_registry())
     world = None
+    recorder: NullRecorder = NullRecorder()
     try:
-        loaded = load_tree(tree_path, params=params, primitives=primitives, run=run)
-        world = make_world(loaded, scene, seed, gui, world_params)
+        loaded = load_tree(tree_path, params=params, primitives=primitives,
+                           world_params=world_params, run=run)
+        setup_nodes(loaded)
+        world = make_world(loaded, scene, seed, gui)
         run.attach_world(world)
+        if record:
+            blueprint = getattr(world, "blueprint", None)
+            recorder = Recorder(record, blueprint=blueprint() if callable(blueprint)
+                                else default_blueprint(), flush_interval=FLUSH_INTERVAL)
+            run.recorder = recorder
         return _tick_loop(loaded, run, seed, max_ticks or DEFAULT_MAX_TICKS,
-                          str(record) if record else None, json_path, progress, on_tick)
+                          str(record) if record else None, json_path, progress, on_tick,
+                          explicit_max=max_ticks)
     finally:
         if world is not None:
             world.close()
         recorder.close()
 
 
+def _report_error(run: RunState) -> Callable[[py_trees.behaviour.Behaviour, Exception, str], str]:
+    def report(node: py_trees.behaviour.Behaviour, exc: Exception, where: str) -> str:
+        message = f"{type(exc).__name__} in {where}: {exc}"
+        event = run.event(node, "error", message)
+        if run.recorder.enabled:
+            run.recorder.set_time(event.tick, event.sim_time)
+            trace = "".join(traceback.format_exception(exc, limit=-8))
+            run.recorder.text("bt/errors", f"{event.node}: {message}\n{trace}", level="ERROR")
+        return message
+
+    return report
+
+
+def _log_tick(run: RunState, logged: dict[str, int]) -> None:
+    """Per tick, when recording: what the world logs every tick (the arm) and each
+    slot's execution count as it changes (``metrics/<slot metric>``)."""
+    log_tick = getattr(run.world, "log_tick", None)
+    if callable(log_tick):
+        log_tick(run.recorder)
+    names: Mapping[str, str] = getattr(run.world, "slot_metrics", {})
+    for slot, stats in run.primitive_stats.items():
+        for key in ("executions", "successes"):
+            count = stats[key]
+            name = names.get(slot, f"{slot}_executions") if key == "executions" \
+                else f"{slot}_successes"
+            if logged.get(name) != count:
+                logged[name] = count
+                run.recorder.scalar(f"metrics/{name}", count)
+
+
 def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
                record: str | None, json_path: str | Path | None, progress: bool,
-               on_tick: Callable[[int, LoadedTree], None] | None) -> dict[str, Any]:
+               on_tick: Callable[[int, LoadedTree], None] | None,
+               explicit_max: int | None = None) -> dict[str, Any]:
     root = loaded.root
-    ctx = loaded.ctx
     loaded.seed_blackboard()
-    for behaviour in root.iterate():
-        # py_trees' own behaviours are trusted library code; guarding them would
-        # only add a frame per tick. Project and plugin nodes are guarded.
-        if not type(behaviour).__module__.startswith("py_trees."):
-            _guard(behaviour, ctx)
-    root.setup_with_descendants()
+    guard_tree(root, _report_error(run))
     observer = TreeObserver(loaded, run)
-    bar = Progress(progress)
+    loop = outer_loop(root)
+    bar = Progress(progress, explicit_max)
     started = time.perf_counter()
+    flushed = time.monotonic()
+    slot_counts: dict[str, int] = {}
     status, reason, tick = "max_ticks", f"stopped after {max_ticks} ticks", 0
     try:
         for tick in range(1, max_ticks + 1):
             run.tick = tick
             before = run.clock.now
             run.recorder.set_time(tick, before)
-            try:
-                root.tick_once()
-            except Exception as exc:  # outside any node (a composite's own logic)
-                ctx.event(root.name, "error", f"{type(exc).__name__}: {exc}")
-                status, reason = "error", f"{type(exc).__name__}: {exc}"
-                break
+            for node in root.tick():
+                observer.ticked(node)
             if run.clock.now == before:
                 run.world.idle(IDLE_DT)
             observer.after_tick(tick)
+            if run.recorder.enabled:
+                _log_tick(run, slot_counts)
             if on_tick is not None:
                 on_tick(tick, loaded)
-            bar.update(tick, run, root)
+            bar.update(tick, run.clock.now, root, run.world, loop)
+            if run.recorder.enabled and time.monotonic() - flushed > FLUSH_INTERVAL:
+                run.recorder.flush()
+                flushed = time.monotonic()
             if root.status in (Status.SUCCESS, Status.FAILURE):
                 status = root.status.value.lower()
-                reason = "" if root.status == Status.SUCCESS else failure_reason(root)
+                reason = success_reason(root) if root.status == Status.SUCCESS \
+                    else failure_reason(root)
                 break
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as interrupt:
+        why = interrupt.reason if isinstance(interrupt, Interrupted) else \
+            "interrupted by the user (Ctrl-C)"
         root.stop(Status.INVALID)
-        ctx.event(root.name, "interrupted", "Ctrl-C: tree halted")
+        run.event(root, "interrupted", f"{why}: tree halted")
         observer.after_tick(tick)
-        status, reason = "interrupted", "interrupted by the user (Ctrl-C)"
-    bar.done()
+        status, reason = "interrupted", why
+    except Exception as exc:  # outside any node: a bug in the executive itself
+        run.event(root, "error", f"{type(exc).__name__}: {exc}")
+        if run.recorder.enabled:
+            run.recorder.text("bt/errors", traceback.format_exc(), level="ERROR")
+        run.flush_events()
+        status, reason = "error", f"{type(exc).__name__}: {exc}"
+    finally:
+        bar.close()
     wall = time.perf_counter() - started
     summary = summarise(loaded, run, status, reason, tick, wall, seed, record)
-    for name, value in summary["metrics"].items():
-        if isinstance(value, int | float) and not isinstance(value, bool):
-            run.recorder.scalar(f"metrics/{name}", value)
-    run.recorder.document("summary", json.dumps(summary, indent=2, default=str))
+    recorder = run.recorder
+    if recorder.enabled:
+        recorder.set_time(tick, run.clock.now)
+        for name, value in summary["metrics"].items():
+            if isinstance(value, int | float) and not isinstance(value, bool):
+                recorder.scalar(f"metrics/{name}", value)
+        recorder.document("summary", json.dumps(summary, indent=2, default=str))
     if json_path:
-        Path(json_path).parent.mkdir(parents=True, exist_ok=True)
         Path(json_path).write_text(json.dumps(summary, indent=2, default=str) + "\n")
     return summary

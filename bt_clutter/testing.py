@@ -38,6 +38,9 @@ class ClockWorld:
     def metrics(self) -> dict[str, Any]:
         return {"moves": self.moves, "halts": self.halts}
 
+    def progress(self) -> str:
+        return f"moves {self.moves}"
+
     def log_to(self, recorder: Any) -> None:
         recorder.scalar("world/moves", self.moves)
 

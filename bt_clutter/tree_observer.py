@@ -1,9 +1,23 @@
-"""Watch a tree after every tick: status transitions, events, recording.
+"""Watch a tree as it ticks: every status transition, in order, as it happens.
 
-The observer turns status changes into events (``started``, ``succeeded``,
-``failed`` with the node's feedback message), counts transitions per node
-(handy in tests, like BehaviorTree.CPP's TreeObserver) and, when recording,
-logs the tree snapshot, per-node status scalars and changed blackboard keys.
+Like BehaviorTree.CPP's StatusChangeLogger, the observer is called back by the
+nodes themselves: each node's ``initialise`` (it starts an execution) and
+``stop`` (it completes, or is halted) are hooked, and the tick's stream of
+nodes (``root.tick()`` yields each node after its update) shows when a node
+goes RUNNING. From these it keeps:
+
+* ``run.transitions``: every status change with the previous and new status,
+  tick and sim time, in the order py_trees makes them (a for_each child that
+  succeeds three times is three transitions);
+* ``run.events``: the readable log, each line naming the node by its unique
+  path: ``started`` (logged when the node starts, kept when it is still running
+  at the end of that tick; a node that starts and completes within one tick
+  gets one line), ``succeeded``, ``failed`` (with the node's reason),
+  ``halted`` (a running node stopped by its parent), plus ``error`` and
+  ``interrupted`` from the runner;
+* when recording: the tree snapshot (``bt/tree``), the blackboard (each key
+  under ``blackboard/<key>`` when its value changes, compared by value, and
+  all keys in ``bt/blackboard``), and the events (``bt/events``).
 """
 
 from __future__ import annotations
@@ -14,63 +28,114 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from bt_clutter.context import RunState
+from bt_clutter.context import Event, RunState, Transition
+from bt_clutter.snapshot import render_tree
+from bt_clutter.values import as_text, fingerprint
 
-STATUS_CODE = {Status.INVALID: 0, Status.RUNNING: 1, Status.SUCCESS: 2, Status.FAILURE: 3}
-_SCALAR_TYPES = (int, float, str, bool, type(None))
+_COMPLETED = {Status.SUCCESS: "succeeded", Status.FAILURE: "failed"}
 
 
 def entity_name(text: str) -> str:
-    return "".join(ch if ch.isalnum() or ch in "_-" else "_" for ch in text)
-
-
-def short_repr(value: Any, limit: int = 200) -> str:
-    if isinstance(value, _SCALAR_TYPES):
-        text = repr(value)
-    elif isinstance(value, list | tuple):
-        text = f"{type(value).__name__} of {len(value)}: " + repr(value)[:limit]
-    else:
-        summary = getattr(value, "summary", None)
-        text = str(summary()) if callable(summary) else f"<{type(value).__name__}>"
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    """A rerun entity path part: letters, digits, ``_-.`` only."""
+    return "".join(ch if ch.isalnum() or ch in "_-." else "_" for ch in text) or "_"
 
 
 class TreeObserver:
+    """Hooks a loaded tree's nodes and records what they do (see the module docstring)."""
+
     def __init__(self, loaded: Any, run: RunState) -> None:
         self.root: py_trees.behaviour.Behaviour = loaded.root
         self.run = run
         self.nodes = list(self.root.iterate())
-        self.paths = {}
-        for index, node in enumerate(self.nodes):
-            self.paths[node.id] = f"bt/status/{index:03d}_{entity_name(node.name)}"
-        self.previous: dict[Any, Status] = {n.id: Status.INVALID for n in self.nodes}
-        self.transitions: Counter[tuple[str, str]] = Counter()
-        self._bb_seen: dict[str, tuple[int, str]] = {}
-
-    def after_tick(self, tick: int) -> None:
-        recorder = self.run.recorder
+        run.paths = dict(getattr(loaded, "paths", {}) or {})
+        self.types = {key: info.type for key, info in getattr(loaded, "info", {}).items()}
+        self.last: dict[int, Status] = {id(n): n.status for n in self.nodes}
+        self.pending: dict[int, Event] = {}  # start events not yet known to be kept
+        self.transitions: Counter[tuple[str, str]] = Counter()  # (path, status) -> count
+        self._bb_seen: dict[str, str] = {}
         for node in self.nodes:
-            old, new = self.previous[node.id], node.status
-            if old == new:
-                continue
-            self.previous[node.id] = new
-            self.transitions[(node.name, new.value)] += 1
-            kind = {Status.RUNNING: "started", Status.SUCCESS: "succeeded",
-                    Status.FAILURE: "failed"}.get(new)
-            if kind is not None:
-                message = node.feedback_message if new == Status.FAILURE else ""
-                self.run.event(node.name, kind, message)
-            if recorder.enabled:
-                recorder.scalar(self.paths[node.id], STATUS_CODE[new])
+            self._hook(node)
+
+    # ------------------------------------------------------------- callbacks
+    def _hook(self, node: py_trees.behaviour.Behaviour) -> None:
+        original_initialise, original_stop = node.initialise, node.stop
+        key = id(node)
+
+        def initialise() -> None:
+            self.pending[key] = self.run.event(node, "started")
+            original_initialise()
+
+        def stop(new_status: Status) -> None:
+            old = node.status
+            original_stop(new_status)
+            self._stopped(node, key, old, new_status)
+
+        node.initialise = initialise  # type: ignore[method-assign]
+        node.stop = stop  # type: ignore[method-assign]
+
+    def _record(self, node: py_trees.behaviour.Behaviour, old: Status, new: Status) -> None:
+        path = self.run.node_path(node)
+        self.run.transitions.append(Transition(self.run.tick, self.run.clock.now, path,
+                                               old.name, new.name))
+        self.transitions[(path, new.value)] += 1
+        self.last[id(node)] = new
+
+    def _stopped(self, node: py_trees.behaviour.Behaviour, key: int, old: Status,
+                 new: Status) -> None:
+        started = self.pending.pop(key, None)
+        if new in _COMPLETED:
+            if started is not None:
+                self.run.retract(started)  # started and completed within one tick: one line
+            message = node.feedback_message if new == Status.FAILURE else ""
+            self.run.event(node, _COMPLETED[new], message)
+            self._record(node, old, new)
+        elif old != new:  # INVALID: halted while running, or reset after completing
+            if started is not None:
+                self.run.retract(started)
+            if old == Status.RUNNING:
+                self.run.event(node, "halted")
+            self._record(node, old, new)
+
+    def ticked(self, node: py_trees.behaviour.Behaviour) -> None:
+        """Called for every node ``root.tick()`` yields (after the node's update)."""
+        if node.status == Status.RUNNING:
+            key = id(node)
+            self.pending.pop(key, None)  # still running at the end of its tick: keep "started"
+            if self.last.get(key) != Status.RUNNING:
+                self._record(node, self.last.get(key, Status.INVALID), Status.RUNNING)
+
+    # ------------------------------------------------------------- per tick
+    def after_tick(self, tick: int) -> None:
+        """End of a tick: record the events, the snapshot and the blackboard."""
+        self.pending.clear()
+        self.run.flush_events()
+        recorder = self.run.recorder
         if recorder.enabled:
-            recorder.document("bt/tree", py_trees.display.unicode_tree(self.root, show_status=True))
+            recorder.set_time(tick, self.run.clock.now)
+            recorder.document("bt/tree", self.snapshot())
             self._log_blackboard()
 
+    def snapshot(self) -> str:
+        return render_tree(self.root, self.types)
+
     def _log_blackboard(self) -> None:
-        for key, value in py_trees.blackboard.Blackboard.storage.items():
-            text = short_repr(value) if isinstance(value, _SCALAR_TYPES) else None
-            stamp = (id(value), text or "")
+        storage = py_trees.blackboard.Blackboard.storage
+        changed = False
+        for key, value in sorted(storage.items()):
+            stamp = fingerprint(value)
             if self._bb_seen.get(key) == stamp:
                 continue
             self._bb_seen[key] = stamp
-            self.run.recorder.text(f"blackboard{key}", text if text is not None else short_repr(value))
+            changed = True
+            entity = "blackboard/" + "/".join(entity_name(p) for p in key.strip("/").split("/"))
+            self.run.recorder.text(entity, as_text(value))
+        if changed:
+            lines = []
+            for key, value in sorted(storage.items()):
+                text = as_text(value)
+                lines.append(f"{key}:" + ("\n" + _indent(text) if "\n" in text else f" {text}"))
+            self.run.recorder.document("bt/blackboard", "\n".join(lines))
+
+
+def _indent(text: str) -> str:
+    return "\n".join("  " + line for line in text.splitlines())

@@ -135,6 +135,20 @@ class GridWorld:
         self.moves.append((src, dst))
         self._unreported += 1
 
+    # -- for the run summary, the progress line and the viewer ---------------
+    @property
+    def scene_name(self) -> str:
+        return self.spec.name
+
+    def progress(self) -> str:
+        known = int(np.count_nonzero(self.seen))
+        return f"cells known {known}/{self.rows * self.cols}, moves {self.actions}"
+
+    def blueprint(self) -> Any:
+        from bt_clutter.sim.viewer import grid_blueprint
+
+        return grid_blueprint()
+
     # -- ground truth --------------------------------------------------------
     def target_cell(self) -> Cell | None:
         for cell, label in self.objects.items():

@@ -375,13 +375,57 @@ class TabletopWorld:
             "failures": self._counts["empty_grasps"] + self._counts["double_grasps"] + lost,
         }
 
+    def _counts_now(self) -> dict[str, int]:
+        """Ground-truth counts without side effects (metrics() labels pending grasps)."""
+        where = [self._where(bb) for bb in self._bricks]
+        correct = sum(1 for bb, w in zip(self._bricks, where, strict=True)
+                      if w == f"bin:{bb.label(self.sort_by)}")
+        failures = self._counts["empty_grasps"] + self._counts["double_grasps"] + where.count("lost")
+        return {"sorted_correctly": correct, "failures": failures,
+                "remaining_on_table": where.count("table")}
+
+    def progress(self) -> str:
+        """Bricks in their right bin and failures so far (ground truth; display only)."""
+        counts = self._counts_now()
+        return f"sorted {counts['sorted_correctly']}/{len(self._bricks)}, failures {counts['failures']}"
+
+    def blueprint(self) -> Any:
+        from bt_clutter.sim.viewer import tabletop_blueprint
+
+        return tabletop_blueprint()
+
+    def log_tick(self, recorder: Any) -> None:
+        """What moves between observations (the runner calls this every tick when
+        recording): the arm, the true bricks and the label of each new grasp."""
+        from bt_clutter.sim.viewer import log_arm, log_grasp_labels
+
+        log_arm(recorder, self.robot)
+        self._log_truth_bricks(recorder)
+        self._grasps_logged = log_grasp_labels(recorder, self.grasp_log,
+                                               getattr(self, "_grasps_logged", 0))
+
     def log_to(self, recorder: Any) -> None:
-        """Camera images of the last observation and the true brick boxes."""
+        """The last observation's camera images (placed in 3D by the camera's pinhole),
+        everything :meth:`log_tick` logs, and the ground-truth counts so far."""
+        from bt_clutter.sim.viewer import log_camera, log_environment
+
         frame = self._last_frame or self.observe()
+        log_environment(recorder, self.client, self.table, {k: b.body for k, b in self._bins.items()})
+        log_camera(recorder, frame)
         recorder.image("world/camera/rgb", frame.rgb)
         d = frame.depth_buffer.astype(np.float64)
         depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
         recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
+        self.log_tick(recorder)
+        for name, value in self._counts_now().items():
+            recorder.scalar(f"metrics/{name}", value)
+
+    def _log_truth_bricks(self, recorder: Any) -> None:
+        poses = np.array([np.concatenate(bb.pose(self.client)) for bb in self._bricks])
+        last = getattr(self, "_truth_logged", None)
+        if last is not None and last.shape == poses.shape and np.allclose(last, poses, atol=1e-4):
+            return  # nothing moved since the last log
+        self._truth_logged = poses
         centers, halves, labels, colors = [], [], [], []
         for bb in self._bricks:
             if self._lost[bb.index]:
@@ -389,7 +433,7 @@ class TabletopWorld:
             lo, hi = p.getAABB(bb.body, physicsClientId=self.client)
             centers.append((np.array(lo) + np.array(hi)) / 2)
             halves.append((np.array(hi) - np.array(lo)) / 2)
-            labels.append(f"{bb.color} {bb.size}")
+            labels.append(f"brick {bb.index}: {bb.color} {bb.size}")
             colors.append([int(255 * c) for c in COLORS[bb.color]])
         if centers:
             recorder.boxes("world/truth/bricks", np.array(centers), np.array(halves),
@@ -472,4 +516,6 @@ def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> Ta
     """Pybullet table with Duplo bricks, bins beside it, a Franka Panda and a head camera."""
     resolved = resolve_scene(scene, seed)
     sort_by = params.pop("sort_by", None) or resolved.sort_by or "color"
-    return TabletopWorld(resolved.bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
+    world = TabletopWorld(resolved.bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
+    world.scene_name = resolved.name
+    return world

@@ -65,6 +65,15 @@ class Wait(Node):
         return Status.SUCCESS if reached else Status.RUNNING
 
 
+def last_success(node: py_trees.behaviour.Behaviour) -> py_trees.behaviour.Behaviour:
+    """The last leaf that succeeded under ``node`` (what made a condition hold)."""
+    while True:
+        done = [c for c in getattr(node, "children", []) if c.status == Status.SUCCESS]
+        if not done:
+            return node
+        node = done[-1]
+
+
 @register_node("repeat_until", arity="composite",
                params={"max": Param(int, 1000, "iterations before giving up (FAILURE)")},
                doc="Tick `condition`; SUCCESS when it holds, else run `child` to completion and repeat.")
@@ -107,6 +116,9 @@ class RepeatUntil(py_trees.composites.Composite):
                 yield node
             if condition.status == Status.SUCCESS:
                 self.current_child = condition
+                self.feedback_message = (f"{last_success(condition).name} after "
+                                         f"{self.iterations} iteration"
+                                         f"{'' if self.iterations == 1 else 's'}")
                 self.stop(Status.SUCCESS)
                 yield self
                 return
@@ -172,14 +184,20 @@ class ForEach(py_trees.decorators.Decorator):
             self.bb.set(self.target, self._items[0], overwrite=True)
 
     def tick(self) -> Iterator[py_trees.behaviour.Behaviour]:
+        # py_trees' Decorator.tick, except that an empty list is not ticked into the child
+        # (and initialise runs once: Decorator.tick would run it a second time).
         if self.status != Status.RUNNING:
-            self.status = Status.INVALID
             self.initialise()
         if not self._items:
             self.stop(Status.SUCCESS)
             yield self
             return
-        yield from super().tick()
+        yield from self.decorated.tick()
+        new_status = self.update()
+        if new_status != Status.RUNNING:
+            self.stop(new_status)
+        self.status = new_status
+        yield self
 
     def update(self) -> Status:
         child_status = self.decorated.status

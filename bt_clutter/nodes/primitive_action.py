@@ -7,20 +7,57 @@ generator one step per tick (RUNNING), ``terminate`` closes the generator and
 halts the robot when the tree pre-empts the primitive. A
 :class:`~bt_clutter.primitive.PrimitiveFailure` becomes FAILURE with its
 reason as the feedback message, written to ``last_failure`` for the tree to
-branch on and counted per slot for the run's metrics.
+branch on and counted per slot for the run's metrics. Any other exception
+(a bug in the primitive) is the failure reason ``error``: the tree sees it in
+``last_failure`` like any other failure, it is counted, and logged as an error.
+
+When recording, the plan is logged under ``world/primitive``: its text (``plan``),
+the path through the 3D points of ``Plan.data`` in order (``path``: approach,
+grasp, lift; a push's start and end; waypoints) and the target (``target``).
 """
 
 from __future__ import annotations
 
+import traceback
 from collections.abc import Iterator
 from typing import Any
 
+import numpy as np
 from py_trees.common import Status
 
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.primitive import PrimitiveFailure
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_node
+from bt_clutter.values import as_text, structured
+
+
+def plan_points(value: Any) -> list[np.ndarray]:
+    """The 3D points in a plan's data, in the order they are written."""
+    if isinstance(value, np.ndarray) and value.shape == (3,):
+        return [value.astype(float)]
+    if isinstance(value, list | tuple) and len(value) == 3 and all(
+            isinstance(v, int | float | np.floating | np.integer) and not isinstance(v, bool)
+            for v in value):
+        return [np.asarray(value, dtype=float)]
+    if isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[1] == 3:
+        return [row.astype(float) for row in value]
+    if isinstance(value, list | tuple):
+        return [p for item in value for p in plan_points(item)]
+    if isinstance(value, dict):
+        return [p for item in value.values() for p in plan_points(item)]
+    return []
+
+
+def target_point(target: Any) -> np.ndarray | None:
+    """Where a plan's target is (a brick's centroid, a region's centre), if it says."""
+    for attr in ("centroid", "center"):
+        value = getattr(target, attr, None)
+        if value is not None:
+            point = np.asarray(value, dtype=float).reshape(-1)
+            if point.shape == (3,):
+                return point
+    return None
 
 
 @register_node(
@@ -42,6 +79,7 @@ class PrimitiveAction(Node):
         self.options = {k: v for k, v in params.items() if k not in ("slot", "target", "belief")}
         self._execution: Iterator[None] | None = None
         self._failure: PrimitiveFailure | None = None
+        self._plan: Plan | None = None
 
     @staticmethod
     def display_name(params: dict[str, Any]) -> str:
@@ -59,19 +97,31 @@ class PrimitiveAction(Node):
             self.slot, {"executions": 0, "successes": 0, "failures": {}, "plan_failures": 0}
         )
 
+    def _crash(self, exc: Exception, where: str) -> PrimitiveFailure:
+        """A primitive that raised something other than PrimitiveFailure: reason ``error``."""
+        detail = f"{type(exc).__name__} in {where}: {exc}"
+        event = self.ctx.event(self, "error", f"primitive {self.slot!r} crashed: {detail}")
+        if self.ctx.recorder.enabled:
+            trace = "".join(traceback.format_exception(exc, limit=-8))
+            self.ctx.recorder.text("bt/errors", f"{event.node}: {detail}\n{trace}", level="ERROR")
+        return PrimitiveFailure(FailureReason.ERROR, detail)
+
     def initialise(self) -> None:
-        self._execution, self._failure = None, None
+        self._execution, self._failure, self._plan = None, None, None
         stats = self._stats()
         try:
             belief = self.read(self.params.get("belief", "belief"), None)
             target_key = self.params.get("target")
             target = self.read(target_key, None) if target_key else None
-            plan = self.primitive.plan(belief, target, **self.options)
+            self._plan = self.primitive.plan(belief, target, **self.options)
+            self._log_plan("planned")
             robot = self.ctx.world.robot if self.ctx.world is not None else None
-            self._execution = iter(self.primitive.execute(robot, plan))
+            self._execution = iter(self.primitive.execute(robot, self._plan))
             stats["executions"] += 1  # counted once planning succeeded: a manipulation
         except PrimitiveFailure as failure:
             self._failure = failure
+        except Exception as exc:
+            self._failure = self._crash(exc, "plan" if self._plan is None else "execute")
 
     def update(self) -> Status:
         if self._failure is None and self._execution is not None:
@@ -84,24 +134,52 @@ class PrimitiveAction(Node):
                 self.write("last_failure", None)
                 self._stats()["successes"] += 1
                 self.feedback_message = ""
+                self._log_plan("succeeded")
                 return Status.SUCCESS
             except PrimitiveFailure as raised:
                 self._failure = raised
+            except Exception as exc:
+                self._failure = self._crash(exc, "execute")
         failure = self._failure or PrimitiveFailure("error", "primitive did not start")
-        if self._execution is None:
+        if self._execution is None and self._plan is None:
             self._stats()["plan_failures"] += 1
         self._execution = None
         counts = self._stats()["failures"]
         counts[failure.reason.value] = counts.get(failure.reason.value, 0) + 1
         self.write("last_failure", failure.reason.value)
+        self._log_plan(f"failed: {failure}")
         return self.fail(str(failure))
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._execution is not None:
             close = getattr(self._execution, "close", None)
             self._execution = None
+            self._log_plan("halted")
             if callable(close):
                 close()
             halt = getattr(self.primitive, "halt", None)
             if callable(halt) and self.ctx.world is not None:
                 halt(self.ctx.world.robot)
+
+    def _log_plan(self, state: str) -> None:
+        recorder = self.ctx.recorder
+        if not recorder.enabled or self._plan is None:
+            return
+        plan = self._plan
+        text = (f"# {self.slot} ({plan.primitive}): {state}\n\n"
+                f"target: {as_text(structured(plan.target))[:300]}\n\n" + as_text(plan.data))
+        recorder.document("world/primitive/plan", text)
+        if state != "planned":
+            return
+        points = plan_points(plan.data)
+        if len(points) >= 2:
+            recorder.strips("world/primitive/path", [np.array(points)], colors=[(255, 0, 255)],
+                            radii=0.002)
+        else:
+            recorder.clear("world/primitive/path")
+        target = target_point(plan.target)
+        if target is not None:
+            recorder.points("world/primitive/target", target[None, :], colors=[(255, 0, 255)],
+                            radii=0.008, labels=[f"{self.slot} target"])
+        else:
+            recorder.clear("world/primitive/target")

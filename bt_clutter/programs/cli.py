@@ -1,13 +1,17 @@
-"""``bt-clutter``: run, validate, render and list trees; run experiments and benchmarks.
+"""bt-clutter: run, validate, render and list behaviour trees; run experiments and benchmarks.
 
 Invalid input (tree, scene or world files, bad options) prints
 ``FILE:LINE:COL: message`` lines and exits with status 2, never a traceback.
+Exit status: 0 success, 1 the tree failed (or ran out of ticks), 2 invalid
+input, 3 an error outside any node (a bug in the executive), 130 interrupted
+(Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import signal
 import sys
 from collections.abc import Sequence
@@ -18,7 +22,9 @@ import yaml
 
 from bt_clutter.yamlsrc import SourceFileError
 
-EXIT_OK, EXIT_FAILURE, EXIT_INVALID, EXIT_INTERRUPTED = 0, 1, 2, 130
+EXIT_OK, EXIT_FAILURE, EXIT_INVALID, EXIT_ERROR = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+RENDER_FORMATS = ("dot", "svg", "png", "pdf")
 
 # Experiment and benchmark commands live in their own modules, each exposing
 # add_arguments(parser) and main(args) -> int; imported lazily so a broken or
@@ -54,20 +60,47 @@ def _slot_impl(text: str) -> tuple[str, str]:
     return slot.strip(), impl.strip()
 
 
+def _count(minimum: int, what: str) -> Any:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"expected {what}, got {value}")
+        return value
+
+    return parse
+
+
+def plural(n: int, word: str) -> str:
+    return f"{n} {word}{'' if n == 1 else 's'}"
+
+
 def _print_problems(exc: SourceFileError) -> int:
     for problem in exc.problems:
         print(problem, file=sys.stderr)
-    count = len(exc.problems)
-    print(f"{count} problem{'s' if count != 1 else ''} found", file=sys.stderr)
+    print(f"{plural(len(exc.problems), 'problem')} found", file=sys.stderr)
     return EXIT_INVALID
+
+
+def _terminate(signum: int, frame: Any) -> None:
+    from bt_clutter.runner import Interrupted
+
+    raise Interrupted(f"terminated by {signal.Signals(signum).name}")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
     from bt_clutter.runner import RunError, run_tree
 
-    # Ctrl-C must halt the tree even when started from a shell that ignores
-    # SIGINT for background jobs: the runner turns it into a clean stop.
+    # Ctrl-C must halt the tree even when started from a shell that ignores SIGINT
+    # for background jobs, and SIGTERM (a timeout, a CI cancel, docker stop) stops
+    # the run the same way: the tree is halted, the summary and recording written.
     signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, _terminate)
+    if args.gui and not os.environ.get("DISPLAY"):
+        print("warning: --gui needs a display (DISPLAY is not set); running headless",
+              file=sys.stderr)
     scene = args.scene
     if scene is not None:
         from bt_clutter.shipped import scene_path
@@ -91,27 +124,71 @@ def cmd_run(args: argparse.Namespace) -> int:
         return EXIT_INVALID
     print_summary(summary)
     if summary["status"] == "interrupted":
-        return EXIT_INTERRUPTED
+        return EXIT_TERMINATED if "SIGTERM" in summary["reason"] else EXIT_INTERRUPTED
+    if summary["status"] == "error":
+        return EXIT_ERROR
     return EXIT_OK if summary["status"] == "success" else EXIT_FAILURE
 
 
-def print_summary(summary: dict[str, Any]) -> None:
-    print(f"tree      {summary['tree']} ({summary['tree_file']}) on world {summary['world']}, "
-          f"seed {summary['seed']}")
-    status = summary["status"] + (f": {summary['reason']}" if summary["reason"] else "")
-    print(f"status    {status}")
-    print(f"ticks     {summary['ticks']}   sim time {summary['sim_time_s']:.2f} s   "
-          f"wall time {summary['wall_time_s']:.2f} s   (x{summary['real_time_factor']} real time)")
-    metrics = {k: v for k, v in summary["metrics"].items()
-               if k not in ("sim_time_s", "wall_time_s")}
+def _shown(value: Any) -> str:
+    if isinstance(value, float):
+        return f"{value:.3f}".rstrip("0").rstrip(".") if value == value else "nan"
+    return str(value)
+
+
+def print_summary(summary: dict[str, Any], file: Any = None) -> None:
+    """The run summary as tables (rich): what ran, how it ended, the metrics and the
+    primitives' executions, successes and failure reasons."""
+    from rich import box
+    from rich.console import Console
+    from rich.table import Table
+
+    out = file or sys.stdout
+    console = Console(file=out, highlight=False, soft_wrap=True,
+                      width=None if out.isatty() else 120)
+    status = summary["status"]
+    style = {"success": "green", "failure": "red", "error": "red", "interrupted": "yellow",
+             "max_ticks": "yellow"}.get(status, "")
+    head = Table(box=None, show_header=False, pad_edge=False)
+    head.add_column(style="bold")
+    head.add_column()
+    where = summary["world"] or "-"
+    if summary.get("scene"):
+        where += f" (scene {summary['scene']})"
+    head.add_row("tree", f"{summary['tree']} ({summary['tree_file']})")
+    head.add_row("world", f"{where}, seed {summary['seed']}")
+    if summary.get("bindings"):
+        head.add_row("bindings", ", ".join(f"{k}={v}" for k, v in summary["bindings"].items()))
+    head.add_row("status", f"[{style}]{status}[/{style}]" + (f": {summary['reason']}"
+                                                           if summary["reason"] else ""))
+    head.add_row("ticks", f"{summary['ticks']}   sim time {summary['sim_time_s']:.2f} s   "
+                          f"wall time {summary['wall_time_s']:.2f} s   "
+                          f"(x{summary['real_time_factor']} real time)")
+    head.add_row("events", f"{summary['events']} logged, {plural(summary.get('errors', 0), 'error')}")
+    console.print(head)
+    metrics = {k: v for k, v in summary["metrics"].items() if k not in ("sim_time_s", "wall_time_s")}
     if metrics:
-        width = max(len(k) for k in metrics)
-        print("metrics")
+        table = Table(title="metrics", box=box.SIMPLE, title_justify="left", show_header=False)
+        table.add_column(style="bold")
+        table.add_column(justify="right")
         for key, value in metrics.items():
-            shown = f"{value:.3f}" if isinstance(value, float) else value
-            print(f"  {key.ljust(width)}  {shown}")
+            table.add_row(key, _shown(value))
+        console.print(table)
+    if summary.get("primitives"):
+        table = Table(title="primitives", box=box.SIMPLE, title_justify="left")
+        for column in ("slot", "implementation", "executions", "successes", "failures"):
+            table.add_column(column, justify="right" if column in ("executions", "successes")
+                             else "left")
+        for slot, stats in summary["primitives"].items():
+            failures = dict(stats.get("failures", {}))
+            if stats.get("plan_failures"):
+                failures["(in planning)"] = stats["plan_failures"]
+            table.add_row(slot, str(stats.get("implementation", "")), str(stats["executions"]),
+                          str(stats["successes"]),
+                          ", ".join(f"{k} {v}" for k, v in failures.items()) or "-")
+        console.print(table)
     if summary.get("recording"):
-        print(f"recording {summary['recording']}  (view with: rerun {summary['recording']})")
+        console.print(f"recording {summary['recording']}  (view with: rerun {summary['recording']})")
 
 
 def cmd_trees(args: argparse.Namespace) -> int:
@@ -121,90 +198,157 @@ def cmd_trees(args: argparse.Namespace) -> int:
     width = max(len(name) for name in trees)
     for name, path in trees.items():
         print(f"{name.ljust(width)}  {tree_summary(path)}")
-    print(f"\n{len(trees)} trees in {trees_dir()}; run one with `bt-clutter run NAME`")
+    print(f"\n{plural(len(trees), 'tree')} in {trees_dir()}; run one with 'bt-clutter run NAME'")
     return EXIT_OK
 
 
-def cmd_validate(args: argparse.Namespace) -> int:
-    from bt_clutter.loader import load_tree
+def _validate_world_file(path: Path, kind: str) -> str:
+    """Check a scene or grid file by its own rules; its one-line description."""
+    if kind == "scene":
+        from bt_clutter.sim.scene_file import load_scene_file
 
-    status = EXIT_OK
-    for path in args.files:
+        scene = load_scene_file(path)
+        return f"scene file {scene.name!r}, {plural(len(scene.bricks), 'brick')}"
+    from bt_clutter.sim.grid_file import load_grid_file
+
+    grid = load_grid_file(path)
+    return f"grid file {grid.name!r}, {grid.rows}x{grid.cols}, {plural(len(grid.objects), 'object')}"
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from bt_clutter.loader import file_kind, load_tree
+    from bt_clutter.shipped import tree_path
+    from bt_clutter.yamlsrc import load_yaml_file
+
+    status, problems = EXIT_OK, 0
+    for name in args.files:
         try:
+            path = tree_path(name)
+            kind = file_kind(load_yaml_file(path)) if path.is_file() else None
+            if kind in ("scene", "grid"):
+                print(f"{name}: ok ({_validate_world_file(path, kind)})")
+                continue
             loaded = load_tree(path, primitives=dict(args.primitive or []))
         except SourceFileError as exc:
             for problem in exc.problems:
                 print(problem, file=sys.stderr)
+            problems += len(exc.problems)
             status = EXIT_INVALID
             continue
-        print(f"{path}: ok ({loaded.node_count} nodes, tree {loaded.name!r})")
+        except FileNotFoundError as exc:
+            print(f"{name}:1:1: {exc}", file=sys.stderr)
+            problems += 1
+            status = EXIT_INVALID
+            continue
+        print(f"{name}: ok ({plural(loaded.node_count, 'node')}, tree {loaded.name!r})")
+    if problems:
+        print(f"{plural(problems, 'problem')} found", file=sys.stderr)
     return status
 
 
 def cmd_render(args: argparse.Namespace) -> int:
-    import py_trees
-
+    from bt_clutter.dot import tree_dot
     from bt_clutter.loader import load_tree
+    from bt_clutter.snapshot import render_tree
 
+    out = Path(args.output) if args.output else None
+    suffix = out.suffix.lower().lstrip(".") if out else ""
+    if out is not None and suffix not in RENDER_FORMATS:
+        print(f"error: unknown output format {out.suffix or '(none)'!r}; use "
+              + ", ".join(f".{f}" for f in RENDER_FORMATS), file=sys.stderr)
+        return EXIT_INVALID
+    if out is not None:
+        from bt_clutter.runner import RunError, check_output
+
+        try:
+            check_output(out, "-o")
+        except RunError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_INVALID
     try:
         loaded = load_tree(args.tree)
     except SourceFileError as exc:
         return _print_problems(exc)
-    if not args.output:
-        print(py_trees.display.unicode_tree(loaded.root))
+    types = {key: info.type for key, info in loaded.info.items()}
+    if out is None:
+        print(f"{loaded.name} ({loaded.path})")
+        if loaded.doc:
+            print("\n".join("  " + line for line in loaded.doc.strip().splitlines()))
+        print()
+        print(render_tree(loaded.root, types, show_status=False))
         return EXIT_OK
-    out = Path(args.output)
-    graph = py_trees.display.dot_tree(loaded.root)
-    suffix = out.suffix.lower().lstrip(".")
+    text = tree_dot(loaded.root, loaded.name, loaded.doc, types)
     if suffix == "dot":
-        out.write_text(graph.to_string())
-    elif suffix in ("svg", "png", "pdf"):
+        out.write_text(text)
+    else:
+        import pydot
+
+        graphs = pydot.graph_from_dot_data(text)
         try:
-            graph.write(str(out), format=suffix)
+            assert graphs
+            graphs[0].write(str(out), format=suffix)
         except (FileNotFoundError, OSError) as exc:
-            print(f"error: writing {suffix} needs graphviz's `dot` program "
+            print(f"error: writing .{suffix} needs graphviz's 'dot' program "
                   f"(apt-get install graphviz): {exc}", file=sys.stderr)
             return EXIT_INVALID
-    else:
-        print(f"error: unknown output format {out.suffix!r}; use .dot, .svg, .png or .pdf",
-              file=sys.stderr)
-        return EXIT_INVALID
     print(f"wrote {out}")
     return EXIT_OK
+
+
+def node_records(kinds: Sequence[str]) -> list[dict[str, Any]]:
+    """Every registered entry of ``kinds`` as plain JSON data."""
+    from bt_clutter.params import json_value
+    from bt_clutter.registry import default_registry
+
+    registry = default_registry()
+    records: list[dict[str, Any]] = []
+    for kind in kinds:
+        for name, entry in sorted(registry.entries(kind).items()):
+            params = {}
+            for key, p in entry.params.items():
+                spec: dict[str, Any] = {"type": p.type_name(), "required": p.required}
+                if not p.required:
+                    spec["default"] = json_value(p.default)
+                if p.choices:
+                    spec["choices"] = json_value(list(p.choices))
+                if p.item_choices:
+                    spec["item_choices"] = json_value(list(p.item_choices))
+                for bound in ("minimum", "maximum"):
+                    if getattr(p, bound) is not None:
+                        spec[bound] = json_value(getattr(p, bound))
+                spec["doc"] = p.doc
+                params[key] = spec
+            records.append({
+                "kind": kind, "name": name, "arity": entry.arity if kind == "node" else None,
+                "plugin": entry.plugin, "module": entry.module, "summary": entry.summary,
+                "params": params, "reads": list(entry.reads), "writes": list(entry.writes),
+            })
+    return records
 
 
 def cmd_nodes(args: argparse.Namespace) -> int:
     from bt_clutter.registry import KINDS, default_registry
 
-    registry = default_registry()
     kinds = [args.kind] if args.kind else list(KINDS)
-    records: list[dict[str, Any]] = []
-    for kind in kinds:
-        for name, entry in sorted(registry.entries(kind).items()):
-            records.append({
-                "kind": kind, "name": name, "arity": entry.arity if kind == "node" else None,
-                "plugin": entry.plugin, "summary": entry.summary,
-                "params": {k: {"type": p.type_name(), "default": p.default_text(), "doc": p.doc}
-                           for k, p in entry.params.items()},
-                "reads": list(entry.reads), "writes": list(entry.writes),
-            })
+    records = node_records(kinds)
     if args.json:
-        print(json.dumps(records, indent=2, default=str))
+        print(json.dumps(records, indent=2))
         return EXIT_OK
     for kind in kinds:
         print(f"== {kind}s ==")
         for rec in (r for r in records if r["kind"] == kind):
             shape = f" [{rec['arity']}]" if rec["arity"] and rec["arity"] != "leaf" else ""
-            print(f"{rec['name']}{shape} — {rec['summary']}")
+            print(f"{rec['name']}{shape} — {rec['summary']}  (plugin {rec['plugin']})")
             for pname, p in rec["params"].items():
                 doc = f"  {p['doc']}" if p["doc"] else ""
-                print(f"    {pname}: {p['type']} = {p['default']}{doc}")
+                default = "required" if p["required"] else json.dumps(p["default"])
+                print(f"    {pname}: {p['type']} = {default}{doc}")
             if rec["reads"]:
                 print(f"    reads: {', '.join(rec['reads'])}")
             if rec["writes"]:
                 print(f"    writes: {', '.join(rec['writes'])}")
         print()
-    for error in registry.errors:
+    for error in default_registry().errors:
         print(f"warning: {error}", file=sys.stderr)
     return EXIT_OK
 
@@ -217,21 +361,27 @@ def _mount(sub: argparse._SubParsersAction, table: dict[str, tuple[str, str]], g
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bt-clutter", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(
+        prog="bt-clutter", description=__doc__.splitlines()[0],
+        epilog="exit status: 0 success, 1 the tree failed or ran out of ticks, 2 invalid "
+               "input, 3 an error outside any node, 130 interrupted, 143 terminated (SIGTERM)")
     sub = parser.add_subparsers(dest="command", required=True)
 
-    run = sub.add_parser("run", help="run a tree file", description="Run a YAML tree on its world.")
-    run.add_argument("tree", help="tree file (YAML) or shipped tree name (see `bt-clutter trees`)")
+    run = sub.add_parser("run", help="run a tree on its world",
+                         description="Run a YAML tree on its world; a summary at the end.")
+    run.add_argument("tree", help="tree file (YAML) or shipped tree name (see 'bt-clutter trees')")
     run.add_argument("--scene", help="scene / grid file, or a shipped one's name, for the tree's "
                      "world (default: built-in)")
-    run.add_argument("--seed", type=int, default=0, help="seed fixing the whole run (default 0)")
+    run.add_argument("--seed", type=_count(0, "a non-negative integer"), default=0,
+                     help="seed fixing the whole run (default 0)")
     run.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording")
-    run.add_argument("--max-ticks", type=int, default=None, help="stop after N ticks")
+    run.add_argument("--max-ticks", type=_count(1, "a positive number of ticks"), default=None,
+                     help="stop after N ticks (default 200000)")
     run.add_argument("--json", metavar="PATH", help="write the run summary as JSON")
     run.add_argument("--primitive", action="append", type=_slot_impl, metavar="SLOT=IMPL",
                      help="rebind a primitive slot for this run (name or package.module:Class)")
     run.add_argument("--param", action="append", type=_key_value, metavar="KEY=VALUE",
-                     help="override a tree parameter")
+                     help="override a tree parameter (typed by its default)")
     run.add_argument("--world-param", action="append", type=_key_value, metavar="KEY=VALUE",
                      help="override a world parameter")
     run.add_argument("--gui", action="store_true", help="pybullet GUI (needs a display)")
@@ -241,14 +391,15 @@ def build_parser() -> argparse.ArgumentParser:
     trees = sub.add_parser("trees", help="list the shipped trees")
     trees.set_defaults(func=cmd_trees)
 
-    validate = sub.add_parser("validate", help="check tree files without running them")
+    validate = sub.add_parser("validate", help="check tree, scene or grid files without running them")
     validate.add_argument("files", nargs="+")
     validate.add_argument("--primitive", action="append", type=_slot_impl, metavar="SLOT=IMPL")
     validate.set_defaults(func=cmd_validate)
 
-    render = sub.add_parser("render", help="draw a tree (terminal, or .dot/.svg/.png)")
+    render = sub.add_parser("render", help="draw a tree (terminal, or .dot/.svg/.png/.pdf)")
     render.add_argument("tree")
-    render.add_argument("-o", "--output", help="output file: .dot, or .svg/.png (needs graphviz)")
+    render.add_argument("-o", "--output", help="output file: .dot, or .svg/.png/.pdf "
+                        "(those need graphviz)")
     render.set_defaults(func=cmd_render)
 
     nodes = sub.add_parser("nodes", help="list node types, primitives, worlds and pipelines")
@@ -292,10 +443,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     elif rest:
         parser.error(f"unrecognized arguments: {' '.join(rest)}")
     try:
-        return int(args.func(args))
+        code = int(args.func(args))
+        sys.stdout.flush()  # a closed pipe shows here, not in Python's exit handler
+        return code
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # The reader went away (`bt-clutter nodes | head -1`): stop quietly, and keep
+        # Python from complaining again when it flushes stdout at exit.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_OK
 
 
 if __name__ == "__main__":

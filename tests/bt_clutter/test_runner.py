@@ -143,7 +143,7 @@ def test_recording_has_tree_events_and_timelines(write_tree, tmp_path):
         paths.add(str(chunk.entity_path))
         timelines.update(chunk.timeline_names)
     assert {"/bt/tree", "/bt/events"} <= paths
-    assert any(p.startswith("/bt/status/") for p in paths)
+    assert {"/bt/blackboard", "/blackboard/last_failure", "/world/primitive/plan"} <= paths
     assert {"tick", "sim_time"} <= {str(t) for t in timelines}
 
 

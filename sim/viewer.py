@@ -1,0 +1,224 @@
+"""What the simulated worlds show in the rerun viewer: the arm, the camera, the layouts.
+
+* :func:`log_arm` — the Panda's links as meshes (pybullet_data's collision meshes,
+  logged once) placed every tick from the links' poses, its joint positions and
+  its sensed gripper width (``robot/joints``, ``robot/gripper_width``);
+* :func:`log_camera` — the head camera's pose and pinhole model, so its images are
+  placed in the 3D view and the 3D view can be seen through it;
+* :func:`log_grasp_labels` — the ground-truth label of every grasp (empty, single,
+  double: also a double grasp the robot did not sense) as events under
+  ``world/truth/grasps``;
+* :func:`tabletop_blueprint`, :func:`grid_blueprint` — the layout a recording of
+  each world opens with.
+
+Everything here is for people looking at a run: nothing decides from it.
+"""
+
+from __future__ import annotations
+
+import functools
+import weakref
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pybullet as p
+from scipy.spatial.transform import Rotation
+
+from bt_clutter.domain.duplo import COLORS
+from bt_clutter.domain.frames import CameraFrame
+
+ARM_COLOR = (200, 200, 210, 255)
+FINGER_COLOR = (90, 90, 100, 255)
+_meshes_logged: weakref.WeakKeyDictionary[Any, set[int]] = weakref.WeakKeyDictionary()
+_environment_logged: weakref.WeakSet[Any] = weakref.WeakSet()
+_arm_logged: weakref.WeakKeyDictionary[Any, np.ndarray] = weakref.WeakKeyDictionary()
+# Joint (rad) and finger (m) changes below this are "not moved": nothing is logged.
+ARM_STILL = 1e-4
+
+
+@functools.lru_cache(maxsize=32)
+def read_obj(file: str) -> tuple[np.ndarray, np.ndarray]:
+    """Vertices and triangles of a Wavefront OBJ mesh (polygons fanned into triangles).
+
+    Written here rather than handed to rerun's ``Asset3D``: pybullet_data's Panda
+    meshes name material files that do not exist, and rerun's loader then drops them.
+    """
+    vertices: list[list[float]] = []
+    triangles: list[list[int]] = []
+    with open(file, encoding="utf-8", errors="replace") as handle:
+        for line in handle:
+            if line.startswith("v "):
+                vertices.append([float(v) for v in line.split()[1:4]])
+            elif line.startswith("f "):
+                corners = [int(part.split("/")[0]) for part in line.split()[1:]]
+                corners = [c - 1 if c > 0 else len(vertices) + c for c in corners]
+                triangles.extend([corners[0], corners[i], corners[i + 1]]
+                                 for i in range(1, len(corners) - 1))
+    return np.array(vertices, dtype=np.float32), np.array(triangles, dtype=np.uint32)
+
+
+def vertex_normals(vertices: np.ndarray, triangles: np.ndarray) -> np.ndarray:
+    """Area-weighted vertex normals, so the viewer shades the mesh smoothly."""
+    a, b, c = (vertices[triangles[:, i]] for i in range(3))
+    face = np.cross(b - a, c - a)
+    normals = np.zeros_like(vertices)
+    for i in range(3):
+        np.add.at(normals, triangles[:, i], face)
+    length = np.linalg.norm(normals, axis=1, keepdims=True)
+    return normals / np.where(length > 0, length, 1.0)
+
+
+def _link_pose(body: int, link: int, client: int) -> tuple[Sequence[float], Sequence[float]]:
+    """World pose of a link's centre of mass frame (pybullet's collision frames are
+    relative to it)."""
+    if link == -1:
+        return p.getBasePositionAndOrientation(body, physicsClientId=client)
+    state = p.getLinkState(body, link, computeForwardKinematics=True, physicsClientId=client)
+    return state[0], state[1]
+
+
+def log_arm(recorder: Any, robot: Any) -> None:
+    """The arm's links under ``world/arm/link<i>``, its joints and gripper width."""
+    if not getattr(recorder, "enabled", False):
+        return
+    body, client = robot.body, robot.client
+    joints = np.append(robot.joint_positions(), robot.gripper_width())
+    last = _arm_logged.get(recorder)
+    if last is not None and np.allclose(last, joints, atol=ARM_STILL):
+        return  # the arm has not moved: its last poses still hold
+    _arm_logged[recorder] = joints
+    logged = _meshes_logged.setdefault(recorder, set())
+    for link in range(-1, p.getNumJoints(body, physicsClientId=client)):
+        shapes = p.getCollisionShapeData(body, link, physicsClientId=client)
+        if not shapes:
+            continue
+        entity = f"world/arm/link{link + 1}"
+        shape = shapes[0]
+        if link not in logged:
+            mesh = shape[4].decode() if isinstance(shape[4], bytes) else str(shape[4])
+            if shape[2] != p.GEOM_MESH or not Path(mesh).is_file():
+                continue
+            color = FINGER_COLOR if "finger" in Path(mesh).stem else ARM_COLOR
+            vertices, triangles = read_obj(mesh)
+            vertices = vertices * np.asarray(shape[3], dtype=np.float32)
+            recorder.mesh(f"{entity}/mesh", vertices, triangles, color=color,
+                          normals=vertex_normals(vertices, triangles))
+            logged.add(link)
+        pos, orn = _link_pose(body, link, client)
+        world_pos, world_orn = p.multiplyTransforms(pos, orn, shape[5], shape[6])
+        recorder.transform(entity, world_pos, world_orn)
+    recorder.scalar("robot/joints", joints[:-1])
+    recorder.scalar("robot/gripper_width", joints[-1])
+
+
+def log_environment(recorder: Any, client: int, table: int, bins: dict[str, int]) -> None:
+    """The static workcell, once per recording: the table top (solid) and the bins
+    (wireframes, coloured like their label when it is a colour)."""
+    if not getattr(recorder, "enabled", False) or recorder in _environment_logged:
+        return
+    _environment_logged.add(recorder)
+
+    def box(body: int) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = (np.array(v) for v in p.getAABB(body, physicsClientId=client))
+        return (lo + hi) / 2, (hi - lo) / 2
+
+    center, half = box(table)
+    recorder.boxes("world/table", [center], [half], labels=["table"], colors=[(205, 185, 150)],
+                   solid=True, static=True)
+    centers, halves, labels, colors = [], [], [], []
+    for label, body in bins.items():
+        c, h = box(body)
+        centers.append(c)
+        halves.append(h)
+        labels.append(f"bin {label}")
+        colors.append(tuple(int(255 * v) for v in COLORS[label]) if label in COLORS
+                      else (120, 120, 120))
+    if centers:
+        recorder.boxes("world/bins", centers, halves, labels=labels, colors=colors, static=True)
+
+
+def log_camera(recorder: Any, frame: CameraFrame, path: str = "world/camera") -> None:
+    """The camera's pose (from the view matrix) and its pinhole (from the projection)."""
+    if not getattr(recorder, "enabled", False):
+        return
+    camera_to_world = np.linalg.inv(np.asarray(frame.view, dtype=float))
+    quaternion = Rotation.from_matrix(camera_to_world[:3, :3]).as_quat()  # x, y, z, w
+    recorder.transform(path, camera_to_world[:3, 3], quaternion)
+    focal = float(frame.projection[1, 1]) * frame.height / 2.0  # fy = cot(fov/2) * H/2
+    recorder.pinhole(path, focal, frame.width, frame.height, opengl=True,
+                     image_plane_distance=0.25)
+
+
+def log_grasp_labels(recorder: Any, grasp_log: Sequence[dict[str, Any]], start: int) -> int:
+    """Log the grasp labels from index ``start`` on; returns the new start."""
+    if not getattr(recorder, "enabled", False):
+        return start
+    for grasp in grasp_log[start:]:
+        kind = grasp["kind"]
+        bricks = ", ".join(str(b) for b in grasp["bricks"]) or "none"
+        level = "INFO" if kind == "single" else "WARN"
+        recorder.text("world/truth/grasps",
+                      f"[truth] {kind} grasp at {grasp['time']:.2f} s (bricks held: {bricks})",
+                      level=level)
+    return len(grasp_log)
+
+
+# ------------------------------------------------------------------ layouts
+
+
+def tabletop_blueprint() -> Any:
+    """The tree beside the 3D scene and the camera, the event log across the bottom."""
+    import rerun.blueprint as rrb
+
+    from bt_clutter.recording import executive_views
+
+    views = executive_views()
+    scene = rrb.Spatial3DView(
+        origin="world", name="scene (perceived regions and bricks; world/truth hidden)",
+        contents=["+ $origin/**", "- /world/camera/depth"],
+        overrides={"world/truth": rrb.EntityBehavior(visible=False),
+                   "world/truth/grasps": rrb.EntityBehavior(visible=True)},
+        eye_controls=rrb.EyeControls3D(position=(1.2, -0.95, 0.8),
+                                       look_target=(0.42, -0.1, 0.12), eye_up=(0, 0, 1)),
+        line_grid=rrb.LineGrid3D(visible=False),
+    )
+    camera = rrb.Spatial2DView(origin="world/camera", name="head camera",
+                               contents=["$origin/rgb"])
+    depth = rrb.Spatial2DView(origin="world/camera", name="depth", contents=["$origin/depth"])
+    plots = rrb.Tabs(views["metrics"],
+                     rrb.TimeSeriesView(origin="robot", name="arm (joints, gripper width)"),
+                     name="plots")
+    return rrb.Blueprint(
+        rrb.Vertical(
+            rrb.Horizontal(views["tree"], scene, rrb.Vertical(rrb.Tabs(camera, depth), plots),
+                           column_shares=[1.25, 1.75, 1.0]),
+            views["events"], row_shares=[2.3, 1.0]),
+        rrb.TimePanel(state="collapsed", play_state="following"),
+        rrb.SelectionPanel(state="collapsed"), rrb.BlueprintPanel(state="collapsed"),
+        auto_views=False,
+    )
+
+
+def grid_blueprint() -> Any:
+    """Tree and events on the left; the true grid and the belief large on the right."""
+    import rerun.blueprint as rrb
+
+    from bt_clutter.recording import executive_views
+
+    views = executive_views()
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(views["tree"], views["events"], row_shares=[3, 2]),
+            rrb.Vertical(
+                rrb.Horizontal(
+                    rrb.Spatial2DView(origin="world/grid/image", name="world (truth)"),
+                    rrb.Spatial2DView(origin="world/belief", name="belief (what the robot knows)"),
+                ),
+                views["metrics"], row_shares=[3, 1]),
+            column_shares=[1, 1],
+        ),
+        rrb.TimePanel(state="collapsed", play_state="following"), rrb.SelectionPanel(state="collapsed"),
+        rrb.BlueprintPanel(state="collapsed"), auto_views=False,
+    )
