@@ -48,9 +48,10 @@ def tree_dot(root: py_trees.behaviour.Behaviour, name: str = "tree", doc: str = 
     """DOT text of the tree under ``root``; ``types`` maps ``id(node)`` to its YAML type."""
     ids: dict[int, str] = {}
     lines = [f"digraph {quote(name)} {{",
-             "  graph [fontname=\"sans\", ordering=out, labelloc=t, labeljust=l"
-             + (f", label={quote(' '.join(doc.split()))}" if doc else "") + "];",
-             "  node [fontname=\"sans\", fontsize=11, style=filled];"]
+             '  fontname="sans";', "  ordering=out;", "  labelloc=t;", "  labeljust=l;"]
+    if doc:
+        lines.append(f"  label={quote(' '.join(doc.split()))};")
+    lines.append('  node [fontname="sans", fontsize=11, style=filled];')
     nodes = preorder(root)
     for index, node in enumerate(nodes):
         ids[id(node)] = f"n{index}"
