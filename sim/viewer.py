@@ -79,8 +79,18 @@ def _link_pose(body: int, link: int, client: int) -> tuple[Sequence[float], Sequ
     return state[0], state[1]
 
 
+@functools.lru_cache(maxsize=64)
+def _link_name(body: int, link: int, client: int) -> str:
+    """The URDF name of a link (``panda_link3``, ``panda_hand``)."""
+    if link == -1:
+        name = p.getBodyInfo(body, physicsClientId=client)[0]
+    else:
+        name = p.getJointInfo(body, link, physicsClientId=client)[12]
+    return name.decode() if isinstance(name, bytes) else str(name)
+
+
 def log_arm(recorder: Any, robot: Any) -> None:
-    """The arm's links under ``world/arm/link<i>``, its joints and gripper width."""
+    """The arm's links under ``world/arm/<URDF link name>``, its joints and gripper width."""
     if not getattr(recorder, "enabled", False):
         return
     body, client = robot.body, robot.client
@@ -94,7 +104,7 @@ def log_arm(recorder: Any, robot: Any) -> None:
         shapes = p.getCollisionShapeData(body, link, physicsClientId=client)
         if not shapes:
             continue
-        entity = f"world/arm/link{link + 1}"
+        entity = f"world/arm/{_link_name(body, link, client)}"
         shape = shapes[0]
         if link not in logged:
             mesh = shape[4].decode() if isinstance(shape[4], bytes) else str(shape[4])

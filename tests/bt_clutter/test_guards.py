@@ -136,6 +136,12 @@ def test_a_primitive_that_crashes_fails_with_reason_error_and_is_counted(write_t
     assert summary["primitives"]["work"]["failures"] == {"error": 1}
     assert summary["metrics"]["failures"] == 2  # the empty grasp and the crash
     assert summary["errors"] == 1
+    from rerun.chunk import RrdReader
+
+    paths = {str(c.entity_path) for c in RrdReader(str(tmp_path / "run.rrd")).stream().to_chunks()}
+    # the crashing primitive's plan (its waypoints) and the traceback are in the recording
+    assert {"/world/primitive/plan", "/world/primitive/path", "/bt/errors"} <= paths
+    assert RrdReader(str(tmp_path / "run.rrd")).blueprints()
 
 
 def test_guarded_trees_tick_exactly_like_unguarded_ones(write_tree):
