@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -21,7 +21,7 @@ from bt_clutter.recording import NullRecorder
 from bt_clutter.registry import Registry, default_registry
 
 
-@dataclass
+@dataclass(slots=True)
 class Event:
     """One line of the event log: what happened to which node, when (tick, sim time)."""
 
@@ -30,6 +30,7 @@ class Event:
     node: str  # the node's unique path ("sort/one round/pick isolated bricks")
     kind: str  # started | succeeded | failed | halted | error | interrupted
     message: str = ""
+    seq: int = 0  # order of occurrence within the run
 
     def text(self) -> str:
         """``[failed] tumble(axis=x): unreachable: ...   (in sort/one round/...)``: the
@@ -39,8 +40,7 @@ class Event:
         return body + (f"   (in {parent})" if parent else "")
 
 
-@dataclass(frozen=True)
-class Transition:
+class Transition(NamedTuple):
     """One status change of one node, as py_trees made it (BehaviorTree.CPP's
     StatusChangeLogger records the same: previous and new status, with the time)."""
 
@@ -76,6 +76,7 @@ class RunState:
     metrics: dict[str, Any] = field(default_factory=dict)
     errors: int = 0  # exceptions caught inside nodes
     _logged: int = 0  # events already sent to the recording
+    _seq: int = 0
 
     def node_path(self, node: Any) -> str:
         """The unique path of a behaviour (its name when it has none), or ``node`` itself."""
@@ -83,24 +84,32 @@ class RunState:
             return node
         return self.paths.get(id(node)) or str(getattr(node, "name", node))
 
-    def event(self, node: Any, kind: str, message: str = "") -> Event:
+    def next_seq(self) -> int:
+        """A place in the order of events, taken now for an event that may follow."""
+        self._seq += 1
+        return self._seq
+
+    def event(self, node: Any, kind: str, message: str = "", seq: int | None = None,
+              tick: int | None = None, sim_time: float | None = None) -> Event:
         """Append to the event log (sent to the recording's ``bt/events`` at the end of
-        the tick, each line stamped with its own tick and sim time)."""
-        event = Event(self.tick, self.clock.now, self.node_path(node), kind, message)
+        the tick, each line stamped with its own tick and sim time). ``seq``, ``tick``
+        and ``sim_time`` back-date an event to when it happened (a start that is only
+        known to matter once the node is still running at the end of its tick)."""
+        event = Event(self.tick if tick is None else tick,
+                      self.clock.now if sim_time is None else sim_time,
+                      self.node_path(node), kind, message,
+                      self.next_seq() if seq is None else seq)
         self.events.append(event)
         if kind == "error":
             self.errors += 1
         return event
 
-    def retract(self, event: Event) -> None:
-        """Drop an event not yet recorded (a start folded into its completion)."""
-        for index in range(len(self.events) - 1, self._logged - 1, -1):
-            if self.events[index] is event:
-                del self.events[index]
-                return
-
     def flush_events(self) -> None:
-        """Send the events logged since the last flush to the recording."""
+        """Put the events of the last tick in the order they happened and send them to
+        the recording."""
+        fresh = self.events[self._logged:]
+        if any(a.seq > b.seq for a, b in zip(fresh, fresh[1:], strict=False)):
+            self.events[self._logged:] = sorted(fresh, key=lambda e: e.seq)
         if self.recorder.enabled:
             for event in self.events[self._logged:]:
                 self.recorder.set_time(event.tick, event.sim_time)

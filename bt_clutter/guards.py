@@ -28,6 +28,7 @@ and compares every status.
 
 from __future__ import annotations
 
+import weakref
 from collections.abc import Callable, Iterator
 from types import MethodType
 from typing import Any
@@ -50,8 +51,14 @@ def _hook_name(exc: BaseException) -> str:
     return tb.tb_next.tb_frame.f_code.co_name if tb is not None and tb.tb_next else "tick"
 
 
-def _fail(node: Any, exc: Exception) -> Status:
-    node.feedback_message = node._bt_report(node, exc, _hook_name(exc))
+# Who to tell about a node's exception: looked up only when one is caught.
+_REPORTS: weakref.WeakKeyDictionary[Behaviour, Report] = weakref.WeakKeyDictionary()
+
+
+def _fail(node: Any, exc: Exception, where: str | None = None) -> Status:
+    report = _REPORTS.get(node)
+    message = f"{type(exc).__name__} in {where or _hook_name(exc)}: {exc}"
+    node.feedback_message = report(node, exc, where or _hook_name(exc)) if report else message
     return Status.FAILURE
 
 
@@ -102,49 +109,51 @@ def _guarded_decorator_tick(self: Any) -> Iterator[Behaviour]:
     yield self
 
 
-def _guarded_custom_tick(node: Behaviour, original: Callable[[], Iterator[Behaviour]],
-                         report: Report) -> Callable[[], Iterator[Behaviour]]:
-    def tick() -> Iterator[Behaviour]:
+def _custom_tick(original: Callable[[Any], Iterator[Behaviour]]) -> Callable[[Any], Iterator[Behaviour]]:
+    def tick(self: Any) -> Iterator[Behaviour]:
         try:
-            yield from original()
+            yield from original(self)
         except Exception as exc:
-            message = report(node, exc, "tick")
+            status = _fail(self, exc, "tick")
             try:
-                node.stop(Status.FAILURE)
+                self.stop(status)
             except Exception as stop_error:  # already failing: report it and go on
-                report(node, stop_error, "stop")
-            node.status = Status.FAILURE
-            node.feedback_message = message
-            yield node
+                _fail(self, stop_error, "stop")
+            self.status = status
+            yield self
 
     return tick
 
 
-def _guarded_terminate(node: Behaviour, original: Callable[[Status], None],
-                       report: Report) -> Callable[[Status], None]:
-    def terminate(new_status: Status) -> None:
+def _terminate(original: Callable[[Any, Status], None]) -> Callable[[Any, Status], None]:
+    def terminate(self: Any, new_status: Status) -> None:
         try:
-            original(new_status)
+            original(self, new_status)
         except Exception as exc:
-            report(node, exc, "terminate")
+            message = self.feedback_message
+            _fail(self, exc, "terminate")
+            self.feedback_message = message  # the node's own outcome stands
 
     return terminate
 
 
 def guard(node: Behaviour, report: Report) -> None:
     """Guard one node (see the module docstring); idempotent."""
-    if getattr(node, "_bt_report", None) is not None:
+    first = node not in _REPORTS
+    _REPORTS[node] = report
+    if not first:
         return
-    node._bt_report = report  # type: ignore[attr-defined]
     cls = type(node)
+    # Bound to the node itself: a subclass swapped in with ``__class__`` would cost
+    # more (measured: the instance's attributes lose their fast inline layout).
     if cls.tick is Behaviour.tick:
         node.tick = MethodType(_guarded_behaviour_tick, node)  # type: ignore[method-assign]
     elif cls.tick is Decorator.tick:
         node.tick = MethodType(_guarded_decorator_tick, node)  # type: ignore[method-assign]
     elif not _py_trees_class(cls):
-        node.tick = _guarded_custom_tick(node, node.tick, report)  # type: ignore[method-assign]
+        node.tick = MethodType(_custom_tick(cls.tick), node)  # type: ignore[method-assign]
     if not _py_trees_class(cls) and cls.terminate is not Behaviour.terminate:
-        node.terminate = _guarded_terminate(node, node.terminate, report)  # type: ignore[method-assign]
+        node.terminate = MethodType(_terminate(cls.terminate), node)  # type: ignore[method-assign]
     # Behaviour.stop() re-creates ``self.iterator`` from ``self.tick``: use the guarded one.
     node.iterator = node.tick()
 

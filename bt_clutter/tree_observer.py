@@ -28,7 +28,7 @@ from typing import Any
 import py_trees
 from py_trees.common import Status
 
-from bt_clutter.context import Event, RunState, Transition
+from bt_clutter.context import RunState, Transition
 from bt_clutter.snapshot import render_tree
 from bt_clutter.values import as_text, fingerprint
 
@@ -50,7 +50,8 @@ class TreeObserver:
         run.paths = dict(getattr(loaded, "paths", {}) or {})
         self.types = {key: info.type for key, info in getattr(loaded, "info", {}).items()}
         self.last: dict[int, Status] = {id(n): n.status for n in self.nodes}
-        self.pending: dict[int, Event] = {}  # start events not yet known to be kept
+        # Starts not yet known to matter: id(node) -> (seq, tick, sim time) of initialise.
+        self.pending: dict[int, tuple[int, int, float]] = {}
         self.transitions: Counter[tuple[str, str]] = Counter()  # (path, status) -> count
         self._bb_seen: dict[str, str] = {}
         for node in self.nodes:
@@ -62,7 +63,8 @@ class TreeObserver:
         key = id(node)
 
         def initialise() -> None:
-            self.pending[key] = self.run.event(node, "started")
+            run = self.run
+            self.pending[key] = (run.next_seq(), run.tick, run.clock.now)
             original_initialise()
 
         def stop(new_status: Status) -> None:
@@ -82,16 +84,12 @@ class TreeObserver:
 
     def _stopped(self, node: py_trees.behaviour.Behaviour, key: int, old: Status,
                  new: Status) -> None:
-        started = self.pending.pop(key, None)
+        self.pending.pop(key, None)  # started and completed within one tick: one line
         if new in _COMPLETED:
-            if started is not None:
-                self.run.retract(started)  # started and completed within one tick: one line
             message = node.feedback_message if new == Status.FAILURE else ""
             self.run.event(node, _COMPLETED[new], message)
             self._record(node, old, new)
         elif old != new:  # INVALID: halted while running, or reset after completing
-            if started is not None:
-                self.run.retract(started)
             if old == Status.RUNNING:
                 self.run.event(node, "halted")
             self._record(node, old, new)
@@ -100,7 +98,10 @@ class TreeObserver:
         """Called for every node ``root.tick()`` yields (after the node's update)."""
         if node.status == Status.RUNNING:
             key = id(node)
-            self.pending.pop(key, None)  # still running at the end of its tick: keep "started"
+            started = self.pending.pop(key, None)
+            if started is not None:  # still running at the end of its tick: it started
+                seq, tick, sim_time = started
+                self.run.event(node, "started", seq=seq, tick=tick, sim_time=sim_time)
             if self.last.get(key) != Status.RUNNING:
                 self._record(node, self.last.get(key, Status.INVALID), Status.RUNNING)
 
