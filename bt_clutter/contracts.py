@@ -146,9 +146,10 @@ class WorldExtras(Protocol):
 
     ``scene_name`` names the scene or grid in the run summary; ``progress()`` is a
     short status of the task for the live progress line (ground truth is fine
-    here: it is shown, never decided on); ``blueprint()`` is the rerun viewer
-    layout its recordings open with (``bt_clutter.recording.default_blueprint``
-    otherwise).
+    here: it is shown, never decided on; it must change nothing); ``blueprint()``
+    is the rerun viewer layout its recordings open with
+    (``bt_clutter.recording.default_blueprint`` otherwise); ``log_tick`` logs
+    what moves between observations.
     """
 
     scene_name: str
@@ -159,6 +160,10 @@ class WorldExtras(Protocol):
 
     def blueprint(self) -> Any:
         """A ``rerun.blueprint.Blueprint``."""
+        ...
+
+    def log_tick(self, recorder: NullRecorder) -> None:
+        """What moves between observations (an arm), logged every tick when recording."""
         ...
 
 

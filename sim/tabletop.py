@@ -401,8 +401,9 @@ class TabletopWorld:
 
         log_arm(recorder, self.robot)
         self._log_truth_bricks(recorder)
-        self._grasps_logged = log_grasp_labels(recorder, self.grasp_log,
-                                               getattr(self, "_grasps_logged", 0))
+        logged = getattr(self, "_grasps_logged", (None, 0))
+        start = logged[1] if logged[0] is recorder else 0
+        self._grasps_logged = (recorder, log_grasp_labels(recorder, self.grasp_log, start))
 
     def log_to(self, recorder: Any) -> None:
         """The last observation's camera images (placed in 3D by the camera's pinhole),
@@ -422,10 +423,10 @@ class TabletopWorld:
 
     def _log_truth_bricks(self, recorder: Any) -> None:
         poses = np.array([np.concatenate(bb.pose(self.client)) for bb in self._bricks])
-        last = getattr(self, "_truth_logged", None)
-        if last is not None and last.shape == poses.shape and np.allclose(last, poses, atol=1e-4):
+        last_recorder, last = getattr(self, "_truth_logged", (None, None))
+        if last_recorder is recorder and np.allclose(last, poses, atol=1e-4):
             return  # nothing moved since the last log
-        self._truth_logged = poses
+        self._truth_logged = (recorder, poses)
         centers, halves, labels, colors = [], [], [], []
         for bb in self._bricks:
             if self._lost[bb.index]:

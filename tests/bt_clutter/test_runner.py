@@ -158,3 +158,41 @@ def test_blackboard_is_cleared_between_runs(write_tree):
     py_trees.blackboard.Blackboard.set("/leftover", 1)
     with pytest.raises(Exception):  # noqa: B017 - nothing writes /leftover: invalid tree
         run_tree(path)
+
+
+@register_node("test_bad_setup", doc="Raises in setup (tests only).")
+class BadSetup(Node):
+    def setup(self, **kwargs) -> None:
+        raise RuntimeError("no hardware")
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+SETUP_REGISTRY = Registry.from_entry_points()
+SETUP_REGISTRY.add_plugin("tests", __name__)
+
+
+def test_setup_failures_are_problems_at_the_node(write_tree):
+    from bt_clutter.yamlsrc import SourceFileError
+
+    path = write_tree("""
+        tree: t
+        world: clock
+        root:
+          sequence:
+            - test_bad_setup: {}
+    """)
+    with pytest.raises(SourceFileError) as info:
+        run_tree(path, registry=SETUP_REGISTRY)
+    assert str(info.value) == (f"{path}:5:7: node 'sequence/test_bad_setup' failed its setup: "
+                               "RuntimeError: no hardware")
+
+
+def test_bad_run_options_are_run_errors(write_tree):
+    from bt_clutter.runner import RunError
+
+    path = write_tree(SCRIPTED)
+    for kwargs in ({"max_ticks": 0}, {"max_ticks": -1}, {"seed": -5}):
+        with pytest.raises(RunError):
+            run_tree(path, **kwargs)

@@ -62,3 +62,15 @@ def test_obj_meshes_are_read_whole():
                                    "collision/link5.obj")
     assert vertices.shape == (900, 3) and triangles.shape == (300, 3)
     assert triangles.max() < len(vertices) and np.isfinite(vertices).all()
+
+
+def test_labels_show_on_hover_only(world, tmp_path):
+    rrd = tmp_path / "labels.rrd"
+    recorder = Recorder(rrd)
+    recorder.set_time(1, 0.0)
+    world.log_to(recorder)
+    recorder.close()
+    flags = [value for chunk in RrdReader(str(rrd)).stream().to_chunks()
+             if str(chunk.entity_path) in ("/world/truth/bricks", "/world/bins")
+             for value in chunk.to_record_batch().column("Boxes3D:show_labels").to_pylist()]
+    assert len(flags) == 2 and all(flag == [False] for flag in flags)
