@@ -557,8 +557,8 @@ class _Loader:
         elif entry.arity == "composite":
             children_node = children_node if children_node is not None else values.pop("children", None)
             if not isinstance(children_node, YList) or len(children_node) == 0:
-                where = children_node if isinstance(children_node, YList | YMap) else at
-                self.problems.append(where.problem(
+                empty = children_node if isinstance(children_node, YList | YMap) else at
+                self.problems.append(empty.problem(
                     f"{what} needs at least one child (a non-empty 'children' list)"))
                 kwargs["children"] = []
             else:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -109,7 +109,7 @@ class Recorder(NullRecorder):
     def boxes(self, path: str, centers: Any, half_sizes: Any, labels: Sequence[str] | None = None,
               colors: Any = None, quaternions: Any = None, solid: bool = False,
               static: bool = False) -> None:
-        fill = "solid" if solid else None
+        fill: Literal["solid"] | None = "solid" if solid else None
         self.stream.log(
             path, self._rr.Boxes3D(centers=centers, half_sizes=half_sizes, labels=labels,
                                    colors=colors, quaternions=quaternions, show_labels=False,

@@ -145,7 +145,7 @@ class GridWorld:
         return f"cells known {known}/{self.rows * self.cols}, moves {self.actions}"
 
     def blueprint(self) -> Any:
-        from bt_clutter.sim.viewer import grid_blueprint
+        from bt_clutter.sim.blueprints import grid_blueprint
 
         return grid_blueprint()
 
@@ -254,4 +254,4 @@ def _check_grid_params(params: Mapping[str, Any]) -> list[str]:
     return []
 
 
-make_grid.check_params = _check_grid_params  # type: ignore[attr-defined]
+make_grid.check_params = _check_grid_params

@@ -119,6 +119,7 @@ class TabletopWorld:
     # Summary metric counting each primitive slot's executions (thesis Table 2.1).
     slot_metrics: ClassVar[Mapping[str, str]] = {
         "pick_drop": "pickup_attempts", "spread": "spreads", "tumble": "tumbles"}
+    scene_name: str = "bricks"  # the scene's name in the run summary (make_tabletop sets it)
 
     def __init__(
         self,
@@ -390,7 +391,7 @@ class TabletopWorld:
         return f"sorted {counts['sorted_correctly']}/{len(self._bricks)}, failures {counts['failures']}"
 
     def blueprint(self) -> Any:
-        from bt_clutter.sim.viewer import tabletop_blueprint
+        from bt_clutter.sim.blueprints import tabletop_blueprint
 
         return tabletop_blueprint()
 
@@ -423,7 +424,7 @@ class TabletopWorld:
 
     def _log_truth_bricks(self, recorder: Any) -> None:
         poses = np.array([np.concatenate(bb.pose(self.client)) for bb in self._bricks])
-        last_recorder, last = getattr(self, "_truth_logged", (None, None))
+        last_recorder, last = getattr(self, "_truth_logged", (None, poses))
         if last_recorder is recorder and np.allclose(last, poses, atol=1e-4):
             return  # nothing moved since the last log
         self._truth_logged = (recorder, poses)

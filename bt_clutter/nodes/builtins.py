@@ -76,7 +76,7 @@ def wraps(*wrapped: Any) -> Callable[[Any], Any]:
 
 
 def _init_params(cls: type) -> list[str]:
-    return [p for p in inspect.signature(cls.__init__).parameters if p != "self"]
+    return list(inspect.signature(cls).parameters)
 
 
 def _public_classes(module: Any, base: type) -> list[type]:

@@ -8,6 +8,7 @@ from typing import Any
 import py_trees
 import pytest
 from py_trees.common import Status
+from test_parity import CASES, statuses  # tests/bt_clutter is on sys.path (rootdir)
 
 from bt_clutter.guards import guard_tree
 from bt_clutter.loader import load_tree
@@ -15,8 +16,6 @@ from bt_clutter.nodes.base import Node
 from bt_clutter.primitive import Plan
 from bt_clutter.registry import Registry, register_node, register_primitive
 from bt_clutter.runner import run_tree
-
-from test_parity import CASES, statuses  # tests/bt_clutter is on sys.path (rootdir)
 
 
 @register_node("test_bad_start", doc="Raises in initialise (tests only).")

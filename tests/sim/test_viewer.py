@@ -9,7 +9,8 @@ from rerun.chunk import RrdReader
 from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.recording import Recorder, default_blueprint
 from bt_clutter.sim.tabletop import TabletopWorld, make_tabletop
-from bt_clutter.sim.viewer import grid_blueprint, read_obj, tabletop_blueprint
+from bt_clutter.sim.blueprints import grid_blueprint, tabletop_blueprint
+from bt_clutter.sim.viewer import read_obj
 
 
 @pytest.fixture(scope="module")
