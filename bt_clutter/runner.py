@@ -42,7 +42,7 @@ from bt_clutter.yamlsrc import Problem, SourceFileError
 
 IDLE_DT = 0.05
 DEFAULT_MAX_TICKS = 200_000
-FLUSH_INTERVAL = 2.0  # wall seconds between flushes of the recording to disk
+FLUSH_INTERVAL = 1.0  # wall seconds between flushes of the recording to disk
 
 
 class RunError(Exception):

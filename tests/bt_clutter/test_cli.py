@@ -227,10 +227,15 @@ def test_typos_in_overrides_are_errors(write_tree):
 
 
 def test_nodes_into_a_closed_pipe_is_quiet():
-    result = subprocess.run(f"{sys.executable} -m bt_clutter nodes | head -1", shell=True,
-                            capture_output=True, text=True, cwd=REPO, timeout=120)
-    assert result.stdout == "== nodes ==\n"
-    assert result.stderr == ""
+    # Like `bt-clutter nodes | head -1`, with the reader gone before anything is written.
+    proc = subprocess.Popen([sys.executable, "-m", "bt_clutter", "nodes"], cwd=REPO,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()
+    err = proc.stderr.read()
+    proc.wait(timeout=120)
+    assert "Traceback" not in err and "BrokenPipeError" not in err, err
+    assert proc.returncode == 0
 
 
 def test_nodes_json_has_json_values_and_plugins(capsys):
@@ -381,15 +386,19 @@ def test_sigterm_stops_a_run_like_ctrl_c(write_tree, tmp_path):
     assert verify.returncode == 0, verify.stderr
 
 
-def test_a_killed_recording_is_recovered_by_rrd_optimize(write_tree, tmp_path):
+def test_a_killed_recording_loses_at_most_the_flush_interval_and_is_recovered(write_tree,
+                                                                              tmp_path):
     import signal
     import time
 
     from rerun.chunk import RrdReader
 
+    from bt_clutter.runner import FLUSH_INTERVAL
+
     rrd, fixed = tmp_path / "run.rrd", tmp_path / "fixed.rrd"
     proc = run_until_ticking(write_tree(FOREVER), "--record", str(rrd))
-    time.sleep(4.0)  # two flush intervals
+    time.sleep(3 * FLUSH_INTERVAL + 1.0)
+    killed_at = time.time()
     proc.send_signal(signal.SIGKILL)
     proc.communicate(timeout=60)
     verify = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
@@ -400,7 +409,9 @@ def test_a_killed_recording_is_recovered_by_rrd_optimize(write_tree, tmp_path):
     assert optimize.returncode == 0, optimize.stderr
     assert subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(fixed)],
                           capture_output=True).returncode == 0
-    ticks = [t for chunk in RrdReader(str(fixed)).stream().to_chunks()
-             if str(chunk.entity_path) == "/bt/tree"
-             for t in chunk.timeline_names]
-    assert ticks  # the tree snapshots up to the last flush survived
+    logged = [int(ns) / 1e9 for chunk in RrdReader(str(fixed)).stream().to_chunks()
+              if str(chunk.entity_path) == "/bt/tree"
+              for ns in chunk.to_record_batch().column("log_time").to_numpy().astype("int64")]
+    assert logged, "the tree snapshots up to the last flush survived"
+    lost = killed_at - max(logged)
+    assert lost < FLUSH_INTERVAL + 0.5, f"{lost:.2f} s of the run lost"

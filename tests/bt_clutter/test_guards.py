@@ -10,7 +10,6 @@ import pytest
 from py_trees.common import Status
 from test_parity import CASES, statuses  # tests/bt_clutter is on sys.path (rootdir)
 
-from bt_clutter.guards import guard_tree
 from bt_clutter.loader import load_tree
 from bt_clutter.nodes.base import Node
 from bt_clutter.primitive import Plan
@@ -144,6 +143,8 @@ def test_a_primitive_that_crashes_fails_with_reason_error_and_is_counted(write_t
 
 
 def test_guarded_trees_tick_exactly_like_unguarded_ones(write_tree):
+    from bt_clutter.guards import guard_tree
+
     for case, (build, body) in CASES.items():
         text = "tree: parity\nroot:\n" + textwrap.indent(textwrap.dedent(body).strip(), "  ")
         guarded = load_tree(write_tree(text)).root

@@ -196,3 +196,36 @@ def test_bad_run_options_are_run_errors(write_tree):
     for kwargs in ({"max_ticks": 0}, {"max_ticks": -1}, {"seed": -5}):
         with pytest.raises(RunError):
             run_tree(path, **kwargs)
+
+
+@register_node("test_slow", doc="Takes 20 ms of wall time per tick (tests only).")
+class Slow(Node):
+    def update(self) -> Status:
+        import time
+
+        time.sleep(0.02)
+        return Status.RUNNING
+
+
+FLUSH_REGISTRY = Registry.from_entry_points()
+FLUSH_REGISTRY.add_plugin("tests", __name__)
+
+
+def test_the_recording_is_flushed_at_a_bounded_interval(write_tree, tmp_path, monkeypatch):
+    import time
+
+    import bt_clutter.runner as runner
+    from bt_clutter.recording import Recorder
+
+    flushes: list[float] = []
+
+    class Counting(Recorder):
+        def flush(self) -> None:
+            flushes.append(time.monotonic())
+            super().flush()
+
+    monkeypatch.setattr(runner, "Recorder", Counting)
+    run_tree(write_tree("tree: t\nworld: clock\nroot: test_slow\n"), record=tmp_path / "r.rrd",
+             max_ticks=150, registry=FLUSH_REGISTRY)  # about 3 s of wall time
+    gaps = [b - a for a, b in zip(flushes, flushes[1:], strict=False)]
+    assert len(flushes) >= 3 and max(gaps) < runner.FLUSH_INTERVAL + 0.2, gaps

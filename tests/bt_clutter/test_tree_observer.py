@@ -8,7 +8,6 @@ from py_trees.common import Status
 from bt_clutter.nodes.base import Node
 from bt_clutter.registry import Registry, register_node
 from bt_clutter.runner import run_tree
-from bt_clutter.snapshot import render_tree
 
 
 @register_node("test_append", reads=("items",), writes=("items",),
@@ -16,6 +15,22 @@ from bt_clutter.snapshot import render_tree
 class Append(Node):
     def update(self) -> Status:
         self.read("items").append(len(self.read("items")))
+        return Status.SUCCESS
+
+
+@register_node("test_put_brick", writes=("brick",),
+               doc="Write a perceived brick to the blackboard (tests only).")
+class PutBrick(Node):
+    def update(self) -> Status:
+        import numpy as np
+
+        from bt_clutter.perception.types import Brick
+
+        points = np.zeros((300, 3))
+        self.write("brick", Brick(id=4, region=0, points=points, colors=points,
+                                  centroid=np.array([0.5, -0.02, 0.0096]), yaw=0.25,
+                                  extent=np.array([0.0318, 0.0318, 0.0192]), top_z=0.0192,
+                                  color="green", size="2x2"))
         return Status.SUCCESS
 
 
@@ -140,6 +155,7 @@ def test_blackboard_changes_are_recorded_by_value(write_tree, tmp_path):
 
 def test_snapshot_shows_composites_and_no_stale_messages(write_tree):
     from bt_clutter.loader import load_tree
+    from bt_clutter.snapshot import render_tree
 
     loaded = load_tree(write_tree("""
         tree: t
@@ -165,3 +181,21 @@ def test_snapshot_shows_composites_and_no_stale_messages(write_tree):
     # py_trees' own display keeps the stale reason and draws repeat_until as a leaf
     shown = py_trees.display.unicode_tree(loaded.root, show_status=True)
     assert "gain is 0" in shown
+
+
+def test_blackboard_objects_are_recorded_as_structured_values(write_tree, tmp_path):
+    from rerun.chunk import RrdReader
+
+    rrd = tmp_path / "run.rrd"
+    run(write_tree, """
+        tree: t
+        world: clock
+        root: test_put_brick
+    """, record=rrd)
+    texts = [text for chunk in RrdReader(str(rrd)).stream().to_chunks()
+             if str(chunk.entity_path) == "/blackboard/brick"
+             for text in chunk.to_record_batch().column("TextLog:text").to_pylist()]
+    assert len(texts) == 1
+    text = str(texts[0])
+    assert "<Brick>" not in text
+    assert "centroid: [0.5, -0.02, 0.0096]" in text and "color: green" in text and "size: 2x2" in text

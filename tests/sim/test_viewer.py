@@ -7,10 +7,8 @@ import pytest
 from rerun.chunk import RrdReader
 
 from bt_clutter.domain.duplo import BrickSpec
-from bt_clutter.recording import Recorder, default_blueprint
-from bt_clutter.sim.tabletop import TabletopWorld, make_tabletop
-from bt_clutter.sim.blueprints import grid_blueprint, tabletop_blueprint
-from bt_clutter.sim.viewer import read_obj
+from bt_clutter.recording import Recorder
+from bt_clutter.sim.tabletop import TabletopWorld
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +29,8 @@ def entities(path) -> dict[str, list[str]]:
 
 def test_the_world_logs_its_arm_camera_environment_and_grasp_truth(world, tmp_path):
     rrd = tmp_path / "w.rrd"
-    recorder = Recorder(rrd, blueprint=world.blueprint())
+    recorder = Recorder(rrd)
+    recorder.stream.send_blueprint(world.blueprint())
     recorder.set_time(1, 0.0)
     world.grasp_log.append({"time": 1.5, "kind": "double", "bricks": [0, 1]})
     world.log_to(recorder)
@@ -48,16 +47,20 @@ def test_the_world_logs_its_arm_camera_environment_and_grasp_truth(world, tmp_pa
 
 def test_progress_reports_the_task_without_touching_it(world):
     assert world.progress() == "sorted 0/2, failures 0"
-    assert make_tabletop.__name__ == "make_tabletop"
 
 
 def test_layouts_build():
+    from bt_clutter.recording import default_blueprint
+    from bt_clutter.sim.blueprints import grid_blueprint, tabletop_blueprint
+
     for blueprint in (tabletop_blueprint(), grid_blueprint(), default_blueprint()):
         assert type(blueprint).__name__ == "Blueprint"
 
 
 def test_obj_meshes_are_read_whole():
     import pybullet_data
+
+    from bt_clutter.sim.viewer import read_obj
 
     vertices, triangles = read_obj(f"{pybullet_data.getDataPath()}/franka_panda/meshes/"
                                    "collision/link5.obj")
