@@ -113,7 +113,9 @@ class RunState:
         if self.recorder.enabled:
             for event in self.events[self._logged:]:
                 self.recorder.set_time(event.tick, event.sim_time)
-                self.recorder.text("bt/events", event.text(), level=_LEVELS.get(event.kind, "INFO"))
+                # The tick leads the line: the viewer's narrow tick column cuts it short.
+                self.recorder.text("bt/events", f"#{event.tick:<5d} {event.text()}",
+                                   level=_LEVELS.get(event.kind, "INFO"))
         self._logged = len(self.events)
 
     def attach_world(self, world: Any) -> None:

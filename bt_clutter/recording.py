@@ -173,7 +173,7 @@ def executive_views() -> dict[str, Any]:
         "events": rrb.TextLogView(
             origin="/", contents=["/bt/events", "/bt/errors", "/world/truth/**"], name="events",
             columns=rrb.TextLogColumns(
-                timeline_columns=[rrb.encodings.TimelineColumn("tick"),
+                timeline_columns=[rrb.encodings.TimelineColumn("tick", visible=False),
                                   rrb.encodings.TimelineColumn("sim_time", visible=False)],
                 text_log_columns=[rrb.encodings.TextLogColumn("loglevel"),
                                   rrb.encodings.TextLogColumn("body"),

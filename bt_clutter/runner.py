@@ -314,8 +314,10 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
     recorder = run.recorder
     if recorder.enabled:
         recorder.set_time(tick, run.clock.now)
+        # Counts end their time series at the final value; other figures (a density,
+        # milliseconds of planning) are in the summary document, not in the plot.
         for name, value in summary["metrics"].items():
-            if isinstance(value, int | float) and not isinstance(value, bool):
+            if isinstance(value, int) and not isinstance(value, bool):
                 recorder.scalar(f"metrics/{name}", value)
         recorder.document("summary", json.dumps(summary, indent=2, default=str))
     if json_path:

@@ -166,10 +166,10 @@ def log_grasp_labels(recorder: Any, grasp_log: Sequence[dict[str, Any]], start: 
     if not getattr(recorder, "enabled", False):
         return start
     for grasp in grasp_log[start:]:
-        kind = grasp["kind"]
-        bricks = ", ".join(str(b) for b in grasp["bricks"]) or "none"
+        kind, held = grasp["kind"], list(grasp["bricks"])
+        what = (f": brick {held[0]}" if len(held) == 1 else
+                f": bricks {', '.join(str(b) for b in held)}" if held else ": nothing held")
         level = "INFO" if kind == "single" else "WARN"
         recorder.text("world/truth/grasps",
-                      f"[truth] {kind} grasp at {grasp['time']:.2f} s (bricks held: {bricks})",
-                      level=level)
+                      f"{'':6s} [truth] {kind} grasp at {grasp['time']:.2f} s{what}", level=level)
     return len(grasp_log)
