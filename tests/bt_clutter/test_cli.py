@@ -103,35 +103,6 @@ def test_usage_errors_exit_2(args):
     assert result.returncode == 2 and "usage:" in result.stderr
 
 
-def test_sigint_stops_a_run_and_leaves_a_readable_recording(write_tree, tmp_path):
-    import signal
-    import time
-
-    path = write_tree("""
-        tree: forever
-        world: clock
-        primitives: {work: testing.scripted}
-        root: {primitive: {slot: work, steps: 100000000, dt: 0.01}}
-    """)
-    rrd, out = tmp_path / "run.rrd", tmp_path / "s.json"
-    proc = subprocess.Popen([sys.executable, "-m", "bt_clutter", "run", str(path), "--record",
-                             str(rrd), "--json", str(out)], cwd=REPO,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    assert proc.stderr is not None
-    first = proc.stderr.readline()  # the progress line: the tree is ticking
-    assert first.startswith("tick"), first
-    time.sleep(0.5)
-    proc.send_signal(signal.SIGINT)
-    stdout, _ = proc.communicate(timeout=60)
-    assert proc.returncode == 130
-    assert "status    interrupted: interrupted by the user (Ctrl-C)" in stdout
-    summary = json.loads(out.read_text())
-    assert summary["status"] == "interrupted" and summary["metrics"]["halts"] == 1
-    verify = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
-                            capture_output=True, text=True)
-    assert verify.returncode == 0, verify.stderr
-
-
 # ---------------------------------------------------------------- issue 8
 
 FOREVER = """
@@ -368,19 +339,25 @@ def run_until_ticking(path, *extra):
     return proc
 
 
-def test_sigterm_stops_a_run_like_ctrl_c(write_tree, tmp_path):
+@pytest.mark.parametrize(("signame", "code", "reason"), [
+    ("SIGINT", 130, "interrupted by the user (Ctrl-C)"),
+    ("SIGTERM", 143, "terminated by SIGTERM"),
+])
+def test_a_signal_stops_a_run_and_leaves_summary_and_recording(write_tree, tmp_path, signame,
+                                                                code, reason):
     import signal
     import time
 
     rrd, out = tmp_path / "run.rrd", tmp_path / "s.json"
     proc = run_until_ticking(write_tree(FOREVER), "--record", str(rrd), "--json", str(out))
     time.sleep(0.5)
-    proc.send_signal(signal.SIGTERM)
+    proc.send_signal(getattr(signal, signame))
     stdout, _ = proc.communicate(timeout=60)
-    assert proc.returncode == 143
-    assert "status    interrupted: terminated by SIGTERM" in stdout
+    assert proc.returncode == code
+    assert f"status    interrupted: {reason}" in stdout
     summary = json.loads(out.read_text())
-    assert summary["status"] == "interrupted" and summary["metrics"]["halts"] == 1
+    assert summary["status"] == "interrupted" and summary["reason"] == reason
+    assert summary["metrics"]["halts"] == 1  # the running primitive was halted
     verify = subprocess.run([sys.executable, "-m", "rerun", "rrd", "verify", str(rrd)],
                             capture_output=True, text=True)
     assert verify.returncode == 0, verify.stderr
