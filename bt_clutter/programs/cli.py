@@ -450,9 +450,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         code = int(args.func(args))
         sys.stdout.flush()  # a closed pipe shows here, not in Python's exit handler
         return code
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except KeyboardInterrupt as stop:  # before or after a run's tick loop
+        reason = getattr(stop, "reason", "interrupted")
+        print(reason, file=sys.stderr)
+        return EXIT_TERMINATED if "SIGTERM" in reason else EXIT_INTERRUPTED
     except BrokenPipeError:
         # The reader went away (`bt-clutter nodes | head -1`): stop quietly, and keep
         # Python from complaining again when it flushes stdout at exit.
