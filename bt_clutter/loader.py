@@ -129,8 +129,10 @@ def unique_paths(root: py_trees.behaviour.Behaviour) -> dict[int, str]:
 class _Loader:
     def __init__(self, ctx: Context, param_overrides: Mapping[str, Any],
                  primitive_overrides: Mapping[str, str],
-                 world_overrides: Mapping[str, Any]) -> None:
+                 world_overrides: Mapping[str, Any], world: str | None = None) -> None:
         self.ctx = ctx
+        self.world_override = world  # --world: another world type for the tree
+        self.world_slots: dict[str, str] | None = None  # its default slots, when rebound
         self.registry: Registry = ctx.run.registry
         self.param_overrides = dict(param_overrides)
         self.primitive_overrides = dict(primitive_overrides)
@@ -270,6 +272,14 @@ class _Loader:
 
     def world_section(self, doc: YMap, params: Mapping[str, Any]) -> tuple[str | None, dict[str, Any]]:
         node = doc.get("world")
+        if self.world_override is not None:
+            tree_type = None
+            if isinstance(node, YScalar):
+                tree_type = node.value
+            elif isinstance(node, YMap) and isinstance(node.get("type"), YScalar):
+                tree_type = node["type"].value
+            if tree_type != self.world_override:
+                return self.rebound_world(self.world_override, tree_type)
         if node is None:
             if self.world_overrides:
                 self.problems.append(_cli_node().problem(
@@ -319,6 +329,55 @@ class _Loader:
                 self.problems.append(node_type.problem(f"{what}: {message}"))
         return type_name, checked
 
+    def rebound_world(self, type_name: str, tree_type: Any) -> tuple[str | None, dict[str, Any]]:
+        """``--world TYPE`` replacing the tree's world: the world starts from its own
+        ``rebind_params`` (then ``--world-param``), and the tree's slots get its default
+        bindings (``--primitive`` still wins)."""
+        cli = _cli_node(type_name)
+        entry = self.lookup("world", type_name, cli, "" if tree_type is None else
+                            f" (--world replaces the tree's world {tree_type!r})")
+        if entry is None:
+            return None, {}
+        what = f"world {type_name!r}"
+        self.world_slots = dict(entry.slots)
+        values = dict(entry.rebind_params)
+        values.update(self.world_overrides)
+        checked: dict[str, Any] = {}
+        before = len(self.problems)
+        for key, value in values.items():
+            if key not in entry.params:
+                known = ", ".join(entry.params) or "none"
+                self.problems.append(cli.problem(
+                    f"--world-param {key}: {what} has no parameter {key!r}"
+                    f"{did_you_mean(key, entry.params)}; its parameters: {known}"))
+                continue
+            error = entry.params[key].check(value)
+            if error:
+                self.problems.append(cli.problem(f"--world-param {key}: {what}: parameter "
+                                                 f"{key!r} {error}"))
+                continue
+            checked[key] = value
+        check = getattr(entry.target, "check_params", None)
+        if callable(check) and len(self.problems) == before:
+            merged = {k: p.default for k, p in entry.params.items() if not p.required}
+            merged.update(checked)
+            for message in check(merged) or ():
+                self.problems.append(cli.problem(f"--world {type_name}: {what}: {message}"))
+        return type_name, checked
+
+    def world_binding(self, slot: str, node: YNode) -> tuple[str | None, YNode]:
+        """The binding of a tree's slot once ``--world`` rebound the tree: the new
+        world's default (a problem at the slot's binding when it has none)."""
+        assert self.world_slots is not None
+        spec = self.world_slots.get(slot)
+        if spec is None:
+            known = ", ".join(f"{k}={v}" for k, v in self.world_slots.items()) or "none"
+            self.problems.append(node.problem(
+                f"slot {slot!r}: world {self.world_override!r} (--world) has no default "
+                f"binding for it{did_you_mean(slot, self.world_slots)}; its defaults: {known}; "
+                f"bind it with --primitive {slot}=IMPLEMENTATION"))
+        return spec, node
+
     def primitives_section(self, doc: YMap, params: Mapping[str, Any], override: bool) -> None:
         section = self.mapping(doc, "primitives")
         items: list[tuple[str, str | None, YNode]] = []
@@ -327,6 +386,10 @@ class _Loader:
                 self.declared_slots.add(slot)
                 if override and slot in self.primitive_overrides:
                     continue  # the command line rebinds this slot
+                if self.world_slots is not None and slot not in self.primitive_overrides:
+                    if slot not in self.attempted:
+                        items.append((slot, *self.world_binding(slot, node)))
+                    continue
                 items.append((slot, self.scalar_str(node, f"implementation of slot {slot!r}"), node))
         if override:
             for slot, override_spec in self.primitive_overrides.items():
@@ -338,7 +401,10 @@ class _Loader:
                     continue
                 items.append((slot, override_spec, node))
         for slot, spec, node in items:
-            if spec is None or (not override and slot in self.attempted):
+            if spec is None:
+                self.attempted.add(slot)  # reported already
+                continue
+            if not override and slot in self.attempted:
                 continue
             self.attempted.add(slot)
             cls = self.resolve_primitive(spec, node)
@@ -776,13 +842,15 @@ class _Loader:
 
 def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
               primitives: Mapping[str, str] | None = None,
-              world_params: Mapping[str, Any] | None = None,
+              world_params: Mapping[str, Any] | None = None, world: str | None = None,
               run: RunState | None = None, registry: Registry | None = None) -> LoadedTree:
     """Load and validate ``path`` (a file, or a shipped tree's name such as ``sort``);
     raise SourceFileError listing every problem.
 
     ``params``, ``primitives`` and ``world_params`` override the file's (as
-    ``--param``, ``--primitive`` and ``--world-param`` do): unknown names and
+    ``--param``, ``--primitive`` and ``--world-param`` do); ``world`` replaces the
+    file's world type (``--world``: the tree's slots get the new world's default
+    bindings, see :func:`bt_clutter.registry.register_world`): unknown names and
     values of the wrong type are problems too. Node types, primitives, worlds
     and pipelines come from ``registry`` (default: the run's, else the installed
     plugins').
@@ -796,7 +864,7 @@ def load_tree(path: str | Path, *, params: Mapping[str, Any] | None = None,
     elif registry is not None:
         run.registry = registry
     ctx = Context(run=run)
-    loader = _Loader(ctx, params or {}, primitives or {}, world_params or {})
+    loader = _Loader(ctx, params or {}, primitives or {}, world_params or {}, world)
     if not path.is_file():
         raise SourceFileError([Problem(str(path), 1, 1, "no such tree file")])
     built = loader.load_root_file(path)

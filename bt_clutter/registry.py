@@ -64,6 +64,10 @@ class Entry:
     open_params: bool = False
     # "leaf", "decorator" (takes ``child``) or "composite" (takes ``children``).
     arity: str = "leaf"
+    # Worlds: the slot bindings and parameters a tree gets when the command line's
+    # ``--world NAME`` replaces the tree's own world (docs/tree-format.md, "Another world").
+    slots: Mapping[str, str] = field(default_factory=dict)
+    rebind_params: Mapping[str, Any] = field(default_factory=dict)
     source: str = ""  # "module.qualname" of the declaration
     plugin: str = ""  # the plugin that brought it into a registry
 
@@ -136,12 +140,19 @@ def register_primitive(name: str, *, doc: str | None = None) -> Callable[[type],
 
 
 def register_world(
-    name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None
+    name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None,
+    slots: Mapping[str, str] | None = None, rebind_params: Mapping[str, Any] | None = None,
 ) -> Callable[[Any], Any]:
-    """Declare a world factory ``factory(scene, seed, gui=False, **params) -> World``."""
+    """Declare a world factory ``factory(scene, seed, gui=False, **params) -> World``.
+
+    ``slots`` (slot -> primitive) and ``rebind_params`` (parameter -> value) are what a
+    tree written for another world gets when ``--world NAME`` rebinds it to this one:
+    its slots are bound to these primitives (``--primitive`` still wins) and the
+    world starts from these parameters instead of the tree's (``--world-param`` wins)."""
 
     def deco(factory: Any) -> Any:
-        _declare("world", name, factory, params=dict(params or {}), doc=doc)
+        _declare("world", name, factory, params=dict(params or {}), doc=doc,
+                 slots=dict(slots or {}), rebind_params=dict(rebind_params or {}))
         return factory
 
     return deco

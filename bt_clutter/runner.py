@@ -182,7 +182,7 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
 
 def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
              params: Mapping[str, Any] | None = None,
-             world_params: Mapping[str, Any] | None = None,
+             world_params: Mapping[str, Any] | None = None, world_type: str | None = None,
              primitives: Mapping[str, str] | None = None, max_ticks: int | None = None,
              record: str | Path | None = None, json_path: str | Path | None = None,
              gui: bool = False, progress: bool = False,
@@ -191,7 +191,8 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
     """Load ``tree_path``, build its world and tick it to the end; return the summary.
 
     ``registry`` supplies node types, primitives, worlds and pipelines (default:
-    the installed plugins'). ``max_ticks`` must be positive (default
+    the installed plugins'). ``world_type`` replaces the tree's world (``--world``).
+    ``max_ticks`` must be positive (default
     ``DEFAULT_MAX_TICKS``).
 
     Raises :class:`~bt_clutter.yamlsrc.SourceFileError` for an invalid tree or
@@ -209,7 +210,7 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
     recorder: NullRecorder = NullRecorder()
     try:
         loaded = load_tree(tree_path, params=params, primitives=primitives,
-                           world_params=world_params, run=run)
+                           world_params=world_params, world=world_type, run=run)
         setup_nodes(loaded)
         world = make_world(loaded, scene, seed, gui)
         run.attach_world(world)

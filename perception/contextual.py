@@ -14,6 +14,7 @@ part. Categories learnt from the categorizer enter with
 :meth:`ContextualGridBelief.with_categories`.
 
     >>> from bt_clutter.cooccurrence.view import ContextualView
+from bt_clutter.domain.contextual_frame import ContextualFrame
     >>> v = ContextualView(2, 2, frozenset({(0, 1), (1, 1)}), {(0, 0): "obj0"},
     ...                    target_category="Bowls")
     >>> b = contextual_perception(v, None)
@@ -29,12 +30,13 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import METHODS, ContextualBelief
+from bt_clutter.cooccurrence.belief import METHODS, ContextualBelief, as_contextual
 from bt_clutter.cooccurrence.context_file import ContextParam, load_context
 from bt_clutter.cooccurrence.lbp import DEFAULT_DAMPING, DEFAULT_MAX_ITER, DEFAULT_TOL, LBPSettings
 from bt_clutter.cooccurrence.pictures import log_contextual
 from bt_clutter.cooccurrence.search_state import SearchState
 from bt_clutter.cooccurrence.view import ContextualView
+from bt_clutter.domain.contextual_frame import ContextualFrame
 from bt_clutter.params import Param
 from bt_clutter.perception.grid import GridBelief
 from bt_clutter.registry import register_perception
@@ -83,14 +85,25 @@ def update_state(previous: SearchState | None, view: ContextualView, target_stat
         "max_iter": Param(int, DEFAULT_MAX_ITER, doc="loopy BP iteration cap"),
         "inference": Param(str, "lbp", doc="lbp, or exact enumeration (grids up to ~10 cells)",
                            choices=METHODS),
+        "free_fraction": Param(float, 0.2, doc="shelf: a cell with at most this share of "
+                               "hidden voxels is known free", minimum=0.0, maximum=1.0),
     },
-    doc="Contextual grid view -> search state + co-occurrence belief (LBP, P_Y, H(Y)).",
+    doc="Contextual grid view, or shelf frame (voxel belief -> cells), -> search state + "
+        "co-occurrence belief (LBP, P_Y, H(Y)).",
 )
 def contextual_perception(observation: Any, previous: Any = None, context: str = "default",
                           damping: float = DEFAULT_DAMPING, tol: float = DEFAULT_TOL,
                           max_iter: int = DEFAULT_MAX_ITER, inference: str = "lbp",
-                          **_: Any) -> ContextualGridBelief:
+                          free_fraction: float = 0.2, **_: Any) -> Any:
     """Fold one view into the belief and re-run inference."""
+    if isinstance(observation, ContextualFrame):  # the shelf (issue 13)
+        from bt_clutter.perception.shelf_contextual import perceive_contextual_shelf
+
+        inner = as_contextual(previous)
+        model = inner.model if inner is not None else load_context(context)
+        return perceive_contextual_shelf(observation, previous, model,
+                                         LBPSettings(damping, tol, max_iter), inference,
+                                         free_fraction=free_fraction)
     if not isinstance(observation, ContextualView):
         raise TypeError(f"contextual perception needs a ContextualView, got "
                         f"{type(observation).__name__}")

@@ -16,4 +16,7 @@ PLUGIN = {
     "bt_clutter.primitives.grid_remove": {"primitive": ["grid.remove"]},
     "bt_clutter.primitives.grid_replace": {"primitive": ["grid.replace"]},
     "bt_clutter.primitives.categorize": {"primitive": ["categorize.oracle", "categorize.cloud"]},
+    "bt_clutter.primitives.shelf_contextual": {
+        "primitive": ["shelf.relocate", "shelf.remove", "shelf.replace"]},
+    "bt_clutter.primitives.shelf_categorize": {"primitive": ["shelf.categorize"]},
 }

@@ -478,12 +478,35 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
         "hidden": Param(int, -1, "generated scenes: objects behind another (-1: random)"),
         "settle_time": Param(float, 0.3, "simulated seconds the objects settle before the "
                              "clock starts"),
+        # Issue 13, contextual object search on the shelf (bt_clutter.sim.shelf_categories).
+        "context": Param(str, "", "a context file (or shipped name): objects get categories "
+                         "sampled from its MRF over columns x rows cells (empty: plain scenes)"),
+        "columns": Param(int, 4, "with a context: front-view columns of the MRF grid",
+                         minimum=1),
+        "rows": Param(int, 2, "with a context: depth rows of the MRF grid (the Panda reaches "
+                      "into the front row; deeper rows are searched by looking)", minimum=1,
+                      maximum=3),
     },
     doc="Thesis 3.4 shelf: objects on a shelf seen from the front, a Panda, a holding tray.",
+    # A tree written for another world (trees/contextual_search.yaml) rebound with
+    # `--world shelf` gets the contextual shelf: categorized objects and these slots.
+    slots={"categorize": "shelf.categorize", "relocate": "shelf.relocate",
+           "remove": "shelf.remove", "replace": "shelf.replace", "push": "panda.push"},
+    rebind_params={"context": "default", "objects": 5},
 )
 def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, target_depth: int = 1,
-               hidden: int = -1, settle_time: float = 0.3) -> ShelfWorld:
-    """Pybullet shelf with objects, the target hidden among them, a Panda and a front camera."""
+               hidden: int = -1, settle_time: float = 0.3, context: str = "", columns: int = 4,
+               rows: int = 2) -> ShelfWorld:
+    """Pybullet shelf with objects, the target hidden among them, a Panda and a front camera.
+
+    With a ``context``: the contextual shelf of issue 13, ``objects`` + 1 categorized
+    objects (the target one of them) sampled from the context's MRF."""
+    if context:
+        from bt_clutter.sim.shelf_categories import make_contextual_shelf
+
+        return make_contextual_shelf(scene, seed, gui, context=context, columns=columns,
+                                     rows=rows, objects=objects + 1, depth=target_depth,
+                                     settle_time=settle_time)
     resolved = resolve_shelf_scene(scene, seed, objects, target_depth,
                                    None if hidden < 0 else hidden)
     return ShelfWorld(resolved, seed=seed, gui=gui, settle_time=settle_time)

@@ -120,6 +120,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         summary = run_tree(
             args.tree, scene=scene, seed=args.seed, params=dict(args.param or []),
             world_params=dict(args.world_param or []), primitives=dict(args.primitive or []),
+            world_type=args.world,
             max_ticks=args.max_ticks, record=args.record, json_path=args.json, gui=args.gui,
             progress=not args.quiet,
         )
@@ -234,7 +235,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
             if kind in ("scene", "grid"):
                 print(f"{name}: ok ({_validate_world_file(path, kind)})")
                 continue
-            loaded = load_tree(path, primitives=dict(args.primitive or []))
+            loaded = load_tree(path, primitives=dict(args.primitive or []), world=args.world,
+                               world_params=dict(args.world_param or []))
         except SourceFileError as exc:
             for problem in exc.problems:
                 print(problem, file=sys.stderr)
@@ -390,6 +392,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override a tree parameter (typed by its default)")
     run.add_argument("--world-param", action="append", type=_key_value, metavar="KEY=VALUE",
                      help="override a world parameter")
+    run.add_argument("--world", metavar="TYPE", help="run the tree on another world type; its "
+                     "slots get that world's default bindings (see 'bt-clutter nodes --kind world')")
     run.add_argument("--gui", action="store_true", help="pybullet GUI (needs a display)")
     run.add_argument("--quiet", action="store_true", help="no progress line")
     run.set_defaults(func=cmd_run)
@@ -400,6 +404,9 @@ def build_parser() -> argparse.ArgumentParser:
     validate = sub.add_parser("validate", help="check tree, scene or grid files without running them")
     validate.add_argument("files", nargs="+")
     validate.add_argument("--primitive", action="append", type=_slot_impl, metavar="SLOT=IMPL")
+    validate.add_argument("--world", metavar="TYPE", help="check the trees rebound to another "
+                          "world type (as 'run --world' does)")
+    validate.add_argument("--world-param", action="append", type=_key_value, metavar="KEY=VALUE")
     validate.set_defaults(func=cmd_validate)
 
     render = sub.add_parser("render", help="draw a tree (terminal, or .dot/.svg/.png/.pdf)")

@@ -1,0 +1,30 @@
+"""One observation of the shelf during a contextual search: the camera frame plus the task.
+
+The shelf world of contextual object search hands perception what the
+camera sees (a :class:`~bt_clutter.domain.frames.CameraFrame`, as the plain
+shelf world does) together with what the robot knows about itself and its
+task: the category ``c*`` of the object it looks for, the shape of the cell grid
+the search reasons over (:class:`~bt_clutter.domain.front_cells.FrontCells`,
+as a grid view carries its rows and columns), and the records of the
+objects it has put on its holding tray (each ``{"label", "tray_slot",
+"size", ...}``: a robot knows what it put down; the camera does not see the
+tray). Shelf perception reads ``.frame`` and ignores the rest.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from bt_clutter.domain.frames import CameraFrame
+
+
+@dataclass(frozen=True)
+class ContextualFrame:
+    frame: CameraFrame
+    target_category: str
+    columns: int = 4
+    rows: int = 2
+    held: tuple[Mapping[str, Any], ...] = field(default=())  # tray records with a "label"
+    target_label: str = "target"

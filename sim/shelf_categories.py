@@ -1,0 +1,183 @@
+"""Shelf scenes whose objects carry categories, sampled from the co-occurrence MRF (issue 13).
+
+Contextual object search (thesis chapter 4) on the pybullet shelf of 3.4: the
+shelf's front-view columns and depth rows (:class:`~bt_clutter.domain.front_cells.FrontCells`)
+are the MRF's cells, and a scene is drawn by the *same* Gibbs sampler as the
+contextual grid world (:func:`bt_clutter.sim.contextual_grid.sample_spec`:
+each scene from its own seeded chain, conditioned on the object count and on
+a hidden object at the target depth). Each sampled object becomes a physical
+object of its category's look (:data:`bt_clutter.domain.category_looks.LOOKS`:
+shape, size about the nominal one, one of two colours); the target — the
+object the robot looks for — is the red 4 x 4 x 10 cm "salt shaker" of 3.4
+(identified by perception by its colour and size) standing in its sampled
+cell, and its sampled category is the task's ``c*``.
+
+Objects in the front row stand in line near the shelf's front as the plain
+shelf generator stands them; deeper rows stand at their cell centres with a
+little jitter. A draw whose jitter leaves part of a hidden target in view, or
+whose objects touch, is redrawn (same chain, new jitter).
+
+:class:`ContextualShelfWorld` is the shelf world whose observation is a
+:class:`~bt_clutter.domain.contextual_frame.ContextualFrame` (camera frame,
+``c*`` and the robot's tray records) and whose metrics add what a contextual
+search counts (moves, categorizations; the target's depth and category).
+
+    >>> from bt_clutter.cooccurrence.context_file import default_context
+    >>> scene = categorized_scene(default_context(), columns=4, rows=2, objects=6, depth=1, seed=2)
+    >>> len(scene.objects), scene.target.kind, scene.generate["target_cell"][0]
+    (6, 'salt_shaker', 1)
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import replace
+from typing import Any, ClassVar
+
+import numpy as np
+
+from bt_clutter.cooccurrence.model import ContextModel
+from bt_clutter.domain.category_looks import SIZE_JITTER, look_of
+from bt_clutter.domain.contextual_frame import ContextualFrame
+from bt_clutter.domain.front_cells import FRONT_GAP, FrontCells
+from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
+from bt_clutter.sim.contextual_grid import ContextualGridSpec, sample_spec
+from bt_clutter.sim.shelf import ShelfWorld
+from bt_clutter.sim.shelf_scenes import (
+    CLEARANCE,
+    JITTER,
+    ShelfObjectSpec,
+    ShelfScene,
+    _fit,
+    make_target,
+    validate_objects,
+    visible_points,
+)
+
+# The records the shelf's remove primitive keeps on the robot (bt_clutter.primitives.remove):
+# what the robot put on its tray, which it knows without seeing it.
+TRAY_ATTR = "shelf_tray"
+FRONT_JITTER = 0.01
+BOX_YAW = 0.12
+
+
+def _object(category: str, name: str, rng: np.random.Generator, x: float, y: float,
+            front: bool, layout: Any) -> ShelfObjectSpec:
+    look = look_of(category)
+    size = tuple(float(v) for v in np.asarray(look.size) + rng.uniform(-SIZE_JITTER, SIZE_JITTER, 3))
+    if look.shape == "cylinder":
+        size = (size[0], size[0], size[2])
+    color = look.colors[int(rng.integers(2))]
+    yaw = float(rng.uniform(-BOX_YAW, BOX_YAW)) if look.shape == "box" else 0.0
+    if front:  # in line near the front of the shelf, as on a stocked shelf
+        x = layout.front_x + FRONT_GAP + size[0] / 2.0 + float(rng.uniform(0.0, FRONT_JITTER))
+        y += float(rng.uniform(-JITTER, JITTER))
+    else:
+        x += float(rng.uniform(-JITTER, JITTER))
+        y += float(rng.uniform(-JITTER, JITTER))
+    return ShelfObjectSpec(name, look.shape, size, color, x, y, yaw, category, False, look.mass)
+
+
+def scene_from_spec(spec: ContextualGridSpec, seed: int, cells: FrontCells | None = None,
+                    attempts: int = 50, name: str | None = None) -> ShelfScene:
+    """Physical objects for a sampled (or hand-built) cell placement (see the module doc)."""
+    cells = cells or FrontCells(spec.cols, spec.rows)
+    if (cells.rows, cells.columns) != (spec.rows, spec.cols):
+        raise ValueError(f"a {spec.rows}x{spec.cols} placement on {cells.rows}x{cells.columns} cells")
+    rng = np.random.default_rng([seed, 13])
+    centers = cells.centers()
+    for _ in range(attempts):
+        objects: list[ShelfObjectSpec] = []
+        for (r, c), o in sorted(spec.objects.items()):
+            x, y = centers[r, c]
+            if (r, c) == spec.target:
+                jx, jy = rng.uniform(-JITTER, JITTER, 2)
+                t = make_target(float(x + jx), float(y + jy), float(rng.uniform(-math.pi / 4, math.pi / 4)))
+                objects.append(replace(t, category=o.category))
+            else:
+                objects.append(_object(o.category, o.name, rng, float(x), float(y), r == 0, SHELF))
+        objects = [_fit(o, SHELF) for o in objects]
+        ti = next(i for i, o in enumerate(objects) if o.target)
+        if validate_objects(objects, SHELF, clearance=CLEARANCE):
+            continue
+        if spec.depth(spec.target) > 0 and visible_points(objects, ti, CAMERA_EYE) > 0:
+            continue
+        generate = {"rows": spec.rows, "columns": spec.cols, "objects": len(objects),
+                    "depth": spec.depth(spec.target), "seed": seed,
+                    "target_cell": list(spec.target), "target_category": spec.target_category,
+                    "cells": {f"{r},{c}": o.category for (r, c), o in sorted(spec.objects.items())}}
+        return ShelfScene(objects, name=name or spec.name.replace("gibbs", "shelf-gibbs"),
+                          generate=generate)
+    raise ValueError(f"could not stand the objects of {spec.name} on the shelf in {attempts} tries")
+
+
+def categorized_scene(model: ContextModel, *, columns: int = 4, rows: int = 2, objects: int = 6,
+                      depth: int = 1, seed: int = 0) -> ShelfScene:
+    """A shelf scene from the MRF: ``objects`` objects (the target included) in
+    ``columns`` x ``rows`` cells, the target at ``depth``."""
+    if objects > columns * rows:
+        raise ValueError(f"{objects} objects do not fit in {columns} x {rows} cells")
+    spec = sample_spec(model, rows, columns, objects=objects, depth=depth, seed=seed)
+    return scene_from_spec(spec, seed, FrontCells(columns, rows))
+
+
+def scene_cells(scene: ShelfScene) -> dict[tuple[int, int], str]:
+    """Cell -> category of a categorized scene (ground truth, for metrics and tests)."""
+    cells = (scene.generate or {}).get("cells", {})
+    return {tuple(int(v) for v in k.split(",")): cat for k, cat in cells.items()}  # type: ignore[misc]
+
+
+class ContextualShelfWorld(ShelfWorld):
+    """The shelf world of a contextual search (see the module docstring)."""
+
+    slot_metrics: ClassVar[Mapping[str, str]] = {
+        "categorize": "categorize_actions", "relocate": "relocations", "push": "pushes",
+        "remove": "removals", "replace": "replacements"}
+
+    def __init__(self, scene: ShelfScene, *, target_category: str, seed: int = 0,
+                 gui: bool = False, settle_time: float = 0.3) -> None:
+        super().__init__(scene, seed=seed, gui=gui, settle_time=settle_time)
+        self.target_category = target_category
+        self.scene_name = scene.name
+        self._found_after: int | None = None
+        self.observations = 0
+
+    def observe(self) -> ContextualFrame:  # type: ignore[override]
+        frame = super().observe()
+        self.observations += 1
+        tray = getattr(self.robot, TRAY_ATTR, None) or {}
+        held = tuple(dict(r) for _, r in sorted(tray.items()) if "label" in r)
+        g = self.scene.generate or {}
+        return ContextualFrame(frame, self.target_category, int(g.get("columns", 4)),
+                               int(g.get("rows", 2)), held)
+
+    def metrics(self) -> dict[str, Any]:
+        m = super().metrics()
+        g = self.scene.generate or {}
+        m.update({"target_category": self.target_category, "target_depth": g.get("depth"),
+                  "cells": int(g.get("rows", 0)) * int(g.get("columns", 0))})
+        return m
+
+
+def make_contextual_shelf(scene: Any, seed: int, gui: bool = False, *, context: str = "default",
+                          columns: int = 4, rows: int = 2, objects: int = 6, depth: int = 1,
+                          settle_time: float = 0.3) -> ContextualShelfWorld:
+    """A categorized shelf: ``scene`` (a ShelfScene with categories, or a placement spec),
+    else sampled from ``context`` with ``seed``."""
+    from bt_clutter.cooccurrence.context_file import load_context
+
+    if isinstance(scene, ContextualGridSpec):
+        scene = scene_from_spec(scene, seed)
+    if scene is None:
+        scene = categorized_scene(load_context(context), columns=columns, rows=rows,
+                                  objects=objects, depth=depth, seed=seed)
+    if not isinstance(scene, ShelfScene):
+        raise TypeError(f"a contextual shelf scene is None, a ShelfScene or a ContextualGridSpec, "
+                        f"not {type(scene).__name__}")
+    target = scene.target
+    category = target.category or (scene.generate or {}).get("target_category", "")
+    if not category:
+        raise ValueError("the scene's target has no category: a contextual search needs c*")
+    return ContextualShelfWorld(scene, target_category=category, seed=seed, gui=gui,
+                                settle_time=settle_time)
