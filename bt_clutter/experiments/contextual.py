@@ -622,10 +622,21 @@ def study_searches(study: str, args: argparse.Namespace) -> list[Search]:
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--world", default="contextual_grid", choices=("contextual_grid", "shelf"),
+                        help="contextual_grid (the thesis' grids, default) or shelf (the same "
+                        "tree on the pybullet shelf: bt_clutter.experiments.contextual_shelf)")
+    parser.add_argument("--columns", type=int, default=4, help="shelf: MRF columns (default 4)")
+    parser.add_argument("--rows", type=int, default=2, help="shelf: MRF depth rows (default 2)")
+    parser.add_argument("--shelf-objects", type=int, default=5,
+                        help="shelf: objects besides the target (default 5)")
+    parser.add_argument("--shelf-categorizer", default="shelf", choices=("shelf", "oracle"),
+                        help="shelf: the categorize slot, shelf.categorize (perception, "
+                        "default) or categorize.oracle")
     parser.add_argument("--study", default="all", choices=(*STUDIES, "all"),
                         help="which study to run (default: all; once and prior include thesis)")
-    parser.add_argument("--searches", type=int, default=210,
-                        help="searches per planner in the thesis study (default 210)")
+    parser.add_argument("--searches", type=int, default=None,
+                        help="searches per planner in the thesis study (default 210; shelf: "
+                        "scenes per planner, default 50)")
     parser.add_argument("--prior-searches", type=int, default=105,
                         help="worlds of the wrong-prior study (default 105)")
     parser.add_argument("--scaling-searches", type=int, default=20,
@@ -638,6 +649,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.world == "shelf":
+        from bt_clutter.experiments import contextual_shelf
+
+        return contextual_shelf.main(args)
+    if args.searches is None:
+        args.searches = 210
     studies = list(STUDIES) if args.study == "all" else [args.study]
     if {"prior", "once"} & set(studies) and "thesis" not in studies:
         studies.insert(0, "thesis")  # these studies are compared with the thesis rows

@@ -1,0 +1,275 @@
+"""Contextual object search on the pybullet shelf: ``bt-clutter experiment contextual --world shelf``.
+
+The same tree as the grid experiment (``trees/contextual_search.yaml``,
+unchanged) rebound to the shelf world as ``bt-clutter run ... --world shelf``
+rebinds it: categorized shelf scenes sampled from the default context's MRF
+over ``columns`` x ``rows`` cells (front-view columns by depth rows;
+:mod:`bt_clutter.sim.shelf_categories`), perception from rendered depth (the
+voxel belief folded into the cells), the shelf categorizer and the Panda's
+front pick-and-place / tray moves through the slots. Every planner searches
+the same scenes (the scene's seed derives from the experiment seed and the
+scene index only).
+
+    bt-clutter experiment contextual --world shelf --searches 50 --workers 1
+
+Reported per planner: target found within the move budget (``--max-moves``,
+10), moves until the target is visible (relocate + remove + replace, attempts
+included), categorizations, failed actions by reason, dropped or knocked-over
+objects; paired t-tests of moves between every pair of planners (scipy).
+Output: ``results.jsonl``, ``searches.csv``, ``contextual_shelf.md``, ``moves.png``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+import sys
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.experiments import engine
+from bt_clutter.experiments.engine import ERROR, Experiment, Job
+from bt_clutter.experiments.results import Results
+
+PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
+LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
+          "contextual-mc": "Contextual-MC"}
+MAX_MOVES = 10  # the issue's budget: the target found within 10 moves
+# A search stops after this many decisions (a failed action is re-planned: each failure costs
+# a decision). Moves past the budget still count in "moves"; "found" needs moves <= budget.
+MAX_STEPS = 30
+
+
+@dataclass(frozen=True)
+class ShelfSearch:
+    index: int
+    planner: str
+    columns: int = 4
+    rows: int = 2
+    objects: int = 5  # besides the target (the shelf world's meaning)
+    depth: int = 1
+    seed: int = 0
+    categorizer: str = "shelf"  # categorize slot: shelf (perception) | oracle
+    max_steps: int = MAX_STEPS
+
+    @property
+    def scene_seed(self) -> int:
+        ss = np.random.SeedSequence([self.seed, 13, self.columns, self.rows, self.objects,
+                                     self.depth, self.index])
+        return int(ss.generate_state(1)[0] % (2 ** 31))
+
+    @property
+    def job(self) -> Job:
+        return Job(
+            f"shelf-{self.columns}x{self.rows}-n{self.objects}-k{self.index}-{self.planner}"
+            + ("" if self.categorizer == "shelf" else f"-{self.categorizer}"),
+            seed=self.scene_seed, tree="contextual_search",
+            scene={"categorizer": self.categorizer},
+            params={"planner": self.planner, "max_steps": self.max_steps},
+            world_params={"context": "default", "columns": self.columns, "rows": self.rows,
+                          "objects": self.objects, "target_depth": self.depth},
+            labels={"index": self.index, "planner": self.planner, "columns": self.columns,
+                    "rows": self.rows, "objects": self.objects, "depth": self.depth,
+                    "categorizer": self.categorizer, "scene_seed": self.scene_seed})
+
+
+def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]:
+    """``contextual_search.yaml`` rebound to the shelf (``--world shelf``); the run summary.
+
+    The world's seed is the scene seed (same scene for every planner); the planner's
+    randomness (the random baseline) comes from the same seed, as ``bt-clutter run --seed``."""
+    from bt_clutter.runner import run_tree
+    from bt_clutter.shipped import tree_path
+
+    slots = {} if job.scene["categorizer"] == "shelf" else {
+        "categorize": f"categorize.{job.scene['categorizer']}"}
+    return run_tree(tree_path(job.tree or "contextual_search"), seed=job.seed,
+                    params=dict(job.params), world_type="shelf",
+                    world_params=dict(job.world_params), primitives=slots, record=record)
+
+
+def episode(job: Job) -> dict[str, Any]:
+    summary = search_summary(job)
+    m = summary["metrics"]
+    prims = summary.get("primitives", {})
+    failures: dict[str, int] = {}
+    for stats in prims.values():
+        for reason, n in stats.get("failures", {}).items():
+            failures[reason] = failures.get(reason, 0) + int(n)
+    moves = sum(int(prims.get(s, {}).get("executions", 0)) for s in ("relocate", "remove", "replace"))
+    found = bool(m.get("target_found")) and summary["status"] == "success"
+    return {
+        "status": summary["status"], "reason": summary["reason"],
+        "target_category": m.get("target_category"), "found": int(found),
+        "found_within_budget": int(found and moves <= MAX_MOVES),
+        "moves": moves, "relocations": int(prims.get("relocate", {}).get("executions", 0)),
+        "removals": int(prims.get("remove", {}).get("executions", 0)),
+        "replacements": int(prims.get("replace", {}).get("executions", 0)),
+        "categorize_actions": int(prims.get("categorize", {}).get("executions", 0)),
+        "categorized_objects": int(m.get("categorized_objects", 0)),
+        "failed_actions": sum(failures.values()),
+        "failures": ";".join(f"{k}:{v}" for k, v in sorted(failures.items())),
+        "dropped_objects": int(m.get("dropped_objects", 0)),
+        "lost_objects": int(m.get("lost_objects", 0)),
+        "knocked_over": int(m.get("knocked_over", 0)),
+        "shelf_collisions": int(m.get("shelf_collisions", 0)),
+        "decisions": int(m.get("decisions", 0)), "planning_ms": float(m.get("planning_ms", 0.0)),
+        "ticks": summary["ticks"], "sim_time_s": summary["sim_time_s"],
+    }
+
+
+def searches(n: int, seed: int, columns: int = 4, rows: int = 2, objects: int = 5,
+             categorizer: str = "shelf", planners: Sequence[str] = PLANNERS) -> list[ShelfSearch]:
+    return [ShelfSearch(k, p, columns, rows, objects, 1, seed, categorizer)
+            for k in range(n) for p in planners]
+
+
+def _sel(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
+    return [r for r in rows if all(str(r.get(k)) == str(v) for k, v in where.items())]
+
+
+def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]]) -> Any:
+    from bt_clutter.experiments.stats import paired_ttest
+
+    a = {r["index"]: r for r in rows_a}
+    b = {r["index"]: r for r in rows_b}
+    keys = sorted(k for k in a if k in b)
+    return paired_ttest([a[k]["moves"] for k in keys], [b[k]["moves"] for k in keys])
+
+
+def totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    out = []
+    for p in PLANNERS:
+        rs = _sel(rows, planner=p)
+        if not rs:
+            continue
+        moves = [float(r["moves"]) for r in rs]
+        out.append({"planner": p, "n": len(rs),
+                    "found": sum(int(r["found"]) for r in rs),
+                    "within": sum(int(r["found_within_budget"]) for r in rs),
+                    "moves_mean": float(np.mean(moves)), "moves_median": float(np.median(moves)),
+                    "moves_std": float(np.std(moves, ddof=1)) if len(moves) > 1 else float("nan"),
+                    "categorize_actions": float(np.mean([r["categorize_actions"] for r in rs])),
+                    "categorized_objects": float(np.mean([r["categorized_objects"] for r in rs])),
+                    "failed_actions": float(np.mean([r["failed_actions"] for r in rs])),
+                    "dropped": sum(int(r["dropped_objects"]) + int(r["lost_objects"]) for r in rs),
+                    "knocked_over": sum(int(r["knocked_over"]) for r in rs)})
+    return out
+
+
+def failure_counts(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
+    out: dict[str, dict[str, int]] = {}
+    for r in rows:
+        d = out.setdefault(r["planner"], {})
+        for item in filter(None, str(r.get("failures", "")).split(";")):
+            k, _, v = item.partition(":")
+            d[k] = d.get(k, 0) + int(v)
+    return out
+
+
+def plot_moves(rows: Sequence[dict[str, Any]], path: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    present = [p for p in PLANNERS if _sel(rows, planner=p)]
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    ax.boxplot([[r["moves"] for r in _sel(rows, planner=p)] for p in present], showmeans=True)
+    ax.set_xticks(range(1, len(present) + 1), [LABELS[p] for p in present])
+    ax.axhline(MAX_MOVES, color="grey", ls=":", lw=1)
+    n = len(_sel(rows, planner=present[0])) if present else 0
+    ax.set_ylabel("moves until the target is visible")
+    ax.set_title(f"Contextual search on the pybullet shelf ({n} scenes per planner)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
+    from bt_clutter.experiments.stats import fmt_number, markdown_table
+
+    out.mkdir(parents=True, exist_ok=True)
+    lines = ["# Contextual object search on the pybullet shelf", ""]
+    if not rows:
+        return "\n".join(lines + ["No searches finished.", ""])
+    r0 = rows[0]
+    n = len(_sel(rows, planner="move-only")) or len(rows)
+    lines += [f"{n} scenes per planner: {r0['columns']} columns x {r0['rows']} depth rows, "
+              f"{int(r0['objects']) + 1} objects (the target one of them), target depth "
+              f"{r0['depth']}, categorizer `{r0['categorizer']}`; the same scenes for every "
+              f"planner. Budget: {MAX_MOVES} moves.", ""]
+    tot = totals(rows)
+    lines.append(markdown_table(
+        ["planner", f"found within {MAX_MOVES}", "moves mean", "median", "std",
+         "categorize actions", "objects categorized", "failed actions", "dropped/lost",
+         "knocked over"],
+        [[LABELS[t["planner"]], f"{t['within']}/{t['n']}", fmt_number(t["moves_mean"]),
+          fmt_number(t["moves_median"], 1), fmt_number(t["moves_std"]),
+          fmt_number(t["categorize_actions"]), fmt_number(t["categorized_objects"]),
+          fmt_number(t["failed_actions"]), t["dropped"], t["knocked_over"]] for t in tot]))
+    lines += ["", "Paired t-tests of moves (same scenes):", ""]
+    body = []
+    for a, b in itertools.combinations(PLANNERS, 2):
+        ra, rb = _sel(rows, planner=a), _sel(rows, planner=b)
+        if not ra or not rb:
+            continue
+        t = paired(ra, rb)
+        body.append([f"{LABELS[a]} - {LABELS[b]}", t.n, fmt_number(t.mean_diff),
+                     f"{t.pvalue:.2g}" if t.pvalue == t.pvalue else "-"])
+    lines.append(markdown_table(["pair", "n", "mean difference (moves)", "p"], body))
+    fails = failure_counts(rows)
+    if any(fails.values()):
+        lines += ["", "Failed actions by reason (each is re-planned):", ""]
+        reasons = sorted({k for d in fails.values() for k in d})
+        lines.append(markdown_table(["planner", *reasons],
+                                    [[LABELS[p], *[fails.get(p, {}).get(k, 0) for k in reasons]]
+                                     for p in PLANNERS if p in fails]))
+    plot_moves(rows, out / "moves.png")
+    lines += ["", "![moves](moves.png)", ""]
+    text = "\n".join(lines)
+    (out / "contextual_shelf.md").write_text(text, encoding="utf-8")
+    return text
+
+
+def report(results: Results, out_dir: Path) -> str:
+    from bt_clutter.experiments.stats import write_csv
+
+    rows = results.rows
+    write_csv(out_dir / "searches.csv", rows)
+    ok = [r for r in rows if r.get("status") != ERROR]
+    text = report_from_rows(ok, out_dir)
+    missing = len(results.header.jobs) - len(ok)
+    if missing:
+        text += (f"\n{missing} of {len(results.header.jobs)} searches are missing or failed "
+                 "(see results.jsonl).\n")
+        (out_dir / "contextual_shelf.md").write_text(text, encoding="utf-8")
+    return text
+
+
+EXPERIMENT = Experiment("contextual-shelf", episode=episode, report=report, label="searches",
+                        wall_clock=("wall_time_s", "planning_ms"))
+
+
+def main(args: argparse.Namespace) -> int:
+    n = 50 if args.searches is None else args.searches
+    jobs = [s.job for s in searches(n, args.seed, args.columns, args.rows, args.shelf_objects,
+                                    args.shelf_categorizer)]
+    out = Path(args.out if args.out != "out/contextual" else "out/contextual-shelf")
+    config = {"world": "shelf", "searches": n, "columns": args.columns, "rows": args.rows,
+              "objects": args.shelf_objects, "categorizer": args.shelf_categorizer,
+              "seed": args.seed}
+    try:
+        results = engine.sweep_from(args, EXPERIMENT, jobs, out, config)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report(results, out))
+    print(f"wrote {out}/results.jsonl, contextual_shelf.md, searches.csv and moves.png",
+          file=sys.stderr)
+    return 1 if results.errors else 0
