@@ -223,8 +223,13 @@ def perceive_contextual_shelf(observation: ContextualFrame, previous: Any, model
         raise ValueError(f"target category {observation.target_category!r} is not in the "
                          f"context {model.name!r} ({', '.join(model.categories)})")
     target_state = model.state_of(observation.target_category)
-    state = prev.state if prev is not None else SearchState.empty(
-        cells.rows, cells.columns, target_state, observation.target_label)
+    if prev is not None:
+        state = prev.state
+    else:
+        state = replace(SearchState.empty(cells.rows, cells.columns, target_state,
+                                          observation.target_label),
+                        placeable=frozenset(range(min(observation.reach_rows, cells.rows)
+                                                  * cells.columns)))
     held = {str(r["label"]): r for r in observation.held if "label" in r}
 
     # 2. perceived objects in their cells (one per cell: the one with more points)

@@ -31,13 +31,15 @@ import numpy as np
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
 from bt_clutter.domain.shelf_belief import Move, ObjectBox
+from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, rects_overlap
 from bt_clutter.params import Param
 from bt_clutter.perception.shelf_contextual import ContextualShelfBelief
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell
-from bt_clutter.primitives.relocate import PARAMS, Relocate
-from bt_clutter.primitives.remove import Remove, free_place
+from bt_clutter.primitives._shelf import front_grasp
+from bt_clutter.primitives.relocate import PARAMS, Relocate, place_rects
+from bt_clutter.primitives.remove import Remove
 from bt_clutter.primitives.replace import Replace
 from bt_clutter.registry import register_primitive
 
@@ -62,18 +64,49 @@ def object_at(belief: ContextualShelfBelief, target: Any) -> tuple[str, ObjectBo
     return label, box
 
 
-def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray) -> np.ndarray:
-    """The known-free place of ``cell`` nearest its preferred spot for a footprint of
-    ``size`` (x, y), reachable from the front without meeting a perceived object."""
+def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
+                  clearance: float = 0.006, step: float = 0.005) -> np.ndarray:
+    """The place in ``cell`` nearest its preferred spot (front row: in line near the
+    shelf's front; deeper: the cell's centre) for a footprint of ``size`` (x, y) that is
+    known free in the voxel belief and that the hand reaches from the front without
+    meeting a perceived object; ``blocked`` when the cell has none."""
     check_visible_free(belief.state, cell)
-    x, y = belief.cells.center(*cell)
+    shelf, cells = belief.shelf, belief.cells
+    if shelf.voxels is None:
+        raise PrimitiveFailure(FailureReason.BLOCKED, "no voxel belief to find free space in")
+    half = np.asarray(size[:2], dtype=float) / 2.0
+    x0, x1 = cells.row_band(cell[0])
+    x_pref, y_pref = cells.center(*cell)
     if cell[0] == 0:
-        x = belief.cells.layout.front_x + FRONT_GAP + float(size[0]) / 2.0 + FRONT_SETBACK
-    spot = free_place(belief.shelf, np.asarray(size, dtype=float), np.array([x, y]))
-    if belief.cells.cell_of(float(spot[0]), float(spot[1])) != tuple(cell):
-        raise PrimitiveFailure(FailureReason.BLOCKED,
-                               f"no known-free place for the object in cell {list(cell)}")
-    return spot
+        x_pref = cells.layout.front_x + FRONT_GAP + half[0] + FRONT_SETBACK
+    xs = np.arange(x0 + half[0], x1 - half[0] + 1e-9, step)
+    if len(xs) == 0:
+        xs = np.array([x_pref])
+    cands = []
+    for x in xs:
+        y0, y1 = cells.column_span(cell[1], float(x))
+        for y in np.arange(y0 + half[1], y1 - half[1] + 1e-9, step):
+            cands.append((float(x), float(y)))
+    if not cands:
+        raise PrimitiveFailure(FailureReason.BLOCKED, f"the object does not fit in cell {list(cell)}")
+    pts = np.array(cands)
+    pts = pts[np.argsort(np.hypot(pts[:, 0] - x_pref, pts[:, 1] - y_pref), kind="stable")]
+    rects = np.stack([pts[:, 0] - half[0] - clearance, pts[:, 1] - half[1] - clearance,
+                      pts[:, 0] + half[0] + clearance, pts[:, 1] + half[1] + clearance], axis=1)
+    ok = FreeMap(shelf.voxels).free(rects)
+    others = box_rects(np.array([o.lo for o in shelf.objects]).reshape(-1, 3),
+                       np.array([o.hi for o in shelf.objects]).reshape(-1, 3))
+    height = float(size[2]) if len(size) > 2 else 0.1
+    for (x, y), good in zip(pts, ok, strict=True):
+        if not good:
+            continue
+        lo = np.array([x - half[0], y - half[1], shelf.support_z])
+        hi = np.array([x + half[0], y + half[1], shelf.support_z + height])
+        path = place_rects(lo, hi, front_grasp(lo, hi, shelf.support_z))
+        if len(others) == 0 or not rects_overlap(path, others).any():
+            return np.array([x, y])
+    raise PrimitiveFailure(FailureReason.BLOCKED,
+                           f"no known-free place in cell {list(cell)} the hand can reach")
 
 
 def _size(belief: ContextualShelfBelief, box: ObjectBox) -> np.ndarray:

@@ -59,6 +59,10 @@ from bt_clutter.sim.shelf_scenes import (
 # what the robot put on its tray, which it knows without seeing it.
 TRAY_ATTR = "shelf_tray"
 FRONT_JITTER = 0.01
+# Depth rows the Panda puts objects into: the front row only. Reaching deeper, its forearm
+# meets the support's front edge (issue 11b, being fixed); a deeper row is searched by
+# looking into it once the object in front has moved.
+REACH_ROWS = 1
 BOX_YAW = 0.12
 
 
@@ -150,7 +154,7 @@ class ContextualShelfWorld(ShelfWorld):
         held = tuple(dict(r) for _, r in sorted(tray.items()) if "label" in r)
         g = self.scene.generate or {}
         return ContextualFrame(frame, self.target_category, int(g.get("columns", 4)),
-                               int(g.get("rows", 2)), held)
+                               int(g.get("rows", 2)), REACH_ROWS, held)
 
     def metrics(self) -> dict[str, Any]:
         m = super().metrics()

@@ -73,6 +73,9 @@ class SearchState:
     held: str | None = None
     target_label: str = TARGET_LABEL
     target_category: int = 1  # c*, a cell-variable state 1..N_c
+    # Cells the robot can put an object into (None: all). The grid's robot reaches every
+    # cell; the shelf's Panda only the front row (issue 13), so its moves go there.
+    placeable: frozenset[int] | None = None
 
     @classmethod
     def empty(cls, rows: int, cols: int, target_category: int = 1,
@@ -135,6 +138,11 @@ class SearchState:
                     break
                 out.append(i)
         return out
+
+    def destinations(self) -> list[int]:
+        """Visible free cells the robot can put an object into (relocate, replace)."""
+        free = self.visible_free()
+        return free if self.placeable is None else [i for i in free if i in self.placeable]
 
     def unseen(self) -> np.ndarray:
         """(m,) mask of the cells never seen: the set U that can hold the target."""

@@ -5,7 +5,8 @@ camera sees (a :class:`~bt_clutter.domain.frames.CameraFrame`, as the plain
 shelf world does) together with what the robot knows about itself and its
 task: the category ``c*`` of the object it looks for, the shape of the cell grid
 the search reasons over (:class:`~bt_clutter.domain.front_cells.FrontCells`,
-as a grid view carries its rows and columns), and the records of the
+as a grid view carries its rows and columns) and how many of its rows the arm
+can put objects into, and the records of the
 objects it has put on its holding tray (each ``{"label", "tray_slot",
 "size", ...}``: a robot knows what it put down; the camera does not see the
 tray). Shelf perception reads ``.frame`` and ignores the rest.
@@ -26,5 +27,6 @@ class ContextualFrame:
     target_category: str
     columns: int = 4
     rows: int = 2
+    reach_rows: int = 1  # depth rows the arm can put objects into (front first)
     held: tuple[Mapping[str, Any], ...] = field(default=())  # tray records with a "label"
     target_label: str = "target"

@@ -67,6 +67,15 @@ class FrontCells:
         x, y = self.centers()[row, column]
         return float(x), float(y)
 
+    def column_span(self, column: int, x: float) -> tuple[float, float]:
+        """The y range of a column's sector at depth ``x`` (m)."""
+        span = self.layout.half_width - COLUMN_INSET
+        width = 2.0 * span / self.columns
+        scale = (x - self.eye[0]) / (self._x_mid - self.eye[0])
+        lo = self.layout.center_y - span + column * width
+        return (self.eye[1] + (lo - self.eye[1]) * scale,
+                self.eye[1] + (lo + width - self.eye[1]) * scale)
+
     def column_of(self, x: float, y: float) -> float:
         """The (fractional) column of a point: its ray's sector, counted from -Y."""
         y_mid = self.eye[1] + (y - self.eye[1]) * (self._x_mid - self.eye[0]) / max(

@@ -220,9 +220,9 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
         if not ra or not rb:
             continue
         t = paired(ra, rb)
-        body.append([f"{LABELS[a]} - {LABELS[b]}", t.n, fmt_number(t.mean_diff),
-                     f"{t.pvalue:.2g}" if t.pvalue == t.pvalue else "-"])
-    lines.append(markdown_table(["pair", "n", "mean difference (moves)", "p"], body))
+        body.append([f"{LABELS[a]} vs {LABELS[b]}", t.n, fmt_number(t.mean_diff),
+                     "-" if t.pvalue is None or t.pvalue != t.pvalue else f"{t.pvalue:.2g}"])
+    lines.append(markdown_table(["A vs B", "n", "B minus A (moves)", "p"], body))
     fails = failure_counts(rows)
     if any(fails.values()):
         lines += ["", "Failed actions by reason (each is re-planned):", ""]

@@ -246,7 +246,7 @@ def move_out(state: SearchState, src: int, p_y: np.ndarray | None) -> Action | N
     (deepest first); else remove when the gripper is free; else relocate where it
     hides the least."""
     col = _column(state, src)
-    dsts = [d for d in state.visible_free() if _column(state, d) != col]
+    dsts = [d for d in state.destinations() if _column(state, d) != col]
     ranked = sorted(dsts, key=lambda d: (destination_cost(state, d, p_y), -d // state.cols, d))
     if ranked and destination_cost(state, ranked[0], p_y) == 0.0:
         return Action("relocate", (src, ranked[0]))
@@ -271,7 +271,7 @@ def apply(state: SearchState, action: Action) -> SearchState:
 def valid_moves(state: SearchState) -> list[Action]:
     """Every valid move: relocate any visible object to any visible free cell, remove
     (gripper free), replace (object held)."""
-    free = state.visible_free()
+    free = state.destinations()
     out = [Action("relocate", (s, d)) for s in state.visible_objects() for d in free]
     if state.held is None:
         out += [Action("remove", (s,)) for s in state.visible_objects()]
@@ -282,11 +282,11 @@ def valid_moves(state: SearchState) -> list[Action]:
 
 def prep_moves(state: SearchState) -> list[Action]:
     """Moves that reveal nothing but may make an informative move possible."""
-    out = [Action("replace", (d,)) for d in state.visible_free()] if state.held else []
+    out = [Action("replace", (d,)) for d in state.destinations()] if state.held else []
     for s in state.visible_objects():
         if state.reveal_order(s):
             continue
-        out += [Action("relocate", (s, d)) for d in state.visible_free()
+        out += [Action("relocate", (s, d)) for d in state.destinations()
                 if _column(state, d) != _column(state, s)]
         if state.held is None:
             out.append(Action("remove", (s,)))
