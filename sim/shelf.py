@@ -510,3 +510,21 @@ def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, targe
     resolved = resolve_shelf_scene(scene, seed, objects, target_depth,
                                    None if hidden < 0 else hidden)
     return ShelfWorld(resolved, seed=seed, gui=gui, settle_time=settle_time)
+
+
+def _check_shelf_params(params: Mapping[str, Any]) -> list[str]:
+    """With a context (issue 13) the objects and the target must fit the MRF's cells."""
+    if not params.get("context"):
+        return []
+    cells = int(params.get("columns", 4)) * int(params.get("rows", 2))
+    n = int(params.get("objects", 4)) + 1
+    if n > cells:
+        return [f"objects={params.get('objects')} and the target ({n}) do not fit in "
+                f"columns x rows = {cells} cells"]
+    if int(params.get("target_depth", 1)) >= int(params.get("rows", 2)):
+        return [f"target_depth={params.get('target_depth')} needs more than "
+                f"rows={params.get('rows')} depth rows"]
+    return []
+
+
+make_shelf.check_params = _check_shelf_params  # type: ignore[attr-defined]

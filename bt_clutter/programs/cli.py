@@ -249,7 +249,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
             problems += 1
             status = EXIT_INVALID
             continue
-        print(f"{name}: ok ({plural(loaded.node_count, 'node')}, tree {loaded.name!r})")
+        rebound = "" if not args.world else (f", world {loaded.world_type}: " + ", ".join(
+            f"{slot}={impl}" for slot, impl in loaded.bindings.items()))
+        print(f"{name}: ok ({plural(loaded.node_count, 'node')}, tree {loaded.name!r}{rebound})")
     if problems:
         print(f"{plural(problems, 'problem')} found", file=sys.stderr)
     return status
