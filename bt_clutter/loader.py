@@ -276,8 +276,9 @@ class _Loader:
             tree_type = None
             if isinstance(node, YScalar):
                 tree_type = node.value
-            elif isinstance(node, YMap) and isinstance(node.get("type"), YScalar):
-                tree_type = node["type"].value
+            elif isinstance(node, YMap):
+                type_node = node.get("type")
+                tree_type = type_node.value if isinstance(type_node, YScalar) else None
             if tree_type != self.world_override:
                 return self.rebound_world(self.world_override, tree_type)
         if node is None:

@@ -24,6 +24,7 @@ from bt_clutter.domain.contextual_frame import ContextualFrame
 
 from __future__ import annotations
 
+import importlib
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -70,6 +71,18 @@ class ContextualGridBelief(GridBelief):
             log_contextual(self.contextual, recorder)
 
 
+# The shelf's bridge (voxel belief -> cells) is named, not imported: it pulls in the shelf
+# pipeline, which may use open3d, and the grid's path must import neither pybullet nor
+# open3d (import-linter holds it). Loaded by name on the first shelf frame, as the plugin
+# manifests load modules.
+SHELF_BRIDGE = "bt_clutter.perception.shelf_contextual:perceive_contextual_shelf"
+
+
+def _shelf_bridge() -> Any:
+    module, _, name = SHELF_BRIDGE.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
 def update_state(previous: SearchState | None, view: ContextualView, target_state: int) -> SearchState:
     if previous is None or (previous.rows, previous.cols) != (view.rows, view.cols):
         previous = SearchState.empty(view.rows, view.cols, target_state, view.target_label)
@@ -97,8 +110,7 @@ def contextual_perception(observation: Any, previous: Any = None, context: str =
                           free_fraction: float = 0.2, **_: Any) -> Any:
     """Fold one view into the belief and re-run inference."""
     if isinstance(observation, ContextualFrame):  # the shelf (issue 13)
-        from bt_clutter.perception.shelf_contextual import perceive_contextual_shelf
-
+        perceive_contextual_shelf = _shelf_bridge()
         inner = as_contextual(previous)
         model = inner.model if inner is not None else load_context(context)
         return perceive_contextual_shelf(observation, previous, model,

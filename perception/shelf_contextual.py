@@ -34,7 +34,7 @@ the cluster's points.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -42,71 +42,22 @@ import numpy as np
 from bt_clutter.cooccurrence.belief import ContextualBelief
 from bt_clutter.cooccurrence.lbp import LBPSettings
 from bt_clutter.cooccurrence.model import ContextModel
-from bt_clutter.cooccurrence.pictures import log_contextual
 from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
 from bt_clutter.domain.contextual_frame import ContextualFrame
 from bt_clutter.domain.front_cells import FrontCells
 from bt_clutter.domain.shelf import TARGET
 from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
+from bt_clutter.perception.contextual_shelf_belief import (
+    ContextualShelfBelief,
+    ObjectFeatures,
+    Track,
+)
 from bt_clutter.perception.shelf import run_pipeline
 
 Cell = tuple[int, int]
 FREE_FRACTION = 0.2  # a cell with at most this share of hidden voxels is known free
 TRACK_DISTANCE = 0.035  # an object this close to a labelled one's place is that one (m)
 PROFILE_BIN = 0.004  # y bins of the front profile (m)
-
-
-@dataclass(frozen=True)
-class ObjectFeatures:
-    """What the camera shows of one object: the categorizer's input."""
-
-    color: tuple[float, float, float]  # mean RGB in [0, 1]
-    width: float  # extent across the view (y), m
-    height: float  # top above the support, m
-    roundness: float  # sagitta of the front profile over its half width, m (cylinders ~r/2)
-    points: int
-
-    def vector(self) -> np.ndarray:
-        return np.array([*self.color, self.width, self.height, self.roundness])
-
-
-@dataclass(frozen=True)
-class Track:
-    label: str
-    xy: tuple[float, float]
-    features: ObjectFeatures
-
-
-@dataclass(frozen=True)
-class ContextualShelfBelief:
-    """The shelf belief (for the shelf primitives) with the contextual belief (for planning)."""
-
-    shelf: ShelfBelief
-    contextual: ContextualBelief
-    cells: FrontCells
-    boxes: Mapping[str, ObjectBox]  # label -> perceived box now (visible objects)
-    tracks: Mapping[str, Track]  # every labelled object, where last seen
-    held: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # label -> tray record
-    hidden_fraction: tuple[float, ...] = ()  # per cell, for the recording and tests
-    observations: int = 0
-    next_label: int = 0
-
-    @property
-    def state(self) -> SearchState:
-        return self.contextual.state
-
-    def features(self, label: str) -> ObjectFeatures:
-        return self.tracks[label].features
-
-    def with_contextual(self, contextual: ContextualBelief) -> ContextualShelfBelief:
-        return replace(self, contextual=contextual)
-
-    def with_categories(self, categories: Mapping[str, str]) -> ContextualShelfBelief:
-        """The belief after the categorizer said ``label -> category name``."""
-        return self.with_contextual(self.contextual.with_categories(categories))
-
-    def log_to(self, recorder: Any) -> None:
-        log_contextual(self.contextual, recorder)
 
 
 def object_features(belief: ShelfBelief, box: ObjectBox) -> ObjectFeatures:
@@ -167,7 +118,7 @@ def track(previous: ContextualShelfBelief | None, state: SearchState | None,
         tracks = {k: t for k, t in previous.tracks.items() if k not in held}
     # 1. objects standing where a labelled one stood
     pairs = []
-    for oid, (box, feat, _) in objects.items():
+    for oid, (box, _feat, _) in objects.items():
         for label, t in tracks.items():
             d = float(np.hypot(box.center[0] - t.xy[0], box.center[1] - t.xy[1]))
             if d < TRACK_DISTANCE:
@@ -180,7 +131,7 @@ def track(previous: ContextualShelfBelief | None, state: SearchState | None,
         used.add(label)
     # 2. objects in cells known before: a moved or replaced object
     rest = [label for label in tracks if label not in used]
-    for oid, (box, feat, cell) in objects.items():
+    for oid, (_box, feat, cell) in objects.items():
         if oid in out:
             continue
         known_before = state is not None and state.original[state.index(cell)] >= 0

@@ -527,4 +527,4 @@ def _check_shelf_params(params: Mapping[str, Any]) -> list[str]:
     return []
 
 
-make_shelf.check_params = _check_shelf_params  # type: ignore[attr-defined]
+make_shelf.check_params = _check_shelf_params

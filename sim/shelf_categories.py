@@ -63,15 +63,14 @@ FRONT_JITTER = 0.01
 # meets the support's front edge (issue 11b, being fixed); a deeper row is searched by
 # looking into it once the object in front has moved.
 REACH_ROWS = 1
-BOX_YAW = 0.12
+BOX_YAW = 0.08  # boxes turn a little (a turned box is wider to the gripper)
 
 
 def _object(category: str, name: str, rng: np.random.Generator, x: float, y: float,
             front: bool, layout: Any) -> ShelfObjectSpec:
     look = look_of(category)
-    size = tuple(float(v) for v in np.asarray(look.size) + rng.uniform(-SIZE_JITTER, SIZE_JITTER, 3))
-    if look.shape == "cylinder":
-        size = (size[0], size[0], size[2])
+    sx, sy, sz = (float(v) for v in np.asarray(look.size) + rng.uniform(-SIZE_JITTER, SIZE_JITTER, 3))
+    size = (sx, sx, sz) if look.shape == "cylinder" else (sx, sy, sz)
     color = look.colors[int(rng.integers(2))]
     yaw = float(rng.uniform(-BOX_YAW, BOX_YAW)) if look.shape == "box" else 0.0
     if front:  # in line near the front of the shelf, as on a stocked shelf

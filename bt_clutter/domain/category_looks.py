@@ -8,8 +8,8 @@ vary about the nominal size (:data:`SIZE_JITTER`) and take either colour, and
 colours are shared between categories, so no single feature gives the
 category away: the categorizer (``shelf.categorize``) classifies the
 perceived cluster by colour, size and shape together. Every size is graspable
-from the front (at most 62 mm across, the hand opens to 68 mm) and at least
-12 cm tall, so that each hides the 10 cm target standing behind it.
+from the front (at most 60 mm across, a turned box at most about 64 mm: the
+hand closes around 68 mm at most) and at least 12 cm tall, so that each hides the 10 cm target standing behind it.
 
 Known a priori, as the target's size and colour are: the scene generator
 paints objects after it, the categorizer compares what it sees against it.
@@ -35,9 +35,9 @@ class CategoryLook:
 # tableware (mugs & glasses, bowls, plates) and breakfast (food, drinks).
 LOOKS: dict[str, CategoryLook] = {
     "Mugs & Glasses": CategoryLook("cylinder", (0.058, 0.058, 0.125), ("blue", "cyan"), 0.15),
-    "Bowls": CategoryLook("cylinder", (0.062, 0.062, 0.145), ("white", "grey"), 0.15),
-    "Plates": CategoryLook("box", (0.04, 0.062, 0.15), ("white", "yellow"), 0.15),
-    "Breakfast Food": CategoryLook("box", (0.06, 0.06, 0.19), ("yellow", "green"), 0.18),
+    "Bowls": CategoryLook("cylinder", (0.06, 0.06, 0.145), ("white", "grey"), 0.15),
+    "Plates": CategoryLook("box", (0.04, 0.054, 0.15), ("white", "yellow"), 0.15),
+    "Breakfast Food": CategoryLook("box", (0.05, 0.052, 0.19), ("yellow", "green"), 0.18),
     "Breakfast Drinks": CategoryLook("cylinder", (0.056, 0.056, 0.2), ("green", "purple"), 0.18),
 }
 # Each object's size differs from its category's by up to this much per dimension (m).

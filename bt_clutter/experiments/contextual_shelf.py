@@ -133,10 +133,12 @@ def _sel(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
 
 
 def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]]) -> Any:
+    """Paired t-test of moves on the scenes where both planners found the target (moves
+    to find are undefined where one did not; the table counts those apart)."""
     from bt_clutter.experiments.stats import paired_ttest
 
-    a = {r["index"]: r for r in rows_a}
-    b = {r["index"]: r for r in rows_b}
+    a = {r["index"]: r for r in rows_a if int(r["found"])}
+    b = {r["index"]: r for r in rows_b if int(r["found"])}
     keys = sorted(k for k in a if k in b)
     return paired_ttest([a[k]["moves"] for k in keys], [b[k]["moves"] for k in keys])
 
@@ -147,7 +149,7 @@ def totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         rs = _sel(rows, planner=p)
         if not rs:
             continue
-        moves = [float(r["moves"]) for r in rs]
+        moves = [float(r["moves"]) for r in rs if int(r["found"])] or [float("nan")]
         out.append({"planner": p, "n": len(rs),
                     "found": sum(int(r["found"]) for r in rs),
                     "within": sum(int(r["found_within_budget"]) for r in rs),
@@ -206,14 +208,15 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
               f"planner. Budget: {MAX_MOVES} moves.", ""]
     tot = totals(rows)
     lines.append(markdown_table(
-        ["planner", f"found within {MAX_MOVES}", "moves mean", "median", "std",
+        ["planner", f"found within {MAX_MOVES}", "moves mean (found)", "median", "std",
          "categorize actions", "objects categorized", "failed actions", "dropped/lost",
          "knocked over"],
         [[LABELS[t["planner"]], f"{t['within']}/{t['n']}", fmt_number(t["moves_mean"]),
           fmt_number(t["moves_median"], 1), fmt_number(t["moves_std"]),
           fmt_number(t["categorize_actions"]), fmt_number(t["categorized_objects"]),
           fmt_number(t["failed_actions"]), t["dropped"], t["knocked_over"]] for t in tot]))
-    lines += ["", "Paired t-tests of moves (same scenes):", ""]
+    lines += ["", "Paired t-tests of moves (same scenes, those where both planners found the "
+              "target):", ""]
     body = []
     for a, b in itertools.combinations(PLANNERS, 2):
         ra, rb = _sel(rows, planner=a), _sel(rows, planner=b)

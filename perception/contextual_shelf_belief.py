@@ -1,0 +1,77 @@
+"""The contextual belief on the shelf: the shelf belief, the contextual belief and object tracks.
+
+Made by :mod:`bt_clutter.perception.shelf_contextual` from each camera frame of
+a contextual search on the shelf; read by the planners and task nodes through
+its ``contextual`` part (:func:`bt_clutter.cooccurrence.belief.as_contextual`)
+and by the shelf's contextual primitives (``shelf.categorize``,
+``shelf.relocate``, ``shelf.remove``, ``shelf.replace``) through the rest. A
+module of its own so that primitives can name the type without importing the
+perception pipeline.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+
+from bt_clutter.cooccurrence.belief import ContextualBelief
+from bt_clutter.cooccurrence.pictures import log_contextual
+from bt_clutter.cooccurrence.search_state import SearchState
+from bt_clutter.domain.front_cells import FrontCells
+from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
+
+
+@dataclass(frozen=True)
+class ObjectFeatures:
+    """What the camera shows of one object: the categorizer's input."""
+
+    color: tuple[float, float, float]  # mean RGB in [0, 1]
+    width: float  # extent across the view (y), m
+    height: float  # top above the support, m
+    roundness: float  # sagitta of the front profile over its half width, m (cylinders ~r/2)
+    points: int
+
+    def vector(self) -> np.ndarray:
+        return np.array([*self.color, self.width, self.height, self.roundness])
+
+
+@dataclass(frozen=True)
+class Track:
+    label: str
+    xy: tuple[float, float]
+    features: ObjectFeatures
+
+
+@dataclass(frozen=True)
+class ContextualShelfBelief:
+    """The shelf belief (for the shelf primitives) with the contextual belief (for planning)."""
+
+    shelf: ShelfBelief
+    contextual: ContextualBelief
+    cells: FrontCells
+    boxes: Mapping[str, ObjectBox]  # label -> perceived box now (visible objects)
+    tracks: Mapping[str, Track]  # every labelled object, where last seen
+    held: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # label -> tray record
+    hidden_fraction: tuple[float, ...] = ()  # per cell, for the recording and tests
+    observations: int = 0
+    next_label: int = 0
+
+    @property
+    def state(self) -> SearchState:
+        return self.contextual.state
+
+    def features(self, label: str) -> ObjectFeatures:
+        return self.tracks[label].features
+
+    def with_contextual(self, contextual: ContextualBelief) -> ContextualShelfBelief:
+        return replace(self, contextual=contextual)
+
+    def with_categories(self, categories: Mapping[str, str]) -> ContextualShelfBelief:
+        """The belief after the categorizer said ``label -> category name``."""
+        return self.with_contextual(self.contextual.with_categories(categories))
+
+    def log_to(self, recorder: Any) -> None:
+        log_contextual(self.contextual, recorder)
