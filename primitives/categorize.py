@@ -39,7 +39,7 @@ from __future__ import annotations
 import math
 import zlib
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol
 
@@ -163,14 +163,21 @@ class _Categorize:
                                        f"object at {list(cell)} is already categorized")
             labels.append(label)
         categories = list(contextual.model.categories) if contextual is not None else []
+        # On the shelf (issue 13) the camera shows the object where perception saw it.
+        boxes = getattr(belief, "boxes", None)
+        where = {lab: [float(v) for v in boxes[lab].center[:2]] for lab in labels
+                 if isinstance(boxes, Mapping) and lab in boxes}
         return Plan(self.name, [list(parse_cell(i)) for i in items],
                     {"labels": labels, "categories": categories, "poll": float(poll),
-                     "seed": int(seed), "categorizer": self.categorizer(**params)})
+                     "seed": int(seed), "categorizer": self.categorizer(**params),
+                     "where": where})
 
     def execute(self, robot: Any, plan: Plan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
-        images = [robot.photograph(label) for label in plan.data["labels"]]
+        where = plan.data.get("where") or {}
+        images = [robot.photograph(label, where[label]) if label in where
+                  else robot.photograph(label) for label in plan.data["labels"]]
         key = zlib.crc32(",".join(plan.data["labels"]).encode())
         rng = np.random.default_rng([plan.data["seed"], key, self.requests])
         self.requests += 1

@@ -119,6 +119,9 @@ class ShelfWorld:
     slot_metrics: ClassVar[Mapping[str, str]] = {
         "relocate": "relocations", "push": "pushes", "remove": "removals",
         "replace": "replacements"}
+    # The robot's class (a subclass may add sensing, e.g. the contextual shelf's camera
+    # for a cloud categorizer: bt_clutter.sim.shelf_categories).
+    robot_class: ClassVar[type[PandaRobot]] = PandaRobot
 
     def __init__(self, scene: ShelfScene | Sequence[ShelfObjectSpec], *, seed: int = 0,
                  gui: bool = False, settle_time: float = 0.3,
@@ -150,7 +153,7 @@ class ShelfWorld:
         self.clock = SimClock()
         self.static_bodies: list[int] = []
         self._build_static()
-        self.robot = PandaRobot(cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step,
+        self.robot = self.robot_class(cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step,
                                 physics_dt=PHYSICS_DT, listener=self, home_q=SHELF_HOME_Q,
                                 tuck_q=SHELF_TUCK_Q)
         for link in (9, 10):

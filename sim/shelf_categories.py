@@ -31,18 +31,21 @@ search counts (moves, categorizations; the target's depth and category).
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from typing import Any, ClassVar
 
 import numpy as np
 
 from bt_clutter.cooccurrence.model import ContextModel
+from bt_clutter.cooccurrence.view import ObjectImage
 from bt_clutter.domain.category_looks import SIZE_JITTER, look_of
 from bt_clutter.domain.contextual_frame import ContextualFrame
 from bt_clutter.domain.front_cells import FRONT_GAP, FrontCells
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
+from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.sim.contextual_grid import ContextualGridSpec, sample_spec
+from bt_clutter.sim.panda import PandaRobot
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import (
     CLEARANCE,
@@ -131,8 +134,39 @@ def scene_cells(scene: ShelfScene) -> dict[tuple[int, int], str]:
     return {tuple(int(v) for v in k.split(",")): cat for k, cat in cells.items()}  # type: ignore[misc]
 
 
+class ContextualShelfRobot(PandaRobot):
+    """The Panda of a contextual search: it can also show an object's picture to an
+    external categorizer and wait for the answer (``categorize.cloud`` on the shelf)."""
+
+    world: ContextualShelfWorld | None = None
+
+    def photograph(self, label: str, at: Sequence[float] | None = None) -> ObjectImage:
+        """The picture of the object standing at ``at`` (x, y: where perception saw it),
+        as crowd workers are shown it: they see what it is (the simulator's truth)."""
+        if self.world is None or at is None:
+            raise PrimitiveFailure(FailureReason.ERROR, f"no picture of {label!r}: where is it?")
+        specs = [o for o, w in zip(self.world.truth_objects(), self.world.truth_where(), strict=True)
+                 if w == "shelf"]
+        o = min(specs, key=lambda o: float(np.hypot(o.x - at[0], o.y - at[1])))
+        if float(np.hypot(o.x - at[0], o.y - at[1])) > 0.05:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"nothing to photograph at {list(at)}")
+        self.world.photographs += 1
+        return ObjectImage(label, f"{o.color} {o.kind}", o.category)
+
+    def wait_for_service(self, seconds: float, cost: float = 0.0) -> None:
+        """Wait for an external service: the arm holds still at home and nothing on the
+        shelf moves, so the clock skips ahead without stepping the physics (minutes of
+        crowd latency would otherwise cost minutes of simulation)."""
+        if self.world is not None:
+            self.world.service_seconds += seconds
+            self.world.service_cost += cost
+            self.world.clock.advance(seconds)
+
+
 class ContextualShelfWorld(ShelfWorld):
     """The shelf world of a contextual search (see the module docstring)."""
+
+    robot_class: ClassVar[type[PandaRobot]] = ContextualShelfRobot
 
     slot_metrics: ClassVar[Mapping[str, str]] = {
         "categorize": "categorize_actions", "relocate": "relocations", "push": "pushes",
@@ -140,7 +174,12 @@ class ContextualShelfWorld(ShelfWorld):
 
     def __init__(self, scene: ShelfScene, *, target_category: str, seed: int = 0,
                  gui: bool = False, settle_time: float = 0.3) -> None:
+        self.photographs = 0
+        self.service_seconds = 0.0
+        self.service_cost = 0.0
         super().__init__(scene, seed=seed, gui=gui, settle_time=settle_time)
+        if isinstance(self.robot, ContextualShelfRobot):
+            self.robot.world = self
         self.target_category = target_category
         self.scene_name = scene.name
         self._found_after: int | None = None
@@ -159,7 +198,9 @@ class ContextualShelfWorld(ShelfWorld):
         m = super().metrics()
         g = self.scene.generate or {}
         m.update({"target_category": self.target_category, "target_depth": g.get("depth"),
-                  "cells": int(g.get("rows", 0)) * int(g.get("columns", 0))})
+                  "cells": int(g.get("rows", 0)) * int(g.get("columns", 0)),
+                  "photographs": self.photographs, "service_seconds": self.service_seconds,
+                  "service_cost": self.service_cost})
         return m
 
 

@@ -104,3 +104,15 @@ def test_both_worlds_find_the_target_and_context_saves_moves(world) -> None:
     assert runs["contextual-mc"]["metrics"]["categorized_objects"] == 4
     assert moves(runs["contextual-mc"]) == 1
     assert moves(runs["contextual-mc"]) < moves(runs["move-only"])
+
+
+def test_the_cloud_categorizer_stays_available_behind_the_slot_on_the_shelf() -> None:
+    spec = ContextualGridSpec.from_layout(default_context(), LAYOUT, TARGET)
+    s = run_tree(TREE, scene=spec, world_type="shelf", seed=SEED,
+                 params={"planner": "contextual-mc"},
+                 primitives={"categorize": "categorize.cloud"})
+    assert s["status"] == "success" and s["bindings"]["categorize"] == "categorize.cloud"
+    m = s["metrics"]
+    assert m["photographs"] == 4 and m["categorize_cost"] > 0
+    assert m["service_seconds"] == pytest.approx(m["categorize_latency_s"])
+    assert s["sim_time_s"] > m["service_seconds"]  # the crowd's minutes count on the clock
