@@ -18,8 +18,15 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.cooccurrence.belief import ContextualBelief
-from bt_clutter.cooccurrence.pictures import log_contextual
-from bt_clutter.cooccurrence.search_state import SearchState
+from bt_clutter.cooccurrence.pictures import (
+    CATEGORY_COLORS,
+    TARGET,
+    UNCATEGORIZED,
+    UNKNOWN,
+    VISIBLE,
+    log_contextual,
+)
+from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
 from bt_clutter.domain.front_cells import FrontCells
 from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
 
@@ -74,4 +81,38 @@ class ContextualShelfBelief:
         return self.with_contextual(self.contextual.with_categories(categories))
 
     def log_to(self, recorder: Any) -> None:
+        """The shelf belief (cloud, support, boxes, voxels) and the contextual one (the
+        cells as the robot knows them, P_Y, H(Y))."""
+        self.shelf.log_to(recorder)
         log_contextual(self.contextual, recorder)
+        if getattr(recorder, "enabled", False):
+            self.log_cells(recorder)
+
+    def log_cells(self, recorder: Any) -> None:
+        """The MRF cells on the shelf, flat boxes on the support coloured by what the
+        robot knows: unknown dark, free white, an object grey, categorized in its
+        category's colour, the target gold."""
+        state, cells = self.state, self.cells
+        centers, halves, labels, colors = [], [], [], []
+        for i in range(state.n_cells):
+            r, c = state.cell(i)
+            x0, x1 = cells.row_band(r)
+            y0, y1 = cells.column_span(c, (x0 + x1) / 2.0)
+            centers.append([(x0 + x1) / 2.0, (y0 + y1) / 2.0, self.shelf.support_z + 0.002])
+            halves.append([(x1 - x0) / 2.0 - 0.003, (y1 - y0) / 2.0 - 0.003, 0.002])
+            o = state.object_at(i)
+            if state.status[i] == CellStatus.UNKNOWN:
+                color, text = UNKNOWN, "unknown"
+            elif state.status[i] == CellStatus.FREE:
+                color, text = VISIBLE, "free"
+            elif o is not None and o.label == state.target_label:
+                color, text = TARGET, "target"
+            elif o is not None and o.category is not None:
+                color = CATEGORY_COLORS[(o.category - 1) % len(CATEGORY_COLORS)]
+                text = f"{o.label}: {self.contextual.model.category_of(o.category)}"
+            else:
+                color, text = UNCATEGORIZED, o.label if o is not None else "occupied"
+            labels.append(f"[{r}, {c}] {text}")
+            colors.append(color)
+        recorder.boxes("world/belief/cells", np.array(centers), np.array(halves), labels=labels,
+                       colors=np.array(colors, dtype=np.uint8))

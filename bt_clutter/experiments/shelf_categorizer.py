@@ -30,7 +30,7 @@ def measure(scenes: int = 40, seed: int = 0, columns: int = 4, rows: int = 2,
     """``(categories, confusion[true, said], samples)`` over ``scenes`` rendered scenes."""
     from bt_clutter.cooccurrence.context_file import default_context
     from bt_clutter.perception.contextual import contextual_perception
-    from bt_clutter.primitives.shelf_categorize import classify
+    from bt_clutter.primitives.shelf_categorize import classify, scores
     from bt_clutter.sim.shelf_categories import make_contextual_shelf
 
     model = default_context()
@@ -54,9 +54,11 @@ def measure(scenes: int = 40, seed: int = 0, columns: int = 4, rows: int = 2,
                 said = classify(belief.features(label), cats)
                 confusion[cats.index(true.category), cats.index(said)] += 1
                 f = belief.features(label)
+                sc = sorted(scores(f, cats).values())
                 samples.append({"scene": k, "cell": list(state.cell(i)), "true": true.category,
                                 "said": said, "color": true.color, "width": f.width,
-                                "height": f.height, "roundness": f.roundness})
+                                "height": f.height, "roundness": f.roundness,
+                                "margin": sc[1] - sc[0]})
         finally:
             world.close()
     return cats, confusion, samples
@@ -84,6 +86,11 @@ def main(args: argparse.Namespace) -> int:
     print(f"shelf.categorize on {args.scenes} rendered scenes (4 x 2 cells, 6 objects), "
           f"{len(samples)} visible objects:\n")
     print(format_confusion(cats, confusion))
+    if samples:
+        margins = np.array([s["margin"] for s in samples])
+        print(f"score margin (second-best minus best category; one unit is one scaled "
+              f"feature difference squared): min {margins.min():.1f}, 5th percentile "
+              f"{np.percentile(margins, 5):.1f}, median {np.median(margins):.1f}")
     if args.verbose:
         for s in samples:
             if s["true"] != s["said"]:
