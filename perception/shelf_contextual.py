@@ -7,8 +7,10 @@ co-occurrence MRF). From each :class:`~bt_clutter.domain.contextual_frame.Contex
 
 1. the ``shelf`` pipeline (:func:`bt_clutter.perception.shelf.run_pipeline`)
    updates the :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`;
-2. every perceived object (the target, identified by its colour and size, as
-   well) is put in the cell (:class:`~bt_clutter.domain.front_cells.FrontCells`)
+2. an object box reaching across a row boundary where its points leave a gap
+   is split in two (:func:`split_across_rows`: two objects of one colour, one
+   behind the other, linked into one cluster); every perceived object (the
+   target, identified by its colour and size, as well) is put in the cell (:class:`~bt_clutter.domain.front_cells.FrontCells`)
    holding its footprint's centre, and gets a persistent label (:func:`track`);
 3. a cell without an object is *free* when at most ``free_fraction`` of its
    not-occupied voxels (up to the target's height) are still hidden, else
@@ -145,6 +147,57 @@ def track(previous: ContextualShelfBelief | None, state: SearchState | None,
     return out, next_label
 
 
+def split_across_rows(belief: ShelfBelief, cells: FrontCells, min_gap: float = 0.012,
+                      min_points: int = 8, assumed_depth: float = 0.065) -> ShelfBelief:
+    """Split object boxes that reach across a row boundary where their points leave a gap.
+
+    Two objects of one colour standing one behind the other are linked into one
+    cluster by the shelf pipeline when the front one's top face nearly touches the
+    back one's visible part (same-category neighbours are what the MRF makes
+    likely, and categories share colours). A cell search needs them apart: the box
+    is cut at the gap in its points' depth nearest the row boundary; the front part
+    stands on the support (given ``assumed_depth`` when shallower, as the pipeline
+    deepens shallow clusters), the back part is extended down to the support (its
+    lower part is hidden)."""
+    if len(belief.cloud) == 0:
+        return belief
+    out: list[ObjectBox] = []
+    next_id = max((o.id for o in belief.objects), default=-1) + 1
+    changed = False
+    for o in belief.objects:
+        pts = belief.cloud
+        inside = np.all((pts >= o.measured_lo - 1e-6) & (pts <= o.measured_hi + 1e-6), axis=1)
+        bounds = [cells.row_band(r)[0] for r in range(1, cells.rows)]
+        cut = None
+        if inside.sum() >= 2 * min_points and bounds:
+            xs = np.sort(pts[inside, 0])
+            gaps = np.diff(xs)
+            for k in np.argsort(-gaps):
+                if gaps[k] < min_gap:
+                    break
+                mid = (xs[k] + xs[k + 1]) / 2.0
+                near = min(bounds, key=lambda b: abs(b - mid))
+                if abs(near - mid) < 0.05 and k + 1 >= min_points and len(xs) - k - 1 >= min_points:
+                    cut = float(mid)
+                    break
+        if cut is None:
+            out.append(o)
+            continue
+        changed = True
+        for part, front in ((inside & (pts[:, 0] < cut), True), (inside & (pts[:, 0] >= cut), False)):
+            p, c = pts[part], belief.cloud_colors[part]
+            lo, hi = p.min(axis=0), p.max(axis=0)
+            box_lo, box_hi = lo.copy(), hi.copy()
+            box_lo[2] = belief.support_z
+            if front and hi[0] - lo[0] < assumed_depth:
+                box_hi[0] = min(lo[0] + assumed_depth, cut)
+            out.append(ObjectBox(o.id if front else next_id, box_lo, box_hi, lo, hi,
+                                 c.mean(axis=0), int(part.sum()), occluded=not front,
+                                 deepened=front and hi[0] - lo[0] < assumed_depth))
+        next_id += 1
+    return replace(belief, objects=out) if changed else belief
+
+
 def cell_hidden_fractions(belief: ShelfBelief, cells: FrontCells,
                           height: float = TARGET.size[2]) -> np.ndarray:
     """``(rows * columns,)`` share of each cell's not-occupied voxels (up to ``height``
@@ -169,7 +222,9 @@ def perceive_contextual_shelf(observation: ContextualFrame, previous: Any, model
     """One contextual frame folded into the belief (see the module docstring)."""
     prev = previous if isinstance(previous, ContextualShelfBelief) else None
     cells = prev.cells if prev is not None else FrontCells(observation.columns, observation.rows)
-    shelf = run_pipeline(observation.frame, prev.shelf if prev is not None else None, shelf_params)
+    shelf = split_across_rows(
+        run_pipeline(observation.frame, prev.shelf if prev is not None else None, shelf_params),
+        cells)
     if observation.target_category not in model.categories:
         raise ValueError(f"target category {observation.target_category!r} is not in the "
                          f"context {model.name!r} ({', '.join(model.categories)})")

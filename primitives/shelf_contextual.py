@@ -66,10 +66,11 @@ def object_at(belief: ContextualShelfBelief, target: Any) -> tuple[str, ObjectBo
 
 def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
                   clearance: float = 0.006, step: float = 0.005) -> np.ndarray:
-    """The place in ``cell`` nearest its preferred spot (front row: in line near the
-    shelf's front; deeper: the cell's centre) for a footprint of ``size`` (x, y) that is
-    known free in the voxel belief and that the hand reaches from the front without
-    meeting a perceived object; ``blocked`` when the cell has none."""
+    """The place in ``cell`` (its footprint's centre) nearest the cell's preferred spot
+    (front row: in line near the shelf's front; deeper: the cell's centre) for a
+    footprint of ``size`` (x, y) that is known free in the voxel belief and that the
+    hand reaches from the front without meeting a perceived object (searched on a
+    ``step`` lattice); ``blocked`` when the cell has none."""
     check_visible_free(belief.state, cell)
     shelf, cells = belief.shelf, belief.cells
     if shelf.voxels is None:
@@ -79,13 +80,14 @@ def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
     x_pref, y_pref = cells.center(*cell)
     if cell[0] == 0:
         x_pref = cells.layout.front_x + FRONT_GAP + half[0] + FRONT_SETBACK
-    xs = np.arange(x0 + half[0], x1 - half[0] + 1e-9, step)
-    if len(xs) == 0:
-        xs = np.array([x_pref])
+    # Footprint centres in the cell (the footprint may reach past the cell's band: a deep
+    # object still stands in the cell its centre is in); inside the planning box.
+    lo_x = max(x0, float(shelf.box_lo[0]) + half[0] + clearance)
+    xs = np.arange(lo_x, x1, step)
     cands = []
     for x in xs:
         y0, y1 = cells.column_span(cell[1], float(x))
-        for y in np.arange(y0 + half[1], y1 - half[1] + 1e-9, step):
+        for y in np.arange(y0 + half[1] * 0.5, y1 - half[1] * 0.5 + 1e-9, step):
             cands.append((float(x), float(y)))
     if not cands:
         raise PrimitiveFailure(FailureReason.BLOCKED, f"the object does not fit in cell {list(cell)}")
