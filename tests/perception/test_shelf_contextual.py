@@ -67,3 +67,33 @@ def test_front_roundness_tells_an_arc_from_a_line() -> None:
     pts = lambda p: np.vstack([p + [0, 0, dz] for dz in (-0.04, 0.0, 0.04)])  # noqa: E731
     assert front_roundness(pts(arc), 0.62) > 0.008
     assert front_roundness(pts(line), 0.62) < 0.001
+
+
+def test_a_same_colour_pair_linked_across_rows_is_split_at_the_gap() -> None:
+    from bt_clutter.domain.front_cells import FrontCells
+    from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
+    from bt_clutter.perception.shelf_contextual import split_across_rows
+
+    rng = np.random.default_rng(0)
+    front = np.column_stack([rng.uniform(0.515, 0.575, 60), rng.uniform(0.03, 0.09, 60),
+                             rng.uniform(0.63, 0.74, 60)])
+    back = np.column_stack([rng.uniform(0.61, 0.67, 40), rng.uniform(0.04, 0.10, 40),
+                            rng.uniform(0.70, 0.75, 40)])
+    cloud = np.vstack([front, back])
+    lo, hi = cloud.min(axis=0), cloud.max(axis=0)
+    merged = ObjectBox(0, np.r_[lo[:2], 0.62], hi, lo, hi, np.array([0.1, 0.2, 0.6]), 100)
+    belief = ShelfBelief(0.0, np.array([0, 0, 1, -0.62]), 0.62, np.zeros(3), np.ones(3),
+                         np.zeros(3), [merged], cloud=cloud,
+                         cloud_colors=np.tile([0.1, 0.2, 0.6], (100, 1)))
+    cells = FrontCells(4, 2)
+    split = split_across_rows(belief, cells)
+    assert len(split.objects) == 2
+    a, b = sorted(split.objects, key=lambda o: o.lo[0])
+    assert cells.cell_of(*a.center[:2])[0] == 0 and cells.cell_of(*b.center[:2])[0] == 1
+    assert a.hi[0] < b.lo[0] and b.occluded and b.lo[2] == 0.62
+    assert {a.id, b.id} == {0, 1}
+    # one object, no gap in its points: left alone
+    one = ShelfBelief(0.0, belief.plane, 0.62, np.zeros(3), np.ones(3), np.zeros(3),
+                      [merged], cloud=np.vstack([front, front + [0.05, 0, 0]]),
+                      cloud_colors=np.tile([0.1, 0.2, 0.6], (120, 1)))
+    assert split_across_rows(one, cells) is one
