@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
 
+from bt_clutter import yamlsrc
 from bt_clutter.loader import load_tree
-from bt_clutter.yamlsrc import MAX_BYTES, SourceFileError, loads
+from bt_clutter.yamlsrc import MAX_BYTES, MAX_NODES, SourceFileError, loads
 
 
 def message(text: str) -> str:
@@ -43,14 +42,23 @@ def test_python_tags_are_never_constructed(tmp_path):
     assert not marker.exists()
 
 
-def test_alias_bomb_is_rejected_fast():
+def test_alias_bomb_is_rejected_after_bounded_work(monkeypatch):
+    # A billion values by aliases: rejected once MAX_NODES values are converted, not
+    # after expanding them all (work counted, not timed: speed lives in benchmarks).
     lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
     for i in range(1, 9):
         prev = f"*a{i - 1}"
         lines.append(f"a{i}: &a{i} [{', '.join([prev] * 10)}]")
-    start = time.perf_counter()
+    calls = [0]
+    convert = yamlsrc._Converter.convert
+
+    def counted(self, node, depth):
+        calls[0] += 1
+        return convert(self, node, depth)
+
+    monkeypatch.setattr(yamlsrc._Converter, "convert", counted)
     assert "alias bomb" in message("\n".join(lines))
-    assert time.perf_counter() - start < 2.0
+    assert calls[0] == MAX_NODES + 1
 
 
 def test_absurd_nesting():

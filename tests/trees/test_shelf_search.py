@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 from bt_clutter.loader import load_tree
@@ -19,10 +18,8 @@ def test_the_tree_validates_and_shares_the_horizon_subtree():
 
 
 def test_a_short_search_finds_the_target():
-    t0 = time.perf_counter()
     summary = run_tree(TREE, seed=0, world_params={"objects": 3, "target_depth": 1},
                        params={"k_t": 5000})
-    assert time.perf_counter() - t0 < 60
     m = summary["metrics"]
     assert summary["status"] == "success", summary["reason"]
     assert m["target_found"]  # ground truth agrees with perception
