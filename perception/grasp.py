@@ -1,0 +1,274 @@
+"""Grasp feasibility from the cloud: can the fingers take a brick without touching another?
+
+A top-down parallel grasp needs room for both fingers beside the brick. The
+hand descends vertically with the fingers opened to ``opening`` (the gap
+between their inner faces) and closes across the brick's short side. The
+grasp is feasible when no point of another object lies in what the fingers
+sweep (:func:`finger_volume_mask`):
+
+* each finger's *column*: its pad footprint (``pad_width`` along the brick,
+  ``pad_depth`` thick, inner face ``opening / 2`` from the grasp centre), from
+  the fingertips' height at the grasp up -- the vertical approach passes
+  through all of it, so "the approach path is clear" and "the fingertip boxes
+  at the grasp pose hold no points" are one test;
+* the *closing gap* between the brick's side and each finger's inner face,
+  which the pad sweeps when the fingers close (a neighbour there would be
+  grasped too);
+
+and nothing lies on the brick itself (:func:`covered_mask`; lifting it would
+lift what rests on it). A brick with a feasible grasp is *pickable*, whatever
+its region's state (thesis 2.3 perturbs every cluttered region; this test
+tells which bricks of such a region a gripper can already take)::
+
+    grasps = pickable_bricks(belief, PANDA_HAND)       # brick id -> best Grasp
+    verdicts = brick_grasps(belief, belief.bricks[0], PANDA_HAND)
+    [(v.grasp.yaw, v.feasible, v.reason) for v in verdicts]
+
+Everything is pure: the belief's points and the gripper geometry
+(:class:`~bt_clutter.domain.gripper.GripperGeometry`, passed in) only.
+Frame: ``a`` is the hand's pad-width axis ``(cos yaw, sin yaw)`` (a brick's
+long axis when ``yaw`` is its yaw), ``c`` the closing axis ``(-sin yaw, cos yaw)``,
+as the robot turns its hand (``sim.panda``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, BRICK_WIDTH
+from bt_clutter.domain.gripper import GripperGeometry
+from bt_clutter.perception.states import is_oversize
+from bt_clutter.perception.types import Brick, TableBelief
+
+# Gaps between the fingers' inner faces tried during the approach, widest first:
+# a wide opening tolerates pose errors, a narrow one fits between close neighbours.
+# 31.8 mm bricks leave 8.1 / 5.1 / 3.1 mm of slack on each side.
+OPENINGS = (0.048, 0.042, 0.038)
+# Fingertips this far above the brick's bottom at the grasp (as ``panda.pick_drop``).
+FINGER_CLEARANCE = 0.004
+# Points below the fingertips plus this are the table or the layer below: not obstacles.
+Z_TOLERANCE = 0.002
+# Obstacle points must stay this far (horizontally) outside the finger volumes.
+MARGIN = 0.002
+# A point this far above a brick's top, over its footprint, lies on the brick.
+COVER_TOLERANCE = 0.006
+# The footprint tested for "covered" is shrunk by this on every side (edge noise).
+COVER_SHRINK = 0.004
+# Points within this distance (xy) of a brick's centre can matter to its grasp.
+NEAR_RADIUS = 0.09
+# A brick's top face: its points this close to its highest point.
+TOP_FACE_DEPTH = 0.005
+
+
+@dataclass(frozen=True)
+class Grasp:
+    """One top-down grasp: where the fingers go and how wide they open."""
+
+    brick: int  # brick id in the belief
+    xy: np.ndarray  # (2,) centre between the fingers (world)
+    yaw: float  # hand yaw: fingers close along (-sin yaw, cos yaw)
+    tip_z: float  # fingertip height at the grasp (world)
+    opening: float  # gap between the fingers' inner faces during the approach
+    clearance: float = math.inf  # horizontal room between the finger volumes and any obstacle
+
+
+@dataclass(frozen=True)
+class GraspVerdict:
+    """A candidate grasp and whether it is feasible (``reason`` says why not)."""
+
+    grasp: Grasp
+    feasible: bool
+    reason: str = ""  # "" | "brick too wide" | "fingers blocked" | "covered" | "merged bricks"
+    blocking: int = 0  # obstacle points in the finger volumes
+
+
+def local_coords(points: np.ndarray, center_xy: Sequence[float], yaw: float) -> np.ndarray:
+    """(N, 2) coordinates (along ``a``, along ``c``) of ``points`` about ``center_xy``."""
+    xy = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
+    rel = xy - np.asarray(center_xy, dtype=float)[:2]
+    ca, sa = math.cos(yaw), math.sin(yaw)
+    return np.stack([rel[:, 0] * ca + rel[:, 1] * sa, -rel[:, 0] * sa + rel[:, 1] * ca], axis=1)
+
+
+def finger_volume_mask(points: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
+                       inner_half: float, margin: float = MARGIN,
+                       z_tolerance: float = Z_TOLERANCE) -> np.ndarray:
+    """Which ``points`` lie in what the fingers sweep: the closing gap and the finger
+    columns from ``inner_half`` (the brick's half width) out to the fingers' outer
+    faces, over the pads' width, above the fingertips (both sides)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(pts) == 0:
+        return np.zeros(0, dtype=bool)
+    loc = local_coords(pts, grasp.xy, grasp.yaw)
+    outer = grasp.opening / 2.0 + gripper.pad_depth + margin
+    across = np.abs(loc[:, 1])
+    return ((pts[:, 2] > grasp.tip_z + z_tolerance)
+            & (np.abs(loc[:, 0]) <= gripper.pad_width / 2.0 + margin)
+            & (across >= inner_half) & (across <= outer))
+
+
+def finger_clearance(points: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
+                     inner_half: float, z_tolerance: float = Z_TOLERANCE) -> float:
+    """Smallest horizontal distance from the swept finger volumes to a point above the
+    fingertips (0 when one is inside; inf when none is above them)."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    pts = pts[pts[:, 2] > grasp.tip_z + z_tolerance] if len(pts) else pts
+    if len(pts) == 0:
+        return math.inf
+    loc = local_coords(pts, grasp.xy, grasp.yaw)
+    outer = grasp.opening / 2.0 + gripper.pad_depth
+    da = np.maximum(np.abs(loc[:, 0]) - gripper.pad_width / 2.0, 0.0)
+    across = np.abs(loc[:, 1])
+    dc = np.maximum(np.maximum(inner_half - across, across - outer), 0.0)
+    return float(np.min(np.hypot(da, dc)))
+
+
+def covered_mask(points: np.ndarray, center_xy: Sequence[float], yaw: float,
+                 footprint: tuple[float, float], top_z: float, *,
+                 tolerance: float = COVER_TOLERANCE, shrink: float = COVER_SHRINK) -> np.ndarray:
+    """Which ``points`` lie on top of a brick: over its footprint (``(length, width)``,
+    shrunk by ``shrink``), higher than its top plus ``tolerance``."""
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if len(pts) == 0:
+        return np.zeros(0, dtype=bool)
+    loc = local_coords(pts, center_xy, yaw)
+    return ((pts[:, 2] > top_z + tolerance)
+            & (np.abs(loc[:, 0]) <= footprint[0] / 2.0 - shrink)
+            & (np.abs(loc[:, 1]) <= footprint[1] / 2.0 - shrink))
+
+
+def check_grasp(obstacles: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
+                brick_width: float = BRICK_WIDTH, footprint: tuple[float, float] | None = None,
+                top_z: float | None = None, margin: float = MARGIN) -> GraspVerdict:
+    """Is ``grasp`` feasible among ``obstacles`` (points of every *other* object)?
+
+    ``brick_width`` is what the fingers close across; ``footprint`` and ``top_z``
+    (both or neither) enable the test that nothing lies on the brick.
+    """
+    if grasp.opening > gripper.max_opening + 1e-9 or brick_width + 2 * margin > grasp.opening:
+        return GraspVerdict(grasp, False, "brick too wide")
+    obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+    inner = brick_width / 2.0
+    blocked = finger_volume_mask(obstacles, grasp, gripper, inner_half=inner, margin=margin)
+    clearance = finger_clearance(obstacles, grasp, gripper, inner_half=inner)
+    grasp = Grasp(grasp.brick, grasp.xy, grasp.yaw, grasp.tip_z, grasp.opening, clearance)
+    if (footprint is not None and top_z is not None
+            and covered_mask(obstacles, grasp.xy, grasp.yaw, footprint, top_z).any()):
+        return GraspVerdict(grasp, False, "covered")
+    if blocked.any():
+        return GraspVerdict(grasp, False, "fingers blocked", int(blocked.sum()))
+    return GraspVerdict(grasp, True)
+
+
+# --------------------------------------------------------------------------- bricks of a belief
+
+
+def top_face_center(brick: Brick, depth: float = TOP_FACE_DEPTH) -> np.ndarray:
+    """(x, y) of the brick's visible top face (side faces pull the centroid to the camera)."""
+    pts = np.asarray(brick.points, dtype=float).reshape(-1, 3)
+    if len(pts):
+        top = pts[pts[:, 2] >= brick.top_z - depth]
+        if len(top) >= 3:
+            return top[:, :2].mean(axis=0)
+    return np.asarray(brick.centroid, dtype=float)[:2]
+
+
+def grasp_yaws(brick: Brick) -> list[float]:
+    """Hand yaws closing across a short side: the brick's yaw; a 2x2 also turned by 90°."""
+    yaws = [float(brick.yaw)]
+    if brick.size == "2x2":
+        yaws.append(float(brick.yaw) + math.pi / 2.0)
+    return yaws
+
+
+def grasp_tip_z(brick: Brick, table_z: float, finger_clearance: float = FINGER_CLEARANCE) -> float:
+    """Fingertip height: a little above the bottom of the brick's top layer."""
+    return max(table_z, float(brick.top_z) - BRICK_HEIGHT) + finger_clearance
+
+
+def footprint_of(brick: Brick) -> tuple[float, float]:
+    """(length, width) of the brick's known footprint (its perceived size class)."""
+    length, width, _ = BRICK_SIZES.get(brick.size, BRICK_SIZES["2x2"])
+    return float(length), float(width)
+
+
+class Obstacles:
+    """The belief's cloud indexed for grasp checks: who owns each point, a 2-D tree."""
+
+    def __init__(self, belief: TableBelief) -> None:
+        cloud = np.asarray(belief.cloud, dtype=float).reshape(-1, 3)
+        parts = [np.asarray(b.points, dtype=float).reshape(-1, 3) for b in belief.bricks]
+        # The bricks' points are rows of the cloud; points of no brick (fragments)
+        # belong to some object too and stay obstacles for every brick.
+        if len(cloud) == 0 and parts:
+            cloud = np.concatenate(parts)
+        self.points = cloud
+        self.owner = np.full(len(cloud), -1, dtype=np.int64)
+        if len(cloud):
+            tree = cKDTree(cloud)
+            for brick, pts in zip(belief.bricks, parts, strict=True):
+                if len(pts):
+                    d, idx = tree.query(pts, k=1)
+                    self.owner[idx[d < 1e-9]] = brick.id
+        self.tree = cKDTree(cloud[:, :2]) if len(cloud) else None
+
+    def around(self, brick: Brick, radius: float = NEAR_RADIUS) -> np.ndarray:
+        """Points of other objects within ``radius`` (xy) of the brick's centre."""
+        if self.tree is None:
+            return np.zeros((0, 3))
+        idx = np.asarray(self.tree.query_ball_point(np.asarray(brick.centroid, float)[:2], radius),
+                         dtype=np.int64)
+        idx = idx[self.owner[idx] != brick.id]
+        return self.points[idx]
+
+
+def brick_grasps(belief: TableBelief, brick: Brick, gripper: GripperGeometry, *,
+                 openings: Iterable[float] = OPENINGS, obstacles: Obstacles | None = None,
+                 finger_clearance: float = FINGER_CLEARANCE,
+                 margin: float = MARGIN) -> list[GraspVerdict]:
+    """Every candidate grasp of ``brick`` (each grasp yaw x each opening), checked."""
+    obstacles = obstacles if obstacles is not None else Obstacles(belief)
+    near = obstacles.around(brick)
+    xy = top_face_center(brick)
+    tip = grasp_tip_z(brick, float(belief.table_z), finger_clearance)
+    merged = is_oversize(float(brick.extent[0]), float(brick.extent[1]))
+    out = []
+    for yaw in grasp_yaws(brick):
+        for opening in openings:
+            g = Grasp(brick.id, xy, yaw, tip, float(opening))
+            if merged:
+                out.append(GraspVerdict(g, False, "merged bricks"))
+                continue
+            out.append(check_grasp(near, g, gripper, footprint=footprint_of(brick),
+                                   top_z=float(brick.top_z), margin=margin))
+    return out
+
+
+def best_grasp(verdicts: Sequence[GraspVerdict]) -> Grasp | None:
+    """The feasible grasp with the widest opening, then the most clearance; None if none."""
+    ok = [v.grasp for v in verdicts if v.feasible]
+    if not ok:
+        return None
+    return max(ok, key=lambda g: (round(g.opening, 6), g.clearance))
+
+
+def pickable_bricks(belief: TableBelief, gripper: GripperGeometry, *,
+                    openings: Iterable[float] = OPENINGS,
+                    finger_clearance: float = FINGER_CLEARANCE,
+                    margin: float = MARGIN) -> dict[int, Grasp]:
+    """Brick id -> its best feasible grasp, for every pickable brick of the belief."""
+    obstacles = Obstacles(belief)
+    openings = tuple(openings)
+    out: dict[int, Grasp] = {}
+    for brick in belief.bricks:
+        g = best_grasp(brick_grasps(belief, brick, gripper, openings=openings,
+                                    obstacles=obstacles, finger_clearance=finger_clearance,
+                                    margin=margin))
+        if g is not None:
+            out[brick.id] = g
+    return out
