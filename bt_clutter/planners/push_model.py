@@ -1,0 +1,290 @@
+"""A cheap quasi-static 2-D push model of bricks on a table, for choosing perturbations.
+
+Spread and tumble (thesis 2.5.2) move bricks by pushing them; which push
+helps most depends on what it drives where. This model predicts that on the
+belief, in the table plane, well enough to rank a handful of candidate pushes
+in milliseconds:
+
+* a brick is a :class:`Body`: an oriented rectangle (its footprint) with a
+  vertical extent ``[bottom, top]`` and the cloud points perception saw on it;
+* a :class:`Push` moves the closed fingers (a small rectangle, bottom at the
+  fingertips) along a straight segment; a spread that presses on a brick's
+  top drags that brick along rigidly (``carry``);
+* quasi-static, translation only: every step (``step`` metres), whatever the
+  pusher or a moving brick overlaps at overlapping heights moves with it, by
+  the same step, and so on down the chain; bricks resting on a moving brick
+  ride along; a brick whose support has moved away falls to what is under its
+  centre (the table or a brick). Friction is taken as high (pushed bricks
+  move with the pusher and stop when it stops); rotation is not modelled;
+* :func:`simulate` returns the bodies after the pushes, points moved rigidly
+  with them, so the caller can ask perception's grasp test which bricks would
+  be pickable then (:func:`evaluate` takes that test as a function: planners
+  do not import perception).
+
+    >>> a = Body(0, np.array([0.50, 0.0]), 0.0, np.array([0.0159, 0.0159]), 0.0, 0.0192)
+    >>> b = Body(1, np.array([0.5325, 0.0]), 0.0, np.array([0.0159, 0.0159]), 0.0, 0.0192)
+    >>> after = simulate([a, b], [Push(np.array([0.50, 0.0]), np.array([0.55, 0.0]),
+    ...                               z=0.017, carry=0)])
+    >>> [round(float(x.xy[0]), 3) for x in after]
+    [0.55, 0.582]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+# Two height intervals touch when they overlap by more than this (m).
+HEIGHT_OVERLAP = 0.002
+# A brick rests on another when its bottom is within this of the other's top (m).
+REST_TOLERANCE = 0.004
+# A brick falls when less than this fraction of its footprint rests on something.
+MIN_SUPPORT = 0.4
+# Footprints closer than this count as touching (m): rendered neighbours at rest
+# are often a fraction of a millimetre apart.
+CONTACT_GAP = 0.0005
+
+
+@dataclass(frozen=True)
+class Body:
+    """One brick: footprint, vertical extent and the points seen on it (world frame)."""
+
+    id: int
+    xy: np.ndarray  # (2,) footprint centre
+    yaw: float  # direction of the footprint's first half extent
+    half: np.ndarray  # (2,) half length, half width
+    bottom: float  # z of its underside
+    top: float  # z of its top face
+    points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+
+    def moved(self, dxy: np.ndarray, dz: float = 0.0) -> Body:
+        """This body translated by ``dxy`` (and ``dz``), points with it."""
+        pts = self.points
+        if len(pts):
+            pts = pts + np.array([dxy[0], dxy[1], dz])
+        return replace(self, xy=self.xy + dxy, bottom=self.bottom + dz, top=self.top + dz,
+                       points=pts)
+
+
+@dataclass(frozen=True)
+class Push:
+    """The closed fingers moving in a straight line from ``start`` to ``end`` (xy).
+
+    ``z`` is the fingertips' height: bodies whose top is not above it pass
+    under. ``half`` is the fingers' footprint, (along the motion, across it);
+    the default is the Panda's closed fingers (21 mm pads, two 14.3 mm fingers).
+    ``carry``: id of a body the fingers press on and drag (spread on top).
+    """
+
+    start: np.ndarray
+    end: np.ndarray
+    z: float
+    half: tuple[float, float] = (0.0105, 0.0143)
+    carry: int | None = None
+
+
+def rect_gaps(ca: np.ndarray, ya: np.ndarray, ha: np.ndarray,
+              cb: np.ndarray, yb: np.ndarray, hb: np.ndarray) -> np.ndarray:
+    """Separating-axis gap between oriented rectangles (negative: they overlap).
+
+    ``c*`` centres (..., 2), ``y*`` yaws (...), ``h*`` half extents (..., 2),
+    broadcast together. The largest separation along the four edge normals: a
+    lower bound of the distance, exact when the closest features are parallel.
+    """
+    def axes(y: np.ndarray) -> np.ndarray:
+        c, s = np.cos(y), np.sin(y)
+        return np.stack([np.stack([c, s], -1), np.stack([-s, c], -1)], -2)  # (..., 2, 2)
+
+    ua, ub = axes(np.asarray(ya, float)), axes(np.asarray(yb, float))
+    ua, ub = np.broadcast_arrays(ua, ub)
+    normals = np.concatenate([ua, ub], axis=-2)  # (..., 4, 2)
+    d = (np.asarray(cb, float) - np.asarray(ca, float))[..., None, :]
+    dist = np.abs(np.sum(d * normals, -1))
+    ra = np.sum(np.asarray(ha, float)[..., None, :]
+                * np.abs(np.einsum("...kj,...ij->...ki", normals, ua)), -1)
+    rb = np.sum(np.asarray(hb, float)[..., None, :]
+                * np.abs(np.einsum("...kj,...ij->...ki", normals, ub)), -1)
+    return np.max(dist - ra - rb, axis=-1)
+
+
+def _inside(points_xy: np.ndarray, xy: np.ndarray, yaw: float, half: np.ndarray) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    rel = points_xy - xy
+    u = rel[:, 0] * c + rel[:, 1] * s
+    v = -rel[:, 0] * s + rel[:, 1] * c
+    return (np.abs(u) <= half[0] + 1e-9) & (np.abs(v) <= half[1] + 1e-9)
+
+
+def _samples(body: Body, n: int = 5) -> np.ndarray:
+    """An n x n grid of points inside the body's footprint (xy)."""
+    g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    gu, gv = np.meshgrid(g * body.half[0], g * body.half[1])
+    c, s = math.cos(body.yaw), math.sin(body.yaw)
+    return np.c_[body.xy[0] + c * gu.ravel() - s * gv.ravel(),
+                 body.xy[1] + s * gu.ravel() + c * gv.ravel()]
+
+
+def support_fraction(body: Body, others: Sequence[Body], table_z: float = 0.0) -> float:
+    """Share of the body's footprint resting on the table or on bodies just below it."""
+    if body.bottom <= table_z + REST_TOLERANCE:
+        return 1.0
+    pts = _samples(body)
+    held = np.zeros(len(pts), dtype=bool)
+    for o in others:
+        if o.id != body.id and abs(o.top - body.bottom) <= REST_TOLERANCE:
+            held |= _inside(pts, o.xy, o.yaw, o.half)
+    return float(held.mean())
+
+
+class _Scene:
+    """Mutable arrays of the bodies during a simulation."""
+
+    def __init__(self, bodies: Sequence[Body], table_z: float) -> None:
+        self.bodies = list(bodies)
+        self.table_z = table_z
+        self.xy = np.array([b.xy for b in bodies], dtype=float).reshape(-1, 2)
+        self.yaw = np.array([b.yaw for b in bodies], dtype=float)
+        self.half = np.array([b.half for b in bodies], dtype=float).reshape(-1, 2)
+        self.bottom = np.array([b.bottom for b in bodies], dtype=float)
+        self.top = np.array([b.top for b in bodies], dtype=float)
+        self.dz = np.zeros(len(bodies))
+        self.index = {b.id: i for i, b in enumerate(bodies)}
+
+    def heights_touch(self, i: int, others: np.ndarray) -> np.ndarray:
+        lo = np.maximum(self.bottom[i], self.bottom[others])
+        hi = np.minimum(self.top[i], self.top[others])
+        return hi - lo > HEIGHT_OVERLAP
+
+    def touching(self, i: int, others: np.ndarray) -> np.ndarray:
+        """Which of ``others`` overlap body ``i`` (footprints and heights)."""
+        if len(others) == 0:
+            return np.zeros(0, dtype=bool)
+        gaps = rect_gaps(self.xy[i], self.yaw[i], self.half[i],
+                         self.xy[others], self.yaw[others], self.half[others])
+        return (gaps < -CONTACT_GAP) & self.heights_touch(i, others)
+
+    def riders(self, i: int, free: np.ndarray) -> np.ndarray:
+        """Which of ``free`` rest on body ``i`` (bottom at its top, centre over it)."""
+        if len(free) == 0:
+            return np.zeros(0, dtype=bool)
+        on = np.abs(self.bottom[free] - self.top[i]) <= REST_TOLERANCE
+        over = _inside(self.xy[free], self.xy[i], float(self.yaw[i]), self.half[i])
+        return on & over
+
+    def body(self, i: int) -> Body:
+        b = self.bodies[i]
+        return b.moved(self.xy[i] - b.xy, float(self.dz[i]))
+
+    def settle(self) -> None:
+        """Unsupported bodies fall (lowest first) onto what lies under their centre."""
+        order = np.argsort(self.bottom)
+        for i in order:
+            if self.bottom[i] <= self.table_z + REST_TOLERANCE:
+                continue
+            current = [self.body(j) for j in range(len(self.bodies))]
+            if support_fraction(current[i], current, self.table_z) >= MIN_SUPPORT:
+                continue
+            below = [j for j in range(len(self.bodies)) if j != i
+                     and self.top[j] <= self.bottom[i] + REST_TOLERANCE
+                     and _inside(self.xy[i][None], self.xy[j], float(self.yaw[j]), self.half[j])[0]]
+            floor = max([self.table_z, *[float(self.top[j]) for j in below]])
+            drop = float(self.bottom[i] - floor)
+            self.bottom[i] -= drop
+            self.top[i] -= drop
+            self.dz[i] -= drop
+
+
+def _pusher_hits(scene: _Scene, push: Push, center: np.ndarray, candidates: np.ndarray) -> np.ndarray:
+    d = push.end - push.start
+    yaw = math.atan2(float(d[1]), float(d[0])) if np.linalg.norm(d) > 0 else 0.0
+    gaps = rect_gaps(center, yaw, np.asarray(push.half), scene.xy[candidates],
+                     scene.yaw[candidates], scene.half[candidates])
+    return (gaps < -CONTACT_GAP) & (scene.top[candidates] > push.z + HEIGHT_OVERLAP)
+
+
+def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.002,
+             table_z: float = 0.0) -> list[Body]:
+    """The bodies after the pushes, in order (see the module docstring); pure."""
+    scene = _Scene(bodies, table_z)
+    n = len(bodies)
+    all_ids = np.arange(n)
+    for push in pushes:
+        start, end = np.asarray(push.start, float)[:2], np.asarray(push.end, float)[:2]
+        length = float(np.linalg.norm(end - start))
+        steps = max(1, math.ceil(length / step))
+        delta = (end - start) / steps
+        carried = scene.index.get(push.carry) if push.carry is not None else None
+        for k in range(1, steps + 1):
+            center = start + delta * k
+            moving = np.zeros(n, dtype=bool)
+            frontier: list[int] = []
+            if carried is not None:
+                moving[carried] = True
+                frontier.append(carried)
+            hit = _pusher_hits(scene, push, center, all_ids[~moving])
+            for j in all_ids[~moving][hit]:
+                moving[j] = True
+                frontier.append(int(j))
+            while frontier:
+                i = frontier.pop()
+                free = all_ids[~moving]
+                new = free[_touching_after(scene, i, free, delta) | scene.riders(i, free)]
+                for j in new:
+                    moving[j] = True
+                    frontier.append(int(j))
+            scene.xy[moving] += delta
+            scene.settle()
+    return [scene.body(i) for i in range(n)]
+
+
+def _touching_after(scene: _Scene, i: int, free: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    """Which ``free`` bodies body ``i`` would overlap once moved by ``delta``."""
+    if len(free) == 0:
+        return np.zeros(0, dtype=bool)
+    gaps = rect_gaps(scene.xy[i] + delta, scene.yaw[i], scene.half[i],
+                     scene.xy[free], scene.yaw[free], scene.half[free])
+    return (gaps < -CONTACT_GAP) & scene.heights_touch(i, free)
+
+
+# --------------------------------------------------------------------------- outcomes
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What a candidate push is predicted to achieve."""
+
+    pickable: frozenset[int]  # bodies pickable after it
+    out_of_reach: frozenset[int]  # bodies it would drive out of the work area
+    moved: frozenset[int]  # bodies it moves at all
+    score: float
+
+
+def in_work_area(body: Body, lo: Sequence[float], hi: Sequence[float],
+                 radius: float | None = None, origin: Sequence[float] = (0.0, 0.0)) -> bool:
+    """Whether the whole footprint lies in the box ``[lo, hi]`` and, if given, within
+    ``radius`` of ``origin`` (the arm's radial reach)."""
+    c, s = math.cos(body.yaw), math.sin(body.yaw)
+    hx = abs(c) * body.half[0] + abs(s) * body.half[1]
+    hy = abs(s) * body.half[0] + abs(c) * body.half[1]
+    x, y = float(body.xy[0]), float(body.xy[1])
+    if not (lo[0] <= x - hx and x + hx <= hi[0] and lo[1] <= y - hy and y + hy <= hi[1]):
+        return False
+    if radius is None:
+        return True
+    return math.hypot(x - origin[0], y - origin[1]) + math.hypot(hx, hy) <= radius
+
+
+def evaluate(before: Sequence[Body], after: Sequence[Body],
+             pickable: Callable[[Sequence[Body]], set[int] | frozenset[int]], *,
+             lo: Sequence[float], hi: Sequence[float], radius: float | None = None,
+             lost_weight: float = 10.0) -> Outcome:
+    """Score a simulated push: bricks pickable after it, minus ``lost_weight`` per brick
+    driven out of the work area (a lost brick costs more than any pick gains)."""
+    moved = frozenset(a.id for a, b in zip(before, after, strict=True)
+                      if np.linalg.norm(a.xy - b.xy) > 1e-6 or abs(a.bottom - b.bottom) > 1e-6)
+    out = frozenset(b.id for b in after if b.id in moved and not in_work_area(b, lo, hi, radius))
+    can = frozenset(pickable(after)) - out
+    return Outcome(can, out, moved, float(len(can)) - lost_weight * len(out))
