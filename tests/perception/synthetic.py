@@ -67,3 +67,27 @@ def make_belief(bricks: Sequence[Brick], extra: np.ndarray | None = None,
     region = Region(id=0, state=state, brick_ids=[b.id for b in bricks],
                     bbox_min=cloud.min(0), bbox_max=cloud.max(0), points=cloud)
     return TableBelief(stamp=0.0, table_z=0.0, bricks=list(bricks), regions=[region], cloud=cloud)
+
+
+def table_points(footprints: Sequence[tuple[str, float, float, float]], margin: float = 0.04,
+                 spacing: float = SPACING, clearance: float = 0.0005) -> np.ndarray:
+    """The table seen around bricks ``(size, x, y, yaw)``: a grid at z = 0 outside their
+    footprints (grown by ``clearance``), ``margin`` beyond them."""
+    corners = []
+    for size, x, y, yaw in footprints:
+        length, width, _ = BRICK_SIZES[size]
+        c, s = math.cos(yaw), math.sin(yaw)
+        for u, v in ((1, 1), (1, -1), (-1, 1), (-1, -1)):
+            corners.append((x + c * u * length / 2 - s * v * width / 2,
+                            y + s * u * length / 2 + c * v * width / 2))
+    lo, hi = np.min(corners, 0) - margin, np.max(corners, 0) + margin
+    gx, gy = np.meshgrid(np.arange(lo[0], hi[0], spacing), np.arange(lo[1], hi[1], spacing))
+    pts = np.c_[gx.ravel(), gy.ravel(), np.zeros(gx.size)]
+    keep = np.ones(len(pts), dtype=bool)
+    for size, x, y, yaw in footprints:
+        length, width, _ = BRICK_SIZES[size]
+        c, s = math.cos(yaw), math.sin(yaw)
+        rx, ry = pts[:, 0] - x, pts[:, 1] - y
+        u, v = rx * c + ry * s, -rx * s + ry * c
+        keep &= ~((np.abs(u) <= length / 2 + clearance) & (np.abs(v) <= width / 2 + clearance))
+    return pts[keep]

@@ -1,0 +1,446 @@
+"""Splitting merged same-coloured bricks with the known footprints (2x2, 2x4).
+
+Colour clustering (:mod:`perception.bricks`) cannot separate touching bricks
+of one colour: they come out as one over-long or L-shaped "brick", and a
+brick half hidden under a same-coloured one vanishes into it. The footprints
+are known a priori, so a cluster is explained by the *fewest oriented
+rectangles* of those sizes that cover its top-view points at their heights::
+
+    pieces = split_cluster(points, table_z, context)   # [] when one brick explains it
+    [(p.size, p.center, p.yaw, len(p.members)) for p in pieces]
+
+How (all on arrays, deterministic):
+
+1. *Top faces.* A point is on a top face when no point (of the cluster or of
+   its surroundings) within ``top_radius`` rises more than ``top_rise`` above
+   it; side faces, seen edge-on by the head camera, lie under a top edge.
+2. *Plateaus.* Top points linked within ``link`` in the plane and ``link_dz``
+   in height form a plateau: the top faces of one or more bricks at one level
+   (a tilted face stays one plateau), processed from the highest down.
+3. *Cover.* Each plateau is covered greedily by rectangles of the known sizes
+   in a few candidate orientations (the plateau's hull edges and principal
+   axes, modulo 90°), every placement on a 1.5 mm raster scored at once with
+   integral images: points newly explained, minus the area left *unseen*
+   (no point at or above the plateau there), minus a little area (so a 2x2
+   explains a 2x2 blob). A placement is invalid where it would hide what the
+   camera saw: points lower than the plateau (the table, other bricks) inside
+   it. Rectangles of one plateau do not overlap; one may lie under a higher
+   plateau's (a brick under a brick).
+4. *Members.* Every cluster point goes to the piece whose footprint (grown by
+   a tolerance) holds it at a height it can have, else to the nearest piece.
+
+A cluster one rectangle explains gives one piece; the caller may keep its
+own measurement of such a brick.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.ndimage import binary_dilation
+from scipy.spatial import ConvexHull, QhullError, cKDTree
+
+from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
+from bt_clutter.perception.regions import radius_components
+
+# (size class, length, width) of the footprints a brick lying flat shows.
+SHAPES: tuple[tuple[str, float, float], ...] = tuple(
+    (name, dims[0], dims[1]) for name, dims in BRICK_SIZES.items())
+
+
+@dataclass(frozen=True)
+class SplitParams:
+    """Tunables of :func:`split_cluster` (metres unless stated)."""
+
+    top_radius: float = 0.004  # neighbourhood that decides whether a point is on a top face
+    top_rise: float = 0.004  # ... a neighbour this much higher makes it a side-face point
+    link: float = 0.006  # top points this close (xy) join one plateau
+    link_dz: float = 0.004  # ... if their heights differ less than this
+    cell: float = 0.0015  # raster of the cover search
+    inside_tolerance: float = 0.0015  # points this far outside a rectangle still count as in it
+    absorb: float = 0.005  # leftover top points this close to a piece are its edge noise
+    contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
+    lower_by: float = 0.006  # "lower" means this much below the plateau's lowest point
+    max_contra: int = 1  # lower points a rectangle may hide (stray pixels)
+    seen_radius: float = 0.0025  # a point makes the area this close to it seen
+    unseen_weight: float = 1.0  # points-equivalent penalty per unseen point-area
+    point_area: float = 1.0e-5  # m² per point on a top face (3.2 mm pixel spacing)
+    max_unseen: float = 0.45  # a rectangle may be at most this unseen
+    min_points: int = 3  # fewer unexplained points do not call for another brick
+    min_edge: float = 0.008  # hull edges shorter than this give no candidate angle
+    max_assign: float = 0.015  # points farther than this from every piece are strays
+
+
+@dataclass(frozen=True)
+class Piece:
+    """One brick a cluster is split into."""
+
+    size: str  # "2x2" | "2x4"
+    center: np.ndarray  # (2,) footprint centre, world xy
+    yaw: float  # long axis, in (-pi/2, pi/2]
+    length: float
+    width: float
+    top_z: float  # highest point of its plateau
+    members: np.ndarray  # indices into the cluster's points
+
+
+@dataclass(frozen=True)
+class _Rect:
+    size: str
+    center: np.ndarray
+    yaw: float
+    length: float
+    width: float
+    top_z: float
+    floor_z: float  # lowest point of its plateau
+
+
+def _wrap_half_pi(a: float) -> float:
+    a = math.atan2(math.sin(a), math.cos(a))
+    if a <= -math.pi / 2:
+        a += math.pi
+    elif a > math.pi / 2:
+        a -= math.pi
+    return a
+
+
+def _rotate(xy: np.ndarray, yaw: float) -> np.ndarray:
+    """World xy -> frame whose u axis points along ``yaw``."""
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.stack([xy[:, 0] * c + xy[:, 1] * s, -xy[:, 0] * s + xy[:, 1] * c], axis=1)
+
+
+def _unrotate(uv: np.ndarray, yaw: float) -> np.ndarray:
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([uv[0] * c - uv[1] * s, uv[0] * s + uv[1] * c])
+
+
+def top_face_mask(points: np.ndarray, others: np.ndarray, prm: SplitParams) -> np.ndarray:
+    """Points with nothing within ``top_radius`` (xy) rising ``top_rise`` above them."""
+    pts = np.asarray(points, float)
+    allp = np.concatenate([pts, np.asarray(others, float).reshape(-1, 3)])
+    tree = cKDTree(allp[:, :2])
+    out = np.ones(len(pts), dtype=bool)
+    for i, nb in enumerate(tree.query_ball_point(pts[:, :2], prm.top_radius)):
+        if nb and allp[nb, 2].max() > pts[i, 2] + prm.top_rise:
+            out[i] = False
+    return out
+
+
+def plateaus(points: np.ndarray, prm: SplitParams) -> np.ndarray:
+    """Plateau label of each (top) point: components linked in xy and in height."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=np.int64)
+    scale = prm.link / prm.link_dz
+    return radius_components(np.c_[points[:, :2], points[:, 2] * scale], prm.link)
+
+
+def _levels(top: np.ndarray, labels: np.ndarray, prm: SplitParams) -> np.ndarray:
+    """Plateaus at one height (median within ``link_dz``) join: one brick's top face
+    can show in several pieces around something lying on it."""
+    if len(labels) == 0:
+        return labels
+    k = int(labels.max()) + 1
+    med = np.array([float(np.median(top[labels == i, 2])) for i in range(k)])
+    order = np.argsort(med)
+    group = np.zeros(k, dtype=np.int64)
+    g = 0
+    for a, b in zip(order[:-1], order[1:], strict=True):
+        group[b] = g = g + int(med[b] - med[a] > prm.link_dz)
+    group[order[0]] = 0
+    return group[labels]
+
+
+def candidate_angles(xy: np.ndarray, prm: SplitParams, limit: int = 6) -> list[float]:
+    """Orientations (modulo 90°, in [0, pi/2)) worth trying: long hull edges, principal axes."""
+    found: list[tuple[float, float]] = []  # (weight, angle)
+    if len(xy) >= 3:
+        try:
+            hull = xy[ConvexHull(xy).vertices]
+        except (QhullError, ValueError):
+            hull = xy
+        edges = np.diff(np.vstack([hull, hull[:1]]), axis=0)
+        lengths = np.hypot(edges[:, 0], edges[:, 1])
+        for e, n in zip(edges, lengths, strict=True):
+            if n >= prm.min_edge:
+                found.append((float(n), math.atan2(e[1], e[0]) % (math.pi / 2)))
+        cov = np.cov((xy - xy.mean(0)).T)
+        _, vecs = np.linalg.eigh(cov)
+        found.append((0.0, math.atan2(vecs[1, 1], vecs[0, 1]) % (math.pi / 2)))
+    if not found:
+        return [0.0]
+    merged: list[list[float]] = []  # [weight, angle]
+    for w, a in sorted(found, key=lambda t: -t[0]):
+        for m in merged:
+            d = abs(a - m[1]) % (math.pi / 2)
+            if min(d, math.pi / 2 - d) < math.radians(4.0):
+                m[0] += w
+                break
+        else:
+            merged.append([w, a])
+    merged.sort(key=lambda m: -m[0])
+    return [m[1] for m in merged[:limit]]
+
+
+class _Raster:
+    """Counts of point sets on a grid in one orientation, with window sums."""
+
+    def __init__(self, yaw: float, origin: np.ndarray, shape: tuple[int, int], cell: float) -> None:
+        self.yaw, self.origin, self.shape, self.cell = yaw, origin, shape, cell
+
+    def cells(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        uv = _rotate(xy, self.yaw) - self.origin
+        i = np.floor(uv[:, 0] / self.cell).astype(np.int64)
+        j = np.floor(uv[:, 1] / self.cell).astype(np.int64)
+        ok = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
+        return i, j, ok
+
+    def counts(self, xy: np.ndarray) -> np.ndarray:
+        grid = np.zeros(self.shape, dtype=np.float64)
+        if len(xy):
+            i, j, ok = self.cells(xy)
+            np.add.at(grid, (i[ok], j[ok]), 1.0)
+        return grid
+
+    @staticmethod
+    def integral(grid: np.ndarray, pad: int = 0) -> np.ndarray:
+        """Summed-area table with a zero first row/column, padded by ``pad`` cells of
+        edge values on every side (window sums may then reach outside the grid)."""
+        out = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1))
+        out[1:, 1:] = grid.cumsum(0).cumsum(1)
+        return np.pad(out, pad, mode="edge") if pad else out
+
+    @staticmethod
+    def windows(integral: np.ndarray, pad: int, n: tuple[int, int], off: int,
+                di: int, dj: int) -> np.ndarray:
+        """Sums over [i + off, i + off + di) x [j + off, j + off + dj) for every window
+        origin (i, j) in [0, n[0]) x [0, n[1]), by slicing a padded summed-area table."""
+        a0, b0 = pad + off, pad + off
+        a1, b1 = a0 + di, b0 + dj
+        return (integral[a1:a1 + n[0], b1:b1 + n[1]] - integral[a0:a0 + n[0], b1:b1 + n[1]]
+                - integral[a1:a1 + n[0], b0:b0 + n[1]] + integral[a0:a0 + n[0], b0:b0 + n[1]])
+
+
+def _inside_rect(xy: np.ndarray, r: _Rect, grow: float = 0.0) -> np.ndarray:
+    uv = _rotate(xy - r.center, r.yaw)
+    return (np.abs(uv[:, 0]) <= r.length / 2 + grow) & (np.abs(uv[:, 1]) <= r.width / 2 + grow)
+
+
+def _outside_distance(xy: np.ndarray, r: _Rect) -> np.ndarray:
+    uv = np.abs(_rotate(xy - r.center, r.yaw))
+    d = np.maximum(uv - np.array([r.length / 2, r.width / 2]), 0.0)
+    return np.hypot(d[:, 0], d[:, 1])
+
+
+# Cells of padding around a raster's summed-area tables (window offsets reach this far).
+PAD = 4
+
+
+class _Frame:
+    """One candidate orientation of a plateau's cover: its raster and evidence sums."""
+
+    def __init__(self, angle: float, xy: np.ndarray, lower: np.ndarray, seen: np.ndarray,
+                 prm: SplitParams) -> None:
+        span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
+        uv = _rotate(xy, angle)
+        origin = uv.min(0) - span
+        shape = tuple(int(v) for v in np.ceil((uv.max(0) + span - origin) / prm.cell) + 1)
+        self.ras = _Raster(angle, origin, shape, prm.cell)
+        seen_grid = self.ras.counts(seen) > 0
+        grow = max(1, round(prm.seen_radius / prm.cell))
+        yy, xx = np.mgrid[-grow:grow + 1, -grow:grow + 1]
+        seen_grid = binary_dilation(seen_grid, structure=(xx**2 + yy**2) <= grow**2)
+        self.pad = PAD
+        self.contra = self.ras.integral(self.ras.counts(lower[:, :2]), PAD)
+        self.seen = self.ras.integral(seen_grid.astype(float), PAD)
+        self._centers: np.ndarray | None = None
+
+    @property
+    def centers(self) -> np.ndarray:
+        """World xy of every cell centre (row-major)."""
+        if self._centers is None:
+            ras = self.ras
+            ci, cj = np.mgrid[0:ras.shape[0], 0:ras.shape[1]]
+            cu = (ci.ravel() + 0.5) * ras.cell + ras.origin[0]
+            cv = (cj.ravel() + 0.5) * ras.cell + ras.origin[1]
+            c, s = math.cos(ras.yaw), math.sin(ras.yaw)
+            self._centers = np.stack([cu * c - cv * s, cu * s + cv * c], axis=1)
+        return self._centers
+
+    def best(self, left: np.ndarray, mine: Sequence[_Rect], top_z: float, floor_z: float,
+             prm: SplitParams) -> tuple[float, _Rect] | None:
+        """The best valid placement of any known footprint in this orientation."""
+        ras = self.ras
+        pad = self.pad
+        new_int = ras.integral(ras.counts(left), pad)
+        taken_int = None
+        if mine:
+            taken = np.zeros(len(self.centers), dtype=bool)
+            for r in mine:
+                taken |= _inside_rect(self.centers, r, -prm.cell)
+            taken_int = ras.integral(taken.reshape(ras.shape).astype(float), pad)
+        g = round(prm.inside_tolerance / prm.cell)
+        k = round(prm.contra_shrink / prm.cell)
+        point_cells = prm.point_area / prm.cell ** 2
+        best: tuple[float, _Rect] | None = None
+        for size, length, width in SHAPES:
+            turns = ((length, width), (width, length)) if length != width else ((length, width),)
+            for du, dv in turns:
+                di, dj = round(du / prm.cell), round(dv / prm.cell)
+                n = (ras.shape[0] - di + 1, ras.shape[1] - dj + 1)
+                if n[0] < 1 or n[1] < 1:
+                    continue
+                new = _Raster.windows(new_int, pad, n, -g, di + 2 * g, dj + 2 * g)
+                contra = _Raster.windows(self.contra, pad, n, k, di - 2 * k, dj - 2 * k)
+                inner_area = float((di - 2) * (dj - 2))
+                unseen = inner_area - _Raster.windows(self.seen, pad, n, 1, di - 2, dj - 2)
+                ok = ((contra <= prm.max_contra) & (unseen <= prm.max_unseen * inner_area)
+                      & (new >= prm.min_points))
+                if taken_int is not None:
+                    ok &= _Raster.windows(taken_int, pad, n, 0, di, dj) <= 0.1 * di * dj
+                if not ok.any():
+                    continue
+                gain = new - prm.unseen_weight * unseen / point_cells - 1e-3 * di * dj / point_cells
+                gain = np.where(ok, gain, -np.inf)
+                b = int(np.argmax(gain))
+                if best is not None and gain.flat[b] <= best[0]:
+                    continue
+                bi, bj = divmod(b, n[1])
+                cu = ras.origin[0] + (bi + di / 2) * ras.cell
+                cv = ras.origin[1] + (bj + dj / 2) * ras.cell
+                yaw = ras.yaw if du >= dv else ras.yaw + math.pi / 2
+                best = (float(gain.flat[b]), _Rect(size, _unrotate(np.array([cu, cv]), ras.yaw),
+                                                  _wrap_half_pi(yaw), max(du, dv), min(du, dv),
+                                                  top_z, floor_z))
+        return best
+
+
+def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
+                   placed: list[_Rect], prm: SplitParams,
+                   side: np.ndarray | None = None) -> list[_Rect]:
+    """Greedy cover of one plateau's top points by known footprints (see module doc).
+
+    ``side``: points the plateau's bricks may own below their tops (side faces);
+    they count towards a placement, so a footprint lines up with its brick's
+    side faces, but the cover ends when the top points are explained.
+    Orientations come from the whole plateau and, each round, from the points
+    still unexplained (whose outline shows the next brick's edges)."""
+    xy = top[:, :2]
+    side_xy = np.zeros((0, 2)) if side is None else side[:, :2]
+    top_z, floor_z = float(top[:, 2].max()), float(top[:, 2].min())
+    frames: dict[int, _Frame] = {}
+
+    def frame(angle: float) -> _Frame:
+        key = round(math.degrees(angle) * 2) % 180  # half-degree bins, modulo 90 degrees
+        if key not in frames:
+            frames[key] = _Frame(angle, xy, lower, seen, prm)
+        return frames[key]
+
+    whole = candidate_angles(xy, prm, limit=4)
+    explained = np.zeros(len(top), dtype=bool)
+    side_done = np.zeros(len(side_xy), dtype=bool)
+    mine: list[_Rect] = []
+    while (~explained).sum() >= prm.min_points:
+        left = np.concatenate([xy[~explained], side_xy[~side_done]])
+        angles = whole + (candidate_angles(xy[~explained], prm, limit=3) if mine else [])
+        best: tuple[float, _Rect] | None = None
+        for a in angles:
+            found = frame(a).best(left, mine, top_z, floor_z, prm)
+            if found is not None and (best is None or found[0] > best[0]):
+                best = found
+        if best is None:
+            break
+        mine.append(best[1])
+        explained |= _outside_distance(xy, best[1]) <= prm.absorb
+        side_done |= _outside_distance(side_xy, best[1]) <= prm.inside_tolerance
+    placed.extend(mine)
+    return mine
+
+
+def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None = None,
+                  params: SplitParams | None = None) -> list[Piece]:
+    """The bricks (pieces) of a same-coloured cluster (``points``, world frame): one piece
+    when one known footprint explains it, ``[]`` when none fits at all. ``context``: the
+    points around it (other objects and the table): lower ones forbid a footprint,
+    higher ones may hide part of one. Points farther than ``max_assign`` from every
+    piece (stray pixels) belong to none."""
+    prm = params or SplitParams()
+    pts = np.asarray(points, float).reshape(-1, 3)
+    ctx = np.zeros((0, 3)) if context is None else np.asarray(context, float).reshape(-1, 3)
+    if len(pts) < prm.min_points:
+        return []
+    top = pts[top_face_mask(pts, ctx, prm)]
+    labels = _levels(top, plateaus(top, prm), prm)
+    placed: list[_Rect] = []
+    everything = np.concatenate([pts, ctx])
+    groups = [top[labels == k] for k in range(int(labels.max()) + 1)] if len(labels) else []
+    for plate in sorted(groups, key=lambda g: -float(g[:, 2].max())):
+        _cover_group(plate, everything, placed, prm, pts)
+    # Bricks seen only by a sliver of side face (under a brick of another colour)
+    # show no top face: what no piece explains yet is covered in a second pass.
+    left = pts[~_explained(pts, placed, prm)]
+    if len(left) >= prm.min_points:
+        comp = radius_components(np.c_[left[:, :2], left[:, 2] * prm.link / prm.link_dz * 0.25],
+                                 prm.link)
+        for k in range(int(comp.max()) + 1):
+            _cover_group(left[comp == k], everything, placed, prm)
+    if not placed:
+        return []
+    return _assign(pts, placed, prm)
+
+
+def _explained(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> np.ndarray:
+    """Points within ``absorb`` of a rectangle, at a height its brick can have."""
+    out = np.zeros(len(pts), dtype=bool)
+    for r in rects:
+        out |= ((_outside_distance(pts[:, :2], r) <= prm.absorb)
+                & (pts[:, 2] <= r.top_z + prm.top_rise)
+                & (pts[:, 2] >= r.floor_z - BRICK_HEIGHT - prm.top_rise))
+    return out
+
+
+def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
+                 prm: SplitParams, cluster: np.ndarray | None = None) -> None:
+    """Cover one group of points (a plateau, or leftover points) unless higher pieces
+    already explain it (their edges); ``cluster`` offers side-face points."""
+    if len(group) < prm.min_points:
+        return
+    top_z, floor_z = float(group[:, 2].max()), float(group[:, 2].min())
+    lower = everything[everything[:, 2] < floor_z - prm.lower_by]
+    seen = everything[everything[:, 2] >= floor_z - prm.lower_by, :2]
+    if placed:
+        group = group[~_explained(group, placed, prm)]
+        if len(group) < prm.min_points:
+            return
+    side = None
+    if cluster is not None:
+        z = cluster[:, 2]
+        side = cluster[(z < floor_z - prm.top_rise) & (z > floor_z - BRICK_HEIGHT - prm.top_rise)
+                       & (z <= top_z)]
+        if placed and len(side):
+            side = side[~_explained(side, placed, prm)]
+    _cover_plateau(group, lower, seen, placed, prm, side)
+
+
+def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[Piece]:
+    """Every point to the piece that can hold it (footprint and height), else the nearest."""
+    dist = np.stack([_outside_distance(pts[:, :2], r) for r in rects], axis=1)
+    fits = np.stack([(pts[:, 2] <= r.top_z + prm.top_rise)
+                     & (pts[:, 2] >= r.floor_z - BRICK_HEIGHT - prm.top_rise) for r in rects], axis=1)
+    cost = dist + np.where(fits, 0.0, prm.absorb)  # a height it cannot have counts as 5 mm
+    # Among pieces that hold a point, the highest one sees it (it hides what is under it).
+    holding = (dist <= prm.inside_tolerance) & fits
+    tops = np.array([r.top_z for r in rects])
+    owner = np.where(holding.any(1), np.argmax(np.where(holding, tops[None, :], -np.inf), axis=1),
+                     np.argmin(cost, axis=1))
+    owner[dist[np.arange(len(pts)), owner] > prm.max_assign] = -1
+    pieces = []
+    for k, r in enumerate(rects):
+        members = np.flatnonzero(owner == k)
+        if len(members) == 0:
+            continue
+        pieces.append(Piece(r.size, r.center, r.yaw, r.length, r.width, r.top_z, members))
+    return pieces
