@@ -36,7 +36,7 @@ own measurement of such a brick.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -72,6 +72,10 @@ class SplitParams:
     min_points: int = 3  # fewer unexplained points do not call for another brick
     min_edge: float = 0.008  # hull edges shorter than this give no candidate angle
     max_assign: float = 0.015  # points farther than this from every piece are strays
+    sliver_absorb: float = 0.008  # a few leftover points this close to a piece are its edge
+    sliver_points: int = 0  # ... "a few": fewer than this (0: off)
+    refine_step: float = 4.0  # degrees: first turn tried when refining a placement
+    refine_rounds: int = 8  # turns tried at most (the step halves when none helps)
 
 
 @dataclass(frozen=True)
@@ -318,6 +322,26 @@ class _Frame:
         return best
 
 
+def _refine(best: tuple[float, _Rect], frame: Callable[[float], _Frame], left: np.ndarray,
+            mine: Sequence[_Rect], top_z: float, floor_z: float,
+            prm: SplitParams) -> tuple[float, _Rect]:
+    """Turn the chosen placement's orientation a few degrees either way while that
+    explains more (candidate angles come from outlines that several bricks share)."""
+    step = math.radians(prm.refine_step)
+    for _ in range(prm.refine_rounds):
+        a0 = best[1].yaw
+        improved = False
+        for a in (a0 - step, a0 + step):
+            found = frame(a).best(left, mine, top_z, floor_z, prm)
+            if found is not None and found[0] > best[0] + 1e-9:
+                best, improved = found, True
+        if not improved:
+            if step <= math.radians(1.0):
+                break
+            step /= 2
+    return best
+
+
 def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
                    placed: list[_Rect], prm: SplitParams,
                    side: np.ndarray | None = None) -> list[_Rect]:
@@ -334,7 +358,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     frames: dict[int, _Frame] = {}
 
     def frame(angle: float) -> _Frame:
-        key = round(math.degrees(angle) * 2) % 180  # half-degree bins, modulo 90 degrees
+        key = round(math.degrees(angle) * 4) % 360  # quarter-degree bins, modulo 90 degrees
         if key not in frames:
             frames[key] = _Frame(angle, xy, lower, seen, prm)
         return frames[key]
@@ -343,16 +367,19 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []
+    # Pieces already placed at this height are solid: a new footprint may not overlap them.
+    level = [r for r in placed if abs(r.top_z - top_z) < BRICK_HEIGHT / 2]
     while (~explained).sum() >= prm.min_points:
         left = np.concatenate([xy[~explained], side_xy[~side_done]])
         angles = whole + (candidate_angles(xy[~explained], prm, limit=3) if mine else [])
         best: tuple[float, _Rect] | None = None
         for a in angles:
-            found = frame(a).best(left, mine, top_z, floor_z, prm)
+            found = frame(a).best(left, level + mine, top_z, floor_z, prm)
             if found is not None and (best is None or found[0] > best[0]):
                 best = found
         if best is None:
             break
+        best = _refine(best, frame, left, level + mine, top_z, floor_z, prm)
         mine.append(best[1])
         explained |= _outside_distance(xy, best[1]) <= prm.absorb
         side_done |= _outside_distance(side_xy, best[1]) <= prm.inside_tolerance
@@ -386,7 +413,13 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
         comp = radius_components(np.c_[left[:, :2], left[:, 2] * prm.link / prm.link_dz * 0.25],
                                  prm.link)
         for k in range(int(comp.max()) + 1):
-            _cover_group(left[comp == k], everything, placed, prm)
+            group = left[comp == k]
+            if placed and len(group) < prm.sliver_points:
+                # A few points just beyond a piece are more likely its own edge.
+                gap = min(float(_outside_distance(group[:, :2], r).min()) for r in placed)
+                if gap <= prm.sliver_absorb:
+                    continue
+            _cover_group(group, everything, placed, prm)
     if not placed:
         return []
     return _assign(pts, placed, prm)
