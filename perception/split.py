@@ -274,12 +274,14 @@ class _Frame:
             self._centers = np.stack([cu * c - cv * s, cu * s + cv * c], axis=1)
         return self._centers
 
-    def best(self, left: np.ndarray, mine: Sequence[_Rect], top_z: float, floor_z: float,
-             prm: SplitParams) -> tuple[float, _Rect] | None:
-        """The best valid placement of any known footprint in this orientation."""
+    def best(self, left: np.ndarray, side: np.ndarray, mine: Sequence[_Rect], top_z: float,
+             floor_z: float, prm: SplitParams) -> tuple[float, _Rect] | None:
+        """The best valid placement of any known footprint in this orientation: it must
+        explain some of the plateau's own points ``left``; ``side`` points add weight."""
         ras = self.ras
         pad = self.pad
         new_int = ras.integral(ras.counts(left), pad)
+        side_int = ras.integral(ras.counts(side), pad) if len(side) else None
         taken_int = None
         if mine:
             taken = np.zeros(len(self.centers), dtype=bool)
@@ -298,11 +300,13 @@ class _Frame:
                 if n[0] < 1 or n[1] < 1:
                     continue
                 new = _Raster.windows(new_int, pad, n, -g, di + 2 * g, dj + 2 * g)
+                ok_new = new >= prm.min_points
+                if side_int is not None:
+                    new = new + _Raster.windows(side_int, pad, n, -g, di + 2 * g, dj + 2 * g)
                 contra = _Raster.windows(self.contra, pad, n, k, di - 2 * k, dj - 2 * k)
                 inner_area = float((di - 2) * (dj - 2))
                 unseen = inner_area - _Raster.windows(self.seen, pad, n, 1, di - 2, dj - 2)
-                ok = ((contra <= prm.max_contra) & (unseen <= prm.max_unseen * inner_area)
-                      & (new >= prm.min_points))
+                ok = (contra <= prm.max_contra) & (unseen <= prm.max_unseen * inner_area) & ok_new
                 if taken_int is not None:
                     ok &= _Raster.windows(taken_int, pad, n, 0, di, dj) <= 0.1 * di * dj
                 if not ok.any():
@@ -323,7 +327,7 @@ class _Frame:
 
 
 def _refine(best: tuple[float, _Rect], frame: Callable[[float], _Frame], left: np.ndarray,
-            mine: Sequence[_Rect], top_z: float, floor_z: float,
+            side: np.ndarray, mine: Sequence[_Rect], top_z: float, floor_z: float,
             prm: SplitParams) -> tuple[float, _Rect]:
     """Turn the chosen placement's orientation a few degrees either way while that
     explains more (candidate angles come from outlines that several bricks share)."""
@@ -332,7 +336,7 @@ def _refine(best: tuple[float, _Rect], frame: Callable[[float], _Frame], left: n
         a0 = best[1].yaw
         improved = False
         for a in (a0 - step, a0 + step):
-            found = frame(a).best(left, mine, top_z, floor_z, prm)
+            found = frame(a).best(left, side, mine, top_z, floor_z, prm)
             if found is not None and found[0] > best[0] + 1e-9:
                 best, improved = found, True
         if not improved:
@@ -370,16 +374,16 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     # Pieces already placed at this height are solid: a new footprint may not overlap them.
     level = [r for r in placed if abs(r.top_z - top_z) < BRICK_HEIGHT / 2]
     while (~explained).sum() >= prm.min_points:
-        left = np.concatenate([xy[~explained], side_xy[~side_done]])
+        left, left_side = xy[~explained], side_xy[~side_done]
         angles = whole + (candidate_angles(xy[~explained], prm, limit=3) if mine else [])
         best: tuple[float, _Rect] | None = None
         for a in angles:
-            found = frame(a).best(left, level + mine, top_z, floor_z, prm)
+            found = frame(a).best(left, left_side, level + mine, top_z, floor_z, prm)
             if found is not None and (best is None or found[0] > best[0]):
                 best = found
         if best is None:
             break
-        best = _refine(best, frame, left, level + mine, top_z, floor_z, prm)
+        best = _refine(best, frame, left, left_side, level + mine, top_z, floor_z, prm)
         mine.append(best[1])
         explained |= _outside_distance(xy, best[1]) <= prm.absorb
         side_done |= _outside_distance(side_xy, best[1]) <= prm.inside_tolerance
