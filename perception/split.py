@@ -74,8 +74,8 @@ class SplitParams:
     max_assign: float = 0.015  # points farther than this from every piece are strays
     sliver_absorb: float = 0.008  # a few leftover points this close to a piece are its edge
     sliver_points: int = 0  # ... "a few": fewer than this (0: off)
-    refine_step: float = 4.0  # degrees: first turn tried when refining a placement
-    refine_rounds: int = 8  # turns tried at most (the step halves when none helps)
+    refine_step: float = 3.0  # degrees: first turn tried when refining a placement
+    refine_rounds: int = 3  # turns tried at most (the step halves when none helps)
 
 
 @dataclass(frozen=True)
@@ -213,16 +213,20 @@ class _Raster:
     def integral(grid: np.ndarray, pad: int = 0) -> np.ndarray:
         """Summed-area table with a zero first row/column, padded by ``pad`` cells of
         edge values on every side (window sums may then reach outside the grid)."""
-        out = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1))
-        out[1:, 1:] = grid.cumsum(0).cumsum(1)
-        return np.pad(out, pad, mode="edge") if pad else out
+        n, m = grid.shape
+        out = np.zeros((n + 1 + 2 * pad, m + 1 + 2 * pad))
+        out[pad + 1:pad + 1 + n, pad + 1:pad + 1 + m] = grid.cumsum(0).cumsum(1)
+        if pad:  # edge values: sums stop growing beyond the grid
+            out[pad + 1 + n:, :] = out[pad + n, :]
+            out[:, pad + 1 + m:] = out[:, pad + m:pad + m + 1]
+        return out
 
     @staticmethod
     def windows(integral: np.ndarray, pad: int, n: tuple[int, int], off: int,
-                di: int, dj: int) -> np.ndarray:
+                di: int, dj: int, start: tuple[int, int] = (0, 0)) -> np.ndarray:
         """Sums over [i + off, i + off + di) x [j + off, j + off + dj) for every window
-        origin (i, j) in [0, n[0]) x [0, n[1]), by slicing a padded summed-area table."""
-        a0, b0 = pad + off, pad + off
+        origin (i, j) in [start, start + n), by slicing a padded summed-area table."""
+        a0, b0 = pad + off + start[0], pad + off + start[1]
         a1, b1 = a0 + di, b0 + dj
         return (integral[a1:a1 + n[0], b1:b1 + n[1]] - integral[a0:a0 + n[0], b1:b1 + n[1]]
                 - integral[a1:a1 + n[0], b0:b0 + n[1]] + integral[a0:a0 + n[0], b0:b0 + n[1]])
@@ -261,6 +265,9 @@ class _Frame:
         self.contra = self.ras.integral(self.ras.counts(lower[:, :2]), PAD)
         self.seen = self.ras.integral(seen_grid.astype(float), PAD)
         self._centers: np.ndarray | None = None
+        self._taken_ids: list[int] = []
+        self._taken_mask = np.zeros(0, dtype=bool)
+        self._taken_int: np.ndarray | None = None
 
     @property
     def centers(self) -> np.ndarray:
@@ -274,6 +281,21 @@ class _Frame:
             self._centers = np.stack([cu * c - cv * s, cu * s + cv * c], axis=1)
         return self._centers
 
+    def _taken(self, rects: Sequence[_Rect], prm: SplitParams) -> np.ndarray:
+        """Summed-area table of the cells inside ``rects`` (kept between calls: the
+        list only grows during a cover)."""
+        ids = [id(r) for r in rects]
+        if (self._taken_ids != ids[:len(self._taken_ids)]
+                or len(self._taken_mask) != len(self.centers)):
+            self._taken_ids, self._taken_mask = [], np.zeros(len(self.centers), dtype=bool)
+        if self._taken_int is None or len(self._taken_ids) != len(ids):
+            for r in rects[len(self._taken_ids):]:
+                self._taken_mask |= _inside_rect(self.centers, r, -prm.cell)
+            self._taken_ids = ids
+            self._taken_int = self.ras.integral(
+                self._taken_mask.reshape(self.ras.shape).astype(float), self.pad)
+        return self._taken_int
+
     def best(self, left: np.ndarray, side: np.ndarray, mine: Sequence[_Rect], top_z: float,
              floor_z: float, prm: SplitParams) -> tuple[float, _Rect] | None:
         """The best valid placement of any known footprint in this orientation: it must
@@ -282,33 +304,37 @@ class _Frame:
         pad = self.pad
         new_int = ras.integral(ras.counts(left), pad)
         side_int = ras.integral(ras.counts(side), pad) if len(side) else None
-        taken_int = None
-        if mine:
-            taken = np.zeros(len(self.centers), dtype=bool)
-            for r in mine:
-                taken |= _inside_rect(self.centers, r, -prm.cell)
-            taken_int = ras.integral(taken.reshape(ras.shape).astype(float), pad)
         g = round(prm.inside_tolerance / prm.cell)
         k = round(prm.contra_shrink / prm.cell)
+        # Only windows that can hold one of ``left``: origins near their cells.
+        li, lj, _ = ras.cells(left)
+        lo_i, hi_i, lo_j, hi_j = int(li.min()), int(li.max()), int(lj.min()), int(lj.max())
+        taken_int = self._taken(mine, prm) if mine else None
         point_cells = prm.point_area / prm.cell ** 2
         best: tuple[float, _Rect] | None = None
         for size, length, width in SHAPES:
             turns = ((length, width), (width, length)) if length != width else ((length, width),)
             for du, dv in turns:
                 di, dj = round(du / prm.cell), round(dv / prm.cell)
-                n = (ras.shape[0] - di + 1, ras.shape[1] - dj + 1)
+                i_a = max(0, lo_i - di - g + 1)
+                j_a = max(0, lo_j - dj - g + 1)
+                n = (min(ras.shape[0] - di, hi_i + g) - i_a + 1,
+                     min(ras.shape[1] - dj, hi_j + g) - j_a + 1)
                 if n[0] < 1 or n[1] < 1:
                     continue
-                new = _Raster.windows(new_int, pad, n, -g, di + 2 * g, dj + 2 * g)
+                at = (i_a, j_a)
+                new = _Raster.windows(new_int, pad, n, -g, di + 2 * g, dj + 2 * g, at)
                 ok_new = new >= prm.min_points
+                if not ok_new.any():
+                    continue
                 if side_int is not None:
-                    new = new + _Raster.windows(side_int, pad, n, -g, di + 2 * g, dj + 2 * g)
-                contra = _Raster.windows(self.contra, pad, n, k, di - 2 * k, dj - 2 * k)
+                    new = new + _Raster.windows(side_int, pad, n, -g, di + 2 * g, dj + 2 * g, at)
+                contra = _Raster.windows(self.contra, pad, n, k, di - 2 * k, dj - 2 * k, at)
                 inner_area = float((di - 2) * (dj - 2))
-                unseen = inner_area - _Raster.windows(self.seen, pad, n, 1, di - 2, dj - 2)
+                unseen = inner_area - _Raster.windows(self.seen, pad, n, 1, di - 2, dj - 2, at)
                 ok = (contra <= prm.max_contra) & (unseen <= prm.max_unseen * inner_area) & ok_new
                 if taken_int is not None:
-                    ok &= _Raster.windows(taken_int, pad, n, 0, di, dj) <= 0.1 * di * dj
+                    ok &= _Raster.windows(taken_int, pad, n, 0, di, dj, at) <= 0.1 * di * dj
                 if not ok.any():
                     continue
                 gain = new - prm.unseen_weight * unseen / point_cells - 1e-3 * di * dj / point_cells
@@ -317,8 +343,8 @@ class _Frame:
                 if best is not None and gain.flat[b] <= best[0]:
                     continue
                 bi, bj = divmod(b, n[1])
-                cu = ras.origin[0] + (bi + di / 2) * ras.cell
-                cv = ras.origin[1] + (bj + dj / 2) * ras.cell
+                cu = ras.origin[0] + (i_a + bi + di / 2) * ras.cell
+                cv = ras.origin[1] + (j_a + bj + dj / 2) * ras.cell
                 yaw = ras.yaw if du >= dv else ras.yaw + math.pi / 2
                 best = (float(gain.flat[b]), _Rect(size, _unrotate(np.array([cu, cv]), ras.yaw),
                                                   _wrap_half_pi(yaw), max(du, dv), min(du, dv),
@@ -367,7 +393,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
             frames[key] = _Frame(angle, xy, lower, seen, prm)
         return frames[key]
 
-    whole = candidate_angles(xy, prm, limit=4)
+    whole = candidate_angles(xy, prm, limit=3)
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []
@@ -375,7 +401,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     level = [r for r in placed if abs(r.top_z - top_z) < BRICK_HEIGHT / 2]
     while (~explained).sum() >= prm.min_points:
         left, left_side = xy[~explained], side_xy[~side_done]
-        angles = whole + (candidate_angles(xy[~explained], prm, limit=3) if mine else [])
+        angles = whole + (candidate_angles(xy[~explained], prm, limit=2) if mine else [])
         best: tuple[float, _Rect] | None = None
         for a in angles:
             found = frame(a).best(left, left_side, level + mine, top_z, floor_z, prm)
