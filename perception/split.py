@@ -36,14 +36,16 @@ own measurement of such a brick.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from scipy.ndimage import binary_dilation
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
+from bt_clutter.perception.bricks import min_area_rect_yaw
 from bt_clutter.perception.regions import radius_components
 
 # (size class, length, width) of the footprints a brick lying flat shows.
@@ -59,7 +61,8 @@ class SplitParams:
     top_rise: float = 0.004  # ... a neighbour this much higher makes it a side-face point
     link: float = 0.006  # top points this close (xy) join one plateau
     link_dz: float = 0.004  # ... if their heights differ less than this
-    cell: float = 0.0015  # raster of the cover search
+    cell: float = 0.0015  # raster of a placement's final fit
+    search_cell: float = 0.0015  # coarser raster of the search over all placements
     inside_tolerance: float = 0.0015  # points this far outside a rectangle still count as in it
     absorb: float = 0.005  # leftover top points this close to a piece are its edge noise
     contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
@@ -69,6 +72,8 @@ class SplitParams:
     unseen_weight: float = 1.0  # points-equivalent penalty per unseen point-area
     point_area: float = 1.0e-5  # m² per point on a top face (3.2 mm pixel spacing)
     max_unseen: float = 0.45  # a rectangle may be at most this unseen
+    group_link: float = 0.0  # same-coloured points this far apart are split apart (0: never)
+    area_weight: float = 1e-3  # points-equivalent cost per point-area of footprint (Occam)
     min_points: int = 3  # fewer unexplained points do not call for another brick
     min_edge: float = 0.008  # hull edges shorter than this give no candidate angle
     max_assign: float = 0.015  # points farther than this from every piece are strays
@@ -76,6 +81,7 @@ class SplitParams:
     sliver_points: int = 0  # ... "a few": fewer than this (0: off)
     refine_step: float = 3.0  # degrees: first turn tried when refining a placement
     refine_rounds: int = 3  # turns tried at most (the step halves when none helps)
+    refine_margin: float = 0.012  # a refined placement moves at most about this far
 
 
 @dataclass(frozen=True)
@@ -251,14 +257,20 @@ class _Frame:
     """One candidate orientation of a plateau's cover: its raster and evidence sums."""
 
     def __init__(self, angle: float, xy: np.ndarray, lower: np.ndarray, seen: np.ndarray,
-                 prm: SplitParams) -> None:
-        span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
+                 prm: SplitParams, span: float | None = None, cell: float | None = None,
+                 ) -> None:
+        cell = prm.cell if cell is None else cell
+        if span is None:  # room for any footprint holding one of ``xy``
+            span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
+        lo, hi = xy.min(0) - 1.5 * span, xy.max(0) + 1.5 * span
+        lower = lower[np.all((lower[:, :2] >= lo) & (lower[:, :2] <= hi), axis=1)]
+        seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
         uv = _rotate(xy, angle)
         origin = uv.min(0) - span
-        shape = tuple(int(v) for v in np.ceil((uv.max(0) + span - origin) / prm.cell) + 1)
-        self.ras = _Raster(angle, origin, shape, prm.cell)
+        shape = tuple(int(v) for v in np.ceil((uv.max(0) + span - origin) / cell) + 1)
+        self.ras = _Raster(angle, origin, shape, cell)
         seen_grid = self.ras.counts(seen) > 0
-        grow = max(1, round(prm.seen_radius / prm.cell))
+        grow = max(1, round(prm.seen_radius / cell))
         yy, xx = np.mgrid[-grow:grow + 1, -grow:grow + 1]
         seen_grid = binary_dilation(seen_grid, structure=(xx**2 + yy**2) <= grow**2)
         self.pad = PAD
@@ -290,85 +302,105 @@ class _Frame:
             self._taken_ids, self._taken_mask = [], np.zeros(len(self.centers), dtype=bool)
         if self._taken_int is None or len(self._taken_ids) != len(ids):
             for r in rects[len(self._taken_ids):]:
-                self._taken_mask |= _inside_rect(self.centers, r, -prm.cell)
+                self._taken_mask |= _inside_rect(self.centers, r, -self.ras.cell)
             self._taken_ids = ids
             self._taken_int = self.ras.integral(
                 self._taken_mask.reshape(self.ras.shape).astype(float), self.pad)
         return self._taken_int
 
     def best(self, left: np.ndarray, side: np.ndarray, mine: Sequence[_Rect], top_z: float,
-             floor_z: float, prm: SplitParams) -> tuple[float, _Rect] | None:
+             floor_z: float, prm: SplitParams,
+             shapes: Sequence[tuple[str, float, float]] | None = None,
+             ) -> tuple[float, _Rect] | None:
         """The best valid placement of any known footprint in this orientation: it must
         explain some of the plateau's own points ``left``; ``side`` points add weight."""
         ras = self.ras
         pad = self.pad
         new_int = ras.integral(ras.counts(left), pad)
         side_int = ras.integral(ras.counts(side), pad) if len(side) else None
-        g = round(prm.inside_tolerance / prm.cell)
-        k = round(prm.contra_shrink / prm.cell)
+        cell = ras.cell
+        g = round(prm.inside_tolerance / cell)
+        k = round(prm.contra_shrink / cell)
         # Only windows that can hold one of ``left``: origins near their cells.
         li, lj, _ = ras.cells(left)
         lo_i, hi_i, lo_j, hi_j = int(li.min()), int(li.max()), int(lj.min()), int(lj.max())
         taken_int = self._taken(mine, prm) if mine else None
-        point_cells = prm.point_area / prm.cell ** 2
+        point_cells = prm.point_area / cell ** 2
         best: tuple[float, _Rect] | None = None
-        for size, length, width in SHAPES:
-            turns = ((length, width), (width, length)) if length != width else ((length, width),)
-            for du, dv in turns:
-                di, dj = round(du / prm.cell), round(dv / prm.cell)
-                i_a = max(0, lo_i - di - g + 1)
-                j_a = max(0, lo_j - dj - g + 1)
-                n = (min(ras.shape[0] - di, hi_i + g) - i_a + 1,
-                     min(ras.shape[1] - dj, hi_j + g) - j_a + 1)
-                if n[0] < 1 or n[1] < 1:
-                    continue
-                at = (i_a, j_a)
-                new = _Raster.windows(new_int, pad, n, -g, di + 2 * g, dj + 2 * g, at)
-                ok_new = new >= prm.min_points
-                if not ok_new.any():
-                    continue
-                if side_int is not None:
-                    new = new + _Raster.windows(side_int, pad, n, -g, di + 2 * g, dj + 2 * g, at)
-                contra = _Raster.windows(self.contra, pad, n, k, di - 2 * k, dj - 2 * k, at)
-                inner_area = float((di - 2) * (dj - 2))
-                unseen = inner_area - _Raster.windows(self.seen, pad, n, 1, di - 2, dj - 2, at)
-                ok = (contra <= prm.max_contra) & (unseen <= prm.max_unseen * inner_area) & ok_new
-                if taken_int is not None:
-                    ok &= _Raster.windows(taken_int, pad, n, 0, di, dj, at) <= 0.1 * di * dj
-                if not ok.any():
-                    continue
-                gain = new - prm.unseen_weight * unseen / point_cells - 1e-3 * di * dj / point_cells
-                gain = np.where(ok, gain, -np.inf)
-                b = int(np.argmax(gain))
-                if best is not None and gain.flat[b] <= best[0]:
-                    continue
-                bi, bj = divmod(b, n[1])
-                cu = ras.origin[0] + (i_a + bi + di / 2) * ras.cell
-                cv = ras.origin[1] + (j_a + bj + dj / 2) * ras.cell
-                yaw = ras.yaw if du >= dv else ras.yaw + math.pi / 2
-                best = (float(gain.flat[b]), _Rect(size, _unrotate(np.array([cu, cv]), ras.yaw),
-                                                  _wrap_half_pi(yaw), max(du, dv), min(du, dv),
-                                                  top_z, floor_z))
+        placements = ([(size, du, dv) for size, length, width in SHAPES
+                       for du, dv in (((length, width), (width, length)) if length != width
+                                      else ((length, width),))]
+                      if shapes is None else list(shapes))
+        for size, du, dv in placements:
+            di, dj = round(du / cell), round(dv / cell)
+            i_a = max(0, lo_i - di - g + 1)
+            j_a = max(0, lo_j - dj - g + 1)
+            n = (min(ras.shape[0] - di, hi_i + g) - i_a + 1,
+                 min(ras.shape[1] - dj, hi_j + g) - j_a + 1)
+            if n[0] < 1 or n[1] < 1:
+                continue
+            at = (i_a, j_a)
+            new = _Raster.windows(new_int, pad, n, -g, di + 2 * g, dj + 2 * g, at)
+            ok_new = new >= prm.min_points
+            if not ok_new.any():
+                continue
+            if side_int is not None:
+                new = new + _Raster.windows(side_int, pad, n, -g, di + 2 * g, dj + 2 * g, at)
+            contra = _Raster.windows(self.contra, pad, n, k, di - 2 * k, dj - 2 * k, at)
+            inner_area = float((di - 2) * (dj - 2))
+            unseen = inner_area - _Raster.windows(self.seen, pad, n, 1, di - 2, dj - 2, at)
+            ok = (contra <= prm.max_contra) & (unseen <= prm.max_unseen * inner_area) & ok_new
+            if taken_int is not None:
+                ok &= _Raster.windows(taken_int, pad, n, 0, di, dj, at) <= 0.1 * di * dj
+            if not ok.any():
+                continue
+            gain = new - prm.unseen_weight * unseen / point_cells - prm.area_weight * di * dj / point_cells
+            gain = np.where(ok, gain, -np.inf)
+            b = int(np.argmax(gain))
+            if best is not None and gain.flat[b] <= best[0]:
+                continue
+            bi, bj = divmod(b, n[1])
+            cu = ras.origin[0] + (i_a + bi + di / 2) * ras.cell
+            cv = ras.origin[1] + (j_a + bj + dj / 2) * ras.cell
+            yaw = ras.yaw if du >= dv else ras.yaw + math.pi / 2
+            best = (float(gain.flat[b]), _Rect(size, _unrotate(np.array([cu, cv]), ras.yaw),
+                                              _wrap_half_pi(yaw), max(du, dv), min(du, dv),
+                                              top_z, floor_z))
         return best
 
 
-def _refine(best: tuple[float, _Rect], frame: Callable[[float], _Frame], left: np.ndarray,
+def _refine(best: tuple[float, _Rect], lower: np.ndarray, seen: np.ndarray, left: np.ndarray,
             side: np.ndarray, mine: Sequence[_Rect], top_z: float, floor_z: float,
             prm: SplitParams) -> tuple[float, _Rect]:
     """Turn the chosen placement's orientation a few degrees either way while that
     explains more (candidate angles come from outlines that several bricks share)."""
     step = math.radians(prm.refine_step)
-    for _ in range(prm.refine_rounds):
-        a0 = best[1].yaw
+    coarse = best
+    best = (-math.inf, best[1])
+    for round_ in range(prm.refine_rounds):
+        r = best[1]
+        a0 = r.yaw
         improved = False
-        for a in (a0 - step, a0 + step):
-            found = frame(a).best(left, side, mine, top_z, floor_z, prm)
+        c, s_ = math.cos(a0), math.sin(a0)
+        corners = r.center + np.array([[u * r.length / 2 * c - v * r.width / 2 * s_,
+                                        u * r.length / 2 * s_ + v * r.width / 2 * c]
+                                       for u in (-1, 1) for v in (-1, 1)])
+        lo, hi = corners.min(0) - 3 * prm.refine_margin, corners.max(0) + 3 * prm.refine_margin
+        near_lower = lower[np.all((lower[:, :2] >= lo) & (lower[:, :2] <= hi), axis=1)]
+        near_seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
+        # The coarse pick at the fine raster first, then turned either way.
+        for a in ((a0,) if round_ == 0 else ()) + (a0 - step, a0 + step):
+            local = _Frame(a, corners, near_lower, near_seen, prm, span=prm.refine_margin)
+            found = local.best(left, side, mine, top_z, floor_z, prm,
+                               shapes=[(r.size, r.length, r.width)])
             if found is not None and found[0] > best[0] + 1e-9:
                 best, improved = found, True
         if not improved:
             if step <= math.radians(1.0):
                 break
             step /= 2
+    if best[0] == -math.inf:  # no valid fit at the fine raster: keep the search's pick
+        return coarse
     return best
 
 
@@ -390,7 +422,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     def frame(angle: float) -> _Frame:
         key = round(math.degrees(angle) * 4) % 360  # quarter-degree bins, modulo 90 degrees
         if key not in frames:
-            frames[key] = _Frame(angle, xy, lower, seen, prm)
+            frames[key] = _Frame(angle, xy, lower, seen, prm, cell=prm.search_cell)
         return frames[key]
 
     whole = candidate_angles(xy, prm, limit=3)
@@ -409,7 +441,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
                 best = found
         if best is None:
             break
-        best = _refine(best, frame, left, left_side, level + mine, top_z, floor_z, prm)
+        best = _refine(best, lower, seen, left, left_side, level + mine, top_z, floor_z, prm)
         mine.append(best[1])
         explained |= _outside_distance(xy, best[1]) <= prm.absorb
         side_done |= _outside_distance(side_xy, best[1]) <= prm.inside_tolerance
@@ -472,8 +504,12 @@ def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
     if len(group) < prm.min_points:
         return
     top_z, floor_z = float(group[:, 2].max()), float(group[:, 2].min())
-    lower = everything[everything[:, 2] < floor_z - prm.lower_by]
-    seen = everything[everything[:, 2] >= floor_z - prm.lower_by, :2]
+    # Evidence beyond any footprint holding one of the group's points is irrelevant.
+    reach = 2 * max(max(sh[1], sh[2]) for sh in SHAPES)
+    lo, hi = group[:, :2].min(0) - reach, group[:, :2].max(0) + reach
+    near = everything[np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)]
+    lower = near[near[:, 2] < floor_z - prm.lower_by]
+    seen = near[near[:, 2] >= floor_z - prm.lower_by, :2]
     if placed:
         group = group[~_explained(group, placed, prm)]
         if len(group) < prm.min_points:
@@ -507,3 +543,97 @@ def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[P
             continue
         pieces.append(Piece(r.size, r.center, r.yaw, r.length, r.width, r.top_z, members))
     return pieces
+
+
+# --------------------------------------------------------------------------- whole regions
+
+
+@dataclass(frozen=True)
+class Segmentation:
+    """Bricks of one region: a label per point (-1: none) and the piece behind each label
+    when the footprint model split its colour (absent: one brick, measured as is)."""
+
+    labels: np.ndarray
+    pieces: dict[int, Piece]
+
+
+def _fits_one_footprint(xy: np.ndarray, z: np.ndarray, tolerance: float) -> bool:
+    """A single blob no larger than a 2x4, in one layer: one brick, nothing to split."""
+    if len(xy) < 3 or float(z.max() - z.min()) > BRICK_HEIGHT + tolerance:
+        return False
+    uv = _rotate(xy, min_area_rect_yaw(xy))
+    size = np.sort(uv.max(0) - uv.min(0))[::-1]
+    length, width = max(s[1] for s in SHAPES), max(s[2] for s in SHAPES)
+    return bool(size[0] <= length + tolerance and size[1] <= width + tolerance)
+
+
+# Point sets that differ by less than this everywhere are the same still bricks (m):
+# resting bricks settle by a few hundredths of a millimetre between observations.
+CACHE_TOLERANCE = 0.001
+
+
+def _cached(cache: dict[Any, list[tuple[np.ndarray, list[Piece]]]], color: str,
+            points: np.ndarray) -> list[Piece] | None:
+    for seen, pieces in cache.get((color, len(points)), []):
+        if float(np.abs(seen - points).max()) < CACHE_TOLERANCE:
+            return pieces
+    return None
+
+
+def segment_region(points: np.ndarray, colors: np.ndarray, components: np.ndarray,
+                   color_names: Sequence[str], fallback: np.ndarray, table: np.ndarray,
+                   params: SplitParams | None = None,
+                   cache: dict[Any, Any] | None = None) -> Segmentation:
+    """Split a region's colour components into bricks with the footprint model.
+
+    ``components``: colour-cluster label per point, however small (-1: none);
+    ``color_names``: the palette colour of each component; ``fallback``: the
+    colour clustering's own brick labels, kept for a colour nothing fits;
+    ``table``: table points around the region (the model's free space).
+    ``cache`` remembers the pieces of each colour's point set: a set within
+    :data:`CACHE_TOLERANCE` of one seen before (still bricks) reuses them.
+    """
+    prm = params or SplitParams()
+    labels = np.full(len(points), -1, dtype=np.int64)
+    pieces: dict[int, Piece] = {}
+    nxt = 0
+    groups: list[tuple[str, np.ndarray]] = []
+    for color in sorted(set(color_names)):
+        comps = [c for c, name in enumerate(color_names) if name == color]
+        idx = np.flatnonzero(np.isin(components, comps))
+        if len(idx) == 0:
+            continue
+        if prm.group_link <= 0:
+            groups.append((color, idx))
+            continue
+        # Same-coloured blobs farther apart than ``group_link`` are split separately.
+        link = radius_components(points[idx, :2], prm.group_link)
+        groups += [(color, idx[link == g]) for g in range(int(link.max()) + 1)]
+    for color, idx in groups:
+        comps = np.unique(components[idx]).tolist()
+        cpts = points[idx]
+        if len(comps) == 1 and _fits_one_footprint(cpts[:, :2], cpts[:, 2], 2 * prm.top_rise):
+            labels[idx] = nxt
+            nxt += 1
+            continue
+        found = _cached(cache, color, cpts) if cache is not None else None
+        if found is None:
+            lo, hi = cpts[:, :2].min(0) - 0.07, cpts[:, :2].max(0) + 0.07
+            others = np.ones(len(points), dtype=bool)
+            others[idx] = False
+            near = np.all((table[:, :2] >= lo) & (table[:, :2] <= hi), axis=1)
+            found = split_cluster(cpts, 0.0, np.concatenate([points[others], table[near]]), prm)
+            if cache is not None:
+                cache.setdefault((color, len(cpts)), []).append((cpts.copy(), found))
+        if not found:  # nothing fits (an odd shape): keep the colour clusters as they are
+            for c in np.unique(fallback[idx]):
+                if c >= 0:
+                    labels[idx[fallback[idx] == c]] = nxt
+                    nxt += 1
+            continue
+        for piece in found:
+            labels[idx[piece.members]] = nxt
+            if len(found) > 1:
+                pieces[nxt] = piece
+            nxt += 1
+    return Segmentation(labels, pieces)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -30,11 +31,19 @@ from bt_clutter.domain.tabletop import (
     TABLE_TOP_Z,
 )
 from bt_clutter.params import Param
-from bt_clutter.perception.bricks import color_clusters, measure_brick, neighbour_counts
+from bt_clutter.perception.bricks import (
+    BrickMeasure,
+    color_clusters,
+    measure_brick,
+    neighbour_counts,
+)
 from bt_clutter.perception.cloud import frame_to_points
+from bt_clutter.perception.palette import nearest_color
 from bt_clutter.perception.regions import regions_by_gap
+from bt_clutter.perception.split import Piece, segment_region
 from bt_clutter.perception.states import PILE_HEIGHT, region_state
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
+from bt_clutter.perception.tracking import match_ids
 from bt_clutter.perception.types import Brick, Region, TableBelief
 from bt_clutter.registry import register_perception
 
@@ -69,6 +78,9 @@ PARAMS: dict[str, Param] = {
     "neighbour_gap": Param(float, 0.01, "bricks closer than this are neighbours (clutter), m"),
     "pile_height": Param(float, PILE_HEIGHT, "a region higher than this above the table is piled"),
     "size_tolerance": Param(float, 0.01, "footprint slack before a brick counts as merged, m"),
+    "split_bricks": Param(bool, True, "split same-coloured bricks in contact with the known "
+                                      "footprints (perception.split)"),
+    "track": Param(bool, True, "keep brick ids across observations (perception.tracking)"),
 }
 
 DEFAULTS: dict[str, Any] = {k: v.default for k, v in PARAMS.items()}
@@ -93,12 +105,35 @@ def _empty(frame: CameraFrame, table_z: float) -> TableBelief:
     return TableBelief(stamp=frame.stamp, table_z=table_z)
 
 
+def with_piece(m: BrickMeasure, piece: Piece) -> BrickMeasure:
+    """A brick's measure with the footprint model's pose and size (its points may show
+    only part of it)."""
+    centroid = np.array([piece.center[0], piece.center[1], m.centroid[2]])
+    extent = np.array([piece.length, piece.width, m.extent[2]])
+    return replace(m, centroid=centroid, yaw=piece.yaw, extent=extent, size=piece.size)
+
+
+def _split(points: np.ndarray, colors: np.ndarray, labels: np.ndarray, table: np.ndarray,
+           prm: Mapping[str, Any], cache: dict[Any, Any] | None,
+           ) -> tuple[np.ndarray, dict[int, Piece]]:
+    """Brick labels of a region after the footprint model (perception.split)."""
+    components = color_clusters(points, colors, radius=prm["brick_radius"],
+                                color_weight=prm["color_weight"], z_scale=prm["brick_z_scale"],
+                                min_points=1, attach_radius=prm["fragment_attach"])
+    n = int(components.max()) + 1 if len(components) else 0
+    names = [nearest_color(colors[components == c].mean(axis=0)) for c in range(n)]
+    seg = segment_region(points, colors, components, names, labels, table, cache=cache)
+    return seg.labels, seg.pieces
+
+
 def run_pipeline(
     frame: CameraFrame,
     params: Mapping[str, Any] | None = None,
     timings: dict[str, float] | None = None,
+    cache: dict[Any, Any] | None = None,
 ) -> TableBelief:
-    """Frame -> belief; ``timings`` (if given) receives milliseconds per stage."""
+    """Frame -> belief; ``timings`` (if given) receives milliseconds per stage; ``cache``
+    keeps footprint splits between calls (see :func:`perception.split.segment_region`)."""
     prm = {**DEFAULTS, **(params or {})}
     unknown = set(prm) - set(DEFAULTS)
     if unknown:
@@ -122,6 +157,7 @@ def run_pipeline(
         solver=prm["plane_solver"],
     )
     table_z = plane_z_at(plane, *SCENE_CENTER_XY)
+    table_points = points[inliers]
     # Objects: above the plane and over the table's extent (the inliers' footprint).
     lo_xy = points[inliers, :2].min(axis=0)
     hi_xy = points[inliers, :2].max(axis=0)
@@ -157,6 +193,9 @@ def run_pipeline(
             min_points=prm["min_brick_points"],
             attach_radius=prm["fragment_attach"],
         )
+        pieces: dict[int, Piece] = {}
+        if prm["split_bricks"]:
+            labels, pieces = _split(rp, rc, labels, table_points, prm, cache)
         k = int(labels.max()) + 1 if len(labels) else 0
         if k == 0:
             continue  # only fragments: not a graspable object
@@ -167,6 +206,8 @@ def run_pipeline(
         footprints = []
         for i, cloud in enumerate(clouds):
             m = measure_brick(cloud, rc[labels == i], table_z)
+            if i in pieces:  # a brick the footprint model found: its pose and size class
+                m = with_piece(m, pieces[i])
             brick = Brick(
                 id=len(bricks),
                 region=region_id,
@@ -205,7 +246,8 @@ def run_pipeline(
     st.mark("bricks_states")
     kept = region_of >= 0
     return TableBelief(
-        stamp=frame.stamp, table_z=table_z, bricks=bricks, regions=regions, cloud=points[kept]
+        stamp=frame.stamp, table_z=table_z, bricks=bricks, regions=regions, cloud=points[kept],
+        next_id=len(bricks),
     )
 
 
@@ -232,8 +274,29 @@ def perceive(
     """Tabletop belief from one head-camera frame: table plane, regions with states, bricks.
 
     ``frame`` is a :class:`CameraFrame` or an observation carrying one (as
-    ``.frame``/``["frame"]``). ``previous`` is accepted for the pipeline
-    contract; each belief is built from the current frame alone (ids are per
-    belief, not tracked).
+    ``.frame``/``["frame"]``). With ``previous`` (the last belief), brick ids
+    follow the bricks (``track``) and footprint splits of unchanged point sets
+    are reused.
     """
-    return run_pipeline(_as_frame(frame), params)
+    prm = {**DEFAULTS, **params}
+    cache = previous.split_cache if previous is not None else {}
+    if len(cache) > CACHE_LIMIT:
+        cache = {}
+    belief = run_pipeline(_as_frame(frame), params, cache=cache)
+    belief.split_cache = cache
+    if prm["track"] and previous is not None:
+        belief = track(previous, belief)
+    return belief
+
+
+# Footprint splits remembered between observations (colour point sets of still bricks).
+CACHE_LIMIT = 512
+
+
+def track(previous: TableBelief, belief: TableBelief) -> TableBelief:
+    """``belief`` with brick ids that follow ``previous``'s (perception.tracking)."""
+    matching = match_ids(previous.bricks, belief.bricks, previous.next_id)
+    new_id = {b.id: i for b, i in zip(belief.bricks, matching.ids, strict=True)}
+    bricks = [replace(b, id=new_id[b.id]) for b in belief.bricks]
+    regions = [replace(r, brick_ids=[new_id[i] for i in r.brick_ids]) for r in belief.regions]
+    return replace(belief, bricks=bricks, regions=regions, next_id=matching.next_id)

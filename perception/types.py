@@ -70,6 +70,10 @@ class TableBelief:
     bricks: list[Brick] = field(default_factory=list)
     regions: list[Region] = field(default_factory=list)
     cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # object points
+    # Tracking: the next brick id never used in this run (ids follow bricks across beliefs).
+    next_id: int = 0
+    # Footprint splits of colour point sets seen before (perception.split), for reuse.
+    split_cache: dict[Any, Any] = field(default_factory=dict, repr=False, compare=False)
 
     def brick(self, brick_id: int) -> Brick:
         return next(b for b in self.bricks if b.id == brick_id)

@@ -1,0 +1,84 @@
+"""Splitting same-coloured clusters into the fewest known footprints, on synthetic clouds."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from synthetic import face_points, table_points
+
+from bt_clutter.perception.grasp import local_coords
+from bt_clutter.perception.split import segment_region, split_cluster
+
+W = 0.0318
+
+
+def cloud(specs, hide=None):
+    """Top and side faces of ``(size, x, y, yaw, level)`` bricks, the table around them;
+    ``(x, y, yaw, top)``: points under a brick with that footprint and top are hidden."""
+    pts = np.concatenate([face_points(sz, x, y, yaw, lv, side=True) for sz, x, y, yaw, lv in specs])
+    if hide is not None:
+        x, y, yaw, top = hide
+        under = (np.abs(local_coords(pts, (x, y), yaw)) <= W / 2).all(1) & (pts[:, 2] < top - 0.001)
+        pts = pts[~under]
+    return pts, table_points([(sz, x, y, yaw) for sz, x, y, yaw, _ in specs])
+
+
+def summary(pieces):
+    return sorted((p.size, round(p.top_z, 3)) for p in pieces)
+
+
+@pytest.mark.parametrize("size", ["2x2", "2x4"])
+def test_one_brick_is_one_piece(size):
+    pts, table = cloud([(size, 0.5, 0.0, 0.3, 0)])
+    pieces = split_cluster(pts, 0.0, table)
+    assert summary(pieces) == [(size, 0.019)]
+    assert pieces[0].yaw == pytest.approx(0.3, abs=math.radians(2))
+    assert np.allclose(pieces[0].center, [0.5, 0.0], atol=0.002)
+    assert len(pieces[0].members) == len(pts)
+
+
+def test_a_2x4_and_a_2x2_end_to_end():
+    pts, table = cloud([("2x4", 0.5, 0.0, 0.0, 0), ("2x2", 0.5 + 0.0482, 0.0, 0.0, 0)])
+    pieces = split_cluster(pts, 0.0, table)
+    assert summary(pieces) == [("2x2", 0.019), ("2x4", 0.019)]
+    centers = sorted(float(p.center[0]) for p in pieces)
+    assert centers == pytest.approx([0.5, 0.5482], abs=0.003)
+
+
+def test_two_2x4_side_by_side_turned():
+    yaw = 0.2
+    pts, table = cloud([("2x4", 0.5, 0.0, yaw, 0),
+                        ("2x4", 0.5 - math.sin(yaw) * W, math.cos(yaw) * W + 0.0003, yaw, 0)])
+    assert summary(split_cluster(pts, 0.0, table)) == [("2x4", 0.019), ("2x4", 0.019)]
+
+
+def test_a_2x2_on_a_2x4_of_the_same_colour():
+    pts, table = cloud([("2x2", 0.5, 0.0, 0.3, 1), ("2x4", 0.49, 0.0, 0.0, 0)],
+                       hide=(0.5, 0.0, 0.3, 0.0384))
+    assert summary(split_cluster(pts, 0.0, table)) == [("2x2", 0.038), ("2x4", 0.019)]
+
+
+def test_a_brick_showing_a_sliver_under_another():
+    pts, table = cloud([("2x2", 0.5, 0.0, 0.0, 1), ("2x2", 0.49, 0.008, 0.0, 0)],
+                       hide=(0.5, 0.0, 0.0, 0.0384))
+    assert summary(split_cluster(pts, 0.0, table)) == [("2x2", 0.019), ("2x2", 0.038)]
+
+
+def test_segment_region_splits_one_colour_and_leaves_a_lone_brick():
+    a, table_a = cloud([("2x4", 0.5, 0.0, 0.0, 0), ("2x2", 0.5 + 0.0482, 0.0, 0.0, 0)])
+    b, _ = cloud([("2x2", 0.5, 0.06, 0.0, 0)])
+    pts = np.concatenate([a, b])
+    components = np.r_[np.zeros(len(a), int), np.ones(len(b), int)]
+    colors = np.zeros((len(pts), 3))
+    cache: dict = {}
+    seg = segment_region(pts, colors, components, ["red", "blue"], components, table_a,
+                         cache=cache)
+    assert sorted(np.unique(seg.labels).tolist()) == [0, 1, 2]
+    assert sorted(p.size for p in seg.pieces.values()) == ["2x2", "2x4"]  # the split colour
+    assert len({int(x) for x in seg.labels[len(a):]}) == 1  # the lone blue brick, one label
+    # The same points again: the cached pieces, same labels.
+    again = segment_region(pts + 1e-5, colors, components, ["red", "blue"], components, table_a,
+                           cache=cache)
+    assert np.array_equal(again.labels, seg.labels)
