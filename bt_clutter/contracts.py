@@ -77,7 +77,9 @@ class ArmRobot(Robot, Protocol):
         """Hold still for ``seconds`` of simulated time."""
         ...
 
-    def open_gripper(self) -> Iterator[None]: ...
+    def open_gripper(self, width: float | None = None) -> Iterator[None]:
+        """Open the fingers to ``width`` between them (None: fully)."""
+        ...
 
     def close_gripper(self, grasp: bool = True) -> Iterator[None]:
         """Close until the fingers stop; ``grasp=False`` closes them to push with."""

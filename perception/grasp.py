@@ -260,12 +260,17 @@ def best_grasp(verdicts: Sequence[GraspVerdict]) -> Grasp | None:
 def pickable_bricks(belief: TableBelief, gripper: GripperGeometry, *,
                     openings: Iterable[float] = OPENINGS,
                     finger_clearance: float = FINGER_CLEARANCE,
-                    margin: float = MARGIN) -> dict[int, Grasp]:
-    """Brick id -> its best feasible grasp, for every pickable brick of the belief."""
+                    margin: float = MARGIN, only: Iterable[int] | None = None,
+                    ) -> dict[int, Grasp]:
+    """Brick id -> its best feasible grasp, for every pickable brick of the belief
+    (of the bricks in ``only``, when given)."""
     obstacles = Obstacles(belief)
     openings = tuple(openings)
+    wanted = None if only is None else set(only)
     out: dict[int, Grasp] = {}
     for brick in belief.bricks:
+        if wanted is not None and brick.id not in wanted:
+            continue
         g = best_grasp(brick_grasps(belief, brick, gripper, openings=openings,
                                     obstacles=obstacles, finger_clearance=finger_clearance,
                                     margin=margin))

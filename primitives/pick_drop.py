@@ -7,7 +7,9 @@ its objects one by one and dropping each into the bin of its colour or size.
 isolated brick of a given region, or the most isolated brick on the table --
 and the grasp: the centre of the brick's visible top face, the hand turned to
 the brick's principal axis (``Brick.yaw``) so the fingers close across its
-short side, fingertips a few millimetres above the brick's bottom.
+short side, fingertips a few millimetres above the brick's bottom. A
+:class:`~bt_clutter.perception.grasp.Grasp` target (a grasp perception found
+feasible, ``list_pickable``) gives the pose, the yaw and the approach opening.
 
 ``execute`` opens the gripper, moves above the brick (joint space), descends
 in a straight line, closes, lifts and reads the sensed gripper width:
@@ -36,6 +38,7 @@ from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.params import Param
+from bt_clutter.perception.grasp import Grasp
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
     ArmPrimitive,
@@ -70,6 +73,14 @@ class PickDrop(ArmPrimitive):
         "drop_jitter": Param(float, 0.02, "successive drops land this far (m) from the bin's "
                                           "centre in turn, so bricks heap instead of towering"),
         "return_home": Param(bool, True, "go home (out of the camera's view) at the end"),
+        "opening": Param(float, None, "gap between the fingers during the approach (m); null: "
+                                      "fully open, or the opening of a Grasp target"),
+        "release_wait": Param(float, RELEASE_WAIT, "seconds the open hand waits over the bin"),
+        "transit_speed": Param(float, 0.5, "joint-space moves at this fraction of the joint "
+                                           "velocity limits"),
+        "slow_height": Param(float, None, "descend at `speed` down to this height above the "
+                                          "grasp, then at `approach_speed` (m); null: the whole "
+                                          "descent and lift at `approach_speed`"),
     }
 
     # Successive drop offsets (in units of ``drop_jitter``).
@@ -82,11 +93,21 @@ class PickDrop(ArmPrimitive):
     def plan(self, belief: Any, target: Any = None, **params: Any) -> Plan:
         opts = {k: p.default for k, p in self.params.items()}
         opts.update({k: v for k, v in params.items() if k in self.params})
-        brick = resolve_brick(belief, target)
+        grasp = target if isinstance(target, Grasp) else None
+        if grasp is not None:  # a grasp perception checked: its pose and opening
+            brick = resolve_brick(belief, grasp.brick)
+            xy = np.asarray(grasp.xy, dtype=float)
+            yaw = float(grasp.yaw)
+            grasp_z = float(grasp.tip_z) + PANDA_HAND.fingertip_below_target
+            if opts["opening"] is None:
+                opts["opening"] = float(grasp.opening)
+        else:
+            brick = resolve_brick(belief, target)
+            xy = top_center(brick)
+            yaw = float(brick.yaw)
+            bottom = max(float(belief.table_z), float(brick.top_z) - BRICK_HEIGHT)
+            grasp_z = bottom + float(opts["finger_clearance"]) + PANDA_HAND.fingertip_below_target
         table_z = float(belief.table_z)
-        xy = top_center(brick)
-        bottom = max(table_z, float(brick.top_z) - BRICK_HEIGHT)
-        grasp_z = bottom + float(opts["finger_clearance"]) + PANDA_HAND.fingertip_below_target
         approach_z = max(float(brick.top_z) + float(opts["approach_height"]),
                          table_z + MIN_APPROACH_HEIGHT)
         lift_z = max(table_z + float(opts["lift_height"]), grasp_z + MIN_APPROACH_HEIGHT)
@@ -98,13 +119,15 @@ class PickDrop(ArmPrimitive):
                 "color": brick.color,
                 "size": brick.size,
                 "sort_by": opts["sort_by"],
-                "yaw": float(brick.yaw),
+                "yaw": yaw,
                 "approach": np.array([xy[0], xy[1], approach_z]),
                 "grasp": np.array([xy[0], xy[1], grasp_z]),
                 "lift": np.array([xy[0], xy[1], lift_z]),
                 "expected_width": BRICK_WIDTH,
                 **{k: opts[k] for k in ("speed", "approach_speed", "empty_width", "double_ratio",
-                                        "fail_on_double", "return_home", "drop_jitter")},
+                                        "fail_on_double", "return_home", "drop_jitter",
+                                        "opening", "release_wait", "transit_speed",
+                                        "slow_height")},
             },
         )
 
@@ -139,18 +162,27 @@ class PickDrop(ArmPrimitive):
                        sensed: dict[str, float]) -> Iterator[None]:
         """Descend, close, lift, check the grasp, carry to the bin and release."""
         yaw = d["yaw"]
-        yield from robot.open_gripper()
-        yield from robot.transit_to(d["approach"], yaw)
+        yield from robot.open_gripper(d["opening"])
+        yield from robot.transit_to(d["approach"], yaw, speed_scale=d["transit_speed"])
+        slow = d["slow_height"]
+        above = d["grasp"] + np.array([0.0, 0.0, slow if slow is not None else 0.0])
+        if slow is not None and above[2] < d["approach"][2]:
+            yield from robot.move_to(above, yaw, speed=d["speed"])
         yield from robot.move_to(d["grasp"], yaw, speed=d["approach_speed"])
         yield from robot.close_gripper(grasp=True)
-        yield from robot.move_to(d["lift"], yaw, speed=d["approach_speed"])
+        if slow is not None and above[2] < d["lift"][2]:
+            yield from robot.move_to(above, yaw, speed=d["approach_speed"])
+            yield from robot.move_to(d["lift"], yaw, speed=d["speed"])
+        else:
+            yield from robot.move_to(d["lift"], yaw, speed=d["approach_speed"])
         sensed["width"] = width = float(robot.gripper_width())
         if width < d["empty_width"]:
             raise PrimitiveFailure(FailureReason.EMPTY_GRASP,
                                    f"brick {d['brick']}: gripper closed on nothing")
         yield from self._carry(robot, drop, d, width)
         yield from robot.open_gripper()
-        yield from robot.wait(RELEASE_WAIT)
+        if d["release_wait"] > 0:
+            yield from robot.wait(d["release_wait"])
 
     def _carry(self, robot: ArmRobot, drop: np.ndarray, d: dict[str, Any], width: float) -> Iterator[None]:
         """Move to the bin, failing with OBJECT_LOST when the fingers close on nothing."""

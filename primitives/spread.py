@@ -45,6 +45,7 @@ from bt_clutter.primitives._common import (
     resolve_region,
     top_center,
 )
+from bt_clutter.primitives.choices import SpreadChoice, TumbleChoice
 from bt_clutter.primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
 from bt_clutter.registry import register_primitive
 
@@ -111,6 +112,10 @@ class Spread(ArmPrimitive):
     def plan(self, belief: Any, target: Any = None, **params: Any) -> Plan:
         opts = _options(self.params, params)
         belief = require_belief(belief)
+        if isinstance(target, SpreadChoice):
+            return self._plan_choice(belief, target, opts)
+        if isinstance(target, TumbleChoice):  # the fallback of a tumble: spread its region
+            target = target.region
         region = resolve_region(belief, target, (RegionState.CLUTTERED, RegionState.PILED))
         bricks = belief.bricks_in(region)
         if not bricks:
@@ -152,6 +157,32 @@ class Spread(ArmPrimitive):
                 pushes.append({"brick": b.id, "axis": axis, "sign": sign, "start": start,
                                "end": end, "yaw": yaw})
                 pos = pos + unit(axis, sign) * float(opts["push_distance"])
+        return Plan("panda.spread", region, {
+            "region": region.id, "pushes": pushes, "safe_z": safe_z,
+            **{k: opts[k] for k in ("push_speed", "speed", "return_home")},
+        })
+
+    def _plan_choice(self, belief: Any, choice: SpreadChoice, opts: dict[str, Any]) -> Plan:
+        """Exactly the pushes a planner chose (``choose_perturbation``)."""
+        try:
+            b = belief.brick(choice.brick)
+        except StopIteration:
+            raise PrimitiveFailure(FailureReason.NO_TARGET,
+                                   f"no brick {choice.brick} in the belief") from None
+        region = choice.region
+        points = np.asarray(region.points, dtype=float).reshape(-1, 3)
+        table_z = float(belief.table_z)
+        top = max(float(points[:, 2].max()) if len(points) else table_z, float(b.top_z))
+        safe_z = max(top + float(opts["clearance"]), table_z + MIN_TRAVEL_HEIGHT)
+        pos = top_center(b)
+        pushes = []
+        for axis, sign in choice.pushes:
+            start, end = push_geometry(pos, float(b.top_z), table_z, axis, sign,
+                                       float(opts["push_distance"]), opts["contact"],
+                                       float(opts["press_depth"]), _half_extent(b, axis))
+            pushes.append({"brick": b.id, "axis": axis, "sign": sign, "start": start,
+                           "end": end, "yaw": 0.0 if axis == "x" else np.pi / 2})
+            pos = pos + unit(axis, sign) * float(opts["push_distance"])
         return Plan("panda.spread", region, {
             "region": region.id, "pushes": pushes, "safe_z": safe_z,
             **{k: opts[k] for k in ("push_speed", "speed", "return_home")},

@@ -41,6 +41,7 @@ from bt_clutter.primitives._common import (
     resolve_region,
     top_center,
 )
+from bt_clutter.primitives.choices import TumbleChoice
 from bt_clutter.primitives.directions import (
     extents_along,
     keep_inside,
@@ -112,11 +113,12 @@ class Tumble(ArmPrimitive):
         opts = {k: p.default for k, p in self.params.items()}
         opts.update({k: v for k, v in params.items() if k in self.params})
         belief = require_belief(belief)
-        region = resolve_region(belief, target, (RegionState.PILED,))
+        choice = target if isinstance(target, TumbleChoice) else None
+        region = choice.region if choice else resolve_region(belief, target, (RegionState.PILED,))
         bricks = belief.bricks_in(region)
         if not bricks:
             raise PrimitiveFailure(FailureReason.NO_TARGET, f"region {region.id} holds no brick")
-        axis = opts["axis"]
+        axis = choice.axis if choice else opts["axis"]
         if axis not in ("x", "y"):
             raise PrimitiveFailure(FailureReason.ERROR, f"axis must be 'x' or 'y', not {axis!r}")
         top = max(bricks, key=lambda b: (float(b.top_z), -b.id))
@@ -133,21 +135,22 @@ class Tumble(ArmPrimitive):
         points = np.asarray(region.points, dtype=float)
         if len(points) == 0:
             points = np.concatenate([np.asarray(b.points, dtype=float).reshape(-1, 3) for b in bricks])
-        sign = tumble_direction(points, p, axis, opts["band"])
+        sign = choice.sign if choice else tumble_direction(points, p, axis, opts["band"])
         neg, pos = extents_along(points, p, axis, opts["band"])
         ahead_of = {1: pos, -1: neg}
         # The guard checks where the sweep ends (fingers' front, as ``beyond`` below)
         # plus what the sweep drives ahead of it, against the box and the radial reach.
         reach = min(ahead_of[sign], float(opts["max_ahead"])) + PANDA_HAND.pusher_half + float(opts["overshoot"])
-        sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX,
-                           margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
+        if not choice:  # a chosen sweep was judged with its outcome already
+            sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX,
+                               margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
         # Deviation from the thesis' rule (which looks at this region only): a sweep
         # that would drive the struck brick into another region merges the two (and a
         # small region next to a big one is then swept back and forth, round after
         # round); turn it around when the other way is free and stays in reach.
         others = [np.asarray(r.points, dtype=float).reshape(-1, 3) for r in belief.regions
                   if r.id != region.id and len(r.points)]
-        if others and opts["avoid_regions"]:
+        if others and opts["avoid_regions"] and not choice:
             other_pts = np.concatenate(others)
             length = reach + PUSH_FRONT_MARGIN
             if path_blocked(other_pts, p, axis, sign, length, CORRIDOR_HALF_WIDTH):

@@ -622,13 +622,15 @@ class PandaRobot:
                 return
             last = width
 
-    def open_gripper(self) -> Iterator[None]:
-        """Open the fingers fully (8 cm)."""
+    def open_gripper(self, width: float | None = None) -> Iterator[None]:
+        """Open the fingers to ``width`` between them (default fully, 8 cm): a grasp in
+        clutter approaches with the gap it needs, not the widest."""
+        each = FINGER_MAX if width is None else min(FINGER_MAX, max(0.0, float(width) / 2))
         was_closed = self._closed
         self._closed = False
         if was_closed and self.listener is not None:
             self.listener.gripper_opened()
-        yield from self._move_fingers(FINGER_MAX, FINGER_FORCE)
+        yield from self._move_fingers(each, FINGER_FORCE)
 
     def close_gripper(self, grasp: bool = True) -> Iterator[None]:
         """Close the fingers until they stop (on an object or each other).

@@ -1,9 +1,13 @@
 tree: sort
 doc: |
-  Manipulation-aided sorting (thesis chapter 2, Fig. 2.4): observe, pick every
-  isolated brick first, then perturb each remaining region by its state
-  (cluttered -> spread; piled -> tumble along X, else along Y, else spread),
-  re-observe, and repeat until the table is clear or no progress is possible.
+  Efficient manipulation-aided sorting: the thesis' loop (chapter 2, Fig. 2.4),
+  spending perturbations only where they help. Each round picks every brick a
+  gripper can already take, whatever its region's state (grasp feasibility
+  from the cloud: list_pickable), one after the other without going home in
+  between; then, on a fresh observation, perturbs one region where nothing is
+  pickable, with the spread or tumble the push model expects to leave most
+  bricks pickable (choose_perturbation). A tumble that cannot be executed falls
+  back to the thesis' spread. The thesis' tree is trees/sort_thesis.yaml.
 world: {type: tabletop, sort_by: $sort_by}
 primitives:
   pick_drop: panda.pick_drop
@@ -11,7 +15,7 @@ primitives:
   tumble: panda.tumble
 params:
   sort_by: color      # or: size
-  patience: 4         # rounds without fewer bricks before "no progress possible"
+  patience: 4         # rounds without progress before "no progress possible"
   max_rounds: 60
 root:
   repeat_until:
@@ -28,56 +32,45 @@ root:
         name: one round
         memory: true
         children:
-          # Thesis 2.5.2: objects isolated by the last perturbation are sorted
-          # before the next perturbation, so they cannot form new clutter.
-          - list_bricks: {into: isolated, isolated_only: true}
+          - list_pickable: {into: pickable}
           - for_each:
-              name: pick isolated bricks
-              items: isolated
-              as: brick
-              child:
-                failure_is_success:
-                  child: {primitive: {slot: pick_drop, target: brick}}
-          - observe: {pipeline: tabletop}
-          # After the picks: a round whose perturbation isolated bricks is never
-          # the one that gives up before picking them.
-          - check_progress: {patience: $patience}
-          - list_regions: {into: regions, states: [cluttered, piled]}
-          - for_each:
-              name: perturb each region
-              items: regions
-              as: region
+              name: pick every pickable brick
+              items: pickable
+              as: grasp
               child:
                 failure_is_success:
                   child:
-                    selector:
-                      name: by region state
-                      memory: true
-                      children:
-                        - sequence:
-                            memory: true
-                            children:
-                              - region_is: {state: cluttered}
-                              - primitive: {slot: spread, target: region}
-                        - sequence:
-                            memory: true
-                            children:
-                              - region_is: {state: piled}
-                              - selector:
-                                  name: tumble X, else Y, else spread
-                                  memory: true
-                                  children:
-                                    - primitive: {slot: tumble, target: region, axis: x}
-                                    - primitive: {slot: tumble, target: region, axis: y}
-                                    - primitive: {slot: spread, target: region}
-                              # Thesis Fig. 2.12: a tumble followed by spreads. A big
-                              # pile (more bricks than the spread's quadrant threshold)
-                              # loses one brick per tumble; spreading it by quadrants
-                              # in the same round takes it apart in fewer rounds.
-                              - failure_is_success:
-                                  child:
-                                    sequence:
-                                      memory: true
-                                      children:
-                                        - region_larger: {than: 6}
-                                        - primitive: {slot: spread, target: region}
+                    primitive:
+                      slot: pick_drop
+                      target: grasp
+                      return_home: false
+                      transit_speed: 1.0
+                      slow_height: 0.03
+                      speed: 0.5
+                      release_wait: 0.1
+          - clear_view: {}
+          - observe: {pipeline: tabletop}
+          - check_progress: {patience: $patience}
+          - list_pickable: {into: pickable}
+          - failure_is_success:
+              child:
+                sequence:
+                  name: perturb where nothing is pickable
+                  memory: true
+                  children:
+                    - choose_perturbation: {}
+                    - selector:
+                        name: the chosen perturbation, else the thesis' spread
+                        memory: true
+                        children:
+                          - sequence:
+                              memory: true
+                              children:
+                                - condition: {key: perturbation_kind, op: "==", value: spread}
+                                - primitive: {slot: spread, target: perturbation, speed: 0.4}
+                          - sequence:
+                              memory: true
+                              children:
+                                - condition: {key: perturbation_kind, op: "==", value: tumble}
+                                - primitive: {slot: tumble, target: perturbation, speed: 0.4}
+                          - primitive: {slot: spread, target: perturbation, speed: 0.4}

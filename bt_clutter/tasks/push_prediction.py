@@ -2,28 +2,38 @@
 
 Wiring between layers (tasks may import them all): the belief's bricks become
 push-model bodies (:func:`bodies_of`: known footprints at the perceived
-poses, their points along), the model moves them, and perception's grasp test
+poses, their points along), a primitive's plan becomes model pushes
+(:func:`pushes_of`), the model moves the bodies, and perception's grasp test
 (:func:`bt_clutter.perception.grasp.pickable_bricks`) runs on the moved points
 (:func:`belief_after`) -- the cloud the camera would see if the model were
 right, minus whatever the push uncovers::
 
-    bodies = bodies_of(belief)
-    after = simulate(bodies, pushes)
-    outcome = evaluate(bodies, after, pickable_after(belief, robot.gripper), lo=..., hi=...)
+    predictor = PushPredictor(belief, PANDA_HAND)
+    outcome = predictor.predict(pushes_of(spread.plan(belief, choice)))
+    outcome.pickable, outcome.out_of_reach
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 from bt_clutter.domain.gripper import GripperGeometry
+from bt_clutter.domain.tabletop import PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
 from bt_clutter.perception.grasp import pickable_bricks
 from bt_clutter.perception.types import Brick, TableBelief
-from bt_clutter.planners.push_model import Body
+from bt_clutter.planners.push_model import Body, Outcome, Push, evaluate, rect_gaps, simulate
+
+# A brick farther than this from every moved brick keeps its grasp verdict (m): the
+# fingers reach 5 cm from a brick's centre, a neighbour's footprint 3.2 cm more.
+AFFECTED_RADIUS = 0.1
+# Footprints closer than this touch, for counting contacts after a push (m).
+TOUCH_GAP = 0.003
 
 
 def bodies_of(belief: TableBelief) -> list[Body]:
@@ -41,6 +51,20 @@ def bodies_of(belief: TableBelief) -> list[Body]:
     return out
 
 
+def pushes_of(plan: Any, fingertip_below_target: float) -> list[Push]:
+    """Model pushes of a ``panda.spread`` or ``panda.tumble`` plan (grasp-target paths)."""
+    d = plan.data
+    if plan.primitive == "panda.spread":
+        return [Push(np.asarray(p["start"], float)[:2], np.asarray(p["end"], float)[:2],
+                     z=float(p["start"][2]) - fingertip_below_target, carry=p["brick"])
+                for p in d["pushes"]]
+    if plan.primitive == "panda.tumble":
+        wps = [np.asarray(w, float) for w in d["waypoints"]]
+        return [Push(a[:2], b[:2], z=float(a[2]) - fingertip_below_target)
+                for a, b in zip(wps[:-1], wps[1:], strict=True)]
+    raise ValueError(f"no push model for {plan.primitive!r}")
+
+
 def _moved_brick(brick: Brick, body: Body) -> Brick:
     before = np.asarray(brick.centroid, float)
     shift = np.array([body.xy[0] - before[0], body.xy[1] - before[1],
@@ -51,30 +75,83 @@ def _moved_brick(brick: Brick, body: Body) -> Brick:
                    bbox_max=np.asarray(brick.bbox_max, float) + shift)
 
 
-def belief_after(belief: TableBelief, bodies: Sequence[Body]) -> TableBelief:
-    """The belief with every brick where ``bodies`` put it (points of no brick stay)."""
-    by_id = {b.id: b for b in bodies}
-    bricks = [_moved_brick(b, by_id[b.id]) if b.id in by_id else b for b in belief.bricks]
+def unowned_points(belief: TableBelief) -> np.ndarray:
+    """Cloud points of no brick (fragments): they stay where they are."""
     cloud = np.asarray(belief.cloud, float).reshape(-1, 3)
     owned = np.zeros(len(cloud), dtype=bool)
     if len(cloud):
-        from scipy.spatial import cKDTree
-
         tree = cKDTree(cloud)
         for b in belief.bricks:
             pts = np.asarray(b.points, float).reshape(-1, 3)
             if len(pts):
                 d, idx = tree.query(pts, k=1)
                 owned[idx[d < 1e-9]] = True
-    parts = [cloud[~owned]] + [np.asarray(b.points, float).reshape(-1, 3) for b in bricks]
+    return cloud[~owned]
+
+
+def belief_after(belief: TableBelief, bodies: Sequence[Body],
+                 fragments: np.ndarray | None = None) -> TableBelief:
+    """The belief with every brick where ``bodies`` put it (points of no brick stay)."""
+    by_id = {b.id: b for b in bodies}
+    bricks = [_moved_brick(b, by_id[b.id]) if b.id in by_id else b for b in belief.bricks]
+    rest = unowned_points(belief) if fragments is None else fragments
+    parts = [rest] + [np.asarray(b.points, float).reshape(-1, 3) for b in bricks]
     return replace(belief, bricks=bricks, cloud=np.concatenate(parts))
 
 
+def contacts(bodies: Sequence[Body], gap: float = TOUCH_GAP) -> int:
+    """Pairs of bodies touching at overlapping heights."""
+    if len(bodies) < 2:
+        return 0
+    xy = np.array([b.xy for b in bodies])
+    yaw = np.array([b.yaw for b in bodies])
+    half = np.array([b.half for b in bodies])
+    lo = np.array([b.bottom for b in bodies])
+    hi = np.array([b.top for b in bodies])
+    g = rect_gaps(xy[:, None], yaw[:, None], half[:, None], xy[None], yaw[None], half[None])
+    z = (np.minimum(hi[:, None], hi[None]) - np.maximum(lo[:, None], lo[None])) > 0.002
+    touching = (g < gap) & z
+    return int(np.triu(touching, 1).sum())
+
+
+class PushPredictor:
+    """Predicts what candidate pushes do to one belief (caches what they share)."""
+
+    def __init__(self, belief: TableBelief, gripper: GripperGeometry,
+                 baseline: Iterable[int] | None = None, **grasp_options: Any) -> None:
+        self.belief = belief
+        self.gripper = gripper
+        self.options = grasp_options
+        self.bodies = bodies_of(belief)
+        self.fragments = unowned_points(belief)
+        self.baseline = (set(baseline) if baseline is not None
+                         else set(pickable_bricks(belief, gripper, **grasp_options)))
+
+    def pickable(self, bodies: Sequence[Body]) -> set[int]:
+        """Pickable bricks once the bricks stand where ``bodies`` say: bricks near a moved
+        one are checked again, the others keep their verdict."""
+        before = {b.id: b for b in self.bodies}
+        moved = [b for b in bodies if np.linalg.norm(b.xy - before[b.id].xy) > 1e-6
+                 or abs(b.bottom - before[b.id].bottom) > 1e-6]
+        if not moved:
+            return set(self.baseline)
+        spots = np.array([b.xy for b in moved] + [before[b.id].xy for b in moved])
+        near = {b.id for b in bodies
+                if float(np.min(np.linalg.norm(spots - b.xy, axis=1))) <= AFFECTED_RADIUS}
+        checked = set(pickable_bricks(belief_after(self.belief, bodies, self.fragments),
+                                      self.gripper, only=near, **self.options))
+        return (self.baseline - near) | checked
+
+    def predict(self, pushes: Sequence[Push]) -> tuple[Outcome, int]:
+        """Outcome of ``pushes`` (model) and the contacts left after them."""
+        after = simulate(self.bodies, pushes, table_z=float(self.belief.table_z))
+        outcome = evaluate(self.bodies, after, self.pickable, lo=WORK_AREA_MIN,
+                           hi=WORK_AREA_MAX, radius=PUSH_RADIUS)
+        return outcome, contacts(after)
+
+
 def pickable_after(belief: TableBelief, gripper: GripperGeometry,
-                   **grasp_options: object) -> Callable[[Sequence[Body]], set[int]]:
+                   **grasp_options: Any) -> Callable[[Sequence[Body]], set[int]]:
     """The push model's pickability test: brick ids with a feasible grasp once the bricks
     stand where the bodies say."""
-    def pickable(bodies: Sequence[Body]) -> set[int]:
-        return set(pickable_bricks(belief_after(belief, bodies), gripper, **grasp_options))  # type: ignore[arg-type]
-
-    return pickable
+    return PushPredictor(belief, gripper, **grasp_options).pickable

@@ -19,9 +19,18 @@ from typing import Any
 
 from py_trees.common import Status
 
+from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
+from bt_clutter.perception.grasp import pickable_bricks
+from bt_clutter.primitive import PrimitiveFailure
 from bt_clutter.registry import register_node
+from bt_clutter.tasks.perturbation import (
+    MAX_BRICKS,
+    rank_candidates,
+    reachable,
+    regions_without_pickable,
+)
 
 STATES = ("uncluttered", "cluttered", "piled")
 
@@ -164,3 +173,94 @@ class CheckProgress(Node):
                       f"{self.stalled} rounds without a successful pick")
             return self.fail(reason)
         return Status.SUCCESS
+
+
+# --------------------------------------------------------------------------- the efficient sorter
+
+
+def _gripper(node: Node) -> Any:
+    """The robot's gripper geometry (its self-knowledge), the Panda's without a robot."""
+    robot = getattr(node.ctx.world, "robot", None) if node.ctx.world is not None else None
+    return getattr(robot, "gripper", None) or PANDA_HAND
+
+
+@register_node("list_pickable",
+               params={"into": Param(str, "pickable", "blackboard key receiving the grasps")},
+               reads=("belief",), writes=("$into", "pickable_ids"),
+               doc="Write a feasible grasp of every pickable brick (perception.grasp) to `into`, "
+                   "nearest the bins first, and their brick ids to `pickable_ids`.")
+class ListPickable(Node):
+    """A brick is pickable when the fingers, opened to an approach width, fit beside it
+    without touching anything else, whatever its region's state."""
+
+    def update(self) -> Status:
+        belief = _belief(self)
+        grasps = list(pickable_bricks(belief, _gripper(self)).values())
+        # The bins stand beside the table's -y edge: sweeping from there keeps carries short.
+        grasps.sort(key=lambda g: (float(g.xy[1]), float(g.xy[0]), g.brick))
+        self.write(self.params["into"], grasps)
+        self.write("pickable_ids", [g.brick for g in grasps])
+        return Status.SUCCESS
+
+
+@register_node("choose_perturbation",
+               params={"into": Param(str, "perturbation", "blackboard key receiving the choice"),
+                       "kind": Param(str, "perturbation_kind", "key receiving 'spread' or 'tumble'"),
+                       "spread_slot": Param(str, "spread", "slot of the spread primitive"),
+                       "tumble_slot": Param(str, "tumble", "slot of the tumble primitive ('' : none)"),
+                       "max_bricks": Param(int, MAX_BRICKS, "most connected bricks per region "
+                                                            "whose spreads are compared")},
+               reads=("belief", "pickable_ids"), writes=("$into", "$kind"),
+               doc="Among the regions where no brick is pickable, the spread or tumble the push "
+                   "model expects to leave most bricks pickable; FAILURE when no region needs one.")
+class ChoosePerturbation(Node):
+    def update(self) -> Status:
+        belief = _belief(self)
+        pickable = self.read("pickable_ids", [])
+        regions = regions_without_pickable(belief, pickable)
+        if not regions:
+            return self.fail("every region has a pickable brick")
+        prims = self.ctx.primitives
+        spread = prims.get(self.params["spread_slot"]) if self.params["spread_slot"] else None
+        tumble = prims.get(self.params["tumble_slot"]) if self.params["tumble_slot"] else None
+        ranked = rank_candidates(belief, regions, spread, tumble, _gripper(self), pickable,
+                                 self.params["max_bricks"])
+        robot = getattr(self.ctx.world, "robot", None) if self.ctx.world is not None else None
+        for cand in ranked:
+            if reachable(robot, cand.plan):
+                self.write(self.params["into"], cand.choice)
+                self.write(self.params["kind"], cand.kind)
+                self.ctx.event(self.name, "chose", cand.describe())
+                if self.ctx.recorder.enabled:
+                    self.ctx.recorder.text("world/plan/text", cand.describe())
+                return Status.SUCCESS
+        return self.fail(f"no reachable perturbation of {len(regions)} region(s)")
+
+
+@register_node("clear_view",
+               doc="Move the arm home, out of the camera's view (RUNNING while it moves); "
+                   "picks without `return_home` end with it before the next observation.")
+class ClearView(Node):
+    def initialise(self) -> None:
+        robot = getattr(self.ctx.world, "robot", None) if self.ctx.world is not None else None
+        self._motion = (iter(robot.go_home()) if robot is not None and not robot.at_home()
+                        else None)
+
+    def update(self) -> Status:
+        if self._motion is None:
+            return Status.SUCCESS
+        try:
+            next(self._motion)
+            return Status.RUNNING
+        except StopIteration:
+            self._motion = None
+            return Status.SUCCESS
+        except PrimitiveFailure as failure:
+            self._motion = None
+            return self.fail(str(failure))
+
+    def terminate(self, new_status: Status) -> None:
+        if self._motion is not None:
+            self._motion = None
+            robot = self.ctx.world.robot
+            robot.halt()
