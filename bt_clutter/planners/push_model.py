@@ -120,11 +120,7 @@ def _inside(points_xy: np.ndarray, xy: np.ndarray, yaw: float, half: np.ndarray)
 
 def _samples(body: Body, n: int = 5) -> np.ndarray:
     """An n x n grid of points inside the body's footprint (xy)."""
-    g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
-    gu, gv = np.meshgrid(g * body.half[0], g * body.half[1])
-    c, s = math.cos(body.yaw), math.sin(body.yaw)
-    return np.c_[body.xy[0] + c * gu.ravel() - s * gv.ravel(),
-                 body.xy[1] + s * gu.ravel() + c * gv.ravel()]
+    return _grid(body.xy, body.yaw, body.half, n)
 
 
 def support_fraction(body: Body, others: Sequence[Body], table_z: float = 0.0) -> float:
@@ -178,23 +174,44 @@ class _Scene:
         b = self.bodies[i]
         return b.moved(self.xy[i] - b.xy, float(self.dz[i]))
 
-    def settle(self) -> None:
-        """Unsupported bodies fall (lowest first) onto what lies under their centre."""
-        order = np.argsort(self.bottom)
-        for i in order:
-            if self.bottom[i] <= self.table_z + REST_TOLERANCE:
+    def support(self, i: int) -> float:
+        """Share of body ``i``'s footprint resting on bodies whose top is at its bottom."""
+        below = np.flatnonzero(np.abs(self.top - self.bottom[i]) <= REST_TOLERANCE)
+        below = below[below != i]
+        if len(below) == 0:
+            return 0.0
+        pts = _grid(self.xy[i], float(self.yaw[i]), self.half[i])
+        c, s = np.cos(self.yaw[below]), np.sin(self.yaw[below])
+        rel = pts[:, None, :] - self.xy[below][None]  # (points, bodies, 2)
+        u = rel[..., 0] * c + rel[..., 1] * s
+        v = -rel[..., 0] * s + rel[..., 1] * c
+        half = self.half[below]
+        held = (np.abs(u) <= half[:, 0] + 1e-9) & (np.abs(v) <= half[:, 1] + 1e-9)
+        return float(held.any(axis=1).mean())
+
+    def settle(self, candidates: np.ndarray) -> None:
+        """Unsupported bodies among ``candidates`` fall (lowest first) onto what lies under
+        their centre: the table or a body."""
+        piled = candidates[self.bottom[candidates] > self.table_z + REST_TOLERANCE]
+        for i in piled[np.argsort(self.bottom[piled])]:
+            if self.support(int(i)) >= MIN_SUPPORT:
                 continue
-            current = [self.body(j) for j in range(len(self.bodies))]
-            if support_fraction(current[i], current, self.table_z) >= MIN_SUPPORT:
-                continue
-            below = [j for j in range(len(self.bodies)) if j != i
-                     and self.top[j] <= self.bottom[i] + REST_TOLERANCE
-                     and _inside(self.xy[i][None], self.xy[j], float(self.yaw[j]), self.half[j])[0]]
-            floor = max([self.table_z, *[float(self.top[j]) for j in below]])
+            lower = np.flatnonzero(self.top <= self.bottom[i] + REST_TOLERANCE)
+            under = [j for j in lower if j != i and _inside(
+                self.xy[i][None], self.xy[j], float(self.yaw[j]), self.half[j])[0]]
+            floor = max([self.table_z, *[float(self.top[j]) for j in under]])
             drop = float(self.bottom[i] - floor)
             self.bottom[i] -= drop
             self.top[i] -= drop
             self.dz[i] -= drop
+
+
+def _grid(xy: np.ndarray, yaw: float, half: np.ndarray, n: int = 5) -> np.ndarray:
+    """An n x n grid of points inside a footprint (xy)."""
+    g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    gu, gv = np.meshgrid(g * half[0], g * half[1])
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.c_[xy[0] + c * gu.ravel() - s * gv.ravel(), xy[1] + s * gu.ravel() + c * gv.ravel()]
 
 
 def _pusher_hits(scene: _Scene, push: Push, center: np.ndarray, candidates: np.ndarray) -> np.ndarray:
@@ -205,7 +222,7 @@ def _pusher_hits(scene: _Scene, push: Push, center: np.ndarray, candidates: np.n
     return (gaps < -CONTACT_GAP) & (scene.top[candidates] > push.z + HEIGHT_OVERLAP)
 
 
-def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.002,
+def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.004,
              table_z: float = 0.0) -> list[Body]:
     """The bodies after the pushes, in order (see the module docstring); pure."""
     scene = _Scene(bodies, table_z)
@@ -236,8 +253,22 @@ def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.
                     moving[j] = True
                     frontier.append(int(j))
             scene.xy[moving] += delta
-            scene.settle()
+            if moving.any():
+                # Support changes only where a body and what it rests on move apart: a
+                # moving body on a still one, or a still body on a moving one.
+                on_moving = np.isin(np.arange(n), _resting_on(scene, moving))
+                on_still = np.isin(np.arange(n), _resting_on(scene, ~moving))
+                scene.settle(np.flatnonzero((moving & on_still) | (~moving & on_moving)))
     return [scene.body(i) for i in range(n)]
+
+
+def _resting_on(scene: _Scene, moving: np.ndarray) -> np.ndarray:
+    """Indices of bodies whose bottom is at the top of a moving body."""
+    tops = scene.top[moving]
+    if len(tops) == 0:
+        return np.zeros(0, dtype=np.int64)
+    return np.flatnonzero(np.any(np.abs(scene.bottom[:, None] - tops[None, :]) <= REST_TOLERANCE,
+                                 axis=1))
 
 
 def _touching_after(scene: _Scene, i: int, free: np.ndarray, delta: np.ndarray) -> np.ndarray:

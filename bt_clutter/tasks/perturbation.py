@@ -37,7 +37,7 @@ from bt_clutter.primitives.directions import spread_directions, tumble_direction
 from bt_clutter.tasks.push_prediction import PushPredictor, pushes_of
 
 # Bricks per region whose spreads are compared (most neighbours first).
-MAX_BRICKS = 5
+MAX_BRICKS = 4
 
 
 @dataclass(frozen=True)
