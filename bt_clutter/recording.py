@@ -41,7 +41,7 @@ class NullRecorder:
     def points(self, path: str, positions: np.ndarray, colors: Any = None,
                radii: float | None = None) -> None: ...
     def boxes(self, path: str, centers: Any, half_sizes: Any, labels: Sequence[str] | None = None,
-              colors: Any = None) -> None: ...
+              colors: Any = None, quaternions: Any = None) -> None: ...
     def strips(self, path: str, strips: Sequence[np.ndarray], colors: Any = None) -> None: ...
     def clear(self, path: str) -> None: ...
     def flush(self) -> None: ...
@@ -86,10 +86,11 @@ class Recorder(NullRecorder):
         self.stream.log(path, self._rr.Points3D(positions, colors=colors, radii=radii))
 
     def boxes(self, path: str, centers: Any, half_sizes: Any, labels: Sequence[str] | None = None,
-              colors: Any = None) -> None:
+              colors: Any = None, quaternions: Any = None) -> None:
+        """Boxes with their centres, half sizes and (optionally) rotations as xyzw quaternions."""
         self.stream.log(
             path, self._rr.Boxes3D(centers=centers, half_sizes=half_sizes, labels=labels,
-                                   colors=colors)
+                                   colors=colors, quaternions=quaternions)
         )
 
     def strips(self, path: str, strips: Sequence[np.ndarray], colors: Any = None) -> None:

@@ -43,6 +43,11 @@ from bt_clutter.domain.tabletop import (
 
 # Gap kept between neighbouring bricks so bodies never start interpenetrating (m).
 CLEARANCE = 0.001
+# Footprints this far into each other still count as touching, not overlapping (m):
+# bricks written edge to edge (two 2x2 centres 31.8 mm apart) touch to rounding error.
+CONTACT_TOLERANCE = 0.0005
+# Touching bricks start this far apart in the physics (m), not interpenetrating.
+SPAWN_GAP = 0.0002
 # Gap between bricks of the pathological, tightly packed scene (m).
 PATHOLOGICAL_GAP = 0.0015
 # Tolerances when checking that a brick rests on something (m).
@@ -177,13 +182,45 @@ class SceneProblem:
     message: str
 
 
+def separate_touching(bricks: Sequence[BrickSpec], hair: float = SPAWN_GAP,
+                      rounds: int = 4) -> list[BrickSpec]:
+    """The bricks with every pair closer than ``hair`` at overlapping heights moved apart
+    to ``hair`` (the later one, along the line between their centres): a scene file
+    may place bricks edge to edge, within :data:`CONTACT_TOLERANCE` into each other,
+    and the physics starts them a hair apart rather than interpenetrating."""
+    out = list(bricks)
+    for _ in range(rounds):
+        moved = False
+        for i in range(len(out)):
+            for j in range(i + 1, len(out)):
+                a, b = out[i], out[j]
+                if not z_overlap(a, b):
+                    continue
+                gap = footprint_gap(a, b)
+                if gap >= hair - 1e-9:
+                    continue
+                d = np.array([b.x - a.x, b.y - a.y])
+                norm = float(np.linalg.norm(d))
+                if norm < 1e-9:
+                    continue  # the same spot: an overlap, validation reports it
+                step = (hair - gap) * d / norm
+                out[j] = replace(b, x=b.x + float(step[0]), y=b.y + float(step[1]))
+                moved = True
+        if not moved:
+            break
+    return out
+
+
 def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
                     table_center: tuple[float, float] = TABLE_CENTER_XY,
                     table_half_extents: tuple[float, float] = TABLE_HALF_EXTENTS,
                     name: Callable[[int], str] = lambda i: f"brick {i}",
+                    contact_tolerance: float = CONTACT_TOLERANCE,
                     ) -> list[SceneProblem]:
     """Every problem of a scene: unknown size/colour, off the table, overlapping,
-    floating or sunk into the table. Shared by the generators' tests and the scene
+    floating or sunk into the table. Bricks in contact (footprints up to
+    ``contact_tolerance`` into each other: edge to edge, as a person writes them)
+    do not overlap. Shared by the generators' tests and the scene
     file loader, which names bricks by their line (``name(i)`` words the messages)
     and turns the indices into file positions."""
     problems: list[SceneProblem] = []
@@ -209,7 +246,7 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
     for n, i in enumerate(known):
         for j in known[n + 1:]:
             a, b = bricks[i], bricks[j]
-            if overlaps(a, b, clearance):
+            if overlaps(a, b, clearance - contact_tolerance):
                 clashing.update((i, j))
                 problems.append(SceneProblem(
                     (i, j), f"{name(i)} and {name(j)} overlap (footprints "

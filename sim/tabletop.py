@@ -61,7 +61,7 @@ from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
 from bt_clutter.sim.panda import EE_LINK, PandaRobot
 from bt_clutter.sim.scene_file import resolve_scene
-from bt_clutter.sim.scenes import occupancy_density
+from bt_clutter.sim.scenes import occupancy_density, separate_touching
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30
@@ -167,7 +167,7 @@ class TabletopWorld:
                                 physics_dt=PHYSICS_DT, listener=self)
         self.robot.bins = dict(self.bins)
         self.robot.sort_by = sort_by
-        self._bricks: list[BrickBody] = spawn_bricks(cid, list(bricks))
+        self._bricks: list[BrickBody] = spawn_bricks(cid, separate_touching(bricks))
         self._lost = [False] * len(self._bricks)
         from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
@@ -382,18 +382,22 @@ class TabletopWorld:
         d = frame.depth_buffer.astype(np.float64)
         depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
         recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
-        centers, halves, labels, colors = [], [], [], []
+        centers, halves, quats, labels, colors = [], [], [], [], []
         for bb in self._bricks:
             if self._lost[bb.index]:
                 continue
-            lo, hi = p.getAABB(bb.body, physicsClientId=self.client)
-            centers.append((np.array(lo) + np.array(hi)) / 2)
-            halves.append((np.array(hi) - np.array(lo)) / 2)
+            # The body's own box, turned as it lies (an axis-aligned AABB would hide yaw
+            # and show a tilted brick fatter than it is).
+            pos, orn = bb.pose(self.client)
+            centers.append(pos)
+            halves.append(np.array(bb.dims) / 2)
+            quats.append(orn)
             labels.append(f"{bb.color} {bb.size}")
             colors.append([int(255 * c) for c in COLORS[bb.color]])
         if centers:
             recorder.boxes("world/truth/bricks", np.array(centers), np.array(halves),
-                           labels=labels, colors=np.array(colors, dtype=np.uint8))
+                           labels=labels, colors=np.array(colors, dtype=np.uint8),
+                           quaternions=np.array(quats))
         else:
             recorder.clear("world/truth/bricks")
 

@@ -196,3 +196,30 @@ def test_generate_errors(tmp_path: Path) -> None:
 def test_yaml_syntax_errors_have_positions(tmp_path: Path) -> None:
     got = problems(tmp_path, "bricks:\n  - {size: 2x2\n")
     assert len(got) == 1 and got[0][2].startswith("YAML syntax error")
+
+
+def test_bricks_edge_to_edge_touch_and_do_not_overlap(tmp_path: Path) -> None:
+    # Two 2x2 centres 31.8 mm apart, and one 0.4 mm into its neighbour: contact.
+    path = tmp_path / "touching.yaml"
+    path.write_text("bricks:\n"
+                    "  - {size: 2x2, color: red, x: 0.50, y: 0.0}\n"
+                    "  - {size: 2x2, color: blue, x: 0.5318, y: 0.0}\n"
+                    "  - {size: 2x2, color: green, x: 0.50, y: 0.0314}\n")
+    assert len(load_scene_file(path).bricks) == 3
+    # 0.6 mm into each other is an overlap, and the message says how much.
+    got = problems(tmp_path, "bricks:\n"
+                             "  - {size: 2x2, color: red, x: 0.50, y: 0.0}\n"
+                             "  - {size: 2x2, color: blue, x: 0.5312, y: 0.0}\n")
+    assert len(got) == 1 and "0.6 mm into each other" in got[0][2]
+
+
+def test_touching_bricks_start_a_hair_apart() -> None:
+    from bt_clutter.domain.duplo import BrickSpec
+    from bt_clutter.sim.scenes import SPAWN_GAP, footprint_gap, separate_touching
+
+    a = BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)
+    b = BrickSpec("2x2", "blue", 0.5314, 0.0, 0.0096)  # 0.4 mm in
+    c = BrickSpec("2x2", "green", 0.50, 0.0, 0.0288)  # on a: not moved
+    out = separate_touching([a, b, c])
+    assert footprint_gap(out[0], out[1]) >= SPAWN_GAP - 1e-9
+    assert out[0] == a and out[2] == c and out[1].y == b.y

@@ -145,6 +145,12 @@ def test_log_to_records_camera_and_truth(world):
     assert {"world/camera/rgb", "world/camera/depth", "world/truth/bricks"} <= paths
     depth = next(c for c in rec.calls if c[1] == "world/camera/depth")[2][0]
     assert depth.dtype == np.float32 and 0.3 < float(np.median(depth)) < 1.5
+    # Truth boxes are the bricks' own boxes, turned by their yaw (not axis-aligned bounds).
+    _, _, (centers, halves), kw = next(c for c in rec.calls if c[1] == "world/truth/bricks")
+    blue = 1  # the 2x4 at yaw 1.0
+    assert halves[blue] == pytest.approx([0.0318, 0.0159, 0.0096], abs=1e-4)
+    qx, qy, qz, qw = kw["quaternions"][blue]
+    assert 2 * math.atan2(qz, qw) == pytest.approx(1.0, abs=0.02)
 
 
 def test_same_seed_same_run():
