@@ -125,8 +125,9 @@ class GridBelief:
         return "\n".join(lines)
 
 
-def update_belief(previous: GridBelief | None, view: GridView) -> GridBelief:
-    """Overwrite the seen cells of ``previous`` (or an empty belief) with ``view``."""
+def update_belief(previous: GridBelief | None, view: GridView, look: bool = True) -> GridBelief:
+    """Overwrite the seen cells of ``previous`` (or an empty belief) with ``view``; with
+    ``look=False`` only the robot's own moves (it knows where it put what) enter."""
     if previous is None or (previous.rows, previous.cols) != (view.rows, view.cols):
         belief = GridBelief.empty(view.rows, view.cols)
     else:
@@ -136,6 +137,8 @@ def update_belief(previous: GridBelief | None, view: GridView) -> GridBelief:
         belief.state[src] = CellState.FREE
         belief.state[dst] = CellState.OCCUPIED
         belief.labels[dst] = label
+    if not look:
+        return belief
     for cell in view.free:
         belief.state[cell] = CellState.FREE
         belief.labels.pop(cell, None)
@@ -150,12 +153,15 @@ def update_belief(previous: GridBelief | None, view: GridView) -> GridBelief:
     "grid",
     params={
         "reset": Param(bool, False, doc="forget previous knowledge (see only the current view)"),
+        "look": Param(bool, True, doc="false: take only the robot's own moves, not the view "
+                                      "(a plan observed once at its end, thesis Algorithm 1)"),
     },
 )
 def grid_perception(
-    observation: GridView, previous: GridBelief | None = None, reset: bool = False, **_: object
+    observation: GridView, previous: GridBelief | None = None, reset: bool = False,
+    look: bool = True, **_: object
 ) -> GridBelief:
     """Grid view -> free/occupied/unknown belief, accumulated over observations."""
     if not isinstance(observation, GridView):
         raise TypeError(f"grid perception needs a GridView, got {type(observation).__name__}")
-    return update_belief(None if reset else previous, observation)
+    return update_belief(None if reset else previous, observation, look)

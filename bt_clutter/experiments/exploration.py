@@ -20,7 +20,7 @@ import argparse
 import math
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +28,12 @@ import numpy as np
 
 # The random baseline is capped at this many actions (it may never finish).
 MAX_ACTIONS = 1000
+# Tree parameters of each reading of Algorithm 1 (README: "Exploration as the thesis
+# wrote it"): the project's default, and the thesis' literal one (--thesis).
+READINGS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "thesis": {"plan_length": "exact", "observe": "after_plan", "random_rule": "uniform"},
+}
 # Longest horizon the adaptive planner tries before "no valid moves".
 MAX_HORIZON = 12
 
@@ -50,6 +56,7 @@ class Task:
     planner: str
     h0: int
     seed: int
+    reading: str = "default"  # key of READINGS: how the tree reads Algorithm 1
 
     @property
     def world_seed(self) -> int:
@@ -75,7 +82,8 @@ def episode_summary(task: Task, stop_when: str = "explored") -> dict[str, Any]:
     max_iterations = -(-MAX_ACTIONS // task.h0) if task.planner == "random" else MAX_ACTIONS
     return run_tree(tree_path("explore"), scene=grid, seed=task.planner_seed, params={
         "planner": task.planner, "h0": task.h0, "stop_when": stop_when,
-        "max_horizon": MAX_HORIZON, "max_iterations": max_iterations})
+        "max_horizon": MAX_HORIZON, "max_iterations": max_iterations,
+        **READINGS[task.reading]})
 
 
 def stop_reason(summary: dict[str, Any], stop_when: str = "explored") -> str:
@@ -94,7 +102,7 @@ def run_task(task: Task) -> dict[str, Any]:
     row: dict[str, Any] = {
         "rows": task.rows, "cols": task.cols, "objects": task.objects,
         "placement": task.placement, "planner": task.planner, "h0": task.h0,
-        "world_seed": task.world_seed,
+        "world_seed": task.world_seed, "reading": task.reading,
         "status": why if why == "explored" else f"incomplete: {why}", "stop_reason": why,
         "actions": m["actions"], "iterations": m.get("plans", 0),
         "planning_ms": m.get("planning_ms", 0.0), "unknown_cells": m["unknown_cells"],
@@ -108,8 +116,15 @@ def run_task(task: Task) -> dict[str, Any]:
     return row
 
 
-def figure_tasks(fig: str, seed: int, placements: int | None) -> list[Task]:
+def figure_tasks(fig: str, seed: int, placements: int | None,
+                 reading: str = "default") -> list[Task]:
     n = placements if placements is not None else THESIS_PLACEMENTS[fig]
+    out: list[Task] = []
+    out = [replace(t, reading=reading) for t in _figure_tasks(fig, seed, n)]
+    return out
+
+
+def _figure_tasks(fig: str, seed: int, n: int) -> list[Task]:
     out: list[Task] = []
     if fig == "3.3":
         out += [Task(3, 4, 6, p, "adaptive", 2, seed) for p in range(n)]
@@ -179,11 +194,19 @@ def summarise(fig: str, rows: Sequence[dict[str, Any]], n: int | None) -> list[d
             both = [i for i in ad if i in rn and ad[i]["explored"] and rn[i]["explored"]]
             a_mean = float(np.mean([ad[i]["actions"] for i in both])) if both else math.nan
             r_mean = float(np.mean([rn[i]["actions"] for i in both])) if both else math.nan
+            # The thesis averages over every placement; a random run that did not
+            # finish (action cap, or stuck) is censored: counted with the actions it took.
+            paired = [i for i in ad if i in rn]
+            a_all = float(np.mean([ad[i]["actions"] for i in paired])) if paired else math.nan
+            r_all = float(np.mean([rn[i]["actions"] for i in paired])) if paired else math.nan
             out.append({"objects": k, "n": len(ad), "both_explored": len(both),
                         "adaptive_explored": sum(r["explored"] for r in ad.values()),
                         "random_explored": sum(r["explored"] for r in rn.values()),
+                        "random_censored": sum(not r["explored"] for r in rn.values()),
                         "adaptive_actions_mean": a_mean, "random_actions_mean": r_mean,
-                        "ratio": r_mean / a_mean if both and a_mean > 0 else math.nan})
+                        "ratio": r_mean / a_mean if both and a_mean > 0 else math.nan,
+                        "adaptive_actions_all": a_all, "random_actions_all": r_all,
+                        "ratio_all": r_all / a_all if paired and a_all > 0 else math.nan})
     elif fig == "3.6":
         for k in range(4, 15):
             d = {"objects": k}
@@ -193,6 +216,8 @@ def summarise(fig: str, rows: Sequence[dict[str, Any]], n: int | None) -> list[d
                 d["n"] = len(rs)
                 d[f"{planner}_explored"] = sum(r["explored"] for r in rs)
                 d[f"{planner}_no_moves"] = sum(r["stop_reason"] == "no valid moves" for r in rs)
+                d[f"{planner}_no_informative"] = sum(r["stop_reason"] == "no informative moves"
+                                                     for r in rs)
                 for m in ("actions", "unknown_cells"):
                     d[f"{planner}_{m}_mean"], d[f"{planner}_{m}_std"] = _ms([r[m] for r in rs])
             out.append(d)
@@ -302,23 +327,29 @@ def report(fig: str, summary: Sequence[dict[str, Any]]) -> str:
               fmt_mean_std(d["planning_ms_mean"], d["planning_ms_std"], 3)] for d in summary]))
     elif fig == "3.5":
         lines.append(markdown_table(
-            ["objects", "n", "explored adaptive", "explored random", "both", "actions adaptive",
-             "actions random", "ratio random/adaptive"],
+            ["objects", "n", "explored adaptive", "explored random", "random censored", "both",
+             "ratio (both explored)", "actions adaptive (all)", "actions random (all)",
+             "ratio (all placements)"],
             [[d["objects"], d["n"], d["adaptive_explored"], d["random_explored"],
-              d["both_explored"], fmt_number(d["adaptive_actions_mean"]),
-              fmt_number(d["random_actions_mean"]), fmt_number(d["ratio"])] for d in summary]))
-        lines += ["", "Ratio of mean actions over the placements both planners explored fully "
-                  "(random: sequences of 2 random valid moves, capped at 1000 actions)."]
+              d["random_censored"], d["both_explored"], fmt_number(d["ratio"]),
+              fmt_number(d["adaptive_actions_all"]), fmt_number(d["random_actions_all"]),
+              fmt_number(d["ratio_all"])] for d in summary]))
+        lines += ["", "Ratio of mean actions random/adaptive, over the placements both planners "
+                  "explored fully, and over all placements as the thesis averages (a censored "
+                  f"random run, unexplored when it stopped or hit {MAX_ACTIONS} actions, counts "
+                  "with the actions it took: the ratio is then a lower bound)."]
     elif fig == "3.6":
         lines.append(markdown_table(
             ["objects", "n", "actions adaptive", "actions fixed", "unexplored adaptive",
-             "unexplored fixed", "explored adaptive", "explored fixed", "adaptive: no valid moves"],
+             "unexplored fixed", "explored adaptive", "explored fixed", "adaptive: no valid moves",
+             "adaptive: no informative moves"],
             [[d["objects"], d["n"],
               fmt_mean_std(d["adaptive_actions_mean"], d["adaptive_actions_std"]),
               fmt_mean_std(d["fixed_actions_mean"], d["fixed_actions_std"]),
               fmt_mean_std(d["adaptive_unknown_cells_mean"], d["adaptive_unknown_cells_std"]),
               fmt_mean_std(d["fixed_unknown_cells_mean"], d["fixed_unknown_cells_std"]),
-              d["adaptive_explored"], d["fixed_explored"], d["adaptive_no_moves"]]
+              d["adaptive_explored"], d["fixed_explored"], d["adaptive_no_moves"],
+              d["adaptive_no_informative"]]
              for d in summary]))
     elif fig == "3.7":
         hs = [h for h in range(1, 7) if any(d[f"h{h}_mean"] > 0 for d in summary)]
@@ -340,16 +371,21 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--placements", type=int, default=None,
                         help="placements per condition (default: the thesis' 5/50/20/20)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--thesis", action="store_true",
+                        help="Algorithm 1 as the thesis wrote it: plans of exactly H moves, "
+                             "one look after each plan (gain at its end), the random baseline "
+                             "uniform over valid moves")
 
 
 def main(args: argparse.Namespace) -> int:
     from bt_clutter.experiments.stats import write_csv
 
     figs = ["3.3", *FIGURES] if args.figure == "all" else [args.figure]
+    reading = "thesis" if getattr(args, "thesis", False) else "default"
     tasks: list[Task] = []
     seen: set[Task] = set()
     for fig in figs:
-        for t in figure_tasks(fig, args.seed, args.placements):
+        for t in figure_tasks(fig, args.seed, args.placements, reading):
             if t not in seen:
                 seen.add(t)
                 tasks.append(t)
@@ -357,8 +393,12 @@ def main(args: argparse.Namespace) -> int:
     out = Path(args.out)
     write_csv(out / "episodes.csv", rows)
     sections = ["# Exploration in clutter — thesis chapter 3 grid experiments", "",
-                f"Seed {args.seed}, {len(rows)} episodes; gain model: optimistic line of sight. "
-                "Planning time is this machine's wall clock (Python), the thesis' is MATLAB.", ""]
+                f"Seed {args.seed}, {len(rows)} episodes; gain model: optimistic line of sight; "
+                + ("the thesis' literal reading of Algorithm 1 (plans of exactly H moves, one "
+                   "look after each plan, uniform random baseline). " if reading == "thesis" else
+                   "the project's default reading (shortest plans of maximal gain, a look after "
+                   "every move). ")
+                + "Planning time is this machine's wall clock (Python), the thesis' is MATLAB.", ""]
     for fig in figs:
         summary = summarise(fig, rows, args.placements)
         name = "fig" + fig.replace(".", "_")

@@ -56,6 +56,49 @@ from bt_clutter.domain.grid import Cell, Knowledge, Move
 
 GAIN_MODELS: tuple[str, ...] = ("optimistic", "guaranteed")
 PLANNERS: tuple[str, ...] = ("adaptive", "fixed", "random")
+PLAN_LENGTHS: tuple[str, ...] = ("shortest", "exact")
+OBSERVE: tuple[str, ...] = ("after_each", "after_plan")
+RANDOM_RULES: tuple[str, ...] = ("lively", "uniform")
+
+
+@dataclass(frozen=True)
+class Reading:
+    """How the planner reads Algorithm 1 (the default departs from the text; see README).
+
+    * ``plan_length``: ``shortest`` -- the shortest plan of maximal gain (moves that
+      reveal nothing are not executed); ``exact`` -- a plan of exactly H moves, as
+      Algorithm 1 executes (line 16) whenever H moves are possible;
+    * ``observe``: ``after_each`` -- the robot looks after every move, so a cell one
+      move reveals counts even when a later move hides it again; ``after_plan`` --
+      it looks once after the whole plan (as the PR2 did), so the gain is what is
+      visible at the plan's end;
+    * ``no_repeat``: the PR2 rule (thesis 3.4.1 d): no two consecutive moves of one
+      object within a plan;
+    * ``random_rule`` (random baseline): ``lively`` skips moves that would leave
+      no move at all; ``uniform`` picks uniformly among the valid moves, as the
+      thesis says (and may then be stuck).
+    """
+
+    plan_length: str = "shortest"
+    observe: str = "after_each"
+    no_repeat: bool = False
+    random_rule: str = "lively"
+
+    def __post_init__(self) -> None:
+        for name, value, allowed in (("plan_length", self.plan_length, PLAN_LENGTHS),
+                                     ("observe", self.observe, OBSERVE),
+                                     ("random_rule", self.random_rule, RANDOM_RULES)):
+            if value not in allowed:
+                raise ValueError(f"{name} must be one of {allowed}, got {value!r}")
+
+    @property
+    def default_search(self) -> bool:
+        return (self.plan_length, self.observe, self.no_repeat) == ("shortest", "after_each", False)
+
+
+# The project's default reading, and the thesis' literal one (experiment --thesis).
+DEFAULT_READING = Reading()
+THESIS_READING = Reading(plan_length="exact", observe="after_plan", random_rule="uniform")
 
 
 @dataclass(frozen=True)
@@ -74,10 +117,14 @@ class PlanResult:
 class _Search:
     """Memoised exact search over simulated states of one knowledge snapshot."""
 
-    def __init__(self, k: Knowledge, model: str = "optimistic") -> None:
+    def __init__(self, k: Knowledge, model: str = "optimistic",
+                 reading: Reading = DEFAULT_READING) -> None:
         if model not in GAIN_MODELS:
             raise ValueError(f"gain model must be one of {GAIN_MODELS}, got {model!r}")
         self.k = k
+        self.reading = reading
+        self.general_memo: dict[tuple[int, int, int, int],
+                                tuple[int, int, tuple[tuple[int, int], ...]]] = {}
         self.known = k.known
         self.guaranteed = model == "guaranteed"
         self.colbits = [[1 << (r * k.cols + c) for r in range(k.rows)] for c in range(k.cols)]
@@ -154,6 +201,69 @@ class _Search:
         self.memo[key] = best
         return best
 
+    def end_gain(self, objs: int) -> int:
+        """Unknown cells the camera sees with the objects at ``objs`` (one look at the end
+        of a plan): those before the first object of each column, as the gain model
+        lets the view through unknown cells."""
+        gain = 0
+        known = self.known
+        for bits in self.colbits:
+            for b in bits:
+                if objs & b:
+                    break
+                if known & b:
+                    continue
+                gain += 1
+                if self.guaranteed:
+                    break
+        return gain
+
+    def best(self, depth: int) -> tuple[int, int, tuple[tuple[int, int], ...]]:
+        """Best plan of the configured reading from the current knowledge."""
+        if self.reading.default_search:
+            return self.solve(self.k.occupied, 0, depth)
+        return self.solve_general(self.k.occupied, 0, depth, 0)
+
+    def solve_general(self, objs: int, rev: int, depth: int, last: int,
+                      ) -> tuple[int, int, tuple[tuple[int, int], ...]]:
+        """Best ``(gain, length, moves)`` under any :class:`Reading`: gain counted per move
+        or at the end, plans of at most or of exactly ``depth`` moves, ``last`` = cell
+        of the previous move's object (no_repeat)."""
+        rd = self.reading
+        at_end = rd.observe == "after_plan"
+        exact = rd.plan_length == "exact"
+        key = (objs, 0 if at_end else rev, depth, last if rd.no_repeat else 0)
+        hit = self.general_memo.get(key)
+        if hit is not None:
+            return hit
+        self.states += 1
+        stay = (self.end_gain(objs) if at_end else 0, 0, ())
+        best: tuple[int, int, tuple[tuple[int, int], ...]] | None = None if exact else stay
+        srcs, dsts = self.expand(objs)
+        for c, r, sb in srcs:
+            if rd.no_repeat and sb == last:
+                continue
+            g0, rev0 = (0, rev) if at_end else self.reveal(c, r, objs & ~sb, rev)
+            for dc, db in dsts:
+                g, nrev = (0, rev) if at_end or dc == c else (g0, rev0)
+                child = objs ^ sb ^ db
+                if depth == 1:
+                    sub: tuple[int, int, tuple[tuple[int, int], ...]] = (
+                        self.end_gain(child) if at_end else 0, 0, ())
+                else:
+                    sub = self.solve_general(child, nrev, depth - 1, db)
+                total, length = g + sub[0], 1 + sub[1]
+                # Ties: the shortest plan, or (exact) the longest one -- H moves when
+                # any sequence of H is possible, not one that strands the last object.
+                if (best is None or total > best[0]
+                        or (total == best[0] and (length > best[1] if exact
+                                                  else length < best[1]))):
+                    best = (total, length, ((sb, db), *sub[2]))
+        if best is None:  # no move at all: the plan ends here
+            best = stay
+        self.general_memo[key] = best
+        return best
+
     def has_move(self, objs: int) -> bool:
         srcs, dsts = self.expand(objs)
         return bool(srcs) and bool(dsts)
@@ -167,22 +277,27 @@ class _Search:
 
     def min_informative_horizon(self, limit: int) -> int | None:
         """Fewest moves of any plan with gain (breadth-first over gain-free moves)."""
-        start = self.k.occupied
+        at_end = self.reading.observe == "after_plan"
+        no_repeat = self.reading.no_repeat
+        start = (self.k.occupied, 0)
         seen = {start}
         frontier = [start]
         for depth in range(1, limit + 1):
-            nxt: list[int] = []
-            for objs in frontier:
+            nxt: list[tuple[int, int]] = []
+            for objs, last in frontier:
                 srcs, dsts = self.expand(objs)
                 for c, r, sb in srcs:
-                    g0, _ = self.reveal(c, r, objs & ~sb, 0)
+                    if no_repeat and sb == last:
+                        continue
+                    g0 = 0 if at_end else self.reveal(c, r, objs & ~sb, 0)[0]
                     for dc, db in dsts:
-                        if g0 > 0 and dc != c:
-                            return depth
                         child = objs ^ sb ^ db
-                        if child not in seen:
-                            seen.add(child)
-                            nxt.append(child)
+                        if (self.end_gain(child) > 0) if at_end else (g0 > 0 and dc != c):
+                            return depth
+                        state = (child, db if no_repeat else 0)
+                        if state not in seen:
+                            seen.add(state)
+                            nxt.append(state)
             if not nxt:
                 return None
             frontier = nxt
@@ -196,9 +311,11 @@ def valid_moves(k: Knowledge) -> list[Move]:
     return [(s.cell(sb), s.cell(db)) for _, _, sb in srcs for _, db in dsts]
 
 
-def simulate(k: Knowledge, moves: Sequence[Move], model: str = "optimistic") -> int:
-    """Simulated information gain of ``moves``; raises ValueError on an invalid move."""
-    s = _Search(k, model)
+def simulate(k: Knowledge, moves: Sequence[Move], model: str = "optimistic",
+             reading: Reading = DEFAULT_READING) -> int:
+    """Simulated information gain of ``moves`` (per move, or at the end with
+    ``observe: after_plan``); raises ValueError on an invalid move."""
+    s = _Search(k, model, reading)
     objs, rev, gain = k.occupied, 0, 0
     for src, dst in moves:
         sb, db = k.bit(src), k.bit(dst)
@@ -212,38 +329,42 @@ def simulate(k: Knowledge, moves: Sequence[Move], model: str = "optimistic") -> 
             g, rev = s.reveal(col, row, objs & ~sb, rev)
             gain += g
         objs ^= sb ^ db
-    return gain
+    return s.end_gain(objs) if reading.observe == "after_plan" else gain
 
 
-def best_plan(k: Knowledge, horizon: int, model: str = "optimistic") -> PlanResult:
-    """The shortest sequence of at most ``horizon`` moves with the most gain (exact)."""
+def best_plan(k: Knowledge, horizon: int, model: str = "optimistic",
+              reading: Reading = DEFAULT_READING) -> PlanResult:
+    """The sequence of at most (``plan_length: exact``: exactly) ``horizon`` moves with
+    the most gain; the shortest such by default (exact search)."""
     if horizon < 1:
         raise ValueError(f"horizon must be at least 1, got {horizon}")
     t0 = time.perf_counter()
-    s = _Search(k, model)
-    gain, _, bits = s.solve(k.occupied, 0, horizon)
+    s = _Search(k, model, reading)
+    gain, _, bits = s.best(horizon)
     return PlanResult(s.moves_of(bits), gain, horizon, states=s.states,
                       seconds=time.perf_counter() - t0, horizons_tried=(horizon,))
 
 
-def min_informative_horizon(k: Knowledge, limit: int, model: str = "optimistic") -> int | None:
+def min_informative_horizon(k: Knowledge, limit: int, model: str = "optimistic",
+                            reading: Reading = DEFAULT_READING) -> int | None:
     """Fewest moves of any plan with gain, or None when no plan within ``limit`` has any."""
-    return _Search(k, model).min_informative_horizon(limit)
+    return _Search(k, model, reading).min_informative_horizon(limit)
 
 
 def plan_at_horizon(k: Knowledge, horizon: int, model: str = "optimistic",
-                    max_horizon: int | None = None) -> PlanResult:
+                    max_horizon: int | None = None,
+                    reading: Reading = DEFAULT_READING) -> PlanResult:
     """One planning step of Algorithm 1 at one horizon (the tree's ``plan_exploration``).
 
     When the best plan has no gain, ``exhausted`` says whether a longer horizon
     (up to ``max_horizon``, default rows * cols) could still find one.
     """
-    result = best_plan(k, horizon, model)
+    result = best_plan(k, horizon, model, reading)
     if result.gain > 0:
         return result
     limit = max_horizon if max_horizon is not None else k.rows * k.cols
     t0 = time.perf_counter()
-    h = min_informative_horizon(k, limit, model) if horizon < limit else None
+    h = min_informative_horizon(k, limit, model, reading) if horizon < limit else None
     exhausted = h is None
     return PlanResult((), 0, horizon, exhausted=exhausted, states=result.states,
                       seconds=result.seconds + time.perf_counter() - t0,
@@ -251,14 +372,15 @@ def plan_at_horizon(k: Knowledge, horizon: int, model: str = "optimistic",
 
 
 def plan_adaptive(k: Knowledge, h0: int, model: str = "optimistic",
-                  max_horizon: int | None = None) -> PlanResult:
+                  max_horizon: int | None = None,
+                  reading: Reading = DEFAULT_READING) -> PlanResult:
     """Algorithm 1, lines 9-15: plan at ``h0``, increase the horizon while the gain is 0."""
     h = h0
     tried: list[int] = []
     states = 0
     seconds = 0.0
     while True:
-        r = plan_at_horizon(k, h, model, max_horizon)
+        r = plan_at_horizon(k, h, model, max_horizon, reading)
         tried.append(h)
         states += r.states
         seconds += r.seconds
@@ -267,22 +389,24 @@ def plan_adaptive(k: Knowledge, h0: int, model: str = "optimistic",
         h += 1
 
 
-def plan_fixed(k: Knowledge, horizon: int = 1, model: str = "optimistic") -> PlanResult:
+def plan_fixed(k: Knowledge, horizon: int = 1, model: str = "optimistic",
+               reading: Reading = DEFAULT_READING) -> PlanResult:
     """Fixed-horizon baseline: never increases the horizon; zero gain means stop."""
-    r = best_plan(k, horizon, model)
+    r = best_plan(k, horizon, model, reading)
     return PlanResult(r.moves, r.gain, horizon, exhausted=r.gain == 0, states=r.states,
                       seconds=r.seconds, horizons_tried=(horizon,))
 
 
 def plan_random(k: Knowledge, horizon: int, rng: np.random.Generator,
-                model: str = "optimistic") -> PlanResult:
+                model: str = "optimistic", reading: Reading = DEFAULT_READING) -> PlanResult:
     """Random baseline: ``horizon`` moves drawn uniformly among the valid ones, step by step.
 
-    Moves after which no move at all would be possible are skipped when others
-    exist, so the baseline keeps going until the grid is explored.
+    With ``random_rule: lively`` (default) moves after which no move at all would
+    be possible are skipped when others exist, so the baseline keeps going until
+    the grid is explored; ``uniform`` is the thesis' rule and may get stuck.
     """
     t0 = time.perf_counter()
-    s = _Search(k, model)
+    s = _Search(k, model, reading)
     objs, rev, gain = k.occupied, 0, 0
     chosen: list[tuple[int, int]] = []
     for _ in range(horizon):
@@ -292,20 +416,24 @@ def plan_random(k: Knowledge, horizon: int, rng: np.random.Generator,
             break
         # A move forward within its own column can leave no move at all (the
         # only dead end of the grid); the baseline does not paint itself into it.
-        lively = [o for o in options if o[3] != o[0] or s.has_move(objs ^ o[2] ^ o[4])]
-        options = lively or options
+        if reading.random_rule == "lively":
+            lively = [o for o in options if o[3] != o[0] or s.has_move(objs ^ o[2] ^ o[4])]
+            options = lively or options
         c, r, sb, dc, db = options[int(rng.integers(len(options)))]
         if dc != c:
             g, rev = s.reveal(c, r, objs & ~sb, rev)
             gain += g
         objs ^= sb ^ db
         chosen.append((sb, db))
+    if reading.observe == "after_plan":
+        gain = s.end_gain(objs)
     return PlanResult(s.moves_of(chosen), gain, horizon, exhausted=not chosen,
                       seconds=time.perf_counter() - t0, horizons_tried=(horizon,))
 
 
 def plan(planner: str, k: Knowledge, horizon: int, rng: np.random.Generator | None = None,
-         model: str = "optimistic", max_horizon: int | None = None) -> PlanResult:
+         model: str = "optimistic", max_horizon: int | None = None,
+         reading: Reading = DEFAULT_READING) -> PlanResult:
     """One planning step for the tree: the named planner at the current horizon.
 
     ``adaptive``: :func:`plan_at_horizon` (the tree raises the horizon on zero
@@ -313,11 +441,11 @@ def plan(planner: str, k: Knowledge, horizon: int, rng: np.random.Generator | No
     sequence (``exhausted`` only when no move exists).
     """
     if planner == "adaptive":
-        return plan_at_horizon(k, horizon, model, max_horizon)
+        return plan_at_horizon(k, horizon, model, max_horizon, reading)
     if planner == "fixed":
-        return plan_fixed(k, horizon, model)
+        return plan_fixed(k, horizon, model, reading)
     if planner == "random":
         if rng is None:
             raise ValueError("the random planner needs a numpy Generator")
-        return plan_random(k, horizon, rng, model)
+        return plan_random(k, horizon, rng, model, reading)
     raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")

@@ -3,9 +3,12 @@
 * ``plan_exploration`` — one planning step at the blackboard ``horizon``:
   writes ``plan`` (a list of moves ``[[r, c], [r, c]]``), ``plan_gain`` and
   ``plan_ready`` (whether the plan is worth executing: it has gain, or it is
-  the random baseline's). It FAILS with ``no valid moves`` when no plan with
-  gain exists at any horizon, or — fixed-horizon baseline — with ``no
-  information gain`` when its horizon finds none. An adaptive plan with zero
+  the random baseline's). It FAILS with ``no valid moves`` when no move is
+  possible, with ``no informative moves`` when moves remain but no plan at any
+  horizon reveals anything, or — fixed-horizon baseline — with ``no
+  information gain`` when its horizon finds none. Params ``plan_length``,
+  ``observe``, ``no_repeat`` and ``random_rule`` choose how Algorithm 1 is read
+  (:class:`~bt_clutter.planners.exploration.Reading`). An adaptive plan with zero
   gain SUCCEEDS with ``plan_ready: false`` so the tree's selector can raise
   the horizon (``trees/explore.yaml``) — the adaptive loop is a tree branch.
   Each ready plan adds to the run's metrics: ``plans`` (count), ``plans_h<H>``
@@ -25,8 +28,26 @@ from py_trees.common import Status
 
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.planners.exploration import GAIN_MODELS, PLANNERS, plan, valid_moves
+from bt_clutter.planners.exploration import (
+    GAIN_MODELS,
+    OBSERVE,
+    PLAN_LENGTHS,
+    PLANNERS,
+    RANDOM_RULES,
+    Reading,
+    plan,
+    valid_moves,
+)
 from bt_clutter.registry import register_node
+
+
+def stop_label(planner: str, moves_left: bool) -> str:
+    """Why exploration stops short: no move at all, moves that can never reveal
+    anything (the adaptive planner searched every horizon), or -- fixed horizon --
+    none with gain at its horizon."""
+    if not moves_left:
+        return "no valid moves"
+    return "no information gain" if planner == "fixed" else "no informative moves"
 
 
 @register_node(
@@ -37,6 +58,16 @@ from bt_clutter.registry import register_node
         "gain_model": Param(str, "optimistic", "line of sight through unknown cells when "
                             "simulating a plan", choices=GAIN_MODELS),
         "max_horizon": Param(int, 0, "longest horizon worth trying (0: rows x cols)"),
+        "plan_length": Param(str, "shortest", "shortest: the shortest plan of maximal gain; "
+                             "exact: exactly `horizon` moves (Algorithm 1 as written)",
+                             choices=PLAN_LENGTHS),
+        "observe": Param(str, "after_each", "when the robot looks: after_each move, or "
+                         "after_plan (gain counted at the plan's end, as the PR2 did)",
+                         choices=OBSERVE),
+        "no_repeat": Param(bool, False, "no two consecutive moves of one object in a plan "
+                           "(the PR2 rule, thesis 3.4.1)"),
+        "random_rule": Param(str, "lively", "random baseline: lively (skip moves that leave "
+                             "no move) or uniform (the thesis)", choices=RANDOM_RULES),
     },
     reads=("belief", "horizon"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
@@ -51,8 +82,12 @@ class PlanExploration(Node):
         k = belief.knowledge()
         planner = self.params.get("planner", "adaptive")
         max_h = int(self.params.get("max_horizon", 0)) or None
+        reading = Reading(self.params.get("plan_length", "shortest"),
+                          self.params.get("observe", "after_each"),
+                          bool(self.params.get("no_repeat", False)),
+                          self.params.get("random_rule", "lively"))
         result = plan(planner, k, horizon, self.ctx.rng, self.params.get("gain_model", "optimistic"),
-                      max_h)
+                      max_h, reading)
         moves = [[list(src), list(dst)] for src, dst in result.moves]
         ready = bool(moves) and (result.gain > 0 or planner == "random")
         self.write("plan", moves)
@@ -66,9 +101,7 @@ class PlanExploration(Node):
             metrics["plans"] = metrics.get("plans", 0) + 1
             metrics[f"plans_h{horizon}"] = metrics.get(f"plans_h{horizon}", 0) + 1
         if result.exhausted or (planner == "fixed" and result.gain == 0):
-            reason = ("no information gain" if planner == "fixed" and valid_moves(k)
-                      else "no valid moves")
-            return self.fail(reason)
+            return self.fail(stop_label(planner, bool(valid_moves(k))))
         return Status.SUCCESS
 
     def _log(self, moves: list[list[list[int]]], gain: int, horizon: int) -> None:

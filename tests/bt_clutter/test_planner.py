@@ -8,7 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bt_clutter.planners.exploration import (
+    THESIS_READING,
     Knowledge,
+    Reading,
     best_plan,
     min_informative_horizon,
     plan_adaptive,
@@ -225,3 +227,101 @@ def test_gain_equals_brute_force(k: Knowledge, horizon: int, model: str) -> None
     assert len(r.moves) <= horizon
     if r.moves:
         assert simulate(k, r.moves, model) == r.gain
+
+
+# --- the thesis' reading: exact plan length, one look at the plan's end, PR2 rule ------
+
+EXACT_END = Reading(plan_length="exact", observe="after_plan")
+
+
+def _all_sequences(k: Knowledge, horizon: int) -> list:
+    """Every valid sequence of exactly ``horizon`` moves (shorter when stuck)."""
+    out = []
+
+    def go(kk: Knowledge, seq: tuple) -> None:
+        moves = valid_moves(kk)
+        if len(seq) == horizon or not moves:
+            out.append(seq)
+            return
+        for m in moves:
+            src, dst = m
+            nk = Knowledge(kk.rows, kk.cols, kk.known, kk.occupied ^ kk.bit(src) ^ kk.bit(dst))
+            go(nk, (*seq, m))
+
+    go(k, ())
+    return out
+
+
+@settings(max_examples=40, deadline=None)
+@given(k=knowledge(), horizon=st.integers(1, 3), model=st.sampled_from(["optimistic", "guaranteed"]))
+def test_exact_plans_at_the_end_equal_brute_force(k: Knowledge, horizon: int, model: str) -> None:
+    r = best_plan(k, horizon, model, EXACT_END)
+    seqs = _all_sequences(k, horizon)
+    assert r.gain == max(simulate(k, s, model, EXACT_END) for s in seqs)
+    assert len(r.moves) == max(len(s) for s in seqs)  # exactly H whenever H are possible
+    assert simulate(k, r.moves, model, EXACT_END) == r.gain
+
+
+def test_a_look_at_the_end_does_not_count_cells_hidden_again() -> None:
+    # Moving the left object reveals its column; the best single move by the
+    # per-move count then parks it back in front of the same column's cells.
+    k = Knowledge.parse("""
+        ? .
+        ? .
+        o .
+    """)
+    reveal_then_hide = (((0, 0), (0, 1)), ((0, 1), (0, 0)))
+    assert simulate(k, reveal_then_hide) == 2
+    assert simulate(k, reveal_then_hide, reading=EXACT_END) == 0
+    r = best_plan(k, 2, reading=EXACT_END)
+    assert r.gain == 2 and len(r.moves) == 2
+    assert simulate(k, r.moves, reading=EXACT_END) == 2
+
+
+def test_exact_length_pads_where_shortest_stops() -> None:
+    k = Knowledge.parse("""
+        ? .
+        o .
+    """)
+    assert len(best_plan(k, 3).moves) == 1
+    assert len(best_plan(k, 3, reading=Reading(plan_length="exact")).moves) == 3
+
+
+def test_no_consecutive_moves_of_one_object() -> None:
+    k = Knowledge.parse("""
+        ? . .
+        o . .
+    """)
+    for reading in (Reading(plan_length="exact", no_repeat=True),
+                    Reading(plan_length="exact", observe="after_plan", no_repeat=True)):
+        r = best_plan(k, 3, reading=reading)
+        assert len(r.moves) == 1 or all(a[1] != b[0] for a, b in zip(r.moves, r.moves[1:]))
+        # one object only: after its move it may not move again, so the plan stops at 1
+        assert len(r.moves) == 1 and r.gain == 1
+
+
+def test_uniform_random_baseline_may_get_stuck() -> None:
+    # Moving the left object forward in its column leaves no visible free cell (a
+    # dead end); a uniform baseline takes it sometimes, the lively one never does.
+    k = Knowledge.parse("""
+        ? ?
+        o ?
+        . o
+    """)
+    stuck = {"lively": 0, "uniform": 0}
+    for rule in stuck:
+        for seed in range(40):
+            r = plan_random(k, 1, np.random.default_rng(seed), reading=Reading(random_rule=rule))
+            nk = k
+            for src, dst in r.moves:
+                nk = Knowledge(k.rows, k.cols, k.known, nk.occupied ^ k.bit(src) ^ k.bit(dst))
+            stuck[rule] += not valid_moves(nk)
+    assert stuck["lively"] == 0 < stuck["uniform"]
+    assert THESIS_READING.random_rule == "uniform"
+
+
+def test_readings_are_validated() -> None:
+    with pytest.raises(ValueError, match="plan_length"):
+        Reading(plan_length="longest")
+    with pytest.raises(ValueError, match="observe"):
+        Reading(observe="never")
