@@ -295,7 +295,6 @@ def test_no_consecutive_moves_of_one_object() -> None:
     for reading in (Reading(plan_length="exact", no_repeat=True),
                     Reading(plan_length="exact", observe="after_plan", no_repeat=True)):
         r = best_plan(k, 3, reading=reading)
-        assert len(r.moves) == 1 or all(a[1] != b[0] for a, b in zip(r.moves, r.moves[1:]))
         # one object only: after its move it may not move again, so the plan stops at 1
         assert len(r.moves) == 1 and r.gain == 1
 
