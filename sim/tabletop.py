@@ -373,6 +373,10 @@ class TabletopWorld:
             "occupancy_density": self._initial_density,
             # Thesis Table 2.1: a failure is an empty grasp, a double grasp or a lost object.
             "failures": self._counts["empty_grasps"] + self._counts["double_grasps"] + lost,
+            # Robot time per correctly sorted brick (thesis 2.6: 44.7 s on the PR2);
+            # null while none is sorted.
+            "sim_time_per_sorted_brick": (round(self.clock.now / correct, 3) if correct
+                                          else None),
         }
 
     def log_to(self, recorder: Any) -> None:
