@@ -27,15 +27,39 @@ def test_shipped_trees_validate(tree):
     assert load_tree(TREES / tree).node_count > 3
 
 
-def test_manipulation_aided_sort_clears_a_small_scene():
-    summary = run_tree(TREES / "sort.yaml", scene=SCENE, seed=1, max_ticks=3000)
+def test_thesis_manipulation_aided_sort_clears_a_small_scene():
+    summary = run_tree(TREES / "sort_thesis.yaml", scene=SCENE, seed=1, max_ticks=3000)
     m = summary["metrics"]
     assert summary["status"] == "success", summary["reason"]
     assert m["objects"] == 4
     assert m["sorted_correctly"] == 4
     assert m["lost_objects"] == 0
     assert m["pickup_attempts"] >= 4
+    assert m["spreads"] >= 1  # the thesis spreads the touching pair first
     assert summary["sim_time_s"] > 10  # the robot really moved, in simulated time
+
+
+def test_efficient_sort_picks_what_it_can_without_perturbing():
+    # The touching pair is cluttered, but the 2x2 can be taken across its other
+    # axis, and the 2x4 once the 2x2 is gone: no spread needed.
+    summary = run_tree(TREES / "sort.yaml", scene=SCENE, seed=1, max_ticks=3000)
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert m["sorted_correctly"] == 4 and m["lost_objects"] == 0
+    assert m["spreads"] == 0 and m["tumbles"] == 0
+    assert m["manipulations"] == m["pickup_attempts"] == 4
+    assert 0 < m["sim_time_per_sorted_brick"] < 12
+
+
+def test_efficient_sort_spreads_only_where_nothing_is_pickable():
+    # Two 2x4 side by side, long sides touching: no grasp fits; one spread frees both.
+    scene = [BrickSpec("2x4", "red", 0.50, 0.0, Z), BrickSpec("2x4", "blue", 0.50, 0.0322, Z),
+             BrickSpec("2x2", "green", 0.42, -0.14, Z)]
+    summary = run_tree(TREES / "sort.yaml", scene=scene, seed=1, max_ticks=3000)
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert m["sorted_correctly"] == 3 and m["failures"] == 0
+    assert m["spreads"] == 1 and m["tumbles"] == 0
 
 
 def test_naive_sort_runs_to_a_clear_end_and_sorts_by_size():
