@@ -42,6 +42,7 @@ from scipy.spatial import cKDTree
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, BRICK_WIDTH
 from bt_clutter.domain.gripper import GripperGeometry
+from bt_clutter.domain.vectors import Point
 from bt_clutter.perception.states import is_oversize
 from bt_clutter.perception.types import Brick, TableBelief
 
@@ -87,7 +88,7 @@ class GraspVerdict:
     blocking: int = 0  # obstacle points in the finger volumes
 
 
-def local_coords(points: np.ndarray, center_xy: Sequence[float], yaw: float) -> np.ndarray:
+def local_coords(points: np.ndarray, center_xy: Point, yaw: float) -> np.ndarray:
     """(N, 2) coordinates (along ``a``, along ``c``) of ``points`` about ``center_xy``."""
     xy = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
     rel = xy - np.asarray(center_xy, dtype=float)[:2]
@@ -128,7 +129,7 @@ def finger_clearance(points: np.ndarray, grasp: Grasp, gripper: GripperGeometry,
     return float(np.min(np.hypot(da, dc)))
 
 
-def covered_mask(points: np.ndarray, center_xy: Sequence[float], yaw: float,
+def covered_mask(points: np.ndarray, center_xy: Point, yaw: float,
                  footprint: tuple[float, float], top_z: float, *,
                  tolerance: float = COVER_TOLERANCE, shrink: float = COVER_SHRINK) -> np.ndarray:
     """Which ``points`` lie on top of a brick: over its footprint (``(length, width)``,

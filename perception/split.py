@@ -267,7 +267,8 @@ class _Frame:
         seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
         uv = _rotate(xy, angle)
         origin = uv.min(0) - span
-        shape = tuple(int(v) for v in np.ceil((uv.max(0) + span - origin) / cell) + 1)
+        n_u, n_v = (int(v) for v in np.ceil((uv.max(0) + span - origin) / cell) + 1)
+        shape = (n_u, n_v)
         self.ras = _Raster(angle, origin, shape, cell)
         seen_grid = self.ras.counts(seen) > 0
         grow = max(1, round(prm.seen_radius / cell))

@@ -36,6 +36,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 # Two height intervals touch when they overlap by more than this (m).
 HEIGHT_OVERLAP = 0.002
@@ -86,8 +87,8 @@ class Push:
     carry: int | None = None
 
 
-def rect_gaps(ca: np.ndarray, ya: np.ndarray, ha: np.ndarray,
-              cb: np.ndarray, yb: np.ndarray, hb: np.ndarray) -> np.ndarray:
+def rect_gaps(ca: ArrayLike, ya: ArrayLike, ha: ArrayLike,
+              cb: ArrayLike, yb: ArrayLike, hb: ArrayLike) -> np.ndarray:
     """Separating-axis gap between oriented rectangles (negative: they overlap).
 
     ``c*`` centres (..., 2), ``y*`` yaws (...), ``h*`` half extents (..., 2),
