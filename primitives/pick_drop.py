@@ -78,6 +78,9 @@ class PickDrop(ArmPrimitive):
         "release_wait": Param(float, RELEASE_WAIT, "seconds the open hand waits over the bin"),
         "transit_speed": Param(float, 0.5, "joint-space moves at this fraction of the joint "
                                            "velocity limits"),
+        "carry": Param(str, "line", "to the bin in a straight line, or in joint space "
+                                    "(fewer IK solves, shorter; the hand stays high)",
+                       choices=("line", "joint")),
         "slow_height": Param(float, None, "descend at `speed` down to this height above the "
                                           "grasp, then at `approach_speed` (m); null: the whole "
                                           "descent and lift at `approach_speed`"),
@@ -127,7 +130,7 @@ class PickDrop(ArmPrimitive):
                 **{k: opts[k] for k in ("speed", "approach_speed", "empty_width", "double_ratio",
                                         "fail_on_double", "return_home", "drop_jitter",
                                         "opening", "release_wait", "transit_speed",
-                                        "slow_height")},
+                                        "slow_height", "carry")},
             },
         )
 
@@ -186,6 +189,12 @@ class PickDrop(ArmPrimitive):
 
     def _carry(self, robot: ArmRobot, drop: np.ndarray, d: dict[str, Any], width: float) -> Iterator[None]:
         """Move to the bin, failing with OBJECT_LOST when the fingers close on nothing."""
+        if d.get("carry") == "joint":
+            for _ in robot.transit_to(drop, 0.0, speed_scale=d["transit_speed"]):
+                self._check_held(robot, d)
+                yield
+            self._check_held(robot, d)
+            return
         try:
             motion = robot.move_to(drop, 0.0, speed=d["speed"])
             first = True
