@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from bt_clutter.domain.duplo import BRICK_HEIGHT
 from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.tabletop import (
     SCENE_CENTER_XY,
@@ -42,6 +43,7 @@ from bt_clutter.perception.palette import nearest_color
 from bt_clutter.perception.regions import regions_by_gap
 from bt_clutter.perception.split import Piece, segment_region
 from bt_clutter.perception.states import PILE_HEIGHT, region_state
+from bt_clutter.perception.support import Footprint, support_upgrades
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
 from bt_clutter.perception.tracking import match_ids
 from bt_clutter.perception.types import Brick, Region, TableBelief
@@ -81,6 +83,8 @@ PARAMS: dict[str, Param] = {
     "split_bricks": Param(bool, True, "split same-coloured bricks in contact with the known "
                                       "footprints (perception.split)"),
     "track": Param(bool, True, "keep brick ids across observations (perception.tracking)"),
+    "support_rule": Param(bool, True, "a half-hidden 2x2 holding up a piled brick is a 2x4 "
+                                      "(perception.support)"),
 }
 
 DEFAULTS: dict[str, Any] = {k: v.default for k, v in PARAMS.items()}
@@ -124,6 +128,24 @@ def _split(points: np.ndarray, colors: np.ndarray, labels: np.ndarray, table: np
     names = [nearest_color(colors[components == c].mean(axis=0)) for c in range(n)]
     seg = segment_region(points, colors, components, names, labels, table, cache=cache)
     return seg.labels, seg.pieces
+
+
+def _apply_support(bricks: list[Brick], first: int, region_points: np.ndarray,
+                   table: np.ndarray) -> None:
+    """Half-hidden 2x2s a piled brick rests on become 2x4s (perception.support)."""
+    mine = bricks[first:]
+    feet = [Footprint(np.asarray(b.centroid, float)[:2], float(b.yaw), float(b.extent[0]),
+                      float(b.extent[1]), float(b.top_z), b.size) for b in mine]
+    if not any(f.top > TABLE_TOP_Z + 1.5 * BRICK_HEIGHT for f in feet):
+        return  # nothing piled
+    lo, hi = region_points[:, :2].min(0) - 0.07, region_points[:, :2].max(0) + 0.07
+    near = table[np.all((table[:, :2] >= lo) & (table[:, :2] <= hi), axis=1)]
+    for k, f in support_upgrades(feet, np.concatenate([region_points, near])).items():
+        b = mine[k]
+        bricks[first + k] = replace(
+            b, size=f.size, yaw=f.yaw,
+            centroid=np.array([f.center[0], f.center[1], b.centroid[2]]),
+            extent=np.array([f.length, f.width, b.extent[2]]))
 
 
 def run_pipeline(
@@ -226,6 +248,8 @@ def run_pipeline(
             bricks.append(brick)
             ids.append(brick.id)
             footprints.append((m.extent[0], m.extent[1]))
+        if prm["support_rule"]:
+            _apply_support(bricks, len(bricks) - len(ids), rp, table_points)
         state = region_state(
             float(heights[idx].max()),
             counts.tolist(),
