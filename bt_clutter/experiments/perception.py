@@ -40,7 +40,7 @@ from scipy.sparse.csgraph import connected_components
 from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.perception.cloud import points_to_pixels
-from bt_clutter.perception.tabletop import DEFAULTS, run_pipeline
+from bt_clutter.perception.tabletop import DEFAULTS, perceive, run_pipeline
 from bt_clutter.perception.types import RegionState, TableBelief
 from bt_clutter.sim.scenes import generate_scene
 from bt_clutter.sim.tabletop import TabletopWorld
@@ -100,6 +100,50 @@ def _owner(frame: CameraFrame, seg: np.ndarray, points: np.ndarray) -> np.ndarra
     return seg[v, u]
 
 
+def _majority_bodies(frame: CameraFrame, seg: np.ndarray, belief: TableBelief,
+                     bodies: Sequence[int]) -> dict[int, int]:
+    """Brick id -> the body owning most of its points (perceived bricks matched to truth)."""
+    out = {}
+    for brick in belief.bricks:
+        owners = _owner(frame, seg, brick.points)
+        owners = owners[np.isin(owners, bodies)]
+        if len(owners):
+            out[brick.id] = int(np.bincount(owners).argmax())
+    return out
+
+
+def score_tracking(world: TabletopWorld, before: TableBelief, frame: CameraFrame,
+                   seg: np.ndarray, params: Mapping[str, Any] | None = None,
+                   seed: int = 0) -> dict[str, int]:
+    """Perturb a perceived scene as a sorting round does -- the two highest bricks taken
+    away, two others shifted 1.5 cm -- observe again with the previous belief and count
+    the bricks seen both times that kept their id (perception.tracking)."""
+    rng = np.random.default_rng(seed)
+    bodies = world.truth_body_ids()
+    specs = world.truth_bricks()
+    first = _majority_bodies(frame, seg, before, bodies)
+    seen = sorted(set(first.values()))
+    order = sorted(seen, key=lambda b: -specs[bodies.index(b)].z)
+    taken, rest = order[:2], order[2:]
+    for k, body in enumerate(taken):  # picked: into a bin's corner, out of the table's view
+        i = bodies.index(body)
+        world.teleport_brick(i, (-0.3 - 0.05 * k, 0.6, -0.6))
+    for body in rng.permutation(rest)[:2].tolist():
+        i = bodies.index(int(body))
+        sp = specs[i]
+        d = rng.normal(size=2)
+        d = 0.015 * d / np.linalg.norm(d)
+        world.teleport_brick(i, (sp.x + d[0], sp.y + d[1], sp.z + 0.002), sp.yaw)
+    world.step(0.5)
+    frame2, seg2 = world.truth_render()
+    after = perceive(frame2, before, **dict(params or {}))
+    second = _majority_bodies(frame2, seg2, after, bodies)
+    id_of_first = {body: bid for bid, body in first.items()}
+    both = [(bid, body) for bid, body in second.items() if body in id_of_first]
+    kept = sum(1 for bid, body in both if id_of_first[body] == bid)
+    return {"tracked_bricks": len(both), "ids_kept": kept}
+
+
 def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Perceive one settled scene and compare with its ground truth."""
     prm = {**DEFAULTS, **(params or {})}
@@ -142,7 +186,9 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None) -
             d = (brick.yaw - true_yaw) % math.pi
             yaw_errors.append(math.degrees(min(d, math.pi - d)))
     visible = {int(b) for b in np.unique(seg) if int(b) in body_index}
+    tracking = score_tracking(world, belief, frame, seg, params)
     return {
+        **tracking,
         "true_bricks": len(bodies),
         "visible_bricks": len(visible),
         "perceived_bricks": len(belief.bricks),
@@ -220,6 +266,8 @@ def evaluate(
         "color_accuracy": sum(s["color_hits"] for s in per_scene) / max(matched, 1),
         "size_accuracy": sum(s["size_hits"] for s in per_scene) / max(matched, 1),
         "yaw_error_deg_median": float(np.median(yaws)) if yaws else float("nan"),
+        "tracking_id_accuracy": sum(s["ids_kept"] for s in per_scene)
+        / max(1, sum(s["tracked_bricks"] for s in per_scene)),
         "per_scene": per_scene,
     }
 
@@ -236,6 +284,8 @@ def format_report(result: Mapping[str, Any]) -> str:
         f"colour accuracy (matched bricks): {result['color_accuracy']:.1%}",
         f"size accuracy (matched bricks): {result['size_accuracy']:.1%}",
         f"yaw error, isolated 2x4 (median deg): {result['yaw_error_deg_median']:.1f}",
+        f"tracking: bricks keeping their id after two are taken and two shifted 1.5 cm: "
+        f"{result['tracking_id_accuracy']:.1%}",
         "region state confusion (true -> perceived: count):",
     ]
     for t, row in sorted(result["region_state_confusion"].items()):

@@ -34,6 +34,10 @@ def test_evaluate_scores_regions_and_bricks():
     assert result["color_accuracy"] == 1.0 and result["size_accuracy"] == 1.0
     report = format_report(result)
     assert "region state accuracy: 100.0%" in report and "piled -> piled: 1" in report
+    # Tracking: the sparse scene loses both bricks (taken away), the pile keeps its last one.
+    assert sparse["tracked_bricks"] == 0
+    assert clutter["tracked_bricks"] >= 1 and clutter["ids_kept"] == clutter["tracked_bricks"]
+    assert result["tracking_id_accuracy"] == 1.0
 
 
 def test_wrong_parameters_show_in_the_score():
