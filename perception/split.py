@@ -434,7 +434,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     level = [r for r in placed if abs(r.top_z - top_z) < BRICK_HEIGHT / 2]
     while (~explained).sum() >= prm.min_points:
         left, left_side = xy[~explained], side_xy[~side_done]
-        angles = whole + (candidate_angles(xy[~explained], prm, limit=2) if mine else [])
+        angles = candidate_angles(xy[~explained], prm, limit=3) if mine else whole
         best: tuple[float, _Rect] | None = None
         for a in angles:
             found = frame(a).best(left, left_side, level + mine, top_z, floor_z, prm)
