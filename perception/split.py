@@ -80,7 +80,7 @@ class SplitParams:
     sliver_absorb: float = 0.008  # a few leftover points this close to a piece are its edge
     sliver_points: int = 0  # ... "a few": fewer than this (0: off)
     refine_step: float = 3.0  # degrees: first turn tried when refining a placement
-    refine_rounds: int = 3  # turns tried at most (the step halves when none helps)
+    refine_rounds: int = 2  # turns tried at most (the step halves when none helps)
     refine_margin: float = 0.012  # a refined placement moves at most about this far
 
 
@@ -132,11 +132,14 @@ def top_face_mask(points: np.ndarray, others: np.ndarray, prm: SplitParams) -> n
     """Points with nothing within ``top_radius`` (xy) rising ``top_rise`` above them."""
     pts = np.asarray(points, float)
     allp = np.concatenate([pts, np.asarray(others, float).reshape(-1, 3)])
-    tree = cKDTree(allp[:, :2])
+    pairs = cKDTree(allp[:, :2]).query_pairs(prm.top_radius, output_type="ndarray")
     out = np.ones(len(pts), dtype=bool)
-    for i, nb in enumerate(tree.query_ball_point(pts[:, :2], prm.top_radius)):
-        if nb and allp[nb, 2].max() > pts[i, 2] + prm.top_rise:
-            out[i] = False
+    if len(pairs):
+        i, j = pairs[:, 0], pairs[:, 1]
+        dz = allp[j, 2] - allp[i, 2]
+        n = len(pts)
+        under = np.r_[i[dz > prm.top_rise], j[-dz > prm.top_rise]]
+        out[under[under < n]] = False
     return out
 
 
@@ -613,7 +616,7 @@ def segment_region(points: np.ndarray, colors: np.ndarray, components: np.ndarra
     for color, idx in groups:
         comps = np.unique(components[idx]).tolist()
         cpts = points[idx]
-        if len(comps) == 1 and _fits_one_footprint(cpts[:, :2], cpts[:, 2], 2 * prm.top_rise):
+        if _fits_one_footprint(cpts[:, :2], cpts[:, 2], 2 * prm.top_rise):
             labels[idx] = nxt
             nxt += 1
             continue
