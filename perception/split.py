@@ -282,7 +282,7 @@ class _Frame:
         self.seen = self.ras.integral(seen_grid.astype(float), PAD)
         self._centers: np.ndarray | None = None
         self._taken_ids: list[int] = []
-        self._taken_mask = np.zeros(0, dtype=bool)
+        self._taken_mask = np.zeros((0, 0), dtype=bool)
         self._taken_int: np.ndarray | None = None
 
     @property
@@ -301,15 +301,28 @@ class _Frame:
         """Summed-area table of the cells inside ``rects`` (kept between calls: the
         list only grows during a cover)."""
         ids = [id(r) for r in rects]
+        ras = self.ras
         if (self._taken_ids != ids[:len(self._taken_ids)]
-                or len(self._taken_mask) != len(self.centers)):
-            self._taken_ids, self._taken_mask = [], np.zeros(len(self.centers), dtype=bool)
+                or self._taken_mask.shape != ras.shape):
+            self._taken_ids, self._taken_mask = [], np.zeros(ras.shape, dtype=bool)
         if self._taken_int is None or len(self._taken_ids) != len(ids):
+            grid = self.centers.reshape(ras.shape[0], ras.shape[1], 2)
             for r in rects[len(self._taken_ids):]:
-                self._taken_mask |= _inside_rect(self.centers, r, -self.ras.cell)
+                # Only the cells around the rectangle can be inside it.
+                c, s = math.cos(r.yaw), math.sin(r.yaw)
+                corners = r.center + np.array([[u * r.length / 2 * c - v * r.width / 2 * s,
+                                                u * r.length / 2 * s + v * r.width / 2 * c]
+                                               for u in (-1, 1) for v in (-1, 1)])
+                i, j, _ = ras.cells(corners)
+                i0, i1 = max(0, int(i.min()) - 1), min(ras.shape[0], int(i.max()) + 2)
+                j0, j1 = max(0, int(j.min()) - 1), min(ras.shape[1], int(j.max()) + 2)
+                if i0 >= i1 or j0 >= j1:
+                    continue
+                block = grid[i0:i1, j0:j1].reshape(-1, 2)
+                inside = _inside_rect(block, r, -ras.cell).reshape(i1 - i0, j1 - j0)
+                self._taken_mask[i0:i1, j0:j1] |= inside
             self._taken_ids = ids
-            self._taken_int = self.ras.integral(
-                self._taken_mask.reshape(self.ras.shape).astype(float), self.pad)
+            self._taken_int = ras.integral(self._taken_mask.astype(float), self.pad)
         return self._taken_int
 
     def best(self, left: np.ndarray, side: np.ndarray, mine: Sequence[_Rect], top_z: float,
