@@ -113,3 +113,28 @@ def test_parallel_rows_equal_serial_rows() -> None:
     drop = ("planning_ms",)
     assert [{k: v for k, v in r.items() if k not in drop} for r in serial] == \
         [{k: v for k, v in r.items() if k not in drop} for r in parallel]
+
+
+def test_thesis_reading_runs_exact_plans_observed_at_their_end(tmp_path: Path) -> None:
+    # Fig. 3.4's literal reading: plans of exactly H0 moves, so actions grow with H0.
+    ap = argparse.ArgumentParser()
+    exp.add_arguments(ap)
+    args = ap.parse_args(["--figure", "3.4", "--placements", "2", "--out", str(tmp_path),
+                          "--no-progress", "--thesis"])
+    assert exp.main(args) == 0
+    md = (tmp_path / "exploration.md").read_text()
+    assert "literal reading" in md
+    rows = [r for r in exp.run_tasks(exp.figure_tasks("3.4", 0, 2, "thesis"), progress=False)]
+    assert all(r["reading"] == "thesis" and r["explored"] for r in rows)
+    by_h0 = {h: [r["actions"] for r in rows if r["h0"] == h] for h in (1, 4)}
+    assert min(by_h0[4]) >= 4 > 0 < min(by_h0[1])
+
+
+def test_stuck_with_moves_left_is_no_informative_moves() -> None:
+    # One column: the object in the middle can only move forward in its own column,
+    # which reveals nothing behind it: a valid move, but never an informative one.
+    grid = GridSpec(3, 1, ((1, 0),))
+    summary = run_tree(TREE, scene=grid, params={"h0": 1, "max_horizon": 4})
+    assert summary["status"] == "failure"
+    assert summary["reason"] == "no informative moves"
+    assert summary["metrics"]["actions"] == 0
