@@ -64,6 +64,8 @@ COVER_SHRINK = 0.004
 NEAR_RADIUS = 0.09
 # A brick's top face: its points this close to its highest point.
 TOP_FACE_DEPTH = 0.005
+# An end grasp needs at least this many of the brick's top-face points under the pads.
+MIN_PAD_POINTS = 6
 
 
 @dataclass(frozen=True)
@@ -76,6 +78,7 @@ class Grasp:
     tip_z: float  # fingertip height at the grasp (world)
     opening: float  # gap between the fingers' inner faces during the approach
     clearance: float = math.inf  # horizontal room between the finger volumes and any obstacle
+    offset: float = 0.0  # along the brick's axis from its centre (end grasps of a 2x4)
 
 
 @dataclass(frozen=True)
@@ -157,7 +160,8 @@ def check_grasp(obstacles: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *
     inner = brick_width / 2.0
     blocked = finger_volume_mask(obstacles, grasp, gripper, inner_half=inner, margin=margin)
     clearance = finger_clearance(obstacles, grasp, gripper, inner_half=inner)
-    grasp = Grasp(grasp.brick, grasp.xy, grasp.yaw, grasp.tip_z, grasp.opening, clearance)
+    grasp = Grasp(grasp.brick, grasp.xy, grasp.yaw, grasp.tip_z, grasp.opening, clearance,
+                  grasp.offset)
     if (footprint is not None and top_z is not None
             and covered_mask(obstacles, grasp.xy, grasp.yaw, footprint, top_z).any()):
         return GraspVerdict(grasp, False, "covered")
@@ -240,22 +244,46 @@ def brick_grasps(belief: TableBelief, brick: Brick, gripper: GripperGeometry, *,
     merged = is_oversize(float(brick.extent[0]), float(brick.extent[1]))
     out = []
     for yaw in grasp_yaws(brick):
-        for opening in openings:
-            g = Grasp(brick.id, xy, yaw, tip, float(opening))
-            if merged:
-                out.append(GraspVerdict(g, False, "merged bricks"))
-                continue
-            out.append(check_grasp(near, g, gripper, footprint=footprint_of(brick),
-                                   top_z=float(brick.top_z), margin=margin))
+        for offset, at in _grasp_centres(brick, xy, yaw, gripper):
+            for opening in openings:
+                g = Grasp(brick.id, at, yaw, tip, float(opening), offset=offset)
+                if merged:
+                    out.append(GraspVerdict(g, False, "merged bricks"))
+                    continue
+                out.append(check_grasp(near, g, gripper, footprint=footprint_of(brick),
+                                       top_z=float(brick.top_z), margin=margin))
+    return out
+
+
+def _grasp_centres(brick: Brick, xy: np.ndarray, yaw: float, gripper: GripperGeometry,
+                   ) -> list[tuple[float, np.ndarray]]:
+    """Where along a brick the pads may close: its top face's centre, and for a 2x4 the
+    middle of each half too -- two 2x2 end to end look like one 2x4 from above, and a
+    grasp on one half takes one brick either way (the pads, 21 mm wide, stay off the
+    seam). An end counts only where the brick's own top face shows under the pads."""
+    out = [(0.0, xy)]
+    if brick.size != "2x4" or abs(yaw - float(brick.yaw)) > 1e-9:
+        return out
+    d = (BRICK_SIZES["2x4"][0] - BRICK_SIZES["2x2"][0]) / 2
+    axis = np.array([math.cos(yaw), math.sin(yaw)])
+    center = np.asarray(brick.centroid, float)[:2]
+    pts = np.asarray(brick.points, float).reshape(-1, 3)
+    top = pts[pts[:, 2] >= brick.top_z - TOP_FACE_DEPTH]
+    along = (top[:, :2] - center) @ axis if len(top) else np.zeros(0)
+    for sign in (1.0, -1.0):
+        under = np.abs(along - sign * d) <= gripper.pad_width / 2
+        if int(under.sum()) >= MIN_PAD_POINTS:
+            out.append((sign * d, center + sign * d * axis))
     return out
 
 
 def best_grasp(verdicts: Sequence[GraspVerdict]) -> Grasp | None:
-    """The feasible grasp with the widest opening, then the most clearance; None if none."""
+    """The feasible grasp with the widest opening, then an end grasp of a 2x4 (one brick
+    even when it is two 2x2), then the most clearance; None if none."""
     ok = [v.grasp for v in verdicts if v.feasible]
     if not ok:
         return None
-    return max(ok, key=lambda g: (round(g.opening, 6), g.clearance))
+    return max(ok, key=lambda g: (round(g.opening, 6), g.offset != 0.0, g.clearance))
 
 
 def pickable_bricks(belief: TableBelief, gripper: GripperGeometry, *,

@@ -123,3 +123,15 @@ def test_fragments_of_no_brick_are_obstacles():
     fragment = face_points("2x2", 0.5, W / 2 + 0.005 + 0.0159, 0.0)  # 5 mm beside a's long side
     assert pickable_bricks(make_belief([a], extra=fragment), PANDA_HAND) == {}
     assert 0 in pickable_bricks(make_belief([a]), PANDA_HAND)
+
+
+def test_a_2x4_is_taken_by_one_half_so_two_2x2_end_to_end_give_one_brick():
+    lone = make_brick(0, "2x4", 0.5, 0.0)
+    g = pickable_bricks(make_belief([lone]), PANDA_HAND)[0]
+    assert abs(g.offset) == pytest.approx(0.0159)
+    assert abs(g.xy[0] - 0.5) == pytest.approx(0.0159, abs=1e-3)
+    # An end the camera does not see (only half the top face visible) is not offered.
+    half = make_brick(0, "2x4", 0.5, 0.0, points=face_points("2x2", 0.5159, 0.0, 0.0))
+    offsets = {round(v.grasp.offset, 4) for v in brick_grasps(make_belief([half]), half,
+                                                              PANDA_HAND)}
+    assert offsets == {0.0, 0.0159}
