@@ -5,6 +5,9 @@ doc: |
   isolated brick first, then perturb each remaining region by its state
   (cluttered -> spread; piled -> tumble along X, else along Y, else spread),
   re-observe, and repeat until the table is clear or no progress is possible.
+  It perceives as the thesis' pipeline did (same-coloured bricks in contact are
+  not split: split_bricks and support_rule off), so its decisions are the ones
+  Table 2.1 was reproduced with.
 world: {type: tabletop, sort_by: $sort_by}
 primitives:
   pick_drop: panda.pick_drop
@@ -22,7 +25,7 @@ root:
       sequence:
         memory: false
         children:
-          - observe: {pipeline: tabletop}
+          - observe: {pipeline: tabletop, split_bricks: false, support_rule: false}
           - table_clear: {}
     child:
       sequence:
@@ -39,7 +42,7 @@ root:
               child:
                 failure_is_success:
                   child: {primitive: {slot: pick_drop, target: brick}}
-          - observe: {pipeline: tabletop}
+          - observe: {pipeline: tabletop, split_bricks: false, support_rule: false}
           # After the picks: a round whose perturbation isolated bricks is never
           # the one that gives up before picking them.
           - check_progress: {patience: $patience}
