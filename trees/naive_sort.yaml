@@ -1,7 +1,8 @@
 tree: naive_sort
 doc: |
-  The thesis' naive baseline (section 2.6): the same perception, but pick and
-  drop every brick it sees, whatever the state of its region.
+  The thesis' naive baseline (section 2.6): the same perception as the thesis'
+  tree (trees/sort_thesis.yaml: no footprint splitting), but pick and drop
+  every brick it sees, whatever the state of its region.
 world: {type: tabletop, sort_by: $sort_by}
 primitives:
   pick_drop: panda.pick_drop
@@ -17,7 +18,7 @@ root:
       sequence:
         memory: false
         children:
-          - observe: {pipeline: tabletop}
+          - observe: {pipeline: tabletop, split_bricks: false, support_rule: false}
           - table_clear: {}
     child:
       sequence:
