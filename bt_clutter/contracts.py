@@ -53,17 +53,19 @@ class ArmRobot(Robot, Protocol):
     sort_by: str  # the property the task sorts by ("color" | "size")
 
     def move_to(self, pos: Point, yaw: float = 0.0,
-                speed: float = ...) -> Iterator[None]:
-        """Straight line of the grasp target to ``pos``, hand pointing down at ``yaw``."""
+                speed: float = ..., approach: str = "down") -> Iterator[None]:
+        """Straight line of the grasp target to ``pos``, hand pointing down at ``yaw``
+        (``approach="front"``: gripper axis horizontal along +X, ``yaw`` about it)."""
         ...
 
     def move_through(self, waypoints: Sequence[Point],
-                     yaw: float | Point = 0.0, speed: float = ...) -> Iterator[None]:
+                     yaw: float | Point = 0.0, speed: float = ...,
+                     approach: str = "down") -> Iterator[None]:
         """Straight lines through ``waypoints`` (one yaw, or one per waypoint)."""
         ...
 
     def transit_to(self, pos: Point, yaw: float = 0.0,
-                   speed_scale: float = ...) -> Iterator[None]:
+                   speed_scale: float = ..., approach: str = "down") -> Iterator[None]:
         """Joint-space motion to a pose (the hand's path is not straight: keep it high)."""
         ...
 
@@ -78,7 +80,7 @@ class ArmRobot(Robot, Protocol):
         ...
 
     def open_gripper(self, width: float | None = None) -> Iterator[None]:
-        """Open the fingers to ``width`` between them (None: fully)."""
+        """Open fully, or to ``width`` between the fingers."""
         ...
 
     def close_gripper(self, grasp: bool = True) -> Iterator[None]:
@@ -89,12 +91,18 @@ class ArmRobot(Robot, Protocol):
         """Sensed distance between the fingers, metres."""
         ...
 
-    def ee_pose(self) -> tuple[np.ndarray, float]:
-        """Sensed grasp-target position and hand yaw."""
+    def ee_pose(self, approach: str = "down") -> tuple[np.ndarray, float]:
+        """Sensed grasp-target position and the hand's yaw about its ``approach`` axis."""
         ...
 
-    def can_reach(self, pos: Point, yaw: float = 0.0) -> bool:
-        """Whether IK reaches a top-down pose; the world is left unchanged."""
+    def can_reach(self, pos: Point, yaw: float = 0.0, approach: str = "down") -> bool:
+        """Whether IK reaches a hand pose; the world is left unchanged."""
+        ...
+
+    def check_lines(self, start: Point, segments: Sequence[tuple[Sequence[Point], float]],
+                    approach: str = "down", speed: float = ...) -> None:
+        """Plan a chain of straight-line motions from the hand at ``start`` without moving;
+        raise ``PrimitiveFailure(UNREACHABLE)`` naming the first that cannot be followed."""
         ...
 
 

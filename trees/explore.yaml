@@ -55,12 +55,10 @@ root:
                     - plan_exploration: {planner: $planner, max_horizon: $max_horizon,
                                          plan_length: $plan_length, observe: $observe,
                                          no_repeat: $no_repeat, random_rule: $random_rule}
-                    - selector:
-                        name: gain or longer horizon
-                        memory: true
-                        children:
-                          - condition: {key: plan_ready}
-                          - increment: {name: increase horizon, key: horizon, max: $max_horizon}
+                    - include:
+                        file: subtrees/horizon.yaml
+                        params: {max_horizon: $max_horizon}
+                        remap: {plan_ready: /plan_ready, horizon: /horizon}
           - for_each:
               name: execute the plan
               items: plan

@@ -1,0 +1,243 @@
+"""Geometry the shelf planner and primitives decide with: lines of sight and footprints.
+
+* :func:`segments_hit_boxes` — which boxes cut the segment from the camera to
+  each point (the slab test, all points against all boxes at once). A point
+  inside a box counts as hidden by it, so moving the box reveals it;
+* :func:`occluder_masks` — per point, the bit set of the boxes hiding it:
+  the per-voxel occluder masks that make simulating a move cheap (a voxel is
+  revealed by removing a set of objects exactly when its mask is a subset);
+* rectangles ``(x0, y0, x1, y1)`` in the support plane: :func:`rects_overlap`
+  and :class:`FreeMap`, a summed-area table of the voxel columns that are free
+  all the way up, for O(1) "is this footprint free" queries;
+* the front hand's footprints reaching into the shelf to grasp
+  (:func:`grasp_rects`) or push (:func:`push_rects`).
+
+    >>> eye = np.zeros(3)
+    >>> pts = np.array([[2.0, 0.0, 0.0], [0.5, 0.0, 0.0]])
+    >>> segments_hit_boxes(eye, pts, np.array([[0.9, -0.1, -0.1]]), np.array([[1.1, 0.1, 0.1]]))[:, 0]
+    array([ True, False])
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_clutter.domain.shelf import FrontHand, ShelfLayout
+from bt_clutter.domain.shelf_belief import FREE, ObjectBox, VoxelBelief
+
+# Point-box pairs up to which the slab test runs on all pairs at once (no culling loop).
+DIRECT_PAIRS = 200_000
+# Rectangles of the hand start this far in front of the shelf (it enters from outside).
+OUTSIDE = 0.10
+
+
+def segments_hit_boxes(eye: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+                       chunk: int = 32) -> np.ndarray:
+    """(n_points, n_boxes) bool: whether the segment ``eye -> point`` meets box ``lo..hi``.
+
+    The slab test, vectorised; points whose direction from the eye lies outside a
+    box's angular extent (the bounds of its projected corners, on the plane
+    facing the points' mean direction) are skipped for that box.
+    """
+    points = np.asarray(points, dtype=np.float64).reshape(-1, 3)
+    lo = np.asarray(lo, dtype=np.float64).reshape(-1, 3)
+    hi = np.asarray(hi, dtype=np.float64).reshape(-1, 3)
+    out = np.zeros((len(points), len(lo)), dtype=bool)
+    if len(points) == 0 or len(lo) == 0:
+        return out
+    d = points - eye
+    if len(points) * len(lo) <= DIRECT_PAIRS:  # few pairs: all at once beats a loop over boxes
+        dd = np.where(np.abs(d) < 1e-12, 1e-12, d)
+        inv = (1.0 / dd)[:, None, :]
+        a = (lo[None] - eye) * inv
+        e = (hi[None] - eye) * inv
+        t_near = np.minimum(a, e).max(axis=2)
+        t_far = np.maximum(a, e).min(axis=2)
+        return (t_far >= np.maximum(t_near, 0.0)) & (t_near <= 1.0)
+    forward = d.mean(axis=0)
+    forward /= max(float(np.linalg.norm(forward)), 1e-12)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    if np.linalg.norm(right) < 1e-6:
+        right = np.cross(forward, [0.0, 1.0, 0.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    depth = d @ forward
+    usable = depth > 1e-9
+    uv = np.stack([d @ right, d @ up], axis=1) / np.where(usable, depth, 1.0)[:, None]
+    corners = np.stack(np.meshgrid([0, 1], [0, 1], [0, 1], indexing="ij"), -1).reshape(-1, 3)
+    d = np.where(np.abs(d) < 1e-12, 1e-12, d)
+    inv = 1.0 / d
+    for b in range(len(lo)):
+        c = np.where(corners, hi[b], lo[b]) - eye
+        cd = c @ forward
+        if np.all(cd > 1e-9):
+            cuv = np.stack([c @ right, c @ up], axis=1) / cd[:, None]
+            umin, vmin = cuv.min(axis=0)
+            umax, vmax = cuv.max(axis=0)
+            sel = np.flatnonzero(usable & (uv[:, 0] >= umin) & (uv[:, 0] <= umax)
+                                 & (uv[:, 1] >= vmin) & (uv[:, 1] <= vmax))
+        else:
+            sel = np.arange(len(points))
+        if len(sel) == 0:
+            continue
+        a = (lo[b] - eye) * inv[sel]
+        e = (hi[b] - eye) * inv[sel]
+        t_near = np.minimum(a, e).max(axis=1)
+        t_far = np.maximum(a, e).min(axis=1)
+        out[sel, b] = (t_far >= np.maximum(t_near, 0.0)) & (t_near <= 1.0)
+    return out
+
+
+def occluder_masks(eye: np.ndarray, points: np.ndarray, lo: np.ndarray,
+                   hi: np.ndarray) -> np.ndarray:
+    """(n_points,) int64: bit ``i`` set when box ``i`` hides the point (at most 62 boxes)."""
+    if len(lo) > 62:
+        raise ValueError(f"at most 62 occluding boxes, got {len(lo)}")
+    hits = segments_hit_boxes(eye, points, lo, hi)
+    weights = (np.int64(1) << np.arange(hits.shape[1], dtype=np.int64))
+    return (hits.astype(np.int64) * weights).sum(axis=1) if hits.shape[1] else np.zeros(
+        len(points), dtype=np.int64)
+
+
+def rects_overlap(a: np.ndarray, b: np.ndarray, margin: float = 0.0) -> np.ndarray:
+    """(len(a), len(b)) bool: rectangles ``(x0, y0, x1, y1)`` closer than ``margin``."""
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 4)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 4)
+    return ((a[:, None, 0] < b[None, :, 2] + margin) & (b[None, :, 0] < a[:, None, 2] + margin)
+            & (a[:, None, 1] < b[None, :, 3] + margin) & (b[None, :, 1] < a[:, None, 3] + margin))
+
+
+def box_rects(lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Footprints ``(x0, y0, x1, y1)`` of boxes ``lo..hi`` (n, 3)."""
+    lo, hi = np.atleast_2d(lo), np.atleast_2d(hi)
+    return np.stack([lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]], axis=1)
+
+
+class FreeMap:
+    """Which footprints stand on voxel columns that are free from ``first_layer`` up.
+
+    The layer touching the support is never seen free (its bottom lies on the
+    support), so columns start one layer up by default; every object stands on
+    the support and fills the layers above it, so a free column holds none.
+    """
+
+    def __init__(self, voxels: VoxelBelief, first_layer: int = 1) -> None:
+        grid = voxels.grid
+        free = (voxels.state.reshape(grid.shape) == FREE)[:, :, first_layer:]
+        column_free = free.all(axis=2) if free.shape[2] else np.ones(grid.shape[:2], bool)
+        blocked = (~column_free).astype(np.int32)
+        self.sat = np.zeros((grid.shape[0] + 1, grid.shape[1] + 1), dtype=np.int32)
+        self.sat[1:, 1:] = blocked.cumsum(0).cumsum(1)
+        self.lo = grid.lo[:2]
+        self.size = grid.size
+        self.shape = np.asarray(grid.shape[:2])
+        self.column_free = column_free
+
+    def free(self, rects: np.ndarray) -> np.ndarray:
+        """(n,) bool: every column any part of rectangle ``(x0, y0, x1, y1)`` covers is free
+        (rectangles reaching outside the grid are not free)."""
+        r = np.asarray(rects, dtype=np.float64).reshape(-1, 4)
+        i0 = np.floor((r[:, 0] - self.lo[0]) / self.size + 1e-9).astype(np.int64)
+        j0 = np.floor((r[:, 1] - self.lo[1]) / self.size + 1e-9).astype(np.int64)
+        i1 = np.ceil((r[:, 2] - self.lo[0]) / self.size - 1e-9).astype(np.int64)
+        j1 = np.ceil((r[:, 3] - self.lo[1]) / self.size - 1e-9).astype(np.int64)
+        inside = (i0 >= 0) & (j0 >= 0) & (i1 <= self.shape[0]) & (j1 <= self.shape[1]) & (
+            i1 > i0) & (j1 > j0)
+        i0, i1 = np.clip(i0, 0, self.shape[0]), np.clip(i1, 0, self.shape[0])
+        j0, j1 = np.clip(j0, 0, self.shape[1]), np.clip(j1, 0, self.shape[1])
+        s = self.sat
+        blocked = s[i1, j1] - s[i0, j1] - s[i1, j0] + s[i0, j0]
+        return inside & (blocked == 0)
+
+
+# --------------------------------------------------------------------------- the hand's footprints
+
+
+def wall_rects(layout: ShelfLayout) -> np.ndarray:
+    """Footprints of the shelf's side walls and back wall (the hand must keep out of them)."""
+    lo_y, hi_y = layout.center_y - layout.half_width, layout.center_y + layout.half_width
+    b = layout.board
+    return np.array([
+        (layout.front_x, lo_y - b, layout.back_x + b, lo_y),
+        (layout.front_x, hi_y, layout.back_x + b, hi_y + b),
+        (layout.back_x, lo_y - b, layout.back_x + b, hi_y + b),
+    ])
+
+
+def _rects(*rects: tuple[float, float, float, float]) -> np.ndarray:
+    """The non-empty rectangles among ``rects``."""
+    r = np.array(rects, dtype=np.float64).reshape(-1, 4)
+    return r[(r[:, 2] > r[:, 0]) & (r[:, 3] > r[:, 1])]
+
+
+def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
+                width: float) -> np.ndarray:
+    """Footprints of the hand, opened around an object ``width`` wide, reaching from the
+    front to a grasp at ``(x_grasp, y)``."""
+    x0 = front_x - OUTSIDE
+    span = hand.finger_half_span(width)
+    return _rects(
+        (x0, y - span, x_grasp + hand.finger_reach, y + span),
+        (x0, y - hand.palm_half_width, x_grasp - hand.palm_behind, y + hand.palm_half_width),
+        (x0, y - hand.wrist_half_width, x_grasp - hand.wrist_behind, y + hand.wrist_half_width),
+    )
+
+
+def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: float) -> np.ndarray:
+    """Footprints of the turned hand entering beside an object at ``y0`` and pushing to
+    ``y1``: its closed fingers (thin), the housing behind them and the wrist."""
+    x_start = front_x - OUTSIDE
+    lo_y, hi_y = min(y0, y1), max(y0, y1)
+    fingers = hand.pusher_finger_half_width
+    return _rects(
+        (x_tip - hand.palm_behind, lo_y - fingers, x_tip + hand.finger_reach, hi_y + fingers),
+        (x_start, lo_y - hand.pusher_half_width, x_tip - hand.palm_behind,
+         hi_y + hand.pusher_half_width),
+        (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.wrist_behind,
+         hi_y + hand.pusher_wrist_half_width),
+    )
+
+
+@dataclass(frozen=True)
+class PushPose:
+    """A sideways push: the turned hand enters beside the object at ``y_start`` (grasp
+    target at ``x_tip``: its closed fingers beside the object's front, its housing in
+    front of the object) and slides to ``y_end``; the object moves by ``dy``."""
+
+    x_tip: float
+    y_start: float
+    y_end: float
+    dy: float
+
+
+def push_pose(lo: np.ndarray, hi: np.ndarray, dy: float, hand: FrontHand,
+              gap: float = 0.005) -> PushPose:
+    """The push moving the box ``lo..hi`` by ``dy`` along Y (the fingers reach
+    ``hand.grasp_depth`` past its front face, at most to mid-depth, plus the 7 mm to the
+    fingertips: the hand stays as shallow as it can)."""
+    x_tip = float(lo[0]) + min(hand.push_depth, float(hi[0] - lo[0]) / 2.0)
+    y = (float(lo[1]) - hand.pusher_finger_half_width - gap if dy > 0
+         else float(hi[1]) + hand.pusher_finger_half_width + gap)
+    return PushPose(x_tip, y, y + dy, dy)
+
+
+def push_front(strip: np.ndarray, obj: ObjectBox, sign: np.ndarray | float,
+               cell: float) -> np.ndarray:
+    """The part of a push's swept strip (n, 4) that must be seen free: beside the object's
+    front third, two voxel columns away from it. Further back its own shadow (the camera
+    looks from the front) and the carving's margin at depth edges leave the space beside
+    it unseen; that part only has to hold no known object."""
+    out = np.array(strip, dtype=float).reshape(-1, 4).copy()
+    out[:, 2] = obj.lo[0] + (obj.hi[0] - obj.lo[0]) / 3.0
+    sign = np.broadcast_to(np.asarray(sign, dtype=float), (len(out),))
+    out[:, 1] = np.where(sign > 0, out[:, 1] + 2 * cell, out[:, 1])
+    out[:, 3] = np.where(sign > 0, out[:, 3], out[:, 3] - 2 * cell)
+    return out
+
+
+def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> float:
+    """Where the grasp target goes: ``grasp_depth`` behind the front face (at most mid-depth)."""
+    lo, hi = (box.lo, box.hi) if isinstance(box, ObjectBox) else box
+    return float(lo[0] + min(hand.grasp_depth, (hi[0] - lo[0]) / 2.0))
