@@ -1,4 +1,4 @@
-"""Chapter 2 experiment: naive vs manipulation-aided sorting over clutter densities.
+"""Chapter 2 experiment: naive, thesis and efficient sorting over clutter densities.
 
 The thesis (section 2.6, Table 2.1, Figs. 2.16-2.18) sorts 18 Duplo bricks at
 three occupancy densities (276.5, 526.3, 857.1 bricks/m²), 5 trials per
@@ -6,8 +6,10 @@ approach and scene, and compares failures, correctly sorted bricks and
 manipulations with paired t-tests. This module does the same in simulation:
 
 * one scene per (density, trial), generated once from a seed derived from the
-  base seed, and run by *every* approach (so the t-tests are paired);
-  piling grows with density (:func:`piled_for`);
+  base seed, and run by *every* approach (so the t-tests are paired, between
+  every two approaches); piling grows with density (:func:`piled_for`);
+  ``--pathological`` runs the tightly packed, level-topped scene of Fig. 2.19
+  instead (Table 2.2, the thesis' figures alongside);
 * one job per (density, trial, approach) on the experiment engine
   (:mod:`bt_clutter.experiments.engine`): each run goes through
   ``bt_clutter.runner.run_tree`` (injectable as ``run`` for tests) on local
@@ -18,7 +20,8 @@ manipulations with paired t-tests. This module does the same in simulation:
   layout plus t-tests), ``ttests.csv`` and PNG figures like Fig. 2.16/2.18;
   one scene file per generated scene is under ``scenes/``.
 
-    bt-clutter experiment sorting --trials 5 --workers 2 --out out/sorting
+    bt-clutter experiment sorting --workers 2 --out out/sorting
+    bt-clutter experiment sorting --pathological --trials 5 --out out/pathological
     bt-clutter experiment report out/sorting        # redraw without rerunning
 
 Python: ``run_experiment(trials=2, densities=(526.3,))`` returns a :class:`Result`.
@@ -32,6 +35,7 @@ import sys
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from functools import partial
+from itertools import combinations
 from pathlib import Path
 from typing import Any
 
@@ -43,17 +47,28 @@ from bt_clutter.experiments.engine import ERROR, Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
 
 # Shipped trees by name (bt_clutter.shipped): they work from any directory.
-DEFAULT_TREES: dict[str, str] = {"naive": "naive_sort", "manipulation": "sort"}
+# naive: pick everything; thesis: the published manipulation-aided tree (Fig. 2.4);
+# efficient: picks every pickable brick, perturbs only where nothing is pickable.
+DEFAULT_TREES: dict[str, str] = {"naive": "naive_sort", "thesis": "sort_thesis",
+                                 "efficient": "sort"}
 DENSITIES = (276.5, 526.3, 857.1)
+DEFAULT_TRIALS = 10
+# The density column of a pathological sweep (one scene kind, not a density).
+PATHOLOGICAL = 0.0
+# Thesis Table 2.2 (Fig. 2.19, one run each; "ours" is the manipulation-aided tree,
+# here `thesis`): empty, double, lost, failures, sorted of 18, manipulations. The
+# table prints 34 failures for the naive method; the text says 18 (17 empty grasps,
+# 1 lost object), which its own columns add up to.
+THESIS_TABLE_2_2 = {"naive": (17, 0, 1, 18, 17, 34), "thesis": (1, 0, 0, 1, 18, 29)}
 
 # Keys of the run summary's "metrics" dict (bt_clutter.runner).
 METRICS = ("objects", "sorted_correctly", "empty_grasps", "double_grasps", "lost_objects",
            "failures", "manipulations", "pickup_attempts", "spreads", "tumbles", "sim_time_s",
-           "wall_time_s", "occupancy_density")
+           "wall_time_s", "occupancy_density", "sim_time_per_sorted_brick")
 # Per-run ratios the thesis reports (Fig. 2.16, 2.18, section 2.6 text).
 DERIVED = ("pct_sorted", "pct_failures", "pickups_per_object", "manipulations_per_sorted",
            "spreads_per_object", "tumbles_per_object")
-TESTED = ("failures", "sorted_correctly", "manipulations")
+TESTED = ("failures", "sorted_correctly", "manipulations", "manipulations_per_sorted")
 
 # Table 2.1 columns: (row key, header, decimals)
 TABLE_COLUMNS = (
@@ -69,6 +84,7 @@ TABLE_COLUMNS = (
     ("spreads", "Spreads", 1),
     ("tumbles", "Tumbles", 1),
     ("sim_time_s", "Sim time (s)", 0),
+    ("sim_time_per_sorted_brick", "Sim time / sorted brick (s)", 1),
 )
 # Figures: (row key, title, y label)
 FIGURES = (
@@ -154,10 +170,28 @@ def episode(job: Job, run: RunFn | None = None) -> dict[str, Any]:
     return row
 
 
+def density_label(density: float) -> str:
+    """How a density shows in tables and figures (a pathological sweep has none)."""
+    return "pathological" if density == PATHOLOGICAL else f"{density:g}"
+
+
+def _scene(density: float, n_bricks: int, s: int) -> tuple[list[Any], str]:
+    """The bricks of one trial's scene and the generator call that made them."""
+    from bt_clutter.sim import scenes
+
+    if density == PATHOLOGICAL:
+        return (scenes.pathological_scene(n_bricks=n_bricks, seed=s),
+                f"pathological_scene(n_bricks={n_bricks}, seed={s})")
+    piled = min(piled_for(density), n_bricks - 2)
+    return (scenes.generate_scene(n_bricks=n_bricks, density=density, piled=piled, seed=s),
+            f"generate_scene(n_bricks={n_bricks}, density={density}, piled={piled}, seed={s})")
+
+
 def make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int, trials: int,
               seed: int, sort_by: str, max_ticks: int | None, out_dir: Path) -> list[Job]:
     """One job per (density, trial, approach); every approach gets the same scene, which
-    is also written to ``out_dir/scenes/`` (the row's ``scene`` is relative to ``out_dir``)."""
+    is also written to ``out_dir/scenes/`` (the row's ``scene`` is relative to ``out_dir``).
+    A density of :data:`PATHOLOGICAL` stands for the packed scene of Fig. 2.19."""
     from bt_clutter.sim import scenes
     from bt_clutter.sim.scene_file import Scene, scene_to_yaml
 
@@ -167,14 +201,12 @@ def make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: in
     for di, density in enumerate(densities):
         for trial in range(trials):
             s = scene_seed(seed, di, trial)
-            bricks = scenes.generate_scene(n_bricks=n_bricks, density=density,
-                                           piled=min(piled_for(density), n_bricks - 2), seed=s)
-            name = f"d{density:g}-t{trial}"
+            bricks, made_by = _scene(density, n_bricks, s)
+            name = ("pathological" if density == PATHOLOGICAL else f"d{density:g}") + f"-t{trial}"
             path = scene_dir / f"{name}.yaml"
-            path.write_text(
-                f"# generate_scene(n_bricks={n_bricks}, density={density}, "
-                f"piled={piled_for(density)}, seed={s})\n"
-                + scene_to_yaml(Scene(bricks, sort_by=sort_by, name=name)), encoding="utf-8")
+            path.write_text(f"# {made_by}\n" + scene_to_yaml(Scene(bricks, sort_by=sort_by,
+                                                                    name=name)),
+                            encoding="utf-8")
             labels = {"seed": s,
                       "scene": str(path.relative_to(out_dir)),
                       "scene_density": scenes.occupancy_density(bricks),
@@ -194,20 +226,31 @@ def _markdown(summary: list[dict[str, Any]], ttests: list[dict[str, Any]],
     body = []
     for g in summary:
         runs = f"{g['n_ok']}" + (f" ({g['n_errors']} failed)" if g["n_errors"] else "")
-        body.append([f"{g['density']:g}", g["approach"], runs] + [
+        body.append([density_label(g["density"]), g["approach"], runs] + [
             stats.fmt_mean_std(g[f"{k}_mean"], g[f"{k}_std"], d) for k, _, d in TABLE_COLUMNS])
     parts = [header, "", "## Results (mean ± std over trials)", "",
              stats.markdown_table(heads, body, ["r", "l", "r"] + ["r"] * len(TABLE_COLUMNS))]
-    if len(approaches) >= 2 and ttests:
-        a, b = approaches[0], approaches[1]
+    for a, b in combinations(approaches, 2):
+        pair = [t for t in ttests if t["pair"] == f"{a} vs {b}"]
+        if not pair:
+            continue
         theads = ["Density (bricks/m²)", "Metric", f"mean {a}", f"mean {b}", "pairs", "t", "p"]
-        tbody = [[f"{t['density']:g}", t["metric"], stats.fmt_number(t[f"mean_{a}"]),
+        tbody = [[density_label(t["density"]), t["metric"], stats.fmt_number(t[f"mean_{a}"]),
                   stats.fmt_number(t[f"mean_{b}"]), t["n"], stats.fmt_number(t["t"], 3),
-                  stats.fmt_p(t["p"])] for t in ttests]
+                  stats.fmt_p(t["p"])] for t in pair]
         parts += ["", f"## Paired t-tests ({a} vs {b}, paired by scene)", "",
-                  stats.markdown_table(theads, tbody, ["r", "l", "r", "r", "r", "r", "r"]),
-                  "", "n/a: undefined (the paired differences have zero variance, or fewer "
+                  stats.markdown_table(theads, tbody, ["r", "l", "r", "r", "r", "r", "r"])]
+    if ttests:
+        parts += ["", "n/a: undefined (the paired differences have zero variance, or fewer "
                       "than 2 pairs)."]
+    if any(g["density"] == PATHOLOGICAL for g in summary):
+        rows = [[a, *THESIS_TABLE_2_2[a]] for a in approaches if a in THESIS_TABLE_2_2]
+        parts += ["", "## Thesis Table 2.2 (Fig. 2.19, PR2, one run each)", "",
+                  stats.markdown_table(["Approach", "Empty grasps", "Double grasps",
+                                        "Lost objects", "Failures", "Sorted correctly (of 18)",
+                                        "Manipulations"], rows, ["l"] + ["r"] * 6),
+                  "", "The thesis' table prints 34 failures for the naive method; its text "
+                      "and its own columns give 18."]
     return "\n".join(parts) + "\n"
 
 
@@ -231,7 +274,7 @@ def _figures(summary: list[dict[str, Any]], approaches: Sequence[str], densities
             stds = [0.0 if not math.isfinite(s) else s for s in stds]
             ax.bar(x + (k - (len(approaches) - 1) / 2) * width, means, width, yerr=stds,
                    capsize=3, label=approach)
-        ax.set_xticks(x, [f"{d:g}" for d in densities])
+        ax.set_xticks(x, [density_label(d) for d in densities])
         ax.set_xlabel("occupancy density (bricks/m²)")
         ax.set_ylabel(ylabel)
         ax.set_title(title)
@@ -248,7 +291,7 @@ def _figures(summary: list[dict[str, Any]], approaches: Sequence[str], densities
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
     for ax, (key, title, ylabel) in zip(axes.ravel(), FIGURES[:4], strict=True):
         draw(ax, key, title, ylabel)
-    fig.suptitle("Naive vs manipulation-aided sorting (cf. thesis Fig. 2.16)")
+    fig.suptitle(f"{' vs '.join(approaches)} sorting (cf. thesis Fig. 2.16)")
     fig.tight_layout()
     path = out_dir / "figures.png"
     fig.savefig(path, dpi=100)
@@ -279,12 +322,15 @@ def analyse(rows: Sequence[Mapping[str, Any]], config: Mapping[str, Any],
                                     and r.get("status") == ERROR)
             summary.append(entry)
     ttests: list[dict[str, Any]] = []
-    if len(approaches) >= 2:
-        ttests = stats.paired_tests(ok, group="density", approach="approach", pair="trial",
-                                    a=approaches[0], b=approaches[1], metrics=TESTED)
+    for a, b in combinations(approaches, 2):
+        for t in stats.paired_tests(ok, group="density", approach="approach", pair="trial",
+                                    a=a, b=b, metrics=TESTED):
+            ttests.append({"pair": f"{a} vs {b}", **t})
     n_bricks = int(config["bricks"])
+    scenes = ("the pathological scene of Fig. 2.19" if config.get("pathological")
+              else "density")
     header = (f"# Sorting in clutter: {' vs '.join(approaches)}\n\n"
-              f"{n_bricks} bricks, {config['trials']} trials per density, base seed "
+              f"{n_bricks} bricks, {config['trials']} trials per {scenes}, base seed "
               f"{config['seed']}, sort by {config['sort_by']}; trees: "
               + ", ".join(f"{a} = `{t}`" for a, t in trees.items()) + ".")
     return runs, summary, ttests, _markdown(summary, ttests, approaches, header, n_bricks)
@@ -327,11 +373,12 @@ def sweep_config(trees: Mapping[str, str], densities: Sequence[float], n_bricks:
     """The options that define the jobs (stored in the results header)."""
     return {"trees": dict(trees), "densities": [float(d) for d in densities],
             "bricks": n_bricks, "trials": trials, "seed": seed, "sort_by": sort_by,
-            "max_ticks": max_ticks}
+            "max_ticks": max_ticks, "pathological": list(densities) == [PATHOLOGICAL]}
 
 
 def run_experiment(trees: Mapping[str, str] | None = None,
-                   densities: Sequence[float] = DENSITIES, n_bricks: int = 18, trials: int = 5,
+                   densities: Sequence[float] = DENSITIES, n_bricks: int = 18,
+                   trials: int = DEFAULT_TRIALS,
                    seed: int = 0, workers: int = 1, out_dir: str | Path = "out/sorting",
                    sort_by: str = "color", run: RunFn | None = None,
                    max_ticks: int | None = None, progress: bool = True,
@@ -372,7 +419,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--densities", type=float, nargs="+", default=list(DENSITIES),
                         metavar="D", help="occupancy densities in bricks/m² "
                                           "(default: the thesis' 276.5 526.3 857.1)")
-    parser.add_argument("--trials", type=int, default=5, help="scenes per density (default 5)")
+    parser.add_argument("--trials", type=int, default=DEFAULT_TRIALS,
+                        help=f"scenes per density (default {DEFAULT_TRIALS})")
+    parser.add_argument("--pathological", action="store_true",
+                        help="the packed, level-topped scene of Fig. 2.19 (Table 2.2) "
+                             "instead of the densities")
     parser.add_argument("--bricks", type=int, default=18, help="bricks per scene (default 18)")
     parser.add_argument("--seed", type=int, default=0, help="base seed of the scenes (default 0)")
     parser.add_argument("--out", default="out/sorting", help="output directory")
@@ -380,9 +431,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="sort into bins by colour or size (default color)")
     parser.add_argument("--naive", default=DEFAULT_TREES["naive"], metavar="TREE",
                         help=f"tree of the naive approach (default {DEFAULT_TREES['naive']})")
-    parser.add_argument("--manipulation", default=DEFAULT_TREES["manipulation"], metavar="TREE",
-                        help="tree of the manipulation-aided approach "
-                             f"(default {DEFAULT_TREES['manipulation']})")
+    parser.add_argument("--thesis", default=DEFAULT_TREES["thesis"], metavar="TREE",
+                        help="tree of the thesis' manipulation-aided approach "
+                             f"(default {DEFAULT_TREES['thesis']})")
+    parser.add_argument("--efficient", default=DEFAULT_TREES["efficient"], metavar="TREE",
+                        help=f"tree of the efficient sorter (default {DEFAULT_TREES['efficient']})")
+    parser.add_argument("--approaches", nargs="+", choices=tuple(DEFAULT_TREES),
+                        default=list(DEFAULT_TREES), metavar="NAME",
+                        help="which approaches to run (default: all three)")
     parser.add_argument("--max-ticks", type=int, default=None,
                         help="tick limit per run (default: the runner's)")
     engine.add_arguments(parser)
@@ -395,8 +451,10 @@ def main(args: argparse.Namespace) -> int:
               file=sys.stderr)
         return 2
     try:
-        result = run_experiment(trees={"naive": args.naive, "manipulation": args.manipulation},
-                                densities=args.densities, n_bricks=args.bricks,
+        chosen = {"naive": args.naive, "thesis": args.thesis, "efficient": args.efficient}
+        result = run_experiment(trees={a: chosen[a] for a in args.approaches},
+                                densities=[PATHOLOGICAL] if args.pathological else args.densities,
+                                n_bricks=args.bricks,
                                 trials=args.trials, seed=args.seed, out_dir=args.out,
                                 sort_by=args.sort_by, max_ticks=args.max_ticks,
                                 backend=engine.backend_from(args), resume=args.resume,

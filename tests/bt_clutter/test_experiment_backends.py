@@ -25,9 +25,10 @@ from bt_clutter.experiments.backends import Backend, LocalBackend, RayBackend
 from bt_clutter.experiments.engine import comparable
 from bt_clutter.experiments.results import load
 
-SWEEP = {"trees": {"naive": "naive_sort", "manipulation": "sort"}, "densities": (276.5, 526.3),
+SWEEP = {"trees": {"naive": "naive_sort", "efficient": "sort"}, "densities": (276.5, 526.3),
          "n_bricks": 4, "trials": 2, "seed": 0}
-CLI_SWEEP = ["--bricks", "4", "--densities", "276.5", "526.3", "--trials", "2", "--seed", "0"]
+CLI_SWEEP = ["--bricks", "4", "--densities", "276.5", "526.3", "--trials", "2", "--seed", "0",
+             "--approaches", "naive", "efficient"]
 
 
 def sort_rows(out: Path, backend: Backend) -> list[dict[str, Any]]:
@@ -65,7 +66,7 @@ def test_reference_sweeps_are_real(one_worker: dict[str, list[dict[str, Any]]]) 
     assert len(rows) == 8 and "error" not in {r["status"] for r in rows}
     assert all(r["error"] == "" and r["objects"] == 4 and r["ticks"] > 100 for r in rows)
     assert sum(r["sorted_correctly"] for r in rows) >= 24  # the trees really sort
-    assert {r["approach"] for r in rows} == {"naive", "manipulation"}
+    assert {r["approach"] for r in rows} == {"naive", "efficient"}
     explore = one_worker["exploration"]  # 3.4 and 3.5 share 3x4-k5-adaptive-h2-p0
     assert len(explore) == 4 + 16 - 1 and sum(r["explored"] for r in explore) >= 15
 

@@ -91,8 +91,8 @@ def test_ttests_match_scipy_and_zero_variance_is_na(tmp_path: Path) -> None:
         assert t["t"] == pytest.approx(float(ref.statistic))
         assert t["p"] == pytest.approx(float(ref.pvalue))
     assert {t["metric"] for t in result.ttests} == {"failures", "sorted_correctly",
-                                                    "manipulations"}
-    assert len(read_csv(tmp_path / "ttests.csv")) == 6
+                                                    "manipulations", "manipulations_per_sorted"}
+    assert len(read_csv(tmp_path / "ttests.csv")) == 8
 
 
 def test_summary_table_and_figures(tmp_path: Path) -> None:
@@ -162,7 +162,28 @@ def test_cli_options_and_main(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     monkeypatch.setattr(sorting.engine, "backend_from", lambda args: InlineBackend())
     assert sorting.main(args) == 0
     out = capsys.readouterr()
-    assert "## Paired t-tests (naive vs manipulation" in out.out
-    assert len(read_csv(tmp_path / "runs.csv")) == 4
+    for pair in ("naive vs thesis", "naive vs efficient", "thesis vs efficient"):
+        assert f"## Paired t-tests ({pair}, paired by scene)" in out.out
+    runs = read_csv(tmp_path / "runs.csv")
+    assert len(runs) == 2 * 3 and {r["tree"] for r in runs} == {"naive_sort", "sort_thesis", "sort"}
+    assert {t["pair"] for t in read_csv(tmp_path / "ttests.csv")} == {
+        "naive vs thesis", "naive vs efficient", "thesis vs efficient"}
     bad = parser.parse_args(["--trials", "0"])
     assert sorting.main(bad) == 2
+
+
+def test_pathological_sweep_runs_the_packed_scene_with_table_2_2(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    parser = argparse.ArgumentParser()
+    sorting.add_arguments(parser)
+    args = parser.parse_args(["--pathological", "--trials", "2", "--bricks", "6",
+                              "--approaches", "naive", "thesis", "--out", str(tmp_path)])
+    monkeypatch.setattr(sorting, "default_run", fake_run)
+    monkeypatch.setattr(sorting.engine, "backend_from", lambda args: InlineBackend())
+    assert sorting.main(args) == 0
+    md = capsys.readouterr().out
+    assert "| pathological | naive |" in md and "| pathological | thesis |" in md
+    assert "## Thesis Table 2.2" in md and "| thesis | 1 | 0 | 0 | 1 | 18 | 29 |" in md
+    scene = (tmp_path / "scenes" / "pathological-t0.yaml").read_text()
+    assert scene.startswith("# pathological_scene(n_bricks=6")
