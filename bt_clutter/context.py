@@ -12,7 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -21,13 +21,37 @@ from bt_clutter.recording import NullRecorder
 from bt_clutter.registry import Registry, default_registry
 
 
-@dataclass
+@dataclass(slots=True)
 class Event:
+    """One line of the event log: what happened to which node, when (tick, sim time)."""
+
+    tick: int
+    sim_time: float
+    node: str  # the node's unique path ("sort/one round/pick isolated bricks")
+    kind: str  # started | succeeded | failed | halted | error | interrupted
+    message: str = ""
+    seq: int = 0  # order of occurrence within the run
+
+    def text(self) -> str:
+        """``[failed] tumble(axis=x): unreachable: ...   (in sort/one round/...)``: the
+        node and what happened first, where it sits in the tree after."""
+        parent, _, leaf = self.node.rpartition("/")
+        body = f"[{self.kind}] {leaf}" + (f": {self.message}" if self.message else "")
+        return body + (f"   (in {parent})" if parent else "")
+
+
+class Transition(NamedTuple):
+    """One status change of one node, as py_trees made it (BehaviorTree.CPP's
+    StatusChangeLogger records the same: previous and new status, with the time)."""
+
     tick: int
     sim_time: float
     node: str
-    kind: str  # started | succeeded | failed | error | interrupted
-    message: str = ""
+    previous: str  # "INVALID", "RUNNING", "SUCCESS", "FAILURE"
+    status: str
+
+
+_LEVELS = {"failed": "WARN", "halted": "WARN", "error": "ERROR", "interrupted": "WARN"}
 
 
 @dataclass
@@ -42,19 +66,57 @@ class RunState:
     primitives: dict[str, Any] = field(default_factory=dict)  # slot -> instance
     tick: int = 0
     events: list[Event] = field(default_factory=list)
-    # slot -> {"executions": n, "successes": n, "failures": {reason: n}}
+    transitions: list[Transition] = field(default_factory=list)
+    paths: dict[int, str] = field(default_factory=dict)  # id(behaviour) -> unique path
+    # slot -> {"executions": n, "successes": n, "failures": {reason: n}, "plan_failures": n,
+    #          "errors": n}
     primitive_stats: dict[str, dict[str, Any]] = field(default_factory=dict)
     # What nodes report about their own work (planning time, plans per horizon), added
     # to the summary's metrics. Belief-side counts only: ground truth is the world's.
     metrics: dict[str, Any] = field(default_factory=dict)
+    errors: int = 0  # exceptions caught inside nodes
+    _logged: int = 0  # events already sent to the recording
+    _seq: int = 0
 
-    def event(self, node: str, kind: str, message: str = "") -> None:
-        """Append to the event log and the recording's ``bt/events``."""
-        self.events.append(Event(self.tick, self.clock.now, node, kind, message))
+    def node_path(self, node: Any) -> str:
+        """The unique path of a behaviour (its name when it has none), or ``node`` itself."""
+        if isinstance(node, str):
+            return node
+        return self.paths.get(id(node)) or str(getattr(node, "name", node))
+
+    def next_seq(self) -> int:
+        """A place in the order of events, taken now for an event that may follow."""
+        self._seq += 1
+        return self._seq
+
+    def event(self, node: Any, kind: str, message: str = "", seq: int | None = None,
+              tick: int | None = None, sim_time: float | None = None) -> Event:
+        """Append to the event log (sent to the recording's ``bt/events`` at the end of
+        the tick, each line stamped with its own tick and sim time). ``seq``, ``tick``
+        and ``sim_time`` back-date an event to when it happened (a start that is only
+        known to matter once the node is still running at the end of its tick)."""
+        event = Event(self.tick if tick is None else tick,
+                      self.clock.now if sim_time is None else sim_time,
+                      self.node_path(node), kind, message,
+                      self.next_seq() if seq is None else seq)
+        self.events.append(event)
+        if kind == "error":
+            self.errors += 1
+        return event
+
+    def flush_events(self) -> None:
+        """Put the events of the last tick in the order they happened and send them to
+        the recording."""
+        fresh = self.events[self._logged:]
+        if any(a.seq > b.seq for a, b in zip(fresh, fresh[1:], strict=False)):
+            self.events[self._logged:] = sorted(fresh, key=lambda e: e.seq)
         if self.recorder.enabled:
-            level = {"failed": "WARN", "error": "ERROR"}.get(kind, "INFO")
-            text = f"[{kind}] {node}" + (f": {message}" if message else "")
-            self.recorder.text("bt/events", text, level=level)
+            for event in self.events[self._logged:]:
+                self.recorder.set_time(event.tick, event.sim_time)
+                # The tick leads the line: the viewer's narrow tick column cuts it short.
+                self.recorder.text("bt/events", f"#{event.tick:<5d} {event.text()}",
+                                   level=_LEVELS.get(event.kind, "INFO"))
+        self._logged = len(self.events)
 
     def attach_world(self, world: Any) -> None:
         self.world = world
@@ -99,5 +161,5 @@ class Context:
     def child(self, scope: str, params: Mapping[str, Any], remap: Mapping[str, str]) -> Context:
         return replace(self, scope=scope, params=dict(params), remap=dict(remap))
 
-    def event(self, node: str, kind: str, message: str = "") -> None:
-        self.run.event(node, kind, message)
+    def event(self, node: Any, kind: str, message: str = "") -> Event:
+        return self.run.event(node, kind, message)

@@ -143,7 +143,7 @@ def test_recording_has_tree_events_and_timelines(write_tree, tmp_path):
         paths.add(str(chunk.entity_path))
         timelines.update(chunk.timeline_names)
     assert {"/bt/tree", "/bt/events"} <= paths
-    assert any(p.startswith("/bt/status/") for p in paths)
+    assert {"/bt/blackboard", "/blackboard/last_failure", "/world/primitive/plan"} <= paths
     assert {"tick", "sim_time"} <= {str(t) for t in timelines}
 
 
@@ -158,3 +158,74 @@ def test_blackboard_is_cleared_between_runs(write_tree):
     py_trees.blackboard.Blackboard.set("/leftover", 1)
     with pytest.raises(Exception):  # noqa: B017 - nothing writes /leftover: invalid tree
         run_tree(path)
+
+
+@register_node("test_bad_setup", doc="Raises in setup (tests only).")
+class BadSetup(Node):
+    def setup(self, **kwargs) -> None:
+        raise RuntimeError("no hardware")
+
+    def update(self) -> Status:
+        return Status.SUCCESS
+
+
+SETUP_REGISTRY = Registry.from_entry_points()
+SETUP_REGISTRY.add_plugin("tests", __name__)
+
+
+def test_setup_failures_are_problems_at_the_node(write_tree):
+    from bt_clutter.yamlsrc import SourceFileError
+
+    path = write_tree("""
+        tree: t
+        world: clock
+        root:
+          sequence:
+            - test_bad_setup: {}
+    """)
+    with pytest.raises(SourceFileError) as info:
+        run_tree(path, registry=SETUP_REGISTRY)
+    assert str(info.value) == (f"{path}:5:7: node 'sequence/test_bad_setup' failed its setup: "
+                               "RuntimeError: no hardware")
+
+
+def test_bad_run_options_are_run_errors(write_tree):
+    from bt_clutter.runner import RunError
+
+    path = write_tree(SCRIPTED)
+    for kwargs in ({"max_ticks": 0}, {"max_ticks": -1}, {"seed": -5}):
+        with pytest.raises(RunError):
+            run_tree(path, **kwargs)
+
+
+@register_node("test_slow", doc="Takes 20 ms of wall time per tick (tests only).")
+class Slow(Node):
+    def update(self) -> Status:
+        import time
+
+        time.sleep(0.02)
+        return Status.RUNNING
+
+
+FLUSH_REGISTRY = Registry.from_entry_points()
+FLUSH_REGISTRY.add_plugin("tests", __name__)
+
+
+def test_the_recording_is_flushed_at_a_bounded_interval(write_tree, tmp_path, monkeypatch):
+    import time
+
+    import bt_clutter.runner as runner
+    from bt_clutter.recording import Recorder
+
+    flushes: list[float] = []
+
+    class Counting(Recorder):
+        def flush(self) -> None:
+            flushes.append(time.monotonic())
+            super().flush()
+
+    monkeypatch.setattr(runner, "Recorder", Counting)
+    run_tree(write_tree("tree: t\nworld: clock\nroot: test_slow\n"), record=tmp_path / "r.rrd",
+             max_ticks=150, registry=FLUSH_REGISTRY)  # about 3 s of wall time
+    gaps = [b - a for a, b in zip(flushes, flushes[1:], strict=False)]
+    assert len(flushes) >= 3 and max(gaps) < runner.FLUSH_INTERVAL + 0.2, gaps
