@@ -277,14 +277,14 @@ def test_render_dot_quotes_ids_and_parses(tmp_path):
     from bt_clutter.loader import load_tree
 
     out = tmp_path / "sort.dot"
-    assert main(["render", "sort", "-o", str(out)]) == 0
+    assert main(["render", "sort_thesis", "-o", str(out)]) == 0
     graph = pydot.graph_from_dot_data(out.read_text())[0]
     nodes = [n for n in graph.get_nodes() if n.get_name() not in ("node", "graph", "edge")]
     labels = [n.get_label().strip('"').split("\\n")[0] for n in nodes]
-    assert len(nodes) == load_tree("sort").node_count == len(graph.get_edges()) + 1
+    assert len(nodes) == load_tree("sort_thesis").node_count == len(graph.get_edges()) + 1
     assert labels.count("observe:tabletop") == 2
     assert {"region_is:cluttered", "region_is:piled"} <= set(labels)
-    assert "Manipulation-aided sorting" in graph.get_label()
+    assert "manipulation-aided sorting, as published" in graph.get_label()
 
 
 def test_summary_says_what_ran_and_how(write_tree, tmp_path, capsys):
