@@ -820,8 +820,8 @@ class PandaRobot:
             last = width
 
     def open_gripper(self, width: float | None = None) -> Iterator[None]:
-        """Open the fingers fully (8 cm), or to ``width`` between them (a narrower opening
-        fits between neighbours on a shelf)."""
+        """Open the fingers to ``width`` between them (default fully, 8 cm): a grasp in
+        clutter, or between neighbours on a shelf, approaches with the gap it needs."""
         was_closed = self._closed
         self._closed = False
         if was_closed and self.listener is not None:

@@ -61,7 +61,7 @@ from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
 from bt_clutter.sim.panda import EE_LINK, PandaRobot
 from bt_clutter.sim.scene_file import resolve_scene
-from bt_clutter.sim.scenes import occupancy_density
+from bt_clutter.sim.scenes import occupancy_density, separate_touching
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30
@@ -168,7 +168,7 @@ class TabletopWorld:
                                 physics_dt=PHYSICS_DT, listener=self)
         self.robot.bins = dict(self.bins)
         self.robot.sort_by = sort_by
-        self._bricks: list[BrickBody] = spawn_bricks(cid, list(bricks))
+        self._bricks: list[BrickBody] = spawn_bricks(cid, separate_touching(bricks))
         self._lost = [False] * len(self._bricks)
         from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
@@ -374,6 +374,10 @@ class TabletopWorld:
             "occupancy_density": self._initial_density,
             # Thesis Table 2.1: a failure is an empty grasp, a double grasp or a lost object.
             "failures": self._counts["empty_grasps"] + self._counts["double_grasps"] + lost,
+            # Robot time per correctly sorted brick (thesis 2.6: 44.7 s on the PR2);
+            # null while none is sorted.
+            "sim_time_per_sorted_brick": (round(self.clock.now / correct, 3) if correct
+                                          else None),
         }
 
     def _counts_now(self) -> dict[str, int]:
@@ -428,18 +432,21 @@ class TabletopWorld:
         if last_recorder is recorder and np.allclose(last, poses, atol=1e-4):
             return  # nothing moved since the last log
         self._truth_logged = (recorder, poses)
-        centers, halves, labels, colors = [], [], [], []
-        for bb in self._bricks:
+        centers, halves, quats, labels, colors = [], [], [], [], []
+        for bb, pose in zip(self._bricks, poses, strict=True):
             if self._lost[bb.index]:
                 continue
-            lo, hi = p.getAABB(bb.body, physicsClientId=self.client)
-            centers.append((np.array(lo) + np.array(hi)) / 2)
-            halves.append((np.array(hi) - np.array(lo)) / 2)
+            # The body's own box, turned as it lies (an axis-aligned AABB would hide yaw
+            # and show a tilted brick fatter than it is).
+            centers.append(pose[:3])
+            halves.append(np.array(bb.dims) / 2)
+            quats.append(pose[3:])
             labels.append(f"brick {bb.index}: {bb.color} {bb.size}")
             colors.append([int(255 * c) for c in COLORS[bb.color]])
         if centers:
             recorder.boxes("world/truth/bricks", np.array(centers), np.array(halves),
-                           labels=labels, colors=np.array(colors, dtype=np.uint8))
+                           labels=labels, colors=np.array(colors, dtype=np.uint8),
+                           quaternions=np.array(quats))
         else:
             recorder.clear("world/truth/bricks")
 
