@@ -24,7 +24,7 @@ import argparse
 import math
 import sys
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,12 @@ from bt_clutter.experiments.results import Results
 
 # The random baseline is capped at this many actions (it may never finish).
 MAX_ACTIONS = 1000
+# Tree parameters of each reading of Algorithm 1 (README: "Exploration as the thesis
+# wrote it"): the project's default, and the thesis' literal one (--thesis).
+READINGS: dict[str, dict[str, Any]] = {
+    "default": {},
+    "thesis": {"plan_length": "exact", "observe": "after_plan", "random_rule": "uniform"},
+}
 # Longest horizon the adaptive planner tries before "no valid moves".
 MAX_HORIZON = 12
 
@@ -59,6 +65,7 @@ class Task:
     planner: str
     h0: int
     seed: int
+    reading: str = "default"  # key of READINGS: how the tree reads Algorithm 1
 
     @property
     def world_seed(self) -> int:
@@ -72,21 +79,22 @@ class Task:
                                      self.placement, self.h0])
         return int(ss.generate_state(1)[0])
 
-
     @property
     def job(self) -> Job:
         """The engine's job: the ``explore`` tree on this task's grid with its planner."""
         max_iterations = -(-MAX_ACTIONS // self.h0) if self.planner == "random" else MAX_ACTIONS
         return Job(
-            f"{self.rows}x{self.cols}-k{self.objects}-{self.planner}-h{self.h0}-p{self.placement}",
+            f"{self.rows}x{self.cols}-k{self.objects}-{self.planner}-h{self.h0}-p{self.placement}"
+            + ("" if self.reading == "default" else f"-{self.reading}"),
             seed=self.planner_seed, tree="explore",
             scene={"rows": self.rows, "cols": self.cols, "objects": self.objects,
                    "seed": self.world_seed},
             params={"planner": self.planner, "h0": self.h0, "stop_when": "explored",
-                    "max_horizon": MAX_HORIZON, "max_iterations": max_iterations},
+                    "max_horizon": MAX_HORIZON, "max_iterations": max_iterations,
+                    **READINGS[self.reading]},
             labels={"rows": self.rows, "cols": self.cols, "objects": self.objects,
                     "placement": self.placement, "planner": self.planner, "h0": self.h0,
-                    "world_seed": self.world_seed})
+                    "world_seed": self.world_seed, "reading": self.reading})
 
 
 def episode_summary(job: Job) -> dict[str, Any]:
@@ -134,8 +142,13 @@ def run_task(task: Task) -> dict[str, Any]:
     return execute(episode, task.job)
 
 
-def figure_tasks(fig: str, seed: int, placements: int | None) -> list[Task]:
+def figure_tasks(fig: str, seed: int, placements: int | None,
+                 reading: str = "default") -> list[Task]:
     n = placements if placements is not None else THESIS_PLACEMENTS[fig]
+    return [replace(t, reading=reading) for t in _figure_tasks(fig, seed, n)]
+
+
+def _figure_tasks(fig: str, seed: int, n: int) -> list[Task]:
     out: list[Task] = []
     if fig == "3.3":
         out += [Task(3, 4, 6, p, "adaptive", 2, seed) for p in range(n)]
@@ -154,12 +167,13 @@ def figure_tasks(fig: str, seed: int, placements: int | None) -> list[Task]:
     return out
 
 
-def unique_tasks(figs: Sequence[str], seed: int, placements: int | None) -> list[Task]:
+def unique_tasks(figs: Sequence[str], seed: int, placements: int | None,
+                 reading: str = "default") -> list[Task]:
     """The tasks of ``figs`` in figure order, each once (3.7 reuses 3.6's adaptive runs)."""
     tasks: list[Task] = []
     seen: set[Task] = set()
     for fig in figs:
-        for t in figure_tasks(fig, seed, placements):
+        for t in figure_tasks(fig, seed, placements, reading):
             if t not in seen:
                 seen.add(t)
                 tasks.append(t)
@@ -208,11 +222,19 @@ def summarise(fig: str, rows: Sequence[dict[str, Any]], n: int | None) -> list[d
             both = [i for i in ad if i in rn and ad[i]["explored"] and rn[i]["explored"]]
             a_mean = float(np.mean([ad[i]["actions"] for i in both])) if both else math.nan
             r_mean = float(np.mean([rn[i]["actions"] for i in both])) if both else math.nan
+            # The thesis averages over every placement; a random run that did not
+            # finish (action cap, or stuck) is censored: counted with the actions it took.
+            paired = [i for i in ad if i in rn]
+            a_all = float(np.mean([ad[i]["actions"] for i in paired])) if paired else math.nan
+            r_all = float(np.mean([rn[i]["actions"] for i in paired])) if paired else math.nan
             out.append({"objects": k, "n": len(ad), "both_explored": len(both),
                         "adaptive_explored": sum(r["explored"] for r in ad.values()),
                         "random_explored": sum(r["explored"] for r in rn.values()),
+                        "random_censored": sum(not r["explored"] for r in rn.values()),
                         "adaptive_actions_mean": a_mean, "random_actions_mean": r_mean,
-                        "ratio": r_mean / a_mean if both and a_mean > 0 else math.nan})
+                        "ratio": r_mean / a_mean if both and a_mean > 0 else math.nan,
+                        "adaptive_actions_all": a_all, "random_actions_all": r_all,
+                        "ratio_all": r_all / a_all if paired and a_all > 0 else math.nan})
     elif fig == "3.6":
         for k in range(4, 15):
             d = {"objects": k}
@@ -222,6 +244,8 @@ def summarise(fig: str, rows: Sequence[dict[str, Any]], n: int | None) -> list[d
                 d["n"] = len(rs)
                 d[f"{planner}_explored"] = sum(r["explored"] for r in rs)
                 d[f"{planner}_no_moves"] = sum(r["stop_reason"] == "no valid moves" for r in rs)
+                d[f"{planner}_no_informative"] = sum(r["stop_reason"] == "no informative moves"
+                                                     for r in rs)
                 for m in ("actions", "unknown_cells"):
                     d[f"{planner}_{m}_mean"], d[f"{planner}_{m}_std"] = _ms([r[m] for r in rs])
             out.append(d)
@@ -331,23 +355,29 @@ def figure_report(fig: str, summary: Sequence[dict[str, Any]]) -> str:
               fmt_mean_std(d["planning_ms_mean"], d["planning_ms_std"], 3)] for d in summary]))
     elif fig == "3.5":
         lines.append(markdown_table(
-            ["objects", "n", "explored adaptive", "explored random", "both", "actions adaptive",
-             "actions random", "ratio random/adaptive"],
+            ["objects", "n", "explored adaptive", "explored random", "random censored", "both",
+             "ratio (both explored)", "actions adaptive (all)", "actions random (all)",
+             "ratio (all placements)"],
             [[d["objects"], d["n"], d["adaptive_explored"], d["random_explored"],
-              d["both_explored"], fmt_number(d["adaptive_actions_mean"]),
-              fmt_number(d["random_actions_mean"]), fmt_number(d["ratio"])] for d in summary]))
-        lines += ["", "Ratio of mean actions over the placements both planners explored fully "
-                  "(random: sequences of 2 random valid moves, capped at 1000 actions)."]
+              d["random_censored"], d["both_explored"], fmt_number(d["ratio"]),
+              fmt_number(d["adaptive_actions_all"]), fmt_number(d["random_actions_all"]),
+              fmt_number(d["ratio_all"])] for d in summary]))
+        lines += ["", "Ratio of mean actions random/adaptive, over the placements both planners "
+                  "explored fully, and over all placements as the thesis averages (a censored "
+                  f"random run, unexplored when it stopped or hit {MAX_ACTIONS} actions, counts "
+                  "with the actions it took: the ratio is then a lower bound)."]
     elif fig == "3.6":
         lines.append(markdown_table(
             ["objects", "n", "actions adaptive", "actions fixed", "unexplored adaptive",
-             "unexplored fixed", "explored adaptive", "explored fixed", "adaptive: no valid moves"],
+             "unexplored fixed", "explored adaptive", "explored fixed", "adaptive: no valid moves",
+             "adaptive: no informative moves"],
             [[d["objects"], d["n"],
               fmt_mean_std(d["adaptive_actions_mean"], d["adaptive_actions_std"]),
               fmt_mean_std(d["fixed_actions_mean"], d["fixed_actions_std"]),
               fmt_mean_std(d["adaptive_unknown_cells_mean"], d["adaptive_unknown_cells_std"]),
               fmt_mean_std(d["fixed_unknown_cells_mean"], d["fixed_unknown_cells_std"]),
-              d["adaptive_explored"], d["fixed_explored"], d["adaptive_no_moves"]]
+              d["adaptive_explored"], d["fixed_explored"], d["adaptive_no_moves"],
+              d["adaptive_no_informative"]]
              for d in summary]))
     elif fig == "3.7":
         hs = [h for h in range(1, 7) if any(d[f"h{h}_mean"] > 0 for d in summary)]
@@ -369,9 +399,14 @@ def report(results: Results, out_dir: Path) -> str:
     write_csv(out_dir / "episodes.csv", rows)
     ok = [r for r in rows if r.get("status") != ERROR]
     sections = ["# Exploration in clutter — thesis chapter 3 grid experiments", "",
-                f"Seed {config['seed']}, {len(ok)} episodes; gain model: optimistic line of "
-                "sight. Planning time is this machine's wall clock (Python), the thesis' is "
-                "MATLAB.", ""]
+                f"Seed {config['seed']}, {len(ok)} episodes; gain model: optimistic line of sight; "
+                + ("the thesis' literal reading of Algorithm 1 (plans of exactly H moves, one "
+                   "look after each plan, uniform random baseline). "
+                   if config.get("reading") == "thesis" else
+                   "the project's default reading (shortest plans of maximal gain, a look after "
+                   "every move). ")
+                + "Planning time is this machine's wall clock (Python), the thesis' is MATLAB.",
+                ""]
     if len(ok) < len(results.header.jobs):
         sections += [f"{len(results.header.jobs) - len(ok)} of {len(results.header.jobs)} "
                      "episodes are missing or failed (see results.jsonl); the figures use "
@@ -400,13 +435,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--placements", type=int, default=None,
                         help="placements per condition (default: the thesis' 5/50/20/20)")
     engine.add_arguments(parser)
+    parser.add_argument("--thesis", action="store_true",
+                        help="Algorithm 1 as the thesis wrote it: plans of exactly H moves, "
+                             "one look after each plan (gain at its end), the random baseline "
+                             "uniform over valid moves")
 
 
 def main(args: argparse.Namespace) -> int:
     figs = ["3.3", *FIGURES] if args.figure == "all" else [args.figure]
-    tasks = unique_tasks(figs, args.seed, args.placements)
+    reading = "thesis" if getattr(args, "thesis", False) else "default"
+    tasks = unique_tasks(figs, args.seed, args.placements, reading)
     out = Path(args.out)
-    config = {"figures": figs, "seed": args.seed, "placements": args.placements}
+    config = {"figures": figs, "seed": args.seed, "placements": args.placements,
+              "reading": reading}
     try:
         results = engine.sweep_from(args, EXPERIMENT, [t.job for t in tasks], out, config)
     except ValueError as exc:  # an unresumable results file, a missing backend
