@@ -333,6 +333,8 @@ def node_records(kinds: Sequence[str]) -> list[dict[str, Any]]:
                 "kind": kind, "name": name, "arity": entry.arity if kind == "node" else None,
                 "plugin": entry.plugin, "module": entry.module, "summary": entry.summary,
                 "params": params, "reads": list(entry.reads), "writes": list(entry.writes),
+                **({"slots": dict(entry.slots), "rebind_params": json_value(dict(entry.rebind_params))}
+                   if kind == "world" and (entry.slots or entry.rebind_params) else {}),
             })
     return records
 
@@ -358,6 +360,10 @@ def cmd_nodes(args: argparse.Namespace) -> int:
                 print(f"    reads: {', '.join(rec['reads'])}")
             if rec["writes"]:
                 print(f"    writes: {', '.join(rec['writes'])}")
+            if rec.get("slots") or rec.get("rebind_params"):
+                print("    --world " + rec["name"] + " gives a tree: " + ", ".join(
+                    [f"{k}={v}" for k, v in rec.get("slots", {}).items()]
+                    + [f"world param {k}={v}" for k, v in rec.get("rebind_params", {}).items()]))
         print()
     for error in default_registry().errors:
         print(f"warning: {error}", file=sys.stderr)
