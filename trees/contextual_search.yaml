@@ -14,8 +14,9 @@ doc: |
   Ends with SUCCESS when the target is visible.
   Planners: contextual-sc (Algorithm 2), contextual-mc (categorize every
   visible object first), move-only (reveal the most unknown cells), random.
-  To run it on another world, rebind `world:` and the four primitive slots;
-  the nodes read only the contextual belief its perception produces.
+  To run it on another world, rebind `world:` and the four primitive slots:
+  `--world shelf` runs it unchanged on the pybullet shelf with the shelf's
+  slots; the nodes read only the contextual belief its perception produces.
 world: {type: contextual_grid, rows: 4, cols: 5, objects: 15, depth: 2, context: default}
 primitives:
   categorize: categorize.oracle   # or categorize.cloud (appendix 4.7.2: latency, fees, votes)
