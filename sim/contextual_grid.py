@@ -384,7 +384,10 @@ class ContextualGridWorld:
     "depth": Param(int, 2, doc="target depth: objects in front of it at the start"),
     "context": ContextParam(str, "default", doc="context file of the world's prior (or a "
                             "shipped name: default, swapped)"),
-}, doc="Thesis ch. 4 grid of categorized objects, sampled from the co-occurrence MRF.")
+}, doc="Thesis ch. 4 grid of categorized objects, sampled from the co-occurrence MRF.",
+    # A contextual tree written for another world (`--world contextual_grid`) gets these.
+    slots={"categorize": "categorize.oracle", "relocate": "grid.relocate",
+           "remove": "grid.remove", "replace": "grid.replace"})
 def make_contextual_grid(scene: Any, seed: int, gui: bool = False, rows: int = 4, cols: int = 5,
                          objects: int = 15, depth: int = 2, context: str = "default",
                          **_: Any) -> ContextualGridWorld:
