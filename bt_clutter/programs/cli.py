@@ -35,6 +35,7 @@ EXPERIMENTS = {
     "perception": ("bt_clutter.experiments.perception", "perception accuracy vs ground truth"),
     "shelf": ("bt_clutter.experiments.shelf", "thesis 3.4: object search on a shelf, adaptive vs greedy vs random"),
     "contextual": ("bt_clutter.experiments.contextual", "Figs 4.6-4.7 / Table 4.1: contextual object search"),
+    "shelf-categorizer": ("bt_clutter.experiments.shelf_categorizer", "confusion matrix of the shelf's perceptual categorizer"),
     "report": ("bt_clutter.experiments.report", "redraw a sweep's tables and figures from DIR/results.jsonl"),
 }
 BENCHMARKS = {
@@ -120,6 +121,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         summary = run_tree(
             args.tree, scene=scene, seed=args.seed, params=dict(args.param or []),
             world_params=dict(args.world_param or []), primitives=dict(args.primitive or []),
+            world_type=args.world,
             max_ticks=args.max_ticks, record=args.record, json_path=args.json, gui=args.gui,
             progress=not args.quiet,
         )
@@ -234,7 +236,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
             if kind in ("scene", "grid"):
                 print(f"{name}: ok ({_validate_world_file(path, kind)})")
                 continue
-            loaded = load_tree(path, primitives=dict(args.primitive or []))
+            loaded = load_tree(path, primitives=dict(args.primitive or []), world=args.world,
+                               world_params=dict(args.world_param or []))
         except SourceFileError as exc:
             for problem in exc.problems:
                 print(problem, file=sys.stderr)
@@ -246,7 +249,9 @@ def cmd_validate(args: argparse.Namespace) -> int:
             problems += 1
             status = EXIT_INVALID
             continue
-        print(f"{name}: ok ({plural(loaded.node_count, 'node')}, tree {loaded.name!r})")
+        rebound = "" if not args.world else (f", world {loaded.world_type}: " + ", ".join(
+            f"{slot}={impl}" for slot, impl in loaded.bindings.items()))
+        print(f"{name}: ok ({plural(loaded.node_count, 'node')}, tree {loaded.name!r}{rebound})")
     if problems:
         print(f"{plural(problems, 'problem')} found", file=sys.stderr)
     return status
@@ -328,6 +333,8 @@ def node_records(kinds: Sequence[str]) -> list[dict[str, Any]]:
                 "kind": kind, "name": name, "arity": entry.arity if kind == "node" else None,
                 "plugin": entry.plugin, "module": entry.module, "summary": entry.summary,
                 "params": params, "reads": list(entry.reads), "writes": list(entry.writes),
+                **({"slots": dict(entry.slots), "rebind_params": json_value(dict(entry.rebind_params))}
+                   if kind == "world" and (entry.slots or entry.rebind_params) else {}),
             })
     return records
 
@@ -353,6 +360,10 @@ def cmd_nodes(args: argparse.Namespace) -> int:
                 print(f"    reads: {', '.join(rec['reads'])}")
             if rec["writes"]:
                 print(f"    writes: {', '.join(rec['writes'])}")
+            if rec.get("slots") or rec.get("rebind_params"):
+                print("    --world " + rec["name"] + " gives a tree: " + ", ".join(
+                    [f"{k}={v}" for k, v in rec.get("slots", {}).items()]
+                    + [f"world param {k}={v}" for k, v in rec.get("rebind_params", {}).items()]))
         print()
     for error in default_registry().errors:
         print(f"warning: {error}", file=sys.stderr)
@@ -390,6 +401,8 @@ def build_parser() -> argparse.ArgumentParser:
                      help="override a tree parameter (typed by its default)")
     run.add_argument("--world-param", action="append", type=_key_value, metavar="KEY=VALUE",
                      help="override a world parameter")
+    run.add_argument("--world", metavar="TYPE", help="run the tree on another world type; its "
+                     "slots get that world's default bindings (see 'bt-clutter nodes --kind world')")
     run.add_argument("--gui", action="store_true", help="pybullet GUI (needs a display)")
     run.add_argument("--quiet", action="store_true", help="no progress line")
     run.set_defaults(func=cmd_run)
@@ -400,6 +413,9 @@ def build_parser() -> argparse.ArgumentParser:
     validate = sub.add_parser("validate", help="check tree, scene or grid files without running them")
     validate.add_argument("files", nargs="+")
     validate.add_argument("--primitive", action="append", type=_slot_impl, metavar="SLOT=IMPL")
+    validate.add_argument("--world", metavar="TYPE", help="check the trees rebound to another "
+                          "world type (as 'run --world' does)")
+    validate.add_argument("--world-param", action="append", type=_key_value, metavar="KEY=VALUE")
     validate.set_defaults(func=cmd_validate)
 
     render = sub.add_parser("render", help="draw a tree (terminal, or .dot/.svg/.png/.pdf)")

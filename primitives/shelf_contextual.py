@@ -1,0 +1,198 @@
+"""The contextual search's slots on the shelf: ``shelf.relocate``, ``shelf.remove``, ``shelf.replace``.
+
+``trees/contextual_search.yaml`` names its actions by MRF cell (``[row, col]``,
+issue 10); on the shelf a cell is a place on the support
+(:class:`~bt_clutter.domain.front_cells.FrontCells`). These primitives turn a
+cell action into the shelf primitives' moves on the
+:class:`~bt_clutter.perception.shelf_contextual.ContextualShelfBelief` and run
+those (the physical motions, reach checks and failure reasons are the shelf's:
+``panda.relocate``, ``panda.remove``, ``panda.replace``):
+
+* ``shelf.relocate`` ``[[r, c], [r2, c2]]`` — the perceived object in cell
+  ``[r, c]`` is picked from the front and placed at the known-free place of
+  cell ``[r2, c2]`` nearest its preferred spot (front row: in line near the
+  shelf's front; deeper rows: the cell's centre) from which the hand's path
+  meets nothing (``blocked`` when the cell has none);
+* ``shelf.remove`` ``[r, c]`` — the object goes to the holding tray; the
+  tray record carries the object's label, so that the next observation knows
+  which object the robot holds;
+* ``shelf.replace`` ``[r, c]`` — the held object comes back from the tray to
+  a known-free place of the cell.
+
+Everything is planned on the belief (perception output); nothing reads the simulator.
+"""
+
+from __future__ import annotations
+
+from typing import Any, ClassVar
+
+import numpy as np
+
+from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.front_cells import FRONT_GAP
+from bt_clutter.domain.shelf_belief import Move, ObjectBox
+from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, rects_overlap
+from bt_clutter.params import Param
+from bt_clutter.perception.contextual_shelf_belief import ContextualShelfBelief
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell
+from bt_clutter.primitives._shelf import front_grasp
+from bt_clutter.primitives.relocate import PARAMS, Relocate, place_rects
+from bt_clutter.primitives.remove import Remove
+from bt_clutter.primitives.replace import Replace
+from bt_clutter.registry import register_primitive
+
+Cell = tuple[int, int]
+# Place an object in the front row this far behind the line the generator stands objects on.
+FRONT_SETBACK = 0.005
+
+
+def require_contextual_shelf(belief: Any, what: str) -> ContextualShelfBelief:
+    if not isinstance(belief, ContextualShelfBelief):
+        raise PrimitiveFailure(FailureReason.ERROR, f"{what} needs the contextual shelf belief "
+                               "(observe with pipeline: contextual on the shelf world)")
+    return belief
+
+
+def object_at(belief: ContextualShelfBelief, target: Any) -> tuple[str, ObjectBox]:
+    """The label and perceived box of the visible object in cell ``target``."""
+    label = check_visible_object(belief.state, parse_cell(target))
+    box = belief.boxes.get(label)
+    if box is None:
+        raise PrimitiveFailure(FailureReason.NO_TARGET, f"object {label} is not in view now")
+    return label, box
+
+
+def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
+                  clearance: float = 0.006, step: float = 0.005) -> np.ndarray:
+    """The place in ``cell`` (its footprint's centre) nearest the cell's preferred spot
+    (front row: in line near the shelf's front; deeper: the cell's centre) for a
+    footprint of ``size`` (x, y) that is known free in the voxel belief and that the
+    hand reaches from the front without meeting a perceived object (searched on a
+    ``step`` lattice); ``blocked`` when the cell has none."""
+    check_visible_free(belief.state, cell)
+    shelf, cells = belief.shelf, belief.cells
+    if shelf.voxels is None:
+        raise PrimitiveFailure(FailureReason.BLOCKED, "no voxel belief to find free space in")
+    half = np.asarray(size[:2], dtype=float) / 2.0
+    x0, x1 = cells.row_band(cell[0])
+    x_pref, y_pref = cells.center(*cell)
+    if cell[0] == 0:
+        x_pref = cells.layout.front_x + FRONT_GAP + half[0] + FRONT_SETBACK
+    # Footprint centres in the cell (the footprint may reach past the cell's band: a deep
+    # object still stands in the cell its centre is in); inside the planning box.
+    lo_x = max(x0, float(shelf.box_lo[0]) + half[0] + clearance)
+    xs = np.arange(lo_x, x1, step)
+    cands = []
+    for x in xs:
+        y0, y1 = cells.column_span(cell[1], float(x))
+        for y in np.arange(y0 + half[1] * 0.5, y1 - half[1] * 0.5 + 1e-9, step):
+            cands.append((float(x), float(y)))
+    if not cands:
+        raise PrimitiveFailure(FailureReason.BLOCKED, f"the object does not fit in cell {list(cell)}")
+    pts = np.array(cands)
+    pts = pts[np.argsort(np.hypot(pts[:, 0] - x_pref, pts[:, 1] - y_pref), kind="stable")]
+    rects = np.stack([pts[:, 0] - half[0] - clearance, pts[:, 1] - half[1] - clearance,
+                      pts[:, 0] + half[0] + clearance, pts[:, 1] + half[1] + clearance], axis=1)
+    ok = FreeMap(shelf.voxels).free(rects)
+    others = box_rects(np.array([o.lo for o in shelf.objects]).reshape(-1, 3),
+                       np.array([o.hi for o in shelf.objects]).reshape(-1, 3))
+    height = float(size[2]) if len(size) > 2 else 0.1
+    for (x, y), good in zip(pts, ok, strict=True):
+        if not good:
+            continue
+        lo = np.array([x - half[0], y - half[1], shelf.support_z])
+        hi = np.array([x + half[0], y + half[1], shelf.support_z + height])
+        path = place_rects(lo, hi, front_grasp(lo, hi, shelf.support_z))
+        if len(others) == 0 or not rects_overlap(path, others).any():
+            return np.array([x, y])
+    raise PrimitiveFailure(FailureReason.BLOCKED,
+                           f"no known-free place in cell {list(cell)} the hand can reach")
+
+
+def _size(belief: ContextualShelfBelief, box: ObjectBox) -> np.ndarray:
+    size = box.hi - box.lo
+    size[2] = box.hi[2] - belief.shelf.support_z
+    return size
+
+
+@register_primitive("shelf.relocate",
+                    doc="Move the shelf object of one MRF cell to a free place of another.")
+class ShelfRelocate(ArmPrimitive):
+    params: ClassVar[dict[str, Param]] = PARAMS
+
+    def __init__(self) -> None:
+        self.inner = Relocate()
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
+        b = require_contextual_shelf(belief, "shelf.relocate")
+        try:
+            src, dst = target
+        except (TypeError, ValueError):
+            raise PrimitiveFailure(FailureReason.NO_TARGET,
+                                   f"expected [[row, col], [row, col]], got {target!r}") from None
+        label, box = object_at(b, src)
+        dst_cell = parse_cell(dst)
+        spot = place_in_cell(b, dst_cell, _size(b, box))
+        shift = np.array([spot[0] - box.center[0], spot[1] - box.center[1], 0.0])
+        move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
+                    tuple(box.hi + shift))
+        plan = self.inner.plan(b.shelf, move, **params)
+        plan.data["label"] = label
+        plan.data["cells"] = [list(parse_cell(src)), list(dst_cell)]
+        return plan
+
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
+        outcome = yield from self.inner.execute(robot, plan)
+        return {**outcome, "label": plan.data["label"], "cells": plan.data["cells"]}
+
+
+@register_primitive("shelf.remove", doc="Take the shelf object of one MRF cell to the holding tray.")
+class ShelfRemove(ArmPrimitive):
+    params: ClassVar[dict[str, Param]] = PARAMS
+
+    def __init__(self) -> None:
+        self.inner = Remove()
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
+        b = require_contextual_shelf(belief, "shelf.remove")
+        label, box = object_at(b, target)
+        if b.state.held is not None:
+            raise PrimitiveFailure(FailureReason.BLOCKED,
+                                   f"the robot already holds {b.state.held!r} on its tray")
+        plan = self.inner.plan(b.shelf, box.id, **params)
+        plan.data["label"] = label
+        return plan
+
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
+        record = yield from self.inner.execute(robot, plan)
+        record["label"] = plan.data["label"]  # the tray's record: the robot knows what it holds
+        return record
+
+
+@register_primitive("shelf.replace",
+                    doc="Put the held object back from the tray onto a free place of an MRF cell.")
+class ShelfReplace(ArmPrimitive):
+    params: ClassVar[dict[str, Param]] = PARAMS
+
+    def __init__(self) -> None:
+        self.inner = Replace()
+
+    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
+        b = require_contextual_shelf(belief, "shelf.replace")
+        held = b.state.held
+        record = b.held.get(held) if held is not None else None
+        if record is None:
+            raise PrimitiveFailure(FailureReason.NO_TARGET, "no object is held on the tray")
+        cell = parse_cell(target)
+        spot = place_in_cell(b, cell, np.asarray(record["size"], dtype=float))
+        plan = self.inner.plan(b.shelf, {**record, "destination": [float(spot[0]), float(spot[1])]},
+                               **params)
+        plan.data["label"] = held
+        return plan
+
+    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
+        outcome = yield from self.inner.execute(robot, plan)
+        return {**outcome, "label": plan.data["label"]}
+
