@@ -17,7 +17,14 @@ Every episode's row must be the same, which the benchmark checks as well.
 On a machine shared with other work the ratios say little by themselves, so
 each line also prints the CPU the episodes got (their CPU seconds over the
 wall time, in cores): two workers that got one core between them cannot run
-twice as fast, whatever the backend.
+twice as fast, whatever the backend. And the machine itself may not scale: a
+baseline measured in the same run, ``--workers`` processes of a pure Python
+loop against one, gives the compute ceiling of the machine in that moment
+(1.67x to 2.03x seen on this project's 2-vCPU virtual machine), and the
+episodes' ratio is printed against it. Episodes scale worse than the loop
+here: their CPU seconds grow by about 40% when two run at once (memory and
+cache contention; the loop stays in cache) while the backends keep both
+cores busy.
 
     bt-clutter bench experiments [--episodes 8] [--workers 2] [--bricks 4] [--no-ray]
 """
@@ -51,6 +58,32 @@ def _argv(args: argparse.Namespace) -> list[str]:
             str(args.workers), "--bricks", str(args.bricks), "--density", str(args.density),
             "--tree", args.tree, "--seed", str(args.seed)]
     return argv + (["--no-ray"] if args.no_ray else [])
+
+
+def _spin(iterations: int) -> float:
+    """CPU-bound pure Python work; the CPU seconds it took."""
+    start = time.process_time()
+    total = 0
+    for i in range(iterations):
+        total += i * i
+    return time.process_time() - start
+
+
+def machine_ceiling(workers: int, iterations: int = 10_000_000) -> tuple[float, float]:
+    """How much faster ``workers`` processes of :func:`_spin` finish ``2 * workers``
+    tasks than one process finishes 2, and how much more CPU a task takes then:
+    the parallel speed-up this machine allows, whatever the backend."""
+    import multiprocessing
+
+    rates, cpus = [], []
+    for n in (1, workers):
+        with multiprocessing.get_context("spawn").Pool(n) as pool:
+            pool.map(_spin, [iterations // 10] * n)  # start the workers first
+            start = time.perf_counter()
+            cpu = pool.map(_spin, [iterations] * (2 * n))
+            rates.append(2 * n / (time.perf_counter() - start))
+            cpus.append(sum(cpu) / len(cpu))
+    return rates[1] / rates[0], cpus[1] / cpus[0]
 
 
 def timed_episode(job: Job) -> dict[str, Any]:
@@ -121,8 +154,13 @@ def main(args: argparse.Namespace) -> int:
               f"episodes got {m['cores']:.2f} cores ({m['cpu_per_episode']:.1f} CPU s each); "
               f"{int(m['errors'])} errors, {int(m['distinct_rows'])} distinct row(s)")
     one, many = figures[runs[0][0]], figures[runs[1][0]]
-    print(f"  {args.workers} workers / 1 worker: {many['per_min'] / one['per_min']:.2f}x "
+    ceiling, cpu_growth = machine_ceiling(args.workers)
+    speedup = many["per_min"] / one["per_min"]
+    print(f"  {args.workers} workers / 1 worker: {speedup:.2f}x "
           f"(target >= {0.9 * args.workers:.1f}x on {args.workers} free cores)")
+    print(f"  machine baseline, {args.workers} processes of a pure Python loop / 1: "
+          f"{ceiling:.2f}x (CPU per task x{cpu_growth:.2f}); episodes reach "
+          f"{speedup / ceiling:.0%} of it")
     if len(runs) > 2:
         ray = figures[runs[2][0]]
         print(f"  ray / local, {args.workers} workers: {ray['per_min'] / many['per_min']:.2f}x "
