@@ -4,7 +4,7 @@ the belief-side collision check, and the reach-in / pull-out motions of the fron
 Everything that decides reads the :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`
 and the a-priori shelf and hand geometry (:mod:`bt_clutter.domain.shelf`); the
 motions go through the Robot protocol with ``approach="front"`` (gripper axis
-horizontal, along +X).
+along +X, pitched down so the wrist clears the support's front edge).
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ from bt_clutter.primitive import FailureReason, PrimitiveFailure
 FRONT = "front"
 # Grasp height above the support: half the object's height, within these bounds (m): low
 # enough to hold it steadily, high enough for the hand's housing to clear the support.
-MIN_GRASP_HEIGHT = 0.05
-MAX_GRASP_HEIGHT = 0.09
+MIN_GRASP_HEIGHT = FRONT_HAND.min_grasp_height
+MAX_GRASP_HEIGHT = FRONT_HAND.max_grasp_height
 # How far a move's object may have drifted from where it was planned (m, footprint centre).
 MATCH_DISTANCE = 0.04
 # The hand waits this far in front of the shelf before reaching in (m, grasp target).

@@ -2,8 +2,8 @@
 
 Thesis 3.4.1: an object too big to grasp is pushed to "the neighbouring free
 space"; depending on the direction of displacement, waypoints are generated
-for the hand, displacing the object. The hand keeps its axis horizontal and
-turns a quarter about it (``approach="front"``, ``yaw=pi/2``): edge-on it is
+for the hand, displacing the object. The hand points along +X (pitched down a
+little, :data:`~bt_clutter.domain.shelf.FRONT_HAND`) and turns a quarter about it (``approach="front"``, ``yaw=pi/2``): edge-on it is
 only a few centimetres thick across Y, so it fits beside the object. It enters
 from the front beside the object, on the side away from the destination, at a
 height where its housing clears the support and its fingers stay below the
@@ -49,8 +49,8 @@ from bt_clutter.primitives._shelf import (
 from bt_clutter.registry import register_primitive
 
 EDGE_ON = np.pi / 2  # the hand turned a quarter about its axis: thin across Y
-# The turned hand's housing reaches this far below its grasp target (m).
-HOUSING_BELOW = 0.105
+# The pushing fingers stay this far below the object's top (m).
+BELOW_TOP = 0.02
 
 
 def push_strip(obj: ObjectBox, dy: float, clearance: float) -> tuple[float, float, float, float]:
@@ -71,7 +71,7 @@ def feasible_push(belief: ShelfBelief, obj: ObjectBox, dy: float, clearance: flo
         check_path(belief, obj, strip, "the pushed object")
     except PrimitiveFailure:
         return False
-    pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND)
+    pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND, support_z=belief.support_z)
     try:
         check_path(belief, obj, push_rects(FRONT_HAND, SHELF.front_x, pose.x_tip, pose.y_start,
                                            pose.y_end), "the push")
@@ -122,12 +122,12 @@ class Push(ArmPrimitive):
         else:
             dy = fallback_push(belief, obj, float(dest_y), opts)
         height = float(obj.hi[2] - belief.support_z)
-        z = belief.support_z + HOUSING_BELOW + 0.005
-        if height - 0.02 < z - belief.support_z:
+        z = belief.support_z + FRONT_HAND.push_height
+        if height - BELOW_TOP < z - belief.support_z:
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"object {obj.id} is {height * 100:.0f} cm tall: too short to "
                                    "push with the hand edge-on")
-        pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND)
+        pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND, support_z=belief.support_z)
         if opts["check_collisions"]:
             check_path(belief, obj, push_rects(FRONT_HAND, SHELF.front_x, pose.x_tip,
                                                pose.y_start, pose.y_end),

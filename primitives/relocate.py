@@ -12,7 +12,7 @@ on the belief that the open hand reaching for it, the object carried in to its
 destination and the hand placing it meet no other object, and that the
 destination is known-free space (``collision``).
 
-``execute`` keeps the gripper axis horizontal throughout (``approach="front"``):
+``execute`` keeps the gripper axis along +X, pitched down, throughout (``approach="front"``):
 it opens to the object's width plus a margin (the fingers fit between
 neighbours), reaches in from in front of the shelf, closes, lifts the object
 1.5 cm, pulls it out of the shelf, carries it sideways to in front of the

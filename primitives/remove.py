@@ -93,15 +93,20 @@ def resolve_object(belief: ShelfBelief, target: Any) -> ObjectBox:
                            f"remove needs a move or an object, got {type(target).__name__}")
 
 
+# The hand waits and retreats this far in front of an object on the tray (m).
+TRAY_RETREAT = 0.10
+
+
 def tray_grasp(slot: int, size: np.ndarray) -> FrontGrasp:
     """The front grasp of an object of ``size`` standing on tray slot ``slot``."""
     x, y = TRAY.slot_xy(slot)
     lo = np.array([x - size[0] / 2.0, y - size[1] / 2.0, TRAY.top_z])
     hi = np.array([x + size[0] / 2.0, y + size[1] / 2.0, TRAY.top_z + size[2]])
     g = front_grasp(lo, hi, TRAY.top_z)
-    # In front of the tray, and "pulled out" means back in front of it too.
-    before = float(lo[0]) - 0.03
-    return FrontGrasp(g.x, g.y, g.z, g.width, before, before)
+    # "Pulled out" means just in front of the tray; the hand waits and retreats further
+    # back, where folding the arm home from the pitched front pose keeps it clear of what
+    # stands on the tray (from 3 cm in front the fold sweeps the hand through it).
+    return FrontGrasp(g.x, g.y, g.z, g.width, float(lo[0]) - TRAY_RETREAT, float(lo[0]) - 0.03)
 
 
 def free_place(belief: ShelfBelief, size: np.ndarray, near: np.ndarray,

@@ -24,12 +24,17 @@ Two hand orientations, chosen per motion by ``approach``:
   the hand about the vertical: the fingers close along the world direction
   ``(-sin yaw, cos yaw)``, so a brick whose long axis has angle ``yaw`` is
   grasped across its short side;
-* ``"front"``: the gripper axis horizontal, approaching along +X (into a
-  shelf). ``yaw`` turns the hand about that axis: at 0 the fingers close along
-  Y (a front grasp), at pi/2 along Z (the hand edge-on, thin across Y, to push
-  sideways)::
+* ``"front"``: the gripper axis along +X (into a shelf), level or pitched
+  down by the robot's ``front_pitch``. ``yaw`` turns the hand about that axis:
+  at 0 the fingers close along Y (a front grasp), at pi/2 across it (the hand
+  edge-on, thin across Y, to push sideways)::
 
       yield from robot.move_to((0.45, 0.0, 0.70), approach="front")
+
+  Why a pitch: with a level hand the Panda's wrist (joint 6) hangs 8.8 cm
+  below the gripper axis, so reaching into a shelf a few centimetres above its
+  support the wrist and forearm meet the support's front edge; pitched down by
+  30 deg the wrist rides above the gripper axis and the forearm clears the edge.
 
 The gripper is symmetric, so yaw only matters modulo pi; it is normalised into
 (-pi/2, pi/2]. Either way ``yaw`` is the hand's turn about its approach axis.
@@ -38,7 +43,10 @@ Every Cartesian motion is planned completely (IK along the whole path, on a
 private kinematic copy of the arm in a second DIRECT client) before the robot
 moves: a path that leaves the workspace or has no IK solution within
 tolerance raises ``PrimitiveFailure(UNREACHABLE)`` on the first ``next()``,
-with the robot still where it was. A motion that cannot settle at its goal
+with the robot still where it was. A robot given ``obstacles`` (static boxes it
+knows a priori, e.g. a shelf's boards) keeps the copy among them and refuses
+postures whose links come within :data:`OBSTACLE_MARGIN` of one, so a pose the
+arm could only reach through the shelf is unreachable too. A motion that cannot settle at its goal
 within :data:`SETTLE_TIMEOUT` simulated seconds raises ``TIMEOUT``.
 """
 
@@ -161,6 +169,12 @@ FRONT_SEED_ELBOW = np.array([-2.5, -2.3, -2.1, -1.7, -1.3])
 FRONT_SEED_WRIST = np.array([3.15, 3.3, 3.4, 3.25, 3.15])
 # The current posture seeds a front pose first when its hand is within this angle (rad).
 FRONT_SEED_ANGLE = 0.6
+# Front-hand seeds for a pitched hand: the level postures with the wrist (joint 6)
+# turned by these multiples of the pitch.
+FRONT_PITCH_WRIST = (-1.0, 1.0, 0.0)
+# Postures whose links come closer than this (m) to a known obstacle are refused.
+OBSTACLE_MARGIN = 0.01
+
 # Variants of the fallback posture, as (joint 2 and joint 4 turned by these fractions of
 # the base's turn, plus joint 4 rolled by this many radians).
 FRONT_SEED_VARIANTS = ((0.0, 0.0, 0.0), (0.0, -1.0, 0.0), (-1.0, 0.0, 0.0), (0.0, 0.0, 0.9),
@@ -193,8 +207,10 @@ def top_down_quaternion(yaw: float) -> tuple[float, float, float, float]:
     return x, y, z, w
 
 
-def hand_quaternion(yaw: float, approach: str = "down") -> tuple[float, float, float, float]:
-    """Orientation of the grasp target for ``approach`` and ``yaw`` (module docstring)."""
+def hand_quaternion(yaw: float, approach: str = "down",
+                    pitch: float = 0.0) -> tuple[float, float, float, float]:
+    """Orientation of the grasp target for ``approach`` and ``yaw`` (module docstring); a
+    front hand is pitched down by ``pitch`` (rad) about world Y after turning ``yaw``."""
     if approach == "down":
         return top_down_quaternion(yaw)
     if approach != "front":
@@ -202,6 +218,9 @@ def hand_quaternion(yaw: float, approach: str = "down") -> tuple[float, float, f
     turn = (math.sin(yaw / 2.0), 0.0, 0.0, math.cos(yaw / 2.0))  # about world X
     _, quat = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0),
                                    p.getQuaternionFromEuler(FRONT_EULER))
+    if pitch:
+        down = (0.0, math.sin(pitch / 2.0), 0.0, math.cos(pitch / 2.0))  # about world Y
+        _, quat = p.multiplyTransforms((0, 0, 0), down, (0, 0, 0), quat)
     x, y, z, w = quat
     return x, y, z, w
 
@@ -235,7 +254,10 @@ class PandaRobot:
     without it the robot steps ``client`` itself. ``listener`` (the world) is
     told about gripper closes/opens and every control tick. ``bins`` and
     ``sort_by`` are a priori task knowledge the world fills in (label -> drop
-    position above the bin, and the property sorted by).
+    position above the bin, and the property sorted by). ``front_pitch`` /
+    ``edge_pitch``: how far (rad) the front hand points down for a grasp / turned
+    edge-on (:meth:`pitch_at`). ``obstacles``: static boxes ``(half_extents,
+    centre)`` known a priori, kept clear by every planned posture (module docstring).
     """
 
     def __init__(
@@ -248,6 +270,9 @@ class PandaRobot:
         listener: GraspListener | None = None,
         home_q: Point = HOME_Q,
         tuck_q: Point | None = None,
+        front_pitch: float = 0.0,
+        edge_pitch: float = 0.0,
+        obstacles: Sequence[tuple[Point, Point]] = (),
     ) -> None:
         self.client = client
         self.base_position = np.asarray(base_position, dtype=float)
@@ -280,7 +305,18 @@ class PandaRobot:
         # A kinematic copy for IK and forward kinematics: planning never touches the world.
         self._shadow = p.connect(p.DIRECT)
         self._shadow_body = self._load(self._shadow)
+        self.front_pitch = float(front_pitch)
+        self.edge_pitch = float(edge_pitch)
+        self.obstacles = [(tuple(float(v) for v in h), tuple(float(v) for v in c))
+                          for h, c in obstacles]
+        self._obstacle_bodies = [self._shadow_box(h, c) for h, c in self.obstacles]
         self._closed = False
+
+    def _shadow_box(self, half: Sequence[float], center: Sequence[float]) -> int:
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half),
+                                     physicsClientId=self._shadow)
+        return p.createMultiBody(0.0, col, basePosition=list(center),
+                                 physicsClientId=self._shadow)
 
     # ------------------------------------------------------------------ setup
 
@@ -321,12 +357,35 @@ class PandaRobot:
                             physicsClientId=self.client)
         return np.array(ls[4]), self._yaw_of(ls[5], approach)
 
-    @staticmethod
-    def _yaw_of(quat: Point, approach: str = "down") -> float:
+    def _yaw_of(self, quat: Point, approach: str = "down") -> float:
         m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-        if approach == "front":  # the fingers' closing axis, turned about X from -Y
-            return normalize_yaw(math.atan2(-m[2, 1], -m[1, 1]))
+        if approach == "front":
+            # The fingers' closing axis, turned about the gripper axis from -Y towards the
+            # axis' "up" (gripper axis x Y: +Z for a level hand, whatever the pitch).
+            up = np.cross(m[:, 2], [0.0, 1.0, 0.0])
+            up /= max(float(np.linalg.norm(up)), 1e-9)
+            return normalize_yaw(math.atan2(-float(m[:, 1] @ up), -m[1, 1]))
         return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
+
+    def pitch_at(self, yaw: float) -> float:
+        """How far the front hand points down at ``yaw``: ``front_pitch`` for a grasp (yaw
+        0), ``edge_pitch`` turned edge-on (yaw pi/2, a push: pitched, its housing leans
+        forward, towards the pushed object), in between for turns between."""
+        c2 = math.cos(float(yaw)) ** 2
+        return self.front_pitch * c2 + self.edge_pitch * (1.0 - c2)
+
+    def _quaternion(self, yaw: float, approach: str) -> tuple[float, float, float, float]:
+        return hand_quaternion(yaw, approach, self.pitch_at(yaw) if approach == "front" else 0.0)
+
+    def collides(self, q: Point) -> bool:
+        """Whether arm joints ``q`` bring a link within :data:`OBSTACLE_MARGIN` of a known
+        obstacle (on the kinematic copy: no effect on the world)."""
+        if not self._obstacle_bodies:
+            return False
+        self._shadow_set(np.asarray(q, dtype=float))
+        return any(p.getClosestPoints(self._shadow_body, body, OBSTACLE_MARGIN,
+                                      physicsClientId=self._shadow)
+                   for body in self._obstacle_bodies)
 
     # ------------------------------------------------------------------ kinematics (shadow)
 
@@ -414,6 +473,8 @@ class PandaRobot:
             q[2], q[4] = turn * j2, turn * j4 + roll
             q[6] = math.pi / 4
             postures.append(q)
+        if self.pitch_at(yaw):
+            postures = [v for q in postures for v in self._pitched(q, self.pitch_at(yaw))]
         seeds = []
         for q in postures:
             for wrap in (0.0, -math.pi, math.pi):  # joint 7 is the hand's turn about its axis
@@ -423,6 +484,17 @@ class PandaRobot:
                     s[6] = q6
                     seeds.append(s)
         return seeds
+
+    @staticmethod
+    def _pitched(q: np.ndarray, pitch: float) -> list[np.ndarray]:
+        """A level-hand seed posture with the wrist turned by each of
+        :data:`FRONT_PITCH_WRIST` times ``pitch``."""
+        out = []
+        for k in FRONT_PITCH_WRIST:
+            s = q.copy()
+            s[5] = float(np.clip(s[5] + k * pitch, ARM_LOWER[5], ARM_UPPER[5]))
+            out.append(s)
+        return out
 
     def solve_ik(self, pos: Point, yaw: float = 0.0, seed: Point | None = None,
                  approach: str = "down") -> np.ndarray | None:
@@ -441,7 +513,7 @@ class PandaRobot:
         first = self.joint_positions() if seed is None else np.asarray(seed, dtype=float)
         y0 = normalize_yaw(yaw)
         for y in (y0, y0 - math.pi if y0 > 0 else y0 + math.pi):
-            quat = hand_quaternion(y, approach)
+            quat = self._quaternion(y, approach)
             if approach == "front":
                 # The null space pulls towards each seed itself (the top-down rest
                 # posture would fold the wrist away from a level hand). The current
@@ -451,16 +523,47 @@ class PandaRobot:
                 level = _angle_between(first_quat, quat) < FRONT_SEED_ANGLE
                 for s in [first] * level + self.front_seeds(target, y):
                     q = self._solve_ik(target, quat, s, rest=s)
-                    if q is not None:
+                    if q is not None and not self.collides(q):
                         return q, np.asarray(quat)
                 continue
             attempts = [first] + [self.facing_seed(target, y, posture)
                                   for posture in (REST_Q, FOLDED_Q, EXTENDED_Q)]
             for s in attempts:
                 q = self._solve_ik(target, quat, s)
-                if q is not None:
+                if q is not None and not self.collides(q):
                     return q, np.asarray(quat)
         return None
+
+    def front_reach_x(self, ys: Sequence[float], xs: Sequence[float], zs: Sequence[float],
+                      yaw: float = 0.0) -> np.ndarray:
+        """Per lateral offset ``y``: the deepest ``x`` among ``xs`` (ascending) the front hand
+        at ``yaw`` reaches at every height in ``zs`` along the straight line in from
+        ``xs[0]`` (each pose collision-free, continuing the previous posture as
+        :meth:`plan_path` does), or NaN when not even ``xs[0]``. The robot's own reach
+        model (IK and its known obstacles); no effect on the world."""
+        out = np.full(len(ys), np.nan)
+        for i, y in enumerate(ys):
+            deepest = np.inf
+            for z in zs:
+                start = np.array([xs[0], y, z], dtype=float)
+                found = self._solve_pose(start, yaw, None, "front") if self.in_workspace(
+                    start) else None
+                if found is None:
+                    deepest = -np.inf
+                    break
+                q, quat = found
+                reached = xs[0]
+                for x in xs[1:]:
+                    pos = np.array([x, y, z], dtype=float)
+                    sol = self._solve_ik(pos, quat, q, rest=q) if self.in_workspace(pos) else None
+                    if (sol is None or np.max(np.abs(sol - q)) > MAX_JOINT_JUMP * 2
+                            or self.collides(sol)):
+                        break
+                    q, reached = sol, x
+                deepest = min(deepest, reached)
+            if np.isfinite(deepest):
+                out[i] = deepest
+        return out
 
     def in_workspace(self, pos: Point) -> bool:
         """Whether a grasp-target position lies in the robot's allowed workspace."""
@@ -615,6 +718,12 @@ class PandaRobot:
                     FailureReason.UNREACHABLE,
                     f"no continuous IK path near ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
                 )
+            if self.collides(sol):
+                raise PrimitiveFailure(
+                    FailureReason.UNREACHABLE,
+                    f"the arm would hit a known obstacle (the shelf) reaching "
+                    f"({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f})",
+                )
             qs.append(sol)
             q = sol
         dense = np.array(qs)
@@ -731,7 +840,8 @@ class PandaRobot:
         n = max(2, int(math.ceil(SMOOTHSTEP_PEAK * float(span.max()) / CONTROL_DT)))
         blend = q_now[None, :] + _smoothstep(np.arange(n + 1) / n)[:, None] * (q_start - q_now)
         for q in blend[:: max(1, n // 10)]:
-            if float(np.linalg.norm(self._shadow_fk(q)[0] - here)) > REPOSTURE_DRIFT:
+            if float(np.linalg.norm(self._shadow_fk(q)[0] - here)) > REPOSTURE_DRIFT or (
+                    self.collides(q)):
                 raise failure
         try:
             line = self.plan_path(waypoints, yaw, speed, "front", start=q_start)

@@ -41,7 +41,16 @@ import pybullet as p
 
 from bt_clutter.clock import SimClock
 from bt_clutter.domain.frames import CameraFrame
-from bt_clutter.domain.shelf import SHELF, SHELF_COLORS, TRAY, ShelfLayout, TrayLayout
+from bt_clutter.domain.shelf import (
+    FRONT_HAND,
+    SHELF,
+    SHELF_COLORS,
+    TRAY,
+    FrontHand,
+    ShelfLayout,
+    TrayLayout,
+)
+from bt_clutter.domain.shelf_geometry import OUTSIDE, FrontReach
 from bt_clutter.params import Param
 from bt_clutter.registry import register_world
 from bt_clutter.sim.camera import Camera
@@ -84,6 +93,16 @@ SHELF_HOME_Q = np.array([1.3, -0.6, 0.0, -2.7, 0.0, 2.2, math.pi / 4 + 1.3])
 # shelf keeps the hand in front of the shelf (measured on the kinematic model).
 SHELF_TUCK_Q = np.array([0.0, -1.3, 0.0, -2.7, 0.0, 3.0, math.pi / 4])
 
+# The front hand points this far down (rad) to grasp, and turned edge-on to push: its
+# wrist then rides above the gripper axis and the forearm clears the support's front edge
+# reaching into the second row (level, the wrist hangs 8.8 cm below the axis and the
+# forearm meets the edge beyond x ~0.58 m). The planner's footprints assume these.
+FRONT_PITCH = math.radians(FRONT_HAND.grasp_pitch_deg)
+EDGE_PITCH = math.radians(FRONT_HAND.push_pitch_deg)
+# The robot's reach model for the planner (FrontReach): lateral offsets and depths sampled.
+REACH_Y_STEP = 0.025
+REACH_X_STEP = 0.01
+
 # An object tilted more than this from upright has been knocked over.
 KNOCKED_OVER_TILT = math.radians(30.0)
 # A target with at least this many pixels in the camera image is in view (ground truth).
@@ -91,6 +110,28 @@ VISIBLE_PIXELS = 30
 # Objects beyond this box have escaped the workspace: lost.
 WORKSPACE_MIN = (-0.3, -1.0, -0.05)
 WORKSPACE_MAX = (1.3, 1.0, 1.6)
+
+
+def shelf_boxes(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY
+                ) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+    """The shelf's static boxes ``(half_extents, centre)``: the cabinet below the support
+    board (its top face is the support), the back wall, the two sides, the top board, and
+    last the holding tray. A priori knowledge: the world builds them, and the robot keeps
+    its planned postures clear of them."""
+    s, b = layout, layout.board
+    cx = (s.front_x + s.back_x + b) / 2.0
+    hx = (s.back_x + b - s.front_x) / 2.0
+    outer_hy = s.half_width + b
+    wall_z = s.support_z + s.clear_height / 2.0
+    return [
+        ((hx, outer_hy, s.support_z / 2.0), (cx, s.center_y, s.support_z / 2.0)),
+        ((b / 2.0, outer_hy, s.clear_height / 2.0), (s.back_x + b / 2.0, s.center_y, wall_z)),
+        ((hx, b / 2.0, s.clear_height / 2.0), (cx, s.center_y - s.half_width - b / 2.0, wall_z)),
+        ((hx, b / 2.0, s.clear_height / 2.0), (cx, s.center_y + s.half_width + b / 2.0, wall_z)),
+        ((hx, outer_hy, b / 2.0), (cx, s.center_y, s.top_z + b / 2.0)),
+        ((tray.half_x, tray.half_y, tray.top_z / 2.0),
+         (tray.center_x, tray.center_y, tray.top_z / 2.0)),
+    ]
 
 
 @dataclass
@@ -152,7 +193,9 @@ class ShelfWorld:
         self._build_static()
         self.robot = PandaRobot(cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step,
                                 physics_dt=PHYSICS_DT, listener=self, home_q=SHELF_HOME_Q,
-                                tuck_q=SHELF_TUCK_Q)
+                                tuck_q=SHELF_TUCK_Q, front_pitch=FRONT_PITCH,
+                                edge_pitch=EDGE_PITCH,
+                                obstacles=shelf_boxes(self.layout, self.tray))
         for link in (9, 10):
             p.changeDynamics(self.robot.body, link, lateralFriction=FINGER_FRICTION,
                              physicsClientId=cid)
@@ -188,29 +231,10 @@ class ShelfWorld:
                                         rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
         self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, 0],
                                        physicsClientId=cid)
-        s, b = self.layout, self.layout.board
-        cx = (s.front_x + s.back_x + b) / 2.0
-        hx = (s.back_x + b - s.front_x) / 2.0
-        outer_hy = s.half_width + b
-        # The cabinet below the support board (its top face is the support).
-        self.shelf_bodies = [
-            self._box((hx, outer_hy, s.support_z / 2.0), (cx, s.center_y, s.support_z / 2.0),
-                      CABINET_COLOR),
-            # Back wall, sides and top board.
-            self._box((b / 2.0, outer_hy, s.clear_height / 2.0),
-                      (s.back_x + b / 2.0, s.center_y, s.support_z + s.clear_height / 2.0),
-                      SHELF_COLOR),
-            self._box((hx, b / 2.0, s.clear_height / 2.0),
-                      (cx, s.center_y - s.half_width - b / 2.0, s.support_z + s.clear_height / 2.0),
-                      SHELF_COLOR),
-            self._box((hx, b / 2.0, s.clear_height / 2.0),
-                      (cx, s.center_y + s.half_width + b / 2.0, s.support_z + s.clear_height / 2.0),
-                      SHELF_COLOR),
-            self._box((hx, outer_hy, b / 2.0), (cx, s.center_y, s.top_z + b / 2.0), SHELF_COLOR),
-        ]
-        t = self.tray
-        self.tray_body = self._box((t.half_x, t.half_y, t.top_z / 2.0),
-                                   (t.center_x, t.center_y, t.top_z / 2.0), TRAY_COLOR)
+        boxes = shelf_boxes(self.layout, self.tray)
+        colors = [CABINET_COLOR] + [SHELF_COLOR] * (len(boxes) - 2) + [TRAY_COLOR]
+        bodies = [self._box(h, c, rgba) for (h, c), rgba in zip(boxes, colors, strict=True)]
+        self.shelf_bodies, self.tray_body = bodies[:-1], bodies[-1]
 
     def _spawn(self, index: int, o: ShelfObjectSpec) -> ObjectBody:
         cid = self.client
@@ -272,6 +296,16 @@ class ShelfWorld:
 
     def gripper_opened(self) -> None:
         pass
+
+    def front_reach(self) -> FrontReach:
+        """Where the robot's front hand reaches into this shelf: its own reach model (IK
+        among the shelf's boards, known a priori; no object is consulted), computed once
+        per process for the layout (about a second) and shared by later worlds."""
+        key = (self.layout, self.tray, FRONT_HAND)
+        if key not in _REACH_CACHE:
+            assert self.robot is not None
+            _REACH_CACHE[key] = compute_front_reach(self.robot, self.layout, FRONT_HAND)
+        return _REACH_CACHE[key]
 
     # ------------------------------------------------------------------ ground truth (private)
 
@@ -448,6 +482,24 @@ class ShelfWorld:
         p.resetBasePositionAndOrientation(ob.body, [x, y, z], p.getQuaternionFromEuler([0, 0, yaw]),
                                           physicsClientId=self.client)
         p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+
+
+_REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand], FrontReach] = {}
+
+
+def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
+                        hand: FrontHand = FRONT_HAND) -> FrontReach:
+    """The deepest grasp (at the lowest and highest grasp heights) and push pose the robot
+    reaches along straight lines in from the front, every :data:`REACH_Y_STEP` across the
+    shelf (see :meth:`PandaRobot.front_reach_x`)."""
+    half = layout.half_width
+    ys = np.round(np.arange(-half, half + 1e-9, REACH_Y_STEP), 4) + layout.center_y
+    xs = np.round(np.arange(layout.front_x - OUTSIDE / 2.0, layout.back_x + 1e-9, REACH_X_STEP), 4)
+    z = layout.support_z
+    grasp = robot.front_reach_x(ys, xs, (z + hand.min_grasp_height, z + hand.max_grasp_height),
+                                yaw=0.0)
+    push = robot.front_reach_x(ys, xs, (z + hand.push_height,), yaw=math.pi / 2)
+    return FrontReach(ys, grasp, push)
 
 
 def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_depth: int = 1,

@@ -192,10 +192,11 @@ def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: flo
     lo_y, hi_y = min(y0, y1), max(y0, y1)
     fingers = hand.pusher_finger_half_width
     return _rects(
-        (x_tip - hand.palm_behind, lo_y - fingers, x_tip + hand.finger_reach, hi_y + fingers),
-        (x_start, lo_y - hand.pusher_half_width, x_tip - hand.palm_behind,
+        (x_tip - hand.pusher_housing_behind, lo_y - fingers, x_tip + hand.pusher_reach,
+         hi_y + fingers),
+        (x_start, lo_y - hand.pusher_half_width, x_tip + hand.pusher_housing_reach,
          hi_y + hand.pusher_half_width),
-        (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.wrist_behind,
+        (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.pusher_wrist_behind,
          hi_y + hand.pusher_wrist_half_width),
     )
 
@@ -212,12 +213,26 @@ class PushPose:
     dy: float
 
 
+def push_depth_for(hand: FrontHand, top_above_tip: float) -> float:
+    """How far behind the front face of an object whose top stands ``top_above_tip`` above
+    the pushing hand's grasp target that target may go: the turned hand's housing leans
+    forward (its pitch), and must stay ``push_margin`` in front of the face up to the
+    object's top (at most ``push_depth``, at least 0: the fingertips still reach past)."""
+    h = float(np.clip(top_above_tip, 0.0, hand.pusher_housing_top))
+    room = hand.pusher_housing_behind - hand.pusher_lean * h - hand.push_margin
+    return float(np.clip(room, 0.0, hand.push_depth))
+
+
 def push_pose(lo: np.ndarray, hi: np.ndarray, dy: float, hand: FrontHand,
-              gap: float = 0.005) -> PushPose:
-    """The push moving the box ``lo..hi`` by ``dy`` along Y (the fingers reach
-    ``hand.grasp_depth`` past its front face, at most to mid-depth, plus the 7 mm to the
-    fingertips: the hand stays as shallow as it can)."""
-    x_tip = float(lo[0]) + min(hand.push_depth, float(hi[0] - lo[0]) / 2.0)
+              gap: float = 0.005, support_z: float | None = None) -> PushPose:
+    """The push moving the box ``lo..hi`` by ``dy`` along Y (the grasp target at most
+    ``hand.push_depth`` past its front face, at most to mid-depth, and, given the support's
+    height, no deeper than keeps the leaning housing in front of it: the hand stays as
+    shallow as it can)."""
+    depth = min(hand.push_depth, float(hi[0] - lo[0]) / 2.0)
+    if support_z is not None:
+        depth = min(depth, push_depth_for(hand, float(hi[2]) - support_z - hand.push_height))
+    x_tip = float(lo[0]) + depth
     y = (float(lo[1]) - hand.pusher_finger_half_width - gap if dy > 0
          else float(hi[1]) + hand.pusher_finger_half_width + gap)
     return PushPose(x_tip, y, y + dy, dy)
@@ -241,3 +256,40 @@ def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> 
     """Where the grasp target goes: ``grasp_depth`` behind the front face (at most mid-depth)."""
     lo, hi = (box.lo, box.hi) if isinstance(box, ObjectBox) else box
     return float(lo[0] + min(hand.grasp_depth, (hi[0] - lo[0]) / 2.0))
+
+
+@dataclass(frozen=True)
+class FrontReach:
+    """How deep into the shelf the robot's front hand reaches, by lateral offset: the
+    robot's own reach model (its IK among the shelf's boards, known a priori), never the
+    scene. ``grasp_x[i]`` / ``push_x[i]``: the deepest grasp target x of a front grasp /
+    an edge-on push at ``ys[i]`` (NaN: none), along the straight line in from the front.
+
+    A query between two sampled offsets takes the shallower of the two (the sampling is
+    coarse and reach falls off towards the walls); offsets outside ``ys`` are not reached.
+
+        >>> reach = FrontReach(np.array([-0.1, 0.0, 0.1]), np.array([0.6, 0.7, 0.5]),
+        ...                    np.array([0.6, 0.6, 0.6]))
+        >>> reach.reachable("grasp", np.array([0.65, 0.65, 0.55]), np.array([-0.05, 0.0, 0.2]))
+        array([False,  True, False])
+    """
+
+    ys: np.ndarray
+    grasp_x: np.ndarray
+    push_x: np.ndarray
+
+    def deepest(self, kind: str, y: np.ndarray) -> np.ndarray:
+        """(n,) the deepest x reached at lateral offsets ``y`` (``-inf`` outside)."""
+        table = {"grasp": self.grasp_x, "pick": self.grasp_x, "push": self.push_x}[kind]
+        table = np.where(np.isfinite(table), table, -np.inf)
+        y = np.atleast_1d(np.asarray(y, dtype=float))
+        i = np.clip(np.searchsorted(self.ys, y, side="right") - 1, 0, len(self.ys) - 1)
+        j = np.clip(i + 1, 0, len(self.ys) - 1)
+        on_node = np.isclose(y, self.ys[i])
+        out = np.where(on_node, table[i], np.minimum(table[i], table[j]))
+        inside = (y >= self.ys[0] - 1e-9) & (y <= self.ys[-1] + 1e-9)
+        return np.where(inside, out, -np.inf)
+
+    def reachable(self, kind: str, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """(n,) bool: a ``kind`` (``grasp``/``pick`` or ``push``) hand pose at ``(x, y)``."""
+        return np.atleast_1d(np.asarray(x, dtype=float)) <= self.deepest(kind, y) + 1e-9

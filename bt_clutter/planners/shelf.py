@@ -12,7 +12,10 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    object the gripper can hold (``pick``), sideways into neighbouring free
    space for one too wide to grasp (``push``) — whose footprint, the path of the
    carried object and the hand's footprints collide with no other object nor
-   the shelf's walls, within the hand's reach (``max_hand_x``); beyond the
+   the shelf's walls, within the hand's reach (``reach``: the robot's own
+   :class:`~bt_clutter.domain.shelf_geometry.FrontReach`, from its IK among the
+   shelf's boards, for the grasp or push pose at the source and at the
+   destination; without one, reach is not limited); beyond the
    thesis, a destination may not hide, or stand in the hand's path to, another
    object that can be moved now (``keep_others_movable``: a one-step plan cannot
    see that it walls the search in);
@@ -62,6 +65,7 @@ from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, V
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
     FreeMap,
+    FrontReach,
     box_rects,
     grasp_rects,
     grasp_x,
@@ -102,10 +106,9 @@ class SearchParams:
     # Never put an object where it hides, or blocks the hand's path to, another object
     # that can be moved now (a one-step plan cannot see that it walls a search in).
     keep_others_movable: bool = True
-    # Deepest grasp target (x, m) the level hand reaches without its forearm meeting the
-    # support's front edge (measured along straight reaches into the shelf: 0.58 m at
-    # |y| <= 0.15 m, less towards the walls; deeper reaches fail as collisions).
-    max_hand_x: float = 0.60
+    # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
+    # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
+    reach: FrontReach | None = None
     layout: ShelfLayout = SHELF  # where the hand enters the shelf, its walls
     face_margin: float = 0.01  # inset of the face points tested for partial occlusion
     sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
@@ -310,11 +313,10 @@ class SearchProblem:
             (0, 4)) for i, o in enumerate(self.objects)]
         self.access_blockers = np.array([self._blockers(r, i) for i, r in
                                          enumerate(self.access_rects)], dtype=np.int64)
-        # Beyond the hand's reach: never movable (the wall bit makes that final).
-        reach_x = np.array([grasp_x(o, params.hand) if self.graspable[i]
-                            else push_pose(o.lo, o.hi, 1.0, params.hand).x_tip
-                            for i, o in enumerate(self.objects)]).reshape(-1)
-        self.access_blockers[reach_x > params.max_hand_x] |= WALL
+        # Beyond the hand's reach: never movable (the wall bit makes that final). A push
+        # enters beside the object on either side.
+        if params.reach is not None and n:
+            self.access_blockers[~self._source_reachable()] |= WALL
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
@@ -353,6 +355,21 @@ class SearchProblem:
         zs = np.linspace(o.lo[2] + m, o.hi[2] - m, 5) if o.hi[2] - o.lo[2] > 2 * m else [o.center[2]]
         gy, gz = np.meshgrid(ys, zs, indexing="ij")
         return np.stack([np.full(gy.size, o.lo[0] - 1e-3), gy.ravel(), gz.ravel()], axis=1)
+
+    def _source_reachable(self) -> np.ndarray:
+        """(n,) bool: the robot's front hand reaches each object's grasp (graspable) or
+        the push pose on at least one of its sides."""
+        reach, hand = self.params.reach, self.params.hand
+        assert reach is not None
+        out = np.zeros(len(self.objects), dtype=bool)
+        for i, o in enumerate(self.objects):
+            if self.graspable[i]:
+                out[i] = bool(reach.reachable("grasp", grasp_x(o, hand), float(o.center[1]))[0])
+            else:
+                poses = [push_pose(o.lo, o.hi, sign, hand, support_z=self.belief.support_z)
+                         for sign in (1.0, -1.0)]
+                out[i] = any(bool(reach.reachable("push", q.x_tip, q.y_start)[0]) for q in poses)
+        return out
 
     def _blockers(self, rects: np.ndarray, own: int) -> int:
         """Bit set of the objects (other than ``own``) whose footprints meet ``rects``,
@@ -402,8 +419,7 @@ class SearchProblem:
             depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
             n = p.candidates_per_destination * p.k_v
             if self.graspable[i]:
-                x_grasp_off = min(hand.grasp_depth, depth / 2.0) - depth / 2.0  # centre -> grasp
-                x_hi = min(p.max_hand_x - x_grasp_off, bhi[0] - depth / 2 - p.clearance)
+                x_hi = bhi[0] - depth / 2 - p.clearance
                 x_lo = blo[0] + depth / 2 + p.clearance
                 y_lo, y_hi = blo[1] + width / 2 + p.clearance, bhi[1] - width / 2 - p.clearance
                 if x_hi <= x_lo or y_hi <= y_lo:
@@ -418,6 +434,8 @@ class SearchProblem:
                 ok = np.hypot(shift[:, 0], shift[:, 1]) >= p.min_displacement
                 ok &= self.free_map.free(footprint)
                 xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
+                if p.reach is not None:  # the place: the grasp pose at the destination
+                    ok &= p.reach.reachable("grasp", xg, cy)
                 span = hand.finger_half_span(width)
                 z = np.zeros(n)
                 r = np.stack([
@@ -445,21 +463,27 @@ class SearchProblem:
                 # Its front must be seen free (push_front); behind, the object's own shadow
                 # hides the space beside it, which must only hold no known object.
                 ok &= self.free_map.free(push_front(strip, o, sign, self.voxels.grid.size))
-                pose_pos, pose_neg = push_pose(o.lo, o.hi, 1.0, hand), push_pose(o.lo, o.hi, -1.0, hand)
+                sz = self.belief.support_z
+                pose_pos = push_pose(o.lo, o.hi, 1.0, hand, support_z=sz)
+                pose_neg = push_pose(o.lo, o.hi, -1.0, hand, support_z=sz)
                 y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
                 y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
                 x_tip = pose_pos.x_tip
+                if p.reach is not None:  # where the push starts and where it ends
+                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand)
+                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy)
                 z = np.zeros(n)
                 fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
                 wrist = hand.pusher_wrist_half_width
                 # push_rects, for every candidate at once.
                 r = np.stack([
                     strip,
-                    np.stack([z + x_tip - hand.palm_behind, y0 - fingers,
-                              z + x_tip + hand.finger_reach, y1 + fingers], 1),
-                    np.stack([z + x_out, y0 - housing, z + x_tip - hand.palm_behind,
+                    np.stack([z + x_tip - hand.pusher_housing_behind, y0 - fingers,
+                              z + x_tip + hand.pusher_reach, y1 + fingers], 1),
+                    np.stack([z + x_out, y0 - housing, z + x_tip + hand.pusher_housing_reach,
                               y1 + housing], 1),
-                    np.stack([z + x_out, y0 - wrist, z + x_tip - hand.wrist_behind, y1 + wrist], 1),
+                    np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
+                              y1 + wrist], 1),
                 ], axis=1)
                 kind = "push"
             else:

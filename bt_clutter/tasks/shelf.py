@@ -64,10 +64,13 @@ class PlanShelfSearch(Node):
             return self.fail("no shelf belief (observe with pipeline: shelf first)")
         horizon = int(self.read("horizon", 1))
         planner = self.params.get("planner", "adaptive")
+        # The robot's reach model (its IK among the shelf's boards), when the world has one.
+        reach_of = getattr(self.ctx.world, "front_reach", None)
         params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),
                               k_v=int(self.params.get("k_v", 50)),
                               min_visible=int(self.params.get("min_visible", 5)),
-                              min_gain=float(self.params.get("min_gain", 0.10)))
+                              min_gain=float(self.params.get("min_gain", 0.10)),
+                              reach=reach_of() if callable(reach_of) else None)
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     int(self.params.get("max_horizon", 2)))
         moves = [m.as_dict() for m in result.moves]

@@ -10,7 +10,7 @@ import pytest
 from bt_clutter.domain.shelf import SHELF, TRAY
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.sim.panda import hand_quaternion
-from bt_clutter.sim.shelf import ShelfWorld
+from bt_clutter.sim.shelf import FRONT_PITCH, ShelfWorld
 from bt_clutter.sim.shelf_scenes import (
     KINDS,
     LARGE_KINDS,
@@ -96,8 +96,10 @@ def test_objects_knocked_over_and_dropped_are_counted():
         assert w.metrics()["dropped_objects"] == 1
 
 
-@pytest.mark.parametrize(("pos", "yaw"), [((0.48, 0.0, 0.69), 0.0), ((0.62, -0.25, 0.70), 0.0),
-                                          ((0.55, 0.2, 0.735), math.pi / 2),
+@pytest.mark.parametrize(("pos", "yaw"), [((0.48, 0.0, 0.69), 0.0), ((0.62, -0.2, 0.70), 0.0),
+                                          ((0.66, 0.1, 0.68), 0.0), ((0.72, -0.05, 0.71), 0.0),
+                                          ((0.55, 0.2, 0.737), math.pi / 2),
+                                          ((0.66, -0.1, 0.737), math.pi / 2),
                                           ((TRAY.slot_xy(0)[0], TRAY.center_y, 0.68), 0.0)])
 def test_front_grasp_ik_reaches_shelf_poses(world, pos, yaw):
     import pybullet as p
@@ -107,21 +109,31 @@ def test_front_grasp_ik_reaches_shelf_poses(world, pos, yaw):
     assert q is not None
     got, quat = robot._shadow_fk(q)
     assert np.linalg.norm(got - np.array(pos)) < 0.002
-    # Gripper axis horizontal along +X, turned `yaw` about it (either symmetric hand).
+    # Gripper axis along +X, pitched down for a grasp (level edge-on), turned `yaw` about
+    # it (either symmetric hand).
+    pitch = robot.pitch_at(yaw)
+    assert pitch == pytest.approx(FRONT_PITCH if yaw == 0.0 else 0.0, abs=1e-9)
     m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-    assert m[:, 2] == pytest.approx([1.0, 0.0, 0.0], abs=0.03)
-    want = np.array(p.getMatrixFromQuaternion(hand_quaternion(yaw, "front"))).reshape(3, 3)
+    assert m[:, 2] == pytest.approx([math.cos(pitch), 0.0, -math.sin(pitch)], abs=0.03)
+    want = np.array(p.getMatrixFromQuaternion(hand_quaternion(yaw, "front", pitch))).reshape(3, 3)
     assert abs(abs(float(m[:, 1] @ want[:, 1])) - 1.0) < 0.03
+    assert abs(robot._yaw_of(quat, "front") - yaw) < 0.03 or abs(
+        abs(robot._yaw_of(quat, "front") - yaw) - math.pi) < 0.03
+    assert not robot.collides(q)  # clear of the shelf's boards
 
 
-@pytest.mark.parametrize("pos", [(0.95, 0.0, 0.69), (0.60, 0.55, 0.69), (0.10, 0.0, 0.69)])
-def test_front_grasp_ik_refuses_unreachable_poses_with_the_arm_still(world, pos):
+# Too far, beside the shelf, too near the base, the hand's housing in the side wall, the
+# housing of the edge-on hand on the support.
+@pytest.mark.parametrize(("pos", "yaw"), [((0.95, 0.0, 0.69), 0.0), ((0.60, 0.55, 0.69), 0.0),
+                                          ((0.10, 0.0, 0.69), 0.0), ((0.55, -0.27, 0.69), 0.0),
+                                          ((0.55, 0.0, 0.72), math.pi / 2)])
+def test_front_grasp_ik_refuses_unreachable_poses_with_the_arm_still(world, pos, yaw):
     robot = world.robot
-    assert robot.solve_ik(pos, approach="front") is None
-    assert not robot.can_reach(pos, approach="front")
+    assert robot.solve_ik(pos, yaw, approach="front") is None
+    assert not robot.can_reach(pos, yaw, approach="front")
     before = robot.joint_positions()
     with pytest.raises(PrimitiveFailure) as failure:
-        next(iter(robot.move_to(pos, approach="front")))
+        next(iter(robot.move_to(pos, yaw, approach="front")))
     assert failure.value.reason == FailureReason.UNREACHABLE
     assert np.allclose(robot.joint_positions(), before)
 
