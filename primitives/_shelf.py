@@ -9,19 +9,20 @@ along +X, pitched down so the wrist clears the support's front edge).
 
 from __future__ import annotations
 
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
 from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
 from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, rects_overlap, wall_rects
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
-FRONT = "front"
+FRONT = FRONT_HAND.approach  # the level hand
+PITCHED = PITCHED_HAND.approach  # pitched down: reaches deeper (its wrist clears the support)
 # Grasp height above the support: half the object's height, within these bounds (m): low
 # enough to hold it steadily, high enough for the hand's housing to clear the support.
 MIN_GRASP_HEIGHT = FRONT_HAND.min_grasp_height
@@ -122,33 +123,68 @@ def check_free(belief: ShelfBelief, rect: tuple[float, float, float, float], wha
         raise PrimitiveFailure(FailureReason.COLLISION, f"{what} is not known free space")
 
 
-def require_front_reachable(robot: ArmRobot, poses: list[tuple[str, np.ndarray, float]]) -> None:
+def require_front_reachable(robot: ArmRobot, poses: list[tuple[str, np.ndarray, float]],
+                            approach: str = FRONT) -> None:
     """Every front pose checked before the arm moves (UNREACHABLE names the first)."""
     for what, pos, yaw in poses:
-        if not robot.can_reach(pos, yaw, approach=FRONT):
+        if not robot.can_reach(pos, yaw, approach=approach):
             raise PrimitiveFailure(
                 FailureReason.UNREACHABLE,
                 f"{what} ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) has no IK solution "
-                "for a front grasp")
+                f"for the {'pitched' if approach == PITCHED else 'level'} front hand")
+
+
+def footprint_conflict(check: Callable[[], None]) -> str:
+    """Why ``check`` (a belief-side footprint check) refuses: its COLLISION detail, or ''."""
+    try:
+        check()
+    except PrimitiveFailure as failure:
+        if failure.reason != FailureReason.COLLISION:
+            raise
+        return failure.detail
+    return ""
+
+
+def choose_approach(check: Callable[[str], None], pitched_conflict: str) -> str:
+    """The level hand when ``check(FRONT)`` passes (every pose and line of the motion
+    planned, without moving), else the pitched hand when ``check(PITCHED)`` does. The
+    pitched hand's housing comes nearer its fingers: ``pitched_conflict`` (from
+    :func:`footprint_conflict` on the belief) makes it a COLLISION. Neither reaches:
+    the level hand's UNREACHABLE."""
+    try:
+        check(FRONT)
+        return FRONT
+    except PrimitiveFailure as level:
+        if level.reason != FailureReason.UNREACHABLE:
+            raise
+        try:
+            check(PITCHED)
+        except PrimitiveFailure:
+            raise level from None
+        if pitched_conflict:
+            raise PrimitiveFailure(FailureReason.COLLISION,
+                                   f"only the pitched hand reaches, and {pitched_conflict}"
+                                   ) from None
+        return PITCHED
 
 
 def reach_in(robot: ArmRobot, outside: np.ndarray, inside: np.ndarray, yaw: float,
-             slow: float) -> Iterator[None]:
+             slow: float, approach: str = FRONT) -> Iterator[None]:
     """From wherever the arm is to ``outside`` (in front of the shelf: joint space, folded
     on the way when the base turns far), then straight in."""
-    pos, _ = robot.ee_pose(FRONT)
+    pos, _ = robot.ee_pose(approach)
     if float(np.linalg.norm(pos - outside)) > 0.01:
-        yield from robot.transit_to(outside, yaw, approach=FRONT)
-    yield from robot.move_to(inside, yaw, slow, approach=FRONT)
+        yield from robot.transit_to(outside, yaw, approach=approach)
+    yield from robot.move_to(inside, yaw, slow, approach=approach)
 
 
 def pull_out(robot: ArmRobot, layout: ShelfLayout = SHELF, speed: float = 0.08,
-             yaw: float = 0.0) -> Iterator[None]:
+             yaw: float = 0.0, approach: str = FRONT) -> Iterator[None]:
     """Straight back out of the shelf (the hand's grasp target to in front of it)."""
-    pos, _ = robot.ee_pose(FRONT)
+    pos, _ = robot.ee_pose(approach)
     x_out = layout.front_x - OUTSIDE_MARGIN
     if pos[0] > x_out:
-        yield from robot.move_to((x_out, pos[1], pos[2]), yaw, speed, approach=FRONT)
+        yield from robot.move_to((x_out, pos[1], pos[2]), yaw, speed, approach=approach)
 
 
 def as_shelf_failure(failure: PrimitiveFailure) -> PrimitiveFailure:
@@ -160,11 +196,12 @@ def as_shelf_failure(failure: PrimitiveFailure) -> PrimitiveFailure:
     return failure
 
 
-def retreat_from_shelf(robot: ArmRobot, yaw: float = 0.0) -> Iterator[None]:
+def retreat_from_shelf(robot: ArmRobot, yaw: float = 0.0,
+                       approach: str = FRONT) -> Iterator[None]:
     """Best effort after a failure: open, pull out of the shelf, go home (never raises)."""
     try:
         yield from robot.open_gripper()
-        yield from pull_out(robot, yaw=yaw)
+        yield from pull_out(robot, yaw=yaw, approach=approach)
     except PrimitiveFailure:
         pass
     try:

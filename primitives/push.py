@@ -29,19 +29,20 @@ from typing import Any, ClassVar
 import numpy as np
 
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand
 from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
 from bt_clutter.domain.shelf_geometry import FreeMap, PushPose, push_front, push_pose, push_rects
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._shelf import (
-    FRONT,
     OUTSIDE_MARGIN,
     as_move,
     as_shelf_failure,
     check_path,
+    choose_approach,
     find_object,
+    footprint_conflict,
     require_front_reachable,
     require_shelf_belief,
     retreat_from_shelf,
@@ -122,44 +123,63 @@ class Push(ArmPrimitive):
         else:
             dy = fallback_push(belief, obj, float(dest_y), opts)
         height = float(obj.hi[2] - belief.support_z)
-        z = belief.support_z + FRONT_HAND.push_height
-        if height - BELOW_TOP < z - belief.support_z:
+        if height - BELOW_TOP < max(FRONT_HAND.push_height, PITCHED_HAND.push_height):
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"object {obj.id} is {height * 100:.0f} cm tall: too short to "
                                    "push with the hand edge-on")
-        pose = push_pose(obj.lo, obj.hi, dy, FRONT_HAND, support_z=belief.support_z)
+        # The push with either hand (execute takes the level one where it reaches).
+        hands: dict[str, tuple[PushPose, float]] = {}
+        for hand in (FRONT_HAND, PITCHED_HAND):
+            hands[hand.approach] = (push_pose(obj.lo, obj.hi, dy, hand, support_z=belief.support_z),
+                                    belief.support_z + hand.push_height)
+        pitched = ""
         if opts["check_collisions"]:
-            check_path(belief, obj, push_rects(FRONT_HAND, SHELF.front_x, pose.x_tip,
-                                               pose.y_start, pose.y_end),
-                       f"the hand pushing object {obj.id}")
+            def path(hand: FrontHand) -> None:
+                pose = hands[hand.approach][0]
+                check_path(belief, obj, push_rects(hand, SHELF.front_x, pose.x_tip,
+                                                   pose.y_start, pose.y_end),
+                           f"the hand pushing object {obj.id}")
+
+            path(FRONT_HAND)
+            pitched = footprint_conflict(lambda: path(PITCHED_HAND))
         dest = [float(obj.center[0]), float(obj.center[1] + dy)]
-        return Plan("panda.push", obj, {"object": obj.id, "pose": pose, "z": z,
-                                        "destination": dest, **opts})
+        return Plan("panda.push", obj, {"object": obj.id, "hands": hands,
+                                        "pose": hands[FRONT_HAND.approach][0],
+                                        "pitched_conflict": pitched, "destination": dest,
+                                        **opts})
 
     def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
         d = plan.data
-        pose: PushPose = d["pose"]
-        z = float(d["z"])
-        outside = np.array([SHELF.front_x - OUTSIDE_MARGIN, pose.y_start, z])
-        enter = np.array([pose.x_tip, pose.y_start, z])
-        end = np.array([pose.x_tip, pose.y_end, z])
-        back = end - np.array([0.0, np.sign(pose.dy) * float(d["back_off"]), 0.0])
-        out = np.array([SHELF.front_x - OUTSIDE_MARGIN, back[1], z])
-        require_front_reachable(robot, [("the pre-push pose", outside, EDGE_ON),
-                                        ("the push start", enter, EDGE_ON),
-                                        ("the push end", end, EDGE_ON),
-                                        ("the retreat", out, EDGE_ON)])
-        robot.check_lines(outside, [([enter], EDGE_ON), ([end], EDGE_ON), ([back, out], EDGE_ON)],
-                          approach=FRONT)
+
+        def waypoints(approach: str) -> tuple[PushPose, list[np.ndarray]]:
+            pose, z = d["hands"][approach]
+            outside = np.array([SHELF.front_x - OUTSIDE_MARGIN, pose.y_start, z])
+            enter = np.array([pose.x_tip, pose.y_start, z])
+            end = np.array([pose.x_tip, pose.y_end, z])
+            back = end - np.array([0.0, np.sign(pose.dy) * float(d["back_off"]), 0.0])
+            out = np.array([SHELF.front_x - OUTSIDE_MARGIN, back[1], z])
+            return pose, [outside, enter, end, back, out]
+
+        def check(approach: str) -> None:
+            _, (outside, enter, end, back, out) = waypoints(approach)
+            require_front_reachable(robot, [("the pre-push pose", outside, EDGE_ON),
+                                            ("the push start", enter, EDGE_ON),
+                                            ("the push end", end, EDGE_ON),
+                                            ("the retreat", out, EDGE_ON)], approach)
+            robot.check_lines(outside, [([enter], EDGE_ON), ([end], EDGE_ON),
+                                        ([back, out], EDGE_ON)], approach=approach)
+
+        approach = choose_approach(check, str(d["pitched_conflict"]))
+        pose, (outside, enter, end, back, out) = waypoints(approach)
         try:
             yield from robot.close_gripper(grasp=False)
-            yield from robot.transit_to(outside, EDGE_ON, approach=FRONT)
-            yield from robot.move_to(enter, EDGE_ON, d["approach_speed"], approach=FRONT)
-            yield from robot.move_to(end, EDGE_ON, d["push_speed"], approach=FRONT)
+            yield from robot.transit_to(outside, EDGE_ON, approach=approach)
+            yield from robot.move_to(enter, EDGE_ON, d["approach_speed"], approach=approach)
+            yield from robot.move_to(end, EDGE_ON, d["push_speed"], approach=approach)
             yield from robot.move_through([back, out], EDGE_ON, d["approach_speed"],
-                                          approach=FRONT)
+                                          approach=approach)
         except PrimitiveFailure as failure:
-            yield from retreat_from_shelf(robot, EDGE_ON)
+            yield from retreat_from_shelf(robot, EDGE_ON, approach)
             raise as_shelf_failure(failure) from None
         if d["return_home"]:
             yield from robot.open_gripper()

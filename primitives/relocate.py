@@ -33,21 +33,22 @@ from typing import Any, ClassVar
 import numpy as np
 
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand
 from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
 from bt_clutter.domain.shelf_geometry import OUTSIDE, grasp_rects
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._shelf import (
-    FRONT,
     FrontGrasp,
     as_move,
     as_shelf_failure,
     carry,
     check_free,
     check_path,
+    choose_approach,
     find_object,
+    footprint_conflict,
     front_grasp,
     reach_in,
     require_front_reachable,
@@ -66,11 +67,11 @@ PARAMS: dict[str, Param] = {
 }
 
 
-def place_rects(obj_lo: np.ndarray, obj_hi: np.ndarray, dst: FrontGrasp) -> np.ndarray:
+def place_rects(obj_lo: np.ndarray, obj_hi: np.ndarray, dst: FrontGrasp,
+                hand: FrontHand = FRONT_HAND) -> np.ndarray:
     """Footprints of the object carried in from the front and the hand placing it."""
     carried = np.array([[SHELF.front_x - OUTSIDE, obj_lo[1], obj_hi[0], obj_hi[1]]])
-    hand = grasp_rects(FRONT_HAND, SHELF.front_x, dst.x, dst.y, dst.width)
-    return np.vstack([carried, hand])
+    return np.vstack([carried, grasp_rects(hand, SHELF.front_x, dst.x, dst.y, dst.width)])
 
 
 def plan_pick_place(name: str, belief: ShelfBelief, obj: ObjectBox, dest_xy: np.ndarray,
@@ -85,15 +86,21 @@ def plan_pick_place(name: str, belief: ShelfBelief, obj: ObjectBox, dest_xy: np.
     dlo, dhi = obj.lo + shift, obj.hi + shift
     src = front_grasp(obj.lo, obj.hi, belief.support_z)
     dst = front_grasp(dlo, dhi, belief.support_z)
+    pitched = ""
     if opts["check_collisions"]:
-        check_path(belief, obj, grasp_rects(FRONT_HAND, SHELF.front_x, src.x, src.y, src.width),
-                   f"the hand reaching for object {obj.id}")
-        check_path(belief, obj, place_rects(dlo, dhi, dst),
-                   f"object {obj.id} carried to ({dest_xy[0]:.3f}, {dest_xy[1]:.3f})")
+        def paths(hand: FrontHand) -> None:
+            check_path(belief, obj, grasp_rects(hand, SHELF.front_x, src.x, src.y, src.width),
+                       f"the hand reaching for object {obj.id}")
+            check_path(belief, obj, place_rects(dlo, dhi, dst, hand),
+                       f"object {obj.id} carried to ({dest_xy[0]:.3f}, {dest_xy[1]:.3f})")
+
+        paths(FRONT_HAND)
+        pitched = footprint_conflict(lambda: paths(PITCHED_HAND))
         check_free(belief, (dlo[0], dlo[1], dhi[0], dhi[1]),
                    f"the destination ({dest_xy[0]:.3f}, {dest_xy[1]:.3f})")
     return Plan(name, obj, {"object": obj.id, "source": src, "destination": dst,
-                            "dest_xy": [float(dest_xy[0]), float(dest_xy[1])], **opts})
+                            "dest_xy": [float(dest_xy[0]), float(dest_xy[1])],
+                            "pitched_conflict": pitched, **opts})
 
 
 def pick_lines(d: dict[str, Any]) -> list[tuple[list[np.ndarray], float]]:
@@ -115,9 +122,22 @@ def place_lines(d: dict[str, Any], src: FrontGrasp,
 
 
 def check_lines(robot: ArmRobot, start: np.ndarray,
-                lines: list[tuple[list[np.ndarray], float]]) -> None:
+                lines: list[tuple[list[np.ndarray], float]], approach: str) -> None:
     """Every line of the motion planned from ``start`` before the arm moves."""
-    robot.check_lines(start, [(w, 0.0) for w, _ in lines], approach=FRONT)
+    robot.check_lines(start, [(w, 0.0) for w, _ in lines], approach=approach)
+
+
+def pick_place_approach(robot: ArmRobot, d: dict[str, Any],
+                        poses: list[tuple[str, np.ndarray, float]], start: np.ndarray,
+                        lines: list[tuple[list[np.ndarray], float]]) -> str:
+    """The hand a pick-and-place runs with (level, else pitched: ``choose_approach``), its
+    every pose and line checked before the arm moves; the whole motion keeps it, so a
+    held object stays upright."""
+    def check(approach: str) -> None:
+        require_front_reachable(robot, poses, approach)
+        check_lines(robot, start, lines, approach)
+
+    return choose_approach(check, str(d.get("pitched_conflict", "")))
 
 
 def pick_motion(robot: ArmRobot, d: dict[str, Any]) -> Execution:
@@ -125,13 +145,14 @@ def pick_motion(robot: ArmRobot, d: dict[str, Any]) -> Execution:
     src: FrontGrasp = d["source"]
     (inside, slow), (out, _) = pick_lines(d)
     yield from robot.open_gripper(min(src.width + FRONT_HAND.open_margin, FRONT_HAND.max_opening))
-    yield from reach_in(robot, src.point(x=src.outside_x), inside[0], 0.0, slow)
+    yield from reach_in(robot, src.point(x=src.outside_x), inside[0], 0.0, slow, d["approach"])
     yield from robot.close_gripper(grasp=True)
     width = float(robot.gripper_width())
     if width < d["empty_width"]:
         raise PrimitiveFailure(FailureReason.EMPTY_GRASP,
                                f"object {d['object']}: the gripper closed on nothing")
-    yield from carry(robot, robot.move_through(out, 0.0, d["approach_speed"], approach=FRONT),
+    yield from carry(robot, robot.move_through(out, 0.0, d["approach_speed"],
+                                               approach=d["approach"]),
                      d["empty_width"], f"object {d['object']}")
     return width
 
@@ -142,13 +163,13 @@ def place_motion(robot: ArmRobot, d: dict[str, Any], src: FrontGrasp,
     in, set it down, let go and pull the hand out."""
     what = f"object {d['object']}"
     (across, fast), (down, slow), (back, _) = place_lines(d, src, dst)
-    yield from carry(robot, robot.move_through(across, 0.0, fast, approach=FRONT),
+    yield from carry(robot, robot.move_through(across, 0.0, fast, approach=d["approach"]),
                      d["empty_width"], what)
-    yield from carry(robot, robot.move_through(down, 0.0, slow, approach=FRONT),
+    yield from carry(robot, robot.move_through(down, 0.0, slow, approach=d["approach"]),
                      d["empty_width"], what)
     yield from robot.open_gripper(min(dst.width + FRONT_HAND.open_margin, FRONT_HAND.max_opening))
     yield from robot.wait(0.2)
-    yield from robot.move_through(back, 0.0, slow, approach=FRONT)
+    yield from robot.move_through(back, 0.0, slow, approach=d["approach"])
 
 
 def pick_place_poses(d: dict[str, Any]) -> list[tuple[str, np.ndarray, float]]:
@@ -180,15 +201,15 @@ class Relocate(ArmPrimitive):
 
     def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
         d = plan.data
-        require_front_reachable(robot, pick_place_poses(d))
         src: FrontGrasp = d["source"]
-        check_lines(robot, src.point(x=src.outside_x),
-                    pick_lines(d) + place_lines(d, src, d["destination"]))
+        d = {**d, "approach": pick_place_approach(
+            robot, d, pick_place_poses(d), src.point(x=src.outside_x),
+            pick_lines(d) + place_lines(d, src, d["destination"]))}
         try:
             width = yield from pick_motion(robot, d)
             yield from place_motion(robot, d, d["source"], d["destination"])
         except PrimitiveFailure as failure:
-            yield from retreat_from_shelf(robot)
+            yield from retreat_from_shelf(robot, approach=d["approach"])
             raise as_shelf_failure(failure) from None
         if d["return_home"]:
             yield from robot.go_home()

@@ -30,7 +30,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TRAY
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TRAY, FrontHand
 from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
 from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, grasp_rects, rects_overlap
 from bt_clutter.params import Param
@@ -41,16 +41,16 @@ from bt_clutter.primitives._shelf import (
     as_shelf_failure,
     check_path,
     find_object,
+    footprint_conflict,
     front_grasp,
-    require_front_reachable,
     require_shelf_belief,
     retreat_from_shelf,
 )
 from bt_clutter.primitives.relocate import (
     PARAMS,
-    check_lines,
     pick_lines,
     pick_motion,
+    pick_place_approach,
     pick_place_poses,
     place_lines,
     place_motion,
@@ -161,8 +161,13 @@ class Remove(ArmPrimitive):
                                                                              "check_collisions": False})
         if opts["check_collisions"]:
             src: FrontGrasp = plan.data["source"]
-            check_path(belief, obj, grasp_rects(FRONT_HAND, SHELF.front_x, src.x, src.y, src.width),
-                       f"the hand reaching for object {obj.id}")
+
+            def reach(hand: FrontHand) -> None:
+                check_path(belief, obj, grasp_rects(hand, SHELF.front_x, src.x, src.y, src.width),
+                           f"the hand reaching for object {obj.id}")
+
+            reach(FRONT_HAND)
+            plan.data["pitched_conflict"] = footprint_conflict(lambda: reach(PITCHED_HAND))
         size = obj.hi - obj.lo
         size[2] = obj.hi[2] - belief.support_z
         plan.data["size"] = size
@@ -178,15 +183,16 @@ class Remove(ArmPrimitive):
         slot = free[0]
         dst = tray_grasp(slot, d["size"])
         d = {**d, "destination": dst}
-        require_front_reachable(robot, pick_place_poses(d)[:3] + [
-            ("the tray slot", dst.point(dz=float(d["lift"])), 0.0)])
         src: FrontGrasp = d["source"]
-        check_lines(robot, src.point(x=src.outside_x), pick_lines(d) + place_lines(d, src, dst))
+        d["approach"] = pick_place_approach(
+            robot, d, pick_place_poses(d)[:3] + [
+                ("the tray slot", dst.point(dz=float(d["lift"])), 0.0)],
+            src.point(x=src.outside_x), pick_lines(d) + place_lines(d, src, dst))
         try:
             yield from pick_motion(robot, d)
             yield from place_motion(robot, d, d["source"], dst)
         except PrimitiveFailure as failure:
-            yield from retreat_from_shelf(robot)
+            yield from retreat_from_shelf(robot, approach=d["approach"])
             raise as_shelf_failure(failure) from None
         record = {"object": d["object"], "tray_slot": slot,
                   "size": [float(v) for v in d["size"]], "from": d["from"]}

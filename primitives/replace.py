@@ -22,15 +22,14 @@ from bt_clutter.primitives._shelf import (
     FrontGrasp,
     as_shelf_failure,
     front_grasp,
-    require_front_reachable,
     require_shelf_belief,
     retreat_from_shelf,
 )
 from bt_clutter.primitives.relocate import (
     PARAMS,
-    check_lines,
     pick_lines,
     pick_motion,
+    pick_place_approach,
     place_lines,
     place_motion,
 )
@@ -73,20 +72,19 @@ class Replace(ArmPrimitive):
         src: FrontGrasp = d["source"]
         dst: FrontGrasp = d["destination"]
         lift = float(d["lift"])
-        require_front_reachable(robot, [
+        # Off the tray, the object is carried to in front of the shelf, then placed.
+        lifted = FrontGrasp(src.x, src.y, src.z, src.width, src.outside_x, dst.outside_x)
+        d = {**d, "approach": pick_place_approach(robot, d, [
             ("the tray pre-grasp", src.point(x=src.outside_x), 0.0),
             ("the tray grasp", src.point(), 0.0),
             ("the pose in front of the shelf", dst.point(x=dst.outside_x, dz=lift), 0.0),
-            ("the place", dst.point(dz=lift), 0.0)])
-        # Off the tray, the object is carried to in front of the shelf, then placed.
-        lifted = FrontGrasp(src.x, src.y, src.z, src.width, src.outside_x, dst.outside_x)
-        check_lines(robot, src.point(x=src.outside_x),
-                    pick_lines(d) + place_lines(d, lifted, dst))
+            ("the place", dst.point(dz=lift), 0.0)], src.point(x=src.outside_x),
+            pick_lines(d) + place_lines(d, lifted, dst))}
         try:
             yield from pick_motion(robot, d)
             yield from place_motion(robot, d, lifted, dst)
         except PrimitiveFailure as failure:
-            yield from retreat_from_shelf(robot)
+            yield from retreat_from_shelf(robot, approach=d["approach"])
             raise as_shelf_failure(failure) from None
         del tray[d["slot"]]
         if d["return_home"]:

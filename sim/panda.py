@@ -24,17 +24,20 @@ Two hand orientations, chosen per motion by ``approach``:
   the hand about the vertical: the fingers close along the world direction
   ``(-sin yaw, cos yaw)``, so a brick whose long axis has angle ``yaw`` is
   grasped across its short side;
-* ``"front"``: the gripper axis along +X (into a shelf), level or pitched
-  down by the robot's ``front_pitch``. ``yaw`` turns the hand about that axis:
-  at 0 the fingers close along Y (a front grasp), at pi/2 across it (the hand
-  edge-on, thin across Y, to push sideways)::
+* ``"front"``: the gripper axis horizontal, approaching along +X (into a
+  shelf). ``yaw`` turns the hand about that axis: at 0 the fingers close along
+  Y (a front grasp), at pi/2 along Z (the hand edge-on, thin across Y, to push
+  sideways)::
 
       yield from robot.move_to((0.45, 0.0, 0.70), approach="front")
 
-  Why a pitch: with a level hand the Panda's wrist (joint 6) hangs 8.8 cm
-  below the gripper axis, so reaching into a shelf a few centimetres above its
-  support the wrist and forearm meet the support's front edge; pitched down by
-  30 deg the wrist rides above the gripper axis and the forearm clears the edge.
+* ``"front_pitched"``: the same, the gripper axis pitched down (about world Y,
+  after the turn) by the robot's ``front_pitch`` at yaw 0 and ``edge_pitch``
+  edge-on (:meth:`PandaRobot.pitch_at`). Why: with a level hand the Panda's
+  wrist (joint 6) hangs 8.8 cm below the gripper axis, so reaching into a shelf
+  a few centimetres above its support the wrist and forearm meet the support's
+  front edge; pitched down the wrist rides above the axis and the forearm
+  clears the edge, deeper into the shelf.
 
 The gripper is symmetric, so yaw only matters modulo pi; it is normalised into
 (-pi/2, pi/2]. Either way ``yaw`` is the hand's turn about its approach axis.
@@ -149,7 +152,8 @@ FINGER_STALL_STEP = 2e-4
 FINGER_STALL_AFTER = 0.2
 
 TOP_DOWN_ROLL = math.pi
-APPROACHES = ("down", "front")
+APPROACHES = ("down", "front", "front_pitched")
+FRONT_APPROACHES = ("front", "front_pitched")
 # The front hand at yaw 0: gripper axis (link 11's z) along +X, fingers closing along Y.
 FRONT_EULER = (math.pi, -math.pi / 2, 0.0)
 # IK seeds of the front hand. First, postures of one IK family that reaches every
@@ -173,7 +177,7 @@ FRONT_SEED_ANGLE = 0.6
 # turned by these multiples of the pitch.
 FRONT_PITCH_WRIST = (-1.0, 1.0, 0.0)
 # Postures whose links come closer than this (m) to a known obstacle are refused.
-OBSTACLE_MARGIN = 0.01
+OBSTACLE_MARGIN = 0.004
 
 # Variants of the fallback posture, as (joint 2 and joint 4 turned by these fractions of
 # the base's turn, plus joint 4 rolled by this many radians).
@@ -213,7 +217,7 @@ def hand_quaternion(yaw: float, approach: str = "down",
     front hand is pitched down by ``pitch`` (rad) about world Y after turning ``yaw``."""
     if approach == "down":
         return top_down_quaternion(yaw)
-    if approach != "front":
+    if approach not in FRONT_APPROACHES:
         raise ValueError(f"approach must be one of {APPROACHES}, got {approach!r}")
     turn = (math.sin(yaw / 2.0), 0.0, 0.0, math.cos(yaw / 2.0))  # about world X
     _, quat = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0),
@@ -359,7 +363,7 @@ class PandaRobot:
 
     def _yaw_of(self, quat: Point, approach: str = "down") -> float:
         m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
-        if approach == "front":
+        if approach in FRONT_APPROACHES:
             # The fingers' closing axis, turned about the gripper axis from -Y towards the
             # axis' "up" (gripper axis x Y: +Z for a level hand, whatever the pitch).
             up = np.cross(m[:, 2], [0.0, 1.0, 0.0])
@@ -367,15 +371,17 @@ class PandaRobot:
             return normalize_yaw(math.atan2(-float(m[:, 1] @ up), -m[1, 1]))
         return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
 
-    def pitch_at(self, yaw: float) -> float:
-        """How far the front hand points down at ``yaw``: ``front_pitch`` for a grasp (yaw
-        0), ``edge_pitch`` turned edge-on (yaw pi/2, a push: pitched, its housing leans
-        forward, towards the pushed object), in between for turns between."""
+    def pitch_at(self, yaw: float, approach: str = "front_pitched") -> float:
+        """How far the hand points down at ``yaw``: for ``front_pitched``, ``front_pitch``
+        at yaw 0 (a grasp), ``edge_pitch`` turned edge-on (yaw pi/2, a push), in between
+        for turns between; 0 for every other approach."""
+        if approach != "front_pitched":
+            return 0.0
         c2 = math.cos(float(yaw)) ** 2
         return self.front_pitch * c2 + self.edge_pitch * (1.0 - c2)
 
     def _quaternion(self, yaw: float, approach: str) -> tuple[float, float, float, float]:
-        return hand_quaternion(yaw, approach, self.pitch_at(yaw) if approach == "front" else 0.0)
+        return hand_quaternion(yaw, approach, self.pitch_at(yaw, approach))
 
     def collides(self, q: Point) -> bool:
         """Whether arm joints ``q`` bring a link within :data:`OBSTACLE_MARGIN` of a known
@@ -452,7 +458,8 @@ class PandaRobot:
             q[6] += math.pi
         return q
 
-    def front_seeds(self, pos: Point, yaw: float = 0.0) -> list[np.ndarray]:
+    def front_seeds(self, pos: Point, yaw: float = 0.0,
+                    approach: str = "front") -> list[np.ndarray]:
         """IK seeds for a front pose at ``pos``: the reaching family's posture for its
         lateral offset (:data:`FRONT_FAMILY_Q`), then the front posture for its distance
         from the base turned towards it, in each of :data:`FRONT_SEED_VARIANTS`."""
@@ -473,8 +480,9 @@ class PandaRobot:
             q[2], q[4] = turn * j2, turn * j4 + roll
             q[6] = math.pi / 4
             postures.append(q)
-        if self.pitch_at(yaw):
-            postures = [v for q in postures for v in self._pitched(q, self.pitch_at(yaw))]
+        pitch = self.pitch_at(yaw, approach)
+        if pitch:
+            postures = [v for q in postures for v in self._pitched(q, pitch)]
         seeds = []
         for q in postures:
             for wrap in (0.0, -math.pi, math.pi):  # joint 7 is the hand's turn about its axis
@@ -514,14 +522,14 @@ class PandaRobot:
         y0 = normalize_yaw(yaw)
         for y in (y0, y0 - math.pi if y0 > 0 else y0 + math.pi):
             quat = self._quaternion(y, approach)
-            if approach == "front":
+            if approach in FRONT_APPROACHES:
                 # The null space pulls towards each seed itself (the top-down rest
                 # posture would fold the wrist away from a level hand). The current
                 # posture seeds first only when its hand is level already: from a
                 # top-down posture IK lands in a twisted family that cannot reach far.
                 _, first_quat = self._shadow_fk(first)
                 level = _angle_between(first_quat, quat) < FRONT_SEED_ANGLE
-                for s in [first] * level + self.front_seeds(target, y):
+                for s in [first] * level + self.front_seeds(target, y, approach):
                     q = self._solve_ik(target, quat, s, rest=s)
                     if q is not None and not self.collides(q):
                         return q, np.asarray(quat)
@@ -535,18 +543,19 @@ class PandaRobot:
         return None
 
     def front_reach_x(self, ys: Sequence[float], xs: Sequence[float], zs: Sequence[float],
-                      yaw: float = 0.0) -> np.ndarray:
+                      yaw: float = 0.0, approach: str = "front") -> np.ndarray:
         """Per lateral offset ``y``: the deepest ``x`` among ``xs`` (ascending) the front hand
         at ``yaw`` reaches at every height in ``zs`` along the straight line in from
         ``xs[0]`` (each pose collision-free, continuing the previous posture as
-        :meth:`plan_path` does), or NaN when not even ``xs[0]``. The robot's own reach
+        :meth:`plan_path` does), or NaN when not even ``xs[0]``; ``approach`` is one of
+        :data:`FRONT_APPROACHES`. The robot's own reach
         model (IK and its known obstacles); no effect on the world."""
         out = np.full(len(ys), np.nan)
         for i, y in enumerate(ys):
             deepest = np.inf
             for z in zs:
                 start = np.array([xs[0], y, z], dtype=float)
-                found = self._solve_pose(start, yaw, None, "front") if self.in_workspace(
+                found = self._solve_pose(start, yaw, None, approach) if self.in_workspace(
                     start) else None
                 if found is None:
                     deepest = -np.inf
@@ -700,7 +709,7 @@ class PandaRobot:
             f = 0.0 if seg_cost[i] <= 0 else float(np.clip((c - cum[i]) / seg_cost[i], 0.0, 1.0))
             guide = goals[i] + f * (goals[i + 1] - goals[i])
             sol = None
-            if approach == "front":
+            if approach in FRONT_APPROACHES:
                 # Continue the posture along the line: the level hand's IK has several
                 # families, and the waypoints' postures may lie in different ones.
                 sol = self._solve_ik(pos, quat, q, rest=q)
@@ -792,9 +801,9 @@ class PandaRobot:
         try:
             traj = self.plan_path(waypoints, yaw, speed, approach)
         except PrimitiveFailure as failure:
-            if approach != "front" or failure.reason != FailureReason.UNREACHABLE:
+            if approach not in FRONT_APPROACHES or failure.reason != FailureReason.UNREACHABLE:
                 raise
-            traj = self._plan_from_the_end(waypoints, yaw, speed, failure)
+            traj = self._plan_from_the_end(waypoints, yaw, speed, failure, approach=approach)
         yield from self._follow(traj, np.asarray(waypoints[-1], dtype=float))
 
     def check_lines(self, start: Point, segments: Sequence[tuple[Sequence[Point], float]],
@@ -812,27 +821,29 @@ class PandaRobot:
             try:
                 traj = self.plan_path(waypoints, yaw, speed, approach, start=q)
             except PrimitiveFailure as failure:
-                if approach != "front" or failure.reason != FailureReason.UNREACHABLE:
+                if approach not in FRONT_APPROACHES or failure.reason != FailureReason.UNREACHABLE:
                     raise
-                traj = self._plan_from_the_end(waypoints, yaw, speed, failure, start=q)
+                traj = self._plan_from_the_end(waypoints, yaw, speed, failure, start=q,
+                                               approach=approach)
             q = traj[-1]
 
     def _plan_from_the_end(self, waypoints: Sequence[Point], yaw: float | Point, speed: float,
-                           failure: PrimitiveFailure, start: Point | None = None) -> np.ndarray:
+                           failure: PrimitiveFailure, start: Point | None = None,
+                           approach: str = "front") -> np.ndarray:
         """A reconfiguration then the front-hand line (see move_through), else ``failure``."""
         q_now = self.joint_positions() if start is None else np.asarray(start, dtype=float)
         here, here_quat = self._shadow_fk(q_now)
         pts = [np.asarray(w, dtype=float) for w in waypoints]
         yaws = ([float(yaw)] * len(pts) if np.ndim(yaw) == 0  # type: ignore[arg-type]
                 else [float(v) for v in np.atleast_1d(yaw)])
-        end = self.solve_ik(pts[-1], yaws[-1], approach="front")
+        end = self.solve_ik(pts[-1], yaws[-1], approach=approach)
         if end is None:
             raise failure
-        hand_now = self._yaw_of(here_quat, "front")
+        hand_now = self._yaw_of(here_quat, approach)
         back = [*pts[:-1][::-1], here]
         back_yaws = [*yaws[:-1][::-1], hand_now]
         try:
-            reverse = self.plan_path(back, back_yaws, speed, "front", start=end)
+            reverse = self.plan_path(back, back_yaws, speed, approach, start=end)
         except PrimitiveFailure:
             raise failure from None
         q_start = reverse[-1]
@@ -844,7 +855,7 @@ class PandaRobot:
                     self.collides(q)):
                 raise failure
         try:
-            line = self.plan_path(waypoints, yaw, speed, "front", start=q_start)
+            line = self.plan_path(waypoints, yaw, speed, approach, start=q_start)
         except PrimitiveFailure:
             raise failure from None
         return np.vstack([blend, line[1:]])

@@ -43,6 +43,7 @@ from bt_clutter.clock import SimClock
 from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.shelf import (
     FRONT_HAND,
+    PITCHED_HAND,
     SHELF,
     SHELF_COLORS,
     TRAY,
@@ -93,12 +94,13 @@ SHELF_HOME_Q = np.array([1.3, -0.6, 0.0, -2.7, 0.0, 2.2, math.pi / 4 + 1.3])
 # shelf keeps the hand in front of the shelf (measured on the kinematic model).
 SHELF_TUCK_Q = np.array([0.0, -1.3, 0.0, -2.7, 0.0, 3.0, math.pi / 4])
 
-# The front hand points this far down (rad) to grasp, and turned edge-on to push: its
-# wrist then rides above the gripper axis and the forearm clears the support's front edge
-# reaching into the second row (level, the wrist hangs 8.8 cm below the axis and the
-# forearm meets the edge beyond x ~0.58 m). The planner's footprints assume these.
-FRONT_PITCH = math.radians(FRONT_HAND.grasp_pitch_deg)
-EDGE_PITCH = math.radians(FRONT_HAND.push_pitch_deg)
+# The pitched front hand (approach "front_pitched") points this far down (rad) to grasp,
+# and turned edge-on to push: its wrist then rides above the gripper axis and the forearm
+# clears the support's front edge reaching into the second row (level, the wrist hangs
+# 8.8 cm below the axis and the forearm meets the edge beyond x ~0.58 m). The planner's
+# footprints (PITCHED_HAND) assume these.
+FRONT_PITCH = math.radians(PITCHED_HAND.grasp_pitch_deg)
+EDGE_PITCH = math.radians(PITCHED_HAND.push_pitch_deg)
 # The robot's reach model for the planner (FrontReach): lateral offsets and depths sampled.
 REACH_Y_STEP = 0.025
 REACH_X_STEP = 0.01
@@ -301,10 +303,10 @@ class ShelfWorld:
         """Where the robot's front hand reaches into this shelf: its own reach model (IK
         among the shelf's boards, known a priori; no object is consulted), computed once
         per process for the layout (about a second) and shared by later worlds."""
-        key = (self.layout, self.tray, FRONT_HAND)
+        key = (self.layout, self.tray, FRONT_HAND, PITCHED_HAND)
         if key not in _REACH_CACHE:
             assert self.robot is not None
-            _REACH_CACHE[key] = compute_front_reach(self.robot, self.layout, FRONT_HAND)
+            _REACH_CACHE[key] = compute_front_reach(self.robot, self.layout)
         return _REACH_CACHE[key]
 
     # ------------------------------------------------------------------ ground truth (private)
@@ -484,22 +486,26 @@ class ShelfWorld:
         p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
 
 
-_REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand], FrontReach] = {}
+_REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand], FrontReach] = {}
 
 
 def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
-                        hand: FrontHand = FRONT_HAND) -> FrontReach:
+                        hands: tuple[FrontHand, FrontHand] = (FRONT_HAND, PITCHED_HAND)
+                        ) -> FrontReach:
     """The deepest grasp (at the lowest and highest grasp heights) and push pose the robot
-    reaches along straight lines in from the front, every :data:`REACH_Y_STEP` across the
-    shelf (see :meth:`PandaRobot.front_reach_x`)."""
+    reaches along straight lines in from the front, level and pitched, every
+    :data:`REACH_Y_STEP` across the shelf (see :meth:`PandaRobot.front_reach_x`)."""
     half = layout.half_width
     ys = np.round(np.arange(-half, half + 1e-9, REACH_Y_STEP), 4) + layout.center_y
     xs = np.round(np.arange(layout.front_x - OUTSIDE / 2.0, layout.back_x + 1e-9, REACH_X_STEP), 4)
     z = layout.support_z
-    grasp = robot.front_reach_x(ys, xs, (z + hand.min_grasp_height, z + hand.max_grasp_height),
-                                yaw=0.0)
-    push = robot.front_reach_x(ys, xs, (z + hand.push_height,), yaw=math.pi / 2)
-    return FrontReach(ys, grasp, push)
+    tables = []
+    for hand in hands:
+        heights = (z + hand.min_grasp_height, z + hand.max_grasp_height)
+        tables.append(robot.front_reach_x(ys, xs, heights, 0.0, hand.approach))
+        tables.append(robot.front_reach_x(ys, xs, (z + hand.push_height,), math.pi / 2,
+                                          hand.approach))
+    return FrontReach(ys, *tables)
 
 
 def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_depth: int = 1,

@@ -110,13 +110,13 @@ SHELF_COLORS: dict[str, tuple[float, float, float]] = {
 class FrontHand:
     """The Panda hand reaching into the shelf along +X, as footprints the planner keeps
     clear (metres, relative to the grasp target; measured on the collision meshes of
-    pybullet_data's franka_panda in the front poses below, a few millimetres added:
-    fingers, hand housing and link 7, the wrist).
-
-    The hand points down by ``grasp_pitch_deg`` for a grasp: level, the Panda's wrist
-    hangs 8.8 cm below the gripper axis and its forearm meets the support's front edge
-    reaching past the first row; pitched, the wrist rides above the axis. Turned a
-    quarter about its axis to push, it points down by ``push_pitch_deg``.
+    pybullet_data's franka_panda in front poses, a few millimetres added: fingers, hand
+    housing and link 7, the wrist). Two of them: :data:`FRONT_HAND`, level (the robot's
+    ``approach="front"``), and :data:`PITCHED_HAND`, pointing down (``"front_pitched"``)
+    by ``grasp_pitch_deg`` to grasp and ``push_pitch_deg`` to push: level, the Panda's
+    wrist hangs 8.8 cm below the gripper axis and its forearm meets the support's front
+    edge reaching past the first row; pitched, the wrist rides above the axis, and the
+    hand's housing comes nearer the fingers.
 
     Fingers closing along Y (a grasp): they open to the object's width plus
     ``open_margin``; their pads (``pad_depth`` thick) reach ``finger_reach`` past
@@ -124,44 +124,46 @@ class FrontHand:
     half the object's height within ``min_grasp_height``..``max_grasp_height``
     above the support. The hand's housing (``palm_half_width`` either side)
     starts ``palm_behind`` behind the grasp target, the wrist
-    (``wrist_half_width``) ``wrist_behind`` behind it (the pitched housing and
-    wrist lean forward over the fingers: their highest parts come nearest).
+    (``wrist_half_width``) ``wrist_behind`` behind it.
 
     Turned a quarter about the approach axis (a push), ``push_height`` above the
     support, the hand is only ``pusher_half_width`` thick across Y, its closed
-    fingers ``pusher_finger_half_width`` (its wrist ``pusher_wrist_half_width``);
-    they push the object's side, reaching ``pusher_reach`` past the grasp target,
-    which goes ``push_depth`` behind the object's front face. The housing's front
-    edge is ``pusher_housing_behind`` behind the grasp target at its height and
-    leans forward ``pusher_lean`` per metre up (the pitch), up to
-    ``pusher_housing_top`` above it: the push goes only as deep as keeps the housing
-    in front of the object's face (:func:`push_depth_for`).
+    fingers ``pusher_finger_half_width`` (its wrist ``pusher_wrist_half_width``,
+    ``pusher_wrist_behind`` behind the grasp target); they push the object's side,
+    reaching ``pusher_reach`` past the grasp target, which goes at most
+    ``push_depth`` behind the object's front face. The housing reaches
+    ``pusher_housing_reach`` past the grasp target at most; its front edge is
+    ``pusher_housing_behind`` behind it at its height and leans forward
+    ``pusher_lean`` per metre up (the pitch) to ``pusher_housing_top`` above it:
+    the push goes only as deep as keeps the housing ``push_margin`` in front of the
+    object's face (:func:`~bt_clutter.domain.shelf_geometry.push_depth_for`).
     """
 
-    grasp_pitch_deg: float = 35.0
-    push_pitch_deg: float = 20.0
+    approach: str = "front"
+    grasp_pitch_deg: float = 0.0
+    push_pitch_deg: float = 0.0
     pad_depth: float = 0.0143
     finger_clearance: float = 0.006  # kept between a finger and a neighbour
     open_margin: float = 0.012  # opening beyond the object's width
-    finger_reach: float = 0.018
+    finger_reach: float = 0.011
     palm_half_width: float = 0.106
-    palm_behind: float = 0.008
+    palm_behind: float = 0.035
     wrist_half_width: float = 0.092
-    wrist_behind: float = 0.029
+    wrist_behind: float = 0.101
     max_opening: float = 0.08
     grasp_depth: float = 0.02
     min_grasp_height: float = 0.05  # the housing clears the support
     max_grasp_height: float = 0.09  # low enough to hold an object steadily
-    push_height: float = 0.105  # the turned housing reaches 0.086 below the grasp target
+    push_height: float = 0.11  # the turned housing reaches 0.105 below the grasp target
     pusher_half_width: float = 0.036  # the turned hand's housing
     pusher_finger_half_width: float = 0.0125  # the closed fingers, turned (pads 21 mm wide)
     pusher_wrist_half_width: float = 0.048
-    pusher_reach: float = 0.021
+    pusher_wrist_behind: float = 0.101
+    pusher_reach: float = 0.011
+    pusher_housing_reach: float = -0.035
     pusher_housing_behind: float = 0.035
-    pusher_lean: float = 0.364  # tan(push_pitch_deg)
+    pusher_lean: float = 0.0
     pusher_housing_top: float = 0.12
-    pusher_housing_reach: float = 0.004  # the housing's frontmost point (its top) past the tip
-    pusher_wrist_behind: float = 0.072
     push_depth: float = 0.03  # the grasp target at most this far behind a pushed object's face
     push_margin: float = 0.005  # kept between the pushing housing and the object's face
 
@@ -177,3 +179,10 @@ class FrontHand:
 
 
 FRONT_HAND = FrontHand()
+# Pitched down 35 deg to grasp (the housing's lowest front edge 9 mm behind the grasp target,
+# the fingertips 18 mm past it, the wrist 29 mm behind) and 20 deg to push (the turned
+# housing's bottom 8.6 cm below the grasp target, its top 4 mm past it, leaning tan 20 deg).
+PITCHED_HAND = FrontHand(
+    approach="front_pitched", grasp_pitch_deg=35.0, push_pitch_deg=20.0, finger_reach=0.018,
+    palm_behind=0.009, wrist_behind=0.029, push_height=0.105, pusher_wrist_behind=0.072,
+    pusher_reach=0.021, pusher_housing_reach=0.004, pusher_lean=0.364)

@@ -262,25 +262,39 @@ def grasp_x(box: ObjectBox | tuple[np.ndarray, np.ndarray], hand: FrontHand) -> 
 class FrontReach:
     """How deep into the shelf the robot's front hand reaches, by lateral offset: the
     robot's own reach model (its IK among the shelf's boards, known a priori), never the
-    scene. ``grasp_x[i]`` / ``push_x[i]``: the deepest grasp target x of a front grasp /
-    an edge-on push at ``ys[i]`` (NaN: none), along the straight line in from the front.
+    scene. ``grasp_x[i]`` / ``push_x[i]``: the deepest grasp target x of a level front
+    grasp / edge-on push at ``ys[i]`` (NaN: none), along the straight line in from the
+    front; ``pitched_grasp_x`` / ``pitched_push_x`` the same for the pitched hand
+    (:data:`~bt_clutter.domain.shelf.PITCHED_HAND`).
 
     A query between two sampled offsets takes the shallower of the two (the sampling is
     coarse and reach falls off towards the walls); offsets outside ``ys`` are not reached.
 
-        >>> reach = FrontReach(np.array([-0.1, 0.0, 0.1]), np.array([0.6, 0.7, 0.5]),
-        ...                    np.array([0.6, 0.6, 0.6]))
+        >>> ys = np.array([-0.1, 0.0, 0.1])
+        >>> reach = FrontReach(ys, np.array([0.6, 0.7, 0.5]), np.full(3, 0.6),
+        ...                    np.full(3, 0.75), np.full(3, 0.75))
         >>> reach.reachable("grasp", np.array([0.65, 0.65, 0.55]), np.array([-0.05, 0.0, 0.2]))
         array([False,  True, False])
+        >>> reach.reachable("grasp", np.array([0.65, 0.65]), np.array([-0.05, 0.0]),
+        ...                 approach="front_pitched")
+        array([ True,  True])
     """
 
     ys: np.ndarray
     grasp_x: np.ndarray
     push_x: np.ndarray
+    pitched_grasp_x: np.ndarray
+    pitched_push_x: np.ndarray
 
-    def deepest(self, kind: str, y: np.ndarray) -> np.ndarray:
+    def deepest(self, kind: str, y: np.ndarray, approach: str = "front") -> np.ndarray:
         """(n,) the deepest x reached at lateral offsets ``y`` (``-inf`` outside)."""
-        table = {"grasp": self.grasp_x, "pick": self.grasp_x, "push": self.push_x}[kind]
+        pitched = approach == "front_pitched"
+        if kind in ("grasp", "pick"):
+            table = self.pitched_grasp_x if pitched else self.grasp_x
+        elif kind == "push":
+            table = self.pitched_push_x if pitched else self.push_x
+        else:
+            raise ValueError(f"kind must be grasp, pick or push, got {kind!r}")
         table = np.where(np.isfinite(table), table, -np.inf)
         y = np.atleast_1d(np.asarray(y, dtype=float))
         i = np.clip(np.searchsorted(self.ys, y, side="right") - 1, 0, len(self.ys) - 1)
@@ -290,6 +304,9 @@ class FrontReach:
         inside = (y >= self.ys[0] - 1e-9) & (y <= self.ys[-1] + 1e-9)
         return np.where(inside, out, -np.inf)
 
-    def reachable(self, kind: str, x: np.ndarray, y: np.ndarray) -> np.ndarray:
-        """(n,) bool: a ``kind`` (``grasp``/``pick`` or ``push``) hand pose at ``(x, y)``."""
-        return np.atleast_1d(np.asarray(x, dtype=float)) <= self.deepest(kind, y) + 1e-9
+    def reachable(self, kind: str, x: np.ndarray | float, y: np.ndarray | float,
+                  approach: str = "front") -> np.ndarray:
+        """(n,) bool: a ``kind`` (``grasp``/``pick`` or ``push``) hand pose at ``(x, y)``
+        with the level (``front``) or pitched (``front_pitched``) hand."""
+        x = np.atleast_1d(np.asarray(x, dtype=float))
+        return x <= self.deepest(kind, np.asarray(y, dtype=float), approach) + 1e-9

@@ -60,7 +60,7 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TARGET, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TARGET, FrontHand, ShelfLayout
 from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
@@ -113,7 +113,8 @@ class SearchParams:
     face_margin: float = 0.01  # inset of the face points tested for partial occlusion
     sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
     candidates_per_destination: int = 30
-    hand: FrontHand = FRONT_HAND
+    hand: FrontHand = FRONT_HAND  # the level hand, used wherever it reaches
+    pitched_hand: FrontHand = PITCHED_HAND  # deeper, pitched down (needs ``reach``)
 
     def __post_init__(self) -> None:
         if self.k_t < 1 or self.k_v < 1:
@@ -308,15 +309,18 @@ class SearchProblem:
                                   dtype=bool)
         self.box_rects = box_rects(self.lo, self.hi)
         self.walls = wall_rects(params.layout)
-        self.access_rects = [grasp_rects(params.hand, params.layout.front_x, grasp_x(o, params.hand),
+        # The hand each object is moved with: level where it reaches, else pitched; None
+        # beyond the reach of both (never movable: the wall bit makes that final).
+        hands = [self._hand_for(i, o) for i, o in enumerate(self.objects)]
+        self.hands = [params.hand if h is None else h for h in hands]
+        self.access_rects = [grasp_rects(h, params.layout.front_x, grasp_x(o, h),
                                          float(o.center[1]), o.width) if self.graspable[i] else np.zeros(
-            (0, 4)) for i, o in enumerate(self.objects)]
+            (0, 4)) for i, (o, h) in enumerate(zip(self.objects, self.hands, strict=True))]
         self.access_blockers = np.array([self._blockers(r, i) for i, r in
                                          enumerate(self.access_rects)], dtype=np.int64)
-        # Beyond the hand's reach: never movable (the wall bit makes that final). A push
-        # enters beside the object on either side.
-        if params.reach is not None and n:
-            self.access_blockers[~self._source_reachable()] |= WALL
+        for i, h in enumerate(hands):
+            if h is None:
+                self.access_blockers[i] |= WALL
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
@@ -356,19 +360,36 @@ class SearchProblem:
         gy, gz = np.meshgrid(ys, zs, indexing="ij")
         return np.stack([np.full(gy.size, o.lo[0] - 1e-3), gy.ravel(), gz.ravel()], axis=1)
 
-    def _source_reachable(self) -> np.ndarray:
-        """(n,) bool: the robot's front hand reaches each object's grasp (graspable) or
-        the push pose on at least one of its sides."""
-        reach, hand = self.params.reach, self.params.hand
-        assert reach is not None
-        out = np.zeros(len(self.objects), dtype=bool)
-        for i, o in enumerate(self.objects):
+    def _hand_for(self, i: int, o: ObjectBox) -> FrontHand | None:
+        """The level hand when the robot's reach model says it reaches object ``i``'s grasp
+        (graspable) or a push pose on either of its sides, else the pitched hand when that
+        does, else None. Without a reach model: the level hand."""
+        p = self.params
+        if p.reach is None:
+            return p.hand
+        for hand in (p.hand, p.pitched_hand):
             if self.graspable[i]:
-                out[i] = bool(reach.reachable("grasp", grasp_x(o, hand), float(o.center[1]))[0])
-            else:
-                poses = [push_pose(o.lo, o.hi, sign, hand, support_z=self.belief.support_z)
-                         for sign in (1.0, -1.0)]
-                out[i] = any(bool(reach.reachable("push", q.x_tip, q.y_start)[0]) for q in poses)
+                if p.reach.reachable("grasp", grasp_x(o, hand), float(o.center[1]),
+                                     hand.approach)[0]:
+                    return hand
+                continue
+            poses = [push_pose(o.lo, o.hi, sign, hand, support_z=self.belief.support_z)
+                     for sign in (1.0, -1.0)]
+            if any(p.reach.reachable("push", q.x_tip, q.y_start, hand.approach)[0] for q in poses):
+                return hand
+        return None
+
+    def _corridor_free(self, xg: np.ndarray, y: np.ndarray, hand: FrontHand) -> np.ndarray:
+        """(n,) bool: the hand's housing and wrist footprints reaching to grasps at
+        ``(xg, y)`` (the part inside the shelf) lie in known-free columns."""
+        x0 = float(self.voxels.grid.lo[0])
+        out = np.ones(len(xg), dtype=bool)
+        for half, behind in ((hand.palm_half_width, hand.palm_behind),
+                             (hand.wrist_half_width, hand.wrist_behind)):
+            x1 = xg - behind
+            rects = np.stack([np.full(len(xg), x0), y - half, x1, y + half], axis=1)
+            inside = x1 > x0 + 1e-9
+            out &= ~inside | self.free_map.free(rects)
         return out
 
     def _blockers(self, rects: np.ndarray, own: int) -> int:
@@ -411,11 +432,11 @@ class SearchProblem:
 
     def _sample_destinations(self) -> _Destinations:
         p = self.params
-        hand = p.hand
         objs, kinds, los, his, rects = [], [], [], [], []
         blo, bhi = self.belief.box_lo, self.belief.box_hi
         x_out = p.layout.front_x - OUTSIDE
         for i, o in enumerate(self.objects):
+            hand = self.hands[i]  # a move keeps the hand it picks the object with
             depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
             n = p.candidates_per_destination * p.k_v
             if self.graspable[i]:
@@ -435,7 +456,11 @@ class SearchProblem:
                 ok &= self.free_map.free(footprint)
                 xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
                 if p.reach is not None:  # the place: the grasp pose at the destination
-                    ok &= p.reach.reachable("grasp", xg, cy)
+                    ok &= p.reach.reachable("grasp", xg, cy, hand.approach)
+                # The hand placing it reaches through known-free space only: deep in the
+                # shelf, a hand passing unseen space beside the destination would meet
+                # what hides there (and the object placed there could wall it in).
+                ok &= self._corridor_free(xg, cy, hand)
                 span = hand.finger_half_span(width)
                 z = np.zeros(n)
                 r = np.stack([
@@ -470,8 +495,8 @@ class SearchProblem:
                 y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
                 x_tip = pose_pos.x_tip
                 if p.reach is not None:  # where the push starts and where it ends
-                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand)
-                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy)
+                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand, hand.approach)
+                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy, hand.approach)
                 z = np.zeros(n)
                 fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
                 wrist = hand.pusher_wrist_half_width

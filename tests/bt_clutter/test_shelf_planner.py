@@ -8,11 +8,13 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from bt_clutter.domain.shelf import SHELF
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF
 from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
+from bt_clutter.domain.shelf_geometry import FrontReach
 from bt_clutter.perception.shelf import perceive
 from bt_clutter.planners.shelf import (
     NOT_HERE,
+    WALL,
     SearchParams,
     SearchProblem,
     plan_step,
@@ -185,3 +187,46 @@ def test_lines_of_sight_match_a_point_by_point_slab_test():
         for j in range(80):
             assert got[i, j] == one(pts[i], lo[j], hi[j])
     assert (small == got[:100, :20]).all()
+
+
+def _two_rows_belief() -> ShelfBelief:
+    """A bottle in the front row and a can in the second, in different columns, with the
+    space in front of both seen free."""
+    front = _box(0, [0.52, 0.10, SHELF.support_z], [0.58, 0.16, SHELF.support_z + 0.21])
+    deep = _box(1, [0.62, -0.14, SHELF.support_z], [0.684, -0.076, SHELF.support_z + 0.13])
+    return synthetic_belief([front, deep], lambda c: c[:, 0] < 0.60)
+
+
+def test_the_robots_reach_decides_what_is_movable_and_where_it_may_go():
+    belief = _two_rows_belief()
+    ys = np.linspace(-0.3, 0.3, 13)
+    level = np.full(13, 0.60)
+    shallow = FrontReach(ys, level, level, level, level)  # neither hand reaches the second row
+    deep = FrontReach(ys, level, level, np.full(13, 0.75), np.full(13, 0.75))
+    limited = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20, reach=shallow), seed=0)
+    assert limited.access_blockers[1] & WALL and not limited.access_blockers[0] & WALL
+    assert all(m.object != 1 for m in limited.best_plan(2).moves)
+    for d in limited.dest.of_object[0]:  # every place's grasp within the reach
+        m = limited.move(int(d))
+        assert m.dest_lo[0] + 0.02 <= 0.60 + 1e-9
+    free = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20, reach=deep), seed=0)
+    assert not free.access_blockers[1] & WALL and len(free.dest.of_object[1]) > 0
+    # The level hand where it reaches, the pitched one deeper (its housing nearer the fingers).
+    assert free.hands[0] is FRONT_HAND and free.hands[1] is PITCHED_HAND
+    assert free.access_rects[1][1, 2] == pytest.approx(0.62 + 0.02 - PITCHED_HAND.palm_behind)
+
+
+def test_places_are_reached_through_known_free_space_only(belief):
+    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20), seed=1)
+    hand, fm = problem.params.hand, problem.free_map
+    x0 = float(belief.voxels.grid.lo[0])
+    for i in range(len(problem.objects)):
+        for d in problem.dest.of_object[i]:
+            m = problem.move(int(d))
+            if m.kind != "pick":
+                continue
+            xg = m.dest_lo[0] + min(hand.grasp_depth, (m.dest_hi[0] - m.dest_lo[0]) / 2)
+            y = (m.dest_lo[1] + m.dest_hi[1]) / 2
+            if xg - hand.palm_behind > x0:
+                assert fm.free(np.array([[x0, y - hand.palm_half_width, xg - hand.palm_behind,
+                                          y + hand.palm_half_width]]))[0]

@@ -10,7 +10,7 @@ import pytest
 from bt_clutter.domain.shelf import SHELF, TRAY
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.sim.panda import hand_quaternion
-from bt_clutter.sim.shelf import FRONT_PITCH, ShelfWorld
+from bt_clutter.sim.shelf import EDGE_PITCH, FRONT_PITCH, ShelfWorld
 from bt_clutter.sim.shelf_scenes import (
     KINDS,
     LARGE_KINDS,
@@ -96,29 +96,31 @@ def test_objects_knocked_over_and_dropped_are_counted():
         assert w.metrics()["dropped_objects"] == 1
 
 
-@pytest.mark.parametrize(("pos", "yaw"), [((0.48, 0.0, 0.69), 0.0), ((0.62, -0.2, 0.70), 0.0),
-                                          ((0.66, 0.1, 0.68), 0.0), ((0.72, -0.05, 0.71), 0.0),
-                                          ((0.55, 0.2, 0.737), math.pi / 2),
-                                          ((0.66, -0.1, 0.737), math.pi / 2),
-                                          ((TRAY.slot_xy(0)[0], TRAY.center_y, 0.68), 0.0)])
-def test_front_grasp_ik_reaches_shelf_poses(world, pos, yaw):
+@pytest.mark.parametrize(("pos", "yaw", "approach"), [
+    ((0.48, 0.0, 0.69), 0.0, "front"), ((0.55, -0.2, 0.70), 0.0, "front"),
+    ((0.55, 0.2, 0.735), math.pi / 2, "front"),
+    ((TRAY.slot_xy(0)[0], TRAY.center_y, 0.68), 0.0, "front"),
+    ((0.66, 0.1, 0.68), 0.0, "front_pitched"), ((0.72, -0.05, 0.71), 0.0, "front_pitched"),
+    ((0.66, -0.1, 0.725), math.pi / 2, "front_pitched")])
+def test_front_grasp_ik_reaches_shelf_poses(world, pos, yaw, approach):
     import pybullet as p
 
     robot = world.robot
-    q = robot.solve_ik(pos, yaw, approach="front")
+    q = robot.solve_ik(pos, yaw, approach=approach)
     assert q is not None
     got, quat = robot._shadow_fk(q)
     assert np.linalg.norm(got - np.array(pos)) < 0.002
-    # Gripper axis along +X, pitched down for a grasp (level edge-on), turned `yaw` about
+    # Gripper axis along +X, level or pitched down (less when edge-on), turned `yaw` about
     # it (either symmetric hand).
-    pitch = robot.pitch_at(yaw)
-    assert pitch == pytest.approx(FRONT_PITCH if yaw == 0.0 else 0.0, abs=1e-9)
+    pitch = robot.pitch_at(yaw, approach)
+    want_pitch = 0.0 if approach == "front" else FRONT_PITCH if yaw == 0.0 else EDGE_PITCH
+    assert pitch == pytest.approx(want_pitch, abs=1e-9)
     m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
     assert m[:, 2] == pytest.approx([math.cos(pitch), 0.0, -math.sin(pitch)], abs=0.03)
-    want = np.array(p.getMatrixFromQuaternion(hand_quaternion(yaw, "front", pitch))).reshape(3, 3)
+    want = np.array(p.getMatrixFromQuaternion(hand_quaternion(yaw, approach, pitch))).reshape(3, 3)
     assert abs(abs(float(m[:, 1] @ want[:, 1])) - 1.0) < 0.03
-    assert abs(robot._yaw_of(quat, "front") - yaw) < 0.03 or abs(
-        abs(robot._yaw_of(quat, "front") - yaw) - math.pi) < 0.03
+    turn = robot._yaw_of(quat, approach)
+    assert min(abs(turn - yaw), abs(abs(turn - yaw) - math.pi)) < 0.03
     assert not robot.collides(q)  # clear of the shelf's boards
 
 
@@ -126,7 +128,7 @@ def test_front_grasp_ik_reaches_shelf_poses(world, pos, yaw):
 # housing of the edge-on hand on the support.
 @pytest.mark.parametrize(("pos", "yaw"), [((0.95, 0.0, 0.69), 0.0), ((0.60, 0.55, 0.69), 0.0),
                                           ((0.10, 0.0, 0.69), 0.0), ((0.55, -0.27, 0.69), 0.0),
-                                          ((0.55, 0.0, 0.72), math.pi / 2)])
+                                          ((0.55, 0.0, 0.69), math.pi / 2)])
 def test_front_grasp_ik_refuses_unreachable_poses_with_the_arm_still(world, pos, yaw):
     robot = world.robot
     assert robot.solve_ik(pos, yaw, approach="front") is None
@@ -156,3 +158,56 @@ def test_front_motion_follows_a_straight_line_into_the_shelf(world):
 def test_kinds_are_known():
     assert {"salt_shaker", "cereal_box", "pot"} <= set(KINDS)
     assert KINDS["salt_shaker"].size == (0.04, 0.04, 0.10)
+
+
+def test_a_level_hand_cannot_reach_the_second_row_through_the_support_edge():
+    """Why the pitched hand: level, the Panda's wrist hangs below the gripper axis and the
+    forearm meets the support's front edge reaching for the second row (a grasp target at
+    0.66 m); the robot's kinematic copy among the shelf's boards says so. Without the
+    boards, the level IK alone would let the arm try (and hit the edge)."""
+    from bt_clutter.sim.panda import PandaRobot
+
+    with ShelfWorld([make_target(0.735, 0.2)], settle_time=0.0) as world:
+        robot = world.robot
+        assert robot.solve_ik((0.50, 0.0, 0.69), approach="front") is not None
+        assert robot.solve_ik((0.66, 0.0, 0.69), approach="front") is None
+        assert robot.solve_ik((0.66, 0.0, 0.69), approach="front_pitched") is not None
+        blind = PandaRobot(world.client, base_position=(0.0, 0.0, 0.0))  # knows no shelf
+        try:
+            q = blind.solve_ik((0.66, 0.0, 0.69), approach="front")
+            assert q is not None and robot.collides(q)
+        finally:
+            blind.close()
+
+
+def test_the_pitched_hand_reaches_into_the_second_row_without_touching_the_shelf(world):
+    robot = world.robot  # beside the can, its housing clear of it
+    pitched = "front_pitched"
+    run(robot.transit_to((0.37, -0.15, 0.69), approach=pitched))
+    robot.check_lines((0.37, -0.15, 0.69), [([(0.70, -0.15, 0.69)], 0.0)], approach=pitched)
+    run(robot.move_to((0.70, -0.15, 0.69), speed=0.15, approach=pitched))
+    pos, yaw = robot.ee_pose(pitched)
+    assert np.linalg.norm(pos - [0.70, -0.15, 0.69]) < 0.005 and abs(yaw) < 0.05
+    run(robot.move_to((0.37, -0.15, 0.69), speed=0.2, approach=pitched))
+    run(robot.go_home())
+    assert world.metrics()["shelf_collisions"] == 0
+
+
+def test_front_reach_is_the_robots_ik_among_the_boards(world):
+    reach = world.front_reach()
+    assert reach is world.front_reach()  # computed once per layout
+    inner, middle, outer = (np.abs(reach.ys) <= 0.15, np.abs(reach.ys) <= 0.2,
+                            np.abs(reach.ys) >= 0.25)
+    # Level: the first row (grasps up to ~0.56 m) but not the second (~0.64 m).
+    assert np.all((reach.grasp_x[inner] >= 0.55) & (reach.grasp_x[inner] < 0.62))
+    # Pitched: the second row's grasps and pushes, and beyond.
+    assert np.all(reach.pitched_grasp_x[inner] >= 0.72)
+    assert np.all(reach.pitched_push_x[middle] >= 0.64)
+    assert np.all(reach.pitched_grasp_x[outer] < 0.45)  # the housing meets a side wall
+    robot = world.robot
+    for y, x in ((0.02, 0.70), (-0.13, 0.70), (0.12, 0.65)):
+        assert reach.reachable("grasp", x, y, "front_pitched")[0]
+        assert not reach.reachable("grasp", x, y, "front")[0]
+        robot.check_lines((0.37, y, 0.67), [([(x, y, 0.67)], 0.0)], approach="front_pitched")
+    assert not reach.reachable("grasp", 0.60, 0.27, "front_pitched")[0]
+    assert robot.solve_ik((0.60, 0.27, 0.67), approach="front_pitched") is None

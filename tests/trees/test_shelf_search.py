@@ -36,3 +36,21 @@ def test_target_in_view_needs_no_move():
     summary = run_tree(TREE, seed=1, world_params={"objects": 2, "target_depth": 0, "hidden": 0})
     assert summary["status"] == "success"
     assert summary["metrics"]["relocations"] + summary["metrics"]["pushes"] == 0
+
+
+def test_a_target_behind_two_objects_is_found():
+    """The second row is within reach: the juice box in front and the can behind it both
+    move (the can's grasp target is 0.63 m deep), and the salt shaker in the third row
+    comes into view."""
+    from bt_clutter.sim.shelf_scenes import make_object, make_target
+
+    scene = [make_object("juice_box", "blue", 0.555, -0.038),
+             make_object("can", "yellow", 0.645, -0.044), make_target(0.735, -0.05)]
+    t0 = time.perf_counter()
+    summary = run_tree(TREE, scene=scene, seed=0, params={"k_t": 5000})
+    assert time.perf_counter() - t0 < 60
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert m["target_found"] and m["moved_objects"] == 2
+    assert m["relocations"] + m["pushes"] <= 3
+    assert m["shelf_collisions"] == 0 and m["dropped_objects"] == 0 and m["knocked_over"] == 0
