@@ -176,6 +176,10 @@ FRONT_SEED_ANGLE = 0.6
 # Front-hand seeds for a pitched hand: the level postures with the wrist (joint 6)
 # turned by these multiples of the pitch.
 FRONT_PITCH_WRIST = (-1.0, 1.0, 0.0)
+# front_reach_x: a straight-line scan whose posture runs out this far (m) in from its start
+# or more tries planning from the end, for at most this many further steps.
+REACH_RETRY_DEPTH = 0.15
+REACH_RETRIES = 3
 # Postures whose links come closer than this (m) to a known obstacle are refused.
 OBSTACLE_MARGIN = 0.004
 
@@ -547,9 +551,10 @@ class PandaRobot:
         """Per lateral offset ``y``: the deepest ``x`` among ``xs`` (ascending) the front hand
         at ``yaw`` reaches at every height in ``zs`` along the straight line in from
         ``xs[0]`` (each pose collision-free, continuing the previous posture as
-        :meth:`plan_path` does), or NaN when not even ``xs[0]``; ``approach`` is one of
-        :data:`FRONT_APPROACHES`. The robot's own reach
-        model (IK and its known obstacles); no effect on the world."""
+        :meth:`plan_path` does; where that ends, the lines further in planned from their
+        end as :meth:`move_through` does), or NaN when not even ``xs[0]``; ``approach``
+        is one of :data:`FRONT_APPROACHES`. The robot's own reach model (IK and its known
+        obstacles); no effect on the world."""
         out = np.full(len(ys), np.nan)
         for i, y in enumerate(ys):
             deepest = np.inf
@@ -561,7 +566,7 @@ class PandaRobot:
                     deepest = -np.inf
                     break
                 q, quat = found
-                reached = xs[0]
+                q_start, reached = q, xs[0]
                 for x in xs[1:]:
                     pos = np.array([x, y, z], dtype=float)
                     sol = self._solve_ik(pos, quat, q, rest=q) if self.in_workspace(pos) else None
@@ -569,6 +574,20 @@ class PandaRobot:
                             or self.collides(sol)):
                         break
                     q, reached = sol, x
+                # The pitched hand's posture ran out inside the reach (not at a wall): a line
+                # planned from its end may still go further (at most REACH_RETRIES steps
+                # tried; the level hand's reach ends at the support's edge anyway).
+                stuck = PrimitiveFailure(FailureReason.UNREACHABLE, "")
+                further = [v for v in xs if v > reached][:REACH_RETRIES]
+                if reached - xs[0] < REACH_RETRY_DEPTH or self.pitch_at(yaw, approach) == 0.0:
+                    further = []
+                for x in further:
+                    try:
+                        self._plan_from_the_end([(x, y, z)], yaw, DEFAULT_SPEED, stuck,
+                                                start=q_start, approach=approach)
+                    except PrimitiveFailure:
+                        break
+                    reached = x
                 deepest = min(deepest, reached)
             if np.isfinite(deepest):
                 out[i] = deepest

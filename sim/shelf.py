@@ -101,9 +101,13 @@ SHELF_TUCK_Q = np.array([0.0, -1.3, 0.0, -2.7, 0.0, 3.0, math.pi / 4])
 # footprints (PITCHED_HAND) assume these.
 FRONT_PITCH = math.radians(PITCHED_HAND.grasp_pitch_deg)
 EDGE_PITCH = math.radians(PITCHED_HAND.push_pitch_deg)
-# The robot's reach model for the planner (FrontReach): lateral offsets and depths sampled.
+# The robot's reach model for the planner (FrontReach): lateral offsets and depths sampled,
+# the offsets halved (this many times) where neighbouring depths differ by more than
+# REACH_REFINE (m: near the walls, where the hand's housing meets them).
 REACH_Y_STEP = 0.025
-REACH_X_STEP = 0.01
+REACH_X_STEP = 0.02
+REACH_REFINE = 0.05
+REACH_REFINEMENTS = 2
 
 # An object tilted more than this from upright has been knocked over.
 KNOCKED_OVER_TILT = math.radians(30.0)
@@ -492,19 +496,35 @@ _REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand], FrontRe
 def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
                         hands: tuple[FrontHand, FrontHand] = (FRONT_HAND, PITCHED_HAND)
                         ) -> FrontReach:
-    """The deepest grasp (at the lowest and highest grasp heights) and push pose the robot
+    """The deepest grasp (at the middle grasp height) and push pose the robot
     reaches along straight lines in from the front, level and pitched, every
-    :data:`REACH_Y_STEP` across the shelf (see :meth:`PandaRobot.front_reach_x`)."""
+    :data:`REACH_Y_STEP` across the shelf and finer where the reach changes fast (see
+    :meth:`PandaRobot.front_reach_x`)."""
     half = layout.half_width
-    ys = np.round(np.arange(-half, half + 1e-9, REACH_Y_STEP), 4) + layout.center_y
     xs = np.round(np.arange(layout.front_x - OUTSIDE / 2.0, layout.back_x + 1e-9, REACH_X_STEP), 4)
     z = layout.support_z
-    tables = []
-    for hand in hands:
-        heights = (z + hand.min_grasp_height, z + hand.max_grasp_height)
-        tables.append(robot.front_reach_x(ys, xs, heights, 0.0, hand.approach))
-        tables.append(robot.front_reach_x(ys, xs, (z + hand.push_height,), math.pi / 2,
-                                          hand.approach))
+
+    def tables_at(ys: np.ndarray) -> np.ndarray:
+        out = []
+        for hand in hands:
+            height = (z + (hand.min_grasp_height + hand.max_grasp_height) / 2.0,)
+            out.append(robot.front_reach_x(ys, xs, height, 0.0, hand.approach))
+            out.append(robot.front_reach_x(ys, xs, (z + hand.push_height,), math.pi / 2,
+                                           hand.approach))
+        return np.array(out)
+
+    ys = np.round(np.arange(-half, half + 1e-9, REACH_Y_STEP), 4) + layout.center_y
+    tables = tables_at(ys)
+    for _ in range(REACH_REFINEMENTS):
+        filled = np.nan_to_num(tables, nan=0.0)
+        steep = np.flatnonzero((np.abs(np.diff(filled, axis=1)) > REACH_REFINE).any(axis=0))
+        if len(steep) == 0:
+            break
+        mid = (ys[steep] + ys[steep + 1]) / 2.0
+        ys = np.concatenate([ys, mid])
+        tables = np.concatenate([tables, tables_at(mid)], axis=1)
+        order = np.argsort(ys)
+        ys, tables = ys[order], tables[:, order]
     return FrontReach(ys, *tables)
 
 

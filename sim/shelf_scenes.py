@@ -78,9 +78,10 @@ BOX_YAW = 0.15
 # in line, with room in front of them.
 FRONT_GAP = 0.09
 FRONT_JITTER = 0.01
-# The grid's columns keep this far from the side walls (m): room for the hand's housing
-# beside an object in the outer columns.
-COLUMN_INSET = 0.03
+# The grid's columns keep this far from the side walls (m, at the middle row): room for the
+# hand's housing (10.6 cm either side of the grasp) in front of an object in an outer
+# column, in the second row too.
+COLUMN_INSET = 0.04
 # Depth of one row of the generator's grid (m).
 ROW_DEPTH = 0.09
 

@@ -29,8 +29,9 @@ class ShelfLayout:
     front_x: float = 0.42  # the support board's front edge (objects pulled out stay in reach)
     depth: float = 0.36  # front edge to the back wall
     center_y: float = 0.0
-    half_width: float = 0.33  # centre to either side wall (room for the hand's 22 cm
-    # housing beside an object near a wall)
+    half_width: float = 0.36  # centre to either side wall: room for the hand's 21 cm
+    # housing in front of an object in an outer column, in the second row too (the
+    # columns fan out with depth along the camera's rays)
     support_z: float = 0.62  # top surface of the support board (front grasps 5-9 cm above it
     # stay where the Panda reaches a level hand: grasp targets 0.64-0.74 m high)
     clear_height: float = 0.36  # support top to the top board's underside
