@@ -4,7 +4,8 @@ the belief-side collision check, and the reach-in / pull-out motions of the fron
 Everything that decides reads the :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`
 and the a-priori shelf and hand geometry (:mod:`bt_clutter.domain.shelf`); the
 motions go through the Robot protocol with ``approach="front"`` (gripper axis
-along +X, pitched down so the wrist clears the support's front edge).
+along +X, level, or pitched down (``"front_pitched"``) where only that reaches: its
+wrist then clears the support's front edge; :func:`choose_approach`).
 """
 
 from __future__ import annotations

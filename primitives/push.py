@@ -2,8 +2,9 @@
 
 Thesis 3.4.1: an object too big to grasp is pushed to "the neighbouring free
 space"; depending on the direction of displacement, waypoints are generated
-for the hand, displacing the object. The hand points along +X (pitched down a
-little, :data:`~bt_clutter.domain.shelf.FRONT_HAND`) and turns a quarter about it (``approach="front"``, ``yaw=pi/2``): edge-on it is
+for the hand, displacing the object. The hand keeps its axis horizontal (or, where
+only that reaches, pitched down 20 deg: ``approach="front_pitched"``) and turns a
+quarter about it (``approach="front"``, ``yaw=pi/2``): edge-on it is
 only a few centimetres thick across Y, so it fits beside the object. It enters
 from the front beside the object, on the side away from the destination, at a
 height where its housing clears the support and its fingers stay below the

@@ -12,7 +12,10 @@ on the belief that the open hand reaching for it, the object carried in to its
 destination and the hand placing it meet no other object, and that the
 destination is known-free space (``collision``).
 
-``execute`` keeps the gripper axis along +X, pitched down, throughout (``approach="front"``):
+``execute`` keeps the gripper axis along +X throughout, level (``approach="front"``)
+where that hand reaches every pose and line of the motion, else pitched down
+(``"front_pitched"``: deeper; ``collision`` when the pitched hand's housing, nearer
+its fingers, would meet another perceived object):
 it opens to the object's width plus a margin (the fingers fit between
 neighbours), reaches in from in front of the shelf, closes, lifts the object
 1.5 cm, pulls it out of the shelf, carries it sideways to in front of the

@@ -142,9 +142,13 @@ def test_moves_are_valid(belief):
         dlo, dhi = np.array(m.dest_lo), np.array(m.dest_hi)
         assert np.all(dlo[:2] >= belief.box_lo[:2]) and np.all(dhi[:2] <= belief.box_hi[:2])
         # The destination's footprint is known-free space (a push's overlaps where the
-        # object stands now).
+        # object stands now, and only its front third must be seen: behind, the object's
+        # own shadow hides the space beside it).
         grid = belief.voxels.grid
         obj = belief.object(m.object)
+        if m.kind == "push":
+            dhi = dhi.copy()
+            dhi[0] = dlo[0] + (dhi[0] - dlo[0]) / 3.0
         cells = grid.in_boxes(dlo[None] + [0, 0, grid.size], dhi[None]) & ~grid.in_boxes(
             obj.lo[None], obj.hi[None])
         assert (belief.voxels.state[cells] == FREE).mean() > 0.9

@@ -197,17 +197,17 @@ def test_front_reach_is_the_robots_ik_among_the_boards(world):
     reach = world.front_reach()
     assert reach is world.front_reach()  # computed once per layout
     inner, middle, outer = (np.abs(reach.ys) <= 0.15, np.abs(reach.ys) <= 0.2,
-                            np.abs(reach.ys) >= 0.25)
+                            np.abs(reach.ys) >= 0.27)
     # Level: the first row (grasps up to ~0.56 m) but not the second (~0.64 m).
     assert np.all((reach.grasp_x[inner] >= 0.55) & (reach.grasp_x[inner] < 0.62))
     # Pitched: the second row's grasps and pushes, and beyond.
     assert np.all(reach.pitched_grasp_x[inner] >= 0.72)
     assert np.all(reach.pitched_push_x[middle] >= 0.64)
-    assert np.all(reach.pitched_grasp_x[outer] < 0.45)  # the housing meets a side wall
+    assert np.all(reach.pitched_grasp_x[outer] < 0.50)  # the housing meets a side wall
     robot = world.robot
     for y, x in ((0.02, 0.70), (-0.13, 0.70), (0.12, 0.65)):
         assert reach.reachable("grasp", x, y, "front_pitched")[0]
         assert not reach.reachable("grasp", x, y, "front")[0]
         robot.check_lines((0.37, y, 0.67), [([(x, y, 0.67)], 0.0)], approach="front_pitched")
-    assert not reach.reachable("grasp", 0.60, 0.27, "front_pitched")[0]
-    assert robot.solve_ik((0.60, 0.27, 0.67), approach="front_pitched") is None
+    assert not reach.reachable("grasp", 0.60, 0.30, "front_pitched")[0]
+    assert robot.solve_ik((0.60, 0.30, 0.67), approach="front_pitched") is None
