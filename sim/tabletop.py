@@ -61,7 +61,7 @@ from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
 from bt_clutter.sim.panda import EE_LINK, PandaRobot
 from bt_clutter.sim.scene_file import resolve_scene
-from bt_clutter.sim.scenes import occupancy_density
+from bt_clutter.sim.scenes import occupancy_density, separate_touching
 
 PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30
@@ -119,6 +119,7 @@ class TabletopWorld:
     # Summary metric counting each primitive slot's executions (thesis Table 2.1).
     slot_metrics: ClassVar[Mapping[str, str]] = {
         "pick_drop": "pickup_attempts", "spread": "spreads", "tumble": "tumbles"}
+    scene_name: str = "bricks"  # the scene's name in the run summary (make_tabletop sets it)
 
     def __init__(
         self,
@@ -167,7 +168,7 @@ class TabletopWorld:
                                 physics_dt=PHYSICS_DT, listener=self)
         self.robot.bins = dict(self.bins)
         self.robot.sort_by = sort_by
-        self._bricks: list[BrickBody] = spawn_bricks(cid, list(bricks))
+        self._bricks: list[BrickBody] = spawn_bricks(cid, separate_touching(bricks))
         self._lost = [False] * len(self._bricks)
         from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
@@ -373,27 +374,79 @@ class TabletopWorld:
             "occupancy_density": self._initial_density,
             # Thesis Table 2.1: a failure is an empty grasp, a double grasp or a lost object.
             "failures": self._counts["empty_grasps"] + self._counts["double_grasps"] + lost,
+            # Robot time per correctly sorted brick (thesis 2.6: 44.7 s on the PR2);
+            # null while none is sorted.
+            "sim_time_per_sorted_brick": (round(self.clock.now / correct, 3) if correct
+                                          else None),
         }
 
+    def _counts_now(self) -> dict[str, int]:
+        """Ground-truth counts without side effects (metrics() labels pending grasps)."""
+        where = [self._where(bb) for bb in self._bricks]
+        correct = sum(1 for bb, w in zip(self._bricks, where, strict=True)
+                      if w == f"bin:{bb.label(self.sort_by)}")
+        failures = self._counts["empty_grasps"] + self._counts["double_grasps"] + where.count("lost")
+        return {"sorted_correctly": correct, "failures": failures,
+                "remaining_on_table": where.count("table")}
+
+    def progress(self) -> str:
+        """Bricks in their right bin and failures so far (ground truth; display only)."""
+        counts = self._counts_now()
+        return f"sorted {counts['sorted_correctly']}/{len(self._bricks)}, failures {counts['failures']}"
+
+    def blueprint(self) -> Any:
+        from bt_clutter.sim.blueprints import tabletop_blueprint
+
+        return tabletop_blueprint()
+
+    def log_tick(self, recorder: Any) -> None:
+        """What moves between observations (the runner calls this every tick when
+        recording): the arm, the true bricks and the label of each new grasp."""
+        from bt_clutter.sim.viewer import log_arm, log_grasp_labels
+
+        log_arm(recorder, self.robot)
+        self._log_truth_bricks(recorder)
+        logged = getattr(self, "_grasps_logged", (None, 0))
+        start = logged[1] if logged[0] is recorder else 0
+        self._grasps_logged = (recorder, log_grasp_labels(recorder, self.grasp_log, start))
+
     def log_to(self, recorder: Any) -> None:
-        """Camera images of the last observation and the true brick boxes."""
+        """The last observation's camera images (placed in 3D by the camera's pinhole),
+        everything :meth:`log_tick` logs, and the ground-truth counts so far."""
+        from bt_clutter.sim.viewer import log_camera, log_environment
+
         frame = self._last_frame or self.observe()
+        log_environment(recorder, self.client, self.table, {k: b.body for k, b in self._bins.items()})
+        log_camera(recorder, frame)
         recorder.image("world/camera/rgb", frame.rgb)
         d = frame.depth_buffer.astype(np.float64)
         depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
         recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
-        centers, halves, labels, colors = [], [], [], []
-        for bb in self._bricks:
+        self.log_tick(recorder)
+        for name, value in self._counts_now().items():
+            recorder.scalar(f"metrics/{name}", value)
+
+    def _log_truth_bricks(self, recorder: Any) -> None:
+        poses = np.array([np.concatenate(bb.pose(self.client)) for bb in self._bricks])
+        last_recorder, last = getattr(self, "_truth_logged", (None, poses))
+        if last_recorder is recorder and np.allclose(last, poses, atol=1e-4):
+            return  # nothing moved since the last log
+        self._truth_logged = (recorder, poses)
+        centers, halves, quats, labels, colors = [], [], [], [], []
+        for bb, pose in zip(self._bricks, poses, strict=True):
             if self._lost[bb.index]:
                 continue
-            lo, hi = p.getAABB(bb.body, physicsClientId=self.client)
-            centers.append((np.array(lo) + np.array(hi)) / 2)
-            halves.append((np.array(hi) - np.array(lo)) / 2)
-            labels.append(f"{bb.color} {bb.size}")
+            # The body's own box, turned as it lies (an axis-aligned AABB would hide yaw
+            # and show a tilted brick fatter than it is).
+            centers.append(pose[:3])
+            halves.append(np.array(bb.dims) / 2)
+            quats.append(pose[3:])
+            labels.append(f"brick {bb.index}: {bb.color} {bb.size}")
             colors.append([int(255 * c) for c in COLORS[bb.color]])
         if centers:
             recorder.boxes("world/truth/bricks", np.array(centers), np.array(halves),
-                           labels=labels, colors=np.array(colors, dtype=np.uint8))
+                           labels=labels, colors=np.array(colors, dtype=np.uint8),
+                           quaternions=np.array(quats))
         else:
             recorder.clear("world/truth/bricks")
 
@@ -472,4 +525,6 @@ def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> Ta
     """Pybullet table with Duplo bricks, bins beside it, a Franka Panda and a head camera."""
     resolved = resolve_scene(scene, seed)
     sort_by = params.pop("sort_by", None) or resolved.sort_by or "color"
-    return TabletopWorld(resolved.bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
+    world = TabletopWorld(resolved.bricks, seed=seed, sort_by=sort_by, gui=gui, **params)
+    world.scene_name = resolved.name
+    return world
