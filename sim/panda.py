@@ -546,7 +546,8 @@ class PandaRobot:
                     return q, np.asarray(quat)
         return None
 
-    def front_reach_x(self, ys: Sequence[float], xs: Sequence[float], zs: Sequence[float],
+    def front_reach_x(self, ys: Sequence[float] | np.ndarray, xs: Sequence[float] | np.ndarray,
+                      zs: Sequence[float],
                       yaw: float = 0.0, approach: str = "front") -> np.ndarray:
         """Per lateral offset ``y``: the deepest ``x`` among ``xs`` (ascending) the front hand
         at ``yaw`` reaches at every height in ``zs`` along the straight line in from
