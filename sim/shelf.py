@@ -29,8 +29,10 @@ robot and the shelf or the tray (``shelf_collisions``).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import math
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -305,12 +307,19 @@ class ShelfWorld:
 
     def front_reach(self) -> FrontReach:
         """Where the robot's front hand reaches into this shelf: its own reach model (IK
-        among the shelf's boards, known a priori; no object is consulted), computed once
-        per process for the layout (about a second) and shared by later worlds."""
+        among the shelf's boards, known a priori; no object is consulted). Computing it
+        takes 15-40 s of IK, so it is kept per process and on disk (:func:`reach_cache_file`:
+        the same layout, hands and robot code give the same table)."""
         key = (self.layout, self.tray, FRONT_HAND, PITCHED_HAND)
         if key not in _REACH_CACHE:
             assert self.robot is not None
-            _REACH_CACHE[key] = compute_front_reach(self.robot, self.layout)
+            path = reach_cache_file(self.layout, self.tray)
+            reach = load_front_reach(path) if path is not None else None
+            if reach is None:
+                reach = compute_front_reach(self.robot, self.layout)
+                if path is not None:
+                    save_front_reach(path, reach)
+            _REACH_CACHE[key] = reach
         return _REACH_CACHE[key]
 
     # ------------------------------------------------------------------ ground truth (private)
@@ -491,6 +500,39 @@ class ShelfWorld:
 
 
 _REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand], FrontReach] = {}
+REACH_FIELDS = ("ys", "grasp_x", "push_x", "pitched_grasp_x", "pitched_push_x")
+
+
+def reach_cache_file(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> Path | None:
+    """Where the reach table of this layout is kept: ``$BT_CLUTTER_CACHE`` (default
+    ``~/.cache/bt-clutter``), named by a hash of the layout, the tray, both hands and the
+    source of the robot and this module (any change there computes it afresh); None
+    when ``BT_CLUTTER_CACHE`` is empty (no disk cache)."""
+    root = os.environ.get("BT_CLUTTER_CACHE", str(Path.home() / ".cache" / "bt-clutter"))
+    if not root:
+        return None
+    digest = hashlib.sha256(repr((layout, tray, FRONT_HAND, PITCHED_HAND)).encode())
+    for source in (__file__, sys.modules[PandaRobot.__module__].__file__ or ""):
+        digest.update(Path(source).read_bytes())
+    return Path(root) / f"front-reach-{digest.hexdigest()[:16]}.npz"
+
+
+def load_front_reach(path: Path) -> FrontReach | None:
+    """The cached table, or None when there is none (or it cannot be read)."""
+    try:
+        with np.load(path) as data:
+            return FrontReach(*(np.array(data[k]) for k in REACH_FIELDS))
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def save_front_reach(path: Path, reach: FrontReach) -> None:
+    """Keep the table (best effort: a read-only disk only costs the recomputation)."""
+    with contextlib.suppress(OSError):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+        np.savez(tmp, **{k: getattr(reach, k) for k in REACH_FIELDS})
+        tmp.replace(path)
 
 
 def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,

@@ -211,3 +211,23 @@ def test_front_reach_is_the_robots_ik_among_the_boards(world):
         robot.check_lines((0.37, y, 0.67), [([(x, y, 0.67)], 0.0)], approach="front_pitched")
     assert not reach.reachable("grasp", 0.60, 0.30, "front_pitched")[0]
     assert robot.solve_ik((0.60, 0.30, 0.67), approach="front_pitched") is None
+
+
+def test_the_reach_table_is_kept_on_disk_unchanged(tmp_path, monkeypatch):
+    from bt_clutter.domain.shelf_geometry import FrontReach
+    from bt_clutter.sim.shelf import load_front_reach, reach_cache_file, save_front_reach
+
+    monkeypatch.setenv("BT_CLUTTER_CACHE", str(tmp_path))
+    path = reach_cache_file()
+    assert path is not None and path.parent == tmp_path
+    assert load_front_reach(path) is None
+    ys = np.array([-0.1, 0.0, 0.1])
+    reach = FrontReach(ys, np.array([0.5, np.nan, 0.6]), ys + 0.6, ys + 0.7, ys + 0.8)
+    save_front_reach(path, reach)
+    back = load_front_reach(path)
+    assert back is not None
+    for a, b in zip((back.ys, back.grasp_x, back.pitched_push_x),
+                    (reach.ys, reach.grasp_x, reach.pitched_push_x), strict=True):
+        assert np.array_equal(a, b, equal_nan=True)
+    monkeypatch.setenv("BT_CLUTTER_CACHE", "")
+    assert reach_cache_file() is None
