@@ -18,7 +18,7 @@ one control tick per tree tick::
     yield from robot.close_gripper()
     width = robot.gripper_width()                              # sensed, metres
 
-Two hand orientations, chosen per motion by ``approach``:
+Three hand orientations, chosen per motion by ``approach``:
 
 * ``"down"`` (default): top-down, fingers pointing at the table. ``yaw`` turns
   the hand about the vertical: the fingers close along the world direction
