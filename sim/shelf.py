@@ -202,11 +202,10 @@ class ShelfWorld:
         self.clock = SimClock()
         self.static_bodies: list[int] = []
         self._build_static()
-        self.robot = self.robot_class(cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step,
-                                physics_dt=PHYSICS_DT, listener=self, home_q=SHELF_HOME_Q,
-                                tuck_q=SHELF_TUCK_Q, front_pitch=FRONT_PITCH,
-                                edge_pitch=EDGE_PITCH,
-                                obstacles=shelf_boxes(self.layout, self.tray))
+        self.robot = self.robot_class(
+            cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step, physics_dt=PHYSICS_DT,
+            listener=self, home_q=SHELF_HOME_Q, tuck_q=SHELF_TUCK_Q, front_pitch=FRONT_PITCH,
+            edge_pitch=EDGE_PITCH, obstacles=shelf_boxes(self.layout, self.tray))
         for link in (9, 10):
             p.changeDynamics(self.robot.body, link, lateralFriction=FINGER_FRICTION,
                              physicsClientId=cid)
