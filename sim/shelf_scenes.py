@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from bt_clutter.domain.front_cells import COLUMN_INSET, FRONT_GAP, ROW_DEPTH
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF, SHELF_COLORS, TARGET, ShelfLayout
 from bt_clutter.domain.shelf_geometry import segments_hit_boxes
 
@@ -74,16 +75,12 @@ WALL_MARGIN = 0.005
 # Random offset of an object from its cell centre (m) and yaw of boxes (rad).
 JITTER = 0.008
 BOX_YAW = 0.15
-# Front-row objects stand this far behind the shelf's front edge (plus up to FRONT_JITTER):
-# in line, with room in front of them.
-FRONT_GAP = 0.09
+# The grid (one source with the contextual shelf's cells, bt_clutter.domain.front_cells):
+# front-row objects stand FRONT_GAP behind the shelf's front edge (plus up to FRONT_JITTER),
+# in line, with room in front of them; rows are ROW_DEPTH deep; the columns keep
+# COLUMN_INSET from the side walls at the middle row (room for the hand's housing, 10.6 cm
+# either side of the grasp, in front of an object in an outer column, the second row too).
 FRONT_JITTER = 0.01
-# The grid's columns keep this far from the side walls (m, at the middle row): room for the
-# hand's housing (10.6 cm either side of the grasp) in front of an object in an outer
-# column, in the second row too.
-COLUMN_INSET = 0.04
-# Depth of one row of the generator's grid (m).
-ROW_DEPTH = 0.09
 
 
 @dataclass(frozen=True)

@@ -23,11 +23,13 @@ import numpy as np
 
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF, ShelfLayout
 
-# The generator's grid (bt_clutter.sim.shelf_scenes): the front row stands behind a free strip
-# of FRONT_GAP, rows are ROW_DEPTH deep, columns keep COLUMN_INSET from the side walls (m).
+# The generator's grid (bt_clutter.sim.shelf_scenes imports these): the front row stands
+# behind a free strip of FRONT_GAP, rows are ROW_DEPTH deep, columns keep COLUMN_INSET from
+# the side walls (m, at the middle row: room for the hand's housing, 10.6 cm either side of
+# a grasp, in front of an object in an outer column, in the second row too).
 FRONT_GAP = 0.09
 ROW_DEPTH = 0.09
-COLUMN_INSET = 0.03
+COLUMN_INSET = 0.04
 
 
 @dataclass(frozen=True)
