@@ -30,7 +30,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TRAY
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TRAY, FrontHand
 from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
 from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, grasp_rects, rects_overlap
 from bt_clutter.params import Param
@@ -41,16 +41,16 @@ from bt_clutter.primitives._shelf import (
     as_shelf_failure,
     check_path,
     find_object,
+    footprint_conflict,
     front_grasp,
-    require_front_reachable,
     require_shelf_belief,
     retreat_from_shelf,
 )
 from bt_clutter.primitives.relocate import (
     PARAMS,
-    check_lines,
     pick_lines,
     pick_motion,
+    pick_place_approach,
     pick_place_poses,
     place_lines,
     place_motion,
@@ -93,15 +93,20 @@ def resolve_object(belief: ShelfBelief, target: Any) -> ObjectBox:
                            f"remove needs a move or an object, got {type(target).__name__}")
 
 
+# The hand waits and retreats this far in front of an object on the tray (m).
+TRAY_RETREAT = 0.10
+
+
 def tray_grasp(slot: int, size: np.ndarray) -> FrontGrasp:
     """The front grasp of an object of ``size`` standing on tray slot ``slot``."""
     x, y = TRAY.slot_xy(slot)
     lo = np.array([x - size[0] / 2.0, y - size[1] / 2.0, TRAY.top_z])
     hi = np.array([x + size[0] / 2.0, y + size[1] / 2.0, TRAY.top_z + size[2]])
     g = front_grasp(lo, hi, TRAY.top_z)
-    # In front of the tray, and "pulled out" means back in front of it too.
-    before = float(lo[0]) - 0.03
-    return FrontGrasp(g.x, g.y, g.z, g.width, before, before)
+    # "Pulled out" means just in front of the tray; the hand waits and retreats further
+    # back, where folding the arm home from the pitched front pose keeps it clear of what
+    # stands on the tray (from 3 cm in front the fold sweeps the hand through it).
+    return FrontGrasp(g.x, g.y, g.z, g.width, float(lo[0]) - TRAY_RETREAT, float(lo[0]) - 0.03)
 
 
 def free_place(belief: ShelfBelief, size: np.ndarray, near: np.ndarray,
@@ -156,8 +161,13 @@ class Remove(ArmPrimitive):
                                                                              "check_collisions": False})
         if opts["check_collisions"]:
             src: FrontGrasp = plan.data["source"]
-            check_path(belief, obj, grasp_rects(FRONT_HAND, SHELF.front_x, src.x, src.y, src.width),
-                       f"the hand reaching for object {obj.id}")
+
+            def reach(hand: FrontHand) -> None:
+                check_path(belief, obj, grasp_rects(hand, SHELF.front_x, src.x, src.y, src.width),
+                           f"the hand reaching for object {obj.id}")
+
+            reach(FRONT_HAND)
+            plan.data["pitched_conflict"] = footprint_conflict(lambda: reach(PITCHED_HAND))
         size = obj.hi - obj.lo
         size[2] = obj.hi[2] - belief.support_z
         plan.data["size"] = size
@@ -173,15 +183,16 @@ class Remove(ArmPrimitive):
         slot = free[0]
         dst = tray_grasp(slot, d["size"])
         d = {**d, "destination": dst}
-        require_front_reachable(robot, pick_place_poses(d)[:3] + [
-            ("the tray slot", dst.point(dz=float(d["lift"])), 0.0)])
         src: FrontGrasp = d["source"]
-        check_lines(robot, src.point(x=src.outside_x), pick_lines(d) + place_lines(d, src, dst))
+        d["approach"] = pick_place_approach(
+            robot, d, pick_place_poses(d)[:3] + [
+                ("the tray slot", dst.point(dz=float(d["lift"])), 0.0)],
+            src.point(x=src.outside_x), pick_lines(d) + place_lines(d, src, dst))
         try:
             yield from pick_motion(robot, d)
             yield from place_motion(robot, d, d["source"], dst)
         except PrimitiveFailure as failure:
-            yield from retreat_from_shelf(robot)
+            yield from retreat_from_shelf(robot, approach=d["approach"])
             raise as_shelf_failure(failure) from None
         record = {"object": d["object"], "tray_slot": slot,
                   "size": [float(v) for v in d["size"]], "from": d["from"]}

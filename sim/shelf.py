@@ -29,8 +29,10 @@ robot and the shelf or the tray (``shelf_collisions``).
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import math
 import os
+import sys
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -41,7 +43,17 @@ import pybullet as p
 
 from bt_clutter.clock import SimClock
 from bt_clutter.domain.frames import CameraFrame
-from bt_clutter.domain.shelf import SHELF, SHELF_COLORS, TRAY, ShelfLayout, TrayLayout
+from bt_clutter.domain.shelf import (
+    FRONT_HAND,
+    PITCHED_HAND,
+    SHELF,
+    SHELF_COLORS,
+    TRAY,
+    FrontHand,
+    ShelfLayout,
+    TrayLayout,
+)
+from bt_clutter.domain.shelf_geometry import OUTSIDE, FrontReach
 from bt_clutter.params import Param
 from bt_clutter.registry import register_world
 from bt_clutter.sim.camera import Camera
@@ -84,6 +96,21 @@ SHELF_HOME_Q = np.array([1.3, -0.6, 0.0, -2.7, 0.0, 2.2, math.pi / 4 + 1.3])
 # shelf keeps the hand in front of the shelf (measured on the kinematic model).
 SHELF_TUCK_Q = np.array([0.0, -1.3, 0.0, -2.7, 0.0, 3.0, math.pi / 4])
 
+# The pitched front hand (approach "front_pitched") points this far down (rad) to grasp,
+# and turned edge-on to push: its wrist then rides above the gripper axis and the forearm
+# clears the support's front edge reaching into the second row (level, the wrist hangs
+# 8.8 cm below the axis and the forearm meets the edge beyond x ~0.58 m). The planner's
+# footprints (PITCHED_HAND) assume these.
+FRONT_PITCH = math.radians(PITCHED_HAND.grasp_pitch_deg)
+EDGE_PITCH = math.radians(PITCHED_HAND.push_pitch_deg)
+# The robot's reach model for the planner (FrontReach): lateral offsets and depths sampled,
+# the offsets halved (this many times) where neighbouring depths differ by more than
+# REACH_REFINE (m: near the walls, where the hand's housing meets them).
+REACH_Y_STEP = 0.025
+REACH_X_STEP = 0.02
+REACH_REFINE = 0.05
+REACH_REFINEMENTS = 2
+
 # An object tilted more than this from upright has been knocked over.
 KNOCKED_OVER_TILT = math.radians(30.0)
 # A target with at least this many pixels in the camera image is in view (ground truth).
@@ -91,6 +118,28 @@ VISIBLE_PIXELS = 30
 # Objects beyond this box have escaped the workspace: lost.
 WORKSPACE_MIN = (-0.3, -1.0, -0.05)
 WORKSPACE_MAX = (1.3, 1.0, 1.6)
+
+
+def shelf_boxes(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY
+                ) -> list[tuple[tuple[float, float, float], tuple[float, float, float]]]:
+    """The shelf's static boxes ``(half_extents, centre)``: the cabinet below the support
+    board (its top face is the support), the back wall, the two sides, the top board, and
+    last the holding tray. A priori knowledge: the world builds them, and the robot keeps
+    its planned postures clear of them."""
+    s, b = layout, layout.board
+    cx = (s.front_x + s.back_x + b) / 2.0
+    hx = (s.back_x + b - s.front_x) / 2.0
+    outer_hy = s.half_width + b
+    wall_z = s.support_z + s.clear_height / 2.0
+    return [
+        ((hx, outer_hy, s.support_z / 2.0), (cx, s.center_y, s.support_z / 2.0)),
+        ((b / 2.0, outer_hy, s.clear_height / 2.0), (s.back_x + b / 2.0, s.center_y, wall_z)),
+        ((hx, b / 2.0, s.clear_height / 2.0), (cx, s.center_y - s.half_width - b / 2.0, wall_z)),
+        ((hx, b / 2.0, s.clear_height / 2.0), (cx, s.center_y + s.half_width + b / 2.0, wall_z)),
+        ((hx, outer_hy, b / 2.0), (cx, s.center_y, s.top_z + b / 2.0)),
+        ((tray.half_x, tray.half_y, tray.top_z / 2.0),
+         (tray.center_x, tray.center_y, tray.top_z / 2.0)),
+    ]
 
 
 @dataclass
@@ -153,9 +202,10 @@ class ShelfWorld:
         self.clock = SimClock()
         self.static_bodies: list[int] = []
         self._build_static()
-        self.robot = self.robot_class(cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step,
-                                physics_dt=PHYSICS_DT, listener=self, home_q=SHELF_HOME_Q,
-                                tuck_q=SHELF_TUCK_Q)
+        self.robot = self.robot_class(
+            cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step, physics_dt=PHYSICS_DT,
+            listener=self, home_q=SHELF_HOME_Q, tuck_q=SHELF_TUCK_Q, front_pitch=FRONT_PITCH,
+            edge_pitch=EDGE_PITCH, obstacles=shelf_boxes(self.layout, self.tray))
         for link in (9, 10):
             p.changeDynamics(self.robot.body, link, lateralFriction=FINGER_FRICTION,
                              physicsClientId=cid)
@@ -191,29 +241,10 @@ class ShelfWorld:
                                         rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
         self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, 0],
                                        physicsClientId=cid)
-        s, b = self.layout, self.layout.board
-        cx = (s.front_x + s.back_x + b) / 2.0
-        hx = (s.back_x + b - s.front_x) / 2.0
-        outer_hy = s.half_width + b
-        # The cabinet below the support board (its top face is the support).
-        self.shelf_bodies = [
-            self._box((hx, outer_hy, s.support_z / 2.0), (cx, s.center_y, s.support_z / 2.0),
-                      CABINET_COLOR),
-            # Back wall, sides and top board.
-            self._box((b / 2.0, outer_hy, s.clear_height / 2.0),
-                      (s.back_x + b / 2.0, s.center_y, s.support_z + s.clear_height / 2.0),
-                      SHELF_COLOR),
-            self._box((hx, b / 2.0, s.clear_height / 2.0),
-                      (cx, s.center_y - s.half_width - b / 2.0, s.support_z + s.clear_height / 2.0),
-                      SHELF_COLOR),
-            self._box((hx, b / 2.0, s.clear_height / 2.0),
-                      (cx, s.center_y + s.half_width + b / 2.0, s.support_z + s.clear_height / 2.0),
-                      SHELF_COLOR),
-            self._box((hx, outer_hy, b / 2.0), (cx, s.center_y, s.top_z + b / 2.0), SHELF_COLOR),
-        ]
-        t = self.tray
-        self.tray_body = self._box((t.half_x, t.half_y, t.top_z / 2.0),
-                                   (t.center_x, t.center_y, t.top_z / 2.0), TRAY_COLOR)
+        boxes = shelf_boxes(self.layout, self.tray)
+        colors = [CABINET_COLOR] + [SHELF_COLOR] * (len(boxes) - 2) + [TRAY_COLOR]
+        bodies = [self._box(h, c, rgba) for (h, c), rgba in zip(boxes, colors, strict=True)]
+        self.shelf_bodies, self.tray_body = bodies[:-1], bodies[-1]
 
     def _spawn(self, index: int, o: ShelfObjectSpec) -> ObjectBody:
         cid = self.client
@@ -275,6 +306,23 @@ class ShelfWorld:
 
     def gripper_opened(self) -> None:
         pass
+
+    def front_reach(self) -> FrontReach:
+        """Where the robot's front hand reaches into this shelf: its own reach model (IK
+        among the shelf's boards, known a priori; no object is consulted). Computing it
+        takes 15-40 s of IK, so it is kept per process and on disk (:func:`reach_cache_file`:
+        the same layout, hands and robot code give the same table)."""
+        key = (self.layout, self.tray, FRONT_HAND, PITCHED_HAND)
+        if key not in _REACH_CACHE:
+            assert self.robot is not None
+            path = reach_cache_file(self.layout, self.tray)
+            reach = load_front_reach(path) if path is not None else None
+            if reach is None:
+                reach = compute_front_reach(self.robot, self.layout)
+                if path is not None:
+                    save_front_reach(path, reach)
+            _REACH_CACHE[key] = reach
+        return _REACH_CACHE[key]
 
     # ------------------------------------------------------------------ ground truth (private)
 
@@ -451,6 +499,77 @@ class ShelfWorld:
         p.resetBasePositionAndOrientation(ob.body, [x, y, z], p.getQuaternionFromEuler([0, 0, yaw]),
                                           physicsClientId=self.client)
         p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+
+
+_REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand], FrontReach] = {}
+REACH_FIELDS = ("ys", "grasp_x", "push_x", "pitched_grasp_x", "pitched_push_x")
+
+
+def reach_cache_file(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> Path | None:
+    """Where the reach table of this layout is kept: ``$BT_CLUTTER_CACHE`` (default
+    ``~/.cache/bt-clutter``), named by a hash of the layout, the tray, both hands and the
+    source of the robot and this module (any change there computes it afresh); None
+    when ``BT_CLUTTER_CACHE`` is empty (no disk cache)."""
+    root = os.environ.get("BT_CLUTTER_CACHE", str(Path.home() / ".cache" / "bt-clutter"))
+    if not root:
+        return None
+    digest = hashlib.sha256(repr((layout, tray, FRONT_HAND, PITCHED_HAND)).encode())
+    for source in (__file__, sys.modules[PandaRobot.__module__].__file__ or ""):
+        digest.update(Path(source).read_bytes())
+    return Path(root) / f"front-reach-{digest.hexdigest()[:16]}.npz"
+
+
+def load_front_reach(path: Path) -> FrontReach | None:
+    """The cached table, or None when there is none (or it cannot be read)."""
+    try:
+        with np.load(path) as data:
+            return FrontReach(*(np.array(data[k]) for k in REACH_FIELDS))
+    except (OSError, KeyError, ValueError):
+        return None
+
+
+def save_front_reach(path: Path, reach: FrontReach) -> None:
+    """Keep the table (best effort: a read-only disk only costs the recomputation)."""
+    with contextlib.suppress(OSError):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_suffix(f".{os.getpid()}.tmp.npz")
+        np.savez(tmp, **{k: getattr(reach, k) for k in REACH_FIELDS})
+        tmp.replace(path)
+
+
+def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
+                        hands: tuple[FrontHand, FrontHand] = (FRONT_HAND, PITCHED_HAND)
+                        ) -> FrontReach:
+    """The deepest grasp (at the middle grasp height) and push pose the robot
+    reaches along straight lines in from the front, level and pitched, every
+    :data:`REACH_Y_STEP` across the shelf and finer where the reach changes fast (see
+    :meth:`PandaRobot.front_reach_x`)."""
+    half = layout.half_width
+    xs = np.round(np.arange(layout.front_x - OUTSIDE / 2.0, layout.back_x + 1e-9, REACH_X_STEP), 4)
+    z = layout.support_z
+
+    def tables_at(ys: np.ndarray) -> np.ndarray:
+        out = []
+        for hand in hands:
+            height = (z + (hand.min_grasp_height + hand.max_grasp_height) / 2.0,)
+            out.append(robot.front_reach_x(ys, xs, height, 0.0, hand.approach))
+            out.append(robot.front_reach_x(ys, xs, (z + hand.push_height,), math.pi / 2,
+                                           hand.approach))
+        return np.array(out)
+
+    ys = np.round(np.arange(-half, half + 1e-9, REACH_Y_STEP), 4) + layout.center_y
+    tables = tables_at(ys)
+    for _ in range(REACH_REFINEMENTS):
+        filled = np.nan_to_num(tables, nan=0.0)
+        steep = np.flatnonzero((np.abs(np.diff(filled, axis=1)) > REACH_REFINE).any(axis=0))
+        if len(steep) == 0:
+            break
+        mid = (ys[steep] + ys[steep + 1]) / 2.0
+        ys = np.concatenate([ys, mid])
+        tables = np.concatenate([tables, tables_at(mid)], axis=1)
+        order = np.argsort(ys)
+        ys, tables = ys[order], tables[:, order]
+    return FrontReach(ys, *tables)
 
 
 def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_depth: int = 1,

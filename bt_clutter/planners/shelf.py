@@ -12,7 +12,10 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    object the gripper can hold (``pick``), sideways into neighbouring free
    space for one too wide to grasp (``push``) — whose footprint, the path of the
    carried object and the hand's footprints collide with no other object nor
-   the shelf's walls, within the hand's reach (``max_hand_x``); beyond the
+   the shelf's walls, within the hand's reach (``reach``: the robot's own
+   :class:`~bt_clutter.domain.shelf_geometry.FrontReach`, from its IK among the
+   shelf's boards, for the grasp or push pose at the source and at the
+   destination; without one, reach is not limited); beyond the
    thesis, a destination may not hide, or stand in the hand's path to, another
    object that can be moved now (``keep_others_movable``: a one-step plan cannot
    see that it walls the search in);
@@ -57,11 +60,12 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from bt_clutter.domain.shelf import FRONT_HAND, SHELF, TARGET, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TARGET, FrontHand, ShelfLayout
 from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
     FreeMap,
+    FrontReach,
     box_rects,
     grasp_rects,
     grasp_x,
@@ -102,15 +106,15 @@ class SearchParams:
     # Never put an object where it hides, or blocks the hand's path to, another object
     # that can be moved now (a one-step plan cannot see that it walls a search in).
     keep_others_movable: bool = True
-    # Deepest grasp target (x, m) the level hand reaches without its forearm meeting the
-    # support's front edge (measured along straight reaches into the shelf: 0.58 m at
-    # |y| <= 0.15 m, less towards the walls; deeper reaches fail as collisions).
-    max_hand_x: float = 0.60
+    # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
+    # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
+    reach: FrontReach | None = None
     layout: ShelfLayout = SHELF  # where the hand enters the shelf, its walls
     face_margin: float = 0.01  # inset of the face points tested for partial occlusion
     sample_batches: int = 30  # rejection-sampling rounds of 2 k_t candidates each
     candidates_per_destination: int = 30
-    hand: FrontHand = FRONT_HAND
+    hand: FrontHand = FRONT_HAND  # the level hand, used wherever it reaches
+    pitched_hand: FrontHand = PITCHED_HAND  # deeper, pitched down (needs ``reach``)
 
     def __post_init__(self) -> None:
         if self.k_t < 1 or self.k_v < 1:
@@ -305,16 +309,18 @@ class SearchProblem:
                                   dtype=bool)
         self.box_rects = box_rects(self.lo, self.hi)
         self.walls = wall_rects(params.layout)
-        self.access_rects = [grasp_rects(params.hand, params.layout.front_x, grasp_x(o, params.hand),
+        # The hand each object is moved with: level where it reaches, else pitched; None
+        # beyond the reach of both (never movable: the wall bit makes that final).
+        hands = [self._hand_for(i, o) for i, o in enumerate(self.objects)]
+        self.hands = [params.hand if h is None else h for h in hands]
+        self.access_rects = [grasp_rects(h, params.layout.front_x, grasp_x(o, h),
                                          float(o.center[1]), o.width) if self.graspable[i] else np.zeros(
-            (0, 4)) for i, o in enumerate(self.objects)]
+            (0, 4)) for i, (o, h) in enumerate(zip(self.objects, self.hands, strict=True))]
         self.access_blockers = np.array([self._blockers(r, i) for i, r in
                                          enumerate(self.access_rects)], dtype=np.int64)
-        # Beyond the hand's reach: never movable (the wall bit makes that final).
-        reach_x = np.array([grasp_x(o, params.hand) if self.graspable[i]
-                            else push_pose(o.lo, o.hi, 1.0, params.hand).x_tip
-                            for i, o in enumerate(self.objects)]).reshape(-1)
-        self.access_blockers[reach_x > params.max_hand_x] |= WALL
+        for i, h in enumerate(hands):
+            if h is None:
+                self.access_blockers[i] |= WALL
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
@@ -353,6 +359,38 @@ class SearchProblem:
         zs = np.linspace(o.lo[2] + m, o.hi[2] - m, 5) if o.hi[2] - o.lo[2] > 2 * m else [o.center[2]]
         gy, gz = np.meshgrid(ys, zs, indexing="ij")
         return np.stack([np.full(gy.size, o.lo[0] - 1e-3), gy.ravel(), gz.ravel()], axis=1)
+
+    def _hand_for(self, i: int, o: ObjectBox) -> FrontHand | None:
+        """The level hand when the robot's reach model says it reaches object ``i``'s grasp
+        (graspable) or a push pose on either of its sides, else the pitched hand when that
+        does, else None. Without a reach model: the level hand."""
+        p = self.params
+        if p.reach is None:
+            return p.hand
+        for hand in (p.hand, p.pitched_hand):
+            if self.graspable[i]:
+                if p.reach.reachable("grasp", grasp_x(o, hand), float(o.center[1]),
+                                     hand.approach)[0]:
+                    return hand
+                continue
+            poses = [push_pose(o.lo, o.hi, sign, hand, support_z=self.belief.support_z)
+                     for sign in (1.0, -1.0)]
+            if any(p.reach.reachable("push", q.x_tip, q.y_start, hand.approach)[0] for q in poses):
+                return hand
+        return None
+
+    def _corridor_free(self, xg: np.ndarray, y: np.ndarray, hand: FrontHand) -> np.ndarray:
+        """(n,) bool: the hand's housing and wrist footprints reaching to grasps at
+        ``(xg, y)`` (the part inside the shelf) lie in known-free columns."""
+        x0 = float(self.voxels.grid.lo[0])
+        out = np.ones(len(xg), dtype=bool)
+        for half, behind in ((hand.palm_half_width, hand.palm_behind),
+                             (hand.wrist_half_width, hand.wrist_behind)):
+            x1 = xg - behind
+            rects = np.stack([np.full(len(xg), x0), y - half, x1, y + half], axis=1)
+            inside = x1 > x0 + 1e-9
+            out &= ~inside | self.free_map.free(rects)
+        return out
 
     def _blockers(self, rects: np.ndarray, own: int) -> int:
         """Bit set of the objects (other than ``own``) whose footprints meet ``rects``,
@@ -394,16 +432,15 @@ class SearchProblem:
 
     def _sample_destinations(self) -> _Destinations:
         p = self.params
-        hand = p.hand
         objs, kinds, los, his, rects = [], [], [], [], []
         blo, bhi = self.belief.box_lo, self.belief.box_hi
         x_out = p.layout.front_x - OUTSIDE
         for i, o in enumerate(self.objects):
+            hand = self.hands[i]  # a move keeps the hand it picks the object with
             depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
             n = p.candidates_per_destination * p.k_v
             if self.graspable[i]:
-                x_grasp_off = min(hand.grasp_depth, depth / 2.0) - depth / 2.0  # centre -> grasp
-                x_hi = min(p.max_hand_x - x_grasp_off, bhi[0] - depth / 2 - p.clearance)
+                x_hi = bhi[0] - depth / 2 - p.clearance
                 x_lo = blo[0] + depth / 2 + p.clearance
                 y_lo, y_hi = blo[1] + width / 2 + p.clearance, bhi[1] - width / 2 - p.clearance
                 if x_hi <= x_lo or y_hi <= y_lo:
@@ -418,6 +455,12 @@ class SearchProblem:
                 ok = np.hypot(shift[:, 0], shift[:, 1]) >= p.min_displacement
                 ok &= self.free_map.free(footprint)
                 xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
+                if p.reach is not None:  # the place: the grasp pose at the destination
+                    ok &= p.reach.reachable("grasp", xg, cy, hand.approach)
+                # The hand placing it reaches through known-free space only: deep in the
+                # shelf, a hand passing unseen space beside the destination would meet
+                # what hides there (and the object placed there could wall it in).
+                ok &= self._corridor_free(xg, cy, hand)
                 span = hand.finger_half_span(width)
                 z = np.zeros(n)
                 r = np.stack([
@@ -445,21 +488,27 @@ class SearchProblem:
                 # Its front must be seen free (push_front); behind, the object's own shadow
                 # hides the space beside it, which must only hold no known object.
                 ok &= self.free_map.free(push_front(strip, o, sign, self.voxels.grid.size))
-                pose_pos, pose_neg = push_pose(o.lo, o.hi, 1.0, hand), push_pose(o.lo, o.hi, -1.0, hand)
+                sz = self.belief.support_z
+                pose_pos = push_pose(o.lo, o.hi, 1.0, hand, support_z=sz)
+                pose_neg = push_pose(o.lo, o.hi, -1.0, hand, support_z=sz)
                 y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
                 y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
                 x_tip = pose_pos.x_tip
+                if p.reach is not None:  # where the push starts and where it ends
+                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand, hand.approach)
+                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy, hand.approach)
                 z = np.zeros(n)
                 fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
                 wrist = hand.pusher_wrist_half_width
                 # push_rects, for every candidate at once.
                 r = np.stack([
                     strip,
-                    np.stack([z + x_tip - hand.palm_behind, y0 - fingers,
-                              z + x_tip + hand.finger_reach, y1 + fingers], 1),
-                    np.stack([z + x_out, y0 - housing, z + x_tip - hand.palm_behind,
+                    np.stack([z + x_tip - hand.pusher_housing_behind, y0 - fingers,
+                              z + x_tip + hand.pusher_reach, y1 + fingers], 1),
+                    np.stack([z + x_out, y0 - housing, z + x_tip + hand.pusher_housing_reach,
                               y1 + housing], 1),
-                    np.stack([z + x_out, y0 - wrist, z + x_tip - hand.wrist_behind, y1 + wrist], 1),
+                    np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
+                              y1 + wrist], 1),
                 ], axis=1)
                 kind = "push"
             else:
