@@ -62,10 +62,13 @@ from bt_clutter.sim.shelf_scenes import (
 # what the robot put on its tray, which it knows without seeing it.
 TRAY_ATTR = "shelf_tray"
 FRONT_JITTER = 0.01
-# Depth rows the Panda puts objects into: the front row only. Reaching deeper, its forearm
-# meets the support's front edge (issue 11b, being fixed); a deeper row is searched by
-# looking into it once the object in front has moved.
+# Depth rows the Panda puts objects into: the front row only. The level hand's forearm
+# meets the support's front edge deeper in; the pitched front hand of issue 11b reaches
+# the second row, but contextual placements there are not measured yet. A deeper row is
+# searched by looking into it once the object in front has moved.
 REACH_ROWS = 1
+# Placements drawn from the MRF before a scene gives up (see categorized_scene).
+SCENE_REDRAWS = 10
 BOX_YAW = 0.08  # boxes turn a little (a turned box is wider to the gripper)
 
 
@@ -124,8 +127,20 @@ def categorized_scene(model: ContextModel, *, columns: int = 4, rows: int = 2, o
     ``columns`` x ``rows`` cells, the target at ``depth``."""
     if objects > columns * rows:
         raise ValueError(f"{objects} objects do not fit in {columns} x {rows} cells")
-    spec = sample_spec(model, rows, columns, objects=objects, depth=depth, seed=seed)
-    return scene_from_spec(spec, seed, FrontCells(columns, rows))
+    # A placement whose objects cannot stand physically (they collide in their cells, or
+    # the target shows past the object in front) is redrawn from the MRF with a seed
+    # derived from ``seed``: rejection sampling, deterministic, and scenes that stand at
+    # the first draw keep it.
+    last: ValueError | None = None
+    for redraw in range(SCENE_REDRAWS):
+        draw = seed if redraw == 0 else int(
+            np.random.SeedSequence([seed, redraw]).generate_state(1)[0])
+        spec = sample_spec(model, rows, columns, objects=objects, depth=depth, seed=draw)
+        try:
+            return scene_from_spec(spec, draw, FrontCells(columns, rows))
+        except ValueError as exc:
+            last = exc
+    raise ValueError(f"{last} (and in {SCENE_REDRAWS - 1} redrawn placements)")
 
 
 def scene_cells(scene: ShelfScene) -> dict[tuple[int, int], str]:

@@ -41,3 +41,16 @@ def test_scenes_are_the_mrf_samples_with_each_categorys_look(seed: int) -> None:
         look = LOOKS[o.category]
         assert o.shape == look.shape and o.color in look.colors
         assert np.all(np.abs(np.array(o.size) - np.array(look.size)) <= SIZE_JITTER + 1e-9)
+
+
+def test_a_placement_that_cannot_stand_is_redrawn_from_the_mrf() -> None:
+    # This seed's first Gibbs sample cannot stand on the shelf (found by the 50-scene
+    # experiment); the scene is the next placement drawn from a seed derived from it.
+    model = default_context()
+    seed = 1935276166
+    first = sample_spec(model, 2, 4, objects=6, depth=1, seed=seed)
+    scene = categorized_scene(model, columns=4, rows=2, objects=6, depth=1, seed=seed)
+    assert validate_objects(scene.objects) == []
+    assert scene.generate["seed"] != seed
+    assert scene_cells(scene) != {c: o.category for c, o in first.objects.items()} or \
+        tuple(scene.generate["target_cell"]) != first.target
