@@ -306,8 +306,19 @@ class _Loader:
         before = len(self.problems)
         checked = self.check_params(entry.params, values, body, what, params,
                                     fill_defaults=False, whole=node_type)
-        for key, value in self.world_overrides.items():
-            cli = _cli_node()
+        checked.update(self._command_line_world_params(entry, what, self.world_overrides,
+                                                       _cli_node()))
+        if len(self.problems) == before:
+            for message in self._world_constraints(entry, checked):
+                self.problems.append(node_type.problem(f"{what}: {message}"))
+        return type_name, checked
+
+    def _command_line_world_params(self, entry: Entry, what: str, values: dict[str, Any],
+                                   cli: YNode) -> dict[str, Any]:
+        """The world parameters given on the command line (or a world's rebind
+        defaults), each checked against the world's declared parameters."""
+        checked: dict[str, Any] = {}
+        for key, value in values.items():
             if key not in entry.params:
                 known = ", ".join(entry.params) or "none"
                 self.problems.append(cli.problem(
@@ -320,15 +331,19 @@ class _Loader:
                                                  f"{key!r} {error}"))
                 continue
             checked[key] = value
-        # Constraints between parameters (e.g. objects <= rows x cols), checked now so
-        # that `validate` catches what the world's constructor would raise.
+        return checked
+
+    @staticmethod
+    def _world_constraints(entry: Entry, checked: dict[str, Any]) -> list[str]:
+        """Constraints between a world's parameters (e.g. objects <= rows x cols),
+        checked at load time so that `validate` catches what the world's constructor
+        would raise."""
         check = getattr(entry.target, "check_params", None)
-        if callable(check) and len(self.problems) == before:
-            merged = {k: p.default for k, p in entry.params.items() if not p.required}
-            merged.update(checked)
-            for message in check(merged) or ():
-                self.problems.append(node_type.problem(f"{what}: {message}"))
-        return type_name, checked
+        if not callable(check):
+            return []
+        merged = {k: p.default for k, p in entry.params.items() if not p.required}
+        merged.update(checked)
+        return list(check(merged) or ())
 
     def rebound_world(self, type_name: str, tree_type: Any) -> tuple[str | None, dict[str, Any]]:
         """``--world TYPE`` replacing the tree's world: the world starts from its own
@@ -343,26 +358,10 @@ class _Loader:
         self.world_slots = dict(entry.slots)
         values = dict(entry.rebind_params)
         values.update(self.world_overrides)
-        checked: dict[str, Any] = {}
         before = len(self.problems)
-        for key, value in values.items():
-            if key not in entry.params:
-                known = ", ".join(entry.params) or "none"
-                self.problems.append(cli.problem(
-                    f"--world-param {key}: {what} has no parameter {key!r}"
-                    f"{did_you_mean(key, entry.params)}; its parameters: {known}"))
-                continue
-            error = entry.params[key].check(value)
-            if error:
-                self.problems.append(cli.problem(f"--world-param {key}: {what}: parameter "
-                                                 f"{key!r} {error}"))
-                continue
-            checked[key] = value
-        check = getattr(entry.target, "check_params", None)
-        if callable(check) and len(self.problems) == before:
-            merged = {k: p.default for k, p in entry.params.items() if not p.required}
-            merged.update(checked)
-            for message in check(merged) or ():
+        checked = self._command_line_world_params(entry, what, values, cli)
+        if len(self.problems) == before:
+            for message in self._world_constraints(entry, checked):
                 self.problems.append(cli.problem(f"--world {type_name}: {what}: {message}"))
         return type_name, checked
 
