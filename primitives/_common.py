@@ -13,6 +13,7 @@ import numpy as np
 
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.vectors import Point
+from bt_clutter.params import Param
 from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
@@ -149,6 +150,14 @@ def guarded(robot: ArmRobot, motion: Iterator[None], return_home: bool,
         raise
     if return_home:
         yield from robot.go_home()
+
+
+def options(declared: dict[str, Param], given: dict[str, Any]) -> dict[str, Any]:
+    """Every declared parameter's value: ``given`` where set, else its default (the
+    loader has already rejected names a primitive does not declare)."""
+    opts = {k: p.default for k, p in declared.items()}
+    opts.update({k: v for k, v in given.items() if k in declared})
+    return opts
 
 
 class ArmPrimitive:

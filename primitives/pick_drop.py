@@ -43,6 +43,7 @@ from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailur
 from bt_clutter.primitives._common import (
     ArmPrimitive,
     guarded,
+    options,
     require_reachable,
     resolve_brick,
     top_center,
@@ -94,8 +95,7 @@ class PickDrop(ArmPrimitive):
         self._drops = 0
 
     def plan(self, belief: Any, target: Any = None, **params: Any) -> Plan:
-        opts = {k: p.default for k, p in self.params.items()}
-        opts.update({k: v for k, v in params.items() if k in self.params})
+        opts = options(self.params, params)
         grasp = target if isinstance(target, Grasp) else None
         if grasp is not None:  # a grasp perception checked: its pose and opening
             brick = resolve_brick(belief, grasp.brick)

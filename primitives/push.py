@@ -35,7 +35,7 @@ from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
 from bt_clutter.domain.shelf_geometry import FreeMap, PushPose, push_front, push_pose, push_rects
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
-from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._common import ArmPrimitive, options
 from bt_clutter.primitives._shelf import (
     OUTSIDE_MARGIN,
     as_move,
@@ -113,8 +113,7 @@ class Push(ArmPrimitive):
     }
 
     def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        opts = {k: p.default for k, p in self.params.items()}
-        opts.update({k: v for k, v in params.items() if k in self.params})
+        opts = options(self.params, params)
         belief = require_shelf_belief(belief)
         move = as_move(target)
         obj = find_object(belief, move.source_lo, move.source_hi)

@@ -35,7 +35,7 @@ from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
 from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, grasp_rects, rects_overlap
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
-from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._common import ArmPrimitive, options
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
     as_shelf_failure,
@@ -149,8 +149,7 @@ class Remove(ArmPrimitive):
     params: ClassVar[dict[str, Param]] = PARAMS
 
     def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        opts = {k: p.default for k, p in self.params.items()}
-        opts.update({k: v for k, v in params.items() if k in self.params})
+        opts = options(self.params, params)
         belief = require_shelf_belief(belief)
         obj = resolve_object(belief, target)
         if obj.width > FRONT_HAND.max_grasp_width:

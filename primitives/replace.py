@@ -17,7 +17,7 @@ import numpy as np
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
-from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._common import ArmPrimitive, options
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
     as_shelf_failure,
@@ -44,8 +44,7 @@ class Replace(ArmPrimitive):
     params: ClassVar[dict[str, Param]] = PARAMS
 
     def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        opts = {k: p.default for k, p in self.params.items()}
-        opts.update({k: v for k, v in params.items() if k in self.params})
+        opts = options(self.params, params)
         belief = require_shelf_belief(belief)
         if not isinstance(target, dict) or "tray_slot" not in target or "size" not in target:
             raise PrimitiveFailure(FailureReason.NO_TARGET,

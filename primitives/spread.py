@@ -40,6 +40,7 @@ from bt_clutter.primitives._common import (
     ArmPrimitive,
     guarded,
     most_neighbours,
+    options,
     require_belief,
     require_reachable,
     resolve_region,
@@ -53,12 +54,6 @@ from bt_clutter.registry import register_primitive
 # contact with B's rear face.
 SIDE_PUSH_TIP_HEIGHT = 0.003
 SIDE_PUSH_RUN_UP = 0.01
-
-
-def _options(params: dict[str, Param], given: dict[str, Any]) -> dict[str, Any]:
-    opts = {k: p.default for k, p in params.items()}
-    opts.update({k: v for k, v in given.items() if k in params})
-    return opts
 
 
 def push_geometry(center_xy: np.ndarray, top_z: float, table_z: float, axis: str, sign: int,
@@ -110,7 +105,7 @@ class Spread(ArmPrimitive):
     }
 
     def plan(self, belief: Any, target: Any = None, **params: Any) -> Plan:
-        opts = _options(self.params, params)
+        opts = options(self.params, params)
         belief = require_belief(belief)
         if isinstance(target, SpreadChoice):
             return self._plan_choice(belief, target, opts)

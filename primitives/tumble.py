@@ -36,6 +36,7 @@ from bt_clutter.primitives._common import (
     MIN_TRAVEL_HEIGHT,
     ArmPrimitive,
     guarded,
+    options,
     require_belief,
     require_reachable,
     resolve_region,
@@ -110,8 +111,7 @@ class Tumble(ArmPrimitive):
     }
 
     def plan(self, belief: Any, target: Any = None, **params: Any) -> Plan:
-        opts = {k: p.default for k, p in self.params.items()}
-        opts.update({k: v for k, v in params.items() if k in self.params})
+        opts = options(self.params, params)
         belief = require_belief(belief)
         choice = target if isinstance(target, TumbleChoice) else None
         region = choice.region if choice else resolve_region(belief, target, (RegionState.PILED,))
