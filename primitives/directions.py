@@ -154,6 +154,37 @@ def keep_inside(point: Point, axis: str | int, sign: int, distance: float,
     return sign
 
 
+def away_from_edge(points: np.ndarray, axis: str | int, sign: int, lo: Point, hi: Point,
+                   margin: float) -> int:
+    """``sign``, or its opposite when the region's cloud already reaches within ``margin``
+    of the allowed box's edge in direction ``sign`` and not in the opposite one.
+
+    :func:`keep_inside` checks the pushed brick; a push into a pile also shoves the
+    pile's far bricks, which at 857 bricks/m² sat 4 cm beyond the work area and went
+    over the table's near edge (7 cm beyond it). Deviation from the thesis' rule,
+    which looks at the pile's shape only.
+
+    >>> pts = np.array([[0.28, 0.0, 0.01], [0.50, 0.0, 0.01]])
+    >>> away_from_edge(pts, "x", -1, (0.32, -0.23), (0.68, 0.23), 0.05)
+    1
+    >>> away_from_edge(pts, "x", 1, (0.32, -0.23), (0.68, 0.23), 0.05)
+    1
+    """
+    a = _axis(axis)
+    pts = np.asarray(points, dtype=float).reshape(-1, 3)
+    if not len(pts):
+        return sign
+
+    def crowded(s: int) -> bool:
+        if s > 0:
+            return float(pts[:, a].max()) + margin > float(hi[a])
+        return float(pts[:, a].min()) - margin < float(lo[a])
+
+    if crowded(sign) and not crowded(-sign):
+        return -sign
+    return sign
+
+
 def path_blocked(points: np.ndarray, start: Point, axis: str | int, sign: int,
                  length: float, half_width: float) -> bool:
     """True when some of ``points`` lie in the corridor a push sweeps: from ``start``

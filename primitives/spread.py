@@ -47,7 +47,13 @@ from bt_clutter.primitives._common import (
     top_center,
 )
 from bt_clutter.primitives.choices import SpreadChoice, TumbleChoice
-from bt_clutter.primitives.directions import keep_inside, quadrant_masks, spread_directions, unit
+from bt_clutter.primitives.directions import (
+    away_from_edge,
+    keep_inside,
+    quadrant_masks,
+    spread_directions,
+    unit,
+)
 from bt_clutter.registry import register_primitive
 
 # A side push: fingertips this high above the table (m), starting this far behind the
@@ -145,6 +151,8 @@ class Spread(ArmPrimitive):
                 sign = keep_inside(pos, axis, sign, float(opts["push_distance"]),
                                    WORK_AREA_MIN, WORK_AREA_MAX,
                                    margin=float(opts["front_margin"]), radius=PUSH_RADIUS)
+                sign = away_from_edge(points, axis, sign, WORK_AREA_MIN, WORK_AREA_MAX,
+                                      float(opts["front_margin"]))
                 start, end = push_geometry(pos, float(b.top_z), table_z, axis, sign,
                                            float(opts["push_distance"]), opts["contact"],
                                            float(opts["press_depth"]), _half_extent(b, axis))

@@ -44,6 +44,7 @@ from bt_clutter.primitives._common import (
 )
 from bt_clutter.primitives.choices import TumbleChoice
 from bt_clutter.primitives.directions import (
+    away_from_edge,
     extents_along,
     keep_inside,
     path_blocked,
@@ -144,6 +145,8 @@ class Tumble(ArmPrimitive):
         if not choice:  # a chosen sweep was judged with its outcome already
             sign = keep_inside(p, axis, sign, reach, WORK_AREA_MIN, WORK_AREA_MAX,
                                margin=PUSH_FRONT_MARGIN, radius=PUSH_RADIUS)
+            sign = away_from_edge(points, axis, sign, WORK_AREA_MIN, WORK_AREA_MAX,
+                                  PUSH_FRONT_MARGIN)
         # Deviation from the thesis' rule (which looks at this region only): a sweep
         # that would drive the struck brick into another region merges the two (and a
         # small region next to a big one is then swept back and forth, round after

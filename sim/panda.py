@@ -544,6 +544,13 @@ class PandaRobot:
                 q = self._solve_ik(target, quat, s)
                 if q is not None and not self.collides(q):
                     return q, np.asarray(quat)
+            # Near the base (within ~0.32 m) the null space pulled half-way to the
+            # elbow-up rest posture drags IK out of the folded family it needs; with the
+            # folded seed as its own rest it reaches down to the workspace's inner edge.
+            s = self.facing_seed(target, y, FOLDED_Q)
+            q = self._solve_ik(target, quat, s, rest=s)
+            if q is not None and not self.collides(q):
+                return q, np.asarray(quat)
         return None
 
     def front_reach_x(self, ys: Sequence[float] | np.ndarray, xs: Sequence[float] | np.ndarray,

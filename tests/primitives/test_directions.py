@@ -127,3 +127,19 @@ def test_path_blocked_looks_only_ahead_and_within_the_corridor():
     assert not path_blocked(pts, (0.50, 0.0), "x", -1, 0.12, 0.06)   # behind
     assert path_blocked(pts, (0.60, -0.05), "y", +1, 0.12, 0.01)
     assert not path_blocked(np.zeros((0, 3)), (0.5, 0.0), "x", +1, 1.0, 1.0)
+
+
+def test_away_from_edge_turns_a_push_into_a_pile_that_reaches_the_edge():
+    from bt_clutter.primitives.directions import away_from_edge
+
+    lo, hi = (0.32, -0.23), (0.68, 0.23)
+    pile = np.array([[0.29, 0.00, 0.01], [0.45, 0.05, 0.03], [0.55, -0.02, 0.01]])
+    # the pile's near end is already beyond the area: a push towards the robot turns
+    assert away_from_edge(pile, "x", -1, lo, hi, 0.05) == +1
+    assert away_from_edge(pile, "x", +1, lo, hi, 0.05) == +1
+    # well inside on both sides along y: the thesis' direction stands
+    assert away_from_edge(pile, "y", -1, lo, hi, 0.05) == -1
+    # crowded on both sides: nothing better to do, keep it
+    wide = np.array([[0.30, 0.0, 0.01], [0.67, 0.0, 0.01]])
+    assert away_from_edge(wide, "x", -1, lo, hi, 0.05) == -1
+    assert away_from_edge(np.zeros((0, 3)), "x", -1, lo, hi, 0.05) == -1

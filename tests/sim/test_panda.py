@@ -71,6 +71,16 @@ def test_unreachable_pose_raises_before_moving(world):
     assert np.allclose(robot.joint_positions(), q0)
 
 
+@pytest.mark.parametrize("x", [0.26, 0.28, 0.30])
+def test_top_down_grasps_reach_the_table_near_the_base(world, x):
+    # A brick pushed to the work area's near edge (x < 0.32) must still be pickable:
+    # the folded IK family reaches every yaw there.
+    robot = world.robot
+    for y in (-0.1, 0.0, 0.1):
+        for yaw in np.linspace(-math.pi / 2, math.pi / 2, 5):
+            assert robot.can_reach((x, y, TABLE_TOP_Z + H / 2), float(yaw)), (x, y, yaw)
+
+
 def test_can_reach_leaves_the_simulation_unchanged(world):
     robot = world.robot
     q0 = robot.joint_positions()
