@@ -68,6 +68,7 @@ class SplitParams:
     contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
     lower_by: float = 0.006  # "lower" means this much below the plateau's lowest point
     max_contra: int = 1  # lower points a rectangle may hide (stray pixels)
+    foreign_rise: float = 0.004  # other objects' top faces up to this above a plateau forbid it
     seen_radius: float = 0.0025  # a point makes the area this close to it seen
     unseen_weight: float = 1.0  # points-equivalent penalty per unseen point-area
     point_area: float = 1.0e-5  # m² per point on a top face (3.2 mm pixel spacing)
@@ -131,15 +132,18 @@ def _unrotate(uv: np.ndarray, yaw: float) -> np.ndarray:
 def top_face_mask(points: np.ndarray, others: np.ndarray, prm: SplitParams) -> np.ndarray:
     """Points with nothing within ``top_radius`` (xy) rising ``top_rise`` above them."""
     pts = np.asarray(points, float)
-    allp = np.concatenate([pts, np.asarray(others, float).reshape(-1, 3)])
+    return _top_faces(np.concatenate([pts, np.asarray(others, float).reshape(-1, 3)]),
+                      prm)[:len(pts)]
+
+
+def _top_faces(allp: np.ndarray, prm: SplitParams) -> np.ndarray:
+    """Top-face flag of every row of ``allp`` (see :func:`top_face_mask`)."""
     pairs = cKDTree(allp[:, :2]).query_pairs(prm.top_radius, output_type="ndarray")
-    out = np.ones(len(pts), dtype=bool)
+    out = np.ones(len(allp), dtype=bool)
     if len(pairs):
         i, j = pairs[:, 0], pairs[:, 1]
         dz = allp[j, 2] - allp[i, 2]
-        n = len(pts)
-        under = np.r_[i[dz > prm.top_rise], j[-dz > prm.top_rise]]
-        out[under[under < n]] = False
+        out[np.r_[i[dz > prm.top_rise], j[-dz > prm.top_rise]]] = False
     return out
 
 
@@ -196,6 +200,25 @@ def candidate_angles(xy: np.ndarray, prm: SplitParams, limit: int = 6) -> list[f
             merged.append([w, a])
     merged.sort(key=lambda m: -m[0])
     return [m[1] for m in merged[:limit]]
+
+
+def blob_angles(xy: np.ndarray, prm: SplitParams, limit: int = 3) -> list[float]:
+    """Candidate orientations of ``xy`` and of each of its blobs (points linked within
+    ``link``): the outline of several separate bricks together shows none of their
+    edges, each blob's outline shows its own brick's."""
+    angles = candidate_angles(xy, prm, limit=limit)
+    if len(xy) < 2 * prm.min_points:
+        return angles
+    blobs = radius_components(xy, prm.link)
+    for b in range(int(blobs.max()) + 1):
+        part = xy[blobs == b]
+        if len(part) < prm.min_points or len(part) == len(xy):
+            continue
+        for a in candidate_angles(part, prm, limit=2):
+            d = np.abs(np.asarray(angles) - a) % (math.pi / 2)
+            if np.min(np.minimum(d, math.pi / 2 - d)) >= math.radians(1.0):
+                angles.append(a)
+    return angles
 
 
 class _Raster:
@@ -442,7 +465,6 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
             frames[key] = _Frame(angle, xy, lower, seen, prm, cell=prm.search_cell)
         return frames[key]
 
-    whole = candidate_angles(xy, prm, limit=3)
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []
@@ -450,7 +472,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     level = [r for r in placed if abs(r.top_z - top_z) < BRICK_HEIGHT / 2]
     while (~explained).sum() >= prm.min_points:
         left, left_side = xy[~explained], side_xy[~side_done]
-        angles = candidate_angles(xy[~explained], prm, limit=3) if mine else whole
+        angles = blob_angles(left, prm)
         best: tuple[float, _Rect] | None = None
         for a in angles:
             found = frame(a).best(left, left_side, level + mine, top_z, floor_z, prm)
@@ -478,13 +500,17 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
     ctx = np.zeros((0, 3)) if context is None else np.asarray(context, float).reshape(-1, 3)
     if len(pts) < prm.min_points:
         return []
-    top = pts[top_face_mask(pts, ctx, prm)]
+    everything = np.concatenate([pts, ctx])
+    tops = _top_faces(everything, prm)
+    top = pts[tops[:len(pts)]]
     labels = _levels(top, plateaus(top, prm), prm)
     placed: list[_Rect] = []
-    everything = np.concatenate([pts, ctx])
+    # Other objects' top faces: where one shows, no brick of this cluster lies at its height.
+    foreign = tops.copy()
+    foreign[:len(pts)] = False
     groups = [top[labels == k] for k in range(int(labels.max()) + 1)] if len(labels) else []
     for plate in sorted(groups, key=lambda g: -float(g[:, 2].max())):
-        _cover_group(plate, everything, placed, prm, pts)
+        _cover_group(plate, everything, placed, prm, pts, foreign)
     # Bricks seen only by a sliver of side face (under a brick of another colour)
     # show no top face: what no piece explains yet is covered in a second pass.
     left = pts[~_explained(pts, placed, prm)]
@@ -498,7 +524,7 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
                 gap = min(float(_outside_distance(group[:, :2], r).min()) for r in placed)
                 if gap <= prm.sliver_absorb:
                     continue
-            _cover_group(group, everything, placed, prm)
+            _cover_group(group, everything, placed, prm, foreign=foreign)
     if not placed:
         return []
     return _assign(pts, placed, prm)
@@ -515,17 +541,25 @@ def _explained(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> np.
 
 
 def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
-                 prm: SplitParams, cluster: np.ndarray | None = None) -> None:
+                 prm: SplitParams, cluster: np.ndarray | None = None,
+                 foreign: np.ndarray | None = None) -> None:
     """Cover one group of points (a plateau, or leftover points) unless higher pieces
-    already explain it (their edges); ``cluster`` offers side-face points."""
+    already explain it (their edges); ``cluster`` offers side-face points. ``foreign``
+    flags the rows of ``everything`` that are other objects' top faces: at the group's
+    height they forbid a footprint as lower points do (two objects cannot fill one
+    place); only higher ones may hide part of it."""
     if len(group) < prm.min_points:
         return
     top_z, floor_z = float(group[:, 2].max()), float(group[:, 2].min())
     # Evidence beyond any footprint holding one of the group's points is irrelevant.
     reach = 2 * max(max(sh[1], sh[2]) for sh in SHAPES)
     lo, hi = group[:, :2].min(0) - reach, group[:, :2].max(0) + reach
-    near = everything[np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)]
-    lower = near[near[:, 2] < floor_z - prm.lower_by]
+    close = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
+    near = everything[close]
+    low = near[:, 2] < floor_z - prm.lower_by
+    if foreign is not None and prm.foreign_rise > 0:
+        low |= foreign[close] & (near[:, 2] < top_z + prm.foreign_rise)
+    lower = near[low]
     seen = near[near[:, 2] >= floor_z - prm.lower_by, :2]
     if placed:
         group = group[~_explained(group, placed, prm)]
