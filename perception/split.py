@@ -46,6 +46,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 from bt_clutter.perception.bricks import min_area_rect_yaw
+from bt_clutter.perception.fit import fit_rect
 from bt_clutter.perception.regions import radius_components
 
 # (size class, length, width) of the footprints a brick lying flat shows.
@@ -68,6 +69,7 @@ class SplitParams:
     contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
     lower_by: float = 0.006  # "lower" means this much below the plateau's lowest point
     max_contra: int = 1  # lower points a rectangle may hide (stray pixels)
+    merge: bool = True  # merge pieces one 2x4 explains (fewest footprints)
     foreign_rise: float = 0.004  # other objects' top faces up to this above a plateau forbid it
     seen_radius: float = 0.0025  # a point makes the area this close to it seen
     unseen_weight: float = 1.0  # points-equivalent penalty per unseen point-area
@@ -527,6 +529,8 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
             _cover_group(group, everything, placed, prm, foreign=foreign)
     if not placed:
         return []
+    if prm.merge:
+        placed = _merge(pts, placed, everything, foreign, prm)
     return _assign(pts, placed, prm)
 
 
@@ -575,8 +579,8 @@ def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
     _cover_plateau(group, lower, seen, placed, prm, side)
 
 
-def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[Piece]:
-    """Every point to the piece that can hold it (footprint and height), else the nearest."""
+def _owners(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> np.ndarray:
+    """Index of the rectangle owning each point (-1: a stray), as :func:`_assign` gives."""
     dist = np.stack([_outside_distance(pts[:, :2], r) for r in rects], axis=1)
     fits = np.stack([(pts[:, 2] <= r.top_z + prm.top_rise)
                      & (pts[:, 2] >= r.floor_z - BRICK_HEIGHT - prm.top_rise) for r in rects], axis=1)
@@ -587,6 +591,12 @@ def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[P
     owner = np.where(holding.any(1), np.argmax(np.where(holding, tops[None, :], -np.inf), axis=1),
                      np.argmin(cost, axis=1))
     owner[dist[np.arange(len(pts)), owner] > prm.max_assign] = -1
+    return owner
+
+
+def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[Piece]:
+    """Every point to the piece that can hold it (footprint and height), else the nearest."""
+    owner = _owners(pts, rects, prm)
     pieces = []
     for k, r in enumerate(rects):
         members = np.flatnonzero(owner == k)
@@ -594,6 +604,68 @@ def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[P
             continue
         pieces.append(Piece(r.size, r.center, r.yaw, r.length, r.width, r.top_z, members))
     return pieces
+
+
+def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, foreign: np.ndarray,
+           prm: SplitParams) -> list[_Rect]:
+    """Fewest footprints: two pieces of one level whose points one 2x4 holds, clear of
+    lower points and of other objects' top faces at their height (:mod:`perception.fit`),
+    become that 2x4 -- the greedy cover explains a half-hidden 2x4 by its smallest
+    visible parts. Repeated while a merge is found, tightest fit first."""
+    length, width = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
+    rects = list(rects)
+    while len(rects) > 1:
+        owner = _owners(pts, rects, prm)
+        found: tuple[float, int, int, _Rect] | None = None
+        for i in range(len(rects)):
+            for j in range(i + 1, len(rects)):
+                a, b = rects[i], rects[j]
+                if (a.size == b.size == "2x4" or abs(a.top_z - b.top_z) > BRICK_HEIGHT / 2
+                        or float(np.hypot(*(a.center - b.center))) > length + prm.absorb):
+                    continue
+                mine = ((owner == i) & (_outside_distance(pts[:, :2], a) <= prm.absorb)
+                        | (owner == j) & (_outside_distance(pts[:, :2], b) <= prm.absorb))
+                xy = pts[mine, :2]
+                if len(xy) < prm.min_points:
+                    continue
+                top, floor = max(a.top_z, b.top_z), min(a.floor_z, b.floor_z)
+                lo, hi = xy.min(0) - length, xy.max(0) + length
+                near = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
+                z = everything[:, 2]
+                bad = near & ((z < floor - prm.lower_by)
+                              | foreign & (z < top + prm.foreign_rise))
+                fit = fit_rect(xy, length, width, everything[bad, :2],
+                               [a.yaw, b.yaw, min_area_rect_yaw(xy)],
+                               tolerance=prm.inside_tolerance, shrink=prm.contra_shrink,
+                               max_forbidden=prm.max_contra)
+                if fit is None:
+                    continue
+                merged = _Rect("2x4", fit.center, fit.yaw, length, width, top, floor)
+                grid = _rect_grid(merged)
+                if any(k not in (i, j) and abs(r.top_z - top) < BRICK_HEIGHT / 2
+                       and _inside_rect(grid, r).mean() > MAX_MERGE_OVERLAP
+                       for k, r in enumerate(rects)):
+                    continue  # it would fill a place another brick of its layer holds
+                if found is None or fit.spare < found[0]:
+                    found = (fit.spare, i, j, merged)
+        if found is None:
+            break
+        _, i, j, merged = found
+        rects = [r for k, r in enumerate(rects) if k not in (i, j)] + [merged]
+    return rects
+
+
+# A merged 2x4 may overlap another brick of its layer by this share of its area at most.
+MAX_MERGE_OVERLAP = 0.1
+
+
+def _rect_grid(r: _Rect, n: int = 7) -> np.ndarray:
+    """``n`` x ``n`` sample points evenly inside a rectangle (world xy)."""
+    g = (np.arange(n) + 0.5) / n - 0.5
+    gu, gv = np.meshgrid(g * r.length, g * r.width)
+    c, s = math.cos(r.yaw), math.sin(r.yaw)
+    return np.c_[r.center[0] + c * gu.ravel() - s * gv.ravel(),
+                 r.center[1] + s * gu.ravel() + c * gv.ravel()]
 
 
 # --------------------------------------------------------------------------- whole regions
