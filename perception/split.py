@@ -530,7 +530,7 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
     if not placed:
         return []
     if prm.merge:
-        placed = _merge(pts, placed, everything, foreign, prm)
+        placed = _merge(pts, placed, everything, tops, prm)
     return _assign(pts, placed, prm)
 
 
@@ -606,12 +606,16 @@ def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[P
     return pieces
 
 
-def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, foreign: np.ndarray,
+def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np.ndarray,
            prm: SplitParams) -> list[_Rect]:
     """Fewest footprints: two pieces of one level whose points one 2x4 holds, clear of
-    lower points and of other objects' top faces at their height (:mod:`perception.fit`),
-    become that 2x4 -- the greedy cover explains a half-hidden 2x4 by its smallest
-    visible parts. Repeated while a merge is found, tightest fit first."""
+    top faces lower than them and of other objects' top faces at their height
+    (:mod:`perception.fit`), become that 2x4 -- the greedy cover explains a half-hidden
+    2x4 by its smallest visible parts. Only top faces forbid (``tops`` flags them): the
+    oblique camera sees side faces under an overhang. Repeated while a merge is found,
+    tightest fit first."""
+    foreign = tops.copy()
+    foreign[:len(pts)] = False
     length, width = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
     rects = list(rects)
     while len(rects) > 1:
@@ -632,8 +636,8 @@ def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, foreign:
                 lo, hi = xy.min(0) - length, xy.max(0) + length
                 near = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
                 z = everything[:, 2]
-                bad = near & ((z < floor - prm.lower_by)
-                              | foreign & (z < top + prm.foreign_rise))
+                bad = near & tops & ((z < floor - prm.lower_by)
+                                     | foreign & (z < top + prm.foreign_rise))
                 fit = fit_rect(xy, length, width, everything[bad, :2],
                                [a.yaw, b.yaw, min_area_rect_yaw(xy)],
                                tolerance=prm.inside_tolerance, shrink=prm.contra_shrink,
