@@ -112,7 +112,7 @@ def support_upgrades(bricks: Sequence[Footprint], lower_points: np.ndarray,
                 if not _valid(ext, j, layer, current, pts):
                     continue
                 gain = support(piled, [ext if k == j else current[k] for k in layer])
-                if gain > base + 1e-9 and (best is None or gain > best[0]):
+                if gain >= MIN_SUPPORT and (best is None or gain > best[0]):
                     best = (gain, j, ext)
         if best is not None:
             out[best[1]] = best[2]

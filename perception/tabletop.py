@@ -41,7 +41,7 @@ from bt_clutter.perception.bricks import (
 from bt_clutter.perception.cloud import frame_to_points
 from bt_clutter.perception.palette import nearest_color
 from bt_clutter.perception.regions import regions_by_gap
-from bt_clutter.perception.split import Piece, segment_region
+from bt_clutter.perception.split import Piece, SplitParams, segment_region, top_face_mask
 from bt_clutter.perception.states import PILE_HEIGHT, region_state
 from bt_clutter.perception.support import Footprint, support_upgrades
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
@@ -140,7 +140,11 @@ def _apply_support(bricks: list[Brick], first: int, region_points: np.ndarray,
         return  # nothing piled
     lo, hi = region_points[:, :2].min(0) - 0.07, region_points[:, :2].max(0) + 0.07
     near = table[np.all((table[:, :2] >= lo) & (table[:, :2] <= hi), axis=1)]
-    for k, f in support_upgrades(feet, np.concatenate([region_points, near])).items():
+    around = np.concatenate([region_points, near])
+    # Only upward faces show that a place is free: the oblique camera sees the side
+    # faces of lower bricks under an overhanging one.
+    around = around[top_face_mask(around, np.zeros((0, 3)), SplitParams())]
+    for k, f in support_upgrades(feet, around).items():
         b = mine[k]
         bricks[first + k] = replace(
             b, size=f.size, yaw=f.yaw,
