@@ -58,12 +58,13 @@ def _offsets(lo: float, hi: float, half: float, tolerance: float, steps: int) ->
 
 def fit_rect(xy: np.ndarray, length: float, width: float, forbid: np.ndarray,
              angles: Iterable[float], *, tolerance: float = 0.0015, shrink: float = 0.003,
-             max_forbidden: int = 1, steps: int = 7) -> Fit | None:
+             max_forbidden: int = 1, steps: int = 7, outliers: int = 0) -> Fit | None:
     """The placement of a ``length`` x ``width`` rectangle, its long axis along one of
     ``angles`` or square to it, that holds every point of ``xy`` (within ``tolerance``) and the fewest
     ``forbid`` points more than ``shrink`` inside it; ``None`` when each placement
-    holds more than ``max_forbidden`` of them. Among equals the tightest fit wins,
-    then the middle of the slack (the points say nothing beyond it)."""
+    holds more than ``max_forbidden`` of them. Up to ``outliers`` points at each end of
+    each axis may lie outside (stray pixels). Among equals the tightest fit wins, then
+    the middle of the slack (the points say nothing beyond it)."""
     pts = np.asarray(xy, float).reshape(-1, 2)
     bad = np.asarray(forbid, float).reshape(-1, 2)
     if len(pts) == 0:
@@ -74,7 +75,9 @@ def fit_rect(xy: np.ndarray, length: float, width: float, forbid: np.ndarray,
         c, s = math.cos(angle), math.sin(angle)
         rot = np.array([[c, -s], [s, c]])
         uv = pts @ rot  # columns: along ``angle``, across it
-        lo, hi = uv.min(0), uv.max(0)
+        k = min(outliers, (len(uv) - 1) // 2)
+        srt = np.sort(uv, axis=0)
+        lo, hi = srt[k], srt[len(uv) - 1 - k]
         spare = float(length * width - (hi[0] - lo[0]) * (hi[1] - lo[1]))
         us = _offsets(lo[0], hi[0], length / 2, tolerance, steps)
         vs = _offsets(lo[1], hi[1], width / 2, tolerance, steps)

@@ -69,7 +69,10 @@ class SplitParams:
     contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
     lower_by: float = 0.006  # "lower" means this much below the plateau's lowest point
     max_contra: int = 1  # lower points a rectangle may hide (stray pixels)
-    merge: bool = True  # merge pieces one 2x4 explains (fewest footprints)
+    merge: bool = True  # merge pieces one 2x4 explains (fewest footprints), then exchange
+    misfit: float = 0.003  # a point this far outside its footprint does not fit it
+    min_exchange_gain: int = 5  # an exchange must fit this many more points
+    fit_outliers: int = 1  # stray points per side a refitted footprint may leave out
     foreign_rise: float = 0.004  # other objects' top faces up to this above a plateau forbid it
     seen_radius: float = 0.0025  # a point makes the area this close to it seen
     unseen_weight: float = 1.0  # points-equivalent penalty per unseen point-area
@@ -531,6 +534,7 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
         return []
     if prm.merge:
         placed = _merge(pts, placed, everything, tops, prm)
+        placed = _exchange(pts, placed, everything, tops, prm)
     return _assign(pts, placed, prm)
 
 
@@ -633,22 +637,15 @@ def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np
                 if len(xy) < prm.min_points:
                     continue
                 top, floor = max(a.top_z, b.top_z), min(a.floor_z, b.floor_z)
-                lo, hi = xy.min(0) - length, xy.max(0) + length
-                near = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
-                z = everything[:, 2]
-                bad = near & tops & ((z < floor - prm.lower_by)
-                                     | foreign & (z < top + prm.foreign_rise))
-                fit = fit_rect(xy, length, width, everything[bad, :2],
+                bad = _forbidding(everything, tops, foreign, xy, top, floor, prm)
+                fit = fit_rect(xy, length, width, bad,
                                [a.yaw, b.yaw, min_area_rect_yaw(xy)],
                                tolerance=prm.inside_tolerance, shrink=prm.contra_shrink,
                                max_forbidden=prm.max_contra)
                 if fit is None:
                     continue
                 merged = _Rect("2x4", fit.center, fit.yaw, length, width, top, floor)
-                grid = _rect_grid(merged)
-                if any(k not in (i, j) and abs(r.top_z - top) < BRICK_HEIGHT / 2
-                       and _inside_rect(grid, r).mean() > MAX_MERGE_OVERLAP
-                       for k, r in enumerate(rects)):
+                if _crowds(merged, [r for k, r in enumerate(rects) if k not in (i, j)]):
                     continue  # it would fill a place another brick of its layer holds
                 if found is None or fit.spare < found[0]:
                     found = (fit.spare, i, j, merged)
@@ -661,6 +658,114 @@ def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np
 
 # A merged 2x4 may overlap another brick of its layer by this share of its area at most.
 MAX_MERGE_OVERLAP = 0.1
+
+
+def _crowds(r: _Rect, others: Sequence[_Rect]) -> bool:
+    """Whether ``r`` fills much of a place a brick of its layer among ``others`` holds."""
+    grid = _rect_grid(r)
+    return any(abs(o.top_z - r.top_z) < BRICK_HEIGHT / 2
+               and _inside_rect(grid, o).mean() > MAX_MERGE_OVERLAP for o in others)
+
+
+def _forbidding(everything: np.ndarray, tops: np.ndarray, foreign: np.ndarray, xy: np.ndarray,
+                top: float, floor: float, prm: SplitParams) -> np.ndarray:
+    """Top-view points that forbid a footprint of a brick at ``floor``..``top`` holding
+    ``xy``: top faces lower than it, and other objects' top faces at its height."""
+    reach = BRICK_SIZES["2x4"][0]
+    lo, hi = xy.min(0) - reach, xy.max(0) + reach
+    near = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
+    z = everything[:, 2]
+    bad = near & tops & ((z < floor - prm.lower_by) | foreign & (z < top + prm.foreign_rise))
+    return everything[bad, :2]
+
+
+def _misfits(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> int:
+    """Points lying more than ``misfit`` outside the footprint that owns them: a footprint
+    turned or shifted off its brick leaves its brick's corners out."""
+    owner = _owners(pts, rects, prm)
+    out = 0
+    for k, r in enumerate(rects):
+        out += int((_outside_distance(pts[owner == k, :2], r) > prm.misfit).sum())
+    return out
+
+
+def _exchange(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np.ndarray,
+              prm: SplitParams) -> list[_Rect]:
+    """The greedy cover may give a 2x2's neighbour the visible end of a 2x4 that the 2x2
+    belongs to (the neighbour's footprint then sits turned off its own brick). For each
+    2x2, try it as one half of a 2x4 taking those points over, the neighbour refitted to
+    what is left; keep the change when clearly fewer points lie outside their footprints
+    (:func:`_misfits`)."""
+    length, width = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
+    foreign = tops.copy()
+    foreign[:len(pts)] = False
+    xy = pts[:, :2]
+    own_top = tops[:len(pts)]
+    for _ in range(len(rects)):
+        before = _misfits(pts, rects, prm)
+        if before < prm.min_exchange_gain:
+            break
+        owner = _owners(pts, rects, prm)
+        best: tuple[int, list[_Rect]] | None = None
+        for q, rq in enumerate(rects):
+            if rq.size != "2x2":
+                continue
+            # Its top faces: side faces of bricks on it would pull the fit off.
+            level = (own_top & (pts[:, 2] <= rq.top_z + prm.top_rise)
+                     & (pts[:, 2] >= rq.floor_z - prm.link_dz))
+            for turn in (0.0, math.pi / 2, math.pi, 1.5 * math.pi):
+                d = np.array([math.cos(rq.yaw + turn), math.sin(rq.yaw + turn)])
+                ext = _Rect("2x4", rq.center + d * (length - width) / 2, rq.yaw + turn,
+                            length, width, rq.top_z, rq.floor_z)
+                take = level & (_outside_distance(xy, ext) <= prm.inside_tolerance)
+                if not take.any() or not np.any(take & (owner >= 0) & (owner != q)):
+                    continue
+                fit = fit_rect(xy[take], length, width,
+                               _forbidding(everything, tops, foreign, xy[take], rq.top_z,
+                                           rq.floor_z, prm),
+                               [rq.yaw + math.radians(t) for t in (0, -2, 2, -4, 4)]
+                               + [min_area_rect_yaw(xy[take])], tolerance=prm.inside_tolerance,
+                               shrink=prm.contra_shrink, max_forbidden=prm.max_contra,
+                               outliers=prm.fit_outliers)
+                if fit is None:
+                    continue
+                new = _Rect("2x4", fit.center, fit.yaw, length, width, rq.top_z, rq.floor_z)
+                trial = [new]
+                for k, r in enumerate(rects):
+                    if k == q:
+                        continue
+                    rest = ((owner == k) & own_top
+                            & ~(_outside_distance(xy, new) <= prm.inside_tolerance))
+                    if k in set(owner[take].tolist()) and abs(r.top_z - rq.top_z) < BRICK_HEIGHT / 2:
+                        r = _refit(xy[rest], r, everything, tops, foreign, prm)
+                        if r is None:
+                            continue  # nothing of it is left: the 2x4 explains it
+                    trial.append(r)
+                if _crowds(new, trial[1:]):
+                    continue
+                gain = before - _misfits(pts, trial, prm)
+                if gain >= prm.min_exchange_gain and (best is None or gain > best[0]):
+                    best = (gain, trial)
+        if best is None:
+            break
+        rects = best[1]
+    return rects
+
+
+def _refit(xy: np.ndarray, r: _Rect, everything: np.ndarray, tops: np.ndarray,
+           foreign: np.ndarray, prm: SplitParams) -> _Rect | None:
+    """The smallest known footprint holding ``xy`` (what is left of ``r``'s points), clear
+    of forbidding points; ``r`` itself when none fits, ``None`` when too little is left."""
+    if len(xy) < prm.min_points:
+        return None
+    bad = _forbidding(everything, tops, foreign, xy, r.top_z, r.floor_z, prm)
+    for size, length, width in sorted(SHAPES, key=lambda sh: sh[1] * sh[2]):
+        fit = fit_rect(xy, length, width, bad, [r.yaw, min_area_rect_yaw(xy)],
+                       tolerance=prm.inside_tolerance, shrink=prm.contra_shrink,
+                       max_forbidden=prm.max_contra, outliers=prm.fit_outliers)
+        if fit is not None:
+            return _Rect(size, fit.center, fit.yaw, length, width, r.top_z, r.floor_z)
+    return r
 
 
 def _rect_grid(r: _Rect, n: int = 7) -> np.ndarray:
