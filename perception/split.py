@@ -36,7 +36,7 @@ own measurement of such a brick.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -691,74 +691,95 @@ def _misfits(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> int:
 
 def _exchange(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np.ndarray,
               prm: SplitParams) -> list[_Rect]:
-    """The greedy cover may give a 2x2's neighbour the visible end of a 2x4 that the 2x2
-    belongs to (the neighbour's footprint then sits turned off its own brick). For each
-    2x2, try it as one half of a 2x4 taking those points over, the neighbour refitted to
-    what is left; keep the change when clearly fewer points lie outside their footprints
-    (:func:`_misfits`)."""
-    length, width = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
-    foreign = tops.copy()
-    foreign[:len(pts)] = False
-    xy = pts[:, :2]
-    own_top = tops[:len(pts)]
+    """The greedy cover may give a 2x2's neighbour the visible end of the 2x4 the 2x2
+    belongs to (the neighbour's footprint then sits turned off its own brick): each 2x2
+    is tried as one half of a 2x4 taking those points over, the neighbour refitted to
+    what is left (:func:`_extension_trials`); a trial is kept when clearly fewer points
+    lie outside their footprints (:func:`_misfits`). (Trying each 2x4 as two 2x2s the
+    same way splits whole visible 2x4s: their side faces and strays misfit either way.)"""
+    ev = _Evidence(pts, everything, tops)
     for _ in range(len(rects)):
         before = _misfits(pts, rects, prm)
         if before < prm.min_exchange_gain:
             break
         owner = _owners(pts, rects, prm)
         best: tuple[int, list[_Rect]] | None = None
-        for q, rq in enumerate(rects):
-            if rq.size != "2x2":
-                continue
-            # Its top faces: side faces of bricks on it would pull the fit off.
-            level = (own_top & (pts[:, 2] <= rq.top_z + prm.top_rise)
-                     & (pts[:, 2] >= rq.floor_z - prm.link_dz))
-            for turn in (0.0, math.pi / 2, math.pi, 1.5 * math.pi):
-                d = np.array([math.cos(rq.yaw + turn), math.sin(rq.yaw + turn)])
-                ext = _Rect("2x4", rq.center + d * (length - width) / 2, rq.yaw + turn,
-                            length, width, rq.top_z, rq.floor_z)
-                take = level & (_outside_distance(xy, ext) <= prm.inside_tolerance)
-                if not take.any() or not np.any(take & (owner >= 0) & (owner != q)):
-                    continue
-                fit = fit_rect(xy[take], length, width,
-                               _forbidding(everything, tops, foreign, xy[take], rq.top_z,
-                                           rq.floor_z, prm),
-                               [rq.yaw + math.radians(t) for t in (0, -2, 2, -4, 4)]
-                               + [min_area_rect_yaw(xy[take])], tolerance=prm.inside_tolerance,
-                               shrink=prm.contra_shrink, max_forbidden=prm.max_contra,
-                               outliers=prm.fit_outliers)
-                if fit is None:
-                    continue
-                new = _Rect("2x4", fit.center, fit.yaw, length, width, rq.top_z, rq.floor_z)
-                trial = [new]
-                for k, r in enumerate(rects):
-                    if k == q:
-                        continue
-                    rest = ((owner == k) & own_top
-                            & ~(_outside_distance(xy, new) <= prm.inside_tolerance))
-                    if k in set(owner[take].tolist()) and abs(r.top_z - rq.top_z) < BRICK_HEIGHT / 2:
-                        r = _refit(xy[rest], r, everything, tops, foreign, prm)
-                        if r is None:
-                            continue  # nothing of it is left: the 2x4 explains it
-                    trial.append(r)
-                if _crowds(new, trial[1:]):
-                    continue
-                gain = before - _misfits(pts, trial, prm)
-                if gain >= prm.min_exchange_gain and (best is None or gain > best[0]):
-                    best = (gain, trial)
+        for trial in _extension_trials(ev, rects, owner, prm):
+            gain = before - _misfits(pts, trial, prm)
+            if gain >= prm.min_exchange_gain and (best is None or gain > best[0]):
+                best = (gain, trial)
         if best is None:
             break
         rects = best[1]
     return rects
 
 
-def _refit(xy: np.ndarray, r: _Rect, everything: np.ndarray, tops: np.ndarray,
-           foreign: np.ndarray, prm: SplitParams) -> _Rect | None:
+class _Evidence:
+    """A cluster's points with the context that forbids footprints (see :func:`_forbidding`)."""
+
+    def __init__(self, pts: np.ndarray, everything: np.ndarray, tops: np.ndarray) -> None:
+        self.pts, self.xy, self.everything, self.tops = pts, pts[:, :2], everything, tops
+        self.own_top = tops[:len(pts)]
+        self.foreign = tops.copy()
+        self.foreign[:len(pts)] = False
+
+    def forbid(self, xy: np.ndarray, top: float, floor: float, prm: SplitParams) -> np.ndarray:
+        return _forbidding(self.everything, self.tops, self.foreign, xy, top, floor, prm)
+
+    def level_tops(self, r: _Rect, prm: SplitParams) -> np.ndarray:
+        """Its own top faces at ``r``'s level (side faces of bricks on it would pull a
+        fit off)."""
+        z = self.pts[:, 2]
+        return self.own_top & (z <= r.top_z + prm.top_rise) & (z >= r.floor_z - prm.link_dz)
+
+
+def _extension_trials(ev: _Evidence, rects: list[_Rect], owner: np.ndarray,
+                      prm: SplitParams) -> Iterator[list[_Rect]]:
+    length, width = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
+    xy = ev.xy
+    for q, rq in enumerate(rects):
+        if rq.size != "2x2":
+            continue
+        level = ev.level_tops(rq, prm)
+        for turn in (0.0, math.pi / 2, math.pi, 1.5 * math.pi):
+            d = np.array([math.cos(rq.yaw + turn), math.sin(rq.yaw + turn)])
+            ext = _Rect("2x4", rq.center + d * (length - width) / 2, rq.yaw + turn,
+                        length, width, rq.top_z, rq.floor_z)
+            take = level & (_outside_distance(xy, ext) <= prm.inside_tolerance)
+            if not take.any() or not np.any(take & (owner >= 0) & (owner != q)):
+                continue
+            fit = fit_rect(xy[take], length, width,
+                           ev.forbid(xy[take], rq.top_z, rq.floor_z, prm),
+                           [rq.yaw + math.radians(t) for t in (0, -2, 2, -4, 4)]
+                           + [min_area_rect_yaw(xy[take])], tolerance=prm.inside_tolerance,
+                           shrink=prm.contra_shrink, max_forbidden=prm.max_contra,
+                           outliers=prm.fit_outliers)
+            if fit is None:
+                continue
+            new = _Rect("2x4", fit.center, fit.yaw, length, width, rq.top_z, rq.floor_z)
+            trial = [new]
+            losers = set(owner[take].tolist())
+            for k, r in enumerate(rects):
+                if k == q:
+                    continue
+                if k in losers and abs(r.top_z - rq.top_z) < BRICK_HEIGHT / 2:
+                    rest = ((owner == k) & ev.own_top
+                            & ~(_outside_distance(xy, new) <= prm.inside_tolerance))
+                    refit = _refit(xy[rest], r, ev, prm)
+                    if refit is None:
+                        continue  # nothing of it is left: the 2x4 explains it
+                    r = refit
+                trial.append(r)
+            if not _crowds(new, trial[1:]):
+                yield trial
+
+
+def _refit(xy: np.ndarray, r: _Rect, ev: _Evidence, prm: SplitParams) -> _Rect | None:
     """The smallest known footprint holding ``xy`` (what is left of ``r``'s points), clear
     of forbidding points; ``r`` itself when none fits, ``None`` when too little is left."""
     if len(xy) < prm.min_points:
         return None
-    bad = _forbidding(everything, tops, foreign, xy, r.top_z, r.floor_z, prm)
+    bad = ev.forbid(xy, r.top_z, r.floor_z, prm)
     for size, length, width in sorted(SHAPES, key=lambda sh: sh[1] * sh[2]):
         fit = fit_rect(xy, length, width, bad, [r.yaw, min_area_rect_yaw(xy)],
                        tolerance=prm.inside_tolerance, shrink=prm.contra_shrink,
