@@ -63,8 +63,10 @@ def fit_rect(xy: np.ndarray, length: float, width: float, forbid: np.ndarray,
     ``angles`` or square to it, that holds every point of ``xy`` (within ``tolerance``) and the fewest
     ``forbid`` points more than ``shrink`` inside it; ``None`` when each placement
     holds more than ``max_forbidden`` of them. Up to ``outliers`` points at each end of
-    each axis may lie outside (stray pixels). Among equals the tightest fit wins, then
-    the middle of the slack (the points say nothing beyond it)."""
+    each axis may lie outside (stray pixels). Among placements of one angle the one
+    farthest from forbidding points wins (seen free space bounds a brick; the points
+    say nothing more), the middle of the slack when none is near; among angles, the
+    tightest fit."""
     pts = np.asarray(xy, float).reshape(-1, 2)
     bad = np.asarray(forbid, float).reshape(-1, 2)
     if len(pts) == 0:
@@ -90,12 +92,15 @@ def fit_rect(xy: np.ndarray, length: float, width: float, forbid: np.ndarray,
         cu, cv = np.meshgrid(us, vs, indexing="ij")
         cu, cv = cu.ravel(), cv.ravel()  # the slack's middle first
         if len(buv):
-            inside = ((np.abs(buv[None, :, 0] - cu[:, None]) < length / 2 - shrink)
-                      & (np.abs(buv[None, :, 1] - cv[:, None]) < width / 2 - shrink))
-            counts = inside.sum(1)
+            du = np.abs(buv[None, :, 0] - cu[:, None]) - length / 2
+            dv = np.abs(buv[None, :, 1] - cv[:, None]) - width / 2
+            counts = ((du < -shrink) & (dv < -shrink)).sum(1)
+            # Among the clearest placements, the one farthest from forbidding evidence.
+            clearance = np.maximum(du, dv).min(1)
+            k = int(np.argmax(np.where(counts == counts.min(), clearance, -np.inf)))
         else:
             counts = np.zeros(len(cu), dtype=np.int64)
-        k = int(np.argmin(counts))  # first minimum: the middle when it is clear
+            k = 0  # the slack's middle
         key = (int(counts[k]), round(spare, 7))
         if best is not None and key >= best[0]:
             continue

@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -69,7 +69,8 @@ class SplitParams:
     contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
     lower_by: float = 0.006  # "lower" means this much below the plateau's lowest point
     max_contra: int = 1  # lower points a rectangle may hide (stray pixels)
-    merge: bool = True  # merge pieces one 2x4 explains (fewest footprints), then exchange
+    merge: bool = True  # merge pieces one 2x4 explains (fewest footprints)
+    exchange: bool = True  # give a 2x4's visible end back from a neighbour's turned footprint
     misfit: float = 0.003  # a point this far outside its footprint does not fit it
     min_exchange_gain: int = 5  # an exchange must fit this many more points
     fit_outliers: int = 1  # stray points per side a refitted footprint may leave out
@@ -112,6 +113,7 @@ class _Rect:
     width: float
     top_z: float
     floor_z: float  # lowest point of its plateau
+    group: int = -1  # the cover group (plateau or leftover points) that placed it
 
 
 def _wrap_half_pi(a: float) -> float:
@@ -514,8 +516,8 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
     foreign = tops.copy()
     foreign[:len(pts)] = False
     groups = [top[labels == k] for k in range(int(labels.max()) + 1)] if len(labels) else []
-    for plate in sorted(groups, key=lambda g: -float(g[:, 2].max())):
-        _cover_group(plate, everything, placed, prm, pts, foreign)
+    for g, plate in enumerate(sorted(groups, key=lambda g: -float(g[:, 2].max()))):
+        _cover_group(plate, everything, placed, prm, pts, foreign, group_id=g)
     # Bricks seen only by a sliver of side face (under a brick of another colour)
     # show no top face: what no piece explains yet is covered in a second pass.
     left = pts[~_explained(pts, placed, prm)]
@@ -529,11 +531,13 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
                 gap = min(float(_outside_distance(group[:, :2], r).min()) for r in placed)
                 if gap <= prm.sliver_absorb:
                     continue
-            _cover_group(group, everything, placed, prm, foreign=foreign)
+            _cover_group(group, everything, placed, prm, foreign=foreign,
+                         group_id=len(groups) + k)
     if not placed:
         return []
     if prm.merge:
         placed = _merge(pts, placed, everything, tops, prm)
+    if prm.exchange:
         placed = _exchange(pts, placed, everything, tops, prm)
     return _assign(pts, placed, prm)
 
@@ -550,7 +554,7 @@ def _explained(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> np.
 
 def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
                  prm: SplitParams, cluster: np.ndarray | None = None,
-                 foreign: np.ndarray | None = None) -> None:
+                 foreign: np.ndarray | None = None, group_id: int = -1) -> None:
     """Cover one group of points (a plateau, or leftover points) unless higher pieces
     already explain it (their edges); ``cluster`` offers side-face points. ``foreign``
     flags the rows of ``everything`` that are other objects' top faces: at the group's
@@ -580,7 +584,9 @@ def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
                        & (z <= top_z)]
         if placed and len(side):
             side = side[~_explained(side, placed, prm)]
+    first = len(placed)
     _cover_plateau(group, lower, seen, placed, prm, side)
+    placed[first:] = [replace(r, group=group_id) for r in placed[first:]]
 
 
 def _owners(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> np.ndarray:
@@ -615,7 +621,10 @@ def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np
     """Fewest footprints: two pieces of one level whose points one 2x4 holds, clear of
     top faces lower than them and of other objects' top faces at their height
     (:mod:`perception.fit`), become that 2x4 -- the greedy cover explains a half-hidden
-    2x4 by its smallest visible parts. Only top faces forbid (``tops`` flags them): the
+    2x4 by its smallest visible parts (each group of points is covered on its own).
+    Pieces one cover group placed side by side stay apart: that cover weighed one 2x4
+    over both and found two bricks (two 2x2s touching square-on look like a 2x4 when
+    nothing else is known). Only top faces forbid (``tops`` flags them): the
     oblique camera sees side faces under an overhang. Repeated while a merge is found,
     tightest fit first."""
     foreign = tops.copy()
@@ -628,7 +637,8 @@ def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np
         for i in range(len(rects)):
             for j in range(i + 1, len(rects)):
                 a, b = rects[i], rects[j]
-                if (a.size == b.size == "2x4" or abs(a.top_z - b.top_z) > BRICK_HEIGHT / 2
+                if (a.size == b.size == "2x4" or a.group == b.group
+                        or abs(a.top_z - b.top_z) > BRICK_HEIGHT / 2
                         or float(np.hypot(*(a.center - b.center))) > length + prm.absorb):
                     continue
                 mine = ((owner == i) & (_outside_distance(pts[:, :2], a) <= prm.absorb)

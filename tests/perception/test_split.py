@@ -9,9 +9,9 @@ import pytest
 from synthetic import face_points, table_points
 
 from bt_clutter.perception.grasp import local_coords
-from bt_clutter.perception.split import segment_region, split_cluster
+from bt_clutter.perception.split import SplitParams, segment_region, split_cluster
 
-W = 0.0318
+W, L4 = 0.0318, 0.0636
 
 
 def cloud(specs, hide=None):
@@ -82,3 +82,57 @@ def test_segment_region_splits_one_colour_and_leaves_a_lone_brick():
     again = segment_region(pts + 1e-5, colors, components, ["red", "blue"], components, table_a,
                            cache=cache)
     assert np.array_equal(again.labels, seg.labels)
+
+
+def other_colour(specs):
+    """Points of bricks of another colour (context, not the cluster)."""
+    return np.concatenate([face_points(sz, x, y, yaw, lv, side=True) for sz, x, y, yaw, lv in specs])
+
+
+def test_a_2x4_seen_only_by_the_side_faces_of_its_two_ends_is_one_brick():
+    # A blue 2x4 lies exactly on the red one, and something in front hides the middle
+    # of the red side faces: the red brick shows two slivers of side face. Each
+    # sliver alone is explained by a 2x2; the fewest footprints are one 2x4.
+    red = face_points("2x4", 0.5, 0.0, 0.0, side=True)
+    pts = red[(red[:, 2] < 0.019) & (np.abs(red[:, 0] - 0.5) > 0.012)]
+    blue = face_points("2x4", 0.5, 0.0, 0.0, level=1, side=True)
+    context = np.concatenate([blue, table_points([("2x4", 0.5, 0.0, 0.0)])])
+    unmerged = split_cluster(pts, 0.0, context, SplitParams(merge=False, exchange=False))
+    assert sorted(p.size for p in unmerged) == ["2x2", "2x2"]
+    pieces = split_cluster(pts, 0.0, context)
+    assert [p.size for p in pieces] == ["2x4"]
+    assert np.allclose(pieces[0].center, [0.5, 0.0], atol=0.003)
+
+
+def test_a_footprint_does_not_reach_over_another_colours_top_face():
+    # A blue 2x2 lies against the red one's side at the same height: a red 2x4 over
+    # both would put two bricks in one place.
+    pts, table = cloud([("2x2", 0.5, 0.0, 0.0, 0)])
+    beside = other_colour([("2x2", 0.5 + W + 0.0003, 0.0, 0.0, 0)])
+    table = table[np.abs(table[:, 0] - (0.5 + W)) > W / 2 + 0.001]
+    assert summary(split_cluster(pts, 0.0, np.concatenate([beside, table]))) == [("2x2", 0.019)]
+
+
+def test_separate_bricks_of_one_colour_each_get_their_own_orientation():
+    # Once the first 2x4 is placed, the outline of the other two together shows none of
+    # their edges: orientations taken from it alone split the second 2x4 in two 2x2s.
+    specs = [("2x4", 0.40, 0.0, 2.5017, 0), ("2x4", 0.50, 0.06, 0.7246, 0),
+             ("2x2", 0.58, -0.05, 0.1634, 0)]
+    pts, table = cloud(specs)
+    pieces = split_cluster(pts, 0.0, table)
+    assert summary(pieces) == [("2x2", 0.019), ("2x4", 0.019), ("2x4", 0.019)]
+    for size, x, y, yaw, _ in specs:
+        piece = min(pieces, key=lambda p: float(np.hypot(*(p.center - [x, y]))))
+        assert piece.size == size
+        turn = (piece.yaw - yaw) % (math.pi / 2 if size == "2x2" else math.pi)
+        assert min(turn, (math.pi / 2 if size == "2x2" else math.pi) - turn) < math.radians(3)
+
+
+def test_two_2x2s_touching_side_by_side_stay_two():
+    # Nearly square-on, a blue brick against their ends: one cover weighed a 2x4 over
+    # both and found two bricks; the merge must not undo that.
+    red = [("2x2", 0.5, 0.0, 0.4153), ("2x2", 0.48490, 0.02864, 0.3831)]
+    blue = [("2x2", 0.52946, 0.01299, 0.4104)]
+    pts = np.concatenate([face_points(sz, x, y, a, side=True) for sz, x, y, a in red])
+    context = np.concatenate([other_colour([(*b, 0) for b in blue]), table_points(red + blue)])
+    assert sorted(p.size for p in split_cluster(pts, 0.0, context)) == ["2x2", "2x2"]
