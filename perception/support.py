@@ -7,7 +7,9 @@ one layer up needs at least half its footprint over bricks one layer down.
 When the bricks perceived below a piled brick hold up less than that, a 2x2
 among them that could extend under it -- as the other half of a 2x4, into
 space the camera cannot see (the extension holds no lower point: no table,
-no lower brick) and that no other brick of its layer occupies -- is a 2x4::
+no lower brick) and that no other brick of its layer occupies -- is a 2x4, when that
+makes the piled brick supported (an extension that still leaves it unsupported is no
+evidence: something unseen holds it up)::
 
     upgrades = support_upgrades(bricks, lower_points)   # brick index -> (centre, yaw)
 """

@@ -39,3 +39,14 @@ def test_no_upgrade_where_the_table_shows_or_the_pile_is_held():
     held = foot(0.50, 0.0, level=1)
     under = foot(0.50, 0.0, size="2x4")
     assert support_upgrades([under, held], np.zeros((0, 3))) == {}
+
+
+def test_no_upgrade_that_would_still_leave_the_pile_unsupported():
+    # The extension would hold only a third of the piled brick: something unseen holds
+    # it up (a hidden brick under it), not this 2x2's other half.
+    seen_low = foot(0.5159, 0.0)
+    piled = foot(0.5636 + 0.005, 0.0, level=1)
+    ext = foot(0.5318, 0.0, size="2x4")
+    assert 0.0 < support(piled, [ext]) < 0.5
+    table = table_points([("2x4", 0.5318, 0.0, 0.0), ("2x2", 0.5686, 0.0, 0.0)])
+    assert support_upgrades([seen_low, piled], table) == {}
