@@ -69,6 +69,8 @@ class SplitParams:
     contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
     lower_by: float = 0.006  # "lower" means this much below the plateau's lowest point
     max_contra: int = 1  # lower points a rectangle may hide (stray pixels)
+    blob_angles: int = 2  # orientations tried from each separate blob of unexplained points
+    blob_min_points: int = 15  # ... of this many points at least (a sliver's outline says little)
     merge: bool = True  # merge pieces one 2x4 explains (fewest footprints)
     exchange: bool = True  # give a 2x4's visible end back from a neighbour's turned footprint
     misfit: float = 0.003  # a point this far outside its footprint does not fit it
@@ -219,9 +221,9 @@ def blob_angles(xy: np.ndarray, prm: SplitParams, limit: int = 3) -> list[float]
     blobs = radius_components(xy, prm.link)
     for b in range(int(blobs.max()) + 1):
         part = xy[blobs == b]
-        if len(part) < prm.min_points or len(part) == len(xy):
+        if len(part) < prm.blob_min_points or len(part) == len(xy):
             continue
-        for a in candidate_angles(part, prm, limit=2):
+        for a in candidate_angles(part, prm, limit=prm.blob_angles):
             d = np.abs(np.asarray(angles) - a) % (math.pi / 2)
             if np.min(np.minimum(d, math.pi / 2 - d)) >= math.radians(1.0):
                 angles.append(a)
