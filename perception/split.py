@@ -24,9 +24,17 @@ How (all on arrays, deterministic):
    (no point at or above the plateau there), minus a little area (so a 2x2
    explains a 2x2 blob). A placement is invalid where it would hide what the
    camera saw: points lower than the plateau (the table, other bricks) inside
-   it. Rectangles of one plateau do not overlap; one may lie under a higher
-   plateau's (a brick under a brick).
-4. *Members.* Every cluster point goes to the piece whose footprint (grown by
+   it, nor another object's top face at the plateau's height (two objects cannot
+   fill one place). Orientations come from the plateau, then from the points
+   still unexplained and from each separate blob of them (the outline of several
+   bricks together shows none of their edges). Rectangles of one plateau do not
+   overlap; one may lie under a higher plateau's (a brick under a brick).
+4. *Fewest footprints.* Two pieces of one level, placed by different cover groups,
+   whose points one 2x4 holds clear of that evidence are one 2x4 (a half-hidden 2x4
+   shows as separate parts); a 2x4's visible end that a neighbour's footprint took
+   is given back when clearly fewer points then lie outside their footprints
+   (:mod:`perception.fit` places the rectangles).
+5. *Members.* Every cluster point goes to the piece whose footprint (grown by
    a tolerance) holds it at a height it can have, else to the nearest piece.
 
 A cluster one rectangle explains gives one piece; the caller may keep its
