@@ -24,9 +24,17 @@ How (all on arrays, deterministic):
    (no point at or above the plateau there), minus a little area (so a 2x2
    explains a 2x2 blob). A placement is invalid where it would hide what the
    camera saw: points lower than the plateau (the table, other bricks) inside
-   it. Rectangles of one plateau do not overlap; one may lie under a higher
-   plateau's (a brick under a brick).
-4. *Members.* Every cluster point goes to the piece whose footprint (grown by
+   it, nor another object's top face at the plateau's height (two objects cannot
+   fill one place). Orientations come from the plateau, then from the points
+   still unexplained and from each separate blob of them (the outline of several
+   bricks together shows none of their edges). Rectangles of one plateau do not
+   overlap; one may lie under a higher plateau's (a brick under a brick).
+4. *Fewest footprints.* Two pieces of one level, placed by different cover groups,
+   whose points one 2x4 holds clear of that evidence are one 2x4 (a half-hidden 2x4
+   shows as separate parts); a 2x4's visible end that a neighbour's footprint took
+   is given back when clearly fewer points then lie outside their footprints
+   (:mod:`perception.fit` places the rectangles).
+5. *Members.* Every cluster point goes to the piece whose footprint (grown by
    a tolerance) holds it at a height it can have, else to the nearest piece.
 
 A cluster one rectangle explains gives one piece; the caller may keep its
@@ -36,8 +44,8 @@ own measurement of such a brick.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -46,6 +54,7 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 from bt_clutter.perception.bricks import min_area_rect_yaw
+from bt_clutter.perception.fit import fit_rect
 from bt_clutter.perception.regions import radius_components
 
 # (size class, length, width) of the footprints a brick lying flat shows.
@@ -68,6 +77,14 @@ class SplitParams:
     contra_shrink: float = 0.003  # lower points count against a rectangle this far inside it
     lower_by: float = 0.006  # "lower" means this much below the plateau's lowest point
     max_contra: int = 1  # lower points a rectangle may hide (stray pixels)
+    blob_angles: int = 2  # orientations tried from each separate blob of unexplained points
+    blob_min_points: int = 15  # ... of this many points at least (a sliver's outline says little)
+    merge: bool = True  # merge pieces one 2x4 explains (fewest footprints)
+    exchange: bool = True  # give a 2x4's visible end back from a neighbour's turned footprint
+    misfit: float = 0.003  # a point this far outside its footprint does not fit it
+    min_exchange_gain: int = 5  # an exchange must fit this many more points
+    fit_outliers: int = 1  # stray points per side a refitted footprint may leave out
+    foreign_rise: float = 0.004  # other objects' top faces up to this above a plateau forbid it
     seen_radius: float = 0.0025  # a point makes the area this close to it seen
     unseen_weight: float = 1.0  # points-equivalent penalty per unseen point-area
     point_area: float = 1.0e-5  # m² per point on a top face (3.2 mm pixel spacing)
@@ -106,6 +123,7 @@ class _Rect:
     width: float
     top_z: float
     floor_z: float  # lowest point of its plateau
+    group: int = -1  # the cover group (plateau or leftover points) that placed it
 
 
 def _wrap_half_pi(a: float) -> float:
@@ -131,15 +149,18 @@ def _unrotate(uv: np.ndarray, yaw: float) -> np.ndarray:
 def top_face_mask(points: np.ndarray, others: np.ndarray, prm: SplitParams) -> np.ndarray:
     """Points with nothing within ``top_radius`` (xy) rising ``top_rise`` above them."""
     pts = np.asarray(points, float)
-    allp = np.concatenate([pts, np.asarray(others, float).reshape(-1, 3)])
+    return _top_faces(np.concatenate([pts, np.asarray(others, float).reshape(-1, 3)]),
+                      prm)[:len(pts)]
+
+
+def _top_faces(allp: np.ndarray, prm: SplitParams) -> np.ndarray:
+    """Top-face flag of every row of ``allp`` (see :func:`top_face_mask`)."""
     pairs = cKDTree(allp[:, :2]).query_pairs(prm.top_radius, output_type="ndarray")
-    out = np.ones(len(pts), dtype=bool)
+    out = np.ones(len(allp), dtype=bool)
     if len(pairs):
         i, j = pairs[:, 0], pairs[:, 1]
         dz = allp[j, 2] - allp[i, 2]
-        n = len(pts)
-        under = np.r_[i[dz > prm.top_rise], j[-dz > prm.top_rise]]
-        out[under[under < n]] = False
+        out[np.r_[i[dz > prm.top_rise], j[-dz > prm.top_rise]]] = False
     return out
 
 
@@ -196,6 +217,25 @@ def candidate_angles(xy: np.ndarray, prm: SplitParams, limit: int = 6) -> list[f
             merged.append([w, a])
     merged.sort(key=lambda m: -m[0])
     return [m[1] for m in merged[:limit]]
+
+
+def blob_angles(xy: np.ndarray, prm: SplitParams, limit: int = 3) -> list[float]:
+    """Candidate orientations of ``xy`` and of each of its blobs (points linked within
+    ``link``): the outline of several separate bricks together shows none of their
+    edges, each blob's outline shows its own brick's."""
+    angles = candidate_angles(xy, prm, limit=limit)
+    if len(xy) < 2 * prm.min_points:
+        return angles
+    blobs = radius_components(xy, prm.link)
+    for b in range(int(blobs.max()) + 1):
+        part = xy[blobs == b]
+        if len(part) < prm.blob_min_points or len(part) == len(xy):
+            continue
+        for a in candidate_angles(part, prm, limit=prm.blob_angles):
+            d = np.abs(np.asarray(angles) - a) % (math.pi / 2)
+            if np.min(np.minimum(d, math.pi / 2 - d)) >= math.radians(1.0):
+                angles.append(a)
+    return angles
 
 
 class _Raster:
@@ -442,7 +482,6 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
             frames[key] = _Frame(angle, xy, lower, seen, prm, cell=prm.search_cell)
         return frames[key]
 
-    whole = candidate_angles(xy, prm, limit=3)
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []
@@ -450,7 +489,7 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     level = [r for r in placed if abs(r.top_z - top_z) < BRICK_HEIGHT / 2]
     while (~explained).sum() >= prm.min_points:
         left, left_side = xy[~explained], side_xy[~side_done]
-        angles = candidate_angles(xy[~explained], prm, limit=3) if mine else whole
+        angles = blob_angles(left, prm)
         best: tuple[float, _Rect] | None = None
         for a in angles:
             found = frame(a).best(left, left_side, level + mine, top_z, floor_z, prm)
@@ -478,13 +517,17 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
     ctx = np.zeros((0, 3)) if context is None else np.asarray(context, float).reshape(-1, 3)
     if len(pts) < prm.min_points:
         return []
-    top = pts[top_face_mask(pts, ctx, prm)]
+    everything = np.concatenate([pts, ctx])
+    tops = _top_faces(everything, prm)
+    top = pts[tops[:len(pts)]]
     labels = _levels(top, plateaus(top, prm), prm)
     placed: list[_Rect] = []
-    everything = np.concatenate([pts, ctx])
+    # Other objects' top faces: where one shows, no brick of this cluster lies at its height.
+    foreign = tops.copy()
+    foreign[:len(pts)] = False
     groups = [top[labels == k] for k in range(int(labels.max()) + 1)] if len(labels) else []
-    for plate in sorted(groups, key=lambda g: -float(g[:, 2].max())):
-        _cover_group(plate, everything, placed, prm, pts)
+    for g, plate in enumerate(sorted(groups, key=lambda g: -float(g[:, 2].max()))):
+        _cover_group(plate, everything, placed, prm, pts, foreign, group_id=g)
     # Bricks seen only by a sliver of side face (under a brick of another colour)
     # show no top face: what no piece explains yet is covered in a second pass.
     left = pts[~_explained(pts, placed, prm)]
@@ -498,9 +541,14 @@ def split_cluster(points: np.ndarray, table_z: float, context: np.ndarray | None
                 gap = min(float(_outside_distance(group[:, :2], r).min()) for r in placed)
                 if gap <= prm.sliver_absorb:
                     continue
-            _cover_group(group, everything, placed, prm)
+            _cover_group(group, everything, placed, prm, foreign=foreign,
+                         group_id=len(groups) + k)
     if not placed:
         return []
+    if prm.merge:
+        placed = _merge(pts, placed, everything, tops, prm)
+    if prm.exchange:
+        placed = _exchange(pts, placed, everything, tops, prm)
     return _assign(pts, placed, prm)
 
 
@@ -515,17 +563,25 @@ def _explained(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> np.
 
 
 def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
-                 prm: SplitParams, cluster: np.ndarray | None = None) -> None:
+                 prm: SplitParams, cluster: np.ndarray | None = None,
+                 foreign: np.ndarray | None = None, group_id: int = -1) -> None:
     """Cover one group of points (a plateau, or leftover points) unless higher pieces
-    already explain it (their edges); ``cluster`` offers side-face points."""
+    already explain it (their edges); ``cluster`` offers side-face points. ``foreign``
+    flags the rows of ``everything`` that are other objects' top faces: at the group's
+    height they forbid a footprint as lower points do (two objects cannot fill one
+    place); only higher ones may hide part of it."""
     if len(group) < prm.min_points:
         return
     top_z, floor_z = float(group[:, 2].max()), float(group[:, 2].min())
     # Evidence beyond any footprint holding one of the group's points is irrelevant.
     reach = 2 * max(max(sh[1], sh[2]) for sh in SHAPES)
     lo, hi = group[:, :2].min(0) - reach, group[:, :2].max(0) + reach
-    near = everything[np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)]
-    lower = near[near[:, 2] < floor_z - prm.lower_by]
+    close = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
+    near = everything[close]
+    low = near[:, 2] < floor_z - prm.lower_by
+    if foreign is not None and prm.foreign_rise > 0:
+        low |= foreign[close] & (near[:, 2] < top_z + prm.foreign_rise)
+    lower = near[low]
     seen = near[near[:, 2] >= floor_z - prm.lower_by, :2]
     if placed:
         group = group[~_explained(group, placed, prm)]
@@ -538,11 +594,13 @@ def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
                        & (z <= top_z)]
         if placed and len(side):
             side = side[~_explained(side, placed, prm)]
+    first = len(placed)
     _cover_plateau(group, lower, seen, placed, prm, side)
+    placed[first:] = [replace(r, group=group_id) for r in placed[first:]]
 
 
-def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[Piece]:
-    """Every point to the piece that can hold it (footprint and height), else the nearest."""
+def _owners(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> np.ndarray:
+    """Index of the rectangle owning each point (-1: a stray), as :func:`_assign` gives."""
     dist = np.stack([_outside_distance(pts[:, :2], r) for r in rects], axis=1)
     fits = np.stack([(pts[:, 2] <= r.top_z + prm.top_rise)
                      & (pts[:, 2] >= r.floor_z - BRICK_HEIGHT - prm.top_rise) for r in rects], axis=1)
@@ -553,6 +611,12 @@ def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[P
     owner = np.where(holding.any(1), np.argmax(np.where(holding, tops[None, :], -np.inf), axis=1),
                      np.argmin(cost, axis=1))
     owner[dist[np.arange(len(pts)), owner] > prm.max_assign] = -1
+    return owner
+
+
+def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[Piece]:
+    """Every point to the piece that can hold it (footprint and height), else the nearest."""
+    owner = _owners(pts, rects, prm)
     pieces = []
     for k, r in enumerate(rects):
         members = np.flatnonzero(owner == k)
@@ -560,6 +624,198 @@ def _assign(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> list[P
             continue
         pieces.append(Piece(r.size, r.center, r.yaw, r.length, r.width, r.top_z, members))
     return pieces
+
+
+def _merge(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np.ndarray,
+           prm: SplitParams) -> list[_Rect]:
+    """Fewest footprints: two pieces of one level whose points one 2x4 holds, clear of
+    top faces lower than them and of other objects' top faces at their height
+    (:mod:`perception.fit`), become that 2x4 -- the greedy cover explains a half-hidden
+    2x4 by its smallest visible parts (each group of points is covered on its own).
+    Pieces one cover group placed side by side stay apart: that cover weighed one 2x4
+    over both and found two bricks (two 2x2s touching square-on look like a 2x4 when
+    nothing else is known). Only top faces forbid (``tops`` flags them): the
+    oblique camera sees side faces under an overhang. Repeated while a merge is found,
+    tightest fit first."""
+    foreign = tops.copy()
+    foreign[:len(pts)] = False
+    length, width = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
+    rects = list(rects)
+    while len(rects) > 1:
+        owner = _owners(pts, rects, prm)
+        found: tuple[float, int, int, _Rect] | None = None
+        for i in range(len(rects)):
+            for j in range(i + 1, len(rects)):
+                a, b = rects[i], rects[j]
+                if (a.size == b.size == "2x4" or a.group == b.group
+                        or abs(a.top_z - b.top_z) > BRICK_HEIGHT / 2
+                        or float(np.hypot(*(a.center - b.center))) > length + prm.absorb):
+                    continue
+                mine = ((owner == i) & (_outside_distance(pts[:, :2], a) <= prm.absorb)
+                        | (owner == j) & (_outside_distance(pts[:, :2], b) <= prm.absorb))
+                xy = pts[mine, :2]
+                if len(xy) < prm.min_points:
+                    continue
+                top, floor = max(a.top_z, b.top_z), min(a.floor_z, b.floor_z)
+                bad = _forbidding(everything, tops, foreign, xy, top, floor, prm)
+                fit = fit_rect(xy, length, width, bad,
+                               [a.yaw, b.yaw, min_area_rect_yaw(xy)],
+                               tolerance=prm.inside_tolerance, shrink=prm.contra_shrink,
+                               max_forbidden=prm.max_contra)
+                if fit is None:
+                    continue
+                merged = _Rect("2x4", fit.center, fit.yaw, length, width, top, floor)
+                if _crowds(merged, [r for k, r in enumerate(rects) if k not in (i, j)]):
+                    continue  # it would fill a place another brick of its layer holds
+                if found is None or fit.spare < found[0]:
+                    found = (fit.spare, i, j, merged)
+        if found is None:
+            break
+        _, i, j, merged = found
+        rects = [r for k, r in enumerate(rects) if k not in (i, j)] + [merged]
+    return rects
+
+
+# A merged 2x4 may overlap another brick of its layer by this share of its area at most.
+MAX_MERGE_OVERLAP = 0.1
+
+
+def _crowds(r: _Rect, others: Sequence[_Rect]) -> bool:
+    """Whether ``r`` fills much of a place a brick of its layer among ``others`` holds."""
+    grid = _rect_grid(r)
+    return any(abs(o.top_z - r.top_z) < BRICK_HEIGHT / 2
+               and _inside_rect(grid, o).mean() > MAX_MERGE_OVERLAP for o in others)
+
+
+def _forbidding(everything: np.ndarray, tops: np.ndarray, foreign: np.ndarray, xy: np.ndarray,
+                top: float, floor: float, prm: SplitParams) -> np.ndarray:
+    """Top-view points that forbid a footprint of a brick at ``floor``..``top`` holding
+    ``xy``: top faces lower than it, and other objects' top faces at its height."""
+    reach = BRICK_SIZES["2x4"][0]
+    lo, hi = xy.min(0) - reach, xy.max(0) + reach
+    near = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
+    z = everything[:, 2]
+    bad = near & tops & ((z < floor - prm.lower_by) | foreign & (z < top + prm.foreign_rise))
+    return everything[bad, :2]
+
+
+def _misfits(pts: np.ndarray, rects: Sequence[_Rect], prm: SplitParams) -> int:
+    """Points lying more than ``misfit`` outside the footprint that owns them: a footprint
+    turned or shifted off its brick leaves its brick's corners out."""
+    owner = _owners(pts, rects, prm)
+    out = 0
+    for k, r in enumerate(rects):
+        out += int((_outside_distance(pts[owner == k, :2], r) > prm.misfit).sum())
+    return out
+
+
+def _exchange(pts: np.ndarray, rects: list[_Rect], everything: np.ndarray, tops: np.ndarray,
+              prm: SplitParams) -> list[_Rect]:
+    """The greedy cover may give a 2x2's neighbour the visible end of the 2x4 the 2x2
+    belongs to (the neighbour's footprint then sits turned off its own brick): each 2x2
+    is tried as one half of a 2x4 taking those points over, the neighbour refitted to
+    what is left (:func:`_extension_trials`); a trial is kept when clearly fewer points
+    lie outside their footprints (:func:`_misfits`). (Trying each 2x4 as two 2x2s the
+    same way splits whole visible 2x4s: their side faces and strays misfit either way.)"""
+    ev = _Evidence(pts, everything, tops)
+    for _ in range(len(rects)):
+        before = _misfits(pts, rects, prm)
+        if before < prm.min_exchange_gain:
+            break
+        owner = _owners(pts, rects, prm)
+        best: tuple[int, list[_Rect]] | None = None
+        for trial in _extension_trials(ev, rects, owner, prm):
+            gain = before - _misfits(pts, trial, prm)
+            if gain >= prm.min_exchange_gain and (best is None or gain > best[0]):
+                best = (gain, trial)
+        if best is None:
+            break
+        rects = best[1]
+    return rects
+
+
+class _Evidence:
+    """A cluster's points with the context that forbids footprints (see :func:`_forbidding`)."""
+
+    def __init__(self, pts: np.ndarray, everything: np.ndarray, tops: np.ndarray) -> None:
+        self.pts, self.xy, self.everything, self.tops = pts, pts[:, :2], everything, tops
+        self.own_top = tops[:len(pts)]
+        self.foreign = tops.copy()
+        self.foreign[:len(pts)] = False
+
+    def forbid(self, xy: np.ndarray, top: float, floor: float, prm: SplitParams) -> np.ndarray:
+        return _forbidding(self.everything, self.tops, self.foreign, xy, top, floor, prm)
+
+    def level_tops(self, r: _Rect, prm: SplitParams) -> np.ndarray:
+        """Its own top faces at ``r``'s level (side faces of bricks on it would pull a
+        fit off)."""
+        z = self.pts[:, 2]
+        return self.own_top & (z <= r.top_z + prm.top_rise) & (z >= r.floor_z - prm.link_dz)
+
+
+def _extension_trials(ev: _Evidence, rects: list[_Rect], owner: np.ndarray,
+                      prm: SplitParams) -> Iterator[list[_Rect]]:
+    length, width = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
+    xy = ev.xy
+    for q, rq in enumerate(rects):
+        if rq.size != "2x2":
+            continue
+        level = ev.level_tops(rq, prm)
+        for turn in (0.0, math.pi / 2, math.pi, 1.5 * math.pi):
+            d = np.array([math.cos(rq.yaw + turn), math.sin(rq.yaw + turn)])
+            ext = _Rect("2x4", rq.center + d * (length - width) / 2, rq.yaw + turn,
+                        length, width, rq.top_z, rq.floor_z)
+            take = level & (_outside_distance(xy, ext) <= prm.inside_tolerance)
+            if not take.any() or not np.any(take & (owner >= 0) & (owner != q)):
+                continue
+            fit = fit_rect(xy[take], length, width,
+                           ev.forbid(xy[take], rq.top_z, rq.floor_z, prm),
+                           [rq.yaw + math.radians(t) for t in (0, -2, 2, -4, 4)]
+                           + [min_area_rect_yaw(xy[take])], tolerance=prm.inside_tolerance,
+                           shrink=prm.contra_shrink, max_forbidden=prm.max_contra,
+                           outliers=prm.fit_outliers)
+            if fit is None:
+                continue
+            new = _Rect("2x4", fit.center, fit.yaw, length, width, rq.top_z, rq.floor_z)
+            trial = [new]
+            losers = set(owner[take].tolist())
+            for k, r in enumerate(rects):
+                if k == q:
+                    continue
+                if k in losers and abs(r.top_z - rq.top_z) < BRICK_HEIGHT / 2:
+                    rest = ((owner == k) & ev.own_top
+                            & ~(_outside_distance(xy, new) <= prm.inside_tolerance))
+                    refit = _refit(xy[rest], r, ev, prm)
+                    if refit is None:
+                        continue  # nothing of it is left: the 2x4 explains it
+                    r = refit
+                trial.append(r)
+            if not _crowds(new, trial[1:]):
+                yield trial
+
+
+def _refit(xy: np.ndarray, r: _Rect, ev: _Evidence, prm: SplitParams) -> _Rect | None:
+    """The smallest known footprint holding ``xy`` (what is left of ``r``'s points), clear
+    of forbidding points; ``r`` itself when none fits, ``None`` when too little is left."""
+    if len(xy) < prm.min_points:
+        return None
+    bad = ev.forbid(xy, r.top_z, r.floor_z, prm)
+    for size, length, width in sorted(SHAPES, key=lambda sh: sh[1] * sh[2]):
+        fit = fit_rect(xy, length, width, bad, [r.yaw, min_area_rect_yaw(xy)],
+                       tolerance=prm.inside_tolerance, shrink=prm.contra_shrink,
+                       max_forbidden=prm.max_contra, outliers=prm.fit_outliers)
+        if fit is not None:
+            return _Rect(size, fit.center, fit.yaw, length, width, r.top_z, r.floor_z)
+    return r
+
+
+def _rect_grid(r: _Rect, n: int = 7) -> np.ndarray:
+    """``n`` x ``n`` sample points evenly inside a rectangle (world xy)."""
+    g = (np.arange(n) + 0.5) / n - 0.5
+    gu, gv = np.meshgrid(g * r.length, g * r.width)
+    c, s = math.cos(r.yaw), math.sin(r.yaw)
+    return np.c_[r.center[0] + c * gu.ravel() - s * gv.ravel(),
+                 r.center[1] + s * gu.ravel() + c * gv.ravel()]
 
 
 # --------------------------------------------------------------------------- whole regions
