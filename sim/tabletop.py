@@ -26,6 +26,8 @@ Robustness: once per control tick the world checks every brick. A brick that
 left the workspace box (:data:`sim.layout.WORKSPACE_MIN`/``MAX``: flung off,
 fallen to the floor) or whose state became non-finite is counted lost for
 good and parked, frozen, outside the scene, so the episode goes on.
+With ``sleep_resting``, bricks that all rested for :data:`REST_TICKS` ticks
+away from the hand are put to sleep then, instead of after Bullet's 2 s.
 
 Ground truth (which brick is where, which bodies the gripper holds) stays in
 here: primitives only see the camera and what the robot senses (gripper
@@ -99,6 +101,19 @@ HELD_BOX_Z = (-0.035, 0.03)
 PARK_OFFSET = 0.5
 PARK_PITCH = 0.08
 ON_TABLE_Z = (-0.01, 0.12)
+# Bullet lets a body sleep after 2 s below its sleeping thresholds, and wakes a whole
+# island (a pile of touching bricks) when anything touches one of them. Waiting out
+# those 2 s after every grasp kept ~30 resting bricks in the solver for most of an
+# episode at 36 bricks (about 60% of the physics time). With ``sleep_resting``, once
+# every awake brick away from the hand moved less than these speeds over the last few
+# control ticks, they are put to sleep at once; Bullet wakes them on contact as before.
+# Off by default: a first form (each brick on its own) coincided with more bricks
+# flung off the table by the thesis' tree (170 sorted of 180 at 857 bricks/m², 176
+# without), which is not understood yet.
+REST_LINEAR_SPEED = 0.005  # m/s
+REST_ANGULAR_SPEED = 0.05  # rad/s
+REST_TICKS = 3  # control ticks (0.1 s each) at rest before a brick is put to sleep
+SLEEP_HAND_CLEARANCE = 0.10  # m from the grasp target: bricks nearer stay awake
 
 def bin_labels(sort_by: str) -> list[str]:
     """The bins the world builds: one per colour or one per size class."""
@@ -130,11 +145,13 @@ class TabletopWorld:
         gui: bool = False,
         settle_time: float = 0.25,
         camera: dict[str, Any] | None = None,
+        sleep_resting: bool = False,
     ) -> None:
         labels = bin_labels(sort_by)
         self.seed = int(seed)
         self.sort_by = sort_by
         self.physics_dt = PHYSICS_DT
+        self.sleep_resting = bool(sleep_resting)
         use_gui = bool(gui) and bool(os.environ.get("DISPLAY"))
         self.client = p.connect(p.GUI if use_gui else p.DIRECT)
         self.gui = use_gui
@@ -170,6 +187,7 @@ class TabletopWorld:
         self.robot.sort_by = sort_by
         self._bricks: list[BrickBody] = spawn_bricks(cid, separate_touching(bricks))
         self._lost = [False] * len(self._bricks)
+        self._rest_ticks = [0] * len(self._bricks)
         from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
         cam_args = dict(HEAD_CAMERA)
@@ -310,15 +328,52 @@ class TabletopWorld:
         p.changeDynamics(bb.body, -1, mass=0.0, physicsClientId=self.client)
 
     def _police(self) -> None:
-        lo, hi = np.array(WORKSPACE_MIN), np.array(WORKSPACE_MAX)
+        """Park bricks that left the workspace, and put resting bricks to sleep.
+
+        One pass per control tick over the bricks, in plain Python: at 36 bricks a
+        numpy pass per brick cost more than the tree. A sleeping brick (Bullet zeroes
+        its velocity) has not moved since it was last checked, so it is skipped.
+        """
+        cid = self.client
+        lo, hi = WORKSPACE_MIN, WORKSPACE_MAX
+        awake: list[tuple[BrickBody, tuple[float, ...]]] = []
         for bb in self._bricks:
             if self._lost[bb.index]:
                 continue
-            pos, orn = bb.pose(self.client)
-            if (not np.all(np.isfinite(pos)) or not np.all(np.isfinite(orn))
-                    or np.any(pos < lo) or np.any(pos > hi)):
+            lin, ang = p.getBaseVelocity(bb.body, physicsClientId=cid)
+            if not any(lin) and not any(ang):
+                self._rest_ticks[bb.index] = 0
+                continue
+            pos, orn = p.getBasePositionAndOrientation(bb.body, physicsClientId=cid)
+            if not all(math.isfinite(v) for v in (*pos, *orn)) or any(
+                    v < a or v > b for v, a, b in zip(pos, lo, hi, strict=True)):
                 self._lost[bb.index] = True
                 self._park(bb)
+                continue
+            resting = (math.hypot(*lin) < REST_LINEAR_SPEED
+                       and math.hypot(*ang) < REST_ANGULAR_SPEED)
+            self._rest_ticks[bb.index] = self._rest_ticks[bb.index] + 1 if resting else 0
+            awake.append((bb, pos))
+        if awake and self.sleep_resting:
+            self._sleep_resting(awake)
+
+    def _sleep_resting(self, awake: Sequence[tuple[BrickBody, tuple[float, ...]]]) -> None:
+        """Put the awake bricks to sleep once all of them away from the hand have rested
+        for REST_TICKS; bricks near the hand (held, touched, about to be) stay awake.
+
+        Like Bullet's own rule (an island sleeps when all its bodies rest), over the
+        whole table at once, without Bullet's 2 s wait."""
+        hand = self._hand()[0]
+        clear = [bb for bb, pos in awake
+                 if math.dist(pos, hand) > SLEEP_HAND_CLEARANCE]
+        if not clear or any(self._rest_ticks[bb.index] < REST_TICKS for bb in clear):
+            return
+        for bb in clear:
+            if not p.getContactPoints(bodyA=bb.body, bodyB=self.robot.body,
+                                      physicsClientId=self.client):
+                p.changeDynamics(bb.body, -1, activationState=p.ACTIVATION_STATE_SLEEP,
+                                 physicsClientId=self.client)
+                self._rest_ticks[bb.index] = 0
 
     def _on_table(self, pos: np.ndarray) -> bool:
         tx, ty = TABLE_CENTER_XY
@@ -519,6 +574,8 @@ class TabletopWorld:
         "sort_by": Param(str, "color", "sort into one bin per colour or per size class",
                          choices=SORT_BY),
         "settle_time": Param(float, 0.25, "simulated seconds the bricks settle before the clock starts"),
+        "sleep_resting": Param(bool, False, "put resting bricks to sleep after 0.3 s instead of "
+                                            "Bullet's 2 s (faster at 36 bricks; changes the physics)"),
     },
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:

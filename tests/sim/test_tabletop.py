@@ -71,6 +71,45 @@ def test_physics_steps_advance_the_clock(world):
     assert world.clock.now == pytest.approx(0.5, abs=PHYSICS_DT)
 
 
+def _awake(world):
+    import pybullet as p
+
+    return [any(p.getBaseVelocity(b.body, physicsClientId=world.client)[0]) for b in world._bricks]
+
+
+def test_resting_bricks_stay_awake_for_bullets_own_rule_by_default():
+    w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], sort_by="color",
+                      settle_time=0.0)
+    try:
+        w.step(0.6)
+        assert _awake(w) == [True]
+    finally:
+        w.close()
+
+
+def test_resting_bricks_fall_asleep_and_wake_when_touched():
+    w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], sort_by="color",
+                      settle_time=0.0, sleep_resting=True)
+    try:
+        w.step(0.6)  # settles within a few control ticks, then sleeps at once
+        assert _awake(w) == [False]
+        pos0 = w.truth_bricks()[0]
+        robot = w.robot
+        for _ in robot.transit_to((0.50, -0.06, 0.10), 0.0):
+            pass
+        # push it with the closed fingers: Bullet wakes it on contact and it moves
+        for _ in robot.close_gripper(grasp=False):
+            pass
+        for _ in robot.move_to((0.50, -0.06, TABLE_TOP_Z + 0.012), 0.0, speed=0.2):
+            pass
+        for _ in robot.move_to((0.50, 0.04, TABLE_TOP_Z + 0.012), 0.0, speed=0.1):
+            pass
+        moved = w.truth_bricks()[0]
+        assert moved.y - pos0.y > 0.02
+    finally:
+        w.close()
+
+
 def test_bins_count_bricks_placed_in_them(world):
     red_bin = world.bins["red"]
     world.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.03))  # red -> red bin
