@@ -4,9 +4,11 @@ doc: |
   observes (support plane, object boxes, voxel belief kept across moves), plans
   the moves that reveal the most target-pose samples at horizon $h0, raises the
   horizon while no plan has gain (the adaptive-horizon branch shared with
-  explore.yaml), executes the moves one by one - a front pick-and-place, or a
-  sideways push for an object too wide to grasp; a failed pick falls back to a
-  push where there is room - observing after each, and falls back to $h0. A
+  explore.yaml), executes the moves one by one - a front pick-and-place, a
+  remove to the holding tray beside the shelf (while it has a free slot; tray:
+  false keeps the thesis' pick / push only), or a sideways push for an object
+  too wide to grasp; a failed pick or remove falls back to a push where there
+  is room - observing after each, and falls back to $h0. A
   failed move, or an object that did not land where planned (slipped), ends
   the iteration: the next one re-plans on a fresh observation.
   Ends with SUCCESS when perception sees the target (by its size and colour),
@@ -18,6 +20,7 @@ world: {type: shelf, objects: 4, target_depth: 1}
 primitives:
   relocate: panda.relocate
   push: panda.push
+  remove: panda.remove
 params:
   h0: 1                 # starting horizon H0
   planner: adaptive     # adaptive | greedy | random
@@ -26,6 +29,7 @@ params:
   k_t: 20000            # target-pose samples
   k_v: 50               # destinations per object
   min_gain: 0.10        # adaptive: a plan revealing less (fraction of samples) raises the horizon
+  tray: true            # also plan removes to the holding tray (false: the thesis' pick / push)
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
 root:
   repeat_until:
@@ -54,7 +58,8 @@ root:
                   memory: true
                   children:
                     - plan_shelf_search: {planner: $planner, max_horizon: $max_horizon,
-                                          k_t: $k_t, k_v: $k_v, min_gain: $min_gain}
+                                          k_t: $k_t, k_v: $k_v, min_gain: $min_gain,
+                                          tray: $tray}
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
@@ -73,9 +78,14 @@ root:
                         - condition: {name: moves left, key: moves, op: "<", value: $max_moves}
                         - increment: {name: count the move, key: moves}
                         - selector:
-                            name: pick or push
+                            name: pick, remove or push
                             memory: true
                             children:
+                              - sequence:
+                                  memory: true
+                                  children:
+                                    - move_is: {kind: remove}
+                                    - primitive: {slot: remove, target: move}
                               - sequence:
                                   memory: true
                                   children:

@@ -58,8 +58,11 @@ def _seed(*parts: int) -> int:
 
 
 def make_jobs(objects: Sequence[int], depths: Sequence[int], scenes: int, policies: Sequence[str],
-              seed: int, budget: int = BUDGET, k_t: int = 20_000, k_v: int = 50) -> list[Job]:
-    """One job per (objects, depth, scene, policy); the scene's seed is the policy's too."""
+              seed: int, budget: int = BUDGET, k_t: int = 20_000, k_v: int = 50,
+              tray: bool = True) -> list[Job]:
+    """One job per (objects, depth, scene, policy); the scene's seed is the policy's too.
+    ``tray``: the planner may also remove objects to the holding tray (False: the
+    thesis' pick / push only)."""
     jobs = []
     for n in objects:
         for d in depths:
@@ -73,7 +76,7 @@ def make_jobs(objects: Sequence[int], depths: Sequence[int], scenes: int, polici
                         tree="shelf_search",
                         scene={"n_objects": n, "target_depth": d, "seed": world_seed},
                         params={"planner": policy, "h0": 1, "max_horizon": MAX_HORIZON,
-                                "max_moves": budget, "k_t": k_t, "k_v": k_v},
+                                "max_moves": budget, "k_t": k_t, "k_v": k_v, "tray": tray},
                         labels={"objects": n, "depth": d, "scene": s, "policy": policy,
                                 "world_seed": world_seed}))
     return jobs
@@ -101,13 +104,14 @@ def episode(job: Job) -> dict[str, Any]:
                        params=dict(job.params))
     m = summary["metrics"]
     budget = int(job.params.get("max_moves", BUDGET))
-    moves = int(m.get("relocations", 0)) + int(m.get("pushes", 0))
+    moves = int(m.get("relocations", 0)) + int(m.get("pushes", 0)) + int(m.get("removals", 0))
     why = stop_reason(summary, budget)
     found = bool(m.get("target_found")) and why == "found"
     row: dict[str, Any] = {
         "status": "ok", "found": int(found), "perceived": int(why == "found"),
         "truth_found": int(bool(m.get("target_found"))), "stop_reason": why, "moves": moves,
         "relocations": int(m.get("relocations", 0)), "pushes": int(m.get("pushes", 0)),
+        "removals": int(m.get("removals", 0)),
         "planning_ms": float(m.get("planning_ms", 0.0)),
         "dropped": int(m.get("dropped_objects", 0)) + int(m.get("lost_objects", 0)),
         "knocked_over": int(m.get("knocked_over", 0)),
@@ -211,7 +215,9 @@ def report(results: Results, out_dir: Path) -> str:
     lines = ["# Interactive object search on a shelf (thesis 3.4)", "",
              f"Seed {config.get('seed')}, {config.get('scenes')} scenes per setting, the same "
              f"scenes for every policy; budget {config.get('budget')} moves; k_t = "
-             f"{config.get('k_t')}, k_v = {config.get('k_v')}; {len(ok)} episodes. Planning "
+             f"{config.get('k_t')}, k_v = {config.get('k_v')}; holding tray "
+             f"{'on' if config.get('tray', True) else 'off (the thesis: pick / push only)'}; "
+             f"{len(ok)} episodes. Planning "
              "times are this machine's wall clock (Python, shared cores).", "", ANCHORS, ""]
     if len(ok) < len(results.header.jobs):
         lines += [f"{len(results.header.jobs) - len(ok)} of {len(results.header.jobs)} episodes "
@@ -269,6 +275,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--budget", type=int, default=BUDGET, help="moves before giving up")
     parser.add_argument("--k-t", type=int, default=20_000, help="target-pose samples")
     parser.add_argument("--k-v", type=int, default=50, help="destinations per object")
+    parser.add_argument("--no-tray", dest="tray", action="store_false",
+                        help="plan picks and pushes only, as the thesis (default: also "
+                             "removes to the holding tray while it has a free slot)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="out/shelf", help="output directory")
     engine.add_arguments(parser)
@@ -276,11 +285,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     jobs = make_jobs(args.objects, args.depths, args.scenes, args.policies, args.seed,
-                     args.budget, args.k_t, args.k_v)
+                     args.budget, args.k_t, args.k_v, args.tray)
     out = Path(args.out)
     config = {"objects": args.objects, "depths": args.depths, "scenes": args.scenes,
               "policies": args.policies, "budget": args.budget, "k_t": args.k_t,
-              "k_v": args.k_v, "seed": args.seed}
+              "k_v": args.k_v, "tray": args.tray, "seed": args.seed}
     try:
         results = engine.sweep_from(args, EXPERIMENT, jobs, out, config)
     except ValueError as exc:  # an unresumable results file, a missing backend

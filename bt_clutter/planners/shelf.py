@@ -60,7 +60,16 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TARGET, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import (
+    FRONT_HAND,
+    PITCHED_HAND,
+    SHELF,
+    TARGET,
+    TRAY,
+    FrontHand,
+    ShelfLayout,
+    TrayLayout,
+)
 from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
@@ -81,6 +90,7 @@ PLANNERS: tuple[str, ...] = ("adaptive", "greedy", "random")
 NOT_HERE = "target not here"
 NO_MOVES = "no valid moves"
 NO_GAIN = "no information gain"
+REMOVE = "remove"  # a move's kind: off the shelf to the holding tray
 # Blocker bit of the shelf's walls (object bits are 0..60): a move blocked by a wall is
 # never valid, whatever is moved first.
 WALL = np.int64(1) << np.int64(62)
@@ -115,12 +125,19 @@ class SearchParams:
     candidates_per_destination: int = 30
     hand: FrontHand = FRONT_HAND  # the level hand, used wherever it reaches
     pitched_hand: FrontHand = PITCHED_HAND  # deeper, pitched down (needs ``reach``)
+    # Free slots of the holding tray (beyond the thesis' pick / push): a graspable movable
+    # object may also be taken off the shelf (``remove``), revealing what it hid without
+    # walling anything in; at most this many removes per plan. 0: the thesis' move set.
+    tray_slots: int = 0
+    tray: TrayLayout = TRAY
 
     def __post_init__(self) -> None:
         if self.k_t < 1 or self.k_v < 1:
             raise ValueError("k_t and k_v must be at least 1")
         if self.min_visible < 1:
             raise ValueError("min_visible must be at least 1")
+        if self.tray_slots < 0:
+            raise ValueError("tray_slots must not be negative")
 
 
 @dataclass(frozen=True)
@@ -513,6 +530,17 @@ class SearchProblem:
                 kind = "push"
             else:
                 continue
+            if kind == "pick" and p.tray_slots > 0:
+                # Off the shelf to the tray (first: of equal gains, the move that walls
+                # nothing in): the box stands on the tray, outside every line of sight
+                # into the shelf, and hides or blocks nothing there.
+                tx, ty = p.tray.slot_xy(0)
+                shift = np.array([tx - o.center[0], ty - o.center[1], p.tray.top_z - o.lo[2]])
+                objs.append(i)
+                kinds.append(REMOVE)
+                los.append(o.lo + shift)
+                his.append(o.hi + shift)
+                rects.append(np.zeros((0, 4)))
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
             if p.keep_others_movable and len(cand):
@@ -531,12 +559,16 @@ class SearchProblem:
         occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
         hides_face = np.zeros((len(lo), n_obj), dtype=bool)
         blocks = np.zeros((len(lo), n_obj), dtype=bool)
+        removes = np.array([k == REMOVE for k in kinds], dtype=bool)
         if len(lo):
             drects = box_rects(lo, hi)
             for j in range(n_obj):
                 hides_face[:, j] = segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(0)
                 if len(self.access_rects[j]):
                     blocks[:, j] = rects_overlap(drects, self.access_rects[j]).any(axis=1)
+            occ[:, removes] = False
+            hides_face[removes] = False
+            blocks[removes] = False
         obj_arr = np.array(objs, dtype=np.int64)
         return _Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
                              [np.flatnonzero(obj_arr == i) for i in range(n_obj)])
@@ -569,8 +601,12 @@ class SearchProblem:
         r1 = box_rects(self.dest.lo[d1], self.dest.hi[d1])
         r1 = r1 + np.array([[-c, -c, c, c]])
         out = np.ones(len(d2s), dtype=bool)
+        first_removes = self.dest.kind[d1] == REMOVE
         for k, d2 in enumerate(d2s):
-            out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
+            if self.dest.kind[d2] == REMOVE:  # needs a second free tray slot after a remove
+                out[k] = not first_removes or self.params.tray_slots >= 2
+            elif not first_removes:  # an object on the tray is in nobody's way
+                out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
         return out
 
     # ------------------------------------------------------------------ gain
@@ -731,7 +767,10 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
                 continue
             if any(p.dest.hides_face[d, o] or p.dest.blocks_access[d, o] for d in placed):
                 continue
+            removes = sum(p.dest.kind[q] == REMOVE for q in placed)
             for d in p.dest.of_object[o]:
+                if p.dest.kind[d] == REMOVE and removes >= p.params.tray_slots:
+                    continue
                 if all(p.compatible(q, np.array([d]))[0] for q in placed):
                     out.append(int(d))
         return out

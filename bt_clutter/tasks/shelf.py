@@ -14,10 +14,10 @@
   recording it logs Fig. 3.10's planning panels: the target-pose samples, the
   movable objects and the chosen moves as source and destination boxes.
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
-* ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick or push).
+* ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push or remove).
 * ``move_landed`` — after a move and an observation: SUCCESS when an object
-  stands within ``tolerance`` of where the move put it, else FAILURE
-  ``slipped`` (written to ``last_failure``, counted as metric ``slips``).
+  stands within ``tolerance`` of where the move put it (a remove: the object is
+  on the tray, by the robot's record), else FAILURE ``slipped`` (written to ``last_failure``, counted as metric ``slips``).
 """
 
 from __future__ import annotations
@@ -27,10 +27,19 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
+from bt_clutter.domain.shelf import TrayLayout
 from bt_clutter.domain.shelf_belief import Move, ShelfBelief
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.planners.shelf import PLANNERS, SearchParams, SearchProblem, ShelfPlan, plan_step
+from bt_clutter.planners.shelf import (
+    PLANNERS,
+    REMOVE,
+    SearchParams,
+    SearchProblem,
+    ShelfPlan,
+    plan_step,
+)
+from bt_clutter.primitives.remove import tray_contents
 from bt_clutter.registry import register_node
 
 # Colours of the recording's planning panels (RGB 0-255).
@@ -52,6 +61,8 @@ MAX_LOGGED_SAMPLES = 2000
         "min_visible": Param(int, 5, "points of a target sample in view to count it revealed"),
         "min_gain": Param(float, 0.10, "adaptive: below the longest horizon, a plan revealing "
                           "less than this fraction of the samples raises the horizon"),
+        "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
+                      "free slots (beyond the thesis' pick / push; false: the thesis' moves)"),
     },
     reads=("belief", "horizon"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
@@ -70,7 +81,8 @@ class PlanShelfSearch(Node):
                               k_v=int(self.params.get("k_v", 50)),
                               min_visible=int(self.params.get("min_visible", 5)),
                               min_gain=float(self.params.get("min_gain", 0.10)),
-                              reach=reach_of() if callable(reach_of) else None)
+                              reach=reach_of() if callable(reach_of) else None,
+                              **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     int(self.params.get("max_horizon", 2)))
         moves = [m.as_dict() for m in result.moves]
@@ -93,6 +105,14 @@ class PlanShelfSearch(Node):
         if result.exhausted:
             return self.fail(result.reason)
         return Status.SUCCESS
+
+    def _tray(self) -> dict[str, Any]:
+        """The tray's free slots, from the robot's own record of what it put there."""
+        tray = getattr(self.ctx.world, "tray", None)
+        robot = getattr(self.ctx.world, "robot", None)
+        if not self.params.get("tray", True) or not isinstance(tray, TrayLayout) or robot is None:
+            return {}
+        return {"tray": tray, "tray_slots": max(0, tray.slots - len(tray_contents(robot)))}
 
     def _log(self, result: ShelfPlan, problem: SearchProblem) -> None:
         recorder = self.ctx.recorder
@@ -148,8 +168,10 @@ class TargetFound(Node):
 
 
 @register_node("move_is",
-               params={"kind": Param(str, doc="pick or push", choices=("pick", "push"))},
-               reads=("move",), doc="SUCCESS when the blackboard `move` is a pick or a push.")
+               params={"kind": Param(str, doc="pick, push or remove",
+                                     choices=("pick", "push", REMOVE))},
+               reads=("move",),
+               doc="SUCCESS when the blackboard `move` is a pick, a push or a remove.")
 class MoveIs(Node):
     def update(self) -> Status:
         move = self.read("move", None)
@@ -176,6 +198,9 @@ class MoveLanded(Node):
         if belief.target is not None:
             return Status.SUCCESS  # the search is over; where the object went does not matter
         outcome = self.read("last_outcome", None)
+        kind = move.get("kind") if isinstance(move, dict) else getattr(move, "kind", None)
+        if kind == REMOVE and isinstance(outcome, dict) and "tray_slot" in outcome:
+            return Status.SUCCESS  # on the tray (the robot's record), out of the camera's view
         if isinstance(outcome, dict) and "destination" in outcome:
             where = np.asarray(outcome["destination"], dtype=float)[:2]
         else:
