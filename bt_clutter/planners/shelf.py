@@ -116,6 +116,10 @@ class SearchParams:
     # Never put an object where it hides, or blocks the hand's path to, another object
     # that can be moved now (a one-step plan cannot see that it walls a search in).
     keep_others_movable: bool = True
+    # ... nor (picks) one that is hidden or blocked now: once uncovered it would be walled
+    # in (beyond the thesis; the free strip in front of a full front row is every second-row
+    # object's grasp path). False: only the objects movable now.
+    keep_hidden_movable: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -434,13 +438,19 @@ class SearchProblem:
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
         return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
 
-    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
+    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False) -> np.ndarray:
         """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
-        of, another object that is movable now."""
+        of, another object that is movable now (``every``: or hidden or blocked now, but
+        within the hand's reach: it would be walled in for when it is uncovered)."""
         out = np.zeros(len(lo), dtype=bool)
         rects = box_rects(lo, hi)
         for j in range(len(self.objects)):
-            if j == own or self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
+            if j == own:
+                continue
+            if every:
+                if self.access_blockers[j] & WALL:
+                    continue
+            elif self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
                 continue
             out |= segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
             if len(self.access_rects[j]):
@@ -532,8 +542,8 @@ class SearchProblem:
                 continue
             if kind == "pick" and p.tray_slots > 0:
                 # Off the shelf to the tray (first: of equal gains, the move that walls
-                # nothing in): the box stands on the tray, outside every line of sight
-                # into the shelf, and hides or blocks nothing there.
+                # nothing in, not even what is still unseen): the box stands on the tray,
+                # outside every line of sight into the shelf, and hides or blocks nothing.
                 tx, ty = p.tray.slot_xy(0)
                 shift = np.array([tx - o.center[0], ty - o.center[1], p.tray.top_z - o.lo[2]])
                 objs.append(i)
@@ -544,7 +554,8 @@ class SearchProblem:
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
             if p.keep_others_movable and len(cand):
-                cand = cand[~self._spoils(dlo[cand], dhi[cand], i)]
+                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
+                                          every=kind == "pick" and p.keep_hidden_movable)]
             clear = cand[: p.k_v]
             for k in clear:
                 objs.append(i)
