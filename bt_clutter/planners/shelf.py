@@ -109,6 +109,10 @@ class SearchParams:
     # edges of shadows) below the longest horizon raises the horizon instead.
     min_gain: float = 0.10
     clearance: float = 0.006  # kept between a destination and anything else, m
+    # Kept between a destination and another object's box (beyond the thesis): closer, the
+    # two clusters merge in perception (cluster and fragment gaps 1.2-2 cm, 3 cm to
+    # attach stragglers) and the planner sees one wide object it can only push.
+    object_clearance: float = 0.025
     min_displacement: float = 0.04  # shortest move worth making, m
     min_push: float = 0.04
     max_push: float = 0.15  # "neighbouring free space" of a push, m
@@ -438,6 +442,16 @@ class SearchProblem:
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
         return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
 
+    def _crowds(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
+        """(n,) bool: the boxes ``lo..hi`` come within ``object_clearance`` of another
+        object's box (perception would merge the two)."""
+        others = np.arange(len(self.objects)) != own
+        if not others.any():
+            return np.zeros(len(lo), dtype=bool)
+        c = self.params.object_clearance
+        rects = box_rects(lo, hi) + np.array([[-c, -c, c, c]])
+        return np.asarray(rects_overlap(rects, self.box_rects[others]).any(axis=1))
+
     def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False) -> np.ndarray:
         """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
         of, another object that is movable now (``every``: or hidden or blocked now, but
@@ -553,6 +567,8 @@ class SearchProblem:
                 rects.append(np.zeros((0, 4)))
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
+            if len(cand) and p.object_clearance > p.clearance:
+                cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.keep_others_movable and len(cand):
                 cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
                                           every=kind == "pick" and p.keep_hidden_movable)]
@@ -612,12 +628,15 @@ class SearchProblem:
         r1 = box_rects(self.dest.lo[d1], self.dest.hi[d1])
         r1 = r1 + np.array([[-c, -c, c, c]])
         out = np.ones(len(d2s), dtype=bool)
+        oc = max(c, self.params.object_clearance)
+        b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
         first_removes = self.dest.kind[d1] == REMOVE
         for k, d2 in enumerate(d2s):
             if self.dest.kind[d2] == REMOVE:  # needs a second free tray slot after a remove
                 out[k] = not first_removes or self.params.tray_slots >= 2
             elif not first_removes:  # an object on the tray is in nobody's way
-                out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
+                out[k] = not (rects_overlap(self.dest.rects[d2], r1).any() or rects_overlap(
+                    box_rects(self.dest.lo[d2], self.dest.hi[d2]), b1).any())
         return out
 
     # ------------------------------------------------------------------ gain
