@@ -8,7 +8,8 @@ and k_v = 50:
    belief carried over from the previous frame; the render is timed apart) —
    target <= 100 ms;
 2. one planning iteration at H = 1 and at H = 2 (samples, lines of sight,
-   movable objects, destinations, and the exact search: every move at H = 1;
+   movable objects, destinations with the tree's removes to the holding tray,
+   and the exact search: every move at H = 1;
    branch and bound over all sampled sequences at H = 2) — targets <= 1 s and
    <= 5 s;
 3. that the branch and bound loses nothing: its gain equals the exhaustive
@@ -53,6 +54,7 @@ def main(args: argparse.Namespace) -> int:
                                str(args.episodes), "--seed", str(args.seed)])
     if code is not None:
         return code
+    from bt_clutter.domain.shelf import TRAY
     from bt_clutter.perception.shelf import perceive
     from bt_clutter.planners.shelf import SearchParams, SearchProblem, search_exhaustive
     from bt_clutter.runner import run_tree
@@ -68,7 +70,7 @@ def main(args: argparse.Namespace) -> int:
         scene = generate_shelf_scene(args.objects, args.depth, seed=args.seed + s)
         with ShelfWorld(scene) as world:
             # The robot's reach model, as the tree's planner uses it (computed once).
-            params = SearchParams(reach=world.front_reach())
+            params = SearchParams(reach=world.front_reach(), tray_slots=TRAY.slots)
             t0 = time.perf_counter()
             frame = world.observe()
             render.append(time.perf_counter() - t0)
@@ -88,11 +90,12 @@ def main(args: argparse.Namespace) -> int:
         h2_better += plan2.gain > plan1.gain + 1e-9
         bound_stats.append((plan2.stats.get("bound_candidates", 0),
                             plan2.stats.get("expanded_first_moves", 0)))
-        small = SearchProblem.build(belief, SearchParams(k_t=1000, k_v=8, reach=params.reach),
-                                    seed=s)
+        small = SearchProblem.build(belief, SearchParams(k_t=1000, k_v=8, reach=params.reach,
+                                                         tray_slots=TRAY.slots), seed=s)
         exact_equal += small.best_plan(2).revealed == search_exhaustive(small, 2).revealed
     print(f"shelf: {args.scenes} generated scenes, {args.objects} objects besides the target "
-          f"at depth {args.depth}; k_t = {params.k_t}, k_v = {params.k_v}; one core")
+          f"at depth {args.depth}; k_t = {params.k_t}, k_v = {params.k_v}, removes to the "
+          f"{TRAY.slots}-slot tray as in the tree; one core")
     print(_line("render (TINY renderer, 320x240)", render))
     print(_line("perception + belief update", update, 0.100))
     print("  stages (median ms): " + ", ".join(

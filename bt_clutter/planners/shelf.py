@@ -109,9 +109,10 @@ class SearchParams:
     # edges of shadows) below the longest horizon raises the horizon instead.
     min_gain: float = 0.10
     clearance: float = 0.006  # kept between a destination and anything else, m
-    # Kept between a destination and another object's box (beyond the thesis): closer, the
+    # Kept between a place (pick) and another object's box (beyond the thesis): closer, the
     # two clusters merge in perception (cluster and fragment gaps 1.2-2 cm, 3 cm to
-    # attach stragglers) and the planner sees one wide object it can only push.
+    # attach stragglers) and the planner sees one wide object it can only push. (A push
+    # keeps ``clearance``: it slides an object along its row, where room is short.)
     object_clearance: float = 0.025
     min_displacement: float = 0.04  # shortest move worth making, m
     min_push: float = 0.04
@@ -567,7 +568,7 @@ class SearchProblem:
                 rects.append(np.zeros((0, 4)))
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
-            if len(cand) and p.object_clearance > p.clearance:
+            if kind == "pick" and len(cand) and p.object_clearance > p.clearance:
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.keep_others_movable and len(cand):
                 cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
@@ -632,11 +633,14 @@ class SearchProblem:
         b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
         first_removes = self.dest.kind[d1] == REMOVE
         for k, d2 in enumerate(d2s):
-            if self.dest.kind[d2] == REMOVE:  # needs a second free tray slot after a remove
+            kind = self.dest.kind[d2]
+            if kind == REMOVE:  # needs a second free tray slot after a remove
                 out[k] = not first_removes or self.params.tray_slots >= 2
             elif not first_removes:  # an object on the tray is in nobody's way
-                out[k] = not (rects_overlap(self.dest.rects[d2], r1).any() or rects_overlap(
-                    box_rects(self.dest.lo[d2], self.dest.hi[d2]), b1).any())
+                out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
+                if kind == "pick" and out[k]:  # a place keeps object_clearance
+                    out[k] = not rects_overlap(box_rects(self.dest.lo[d2], self.dest.hi[d2]),
+                                               b1).any()
         return out
 
     # ------------------------------------------------------------------ gain
