@@ -12,8 +12,10 @@ from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF
 from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf_geometry import FrontReach
 from bt_clutter.perception.shelf import perceive
+from bt_clutter.domain.shelf_geometry import box_rects, rects_overlap
 from bt_clutter.planners.shelf import (
     NOT_HERE,
+    REMOVE,
     WALL,
     SearchParams,
     SearchProblem,
@@ -234,3 +236,65 @@ def test_places_are_reached_through_known_free_space_only(belief):
             if xg - hand.palm_behind > x0:
                 assert fm.free(np.array([[x0, y - hand.palm_half_width, xg - hand.palm_behind,
                                           y + hand.palm_half_width]]))[0]
+
+
+def test_removes_to_the_tray_reveal_what_the_object_hid_and_hide_nothing(belief):
+    thesis = SearchProblem.build(belief, SearchParams(k_t=600, k_v=6), seed=2)
+    assert REMOVE not in thesis.dest.kind
+    problem = SearchProblem.build(belief, SearchParams(k_t=600, k_v=6, tray_slots=2), seed=2)
+    for o in np.flatnonzero(problem.movable_now()):
+        ds, gains, _ = problem._single(int(o))
+        removes = [j for j, d in enumerate(ds) if problem.dest.kind[d] == REMOVE]
+        assert len(removes) == (1 if problem.graspable[o] else 0)
+        for j in removes:
+            bit = int(problem.bits[o])
+            # Brute force: the object gone, nothing placed on the shelf.
+            assert gains[j] == problem.revealed_by([], bit).sum() == gains.max()
+            assert problem.dest.lo[ds[j]][1] < belief.box_lo[1]  # off the shelf, on the tray
+    removed = [m for m in (problem.move(int(d)) for d in range(len(problem.dest.obj)))
+               if m.kind == REMOVE]
+    assert removed
+
+
+@pytest.mark.parametrize("slots", [1, 2])
+def test_fast_searches_equal_exhaustive_search_with_the_tray(belief, slots):
+    problem = SearchProblem.build(belief, SearchParams(k_t=400, k_v=5, tray_slots=slots), seed=2)
+    fast, slow = problem.best_plan(2), search_exhaustive(problem, 2)
+    assert fast.revealed == slow.revealed
+    for plan in (fast, slow, search_exhaustive(problem, 3)):
+        assert sum(m.kind == REMOVE for m in plan.moves) <= slots
+
+
+def _front_and_behind_belief() -> ShelfBelief:
+    """A tea box in front of a can (hidden by it), the strip in front of both seen free."""
+    front = _box(0, [0.52, -0.03, SHELF.support_z], [0.58, 0.03, SHELF.support_z + 0.14])
+    behind = _box(1, [0.61, -0.02, SHELF.support_z], [0.674, 0.044, SHELF.support_z + 0.13])
+    return synthetic_belief([front, behind], lambda c: c[:, 0] < 0.51)
+
+
+def test_places_never_wall_in_a_hidden_object():
+    belief = _front_and_behind_belief()
+    walling = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50, keep_hidden_movable=False),
+                                  seed=0)
+    assert walling.hidden_by[1] and not walling.movable_now()[1]
+    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50), seed=0)
+
+    def in_the_cans_path(p: SearchProblem) -> int:
+        boxes = box_rects(p.dest.lo[p.dest.of_object[0]], p.dest.hi[p.dest.of_object[0]])
+        return int(rects_overlap(boxes, p.access_rects[1]).any(axis=1).sum())
+
+    assert in_the_cans_path(walling) > 0  # the thesis' places: many right in front of it
+    assert in_the_cans_path(problem) == 0
+
+
+def test_places_keep_clear_of_other_objects(belief):
+    params = SearchParams(k_t=500, k_v=20)
+    problem = SearchProblem.build(belief, params, seed=1)
+    c = params.object_clearance
+    for i in range(len(problem.objects)):
+        others = np.arange(len(problem.objects)) != i
+        for d in problem.dest.of_object[i]:
+            if problem.dest.kind[d] != "pick":
+                continue
+            rect = box_rects(problem.dest.lo[d], problem.dest.hi[d]) + np.array([[-c, -c, c, c]])
+            assert not rects_overlap(rect, problem.box_rects[others]).any()

@@ -23,7 +23,7 @@ def test_a_short_search_finds_the_target():
     m = summary["metrics"]
     assert summary["status"] == "success", summary["reason"]
     assert m["target_found"]  # ground truth agrees with perception
-    assert 1 <= m["relocations"] + m["pushes"] <= 4
+    assert 1 <= m["relocations"] + m["pushes"] + m["removals"] <= 4
     assert m["plans_h1"] >= 1 and m["planning_ms"] > 0
     assert m["dropped_objects"] == 0 and m["lost_objects"] == 0
     assert summary["real_time_factor"] > 1
@@ -32,7 +32,8 @@ def test_a_short_search_finds_the_target():
 def test_target_in_view_needs_no_move():
     summary = run_tree(TREE, seed=1, world_params={"objects": 2, "target_depth": 0, "hidden": 0})
     assert summary["status"] == "success"
-    assert summary["metrics"]["relocations"] + summary["metrics"]["pushes"] == 0
+    m = summary["metrics"]
+    assert m["relocations"] + m["pushes"] + m["removals"] == 0
 
 
 def test_a_target_behind_two_objects_is_found():
@@ -43,9 +44,14 @@ def test_a_target_behind_two_objects_is_found():
 
     scene = [make_object("juice_box", "blue", 0.555, -0.038),
              make_object("can", "yellow", 0.645, -0.044), make_target(0.735, -0.05)]
-    summary = run_tree(TREE, scene=scene, seed=0, params={"k_t": 5000})
-    m = summary["metrics"]
-    assert summary["status"] == "success", summary["reason"]
-    assert m["target_found"] and m["moved_objects"] == 2
-    assert m["relocations"] + m["pushes"] <= 3
-    assert m["shelf_collisions"] == 0 and m["dropped_objects"] == 0 and m["knocked_over"] == 0
+    for tray in (True, False):  # removes to the holding tray, or the thesis' pick / push
+        summary = run_tree(TREE, scene=scene, seed=0, params={"k_t": 5000, "tray": tray})
+        m = summary["metrics"]
+        assert summary["status"] == "success", (tray, summary["reason"])
+        assert m["target_found"] and m["moved_objects"] == 2
+        assert m["relocations"] + m["pushes"] + m["removals"] <= 3
+        assert m["shelf_collisions"] == 0 and m["dropped_objects"] == 0 and m["knocked_over"] == 0
+        if tray:  # nothing else reveals as much: both go to the tray, walling nothing in
+            assert m["removals"] == 2 and m["on_tray"] == 2, m
+        else:
+            assert m["removals"] == 0
