@@ -15,17 +15,24 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    the shelf's walls, within the hand's reach (``reach``: the robot's own
    :class:`~bt_clutter.domain.shelf_geometry.FrontReach`, from its IK among the
    shelf's boards, for the grasp or push pose at the source and at the
-   destination; without one, reach is not limited); beyond the
-   thesis, a destination may not hide, or stand in the hand's path to, another
-   object that can be moved now (``keep_others_movable``: a one-step plan cannot
-   see that it walls the search in);
+   destination; without one, reach is not limited). Beyond the thesis:
+   a destination may not hide, or stand in the hand's path to, another object
+   that can be moved now (``keep_others_movable``: a one-step plan cannot see
+   that it walls the search in), a place not even for an object hidden or
+   blocked now (``keep_hidden_movable``: the free strip in front of a full front
+   row is the second row's grasp path), and a place keeps ``object_clearance``
+   from other boxes (closer, perception merges the two); and while the holding
+   tray has free slots (``tray_slots``, 0 by default: the thesis' move set), a
+   graspable object may also be taken off the shelf (``remove``): it reveals all
+   its object hid and hides nothing, and is listed first, so of equal gains the
+   planner removes rather than places;
 4. **gain** (planning e): the fraction of the target samples a move sequence
    reveals, simulated on the belief: a sample is revealed when at least
    ``min_visible`` of its points are in the camera's line of sight once the
    moved objects' boxes stand at their destinations;
 5. **search** (planning f): the sequence of at most ``horizon`` moves with the
    most gain, never moving one object twice in a row (each object moves at most
-   once per plan). In the tree (:func:`plan_step`), an adaptive plan revealing
+   once per plan, at most ``tray_slots`` removes). In the tree (:func:`plan_step`), an adaptive plan revealing
    less than ``min_gain`` of the samples below the longest horizon raises the
    horizon instead, like a plan without gain in Algorithm 1.
 

@@ -10,9 +10,8 @@ import pytest
 
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF
 from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
-from bt_clutter.domain.shelf_geometry import FrontReach
+from bt_clutter.domain.shelf_geometry import FrontReach, box_rects, rects_overlap
 from bt_clutter.perception.shelf import perceive
-from bt_clutter.domain.shelf_geometry import box_rects, rects_overlap
 from bt_clutter.planners.shelf import (
     NOT_HERE,
     REMOVE,
