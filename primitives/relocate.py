@@ -66,6 +66,9 @@ PARAMS: dict[str, Param] = {
     "lift": Param(float, 0.015, "the object is lifted this much to carry it (m)"),
     "empty_width": Param(float, 0.01, "a sensed width below this after closing: empty (m)"),
     "check_collisions": Param(bool, True, "refuse moves whose path meets another perceived object"),
+    "max_width": Param(float, FRONT_HAND.max_grasp_width,
+                       "widest box (perceived, across the fingers, m) to grasp: the opening "
+                       "less a margin (a box turned about the vertical looks wider than it is)"),
     "return_home": Param(bool, True, "go home (out of the camera's view) at the end"),
 }
 
@@ -81,10 +84,12 @@ def plan_pick_place(name: str, belief: ShelfBelief, obj: ObjectBox, dest_xy: np.
                     opts: dict[str, Any]) -> Plan:
     """The plan of a front pick of ``obj`` and a place with its footprint centre at
     ``dest_xy`` (shared by relocate and replace)."""
-    if obj.width > FRONT_HAND.max_grasp_width:
+    max_width = min(float(opts.get("max_width", FRONT_HAND.max_grasp_width)),
+                    FRONT_HAND.max_opening)
+    if obj.width > max_width:
         raise PrimitiveFailure(FailureReason.BLOCKED,
                                f"object {obj.id} is {obj.width * 1000:.0f} mm wide: too wide "
-                               f"for the gripper (at most {FRONT_HAND.max_grasp_width * 1000:.0f})")
+                               f"for the gripper (at most {max_width * 1000:.0f})")
     shift = np.array([dest_xy[0] - obj.center[0], dest_xy[1] - obj.center[1], 0.0])
     dlo, dhi = obj.lo + shift, obj.hi + shift
     src = front_grasp(obj.lo, obj.hi, belief.support_z)

@@ -9,7 +9,8 @@ sorting task).
 
 ``remove`` takes a move (its source box), an object id of the belief, or an
 :class:`~bt_clutter.domain.shelf_belief.ObjectBox`; it puts the object on the
-first free tray slot and returns what it removed, which is also the target
+farthest free tray slot from the robot (the hand comes in along +X: a place
+behind an occupied slot would sweep its object off) and returns what it removed, which is also the target
 ``replace`` takes back::
 
     {"object": 1, "tray_slot": 0, "size": [0.05, 0.065, 0.17], "from": [0.55, -0.17]}
@@ -144,7 +145,7 @@ def free_place(belief: ShelfBelief, size: np.ndarray, near: np.ndarray,
 
 @register_primitive("panda.remove")
 class Remove(ArmPrimitive):
-    """Take a shelf object out to the first free slot of the holding tray."""
+    """Take a shelf object out to the farthest free slot of the holding tray."""
 
     params: ClassVar[dict[str, Param]] = PARAMS
 
@@ -152,7 +153,7 @@ class Remove(ArmPrimitive):
         opts = options(self.params, params)
         belief = require_shelf_belief(belief)
         obj = resolve_object(belief, target)
-        if obj.width > FRONT_HAND.max_grasp_width:
+        if obj.width > min(float(opts["max_width"]), FRONT_HAND.max_opening):
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"object {obj.id} is too wide for the gripper")
         # The tray slot is chosen when executing (the tray is the robot's record).
@@ -179,17 +180,23 @@ class Remove(ArmPrimitive):
         free = [i for i in range(TRAY.slots) if i not in tray]
         if not free:
             raise PrimitiveFailure(FailureReason.BLOCKED, "the holding tray is full")
-        slot = free[0]
+        # The farthest free slot: the hand comes in along +X at the tray's height, so a
+        # place behind an occupied slot would sweep its object off the tray.
+        slot = free[-1]
         dst = tray_grasp(slot, d["size"])
         d = {**d, "destination": dst}
         src: FrontGrasp = d["source"]
+        # Carried across in front of the tray (at the slot's retreat), then in along +X:
+        # across at the pulled-out depth, the held object would sweep the tray's slots.
+        lifted = FrontGrasp(src.x, src.y, src.z, src.width, src.outside_x, dst.outside_x)
         d["approach"] = pick_place_approach(
             robot, d, pick_place_poses(d)[:3] + [
+                ("in front of the tray slot", dst.point(x=dst.outside_x, dz=float(d["lift"])), 0.0),
                 ("the tray slot", dst.point(dz=float(d["lift"])), 0.0)],
-            src.point(x=src.outside_x), pick_lines(d) + place_lines(d, src, dst))
+            src.point(x=src.outside_x), pick_lines(d) + place_lines(d, lifted, dst))
         try:
             yield from pick_motion(robot, d)
-            yield from place_motion(robot, d, d["source"], dst)
+            yield from place_motion(robot, d, lifted, dst)
         except PrimitiveFailure as failure:
             yield from retreat_from_shelf(robot, approach=d["approach"])
             raise as_shelf_failure(failure) from None

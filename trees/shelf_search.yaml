@@ -30,6 +30,7 @@ params:
   k_v: 50               # destinations per object
   min_gain: 0.10        # adaptive: a plan revealing less (fraction of samples) raises the horizon
   tray: true            # also plan removes to the holding tray (false: the thesis' pick / push)
+  grasp_width: 0.074    # widest perceived box (m) to pick (0.068: the hand's opening less 12 mm)
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
 root:
   repeat_until:
@@ -59,7 +60,7 @@ root:
                   children:
                     - plan_shelf_search: {planner: $planner, max_horizon: $max_horizon,
                                           k_t: $k_t, k_v: $k_v, min_gain: $min_gain,
-                                          tray: $tray}
+                                          tray: $tray, max_grasp_width: $grasp_width}
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
@@ -85,12 +86,13 @@ root:
                                   memory: true
                                   children:
                                     - move_is: {kind: remove}
-                                    - primitive: {slot: remove, target: move}
+                                    - primitive: {slot: remove, target: move, max_width: $grasp_width}
                               - sequence:
                                   memory: true
                                   children:
                                     - move_is: {kind: pick}
-                                    - primitive: {slot: relocate, target: move}
+                                    - primitive: {slot: relocate, target: move,
+                                                  max_width: $grasp_width}
                               - sequence:
                                   name: push (planned, or where a pick failed)
                                   memory: true

@@ -145,6 +145,10 @@ class SearchParams:
     # object may also be taken off the shelf (``remove``), revealing what it hid without
     # walling anything in; at most this many removes per plan. 0: the thesis' move set.
     tray_slots: int = 0
+    # Widest perceived box the gripper is planned to close on (None: the hand's
+    # ``max_grasp_width``, its opening less ``open_margin``). Boxes stand turned by up to
+    # 0.15 rad, which widens a 6.5 cm juice box's bounding box to 7.2 cm.
+    max_grasp_width: float | None = None
     tray: TrayLayout = TRAY
 
     def __post_init__(self) -> None:
@@ -338,8 +342,9 @@ class SearchProblem:
                     segments_hit_boxes(self.eye, pts, self.lo[others], self.hi[others]).any(axis=0))
                 self.hidden_by[i] = int(sum(int(self.bits[j]) for j, h in
                                             zip(others, hits.tolist(), strict=True) if h))
-        self.graspable = np.array([o.width <= params.hand.max_grasp_width for o in self.objects],
-                                  dtype=bool)
+        widest = params.hand.max_grasp_width if params.max_grasp_width is None else (
+            params.max_grasp_width)
+        self.graspable = np.array([o.width <= widest for o in self.objects], dtype=bool)
         self.box_rects = box_rects(self.lo, self.hi)
         self.walls = wall_rects(params.layout)
         # The hand each object is moved with: level where it reaches, else pitched; None

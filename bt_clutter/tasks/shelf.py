@@ -61,6 +61,8 @@ MAX_LOGGED_SAMPLES = 2000
         "min_visible": Param(int, 5, "points of a target sample in view to count it revealed"),
         "min_gain": Param(float, 0.10, "adaptive: below the longest horizon, a plan revealing "
                           "less than this fraction of the samples raises the horizon"),
+        "max_grasp_width": Param(float, None, "widest perceived box (m) planned as a pick "
+                                 "(null: the hand's opening less its margin, 6.8 cm)"),
         "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
                       "free slots (beyond the thesis' pick / push; false: the thesis' moves)"),
     },
@@ -82,6 +84,7 @@ class PlanShelfSearch(Node):
                               min_visible=int(self.params.get("min_visible", 5)),
                               min_gain=float(self.params.get("min_gain", 0.10)),
                               reach=reach_of() if callable(reach_of) else None,
+                              max_grasp_width=self.params.get("max_grasp_width"),
                               **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     int(self.params.get("max_horizon", 2)))
