@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bt_clutter.domain.shelf import TRAY
 from bt_clutter.domain.shelf_belief import Move
 from bt_clutter.perception.shelf import perceive
 from bt_clutter.planners.shelf import SearchParams, SearchProblem
@@ -72,6 +73,11 @@ def test_relocate_refuses_what_it_cannot_do_before_moving():
             Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
                                          tuple(bottle.lo), tuple(bottle.hi)))
         assert onto.value.reason == FailureReason.COLLISION
+        # Wider than the grasp limit the tree sets (perceived width, across the fingers).
+        with pytest.raises(PrimitiveFailure) as narrow:
+            Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
+                                         tuple(can.lo), tuple(can.hi)), max_width=0.05)
+        assert narrow.value.reason == FailureReason.BLOCKED and "at most 50" in str(narrow.value)
         # Beyond the hand's reach (checked for IK before the arm moves).
         deep = can.moved_to(0.95, -0.17)
         plan = Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
@@ -110,15 +116,24 @@ def test_a_failed_pick_falls_back_to_a_push_towards_the_destination():
 
 
 def test_remove_to_the_tray_and_replace():
+    """Two removes fill the tray, the farthest slot first (the hand comes in along +X, and
+    is carried across in front of the tray): the first object stays on it, upright."""
     with ShelfWorld(SCENE) as world:
         belief = perceive(world.observe())
         can = nearest(belief, SCENE[CAN])
-        record = run(Remove().execute(world.robot, Remove().plan(belief, can.id)))
-        assert record["tray_slot"] == 0
+        remove = Remove()
+        record = run(remove.execute(world.robot, remove.plan(belief, can.id)))
+        assert record["tray_slot"] == TRAY.slots - 1
         assert world.truth_where()[CAN] == "tray"
         belief = perceive(world.observe(), belief)
-        back = run(Replace().execute(world.robot, Replace().plan(belief, record)))
-        assert world.truth_where()[CAN] == "shelf"
-        truth = world.truth_objects()[CAN]
+        second = run(remove.execute(world.robot, remove.plan(belief, nearest(belief, SCENE[BOTTLE]).id)))
+        assert second["tray_slot"] == 0
+        assert world.truth_where()[CAN] == "tray" and world.truth_where()[BOTTLE] == "tray"
+        m = world.metrics()
+        assert m["on_tray"] == 2 and m["dropped_objects"] == 0 and m["knocked_over"] == 0
+        belief = perceive(world.observe(), belief)
+        back = run(Replace().execute(world.robot, Replace().plan(belief, second)))
+        assert world.truth_where()[BOTTLE] == "shelf" and world.truth_where()[CAN] == "tray"
+        truth = world.truth_objects()[BOTTLE]
         assert np.hypot(truth.x - back["destination"][0], truth.y - back["destination"][1]) < 0.03
         assert world.metrics()["dropped_objects"] == 0
