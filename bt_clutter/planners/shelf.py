@@ -149,6 +149,11 @@ class SearchParams:
     # ``max_grasp_width``, its opening less ``open_margin``). Boxes stand turned by up to
     # 0.15 rad, which widens a 6.5 cm juice box's bounding box to 7.2 cm.
     max_grasp_width: float | None = None
+    # Moves the robot refused or failed this search (its own record: unreachable, collision,
+    # blocked), beyond the thesis: a move of the same object, of the same kind, to within
+    # ``refused_radius`` of one of them is not proposed again (the same IK would refuse it).
+    refused: tuple[Move, ...] = ()
+    refused_radius: float = 0.05
     tray: TrayLayout = TRAY
 
     def __post_init__(self) -> None:
@@ -455,6 +460,15 @@ class SearchProblem:
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
         return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
 
+    def _refused(self, o: ObjectBox, kind: str) -> np.ndarray:
+        """(r, 2) destination centres of the refused moves of ``kind`` of the object
+        standing where ``o`` stands (within 4 cm: boxes are re-perceived every time)."""
+        out = [(np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
+               for m in self.params.refused if m.kind == kind and np.linalg.norm(
+                   (np.asarray(m.source_lo[:2]) + np.asarray(m.source_hi[:2])) / 2.0
+                   - o.center[:2]) <= 0.04]
+        return np.array(out).reshape(-1, 2)
+
     def _crowds(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
         """(n,) bool: the boxes ``lo..hi`` come within ``object_clearance`` of another
         object's box (perception would merge the two)."""
@@ -567,7 +581,7 @@ class SearchProblem:
                 kind = "push"
             else:
                 continue
-            if kind == "pick" and p.tray_slots > 0:
+            if kind == "pick" and p.tray_slots > 0 and not len(self._refused(o, REMOVE)):
                 # Off the shelf to the tray (first: of equal gains, the move that walls
                 # nothing in, not even what is still unseen): the box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.
@@ -578,6 +592,11 @@ class SearchProblem:
                 los.append(o.lo + shift)
                 his.append(o.hi + shift)
                 rects.append(np.zeros((0, 4)))
+            refused = self._refused(o, kind)
+            if len(refused):
+                centre = (dlo[:, :2] + dhi[:, :2]) / 2.0
+                near = np.linalg.norm(centre[:, None] - refused[None], axis=2)
+                ok &= (near > p.refused_radius).all(axis=1)
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
             if kind == "pick" and len(cand) and p.object_clearance > p.clearance:

@@ -48,6 +48,9 @@ MOVABLE_COLOR = (240, 200, 40)
 SOURCE_COLOR = (170, 60, 200)
 DEST_COLOR = (40, 200, 90)
 MAX_LOGGED_SAMPLES = 2000
+# Failure reasons after which a move is not proposed again (the robot's IK or its
+# collision check would refuse it the same way).
+REFUSALS = ("unreachable", "collision", "blocked")
 
 
 @register_node(
@@ -63,20 +66,39 @@ MAX_LOGGED_SAMPLES = 2000
                           "less than this fraction of the samples raises the horizon"),
         "max_grasp_width": Param(float, None, "widest perceived box (m) planned as a pick "
                                  "(null: the hand's opening less its margin, 6.8 cm)"),
+        "remember_refusals": Param(bool, True, "never propose again a move the robot refused "
+                                   "or failed (unreachable, collision, blocked) this search"),
         "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
                       "free slots (beyond the thesis' pick / push; false: the thesis' moves)"),
     },
-    reads=("belief", "horizon"),
+    reads=("belief", "horizon", "move?", "last_failure?"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
     doc="Plan the moves (pick or push) that reveal the most target-pose samples at `horizon`.",
 )
 class PlanShelfSearch(Node):
+    def __init__(self, name: str, ctx: Any, **params: Any) -> None:
+        super().__init__(name, ctx, **params)
+        self._refused: list[Move] = []  # the robot's own record of the moves it failed
+
+    def _remember_refusal(self) -> None:
+        """The last move, when the robot refused or failed it (unreachable, collision,
+        blocked): not proposed again this search."""
+        reason = self.read("last_failure", None)
+        move = self.read("move", None)
+        if reason not in REFUSALS or not isinstance(move, dict | Move):
+            return
+        m = Move.from_dict(move) if isinstance(move, dict) else move
+        if m not in self._refused:
+            self._refused.append(m)
+
     def update(self) -> Status:
         belief = self.read("belief", None)
         if not isinstance(belief, ShelfBelief):
             return self.fail("no shelf belief (observe with pipeline: shelf first)")
         horizon = int(self.read("horizon", 1))
         planner = self.params.get("planner", "adaptive")
+        if self.params.get("remember_refusals", True):
+            self._remember_refusal()
         # The robot's reach model (its IK among the shelf's boards), when the world has one.
         reach_of = getattr(self.ctx.world, "front_reach", None)
         params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),
@@ -85,6 +107,7 @@ class PlanShelfSearch(Node):
                               min_gain=float(self.params.get("min_gain", 0.10)),
                               reach=reach_of() if callable(reach_of) else None,
                               max_grasp_width=self.params.get("max_grasp_width"),
+                              refused=tuple(self._refused),
                               **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     int(self.params.get("max_horizon", 2)))

@@ -297,3 +297,23 @@ def test_places_keep_clear_of_other_objects(belief):
                 continue
             rect = box_rects(problem.dest.lo[d], problem.dest.hi[d]) + np.array([[-c, -c, c, c]])
             assert not rects_overlap(rect, problem.box_rects[others]).any()
+
+
+def test_moves_the_robot_refused_are_not_proposed_again(belief):
+    params = SearchParams(k_t=500, k_v=20, tray_slots=2)
+    problem = SearchProblem.build(belief, params, seed=1)
+    o = int(np.flatnonzero(problem.movable_now() & problem.graspable)[0])
+    ds = problem.dest.of_object[o]
+    place = next(problem.move(int(d)) for d in ds if problem.dest.kind[d] == "pick")
+    remove = next(problem.move(int(d)) for d in ds if problem.dest.kind[d] == REMOVE)
+    again = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20, tray_slots=2,
+                                                     refused=(place, remove)), seed=1)
+    target = (np.array(place.dest_lo[:2]) + place.dest_hi[:2]) / 2
+    kinds = [again.dest.kind[d] for d in again.dest.of_object[o]]
+    assert REMOVE not in kinds and "pick" in kinds
+    for d in again.dest.of_object[o]:
+        centre = (again.dest.lo[d][:2] + again.dest.hi[d][:2]) / 2
+        assert np.linalg.norm(centre - target) > params.refused_radius
+    others = [i for i in range(len(again.objects)) if i != o]  # other objects keep theirs
+    assert [len(again.dest.of_object[i]) for i in others] == [
+        len(problem.dest.of_object[i]) for i in others]
