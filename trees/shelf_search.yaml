@@ -8,7 +8,8 @@ doc: |
   remove to the holding tray beside the shelf (while it has a free slot; tray:
   false keeps the thesis' pick / push only), or a sideways push for an object
   too wide to grasp; a failed pick or remove falls back to a push where there
-  is room - observing after each, and falls back to $h0. A
+  is room - observing after each (a move the robot refused or failed -
+  unreachable, collision, blocked - is not planned again), and falls back to $h0. A
   failed move, or an object that did not land where planned (slipped), ends
   the iteration: the next one re-plans on a fresh observation.
   Ends with SUCCESS when perception sees the target (by its size and colour),

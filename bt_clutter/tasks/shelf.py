@@ -13,11 +13,18 @@
   planning step at horizon H), ``target_samples`` (of the last step). With a
   recording it logs Fig. 3.10's planning panels: the target-pose samples, the
   movable objects and the chosen moves as source and destination boxes.
+  Beyond the thesis (each with a parameter that turns it off): removes to the
+  world's holding tray while the robot's own tray record shows a free slot
+  (``tray``), boxes up to ``max_grasp_width`` planned as picks, and the moves
+  the robot refused or failed this search (``last_failure`` unreachable,
+  collision or blocked after the blackboard ``move``) never proposed again
+  (``remember_refusals``).
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
 * ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push or remove).
 * ``move_landed`` — after a move and an observation: SUCCESS when an object
   stands within ``tolerance`` of where the move put it (a remove: the object is
-  on the tray, by the robot's record), else FAILURE ``slipped`` (written to ``last_failure``, counted as metric ``slips``).
+  on the tray, by the robot's record), else FAILURE ``slipped`` (written to
+  ``last_failure``, counted as metric ``slips``).
 """
 
 from __future__ import annotations
