@@ -15,17 +15,24 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    the shelf's walls, within the hand's reach (``reach``: the robot's own
    :class:`~bt_clutter.domain.shelf_geometry.FrontReach`, from its IK among the
    shelf's boards, for the grasp or push pose at the source and at the
-   destination; without one, reach is not limited); beyond the
-   thesis, a destination may not hide, or stand in the hand's path to, another
-   object that can be moved now (``keep_others_movable``: a one-step plan cannot
-   see that it walls the search in);
+   destination; without one, reach is not limited). Beyond the thesis:
+   a destination may not hide, or stand in the hand's path to, another object
+   that can be moved now (``keep_others_movable``: a one-step plan cannot see
+   that it walls the search in), a place not even for an object hidden or
+   blocked now (``keep_hidden_movable``: the free strip in front of a full front
+   row is the second row's grasp path), and a place keeps ``object_clearance``
+   from other boxes (closer, perception merges the two); and while the holding
+   tray has free slots (``tray_slots``, 0 by default: the thesis' move set), a
+   graspable object may also be taken off the shelf (``remove``): it reveals all
+   its object hid and hides nothing, and is listed first, so of equal gains the
+   planner removes rather than places;
 4. **gain** (planning e): the fraction of the target samples a move sequence
    reveals, simulated on the belief: a sample is revealed when at least
    ``min_visible`` of its points are in the camera's line of sight once the
    moved objects' boxes stand at their destinations;
 5. **search** (planning f): the sequence of at most ``horizon`` moves with the
    most gain, never moving one object twice in a row (each object moves at most
-   once per plan). In the tree (:func:`plan_step`), an adaptive plan revealing
+   once per plan, at most ``tray_slots`` removes). In the tree (:func:`plan_step`), an adaptive plan revealing
    less than ``min_gain`` of the samples below the longest horizon raises the
    horizon instead, like a plan without gain in Algorithm 1.
 
@@ -60,7 +67,16 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
-from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TARGET, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import (
+    FRONT_HAND,
+    PITCHED_HAND,
+    SHELF,
+    TARGET,
+    TRAY,
+    FrontHand,
+    ShelfLayout,
+    TrayLayout,
+)
 from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
@@ -81,6 +97,7 @@ PLANNERS: tuple[str, ...] = ("adaptive", "greedy", "random")
 NOT_HERE = "target not here"
 NO_MOVES = "no valid moves"
 NO_GAIN = "no information gain"
+REMOVE = "remove"  # a move's kind: off the shelf to the holding tray
 # Blocker bit of the shelf's walls (object bits are 0..60): a move blocked by a wall is
 # never valid, whatever is moved first.
 WALL = np.int64(1) << np.int64(62)
@@ -99,6 +116,11 @@ class SearchParams:
     # edges of shadows) below the longest horizon raises the horizon instead.
     min_gain: float = 0.10
     clearance: float = 0.006  # kept between a destination and anything else, m
+    # Kept between a place (pick) and another object's box (beyond the thesis): closer, the
+    # two clusters merge in perception (cluster and fragment gaps 1.2-2 cm, 3 cm to
+    # attach stragglers) and the planner sees one wide object it can only push. (A push
+    # keeps ``clearance``: it slides an object along its row, where room is short.)
+    object_clearance: float = 0.025
     min_displacement: float = 0.04  # shortest move worth making, m
     min_push: float = 0.04
     max_push: float = 0.15  # "neighbouring free space" of a push, m
@@ -106,6 +128,10 @@ class SearchParams:
     # Never put an object where it hides, or blocks the hand's path to, another object
     # that can be moved now (a one-step plan cannot see that it walls a search in).
     keep_others_movable: bool = True
+    # ... nor (picks) one that is hidden or blocked now: once uncovered it would be walled
+    # in (beyond the thesis; the free strip in front of a full front row is every second-row
+    # object's grasp path). False: only the objects movable now.
+    keep_hidden_movable: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -115,12 +141,28 @@ class SearchParams:
     candidates_per_destination: int = 30
     hand: FrontHand = FRONT_HAND  # the level hand, used wherever it reaches
     pitched_hand: FrontHand = PITCHED_HAND  # deeper, pitched down (needs ``reach``)
+    # Free slots of the holding tray (beyond the thesis' pick / push): a graspable movable
+    # object may also be taken off the shelf (``remove``), revealing what it hid without
+    # walling anything in; at most this many removes per plan. 0: the thesis' move set.
+    tray_slots: int = 0
+    # Widest perceived box the gripper is planned to close on (None: the hand's
+    # ``max_grasp_width``, its opening less ``open_margin``). Boxes stand turned by up to
+    # 0.15 rad, which widens a 6.5 cm juice box's bounding box to 7.2 cm.
+    max_grasp_width: float | None = None
+    # Moves the robot refused or failed this search (its own record: unreachable, collision,
+    # blocked), beyond the thesis: a move of the same object, of the same kind, to within
+    # ``refused_radius`` of one of them is not proposed again (the same IK would refuse it).
+    refused: tuple[Move, ...] = ()
+    refused_radius: float = 0.05
+    tray: TrayLayout = TRAY
 
     def __post_init__(self) -> None:
         if self.k_t < 1 or self.k_v < 1:
             raise ValueError("k_t and k_v must be at least 1")
         if self.min_visible < 1:
             raise ValueError("min_visible must be at least 1")
+        if self.tray_slots < 0:
+            raise ValueError("tray_slots must not be negative")
 
 
 @dataclass(frozen=True)
@@ -305,8 +347,9 @@ class SearchProblem:
                     segments_hit_boxes(self.eye, pts, self.lo[others], self.hi[others]).any(axis=0))
                 self.hidden_by[i] = int(sum(int(self.bits[j]) for j, h in
                                             zip(others, hits.tolist(), strict=True) if h))
-        self.graspable = np.array([o.width <= params.hand.max_grasp_width for o in self.objects],
-                                  dtype=bool)
+        widest = params.hand.max_grasp_width if params.max_grasp_width is None else (
+            params.max_grasp_width)
+        self.graspable = np.array([o.width <= widest for o in self.objects], dtype=bool)
         self.box_rects = box_rects(self.lo, self.hi)
         self.walls = wall_rects(params.layout)
         # The hand each object is moved with: level where it reaches, else pitched; None
@@ -417,13 +460,38 @@ class SearchProblem:
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
         return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
 
-    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
+    def _refused(self, o: ObjectBox, kind: str) -> np.ndarray:
+        """(r, 2) destination centres of the refused moves of ``kind`` of the object
+        standing where ``o`` stands (within 4 cm: boxes are re-perceived every time)."""
+        out = [(np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
+               for m in self.params.refused if m.kind == kind and np.linalg.norm(
+                   (np.asarray(m.source_lo[:2]) + np.asarray(m.source_hi[:2])) / 2.0
+                   - o.center[:2]) <= 0.04]
+        return np.array(out).reshape(-1, 2)
+
+    def _crowds(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
+        """(n,) bool: the boxes ``lo..hi`` come within ``object_clearance`` of another
+        object's box (perception would merge the two)."""
+        others = np.arange(len(self.objects)) != own
+        if not others.any():
+            return np.zeros(len(lo), dtype=bool)
+        c = self.params.object_clearance
+        rects = box_rects(lo, hi) + np.array([[-c, -c, c, c]])
+        return np.asarray(rects_overlap(rects, self.box_rects[others]).any(axis=1))
+
+    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False) -> np.ndarray:
         """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
-        of, another object that is movable now."""
+        of, another object that is movable now (``every``: or hidden or blocked now, but
+        within the hand's reach: it would be walled in for when it is uncovered)."""
         out = np.zeros(len(lo), dtype=bool)
         rects = box_rects(lo, hi)
         for j in range(len(self.objects)):
-            if j == own or self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
+            if j == own:
+                continue
+            if every:
+                if self.access_blockers[j] & WALL:
+                    continue
+            elif self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
                 continue
             out |= segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
             if len(self.access_rects[j]):
@@ -513,10 +581,29 @@ class SearchProblem:
                 kind = "push"
             else:
                 continue
+            if kind == "pick" and p.tray_slots > 0 and not len(self._refused(o, REMOVE)):
+                # Off the shelf to the tray (first: of equal gains, the move that walls
+                # nothing in, not even what is still unseen): the box stands on the tray,
+                # outside every line of sight into the shelf, and hides or blocks nothing.
+                tx, ty = p.tray.slot_xy(0)
+                shift = np.array([tx - o.center[0], ty - o.center[1], p.tray.top_z - o.lo[2]])
+                objs.append(i)
+                kinds.append(REMOVE)
+                los.append(o.lo + shift)
+                his.append(o.hi + shift)
+                rects.append(np.zeros((0, 4)))
+            refused = self._refused(o, kind)
+            if len(refused):
+                centre = (dlo[:, :2] + dhi[:, :2]) / 2.0
+                near = np.linalg.norm(centre[:, None] - refused[None], axis=2)
+                ok &= (near > p.refused_radius).all(axis=1)
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
+            if kind == "pick" and len(cand) and p.object_clearance > p.clearance:
+                cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.keep_others_movable and len(cand):
-                cand = cand[~self._spoils(dlo[cand], dhi[cand], i)]
+                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
+                                          every=kind == "pick" and p.keep_hidden_movable)]
             clear = cand[: p.k_v]
             for k in clear:
                 objs.append(i)
@@ -531,12 +618,16 @@ class SearchProblem:
         occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
         hides_face = np.zeros((len(lo), n_obj), dtype=bool)
         blocks = np.zeros((len(lo), n_obj), dtype=bool)
+        removes = np.array([k == REMOVE for k in kinds], dtype=bool)
         if len(lo):
             drects = box_rects(lo, hi)
             for j in range(n_obj):
                 hides_face[:, j] = segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(0)
                 if len(self.access_rects[j]):
                     blocks[:, j] = rects_overlap(drects, self.access_rects[j]).any(axis=1)
+            occ[:, removes] = False
+            hides_face[removes] = False
+            blocks[removes] = False
         obj_arr = np.array(objs, dtype=np.int64)
         return _Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
                              [np.flatnonzero(obj_arr == i) for i in range(n_obj)])
@@ -569,8 +660,18 @@ class SearchProblem:
         r1 = box_rects(self.dest.lo[d1], self.dest.hi[d1])
         r1 = r1 + np.array([[-c, -c, c, c]])
         out = np.ones(len(d2s), dtype=bool)
+        oc = max(c, self.params.object_clearance)
+        b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
+        first_removes = self.dest.kind[d1] == REMOVE
         for k, d2 in enumerate(d2s):
-            out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
+            kind = self.dest.kind[d2]
+            if kind == REMOVE:  # needs a second free tray slot after a remove
+                out[k] = not first_removes or self.params.tray_slots >= 2
+            elif not first_removes:  # an object on the tray is in nobody's way
+                out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
+                if kind == "pick" and out[k]:  # a place keeps object_clearance
+                    out[k] = not rects_overlap(box_rects(self.dest.lo[d2], self.dest.hi[d2]),
+                                               b1).any()
         return out
 
     # ------------------------------------------------------------------ gain
@@ -731,7 +832,10 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
                 continue
             if any(p.dest.hides_face[d, o] or p.dest.blocks_access[d, o] for d in placed):
                 continue
+            removes = sum(p.dest.kind[q] == REMOVE for q in placed)
             for d in p.dest.of_object[o]:
+                if p.dest.kind[d] == REMOVE and removes >= p.params.tray_slots:
+                    continue
                 if all(p.compatible(q, np.array([d]))[0] for q in placed):
                     out.append(int(d))
         return out

@@ -13,11 +13,18 @@
   planning step at horizon H), ``target_samples`` (of the last step). With a
   recording it logs Fig. 3.10's planning panels: the target-pose samples, the
   movable objects and the chosen moves as source and destination boxes.
+  Beyond the thesis (each with a parameter that turns it off): removes to the
+  world's holding tray while the robot's own tray record shows a free slot
+  (``tray``), boxes up to ``max_grasp_width`` planned as picks, and the moves
+  the robot refused or failed this search (``last_failure`` unreachable,
+  collision or blocked after the blackboard ``move``) never proposed again
+  (``remember_refusals``).
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
-* ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick or push).
+* ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push or remove).
 * ``move_landed`` — after a move and an observation: SUCCESS when an object
-  stands within ``tolerance`` of where the move put it, else FAILURE
-  ``slipped`` (written to ``last_failure``, counted as metric ``slips``).
+  stands within ``tolerance`` of where the move put it (a remove: the object is
+  on the tray, by the robot's record), else FAILURE ``slipped`` (written to
+  ``last_failure``, counted as metric ``slips``).
 """
 
 from __future__ import annotations
@@ -27,10 +34,19 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
+from bt_clutter.domain.shelf import TrayLayout
 from bt_clutter.domain.shelf_belief import Move, ShelfBelief
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.planners.shelf import PLANNERS, SearchParams, SearchProblem, ShelfPlan, plan_step
+from bt_clutter.planners.shelf import (
+    PLANNERS,
+    REMOVE,
+    SearchParams,
+    SearchProblem,
+    ShelfPlan,
+    plan_step,
+)
+from bt_clutter.primitives.remove import tray_contents
 from bt_clutter.registry import register_node
 
 # Colours of the recording's planning panels (RGB 0-255).
@@ -39,6 +55,9 @@ MOVABLE_COLOR = (240, 200, 40)
 SOURCE_COLOR = (170, 60, 200)
 DEST_COLOR = (40, 200, 90)
 MAX_LOGGED_SAMPLES = 2000
+# Failure reasons after which a move is not proposed again (the robot's IK or its
+# collision check would refuse it the same way).
+REFUSALS = ("unreachable", "collision", "blocked")
 
 
 @register_node(
@@ -52,25 +71,51 @@ MAX_LOGGED_SAMPLES = 2000
         "min_visible": Param(int, 5, "points of a target sample in view to count it revealed"),
         "min_gain": Param(float, 0.10, "adaptive: below the longest horizon, a plan revealing "
                           "less than this fraction of the samples raises the horizon"),
+        "max_grasp_width": Param(float, None, "widest perceived box (m) planned as a pick "
+                                 "(null: the hand's opening less its margin, 6.8 cm)"),
+        "remember_refusals": Param(bool, True, "never propose again a move the robot refused "
+                                   "or failed (unreachable, collision, blocked) this search"),
+        "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
+                      "free slots (beyond the thesis' pick / push; false: the thesis' moves)"),
     },
-    reads=("belief", "horizon"),
+    reads=("belief", "horizon", "move?", "last_failure?"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
     doc="Plan the moves (pick or push) that reveal the most target-pose samples at `horizon`.",
 )
 class PlanShelfSearch(Node):
+    def __init__(self, name: str, ctx: Any, **params: Any) -> None:
+        super().__init__(name, ctx, **params)
+        self._refused: list[Move] = []  # the robot's own record of the moves it failed
+
+    def _remember_refusal(self) -> None:
+        """The last move, when the robot refused or failed it (unreachable, collision,
+        blocked): not proposed again this search."""
+        reason = self.read("last_failure", None)
+        move = self.read("move", None)
+        if reason not in REFUSALS or not isinstance(move, dict | Move):
+            return
+        m = Move.from_dict(move) if isinstance(move, dict) else move
+        if m not in self._refused:
+            self._refused.append(m)
+
     def update(self) -> Status:
         belief = self.read("belief", None)
         if not isinstance(belief, ShelfBelief):
             return self.fail("no shelf belief (observe with pipeline: shelf first)")
         horizon = int(self.read("horizon", 1))
         planner = self.params.get("planner", "adaptive")
+        if self.params.get("remember_refusals", True):
+            self._remember_refusal()
         # The robot's reach model (its IK among the shelf's boards), when the world has one.
         reach_of = getattr(self.ctx.world, "front_reach", None)
         params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),
                               k_v=int(self.params.get("k_v", 50)),
                               min_visible=int(self.params.get("min_visible", 5)),
                               min_gain=float(self.params.get("min_gain", 0.10)),
-                              reach=reach_of() if callable(reach_of) else None)
+                              reach=reach_of() if callable(reach_of) else None,
+                              max_grasp_width=self.params.get("max_grasp_width"),
+                              refused=tuple(self._refused),
+                              **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     int(self.params.get("max_horizon", 2)))
         moves = [m.as_dict() for m in result.moves]
@@ -93,6 +138,14 @@ class PlanShelfSearch(Node):
         if result.exhausted:
             return self.fail(result.reason)
         return Status.SUCCESS
+
+    def _tray(self) -> dict[str, Any]:
+        """The tray's free slots, from the robot's own record of what it put there."""
+        tray = getattr(self.ctx.world, "tray", None)
+        robot = getattr(self.ctx.world, "robot", None)
+        if not self.params.get("tray", True) or not isinstance(tray, TrayLayout) or robot is None:
+            return {}
+        return {"tray": tray, "tray_slots": max(0, tray.slots - len(tray_contents(robot)))}
 
     def _log(self, result: ShelfPlan, problem: SearchProblem) -> None:
         recorder = self.ctx.recorder
@@ -148,8 +201,10 @@ class TargetFound(Node):
 
 
 @register_node("move_is",
-               params={"kind": Param(str, doc="pick or push", choices=("pick", "push"))},
-               reads=("move",), doc="SUCCESS when the blackboard `move` is a pick or a push.")
+               params={"kind": Param(str, doc="pick, push or remove",
+                                     choices=("pick", "push", REMOVE))},
+               reads=("move",),
+               doc="SUCCESS when the blackboard `move` is a pick, a push or a remove.")
 class MoveIs(Node):
     def update(self) -> Status:
         move = self.read("move", None)
@@ -176,6 +231,9 @@ class MoveLanded(Node):
         if belief.target is not None:
             return Status.SUCCESS  # the search is over; where the object went does not matter
         outcome = self.read("last_outcome", None)
+        kind = move.get("kind") if isinstance(move, dict) else getattr(move, "kind", None)
+        if kind == REMOVE and isinstance(outcome, dict) and "tray_slot" in outcome:
+            return Status.SUCCESS  # on the tray (the robot's record), out of the camera's view
         if isinstance(outcome, dict) and "destination" in outcome:
             where = np.asarray(outcome["destination"], dtype=float)[:2]
         else:
