@@ -79,7 +79,7 @@ def color_clusters(
     return drop_small(out, 1)
 
 
-def _wrap_half_pi(angle: float) -> float:
+def wrap_half_pi(angle: float) -> float:
     """Angle of an undirected axis in (-pi/2, pi/2]."""
     a = float(np.arctan2(np.sin(angle), np.cos(angle)))
     if a <= -np.pi / 2:
@@ -112,7 +112,7 @@ def min_area_rect_yaw(xy: np.ndarray) -> float:
         if area < best_area - 1e-12:
             best_area = area
             best = float(a) if size[0] >= size[1] else float(a) + np.pi / 2
-    return _wrap_half_pi(best)
+    return wrap_half_pi(best)
 
 
 def principal_yaw(xy: np.ndarray, square_ratio: float = 2.0) -> float:
@@ -128,7 +128,7 @@ def principal_yaw(xy: np.ndarray, square_ratio: float = 2.0) -> float:
     if evals[0] <= 0 or evals[1] / evals[0] < square_ratio:
         return min_area_rect_yaw(xy)
     major = evecs[:, 1]
-    return _wrap_half_pi(float(np.arctan2(major[1], major[0])))
+    return wrap_half_pi(float(np.arctan2(major[1], major[0])))
 
 
 @dataclass(frozen=True)

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bt_clutter.perception.bricks import wrap_half_pi
+
 
 @dataclass(frozen=True)
 class Fit:
@@ -33,15 +35,6 @@ class Fit:
     width: float
     forbidden: int  # forbidding points inside it (shrunk by ``shrink``)
     spare: float  # footprint area the points leave empty, m² (tighter is likelier)
-
-
-def _wrap_half_pi(a: float) -> float:
-    a = math.atan2(math.sin(a), math.cos(a))
-    if a <= -math.pi / 2:
-        a += math.pi
-    elif a > math.pi / 2:
-        a -= math.pi
-    return a
 
 
 def _offsets(lo: float, hi: float, half: float, tolerance: float, steps: int) -> np.ndarray:
@@ -105,7 +98,7 @@ def fit_rect(xy: np.ndarray, length: float, width: float, forbid: np.ndarray,
         if best is not None and key >= best[0]:
             continue
         center = np.array([cu[k], cv[k]]) @ rot.T
-        best = (key, Fit(center, _wrap_half_pi(angle), length, width, int(counts[k]), spare))
+        best = (key, Fit(center, wrap_half_pi(angle), length, width, int(counts[k]), spare))
     if best is None or best[1].forbidden > max_forbidden:
         return None
     return best[1]

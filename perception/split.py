@@ -53,7 +53,7 @@ from scipy.ndimage import binary_dilation
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
-from bt_clutter.perception.bricks import min_area_rect_yaw
+from bt_clutter.perception.bricks import min_area_rect_yaw, wrap_half_pi
 from bt_clutter.perception.fit import fit_rect
 from bt_clutter.perception.regions import radius_components
 
@@ -124,15 +124,6 @@ class _Rect:
     top_z: float
     floor_z: float  # lowest point of its plateau
     group: int = -1  # the cover group (plateau or leftover points) that placed it
-
-
-def _wrap_half_pi(a: float) -> float:
-    a = math.atan2(math.sin(a), math.cos(a))
-    if a <= -math.pi / 2:
-        a += math.pi
-    elif a > math.pi / 2:
-        a -= math.pi
-    return a
 
 
 def _rotate(xy: np.ndarray, yaw: float) -> np.ndarray:
@@ -421,7 +412,7 @@ class _Frame:
             cv = ras.origin[1] + (j_a + bj + dj / 2) * ras.cell
             yaw = ras.yaw if du >= dv else ras.yaw + math.pi / 2
             best = (float(gain.flat[b]), _Rect(size, _unrotate(np.array([cu, cv]), ras.yaw),
-                                              _wrap_half_pi(yaw), max(du, dv), min(du, dv),
+                                              wrap_half_pi(yaw), max(du, dv), min(du, dv),
                                               top_z, floor_z))
         return best
 

@@ -115,6 +115,7 @@ REST_ANGULAR_SPEED = 0.05  # rad/s
 REST_TICKS = 3  # control ticks (0.1 s each) at rest before a brick is put to sleep
 SLEEP_HAND_CLEARANCE = 0.10  # m from the grasp target: bricks nearer stay awake
 
+
 def bin_labels(sort_by: str) -> list[str]:
     """The bins the world builds: one per colour or one per size class."""
     if sort_by not in SORT_BY:
