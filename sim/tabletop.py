@@ -351,11 +351,12 @@ class TabletopWorld:
                 self._lost[bb.index] = True
                 self._park(bb)
                 continue
-            resting = (math.hypot(*lin) < REST_LINEAR_SPEED
-                       and math.hypot(*ang) < REST_ANGULAR_SPEED)
-            self._rest_ticks[bb.index] = self._rest_ticks[bb.index] + 1 if resting else 0
-            awake.append((bb, pos))
-        if awake and self.sleep_resting:
+            if self.sleep_resting:
+                resting = (math.hypot(*lin) < REST_LINEAR_SPEED
+                           and math.hypot(*ang) < REST_ANGULAR_SPEED)
+                self._rest_ticks[bb.index] = self._rest_ticks[bb.index] + 1 if resting else 0
+                awake.append((bb, pos))
+        if awake:
             self._sleep_resting(awake)
 
     def _sleep_resting(self, awake: Sequence[tuple[BrickBody, tuple[float, ...]]]) -> None:

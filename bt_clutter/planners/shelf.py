@@ -154,6 +154,9 @@ class SearchParams:
     # ``refused_radius`` of one of them is not proposed again (the same IK would refuse it).
     refused: tuple[Move, ...] = ()
     refused_radius: float = 0.05
+    # A refused move belongs to the object now standing within this of its source (boxes
+    # are re-perceived every observation, so a refused object never stands exactly there).
+    refused_source_radius: float = 0.04
     tray: TrayLayout = TRAY
 
     def __post_init__(self) -> None:
@@ -462,11 +465,11 @@ class SearchProblem:
 
     def _refused(self, o: ObjectBox, kind: str) -> np.ndarray:
         """(r, 2) destination centres of the refused moves of ``kind`` of the object
-        standing where ``o`` stands (within 4 cm: boxes are re-perceived every time)."""
+        standing where ``o`` stands (within ``refused_source_radius``)."""
         out = [(np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
                for m in self.params.refused if m.kind == kind and np.linalg.norm(
                    (np.asarray(m.source_lo[:2]) + np.asarray(m.source_hi[:2])) / 2.0
-                   - o.center[:2]) <= 0.04]
+                   - o.center[:2]) <= self.params.refused_source_radius]
         return np.array(out).reshape(-1, 2)
 
     def _crowds(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
