@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pybullet as p
@@ -317,3 +318,67 @@ def test_moves_the_robot_refused_are_not_proposed_again(belief):
     others = [i for i in range(len(again.objects)) if i != o]  # other objects keep theirs
     assert [len(again.dest.of_object[i]) for i in others] == [
         len(problem.dest.of_object[i]) for i in others]
+
+
+def _wide_belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
+    """Like :func:`synthetic_belief`, on the shelf's whole width (wall to wall, less 5 mm)."""
+    lo = np.array([SHELF.front_x, SHELF.center_y - SHELF.half_width + 0.005, SHELF.support_z])
+    hi = np.array([SHELF.back_x, SHELF.center_y + SHELF.half_width - 0.005,
+                   SHELF.support_z + 0.12])
+    grid = VoxelGrid.from_bounds(lo, hi, 0.01)
+    occupied = grid.in_boxes(np.array([o.lo for o in objects]), np.array([o.hi for o in objects]))
+    free = free_fn(grid.centers()) & ~occupied
+    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, lo, hi, EYE,
+                       objects, None, VoxelBelief(grid, free, occupied))
+
+
+def _corner_box_belief(side: float = 1.0, gap: float = 0.12) -> ShelfBelief:
+    """A cereal box (12 cm wide, push-only) in the front row of the outer column on
+    ``side``, ``gap`` from the side wall; the front strip of the shelf seen free."""
+    y_out = side * (SHELF.half_width - gap)
+    y_in = y_out - side * 0.12
+    box = _box(0, [0.52, min(y_in, y_out), SHELF.support_z],
+               [0.58, max(y_in, y_out), SHELF.support_z + 0.22])
+    return _wide_belief([box], lambda c: c[:, 0] < 0.60)
+
+
+def test_pushes_never_strand_an_object_against_a_side_wall():
+    belief = _corner_box_belief()
+    wall_y = SHELF.center_y + SHELF.half_width
+    hand = FRONT_HAND
+    # The room the turned hand needs beside the box to push it back: its fingers at
+    # push_pose's 5 mm gap, its wrist (the widest part) around them.
+    need = 0.005 + hand.pusher_finger_half_width + hand.pusher_wrist_half_width
+
+    def pushes(p: SearchProblem) -> list[Any]:
+        return [p.move(int(d)) for d in p.dest.of_object[0] if p.dest.kind[d] == "push"]
+
+    def stranded(m: Any) -> bool:
+        return m.dest_hi[1] + need > wall_y + 1e-9
+
+    thesis = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50,
+                                                      keep_pushes_reversible=False), seed=0)
+    assert any(stranded(m) for m in pushes(thesis))  # slid against the wall: stuck there
+    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50), seed=0)
+    kept = pushes(problem)
+    assert kept and not any(stranded(m) for m in kept)
+    assert any(m.dest_hi[1] > m.source_hi[1] for m in kept)  # towards the wall, not too far
+    assert any(m.dest_hi[1] < m.source_hi[1] for m in kept)  # and away from it
+
+
+def test_a_push_takes_the_pitched_hand_where_only_that_reaches():
+    """Near the -Y wall the level hand's wrist reaches no push start beside the box's outer
+    side; the pitched hand does: the push away from the wall is planned with it."""
+    belief = _corner_box_belief(side=-1.0, gap=0.07)
+    ys = np.round(np.arange(-0.36, 0.3601, 0.01), 3)
+    level = np.where(ys < -0.30, np.nan, 0.60)  # no level push start beyond y = -0.30
+    pitched = np.full(len(ys), 0.65)
+    reach = FrontReach(ys, level, level, pitched, pitched)
+    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50, reach=reach), seed=0)
+    moves = [problem.move(int(d)) for d in problem.dest.of_object[0]]
+    away = [m for m in moves if m.dest_lo[1] > m.source_lo[1]]
+    assert away  # the hand starts at y = -0.29 - 1.75 cm: only the pitched hand reaches it
+    level_only = FrontReach(ys, level, level, np.full(len(ys), np.nan), np.full(len(ys), np.nan))
+    none = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50, reach=level_only), seed=0)
+    assert not any(m.dest_lo[1] > m.source_lo[1]
+                   for m in (none.move(int(d)) for d in none.dest.of_object[0]))

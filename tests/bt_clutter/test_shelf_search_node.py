@@ -1,0 +1,73 @@
+"""The ``plan_shelf_search`` node, ticked directly on a hand-built belief."""
+
+from __future__ import annotations
+
+import numpy as np
+import py_trees
+import pytest
+from py_trees.common import Status
+
+from bt_clutter.domain.shelf import SHELF
+from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
+from bt_clutter.loader import load_tree
+
+EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
+
+
+def _push_only_belief() -> ShelfBelief:
+    """A cereal box (12 cm wide: push-only) in the middle of the front row; the front strip
+    of the shelf seen free, and behind the box's -Y half: the target can hide only behind
+    its +Y half, which a push of 12-15 cm towards -Y reveals whole."""
+    lo = np.array([0.52, -0.06, SHELF.support_z])
+    hi = np.array([0.58, 0.06, SHELF.support_z + 0.22])
+    box = ObjectBox(0, lo, hi, lo, hi, np.array([0.5, 0.2, 0.6]), 100)
+    glo = np.array([SHELF.front_x, -0.3, SHELF.support_z])
+    ghi = np.array([SHELF.back_x, 0.3, SHELF.support_z + 0.12])
+    grid = VoxelGrid.from_bounds(glo, ghi, 0.01)
+    occupied = grid.in_boxes(lo[None], hi[None])
+    c = grid.centers()
+    free = ((c[:, 0] < 0.60) | (c[:, 1] < 0.0)) & ~occupied
+    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, glo, ghi,
+                       EYE, [box], None, VoxelBelief(grid, free, occupied))
+
+
+def _plan(loaded, belief: ShelfBelief, move=None, failure=None) -> Move:
+    bb = py_trees.blackboard.Blackboard
+    bb.set("/belief", belief)
+    if move is not None:
+        bb.set("/move", move)
+        bb.set("/last_failure", failure)
+    loaded.root.tick_once()
+    assert loaded.root.status == Status.SUCCESS, loaded.root.feedback_message
+    plan = bb.get("/plan")
+    assert plan
+    return Move.from_dict(plan[0])
+
+
+def _centre(m: Move) -> np.ndarray:
+    return (np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
+
+
+@pytest.mark.parametrize("failure", ["slipped", "unreachable"])
+def test_a_move_that_failed_with_its_object_still_there_is_not_planned_again(write_tree, failure):
+    """The box did not move (the same push would slide it the same way): the next plan
+    pushes it elsewhere; without the memory the planner repeats the push."""
+    text = """
+        tree: t
+        inputs: [belief]
+        blackboard: {horizon: 1}
+        root: {plan_shelf_search: {k_t: 400, k_v: 50, remember_refusals: %s}}
+    """
+    belief = _push_only_belief()
+    remembering = load_tree(write_tree(text % "true"))
+    remembering.seed_blackboard()
+    first = _plan(remembering, belief)
+    assert first.kind == "push"
+    again = _plan(remembering, belief, first.as_dict(), failure)
+    assert np.linalg.norm(_centre(again) - _centre(first)) > 0.05
+    py_trees.blackboard.Blackboard.clear()
+    forgetting = load_tree(write_tree(text % "false", name="forget.yaml"))
+    forgetting.seed_blackboard()
+    first = _plan(forgetting, belief)
+    repeated = _plan(forgetting, belief, first.as_dict(), failure)
+    assert np.linalg.norm(_centre(repeated) - _centre(first)) <= 0.05
