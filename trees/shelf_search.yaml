@@ -9,7 +9,8 @@ doc: |
   false keeps the thesis' pick / push only), or a sideways push for an object
   too wide to grasp; a failed pick or remove falls back to a push where there
   is room - observing after each (a move the robot refused or failed -
-  unreachable, collision, blocked - is not planned again), and falls back to $h0. A
+  unreachable, collision, blocked, or slipped with its object where it stood -
+  is not planned again), and falls back to $h0. A
   failed move, or an object that did not land where planned (slipped), ends
   the iteration: the next one re-plans on a fresh observation.
   Ends with SUCCESS when perception sees the target (by its size and colour),
@@ -32,6 +33,9 @@ params:
   min_gain: 0.10        # adaptive: a plan revealing less (fraction of samples) raises the horizon
   tray: true            # also plan removes to the holding tray (false: the thesis' pick / push)
   grasp_width: 0.074    # widest perceived box (m) to pick (0.068: the hand's opening less 12 mm)
+  keep_hidden_movable: true     # a place never hides or blocks an object hidden now either
+  keep_pushes_reversible: true  # never push an object where the hand cannot push it back
+  object_clearance: 0.025       # kept (m) between a place and other boxes (closer: merged)
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
 root:
   repeat_until:
@@ -61,7 +65,10 @@ root:
                   children:
                     - plan_shelf_search: {planner: $planner, max_horizon: $max_horizon,
                                           k_t: $k_t, k_v: $k_v, min_gain: $min_gain,
-                                          tray: $tray, max_grasp_width: $grasp_width}
+                                          tray: $tray, max_grasp_width: $grasp_width,
+                                          keep_hidden_movable: $keep_hidden_movable,
+                                          keep_pushes_reversible: $keep_pushes_reversible,
+                                          object_clearance: $object_clearance}
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}

@@ -132,6 +132,10 @@ class SearchParams:
     # in (beyond the thesis; the free strip in front of a full front row is every second-row
     # object's grasp path). False: only the objects movable now.
     keep_hidden_movable: bool = True
+    # Never push a push-only object where the turned hand no longer fits on its far side
+    # (against a side wall): it could never be pushed back out of that column, and walls in
+    # what stands behind it, also what is not seen yet (beyond the thesis). False: any push.
+    keep_pushes_reversible: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -501,6 +505,70 @@ class SearchProblem:
                 out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
         return out
 
+    def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
+                   strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pushes of ``o`` by ``dy`` (n,) with ``hand``: (n,) bool, the robot's reach model
+        reaches where each starts and ends (all, without a model), and (n, 4, 4) the
+        footprints that must stay clear: the newly covered ``strip`` and push_rects."""
+        p = self.params
+        n = len(dy)
+        sz = self.belief.support_z
+        pose_pos = push_pose(o.lo, o.hi, 1.0, hand, support_z=sz)
+        pose_neg = push_pose(o.lo, o.hi, -1.0, hand, support_z=sz)
+        y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
+        y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
+        x_tip = pose_pos.x_tip
+        ok = np.ones(n, dtype=bool)
+        if p.reach is not None:  # where the push starts and where it ends
+            ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand, hand.approach)
+            ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy, hand.approach)
+        z = np.zeros(n)
+        x_out = p.layout.front_x - OUTSIDE
+        fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
+        wrist = hand.pusher_wrist_half_width
+        # push_rects, for every candidate at once.
+        r = np.stack([
+            strip,
+            np.stack([z + x_tip - hand.pusher_housing_behind, y0 - fingers,
+                      z + x_tip + hand.pusher_reach, y1 + fingers], 1),
+            np.stack([z + x_out, y0 - housing, z + x_tip + hand.pusher_housing_reach,
+                      y1 + housing], 1),
+            np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
+                      y1 + wrist], 1),
+        ], axis=1)
+        return ok, r
+
+    def _push_back_fits(self, dlo: np.ndarray, dhi: np.ndarray, sign: np.ndarray,
+                        hand: FrontHand) -> np.ndarray:
+        """(n,) bool: at the destinations ``dlo..dhi`` of pushes along ``sign``, the turned
+        hand still fits (and reaches) on the far side, to push the object back: the shelf's
+        walls are there for good, so a push-only box slid against a side wall can never be
+        pulled out of the corner column again, and walls in whatever stands behind it."""
+        if len(dlo) == 0:
+            return np.zeros(0, dtype=bool)
+        # A push keeps the object's depth and height: one x for every destination.
+        x_tip = push_pose(dlo[0], dhi[0], 1.0, hand, support_z=self.belief.support_z).x_tip
+        gap = 0.005  # push_pose's
+        fingers = hand.pusher_finger_half_width
+        y_back = np.where(sign > 0, dhi[:, 1] + fingers + gap, dlo[:, 1] - fingers - gap)
+        n = len(y_back)
+        x_out = self.params.layout.front_x - OUTSIDE
+        rects = np.concatenate([
+            np.stack([np.full(n, x_tip - hand.pusher_housing_behind), y_back - fingers,
+                      np.full(n, x_tip + hand.pusher_reach), y_back + fingers], 1),
+            np.stack([np.full(n, x_out), y_back - hand.pusher_half_width,
+                      np.full(n, x_tip + hand.pusher_housing_reach),
+                      y_back + hand.pusher_half_width], 1),
+            np.stack([np.full(n, x_out), y_back - hand.pusher_wrist_half_width,
+                      np.full(n, x_tip - hand.pusher_wrist_behind),
+                      y_back + hand.pusher_wrist_half_width], 1)])
+        empty = (rects[:, 2] <= rects[:, 0]) | (rects[:, 3] <= rects[:, 1])
+        hits = rects_overlap(rects, self.walls).any(axis=1) & ~empty
+        ok = np.asarray(~np.asarray(hits).reshape(3, n).any(axis=0), dtype=bool)
+        if self.params.reach is not None:
+            ok &= self.params.reach.reachable("push", np.full(n, x_tip), y_back, hand.approach)
+        return ok
+
     def _sample_destinations(self) -> _Destinations:
         p = self.params
         objs, kinds, los, his, rects = [], [], [], [], []
@@ -559,28 +627,22 @@ class SearchProblem:
                 # Its front must be seen free (push_front); behind, the object's own shadow
                 # hides the space beside it, which must only hold no known object.
                 ok &= self.free_map.free(push_front(strip, o, sign, self.voxels.grid.size))
-                sz = self.belief.support_z
-                pose_pos = push_pose(o.lo, o.hi, 1.0, hand, support_z=sz)
-                pose_neg = push_pose(o.lo, o.hi, -1.0, hand, support_z=sz)
-                y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
-                y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
-                x_tip = pose_pos.x_tip
-                if p.reach is not None:  # where the push starts and where it ends
-                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand, hand.approach)
-                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy, hand.approach)
-                z = np.zeros(n)
-                fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
-                wrist = hand.pusher_wrist_half_width
-                # push_rects, for every candidate at once.
-                r = np.stack([
-                    strip,
-                    np.stack([z + x_tip - hand.pusher_housing_behind, y0 - fingers,
-                              z + x_tip + hand.pusher_reach, y1 + fingers], 1),
-                    np.stack([z + x_out, y0 - housing, z + x_tip + hand.pusher_housing_reach,
-                              y1 + housing], 1),
-                    np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
-                              y1 + wrist], 1),
-                ], axis=1)
+                # Each push with the hand the robot takes for it (the primitive's choice): the
+                # level one where it reaches the push's start and end, else the pitched one.
+                hands = (hand,) if p.reach is None else (p.hand, p.pitched_hand)
+                taken = np.zeros(n, dtype=bool)
+                r = np.zeros((n, 4, 4))
+                for h in hands:
+                    reach_h, r_h = self._push_with(o, h, sign, dy, strip)
+                    use = reach_h & ~taken
+                    r[use] = r_h[use]
+                    taken |= use
+                ok &= taken
+                if p.keep_pushes_reversible:  # with either hand
+                    back = np.zeros(n, dtype=bool)
+                    for h in hands:
+                        back |= self._push_back_fits(dlo, dhi, sign, h)
+                    ok &= back
                 kind = "push"
             else:
                 continue

@@ -18,7 +18,8 @@
   (``tray``), boxes up to ``max_grasp_width`` planned as picks, and the moves
   the robot refused or failed this search (``last_failure`` unreachable,
   collision or blocked after the blackboard ``move``) never proposed again
-  (``remember_refusals``).
+  (``remember_refusals``; also a move that slipped while its object stayed where
+  it stood: the same push slides it the same way).
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
 * ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push or remove).
 * ``move_landed`` — after a move and an observation: SUCCESS when an object
@@ -55,9 +56,11 @@ MOVABLE_COLOR = (240, 200, 40)
 SOURCE_COLOR = (170, 60, 200)
 DEST_COLOR = (40, 200, 90)
 MAX_LOGGED_SAMPLES = 2000
-# Failure reasons after which a move is not proposed again (the robot's IK or its
-# collision check would refuse it the same way).
-REFUSALS = ("unreachable", "collision", "blocked")
+# Failure reasons after which a move is not proposed again: the robot's IK or its
+# collision check would refuse it the same way, and a move that slipped (its object not
+# where the move put it) and left its object where it stood would slip the same way (the
+# refusal holds only for the object still standing at the move's source).
+REFUSALS = ("unreachable", "collision", "blocked", "slipped")
 
 
 @register_node(
@@ -74,7 +77,14 @@ REFUSALS = ("unreachable", "collision", "blocked")
         "max_grasp_width": Param(float, None, "widest perceived box (m) planned as a pick "
                                  "(null: the hand's opening less its margin, 6.8 cm)"),
         "remember_refusals": Param(bool, True, "never propose again a move the robot refused "
-                                   "or failed (unreachable, collision, blocked) this search"),
+                                   "or failed (unreachable, collision, blocked, or slipped "
+                                   "with its object still at the source) this search"),
+        "keep_hidden_movable": Param(bool, True, "a place never hides or blocks an object "
+                                     "hidden or blocked now (false: only those movable now)"),
+        "keep_pushes_reversible": Param(bool, True, "never push an object where the hand "
+                                        "cannot push it back (against a side wall)"),
+        "object_clearance": Param(float, 0.025, "kept (m) between a place and other boxes: "
+                                  "closer, perception merges the two"),
         "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
                       "free slots (beyond the thesis' pick / push; false: the thesis' moves)"),
     },
@@ -115,6 +125,10 @@ class PlanShelfSearch(Node):
                               reach=reach_of() if callable(reach_of) else None,
                               max_grasp_width=self.params.get("max_grasp_width"),
                               refused=tuple(self._refused),
+                              keep_hidden_movable=bool(self.params.get("keep_hidden_movable", True)),
+                              keep_pushes_reversible=bool(
+                                  self.params.get("keep_pushes_reversible", True)),
+                              object_clearance=float(self.params.get("object_clearance", 0.025)),
                               **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     int(self.params.get("max_horizon", 2)))
