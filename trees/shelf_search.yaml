@@ -34,7 +34,7 @@ params:
   tray: true            # also plan removes to the holding tray (false: the thesis' pick / push)
   grasp_width: 0.074    # widest perceived box (m) to pick (0.068: the hand's opening less 12 mm)
   keep_hidden_movable: true     # a place never hides or blocks an object hidden now either
-  keep_pushes_reversible: true  # never push an object where the hand cannot push it back
+  keep_pushes_reversible: true  # a push the hand cannot undo (against a wall): last resort
   object_clearance: 0.025       # kept (m) between a place and other boxes (closer: merged)
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
 root:

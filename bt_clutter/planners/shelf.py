@@ -20,8 +20,12 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    that can be moved now (``keep_others_movable``: a one-step plan cannot see
    that it walls the search in), a place not even for an object hidden or
    blocked now (``keep_hidden_movable``: the free strip in front of a full front
-   row is the second row's grasp path), and a place keeps ``object_clearance``
-   from other boxes (closer, perception merges the two); and while the holding
+   row is the second row's grasp path), and a place keeps
+   ``object_clearance`` from other boxes (closer, perception merges the two); a push
+   never strands its object against a side wall, where the hand no longer fits to push
+   it back (``keep_pushes_reversible``; :func:`plan_step` keeps such pushes as the
+   last resort); pushes take the level hand where it reaches, else the pitched one
+   (the primitive's choice); and while the holding
    tray has free slots (``tray_slots``, 0 by default: the thesis' move set), a
    graspable object may also be taken off the shelf (``remove``): it reveals all
    its object hid and hides nothing, and is listed first, so of equal gains the
@@ -61,7 +65,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -132,9 +136,10 @@ class SearchParams:
     # in (beyond the thesis; the free strip in front of a full front row is every second-row
     # object's grasp path). False: only the objects movable now.
     keep_hidden_movable: bool = True
-    # Never push a push-only object where the turned hand no longer fits on its far side
-    # (against a side wall): it could never be pushed back out of that column, and walls in
-    # what stands behind it, also what is not seen yet (beyond the thesis). False: any push.
+    # Never push a push-only object where the turned hand no longer fits (or reaches) on its
+    # far side, against a side wall: it could never be pushed back out of that column and
+    # walls in what stands behind it, also what is not seen yet (beyond the thesis).
+    # plan_step keeps such pushes as the last resort. False: any push.
     keep_pushes_reversible: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
@@ -956,6 +961,11 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
     taken and zero gain is ``exhausted``. ``greedy``: horizon 1, zero gain is final. ``random``: one random
     valid move. Every planner stops with ``target not here`` when no target pose is
     left, and with ``no valid moves`` when nothing can be moved.
+
+    With ``keep_pushes_reversible``, a push that leaves its object against a side wall is
+    a last resort (adaptive and greedy): planned only when, at the longest horizon (or
+    with nothing else to move), no other plan reveals ``min_gain`` of the samples, and
+    then only if it reveals more.
     """
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
@@ -964,9 +974,18 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
         return random_plan(problem, rng), problem
     h = 1 if planner == "greedy" else int(horizon)
     plan = problem.best_plan(h)
+    longest = planner == "greedy" or h >= max_horizon
+    if (params.keep_pushes_reversible and plan.reason != NOT_HERE and plan.gain < params.min_gain
+            and (longest or plan.exhausted) and not problem.graspable.all()):
+        # The last resort before giving up: pushes that leave an object against a side wall.
+        bold = SearchProblem.build(belief, replace(params, keep_pushes_reversible=False), rng)
+        alt = bold.best_plan(h)
+        if alt.gain > plan.gain:
+            plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
+                **alt.stats, "irreversible_pushes": True})
+            problem = bold
     if plan.exhausted:
         return plan, problem
-    longest = planner == "greedy" or h >= max_horizon
     if plan.gain > 0 and (longest or plan.gain >= params.min_gain):
         return plan, problem
     if longest:

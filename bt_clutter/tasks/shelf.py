@@ -81,8 +81,9 @@ REFUSALS = ("unreachable", "collision", "blocked", "slipped")
                                    "with its object still at the source) this search"),
         "keep_hidden_movable": Param(bool, True, "a place never hides or blocks an object "
                                      "hidden or blocked now (false: only those movable now)"),
-        "keep_pushes_reversible": Param(bool, True, "never push an object where the hand "
-                                        "cannot push it back (against a side wall)"),
+        "keep_pushes_reversible": Param(bool, True, "push an object where the hand cannot "
+                                        "push it back (against a side wall) only as the last "
+                                        "resort"),
         "object_clearance": Param(float, 0.025, "kept (m) between a place and other boxes: "
                                   "closer, perception merges the two"),
         "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "

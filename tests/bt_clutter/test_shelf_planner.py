@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -382,3 +383,18 @@ def test_a_push_takes_the_pitched_hand_where_only_that_reaches():
     none = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50, reach=level_only), seed=0)
     assert not any(m.dest_lo[1] > m.source_lo[1]
                    for m in (none.move(int(d)) for d in none.dest.of_object[0]))
+
+
+def test_a_push_against_the_wall_is_the_last_resort():
+    """A cereal box 6 cm from the side wall leaves the hand no room on its wall side, so
+    it cannot be pushed inwards; a push towards the wall strands it there for good, but is
+    the only move that reveals anything: plan_step takes it rather than give up."""
+    belief = _corner_box_belief(gap=0.06)
+    params = SearchParams(k_t=500, k_v=50)
+    assert not SearchProblem.build(belief, params, seed=0).movable_now().any()
+    off = replace(params, keep_pushes_reversible=False)
+    assert SearchProblem.build(belief, off, seed=0).movable_now()[0]
+    for planner in ("adaptive", "greedy"):
+        plan, _ = plan_step(planner, belief, 2, params, np.random.default_rng(0), max_horizon=2)
+        assert plan.gain > 0 and plan.moves and plan.stats.get("irreversible_pushes")
+        assert all(m.kind == "push" and m.dest_lo[1] > m.source_lo[1] for m in plan.moves)
