@@ -543,6 +543,25 @@ class SearchProblem:
         ], axis=1)
         return ok, r
 
+    def _reach_behind(self, lo: np.ndarray, hi: np.ndarray,
+                      hands: Sequence[FrontHand]) -> np.ndarray:
+        """(n,) bool: the hand reaches a grasp just behind the boxes ``lo..hi`` (the grasp
+        target of an object standing right behind one, across its width and the open
+        fingers' half span beyond): only then can a box stranded there wall anything in.
+        Behind the second row of an outer column the robot reaches nothing, so a push
+        against the wall there costs nothing (and often uncovers the corner)."""
+        reach = self.params.reach
+        if reach is None:
+            return np.ones(len(lo), dtype=bool)
+        out = np.zeros(len(lo), dtype=bool)
+        t = np.linspace(0.0, 1.0, 7)[None, :]
+        for h in hands:
+            m = h.max_opening / 2.0
+            ys = (lo[:, 1:2] - m) + t * (hi[:, 1:2] - lo[:, 1:2] + 2 * m)  # (n, 7)
+            x = np.repeat(hi[:, 0] + self.params.clearance + h.grasp_depth, ys.shape[1])
+            out |= reach.reachable("grasp", x, ys.ravel(), h.approach).reshape(ys.shape).any(axis=1)
+        return out
+
     def _push_back_fits(self, dlo: np.ndarray, dhi: np.ndarray, sign: np.ndarray,
                         hand: FrontHand) -> np.ndarray:
         """(n,) bool: at the destinations ``dlo..dhi`` of pushes along ``sign``, the turned
@@ -643,9 +662,9 @@ class SearchProblem:
                     r[use] = r_h[use]
                     taken |= use
                 ok &= taken
-                if p.keep_pushes_reversible:  # with either hand
-                    back = np.zeros(n, dtype=bool)
-                    for h in hands:
+                if p.keep_pushes_reversible:
+                    back = ~self._reach_behind(dlo, dhi, hands)
+                    for h in hands:  # with either hand
                         back |= self._push_back_fits(dlo, dhi, sign, h)
                     ok &= back
                 kind = "push"
@@ -764,7 +783,7 @@ class SearchProblem:
         ds = self.dest.of_object[o]
         rel, a, cnt = self._incidence(int(self.bits[o]))
         if len(ds) == 0 or len(rel) == 0:
-            return ds, np.zeros(len(ds), dtype=np.int64), np.zeros((len(rel), len(ds)), bool)
+            return ds, np.zeros(len(ds), dtype=np.int64), np.zeros((self.k, len(ds)), bool)
         blocked = np.asarray(a @ self.dest.occ_f[:, ds])
         revealed = (cnt[:, None] - blocked) >= self.params.min_visible
         full = np.zeros((self.k, len(ds)), dtype=bool)

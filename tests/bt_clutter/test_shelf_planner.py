@@ -398,3 +398,20 @@ def test_a_push_against_the_wall_is_the_last_resort():
         plan, _ = plan_step(planner, belief, 2, params, np.random.default_rng(0), max_horizon=2)
         assert plan.gain > 0 and plan.moves and plan.stats.get("irreversible_pushes")
         assert all(m.kind == "push" and m.dest_lo[1] > m.source_lo[1] for m in plan.moves)
+
+
+def test_a_push_may_strand_an_object_when_nothing_behind_it_is_in_reach():
+    """Against the wall a box walls in only what the hand could grasp behind it: where the
+    robot's reach ends just behind the box (a second-row box), pushes against the wall
+    are planned like any other."""
+    belief = _corner_box_belief(gap=0.06)  # front row, x 0.52-0.58
+    ys = np.round(np.arange(-0.36, 0.3601, 0.01), 3)
+    deep = np.full(len(ys), 0.70)
+    shallow = np.full(len(ys), 0.60)  # grasps to 0.60 m: nothing behind the box
+    params = SearchParams(k_t=500, k_v=50, reach=FrontReach(ys, deep, deep, deep, deep))
+    assert not SearchProblem.build(belief, params, seed=0).movable_now().any()
+    params = replace(params, reach=FrontReach(ys, shallow, deep, shallow, deep))
+    problem = SearchProblem.build(belief, params, seed=0)
+    moves = [problem.move(int(d)) for d in problem.dest.of_object[0]]
+    assert moves and all(m.dest_lo[1] > m.source_lo[1] for m in moves)  # towards the wall
+
