@@ -25,9 +25,7 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    never strands its object against a side wall, where the hand no longer fits to push
    it back (``keep_pushes_reversible``; :func:`plan_step` keeps such pushes as the
    last resort); pushes take the level hand where it reaches, else the pitched one
-   (the primitive's choice); a destination another object stands in the way of, or
-   would be walled in by, is kept for the second move of a sequence whose first move
-   takes that object away (``after_first_move``); and while the holding
+   (the primitive's choice); and while the holding
    tray has free slots (``tray_slots``, 0 by default: the thesis' move set), a
    graspable object may also be taken off the shelf (``remove``): it reveals all
    its object hid and hides nothing, and is listed first, so of equal gains the
@@ -83,7 +81,7 @@ from bt_clutter.domain.shelf import (
     ShelfLayout,
     TrayLayout,
 )
-from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief, VoxelBelief
+from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
     FreeMap,
@@ -143,10 +141,6 @@ class SearchParams:
     # walls in what stands behind it, also what is not seen yet (beyond the thesis).
     # plan_step keeps such pushes as the last resort. False: any push.
     keep_pushes_reversible: bool = True
-    # The second move of a sequence may go where only the first move's object stands in
-    # the way now (its footprint, the hand's path; beyond the thesis): a box beside
-    # another is pushed once that one has gone. False: destinations valid now only.
-    after_first_move: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -218,22 +212,19 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
                         rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
     """Up to ``k_t`` valid target poses ``(x, y, yaw)`` and their points' voxel indices (k, P).
 
-    Candidate centres are drawn uniformly over the voxel columns never seen free
+    Candidate centres are drawn uniformly over the voxel columns that are not free
     up to the target's height (a valid pose's centre must stand in one), yaw
     uniformly; a pose is valid when every point lies in the grid and none in a
-    voxel ever seen free (thesis 3.4.1 planning c: known-free space, kept across
-    moves, also where an object has been put since). A pose whose points all stand on such
+    free voxel (thesis 3.4.1 planning c). A pose whose points all stand on such
     columns is valid at once, so only the poses near an edge of the hidden space
     have their points checked one by one.
     """
     grid = voxels.grid
     lattice = target_lattice(params.target_size, params.target_points, grid.size)
     lattice[:, 2] += support_z
-    # Never seen free: a voxel seen empty cannot hold the target, which no move displaces,
-    # even where an object has been put since (the belief counts that space occupied).
-    unseen: np.ndarray = np.logical_not(voxels.seen_free)
+    state = voxels.state.reshape(grid.shape)
     top = min(grid.shape[2], int(math.ceil(params.target_size[2] / grid.size)))
-    column_ok = np.asarray(unseen.reshape(grid.shape)[:, :, 1:top].all(axis=2))
+    column_ok = (state[:, :, 1:top] != FREE).all(axis=2)
     cells = np.argwhere(column_ok)
     empty = (np.zeros((0, 3)), np.zeros((0, len(lattice)), dtype=np.int64))
     if len(cells) == 0:
@@ -241,6 +232,7 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
     # The lattice's distinct (x, y) positions: a pose whose points all stand on such
     # columns is valid at once; only the others have each point checked.
     columns_xy = np.unique(lattice[:, :2], axis=0)
+    flat_state = voxels.state
     poses: list[np.ndarray] = []
     have = 0
     for _ in range(params.sample_batches):
@@ -261,7 +253,7 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
         if len(check):
             idx = _lattice_voxels(grid, lattice, xy[check], yaw[check])
             ok = np.all(idx >= 0, axis=1)
-            ok[ok] = np.all(unseen[idx[ok]], axis=1)
+            ok[ok] = np.all(flat_state[idx[ok]] != FREE, axis=1)
             valid[check] = ok
         take = np.flatnonzero(valid)[: params.k_t - have]
         poses.append(np.stack([xy[take, 0], xy[take, 1], yaw[take]], axis=1))
@@ -309,18 +301,9 @@ class _Destinations:
     hides_face: np.ndarray  # (n, N) bool: the box there hides part of object j's front face
     blocks_access: np.ndarray  # (n, N) bool: ... or stands in object j's grasp corridor
     of_object: list[np.ndarray]  # per object, its destination indices
-    # (n,) bit sets of the objects standing in the move's way now: it is valid only once
-    # they have moved, earlier in the sequence (0: valid now).
-    blockers: np.ndarray
 
     def __post_init__(self) -> None:
         self.occ_f = self.occ.astype(np.float32)  # for sparse products
-        # Per object, the destinations valid now (first moves, horizon 1).
-        self.now = [ds[self.blockers[ds] == 0] for ds in self.of_object]
-
-    def unblocked(self, ds: np.ndarray, moved: int) -> np.ndarray:
-        """(len(ds),) bool: nothing but the objects ``moved`` (bits) stands in their way."""
-        return (self.blockers[ds] & ~np.int64(moved)) == 0
 
 
 class SearchProblem:
@@ -509,11 +492,10 @@ class SearchProblem:
         return np.asarray(rects_overlap(rects, self.box_rects[others]).any(axis=1))
 
     def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False) -> np.ndarray:
-        """(n,) bit sets: the objects whose front face the boxes ``lo..hi`` would hide part
-        of, or in whose grasp path they would stand, among those movable now (``every``:
-        or hidden or blocked now, but within the hand's reach: they would be walled in for
-        when they are uncovered)."""
-        out = np.zeros(len(lo), dtype=np.int64)
+        """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
+        of, another object that is movable now (``every``: or hidden or blocked now, but
+        within the hand's reach: it would be walled in for when it is uncovered)."""
+        out = np.zeros(len(lo), dtype=bool)
         rects = box_rects(lo, hi)
         for j in range(len(self.objects)):
             if j == own:
@@ -523,10 +505,9 @@ class SearchProblem:
                     continue
             elif self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
                 continue
-            hit = segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
+            out |= segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
             if len(self.access_rects[j]):
-                hit |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
-            out |= np.where(hit, self.bits[j], np.int64(0))
+                out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
         return out
 
     def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
@@ -615,7 +596,6 @@ class SearchProblem:
     def _sample_destinations(self) -> _Destinations:
         p = self.params
         objs, kinds, los, his, rects = [], [], [], [], []
-        blockers: list[int] = []
         blo, bhi = self.belief.box_lo, self.belief.box_hi
         x_out = p.layout.front_x - OUTSIDE
         for i, o in enumerate(self.objects):
@@ -701,33 +681,26 @@ class SearchProblem:
                 los.append(o.lo + shift)
                 his.append(o.hi + shift)
                 rects.append(np.zeros((0, 4)))
-                blockers.append(0)
             refused = self._refused(o, kind)
             if len(refused):
                 centre = (dlo[:, :2] + dhi[:, :2]) / 2.0
                 near = np.linalg.norm(centre[:, None] - refused[None], axis=2)
                 ok &= (near > p.refused_radius).all(axis=1)
             cand = np.flatnonzero(ok)
+            cand = cand[self._blockers_many(r[cand], i) == 0]
             if kind == "pick" and len(cand) and p.object_clearance > p.clearance:
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
-            # The objects in the move's way (footprints it meets) and those it would wall in
-            # (keep_others_movable): valid now when there are none; for the second move of
-            # a sequence (after_first_move), also once they have moved first. A wall in the
-            # way is final.
-            blk = self._blockers_many(r[cand], i)
             if p.keep_others_movable and len(cand):
-                blk |= self._spoils(dlo[cand], dhi[cand], i,
-                                    every=kind == "pick" and p.keep_hidden_movable)
-            later = (blk != 0) & ((blk & WALL) == 0) & p.after_first_move
-            for part in (blk == 0, later):
-                for k, b in list(zip(cand[part], blk[part], strict=True))[: p.k_v]:
-                    objs.append(i)
-                    kinds.append(kind)
-                    los.append(dlo[k])
-                    his.append(dhi[k])
-                    rr = r[k]
-                    rects.append(rr[(rr[:, 2] > rr[:, 0]) & (rr[:, 3] > rr[:, 1])])
-                    blockers.append(int(b))
+                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
+                                          every=kind == "pick" and p.keep_hidden_movable)]
+            clear = cand[: p.k_v]
+            for k in clear:
+                objs.append(i)
+                kinds.append(kind)
+                los.append(dlo[k])
+                his.append(dhi[k])
+                rr = r[k]
+                rects.append(rr[(rr[:, 2] > rr[:, 0]) & (rr[:, 3] > rr[:, 1])])
         n_obj = len(self.objects)
         lo = np.array(los).reshape(-1, 3)
         hi = np.array(his).reshape(-1, 3)
@@ -746,15 +719,14 @@ class SearchProblem:
             blocks[removes] = False
         obj_arr = np.array(objs, dtype=np.int64)
         return _Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
-                             [np.flatnonzero(obj_arr == i) for i in range(n_obj)],
-                             np.array(blockers, dtype=np.int64))
+                             [np.flatnonzero(obj_arr == i) for i in range(n_obj)])
 
     # ------------------------------------------------------------------ feasibility
 
     def movable_now(self) -> np.ndarray:
         """(N,) bool: thesis 3.4.1 planning b, and at least one valid destination."""
         return np.array([self.hidden_by[i] == 0 and self.access_blockers[i] == 0
-                         and len(self.dest.now[i]) > 0 for i in range(len(self.objects))],
+                         and len(self.dest.of_object[i]) > 0 for i in range(len(self.objects))],
                         dtype=bool)
 
     def movable_after(self, d1: int) -> np.ndarray:
@@ -763,7 +735,7 @@ class SearchProblem:
         keep = ~self.bits[o1]
         out = np.zeros(len(self.objects), dtype=bool)
         for j in range(len(self.objects)):
-            if j == o1 or not self.dest.unblocked(self.dest.of_object[j], int(self.bits[o1])).any():
+            if j == o1 or len(self.dest.of_object[j]) == 0:
                 continue
             out[j] = ((self.hidden_by[j] & keep) == 0 and (self.access_blockers[j] & keep) == 0
                       and not self.dest.hides_face[d1, j] and not self.dest.blocks_access[d1, j])
@@ -808,7 +780,7 @@ class SearchProblem:
     def _single(self, o: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """For object ``o``: destination indices, revealed counts per destination, and the
         (samples x destinations) bool of which sample each destination reveals."""
-        ds = self.dest.now[o]
+        ds = self.dest.of_object[o]
         rel, a, cnt = self._incidence(int(self.bits[o]))
         if len(ds) == 0 or len(rel) == 0:
             return ds, np.zeros(len(ds), dtype=np.int64), np.zeros((self.k, len(ds)), bool)
@@ -899,7 +871,7 @@ class SearchProblem:
             if not self.movable_after(d1)[o2]:
                 continue
             ds2 = self.dest.of_object[o2]
-            ok = self.compatible(d1, ds2) & self.dest.unblocked(ds2, int(self.bits[o1]))
+            ok = self.compatible(d1, ds2)
             if not ok.any():
                 continue
             rel, a, cnt, after1, r1 = pair_data[(o1, o2)]
@@ -953,8 +925,6 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
             for d in p.dest.of_object[o]:
                 if p.dest.kind[d] == REMOVE and removes >= p.params.tray_slots:
                     continue
-                if p.dest.blockers[d] & ~np.int64(removed):  # in the way: not moved yet
-                    continue
                 if all(p.compatible(q, np.array([d]))[0] for q in placed):
                     out.append(int(d))
         return out
@@ -989,7 +959,7 @@ def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
     if problem.k == 0:
         return ShelfPlan((), 0.0, 0, 0, 1, exhausted=True, reason=NOT_HERE)
     movable = np.flatnonzero(problem.movable_now())
-    options = [int(d) for o in movable for d in problem.dest.now[int(o)]]
+    options = [int(d) for o in movable for d in problem.dest.of_object[int(o)]]
     if not options:
         return ShelfPlan((), 0.0, 0, problem.k, 1, exhausted=True, reason=NO_MOVES)
     d = options[int(rng.integers(len(options)))]

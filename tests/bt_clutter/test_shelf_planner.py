@@ -21,7 +21,6 @@ from bt_clutter.planners.shelf import (
     SearchParams,
     SearchProblem,
     plan_step,
-    sample_target_poses,
     search_exhaustive,
     target_lattice,
 )
@@ -282,16 +281,11 @@ def test_places_never_wall_in_a_hidden_object():
     problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50), seed=0)
 
     def in_the_cans_path(p: SearchProblem) -> int:
-        boxes = box_rects(p.dest.lo[p.dest.now[0]], p.dest.hi[p.dest.now[0]])
+        boxes = box_rects(p.dest.lo[p.dest.of_object[0]], p.dest.hi[p.dest.of_object[0]])
         return int(rects_overlap(boxes, p.access_rects[1]).any(axis=1).sum())
 
     assert in_the_cans_path(walling) > 0  # the thesis' places: many right in front of it
     assert in_the_cans_path(problem) == 0
-    # Such a place is kept only for after the can has moved (never, while it is hidden).
-    later = [d for d in problem.dest.of_object[0] if problem.dest.blockers[d]]
-    assert all(problem.dest.blockers[d] & int(problem.bits[1]) for d in later
-               if rects_overlap(box_rects(problem.dest.lo[d], problem.dest.hi[d]),
-                                problem.access_rects[1]).any())
 
 
 def test_places_keep_clear_of_other_objects(belief):
@@ -421,52 +415,3 @@ def test_a_push_may_strand_an_object_when_nothing_behind_it_is_in_reach():
     moves = [problem.move(int(d)) for d in problem.dest.of_object[0]]
     assert moves and all(m.dest_lo[1] > m.source_lo[1] for m in moves)  # towards the wall
 
-
-
-def _boxed_in_belief() -> ShelfBelief:
-    """A cereal box (push-only) between two juice boxes 5 cm away, the target's hiding
-    place behind the cereal box only: the hand, 9.6 cm wide at the wrist, fits beside the
-    cereal box to push it only once the juice box on that side has gone."""
-    z0 = SHELF.support_z
-    cereal = _box(0, [0.52, -0.06, z0], [0.58, 0.06, z0 + 0.22])
-    left = _box(1, [0.525, -0.175, z0], [0.575, -0.11, z0 + 0.17])
-    right = _box(2, [0.525, 0.11, z0], [0.575, 0.175, z0 + 0.17])
-    return synthetic_belief([cereal, left, right],
-                            lambda c: (c[:, 0] < 0.60) | (np.abs(c[:, 1]) > 0.07))
-
-
-def test_a_second_move_may_go_where_the_first_moves_object_stood():
-    belief = _boxed_in_belief()
-    params = SearchParams(k_t=600, k_v=20, tray_slots=2)
-    now_only = SearchProblem.build(belief, replace(params, after_first_move=False), seed=0)
-    assert not len(now_only.dest.of_object[0])  # boxed in: no push now
-    problem = SearchProblem.build(belief, params, seed=0)
-    assert not len(problem.dest.now[0]) and len(problem.dest.of_object[0])
-    assert not problem.movable_now()[0]
-    plan = problem.best_plan(2)
-    assert [m.object for m in plan.moves][-1] == 0 and plan.moves[-1].kind == "push"
-    assert plan.moves[0].object in (1, 2)
-    first = problem.dest.obj == plan.moves[0].object
-    assert plan.gain > now_only.best_plan(2).gain
-    # The push is valid only after the juice box on the side it sweeps has gone.
-    d2 = [d for d in problem.dest.of_object[0] if problem.move(int(d)) == plan.moves[-1]][0]
-    assert problem.dest.blockers[d2] == int(problem.bits[plan.moves[0].object])
-    assert first.any()
-    slow = search_exhaustive(problem, 2)
-    assert slow.revealed == plan.revealed
-
-
-def test_no_target_sample_where_space_was_seen_free_before_an_object_was_put_there():
-    """A box placed into space seen empty: the belief counts that space occupied now, but
-    the target, which no move displaces, cannot stand there (else pushing the box back
-    and forth 'reveals' its own footprint every time)."""
-    box = _box(0, [0.62, -0.05, SHELF.support_z], [0.68, 0.05, SHELF.support_z + 0.22])
-    placed = synthetic_belief([box], lambda c: c[:, 0] < 0.70)
-    grid = placed.voxels.grid
-    seen = grid.centers()[:, 0] < 0.70  # seen free before the box was put there
-    voxels = VoxelBelief(grid, seen, placed.voxels.occupied)
-    params = SearchParams(k_t=2000)
-    poses, idx = sample_target_poses(voxels, SHELF.support_z, params, np.random.default_rng(0))
-    assert len(poses) > 100  # behind x = 0.70 the shelf is unseen
-    assert not seen[idx].any()
-    assert (poses[:, 0] > 0.70).all()
