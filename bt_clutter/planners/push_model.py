@@ -95,6 +95,14 @@ def rect_gaps(ca: ArrayLike, ya: ArrayLike, ha: ArrayLike,
     broadcast together. The largest separation along the four edge normals: a
     lower bound of the distance, exact when the closest features are parallel.
     """
+    normals, ra, rb = _pair_axes(ya, ha, yb, hb)
+    return _gaps_from(ca, cb, normals, ra, rb)
+
+
+def _pair_axes(ya: ArrayLike, ha: ArrayLike, yb: ArrayLike, hb: ArrayLike,
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The four edge normals of rectangle pairs (..., 4, 2) and each rectangle's half
+    extents projected on them (..., 4): what a pair's gap needs besides its centres."""
     def axes(y: np.ndarray) -> np.ndarray:
         c, s = np.cos(y), np.sin(y)
         return np.stack([np.stack([c, s], -1), np.stack([-s, c], -1)], -2)  # (..., 2, 2)
@@ -102,12 +110,17 @@ def rect_gaps(ca: ArrayLike, ya: ArrayLike, ha: ArrayLike,
     ua, ub = axes(np.asarray(ya, float)), axes(np.asarray(yb, float))
     ua, ub = np.broadcast_arrays(ua, ub)
     normals = np.concatenate([ua, ub], axis=-2)  # (..., 4, 2)
-    d = (np.asarray(cb, float) - np.asarray(ca, float))[..., None, :]
-    dist = np.abs(np.sum(d * normals, -1))
     ra = np.sum(np.asarray(ha, float)[..., None, :]
                 * np.abs(np.einsum("...kj,...ij->...ki", normals, ua)), -1)
     rb = np.sum(np.asarray(hb, float)[..., None, :]
                 * np.abs(np.einsum("...kj,...ij->...ki", normals, ub)), -1)
+    return normals, ra, rb
+
+
+def _gaps_from(ca: ArrayLike, cb: ArrayLike, normals: np.ndarray, ra: np.ndarray,
+               rb: np.ndarray) -> np.ndarray:
+    d = (np.asarray(cb, float) - np.asarray(ca, float))[..., None, :]
+    dist = np.abs(np.sum(d * normals, -1))
     return np.max(dist - ra - rb, axis=-1)
 
 
@@ -149,6 +162,16 @@ class _Scene:
         self.top = np.array([b.top for b in bodies], dtype=float)
         self.dz = np.zeros(len(bodies))
         self.index = {b.id: i for i, b in enumerate(bodies)}
+        # Bodies translate but never turn here, so the separating axes of every pair and
+        # the half extents projected on them are fixed: computed once (as rect_gaps
+        # does), each step is then one projection of the centres' offsets.
+        self._pair_normals, self._pair_ra, self._pair_rb = _pair_axes(
+            self.yaw[:, None], self.half[:, None], self.yaw[None], self.half[None])
+
+    def gaps(self, i: int, xy_i: np.ndarray, others: np.ndarray) -> np.ndarray:
+        """``rect_gaps`` of body ``i`` (centre ``xy_i``) against bodies ``others``."""
+        return _gaps_from(xy_i, self.xy[others], self._pair_normals[i, others],
+                          self._pair_ra[i, others], self._pair_rb[i, others])
 
     def heights_touch(self, i: int, others: np.ndarray) -> np.ndarray:
         lo = np.maximum(self.bottom[i], self.bottom[others])
@@ -159,8 +182,7 @@ class _Scene:
         """Which of ``others`` overlap body ``i`` (footprints and heights)."""
         if len(others) == 0:
             return np.zeros(0, dtype=bool)
-        gaps = rect_gaps(self.xy[i], self.yaw[i], self.half[i],
-                         self.xy[others], self.yaw[others], self.half[others])
+        gaps = self.gaps(i, self.xy[i], others)
         return (gaps < -CONTACT_GAP) & self.heights_touch(i, others)
 
     def riders(self, i: int, free: np.ndarray) -> np.ndarray:
@@ -215,11 +237,18 @@ def _grid(xy: np.ndarray, yaw: float, half: np.ndarray, n: int = 5) -> np.ndarra
     return np.c_[xy[0] + c * gu.ravel() - s * gv.ravel(), xy[1] + s * gu.ravel() + c * gv.ravel()]
 
 
-def _pusher_hits(scene: _Scene, push: Push, center: np.ndarray, candidates: np.ndarray) -> np.ndarray:
+def _pusher_axes(scene: _Scene, push: Push) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_pair_axes`` of the pusher (turned along its motion) against every body."""
     d = push.end - push.start
     yaw = math.atan2(float(d[1]), float(d[0])) if np.linalg.norm(d) > 0 else 0.0
-    gaps = rect_gaps(center, yaw, np.asarray(push.half), scene.xy[candidates],
-                     scene.yaw[candidates], scene.half[candidates])
+    return _pair_axes(yaw, np.asarray(push.half), scene.yaw, scene.half)
+
+
+def _pusher_hits(scene: _Scene, push: Push, axes: tuple[np.ndarray, np.ndarray, np.ndarray],
+                 center: np.ndarray, candidates: np.ndarray) -> np.ndarray:
+    normals, ra, rb = axes
+    gaps = _gaps_from(center, scene.xy[candidates], normals[candidates], ra[candidates],
+                      rb[candidates])
     return (gaps < -CONTACT_GAP) & (scene.top[candidates] > push.z + HEIGHT_OVERLAP)
 
 
@@ -235,6 +264,7 @@ def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.
         steps = max(1, math.ceil(length / step))
         delta = (end - start) / steps
         carried = scene.index.get(push.carry) if push.carry is not None else None
+        pusher = _pusher_axes(scene, push)
         for k in range(1, steps + 1):
             center = start + delta * k
             moving = np.zeros(n, dtype=bool)
@@ -242,7 +272,7 @@ def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.
             if carried is not None:
                 moving[carried] = True
                 frontier.append(carried)
-            hit = _pusher_hits(scene, push, center, all_ids[~moving])
+            hit = _pusher_hits(scene, push, pusher, center, all_ids[~moving])
             for j in all_ids[~moving][hit]:
                 moving[j] = True
                 frontier.append(int(j))
@@ -276,8 +306,7 @@ def _touching_after(scene: _Scene, i: int, free: np.ndarray, delta: np.ndarray) 
     """Which ``free`` bodies body ``i`` would overlap once moved by ``delta``."""
     if len(free) == 0:
         return np.zeros(0, dtype=bool)
-    gaps = rect_gaps(scene.xy[i] + delta, scene.yaw[i], scene.half[i],
-                     scene.xy[free], scene.yaw[free], scene.half[free])
+    gaps = scene.gaps(i, scene.xy[i] + delta, free)
     return (gaps < -CONTACT_GAP) & scene.heights_touch(i, free)
 
 
