@@ -243,11 +243,11 @@ class _Raster:
         return i, j, ok
 
     def counts(self, xy: np.ndarray) -> np.ndarray:
-        grid = np.zeros(self.shape, dtype=np.float64)
-        if len(xy):
-            i, j, ok = self.cells(xy)
-            np.add.at(grid, (i[ok], j[ok]), 1.0)
-        return grid
+        if not len(xy):
+            return np.zeros(self.shape, dtype=np.float64)
+        i, j, ok = self.cells(xy)
+        flat = np.bincount(i[ok] * self.shape[1] + j[ok], minlength=self.shape[0] * self.shape[1])
+        return flat.reshape(self.shape).astype(np.float64)
 
     @staticmethod
     def integral(grid: np.ndarray, pad: int = 0) -> np.ndarray:

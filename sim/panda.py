@@ -109,6 +109,8 @@ ANGULAR_SPEED = 1.5  # rad/s, hand yaw
 POSITION_TOLERANCE = 0.004  # m: a motion has arrived when the grasp target is this close
 IK_TOLERANCE = 0.0015  # m: an IK solution must reach its point this closely
 IK_ANGLE_TOLERANCE = 0.02  # rad
+IK_ITERATIONS = 60  # pybullet's damped least squares: iterations per IK round
+IK_RESIDUAL = 1e-6  # m: it stops once this close (it seldom gets there: rounds stop it)
 SETTLE_TIMEOUT = 1.5  # s of simulated time allowed to settle at a motion's goal
 GRIPPER_TIMEOUT = 1.0  # s of simulated time for the fingers to open or close
 PATH_STEP = 0.01  # m between IK samples along a path (continuity check)
@@ -266,6 +268,9 @@ class PandaRobot:
     ``edge_pitch``: how far (rad) the front hand points down for a grasp / turned
     edge-on (:meth:`pitch_at`). ``obstacles``: static boxes ``(half_extents,
     centre)`` known a priori, kept clear by every planned posture (module docstring).
+    ``path_step`` (m between IK samples along a straight motion) and
+    ``ik_iterations`` (per IK round) trade planning time for a denser check: an
+    open tabletop can take coarser values than the shelf's boards.
     """
 
     def __init__(
@@ -281,8 +286,12 @@ class PandaRobot:
         front_pitch: float = 0.0,
         edge_pitch: float = 0.0,
         obstacles: Sequence[tuple[Point, Point]] = (),
+        path_step: float = PATH_STEP,
+        ik_iterations: int = IK_ITERATIONS,
     ) -> None:
         self.client = client
+        self.path_step = float(path_step)
+        self.ik_iterations = int(ik_iterations)
         self.base_position = np.asarray(base_position, dtype=float)
         self.physics_dt = float(physics_dt)
         self.steps_per_tick = max(1, round(CONTROL_DT / self.physics_dt))
@@ -430,7 +439,8 @@ class PandaRobot:
             sol = p.calculateInverseKinematics(
                 self._shadow_body, EE_LINK, pos.tolist(), list(quat),
                 lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest_list,
-                maxNumIterations=60, residualThreshold=1e-6, physicsClientId=self._shadow,
+                maxNumIterations=self.ik_iterations, residualThreshold=IK_RESIDUAL,
+                physicsClientId=self._shadow,
             )
             q = np.clip(np.array(sol[:7]), ARM_LOWER, ARM_UPPER)
             got_pos, got_quat = self._shadow_fk(q)
@@ -725,7 +735,7 @@ class PandaRobot:
 
         # Dense IK along each segment, seeded and pulled towards the joint-space
         # interpolation between the waypoints' postures (continuity).
-        n_dense = max(2, int(math.ceil(max(length / PATH_STEP, float(seg_ang.sum()) / PATH_ANGLE_STEP))) + 1)
+        n_dense = max(2, int(math.ceil(max(length / self.path_step, float(seg_ang.sum()) / PATH_ANGLE_STEP))) + 1)
         us = np.linspace(0.0, 1.0, n_dense)
         qs = [q0]
         q = q0

@@ -26,8 +26,10 @@ Robustness: once per control tick the world checks every brick. A brick that
 left the workspace box (:data:`sim.layout.WORKSPACE_MIN`/``MAX``: flung off,
 fallen to the floor) or whose state became non-finite is counted lost for
 good and parked, frozen, outside the scene, so the episode goes on.
-With ``sleep_resting``, bricks that all rested for :data:`REST_TICKS` ticks
-away from the hand are put to sleep then, instead of after Bullet's 2 s.
+With ``sleep_resting`` (the default), bricks that all rested for
+:data:`REST_TICKS` ticks away from the hand are put to sleep then, instead of
+after Bullet's 2 s, and a brick that came to rest inside a bin is frozen there
+(sorted: nothing touches it again but bricks dropped on it).
 
 Ground truth (which brick is where, which bodies the gripper holds) stays in
 here: primitives only see the camera and what the robot senses (gripper
@@ -107,13 +109,22 @@ ON_TABLE_Z = (-0.01, 0.12)
 # episode at 36 bricks (about 60% of the physics time). With ``sleep_resting``, once
 # every awake brick away from the hand moved less than these speeds over the last few
 # control ticks, they are put to sleep at once; Bullet wakes them on contact as before.
-# Off by default: a first form (each brick on its own) coincided with more bricks
-# flung off the table by the thesis' tree (170 sorted of 180 at 857 bricks/m², 176
-# without), which is not understood yet.
+# Bricks in neighbouring bins overlap through the bins' walls in Bullet's broadphase,
+# so every drop also woke the bricks already sorted: a brick resting in a bin is made
+# static instead (a sorted brick is never picked again; dropped bricks land on it).
+# A first form of the rule (each brick put to sleep on its own, even inside an awake
+# island) coincided with more bricks flung off the table by the thesis' tree (170
+# sorted of 180 at 857 bricks/m², 176 without); the island-wide form does not.
 REST_LINEAR_SPEED = 0.005  # m/s
 REST_ANGULAR_SPEED = 0.05  # rad/s
 REST_TICKS = 3  # control ticks (0.1 s each) at rest before a brick is put to sleep
 SLEEP_HAND_CLEARANCE = 0.10  # m from the grasp target: bricks nearer stay awake
+# The Panda's IK on the open table: samples 2 cm apart along straight motions and 30
+# iterations per IK round (the shelf keeps 1 cm and 60 among its boards). Replaying
+# one episode's 1,063 IK solves, 30 iterations took 39% less time, solved all but one
+# more (43 -> 44 failed, then retried), and reached 0.37 mm on average (0.32 mm).
+PATH_STEP = 0.02  # m
+IK_ITERATIONS = 30
 
 
 def bin_labels(sort_by: str) -> list[str]:
@@ -146,7 +157,7 @@ class TabletopWorld:
         gui: bool = False,
         settle_time: float = 0.25,
         camera: dict[str, Any] | None = None,
-        sleep_resting: bool = False,
+        sleep_resting: bool = True,
     ) -> None:
         labels = bin_labels(sort_by)
         self.seed = int(seed)
@@ -183,7 +194,8 @@ class TabletopWorld:
             p.changeDynamics(b.body, -1, lateralFriction=BIN_FRICTION, physicsClientId=cid)
         self.bins: dict[str, np.ndarray] = {k: b.drop_position for k, b in self._bins.items()}
         self.robot = PandaRobot(cid, base_position=ROBOT_BASE_XYZ, step=self._physics_step,
-                                physics_dt=PHYSICS_DT, listener=self)
+                                physics_dt=PHYSICS_DT, listener=self, path_step=PATH_STEP,
+                                ik_iterations=IK_ITERATIONS)
         self.robot.bins = dict(self.bins)
         self.robot.sort_by = sort_by
         self._bricks: list[BrickBody] = spawn_bricks(cid, separate_touching(bricks))
@@ -354,10 +366,22 @@ class TabletopWorld:
             if self.sleep_resting:
                 resting = (math.hypot(*lin) < REST_LINEAR_SPEED
                            and math.hypot(*ang) < REST_ANGULAR_SPEED)
-                self._rest_ticks[bb.index] = self._rest_ticks[bb.index] + 1 if resting else 0
+                ticks = self._rest_ticks[bb.index] = self._rest_ticks[bb.index] + 1 if resting else 0
+                if ticks >= REST_TICKS and self._freeze_if_sorted(bb, pos):
+                    continue
                 awake.append((bb, pos))
         if awake:
             self._sleep_resting(awake)
+
+    def _freeze_if_sorted(self, bb: BrickBody, pos: Sequence[float]) -> bool:
+        """Make a brick resting inside a bin, clear of the hand, static (see REST_TICKS);
+        whether it was."""
+        if not any(b.contains(pos) for b in self._bins.values()) or p.getContactPoints(
+                bodyA=bb.body, bodyB=self.robot.body, physicsClientId=self.client):
+            return False
+        p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+        p.changeDynamics(bb.body, -1, mass=0.0, physicsClientId=self.client)
+        return True
 
     def _sleep_resting(self, awake: Sequence[tuple[BrickBody, tuple[float, ...]]]) -> None:
         """Put the awake bricks to sleep once all of them away from the hand have rested
@@ -576,8 +600,9 @@ class TabletopWorld:
         "sort_by": Param(str, "color", "sort into one bin per colour or per size class",
                          choices=SORT_BY),
         "settle_time": Param(float, 0.25, "simulated seconds the bricks settle before the clock starts"),
-        "sleep_resting": Param(bool, False, "put resting bricks to sleep after 0.3 s instead of "
-                                            "Bullet's 2 s (faster at 36 bricks; changes the physics)"),
+        "sleep_resting": Param(bool, True, "put resting bricks to sleep after 0.3 s instead of "
+                                           "Bullet's 2 s, and freeze bricks settled in a bin "
+                                           "(false: Bullet's own rule; about 2x slower at 36 bricks)"),
     },
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:

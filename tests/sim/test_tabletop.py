@@ -77,9 +77,9 @@ def _awake(world):
     return [any(p.getBaseVelocity(b.body, physicsClientId=world.client)[0]) for b in world._bricks]
 
 
-def test_resting_bricks_stay_awake_for_bullets_own_rule_by_default():
+def test_resting_bricks_stay_awake_for_bullets_own_rule_without_sleep_resting():
     w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], sort_by="color",
-                      settle_time=0.0)
+                      settle_time=0.0, sleep_resting=False)
     try:
         w.step(0.6)
         assert _awake(w) == [True]
@@ -106,6 +106,29 @@ def test_resting_bricks_fall_asleep_and_wake_when_touched():
             pass
         moved = w.truth_bricks()[0]
         assert moved.y - pos0.y > 0.02
+    finally:
+        w.close()
+
+
+def test_a_brick_settled_in_a_bin_is_frozen_there_and_still_counts():
+    import pybullet as p
+
+    w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096),
+                       BrickSpec("2x2", "red", 0.50, 0.10, 0.0096)], sort_by="color",
+                      settle_time=0.0)
+    try:
+        red_bin = w.bins["red"]
+        w.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.05))
+        w.step(0.3)  # still falling or bouncing: dynamic
+        assert p.getDynamicsInfo(w._bricks[0].body, -1, physicsClientId=w.client)[0] > 0
+        w.step(1.0)
+        assert p.getDynamicsInfo(w._bricks[0].body, -1, physicsClientId=w.client)[0] == 0.0
+        assert p.getDynamicsInfo(w._bricks[1].body, -1, physicsClientId=w.client)[0] > 0
+        # a brick dropped on it lands on it and stays in the bin
+        w.teleport_brick(1, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.08))
+        w.step(1.5)
+        assert w.truth_where() == ["bin:red", "bin:red"]
+        assert w.metrics()["sorted_correctly"] == 2
     finally:
         w.close()
 
