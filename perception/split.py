@@ -255,7 +255,9 @@ class _Raster:
         edge values on every side (window sums may then reach outside the grid)."""
         n, m = grid.shape
         out = np.zeros((n + 1 + 2 * pad, m + 1 + 2 * pad))
-        out[pad + 1:pad + 1 + n, pad + 1:pad + 1 + m] = grid.cumsum(0).cumsum(1)
+        inner = out[pad + 1:pad + 1 + n, pad + 1:pad + 1 + m]
+        np.cumsum(grid, axis=0, out=inner)
+        np.cumsum(inner, axis=1, out=inner)
         if pad:  # edge values: sums stop growing beyond the grid
             out[pad + 1 + n:, :] = out[pad + n, :]
             out[:, pad + 1 + m:] = out[:, pad + m:pad + m + 1]
@@ -470,9 +472,15 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     def frame(angle: float) -> _Frame:
         key = round(math.degrees(angle) * 4) % 360  # quarter-degree bins, modulo 90 degrees
         if key not in frames:
-            frames[key] = _Frame(angle, xy, lower, seen, prm, cell=prm.search_cell)
+            frames[key] = _Frame(angle, xy, near_lower, near_seen, prm, cell=prm.search_cell)
         return frames[key]
 
+    # Every frame of this plateau keeps the same neighbourhood of ``lower``/``seen``:
+    # cut it once here (each frame's own cut then runs on the few points left).
+    span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
+    lo, hi = xy.min(0) - 1.5 * span, xy.max(0) + 1.5 * span
+    near_lower = lower[np.all((lower[:, :2] >= lo) & (lower[:, :2] <= hi), axis=1)]
+    near_seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []
