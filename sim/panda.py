@@ -109,6 +109,10 @@ ANGULAR_SPEED = 1.5  # rad/s, hand yaw
 POSITION_TOLERANCE = 0.004  # m: a motion has arrived when the grasp target is this close
 IK_TOLERANCE = 0.0015  # m: an IK solution must reach its point this closely
 IK_ANGLE_TOLERANCE = 0.02  # rad
+# Joint limits as pybullet's IK takes them (seven arm joints, then the two fingers).
+_IK_LOWER = [*ARM_LOWER, 0.0, 0.0]
+_IK_UPPER = [*ARM_UPPER, FINGER_MAX, FINGER_MAX]
+_IK_RANGES = [u - lo for u, lo in zip(_IK_UPPER, _IK_LOWER, strict=True)]
 IK_ITERATIONS = 60  # pybullet's damped least squares: iterations per IK round
 IK_RESIDUAL = 1e-6  # m: it stops once this close (it seldom gets there: rounds stop it)
 SETTLE_TIMEOUT = 1.5  # s of simulated time allowed to settle at a motion's goal
@@ -409,8 +413,8 @@ class PandaRobot:
     # ------------------------------------------------------------------ kinematics (shadow)
 
     def _shadow_set(self, q: np.ndarray) -> None:
-        for j, v in zip(ARM_JOINTS, q, strict=True):
-            p.resetJointState(self._shadow_body, j, float(v), physicsClientId=self._shadow)
+        p.resetJointStatesMultiDof(self._shadow_body, ARM_JOINTS, [[float(v)] for v in q],
+                                   physicsClientId=self._shadow)
 
     def _shadow_fk(self, q: np.ndarray) -> tuple[np.ndarray, tuple[float, ...]]:
         self._shadow_set(q)
@@ -429,18 +433,16 @@ class PandaRobot:
         the null space pulled towards ``rest``; None when not within tolerance."""
         q = np.asarray(seed, dtype=float).copy()
         rest_q = 0.5 * q + 0.5 * REST_Q if rest is None else np.asarray(rest, dtype=float)
-        lower = list(ARM_LOWER) + [0.0, 0.0]
-        upper = list(ARM_UPPER) + [FINGER_MAX, FINGER_MAX]
-        ranges = [u - lo for u, lo in zip(upper, lower, strict=True)]
         rest_list = list(rest_q) + [0.0, 0.0]
-        best: tuple[float, np.ndarray] | None = None
+        target, target_quat = pos.tolist(), list(quat)
+        best: tuple[float, np.ndarray, float, float] | None = None  # score, q, err, ang
         for _ in range(rounds):
             self._shadow_set(q)
             sol = p.calculateInverseKinematics(
-                self._shadow_body, EE_LINK, pos.tolist(), list(quat),
-                lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest_list,
-                maxNumIterations=self.ik_iterations, residualThreshold=IK_RESIDUAL,
-                physicsClientId=self._shadow,
+                self._shadow_body, EE_LINK, target, target_quat,
+                lowerLimits=_IK_LOWER, upperLimits=_IK_UPPER, jointRanges=_IK_RANGES,
+                restPoses=rest_list, maxNumIterations=self.ik_iterations,
+                residualThreshold=IK_RESIDUAL, physicsClientId=self._shadow,
             )
             q = np.clip(np.array(sol[:7]), ARM_LOWER, ARM_UPPER)
             got_pos, got_quat = self._shadow_fk(q)
@@ -448,16 +450,12 @@ class PandaRobot:
             ang = _angle_between(got_quat, quat)
             score = err + IK_ANGLE_WEIGHT * ang
             if best is None or score < best[0]:
-                best = (score, q.copy())
+                best = (score, q.copy(), err, ang)
             if err < IK_TOLERANCE / 3 and ang < IK_ANGLE_TOLERANCE / 3:
                 return q
         assert best is not None
-        q = best[1]
-        got_pos, got_quat = self._shadow_fk(q)
-        if (np.linalg.norm(got_pos - pos) <= IK_TOLERANCE
-                and _angle_between(got_quat, quat) <= IK_ANGLE_TOLERANCE):
-            return q
-        return None
+        _, q, err, ang = best
+        return q if err <= IK_TOLERANCE and ang <= IK_ANGLE_TOLERANCE else None
 
     def facing_seed(self, pos: Point, yaw: float = 0.0,
                     posture: np.ndarray = REST_Q) -> np.ndarray:

@@ -26,10 +26,11 @@ Robustness: once per control tick the world checks every brick. A brick that
 left the workspace box (:data:`sim.layout.WORKSPACE_MIN`/``MAX``: flung off,
 fallen to the floor) or whose state became non-finite is counted lost for
 good and parked, frozen, outside the scene, so the episode goes on.
-With ``sleep_resting`` (the default), bricks that all rested for
+A brick that came to rest inside a bin is frozen there (``freeze_sorted``,
+the default: nothing touches a sorted brick again but bricks dropped on it).
+With ``sleep_resting`` (off by default), bricks that all rested for
 :data:`REST_TICKS` ticks away from the hand are put to sleep then, instead of
-after Bullet's 2 s, and a brick that came to rest inside a bin is frozen there
-(sorted: nothing touches it again but bricks dropped on it).
+after Bullet's 2 s.
 
 Ground truth (which brick is where, which bodies the gripper holds) stays in
 here: primitives only see the camera and what the robot senses (gripper
@@ -109,12 +110,15 @@ ON_TABLE_Z = (-0.01, 0.12)
 # episode at 36 bricks (about 60% of the physics time). With ``sleep_resting``, once
 # every awake brick away from the hand moved less than these speeds over the last few
 # control ticks, they are put to sleep at once; Bullet wakes them on contact as before.
+# It stays off by default: with it the thesis' tree lost more bricks at 857 bricks/m²
+# (169 of 180 sorted, 9 lost, against 176-177 and 3 without; the efficient tree was not
+# affected, 179 of 180). One lost brick, stepped through: it lay on the third level of
+# a pile, creeping at 2-4 mm/s and 0.03 rad/s (below these speeds), was put to sleep
+# and woken again by every action nearby, and crept on until it tipped over the
+# table's near edge.
 # Bricks in neighbouring bins overlap through the bins' walls in Bullet's broadphase,
-# so every drop also woke the bricks already sorted: a brick resting in a bin is made
-# static instead (a sorted brick is never picked again; dropped bricks land on it).
-# A first form of the rule (each brick put to sleep on its own, even inside an awake
-# island) coincided with more bricks flung off the table by the thesis' tree (170
-# sorted of 180 at 857 bricks/m², 176 without); the island-wide form does not.
+# so every drop into a bin woke the bricks already sorted: with ``freeze_sorted`` a
+# brick at rest in a bin (for REST_TICKS, clear of the hand) is made static instead.
 REST_LINEAR_SPEED = 0.005  # m/s
 REST_ANGULAR_SPEED = 0.05  # rad/s
 REST_TICKS = 3  # control ticks (0.1 s each) at rest before a brick is put to sleep
@@ -157,13 +161,15 @@ class TabletopWorld:
         gui: bool = False,
         settle_time: float = 0.25,
         camera: dict[str, Any] | None = None,
-        sleep_resting: bool = True,
+        sleep_resting: bool = False,
+        freeze_sorted: bool = True,
     ) -> None:
         labels = bin_labels(sort_by)
         self.seed = int(seed)
         self.sort_by = sort_by
         self.physics_dt = PHYSICS_DT
         self.sleep_resting = bool(sleep_resting)
+        self.freeze_sorted = bool(freeze_sorted)
         use_gui = bool(gui) and bool(os.environ.get("DISPLAY"))
         self.client = p.connect(p.GUI if use_gui else p.DIRECT)
         self.gui = use_gui
@@ -363,13 +369,14 @@ class TabletopWorld:
                 self._lost[bb.index] = True
                 self._park(bb)
                 continue
-            if self.sleep_resting:
+            if self.sleep_resting or self.freeze_sorted:
                 resting = (math.hypot(*lin) < REST_LINEAR_SPEED
                            and math.hypot(*ang) < REST_ANGULAR_SPEED)
                 ticks = self._rest_ticks[bb.index] = self._rest_ticks[bb.index] + 1 if resting else 0
-                if ticks >= REST_TICKS and self._freeze_if_sorted(bb, pos):
+                if ticks >= REST_TICKS and self.freeze_sorted and self._freeze_if_sorted(bb, pos):
                     continue
-                awake.append((bb, pos))
+                if self.sleep_resting:
+                    awake.append((bb, pos))
         if awake:
             self._sleep_resting(awake)
 
@@ -600,9 +607,9 @@ class TabletopWorld:
         "sort_by": Param(str, "color", "sort into one bin per colour or per size class",
                          choices=SORT_BY),
         "settle_time": Param(float, 0.25, "simulated seconds the bricks settle before the clock starts"),
-        "sleep_resting": Param(bool, True, "put resting bricks to sleep after 0.3 s instead of "
-                                           "Bullet's 2 s, and freeze bricks settled in a bin "
-                                           "(false: Bullet's own rule; about 2x slower at 36 bricks)"),
+        "sleep_resting": Param(bool, False, "put resting bricks to sleep after 0.3 s instead of "
+                                            "Bullet's 2 s (faster at 36 bricks; changes the physics)"),
+        "freeze_sorted": Param(bool, True, "make a brick that came to rest in a bin static"),
     },
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:

@@ -40,9 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="scene sizes to run, one episode each (default 18)")
     parser.add_argument("--tree", default="sort", help="tree file or shipped tree name")
     parser.add_argument("--max-ticks", type=int, default=40000)
-    parser.add_argument("--no-sleep-resting", dest="sleep_resting", action="store_false",
-                        help="run the tabletop world with sleep_resting off (Bullet's own "
-                             "2 s sleep rule, sorted bricks stay dynamic): the baseline")
+    parser.add_argument("--sleep-resting", action="store_true",
+                        help="run the tabletop world with sleep_resting (resting bricks sleep "
+                             "after 0.3 s instead of Bullet's 2 s)")
 
 
 @contextmanager
@@ -98,19 +98,19 @@ def run_size(args: argparse.Namespace, bricks: int) -> dict[str, Any]:
     spent: dict[str, float] = defaultdict(float)
     with _timing(spent):
         summary = run_tree(args.tree, scene=scene, seed=args.seed, max_ticks=args.max_ticks,
-                           world_params=None if args.sleep_resting else {"sleep_resting": False})
+                           world_params={"sleep_resting": True} if args.sleep_resting else None)
     return {"summary": summary, "spent": dict(spent)}
 
 
 def main(args: argparse.Namespace) -> int:
     argv = ["bench", "sorting", "--seed", str(args.seed), "--density", str(args.density),
             "--bricks", *[str(b) for b in args.bricks], "--tree", args.tree,
-            "--max-ticks", str(args.max_ticks)] + ["--no-sleep-resting"] * (not args.sleep_resting)
+            "--max-ticks", str(args.max_ticks)] + ["--sleep-resting"] * bool(args.sleep_resting)
     code = reexec_single_core(argv)
     if code is not None:
         return code
     print(f"sorting, tree {args.tree}, {args.density} bricks/m^2, seed {args.seed}, one BLAS "
-          "thread; one episode per size" + ("" if args.sleep_resting else ", sleep_resting off"))
+          "thread; one episode per size" + (", sleep_resting" if args.sleep_resting else ""))
     rows = []
     for n in args.bricks:
         result = run_size(args, n)

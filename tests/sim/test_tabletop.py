@@ -77,9 +77,9 @@ def _awake(world):
     return [any(p.getBaseVelocity(b.body, physicsClientId=world.client)[0]) for b in world._bricks]
 
 
-def test_resting_bricks_stay_awake_for_bullets_own_rule_without_sleep_resting():
+def test_resting_bricks_stay_awake_for_bullets_own_rule_by_default():
     w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], sort_by="color",
-                      settle_time=0.0, sleep_resting=False)
+                      settle_time=0.0)
     try:
         w.step(0.6)
         assert _awake(w) == [True]
@@ -111,6 +111,7 @@ def test_resting_bricks_fall_asleep_and_wake_when_touched():
 
 
 def test_a_brick_settled_in_a_bin_is_frozen_there_and_still_counts():
+    """freeze_sorted (the default): a sorted brick stops costing physics."""
     import pybullet as p
 
     w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096),
@@ -129,6 +130,21 @@ def test_a_brick_settled_in_a_bin_is_frozen_there_and_still_counts():
         w.step(1.5)
         assert w.truth_where() == ["bin:red", "bin:red"]
         assert w.metrics()["sorted_correctly"] == 2
+    finally:
+        w.close()
+
+
+def test_without_freeze_sorted_a_brick_in_a_bin_stays_dynamic():
+    import pybullet as p
+
+    w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], sort_by="color",
+                      settle_time=0.0, freeze_sorted=False)
+    try:
+        red_bin = w.bins["red"]
+        w.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.05))
+        w.step(1.3)
+        assert p.getDynamicsInfo(w._bricks[0].body, -1, physicsClientId=w.client)[0] > 0
+        assert w.truth_where() == ["bin:red"]
     finally:
         w.close()
 
