@@ -244,17 +244,18 @@ class _Raster:
 
     def counts(self, xy: np.ndarray) -> np.ndarray:
         if not len(xy):
-            return np.zeros(self.shape, dtype=np.float64)
+            return np.zeros(self.shape, dtype=np.int64)
         i, j, ok = self.cells(xy)
         flat = np.bincount(i[ok] * self.shape[1] + j[ok], minlength=self.shape[0] * self.shape[1])
-        return flat.reshape(self.shape).astype(np.float64)
+        return flat.reshape(self.shape)
 
     @staticmethod
     def integral(grid: np.ndarray, pad: int = 0) -> np.ndarray:
         """Summed-area table with a zero first row/column, padded by ``pad`` cells of
-        edge values on every side (window sums may then reach outside the grid)."""
+        edge values on every side (window sums may then reach outside the grid).
+        Integer counts: exact sums, and cheaper than floats on the large search rasters."""
         n, m = grid.shape
-        out = np.zeros((n + 1 + 2 * pad, m + 1 + 2 * pad))
+        out = np.zeros((n + 1 + 2 * pad, m + 1 + 2 * pad), dtype=np.int32)
         inner = out[pad + 1:pad + 1 + n, pad + 1:pad + 1 + m]
         np.cumsum(grid, axis=0, out=inner)
         np.cumsum(inner, axis=1, out=inner)
@@ -312,7 +313,7 @@ class _Frame:
         seen_grid = binary_dilation(seen_grid, structure=(xx**2 + yy**2) <= grow**2)
         self.pad = PAD
         self.contra = self.ras.integral(self.ras.counts(lower[:, :2]), PAD)
-        self.seen = self.ras.integral(seen_grid.astype(float), PAD)
+        self.seen = self.ras.integral(seen_grid, PAD)
         self._centers: np.ndarray | None = None
         self._taken_ids: list[int] = []
         self._taken_mask = np.zeros((0, 0), dtype=bool)
@@ -355,7 +356,7 @@ class _Frame:
                 inside = _inside_rect(block, r, -ras.cell).reshape(i1 - i0, j1 - j0)
                 self._taken_mask[i0:i1, j0:j1] |= inside
             self._taken_ids = ids
-            self._taken_int = ras.integral(self._taken_mask.astype(float), self.pad)
+            self._taken_int = ras.integral(self._taken_mask, self.pad)
         return self._taken_int
 
     def best(self, left: np.ndarray, side: np.ndarray, mine: Sequence[_Rect], top_z: float,
