@@ -26,11 +26,14 @@ Robustness: once per control tick the world checks every brick. A brick that
 left the workspace box (:data:`sim.layout.WORKSPACE_MIN`/``MAX``: flung off,
 fallen to the floor) or whose state became non-finite is counted lost for
 good and parked, frozen, outside the scene, so the episode goes on.
-A brick that came to rest inside a bin is frozen there (``freeze_sorted``,
-the default: nothing touches a sorted brick again but bricks dropped on it).
-With ``sleep_resting`` (off by default), bricks that all rested for
-:data:`REST_TICKS` ticks away from the hand are put to sleep then, instead of
-after Bullet's 2 s.
+Faster physics, off by default (each changes the chaotic course of an
+episode, so figures measured without it do not carry over): with
+``freeze_sorted`` a brick that came to rest inside a bin is made static
+(nothing touches a sorted brick again but bricks dropped on it); with
+``sleep_resting`` bricks that all rested for :data:`REST_TICKS` ticks away
+from the hand are put to sleep then, instead of after Bullet's 2 s;
+``ik_path_step``/``ik_iterations`` sample the arm's straight motions more
+coarsely (:class:`sim.panda.PandaRobot`).
 
 Ground truth (which brick is where, which bodies the gripper holds) stays in
 here: primitives only see the camera and what the robot senses (gripper
@@ -64,7 +67,7 @@ from bt_clutter.registry import register_world
 from bt_clutter.sim.bins import Bin, create_bins
 from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
-from bt_clutter.sim.panda import EE_LINK, PandaRobot
+from bt_clutter.sim.panda import EE_LINK, IK_ITERATIONS, PATH_STEP, PandaRobot
 from bt_clutter.sim.scene_file import resolve_scene
 from bt_clutter.sim.scenes import occupancy_density, separate_touching
 
@@ -110,12 +113,12 @@ ON_TABLE_Z = (-0.01, 0.12)
 # episode at 36 bricks (about 60% of the physics time). With ``sleep_resting``, once
 # every awake brick away from the hand moved less than these speeds over the last few
 # control ticks, they are put to sleep at once; Bullet wakes them on contact as before.
-# It stays off by default: with it the thesis' tree lost more bricks at 857 bricks/m²
-# (169 of 180 sorted, 9 lost, against 176-177 and 3 without; the efficient tree was not
-# affected, 179 of 180). One lost brick, stepped through: it lay on the third level of
-# a pile, creeping at 2-4 mm/s and 0.03 rad/s (below these speeds), was put to sleep
-# and woken again by every action nearby, and crept on until it tipped over the
-# table's near edge.
+# Off by default, like the other options below: each one changes which bricks the
+# thesis' tree loses at 857 bricks/m², by chaos rather than by any rule we found
+# (README, Benchmarks). One brick lost with it, stepped through: it lay on the third
+# level of a pile, creeping at 2-4 mm/s and 0.03 rad/s (below these speeds; stacked
+# boxes creep so in Bullet, asleep or not), and tipped over the table's near edge
+# during a spread 17 cm away.
 # Bricks in neighbouring bins overlap through the bins' walls in Bullet's broadphase,
 # so every drop into a bin woke the bricks already sorted: with ``freeze_sorted`` a
 # brick at rest in a bin (for REST_TICKS, clear of the hand) is made static instead.
@@ -123,12 +126,13 @@ REST_LINEAR_SPEED = 0.005  # m/s
 REST_ANGULAR_SPEED = 0.05  # rad/s
 REST_TICKS = 3  # control ticks (0.1 s each) at rest before a brick is put to sleep
 SLEEP_HAND_CLEARANCE = 0.10  # m from the grasp target: bricks nearer stay awake
-# The Panda's IK on the open table: samples 2 cm apart along straight motions and 30
-# iterations per IK round (the shelf keeps 1 cm and 60 among its boards). Replaying
-# one episode's 1,063 IK solves, 30 iterations took 39% less time, solved all but one
-# more (43 -> 44 failed, then retried), and reached 0.37 mm on average (0.32 mm).
-PATH_STEP = 0.02  # m
-IK_ITERATIONS = 30
+# Coarser IK for the open table (``ik_path_step``, ``ik_iterations``): samples 2 cm
+# apart along straight motions and 30 iterations per IK round instead of 1 cm and 60.
+# Replaying one episode's 1,063 IK solves, 30 iterations took 39% less time, solved
+# all but one more (43 -> 44 failed, then retried) and reached 0.37 mm on average
+# (0.32 mm).
+FAST_PATH_STEP = 0.02  # m
+FAST_IK_ITERATIONS = 30
 
 
 def bin_labels(sort_by: str) -> list[str]:
@@ -162,7 +166,9 @@ class TabletopWorld:
         settle_time: float = 0.25,
         camera: dict[str, Any] | None = None,
         sleep_resting: bool = False,
-        freeze_sorted: bool = True,
+        freeze_sorted: bool = False,
+        ik_path_step: float = PATH_STEP,
+        ik_iterations: int = IK_ITERATIONS,
     ) -> None:
         labels = bin_labels(sort_by)
         self.seed = int(seed)
@@ -170,6 +176,7 @@ class TabletopWorld:
         self.physics_dt = PHYSICS_DT
         self.sleep_resting = bool(sleep_resting)
         self.freeze_sorted = bool(freeze_sorted)
+        self._ik_path_step, self._ik_iterations = float(ik_path_step), int(ik_iterations)
         use_gui = bool(gui) and bool(os.environ.get("DISPLAY"))
         self.client = p.connect(p.GUI if use_gui else p.DIRECT)
         self.gui = use_gui
@@ -200,8 +207,8 @@ class TabletopWorld:
             p.changeDynamics(b.body, -1, lateralFriction=BIN_FRICTION, physicsClientId=cid)
         self.bins: dict[str, np.ndarray] = {k: b.drop_position for k, b in self._bins.items()}
         self.robot = PandaRobot(cid, base_position=ROBOT_BASE_XYZ, step=self._physics_step,
-                                physics_dt=PHYSICS_DT, listener=self, path_step=PATH_STEP,
-                                ik_iterations=IK_ITERATIONS)
+                                physics_dt=PHYSICS_DT, listener=self,
+                                path_step=self._ik_path_step, ik_iterations=self._ik_iterations)
         self.robot.bins = dict(self.bins)
         self.robot.sort_by = sort_by
         self._bricks: list[BrickBody] = spawn_bricks(cid, separate_touching(bricks))
@@ -609,7 +616,12 @@ class TabletopWorld:
         "settle_time": Param(float, 0.25, "simulated seconds the bricks settle before the clock starts"),
         "sleep_resting": Param(bool, False, "put resting bricks to sleep after 0.3 s instead of "
                                             "Bullet's 2 s (faster at 36 bricks; changes the physics)"),
-        "freeze_sorted": Param(bool, True, "make a brick that came to rest in a bin static"),
+        "freeze_sorted": Param(bool, False, "make a brick that came to rest in a bin static "
+                                            "(faster; changes the physics)"),
+        "ik_path_step": Param(float, PATH_STEP, "metres between IK samples along the arm's "
+                                                f"straight motions ({FAST_PATH_STEP} is faster)"),
+        "ik_iterations": Param(int, IK_ITERATIONS, "iterations per IK round "
+                                                   f"({FAST_IK_ITERATIONS} is faster)"),
     },
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:

@@ -13,7 +13,7 @@ and wall seconds, the real-time factor, and where the wall time went:
 * ``choice`` -- ranking perturbations with the push model (``choose_perturbation``),
 * ``tree`` -- everything else: ticking the tree, primitives' own geometry, bookkeeping.
 
-    bt-clutter bench sorting --bricks 6 12 18 36 [--seed 0] [--density 857.1] [--tree sort]
+    bt-clutter bench sorting --bricks 6 12 18 36 [--seed 0] [--density 857.1] [--tree sort] [--fast]
 
 Wall figures depend on the machine and its load (say so when reporting them);
 counts (sorted, manipulations) do not.
@@ -40,9 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="scene sizes to run, one episode each (default 18)")
     parser.add_argument("--tree", default="sort", help="tree file or shipped tree name")
     parser.add_argument("--max-ticks", type=int, default=40000)
-    parser.add_argument("--sleep-resting", action="store_true",
-                        help="run the tabletop world with sleep_resting (resting bricks sleep "
-                             "after 0.3 s instead of Bullet's 2 s)")
+    parser.add_argument("--fast", action="store_true",
+                        help="run the tabletop world with its faster physics options "
+                             "(sleep_resting, freeze_sorted, coarser IK: see sim.tabletop)")
 
 
 @contextmanager
@@ -86,6 +86,14 @@ def _timing(spent: dict[str, float]) -> Iterator[None]:
             setattr(owner, name, original)
 
 
+def fast_world_params() -> dict[str, Any]:
+    """The tabletop world's faster physics options, all on."""
+    from bt_clutter.sim import tabletop
+
+    return {"sleep_resting": True, "freeze_sorted": True,
+            "ik_path_step": tabletop.FAST_PATH_STEP, "ik_iterations": tabletop.FAST_IK_ITERATIONS}
+
+
 def run_size(args: argparse.Namespace, bricks: int) -> dict[str, Any]:
     """One episode of ``bricks`` bricks; its summary and wall seconds per stage."""
     from bt_clutter.experiments.sorting import piled_for
@@ -98,19 +106,19 @@ def run_size(args: argparse.Namespace, bricks: int) -> dict[str, Any]:
     spent: dict[str, float] = defaultdict(float)
     with _timing(spent):
         summary = run_tree(args.tree, scene=scene, seed=args.seed, max_ticks=args.max_ticks,
-                           world_params={"sleep_resting": True} if args.sleep_resting else None)
+                           world_params=fast_world_params() if args.fast else None)
     return {"summary": summary, "spent": dict(spent)}
 
 
 def main(args: argparse.Namespace) -> int:
     argv = ["bench", "sorting", "--seed", str(args.seed), "--density", str(args.density),
             "--bricks", *[str(b) for b in args.bricks], "--tree", args.tree,
-            "--max-ticks", str(args.max_ticks)] + ["--sleep-resting"] * bool(args.sleep_resting)
+            "--max-ticks", str(args.max_ticks)] + ["--fast"] * bool(args.fast)
     code = reexec_single_core(argv)
     if code is not None:
         return code
     print(f"sorting, tree {args.tree}, {args.density} bricks/m^2, seed {args.seed}, one BLAS "
-          "thread; one episode per size" + (", sleep_resting" if args.sleep_resting else ""))
+          "thread; one episode per size" + (", fast physics options" if args.fast else ""))
     rows = []
     for n in args.bricks:
         result = run_size(args, n)

@@ -111,12 +111,12 @@ def test_resting_bricks_fall_asleep_and_wake_when_touched():
 
 
 def test_a_brick_settled_in_a_bin_is_frozen_there_and_still_counts():
-    """freeze_sorted (the default): a sorted brick stops costing physics."""
+    """freeze_sorted: a sorted brick stops costing physics."""
     import pybullet as p
 
     w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096),
                        BrickSpec("2x2", "red", 0.50, 0.10, 0.0096)], sort_by="color",
-                      settle_time=0.0)
+                      settle_time=0.0, freeze_sorted=True)
     try:
         red_bin = w.bins["red"]
         w.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.05))
@@ -134,11 +134,11 @@ def test_a_brick_settled_in_a_bin_is_frozen_there_and_still_counts():
         w.close()
 
 
-def test_without_freeze_sorted_a_brick_in_a_bin_stays_dynamic():
+def test_by_default_a_brick_in_a_bin_stays_dynamic():
     import pybullet as p
 
     w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], sort_by="color",
-                      settle_time=0.0, freeze_sorted=False)
+                      settle_time=0.0)
     try:
         red_bin = w.bins["red"]
         w.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.05))
