@@ -36,6 +36,22 @@ def test_rect_gaps():
         0.05 - 0.0159 - 0.0159 * math.sqrt(2), abs=1e-6)
 
 
+def test_the_simulation_gaps_equal_rect_gaps_bit_for_bit():
+    """The simulation precomputes each pair's axes (bodies never turn there); its gaps
+    must be exactly rect_gaps', or the push model's choices would drift."""
+    from bt_clutter.planners.push_model import _Scene
+
+    rng = np.random.default_rng(3)
+    bodies = [body(i, *rng.uniform(0.4, 0.6, 2), yaw=float(rng.uniform(0, math.pi)),
+                   half=HALF_2x4 if i % 2 else HALF_2x2) for i in range(12)]
+    scene = _Scene(bodies, 0.0)
+    others = np.arange(1, 12)
+    for shift in (np.zeros(2), np.array([0.004, -0.002])):
+        expected = rect_gaps(scene.xy[0] + shift, scene.yaw[0], scene.half[0],
+                             scene.xy[others], scene.yaw[others], scene.half[others])
+        assert np.array_equal(scene.gaps(0, scene.xy[0] + shift, others), expected)
+
+
 def test_a_dragged_brick_drives_the_chain_ahead_and_leaves_the_rest():
     a, b, c = body(0, 0.50, 0.0), body(1, 0.5325, 0.0), body(2, 0.565, 0.0)
     side = body(3, 0.50, 0.0330)  # beside a, out of the path
