@@ -619,9 +619,11 @@ class TabletopWorld:
         "freeze_sorted": Param(bool, False, "make a brick that came to rest in a bin static "
                                             "(faster; changes the physics)"),
         "ik_path_step": Param(float, PATH_STEP, "metres between IK samples along the arm's "
-                                                f"straight motions ({FAST_PATH_STEP} is faster)"),
+                                                f"straight motions ({FAST_PATH_STEP} is faster)",
+                              minimum=0.002, maximum=0.05),
         "ik_iterations": Param(int, IK_ITERATIONS, "iterations per IK round "
-                                                   f"({FAST_IK_ITERATIONS} is faster)"),
+                                                   f"({FAST_IK_ITERATIONS} is faster)",
+                               minimum=5, maximum=500),
     },
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:
