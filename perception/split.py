@@ -243,19 +243,22 @@ class _Raster:
         return i, j, ok
 
     def counts(self, xy: np.ndarray) -> np.ndarray:
-        grid = np.zeros(self.shape, dtype=np.float64)
-        if len(xy):
-            i, j, ok = self.cells(xy)
-            np.add.at(grid, (i[ok], j[ok]), 1.0)
-        return grid
+        if not len(xy):
+            return np.zeros(self.shape, dtype=np.int64)
+        i, j, ok = self.cells(xy)
+        flat = np.bincount(i[ok] * self.shape[1] + j[ok], minlength=self.shape[0] * self.shape[1])
+        return flat.reshape(self.shape)
 
     @staticmethod
     def integral(grid: np.ndarray, pad: int = 0) -> np.ndarray:
         """Summed-area table with a zero first row/column, padded by ``pad`` cells of
-        edge values on every side (window sums may then reach outside the grid)."""
+        edge values on every side (window sums may then reach outside the grid).
+        Integer counts: exact sums, and cheaper than floats on the large search rasters."""
         n, m = grid.shape
-        out = np.zeros((n + 1 + 2 * pad, m + 1 + 2 * pad))
-        out[pad + 1:pad + 1 + n, pad + 1:pad + 1 + m] = grid.cumsum(0).cumsum(1)
+        out = np.zeros((n + 1 + 2 * pad, m + 1 + 2 * pad), dtype=np.int32)
+        inner = out[pad + 1:pad + 1 + n, pad + 1:pad + 1 + m]
+        np.cumsum(grid, axis=0, out=inner)
+        np.cumsum(inner, axis=1, out=inner)
         if pad:  # edge values: sums stop growing beyond the grid
             out[pad + 1 + n:, :] = out[pad + n, :]
             out[:, pad + 1 + m:] = out[:, pad + m:pad + m + 1]
@@ -310,7 +313,7 @@ class _Frame:
         seen_grid = binary_dilation(seen_grid, structure=(xx**2 + yy**2) <= grow**2)
         self.pad = PAD
         self.contra = self.ras.integral(self.ras.counts(lower[:, :2]), PAD)
-        self.seen = self.ras.integral(seen_grid.astype(float), PAD)
+        self.seen = self.ras.integral(seen_grid, PAD)
         self._centers: np.ndarray | None = None
         self._taken_ids: list[int] = []
         self._taken_mask = np.zeros((0, 0), dtype=bool)
@@ -353,7 +356,7 @@ class _Frame:
                 inside = _inside_rect(block, r, -ras.cell).reshape(i1 - i0, j1 - j0)
                 self._taken_mask[i0:i1, j0:j1] |= inside
             self._taken_ids = ids
-            self._taken_int = ras.integral(self._taken_mask.astype(float), self.pad)
+            self._taken_int = ras.integral(self._taken_mask, self.pad)
         return self._taken_int
 
     def best(self, left: np.ndarray, side: np.ndarray, mine: Sequence[_Rect], top_z: float,
@@ -470,9 +473,15 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     def frame(angle: float) -> _Frame:
         key = round(math.degrees(angle) * 4) % 360  # quarter-degree bins, modulo 90 degrees
         if key not in frames:
-            frames[key] = _Frame(angle, xy, lower, seen, prm, cell=prm.search_cell)
+            frames[key] = _Frame(angle, xy, near_lower, near_seen, prm, cell=prm.search_cell)
         return frames[key]
 
+    # Every frame of this plateau keeps the same neighbourhood of ``lower``/``seen``:
+    # cut it once here (each frame's own cut then runs on the few points left).
+    span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
+    lo, hi = xy.min(0) - 1.5 * span, xy.max(0) + 1.5 * span
+    near_lower = lower[np.all((lower[:, :2] >= lo) & (lower[:, :2] <= hi), axis=1)]
+    near_seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []

@@ -109,6 +109,12 @@ ANGULAR_SPEED = 1.5  # rad/s, hand yaw
 POSITION_TOLERANCE = 0.004  # m: a motion has arrived when the grasp target is this close
 IK_TOLERANCE = 0.0015  # m: an IK solution must reach its point this closely
 IK_ANGLE_TOLERANCE = 0.02  # rad
+# Joint limits as pybullet's IK takes them (seven arm joints, then the two fingers).
+_IK_LOWER = [*ARM_LOWER, 0.0, 0.0]
+_IK_UPPER = [*ARM_UPPER, FINGER_MAX, FINGER_MAX]
+_IK_RANGES = [u - lo for u, lo in zip(_IK_UPPER, _IK_LOWER, strict=True)]
+IK_ITERATIONS = 60  # pybullet's damped least squares: iterations per IK round
+IK_RESIDUAL = 1e-6  # m: it stops once this close (it seldom gets there: rounds stop it)
 SETTLE_TIMEOUT = 1.5  # s of simulated time allowed to settle at a motion's goal
 GRIPPER_TIMEOUT = 1.0  # s of simulated time for the fingers to open or close
 PATH_STEP = 0.01  # m between IK samples along a path (continuity check)
@@ -266,6 +272,9 @@ class PandaRobot:
     ``edge_pitch``: how far (rad) the front hand points down for a grasp / turned
     edge-on (:meth:`pitch_at`). ``obstacles``: static boxes ``(half_extents,
     centre)`` known a priori, kept clear by every planned posture (module docstring).
+    ``path_step`` (m between IK samples along a straight motion) and
+    ``ik_iterations`` (per IK round) trade planning time for a denser check: an
+    open tabletop can take coarser values than the shelf's boards.
     """
 
     def __init__(
@@ -281,8 +290,12 @@ class PandaRobot:
         front_pitch: float = 0.0,
         edge_pitch: float = 0.0,
         obstacles: Sequence[tuple[Point, Point]] = (),
+        path_step: float = PATH_STEP,
+        ik_iterations: int = IK_ITERATIONS,
     ) -> None:
         self.client = client
+        self.path_step = float(path_step)
+        self.ik_iterations = int(ik_iterations)
         self.base_position = np.asarray(base_position, dtype=float)
         self.physics_dt = float(physics_dt)
         self.steps_per_tick = max(1, round(CONTROL_DT / self.physics_dt))
@@ -400,8 +413,8 @@ class PandaRobot:
     # ------------------------------------------------------------------ kinematics (shadow)
 
     def _shadow_set(self, q: np.ndarray) -> None:
-        for j, v in zip(ARM_JOINTS, q, strict=True):
-            p.resetJointState(self._shadow_body, j, float(v), physicsClientId=self._shadow)
+        p.resetJointStatesMultiDof(self._shadow_body, ARM_JOINTS, [[float(v)] for v in q],
+                                   physicsClientId=self._shadow)
 
     def _shadow_fk(self, q: np.ndarray) -> tuple[np.ndarray, tuple[float, ...]]:
         self._shadow_set(q)
@@ -420,17 +433,16 @@ class PandaRobot:
         the null space pulled towards ``rest``; None when not within tolerance."""
         q = np.asarray(seed, dtype=float).copy()
         rest_q = 0.5 * q + 0.5 * REST_Q if rest is None else np.asarray(rest, dtype=float)
-        lower = list(ARM_LOWER) + [0.0, 0.0]
-        upper = list(ARM_UPPER) + [FINGER_MAX, FINGER_MAX]
-        ranges = [u - lo for u, lo in zip(upper, lower, strict=True)]
         rest_list = list(rest_q) + [0.0, 0.0]
-        best: tuple[float, np.ndarray] | None = None
+        target, target_quat = pos.tolist(), list(quat)
+        best: tuple[float, np.ndarray, float, float] | None = None  # score, q, err, ang
         for _ in range(rounds):
             self._shadow_set(q)
             sol = p.calculateInverseKinematics(
-                self._shadow_body, EE_LINK, pos.tolist(), list(quat),
-                lowerLimits=lower, upperLimits=upper, jointRanges=ranges, restPoses=rest_list,
-                maxNumIterations=60, residualThreshold=1e-6, physicsClientId=self._shadow,
+                self._shadow_body, EE_LINK, target, target_quat,
+                lowerLimits=_IK_LOWER, upperLimits=_IK_UPPER, jointRanges=_IK_RANGES,
+                restPoses=rest_list, maxNumIterations=self.ik_iterations,
+                residualThreshold=IK_RESIDUAL, physicsClientId=self._shadow,
             )
             q = np.clip(np.array(sol[:7]), ARM_LOWER, ARM_UPPER)
             got_pos, got_quat = self._shadow_fk(q)
@@ -438,16 +450,12 @@ class PandaRobot:
             ang = _angle_between(got_quat, quat)
             score = err + IK_ANGLE_WEIGHT * ang
             if best is None or score < best[0]:
-                best = (score, q.copy())
+                best = (score, q.copy(), err, ang)
             if err < IK_TOLERANCE / 3 and ang < IK_ANGLE_TOLERANCE / 3:
                 return q
         assert best is not None
-        q = best[1]
-        got_pos, got_quat = self._shadow_fk(q)
-        if (np.linalg.norm(got_pos - pos) <= IK_TOLERANCE
-                and _angle_between(got_quat, quat) <= IK_ANGLE_TOLERANCE):
-            return q
-        return None
+        _, q, err, ang = best
+        return q if err <= IK_TOLERANCE and ang <= IK_ANGLE_TOLERANCE else None
 
     def facing_seed(self, pos: Point, yaw: float = 0.0,
                     posture: np.ndarray = REST_Q) -> np.ndarray:
@@ -725,7 +733,7 @@ class PandaRobot:
 
         # Dense IK along each segment, seeded and pulled towards the joint-space
         # interpolation between the waypoints' postures (continuity).
-        n_dense = max(2, int(math.ceil(max(length / PATH_STEP, float(seg_ang.sum()) / PATH_ANGLE_STEP))) + 1)
+        n_dense = max(2, int(math.ceil(max(length / self.path_step, float(seg_ang.sum()) / PATH_ANGLE_STEP))) + 1)
         us = np.linspace(0.0, 1.0, n_dense)
         qs = [q0]
         q = q0

@@ -110,6 +110,45 @@ def test_resting_bricks_fall_asleep_and_wake_when_touched():
         w.close()
 
 
+def test_a_brick_settled_in_a_bin_is_frozen_there_and_still_counts():
+    """freeze_sorted: a sorted brick stops costing physics."""
+    import pybullet as p
+
+    w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096),
+                       BrickSpec("2x2", "red", 0.50, 0.10, 0.0096)], sort_by="color",
+                      settle_time=0.0, freeze_sorted=True)
+    try:
+        red_bin = w.bins["red"]
+        w.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.05))
+        w.step(0.3)  # still falling or bouncing: dynamic
+        assert p.getDynamicsInfo(w._bricks[0].body, -1, physicsClientId=w.client)[0] > 0
+        w.step(1.0)
+        assert p.getDynamicsInfo(w._bricks[0].body, -1, physicsClientId=w.client)[0] == 0.0
+        assert p.getDynamicsInfo(w._bricks[1].body, -1, physicsClientId=w.client)[0] > 0
+        # a brick dropped on it lands on it and stays in the bin
+        w.teleport_brick(1, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.08))
+        w.step(1.5)
+        assert w.truth_where() == ["bin:red", "bin:red"]
+        assert w.metrics()["sorted_correctly"] == 2
+    finally:
+        w.close()
+
+
+def test_by_default_a_brick_in_a_bin_stays_dynamic():
+    import pybullet as p
+
+    w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], sort_by="color",
+                      settle_time=0.0)
+    try:
+        red_bin = w.bins["red"]
+        w.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.05))
+        w.step(1.3)
+        assert p.getDynamicsInfo(w._bricks[0].body, -1, physicsClientId=w.client)[0] > 0
+        assert w.truth_where() == ["bin:red"]
+    finally:
+        w.close()
+
+
 def test_bins_count_bricks_placed_in_them(world):
     red_bin = world.bins["red"]
     world.teleport_brick(0, (red_bin[0], red_bin[1], TABLE_TOP_Z + 0.03))  # red -> red bin
