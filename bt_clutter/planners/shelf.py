@@ -20,8 +20,12 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    that can be moved now (``keep_others_movable``: a one-step plan cannot see
    that it walls the search in), a place not even for an object hidden or
    blocked now (``keep_hidden_movable``: the free strip in front of a full front
-   row is the second row's grasp path), and a place keeps ``object_clearance``
-   from other boxes (closer, perception merges the two); and while the holding
+   row is the second row's grasp path), and a place keeps
+   ``object_clearance`` from other boxes (closer, perception merges the two); a push
+   never strands its object against a side wall, where the hand no longer fits to push
+   it back (``keep_pushes_reversible``; :func:`plan_step` keeps such pushes as the
+   last resort); pushes take the level hand where it reaches, else the pitched one
+   (the primitive's choice); and while the holding
    tray has free slots (``tray_slots``, 0 by default: the thesis' move set), a
    graspable object may also be taken off the shelf (``remove``): it reveals all
    its object hid and hides nothing, and is listed first, so of equal gains the
@@ -61,7 +65,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -132,6 +136,11 @@ class SearchParams:
     # in (beyond the thesis; the free strip in front of a full front row is every second-row
     # object's grasp path). False: only the objects movable now.
     keep_hidden_movable: bool = True
+    # Never push a push-only object where the turned hand no longer fits (or reaches) on its
+    # far side, against a side wall: it could never be pushed back out of that column and
+    # walls in what stands behind it, also what is not seen yet (beyond the thesis).
+    # plan_step keeps such pushes as the last resort. False: any push.
+    keep_pushes_reversible: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -501,6 +510,89 @@ class SearchProblem:
                 out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
         return out
 
+    def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
+                   strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pushes of ``o`` by ``dy`` (n,) with ``hand``: (n,) bool, the robot's reach model
+        reaches where each starts and ends (all, without a model), and (n, 4, 4) the
+        footprints that must stay clear: the newly covered ``strip`` and push_rects."""
+        p = self.params
+        n = len(dy)
+        sz = self.belief.support_z
+        pose_pos = push_pose(o.lo, o.hi, 1.0, hand, support_z=sz)
+        pose_neg = push_pose(o.lo, o.hi, -1.0, hand, support_z=sz)
+        y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
+        y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
+        x_tip = pose_pos.x_tip
+        ok = np.ones(n, dtype=bool)
+        if p.reach is not None:  # where the push starts and where it ends
+            ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand, hand.approach)
+            ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy, hand.approach)
+        z = np.zeros(n)
+        x_out = p.layout.front_x - OUTSIDE
+        fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
+        wrist = hand.pusher_wrist_half_width
+        # push_rects, for every candidate at once.
+        r = np.stack([
+            strip,
+            np.stack([z + x_tip - hand.pusher_housing_behind, y0 - fingers,
+                      z + x_tip + hand.pusher_reach, y1 + fingers], 1),
+            np.stack([z + x_out, y0 - housing, z + x_tip + hand.pusher_housing_reach,
+                      y1 + housing], 1),
+            np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
+                      y1 + wrist], 1),
+        ], axis=1)
+        return ok, r
+
+    def _reach_behind(self, lo: np.ndarray, hi: np.ndarray,
+                      hands: Sequence[FrontHand]) -> np.ndarray:
+        """(n,) bool: the hand reaches a grasp just behind the boxes ``lo..hi`` (the grasp
+        target of an object standing right behind one, across its width and the open
+        fingers' half span beyond): only then can a box stranded there wall anything in.
+        Behind the second row of an outer column the robot reaches nothing, so a push
+        against the wall there costs nothing (and often uncovers the corner)."""
+        reach = self.params.reach
+        if reach is None:
+            return np.ones(len(lo), dtype=bool)
+        out = np.zeros(len(lo), dtype=bool)
+        t = np.linspace(0.0, 1.0, 7)[None, :]
+        for h in hands:
+            m = h.max_opening / 2.0
+            ys = (lo[:, 1:2] - m) + t * (hi[:, 1:2] - lo[:, 1:2] + 2 * m)  # (n, 7)
+            x = np.repeat(hi[:, 0] + self.params.clearance + h.grasp_depth, ys.shape[1])
+            out |= reach.reachable("grasp", x, ys.ravel(), h.approach).reshape(ys.shape).any(axis=1)
+        return out
+
+    def _push_back_fits(self, dlo: np.ndarray, dhi: np.ndarray, sign: np.ndarray,
+                        hand: FrontHand) -> np.ndarray:
+        """(n,) bool: at the destinations ``dlo..dhi`` of pushes along ``sign``, the turned
+        hand still fits (and reaches) on the far side, to push the object back: the shelf's
+        walls are there for good, so a push-only box slid against a side wall can never be
+        pulled out of the corner column again, and walls in whatever stands behind it."""
+        if len(dlo) == 0:
+            return np.zeros(0, dtype=bool)
+        # A push keeps the object's depth and height: one x for every destination.
+        x_tip = push_pose(dlo[0], dhi[0], 1.0, hand, support_z=self.belief.support_z).x_tip
+        gap = 0.005  # push_pose's
+        fingers = hand.pusher_finger_half_width
+        y_back = np.where(sign > 0, dhi[:, 1] + fingers + gap, dlo[:, 1] - fingers - gap)
+        n = len(y_back)
+        x_out = self.params.layout.front_x - OUTSIDE
+        rects = np.concatenate([
+            np.stack([np.full(n, x_tip - hand.pusher_housing_behind), y_back - fingers,
+                      np.full(n, x_tip + hand.pusher_reach), y_back + fingers], 1),
+            np.stack([np.full(n, x_out), y_back - hand.pusher_half_width,
+                      np.full(n, x_tip + hand.pusher_housing_reach),
+                      y_back + hand.pusher_half_width], 1),
+            np.stack([np.full(n, x_out), y_back - hand.pusher_wrist_half_width,
+                      np.full(n, x_tip - hand.pusher_wrist_behind),
+                      y_back + hand.pusher_wrist_half_width], 1)])
+        empty = (rects[:, 2] <= rects[:, 0]) | (rects[:, 3] <= rects[:, 1])
+        hits = rects_overlap(rects, self.walls).any(axis=1) & ~empty
+        ok = np.asarray(~np.asarray(hits).reshape(3, n).any(axis=0), dtype=bool)
+        if self.params.reach is not None:
+            ok &= self.params.reach.reachable("push", np.full(n, x_tip), y_back, hand.approach)
+        return ok
+
     def _sample_destinations(self) -> _Destinations:
         p = self.params
         objs, kinds, los, his, rects = [], [], [], [], []
@@ -559,28 +651,22 @@ class SearchProblem:
                 # Its front must be seen free (push_front); behind, the object's own shadow
                 # hides the space beside it, which must only hold no known object.
                 ok &= self.free_map.free(push_front(strip, o, sign, self.voxels.grid.size))
-                sz = self.belief.support_z
-                pose_pos = push_pose(o.lo, o.hi, 1.0, hand, support_z=sz)
-                pose_neg = push_pose(o.lo, o.hi, -1.0, hand, support_z=sz)
-                y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
-                y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
-                x_tip = pose_pos.x_tip
-                if p.reach is not None:  # where the push starts and where it ends
-                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand, hand.approach)
-                    ok &= p.reach.reachable("push", np.full(n, x_tip), y_hand + dy, hand.approach)
-                z = np.zeros(n)
-                fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
-                wrist = hand.pusher_wrist_half_width
-                # push_rects, for every candidate at once.
-                r = np.stack([
-                    strip,
-                    np.stack([z + x_tip - hand.pusher_housing_behind, y0 - fingers,
-                              z + x_tip + hand.pusher_reach, y1 + fingers], 1),
-                    np.stack([z + x_out, y0 - housing, z + x_tip + hand.pusher_housing_reach,
-                              y1 + housing], 1),
-                    np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
-                              y1 + wrist], 1),
-                ], axis=1)
+                # Each push with the hand the robot takes for it (the primitive's choice): the
+                # level one where it reaches the push's start and end, else the pitched one.
+                hands = (hand,) if p.reach is None else (p.hand, p.pitched_hand)
+                taken = np.zeros(n, dtype=bool)
+                r = np.zeros((n, 4, 4))
+                for h in hands:
+                    reach_h, r_h = self._push_with(o, h, sign, dy, strip)
+                    use = reach_h & ~taken
+                    r[use] = r_h[use]
+                    taken |= use
+                ok &= taken
+                if p.keep_pushes_reversible:
+                    back = ~self._reach_behind(dlo, dhi, hands)
+                    for h in hands:  # with either hand
+                        back |= self._push_back_fits(dlo, dhi, sign, h)
+                    ok &= back
                 kind = "push"
             else:
                 continue
@@ -697,7 +783,7 @@ class SearchProblem:
         ds = self.dest.of_object[o]
         rel, a, cnt = self._incidence(int(self.bits[o]))
         if len(ds) == 0 or len(rel) == 0:
-            return ds, np.zeros(len(ds), dtype=np.int64), np.zeros((len(rel), len(ds)), bool)
+            return ds, np.zeros(len(ds), dtype=np.int64), np.zeros((self.k, len(ds)), bool)
         blocked = np.asarray(a @ self.dest.occ_f[:, ds])
         revealed = (cnt[:, None] - blocked) >= self.params.min_visible
         full = np.zeros((self.k, len(ds)), dtype=bool)
@@ -894,6 +980,11 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
     taken and zero gain is ``exhausted``. ``greedy``: horizon 1, zero gain is final. ``random``: one random
     valid move. Every planner stops with ``target not here`` when no target pose is
     left, and with ``no valid moves`` when nothing can be moved.
+
+    With ``keep_pushes_reversible``, a push that leaves its object against a side wall is
+    a last resort (adaptive and greedy): planned only when, at the longest horizon (or
+    with nothing else to move), no other plan reveals ``min_gain`` of the samples, and
+    then only if it reveals more.
     """
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
@@ -902,9 +993,18 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
         return random_plan(problem, rng), problem
     h = 1 if planner == "greedy" else int(horizon)
     plan = problem.best_plan(h)
+    longest = planner == "greedy" or h >= max_horizon
+    if (params.keep_pushes_reversible and plan.reason != NOT_HERE and plan.gain < params.min_gain
+            and (longest or plan.exhausted) and not problem.graspable.all()):
+        # The last resort before giving up: pushes that leave an object against a side wall.
+        bold = SearchProblem.build(belief, replace(params, keep_pushes_reversible=False), rng)
+        alt = bold.best_plan(h)
+        if alt.gain > plan.gain:
+            plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
+                **alt.stats, "irreversible_pushes": True})
+            problem = bold
     if plan.exhausted:
         return plan, problem
-    longest = planner == "greedy" or h >= max_horizon
     if plan.gain > 0 and (longest or plan.gain >= params.min_gain):
         return plan, problem
     if longest:
