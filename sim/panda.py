@@ -114,7 +114,7 @@ _IK_LOWER = [*ARM_LOWER, 0.0, 0.0]
 _IK_UPPER = [*ARM_UPPER, FINGER_MAX, FINGER_MAX]
 _IK_RANGES = [u - lo for u, lo in zip(_IK_UPPER, _IK_LOWER, strict=True)]
 IK_ITERATIONS = 60  # pybullet's damped least squares: iterations per IK round
-IK_RESIDUAL = 1e-6  # m: it stops once this close (it seldom gets there: rounds stop it)
+IK_RESIDUAL = 1e-6  # m: a round stops once this close (seldom: the iteration limit ends most)
 SETTLE_TIMEOUT = 1.5  # s of simulated time allowed to settle at a motion's goal
 GRIPPER_TIMEOUT = 1.0  # s of simulated time for the fingers to open or close
 PATH_STEP = 0.01  # m between IK samples along a path (continuity check)
