@@ -1,7 +1,9 @@
 """``panda.replace``: take an object from the holding tray back onto a free shelf pose.
 
 The counterpart of ``panda.remove`` (its module docstring has the tray and the
-records): the target is the record ``remove`` returned. The destination is the
+records): the target is the record ``remove`` returned, or a planned move of
+kind ``replace`` (the shelf planner's: its ``object`` is the tray slot, its
+destination box the place on the shelf). The destination is the
 record's ``destination`` ``[x, y]`` if given, else the free place nearest to
 where the object came from whose footprint is known-free and whose path from
 the front meets nothing. The same front pick-and-place motions, from the tray
@@ -15,6 +17,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from bt_clutter.contracts import ArmRobot
+from bt_clutter.domain.shelf_belief import Move
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive, options
@@ -37,6 +40,19 @@ from bt_clutter.primitives.remove import free_place, tray_contents, tray_grasp
 from bt_clutter.registry import register_primitive
 
 
+def record_of_move(target: Any) -> Any:
+    """A planned ``replace`` move (a :class:`Move` or its dict) as the tray record replace
+    takes: the slot (the move's ``object``), the size and the destination of its box;
+    anything else unchanged."""
+    if isinstance(target, dict) and target.get("kind") == "replace" and "destination" in target:
+        target = Move.from_dict(target)
+    if not isinstance(target, Move) or target.kind != "replace":
+        return target
+    lo, hi = np.asarray(target.dest_lo, dtype=float), np.asarray(target.dest_hi, dtype=float)
+    return {"tray_slot": int(target.object), "size": [float(v) for v in hi - lo],
+            "destination": [float(lo[0] + hi[0]) / 2.0, float(lo[1] + hi[1]) / 2.0]}
+
+
 @register_primitive("panda.replace")
 class Replace(ArmPrimitive):
     """Take an object from the holding tray back onto a free shelf pose."""
@@ -46,6 +62,7 @@ class Replace(ArmPrimitive):
     def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
         opts = options(self.params, params)
         belief = require_shelf_belief(belief)
+        target = record_of_move(target)
         if not isinstance(target, dict) or "tray_slot" not in target or "size" not in target:
             raise PrimitiveFailure(FailureReason.NO_TARGET,
                                    "replace needs what remove returned ({tray_slot, size, ...})")

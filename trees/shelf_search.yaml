@@ -6,7 +6,9 @@ doc: |
   horizon while no plan has gain (the adaptive-horizon branch shared with
   explore.yaml), executes the moves one by one - a front pick-and-place, a
   remove to the holding tray beside the shelf (while it has a free slot; tray:
-  false keeps the thesis' pick / push only), or a sideways push for an object
+  false keeps the thesis' pick / push only), a replace of a tray object onto a
+  free shelf pose (with the tray full: it frees the slot the next move's remove
+  needs), or a sideways push for an object
   too wide to grasp; a failed pick or remove falls back to a push where there
   is room - observing after each (a move the robot refused or failed -
   unreachable, collision, blocked, or slipped with its object where it stood -
@@ -23,6 +25,7 @@ primitives:
   relocate: panda.relocate
   push: panda.push
   remove: panda.remove
+  replace: panda.replace
 params:
   h0: 1                 # starting horizon H0
   planner: adaptive     # adaptive | greedy | random
@@ -87,9 +90,15 @@ root:
                         - condition: {name: moves left, key: moves, op: "<", value: $max_moves}
                         - increment: {name: count the move, key: moves}
                         - selector:
-                            name: pick, remove or push
+                            name: pick, remove, replace or push
                             memory: true
                             children:
+                              - sequence:
+                                  memory: true
+                                  children:
+                                    - move_is: {kind: replace}
+                                    - primitive: {slot: replace, target: move,
+                                                  max_width: $grasp_width}
                               - sequence:
                                   memory: true
                                   children:
@@ -105,6 +114,9 @@ root:
                                   name: push (planned, or where a pick failed)
                                   memory: true
                                   children:
+                                    - inverter:
+                                        name: a replace has nothing to push
+                                        child: {move_is: {kind: replace}}
                                     - observe: {pipeline: shelf}
                                     - primitive: {slot: push, target: move}
                         - observe: {pipeline: shelf}

@@ -104,14 +104,15 @@ def episode(job: Job) -> dict[str, Any]:
                        params=dict(job.params))
     m = summary["metrics"]
     budget = int(job.params.get("max_moves", BUDGET))
-    moves = int(m.get("relocations", 0)) + int(m.get("pushes", 0)) + int(m.get("removals", 0))
+    moves = (int(m.get("relocations", 0)) + int(m.get("pushes", 0)) + int(m.get("removals", 0))
+             + int(m.get("replacements", 0)))
     why = stop_reason(summary, budget)
     found = bool(m.get("target_found")) and why == "found"
     row: dict[str, Any] = {
         "status": "ok", "found": int(found), "perceived": int(why == "found"),
         "truth_found": int(bool(m.get("target_found"))), "stop_reason": why, "moves": moves,
         "relocations": int(m.get("relocations", 0)), "pushes": int(m.get("pushes", 0)),
-        "removals": int(m.get("removals", 0)),
+        "removals": int(m.get("removals", 0)), "replacements": int(m.get("replacements", 0)),
         "planning_ms": float(m.get("planning_ms", 0.0)),
         "dropped": int(m.get("dropped_objects", 0)) + int(m.get("lost_objects", 0)),
         "knocked_over": int(m.get("knocked_over", 0)),

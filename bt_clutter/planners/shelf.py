@@ -102,9 +102,20 @@ NOT_HERE = "target not here"
 NO_MOVES = "no valid moves"
 NO_GAIN = "no information gain"
 REMOVE = "remove"  # a move's kind: off the shelf to the holding tray
+REPLACE = "replace"  # a move's kind: from the holding tray back onto a free shelf pose
 # Blocker bit of the shelf's walls (object bits are 0..60): a move blocked by a wall is
 # never valid, whatever is moved first.
 WALL = np.int64(1) << np.int64(62)
+
+
+@dataclass(frozen=True)
+class TrayItem:
+    """An object the robot put on the holding tray (its own record: the camera does not
+    see the tray): the slot it stands on and its size (depth, width, height above the
+    support)."""
+
+    slot: int
+    size: tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -154,6 +165,11 @@ class SearchParams:
     # object may also be taken off the shelf (``remove``), revealing what it hid without
     # walling anything in; at most this many removes per plan. 0: the thesis' move set.
     tray_slots: int = 0
+    # What stands on the tray. With the tray full, each may be put back onto a free shelf
+    # pose (``replace``, placed like a pick): worth nothing alone, it frees the slot the
+    # next move's remove needs (a plan of two moves). A replace hides what its box hides,
+    # so the pair's gain counts the space it covers again.
+    tray_items: tuple[TrayItem, ...] = ()
     # Widest perceived box the gripper is planned to close on (None: the hand's
     # ``max_grasp_width``, its opening less ``open_margin``). Boxes stand turned by up to
     # 0.15 rad, which widens a 6.5 cm juice box's bounding box to 7.2 cm.
@@ -300,7 +316,8 @@ class _Destinations:
     occ: np.ndarray  # (n_voxels_used, n) bool: the box there hides the voxel
     hides_face: np.ndarray  # (n, N) bool: the box there hides part of object j's front face
     blocks_access: np.ndarray  # (n, N) bool: ... or stands in object j's grasp corridor
-    of_object: list[np.ndarray]  # per object, its destination indices
+    of_object: list[np.ndarray]  # per object (then per tray item), its destination indices
+    first_ok: np.ndarray  # (n,) bool: may be the first move (a remove with the tray full may not)
 
     def __post_init__(self) -> None:
         self.occ_f = self.occ.astype(np.float32)  # for sparse products
@@ -320,11 +337,17 @@ class SearchProblem:
         self.voxels = belief.voxels
         self.objects: list[ObjectBox] = list(belief.objects)
         n = len(self.objects)
-        if n > 60:
-            raise ValueError(f"the planner handles at most 60 objects, got {n}")
+        # The tray's objects, while it is full (a replace frees a slot only then), are the
+        # search's items n, n + 1, ...: their mask bits hide no voxel (the tray stands
+        # outside the camera's lines of sight into the shelf) and nothing hides or blocks
+        # them.
+        self.tray_items: list[TrayItem] = list(params.tray_items) if params.tray_slots == 0 else []
+        self.n_items = n + len(self.tray_items)
+        if self.n_items > 60:
+            raise ValueError(f"the planner handles at most 60 objects, got {self.n_items}")
         self.lo = np.array([o.lo for o in self.objects]).reshape(-1, 3)
         self.hi = np.array([o.hi for o in self.objects]).reshape(-1, 3)
-        self.bits = np.int64(1) << np.arange(n, dtype=np.int64)
+        self.bits = np.int64(1) << np.arange(self.n_items, dtype=np.int64)
         self.timings: dict[str, float] = {}
         # Lines of sight: occluder masks of the voxels the samples use.
         count = self.voxels.grid.count
@@ -376,6 +399,9 @@ class SearchProblem:
         for i, h in enumerate(hands):
             if h is None:
                 self.access_blockers[i] |= WALL
+        on_tray = np.zeros(len(self.tray_items), dtype=np.int64)
+        self.hidden_by = np.concatenate([self.hidden_by, on_tray])
+        self.access_blockers = np.concatenate([self.access_blockers, on_tray])
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
@@ -457,7 +483,7 @@ class SearchProblem:
             return wall
         hit = np.asarray(rects_overlap(rects, self.box_rects).any(axis=0))
         hit[own] = False
-        return int((hit.astype(np.int64) * self.bits).sum()) | int(wall)
+        return int((hit.astype(np.int64) * self.bits[: len(self.objects)]).sum()) | int(wall)
 
     def _blockers_many(self, rects: np.ndarray, own: int) -> np.ndarray:
         """(n,) bit sets of the objects (other than ``own``) meeting any of ``rects`` (n, r, 4)."""
@@ -467,10 +493,11 @@ class SearchProblem:
         flat = rects.reshape(-1, 4)
         empty = (flat[:, 2] <= flat[:, 0]) | (flat[:, 3] <= flat[:, 1])
         hit = np.asarray(rects_overlap(flat, self.box_rects) & ~empty[:, None])
-        hit[:, own] = False
+        if 0 <= own < hit.shape[1]:  # (a tray item's own is beyond the shelf's objects)
+            hit[:, own] = False
         hit = np.asarray(hit.reshape(n, r, -1).any(axis=1))
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
-        return (hit.astype(np.int64) * self.bits[None, :]).sum(axis=1) | np.where(walls, WALL, 0)
+        return (hit.astype(np.int64) * self.bits[None, : len(self.objects)]).sum(axis=1) | np.where(walls, WALL, 0)
 
     def _refused(self, o: ObjectBox, kind: str) -> np.ndarray:
         """(r, 2) destination centres of the refused moves of ``kind`` of the object
@@ -593,47 +620,93 @@ class SearchProblem:
             ok &= self.params.reach.reachable("push", np.full(n, x_tip), y_back, hand.approach)
         return ok
 
-    def _sample_destinations(self) -> _Destinations:
+    def _place_candidates(self, o: ObjectBox, hand: FrontHand) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """Candidate places of the box ``o`` anywhere on the shelf, put down by ``hand``:
+        the boxes there (lo, hi), whether each is valid so far (free footprint, far enough,
+        within reach, the hand through known-free space) and the footprints that must stay
+        clear (n, 5, 4). None when the box does not fit on the shelf at all."""
         p = self.params
-        objs, kinds, los, his, rects = [], [], [], [], []
         blo, bhi = self.belief.box_lo, self.belief.box_hi
         x_out = p.layout.front_x - OUTSIDE
+        depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
+        n = p.candidates_per_destination * p.k_v
+        x_hi = bhi[0] - depth / 2 - p.clearance
+        x_lo = blo[0] + depth / 2 + p.clearance
+        y_lo, y_hi = blo[1] + width / 2 + p.clearance, bhi[1] - width / 2 - p.clearance
+        if x_hi <= x_lo or y_hi <= y_lo:
+            return None
+        cx = x_lo + self.rng.random(n) * (x_hi - x_lo)
+        cy = y_lo + self.rng.random(n) * (y_hi - y_lo)
+        shift = np.stack([cx - o.center[0], cy - o.center[1], np.zeros(n)], axis=1)
+        dlo, dhi = o.lo[None] + shift, o.hi[None] + shift
+        c = p.clearance
+        footprint = np.stack([dlo[:, 0] - c, dlo[:, 1] - c, dhi[:, 0] + c, dhi[:, 1] + c],
+                             axis=1)
+        ok = np.hypot(shift[:, 0], shift[:, 1]) >= p.min_displacement
+        ok &= self.free_map.free(footprint)
+        xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
+        if p.reach is not None:  # the place: the grasp pose at the destination
+            ok &= p.reach.reachable("grasp", xg, cy, hand.approach)
+        # The hand placing it reaches through known-free space only: deep in the
+        # shelf, a hand passing unseen space beside the destination would meet
+        # what hides there (and the object placed there could wall it in).
+        ok &= self._corridor_free(xg, cy, hand)
+        span = hand.finger_half_span(width)
+        z = np.zeros(n)
+        r = np.stack([
+            np.stack([z + x_out, dlo[:, 1], dhi[:, 0], dhi[:, 1]], 1),  # carried in
+            np.stack([z + x_out, cy - span, xg + hand.finger_reach, cy + span], 1),
+            np.stack([z + x_out, cy - hand.palm_half_width, xg - hand.palm_behind,
+                      cy + hand.palm_half_width], 1),
+            np.stack([z + x_out, cy - hand.wrist_half_width, xg - hand.wrist_behind,
+                      cy + hand.wrist_half_width], 1),
+            footprint], axis=1)
+        return dlo, dhi, ok, r
+
+    def _sample_destinations(self) -> _Destinations:
+        p = self.params
+        objs: list[int] = []
+        kinds: list[str] = []
+        los: list[np.ndarray] = []
+        his: list[np.ndarray] = []
+        rects: list[np.ndarray] = []
+        blo, bhi = self.belief.box_lo, self.belief.box_hi
+
+        def keep(i: int, o: ObjectBox, kind: str, dlo: np.ndarray, dhi: np.ndarray,
+                 ok: np.ndarray, r: np.ndarray) -> None:
+            """The first ``k_v`` candidates that pass the checks against other objects."""
+            refused = self._refused(o, kind)
+            if len(refused):
+                centre = (dlo[:, :2] + dhi[:, :2]) / 2.0
+                near = np.linalg.norm(centre[:, None] - refused[None], axis=2)
+                ok = ok & (near > p.refused_radius).all(axis=1)
+            cand = np.flatnonzero(ok)
+            cand = cand[self._blockers_many(r[cand], i) == 0]
+            places = kind in ("pick", REPLACE)
+            if places and len(cand) and p.object_clearance > p.clearance:
+                cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
+            if p.keep_others_movable and len(cand):
+                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
+                                          every=places and p.keep_hidden_movable)]
+            for k in cand[: p.k_v]:
+                objs.append(i)
+                kinds.append(kind)
+                los.append(dlo[k])
+                his.append(dhi[k])
+                rr = r[k]
+                rects.append(rr[(rr[:, 2] > rr[:, 0]) & (rr[:, 3] > rr[:, 1])])
+
+        # Removes while the tray has a free slot, or can have one (a replace first).
+        can_remove = p.tray_slots > 0 or bool(self.tray_items)
         for i, o in enumerate(self.objects):
             hand = self.hands[i]  # a move keeps the hand it picks the object with
-            depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
             n = p.candidates_per_destination * p.k_v
             if self.graspable[i]:
-                x_hi = bhi[0] - depth / 2 - p.clearance
-                x_lo = blo[0] + depth / 2 + p.clearance
-                y_lo, y_hi = blo[1] + width / 2 + p.clearance, bhi[1] - width / 2 - p.clearance
-                if x_hi <= x_lo or y_hi <= y_lo:
+                placed = self._place_candidates(o, hand)
+                if placed is None:
                     continue
-                cx = x_lo + self.rng.random(n) * (x_hi - x_lo)
-                cy = y_lo + self.rng.random(n) * (y_hi - y_lo)
-                shift = np.stack([cx - o.center[0], cy - o.center[1], np.zeros(n)], axis=1)
-                dlo, dhi = o.lo[None] + shift, o.hi[None] + shift
-                c = p.clearance
-                footprint = np.stack([dlo[:, 0] - c, dlo[:, 1] - c, dhi[:, 0] + c, dhi[:, 1] + c],
-                                     axis=1)
-                ok = np.hypot(shift[:, 0], shift[:, 1]) >= p.min_displacement
-                ok &= self.free_map.free(footprint)
-                xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
-                if p.reach is not None:  # the place: the grasp pose at the destination
-                    ok &= p.reach.reachable("grasp", xg, cy, hand.approach)
-                # The hand placing it reaches through known-free space only: deep in the
-                # shelf, a hand passing unseen space beside the destination would meet
-                # what hides there (and the object placed there could wall it in).
-                ok &= self._corridor_free(xg, cy, hand)
-                span = hand.finger_half_span(width)
-                z = np.zeros(n)
-                r = np.stack([
-                    np.stack([z + x_out, dlo[:, 1], dhi[:, 0], dhi[:, 1]], 1),  # carried in
-                    np.stack([z + x_out, cy - span, xg + hand.finger_reach, cy + span], 1),
-                    np.stack([z + x_out, cy - hand.palm_half_width, xg - hand.palm_behind,
-                              cy + hand.palm_half_width], 1),
-                    np.stack([z + x_out, cy - hand.wrist_half_width, xg - hand.wrist_behind,
-                              cy + hand.wrist_half_width], 1),
-                    footprint], axis=1)
+                dlo, dhi, ok, r = placed
                 kind = "pick"
             elif o.hi[2] - self.belief.support_z >= p.min_push_height:
                 mag = p.min_push + self.rng.random(n) * (p.max_push - p.min_push)
@@ -670,7 +743,7 @@ class SearchProblem:
                 kind = "push"
             else:
                 continue
-            if kind == "pick" and p.tray_slots > 0 and not len(self._refused(o, REMOVE)):
+            if kind == "pick" and can_remove and not len(self._refused(o, REMOVE)):
                 # Off the shelf to the tray (first: of equal gains, the move that walls
                 # nothing in, not even what is still unseen): the box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.
@@ -681,32 +754,20 @@ class SearchProblem:
                 los.append(o.lo + shift)
                 his.append(o.hi + shift)
                 rects.append(np.zeros((0, 4)))
-            refused = self._refused(o, kind)
-            if len(refused):
-                centre = (dlo[:, :2] + dhi[:, :2]) / 2.0
-                near = np.linalg.norm(centre[:, None] - refused[None], axis=2)
-                ok &= (near > p.refused_radius).all(axis=1)
-            cand = np.flatnonzero(ok)
-            cand = cand[self._blockers_many(r[cand], i) == 0]
-            if kind == "pick" and len(cand) and p.object_clearance > p.clearance:
-                cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
-            if p.keep_others_movable and len(cand):
-                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
-                                          every=kind == "pick" and p.keep_hidden_movable)]
-            clear = cand[: p.k_v]
-            for k in clear:
-                objs.append(i)
-                kinds.append(kind)
-                los.append(dlo[k])
-                his.append(dhi[k])
-                rr = r[k]
-                rects.append(rr[(rr[:, 2] > rr[:, 0]) & (rr[:, 3] > rr[:, 1])])
+            keep(i, o, kind, dlo, dhi, ok, r)
+        # Replaces: a tray object placed like a pick, with the level hand, anywhere the
+        # hand puts it through known-free space without hiding or walling in an object.
         n_obj = len(self.objects)
+        for t, item in enumerate(self.tray_items):
+            o = self.tray_box(item, on_support=True)
+            placed = self._place_candidates(o, p.hand)
+            if placed is not None:
+                keep(n_obj + t, o, REPLACE, *placed)
         lo = np.array(los).reshape(-1, 3)
         hi = np.array(his).reshape(-1, 3)
         occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
-        hides_face = np.zeros((len(lo), n_obj), dtype=bool)
-        blocks = np.zeros((len(lo), n_obj), dtype=bool)
+        hides_face = np.zeros((len(lo), self.n_items), dtype=bool)
+        blocks = np.zeros((len(lo), self.n_items), dtype=bool)
         removes = np.array([k == REMOVE for k in kinds], dtype=bool)
         if len(lo):
             drects = box_rects(lo, hi)
@@ -719,14 +780,33 @@ class SearchProblem:
             blocks[removes] = False
         obj_arr = np.array(objs, dtype=np.int64)
         return _Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
-                             [np.flatnonzero(obj_arr == i) for i in range(n_obj)])
+                             [np.flatnonzero(obj_arr == i) for i in range(self.n_items)],
+                             self._first_ok(kinds))
+
+    def _first_ok(self, kinds: Sequence[str]) -> np.ndarray:
+        """(n,) bool: the destination may be a plan's first move (a remove needs a free
+        tray slot now; with the tray full only after a replace)."""
+        return np.array([k != REMOVE or self.params.tray_slots > 0 for k in kinds], dtype=bool)
+
+    def tray_box(self, item: TrayItem, on_support: bool = False) -> ObjectBox:
+        """The box of a tray object standing on its slot (what a replace takes back), or
+        (``on_support``) at the slot's x, y but on the shelf's support, to place it from."""
+        x, y = self.params.tray.slot_xy(item.slot)
+        dx, dy, h = item.size
+        z = self.belief.support_z if on_support else self.params.tray.top_z
+        lo, hi = np.array([x - dx / 2, y - dy / 2, z]), np.array([x + dx / 2, y + dy / 2, z + h])
+        return ObjectBox(-1 - item.slot, lo, hi, lo, hi, np.zeros(3), 0)
 
     # ------------------------------------------------------------------ feasibility
 
     def movable_now(self) -> np.ndarray:
         """(N,) bool: thesis 3.4.1 planning b, and at least one valid destination."""
+        return self.movable_items()[: len(self.objects)]
+
+    def movable_items(self) -> np.ndarray:
+        """(N + T,) bool: :meth:`movable_now`, then the tray items a replace can put back."""
         return np.array([self.hidden_by[i] == 0 and self.access_blockers[i] == 0
-                         and len(self.dest.of_object[i]) > 0 for i in range(len(self.objects))],
+                         and len(self.dest.of_object[i]) > 0 for i in range(self.n_items)],
                         dtype=bool)
 
     def movable_after(self, d1: int) -> np.ndarray:
@@ -752,10 +832,12 @@ class SearchProblem:
         oc = max(c, self.params.object_clearance)
         b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
         first_removes = self.dest.kind[d1] == REMOVE
+        # Free tray slots once the first move is made (a replace frees one).
+        slots = self.params.tray_slots - int(first_removes) + int(self.dest.kind[d1] == REPLACE)
         for k, d2 in enumerate(d2s):
             kind = self.dest.kind[d2]
-            if kind == REMOVE:  # needs a second free tray slot after a remove
-                out[k] = not first_removes or self.params.tray_slots >= 2
+            if kind == REMOVE:  # needs a free tray slot after the first move
+                out[k] = slots >= 1
             elif not first_removes:  # an object on the tray is in nobody's way
                 out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
                 if kind == "pick" and out[k]:  # a place keeps object_clearance
@@ -798,12 +880,18 @@ class SearchProblem:
                          evaluated=evaluated, stats={**self.timings, **(stats or {})})
 
     def move(self, d: int) -> Move:
+        """Destination ``d`` as a move (a replace's ``object`` is its tray slot)."""
         i = int(self.dest.obj[d])
-        o = self.objects[i]
+        if i < len(self.objects):
+            o, ident = self.objects[i], self.objects[i].id
+        else:
+            item = self.tray_items[i - len(self.objects)]
+            o, ident = self.tray_box(item), item.slot
+
         def point(v: np.ndarray) -> tuple[float, float, float]:
             return float(v[0]), float(v[1]), float(v[2])
 
-        return Move(o.id, self.dest.kind[d], point(o.lo), point(o.hi), point(self.dest.lo[d]),
+        return Move(ident, self.dest.kind[d], point(o.lo), point(o.hi), point(self.dest.lo[d]),
                     point(self.dest.hi[d]))
 
     def best_plan(self, horizon: int) -> ShelfPlan:
@@ -814,7 +902,7 @@ class SearchProblem:
         if self.k == 0:
             return ShelfPlan((), 0.0, 0, 0, horizon, exhausted=True, reason=NOT_HERE,
                              seconds=time.perf_counter() - t0 + self.build_seconds, stats=dict(self.timings))
-        movable = np.flatnonzero(self.movable_now())
+        movable = np.flatnonzero(self.movable_items())
         if len(movable) == 0:
             return ShelfPlan((), 0.0, 0, self.k, horizon, exhausted=True, reason=NO_MOVES,
                              seconds=time.perf_counter() - t0 + self.build_seconds, stats=dict(self.timings))
@@ -825,6 +913,7 @@ class SearchProblem:
         evaluated = 0
         for o in movable:
             ds, gains, _ = singles[int(o)]
+            gains = np.where(self.dest.first_ok[ds], gains, -1)  # (a remove with the tray full)
             evaluated += len(ds)
             if len(ds) and int(gains.max()) > best[0]:
                 best = (int(gains.max()), [int(ds[int(np.argmax(gains))])])
@@ -838,12 +927,13 @@ class SearchProblem:
         m = self.params.min_visible
         candidates: list[tuple[int, int, int, int]] = []  # (-bound, o1, o2, d1)
         pair_data: dict[tuple[int, int], tuple[Any, ...]] = {}
-        n = len(self.objects)
+        n = len(self.objects)  # second moves: the shelf's objects (a replace adds no gain)
         for o1 in movable:
             o1 = int(o1)
             ds1, gains1, full1 = singles[o1]
-            if len(ds1) == 0:
+            if len(ds1) == 0 or not self.dest.first_ok[ds1].any():
                 continue
+            first_ok = self.dest.first_ok[ds1]
             for o2 in range(n):
                 if o2 == o1 or len(self.dest.of_object[o2]) == 0:
                     continue
@@ -859,7 +949,7 @@ class SearchProblem:
                 bound = gains1 + ((after1 >= m) & ~r1).sum(axis=0)
                 pair_data[(o1, o2)] = (rel, a, cnt, after1, r1)
                 for j, b in enumerate(bound):
-                    if b > best[0]:
+                    if b > best[0] and first_ok[j]:
                         candidates.append((-int(b), o1, o2, j))
         candidates.sort()
         expanded = 0
@@ -913,7 +1003,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
 
     def valid_moves(placed: tuple[int, ...], removed: int) -> list[int]:
         out = []
-        for o in range(len(p.objects)):
+        for o in range(p.n_items):
             if removed & int(p.bits[o]):
                 continue
             keep = ~np.int64(removed)
@@ -921,9 +1011,13 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
                 continue
             if any(p.dest.hides_face[d, o] or p.dest.blocks_access[d, o] for d in placed):
                 continue
-            removes = sum(p.dest.kind[q] == REMOVE for q in placed)
+            # Free tray slots: the tray's, less the removes so far, plus the replaces.
+            slots = p.params.tray_slots + sum((p.dest.kind[q] == REPLACE) - (p.dest.kind[q] == REMOVE)
+                                              for q in placed)
             for d in p.dest.of_object[o]:
-                if p.dest.kind[d] == REMOVE and removes >= p.params.tray_slots:
+                if p.dest.kind[d] == REMOVE:  # on the tray it is in nobody's way
+                    if slots >= 1:
+                        out.append(int(d))
                     continue
                 if all(p.compatible(q, np.array([d]))[0] for q in placed):
                     out.append(int(d))
@@ -958,8 +1052,9 @@ def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
     t0 = time.perf_counter()
     if problem.k == 0:
         return ShelfPlan((), 0.0, 0, 0, 1, exhausted=True, reason=NOT_HERE)
-    movable = np.flatnonzero(problem.movable_now())
-    options = [int(d) for o in movable for d in problem.dest.of_object[int(o)]]
+    movable = np.flatnonzero(problem.movable_items())
+    options = [int(d) for o in movable for d in problem.dest.of_object[int(o)]
+               if problem.dest.first_ok[d]]
     if not options:
         return ShelfPlan((), 0.0, 0, problem.k, 1, exhausted=True, reason=NO_MOVES)
     d = options[int(rng.integers(len(options)))]

@@ -14,14 +14,16 @@
   recording it logs Fig. 3.10's planning panels: the target-pose samples, the
   movable objects and the chosen moves as source and destination boxes.
   Beyond the thesis (each with a parameter that turns it off): removes to the
-  world's holding tray while the robot's own tray record shows a free slot
-  (``tray``), boxes up to ``max_grasp_width`` planned as picks, and the moves
+  world's holding tray while the robot's own tray record shows a free slot, and
+  with the tray full a replace (a tray object back onto a free shelf pose) that
+  frees a slot for the next move's remove (``tray``), boxes up to ``max_grasp_width`` planned as picks, and the moves
   the robot refused or failed this search (``last_failure`` unreachable,
   collision or blocked after the blackboard ``move``) never proposed again
   (``remember_refusals``; also a move that slipped while its object stayed where
   it stood: the same push slides it the same way).
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
-* ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push or remove).
+* ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push, remove
+  or replace).
 * ``move_landed`` — after a move and an observation: SUCCESS when an object
   stands within ``tolerance`` of where the move put it (a remove: the object is
   on the tray, by the robot's record), else FAILURE ``slipped`` (written to
@@ -42,9 +44,11 @@ from bt_clutter.params import Param
 from bt_clutter.planners.shelf import (
     PLANNERS,
     REMOVE,
+    REPLACE,
     SearchParams,
     SearchProblem,
     ShelfPlan,
+    TrayItem,
     plan_step,
 )
 from bt_clutter.primitives.remove import tray_contents
@@ -155,12 +159,18 @@ class PlanShelfSearch(Node):
         return Status.SUCCESS
 
     def _tray(self) -> dict[str, Any]:
-        """The tray's free slots, from the robot's own record of what it put there."""
+        """The tray's free slots and what stands on it, from the robot's own record of what
+        it put there."""
         tray = getattr(self.ctx.world, "tray", None)
         robot = getattr(self.ctx.world, "robot", None)
         if not self.params.get("tray", True) or not isinstance(tray, TrayLayout) or robot is None:
             return {}
-        return {"tray": tray, "tray_slots": max(0, tray.slots - len(tray_contents(robot)))}
+        contents = tray_contents(robot)
+        items = tuple(TrayItem(int(slot), (float(r["size"][0]), float(r["size"][1]),
+                                           float(r["size"][2])))
+                      for slot, r in sorted(contents.items()))
+        return {"tray": tray, "tray_slots": max(0, tray.slots - len(contents)),
+                "tray_items": items}
 
     def _log(self, result: ShelfPlan, problem: SearchProblem) -> None:
         recorder = self.ctx.recorder
@@ -216,10 +226,10 @@ class TargetFound(Node):
 
 
 @register_node("move_is",
-               params={"kind": Param(str, doc="pick, push or remove",
-                                     choices=("pick", "push", REMOVE))},
+               params={"kind": Param(str, doc="pick, push, remove or replace",
+                                     choices=("pick", "push", REMOVE, REPLACE))},
                reads=("move",),
-               doc="SUCCESS when the blackboard `move` is a pick, a push or a remove.")
+               doc="SUCCESS when the blackboard `move` is a pick, a push, a remove or a replace.")
 class MoveIs(Node):
     def update(self) -> Status:
         move = self.read("move", None)

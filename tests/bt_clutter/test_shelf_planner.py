@@ -15,11 +15,14 @@ from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBe
 from bt_clutter.domain.shelf_geometry import FrontReach, box_rects, rects_overlap
 from bt_clutter.perception.shelf import perceive
 from bt_clutter.planners.shelf import (
+    NO_MOVES,
     NOT_HERE,
     REMOVE,
+    REPLACE,
     WALL,
     SearchParams,
     SearchProblem,
+    TrayItem,
     plan_step,
     search_exhaustive,
     target_lattice,
@@ -264,6 +267,43 @@ def test_fast_searches_equal_exhaustive_search_with_the_tray(belief, slots):
     assert fast.revealed == slow.revealed
     for plan in (fast, slow, search_exhaustive(problem, 3)):
         assert sum(m.kind == REMOVE for m in plan.moves) <= slots
+
+
+def _deep_box_belief() -> ShelfBelief:
+    """A 10 cm deep tea box in front of a can (hidden by it), and only the 9 cm strip in
+    front of the shelf's objects seen free: no place on the shelf fits the tea box."""
+    front = _box(0, [0.52, -0.03, SHELF.support_z], [0.62, 0.03, SHELF.support_z + 0.14])
+    behind = _box(1, [0.65, -0.02, SHELF.support_z], [0.714, 0.044, SHELF.support_z + 0.13])
+    return synthetic_belief([front, behind], lambda c: c[:, 0] < 0.51)
+
+
+def test_a_full_tray_is_freed_by_a_replace_for_the_remove_that_reveals():
+    belief = _deep_box_belief()
+    small = (TrayItem(1, (0.05, 0.05, 0.12)),)  # what the robot put on slot 1
+    full = SearchParams(k_t=800, k_v=20, tray_slots=0, tray_items=small)
+    problem = SearchProblem.build(belief, full, seed=0)
+    kinds = [problem.dest.kind[d] for d in problem.dest.of_object[0]]
+    assert "pick" not in kinds and REMOVE in kinds  # no place fits the tea box
+    assert problem.best_plan(1).moves == ()  # a remove needs a free slot, a replace gains nothing
+    plan = problem.best_plan(2)
+    assert [m.kind for m in plan.moves] == [REPLACE, REMOVE] and plan.gain > 0.3
+    back, out = plan.moves
+    assert back.object == 1 and out.object == 0  # the slot's object, then the tea box
+    assert back.source_lo[2] == pytest.approx(problem.params.tray.top_z)
+    assert back.dest_lo[2] == pytest.approx(SHELF.support_z) and back.dest_hi[0] < 0.51
+    # Its box hides what it covers again: the pair's gain is brute force with it placed.
+    d1, d2 = (next(d for d in problem.dest.of_object[i] if problem.move(int(d)) == m)
+              for i, m in ((len(problem.objects), back), (0, out)))
+    bits = int(problem.bits[0] | problem.bits[len(problem.objects)])
+    assert plan.revealed == problem.revealed_by([d1, d2], bits).sum()
+    assert plan.revealed <= problem.revealed_by([], int(problem.bits[0])).sum()
+    assert search_exhaustive(problem, 2).revealed == plan.revealed
+    assert plan_step("adaptive", belief, 2, full, np.random.default_rng(0))[0].moves[0].kind == REPLACE
+    # Without the tray's record nothing can be moved; with a free slot the remove comes first.
+    stuck, _ = plan_step("adaptive", belief, 2, replace(full, tray_items=()), np.random.default_rng(0))
+    assert stuck.exhausted and stuck.reason == NO_MOVES
+    free = SearchProblem.build(belief, replace(full, tray_slots=1), seed=0)
+    assert REPLACE not in free.dest.kind and free.best_plan(1).moves[0].kind == REMOVE
 
 
 def _front_and_behind_belief() -> ShelfBelief:

@@ -8,7 +8,7 @@ import pytest
 from bt_clutter.domain.shelf import TRAY
 from bt_clutter.domain.shelf_belief import Move
 from bt_clutter.perception.shelf import perceive
-from bt_clutter.planners.shelf import SearchParams, SearchProblem
+from bt_clutter.planners.shelf import REPLACE, SearchParams, SearchProblem, TrayItem
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.push import Push
 from bt_clutter.primitives.relocate import Relocate
@@ -137,3 +137,17 @@ def test_remove_to_the_tray_and_replace():
         truth = world.truth_objects()[BOTTLE]
         assert np.hypot(truth.x - back["destination"][0], truth.y - back["destination"][1]) < 0.03
         assert world.metrics()["dropped_objects"] == 0
+        # The planner's replace (the tray full again: its record) puts the can where planned.
+        belief = perceive(world.observe(), belief)
+        items = (TrayItem(record["tray_slot"], tuple(record["size"])),)
+        problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=10, tray_slots=0,
+                                                           tray_items=items), seed=0)
+        move = next(problem.move(int(d)) for d in range(len(problem.dest.obj))
+                    if problem.dest.kind[d] == REPLACE)
+        assert move.object == record["tray_slot"]
+        done = run(Replace().execute(world.robot, Replace().plan(belief, move.as_dict())))
+        assert done["kind"] == REPLACE and world.truth_where()[CAN] == "shelf"
+        truth = world.truth_objects()[CAN]
+        centre = (np.array(move.dest_lo[:2]) + move.dest_hi[:2]) / 2
+        assert np.hypot(truth.x - centre[0], truth.y - centre[1]) < 0.03
+        assert world.metrics()["dropped_objects"] == 0 and world.metrics()["knocked_over"] == 0
