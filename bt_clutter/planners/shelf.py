@@ -179,9 +179,14 @@ class SearchParams:
     # ``refused_radius`` of one of them is not proposed again (the same IK would refuse it).
     refused: tuple[Move, ...] = ()
     refused_radius: float = 0.05
-    # A refused move belongs to the object now standing within this of its source (boxes
-    # are re-perceived every observation, so a refused object never stands exactly there).
+    # A refused move belongs to the object now standing where its source stood: boxes are
+    # re-perceived every observation, so a refused object never stands exactly there. Its
+    # centre within this of the source's, or its footprint covering at least
+    # ``refused_source_overlap`` of the smaller of the two footprints (a box given more
+    # depth once more of it is seen moves its centre by centimetres; a neighbour's box does
+    # not overlap the source). Of several such objects, the one overlapping most.
     refused_source_radius: float = 0.04
+    refused_source_overlap: float = 0.5
     tray: TrayLayout = TRAY
 
     def __post_init__(self) -> None:
@@ -210,6 +215,18 @@ class ShelfPlan:
 
 
 # --------------------------------------------------------------------------- samples
+
+
+def footprint_overlap(lo: np.ndarray, hi: np.ndarray, other_lo: np.ndarray,
+                      other_hi: np.ndarray) -> np.ndarray:
+    """(n,) area of the intersection of the footprints of the boxes ``lo..hi`` (n, 3) and
+    of the box ``other_lo..other_hi``, as a fraction of the smaller of each pair."""
+    dx = np.minimum(hi[:, 0], other_hi[0]) - np.maximum(lo[:, 0], other_lo[0])
+    dy = np.minimum(hi[:, 1], other_hi[1]) - np.maximum(lo[:, 1], other_lo[1])
+    inter = np.clip(dx, 0.0, None) * np.clip(dy, 0.0, None)
+    area = (hi[:, 0] - lo[:, 0]) * (hi[:, 1] - lo[:, 1])
+    other = float((other_hi[0] - other_lo[0]) * (other_hi[1] - other_lo[1]))
+    return inter / np.maximum(np.minimum(area, other), 1e-12)
 
 
 def target_lattice(size: Sequence[float], counts: Sequence[int], skip_bottom: float) -> np.ndarray:
@@ -402,6 +419,7 @@ class SearchProblem:
         on_tray = np.zeros(len(self.tray_items), dtype=np.int64)
         self.hidden_by = np.concatenate([self.hidden_by, on_tray])
         self.access_blockers = np.concatenate([self.access_blockers, on_tray])
+        self.refusal_owners = self._refusal_owners()
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
@@ -499,14 +517,39 @@ class SearchProblem:
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
         return (hit.astype(np.int64) * self.bits[None, : len(self.objects)]).sum(axis=1) | np.where(walls, WALL, 0)
 
-    def _refused(self, o: ObjectBox, kind: str) -> np.ndarray:
-        """(r, 2) destination centres of the refused moves of ``kind`` of the object
-        standing where ``o`` stands (within ``refused_source_radius``)."""
+    def _refused(self, i: int, kind: str) -> np.ndarray:
+        """(r, 2) destination centres of the refused moves of ``kind`` of item ``i`` (an
+        object, or a tray item for a replace): those whose source it stands on now."""
         out = [(np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
-               for m in self.params.refused if m.kind == kind and np.linalg.norm(
-                   (np.asarray(m.source_lo[:2]) + np.asarray(m.source_hi[:2])) / 2.0
-                   - o.center[:2]) <= self.params.refused_source_radius]
+               for m, owner in zip(self.params.refused, self.refusal_owners, strict=True)
+               if m.kind == kind and owner == i]
         return np.array(out).reshape(-1, 2)
+
+    def _refusal_owners(self) -> list[int]:
+        """Per refused move, the item standing where its source stood (-1: none)."""
+        p = self.params
+        n = len(self.objects)
+        owners = []
+        for m in p.refused:
+            src_lo, src_hi = np.asarray(m.source_lo), np.asarray(m.source_hi)
+            centre = (src_lo[:2] + src_hi[:2]) / 2.0
+            if m.kind == REPLACE:  # the tray's own record: the item on the move's slot
+                owners.append(next((n + t for t, item in enumerate(self.tray_items)
+                                    if item.slot == m.object), -1))
+                continue
+            if n == 0:
+                owners.append(-1)
+                continue
+            near = np.linalg.norm((self.lo[:, :2] + self.hi[:, :2]) / 2.0 - centre, axis=1)
+            overlap = footprint_overlap(self.lo, self.hi, src_lo, src_hi)
+            match = (near <= p.refused_source_radius) | (overlap >= p.refused_source_overlap)
+            if not match.any():
+                owners.append(-1)
+                continue
+            # The most overlapping match (ties: the nearest centre).
+            order = np.lexsort((near, -overlap))
+            owners.append(int(next(j for j in order if match[j])))
+        return owners
 
     def _crowds(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
         """(n,) bool: the boxes ``lo..hi`` come within ``object_clearance`` of another
@@ -676,7 +719,7 @@ class SearchProblem:
         def keep(i: int, o: ObjectBox, kind: str, dlo: np.ndarray, dhi: np.ndarray,
                  ok: np.ndarray, r: np.ndarray) -> None:
             """The first ``k_v`` candidates that pass the checks against other objects."""
-            refused = self._refused(o, kind)
+            refused = self._refused(i, kind)
             if len(refused):
                 centre = (dlo[:, :2] + dhi[:, :2]) / 2.0
                 near = np.linalg.norm(centre[:, None] - refused[None], axis=2)
@@ -743,7 +786,7 @@ class SearchProblem:
                 kind = "push"
             else:
                 continue
-            if kind == "pick" and can_remove and not len(self._refused(o, REMOVE)):
+            if kind == "pick" and can_remove and not len(self._refused(i, REMOVE)):
                 # Off the shelf to the tray (first: of equal gains, the move that walls
                 # nothing in, not even what is still unseen): the box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.

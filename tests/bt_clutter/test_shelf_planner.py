@@ -11,7 +11,14 @@ import pybullet as p
 import pytest
 
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF
-from bt_clutter.domain.shelf_belief import FREE, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
+from bt_clutter.domain.shelf_belief import (
+    FREE,
+    Move,
+    ObjectBox,
+    ShelfBelief,
+    VoxelBelief,
+    VoxelGrid,
+)
 from bt_clutter.domain.shelf_geometry import FrontReach, box_rects, rects_overlap
 from bt_clutter.perception.shelf import perceive
 from bt_clutter.planners.shelf import (
@@ -359,6 +366,30 @@ def test_moves_the_robot_refused_are_not_proposed_again(belief):
     others = [i for i in range(len(again.objects)) if i != o]  # other objects keep theirs
     assert [len(again.dest.of_object[i]) for i in others] == [
         len(problem.dest.of_object[i]) for i in others]
+
+
+def test_a_refusal_follows_its_object_re_perceived_deeper_not_its_neighbour():
+    """A remove refused while only the front 4 cm of a box were seen: once the box is seen
+    deeper its centre moved 5 cm, yet it is the same object; the neighbour is not."""
+    deep = _box(0, [0.52, -0.03, SHELF.support_z], [0.66, 0.03, SHELF.support_z + 0.14])
+    beside = _box(1, [0.52, 0.09, SHELF.support_z], [0.58, 0.15, SHELF.support_z + 0.14])
+    belief = synthetic_belief([deep, beside], lambda c: c[:, 0] < 0.51)
+    seen_then = Move(7, REMOVE, (0.52, -0.03, SHELF.support_z), (0.56, 0.03, SHELF.support_z + 0.14),
+                     (0.29, -0.43, 0.62), (0.33, -0.37, 0.76))
+    params = SearchParams(k_t=300, k_v=10, tray_slots=2, refused=(seen_then,))
+
+    def removes(p: SearchParams) -> list[int]:
+        problem = SearchProblem.build(belief, p, seed=0)
+        return sorted(int(problem.dest.obj[d]) for d in range(len(problem.dest.obj))
+                      if problem.dest.kind[d] == REMOVE)
+
+    assert removes(replace(params, refused=())) == [0, 1]
+    assert removes(params) == [1]  # the deeper box is the refused one; its neighbour is not
+    assert removes(replace(params, refused_source_overlap=2.0)) == [0, 1]  # the centre alone
+    # A source between two boxes belongs to the one it overlaps most, never to both.
+    between = replace(seen_then, source_lo=(0.52, 0.02, SHELF.support_z),
+                      source_hi=(0.58, 0.12, SHELF.support_z + 0.14))
+    assert removes(replace(params, refused=(between,), refused_source_overlap=0.1)) == [0]
 
 
 def _wide_belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
