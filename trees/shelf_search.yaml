@@ -39,6 +39,7 @@ params:
   keep_hidden_movable: true     # a place never hides or blocks an object hidden now either
   keep_pushes_reversible: true  # a push the hand cannot undo (against a wall): last resort
   object_clearance: 0.025       # kept (m) between a place and other boxes (closer: merged)
+  thesis_last_resort: true      # before giving up, plan with the thesis' destination rules only
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
 root:
   repeat_until:
@@ -71,6 +72,7 @@ root:
                                           tray: $tray, max_grasp_width: $grasp_width,
                                           keep_hidden_movable: $keep_hidden_movable,
                                           keep_pushes_reversible: $keep_pushes_reversible,
+                                          thesis_last_resort: $thesis_last_resort,
                                           object_clearance: $object_clearance}
                     - include:
                         file: subtrees/horizon.yaml

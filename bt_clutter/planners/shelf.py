@@ -152,6 +152,12 @@ class SearchParams:
     # walls in what stands behind it, also what is not seen yet (beyond the thesis).
     # plan_step keeps such pushes as the last resort. False: any push.
     keep_pushes_reversible: bool = True
+    # Before a search gives up (no plan with any gain at the longest horizon, or nothing to
+    # move), plan_step plans once more with the thesis' own rules for destinations: the
+    # rules above beyond the thesis (keep_others_movable, keep_hidden_movable,
+    # keep_pushes_reversible, object_clearance) are preferences, and any move that
+    # reveals something beats stopping. False: stop.
+    thesis_last_resort: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -1106,6 +1112,15 @@ def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
     return problem._plan([d], gain, 1, 1, t0)
 
 
+def thesis_rules(params: SearchParams) -> SearchParams:
+    """``params`` with only the thesis' rules for destinations (free, no collision, within
+    reach): places may hide or block other objects and stand next to them, pushes may
+    strand an object against a side wall."""
+    return replace(params, keep_others_movable=False, keep_hidden_movable=False,
+                   keep_pushes_reversible=False, object_clearance=params.clearance,
+                   thesis_last_resort=False)
+
+
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
               rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
     """One planning step for the tree: the named planner at the current horizon, and the
@@ -1122,7 +1137,9 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
     With ``keep_pushes_reversible``, a push that leaves its object against a side wall is
     a last resort (adaptive and greedy): planned only when, at the longest horizon (or
     with nothing else to move), no other plan reveals ``min_gain`` of the samples, and
-    then only if it reveals more.
+    then only if it reveals more. With ``thesis_last_resort``, a step that would end the
+    search (no gain at all there) plans once more with the thesis' destination rules
+    only (:func:`thesis_rules`); the search ends only when that finds no gain either.
     """
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
@@ -1141,6 +1158,15 @@ def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchPar
             plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
                 **alt.stats, "irreversible_pushes": True})
             problem = bold
+    if (params.thesis_last_resort and plan.reason != NOT_HERE and plan.gain <= 0
+            and (longest or plan.exhausted)):
+        # Before giving up: the thesis' own rules for destinations.
+        lenient = SearchProblem.build(belief, thesis_rules(params), rng)
+        alt = lenient.best_plan(h)
+        if alt.gain > 0:
+            plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
+                **alt.stats, "thesis_rules": True})
+            problem = lenient
     if plan.exhausted:
         return plan, problem
     if plan.gain > 0 and (longest or plan.gain >= params.min_gain):

@@ -88,6 +88,9 @@ REFUSALS = ("unreachable", "collision", "blocked", "slipped")
         "keep_pushes_reversible": Param(bool, True, "push an object where the hand cannot "
                                         "push it back (against a side wall) only as the last "
                                         "resort"),
+        "thesis_last_resort": Param(bool, True, "before the search gives up (no plan with "
+                                    "gain), plan once more with the thesis' destination rules "
+                                    "only (false: give up)"),
         "object_clearance": Param(float, 0.025, "kept (m) between a place and other boxes: "
                                   "closer, perception merges the two"),
         "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
@@ -133,6 +136,7 @@ class PlanShelfSearch(Node):
                               keep_hidden_movable=bool(self.params.get("keep_hidden_movable", True)),
                               keep_pushes_reversible=bool(
                                   self.params.get("keep_pushes_reversible", True)),
+                              thesis_last_resort=bool(self.params.get("thesis_last_resort", True)),
                               object_clearance=float(self.params.get("object_clearance", 0.025)),
                               **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,

@@ -335,6 +335,23 @@ def test_places_never_wall_in_a_hidden_object():
     assert in_the_cans_path(problem) == 0
 
 
+def test_before_giving_up_the_thesis_rules_plan_a_place_that_walls_in():
+    """Only the strip in front of a tea box and the can it hides is seen free, all of it in
+    the can's grasp path: no place keeps the can movable, so the search would stop; the
+    thesis' rules put the tea box there (it reveals what stands behind it)."""
+    belief = synthetic_belief(list(_front_and_behind_belief().objects),
+                              lambda c: (c[:, 0] < 0.51) & (np.abs(c[:, 1]) < 0.12))
+    strict = replace(SearchParams(k_t=500, k_v=20), thesis_last_resort=False)
+    stopped, _ = plan_step("adaptive", belief, 2, strict, np.random.default_rng(0))
+    assert stopped.exhausted and stopped.reason == NO_MOVES
+    plan, problem = plan_step("adaptive", belief, 2, replace(strict, thesis_last_resort=True),
+                              np.random.default_rng(0))
+    assert plan.gain > 0 and plan.stats.get("thesis_rules") and plan.moves[0].object == 0
+    assert not problem.params.keep_hidden_movable and not problem.params.thesis_last_resort
+    box = box_rects(np.array([plan.moves[0].dest_lo]), np.array([plan.moves[0].dest_hi]))
+    assert rects_overlap(box, problem.access_rects[1]).any()  # in the can's path after all
+
+
 def test_places_keep_clear_of_other_objects(belief):
     params = SearchParams(k_t=500, k_v=20)
     problem = SearchProblem.build(belief, params, seed=1)
