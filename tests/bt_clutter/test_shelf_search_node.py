@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from types import SimpleNamespace
+
 import numpy as np
 import py_trees
 import pytest
 from py_trees.common import Status
 
-from bt_clutter.domain.shelf import SHELF
+from bt_clutter.domain.shelf import SHELF, TRAY
 from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.loader import load_tree
 
@@ -71,3 +73,44 @@ def test_a_move_that_failed_with_its_object_still_there_is_not_planned_again(wri
     first = _plan(forgetting, belief)
     repeated = _plan(forgetting, belief, first.as_dict(), failure)
     assert np.linalg.norm(_centre(repeated) - _centre(first)) <= 0.05
+
+
+def _deep_box_belief() -> ShelfBelief:
+    """A 10 cm deep tea box hiding a can, only the 9 cm strip in front seen free: no place
+    on the shelf fits the tea box, a remove to the tray reveals the can's side."""
+    boxes = [([0.52, -0.03], [0.62, 0.03], 0.14), ([0.65, -0.02], [0.714, 0.044], 0.13)]
+    objects = []
+    for i, (lo2, hi2, h) in enumerate(boxes):
+        lo, hi = np.array([*lo2, SHELF.support_z]), np.array([*hi2, SHELF.support_z + h])
+        objects.append(ObjectBox(i, lo, hi, lo, hi, np.array([0.2, 0.2, 0.8]), 100))
+    glo = np.array([SHELF.front_x, -0.3, SHELF.support_z])
+    ghi = np.array([SHELF.back_x, 0.3, SHELF.support_z + 0.12])
+    grid = VoxelGrid.from_bounds(glo, ghi, 0.01)
+    occupied = grid.in_boxes(np.array([o.lo for o in objects]), np.array([o.hi for o in objects]))
+    free = (grid.centers()[:, 0] < 0.51) & ~occupied
+    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, glo, ghi,
+                       EYE, objects, None, VoxelBelief(grid, free, occupied))
+
+
+def test_with_the_robots_tray_full_the_plan_replaces_one_to_remove_the_box(write_tree):
+    """The node reads the tray from the robot's own record (what remove returned)."""
+    loaded = load_tree(write_tree("""
+        tree: t
+        inputs: [belief]
+        blackboard: {horizon: 2}
+        root: {plan_shelf_search: {k_t: 600, k_v: 20}}
+    """))
+    record = {"object": 5, "tray_slot": 1, "size": [0.05, 0.05, 0.12], "from": [0.5, 0.2]}
+    robot = SimpleNamespace(shelf_tray={0: {**record, "tray_slot": 0}, 1: record})
+    loaded.ctx.run.world = SimpleNamespace(tray=TRAY, robot=robot)
+    loaded.seed_blackboard()
+    bb = py_trees.blackboard.Blackboard
+    bb.set("/belief", _deep_box_belief())
+    loaded.root.tick_once()
+    assert loaded.root.status == Status.SUCCESS, loaded.root.feedback_message
+    plan = [Move.from_dict(m) for m in bb.get("/plan")]
+    assert [m.kind for m in plan] == ["replace", "remove"] and plan[1].object == 0
+    assert plan[0].object in (0, 1) and plan[0].dest_lo[2] == pytest.approx(SHELF.support_z)
+    del robot.shelf_tray[0]  # a free slot: the remove at once
+    loaded.root.tick_once()
+    assert bb.get("/plan")[0]["kind"] == "remove"
