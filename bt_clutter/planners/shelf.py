@@ -187,12 +187,15 @@ class SearchParams:
     refused_radius: float = 0.05
     # A refused move belongs to the object now standing where its source stood: boxes are
     # re-perceived every observation, so a refused object never stands exactly there. Its
-    # centre within this of the source's, or its footprint covering at least
-    # ``refused_source_overlap`` of the smaller of the two footprints (a box given more
-    # depth once more of it is seen moves its centre by centimetres; a neighbour's box does
-    # not overlap the source). Of several such objects, the one overlapping most.
+    # centre within this of the source's, or, as wide as the source (within
+    # ``refused_source_width``), its footprint covering at least ``refused_source_overlap``
+    # of the smaller of the two footprints: a box given more depth once more of it is seen
+    # moves its centre by centimetres, but not its width; a neighbour's box does not
+    # overlap the source, and a box perception merged with a neighbour is wider. Of several
+    # such objects, the one overlapping most.
     refused_source_radius: float = 0.04
     refused_source_overlap: float = 0.5
+    refused_source_width: float = 0.02
     tray: TrayLayout = TRAY
 
     def __post_init__(self) -> None:
@@ -548,7 +551,9 @@ class SearchProblem:
                 continue
             near = np.linalg.norm((self.lo[:, :2] + self.hi[:, :2]) / 2.0 - centre, axis=1)
             overlap = footprint_overlap(self.lo, self.hi, src_lo, src_hi)
-            match = (near <= p.refused_source_radius) | (overlap >= p.refused_source_overlap)
+            as_wide = np.abs((self.hi[:, 1] - self.lo[:, 1]) - (src_hi[1] - src_lo[1])) <= (
+                p.refused_source_width)
+            match = (near <= p.refused_source_radius) | (as_wide & (overlap >= p.refused_source_overlap))
             if not match.any():
                 owners.append(-1)
                 continue

@@ -404,9 +404,14 @@ def test_a_refusal_follows_its_object_re_perceived_deeper_not_its_neighbour():
     assert removes(params) == [1]  # the deeper box is the refused one; its neighbour is not
     assert removes(replace(params, refused_source_overlap=2.0)) == [0, 1]  # the centre alone
     # A source between two boxes belongs to the one it overlaps most, never to both.
-    between = replace(seen_then, source_lo=(0.52, 0.02, SHELF.support_z),
-                      source_hi=(0.58, 0.12, SHELF.support_z + 0.14))
-    assert removes(replace(params, refused=(between,), refused_source_overlap=0.1)) == [0]
+    between = replace(seen_then, source_lo=(0.52, 0.025, SHELF.support_z),
+                      source_hi=(0.58, 0.10, SHELF.support_z + 0.14))  # 7 % and 17 % overlap
+    assert removes(replace(params, refused=(between,), refused_source_overlap=0.05)) == [0]
+    # Perception merged the refused box with its neighbour: a wider box, another object.
+    merged = _box(0, [0.52, -0.03, SHELF.support_z], [0.66, 0.10, SHELF.support_z + 0.14])
+    wide = synthetic_belief([merged], lambda c: c[:, 0] < 0.51)
+    problem = SearchProblem.build(wide, replace(params, max_grasp_width=0.2), seed=0)
+    assert REMOVE in problem.dest.kind
 
 
 def _wide_belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
