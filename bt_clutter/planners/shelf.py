@@ -29,7 +29,10 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    tray has free slots (``tray_slots``, 0 by default: the thesis' move set), a
    graspable object may also be taken off the shelf (``remove``): it reveals all
    its object hid and hides nothing, and is listed first, so of equal gains the
-   planner removes rather than places;
+   planner removes rather than places; with the tray full, an object on it
+   (``tray_items``, the robot's record) may be put back onto a free shelf pose
+   (``replace``, sampled like a pick): it reveals nothing, but frees the slot a
+   remove needs as the second move of a plan;
 4. **gain** (planning e): the fraction of the target samples a move sequence
    reveals, simulated on the belief: a sample is revealed when at least
    ``min_visible`` of its points are in the camera's line of sight once the
@@ -38,7 +41,9 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    most gain, never moving one object twice in a row (each object moves at most
    once per plan, at most ``tray_slots`` removes). In the tree (:func:`plan_step`), an adaptive plan revealing
    less than ``min_gain`` of the samples below the longest horizon raises the
-   horizon instead, like a plan without gain in Algorithm 1.
+   horizon instead, like a plan without gain in Algorithm 1; and a step that
+   would end the search (no gain) plans once more with the thesis' own
+   destination rules (``thesis_last_resort``, :func:`thesis_rules`).
 
 Simulating moves is fast because lines of sight are computed once per voxel:
 every sample point is taken at its voxel's centre, and each such voxel gets the

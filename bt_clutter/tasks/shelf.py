@@ -20,7 +20,8 @@
   the robot refused or failed this search (``last_failure`` unreachable,
   collision or blocked after the blackboard ``move``) never proposed again
   (``remember_refusals``; also a move that slipped while its object stayed where
-  it stood: the same push slides it the same way).
+  it stood: the same push slides it the same way), and before the search gives
+  up, one more plan with the thesis' destination rules (``thesis_last_resort``).
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
 * ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push, remove
   or replace).
