@@ -120,6 +120,10 @@ GRIPPER_TIMEOUT = 1.0  # s of simulated time for the fingers to open or close
 PATH_STEP = 0.01  # m between IK samples along a path (continuity check)
 POSITION_GAIN = 0.3
 VELOCITY_GAIN = 1.0
+_ARM_COMMAND: dict[str, list[float]] = {
+    "forces": ARM_FORCE.tolist(), "positionGains": [POSITION_GAIN] * 7,
+    "velocityGains": [VELOCITY_GAIN] * 7}
+_ZERO_VELOCITIES = [0.0] * 7
 # The gear constraint tying finger 10 to finger 9 (pybullet's Panda example values).
 FINGER_GEAR_ERP = 0.1
 FINGER_GEAR_FORCE = 50.0  # N
@@ -633,13 +637,13 @@ class PandaRobot:
             self.listener.control_tick()
 
     def _command_arm(self, q: np.ndarray, qd: np.ndarray | None = None) -> None:
+        # Called once per physics step while the arm moves: the constant lists are
+        # built once (_ARM_COMMAND), and ``tolist`` gives the same floats as a loop.
         p.setJointMotorControlArray(
             self.body, ARM_JOINTS, p.POSITION_CONTROL,
-            targetPositions=[float(v) for v in q],
-            targetVelocities=[0.0] * 7 if qd is None else [float(v) for v in qd],
-            forces=ARM_FORCE.tolist(),
-            positionGains=[POSITION_GAIN] * 7, velocityGains=[VELOCITY_GAIN] * 7,
-            physicsClientId=self.client,
+            targetPositions=np.asarray(q, dtype=float).tolist(),
+            targetVelocities=_ZERO_VELOCITIES if qd is None else np.asarray(qd, dtype=float).tolist(),
+            physicsClientId=self.client, **_ARM_COMMAND,
         )
 
     def _command_fingers(self, each: float, force: float) -> None:
@@ -788,13 +792,14 @@ class PandaRobot:
     def _follow(self, traj: np.ndarray, goal: np.ndarray | None) -> Iterator[None]:
         """Execute a joint trajectory tick by tick, then settle at ``goal`` (grasp-target pos)."""
         n = self.steps_per_tick
+        fractions = (np.arange(n, dtype=float) + 1.0)[:, None] / n  # (i + 1) / n, as before
         for k in range(len(traj) - 1):
             qa, qb = traj[k], traj[k + 1]
             qd = (qb - qa) / CONTROL_DT
-            for i in range(n):
-                f = (i + 1) / n
-                self._target_q = qa + f * (qb - qa)
-                self._command_arm(self._target_q, qd)
+            targets = qa + fractions * (qb - qa)  # this tick's per-step targets at once
+            for target in targets:
+                self._target_q = target
+                self._command_arm(target, qd)
                 self._physics_step()
             self._end_tick()
             yield

@@ -213,6 +213,7 @@ class TabletopWorld:
         self.robot.sort_by = sort_by
         self._bricks: list[BrickBody] = spawn_bricks(cid, separate_touching(bricks))
         self._lost = [False] * len(self._bricks)
+        self._frozen = [False] * len(self._bricks)  # static in a bin (freeze_sorted)
         self._rest_ticks = [0] * len(self._bricks)
         from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
@@ -364,7 +365,7 @@ class TabletopWorld:
         lo, hi = WORKSPACE_MIN, WORKSPACE_MAX
         awake: list[tuple[BrickBody, tuple[float, ...]]] = []
         for bb in self._bricks:
-            if self._lost[bb.index]:
+            if self._lost[bb.index] or self._frozen[bb.index]:
                 continue
             lin, ang = p.getBaseVelocity(bb.body, physicsClientId=cid)
             if not any(lin) and not any(ang):
@@ -395,6 +396,7 @@ class TabletopWorld:
             return False
         p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
         p.changeDynamics(bb.body, -1, mass=0.0, physicsClientId=self.client)
+        self._frozen[bb.index] = True
         return True
 
     def _sleep_resting(self, awake: Sequence[tuple[BrickBody, tuple[float, ...]]]) -> None:

@@ -42,7 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--max-ticks", type=int, default=40000)
     parser.add_argument("--fast", action="store_true",
                         help="run the tabletop world with its faster physics options "
-                             "(sleep_resting, freeze_sorted, coarser IK: see sim.tabletop)")
+                             "(sleep_resting, freeze_sorted, coarser IK: see "
+                             "sim.tabletop), whatever the tree's world says; "
+                             "the efficient tree (sort) sets them itself")
 
 
 @contextmanager
@@ -87,7 +89,7 @@ def _timing(spent: dict[str, float]) -> Iterator[None]:
 
 
 def fast_world_params() -> dict[str, Any]:
-    """The tabletop world's faster physics options, all on."""
+    """The tabletop world's faster physics options, all on (as ``trees/sort.yaml`` sets them)."""
     from bt_clutter.sim import tabletop
 
     return {"sleep_resting": True, "freeze_sorted": True,
