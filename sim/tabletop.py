@@ -26,8 +26,9 @@ Robustness: once per control tick the world checks every brick. A brick that
 left the workspace box (:data:`sim.layout.WORKSPACE_MIN`/``MAX``: flung off,
 fallen to the floor) or whose state became non-finite is counted lost for
 good and parked, frozen, outside the scene, so the episode goes on.
-Faster physics, off by default (each changes the chaotic course of an
-episode, so figures measured without it do not carry over): with
+Faster physics, off by default and on in the efficient tree's world
+(``trees/sort.yaml``; each changes the chaotic course of an episode, so
+figures measured without it do not carry over): with
 ``freeze_sorted`` a brick that came to rest inside a bin is made static
 (nothing touches a sorted brick again but bricks dropped on it); with
 ``sleep_resting`` bricks that all rested for :data:`REST_TICKS` ticks away
