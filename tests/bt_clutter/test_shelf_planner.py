@@ -267,13 +267,20 @@ def test_removes_to_the_tray_reveal_what_the_object_hid_and_hide_nothing(belief)
     assert removed
 
 
-@pytest.mark.parametrize("slots", [1, 2])
+@pytest.mark.parametrize("slots", [0, 1, 2])
 def test_fast_searches_equal_exhaustive_search_with_the_tray(belief, slots):
-    problem = SearchProblem.build(belief, SearchParams(k_t=400, k_v=5, tray_slots=slots), seed=2)
+    # 0 free slots: the tray holds two objects, either of which a replace may put back.
+    items = (TrayItem(0, (0.05, 0.065, 0.17)), TrayItem(1, (0.05, 0.06, 0.12)))
+    problem = SearchProblem.build(belief, SearchParams(k_t=400, k_v=5, tray_slots=slots,
+                                                       tray_items=items[: 2 - slots]), seed=2)
+    assert (REPLACE in problem.dest.kind) == (slots == 0)
     fast, slow = problem.best_plan(2), search_exhaustive(problem, 2)
     assert fast.revealed == slow.revealed
     for plan in (fast, slow, search_exhaustive(problem, 3)):
-        assert sum(m.kind == REMOVE for m in plan.moves) <= slots
+        kinds = [m.kind for m in plan.moves]
+        for k, kind in enumerate(kinds):  # a remove needs a slot free by then
+            if kind == REMOVE:
+                assert kinds[:k].count(REMOVE) < slots + kinds[:k].count(REPLACE)
 
 
 def _deep_box_belief() -> ShelfBelief:
