@@ -77,19 +77,52 @@ class Camera:
         )
         self.view = _mat4(self._view_flat)
         self.projection = _mat4(self._proj_flat)
+        self._clip = self.projection @ self.view
+        self._cullable: list[tuple[int, int, list[float]]] = []  # body, link, its colour
+
+    def cull_outside_view(self, body: int) -> None:
+        """Leave out of every render the links of ``body`` that lie wholly outside the view.
+
+        The tiny renderer draws every triangle of every body, in view or not, and the
+        Panda's meshes cost half of a tabletop render with the arm at home, mostly out
+        of view. A link whose bounding box is outside the view frustum adds no pixel, so
+        hiding it (alpha 0, which the renderer skips) while rendering leaves the image
+        bit-identical (tests/sim/test_camera.py)."""
+        shapes = p.getVisualShapeData(body, physicsClientId=self.client)
+        per_link: dict[int, list[Any]] = {}
+        for shape in shapes:
+            per_link.setdefault(int(shape[1]), []).append(shape)
+        for link, on_link in per_link.items():
+            if len(on_link) == 1:  # one colour to restore per link
+                self._cullable.append((body, link, list(on_link[0][7])))
+
+    def _outside(self, body: int, link: int) -> bool:
+        lo, hi = p.getAABB(body, link, physicsClientId=self.client)
+        corners = np.array([[x, y, z, 1.0] for x in (lo[0], hi[0]) for y in (lo[1], hi[1])
+                            for z in (lo[2], hi[2])])
+        x, y, z, w = (corners @ self._clip.T).T
+        return bool((x > w).all() or (x < -w).all() or (y > w).all() or (y < -w).all()
+                    or (z > w).all() or (z < -w).all())
 
     def _render(self, segmentation: bool) -> tuple[Any, Any, Any]:
         flags = 0 if segmentation else p.ER_NO_SEGMENTATION_MASK
-        _, _, rgba, depth, seg = p.getCameraImage(
-            self.width,
-            self.height,
-            viewMatrix=self._view_flat,
-            projectionMatrix=self._proj_flat,
-            renderer=p.ER_TINY_RENDERER,
-            flags=flags,
-            physicsClientId=self.client,
-        )
-        return rgba, depth, seg
+        hidden = [(b, link, rgba) for b, link, rgba in self._cullable if self._outside(b, link)]
+        for b, link, rgba in hidden:
+            p.changeVisualShape(b, link, rgbaColor=[*rgba[:3], 0.0], physicsClientId=self.client)
+        try:
+            _, _, rgba_img, depth, seg = p.getCameraImage(
+                self.width,
+                self.height,
+                viewMatrix=self._view_flat,
+                projectionMatrix=self._proj_flat,
+                renderer=p.ER_TINY_RENDERER,
+                flags=flags,
+                physicsClientId=self.client,
+            )
+        finally:
+            for b, link, rgba in hidden:
+                p.changeVisualShape(b, link, rgbaColor=rgba, physicsClientId=self.client)
+        return rgba_img, depth, seg
 
     def _frame(self, rgba: Any, depth: Any, stamp: float) -> CameraFrame:
         rgb = np.asarray(rgba, dtype=np.uint8).reshape(self.height, self.width, 4)[:, :, :3]

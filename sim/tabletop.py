@@ -221,6 +221,7 @@ class TabletopWorld:
         cam_args = dict(HEAD_CAMERA)
         cam_args.update(camera or {})
         self.camera = Camera(cid, **cam_args)
+        self.camera.cull_outside_view(self.robot.body)
         self._last_frame: CameraFrame | None = None
         # Grasp labelling (ground truth, private).
         self._pending: dict[str, Any] | None = None

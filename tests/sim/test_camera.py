@@ -72,3 +72,37 @@ def test_head_camera_resolves_bricks_and_sees_the_bins(client):
             for z in (0.0, 0.05):
                 u, v = _pixel(cam, (x, y, z))
                 assert 0 <= u < 320 and 0 <= v < 240
+
+
+def test_links_outside_the_view_are_left_out_and_the_image_is_unchanged():
+    from bt_clutter.domain.duplo import BrickSpec
+    from bt_clutter.sim.tabletop import TabletopWorld
+
+    w = TabletopWorld([BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)], settle_time=0.0)
+    try:
+        plain = Camera(w.client, **HEAD_CAMERA)  # the same view, nothing culled
+        body, cam = w.robot.body, w.camera
+        home = w.robot.joint_positions()
+        rng = np.random.default_rng(0)
+        poses = [home, *(home + rng.normal(0.0, 0.6, 7) for _ in range(5))]
+
+        def pose(q: np.ndarray) -> None:
+            for j, v in enumerate(q):
+                p.resetJointState(body, j, float(v), physicsClientId=w.client)
+
+        reference = []
+        for q in poses:
+            pose(q)
+            reference.append(plain.render(0.0))
+        hidden_somewhere = False
+        for q, ref in zip(poses, reference, strict=True):
+            pose(q)
+            # links the last culled render hid are drawn again
+            b = plain.render(0.0)
+            assert np.array_equal(b.rgb, ref.rgb) and np.array_equal(b.depth_buffer, ref.depth_buffer)
+            hidden_somewhere |= any(cam._outside(bd, link) for bd, link, _ in cam._cullable)
+            a = cam.render(0.0)
+            assert np.array_equal(a.rgb, ref.rgb) and np.array_equal(a.depth_buffer, ref.depth_buffer)
+        assert hidden_somewhere  # the arm at home is mostly out of view
+    finally:
+        w.close()
