@@ -8,10 +8,10 @@ doc: |
   pickable, with the spread or tumble the push model expects to leave most
   bricks pickable (choose_perturbation). A tumble that cannot be executed falls
   back to the thesis' spread. The thesis' tree is trees/sort_thesis.yaml.
-# The tabletop's faster physics (sim/tabletop.py): resting bricks sleep after 0.3 s,
-# sorted bricks become static, IK samples every 2 cm with 30 iterations. Measured with this tree in the README
-# (Sorting); the thesis' tree keeps the default physics its Table 2.1 figures were
-# reproduced with.
+# The tabletop's faster physics (sim/tabletop.py): resting bricks sleep after
+# 0.3 s, sorted bricks become static, IK samples every 2 cm with 30 iterations.
+# Measured with this tree in the README (Sorting, Benchmarks); the thesis' tree
+# keeps the default physics its Table 2.1 figures were reproduced with.
 world:
   type: tabletop
   sort_by: $sort_by
