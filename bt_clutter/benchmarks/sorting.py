@@ -13,7 +13,8 @@ and wall seconds, the real-time factor, and where the wall time went:
 * ``choice`` -- ranking perturbations with the push model (``choose_perturbation``),
 * ``tree`` -- everything else: ticking the tree, primitives' own geometry, bookkeeping.
 
-    bt-clutter bench sorting --bricks 6 12 18 36 [--seed 0] [--density 857.1] [--tree sort] [--fast]
+    bt-clutter bench sorting --bricks 6 12 18 36 [--seed 0] [--density 857.1] [--tree sort]
+        [--fast] [--repeat N]
 
 Wall figures depend on the machine and its load (say so when reporting them);
 counts (sorted, manipulations) do not.
@@ -22,6 +23,7 @@ counts (sorted, manipulations) do not.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections import defaultdict
 from collections.abc import Callable, Iterator
@@ -40,6 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="scene sizes to run, one episode each (default 18)")
     parser.add_argument("--tree", default="sort", help="tree file or shipped tree name")
     parser.add_argument("--max-ticks", type=int, default=40000)
+    parser.add_argument("--repeat", type=int, default=1, metavar="N",
+                        help="run each size N times (the same episode: wall times vary with the "
+                             "machine, counts do not) and report the median and the range")
     parser.add_argument("--fast", action="store_true",
                         help="run the tabletop world with its faster physics options "
                              "(sleep_resting, freeze_sorted, coarser IK: see "
@@ -113,17 +118,26 @@ def run_size(args: argparse.Namespace, bricks: int) -> dict[str, Any]:
 
 
 def main(args: argparse.Namespace) -> int:
+    if args.repeat < 1:
+        print(f"error: --repeat must be at least 1, got {args.repeat}", file=sys.stderr)
+        return 2
     argv = ["bench", "sorting", "--seed", str(args.seed), "--density", str(args.density),
             "--bricks", *[str(b) for b in args.bricks], "--tree", args.tree,
-            "--max-ticks", str(args.max_ticks)] + ["--fast"] * bool(args.fast)
+            "--max-ticks", str(args.max_ticks), "--repeat", str(args.repeat)] + (
+                ["--fast"] * bool(args.fast))
     code = reexec_single_core(argv)
     if code is not None:
         return code
     print(f"sorting, tree {args.tree}, {args.density} bricks/m^2, seed {args.seed}, one BLAS "
-          "thread; one episode per size" + (", fast physics options" if args.fast else ""))
+          "thread; " + ("one episode per size" if args.repeat == 1
+                        else f"each size's episode {args.repeat} times")
+          + (", fast physics options" if args.fast else ""))
     rows = []
     for n in args.bricks:
-        result = run_size(args, n)
+        # The median run by wall time stands for the size (its stages are printed).
+        runs = sorted((run_size(args, n) for _ in range(args.repeat)),
+                      key=lambda r: float(r["summary"]["wall_time_s"]))
+        result = runs[len(runs) // 2]
         s, spent = result["summary"], result["spent"]
         m = s["metrics"]
         sim, wall = float(s["sim_time_s"]), float(s["wall_time_s"])
@@ -133,9 +147,14 @@ def main(args: argparse.Namespace) -> int:
         rows.append((n, s, m, sim, wall, sorted_, shares))
         note = "" if s["status"] == "success" else f"  ({s['status']}: {s['reason']})"
         per = m.get("manipulations", 0) / sorted_ if sorted_ else float("nan")
+        spread = ""
+        if len(runs) > 1:
+            factors = [float(r["summary"]["sim_time_s"]) / float(r["summary"]["wall_time_s"])
+                       for r in runs]
+            spread = f" (median of {len(runs)} runs; {min(factors):.1f}x-{max(factors):.1f}x)"
         print(f"  {n} bricks: sorted {sorted_}/{m.get('objects')}, {per:.2f} manipulations per "
               f"sorted brick, {sim:.1f} s simulated in {wall:.1f} s wall: "
-              f"{sim / wall:.1f}x real time{note}", flush=True)
+              f"{sim / wall:.1f}x real time{spread}{note}", flush=True)
     print()
     print("wall seconds (share) per stage:")
     print(f"{'bricks':>6}" + "".join(f"{k:>14}" for k in (*STAGES, "tree")))
