@@ -86,7 +86,7 @@ from bt_clutter.domain.shelf import (
     ShelfLayout,
     TrayLayout,
 )
-from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
+from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
     FreeMap,
@@ -163,6 +163,13 @@ class SearchParams:
     # keep_pushes_reversible, object_clearance) are preferences, and any move that
     # reveals something beats stopping. False: stop.
     thesis_last_resort: bool = True
+    # A target pose never overlaps space seen free, also where a box stands now: the
+    # target does not move, so space it was seen not to fill stays without it (beyond the
+    # thesis' free state, which counts a box's footprint as free only once it leaves).
+    # Otherwise a box put into known-free space makes its own footprint look hidden, and
+    # moving it away again looks like a reveal: pushed back and forth, it reveals nothing.
+    # False: only voxels free now.
+    seen_free_stays_free: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -269,9 +276,11 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
     grid = voxels.grid
     lattice = target_lattice(params.target_size, params.target_points, grid.size)
     lattice[:, 2] += support_z
-    state = voxels.state.reshape(grid.shape)
+    # Where the target cannot stand: space seen free, also where a box stands now.
+    flat_free = voxels.seen_free if params.seen_free_stays_free else voxels.free
+    free = flat_free.reshape(grid.shape)
     top = min(grid.shape[2], int(math.ceil(params.target_size[2] / grid.size)))
-    column_ok = (state[:, :, 1:top] != FREE).all(axis=2)
+    column_ok = ~free[:, :, 1:top].any(axis=2)
     cells = np.argwhere(column_ok)
     empty = (np.zeros((0, 3)), np.zeros((0, len(lattice)), dtype=np.int64))
     if len(cells) == 0:
@@ -279,7 +288,6 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
     # The lattice's distinct (x, y) positions: a pose whose points all stand on such
     # columns is valid at once; only the others have each point checked.
     columns_xy = np.unique(lattice[:, :2], axis=0)
-    flat_state = voxels.state
     poses: list[np.ndarray] = []
     have = 0
     for _ in range(params.sample_batches):
@@ -300,7 +308,7 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
         if len(check):
             idx = _lattice_voxels(grid, lattice, xy[check], yaw[check])
             ok = np.all(idx >= 0, axis=1)
-            ok[ok] = np.all(flat_state[idx[ok]] != FREE, axis=1)
+            ok[ok] = ~flat_free[idx[ok]].any(axis=1)
             valid[check] = ok
         take = np.flatnonzero(valid)[: params.k_t - have]
         poses.append(np.stack([xy[take, 0], xy[take, 1], yaw[take]], axis=1))
