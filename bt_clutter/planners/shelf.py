@@ -1141,6 +1141,24 @@ def thesis_rules(params: SearchParams) -> SearchParams:
 
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
               rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
+    """One planning step for the tree (:func:`_plan_once`). With ``seen_free_stays_free``,
+    a step that would end the search plans once more on the thesis' free state (space
+    under a box counts as free only once the box leaves): its gains are those of the
+    boxes put onto space seen free, and moving such a box can still free a way to what
+    it walls in. The search ends only when that finds nothing either."""
+    plan, problem = _plan_once(planner, belief, horizon, params, rng, max_horizon)
+    if not (plan.exhausted and params.seen_free_stays_free):
+        return plan, problem
+    alt, alt_problem = _plan_once(planner, belief, horizon,
+                                  replace(params, seen_free_stays_free=False), rng, max_horizon)
+    if alt.exhausted:
+        return plan, problem
+    return replace(alt, seconds=alt.seconds + plan.seconds,
+                   stats={**alt.stats, "footprints_hidden": True}), alt_problem
+
+
+def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
+               rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
     """One planning step for the tree: the named planner at the current horizon, and the
     problem it searched (its samples and movable objects, for recordings).
 

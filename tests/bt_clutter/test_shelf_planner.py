@@ -515,3 +515,52 @@ def test_a_push_may_strand_an_object_when_nothing_behind_it_is_in_reach():
     moves = [problem.move(int(d)) for d in problem.dest.of_object[0]]
     assert moves and all(m.dest_lo[1] > m.source_lo[1] for m in moves)  # towards the wall
 
+
+
+def _box_put_on_seen_free_belief() -> ShelfBelief:
+    """A box the robot put into space seen free (its footprint seen empty before it came),
+    and a second box, standing where it always stood, hiding what lies behind it."""
+    placed = _box(0, (0.50, -0.20, SHELF.support_z), (0.56, -0.14, SHELF.support_z + 0.16))
+    other = _box(1, (0.50, 0.10, SHELF.support_z), (0.56, 0.16, SHELF.support_z + 0.16))
+    grid = VoxelGrid.from_bounds(np.array([SHELF.front_x, SHELF.center_y - 0.3, SHELF.support_z]),
+                                 np.array([SHELF.back_x, SHELF.center_y + 0.3,
+                                           SHELF.support_z + 0.12]), 0.01)
+    centres = grid.centers()
+    occupied = grid.in_boxes(np.array([placed.lo, other.lo]), np.array([placed.hi, other.hi]))
+    behind_other = _occluded_by_pybullet(centres, [(other.lo, other.hi)])
+    seen_free = ~behind_other & ~grid.in_boxes(np.array([other.lo]), np.array([other.hi]))
+    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z,
+                       grid.lo, grid.hi, EYE, [placed, other], None,
+                       VoxelBelief(grid, seen_free, occupied))
+
+
+def test_space_seen_free_stays_free_under_a_box_put_there():
+    """The target does not move: no sample overlaps the placed box's footprint (seen free
+    before the box came), so moving that box away reveals nothing. The thesis' free state
+    counts its footprint as hidden, and every move of the box as a reveal."""
+    belief = _box_put_on_seen_free_belief()
+    params = SearchParams(k_t=1500, k_v=12)
+    problem = SearchProblem.build(belief, params, seed=2)
+    assert problem.k > 300
+    seen_free = belief.voxels.seen_free
+    assert not seen_free[problem.voxels.grid.index(problem.centers[problem.sv].reshape(-1, 3))].any()
+    ds, gains, _ = problem._single(0)
+    assert len(ds) >= 5 and (gains == 0).all()
+    thesis = SearchProblem.build(belief, replace(params, seen_free_stays_free=False), seed=2)
+    ds, gains, _ = thesis._single(0)
+    assert len(ds) >= 5 and (gains > 0).mean() > 0.5
+
+
+def test_before_giving_up_a_box_put_on_seen_free_space_is_moved():
+    """With nothing hidden but the placed box's footprint the search would stop; its last
+    resort is the thesis' free state, where moving the box reveals its footprint."""
+    belief = _box_put_on_seen_free_belief()
+    seen_free = belief.voxels.seen_free | ~belief.voxels.occupied
+    belief = replace(belief, objects=belief.objects[:1], voxels=replace(
+        belief.voxels, seen_free=seen_free, occupied=belief.voxels.grid.in_boxes(
+            np.array([belief.objects[0].lo]), np.array([belief.objects[0].hi]))))
+    params = SearchParams(k_t=500, k_v=12)
+    problem = SearchProblem.build(belief, params, seed=0)
+    assert problem.k == 0
+    plan, _ = plan_step("adaptive", belief, 2, params, np.random.default_rng(0))
+    assert plan.gain > 0 and plan.stats.get("footprints_hidden") and plan.moves[0].object == 0
