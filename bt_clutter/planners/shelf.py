@@ -269,7 +269,8 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
     Candidate centres are drawn uniformly over the voxel columns that are not free
     up to the target's height (a valid pose's centre must stand in one), yaw
     uniformly; a pose is valid when every point lies in the grid and none in a
-    free voxel (thesis 3.4.1 planning c). A pose whose points all stand on such
+    free voxel (thesis 3.4.1 planning c), nor with ``seen_free_stays_free`` in one seen
+    free before a box was put there. A pose whose points all stand on such
     columns is valid at once, so only the poses near an edge of the hidden space
     have their points checked one by one.
     """
@@ -277,10 +278,11 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
     lattice = target_lattice(params.target_size, params.target_points, grid.size)
     lattice[:, 2] += support_z
     # Where the target cannot stand: space seen free, also where a box stands now.
-    flat_free = voxels.seen_free if params.seen_free_stays_free else voxels.free
+    flat_free: np.ndarray = np.asarray(
+        voxels.seen_free if params.seen_free_stays_free else voxels.free)
     free = flat_free.reshape(grid.shape)
     top = min(grid.shape[2], int(math.ceil(params.target_size[2] / grid.size)))
-    column_ok = ~free[:, :, 1:top].any(axis=2)
+    column_ok: np.ndarray = ~free[:, :, 1:top].any(axis=2)
     cells = np.argwhere(column_ok)
     empty = (np.zeros((0, 3)), np.zeros((0, len(lattice)), dtype=np.int64))
     if len(cells) == 0:
