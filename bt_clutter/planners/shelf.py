@@ -282,7 +282,7 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
         voxels.seen_free if params.seen_free_stays_free else voxels.free)
     free = flat_free.reshape(grid.shape)
     top = min(grid.shape[2], int(math.ceil(params.target_size[2] / grid.size)))
-    column_ok: np.ndarray = ~free[:, :, 1:top].any(axis=2)
+    column_ok = np.asarray(~free[:, :, 1:top].any(axis=2))
     cells = np.argwhere(column_ok)
     empty = (np.zeros((0, 3)), np.zeros((0, len(lattice)), dtype=np.int64))
     if len(cells) == 0:
