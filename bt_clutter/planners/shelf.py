@@ -4,7 +4,9 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
 
 1. **target-pose samples** (planning c): ``k_t`` poses of the target (upright, on the
    support, turned about the vertical), each a lattice of ~100 points of the
-   target's known size, none of them in known-free space;
+   target's known size, none of them in known-free space (beyond the thesis, with
+   ``seen_free_stays_free``: nor in space seen free before a box was put there; the
+   thesis' free state is the last resort of :func:`plan_step`);
 2. **movable objects** (planning b): not partly hidden by another object's box,
    with a clear path for the hand's front grasp (fingers, hand housing and
    wrist footprints, :data:`~bt_clutter.domain.shelf.FRONT_HAND`);

@@ -21,7 +21,10 @@
   collision or blocked after the blackboard ``move``) never proposed again
   (``remember_refusals``; also a move that slipped while its object stayed where
   it stood: the same push slides it the same way), and before the search gives
-  up, one more plan with the thesis' destination rules (``thesis_last_resort``).
+  up, one more plan with the thesis' destination rules (``thesis_last_resort``);
+  and no target pose in space seen free, also where a box was put since (the
+  target does not move; the thesis' free state, which counts such a box's
+  footprint as hidden, only before giving up: ``seen_free_stays_free``).
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
 * ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push, remove
   or replace).
@@ -92,6 +95,10 @@ REFUSALS = ("unreachable", "collision", "blocked", "slipped")
         "thesis_last_resort": Param(bool, True, "before the search gives up (no plan with "
                                     "gain), plan once more with the thesis' destination rules "
                                     "only (false: give up)"),
+        "seen_free_stays_free": Param(bool, True, "no target pose where space was seen free, "
+                                      "also under a box put there since (the thesis' free "
+                                      "state only as the last resort; false: the thesis'"
+                                      " free state)"),
         "object_clearance": Param(float, 0.025, "kept (m) between a place and other boxes: "
                                   "closer, perception merges the two"),
         "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
@@ -138,6 +145,8 @@ class PlanShelfSearch(Node):
                               keep_pushes_reversible=bool(
                                   self.params.get("keep_pushes_reversible", True)),
                               thesis_last_resort=bool(self.params.get("thesis_last_resort", True)),
+                              seen_free_stays_free=bool(
+                                  self.params.get("seen_free_stays_free", True)),
                               object_clearance=float(self.params.get("object_clearance", 0.025)),
                               **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
