@@ -4,7 +4,9 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
 
 1. **target-pose samples** (planning c): ``k_t`` poses of the target (upright, on the
    support, turned about the vertical), each a lattice of ~100 points of the
-   target's known size, none of them in known-free space;
+   target's known size, none of them in known-free space (beyond the thesis, with
+   ``seen_free_stays_free``: nor in space seen free before a box was put there; the
+   thesis' free state is the last resort of :func:`plan_step`);
 2. **movable objects** (planning b): not partly hidden by another object's box,
    with a clear path for the hand's front grasp (fingers, hand housing and
    wrist footprints, :data:`~bt_clutter.domain.shelf.FRONT_HAND`);
@@ -86,7 +88,7 @@ from bt_clutter.domain.shelf import (
     ShelfLayout,
     TrayLayout,
 )
-from bt_clutter.domain.shelf_belief import FREE, Move, ObjectBox, ShelfBelief, VoxelBelief
+from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf_geometry import (
     OUTSIDE,
     FreeMap,
@@ -163,6 +165,13 @@ class SearchParams:
     # keep_pushes_reversible, object_clearance) are preferences, and any move that
     # reveals something beats stopping. False: stop.
     thesis_last_resort: bool = True
+    # A target pose never overlaps space seen free, also where a box stands now: the
+    # target does not move, so space it was seen not to fill stays without it (beyond the
+    # thesis' free state, which counts a box's footprint as free only once it leaves).
+    # Otherwise a box put into known-free space makes its own footprint look hidden, and
+    # moving it away again looks like a reveal: pushed back and forth, it reveals nothing.
+    # False: only voxels free now.
+    seen_free_stays_free: bool = True
     # Where the robot's front hand reaches (its IK among the shelf's boards, a priori):
     # moves whose grasp or push poses lie beyond are never proposed. None: no limit.
     reach: FrontReach | None = None
@@ -262,16 +271,20 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
     Candidate centres are drawn uniformly over the voxel columns that are not free
     up to the target's height (a valid pose's centre must stand in one), yaw
     uniformly; a pose is valid when every point lies in the grid and none in a
-    free voxel (thesis 3.4.1 planning c). A pose whose points all stand on such
+    free voxel (thesis 3.4.1 planning c), nor with ``seen_free_stays_free`` in one seen
+    free before a box was put there. A pose whose points all stand on such
     columns is valid at once, so only the poses near an edge of the hidden space
     have their points checked one by one.
     """
     grid = voxels.grid
     lattice = target_lattice(params.target_size, params.target_points, grid.size)
     lattice[:, 2] += support_z
-    state = voxels.state.reshape(grid.shape)
+    # Where the target cannot stand: space seen free, also where a box stands now.
+    flat_free: np.ndarray = np.asarray(
+        voxels.seen_free if params.seen_free_stays_free else voxels.free)
+    free = flat_free.reshape(grid.shape)
     top = min(grid.shape[2], int(math.ceil(params.target_size[2] / grid.size)))
-    column_ok = (state[:, :, 1:top] != FREE).all(axis=2)
+    column_ok = np.asarray(~free[:, :, 1:top].any(axis=2))
     cells = np.argwhere(column_ok)
     empty = (np.zeros((0, 3)), np.zeros((0, len(lattice)), dtype=np.int64))
     if len(cells) == 0:
@@ -279,7 +292,6 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
     # The lattice's distinct (x, y) positions: a pose whose points all stand on such
     # columns is valid at once; only the others have each point checked.
     columns_xy = np.unique(lattice[:, :2], axis=0)
-    flat_state = voxels.state
     poses: list[np.ndarray] = []
     have = 0
     for _ in range(params.sample_batches):
@@ -300,7 +312,7 @@ def sample_target_poses(voxels: VoxelBelief, support_z: float, params: SearchPar
         if len(check):
             idx = _lattice_voxels(grid, lattice, xy[check], yaw[check])
             ok = np.all(idx >= 0, axis=1)
-            ok[ok] = np.all(flat_state[idx[ok]] != FREE, axis=1)
+            ok[ok] = ~flat_free[idx[ok]].any(axis=1)
             valid[check] = ok
         take = np.flatnonzero(valid)[: params.k_t - have]
         poses.append(np.stack([xy[take, 0], xy[take, 1], yaw[take]], axis=1))
@@ -1133,6 +1145,24 @@ def thesis_rules(params: SearchParams) -> SearchParams:
 
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
               rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
+    """One planning step for the tree (:func:`_plan_once`). With ``seen_free_stays_free``,
+    a step that would end the search plans once more on the thesis' free state (space
+    under a box counts as free only once the box leaves): its gains are those of the
+    boxes put onto space seen free, and moving such a box can still free a way to what
+    it walls in. The search ends only when that finds nothing either."""
+    plan, problem = _plan_once(planner, belief, horizon, params, rng, max_horizon)
+    if not (plan.exhausted and params.seen_free_stays_free):
+        return plan, problem
+    alt, alt_problem = _plan_once(planner, belief, horizon,
+                                  replace(params, seen_free_stays_free=False), rng, max_horizon)
+    if alt.exhausted:
+        return plan, problem
+    return replace(alt, seconds=alt.seconds + plan.seconds,
+                   stats={**alt.stats, "footprints_hidden": True}), alt_problem
+
+
+def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
+               rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
     """One planning step for the tree: the named planner at the current horizon, and the
     problem it searched (its samples and movable objects, for recordings).
 
