@@ -49,7 +49,6 @@ from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
-from scipy.ndimage import binary_dilation
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
@@ -130,6 +129,31 @@ def _rotate(xy: np.ndarray, yaw: float) -> np.ndarray:
     """World xy -> frame whose u axis points along ``yaw``."""
     c, s = math.cos(yaw), math.sin(yaw)
     return np.stack([xy[:, 0] * c + xy[:, 1] * s, -xy[:, 0] * s + xy[:, 1] * c], axis=1)
+
+
+def _in_box(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Rows whose first two coordinates lie in [lo, hi] (column by column: several times
+    faster than ``np.all`` over a two-column comparison, on the many calls of a cover)."""
+    x, y = xy[:, 0], xy[:, 1]
+    return (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
+
+
+def _disk(radius: int) -> np.ndarray:
+    """Cell offsets (di, dj) of a disk of ``radius`` cells."""
+    yy, xx = np.mgrid[-radius:radius + 1, -radius:radius + 1]
+    return np.argwhere((xx**2 + yy**2) <= radius**2) - radius
+
+
+def _dilate(grid: np.ndarray, offsets: np.ndarray) -> np.ndarray:
+    """Binary dilation of ``grid`` by a symmetric structure given as cell offsets, zero
+    beyond the border: what ``scipy.ndimage.binary_dilation`` computes, by OR-ing a dozen
+    shifted slices (ten times faster on these small rasters)."""
+    out = np.zeros_like(grid)
+    n, m = grid.shape
+    for di, dj in offsets.tolist():
+        out[max(0, di):n + min(0, di), max(0, dj):m + min(0, dj)] |= \
+            grid[max(0, -di):n + min(0, -di), max(0, -dj):m + min(0, -dj)]
+    return out
 
 
 def _unrotate(uv: np.ndarray, yaw: float) -> np.ndarray:
@@ -236,16 +260,20 @@ class _Raster:
         self.yaw, self.origin, self.shape, self.cell = yaw, origin, shape, cell
 
     def cells(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        uv = _rotate(xy, self.yaw) - self.origin
-        i = np.floor(uv[:, 0] / self.cell).astype(np.int64)
-        j = np.floor(uv[:, 1] / self.cell).astype(np.int64)
+        # _rotate's arithmetic, one coordinate at a time (no (n, 2) temporaries).
+        c, s = math.cos(self.yaw), math.sin(self.yaw)
+        x, y = xy[:, 0], xy[:, 1]
+        i = np.floor((x * c + y * s - self.origin[0]) / self.cell).astype(np.int64)
+        j = np.floor((-x * s + y * c - self.origin[1]) / self.cell).astype(np.int64)
         ok = (i >= 0) & (i < self.shape[0]) & (j >= 0) & (j < self.shape[1])
         return i, j, ok
 
-    def counts(self, xy: np.ndarray) -> np.ndarray:
+    def counts(self, xy: np.ndarray,
+               cells: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+        """Points per cell; ``cells``: ``self.cells(xy)`` when the caller has it already."""
         if not len(xy):
             return np.zeros(self.shape, dtype=np.int64)
-        i, j, ok = self.cells(xy)
+        i, j, ok = self.cells(xy) if cells is None else cells
         flat = np.bincount(i[ok] * self.shape[1] + j[ok], minlength=self.shape[0] * self.shape[1])
         return flat.reshape(self.shape)
 
@@ -300,36 +328,30 @@ class _Frame:
         if span is None:  # room for any footprint holding one of ``xy``
             span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
         lo, hi = xy.min(0) - 1.5 * span, xy.max(0) + 1.5 * span
-        lower = lower[np.all((lower[:, :2] >= lo) & (lower[:, :2] <= hi), axis=1)]
-        seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
+        lower = lower[_in_box(lower, lo, hi)]
+        seen = seen[_in_box(seen, lo, hi)]
         uv = _rotate(xy, angle)
         origin = uv.min(0) - span
         n_u, n_v = (int(v) for v in np.ceil((uv.max(0) + span - origin) / cell) + 1)
         shape = (n_u, n_v)
         self.ras = _Raster(angle, origin, shape, cell)
         seen_grid = self.ras.counts(seen) > 0
-        grow = max(1, round(prm.seen_radius / cell))
-        yy, xx = np.mgrid[-grow:grow + 1, -grow:grow + 1]
-        seen_grid = binary_dilation(seen_grid, structure=(xx**2 + yy**2) <= grow**2)
+        seen_grid = _dilate(seen_grid, _disk(max(1, round(prm.seen_radius / cell))))
         self.pad = PAD
         self.contra = self.ras.integral(self.ras.counts(lower[:, :2]), PAD)
         self.seen = self.ras.integral(seen_grid, PAD)
-        self._centers: np.ndarray | None = None
         self._taken_ids: list[int] = []
         self._taken_mask = np.zeros((0, 0), dtype=bool)
         self._taken_int: np.ndarray | None = None
 
-    @property
-    def centers(self) -> np.ndarray:
-        """World xy of every cell centre (row-major)."""
-        if self._centers is None:
-            ras = self.ras
-            ci, cj = np.mgrid[0:ras.shape[0], 0:ras.shape[1]]
-            cu = (ci.ravel() + 0.5) * ras.cell + ras.origin[0]
-            cv = (cj.ravel() + 0.5) * ras.cell + ras.origin[1]
-            c, s = math.cos(ras.yaw), math.sin(ras.yaw)
-            self._centers = np.stack([cu * c - cv * s, cu * s + cv * c], axis=1)
-        return self._centers
+    def centers(self, i0: int, i1: int, j0: int, j1: int) -> np.ndarray:
+        """World xy of the centres of cells [i0, i1) x [j0, j1) (row-major)."""
+        ras = self.ras
+        ci, cj = np.mgrid[i0:i1, j0:j1]
+        cu = (ci.ravel() + 0.5) * ras.cell + ras.origin[0]
+        cv = (cj.ravel() + 0.5) * ras.cell + ras.origin[1]
+        c, s = math.cos(ras.yaw), math.sin(ras.yaw)
+        return np.stack([cu * c - cv * s, cu * s + cv * c], axis=1)
 
     def _taken(self, rects: Sequence[_Rect], prm: SplitParams) -> np.ndarray:
         """Summed-area table of the cells inside ``rects`` (kept between calls: the
@@ -340,7 +362,6 @@ class _Frame:
                 or self._taken_mask.shape != ras.shape):
             self._taken_ids, self._taken_mask = [], np.zeros(ras.shape, dtype=bool)
         if self._taken_int is None or len(self._taken_ids) != len(ids):
-            grid = self.centers.reshape(ras.shape[0], ras.shape[1], 2)
             for r in rects[len(self._taken_ids):]:
                 # Only the cells around the rectangle can be inside it.
                 c, s = math.cos(r.yaw), math.sin(r.yaw)
@@ -352,7 +373,7 @@ class _Frame:
                 j0, j1 = max(0, int(j.min()) - 1), min(ras.shape[1], int(j.max()) + 2)
                 if i0 >= i1 or j0 >= j1:
                     continue
-                block = grid[i0:i1, j0:j1].reshape(-1, 2)
+                block = self.centers(i0, i1, j0, j1)
                 inside = _inside_rect(block, r, -ras.cell).reshape(i1 - i0, j1 - j0)
                 self._taken_mask[i0:i1, j0:j1] |= inside
             self._taken_ids = ids
@@ -367,13 +388,14 @@ class _Frame:
         explain some of the plateau's own points ``left``; ``side`` points add weight."""
         ras = self.ras
         pad = self.pad
-        new_int = ras.integral(ras.counts(left), pad)
+        left_cells = ras.cells(left)
+        new_int = ras.integral(ras.counts(left, left_cells), pad)
         side_int = ras.integral(ras.counts(side), pad) if len(side) else None
         cell = ras.cell
         g = round(prm.inside_tolerance / cell)
         k = round(prm.contra_shrink / cell)
         # Only windows that can hold one of ``left``: origins near their cells.
-        li, lj, _ = ras.cells(left)
+        li, lj, _ = left_cells
         lo_i, hi_i, lo_j, hi_j = int(li.min()), int(li.max()), int(lj.min()), int(lj.max())
         taken_int = self._taken(mine, prm) if mine else None
         point_cells = prm.point_area / cell ** 2
@@ -437,8 +459,8 @@ def _refine(best: tuple[float, _Rect], lower: np.ndarray, seen: np.ndarray, left
                                         u * r.length / 2 * s_ + v * r.width / 2 * c]
                                        for u in (-1, 1) for v in (-1, 1)])
         lo, hi = corners.min(0) - 3 * prm.refine_margin, corners.max(0) + 3 * prm.refine_margin
-        near_lower = lower[np.all((lower[:, :2] >= lo) & (lower[:, :2] <= hi), axis=1)]
-        near_seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
+        near_lower = lower[_in_box(lower, lo, hi)]
+        near_seen = seen[_in_box(seen, lo, hi)]
         # The coarse pick at the fine raster first, then turned either way.
         for a in ((a0,) if round_ == 0 else ()) + (a0 - step, a0 + step):
             local = _Frame(a, corners, near_lower, near_seen, prm, span=prm.refine_margin)
@@ -480,8 +502,8 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     # cut it once here (each frame's own cut then runs on the few points left).
     span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
     lo, hi = xy.min(0) - 1.5 * span, xy.max(0) + 1.5 * span
-    near_lower = lower[np.all((lower[:, :2] >= lo) & (lower[:, :2] <= hi), axis=1)]
-    near_seen = seen[np.all((seen >= lo) & (seen <= hi), axis=1)]
+    near_lower = lower[_in_box(lower, lo, hi)]
+    near_seen = seen[_in_box(seen, lo, hi)]
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []
@@ -576,7 +598,7 @@ def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
     # Evidence beyond any footprint holding one of the group's points is irrelevant.
     reach = 2 * max(max(sh[1], sh[2]) for sh in SHAPES)
     lo, hi = group[:, :2].min(0) - reach, group[:, :2].max(0) + reach
-    close = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
+    close = _in_box(everything, lo, hi)
     near = everything[close]
     low = near[:, 2] < floor_z - prm.lower_by
     if foreign is not None and prm.foreign_rise > 0:
@@ -693,7 +715,7 @@ def _forbidding(everything: np.ndarray, tops: np.ndarray, foreign: np.ndarray, x
     ``xy``: top faces lower than it, and other objects' top faces at its height."""
     reach = BRICK_SIZES["2x4"][0]
     lo, hi = xy.min(0) - reach, xy.max(0) + reach
-    near = np.all((everything[:, :2] >= lo) & (everything[:, :2] <= hi), axis=1)
+    near = _in_box(everything, lo, hi)
     z = everything[:, 2]
     bad = near & tops & ((z < floor - prm.lower_by) | foreign & (z < top + prm.foreign_rise))
     return everything[bad, :2]
@@ -894,7 +916,7 @@ def segment_region(points: np.ndarray, colors: np.ndarray, components: np.ndarra
             lo, hi = cpts[:, :2].min(0) - 0.07, cpts[:, :2].max(0) + 0.07
             others = np.ones(len(points), dtype=bool)
             others[idx] = False
-            near = np.all((table[:, :2] >= lo) & (table[:, :2] <= hi), axis=1)
+            near = _in_box(table, lo, hi)
             found = split_cluster(cpts, 0.0, np.concatenate([points[others], table[near]]), prm)
             if cache is not None:
                 cache.setdefault((color, len(cpts)), []).append((cpts.copy(), found))

@@ -125,7 +125,13 @@ def support_upgrades(bricks: Sequence[Footprint], lower_points: np.ndarray,
 def _valid(ext: Footprint, j: int, layer: Sequence[int], bricks: Sequence[Footprint],
            pts: np.ndarray) -> bool:
     """No lower point inside the extension and no other brick of its layer there."""
-    lower = pts[pts[:, 2] < ext.top - LOWER_BY]
+    # Only points in the extension's bounding box can be inside it (|x| <= |u| + |v|):
+    # cut them first, column by column, instead of rotating the region's every point.
+    reach = (ext.length + ext.width) / 2 + 1e-3
+    x, y = pts[:, 0], pts[:, 1]
+    cx, cy = ext.center
+    near = pts[(x >= cx - reach) & (x <= cx + reach) & (y >= cy - reach) & (y <= cy + reach)]
+    lower = near[near[:, 2] < ext.top - LOWER_BY]
     if len(lower) and _inside(lower[:, :2], ext, SHRINK).any():
         return False
     grid = _grid(ext)

@@ -136,3 +136,27 @@ def test_two_2x2s_touching_side_by_side_stay_two():
     pts = np.concatenate([face_points(sz, x, y, a, side=True) for sz, x, y, a in red])
     context = np.concatenate([other_colour([(*b, 0) for b in blue]), table_points(red + blue)])
     assert sorted(p.size for p in split_cluster(pts, 0.0, context)) == ["2x2", "2x2"]
+
+
+def test_dilation_by_offsets_equals_scipy_binary_dilation():
+    from scipy.ndimage import binary_dilation
+
+    from bt_clutter.perception.split import _dilate, _disk
+
+    rng = np.random.default_rng(3)
+    for radius in (1, 2, 3):
+        yy, xx = np.mgrid[-radius:radius + 1, -radius:radius + 1]
+        structure = (xx**2 + yy**2) <= radius**2
+        for shape in ((1, 1), (5, 3), (40, 57)):
+            grid = rng.random(shape) < 0.05
+            grid[0, -1] = True  # a corner cell: the border is zero, nothing wraps
+            assert np.array_equal(_dilate(grid, _disk(radius)),
+                                  binary_dilation(grid, structure=structure))
+
+
+def test_box_cut_keeps_exactly_the_rows_inside_the_box():
+    from bt_clutter.perception.split import _in_box
+
+    pts = np.array([[0.0, 0.0, 5.0], [1.0, 1.0, 0.0], [1.0001, 0.5, 0.0], [0.5, -0.1, 0.0]])
+    lo, hi = np.array([0.0, 0.0]), np.array([1.0, 1.0])
+    assert _in_box(pts, lo, hi).tolist() == [True, True, False, False]
