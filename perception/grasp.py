@@ -154,19 +154,66 @@ def check_grasp(obstacles: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *
     ``brick_width`` is what the fingers close across; ``footprint`` and ``top_z``
     (both or neither) enable the test that nothing lies on the brick.
     """
-    if grasp.opening > gripper.max_opening + 1e-9 or brick_width + 2 * margin > grasp.opening:
-        return GraspVerdict(grasp, False, "brick too wide")
-    obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+    return check_grasps(obstacles, [grasp], gripper, brick_width=brick_width,
+                        footprint=footprint, top_z=top_z, margin=margin)[0]
+
+
+def check_grasps(obstacles: np.ndarray, grasps: Sequence[Grasp], gripper: GripperGeometry, *,
+                 brick_width: float = BRICK_WIDTH, footprint: tuple[float, float] | None = None,
+                 top_z: float | None = None, margin: float = MARGIN) -> list[GraspVerdict]:
+    """:func:`check_grasp` of grasps that differ only in their opening, in one pass.
+
+    A brick's grasps at one pose try several openings: the obstacles' hand-frame
+    coordinates, the covered test and the opening-free terms of the finger tests
+    are computed once (the same arithmetic, point by point, as
+    :func:`finger_volume_mask`, :func:`finger_clearance` and :func:`covered_mask`).
+    """
+    if not grasps:
+        return []
+    first = grasps[0]
+    if any(g.tip_z != first.tip_z or g.yaw != first.yaw
+           or (g.xy is not first.xy and not np.array_equal(g.xy, first.xy)) for g in grasps):
+        raise ValueError("check_grasps: grasps must share their pose (xy, yaw, tip_z)")
+    fits = [not (g.opening > gripper.max_opening + 1e-9 or brick_width + 2 * margin > g.opening)
+            for g in grasps]
+    out: list[GraspVerdict | None] = [None if ok else GraspVerdict(g, False, "brick too wide")
+                                      for g, ok in zip(grasps, fits, strict=True)]
+    tried = [g for g, ok in zip(grasps, fits, strict=True) if ok]
+    if not tried:
+        return [v for v in out if v is not None]
+    pts = np.asarray(obstacles, dtype=float).reshape(-1, 3)
     inner = brick_width / 2.0
-    blocked = finger_volume_mask(obstacles, grasp, gripper, inner_half=inner, margin=margin)
-    clearance = finger_clearance(obstacles, grasp, gripper, inner_half=inner)
-    grasp = Grasp(grasp.brick, grasp.xy, grasp.yaw, grasp.tip_z, grasp.opening, clearance,
-                  grasp.offset)
-    if (footprint is not None and top_z is not None
-            and covered_mask(obstacles, grasp.xy, grasp.yaw, footprint, top_z).any()):
+    loc = local_coords(pts, first.xy, first.yaw) if len(pts) else np.zeros((0, 2))
+    along, across = np.abs(loc[:, 0]), np.abs(loc[:, 1])
+    above = pts[:, 2] > first.tip_z + Z_TOLERANCE
+    covered = (footprint is not None and top_z is not None
+               and bool(((pts[:, 2] > top_z + COVER_TOLERANCE)
+                         & (along <= footprint[0] / 2.0 - COVER_SHRINK)
+                         & (across <= footprint[1] / 2.0 - COVER_SHRINK)).any()))
+    # Finger volumes (margin added) per opening: (openings, points).
+    outer = np.array([g.opening / 2.0 + gripper.pad_depth + margin for g in tried])
+    beside = above & (along <= gripper.pad_width / 2.0 + margin) & (across >= inner)
+    blocked = (beside & (across <= outer[:, None])).sum(axis=1)
+    # Clearance: distance from the volumes (no margin) to the points above the fingertips.
+    if above.any():
+        up = across[above]
+        da = np.maximum(along[above] - gripper.pad_width / 2.0, 0.0)
+        bare = np.array([g.opening / 2.0 + gripper.pad_depth for g in tried])
+        dc = np.maximum(np.maximum(inner - up, up - bare[:, None]), 0.0)
+        clearances = [float(c) for c in np.min(np.hypot(da, dc), axis=1)]
+    else:
+        clearances = [math.inf] * len(tried)
+    verdicts = iter(_verdict(Grasp(g.brick, g.xy, g.yaw, g.tip_z, g.opening, c, g.offset),
+                             covered, int(n))
+                    for g, c, n in zip(tried, clearances, blocked, strict=True))
+    return [v if v is not None else next(verdicts) for v in out]
+
+
+def _verdict(grasp: Grasp, covered: bool, blocking: int) -> GraspVerdict:
+    if covered:
         return GraspVerdict(grasp, False, "covered")
-    if blocked.any():
-        return GraspVerdict(grasp, False, "fingers blocked", int(blocked.sum()))
+    if blocking:
+        return GraspVerdict(grasp, False, "fingers blocked", blocking)
     return GraspVerdict(grasp, True)
 
 
@@ -242,16 +289,16 @@ def brick_grasps(belief: TableBelief, brick: Brick, gripper: GripperGeometry, *,
     xy = top_face_center(brick)
     tip = grasp_tip_z(brick, float(belief.table_z), finger_clearance)
     merged = is_oversize(float(brick.extent[0]), float(brick.extent[1]))
-    out = []
+    openings = tuple(float(o) for o in openings)
+    out: list[GraspVerdict] = []
     for yaw in grasp_yaws(brick):
         for offset, at in _grasp_centres(brick, xy, yaw, gripper):
-            for opening in openings:
-                g = Grasp(brick.id, at, yaw, tip, float(opening), offset=offset)
-                if merged:
-                    out.append(GraspVerdict(g, False, "merged bricks"))
-                    continue
-                out.append(check_grasp(near, g, gripper, footprint=footprint_of(brick),
-                                       top_z=float(brick.top_z), margin=margin))
+            grasps = [Grasp(brick.id, at, yaw, tip, o, offset=offset) for o in openings]
+            if merged:
+                out += [GraspVerdict(g, False, "merged bricks") for g in grasps]
+                continue
+            out += check_grasps(near, grasps, gripper, footprint=footprint_of(brick),
+                                top_z=float(brick.top_z), margin=margin)
     return out
 
 
