@@ -93,10 +93,16 @@ class GraspVerdict:
 
 def local_coords(points: np.ndarray, center_xy: Point, yaw: float) -> np.ndarray:
     """(N, 2) coordinates (along ``a``, along ``c``) of ``points`` about ``center_xy``."""
-    xy = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
-    rel = xy - np.asarray(center_xy, dtype=float)[:2]
+    return np.stack(_local_uv(np.atleast_2d(np.asarray(points, dtype=float)), center_xy, yaw),
+                    axis=1)
+
+
+def _local_uv(points: np.ndarray, center_xy: Point, yaw: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`local_coords` as two arrays (no stacking: the grasp test runs it thousands of
+    times on a few hundred points)."""
+    rel = points[:, :2] - np.asarray(center_xy, dtype=float)[:2]
     ca, sa = math.cos(yaw), math.sin(yaw)
-    return np.stack([rel[:, 0] * ca + rel[:, 1] * sa, -rel[:, 0] * sa + rel[:, 1] * ca], axis=1)
+    return rel[:, 0] * ca + rel[:, 1] * sa, -rel[:, 0] * sa + rel[:, 1] * ca
 
 
 def finger_volume_mask(points: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
@@ -183,8 +189,8 @@ def check_grasps(obstacles: np.ndarray, grasps: Sequence[Grasp], gripper: Grippe
         return [v for v in out if v is not None]
     pts = np.asarray(obstacles, dtype=float).reshape(-1, 3)
     inner = brick_width / 2.0
-    loc = local_coords(pts, first.xy, first.yaw) if len(pts) else np.zeros((0, 2))
-    along, across = np.abs(loc[:, 0]), np.abs(loc[:, 1])
+    u, v = _local_uv(pts, first.xy, first.yaw)
+    along, across = np.abs(u), np.abs(v)
     above = pts[:, 2] > first.tip_z + Z_TOLERANCE
     covered = (footprint is not None and top_z is not None
                and bool(((pts[:, 2] > top_z + COVER_TOLERANCE)
@@ -200,7 +206,7 @@ def check_grasps(obstacles: np.ndarray, grasps: Sequence[Grasp], gripper: Grippe
         da = np.maximum(along[above] - gripper.pad_width / 2.0, 0.0)
         bare = np.array([g.opening / 2.0 + gripper.pad_depth for g in tried])
         dc = np.maximum(np.maximum(inner - up, up - bare[:, None]), 0.0)
-        clearances = [float(c) for c in np.min(np.hypot(da, dc), axis=1)]
+        clearances = np.min(np.hypot(da, dc), axis=1).tolist()
     else:
         clearances = [math.inf] * len(tried)
     verdicts = iter(_verdict(Grasp(g.brick, g.xy, g.yaw, g.tip_z, g.opening, c, g.offset),
@@ -261,22 +267,31 @@ class Obstacles:
             cloud = np.concatenate(parts)
         self.points = cloud
         self.owner = np.full(len(cloud), -1, dtype=np.int64)
-        if len(cloud):
-            tree = cKDTree(cloud)
-            for brick, pts in zip(belief.bricks, parts, strict=True):
-                if len(pts):
-                    d, idx = tree.query(pts, k=1)
-                    self.owner[idx[d < 1e-9]] = brick.id
+        owned = np.concatenate(parts) if parts else np.zeros((0, 3))
+        if len(cloud) and len(owned):
+            # One query for all bricks (the same per point), owners set brick by brick.
+            d, idx = cKDTree(cloud).query(owned, k=1)
+            ends = np.cumsum([len(p) for p in parts])
+            for brick, stop, pts in zip(belief.bricks, ends, parts, strict=True):
+                at = slice(stop - len(pts), stop)
+                self.owner[idx[at][d[at] < 1e-9]] = brick.id
         self.tree = cKDTree(cloud[:, :2]) if len(cloud) else None
 
     def around(self, brick: Brick, radius: float = NEAR_RADIUS) -> np.ndarray:
         """Points of other objects within ``radius`` (xy) of the brick's centre."""
-        if self.tree is None:
-            return np.zeros((0, 3))
-        idx = np.asarray(self.tree.query_ball_point(np.asarray(brick.centroid, float)[:2], radius),
-                         dtype=np.int64)
-        idx = idx[self.owner[idx] != brick.id]
-        return self.points[idx]
+        return self.around_each([brick], radius)[0]
+
+    def around_each(self, bricks: Sequence[Brick], radius: float = NEAR_RADIUS,
+                    ) -> list[np.ndarray]:
+        """:meth:`around` of each brick (one tree query for all)."""
+        if self.tree is None or not bricks:
+            return [np.zeros((0, 3)) for _ in bricks]
+        centres = np.array([np.asarray(b.centroid, float)[:2] for b in bricks])
+        out = []
+        for brick, found in zip(bricks, self.tree.query_ball_point(centres, radius), strict=True):
+            idx = np.asarray(found, dtype=np.int64)
+            out.append(self.points[idx[self.owner[idx] != brick.id]])
+        return out
 
 
 def brick_grasps(belief: TableBelief, brick: Brick, gripper: GripperGeometry, *,
@@ -285,7 +300,14 @@ def brick_grasps(belief: TableBelief, brick: Brick, gripper: GripperGeometry, *,
                  margin: float = MARGIN) -> list[GraspVerdict]:
     """Every candidate grasp of ``brick`` (each grasp yaw x each opening), checked."""
     obstacles = obstacles if obstacles is not None else Obstacles(belief)
-    near = obstacles.around(brick)
+    return _checked_grasps(belief, brick, obstacles.around(brick), gripper, tuple(openings),
+                           finger_clearance, margin)
+
+
+def _checked_grasps(belief: TableBelief, brick: Brick, near: np.ndarray,
+                    gripper: GripperGeometry, openings: tuple[float, ...],
+                    finger_clearance: float, margin: float) -> list[GraspVerdict]:
+    """:func:`brick_grasps` among the points ``near`` the brick."""
     xy = top_face_center(brick)
     tip = grasp_tip_z(brick, float(belief.table_z), finger_clearance)
     merged = is_oversize(float(brick.extent[0]), float(brick.extent[1]))
@@ -343,13 +365,11 @@ def pickable_bricks(belief: TableBelief, gripper: GripperGeometry, *,
     obstacles = Obstacles(belief)
     openings = tuple(openings)
     wanted = None if only is None else set(only)
+    bricks = [b for b in belief.bricks if wanted is None or b.id in wanted]
     out: dict[int, Grasp] = {}
-    for brick in belief.bricks:
-        if wanted is not None and brick.id not in wanted:
-            continue
-        g = best_grasp(brick_grasps(belief, brick, gripper, openings=openings,
-                                    obstacles=obstacles, finger_clearance=finger_clearance,
-                                    margin=margin))
+    for brick, near in zip(bricks, obstacles.around_each(bricks), strict=True):
+        g = best_grasp(_checked_grasps(belief, brick, near, gripper, openings,
+                                       finger_clearance, margin))
         if g is not None:
             out[brick.id] = g
     return out
