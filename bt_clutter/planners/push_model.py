@@ -167,6 +167,11 @@ class _Scene:
         # does), each step is then one projection of the centres' offsets.
         self._pair_normals, self._pair_ra, self._pair_rb = _pair_axes(
             self.yaw[:, None], self.half[:, None], self.yaw[None], self.half[None])
+        # For the same reason each body's footprint frame and its support samples'
+        # offsets (the terms of _inside and _grid) are fixed.
+        self.cos = np.array([math.cos(y) for y in self.yaw])
+        self.sin = np.array([math.sin(y) for y in self.yaw])
+        self._grid_terms = _grid_terms(self.cos, self.sin, self.half)
 
     def gaps(self, i: int, xy_i: np.ndarray, others: np.ndarray) -> np.ndarray:
         """``rect_gaps`` of body ``i`` (centre ``xy_i``) against bodies ``others``."""
@@ -185,13 +190,33 @@ class _Scene:
         gaps = self.gaps(i, self.xy[i], others)
         return (gaps < -CONTACT_GAP) & self.heights_touch(i, others)
 
-    def riders(self, i: int, free: np.ndarray) -> np.ndarray:
-        """Which of ``free`` rest on body ``i`` (bottom at its top, centre over it)."""
-        if len(free) == 0:
-            return np.zeros(0, dtype=bool)
-        on = np.abs(self.bottom[free] - self.top[i]) <= REST_TOLERANCE
-        over = _inside(self.xy[free], self.xy[i], float(self.yaw[i]), self.half[i])
-        return on & over
+    def pushed(self, movers: np.ndarray, free: np.ndarray, delta: np.ndarray) -> np.ndarray:
+        """(movers, free): which ``free`` bodies each of ``movers`` drives along when it
+        moves by ``delta``: those it would overlap then, and those resting on it."""
+        pair = movers[:, None], free[None]
+        gaps = _gaps_from((self.xy[movers] + delta)[:, None], self.xy[free][None],
+                          self._pair_normals[pair], self._pair_ra[pair], self._pair_rb[pair])
+        lo = np.maximum(self.bottom[movers][:, None], self.bottom[free][None])
+        hi = np.minimum(self.top[movers][:, None], self.top[free][None])
+        overlap = (gaps < -CONTACT_GAP) & (hi - lo > HEIGHT_OVERLAP)
+        on = np.abs(self.bottom[free][None] - self.top[movers][:, None]) <= REST_TOLERANCE
+        return overlap | (on & self.over(free, movers))
+
+    def over(self, at: np.ndarray, bodies: np.ndarray) -> np.ndarray:
+        """(bodies, at): whether the centre of each of ``at`` lies over each footprint of
+        ``bodies`` (:func:`_inside`, many at once)."""
+        rel = self.xy[at][None] - self.xy[bodies][:, None]
+        c, s = self.cos[bodies][:, None], self.sin[bodies][:, None]
+        u = rel[..., 0] * c + rel[..., 1] * s
+        v = -rel[..., 0] * s + rel[..., 1] * c
+        half = self.half[bodies]
+        return ((np.abs(u) <= (half[:, 0] + 1e-9)[:, None])
+                & (np.abs(v) <= (half[:, 1] + 1e-9)[:, None]))
+
+    def rests_on(self, moving: np.ndarray) -> np.ndarray:
+        """Which bodies have their bottom at the top of a body in the mask ``moving``."""
+        return np.any(np.abs(self.bottom[:, None] - self.top[moving][None]) <= REST_TOLERANCE,
+                      axis=1)
 
     def body(self, i: int) -> Body:
         b = self.bodies[i]
@@ -203,14 +228,16 @@ class _Scene:
         below = below[below != i]
         if len(below) == 0:
             return 0.0
-        pts = _grid(self.xy[i], float(self.yaw[i]), self.half[i])
+        cu, sv, su, cv = self._grid_terms[:, i]
+        x, y = self.xy[i]
         c, s = np.cos(self.yaw[below]), np.sin(self.yaw[below])
-        rel = pts[:, None, :] - self.xy[below][None]  # (points, bodies, 2)
-        u = rel[..., 0] * c + rel[..., 1] * s
-        v = -rel[..., 0] * s + rel[..., 1] * c
+        rx = (x + cu - sv)[:, None] - self.xy[below, 0]  # (points, bodies): _grid's points
+        ry = (y + su + cv)[:, None] - self.xy[below, 1]
+        u = rx * c + ry * s
+        v = -rx * s + ry * c
         half = self.half[below]
         held = (np.abs(u) <= half[:, 0] + 1e-9) & (np.abs(v) <= half[:, 1] + 1e-9)
-        return float(held.any(axis=1).mean())
+        return float(np.count_nonzero(held.any(axis=1)) / len(held))
 
     def settle(self, candidates: np.ndarray) -> None:
         """Unsupported bodies among ``candidates`` fall (lowest first) onto what lies under
@@ -220,13 +247,23 @@ class _Scene:
             if self.support(int(i)) >= MIN_SUPPORT:
                 continue
             lower = np.flatnonzero(self.top <= self.bottom[i] + REST_TOLERANCE)
-            under = [j for j in lower if j != i and _inside(
-                self.xy[i][None], self.xy[j], float(self.yaw[j]), self.half[j])[0]]
+            lower = lower[lower != i]
+            under = lower[self.over(np.array([i]), lower)[:, 0]]
             floor = max([self.table_z, *[float(self.top[j]) for j in under]])
             drop = float(self.bottom[i] - floor)
             self.bottom[i] -= drop
             self.top[i] -= drop
             self.dz[i] -= drop
+
+
+def _grid_terms(cos: np.ndarray, sin: np.ndarray, half: np.ndarray, n: int = 5) -> np.ndarray:
+    """(4, bodies, n * n): the terms ``c gu, s gv, s gu, c gv`` of :func:`_grid`'s points
+    of each footprint, summed in _grid's order by the caller for bit-equal points."""
+    g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
+    gu = np.tile(g[None] * half[:, :1], n)  # meshgrid's first output, raveled
+    gv = np.repeat(g[None] * half[:, 1:], n, axis=1)
+    c, s = cos[:, None], sin[:, None]
+    return np.stack([c * gu, s * gv, s * gu, c * gv])
 
 
 def _grid(xy: np.ndarray, yaw: float, half: np.ndarray, n: int = 5) -> np.ndarray:
@@ -268,46 +305,24 @@ def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.
         for k in range(1, steps + 1):
             center = start + delta * k
             moving = np.zeros(n, dtype=bool)
-            frontier: list[int] = []
             if carried is not None:
                 moving[carried] = True
-                frontier.append(carried)
-            hit = _pusher_hits(scene, push, pusher, center, all_ids[~moving])
-            for j in all_ids[~moving][hit]:
-                moving[j] = True
-                frontier.append(int(j))
-            while frontier:
-                i = frontier.pop()
+            free = all_ids[~moving]
+            moving[free[_pusher_hits(scene, push, pusher, center, free)]] = True
+            # Whatever a moving body drives along moves too, down the chain (the set
+            # reached does not depend on the order: one layer of the chain at a time).
+            frontier = np.flatnonzero(moving)
+            while len(frontier) and not moving.all():
                 free = all_ids[~moving]
-                new = free[_touching_after(scene, i, free, delta) | scene.riders(i, free)]
-                for j in new:
-                    moving[j] = True
-                    frontier.append(int(j))
+                frontier = free[scene.pushed(frontier, free, delta).any(axis=0)]
+                moving[frontier] = True
             scene.xy[moving] += delta
             if moving.any():
                 # Support changes only where a body and what it rests on move apart: a
                 # moving body on a still one, or a still body on a moving one.
-                on_moving = np.isin(np.arange(n), _resting_on(scene, moving))
-                on_still = np.isin(np.arange(n), _resting_on(scene, ~moving))
+                on_moving, on_still = scene.rests_on(moving), scene.rests_on(~moving)
                 scene.settle(np.flatnonzero((moving & on_still) | (~moving & on_moving)))
     return [scene.body(i) for i in range(n)]
-
-
-def _resting_on(scene: _Scene, moving: np.ndarray) -> np.ndarray:
-    """Indices of bodies whose bottom is at the top of a moving body."""
-    tops = scene.top[moving]
-    if len(tops) == 0:
-        return np.zeros(0, dtype=np.int64)
-    return np.flatnonzero(np.any(np.abs(scene.bottom[:, None] - tops[None, :]) <= REST_TOLERANCE,
-                                 axis=1))
-
-
-def _touching_after(scene: _Scene, i: int, free: np.ndarray, delta: np.ndarray) -> np.ndarray:
-    """Which ``free`` bodies body ``i`` would overlap once moved by ``delta``."""
-    if len(free) == 0:
-        return np.zeros(0, dtype=bool)
-    gaps = scene.gaps(i, scene.xy[i] + delta, free)
-    return (gaps < -CONTACT_GAP) & scene.heights_touch(i, free)
 
 
 # --------------------------------------------------------------------------- outcomes
