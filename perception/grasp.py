@@ -167,19 +167,16 @@ def check_grasp(obstacles: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *
 def check_grasps(obstacles: np.ndarray, grasps: Sequence[Grasp], gripper: GripperGeometry, *,
                  brick_width: float = BRICK_WIDTH, footprint: tuple[float, float] | None = None,
                  top_z: float | None = None, margin: float = MARGIN) -> list[GraspVerdict]:
-    """:func:`check_grasp` of grasps that differ only in their opening, in one pass.
+    """:func:`check_grasp` of each of ``grasps`` (one brick's: one fingertip height), in
+    one pass.
 
-    A brick's grasps at one pose try several openings: the obstacles' hand-frame
-    coordinates, the covered test and the opening-free terms of the finger tests
-    are computed once (the same arithmetic, point by point, as
+    A brick's grasps try a few poses, each with several openings: the obstacles'
+    hand-frame coordinates and the covered test are computed once per pose, the
+    finger tests for every grasp at once (the same arithmetic, point by point, as
     :func:`finger_volume_mask`, :func:`finger_clearance` and :func:`covered_mask`).
     """
-    if not grasps:
-        return []
-    first = grasps[0]
-    if any(g.tip_z != first.tip_z or g.yaw != first.yaw
-           or (g.xy is not first.xy and not np.array_equal(g.xy, first.xy)) for g in grasps):
-        raise ValueError("check_grasps: grasps must share their pose (xy, yaw, tip_z)")
+    if any(g.tip_z != grasps[0].tip_z for g in grasps):
+        raise ValueError("check_grasps: grasps must share their fingertip height")
     fits = [not (g.opening > gripper.max_opening + 1e-9 or brick_width + 2 * margin > g.opening)
             for g in grasps]
     out: list[GraspVerdict | None] = [None if ok else GraspVerdict(g, False, "brick too wide")
@@ -187,31 +184,37 @@ def check_grasps(obstacles: np.ndarray, grasps: Sequence[Grasp], gripper: Grippe
     tried = [g for g, ok in zip(grasps, fits, strict=True) if ok]
     if not tried:
         return [v for v in out if v is not None]
+    poses: dict[tuple[float, float, float], int] = {}
+    pose = np.array([poses.setdefault((float(g.xy[0]), float(g.xy[1]), g.yaw), len(poses))
+                     for g in tried])
     pts = np.asarray(obstacles, dtype=float).reshape(-1, 3)
     inner = brick_width / 2.0
-    u, v = _local_uv(pts, first.xy, first.yaw)
-    along, across = np.abs(u), np.abs(v)
-    above = pts[:, 2] > first.tip_z + Z_TOLERANCE
-    covered = (footprint is not None and top_z is not None
-               and bool(((pts[:, 2] > top_z + COVER_TOLERANCE)
-                         & (along <= footprint[0] / 2.0 - COVER_SHRINK)
-                         & (across <= footprint[1] / 2.0 - COVER_SHRINK)).any()))
-    # Finger volumes (margin added) per opening: (openings, points).
+    uv = [_local_uv(pts, (x, y), yaw) for x, y, yaw in poses]
+    along = np.abs(np.array([u for u, _ in uv])).reshape(len(poses), len(pts))  # (poses, points)
+    across = np.abs(np.array([v for _, v in uv])).reshape(len(poses), len(pts))
+    above = pts[:, 2] > tried[0].tip_z + Z_TOLERANCE
+    if footprint is not None and top_z is not None:
+        covered = ((pts[:, 2] > top_z + COVER_TOLERANCE)
+                   & (along <= footprint[0] / 2.0 - COVER_SHRINK)
+                   & (across <= footprint[1] / 2.0 - COVER_SHRINK)).any(axis=1)[pose]
+    else:
+        covered = np.zeros(len(tried), dtype=bool)
+    # Finger volumes (margin added) of each grasp: (grasps, points).
     outer = np.array([g.opening / 2.0 + gripper.pad_depth + margin for g in tried])
     beside = above & (along <= gripper.pad_width / 2.0 + margin) & (across >= inner)
-    blocked = (beside & (across <= outer[:, None])).sum(axis=1)
+    blocked = (beside[pose] & (across[pose] <= outer[:, None])).sum(axis=1).tolist()
     # Clearance: distance from the volumes (no margin) to the points above the fingertips.
     if above.any():
-        up = across[above]
-        da = np.maximum(along[above] - gripper.pad_width / 2.0, 0.0)
+        up = across[:, above][pose]
+        da = np.maximum(along[:, above] - gripper.pad_width / 2.0, 0.0)[pose]
         bare = np.array([g.opening / 2.0 + gripper.pad_depth for g in tried])
         dc = np.maximum(np.maximum(inner - up, up - bare[:, None]), 0.0)
         clearances = np.min(np.hypot(da, dc), axis=1).tolist()
     else:
         clearances = [math.inf] * len(tried)
     verdicts = iter(_verdict(Grasp(g.brick, g.xy, g.yaw, g.tip_z, g.opening, c, g.offset),
-                             covered, int(n))
-                    for g, c, n in zip(tried, clearances, blocked, strict=True))
+                             bool(cov), n)
+                    for g, c, cov, n in zip(tried, clearances, covered, blocked, strict=True))
     return [v if v is not None else next(verdicts) for v in out]
 
 
@@ -311,17 +314,13 @@ def _checked_grasps(belief: TableBelief, brick: Brick, near: np.ndarray,
     xy = top_face_center(brick)
     tip = grasp_tip_z(brick, float(belief.table_z), finger_clearance)
     merged = is_oversize(float(brick.extent[0]), float(brick.extent[1]))
-    openings = tuple(float(o) for o in openings)
-    out: list[GraspVerdict] = []
-    for yaw in grasp_yaws(brick):
-        for offset, at in _grasp_centres(brick, xy, yaw, gripper):
-            grasps = [Grasp(brick.id, at, yaw, tip, o, offset=offset) for o in openings]
-            if merged:
-                out += [GraspVerdict(g, False, "merged bricks") for g in grasps]
-                continue
-            out += check_grasps(near, grasps, gripper, footprint=footprint_of(brick),
-                                top_z=float(brick.top_z), margin=margin)
-    return out
+    grasps = [Grasp(brick.id, at, yaw, tip, float(o), offset=offset)
+              for yaw in grasp_yaws(brick) for offset, at in _grasp_centres(brick, xy, yaw, gripper)
+              for o in openings]
+    if merged:
+        return [GraspVerdict(g, False, "merged bricks") for g in grasps]
+    return check_grasps(near, grasps, gripper, footprint=footprint_of(brick),
+                        top_z=float(brick.top_z), margin=margin)
 
 
 def _grasp_centres(brick: Brick, xy: np.ndarray, yaw: float, gripper: GripperGeometry,

@@ -1,4 +1,4 @@
-"""check_grasps (one pass over a pose's openings) against the per-grasp tests it replaces."""
+"""check_grasps (one pass over a brick's grasps) against the per-grasp tests it replaces."""
 
 from __future__ import annotations
 
@@ -54,9 +54,11 @@ def test_matches_the_per_grasp_test_bit_for_bit(seed: int) -> None:
     n = int(rng.integers(0, 60))
     centre = np.array([0.5, -0.1]) + rng.normal(0, 0.01, 2)
     pts = np.c_[centre + rng.normal(0, 0.03, (n, 2)), rng.uniform(0.0, 0.05, n)]
-    yaw = float(rng.uniform(-math.pi, math.pi))
     tip = float(rng.uniform(0.0, 0.02))
-    grasps = [Grasp(3, centre, yaw, tip, o, offset=0.016) for o in OPENINGS]
+    # A brick's poses (two yaws, centres along it), each with every opening.
+    yaws = [float(y) for y in rng.uniform(-math.pi, math.pi, 2)]
+    poses = [(centre + rng.normal(0, 0.005, 2), yaw, off) for yaw in yaws for off in (0.0, 0.016)]
+    grasps = [Grasp(3, at, yaw, tip, o, offset=off) for at, yaw, off in poses for o in OPENINGS]
     footprint, top_z = ((0.0318, 0.0318), 0.0192) if seed % 3 else (None, None)
     got = check_grasps(pts, grasps, PANDA_HAND, footprint=footprint, top_z=top_z)
     want = [reference(pts, g, footprint, top_z) for g in grasps]
@@ -74,8 +76,8 @@ def test_a_point_beside_the_brick_blocks_only_the_wider_opening() -> None:
     assert verdicts[1].grasp.clearance == pytest.approx(0.0365 - 0.019 - PANDA_HAND.pad_depth)
 
 
-def test_grasps_at_different_poses_are_refused() -> None:
+def test_grasps_at_different_heights_are_refused() -> None:
     a = Grasp(0, np.zeros(2), 0.0, 0.004, 0.048)
-    b = Grasp(0, np.zeros(2), 0.1, 0.004, 0.042)
-    with pytest.raises(ValueError, match="share their pose"):
+    b = Grasp(0, np.zeros(2), 0.0, 0.006, 0.042)
+    with pytest.raises(ValueError, match="fingertip height"):
         check_grasps(np.zeros((0, 3)), [a, b], PANDA_HAND)
