@@ -171,6 +171,9 @@ class _Scene:
         # offsets (the terms of _inside and _grid) are fixed.
         self.cos = np.array([math.cos(y) for y in self.yaw])
         self.sin = np.array([math.sin(y) for y in self.yaw])
+        # The support test has always turned its samples with numpy's cos, _inside with
+        # math's: each keeps its own (they agree to the bit here, but nothing promises it).
+        self._support_cos, self._support_sin = np.cos(self.yaw), np.sin(self.yaw)
         self._grid_terms = _grid_terms(self.cos, self.sin, self.half)
 
     def gaps(self, i: int, xy_i: np.ndarray, others: np.ndarray) -> np.ndarray:
@@ -224,36 +227,48 @@ class _Scene:
 
     def support(self, i: int) -> float:
         """Share of body ``i``'s footprint resting on bodies whose top is at its bottom."""
-        below = np.flatnonzero(np.abs(self.top - self.bottom[i]) <= REST_TOLERANCE)
-        below = below[below != i]
-        if len(below) == 0:
-            return 0.0
-        cu, sv, su, cv = self._grid_terms[:, i]
-        x, y = self.xy[i]
-        c, s = np.cos(self.yaw[below]), np.sin(self.yaw[below])
-        rx = (x + cu - sv)[:, None] - self.xy[below, 0]  # (points, bodies): _grid's points
-        ry = (y + su + cv)[:, None] - self.xy[below, 1]
+        return float(self.supports(np.array([i]))[0])
+
+    def supports(self, bodies: np.ndarray) -> np.ndarray:
+        """:meth:`support` of each of ``bodies``, at once: each one's :func:`_grid` samples
+        over every body whose top is at its bottom."""
+        below = np.abs(self.top[None] - self.bottom[bodies][:, None]) <= REST_TOLERANCE
+        below[np.arange(len(bodies)), bodies] = False  # (bodies, all)
+        cu, sv, su, cv = self._grid_terms[:, bodies]
+        x, y = self.xy[bodies, 0][:, None], self.xy[bodies, 1][:, None]
+        rx = (x + cu - sv)[..., None] - self.xy[:, 0]  # (bodies, samples, all)
+        ry = (y + su + cv)[..., None] - self.xy[:, 1]
+        c, s = self._support_cos, self._support_sin
         u = rx * c + ry * s
         v = -rx * s + ry * c
-        half = self.half[below]
-        held = (np.abs(u) <= half[:, 0] + 1e-9) & (np.abs(v) <= half[:, 1] + 1e-9)
-        return float(np.count_nonzero(held.any(axis=1)) / len(held))
+        held = ((np.abs(u) <= self.half[:, 0] + 1e-9) & (np.abs(v) <= self.half[:, 1] + 1e-9)
+                & below[:, None, :])
+        return np.count_nonzero(held.any(axis=2), axis=1) / cu.shape[1]
 
     def settle(self, candidates: np.ndarray) -> None:
         """Unsupported bodies among ``candidates`` fall (lowest first) onto what lies under
         their centre: the table or a body."""
         piled = candidates[self.bottom[candidates] > self.table_z + REST_TOLERANCE]
-        for i in piled[np.argsort(self.bottom[piled])]:
-            if self.support(int(i)) >= MIN_SUPPORT:
-                continue
-            lower = np.flatnonzero(self.top <= self.bottom[i] + REST_TOLERANCE)
-            lower = lower[lower != i]
-            under = lower[self.over(np.array([i]), lower)[:, 0]]
-            floor = max([self.table_z, *[float(self.top[j]) for j in under]])
-            drop = float(self.bottom[i] - floor)
-            self.bottom[i] -= drop
-            self.top[i] -= drop
-            self.dz[i] -= drop
+        order = piled[np.argsort(self.bottom[piled])]
+        while len(order):
+            # Supports change only when a body falls: those before the first to fall
+            # stand, those after it are checked again.
+            weak = np.flatnonzero(self.supports(order) < MIN_SUPPORT)
+            if len(weak) == 0:
+                return
+            self.fall(int(order[weak[0]]))
+            order = order[weak[0] + 1:]
+
+    def fall(self, i: int) -> None:
+        """Body ``i`` drops onto what lies under its centre: the table or a body."""
+        lower = np.flatnonzero(self.top <= self.bottom[i] + REST_TOLERANCE)
+        lower = lower[lower != i]
+        under = lower[self.over(np.array([i]), lower)[:, 0]]
+        floor = max([self.table_z, *[float(self.top[j]) for j in under]])
+        drop = float(self.bottom[i] - floor)
+        self.bottom[i] -= drop
+        self.top[i] -= drop
+        self.dz[i] -= drop
 
 
 def _grid_terms(cos: np.ndarray, sin: np.ndarray, half: np.ndarray, n: int = 5) -> np.ndarray:
