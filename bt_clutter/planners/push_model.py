@@ -327,10 +327,11 @@ def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.
             # Whatever a moving body drives along moves too, down the chain (the set
             # reached does not depend on the order: one layer of the chain at a time).
             frontier = np.flatnonzero(moving)
-            while len(frontier) and not moving.all():
-                free = all_ids[~moving]
-                frontier = free[scene.pushed(frontier, free, delta).any(axis=0)]
-                moving[frontier] = True
+            if len(frontier) and not moving.all():
+                drives = scene.pushed(all_ids, all_ids, delta)
+                while len(frontier):
+                    frontier = np.flatnonzero(drives[frontier].any(axis=0) & ~moving)
+                    moving[frontier] = True
             scene.xy[moving] += delta
             if moving.any():
                 # Support changes only where a body and what it rests on move apart: a
