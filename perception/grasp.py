@@ -93,16 +93,18 @@ class GraspVerdict:
 
 def local_coords(points: np.ndarray, center_xy: Point, yaw: float) -> np.ndarray:
     """(N, 2) coordinates (along ``a``, along ``c``) of ``points`` about ``center_xy``."""
-    return np.stack(_local_uv(np.atleast_2d(np.asarray(points, dtype=float)), center_xy, yaw),
-                    axis=1)
+    xy = np.atleast_2d(np.asarray(points, dtype=float))
+    center = np.asarray(center_xy, dtype=float)[:2]
+    return np.stack(_local_uv(xy, center[:, None], math.cos(yaw), math.sin(yaw)), axis=1)
 
 
-def _local_uv(points: np.ndarray, center_xy: Point, yaw: float) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`local_coords` as two arrays (no stacking: the grasp test runs it thousands of
-    times on a few hundred points)."""
-    rel = points[:, :2] - np.asarray(center_xy, dtype=float)[:2]
-    ca, sa = math.cos(yaw), math.sin(yaw)
-    return rel[:, 0] * ca + rel[:, 1] * sa, -rel[:, 0] * sa + rel[:, 1] * ca
+def _local_uv(points: np.ndarray, center: np.ndarray, ca: float | np.ndarray,
+              sa: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`local_coords` as two arrays, about centres ``center`` (2, ...) turned by
+    ``(cos, sin)`` (broadcast: several poses at once, no stacking -- the grasp test runs
+    it thousands of times on a few hundred points)."""
+    rx, ry = points[:, 0] - center[0], points[:, 1] - center[1]
+    return rx * ca + ry * sa, -rx * sa + ry * ca
 
 
 def finger_volume_mask(points: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
@@ -189,9 +191,9 @@ def check_grasps(obstacles: np.ndarray, grasps: Sequence[Grasp], gripper: Grippe
                      for g in tried])
     pts = np.asarray(obstacles, dtype=float).reshape(-1, 3)
     inner = brick_width / 2.0
-    uv = [_local_uv(pts, (x, y), yaw) for x, y, yaw in poses]
-    along = np.abs(np.array([u for u, _ in uv])).reshape(len(poses), len(pts))  # (poses, points)
-    across = np.abs(np.array([v for _, v in uv])).reshape(len(poses), len(pts))
+    frame = np.array([(x, y, math.cos(yaw), math.sin(yaw)) for x, y, yaw in poses])
+    u, v = _local_uv(pts, frame[:, :2].T[..., None], frame[:, 2:3], frame[:, 3:])
+    along, across = np.abs(u), np.abs(v)  # (poses, points)
     above = pts[:, 2] > tried[0].tip_z + Z_TOLERANCE
     if footprint is not None and top_z is not None:
         covered = ((pts[:, 2] > top_z + COVER_TOLERANCE)
