@@ -93,10 +93,18 @@ class GraspVerdict:
 
 def local_coords(points: np.ndarray, center_xy: Point, yaw: float) -> np.ndarray:
     """(N, 2) coordinates (along ``a``, along ``c``) of ``points`` about ``center_xy``."""
-    xy = np.atleast_2d(np.asarray(points, dtype=float))[:, :2]
-    rel = xy - np.asarray(center_xy, dtype=float)[:2]
-    ca, sa = math.cos(yaw), math.sin(yaw)
-    return np.stack([rel[:, 0] * ca + rel[:, 1] * sa, -rel[:, 0] * sa + rel[:, 1] * ca], axis=1)
+    xy = np.atleast_2d(np.asarray(points, dtype=float))
+    center = np.asarray(center_xy, dtype=float)[:2]
+    return np.stack(_local_uv(xy, center[:, None], math.cos(yaw), math.sin(yaw)), axis=1)
+
+
+def _local_uv(points: np.ndarray, center: np.ndarray, ca: float | np.ndarray,
+              sa: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`local_coords` as two arrays, about centres ``center`` (2, ...) turned by
+    ``(cos, sin)`` (broadcast: several poses at once, no stacking -- the grasp test runs
+    it thousands of times on a few hundred points)."""
+    rx, ry = points[:, 0] - center[0], points[:, 1] - center[1]
+    return rx * ca + ry * sa, -rx * sa + ry * ca
 
 
 def finger_volume_mask(points: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
@@ -154,19 +162,69 @@ def check_grasp(obstacles: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *
     ``brick_width`` is what the fingers close across; ``footprint`` and ``top_z``
     (both or neither) enable the test that nothing lies on the brick.
     """
-    if grasp.opening > gripper.max_opening + 1e-9 or brick_width + 2 * margin > grasp.opening:
-        return GraspVerdict(grasp, False, "brick too wide")
-    obstacles = np.asarray(obstacles, dtype=float).reshape(-1, 3)
+    return check_grasps(obstacles, [grasp], gripper, brick_width=brick_width,
+                        footprint=footprint, top_z=top_z, margin=margin)[0]
+
+
+def check_grasps(obstacles: np.ndarray, grasps: Sequence[Grasp], gripper: GripperGeometry, *,
+                 brick_width: float = BRICK_WIDTH, footprint: tuple[float, float] | None = None,
+                 top_z: float | None = None, margin: float = MARGIN) -> list[GraspVerdict]:
+    """:func:`check_grasp` of each of ``grasps`` (one brick's: one fingertip height), in
+    one pass.
+
+    A brick's grasps try a few poses, each with several openings: the obstacles'
+    hand-frame coordinates and the covered test are computed once per pose, the
+    finger tests for every grasp at once (the same arithmetic, point by point, as
+    :func:`finger_volume_mask`, :func:`finger_clearance` and :func:`covered_mask`).
+    """
+    if any(g.tip_z != grasps[0].tip_z for g in grasps):
+        raise ValueError("check_grasps: grasps must share their fingertip height")
+    fits = [not (g.opening > gripper.max_opening + 1e-9 or brick_width + 2 * margin > g.opening)
+            for g in grasps]
+    out: list[GraspVerdict | None] = [None if ok else GraspVerdict(g, False, "brick too wide")
+                                      for g, ok in zip(grasps, fits, strict=True)]
+    tried = [g for g, ok in zip(grasps, fits, strict=True) if ok]
+    if not tried:
+        return [v for v in out if v is not None]
+    poses: dict[tuple[float, float, float], int] = {}
+    pose = np.array([poses.setdefault((float(g.xy[0]), float(g.xy[1]), g.yaw), len(poses))
+                     for g in tried])
+    pts = np.asarray(obstacles, dtype=float).reshape(-1, 3)
     inner = brick_width / 2.0
-    blocked = finger_volume_mask(obstacles, grasp, gripper, inner_half=inner, margin=margin)
-    clearance = finger_clearance(obstacles, grasp, gripper, inner_half=inner)
-    grasp = Grasp(grasp.brick, grasp.xy, grasp.yaw, grasp.tip_z, grasp.opening, clearance,
-                  grasp.offset)
-    if (footprint is not None and top_z is not None
-            and covered_mask(obstacles, grasp.xy, grasp.yaw, footprint, top_z).any()):
+    frame = np.array([(x, y, math.cos(yaw), math.sin(yaw)) for x, y, yaw in poses])
+    u, v = _local_uv(pts, frame[:, :2].T[..., None], frame[:, 2:3], frame[:, 3:])
+    along, across = np.abs(u), np.abs(v)  # (poses, points)
+    above = pts[:, 2] > tried[0].tip_z + Z_TOLERANCE
+    if footprint is not None and top_z is not None:
+        covered = ((pts[:, 2] > top_z + COVER_TOLERANCE)
+                   & (along <= footprint[0] / 2.0 - COVER_SHRINK)
+                   & (across <= footprint[1] / 2.0 - COVER_SHRINK)).any(axis=1)[pose]
+    else:
+        covered = np.zeros(len(tried), dtype=bool)
+    # Finger volumes (margin added) of each grasp: (grasps, points).
+    outer = np.array([g.opening / 2.0 + gripper.pad_depth + margin for g in tried])
+    beside = above & (along <= gripper.pad_width / 2.0 + margin) & (across >= inner)
+    blocked = (beside[pose] & (across[pose] <= outer[:, None])).sum(axis=1).tolist()
+    # Clearance: distance from the volumes (no margin) to the points above the fingertips.
+    if above.any():
+        up = across[:, above][pose]
+        da = np.maximum(along[:, above] - gripper.pad_width / 2.0, 0.0)[pose]
+        bare = np.array([g.opening / 2.0 + gripper.pad_depth for g in tried])
+        dc = np.maximum(np.maximum(inner - up, up - bare[:, None]), 0.0)
+        clearances = np.min(np.hypot(da, dc), axis=1).tolist()
+    else:
+        clearances = [math.inf] * len(tried)
+    verdicts = iter(_verdict(Grasp(g.brick, g.xy, g.yaw, g.tip_z, g.opening, c, g.offset),
+                             bool(cov), n)
+                    for g, c, cov, n in zip(tried, clearances, covered, blocked, strict=True))
+    return [v if v is not None else next(verdicts) for v in out]
+
+
+def _verdict(grasp: Grasp, covered: bool, blocking: int) -> GraspVerdict:
+    if covered:
         return GraspVerdict(grasp, False, "covered")
-    if blocked.any():
-        return GraspVerdict(grasp, False, "fingers blocked", int(blocked.sum()))
+    if blocking:
+        return GraspVerdict(grasp, False, "fingers blocked", blocking)
     return GraspVerdict(grasp, True)
 
 
@@ -214,22 +272,31 @@ class Obstacles:
             cloud = np.concatenate(parts)
         self.points = cloud
         self.owner = np.full(len(cloud), -1, dtype=np.int64)
-        if len(cloud):
-            tree = cKDTree(cloud)
-            for brick, pts in zip(belief.bricks, parts, strict=True):
-                if len(pts):
-                    d, idx = tree.query(pts, k=1)
-                    self.owner[idx[d < 1e-9]] = brick.id
+        owned = np.concatenate(parts) if parts else np.zeros((0, 3))
+        if len(cloud) and len(owned):
+            # One query for all bricks (the same per point), owners set brick by brick.
+            d, idx = cKDTree(cloud).query(owned, k=1)
+            ends = np.cumsum([len(p) for p in parts])
+            for brick, stop, pts in zip(belief.bricks, ends, parts, strict=True):
+                at = slice(stop - len(pts), stop)
+                self.owner[idx[at][d[at] < 1e-9]] = brick.id
         self.tree = cKDTree(cloud[:, :2]) if len(cloud) else None
 
     def around(self, brick: Brick, radius: float = NEAR_RADIUS) -> np.ndarray:
         """Points of other objects within ``radius`` (xy) of the brick's centre."""
-        if self.tree is None:
-            return np.zeros((0, 3))
-        idx = np.asarray(self.tree.query_ball_point(np.asarray(brick.centroid, float)[:2], radius),
-                         dtype=np.int64)
-        idx = idx[self.owner[idx] != brick.id]
-        return self.points[idx]
+        return self.around_each([brick], radius)[0]
+
+    def around_each(self, bricks: Sequence[Brick], radius: float = NEAR_RADIUS,
+                    ) -> list[np.ndarray]:
+        """:meth:`around` of each brick (one tree query for all)."""
+        if self.tree is None or not bricks:
+            return [np.zeros((0, 3)) for _ in bricks]
+        centres = np.array([np.asarray(b.centroid, float)[:2] for b in bricks])
+        out = []
+        for brick, found in zip(bricks, self.tree.query_ball_point(centres, radius), strict=True):
+            idx = np.asarray(found, dtype=np.int64)
+            out.append(self.points[idx[self.owner[idx] != brick.id]])
+        return out
 
 
 def brick_grasps(belief: TableBelief, brick: Brick, gripper: GripperGeometry, *,
@@ -238,21 +305,24 @@ def brick_grasps(belief: TableBelief, brick: Brick, gripper: GripperGeometry, *,
                  margin: float = MARGIN) -> list[GraspVerdict]:
     """Every candidate grasp of ``brick`` (each grasp yaw x each opening), checked."""
     obstacles = obstacles if obstacles is not None else Obstacles(belief)
-    near = obstacles.around(brick)
+    return _checked_grasps(belief, brick, obstacles.around(brick), gripper, tuple(openings),
+                           finger_clearance, margin)
+
+
+def _checked_grasps(belief: TableBelief, brick: Brick, near: np.ndarray,
+                    gripper: GripperGeometry, openings: tuple[float, ...],
+                    finger_clearance: float, margin: float) -> list[GraspVerdict]:
+    """:func:`brick_grasps` among the points ``near`` the brick."""
     xy = top_face_center(brick)
     tip = grasp_tip_z(brick, float(belief.table_z), finger_clearance)
     merged = is_oversize(float(brick.extent[0]), float(brick.extent[1]))
-    out = []
-    for yaw in grasp_yaws(brick):
-        for offset, at in _grasp_centres(brick, xy, yaw, gripper):
-            for opening in openings:
-                g = Grasp(brick.id, at, yaw, tip, float(opening), offset=offset)
-                if merged:
-                    out.append(GraspVerdict(g, False, "merged bricks"))
-                    continue
-                out.append(check_grasp(near, g, gripper, footprint=footprint_of(brick),
-                                       top_z=float(brick.top_z), margin=margin))
-    return out
+    grasps = [Grasp(brick.id, at, yaw, tip, float(o), offset=offset)
+              for yaw in grasp_yaws(brick) for offset, at in _grasp_centres(brick, xy, yaw, gripper)
+              for o in openings]
+    if merged:
+        return [GraspVerdict(g, False, "merged bricks") for g in grasps]
+    return check_grasps(near, grasps, gripper, footprint=footprint_of(brick),
+                        top_z=float(brick.top_z), margin=margin)
 
 
 def _grasp_centres(brick: Brick, xy: np.ndarray, yaw: float, gripper: GripperGeometry,
@@ -296,13 +366,11 @@ def pickable_bricks(belief: TableBelief, gripper: GripperGeometry, *,
     obstacles = Obstacles(belief)
     openings = tuple(openings)
     wanted = None if only is None else set(only)
+    bricks = [b for b in belief.bricks if wanted is None or b.id in wanted]
     out: dict[int, Grasp] = {}
-    for brick in belief.bricks:
-        if wanted is not None and brick.id not in wanted:
-            continue
-        g = best_grasp(brick_grasps(belief, brick, gripper, openings=openings,
-                                    obstacles=obstacles, finger_clearance=finger_clearance,
-                                    margin=margin))
+    for brick, near in zip(bricks, obstacles.around_each(bricks), strict=True):
+        g = best_grasp(_checked_grasps(belief, brick, near, gripper, openings,
+                                       finger_clearance, margin))
         if g is not None:
             out[brick.id] = g
     return out
