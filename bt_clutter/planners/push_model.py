@@ -176,29 +176,18 @@ class _Scene:
         self._support_cos, self._support_sin = np.cos(self.yaw), np.sin(self.yaw)
         self._grid_terms = _grid_terms(self.cos, self.sin, self.half)
 
-    def gaps(self, i: int, xy_i: np.ndarray, others: np.ndarray) -> np.ndarray:
-        """``rect_gaps`` of body ``i`` (centre ``xy_i``) against bodies ``others``."""
-        return _gaps_from(xy_i, self.xy[others], self._pair_normals[i, others],
-                          self._pair_ra[i, others], self._pair_rb[i, others])
-
-    def heights_touch(self, i: int, others: np.ndarray) -> np.ndarray:
-        lo = np.maximum(self.bottom[i], self.bottom[others])
-        hi = np.minimum(self.top[i], self.top[others])
-        return hi - lo > HEIGHT_OVERLAP
-
-    def touching(self, i: int, others: np.ndarray) -> np.ndarray:
-        """Which of ``others`` overlap body ``i`` (footprints and heights)."""
-        if len(others) == 0:
-            return np.zeros(0, dtype=bool)
-        gaps = self.gaps(i, self.xy[i], others)
-        return (gaps < -CONTACT_GAP) & self.heights_touch(i, others)
+    def gaps(self, bodies: np.ndarray, xy: np.ndarray, others: np.ndarray) -> np.ndarray:
+        """(bodies, others): ``rect_gaps`` of each of ``bodies``, its centre at the row of
+        ``xy``, against each of ``others``."""
+        pair = bodies[:, None], others[None]
+        return _gaps_from(xy[:, None], self.xy[others][None], self._pair_normals[pair],
+                          self._pair_ra[pair], self._pair_rb[pair])
 
     def pushed(self, movers: np.ndarray, free: np.ndarray, delta: np.ndarray) -> np.ndarray:
         """(movers, free): which ``free`` bodies each of ``movers`` drives along when it
-        moves by ``delta``: those it would overlap then, and those resting on it."""
-        pair = movers[:, None], free[None]
-        gaps = _gaps_from((self.xy[movers] + delta)[:, None], self.xy[free][None],
-                          self._pair_normals[pair], self._pair_ra[pair], self._pair_rb[pair])
+        moves by ``delta``: those it would overlap then (footprints and heights), and
+        those resting on it."""
+        gaps = self.gaps(movers, self.xy[movers] + delta, free)
         lo = np.maximum(self.bottom[movers][:, None], self.bottom[free][None])
         hi = np.minimum(self.top[movers][:, None], self.top[free][None])
         overlap = (gaps < -CONTACT_GAP) & (hi - lo > HEIGHT_OVERLAP)

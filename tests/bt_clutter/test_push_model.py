@@ -49,7 +49,8 @@ def test_the_simulation_gaps_equal_rect_gaps_bit_for_bit():
     for shift in (np.zeros(2), np.array([0.004, -0.002])):
         expected = rect_gaps(scene.xy[0] + shift, scene.yaw[0], scene.half[0],
                              scene.xy[others], scene.yaw[others], scene.half[others])
-        assert np.array_equal(scene.gaps(0, scene.xy[0] + shift, others), expected)
+        got = scene.gaps(np.array([0]), (scene.xy[0] + shift)[None], others)[0]
+        assert np.array_equal(got, expected)
 
 
 def test_a_dragged_brick_drives_the_chain_ahead_and_leaves_the_rest():
