@@ -23,7 +23,8 @@ is in view (``target_visible_pixels`` counts its pixels in the segmentation
 mask), objects dropped off the support or lost (flung out of the workspace:
 parked, frozen, far away, DESIGN.md section 7), objects knocked over (tilted
 more than :data:`KNOCKED_OVER_TILT`), and every new contact between the
-robot and the shelf or the tray (``shelf_collisions``).
+robot and the shelf or the tray (``shelf_collisions``; a touch, not a pass within
+Bullet's contact margin: :func:`_touches`).
 """
 
 from __future__ import annotations
@@ -149,6 +150,15 @@ class ObjectBody:
     index: int
     body: int
     spec: ShelfObjectSpec
+
+
+def _touches(contact: Sequence[Any]) -> bool:
+    """Whether a pybullet contact point is a touch: the bodies meet (distance <= 0) or the
+    solver pushed them apart (normal force > 0). Bullet also reports points up to about
+    4 mm apart (a mesh link's collision margin) that exchange no force; a link passing
+    that close, as the planner's :data:`~bt_clutter.sim.panda.OBSTACLE_MARGIN` allows,
+    is not a contact."""
+    return float(contact[8]) <= 0.0 or float(contact[9]) > 0.0
 
 
 def _upright_tilt(orn: Sequence[float]) -> float:
@@ -293,8 +303,8 @@ class ShelfWorld:
         self._police()
         assert self.robot is not None
         touching = any(
-            p.getContactPoints(self.robot.body, body, physicsClientId=self.client)
-            for body in (*self.shelf_bodies, self.tray_body))
+            _touches(c) for body in (*self.shelf_bodies, self.tray_body)
+            for c in p.getContactPoints(self.robot.body, body, physicsClientId=self.client))
         if touching:
             self._counts["collision_ticks"] += 1
             if not self._touching:

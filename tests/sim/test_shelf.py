@@ -231,3 +231,29 @@ def test_the_reach_table_is_kept_on_disk_unchanged(tmp_path, monkeypatch):
         assert np.array_equal(a, b, equal_nan=True)
     monkeypatch.setenv("BT_CLUTTER_CACHE", "")
     assert reach_cache_file() is None
+
+
+def test_shelf_contacts_count_touches_not_passes_within_bullets_margin():
+    """Episode (6, 2, 12) of the shelf experiment: a push's stroke held the elbow (link 4)
+    4.0 mm above the support's front edge, clear by the planner's margin, and Bullet
+    reported a contact point there (4 mm apart, no force). That is not a touch; the same
+    elbow pressed into the edge is."""
+    import pybullet as p
+
+    passing = np.array([0.7932, -0.4866, -0.9436, -2.0627, -0.4961, 3.3189, 2.456])
+    with ShelfWorld([make_target(0.735, 0.2)], settle_time=0.0) as world:
+        robot = world.robot
+        robot._reset_arm(passing, 0.0)
+        robot._hold(passing)
+        run(robot.wait(0.3))
+        near = [c for b in world.shelf_bodies
+                for c in p.getContactPoints(robot.body, b, physicsClientId=world.client)]
+        assert near and min(c[8] for c in near) > 0.003  # Bullet's margin point, 4 mm apart
+        assert not robot.collides(robot.joint_positions())
+        assert world.metrics()["shelf_collisions"] == 0
+        pressed = passing + np.array([0.0, 0.03, 0, 0, 0, 0, 0])  # the shoulder lowers the elbow
+        robot._reset_arm(pressed, 0.0)
+        robot._hold(pressed)
+        run(robot.wait(0.3))
+        m = world.metrics()
+        assert m["shelf_collisions"] == 1 and m["shelf_contact_ticks"] > 0
