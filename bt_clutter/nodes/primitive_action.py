@@ -7,7 +7,11 @@ generator one step per tick (RUNNING), ``terminate`` closes the generator and
 halts the robot when the tree pre-empts the primitive. A
 :class:`~bt_clutter.primitive.PrimitiveFailure` becomes FAILURE with its
 reason as the feedback message, written to ``last_failure`` for the tree to
-branch on and counted per slot for the run's metrics. Any other exception
+branch on (a later success clears it) and counted per slot for the run's metrics.
+A primitive given a ``target`` also appends ``{slot, reason, target}`` to
+``failed_targets``, the run's record of what failed on which target, oldest
+first: a success does not clear it, so a planner still sees a move refused
+before a fallback succeeded. Any other exception
 (a bug in the primitive) is the failure reason ``error``: the tree sees it in
 ``last_failure`` like any other failure, it is counted, and logged as an error.
 
@@ -67,8 +71,8 @@ def target_point(target: Any) -> np.ndarray | None:
         "target": Param(str, None, "blackboard key holding the target (null: the primitive picks)"),
         "belief": Param(str, "belief", "blackboard key holding the belief"),
     },
-    reads=("$belief?", "$target"),
-    writes=("last_outcome", "last_failure"),
+    reads=("$belief?", "$target", "failed_targets?"),
+    writes=("last_outcome", "last_failure", "failed_targets"),
     open_params=True,
     doc="Plan and execute the primitive bound to `slot`; other params go to its plan().",
 )
@@ -147,6 +151,11 @@ class PrimitiveAction(Node):
         counts = self._stats()["failures"]
         counts[failure.reason.value] = counts.get(failure.reason.value, 0) + 1
         self.write("last_failure", failure.reason.value)
+        target_key = self.params.get("target")
+        if target_key:
+            record = {"slot": self.slot, "reason": failure.reason.value,
+                      "target": self.read(target_key, None)}
+            self.write("failed_targets", [*self.read("failed_targets", []), record])
         self._log_plan(f"failed: {failure}")
         return self.fail(str(failure))
 

@@ -17,8 +17,8 @@
   world's holding tray while the robot's own tray record shows a free slot, and
   with the tray full a replace (a tray object back onto a free shelf pose) that
   frees a slot for the next move's remove (``tray``), boxes up to ``max_grasp_width`` planned as picks, and the moves
-  the robot refused or failed this search (``last_failure`` unreachable,
-  collision or blocked after the blackboard ``move``) never proposed again
+  the robot refused or failed this search (unreachable, collision or blocked in
+  ``failed_targets``, also when a fallback push then succeeded) never proposed again
   (``remember_refusals``; also a move that slipped while its object stayed where
   it stood: the same push slides it the same way), and before the search gives
   up, one more plan with the thesis' destination rules (``thesis_last_resort``);
@@ -69,6 +69,7 @@ MAX_LOGGED_SAMPLES = 2000
 # where the move put it) and left its object where it stood would slip the same way (the
 # refusal holds only for the object still standing at the move's source).
 REFUSALS = ("unreachable", "collision", "blocked", "slipped")
+_MOVE_FIELDS = {"object", "kind", "source", "destination"}  # Move.as_dict's keys
 
 
 @register_node(
@@ -104,7 +105,7 @@ REFUSALS = ("unreachable", "collision", "blocked", "slipped")
         "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
                       "free slots (beyond the thesis' pick / push; false: the thesis' moves)"),
     },
-    reads=("belief", "horizon", "move?", "last_failure?"),
+    reads=("belief", "horizon", "move?", "last_failure?", "failed_targets?"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
     doc="Plan the moves (pick or push) that reveal the most target-pose samples at `horizon`.",
 )
@@ -113,16 +114,22 @@ class PlanShelfSearch(Node):
         super().__init__(name, ctx, **params)
         self._refused: list[Move] = []  # the robot's own record of the moves it failed
 
-    def _remember_refusal(self) -> None:
-        """The last move, when the robot refused or failed it (unreachable, collision,
-        blocked): not proposed again this search."""
-        reason = self.read("last_failure", None)
-        move = self.read("move", None)
-        if reason not in REFUSALS or not isinstance(move, dict | Move):
-            return
-        m = Move.from_dict(move) if isinstance(move, dict) else move
-        if m not in self._refused:
-            self._refused.append(m)
+    def _remember_refusals(self) -> None:
+        """The moves the robot refused or failed (:data:`REFUSALS`): not proposed again
+        this search while an object stands where their source stood (the planner's
+        refusal matching). Read from ``failed_targets``, every primitive failure on a
+        move, which a later success (a pick's fallback push) does not clear, and from
+        ``last_failure`` after the blackboard ``move`` (``move_landed``'s ``slipped``)."""
+        failures = [(r.get("reason"), r.get("target"))
+                    for r in self.read("failed_targets", None) or () if isinstance(r, dict)]
+        failures.append((self.read("last_failure", None), self.read("move", None)))
+        for reason, move in failures:
+            if reason not in REFUSALS:
+                continue
+            if isinstance(move, dict) and move.keys() >= _MOVE_FIELDS:
+                move = Move.from_dict(move)
+            if isinstance(move, Move) and move not in self._refused:
+                self._refused.append(move)
 
     def update(self) -> Status:
         belief = self.read("belief", None)
@@ -131,7 +138,7 @@ class PlanShelfSearch(Node):
         horizon = int(self.read("horizon", 1))
         planner = self.params.get("planner", "adaptive")
         if self.params.get("remember_refusals", True):
-            self._remember_refusal()
+            self._remember_refusals()
         # The robot's reach model (its IK among the shelf's boards), when the world has one.
         reach_of = getattr(self.ctx.world, "front_reach", None)
         params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),

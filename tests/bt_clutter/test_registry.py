@@ -166,7 +166,7 @@ def test_entries_describe_themselves():
     entry = reg.get("node", "primitive")
     assert entry is not None and entry.plugin == "core"
     assert entry.params["slot"].required
-    assert entry.writes == ("last_outcome", "last_failure")
+    assert entry.writes == ("last_outcome", "last_failure", "failed_targets")
     assert entry.summary.startswith("Plan and execute")
     assert reg.get("world", "clock") is not None
     assert reg.get("primitive", "testing.scripted") is not None

@@ -114,3 +114,62 @@ def test_with_the_robots_tray_full_the_plan_replaces_one_to_remove_the_box(write
     del robot.shelf_tray[0]  # a free slot: the remove at once
     loaded.root.tick_once()
     assert bb.get("/plan")[0]["kind"] == "remove"
+
+
+def test_a_refused_remove_is_not_planned_again_after_its_fallback_push_succeeded(write_tree):
+    """As in the shelf search tree: the remove fails (collision) and the push that falls
+    back on the same move succeeds, which clears ``last_failure``. The refusal is kept in
+    ``failed_targets``: the next plan does not propose that remove again (episode (6, 2, 9)
+    of the shelf experiment re-proposed it)."""
+    from bt_clutter.clock import SimClock
+
+    loaded = load_tree(write_tree("""
+        tree: t
+        inputs: [belief]
+        blackboard: {horizon: 1}
+        primitives: {remove: testing.scripted, push: testing.scripted}
+        root:
+          repeat_until:
+            max: 2
+            condition: failure
+            child:
+              sequence:
+                memory: true
+                children:
+                  - plan_shelf_search: {k_t: 600, k_v: 20}
+                  - for_each:
+                      items: plan
+                      as: move
+                      child:
+                        selector:
+                          memory: true
+                          children:
+                            - sequence:
+                                memory: true
+                                children:
+                                  - move_is: {kind: remove}
+                                  - primitive: {slot: remove, target: move, fail: collision}
+                            - primitive: {slot: push, target: move}
+    """))
+    robot = SimpleNamespace(shelf_tray={}, clock=SimClock(), moves=0)
+    loaded.ctx.run.world = SimpleNamespace(tray=TRAY, robot=robot)
+    loaded.seed_blackboard()
+    bb = py_trees.blackboard.Blackboard
+    bb.set("/belief", _deep_box_belief())
+    plans: list[list[dict]] = []
+    for _ in range(20):
+        loaded.root.tick_once()
+        plan = bb.get("/plan") if bb.exists("/plan") else None
+        if plan is not None and (not plans or plan is not plans[-1]):
+            plans.append(plan)
+        if loaded.root.status != Status.RUNNING:
+            break
+    assert len(plans) == 2
+    assert plans[0][0]["kind"] == "remove" and plans[0][0]["object"] == 0
+    # Only that remove reveals anything here: with it refused, nothing is left to try.
+    assert plans[1] == [] and loaded.root.status == Status.FAILURE
+    assert "no valid moves" in [n.feedback_message for n in loaded.root.iterate()]
+    assert bb.get("/last_failure") is None  # the fallback push succeeded
+    failed = bb.get("/failed_targets")
+    assert [(r["slot"], r["reason"]) for r in failed] == [("remove", "collision")]
+    assert failed[0]["target"] == plans[0][0]
