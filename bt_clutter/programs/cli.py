@@ -41,7 +41,7 @@ EXPERIMENTS = {
 BENCHMARKS = {
     "executive": ("bt_clutter.benchmarks.executive", "tick cost of a loaded tree vs hand-built py_trees; load time"),
     "perception": ("bt_clutter.benchmarks.perception", "one perception update (render + cloud + plane + clusters)"),
-    "sorting": ("bt_clutter.benchmarks.sorting", "real-time factor of an 18-brick sorting episode"),
+    "sorting": ("bt_clutter.benchmarks.sorting", "real-time factor and stage costs of sorting episodes as the scene grows"),
     "planner": ("bt_clutter.benchmarks.planner", "exploration planner timings (Algorithm 1)"),
     "shelf": ("bt_clutter.benchmarks.shelf", "shelf search: perception + belief update, planning at H=1/H=2, real-time factor"),
     "contextual": ("bt_clutter.benchmarks.contextual", "loopy BP solve, contextual-SC decision, the 210x4 experiment"),
