@@ -24,6 +24,10 @@ tells which bricks of such a region a gripper can already take)::
     verdicts = brick_grasps(belief, belief.bricks[0], PANDA_HAND)
     [(v.grasp.yaw, v.feasible, v.reason) for v in verdicts]
 
+The three per-grasp functions are the definitions; :func:`check_grasps` computes
+all of a brick's grasps at once with the same arithmetic (what the planner calls,
+thousands of times per ranking) and is tested bit for bit against them.
+
 Everything is pure: the belief's points and the gripper geometry
 (:class:`~bt_clutter.domain.gripper.GripperGeometry`, passed in) only.
 Frame: ``a`` is the hand's pad-width axis ``(cos yaw, sin yaw)`` (a brick's

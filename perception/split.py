@@ -55,6 +55,7 @@ from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 from bt_clutter.perception.bricks import min_area_rect_yaw, wrap_half_pi
 from bt_clutter.perception.fit import fit_rect
 from bt_clutter.perception.regions import radius_components
+from bt_clutter.perception.table import passthrough
 
 # (size class, length, width) of the footprints a brick lying flat shows.
 SHAPES: tuple[tuple[str, float, float], ...] = tuple(
@@ -129,13 +130,6 @@ def _rotate(xy: np.ndarray, yaw: float) -> np.ndarray:
     """World xy -> frame whose u axis points along ``yaw``."""
     c, s = math.cos(yaw), math.sin(yaw)
     return np.stack([xy[:, 0] * c + xy[:, 1] * s, -xy[:, 0] * s + xy[:, 1] * c], axis=1)
-
-
-def _in_box(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Rows whose first two coordinates lie in [lo, hi] (column by column: several times
-    faster than ``np.all`` over a two-column comparison, on the many calls of a cover)."""
-    x, y = xy[:, 0], xy[:, 1]
-    return (x >= lo[0]) & (x <= hi[0]) & (y >= lo[1]) & (y <= hi[1])
 
 
 def _disk(radius: int) -> np.ndarray:
@@ -328,8 +322,8 @@ class _Frame:
         if span is None:  # room for any footprint holding one of ``xy``
             span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
         lo, hi = xy.min(0) - 1.5 * span, xy.max(0) + 1.5 * span
-        lower = lower[_in_box(lower, lo, hi)]
-        seen = seen[_in_box(seen, lo, hi)]
+        lower = lower[passthrough(lower, lo, hi)]
+        seen = seen[passthrough(seen, lo, hi)]
         uv = _rotate(xy, angle)
         origin = uv.min(0) - span
         n_u, n_v = (int(v) for v in np.ceil((uv.max(0) + span - origin) / cell) + 1)
@@ -459,8 +453,8 @@ def _refine(best: tuple[float, _Rect], lower: np.ndarray, seen: np.ndarray, left
                                         u * r.length / 2 * s_ + v * r.width / 2 * c]
                                        for u in (-1, 1) for v in (-1, 1)])
         lo, hi = corners.min(0) - 3 * prm.refine_margin, corners.max(0) + 3 * prm.refine_margin
-        near_lower = lower[_in_box(lower, lo, hi)]
-        near_seen = seen[_in_box(seen, lo, hi)]
+        near_lower = lower[passthrough(lower, lo, hi)]
+        near_seen = seen[passthrough(seen, lo, hi)]
         # The coarse pick at the fine raster first, then turned either way.
         for a in ((a0,) if round_ == 0 else ()) + (a0 - step, a0 + step):
             local = _Frame(a, corners, near_lower, near_seen, prm, span=prm.refine_margin)
@@ -502,8 +496,8 @@ def _cover_plateau(top: np.ndarray, lower: np.ndarray, seen: np.ndarray,
     # cut it once here (each frame's own cut then runs on the few points left).
     span = max(max(s[1], s[2]) for s in SHAPES) + 0.01
     lo, hi = xy.min(0) - 1.5 * span, xy.max(0) + 1.5 * span
-    near_lower = lower[_in_box(lower, lo, hi)]
-    near_seen = seen[_in_box(seen, lo, hi)]
+    near_lower = lower[passthrough(lower, lo, hi)]
+    near_seen = seen[passthrough(seen, lo, hi)]
     explained = np.zeros(len(top), dtype=bool)
     side_done = np.zeros(len(side_xy), dtype=bool)
     mine: list[_Rect] = []
@@ -598,7 +592,7 @@ def _cover_group(group: np.ndarray, everything: np.ndarray, placed: list[_Rect],
     # Evidence beyond any footprint holding one of the group's points is irrelevant.
     reach = 2 * max(max(sh[1], sh[2]) for sh in SHAPES)
     lo, hi = group[:, :2].min(0) - reach, group[:, :2].max(0) + reach
-    close = _in_box(everything, lo, hi)
+    close = passthrough(everything, lo, hi)
     near = everything[close]
     low = near[:, 2] < floor_z - prm.lower_by
     if foreign is not None and prm.foreign_rise > 0:
@@ -715,7 +709,7 @@ def _forbidding(everything: np.ndarray, tops: np.ndarray, foreign: np.ndarray, x
     ``xy``: top faces lower than it, and other objects' top faces at its height."""
     reach = BRICK_SIZES["2x4"][0]
     lo, hi = xy.min(0) - reach, xy.max(0) + reach
-    near = _in_box(everything, lo, hi)
+    near = passthrough(everything, lo, hi)
     z = everything[:, 2]
     bad = near & tops & ((z < floor - prm.lower_by) | foreign & (z < top + prm.foreign_rise))
     return everything[bad, :2]
@@ -916,7 +910,7 @@ def segment_region(points: np.ndarray, colors: np.ndarray, components: np.ndarra
             lo, hi = cpts[:, :2].min(0) - 0.07, cpts[:, :2].max(0) + 0.07
             others = np.ones(len(points), dtype=bool)
             others[idx] = False
-            near = _in_box(table, lo, hi)
+            near = passthrough(table, lo, hi)
             found = split_cluster(cpts, 0.0, np.concatenate([points[others], table[near]]), prm)
             if cache is not None:
                 cache.setdefault((color, len(cpts)), []).append((cpts.copy(), found))

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
+from bt_clutter.perception.table import passthrough
 
 # A brick's bottom is within this of a lower brick's top when it rests on it (m).
 REST_TOLERANCE = 0.006
@@ -126,11 +127,9 @@ def _valid(ext: Footprint, j: int, layer: Sequence[int], bricks: Sequence[Footpr
            pts: np.ndarray) -> bool:
     """No lower point inside the extension and no other brick of its layer there."""
     # Only points in the extension's bounding box can be inside it (|x| <= |u| + |v|):
-    # cut them first, column by column, instead of rotating the region's every point.
+    # cut them first instead of rotating the region's every point.
     reach = (ext.length + ext.width) / 2 + 1e-3
-    x, y = pts[:, 0], pts[:, 1]
-    cx, cy = ext.center
-    near = pts[(x >= cx - reach) & (x <= cx + reach) & (y >= cy - reach) & (y <= cy + reach)]
+    near = pts[passthrough(pts, ext.center - reach, ext.center + reach)]
     lower = near[near[:, 2] < ext.top - LOWER_BY]
     if len(lower) and _inside(lower[:, :2], ext, SHRINK).any():
         return False

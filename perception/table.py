@@ -21,10 +21,14 @@ from collections.abc import Sequence
 import numpy as np
 
 
-def passthrough(points: np.ndarray, lo: Sequence[float], hi: Sequence[float]) -> np.ndarray:
-    """Boolean mask of the points inside the axis-aligned box ``[lo, hi]``."""
+def passthrough(points: np.ndarray, lo: Sequence[float] | np.ndarray,
+                hi: Sequence[float] | np.ndarray) -> np.ndarray:
+    """Boolean mask of the points inside the axis-aligned box ``[lo, hi]``, over the first
+    ``len(lo)`` coordinates (two: a top-view cut of 3-D points). Column by column: several
+    times faster than ``np.all`` over an (n, d) comparison, on the footprint splitter's
+    many cuts."""
     keep = np.ones(len(points), dtype=bool)
-    for axis in range(3):
+    for axis in range(len(lo)):
         column = points[:, axis]
         keep &= (column >= float(lo[axis])) & (column <= float(hi[axis]))
     return keep

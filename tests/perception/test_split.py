@@ -152,11 +152,3 @@ def test_dilation_by_offsets_equals_scipy_binary_dilation():
             grid[0, -1] = True  # a corner cell: the border is zero, nothing wraps
             assert np.array_equal(_dilate(grid, _disk(radius)),
                                   binary_dilation(grid, structure=structure))
-
-
-def test_box_cut_keeps_exactly_the_rows_inside_the_box():
-    from bt_clutter.perception.split import _in_box
-
-    pts = np.array([[0.0, 0.0, 5.0], [1.0, 1.0, 0.0], [1.0001, 0.5, 0.0], [0.5, -0.1, 0.0]])
-    lo, hi = np.array([0.0, 0.0]), np.array([1.0, 1.0])
-    assert _in_box(pts, lo, hi).tolist() == [True, True, False, False]

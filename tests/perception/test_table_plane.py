@@ -44,3 +44,9 @@ def test_plane_fit_is_deterministic_for_a_seed():
     b, ib = fit_table_plane(points, seed=7)
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(ia, ib)
+
+
+def test_passthrough_with_a_two_dimensional_box_cuts_in_top_view():
+    pts = np.array([[0.0, 0.0, 5.0], [1.0, 1.0, -3.0], [1.0001, 0.5, 0.0], [0.5, -0.1, 0.0]])
+    keep = passthrough(pts, np.array([0.0, 0.0]), np.array([1.0, 1.0]))
+    assert keep.tolist() == [True, True, False, False]  # heights play no part
