@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.beliefs.frames import CameraFrame
 
 # Depth-buffer values at or beyond this are background (the far plane).
 FAR_EPS = 1e-6

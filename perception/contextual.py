@@ -1,10 +1,10 @@
 """Contextual perception: grid views folded into the contextual belief of chapter 4.
 
-The ``contextual`` pipeline keeps a :class:`~bt_clutter.cooccurrence.search_state.SearchState`
+The ``contextual`` pipeline keeps a :class:`~bt_clutter.beliefs.search_state.SearchState`
 (cells free / occupied / unknown, objects with their original cells and
 categories, the held object, the task) up to date from each
 :class:`~bt_clutter.cooccurrence.view.ContextualView`, then conditions the
-context's MRF on it and runs loopy BP (:class:`~bt_clutter.cooccurrence.belief.ContextualBelief`:
+context's MRF on it and runs loopy BP (:class:`~bt_clutter.beliefs.contextual.ContextualBelief`:
 marginals, P_Y, H(Y)), warm-started from the previous belief's messages.
 
 The result, :class:`ContextualGridBelief`, is also a :class:`GridBelief` (cell
@@ -14,7 +14,7 @@ part. Categories learnt from the categorizer enter with
 :meth:`ContextualGridBelief.with_categories`.
 
     >>> from bt_clutter.cooccurrence.view import ContextualView
-from bt_clutter.domain.contextual_frame import ContextualFrame
+from bt_clutter.beliefs.contextual_frame import ContextualFrame
     >>> v = ContextualView(2, 2, frozenset({(0, 1), (1, 1)}), {(0, 0): "obj0"},
     ...                    target_category="Bowls")
     >>> b = contextual_perception(v, None)
@@ -31,13 +31,14 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import METHODS, ContextualBelief, as_contextual
+from bt_clutter.beliefs.contextual import ContextualBelief, as_contextual
+from bt_clutter.beliefs.contextual_frame import ContextualFrame
+from bt_clutter.beliefs.contextual_pictures import log_contextual
+from bt_clutter.beliefs.search_state import SearchState
 from bt_clutter.cooccurrence.context_file import ContextParam, load_context
 from bt_clutter.cooccurrence.lbp import DEFAULT_DAMPING, DEFAULT_MAX_ITER, DEFAULT_TOL, LBPSettings
-from bt_clutter.cooccurrence.pictures import log_contextual
-from bt_clutter.cooccurrence.search_state import SearchState
+from bt_clutter.cooccurrence.solver import METHODS
 from bt_clutter.cooccurrence.view import ContextualView
-from bt_clutter.domain.contextual_frame import ContextualFrame
 from bt_clutter.params import Param
 from bt_clutter.perception.grid import GridBelief
 from bt_clutter.registry import register_perception

@@ -23,7 +23,7 @@ from enum import IntEnum
 
 import numpy as np
 
-from bt_clutter.domain.grid import Cell, GridView, Knowledge
+from bt_clutter.beliefs.grid import Cell, GridView, Knowledge
 from bt_clutter.params import Param
 from bt_clutter.registry import register_perception
 

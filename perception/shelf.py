@@ -30,9 +30,9 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.beliefs.frames import CameraFrame
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF, TARGET
-from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief, VoxelGrid
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough

@@ -3,10 +3,10 @@
 The bridge between the shelf search's perception (3.4: support plane, object
 clusters, free / occupied / hidden voxels kept across moves) and the contextual
 belief (4.4: cells free / occupied / categorized / unknown, LBP on the
-co-occurrence MRF). From each :class:`~bt_clutter.domain.contextual_frame.ContextualFrame`:
+co-occurrence MRF). From each :class:`~bt_clutter.beliefs.contextual_frame.ContextualFrame`:
 
 1. the ``shelf`` pipeline (:func:`bt_clutter.perception.shelf.run_pipeline`)
-   updates the :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`;
+   updates the :class:`~bt_clutter.beliefs.shelf.ShelfBelief`;
 2. an object box reaching across a row boundary where its points leave a gap
    is split in two (:func:`split_across_rows`: two objects of one colour, one
    behind the other, linked into one cluster); every perceived object (the
@@ -15,9 +15,9 @@ co-occurrence MRF). From each :class:`~bt_clutter.domain.contextual_frame.Contex
 3. a cell without an object is *free* when at most ``free_fraction`` of its
    not-occupied voxels (up to the target's height) are still hidden, else
    *unknown*;
-4. the :class:`~bt_clutter.cooccurrence.search_state.SearchState` is updated
+4. the :class:`~bt_clutter.beliefs.search_state.SearchState` is updated
    with these cells and the robot's tray records (the held object), and the
-   contextual belief re-inferred (:class:`~bt_clutter.cooccurrence.belief.ContextualBelief`).
+   contextual belief re-inferred (:class:`~bt_clutter.beliefs.contextual.ContextualBelief`).
 
 Labels. Perception numbers clusters afresh on every frame; categories are
 learnt per object, so objects keep a label across frames: an object standing
@@ -41,19 +41,19 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import ContextualBelief
-from bt_clutter.cooccurrence.lbp import LBPSettings
-from bt_clutter.cooccurrence.model import ContextModel
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
-from bt_clutter.domain.contextual_frame import ContextualFrame
-from bt_clutter.domain.front_cells import FrontCells
-from bt_clutter.domain.shelf import TARGET
-from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
-from bt_clutter.perception.contextual_shelf_belief import (
+from bt_clutter.beliefs.contextual import ContextualBelief
+from bt_clutter.beliefs.contextual_frame import ContextualFrame
+from bt_clutter.beliefs.contextual_shelf import (
     ContextualShelfBelief,
     ObjectFeatures,
     Track,
 )
+from bt_clutter.beliefs.search_state import CellStatus, SearchState
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief
+from bt_clutter.cooccurrence.lbp import LBPSettings
+from bt_clutter.cooccurrence.model import ContextModel
+from bt_clutter.domain.front_cells import FrontCells
+from bt_clutter.domain.shelf import TARGET
 from bt_clutter.perception.shelf import run_pipeline
 
 Cell = tuple[int, int]

@@ -19,19 +19,13 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
+from bt_clutter.beliefs.table import RegionState
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
-from bt_clutter.perception.types import RegionState
+from bt_clutter.geometry.footprints import is_oversize
 
 PILE_HEIGHT = 1.5 * BRICK_HEIGHT
-MAX_LENGTH = max(s[0] for s in BRICK_SIZES.values())
-MAX_WIDTH = max(s[1] for s in BRICK_SIZES.values())
 # Tallest a single brick stands when lying on its side, with a rendering margin.
 SINGLE_BRICK_HEIGHT = max(s[1] for s in BRICK_SIZES.values()) + 0.004
-
-
-def is_oversize(length: float, width: float, tolerance: float = 0.01) -> bool:
-    """True when a footprint cannot be one known brick (several bricks merged)."""
-    return length > MAX_LENGTH + tolerance or width > MAX_WIDTH + tolerance
 
 
 def region_state(

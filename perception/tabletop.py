@@ -23,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
+from bt_clutter.beliefs.frames import CameraFrame
+from bt_clutter.beliefs.table import Brick, Region, TableBelief
 from bt_clutter.domain.duplo import BRICK_HEIGHT
-from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.tabletop import (
     SCENE_CENTER_XY,
     TABLE_CENTER_XY,
@@ -46,7 +47,6 @@ from bt_clutter.perception.states import PILE_HEIGHT, region_state
 from bt_clutter.perception.support import Footprint, support_upgrades
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
 from bt_clutter.perception.tracking import match_ids
-from bt_clutter.perception.types import Brick, Region, TableBelief
 from bt_clutter.registry import register_perception
 
 _ROI_MARGIN = 0.005

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from bt_clutter.perception.types import Brick
+from bt_clutter.beliefs.table import Brick
 
 # A brick moved farther than this between two observations is another brick (m):
 # a spread drags its brick 5 cm along each axis, 7 cm diagonally.

@@ -24,8 +24,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.ndimage import minimum_filter
 
-from bt_clutter.domain.frames import CameraFrame
-from bt_clutter.domain.shelf_belief import VoxelBelief, VoxelGrid
+from bt_clutter.beliefs.frames import CameraFrame
+from bt_clutter.beliefs.shelf import VoxelBelief, VoxelGrid
 
 # Depth-buffer values at or beyond this are background (nothing hit).
 FAR_EPS = 1e-6

@@ -11,10 +11,10 @@ from typing import Any
 
 import numpy as np
 
+from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.vectors import Point
 from bt_clutter.params import Param
-from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 # The lowest a hand moving between pushes or above a brick may travel over the table

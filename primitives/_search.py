@@ -1,7 +1,7 @@
 """Shared checks of the contextual-search primitives (remove, replace, categorize).
 
 They plan on the search state of a contextual belief
-(:func:`bt_clutter.cooccurrence.belief.as_search_state`), so they work with any
+(:func:`bt_clutter.beliefs.contextual.as_search_state`), so they work with any
 world whose perception produces one, and take cells as ``[row, col]``. What
 they ask of the robot is :class:`SearchRobot` (the contextual grid's robot
 implements it; a shelf robot that wants these primitives would too).
@@ -11,8 +11,8 @@ from __future__ import annotations
 
 from typing import Any, Protocol
 
-from bt_clutter.cooccurrence.belief import as_search_state
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
+from bt_clutter.beliefs.contextual import as_search_state
+from bt_clutter.beliefs.search_state import CellStatus, SearchState
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 Cell = tuple[int, int]

@@ -1,7 +1,7 @@
 """What the shelf primitives share: finding a move's object in the belief, front-grasp poses,
 the belief-side collision check, and the reach-in / pull-out motions of the front hand.
 
-Everything that decides reads the :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`
+Everything that decides reads the :class:`~bt_clutter.beliefs.shelf.ShelfBelief`
 and the a-priori shelf and hand geometry (:mod:`bt_clutter.domain.shelf`); the
 motions go through the Robot protocol with ``approach="front"`` (gripper axis
 along +X, level, or pitched down (``"front_pitched"``) where only that reaches: its
@@ -16,10 +16,10 @@ from typing import Any
 
 import numpy as np
 
+from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
-from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
-from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, rects_overlap, wall_rects
+from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 FRONT = FRONT_HAND.approach  # the level hand

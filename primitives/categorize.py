@@ -45,7 +45,7 @@ from typing import Any, ClassVar, Protocol
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import as_contextual
+from bt_clutter.beliefs.contextual import as_contextual
 from bt_clutter.cooccurrence.view import ObjectImage
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure

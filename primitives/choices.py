@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from bt_clutter.perception.types import Region
+from bt_clutter.beliefs.table import Region
 
 
 @dataclass(frozen=True)

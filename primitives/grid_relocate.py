@@ -7,7 +7,7 @@ the destination a known-free cell with nothing in front of it — so a plan
 never relies on what the robot has not seen. ``execute`` asks the grid robot
 to move the object, which takes ``duration`` simulated seconds, in one tick.
 
-    >>> from bt_clutter.domain.grid import GridView
+    >>> from bt_clutter.beliefs.grid import GridView
     >>> from bt_clutter.perception.grid import grid_perception
     >>> b = grid_perception(GridView(1, 2, frozenset({(0, 1)}), {(0, 0): "obj0"}), None)
     >>> GridRelocate().plan(b, [[0, 0], [0, 1]]).data

@@ -6,7 +6,7 @@ The target is the object's cell ``[row, col]``. ``plan`` checks it on the
 belief (a visible known object, nothing held yet — else FAILURE ``blocked``);
 ``execute`` takes ``duration`` simulated seconds, in one tick.
 
-    >>> from bt_clutter.cooccurrence.search_state import SearchState
+    >>> from bt_clutter.beliefs.search_state import SearchState
     >>> s = SearchState.empty(1, 2).observed(free=[(0, 1)], objects={(0, 0): "obj0"})
     >>> GridRemove().plan(s, [0, 0]).data
     {'src': (0, 0), 'label': 'obj0', 'duration': 1.0}

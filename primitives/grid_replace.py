@@ -6,7 +6,7 @@ free with nothing in front of it (else ``blocked``); ``execute`` takes
 ``duration`` simulated seconds, in one tick. Replacing reveals nothing (zero
 gain in the thesis' planner), it frees the gripper for the next removal.
 
-    >>> from bt_clutter.cooccurrence.search_state import SearchState
+    >>> from bt_clutter.beliefs.search_state import SearchState
     >>> s = SearchState.empty(1, 2).observed(free=[(0, 1)], objects={(0, 0): "obj0"})
     >>> GridReplace().plan(s.removed(0), [0, 1]).data
     {'dst': (0, 1), 'label': 'obj0', 'duration': 1.0}

@@ -8,7 +8,7 @@ isolated brick of a given region, or the most isolated brick on the table --
 and the grasp: the centre of the brick's visible top face, the hand turned to
 the brick's principal axis (``Brick.yaw``) so the fingers close across its
 short side, fingertips a few millimetres above the brick's bottom. A
-:class:`~bt_clutter.perception.grasp.Grasp` target (a grasp perception found
+:class:`~bt_clutter.geometry.grasp.Grasp` target (a grasp perception found
 feasible, ``list_pickable``) gives the pose, the yaw and the approach opening.
 
 ``execute`` opens the gripper, moves above the brick (joint space), descends
@@ -37,8 +37,8 @@ import numpy as np
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.geometry.grasp import Grasp
 from bt_clutter.params import Param
-from bt_clutter.perception.grasp import Grasp
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
     ArmPrimitive,

@@ -29,10 +29,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand
-from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
-from bt_clutter.domain.shelf_geometry import FreeMap, PushPose, push_front, push_pose, push_rects
+from bt_clutter.geometry.shelf import FreeMap, PushPose, push_front, push_pose, push_rects
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive, options

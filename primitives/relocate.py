@@ -5,7 +5,7 @@ manipulated, its origin and destination pose, and the kind of action"; an
 object the gripper can hold is picked up from the front and placed anywhere
 in free space.
 
-``plan`` (pure, on the :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`)
+``plan`` (pure, on the :class:`~bt_clutter.beliefs.shelf.ShelfBelief`)
 finds the move's object where the planner saw it (ids change between
 observations), refuses one too wide for the gripper (``blocked``), and checks
 on the belief that the open hand reaching for it, the object carried in to its
@@ -35,10 +35,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand
-from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
-from bt_clutter.domain.shelf_geometry import OUTSIDE, grasp_rects
+from bt_clutter.geometry.shelf import OUTSIDE, grasp_rects
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive, options

@@ -8,7 +8,7 @@ the holding tray in front of the shelf's -Y side
 sorting task).
 
 ``remove`` takes a move (its source box), an object id of the belief, or an
-:class:`~bt_clutter.domain.shelf_belief.ObjectBox`; it puts the object on the
+:class:`~bt_clutter.beliefs.shelf.ObjectBox`; it puts the object on the
 farthest free tray slot from the robot (the hand comes in along +X: a place
 behind an occupied slot would sweep its object off) and returns what it removed, which is also the target
 ``replace`` takes back::
@@ -30,10 +30,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TRAY, FrontHand
-from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief
-from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, grasp_rects, rects_overlap
+from bt_clutter.geometry.shelf import FreeMap, box_rects, grasp_rects, rects_overlap
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive, options

@@ -16,8 +16,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.shelf import Move
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf_belief import Move
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive, options

@@ -7,7 +7,7 @@ object at once) and outcome (``{"categories": {label: category}, "latency_s",
 "cost", "votes"}``, learnt by the tree's ``learn_categories``).
 
 It classifies each object's perceived cluster
-(:class:`~bt_clutter.perception.contextual_shelf_belief.ObjectFeatures`: mean colour,
+(:class:`~bt_clutter.beliefs.contextual_shelf.ObjectFeatures`: mean colour,
 width, height, roundness of the front profile) against what each category
 looks like (:data:`bt_clutter.domain.category_looks.LOOKS`, known a priori as
 the target's look is): :func:`classify` scores every category by a sum of
@@ -31,11 +31,11 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.contextual_shelf import ObjectFeatures
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.category_looks import LOOKS, CategoryLook
 from bt_clutter.domain.shelf import SHELF_COLORS
 from bt_clutter.params import Param
-from bt_clutter.perception.contextual_shelf_belief import ObjectFeatures
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._search import check_visible_object, parse_cell

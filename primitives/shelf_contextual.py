@@ -28,12 +28,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.contextual_shelf import ContextualShelfBelief
+from bt_clutter.beliefs.shelf import Move, ObjectBox
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
-from bt_clutter.domain.shelf_belief import Move, ObjectBox
-from bt_clutter.domain.shelf_geometry import FreeMap, box_rects, rects_overlap
+from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap
 from bt_clutter.params import Param
-from bt_clutter.perception.contextual_shelf_belief import ContextualShelfBelief
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell

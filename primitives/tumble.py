@@ -25,12 +25,12 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.table import RegionState
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import PUSH_FRONT_MARGIN, PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
 from bt_clutter.params import Param
-from bt_clutter.perception.types import RegionState
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
     MIN_TRAVEL_HEIGHT,

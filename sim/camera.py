@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 import pybullet as p
 
-from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.beliefs.frames import CameraFrame
 
 # The head camera over the tabletop (sim/layout.py): the thesis' head-mounted
 # Kinect, high above the robot's side of the table (robot base at x = 0.1),

@@ -24,8 +24,8 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.grid import GridView
 from bt_clutter.clock import SimClock
-from bt_clutter.domain.grid import GridView
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.registry import register_world

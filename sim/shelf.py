@@ -42,8 +42,8 @@ from typing import Any, ClassVar
 import numpy as np
 import pybullet as p
 
+from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.clock import SimClock
-from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.shelf import (
     FRONT_HAND,
     PITCHED_HAND,
@@ -54,7 +54,7 @@ from bt_clutter.domain.shelf import (
     ShelfLayout,
     TrayLayout,
 )
-from bt_clutter.domain.shelf_geometry import OUTSIDE, FrontReach
+from bt_clutter.geometry.shelf import OUTSIDE, FrontReach
 from bt_clutter.params import Param
 from bt_clutter.registry import register_world
 from bt_clutter.sim.camera import Camera

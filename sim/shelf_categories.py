@@ -18,7 +18,7 @@ little jitter. A draw whose jitter leaves part of a hidden target in view, or
 whose objects touch, is redrawn (same chain, new jitter).
 
 :class:`ContextualShelfWorld` is the shelf world whose observation is a
-:class:`~bt_clutter.domain.contextual_frame.ContextualFrame` (camera frame,
+:class:`~bt_clutter.beliefs.contextual_frame.ContextualFrame` (camera frame,
 ``c*`` and the robot's tray records) and whose metrics add what a contextual
 search counts (moves, categorizations; the target's depth and category).
 
@@ -37,10 +37,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from bt_clutter.beliefs.contextual_frame import ContextualFrame
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.view import ObjectImage
 from bt_clutter.domain.category_looks import SIZE_JITTER, look_of
-from bt_clutter.domain.contextual_frame import ContextualFrame
 from bt_clutter.domain.front_cells import FRONT_GAP, FrontCells
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
 from bt_clutter.primitive import FailureReason, PrimitiveFailure

@@ -36,7 +36,7 @@ import numpy as np
 
 from bt_clutter.domain.front_cells import COLUMN_INSET, FRONT_GAP, ROW_DEPTH
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF, SHELF_COLORS, TARGET, ShelfLayout
-from bt_clutter.domain.shelf_geometry import segments_hit_boxes
+from bt_clutter.geometry.shelf import segments_hit_boxes
 
 SHAPES = ("box", "cylinder")
 

@@ -53,9 +53,9 @@ from typing import Any, ClassVar
 import numpy as np
 import pybullet as p
 
+from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.clock import SimClock
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
-from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.tabletop import (
     REACH_RADIUS,
     ROBOT_BASE_XYZ,

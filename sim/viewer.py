@@ -26,8 +26,8 @@ import numpy as np
 import pybullet as p
 from scipy.spatial.transform import Rotation
 
+from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.domain.duplo import COLORS
-from bt_clutter.domain.frames import CameraFrame
 
 ARM_COLOR = (200, 200, 210, 255)
 FINGER_COLOR = (90, 90, 100, 255)

@@ -7,8 +7,11 @@
 * :mod:`.lbp` — vectorised loopy belief propagation; :mod:`.exact` — enumeration;
 * :mod:`.gibbs` — sampling worlds from the MRF;
 * :mod:`.target` — P_Y (eq. 4.3) and H(Y) (eq. 4.4);
-* :mod:`.search_state`, :mod:`.belief`, :mod:`.view` — the belief interface
-  shared by worlds, perception, planners and task nodes.
+* :mod:`.solver` — conditioned inference, cached by evidence;
+* :mod:`.view` — what a world shows of a contextual grid.
+
+The beliefs built on it (search state, contextual belief) live in
+:mod:`bt_clutter.beliefs`.
 
 Imports only numpy, scipy and the executive's core, so sim, perception and
 planners can all use it.

@@ -19,7 +19,7 @@ or ``max_iter`` iterations have run. Hard evidence is the unary ``u`` (a 0/1
 mask of allowed states). Messages start uniform unless ``init`` gives others;
 the belief layer always starts uniform, because strongly coupled evidence
 often has several fixed points and the start would pick one
-(:class:`bt_clutter.cooccurrence.belief.Solver`).
+(:class:`bt_clutter.beliefs.contextual.Solver`).
 
 On a tree (one pair) the fixed point is the exact marginal; on the loopy grid
 it is an approximation, measured against exact enumeration in the tests.

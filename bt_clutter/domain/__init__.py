@@ -1,14 +1,14 @@
-"""Neutral data types and a-priori facts that several layers share.
+"""Constants and a-priori facts: what the robot knows before it senses anything.
 
-The simulator produces them, perception and planners consume them, and none
-of those layers imports another to get them::
-
-    sim  ──produces──>  domain  <──consumes──  perception, planners, primitives
-
-* :mod:`~bt_clutter.domain.frames` — :class:`CameraFrame`, one rendered RGB-D image;
 * :mod:`~bt_clutter.domain.duplo` — the brick palette, Duplo dimensions, :class:`BrickSpec`;
-* :mod:`~bt_clutter.domain.tabletop` — the sorting table's layout known a priori;
-* :mod:`~bt_clutter.domain.grid` — grid cells, :class:`GridView`, the planner's :class:`Knowledge`.
+* :mod:`~bt_clutter.domain.tabletop` — the sorting table's layout;
+* :mod:`~bt_clutter.domain.shelf` — the shelf, the target's size and colour, the tray, the hands;
+* :mod:`~bt_clutter.domain.front_cells` — how the shelf is divided into cells (chapter 4 on a shelf);
+* :mod:`~bt_clutter.domain.gripper` — the gripper's geometry;
+* :mod:`~bt_clutter.domain.category_looks` — what each category looks like on the shelf;
+* :mod:`~bt_clutter.domain.vectors` — type aliases for positions and joint vectors.
 
-Nothing here imports pybullet, open3d or any other layer of the project.
+No algorithm lives here: beliefs are in :mod:`bt_clutter.beliefs`, pure geometry
+in :mod:`bt_clutter.geometry`. Nothing here imports pybullet, open3d or any
+other layer of the project (an import-linter contract holds it).
 """

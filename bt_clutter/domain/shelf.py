@@ -137,7 +137,7 @@ class FrontHand:
     ``pusher_housing_behind`` behind it at its height and leans forward
     ``pusher_lean`` per metre up (the pitch) to ``pusher_housing_top`` above it:
     the push goes only as deep as keeps the housing ``push_margin`` in front of the
-    object's face (:func:`~bt_clutter.domain.shelf_geometry.push_depth_for`).
+    object's face (:func:`~bt_clutter.geometry.shelf.push_depth_for`).
     """
 
     approach: str = "front"

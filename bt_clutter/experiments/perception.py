@@ -41,14 +41,14 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from bt_clutter.beliefs.frames import CameraFrame
+from bt_clutter.beliefs.table import RegionState, TableBelief
 from bt_clutter.domain.duplo import BrickSpec
-from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.experiments import engine
 from bt_clutter.experiments.engine import ERROR, Experiment, Job
 from bt_clutter.experiments.results import Results
 from bt_clutter.perception.cloud import points_to_pixels
 from bt_clutter.perception.tabletop import DEFAULTS, perceive, run_pipeline
-from bt_clutter.perception.types import RegionState, TableBelief
 from bt_clutter.sim.scenes import generate_scene
 from bt_clutter.sim.tabletop import TabletopWorld
 

@@ -1,6 +1,6 @@
 """Contextual object search (thesis chapter 4, Algorithm 2): gains and four planners, pure.
 
-Actions on a :class:`~bt_clutter.cooccurrence.search_state.SearchState`:
+Actions on a :class:`~bt_clutter.beliefs.search_state.SearchState`:
 ``categorize`` a visible object of unknown category, ``relocate`` a visible
 object to a visible free cell, ``remove`` it into the second gripper (at most
 one held), ``replace`` the held object on a visible free cell.
@@ -55,8 +55,8 @@ deepest cell first, else remove it if the gripper is free, else the column
 hiding the least ``P_Y`` mass (move-only: the fewest unknown cells).
 
     >>> from bt_clutter.cooccurrence.model import ContextModel
-    >>> from bt_clutter.cooccurrence.belief import ContextualBelief
-    >>> from bt_clutter.cooccurrence.search_state import SearchState
+    >>> from bt_clutter.beliefs.contextual import ContextualBelief
+    >>> from bt_clutter.beliefs.search_state import SearchState
     >>> s = SearchState.empty(2, 2, target_category=1).observed(
     ...     free=[(0, 1), (1, 1)], objects={(0, 0): "obj0"})
     >>> b = ContextualBelief.create(s, ContextModel.build(["A", "B"]))
@@ -74,9 +74,10 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import ContextualBelief, Solver
+from bt_clutter.beliefs.contextual import ContextualBelief
+from bt_clutter.beliefs.search_state import CellStatus, SearchState
 from bt_clutter.cooccurrence.evidence import Evidence
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
+from bt_clutter.cooccurrence.solver import Solver
 
 PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-mc")
 CONTEXTUAL: tuple[str, ...] = ("contextual-sc", "contextual-mc")

@@ -52,7 +52,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from bt_clutter.domain.grid import Cell, Knowledge, Move
+from bt_clutter.beliefs.grid import Cell, Knowledge, Move
 
 GAIN_MODELS: tuple[str, ...] = ("optimistic", "guaranteed")
 PLANNERS: tuple[str, ...] = ("adaptive", "fixed", "random")

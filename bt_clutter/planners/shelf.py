@@ -1,6 +1,6 @@
 """Interactive object search on a shelf (thesis 3.4.1 planning b-f, Algorithm 1), pure.
 
-One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
+One planning step on a :class:`~bt_clutter.beliefs.shelf.ShelfBelief`:
 
 1. **target-pose samples** (planning c): ``k_t`` poses of the target (upright, on the
    support, turned about the vertical), each a lattice of ~100 points of the
@@ -15,7 +15,7 @@ One planning step on a :class:`~bt_clutter.domain.shelf_belief.ShelfBelief`:
    space for one too wide to grasp (``push``) — whose footprint, the path of the
    carried object and the hand's footprints collide with no other object nor
    the shelf's walls, within the hand's reach (``reach``: the robot's own
-   :class:`~bt_clutter.domain.shelf_geometry.FrontReach`, from its IK among the
+   :class:`~bt_clutter.geometry.shelf.FrontReach`, from its IK among the
    shelf's boards, for the grasp or push pose at the source and at the
    destination; without one, reach is not limited). Beyond the thesis:
    a destination may not hide, or stand in the hand's path to, another object
@@ -78,6 +78,7 @@ from typing import Any
 import numpy as np
 from scipy import sparse
 
+from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf import (
     FRONT_HAND,
     PITCHED_HAND,
@@ -88,8 +89,7 @@ from bt_clutter.domain.shelf import (
     ShelfLayout,
     TrayLayout,
 )
-from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief, VoxelBelief
-from bt_clutter.domain.shelf_geometry import (
+from bt_clutter.geometry.shelf import (
     OUTSIDE,
     FreeMap,
     FrontReach,

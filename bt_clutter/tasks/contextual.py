@@ -1,7 +1,7 @@
 """Node types of contextual object search (thesis chapter 4, Algorithm 2).
 
 They talk to the contextual belief interface only
-(:func:`bt_clutter.cooccurrence.belief.as_contextual`: cells free / occupied /
+(:func:`bt_clutter.beliefs.contextual.as_contextual`: cells free / occupied /
 categorized / unknown, visible objects, the MRF belief with P_Y and H(Y)), so
 ``trees/contextual_search.yaml`` runs on any world whose perception produces
 one — the contextual grid here, a shelf later — with only the world and the
@@ -28,8 +28,8 @@ from typing import Any
 
 from py_trees.common import Status
 
-from bt_clutter.cooccurrence.belief import ContextualBelief, as_contextual
-from bt_clutter.cooccurrence.pictures import action_image
+from bt_clutter.beliefs.contextual import ContextualBelief, as_contextual
+from bt_clutter.beliefs.contextual_pictures import action_image
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
 from bt_clutter.planners.contextual import (

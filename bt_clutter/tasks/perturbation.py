@@ -3,8 +3,8 @@
 The thesis spreads every cluttered region by one fixed rule (the brick with
 most neighbours, the directions of smaller extent) and tumbles every piled
 one. Here a region is perturbed only when no brick of it is pickable
-(:mod:`bt_clutter.perception.grasp`), and then by the candidate the push
-model (:mod:`bt_clutter.planners.push_model`) expects to leave most bricks
+(:mod:`bt_clutter.geometry.grasp`), and then by the candidate the push
+model (:mod:`bt_clutter.geometry.push_model`) expects to leave most bricks
 pickable:
 
 * spreads of each of the region's ``max_bricks`` most connected bricks, pushed
@@ -28,13 +28,13 @@ from typing import Any
 
 import numpy as np
 
+from bt_clutter.beliefs.table import Region, RegionState, TableBelief
 from bt_clutter.domain.gripper import GripperGeometry
-from bt_clutter.perception.types import Region, RegionState, TableBelief
-from bt_clutter.planners.push_model import Outcome
+from bt_clutter.geometry.push_model import Outcome
+from bt_clutter.planners.push_prediction import PushPredictor, pushes_of
 from bt_clutter.primitive import PrimitiveFailure
 from bt_clutter.primitives.choices import SpreadChoice, TumbleChoice
 from bt_clutter.primitives.directions import spread_directions, tumble_direction
-from bt_clutter.tasks.push_prediction import PushPredictor, pushes_of
 
 # Bricks per region whose spreads are compared (most neighbours first).
 MAX_BRICKS = 4

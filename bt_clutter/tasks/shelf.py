@@ -41,8 +41,8 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
+from bt_clutter.beliefs.shelf import Move, ShelfBelief
 from bt_clutter.domain.shelf import TrayLayout
-from bt_clutter.domain.shelf_belief import Move, ShelfBelief
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
 from bt_clutter.planners.shelf import (

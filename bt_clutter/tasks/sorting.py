@@ -20,9 +20,9 @@ from typing import Any
 from py_trees.common import Status
 
 from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.geometry.grasp import pickable_bricks
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.perception.grasp import pickable_bricks
 from bt_clutter.primitive import PrimitiveFailure
 from bt_clutter.registry import register_node
 from bt_clutter.tasks.perturbation import (

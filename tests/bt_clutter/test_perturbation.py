@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.domain.duplo import BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
-from bt_clutter.perception.grasp import Grasp, pickable_bricks
-from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
+from bt_clutter.geometry.grasp import Grasp, pickable_bricks
 from bt_clutter.primitives.choices import SpreadChoice, TumbleChoice
 from bt_clutter.primitives.pick_drop import PickDrop
 from bt_clutter.primitives.spread import Spread

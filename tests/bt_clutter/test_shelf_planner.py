@@ -10,8 +10,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF
-from bt_clutter.domain.shelf_belief import (
+from bt_clutter.beliefs.shelf import (
     FREE,
     Move,
     ObjectBox,
@@ -19,7 +18,8 @@ from bt_clutter.domain.shelf_belief import (
     VoxelBelief,
     VoxelGrid,
 )
-from bt_clutter.domain.shelf_geometry import FrontReach, box_rects, rects_overlap
+from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF
+from bt_clutter.geometry.shelf import FrontReach, box_rects, rects_overlap
 from bt_clutter.perception.shelf import perceive
 from bt_clutter.planners.shelf import (
     NO_MOVES,
@@ -178,7 +178,7 @@ def test_same_seed_same_plan(belief):
 
 
 def test_lines_of_sight_match_a_point_by_point_slab_test():
-    from bt_clutter.domain.shelf_geometry import DIRECT_PAIRS, segments_hit_boxes
+    from bt_clutter.geometry.shelf import DIRECT_PAIRS, segments_hit_boxes
 
     rng = np.random.default_rng(0)
     pts = rng.uniform([0.42, -0.3, 0.62], [0.78, 0.3, 0.74], (3000, 3))

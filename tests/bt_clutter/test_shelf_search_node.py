@@ -9,8 +9,8 @@ import py_trees
 import pytest
 from py_trees.common import Status
 
+from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF, TRAY
-from bt_clutter.domain.shelf_belief import Move, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.loader import load_tree
 
 EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])

@@ -24,7 +24,7 @@ class PutBrick(Node):
     def update(self) -> Status:
         import numpy as np
 
-        from bt_clutter.perception.types import Brick
+        from bt_clutter.beliefs.table import Brick
 
         points = np.zeros((300, 3))
         self.write("brick", Brick(id=4, region=0, points=points, colors=points,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bt_clutter.perception.types import Brick, Region, RegionState
+from bt_clutter.beliefs.table import Brick, Region, RegionState
 from bt_clutter.values import as_text, fingerprint, structured
 
 

@@ -23,7 +23,7 @@ SCRIPT = textwrap.dedent("""
     from bt_clutter.loader import load_tree
     from bt_clutter.runner import run_tree
     from bt_clutter.planners.exploration import best_plan
-    from bt_clutter.domain.grid import Knowledge
+    from bt_clutter.beliefs.grid import Knowledge
 
     assert load_tree("explore").node_count > 10
     summary = run_tree("explore", seed=3)

@@ -6,9 +6,9 @@ from collections.abc import Sequence
 
 import pytest
 
+from bt_clutter.beliefs.table import TableBelief
 from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.perception.tabletop import run_pipeline
-from bt_clutter.perception.types import TableBelief
 from bt_clutter.sim.tabletop import TabletopWorld
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bt_clutter.beliefs.contextual_pictures import action_image, heat_image, knowledge_image
 from bt_clutter.cooccurrence.context_file import default_context
-from bt_clutter.cooccurrence.pictures import action_image, heat_image, knowledge_image
 from bt_clutter.cooccurrence.view import ContextualView
 from bt_clutter.perception.contextual import ContextualGridBelief, contextual_perception
 from bt_clutter.perception.grid import CellState, GridBelief

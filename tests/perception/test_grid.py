@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from bt_clutter.domain.grid import GridView
+from bt_clutter.beliefs.grid import GridView
 from bt_clutter.perception.grid import CellState, grid_perception
 from bt_clutter.sim.grid_file import GridSpec
 from bt_clutter.sim.grid_world import GridWorld

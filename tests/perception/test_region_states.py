@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from bt_clutter.perception.states import PILE_HEIGHT, is_oversize, region_state
-from bt_clutter.perception.types import RegionState
+from bt_clutter.beliefs.table import RegionState
+from bt_clutter.geometry.footprints import is_oversize
+from bt_clutter.perception.states import PILE_HEIGHT, region_state
 
 
 def test_states():

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_clutter.cooccurrence.search_state import CellStatus
+from bt_clutter.beliefs.search_state import CellStatus
 from bt_clutter.domain.category_looks import LOOKS
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.perception.shelf_contextual import ObjectFeatures, front_roundness
@@ -70,8 +70,8 @@ def test_front_roundness_tells_an_arc_from_a_line() -> None:
 
 
 def test_a_same_colour_pair_linked_across_rows_is_split_at_the_gap() -> None:
+    from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief
     from bt_clutter.domain.front_cells import FrontCells
-    from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
     from bt_clutter.perception.shelf_contextual import split_across_rows
 
     rng = np.random.default_rng(0)

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bt_clutter.beliefs.shelf import ShelfBelief
 from bt_clutter.domain.shelf import SHELF
-from bt_clutter.domain.shelf_belief import ShelfBelief
 from bt_clutter.perception.shelf import downsample, perceive
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import make_object, make_target

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from synthetic import face_points, table_points
 
-from bt_clutter.perception.grasp import local_coords
+from bt_clutter.geometry.grasp import local_coords
 from bt_clutter.perception.split import SplitParams, segment_region, split_cluster
 
 W, L4 = 0.0318, 0.0636

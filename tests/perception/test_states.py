@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from bt_clutter.beliefs.table import RegionState
 from bt_clutter.perception.regions import drop_small
 from bt_clutter.perception.states import region_state
-from bt_clutter.perception.types import RegionState
 
 
 def test_single_brick_on_its_side_is_not_a_pile():

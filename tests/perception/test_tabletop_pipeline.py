@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 
+from bt_clutter.beliefs.table import RegionState
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.perception.tabletop import perceive, run_pipeline
-from bt_clutter.perception.types import RegionState
 from bt_clutter.registry import default_registry
 from bt_clutter.sim.tabletop import TabletopWorld
 

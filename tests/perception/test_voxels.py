@@ -6,8 +6,8 @@ import numpy as np
 import pybullet as p
 import pytest
 
+from bt_clutter.beliefs.shelf import FREE, HIDDEN, OCCUPIED, VoxelGrid
 from bt_clutter.domain.shelf import SHELF
-from bt_clutter.domain.shelf_belief import FREE, HIDDEN, OCCUPIED, VoxelGrid
 from bt_clutter.perception.voxels import carve_free, update_voxels
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import generate_shelf_scene

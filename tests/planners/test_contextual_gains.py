@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_clutter.cooccurrence.belief import ContextualBelief
+from bt_clutter.beliefs.contextual import ContextualBelief
+from bt_clutter.beliefs.search_state import SearchState
 from bt_clutter.cooccurrence.evidence import Evidence
 from bt_clutter.cooccurrence.exact import exact_distribution
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import grid_mrf
-from bt_clutter.cooccurrence.search_state import SearchState
 from bt_clutter.cooccurrence.target import entropy
 from bt_clutter.planners.contextual import GainModel
 

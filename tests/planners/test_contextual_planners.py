@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_clutter.cooccurrence.belief import ContextualBelief
+from bt_clutter.beliefs.contextual import ContextualBelief
+from bt_clutter.beliefs.search_state import CellStatus, SearchObject, SearchState
 from bt_clutter.cooccurrence.context_file import default_context
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchObject, SearchState
 from bt_clutter.planners.contextual import (
     decide,
     decide_adaptive,

@@ -7,10 +7,10 @@ import pytest
 from truth_belief import run, truth_belief
 
 from bt_clutter import registry
+from bt_clutter.beliefs.table import TableBelief
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
-from bt_clutter.perception.types import TableBelief
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.pick_drop import PickDrop
 from bt_clutter.sim.tabletop import TabletopWorld

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bt_clutter.beliefs.shelf import Move
 from bt_clutter.domain.shelf import TRAY
-from bt_clutter.domain.shelf_belief import Move
 from bt_clutter.perception.shelf import perceive
 from bt_clutter.planners.shelf import REPLACE, SearchParams, SearchProblem, TrayItem
 from bt_clutter.primitive import FailureReason, PrimitiveFailure

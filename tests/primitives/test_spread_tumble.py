@@ -7,9 +7,9 @@ import pytest
 from truth_belief import run, truth_belief
 
 from bt_clutter import registry
+from bt_clutter.beliefs.table import RegionState
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
-from bt_clutter.perception.types import RegionState
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.spread import Spread
 from bt_clutter.primitives.tumble import Tumble
@@ -146,7 +146,7 @@ def test_tumble_out_of_reach_fails_unreachable_before_moving():
 
 
 def test_no_region_is_no_target():
-    from bt_clutter.perception.types import TableBelief
+    from bt_clutter.beliefs.table import TableBelief
 
     empty = TableBelief(stamp=0.0, table_z=0.0)
     for prim in (Spread(), Tumble()):

@@ -15,9 +15,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
-from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 
 SPACING = 0.003
 

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from bt_clutter import registry
+from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.contracts import ArmRobot, World
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
-from bt_clutter.domain.frames import CameraFrame
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.sim.layout import WORKSPACE_MAX
 from bt_clutter.sim.tabletop import PHYSICS_DT, TabletopWorld, make_tabletop

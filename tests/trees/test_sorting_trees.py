@@ -77,7 +77,7 @@ def test_naive_sort_runs_to_a_clear_end_and_sorts_by_size():
 def test_largest_clutter_counts_only_cluttered_and_piled_regions():
     from types import SimpleNamespace
 
-    from bt_clutter.perception.types import RegionState
+    from bt_clutter.beliefs.table import RegionState
     from bt_clutter.tasks.sorting import largest_clutter
 
     def region(state, n):

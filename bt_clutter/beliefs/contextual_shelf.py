@@ -2,7 +2,7 @@
 
 Made by :mod:`bt_clutter.perception.shelf_contextual` from each camera frame of
 a contextual search on the shelf; read by the planners and task nodes through
-its ``contextual`` part (:func:`bt_clutter.cooccurrence.belief.as_contextual`)
+its ``contextual`` part (:func:`bt_clutter.beliefs.contextual.as_contextual`)
 and by the shelf's contextual primitives (``shelf.categorize``,
 ``shelf.relocate``, ``shelf.remove``, ``shelf.replace``) through the rest. A
 module of its own so that primitives can name the type without importing the
@@ -17,8 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import ContextualBelief
-from bt_clutter.cooccurrence.pictures import (
+from bt_clutter.beliefs.contextual import ContextualBelief
+from bt_clutter.beliefs.contextual_pictures import (
     CATEGORY_COLORS,
     TARGET,
     UNCATEGORIZED,
@@ -26,9 +26,9 @@ from bt_clutter.cooccurrence.pictures import (
     VISIBLE,
     log_contextual,
 )
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
+from bt_clutter.beliefs.search_state import CellStatus, SearchState
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief
 from bt_clutter.domain.front_cells import FrontCells
-from bt_clutter.domain.shelf_belief import ObjectBox, ShelfBelief
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_clutter.cooccurrence.search_state import CellStatus, SearchState
+from bt_clutter.beliefs.search_state import CellStatus, SearchState
 
 
 def first_view() -> SearchState:

@@ -20,8 +20,8 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.cooccurrence.belief import ContextualBelief
-from bt_clutter.cooccurrence.search_state import CellStatus
+from bt_clutter.beliefs.contextual import ContextualBelief
+from bt_clutter.beliefs.search_state import CellStatus
 
 PIXELS = 24
 CATEGORY_COLORS = [(214, 39, 40), (31, 119, 180), (44, 160, 44), (255, 127, 14), (148, 103, 189),

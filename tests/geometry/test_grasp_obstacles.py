@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 from synthetic import make_belief, make_brick
 
-from bt_clutter.perception.grasp import NEAR_RADIUS, Obstacles
+from bt_clutter.geometry.grasp import NEAR_RADIUS, Obstacles
 
 
 def test_owners_and_neighbourhoods_match_brute_force() -> None:

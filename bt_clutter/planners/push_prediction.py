@@ -4,7 +4,7 @@ Wiring between layers (tasks may import them all): the belief's bricks become
 push-model bodies (:func:`bodies_of`: known footprints at the perceived
 poses, their points along), a primitive's plan becomes model pushes
 (:func:`pushes_of`), the model moves the bodies, and perception's grasp test
-(:func:`bt_clutter.perception.grasp.pickable_bricks`) runs on the moved points
+(:func:`bt_clutter.geometry.grasp.pickable_bricks`) runs on the moved points
 (:func:`belief_after`) -- the cloud the camera would see if the model were
 right, minus whatever the push uncovers::
 
@@ -22,12 +22,12 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
+from bt_clutter.beliefs.table import Brick, TableBelief
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 from bt_clutter.domain.gripper import GripperGeometry
 from bt_clutter.domain.tabletop import PUSH_RADIUS, WORK_AREA_MAX, WORK_AREA_MIN
-from bt_clutter.perception.grasp import pickable_bricks
-from bt_clutter.perception.types import Brick, TableBelief
-from bt_clutter.planners.push_model import Body, Outcome, Push, evaluate, rect_gaps, simulate
+from bt_clutter.geometry.grasp import pickable_bricks
+from bt_clutter.geometry.push_model import Body, Outcome, Push, evaluate, rect_gaps, simulate
 
 # A brick farther than this from every moved brick keeps its grasp verdict (m): the
 # fingers reach 5 cm from a brick's centre, a neighbour's footprint 3.2 cm more.

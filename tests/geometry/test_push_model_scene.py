@@ -8,7 +8,7 @@ import math
 import numpy as np
 import pytest
 
-from bt_clutter.planners.push_model import (
+from bt_clutter.geometry.push_model import (
     CONTACT_GAP,
     HEIGHT_OVERLAP,
     REST_TOLERANCE,

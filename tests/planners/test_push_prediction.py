@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.domain.duplo import BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import WORK_AREA_MAX, WORK_AREA_MIN
-from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
-from bt_clutter.planners.push_model import Push, evaluate, simulate
-from bt_clutter.tasks.push_prediction import belief_after, bodies_of, pickable_after
+from bt_clutter.geometry.push_model import Push, evaluate, simulate
+from bt_clutter.planners.push_prediction import belief_after, bodies_of, pickable_after
 
 W = BRICK_WIDTH
 

@@ -1,7 +1,7 @@
 """One observation of the shelf during a contextual search: the camera frame plus the task.
 
 The shelf world of contextual object search hands perception what the
-camera sees (a :class:`~bt_clutter.domain.frames.CameraFrame`, as the plain
+camera sees (a :class:`~bt_clutter.beliefs.frames.CameraFrame`, as the plain
 shelf world does) together with what the robot knows about itself and its
 task: the category ``c*`` of the object it looks for, the shape of the cell grid
 the search reasons over (:class:`~bt_clutter.domain.front_cells.FrontCells`,
@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from bt_clutter.domain.frames import CameraFrame
+from bt_clutter.beliefs.frames import CameraFrame
 
 
 @dataclass(frozen=True)

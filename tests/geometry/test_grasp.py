@@ -10,7 +10,7 @@ from synthetic import face_points, make_belief, make_brick
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
-from bt_clutter.perception.grasp import (
+from bt_clutter.geometry.grasp import (
     Grasp,
     brick_grasps,
     check_grasp,

@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from bt_clutter.beliefs.shelf import FREE, ObjectBox, VoxelBelief
 from bt_clutter.domain.shelf import FrontHand, ShelfLayout
-from bt_clutter.domain.shelf_belief import FREE, ObjectBox, VoxelBelief
 
 # Point-box pairs up to which the slab test runs on all pairs at once (no culling loop).
 DIRECT_PAIRS = 200_000

@@ -9,7 +9,7 @@ import pytest
 
 from bt_clutter.domain.duplo import BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
-from bt_clutter.perception.grasp import (
+from bt_clutter.geometry.grasp import (
     MARGIN,
     Grasp,
     GraspVerdict,

@@ -13,8 +13,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, COLORS
-from bt_clutter.perception.types import Brick, Region, RegionState, TableBelief
 
 SPACING = 0.003
 

@@ -8,7 +8,7 @@ produced it (context, MRF, LBP settings), so a planner can condition further
 from. Perception builds one per observation; task nodes read it.
 
     >>> from bt_clutter.cooccurrence.model import ContextModel
-    >>> from bt_clutter.cooccurrence.search_state import SearchState
+    >>> from bt_clutter.beliefs.search_state import SearchState
     >>> model = ContextModel.build(["A", "B"], groups=[])
     >>> s = SearchState.empty(2, 2, target_category=2).observed(
     ...     free=[(0, 1)], objects={(0, 0): "obj0"})
@@ -24,80 +24,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from bt_clutter.cooccurrence.evidence import Evidence
-from bt_clutter.cooccurrence.exact import exact_marginals
-from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
+from bt_clutter.beliefs.search_state import SearchState
+from bt_clutter.cooccurrence.lbp import LBPSettings
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import PairwiseMRF, grid_mrf
-from bt_clutter.cooccurrence.search_state import SearchState
-from bt_clutter.cooccurrence.target import entropy, target_distribution
-
-
-@dataclass(frozen=True, eq=False)
-class Inference:
-    """One conditioned solve: marginals, P_Y and H(Y) for one evidence and one U."""
-
-    marginals: np.ndarray  # (m, S)
-    p_y: np.ndarray  # (m,)
-    entropy: float
-    lbp: LBPResult
-
-
-METHODS: tuple[str, ...] = ("lbp", "exact")
-
-
-class Solver:
-    """Conditioned inference on one MRF, cached by evidence.
-
-    Every solve starts from uniform messages. Under the designed potentials about
-    a third to a half of the evidence sets met in a search have several LBP fixed
-    points (measured from random starts); warm-starting from an earlier solve
-    would make a belief depend on the order beliefs were computed in, not only
-    on the evidence, and the tree and the direct loop could then disagree.
-
-    ``method: exact`` enumerates instead (grids of up to about 10 cells), the
-    oracle of the tests and an option for tiny worlds.
-
-    The cache holds the last ``cache_size`` solves (a decision conditions on the
-    same few evidence sets many times: each categorize outcome, each revealed
-    prefix of a column)."""
-
-    cache_size = 1024
-
-    def __init__(self, mrf: PairwiseMRF, settings: LBPSettings | None = None,
-                 method: str = "lbp") -> None:
-        if method not in METHODS:
-            raise ValueError(f"inference method must be one of {METHODS}, got {method!r}")
-        self.mrf = mrf
-        self.settings = settings or LBPSettings()
-        self.method = method
-        self._cache: dict[object, LBPResult] = {}
-        self.solves = 0
-        self.iterations = 0
-
-    def solve(self, evidence: Evidence) -> LBPResult:
-        key = evidence.key()
-        hit = self._cache.get(key)
-        if hit is not None:
-            return hit
-        allowed = evidence.allowed(self.mrf.n_vars, self.mrf.n_states)
-        if self.method == "exact":
-            m, n = self.mrf.n_vars, self.mrf.n_states
-            result = LBPResult(exact_marginals(self.mrf, allowed), np.zeros((m, m, n)), 0, True,
-                               0.0)
-        else:
-            result = loopy_bp(self.mrf, allowed, self.settings)
-        self.solves += 1
-        self.iterations += result.iterations
-        if len(self._cache) >= self.cache_size:
-            self._cache.clear()
-        self._cache[key] = result
-        return result
-
-    def infer(self, evidence: Evidence, unseen: np.ndarray, target_state: int) -> Inference:
-        r = self.solve(evidence)
-        p_y = target_distribution(r.marginals, target_state, unseen)
-        return Inference(r.marginals, p_y, entropy(p_y), r)
+from bt_clutter.cooccurrence.solver import Inference, Solver
 
 
 @dataclass(frozen=True, eq=False)

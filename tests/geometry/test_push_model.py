@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from bt_clutter.planners.push_model import (
+from bt_clutter.geometry.push_model import (
     Body,
     Push,
     evaluate,
@@ -39,7 +39,7 @@ def test_rect_gaps():
 def test_the_simulation_gaps_equal_rect_gaps_bit_for_bit():
     """The simulation precomputes each pair's axes (bodies never turn there); its gaps
     must be exactly rect_gaps', or the push model's choices would drift."""
-    from bt_clutter.planners.push_model import _Scene
+    from bt_clutter.geometry.push_model import _Scene
 
     rng = np.random.default_rng(3)
     bodies = [body(i, *rng.uniform(0.4, 0.6, 2), yaw=float(rng.uniform(0, math.pi)),

@@ -44,11 +44,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from bt_clutter.beliefs.table import Brick, TableBelief
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, BRICK_WIDTH
 from bt_clutter.domain.gripper import GripperGeometry
 from bt_clutter.domain.vectors import Point
-from bt_clutter.perception.states import is_oversize
-from bt_clutter.perception.types import Brick, TableBelief
+from bt_clutter.geometry.footprints import is_oversize
 
 # Gaps between the fingers' inner faces tried during the approach, widest first:
 # a wide opening tolerates pose errors, a narrow one fits between close neighbours.
