@@ -181,15 +181,22 @@ class WorldExtras(Protocol):
 class Primitive(Protocol):
     """A manipulation primitive: a pure planning step and a stepwise execution.
 
-    ``plan`` reads only the belief (never the world) and raises
-    ``PrimitiveFailure`` when there is nothing sensible to do; ``execute`` is
-    a generator that yields once per tick and may return an outcome dict.
-    ``halt(robot)``, when defined, stops the robot safely on pre-emption.
+    ``params_type`` is the primitive's parameter dataclass (``register_primitive(...,
+    params=...)`` sets it and the generated ``params``); the framework builds it from
+    the tree's values, defaults filled, and ``plan`` gets the instance. ``plan`` reads
+    only the belief (never the world), returns its typed plan (a :class:`Plan`
+    subclass) and raises ``PrimitiveFailure`` when there is nothing sensible to do;
+    ``execute`` is a generator that yields once per tick and may return an outcome
+    dict. ``halt(robot)``, when defined, stops the robot safely on pre-emption.
+
+    The older form (no ``params_type``: a ``params`` dict of Param, and
+    ``plan(belief, target, **params)``) still runs, defaults filled as keywords.
     """
 
+    params_type: ClassVar[type[Any]]
     params: ClassVar[Mapping[str, Param]]
 
-    def plan(self, belief: Any, target: Any, **params: Any) -> Plan: ...
+    def plan(self, belief: Any, target: Any, params: Any) -> Plan: ...
 
     def execute(self, robot: Any, plan: Plan) -> Execution: ...
 

@@ -7,16 +7,37 @@
     >>> print(Param(str, "success", choices=("success", "failure")).check("sucess"))
     expected one of 'success', 'failure', got string "sucess" (did you mean 'success'?)
 
+A node's or primitive's parameters are one frozen dataclass whose fields say
+their defaults once; :func:`param` puts the range, doc, unit and choices in the
+field's metadata, and :func:`params_of` turns the class into the ``Param`` list
+the loader validates and ``bt-clutter nodes`` prints::
+
+    >>> @dataclass(frozen=True)
+    ... class NudgeParams:
+    ...     distance: float = param(0.05, doc="how far", minimum=0.0, unit="m")
+    >>> params_of(NudgeParams)["distance"].check(-1.0)
+    'must be at least 0, got -1.0'
+    >>> build_params(NudgeParams, {"distance": 1})
+    NudgeParams(distance=1.0)
+
+A field declared with :func:`group` nests another parameter dataclass whose
+fields count as the owner's own (flat in a tree file): related settings stay
+together in code without a second declaration.
+
 A tree's own ``params:`` are typed too (:func:`declared_param`): by their
 default's type, or by an explicit ``{default: 2, type: int}``.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
-from collections.abc import Mapping
+import types
+import typing
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, Literal, TypeVar, Union
 
 from bt_clutter.yamlsrc import did_you_mean
 
@@ -111,6 +132,7 @@ class Param:
     item_choices: tuple[Any, ...] | None = None
     minimum: float | None = None
     maximum: float | None = None
+    unit: str = ""  # e.g. "m", "m/s", "s": shown by ``bt-clutter nodes``
 
     @property
     def required(self) -> bool:
@@ -146,6 +168,14 @@ class Param:
 
     def default_text(self) -> str:
         return "required" if self.required else repr(self.default)
+
+    def range_text(self) -> str:
+        """``[0.002, 0.05] m``-style bounds and unit, or '' when it has neither."""
+        if self.minimum is None and self.maximum is None:
+            return self.unit
+        lo = "" if self.minimum is None else f"{self.minimum:g}"
+        hi = "" if self.maximum is None else f"{self.maximum:g}"
+        return f"[{lo}, {hi}]" + (f" {self.unit}" if self.unit else "")
 
 
 def choice_error(value: Any, choices: tuple[Any, ...]) -> str:
@@ -186,16 +216,157 @@ def declared_param(value: Any) -> tuple[Any, Param] | str:
 
 
 def _type_of(value: Any) -> type:
-    if isinstance(value, bool):
-        return bool
-    if isinstance(value, int):
-        return int
-    if isinstance(value, float):
-        return float
-    if isinstance(value, str):
-        return str
-    if isinstance(value, list):
-        return list
-    if isinstance(value, dict):
-        return dict
+    # bool before int: a YAML boolean is no integer parameter.
+    for t in (bool, int, float, str, list, dict):
+        if isinstance(value, t):
+            return t
     return object
+
+
+# ----------------------------------------------------------------- parameter dataclasses
+
+_PARAM = "bt_clutter.param"  # field metadata key: the field's _ParamInfo
+_GROUP = "bt_clutter.group"  # field metadata key: the field nests a parameter dataclass
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class _ParamInfo:
+    doc: str
+    minimum: float | None
+    maximum: float | None
+    unit: str
+    choices: tuple[Any, ...] | None
+    item_choices: tuple[Any, ...] | None
+
+
+def param(default: Any = REQUIRED, *, doc: str = "", minimum: float | None = None,
+          maximum: float | None = None, unit: str = "",
+          choices: tuple[Any, ...] | None = None,
+          item_choices: tuple[Any, ...] | None = None) -> Any:
+    """A dataclass field that is a parameter: its default (``REQUIRED``: none) and what
+    ``Param`` says about it. The type comes from the field's annotation (``X | None``
+    accepts null; ``Literal[...]`` gives the choices)."""
+    info = _ParamInfo(doc, minimum, maximum, unit, choices, item_choices)
+    metadata = {_PARAM: info}
+    if default is REQUIRED:
+        return dataclasses.field(metadata=metadata)
+    if isinstance(default, list | dict | set):
+        return dataclasses.field(default_factory=functools.partial(_copy, default),
+                                 metadata=metadata)
+    return dataclasses.field(default=default, metadata=metadata)
+
+
+def _copy(value: Any) -> Any:
+    return type(value)(value)
+
+
+def group(cls: type[Any]) -> Any:
+    """A field holding the parameter dataclass ``cls`` (its defaults): its parameters are
+    the owner's own, flat in a tree file."""
+    return dataclasses.field(default_factory=cls, metadata={_GROUP: True})
+
+
+@functools.cache
+def _hints(cls: type[Any]) -> dict[str, Any]:
+    return typing.get_type_hints(cls)
+
+
+def _param_type(hint: Any) -> tuple[type | tuple[type, ...], bool, tuple[Any, ...] | None]:
+    """(Param type, nullable, choices) of a field annotation."""
+    origin = typing.get_origin(hint)
+    if origin is Union or origin is types.UnionType:
+        args = [a for a in typing.get_args(hint) if a is not type(None)]
+        nullable = len(args) < len(typing.get_args(hint))
+        inner = [_param_type(a) for a in args]
+        choices = inner[0][2] if len(inner) == 1 else None
+        flat: list[type] = []
+        for t, _, _ in inner:
+            flat.extend(t if isinstance(t, tuple) else (t,))
+        return (flat[0] if len(flat) == 1 else tuple(flat)), nullable, choices
+    if origin is Literal:
+        values = typing.get_args(hint)
+        return _type_of(values[0]), False, values
+    if origin in (list, tuple, Sequence):
+        return list, False, None
+    if origin in (dict, Mapping):
+        return dict, False, None
+    if hint is Any or not isinstance(hint, type):
+        return object, False, None
+    return hint, False, None
+
+
+def _default(f: dataclasses.Field[Any]) -> Any:
+    if f.default is not dataclasses.MISSING:
+        return f.default
+    if f.default_factory is not dataclasses.MISSING:
+        return f.default_factory()
+    return REQUIRED
+
+
+def params_of(cls: type[Any]) -> dict[str, Param]:
+    """The ``Param`` of every parameter field of the dataclass ``cls`` (groups flattened),
+    in declaration order: what the loader checks and ``bt-clutter nodes`` lists."""
+    hints = _hints(cls)
+    out: dict[str, Param] = {}
+    for f in dataclasses.fields(cls):
+        if f.metadata.get(_GROUP):
+            for name, p in params_of(hints[f.name]).items():
+                if name in out:
+                    raise TypeError(f"{cls.__name__}: parameter {name!r} declared twice")
+                out[name] = p
+            continue
+        info: _ParamInfo | None = f.metadata.get(_PARAM)
+        if info is None:
+            continue  # a setting, not a parameter a tree sets
+        if f.name in out:
+            raise TypeError(f"{cls.__name__}: parameter {f.name!r} declared twice")
+        ptype, nullable, choices = _param_type(hints[f.name])
+        out[f.name] = Param(ptype, _default(f), info.doc,
+                            info.choices if info.choices is not None else choices,
+                            nullable, info.item_choices, info.minimum, info.maximum, info.unit)
+    return out
+
+
+def is_params_class(obj: Any) -> bool:
+    """Whether ``obj`` is a parameter dataclass (as opposed to a dict of ``Param``)."""
+    return isinstance(obj, type) and dataclasses.is_dataclass(obj)
+
+
+def build_params(cls: type[T], values: Mapping[str, Any]) -> T:
+    """An instance of the parameter dataclass ``cls`` from a tree's flat ``values``: a
+    value given where set, the field's default elsewhere; integers become floats where
+    the field is a float (YAML ``1`` for ``1.0``). A name ``cls`` does not declare is a
+    TypeError (the loader reports those at their position first)."""
+    unknown = set(values) - set(_field_names(cls))
+    if unknown:
+        raise TypeError(f"{cls.__name__} has no parameter {', '.join(sorted(unknown))}")
+    return _build(cls, values)
+
+
+@functools.cache
+def _field_names(cls: type[Any]) -> frozenset[str]:
+    hints = _hints(cls)
+    names: set[str] = set()
+    for f in dataclasses.fields(cls):
+        if f.metadata.get(_GROUP):
+            names |= _field_names(hints[f.name])
+        else:
+            names.add(f.name)
+    return frozenset(names)
+
+
+def _build(cls: type[T], values: Mapping[str, Any]) -> T:
+    hints = _hints(cls)
+    kwargs: dict[str, Any] = {}
+    for f in dataclasses.fields(cls):  # type: ignore[arg-type]
+        if f.metadata.get(_GROUP):
+            kwargs[f.name] = _build(hints[f.name], values)
+        elif f.name in values:
+            value = values[f.name]
+            if (isinstance(value, int) and not isinstance(value, bool)
+                    and _param_type(hints[f.name])[0] is float):
+                value = float(value)
+            kwargs[f.name] = value
+    return cls(**kwargs)

@@ -1,21 +1,37 @@
 """What a manipulation primitive returns and raises: its Plan and its failure reasons.
 
 A primitive (the :class:`~bt_clutter.contracts.Primitive` protocol) is a pure
-planning step and an execution step::
+planning step and an execution step. Its parameters are one dataclass (each
+default declared once, :func:`bt_clutter.params.param`); the framework builds
+the instance from the tree's values, defaults filled, and passes it to
+``plan``. Its plan is a typed dataclass too, a subclass of :class:`Plan`::
 
+    @dataclass(frozen=True)
+    class NudgeParams:
+        distance: float = param(0.05, doc="how far to push", minimum=0.0, unit="m")
+
+    @dataclass(kw_only=True)
+    class NudgePlan(Plan):
+        start: np.ndarray
+        end: np.ndarray
+        params: NudgeParams
+
+    @register_primitive("x.nudge", params=NudgeParams)
     class Nudge:
-        params = {"distance": Param(float, 0.05)}
-
-        def plan(self, belief, target, **params) -> Plan:
+        def plan(self, belief, target, params: NudgeParams) -> NudgePlan:
             if target is None:
                 raise PrimitiveFailure(FailureReason.NO_TARGET, "nothing to nudge")
-            return Plan("nudge", target, {"distance": params["distance"]})
+            start = np.asarray(target.centroid)
+            end = start + np.array([params.distance, 0.0, 0.0])
+            return NudgePlan("x.nudge", target, start=start, end=end, params=params)
 
-        def execute(self, robot, plan):
-            yield from robot.push_along([...])   # one tree tick per yield
-            return {"moved": True}               # optional outcome
+        def execute(self, robot: ArmRobot, plan: NudgePlan) -> Execution:
+            yield from robot.move_to(plan.start)   # one tree tick per yield
+            yield from robot.move_to(plan.end)
+            return {"moved": True}                 # optional outcome
 
-``plan`` never touches the world, so it is unit-tested on hand-made beliefs.
+``plan`` never touches the world, so it is unit-tested on hand-made beliefs
+(``Nudge().plan(belief, target, NudgeParams(distance=0.1))``).
 ``execute`` is a generator: the generic tree node
 (:class:`bt_clutter.nodes.primitive_action.PrimitiveAction`) advances it by one
 step per tick (RUNNING), turns its return value into the outcome on the
@@ -26,10 +42,13 @@ pre-empts them.
 
 from __future__ import annotations
 
-from collections.abc import Generator
+import dataclasses
+from collections.abc import Generator, Mapping
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
+
+from bt_clutter.params import build_params
 
 
 class FailureReason(StrEnum):
@@ -66,8 +85,41 @@ class PrimitiveFailure(Exception):
 
 @dataclass
 class Plan:
-    """What ``plan`` decided: which primitive, on what, and its geometry."""
+    """What ``plan`` decided: which primitive, on what, and its geometry.
+
+    A primitive's own plan is a subclass with typed fields (``@dataclass(kw_only=True)``)
+    and leaves ``data`` empty; ``data`` is the untyped carrier of the older form."""
 
     primitive: str
     target: Any
     data: dict[str, Any] = field(default_factory=dict)
+
+    def fields(self) -> dict[str, Any]:
+        """What the plan holds besides ``primitive`` and ``target``: the typed fields (not
+        copied), then ``data`` (recording, logging)."""
+        typed = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+                 if f.name not in ("primitive", "target", "data")}
+        return {**typed, **self.data}
+
+
+def primitive_params(primitive: Any, values: Mapping[str, Any] | None = None) -> Any:
+    """The parameter instance ``primitive.plan`` takes: its ``params_type`` built from the
+    tree's ``values`` (defaults filled), or None for an older-form primitive."""
+    params_type = getattr(primitive, "params_type", None)
+    return None if params_type is None else build_params(params_type, values or {})
+
+
+def plan_primitive(primitive: Any, belief: Any, target: Any,
+                   values: Mapping[str, Any] | None = None) -> Plan:
+    """``primitive.plan`` with its parameters built from ``values`` by the framework; an
+    older-form primitive (a ``params`` dict, no ``params_type``) gets them as keywords,
+    defaults filled."""
+    params = primitive_params(primitive, values)
+    if params is not None:
+        result: Plan = primitive.plan(belief, target, params)
+        return result
+    declared = getattr(primitive, "params", None) or {}
+    filled = {k: p.default for k, p in declared.items() if not p.required}
+    filled.update(values or {})
+    result = primitive.plan(belief, target, **filled)
+    return result

@@ -24,6 +24,16 @@ that fails to import is reported wherever a tree names one of its entries.
 Every entry lists itself (``bt-clutter nodes``): name, parameters with types
 and defaults, blackboard keys read and written, the first line of its doc,
 and the plugin that registered it.
+
+Parameters are declared once, as a parameter dataclass
+(:func:`bt_clutter.params.param` fields): ``@register_primitive("x.nudge",
+params=NudgeParams)``; :func:`~bt_clutter.params.params_of` makes the entry's
+``Param`` list from it. The older form, a dict of ``Param`` (``params={"distance":
+Param(float, 0.05)}`` or a class attribute ``params``), still works for plugins.
+
+A renamed entry keeps its old name for one release as a deprecated alias
+(``aliases=("old.name",)``): the old name resolves to the same target, and its
+listing says what to use instead.
 """
 
 from __future__ import annotations
@@ -38,7 +48,7 @@ from dataclasses import dataclass, field, replace
 from importlib.metadata import entry_points
 from typing import Any
 
-from bt_clutter.params import Param
+from bt_clutter.params import Param, is_params_class, params_of
 
 PLUGIN_GROUP = "bt_clutter.plugins"
 KINDS = ("node", "primitive", "world", "perception")
@@ -70,9 +80,13 @@ class Entry:
     rebind_params: Mapping[str, Any] = field(default_factory=dict)
     source: str = ""  # "module.qualname" of the declaration
     plugin: str = ""  # the plugin that brought it into a registry
+    # A deprecated alias: the name to use instead (the entry is otherwise that one's).
+    alias_of: str = ""
 
     @property
     def summary(self) -> str:
+        if self.alias_of:
+            return f"deprecated alias of {self.alias_of} (removed in the next release)"
         return self.doc.strip().splitlines()[0] if self.doc.strip() else ""
 
     @property
@@ -88,18 +102,41 @@ class DuplicateEntryError(Exception):
 _DECLARED: dict[str, list[Entry]] = {}
 
 
-def _declare(kind: str, name: str, target: Any, **info: Any) -> None:
+# What a decorator's ``params=`` takes: a parameter dataclass, or (older) a dict of Param.
+ParamsSpec = Mapping[str, Param] | type | None
+
+
+def _declare(kind: str, name: str, target: Any, aliases: tuple[str, ...] = (),
+             **info: Any) -> None:
     doc = info.pop("doc", None) or inspect.getdoc(target) or ""
     module = getattr(target, "__module__", None) or "?"
     source = f"{module}:{getattr(target, '__qualname__', name)}"
-    _DECLARED.setdefault(module, []).append(
-        Entry(kind=kind, name=name, target=target, doc=doc, source=source, **info))
+    entry = Entry(kind=kind, name=name, target=target, doc=doc, source=source, **info)
+    declared = _DECLARED.setdefault(module, [])
+    declared.append(entry)
+    declared.extend(replace(entry, name=alias, alias_of=name) for alias in aliases)
+
+
+def _param_list(spec: ParamsSpec, target: Any) -> dict[str, Param]:
+    """The entry's Param list from a decorator's ``params=`` (a dataclass, generated, or a
+    dict); a dataclass is also kept on a class target as ``params_type`` (and its list as
+    ``params``) so the framework can build the instance it passes."""
+    if spec is None:
+        spec = getattr(target, "params_type", None) or getattr(target, "params", None)
+    if is_params_class(spec):
+        assert isinstance(spec, type)
+        declared = params_of(spec)
+        if isinstance(target, type):
+            setattr(target, "params_type", spec)  # noqa: B010
+            setattr(target, "params", declared)  # noqa: B010
+        return declared
+    return dict(spec or {})
 
 
 def register_node(
     name: str,
     *,
-    params: Mapping[str, Param] | None = None,
+    params: ParamsSpec = None,
     reads: tuple[str, ...] | list[str] = (),
     writes: tuple[str, ...] | list[str] = (),
     doc: str | None = None,
@@ -114,14 +151,17 @@ def register_node(
     ``reads``/``writes`` name blackboard keys; an entry ``"$param"`` means
     "the key named by parameter ``param``" so wiring is checked at load time;
     a trailing ``?`` marks a read the node can do without (not checked).
+
+    ``params`` is a parameter dataclass (a class target gets it as ``params_type``; the
+    node still receives the tree's values as keywords) or, the older form, a dict of
+    :class:`~bt_clutter.params.Param`.
     """
 
     def deco(target: Any) -> Any:
         if isinstance(target, type):  # Node subclasses read their declared keys back
             setattr(target, "bt_reads", tuple(reads))  # noqa: B010
             setattr(target, "bt_writes", tuple(writes))  # noqa: B010
-        _declare("node", name, target,
-                 params=dict(params or getattr(target, "params", {}) or {}),
+        _declare("node", name, target, params=_param_list(params, target),
                  reads=tuple(reads), writes=tuple(writes), doc=doc,
                  open_params=open_params, arity=arity)
         return target
@@ -129,18 +169,24 @@ def register_node(
     return deco
 
 
-def register_primitive(name: str, *, doc: str | None = None) -> Callable[[type], type]:
-    """Declare a primitive class (see :mod:`bt_clutter.contracts`) under ``name``."""
+def register_primitive(name: str, *, params: ParamsSpec = None, doc: str | None = None,
+                       aliases: tuple[str, ...] = ()) -> Callable[[type], type]:
+    """Declare a primitive class (see :mod:`bt_clutter.contracts`) under ``name``.
+
+    ``params`` is its parameter dataclass (then ``plan`` gets an instance of it, defaults
+    filled; the class gets ``params_type`` and the generated ``params``), or omitted: the
+    class's own ``params_type``, else (older form) its ``params`` dict of Param.
+    ``aliases`` are deprecated old names that still resolve to it for one release."""
 
     def deco(cls: type) -> type:
-        _declare("primitive", name, cls, params=dict(getattr(cls, "params", {}) or {}), doc=doc)
+        _declare("primitive", name, cls, aliases, params=_param_list(params, cls), doc=doc)
         return cls
 
     return deco
 
 
 def register_world(
-    name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None,
+    name: str, *, params: ParamsSpec = None, doc: str | None = None,
     slots: Mapping[str, str] | None = None, rebind_params: Mapping[str, Any] | None = None,
 ) -> Callable[[Any], Any]:
     """Declare a world factory ``factory(scene, seed, gui=False, **params) -> World``.
@@ -151,7 +197,7 @@ def register_world(
     world starts from these parameters instead of the tree's (``--world-param`` wins)."""
 
     def deco(factory: Any) -> Any:
-        _declare("world", name, factory, params=dict(params or {}), doc=doc,
+        _declare("world", name, factory, params=_param_list(params or {}, None), doc=doc,
                  slots=dict(slots or {}), rebind_params=dict(rebind_params or {}))
         return factory
 
@@ -159,12 +205,12 @@ def register_world(
 
 
 def register_perception(
-    name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None
+    name: str, *, params: ParamsSpec = None, doc: str | None = None
 ) -> Callable[[Any], Any]:
     """Declare a perception pipeline ``pipeline(observation, previous, **params) -> belief``."""
 
     def deco(fn: Any) -> Any:
-        _declare("perception", name, fn, params=dict(params or {}), doc=doc)
+        _declare("perception", name, fn, params=_param_list(params or {}, None), doc=doc)
         return fn
 
     return deco
@@ -306,20 +352,21 @@ class Registry:
         except DuplicateEntryError:
             return None
         except Exception as exc:
-            message = (f"plugin {lazy.plugin!r} failed to import {lazy.module}: "
-                       f"{type(exc).__name__}: {exc}")
-            self._lazy[kind].pop(name, None)
-            self._problems[(kind, name)] = message
-            self.errors.append(message)
+            self._unusable(kind, name, f"plugin {lazy.plugin!r} failed to import "
+                           f"{lazy.module}: {type(exc).__name__}: {exc}")
             return None
         entry = self._entries[kind].get(name)
         if entry is None:
-            message = (f"plugin {lazy.plugin!r} lists {KIND_NAMES[kind]} {name!r} in module "
-                       f"{lazy.module}, but importing it did not register it")
-            self._lazy[kind].pop(name, None)
-            self._problems[(kind, name)] = message
-            self.errors.append(message)
+            self._unusable(kind, name, f"plugin {lazy.plugin!r} lists {KIND_NAMES[kind]} "
+                           f"{name!r} in module {lazy.module}, but importing it did not "
+                           "register it")
         return entry
+
+    def _unusable(self, kind: str, name: str, message: str) -> None:
+        """Remember why a claimed ``name`` cannot be used (reported where a tree names it)."""
+        self._lazy[kind].pop(name, None)
+        self._problems[(kind, name)] = message
+        self.errors.append(message)
 
     def is_claimed(self, kind: str, name: str) -> bool:
         """Whether some plugin registers (or claims, in its manifest) ``name``."""

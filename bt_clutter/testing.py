@@ -12,10 +12,11 @@ with a given reason, so trees' failure handling is tested deterministically::
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 from bt_clutter.clock import SimClock
-from bt_clutter.params import Param
+from bt_clutter.params import param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_primitive, register_world
 
@@ -58,30 +59,40 @@ def make_clock_world(scene: Any, seed: int, gui: bool = False) -> ClockWorld:
     return ClockWorld(seed)
 
 
-@register_primitive("testing.scripted")
+@dataclass(frozen=True)
+class ScriptedParams:
+    """Parameters of ``testing.scripted``."""
+
+    steps: int = param(1, doc="ticks the execution takes")
+    dt: float = param(0.1, doc="simulated seconds per tick", unit="s")
+    fail: str | None = param(None, doc="failure reason to end with (null: succeed)",
+                             choices=tuple(r.value for r in FailureReason))
+    fail_in_plan: bool = param(False, doc="fail while planning instead")
+
+
+@dataclass(kw_only=True)
+class ScriptedPlan(Plan):
+    steps: int
+    dt: float
+    fail: str | None
+
+
+@register_primitive("testing.scripted", params=ScriptedParams)
 class ScriptedPrimitive:
     """Run `steps` ticks of `dt` simulated seconds, then succeed or fail with `fail`."""
 
-    params = {
-        "steps": Param(int, 1, "ticks the execution takes"),
-        "dt": Param(float, 0.1, "simulated seconds per tick"),
-        "fail": Param(str, None, "failure reason to end with (null: succeed)",
-                      choices=tuple(r.value for r in FailureReason)),
-        "fail_in_plan": Param(bool, False, "fail while planning instead"),
-    }
+    def plan(self, belief: Any, target: Any, params: ScriptedParams) -> ScriptedPlan:
+        if params.fail and params.fail_in_plan:
+            raise PrimitiveFailure(params.fail, "scripted planning failure")
+        return ScriptedPlan("testing.scripted", target, steps=params.steps, dt=params.dt,
+                            fail=params.fail)
 
-    def plan(self, belief: Any, target: Any, steps: int = 1, dt: float = 0.1,
-             fail: str | None = None, fail_in_plan: bool = False) -> Plan:
-        if fail and fail_in_plan:
-            raise PrimitiveFailure(fail, "scripted planning failure")
-        return Plan("testing.scripted", target, {"steps": steps, "dt": dt, "fail": fail})
-
-    def execute(self, robot: Any, plan: Plan) -> Execution:
-        for _ in range(plan.data["steps"]):
-            robot.clock.advance(plan.data["dt"])
+    def execute(self, robot: Any, plan: ScriptedPlan) -> Execution:
+        for _ in range(plan.steps):
+            robot.clock.advance(plan.dt)
             yield
-        if plan.data["fail"]:
-            raise PrimitiveFailure(plan.data["fail"], "scripted failure")
+        if plan.fail:
+            raise PrimitiveFailure(plan.fail, "scripted failure")
         robot.moves += 1
         return {"target": plan.target}
 

@@ -14,7 +14,6 @@ import numpy as np
 from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.vectors import Point
-from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 
 # The lowest a hand moving between pushes or above a brick may travel over the table
@@ -118,10 +117,11 @@ def resolve_region(belief: Any, target: Any, prefer: tuple[RegionState, ...]) ->
     raise PrimitiveFailure(FailureReason.NO_TARGET, f"not a region: {type(target).__name__} {target!r}")
 
 
-def retreat(robot: ArmRobot) -> Iterator[None]:
-    """Best effort: open nothing, just go home so the camera sees the table (never raises)."""
+def retreat(robot: ArmRobot, unless_home: bool = True) -> Iterator[None]:
+    """Best effort: open nothing, just go home so the camera sees the scene (never raises;
+    ``unless_home``: not when it is there already)."""
     try:
-        if not robot.at_home():
+        if not (unless_home and robot.at_home()):
             yield from robot.go_home()
     except Exception:  # a failing retreat must not hide the primitive's own failure
         robot.halt()
@@ -152,12 +152,20 @@ def guarded(robot: ArmRobot, motion: Iterator[None], return_home: bool,
         yield from robot.go_home()
 
 
-def options(declared: dict[str, Param], given: dict[str, Any]) -> dict[str, Any]:
-    """Every declared parameter's value: ``given`` where set, else its default (the
-    loader has already rejected names a primitive does not declare)."""
-    opts = {k: p.default for k, p in declared.items()}
-    opts.update({k: v for k, v in given.items() if k in declared})
-    return opts
+def region_cloud(region: Region, bricks: list[Brick]) -> np.ndarray:
+    """(n, 3) the region's cloud, or its bricks' points when it has none."""
+    points = np.asarray(region.points, dtype=float)
+    if len(points) == 0:
+        points = np.concatenate([np.asarray(b.points, dtype=float).reshape(-1, 3) for b in bricks])
+    return points
+
+
+def travel_z(points: np.ndarray, tops: Iterable[float], table_z: float,
+             clearance: float) -> float:
+    """The height the hand travels at above a region (grasp target, m): ``clearance`` over
+    its highest point or brick top, and at least :data:`MIN_TRAVEL_HEIGHT` over the table."""
+    top = max(float(np.max(points[:, 2])) if len(points) else table_z, max(tops))
+    return max(top + clearance, table_z + MIN_TRAVEL_HEIGHT)
 
 
 class ArmPrimitive:

@@ -9,13 +9,49 @@ implements it; a shelf robot that wants these primitives would too).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any, Protocol
 
 from bt_clutter.beliefs.contextual import as_search_state
 from bt_clutter.beliefs.search_state import CellStatus, SearchState
-from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.params import param
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 
 Cell = tuple[int, int]
+
+
+@dataclass(frozen=True)
+class GridActionParams:
+    """Parameters of the grid robots' actions (``grid.relocate``, ``contextual_grid.remove``,
+    ``contextual_grid.replace``)."""
+
+    duration: float = param(1.0, doc="simulated seconds the action takes", unit="s")
+
+
+@dataclass(kw_only=True)
+class HandPlan(Plan):
+    """A remove from or a replace to one cell, with the second gripper's object."""
+
+    cell: Cell
+    label: str
+    duration: float
+
+
+class HandAction:
+    """The second gripper's actions (remove, replace): one robot call on one cell, taking
+    the action's duration in one tick; the outcome names the cell and the object."""
+
+    outcome_key: str = ""  # "removed" / "replaced"
+
+    def act(self, robot: SearchRobot, plan: HandPlan) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def execute(self, robot: SearchRobot | None, plan: HandPlan) -> Execution:
+        if robot is None:
+            raise PrimitiveFailure(FailureReason.ERROR, "no robot")
+        self.act(robot, plan)
+        yield
+        return {self.outcome_key: list(plan.cell), "label": plan.label}
 
 
 class SearchRobot(Protocol):

@@ -21,6 +21,7 @@ from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.primitives._common import retreat
 
 FRONT = FRONT_HAND.approach  # the level hand
 PITCHED = PITCHED_HAND.approach  # pitched down: reaches deeper (its wrist clears the support)
@@ -205,10 +206,7 @@ def retreat_from_shelf(robot: ArmRobot, yaw: float = 0.0,
         yield from pull_out(robot, yaw=yaw, approach=approach)
     except PrimitiveFailure:
         pass
-    try:
-        yield from robot.go_home()
-    except Exception:  # a failing retreat must not hide the primitive's own failure
-        robot.halt()
+    yield from retreat(robot, unless_home=False)
 
 
 def held(robot: ArmRobot, empty_width: float) -> bool:

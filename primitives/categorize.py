@@ -47,7 +47,7 @@ import numpy as np
 
 from bt_clutter.beliefs.contextual import as_contextual
 from bt_clutter.cooccurrence.view import ObjectImage
-from bt_clutter.params import Param
+from bt_clutter.params import group, param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._search import check_visible_object, parse_cell, search_state
 from bt_clutter.registry import register_primitive
@@ -134,20 +134,58 @@ class CloudCategorizer:
         return CategorizerReply(answers, latency, cost, votes)
 
 
+@dataclass(frozen=True)
+class WaitParams:
+    """How a categorize primitive waits for its categorizer."""
+
+    poll: float = param(30.0, doc="simulated seconds per tick while waiting", unit="s")
+    seed: int = param(0, doc="seed of the categorizer's randomness")
+
+
+@dataclass(frozen=True)
+class OracleParams:
+    """Parameters of ``categorize.oracle``."""
+
+    latency: float = param(0.0, doc="simulated seconds an answer takes", unit="s")
+    wait: WaitParams = group(WaitParams)
+
+
+@dataclass(frozen=True)
+class CloudParams:
+    """Parameters of ``categorize.cloud`` (see :class:`CloudCategorizer`)."""
+
+    reward: float = param(0.06, doc="dollars per task ($0.01..$0.08, Fig. 4.9)", unit="$")
+    workers: int = param(3, doc="workers per object (majority vote)")
+    accuracy: float = param(0.95, doc="probability a worker answers right")
+    sigma: float = param(0.6, doc="spread of the log response time")
+    commission: float = param(0.0, doc="platform fee as a fraction of the rewards")
+    wait: WaitParams = group(WaitParams)
+
+
+@dataclass(kw_only=True)
+class CategorizePlan(Plan):
+    """Which visible objects to photograph, and the categorizer to ask."""
+
+    labels: list[str]
+    categories: list[str]  # the context's category names
+    categorizer: Categorizer
+    where: dict[str, list[float]]  # label -> (x, y) where perception saw it (the shelf)
+    wait: WaitParams
+
+
 class _Categorize:
     """The categorize primitive around a categorizer built from its params."""
 
-    params: ClassVar[dict[str, Param]] = {}
     name: ClassVar[str] = "categorize"
 
     def __init__(self) -> None:
         self.requests = 0
 
-    def categorizer(self, **params: Any) -> Categorizer:  # pragma: no cover - subclasses
+    def categorizer(self, params: Any) -> Categorizer:  # pragma: no cover - subclasses
         raise NotImplementedError
 
-    def plan(self, belief: Any, target: Any, poll: float = 30.0, seed: int = 0,
-             **params: Any) -> Plan:
+    def plan(self, belief: Any, target: Any, params: OracleParams | CloudParams
+             ) -> CategorizePlan:
         state = search_state(belief, self.name)
         contextual = as_contextual(belief)
         if target is None:
@@ -167,22 +205,21 @@ class _Categorize:
         boxes = getattr(belief, "boxes", None)
         where = {lab: [float(v) for v in boxes[lab].center[:2]] for lab in labels
                  if isinstance(boxes, Mapping) and lab in boxes}
-        return Plan(self.name, [list(parse_cell(i)) for i in items],
-                    {"labels": labels, "categories": categories, "poll": float(poll),
-                     "seed": int(seed), "categorizer": self.categorizer(**params),
-                     "where": where})
+        return CategorizePlan(self.name, [list(parse_cell(i)) for i in items], labels=labels,
+                              categories=categories, categorizer=self.categorizer(params),
+                              where=where, wait=params.wait)
 
-    def execute(self, robot: Any, plan: Plan) -> Execution:
+    def execute(self, robot: Any, plan: CategorizePlan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
-        where = plan.data.get("where") or {}
+        where = plan.where
         images = [robot.photograph(label, where[label]) if label in where
-                  else robot.photograph(label) for label in plan.data["labels"]]
-        key = zlib.crc32(",".join(plan.data["labels"]).encode())
-        rng = np.random.default_rng([plan.data["seed"], key, self.requests])
+                  else robot.photograph(label) for label in plan.labels]
+        key = zlib.crc32(",".join(plan.labels).encode())
+        rng = np.random.default_rng([plan.wait.seed, key, self.requests])
         self.requests += 1
-        reply = plan.data["categorizer"].categorize(images, plan.data["categories"], rng)
-        poll = max(plan.data["poll"], 1e-9)
+        reply = plan.categorizer.categorize(images, plan.categories, rng)
+        poll = max(plan.wait.poll, 1e-9)
         waited = 0.0
         ticks = max(1, math.ceil(reply.latency_s / poll))
         for k in range(ticks):
@@ -194,41 +231,27 @@ class _Categorize:
                 "cost": reply.cost, "votes": reply.votes}
 
 
-@register_primitive("categorize.oracle", doc="Categorize visible objects with a perfect oracle.")
+@register_primitive("categorize.oracle", params=OracleParams,
+                    doc="Categorize visible objects with a perfect oracle.")
 class CategorizeOracle(_Categorize):
     """Thesis 4.4's perfect categorizer (the default ``categorize`` slot)."""
 
-    params: ClassVar[dict[str, Param]] = {
-        "latency": Param(float, 0.0, doc="simulated seconds an answer takes"),
-        "poll": Param(float, 30.0, doc="simulated seconds per tick while waiting"),
-        "seed": Param(int, 0, doc="seed of the categorizer's randomness"),
-    }
     name: ClassVar[str] = "categorize.oracle"
 
-    def categorizer(self, latency: float = 0.0, **_: Any) -> Categorizer:
-        return PerfectOracle(float(latency))
+    def categorizer(self, params: OracleParams) -> Categorizer:
+        return PerfectOracle(params.latency)
 
 
-@register_primitive("categorize.cloud",
+@register_primitive("categorize.cloud", params=CloudParams,
                     doc="Categorize visible objects with crowd workers (latency, fees, votes).")
 class CategorizeCloud(_Categorize):
     """Appendix 4.7.2's cloud categorization (see :class:`CloudCategorizer`)."""
 
-    params: ClassVar[dict[str, Param]] = {
-        "reward": Param(float, 0.06, doc="dollars per task ($0.01..$0.08, Fig. 4.9)"),
-        "workers": Param(int, 3, doc="workers per object (majority vote)"),
-        "accuracy": Param(float, 0.95, doc="probability a worker answers right"),
-        "sigma": Param(float, 0.6, doc="spread of the log response time"),
-        "commission": Param(float, 0.0, doc="platform fee as a fraction of the rewards"),
-        "poll": Param(float, 30.0, doc="simulated seconds per tick while waiting"),
-        "seed": Param(int, 0, doc="seed of the workers' randomness"),
-    }
     name: ClassVar[str] = "categorize.cloud"
 
-    def categorizer(self, reward: float = 0.06, workers: int = 3, accuracy: float = 0.95,
-                    sigma: float = 0.6, commission: float = 0.0, **_: Any) -> Categorizer:
+    def categorizer(self, params: CloudParams) -> Categorizer:
         try:
-            return CloudCategorizer(float(reward), int(workers), float(accuracy), float(sigma),
-                                    float(commission))
+            return CloudCategorizer(params.reward, params.workers, params.accuracy,
+                                    params.sigma, params.commission)
         except ValueError as exc:
             raise PrimitiveFailure(FailureReason.ERROR, str(exc)) from None

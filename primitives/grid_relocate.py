@@ -10,20 +10,31 @@ to move the object, which takes ``duration`` simulated seconds, in one tick.
     >>> from bt_clutter.beliefs.grid import GridView
     >>> from bt_clutter.perception.grid import grid_perception
     >>> b = grid_perception(GridView(1, 2, frozenset({(0, 1)}), {(0, 0): "obj0"}), None)
-    >>> GridRelocate().plan(b, [[0, 0], [0, 1]]).data
-    {'src': (0, 0), 'dst': (0, 1), 'duration': 1.0}
+    >>> plan = GridRelocate().plan(b, [[0, 0], [0, 1]], GridActionParams())
+    >>> plan.src, plan.dst, plan.duration
+    ((0, 0), (0, 1), 1.0)
 """
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any
 
-from bt_clutter.params import Param
 from bt_clutter.perception.grid import CellState, GridBelief
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitives._search import GridActionParams
 from bt_clutter.registry import register_primitive
 
 Cell = tuple[int, int]
+
+
+@dataclass(kw_only=True)
+class RelocatePlan(Plan):
+    """One move of a visible object to a visible free cell."""
+
+    src: Cell
+    dst: Cell
+    duration: float
 
 
 def _cell(value: Any) -> Cell:
@@ -64,15 +75,12 @@ def check_move(belief: GridBelief, src: Cell, dst: Cell) -> None:
         raise PrimitiveFailure(FailureReason.BLOCKED, f"destination {list(dst)} is occluded")
 
 
-@register_primitive("grid.relocate", doc="Move a visible grid object to a visible free cell.")
+@register_primitive("grid.relocate", params=GridActionParams,
+                    doc="Move a visible grid object to a visible free cell.")
 class GridRelocate:
     """Relocate primitive of the grid world (thesis 3.2: objects are moved, never removed)."""
 
-    params: ClassVar[dict[str, Param]] = {
-        "duration": Param(float, 1.0, doc="simulated seconds one move takes"),
-    }
-
-    def plan(self, belief: Any, target: Any, duration: float = 1.0, **_: Any) -> Plan:
+    def plan(self, belief: Any, target: Any, params: GridActionParams) -> RelocatePlan:
         if not isinstance(belief, GridBelief):
             raise PrimitiveFailure(FailureReason.ERROR, "grid.relocate needs a grid belief "
                                    "(observe with pipeline: grid)")
@@ -80,12 +88,12 @@ class GridRelocate:
             raise PrimitiveFailure(FailureReason.NO_TARGET, "no move to execute")
         src, dst = parse_move(target)
         check_move(belief, src, dst)
-        return Plan("grid.relocate", [list(src), list(dst)],
-                    {"src": src, "dst": dst, "duration": float(duration)})
+        return RelocatePlan("grid.relocate", [list(src), list(dst)], src=src, dst=dst,
+                            duration=params.duration)
 
-    def execute(self, robot: Any, plan: Plan) -> Execution:
+    def execute(self, robot: Any, plan: RelocatePlan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
-        robot.move(plan.data["src"], plan.data["dst"], plan.data["duration"])
+        robot.move(plan.src, plan.dst, plan.duration)
         yield
-        return {"moved": [list(plan.data["src"]), list(plan.data["dst"])]}
+        return {"moved": [list(plan.src), list(plan.dst)]}

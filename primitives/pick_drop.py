@@ -1,4 +1,4 @@
-"""``panda.pick_drop``: pick one brick top-down and drop it into the bin of its label.
+"""``tabletop.pick_drop``: pick one brick top-down and drop it into the bin of its label.
 
 Thesis 2.5.2 ("Pick and Drop"): an uncluttered region is cleared by picking
 its objects one by one and dropping each into the bin of its colour or size.
@@ -30,7 +30,8 @@ robot) and returns home, out of the camera's view. Outcome::
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
@@ -38,12 +39,11 @@ from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.geometry.grasp import Grasp
-from bt_clutter.params import Param
+from bt_clutter.params import param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import (
     ArmPrimitive,
     guarded,
-    options,
     require_reachable,
     resolve_brick,
     top_center,
@@ -56,36 +56,61 @@ RELEASE_WAIT = 0.3
 MIN_APPROACH_HEIGHT = 0.08
 
 
-@register_primitive("panda.pick_drop")
+@dataclass(frozen=True)
+class PickDropParams:
+    """Parameters of ``tabletop.pick_drop``."""
+
+    sort_by: Literal["color", "size"] | None = param(
+        None, doc="'color' or 'size'; null: the robot's (the world's) setting")
+    approach_height: float = param(0.10, doc="height above the brick top of the pre-grasp pose",
+                                   unit="m")
+    lift_height: float = param(0.15, doc="height above the table to lift to before carrying",
+                               unit="m")
+    finger_clearance: float = param(0.004, doc="fingertips this far above the brick's bottom",
+                                    unit="m")
+    speed: float = param(0.30, doc="speed of free motions", unit="m/s")
+    approach_speed: float = param(0.10, doc="speed of the descent and lift", unit="m/s")
+    empty_width: float = param(0.008, doc="a sensed width below this after lifting is an empty "
+                               "grasp", unit="m")
+    double_ratio: float = param(1.5, doc="a width above this many brick widths is a double grasp")
+    fail_on_double: bool = param(True, doc="report DOUBLE_GRASP (after dropping) instead of "
+                                 "success")
+    drop_jitter: float = param(0.02, doc="successive drops land this far from the bin's centre "
+                               "in turn, so bricks heap instead of towering", unit="m")
+    return_home: bool = param(True, doc="go home (out of the camera's view) at the end")
+    opening: float | None = param(None, doc="gap between the fingers during the approach; null: "
+                                  "fully open, or the opening of a Grasp target", unit="m")
+    release_wait: float = param(RELEASE_WAIT, doc="seconds the open hand waits over the bin",
+                                unit="s")
+    transit_speed: float = param(0.5, doc="joint-space moves at this fraction of the joint "
+                                 "velocity limits")
+    carry: Literal["line", "joint"] = param(
+        "line", doc="to the bin in a straight line, or in joint space (fewer IK solves, "
+        "shorter; the hand stays high)")
+    slow_height: float | None = param(None, doc="descend at `speed` down to this height above "
+                                      "the grasp, then at `approach_speed`; null: the whole "
+                                      "descent and lift at `approach_speed`", unit="m")
+
+
+@dataclass(kw_only=True)
+class PickDropPlan(Plan):
+    """A top-down pick of one brick: its poses (grasp targets, m) and the hand's yaw."""
+
+    brick: int
+    color: str
+    size: str
+    yaw: float
+    approach: np.ndarray  # (3,) above the brick
+    grasp: np.ndarray  # (3,) where the fingers close
+    lift: np.ndarray  # (3,) lifted before carrying
+    expected_width: float  # one brick between the fingers (m)
+    opening: float | None  # finger gap during the approach (m); None: fully open
+    params: PickDropParams
+
+
+@register_primitive("tabletop.pick_drop", params=PickDropParams, aliases=("panda.pick_drop",))
 class PickDrop(ArmPrimitive):
     """Pick a brick top-down and drop it into the bin of its perceived label."""
-
-    params: ClassVar[dict[str, Param]] = {
-        "sort_by": Param(str, None, "'color' or 'size'; null: the robot's (the world's) setting",
-                         choices=("color", "size")),
-        "approach_height": Param(float, 0.10, "height above the brick top of the pre-grasp pose (m)"),
-        "lift_height": Param(float, 0.15, "height above the table to lift to before carrying (m)"),
-        "finger_clearance": Param(float, 0.004, "fingertips this far above the brick's bottom (m)"),
-        "speed": Param(float, 0.30, "speed of free motions (m/s)"),
-        "approach_speed": Param(float, 0.10, "speed of the descent and lift (m/s)"),
-        "empty_width": Param(float, 0.008, "a sensed width below this after lifting is an empty grasp (m)"),
-        "double_ratio": Param(float, 1.5, "a width above this many brick widths is a double grasp"),
-        "fail_on_double": Param(bool, True, "report DOUBLE_GRASP (after dropping) instead of success"),
-        "drop_jitter": Param(float, 0.02, "successive drops land this far (m) from the bin's "
-                                          "centre in turn, so bricks heap instead of towering"),
-        "return_home": Param(bool, True, "go home (out of the camera's view) at the end"),
-        "opening": Param(float, None, "gap between the fingers during the approach (m); null: "
-                                      "fully open, or the opening of a Grasp target"),
-        "release_wait": Param(float, RELEASE_WAIT, "seconds the open hand waits over the bin"),
-        "transit_speed": Param(float, 0.5, "joint-space moves at this fraction of the joint "
-                                           "velocity limits"),
-        "carry": Param(str, "line", "to the bin in a straight line, or in joint space "
-                                    "(fewer IK solves, shorter; the hand stays high)",
-                       choices=("line", "joint")),
-        "slow_height": Param(float, None, "descend at `speed` down to this height above the "
-                                          "grasp, then at `approach_speed` (m); null: the whole "
-                                          "descent and lift at `approach_speed`"),
-    }
 
     # Successive drop offsets (in units of ``drop_jitter``).
     _DROP_PATTERN: ClassVar[tuple[tuple[int, int], ...]] = (
@@ -94,127 +119,116 @@ class PickDrop(ArmPrimitive):
     def __init__(self) -> None:
         self._drops = 0
 
-    def plan(self, belief: Any, target: Any = None, **params: Any) -> Plan:
-        opts = options(self.params, params)
+    def plan(self, belief: Any, target: Any, params: PickDropParams) -> PickDropPlan:
         grasp = target if isinstance(target, Grasp) else None
+        opening = params.opening
         if grasp is not None:  # a grasp perception checked: its pose and opening
             brick = resolve_brick(belief, grasp.brick)
             xy = np.asarray(grasp.xy, dtype=float)
             yaw = float(grasp.yaw)
             grasp_z = float(grasp.tip_z) + PANDA_HAND.fingertip_below_target
-            if opts["opening"] is None:
-                opts["opening"] = float(grasp.opening)
+            if opening is None:
+                opening = float(grasp.opening)
         else:
             brick = resolve_brick(belief, target)
             xy = top_center(brick)
             yaw = float(brick.yaw)
             bottom = max(float(belief.table_z), float(brick.top_z) - BRICK_HEIGHT)
-            grasp_z = bottom + float(opts["finger_clearance"]) + PANDA_HAND.fingertip_below_target
+            grasp_z = bottom + params.finger_clearance + PANDA_HAND.fingertip_below_target
         table_z = float(belief.table_z)
-        approach_z = max(float(brick.top_z) + float(opts["approach_height"]),
+        approach_z = max(float(brick.top_z) + params.approach_height,
                          table_z + MIN_APPROACH_HEIGHT)
-        lift_z = max(table_z + float(opts["lift_height"]), grasp_z + MIN_APPROACH_HEIGHT)
-        return Plan(
-            "panda.pick_drop",
-            brick,
-            {
-                "brick": brick.id,
-                "color": brick.color,
-                "size": brick.size,
-                "sort_by": opts["sort_by"],
-                "yaw": yaw,
-                "approach": np.array([xy[0], xy[1], approach_z]),
-                "grasp": np.array([xy[0], xy[1], grasp_z]),
-                "lift": np.array([xy[0], xy[1], lift_z]),
-                "expected_width": BRICK_WIDTH,
-                **{k: opts[k] for k in ("speed", "approach_speed", "empty_width", "double_ratio",
-                                        "fail_on_double", "return_home", "drop_jitter",
-                                        "opening", "release_wait", "transit_speed",
-                                        "slow_height", "carry")},
-            },
-        )
+        lift_z = max(table_z + params.lift_height, grasp_z + MIN_APPROACH_HEIGHT)
+        return PickDropPlan(
+            "tabletop.pick_drop", brick,
+            brick=brick.id, color=brick.color, size=brick.size, yaw=yaw,
+            approach=np.array([xy[0], xy[1], approach_z]),
+            grasp=np.array([xy[0], xy[1], grasp_z]),
+            lift=np.array([xy[0], xy[1], lift_z]),
+            expected_width=BRICK_WIDTH, opening=opening, params=params)
 
-    def execute(self, robot: Any, plan: Plan) -> Execution:
-        d = plan.data
-        sort_by = d["sort_by"] or getattr(robot, "sort_by", "color")
-        label = d["color"] if sort_by == "color" else d["size"]
+    def execute(self, robot: Any, plan: PickDropPlan) -> Execution:
+        o = plan.params
+        sort_by = o.sort_by or getattr(robot, "sort_by", "color")
+        label = plan.color if sort_by == "color" else plan.size
         bins = getattr(robot, "bins", {})
         if label not in bins:
             raise PrimitiveFailure(FailureReason.NO_TARGET, f"no bin for label {label!r}")
         ox, oy = self._DROP_PATTERN[self._drops % len(self._DROP_PATTERN)]
         self._drops += 1
-        drop = np.asarray(bins[label], dtype=float) + float(d["drop_jitter"]) * np.array([ox, oy, 0.0])
+        drop = np.asarray(bins[label], dtype=float) + o.drop_jitter * np.array([ox, oy, 0.0])
         # Check the whole pick before moving (the robot stays put when it fails).
-        require_reachable(robot, [(f"brick {d['brick']}: {name} pose", d[name], d["yaw"])
-                                  for name in ("approach", "grasp", "lift")])
+        require_reachable(robot, [(f"brick {plan.brick}: {name} pose", pose, plan.yaw)
+                                  for name, pose in (("approach", plan.approach),
+                                                     ("grasp", plan.grasp),
+                                                     ("lift", plan.lift))])
         sensed: dict[str, float] = {}
-        yield from guarded(robot, self._pick_and_drop(robot, d, drop, sensed), d["return_home"],
+        yield from guarded(robot, self._pick_and_drop(robot, plan, drop, sensed), o.return_home,
                            open_on_failure=True)
         width = sensed["width"]
-        double = width > d["double_ratio"] * d["expected_width"]
-        outcome = {"brick": d["brick"], "label": label, "grasp_width": width, "double": double}
-        if double and d["fail_on_double"]:
+        double = width > o.double_ratio * plan.expected_width
+        outcome = {"brick": plan.brick, "label": label, "grasp_width": width, "double": double}
+        if double and o.fail_on_double:
             raise PrimitiveFailure(
                 FailureReason.DOUBLE_GRASP,
-                f"brick {d['brick']}: gripper width {width * 1000:.1f} mm holds more than one "
+                f"brick {plan.brick}: gripper width {width * 1000:.1f} mm holds more than one "
                 f"brick; dropped into bin {label!r}",
             )
         return outcome
 
-    def _pick_and_drop(self, robot: ArmRobot, d: dict[str, Any], drop: np.ndarray,
+    def _pick_and_drop(self, robot: ArmRobot, plan: PickDropPlan, drop: np.ndarray,
                        sensed: dict[str, float]) -> Iterator[None]:
         """Descend, close, lift, check the grasp, carry to the bin and release."""
-        yaw = d["yaw"]
-        yield from robot.open_gripper(d["opening"])
-        yield from robot.transit_to(d["approach"], yaw, speed_scale=d["transit_speed"])
-        slow = d["slow_height"]
-        above = d["grasp"] + np.array([0.0, 0.0, slow if slow is not None else 0.0])
-        if slow is not None and above[2] < d["approach"][2]:
-            yield from robot.move_to(above, yaw, speed=d["speed"])
-        yield from robot.move_to(d["grasp"], yaw, speed=d["approach_speed"])
+        o, yaw = plan.params, plan.yaw
+        yield from robot.open_gripper(plan.opening)
+        yield from robot.transit_to(plan.approach, yaw, speed_scale=o.transit_speed)
+        slow = o.slow_height
+        above = plan.grasp + np.array([0.0, 0.0, slow if slow is not None else 0.0])
+        if slow is not None and above[2] < plan.approach[2]:
+            yield from robot.move_to(above, yaw, speed=o.speed)
+        yield from robot.move_to(plan.grasp, yaw, speed=o.approach_speed)
         yield from robot.close_gripper(grasp=True)
-        if slow is not None and above[2] < d["lift"][2]:
-            yield from robot.move_to(above, yaw, speed=d["approach_speed"])
-            yield from robot.move_to(d["lift"], yaw, speed=d["speed"])
+        if slow is not None and above[2] < plan.lift[2]:
+            yield from robot.move_to(above, yaw, speed=o.approach_speed)
+            yield from robot.move_to(plan.lift, yaw, speed=o.speed)
         else:
-            yield from robot.move_to(d["lift"], yaw, speed=d["approach_speed"])
+            yield from robot.move_to(plan.lift, yaw, speed=o.approach_speed)
         sensed["width"] = width = float(robot.gripper_width())
-        if width < d["empty_width"]:
+        if width < o.empty_width:
             raise PrimitiveFailure(FailureReason.EMPTY_GRASP,
-                                   f"brick {d['brick']}: gripper closed on nothing")
-        yield from self._carry(robot, drop, d, width)
+                                   f"brick {plan.brick}: gripper closed on nothing")
+        yield from self._carry(robot, drop, plan)
         yield from robot.open_gripper()
-        if d["release_wait"] > 0:
-            yield from robot.wait(d["release_wait"])
+        if o.release_wait > 0:
+            yield from robot.wait(o.release_wait)
 
-    def _carry(self, robot: ArmRobot, drop: np.ndarray, d: dict[str, Any], width: float) -> Iterator[None]:
+    def _carry(self, robot: ArmRobot, drop: np.ndarray, plan: PickDropPlan) -> Iterator[None]:
         """Move to the bin, failing with OBJECT_LOST when the fingers close on nothing."""
-        if d.get("carry") == "joint":
-            for _ in robot.transit_to(drop, 0.0, speed_scale=d["transit_speed"]):
-                self._check_held(robot, d)
+        o = plan.params
+        if o.carry == "joint":
+            for _ in robot.transit_to(drop, 0.0, speed_scale=o.transit_speed):
+                self._check_held(robot, plan)
                 yield
-            self._check_held(robot, d)
+            self._check_held(robot, plan)
             return
         try:
-            motion = robot.move_to(drop, 0.0, speed=d["speed"])
+            motion = robot.move_to(drop, 0.0, speed=o.speed)
             first = True
             for _ in motion:
                 first = False
-                self._check_held(robot, d)
+                self._check_held(robot, plan)
                 yield
         except PrimitiveFailure as failure:
             if failure.reason != FailureReason.UNREACHABLE or not first:
                 raise
             # No straight line to the bin: go there in joint space.
             for _ in robot.transit_to(drop, 0.0):
-                self._check_held(robot, d)
+                self._check_held(robot, plan)
                 yield
-        self._check_held(robot, d)
+        self._check_held(robot, plan)
 
     @staticmethod
-    def _check_held(robot: Any, d: dict[str, Any]) -> None:
-        if robot.gripper_width() < d["empty_width"]:
-            raise PrimitiveFailure(FailureReason.OBJECT_LOST,
-                                   f"brick {d['brick']} slipped out of the gripper on the way to the bin")
-
-
+    def _check_held(robot: Any, plan: PickDropPlan) -> None:
+        if robot.gripper_width() < plan.params.empty_width:
+            raise PrimitiveFailure(FailureReason.OBJECT_LOST, f"brick {plan.brick} slipped "
+                                   "out of the gripper on the way to the bin")

@@ -1,4 +1,4 @@
-"""``panda.push``: slide a shelf object sideways into neighbouring free space.
+"""``shelf_search.push``: slide a shelf object sideways into neighbouring free space.
 
 Thesis 3.4.1: an object too big to grasp is pushed to "the neighbouring free
 space"; depending on the direction of displacement, waypoints are generated
@@ -25,7 +25,8 @@ swept strip and the object's new footprint are checked on the belief
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -33,9 +34,9 @@ from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand
 from bt_clutter.geometry.shelf import FreeMap, PushPose, push_front, push_pose, push_rects
-from bt_clutter.params import Param
+from bt_clutter.params import param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
-from bt_clutter.primitives._common import ArmPrimitive, options
+from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._shelf import (
     OUTSIDE_MARGIN,
     as_move,
@@ -82,38 +83,54 @@ def feasible_push(belief: ShelfBelief, obj: ObjectBox, dy: float, clearance: flo
     return True
 
 
-def fallback_push(belief: ShelfBelief, obj: ObjectBox, toward: float, opts: dict[str, Any]) -> float:
+def fallback_push(belief: ShelfBelief, obj: ObjectBox, toward: float,
+                  params: PushParams) -> float:
     """The longest feasible sideways push towards ``toward`` (a y), else the other way."""
     step = 0.01
     first = 1.0 if toward >= obj.center[1] else -1.0
     for sign in (first, -first):
-        wanted = abs(toward - obj.center[1]) if sign == first else float(opts["max_push"])
-        longest = min(float(opts["max_push"]), max(wanted, float(opts["min_push"])))
-        for mag in np.arange(longest, float(opts["min_push"]) - 1e-9, -step):
-            if feasible_push(belief, obj, sign * float(mag), float(opts["clearance"])):
+        wanted = abs(toward - obj.center[1]) if sign == first else params.max_push
+        longest = min(params.max_push, max(wanted, params.min_push))
+        for mag in np.arange(longest, params.min_push - 1e-9, -step):
+            if feasible_push(belief, obj, sign * float(mag), params.clearance):
                 return sign * float(mag)
     raise PrimitiveFailure(FailureReason.BLOCKED,
                            f"object {obj.id}: no free space beside it to push it into")
 
 
-@register_primitive("panda.push")
+@dataclass(frozen=True)
+class PushParams:
+    """Parameters of ``shelf_search.push``."""
+
+    speed: float = param(0.25, doc="speed of motions in front of the shelf", unit="m/s")
+    approach_speed: float = param(0.08, doc="speed of the hand entering the shelf", unit="m/s")
+    push_speed: float = param(0.04, doc="speed of the push itself", unit="m/s")
+    min_push: float = param(0.04, doc="shortest fallback push", unit="m")
+    max_push: float = param(0.15, doc="longest fallback push", unit="m")
+    clearance: float = param(0.01, doc="free space kept around the pushed object", unit="m")
+    back_off: float = param(0.01, doc="the hand backs off this far after pushing", unit="m")
+    check_collisions: bool = param(True, doc="refuse pushes whose path meets another object")
+    return_home: bool = param(True, doc="go home (out of the camera's view) at the end")
+
+
+@dataclass(kw_only=True)
+class PushPlan(Plan):
+    """A sideways push of one object, with either front hand (execute takes the level one
+    where it reaches)."""
+
+    object: int
+    hands: dict[str, tuple[PushPose, float]]  # approach -> the push and the hand's height
+    pose: PushPose  # the level hand's push
+    pitched_conflict: str  # why the pitched hand would collide ('' if it would not)
+    destination: list[float]  # the object's footprint centre after the push
+    params: PushParams
+
+
+@register_primitive("shelf_search.push", params=PushParams, aliases=("panda.push",))
 class Push(ArmPrimitive):
     """Push a shelf object sideways with the edge-on hand (planned push or fallback)."""
 
-    params: ClassVar[dict[str, Param]] = {
-        "speed": Param(float, 0.25, "speed of motions in front of the shelf (m/s)"),
-        "approach_speed": Param(float, 0.08, "speed of the hand entering the shelf (m/s)"),
-        "push_speed": Param(float, 0.04, "speed of the push itself (m/s)"),
-        "min_push": Param(float, 0.04, "shortest fallback push (m)"),
-        "max_push": Param(float, 0.15, "longest fallback push (m)"),
-        "clearance": Param(float, 0.01, "free space kept around the pushed object (m)"),
-        "back_off": Param(float, 0.01, "the hand backs off this far after pushing (m)"),
-        "check_collisions": Param(bool, True, "refuse pushes whose path meets another object"),
-        "return_home": Param(bool, True, "go home (out of the camera's view) at the end"),
-    }
-
-    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        opts = options(self.params, params)
+    def plan(self, belief: Any, target: Any, params: PushParams) -> PushPlan:
         belief = require_shelf_belief(belief)
         move = as_move(target)
         obj = find_object(belief, move.source_lo, move.source_hi)
@@ -121,7 +138,7 @@ class Push(ArmPrimitive):
         if move.kind == "push":
             dy = float(dest_y - obj.center[1])
         else:
-            dy = fallback_push(belief, obj, float(dest_y), opts)
+            dy = fallback_push(belief, obj, float(dest_y), params)
         height = float(obj.hi[2] - belief.support_z)
         if height - BELOW_TOP < max(FRONT_HAND.push_height, PITCHED_HAND.push_height):
             raise PrimitiveFailure(FailureReason.BLOCKED,
@@ -133,7 +150,7 @@ class Push(ArmPrimitive):
             hands[hand.approach] = (push_pose(obj.lo, obj.hi, dy, hand, support_z=belief.support_z),
                                     belief.support_z + hand.push_height)
         pitched = ""
-        if opts["check_collisions"]:
+        if params.check_collisions:
             def path(hand: FrontHand) -> None:
                 pose = hands[hand.approach][0]
                 check_path(belief, obj, push_rects(hand, SHELF.front_x, pose.x_tip,
@@ -143,20 +160,19 @@ class Push(ArmPrimitive):
             path(FRONT_HAND)
             pitched = footprint_conflict(lambda: path(PITCHED_HAND))
         dest = [float(obj.center[0]), float(obj.center[1] + dy)]
-        return Plan("panda.push", obj, {"object": obj.id, "hands": hands,
-                                        "pose": hands[FRONT_HAND.approach][0],
-                                        "pitched_conflict": pitched, "destination": dest,
-                                        **opts})
+        return PushPlan("shelf_search.push", obj, object=obj.id, hands=hands,
+                        pose=hands[FRONT_HAND.approach][0], pitched_conflict=pitched,
+                        destination=dest, params=params)
 
-    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
-        d = plan.data
+    def execute(self, robot: ArmRobot, plan: PushPlan) -> Execution:
+        o = plan.params
 
         def waypoints(approach: str) -> tuple[PushPose, list[np.ndarray]]:
-            pose, z = d["hands"][approach]
+            pose, z = plan.hands[approach]
             outside = np.array([SHELF.front_x - OUTSIDE_MARGIN, pose.y_start, z])
             enter = np.array([pose.x_tip, pose.y_start, z])
             end = np.array([pose.x_tip, pose.y_end, z])
-            back = end - np.array([0.0, np.sign(pose.dy) * float(d["back_off"]), 0.0])
+            back = end - np.array([0.0, np.sign(pose.dy) * o.back_off, 0.0])
             out = np.array([SHELF.front_x - OUTSIDE_MARGIN, back[1], z])
             return pose, [outside, enter, end, back, out]
 
@@ -169,20 +185,20 @@ class Push(ArmPrimitive):
             robot.check_lines(outside, [([enter], EDGE_ON), ([end], EDGE_ON),
                                         ([back, out], EDGE_ON)], approach=approach)
 
-        approach = choose_approach(check, str(d["pitched_conflict"]))
+        approach = choose_approach(check, plan.pitched_conflict)
         pose, (outside, enter, end, back, out) = waypoints(approach)
         try:
             yield from robot.close_gripper(grasp=False)
             yield from robot.transit_to(outside, EDGE_ON, approach=approach)
-            yield from robot.move_to(enter, EDGE_ON, d["approach_speed"], approach=approach)
-            yield from robot.move_to(end, EDGE_ON, d["push_speed"], approach=approach)
-            yield from robot.move_through([back, out], EDGE_ON, d["approach_speed"],
+            yield from robot.move_to(enter, EDGE_ON, o.approach_speed, approach=approach)
+            yield from robot.move_to(end, EDGE_ON, o.push_speed, approach=approach)
+            yield from robot.move_through([back, out], EDGE_ON, o.approach_speed,
                                           approach=approach)
         except PrimitiveFailure as failure:
             yield from retreat_from_shelf(robot, EDGE_ON, approach)
             raise as_shelf_failure(failure) from None
-        if d["return_home"]:
+        if o.return_home:
             yield from robot.open_gripper()
             yield from robot.go_home()
-        return {"object": d["object"], "kind": "push", "destination": d["destination"],
+        return {"object": plan.object, "kind": "push", "destination": plan.destination,
                 "distance": abs(pose.dy)}

@@ -1,8 +1,8 @@
-"""``panda.remove``: take a shelf object out to the holding tray (``panda.replace`` puts it back).
+"""``shelf_search.remove``: take a shelf object out to the holding tray (``shelf_search.replace`` puts it back).
 
 The contextual object search (thesis chapter 4) removes objects from the
 shelf to look behind them and puts them back later. Here both are front
-pick-and-places (the same motions as ``panda.relocate``) between the shelf and
+pick-and-places (the same motions as ``shelf_search.relocate``, :mod:`._pick_place`) between the shelf and
 the holding tray in front of the shelf's -Y side
 (:data:`bt_clutter.domain.shelf.TRAY`, known a priori, like the bins of the
 sorting task).
@@ -26,7 +26,8 @@ shared between the two through the records.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -34,29 +35,25 @@ from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TRAY, FrontHand
 from bt_clutter.geometry.shelf import FreeMap, box_rects, grasp_rects, rects_overlap
-from bt_clutter.params import Param
-from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
-from bt_clutter.primitives._common import ArmPrimitive, options
+from bt_clutter.primitive import Execution, FailureReason, PrimitiveFailure
+from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._pick_place import (
+    PickPlaceParams,
+    PickPlacePlan,
+    carried_to,
+    max_width,
+    pick_and_place,
+    pick_place_poses,
+    place_rects,
+    plan_pick_place,
+)
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
-    as_shelf_failure,
     check_path,
     find_object,
     footprint_conflict,
     front_grasp,
     require_shelf_belief,
-    retreat_from_shelf,
-)
-from bt_clutter.primitives.relocate import (
-    PARAMS,
-    pick_lines,
-    pick_motion,
-    pick_place_approach,
-    pick_place_poses,
-    place_lines,
-    place_motion,
-    place_rects,
-    plan_pick_place,
 )
 from bt_clutter.registry import register_primitive
 
@@ -143,39 +140,44 @@ def free_place(belief: ShelfBelief, size: np.ndarray, near: np.ndarray,
     raise PrimitiveFailure(FailureReason.BLOCKED, "no free place on the shelf to put it back")
 
 
-@register_primitive("panda.remove")
+@dataclass(kw_only=True)
+class RemovePlan(PickPlacePlan):
+    """A pick to the tray: the tray slot is chosen when executing (the tray is the robot's
+    record); ``destination`` is the object's own place."""
+
+    size: np.ndarray  # (3,) depth, width, height above the support (m)
+    from_xy: list[float]  # where it stood: the record's ``from``
+
+
+@register_primitive("shelf_search.remove", params=PickPlaceParams, aliases=("panda.remove",))
 class Remove(ArmPrimitive):
     """Take a shelf object out to the farthest free slot of the holding tray."""
 
-    params: ClassVar[dict[str, Param]] = PARAMS
-
-    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        opts = options(self.params, params)
+    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> RemovePlan:
         belief = require_shelf_belief(belief)
         obj = resolve_object(belief, target)
-        if obj.width > min(float(opts["max_width"]), FRONT_HAND.max_opening):
+        if obj.width > max_width(params):
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"object {obj.id} is too wide for the gripper")
-        # The tray slot is chosen when executing (the tray is the robot's record).
-        plan = plan_pick_place("panda.remove", belief, obj, obj.center[:2], {**opts,
-                                                                             "check_collisions": False})
-        if opts["check_collisions"]:
-            src: FrontGrasp = plan.data["source"]
+        pitched = ""
+        if params.check_collisions:  # only the reach: the tray is no shelf place
+            src = front_grasp(obj.lo, obj.hi, belief.support_z)
 
             def reach(hand: FrontHand) -> None:
                 check_path(belief, obj, grasp_rects(hand, SHELF.front_x, src.x, src.y, src.width),
                            f"the hand reaching for object {obj.id}")
 
             reach(FRONT_HAND)
-            plan.data["pitched_conflict"] = footprint_conflict(lambda: reach(PITCHED_HAND))
+            pitched = footprint_conflict(lambda: reach(PITCHED_HAND))
         size = obj.hi - obj.lo
         size[2] = obj.hi[2] - belief.support_z
-        plan.data["size"] = size
-        plan.data["from"] = [float(obj.center[0]), float(obj.center[1])]
+        plan = plan_pick_place("shelf_search.remove", belief, obj, obj.center[:2], params,
+                               RemovePlan, check_collisions=False, size=size,
+                               from_xy=[float(obj.center[0]), float(obj.center[1])])
+        plan.pitched_conflict = pitched
         return plan
 
-    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
-        d = plan.data
+    def execute(self, robot: ArmRobot, plan: RemovePlan) -> Execution:
         tray = tray_contents(robot)
         free = [i for i in range(TRAY.slots) if i not in tray]
         if not free:
@@ -183,26 +185,16 @@ class Remove(ArmPrimitive):
         # The farthest free slot: the hand comes in along +X at the tray's height, so a
         # place behind an occupied slot would sweep its object off the tray.
         slot = free[-1]
-        dst = tray_grasp(slot, d["size"])
-        d = {**d, "destination": dst}
-        src: FrontGrasp = d["source"]
+        dst = tray_grasp(slot, plan.size)
+        lift = plan.params.lift
         # Carried across in front of the tray (at the slot's retreat), then in along +X:
         # across at the pulled-out depth, the held object would sweep the tray's slots.
-        lifted = FrontGrasp(src.x, src.y, src.z, src.width, src.outside_x, dst.outside_x)
-        d["approach"] = pick_place_approach(
-            robot, d, pick_place_poses(d)[:3] + [
-                ("in front of the tray slot", dst.point(x=dst.outside_x, dz=float(d["lift"])), 0.0),
-                ("the tray slot", dst.point(dz=float(d["lift"])), 0.0)],
-            src.point(x=src.outside_x), pick_lines(d) + place_lines(d, lifted, dst))
-        try:
-            yield from pick_motion(robot, d)
-            yield from place_motion(robot, d, lifted, dst)
-        except PrimitiveFailure as failure:
-            yield from retreat_from_shelf(robot, approach=d["approach"])
-            raise as_shelf_failure(failure) from None
-        record = {"object": d["object"], "tray_slot": slot,
-                  "size": [float(v) for v in d["size"]], "from": d["from"]}
+        yield from pick_and_place(robot, plan, pick_place_poses(plan)[:3] + [
+            ("in front of the tray slot", dst.point(x=dst.outside_x, dz=lift), 0.0),
+            ("the tray slot", dst.point(dz=lift), 0.0)], carried_to(plan.source, dst), dst)
+        record = {"object": plan.object, "tray_slot": slot,
+                  "size": [float(v) for v in plan.size], "from": plan.from_xy}
         tray[slot] = record
-        if d["return_home"]:
+        if plan.params.return_home:
             yield from robot.go_home()
         return record

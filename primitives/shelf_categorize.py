@@ -1,4 +1,4 @@
-"""``shelf.categorize``: tell a visible shelf object's category from what the camera sees of it.
+"""``shelf_contextual.categorize``: tell a visible shelf object's category from what the camera sees of it.
 
 The physical counterpart of issue 10's categorizers (``categorize.oracle``,
 ``categorize.cloud``), behind the same slot and with the same target (a cell
@@ -27,7 +27,8 @@ simulated seconds (the classifier's compute) and returns.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -35,7 +36,7 @@ from bt_clutter.beliefs.contextual_shelf import ObjectFeatures
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.category_looks import LOOKS, CategoryLook
 from bt_clutter.domain.shelf import SHELF_COLORS
-from bt_clutter.params import Param
+from bt_clutter.params import param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._search import check_visible_object, parse_cell
@@ -86,15 +87,28 @@ def classify(features: ObjectFeatures, categories: Sequence[str],
     return min(categories, key=lambda c: (s[c], categories.index(c)))
 
 
-@register_primitive("shelf.categorize",
+@dataclass(frozen=True)
+class ShelfCategorizeParams:
+    """Parameters of ``shelf_contextual.categorize``."""
+
+    latency: float = param(0.2, doc="simulated seconds the classification takes", unit="s")
+
+
+@dataclass(kw_only=True)
+class ShelfCategorizePlan(Plan):
+    """The categories perception's look gives the objects (decided when planning)."""
+
+    categories: dict[str, str]  # label -> category
+    votes: dict[str, list[str]]
+    latency: float
+
+
+@register_primitive("shelf_contextual.categorize", params=ShelfCategorizeParams,
+                    aliases=("shelf.categorize",),
                     doc="Categorize visible shelf objects from their perceived colour, size, shape.")
 class ShelfCategorize(ArmPrimitive):
-    params: ClassVar[dict[str, Param]] = {
-        "latency": Param(float, 0.2, doc="simulated seconds the classification takes"),
-    }
-
-    def plan(self, belief: Any, target: Any, latency: float = 0.2, **_: Any) -> Plan:
-        b = require_contextual_shelf(belief, "shelf.categorize")
+    def plan(self, belief: Any, target: Any, params: ShelfCategorizeParams) -> ShelfCategorizePlan:
+        b = require_contextual_shelf(belief, "shelf_contextual.categorize")
         state = b.state
         if target is None:
             raise PrimitiveFailure(FailureReason.NO_TARGET, "no object to categorize")
@@ -112,12 +126,13 @@ class ShelfCategorize(ArmPrimitive):
                 raise PrimitiveFailure(FailureReason.NO_TARGET, f"object {label} was not perceived")
             answers[label] = classify(b.features(label), categories)
             votes[label] = [answers[label]]
-        return Plan("shelf.categorize", [list(parse_cell(i)) for i in items],
-                    {"categories": answers, "votes": votes, "latency": float(latency)})
+        return ShelfCategorizePlan("shelf_contextual.categorize",
+                                   [list(parse_cell(i)) for i in items], categories=answers,
+                                   votes=votes, latency=params.latency)
 
-    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
+    def execute(self, robot: ArmRobot, plan: ShelfCategorizePlan) -> Execution:
         if robot is None:
             raise PrimitiveFailure(FailureReason.ERROR, "no robot")
-        yield from robot.wait(plan.data["latency"])
-        return {"categories": dict(plan.data["categories"]), "latency_s": plan.data["latency"],
-                "cost": 0.0, "votes": dict(plan.data["votes"])}
+        yield from robot.wait(plan.latency)
+        return {"categories": dict(plan.categories), "latency_s": plan.latency,
+                "cost": 0.0, "votes": dict(plan.votes)}

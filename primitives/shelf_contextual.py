@@ -1,22 +1,22 @@
-"""The contextual search's slots on the shelf: ``shelf.relocate``, ``shelf.remove``, ``shelf.replace``.
+"""The contextual search's slots on the shelf: ``shelf_contextual.relocate``, ``.remove``, ``.replace``.
 
 ``trees/contextual_search.yaml`` names its actions by MRF cell (``[row, col]``,
 issue 10); on the shelf a cell is a place on the support
 (:class:`~bt_clutter.domain.front_cells.FrontCells`). These primitives turn a
 cell action into the shelf primitives' moves on the
 :class:`~bt_clutter.perception.shelf_contextual.ContextualShelfBelief` and run
-those (the physical motions, reach checks and failure reasons are the shelf's:
-``panda.relocate``, ``panda.remove``, ``panda.replace``):
+those (the physical motions, reach checks and failure reasons are the shelf
+search's: ``shelf_search.relocate``, ``shelf_search.remove``, ``shelf_search.replace``):
 
-* ``shelf.relocate`` ``[[r, c], [r2, c2]]`` — the perceived object in cell
+* ``shelf_contextual.relocate`` ``[[r, c], [r2, c2]]`` — the perceived object in cell
   ``[r, c]`` is picked from the front and placed at the known-free place of
   cell ``[r2, c2]`` nearest its preferred spot (front row: in line near the
   shelf's front; deeper rows: the cell's centre) from which the hand's path
   meets nothing (``blocked`` when the cell has none);
-* ``shelf.remove`` ``[r, c]`` — the object goes to the holding tray; the
+* ``shelf_contextual.remove`` ``[r, c]`` — the object goes to the holding tray; the
   tray record carries the object's label, so that the next observation knows
   which object the robot holds;
-* ``shelf.replace`` ``[r, c]`` — the held object comes back from the tray to
+* ``shelf_contextual.replace`` ``[r, c]`` — the held object comes back from the tray to
   a known-free place of the cell.
 
 Everything is planned on the belief (perception output); nothing reads the simulator.
@@ -24,7 +24,8 @@ Everything is planned on the belief (perception output); nothing reads the simul
 
 from __future__ import annotations
 
-from typing import Any, ClassVar
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -33,12 +34,12 @@ from bt_clutter.beliefs.shelf import Move, ObjectBox
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap
-from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
+from bt_clutter.primitives._pick_place import PickPlaceParams, PickPlacePlan, place_rects
 from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell
 from bt_clutter.primitives._shelf import front_grasp
-from bt_clutter.primitives.relocate import PARAMS, Relocate, place_rects
+from bt_clutter.primitives.relocate import Relocate
 from bt_clutter.primitives.remove import Remove
 from bt_clutter.primitives.replace import Replace
 from bt_clutter.registry import register_primitive
@@ -117,16 +118,40 @@ def _size(belief: ContextualShelfBelief, box: ObjectBox) -> np.ndarray:
     return size
 
 
-@register_primitive("shelf.relocate",
-                    doc="Move the shelf object of one MRF cell to a free place of another.")
-class ShelfRelocate(ArmPrimitive):
-    params: ClassVar[dict[str, Param]] = PARAMS
+@dataclass(kw_only=True)
+class CellPlan(Plan):
+    """A cell action as the shelf search's move: its plan, the object's label and (a
+    relocate) the two cells."""
 
+    inner: PickPlacePlan
+    label: str
+    cells: list[list[int]] | None = None
+
+
+class _CellPrimitive(ArmPrimitive):
+    """Runs the shelf search's primitive ``inner`` on a cell action; the outcome also
+    says which object (``label``) and, for a relocate, the cells."""
+
+    inner: Relocate | Remove | Replace
+
+    def execute(self, robot: ArmRobot, plan: CellPlan) -> Execution:
+        outcome = yield from self.inner.execute(robot, plan.inner)
+        # The remove's outcome is the tray's record too: the robot knows what it holds.
+        outcome["label"] = plan.label
+        if plan.cells is not None:
+            outcome["cells"] = plan.cells
+        return outcome
+
+
+@register_primitive("shelf_contextual.relocate", params=PickPlaceParams,
+                    aliases=("shelf.relocate",),
+                    doc="Move the shelf object of one MRF cell to a free place of another.")
+class ShelfRelocate(_CellPrimitive):
     def __init__(self) -> None:
         self.inner = Relocate()
 
-    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        b = require_contextual_shelf(belief, "shelf.relocate")
+    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
+        b = require_contextual_shelf(belief, "shelf_contextual.relocate")
         try:
             src, dst = target
         except (TypeError, ValueError):
@@ -138,61 +163,42 @@ class ShelfRelocate(ArmPrimitive):
         shift = np.array([spot[0] - box.center[0], spot[1] - box.center[1], 0.0])
         move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
                     tuple(box.hi + shift))
-        plan = self.inner.plan(b.shelf, move, **params)
-        plan.data["label"] = label
-        plan.data["cells"] = [list(parse_cell(src)), list(dst_cell)]
-        return plan
-
-    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
-        outcome = yield from self.inner.execute(robot, plan)
-        return {**outcome, "label": plan.data["label"], "cells": plan.data["cells"]}
+        inner = self.inner.plan(b.shelf, move, params)
+        return CellPlan("shelf_contextual.relocate", inner.target, inner=inner, label=label,
+                        cells=[list(parse_cell(src)), list(dst_cell)])
 
 
-@register_primitive("shelf.remove", doc="Take the shelf object of one MRF cell to the holding tray.")
-class ShelfRemove(ArmPrimitive):
-    params: ClassVar[dict[str, Param]] = PARAMS
-
+@register_primitive("shelf_contextual.remove", params=PickPlaceParams, aliases=("shelf.remove",),
+                    doc="Take the shelf object of one MRF cell to the holding tray.")
+class ShelfRemove(_CellPrimitive):
     def __init__(self) -> None:
         self.inner = Remove()
 
-    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        b = require_contextual_shelf(belief, "shelf.remove")
+    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
+        b = require_contextual_shelf(belief, "shelf_contextual.remove")
         label, box = object_at(b, target)
         if b.state.held is not None:
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"the robot already holds {b.state.held!r} on its tray")
-        plan = self.inner.plan(b.shelf, box.id, **params)
-        plan.data["label"] = label
-        return plan
-
-    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
-        record = yield from self.inner.execute(robot, plan)
-        record["label"] = plan.data["label"]  # the tray's record: the robot knows what it holds
-        return record
+        inner = self.inner.plan(b.shelf, box.id, params)
+        return CellPlan("shelf_contextual.remove", inner.target, inner=inner, label=label)
 
 
-@register_primitive("shelf.replace",
+@register_primitive("shelf_contextual.replace", params=PickPlaceParams,
+                    aliases=("shelf.replace",),
                     doc="Put the held object back from the tray onto a free place of an MRF cell.")
-class ShelfReplace(ArmPrimitive):
-    params: ClassVar[dict[str, Param]] = PARAMS
-
+class ShelfReplace(_CellPrimitive):
     def __init__(self) -> None:
         self.inner = Replace()
 
-    def plan(self, belief: Any, target: Any, **params: Any) -> Plan:
-        b = require_contextual_shelf(belief, "shelf.replace")
+    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
+        b = require_contextual_shelf(belief, "shelf_contextual.replace")
         held = b.state.held
         record = b.held.get(held) if held is not None else None
         if record is None:
             raise PrimitiveFailure(FailureReason.NO_TARGET, "no object is held on the tray")
         cell = parse_cell(target)
         spot = place_in_cell(b, cell, np.asarray(record["size"], dtype=float))
-        plan = self.inner.plan(b.shelf, {**record, "destination": [float(spot[0]), float(spot[1])]},
-                               **params)
-        plan.data["label"] = held
-        return plan
-
-    def execute(self, robot: ArmRobot, plan: Plan) -> Execution:
-        outcome = yield from self.inner.execute(robot, plan)
-        return {**outcome, "label": plan.data["label"]}
-
+        inner = self.inner.plan(b.shelf, {**record, "destination": [float(spot[0]),
+                                                                    float(spot[1])]}, params)
+        return CellPlan("shelf_contextual.replace", inner.target, inner=inner, label=held)

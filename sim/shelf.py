@@ -622,8 +622,9 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
     doc="Thesis 3.4 shelf: objects on a shelf seen from the front, a Panda, a holding tray.",
     # A tree written for another world (trees/contextual_search.yaml) rebound with
     # `--world shelf` gets the contextual shelf: categorized objects and these slots.
-    slots={"categorize": "shelf.categorize", "relocate": "shelf.relocate",
-           "remove": "shelf.remove", "replace": "shelf.replace", "push": "panda.push"},
+    slots={"categorize": "shelf_contextual.categorize", "relocate": "shelf_contextual.relocate",
+           "remove": "shelf_contextual.remove", "replace": "shelf_contextual.replace",
+           "push": "shelf_search.push"},
     rebind_params={"context": "default", "objects": 5},
 )
 def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, target_depth: int = 1,

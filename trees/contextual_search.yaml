@@ -21,8 +21,8 @@ world: {type: contextual_grid, rows: 4, cols: 5, objects: 15, depth: 2, context:
 primitives:
   categorize: categorize.oracle   # or categorize.cloud (appendix 4.7.2: latency, fees, votes)
   relocate: grid.relocate
-  remove: grid.remove
-  replace: grid.replace
+  remove: contextual_grid.remove
+  replace: contextual_grid.replace
 params:
   planner: contextual-sc  # contextual-sc | contextual-mc | move-only | random
   context: default        # the prior the robot believes (a context file or shipped name)

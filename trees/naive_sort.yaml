@@ -5,7 +5,7 @@ doc: |
   every brick it sees, whatever the state of its region.
 world: {type: tabletop, sort_by: $sort_by}
 primitives:
-  pick_drop: panda.pick_drop
+  pick_drop: tabletop.pick_drop
 params:
   sort_by: color
   patience: 4

@@ -22,10 +22,10 @@ doc: |
   random valid move per iteration).
 world: {type: shelf, objects: 4, target_depth: 1}
 primitives:
-  relocate: panda.relocate
-  push: panda.push
-  remove: panda.remove
-  replace: panda.replace
+  relocate: shelf_search.relocate
+  push: shelf_search.push
+  remove: shelf_search.remove
+  replace: shelf_search.replace
 params:
   h0: 1                 # starting horizon H0
   planner: adaptive     # adaptive | greedy | random

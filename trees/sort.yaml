@@ -20,9 +20,9 @@ world:
   ik_path_step: 0.02
   ik_iterations: 30
 primitives:
-  pick_drop: panda.pick_drop
-  spread: panda.spread
-  tumble: panda.tumble
+  pick_drop: tabletop.pick_drop
+  spread: tabletop.spread
+  tumble: tabletop.tumble
 params:
   sort_by: color      # or: size
   patience: 4         # rounds without progress before "no progress possible"

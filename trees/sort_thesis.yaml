@@ -10,9 +10,9 @@ doc: |
   Table 2.1 was reproduced with.
 world: {type: tabletop, sort_by: $sort_by}
 primitives:
-  pick_drop: panda.pick_drop
-  spread: panda.spread
-  tumble: panda.tumble
+  pick_drop: tabletop.pick_drop
+  spread: tabletop.spread
+  tumble: tabletop.tumble
 params:
   sort_by: color      # or: size
   patience: 4         # rounds without fewer bricks before "no progress possible"

@@ -630,7 +630,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--shelf-objects", type=int, default=5,
                         help="shelf: objects besides the target (default 5)")
     parser.add_argument("--shelf-categorizer", default="shelf", choices=("shelf", "oracle"),
-                        help="shelf: the categorize slot, shelf.categorize (perception, "
+                        help="shelf: the categorize slot, shelf_contextual.categorize (perception, "
                         "default) or categorize.oracle")
     parser.add_argument("--study", default="all", choices=(*STUDIES, "all"),
                         help="which study to run (default: all; once and prior include thesis)")

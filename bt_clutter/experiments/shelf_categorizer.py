@@ -1,6 +1,6 @@
 """The shelf categorizer's confusion matrix: ``bt-clutter experiment shelf-categorizer``.
 
-How ``shelf.categorize`` was measured: ``--scenes`` categorized shelf scenes
+How ``shelf_contextual.categorize`` was measured: ``--scenes`` categorized shelf scenes
 (:func:`bt_clutter.sim.shelf_categories.categorized_scene`, seeds disjoint
 from the contextual experiment's), each rendered once by the head camera in
 pybullet and perceived by the contextual pipeline (voxel belief -> cells,
@@ -83,7 +83,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     cats, confusion, samples = measure(args.scenes, args.seed)
-    print(f"shelf.categorize on {args.scenes} rendered scenes (4 x 2 cells, 6 objects), "
+    print(f"shelf_contextual.categorize on {args.scenes} rendered scenes (4 x 2 cells, 6 objects), "
           f"{len(samples)} visible objects:\n")
     print(format_confusion(cats, confusion))
     if samples:

@@ -15,13 +15,17 @@ before a fallback succeeded. Any other exception
 (a bug in the primitive) is the failure reason ``error``: the tree sees it in
 ``last_failure`` like any other failure, it is counted, and logged as an error.
 
+The primitive's ``plan`` gets its parameter dataclass built from the other params
+(the loader filled the defaults): :func:`~bt_clutter.primitive.plan_primitive`.
+
 When recording, the plan is logged under ``world/primitive``: its text (``plan``),
-the path through the 3D points of ``Plan.data`` in order (``path``: approach,
+the path through the 3D points of its fields (``Plan.fields``) in order (``path``: approach,
 grasp, lift; a push's start and end; waypoints) and the target (``target``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 import traceback
 from collections.abc import Iterator
 from typing import Any
@@ -31,7 +35,7 @@ from py_trees.common import Status
 
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure, plan_primitive
 from bt_clutter.registry import register_node
 from bt_clutter.values import as_text, structured
 
@@ -50,6 +54,8 @@ def plan_points(value: Any) -> list[np.ndarray]:
         return [p for item in value for p in plan_points(item)]
     if isinstance(value, dict):
         return [p for item in value.values() for p in plan_points(item)]
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return [p for f in dataclasses.fields(value) for p in plan_points(getattr(value, f.name))]
     return []
 
 
@@ -74,7 +80,7 @@ def target_point(target: Any) -> np.ndarray | None:
     reads=("$belief?", "$target", "failed_targets?"),
     writes=("last_outcome", "last_failure", "failed_targets"),
     open_params=True,
-    doc="Plan and execute the primitive bound to `slot`; other params go to its plan().",
+    doc="Plan and execute the primitive bound to `slot`; other params are its parameters.",
 )
 class PrimitiveAction(Node):
     def __init__(self, name: str, ctx: Any, **params: Any) -> None:
@@ -117,7 +123,7 @@ class PrimitiveAction(Node):
             belief = self.read(self.params.get("belief", "belief"), None)
             target_key = self.params.get("target")
             target = self.read(target_key, None) if target_key else None
-            self._plan = self.primitive.plan(belief, target, **self.options)
+            self._plan = plan_primitive(self.primitive, belief, target, self.options)
             self._log_plan("planned")
             robot = self.ctx.world.robot if self.ctx.world is not None else None
             self._execution = iter(self.primitive.execute(robot, self._plan))
@@ -176,11 +182,11 @@ class PrimitiveAction(Node):
             return
         plan = self._plan
         text = (f"# {self.slot} ({plan.primitive}): {state}\n\n"
-                f"target: {as_text(structured(plan.target))[:300]}\n\n" + as_text(plan.data))
+                f"target: {as_text(structured(plan.target))[:300]}\n\n" + as_text(plan.fields()))
         recorder.document("world/primitive/plan", text)
         if state != "planned":
             return
-        points = plan_points(plan.data)
+        points = plan_points(plan.fields())
         if len(points) >= 2:
             recorder.strips("world/primitive/path", [np.array(points)], colors=[(255, 0, 255)],
                             radii=0.002)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -51,18 +51,16 @@ def bodies_of(belief: TableBelief) -> list[Body]:
     return out
 
 
-def pushes_of(plan: Any, fingertip_below_target: float) -> list[Push]:
-    """Model pushes of a ``panda.spread`` or ``panda.tumble`` plan (grasp-target paths)."""
-    d = plan.data
-    if plan.primitive == "panda.spread":
-        return [Push(np.asarray(p["start"], float)[:2], np.asarray(p["end"], float)[:2],
-                     z=float(p["start"][2]) - fingertip_below_target, carry=p["brick"])
-                for p in d["pushes"]]
-    if plan.primitive == "panda.tumble":
-        wps = [np.asarray(w, float) for w in d["waypoints"]]
-        return [Push(a[:2], b[:2], z=float(a[2]) - fingertip_below_target)
-                for a, b in zip(wps[:-1], wps[1:], strict=True)]
-    raise ValueError(f"no push model for {plan.primitive!r}")
+class PredictablePlan(Protocol):
+    """A plan the push model can predict (``tabletop.spread``'s and ``tabletop.tumble``'s):
+    its hand paths as model pushes."""
+
+    def model_pushes(self, fingertip_below_target: float) -> list[Push]: ...
+
+
+def pushes_of(plan: PredictablePlan, fingertip_below_target: float) -> list[Push]:
+    """Model pushes of a spread or tumble plan (grasp-target paths)."""
+    return plan.model_pushes(fingertip_below_target)
 
 
 def _moved_brick(brick: Brick, body: Body) -> Brick:

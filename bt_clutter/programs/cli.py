@@ -327,10 +327,14 @@ def node_records(kinds: Sequence[str]) -> list[dict[str, Any]]:
                 for bound in ("minimum", "maximum"):
                     if getattr(p, bound) is not None:
                         spec[bound] = json_value(getattr(p, bound))
+                if p.unit:
+                    spec["unit"] = p.unit
+                spec["range"] = p.range_text()
                 spec["doc"] = p.doc
                 params[key] = spec
             records.append({
                 "kind": kind, "name": name, "arity": entry.arity if kind == "node" else None,
+                **({"alias_of": entry.alias_of} if entry.alias_of else {}),
                 "plugin": entry.plugin, "module": entry.module, "summary": entry.summary,
                 "params": params, "reads": list(entry.reads), "writes": list(entry.writes),
                 **({"slots": dict(entry.slots), "rebind_params": json_value(dict(entry.rebind_params))}
@@ -352,10 +356,13 @@ def cmd_nodes(args: argparse.Namespace) -> int:
         for rec in (r for r in records if r["kind"] == kind):
             shape = f" [{rec['arity']}]" if rec["arity"] and rec["arity"] != "leaf" else ""
             print(f"{rec['name']}{shape} — {rec['summary']}  (plugin {rec['plugin']})")
+            if rec.get("alias_of"):
+                continue  # its parameters are listed under the new name
             for pname, p in rec["params"].items():
                 doc = f"  {p['doc']}" if p["doc"] else ""
                 default = "required" if p["required"] else json.dumps(p["default"])
-                print(f"    {pname}: {p['type']} = {default}{doc}")
+                bounds = f" {p['range']}" if p["range"] else ""
+                print(f"    {pname}: {p['type']} = {default}{bounds}{doc}")
             if rec["reads"]:
                 print(f"    reads: {', '.join(rec['reads'])}")
             if rec["writes"]:

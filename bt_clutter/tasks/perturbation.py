@@ -22,7 +22,7 @@ thesis' own rule first::
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any
 
@@ -32,9 +32,11 @@ from bt_clutter.beliefs.table import Region, RegionState, TableBelief
 from bt_clutter.domain.gripper import GripperGeometry
 from bt_clutter.geometry.push_model import Outcome
 from bt_clutter.planners.push_prediction import PushPredictor, pushes_of
-from bt_clutter.primitive import PrimitiveFailure
+from bt_clutter.primitive import PrimitiveFailure, primitive_params
 from bt_clutter.primitives.choices import SpreadChoice, TumbleChoice
 from bt_clutter.primitives.directions import spread_directions, tumble_direction
+from bt_clutter.primitives.spread import SpreadPlan
+from bt_clutter.primitives.tumble import TumblePlan
 
 # Bricks per region whose spreads are compared (most neighbours first).
 MAX_BRICKS = 4
@@ -46,7 +48,7 @@ class Candidate:
 
     kind: str  # "spread" | "tumble"
     choice: SpreadChoice | TumbleChoice
-    plan: Any
+    plan: SpreadPlan | TumblePlan
     outcome: Outcome
     contacts: int
     thesis: bool  # the thesis' own rule would do this
@@ -111,7 +113,8 @@ def rank_candidates(belief: TableBelief, regions: Iterable[Region], spread: Any,
                                                                             max_bricks)]
         for kind, primitive, choice, thesis in options:
             try:
-                plan = primitive.plan(belief, choice)
+                # The primitive's default parameters (the tree's own go to the node that runs it).
+                plan = primitive.plan(belief, choice, primitive_params(primitive))
             except PrimitiveFailure:
                 continue  # e.g. a tumble of bricks merely lying on their side
             outcome, touching = predictor.predict(pushes_of(plan, gripper.fingertip_below_target))
@@ -128,18 +131,8 @@ def regions_without_pickable(belief: TableBelief, pickable: Iterable[int]) -> li
     return sorted(out, key=lambda r: (-len(r.brick_ids), r.id))
 
 
-def reachable(robot: Any, plan: Any) -> bool:
+def reachable(robot: Any, plan: SpreadPlan | TumblePlan) -> bool:
     """Whether every pose of a push plan has an IK solution (the robot's self-knowledge)."""
     if robot is None or not hasattr(robot, "can_reach"):
         return True
-    d = plan.data
-    if plan.primitive == "panda.spread":
-        poses: Sequence[tuple[Any, float]] = [
-            ((pos[0], pos[1], z), p["yaw"]) for p in d["pushes"] for pos in (p["start"], p["end"])
-            for z in (pos[2], d["safe_z"])]
-    else:
-        wps = d["waypoints"]
-        poses = [((w[0], w[1], w[2]), d["yaw"]) for w in wps] + [
-            ((wps[0][0], wps[0][1], d["safe_z"]), d["yaw"]),
-            ((wps[-1][0], wps[-1][1], d["safe_z"]), d["yaw"])]
-    return all(robot.can_reach(pos, yaw) for pos, yaw in poses)
+    return all(robot.can_reach(pos, yaw) for pos, yaw in plan.reach_poses())
