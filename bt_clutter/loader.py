@@ -397,7 +397,7 @@ class _Loader:
                 if not slot or not override_spec:
                     self.problems.append(node.problem(
                         f"--primitive {slot}={override_spec}: expected SLOT=IMPLEMENTATION "
-                        "(e.g. spread=tabletop.spread)"))
+                        "(e.g. spread=panda.spread)"))
                     continue
                 items.append((slot, override_spec, node))
         for slot, spec, node in items:

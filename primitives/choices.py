@@ -6,8 +6,8 @@ The thesis' spread and tumble choose their brick and directions by rule
 primitive one of these as its target instead; the primitive then pushes
 exactly that, with the same geometry as its own rule would::
 
-    plan = spread.plan(belief, SpreadChoice(region, brick=4, pushes=(("y", -1),)))
-    plan = tumble.plan(belief, TumbleChoice(region, axis="x", sign=+1))
+    plan = spread.plan(belief, SpreadChoice(region, brick=4, pushes=(("y", -1),)), SpreadParams())
+    plan = tumble.plan(belief, TumbleChoice(region, axis="x", sign=+1), TumbleParams())
 """
 
 from __future__ import annotations

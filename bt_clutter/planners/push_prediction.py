@@ -9,7 +9,7 @@ poses, their points along), a primitive's plan becomes model pushes
 right, minus whatever the push uncovers::
 
     predictor = PushPredictor(belief, PANDA_HAND)
-    outcome = predictor.predict(pushes_of(spread.plan(belief, choice)))
+    outcome = predictor.predict(pushes_of(spread.plan(belief, choice, SpreadParams()), 0.0))
     outcome.pickable, outcome.out_of_reach
 """
 

@@ -13,6 +13,7 @@ from bt_clutter.experiments.backends import InlineBackend, LocalBackend
 from bt_clutter.experiments.engine import comparable
 from bt_clutter.perception.grid import grid_perception
 from bt_clutter.planners.exploration import plan, plan_adaptive
+from bt_clutter.primitives._search import GridActionParams
 from bt_clutter.primitives.grid_relocate import GridRelocate
 from bt_clutter.runner import run_tree
 from bt_clutter.shipped import scene_path, tree_path
@@ -36,8 +37,7 @@ def direct_loop(world: GridWorld, planner: str = "adaptive", h0: int = 2,
         if planner == "fixed" and step.gain == 0:
             return actions, "no information gain"
         for src, dst in step.moves:
-            for _ in GridRelocate().execute(world.robot, GridRelocate().plan(
-                    belief, [list(src), list(dst)])):
+            for _ in GridRelocate().execute(world.robot, GridRelocate().plan(belief, [list(src), list(dst)], GridActionParams())):
                 pass
             actions += 1
             belief = grid_perception(world.observe(), belief)

@@ -10,9 +10,9 @@ from bt_clutter.domain.duplo import BRICK_WIDTH
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.geometry.grasp import Grasp, pickable_bricks
 from bt_clutter.primitives.choices import SpreadChoice, TumbleChoice
-from bt_clutter.primitives.pick_drop import PickDrop
-from bt_clutter.primitives.spread import Spread
-from bt_clutter.primitives.tumble import Tumble
+from bt_clutter.primitives.pick_drop import PickDrop, PickDropParams
+from bt_clutter.primitives.spread import Spread, SpreadParams
+from bt_clutter.primitives.tumble import Tumble, TumbleParams
 from bt_clutter.tasks.perturbation import (
     rank_candidates,
     regions_without_pickable,
@@ -67,24 +67,24 @@ def test_chosen_perturbations_plan_exactly_what_was_chosen():
                         brick(2, 0.50, 0.0, "green", size="2x2", level=1)],
                        state=RegionState.PILED)
     region = belief.regions[0]
-    plan = Spread().plan(belief, SpreadChoice(region, 1, (("y", 1),)))
-    assert [(p["brick"], p["axis"], p["sign"]) for p in plan.data["pushes"]] == [(1, "y", 1)]
-    assert plan.data["pushes"][0]["end"][1] > plan.data["pushes"][0]["start"][1]
-    sweep = Tumble().plan(belief, TumbleChoice(region, "y", -1))
-    assert sweep.data["axis"] == "y" and sweep.data["sign"] == -1
-    wps = sweep.data["waypoints"]
+    plan = Spread().plan(belief, SpreadChoice(region, 1, (("y", 1),)), SpreadParams())
+    assert [(p.brick, p.axis, p.sign) for p in plan.pushes] == [(1, "y", 1)]
+    assert plan.pushes[0].end[1] > plan.pushes[0].start[1]
+    sweep = Tumble().plan(belief, TumbleChoice(region, "y", -1), TumbleParams())
+    assert sweep.axis == "y" and sweep.sign == -1
+    wps = sweep.waypoints
     assert wps[-1][1] < wps[0][1]
     # A tumble's fallback spreads the same region by the thesis' rule.
-    assert Spread().plan(belief, TumbleChoice(region, "x", 1)).data["region"] == region.id
+    assert Spread().plan(belief, TumbleChoice(region, "x", 1), SpreadParams()).region == region.id
 
 
 def test_pick_drop_takes_the_grasp_perception_found():
     belief = belief_of([brick(0, 0.50, 0.0, "red", size="2x2", neighbours=0)])
     g = Grasp(0, np.array([0.501, 0.002]), 1.2, 0.004, 0.042)
-    plan = PickDrop().plan(belief, g)
-    assert plan.data["yaw"] == pytest.approx(1.2)
-    assert plan.data["opening"] == pytest.approx(0.042)
-    assert plan.data["grasp"][:2] == pytest.approx([0.501, 0.002])
-    assert plan.data["grasp"][2] == pytest.approx(0.004 + PANDA_HAND.fingertip_below_target)
+    plan = PickDrop().plan(belief, g, PickDropParams())
+    assert plan.yaw == pytest.approx(1.2)
+    assert plan.opening == pytest.approx(0.042)
+    assert plan.grasp[:2] == pytest.approx([0.501, 0.002])
+    assert plan.grasp[2] == pytest.approx(0.004 + PANDA_HAND.fingertip_below_target)
     # A plain brick target still opens fully (the thesis' pick).
-    assert PickDrop().plan(belief, belief.bricks[0]).data["opening"] is None
+    assert PickDrop().plan(belief, belief.bricks[0], PickDropParams()).opening is None

@@ -10,6 +10,7 @@ from bt_clutter.cooccurrence.context_file import default_context
 from bt_clutter.cooccurrence.view import ContextualView
 from bt_clutter.perception.contextual import ContextualGridBelief, contextual_perception
 from bt_clutter.perception.grid import CellState, GridBelief
+from bt_clutter.primitives._search import GridActionParams
 from bt_clutter.primitives.grid_relocate import GridRelocate
 from bt_clutter.registry import default_registry
 from bt_clutter.sim.contextual_grid import ContextualGridSpec, ContextualGridWorld
@@ -41,7 +42,7 @@ def test_moves_hold_and_categories_update_the_belief() -> None:
     w = world()
     b = contextual_perception(w.observe(), None)
     # the landed grid.relocate plans on the contextual belief unchanged
-    plan = GridRelocate().plan(b, [[0, 1], [0, 2]])
+    plan = GridRelocate().plan(b, [[0, 1], [0, 2]], GridActionParams())
     for _ in GridRelocate().execute(w.robot, plan):
         pass
     b = contextual_perception(w.observe(), b)

@@ -9,7 +9,12 @@ from bt_clutter.beliefs.search_state import CellStatus
 from bt_clutter.domain.category_looks import LOOKS
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.perception.shelf_contextual import ObjectFeatures, front_roundness
-from bt_clutter.primitives.shelf_categorize import ShelfCategorize, classify, expected_roundness
+from bt_clutter.primitives.shelf_categorize import (
+    ShelfCategorize,
+    ShelfCategorizeParams,
+    classify,
+    expected_roundness,
+)
 from bt_clutter.sim.shelf_categories import make_contextual_shelf, scene_cells
 
 
@@ -39,8 +44,8 @@ def test_cells_come_from_the_voxel_belief_and_agree_with_the_truth(seed: int) ->
     assert abs(float(belief.contextual.p_y.sum()) - 1.0) < 1e-9
     # the categorizer on what the camera shows: right on these scenes
     visible = [i for i in state.visible_objects() if state.occupants[i] != "target"]
-    plan = ShelfCategorize().plan(belief, [list(state.cell(i)) for i in visible])
-    said = plan.data["categories"]
+    plan = ShelfCategorize().plan(belief, [list(state.cell(i)) for i in visible], ShelfCategorizeParams())
+    said = plan.categories
     assert {state.occupants[i]: truth[state.cell(i)] for i in visible} == said
 
 

@@ -7,12 +7,15 @@ import pytest
 
 from bt_clutter.cooccurrence.context_file import default_context
 from bt_clutter.cooccurrence.view import ObjectImage
+from bt_clutter.params import build_params
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.categorize import (
     CategorizeCloud,
     CategorizeOracle,
     CloudCategorizer,
+    CloudParams,
+    OracleParams,
     median_minutes,
 )
 from bt_clutter.registry import default_registry
@@ -47,7 +50,7 @@ def test_registered() -> None:
 def test_oracle_categorizes_in_one_tick() -> None:
     w, b = setup()
     prim = CategorizeOracle()
-    out, ticks = run(prim, w, prim.plan(b, [0, 1]))
+    out, ticks = run(prim, w, prim.plan(b, [0, 1], OracleParams()))
     assert out["categories"] == {w.objects[(0, 1)].label: "Mugs & Glasses"}
     assert ticks == 1 and w.clock.now == 0.0 and out["cost"] == 0.0
     learnt = b.with_categories(out["categories"])
@@ -57,7 +60,7 @@ def test_oracle_categorizes_in_one_tick() -> None:
 def test_cloud_waits_its_latency_and_charges() -> None:
     w, b = setup()
     prim = CategorizeCloud()
-    plan = prim.plan(b, [[0, 0], [0, 1]], workers=3, accuracy=1.0, poll=30.0, seed=2)
+    plan = prim.plan(b, [[0, 0], [0, 1]], build_params(CloudParams, {"workers": 3, "accuracy": 1.0, "poll": 30.0, "seed": 2}))
     out, ticks = run(prim, w, plan)
     assert set(out["categories"].values()) == {"Breakfast Food", "Mugs & Glasses"}
     assert w.clock.now == pytest.approx(out["latency_s"]) and out["latency_s"] > 0
@@ -91,7 +94,7 @@ def test_seeded_answers_repeat() -> None:
     for _ in range(2):
         w, b = setup()
         prim = CategorizeCloud()
-        outs.append(run(prim, w, prim.plan(b, [0, 0], accuracy=0.5, seed=9))[0])
+        outs.append(run(prim, w, prim.plan(b, [0, 0], build_params(CloudParams, {"accuracy": 0.5, "seed": 9})))[0])
     assert outs[0] == outs[1]
 
 
@@ -104,7 +107,7 @@ def test_seeded_answers_repeat() -> None:
 def test_plan_rejects(target, reason) -> None:
     _, b = setup()
     with pytest.raises(PrimitiveFailure) as err:
-        CategorizeOracle().plan(b, target)
+        CategorizeOracle().plan(b, target, OracleParams())
     assert err.value.reason == reason
 
 
@@ -112,4 +115,4 @@ def test_already_categorized_is_rejected() -> None:
     w, b = setup()
     b = b.with_categories({w.objects[(0, 1)].label: "Mugs & Glasses"})
     with pytest.raises(PrimitiveFailure, match="already categorized"):
-        CategorizeOracle().plan(b, [0, 1])
+        CategorizeOracle().plan(b, [0, 1], OracleParams())

@@ -6,6 +6,7 @@ import pytest
 
 from bt_clutter.perception.grid import grid_perception
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.primitives._search import GridActionParams
 from bt_clutter.primitives.grid_relocate import GridRelocate
 from bt_clutter.registry import default_registry
 from bt_clutter.sim.grid_file import GridSpec
@@ -24,7 +25,7 @@ def test_registered() -> None:
 def test_plan_and_execute() -> None:
     w, b = _setup()
     prim = GridRelocate()
-    plan = prim.plan(b, [[0, 0], [0, 2]], duration=2.0)
+    plan = prim.plan(b, [[0, 0], [0, 2]], GridActionParams(duration=2.0))
     gen = prim.execute(w.robot, plan)
     next(gen)
     assert w.objects.get((0, 2)) and w.clock.now == 2.0
@@ -45,7 +46,7 @@ def test_plan_and_execute() -> None:
 def test_plan_rejects_invalid_moves(move: object, reason: FailureReason) -> None:
     _, b = _setup()
     with pytest.raises(PrimitiveFailure) as err:
-        GridRelocate().plan(b, move)
+        GridRelocate().plan(b, move, GridActionParams())
     if move == [[1, 0], [0, 2]]:
         assert err.value.reason == FailureReason.NO_TARGET  # (1, 0) was never seen
     else:

@@ -7,6 +7,7 @@ import pytest
 from bt_clutter.cooccurrence.context_file import default_context
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.primitives._search import GridActionParams
 from bt_clutter.primitives.grid_remove import GridRemove
 from bt_clutter.primitives.grid_replace import GridReplace
 from bt_clutter.registry import default_registry
@@ -36,13 +37,13 @@ def test_registered() -> None:
 
 def test_remove_then_replace() -> None:
     w, b = setup()
-    out = execute(GridRemove(), w, GridRemove().plan(b, [0, 0], duration=2.0))
+    out = execute(GridRemove(), w, GridRemove().plan(b, [0, 0], GridActionParams(duration=2.0)))
     assert out["removed"] == [0, 0] and w.held is not None and w.clock.now == 2.0
     b = contextual_perception(w.observe(), b)
     with pytest.raises(PrimitiveFailure) as err:
-        GridRemove().plan(b, [0, 1])
+        GridRemove().plan(b, [0, 1], GridActionParams())
     assert err.value.reason == FailureReason.BLOCKED
-    out = execute(GridReplace(), w, GridReplace().plan(b, [0, 2]))
+    out = execute(GridReplace(), w, GridReplace().plan(b, [0, 2], GridActionParams()))
     assert out["replaced"] == [0, 2] and w.held is None
     assert w.metrics()["removals"] == 1 and w.metrics()["replacements"] == 1
 
@@ -50,13 +51,13 @@ def test_remove_then_replace() -> None:
 def test_replace_needs_a_held_object_and_a_visible_free_cell() -> None:
     w, b = setup()
     with pytest.raises(PrimitiveFailure) as err:
-        GridReplace().plan(b, [0, 2])
+        GridReplace().plan(b, [0, 2], GridActionParams())
     assert err.value.reason == FailureReason.NO_TARGET
-    execute(GridRemove(), w, GridRemove().plan(b, [0, 1]))
+    execute(GridRemove(), w, GridRemove().plan(b, [0, 1], GridActionParams()))
     b = contextual_perception(w.observe(), b)
     for cell, reason in (([0, 0], FailureReason.BLOCKED), ([2, 2], FailureReason.BLOCKED)):
         with pytest.raises(PrimitiveFailure) as e:
-            GridReplace().plan(b, cell)
+            GridReplace().plan(b, cell, GridActionParams())
         assert e.value.reason == reason
 
 
@@ -65,5 +66,5 @@ def test_remove_rejects_hidden_or_missing_objects() -> None:
     for cell, reason in (([1, 0], FailureReason.NO_TARGET), ([0, 2], FailureReason.NO_TARGET),
                          (None, FailureReason.NO_TARGET)):
         with pytest.raises(PrimitiveFailure) as e:
-            GridRemove().plan(b, cell)
+            GridRemove().plan(b, cell, GridActionParams())
         assert e.value.reason == reason

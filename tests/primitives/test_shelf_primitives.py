@@ -10,7 +10,8 @@ from bt_clutter.domain.shelf import TRAY
 from bt_clutter.perception.shelf import perceive
 from bt_clutter.planners.shelf import REPLACE, SearchParams, SearchProblem, TrayItem
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from bt_clutter.primitives.push import Push
+from bt_clutter.primitives._pick_place import PickPlaceParams
+from bt_clutter.primitives.push import Push, PushParams
 from bt_clutter.primitives.relocate import Relocate
 from bt_clutter.primitives.remove import Remove
 from bt_clutter.primitives.replace import Replace
@@ -47,7 +48,7 @@ def test_relocate_moves_the_object_to_its_destination():
         belief = perceive(world.observe())
         can = nearest(belief, SCENE[CAN])
         move = planned_move(belief, can, "pick")
-        outcome = run(Relocate().execute(world.robot, Relocate().plan(belief, move.as_dict())))
+        outcome = run(Relocate().execute(world.robot, Relocate().plan(belief, move.as_dict(), PickPlaceParams())))
         truth = world.truth_objects()
         dest = (np.array(move.dest_lo[:2]) + move.dest_hi[:2]) / 2
         assert np.linalg.norm([truth[CAN].x - dest[0], truth[CAN].y - dest[1]]) < 0.03
@@ -65,23 +66,23 @@ def test_relocate_refuses_what_it_cannot_do_before_moving():
         cereal, can = nearest(belief, SCENE[CEREAL]), nearest(belief, SCENE[CAN])
         with pytest.raises(PrimitiveFailure) as wide:
             Relocate().plan(belief, Move(cereal.id, "pick", tuple(cereal.lo), tuple(cereal.hi),
-                                         tuple(cereal.lo), tuple(cereal.hi)))
+                                         tuple(cereal.lo), tuple(cereal.hi)), PickPlaceParams())
         assert wide.value.reason == FailureReason.BLOCKED
         # Onto the bottle: the destination is not free.
         bottle = nearest(belief, SCENE[BOTTLE])
         with pytest.raises(PrimitiveFailure) as onto:
             Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
-                                         tuple(bottle.lo), tuple(bottle.hi)))
+                                         tuple(bottle.lo), tuple(bottle.hi)), PickPlaceParams())
         assert onto.value.reason == FailureReason.COLLISION
         # Wider than the grasp limit the tree sets (perceived width, across the fingers).
         with pytest.raises(PrimitiveFailure) as narrow:
             Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
-                                         tuple(can.lo), tuple(can.hi)), max_width=0.05)
+                                         tuple(can.lo), tuple(can.hi)), PickPlaceParams(max_width=0.05))
         assert narrow.value.reason == FailureReason.BLOCKED and "at most 50" in str(narrow.value)
         # Beyond the hand's reach (checked for IK before the arm moves).
         deep = can.moved_to(0.95, -0.17)
         plan = Relocate().plan(belief, Move(can.id, "pick", tuple(can.lo), tuple(can.hi),
-                                            tuple(deep.lo), tuple(deep.hi)), check_collisions=False)
+                                            tuple(deep.lo), tuple(deep.hi)), PickPlaceParams(check_collisions=False))
         before = world.robot.joint_positions()
         with pytest.raises(PrimitiveFailure) as far:
             next(Relocate().execute(world.robot, plan))
@@ -96,7 +97,7 @@ def test_push_slides_a_wide_object_sideways_and_reveals_the_target():
         shifted = cereal.moved_to(cereal.center[0], cereal.center[1] - 0.08)
         move = Move(cereal.id, "push", tuple(cereal.lo), tuple(cereal.hi), tuple(shifted.lo),
                     tuple(shifted.hi))
-        outcome = run(Push().execute(world.robot, Push().plan(belief, move.as_dict())))
+        outcome = run(Push().execute(world.robot, Push().plan(belief, move.as_dict(), PushParams())))
         truth = world.truth_objects()
         assert outcome["kind"] == "push"
         assert truth[CEREAL].y < SCENE[CEREAL].y - 0.05  # slid towards -Y
@@ -111,8 +112,8 @@ def test_a_failed_pick_falls_back_to_a_push_towards_the_destination():
         cereal = nearest(belief, SCENE[CEREAL])
         far = cereal.moved_to(0.47, 0.10)
         plan = Push().plan(belief, Move(cereal.id, "pick", tuple(cereal.lo), tuple(cereal.hi),
-                                        tuple(far.lo), tuple(far.hi)).as_dict())
-        assert plan.data["pose"].dy > 0.03  # towards the pick's destination (+Y), where free
+                                        tuple(far.lo), tuple(far.hi)).as_dict(), PushParams())
+        assert plan.pose.dy > 0.03  # towards the pick's destination (+Y), where free
 
 
 def test_remove_to_the_tray_and_replace():
@@ -122,17 +123,17 @@ def test_remove_to_the_tray_and_replace():
         belief = perceive(world.observe())
         can = nearest(belief, SCENE[CAN])
         remove = Remove()
-        record = run(remove.execute(world.robot, remove.plan(belief, can.id)))
+        record = run(remove.execute(world.robot, remove.plan(belief, can.id, PickPlaceParams())))
         assert record["tray_slot"] == TRAY.slots - 1
         assert world.truth_where()[CAN] == "tray"
         belief = perceive(world.observe(), belief)
-        second = run(remove.execute(world.robot, remove.plan(belief, nearest(belief, SCENE[BOTTLE]).id)))
+        second = run(remove.execute(world.robot, remove.plan(belief, nearest(belief, SCENE[BOTTLE]).id, PickPlaceParams())))
         assert second["tray_slot"] == 0
         assert world.truth_where()[CAN] == "tray" and world.truth_where()[BOTTLE] == "tray"
         m = world.metrics()
         assert m["on_tray"] == 2 and m["dropped_objects"] == 0 and m["knocked_over"] == 0
         belief = perceive(world.observe(), belief)
-        back = run(Replace().execute(world.robot, Replace().plan(belief, second)))
+        back = run(Replace().execute(world.robot, Replace().plan(belief, second, PickPlaceParams())))
         assert world.truth_where()[BOTTLE] == "shelf" and world.truth_where()[CAN] == "tray"
         truth = world.truth_objects()[BOTTLE]
         assert np.hypot(truth.x - back["destination"][0], truth.y - back["destination"][1]) < 0.03
@@ -145,7 +146,7 @@ def test_remove_to_the_tray_and_replace():
         move = next(problem.move(int(d)) for d in range(len(problem.dest.obj))
                     if problem.dest.kind[d] == REPLACE)
         assert move.object == record["tray_slot"]
-        done = run(Replace().execute(world.robot, Replace().plan(belief, move.as_dict())))
+        done = run(Replace().execute(world.robot, Replace().plan(belief, move.as_dict(), PickPlaceParams())))
         assert done["kind"] == REPLACE and world.truth_where()[CAN] == "shelf"
         truth = world.truth_objects()[CAN]
         centre = (np.array(move.dest_lo[:2]) + move.dest_hi[:2]) / 2

@@ -10,9 +10,9 @@ from bt_clutter import registry
 from bt_clutter.beliefs.table import RegionState
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
-from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from bt_clutter.primitives.spread import Spread
-from bt_clutter.primitives.tumble import Tumble
+from bt_clutter.primitive import FailureReason, PrimitiveFailure, plan_primitive
+from bt_clutter.primitives.spread import Spread, SpreadParams
+from bt_clutter.primitives.tumble import Tumble, TumbleParams
 from bt_clutter.sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]
@@ -36,39 +36,39 @@ CLUTTER = [
 
 def test_registered():
     assert registry.default_registry().get("primitive", "panda.spread").target is Spread
-    assert registry.default_registry().get("primitive", "panda.tumble").target is Tumble
-    assert registry.default_registry().get("primitive", "panda.tumble").params["axis"].choices == ("x", "y")
+    assert registry.default_registry().get("primitive", "tabletop.tumble").target is Tumble
+    assert registry.default_registry().get("primitive", "tabletop.tumble").params["axis"].choices == ("x", "y")
 
 
 def test_spread_plan_pushes_b_towards_the_closer_boundaries():
     belief = truth_belief(CLUTTER)
     region = belief.regions[0]
     assert region.state == RegionState.CLUTTERED
-    plan = Spread().plan(belief, region, max_bricks=10)
-    first, second = plan.data["pushes"]
-    assert first["brick"] == 0 and first["axis"] == "x" and first["sign"] == -1
-    assert second["axis"] == "y" and second["sign"] == -1
+    plan = Spread().plan(belief, region, SpreadParams(max_bricks=10))
+    first, second = plan.pushes
+    assert first.brick == 0 and first.axis == "x" and first.sign == -1
+    assert second.axis == "y" and second.sign == -1
     # the Y push starts where the X push left B
-    assert second["start"][0] == pytest.approx(first["end"][0])
+    assert second.start[0] == pytest.approx(first.end[0])
     # fingers on B's top, pressing a little
-    assert first["start"][2] < TABLE_TOP_Z + H + 0.0072
+    assert first.start[2] < TABLE_TOP_Z + H + 0.0072
 
 
 def test_spread_without_target_takes_the_most_cluttered_region():
     specs = CLUTTER + [BrickSpec("2x2", "red", 0.40, 0.15, H / 2)]
     belief = truth_belief(specs)
-    plan = Spread().plan(belief, None)
-    assert plan.data["region"] == belief.bricks[0].region
+    plan = Spread().plan(belief, None, SpreadParams())
+    assert plan.region == belief.bricks[0].region
 
 
 def test_large_regions_are_spread_by_quadrant():
     specs = [BrickSpec("2x2", "red", 0.45 + i * G, -0.05 + j * G, H / 2) for i in range(3) for j in range(3)]
-    plan = Spread().plan(truth_belief(specs), None, max_bricks=6)
-    pushes = plan.data["pushes"]
+    plan = Spread().plan(truth_belief(specs), None, SpreadParams(max_bricks=6))
+    pushes = plan.pushes
     assert len(pushes) == 8  # 4 quadrants x (X, Y)
-    assert len({p["brick"] for p in pushes}) == 4
-    small = Spread().plan(truth_belief(specs), None, max_bricks=20)
-    assert len(small.data["pushes"]) == 2
+    assert len({p.brick for p in pushes}) == 4
+    small = Spread().plan(truth_belief(specs), None, SpreadParams(max_bricks=20))
+    assert len(small.pushes) == 2
 
 
 def test_spread_separates_b_from_its_neighbours():
@@ -76,7 +76,7 @@ def test_spread_separates_b_from_its_neighbours():
     try:
         before = w.truth_bricks()
         sp = Spread()
-        outcome = run(sp, w.robot, sp.plan(truth_belief(before), None, max_bricks=10))
+        outcome = run(sp, w.robot, sp.plan(truth_belief(before), None, SpreadParams(max_bricks=10)))
         assert [p["axis"] for p in outcome["pushes"]] == ["x", "y"]
         w.step(0.3)
         after = w.truth_bricks()
@@ -103,17 +103,17 @@ def test_tumble_plan_sweeps_through_the_top_brick():
     belief = truth_belief(PILE)
     region = belief.regions[0]
     assert region.state == RegionState.PILED
-    plan = Tumble().plan(belief, region, axis="x")
-    assert plan.data["brick"] == 1
-    before, p, beyond = plan.data["waypoints"]
-    sign = plan.data["sign"]
+    plan = Tumble().plan(belief, region, TumbleParams(axis="x"))
+    assert plan.brick == 1
+    before, p, beyond = plan.waypoints
+    sign = plan.sign
     assert np.allclose(p[:2], [0.505, 0.003], atol=0.002)
     assert (p[0] - before[0]) * sign > 0 and (beyond[0] - p[0]) * sign > 0
     assert before[1] == p[1] == beyond[1]
     # above the lower brick's top, below the top brick's top
     tip = p[2] - 0.0072
     assert TABLE_TOP_Z + H < tip < TABLE_TOP_Z + 2 * H
-    along_y = Tumble().plan(belief, region, axis="y").data["waypoints"]
+    along_y = Tumble().plan(belief, region, TumbleParams(axis="y")).waypoints
     assert along_y[0][0] == along_y[2][0]
 
 
@@ -121,7 +121,7 @@ def test_tumble_topples_a_two_brick_pile():
     w = TabletopWorld(PILE)
     try:
         tu = Tumble()
-        outcome = run(tu, w.robot, tu.plan(truth_belief(w.truth_bricks()), None, axis="x"))
+        outcome = run(tu, w.robot, tu.plan(truth_belief(w.truth_bricks()), None, TumbleParams(axis="x")))
         assert outcome["brick"] == 1
         w.step(0.5)
         after = w.truth_bricks()
@@ -138,7 +138,7 @@ def test_tumble_out_of_reach_fails_unreachable_before_moving():
         q0 = w.robot.joint_positions()
         tu = Tumble()
         with pytest.raises(PrimitiveFailure) as err:
-            run(tu, w.robot, tu.plan(truth_belief(far_pile), None, axis="x"))
+            run(tu, w.robot, tu.plan(truth_belief(far_pile), None, TumbleParams(axis="x")))
         assert err.value.reason == FailureReason.UNREACHABLE
         assert np.allclose(w.robot.joint_positions(), q0)
     finally:
@@ -151,14 +151,14 @@ def test_no_region_is_no_target():
     empty = TableBelief(stamp=0.0, table_z=0.0)
     for prim in (Spread(), Tumble()):
         with pytest.raises(PrimitiveFailure) as err:
-            prim.plan(empty, None)
+            plan_primitive(prim, empty, None)
         assert err.value.reason == FailureReason.NO_TARGET
 
 
 def test_tumble_refuses_a_region_no_higher_than_a_brick_on_its_side():
     belief = truth_belief(PILE)
     with pytest.raises(PrimitiveFailure) as err:
-        Tumble().plan(belief, belief.regions[0], axis="x", min_pile_height=0.05)
+        Tumble().plan(belief, belief.regions[0], TumbleParams(axis="x", min_pile_height=0.05))
     assert err.value.reason == FailureReason.NO_TARGET
 
 
@@ -167,8 +167,8 @@ def test_tumble_turns_away_from_another_region():
     # the region just beyond it; the sweep turns around instead
     pile = [BrickSpec("2x4", "red", 0.50, 0.00, H / 2), BrickSpec("2x2", "blue", 0.52, 0.0, 1.5 * H)]
     alone = truth_belief(pile)
-    assert Tumble().plan(alone, alone.regions[0], axis="x").data["sign"] == 1
+    assert Tumble().plan(alone, alone.regions[0], TumbleParams(axis="x")).sign == 1
     crowded = truth_belief([*pile, BrickSpec("2x2", "green", 0.60, 0.0, H / 2)])
     region = next(r for r in crowded.regions if len(r.brick_ids) == 2)
-    assert Tumble().plan(crowded, region, axis="x").data["sign"] == -1
-    assert Tumble().plan(crowded, region, axis="x", avoid_regions=False).data["sign"] == 1
+    assert Tumble().plan(crowded, region, TumbleParams(axis="x")).sign == -1
+    assert Tumble().plan(crowded, region, TumbleParams(axis="x", avoid_regions=False)).sign == 1

@@ -10,7 +10,7 @@ import pytest
 from bt_clutter.cooccurrence.context_file import default_context
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.planners.contextual import decide_adaptive
-from bt_clutter.primitive import PrimitiveFailure
+from bt_clutter.primitive import PrimitiveFailure, plan_primitive
 from bt_clutter.primitives.categorize import CategorizeOracle
 from bt_clutter.primitives.grid_relocate import GridRelocate
 from bt_clutter.primitives.grid_remove import GridRemove
@@ -37,7 +37,7 @@ def direct_loop(world: ContextualGridWorld, planner: str, rng: np.random.Generat
             return "no valid moves"
         prim = prims[d.action.kind]
         try:
-            plan = prim.plan(belief, d.action.target(belief.contextual.state))
+            plan = plan_primitive(prim, belief, d.action.target(belief.contextual.state))
             gen = prim.execute(world.robot, plan)
             while True:
                 next(gen)

@@ -20,8 +20,8 @@ from bt_clutter.sim.contextual_grid import ContextualGridSpec
 from bt_clutter.yamlsrc import SourceFileError
 
 TREE = "contextual_search"
-SHELF_SLOTS = {"categorize": "shelf.categorize", "relocate": "shelf.relocate",
-               "remove": "shelf.remove", "replace": "shelf.replace"}
+SHELF_SLOTS = {"categorize": "shelf_contextual.categorize", "relocate": "shelf_contextual.relocate",
+               "remove": "shelf_contextual.remove", "replace": "shelf_contextual.replace"}
 
 
 def structure(loaded):
@@ -46,7 +46,7 @@ def test_command_line_bindings_win_over_the_worlds_defaults() -> None:
     shelf = load_tree(TREE, world="shelf", primitives={"categorize": "categorize.oracle"},
                       world_params={"objects": 4})
     assert shelf.bindings["categorize"] == "categorize.oracle"
-    assert shelf.bindings["relocate"] == "shelf.relocate"
+    assert shelf.bindings["relocate"] == "shelf_contextual.relocate"
     assert shelf.world_params["objects"] == 4
 
 
@@ -72,7 +72,7 @@ def test_validate_checks_the_rebinding_from_the_command_line() -> None:
     ok = subprocess.run([sys.executable, "-m", "bt_clutter", "validate", "trees/contextual_search.yaml",
                          "--world", "shelf"], capture_output=True, text=True)
     assert ok.returncode == 0, ok.stderr
-    assert "shelf.categorize" in ok.stdout
+    assert "shelf_contextual.categorize" in ok.stdout
     bad = subprocess.run([sys.executable, "-m", "bt_clutter", "validate",
                           "trees/contextual_search.yaml", "--world", "shelff"],
                          capture_output=True, text=True)
