@@ -268,9 +268,14 @@ def group(cls: type[Any]) -> Any:
     return dataclasses.field(default_factory=cls, metadata={_GROUP: True})
 
 
-@functools.cache
+_HINTS: dict[type[Any], dict[str, Any]] = {}
+_NAMES: dict[type[Any], frozenset[str]] = {}
+
+
 def _hints(cls: type[Any]) -> dict[str, Any]:
-    return typing.get_type_hints(cls)
+    if cls not in _HINTS:
+        _HINTS[cls] = typing.get_type_hints(cls)
+    return _HINTS[cls]
 
 
 def _param_type(hint: Any) -> tuple[type | tuple[type, ...], bool, tuple[Any, ...] | None]:
@@ -345,16 +350,20 @@ def build_params(cls: type[T], values: Mapping[str, Any]) -> T:
     return _build(cls, values)
 
 
-@functools.cache
 def _field_names(cls: type[Any]) -> frozenset[str]:
-    hints = _hints(cls)
-    names: set[str] = set()
-    for f in dataclasses.fields(cls):
-        if f.metadata.get(_GROUP):
-            names |= _field_names(hints[f.name])
-        else:
-            names.add(f.name)
-    return frozenset(names)
+    """Every field name of ``cls``, its groups' included (each unique: a flat value has one
+    home)."""
+    if cls not in _NAMES:
+        hints = _hints(cls)
+        names: set[str] = set()
+        for f in dataclasses.fields(cls):
+            inner = _field_names(hints[f.name]) if f.metadata.get(_GROUP) else {f.name}
+            if names & inner:
+                raise TypeError(f"{cls.__name__}: field {', '.join(sorted(names & inner))} "
+                                "declared twice")
+            names |= inner
+        _NAMES[cls] = frozenset(names)
+    return _NAMES[cls]
 
 
 def _build(cls: type[T], values: Mapping[str, Any]) -> T:

@@ -130,7 +130,7 @@ def _param_list(spec: ParamsSpec, target: Any) -> dict[str, Param]:
             setattr(target, "params_type", spec)  # noqa: B010
             setattr(target, "params", declared)  # noqa: B010
         return declared
-    return dict(spec or {})
+    return dict(spec) if isinstance(spec, Mapping) else {}
 
 
 def register_node(

@@ -132,7 +132,7 @@ class _CellPrimitive(ArmPrimitive):
     """Runs the shelf search's primitive ``inner`` on a cell action; the outcome also
     says which object (``label``) and, for a relocate, the cells."""
 
-    inner: Relocate | Remove | Replace
+    inner: Any  # Relocate | Remove | Replace, each with its own plan type
 
     def execute(self, robot: ArmRobot, plan: CellPlan) -> Execution:
         outcome = yield from self.inner.execute(robot, plan.inner)
@@ -201,4 +201,4 @@ class ShelfReplace(_CellPrimitive):
         spot = place_in_cell(b, cell, np.asarray(record["size"], dtype=float))
         inner = self.inner.plan(b.shelf, {**record, "destination": [float(spot[0]),
                                                                     float(spot[1])]}, params)
-        return CellPlan("shelf_contextual.replace", inner.target, inner=inner, label=held)
+        return CellPlan("shelf_contextual.replace", inner.target, inner=inner, label=str(held))

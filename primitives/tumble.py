@@ -133,8 +133,8 @@ class TumblePlan(Plan):
         """Every hand pose of the sweep (position, yaw), in the order it is driven: above
         the first waypoint, the waypoints, above the last."""
         first, last = self.waypoints[0], self.waypoints[-1]
-        checks = [(first[0], first[1], self.safe_z), *self.waypoints,
-                  (last[0], last[1], self.safe_z)]
+        checks: list[Any] = [(first[0], first[1], self.safe_z), *self.waypoints,
+                             (last[0], last[1], self.safe_z)]
         return [((float(q[0]), float(q[1]), float(q[2])), self.yaw) for q in checks]
 
     def model_pushes(self, fingertip_below_target: float) -> list[Push]:

@@ -63,7 +63,8 @@ class VoxelGrid:
 
     @property
     def hi(self) -> np.ndarray:
-        return self.lo + self.size * np.asarray(self.shape, dtype=float)
+        result: np.ndarray = self.lo + self.size * np.asarray(self.shape, dtype=float)
+        return result
 
     def centers(self) -> np.ndarray:
         """(count, 3) voxel centres in flat-index order."""
@@ -112,11 +113,13 @@ class VoxelBelief:
 
     @property
     def free(self) -> np.ndarray:
-        return self.seen_free & ~self.occupied
+        result: np.ndarray = self.seen_free & ~self.occupied
+        return result
 
     @property
     def hidden(self) -> np.ndarray:
-        return ~self.seen_free & ~self.occupied
+        result: np.ndarray = ~self.seen_free & ~self.occupied
+        return result
 
     def counts(self) -> dict[str, int]:
         st = self.state
@@ -147,11 +150,13 @@ class ObjectBox:
 
     @property
     def center(self) -> np.ndarray:
-        return (self.lo + self.hi) / 2.0
+        result: np.ndarray = (self.lo + self.hi) / 2.0
+        return result
 
     @property
     def half(self) -> np.ndarray:
-        return (self.hi - self.lo) / 2.0
+        result: np.ndarray = (self.hi - self.lo) / 2.0
+        return result
 
     @property
     def width(self) -> float:
@@ -183,8 +188,9 @@ class Move:
 
     @property
     def displacement(self) -> np.ndarray:
-        return (np.asarray(self.dest_lo) + np.asarray(self.dest_hi)
-                - np.asarray(self.source_lo) - np.asarray(self.source_hi)) / 2.0
+        result: np.ndarray = (np.asarray(self.dest_lo) + np.asarray(self.dest_hi)
+                              - np.asarray(self.source_lo) - np.asarray(self.source_hi)) / 2.0
+        return result
 
     def as_dict(self) -> dict[str, Any]:
         """Plain data for the blackboard and recordings."""

@@ -58,7 +58,8 @@ class Region:
 
     @property
     def center(self) -> np.ndarray:
-        return (self.bbox_min + self.bbox_max) / 2.0
+        result: np.ndarray = (self.bbox_min + self.bbox_max) / 2.0
+        return result
 
 
 @dataclass

@@ -70,7 +70,7 @@ def main(args: argparse.Namespace) -> int:
         scene = generate_shelf_scene(args.objects, args.depth, seed=args.seed + s)
         with ShelfWorld(scene) as world:
             # The robot's reach model, as the tree's planner uses it (computed once).
-            params = SearchParams(reach=world.front_reach(), tray_slots=TRAY.slots)
+            params = SearchParams.of(reach=world.front_reach(), tray_slots=TRAY.slots)
             t0 = time.perf_counter()
             frame = world.observe()
             render.append(time.perf_counter() - t0)
@@ -90,11 +90,11 @@ def main(args: argparse.Namespace) -> int:
         h2_better += plan2.gain > plan1.gain + 1e-9
         bound_stats.append((plan2.stats.get("bound_candidates", 0),
                             plan2.stats.get("expanded_first_moves", 0)))
-        small = SearchProblem.build(belief, SearchParams(k_t=1000, k_v=8, reach=params.reach,
+        small = SearchProblem.build(belief, SearchParams.of(k_t=1000, k_v=8, reach=params.hand.reach,
                                                          tray_slots=TRAY.slots), seed=s)
         exact_equal += small.best_plan(2).revealed == search_exhaustive(small, 2).revealed
     print(f"shelf: {args.scenes} generated scenes, {args.objects} objects besides the target "
-          f"at depth {args.depth}; k_t = {params.k_t}, k_v = {params.k_v}, removes to the "
+          f"at depth {args.depth}; k_t = {params.sampling.k_t}, k_v = {params.placement.k_v}, removes to the "
           f"{TRAY.slots}-slot tray as in the tree; one core")
     print(_line("render (TINY renderer, 320x240)", render))
     print(_line("perception + belief update", update, 0.100))

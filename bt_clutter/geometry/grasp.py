@@ -123,9 +123,10 @@ def finger_volume_mask(points: np.ndarray, grasp: Grasp, gripper: GripperGeometr
     loc = local_coords(pts, grasp.xy, grasp.yaw)
     outer = grasp.opening / 2.0 + gripper.pad_depth + margin
     across = np.abs(loc[:, 1])
-    return ((pts[:, 2] > grasp.tip_z + z_tolerance)
-            & (np.abs(loc[:, 0]) <= gripper.pad_width / 2.0 + margin)
-            & (across >= inner_half) & (across <= outer))
+    result: np.ndarray = ((pts[:, 2] > grasp.tip_z + z_tolerance)
+                          & (np.abs(loc[:, 0]) <= gripper.pad_width / 2.0 + margin)
+                          & (across >= inner_half) & (across <= outer))
+    return result
 
 
 def finger_clearance(points: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
@@ -153,9 +154,10 @@ def covered_mask(points: np.ndarray, center_xy: Point, yaw: float,
     if len(pts) == 0:
         return np.zeros(0, dtype=bool)
     loc = local_coords(pts, center_xy, yaw)
-    return ((pts[:, 2] > top_z + tolerance)
-            & (np.abs(loc[:, 0]) <= footprint[0] / 2.0 - shrink)
-            & (np.abs(loc[:, 1]) <= footprint[1] / 2.0 - shrink))
+    result: np.ndarray = ((pts[:, 2] > top_z + tolerance)
+                          & (np.abs(loc[:, 0]) <= footprint[0] / 2.0 - shrink)
+                          & (np.abs(loc[:, 1]) <= footprint[1] / 2.0 - shrink))
+    return result
 
 
 def check_grasp(obstacles: np.ndarray, grasp: Grasp, gripper: GripperGeometry, *,
@@ -241,7 +243,8 @@ def top_face_center(brick: Brick, depth: float = TOP_FACE_DEPTH) -> np.ndarray:
     if len(pts):
         top = pts[pts[:, 2] >= brick.top_z - depth]
         if len(top) >= 3:
-            return top[:, :2].mean(axis=0)
+            result: np.ndarray = top[:, :2].mean(axis=0)
+            return result
     return np.asarray(brick.centroid, dtype=float)[:2]
 
 

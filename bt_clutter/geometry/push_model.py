@@ -121,7 +121,8 @@ def _gaps_from(ca: ArrayLike, cb: ArrayLike, normals: np.ndarray, ra: np.ndarray
                rb: np.ndarray) -> np.ndarray:
     d = (np.asarray(cb, float) - np.asarray(ca, float))[..., None, :]
     dist = np.abs(np.sum(d * normals, -1))
-    return np.max(dist - ra - rb, axis=-1)
+    result: np.ndarray = np.max(dist - ra - rb, axis=-1)
+    return result
 
 
 def _inside(points_xy: np.ndarray, xy: np.ndarray, yaw: float, half: np.ndarray) -> np.ndarray:
@@ -129,7 +130,8 @@ def _inside(points_xy: np.ndarray, xy: np.ndarray, yaw: float, half: np.ndarray)
     rel = points_xy - xy
     u = rel[:, 0] * c + rel[:, 1] * s
     v = -rel[:, 0] * s + rel[:, 1] * c
-    return (np.abs(u) <= half[0] + 1e-9) & (np.abs(v) <= half[1] + 1e-9)
+    result: np.ndarray = (np.abs(u) <= half[0] + 1e-9) & (np.abs(v) <= half[1] + 1e-9)
+    return result
 
 
 def _samples(body: Body, n: int = 5) -> np.ndarray:
@@ -192,7 +194,8 @@ class _Scene:
         hi = np.minimum(self.top[movers][:, None], self.top[free][None])
         overlap = (gaps < -CONTACT_GAP) & (hi - lo > HEIGHT_OVERLAP)
         on = np.abs(self.bottom[free][None] - self.top[movers][:, None]) <= REST_TOLERANCE
-        return overlap | (on & self.over(free, movers))
+        result: np.ndarray = overlap | (on & self.over(free, movers))
+        return result
 
     def over(self, at: np.ndarray, bodies: np.ndarray) -> np.ndarray:
         """(bodies, at): whether the centre of each of ``at`` lies over each footprint of
@@ -202,13 +205,15 @@ class _Scene:
         u = rel[..., 0] * c + rel[..., 1] * s
         v = -rel[..., 0] * s + rel[..., 1] * c
         half = self.half[bodies]
-        return ((np.abs(u) <= (half[:, 0] + 1e-9)[:, None])
-                & (np.abs(v) <= (half[:, 1] + 1e-9)[:, None]))
+        result: np.ndarray = ((np.abs(u) <= (half[:, 0] + 1e-9)[:, None])
+                              & (np.abs(v) <= (half[:, 1] + 1e-9)[:, None]))
+        return result
 
     def rests_on(self, moving: np.ndarray) -> np.ndarray:
         """Which bodies have their bottom at the top of a body in the mask ``moving``."""
-        return np.any(np.abs(self.bottom[:, None] - self.top[moving][None]) <= REST_TOLERANCE,
-                      axis=1)
+        result: np.ndarray = np.any(np.abs(self.bottom[:, None] - self.top[moving][None]) <= REST_TOLERANCE,
+                                    axis=1)
+        return result
 
     def body(self, i: int) -> Body:
         b = self.bodies[i]
@@ -232,7 +237,8 @@ class _Scene:
         v = -rx * s + ry * c
         held = ((np.abs(u) <= self.half[:, 0] + 1e-9) & (np.abs(v) <= self.half[:, 1] + 1e-9)
                 & below[:, None, :])
-        return np.count_nonzero(held.any(axis=2), axis=1) / cu.shape[1]
+        result: np.ndarray = np.count_nonzero(held.any(axis=2), axis=1) / cu.shape[1]
+        return result
 
     def settle(self, candidates: np.ndarray) -> None:
         """Unsupported bodies among ``candidates`` fall (lowest first) onto what lies under
@@ -275,7 +281,8 @@ def _grid(xy: np.ndarray, yaw: float, half: np.ndarray, n: int = 5) -> np.ndarra
     g = (np.arange(n) + 0.5) / n * 2.0 - 1.0
     gu, gv = np.meshgrid(g * half[0], g * half[1])
     c, s = math.cos(yaw), math.sin(yaw)
-    return np.c_[xy[0] + c * gu.ravel() - s * gv.ravel(), xy[1] + s * gu.ravel() + c * gv.ravel()]
+    result: np.ndarray = np.c_[xy[0] + c * gu.ravel() - s * gv.ravel(), xy[1] + s * gu.ravel() + c * gv.ravel()]
+    return result
 
 
 def _pusher_axes(scene: _Scene, push: Push) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -290,7 +297,8 @@ def _pusher_hits(scene: _Scene, push: Push, axes: tuple[np.ndarray, np.ndarray, 
     normals, ra, rb = axes
     gaps = _gaps_from(center, scene.xy[candidates], normals[candidates], ra[candidates],
                       rb[candidates])
-    return (gaps < -CONTACT_GAP) & (scene.top[candidates] > push.z + HEIGHT_OVERLAP)
+    result: np.ndarray = (gaps < -CONTACT_GAP) & (scene.top[candidates] > push.z + HEIGHT_OVERLAP)
+    return result
 
 
 def simulate(bodies: Sequence[Body], pushes: Sequence[Push], *, step: float = 0.004,

@@ -55,7 +55,8 @@ def segments_hit_boxes(eye: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: 
         e = (hi[None] - eye) * inv
         t_near = np.minimum(a, e).max(axis=2)
         t_far = np.maximum(a, e).min(axis=2)
-        return (t_far >= np.maximum(t_near, 0.0)) & (t_near <= 1.0)
+        result: np.ndarray = (t_far >= np.maximum(t_near, 0.0)) & (t_near <= 1.0)
+        return result
     forward = d.mean(axis=0)
     forward /= max(float(np.linalg.norm(forward)), 1e-12)
     right = np.cross(forward, [0.0, 0.0, 1.0])
@@ -149,7 +150,8 @@ class FreeMap:
         j0, j1 = np.clip(j0, 0, self.shape[1]), np.clip(j1, 0, self.shape[1])
         s = self.sat
         blocked = s[i1, j1] - s[i0, j1] - s[i1, j0] + s[i0, j0]
-        return inside & (blocked == 0)
+        result: np.ndarray = inside & (blocked == 0)
+        return result
 
 
 # --------------------------------------------------------------------------- the hand's footprints
@@ -309,4 +311,5 @@ class FrontReach:
         """(n,) bool: a ``kind`` (``grasp``/``pick`` or ``push``) hand pose at ``(x, y)``
         with the level (``front``) or pitched (``front_pitched``) hand."""
         x = np.atleast_1d(np.asarray(x, dtype=float))
-        return x <= self.deepest(kind, np.asarray(y, dtype=float), approach) + 1e-9
+        result: np.ndarray = x <= self.deepest(kind, np.asarray(y, dtype=float), approach) + 1e-9
+        return result

@@ -70,7 +70,7 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -226,6 +226,13 @@ class GainModel:
 
 # --- moves -------------------------------------------------------------------------
 
+
+
+class Done(Protocol):
+    """How a decision is made final (``decide_adaptive``'s closure)."""
+
+    def __call__(self, actions: Sequence[Action], gain: float, name: str,
+                 alts: Sequence[Action] = (), exhausted: bool = False) -> Decision: ...
 
 def _column(state: SearchState, i: int) -> int:
     return i % state.cols
@@ -469,7 +476,7 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     return done((), max((g for _, g in cands), default=0.0), "none", _ranked(cands))
 
 
-def _fallback(belief: ContextualBelief, done: Any, cands: list[tuple[tuple[Action, ...], float]]
+def _fallback(belief: ContextualBelief, done: Done, cands: list[tuple[tuple[Action, ...], float]]
               ) -> Decision:
     """No positive gain at any horizon: reveal the likeliest cell, else the best move."""
     state, p_y = belief.state, belief.p_y
@@ -486,7 +493,7 @@ def _fallback(belief: ContextualBelief, done: Any, cands: list[tuple[tuple[Actio
     return done((), 0.0, "none", _ranked(cands), exhausted=True)
 
 
-def _random_move(state: SearchState, rng: np.random.Generator, done: Any) -> Decision:
+def _random_move(state: SearchState, rng: np.random.Generator, done: Done) -> Decision:
     """The random baseline, which "randomly selects which object to move and where": an
     object uniformly (the held one included), then a destination uniformly (the
     gripper included). Filling the

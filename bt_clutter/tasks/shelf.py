@@ -36,6 +36,7 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -44,7 +45,7 @@ from py_trees.common import Status
 from bt_clutter.beliefs.shelf import Move, ShelfBelief
 from bt_clutter.domain.shelf import TrayLayout
 from bt_clutter.nodes.base import Node
-from bt_clutter.params import Param
+from bt_clutter.params import Param, build_params, group, param
 from bt_clutter.planners.shelf import (
     PLANNERS,
     REMOVE,
@@ -72,39 +73,25 @@ REFUSALS = ("unreachable", "collision", "blocked", "slipped")
 _MOVE_FIELDS = {"object", "kind", "source", "destination"}  # Move.as_dict's keys
 
 
+@dataclass(frozen=True)
+class PlanShelfSearchParams:
+    """Parameters of ``plan_shelf_search``: the node's own, and the planner's settings a
+    tree may set (declared once, in :mod:`bt_clutter.planners.shelf.settings`)."""
+
+    planner: str = param("adaptive", doc="adaptive (Algorithm 1), greedy (horizon 1) or random",
+                         choices=PLANNERS)
+    max_horizon: int = param(2, doc="longest horizon tried before 'no valid moves'", minimum=1)
+    remember_refusals: bool = param(True, doc="never propose again a move the robot refused or "
+                                    "failed (unreachable, collision, blocked, or slipped with "
+                                    "its object still at the source) this search")
+    tray: bool = param(True, doc="also plan removes to the world's holding tray, while it has "
+                       "free slots (beyond the thesis' pick / push; false: the thesis' moves)")
+    search: SearchParams = group(SearchParams)
+
+
 @register_node(
     "plan_shelf_search",
-    params={
-        "planner": Param(str, "adaptive", "adaptive (Algorithm 1), greedy (horizon 1) or random",
-                         choices=PLANNERS),
-        "max_horizon": Param(int, 2, "longest horizon tried before 'no valid moves'"),
-        "k_t": Param(int, 20_000, "target-pose samples"),
-        "k_v": Param(int, 50, "destinations sampled per object"),
-        "min_visible": Param(int, 5, "points of a target sample in view to count it revealed"),
-        "min_gain": Param(float, 0.10, "adaptive: below the longest horizon, a plan revealing "
-                          "less than this fraction of the samples raises the horizon"),
-        "max_grasp_width": Param(float, None, "widest perceived box (m) planned as a pick "
-                                 "(null: the hand's opening less its margin, 6.8 cm)"),
-        "remember_refusals": Param(bool, True, "never propose again a move the robot refused "
-                                   "or failed (unreachable, collision, blocked, or slipped "
-                                   "with its object still at the source) this search"),
-        "keep_hidden_movable": Param(bool, True, "a place never hides or blocks an object "
-                                     "hidden or blocked now (false: only those movable now)"),
-        "keep_pushes_reversible": Param(bool, True, "push an object where the hand cannot "
-                                        "push it back (against a side wall) only as the last "
-                                        "resort"),
-        "thesis_last_resort": Param(bool, True, "before the search gives up (no plan with "
-                                    "gain), plan once more with the thesis' destination rules "
-                                    "only (false: give up)"),
-        "seen_free_stays_free": Param(bool, True, "no target pose where space was seen free, "
-                                      "also under a box put there since (the thesis' free "
-                                      "state only as the last resort; false: the thesis'"
-                                      " free state)"),
-        "object_clearance": Param(float, 0.025, "kept (m) between a place and other boxes: "
-                                  "closer, perception merges the two"),
-        "tray": Param(bool, True, "also plan removes to the world's holding tray, while it has "
-                      "free slots (beyond the thesis' pick / push; false: the thesis' moves)"),
-    },
+    params=PlanShelfSearchParams,
     reads=("belief", "horizon", "move?", "last_failure?", "failed_targets?"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
     doc="Plan the moves (pick or push) that reveal the most target-pose samples at `horizon`.",
@@ -112,6 +99,7 @@ _MOVE_FIELDS = {"object", "kind", "source", "destination"}  # Move.as_dict's key
 class PlanShelfSearch(Node):
     def __init__(self, name: str, ctx: Any, **params: Any) -> None:
         super().__init__(name, ctx, **params)
+        self.settings = build_params(PlanShelfSearchParams, params)
         self._refused: list[Move] = []  # the robot's own record of the moves it failed
 
     def _remember_refusals(self) -> None:
@@ -136,28 +124,16 @@ class PlanShelfSearch(Node):
         if not isinstance(belief, ShelfBelief):
             return self.fail("no shelf belief (observe with pipeline: shelf first)")
         horizon = int(self.read("horizon", 1))
-        planner = self.params.get("planner", "adaptive")
-        if self.params.get("remember_refusals", True):
+        own = self.settings
+        planner = own.planner
+        if own.remember_refusals:
             self._remember_refusals()
         # The robot's reach model (its IK among the shelf's boards), when the world has one.
         reach_of = getattr(self.ctx.world, "front_reach", None)
-        params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),
-                              k_v=int(self.params.get("k_v", 50)),
-                              min_visible=int(self.params.get("min_visible", 5)),
-                              min_gain=float(self.params.get("min_gain", 0.10)),
-                              reach=reach_of() if callable(reach_of) else None,
-                              max_grasp_width=self.params.get("max_grasp_width"),
-                              refused=tuple(self._refused),
-                              keep_hidden_movable=bool(self.params.get("keep_hidden_movable", True)),
-                              keep_pushes_reversible=bool(
-                                  self.params.get("keep_pushes_reversible", True)),
-                              thesis_last_resort=bool(self.params.get("thesis_last_resort", True)),
-                              seen_free_stays_free=bool(
-                                  self.params.get("seen_free_stays_free", True)),
-                              object_clearance=float(self.params.get("object_clearance", 0.025)),
-                              **self._tray())
+        params = own.search.updated(reach=reach_of() if callable(reach_of) else None,
+                                    refused=tuple(self._refused), **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
-                                    int(self.params.get("max_horizon", 2)))
+                                    own.max_horizon)
         moves = [m.as_dict() for m in result.moves]
         ready = bool(moves) and (result.gain > 0 or planner == "random")
         self.write("plan", moves)
@@ -184,13 +160,13 @@ class PlanShelfSearch(Node):
         it put there."""
         tray = getattr(self.ctx.world, "tray", None)
         robot = getattr(self.ctx.world, "robot", None)
-        if not self.params.get("tray", True) or not isinstance(tray, TrayLayout) or robot is None:
+        if not self.settings.tray or not isinstance(tray, TrayLayout) or robot is None:
             return {}
         contents = tray_contents(robot)
         items = tuple(TrayItem(int(slot), (float(r["size"][0]), float(r["size"][1]),
                                            float(r["size"][2])))
                       for slot, r in sorted(contents.items()))
-        return {"tray": tray, "tray_slots": max(0, tray.slots - len(contents)),
+        return {"tray_layout": tray, "tray_slots": max(0, tray.slots - len(contents)),
                 "tray_items": items}
 
     def _log(self, result: ShelfPlan, problem: SearchProblem) -> None:
@@ -207,7 +183,8 @@ class PlanShelfSearch(Node):
         if problem.k:
             keep = np.linspace(0, problem.k - 1, min(problem.k, MAX_LOGGED_SAMPLES)).astype(int)
             xy = problem.poses[keep, :2]
-            z = np.full(len(keep), problem.belief.support_z + problem.params.target_size[2] / 2.0)
+            z = np.full(len(keep), problem.belief.support_z
+                        + problem.params.sampling.target_size[2] / 2.0)
             recorder.points("world/plan/target_samples", np.column_stack([xy, z]),
                             colors=np.array([SAMPLE_COLOR] * len(keep), dtype=np.uint8),
                             radii=0.002)
@@ -260,10 +237,15 @@ class MoveIs(Node):
         return self.fail(f"the move is a {kind}")
 
 
+@dataclass(frozen=True)
+class MoveLandedParams:
+    tolerance: float = param(0.04, doc="how far the object may end from where the move put it",
+                             minimum=0.0, unit="m")
+
+
 @register_node(
     "move_landed",
-    params={"tolerance": Param(float, 0.04, "how far (m) the object may end from where the "
-                                            "move put it")},
+    params=MoveLandedParams,
     reads=("move", "belief", "last_outcome?"),
     writes=("last_failure",),
     doc="After a move: FAILURE 'slipped' when no object stands where the move put it.",
@@ -285,7 +267,7 @@ class MoveLanded(Node):
         else:
             m = Move.from_dict(move) if isinstance(move, dict) else move
             where = (np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
-        tolerance = float(self.params.get("tolerance", 0.04))
+        tolerance = build_params(MoveLandedParams, self.params).tolerance
         dists = [float(np.linalg.norm(o.center[:2] - where)) for o in belief.objects]
         if dists and min(dists) <= tolerance:
             return Status.SUCCESS

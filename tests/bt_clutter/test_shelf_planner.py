@@ -63,11 +63,11 @@ def synthetic_belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
 
 
 def test_target_samples_are_valid(belief):
-    params = SearchParams(k_t=3000, k_v=10)
+    params = SearchParams.of(k_t=3000, k_v=10)
     problem = SearchProblem.build(belief, params, seed=1)
     assert 1000 < problem.k <= 3000
     grid = belief.voxels.grid
-    lattice = target_lattice(params.target_size, params.target_points, grid.size)
+    lattice = target_lattice(params.sampling.target_size, params.sampling.target_points, grid.size)
     state = belief.voxels.state
     for x, y, yaw in problem.poses[::97]:
         c, s = math.cos(yaw), math.sin(yaw)
@@ -78,14 +78,14 @@ def test_target_samples_are_valid(belief):
         assert (idx >= 0).all()  # inside the planning box
         assert (state[idx] != FREE).all()  # no point in known-free space
         assert pts[:, 2].min() >= belief.support_z  # standing on the support, upright
-        assert pts[:, 2].max() <= belief.support_z + params.target_size[2]
+        assert pts[:, 2].max() <= belief.support_z + params.sampling.target_size[2]
     # None is in view already (those are where the target is not).
-    assert ((problem.msv == 0).sum(axis=1) < params.min_visible).all()
+    assert ((problem.msv == 0).sum(axis=1) < params.gain.min_visible).all()
 
 
 def test_no_hidden_space_means_target_not_here():
     everything_free = synthetic_belief([], lambda c: np.ones(len(c), dtype=bool))
-    plan, _ = plan_step("adaptive", everything_free, 1, SearchParams(k_t=500), np.random.default_rng(0))
+    plan, _ = plan_step("adaptive", everything_free, 1, SearchParams.of(k_t=500), np.random.default_rng(0))
     assert plan.exhausted and plan.reason == NOT_HERE and plan.samples == 0
 
 
@@ -119,7 +119,7 @@ def test_gain_of_a_hand_built_move_against_brute_force():
         return ~_occluded_by_pybullet(centres, boxes)
 
     belief = synthetic_belief(objects, seen_free)
-    params = SearchParams(k_t=1500, k_v=12)
+    params = SearchParams.of(k_t=1500, k_v=12)
     problem = SearchProblem.build(belief, params, seed=3)
     assert problem.k > 500
     assert problem.movable_now()[0]
@@ -130,12 +130,12 @@ def test_gain_of_a_hand_built_move_against_brute_force():
         d = int(ds[j])
         boxes = [(problem.dest.lo[d], problem.dest.hi[d]), (other.lo, other.hi)]
         hidden = _occluded_by_pybullet(centres.reshape(-1, 3), boxes).reshape(problem.k, -1)
-        brute = int(((~hidden).sum(axis=1) >= params.min_visible).sum())
+        brute = int(((~hidden).sum(axis=1) >= params.gain.min_visible).sum())
         assert gains[j] == brute
 
 
 def test_fast_searches_equal_exhaustive_search(belief):
-    problem = SearchProblem.build(belief, SearchParams(k_t=400, k_v=5), seed=2)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=400, k_v=5), seed=2)
     assert problem.movable_now().sum() >= 2
     for horizon in (1, 2):
         fast = problem.best_plan(horizon)
@@ -146,7 +146,7 @@ def test_fast_searches_equal_exhaustive_search(belief):
 
 
 def test_moves_are_valid(belief):
-    problem = SearchProblem.build(belief, SearchParams(k_t=2000, k_v=20), seed=4)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=2000, k_v=20), seed=4)
     plan = problem.best_plan(2)
     assert plan.moves and plan.gain > 0
     for i, m in enumerate(plan.moves):
@@ -166,14 +166,14 @@ def test_moves_are_valid(belief):
             obj.lo[None], obj.hi[None])
         assert (belief.voxels.state[cells] == FREE).mean() > 0.9
         if m.kind == "push":
-            assert obj.width > problem.params.hand.max_grasp_width
+            assert obj.width > problem.params.hand.level.max_grasp_width
             assert m.displacement[0] == pytest.approx(0.0)
-            assert abs(m.displacement[1]) <= problem.params.max_push + 1e-9
+            assert abs(m.displacement[1]) <= problem.params.push.max_push + 1e-9
 
 
 def test_same_seed_same_plan(belief):
-    a = plan_step("adaptive", belief, 1, SearchParams(k_t=2000), np.random.default_rng(7))[0]
-    b = plan_step("adaptive", belief, 1, SearchParams(k_t=2000), np.random.default_rng(7))[0]
+    a = plan_step("adaptive", belief, 1, SearchParams.of(k_t=2000), np.random.default_rng(7))[0]
+    b = plan_step("adaptive", belief, 1, SearchParams.of(k_t=2000), np.random.default_rng(7))[0]
     assert a.moves == b.moves and a.revealed == b.revealed
 
 
@@ -220,13 +220,13 @@ def test_the_robots_reach_decides_what_is_movable_and_where_it_may_go():
     level = np.full(13, 0.60)
     shallow = FrontReach(ys, level, level, level, level)  # neither hand reaches the second row
     deep = FrontReach(ys, level, level, np.full(13, 0.75), np.full(13, 0.75))
-    limited = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20, reach=shallow), seed=0)
+    limited = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=20, reach=shallow), seed=0)
     assert limited.access_blockers[1] & WALL and not limited.access_blockers[0] & WALL
     assert all(m.object != 1 for m in limited.best_plan(2).moves)
     for d in limited.dest.of_object[0]:  # every place's grasp within the reach
         m = limited.move(int(d))
         assert m.dest_lo[0] + 0.02 <= 0.60 + 1e-9
-    free = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20, reach=deep), seed=0)
+    free = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=20, reach=deep), seed=0)
     assert not free.access_blockers[1] & WALL and len(free.dest.of_object[1]) > 0
     # The level hand where it reaches, the pitched one deeper (its housing nearer the fingers).
     assert free.hands[0] is FRONT_HAND and free.hands[1] is PITCHED_HAND
@@ -234,8 +234,8 @@ def test_the_robots_reach_decides_what_is_movable_and_where_it_may_go():
 
 
 def test_places_are_reached_through_known_free_space_only(belief):
-    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20), seed=1)
-    hand, fm = problem.params.hand, problem.free_map
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=20), seed=1)
+    hand, fm = problem.params.hand.level, problem.free_map
     x0 = float(belief.voxels.grid.lo[0])
     for i in range(len(problem.objects)):
         for d in problem.dest.of_object[i]:
@@ -250,9 +250,9 @@ def test_places_are_reached_through_known_free_space_only(belief):
 
 
 def test_removes_to_the_tray_reveal_what_the_object_hid_and_hide_nothing(belief):
-    thesis = SearchProblem.build(belief, SearchParams(k_t=600, k_v=6), seed=2)
+    thesis = SearchProblem.build(belief, SearchParams.of(k_t=600, k_v=6), seed=2)
     assert REMOVE not in thesis.dest.kind
-    problem = SearchProblem.build(belief, SearchParams(k_t=600, k_v=6, tray_slots=2), seed=2)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=600, k_v=6, tray_slots=2), seed=2)
     for o in np.flatnonzero(problem.movable_now()):
         ds, gains, _ = problem._single(int(o))
         removes = [j for j, d in enumerate(ds) if problem.dest.kind[d] == REMOVE]
@@ -271,7 +271,7 @@ def test_removes_to_the_tray_reveal_what_the_object_hid_and_hide_nothing(belief)
 def test_fast_searches_equal_exhaustive_search_with_the_tray(belief, slots):
     # 0 free slots: the tray holds two objects, either of which a replace may put back.
     items = (TrayItem(0, (0.05, 0.065, 0.17)), TrayItem(1, (0.05, 0.06, 0.12)))
-    problem = SearchProblem.build(belief, SearchParams(k_t=400, k_v=5, tray_slots=slots,
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=400, k_v=5, tray_slots=slots,
                                                        tray_items=items[: 2 - slots]), seed=2)
     assert (REPLACE in problem.dest.kind) == (slots == 0)
     fast, slow = problem.best_plan(2), search_exhaustive(problem, 2)
@@ -294,7 +294,7 @@ def _deep_box_belief() -> ShelfBelief:
 def test_a_full_tray_is_freed_by_a_replace_for_the_remove_that_reveals():
     belief = _deep_box_belief()
     small = (TrayItem(1, (0.05, 0.05, 0.12)),)  # what the robot put on slot 1
-    full = SearchParams(k_t=800, k_v=20, tray_slots=0, tray_items=small)
+    full = SearchParams.of(k_t=800, k_v=20, tray_slots=0, tray_items=small)
     problem = SearchProblem.build(belief, full, seed=0)
     kinds = [problem.dest.kind[d] for d in problem.dest.of_object[0]]
     assert "pick" not in kinds and REMOVE in kinds  # no place fits the tea box
@@ -303,7 +303,7 @@ def test_a_full_tray_is_freed_by_a_replace_for_the_remove_that_reveals():
     assert [m.kind for m in plan.moves] == [REPLACE, REMOVE] and plan.gain > 0.3
     back, out = plan.moves
     assert back.object == 1 and out.object == 0  # the slot's object, then the tea box
-    assert back.source_lo[2] == pytest.approx(problem.params.tray.top_z)
+    assert back.source_lo[2] == pytest.approx(problem.params.tray.tray_layout.top_z)
     assert back.dest_lo[2] == pytest.approx(SHELF.support_z) and back.dest_hi[0] < 0.51
     # Its box hides what it covers again: the pair's gain is brute force with it placed.
     d1, d2 = (next(d for d in problem.dest.of_object[i] if problem.move(int(d)) == m)
@@ -314,9 +314,9 @@ def test_a_full_tray_is_freed_by_a_replace_for_the_remove_that_reveals():
     assert search_exhaustive(problem, 2).revealed == plan.revealed
     assert plan_step("adaptive", belief, 2, full, np.random.default_rng(0))[0].moves[0].kind == REPLACE
     # Without the tray's record nothing can be moved; with a free slot the remove comes first.
-    stuck, _ = plan_step("adaptive", belief, 2, replace(full, tray_items=()), np.random.default_rng(0))
+    stuck, _ = plan_step("adaptive", belief, 2, full.updated(tray_items=()), np.random.default_rng(0))
     assert stuck.exhausted and stuck.reason == NO_MOVES
-    free = SearchProblem.build(belief, replace(full, tray_slots=1), seed=0)
+    free = SearchProblem.build(belief, full.updated(tray_slots=1), seed=0)
     assert REPLACE not in free.dest.kind and free.best_plan(1).moves[0].kind == REMOVE
 
 
@@ -329,10 +329,10 @@ def _front_and_behind_belief() -> ShelfBelief:
 
 def test_places_never_wall_in_a_hidden_object():
     belief = _front_and_behind_belief()
-    walling = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50, keep_hidden_movable=False),
+    walling = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=50, keep_hidden_movable=False),
                                   seed=0)
     assert walling.hidden_by[1] and not walling.movable_now()[1]
-    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50), seed=0)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=50), seed=0)
 
     def in_the_cans_path(p: SearchProblem) -> int:
         boxes = box_rects(p.dest.lo[p.dest.of_object[0]], p.dest.hi[p.dest.of_object[0]])
@@ -348,21 +348,21 @@ def test_before_giving_up_the_thesis_rules_plan_a_place_that_walls_in():
     thesis' rules put the tea box there (it reveals what stands behind it)."""
     belief = synthetic_belief(list(_front_and_behind_belief().objects),
                               lambda c: (c[:, 0] < 0.51) & (np.abs(c[:, 1]) < 0.12))
-    strict = replace(SearchParams(k_t=500, k_v=20), thesis_last_resort=False)
+    strict = SearchParams.of(k_t=500, k_v=20).updated(thesis_last_resort=False)
     stopped, _ = plan_step("adaptive", belief, 2, strict, np.random.default_rng(0))
     assert stopped.exhausted and stopped.reason == NO_MOVES
-    plan, problem = plan_step("adaptive", belief, 2, replace(strict, thesis_last_resort=True),
+    plan, problem = plan_step("adaptive", belief, 2, strict.updated(thesis_last_resort=True),
                               np.random.default_rng(0))
     assert plan.gain > 0 and plan.stats.get("thesis_rules") and plan.moves[0].object == 0
-    assert not problem.params.keep_hidden_movable and not problem.params.thesis_last_resort
+    assert not problem.params.placement.keep_hidden_movable and not problem.params.gain.thesis_last_resort
     box = box_rects(np.array([plan.moves[0].dest_lo]), np.array([plan.moves[0].dest_hi]))
     assert rects_overlap(box, problem.access_rects[1]).any()  # in the can's path after all
 
 
 def test_places_keep_clear_of_other_objects(belief):
-    params = SearchParams(k_t=500, k_v=20)
+    params = SearchParams.of(k_t=500, k_v=20)
     problem = SearchProblem.build(belief, params, seed=1)
-    c = params.object_clearance
+    c = params.placement.object_clearance
     for i in range(len(problem.objects)):
         others = np.arange(len(problem.objects)) != i
         for d in problem.dest.of_object[i]:
@@ -373,20 +373,20 @@ def test_places_keep_clear_of_other_objects(belief):
 
 
 def test_moves_the_robot_refused_are_not_proposed_again(belief):
-    params = SearchParams(k_t=500, k_v=20, tray_slots=2)
+    params = SearchParams.of(k_t=500, k_v=20, tray_slots=2)
     problem = SearchProblem.build(belief, params, seed=1)
     o = int(np.flatnonzero(problem.movable_now() & problem.graspable)[0])
     ds = problem.dest.of_object[o]
     place = next(problem.move(int(d)) for d in ds if problem.dest.kind[d] == "pick")
     remove = next(problem.move(int(d)) for d in ds if problem.dest.kind[d] == REMOVE)
-    again = SearchProblem.build(belief, SearchParams(k_t=500, k_v=20, tray_slots=2,
+    again = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=20, tray_slots=2,
                                                      refused=(place, remove)), seed=1)
     target = (np.array(place.dest_lo[:2]) + place.dest_hi[:2]) / 2
     kinds = [again.dest.kind[d] for d in again.dest.of_object[o]]
     assert REMOVE not in kinds and "pick" in kinds
     for d in again.dest.of_object[o]:
         centre = (again.dest.lo[d][:2] + again.dest.hi[d][:2]) / 2
-        assert np.linalg.norm(centre - target) > params.refused_radius
+        assert np.linalg.norm(centre - target) > params.refusals.refused_radius
     others = [i for i in range(len(again.objects)) if i != o]  # other objects keep theirs
     assert [len(again.dest.of_object[i]) for i in others] == [
         len(problem.dest.of_object[i]) for i in others]
@@ -400,24 +400,24 @@ def test_a_refusal_follows_its_object_re_perceived_deeper_not_its_neighbour():
     belief = synthetic_belief([deep, beside], lambda c: c[:, 0] < 0.51)
     seen_then = Move(7, REMOVE, (0.52, -0.03, SHELF.support_z), (0.56, 0.03, SHELF.support_z + 0.14),
                      (0.29, -0.43, 0.62), (0.33, -0.37, 0.76))
-    params = SearchParams(k_t=300, k_v=10, tray_slots=2, refused=(seen_then,))
+    params = SearchParams.of(k_t=300, k_v=10, tray_slots=2, refused=(seen_then,))
 
     def removes(p: SearchParams) -> list[int]:
         problem = SearchProblem.build(belief, p, seed=0)
         return sorted(int(problem.dest.obj[d]) for d in range(len(problem.dest.obj))
                       if problem.dest.kind[d] == REMOVE)
 
-    assert removes(replace(params, refused=())) == [0, 1]
+    assert removes(params.updated(refused=())) == [0, 1]
     assert removes(params) == [1]  # the deeper box is the refused one; its neighbour is not
-    assert removes(replace(params, refused_source_overlap=2.0)) == [0, 1]  # the centre alone
+    assert removes(params.updated(refused_source_overlap=2.0)) == [0, 1]  # the centre alone
     # A source between two boxes belongs to the one it overlaps most, never to both.
     between = replace(seen_then, source_lo=(0.52, 0.025, SHELF.support_z),
                       source_hi=(0.58, 0.10, SHELF.support_z + 0.14))  # 7 % and 17 % overlap
-    assert removes(replace(params, refused=(between,), refused_source_overlap=0.05)) == [0]
+    assert removes(params.updated(refused=(between,), refused_source_overlap=0.05)) == [0]
     # Perception merged the refused box with its neighbour: a wider box, another object.
     merged = _box(0, [0.52, -0.03, SHELF.support_z], [0.66, 0.10, SHELF.support_z + 0.14])
     wide = synthetic_belief([merged], lambda c: c[:, 0] < 0.51)
-    problem = SearchProblem.build(wide, replace(params, max_grasp_width=0.2), seed=0)
+    problem = SearchProblem.build(wide, params.updated(max_grasp_width=0.2), seed=0)
     assert REMOVE in problem.dest.kind
 
 
@@ -457,10 +457,10 @@ def test_pushes_never_strand_an_object_against_a_side_wall():
     def stranded(m: Any) -> bool:
         return m.dest_hi[1] + need > wall_y + 1e-9
 
-    thesis = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50,
+    thesis = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=50,
                                                       keep_pushes_reversible=False), seed=0)
     assert any(stranded(m) for m in pushes(thesis))  # slid against the wall: stuck there
-    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50), seed=0)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=50), seed=0)
     kept = pushes(problem)
     assert kept and not any(stranded(m) for m in kept)
     assert any(m.dest_hi[1] > m.source_hi[1] for m in kept)  # towards the wall, not too far
@@ -475,12 +475,12 @@ def test_a_push_takes_the_pitched_hand_where_only_that_reaches():
     level = np.where(ys < -0.30, np.nan, 0.60)  # no level push start beyond y = -0.30
     pitched = np.full(len(ys), 0.65)
     reach = FrontReach(ys, level, level, pitched, pitched)
-    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50, reach=reach), seed=0)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=50, reach=reach), seed=0)
     moves = [problem.move(int(d)) for d in problem.dest.of_object[0]]
     away = [m for m in moves if m.dest_lo[1] > m.source_lo[1]]
     assert away  # the hand starts at y = -0.29 - 1.75 cm: only the pitched hand reaches it
     level_only = FrontReach(ys, level, level, np.full(len(ys), np.nan), np.full(len(ys), np.nan))
-    none = SearchProblem.build(belief, SearchParams(k_t=500, k_v=50, reach=level_only), seed=0)
+    none = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=50, reach=level_only), seed=0)
     assert not any(m.dest_lo[1] > m.source_lo[1]
                    for m in (none.move(int(d)) for d in none.dest.of_object[0]))
 
@@ -490,9 +490,9 @@ def test_a_push_against_the_wall_is_the_last_resort():
     it cannot be pushed inwards; a push towards the wall strands it there for good, but is
     the only move that reveals anything: plan_step takes it rather than give up."""
     belief = _corner_box_belief(gap=0.06)
-    params = SearchParams(k_t=500, k_v=50)
+    params = SearchParams.of(k_t=500, k_v=50)
     assert not SearchProblem.build(belief, params, seed=0).movable_now().any()
-    off = replace(params, keep_pushes_reversible=False)
+    off = params.updated(keep_pushes_reversible=False)
     assert SearchProblem.build(belief, off, seed=0).movable_now()[0]
     for planner in ("adaptive", "greedy"):
         plan, _ = plan_step(planner, belief, 2, params, np.random.default_rng(0), max_horizon=2)
@@ -508,9 +508,9 @@ def test_a_push_may_strand_an_object_when_nothing_behind_it_is_in_reach():
     ys = np.round(np.arange(-0.36, 0.3601, 0.01), 3)
     deep = np.full(len(ys), 0.70)
     shallow = np.full(len(ys), 0.60)  # grasps to 0.60 m: nothing behind the box
-    params = SearchParams(k_t=500, k_v=50, reach=FrontReach(ys, deep, deep, deep, deep))
+    params = SearchParams.of(k_t=500, k_v=50, reach=FrontReach(ys, deep, deep, deep, deep))
     assert not SearchProblem.build(belief, params, seed=0).movable_now().any()
-    params = replace(params, reach=FrontReach(ys, shallow, deep, shallow, deep))
+    params = params.updated(reach=FrontReach(ys, shallow, deep, shallow, deep))
     problem = SearchProblem.build(belief, params, seed=0)
     moves = [problem.move(int(d)) for d in problem.dest.of_object[0]]
     assert moves and all(m.dest_lo[1] > m.source_lo[1] for m in moves)  # towards the wall
@@ -539,14 +539,14 @@ def test_space_seen_free_stays_free_under_a_box_put_there():
     before the box came), so moving that box away reveals nothing. The thesis' free state
     counts its footprint as hidden, and every move of the box as a reveal."""
     belief = _box_put_on_seen_free_belief()
-    params = SearchParams(k_t=1500, k_v=12)
+    params = SearchParams.of(k_t=1500, k_v=12)
     problem = SearchProblem.build(belief, params, seed=2)
     assert problem.k > 300
     seen_free = belief.voxels.seen_free
     assert not seen_free[problem.voxels.grid.index(problem.centers[problem.sv].reshape(-1, 3))].any()
     ds, gains, _ = problem._single(0)
     assert len(ds) >= 5 and (gains == 0).all()
-    thesis = SearchProblem.build(belief, replace(params, seen_free_stays_free=False), seed=2)
+    thesis = SearchProblem.build(belief, params.updated(seen_free_stays_free=False), seed=2)
     ds, gains, _ = thesis._single(0)
     assert len(ds) >= 5 and (gains > 0).mean() > 0.5
 
@@ -559,7 +559,7 @@ def test_before_giving_up_a_box_put_on_seen_free_space_is_moved():
     belief = replace(belief, objects=belief.objects[:1], voxels=replace(
         belief.voxels, seen_free=seen_free, occupied=belief.voxels.grid.in_boxes(
             np.array([belief.objects[0].lo]), np.array([belief.objects[0].hi]))))
-    params = SearchParams(k_t=500, k_v=12)
+    params = SearchParams.of(k_t=500, k_v=12)
     problem = SearchProblem.build(belief, params, seed=0)
     assert problem.k == 0
     plan, _ = plan_step("adaptive", belief, 2, params, np.random.default_rng(0))

@@ -36,7 +36,7 @@ def nearest(belief, spec):
 
 
 def planned_move(belief, obj, kind: str) -> Move:
-    problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=10), seed=0)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=10), seed=0)
     i = next(k for k, o in enumerate(problem.objects) if o.id == obj.id)
     ds = problem.dest.of_object[i]
     assert len(ds) and problem.dest.kind[int(ds[0])] == kind
@@ -141,7 +141,7 @@ def test_remove_to_the_tray_and_replace():
         # The planner's replace (the tray full again: its record) puts the can where planned.
         belief = perceive(world.observe(), belief)
         items = (TrayItem(record["tray_slot"], tuple(record["size"])),)
-        problem = SearchProblem.build(belief, SearchParams(k_t=500, k_v=10, tray_slots=0,
+        problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=10, tray_slots=0,
                                                            tray_items=items), seed=0)
         move = next(problem.move(int(d)) for d in range(len(problem.dest.obj))
                     if problem.dest.kind[d] == REPLACE)

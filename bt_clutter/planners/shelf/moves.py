@@ -1,0 +1,478 @@
+"""Movable objects and their moves (thesis 3.4.1 planning b and d): the hand's path to
+each object, and the sampled destinations of picks, pushes, removes and replaces with
+the checks that keep them valid (collisions, reach, the rules beyond the thesis)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief
+from bt_clutter.domain.shelf import (
+    FrontHand,
+)
+from bt_clutter.geometry.shelf import (
+    OUTSIDE,
+    FreeMap,
+    box_rects,
+    grasp_x,
+    push_front,
+    push_pose,
+    rects_overlap,
+    segments_hit_boxes,
+)
+from bt_clutter.planners.shelf.samples import footprint_overlap
+from bt_clutter.planners.shelf.settings import (
+    REMOVE,
+    REPLACE,
+    WALL,
+    SearchParams,
+    TrayItem,
+)
+
+
+@dataclass
+class Destinations:
+    """The sampled destinations of every object, flat (index d)."""
+
+    obj: np.ndarray  # (n,) object index
+    kind: list[str]
+    lo: np.ndarray  # (n, 3) the object's box at the destination
+    hi: np.ndarray
+    rects: list[np.ndarray]  # footprints that must stay clear (besides the box itself)
+    occ: np.ndarray  # (n_voxels_used, n) bool: the box there hides the voxel
+    hides_face: np.ndarray  # (n, N) bool: the box there hides part of object j's front face
+    blocks_access: np.ndarray  # (n, N) bool: ... or stands in object j's grasp corridor
+    of_object: list[np.ndarray]  # per object (then per tray item), its destination indices
+    first_ok: np.ndarray  # (n,) bool: may be the first move (a remove with the tray full may not)
+
+    def __post_init__(self) -> None:
+        self.occ_f = self.occ.astype(np.float32)  # for sparse products
+
+
+
+class MoveSampling:
+    """The moves half of :class:`~bt_clutter.planners.shelf.problem.SearchProblem`: which
+    objects can be moved and where to (planning b and d). A mixin: the state it reads
+    is what ``SearchProblem.__init__`` computes, declared here for the type checker."""
+
+    belief: ShelfBelief
+    params: SearchParams
+    rng: np.random.Generator
+    eye: np.ndarray
+    voxels: VoxelBelief
+    objects: list[ObjectBox]
+    tray_items: list[TrayItem]
+    n_items: int
+    lo: np.ndarray
+    hi: np.ndarray
+    bits: np.ndarray
+    timings: dict[str, float]
+    centers: np.ndarray
+    face_points: list[np.ndarray]
+    hidden_by: np.ndarray
+    graspable: np.ndarray
+    box_rects: np.ndarray
+    walls: np.ndarray
+    hands: list[FrontHand]
+    access_rects: list[np.ndarray]
+    access_blockers: np.ndarray
+    refusal_owners: list[int]
+    free_map: FreeMap
+
+    def _face(self, o: ObjectBox) -> np.ndarray:
+        """Points on the box's front face, inset by ``face_margin`` (tested for occlusion)."""
+        m = self.params.hand.face_margin
+        ys = np.linspace(o.lo[1] + m, o.hi[1] - m, 5) if o.hi[1] - o.lo[1] > 2 * m else [o.center[1]]
+        zs = np.linspace(o.lo[2] + m, o.hi[2] - m, 5) if o.hi[2] - o.lo[2] > 2 * m else [o.center[2]]
+        gy, gz = np.meshgrid(ys, zs, indexing="ij")
+        return np.stack([np.full(gy.size, o.lo[0] - 1e-3), gy.ravel(), gz.ravel()], axis=1)
+
+    def _hand_for(self, i: int, o: ObjectBox) -> FrontHand | None:
+        """The level hand when the robot's reach model says it reaches object ``i``'s grasp
+        (graspable) or a push pose on either of its sides, else the pitched hand when that
+        does, else None. Without a reach model: the level hand."""
+        p = self.params
+        if p.hand.reach is None:
+            return p.hand.level
+        for hand in (p.hand.level, p.hand.pitched):
+            if self.graspable[i]:
+                if p.hand.reach.reachable("grasp", grasp_x(o, hand), float(o.center[1]),
+                                     hand.approach)[0]:
+                    return hand
+                continue
+            poses = [push_pose(o.lo, o.hi, sign, hand, support_z=self.belief.support_z)
+                     for sign in (1.0, -1.0)]
+            if any(p.hand.reach.reachable("push", q.x_tip, q.y_start, hand.approach)[0] for q in poses):
+                return hand
+        return None
+
+    def _corridor_free(self, xg: np.ndarray, y: np.ndarray, hand: FrontHand) -> np.ndarray:
+        """(n,) bool: the hand's housing and wrist footprints reaching to grasps at
+        ``(xg, y)`` (the part inside the shelf) lie in known-free columns."""
+        x0 = float(self.voxels.grid.lo[0])
+        out = np.ones(len(xg), dtype=bool)
+        for half, behind in ((hand.palm_half_width, hand.palm_behind),
+                             (hand.wrist_half_width, hand.wrist_behind)):
+            x1 = xg - behind
+            rects = np.stack([np.full(len(xg), x0), y - half, x1, y + half], axis=1)
+            inside = x1 > x0 + 1e-9
+            out &= ~inside | self.free_map.free(rects)
+        return out
+
+    def _blockers(self, rects: np.ndarray, own: int) -> int:
+        """Bit set of the objects (other than ``own``) whose footprints meet ``rects``,
+        with :data:`WALL` set when they reach into the shelf's walls."""
+        if len(rects) == 0:
+            return 0
+        wall = int(WALL) if rects_overlap(rects, self.walls).any() else 0
+        if len(self.objects) == 0:
+            return wall
+        hit = np.asarray(rects_overlap(rects, self.box_rects).any(axis=0))
+        hit[own] = False
+        return int((hit.astype(np.int64) * self.bits[: len(self.objects)]).sum()) | int(wall)
+
+    def _blockers_many(self, rects: np.ndarray, own: int) -> np.ndarray:
+        """(n,) bit sets of the objects (other than ``own``) meeting any of ``rects`` (n, r, 4)."""
+        n, r = rects.shape[:2]
+        if n == 0 or len(self.objects) == 0:
+            return np.zeros(n, dtype=np.int64)
+        flat = rects.reshape(-1, 4)
+        empty = (flat[:, 2] <= flat[:, 0]) | (flat[:, 3] <= flat[:, 1])
+        hit = np.asarray(rects_overlap(flat, self.box_rects) & ~empty[:, None])
+        if 0 <= own < hit.shape[1]:  # (a tray item's own is beyond the shelf's objects)
+            hit[:, own] = False
+        hit = np.asarray(hit.reshape(n, r, -1).any(axis=1))
+        walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
+        result: np.ndarray = (hit.astype(np.int64) * self.bits[None, : len(self.objects)]).sum(axis=1) | np.where(walls, WALL, 0)
+        return result
+
+    def _refused(self, i: int, kind: str) -> np.ndarray:
+        """(r, 2) destination centres of the refused moves of ``kind`` of item ``i`` (an
+        object, or a tray item for a replace): those whose source it stands on now."""
+        out = [(np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
+               for m, owner in zip(self.params.refusals.refused, self.refusal_owners, strict=True)
+               if m.kind == kind and owner == i]
+        return np.array(out).reshape(-1, 2)
+
+    def _refusal_owners(self) -> list[int]:
+        """Per refused move, the item standing where its source stood (-1: none)."""
+        p = self.params
+        n = len(self.objects)
+        owners = []
+        for m in p.refusals.refused:
+            src_lo, src_hi = np.asarray(m.source_lo), np.asarray(m.source_hi)
+            centre = (src_lo[:2] + src_hi[:2]) / 2.0
+            if m.kind == REPLACE:  # the tray's own record: the item on the move's slot
+                owners.append(next((n + t for t, item in enumerate(self.tray_items)
+                                    if item.slot == m.object), -1))
+                continue
+            if n == 0:
+                owners.append(-1)
+                continue
+            near = np.linalg.norm((self.lo[:, :2] + self.hi[:, :2]) / 2.0 - centre, axis=1)
+            overlap = footprint_overlap(self.lo, self.hi, src_lo, src_hi)
+            as_wide = np.abs((self.hi[:, 1] - self.lo[:, 1]) - (src_hi[1] - src_lo[1])) <= (
+                p.refusals.refused_source_width)
+            match = (near <= p.refusals.refused_source_radius) | (as_wide & (overlap >= p.refusals.refused_source_overlap))
+            if not match.any():
+                owners.append(-1)
+                continue
+            # The most overlapping match (ties: the nearest centre).
+            order = np.lexsort((near, -overlap))
+            owners.append(int(next(j for j in order if match[j])))
+        return owners
+
+    def _crowds(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
+        """(n,) bool: the boxes ``lo..hi`` come within ``object_clearance`` of another
+        object's box (perception would merge the two)."""
+        others = np.arange(len(self.objects)) != own
+        if not others.any():
+            return np.zeros(len(lo), dtype=bool)
+        c = self.params.placement.object_clearance
+        rects = box_rects(lo, hi) + np.array([[-c, -c, c, c]])
+        return np.asarray(rects_overlap(rects, self.box_rects[others]).any(axis=1))
+
+    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False) -> np.ndarray:
+        """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
+        of, another object that is movable now (``every``: or hidden or blocked now, but
+        within the hand's reach: it would be walled in for when it is uncovered)."""
+        out = np.zeros(len(lo), dtype=bool)
+        rects = box_rects(lo, hi)
+        for j in range(len(self.objects)):
+            if j == own:
+                continue
+            if every:
+                if self.access_blockers[j] & WALL:
+                    continue
+            elif self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
+                continue
+            out |= segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
+            if len(self.access_rects[j]):
+                out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
+        return out
+
+    def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
+                   strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Pushes of ``o`` by ``dy`` (n,) with ``hand``: (n,) bool, the robot's reach model
+        reaches where each starts and ends (all, without a model), and (n, 4, 4) the
+        footprints that must stay clear: the newly covered ``strip`` and push_rects."""
+        p = self.params
+        n = len(dy)
+        sz = self.belief.support_z
+        pose_pos = push_pose(o.lo, o.hi, 1.0, hand, support_z=sz)
+        pose_neg = push_pose(o.lo, o.hi, -1.0, hand, support_z=sz)
+        y_hand = np.where(sign > 0, pose_pos.y_start, pose_neg.y_start)
+        y0, y1 = np.minimum(y_hand, y_hand + dy), np.maximum(y_hand, y_hand + dy)
+        x_tip = pose_pos.x_tip
+        ok = np.ones(n, dtype=bool)
+        if p.hand.reach is not None:  # where the push starts and where it ends
+            ok &= p.hand.reach.reachable("push", np.full(n, x_tip), y_hand, hand.approach)
+            ok &= p.hand.reach.reachable("push", np.full(n, x_tip), y_hand + dy, hand.approach)
+        z = np.zeros(n)
+        x_out = p.hand.layout.front_x - OUTSIDE
+        fingers, housing = hand.pusher_finger_half_width, hand.pusher_half_width
+        wrist = hand.pusher_wrist_half_width
+        # push_rects, for every candidate at once.
+        r = np.stack([
+            strip,
+            np.stack([z + x_tip - hand.pusher_housing_behind, y0 - fingers,
+                      z + x_tip + hand.pusher_reach, y1 + fingers], 1),
+            np.stack([z + x_out, y0 - housing, z + x_tip + hand.pusher_housing_reach,
+                      y1 + housing], 1),
+            np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
+                      y1 + wrist], 1),
+        ], axis=1)
+        return ok, r
+
+    def _reach_behind(self, lo: np.ndarray, hi: np.ndarray,
+                      hands: Sequence[FrontHand]) -> np.ndarray:
+        """(n,) bool: the hand reaches a grasp just behind the boxes ``lo..hi`` (the grasp
+        target of an object standing right behind one, across its width and the open
+        fingers' half span beyond): only then can a box stranded there wall anything in.
+        Behind the second row of an outer column the robot reaches nothing, so a push
+        against the wall there costs nothing (and often uncovers the corner)."""
+        reach = self.params.hand.reach
+        if reach is None:
+            return np.ones(len(lo), dtype=bool)
+        out = np.zeros(len(lo), dtype=bool)
+        t = np.linspace(0.0, 1.0, 7)[None, :]
+        for h in hands:
+            m = h.max_opening / 2.0
+            ys = (lo[:, 1:2] - m) + t * (hi[:, 1:2] - lo[:, 1:2] + 2 * m)  # (n, 7)
+            x = np.repeat(hi[:, 0] + self.params.placement.clearance + h.grasp_depth, ys.shape[1])
+            out |= reach.reachable("grasp", x, ys.ravel(), h.approach).reshape(ys.shape).any(axis=1)
+        return out
+
+    def _push_back_fits(self, dlo: np.ndarray, dhi: np.ndarray, sign: np.ndarray,
+                        hand: FrontHand) -> np.ndarray:
+        """(n,) bool: at the destinations ``dlo..dhi`` of pushes along ``sign``, the turned
+        hand still fits (and reaches) on the far side, to push the object back: the shelf's
+        walls are there for good, so a push-only box slid against a side wall can never be
+        pulled out of the corner column again, and walls in whatever stands behind it."""
+        if len(dlo) == 0:
+            return np.zeros(0, dtype=bool)
+        # A push keeps the object's depth and height: one x for every destination.
+        x_tip = push_pose(dlo[0], dhi[0], 1.0, hand, support_z=self.belief.support_z).x_tip
+        gap = 0.005  # push_pose's
+        fingers = hand.pusher_finger_half_width
+        y_back = np.where(sign > 0, dhi[:, 1] + fingers + gap, dlo[:, 1] - fingers - gap)
+        n = len(y_back)
+        x_out = self.params.hand.layout.front_x - OUTSIDE
+        rects = np.concatenate([
+            np.stack([np.full(n, x_tip - hand.pusher_housing_behind), y_back - fingers,
+                      np.full(n, x_tip + hand.pusher_reach), y_back + fingers], 1),
+            np.stack([np.full(n, x_out), y_back - hand.pusher_half_width,
+                      np.full(n, x_tip + hand.pusher_housing_reach),
+                      y_back + hand.pusher_half_width], 1),
+            np.stack([np.full(n, x_out), y_back - hand.pusher_wrist_half_width,
+                      np.full(n, x_tip - hand.pusher_wrist_behind),
+                      y_back + hand.pusher_wrist_half_width], 1)])
+        empty = (rects[:, 2] <= rects[:, 0]) | (rects[:, 3] <= rects[:, 1])
+        hits = rects_overlap(rects, self.walls).any(axis=1) & ~empty
+        ok = np.asarray(~np.asarray(hits).reshape(3, n).any(axis=0), dtype=bool)
+        if self.params.hand.reach is not None:
+            ok &= self.params.hand.reach.reachable("push", np.full(n, x_tip), y_back, hand.approach)
+        return ok
+
+    def _place_candidates(self, o: ObjectBox, hand: FrontHand) -> tuple[
+            np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
+        """Candidate places of the box ``o`` anywhere on the shelf, put down by ``hand``:
+        the boxes there (lo, hi), whether each is valid so far (free footprint, far enough,
+        within reach, the hand through known-free space) and the footprints that must stay
+        clear (n, 5, 4). None when the box does not fit on the shelf at all."""
+        p = self.params
+        blo, bhi = self.belief.box_lo, self.belief.box_hi
+        x_out = p.hand.layout.front_x - OUTSIDE
+        depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
+        n = p.placement.candidates_per_destination * p.placement.k_v
+        x_hi = bhi[0] - depth / 2 - p.placement.clearance
+        x_lo = blo[0] + depth / 2 + p.placement.clearance
+        y_lo, y_hi = blo[1] + width / 2 + p.placement.clearance, bhi[1] - width / 2 - p.placement.clearance
+        if x_hi <= x_lo or y_hi <= y_lo:
+            return None
+        cx = x_lo + self.rng.random(n) * (x_hi - x_lo)
+        cy = y_lo + self.rng.random(n) * (y_hi - y_lo)
+        shift = np.stack([cx - o.center[0], cy - o.center[1], np.zeros(n)], axis=1)
+        dlo, dhi = o.lo[None] + shift, o.hi[None] + shift
+        c = p.placement.clearance
+        footprint = np.stack([dlo[:, 0] - c, dlo[:, 1] - c, dhi[:, 0] + c, dhi[:, 1] + c],
+                             axis=1)
+        ok = np.hypot(shift[:, 0], shift[:, 1]) >= p.placement.min_displacement
+        ok &= self.free_map.free(footprint)
+        xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
+        if p.hand.reach is not None:  # the place: the grasp pose at the destination
+            ok &= p.hand.reach.reachable("grasp", xg, cy, hand.approach)
+        # The hand placing it reaches through known-free space only: deep in the
+        # shelf, a hand passing unseen space beside the destination would meet
+        # what hides there (and the object placed there could wall it in).
+        ok &= self._corridor_free(xg, cy, hand)
+        span = hand.finger_half_span(width)
+        z = np.zeros(n)
+        r = np.stack([
+            np.stack([z + x_out, dlo[:, 1], dhi[:, 0], dhi[:, 1]], 1),  # carried in
+            np.stack([z + x_out, cy - span, xg + hand.finger_reach, cy + span], 1),
+            np.stack([z + x_out, cy - hand.palm_half_width, xg - hand.palm_behind,
+                      cy + hand.palm_half_width], 1),
+            np.stack([z + x_out, cy - hand.wrist_half_width, xg - hand.wrist_behind,
+                      cy + hand.wrist_half_width], 1),
+            footprint], axis=1)
+        return dlo, dhi, ok, r
+
+    def _sample_destinations(self) -> Destinations:
+        p = self.params
+        objs: list[int] = []
+        kinds: list[str] = []
+        los: list[np.ndarray] = []
+        his: list[np.ndarray] = []
+        rects: list[np.ndarray] = []
+        blo, bhi = self.belief.box_lo, self.belief.box_hi
+
+        def keep(i: int, o: ObjectBox, kind: str, dlo: np.ndarray, dhi: np.ndarray,
+                 ok: np.ndarray, r: np.ndarray) -> None:
+            """The first ``k_v`` candidates that pass the checks against other objects."""
+            refused = self._refused(i, kind)
+            if len(refused):
+                centre = (dlo[:, :2] + dhi[:, :2]) / 2.0
+                near = np.linalg.norm(centre[:, None] - refused[None], axis=2)
+                ok = ok & (near > p.refusals.refused_radius).all(axis=1)
+            cand = np.flatnonzero(ok)
+            cand = cand[self._blockers_many(r[cand], i) == 0]
+            places = kind in ("pick", REPLACE)
+            if places and len(cand) and p.placement.object_clearance > p.placement.clearance:
+                cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
+            if p.placement.keep_others_movable and len(cand):
+                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
+                                          every=places and p.placement.keep_hidden_movable)]
+            for k in cand[: p.placement.k_v]:
+                objs.append(i)
+                kinds.append(kind)
+                los.append(dlo[k])
+                his.append(dhi[k])
+                rr = r[k]
+                rects.append(rr[(rr[:, 2] > rr[:, 0]) & (rr[:, 3] > rr[:, 1])])
+
+        # Removes while the tray has a free slot, or can have one (a replace first).
+        can_remove = p.tray.tray_slots > 0 or bool(self.tray_items)
+        for i, o in enumerate(self.objects):
+            hand = self.hands[i]  # a move keeps the hand it picks the object with
+            n = p.placement.candidates_per_destination * p.placement.k_v
+            if self.graspable[i]:
+                placed = self._place_candidates(o, hand)
+                if placed is None:
+                    continue
+                dlo, dhi, ok, r = placed
+                kind = "pick"
+            elif o.hi[2] - self.belief.support_z >= p.push.min_push_height:
+                mag = p.push.min_push + self.rng.random(n) * (p.push.max_push - p.push.min_push)
+                sign = np.where(self.rng.random(n) < 0.5, -1.0, 1.0)
+                dy = sign * mag
+                dlo = o.lo[None] + np.stack([np.zeros(n), dy, np.zeros(n)], 1)
+                dhi = o.hi[None] + np.stack([np.zeros(n), dy, np.zeros(n)], 1)
+                c = p.placement.clearance
+                ok = (dlo[:, 1] >= blo[1] + c) & (dhi[:, 1] <= bhi[1] - c)
+                # The newly covered strip; the hand pushes from the far side.
+                strip = np.stack([np.full(n, o.lo[0] - c),
+                                  np.where(sign > 0, o.hi[1], dlo[:, 1] - c),
+                                  np.full(n, o.hi[0] + c),
+                                  np.where(sign > 0, dhi[:, 1] + c, o.lo[1])], axis=1)
+                # Its front must be seen free (push_front); behind, the object's own shadow
+                # hides the space beside it, which must only hold no known object.
+                ok &= self.free_map.free(push_front(strip, o, sign, self.voxels.grid.size))
+                # Each push with the hand the robot takes for it (the primitive's choice): the
+                # level one where it reaches the push's start and end, else the pitched one.
+                hands = (hand,) if p.hand.reach is None else (p.hand.level, p.hand.pitched)
+                taken = np.zeros(n, dtype=bool)
+                r = np.zeros((n, 4, 4))
+                for h in hands:
+                    reach_h, r_h = self._push_with(o, h, sign, dy, strip)
+                    use = reach_h & ~taken
+                    r[use] = r_h[use]
+                    taken |= use
+                ok &= taken
+                if p.push.keep_pushes_reversible:
+                    back = ~self._reach_behind(dlo, dhi, hands)
+                    for h in hands:  # with either hand
+                        back |= self._push_back_fits(dlo, dhi, sign, h)
+                    ok &= back
+                kind = "push"
+            else:
+                continue
+            if kind == "pick" and can_remove and not len(self._refused(i, REMOVE)):
+                # Off the shelf to the tray (first: of equal gains, the move that walls
+                # nothing in, not even what is still unseen): the box stands on the tray,
+                # outside every line of sight into the shelf, and hides or blocks nothing.
+                tx, ty = p.tray.tray_layout.slot_xy(0)
+                shift = np.array([tx - o.center[0], ty - o.center[1], p.tray.tray_layout.top_z - o.lo[2]])
+                objs.append(i)
+                kinds.append(REMOVE)
+                los.append(o.lo + shift)
+                his.append(o.hi + shift)
+                rects.append(np.zeros((0, 4)))
+            keep(i, o, kind, dlo, dhi, ok, r)
+        # Replaces: a tray object placed like a pick, with the level hand, anywhere the
+        # hand puts it through known-free space without hiding or walling in an object.
+        n_obj = len(self.objects)
+        for t, item in enumerate(self.tray_items):
+            o = self.tray_box(item, on_support=True)
+            placed = self._place_candidates(o, p.hand.level)
+            if placed is not None:
+                keep(n_obj + t, o, REPLACE, *placed)
+        lo = np.array(los).reshape(-1, 3)
+        hi = np.array(his).reshape(-1, 3)
+        occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
+        hides_face = np.zeros((len(lo), self.n_items), dtype=bool)
+        blocks = np.zeros((len(lo), self.n_items), dtype=bool)
+        removes = np.array([k == REMOVE for k in kinds], dtype=bool)
+        if len(lo):
+            drects = box_rects(lo, hi)
+            for j in range(n_obj):
+                hides_face[:, j] = segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(0)
+                if len(self.access_rects[j]):
+                    blocks[:, j] = rects_overlap(drects, self.access_rects[j]).any(axis=1)
+            occ[:, removes] = False
+            hides_face[removes] = False
+            blocks[removes] = False
+        obj_arr = np.array(objs, dtype=np.int64)
+        return Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
+                             [np.flatnonzero(obj_arr == i) for i in range(self.n_items)],
+                             self._first_ok(kinds))
+
+    def _first_ok(self, kinds: Sequence[str]) -> np.ndarray:
+        """(n,) bool: the destination may be a plan's first move (a remove needs a free
+        tray slot now; with the tray full only after a replace)."""
+        return np.array([k != REMOVE or self.params.tray.tray_slots > 0 for k in kinds], dtype=bool)
+
+    def tray_box(self, item: TrayItem, on_support: bool = False) -> ObjectBox:
+        """The box of a tray object standing on its slot (what a replace takes back), or
+        (``on_support``) at the slot's x, y but on the shelf's support, to place it from."""
+        x, y = self.params.tray.tray_layout.slot_xy(item.slot)
+        dx, dy, h = item.size
+        z = self.belief.support_z if on_support else self.params.tray.tray_layout.top_z
+        lo, hi = np.array([x - dx / 2, y - dy / 2, z]), np.array([x + dx / 2, y + dy / 2, z + h])
+        return ObjectBox(-1 - item.slot, lo, hi, lo, hi, np.zeros(3), 0)
+
+    # ------------------------------------------------------------------ feasibility
+

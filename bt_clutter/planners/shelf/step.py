@@ -1,0 +1,123 @@
+"""The tree's planning step on the shelf (what ``plan_shelf_search`` calls): the named
+planner at the current horizon, the last resorts before the search gives up."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from bt_clutter.beliefs.shelf import ShelfBelief
+from bt_clutter.planners.shelf.problem import SearchProblem
+from bt_clutter.planners.shelf.settings import (
+    NO_GAIN,
+    NO_MOVES,
+    NOT_HERE,
+    PLANNERS,
+    SearchParams,
+    ShelfPlan,
+)
+
+
+def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
+    """Random baseline: one valid move drawn uniformly (its gain reported, not used)."""
+    t0 = time.perf_counter()
+    if problem.k == 0:
+        return ShelfPlan((), 0.0, 0, 0, 1, exhausted=True, reason=NOT_HERE)
+    movable = np.flatnonzero(problem.movable_items())
+    options = [int(d) for o in movable for d in problem.dest.of_object[int(o)]
+               if problem.dest.first_ok[d]]
+    if not options:
+        return ShelfPlan((), 0.0, 0, problem.k, 1, exhausted=True, reason=NO_MOVES)
+    d = options[int(rng.integers(len(options)))]
+    o = int(problem.dest.obj[d])
+    gain = int(problem.revealed_by([d], int(problem.bits[o])).sum())
+    return problem._plan([d], gain, 1, 1, t0)
+
+
+def thesis_rules(params: SearchParams) -> SearchParams:
+    """``params`` with only the thesis' rules for destinations (free, no collision, within
+    reach): places may hide or block other objects and stand next to them, pushes may
+    strand an object against a side wall."""
+    return params.updated(keep_others_movable=False, keep_hidden_movable=False,
+                          keep_pushes_reversible=False,
+                          object_clearance=params.placement.clearance, thesis_last_resort=False)
+
+
+def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
+              rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
+    """One planning step for the tree (:func:`_plan_once`). With ``seen_free_stays_free``,
+    a step that would end the search plans once more on the thesis' free state (space
+    under a box counts as free only once the box leaves): its gains are those of the
+    boxes put onto space seen free, and moving such a box can still free a way to what
+    it walls in. The search ends only when that finds nothing either."""
+    plan, problem = _plan_once(planner, belief, horizon, params, rng, max_horizon)
+    if not (plan.exhausted and params.sampling.seen_free_stays_free):
+        return plan, problem
+    alt, alt_problem = _plan_once(planner, belief, horizon,
+                                  params.updated(seen_free_stays_free=False), rng, max_horizon)
+    if alt.exhausted:
+        return plan, problem
+    return replace(alt, seconds=alt.seconds + plan.seconds,
+                   stats={**alt.stats, "footprints_hidden": True}), alt_problem
+
+
+def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
+               rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
+    """One planning step for the tree: the named planner at the current horizon, and the
+    problem it searched (its samples and movable objects, for recordings).
+
+    ``adaptive``: the best plan at ``horizon``; below ``max_horizon`` a plan revealing
+    less than ``min_gain`` of the samples comes back empty, so the tree raises the
+    horizon (Algorithm 1 lines 12-14: the thesis' zero gain, here with a small
+    threshold against slivers along shadow edges); at ``max_horizon`` any gain is
+    taken and zero gain is ``exhausted``. ``greedy``: horizon 1, zero gain is final. ``random``: one random
+    valid move. Every planner stops with ``target not here`` when no target pose is
+    left, and with ``no valid moves`` when nothing can be moved.
+
+    With ``keep_pushes_reversible``, a push that leaves its object against a side wall is
+    a last resort (adaptive and greedy): planned only when, at the longest horizon (or
+    with nothing else to move), no other plan reveals ``min_gain`` of the samples, and
+    then only if it reveals more. With ``thesis_last_resort``, a step that would end the
+    search (no gain at all there) plans once more with the thesis' destination rules
+    only (:func:`thesis_rules`); the search ends only when that finds no gain either.
+    """
+    if planner not in PLANNERS:
+        raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
+    problem = SearchProblem.build(belief, params, rng)
+    if planner == "random":
+        return random_plan(problem, rng), problem
+    h = 1 if planner == "greedy" else int(horizon)
+    plan = problem.best_plan(h)
+    longest = planner == "greedy" or h >= max_horizon
+    if (params.push.keep_pushes_reversible and plan.reason != NOT_HERE and plan.gain < params.gain.min_gain
+            and (longest or plan.exhausted) and not problem.graspable.all()):
+        # The last resort before giving up: pushes that leave an object against a side wall.
+        bold = SearchProblem.build(belief, params.updated(keep_pushes_reversible=False), rng)
+        alt = bold.best_plan(h)
+        if alt.gain > plan.gain:
+            plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
+                **alt.stats, "irreversible_pushes": True})
+            problem = bold
+    if (params.gain.thesis_last_resort and plan.reason != NOT_HERE and plan.gain <= 0
+            and (longest or plan.exhausted)):
+        # Before giving up: the thesis' own rules for destinations.
+        lenient = SearchProblem.build(belief, thesis_rules(params), rng)
+        alt = lenient.best_plan(h)
+        if alt.gain > 0:
+            plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
+                **alt.stats, "thesis_rules": True})
+            problem = lenient
+    if plan.exhausted:
+        return plan, problem
+    if plan.gain > 0 and (longest or plan.gain >= params.gain.min_gain):
+        return plan, problem
+    if longest:
+        return ShelfPlan((), 0.0, 0, plan.samples, h, exhausted=True,
+                         reason=NO_GAIN if planner == "greedy" else NO_MOVES,
+                         seconds=plan.seconds, evaluated=plan.evaluated,
+                         stats=plan.stats), problem
+    # Not worth a move at this horizon: no plan, so the tree raises the horizon.
+    return ShelfPlan((), plan.gain, plan.revealed, plan.samples, h, seconds=plan.seconds,
+                     evaluated=plan.evaluated, stats=plan.stats), problem
