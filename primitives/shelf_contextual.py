@@ -132,7 +132,11 @@ class _CellPrimitive(ArmPrimitive):
     """Runs the shelf search's primitive ``inner`` on a cell action; the outcome also
     says which object (``label``) and, for a relocate, the cells."""
 
-    inner: Any  # Relocate | Remove | Replace, each with its own plan type
+    inner_type: type[Relocate | Remove | Replace]
+    inner: Any  # an inner_type, each with its own plan type
+
+    def __init__(self) -> None:
+        self.inner = self.inner_type()
 
     def execute(self, robot: ArmRobot, plan: CellPlan) -> Execution:
         outcome = yield from self.inner.execute(robot, plan.inner)
@@ -147,8 +151,7 @@ class _CellPrimitive(ArmPrimitive):
                     aliases=("shelf.relocate",),
                     doc="Move the shelf object of one MRF cell to a free place of another.")
 class ShelfRelocate(_CellPrimitive):
-    def __init__(self) -> None:
-        self.inner = Relocate()
+    inner_type = Relocate
 
     def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
         b = require_contextual_shelf(belief, "shelf_contextual.relocate")
@@ -171,8 +174,7 @@ class ShelfRelocate(_CellPrimitive):
 @register_primitive("shelf_contextual.remove", params=PickPlaceParams, aliases=("shelf.remove",),
                     doc="Take the shelf object of one MRF cell to the holding tray.")
 class ShelfRemove(_CellPrimitive):
-    def __init__(self) -> None:
-        self.inner = Remove()
+    inner_type = Remove
 
     def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
         b = require_contextual_shelf(belief, "shelf_contextual.remove")
@@ -188,8 +190,7 @@ class ShelfRemove(_CellPrimitive):
                     aliases=("shelf.replace",),
                     doc="Put the held object back from the tray onto a free place of an MRF cell.")
 class ShelfReplace(_CellPrimitive):
-    def __init__(self) -> None:
-        self.inner = Replace()
+    inner_type = Replace
 
     def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
         b = require_contextual_shelf(belief, "shelf_contextual.replace")
