@@ -105,7 +105,8 @@ class MoveSampling:
                 continue
             poses = [push_pose(o.lo, o.hi, sign, hand, support_z=self.belief.support_z)
                      for sign in (1.0, -1.0)]
-            if any(p.hand.reach.reachable("push", q.x_tip, q.y_start, hand.approach)[0] for q in poses):
+            if any(p.hand.reach.reachable("push", q.x_tip, q.y_start, hand.approach)[0]
+                   for q in poses):
                 return hand
         return None
 
@@ -146,7 +147,8 @@ class MoveSampling:
             hit[:, own] = False
         hit = np.asarray(hit.reshape(n, r, -1).any(axis=1))
         walls = (rects_overlap(flat, self.walls).any(axis=1) & ~empty).reshape(n, r).any(axis=1)
-        result: np.ndarray = (hit.astype(np.int64) * self.bits[None, : len(self.objects)]).sum(axis=1) | np.where(walls, WALL, 0)
+        result: np.ndarray = ((hit.astype(np.int64) * self.bits[None, : len(self.objects)]).sum(axis=1)
+                              | np.where(walls, WALL, 0))
         return result
 
     def _refused(self, i: int, kind: str) -> np.ndarray:
@@ -176,7 +178,8 @@ class MoveSampling:
             overlap = footprint_overlap(self.lo, self.hi, src_lo, src_hi)
             as_wide = np.abs((self.hi[:, 1] - self.lo[:, 1]) - (src_hi[1] - src_lo[1])) <= (
                 p.refusals.refused_source_width)
-            match = (near <= p.refusals.refused_source_radius) | (as_wide & (overlap >= p.refusals.refused_source_overlap))
+            match = (near <= p.refusals.refused_source_radius) | (
+                as_wide & (overlap >= p.refusals.refused_source_overlap))
             if not match.any():
                 owners.append(-1)
                 continue
@@ -310,7 +313,8 @@ class MoveSampling:
         n = p.placement.candidates_per_destination * p.placement.k_v
         x_hi = bhi[0] - depth / 2 - p.placement.clearance
         x_lo = blo[0] + depth / 2 + p.placement.clearance
-        y_lo, y_hi = blo[1] + width / 2 + p.placement.clearance, bhi[1] - width / 2 - p.placement.clearance
+        c = p.placement.clearance
+        y_lo, y_hi = blo[1] + width / 2 + c, bhi[1] - width / 2 - c
         if x_hi <= x_lo or y_hi <= y_lo:
             return None
         cx = x_lo + self.rng.random(n) * (x_hi - x_lo)
@@ -425,7 +429,8 @@ class MoveSampling:
                 # nothing in, not even what is still unseen): the box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.
                 tx, ty = p.tray.tray_layout.slot_xy(0)
-                shift = np.array([tx - o.center[0], ty - o.center[1], p.tray.tray_layout.top_z - o.lo[2]])
+                shift = np.array([tx - o.center[0], ty - o.center[1],
+                                  p.tray.tray_layout.top_z - o.lo[2]])
                 objs.append(i)
                 kinds.append(REMOVE)
                 los.append(o.lo + shift)

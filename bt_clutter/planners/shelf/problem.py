@@ -54,7 +54,8 @@ class SearchProblem(MoveSampling):
         # search's items n, n + 1, ...: their mask bits hide no voxel (the tray stands
         # outside the camera's lines of sight into the shelf) and nothing hides or blocks
         # them.
-        self.tray_items: list[TrayItem] = list(params.tray.tray_items) if params.tray.tray_slots == 0 else []
+        self.tray_items: list[TrayItem] = (list(params.tray.tray_items)
+                                           if params.tray.tray_slots == 0 else [])
         self.n_items = n + len(self.tray_items)
         if self.n_items > 60:
             raise ValueError(f"the planner handles at most 60 objects, got {self.n_items}")
@@ -181,7 +182,8 @@ class SearchProblem(MoveSampling):
         b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
         first_removes = self.dest.kind[d1] == REMOVE
         # Free tray slots once the first move is made (a replace frees one).
-        slots = self.params.tray.tray_slots - int(first_removes) + int(self.dest.kind[d1] == REPLACE)
+        slots = (self.params.tray.tray_slots - int(first_removes)
+                 + int(self.dest.kind[d1] == REPLACE))
         for k, d2 in enumerate(d2s):
             kind = self.dest.kind[d2]
             if kind == REMOVE:  # needs a free tray slot after the first move
@@ -362,8 +364,8 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
             if any(p.dest.hides_face[d, o] or p.dest.blocks_access[d, o] for d in placed):
                 continue
             # Free tray slots: the tray's, less the removes so far, plus the replaces.
-            slots = p.params.tray.tray_slots + sum((p.dest.kind[q] == REPLACE) - (p.dest.kind[q] == REMOVE)
-                                              for q in placed)
+            slots = p.params.tray.tray_slots + sum(
+                (p.dest.kind[q] == REPLACE) - (p.dest.kind[q] == REMOVE) for q in placed)
             for d in p.dest.of_object[o]:
                 if p.dest.kind[d] == REMOVE:  # on the tray it is in nobody's way
                     if slots >= 1:

@@ -91,8 +91,9 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
     h = 1 if planner == "greedy" else int(horizon)
     plan = problem.best_plan(h)
     longest = planner == "greedy" or h >= max_horizon
-    if (params.push.keep_pushes_reversible and plan.reason != NOT_HERE and plan.gain < params.gain.min_gain
-            and (longest or plan.exhausted) and not problem.graspable.all()):
+    if (params.push.keep_pushes_reversible and plan.reason != NOT_HERE
+            and plan.gain < params.gain.min_gain and (longest or plan.exhausted)
+            and not problem.graspable.all()):
         # The last resort before giving up: pushes that leave an object against a side wall.
         bold = SearchProblem.build(belief, params.updated(keep_pushes_reversible=False), rng)
         alt = bold.best_plan(h)
