@@ -24,6 +24,7 @@ primitive slots rebound.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from py_trees.common import Status
@@ -31,7 +32,7 @@ from py_trees.common import Status
 from bt_clutter.beliefs.contextual import ContextualBelief, as_contextual
 from bt_clutter.beliefs.contextual_pictures import action_image
 from bt_clutter.nodes.base import Node
-from bt_clutter.params import Param
+from bt_clutter.params import build_params, param
 from bt_clutter.planners.contextual import (
     BRANCHES,
     DEFAULT_MAX_HORIZON,
@@ -49,21 +50,26 @@ def _contextual(node: Node) -> ContextualBelief | None:
     return as_contextual(node.read("belief", None))
 
 
+@dataclass(frozen=True)
+class PlanSearchParams:
+    """Parameters of ``plan_search``."""
+
+    planner: str = param("contextual-sc", doc="random, move-only, contextual-sc or "
+                         "contextual-mc", choices=PLANNERS)
+    branch: str = param("gain", doc="first, threshold, gain or fallback (Algorithm 2)",
+                        choices=BRANCHES)
+    threshold: float = param(DEFAULT_THRESHOLD, doc="P_Y above which the likeliest cell is "
+                             "revealed directly (threshold branch)")
+    max_horizon: int = param(DEFAULT_MAX_HORIZON, doc="longest horizon the gain branch tries")
+    target_outcome: bool = param(False, doc="score 'the revealed object is the target' as its "
+                                 "own next state (not in the thesis)")
+    max_categorized: int = param(0, doc="stop categorizing once this many objects are "
+                                 "categorized (0: never stop)")
+
+
 @register_node(
     "plan_search",
-    params={
-        "planner": Param(str, "contextual-sc", "random, move-only, contextual-sc or contextual-mc",
-                         choices=PLANNERS),
-        "branch": Param(str, "gain", "first, threshold, gain or fallback (Algorithm 2)",
-                        choices=BRANCHES),
-        "threshold": Param(float, DEFAULT_THRESHOLD, "P_Y above which the likeliest cell is "
-                           "revealed directly (threshold branch)"),
-        "max_horizon": Param(int, DEFAULT_MAX_HORIZON, "longest horizon the gain branch tries"),
-        "target_outcome": Param(bool, False, "score 'the revealed object is the target' as "
-                                "its own next state (not in the thesis)"),
-        "max_categorized": Param(int, 0, "stop categorizing once this many objects are "
-                                 "categorized (0: never stop)"),
-    },
+    params=PlanSearchParams,
     reads=("belief", "horizon"),
     writes=("action_kind", "action_target", "action_gain", "plan_ready", "decision_ms"),
     doc="One branch of Algorithm 2: write the action it chooses, or FAIL when it has none.",
@@ -73,14 +79,12 @@ class PlanSearch(Node):
         belief = _contextual(self)
         if belief is None:
             return self.fail(NO_BELIEF)
-        branch = self.params.get("branch", "gain")
+        o = build_params(PlanSearchParams, self.params)
+        branch = o.branch
         horizon = int(self.read("horizon", 1))
-        d = plan_branch(belief, self.params.get("planner", "contextual-sc"), branch,
-                        horizon=horizon, rng=self.ctx.rng,
-                        threshold=float(self.params.get("threshold", DEFAULT_THRESHOLD)),
-                        max_horizon=int(self.params.get("max_horizon", DEFAULT_MAX_HORIZON)),
-                        target_outcome=bool(self.params.get("target_outcome", False)),
-                        max_categorized=int(self.params.get("max_categorized", 0)))
+        d = plan_branch(belief, o.planner, branch, horizon=horizon, rng=self.ctx.rng,
+                        threshold=o.threshold, max_horizon=o.max_horizon,
+                        target_outcome=o.target_outcome, max_categorized=o.max_categorized)
         self._count(d, horizon)
         action = d.action
         if action is None:

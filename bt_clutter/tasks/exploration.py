@@ -22,12 +22,13 @@ experiments run this tree (``bt-clutter experiment exploration``).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Any
 
 from py_trees.common import Status
 
 from bt_clutter.nodes.base import Node
-from bt_clutter.params import Param
+from bt_clutter.params import build_params, param
 from bt_clutter.planners.exploration import (
     GAIN_MODELS,
     OBSERVE,
@@ -50,25 +51,30 @@ def stop_label(planner: str, moves_left: bool) -> str:
     return "no information gain" if planner == "fixed" else "no informative moves"
 
 
+@dataclass(frozen=True)
+class PlanExplorationParams:
+    """Parameters of ``plan_exploration``."""
+
+    planner: str = param("adaptive", doc="adaptive (Algorithm 1), fixed or random",
+                         choices=PLANNERS)
+    gain_model: str = param("optimistic", doc="line of sight through unknown cells when "
+                            "simulating a plan", choices=GAIN_MODELS)
+    max_horizon: int = param(0, doc="longest horizon worth trying (0: rows x cols)", minimum=0)
+    plan_length: str = param("shortest", doc="shortest: the shortest plan of maximal gain; "
+                             "exact: exactly `horizon` moves (Algorithm 1 as written)",
+                             choices=PLAN_LENGTHS)
+    observe: str = param("after_each", doc="when the robot looks: after_each move, or "
+                         "after_plan (gain counted at the plan's end, as the PR2 did)",
+                         choices=OBSERVE)
+    no_repeat: bool = param(False, doc="no two consecutive moves of one object in a plan (the "
+                            "PR2 rule, thesis 3.4.1)")
+    random_rule: str = param("lively", doc="random baseline: lively (skip moves that leave no "
+                             "move) or uniform (the thesis)", choices=RANDOM_RULES)
+
+
 @register_node(
     "plan_exploration",
-    params={
-        "planner": Param(str, "adaptive", "adaptive (Algorithm 1), fixed or random",
-                         choices=PLANNERS),
-        "gain_model": Param(str, "optimistic", "line of sight through unknown cells when "
-                            "simulating a plan", choices=GAIN_MODELS),
-        "max_horizon": Param(int, 0, "longest horizon worth trying (0: rows x cols)"),
-        "plan_length": Param(str, "shortest", "shortest: the shortest plan of maximal gain; "
-                             "exact: exactly `horizon` moves (Algorithm 1 as written)",
-                             choices=PLAN_LENGTHS),
-        "observe": Param(str, "after_each", "when the robot looks: after_each move, or "
-                         "after_plan (gain counted at the plan's end, as the PR2 did)",
-                         choices=OBSERVE),
-        "no_repeat": Param(bool, False, "no two consecutive moves of one object in a plan "
-                           "(the PR2 rule, thesis 3.4.1)"),
-        "random_rule": Param(str, "lively", "random baseline: lively (skip moves that leave "
-                             "no move) or uniform (the thesis)", choices=RANDOM_RULES),
-    },
+    params=PlanExplorationParams,
     reads=("belief", "horizon"),
     writes=("plan", "plan_gain", "plan_horizon", "plan_ready"),
     doc="Plan the move sequence of length `horizon` that reveals the most unknown cells.",
@@ -80,14 +86,11 @@ class PlanExploration(Node):
             return self.fail("no grid belief (observe with pipeline: grid first)")
         horizon = int(self.read("horizon", 1))
         k = belief.knowledge()
-        planner = self.params.get("planner", "adaptive")
-        max_h = int(self.params.get("max_horizon", 0)) or None
-        reading = Reading(self.params.get("plan_length", "shortest"),
-                          self.params.get("observe", "after_each"),
-                          bool(self.params.get("no_repeat", False)),
-                          self.params.get("random_rule", "lively"))
-        result = plan(planner, k, horizon, self.ctx.rng, self.params.get("gain_model", "optimistic"),
-                      max_h, reading)
+        o = build_params(PlanExplorationParams, self.params)
+        planner = o.planner
+        max_h = o.max_horizon or None
+        reading = Reading(o.plan_length, o.observe, o.no_repeat, o.random_rule)
+        result = plan(planner, k, horizon, self.ctx.rng, o.gain_model, max_h, reading)
         moves = [[list(src), list(dst)] for src, dst in result.moves]
         ready = bool(moves) and (result.gain > 0 or planner == "random")
         self.write("plan", moves)
@@ -122,13 +125,18 @@ class PlanExploration(Node):
             recorder.clear("world/plan/moves")
 
 
+@dataclass(frozen=True)
+class ExploredParams:
+    """Parameters of ``explored``."""
+
+    stop_when: str = param("explored", doc="explored: every cell known; target: target seen",
+                           choices=("explored", "target"))
+    target: str = param("target", doc="label of the searched object (stop_when: target)")
+
+
 @register_node(
     "explored",
-    params={
-        "stop_when": Param(str, "explored", "explored: every cell known; target: target seen",
-                           choices=("explored", "target")),
-        "target": Param(str, "target", "label of the searched object (stop_when: target)"),
-    },
+    params=ExploredParams,
     reads=("belief",),
     doc="SUCCESS when the grid belief has no unknown cell (or the target has been seen).",
 )
@@ -137,8 +145,9 @@ class Explored(Node):
         belief: Any = self.read("belief", None)
         if belief is None:
             return self.fail("nothing observed yet")
-        if self.params.get("stop_when", "explored") == "target":
-            label = self.params.get("target", "target")
+        o = build_params(ExploredParams, self.params)
+        if o.stop_when == "target":
+            label = o.target
             if belief.find(label) is not None:
                 return Status.SUCCESS
             return self.fail(f"{label!r} not seen yet")
