@@ -6,17 +6,23 @@ shared :class:`RunState`; each included subtree gets a child context that
 differs only in blackboard scope, key remapping and parameters. While a tree
 is only validated there is no world: nodes must not touch ``ctx.world`` in
 their constructor, only when ticked.
+
+A node reaches what a world offers beyond the :class:`~bt_clutter.contracts.World`
+protocol through the capability it declared (``requires=`` of ``register_node``),
+typed: ``ctx.world_as(HasArm).robot.gripper``; ``ctx.world_if(HasTray)`` for a
+capability it can do without (None when the world lacks it).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, TypeVar, cast
 
 import numpy as np
 
 from bt_clutter.clock import SimClock
+from bt_clutter.contracts import CapabilityError, World, capability_summary, satisfies
 from bt_clutter.recording import NullRecorder
 from bt_clutter.registry import Registry, default_registry
 
@@ -51,6 +57,8 @@ class Transition(NamedTuple):
     status: str
 
 
+T = TypeVar("T")
+
 _LEVELS = {"failed": "WARN", "halted": "WARN", "error": "ERROR", "interrupted": "WARN"}
 
 
@@ -59,7 +67,7 @@ class RunState:
     """Mutable state shared by every context of one run."""
 
     registry: Registry = field(default_factory=default_registry)
-    world: Any = None
+    world: World | None = None
     clock: SimClock = field(default_factory=SimClock)
     rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
     recorder: NullRecorder = field(default_factory=NullRecorder)
@@ -118,7 +126,7 @@ class RunState:
                                    level=_LEVELS.get(event.kind, "INFO"))
         self._logged = len(self.events)
 
-    def attach_world(self, world: Any) -> None:
+    def attach_world(self, world: World) -> None:
         self.world = world
         self.clock = world.clock
 
@@ -131,8 +139,25 @@ class Context:
     remap: Mapping[str, str] = field(default_factory=dict)
 
     @property
-    def world(self) -> Any:
+    def world(self) -> World | None:
         return self.run.world
+
+    def world_as(self, capability: type[T]) -> T:
+        """The run's world as ``capability`` (a protocol the node declared in its
+        ``requires``); CapabilityError when there is no world or it lacks it (the loader
+        refuses such a tree when it names its world)."""
+        world = self.run.world
+        if not satisfies(world, capability):
+            what = "no world" if world is None else f"world {type(world).__name__}"
+            raise CapabilityError(f"{what}: needs a world that provides "
+                                  f"{capability_summary(capability)}")
+        return cast(T, world)
+
+    def world_if(self, capability: type[T]) -> T | None:
+        """The run's world as ``capability`` when it has it, else None (a capability the
+        node uses when present: the shelf's tray, its reach model)."""
+        world = self.run.world
+        return cast(T, world) if satisfies(world, capability) else None
 
     @property
     def clock(self) -> SimClock:

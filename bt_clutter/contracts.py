@@ -11,21 +11,36 @@ what its primitives call. ``docs/contracts.md`` explains each with examples.
 
 Ground truth stays behind ``World.metrics`` (and test-only ``truth_*``
 methods): trees, planners and primitives never call them.
+
+Capabilities: what a world offers beyond :class:`World` is a small protocol each
+(:class:`HasArm`, :class:`HasTray`, :class:`HasFrontReach`). A world factory
+declares the ones it provides (``register_world(..., provides=(HasArm,))``), a
+node or primitive the ones it needs (``requires=(HasArm,)``); the loader refuses a
+tree that binds a node to a world without its capabilities, and a node reaches the
+world typed, through ``ctx.world_as(HasArm)`` (``ctx.world_if(HasTray)`` for one it
+can do without)::
+
+    gripper = self.ctx.world_as(HasArm).robot.gripper
 """
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Iterator, Mapping, Sequence
-from typing import Any, ClassVar, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, get_type_hints, runtime_checkable
 
 import numpy as np
 
 from bt_clutter.clock import SimClock
 from bt_clutter.domain.gripper import GripperGeometry
+from bt_clutter.domain.shelf import TrayLayout
 from bt_clutter.domain.vectors import Point
 from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, Plan
 from bt_clutter.recording import NullRecorder
+
+if TYPE_CHECKING:
+    from bt_clutter.geometry.shelf import FrontReach
 
 
 @runtime_checkable
@@ -175,6 +190,69 @@ class WorldExtras(Protocol):
     def log_tick(self, recorder: NullRecorder) -> None:
         """What moves between observations (an arm), logged every tick when recording."""
         ...
+
+
+# ------------------------------------------------------------------ world capabilities
+
+
+@runtime_checkable
+class HasArm(Protocol):
+    """A world whose robot is an arm with a parallel gripper.
+
+    ``robot`` is an :class:`ArmRobot`; its ``gripper`` is the hand geometry grasp
+    checks plan with (a world without one has no gripper to plan for)."""
+
+    robot: ArmRobot
+
+
+@runtime_checkable
+class HasTray(Protocol):
+    """A world with a holding tray beside its workspace.
+
+    ``robot`` keeps the record of what it put on the tray
+    (``primitives.remove.tray_contents``): the camera does not see the tray."""
+
+    tray: TrayLayout
+    robot: Any
+
+
+@runtime_checkable
+class HasFrontReach(Protocol):
+    """A world that knows where its robot's front hand reaches into the shelf."""
+
+    def front_reach(self) -> FrontReach:
+        """The robot's reach table (IK among the shelf's boards; no object consulted)."""
+        ...
+
+
+class CapabilityError(RuntimeError):
+    """A node reached for a capability the run's world does not provide."""
+
+
+@functools.cache
+def _typed_members(capability: type) -> tuple[tuple[str, type], ...]:
+    """A capability's attributes whose annotation is a class (checked with isinstance)."""
+    hints = get_type_hints(capability)
+    return tuple((name, hint) for name, hint in hints.items()
+                 if isinstance(hint, type) and hint is not Any
+                 and (not issubclass(hint, Protocol)
+                      or getattr(hint, "_is_runtime_protocol", False)))
+
+
+def satisfies(world: object, capability: type) -> bool:
+    """Whether ``world`` has ``capability``: its members, and for an attribute annotated
+    with a class or a runtime protocol (``HasArm.robot: ArmRobot``) a value of it."""
+    if world is None or not isinstance(world, capability):
+        return False
+    return all(isinstance(getattr(world, name), hint) for name, hint in _typed_members(capability))
+
+
+def capability_summary(capability: type) -> str:
+    """``HasArm (a world whose robot is an arm ...)``: a capability for messages."""
+    doc = (capability.__doc__ or "").strip().split("\n")[0].rstrip(".")
+    if doc.startswith("A ") or doc.startswith("An "):
+        doc = doc[0].lower() + doc[1:]
+    return f"{capability.__name__} ({doc})" if doc else capability.__name__
 
 
 @runtime_checkable

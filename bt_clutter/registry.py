@@ -68,6 +68,16 @@ class Entry:
     # ``--world NAME`` replaces the tree's own world (docs/tree-format.md, "Another world").
     slots: Mapping[str, str] = field(default_factory=dict)
     rebind_params: Mapping[str, Any] = field(default_factory=dict)
+    # Nodes and primitives: the world capabilities (protocols of bt_clutter.contracts) they
+    # need; the loader refuses them in a tree whose world does not provide each one.
+    requires: tuple[type, ...] = ()
+    # Worlds: the capabilities the worlds they build provide (checked when one is built).
+    provides: tuple[type, ...] = ()
+    # Perception pipelines: the world types whose observations they read (empty: any).
+    worlds: tuple[str, ...] = ()
+    # Nodes: ``on_load(load)``, the node kind's own load-time checks and bindings, called
+    # with a bt_clutter.loading.hooks.NodeLoad once its declared params are checked.
+    on_load: Callable[[Any], None] | None = None
     source: str = ""  # "module.qualname" of the declaration
     plugin: str = ""  # the plugin that brought it into a registry
 
@@ -105,6 +115,8 @@ def register_node(
     doc: str | None = None,
     open_params: bool = False,
     arity: str = "leaf",
+    requires: tuple[type, ...] | list[type] = (),
+    on_load: Callable[[Any], None] | None = None,
 ) -> Callable[[Any], Any]:
     """Declare a node type, called ``target(name=..., ctx=..., **params)``.
 
@@ -114,6 +126,14 @@ def register_node(
     ``reads``/``writes`` name blackboard keys; an entry ``"$param"`` means
     "the key named by parameter ``param``" so wiring is checked at load time;
     a trailing ``?`` marks a read the node can do without (not checked).
+
+    ``requires`` names the world capabilities the node needs (protocols of
+    :mod:`bt_clutter.contracts`, e.g. ``HasArm``): a tree whose world does not
+    provide one is refused at the node's position, and the node reaches the world
+    through ``ctx.world_as(HasArm)``. ``on_load(load)`` is the node kind's own
+    load-time check (a :class:`bt_clutter.loading.hooks.NodeLoad`): ``primitive``
+    checks its options against the primitive bound to its slot there, ``observe``
+    its pipeline.
     """
 
     def deco(target: Any) -> Any:
@@ -123,17 +143,31 @@ def register_node(
         _declare("node", name, target,
                  params=dict(params or getattr(target, "params", {}) or {}),
                  reads=tuple(reads), writes=tuple(writes), doc=doc,
-                 open_params=open_params, arity=arity)
+                 open_params=open_params, arity=arity, requires=tuple(requires),
+                 on_load=on_load)
         return target
 
     return deco
 
 
-def register_primitive(name: str, *, doc: str | None = None) -> Callable[[type], type]:
-    """Declare a primitive class (see :mod:`bt_clutter.contracts`) under ``name``."""
+def primitive_requires(cls: Any) -> tuple[type, ...]:
+    """The world capabilities a primitive class needs: its ``requires`` class attribute
+    (``ArmPrimitive`` subclasses: ``HasArm``), also for one named ``package.module:Class``."""
+    return tuple(getattr(cls, "requires", ()) or ())
+
+
+def register_primitive(name: str, *, doc: str | None = None,
+                       requires: tuple[type, ...] | None = None) -> Callable[[type], type]:
+    """Declare a primitive class (see :mod:`bt_clutter.contracts`) under ``name``.
+
+    ``requires``: the world capabilities it needs (default: the class's ``requires``
+    attribute); binding it to a slot in a tree whose world lacks one is a load error."""
 
     def deco(cls: type) -> type:
-        _declare("primitive", name, cls, params=dict(getattr(cls, "params", {}) or {}), doc=doc)
+        if requires is not None:
+            setattr(cls, "requires", tuple(requires))  # noqa: B010  (module-path specs read it)
+        _declare("primitive", name, cls, params=dict(getattr(cls, "params", {}) or {}), doc=doc,
+                 requires=primitive_requires(cls))
         return cls
 
     return deco
@@ -142,29 +176,41 @@ def register_primitive(name: str, *, doc: str | None = None) -> Callable[[type],
 def register_world(
     name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None,
     slots: Mapping[str, str] | None = None, rebind_params: Mapping[str, Any] | None = None,
+    provides: tuple[type, ...] | list[type] = (),
 ) -> Callable[[Any], Any]:
     """Declare a world factory ``factory(scene, seed, gui=False, **params) -> World``.
 
     ``slots`` (slot -> primitive) and ``rebind_params`` (parameter -> value) are what a
     tree written for another world gets when ``--world NAME`` rebinds it to this one:
     its slots are bound to these primitives (``--primitive`` still wins) and the
-    world starts from these parameters instead of the tree's (``--world-param`` wins)."""
+    world starts from these parameters instead of the tree's (``--world-param`` wins).
+
+    ``provides`` lists the capabilities (protocols of :mod:`bt_clutter.contracts`:
+    ``HasArm``, ``HasTray``, ``HasFrontReach``) every world the factory builds has:
+    the loader checks nodes' and primitives' ``requires`` against it, the runner checks
+    the built world against it."""
 
     def deco(factory: Any) -> Any:
         _declare("world", name, factory, params=dict(params or {}), doc=doc,
-                 slots=dict(slots or {}), rebind_params=dict(rebind_params or {}))
+                 slots=dict(slots or {}), rebind_params=dict(rebind_params or {}),
+                 provides=tuple(provides))
         return factory
 
     return deco
 
 
 def register_perception(
-    name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None
+    name: str, *, params: Mapping[str, Param] | None = None, doc: str | None = None,
+    worlds: tuple[str, ...] | list[str] = (),
 ) -> Callable[[Any], Any]:
-    """Declare a perception pipeline ``pipeline(observation, previous, **params) -> belief``."""
+    """Declare a perception pipeline ``pipeline(observation, previous, **params) -> belief``.
+
+    ``worlds``: the world types whose observations it reads (empty: any world); an
+    ``observe`` with it in a tree of another world is a load error."""
 
     def deco(fn: Any) -> Any:
-        _declare("perception", name, fn, params=dict(params or {}), doc=doc)
+        _declare("perception", name, fn, params=dict(params or {}), doc=doc,
+                 worlds=tuple(worlds))
         return fn
 
     return deco

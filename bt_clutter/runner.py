@@ -279,7 +279,7 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
             run.recorder.set_time(tick, before)
             for node in root.tick():
                 observer.ticked(node)
-            if run.clock.now == before:
+            if run.clock.now == before and run.world is not None:
                 run.world.idle(IDLE_DT)
             observer.after_tick(tick)
             if run.recorder.enabled:

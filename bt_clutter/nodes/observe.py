@@ -4,17 +4,43 @@
 
 The pipeline (registered with ``register_perception``) is the only place raw
 sensor data becomes a belief; everything downstream decides from the belief.
+At load time the node's ``on_load`` hook looks the pipeline up, checks that it
+reads the observations of the tree's world (a pipeline declares its ``worlds``)
+and checks the other parameters against the pipeline's.
 """
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from py_trees.common import Status
 
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
 from bt_clutter.registry import register_node
+
+if TYPE_CHECKING:
+    from bt_clutter.loading.hooks import NodeLoad
+
+
+def check_pipeline(load: NodeLoad) -> None:
+    """Load hook: the pipeline exists, perceives the tree's world, and takes the
+    node's other parameters (checked against its ``params``, defaults filled)."""
+    pipeline = load.params.get("pipeline")
+    if not isinstance(pipeline, str):
+        return
+    entry = load.lookup("perception", pipeline, load.value("pipeline"))
+    if entry is None:
+        return
+    world = load.world
+    if entry.worlds and world is not None and world.name not in entry.worlds:
+        accepted = ", ".join(repr(w) for w in entry.worlds)
+        plural = "s" if len(entry.worlds) > 1 else ""
+        load.problem(load.value("pipeline"),
+                     f"perception pipeline {pipeline!r} reads the observations of world{plural} "
+                     f"{accepted} only, not those of {world.describe()}; observe with a "
+                     f"pipeline of that world (see `bt-clutter nodes --kind perception`)")
+    load.check_extra_params(entry.params, f"perception pipeline {pipeline!r}")
 
 
 @register_node(
@@ -23,6 +49,7 @@ from bt_clutter.registry import register_node
     reads=(),
     writes=("belief",),
     open_params=True,
+    on_load=check_pipeline,
     doc="Observe the world and run a perception pipeline; writes `belief`.",
 )
 class Observe(Node):

@@ -15,7 +15,9 @@ before a fallback succeeded. Any other exception
 (a bug in the primitive) is the failure reason ``error``: the tree sees it in
 ``last_failure`` like any other failure, it is counted, and logged as an error.
 
-When recording, the plan is logged under ``world/primitive``: its text (``plan``),
+At load time the node's ``on_load`` hook checks its options against the parameters
+of the primitive bound to its slot (filling their defaults) and records the slot's
+use, so a slot nothing binds is reported at the node. When recording, the plan is logged under ``world/primitive``: its text (``plan``),
 the path through the 3D points of ``Plan.data`` in order (``path``: approach,
 grasp, lift; a push's start and end; waypoints) and the target (``target``).
 """
@@ -24,7 +26,7 @@ from __future__ import annotations
 
 import traceback
 from collections.abc import Iterator
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from py_trees.common import Status
@@ -34,6 +36,9 @@ from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure
 from bt_clutter.registry import register_node
 from bt_clutter.values import as_text, structured
+
+if TYPE_CHECKING:
+    from bt_clutter.loading.hooks import NodeLoad
 
 
 def plan_points(value: Any) -> list[np.ndarray]:
@@ -64,6 +69,19 @@ def target_point(target: Any) -> np.ndarray | None:
     return None
 
 
+def bind_slot(load: NodeLoad) -> None:
+    """Load hook: the options beyond ``slot``, ``target`` and ``belief`` are the bound
+    primitive's parameters (checked against its ``params``, defaults filled); the slot
+    must be bound by the time the whole tree is loaded."""
+    slot = load.params.get("slot")
+    if not isinstance(slot, str):
+        return
+    cls = load.primitive(slot)
+    if cls is not None:
+        load.check_extra_params(getattr(cls, "params", {}) or {}, f"primitive slot {slot!r}")
+    load.use_slot(slot, load.value("slot"))
+
+
 @register_node(
     "primitive",
     params={
@@ -74,6 +92,7 @@ def target_point(target: Any) -> np.ndarray | None:
     reads=("$belief?", "$target", "failed_targets?"),
     writes=("last_outcome", "last_failure", "failed_targets"),
     open_params=True,
+    on_load=bind_slot,
     doc="Plan and execute the primitive bound to `slot`; other params go to its plan().",
 )
 class PrimitiveAction(Node):
