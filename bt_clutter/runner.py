@@ -32,6 +32,7 @@ import py_trees
 from py_trees.common import Status
 
 from bt_clutter.context import RunState
+from bt_clutter.contracts import World, satisfies
 from bt_clutter.guards import guard_tree
 from bt_clutter.loader import LoadedTree, load_tree
 from bt_clutter.progress import Progress, outer_loop
@@ -76,15 +77,21 @@ def check_output(path: str | Path | None, option: str) -> None:
         target.unlink(missing_ok=True)
 
 
-def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool) -> Any:
+def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool) -> World:
     if loaded.world_type is None:
         raise RunError(f"{loaded.path}: the tree names no world (add 'world: {{type: ...}}')")
     entry = loaded.ctx.run.registry.get("world", loaded.world_type)
     assert entry is not None  # checked when the tree loaded
     try:
-        return entry.target(scene, seed, gui=gui, **loaded.world_params)
+        world = entry.target(scene, seed, gui=gui, **loaded.world_params)
     except (ValueError, TypeError) as exc:
         raise RunError(f"world {loaded.world_type!r} could not be built: {exc}") from None
+    missing = [c.__name__ for c in entry.provides if not satisfies(world, c)]
+    if missing:  # the loader trusted the declaration: a world that breaks it is a bug
+        world.close()
+        raise RunError(f"world {loaded.world_type!r} declares {', '.join(missing)} but the "
+                       f"world it built ({type(world).__name__}) does not have it")
+    return world
 
 
 def setup_nodes(loaded: LoadedTree) -> None:
@@ -140,7 +147,9 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
     crashes = 0
     names: Mapping[str, str] = getattr(world, "slot_metrics", {})
     for slot, stats in run.primitive_stats.items():
-        executions += stats["executions"]
+        # A primitive that moves no object (panda.clear_view) is no manipulation.
+        if getattr(run.primitives.get(slot), "manipulates", True):
+            executions += stats["executions"]
         primitive_failures += sum(v for k, v in stats["failures"].items() if k != "no_target")
         crashes += stats["failures"].get("error", 0)
         metrics.setdefault(names.get(slot, f"{slot}_executions"), stats["executions"])

@@ -92,6 +92,7 @@ def update_state(previous: SearchState | None, view: ContextualView, target_stat
 
 @register_perception(
     "contextual",
+    worlds=("contextual_grid", "shelf"),  # the shelf with a context: ContextualFrame
     params={
         "context": ContextParam(str, "default", doc="context file (or shipped name) of the prior"),
         "damping": Param(float, DEFAULT_DAMPING, doc="loopy BP message damping in [0, 1)"),

@@ -151,6 +151,7 @@ def update_belief(previous: GridBelief | None, view: GridView, look: bool = True
 
 @register_perception(
     "grid",
+    worlds=("grid",),
     params={
         "reset": Param(bool, False, doc="forget previous knowledge (see only the current view)"),
         "look": Param(bool, True, doc="false: take only the robot's own moves, not the view "

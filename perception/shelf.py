@@ -312,7 +312,7 @@ def _as_frame(observation: Any) -> CameraFrame:
     raise TypeError(f"shelf perception needs a CameraFrame, got {type(observation).__name__}")
 
 
-@register_perception("shelf", params=PARAMS)
+@register_perception("shelf", params=PARAMS, worlds=("shelf",))
 def perceive(frame: CameraFrame | Any, previous: ShelfBelief | None = None,
              **params: Any) -> ShelfBelief:
     """Shelf belief from one front-camera frame: support, planning box, object boxes, the

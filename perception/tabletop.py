@@ -295,7 +295,7 @@ def _as_frame(observation: Any) -> CameraFrame:
     )
 
 
-@register_perception("tabletop", params=PARAMS)
+@register_perception("tabletop", params=PARAMS, worlds=("tabletop",))
 def perceive(
     frame: CameraFrame | Any, previous: TableBelief | None = None, **params: Any
 ) -> TableBelief:

@@ -8,6 +8,7 @@ PLUGIN = {
     "bt_clutter.primitives.pick_drop": {"primitive": ["panda.pick_drop"]},
     "bt_clutter.primitives.spread": {"primitive": ["panda.spread"]},
     "bt_clutter.primitives.tumble": {"primitive": ["panda.tumble"]},
+    "bt_clutter.primitives.clear_view": {"primitive": ["panda.clear_view"]},
     "bt_clutter.primitives.grid_relocate": {"primitive": ["grid.relocate"]},
     "bt_clutter.primitives.relocate": {"primitive": ["panda.relocate"]},
     "bt_clutter.primitives.push": {"primitive": ["panda.push"]},

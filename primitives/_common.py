@@ -7,12 +7,12 @@ and never touches a simulator.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
 from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
-from bt_clutter.contracts import ArmRobot
+from bt_clutter.contracts import ArmRobot, HasArm
 from bt_clutter.domain.vectors import Point
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
@@ -161,7 +161,10 @@ def options(declared: dict[str, Param], given: dict[str, Any]) -> dict[str, Any]
 
 
 class ArmPrimitive:
-    """Base of the Panda primitives: halting on pre-emption holds the arm where it is."""
+    """Base of the Panda primitives: they need a world with an arm (a tree binding one
+    in another world is refused at load); halting on pre-emption holds the arm where it is."""
+
+    requires: ClassVar[tuple[type, ...]] = (HasArm,)
 
     def halt(self, robot: ArmRobot) -> None:
         robot.halt()

@@ -44,6 +44,7 @@ import pybullet as p
 
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.clock import SimClock
+from bt_clutter.contracts import HasArm, HasFrontReach, HasTray
 from bt_clutter.domain.shelf import (
     FRONT_HAND,
     PITCHED_HAND,
@@ -625,6 +626,7 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
     slots={"categorize": "shelf.categorize", "relocate": "shelf.relocate",
            "remove": "shelf.remove", "replace": "shelf.replace", "push": "panda.push"},
     rebind_params={"context": "default", "objects": 5},
+    provides=(HasArm, HasTray, HasFrontReach),
 )
 def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, target_depth: int = 1,
                hidden: int = -1, settle_time: float = 0.3, context: str = "", columns: int = 4,

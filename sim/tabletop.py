@@ -55,6 +55,7 @@ import pybullet as p
 
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.clock import SimClock
+from bt_clutter.contracts import HasArm
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.domain.tabletop import (
     REACH_RADIUS,
@@ -629,6 +630,7 @@ class TabletopWorld:
                                                    f"({FAST_IK_ITERATIONS} is faster)",
                                minimum=5, maximum=500),
     },
+    provides=(HasArm,),
 )
 def make_tabletop(scene: Any, seed: int, gui: bool = False, **params: Any) -> TabletopWorld:
     """Pybullet table with Duplo bricks, bins beside it, a Franka Panda and a head camera."""

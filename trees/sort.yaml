@@ -23,6 +23,7 @@ primitives:
   pick_drop: panda.pick_drop
   spread: panda.spread
   tumble: panda.tumble
+  clear_view: panda.clear_view   # the arm home, out of the camera's view
 params:
   sort_by: color      # or: size
   patience: 4         # rounds without progress before "no progress possible"
@@ -58,7 +59,7 @@ root:
                       slow_height: 0.03
                       speed: 0.5
                       release_wait: 0.1
-          - clear_view: {}
+          - primitive: {slot: clear_view}
           - observe: {pipeline: tabletop}
           - check_progress: {patience: $patience}
           - list_pickable: {into: pickable}

@@ -335,6 +335,9 @@ def node_records(kinds: Sequence[str]) -> list[dict[str, Any]]:
                 "params": params, "reads": list(entry.reads), "writes": list(entry.writes),
                 **({"slots": dict(entry.slots), "rebind_params": json_value(dict(entry.rebind_params))}
                    if kind == "world" and (entry.slots or entry.rebind_params) else {}),
+                **({"requires": [c.__name__ for c in entry.requires]} if entry.requires else {}),
+                **({"provides": [c.__name__ for c in entry.provides]} if entry.provides else {}),
+                **({"worlds": list(entry.worlds)} if entry.worlds else {}),
             })
     return records
 
@@ -360,6 +363,9 @@ def cmd_nodes(args: argparse.Namespace) -> int:
                 print(f"    reads: {', '.join(rec['reads'])}")
             if rec["writes"]:
                 print(f"    writes: {', '.join(rec['writes'])}")
+            for what in ("requires", "provides", "worlds"):  # capabilities; a pipeline's worlds
+                if rec.get(what):
+                    print(f"    {what}: {', '.join(rec[what])}")
             if rec.get("slots") or rec.get("rebind_params"):
                 print("    --world " + rec["name"] + " gives a tree: " + ", ".join(
                     [f"{k}={v}" for k, v in rec.get("slots", {}).items()]

@@ -3,8 +3,7 @@
 PLUGIN = {
     "bt_clutter.tasks.sorting": {"node": ["table_clear", "region_is", "region_larger",
                                           "list_regions", "list_bricks", "check_progress",
-                                          "list_pickable", "choose_perturbation",
-                                          "clear_view"]},
+                                          "list_pickable", "choose_perturbation"]},
     "bt_clutter.tasks.exploration": {"node": ["plan_exploration", "explored"]},
     "bt_clutter.tasks.shelf": {"node": ["plan_shelf_search", "target_found", "move_is",
                                         "move_landed"]},

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.beliefs.table import Region, RegionState, TableBelief
+from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.gripper import GripperGeometry
 from bt_clutter.geometry.push_model import Outcome
 from bt_clutter.planners.push_prediction import PushPredictor, pushes_of
@@ -128,10 +129,8 @@ def regions_without_pickable(belief: TableBelief, pickable: Iterable[int]) -> li
     return sorted(out, key=lambda r: (-len(r.brick_ids), r.id))
 
 
-def reachable(robot: Any, plan: Any) -> bool:
+def reachable(robot: ArmRobot, plan: Any) -> bool:
     """Whether every pose of a push plan has an IK solution (the robot's self-knowledge)."""
-    if robot is None or not hasattr(robot, "can_reach"):
-        return True
     d = plan.data
     if plan.primitive == "panda.spread":
         poses: Sequence[tuple[Any, float]] = [

@@ -25,6 +25,9 @@
   and no target pose in space seen free, also where a box was put since (the
   target does not move; the thesis' free state, which counts such a box's
   footprint as hidden, only before giving up: ``seen_free_stays_free``).
+  The world's reach model (``HasFrontReach``) and its tray (``HasTray``) are used
+  when the world has them (``ctx.world_if``): without, every pose counts as
+  reachable and no remove is planned.
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
 * ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push, remove
   or replace).
@@ -42,7 +45,7 @@ import numpy as np
 from py_trees.common import Status
 
 from bt_clutter.beliefs.shelf import Move, ShelfBelief
-from bt_clutter.domain.shelf import TrayLayout
+from bt_clutter.contracts import HasFrontReach, HasTray
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
 from bt_clutter.planners.shelf import (
@@ -140,12 +143,13 @@ class PlanShelfSearch(Node):
         if self.params.get("remember_refusals", True):
             self._remember_refusals()
         # The robot's reach model (its IK among the shelf's boards), when the world has one.
-        reach_of = getattr(self.ctx.world, "front_reach", None)
+        reach_world = self.ctx.world_if(HasFrontReach)
         params = SearchParams(k_t=int(self.params.get("k_t", 20_000)),
                               k_v=int(self.params.get("k_v", 50)),
                               min_visible=int(self.params.get("min_visible", 5)),
                               min_gain=float(self.params.get("min_gain", 0.10)),
-                              reach=reach_of() if callable(reach_of) else None,
+                              reach=(reach_world.front_reach() if reach_world is not None
+                                     else None),
                               max_grasp_width=self.params.get("max_grasp_width"),
                               refused=tuple(self._refused),
                               keep_hidden_movable=bool(self.params.get("keep_hidden_movable", True)),
@@ -182,11 +186,11 @@ class PlanShelfSearch(Node):
     def _tray(self) -> dict[str, Any]:
         """The tray's free slots and what stands on it, from the robot's own record of what
         it put there."""
-        tray = getattr(self.ctx.world, "tray", None)
-        robot = getattr(self.ctx.world, "robot", None)
-        if not self.params.get("tray", True) or not isinstance(tray, TrayLayout) or robot is None:
+        world = self.ctx.world_if(HasTray)
+        if not self.params.get("tray", True) or world is None or world.robot is None:
             return {}
-        contents = tray_contents(robot)
+        tray = world.tray
+        contents = tray_contents(world.robot)
         items = tuple(TrayItem(int(slot), (float(r["size"][0]), float(r["size"][1]),
                                            float(r["size"][2])))
                       for slot, r in sorted(contents.items()))

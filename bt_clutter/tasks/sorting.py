@@ -1,7 +1,9 @@
 """Node types of the sorting task (thesis chapter 2): region-state checks and lists.
 
-They read the tabletop belief (``perception.types.TableBelief``) written by
-``observe`` and never look at the simulator. The tree decides what to do with
+They read the tabletop belief (``beliefs.table.TableBelief``) written by
+``observe`` and never look at the simulator; ``list_pickable`` and
+``choose_perturbation`` also need the robot's self-knowledge (its gripper, its IK),
+so they require a world with an arm (``HasArm``). The tree decides what to do with
 them (``trees/sort.yaml``, ``trees/naive_sort.yaml``)::
 
     - list_regions: {into: regions, states: [cluttered, piled]}
@@ -19,11 +21,11 @@ from typing import Any
 
 from py_trees.common import Status
 
-from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.contracts import HasArm
+from bt_clutter.domain.gripper import GripperGeometry
 from bt_clutter.geometry.grasp import pickable_bricks
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.primitive import PrimitiveFailure
 from bt_clutter.registry import register_node
 from bt_clutter.tasks.perturbation import (
     MAX_BRICKS,
@@ -178,15 +180,14 @@ class CheckProgress(Node):
 # --------------------------------------------------------------------------- the efficient sorter
 
 
-def _gripper(node: Node) -> Any:
-    """The robot's gripper geometry (its self-knowledge), the Panda's without a robot."""
-    robot = getattr(node.ctx.world, "robot", None) if node.ctx.world is not None else None
-    return getattr(robot, "gripper", None) or PANDA_HAND
+def _gripper(node: Node) -> GripperGeometry:
+    """The robot's gripper geometry (its self-knowledge)."""
+    return node.ctx.world_as(HasArm).robot.gripper
 
 
 @register_node("list_pickable",
                params={"into": Param(str, "pickable", "blackboard key receiving the grasps")},
-               reads=("belief",), writes=("$into", "pickable_ids"),
+               reads=("belief",), writes=("$into", "pickable_ids"), requires=(HasArm,),
                doc="Write a feasible grasp of every pickable brick (perception.grasp) to `into`, "
                    "nearest the bins first, and their brick ids to `pickable_ids`.")
 class ListPickable(Node):
@@ -210,7 +211,7 @@ class ListPickable(Node):
                        "tumble_slot": Param(str, "tumble", "slot of the tumble primitive ('' : none)"),
                        "max_bricks": Param(int, MAX_BRICKS, "most connected bricks per region "
                                                             "whose spreads are compared")},
-               reads=("belief", "pickable_ids"), writes=("$into", "$kind"),
+               reads=("belief", "pickable_ids"), writes=("$into", "$kind"), requires=(HasArm,),
                doc="Among the regions where no brick is pickable, the spread or tumble the push "
                    "model expects to leave most bricks pickable; FAILURE when no region needs one.")
 class ChoosePerturbation(Node):
@@ -225,7 +226,7 @@ class ChoosePerturbation(Node):
         tumble = prims.get(self.params["tumble_slot"]) if self.params["tumble_slot"] else None
         ranked = rank_candidates(belief, regions, spread, tumble, _gripper(self), pickable,
                                  self.params["max_bricks"])
-        robot = getattr(self.ctx.world, "robot", None) if self.ctx.world is not None else None
+        robot = self.ctx.world_as(HasArm).robot
         for cand in ranked:
             if reachable(robot, cand.plan):
                 self.write(self.params["into"], cand.choice)
@@ -236,31 +237,3 @@ class ChoosePerturbation(Node):
                 return Status.SUCCESS
         return self.fail(f"no reachable perturbation of {len(regions)} region(s)")
 
-
-@register_node("clear_view",
-               doc="Move the arm home, out of the camera's view (RUNNING while it moves); "
-                   "picks without `return_home` end with it before the next observation.")
-class ClearView(Node):
-    def initialise(self) -> None:
-        robot = getattr(self.ctx.world, "robot", None) if self.ctx.world is not None else None
-        self._motion = (iter(robot.go_home()) if robot is not None and not robot.at_home()
-                        else None)
-
-    def update(self) -> Status:
-        if self._motion is None:
-            return Status.SUCCESS
-        try:
-            next(self._motion)
-            return Status.RUNNING
-        except StopIteration:
-            self._motion = None
-            return Status.SUCCESS
-        except PrimitiveFailure as failure:
-            self._motion = None
-            return self.fail(str(failure))
-
-    def terminate(self, new_status: Status) -> None:
-        if self._motion is not None:
-            self._motion = None
-            robot = self.ctx.world.robot
-            robot.halt()

@@ -56,12 +56,15 @@ def test_rebinding_errors_name_the_problem() -> None:
     (p,) = exc.value.problems
     assert (p.file, p.line, p.col) == ("<command line>", 1, 1)
     assert "unknown world type 'shelff'" in p.message and "did you mean 'shelf'" in p.message
-    # a tree whose slots the shelf has no default for: one problem per slot, at its binding
+    # a tree whose slots the shelf has no default for: one problem per slot, at its binding;
+    # and each observe whose pipeline does not read the shelf's camera, at the pipeline
     with pytest.raises(SourceFileError) as exc:
         load_tree("sort", world="shelf")
-    messages = [p.message for p in exc.value.problems]
-    assert len(messages) == 3
-    assert all("has no default binding" in m and "--primitive" in m for m in messages)
+    slots = [p.message for p in exc.value.problems if "has no default binding" in p.message]
+    assert len(slots) == 4 and all("--primitive" in m for m in slots)
+    pipelines = [p.message for p in exc.value.problems if "perception pipeline" in p.message]
+    assert len(pipelines) == 2 and all("'tabletop' only" in m for m in pipelines)
+    assert len(exc.value.problems) == 6
     assert all(p.file.endswith("sort.yaml") and p.line > 1 for p in exc.value.problems)
     with pytest.raises(SourceFileError) as exc:
         load_tree(TREE, world="shelf", world_params={"columns": 2, "objects": 9})
