@@ -31,6 +31,7 @@ _MODULES = {
     "bt_clutter.primitives.pick_drop": ["tabletop.pick_drop"],
     "bt_clutter.primitives.spread": ["tabletop.spread"],
     "bt_clutter.primitives.tumble": ["tabletop.tumble"],
+    "bt_clutter.primitives.clear_view": ["tabletop.clear_view"],
     "bt_clutter.primitives.grid_relocate": ["grid.relocate"],
     "bt_clutter.primitives.relocate": ["shelf_search.relocate"],
     "bt_clutter.primitives.push": ["shelf_search.push"],

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.beliefs.table import Region, RegionState, TableBelief
+from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.gripper import GripperGeometry
 from bt_clutter.geometry.push_model import Outcome
 from bt_clutter.planners.push_prediction import PushPredictor, pushes_of
@@ -131,8 +132,6 @@ def regions_without_pickable(belief: TableBelief, pickable: Iterable[int]) -> li
     return sorted(out, key=lambda r: (-len(r.brick_ids), r.id))
 
 
-def reachable(robot: Any, plan: SpreadPlan | TumblePlan) -> bool:
+def reachable(robot: ArmRobot, plan: SpreadPlan | TumblePlan) -> bool:
     """Whether every pose of a push plan has an IK solution (the robot's self-knowledge)."""
-    if robot is None or not hasattr(robot, "can_reach"):
-        return True
     return all(robot.can_reach(pos, yaw) for pos, yaw in plan.reach_poses())

@@ -25,6 +25,9 @@
   and no target pose in space seen free, also where a box was put since (the
   target does not move; the thesis' free state, which counts such a box's
   footprint as hidden, only before giving up: ``seen_free_stays_free``).
+  The world's reach model (``HasFrontReach``) and its tray (``HasTray``) are used
+  when the world has them (``ctx.world_if``): without, every pose counts as
+  reachable and no remove is planned.
 * ``target_found`` — SUCCESS when perception sees the target (its size and colour).
 * ``move_is`` — SUCCESS when the blackboard ``move`` is of ``kind`` (pick, push, remove
   or replace).
@@ -43,7 +46,7 @@ import numpy as np
 from py_trees.common import Status
 
 from bt_clutter.beliefs.shelf import Move, ShelfBelief
-from bt_clutter.domain.shelf import TrayLayout
+from bt_clutter.contracts import HasFrontReach, HasTray
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param, build_params, group, param
 from bt_clutter.planners.shelf import (
@@ -129,9 +132,10 @@ class PlanShelfSearch(Node):
         if own.remember_refusals:
             self._remember_refusals()
         # The robot's reach model (its IK among the shelf's boards), when the world has one.
-        reach_of = getattr(self.ctx.world, "front_reach", None)
-        params = own.search.updated(reach=reach_of() if callable(reach_of) else None,
-                                    refused=tuple(self._refused), **self._tray())
+        reach_world = self.ctx.world_if(HasFrontReach)
+        params = own.search.updated(
+            reach=reach_world.front_reach() if reach_world is not None else None,
+            refused=tuple(self._refused), **self._tray())
         result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
                                     own.max_horizon)
         moves = [m.as_dict() for m in result.moves]
@@ -158,11 +162,11 @@ class PlanShelfSearch(Node):
     def _tray(self) -> dict[str, Any]:
         """The tray's free slots and what stands on it, from the robot's own record of what
         it put there."""
-        tray = getattr(self.ctx.world, "tray", None)
-        robot = getattr(self.ctx.world, "robot", None)
-        if not self.settings.tray or not isinstance(tray, TrayLayout) or robot is None:
+        world = self.ctx.world_if(HasTray)
+        if not self.settings.tray or world is None or world.robot is None:
             return {}
-        contents = tray_contents(robot)
+        tray = world.tray
+        contents = tray_contents(world.robot)
         items = tuple(TrayItem(int(slot), (float(r["size"][0]), float(r["size"][1]),
                                            float(r["size"][2])))
                       for slot, r in sorted(contents.items()))
