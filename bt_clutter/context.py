@@ -1,7 +1,7 @@
 """What a node can reach besides the blackboard: the run's context.
 
 A :class:`Context` is what every node gets at construction. Run-wide state
-(registry, world, clock, recorder, rng, primitive instances, event log) lives in one
+(registry, world, clock, recorder, random streams, primitive instances, event log) lives in one
 shared :class:`RunState`; each included subtree gets a child context that
 differs only in blackboard scope, key remapping and parameters. While a tree
 is only validated there is no world: nodes must not touch ``ctx.world`` in
@@ -19,6 +19,7 @@ import numpy as np
 from bt_clutter.clock import SimClock
 from bt_clutter.recording import NullRecorder
 from bt_clutter.registry import Registry, default_registry
+from bt_clutter.seeds import Streams
 
 
 @dataclass(slots=True)
@@ -61,7 +62,7 @@ class RunState:
     registry: Registry = field(default_factory=default_registry)
     world: Any = None
     clock: SimClock = field(default_factory=SimClock)
-    rng: np.random.Generator = field(default_factory=lambda: np.random.default_rng(0))
+    streams: Streams = field(default_factory=lambda: Streams(0))  # bt_clutter.seeds
     recorder: NullRecorder = field(default_factory=NullRecorder)
     primitives: dict[str, Any] = field(default_factory=dict)  # slot -> instance
     tick: int = 0
@@ -139,8 +140,13 @@ class Context:
         return self.run.clock
 
     @property
-    def rng(self) -> np.random.Generator:
-        return self.run.rng
+    def streams(self) -> Streams:
+        return self.run.streams
+
+    def node_rng(self, node: Any) -> np.random.Generator:
+        """The random stream of ``node``, named by its unique path (adding a node to
+        the tree does not change what another draws)."""
+        return self.run.streams.node(self.run.node_path(node))
 
     @property
     def recorder(self) -> NullRecorder:

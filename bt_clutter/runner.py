@@ -3,7 +3,9 @@
 One tick of the tree is one control step: a running primitive advances the
 world's simulated clock inside its ``execute`` generator; a tick in which
 nothing moved still advances the clock by ``IDLE_DT`` (through the world's
-``idle``), so waits and timeouts always progress and a seed fixes the whole run.
+``idle``), so waits and timeouts always progress and a seed fixes the whole run:
+every random choice draws from a named stream of it (:mod:`bt_clutter.seeds`; the
+scene generators, perception's RANSAC, each sampling node), which ``pins`` may fix.
 
 Guarantees the CLI relies on:
 
@@ -27,7 +29,6 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import py_trees
 from py_trees.common import Status
 
@@ -37,6 +38,7 @@ from bt_clutter.loader import LoadedTree, load_tree
 from bt_clutter.progress import Progress, outer_loop
 from bt_clutter.recording import NullRecorder, Recorder, default_blueprint
 from bt_clutter.registry import Registry, default_registry
+from bt_clutter.seeds import PinError, Streams
 from bt_clutter.tree_observer import TreeObserver
 from bt_clutter.yamlsrc import Problem, SourceFileError
 
@@ -77,6 +79,7 @@ def check_output(path: str | Path | None, option: str) -> None:
 
 
 def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool) -> Any:
+    """The tree's world, its scene generated from ``seed`` (the ``scene`` stream's)."""
     if loaded.world_type is None:
         raise RunError(f"{loaded.path}: the tree names no world (add 'world: {{type: ...}}')")
     entry = loaded.ctx.run.registry.get("world", loaded.world_type)
@@ -130,6 +133,7 @@ def success_reason(root: py_trees.behaviour.Behaviour) -> str:
 
 def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks: int,
               wall: float, seed: int, record: str | None) -> dict[str, Any]:
+    pins = dict(run.streams.pins)
     world = run.world
     metrics: dict[str, Any] = dict(world.metrics()) if world is not None else {}
     for name, value in run.metrics.items():
@@ -164,6 +168,7 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
         "world": loaded.world_type,
         "scene": getattr(world, "scene_name", None),
         "seed": seed,
+        **({"pins": pins} if pins else {}),
         "status": status,
         "reason": reason,
         "ticks": ticks,
@@ -187,11 +192,14 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
              record: str | Path | None = None, json_path: str | Path | None = None,
              gui: bool = False, progress: bool = False,
              on_tick: Callable[[int, LoadedTree], None] | None = None,
-             registry: Registry | None = None) -> dict[str, Any]:
+             registry: Registry | None = None,
+             pins: Mapping[str, Any] | None = None) -> dict[str, Any]:
     """Load ``tree_path``, build its world and tick it to the end; return the summary.
 
     ``registry`` supplies node types, primitives, worlds and pipelines (default:
     the installed plugins'). ``world_type`` replaces the tree's world (``--world``).
+    ``seed`` names every random stream of the run; ``pins`` fixes some of them
+    (:func:`bt_clutter.seeds.parse_pins`: ``{"perception": 0}``, ``--pin``).
     ``max_ticks`` must be positive (default
     ``DEFAULT_MAX_TICKS``).
 
@@ -202,17 +210,21 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
         raise RunError(f"max ticks must be a positive number of ticks, got {max_ticks}")
     if seed < 0:
         raise RunError(f"the seed must be a non-negative integer, got {seed}")
+    try:
+        streams = Streams(seed, pins)
+    except PinError as exc:
+        raise RunError(str(exc)) from None
     check_output(json_path, "--json")
     check_output(record, "--record")
     py_trees.blackboard.Blackboard.clear()
-    run = RunState(rng=np.random.default_rng(seed), registry=registry or default_registry())
+    run = RunState(streams=streams, registry=registry or default_registry())
     world = None
     recorder: NullRecorder = NullRecorder()
     try:
         loaded = load_tree(tree_path, params=params, primitives=primitives,
                            world_params=world_params, world=world_type, run=run)
         setup_nodes(loaded)
-        world = make_world(loaded, scene, seed, gui)
+        world = make_world(loaded, scene, streams.scene_seed, gui)
         run.attach_world(world)
         if record:
             blueprint = getattr(world, "blueprint", None)

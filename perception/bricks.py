@@ -37,29 +37,29 @@ def chromaticity(colors: np.ndarray) -> np.ndarray:
     return colors / np.maximum(s, 1e-6)
 
 
-def color_clusters(
+def color_components(
     points: np.ndarray,
     colors: np.ndarray,
     *,
     radius: float = 0.006,
     color_weight: float = 0.1,
     z_scale: float = 0.5,
-    min_points: int = 20,
-    attach_radius: float = 0.02,
-) -> np.ndarray:
-    """Brick label per point (0..K-1 in order of first point; -1 for unattached fragments).
-
-    ``z_scale`` shrinks heights in the metric: the head camera sees a brick's
-    side faces nearly edge-on, sampled only every 10-20 mm in z, while the top
-    faces are sampled every ~3 mm. A side face that still splits off is a
-    cluster smaller than ``min_points``: such a fragment joins the nearest
-    brick of the same colour within ``attach_radius`` (in the same metric),
-    or is dropped.
-    """
+) -> tuple[np.ndarray, np.ndarray]:
+    """The clustering metric's features (N, 5) and the label of each point's component
+    in it, however small (0..K-1 in order of first point): the fine clusters that
+    :func:`attach_fragments` turns into bricks and the footprint splitter
+    (:mod:`perception.split`) reads as they are."""
     features = np.hstack(
         [points[:, :2], z_scale * points[:, 2:3], color_weight * chromaticity(colors)]
     )
-    labels = radius_components(features, radius)
+    return features, radius_components(features, radius)
+
+
+def attach_fragments(features: np.ndarray, labels: np.ndarray, *, min_points: int = 20,
+                     attach_radius: float = 0.02) -> np.ndarray:
+    """Components of :func:`color_components` -> brick labels: a component smaller than
+    ``min_points`` is a fragment and joins the nearest big one within ``attach_radius``
+    (in the same metric), or is dropped (-1)."""
     if len(labels) == 0:
         return labels
     counts = np.bincount(labels)
@@ -77,6 +77,32 @@ def color_clusters(
             if hit.any():
                 out[idx] = owner[j[hit][np.argmin(d[hit])]]
     return drop_small(out, 1)
+
+
+def color_clusters(
+    points: np.ndarray,
+    colors: np.ndarray,
+    *,
+    radius: float = 0.006,
+    color_weight: float = 0.1,
+    z_scale: float = 0.5,
+    min_points: int = 20,
+    attach_radius: float = 0.02,
+) -> np.ndarray:
+    """Brick label per point (0..K-1 in order of first point; -1 for unattached fragments).
+
+    ``z_scale`` shrinks heights in the metric: the head camera sees a brick's
+    side faces nearly edge-on, sampled only every 10-20 mm in z, while the top
+    faces are sampled every ~3 mm. A side face that still splits off is a
+    cluster smaller than ``min_points``: such a fragment joins the nearest
+    brick of the same colour within ``attach_radius`` (in the same metric),
+    or is dropped. :func:`color_components` then :func:`attach_fragments`, for a
+    caller that needs only the bricks.
+    """
+    features, labels = color_components(points, colors, radius=radius,
+                                        color_weight=color_weight, z_scale=z_scale)
+    return attach_fragments(features, labels, min_points=min_points,
+                            attach_radius=attach_radius)
 
 
 def wrap_half_pi(angle: float) -> float:

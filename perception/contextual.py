@@ -108,15 +108,17 @@ def update_state(previous: SearchState | None, view: ContextualView, target_stat
 def contextual_perception(observation: Any, previous: Any = None, context: str = "default",
                           damping: float = DEFAULT_DAMPING, tol: float = DEFAULT_TOL,
                           max_iter: int = DEFAULT_MAX_ITER, inference: str = "lbp",
-                          free_fraction: float = 0.2, **_: Any) -> Any:
-    """Fold one view into the belief and re-run inference."""
+                          free_fraction: float = 0.2, rng: np.random.Generator | None = None,
+                          **_: Any) -> Any:
+    """Fold one view into the belief and re-run inference. ``rng``: the run's perception
+    stream, which the shelf pipeline's RANSAC draws from (the grid view draws nothing)."""
     if isinstance(observation, ContextualFrame):  # the shelf (issue 13)
         perceive_contextual_shelf = _shelf_bridge()
         inner = as_contextual(previous)
         model = inner.model if inner is not None else load_context(context)
         return perceive_contextual_shelf(observation, previous, model,
                                          LBPSettings(damping, tol, max_iter), inference,
-                                         free_fraction=free_fraction)
+                                         free_fraction=free_fraction, rng=rng)
     if not isinstance(observation, ContextualView):
         raise TypeError(f"contextual perception needs a ContextualView, got "
                         f"{type(observation).__name__}")

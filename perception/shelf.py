@@ -15,7 +15,9 @@ size and colour (:data:`~bt_clutter.domain.shelf.TARGET`)::
     belief.target, [o.occluded for o in belief.objects], belief.voxels.counts()
 
 Registered as perception pipeline ``shelf``; every tunable is a parameter
-(:data:`PARAMS`). The planning box (and so the voxel grid) is fixed by the
+(:data:`PARAMS`), filled once (by the loader, or :func:`shelf_params`); the support
+plane's RANSAC draws from the run's ``perception`` stream unless the ``seed``
+parameter pins it (as in :mod:`perception.tabletop`). The planning box (and so the voxel grid) is fixed by the
 first observation and kept after, so the knowledge of every voxel carries
 over from one observation to the next.
 """
@@ -35,7 +37,8 @@ from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
-from bt_clutter.perception.table import fit_table_plane, height_above, passthrough
+from bt_clutter.perception.pipeline_params import check_filled, filled
+from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_random
 from bt_clutter.perception.voxels import camera_eye, linear_depth, update_voxels
 from bt_clutter.registry import register_perception
 
@@ -52,7 +55,9 @@ PARAMS: dict[str, Param] = {
     "support_band": Param(float, 0.03, "RANSAC looks for the support this close to support_z, m"),
     "plane_threshold": Param(float, 0.003, "RANSAC inlier distance to the support plane, m"),
     "plane_iterations": Param(int, 100, "RANSAC iterations"),
-    "seed": Param(int, 0, "seed of the plane RANSAC"),
+    "seed": Param(int, None, "pins the plane RANSAC: every observation draws from a fresh "
+                             "default_rng(seed) (unset: from the run's perception stream; "
+                             "0 is how every observation drew before the streams)"),
     "object_margin": Param(float, 0.004, "object points lie this far above the support, m"),
     "downsample": Param(float, 0.005, "voxel size of the downsampled object cloud, m"),
     "cluster_gap": Param(float, 0.012, "points closer than this (in the linking metric) are one object"),
@@ -74,7 +79,13 @@ PARAMS: dict[str, Param] = {
     "grid_height": Param(float, 0.12, "the voxel grid covers this much above the support, m"),
 }
 
-DEFAULTS: dict[str, Any] = {k: v.default for k, v in PARAMS.items()}
+OWNER = "shelf perception"
+
+
+def shelf_params(**overrides: Any) -> dict[str, Any]:
+    """Every parameter of the pipeline: :data:`PARAMS`' defaults with ``overrides``
+    (checked), as the loader fills an ``observe`` node's."""
+    return filled(PARAMS, overrides, OWNER)
 
 
 def downsample(points: np.ndarray, colors: np.ndarray,
@@ -233,13 +244,15 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
     return objects, target
 
 
-def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None = None,
-                 params: Mapping[str, Any] | None = None) -> ShelfBelief:
-    """Frame (and the previous belief, for its voxel knowledge) -> belief."""
-    prm = {**DEFAULTS, **(params or {})}
-    unknown = set(prm) - set(DEFAULTS)
-    if unknown:
-        raise TypeError(f"unknown shelf perception parameter(s): {sorted(unknown)}")
+def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
+                 params: Mapping[str, Any], *,
+                 rng: np.random.Generator | None = None) -> ShelfBelief:
+    """Frame (and the previous belief, for its voxel knowledge) -> belief. ``params``:
+    every parameter (:func:`shelf_params`); ``rng``: what the support plane's RANSAC
+    draws from unless ``params["seed"]`` pins it."""
+    check_filled(PARAMS, params, OWNER)
+    prm = params
+    random = plane_random(prm["seed"], rng)
     st = _Stages()
     eye = camera_eye(frame)
     points, colors = unproject(frame)
@@ -252,7 +265,7 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None = None,
     if near.sum() < 50:
         raise ValueError("shelf perception: the support board is not in view")
     plane, _ = fit_table_plane(points[near], distance_threshold=prm["plane_threshold"],
-                               iterations=prm["plane_iterations"], seed=prm["seed"])
+                               iterations=prm["plane_iterations"], rng=random)
     if abs(float(plane[2])) < 0.9:
         raise ValueError("shelf perception: the largest plane near the support height is not "
                          f"horizontal (normal {np.round(plane[:3], 2).tolist()})")
@@ -313,9 +326,10 @@ def _as_frame(observation: Any) -> CameraFrame:
 
 
 @register_perception("shelf", params=PARAMS)
-def perceive(frame: CameraFrame | Any, previous: ShelfBelief | None = None,
-             **params: Any) -> ShelfBelief:
+def perceive(frame: CameraFrame | Any, previous: ShelfBelief | None = None, *,
+             rng: np.random.Generator | None = None, **params: Any) -> ShelfBelief:
     """Shelf belief from one front-camera frame: support, planning box, object boxes, the
-    target if seen, and the voxel belief carried over from ``previous``."""
+    target if seen, and the voxel belief carried over from ``previous``. ``params``:
+    every parameter, filled (by the loader, or :func:`shelf_params`)."""
     prev = previous if isinstance(previous, ShelfBelief) else None
-    return run_pipeline(_as_frame(frame), prev, params)
+    return run_pipeline(_as_frame(frame), prev, params, rng=rng)

@@ -55,6 +55,7 @@ from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.domain.front_cells import FrontCells
 from bt_clutter.domain.shelf import TARGET
 from bt_clutter.perception.shelf import run_pipeline
+from bt_clutter.perception.shelf import shelf_params as shelf_params_filled
 
 Cell = tuple[int, int]
 FREE_FRACTION = 0.2  # a cell with at most this share of hidden voxels is known free
@@ -217,13 +218,17 @@ def cell_hidden_fractions(belief: ShelfBelief, cells: FrontCells,
 def perceive_contextual_shelf(observation: ContextualFrame, previous: Any, model: ContextModel,
                               settings: LBPSettings, method: str = "lbp", *,
                               free_fraction: float = FREE_FRACTION,
-                              shelf_params: Mapping[str, Any] | None = None
+                              shelf_params: Mapping[str, Any] | None = None,
+                              rng: np.random.Generator | None = None,
                               ) -> ContextualShelfBelief:
-    """One contextual frame folded into the belief (see the module docstring)."""
+    """One contextual frame folded into the belief (see the module docstring).
+    ``shelf_params``: the shelf pipeline's, over its defaults; ``rng``: what its RANSAC
+    draws from."""
     prev = previous if isinstance(previous, ContextualShelfBelief) else None
     cells = prev.cells if prev is not None else FrontCells(observation.columns, observation.rows)
     shelf = split_across_rows(
-        run_pipeline(observation.frame, prev.shelf if prev is not None else None, shelf_params),
+        run_pipeline(observation.frame, prev.shelf if prev is not None else None,
+                     shelf_params_filled(**(shelf_params or {})), rng=rng),
         cells)
     if observation.target_category not in model.categories:
         raise ValueError(f"target category {observation.target_category!r} is not in the "

@@ -11,7 +11,7 @@ no lower brick) and that no other brick of its layer occupies -- is a 2x4, when 
 makes the piled brick supported (an extension that still leaves it unsupported is no
 evidence: something unseen holds it up)::
 
-    upgrades = support_upgrades(bricks, lower_points)   # brick index -> (centre, yaw)
+    upgrades = support_upgrades(bricks, lower_points, table_z)   # brick index -> footprint
 """
 
 from __future__ import annotations
@@ -87,11 +87,12 @@ def _extensions(f: Footprint) -> list[Footprint]:
 
 
 def support_upgrades(bricks: Sequence[Footprint], lower_points: np.ndarray,
-                     table_z: float = 0.0) -> dict[int, Footprint]:
+                     table_z: float) -> dict[int, Footprint]:
     """2x2 bricks (by index) that are 2x4s holding up a piled brick, with their footprints.
 
     ``lower_points``: every point of the region and the table around it (free or lower
-    evidence for an extension).
+    evidence for an extension); ``table_z``: the fitted table plane's height (a brick
+    whose bottom is within half a brick of it lies on the table).
     """
     pts = np.asarray(lower_points, float).reshape(-1, 3)
     out: dict[int, Footprint] = {}

@@ -6,10 +6,12 @@ found by RANSAC, is the table top; the points a few millimetres above that
 plane are the tabletop objects::
 
     keep = passthrough(points, lo, hi)
-    plane, inliers = fit_table_plane(points[keep], seed=0)
+    plane, inliers = fit_table_plane(points[keep], rng=np.random.default_rng(0))
     above = height_above(points, plane) > 0.004
 
-RANSAC is a seeded numpy implementation by default (exactly reproducible);
+RANSAC is a seeded numpy implementation by default (exactly reproducible): it
+draws its samples from a generator (the run's ``perception`` stream, see
+:mod:`bt_clutter.seeds`) or from a fresh ``default_rng(seed)`` for an integer;
 open3d's ``segment_plane`` is available as ``solver="open3d"``, but it is not
 reproducible under multithreading even when seeded (see :func:`fit_table_plane`).
 """
@@ -17,8 +19,13 @@ reproducible under multithreading even when seeded (see :func:`fit_table_plane`)
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TypeAlias
 
 import numpy as np
+
+# What RANSAC samples from: a generator (consumed), or an integer seed (a fresh
+# ``default_rng(seed)`` per call: the same samples every call).
+PlaneRandom: TypeAlias = int | np.random.Generator
 
 
 def passthrough(points: np.ndarray, lo: Sequence[float] | np.ndarray,
@@ -34,14 +41,31 @@ def passthrough(points: np.ndarray, lo: Sequence[float] | np.ndarray,
     return keep
 
 
-def ransac_plane(points: np.ndarray, threshold: float, iterations: int, seed: int) -> np.ndarray:
+def plane_random(seed: int | None, rng: np.random.Generator | None) -> PlaneRandom:
+    """What the plane RANSAC draws from: the pinned ``seed`` if set, else ``rng``."""
+    if seed is not None:
+        return int(seed)
+    if rng is None:
+        raise ValueError("no random stream for the plane RANSAC: pass rng= "
+                         "(the observe node passes the run's perception stream) or pin "
+                         "the 'seed' parameter")
+    return rng
+
+
+def ransac_samples(n: int, iterations: int, rng: PlaneRandom) -> np.ndarray:
+    """``(iterations, 3)`` point indices in ``[0, n)``: the triples RANSAC tries."""
+    generator = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(int(rng))
+    return generator.integers(0, n, size=(iterations, 3))
+
+
+def ransac_plane(points: np.ndarray, threshold: float, iterations: int,
+                 rng: PlaneRandom) -> np.ndarray:
     """Seeded, vectorised RANSAC: the plane through 3 sampled points with the most inliers.
 
     All ``iterations`` hypotheses are scored at once (one matrix product);
-    ties go to the first hypothesis, so a seed fixes the result exactly.
+    ties go to the first hypothesis, so the samples (``rng``) fix the result exactly.
     """
-    rng = np.random.default_rng(seed)
-    idx = rng.integers(0, len(points), size=(iterations, 3))
+    idx = ransac_samples(len(points), iterations, rng)
     a, b, c = points[idx[:, 0]], points[idx[:, 1]], points[idx[:, 2]]
     normals = np.cross(b - a, c - a)
     norms = np.linalg.norm(normals, axis=1)
@@ -69,7 +93,7 @@ def fit_table_plane(
     *,
     distance_threshold: float = 0.003,
     iterations: int = 100,
-    seed: int = 0,
+    rng: PlaneRandom,
     max_points: int = 2000,
     solver: str = "numpy",
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -80,6 +104,7 @@ def fit_table_plane(
     faster); the plane is then refined by least squares on the subset's
     inliers, and the inlier mask computed on all points.
 
+    ``rng``: a generator the samples are drawn from, or an integer seed.
     ``solver="numpy"`` (default) is :func:`ransac_plane`. ``solver="open3d"``
     uses ``PointCloud.segment_plane`` after ``o3d.utility.random.seed``, as
     PCL-style pipelines do; but open3d 0.20's multithreaded RANSAC is *not*
@@ -96,14 +121,15 @@ def fit_table_plane(
         # (missing on a fresh Debian machine); the default solver does without it.
         import open3d as o3d
 
-        o3d.utility.random.seed(int(seed))
+        seed = int(rng.integers(2**31)) if isinstance(rng, np.random.Generator) else int(rng)
+        o3d.utility.random.seed(seed)
         cloud = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(sample))
         model, _ = cloud.segment_plane(
             distance_threshold=distance_threshold, ransac_n=3, num_iterations=iterations
         )
         plane = np.asarray(model, dtype=np.float64)
     elif solver == "numpy":
-        plane = ransac_plane(sample, distance_threshold, iterations, seed)
+        plane = ransac_plane(sample, distance_threshold, iterations, rng)
     else:
         raise ValueError(f"unknown plane solver {solver!r} (expected 'numpy' or 'open3d')")
     plane = plane / np.linalg.norm(plane[:3])

@@ -10,12 +10,23 @@ Only the camera frame enters; nothing of the simulator's ground truth does::
     [r.state for r in belief.regions]
 
 Registered as perception pipeline ``tabletop``; every tunable is a parameter
-(see :data:`PARAMS`). :func:`run_pipeline` does the work and can record the
-milliseconds of each stage for :func:`perception.evaluate.benchmark`.
+(see :data:`PARAMS`), filled once: by the loader for a tree's ``observe`` node, by
+:func:`tabletop_params` for a direct caller. :func:`run_pipeline` does the work and
+can record the milliseconds of each stage for :func:`perception.evaluate.benchmark`.
+
+One table: every height comes from the fitted plane (``table_z``, the plane at the
+scene centre, and each point's height above the plane), never from the a-priori
+table height; the a-priori layout only places the pass-through box.
+
+Randomness: the plane RANSAC draws from ``rng`` (the ``observe`` node passes the
+run's ``perception`` stream, :mod:`bt_clutter.seeds`), unless the ``seed``
+parameter pins it: then every call draws from a fresh ``default_rng(seed)``, as
+every call did with seed 0 before the run's streams existed.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from dataclasses import replace
@@ -26,47 +37,43 @@ import numpy as np
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.beliefs.table import Brick, Region, TableBelief
 from bt_clutter.domain.duplo import BRICK_HEIGHT
-from bt_clutter.domain.tabletop import (
-    SCENE_CENTER_XY,
-    TABLE_CENTER_XY,
-    TABLE_HALF_EXTENTS,
-    TABLE_TOP_Z,
-)
+from bt_clutter.domain.tabletop import SCENE_CENTER_XY, TABLE_VOLUME_HI, TABLE_VOLUME_LO
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import (
     BrickMeasure,
-    color_clusters,
+    attach_fragments,
+    color_components,
     measure_brick,
     neighbour_counts,
 )
 from bt_clutter.perception.cloud import frame_to_points
 from bt_clutter.perception.palette import nearest_color
+from bt_clutter.perception.pipeline_params import check_filled, filled
 from bt_clutter.perception.regions import regions_by_gap
 from bt_clutter.perception.split import Piece, SplitParams, segment_region, top_face_mask
 from bt_clutter.perception.states import PILE_HEIGHT, region_state
 from bt_clutter.perception.support import Footprint, support_upgrades
-from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_z_at
+from bt_clutter.perception.table import (
+    fit_table_plane,
+    height_above,
+    passthrough,
+    plane_random,
+    plane_z_at,
+)
 from bt_clutter.perception.tracking import match_ids
 from bt_clutter.registry import register_perception
 
-_ROI_MARGIN = 0.005
-ROI_MIN = [
-    TABLE_CENTER_XY[0] - TABLE_HALF_EXTENTS[0] + _ROI_MARGIN,
-    TABLE_CENTER_XY[1] - TABLE_HALF_EXTENTS[1] + _ROI_MARGIN,
-    TABLE_TOP_Z - 0.05,
-]
-ROI_MAX = [
-    TABLE_CENTER_XY[0] + TABLE_HALF_EXTENTS[0] - _ROI_MARGIN,
-    TABLE_CENTER_XY[1] + TABLE_HALF_EXTENTS[1] - _ROI_MARGIN,
-    TABLE_TOP_Z + 0.25,
-]
+ROI_MIN = list(TABLE_VOLUME_LO)
+ROI_MAX = list(TABLE_VOLUME_HI)
 
 PARAMS: dict[str, Param] = {
     "roi_min": Param(list, ROI_MIN, "pass-through box, low corner [x, y, z] (the table volume)"),
     "roi_max": Param(list, ROI_MAX, "pass-through box, high corner [x, y, z]"),
     "plane_threshold": Param(float, 0.003, "RANSAC inlier distance to the table plane, m"),
     "plane_iterations": Param(int, 100, "RANSAC iterations"),
-    "seed": Param(int, 0, "seed of the plane RANSAC"),
+    "seed": Param(int, None, "pins the plane RANSAC: every observation draws from a fresh "
+                             "default_rng(seed) (unset: from the run's perception stream; "
+                             "0 is how every observation drew before the streams)"),
     "plane_solver": Param(str, "numpy", "RANSAC implementation", choices=("numpy", "open3d")),
     "object_margin": Param(float, 0.004, "object points lie this far above the table plane, m"),
     "region_gap": Param(float, 0.02, "minimum distance between points of different regions, m"),
@@ -87,7 +94,13 @@ PARAMS: dict[str, Param] = {
                                       "(perception.support)"),
 }
 
-DEFAULTS: dict[str, Any] = {k: v.default for k, v in PARAMS.items()}
+OWNER = "tabletop perception"
+
+
+def tabletop_params(**overrides: Any) -> dict[str, Any]:
+    """Every parameter of the pipeline: :data:`PARAMS`' defaults with ``overrides``
+    (checked), as the loader fills an ``observe`` node's."""
+    return filled(PARAMS, overrides, OWNER)
 
 
 class _Stages:
@@ -117,13 +130,12 @@ def with_piece(m: BrickMeasure, piece: Piece) -> BrickMeasure:
     return replace(m, centroid=centroid, yaw=piece.yaw, extent=extent, size=piece.size)
 
 
-def _split(points: np.ndarray, colors: np.ndarray, labels: np.ndarray, table: np.ndarray,
-           prm: Mapping[str, Any], cache: dict[Any, Any] | None,
+def _split(points: np.ndarray, colors: np.ndarray, components: np.ndarray, labels: np.ndarray,
+           table: np.ndarray, cache: dict[Any, Any] | None,
            ) -> tuple[np.ndarray, dict[int, Piece]]:
-    """Brick labels of a region after the footprint model (perception.split)."""
-    components = color_clusters(points, colors, radius=prm["brick_radius"],
-                                color_weight=prm["color_weight"], z_scale=prm["brick_z_scale"],
-                                min_points=1, attach_radius=prm["fragment_attach"])
+    """Brick labels of a region after the footprint model (perception.split), from its
+    colour components however small (``components``) and the colour clustering's bricks
+    (``labels``, kept for a colour nothing fits)."""
     n = int(components.max()) + 1 if len(components) else 0
     names = [nearest_color(colors[components == c].mean(axis=0)) for c in range(n)]
     seg = segment_region(points, colors, components, names, labels, table, cache=cache)
@@ -131,12 +143,13 @@ def _split(points: np.ndarray, colors: np.ndarray, labels: np.ndarray, table: np
 
 
 def _apply_support(bricks: list[Brick], first: int, region_points: np.ndarray,
-                   table: np.ndarray) -> None:
-    """Half-hidden 2x2s a piled brick rests on become 2x4s (perception.support)."""
+                   table: np.ndarray, table_z: float) -> None:
+    """Half-hidden 2x2s a piled brick rests on become 2x4s (perception.support); heights
+    count from the fitted table plane (``table_z``)."""
     mine = bricks[first:]
     feet = [Footprint(np.asarray(b.centroid, float)[:2], float(b.yaw), float(b.extent[0]),
                       float(b.extent[1]), float(b.top_z), b.size) for b in mine]
-    if not any(f.top > TABLE_TOP_Z + 1.5 * BRICK_HEIGHT for f in feet):
+    if not any(f.top > table_z + 1.5 * BRICK_HEIGHT for f in feet):
         return  # nothing piled
     lo, hi = region_points[:, :2].min(0) - 0.07, region_points[:, :2].max(0) + 0.07
     near = table[np.all((table[:, :2] >= lo) & (table[:, :2] <= hi), axis=1)]
@@ -144,7 +157,7 @@ def _apply_support(bricks: list[Brick], first: int, region_points: np.ndarray,
     # Only upward faces show that a place is free: the oblique camera sees the side
     # faces of lower bricks under an overhanging one.
     around = around[top_face_mask(around, np.zeros((0, 3)), SplitParams())]
-    for k, f in support_upgrades(feet, around).items():
+    for k, f in support_upgrades(feet, around, table_z).items():
         b = mine[k]
         bricks[first + k] = replace(
             b, size=f.size, yaw=f.yaw,
@@ -154,16 +167,19 @@ def _apply_support(bricks: list[Brick], first: int, region_points: np.ndarray,
 
 def run_pipeline(
     frame: CameraFrame,
-    params: Mapping[str, Any] | None = None,
+    params: Mapping[str, Any],
     timings: dict[str, float] | None = None,
     cache: dict[Any, Any] | None = None,
+    *,
+    rng: np.random.Generator | None = None,
 ) -> TableBelief:
-    """Frame -> belief; ``timings`` (if given) receives milliseconds per stage; ``cache``
-    keeps footprint splits between calls (see :func:`perception.split.segment_region`)."""
-    prm = {**DEFAULTS, **(params or {})}
-    unknown = set(prm) - set(DEFAULTS)
-    if unknown:
-        raise TypeError(f"unknown tabletop perception parameter(s): {sorted(unknown)}")
+    """Frame -> belief. ``params``: every parameter (:func:`tabletop_params`);
+    ``rng``: what the plane RANSAC draws from unless ``params["seed"]`` pins it;
+    ``timings`` (if given) receives milliseconds per stage; ``cache`` keeps footprint
+    splits between calls (see :func:`perception.split.segment_region`)."""
+    check_filled(PARAMS, params, OWNER)
+    prm = params
+    random = plane_random(prm["seed"], rng)
     st = _Stages(timings)
 
     points, colors = frame_to_points(frame)
@@ -172,14 +188,14 @@ def run_pipeline(
     keep = passthrough(points, prm["roi_min"], prm["roi_max"])
     points, colors = points[keep], colors[keep]
     st.mark("passthrough")
-    if len(points) < 3:
-        return _empty(frame, TABLE_TOP_Z)
+    if len(points) < 3:  # no table in view: no plane, no height
+        return _empty(frame, math.nan)
 
     plane, inliers = fit_table_plane(
         points,
         distance_threshold=prm["plane_threshold"],
         iterations=prm["plane_iterations"],
-        seed=prm["seed"],
+        rng=random,
         solver=prm["plane_solver"],
     )
     table_z = plane_z_at(plane, *SCENE_CENTER_XY)
@@ -210,18 +226,16 @@ def run_pipeline(
     for r in range(n_regions):
         idx = np.flatnonzero(region_of == r)
         rp, rc = points[idx], colors[idx]
-        labels = color_clusters(
-            rp,
-            rc,
-            radius=prm["brick_radius"],
-            color_weight=prm["color_weight"],
-            z_scale=prm["brick_z_scale"],
-            min_points=prm["min_brick_points"],
-            attach_radius=prm["fragment_attach"],
-        )
+        # Colour components once: the bricks attach their fragments, the footprint
+        # splitter reads the components as they are.
+        features, components = color_components(
+            rp, rc, radius=prm["brick_radius"], color_weight=prm["color_weight"],
+            z_scale=prm["brick_z_scale"])
+        labels = attach_fragments(features, components, min_points=prm["min_brick_points"],
+                                  attach_radius=prm["fragment_attach"])
         pieces: dict[int, Piece] = {}
         if prm["split_bricks"]:
-            labels, pieces = _split(rp, rc, labels, table_points, prm, cache)
+            labels, pieces = _split(rp, rc, components, labels, table_points, cache)
         k = int(labels.max()) + 1 if len(labels) else 0
         if k == 0:
             continue  # only fragments: not a graspable object
@@ -253,7 +267,7 @@ def run_pipeline(
             ids.append(brick.id)
             footprints.append((m.extent[0], m.extent[1]))
         if prm["support_rule"]:
-            _apply_support(bricks, len(bricks) - len(ids), rp, table_points)
+            _apply_support(bricks, len(bricks) - len(ids), rp, table_points, table_z)
         state = region_state(
             float(heights[idx].max()),
             counts.tolist(),
@@ -297,22 +311,23 @@ def _as_frame(observation: Any) -> CameraFrame:
 
 @register_perception("tabletop", params=PARAMS)
 def perceive(
-    frame: CameraFrame | Any, previous: TableBelief | None = None, **params: Any
+    frame: CameraFrame | Any, previous: TableBelief | None = None, *,
+    rng: np.random.Generator | None = None, **params: Any
 ) -> TableBelief:
     """Tabletop belief from one head-camera frame: table plane, regions with states, bricks.
 
     ``frame`` is a :class:`CameraFrame` or an observation carrying one (as
-    ``.frame``/``["frame"]``). With ``previous`` (the last belief), brick ids
-    follow the bricks (``track``) and footprint splits of unchanged point sets
-    are reused.
+    ``.frame``/``["frame"]``). ``params``: every parameter, filled (the loader fills
+    an ``observe`` node's; :func:`tabletop_params` a direct caller's). With
+    ``previous`` (the last belief), brick ids follow the bricks (``track``) and
+    footprint splits of unchanged point sets are reused.
     """
-    prm = {**DEFAULTS, **params}
     cache = previous.split_cache if previous is not None else {}
     if len(cache) > CACHE_LIMIT:
         cache = {}
-    belief = run_pipeline(_as_frame(frame), params, cache=cache)
+    belief = run_pipeline(_as_frame(frame), params, cache=cache, rng=rng)
     belief.split_cache = cache
-    if prm["track"] and previous is not None:
+    if params["track"] and previous is not None:
         belief = track(previous, belief)
     return belief
 

@@ -55,7 +55,7 @@ def main(args: argparse.Namespace) -> int:
     if code is not None:
         return code
     from bt_clutter.domain.shelf import TRAY
-    from bt_clutter.perception.shelf import perceive
+    from bt_clutter.perception.shelf import perceive, shelf_params
     from bt_clutter.planners.shelf import SearchParams, SearchProblem, search_exhaustive
     from bt_clutter.runner import run_tree
     from bt_clutter.shipped import tree_path
@@ -74,9 +74,10 @@ def main(args: argparse.Namespace) -> int:
             t0 = time.perf_counter()
             frame = world.observe()
             render.append(time.perf_counter() - t0)
-            first = perceive(frame)
+            prm = shelf_params(seed=0)  # the RANSAC seed these figures were measured with
+            first = perceive(frame, **prm)
             t0 = time.perf_counter()
-            belief = perceive(frame, first)  # an update: the voxel knowledge carries over
+            belief = perceive(frame, first, **prm)  # an update: the voxel knowledge carries over
             update.append(time.perf_counter() - t0)
         for name, ms in belief.timings_ms.items():
             stages.setdefault(name, []).append(ms)

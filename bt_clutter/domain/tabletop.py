@@ -14,6 +14,16 @@ from __future__ import annotations
 TABLE_CENTER_XY = (0.55, 0.0)
 TABLE_HALF_EXTENTS = (0.30, 0.40)
 TABLE_TOP_Z = 0.0
+# The approximate box around the table top that perception cuts the cloud to (thesis
+# 2.5.1's a-priori bounding box): the top's extent less 5 mm, from 5 cm below it to
+# 25 cm above. Perception finds the table's height itself (the fitted plane).
+_VOLUME_MARGIN = 0.005
+TABLE_VOLUME_LO = (TABLE_CENTER_XY[0] - TABLE_HALF_EXTENTS[0] + _VOLUME_MARGIN,
+                   TABLE_CENTER_XY[1] - TABLE_HALF_EXTENTS[1] + _VOLUME_MARGIN,
+                   TABLE_TOP_Z - 0.05)
+TABLE_VOLUME_HI = (TABLE_CENTER_XY[0] + TABLE_HALF_EXTENTS[0] - _VOLUME_MARGIN,
+                   TABLE_CENTER_XY[1] + TABLE_HALF_EXTENTS[1] - _VOLUME_MARGIN,
+                   TABLE_TOP_Z + 0.25)
 
 # The robot base (the Panda's link 0) stands level with the table top, facing +X.
 ROBOT_BASE_XYZ = (0.0, 0.0, 0.0)

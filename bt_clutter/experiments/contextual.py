@@ -161,7 +161,7 @@ def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]
     slots = {"categorize": f"categorize.{job.scene['categorizer']}"}
     return run_tree(tree_path(job.tree or "contextual_search"), scene=_spec(job), seed=job.seed,
                     params=dict(job.params), world_params=dict(job.world_params),
-                    primitives=slots, record=record)
+                    primitives=slots, record=record, pins=dict(job.pins))
 
 
 def episode(job: Job) -> dict[str, Any]:

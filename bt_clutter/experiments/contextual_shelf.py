@@ -89,7 +89,8 @@ def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]
         "categorize": f"categorize.{job.scene['categorizer']}"}
     return run_tree(tree_path(job.tree or "contextual_search"), seed=job.seed,
                     params=dict(job.params), world_type="shelf",
-                    world_params=dict(job.world_params), primitives=slots, record=record)
+                    world_params=dict(job.world_params), primitives=slots, record=record,
+                    pins=dict(job.pins))
 
 
 def episode(job: Job) -> dict[str, Any]:

@@ -41,7 +41,7 @@ import traceback
 from collections import Counter
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +56,7 @@ from bt_clutter.experiments.results import (
     load,
     plain,
 )
+from bt_clutter.seeds import parse_pins
 
 Row = dict[str, Any]
 ERROR = "error"
@@ -76,6 +77,8 @@ class Job:
     world_params: Mapping[str, Any] = field(default_factory=dict)
     max_ticks: int | None = None  # tick limit of a tree run (None: the runner's)
     labels: Mapping[str, Any] = field(default_factory=dict)  # leading columns of the row
+    # Random streams fixed for the episode (bt_clutter.seeds.parse_pins; ``--pin``).
+    pins: Mapping[str, Any] = field(default_factory=dict)
 
 
 Episode = Callable[[Job], Row]
@@ -260,6 +263,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--resume", action="store_true",
                        help="keep the finished jobs of OUT/results.jsonl and run the rest")
     group.add_argument("--no-progress", action="store_true", help="no progress bar")
+    group.add_argument("--pin", action="append", default=None, metavar="STREAM=N", type=_pin,
+                       help="fix a random stream in every episode (bt_clutter.seeds): "
+                            "perception=0 --pin nodes=seed replays the randomness before "
+                            "the streams; recorded in the results header")
+
+
+def pinned(jobs: Sequence[Job], pins: Mapping[str, Any]) -> list[Job]:
+    """``jobs`` with ``pins`` fixing their random streams (a job's own pins win)."""
+    return [replace(job, pins={**pins, **job.pins}) for job in jobs] if pins else list(jobs)
+
+
+def _pin(text: str) -> str:
+    """A ``--pin`` value, checked when the options are parsed."""
+    try:
+        parse_pins([text])
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return text
 
 
 def backend_from(args: argparse.Namespace) -> Backend:
@@ -269,7 +290,11 @@ def backend_from(args: argparse.Namespace) -> Backend:
 
 def sweep_from(args: argparse.Namespace, experiment: Experiment, jobs: Sequence[Job],
                out_dir: str | Path, config: Mapping[str, Any]) -> Results:
-    """:func:`run_sweep` with the sweep options of ``args``."""
+    """:func:`run_sweep` with the sweep options of ``args`` (``--pin`` fixes random
+    streams of every job and joins the config)."""
+    pins = parse_pins(getattr(args, "pin", None))
+    if pins:
+        jobs, config = pinned(jobs, pins), {**config, "pins": pins}
     return run_sweep(experiment, jobs, out_dir, config=config, backend=backend_from(args),
                      resume=args.resume, progress=not args.no_progress)
 
@@ -277,4 +302,4 @@ def sweep_from(args: argparse.Namespace, experiment: Experiment, jobs: Sequence[
 __all__ = ["BackendError", "Episode", "Experiment", "Job", "Results", "ResultsError",
            "SweepError", "add_arguments", "backend_from", "check_resumable", "comparable",
            "error_row", "execute",
-           "load", "redraw", "run_sweep", "sweep_from"]
+           "load", "pinned", "redraw", "run_sweep", "sweep_from"]

@@ -107,7 +107,7 @@ def episode_summary(job: Job) -> dict[str, Any]:
     grid = generate_grid(g["rows"], g["cols"], g["objects"], g["seed"],
                          target=job.params.get("stop_when") == "target")
     return run_tree(tree_path(job.tree or "explore"), scene=grid, seed=job.seed,
-                    params=dict(job.params))
+                    params=dict(job.params), pins=dict(job.pins))
 
 
 def stop_reason(summary: dict[str, Any], stop_when: str = "explored") -> str:

@@ -48,7 +48,8 @@ from bt_clutter.experiments import engine
 from bt_clutter.experiments.engine import ERROR, Experiment, Job
 from bt_clutter.experiments.results import Results
 from bt_clutter.perception.cloud import points_to_pixels
-from bt_clutter.perception.tabletop import DEFAULTS, perceive, run_pipeline
+from bt_clutter.perception.tabletop import perceive, run_pipeline, tabletop_params
+from bt_clutter.seeds import Streams
 from bt_clutter.sim.scenes import generate_scene
 from bt_clutter.sim.tabletop import TabletopWorld
 
@@ -121,10 +122,11 @@ def _majority_bodies(frame: CameraFrame, seg: np.ndarray, belief: TableBelief,
 
 def score_tracking(world: TabletopWorld, before: TableBelief, frame: CameraFrame,
                    seg: np.ndarray, params: Mapping[str, Any] | None = None,
-                   seed: int = 0) -> dict[str, int]:
+                   seed: int = 0, streams: Streams | None = None) -> dict[str, int]:
     """Perturb a perceived scene as a sorting round does -- the two highest bricks taken
     away, two others shifted 1.5 cm -- observe again with the previous belief and count
-    the bricks seen both times that kept their id (perception.tracking)."""
+    the bricks seen both times that kept their id (perception.tracking). ``seed``
+    moves the bricks; the observation draws from ``streams`` (default ``Streams(0)``)."""
     rng = np.random.default_rng(seed)
     bodies = world.truth_body_ids()
     specs = world.truth_bricks()
@@ -143,7 +145,8 @@ def score_tracking(world: TabletopWorld, before: TableBelief, frame: CameraFrame
         world.teleport_brick(i, (sp.x + d[0], sp.y + d[1], sp.z + 0.002), sp.yaw)
     world.step(0.5)
     frame2, seg2 = world.truth_render()
-    after = perceive(frame2, before, **dict(params or {}))
+    streams = streams if streams is not None else Streams(0)
+    after = perceive(frame2, before, rng=streams.perception(), **tabletop_params(**(params or {})))
     second = _majority_bodies(frame2, seg2, after, bodies)
     id_of_first = {body: bid for bid, body in first.items()}
     both = [(bid, body) for bid, body in second.items() if body in id_of_first]
@@ -151,11 +154,14 @@ def score_tracking(world: TabletopWorld, before: TableBelief, frame: CameraFrame
     return {"tracked_bricks": len(both), "ids_kept": kept}
 
 
-def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None) -> dict[str, Any]:
-    """Perceive one settled scene and compare with its ground truth."""
-    prm = {**DEFAULTS, **(params or {})}
+def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
+                streams: Streams | None = None) -> dict[str, Any]:
+    """Perceive one settled scene and compare with its ground truth; the observations
+    draw from ``streams``' perception stream (default ``Streams(0)``)."""
+    prm = tabletop_params(**(params or {}))
+    streams = streams if streams is not None else Streams(0)
     frame, seg = world.truth_render()
-    belief: TableBelief = run_pipeline(frame, prm)
+    belief: TableBelief = run_pipeline(frame, prm, rng=streams.perception())
     truth = ground_truth(world, prm["region_gap"], prm["neighbour_gap"])
     bodies = world.truth_body_ids()
     specs = world.truth_bricks()
@@ -193,7 +199,7 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None) -
             d = (brick.yaw - true_yaw) % math.pi
             yaw_errors.append(math.degrees(min(d, math.pi - d)))
     visible = {int(b) for b in np.unique(seg) if int(b) in body_index}
-    tracking = score_tracking(world, belief, frame, seg, params)
+    tracking = score_tracking(world, belief, frame, seg, params, streams=streams)
     return {
         **tracking,
         "true_bricks": len(bodies),
@@ -329,13 +335,15 @@ def benchmark(
     if bricks is None:
         bricks = default_scenes()[2]
     runs: list[dict[str, float]] = []
+    prm = tabletop_params(**(params or {}))
+    streams = Streams(0)
     with TabletopWorld(bricks) as world:
-        run_pipeline(world.observe(), params)  # warm-up (imports, allocations)
+        run_pipeline(world.observe(), prm, rng=streams.perception())  # warm-up (imports)
         for _ in range(repeats):
             t0 = time.perf_counter()
             frame = world.observe()
             stages = {"render": (time.perf_counter() - t0) * 1000.0}
-            run_pipeline(frame, params, timings=stages)
+            run_pipeline(frame, prm, timings=stages, rng=streams.perception())
             runs.append(stages)
     out = {k: float(np.mean([r.get(k, 0.0) for r in runs])) for k in runs[0]}
     totals = [sum(r.values()) for r in runs]
@@ -351,14 +359,17 @@ def benchmark(
 
 
 def episode(job: Job) -> dict[str, Any]:
-    """Build one scene in the task world, perceive it, score it against the truth."""
+    """Build one scene in the task world, perceive it, score it against the truth; the
+    perception draws from the job's streams (``job.seed``, ``job.pins``)."""
     with TabletopWorld(list(job.scene), **dict(job.world_params)) as world:
-        return score_scene(world, job.params)
+        return score_scene(world, job.params, Streams(job.seed, job.pins))
 
 
 def make_jobs(seed: int = 0, params: Mapping[str, Any] | None = None) -> list[Job]:
-    """One job per scene of :func:`default_scenes`."""
-    return [Job(f"scene{i:02d}", seed=seed, scene=tuple(bricks), params=dict(params or {}),
+    """One job per scene of :func:`default_scenes`, its seed derived from ``seed`` and
+    the scene's index (each scene's perception draws its own samples)."""
+    return [Job(f"scene{i:02d}", seed=int(np.random.SeedSequence([seed, i]).generate_state(1)[0]),
+                scene=tuple(bricks), params=dict(params or {}),
                 labels={"scene": i, "bricks": len(bricks)})
             for i, bricks in enumerate(default_scenes(seed))]
 

@@ -101,7 +101,7 @@ def episode(job: Job) -> dict[str, Any]:
 
     scene = generate_shelf_scene(**job.scene)
     summary = run_tree(tree_path(job.tree or "shelf_search"), scene=scene, seed=job.seed,
-                       params=dict(job.params))
+                       params=dict(job.params), pins=dict(job.pins))
     m = summary["metrics"]
     budget = int(job.params.get("max_moves", BUDGET))
     moves = (int(m.get("relocations", 0)) + int(m.get("pushes", 0)) + int(m.get("removals", 0))

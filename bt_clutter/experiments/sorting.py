@@ -45,6 +45,7 @@ from bt_clutter.experiments import engine, stats
 from bt_clutter.experiments.backends import Backend, LocalBackend
 from bt_clutter.experiments.engine import ERROR, Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
+from bt_clutter.seeds import parse_pins
 
 # Shipped trees by name (bt_clutter.shipped): they work from any directory.
 # naive: pick everything; thesis: the published manipulation-aided tree (Fig. 2.4);
@@ -161,7 +162,8 @@ def episode(job: Job, run: RunFn | None = None) -> dict[str, Any]:
     if job.tree is None:
         raise ValueError(f"sorting job {job.id} names no tree")
     summary = (run or default_run)(job.tree, scene=list(job.scene), seed=job.seed,
-                                   params=dict(job.params), max_ticks=job.max_ticks)
+                                   params=dict(job.params), max_ticks=job.max_ticks,
+                                   pins=dict(job.pins))
     row: dict[str, Any] = {"status": summary.get("status"), "reason": summary.get("reason", ""),
                            "ticks": summary.get("ticks")}
     metrics = summary.get("metrics") or {}
@@ -383,14 +385,15 @@ def run_experiment(trees: Mapping[str, str] | None = None,
                    sort_by: str = "color", run: RunFn | None = None,
                    max_ticks: int | None = None, progress: bool = True,
                    figures: bool = True, backend: Backend | None = None,
-                   resume: bool = False) -> Result:
+                   resume: bool = False, pins: Mapping[str, Any] | None = None) -> Result:
     """Run every approach in ``trees`` on ``trials`` scenes per density; write the
     results, tables and figures to ``out_dir`` and return them. ``run`` is called as
     ``run(tree_path, scene=bricks, seed=s, params={"sort_by": ...}, max_ticks=...)``
     and must return a run summary (``status``, ``ticks``, ``metrics``); it must be
     a module-level function (it is pickled into the worker processes). ``None``
     means :func:`default_run` (``bt_clutter.runner.run_tree``). ``backend``
-    defaults to ``workers`` local processes."""
+    defaults to ``workers`` local processes. ``pins`` fixes random streams of every
+    run (:func:`bt_clutter.seeds.parse_pins`, ``--pin``)."""
     trees = dict(DEFAULT_TREES if trees is None else trees)
     if not trees:
         raise ValueError("no trees to compare")
@@ -399,10 +402,14 @@ def run_experiment(trees: Mapping[str, str] | None = None,
     densities = [float(d) for d in densities]
     out = Path(out_dir)
     config = sweep_config(trees, densities, n_bricks, trials, seed, sort_by, max_ticks)
+    fixed = parse_pins(pins)
+    if fixed:
+        config["pins"] = fixed
     if resume:
         engine.check_resumable(out, EXPERIMENT.name, config)
     out.mkdir(parents=True, exist_ok=True)
-    jobs = make_jobs(trees, densities, n_bricks, trials, seed, sort_by, max_ticks, out)
+    jobs = engine.pinned(make_jobs(trees, densities, n_bricks, trials, seed, sort_by,
+                                   max_ticks, out), fixed)
     experiment = EXPERIMENT if run is None else replace(EXPERIMENT,
                                                         episode=partial(episode, run=run))
     results = run_sweep(experiment, jobs, out, config=config,
@@ -458,7 +465,7 @@ def main(args: argparse.Namespace) -> int:
                                 trials=args.trials, seed=args.seed, out_dir=args.out,
                                 sort_by=args.sort_by, max_ticks=args.max_ticks,
                                 backend=engine.backend_from(args), resume=args.resume,
-                                progress=not args.no_progress)
+                                progress=not args.no_progress, pins=parse_pins(args.pin))
     except ValueError as exc:  # bad options, an unresumable results file, a missing backend
         print(f"error: {exc}", file=sys.stderr)
         return 2

@@ -20,8 +20,8 @@ Deliberate differences, each under a name of its own:
 * ``eternal_guard`` takes its condition as a subtree, as py_trees' own
   eternal-guard demo does (a sequence without memory: condition, then child);
   py_trees' ``EternalGuard`` class wants a Python callable, which a file cannot give;
-* ``probabilistic_behaviour`` draws from the run's seeded generator, not from
-  the process-global ``random``.
+* ``probabilistic_behaviour`` draws from its own stream of the run's seed
+  (:mod:`bt_clutter.seeds`), not from the process-global ``random``.
 
 Every builder records the py_trees class (or idiom) it stands for in ``wraps``.
 """
@@ -306,7 +306,7 @@ def _success_every_n(name: str, ctx: Any, n: int = 2) -> Any:
 
 
 class SeededProbabilistic(py_trees.behaviours.ProbabilisticBehaviour):
-    """py_trees' ProbabilisticBehaviour drawing from the run's seeded generator
+    """py_trees' ProbabilisticBehaviour drawing from its own stream of the run's seed
     (py_trees draws from the process-global ``random``, which no seed fixes)."""
 
     def __init__(self, name: str, ctx: Any, weights: list[float]) -> None:
@@ -316,7 +316,7 @@ class SeededProbabilistic(py_trees.behaviours.ProbabilisticBehaviour):
         self.probabilities = [w / total for w in weights]
 
     def update(self) -> Status:
-        return self._population[int(self.ctx.rng.choice(3, p=self.probabilities))]
+        return self._population[int(self.ctx.node_rng(self).choice(3, p=self.probabilities))]
 
 
 @register_node("probabilistic_behaviour",

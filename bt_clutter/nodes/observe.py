@@ -4,6 +4,8 @@
 
 The pipeline (registered with ``register_perception``) is the only place raw
 sensor data becomes a belief; everything downstream decides from the belief.
+Each observation hands the pipeline the next generator of the run's ``perception``
+stream as ``rng`` (:mod:`bt_clutter.seeds`), whatever it samples (the plane RANSAC).
 """
 
 from __future__ import annotations
@@ -44,7 +46,8 @@ class Observe(Node):
             return self.fail("no world to observe")
         observation = world.observe()
         previous = self.read("belief", None)
-        belief = self.pipeline(observation, previous, **self.pipeline_params)
+        belief = self.pipeline(observation, previous, rng=self.ctx.streams.perception(),
+                               **self.pipeline_params)
         self.write("belief", belief)
         recorder = self.ctx.recorder
         if recorder.enabled:

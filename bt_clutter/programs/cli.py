@@ -60,6 +60,16 @@ def _key_value(text: str) -> tuple[str, Any]:
     return key.strip(), parsed
 
 
+def _pin(text: str) -> tuple[str, int | str]:
+    from bt_clutter.seeds import PinError, parse_pins
+
+    try:
+        ((name, value),) = parse_pins([text]).items()
+    except PinError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return name, value
+
+
 def _slot_impl(text: str) -> tuple[str, str]:
     if "=" not in text:
         raise argparse.ArgumentTypeError(f"expected SLOT=IMPLEMENTATION, got {text!r}")
@@ -123,7 +133,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             world_params=dict(args.world_param or []), primitives=dict(args.primitive or []),
             world_type=args.world,
             max_ticks=args.max_ticks, record=args.record, json_path=args.json, gui=args.gui,
-            progress=not args.quiet,
+            progress=not args.quiet, pins=dict(args.pin or []),
         )
     except SourceFileError as exc:
         return _print_problems(exc)
@@ -164,7 +174,8 @@ def print_summary(summary: dict[str, Any], file: Any = None) -> None:
     if summary.get("scene"):
         where += f" (scene {summary['scene']})"
     head.add_row("tree", f"{summary['tree']} ({summary['tree_file']})")
-    head.add_row("world", f"{where}, seed {summary['seed']}")
+    pins = ", ".join(f"{k}={v}" for k, v in (summary.get("pins") or {}).items())
+    head.add_row("world", f"{where}, seed {summary['seed']}" + (f" (pinned {pins})" if pins else ""))
     if summary.get("bindings"):
         head.add_row("bindings", ", ".join(f"{k}={v}" for k, v in summary["bindings"].items()))
     head.add_row("status", f"[{style}]{status}[/{style}]" + (f": {summary['reason']}"
@@ -390,7 +401,13 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--scene", help="scene / grid file, or a shipped one's name, for the tree's "
                      "world (default: built-in)")
     run.add_argument("--seed", type=_count(0, "a non-negative integer"), default=0,
-                     help="seed fixing the whole run (default 0)")
+                     help="seed fixing the whole run: every random stream derives from it "
+                          "(default 0)")
+    run.add_argument("--pin", action="append", type=_pin, metavar="STREAM=N",
+                     help="fix one random stream: perception=0 (every observation's RANSAC "
+                          "from default_rng(0)), nodes=seed (every sampling node from one "
+                          "default_rng(--seed)), scene=N, sensor=N, node:PATH=N; both "
+                          "perception=0 and nodes=seed: the randomness before the streams")
     run.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording")
     run.add_argument("--max-ticks", type=_count(1, "a positive number of ticks"), default=None,
                      help="stop after N ticks (default 200000)")

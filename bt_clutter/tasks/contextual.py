@@ -76,7 +76,7 @@ class PlanSearch(Node):
         branch = self.params.get("branch", "gain")
         horizon = int(self.read("horizon", 1))
         d = plan_branch(belief, self.params.get("planner", "contextual-sc"), branch,
-                        horizon=horizon, rng=self.ctx.rng,
+                        horizon=horizon, rng=self.ctx.node_rng(self),
                         threshold=float(self.params.get("threshold", DEFAULT_THRESHOLD)),
                         max_horizon=int(self.params.get("max_horizon", DEFAULT_MAX_HORIZON)),
                         target_outcome=bool(self.params.get("target_outcome", False)),

@@ -86,8 +86,8 @@ class PlanExploration(Node):
                           self.params.get("observe", "after_each"),
                           bool(self.params.get("no_repeat", False)),
                           self.params.get("random_rule", "lively"))
-        result = plan(planner, k, horizon, self.ctx.rng, self.params.get("gain_model", "optimistic"),
-                      max_h, reading)
+        result = plan(planner, k, horizon, self.ctx.node_rng(self),
+                      self.params.get("gain_model", "optimistic"), max_h, reading)
         moves = [[list(src), list(dst)] for src, dst in result.moves]
         ready = bool(moves) and (result.gain > 0 or planner == "random")
         self.write("plan", moves)

@@ -156,7 +156,7 @@ class PlanShelfSearch(Node):
                                   self.params.get("seen_free_stays_free", True)),
                               object_clearance=float(self.params.get("object_clearance", 0.025)),
                               **self._tray())
-        result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
+        result, problem = plan_step(planner, belief, horizon, params, self.ctx.node_rng(self),
                                     int(self.params.get("max_horizon", 2)))
         moves = [m.as_dict() for m in result.moves]
         ready = bool(moves) and (result.gain > 0 or planner == "random")

@@ -19,6 +19,7 @@ from typing import Any
 
 from py_trees.common import Status
 
+from bt_clutter.beliefs.table import RegionState
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.geometry.grasp import pickable_bricks
 from bt_clutter.nodes.base import Node
@@ -32,7 +33,8 @@ from bt_clutter.tasks.perturbation import (
     regions_without_pickable,
 )
 
-STATES = ("uncluttered", "cluttered", "piled")
+# The states a tree names (its YAML strings), in the enum's order.
+STATES = tuple(state.value for state in RegionState)
 
 
 def _belief(node: Node) -> Any:
@@ -68,7 +70,7 @@ class RegionIs(Node):
         region = self.read(self.params["region"], None)
         if region is None:
             return self.fail("no region")
-        if region.state.value == self.params["state"]:
+        if region.state == RegionState(self.params["state"]):
             return Status.SUCCESS
         return self.fail(f"region {region.id} is {region.state.value}")
 
@@ -91,14 +93,15 @@ class RegionLarger(Node):
 
 @register_node("list_regions",
                params={"into": Param(str, "regions", "blackboard key receiving the list"),
-                       "states": Param(list, list(STATES), "region states to include")},
+                       "states": Param(list, list(STATES), "region states to include",
+                                       item_choices=STATES)},
                reads=("belief",), writes=("$into",),
                doc="Write the belief's regions in the given states (largest first) to `into`.")
 class ListRegions(Node):
     def update(self) -> Status:
         belief = _belief(self)
-        wanted = set(self.params["states"])
-        regions = [r for r in belief.regions if r.state.value in wanted]
+        wanted = {RegionState(s) for s in self.params["states"]}
+        regions = [r for r in belief.regions if r.state in wanted]
         regions.sort(key=lambda r: (-len(r.brick_ids), r.id))
         self.write(self.params["into"], regions)
         return Status.SUCCESS
@@ -121,7 +124,7 @@ class ListBricks(Node):
 
 def largest_clutter(regions: Any) -> int:
     """Bricks in the largest region that is not uncluttered (0 when there is none)."""
-    sizes = [len(r.brick_ids) for r in regions if r.state.value != "uncluttered"]
+    sizes = [len(r.brick_ids) for r in regions if r.state != RegionState.UNCLUTTERED]
     return max(sizes, default=0)
 
 

@@ -6,7 +6,6 @@ import inspect
 import operator
 import textwrap
 
-import numpy as np
 import py_trees
 import py_trees.timers
 import pytest
@@ -16,6 +15,7 @@ from bt_clutter.context import RunState
 from bt_clutter.loader import load_tree
 from bt_clutter.registry import default_registry
 from bt_clutter.runner import run_tree
+from bt_clutter.seeds import Streams
 
 ABSTRACT = {py_trees.behaviour.Behaviour, py_trees.composites.Composite,
             py_trees.decorators.Decorator}
@@ -218,7 +218,7 @@ def test_py_trees_for_each_ticks_its_child_on_an_empty_list_for_each_does_not(wr
 
 def test_probabilistic_behaviour_is_seeded_by_the_run(write_tree):
     def draws(seed):
-        run = RunState(rng=np.random.default_rng(seed))
+        run = RunState(streams=Streams(seed))
         loaded = load(write_tree, "probabilistic_behaviour: {weights: [1, 1, 2]}", run=run)
         out = []
         for _ in range(400):

@@ -20,7 +20,8 @@ from bt_clutter.beliefs.shelf import (
 )
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF
 from bt_clutter.geometry.shelf import FrontReach, box_rects, rects_overlap
-from bt_clutter.perception.shelf import perceive
+from bt_clutter.perception.shelf import perceive as shelf_perceive
+from bt_clutter.perception.shelf import shelf_params
 from bt_clutter.planners.shelf import (
     NO_MOVES,
     NOT_HERE,
@@ -36,6 +37,12 @@ from bt_clutter.planners.shelf import (
 )
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import generate_shelf_scene
+
+
+def perceive(observation, previous=None):
+    """The shelf pipeline with its parameters filled and the RANSAC seed of these tests."""
+    return shelf_perceive(observation, previous, **shelf_params(seed=0))
+
 
 EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
 
@@ -514,7 +521,6 @@ def test_a_push_may_strand_an_object_when_nothing_behind_it_is_in_reach():
     problem = SearchProblem.build(belief, params, seed=0)
     moves = [problem.move(int(d)) for d in problem.dest.of_object[0]]
     assert moves and all(m.dest_lo[1] > m.source_lo[1] for m in moves)  # towards the wall
-
 
 
 def _box_put_on_seen_free_belief() -> ShelfBelief:

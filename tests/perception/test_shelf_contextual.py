@@ -17,7 +17,7 @@ from bt_clutter.sim.shelf_categories import make_contextual_shelf, scene_cells
 def test_cells_come_from_the_voxel_belief_and_agree_with_the_truth(seed: int) -> None:
     world = make_contextual_shelf(None, seed, objects=6, depth=1)
     try:
-        belief = contextual_perception(world.observe(), None)
+        belief = contextual_perception(world.observe(), None, rng=np.random.default_rng(0))
     finally:
         world.close()
     truth = scene_cells(world.scene)

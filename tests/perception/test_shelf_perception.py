@@ -7,9 +7,15 @@ import pytest
 
 from bt_clutter.beliefs.shelf import ShelfBelief
 from bt_clutter.domain.shelf import SHELF
-from bt_clutter.perception.shelf import downsample, perceive
+from bt_clutter.perception.shelf import downsample, shelf_params
+from bt_clutter.perception.shelf import perceive as shelf_perceive
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import make_object, make_target
+
+
+def perceive(observation, previous=None):
+    """The shelf pipeline with its parameters filled and the RANSAC seed of these tests."""
+    return shelf_perceive(observation, previous, **shelf_params(seed=0))
 
 
 def _perceive(objects) -> tuple[ShelfBelief, list]:

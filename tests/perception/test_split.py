@@ -32,7 +32,7 @@ def summary(pieces):
 @pytest.mark.parametrize("size", ["2x2", "2x4"])
 def test_one_brick_is_one_piece(size):
     pts, table = cloud([(size, 0.5, 0.0, 0.3, 0)])
-    pieces = split_cluster(pts, 0.0, table)
+    pieces = split_cluster(pts, table)
     assert summary(pieces) == [(size, 0.019)]
     assert pieces[0].yaw == pytest.approx(0.3, abs=math.radians(2))
     assert np.allclose(pieces[0].center, [0.5, 0.0], atol=0.002)
@@ -41,7 +41,7 @@ def test_one_brick_is_one_piece(size):
 
 def test_a_2x4_and_a_2x2_end_to_end():
     pts, table = cloud([("2x4", 0.5, 0.0, 0.0, 0), ("2x2", 0.5 + 0.0482, 0.0, 0.0, 0)])
-    pieces = split_cluster(pts, 0.0, table)
+    pieces = split_cluster(pts, table)
     assert summary(pieces) == [("2x2", 0.019), ("2x4", 0.019)]
     centers = sorted(float(p.center[0]) for p in pieces)
     assert centers == pytest.approx([0.5, 0.5482], abs=0.003)
@@ -51,19 +51,19 @@ def test_two_2x4_side_by_side_turned():
     yaw = 0.2
     pts, table = cloud([("2x4", 0.5, 0.0, yaw, 0),
                         ("2x4", 0.5 - math.sin(yaw) * W, math.cos(yaw) * W + 0.0003, yaw, 0)])
-    assert summary(split_cluster(pts, 0.0, table)) == [("2x4", 0.019), ("2x4", 0.019)]
+    assert summary(split_cluster(pts, table)) == [("2x4", 0.019), ("2x4", 0.019)]
 
 
 def test_a_2x2_on_a_2x4_of_the_same_colour():
     pts, table = cloud([("2x2", 0.5, 0.0, 0.3, 1), ("2x4", 0.49, 0.0, 0.0, 0)],
                        hide=(0.5, 0.0, 0.3, 0.0384))
-    assert summary(split_cluster(pts, 0.0, table)) == [("2x2", 0.038), ("2x4", 0.019)]
+    assert summary(split_cluster(pts, table)) == [("2x2", 0.038), ("2x4", 0.019)]
 
 
 def test_a_brick_showing_a_sliver_under_another():
     pts, table = cloud([("2x2", 0.5, 0.0, 0.0, 1), ("2x2", 0.49, 0.008, 0.0, 0)],
                        hide=(0.5, 0.0, 0.0, 0.0384))
-    assert summary(split_cluster(pts, 0.0, table)) == [("2x2", 0.019), ("2x2", 0.038)]
+    assert summary(split_cluster(pts, table)) == [("2x2", 0.019), ("2x2", 0.038)]
 
 
 def test_segment_region_splits_one_colour_and_leaves_a_lone_brick():
@@ -97,9 +97,9 @@ def test_a_2x4_seen_only_by_the_side_faces_of_its_two_ends_is_one_brick():
     pts = red[(red[:, 2] < 0.019) & (np.abs(red[:, 0] - 0.5) > 0.012)]
     blue = face_points("2x4", 0.5, 0.0, 0.0, level=1, side=True)
     context = np.concatenate([blue, table_points([("2x4", 0.5, 0.0, 0.0)])])
-    unmerged = split_cluster(pts, 0.0, context, SplitParams(merge=False, exchange=False))
+    unmerged = split_cluster(pts, context, SplitParams(merge=False, exchange=False))
     assert sorted(p.size for p in unmerged) == ["2x2", "2x2"]
-    pieces = split_cluster(pts, 0.0, context)
+    pieces = split_cluster(pts, context)
     assert [p.size for p in pieces] == ["2x4"]
     assert np.allclose(pieces[0].center, [0.5, 0.0], atol=0.003)
 
@@ -110,7 +110,7 @@ def test_a_footprint_does_not_reach_over_another_colours_top_face():
     pts, table = cloud([("2x2", 0.5, 0.0, 0.0, 0)])
     beside = other_colour([("2x2", 0.5 + W + 0.0003, 0.0, 0.0, 0)])
     table = table[np.abs(table[:, 0] - (0.5 + W)) > W / 2 + 0.001]
-    assert summary(split_cluster(pts, 0.0, np.concatenate([beside, table]))) == [("2x2", 0.019)]
+    assert summary(split_cluster(pts, np.concatenate([beside, table]))) == [("2x2", 0.019)]
 
 
 def test_separate_bricks_of_one_colour_each_get_their_own_orientation():
@@ -119,7 +119,7 @@ def test_separate_bricks_of_one_colour_each_get_their_own_orientation():
     specs = [("2x4", 0.40, 0.0, 2.5017, 0), ("2x4", 0.50, 0.06, 0.7246, 0),
              ("2x2", 0.58, -0.05, 0.1634, 0)]
     pts, table = cloud(specs)
-    pieces = split_cluster(pts, 0.0, table)
+    pieces = split_cluster(pts, table)
     assert summary(pieces) == [("2x2", 0.019), ("2x4", 0.019), ("2x4", 0.019)]
     for size, x, y, yaw, _ in specs:
         piece = min(pieces, key=lambda p: float(np.hypot(*(p.center - [x, y]))))
@@ -135,13 +135,14 @@ def test_two_2x2s_touching_side_by_side_stay_two():
     blue = [("2x2", 0.52946, 0.01299, 0.4104)]
     pts = np.concatenate([face_points(sz, x, y, a, side=True) for sz, x, y, a in red])
     context = np.concatenate([other_colour([(*b, 0) for b in blue]), table_points(red + blue)])
-    assert sorted(p.size for p in split_cluster(pts, 0.0, context)) == ["2x2", "2x2"]
+    assert sorted(p.size for p in split_cluster(pts, context)) == ["2x2", "2x2"]
 
 
 def test_dilation_by_offsets_equals_scipy_binary_dilation():
     from scipy.ndimage import binary_dilation
 
-    from bt_clutter.perception.split import _dilate, _disk
+    from bt_clutter.perception.split.raster import dilate as _dilate
+    from bt_clutter.perception.split.raster import disk as _disk
 
     rng = np.random.default_rng(3)
     for radius in (1, 2, 3):

@@ -22,7 +22,7 @@ def test_the_hidden_half_of_a_2x4_under_a_piled_brick():
     piled = foot(0.5477, 0.0, level=1)
     assert support(piled, [seen_low]) == pytest.approx(0.0, abs=0.15)
     table = table_points([("2x4", 0.5318, 0.0, 0.0)])
-    up = support_upgrades([seen_low, piled], table)
+    up = support_upgrades([seen_low, piled], table, 0.0)
     assert set(up) == {0}
     assert up[0].size == "2x4"
     assert up[0].center == pytest.approx([0.5318, 0.0], abs=1e-3)
@@ -34,11 +34,11 @@ def test_no_upgrade_where_the_table_shows_or_the_pile_is_held():
     piled = foot(0.5477, 0.0, level=1)
     # The table is seen all around the 2x2: the piled brick must rest on something else.
     table = table_points([("2x2", 0.5159, 0.0, 0.0)])
-    assert support_upgrades([seen_low, piled], table) == {}
+    assert support_upgrades([seen_low, piled], table, 0.0) == {}
     # A pile already standing on a brick below needs nothing.
     held = foot(0.50, 0.0, level=1)
     under = foot(0.50, 0.0, size="2x4")
-    assert support_upgrades([under, held], np.zeros((0, 3))) == {}
+    assert support_upgrades([under, held], np.zeros((0, 3)), 0.0) == {}
 
 
 def test_no_upgrade_that_would_still_leave_the_pile_unsupported():
@@ -49,4 +49,4 @@ def test_no_upgrade_that_would_still_leave_the_pile_unsupported():
     ext = foot(0.5318, 0.0, size="2x4")
     assert 0.0 < support(piled, [ext]) < 0.5
     table = table_points([("2x4", 0.5318, 0.0, 0.0), ("2x2", 0.5686, 0.0, 0.0)])
-    assert support_upgrades([seen_low, piled], table) == {}
+    assert support_upgrades([seen_low, piled], table, 0.0) == {}

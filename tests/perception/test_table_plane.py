@@ -29,7 +29,7 @@ def test_passthrough_cuts_the_floor():
 def test_plane_is_the_table_and_objects_stay_above():
     points, n_table, n_box = _table_with_box()
     points = points[: n_table + n_box]
-    plane, inliers = fit_table_plane(points, seed=3)
+    plane, inliers = fit_table_plane(points, rng=3)
     assert plane[2] > 0.999
     assert abs(plane_z_at(plane, 0.5, 0.0) - 0.01) < 1e-6
     assert inliers[:n_table].all() and not inliers[n_table:].any()
@@ -40,8 +40,8 @@ def test_plane_is_the_table_and_objects_stay_above():
 def test_plane_fit_is_deterministic_for_a_seed():
     points, *_ = _table_with_box(seed=1)
     points = points + np.random.default_rng(2).normal(0, 0.001, points.shape)
-    a, ia = fit_table_plane(points, seed=7)
-    b, ib = fit_table_plane(points, seed=7)
+    a, ia = fit_table_plane(points, rng=7)
+    b, ib = fit_table_plane(points, rng=7)
     np.testing.assert_array_equal(a, b)
     np.testing.assert_array_equal(ia, ib)
 

@@ -5,10 +5,11 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from bt_clutter.beliefs.table import RegionState
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
-from bt_clutter.perception.tabletop import perceive, run_pipeline
+from bt_clutter.perception.tabletop import perceive, run_pipeline, tabletop_params
 from bt_clutter.registry import default_registry
 from bt_clutter.sim.tabletop import TabletopWorld
 
@@ -89,7 +90,7 @@ def test_same_frame_same_belief():
     ]
     with TabletopWorld(bricks) as world:
         frame = world.observe()
-    a, b = run_pipeline(frame), run_pipeline(frame)
+    a, b = run_pipeline(frame, tabletop_params(seed=0)), run_pipeline(frame, tabletop_params(seed=0))
     assert [r.state for r in a.regions] == [r.state for r in b.regions]
     for x, y in zip(a.bricks, b.bricks, strict=True):
         assert (x.id, x.region, x.color, x.size, x.neighbours) == (
@@ -116,8 +117,20 @@ def test_unknown_parameter_rejected():
     with TabletopWorld([], settle_time=0.0) as world:
         frame = world.observe()
     try:
-        perceive(frame, regoin_gap=0.01)
+        perceive(frame, **tabletop_params(), regoin_gap=0.01)
     except TypeError as exc:
-        assert "regoin_gap" in str(exc)
+        assert "regoin_gap" in str(exc) and "region_gap" in str(exc)
     else:
         raise AssertionError("expected TypeError")
+
+
+def test_parameters_are_filled_once_by_the_caller():
+    """The pipeline merges no defaults: the loader (or tabletop_params) fills them."""
+    with TabletopWorld([], settle_time=0.0) as world:
+        frame = world.observe()
+    with pytest.raises(TypeError, match="missing"):
+        perceive(frame, region_gap=0.01)
+    with pytest.raises(TypeError, match="expected a number"):
+        tabletop_params(region_gap="wide")
+    with pytest.raises(ValueError, match="no random stream"):
+        perceive(frame, **tabletop_params())  # neither the run's stream nor a pinned seed

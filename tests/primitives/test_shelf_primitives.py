@@ -7,7 +7,8 @@ import pytest
 
 from bt_clutter.beliefs.shelf import Move
 from bt_clutter.domain.shelf import TRAY
-from bt_clutter.perception.shelf import perceive
+from bt_clutter.perception.shelf import perceive as shelf_perceive
+from bt_clutter.perception.shelf import shelf_params
 from bt_clutter.planners.shelf import REPLACE, SearchParams, SearchProblem, TrayItem
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.push import Push
@@ -16,6 +17,12 @@ from bt_clutter.primitives.remove import Remove
 from bt_clutter.primitives.replace import Replace
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import make_object, make_target
+
+
+def perceive(observation, previous=None):
+    """The shelf pipeline with its parameters filled and the RANSAC seed of these tests."""
+    return shelf_perceive(observation, previous, **shelf_params(seed=0))
+
 
 SCENE = [make_object("cereal_box", "blue", 0.545, 0.02), make_object("can", "yellow", 0.545, -0.17),
          make_object("bottle", "green", 0.55, 0.21), make_target(0.66, 0.03, 0.3)]
