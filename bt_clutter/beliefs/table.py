@@ -66,7 +66,7 @@ class TableBelief:
     """The whole table as perceived at ``stamp``."""
 
     stamp: float
-    table_z: float  # height of the table plane
+    table_z: float  # height of the fitted table plane at the scene centre (NaN: none in view)
     bricks: list[Brick] = field(default_factory=list)
     regions: list[Region] = field(default_factory=list)
     cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # object points

@@ -11,10 +11,12 @@ import pytest
 from bt_clutter.experiments import exploration as exp
 from bt_clutter.experiments.backends import InlineBackend, LocalBackend
 from bt_clutter.experiments.engine import comparable
+from bt_clutter.loader import load_tree
 from bt_clutter.perception.grid import grid_perception
 from bt_clutter.planners.exploration import plan, plan_adaptive
 from bt_clutter.primitives.grid_relocate import GridRelocate
 from bt_clutter.runner import run_tree
+from bt_clutter.seeds import Streams
 from bt_clutter.shipped import scene_path, tree_path
 from bt_clutter.sim.grid_file import GridSpec
 from bt_clutter.sim.grid_world import GridWorld, generate_grid
@@ -80,9 +82,13 @@ def test_random_baseline_is_seeded_and_executes_plans_without_gain() -> None:
     a, b = exp.run_task(task), exp.run_task(task)
     assert comparable([a], exp.EXPERIMENT.wall_clock) == comparable([b], exp.EXPERIMENT.wall_clock)
     assert a["explored"] == 1 and a["actions"] >= 2
-    # the tree's random planner runs exactly as the direct loop with the run's rng
+    # the tree's random planner runs exactly as the direct loop drawing from the planner
+    # node's own stream of the run's seed (bt_clutter.seeds: named by the node's path)
+    loaded = load_tree(tree_path("explore"))
+    (path,) = [loaded.paths[id(n)] for n in loaded.root.iterate()
+               if loaded.info[id(n)].type == "plan_exploration"]
     actions, _ = direct_loop(GridWorld(generate_grid(3, 4, 5, task.world_seed)), "random", 2,
-                             np.random.default_rng(task.planner_seed))
+                             Streams(task.planner_seed).node(path))
     assert a["actions"] == actions
 
 

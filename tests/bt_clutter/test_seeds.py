@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import argparse
+import json
 from pathlib import Path
 
 import numpy as np
@@ -9,7 +11,10 @@ import pytest
 
 import bt_clutter.perception.table as table
 from bt_clutter.context import RunState
+from bt_clutter.experiments import engine
+from bt_clutter.experiments.engine import Job
 from bt_clutter.loader import load_tree
+from bt_clutter.programs.cli import main
 from bt_clutter.runner import RunError, run_tree
 from bt_clutter.seeds import BEFORE_STREAMS, PinError, Streams, parse_pins, stream_key
 from bt_clutter.shipped import scene_path
@@ -127,3 +132,47 @@ def test_seed_reaches_ransac_and_the_same_seed_gives_the_same_run(ransac_samples
     n = int(pinned[0][-1, 0])
     legacy = np.random.default_rng(0).integers(0, n, size=(100, 3))
     assert np.array_equal(pinned[0][:-1], legacy)
+
+
+CLOCK_TREE = """
+tree: coin
+world: clock
+root:
+  sequence:
+    memory: true
+    children:
+      - probabilistic_behaviour: {name: coin, weights: [1, 0, 0]}
+"""
+
+
+def test_run_pin_option_reaches_the_summary(write_tree, tmp_path, capsys):
+    out = tmp_path / "s.json"
+    path = str(write_tree(CLOCK_TREE))
+    assert main(["run", path, "--quiet", "--pin", "perception=0", "--pin", "nodes=seed",
+                 "--json", str(out)]) == 0
+    assert "pinned perception=0, nodes=seed" in capsys.readouterr().out
+    assert json.loads(out.read_text())["pins"] == {"perception": 0, "nodes": "seed"}
+    with pytest.raises(SystemExit) as exc:
+        main(["run", path, "--pin", "perceptoin=0"])
+    assert exc.value.code == 2
+    assert "no random stream 'perceptoin'" in capsys.readouterr().err
+
+
+def test_experiment_pins_fix_every_job_and_join_the_config(tmp_path: Path,
+                                                           monkeypatch: pytest.MonkeyPatch):
+    parser = argparse.ArgumentParser()
+    engine.add_arguments(parser)
+    args = parser.parse_args(["--pin", "perception=0", "--pin", "nodes=seed", "--no-progress"])
+    seen = {}
+
+    def fake_sweep(experiment, jobs, out_dir, *, config, **_):
+        seen.update(jobs=jobs, config=config)
+
+    jobs = [Job("a", seed=1), Job("b", seed=2, pins={"nodes": 3})]
+    monkeypatch.setattr(engine, "run_sweep", fake_sweep)
+    engine.sweep_from(args, None, jobs, tmp_path, {"n": 2})
+    assert seen["config"] == {"n": 2, "pins": {"perception": 0, "nodes": "seed"}}
+    assert [j.pins for j in seen["jobs"]] == [{"perception": 0, "nodes": "seed"},
+                                              {"perception": 0, "nodes": 3}]
+    with pytest.raises(SystemExit):
+        parser.parse_args(["--pin", "x=1"])

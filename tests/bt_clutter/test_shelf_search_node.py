@@ -11,7 +11,9 @@ from py_trees.common import Status
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF, TRAY
+from bt_clutter.context import RunState
 from bt_clutter.loader import load_tree
+from bt_clutter.seeds import BEFORE_STREAMS, Streams
 
 EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
 
@@ -68,7 +70,11 @@ def test_a_move_that_failed_with_its_object_still_there_is_not_planned_again(wri
     again = _plan(remembering, belief, first.as_dict(), failure)
     assert np.linalg.norm(_centre(again) - _centre(first)) > 0.05
     py_trees.blackboard.Blackboard.clear()
-    forgetting = load_tree(write_tree(text % "false", name="forget.yaml"))
+    # Without the memory, whether the planner repeats the push depends on its target-pose
+    # samples (k_t = 400: the two sides of the box score alike): these are the draws the
+    # test was written with, the node stream pinned as before the streams.
+    forgetting = load_tree(write_tree(text % "false", name="forget.yaml"),
+                           run=RunState(streams=Streams(0, BEFORE_STREAMS)))
     forgetting.seed_blackboard()
     first = _plan(forgetting, belief)
     repeated = _plan(forgetting, belief, first.as_dict(), failure)

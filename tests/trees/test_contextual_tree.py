@@ -63,7 +63,9 @@ def tree_history(spec: Any, planner: str, seed: int, **kw: Any) -> tuple[dict, l
                                            ("random", 4)])
 def test_tree_takes_the_same_actions_as_the_direct_loop(planner: str, index: int) -> None:
     spec = sample_spec(MODEL, 4, 5, objects=15, depth=1 + index % 3, seed=100 + index)
-    summary, history = tree_history(spec, planner, seed=index)
+    # The loop draws every decision from one generator: the tree's planner nodes do
+    # too with their streams pinned to one shared default_rng(seed) (bt_clutter.seeds).
+    summary, history = tree_history(spec, planner, seed=index, pins={"nodes": "seed"})
     world = ContextualGridWorld(spec, MODEL)
     why = direct_loop(world, planner, np.random.default_rng(index))
     assert summary["status"] == "success" and why == "target found"
