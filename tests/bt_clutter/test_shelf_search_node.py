@@ -10,8 +10,8 @@ import pytest
 from py_trees.common import Status
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
-from bt_clutter.domain.shelf import SHELF, TRAY
 from bt_clutter.context import RunState
+from bt_clutter.domain.shelf import SHELF, TRAY
 from bt_clutter.loader import load_tree
 from bt_clutter.seeds import BEFORE_STREAMS, Streams
 
