@@ -7,6 +7,8 @@ sensor data becomes a belief; everything downstream decides from the belief.
 At load time the node's ``on_load`` hook looks the pipeline up, checks that it
 reads the observations of the tree's world (a pipeline declares its ``worlds``)
 and checks the other parameters against the pipeline's.
+Each observation hands the pipeline the next generator of the run's ``perception``
+stream as ``rng`` (:mod:`bt_clutter.seeds`), whatever it samples (the plane RANSAC).
 """
 
 from __future__ import annotations
@@ -71,7 +73,8 @@ class Observe(Node):
             return self.fail("no world to observe")
         observation = world.observe()
         previous = self.read("belief", None)
-        belief = self.pipeline(observation, previous, **self.pipeline_params)
+        belief = self.pipeline(observation, previous, rng=self.ctx.streams.perception(),
+                               **self.pipeline_params)
         self.write("belief", belief)
         recorder = self.ctx.recorder
         if recorder.enabled:

@@ -82,7 +82,7 @@ class PlanSearch(Node):
         o = build_params(PlanSearchParams, self.params)
         branch = o.branch
         horizon = int(self.read("horizon", 1))
-        d = plan_branch(belief, o.planner, branch, horizon=horizon, rng=self.ctx.rng,
+        d = plan_branch(belief, o.planner, branch, horizon=horizon, rng=self.ctx.node_rng(self),
                         threshold=o.threshold, max_horizon=o.max_horizon,
                         target_outcome=o.target_outcome, max_categorized=o.max_categorized)
         self._count(d, horizon)

@@ -90,7 +90,7 @@ class PlanExploration(Node):
         planner = o.planner
         max_h = o.max_horizon or None
         reading = Reading(o.plan_length, o.observe, o.no_repeat, o.random_rule)
-        result = plan(planner, k, horizon, self.ctx.rng, o.gain_model, max_h, reading)
+        result = plan(planner, k, horizon, self.ctx.node_rng(self), o.gain_model, max_h, reading)
         moves = [[list(src), list(dst)] for src, dst in result.moves]
         ready = bool(moves) and (result.gain > 0 or planner == "random")
         self.write("plan", moves)

@@ -136,7 +136,7 @@ class PlanShelfSearch(Node):
         params = own.search.updated(
             reach=reach_world.front_reach() if reach_world is not None else None,
             refused=tuple(self._refused), **self._tray())
-        result, problem = plan_step(planner, belief, horizon, params, self.ctx.rng,
+        result, problem = plan_step(planner, belief, horizon, params, self.ctx.node_rng(self),
                                     own.max_horizon)
         moves = [m.as_dict() for m in result.moves]
         ready = bool(moves) and (result.gain > 0 or planner == "random")
