@@ -6,7 +6,8 @@ Reading is ``yaml.safe_load``-level safe and hostile input fails fast:
 
 * no tag constructs a Python object (non-standard tags are an error);
 * alias expansion is bounded (a "billion laughs" file is rejected);
-* nesting depth and file size are bounded;
+* nesting depth and file size are bounded (the size by what is read, so devices
+  and pipes too);
 * syntax errors, tabs and empty files become :class:`Problem` s, never tracebacks.
 
     >>> doc = loads("a: [1, 2]\\n", "t.yaml")
@@ -170,6 +171,11 @@ class _Converter:
             except yaml.YAMLError as exc:
                 self.problems.append(Problem(self.file, line, col, f"bad value: {exc}"))
                 value = None
+            except ValueError:  # an integer beyond Python's int-from-text digit limit
+                self.problems.append(Problem(self.file, line, col,
+                                             f"number too long ({len(str(node.value))} "
+                                             "characters)"))
+                value = None
             return YScalar(self.file, line, col, value)
         if isinstance(node, yaml.SequenceNode):
             return YList(self.file, line, col, [self.convert(n, depth + 1) for n in node.value])
@@ -224,15 +230,19 @@ def loads(text: str, file: str = "<string>") -> YNode:
 
 
 def load_yaml_file(path: str | Path) -> YNode:
-    """Read and parse ``path``; unreadable files are problems too."""
+    """Read and parse ``path``; unreadable files are problems too.
+
+    At most :data:`MAX_BYTES` (+1, to tell) are read, whatever the file is: a
+    device or a pipe (``/dev/zero``, ``<(cat tree.yaml)``) reports no size, so the
+    limit applies to what is read, not to what ``stat`` says."""
     name = str(path)
-    p = Path(path)
     try:
-        size = p.stat().st_size
-        if size > MAX_BYTES:
+        with Path(path).open("rb") as f:
+            data = f.read(MAX_BYTES + 1)
+        if len(data) > MAX_BYTES:
             raise SourceFileError([Problem(name, 1, 1,
                                            f"file larger than {MAX_BYTES // 1024} KiB")])
-        text = p.read_text(encoding="utf-8")
+        text = data.decode("utf-8")
     except SourceFileError:
         raise
     except UnicodeDecodeError:

@@ -18,7 +18,8 @@ or, equivalently, with sizes and cells (``[row, col]``, row 0 = front)::
     target: [1, 2]
 
 Every problem of a file is reported at once as ``FILE:LINE:COL: message``
-(:class:`bt_clutter.yamlsrc.SourceFileError`).
+(:class:`bt_clutter.yamlsrc.SourceFileError`; fields checked by
+:class:`bt_clutter.file_fields.Fields`).
 """
 
 from __future__ import annotations
@@ -26,17 +27,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-from bt_clutter.yamlsrc import (
-    Problem,
-    SourceFileError,
-    YList,
-    YMap,
-    YNode,
-    YScalar,
-    did_you_mean,
-    load_yaml_file,
-    loads,
-)
+from bt_clutter.file_fields import EXPECTED, Fields, top_mapping
+from bt_clutter.yamlsrc import YList, YMap, YNode, YScalar, load_yaml_file, loads
 
 Cell = tuple[int, int]
 MAX_SIDE = 16
@@ -83,131 +75,104 @@ class GridSpec:
 
 
 
-
-
-def _int(node: YNode | None, what: str, problems: list[Problem], lo: int, hi: int) -> int | None:
-    if node is None:
-        return None
-    v = node.value if isinstance(node, YScalar) else None
-    if not isinstance(v, int) or isinstance(v, bool):
-        problems.append(node.problem(f"{what}: expected an integer, got {node.kind}"
-                                     if not isinstance(node, YScalar) else
-                                     f"{what}: expected an integer, got {v!r}"))
-        return None
-    if not lo <= v <= hi:
-        problems.append(node.problem(f"{what}: expected {lo}..{hi}, got {v}"))
-        return None
-    return v
-
-
-def _cell(node: YNode, what: str, problems: list[Problem], rows: int | None,
-          cols: int | None) -> Cell | None:
+def _cell(node: YNode, what: str, f: Fields, rows: int | None, cols: int | None) -> Cell | None:
     if not (isinstance(node, YList) and len(node) == 2):
-        problems.append(node.problem(f"{what}: expected [row, col], got {node.kind}"))
+        f.add(node, f"{what}: expected [row, col], got {node.kind}")
         return None
-    r = _int(node.items[0], f"{what} row", problems, 0, (rows or MAX_SIDE) - 1)
-    c = _int(node.items[1], f"{what} col", problems, 0, (cols or MAX_SIDE) - 1)
+    r = f.integer(node.items[0], f"{what} row", lo=0, hi=(rows or MAX_SIDE) - 1)
+    c = f.integer(node.items[1], f"{what} col", lo=0, hi=(cols or MAX_SIDE) - 1)
     if r is None or c is None:
         return None
     return (r, c)
 
 
+def _layout(layout: YNode, f: Fields, objects: list[Cell], doc: YMap, rows: int | None,
+            cols: int | None) -> tuple[int, int, Cell | None] | None:
+    """``rows, cols, target`` of a drawn layout (checked against the ``rows`` and ``cols``
+    the file gives); its object cells go to ``objects``."""
+    if not isinstance(layout, YList) or len(layout) == 0:
+        f.add(layout, "layout: expected a non-empty list of row strings")
+        return None
+    lines: list[tuple[YNode, str]] = []
+    for item in layout:
+        if isinstance(item, YScalar) and isinstance(item.value, str):
+            lines.append((item, item.value.replace(" ", "")))
+        else:
+            f.add(item, "layout row: expected a string such as \". o .\"")
+    n_rows = len(layout)
+    widths = {len(text) for _, text in lines}
+    n_cols = len(lines[0][1]) if lines else 0
+    if len(widths) > 1:
+        for node, text in lines:
+            if len(text) != n_cols:
+                f.add(node, f"layout row has {len(text)} cells, the first row has {n_cols}")
+    if rows is not None and rows != n_rows:
+        f.add(doc["rows"], f"rows: {rows} but layout has {n_rows} rows")
+    if cols is not None and lines and cols != n_cols:
+        f.add(doc["cols"], f"cols: {cols} but layout rows have {n_cols} cells")
+    if not 1 <= n_rows <= MAX_SIDE or not 1 <= n_cols <= MAX_SIDE:
+        f.add(layout, f"layout: grid size must be 1..{MAX_SIDE} per side")
+    target: Cell | None = None
+    for i, (node, text) in enumerate(lines):
+        r = n_rows - 1 - i
+        for c, ch in enumerate(text):
+            if ch == ".":
+                continue
+            if ch in "oT":
+                objects.append((r, c))
+                if ch == "T":
+                    if target is not None:
+                        f.add(node, "layout: more than one target 'T'")
+                    target = (r, c)
+            else:
+                f.add(node, f"layout: unknown cell {ch!r}; use '.' free, 'o' object, 'T' target")
+    return n_rows, n_cols, target
+
+
 def parse_grid(doc: YNode) -> GridSpec:
     """A :class:`GridSpec` from a positioned YAML document; raises SourceFileError."""
-    problems: list[Problem] = []
-    if not isinstance(doc, YMap):
-        raise SourceFileError([doc.problem(f"expected a grid world (a mapping), got {doc.kind}")])
-    for key in doc.entries:
-        if key not in KEYS:
-            problems.append(doc.key_node(key).problem(
-                f"unknown key {key!r}{did_you_mean(key, KEYS)}; expected one of {', '.join(KEYS)}"))
-    name_node = doc.get("name")
-    name = "grid"
-    if name_node is not None:
-        if isinstance(name_node, YScalar) and isinstance(name_node.value, str):
-            name = name_node.value
-        else:
-            problems.append(name_node.problem("name: expected a string"))
-    rows = _int(doc.get("rows"), "rows", problems, 1, MAX_SIDE)
-    cols = _int(doc.get("cols"), "cols", problems, 1, MAX_SIDE)
+    doc = top_mapping(doc, "expected a grid world (a mapping),")
+    f = Fields(EXPECTED)
+    f.keys(doc, KEYS, None)
+    name = f.text(doc.get("name"), "name") or "grid"
+    rows = f.integer(doc.get("rows"), "rows", lo=1, hi=MAX_SIDE)
+    cols = f.integer(doc.get("cols"), "cols", lo=1, hi=MAX_SIDE)
     objects: list[Cell] = []
     target: Cell | None = None
     layout = doc.get("layout")
     listed = doc.get("objects")
     if layout is not None and listed is not None:
-        problems.append(doc.key_node("objects").problem(
-            "give either 'layout' or 'objects', not both"))
+        f.add(doc.key_node("objects"), "give either 'layout' or 'objects', not both")
     if layout is None and listed is None:
-        problems.append(doc.problem("a grid needs 'layout' (drawn rows) or 'objects' "
-                                    "with 'rows' and 'cols'"))
-    if layout is not None:
-        if not isinstance(layout, YList) or len(layout) == 0:
-            problems.append(layout.problem("layout: expected a non-empty list of row strings"))
-        else:
-            lines: list[tuple[YNode, str]] = []
-            for item in layout:
-                if isinstance(item, YScalar) and isinstance(item.value, str):
-                    lines.append((item, item.value.replace(" ", "")))
-                else:
-                    problems.append(item.problem("layout row: expected a string such as \". o .\""))
-            n_rows = len(layout)
-            widths = {len(text) for _, text in lines}
-            n_cols = len(lines[0][1]) if lines else 0
-            if len(widths) > 1:
-                for node, text in lines:
-                    if len(text) != n_cols:
-                        problems.append(node.problem(
-                            f"layout row has {len(text)} cells, the first row has {n_cols}"))
-            if rows is not None and rows != n_rows:
-                problems.append(doc["rows"].problem(f"rows: {rows} but layout has {n_rows} rows"))
-            if cols is not None and lines and cols != n_cols:
-                problems.append(doc["cols"].problem(f"cols: {cols} but layout rows have "
-                                                    f"{n_cols} cells"))
-            if not 1 <= n_rows <= MAX_SIDE or not 1 <= n_cols <= MAX_SIDE:
-                problems.append(layout.problem(f"layout: grid size must be 1..{MAX_SIDE} per side"))
-            rows, cols = n_rows, n_cols
-            for i, (node, text) in enumerate(lines):
-                r = n_rows - 1 - i
-                for c, ch in enumerate(text):
-                    if ch == ".":
-                        continue
-                    if ch in "oT":
-                        objects.append((r, c))
-                        if ch == "T":
-                            if target is not None:
-                                problems.append(node.problem("layout: more than one target 'T'"))
-                            target = (r, c)
-                    else:
-                        problems.append(node.problem(
-                            f"layout: unknown cell {ch!r}; use '.' free, 'o' object, 'T' target"))
+        f.add(doc, "a grid needs 'layout' (drawn rows) or 'objects' with 'rows' and 'cols'")
+    drawn = _layout(layout, f, objects, doc, rows, cols) if layout is not None else None
+    if drawn is not None:
+        rows, cols, target = drawn
     if listed is not None:
         if rows is None or cols is None:
-            problems.append(listed.problem("objects: 'rows' and 'cols' are required with "
-                                           "'objects'"))
+            f.add(listed, "objects: 'rows' and 'cols' are required with 'objects'")
         if not isinstance(listed, YList):
-            problems.append(listed.problem(f"objects: expected a list of [row, col], "
-                                           f"got {listed.kind}"))
+            f.add(listed, f"objects: expected a list of [row, col], got {listed.kind}")
         else:
             for item in listed:
-                cell = _cell(item, "object", problems, rows, cols)
+                cell = _cell(item, "object", f, rows, cols)
                 if cell is None:
                     continue
                 if cell in objects:
-                    problems.append(item.problem(f"object cell {list(cell)} is listed twice"))
+                    f.add(item, f"object cell {list(cell)} is listed twice")
                     continue
                 objects.append(cell)
     target_node = doc.get("target")
     if target_node is not None:
         if layout is not None:
-            problems.append(target_node.problem("target: mark the target with 'T' in the layout"))
+            f.add(target_node, "target: mark the target with 'T' in the layout")
         else:
-            cell = _cell(target_node, "target", problems, rows, cols)
+            cell = _cell(target_node, "target", f, rows, cols)
             if cell is not None and cell not in objects:
-                problems.append(target_node.problem(f"target {list(cell)} is not an object cell"))
+                f.add(target_node, f"target {list(cell)} is not an object cell")
             else:
                 target = cell
-    if problems:
-        raise SourceFileError(problems)
+    f.check()
     assert rows is not None and cols is not None
     return GridSpec(rows, cols, tuple(sorted(objects)), target, name)
 

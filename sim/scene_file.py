@@ -15,8 +15,9 @@ format, with every field and the errors users see, is ``docs/scene-format.md``):
 
     generate: {n_bricks: 18, density: 857.1, piled: 4, seed: 4}
 
-The file is read through :func:`bt_clutter.yamlsrc.load_yaml_file`, so every
-problem carries ``FILE:LINE:COL``; all problems of a file (unknown names with a
+The file is read through :func:`bt_clutter.yamlsrc.load_yaml_file` and its fields
+checked by :class:`bt_clutter.file_fields.Fields`, so every problem carries
+``FILE:LINE:COL``; all problems of a file (unknown names with a
 "did you mean", wrong types, unknown keys, overlapping, floating or off-table
 bricks) are collected and raised as one :class:`SourceFileError`.
 """
@@ -30,21 +31,9 @@ from pathlib import Path
 from typing import Any
 
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
+from bt_clutter.file_fields import MUST, Fields, listed_or_generated, suggest, top_mapping
 from bt_clutter.sim import scenes
-from bt_clutter.sim.scene_fields import check_keys as _check_keys
-from bt_clutter.sim.scene_fields import read_choice as _name
-from bt_clutter.sim.scene_fields import read_choices as _names
-from bt_clutter.sim.scene_fields import read_integer as _integer
-from bt_clutter.sim.scene_fields import read_number as _number
-from bt_clutter.sim.scene_fields import suggest as _suggest
-from bt_clutter.yamlsrc import (
-    Problem,
-    SourceFileError,
-    YList,
-    YMap,
-    YNode,
-    load_yaml_file,
-)
+from bt_clutter.yamlsrc import YList, YMap, YNode, load_yaml_file
 
 SORT_KEYS = ("color", "size")
 TOP_KEYS = {
@@ -109,40 +98,34 @@ class _Raw:
     id: str | None
 
 
-def _read_brick(node: YNode, index: int, out: list[Problem]) -> _Raw | None:
+def _read_brick(node: YNode, index: int, f: Fields) -> _Raw | None:
     if not isinstance(node, YMap):
-        out.append(node.problem(f"brick {index} must be a mapping like "
-                                "{size: 2x2, color: red, x: 0.5, y: 0.0}, got " + node.kind))
+        f.add(node, f"brick {index} must be a mapping like "
+                    "{size: 2x2, color: red, x: 0.5, y: 0.0}, got " + node.kind)
         return None
-    _check_keys(node, BRICK_KEYS, "a brick", out)
+    f.keys(node, BRICK_KEYS, "a brick")
     for key in REQUIRED_BRICK_KEYS:
         if key not in node:
-            out.append(node.problem(f"brick {index} is missing {key!r} ({BRICK_KEYS[key]})"))
-    size = _name(node.get("size"), list(BRICK_SIZES), "brick size", out)
-    color = _name(node.get("color"), list(COLORS), "colour", out)
-    x = _number(node.get("x"), "x (metres)", out)
-    y = _number(node.get("y"), "y (metres)", out)
-    z = _number(node.get("z"), "z (metres)", out)
-    yaw = _number(node.get("yaw"), "yaw (degrees)", out)
+            f.add(node, f"brick {index} is missing {key!r} ({BRICK_KEYS[key]})")
+    size = f.choice(node.get("size"), list(BRICK_SIZES), "brick size")
+    color = f.choice(node.get("color"), list(COLORS), "colour")
+    x = f.number(node.get("x"), "x (metres)")
+    y = f.number(node.get("y"), "y (metres)")
+    z = f.number(node.get("z"), "z (metres)")
+    yaw = f.number(node.get("yaw"), "yaw (degrees)")
     if "z" in node and "on" in node:
-        out.append(node.key_node("on").problem("give either z or on, not both"))
-    ident = None
-    if "id" in node:
-        value = node["id"].plain()
-        if isinstance(value, str) and value:
-            ident = value
-        else:
-            out.append(node["id"].problem(f"id must be a name (text), got {value!r}"))
+        f.add(node.key_node("on"), "give either z or on, not both")
+    ident = f.text(node.get("id"), "id (a name)")
     return _Raw(node, size, color, x, y, z, math.radians(yaw or 0.0), node.get("on"), ident)
 
 
-def _resolve_z(raws: list[_Raw | None], out: list[Problem]) -> list[float | None]:
+def _resolve_z(raws: list[_Raw | None], f: Fields) -> list[float | None]:
     """Centre heights: given z, on top of another brick (``on:``), or on the table."""
     ids: dict[str, int] = {}
     for i, r in enumerate(raws):
         if r is not None and r.id is not None:
             if r.id in ids:
-                out.append(r.node["id"].problem(f"id {r.id!r} is already used by brick {ids[r.id]}"))
+                f.add(r.node["id"], f"id {r.id!r} is already used by brick {ids[r.id]}")
             else:
                 ids[r.id] = i
     below: dict[int, int] = {}
@@ -151,20 +134,20 @@ def _resolve_z(raws: list[_Raw | None], out: list[Problem]) -> list[float | None
             continue
         value = r.on.plain()
         if isinstance(value, bool) or not isinstance(value, int | str):
-            out.append(r.on.problem(f"on must be a brick index or id, got {value!r}"))
+            f.add(r.on, f"on must be a brick index or id, got {value!r}")
         elif isinstance(value, int):
             if not 0 <= value < len(raws):
-                out.append(r.on.problem(f"on: {value} is not a brick index (bricks are numbered "
-                                        f"0..{len(raws) - 1} in file order)"))
+                f.add(r.on, f"on: {value} is not a brick index (bricks are numbered "
+                            f"0..{len(raws) - 1} in file order)")
             elif value == i:
-                out.append(r.on.problem("a brick cannot rest on itself"))
+                f.add(r.on, "a brick cannot rest on itself")
             else:
                 below[i] = value
         elif value not in ids:
-            out.append(r.on.problem(f"on: no brick has id {value!r}" + _suggest(value, list(ids))
-                                    if ids else f"on: no brick has id {value!r}"))
+            f.add(r.on, f"on: no brick has id {value!r}" + suggest(value, list(ids))
+                  if ids else f"on: no brick has id {value!r}")
         elif ids[value] == i:
-            out.append(r.on.problem("a brick cannot rest on itself"))
+            f.add(r.on, "a brick cannot rest on itself")
         else:
             below[i] = ids[value]
     z: list[float | None] = [None] * len(raws)
@@ -182,7 +165,7 @@ def _resolve_z(raws: list[_Raw | None], out: list[Problem]) -> list[float | None
         elif i in below:
             if state.get(i) == "visiting":
                 assert r.on is not None
-                out.append(r.on.problem("bricks rest on each other in a cycle"))
+                f.add(r.on, "bricks rest on each other in a cycle")
                 return None
             state[i] = "visiting"
             j = below[i]
@@ -201,15 +184,15 @@ def _resolve_z(raws: list[_Raw | None], out: list[Problem]) -> list[float | None
     return z
 
 
-def _bricks(node: YNode, out: list[Problem]) -> list[BrickSpec]:
+def _bricks(node: YNode, f: Fields) -> list[BrickSpec]:
     if not isinstance(node, YList):
-        out.append(node.problem(f"bricks must be a list of bricks, got {node.kind}"))
+        f.add(node, f"bricks must be a list of bricks, got {node.kind}")
         return []
     if not node.items:
-        out.append(node.problem("bricks is empty; list at least one brick"))
+        f.add(node, "bricks is empty; list at least one brick")
         return []
-    raws = [_read_brick(item, i, out) for i, item in enumerate(node.items)]
-    heights = _resolve_z(raws, out)
+    raws = [_read_brick(item, i, f) for i, item in enumerate(node.items)]
+    heights = _resolve_z(raws, f)
     bricks: list[BrickSpec] = []
     positions: list[YMap] = []
     for r, zc in zip(raws, heights, strict=True):
@@ -223,25 +206,25 @@ def _bricks(node: YNode, out: list[Problem]) -> list[BrickSpec]:
     if len(bricks) == len(raws):  # geometry checks only once every brick is readable
         named = [f"the brick at line {p.line}" for p in positions]
         for sp in scenes.validate_bricks(bricks, name=lambda i: named[i]):
-            out.append(positions[sp.bricks[-1]].problem(sp.message))
+            f.add(positions[sp.bricks[-1]], sp.message)
     return bricks
 
 
 # --------------------------------------------------------------------------- generate
 
 
-def _generate(node: YNode, out: list[Problem]) -> tuple[list[BrickSpec], dict[str, Any]]:
+def _generate(node: YNode, f: Fields) -> tuple[list[BrickSpec], dict[str, Any]]:
     if not isinstance(node, YMap):
-        out.append(node.problem(f"generate must be a mapping like {{n_bricks: 18, density: "
-                                f"526.3, piled: 2, seed: 0}}, got {node.kind}"))
+        f.add(node, f"generate must be a mapping like {{n_bricks: 18, density: "
+                    f"526.3, piled: 2, seed: 0}}, got {node.kind}")
         return [], {}
-    _check_keys(node, GENERATE_KEYS, "generate", out)
-    before = len(out)
-    pattern = _name(node.get("pattern"), PATTERNS, "pattern", out) or "clutter"
+    f.keys(node, GENERATE_KEYS, "generate")
+    before = len(f)
+    pattern = f.choice(node.get("pattern"), PATTERNS, "pattern") or "clutter"
     args: dict[str, Any] = {}
-    n = _integer(node.get("n_bricks"), "n_bricks", out, minimum=1)
-    seed = _integer(node.get("seed"), "seed", out)
-    colors = _names(node.get("colors"), list(COLORS), "colour", out)
+    n = f.integer(node.get("n_bricks"), "n_bricks", lo=1)
+    seed = f.integer(node.get("seed"), "seed", lo=0)
+    colors = f.choices(node.get("colors"), list(COLORS), "colour")
     if n is not None:
         args["n_bricks"] = n
     if seed is not None:
@@ -249,26 +232,25 @@ def _generate(node: YNode, out: list[Problem]) -> tuple[list[BrickSpec], dict[st
     if colors is not None:
         args["colors"] = colors
     if pattern == "clutter":
-        density = _number(node.get("density"), "density (bricks/m²)", out)
+        density = f.number(node.get("density"), "density (bricks/m²)")
         if density is not None and density <= 0:
-            out.append(node["density"].problem("density must be positive"))
+            f.add(node["density"], "density must be positive")
         elif density is not None:
             args["density"] = density
-        piled = _integer(node.get("piled"), "piled", out)
+        piled = f.integer(node.get("piled"), "piled", lo=0)
         if piled is not None:
             args["piled"] = piled
-        yaw = _name(node.get("yaw"), list(scenes.YAW_MODES), "yaw mode", out)
+        yaw = f.choice(node.get("yaw"), list(scenes.YAW_MODES), "yaw mode")
         if yaw is not None:
             args["yaw"] = yaw
-        sizes = _names(node.get("sizes"), list(BRICK_SIZES), "brick size", out)
+        sizes = f.choices(node.get("sizes"), list(BRICK_SIZES), "brick size")
         if sizes is not None:
             args["sizes"] = sizes
     else:
         for key in ("density", "piled", "yaw", "sizes"):
             if key in node:
-                out.append(node.key_node(key).problem(f"{key} does not apply to pattern "
-                                                      "pathological"))
-    if len(out) > before:
+                f.add(node.key_node(key), f"{key} does not apply to pattern pathological")
+    if len(f) > before:
         return [], args
     try:
         if pattern == "clutter":
@@ -276,7 +258,7 @@ def _generate(node: YNode, out: list[Problem]) -> tuple[list[BrickSpec], dict[st
         else:
             bricks = scenes.pathological_scene(**args)
     except ValueError as exc:
-        out.append(node.problem(f"cannot generate this scene: {exc}"))
+        f.add(node, f"cannot generate this scene: {exc}")
         return [], args
     return [scenes.with_line(b, node.line, node.col) for b in bricks], {"pattern": pattern, **args}
 
@@ -286,33 +268,14 @@ def _generate(node: YNode, out: list[Problem]) -> tuple[list[BrickSpec], dict[st
 
 def load_scene_file(path: str | Path) -> Scene:
     """Read a scene file; raise :class:`SourceFileError` listing every problem."""
-    doc = load_yaml_file(path)
-    out: list[Problem] = []
-    if not isinstance(doc, YMap):
-        raise SourceFileError([doc.problem(f"a scene file must be a mapping with bricks: or "
-                                           f"generate:, got {doc.kind}")])
-    _check_keys(doc, TOP_KEYS, "a scene file", out)
-    name = Path(path).stem
-    if "name" in doc:
-        value = doc["name"].plain()
-        if isinstance(value, str) and value:
-            name = value
-        else:
-            out.append(doc["name"].problem(f"name must be text, got {value!r}"))
-    sort_by = _name(doc.get("sort_by"), SORT_KEYS, "sort_by", out)
-    bricks: list[BrickSpec] = []
-    generated: dict[str, Any] | None = None
-    if "bricks" in doc and "generate" in doc:
-        out.append(doc.key_node("generate").problem("give either bricks or generate, not both"))
-    elif "bricks" in doc:
-        bricks = _bricks(doc["bricks"], out)
-    elif "generate" in doc:
-        bricks, generated = _generate(doc["generate"], out)
-    else:
-        out.append(doc.problem("a scene file needs bricks: (a list) or generate: (generator "
-                               "parameters)"))
-    if out:
-        raise SourceFileError(out)
+    doc = top_mapping(load_yaml_file(path),
+                      "a scene file must be a mapping with bricks: or generate:,")
+    f = Fields(MUST)
+    f.keys(doc, TOP_KEYS, "a scene file")
+    name = f.text(doc.get("name"), "name") or Path(path).stem
+    sort_by = f.choice(doc.get("sort_by"), SORT_KEYS, "sort_by")
+    bricks, generated = listed_or_generated(doc, f, "bricks", "a scene file", _bricks, _generate)
+    f.check()
     return Scene(bricks=bricks, sort_by=sort_by, name=name, source=str(path), generate=generated)
 
 

@@ -12,8 +12,8 @@ the errors users see: ``docs/shelf-format.md``)::
 
     generate: {objects: 5, target_depth: 1, hidden: 1, seed: 3}
 
-Read through :func:`bt_clutter.yamlsrc.load_yaml_file` with the field readers
-the tabletop scene files use (:mod:`bt_clutter.sim.scene_fields`), so every
+Read through :func:`bt_clutter.yamlsrc.load_yaml_file` with the field checker
+every file kind uses (:mod:`bt_clutter.file_fields`), so every
 problem carries ``FILE:LINE:COL``; all problems of a file (unknown keys and
 names with a "did you mean", wrong types, no or two targets, objects
 overlapping, outside the shelf or too tall for it) come in one
@@ -27,14 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from bt_clutter.domain.shelf import SHELF_COLORS, TARGET
-from bt_clutter.sim.scene_fields import (
-    check_keys,
-    read_bool,
-    read_choice,
-    read_integer,
-    read_number,
-    read_text,
-)
+from bt_clutter.file_fields import MUST, Fields, listed_or_generated, top_mapping
 from bt_clutter.sim.shelf_scenes import (
     KINDS,
     SHAPES,
@@ -44,7 +37,7 @@ from bt_clutter.sim.shelf_scenes import (
     validate_objects,
     with_line,
 )
-from bt_clutter.yamlsrc import Problem, SourceFileError, YList, YMap, YNode, YScalar, load_yaml_file
+from bt_clutter.yamlsrc import YList, YMap, YNode, load_yaml_file
 
 TOP_KEYS = {
     "name": "the scene's name (default: the file name without .yaml)",
@@ -74,57 +67,56 @@ GENERATE_KEYS = {
 }
 
 
-def _size(node: YNode, shape: str | None, out: list[Problem]) -> tuple[float, float, float] | None:
+def _size(node: YNode, shape: str | None, f: Fields) -> tuple[float, float, float] | None:
     want = 2 if shape == "cylinder" else 3
     form = "[diameter, height]" if shape == "cylinder" else "[x, y, height]"
     if not isinstance(node, YList) or len(node.items) != want:
-        out.append(node.problem(f"size of a {shape or 'box'} must be a list {form} in metres"))
+        f.add(node, f"size of a {shape or 'box'} must be a list {form} in metres")
         return None
-    values = [read_number(item, "a size", out) for item in node.items]
+    values = [f.number(item, "a size") for item in node.items]
     if any(v is None for v in values):
         return None
     nums = [float(v) for v in values if v is not None]
     if min(nums) <= 0:
-        out.append(node.problem(f"every size must be positive, got {nums}"))
+        f.add(node, f"every size must be positive, got {nums}")
         return None
     if shape == "cylinder":
         return nums[0], nums[0], nums[1]
     return nums[0], nums[1], nums[2]
 
 
-def _read_object(node: YNode, index: int, out: list[Problem]) -> ShelfObjectSpec | None:
+def _read_object(node: YNode, index: int, f: Fields) -> ShelfObjectSpec | None:
     if not isinstance(node, YMap):
-        out.append(node.problem(f"object {index} must be a mapping like "
-                                "{kind: can, color: green, x: 0.45, y: 0.0}, got " + node.kind))
+        f.add(node, f"object {index} must be a mapping like "
+                    "{kind: can, color: green, x: 0.45, y: 0.0}, got " + node.kind)
         return None
-    before = len(out)
-    check_keys(node, OBJECT_KEYS, "an object", out)
+    before = len(f)
+    f.keys(node, OBJECT_KEYS, "an object")
     for key in ("x", "y"):
         if key not in node:
-            out.append(node.problem(f"object {index} is missing {key!r} ({OBJECT_KEYS[key]})"))
-    target = read_bool(node.get("target"), "target", out) or False
-    kind = read_choice(node.get("kind"), list(KINDS), "kind", out)
-    shape = read_choice(node.get("shape"), list(SHAPES), "shape", out)
+            f.add(node, f"object {index} is missing {key!r} ({OBJECT_KEYS[key]})")
+    target = f.boolean(node.get("target"), "target") or False
+    kind = f.choice(node.get("kind"), list(KINDS), "kind")
+    shape = f.choice(node.get("shape"), list(SHAPES), "shape")
     if "kind" in node and ("shape" in node or "size" in node):
-        out.append(node.key_node("kind").problem("give either kind or shape and size, not both"))
+        f.add(node.key_node("kind"), "give either kind or shape and size, not both")
     elif "kind" not in node and ("shape" not in node or "size" not in node):
-        out.append(node.problem(f"object {index} needs kind (one of {', '.join(KINDS)}) "
-                                "or shape and size"))
-    size = _size(node["size"], shape, out) if "size" in node else None
-    color = read_choice(node.get("color"), list(SHELF_COLORS), "colour", out)
+        f.add(node, f"object {index} needs kind (one of {', '.join(KINDS)}) or shape and size")
+    size = _size(node["size"], shape, f) if "size" in node else None
+    color = f.choice(node.get("color"), list(SHELF_COLORS), "colour")
     if color is None and "color" not in node:
         if target:
             color = TARGET.color_name
         else:
-            out.append(node.problem(f"object {index} is missing 'color' ({OBJECT_KEYS['color']})"))
-    x = read_number(node.get("x"), "x (metres)", out)
-    y = read_number(node.get("y"), "y (metres)", out)
-    yaw = read_number(node.get("yaw"), "yaw (degrees)", out) or 0.0
-    category = read_text(node.get("category"), "category", out)
-    mass = read_number(node.get("mass"), "mass (kg)", out)
+            f.add(node, f"object {index} is missing 'color' ({OBJECT_KEYS['color']})")
+    x = f.number(node.get("x"), "x (metres)")
+    y = f.number(node.get("y"), "y (metres)")
+    yaw = f.number(node.get("yaw"), "yaw (degrees)") or 0.0
+    category = f.text(node.get("category"), "category")
+    mass = f.number(node.get("mass"), "mass (kg)")
     if mass is not None and mass <= 0:
-        out.append(node["mass"].problem(f"mass must be positive, got {mass}"))
-    if len(out) > before or x is None or y is None or color is None:
+        f.add(node["mass"], f"mass must be positive, got {mass}")
+    if len(f) > before or x is None or y is None or color is None:
         return None
     if kind is not None:
         k = KINDS[kind]
@@ -137,77 +129,59 @@ def _read_object(node: YNode, index: int, out: list[Problem]) -> ShelfObjectSpec
                            node.line, node.col)
 
 
-def _objects(node: YNode, out: list[Problem]) -> list[ShelfObjectSpec]:
+def _objects(node: YNode, f: Fields) -> list[ShelfObjectSpec]:
     if not isinstance(node, YList):
-        out.append(node.problem(f"objects must be a list of objects, got {node.kind}"))
+        f.add(node, f"objects must be a list of objects, got {node.kind}")
         return []
     if not node.items:
-        out.append(node.problem("objects is empty; list at least the target"))
+        f.add(node, "objects is empty; list at least the target")
         return []
-    objects = [_read_object(item, i, out) for i, item in enumerate(node.items)]
+    objects = [_read_object(item, i, f) for i, item in enumerate(node.items)]
     if any(o is None for o in objects):
         return []
     specs = [o for o in objects if o is not None]
     names = [f"the object at line {o.line}" for o in specs]
     for problem in validate_objects(specs, name=lambda i: names[i]):
         where = node.items[problem.objects[-1]] if problem.objects else node
-        out.append(where.problem(problem.message))
+        f.add(where, problem.message)
     return specs
 
 
-def _generate(node: YNode, out: list[Problem]) -> tuple[list[ShelfObjectSpec], dict[str, Any]]:
+def _generate(node: YNode, f: Fields) -> tuple[list[ShelfObjectSpec], dict[str, Any]]:
     if not isinstance(node, YMap):
-        out.append(node.problem("generate must be a mapping like {objects: 5, target_depth: 1, "
-                                f"seed: 0}}, got {node.kind}"))
+        f.add(node, "generate must be a mapping like {objects: 5, target_depth: 1, "
+                    f"seed: 0}}, got {node.kind}")
         return [], {}
-    check_keys(node, GENERATE_KEYS, "generate", out)
+    f.keys(node, GENERATE_KEYS, "generate")
     names = {"objects": "n_objects", "target_depth": "target_depth", "hidden": "hidden",
              "large": "large", "seed": "seed", "columns": "columns", "rows": "rows"}
     minimum = {"columns": 1, "rows": 1}
     args: dict[str, Any] = {}
-    before = len(out)
+    before = len(f)
     for key, arg in names.items():
-        value = read_integer(node.get(key), key, out, minimum=minimum.get(key, 0))
+        value = f.integer(node.get(key), key, lo=minimum.get(key, 0))
         if value is not None:
             args[arg] = value
-    if len(out) > before:
+    if len(f) > before:
         return [], args
     try:
         scene = generate_shelf_scene(**args)
     except ValueError as exc:
-        out.append(node.problem(f"cannot generate this scene: {exc}"))
+        f.add(node, f"cannot generate this scene: {exc}")
         return [], args
     return [with_line(o, node.line, node.col) for o in scene.objects], dict(scene.generate or {})
 
 
 def load_shelf_scene(path: str | Path) -> ShelfScene:
     """Read a shelf scene file; raise :class:`SourceFileError` listing every problem."""
-    doc = load_yaml_file(path)
-    out: list[Problem] = []
-    if not isinstance(doc, YMap):
-        raise SourceFileError([doc.problem("a shelf scene file must be a mapping with objects: "
-                                           f"or generate:, got {doc.kind}")])
-    check_keys(doc, TOP_KEYS, "a shelf scene file", out)
-    name = Path(path).stem
-    if "name" in doc:
-        value = doc["name"].plain() if isinstance(doc["name"], YScalar) else None
-        if isinstance(value, str) and value:
-            name = value
-        else:
-            out.append(doc["name"].problem(f"name must be text, got {value!r}"))
-    objects: list[ShelfObjectSpec] = []
-    generated: dict[str, Any] | None = None
-    if "objects" in doc and "generate" in doc:
-        out.append(doc.key_node("generate").problem("give either objects or generate, not both"))
-    elif "objects" in doc:
-        objects = _objects(doc["objects"], out)
-    elif "generate" in doc:
-        objects, generated = _generate(doc["generate"], out)
-    else:
-        out.append(doc.problem("a shelf scene file needs objects: (a list) or generate: "
-                               "(generator parameters)"))
-    if out:
-        raise SourceFileError(out)
+    doc = top_mapping(load_yaml_file(path),
+                      "a shelf scene file must be a mapping with objects: or generate:,")
+    f = Fields(MUST)
+    f.keys(doc, TOP_KEYS, "a shelf scene file")
+    name = f.text(doc.get("name"), "name") or Path(path).stem
+    objects, generated = listed_or_generated(doc, f, "objects", "a shelf scene file",
+                                             _objects, _generate)
+    f.check()
     return ShelfScene(objects, name=name, source=str(path), generate=generated)
 
 

@@ -15,7 +15,8 @@
 
 Every problem of a file is reported at once as ``FILE:LINE:COL: message``
 with a "did you mean" for misspelt keys and category names
-(:class:`bt_clutter.yamlsrc.SourceFileError`). :func:`load_context` also
+(:class:`bt_clutter.yamlsrc.SourceFileError`; fields checked by
+:class:`bt_clutter.file_fields.Fields`). :func:`load_context` also
 takes the name of a shipped context (``default``, ``swapped``).
 
     >>> m = loads_context("categories: [A, B, C]\\ngroups: [[A, B]]\\n")
@@ -40,6 +41,7 @@ from bt_clutter.cooccurrence.model import (
     THESIS_TABLE,
     ContextModel,
 )
+from bt_clutter.file_fields import EXPECTED, Fields, top_mapping
 from bt_clutter.params import Param
 from bt_clutter.yamlsrc import (
     Problem,
@@ -47,7 +49,6 @@ from bt_clutter.yamlsrc import (
     YList,
     YMap,
     YNode,
-    YScalar,
     did_you_mean,
     load_yaml_file,
     loads,
@@ -60,182 +61,131 @@ BAND_KEYS = ("near", "medium")
 SHIPPED = ("default", "swapped")
 
 
-def _unknown_keys(node: YMap, allowed: tuple[str, ...], what: str, problems: list[Problem]) -> None:
-    for key in node.entries:
-        if key not in allowed:
-            problems.append(node.key_node(key).problem(
-                f"unknown {what} key {key!r}{did_you_mean(key, allowed)}; expected one of "
-                f"{', '.join(allowed)}"))
-
-
-def _string(node: YNode, what: str, problems: list[Problem]) -> str | None:
-    if isinstance(node, YScalar) and isinstance(node.value, str) and node.value.strip():
-        return node.value.strip()
-    problems.append(node.problem(f"{what}: expected a non-empty string, got "
-                                 f"{node.kind if not isinstance(node, YScalar) else repr(node.value)}"))
-    return None
-
-
-def _positive(node: YNode, what: str, problems: list[Problem]) -> float | None:
-    v = node.value if isinstance(node, YScalar) else None
-    if isinstance(v, bool) or not isinstance(v, int | float):
-        problems.append(node.problem(f"{what}: expected a positive number, got "
-                                     f"{node.kind if v is None else repr(v)}"))
-        return None
-    if not v > 0:
-        problems.append(node.problem(f"{what}: expected a positive number, got {v}"))
-        return None
-    return float(v)
-
-
-def _map(node: YNode | None, what: str, problems: list[Problem]) -> YMap | None:
-    if node is None:
-        return None
-    if not isinstance(node, YMap):
-        problems.append(node.problem(f"{what}: expected a mapping, got {node.kind}"))
-        return None
-    return node
-
-
-def _categories(node: YNode, problems: list[Problem]) -> tuple[list[str], list[tuple[str, ...]]]:
+def _categories(node: YNode, f: Fields) -> tuple[list[str], list[tuple[str, ...]]]:
     names: list[str] = []
     objects: list[tuple[str, ...]] = []
     if not isinstance(node, YList) or len(node) == 0:
-        problems.append(node.problem("categories: expected a non-empty list of category names "
-                                     "or {name, objects} mappings"))
+        f.add(node, "categories: expected a non-empty list of category names "
+                    "or {name, objects} mappings")
         return names, objects
     for item in node:
         objs: tuple[str, ...] = ()
         if isinstance(item, YMap):
-            _unknown_keys(item, CATEGORY_KEYS, "category", problems)
+            f.keys(item, CATEGORY_KEYS, "category")
             name_node = item.get("name")
             if name_node is None:
-                problems.append(item.problem("category: 'name' is required"))
+                f.add(item, "category: 'name' is required")
                 continue
-            name = _string(name_node, "category name", problems)
+            name = f.text(name_node, "category name")
             objs_node = item.get("objects")
             if objs_node is not None:
                 if not isinstance(objs_node, YList):
-                    problems.append(objs_node.problem(
-                        f"objects: expected a list of object names, got {objs_node.kind}"))
+                    f.add(objs_node, f"objects: expected a list of object names, "
+                                     f"got {objs_node.kind}")
                 else:
-                    objs = tuple(s for s in (_string(o, "object name", problems)
-                                             for o in objs_node) if s)
+                    objs = tuple(s for s in (f.text(o, "object name") for o in objs_node) if s)
         else:
-            name = _string(item, "category", problems)
+            name = f.text(item, "category")
         if name is None:
             continue
         if name in names:
-            problems.append(item.problem(f"category {name!r} is listed twice"))
+            f.add(item, f"category {name!r} is listed twice")
             continue
         names.append(name)
         objects.append(objs)
     return names, objects
 
 
+def _groups(node: YNode, names: list[str], f: Fields) -> list[tuple[int, ...]]:
+    groups: list[tuple[int, ...]] = []
+    if not isinstance(node, YList):
+        f.add(node, f"groups: expected a list of lists of category names, got {node.kind}")
+        return groups
+    grouped: dict[str, YNode] = {}
+    for g in node:
+        if not isinstance(g, YList) or len(g) == 0:
+            f.add(g, "group: expected a non-empty list of category names")
+            continue
+        members: list[int] = []
+        for member in g:
+            cat = f.text(member, "group member")
+            if cat is None:
+                continue
+            if cat not in names:
+                f.add(member, f"unknown category {cat!r}{did_you_mean(cat, names)}; categories "
+                              f"are {', '.join(names)}")
+                continue
+            if cat in grouped:
+                f.add(member, f"category {cat!r} is already in the group at line "
+                              f"{grouped[cat].line}")
+                continue
+            grouped[cat] = member
+            members.append(names.index(cat))
+        if members:
+            groups.append(tuple(members))
+    return groups
+
+
+def _positives(node: YMap | None, keys: tuple[str, ...], what: str, f: Fields,
+               into: dict[str, float]) -> None:
+    """``what.KEY: positive number`` for each of ``keys`` given in ``node``, into ``into``."""
+    if node is None:
+        return
+    f.keys(node, keys, what)
+    for key in keys:
+        v = f.number(node.get(key), f"{what}.{key}", positive=True)
+        if v is not None:
+            into[key] = v
+
+
+def _table(node: YMap, f: Fields, table: dict[str, dict[str, str]]) -> None:
+    f.keys(node, BANDS, "table")
+    for band, row in node.items():
+        rnode = f.mapping(row, f"table.{band}")
+        if band not in BANDS or rnode is None:
+            continue
+        f.keys(rnode, RELATIONS, f"table.{band}")
+        for rel, lv in rnode.items():
+            if rel not in RELATIONS:  # reported by keys(); its value only needs to be text
+                f.text(lv, f"table.{band}.{rel}")
+                continue
+            level = f.choice(lv, LEVELS, f"table.{band}.{rel}", noun="level")
+            if level is not None:
+                table[band][rel] = level
+
+
 def parse_context(doc: YNode) -> ContextModel:
     """A :class:`ContextModel` from a positioned YAML document; raises SourceFileError."""
-    if not isinstance(doc, YMap):
-        raise SourceFileError([doc.problem(f"expected a context (a mapping), got {doc.kind}")])
-    problems: list[Problem] = []
-    _unknown_keys(doc, KEYS, "context", problems)
-    name = "context"
-    if "context" in doc:
-        name = _string(doc["context"], "context", problems) or name
-    prior = "designed potentials (synthetic)"
-    if "prior" in doc:
-        prior = _string(doc["prior"], "prior", problems) or prior
+    doc = top_mapping(doc, "expected a context (a mapping),")
+    f = Fields(EXPECTED)
+    f.keys(doc, KEYS, "context")
+    name = f.text(doc.get("context"), "context") or "context"
+    prior = f.text(doc.get("prior"), "prior") or "designed potentials (synthetic)"
     cat_node = doc.get("categories")
+    names: list[str] = []
+    objects: list[tuple[str, ...]] = []
     if cat_node is None:
-        problems.append(doc.problem("a context needs 'categories'"))
-        names: list[str] = []
-        objects: list[tuple[str, ...]] = []
+        f.add(doc, "a context needs 'categories'")
     else:
-        names, objects = _categories(cat_node, problems)
-    groups: list[tuple[int, ...]] = []
+        names, objects = _categories(cat_node, f)
     gnode = doc.get("groups")
-    if gnode is not None:
-        if not isinstance(gnode, YList):
-            problems.append(gnode.problem(f"groups: expected a list of lists of category names, "
-                                          f"got {gnode.kind}"))
-        else:
-            grouped: dict[str, YNode] = {}
-            for g in gnode:
-                if not isinstance(g, YList) or len(g) == 0:
-                    problems.append(g.problem("group: expected a non-empty list of category names"))
-                    continue
-                members: list[int] = []
-                for member in g:
-                    cat = _string(member, "group member", problems)
-                    if cat is None:
-                        continue
-                    if cat not in names:
-                        problems.append(member.problem(
-                            f"unknown category {cat!r}{did_you_mean(cat, names)}; categories are "
-                            f"{', '.join(names)}"))
-                        continue
-                    if cat in grouped:
-                        problems.append(member.problem(
-                            f"category {cat!r} is already in the group at line "
-                            f"{grouped[cat].line}"))
-                        continue
-                    grouped[cat] = member
-                    members.append(names.index(cat))
-                if members:
-                    groups.append(tuple(members))
+    groups = _groups(gnode, names, f) if gnode is not None else []
     levels = dict(DEFAULT_LEVELS)
-    lnode = _map(doc.get("levels"), "levels", problems)
-    if lnode is not None:
-        _unknown_keys(lnode, LEVELS, "levels", problems)
-        for key, node in lnode.items():
-            if key in LEVELS:
-                v = _positive(node, f"levels.{key}", problems)
-                if v is not None:
-                    levels[key] = v
-    bands = list(DEFAULT_BANDS)
-    bnode = _map(doc.get("bands"), "bands", problems)
-    if bnode is not None:
-        _unknown_keys(bnode, BAND_KEYS, "bands", problems)
-        for k, key in enumerate(BAND_KEYS):
-            if key in bnode:
-                v = _positive(bnode[key], f"bands.{key}", problems)
-                if v is not None:
-                    bands[k] = v
-        if bands[0] > bands[1]:
-            problems.append(bnode.problem(f"bands: near ({bands[0]}) must not exceed medium "
-                                          f"({bands[1]})"))
+    _positives(f.mapping(doc.get("levels"), "levels"), LEVELS, "levels", f, levels)
+    bands = dict(zip(BAND_KEYS, DEFAULT_BANDS, strict=True))
+    bnode = f.mapping(doc.get("bands"), "bands")
+    _positives(bnode, BAND_KEYS, "bands", f, bands)
+    if bnode is not None and bands["near"] > bands["medium"]:
+        f.add(bnode, f"bands: near ({bands['near']}) must not exceed medium ({bands['medium']})")
     table = {b: dict(THESIS_TABLE[b]) for b in BANDS}
-    tnode = _map(doc.get("table"), "table", problems)
+    tnode = f.mapping(doc.get("table"), "table")
     if tnode is not None:
-        _unknown_keys(tnode, BANDS, "table", problems)
-        for band, row in tnode.items():
-            rnode = _map(row, f"table.{band}", problems)
-            if band not in BANDS or rnode is None:
-                continue
-            _unknown_keys(rnode, RELATIONS, f"table.{band}", problems)
-            for rel, lv in rnode.items():
-                level = _string(lv, f"table.{band}.{rel}", problems)
-                if rel not in RELATIONS or level is None:
-                    continue
-                if level not in LEVELS:
-                    problems.append(lv.problem(f"table.{band}.{rel}: unknown level {level!r}"
-                                               f"{did_you_mean(level, LEVELS)}; expected one of "
-                                               f"{', '.join(LEVELS)}"))
-                    continue
-                table[band][rel] = level
+        _table(tnode, f, table)
     free = {"free": 1.3, "object": 1.3}
-    fnode = _map(doc.get("free"), "free", problems)
-    if fnode is not None:
-        _unknown_keys(fnode, FREE_KEYS, "free", problems)
-        for key in FREE_KEYS:
-            if key in fnode:
-                v = _positive(fnode[key], f"free.{key}", problems)
-                if v is not None:
-                    free[key] = v
-    if problems:
-        raise SourceFileError(problems)
-    return ContextModel(tuple(names), tuple(groups), levels, (bands[0], bands[1]), table,
-                        free["free"], free["object"],
+    _positives(f.mapping(doc.get("free"), "free"), FREE_KEYS, "free", f, free)
+    f.check()
+    return ContextModel(tuple(names), tuple(groups), levels, (bands["near"], bands["medium"]),
+                        table, free["free"], free["object"],
                         tuple(objects) if any(objects) else (), name, prior)
 
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import contextlib
+
 import pytest
 
 from bt_clutter import yamlsrc
@@ -89,3 +91,31 @@ def test_binary_file(tmp_path):
     with pytest.raises(SourceFileError) as info:
         load_tree(path)
     assert ":1:1:" in str(info.value)
+
+
+def test_size_limit_applies_to_what_is_read(tmp_path):
+    # A device reports size 0 and never ends: read at most the limit, then refuse.
+    with pytest.raises(SourceFileError, match="/dev/zero:1:1: file larger than"):
+        yamlsrc.load_yaml_file("/dev/zero")
+
+
+def test_pipes_are_read_up_to_the_limit(tmp_path):
+    import os
+    import threading
+
+    fifo = tmp_path / "tree.yaml"
+    os.mkfifo(fifo)
+
+    def write(data: bytes) -> None:
+        with open(fifo, "wb") as f, contextlib.suppress(BrokenPipeError):
+            f.write(data)
+
+    for data, expected in ((b"a: [1, 2]\n", None), (b"a: " + b"x" * (MAX_BYTES + 10), "larger")):
+        writer = threading.Thread(target=write, args=(data,))
+        writer.start()
+        try:
+            doc = yamlsrc.load_yaml_file(fifo)
+            assert expected is None and doc["a"].plain() == [1, 2]
+        except SourceFileError as exc:
+            assert expected is not None and expected in str(exc)
+        writer.join()

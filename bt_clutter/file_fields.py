@@ -1,0 +1,260 @@
+"""Typed fields of positioned YAML files: the one field checker every file kind uses.
+
+Tabletop scene files (:mod:`bt_clutter.sim.scene_file`), shelf scene files
+(:mod:`bt_clutter.sim.shelf_scene_file`), grid files (:mod:`bt_clutter.sim.grid_file`)
+and context files (:mod:`bt_clutter.cooccurrence.context_file`) are read by
+:func:`read_document` (:func:`bt_clutter.yamlsrc.load_yaml_file`: bounded size,
+plain YAML) and their fields checked by one :class:`Fields`. Each getter
+returns the value, or appends a positioned :class:`~bt_clutter.yamlsrc.Problem`
+(``FILE:LINE:COL``) and returns None, so every problem of a file is collected
+before :meth:`Fields.check` raises them as one
+:class:`~bt_clutter.yamlsrc.SourceFileError`. A missing field (``node`` is
+None) is no problem here: the caller knows whether it is required.
+
+Numbers are checked before they become floats: YAML integers are Python's
+unbounded ints, so a 401-digit ``x:`` is a positioned "must be a number"
+rather than an ``OverflowError``.
+
+The file kinds word their problems two ways (:data:`MUST` for scene files,
+:data:`EXPECTED` for grid and context files), kept as users and docs know them::
+
+    >>> from bt_clutter.yamlsrc import loads
+    >>> doc = loads("x: near\\nrows: 20\\n", "f.yaml")
+    >>> f = Fields(MUST)
+    >>> f.number(doc.get("x"), "x (metres)") is None, str(f.problems[0])
+    (True, "f.yaml:1:4: x (metres) must be a number, got 'near'")
+    >>> g = Fields(EXPECTED)
+    >>> g.integer(doc.get("rows"), "rows", lo=1, hi=16), str(g.problems[0])
+    (None, 'f.yaml:2:7: rows: expected 1..16, got 20')
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+from bt_clutter.yamlsrc import (
+    Problem,
+    SourceFileError,
+    YList,
+    YMap,
+    YNode,
+    YScalar,
+    did_you_mean,
+)
+
+T = TypeVar("T")
+# Integers longer than this are shown by their length, not their digits.
+SHOWN_DIGITS = 24
+
+
+@dataclass(frozen=True)
+class Wording:
+    """How one family of file kinds phrases a field problem.
+
+    ``must``: ``"x (metres) must be a number, got 'near'"`` and ``"unknown key 'k'
+    in a brick (did you mean ...); known: ..."``; otherwise ``"rows: expected an
+    integer, got 'a'"`` and ``"unknown levels key 'k' (did you mean ...); expected
+    one of ..."``.
+    """
+
+    must: bool
+
+    def wrong(self, what: str, expected: str, got: str) -> str:
+        return f"{what} must be {expected}, got {got}" if self.must else \
+            f"{what}: expected {expected}, got {got}"
+
+    def unknown_key(self, key: str, what: str | None, hint: str, known: Sequence[str]) -> str:
+        if self.must:
+            return f"unknown key {key!r} in {what}{hint}; known: {', '.join(known)}"
+        return f"unknown {what + ' ' if what else ''}key {key!r}{hint}; expected one of " \
+               f"{', '.join(known)}"
+
+    def unknown_name(self, value: str, what: str, noun: str, hint: str,
+                     known: Sequence[str]) -> str:
+        if self.must:
+            return f"unknown {noun} {value!r}{hint}; known: {', '.join(known)}"
+        return f"{what}: unknown {noun} {value!r}{hint}; expected one of {', '.join(known)}"
+
+    def shown(self, node: YNode) -> str:
+        """What a wrong value is called in a message: its repr, or its kind."""
+        if isinstance(node, YScalar) and node.value is not None:
+            value = node.value
+            if isinstance(value, int) and not isinstance(value, bool) \
+                    and len(str(abs(value))) > SHOWN_DIGITS:
+                return f"an integer of {len(str(abs(value)))} digits"
+            return repr(value)
+        if self.must:
+            return repr(None) if isinstance(node, YScalar) else f"a {node.kind}"
+        return node.kind
+
+
+MUST = Wording(must=True)
+EXPECTED = Wording(must=False)
+
+
+def suggest(word: str, choices: Sequence[str]) -> str:
+    """The project's did-you-mean, then every known choice (files list few)."""
+    return f"{did_you_mean(word, choices)}; known: {', '.join(choices)}"
+
+
+def _scalar(node: YNode) -> object:
+    return node.value if isinstance(node, YScalar) else None
+
+
+def is_number(value: object) -> bool:
+    """A finite YAML number (bools excluded), judged without converting to float:
+    an int beyond the float range is not one."""
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, int):
+        return -sys.float_info.max <= value <= sys.float_info.max
+    return isinstance(value, float) and value - value == 0.0  # excludes inf and nan
+
+
+@dataclass
+class Fields:
+    """The problems of one file so far, and typed getters that add to them."""
+
+    wording: Wording = MUST
+    problems: list[Problem] = field(default_factory=list)
+
+    def __len__(self) -> int:
+        return len(self.problems)
+
+    def add(self, node: YNode, message: str) -> None:
+        self.problems.append(node.problem(message))
+
+    def wrong(self, node: YNode, what: str, expected: str) -> None:
+        """``what`` must be ``expected``, got what ``node`` holds."""
+        self.add(node, self.wording.wrong(what, expected, self.wording.shown(node)))
+
+    def check(self) -> None:
+        """Raise every problem collected so far as one SourceFileError."""
+        if self.problems:
+            raise SourceFileError(self.problems)
+
+    # ------------------------------------------------------------------ structure
+
+    def keys(self, node: YMap, known: Iterable[str], what: str | None) -> None:
+        """Every key of ``node`` must be one of ``known`` (a did-you-mean if not)."""
+        names = list(known)
+        for key in node.entries:
+            if key not in names:
+                self.add(node.key_node(key),
+                         self.wording.unknown_key(key, what, did_you_mean(key, names), names))
+
+    def mapping(self, node: YNode | None, what: str) -> YMap | None:
+        if node is None or isinstance(node, YMap):
+            return node
+        self.add(node, self.wording.wrong(what, "a mapping", node.kind))
+        return None
+
+    # ------------------------------------------------------------------ scalars
+
+    def number(self, node: YNode | None, what: str, *, positive: bool = False) -> float | None:
+        """A finite number (``positive``: above 0), range-checked before float()."""
+        if node is None:
+            return None
+        value = _scalar(node)
+        expected = "a positive number" if positive else "a number"
+        if not is_number(value):
+            self.wrong(node, what, expected)
+            return None
+        assert isinstance(value, int | float)
+        if positive and not value > 0:
+            self.wrong(node, what, expected)
+            return None
+        return float(value)
+
+    def integer(self, node: YNode | None, what: str, *, lo: int | None = None,
+                hi: int | None = None) -> int | None:
+        """A whole number in ``lo..hi`` (either bound may be open)."""
+        if node is None:
+            return None
+        value = _scalar(node)
+        if isinstance(value, bool) or not isinstance(value, int):
+            self.wrong(node, what, "a whole number" if self.wording.must else "an integer")
+            return None
+        if (lo is not None and value < lo) or (hi is not None and value > hi):
+            bounds = f"{lo}..{hi}" if lo is not None and hi is not None else \
+                f"at least {lo}" if lo is not None else f"at most {hi}"
+            self.wrong(node, what, bounds)
+            return None
+        return value
+
+    def boolean(self, node: YNode | None, what: str) -> bool | None:
+        if node is None:
+            return None
+        value = _scalar(node)
+        if not isinstance(value, bool):
+            self.wrong(node, what, "true or false")
+            return None
+        return value
+
+    def text(self, node: YNode | None, what: str) -> str | None:
+        """Non-empty text (grid and context files: surrounding spaces stripped)."""
+        if node is None:
+            return None
+        value = _scalar(node)
+        if isinstance(value, str) and not self.wording.must:
+            value = value.strip()
+        if not isinstance(value, str) or not value:
+            self.wrong(node, what, "text" if self.wording.must else "a non-empty string")
+            return None
+        return value
+
+    def choice(self, node: YNode | None, choices: Sequence[str], what: str,
+               noun: str | None = None) -> str | None:
+        """One of ``choices``; ``noun`` names the kind of thing in "unknown NOUN 'x'"."""
+        if node is None:
+            return None
+        value = _scalar(node)
+        if not isinstance(value, str):
+            self.wrong(node, what, f"one of {', '.join(choices)}")
+            return None
+        value = value if self.wording.must else value.strip()
+        if value not in choices:
+            self.add(node, self.wording.unknown_name(value, what, noun or what,
+                                                     did_you_mean(value, choices), choices))
+            return None
+        return value
+
+    def choices(self, node: YNode | None, choices: Sequence[str], what: str) -> list[str] | None:
+        """A non-empty list of ``choices`` (``what`` names one item)."""
+        if node is None:
+            return None
+        if not isinstance(node, YList) or not node.items:
+            self.add(node, f"{what}s must be a non-empty list")
+            return None
+        names = [self.choice(item, choices, what) for item in node.items]
+        return None if any(n is None for n in names) else [n for n in names if n is not None]
+
+
+def top_mapping(doc: YNode, what: str) -> YMap:
+    """The document's top-level mapping; anything else is a SourceFileError at its start,
+    ``what`` then ``got KIND`` ("a scene file must be a mapping with bricks: or
+    generate:, got list")."""
+    if not isinstance(doc, YMap):
+        raise SourceFileError([doc.problem(f"{what} got {doc.kind}")])
+    return doc
+
+
+def listed_or_generated(
+    doc: YMap, f: Fields, key: str, what: str,
+    listed: Callable[[YNode, Fields], list[T]],
+    generated: Callable[[YNode, Fields], tuple[list[T], dict[str, Any]]],
+) -> tuple[list[T], dict[str, Any] | None]:
+    """A scene file's items, either listed under ``key`` or asked of its generator
+    (``generate:``), and the generator's arguments (None for a list)."""
+    if key in doc and "generate" in doc:
+        f.add(doc.key_node("generate"), f"give either {key} or generate, not both")
+    elif key in doc:
+        return listed(doc[key], f), None
+    elif "generate" in doc:
+        return generated(doc["generate"], f)
+    else:
+        f.add(doc, f"{what} needs {key}: (a list) or generate: (generator parameters)")
+    return [], None
