@@ -3,8 +3,8 @@
 Tabletop scene files (:mod:`bt_clutter.sim.scene_file`), shelf scene files
 (:mod:`bt_clutter.sim.shelf_scene_file`), grid files (:mod:`bt_clutter.sim.grid_file`)
 and context files (:mod:`bt_clutter.cooccurrence.context_file`) are read by
-:func:`read_document` (:func:`bt_clutter.yamlsrc.load_yaml_file`: bounded size,
-plain YAML) and their fields checked by one :class:`Fields`. Each getter
+:func:`bt_clutter.yamlsrc.load_yaml_file` (bounded size, plain YAML) and their
+fields checked by one :class:`Fields`. Each getter
 returns the value, or appends a positioned :class:`~bt_clutter.yamlsrc.Problem`
 (``FILE:LINE:COL``) and returns None, so every problem of a file is collected
 before :meth:`Fields.check` raises them as one
@@ -100,10 +100,6 @@ def suggest(word: str, choices: Sequence[str]) -> str:
     return f"{did_you_mean(word, choices)}; known: {', '.join(choices)}"
 
 
-def _scalar(node: YNode) -> object:
-    return node.value if isinstance(node, YScalar) else None
-
-
 def is_number(value: object) -> bool:
     """A finite YAML number (bools excluded), judged without converting to float:
     an int beyond the float range is not one."""
@@ -146,6 +142,16 @@ class Fields:
                 self.add(node.key_node(key),
                          self.wording.unknown_key(key, what, did_you_mean(key, names), names))
 
+    def items(self, node: YNode, what: str, least: str) -> list[YNode]:
+        """The items of the non-empty list ``what`` ("bricks"); ``least`` says what an
+        empty one lacks ("one brick")."""
+        if not isinstance(node, YList):
+            self.add(node, f"{what} must be a list of {what}, got {node.kind}")
+            return []
+        if not node.items:
+            self.add(node, f"{what} is empty; list at least {least}")
+        return node.items
+
     def mapping(self, node: YNode | None, what: str) -> YMap | None:
         if node is None or isinstance(node, YMap):
             return node
@@ -153,67 +159,62 @@ class Fields:
         return None
 
     # ------------------------------------------------------------------ scalars
+    # Each getter: None for an absent field (node None), else the value or, with a
+    # problem added, None.
+
+    def _value(self, node: YNode, what: str, expected: str, ok: Callable[[Any], bool]) -> Any:
+        """The scalar ``node`` holds when ``ok(value)``; otherwise a problem and None."""
+        value = node.value if isinstance(node, YScalar) else None
+        if ok(value):
+            return value
+        self.wrong(node, what, expected)
+        return None
 
     def number(self, node: YNode | None, what: str, *, positive: bool = False) -> float | None:
         """A finite number (``positive``: above 0), range-checked before float()."""
         if node is None:
             return None
-        value = _scalar(node)
-        expected = "a positive number" if positive else "a number"
-        if not is_number(value):
-            self.wrong(node, what, expected)
-            return None
-        assert isinstance(value, int | float)
-        if positive and not value > 0:
-            self.wrong(node, what, expected)
-            return None
-        return float(value)
+        value = self._value(node, what, "a positive number" if positive else "a number",
+                            lambda v: is_number(v) and (not positive or v > 0))
+        return None if value is None else float(value)
 
     def integer(self, node: YNode | None, what: str, *, lo: int | None = None,
                 hi: int | None = None) -> int | None:
         """A whole number in ``lo..hi`` (either bound may be open)."""
         if node is None:
             return None
-        value = _scalar(node)
-        if isinstance(value, bool) or not isinstance(value, int):
-            self.wrong(node, what, "a whole number" if self.wording.must else "an integer")
+        value = self._value(node, what, "a whole number" if self.wording.must else "an integer",
+                            lambda v: isinstance(v, int) and not isinstance(v, bool))
+        if value is None:
             return None
-        if (lo is not None and value < lo) or (hi is not None and value > hi):
-            bounds = f"{lo}..{hi}" if lo is not None and hi is not None else \
-                f"at least {lo}" if lo is not None else f"at most {hi}"
-            self.wrong(node, what, bounds)
-            return None
-        return value
+        bounds = f"{lo}..{hi}" if lo is not None and hi is not None else \
+            f"at least {lo}" if lo is not None else f"at most {hi}"
+        return self._value(node, what, bounds, lambda v: (lo is None or v >= lo)
+                           and (hi is None or v <= hi))
 
     def boolean(self, node: YNode | None, what: str) -> bool | None:
         if node is None:
             return None
-        value = _scalar(node)
-        if not isinstance(value, bool):
-            self.wrong(node, what, "true or false")
-            return None
-        return value
+        return self._value(node, what, "true or false",
+                           lambda v: isinstance(v, bool))
 
     def text(self, node: YNode | None, what: str) -> str | None:
         """Non-empty text (grid and context files: surrounding spaces stripped)."""
         if node is None:
             return None
-        value = _scalar(node)
-        if isinstance(value, str) and not self.wording.must:
-            value = value.strip()
-        if not isinstance(value, str) or not value:
-            self.wrong(node, what, "text" if self.wording.must else "a non-empty string")
-            return None
-        return value
+        strip = not self.wording.must
+        value = self._value(node, what, "text" if self.wording.must else "a non-empty string",
+                            lambda v: isinstance(v, str) and bool(v.strip() if strip else v))
+        return value.strip() if strip and value is not None else value
 
     def choice(self, node: YNode | None, choices: Sequence[str], what: str,
                noun: str | None = None) -> str | None:
         """One of ``choices``; ``noun`` names the kind of thing in "unknown NOUN 'x'"."""
         if node is None:
             return None
-        value = _scalar(node)
-        if not isinstance(value, str):
-            self.wrong(node, what, f"one of {', '.join(choices)}")
+        value = self._value(node, what, f"one of {', '.join(choices)}",
+                            lambda v: isinstance(v, str))
+        if value is None:
             return None
         value = value if self.wording.must else value.strip()
         if value not in choices:

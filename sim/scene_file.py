@@ -185,13 +185,10 @@ def _resolve_z(raws: list[_Raw | None], f: Fields) -> list[float | None]:
 
 
 def _bricks(node: YNode, f: Fields) -> list[BrickSpec]:
-    if not isinstance(node, YList):
-        f.add(node, f"bricks must be a list of bricks, got {node.kind}")
+    items = f.items(node, "bricks", "one brick")
+    if not items:
         return []
-    if not node.items:
-        f.add(node, "bricks is empty; list at least one brick")
-        return []
-    raws = [_read_brick(item, i, f) for i, item in enumerate(node.items)]
+    raws = [_read_brick(item, i, f) for i, item in enumerate(items)]
     heights = _resolve_z(raws, f)
     bricks: list[BrickSpec] = []
     positions: list[YMap] = []

@@ -130,19 +130,16 @@ def _read_object(node: YNode, index: int, f: Fields) -> ShelfObjectSpec | None:
 
 
 def _objects(node: YNode, f: Fields) -> list[ShelfObjectSpec]:
-    if not isinstance(node, YList):
-        f.add(node, f"objects must be a list of objects, got {node.kind}")
+    items = f.items(node, "objects", "the target")
+    if not items:
         return []
-    if not node.items:
-        f.add(node, "objects is empty; list at least the target")
-        return []
-    objects = [_read_object(item, i, f) for i, item in enumerate(node.items)]
+    objects = [_read_object(item, i, f) for i, item in enumerate(items)]
     if any(o is None for o in objects):
         return []
     specs = [o for o in objects if o is not None]
     names = [f"the object at line {o.line}" for o in specs]
     for problem in validate_objects(specs, name=lambda i: names[i]):
-        where = node.items[problem.objects[-1]] if problem.objects else node
+        where = items[problem.objects[-1]] if problem.objects else node
         f.add(where, problem.message)
     return specs
 
