@@ -44,6 +44,7 @@ from bt_clutter.cooccurrence.view import ContextualView, ObjectImage
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.registry import register_world
+from bt_clutter.sim.grid_world import FrontViewGrid
 
 Cell = tuple[int, int]
 TARGET_LABEL = "target"
@@ -199,8 +200,9 @@ class ContextualGridRobot:
         """Grid moves are instantaneous: there is never a motion to stop."""
 
 
-class ContextualGridWorld:
-    """Ground truth of a contextual grid world plus the robot and the front camera."""
+class ContextualGridWorld(FrontViewGrid):
+    """Ground truth of a contextual grid world plus the robot and the front camera
+    (:class:`~bt_clutter.sim.grid_world.FrontViewGrid`)."""
 
     slot_metrics: ClassVar[Mapping[str, str]] = {
         "categorize": "categorize_actions", "relocate": "relocations", "remove": "removals",
@@ -226,20 +228,8 @@ class ContextualGridWorld:
         self._target_found_after: int | None = None
 
     # -- sensing -------------------------------------------------------------
-    def visible_cells(self) -> list[Cell]:
-        out = []
-        for c in range(self.cols):
-            for r in range(self.rows):
-                out.append((r, c))
-                if (r, c) in self.objects:
-                    break
-        return out
-
     def observe(self) -> ContextualView:
-        cells = self.visible_cells()
-        for cell in cells:
-            self.seen[cell] = True
-        free = frozenset(c for c in cells if c not in self.objects)
+        cells, free = self._look()
         objs = {c: self.objects[c].label for c in cells if c in self.objects}
         if TARGET_LABEL in objs.values() and self._target_found_after is None:
             self._target_found_after = self.moves
@@ -249,9 +239,6 @@ class ContextualGridWorld:
                               self.spec.target_category)
 
     # -- acting --------------------------------------------------------------
-    def _inside(self, cell: Cell) -> bool:
-        return 0 <= cell[0] < self.rows and 0 <= cell[1] < self.cols
-
     def _check_source(self, src: Cell) -> None:
         if not self._inside(src):
             raise PrimitiveFailure(FailureReason.UNREACHABLE, f"cell outside the grid: {list(src)}")

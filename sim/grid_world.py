@@ -74,7 +74,38 @@ class GridRobot:
         """A grid move is instantaneous: there is never a motion to stop."""
 
 
-class GridWorld:
+class FrontViewGrid:
+    """A ``rows x cols`` grid seen from the front (row 0): per column, the cells up to
+    and including the first object. What the grid worlds (this one and
+    :class:`bt_clutter.sim.contextual_grid.ContextualGridWorld`) share."""
+
+    rows: int
+    cols: int
+    objects: Mapping[Cell, Any]
+    seen: np.ndarray  # (rows, cols) bool: cells ever seen
+
+    def visible_cells(self) -> list[Cell]:
+        """Cells the camera sees now: per column, up to and including the first object."""
+        out = []
+        for c in range(self.cols):
+            for r in range(self.rows):
+                out.append((r, c))
+                if (r, c) in self.objects:
+                    break
+        return out
+
+    def _look(self) -> tuple[list[Cell], frozenset[Cell]]:
+        """The visible cells (now marked seen) and the free ones among them."""
+        cells = self.visible_cells()
+        for cell in cells:
+            self.seen[cell] = True
+        return cells, frozenset(c for c in cells if c not in self.objects)
+
+    def _inside(self, cell: Cell) -> bool:
+        return 0 <= cell[0] < self.rows and 0 <= cell[1] < self.cols
+
+
+class GridWorld(FrontViewGrid):
     """Ground truth of a grid world plus the robot and the front camera."""
 
     slot_metrics: ClassVar[Mapping[str, str]] = {"relocate": "relocations"}
@@ -93,30 +124,14 @@ class GridWorld:
         self._unreported = 0  # moves not yet reported in a view
 
     # -- sensing -------------------------------------------------------------
-    def visible_cells(self) -> list[Cell]:
-        """Cells the camera sees now: per column, up to and including the first object."""
-        out = []
-        for c in range(self.cols):
-            for r in range(self.rows):
-                out.append((r, c))
-                if (r, c) in self.objects:
-                    break
-        return out
-
     def observe(self) -> GridView:
-        cells = self.visible_cells()
-        for cell in cells:
-            self.seen[cell] = True
-        free = frozenset(c for c in cells if c not in self.objects)
+        cells, free = self._look()
         objs = {c: self.objects[c] for c in cells if c in self.objects}
         moved = tuple(self.moves[len(self.moves) - self._unreported:]) if self._unreported else ()
         self._unreported = 0
         return GridView(self.rows, self.cols, free, objs, self.clock.now, moved)
 
     # -- acting --------------------------------------------------------------
-    def _inside(self, cell: Cell) -> bool:
-        return 0 <= cell[0] < self.rows and 0 <= cell[1] < self.cols
-
     def _move(self, src: Cell, dst: Cell) -> None:
         src, dst = (int(src[0]), int(src[1])), (int(dst[0]), int(dst[1]))
         if not (self._inside(src) and self._inside(dst)):

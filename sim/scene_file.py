@@ -33,7 +33,7 @@ from typing import Any
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.file_fields import MUST, Fields, listed_or_generated, suggest, top_mapping
 from bt_clutter.sim import scenes
-from bt_clutter.yamlsrc import YList, YMap, YNode, load_yaml_file
+from bt_clutter.yamlsrc import YMap, YNode, load_yaml_file
 
 SORT_KEYS = ("color", "size")
 TOP_KEYS = {
