@@ -1,6 +1,7 @@
 """The pybullet shelf world of interactive object search (thesis 3.4, Fig. 3.8).
 
-A :class:`ShelfWorld` owns one pybullet client holding, in this creation
+A :class:`ShelfWorld` owns one pybullet client (what it shares with the tabletop
+world: :class:`~bt_clutter.sim.pybullet_world.PybulletWorld`) holding, in this creation
 order: the floor, the shelf (a cabinet whose top is the support board, a back
 wall, two sides and a top board that denies a view from above:
 :data:`bt_clutter.domain.shelf.SHELF`), the holding tray beside it
@@ -42,8 +43,6 @@ from typing import Any, ClassVar
 import numpy as np
 import pybullet as p
 
-from bt_clutter.beliefs.frames import CameraFrame
-from bt_clutter.clock import SimClock
 from bt_clutter.domain.shelf import (
     FRONT_HAND,
     PITCHED_HAND,
@@ -59,9 +58,9 @@ from bt_clutter.params import Param
 from bt_clutter.registry import register_world
 from bt_clutter.sim.camera import Camera
 from bt_clutter.sim.panda import PandaRobot
+from bt_clutter.sim.pybullet_world import PHYSICS_DT, PybulletWorld
 from bt_clutter.sim.shelf_scenes import ShelfObjectSpec, ShelfScene, generate_shelf_scene
 
-PHYSICS_DT = 1.0 / 240.0
 # 15 solver iterations hold a 250 g object in the fingers as 30 do, at two thirds of the cost
 # of a physics step (measured: 0.65 vs 0.98 ms with 6 objects on the shelf).
 SOLVER_ITERATIONS = 15
@@ -71,7 +70,6 @@ FINGER_FRICTION = 1.5  # rubber-like pads: a light grip holds a 250 g object
 SHELF_COLOR = (0.78, 0.66, 0.50, 1.0)
 CABINET_COLOR = (0.62, 0.52, 0.40, 1.0)
 TRAY_COLOR = (0.35, 0.35, 0.38, 1.0)
-FLOOR_COLOR = (0.55, 0.55, 0.55, 1.0)
 TRAY_THICKNESS = 0.02
 
 # The head camera: above the robot base, 19 cm above the support board, looking into the
@@ -167,7 +165,7 @@ def _upright_tilt(orn: Sequence[float]) -> float:
     return float(math.acos(float(np.clip(m[2, 2], -1.0, 1.0))))
 
 
-class ShelfWorld:
+class ShelfWorld(PybulletWorld):
     """Searching a shelf for a target with a Panda (see the module docstring).
 
     ``scene``: a :class:`ShelfScene` (or a list of object specs, one of them the
@@ -191,26 +189,13 @@ class ShelfWorld:
         self.layout: ShelfLayout = scene.layout
         self.tray: TrayLayout = TRAY
         self.seed = int(seed)
-        use_gui = bool(gui) and bool(os.environ.get("DISPLAY"))
-        self.client = p.connect(p.GUI if use_gui else p.DIRECT)
-        self.gui = use_gui
-        self._closed = False
-        self.robot: PandaRobot | None = None
-        try:
-            self._build(settle_time, camera)
-        except BaseException:
-            self.close()
-            raise
+        self._open(gui, lambda: self._build(settle_time, camera))
 
     # ------------------------------------------------------------------ construction
 
     def _build(self, settle_time: float, camera: dict[str, Any] | None) -> None:
         cid = self.client
-        p.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_DT, numSolverIterations=SOLVER_ITERATIONS,
-                                    deterministicOverlappingPairs=1, physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
-        self.clock = SimClock()
-        self.static_bodies: list[int] = []
+        self._start_physics(SOLVER_ITERATIONS)
         self._build_static()
         self.robot = self.robot_class(
             cid, base_position=(0.0, 0.0, 0.0), step=self._physics_step, physics_dt=PHYSICS_DT,
@@ -224,37 +209,19 @@ class ShelfWorld:
         cam = dict(SHELF_CAMERA)
         cam.update(camera or {})
         self.camera = Camera(cid, **cam)
-        self._last_frame: CameraFrame | None = None
+        self._last_frame = None
         self._touching = False
         self._counts = {"shelf_collisions": 0, "collision_ticks": 0}
-        for _ in range(max(0, round(settle_time / PHYSICS_DT))):
-            p.stepSimulation(physicsClientId=cid)
-        self._police()
-        self.clock = SimClock()  # the episode starts after settling
+        self._settle(settle_time)  # the episode starts after settling
         self._start = [self._pose(ob) for ob in self._objects]
 
-    def _box(self, half: Sequence[float], pos: Sequence[float], rgba: Sequence[float],
-             friction: float = SHELF_FRICTION) -> int:
-        cid = self.client
-        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half), physicsClientId=cid)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(half), rgbaColor=list(rgba),
-                                  physicsClientId=cid)
-        body = p.createMultiBody(0.0, col, vis, basePosition=list(pos), physicsClientId=cid)
-        p.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=cid)
-        self.static_bodies.append(body)
-        return body
-
     def _build_static(self) -> None:
-        cid = self.client
-        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
-        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=[3.0, 3.0, 0.001],
-                                        rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
-        self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, 0],
-                                       physicsClientId=cid)
+        self.floor = self._floor(0.0)
         boxes = shelf_boxes(self.layout, self.tray)
         colors = [CABINET_COLOR] + [SHELF_COLOR] * (len(boxes) - 2) + [TRAY_COLOR]
-        bodies = [self._box(h, c, rgba) for (h, c), rgba in zip(boxes, colors, strict=True)]
-        self.shelf_bodies, self.tray_body = bodies[:-1], bodies[-1]
+        self.static_bodies: list[int] = [self._box(h, c, rgba, SHELF_FRICTION)
+                                         for (h, c), rgba in zip(boxes, colors, strict=True)]
+        self.shelf_bodies, self.tray_body = self.static_bodies[:-1], self.static_bodies[-1]
 
     def _spawn(self, index: int, o: ShelfObjectSpec) -> ObjectBody:
         cid = self.client
@@ -284,24 +251,9 @@ class ShelfWorld:
 
     # ------------------------------------------------------------------ stepping
 
-    def _physics_step(self) -> None:
-        p.stepSimulation(physicsClientId=self.client)
-        self.clock.advance(PHYSICS_DT)
-
-    def step(self, seconds: float) -> None:
-        """Let the physics run for ``seconds`` with the robot holding its targets."""
-        assert self.robot is not None
-        for _ in self.robot.wait(seconds):
-            pass
-
-    def idle(self, seconds: float) -> None:
-        """A tree tick in which nothing moved: the physics runs on with the clock."""
-        self.step(seconds)
-
     # GraspListener (called by the robot)
     def control_tick(self) -> None:
         self._police()
-        assert self.robot is not None
         touching = any(
             _touches(c) for body in (*self.shelf_bodies, self.tray_body)
             for c in p.getContactPoints(self.robot.body, body, physicsClientId=self.client))
@@ -324,7 +276,6 @@ class ShelfWorld:
         the same layout, hands and robot code give the same table)."""
         key = (self.layout, self.tray, FRONT_HAND, PITCHED_HAND)
         if key not in _REACH_CACHE:
-            assert self.robot is not None
             path = reach_cache_file(self.layout, self.tray)
             reach = load_front_reach(path) if path is not None else None
             if reach is None:
@@ -343,9 +294,7 @@ class ShelfWorld:
     def _park(self, ob: ObjectBody) -> None:
         spot = (WORKSPACE_MIN[0] - 0.5 - 0.2 * ob.index, WORKSPACE_MIN[1] - 0.5,
                 ob.spec.height / 2.0)
-        p.resetBasePositionAndOrientation(ob.body, spot, (0, 0, 0, 1), physicsClientId=self.client)
-        p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
-        p.changeDynamics(ob.body, -1, mass=0.0, physicsClientId=self.client)
+        self._park_body(ob.body, spot)
 
     def _police(self) -> None:
         lo, hi = np.array(WORKSPACE_MIN), np.array(WORKSPACE_MAX)
@@ -377,11 +326,6 @@ class ShelfWorld:
 
     # ------------------------------------------------------------------ World protocol
 
-    def observe(self) -> CameraFrame:
-        """Render the head camera (RGB-D) at the current simulated time."""
-        self._last_frame = self.camera.render(self.clock.now)
-        return self._last_frame
-
     def target_visible_pixels(self) -> int:
         """Pixels of the target in the camera image now (ground truth, metrics only)."""
         seg = self.camera.segmentation()
@@ -411,11 +355,7 @@ class ShelfWorld:
 
     def log_to(self, recorder: Any) -> None:
         """Camera images of the last observation and the true object boxes."""
-        frame = self._last_frame or self.observe()
-        recorder.image("world/camera/rgb", frame.rgb)
-        d = frame.depth_buffer.astype(np.float64)
-        depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
-        recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
+        self._log_images(recorder)
         centers, halves, labels, colors = [], [], [], []
         for ob in self._objects:
             if self._lost[ob.index]:
@@ -434,7 +374,6 @@ class ShelfWorld:
 
     def log_arm(self, recorder: Any) -> None:
         """The arm as a line through its joints and the fingers (Fig. 3.10's robot)."""
-        assert self.robot is not None
         body = self.robot.body
         chain = [p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0]]
         for link in (0, 1, 2, 3, 4, 5, 6, 8, 11):
@@ -444,21 +383,6 @@ class ShelfWorld:
                                   physicsClientId=self.client)[4] for link in (9, 10)]
         recorder.strips("world/robot/arm", [np.array(chain), np.array(fingers)],
                         colors=np.array([[240, 240, 240], [250, 180, 60]], dtype=np.uint8))
-
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        if self.robot is not None:
-            self.robot.close()
-        with contextlib.suppress(p.error):
-            p.disconnect(physicsClientId=self.client)
-
-    def __enter__(self) -> ShelfWorld:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
 
     # ------------------------------------------------------------------ for tests and oracles only
 
@@ -478,10 +402,6 @@ class ShelfWorld:
 
     def truth_where(self) -> list[str]:
         return [self._where(ob) for ob in self._objects]
-
-    def truth_render(self) -> tuple[CameraFrame, np.ndarray]:
-        """The camera's frame and its body-id mask. Evaluation only."""
-        return self.camera.render_with_segmentation(self.clock.now)
 
     def truth_contains(self, points: np.ndarray, margin: float = 0.0) -> np.ndarray:
         """Which world points lie inside (or within ``margin`` of) an object. Tests only."""
@@ -506,9 +426,7 @@ class ShelfWorld:
         """Stand object ``index`` upright at ``(x, y)`` on the support, at rest. Tests only."""
         ob = self._objects[index]
         z = self.layout.support_z + ob.spec.height / 2.0
-        p.resetBasePositionAndOrientation(ob.body, [x, y, z], p.getQuaternionFromEuler([0, 0, yaw]),
-                                          physicsClientId=self.client)
-        p.resetBaseVelocity(ob.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+        self._teleport_body(ob.body, [x, y, z], yaw)
 
 
 _REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand], FrontReach] = {}

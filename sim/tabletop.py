@@ -1,7 +1,8 @@
 """The pybullet tabletop world of thesis chapter 2: Duplo bricks, bins, a Panda, a head camera.
 
 A :class:`TabletopWorld` owns one pybullet client (``p.DIRECT``, or ``p.GUI``
-when asked and a display exists) holding, in this creation order: the floor,
+when asked and a display exists; :class:`~bt_clutter.sim.pybullet_world.PybulletWorld`
+holds what it shares with the shelf world) holding, in this creation order: the floor,
 the table (:mod:`sim.layout`), the bin stand and one open bin per label
 (:mod:`sim.bins`), the Franka Panda at the table's near edge
 (:class:`sim.panda.PandaRobot`) and the bricks of the scene (:mod:`sim.bricks`).
@@ -44,17 +45,13 @@ once the hand has lifted (empty / single / double grasp), for the metrics.
 
 from __future__ import annotations
 
-import contextlib
 import math
-import os
 from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar
 
 import numpy as np
 import pybullet as p
 
-from bt_clutter.beliefs.frames import CameraFrame
-from bt_clutter.clock import SimClock
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.domain.tabletop import (
     REACH_RADIUS,
@@ -67,17 +64,17 @@ from bt_clutter.params import Param
 from bt_clutter.registry import register_world
 from bt_clutter.sim.bins import Bin, create_bins
 from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
+from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
 from bt_clutter.sim.panda import EE_LINK, IK_ITERATIONS, PATH_STEP, PandaRobot
+from bt_clutter.sim.pybullet_world import PHYSICS_DT, PybulletWorld
 from bt_clutter.sim.scene_file import resolve_scene
 from bt_clutter.sim.scenes import occupancy_density, separate_touching
 
-PHYSICS_DT = 1.0 / 240.0
 SOLVER_ITERATIONS = 30
 TABLE_THICKNESS = 0.04
 TABLE_FRICTION = 0.4
 TABLE_COLOR = (0.80, 0.72, 0.58, 1.0)
-FLOOR_COLOR = (0.55, 0.55, 0.55, 1.0)
 SORT_BY = ("color", "size")
 # A brick is "held" when it rose at least this much with the hand after a close.
 HELD_RISE = 0.015
@@ -85,12 +82,10 @@ HELD_RISE = 0.015
 LIFT_TO_LABEL = 0.03
 # Bricks moving faster than this off the table are "in transit" (falling, carried).
 RESTING_SPEED = 0.05
-GRAVITY = 9.81  # m/s²
 # The GUI's view (distance m, yaw deg, pitch deg, target) when run with --gui.
 GUI_CAMERA = (1.1, 60, -40, [0.45, -0.1, 0.0])
 BIN_FRICTION = 0.5
-# The floor's visual slab (half extents, m) and the pedestal the Panda stands on.
-FLOOR_VISUAL_HALF = (3.0, 3.0, 0.001)
+# The table's legs and the pedestal the Panda stands on.
 TABLE_LEG_HALF = 0.02  # legs are 4 cm square
 TABLE_LEG_INSET = 0.04  # from the table's corners
 PEDESTAL_HALF = 0.09
@@ -143,7 +138,7 @@ def bin_labels(sort_by: str) -> list[str]:
     return list(COLORS) if sort_by == "color" else list(BRICK_SIZES)
 
 
-class TabletopWorld:
+class TabletopWorld(PybulletWorld):
     """Sorting Duplo bricks into bins with a Panda (see the module docstring).
 
     ``bricks``: the scene, in creation order. ``sort_by``: ``"color"`` or
@@ -174,34 +169,20 @@ class TabletopWorld:
         labels = bin_labels(sort_by)
         self.seed = int(seed)
         self.sort_by = sort_by
-        self.physics_dt = PHYSICS_DT
         self.sleep_resting = bool(sleep_resting)
         self.freeze_sorted = bool(freeze_sorted)
         self._ik_path_step, self._ik_iterations = float(ik_path_step), int(ik_iterations)
-        use_gui = bool(gui) and bool(os.environ.get("DISPLAY"))
-        self.client = p.connect(p.GUI if use_gui else p.DIRECT)
-        self.gui = use_gui
-        self._closed = False
-        self.robot: PandaRobot
-        try:
-            self._build(bricks, labels, sort_by, use_gui, settle_time, camera)
-        except BaseException:
-            self.close()
-            raise
+        self._open(gui, lambda: self._build(bricks, labels, sort_by, settle_time, camera))
 
-    def _build(self, bricks: Sequence[BrickSpec], labels: list[str], sort_by: str, use_gui: bool,
+    def _build(self, bricks: Sequence[BrickSpec], labels: list[str], sort_by: str,
                settle_time: float, camera: dict[str, Any] | None) -> None:
         cid = self.client
-        if use_gui:
+        if self.gui:
             p.configureDebugVisualizer(p.COV_ENABLE_GUI, 0, physicsClientId=cid)
             p.resetDebugVisualizerCamera(*GUI_CAMERA, physicsClientId=cid)
         # Pyramid friction (no cone) and 30 solver iterations: ~0.3 ms per step with 18
         # bricks in a pile; fewer iterations let 5 g bricks squeezed by the fingers slip.
-        p.setPhysicsEngineParameter(fixedTimeStep=PHYSICS_DT, numSolverIterations=SOLVER_ITERATIONS,
-                                    deterministicOverlappingPairs=1, enableConeFriction=0,
-                                    physicsClientId=cid)
-        p.setGravity(0.0, 0.0, -GRAVITY, physicsClientId=cid)
-        self.clock = SimClock()
+        self._start_physics(SOLVER_ITERATIONS, enableConeFriction=0)
         self._build_static()
         self._bins: dict[str, Bin] = create_bins(cid, labels)
         for b in self._bins.values():
@@ -216,44 +197,24 @@ class TabletopWorld:
         self._lost = [False] * len(self._bricks)
         self._frozen = [False] * len(self._bricks)  # static in a bin (freeze_sorted)
         self._rest_ticks = [0] * len(self._bricks)
-        from bt_clutter.sim.camera import HEAD_CAMERA, Camera
-
         cam_args = dict(HEAD_CAMERA)
         cam_args.update(camera or {})
         self.camera = Camera(cid, **cam_args)
         self.camera.cull_outside_view(self.robot.body)
-        self._last_frame: CameraFrame | None = None
+        self._last_frame = None
         # Grasp labelling (ground truth, private).
         self._pending: dict[str, Any] | None = None
         self._counts = {"pickup_attempts": 0, "empty_grasps": 0, "double_grasps": 0,
                         "single_grasps": 0}
         self.grasp_log: list[dict[str, Any]] = []
-        for _ in range(max(0, round(settle_time / PHYSICS_DT))):
-            p.stepSimulation(physicsClientId=cid)
-        self._police()
-        self.clock = SimClock()  # the episode starts after settling
+        self._settle(settle_time)  # the episode starts after settling
         settled = self.truth_bricks()
         self._initial_density = occupancy_density(settled) if settled else 0.0
 
     # ------------------------------------------------------------------ construction
 
-    def _box(self, half: Sequence[float], pos: Sequence[float], rgba: Sequence[float],
-             friction: float = 0.5) -> int:
-        cid = self.client
-        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(half), physicsClientId=cid)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(half), rgbaColor=list(rgba),
-                                  physicsClientId=cid)
-        body = p.createMultiBody(0.0, col, vis, basePosition=list(pos), physicsClientId=cid)
-        p.changeDynamics(body, -1, lateralFriction=friction, physicsClientId=cid)
-        return body
-
     def _build_static(self) -> None:
-        cid = self.client
-        plane = p.createCollisionShape(p.GEOM_PLANE, physicsClientId=cid)
-        plane_vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(FLOOR_VISUAL_HALF),
-                                        rgbaColor=list(FLOOR_COLOR), physicsClientId=cid)
-        self.floor = p.createMultiBody(0.0, plane, plane_vis, basePosition=[0, 0, FLOOR_Z],
-                                       physicsClientId=cid)
+        self.floor = self._floor(FLOOR_Z)
         tx, ty = TABLE_CENTER_XY
         hx, hy = TABLE_HALF_EXTENTS
         self.table = self._box((hx, hy, TABLE_THICKNESS / 2),
@@ -272,20 +233,6 @@ class TabletopWorld:
                   (bx + PEDESTAL_OFFSET_X, by, FLOOR_Z + ped_h / 2), PEDESTAL_COLOR)
 
     # ------------------------------------------------------------------ stepping
-
-    def _physics_step(self) -> None:
-        p.stepSimulation(physicsClientId=self.client)
-        self.clock.advance(PHYSICS_DT)
-
-    def step(self, seconds: float) -> None:
-        """Let the physics run for ``seconds`` with the robot holding its targets."""
-        for _ in self.robot.wait(seconds):
-            pass
-
-    def idle(self, seconds: float) -> None:
-        """A tree tick in which nothing moved (the runner calls this): physics runs on,
-        so simulated time and the physics stay one clock."""
-        self.step(seconds)
 
     # GraspListener (called by the robot)
     def control_tick(self) -> None:
@@ -352,9 +299,7 @@ class TabletopWorld:
         h = bb.dims[2]
         spot = (WORKSPACE_MIN[0] - PARK_OFFSET - PARK_PITCH * bb.index, WORKSPACE_MIN[1] - PARK_OFFSET,
                 FLOOR_Z + h / 2)
-        p.resetBasePositionAndOrientation(bb.body, spot, (0, 0, 0, 1), physicsClientId=self.client)
-        p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
-        p.changeDynamics(bb.body, -1, mass=0.0, physicsClientId=self.client)
+        self._park_body(bb.body, spot)
 
     def _police(self) -> None:
         """Park bricks that left the workspace, and put resting bricks to sleep.
@@ -446,11 +391,6 @@ class TabletopWorld:
 
     # ------------------------------------------------------------------ World protocol
 
-    def observe(self) -> CameraFrame:
-        """Render the head camera (RGB-D) at the current simulated time."""
-        self._last_frame = self.camera.render(self.clock.now)
-        return self._last_frame
-
     def metrics(self) -> dict[str, Any]:
         """Ground-truth figures of the episode so far (thesis 2.6)."""
         if self._pending is not None:
@@ -517,10 +457,7 @@ class TabletopWorld:
         frame = self._last_frame or self.observe()
         log_environment(recorder, self.client, self.table, {k: b.body for k, b in self._bins.items()})
         log_camera(recorder, frame)
-        recorder.image("world/camera/rgb", frame.rgb)
-        d = frame.depth_buffer.astype(np.float64)
-        depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
-        recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
+        self._log_images(recorder)
         self.log_tick(recorder)
         for name, value in self._counts_now().items():
             recorder.scalar(f"metrics/{name}", value)
@@ -549,22 +486,6 @@ class TabletopWorld:
         else:
             recorder.clear("world/truth/bricks")
 
-    def close(self) -> None:
-        if self._closed:
-            return
-        self._closed = True
-        robot = getattr(self, "robot", None)  # absent when building failed early
-        if robot is not None:
-            robot.close()
-        with contextlib.suppress(p.error):
-            p.disconnect(physicsClientId=self.client)
-
-    def __enter__(self) -> TabletopWorld:
-        return self
-
-    def __exit__(self, *exc: object) -> None:
-        self.close()
-
     # ------------------------------------------------------------------ for tests and oracles only
 
     def truth_bricks(self) -> list[BrickSpec]:
@@ -584,10 +505,6 @@ class TabletopWorld:
         """Per brick: ``lost``, ``bin:<label>``, ``table`` or ``transit``."""
         return [self._where(bb) for bb in self._bricks]
 
-    def truth_render(self) -> tuple[CameraFrame, np.ndarray]:
-        """The head camera's frame and its body-id mask. Evaluation only."""
-        return self.camera.render_with_segmentation(self.clock.now)
-
     def truth_gaps(self, max_distance: float) -> list[tuple[int, int, float]]:
         """``(i, j, distance)`` of every brick pair whose collision shapes come closer
         than ``max_distance`` (indices in scene order). Evaluation only."""
@@ -606,10 +523,7 @@ class TabletopWorld:
 
     def teleport_brick(self, index: int, pos: Sequence[float], yaw: float = 0.0) -> None:
         """Put brick ``index`` at ``pos`` (world frame, its centre) at rest. Tests only."""
-        bb = self._bricks[index]
-        p.resetBasePositionAndOrientation(bb.body, list(pos), p.getQuaternionFromEuler([0, 0, yaw]),
-                                          physicsClientId=self.client)
-        p.resetBaseVelocity(bb.body, (0, 0, 0), (0, 0, 0), physicsClientId=self.client)
+        self._teleport_body(self._bricks[index].body, pos, yaw)
 
 
 @register_world(
