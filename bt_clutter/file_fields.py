@@ -33,17 +33,11 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, TypeVar
+from pathlib import Path
+from typing import Any, Generic, TypeVar
 
-from bt_clutter.yamlsrc import (
-    Problem,
-    SourceFileError,
-    YList,
-    YMap,
-    YNode,
-    YScalar,
-    did_you_mean,
-)
+from bt_clutter import yamlsrc
+from bt_clutter.yamlsrc import Problem, SourceFileError, YList, YMap, YNode, YScalar, did_you_mean
 
 T = TypeVar("T")
 # Integers longer than this are shown by their length, not their digits.
@@ -243,19 +237,40 @@ def top_mapping(doc: YNode, what: str) -> YMap:
     return doc
 
 
-def listed_or_generated(
-    doc: YMap, f: Fields, key: str, what: str,
+@dataclass
+class SceneFile(Generic[T]):
+    """A scene file read by :func:`read_scene_file`: its items and name, and the
+    document and problems so far for the fields only its kind has."""
+
+    doc: YMap
+    fields: Fields
+    name: str
+    items: list[T]
+    generate: dict[str, Any] | None  # the generator's arguments; None for a listed scene
+
+
+def read_scene_file(
+    path: str | Path, what: str, key: str, top_keys: Iterable[str],
     listed: Callable[[YNode, Fields], list[T]],
     generated: Callable[[YNode, Fields], tuple[list[T], dict[str, Any]]],
-) -> tuple[list[T], dict[str, Any] | None]:
-    """A scene file's items, either listed under ``key`` or asked of its generator
-    (``generate:``), and the generator's arguments (None for a list)."""
+) -> SceneFile[T]:
+    """A scene file (``what``: "a scene file"): a mapping of ``top_keys``, its ``name``
+    (default: the file name without .yaml) and items either listed under ``key`` or
+    asked of its generator (``generate:``), not both. The caller reads its own
+    fields, then calls ``fields.check()``."""
+    doc = top_mapping(yamlsrc.load_yaml_file(path),
+                      f"{what} must be a mapping with {key}: or generate:,")
+    f = Fields(MUST)
+    f.keys(doc, top_keys, what)
+    name = f.text(doc.get("name"), "name") or Path(path).stem
+    items: list[T] = []
+    args: dict[str, Any] | None = None
     if key in doc and "generate" in doc:
         f.add(doc.key_node("generate"), f"give either {key} or generate, not both")
     elif key in doc:
-        return listed(doc[key], f), None
+        items = listed(doc[key], f)
     elif "generate" in doc:
-        return generated(doc["generate"], f)
+        items, args = generated(doc["generate"], f)
     else:
         f.add(doc, f"{what} needs {key}: (a list) or generate: (generator parameters)")
-    return [], None
+    return SceneFile(doc, f, name, items, args)

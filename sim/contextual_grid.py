@@ -352,16 +352,7 @@ class ContextualGridWorld(FrontViewGrid):
         if not getattr(recorder, "enabled", False):
             return
         recorder.image("world/truth", self.image())
-        for k, v in self.metrics().items():
-            if isinstance(v, bool | int | float):
-                recorder.scalar(f"metrics/{k}", float(v))
-
-    def idle(self, seconds: float) -> None:
-        """Nothing moves in a grid by itself: only the clock advances."""
-        self.clock.advance(seconds)
-
-    def close(self) -> None:
-        pass
+        self._log_metrics(recorder)
 
 
 @register_world("contextual_grid", params={

@@ -83,6 +83,7 @@ class FrontViewGrid:
     cols: int
     objects: Mapping[Cell, Any]
     seen: np.ndarray  # (rows, cols) bool: cells ever seen
+    clock: SimClock
 
     def visible_cells(self) -> list[Cell]:
         """Cells the camera sees now: per column, up to and including the first object."""
@@ -103,6 +104,21 @@ class FrontViewGrid:
 
     def _inside(self, cell: Cell) -> bool:
         return 0 <= cell[0] < self.rows and 0 <= cell[1] < self.cols
+
+    def metrics(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def _log_metrics(self, recorder: Any) -> None:
+        for k, v in self.metrics().items():
+            if isinstance(v, bool | int | float):
+                recorder.scalar(f"metrics/{k}", float(v))
+
+    def idle(self, seconds: float) -> None:
+        """Nothing moves in a grid by itself: only the clock advances."""
+        self.clock.advance(seconds)
+
+    def close(self) -> None:
+        pass
 
 
 class GridWorld(FrontViewGrid):
@@ -218,16 +234,7 @@ class GridWorld(FrontViewGrid):
             half_sizes=[(0.48, 0.48, 0.01)] * (len(seen) + len(unseen)),
             colors=[COLOR_FREE] * len(seen) + [COLOR_UNSEEN] * len(unseen),
         )
-        for k, v in self.metrics().items():
-            if isinstance(v, bool | int | float):
-                recorder.scalar(f"metrics/{k}", float(v))
-
-    def idle(self, seconds: float) -> None:
-        """Nothing moves in a grid by itself: only the clock advances."""
-        self.clock.advance(seconds)
-
-    def close(self) -> None:
-        pass
+        self._log_metrics(recorder)
 
 
 def _spec_from(scene: Any, seed: int, rows: int, cols: int, objects: int,

@@ -31,9 +31,9 @@ from pathlib import Path
 from typing import Any
 
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
-from bt_clutter.file_fields import MUST, Fields, listed_or_generated, suggest, top_mapping
+from bt_clutter.file_fields import Fields, read_scene_file, suggest
 from bt_clutter.sim import scenes
-from bt_clutter.yamlsrc import YMap, YNode, load_yaml_file
+from bt_clutter.yamlsrc import YMap, YNode
 
 SORT_KEYS = ("color", "size")
 TOP_KEYS = {
@@ -265,15 +265,11 @@ def _generate(node: YNode, f: Fields) -> tuple[list[BrickSpec], dict[str, Any]]:
 
 def load_scene_file(path: str | Path) -> Scene:
     """Read a scene file; raise :class:`SourceFileError` listing every problem."""
-    doc = top_mapping(load_yaml_file(path),
-                      "a scene file must be a mapping with bricks: or generate:,")
-    f = Fields(MUST)
-    f.keys(doc, TOP_KEYS, "a scene file")
-    name = f.text(doc.get("name"), "name") or Path(path).stem
-    sort_by = f.choice(doc.get("sort_by"), SORT_KEYS, "sort_by")
-    bricks, generated = listed_or_generated(doc, f, "bricks", "a scene file", _bricks, _generate)
-    f.check()
-    return Scene(bricks=bricks, sort_by=sort_by, name=name, source=str(path), generate=generated)
+    file = read_scene_file(path, "a scene file", "bricks", TOP_KEYS, _bricks, _generate)
+    sort_by = file.fields.choice(file.doc.get("sort_by"), SORT_KEYS, "sort_by")
+    file.fields.check()
+    return Scene(bricks=file.items, sort_by=sort_by, name=file.name, source=str(path),
+                 generate=file.generate)
 
 
 def resolve_scene(scene: str | Path | Scene | Sequence[BrickSpec] | None, seed: int = 0) -> Scene:

@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import Any
 
 from bt_clutter.domain.shelf import SHELF_COLORS, TARGET
-from bt_clutter.file_fields import MUST, Fields, listed_or_generated, top_mapping
+from bt_clutter.file_fields import Fields, read_scene_file
 from bt_clutter.sim.shelf_scenes import (
     KINDS,
     SHAPES,
@@ -37,7 +37,7 @@ from bt_clutter.sim.shelf_scenes import (
     validate_objects,
     with_line,
 )
-from bt_clutter.yamlsrc import YList, YMap, YNode, load_yaml_file
+from bt_clutter.yamlsrc import YList, YMap, YNode
 
 TOP_KEYS = {
     "name": "the scene's name (default: the file name without .yaml)",
@@ -171,15 +171,9 @@ def _generate(node: YNode, f: Fields) -> tuple[list[ShelfObjectSpec], dict[str, 
 
 def load_shelf_scene(path: str | Path) -> ShelfScene:
     """Read a shelf scene file; raise :class:`SourceFileError` listing every problem."""
-    doc = top_mapping(load_yaml_file(path),
-                      "a shelf scene file must be a mapping with objects: or generate:,")
-    f = Fields(MUST)
-    f.keys(doc, TOP_KEYS, "a shelf scene file")
-    name = f.text(doc.get("name"), "name") or Path(path).stem
-    objects, generated = listed_or_generated(doc, f, "objects", "a shelf scene file",
-                                             _objects, _generate)
-    f.check()
-    return ShelfScene(objects, name=name, source=str(path), generate=generated)
+    file = read_scene_file(path, "a shelf scene file", "objects", TOP_KEYS, _objects, _generate)
+    file.fields.check()
+    return ShelfScene(file.items, name=file.name, source=str(path), generate=file.generate)
 
 
 def shelf_scene_to_yaml(scene: ShelfScene) -> str:
