@@ -39,7 +39,6 @@ from __future__ import annotations
 import argparse
 import itertools
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
@@ -50,7 +49,7 @@ import numpy as np
 
 from bt_clutter.experiments import engine
 from bt_clutter.experiments.backends import Backend
-from bt_clutter.experiments.engine import ERROR, Experiment, Job, run_sweep
+from bt_clutter.experiments.engine import Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
 
 PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
@@ -230,7 +229,9 @@ def _num(rows: Sequence[dict[str, Any]], key: str) -> list[float]:
     return [float(r[key]) for r in rows]
 
 
-def _sel(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
+def select(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
+    """The rows whose ``key`` equals each ``where`` value (compared as text: rows read
+    back from JSON and CSV alike)."""
     return [r for r in rows if all(str(r.get(k)) == str(v) for k, v in where.items())]
 
 
@@ -241,7 +242,7 @@ def by_condition(rows: Sequence[dict[str, Any]], key: str, values: Sequence[int]
     for v in values:
         d: dict[str, Any] = {key: v}
         for p in PLANNERS:
-            moves = _num(_sel(rows, planner=p, **{key: v}), "moves")
+            moves = _num(select(rows, planner=p, **{key: v}), "moves")
             d[f"{p}_n"] = len(moves)
             d[f"{p}_mean"] = float(np.mean(moves)) if moves else math.nan
             d[f"{p}_median"] = float(np.median(moves)) if moves else math.nan
@@ -268,10 +269,10 @@ def table_4_1(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
         d: dict[str, Any] = {"pair": f"{LABELS[a]} & {LABELS[b]}", "a": a, "b": b}
         for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
             for v in values:
-                t = paired(_sel(rows, planner=a, **{key: v}), _sel(rows, planner=b, **{key: v}))
+                t = paired(select(rows, planner=a, **{key: v}), select(rows, planner=b, **{key: v}))
                 d[f"{key}{v}_p"] = t.pvalue
                 d[f"{key}{v}_diff"] = t.mean_diff
-        t = paired(_sel(rows, planner=a), _sel(rows, planner=b))
+        t = paired(select(rows, planner=a), select(rows, planner=b))
         d["all_p"], d["all_diff"], d["n"] = t.pvalue, t.mean_diff, t.n
         out.append(d)
     return out
@@ -280,7 +281,7 @@ def table_4_1(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
 def planner_totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for p in PLANNERS:
-        rs = _sel(rows, planner=p)
+        rs = select(rows, planner=p)
         if not rs:
             continue
         out.append({
@@ -337,7 +338,7 @@ def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     axes[0].legend()
     axes[0].set_title("(a) by target depth")
     axes[1].set_title("(b) by number of objects")
-    n = len(_sel(rows, planner="move-only"))
+    n = len(select(rows, planner="move-only"))
     fig.suptitle(f"Fig. 4.6 reproduced: 4x5 grid, 5 categories, {n} searches per planner "
                  "(mean ± s.e.; random capped at its step limit)")
     fig.tight_layout()
@@ -355,7 +356,7 @@ def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
         data, pos, cols = [], [], []
         for i, v in enumerate(values):
             for j, p in enumerate(PLANNERS):
-                data.append(_num(_sel(rows, planner=p, **{key: v}), "moves"))
+                data.append(_num(select(rows, planner=p, **{key: v}), "moves"))
                 pos.append(i * 5 + j)
                 cols.append(colors[p])
         box = ax.boxplot(data, positions=pos, widths=0.8, patch_artist=True, showfliers=True)
@@ -389,7 +390,7 @@ def plot_prior(rows: Sequence[dict[str, Any]], prior_rows: Sequence[dict[str, An
               ("contextual-mc", "swapped", prior_rows)]
     labels, means, errs = [], [], []
     for p, ctx, rs in series:
-        sel = [r for r in _sel(rs, planner=p) if r["index"] in idx]
+        sel = [r for r in select(rs, planner=p) if r["index"] in idx]
         m = _num(sel, "moves")
         labels.append(f"{LABELS[p]}\n({ctx})" if p != "move-only" else LABELS[p])
         means.append(float(np.mean(m)) if m else math.nan)
@@ -409,7 +410,7 @@ def scaling_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for r, c, _, _ in SCALING:
         for p in ("move-only", "contextual-sc", "contextual-mc"):
-            rs = [x for x in _sel(rows, planner=p, study="scaling")
+            rs = [x for x in select(rows, planner=p, study="scaling")
                   if (int(x["rows"]), int(x["cols"])) == (r, c)]
             if not rs:
                 continue
@@ -477,7 +478,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
     if thesis:
         plot_fig_4_6(thesis, out / "fig4_6.png")
         plot_fig_4_7(thesis, out / "fig4_7.png")
-        n = len(_sel(thesis, planner="move-only"))
+        n = len(select(thesis, planner="move-only"))
         lines += [f"## Fig. 4.6 / 4.7: {n} searches per planner, 4x5 grid, 14-16 objects", "",
                   "Moves until the target is visible (relocate + remove + replace), mean / "
                   "median per condition:", ""]
@@ -534,16 +535,16 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
         sc1 = [{**r, "planner": "sc-once"} for r in once]
         for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
             for v in values:
-                a = _sel(sc1, **{key: v})
+                a = select(sc1, **{key: v})
                 line = [f"{key} {v}", fmt_number(float(np.mean(_num(a, "moves"))))]
                 for p in ("move-only", "contextual-sc", "contextual-mc"):
-                    b = [r for r in _sel(thesis, planner=p, **{key: v}) if r["index"] in idx]
+                    b = [r for r in select(thesis, planner=p, **{key: v}) if r["index"] in idx]
                     line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
                 body.append(line)
         a = sc1
         line = ["all", fmt_number(float(np.mean(_num(a, "moves"))))]
         for p in ("move-only", "contextual-sc", "contextual-mc"):
-            b = [r for r in _sel(thesis, planner=p) if r["index"] in idx]
+            b = [r for r in select(thesis, planner=p) if r["index"] in idx]
             line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
         body.append(line)
         lines.append(markdown_table(["condition", "SC once", "move-only", "p", "SC", "p", "MC",
@@ -556,10 +557,10 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
                   "Worlds sampled from the default context; the planner believes "
                   "`trees/contexts/swapped.yaml`.", ""]
         body = []
-        mo = [r for r in _sel(thesis, planner="move-only") if r["index"] in idx]
+        mo = [r for r in select(thesis, planner="move-only") if r["index"] in idx]
         for p in ("contextual-sc", "contextual-mc"):
-            right = [r for r in _sel(thesis, planner=p) if r["index"] in idx]
-            wrong = _sel(prior, planner=p)
+            right = [r for r in select(thesis, planner=p) if r["index"] in idx]
+            wrong = select(prior, planner=p)
             t_mo = paired(mo, wrong)
             t_right = paired(right, wrong)
             body.append([LABELS[p], fmt_number(float(np.mean(_num(right, "moves")))),
@@ -593,14 +594,10 @@ def report(results: Results, out_dir: Path) -> str:
     """``searches.csv``, ``contextual.md`` and the figures, from the results file alone."""
     from bt_clutter.experiments.stats import write_csv
 
-    rows = results.rows
-    write_csv(out_dir / "searches.csv", rows)
-    ok = [r for r in rows if r.get("status") != ERROR]
-    text = report_from_rows(ok, out_dir)
-    missing = len(results.header.jobs) - len(ok)
-    if missing:
-        note = (f"{missing} of {len(results.header.jobs)} searches are missing or failed "
-                "(see results.jsonl); the tables use the rest.\n\n")
+    write_csv(out_dir / "searches.csv", results.rows)
+    text = report_from_rows(results.finished, out_dir)
+    if results.shortfall("searches"):
+        note = results.shortfall("searches") + "; the tables use the rest.\n\n"
         text = text.replace("\n\n", "\n\n" + note, 1)
         (out_dir / "contextual.md").write_text(text, encoding="utf-8")
     return text
@@ -663,14 +660,8 @@ def main(args: argparse.Namespace) -> int:
     config = {"studies": studies, "searches": args.searches,
               "prior_searches": args.prior_searches, "scaling_searches": args.scaling_searches,
               "categorizer": args.categorizer, "seed": args.seed}
-    try:
-        results = engine.sweep_from(args, EXPERIMENT, [s.job for s in searches], out, config)
-    except ValueError as exc:  # an unresumable results file, a missing backend
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(report(results, out))
-    print(f"wrote {out}/results.jsonl, contextual.md, searches.csv and figures", file=sys.stderr)
-    return 1 if results.errors else 0
+    return engine.main_from(args, EXPERIMENT, [s.job for s in searches], out, config,
+                            "contextual.md, searches.csv and figures")
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import itertools
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -32,12 +31,10 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.experiments import engine
-from bt_clutter.experiments.engine import ERROR, Experiment, Job
+from bt_clutter.experiments.contextual import LABELS, PLANNERS, select
+from bt_clutter.experiments.engine import Experiment, Job
 from bt_clutter.experiments.results import Results
 
-PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
-LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
-          "contextual-mc": "Contextual-MC"}
 MAX_MOVES = 10  # the issue's budget: the target found within 10 moves
 # A search stops after this many decisions (a failed action is re-planned: each failure costs
 # a decision). Moves past the budget still count in "moves"; "found" needs moves <= budget.
@@ -128,10 +125,6 @@ def searches(n: int, seed: int, columns: int = 4, rows: int = 2, objects: int = 
             for k in range(n) for p in planners]
 
 
-def _sel(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
-    return [r for r in rows if all(str(r.get(k)) == str(v) for k, v in where.items())]
-
-
 def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]]) -> Any:
     """Paired t-test of moves on the scenes where both planners found the target (moves
     to find are undefined where one did not; the table counts those apart)."""
@@ -146,7 +139,7 @@ def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]]) -
 def totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
     for p in PLANNERS:
-        rs = _sel(rows, planner=p)
+        rs = select(rows, planner=p)
         if not rs:
             continue
         moves = [float(r["moves"]) for r in rs if int(r["found"])] or [float("nan")]
@@ -179,12 +172,12 @@ def plot_moves(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    present = [p for p in PLANNERS if _sel(rows, planner=p)]
+    present = [p for p in PLANNERS if select(rows, planner=p)]
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
-    ax.boxplot([[r["moves"] for r in _sel(rows, planner=p)] for p in present], showmeans=True)
+    ax.boxplot([[r["moves"] for r in select(rows, planner=p)] for p in present], showmeans=True)
     ax.set_xticks(range(1, len(present) + 1), [LABELS[p] for p in present])
     ax.axhline(MAX_MOVES, color="grey", ls=":", lw=1)
-    n = len(_sel(rows, planner=present[0])) if present else 0
+    n = len(select(rows, planner=present[0])) if present else 0
     ax.set_ylabel("moves until the target is visible")
     ax.set_title(f"Contextual search on the pybullet shelf ({n} scenes per planner)")
     fig.tight_layout()
@@ -201,7 +194,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
     if not rows:
         return "\n".join(lines + ["No searches finished.", ""])
     r0 = rows[0]
-    n = len(_sel(rows, planner="move-only")) or len(rows)
+    n = len(select(rows, planner="move-only")) or len(rows)
     lines += [f"{n} scenes per planner: {r0['columns']} columns x {r0['rows']} depth rows, "
               f"{int(r0['objects']) + 1} objects (the target one of them), target depth "
               f"{r0['depth']}, categorizer `{r0['categorizer']}`; the same scenes for every "
@@ -219,7 +212,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
               "target):", ""]
     body = []
     for a, b in itertools.combinations(PLANNERS, 2):
-        ra, rb = _sel(rows, planner=a), _sel(rows, planner=b)
+        ra, rb = select(rows, planner=a), select(rows, planner=b)
         if not ra or not rb:
             continue
         t = paired(ra, rb)
@@ -243,14 +236,10 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
 def report(results: Results, out_dir: Path) -> str:
     from bt_clutter.experiments.stats import write_csv
 
-    rows = results.rows
-    write_csv(out_dir / "searches.csv", rows)
-    ok = [r for r in rows if r.get("status") != ERROR]
-    text = report_from_rows(ok, out_dir)
-    missing = len(results.header.jobs) - len(ok)
-    if missing:
-        text += (f"\n{missing} of {len(results.header.jobs)} searches are missing or failed "
-                 "(see results.jsonl).\n")
+    write_csv(out_dir / "searches.csv", results.rows)
+    text = report_from_rows(results.finished, out_dir)
+    if results.shortfall("searches"):
+        text += f"\n{results.shortfall('searches')}.\n"
         (out_dir / "contextual_shelf.md").write_text(text, encoding="utf-8")
     return text
 
@@ -267,12 +256,5 @@ def main(args: argparse.Namespace) -> int:
     config = {"world": "shelf", "searches": n, "columns": args.columns, "rows": args.rows,
               "objects": args.shelf_objects, "categorizer": args.shelf_categorizer,
               "seed": args.seed}
-    try:
-        results = engine.sweep_from(args, EXPERIMENT, jobs, out, config)
-    except ValueError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(report(results, out))
-    print(f"wrote {out}/results.jsonl, contextual_shelf.md, searches.csv and moves.png",
-          file=sys.stderr)
-    return 1 if results.errors else 0
+    return engine.main_from(args, EXPERIMENT, jobs, out, config,
+                            "contextual_shelf.md, searches.csv and moves.png")

@@ -274,7 +274,24 @@ def sweep_from(args: argparse.Namespace, experiment: Experiment, jobs: Sequence[
                      resume=args.resume, progress=not args.no_progress)
 
 
+def main_from(args: argparse.Namespace, experiment: Experiment, jobs: Sequence[Job],
+              out_dir: str | Path, config: Mapping[str, Any], wrote: str) -> int:
+    """An experiment command's run: the sweep with ``args``' options, its report printed,
+    then ``wrote`` (the files besides the results file) on stderr. Exit status 2 when
+    the sweep cannot run (an unresumable results file, a missing backend), 1 when a job
+    failed, else 0."""
+    out = Path(out_dir)
+    try:
+        results = sweep_from(args, experiment, jobs, out, config)
+    except ValueError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(experiment.report(results, out))
+    print(f"wrote {out}/{FILENAME}, {wrote}", file=sys.stderr)
+    return 1 if results.errors else 0
+
+
 __all__ = ["BackendError", "Episode", "Experiment", "Job", "Results", "ResultsError",
            "SweepError", "add_arguments", "backend_from", "check_resumable", "comparable",
            "error_row", "execute",
-           "load", "redraw", "run_sweep", "sweep_from"]
+           "load", "main_from", "redraw", "run_sweep", "sweep_from"]

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -32,7 +31,7 @@ import numpy as np
 
 from bt_clutter.experiments import engine
 from bt_clutter.experiments.backends import Backend
-from bt_clutter.experiments.engine import ERROR, Experiment, Job, execute, run_sweep
+from bt_clutter.experiments.engine import Experiment, Job, execute, run_sweep
 from bt_clutter.experiments.results import Results
 
 # The random baseline is capped at this many actions (it may never finish).
@@ -397,7 +396,7 @@ def report(results: Results, out_dir: Path) -> str:
     config = results.config
     figs, placements, rows = list(config["figures"]), config["placements"], results.rows
     write_csv(out_dir / "episodes.csv", rows)
-    ok = [r for r in rows if r.get("status") != ERROR]
+    ok = results.finished
     sections = ["# Exploration in clutter — thesis chapter 3 grid experiments", "",
                 f"Seed {config['seed']}, {len(ok)} episodes; gain model: optimistic line of sight; "
                 + ("the thesis' literal reading of Algorithm 1 (plans of exactly H moves, one "
@@ -407,10 +406,8 @@ def report(results: Results, out_dir: Path) -> str:
                    "every move). ")
                 + "Planning time is this machine's wall clock (Python), the thesis' is MATLAB.",
                 ""]
-    if len(ok) < len(results.header.jobs):
-        sections += [f"{len(results.header.jobs) - len(ok)} of {len(results.header.jobs)} "
-                     "episodes are missing or failed (see results.jsonl); the figures use "
-                     "the rest.", ""]
+    if results.shortfall("episodes"):
+        sections += [results.shortfall("episodes") + "; the figures use the rest.", ""]
     for fig in figs:
         summary = summarise(fig, ok, placements)
         name = "fig" + fig.replace(".", "_")
@@ -448,15 +445,8 @@ def main(args: argparse.Namespace) -> int:
     out = Path(args.out)
     config = {"figures": figs, "seed": args.seed, "placements": args.placements,
               "reading": reading}
-    try:
-        results = engine.sweep_from(args, EXPERIMENT, [t.job for t in tasks], out, config)
-    except ValueError as exc:  # an unresumable results file, a missing backend
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(report(results, out))
-    print(f"wrote {out}/results.jsonl, exploration.md, episodes.csv, fig3_*.csv/png",
-          file=sys.stderr)
-    return 1 if results.errors else 0
+    return engine.main_from(args, EXPERIMENT, [t.job for t in tasks], out, config,
+                            "exploration.md, episodes.csv, fig3_*.csv/png")
 
 
 if __name__ == "__main__":  # pragma: no cover

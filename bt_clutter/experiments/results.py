@@ -116,6 +116,18 @@ class Results:
     def errors(self) -> list[dict[str, Any]]:
         return [r for r in self.rows if r.get("status") == "error"]
 
+    @property
+    def finished(self) -> list[dict[str, Any]]:
+        """The rows of jobs that ran to their end (not error rows): what reports use."""
+        return [r for r in self.rows if r.get("status") != "error"]
+
+    def shortfall(self, label: str) -> str:
+        """``"N of M LABEL are missing or failed (see results.jsonl)"``, or ``""`` when
+        every job finished (a report says so next to its tables)."""
+        gap = len(self.header.jobs) - len(self.finished)
+        return (f"{gap} of {len(self.header.jobs)} {label} are missing or failed (see "
+                f"{FILENAME})") if gap else ""
+
 
 def _path(where: str | Path) -> Path:
     p = Path(where)

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -38,7 +37,7 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.experiments import engine
-from bt_clutter.experiments.engine import ERROR, Experiment, Job
+from bt_clutter.experiments.engine import Experiment, Job
 from bt_clutter.experiments.results import Results
 
 POLICIES = ("adaptive", "greedy", "random")
@@ -206,7 +205,7 @@ def report(results: Results, out_dir: Path) -> str:
 
     config = results.config
     rows = results.rows
-    ok = [r for r in rows if r.get("status") != ERROR]
+    ok = results.finished
     out_dir.mkdir(parents=True, exist_ok=True)
     write_csv(out_dir / "episodes.csv", rows)
     summary = summarise(ok)
@@ -220,9 +219,8 @@ def report(results: Results, out_dir: Path) -> str:
              f"{'on' if config.get('tray', True) else 'off (the thesis: pick / push only)'}; "
              f"{len(ok)} episodes. Planning "
              "times are this machine's wall clock (Python, shared cores).", "", ANCHORS, ""]
-    if len(ok) < len(results.header.jobs):
-        lines += [f"{len(results.header.jobs) - len(ok)} of {len(results.header.jobs)} episodes "
-                  "are missing or raised (see results.jsonl).", ""]
+    if results.shortfall("episodes"):
+        lines += [results.shortfall("episodes") + ".", ""]
     lines += ["## Success within the budget", ""]
     small = {p: [r for r in ok if r["policy"] == p and r["objects"] <= 6] for p in POLICIES}
     lines.append(markdown_table(
@@ -291,12 +289,5 @@ def main(args: argparse.Namespace) -> int:
     config = {"objects": args.objects, "depths": args.depths, "scenes": args.scenes,
               "policies": args.policies, "budget": args.budget, "k_t": args.k_t,
               "k_v": args.k_v, "tray": args.tray, "seed": args.seed}
-    try:
-        results = engine.sweep_from(args, EXPERIMENT, jobs, out, config)
-    except ValueError as exc:  # an unresumable results file, a missing backend
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(report(results, out))
-    print(f"wrote {out}/results.jsonl, shelf.md, episodes.csv, summary.csv, shelf_*.png",
-          file=sys.stderr)
-    return 1 if results.errors else 0
+    return engine.main_from(args, EXPERIMENT, jobs, out, config,
+                            "shelf.md, episodes.csv, summary.csv, shelf_*.png")
