@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.experiments import engine
-from bt_clutter.experiments.contextual import LABELS, PLANNERS, select
+from bt_clutter.experiments.contextual import LABELS, PLANNERS
+from bt_clutter.experiments.contextual_report import select
 from bt_clutter.experiments.engine import Experiment, Job
 from bt_clutter.experiments.results import Results
 
@@ -228,20 +229,15 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
                                      for p in PLANNERS if p in fails]))
     plot_moves(rows, out / "moves.png")
     lines += ["", "![moves](moves.png)", ""]
-    text = "\n".join(lines)
-    (out / "contextual_shelf.md").write_text(text, encoding="utf-8")
-    return text
+    return "\n".join(lines)
 
 
 def report(results: Results, out_dir: Path) -> str:
-    from bt_clutter.experiments.stats import write_csv
+    """``searches.csv``, ``contextual_shelf.md`` and ``moves.png``, from the results alone."""
+    from bt_clutter.experiments.stats import write_report
 
-    write_csv(out_dir / "searches.csv", results.rows)
-    text = report_from_rows(results.finished, out_dir)
-    if results.shortfall("searches"):
-        text += f"\n{results.shortfall('searches')}.\n"
-        (out_dir / "contextual_shelf.md").write_text(text, encoding="utf-8")
-    return text
+    return write_report(results, out_dir, rows_csv="searches.csv",
+                        markdown="contextual_shelf.md", label="searches", tables=report_from_rows)
 
 
 EXPERIMENT = Experiment("contextual-shelf", episode=episode, report=report, label="searches",

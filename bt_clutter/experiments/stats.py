@@ -17,6 +17,8 @@ helpers work on plain lists of row dicts, one row per run, so any experiment
 * :func:`fmt_mean_std`, :func:`fmt_p`, :func:`fmt_number` -- text for tables.
 * :func:`markdown_table` -- GitHub Markdown table from headers and rows.
 * :func:`write_csv` -- rows of dicts to CSV (columns in first-seen order).
+* :func:`write_report` -- a sweep's rows to CSV and its tables to Markdown, noting
+  jobs that are missing or failed.
 
     >>> rows = [{"a": "x", "v": 1}, {"a": "x", "v": 3}, {"a": "y", "v": 2}]
     >>> [(g["a"], g["v_mean"], g["n"]) for g in group_summary(rows, ["a"], ["v"])]
@@ -33,10 +35,13 @@ from __future__ import annotations
 
 import csv
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from bt_clutter.experiments.results import Results
 
 import numpy as np
 
@@ -218,3 +223,19 @@ def write_csv(path: str | Path, rows: Sequence[dict[str, Any]],
         for r in rows:
             w.writerow(r)
     return p
+
+
+def write_report(results: Results, out_dir: Path, *, rows_csv: str, markdown: str, label: str,
+                 tables: Callable[[Sequence[dict[str, Any]], Path], str]) -> str:
+    """A report from a results file alone: every row (failed ones too) to ``rows_csv``,
+    ``tables(finished rows, out_dir)`` (Markdown; figures it draws go to ``out_dir``) to
+    ``markdown``, with a line after its title when some of the ``label`` (``"searches"``)
+    are missing or failed. Returns the Markdown."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    write_csv(out_dir / rows_csv, results.rows)
+    text = tables(results.finished, out_dir)
+    if results.shortfall(label):
+        text = text.replace("\n\n", f"\n\n{results.shortfall(label)}; the tables use the "
+                                    "rest.\n\n", 1)
+    (out_dir / markdown).write_text(text, encoding="utf-8")
+    return text

@@ -7,6 +7,7 @@ from pathlib import Path
 
 from bt_clutter.experiments import contextual as exp
 from bt_clutter.experiments.backends import InlineBackend, LocalBackend
+from bt_clutter.experiments.contextual_report import table_4_1
 from bt_clutter.experiments.engine import comparable, redraw
 
 
@@ -61,7 +62,7 @@ def test_table_4_1_pairs_by_world() -> None:
              "moves": m} for i in range(4)
             for p, m in (("random", 9 + i), ("move-only", 5 + i), ("contextual-sc", 3 + i % 2),
                          ("contextual-mc", 2 + i % 2))]
-    t = {d["pair"]: d for d in exp.table_4_1(rows)}
+    t = {d["pair"]: d for d in table_4_1(rows)}
     assert t["Move-only & Contextual-SC"]["all_diff"] < 0
     assert t["Move-only & Contextual-SC"]["depth1_p"] is not None
     assert t["Contextual-SC & Contextual-MC"]["all_diff"] == -1.0
