@@ -76,7 +76,7 @@ class ContextualGridBelief(GridBelief):
 # pipeline, which may use open3d, and the grid's path must import neither pybullet nor
 # open3d (import-linter holds it). Loaded by name on the first shelf frame, as the plugin
 # manifests load modules.
-SHELF_BRIDGE = "bt_clutter.perception.shelf_contextual:perceive_contextual_shelf"
+SHELF_BRIDGE = "bt_clutter.perception.contextual_shelf:perceive_contextual_shelf"
 
 
 def _shelf_bridge() -> Any:

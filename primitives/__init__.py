@@ -16,7 +16,7 @@ PLUGIN = {
     "bt_clutter.primitives.grid_remove": {"primitive": ["grid.remove"]},
     "bt_clutter.primitives.grid_replace": {"primitive": ["grid.replace"]},
     "bt_clutter.primitives.categorize": {"primitive": ["categorize.oracle", "categorize.cloud"]},
-    "bt_clutter.primitives.shelf_contextual": {
+    "bt_clutter.primitives.contextual_shelf": {
         "primitive": ["shelf.relocate", "shelf.remove", "shelf.replace"]},
     "bt_clutter.primitives.shelf_categorize": {"primitive": ["shelf.categorize"]},
 }

@@ -39,7 +39,7 @@ from bt_clutter.params import Param
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._search import check_visible_object, parse_cell
-from bt_clutter.primitives.shelf_contextual import require_contextual_shelf
+from bt_clutter.primitives.contextual_shelf import require_contextual_shelf
 from bt_clutter.registry import register_primitive
 
 # The head camera renders a painted face at about this fraction of its paint's RGB (the

@@ -1,6 +1,6 @@
 """The contextual belief on the shelf: the shelf belief, the contextual belief and object tracks.
 
-Made by :mod:`bt_clutter.perception.shelf_contextual` from each camera frame of
+Made by :mod:`bt_clutter.perception.contextual_shelf` from each camera frame of
 a contextual search on the shelf; read by the planners and task nodes through
 its ``contextual`` part (:func:`bt_clutter.beliefs.contextual.as_contextual`)
 and by the shelf's contextual primitives (``shelf.categorize``,

@@ -8,7 +8,7 @@ import pytest
 from bt_clutter.beliefs.search_state import CellStatus
 from bt_clutter.domain.category_looks import LOOKS
 from bt_clutter.perception.contextual import contextual_perception
-from bt_clutter.perception.shelf_contextual import ObjectFeatures, front_roundness
+from bt_clutter.perception.contextual_shelf import ObjectFeatures, front_roundness
 from bt_clutter.primitives.shelf_categorize import ShelfCategorize, classify, expected_roundness
 from bt_clutter.sim.shelf_categories import make_contextual_shelf, scene_cells
 
@@ -72,7 +72,7 @@ def test_front_roundness_tells_an_arc_from_a_line() -> None:
 def test_a_same_colour_pair_linked_across_rows_is_split_at_the_gap() -> None:
     from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief
     from bt_clutter.domain.front_cells import FrontCells
-    from bt_clutter.perception.shelf_contextual import split_across_rows
+    from bt_clutter.perception.contextual_shelf import split_across_rows
 
     rng = np.random.default_rng(0)
     front = np.column_stack([rng.uniform(0.515, 0.575, 60), rng.uniform(0.03, 0.09, 60),
