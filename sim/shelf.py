@@ -154,7 +154,7 @@ def _touches(contact: Sequence[Any]) -> bool:
     """Whether a pybullet contact point is a touch: the bodies meet (distance <= 0) or the
     solver pushed them apart (normal force > 0). Bullet also reports points up to about
     4 mm apart (a mesh link's collision margin) that exchange no force; a link passing
-    that close, as the planner's :data:`~bt_clutter.sim.panda.OBSTACLE_MARGIN` allows,
+    that close, as the planner's :data:`~bt_clutter.sim.panda_kinematics.OBSTACLE_MARGIN` allows,
     is not a contact."""
     return float(contact[8]) <= 0.0 or float(contact[9]) > 0.0
 
@@ -436,13 +436,15 @@ REACH_FIELDS = ("ys", "grasp_x", "push_x", "pitched_grasp_x", "pitched_push_x")
 def reach_cache_file(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> Path | None:
     """Where the reach table of this layout is kept: ``$BT_CLUTTER_CACHE`` (default
     ``~/.cache/bt-clutter``), named by a hash of the layout, the tray, both hands and the
-    source of the robot and this module (any change there computes it afresh); None
-    when ``BT_CLUTTER_CACHE`` is empty (no disk cache)."""
+    source of the robot (every module of its class) and this module (any change there
+    computes it afresh); None when ``BT_CLUTTER_CACHE`` is empty (no disk cache)."""
     root = os.environ.get("BT_CLUTTER_CACHE", str(Path.home() / ".cache" / "bt-clutter"))
     if not root:
         return None
     digest = hashlib.sha256(repr((layout, tray, FRONT_HAND, PITCHED_HAND)).encode())
-    for source in (__file__, sys.modules[PandaRobot.__module__].__file__ or ""):
+    robot = [sys.modules[c.__module__].__file__ or "" for c in PandaRobot.__mro__
+             if c.__module__.startswith("bt_clutter.")]
+    for source in (__file__, *robot):
         digest.update(Path(source).read_bytes())
     return Path(root) / f"front-reach-{digest.hexdigest()[:16]}.npz"
 

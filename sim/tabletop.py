@@ -66,7 +66,8 @@ from bt_clutter.sim.bins import Bin, create_bins
 from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
-from bt_clutter.sim.panda import EE_LINK, IK_ITERATIONS, PATH_STEP, PandaRobot
+from bt_clutter.sim.panda import PandaRobot
+from bt_clutter.sim.panda_kinematics import EE_LINK, IK_ITERATIONS, PATH_STEP
 from bt_clutter.sim.pybullet_world import PHYSICS_DT, PybulletWorld
 from bt_clutter.sim.scene_file import resolve_scene
 from bt_clutter.sim.scenes import occupancy_density, separate_touching

@@ -11,7 +11,7 @@ from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.domain.gripper import PANDA_HAND
 from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from bt_clutter.sim.panda import CONTROL_DT, normalize_yaw
+from bt_clutter.sim.panda_kinematics import CONTROL_DT, normalize_yaw
 from bt_clutter.sim.tabletop import TabletopWorld
 
 H = BRICK_SIZES["2x2"][2]

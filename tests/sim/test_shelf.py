@@ -9,7 +9,7 @@ import pytest
 
 from bt_clutter.domain.shelf import SHELF, TRAY
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
-from bt_clutter.sim.panda import hand_quaternion
+from bt_clutter.sim.panda_kinematics import hand_quaternion
 from bt_clutter.sim.shelf import EDGE_PITCH, FRONT_PITCH, ShelfWorld
 from bt_clutter.sim.shelf_scenes import (
     KINDS,
