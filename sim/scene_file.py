@@ -32,7 +32,7 @@ from typing import Any
 
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.file_fields import Fields, read_scene_file, suggest
-from bt_clutter.sim import scenes
+from bt_clutter.sim import scene_geometry, scenes
 from bt_clutter.yamlsrc import YMap, YNode
 
 SORT_KEYS = ("color", "size")
@@ -79,7 +79,7 @@ class Scene:
     @property
     def density(self) -> float:
         """Occupancy density (bricks/m²) of the bricks' bounding box."""
-        return scenes.occupancy_density(self.bricks)
+        return scene_geometry.occupancy_density(self.bricks)
 
 
 # --------------------------------------------------------------------------- bricks
@@ -202,7 +202,7 @@ def _bricks(node: YNode, f: Fields) -> list[BrickSpec]:
         positions.append(r.node)
     if len(bricks) == len(raws):  # geometry checks only once every brick is readable
         named = [f"the brick at line {p.line}" for p in positions]
-        for sp in scenes.validate_bricks(bricks, name=lambda i: named[i]):
+        for sp in scene_geometry.validate_bricks(bricks, name=lambda i: named[i]):
             f.add(positions[sp.bricks[-1]], sp.message)
     return bricks
 
@@ -297,7 +297,7 @@ def scene_to_yaml(scene: Scene | Sequence[BrickSpec], name: str | None = None) -
         lines.append(f"name: {name}")
     if sort_by:
         lines.append(f"sort_by: {sort_by}")
-    lines.append(f"# occupancy density {scenes.occupancy_density(bricks):.1f} bricks/m²; "
+    lines.append(f"# occupancy density {scene_geometry.occupancy_density(bricks):.1f} bricks/m²; "
                  "x, y in metres, yaw in degrees")
     lines.append("bricks:")
     for i, b in enumerate(bricks):
@@ -305,10 +305,10 @@ def scene_to_yaml(scene: Scene | Sequence[BrickSpec], name: str | None = None) -
         deg = math.degrees(b.yaw) % 360.0
         if round(deg, 1) not in (0.0, 360.0):
             fields.append(f"yaw: {deg:.1f}")
-        if scenes.level(b) > 0:
+        if scene_geometry.level(b) > 0:
             below = [j for j, o in enumerate(bricks)
-                     if scenes.level(o) == scenes.level(b) - 1
-                     and scenes.footprint_gap(o, b) < 0]
+                     if scene_geometry.level(o) == scene_geometry.level(b) - 1
+                     and scene_geometry.footprint_gap(o, b) < 0]
             base = min(below, key=lambda j: (bricks[j].x - b.x) ** 2 + (bricks[j].y - b.y) ** 2,
                        default=None)
             fields.append(f"on: {base}" if base is not None else f"z: {b.z:.4f}")

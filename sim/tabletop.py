@@ -70,7 +70,7 @@ from bt_clutter.sim.panda import PandaRobot
 from bt_clutter.sim.panda_kinematics import EE_LINK, IK_ITERATIONS, PATH_STEP
 from bt_clutter.sim.pybullet_world import PHYSICS_DT, PybulletWorld
 from bt_clutter.sim.scene_file import resolve_scene
-from bt_clutter.sim.scenes import occupancy_density, separate_touching
+from bt_clutter.sim.scene_geometry import occupancy_density, separate_touching
 
 SOLVER_ITERATIONS = 30
 TABLE_THICKNESS = 0.04

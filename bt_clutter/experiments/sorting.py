@@ -192,7 +192,7 @@ def make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: in
     """One job per (density, trial, approach); every approach gets the same scene, which
     is also written to ``out_dir/scenes/`` (the row's ``scene`` is relative to ``out_dir``).
     A density of :data:`PATHOLOGICAL` stands for the packed scene of Fig. 2.19."""
-    from bt_clutter.sim import scenes
+    from bt_clutter.sim import scene_geometry
     from bt_clutter.sim.scene_file import Scene, scene_to_yaml
 
     jobs: list[Job] = []
@@ -209,8 +209,8 @@ def make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: in
                             encoding="utf-8")
             labels = {"seed": s,
                       "scene": str(path.relative_to(out_dir)),
-                      "scene_density": scenes.occupancy_density(bricks),
-                      "piled": scenes.piled_count(bricks)}
+                      "scene_density": scene_geometry.occupancy_density(bricks),
+                      "piled": scene_geometry.piled_count(bricks)}
             for approach, tree in trees.items():
                 jobs.append(Job(f"{name}-{approach}", seed=s, tree=tree, scene=tuple(bricks),
                                 params={"sort_by": sort_by}, max_ticks=max_ticks,

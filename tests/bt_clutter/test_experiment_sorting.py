@@ -14,7 +14,7 @@ from scipy import stats as sps
 from bt_clutter.experiments import sorting
 from bt_clutter.experiments.backends import InlineBackend, LocalBackend
 from bt_clutter.experiments.engine import redraw
-from bt_clutter.sim import scenes
+from bt_clutter.sim import scene_geometry, scenes
 from bt_clutter.sim.scene_file import load_scene_file
 
 TREES = {"naive": "trees/naive_sort.yaml", "manipulation": "trees/sort.yaml"}
@@ -148,7 +148,7 @@ def test_scene_seeds_are_derived_and_piling_grows_with_density() -> None:
     assert len({sorting.scene_seed(0, d, t) for d in range(3) for t in range(5)}) == 15
     assert [sorting.piled_for(d) for d in sorting.DENSITIES] == [0, 2, 4]
     bricks = scenes.generate_scene(18, 857.1, sorting.piled_for(857.1), sorting.scene_seed(0, 2, 0))
-    assert scenes.piled_count(bricks) >= 4
+    assert scene_geometry.piled_count(bricks) >= 4
 
 
 def test_cli_options_and_main(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from bt_clutter.sim import scenes
+from bt_clutter.sim import scene_geometry, scenes
 from bt_clutter.sim.scene_file import Scene, load_scene_file, resolve_scene, scene_to_yaml
 from bt_clutter.yamlsrc import SourceFileError
 
@@ -31,7 +31,7 @@ def test_example_scene_files_load_cleanly(name: str) -> None:
     scene = load_scene_file(ROOT / "trees" / "scenes" / f"{name}.yaml")
     assert scene.name == name
     assert len(scene.bricks) == 18
-    assert scenes.validate_bricks(scene.bricks) == []
+    assert scene_geometry.validate_bricks(scene.bricks) == []
 
 
 def test_example_densities_match_the_thesis() -> None:
@@ -215,7 +215,7 @@ def test_bricks_edge_to_edge_touch_and_do_not_overlap(tmp_path: Path) -> None:
 
 def test_touching_bricks_start_a_hair_apart() -> None:
     from bt_clutter.domain.duplo import BrickSpec
-    from bt_clutter.sim.scenes import SPAWN_GAP, footprint_gap, separate_touching
+    from bt_clutter.sim.scene_geometry import SPAWN_GAP, footprint_gap, separate_touching
 
     a = BrickSpec("2x2", "red", 0.50, 0.0, 0.0096)
     b = BrickSpec("2x2", "blue", 0.5314, 0.0, 0.0096)  # 0.4 mm in

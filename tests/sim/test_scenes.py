@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.domain.tabletop import SCENE_CENTER_XY, SCENE_MAX_HALF_EXTENTS
-from bt_clutter.sim import scenes
+from bt_clutter.sim import scene_geometry, scenes
 
 H = scenes.BRICK_HEIGHT
 
@@ -21,7 +21,7 @@ def brick(x: float, y: float, yaw_deg: float = 0.0, size: str = "2x2", z: float 
 
 
 def inside_scene_area(bricks: list[BrickSpec]) -> bool:
-    xmin, ymin, xmax, ymax = scenes.bounding_box(bricks)
+    xmin, ymin, xmax, ymax = scene_geometry.bounding_box(bricks)
     cx, cy = SCENE_CENTER_XY
     hx, hy = SCENE_MAX_HALF_EXTENTS
     eps = 1e-9
@@ -31,15 +31,15 @@ def inside_scene_area(bricks: list[BrickSpec]) -> bool:
 
 def assert_piles_supported(bricks: list[BrickSpec]) -> None:
     for b in bricks:
-        lv = scenes.level(b)
+        lv = scene_geometry.level(b)
         assert abs(b.z - (lv + 0.5) * H) < 1e-9
         if lv == 0:
             continue
-        below = [o for o in bricks if scenes.level(o) == lv - 1]
-        assert scenes.support_fraction(b, below) >= scenes.MIN_SUPPORT - 1e-9
+        below = [o for o in bricks if scene_geometry.level(o) == lv - 1]
+        assert scene_geometry.support_fraction(b, below) >= scene_geometry.MIN_SUPPORT - 1e-9
         # the centre of mass is over a brick below
         centre = BrickSpec("2x2", "red", b.x, b.y, b.z, 0.0)
-        assert any(scenes.support_fraction(centre, [o], samples=1) == 1.0 for o in below)
+        assert any(scene_geometry.support_fraction(centre, [o], samples=1) == 1.0 for o in below)
 
 
 # --------------------------------------------------------------------------- geometry
@@ -47,9 +47,9 @@ def assert_piles_supported(bricks: list[BrickSpec]) -> None:
 
 def test_gap_of_axis_aligned_neighbours_is_their_distance() -> None:
     a, b = brick(0.0, 0.0), brick(0.0318 + 0.002, 0.0)
-    assert scenes.footprint_gap(a, b) == pytest.approx(0.002)
-    assert not scenes.overlaps(a, b)
-    assert scenes.overlaps(a, b, clearance=0.003)
+    assert scene_geometry.footprint_gap(a, b) == pytest.approx(0.002)
+    assert not scene_geometry.overlaps(a, b)
+    assert scene_geometry.overlaps(a, b, clearance=0.003)
 
 
 def test_rotated_square_overlap_found_by_separating_axes() -> None:
@@ -57,22 +57,22 @@ def test_rotated_square_overlap_found_by_separating_axes() -> None:
     # a 45-degree square whose corner pokes into ``a`` although the centres are far apart
     r45 = 0.0159 * math.sqrt(2.0)  # centre-to-corner of the rotated square
     poke = brick(0.0159 + r45 - 0.003, 0.0, yaw_deg=45)
-    assert scenes.overlaps(a, poke)
+    assert scene_geometry.overlaps(a, poke)
     clear = brick(0.0159 + r45 + 0.001, 0.0, yaw_deg=45)
-    assert not scenes.overlaps(a, clear)
-    assert scenes.footprint_gap(a, clear) == pytest.approx(0.001, abs=1e-9)
+    assert not scene_geometry.overlaps(a, clear)
+    assert scene_geometry.footprint_gap(a, clear) == pytest.approx(0.001, abs=1e-9)
 
 
 def test_stacked_bricks_do_not_overlap_but_sunk_ones_do() -> None:
     base = brick(0.5, 0.0, size="2x4")
-    assert not scenes.overlaps(base, brick(0.5, 0.0, z=1.5 * H))
-    assert scenes.overlaps(base, brick(0.5, 0.0, z=1.0 * H))
+    assert not scene_geometry.overlaps(base, brick(0.5, 0.0, z=1.5 * H))
+    assert scene_geometry.overlaps(base, brick(0.5, 0.0, z=1.0 * H))
 
 
 def test_occupancy_density_of_two_bricks_is_n_over_bounding_box_area() -> None:
     bricks = [brick(0.0, 0.0), brick(0.1, 0.05)]
     area = (0.1 + 0.0318) * (0.05 + 0.0318)
-    assert scenes.occupancy_density(bricks) == pytest.approx(2 / area)
+    assert scene_geometry.occupancy_density(bricks) == pytest.approx(2 / area)
 
 
 # --------------------------------------------------------------------------- generator
@@ -83,9 +83,9 @@ def test_occupancy_density_of_two_bricks_is_n_over_bounding_box_area() -> None:
 def test_thesis_densities_are_hit(density: float, piled: int, seed: int) -> None:
     bricks = scenes.generate_scene(n_bricks=18, density=density, piled=piled, seed=seed)
     assert len(bricks) == 18
-    assert scenes.occupancy_density(bricks) == pytest.approx(density, rel=0.05)
-    assert scenes.piled_count(bricks) >= piled
-    assert scenes.validate_bricks(bricks, clearance=scenes.CLEARANCE * 0.999) == []
+    assert scene_geometry.occupancy_density(bricks) == pytest.approx(density, rel=0.05)
+    assert scene_geometry.piled_count(bricks) >= piled
+    assert scene_geometry.validate_bricks(bricks, clearance=scene_geometry.CLEARANCE * 0.999) == []
     assert inside_scene_area(bricks)
     assert_piles_supported(bricks)
 
@@ -98,8 +98,8 @@ def test_generated_scenes_never_overlap(n: int, density: float, seed: int, yaw: 
     bricks = scenes.generate_scene(n_bricks=n, density=density, piled=piled, seed=seed, yaw=yaw)
     for i, a in enumerate(bricks):
         for b in bricks[i + 1:]:
-            assert not scenes.overlaps(a, b, clearance=scenes.CLEARANCE * 0.999)
-    assert scenes.occupancy_density(bricks) == pytest.approx(density, rel=0.05)
+            assert not scene_geometry.overlaps(a, b, clearance=scene_geometry.CLEARANCE * 0.999)
+    assert scene_geometry.occupancy_density(bricks) == pytest.approx(density, rel=0.05)
     assert inside_scene_area(bricks)
     assert_piles_supported(bricks)
     if yaw == "aligned":
@@ -124,8 +124,8 @@ def test_colours_and_sizes_are_balanced_and_restricted() -> None:
 def test_default_scene_is_a_cluttered_mixed_scene_with_a_pile() -> None:
     bricks = scenes.default_scene()
     assert len(bricks) == 18
-    assert scenes.occupancy_density(bricks) == pytest.approx(526.3, rel=0.05)
-    assert 2 <= scenes.piled_count(bricks) <= 6
+    assert scene_geometry.occupancy_density(bricks) == pytest.approx(526.3, rel=0.05)
+    assert 2 <= scene_geometry.piled_count(bricks) <= 6
     assert {b.size for b in bricks} == {"2x2", "2x4"}
     assert len({b.color for b in bricks}) == 4
 
@@ -149,18 +149,18 @@ def test_pathological_scene_is_tight_and_level() -> None:
     assert len(bricks) == 18
     assert {b.z for b in bricks} == {H / 2}
     assert all(b.yaw == 0.0 for b in bricks)
-    assert scenes.validate_bricks(bricks, clearance=0.001) == []
-    nearest = [min(scenes.footprint_gap(a, b) for b in bricks if b is not a) for a in bricks]
+    assert scene_geometry.validate_bricks(bricks, clearance=0.001) == []
+    nearest = [min(scene_geometry.footprint_gap(a, b) for b in bricks if b is not a) for a in bricks]
     assert np.allclose(nearest, scenes.PATHOLOGICAL_GAP, atol=1e-9)
     assert inside_scene_area(bricks)
     # tightly packed: the bricks cover most of their bounding box
-    xmin, ymin, xmax, ymax = scenes.bounding_box(bricks)
+    xmin, ymin, xmax, ymax = scene_geometry.bounding_box(bricks)
     covered = sum(scenes.BRICK_SIZES[b.size][0] * scenes.BRICK_SIZES[b.size][1] for b in bricks)
     assert covered / ((xmax - xmin) * (ymax - ymin)) > 0.8
 
 
 def test_validate_reports_floating_and_off_table_bricks() -> None:
     bricks = [brick(0.5, 0.0), brick(0.5, 0.2, z=2.5 * H), brick(2.0, 0.0)]
-    messages = [p.message for p in scenes.validate_bricks(bricks)]
+    messages = [p.message for p in scene_geometry.validate_bricks(bricks)]
     assert any("brick 1 floats" in m for m in messages)
     assert any("brick 2" in m and "off the table" in m for m in messages)
