@@ -62,8 +62,19 @@ def _fail(node: Any, exc: Exception, where: str | None = None) -> Status:
     return Status.FAILURE
 
 
-# The two copies below add no operation to py_trees' own on the path without an
-# exception (the try blocks are free), so guarded trees tick as fast as unguarded ones.
+# The two copies below add nothing to py_trees' own on the path without an exception
+# but one call (the try blocks are free), so guarded trees tick as fast as unguarded ones.
+
+
+def _finish(self: Any, new_status: Status) -> None:
+    """The end of py_trees 2.6's tick: an invalid status becomes INVALID (logged), a
+    finished node stops, the status is set."""
+    if new_status not in list(Status):  # as py_trees does (same cost)
+        self.logger.error(f"A behaviour returned an invalid status, setting to INVALID [{new_status}][{self.name}]")
+        new_status = Status.INVALID
+    if new_status != Status.RUNNING:
+        self.stop(new_status)
+    self.status = new_status
 
 
 def _guarded_behaviour_tick(self: Any) -> Iterator[Behaviour]:
@@ -76,12 +87,7 @@ def _guarded_behaviour_tick(self: Any) -> Iterator[Behaviour]:
         new_status = self.update()
     except Exception as exc:
         new_status = _fail(self, exc)
-    if new_status not in list(Status):  # as py_trees does (same cost)
-        self.logger.error(f"A behaviour returned an invalid status, setting to INVALID [{new_status}][{self.name}]")
-        new_status = Status.INVALID
-    if new_status != Status.RUNNING:
-        self.stop(new_status)
-    self.status = new_status
+    _finish(self, new_status)
     yield self
 
 
@@ -100,12 +106,7 @@ def _guarded_decorator_tick(self: Any) -> Iterator[Behaviour]:
         new_status = self.update()
     except Exception as exc:
         new_status = _fail(self, exc)
-    if new_status not in list(Status):  # as py_trees does (same cost)
-        self.logger.error(f"A behaviour returned an invalid status, setting to INVALID [{new_status}][{self.name}]")
-        new_status = Status.INVALID
-    if new_status != Status.RUNNING:
-        self.stop(new_status)
-    self.status = new_status
+    _finish(self, new_status)
     yield self
 
 

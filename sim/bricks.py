@@ -41,10 +41,12 @@ class BrickBody:
 
     @property
     def size(self) -> str:
+        """The size class (a key of :data:`~bt_clutter.domain.duplo.BRICK_SIZES`)."""
         return self.spec.size
 
     @property
     def color(self) -> str:
+        """The colour name (a key of :data:`~bt_clutter.domain.duplo.COLORS`)."""
         return self.spec.color
 
     @property

@@ -60,22 +60,27 @@ class ContextualBelief:
 
     @property
     def mrf(self) -> PairwiseMRF:
+        """The co-occurrence MRF the solver runs on."""
         return self.solver.mrf
 
     @property
     def marginals(self) -> np.ndarray:
+        """The last inference's marginals, (m, S): per cell, per state."""
         return self.inference.marginals
 
     @property
     def p_y(self) -> np.ndarray:
+        """The last inference's P_Y, (m,): where the target is, per cell."""
         return self.inference.p_y
 
     @property
     def entropy(self) -> float:
+        """H(Y) of the last inference: the uncertainty about where the target is."""
         return self.inference.entropy
 
     @property
     def target_visible(self) -> bool:
+        """Whether the target has been seen (the search is over)."""
         return self.state.target_visible
 
     def find(self, label: str) -> tuple[int, int] | None:
@@ -89,6 +94,7 @@ class ContextualBelief:
 
     @property
     def unknown_count(self) -> int:
+        """How many cells are still unknown."""
         return self.state.unknown_count
 
 

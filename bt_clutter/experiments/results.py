@@ -96,14 +96,17 @@ class Results:
 
     @property
     def config(self) -> Mapping[str, Any]:
+        """The options that define the jobs (the header's)."""
         return self.header.config
 
     @property
     def experiment(self) -> str:
+        """The experiment's name (the header's)."""
         return self.header.experiment
 
     @property
     def directory(self) -> Path:
+        """The sweep's output directory, where the report writes."""
         return self.path.parent
 
     @property

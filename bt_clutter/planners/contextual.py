@@ -151,10 +151,12 @@ class GainModel:
 
     @property
     def solver(self) -> Solver:
+        """The belief's MRF solver (its conditioned solves are what the gains cost)."""
         return self.belief.solver
 
     @property
     def state(self) -> SearchState:
+        """The belief's cells and objects."""
         return self.belief.state
 
     def _infer(self, evidence: Evidence, unseen: np.ndarray) -> Any:
