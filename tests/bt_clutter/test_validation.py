@@ -20,63 +20,142 @@ def only(path) -> str:
     return found[0]
 
 
-def test_unknown_node_type_suggests_closest(write_tree):
-    path = write_tree("""
+# One bad tree, one problem: (tree, how the message is matched, the message); a message
+# that starts with ":" follows the file's path.
+ONE_PROBLEM = [
+    pytest.param("""
         tree: t
         root:
           sequence:
             - succes
-    """)
-    assert only(path) == f"{path}:4:7: unknown node type 'succes' (did you mean 'success'?)"
-
-
-def test_unknown_parameter_suggests_closest(write_tree):
-    path = write_tree("""
+    """, "==",
+                 ":4:7: unknown node type 'succes' (did you mean 'success'?)",
+                 id="unknown node type suggests closest"),
+    pytest.param("""
         tree: t
         root:
           retry: {attemps: 2, child: success}
-    """)
-    assert only(path).startswith(f"{path}:3:11: node 'retry' has no parameter 'attemps' "
-                                 "(did you mean 'attempts'?)")
-
-
-def test_missing_required_parameter(write_tree):
-    path = write_tree("""
+    """, "startswith",
+                 ":3:11: node 'retry' has no parameter 'attemps' (did you mean 'attempts'?)",
+                 id="unknown parameter suggests closest"),
+    pytest.param("""
         tree: t
         root:
           for_each: {as: item, child: success}
-    """)
-    msg = only(path)
-    assert msg.startswith(f"{path}:3:3: node 'for_each' needs parameter 'items'")
-
-
-def test_mistyped_parameter(write_tree):
-    path = write_tree("""
+    """, "startswith",
+                 ":3:3: node 'for_each' needs parameter 'items'",
+                 id="missing required parameter"),
+    pytest.param("""
         tree: t
         root:
           tick_counter: {duration: soon}
-    """)
-    assert only(path) == (f"{path}:3:28: node 'tick_counter': parameter 'duration' "
-                          'expected an integer, got string "soon"')
-
-
-def test_choice_parameter(write_tree):
-    path = write_tree("""
+    """, "==",
+                 ":3:28: node 'tick_counter': parameter 'duration' expected an integer, got "
+                 'string "soon"',
+                 id="mistyped parameter"),
+    pytest.param("""
         tree: t
         root:
           parallel: {policy: all_of_them, children: [success]}
-    """)
-    assert "parameter 'policy' expected one of 'success_on_all'" in only(path)
-
-
-def test_composite_without_children(write_tree):
-    path = write_tree("""
+    """, "in",
+                 "parameter 'policy' expected one of 'success_on_all'",
+                 id="choice parameter"),
+    pytest.param("""
         tree: t
         root:
           selector: []
-    """)
-    assert only(path) == (f"{path}:3:13: node 'selector' needs at least one child "
-                          "(a non-empty 'children' list)")
+    """, "==",
+                 ":3:13: node 'selector' needs at least one child (a non-empty 'children' list)",
+                 id="composite without children"),
+    pytest.param("""
+        tree: t
+        root:
+          success: {}
+          failure: {}
+    """, "in",
+                 "a node is a mapping with exactly one key",
+                 id="node mapping with two types"),
+    pytest.param("""
+        tree: t
+        primitives: {spread: testing.scripted}
+        root:
+          primitive: {slot: spred}
+    """, "==",
+                 ":4:21: primitive slot 'spred' is not bound (did you mean 'spread'?); bind it "
+                 "under 'primitives:' (bound slots: spread)",
+                 id="unbound slot"),
+    pytest.param("""
+        tree: t
+        primitives: {spread: testing.scripted}
+        root:
+          primitive: {slot: spread, stepz: 3}
+    """, "in",
+                 "primitive slot 'spread' has no parameter 'stepz' (did you mean 'steps'?)",
+                 id="primitive params checked against the bound class"),
+    pytest.param("""
+        tree: t
+        root:
+          sequence:
+            - set: {key: count, value: 1}
+            - condition: {key: cuont, op: ">", value: 0}
+    """, "==",
+                 ":5:7: node 'condition' reads blackboard key '/cuont' but nothing writes it "
+                 "(did you mean '/count'?); declare it under 'inputs:' if it comes from outside",
+                 id="blackboard read nothing writes"),
+    pytest.param("""
+        tree: t
+        params: {n: 2}
+        root:
+          retry: {attempts: $m, child: success}
+    """, "in",
+                 "unknown parameter '$m'",
+                 id="unknown tree parameter reference"),
+    pytest.param("""
+        tree: t
+        world: {type: clok}
+        root: success
+    """, "in",
+                 "unknown world type 'clok' (did you mean 'clock'?)",
+                 id="unknown world and world param"),
+    pytest.param("""
+        tree: t
+        root:
+          observe: {pipeline: nothing_like_it}
+    """, "in",
+                 "unknown perception pipeline 'nothing_like_it'",
+                 id="unknown perception pipeline"),
+    pytest.param("""
+        tree: t
+        root:
+          parallel:
+            policy: success_on_selected
+            selected: [fetch, wach]
+            children: [{success: {name: fetch}}, {running: {name: watch}}]
+    """, "==",
+                 ":5:23: node 'parallel': parameter 'selected': no child named 'wach' (did you "
+                 "mean 'watch'?); children: fetch, watch",
+                 id="parallel selected names are checked with a suggestion"),
+    pytest.param("""
+        tree: t
+        root:
+          parallel:
+            policy: success_on_selected
+            children: [success, running]
+    """, "startswith",
+                 ":3:3: node 'parallel': parameter 'selected': policy success_on_selected needs "
+                 "'selected'",
+                 id="parallel success on selected needs selected"),
+]
+
+
+@pytest.mark.parametrize("tree,how,message", ONE_PROBLEM)
+def test_one_problem_with_its_position(write_tree, tree: str, how: str, message: str) -> None:
+    path = write_tree(tree)
+    found = only(path)
+    expected = f"{path}{message}" if message.startswith(":") else message
+    matched = {"==": found == expected, "startswith": found.startswith(expected),
+               "in": expected in found}
+    assert matched[how], found
 
 
 def test_decorator_needs_exactly_one_child(write_tree):
@@ -96,27 +175,6 @@ def test_decorator_needs_exactly_one_child(write_tree):
                             "one 'child'") for p in found)
 
 
-def test_node_mapping_with_two_types(write_tree):
-    path = write_tree("""
-        tree: t
-        root:
-          success: {}
-          failure: {}
-    """)
-    assert "a node is a mapping with exactly one key" in only(path)
-
-
-def test_unbound_slot(write_tree):
-    path = write_tree("""
-        tree: t
-        primitives: {spread: testing.scripted}
-        root:
-          primitive: {slot: spred}
-    """)
-    assert only(path) == (f"{path}:4:21: primitive slot 'spred' is not bound (did you mean "
-                          "'spread'?); bind it under 'primitives:' (bound slots: spread)")
-
-
 def test_slot_bound_to_unimportable_or_non_primitive(write_tree):
     path = write_tree("""
         tree: t
@@ -132,29 +190,6 @@ def test_slot_bound_to_unimportable_or_non_primitive(write_tree):
                         "expected a class with plan() and execute()")
     assert found[2].startswith(f"{path}:5:6: unknown primitive 'testing.scriptd' "
                                "(did you mean 'testing.scripted'?)")
-
-
-def test_primitive_params_checked_against_the_bound_class(write_tree):
-    path = write_tree("""
-        tree: t
-        primitives: {spread: testing.scripted}
-        root:
-          primitive: {slot: spread, stepz: 3}
-    """)
-    assert "primitive slot 'spread' has no parameter 'stepz' (did you mean 'steps'?)" in only(path)
-
-
-def test_blackboard_read_nothing_writes(write_tree):
-    path = write_tree("""
-        tree: t
-        root:
-          sequence:
-            - set: {key: count, value: 1}
-            - condition: {key: cuont, op: ">", value: 0}
-    """)
-    assert only(path) == (f"{path}:5:7: node 'condition' reads blackboard key '/cuont' but "
-                          "nothing writes it (did you mean '/count'?); declare it under "
-                          "'inputs:' if it comes from outside")
 
 
 def test_declared_inputs_and_initial_blackboard_are_fine(write_tree):
@@ -203,16 +238,6 @@ def test_include_unknown_param_and_missing_file(write_tree):
     assert any(p.startswith(f"{path}:5:23: included file not found") for p in found)
 
 
-def test_unknown_tree_parameter_reference(write_tree):
-    path = write_tree("""
-        tree: t
-        params: {n: 2}
-        root:
-          retry: {attempts: $m, child: success}
-    """)
-    assert "unknown parameter '$m'" in only(path)
-
-
 def test_unknown_top_level_key_and_missing_root(write_tree):
     path = write_tree("""
         tree: t
@@ -222,15 +247,6 @@ def test_unknown_top_level_key_and_missing_root(write_tree):
     assert found[0] == (f"{path}:1:1: missing 'root': the tree's root node")
     assert found[1].startswith(f"{path}:2:1: unknown top-level key 'primitive' "
                                "(did you mean 'primitives'?)")
-
-
-def test_unknown_world_and_world_param(write_tree):
-    path = write_tree("""
-        tree: t
-        world: {type: clok}
-        root: success
-    """)
-    assert "unknown world type 'clok' (did you mean 'clock'?)" in only(path)
 
 
 def test_all_problems_of_a_file_at_once(write_tree):
@@ -245,41 +261,7 @@ def test_all_problems_of_a_file_at_once(write_tree):
     assert len(problems(path)) == 3
 
 
-def test_unknown_perception_pipeline(write_tree):
-    path = write_tree("""
-        tree: t
-        root:
-          observe: {pipeline: nothing_like_it}
-    """)
-    assert "unknown perception pipeline 'nothing_like_it'" in only(path)
-
-
 # ---------------------------------------------------------------- issue 8
-
-
-def test_parallel_selected_names_are_checked_with_a_suggestion(write_tree):
-    path = write_tree("""
-        tree: t
-        root:
-          parallel:
-            policy: success_on_selected
-            selected: [fetch, wach]
-            children: [{success: {name: fetch}}, {running: {name: watch}}]
-    """)
-    assert only(path) == (f"{path}:5:23: node 'parallel': parameter 'selected': no child named "
-                          "'wach' (did you mean 'watch'?); children: fetch, watch")
-
-
-def test_parallel_success_on_selected_needs_selected(write_tree):
-    path = write_tree("""
-        tree: t
-        root:
-          parallel:
-            policy: success_on_selected
-            children: [success, running]
-    """)
-    assert only(path).startswith(f"{path}:3:3: node 'parallel': parameter 'selected': policy "
-                                 "success_on_selected needs 'selected'")
 
 
 def test_whole_node_errors_point_at_the_node_key_in_block_style(write_tree):
