@@ -27,3 +27,16 @@ def write_tree(tmp_path: Path) -> Callable[..., Path]:
         return path
 
     return write
+
+
+@pytest.fixture
+def clock_tree(write_tree: Callable[..., Path]) -> Callable[..., Path]:
+    """Write a tree on the clock world with the scripted primitive bound to ``slot``
+    (default ``work``); ``root`` is the YAML under ``root:`` (dedented)."""
+
+    def write(root: str, slot: str = "work", name: str = "tree.yaml") -> Path:
+        body = textwrap.indent(textwrap.dedent(root).strip("\n"), "  ")
+        return write_tree(f"tree: t\nworld: clock\nprimitives: {{{slot}: testing.scripted}}\n"
+                          f"root:\n{body}\n", name)
+
+    return write

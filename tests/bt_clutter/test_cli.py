@@ -287,13 +287,9 @@ def test_render_dot_quotes_ids_and_parses(tmp_path):
     assert "manipulation-aided sorting, as published" in graph.get_label()
 
 
-def test_summary_says_what_ran_and_how(write_tree, tmp_path, capsys):
+def test_summary_says_what_ran_and_how(clock_tree, tmp_path, capsys):
     out = tmp_path / "s.json"
-    path = write_tree("""
-        tree: t
-        world: clock
-        primitives: {work: testing.scripted}
-        root:
+    path = clock_tree("""
           repeat_until:
             max: 5
             condition: {check_blackboard_variable_exists: {key: last_outcome}}

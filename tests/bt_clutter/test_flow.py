@@ -95,16 +95,12 @@ def test_increment_respects_max(write_tree):
     assert py_trees.blackboard.Blackboard.get("/h") == 3
 
 
-def test_primitive_plan_failure_is_a_reasoned_failure(write_tree):
-    summary = run_tree(write_tree("""
-        tree: t
-        world: clock
-        primitives: {pick_drop: testing.scripted}
-        root:
+def test_primitive_plan_failure_is_a_reasoned_failure(clock_tree):
+    summary = run_tree(clock_tree("""
           selector:
             - primitive: {slot: pick_drop, fail: unreachable, fail_in_plan: true}
             - condition: {key: last_failure, op: "==", value: unreachable}
-    """))
+    """, slot="pick_drop"))
     assert summary["status"] == "success"
     stats = summary["primitives"]["pick_drop"]
     assert stats["executions"] == 0 and stats["plan_failures"] == 1

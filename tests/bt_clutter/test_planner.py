@@ -175,29 +175,12 @@ def _brute(k: Knowledge, horizon: int, model: str) -> int:
         for a, b in moves(s):
             t = dict(s)
             t[a], t[b] = "free", "occupied"
-            # cells revealed earlier stay counted; in the guaranteed model a
-            # revealed cell still blocks the view behind it
-            new = frozenset(rev | revealed_with(t, rev))
-            best = max(best, go(t, new, depth - 1))
+            # cells revealed earlier stay counted (in the guaranteed model a revealed
+            # cell still blocks the view behind it: revealed() stops at it)
+            best = max(best, go(t, frozenset(rev | revealed(t)), depth - 1))
         return best
 
-    def revealed_with(s: dict, rev: frozenset) -> set:
-        if model == "optimistic":
-            return revealed(s)
-        out = set()
-        for c in range(cols):
-            for r in range(rows):
-                v = s[(r, c)]
-                if v == "occupied":
-                    break
-                if v == "unknown":
-                    if (r, c) not in rev:
-                        out.add((r, c))
-                    break
-        return out
-
-    start = frozenset()  # cells visible now are not gain
-    initially = revealed_with(state, start) if model == "guaranteed" else revealed(state)
+    initially = revealed(state)  # cells visible now are not gain
     return go(state, frozenset(initially), horizon) - len(initially)
 
 

@@ -92,12 +92,8 @@ def test_eternal_guard_takes_a_subtree_and_ticks_like_the_py_trees_demo(write_tr
     assert got[2] == ("c=FAILURE", "w1=INVALID", "w2=INVALID", "task=INVALID", "guard=FAILURE")
 
 
-def test_timeout_lets_the_child_run_exactly_its_seconds(write_tree):
-    summary = run_tree(write_tree("""
-        tree: t
-        world: clock
-        primitives: {work: testing.scripted}
-        root:
+def test_timeout_lets_the_child_run_exactly_its_seconds(clock_tree):
+    summary = run_tree(clock_tree("""
           timeout:
             seconds: 1.0
             child: {primitive: {slot: work, steps: 10, dt: 0.25}}

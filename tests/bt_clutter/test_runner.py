@@ -79,14 +79,10 @@ def test_exception_reason_reaches_the_summary(write_tree):
     assert summary["reason"] == "RuntimeError in update: boom"
 
 
-def test_ctrl_c_halts_running_primitive_and_keeps_recording(write_tree, tmp_path):
+def test_ctrl_c_halts_running_primitive_and_keeps_recording(clock_tree, tmp_path):
     rrd = tmp_path / "run.rrd"
     out = tmp_path / "s.json"
-    path = write_tree("""
-        tree: t
-        world: clock
-        primitives: {work: testing.scripted}
-        root:
+    path = clock_tree("""
           parallel:
             policy: success_on_all
             children:

@@ -42,14 +42,15 @@ def events_of(summary_run):
     return [(e.tick, e.kind, e.node, e.message) for e in summary_run.events]
 
 
-def run(write_tree, text, **kwargs):
-    """Run a tree and return its RunState (events, transitions) through on_tick."""
+def run(write, text, **kwargs):
+    """Run the tree ``write(text)`` writes (write_tree or clock_tree); the summary and the
+    RunState (events, transitions) through on_tick."""
     seen = {}
 
     def keep(tick, loaded):
         seen["run"] = loaded.ctx.run
 
-    summary = run_tree(write_tree(text), on_tick=keep, registry=REGISTRY, **kwargs)
+    summary = run_tree(write(text), on_tick=keep, registry=REGISTRY, **kwargs)
     return summary, seen["run"]
 
 
@@ -70,12 +71,8 @@ def test_for_each_child_succeeding_three_times_is_three_events(write_tree):
     assert steps == [(1, "INVALID", "SUCCESS"), (2, "SUCCESS", "SUCCESS"), (3, "SUCCESS", "SUCCESS")]
 
 
-def test_failures_on_consecutive_ticks_are_each_logged(write_tree):
-    _, state = run(write_tree, """
-        tree: t
-        world: clock
-        primitives: {work: testing.scripted}
-        root:
+def test_failures_on_consecutive_ticks_are_each_logged(clock_tree):
+    _, state = run(clock_tree, """
           retry:
             name: try
             attempts: 3
@@ -88,12 +85,8 @@ def test_failures_on_consecutive_ticks_are_each_logged(write_tree):
                       (3, "try", "final failure [status: 3 failure from 3]")]
 
 
-def test_events_follow_time_and_carry_the_time_they_happened(write_tree):
-    _, state = run(write_tree, """
-        tree: t
-        world: clock
-        primitives: {work: testing.scripted}
-        root:
+def test_events_follow_time_and_carry_the_time_they_happened(clock_tree):
+    _, state = run(clock_tree, """
           repeat_until:
             name: loop
             max: 2
