@@ -40,7 +40,7 @@ _MODULES = {
     "bt_clutter.primitives.grid_remove": ["contextual_grid.remove"],
     "bt_clutter.primitives.grid_replace": ["contextual_grid.replace"],
     "bt_clutter.primitives.categorize": ["categorize.oracle", "categorize.cloud"],
-    "bt_clutter.primitives.shelf_contextual": [
+    "bt_clutter.primitives.contextual_shelf": [
         "shelf_contextual.relocate", "shelf_contextual.remove", "shelf_contextual.replace"],
     "bt_clutter.primitives.shelf_categorize": ["shelf_contextual.categorize"],
 }

@@ -96,14 +96,17 @@ class Results:
 
     @property
     def config(self) -> Mapping[str, Any]:
+        """The options that define the jobs (the header's)."""
         return self.header.config
 
     @property
     def experiment(self) -> str:
+        """The experiment's name (the header's)."""
         return self.header.experiment
 
     @property
     def directory(self) -> Path:
+        """The sweep's output directory, where the report writes."""
         return self.path.parent
 
     @property
@@ -115,6 +118,18 @@ class Results:
     @property
     def errors(self) -> list[dict[str, Any]]:
         return [r for r in self.rows if r.get("status") == "error"]
+
+    @property
+    def finished(self) -> list[dict[str, Any]]:
+        """The rows of jobs that ran to their end (not error rows): what reports use."""
+        return [r for r in self.rows if r.get("status") != "error"]
+
+    def shortfall(self, label: str) -> str:
+        """``"N of M LABEL are missing or failed (see results.jsonl)"``, or ``""`` when
+        every job finished (a report says so next to its tables)."""
+        gap = len(self.header.jobs) - len(self.finished)
+        return (f"{gap} of {len(self.header.jobs)} {label} are missing or failed (see "
+                f"{FILENAME})") if gap else ""
 
 
 def _path(where: str | Path) -> Path:

@@ -4,7 +4,7 @@
 issue 10); on the shelf a cell is a place on the support
 (:class:`~bt_clutter.domain.front_cells.FrontCells`). These primitives turn a
 cell action into the shelf primitives' moves on the
-:class:`~bt_clutter.perception.shelf_contextual.ContextualShelfBelief` and run
+:class:`~bt_clutter.beliefs.contextual_shelf.ContextualShelfBelief` and run
 those (the physical motions, reach checks and failure reasons are the shelf
 search's: ``shelf_search.relocate``, ``shelf_search.remove``, ``shelf_search.replace``):
 
