@@ -666,7 +666,8 @@ class _Loader:
         own_problems = len(self.problems) > before
         if entry.name == "primitive" and isinstance(params.get("slot"), str):
             self.used_slots.append((params["slot"], values.get("slot", at)))
-        writes = [ctx.key(k) for k in resolve_keys(entry.writes, params)]
+        children = [c.name for c in kwargs.get("children", []) if c is not None]
+        writes = [ctx.key(k) for k in resolve_keys(entry.writes, params, children)]
         if own_problems or any(v is None for k, v in kwargs.items() if k in ("child", *node_params)) \
                 or any(c is None for c in kwargs.get("children", [])):
             # Keep what the node would have written, so one mistake does not also

@@ -13,6 +13,7 @@ maps them to absolute blackboard keys (subtree scopes, remaps). A declared key
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, ClassVar
 
 import py_trees
@@ -23,14 +24,25 @@ from bt_clutter.context import Context
 _MISSING = object()
 
 
-def resolve_keys(declared: tuple[str, ...], params: dict[str, Any]) -> list[str]:
+def resolve_keys(declared: tuple[str, ...], params: dict[str, Any],
+                 children: Sequence[str] = ()) -> list[str]:
     """Turn declared keys into logical key names: ``"belief"`` as it is, ``"$items"``
     the key named by parameter ``items``, ``"$checks[].key"`` the ``key`` field of
-    every entry of list parameter ``checks``."""
+    every entry of list parameter ``checks``, ``"$namespace/#checks"`` the keys
+    ``namespace/1`` .. ``namespace/N`` for the N entries of ``checks`` (what py_trees
+    writes under a namespace), and ``"/{child}_done"`` one key per child, ``{child}``
+    being the child's name in lower case with spaces as ``_`` (py_trees' idioms)."""
     keys = []
     for k in declared:
         k = k.rstrip("?")  # "key?" marks an optional read (not checked at load time)
-        if k.startswith("$") and "[]." in k:
+        if k.startswith("$") and "/#" in k:
+            name, _, counted = k[1:].partition("/#")
+            base, entries = params.get(name), params.get(counted)
+            if isinstance(base, str) and base and isinstance(entries, list):
+                keys.extend(f"{base.rstrip('/')}/{i}" for i in range(1, len(entries) + 1))
+        elif "{child}" in k:
+            keys.extend(k.replace("{child}", c.lower().replace(" ", "_")) for c in children)
+        elif k.startswith("$") and "[]." in k:
             name, _, field = k[1:].partition("[].")
             entries = params.get(name)
             for entry in entries if isinstance(entries, list) else ():

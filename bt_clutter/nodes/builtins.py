@@ -17,9 +17,9 @@ Deliberate differences, each under a name of its own:
   ``wall_timer`` (never deterministic);
 * ``for_each`` (flow) does not tick its child for an empty list; py_trees'
   ``ForEach`` is ``py_trees_for_each``;
-* ``eternal_guard`` takes its condition as a subtree, as py_trees' own
-  eternal-guard demo does (a sequence without memory: condition, then child);
-  py_trees' ``EternalGuard`` class wants a Python callable, which a file cannot give;
+* ``eternal_guard`` takes its condition as a subtree (py_trees' ``EternalGuard``
+  class wants a Python callable, which a file cannot give) and otherwise ticks as
+  that class does: a RUNNING condition passes, like SUCCESS;
 * ``probabilistic_behaviour`` draws from the run's seeded generator, not from
   the process-global ``random``.
 
@@ -206,17 +206,42 @@ def _condition_deco(name: str, ctx: Any, child: Any, status: str = "success") ->
     return py_trees.decorators.Condition(name=name, child=child, status=Status[status.upper()])
 
 
+class SubtreeEternalGuard(py_trees.decorators.EternalGuard):
+    """py_trees' ``EternalGuard`` whose condition is a subtree, ticked before the child on
+    every tick: FAILURE stops the child and fails the guard; SUCCESS *or RUNNING* lets
+    the child tick, as py_trees' class treats a callable's statuses. The condition is
+    the guard's first child in ``children`` (drawn, recorded, set up and stopped like
+    any node); ``decorated`` is the guarded child."""
+
+    def __init__(self, name: str, child: Any, condition: Any) -> None:
+        self.condition_node = condition
+        super().__init__(name=name, child=child, condition=self._condition_status)
+        condition.parent = self
+        self.children.insert(0, condition)
+
+    def _condition_status(self) -> Status:
+        return self.condition_node.status
+
+    def tick(self) -> Any:
+        yield from self.condition_node.tick()
+        yield from super().tick()  # reads the status the condition just returned
+
+    def stop(self, new_status: Status = Status.INVALID) -> None:
+        if self.condition_node.status == Status.RUNNING or (
+                new_status == Status.INVALID and self.condition_node.status != Status.INVALID):
+            self.condition_node.stop(Status.INVALID)
+        super().stop(new_status)
+
+
 @register_node("eternal_guard", arity="decorator",
                params={"condition": Param(NodeRef, doc="a node (subtree) ticked before the child "
                                           "on every tick")},
-               doc="Tick `condition` before the child on every tick; when it fails the running "
-                   "child is stopped and the guard fails (py_trees' eternal-guard pattern: a "
-                   "sequence without memory).")
+               doc="Tick `condition` before the child on every tick: FAILURE stops the running "
+                   "child and fails the guard, SUCCESS or RUNNING ticks the child (py_trees "
+                   "EternalGuard, with a subtree as its condition).")
 @wraps(py_trees.decorators.EternalGuard)
 def _eternal_guard(name: str, ctx: Any, child: Any, condition: Any) -> Any:
-    # py_trees' EternalGuard class wants a Python callable; its demo builds the same
-    # guard from behaviours, which is what a tree file has.
-    return py_trees.composites.Sequence(name=name, memory=False, children=[condition, child])
+    return SubtreeEternalGuard(name=name, child=child, condition=condition)
 
 
 @register_node("status_to_blackboard", arity="decorator",
@@ -414,7 +439,7 @@ def expressions(ctx: Any, param: str, checks: Any) -> list[ComparisonExpression]
                        "logic": Param(str, "and", "how the results combine", choices=tuple(LOGIC)),
                        "namespace": Param(str, None, "blackboard key under which each "
                                           "comparison's result is written (as 1, 2, ...)")},
-               reads=("$checks[].key",),
+               reads=("$checks[].key",), writes=("$namespace/#checks",),
                doc="Combine several blackboard comparisons with and/or/xor "
                    "(py_trees CheckBlackboardVariableValues).")
 @wraps(py_trees.behaviours.CheckBlackboardVariableValues)
@@ -458,7 +483,7 @@ def _wall_timer(name: str, ctx: Any, seconds: float = 5.0) -> Any:
                params={"conditions": Param(list, doc="one comparison {key, operator, value} per "
                                            "child; exactly one must hold"),
                        "namespace": Param(str, None, "blackboard key for the idiom's own variables")},
-               reads=("$conditions[].key",),
+               reads=("$conditions[].key",), writes=("$namespace/#conditions",),
                doc="Run the one child whose condition holds, first come first served, to "
                    "completion (py_trees idiom either_or).")
 @wraps(py_trees.idioms.either_or)
@@ -486,7 +511,7 @@ def _oneshot(name: str, ctx: Any, child: Any, key: str = "oneshot",
                                    policy=ONE_SHOT_POLICIES[policy])
 
 
-@register_node("pick_up_where_you_left_off", arity="composite",
+@register_node("pick_up_where_you_left_off", arity="composite", writes=("/{child}_done",),
                doc="A sequence of tasks that, after an interruption, resumes at the first task "
                    "not yet done (py_trees idiom pick_up_where_you_left_off).")
 @wraps(py_trees.idioms.pick_up_where_you_left_off)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import inspect
+import itertools
 import operator
 import textwrap
 
@@ -90,6 +91,56 @@ def test_eternal_guard_takes_a_subtree_and_ticks_like_the_py_trees_demo(write_tr
     assert got == statuses(hand, 6)
     # tick 3: the condition fails, the running task is stopped (INVALID), the guard fails
     assert got[2] == ("c=FAILURE", "w1=INVALID", "w2=INVALID", "task=INVALID", "guard=FAILURE")
+
+
+# Held-out corpus: every condition of 3 statuses (then SUCCESS) over three children.
+GUARD_CONDITIONS = list(itertools.product("srf", repeat=3))
+GUARD_CHILDREN = {
+    "counter": ("{tick_counter: {name: child, duration: 2}}",
+                lambda: py_trees.behaviours.TickCounter("child", 2, S)),
+    "queue": ("{status_queue: {name: child, queue: [running, running, success], eventually: failure}}",
+              lambda: queue("child", [R, R, S], F)),
+    "running": ("{running: {name: child}}", lambda: py_trees.behaviours.Running(name="child")),
+}
+LETTER = {"s": S, "r": R, "f": F}
+
+
+@pytest.mark.parametrize("child", sorted(GUARD_CHILDREN))
+def test_eternal_guard_ticks_like_py_trees_eternal_guard_whatever_the_condition(write_tree, child):
+    yaml_child, make_child = GUARD_CHILDREN[child]
+    for letters in GUARD_CONDITIONS:
+        names = [{"s": "success", "r": "running", "f": "failure"}[c] for c in letters]
+        loaded = load(write_tree, f"""
+            eternal_guard:
+              name: guard
+              condition: {{status_queue: {{name: c, queue: [{', '.join(names)}], eventually: success}}}}
+              child: {yaml_child}
+        """)
+        # py_trees' own class, its condition a callable returning the same statuses
+        condition = queue("c", [LETTER[c] for c in letters])
+        hand = py_trees.decorators.EternalGuard(
+            "guard", make_child(), condition=lambda q=condition: (q.tick_once(), q.status)[1])
+        ours, theirs = [], []
+        for _ in range(6):
+            loaded.root.tick_once()
+            hand.tick_once()
+            ours.append(tuple(f"{n.name}={n.status.value}" for n in loaded.root.iterate()
+                              if n.name != "c"))
+            theirs.append(tuple(f"{n.name}={n.status.value}" for n in hand.iterate()))
+        assert ours == theirs, f"condition {letters}, child {child}"
+
+
+def test_eternal_guard_keeps_ticking_its_child_while_the_condition_runs(write_tree):
+    # The issue's held-out case: py_trees succeeds at tick 4; a sequence without
+    # memory would restart the child on every RUNNING condition and fail at tick 5.
+    loaded = load(write_tree, """
+        eternal_guard:
+          name: guard
+          condition: {status_queue: {name: c, queue: [success, running, running, running], eventually: failure}}
+          child: {tick_counter: {name: child, duration: 3}}
+    """)
+    got = [s[-1] for s in statuses(loaded.root, 5)]
+    assert got[:4] == ["guard=RUNNING"] * 3 + ["guard=SUCCESS"]
 
 
 def test_timeout_lets_the_child_run_exactly_its_seconds(write_tree):
