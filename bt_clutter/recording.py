@@ -18,18 +18,36 @@ project:
 ========================  ==================================================
 
 When no path is given, :class:`NullRecorder` makes every call a no-op, so
-nodes and worlds log unconditionally. Labels of boxes and points are shown on
+nodes and worlds log unconditionally.
+
+A recording that cannot be written (a full disk, an I/O error) never raises
+into the node that logs: the first failure is kept in :attr:`Recorder.failure`
+(a one-line message), later calls do nothing, and the run loop ends the run on
+it. Flush and close are bounded (:mod:`bt_clutter.watchdog`): rerun's stream
+waits without end on a writer thread that died of a full disk. Labels of boxes and points are shown on
 hover or selection only (``show_labels=False``): many at once overlap into
 unreadable text.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import errno
+import os
+import shutil
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+
+from bt_clutter.watchdog import WriterTimeout, abandon, bounded
+
+# rerun's file sink logs its own write errors to stderr; the run reports them once,
+# in its summary (set before rerun is first imported; RUST_LOG set by the user wins).
+os.environ.setdefault("RUST_LOG", "warn,re_log_encoding=off,re_sdk::recording_stream=off")
+FLUSH_SECONDS = 10.0  # bound on one flush of the recording (a healthy disk takes ms)
+CLOSE_SECONDS = 10.0  # bound on the final flush and close
+FOOTER = b"RRF2FOOT"  # how an .rrd file of rerun 0.41 ends (rerun rrd verify wants it)
 
 
 class NullRecorder:
@@ -37,6 +55,7 @@ class NullRecorder:
 
     enabled = False
     path: Path | None = None
+    failure: str | None = None  # why the recording stopped being written, if it did
 
     def set_time(self, tick: int, sim_time: float) -> None: ...
     def text(self, path: str, text: str, level: str = "INFO") -> None: ...
@@ -78,81 +97,156 @@ class Recorder(NullRecorder):
         # rerun's default 200 ms batches).
         batching = rr.ChunkBatcherConfig(flush_tick=flush_interval, flush_num_bytes=64 << 20,
                                          flush_num_rows=1 << 40)
-        self.stream = rr.RecordingStream(application_id, batcher_config=batching)
+        self.stream: Any = rr.RecordingStream(application_id, batcher_config=batching)
+        self.failure: str | None = None
+        self._closed = False
         self.stream.save(str(self.path), default_blueprint=blueprint)
 
+    def _failed(self, exc: BaseException) -> None:
+        """Keep the first failure; from now on every call does nothing. The failed
+        stream is kept (never closed: its close would block on the dead writer)."""
+        if self.failure is None:
+            self.failure = f"--record {self.path}: {self._cause(exc)}; the file keeps what " \
+                           "was written before (recover it with `rerun rrd optimize`)"
+            self._failed_stream = self.stream
+            self.stream = _Discard()
+            # rerun's exit hook, or dropping the stream, would wait on the dead writer
+            abandon(f"the recording stream of {self.path}")
+
+    def _cause(self, exc: BaseException) -> str:
+        try:
+            full = shutil.disk_usage(self.path.parent).free == 0
+        except OSError:
+            full = False
+        if full or (isinstance(exc, OSError) and exc.errno == errno.ENOSPC):
+            return "cannot write the recording: no space left on device"
+        if isinstance(exc, WriterTimeout):
+            return f"cannot write the recording: {exc}"
+        return f"cannot write the recording ({getattr(exc, 'strerror', None) or exc})"
+
+    def _log(self, path: str, item: Any, static: bool = False) -> None:
+        # Only the stream's own errors are the recording's: an archetype built from bad
+        # data raises before this, into the node that logs it, as before.
+        try:
+            self.stream.log(path, item, static=static)
+        except Exception as exc:  # rerun raises RuntimeError once its writer died
+            self._failed(exc)
+
     def set_time(self, tick: int, sim_time: float) -> None:
-        self.stream.set_time("tick", sequence=int(tick))
-        self.stream.set_time("sim_time", duration=float(sim_time))
+        try:
+            self.stream.set_time("tick", sequence=int(tick))
+            self.stream.set_time("sim_time", duration=float(sim_time))
+        except Exception as exc:
+            self._failed(exc)
 
     def text(self, path: str, text: str, level: str = "INFO") -> None:
-        self.stream.log(path, self._rr.TextLog(text, level=level))
+        self._log(path, self._rr.TextLog(text, level=level))
 
     def document(self, path: str, text: str, markdown: bool = False) -> None:
         media = "text/markdown" if markdown else None
-        self.stream.log(path, self._rr.TextDocument(text, media_type=media))
+        self._log(path, self._rr.TextDocument(text, media_type=media))
 
     def scalar(self, path: str, value: float | Sequence[float]) -> None:
-        self.stream.log(path, self._rr.Scalars(np.atleast_1d(np.asarray(value, dtype=float))))
+        self._log(path, self._rr.Scalars(np.atleast_1d(np.asarray(value, dtype=float))))
 
     def image(self, path: str, rgb: np.ndarray) -> None:
-        self.stream.log(path, self._rr.Image(np.ascontiguousarray(rgb)))
+        self._log(path, self._rr.Image(np.ascontiguousarray(rgb)))
 
     def depth(self, path: str, depth: np.ndarray, meter: float = 1.0) -> None:
-        self.stream.log(path, self._rr.DepthImage(np.ascontiguousarray(depth), meter=meter))
+        self._log(path, self._rr.DepthImage(np.ascontiguousarray(depth), meter=meter))
 
     def points(self, path: str, positions: np.ndarray, colors: Any = None,
                radii: Any = None, labels: Sequence[str] | None = None) -> None:
-        self.stream.log(path, self._rr.Points3D(positions, colors=colors, radii=radii,
-                                                labels=labels, show_labels=False))
+        self._log(path, self._rr.Points3D(positions, colors=colors, radii=radii,
+                                          labels=labels, show_labels=False))
 
     def boxes(self, path: str, centers: Any, half_sizes: Any, labels: Sequence[str] | None = None,
               colors: Any = None, quaternions: Any = None, solid: bool = False,
               static: bool = False) -> None:
         fill: Literal["solid"] | None = "solid" if solid else None
-        self.stream.log(
+        self._log(
             path, self._rr.Boxes3D(centers=centers, half_sizes=half_sizes, labels=labels,
                                    colors=colors, quaternions=quaternions, show_labels=False,
                                    fill_mode=fill), static=static)
 
     def strips(self, path: str, strips: Sequence[np.ndarray], colors: Any = None,
                radii: Any = None) -> None:
-        self.stream.log(path, self._rr.LineStrips3D(strips, colors=colors, radii=radii,
-                                                    show_labels=False))
+        self._log(path, self._rr.LineStrips3D(strips, colors=colors, radii=radii,
+                                              show_labels=False))
 
     def transform(self, path: str, translation: Any, quaternion: Any = None) -> None:
         """Place entity ``path`` (and its children) in its parent's frame;
         ``quaternion`` is (x, y, z, w)."""
         rotation = None if quaternion is None else self._rr.Quaternion(xyzw=list(quaternion))
-        self.stream.log(path, self._rr.Transform3D(translation=list(translation),
-                                                   rotation=rotation))
+        self._log(path, self._rr.Transform3D(translation=list(translation),
+                                             rotation=rotation))
 
     def pinhole(self, path: str, focal_length: float, width: int, height: int,
                 opengl: bool = True, image_plane_distance: float | None = None) -> None:
         """A camera at ``path``: images logged under it are placed in 3D. ``opengl``:
         the camera looks along -Z with +Y up (pybullet's view matrix)."""
         xyz = self._rr.ViewCoordinates.RUB if opengl else self._rr.ViewCoordinates.RDF
-        self.stream.log(path, self._rr.Pinhole(focal_length=focal_length, width=width,
-                                               height=height, camera_xyz=xyz,
-                                               image_plane_distance=image_plane_distance))
+        self._log(path, self._rr.Pinhole(focal_length=focal_length, width=width,
+                                         height=height, camera_xyz=xyz,
+                                         image_plane_distance=image_plane_distance))
 
     def mesh(self, path: str, vertices: np.ndarray, triangles: np.ndarray,
              color: Any = None, normals: np.ndarray | None = None) -> None:
         """A triangle mesh logged once, for the whole recording (place it with
         :meth:`transform` on its parent)."""
-        self.stream.log(path, self._rr.Mesh3D(vertex_positions=vertices,
-                                              triangle_indices=triangles, vertex_normals=normals,
-                                              albedo_factor=color), static=True)
+        self._log(path, self._rr.Mesh3D(vertex_positions=vertices,
+                                        triangle_indices=triangles, vertex_normals=normals,
+                                        albedo_factor=color), static=True)
 
     def clear(self, path: str) -> None:
-        self.stream.log(path, self._rr.Clear(recursive=True))
+        self._log(path, self._rr.Clear(recursive=True))
 
     def flush(self) -> None:
-        self.stream.flush()
+        """Write what is batched to the file, waiting at most ``FLUSH_SECONDS``."""
+        if self.failure is not None:
+            return
+        stream = self.stream
+        try:
+            bounded(lambda: stream.flush(timeout_sec=FLUSH_SECONDS), FLUSH_SECONDS + 2.0,
+                    f"flushing {self.path}")
+        except Exception as exc:  # a timeout, or the writer thread has died
+            self._failed(exc)
 
     def close(self) -> None:
-        self.stream.flush()
-        self.stream.disconnect()
+        """Flush and close, each bounded; idempotent. A failed recording is left open
+        (its writer is dead, closing it would block)."""
+        if self._closed:
+            return
+        self._closed = True
+        self.flush()
+        if self.failure is not None:
+            return
+        stream = self.stream
+        try:
+            bounded(stream.disconnect, CLOSE_SECONDS, f"closing {self.path}")
+        except Exception as exc:
+            self._failed(exc)
+            return
+        # rerun's file sink reports a failed write only in its own log: a complete
+        # recording ends with its footer (rerun 0.41's RRF2FOOT), a cut one does not.
+        if not self.complete():
+            self._failed(OSError(errno.EIO, "the file ends without rerun's footer"))
+
+    def complete(self) -> bool:
+        """Whether the file ends with an ``.rrd`` footer (a closed, whole recording)."""
+        try:
+            with open(self.path, "rb") as fh:
+                fh.seek(max(0, self.path.stat().st_size - 64))
+                return FOOTER in fh.read()[-16:]
+        except OSError:
+            return False
+
+
+class _Discard:
+    """Stands in for a failed stream: every call does nothing."""
+
+    def __getattr__(self, name: str) -> Callable[..., None]:
+        return lambda *args, **kwargs: None
 
 
 # ------------------------------------------------------------------ viewer layouts

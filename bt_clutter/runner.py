@@ -15,12 +15,17 @@ Guarantees the CLI relies on:
   primitives are terminated and halt the robot), and the summary and recording
   are still written; the recording is flushed every ``FLUSH_INTERVAL`` seconds,
   so a killed run loses at most that much;
+* an output that cannot be written (a full disk: the recording, the ``--json``
+  summary) ends the run with status ``error`` and a reason naming the file; the
+  tree is halted as on an interrupt, what was written is kept, and no flush or
+  close waits longer than its bound (:mod:`bt_clutter.watchdog`);
 * the run ends: on the root's SUCCESS/FAILURE, or after ``max_ticks`` ticks.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import time
 import traceback
 from collections.abc import Callable, Mapping
@@ -31,6 +36,7 @@ import numpy as np
 import py_trees
 from py_trees.common import Status
 
+from bt_clutter import environment
 from bt_clutter.context import RunState
 from bt_clutter.guards import guard_tree
 from bt_clutter.loader import LoadedTree, load_tree
@@ -38,15 +44,21 @@ from bt_clutter.progress import Progress, outer_loop
 from bt_clutter.recording import NullRecorder, Recorder, default_blueprint
 from bt_clutter.registry import Registry, default_registry
 from bt_clutter.tree_observer import TreeObserver
+from bt_clutter.watchdog import WriterTimeout, bounded
 from bt_clutter.yamlsrc import Problem, SourceFileError
 
 IDLE_DT = 0.05
 DEFAULT_MAX_TICKS = 200_000
 FLUSH_INTERVAL = 1.0  # wall seconds between flushes of the recording to disk
+WRITE_SECONDS = 30.0  # bound on writing the --json summary
 
 
 class RunError(Exception):
     """A run could not start (bad options, a world that cannot be built)."""
+
+
+class OutputFailed(Exception):
+    """An output of the run (the recording) can no longer be written; ends the run."""
 
 
 class Interrupted(KeyboardInterrupt):
@@ -177,6 +189,7 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
         "events": len(run.events),
         "errors": run.errors,
         "recording": record,
+        "environment": environment.describe(),
     }
 
 
@@ -216,8 +229,11 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
         run.attach_world(world)
         if record:
             blueprint = getattr(world, "blueprint", None)
-            recorder = Recorder(record, blueprint=blueprint() if callable(blueprint)
-                                else default_blueprint(), flush_interval=FLUSH_INTERVAL)
+            layout = blueprint() if callable(blueprint) else default_blueprint()
+            try:
+                recorder = Recorder(record, blueprint=layout, flush_interval=FLUSH_INTERVAL)
+            except Exception as exc:  # rerun could not open the file
+                raise RunError(f"--record {record}: cannot write there ({exc})") from None
             run.recorder = recorder
         return _tick_loop(loaded, run, seed, max_ticks or DEFAULT_MAX_TICKS,
                           str(record) if record else None, json_path, progress, on_tick,
@@ -290,6 +306,8 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
             if run.recorder.enabled and time.monotonic() - flushed > FLUSH_INTERVAL:
                 run.recorder.flush()
                 flushed = time.monotonic()
+            if run.recorder.failure is not None:
+                raise OutputFailed(run.recorder.failure)
             if root.status in (Status.SUCCESS, Status.FAILURE):
                 status = root.status.value.lower()
                 reason = success_reason(root) if root.status == Status.SUCCESS \
@@ -302,6 +320,11 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
         run.event(root, "interrupted", f"{why}: tree halted")
         observer.after_tick(tick)
         status, reason = "interrupted", why
+    except OutputFailed as failed:  # the recording cannot be written: stop, as on Ctrl-C
+        root.stop(Status.INVALID)
+        run.event(root, "error", f"{failed}: tree halted")
+        observer.after_tick(tick)
+        status, reason = "error", str(failed)
     except Exception as exc:  # outside any node: a bug in the executive itself
         run.event(root, "error", f"{type(exc).__name__}: {exc}")
         if run.recorder.enabled:
@@ -321,6 +344,42 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
             if isinstance(value, int) and not isinstance(value, bool):
                 recorder.scalar(f"metrics/{name}", value)
         recorder.document("summary", json.dumps(summary, indent=2, default=str))
+        recorder.close()  # bounded; a failure at the end is the run's error too
+        if recorder.failure is not None and summary["reason"] != recorder.failure:
+            output_failed(summary, recorder.failure)
     if json_path:
-        Path(json_path).write_text(json.dumps(summary, indent=2, default=str) + "\n")
+        try:
+            write_summary(Path(json_path), summary)
+        except (OSError, WriterTimeout) as exc:
+            output_failed(summary, f"--json {json_path}: cannot write the summary "
+                                   f"({getattr(exc, 'strerror', None) or exc})")
     return summary
+
+
+def output_failed(summary: dict[str, Any], message: str) -> None:
+    """Mark ``summary`` as ended by an output that could not be written."""
+    if summary["status"] == "error":
+        summary["reason"] = f"{summary['reason']}; {message}"
+    else:
+        summary["reason"] = f"{message} (the tree had ended: {summary['status']}" + (
+            f": {summary['reason']})" if summary["reason"] else ")")
+        summary["status"] = "error"
+
+
+def write_summary(path: Path, summary: dict[str, Any]) -> None:
+    """Write the JSON summary whole or not at all (a temporary file renamed over
+    ``path``), within ``WRITE_SECONDS``."""
+    data = (json.dumps(summary, indent=2, default=str) + "\n").encode("utf-8")
+    tmp = path.with_name(f".{path.name}.tmp")
+
+    def write() -> None:
+        try:
+            with open(tmp, "wb") as fh:
+                fh.write(data)
+                fh.flush()
+            os.replace(tmp, path)
+        except OSError:
+            tmp.unlink(missing_ok=True)
+            raise
+
+    bounded(write, WRITE_SECONDS, f"writing {path}")

@@ -10,7 +10,7 @@ Ray's task API.
   debugging with ``pdb``);
 * :class:`LocalBackend` -- ``--backend local --workers N``: N worker processes
   (``spawn``: fresh interpreters, as on a cluster, so no state leaks from the
-  driver into episodes);
+  driver into episodes) that end when the driver dies, even by SIGKILL;
 * :class:`RayBackend` -- ``--backend ray [--address ADDR]``: one Ray task per
   episode on an existing cluster (``auto``, ``host:port``, ``ray://...``) or on a
   local Ray started for the run with ``--workers`` CPUs. pybullet worlds
@@ -24,10 +24,13 @@ the cores.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import logging
 import multiprocessing
 import os
 import signal
+import threading
+import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -90,11 +93,36 @@ class InlineBackend:
             yield i, row
 
 
-def _worker_init(env: Mapping[str, str]) -> None:
+PARENT_POLL_SECONDS = 0.5  # how often a worker checks that its driver is alive
+
+
+def _exit_with_parent(parent: int) -> None:
+    """End this worker when the driver ``parent`` dies, even by SIGKILL (which runs
+    no clean-up in the driver): the kernel sends SIGKILL on the parent's death
+    (Linux ``prctl(PR_SET_PDEATHSIG)``), and a thread polling the parent pid
+    covers the platforms without it. Otherwise the workers would stay blocked on
+    their call queue forever, and Python's resource tracker with them."""
+    with contextlib.suppress(Exception):  # not Linux, or no libc: the poll alone
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+    if os.getppid() != parent:  # the driver died before prctl took effect
+        os._exit(1)
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_SECONDS)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="exit with the driver", daemon=True).start()
+
+
+def _worker_init(env: Mapping[str, str], parent: int | None = None) -> None:
     # Only the driver handles Ctrl-C: it stops the sweep and ends the workers.
     # A worker that saw SIGINT would finish its tree as "interrupted" instead.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ.update(env)
+    if parent is not None:
+        _exit_with_parent(parent)
 
 
 def _stop_workers(pool: ProcessPoolExecutor) -> None:
@@ -127,7 +155,7 @@ class LocalBackend:
         env = single_threaded_env()
         return ProcessPoolExecutor(max_workers=self.workers,
                                    mp_context=multiprocessing.get_context("spawn"),
-                                   initializer=_worker_init, initargs=(env,))
+                                   initializer=_worker_init, initargs=(env, os.getpid()))
 
     def run(self, call: Call, episode: Callable[[Any], Row], jobs: Sequence[Any],
             error_row: ErrorRow) -> Iterator[tuple[int, Row]]:
@@ -173,6 +201,12 @@ class LocalBackend:
                 _stop_workers(pool)
 
 
+def _invoke(call: Call, episode: Callable[[Any], Row], job: Any) -> Row:
+    """The Ray task: ``call(episode, job)`` (Ray remotes need a plain function; ``call``
+    may be a ``functools.partial``)."""
+    return call(episode, job)
+
+
 class RayBackend:
     """One Ray task per job (``ray.remote`` + ``ray.wait``).
 
@@ -203,8 +237,6 @@ class RayBackend:
 
     def _connect(self) -> bool:
         """Initialise Ray if needed; True when this backend started it (and shuts it down)."""
-        import time
-
         try:
             import ray
         except ImportError:
@@ -231,11 +263,11 @@ class RayBackend:
         from ray.exceptions import RayError
 
         started = self._connect()
-        task = ray.remote(num_cpus=1, max_retries=self.max_retries)(call)
+        task = ray.remote(num_cpus=1, max_retries=self.max_retries)(_invoke)
         pending: dict[Any, int] = {}
         try:
             # Ray queues the tasks and places them on the cluster's CPUs.
-            pending = {task.remote(episode, job): i for i, job in enumerate(jobs)}
+            pending = {task.remote(call, episode, job): i for i, job in enumerate(jobs)}
             while pending:
                 done, _ = ray.wait(list(pending), num_returns=1)
                 for ref in done:

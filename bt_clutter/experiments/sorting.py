@@ -399,9 +399,9 @@ def run_experiment(trees: Mapping[str, str] | None = None,
     densities = [float(d) for d in densities]
     out = Path(out_dir)
     config = sweep_config(trees, densities, n_bricks, trials, seed, sort_by, max_ticks)
+    engine.check_output_dir(out)  # before the scene files are written
     if resume:
         engine.check_resumable(out, EXPERIMENT.name, config)
-    out.mkdir(parents=True, exist_ok=True)
     jobs = make_jobs(trees, densities, n_bricks, trials, seed, sort_by, max_ticks, out)
     experiment = EXPERIMENT if run is None else replace(EXPERIMENT,
                                                         episode=partial(episode, run=run))

@@ -3,8 +3,9 @@
 Invalid input (tree, scene or world files, bad options) prints
 ``FILE:LINE:COL: message`` lines and exits with status 2, never a traceback.
 Exit status: 0 success, 1 the tree failed (or ran out of ticks), 2 invalid
-input, 3 an error outside any node (a bug in the executive), 130 interrupted
-(Ctrl-C), 143 terminated (SIGTERM).
+input, 3 an error outside any node (a bug in the executive) or an output that
+could not be written (a full disk: the recording, the --json summary, an
+experiment's results), 130 interrupted (Ctrl-C), 143 terminated (SIGTERM).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from typing import Any
 
 import yaml
 
+from bt_clutter.watchdog import abandoned, exit_now
 from bt_clutter.yamlsrc import SourceFileError
 
 EXIT_OK, EXIT_FAILURE, EXIT_INVALID, EXIT_ERROR = 0, 1, 2, 3
@@ -133,7 +135,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     print_summary(summary)
     if summary["status"] == "interrupted":
         return EXIT_TERMINATED if "SIGTERM" in summary["reason"] else EXIT_INTERRUPTED
-    if summary["status"] == "error":
+    if summary["status"] == "error":  # a bug outside any node, or an output not written
+        print(f"error: {summary['reason']}", file=sys.stderr)
         return EXIT_ERROR
     return EXIT_OK if summary["status"] == "success" else EXIT_FAILURE
 
@@ -381,7 +384,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="bt-clutter", description=__doc__.splitlines()[0],
         epilog="exit status: 0 success, 1 the tree failed or ran out of ticks, 2 invalid "
-               "input, 3 an error outside any node, 130 interrupted, 143 terminated (SIGTERM)")
+               "input, 3 an error outside any node or an output that could not be written "
+               "(full disk), 130 interrupted, 143 terminated (SIGTERM)")
     sub = parser.add_subparsers(dest="command", required=True)
 
     run = sub.add_parser("run", help="run a tree on its world",
@@ -455,6 +459,10 @@ def cmd_module(args: argparse.Namespace) -> int:
         return int(module.main(options) or 0)
     except SourceFileError as exc:
         return _print_problems(exc)
+    except OSError as exc:  # results, tables or figures that cannot be written (full disk)
+        where = f" ({exc.filename})" if exc.filename else ""
+        print(f"error: cannot write the output: {exc.strerror or exc}{where}", file=sys.stderr)
+        return EXIT_ERROR
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -467,17 +475,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         code = int(args.func(args))
         sys.stdout.flush()  # a closed pipe shows here, not in Python's exit handler
-        return code
     except KeyboardInterrupt as stop:  # before or after a run's tick loop
         reason = getattr(stop, "reason", "interrupted")
         print(reason, file=sys.stderr)
-        return EXIT_TERMINATED if "SIGTERM" in reason else EXIT_INTERRUPTED
+        code = EXIT_TERMINATED if "SIGTERM" in reason else EXIT_INTERRUPTED
     except BrokenPipeError:
         # The reader went away (`bt-clutter nodes | head -1`): stop quietly, and keep
         # Python from complaining again when it flushes stdout at exit.
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
-        return EXIT_OK
+        code = EXIT_OK
+    if abandoned():  # a writer still blocked (a full disk): exit handlers would wait on it
+        exit_now(code)
+    return code
 
 
 if __name__ == "__main__":
