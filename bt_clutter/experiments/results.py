@@ -153,11 +153,11 @@ class Results:
 def results_path(where: str | Path) -> Path:
     """The results file ``where`` names: a directory's ``results.jsonl``, or the file."""
     p = Path(where)
-    if p.is_dir() and p.name != FILENAME:
-        return p / FILENAME
-    if p.exists() or p.is_symlink() or p.suffix == ".jsonl":
-        return p
-    return p / FILENAME
+    try:
+        is_dir = stat.S_ISDIR(p.stat().st_mode)
+    except OSError:  # missing, or not reachable (the error comes when it is read)
+        return p if p.suffix == ".jsonl" else p / FILENAME
+    return p / FILENAME if is_dir and p.name != FILENAME else p
 
 
 def _col(line: str, key: str) -> int:
