@@ -405,9 +405,9 @@ def run_experiment(trees: Mapping[str, str] | None = None,
     fixed = parse_pins(pins)
     if fixed:
         config["pins"] = fixed
+    engine.check_output_dir(out)  # before the scene files are written
     if resume:
         engine.check_resumable(out, EXPERIMENT.name, config)
-    out.mkdir(parents=True, exist_ok=True)
     jobs = engine.pinned(make_jobs(trees, densities, n_bricks, trials, seed, sort_by,
                                    max_ticks, out), fixed)
     experiment = EXPERIMENT if run is None else replace(EXPERIMENT,

@@ -193,7 +193,8 @@ def build_entry(state: LoadState, entry: Entry, type_node: YNode, body: YNode | 
     _on_load(state, entry, params, mapping or at, at, what)
     check_requires(state, entry.requires, at, what)
     own_problems = len(state.problems) > before
-    writes = [ctx.key(k) for k in resolve_keys(entry.writes, params)]
+    children = [c.name for c in kwargs.get("children", []) if c is not None]
+    writes = [ctx.key(k) for k in resolve_keys(entry.writes, params, children)]
     if own_problems or any(v is None for k, v in kwargs.items() if k in ("child", *node_params)) \
             or any(c is None for c in kwargs.get("children", [])):
         # Keep what the node would have written, so one mistake does not also
