@@ -5,7 +5,9 @@ The ``contextual`` pipeline keeps a :class:`~bt_clutter.beliefs.search_state.Sea
 categories, the held object, the task) up to date from each
 :class:`~bt_clutter.cooccurrence.view.ContextualView`, then conditions the
 context's MRF on it and runs loopy BP (:class:`~bt_clutter.beliefs.contextual.ContextualBelief`:
-marginals, P_Y, H(Y)), warm-started from the previous belief's messages.
+marginals, P_Y, H(Y)). Every solve starts from uniform messages, so a belief
+depends on its evidence only (:class:`~bt_clutter.cooccurrence.solver.Solver`,
+which also replaces a non-converged solve by a damped retry or Gibbs).
 
 The result, :class:`ContextualGridBelief`, is also a :class:`GridBelief` (cell
 states, visibility, labels) so the grid world's own primitives — the landed
@@ -14,7 +16,6 @@ part. Categories learnt from the categorizer enter with
 :meth:`ContextualGridBelief.with_categories`.
 
     >>> from bt_clutter.cooccurrence.view import ContextualView
-from bt_clutter.beliefs.contextual_frame import ContextualFrame
     >>> v = ContextualView(2, 2, frozenset({(0, 1), (1, 1)}), {(0, 0): "obj0"},
     ...                    target_category="Bowls")
     >>> b = contextual_perception(v, None)

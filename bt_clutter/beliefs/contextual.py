@@ -28,7 +28,7 @@ from bt_clutter.beliefs.search_state import SearchState
 from bt_clutter.cooccurrence.lbp import LBPSettings
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import PairwiseMRF, grid_mrf
-from bt_clutter.cooccurrence.solver import Inference, Solver
+from bt_clutter.cooccurrence.solver import FallbackSettings, Inference, Solver
 
 
 @dataclass(frozen=True, eq=False)
@@ -40,9 +40,11 @@ class ContextualBelief:
 
     @classmethod
     def create(cls, state: SearchState, model: ContextModel, settings: LBPSettings | None = None,
-               solver: Solver | None = None, method: str = "lbp") -> ContextualBelief:
+               solver: Solver | None = None, method: str = "lbp",
+               fallback: FallbackSettings | None = None) -> ContextualBelief:
         if solver is None or (solver.mrf.rows, solver.mrf.cols) != (state.rows, state.cols):
-            solver = Solver(grid_mrf(model, state.rows, state.cols), settings, method)
+            solver = Solver(grid_mrf(model, state.rows, state.cols), settings, method,
+                            fallback or FallbackSettings())
         inf = solver.infer(state.evidence(), state.unseen(), state.target_category)
         return cls(state, model, solver, inf)
 

@@ -84,6 +84,12 @@ def log_contextual(belief: ContextualBelief, recorder: Any) -> None:
     recorder.scalar("metrics/categorized",
                     sum(o.category is not None for o in s.objects.values()))
     recorder.text("world/belief/text", s.render())
+    # What the solver had to do (docs/contextual-accuracy.md): every fallback is visible.
+    for key, value in belief.solver.stats.as_metrics().items():
+        recorder.scalar(f"metrics/{key}", value)
+    solve = belief.inference.solve
+    recorder.text("world/belief/inference", f"belief from {solve.describe()}",
+                  level="WARN" if solve.fallback else "INFO")
 
 
 def _outline(img: np.ndarray, r: int, c: int, rows: int, color: tuple[int, ...], width: int = 3

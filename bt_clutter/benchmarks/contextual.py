@@ -10,8 +10,10 @@ Prints figures (it is not a timed test):
    categorization, on sampled worlds;
 3. with ``--experiment``: the 210-search x 4-planner thesis study with
    ``--workers`` processes (target <= 10 min with 2);
-4. with ``--accuracy``: LBP marginals and P_Y against long Gibbs runs on 4x5
-   (no exact inference is possible there: 6^20 states).
+4. with ``--accuracy``: the accuracy table of ``docs/contextual-accuracy.md``
+   (:mod:`bt_clutter.benchmarks.contextual_accuracy`): LBP against exact
+   enumeration on 2x3 and 3x3, against long Gibbs runs on 4x5, on first views
+   and after categorizations, for both shipped potential levels (minutes).
 
     bt-clutter bench contextual --worlds 20
     bt-clutter bench contextual --experiment --workers 2
@@ -155,40 +157,6 @@ def bench_experiment(workers: int, searches: int) -> None:
     print(f"  {sum(int(r.get('found', 0)) for r in rows)}/{len(rows)} searches found the target")
 
 
-def bench_accuracy(chains: int, samples: int) -> None:
-    from bt_clutter.cooccurrence.gibbs import GibbsChain
-    from bt_clutter.experiments.contextual import Search, world_spec
-    from bt_clutter.perception.contextual import contextual_perception
-    from bt_clutter.sim.contextual_grid import ContextualGridWorld
-
-    model = default_context()
-    mrf = grid_mrf(model, 4, 5)
-    marg, py = [], []
-    for k in range(5):
-        job = Search(k, "contextual-sc", objects=15, depth=2)
-        spec = world_spec("default", 4, 5, 15, 2, job.world_seed)
-        s = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual.state
-        for i in s.visible_objects()[: 1 + k % 3]:
-            s = s.with_category(s.occupants[i], model.state_of(spec.objects[s.cell(i)].category))
-        allowed = s.evidence().allowed(20, 6)
-        r = loopy_bp(mrf, allowed)
-        counts = np.zeros((20, 6))
-        for c in range(chains):
-            x = GibbsChain(mrf, np.random.default_rng(100 + c), allowed=allowed).samples(
-                samples, 200)
-            for v in range(20):
-                counts[v] += np.bincount(x[:, v], minlength=6)
-        g = counts / counts.sum(axis=1, keepdims=True)
-        u, t = s.unseen(), s.target_category
-        pl = np.where(u, r.marginals[:, t], 0.0)
-        pg = np.where(u, g[:, t], 0.0)
-        marg.append(float(np.abs(r.marginals - g).max()))
-        py.append(float(np.abs(pl / pl.sum() - pg / pg.sum()).max()))
-    print(f"LBP vs Gibbs ({chains} chains x {samples} samples) on 5 first views of 4x5 worlds: "
-          f"largest marginal difference {max(marg):.3f} (mean {statistics.fmean(marg):.3f}), "
-          f"largest P_Y difference {max(py):.3f} (mean {statistics.fmean(py):.3f})")
-
-
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--repeats", type=int, default=200, help="LBP solves timed (default 200)")
     ap.add_argument("--worlds", type=int, default=20, help="worlds for the decision timing")
@@ -197,7 +165,12 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--searches", type=int, default=210, help="searches per planner (--experiment)")
     ap.add_argument("--workers", type=int, default=2, help="worker processes (--experiment)")
     ap.add_argument("--accuracy", action="store_true",
-                    help="also compare LBP with long Gibbs runs on 4x5 (about a minute)")
+                    help="also measure the accuracy table of docs/contextual-accuracy.md "
+                    "(LBP vs exact on 2x3, 3x3, vs long Gibbs on 4x5; about 10 minutes)")
+    ap.add_argument("--accuracy-worlds", type=int, default=30,
+                    help="worlds per small grid in --accuracy (default 30)")
+    ap.add_argument("--accuracy-big-worlds", type=int, default=6,
+                    help="4x5 worlds in --accuracy (default 6)")
 
 
 def main(args: argparse.Namespace) -> int:
@@ -206,7 +179,9 @@ def main(args: argparse.Namespace) -> int:
     bench_lbp(args.repeats)
     bench_decision(args.worlds)
     if args.accuracy:
-        bench_accuracy(16, 1500)
+        from bt_clutter.benchmarks import contextual_accuracy
+
+        contextual_accuracy.main(args.accuracy_worlds, args.accuracy_big_worlds, 64, 1500)
     if args.experiment:
         bench_experiment(args.workers, args.searches)
     return 0

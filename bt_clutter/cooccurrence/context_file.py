@@ -16,7 +16,7 @@
 Every problem of a file is reported at once as ``FILE:LINE:COL: message``
 with a "did you mean" for misspelt keys and category names
 (:class:`bt_clutter.yamlsrc.SourceFileError`). :func:`load_context` also
-takes the name of a shipped context (``default``, ``swapped``).
+takes the name of a shipped context (``default``, ``swapped``, ``thesis-levels``).
 
     >>> m = loads_context("categories: [A, B, C]\\ngroups: [[A, B]]\\n")
     >>> m.categories, m.groups
@@ -57,7 +57,7 @@ KEYS = ("context", "prior", "doc", "categories", "groups", "levels", "bands", "t
 CATEGORY_KEYS = ("name", "objects")
 FREE_KEYS = ("free", "object")
 BAND_KEYS = ("near", "medium")
-SHIPPED = ("default", "swapped")
+SHIPPED = ("default", "swapped", "thesis-levels")
 
 
 def _unknown_keys(node: YMap, allowed: tuple[str, ...], what: str, problems: list[Problem]) -> None:

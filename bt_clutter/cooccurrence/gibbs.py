@@ -87,3 +87,47 @@ def sample_world(mrf: PairwiseMRF, rng: np.random.Generator, *, burn_in: int = 2
             return None
         x = chain.sweep(thin)
     return x
+
+
+def gibbs_marginals(mrf: PairwiseMRF, allowed: np.ndarray | None, rng: np.random.Generator, *,
+                    chains: int = 32, burn_in: int = 100, sweeps: int = 300
+                    ) -> tuple[np.ndarray, float]:
+    """Marginals by ``chains`` Gibbs chains run side by side: ``(marginals, spread)``.
+
+    Each chain starts from a random allowed state; after ``burn_in`` sweeps every
+    site update adds the cell's full conditional ``P(x_i | x_-i)`` to its chain's
+    estimate (Rao-Blackwellised: lower variance than counting states) for
+    ``sweeps`` sweeps. ``spread`` is the largest standard error of a marginal
+    between the chains' estimates (independent chains), so a caller can say how
+    sure the estimate is. The work is fixed (``chains x (burn_in + sweeps)``
+    sweeps): the result depends on ``rng`` only, never on wall time."""
+    m, n = mrf.n_vars, mrf.n_states
+    mask = np.ones((m, n), dtype=bool) if allowed is None else np.asarray(allowed, dtype=bool)
+    if not mask.any(axis=1).all():
+        raise ValueError("evidence leaves a variable no state")
+    with np.errstate(divide="ignore"):
+        log_u = np.log(mask.astype(float))
+    logpsi = mrf.dense_log  # (m, m, S, S): logpsi[j, i, a, b] = log psi_ji(a, b)
+    # random allowed start of every chain
+    noise = np.where(mask[None], rng.random((chains, m, n)), -1.0)
+    x = noise.argmax(axis=2)  # (K, m)
+    idx = np.arange(m)
+    field = logpsi[idx[None, :, None], idx[None, None, :], :, x[:, None, :]].sum(axis=2)  # (K,m,S)
+    acc = np.zeros((chains, m, n))
+    for sweep in range(burn_in + sweeps):
+        order = rng.permutation(m)
+        gumbel = rng.gumbel(size=(m, chains, n))
+        for i, g in zip(order, gumbel, strict=True):
+            logits = field[:, i, :] + log_u[i]
+            s = (logits + g).argmax(axis=1)  # a draw from the conditional (Gumbel-max)
+            if sweep >= burn_in:
+                p = np.exp(logits - logits.max(axis=1, keepdims=True))
+                acc[:, i, :] += p / p.sum(axis=1, keepdims=True)
+            col = logpsi[:, i]  # (m, S, S): col[j, a, b]
+            field += (col[:, :, s] - col[:, :, x[:, i]]).transpose(2, 0, 1)
+            x[:, i] = s
+    per_chain = acc / max(1, sweeps)
+    marginals = per_chain.mean(axis=0)
+    marginals /= marginals.sum(axis=1, keepdims=True)
+    spread = float(per_chain.std(axis=0, ddof=1).max() / np.sqrt(chains)) if chains > 1 else 0.0
+    return marginals, spread

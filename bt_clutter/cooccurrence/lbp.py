@@ -19,10 +19,12 @@ or ``max_iter`` iterations have run. Hard evidence is the unary ``u`` (a 0/1
 mask of allowed states). Messages start uniform unless ``init`` gives others;
 the belief layer always starts uniform, because strongly coupled evidence
 often has several fixed points and the start would pick one
-(:class:`bt_clutter.beliefs.contextual.Solver`).
+(:class:`bt_clutter.cooccurrence.solver.Solver`).
 
 On a tree (one pair) the fixed point is the exact marginal; on the loopy grid
-it is an approximation, measured against exact enumeration in the tests.
+it is an approximation, and may not converge at all: how far it is from exact
+enumeration and long Gibbs runs, and how often it fails, is the table of
+``docs/contextual-accuracy.md`` (``bt-clutter bench contextual --accuracy``).
 
     >>> from bt_clutter.cooccurrence.model import ContextModel
     >>> from bt_clutter.cooccurrence.mrf import grid_mrf
@@ -39,7 +41,9 @@ import numpy as np
 
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 
-DEFAULT_DAMPING = 0.3  # converged on every evidence set met in sampled searches; 0.5 needs 1.4x the iterations
+# Not every evidence set converges at these settings (docs/contextual-accuracy.md counts
+# them); the Solver detects that and retries with stronger damping, then Gibbs.
+DEFAULT_DAMPING = 0.3  # 0.5 needs 1.4x the iterations where 0.3 converges
 DEFAULT_TOL = 1e-4  # same decisions as 1e-5 and 1e-6 on sampled searches, 2-3x faster
 DEFAULT_MAX_ITER = 200
 

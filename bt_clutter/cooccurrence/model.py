@@ -17,9 +17,9 @@ far        low     medium      high
 
 The thesis gives no values; the shipped context (``trees/contexts/default.yaml``)
 uses 2 / 1 / 0.5, which are *designed potentials*, a synthetic prior, as in the
-thesis' own simulations. (4 / 1 / 0.25 clusters the worlds a little more but
-puts loopy BP up to 0.23 off the exact marginals on 2x2..3x3 grids, against
-0.03 for 2 / 1 / 0.5 — measured in ``tests/cooccurrence/test_lbp.py``.)
+thesis' own simulations. ``trees/contexts/thesis-levels.yaml`` ships 4 / 1 / 0.25,
+which clusters the worlds more and puts loopy BP further from exact inference;
+both are measured in one table, ``docs/contextual-accuracy.md``.
 
 Free cells (state 0) get their own, distance-independent potentials: one value
 for a free/free pair and one for a free/object pair. They set how many cells

@@ -176,6 +176,8 @@ def episode(job: Job) -> dict[str, Any]:
         "replacements": m["replacements"], "categorize_actions": m.get("categorize_actions", 0),
         "categorized_objects": m.get("categorized_objects", 0),
         "decisions": m.get("decisions", 0), "lbp_solves": m.get("lbp_solves", 0),
+        "lbp_nonconverged": m.get("lbp_nonconverged", 0), "lbp_retried": m.get("lbp_retried", 0),
+        "lbp_gibbs": m.get("lbp_gibbs", 0),
         "horizon_raises": m.get("horizon_raises", 0),
         "branch_first": m.get("branch_first", 0), "branch_threshold": m.get("branch_threshold", 0),
         "branch_gain": m.get("branch_gain", 0), "branch_fallback": m.get("branch_fallback", 0),

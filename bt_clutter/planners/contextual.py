@@ -132,6 +132,7 @@ class Decision:
     alternatives: tuple[Action, ...] = ()  # best candidates by gain, chosen one first
     seconds: float = 0.0
     solves: int = 0  # LBP solves this decision ran
+    fallbacks: int = 0  # of those, solves whose LBP did not converge (damped retry or Gibbs)
 
     @property
     def action(self) -> Action | None:
@@ -403,12 +404,14 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
         raise ValueError(f"branch must be one of {BRANCHES}, got {branch!r}")
     t0 = time.perf_counter()
     solves0 = belief.solver.solves
+    fallbacks0 = belief.solver.stats.nonconverged
     state = belief.state
 
     def done(actions: Sequence[Action], gain: float, name: str, alts: Sequence[Action] = (),
              exhausted: bool = False) -> Decision:
         return Decision(tuple(actions), float(gain), horizon, name, exhausted, tuple(alts),
-                        time.perf_counter() - t0, belief.solver.solves - solves0)
+                        time.perf_counter() - t0, belief.solver.solves - solves0,
+                        belief.solver.stats.nonconverged - fallbacks0)
 
     if planner not in CONTEXTUAL:
         if branch != "gain":
@@ -516,7 +519,7 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
     kw: dict[str, Any] = {"horizon": horizon, "rng": rng, "threshold": threshold,
                           "max_horizon": max_horizon, "target_outcome": target_outcome,
                           "max_categorized": max_categorized}
-    seconds, solves = 0.0, 0
+    seconds, solves, fallbacks = 0.0, 0, 0
     d: Decision | None = None
     branches = ["first", "threshold", "gain"] if use_threshold else ["first", "gain"]
     if horizon >= max_horizon:
@@ -525,12 +528,13 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
         d = plan_branch(belief, planner, branch, **kw)
         seconds += d.seconds
         solves += d.solves
+        fallbacks += d.fallbacks
         if d.actions:
             break
     assert d is not None
     exhausted = not d.actions and horizon >= max_horizon
     return Decision(d.actions, d.gain, horizon, d.branch, d.exhausted or exhausted,
-                    d.alternatives, seconds, solves)
+                    d.alternatives, seconds, solves, fallbacks)
 
 
 def decide_adaptive(belief: ContextualBelief, planner: str, *, h0: int = 1, **kwargs: Any
@@ -538,13 +542,14 @@ def decide_adaptive(belief: ContextualBelief, planner: str, *, h0: int = 1, **kw
     """Algorithm 2 lines 15-23: plan at ``h0``, raise the horizon while nothing has gain."""
     h = h0
     seconds = 0.0
-    solves = 0
+    solves = fallbacks = 0
     max_h = int(kwargs.get("max_horizon", DEFAULT_MAX_HORIZON))
     while True:
         d = decide(belief, planner, horizon=h, **kwargs)
         seconds += d.seconds
         solves += d.solves
+        fallbacks += d.fallbacks
         if d.actions or d.exhausted or h >= max_h:
             return Decision(d.actions, d.gain, h, d.branch, d.exhausted or not d.actions,
-                            d.alternatives, seconds, solves)
+                            d.alternatives, seconds, solves, fallbacks)
         h += 1

@@ -16,7 +16,9 @@ primitive slots rebound.
   ``action_gain``, ``plan_ready: true``); FAILURE says why the branch does
   not apply. Each decision adds to the run's metrics: ``decisions``,
   ``planning_ms``, ``max_decision_ms``, ``lbp_solves``, ``horizon_raises``,
-  ``branch_<name>``.
+  ``branch_<name>``, and the solver's fallbacks so far (``lbp_nonconverged``,
+  ``lbp_retried``, ``lbp_gibbs``, ``lbp_gibbs_sweeps``: loopy BP did not
+  converge, a damped retry or Gibbs solved it; ``docs/contextual-accuracy.md``).
 * ``target_visible`` — SUCCESS once the target object has been seen.
 * ``learn_categories`` — folds the categorizer's answer (``last_outcome`` of the
   categorize primitive) into the belief; counts ``categorized_objects``.
@@ -46,7 +48,18 @@ NO_BELIEF = "no contextual belief (observe with pipeline: contextual first)"
 
 
 def _contextual(node: Node) -> ContextualBelief | None:
-    return as_contextual(node.read("belief", None))
+    belief = as_contextual(node.read("belief", None))
+    if belief is not None:
+        count_inference(node, belief)
+    return belief
+
+
+def count_inference(node: Node, belief: ContextualBelief) -> None:
+    """The run's metrics get the solver's fallback counts (one solver per run, held by the
+    belief perception keeps updating; its counts only grow)."""
+    m = node.ctx.run.metrics
+    for key, value in belief.solver.stats.as_metrics().items():
+        m[key] = max(int(m.get(key, 0)), value)
 
 
 @register_node(
@@ -125,6 +138,10 @@ class PlanSearch(Node):
             lines.append(f"    {a.describe(state):28s} gain {a.gain:.4f}")
         if len(d.actions) > 1:
             lines.append("plan: " + " ; ".join(a.describe(state) for a in d.actions))
+        if d.fallbacks:
+            lines.append(f"inference: {d.fallbacks} of {d.solves} solves did not converge "
+                         f"with loopy BP (damped retry or Gibbs; run total "
+                         f"{belief.solver.stats.as_metrics()})")
         recorder.text("world/plan/text", "\n".join(lines))
         recorder.scalar("metrics/plan_gain", d.gain)
         recorder.scalar("metrics/horizon", d.horizon)
@@ -168,6 +185,9 @@ class LearnCategories(Node):
         except KeyError as exc:
             return self.fail(f"cannot learn {categories}: {exc}")
         self.write("belief", new)
+        inner = as_contextual(new)
+        if inner is not None:
+            count_inference(self, inner)
         m = self.ctx.run.metrics
         m["categorized_objects"] = m.get("categorized_objects", 0) + len(categories)
         m["categorize_latency_s"] = m.get("categorize_latency_s", 0.0) + \

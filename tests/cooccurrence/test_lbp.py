@@ -42,11 +42,11 @@ def test_chain_with_evidence_is_exact() -> None:
 
 @pytest.mark.parametrize("shape", [(2, 2), (2, 3), (3, 3)])
 def test_grids_close_to_exact(shape: tuple[int, int]) -> None:
-    """Default potentials, 3 categories: the largest marginal error, with and without evidence.
+    """Default potentials on 3 categories: LBP stays within 0.25 of exact marginals.
 
-    Measured largest errors: 0.073 (2x2), 0.086 (2x3), 0.217 (3x3, one cell of the
-    uncorrelated category and a free neighbour known). The fully connected graph
-    is strongly loopy and LBP overcounts evidence: it is an approximation here."""
+    A loose bound on hand-picked evidence: the fully connected graph is strongly
+    loopy and LBP overcounts evidence, it is an approximation here. The measured
+    accuracy on the evidence searches meet is ``docs/contextual-accuracy.md``."""
     rows, cols = shape
     mrf = grid_mrf(three_categories(), rows, cols)
     m = rows * cols
@@ -61,7 +61,7 @@ def test_grids_close_to_exact(shape: tuple[int, int]) -> None:
 
 
 def test_stronger_potentials_are_worse() -> None:
-    """Why the default levels are 2/1/0.5: 4/1/0.25 puts LBP far off on 2x2."""
+    """4/1/0.25 (``thesis-levels``) puts LBP further off than 2/1/0.5 (``default``) on 2x2."""
     strong = grid_mrf(three_categories((4.0, 1.0, 0.25)), 2, 2)
     weak = grid_mrf(three_categories(), 2, 2)
     err = [np.abs(loopy_bp(g, settings=TIGHT).marginals - exact_marginals(g)).max()
