@@ -12,8 +12,12 @@ doc: |
   no horizon up to $max_horizon helps, revealing the likeliest cell. The
   chosen action runs through its slot (categorize, relocate, remove, replace).
   Ends with SUCCESS when the target is visible.
-  Planners: contextual-sc (Algorithm 2), contextual-mc (categorize every
-  visible object first), move-only (reveal the most unknown cells), random.
+  Planners: contextual-sc (Algorithm 2 with one categorization per search, the
+  reading of thesis 4.5 its results point to), contextual-sc-per-action (one
+  object per categorize action, no limit per search), contextual-mc
+  (categorize every visible object first), move-only (reveal the most unknown
+  cells), random. A categorization can be charged its time ($time_cost nats
+  per second of the categorizer's answer time); 0 is the thesis' comparison.
   To run it on another world, rebind `world:` and the four primitive slots:
   `--world shelf` runs it unchanged on the pybullet shelf with the shelf's
   slots; the nodes read only the contextual belief its perception produces.
@@ -24,12 +28,14 @@ primitives:
   remove: grid.remove
   replace: grid.replace
 params:
-  planner: contextual-sc  # contextual-sc | contextual-mc | move-only | random
+  planner: contextual-sc  # contextual-sc | contextual-sc-per-action | contextual-mc | move-only | random
   context: default        # the prior the robot believes (a context file or shipped name)
   threshold: 0.5          # P_Y above which the likeliest cell is revealed directly
   max_horizon: 8          # longest horizon tried before the fallback
   target_outcome: false   # also score "the revealed object is the target" (not in the thesis)
-  max_categorized: 0      # stop categorizing after this many objects (0: never)
+  max_categorized: 0      # stop categorizing after this many objects (0: the planner's limit)
+  time_cost: 0.0          # nats of H(Y) a second of categorizer time costs (0: the thesis)
+  categorize_seconds: null  # seconds a categorization takes (null: the categorizer's model)
   max_steps: 300          # actions before giving up
 blackboard: {horizon: 1, plan_ready: false, decision_ms: 0.0}
 root:
@@ -71,6 +77,8 @@ root:
                         max_horizon: $max_horizon
                         target_outcome: $target_outcome
                         max_categorized: $max_categorized
+                        time_cost: $time_cost
+                        categorize_seconds: $categorize_seconds
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
@@ -82,6 +90,8 @@ root:
                         max_horizon: $max_horizon
                         target_outcome: $target_outcome
                         max_categorized: $max_categorized
+                        time_cost: $time_cost
+                        categorize_seconds: $categorize_seconds
           - failure_is_success:
               name: act (a failed action is re-planned)
               child:

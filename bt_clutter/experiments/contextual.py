@@ -10,13 +10,12 @@ co-occurrence MRF, through the same runner as ``bt-clutter run``.
 Three studies (``--study``):
 
 * ``thesis`` — Fig. 4.6 / 4.7 / Table 4.1: a 4x5 grid, the default context's 5
-  categories, 14-16 objects, target depth 1-3; ``--searches`` (210) searches
-  per planner, search ``k`` with ``14 + k % 3`` objects and depth
-  ``1 + (k // 3) % 3`` (70 per depth and per object count), every planner on
-  the same worlds and targets;
-* ``once`` — contextual-SC allowed a single categorization per search (one
-  reading of the thesis' "categorization of at most one of the visible
-  objects"; Algorithm 2 itself may categorize at every step), on the same worlds;
+  categories (``--context`` for another, e.g. ``thesis-levels``), 14-16 objects,
+  target depth 1-3; ``--searches`` (210) searches per planner, search ``k`` with
+  ``14 + k % 3`` objects and depth ``1 + (k // 3) % 3`` (70 per depth and per
+  object count), every planner on the same worlds and targets. Both readings of
+  contextual-SC run: ``contextual-sc`` (one categorization per search) and
+  ``contextual-sc-per-action`` (one object per categorize action);
 * ``prior`` — the contextual planners believing the wrong prior
   (``trees/contexts/swapped.yaml``) on the first ``--prior-searches`` of
   those worlds, against move-only and the right prior;
@@ -53,10 +52,13 @@ from bt_clutter.experiments.backends import Backend
 from bt_clutter.experiments.engine import ERROR, Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
 
-PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
+PLANNERS = ("random", "move-only", "contextual-sc", "contextual-sc-per-action", "contextual-mc")
 LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
-          "contextual-mc": "Contextual-MC"}
-STUDIES = ("thesis", "once", "prior", "scaling")
+          "contextual-sc-per-action": "Contextual-SC per action", "contextual-mc": "Contextual-MC"}
+# A planner's seed stream is its place in this list: planners added later go at the end, so
+# the planners before keep their seeds (and their searches) from one version to the next.
+SEED_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc", "contextual-sc-per-action")
+STUDIES = ("thesis", "prior", "scaling")
 # Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
 THESIS_TABLE_4_1 = {
     ("move-only", "contextual-sc"): (0.1, 1e-05, 0.17, 0.002, 1.7e-03, 0.03),
@@ -90,7 +92,7 @@ class Search:
     threshold: float = 0.5
     max_horizon: int = 8
     target_outcome: bool = False
-    max_categorized: int = 0  # 1: contextual-SC categorizing one object per search
+    max_categorized: int = 0  # > 0: override the planner's categorization limit
     max_steps: int = RANDOM_MAX_STEPS
 
     @property
@@ -108,7 +110,7 @@ class Search:
     @property
     def planner_seed(self) -> int:
         ss = np.random.SeedSequence([self.seed, 7, self.rows, self.cols, self.index,
-                                     PLANNERS.index(self.planner)])
+                                     SEED_ORDER.index(self.planner)])
         return int(ss.generate_state(1)[0])
 
     @property
@@ -117,6 +119,8 @@ class Search:
         objects = list(self.object_count) if isinstance(self.object_count, tuple) \
             else self.object_count
         suffix = "" if self.planner_context == "default" else f"-{self.planner_context}"
+        if self.world_context not in ("default", self.planner_context):
+            suffix += f"-world-{self.world_context}"
         if self.max_categorized:
             suffix += f"-cat{self.max_categorized}"
         return Job(
@@ -133,6 +137,7 @@ class Search:
             labels={"study": self.study, "index": self.index, "planner": self.planner,
                     "rows": self.rows, "cols": self.cols, "objects": self.objects,
                     "depth": self.depth, "planner_context": self.planner_context,
+                    "world_context": self.world_context,
                     "categorizer": self.categorizer, "max_categorized": self.max_categorized,
                     "world_seed": self.world_seed})
 
@@ -189,10 +194,12 @@ def episode(job: Job) -> dict[str, Any]:
     }
 
 
-def thesis_searches(n: int, seed: int, categorizer: str = "oracle") -> list[Search]:
+def thesis_searches(n: int, seed: int, categorizer: str = "oracle", context: str = "default",
+                    planners: Sequence[str] = PLANNERS) -> list[Search]:
     """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3."""
     return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
-                   categorizer=categorizer) for k in range(n) for p in PLANNERS]
+                   categorizer=categorizer, world_context=context, planner_context=context)
+            for k in range(n) for p in planners]
 
 
 def prior_searches(n: int, seed: int) -> list[Search]:
@@ -200,12 +207,6 @@ def prior_searches(n: int, seed: int) -> list[Search]:
     return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed, study="prior",
                    planner_context="swapped")
             for k in range(n) for p in ("contextual-sc", "contextual-mc")]
-
-
-def once_searches(n: int, seed: int) -> list[Search]:
-    """Contextual-SC allowed one categorization per search, on the thesis worlds."""
-    return [Search(k, "contextual-sc", objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
-                   study="once", max_categorized=1) for k in range(n)]
 
 
 def scaling_searches(n: int, seed: int) -> list[Search]:
@@ -236,13 +237,19 @@ def _sel(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]:
     return [r for r in rows if all(str(r.get(k)) == str(v) for k, v in where.items())]
 
 
+def present(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The planners ``rows`` hold, in the report's order."""
+    have = {r["planner"] for r in rows}
+    return [p for p in PLANNERS if p in have]
+
+
 def by_condition(rows: Sequence[dict[str, Any]], key: str, values: Sequence[int]
                  ) -> list[dict[str, Any]]:
     """Mean / median / std of moves per planner for each value of ``key`` (depth, objects)."""
     out = []
     for v in values:
         d: dict[str, Any] = {key: v}
-        for p in PLANNERS:
+        for p in present(rows):
             moves = _num(_sel(rows, planner=p, **{key: v}), "moves")
             d[f"{p}_n"] = len(moves)
             d[f"{p}_mean"] = float(np.mean(moves)) if moves else math.nan
@@ -264,9 +271,10 @@ def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]],
 
 
 def table_4_1(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """p-values per planner pair and condition (depth 1-3, objects 14-16)."""
+    """p-values per planner pair and condition (depth 1-3, objects 14-16); the random
+    baseline is left out, as in the thesis."""
     out = []
-    for a, b in itertools.combinations(PLANNERS, 2):
+    for a, b in itertools.combinations([p for p in present(rows) if p != "random"], 2):
         d: dict[str, Any] = {"pair": f"{LABELS[a]} & {LABELS[b]}", "a": a, "b": b}
         for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
             for v in values:
@@ -281,7 +289,7 @@ def table_4_1(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def planner_totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
-    for p in PLANNERS:
+    for p in present(rows):
         rs = _sel(rows, planner=p)
         if not rs:
             continue
@@ -300,6 +308,10 @@ def planner_totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             "max_decision_ms": float(np.max(_num(rs, "max_decision_ms"))),
             "latency_min": float(np.mean(_num(rs, "categorize_latency_s"))) / 60.0,
             "cost": float(np.mean(_num(rs, "categorize_cost"))),
+            "lbp_nonconverged": sum(int(r.get("lbp_nonconverged", 0)) for r in rs),
+            "lbp_retried": sum(int(r.get("lbp_retried", 0)) for r in rs),
+            "lbp_gibbs": sum(int(r.get("lbp_gibbs", 0)) for r in rs),
+            "lbp_solves": sum(int(r.get("lbp_solves", 0)) for r in rs),
         })
     return out
 
@@ -317,7 +329,9 @@ def _plt() -> Any:
 
 
 COLORS = {"random": "#9467bd", "move-only": "#1f77b4", "contextual-sc": "#ff7f0e",
-          "contextual-mc": "#2ca02c"}
+          "contextual-sc-per-action": "#ffbb78", "contextual-mc": "#2ca02c"}
+MARKERS = {"random": "o", "move-only": "s", "contextual-sc": "D", "contextual-sc-per-action": "d",
+           "contextual-mc": "^"}
 
 
 def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
@@ -326,7 +340,8 @@ def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     for ax, key, values, label in ((axes[0], "depth", (1, 2, 3), "Depth of target object"),
                                    (axes[1], "objects", (14, 15, 16), "Total number of objects")):
         table = by_condition(rows, key, values)
-        for p, marker in zip(PLANNERS, "osD^", strict=True):
+        for p in present(rows):
+            marker = MARKERS[p]
             means = [d[f"{p}_mean"] for d in table]
             errs = [d[f"{p}_std"] / math.sqrt(max(1, d[f"{p}_n"])) for d in table]
             ax.errorbar(values, means, errs, marker=marker, capsize=3, label=LABELS[p],
@@ -355,23 +370,26 @@ def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     for ax, key, values, label in ((axes[0], "depth", (1, 2, 3), "Depth of target object"),
                                    (axes[1], "objects", (14, 15, 16), "Number of objects")):
         data, pos, cols = [], [], []
+        planners = present(rows)
+        width = len(planners) + 1
         for i, v in enumerate(values):
-            for j, p in enumerate(PLANNERS):
+            for j, p in enumerate(planners):
                 data.append(_num(_sel(rows, planner=p, **{key: v}), "moves"))
-                pos.append(i * 5 + j)
+                pos.append(i * width + j)
                 cols.append(colors[p])
         box = ax.boxplot(data, positions=pos, widths=0.8, patch_artist=True, showfliers=True)
         for patch, c in zip(box["boxes"], cols, strict=True):
             patch.set_facecolor(c)
             patch.set_alpha(0.6)
-        ax.set_xticks([i * 5 + 1.5 for i in range(len(values))], [str(v) for v in values])
+        ax.set_xticks([i * width + (len(planners) - 1) / 2 for i in range(len(values))],
+                      [str(v) for v in values])
         ax.set_xlabel(label)
         ax.set_ylabel("Number of moves")
         ax.set_yscale("symlog", linthresh=10)
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3, axis="y")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=colors[p], alpha=0.6) for p in PLANNERS]
-    axes[0].legend(handles, [LABELS[p] for p in PLANNERS], fontsize=8, loc="upper left")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colors[p], alpha=0.6) for p in planners]
+    axes[0].legend(handles, [LABELS[p] for p in planners], fontsize=8, loc="upper left")
     axes[0].set_title("(a) moves vs target depth")
     axes[1].set_title("(b) moves vs number of objects")
     fig.suptitle("Fig. 4.7 reproduced (log scale above 10 moves: the random baseline's tail)")
@@ -469,7 +487,6 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
     out.mkdir(parents=True, exist_ok=True)
     thesis = [r for r in rows if r["study"] == "thesis"]
     prior = [r for r in rows if r["study"] == "prior"]
-    once = [r for r in rows if r["study"] == "once"]
     scaling = [r for r in rows if r["study"] == "scaling"]
     lines = ["# Contextual object search — thesis chapter 4 experiments", ""]
     spent = {st: sum(float(r.get("wall_time_s", 0.0)) for r in rows if r["study"] == st)
@@ -480,17 +497,19 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
         plot_fig_4_6(thesis, out / "fig4_6.png")
         plot_fig_4_7(thesis, out / "fig4_7.png")
         n = len(_sel(thesis, planner="move-only"))
-        lines += [f"## Fig. 4.6 / 4.7: {n} searches per planner, 4x5 grid, 14-16 objects", "",
+        contexts = sorted({str(r.get("world_context", "default")) for r in thesis})
+        lines += [f"## Fig. 4.6 / 4.7: {n} searches per planner, 4x5 grid, 14-16 objects, "
+                  f"context {', '.join(contexts)}", "",
                   "Moves until the target is visible (relocate + remove + replace), mean / "
                   "median per condition:", ""]
         for key, values, name in (("depth", (1, 2, 3), "target depth"),
                                   ("objects", (14, 15, 16), "objects")):
             tab = by_condition(thesis, key, values)
             lines.append(markdown_table(
-                [name, "n", *[LABELS[p] for p in PLANNERS]],
+                [name, "n", *[LABELS[p] for p in present(thesis)]],
                 [[d[key], d["move-only_n"],
                   *[f"{fmt_number(d[f'{p}_mean'])} / {fmt_number(d[f'{p}_median'], 1)}"
-                    for p in PLANNERS]] for d in tab]))
+                    for p in present(thesis)]] for d in tab]))
             lines.append("")
         tot = planner_totals(thesis)
         lines.append(markdown_table(
@@ -503,6 +522,14 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
               fmt_number(t["threshold_branch"]), fmt_number(t["fallback_branch"]),
               fmt_number(t["horizon_raises"]), fmt_number(t["decision_ms"], 0),
               fmt_number(t["max_decision_ms"], 0)] for t in tot]))
+        lines.append("")
+        lines += ["Loopy BP fallbacks (``docs/contextual-accuracy.md``): solves whose LBP did "
+                  "not converge, of all solves; then solved by a damped retry / by Gibbs. No "
+                  "decision is made on a non-converged belief.", ""]
+        lines.append(markdown_table(
+            ["planner", "LBP solves", "not converged", "damped retry", "Gibbs"],
+            [[LABELS[t["planner"]], t["lbp_solves"], t["lbp_nonconverged"], t["lbp_retried"],
+              t["lbp_gibbs"]] for t in tot]))
         lines.append("")
         if any(r["categorizer"] == "cloud" for r in thesis):
             lines.append(markdown_table(
@@ -527,30 +554,6 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
                                                          for c in conds],
                                              fmt_number(d["all_diff"])] for d in tab41]))
         lines += ["", "![Fig 4.6](fig4_6.png)", "", "![Fig 4.7](fig4_7.png)", ""]
-    if once:
-        idx = {r["index"] for r in once}
-        lines += [f"## One categorization per search ({len(idx)} worlds)", "",
-                  "Contextual-SC with `max_categorized: 1` (the forced first categorization "
-                  "only) against the planners of the thesis study on the same worlds:", ""]
-        body = []
-        sc1 = [{**r, "planner": "sc-once"} for r in once]
-        for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
-            for v in values:
-                a = _sel(sc1, **{key: v})
-                line = [f"{key} {v}", fmt_number(float(np.mean(_num(a, "moves"))))]
-                for p in ("move-only", "contextual-sc", "contextual-mc"):
-                    b = [r for r in _sel(thesis, planner=p, **{key: v}) if r["index"] in idx]
-                    line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
-                body.append(line)
-        a = sc1
-        line = ["all", fmt_number(float(np.mean(_num(a, "moves"))))]
-        for p in ("move-only", "contextual-sc", "contextual-mc"):
-            b = [r for r in _sel(thesis, planner=p) if r["index"] in idx]
-            line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
-        body.append(line)
-        lines.append(markdown_table(["condition", "SC once", "move-only", "p", "SC", "p", "MC",
-                                     "p"], body))
-        lines.append("")
     if prior:
         plot_prior(thesis, prior, out / "prior.png")
         idx = {r["index"] for r in prior}
@@ -615,11 +618,10 @@ EXPERIMENT = Experiment("contextual", episode=episode, report=report, label="sea
 
 def study_searches(study: str, args: argparse.Namespace) -> list[Search]:
     if study == "thesis":
-        return thesis_searches(args.searches, args.seed, args.categorizer)
+        return thesis_searches(args.searches, args.seed, args.categorizer, args.context,
+                               args.planners or PLANNERS)
     if study == "prior":
         return prior_searches(min(args.prior_searches, args.searches), args.seed)
-    if study == "once":
-        return once_searches(args.searches, args.seed)
     return scaling_searches(args.scaling_searches, args.seed)
 
 
@@ -635,7 +637,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="shelf: the categorize slot, shelf.categorize (perception, "
                         "default) or categorize.oracle")
     parser.add_argument("--study", default="all", choices=(*STUDIES, "all"),
-                        help="which study to run (default: all; once and prior include thesis)")
+                        help="which study to run (default: all; prior includes thesis)")
+    parser.add_argument("--context", default="default",
+                        help="thesis study: the context worlds are sampled from and planners "
+                        "believe (default; thesis-levels: 4 / 1 / 0.25)")
+    parser.add_argument("--planners", nargs="+", default=None, choices=PLANNERS,
+                        help="thesis study: only these planners (default: all)")
     parser.add_argument("--searches", type=int, default=None,
                         help="searches per planner in the thesis study (default 210; shelf: "
                         "scenes per planner, default 50)")
@@ -658,13 +665,13 @@ def main(args: argparse.Namespace) -> int:
     if args.searches is None:
         args.searches = 210
     studies = list(STUDIES) if args.study == "all" else [args.study]
-    if {"prior", "once"} & set(studies) and "thesis" not in studies:
+    if "prior" in studies and "thesis" not in studies:
         studies.insert(0, "thesis")  # these studies are compared with the thesis rows
     searches = [s for study in studies for s in study_searches(study, args)]
     out = Path(args.out)
     config = {"studies": studies, "searches": args.searches,
               "prior_searches": args.prior_searches, "scaling_searches": args.scaling_searches,
-              "categorizer": args.categorizer, "seed": args.seed}
+              "categorizer": args.categorizer, "seed": args.seed, "context": args.context}
     try:
         results = engine.sweep_from(args, EXPERIMENT, [s.job for s in searches], out, config)
     except ValueError as exc:  # an unresumable results file, a missing backend

@@ -33,11 +33,28 @@ and re-running loopy BP:
 * ``random``: a uniformly random valid move (relocate anywhere, remove, replace);
 * ``move-only``: gain = the number of unknown cells behind the moved object;
   ties broken at random;
-* ``contextual-sc`` (Algorithm 2): the first action is a categorization (the one
-  of largest gain); then, when some cell's ``P_Y`` exceeds ``threshold``, the
-  fewest moves that reveal it; else the action of largest positive gain among
-  one categorization and every move;
-* ``contextual-mc``: as SC, but the first action categorizes every visible object.
+* ``contextual-sc`` (Algorithm 2, thesis 4.5's "categorization of at most one of
+  the visible objects" read as **one categorization per search**): the first
+  action categorizes the object of largest categorization gain; then, when some
+  cell's ``P_Y`` exceeds ``threshold``, the fewest moves that reveal it; else the
+  move of largest positive gain. This reading is the default SC because it is
+  the one the thesis' results point to (Table 4.1: MC better than SC at every
+  depth; the thesis also reports "an average of just one categorization");
+* ``contextual-sc-per-action``: the other reading, **one object per categorize
+  action**, with no limit per search: after the first categorization the gain
+  branch weighs one categorization (the best object) against every move, at
+  every step;
+* ``contextual-mc``: as SC per action, but the first action categorizes every
+  visible object.
+
+``max_categorized`` > 0 overrides a planner's limit: no categorization once
+that many objects are categorized.
+
+**Categorization cost.** In the gain branch a categorize candidate scores its
+gain minus ``categorize_cost`` (nats of H(Y); the task node sets it to a price
+of time times the categorizer's expected answer time). The thesis compares
+gains alone: ``categorize_cost = 0``, the default. Moves are not charged: they
+are what the experiments count.
 
 **Horizon** (Algorithm 2 lines 21-23): at horizon ``h`` a plan is up to
 ``h - 1`` moves that reveal nothing (replace the held object, move an object
@@ -79,8 +96,11 @@ from bt_clutter.beliefs.search_state import CellStatus, SearchState
 from bt_clutter.cooccurrence.evidence import Evidence
 from bt_clutter.cooccurrence.solver import Solver
 
-PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-mc")
-CONTEXTUAL: tuple[str, ...] = ("contextual-sc", "contextual-mc")
+PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-sc-per-action",
+                             "contextual-mc")
+CONTEXTUAL: tuple[str, ...] = ("contextual-sc", "contextual-sc-per-action", "contextual-mc")
+# Objects a planner categorizes per search (0: no limit); ``max_categorized`` overrides.
+CATEGORIZE_LIMIT: dict[str, int] = {"contextual-sc": 1}
 KINDS: tuple[str, ...] = ("categorize", "relocate", "remove", "replace")
 DEFAULT_THRESHOLD = 0.5
 DEFAULT_MAX_HORIZON = 8
@@ -367,13 +387,19 @@ def _with_gain(moves: tuple[Action, ...], gain: float) -> tuple[Action, ...]:
     return (*moves[:-1], Action(last.kind, last.cells, gain))
 
 
-def _categorize_candidates(gains: GainModel, cells: Sequence[int]
+def _categorize_candidates(gains: GainModel, cells: Sequence[int], cost: float = 0.0
                            ) -> list[tuple[tuple[Action, ...], float]]:
+    """One categorize action per cell, scored by its gain minus ``cost``."""
     out: list[tuple[tuple[Action, ...], float]] = []
     for c in cells:
-        g = gains.categorize_gain(c)
+        g = gains.categorize_gain(c) - cost
         out.append(((Action("categorize", (c,), g),), g))
     return out
+
+
+def categorize_limit(planner: str, max_categorized: int = 0) -> int:
+    """Objects ``planner`` may categorize per search (0: no limit)."""
+    return max_categorized if max_categorized > 0 else CATEGORIZE_LIMIT.get(planner, 0)
 
 
 def _ranked(cands: list[tuple[tuple[Action, ...], float]], k: int = 4) -> tuple[Action, ...]:
@@ -387,7 +413,7 @@ BRANCHES: tuple[str, ...] = ("first", "threshold", "gain", "fallback")
 def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon: int = 1,
                 rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
                 max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
-                max_categorized: int = 0) -> Decision:
+                max_categorized: int = 0, categorize_cost: float = 0.0) -> Decision:
     """One branch of Algorithm 2's decision (the tree's ``plan_search`` node).
 
     ``first``: contextual planners' forced first categorization (before anything
@@ -396,7 +422,8 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     largest positive gain at ``horizon`` (every planner; random: a random move);
     ``fallback``: reveal the likeliest cell when no horizon helps (contextual).
     ``max_categorized`` > 0 stops categorizing once that many objects are
-    categorized (1: the thesis' "at most one" read as one per search).
+    categorized (default: the planner's own limit, :func:`categorize_limit`);
+    ``categorize_cost`` is subtracted from categorize gains in the gain branch.
     A decision without actions means the branch does not apply or found nothing."""
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
@@ -456,9 +483,10 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
         return done((), 0.0, "none")
 
     categorized = sum(o.category is not None for o in state.objects.values())
-    if max_categorized and categorized >= max_categorized:
+    limit = categorize_limit(planner, max_categorized)
+    if limit and categorized >= limit:
         uncategorized = []
-    cands = _categorize_candidates(gains, uncategorized)
+    cands = _categorize_candidates(gains, uncategorized, categorize_cost)
     for moves, order in plans_at_horizon(state, horizon, p_y):
         g = gains.reveal_gain(order)
         cands.append((_with_gain(moves, g), g))
@@ -510,7 +538,8 @@ def _random_move(state: SearchState, rng: np.random.Generator, done: Any) -> Dec
 def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
            rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
            max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
-           use_threshold: bool = True, max_categorized: int = 0) -> Decision:
+           use_threshold: bool = True, max_categorized: int = 0,
+           categorize_cost: float = 0.0) -> Decision:
     """One planning step of ``planner`` at ``horizon``: the branches in the tree's order.
 
     A decision with no actions and ``exhausted`` False means "no positive gain
@@ -518,7 +547,8 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
     ``max_horizon`` helps (contextual planners then return their fallback)."""
     kw: dict[str, Any] = {"horizon": horizon, "rng": rng, "threshold": threshold,
                           "max_horizon": max_horizon, "target_outcome": target_outcome,
-                          "max_categorized": max_categorized}
+                          "max_categorized": max_categorized,
+                          "categorize_cost": categorize_cost}
     seconds, solves, fallbacks = 0.0, 0, 0
     d: Decision | None = None
     branches = ["first", "threshold", "gain"] if use_threshold else ["first", "gain"]

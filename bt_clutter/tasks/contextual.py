@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from typing import Any
 
+import numpy as np
 from py_trees.common import Status
 
 from bt_clutter.beliefs.contextual import ContextualBelief, as_contextual
@@ -42,9 +43,31 @@ from bt_clutter.planners.contextual import (
     Decision,
     plan_branch,
 )
+from bt_clutter.primitives.categorize import CloudCategorizer, PerfectOracle, median_minutes
 from bt_clutter.registry import register_node
 
 NO_BELIEF = "no contextual belief (observe with pipeline: contextual first)"
+
+
+def categorizer_seconds(primitive: Any, objects: int = 1) -> float:
+    """Expected seconds until the categorize slot's model answers for ``objects`` objects
+    posted at once, at its default parameters: the oracle's latency; for the cloud
+    categorizer the expected slowest of ``objects x workers`` log-normal answer times
+    (appendix 4.7.2). 0 for a slot without a known model."""
+    factory = getattr(primitive, "categorizer", None)
+    if not callable(factory):
+        return 0.0
+    model = factory()
+    if isinstance(model, PerfectOracle):
+        return float(model.latency_s)
+    if isinstance(model, CloudCategorizer):
+        from scipy import integrate, stats
+
+        k = objects * model.workers
+        dist = stats.lognorm(model.sigma, scale=60.0 * median_minutes(model.reward))
+        value, _ = integrate.quad(lambda t: 1.0 - float(dist.cdf(t)) ** k, 0.0, np.inf)
+        return float(value)
+    return 0.0
 
 
 def _contextual(node: Node) -> ContextualBelief | None:
@@ -65,7 +88,8 @@ def count_inference(node: Node, belief: ContextualBelief) -> None:
 @register_node(
     "plan_search",
     params={
-        "planner": Param(str, "contextual-sc", "random, move-only, contextual-sc or contextual-mc",
+        "planner": Param(str, "contextual-sc", "random, move-only, contextual-sc (one "
+                         "categorization per search), contextual-sc-per-action or contextual-mc",
                          choices=PLANNERS),
         "branch": Param(str, "gain", "first, threshold, gain or fallback (Algorithm 2)",
                         choices=BRANCHES),
@@ -75,7 +99,12 @@ def count_inference(node: Node, belief: ContextualBelief) -> None:
         "target_outcome": Param(bool, False, "score 'the revealed object is the target' as "
                                 "its own next state (not in the thesis)"),
         "max_categorized": Param(int, 0, "stop categorizing once this many objects are "
-                                 "categorized (0: never stop)"),
+                                 "categorized (0: the planner's own limit; contextual-sc: 1)"),
+        "time_cost": Param(float, 0.0, "nats of H(Y) one second of categorizer time costs, "
+                           "subtracted from categorize gains (0: the thesis' comparison)",
+                           minimum=0.0),
+        "categorize_seconds": Param(float, None, "seconds one categorization takes (null: "
+                                    "the expected answer time of the categorize slot's model)"),
     },
     reads=("belief", "horizon"),
     writes=("action_kind", "action_target", "action_gain", "plan_ready", "decision_ms"),
@@ -93,7 +122,8 @@ class PlanSearch(Node):
                         threshold=float(self.params.get("threshold", DEFAULT_THRESHOLD)),
                         max_horizon=int(self.params.get("max_horizon", DEFAULT_MAX_HORIZON)),
                         target_outcome=bool(self.params.get("target_outcome", False)),
-                        max_categorized=int(self.params.get("max_categorized", 0)))
+                        max_categorized=int(self.params.get("max_categorized", 0)),
+                        categorize_cost=self._categorize_cost())
         self._count(d, horizon)
         action = d.action
         if action is None:
@@ -109,6 +139,15 @@ class PlanSearch(Node):
         self.write("plan_ready", True)
         self._log(belief, d)
         return Status.SUCCESS
+
+    def _categorize_cost(self) -> float:
+        price = float(self.params.get("time_cost", 0.0) or 0.0)
+        if price == 0.0:
+            return 0.0
+        seconds = self.params.get("categorize_seconds")
+        if seconds is None:
+            seconds = categorizer_seconds(self.ctx.primitives.get("categorize"))
+        return price * float(seconds)
 
     def _count(self, d: Decision, horizon: int) -> None:
         m = self.ctx.run.metrics

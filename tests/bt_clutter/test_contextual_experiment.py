@@ -12,13 +12,13 @@ from bt_clutter.experiments.engine import comparable, redraw
 
 def test_searches_pair_planners_on_the_same_worlds() -> None:
     searches = exp.thesis_searches(6, seed=0)
-    assert len(searches) == 24
+    assert len(searches) == 6 * len(exp.PLANNERS)
     by_planner = {p: [s.world_seed for s in searches if s.planner == p] for p in exp.PLANNERS}
     assert len({tuple(v) for v in by_planner.values()}) == 1
     assert sorted({(s.objects, s.depth) for s in searches if s.planner == "random"}) == [
         (14, 1), (14, 2), (15, 1), (15, 2), (16, 1), (16, 2)]
     assert {s.planner_context for s in exp.prior_searches(3, 0)} == {"swapped"}
-    jobs = [s.job for s in searches + exp.prior_searches(6, 0) + exp.once_searches(6, 0)]
+    jobs = [s.job for s in searches + exp.prior_searches(6, 0)]
     assert len({j.id for j in jobs}) == len(jobs)
 
 
@@ -65,3 +65,14 @@ def test_table_4_1_pairs_by_world() -> None:
     assert t["Move-only & Contextual-SC"]["all_diff"] < 0
     assert t["Move-only & Contextual-SC"]["depth1_p"] is not None
     assert t["Contextual-SC & Contextual-MC"]["all_diff"] == -1.0
+
+
+def test_categorizer_seconds_come_from_the_categorizer_model() -> None:
+    from bt_clutter.primitives.categorize import CategorizeCloud, CategorizeOracle, median_minutes
+    from bt_clutter.tasks.contextual import categorizer_seconds
+
+    assert categorizer_seconds(CategorizeOracle()) == 0.0
+    one = categorizer_seconds(CategorizeCloud())
+    assert one > 60.0 * median_minutes(0.06)  # the slowest of 3 workers
+    assert categorizer_seconds(CategorizeCloud(), objects=5) > one
+    assert categorizer_seconds(None) == 0.0

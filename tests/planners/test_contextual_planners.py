@@ -148,10 +148,34 @@ def test_unknown_planner() -> None:
         decide(belief(front_row()), "greedy")
 
 
-def test_max_categorized_stops_categorizing() -> None:
+def test_the_two_readings_of_sc() -> None:
+    """contextual-sc categorizes once per search; contextual-sc-per-action weighs another
+    categorization against the moves at every step; max_categorized turns one into the
+    other."""
     s = front_row(free_cols=(4,)).with_category("obj0", FOOD)
     b = belief(s)
-    free = decide(b, "contextual-sc", use_threshold=False)
-    once = decide(b, "contextual-sc", use_threshold=False, max_categorized=1)
-    assert any(a.kind == "categorize" for a in free.alternatives)
+    per_action = decide(b, "contextual-sc-per-action", use_threshold=False)
+    once = decide(b, "contextual-sc", use_threshold=False)
+    capped = decide(b, "contextual-sc-per-action", use_threshold=False, max_categorized=1)
+    assert any(a.kind == "categorize" for a in per_action.alternatives)
     assert once.action.is_move and all(a.is_move for a in once.alternatives)
+    assert capped.actions == once.actions
+    # the first action is the same forced categorization under both readings
+    first = belief(front_row(free_cols=(4,)))
+    assert decide(first, "contextual-sc").actions == \
+        decide(first, "contextual-sc-per-action").actions
+
+
+def test_a_categorization_cost_is_charged_against_its_gain() -> None:
+    s = front_row(free_cols=(4,)).with_category("obj0", FOOD)
+    b = belief(s)
+    free = decide(b, "contextual-sc-per-action", use_threshold=False)
+    cat = [a for a in free.alternatives if a.kind == "categorize"]
+    assert cat
+    charged = decide(b, "contextual-sc-per-action", use_threshold=False, categorize_cost=0.25)
+    for a in charged.alternatives:
+        if a.kind == "categorize":
+            same = next(c for c in cat if c.cells == a.cells)
+            assert a.gain == pytest.approx(same.gain - 0.25)
+    costly = decide(b, "contextual-sc-per-action", use_threshold=False, categorize_cost=10.0)
+    assert costly.action.is_move
