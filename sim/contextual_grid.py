@@ -14,7 +14,10 @@ sweeps from a random start, then more sweeps ``thin`` at a time until the
 state has an allowed number of objects and a hidden object at the requested
 depth (objects in front of it in its column); a chain that has not got there
 after ``max_sweeps`` sweeps is dropped for a fresh one. The target is drawn
-among the objects at that depth.
+among the objects at that depth. A state whose front row is full is rejected
+(the chain sweeps on): with no free cell in view the robot has nowhere to put
+an object, and a world whose two front rows are full cannot be searched at
+all; ``ContextualGridSpec.rejected`` counts the states rejected so.
 
 The world is the ground truth; the robot learns categories only by asking a
 categorizer (``robot.photograph`` gives the categorizer the object's picture).
@@ -72,6 +75,7 @@ class ContextualGridSpec:
     target: Cell
     name: str = "contextual-grid"
     sweeps: int = 0  # Gibbs sweeps it took (0 when built by hand)
+    rejected: int = 0  # sampled states rejected for a full front row
 
     def __post_init__(self) -> None:
         if self.target not in self.objects:
@@ -133,6 +137,11 @@ def _at_depth(x: np.ndarray, rows: int, cols: int, depth: int | None) -> list[Ce
     return [(int(r), int(c)) for r, c in np.argwhere(grid & want)]
 
 
+def solvable(x: np.ndarray, cols: int) -> bool:
+    """A free cell in the front row (row 0) of the joint state ``x``: somewhere to move to."""
+    return bool((np.asarray(x)[:cols] == 0).any())
+
+
 def sample_spec(model: ContextModel, rows: int, cols: int, *, objects: int | tuple[int, int],
                 depth: int | None, seed: int, burn_in: int = 200, thin: int = 5,
                 max_sweeps: int = 2000, max_chains: int = 50) -> ContextualGridSpec:
@@ -140,22 +149,32 @@ def sample_spec(model: ContextModel, rows: int, cols: int, *, objects: int | tup
     rng = np.random.default_rng(seed)
     mrf = grid_mrf(model, rows, cols)
 
+    rejected = 0
+
     def accept(x: np.ndarray) -> bool:
-        return _count_ok(int(np.count_nonzero(x)), objects) and \
-            bool(_at_depth(x, rows, cols, depth))
+        nonlocal rejected
+        if not (_count_ok(int(np.count_nonzero(x)), objects)
+                and _at_depth(x, rows, cols, depth)):
+            return False
+        if solvable(x, cols):
+            return True
+        rejected += 1
+        return False
 
     for _ in range(max_chains):
         chain = GibbsChain(mrf, rng)
         x = chain.sweep(burn_in)
-        while not accept(x) and chain.sweeps < max_sweeps:
+        ok = accept(x)
+        while not ok and chain.sweeps < max_sweeps:
             x = chain.sweep(thin)
-        if accept(x):
+            ok = accept(x)
+        if ok:
             cands = _at_depth(x, rows, cols, depth)
             target = cands[int(rng.integers(len(cands)))]
             cats = {(int(i) // cols, int(i) % cols): int(x[i]) for i in np.flatnonzero(x)}
             name = f"gibbs-{rows}x{cols}-n{len(cats)}-d{depth}-s{seed}"
             return ContextualGridSpec(rows, cols, _objects(model, cats, target), target, name,
-                                      chain.sweeps)
+                                      chain.sweeps, rejected)
     raise ValueError(f"no world with {objects} objects and a target at depth {depth} after "
                      f"{max_chains} chains of up to {max_sweeps} sweeps")
 

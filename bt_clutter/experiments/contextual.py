@@ -175,7 +175,8 @@ def episode(job: Job) -> dict[str, Any]:
     m = summary["metrics"]
     return {
         "world_objects": m["objects"], "target_category": m["target_category"],
-        "gibbs_sweeps": _spec(job).sweeps, "status": summary["status"],
+        "gibbs_sweeps": _spec(job).sweeps, "world_rejections": _spec(job).rejected,
+        "status": summary["status"],
         "reason": summary["reason"], "found": int(bool(m["target_found"])),
         "moves": m["moves"], "relocations": m["relocations"], "removals": m["removals"],
         "replacements": m["replacements"], "categorize_actions": m.get("categorize_actions", 0),
