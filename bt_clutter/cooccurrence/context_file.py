@@ -17,7 +17,7 @@ Every problem of a file is reported at once as ``FILE:LINE:COL: message``
 with a "did you mean" for misspelt keys and category names
 (:class:`bt_clutter.yamlsrc.SourceFileError`; fields checked by
 :class:`bt_clutter.file_fields.Fields`). :func:`load_context` also
-takes the name of a shipped context (``default``, ``swapped``).
+takes the name of a shipped context (``default``, ``swapped``, ``thesis-levels``).
 
     >>> m = loads_context("categories: [A, B, C]\\ngroups: [[A, B]]\\n")
     >>> m.categories, m.groups
@@ -58,7 +58,7 @@ KEYS = ("context", "prior", "doc", "categories", "groups", "levels", "bands", "t
 CATEGORY_KEYS = ("name", "objects")
 FREE_KEYS = ("free", "object")
 BAND_KEYS = ("near", "medium")
-SHIPPED = ("default", "swapped")
+SHIPPED = ("default", "swapped", "thesis-levels")
 
 
 def _categories(node: YNode, f: Fields) -> tuple[list[str], list[tuple[str, ...]]]:

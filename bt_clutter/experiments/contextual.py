@@ -10,13 +10,12 @@ co-occurrence MRF, through the same runner as ``bt-clutter run``.
 Three studies (``--study``):
 
 * ``thesis`` — Fig. 4.6 / 4.7 / Table 4.1: a 4x5 grid, the default context's 5
-  categories, 14-16 objects, target depth 1-3; ``--searches`` (210) searches
-  per planner, search ``k`` with ``14 + k % 3`` objects and depth
-  ``1 + (k // 3) % 3`` (70 per depth and per object count), every planner on
-  the same worlds and targets;
-* ``once`` — contextual-SC allowed a single categorization per search (one
-  reading of the thesis' "categorization of at most one of the visible
-  objects"; Algorithm 2 itself may categorize at every step), on the same worlds;
+  categories (``--context`` for another, e.g. ``thesis-levels``), 14-16 objects,
+  target depth 1-3; ``--searches`` (210) searches per planner, search ``k`` with
+  ``14 + k % 3`` objects and depth ``1 + (k // 3) % 3`` (70 per depth and per
+  object count), every planner on the same worlds and targets. Both readings of
+  contextual-SC run: ``contextual-sc`` (one categorization per search) and
+  ``contextual-sc-per-action`` (one object per categorize action);
 * ``prior`` — the contextual planners believing the wrong prior
   (``trees/contexts/swapped.yaml``) on the first ``--prior-searches`` of
   those worlds, against move-only and the right prior;
@@ -51,10 +50,13 @@ from bt_clutter.experiments.backends import Backend
 from bt_clutter.experiments.engine import Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
 
-PLANNERS = ("random", "move-only", "contextual-sc", "contextual-mc")
+PLANNERS = ("random", "move-only", "contextual-sc", "contextual-sc-per-action", "contextual-mc")
 LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
-          "contextual-mc": "Contextual-MC"}
-STUDIES = ("thesis", "once", "prior", "scaling")
+          "contextual-sc-per-action": "Contextual-SC per action", "contextual-mc": "Contextual-MC"}
+# A planner's seed stream is its place in this list: planners added later go at the end, so
+# the planners before keep their seeds (and their searches) from one version to the next.
+SEED_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc", "contextual-sc-per-action")
+STUDIES = ("thesis", "prior", "scaling")
 # Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
 THESIS_TABLE_4_1 = {
     ("move-only", "contextual-sc"): (0.1, 1e-05, 0.17, 0.002, 1.7e-03, 0.03),
@@ -88,7 +90,7 @@ class Search:
     threshold: float = 0.5
     max_horizon: int = 8
     target_outcome: bool = False
-    max_categorized: int = 0  # 1: contextual-SC categorizing one object per search
+    max_categorized: int = 0  # > 0: override the planner's categorization limit
     max_steps: int = RANDOM_MAX_STEPS
 
     @property
@@ -106,7 +108,7 @@ class Search:
     @property
     def planner_seed(self) -> int:
         ss = np.random.SeedSequence([self.seed, 7, self.rows, self.cols, self.index,
-                                     PLANNERS.index(self.planner)])
+                                     SEED_ORDER.index(self.planner)])
         return int(ss.generate_state(1)[0])
 
     @property
@@ -115,6 +117,8 @@ class Search:
         objects = list(self.object_count) if isinstance(self.object_count, tuple) \
             else self.object_count
         suffix = "" if self.planner_context == "default" else f"-{self.planner_context}"
+        if self.world_context not in ("default", self.planner_context):
+            suffix += f"-world-{self.world_context}"
         if self.max_categorized:
             suffix += f"-cat{self.max_categorized}"
         return Job(
@@ -131,6 +135,7 @@ class Search:
             labels={"study": self.study, "index": self.index, "planner": self.planner,
                     "rows": self.rows, "cols": self.cols, "objects": self.objects,
                     "depth": self.depth, "planner_context": self.planner_context,
+                    "world_context": self.world_context,
                     "categorizer": self.categorizer, "max_categorized": self.max_categorized,
                     "world_seed": self.world_seed})
 
@@ -168,12 +173,15 @@ def episode(job: Job) -> dict[str, Any]:
     m = summary["metrics"]
     return {
         "world_objects": m["objects"], "target_category": m["target_category"],
-        "gibbs_sweeps": _spec(job).sweeps, "status": summary["status"],
+        "gibbs_sweeps": _spec(job).sweeps, "world_rejections": _spec(job).rejected,
+        "status": summary["status"],
         "reason": summary["reason"], "found": int(bool(m["target_found"])),
         "moves": m["moves"], "relocations": m["relocations"], "removals": m["removals"],
         "replacements": m["replacements"], "categorize_actions": m.get("categorize_actions", 0),
         "categorized_objects": m.get("categorized_objects", 0),
         "decisions": m.get("decisions", 0), "lbp_solves": m.get("lbp_solves", 0),
+        "lbp_nonconverged": m.get("lbp_nonconverged", 0), "lbp_retried": m.get("lbp_retried", 0),
+        "lbp_gibbs": m.get("lbp_gibbs", 0),
         "horizon_raises": m.get("horizon_raises", 0),
         "branch_first": m.get("branch_first", 0), "branch_threshold": m.get("branch_threshold", 0),
         "branch_gain": m.get("branch_gain", 0), "branch_fallback": m.get("branch_fallback", 0),
@@ -185,10 +193,12 @@ def episode(job: Job) -> dict[str, Any]:
     }
 
 
-def thesis_searches(n: int, seed: int, categorizer: str = "oracle") -> list[Search]:
+def thesis_searches(n: int, seed: int, categorizer: str = "oracle", context: str = "default",
+                    planners: Sequence[str] = PLANNERS) -> list[Search]:
     """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3."""
     return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
-                   categorizer=categorizer) for k in range(n) for p in PLANNERS]
+                   categorizer=categorizer, world_context=context, planner_context=context)
+            for k in range(n) for p in planners]
 
 
 def prior_searches(n: int, seed: int) -> list[Search]:
@@ -196,12 +206,6 @@ def prior_searches(n: int, seed: int) -> list[Search]:
     return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed, study="prior",
                    planner_context="swapped")
             for k in range(n) for p in ("contextual-sc", "contextual-mc")]
-
-
-def once_searches(n: int, seed: int) -> list[Search]:
-    """Contextual-SC allowed one categorization per search, on the thesis worlds."""
-    return [Search(k, "contextual-sc", objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
-                   study="once", max_categorized=1) for k in range(n)]
 
 
 def scaling_searches(n: int, seed: int) -> list[Search]:
@@ -238,11 +242,10 @@ EXPERIMENT = Experiment("contextual", episode=episode, report=report, label="sea
 
 def study_searches(study: str, args: argparse.Namespace) -> list[Search]:
     if study == "thesis":
-        return thesis_searches(args.searches, args.seed, args.categorizer)
+        return thesis_searches(args.searches, args.seed, args.categorizer, args.context,
+                               args.planners or PLANNERS)
     if study == "prior":
         return prior_searches(min(args.prior_searches, args.searches), args.seed)
-    if study == "once":
-        return once_searches(args.searches, args.seed)
     return scaling_searches(args.scaling_searches, args.seed)
 
 
@@ -258,7 +261,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="shelf: the categorize slot, shelf_contextual.categorize (perception, "
                         "default) or categorize.oracle")
     parser.add_argument("--study", default="all", choices=(*STUDIES, "all"),
-                        help="which study to run (default: all; once and prior include thesis)")
+                        help="which study to run (default: all; prior includes thesis)")
+    parser.add_argument("--context", default="default",
+                        help="thesis study: the context worlds are sampled from and planners "
+                        "believe (default; thesis-levels: 4 / 1 / 0.25)")
+    parser.add_argument("--planners", nargs="+", default=None, choices=PLANNERS,
+                        help="thesis study: only these planners (default: all)")
     parser.add_argument("--searches", type=int, default=None,
                         help="searches per planner in the thesis study (default 210; shelf: "
                         "scenes per planner, default 50)")
@@ -281,13 +289,13 @@ def main(args: argparse.Namespace) -> int:
     if args.searches is None:
         args.searches = 210
     studies = list(STUDIES) if args.study == "all" else [args.study]
-    if {"prior", "once"} & set(studies) and "thesis" not in studies:
+    if "prior" in studies and "thesis" not in studies:
         studies.insert(0, "thesis")  # these studies are compared with the thesis rows
     searches = [s for study in studies for s in study_searches(study, args)]
     out = Path(args.out)
     config = {"studies": studies, "searches": args.searches,
               "prior_searches": args.prior_searches, "scaling_searches": args.scaling_searches,
-              "categorizer": args.categorizer, "seed": args.seed}
+              "categorizer": args.categorizer, "seed": args.seed, "context": args.context}
     return engine.main_from(args, EXPERIMENT, [s.job for s in searches], out, config,
                             "contextual.md, searches.csv and figures")
 

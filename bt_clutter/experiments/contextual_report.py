@@ -4,7 +4,7 @@ Computed from result rows alone (one row per search, as
 :func:`bt_clutter.experiments.contextual.episode` returns it), so
 ``bt-clutter experiment report DIR`` redraws them: moves per planner and
 condition (Fig. 4.6 / 4.7), the paired t-tests of Table 4.1 next to the
-thesis' p-values, the one-categorization and wrong-prior studies, and the
+thesis' p-values, the wrong-prior study, the loopy-BP fallbacks, and the
 scaling study. :func:`report_from_rows` returns the Markdown and draws the
 figures into the output directory.
 """
@@ -40,13 +40,19 @@ def select(rows: Sequence[dict[str, Any]], **where: Any) -> list[dict[str, Any]]
     return [r for r in rows if all(str(r.get(k)) == str(v) for k, v in where.items())]
 
 
+def present(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The planners ``rows`` hold, in the report's order."""
+    have = {r["planner"] for r in rows}
+    return [p for p in PLANNERS if p in have]
+
+
 def by_condition(rows: Sequence[dict[str, Any]], key: str, values: Sequence[int]
                  ) -> list[dict[str, Any]]:
     """Mean / median / std of moves per planner for each value of ``key`` (depth, objects)."""
     out = []
     for v in values:
         d: dict[str, Any] = {key: v}
-        for p in PLANNERS:
+        for p in present(rows):
             moves = _num(select(rows, planner=p, **{key: v}), "moves")
             d[f"{p}_n"] = len(moves)
             d[f"{p}_mean"] = float(np.mean(moves)) if moves else math.nan
@@ -70,7 +76,7 @@ def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]],
 def table_4_1(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """p-values per planner pair and condition (depth 1-3, objects 14-16)."""
     out = []
-    for a, b in itertools.combinations(PLANNERS, 2):
+    for a, b in itertools.combinations([p for p in present(rows) if p != "random"], 2):
         d: dict[str, Any] = {"pair": f"{LABELS[a]} & {LABELS[b]}", "a": a, "b": b}
         for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
             for v in values:
@@ -85,7 +91,7 @@ def table_4_1(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
 
 def planner_totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     out = []
-    for p in PLANNERS:
+    for p in present(rows):
         rs = select(rows, planner=p)
         if not rs:
             continue
@@ -104,6 +110,10 @@ def planner_totals(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
             "max_decision_ms": float(np.max(_num(rs, "max_decision_ms"))),
             "latency_min": float(np.mean(_num(rs, "categorize_latency_s"))) / 60.0,
             "cost": float(np.mean(_num(rs, "categorize_cost"))),
+            "lbp_nonconverged": sum(int(r.get("lbp_nonconverged", 0)) for r in rs),
+            "lbp_retried": sum(int(r.get("lbp_retried", 0)) for r in rs),
+            "lbp_gibbs": sum(int(r.get("lbp_gibbs", 0)) for r in rs),
+            "lbp_solves": sum(int(r.get("lbp_solves", 0)) for r in rs),
         })
     return out
 
@@ -121,7 +131,9 @@ def _plt() -> Any:
 
 
 COLORS = {"random": "#9467bd", "move-only": "#1f77b4", "contextual-sc": "#ff7f0e",
-          "contextual-mc": "#2ca02c"}
+          "contextual-sc-per-action": "#ffbb78", "contextual-mc": "#2ca02c"}
+MARKERS = {"random": "o", "move-only": "s", "contextual-sc": "D", "contextual-sc-per-action": "d",
+           "contextual-mc": "^"}
 
 
 def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
@@ -130,7 +142,8 @@ def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     for ax, key, values, label in ((axes[0], "depth", (1, 2, 3), "Depth of target object"),
                                    (axes[1], "objects", (14, 15, 16), "Total number of objects")):
         table = by_condition(rows, key, values)
-        for p, marker in zip(PLANNERS, "osD^", strict=True):
+        for p in present(rows):
+            marker = MARKERS[p]
             means = [d[f"{p}_mean"] for d in table]
             errs = [d[f"{p}_std"] / math.sqrt(max(1, d[f"{p}_n"])) for d in table]
             ax.errorbar(values, means, errs, marker=marker, capsize=3, label=LABELS[p],
@@ -159,23 +172,26 @@ def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     for ax, key, values, label in ((axes[0], "depth", (1, 2, 3), "Depth of target object"),
                                    (axes[1], "objects", (14, 15, 16), "Number of objects")):
         data, pos, cols = [], [], []
+        planners = present(rows)
+        width = len(planners) + 1
         for i, v in enumerate(values):
-            for j, p in enumerate(PLANNERS):
+            for j, p in enumerate(planners):
                 data.append(_num(select(rows, planner=p, **{key: v}), "moves"))
-                pos.append(i * 5 + j)
+                pos.append(i * width + j)
                 cols.append(colors[p])
         box = ax.boxplot(data, positions=pos, widths=0.8, patch_artist=True, showfliers=True)
         for patch, c in zip(box["boxes"], cols, strict=True):
             patch.set_facecolor(c)
             patch.set_alpha(0.6)
-        ax.set_xticks([i * 5 + 1.5 for i in range(len(values))], [str(v) for v in values])
+        ax.set_xticks([i * width + (len(planners) - 1) / 2 for i in range(len(values))],
+                      [str(v) for v in values])
         ax.set_xlabel(label)
         ax.set_ylabel("Number of moves")
         ax.set_yscale("symlog", linthresh=10)
         ax.set_ylim(bottom=0)
         ax.grid(alpha=0.3, axis="y")
-    handles = [plt.Rectangle((0, 0), 1, 1, color=colors[p], alpha=0.6) for p in PLANNERS]
-    axes[0].legend(handles, [LABELS[p] for p in PLANNERS], fontsize=8, loc="upper left")
+    handles = [plt.Rectangle((0, 0), 1, 1, color=colors[p], alpha=0.6) for p in planners]
+    axes[0].legend(handles, [LABELS[p] for p in planners], fontsize=8, loc="upper left")
     axes[0].set_title("(a) moves vs target depth")
     axes[1].set_title("(b) moves vs number of objects")
     fig.suptitle("Fig. 4.7 reproduced (log scale above 10 moves: the random baseline's tail)")
@@ -274,7 +290,6 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
     out.mkdir(parents=True, exist_ok=True)
     thesis = [r for r in rows if r["study"] == "thesis"]
     prior = [r for r in rows if r["study"] == "prior"]
-    once = [r for r in rows if r["study"] == "once"]
     scaling = [r for r in rows if r["study"] == "scaling"]
     lines = ["# Contextual object search — thesis chapter 4 experiments", ""]
     spent = {st: sum(float(r.get("wall_time_s", 0.0)) for r in rows if r["study"] == st)
@@ -285,17 +300,19 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
         plot_fig_4_6(thesis, out / "fig4_6.png")
         plot_fig_4_7(thesis, out / "fig4_7.png")
         n = len(select(thesis, planner="move-only"))
-        lines += [f"## Fig. 4.6 / 4.7: {n} searches per planner, 4x5 grid, 14-16 objects", "",
+        contexts = sorted({str(r.get("world_context", "default")) for r in thesis})
+        lines += [f"## Fig. 4.6 / 4.7: {n} searches per planner, 4x5 grid, 14-16 objects, "
+                  f"context {', '.join(contexts)}", "",
                   "Moves until the target is visible (relocate + remove + replace), mean / "
                   "median per condition:", ""]
         for key, values, name in (("depth", (1, 2, 3), "target depth"),
                                   ("objects", (14, 15, 16), "objects")):
             tab = by_condition(thesis, key, values)
             lines.append(markdown_table(
-                [name, "n", *[LABELS[p] for p in PLANNERS]],
+                [name, "n", *[LABELS[p] for p in present(thesis)]],
                 [[d[key], d["move-only_n"],
                   *[f"{fmt_number(d[f'{p}_mean'])} / {fmt_number(d[f'{p}_median'], 1)}"
-                    for p in PLANNERS]] for d in tab]))
+                    for p in present(thesis)]] for d in tab]))
             lines.append("")
         tot = planner_totals(thesis)
         lines.append(markdown_table(
@@ -308,6 +325,14 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
               fmt_number(t["threshold_branch"]), fmt_number(t["fallback_branch"]),
               fmt_number(t["horizon_raises"]), fmt_number(t["decision_ms"], 0),
               fmt_number(t["max_decision_ms"], 0)] for t in tot]))
+        lines.append("")
+        lines += ["Loopy BP fallbacks (``docs/contextual-accuracy.md``): solves whose LBP did "
+                  "not converge, of all solves; then solved by a damped retry / by Gibbs. No "
+                  "decision is made on a non-converged belief.", ""]
+        lines.append(markdown_table(
+            ["planner", "LBP solves", "not converged", "damped retry", "Gibbs"],
+            [[LABELS[t["planner"]], t["lbp_solves"], t["lbp_nonconverged"], t["lbp_retried"],
+              t["lbp_gibbs"]] for t in tot]))
         lines.append("")
         if any(r["categorizer"] == "cloud" for r in thesis):
             lines.append(markdown_table(
@@ -332,30 +357,6 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
                                                          for c in conds],
                                              fmt_number(d["all_diff"])] for d in tab41]))
         lines += ["", "![Fig 4.6](fig4_6.png)", "", "![Fig 4.7](fig4_7.png)", ""]
-    if once:
-        idx = {r["index"] for r in once}
-        lines += [f"## One categorization per search ({len(idx)} worlds)", "",
-                  "Contextual-SC with `max_categorized: 1` (the forced first categorization "
-                  "only) against the planners of the thesis study on the same worlds:", ""]
-        body = []
-        sc1 = [{**r, "planner": "sc-once"} for r in once]
-        for key, values in (("depth", (1, 2, 3)), ("objects", (14, 15, 16))):
-            for v in values:
-                a = select(sc1, **{key: v})
-                line = [f"{key} {v}", fmt_number(float(np.mean(_num(a, "moves"))))]
-                for p in ("move-only", "contextual-sc", "contextual-mc"):
-                    b = [r for r in select(thesis, planner=p, **{key: v}) if r["index"] in idx]
-                    line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
-                body.append(line)
-        a = sc1
-        line = ["all", fmt_number(float(np.mean(_num(a, "moves"))))]
-        for p in ("move-only", "contextual-sc", "contextual-mc"):
-            b = [r for r in select(thesis, planner=p) if r["index"] in idx]
-            line += [fmt_number(float(np.mean(_num(b, "moves")))), fmt_p(paired(a, b).pvalue)]
-        body.append(line)
-        lines.append(markdown_table(["condition", "SC once", "move-only", "p", "SC", "p", "MC",
-                                     "p"], body))
-        lines.append("")
     if prior:
         plot_prior(thesis, prior, out / "prior.png")
         idx = {r["index"] for r in prior}

@@ -16,7 +16,9 @@ primitive slots rebound.
   ``action_gain``, ``plan_ready: true``); FAILURE says why the branch does
   not apply. Each decision adds to the run's metrics: ``decisions``,
   ``planning_ms``, ``max_decision_ms``, ``lbp_solves``, ``horizon_raises``,
-  ``branch_<name>``.
+  ``branch_<name>``, and the solver's fallbacks so far (``lbp_nonconverged``,
+  ``lbp_retried``, ``lbp_gibbs``, ``lbp_gibbs_sweeps``: loopy BP did not
+  converge, a damped retry or Gibbs solved it; ``docs/contextual-accuracy.md``).
 * ``target_visible`` — SUCCESS once the target object has been seen.
 * ``learn_categories`` — folds the categorizer's answer (``last_outcome`` of the
   categorize primitive) into the belief; counts ``categorized_objects``.
@@ -27,6 +29,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
 from py_trees.common import Status
 
 from bt_clutter.beliefs.contextual import ContextualBelief, as_contextual
@@ -41,21 +44,55 @@ from bt_clutter.planners.contextual import (
     Decision,
     plan_branch,
 )
+from bt_clutter.primitives.categorize import CloudCategorizer, PerfectOracle, median_minutes
 from bt_clutter.registry import register_node
 
 NO_BELIEF = "no contextual belief (observe with pipeline: contextual first)"
 
 
+def categorizer_seconds(primitive: Any, objects: int = 1) -> float:
+    """Expected seconds until the categorize slot's model answers for ``objects`` objects
+    posted at once, at its default parameters: the oracle's latency; for the cloud
+    categorizer the expected slowest of ``objects x workers`` log-normal answer times
+    (appendix 4.7.2). 0 for a slot without a known model."""
+    factory = getattr(primitive, "categorizer", None)
+    if not callable(factory):
+        return 0.0
+    model = factory()
+    if isinstance(model, PerfectOracle):
+        return float(model.latency_s)
+    if isinstance(model, CloudCategorizer):
+        from scipy import integrate, stats
+
+        k = objects * model.workers
+        dist = stats.lognorm(model.sigma, scale=60.0 * median_minutes(model.reward))
+        value, _ = integrate.quad(lambda t: 1.0 - float(dist.cdf(t)) ** k, 0.0, np.inf)
+        return float(value)
+    return 0.0
+
+
 def _contextual(node: Node) -> ContextualBelief | None:
-    return as_contextual(node.read("belief", None))
+    belief = as_contextual(node.read("belief", None))
+    if belief is not None:
+        count_inference(node, belief)
+    return belief
+
+
+def count_inference(node: Node, belief: ContextualBelief) -> None:
+    """The run's metrics get the solver's fallback counts (one solver per run, held by the
+    belief perception keeps updating; its counts only grow)."""
+    m = node.ctx.run.metrics
+    for key, value in belief.solver.stats.as_metrics().items():
+        m[key] = max(int(m.get(key, 0)), value)
 
 
 @dataclass(frozen=True)
 class PlanSearchParams:
     """Parameters of ``plan_search``."""
 
-    planner: str = param("contextual-sc", doc="random, move-only, contextual-sc or "
-                         "contextual-mc", choices=PLANNERS)
+    planner: str = param("contextual-sc", doc="random, move-only, contextual-sc (one "
+                         "categorization per search), contextual-sc-per-action or contextual-mc",
+                         choices=PLANNERS)
     branch: str = param("gain", doc="first, threshold, gain or fallback (Algorithm 2)",
                         choices=BRANCHES)
     threshold: float = param(DEFAULT_THRESHOLD, doc="P_Y above which the likeliest cell is "
@@ -64,7 +101,13 @@ class PlanSearchParams:
     target_outcome: bool = param(False, doc="score 'the revealed object is the target' as its "
                                  "own next state (not in the thesis)")
     max_categorized: int = param(0, doc="stop categorizing once this many objects are "
-                                 "categorized (0: never stop)")
+                                 "categorized (0: the planner's own limit; contextual-sc: 1)")
+    time_cost: float = param(0.0, doc="nats of H(Y) one second of categorizer time costs, "
+                             "subtracted from categorize gains (0: the thesis' comparison)",
+                             minimum=0.0, unit="nats/s")
+    categorize_seconds: float | None = param(None, doc="seconds one categorization takes "
+                                             "(null: the expected answer time of the "
+                                             "categorize slot's model)", minimum=0.0, unit="s")
 
 
 @register_node(
@@ -84,7 +127,8 @@ class PlanSearch(Node):
         horizon = int(self.read("horizon", 1))
         d = plan_branch(belief, o.planner, branch, horizon=horizon, rng=self.ctx.node_rng(self),
                         threshold=o.threshold, max_horizon=o.max_horizon,
-                        target_outcome=o.target_outcome, max_categorized=o.max_categorized)
+                        target_outcome=o.target_outcome, max_categorized=o.max_categorized,
+                        categorize_cost=self._categorize_cost(o))
         self._count(d, horizon)
         action = d.action
         if action is None:
@@ -100,6 +144,15 @@ class PlanSearch(Node):
         self.write("plan_ready", True)
         self._log(belief, d)
         return Status.SUCCESS
+
+    def _categorize_cost(self, o: PlanSearchParams) -> float:
+        price = o.time_cost
+        if price == 0.0:
+            return 0.0
+        seconds = o.categorize_seconds
+        if seconds is None:
+            seconds = categorizer_seconds(self.ctx.primitives.get("categorize"))
+        return price * float(seconds)
 
     def _count(self, d: Decision, horizon: int) -> None:
         m = self.ctx.run.metrics
@@ -129,6 +182,10 @@ class PlanSearch(Node):
             lines.append(f"    {a.describe(state):28s} gain {a.gain:.4f}")
         if len(d.actions) > 1:
             lines.append("plan: " + " ; ".join(a.describe(state) for a in d.actions))
+        if d.fallbacks:
+            lines.append(f"inference: {d.fallbacks} of {d.solves} solves did not converge "
+                         f"with loopy BP (damped retry or Gibbs; run total "
+                         f"{belief.solver.stats.as_metrics()})")
         recorder.text("world/plan/text", "\n".join(lines))
         recorder.scalar("metrics/plan_gain", d.gain)
         recorder.scalar("metrics/horizon", d.horizon)
@@ -172,6 +229,9 @@ class LearnCategories(Node):
         except KeyError as exc:
             return self.fail(f"cannot learn {categories}: {exc}")
         self.write("belief", new)
+        inner = as_contextual(new)
+        if inner is not None:
+            count_inference(self, inner)
         m = self.ctx.run.metrics
         m["categorized_objects"] = m.get("categorized_objects", 0) + len(categories)
         m["categorize_latency_s"] = m.get("categorize_latency_s", 0.0) + \
