@@ -45,6 +45,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from bt_clutter.experiments import provenance
 from bt_clutter.experiments.backends import Backend, BackendError, LocalBackend, make_backend
 from bt_clutter.experiments.progress import SweepProgress
 from bt_clutter.experiments.results import (
@@ -187,7 +188,8 @@ def check_resumable(out_dir: str | Path, experiment: str, config: Mapping[str, A
 
 def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, *,
               config: Mapping[str, Any], backend: Backend | None = None,
-              resume: bool = False, progress: bool = True) -> Results:
+              resume: bool = False, progress: bool = True,
+              command: str | None = None) -> Results:
     """Run ``jobs`` on ``backend`` (default: one local worker process) into
     ``out_dir/results.jsonl``; return every job's row in job order.
 
@@ -195,19 +197,27 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
     in the header and ``resume=True`` refuses a file written with another one.
     With ``resume=True`` finished jobs are skipped; jobs recorded as errors run
     again. Ctrl-C or SIGTERM stops the sweep (``KeyboardInterrupt`` propagates)
-    and keeps every row already written."""
+    and keeps every row already written. The header records this invocation
+    (``command``, default ``sys.argv``; the commit, the machine, the dates:
+    :mod:`~bt_clutter.experiments.provenance`) after those of earlier ones."""
     ids = [job.id for job in jobs]
     twice = sorted(i for i, n in Counter(ids).items() if n > 1)
     if twice:
         raise SweepError(f"job ids must be unique; repeated: {', '.join(twice[:5])}")
     backend = backend if backend is not None else LocalBackend(1)
-    header = Header(experiment.name, _import_path(experiment.report), config, ids)
     path = Path(out_dir) / FILENAME
+    this_run = provenance.collect(command)
+    earlier: list[Mapping[str, Any]] = []
     kept: dict[str, Row] = {}
     if resume and path.exists():
         check_resumable(out_dir, experiment.name, config)
+        previous = load(path)
+        earlier = list(previous.header.runs)
         wanted = set(ids)
-        kept = {r["job"]: r for r in load(path).rows if r["job"] in wanted}
+        kept = {r["job"]: r for r in previous.rows if r["job"] in wanted}
+    header = Header(experiment.name, _import_path(experiment.report), config, ids,
+                    [*earlier, this_run])
+    if resume and path.exists():
         out = ResultsFile.reopen(Results(path, header, list(kept.values())))
     else:
         if path.exists():
@@ -227,6 +237,8 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
                 kept[row["job"]] = row
                 bar.advance(failed=row.get("status") == ERROR, note=str(row["job"]))
             rows = [kept[i] for i in ids if i in kept]
+            header = Header(header.experiment, header.report, header.config, header.jobs,
+                            [*earlier, provenance.finish(this_run, len(todo))])
             out.compact(header, rows)
     except KeyboardInterrupt:
         done = sum(1 for r in kept.values() if r.get("status") != ERROR)

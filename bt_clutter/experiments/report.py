@@ -6,24 +6,155 @@ experiment, finished or stopped midway (the report says how many jobs are
 missing), and for plugins' experiments too.
 
     bt-clutter experiment report out/sorting
+    bt-clutter experiment report docs/results/data/shelf --markdown docs/results/shelf.md
+
+``--markdown PAGE`` also writes a results page from the results file alone: what
+the report produces (its figures copied beside the page), under a table of where
+the rows came from — the command, the commit, the machine (cores, load average)
+and the dates, read from the header's run records
+(:mod:`bt_clutter.experiments.provenance`). The page's first line marks it as
+generated (:data:`MARKER`), so tests can tell results pages from prose.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
+import re
+import shutil
 import sys
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
 
-from bt_clutter.experiments.engine import redraw
-from bt_clutter.experiments.results import ResultsError
+from bt_clutter.experiments.engine import import_report, redraw
+from bt_clutter.experiments.provenance import command_line
+from bt_clutter.experiments.results import Results, ResultsError, load
+
+MARKER = "<!-- bt-clutter results page: generated from a results file; regenerate, do not edit -->"
+FIGURES = (".png", ".svg", ".jpg")
+_IMAGE = re.compile(r"!\[([^\]]*)\]\(([^)\s]+)\)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("dir", metavar="DIR",
                         help="output directory of a sweep (or its results.jsonl)")
+    parser.add_argument("--markdown", metavar="PAGE", default=None,
+                        help="also write a results page (Markdown): the report, its figures "
+                             "beside PAGE, and the command, commit, machine and dates that "
+                             "produced the rows")
+
+
+def _when(run: Mapping[str, Any]) -> str:
+    start, end = run.get("started"), run.get("finished")
+    if not start:
+        return "not recorded"
+    day, _, clock = str(start).rstrip("Z").partition("T")
+    if not end:
+        return f"{day} {clock} UTC (did not finish)"
+    end_day, _, end_clock = str(end).rstrip("Z").partition("T")
+    return (f"{day} {clock} to {end_clock} UTC" if end_day == day
+            else f"{day} {clock} to {end_day} {end_clock} UTC")
+
+
+def _load(values: Any) -> str:
+    return " / ".join(f"{v:.2f}" for v in values) if isinstance(values, list) else "?"
+
+
+def provenance_rows(results: Results) -> list[tuple[str, str]]:
+    """The page's "where the rows came from" table, one row per invocation field."""
+    runs: Sequence[Mapping[str, Any]] = results.header.runs
+    done, failed = len(results.rows), len(results.errors)
+    rows = [("rows", f"{done} of {len(results.header.jobs)} jobs ({failed} failed)")]
+    if not runs:
+        return [*rows, ("provenance", "not recorded (a results file written before run "
+                                      "records were kept)")]
+    for i, run in enumerate(runs):
+        tag = "" if len(runs) == 1 else f" ({i + 1} of {len(runs)})"
+        commit = run.get("commit")
+        commit_text = (f"`{commit}`" + (" with uncommitted changes" if run.get("dirty") else "")
+                       if commit else "not a git checkout")
+        machine = (f"{run.get('cores', '?')} cores, load average (1 / 5 / 15 min) "
+                   f"{_load(run.get('load_start'))} at the start, "
+                   f"{_load(run.get('load_end'))} at the end; {run.get('platform', '?')}, "
+                   f"Python {run.get('python', '?')}")
+        packages = ", ".join(f"{k} {v}" for k, v in (run.get("packages") or {}).items())
+        rows += [(f"command{tag}", f"`{run.get('command') or '?'}`"),
+                 (f"commit{tag}", commit_text),
+                 (f"machine{tag}", machine),
+                 (f"packages{tag}", packages or "?"),
+                 (f"date{tag}", _when(run))]
+        if "jobs_run" in run:
+            rows.append((f"jobs run{tag}", str(run["jobs_run"])))
+    return rows
+
+
+def _demote(markdown: str) -> str:
+    """Headings one level down (the page has its own title), outside code fences."""
+    out, fenced = [], False
+    for line in markdown.splitlines():
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+        out.append("#" + line if not fenced and re.match(r"#{1,5} ", line) else line)
+    return "\n".join(out)
+
+
+def _is_markdown(text: str) -> bool:
+    return any(line.startswith(("#", "|", "![", "- ", "* ")) for line in text.splitlines())
+
+
+def render_page(results: Results, body: str, page: Path, *, generated_by: str,
+                figures: Sequence[str] = ()) -> str:
+    """The results page's Markdown (see the module docstring)."""
+    data = Path(os.path.relpath(results.path.resolve(), page.resolve().parent))
+    title = f"# Results: {results.experiment}"
+    table = ["| | |", "|---|---|"]
+    table += [f"| {k} | {v.replace('|', '/')} |" for k, v in provenance_rows(results)]
+    table.append(f"| results file | [{data.as_posix()}]({data.as_posix()}) |")
+    table.append(f"| page | `{generated_by}` |")
+    text = body.strip()
+    text = _demote(text) if _is_markdown(text) else f"```text\n{text}\n```"
+    extra = [f"![{Path(f).stem}]({f})" for f in figures if f"]({f})" not in text]
+    return "\n".join([MARKER, title, "", *table, "", text, "", *extra]).rstrip() + "\n"
+
+
+def write_page(where: str | Path, page: str | Path, generated_by: str | None = None) -> Path:
+    """Run the report of ``where``'s results file into a scratch folder and write the
+    results page ``page``; figures go to the folder ``page``'s stem beside it."""
+    results = load(where)
+    report = import_report(results.header.report)
+    page = Path(page)
+    figures_dir = page.with_suffix("")
+    with tempfile.TemporaryDirectory(prefix="bt-clutter-report-") as tmp:
+        body = report(results, Path(tmp))
+        made = sorted(p for p in Path(tmp).rglob("*") if p.suffix.lower() in FIGURES)
+        shutil.rmtree(figures_dir, ignore_errors=True)
+        names: dict[str, str] = {}
+        for figure in made:
+            relative = figure.relative_to(tmp).as_posix()
+            figures_dir.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(figure, figures_dir / figure.name)
+            names[relative] = f"{figures_dir.name}/{figure.name}"
+
+    def relink(match: re.Match[str]) -> str:
+        target = match.group(2)
+        return f"![{match.group(1)}]({names.get(target, target)})"
+
+    body = _IMAGE.sub(relink, body)
+    page.parent.mkdir(parents=True, exist_ok=True)
+    page.write_text(render_page(results, body, page, figures=list(names.values()),
+                                generated_by=generated_by or command_line()),
+                    encoding="utf-8")
+    return page
 
 
 def main(args: argparse.Namespace) -> int:
     try:
+        if args.markdown:
+            page = write_page(args.dir, args.markdown)
+            print(f"wrote {page} from {load(args.dir).path}", file=sys.stderr)
+            return 0
         results, markdown = redraw(args.dir)
     except ResultsError as exc:  # its message starts with FILE[:LINE:COL]
         print(exc, file=sys.stderr)

@@ -80,10 +80,17 @@ class Header:
     report: str  # "module:function" called by `bt-clutter experiment report DIR`
     config: Mapping[str, Any]  # the options that define the jobs (compared on --resume)
     jobs: Sequence[str]  # job ids in job order
+    # One record per invocation that wrote rows (the sweep, then each --resume): command,
+    # commit, machine, dates (bt_clutter.experiments.provenance). Optional: older files
+    # have none, and their readers ignore it.
+    runs: Sequence[Mapping[str, Any]] = ()
 
     def record(self) -> dict[str, Any]:
-        return {"format": FORMAT, "version": VERSION, "experiment": self.experiment,
-                "report": self.report, "config": plain(self.config), "jobs": list(self.jobs)}
+        record = {"format": FORMAT, "version": VERSION, "experiment": self.experiment,
+                  "report": self.report, "config": plain(self.config), "jobs": list(self.jobs)}
+        if self.runs:
+            record["runs"] = plain(list(self.runs))
+        return record
 
 
 @dataclass
@@ -130,8 +137,10 @@ def _header_from(record: Mapping[str, Any], path: Path) -> Header:
         raise ResultsError(f"{path}:1:1: results format version {record.get('version')!r}; "
                            f"this bt-clutter reads version {VERSION}")
     try:
+        runs = record.get("runs") or []
         return Header(str(record["experiment"]), str(record["report"]),
-                      dict(record["config"]), [str(j) for j in record["jobs"]])
+                      dict(record["config"]), [str(j) for j in record["jobs"]],
+                      [dict(r) for r in runs if isinstance(r, Mapping)])
     except (KeyError, TypeError) as exc:
         raise ResultsError(f"{path}:1:1: header lacks {exc}") from None
 
