@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Set up bt-clutter on a fresh Debian/Ubuntu machine: the one system library
 # open3d's wheel needs, a virtual environment in .venv, the package with its
-# test and ray extras (the tests run a sweep on a local Ray). Idempotent: a
-# second run only checks.
+# test, ray and docs extras (the tests run a sweep on a local Ray; scripts/test.sh
+# builds the documentation). Idempotent: a second run only checks.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -18,11 +18,11 @@ if [ ! -x .venv/bin/python ]; then
     echo "setup: creating .venv" >&2
     "$PYTHON" -m venv .venv
 fi
-if ! .venv/bin/python -c "import bt_clutter, py_trees, pybullet, open3d, rerun, rich, pytest, hypothesis, importlinter, mypy, build, ray" 2>/dev/null \
+if ! .venv/bin/python -c "import bt_clutter, py_trees, pybullet, open3d, rerun, rich, pytest, hypothesis, importlinter, mypy, build, ray, mkdocs, material, mkdocstrings, mkdocstrings_handlers.python, include_markdown" 2>/dev/null \
    || [ pyproject.toml -nt .venv/.installed ]; then
     echo "setup: installing bt-clutter and its dependencies into .venv" >&2
     if ! { .venv/bin/python -m pip install -q --upgrade pip &&
-           .venv/bin/python -m pip install -q -e '.[test,ray]'; } >.venv/pip.log 2>&1; then
+           .venv/bin/python -m pip install -q -e '.[test,ray,docs]'; } >.venv/pip.log 2>&1; then
         cat .venv/pip.log >&2
         echo "setup: pip install failed (log above, also in .venv/pip.log)" >&2
         exit 1

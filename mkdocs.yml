@@ -1,0 +1,96 @@
+site_name: bt-clutter
+site_description: A behaviour-tree task executive with reusable manipulation primitives for robots in clutter
+docs_dir: docs
+site_dir: build/site
+strict: true
+repo_name: bt-clutter
+theme:
+  name: material
+  features:
+    - navigation.sections
+    - navigation.top
+    - content.code.copy
+    - search.highlight
+hooks:
+  - scripts/mkdocs_hooks.py
+markdown_extensions:
+  - admonition
+  - attr_list
+  - tables
+  - toc:
+      permalink: true
+  - pymdownx.superfences
+  - pymdownx.highlight
+  - pymdownx.inlinehilite
+  - pymdownx.details
+plugins:
+  - search
+  - include-markdown
+  - mkdocstrings:
+      default_handler: python
+      handlers:
+        python:
+          paths: [build/docs-stage]
+          options:
+            docstring_style: sphinx
+            show_source: false
+            show_root_heading: true
+            show_root_full_path: true
+            members_order: source
+            filters: ["!^_"]
+            show_if_no_docstring: false
+            heading_level: 2
+validation:
+  nav:
+    omitted_files: warn
+    not_found: warn
+    absolute_links: warn
+  links:
+    not_found: warn
+    anchors: warn
+    absolute_links: warn
+    unrecognized_links: warn
+not_in_nav: |
+  /results/log/*.md
+nav:
+  - Home: index.md
+  - Getting started: getting-started.md
+  - Guides:
+      - Writing trees: writing-trees.md
+      - Testing a tree: testing.md
+      - Writing a primitive: primitives.md
+      - Inspecting a run: viewer.md
+      - Experiments: experiments.md
+  - Tasks:
+      - Sorting in clutter: tasks/sorting.md
+      - Exploration in clutter: tasks/exploration.md
+      - Object search on a shelf: tasks/shelf-search.md
+      - Contextual object search: tasks/contextual-search.md
+  - How it works:
+      - Sorting: methods/sorting.md
+      - Exploration: methods/exploration.md
+      - Shelf search: methods/shelf-search.md
+      - Contextual search: methods/contextual-search.md
+  - Results:
+      - Sorting: results/sorting.md
+      - Perception: results/perception.md
+      - Exploration: results/exploration.md
+      - Shelf search: results/shelf.md
+      - Contextual search (grid): results/contextual.md
+      - Contextual search (shelf): results/contextual-shelf.md
+  - Reference:
+      - Contracts: contracts.md
+      - Tree files: tree-format.md
+      - Scene files: scene-format.md
+      - Grid files: grid-format.md
+      - Shelf scene files: shelf-format.md
+      - Context files: context-format.md
+      - Benchmarks: benchmarks.md
+      - Development: development.md
+  - API:
+      - Executive: api/core.md
+      - Beliefs: api/beliefs.md
+      - Geometry: api/geometry.md
+      - Planners: api/planners.md
+      - Experiments: api/experiments.md
+      - Worlds and viewer: api/sim.md
