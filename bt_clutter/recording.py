@@ -14,9 +14,16 @@ project:
 ``blackboard/<key>``      one key, each time its value changes
 ``world/...``             camera, clouds, regions, beliefs, grid, arm (by the world)
 ``world/primitive/...``   the running primitive's plan: text, path, target
-``metrics/<name>``        task metrics over time
+``metrics/<group>/<name>``  task metrics over time, by scale (:func:`metric_group`)
 ========================  ==================================================
 
+Metrics are logged as ``metrics/<name>`` and filed under ``metrics/<group>/<name>``
+by :func:`metric_group` (counts, times, gains, samples), so each panel of the
+viewer holds values of one scale: 16,000 target samples would flatten every
+count of the same plot at 0.
+
+A recorder writes to a file, and/or streams to a viewer (:class:`Sinks`: a
+spawned native viewer, a gRPC server with the web viewer, a running viewer).
 When no path is given, :class:`NullRecorder` makes every call a no-op, so
 nodes and worlds log unconditionally. Labels of boxes and points are shown on
 hover or selection only (``show_labels=False``): many at once overlap into
@@ -26,10 +33,85 @@ unreadable text.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+
+METRIC_GROUPS = ("counts", "times", "gains", "samples")
+
+
+def metric_group(name: str) -> str:
+    """The panel a metric belongs to, by its name: ``times`` (``*_ms``, ``*_s``, seconds,
+    time), ``gains`` (gains, entropies, probabilities ``p_*``, costs), ``samples`` (large
+    counts: samples, pixels, densities), else ``counts``.
+
+    >>> [metric_group(n) for n in ("pushes", "planning_ms_h1", "plan_gain", "target_samples")]
+    ['counts', 'times', 'gains', 'samples']
+    """
+    words = name.lower().split("_")
+    if words[-1] in ("ms", "s") or "ms" in words or {"seconds", "time", "latency"} & set(words):
+        return "times"
+    if {"gain", "entropy", "cost"} & set(words) or words[0] == "p":
+        return "gains"
+    if {"samples", "pixels", "density"} & set(words):
+        return "samples"
+    return "counts"
+
+
+def metric_path(path: str) -> str:
+    """``metrics/<name>`` -> ``metrics/<group>/<name>``; other paths unchanged."""
+    head, _, name = path.partition("/")
+    if head != "metrics" or not name or "/" in name:
+        return path
+    return f"metrics/{metric_group(name)}/{name}"
+
+
+@dataclass(frozen=True)
+class Sinks:
+    """Where a recording goes besides its file: ``view`` spawns a native viewer,
+    ``serve_web`` serves it over gRPC on ``grpc_port`` and hosts the web viewer on
+    ``serve_web`` (a port; 0: any free one), ``connect`` streams to a running viewer
+    (``rerun+http://HOST:PORT/proxy``, or a port of this machine)."""
+
+    view: bool = False
+    serve_web: int | None = None
+    grpc_port: int = 9876
+    connect: str | None = None
+    bind: str = "127.0.0.1"
+    executable: str | None = None  # the rerun viewer --view spawns (default: "rerun")
+
+    @property
+    def live(self) -> bool:
+        return self.view or self.serve_web is not None or self.connect is not None
+
+    @property
+    def view_port(self) -> int:
+        """The port of the native viewer ``view`` spawns (beside a served run's)."""
+        return self.grpc_port + 1 if self.serve_web is not None else 9876
+
+    def grpc_url(self, host: str | None = None) -> str:
+        return f"rerun+http://{host or self._host}:{self.grpc_port}/proxy"
+
+    def web_url(self) -> str:
+        """The web viewer's address, already pointed at the served run."""
+        from urllib.parse import quote
+
+        return f"http://{self._host}:{self.serve_web}/?url={quote(self.grpc_url(), safe='')}"
+
+    @property
+    def _host(self) -> str:
+        return "127.0.0.1" if self.bind in ("0.0.0.0", "::") else self.bind
+
+
+def connect_url(address: str) -> str:
+    """A viewer address as rerun wants it: ``PORT`` or ``HOST:PORT`` become
+    ``rerun+http://HOST:PORT/proxy``."""
+    if "://" in address:
+        return address
+    host, _, port = address.rpartition(":")
+    return f"rerun+http://{host or '127.0.0.1'}:{port}/proxy"
 
 
 class NullRecorder:
@@ -56,30 +138,50 @@ class NullRecorder:
                 opengl: bool = True, image_plane_distance: float | None = None) -> None: ...
     def mesh(self, path: str, vertices: np.ndarray, triangles: np.ndarray,
              color: Any = None, normals: np.ndarray | None = None) -> None: ...
+    def arrows(self, path: str, origins: Any, vectors: Any, labels: Sequence[str] | None = None,
+               colors: Any = None, radii: Any = None) -> None: ...
     def clear(self, path: str) -> None: ...
     def flush(self) -> None: ...
     def close(self) -> None: ...
 
 
 class Recorder(NullRecorder):
-    """Records to ``path`` (an ``.rrd`` file) through its own RecordingStream."""
+    """Records to ``path`` (an ``.rrd`` file) through its own RecordingStream, and/or
+    streams live to the viewers ``sinks`` names (``path`` may then be None)."""
 
     enabled = True
 
-    def __init__(self, path: str | Path, application_id: str = "bt-clutter",
-                 blueprint: Any = None, flush_interval: float = 2.0) -> None:
+    def __init__(self, path: str | Path | None, application_id: str = "bt-clutter",
+                 blueprint: Any = None, flush_interval: float = 2.0,
+                 sinks: Sinks | None = None) -> None:
         import rerun as rr
 
         self._rr = rr
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self.path = Path(path) if path is not None else None
+        sinks = sinks or Sinks()
         # Batches of up to ``flush_interval`` seconds: a killed run loses at most that
         # much, and the file holds few, large chunks (the viewer loads it faster than
-        # rerun's default 200 ms batches).
-        batching = rr.ChunkBatcherConfig(flush_tick=flush_interval, flush_num_bytes=64 << 20,
+        # rerun's default 200 ms batches). A live viewer gets smaller batches.
+        tick = min(flush_interval, 0.2) if sinks.live else flush_interval
+        batching = rr.ChunkBatcherConfig(flush_tick=tick, flush_num_bytes=64 << 20,
                                          flush_num_rows=1 << 40)
         self.stream = rr.RecordingStream(application_id, batcher_config=batching)
-        self.stream.save(str(self.path), default_blueprint=blueprint)
+        targets: list[Any] = []
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            targets.append(rr.FileSink(str(self.path)))
+        if sinks.view:
+            rr.spawn(port=sinks.view_port, connect=False, recording=self.stream,
+                     executable_path=sinks.executable)
+            targets.append(rr.GrpcSink(connect_url(str(sinks.view_port))))
+        if sinks.connect is not None:
+            targets.append(rr.GrpcSink(connect_url(sinks.connect)))
+        if sinks.serve_web is not None:
+            targets.append(rr.GrpcServerSink(bind_ip=sinks.bind, port=sinks.grpc_port))
+        self.stream.set_sinks(*targets, default_blueprint=blueprint)
+        if sinks.serve_web is not None:
+            rr.serve_web_viewer(web_port=sinks.serve_web, open_browser=False,
+                                connect_to=sinks.grpc_url())
 
     def set_time(self, tick: int, sim_time: float) -> None:
         self.stream.set_time("tick", sequence=int(tick))
@@ -93,7 +195,8 @@ class Recorder(NullRecorder):
         self.stream.log(path, self._rr.TextDocument(text, media_type=media))
 
     def scalar(self, path: str, value: float | Sequence[float]) -> None:
-        self.stream.log(path, self._rr.Scalars(np.atleast_1d(np.asarray(value, dtype=float))))
+        self.stream.log(metric_path(path),
+                        self._rr.Scalars(np.atleast_1d(np.asarray(value, dtype=float))))
 
     def image(self, path: str, rgb: np.ndarray) -> None:
         self.stream.log(path, self._rr.Image(np.ascontiguousarray(rgb)))
@@ -144,6 +247,12 @@ class Recorder(NullRecorder):
                                               triangle_indices=triangles, vertex_normals=normals,
                                               albedo_factor=color), static=True)
 
+    def arrows(self, path: str, origins: Any, vectors: Any, labels: Sequence[str] | None = None,
+               colors: Any = None, radii: Any = None) -> None:
+        """Arrows from ``origins`` along ``vectors`` (both N x 3), e.g. a planned move."""
+        self.stream.log(path, self._rr.Arrows3D(origins=origins, vectors=vectors, labels=labels,
+                                                colors=colors, radii=radii, show_labels=True))
+
     def clear(self, path: str) -> None:
         self.stream.log(path, self._rr.Clear(recursive=True))
 
@@ -158,28 +267,54 @@ class Recorder(NullRecorder):
 # ------------------------------------------------------------------ viewer layouts
 
 
-def executive_views() -> dict[str, Any]:
-    """The panels every recording has, by role: ``tree`` (snapshot and blackboard as
-    tabs), ``events`` (the event log), ``metrics`` (time series)."""
+def metric_views(groups: Sequence[str] = METRIC_GROUPS) -> Any:
+    """The metrics as tabs of time series, one per group of similar scale."""
     import rerun.blueprint as rrb
 
+    names = {"counts": "counts", "times": "times (ms, s)", "gains": "gains, entropy, P",
+             "samples": "samples, pixels"}
+    return rrb.Tabs(*[rrb.TimeSeriesView(origin=f"metrics/{g}", name=f"metrics: {names[g]}")
+                      for g in groups], name="metrics")
+
+
+def executive_views(metric_groups: Sequence[str] = METRIC_GROUPS,
+                    plan_log: bool = False) -> dict[str, Any]:
+    """The panels every recording has, by role: ``tree`` (snapshot, blackboard, the
+    running primitive's plan and the summary as tabs), ``events`` (the event log; with ``plan_log`` a tab of the planner's text
+    beside it), ``metrics`` (time series by group, :func:`metric_views`)."""
+    import rerun.blueprint as rrb
+
+    events: Any = rrb.TextLogView(
+        origin="/", contents=["/bt/events", "/bt/errors", "/world/truth/**"], name="events",
+        columns=rrb.TextLogColumns(
+            timeline_columns=[rrb.encodings.TimelineColumn("tick", visible=False),
+                              rrb.encodings.TimelineColumn("sim_time", visible=False)],
+            text_log_columns=[rrb.encodings.TextLogColumn("loglevel"),
+                              rrb.encodings.TextLogColumn("body"),
+                              rrb.encodings.TextLogColumn("entitypath", visible=False)]))
+    if plan_log:
+        events = rrb.Tabs(events, rrb.TextLogView(
+            origin="/", contents=["/world/plan/text", "/world/belief/text"],
+            name="plan and belief (text)"), name="events")
     return {
         "tree": rrb.Tabs(
             rrb.TextDocumentView(origin="bt/tree", name="tree"),
             rrb.TextDocumentView(origin="bt/blackboard", name="blackboard"),
+            rrb.TextDocumentView(origin="world/primitive/plan", name="primitive"),
             rrb.TextDocumentView(origin="summary", name="summary"),
             name="tree",
         ),
-        "events": rrb.TextLogView(
-            origin="/", contents=["/bt/events", "/bt/errors", "/world/truth/**"], name="events",
-            columns=rrb.TextLogColumns(
-                timeline_columns=[rrb.encodings.TimelineColumn("tick", visible=False),
-                                  rrb.encodings.TimelineColumn("sim_time", visible=False)],
-                text_log_columns=[rrb.encodings.TextLogColumn("loglevel"),
-                                  rrb.encodings.TextLogColumn("body"),
-                                  rrb.encodings.TextLogColumn("entitypath", visible=False)])),
-        "metrics": rrb.TimeSeriesView(origin="metrics", name="metrics"),
+        "events": events,
+        "metrics": metric_views(metric_groups),
     }
+
+
+def panels() -> list[Any]:
+    """The viewer's side panels as the layouts leave them: collapsed, playing along."""
+    import rerun.blueprint as rrb
+
+    return [rrb.TimePanel(state="collapsed", play_state="following"),
+            rrb.SelectionPanel(state="collapsed"), rrb.BlueprintPanel(state="collapsed")]
 
 
 def default_blueprint() -> Any:
@@ -190,5 +325,4 @@ def default_blueprint() -> Any:
     return rrb.Blueprint(
         rrb.Vertical(rrb.Horizontal(views["tree"], views["metrics"], column_shares=[1, 1]),
                      views["events"], row_shares=[2, 1]),
-        rrb.TimePanel(state="collapsed", play_state="following"), rrb.SelectionPanel(state="collapsed"),
-        rrb.BlueprintPanel(state="collapsed"), auto_views=False)
+        *panels(), auto_views=False)

@@ -35,7 +35,7 @@ from bt_clutter.context import RunState
 from bt_clutter.guards import guard_tree
 from bt_clutter.loader import LoadedTree, load_tree
 from bt_clutter.progress import Progress, outer_loop
-from bt_clutter.recording import NullRecorder, Recorder, default_blueprint
+from bt_clutter.recording import NullRecorder, Recorder, Sinks, default_blueprint
 from bt_clutter.registry import Registry, default_registry
 from bt_clutter.tree_observer import TreeObserver
 from bt_clutter.yamlsrc import Problem, SourceFileError
@@ -187,11 +187,13 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
              record: str | Path | None = None, json_path: str | Path | None = None,
              gui: bool = False, progress: bool = False,
              on_tick: Callable[[int, LoadedTree], None] | None = None,
-             registry: Registry | None = None) -> dict[str, Any]:
+             registry: Registry | None = None, live: Sinks | None = None) -> dict[str, Any]:
     """Load ``tree_path``, build its world and tick it to the end; return the summary.
 
     ``registry`` supplies node types, primitives, worlds and pipelines (default:
     the installed plugins'). ``world_type`` replaces the tree's world (``--world``).
+    ``live`` streams the run to viewers as it goes (``--view``, ``--serve-web``,
+    ``--connect``), with or without a ``record`` file.
     ``max_ticks`` must be positive (default
     ``DEFAULT_MAX_TICKS``).
 
@@ -214,10 +216,14 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
         setup_nodes(loaded)
         world = make_world(loaded, scene, seed, gui)
         run.attach_world(world)
-        if record:
+        if record or (live is not None and live.live):
             blueprint = getattr(world, "blueprint", None)
-            recorder = Recorder(record, blueprint=blueprint() if callable(blueprint)
-                                else default_blueprint(), flush_interval=FLUSH_INTERVAL)
+            try:
+                recorder = Recorder(record, blueprint=blueprint() if callable(blueprint)
+                                    else default_blueprint(), flush_interval=FLUSH_INTERVAL,
+                                    sinks=live)
+            except (OSError, RuntimeError, ValueError) as exc:  # a port in use, no viewer
+                raise RunError(f"cannot stream to the viewer: {exc}") from None
             run.recorder = recorder
         return _tick_loop(loaded, run, seed, max_ticks or DEFAULT_MAX_TICKS,
                           str(record) if record else None, json_path, progress, on_tick,
@@ -315,10 +321,10 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
     recorder = run.recorder
     if recorder.enabled:
         recorder.set_time(tick, run.clock.now)
-        # Counts end their time series at the final value; other figures (a density,
-        # milliseconds of planning) are in the summary document, not in the plot.
+        # Every figure ends its time series at its final value, in the panel of its
+        # scale (bt_clutter.recording.metric_group: counts, times, gains, samples).
         for name, value in summary["metrics"].items():
-            if isinstance(value, int) and not isinstance(value, bool):
+            if isinstance(value, int | float) and not isinstance(value, bool):
                 recorder.scalar(f"metrics/{name}", value)
         recorder.document("summary", json.dumps(summary, indent=2, default=str))
     if json_path:

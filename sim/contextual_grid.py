@@ -361,6 +361,11 @@ class ContextualGridWorld:
                     img[y0:y0 + CELL_PIXELS, x0 + CELL_PIXELS - 3:x0 + CELL_PIXELS] = 255
         return img
 
+    def blueprint(self) -> Any:
+        from bt_clutter.sim.blueprints import contextual_grid_blueprint
+
+        return contextual_grid_blueprint()
+
     def log_to(self, recorder: Any) -> None:
         if not getattr(recorder, "enabled", False):
             return

@@ -147,7 +147,7 @@ class GridWorld:
     def blueprint(self) -> Any:
         from bt_clutter.sim.blueprints import grid_blueprint
 
-        return grid_blueprint()
+        return grid_blueprint(self.rows, self.cols)
 
     # -- ground truth --------------------------------------------------------
     def target_cell(self) -> Cell | None:

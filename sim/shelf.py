@@ -409,9 +409,25 @@ class ShelfWorld:
                 if np.linalg.norm(self._pose(ob)[0][:2] - start[0][:2]) > 0.02),
         }
 
+    def blueprint(self) -> Any:
+        from bt_clutter.sim.blueprints import shelf_blueprint
+
+        return shelf_blueprint()
+
+    def log_tick(self, recorder: Any) -> None:
+        """The arm's links, every tick when recording (nothing when it has not moved)."""
+        from bt_clutter.sim.viewer import log_arm
+
+        log_arm(recorder, self.robot)
+
     def log_to(self, recorder: Any) -> None:
-        """Camera images of the last observation and the true object boxes."""
+        """The shelf and tray (once), the camera's pose and pinhole, the last observation's
+        images, the true object boxes and the arm."""
+        from bt_clutter.sim.viewer import log_camera, log_shelf
+
         frame = self._last_frame or self.observe()
+        log_shelf(recorder, shelf_boxes(self.layout, self.tray))
+        log_camera(recorder, frame)
         recorder.image("world/camera/rgb", frame.rgb)
         d = frame.depth_buffer.astype(np.float64)
         depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
@@ -430,20 +446,7 @@ class ShelfWorld:
                            labels=labels, colors=np.array(colors, dtype=np.uint8))
         else:
             recorder.clear("world/truth/objects")
-        self.log_arm(recorder)
-
-    def log_arm(self, recorder: Any) -> None:
-        """The arm as a line through its joints and the fingers (Fig. 3.10's robot)."""
-        assert self.robot is not None
-        body = self.robot.body
-        chain = [p.getBasePositionAndOrientation(body, physicsClientId=self.client)[0]]
-        for link in (0, 1, 2, 3, 4, 5, 6, 8, 11):
-            chain.append(p.getLinkState(body, link, computeForwardKinematics=True,
-                                        physicsClientId=self.client)[4])
-        fingers = [p.getLinkState(body, link, computeForwardKinematics=True,
-                                  physicsClientId=self.client)[4] for link in (9, 10)]
-        recorder.strips("world/robot/arm", [np.array(chain), np.array(fingers)],
-                        colors=np.array([[240, 240, 240], [250, 180, 60]], dtype=np.uint8))
+        self.log_tick(recorder)
 
     def close(self) -> None:
         if self._closed:

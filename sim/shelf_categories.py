@@ -183,6 +183,11 @@ class ContextualShelfWorld(ShelfWorld):
 
     robot_class: ClassVar[type[PandaRobot]] = ContextualShelfRobot
 
+    def blueprint(self) -> Any:
+        from bt_clutter.sim.blueprints import shelf_blueprint
+
+        return shelf_blueprint(contextual=True)
+
     slot_metrics: ClassVar[Mapping[str, str]] = {
         "categorize": "categorize_actions", "relocate": "relocations", "push": "pushes",
         "remove": "removals", "replace": "replacements"}

@@ -5,6 +5,7 @@
   its sensed gripper width (``robot/joints``, ``robot/gripper_width``);
 * :func:`log_camera` — the head camera's pose and pinhole model, so its images are
   placed in the 3D view and the 3D view can be seen through it;
+* :func:`log_shelf` — the shelf's boards and the holding tray, once per recording;
 * :func:`log_grasp_labels` — the ground-truth label of every grasp (empty, single,
   double: also a double grasp the robot did not sense) as events under
   ``world/truth/grasps``;
@@ -147,6 +148,34 @@ def log_environment(recorder: Any, client: int, table: int, bins: dict[str, int]
                       else (120, 120, 120))
     if centers:
         recorder.boxes("world/bins", centers, halves, labels=labels, colors=colors, static=True)
+
+
+SHELF_BOARD_COLOR = (200, 170, 130)
+SUPPORT_COLOR = (160, 135, 105)
+TRAY_COLOR = (90, 90, 100)
+
+
+def log_shelf(recorder: Any, boxes: Sequence[tuple[Sequence[float], Sequence[float]]]) -> None:
+    """The shelf's static boxes ``(half_extents, centre)`` — the cabinet whose top is the
+    support, the back wall, the sides, the top board, then the tray — once per recording:
+    the support solid, the other boards and the tray as wireframes (they would hide the
+    inside)."""
+    if not getattr(recorder, "enabled", False) or recorder in _environment_logged:
+        return
+    _environment_logged.add(recorder)
+    halves = np.array([b[0] for b in boxes], dtype=float)
+    centers = np.array([b[1] for b in boxes], dtype=float)
+    # The cabinet as its top 2 cm only: the support board the objects stand on (the
+    # full cabinet, floor to support, would hide the arm and the view from below).
+    top = centers[0, 2] + halves[0, 2]
+    centers[0, 2], halves[0, 2] = top - 0.01, 0.01
+    recorder.boxes("world/shelf/support", centers[:1], halves[:1], labels=["support"],
+                   colors=[SUPPORT_COLOR], solid=True, static=True)
+    recorder.boxes("world/shelf/boards", centers[1:-1], halves[1:-1],
+                   labels=["back wall", "side", "side", "top board"][:len(boxes) - 2],
+                   colors=[SHELF_BOARD_COLOR] * (len(boxes) - 2), static=True)
+    recorder.boxes("world/tray", centers[-1:], halves[-1:], labels=["holding tray"],
+                   colors=[TRAY_COLOR], static=True)
 
 
 def log_camera(recorder: Any, frame: CameraFrame, path: str = "world/camera") -> None:

@@ -255,7 +255,7 @@ class ShelfBelief:
         colors = {FREE: (60, 200, 80), OCCUPIED: (220, 60, 60), HIDDEN: (120, 120, 130)}
         for value, name in enumerate(STATE_NAMES):
             idx = np.flatnonzero(state == value)
-            if value == FREE and len(idx) > max_free:
+            if value != OCCUPIED and len(idx) > max_free:  # free and hidden, subsampled
                 idx = idx[np.linspace(0, len(idx) - 1, max_free).astype(int)]
             if len(idx):
                 recorder.points(f"world/belief/voxels/{name}", centres[idx],

@@ -10,8 +10,10 @@ input, 3 an error outside any node (a bug in the executive), 130 interrupted
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
+import shutil
 import signal
 import sys
 from collections.abc import Sequence
@@ -108,6 +110,9 @@ def cmd_run(args: argparse.Namespace) -> int:
     if args.gui and not os.environ.get("DISPLAY"):
         print("warning: --gui needs a display (DISPLAY is not set); running headless",
               file=sys.stderr)
+    live = _live_sinks(args)
+    if isinstance(live, int):
+        return live
     scene = args.scene
     if scene is not None:
         from bt_clutter.shipped import scene_path
@@ -123,7 +128,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             world_params=dict(args.world_param or []), primitives=dict(args.primitive or []),
             world_type=args.world,
             max_ticks=args.max_ticks, record=args.record, json_path=args.json, gui=args.gui,
-            progress=not args.quiet,
+            progress=not args.quiet, live=live,
         )
     except SourceFileError as exc:
         return _print_problems(exc)
@@ -131,11 +136,51 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_INVALID
     print_summary(summary)
+    if live is not None and live.serve_web is not None:
+        _keep_serving(live)
     if summary["status"] == "interrupted":
         return EXIT_TERMINATED if "SIGTERM" in summary["reason"] else EXIT_INTERRUPTED
     if summary["status"] == "error":
         return EXIT_ERROR
     return EXIT_OK if summary["status"] == "success" else EXIT_FAILURE
+
+
+def _live_sinks(args: argparse.Namespace) -> Any:
+    """The live viewers ``run`` streams to (a :class:`~bt_clutter.recording.Sinks`), None
+    for none, or an exit status after an error message."""
+    from bt_clutter.recording import Sinks, connect_url
+
+    if not (args.view or args.serve_web is not None or args.connect):
+        return None
+    executable = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
+    if args.view:
+        if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+            print("error: --view spawns the native rerun viewer, which needs a display "
+                  "(neither DISPLAY nor WAYLAND_DISPLAY is set); on a headless machine use "
+                  "--serve-web and open its URL from another one, or --record", file=sys.stderr)
+            return EXIT_INVALID
+        if not Path(executable).exists():
+            print("error: --view needs the 'rerun' executable (from rerun-sdk) on PATH",
+                  file=sys.stderr)
+            return EXIT_INVALID
+    sinks = Sinks(view=args.view, serve_web=args.serve_web, grpc_port=args.grpc_port,
+                  connect=connect_url(args.connect) if args.connect else None, bind=args.bind,
+                  executable=executable)
+    if sinks.serve_web is not None:
+        print(f"serving the run: open {sinks.web_url()} in a browser (gRPC at "
+              f"{sinks.grpc_url()})", file=sys.stderr)
+    return sinks
+
+
+def _keep_serving(live: Any) -> None:
+    """After a served run: keep the viewer's data until Ctrl-C when someone is at the
+    terminal (a viewer that connects late still gets the whole run)."""
+    if not sys.stdin.isatty():
+        return
+    print(f"the run is over; still serving at {live.web_url()} -- Ctrl-C to stop",
+          file=sys.stderr)
+    with contextlib.suppress(KeyboardInterrupt):
+        signal.pause()
 
 
 def _shown(value: Any) -> str:
@@ -392,6 +437,21 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--seed", type=_count(0, "a non-negative integer"), default=0,
                      help="seed fixing the whole run (default 0)")
     run.add_argument("--record", metavar="PATH.rrd", help="write a rerun recording")
+    live = run.add_argument_group("live viewing (each combines with --record)")
+    live.add_argument("--view", action="store_true",
+                      help="spawn the native rerun viewer and stream the run to it (needs a display)")
+    live.add_argument("--serve-web", type=_count(1, "a port number"), nargs="?", const=9090,
+                      default=None, metavar="PORT",
+                      help="serve the run over gRPC and host the web viewer on PORT "
+                           "(default 9090) while it goes on, for a headless machine")
+    live.add_argument("--grpc-port", type=_count(1, "a port number"), default=9876,
+                      metavar="PORT", help="with --serve-web: the gRPC server's port (default 9876)")
+    live.add_argument("--bind", default="127.0.0.1", metavar="ADDR",
+                      help="with --serve-web: the address to serve on (default 127.0.0.1; "
+                           "0.0.0.0 serves other machines)")
+    live.add_argument("--connect", metavar="ADDR",
+                      help="stream to a running viewer: rerun+http://HOST:PORT/proxy, HOST:PORT "
+                           "or a port of this machine")
     run.add_argument("--max-ticks", type=_count(1, "a positive number of ticks"), default=None,
                      help="stop after N ticks (default 200000)")
     run.add_argument("--json", metavar="PATH", help="write the run summary as JSON")

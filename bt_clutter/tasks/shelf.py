@@ -64,6 +64,7 @@ MOVABLE_COLOR = (240, 200, 40)
 SOURCE_COLOR = (170, 60, 200)
 DEST_COLOR = (40, 200, 90)
 MAX_LOGGED_SAMPLES = 2000
+TRAY_RECORD_COLOR = (250, 200, 80)
 # Failure reasons after which a move is not proposed again: the robot's IK or its
 # collision check would refuse it the same way, and a move that slipped (its object not
 # where the move put it) and left its object where it stood would slip the same way (the
@@ -229,9 +230,39 @@ class PlanShelfSearch(Node):
                                labels=[f"{i + 1}: {m.kind} {m.object}"
                                        for i, m in enumerate(result.moves)],
                                colors=np.array([color] * len(result.moves), dtype=np.uint8))
+            # The plan as arrows from each source to its destination, labelled with the
+            # plan's gain (the fraction of target samples it reveals).
+            starts = np.array([(np.asarray(m.source_lo) + np.asarray(m.source_hi)) / 2.0
+                               for m in result.moves])
+            ends = np.array([(np.asarray(m.dest_lo) + np.asarray(m.dest_hi)) / 2.0
+                             for m in result.moves])
+            recorder.arrows("world/plan/move", starts, ends - starts,
+                            labels=[f"{i + 1}: {m.kind} {m.object}, plan gain {result.gain:.3f}"
+                                    for i, m in enumerate(result.moves)],
+                            colors=np.array([DEST_COLOR] * len(result.moves), dtype=np.uint8),
+                            radii=0.004)
         else:
             recorder.clear("world/plan/move_source")
             recorder.clear("world/plan/move_destination")
+            recorder.clear("world/plan/move")
+        self._log_tray(recorder)
+
+    def _log_tray(self, recorder: Any) -> None:
+        """What the robot's own record says stands on the tray, as boxes on its slots."""
+        tray = self._tray()
+        items = tray.get("tray_items", ())
+        layout = tray.get("tray")
+        if not items or layout is None:
+            recorder.clear("world/tray/records")
+            return
+        centers, halves = [], []
+        for item in items:
+            x, y = layout.slot_xy(item.slot)
+            centers.append([x, y, layout.top_z + item.size[2] / 2.0])
+            halves.append([v / 2.0 for v in item.size])
+        recorder.boxes("world/tray/records", centers, halves,
+                       labels=[f"tray slot {i.slot}: the robot's record" for i in items],
+                       colors=np.array([TRAY_RECORD_COLOR] * len(items), dtype=np.uint8))
 
 
 @register_node("target_found", reads=("belief",),

@@ -104,7 +104,7 @@ def test_recording_shows_fig_4_5(tmp_path) -> None:
     paths = set()
     for chunk in RrdReader(str(rrd)).stream().to_chunks():
         paths.add(str(chunk.entity_path))
-    for entity in ("/world/belief/grid", "/world/belief/p_y", "/metrics/entropy_y",
+    for entity in ("/world/belief/grid", "/world/belief/p_y", "/metrics/gains/entropy_y",
                    "/world/plan/text", "/world/plan/action", "/world/truth"):
         assert entity in paths, entity
 
