@@ -194,6 +194,7 @@ class GridWorld:
                 labels=[self.objects[cell] for cell in cells],
                 colors=[COLOR_TARGET if self.objects[cell] == TARGET_LABEL else COLOR_OBJECT
                         for cell in cells],
+                solid=True,
             )
         seen = np.argwhere(self.seen)
         unseen = np.argwhere(~self.seen)

@@ -117,7 +117,8 @@ class PlanExploration(Node):
 
             strips = [np.array([[s[1], s[0], 1.2], [d[1], d[0], 1.2]], dtype=float)
                       for s, d in moves]
-            recorder.strips("world/plan/moves", strips)
+            recorder.strips("world/plan/moves", strips, colors=[(250, 170, 30)] * len(strips),
+                            radii=0.06)
         else:
             recorder.clear("world/plan/moves")
 
