@@ -43,7 +43,7 @@ from bt_clutter.contracts import World, satisfies
 from bt_clutter.guards import guard_tree
 from bt_clutter.loader import LoadedTree, load_tree
 from bt_clutter.progress import Progress, outer_loop
-from bt_clutter.recording import NullRecorder, Recorder, default_blueprint
+from bt_clutter.recording import NullRecorder, Recorder, Sinks, default_blueprint
 from bt_clutter.registry import Registry, default_registry
 from bt_clutter.seeds import PinError, Streams
 from bt_clutter.tree_observer import TreeObserver
@@ -215,13 +215,16 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
              gui: bool = False, progress: bool = False,
              on_tick: Callable[[int, LoadedTree], None] | None = None,
              registry: Registry | None = None,
-             pins: Mapping[str, Any] | None = None) -> dict[str, Any]:
+             pins: Mapping[str, Any] | None = None,
+             live: Sinks | None = None) -> dict[str, Any]:
     """Load ``tree_path``, build its world and tick it to the end; return the summary.
 
     ``registry`` supplies node types, primitives, worlds and pipelines (default:
     the installed plugins'). ``world_type`` replaces the tree's world (``--world``).
     ``seed`` names every random stream of the run; ``pins`` fixes some of them
     (:func:`bt_clutter.seeds.parse_pins`: ``{"perception": 0}``, ``--pin``).
+    ``live`` streams the run to viewers as it goes (``--view``, ``--serve-web``,
+    ``--connect``), with or without a ``record`` file.
     ``max_ticks`` must be positive (default
     ``DEFAULT_MAX_TICKS``).
 
@@ -248,13 +251,16 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
         setup_nodes(loaded)
         world = make_world(loaded, scene, streams.scene_seed, gui)
         run.attach_world(world)
-        if record:
+        if record or (live is not None and live.live):
             blueprint = getattr(world, "blueprint", None)
             layout = blueprint() if callable(blueprint) else default_blueprint()
             try:
-                recorder = Recorder(record, blueprint=layout, flush_interval=FLUSH_INTERVAL)
-            except Exception as exc:  # rerun could not open the file
-                raise RunError(f"--record {record}: cannot write there ({exc})") from None
+                recorder = Recorder(record, blueprint=layout, flush_interval=FLUSH_INTERVAL,
+                                    sinks=live)
+            except Exception as exc:  # rerun could not open the file, a port in use, no viewer
+                where = f"--record {record}: cannot write there" if record else \
+                    "cannot stream to the viewer"
+                raise RunError(f"{where} ({exc})") from None
             run.recorder = recorder
         return _tick_loop(loaded, run, seed, max_ticks or DEFAULT_MAX_TICKS,
                           str(record) if record else None, json_path, progress, on_tick,
@@ -359,10 +365,10 @@ def _tick_loop(loaded: LoadedTree, run: RunState, seed: int, max_ticks: int,
     recorder = run.recorder
     if recorder.enabled:
         recorder.set_time(tick, run.clock.now)
-        # Counts end their time series at the final value; other figures (a density,
-        # milliseconds of planning) are in the summary document, not in the plot.
+        # Every figure ends its time series at its final value, in the panel of its
+        # scale (bt_clutter.recording.metric_group: counts, times, gains, samples).
         for name, value in summary["metrics"].items():
-            if isinstance(value, int) and not isinstance(value, bool):
+            if isinstance(value, int | float) and not isinstance(value, bool):
                 recorder.scalar(f"metrics/{name}", value)
         recorder.document("summary", json.dumps(summary, indent=2, default=str))
         recorder.close()  # bounded; a failure at the end is the run's error too

@@ -178,7 +178,7 @@ class GridWorld(FrontViewGrid):
     def blueprint(self) -> Any:
         from bt_clutter.sim.blueprints import grid_blueprint
 
-        return grid_blueprint()
+        return grid_blueprint(self.rows, self.cols)
 
     # -- ground truth --------------------------------------------------------
     def target_cell(self) -> Cell | None:
@@ -225,6 +225,7 @@ class GridWorld(FrontViewGrid):
                 labels=[self.objects[cell] for cell in cells],
                 colors=[COLOR_TARGET if self.objects[cell] == TARGET_LABEL else COLOR_OBJECT
                         for cell in cells],
+                solid=True,
             )
         seen = np.argwhere(self.seen)
         unseen = np.argwhere(~self.seen)

@@ -48,7 +48,7 @@ from pathlib import Path
 from typing import Any
 
 from bt_clutter import environment
-from bt_clutter.experiments import catalog
+from bt_clutter.experiments import catalog, provenance
 from bt_clutter.experiments.backends import Backend, BackendError, LocalBackend, make_backend
 from bt_clutter.experiments.progress import SweepProgress
 from bt_clutter.experiments.results import (
@@ -291,7 +291,8 @@ def environment_note(results: Results) -> str | None:
 
 def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, *,
               config: Mapping[str, Any], backend: Backend | None = None,
-              resume: bool = False, progress: bool = True) -> Results:
+              resume: bool = False, progress: bool = True,
+              command: str | None = None) -> Results:
     """Run ``jobs`` on ``backend`` (default: one local worker process) into
     ``out_dir/results.jsonl``; return every job's row in job order.
 
@@ -302,7 +303,9 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
     SIGTERM stops the sweep (``KeyboardInterrupt`` propagates) and keeps every row
     already written. A row that cannot be written (a full disk) stops the sweep
     with :class:`~bt_clutter.experiments.results.ResultsWriteError`; the file keeps
-    every row before it."""
+    every row before it. The header records this invocation (``command``, default
+    ``sys.argv``; the commit, the machine, the dates:
+    :mod:`~bt_clutter.experiments.provenance`) after those of earlier ones."""
     ids = [job.id for job in jobs]
     twice = sorted(i for i, n in Counter(ids).items() if n > 1)
     if twice:
@@ -312,6 +315,8 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
     backend = backend if backend is not None else LocalBackend(1)
     path = Path(out_dir) / FILENAME
     environments: dict[str, Any] = {environment.current_id(): environment.describe()}
+    this_run = provenance.collect(command)
+    earlier: list[Mapping[str, Any]] = []
     kept: dict[str, Row] = {}
     if resume and path.exists():
         check_resumable(out_dir, experiment.name, config)
@@ -319,8 +324,10 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
         old = load(path, repair=True)
         _warn(old.warnings)
         environments = {**old.header.environments, **environments}
+        earlier = list(old.header.runs)
         kept = {r["job"]: r for r in old.rows if r["job"] in wanted}
-    header = Header(experiment.name, _import_path(experiment.report), config, ids, environments)
+    header = Header(experiment.name, _import_path(experiment.report), config, ids, environments,
+                    [*earlier, this_run])
     if resume and path.exists():
         out = ResultsFile.reopen(Results(path, header, list(kept.values())))
     else:
@@ -356,6 +363,9 @@ def run_sweep(experiment: Experiment, jobs: Sequence[Job], out_dir: str | Path, 
                 kept[row["job"]] = row
                 bar.advance(failed=row.get("status") == ERROR, note=str(row["job"]))
             rows = [kept[i] for i in ids if i in kept]
+            header = Header(header.experiment, header.report, header.config, header.jobs,
+                            header.environments,
+                            [*earlier, provenance.finish(this_run, len(todo))])
             try:
                 out.compact(header, rows)
             except ResultsWriteError as exc:  # every row is in the file, in completion order

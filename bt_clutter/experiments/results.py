@@ -110,11 +110,18 @@ class Header:
     config: Mapping[str, Any]  # the options that define the jobs (compared on --resume)
     jobs: Sequence[str]  # job ids in job order
     environments: Mapping[str, Any] = field(default_factory=dict)  # env id -> description
+    # One record per invocation that wrote rows (the sweep, then each --resume): command,
+    # commit, machine, dates (bt_clutter.experiments.provenance). Optional: older files
+    # have none, and their readers ignore it.
+    runs: Sequence[Mapping[str, Any]] = ()
 
     def record(self) -> dict[str, Any]:
-        return {"format": FORMAT, "version": VERSION, "experiment": self.experiment,
-                "report": self.report, "config": plain(self.config), "jobs": list(self.jobs),
-                "environments": plain(self.environments)}
+        record = {"format": FORMAT, "version": VERSION, "experiment": self.experiment,
+                  "report": self.report, "config": plain(self.config), "jobs": list(self.jobs),
+                  "environments": plain(self.environments)}
+        if self.runs:
+            record["runs"] = plain(list(self.runs))
+        return record
 
 
 @dataclass
@@ -219,9 +226,9 @@ def _header(line: str, path: Path) -> Header:
                            f"{record.get('version')!r}; this bt-clutter reads version {VERSION}")
     checks = (("experiment", str, "a string"), ("config", dict, "an object"),
               ("jobs", list, "a list of job ids"), ("report", str, "a string"),
-              ("environments", dict, "an object"))
+              ("environments", dict, "an object"), ("runs", list, "a list of run records"))
     for key, kind, what in checks:
-        if key not in record and key in ("report", "environments"):
+        if key not in record and key in ("report", "environments", "runs"):
             continue
         if key not in record:
             raise ResultsError(f"{path}:1:1: the header has no {key!r}")
@@ -231,8 +238,9 @@ def _header(line: str, path: Path) -> Header:
     if not all(isinstance(j, str) for j in jobs):
         raise ResultsError(f"{path}:1:{_col(line, 'jobs')}: header field 'jobs' must be a "
                            "list of job ids (strings)")
+    runs = [dict(r) for r in record.get("runs", []) if isinstance(r, dict)]
     return Header(record["experiment"], record.get("report", ""), record["config"], jobs,
-                  record.get("environments", {}))
+                  record.get("environments", {}), runs)
 
 
 def _number(value: Any) -> bool:
