@@ -64,8 +64,9 @@ def metric_group(name: str) -> str:
     time), ``gains`` (gains, entropies, probabilities ``p_*``, costs), ``samples`` (large
     counts: samples, pixels, densities), else ``counts``.
 
-    >>> [metric_group(n) for n in ("pushes", "planning_ms_h1", "plan_gain", "target_samples")]
-    ['counts', 'times', 'gains', 'samples']
+    >>> " ".join(metric_group(n) for n in ("pushes", "planning_ms_h1", "plan_gain",
+    ...                                     "target_samples"))
+    'counts times gains samples'
     """
     words = name.lower().split("_")
     if words[-1] in ("ms", "s") or "ms" in words or {"seconds", "time", "latency"} & set(words):

@@ -44,6 +44,7 @@ from bt_clutter.planners.contextual import (
     Decision,
     plan_branch,
 )
+from bt_clutter.primitive import primitive_params
 from bt_clutter.primitives.categorize import CloudCategorizer, PerfectOracle, median_minutes
 from bt_clutter.registry import register_node
 
@@ -58,7 +59,7 @@ def categorizer_seconds(primitive: Any, objects: int = 1) -> float:
     factory = getattr(primitive, "categorizer", None)
     if not callable(factory):
         return 0.0
-    model = factory()
+    model = factory(primitive_params(primitive))
     if isinstance(model, PerfectOracle):
         return float(model.latency_s)
     if isinstance(model, CloudCategorizer):
