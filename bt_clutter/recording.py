@@ -132,6 +132,10 @@ def connect_url(address: str) -> str:
     return f"rerun+http://{host or '127.0.0.1'}:{port}/proxy"
 
 
+# Streams whose writer died (see Recorder._failed): never dropped.
+_FAILED_STREAMS: list[Any] = []
+
+
 class NullRecorder:
     """A recorder that records nothing."""
 
@@ -188,9 +192,15 @@ class Recorder(NullRecorder):
         self.stream: Any = rr.RecordingStream(application_id, batcher_config=batching)
         self.failure: str | None = None
         self._closed = False
-        targets: list[Any] = []
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
+        stream = self.stream
+        if not sinks.live:  # a file only: rerun's own save()
+            path = str(self.path)
+            self._open(lambda: stream.save(path, default_blueprint=blueprint))
+            return
+        targets: list[Any] = []
+        if self.path is not None:
             targets.append(rr.FileSink(str(self.path)))
         if sinks.view:
             rr.spawn(port=sinks.view_port, connect=False, recording=self.stream,
@@ -200,10 +210,22 @@ class Recorder(NullRecorder):
             targets.append(rr.GrpcSink(connect_url(sinks.connect)))
         if sinks.serve_web is not None:
             targets.append(rr.GrpcServerSink(bind_ip=sinks.bind, port=sinks.grpc_port))
-        self.stream.set_sinks(*targets, default_blueprint=blueprint)
+        if not self._open(lambda: stream.set_sinks(*targets, default_blueprint=blueprint)):
+            return
         if sinks.serve_web is not None:
             rr.serve_web_viewer(web_port=sinks.serve_web, open_browser=False,
                                 connect_to=sinks.grpc_url())
+
+    def _open(self, start: Callable[[], Any]) -> bool:
+        """Start the stream's sinks within ``CLOSE_SECONDS``: on a full disk rerun's save()
+        and set_sinks() can block without end. A failure ends the recording, not the run
+        (which then ends with status error)."""
+        try:
+            bounded(start, CLOSE_SECONDS, f"opening {self.path or 'the live stream'}")
+        except Exception as exc:
+            self._failed(exc)
+            return False
+        return True
 
     def _failed(self, exc: BaseException) -> None:
         """Keep the first failure; from now on every call does nothing. The failed
@@ -213,7 +235,10 @@ class Recorder(NullRecorder):
                 f"--record {self.path}: {self._cause(exc)}; the file keeps what was written "
                 "before (recover it with `rerun rrd optimize`)" if self.path is not None
                 else f"the live recording stream: {self._cause(exc)}")
-            self._failed_stream = self.stream
+            # Kept alive for the life of the process: rerun's stream blocks in __del__ on
+            # its dead writer, so a failed stream must never be garbage-collected (the CLI
+            # ends with exit_now; a library caller that goes on must not hang in a GC).
+            _FAILED_STREAMS.append(self.stream)
             self.stream = _Discard()
             # rerun's exit hook, or dropping the stream, would wait on the dead writer
             abandon(f"the recording stream of {self.path}")
@@ -394,7 +419,8 @@ def executive_views(metric_groups: Sequence[str] = METRIC_GROUPS,
                               rrb.encodings.TextLogColumn("entitypath", visible=False)]))
     if plan_log:
         events = rrb.Tabs(events, rrb.TextLogView(
-            origin="/", contents=["/world/plan/text", "/world/belief/text"],
+            origin="/", contents=["/world/plan/text", "/world/belief/text",
+                                  "/world/belief/inference"],
             name="plan and belief (text)"), name="events")
     return {
         "tree": rrb.Tabs(

@@ -552,6 +552,11 @@ def cmd_module(args: argparse.Namespace) -> int:
     except OSError as exc:  # results, tables or figures that cannot be written (full disk)
         where = f" ({exc.filename})" if exc.filename else ""
         print(f"error: cannot write the output: {exc.strerror or exc}{where}", file=sys.stderr)
+        out = getattr(options, "out", None)
+        if out:  # an experiment: its rows are whole in the results file (engine.run_sweep)
+            print(f"the rows written are kept in {out}: once there is space, continue with "
+                  f"the same command and --resume, or redraw the tables with `bt-clutter "
+                  f"experiment report {out}`", file=sys.stderr)
         return EXIT_ERROR
 
 

@@ -143,7 +143,7 @@ def test_deprecated_names_resolve_to_the_new_primitives():
 def test_a_tree_naming_an_old_name_still_loads(write_tree):
     path = write_tree("""
         tree: t
-        world: clock
+        world: tabletop
         primitives: {spread: panda.spread}
         root: {primitive: {slot: spread, push_distance: 0.02}}
     """)
