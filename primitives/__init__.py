@@ -37,8 +37,7 @@ _MODULES = {
     "bt_clutter.primitives.push": ["shelf_search.push"],
     "bt_clutter.primitives.remove": ["shelf_search.remove"],
     "bt_clutter.primitives.replace": ["shelf_search.replace"],
-    "bt_clutter.primitives.grid_remove": ["contextual_grid.remove"],
-    "bt_clutter.primitives.grid_replace": ["contextual_grid.replace"],
+    "bt_clutter.primitives.grid_hand": ["contextual_grid.remove", "contextual_grid.replace"],
     "bt_clutter.primitives.categorize": ["categorize.oracle", "categorize.cloud"],
     "bt_clutter.primitives.contextual_shelf": [
         "shelf_contextual.relocate", "shelf_contextual.remove", "shelf_contextual.replace"],

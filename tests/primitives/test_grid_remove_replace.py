@@ -8,8 +8,7 @@ from bt_clutter.cooccurrence.context_file import default_context
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives._search import GridActionParams
-from bt_clutter.primitives.grid_remove import GridRemove
-from bt_clutter.primitives.grid_replace import GridReplace
+from bt_clutter.primitives.grid_hand import GridRemove, GridReplace
 from bt_clutter.registry import default_registry
 from bt_clutter.sim.contextual_grid import ContextualGridSpec, ContextualGridWorld
 

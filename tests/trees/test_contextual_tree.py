@@ -12,9 +12,8 @@ from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.planners.contextual import decide_adaptive
 from bt_clutter.primitive import PrimitiveFailure, plan_primitive
 from bt_clutter.primitives.categorize import CategorizeOracle
+from bt_clutter.primitives.grid_hand import GridRemove, GridReplace
 from bt_clutter.primitives.grid_relocate import GridRelocate
-from bt_clutter.primitives.grid_remove import GridRemove
-from bt_clutter.primitives.grid_replace import GridReplace
 from bt_clutter.runner import run_tree
 from bt_clutter.shipped import tree_path
 from bt_clutter.sim.contextual_grid import ContextualGridWorld, sample_spec
