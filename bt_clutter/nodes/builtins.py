@@ -261,9 +261,12 @@ def _wall_timeout(name: str, ctx: Any, child: Any, seconds: float = 5.0) -> Any:
     return py_trees.decorators.Timeout(name=name, child=child, duration=seconds)
 
 
-@register_node("py_trees_for_each", arity="decorator",
-               params={"items": Param(str, doc="blackboard key holding a list"),
-                       "as": Param(str, doc="blackboard key set to the current item")},
+# The parameters of both for-each decorators (``py_trees_for_each`` and ``flow.for_each``).
+FOR_EACH_PARAMS = {"items": Param(str, doc="blackboard key holding a list"),
+                   "as": Param(str, doc="blackboard key set to the current item")}
+
+
+@register_node("py_trees_for_each", arity="decorator", params=FOR_EACH_PARAMS,
                reads=("$items",), writes=("$as",),
                doc="py_trees ForEach: like `for_each`, but an empty list still ticks the child "
                    "once (with no item set) and a null item ends the loop.")
@@ -400,22 +403,23 @@ def _expression(ctx: Any, key: str, op: str, value: Any) -> ComparisonExpression
     return ComparisonExpression(variable=ctx.key(key), value=value, operator=OPERATORS[op])
 
 
-@register_node("check_blackboard_variable_value", params=_COMPARE, reads=("$key",),
-               doc="SUCCESS when blackboard `key` compares true with `value`, else FAILURE "
-                   "(py_trees CheckBlackboardVariableValue).")
-@wraps(py_trees.behaviours.CheckBlackboardVariableValue)
-def _check_value(name: str, ctx: Any, key: str, operator: str = "==", value: Any = None) -> Any:
-    return py_trees.behaviours.CheckBlackboardVariableValue(
-        name=name, check=_expression(ctx, key, operator, value))
+def _comparison_behaviour(node: str, cls: type, doc: str) -> None:
+    """A py_trees behaviour built from one comparison of a blackboard key (``_COMPARE``)."""
+
+    @register_node(node, params=_COMPARE, reads=("$key",), doc=doc)
+    @wraps(cls)
+    def build(name: str, ctx: Any, key: str, operator: str = "==", value: Any = None) -> Any:
+        return cls(name=name, check=_expression(ctx, key, operator, value))
 
 
-@register_node("wait_for_blackboard_variable_value", params=_COMPARE, reads=("$key",),
-               doc="RUNNING until blackboard `key` compares true with `value`, then SUCCESS "
-                   "(py_trees WaitForBlackboardVariableValue).")
-@wraps(py_trees.behaviours.WaitForBlackboardVariableValue)
-def _wait_for_value(name: str, ctx: Any, key: str, operator: str = "==", value: Any = None) -> Any:
-    return py_trees.behaviours.WaitForBlackboardVariableValue(
-        name=name, check=_expression(ctx, key, operator, value))
+_comparison_behaviour("check_blackboard_variable_value",
+                      py_trees.behaviours.CheckBlackboardVariableValue,
+                      "SUCCESS when blackboard `key` compares true with `value`, else FAILURE "
+                      "(py_trees CheckBlackboardVariableValue).")
+_comparison_behaviour("wait_for_blackboard_variable_value",
+                      py_trees.behaviours.WaitForBlackboardVariableValue,
+                      "RUNNING until blackboard `key` compares true with `value`, then SUCCESS "
+                      "(py_trees WaitForBlackboardVariableValue).")
 
 
 def expressions(ctx: Any, param: str, checks: Any) -> list[ComparisonExpression]:

@@ -17,7 +17,7 @@ import py_trees
 from py_trees.common import Status
 
 from bt_clutter.nodes.base import Node
-from bt_clutter.nodes.builtins import OPERATORS
+from bt_clutter.nodes.builtins import FOR_EACH_PARAMS, OPERATORS
 from bt_clutter.params import Param
 from bt_clutter.registry import register_node
 
@@ -151,9 +151,7 @@ class RepeatUntil(py_trees.composites.Composite):
         py_trees.behaviour.Behaviour.stop(self, new_status)
 
 
-@register_node("for_each", arity="decorator",
-               params={"items": Param(str, doc="blackboard key holding a list"),
-                       "as": Param(str, doc="blackboard key set to the current item")},
+@register_node("for_each", arity="decorator", params=FOR_EACH_PARAMS,
                reads=("$items",), writes=("$as",),
                doc="Run the child once per item of a blackboard list; FAILURE when the child "
                    "fails; an empty list succeeds without ticking the child.")

@@ -73,7 +73,7 @@ class Observe(Node):
             return self.fail("no world to observe")
         observation = world.observe()
         previous = self.read("belief", None)
-        belief = self.pipeline(observation, previous, rng=self.ctx.streams.perception(),
+        belief = self.pipeline(observation, previous, rng=self.ctx.run.streams.perception(),
                                **self.pipeline_params)
         self.write("belief", belief)
         recorder = self.ctx.recorder
