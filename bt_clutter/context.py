@@ -164,10 +164,6 @@ class Context:
     def clock(self) -> SimClock:
         return self.run.clock
 
-    @property
-    def streams(self) -> Streams:
-        return self.run.streams
-
     def node_rng(self, node: Any) -> np.random.Generator:
         """The random stream of ``node``, named by its unique path (adding a node to
         the tree does not change what another draws)."""

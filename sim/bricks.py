@@ -40,16 +40,6 @@ class BrickBody:
     spec: BrickSpec
 
     @property
-    def size(self) -> str:
-        """The size class (a key of :data:`~bt_clutter.domain.duplo.BRICK_SIZES`)."""
-        return self.spec.size
-
-    @property
-    def color(self) -> str:
-        """The colour name (a key of :data:`~bt_clutter.domain.duplo.COLORS`)."""
-        return self.spec.color
-
-    @property
     def dims(self) -> tuple[float, float, float]:
         """(length, width, height) in metres."""
         return BRICK_SIZES[self.spec.size]

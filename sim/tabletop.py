@@ -479,8 +479,8 @@ class TabletopWorld(PybulletWorld):
             centers.append(pose[:3])
             halves.append(np.array(bb.dims) / 2)
             quats.append(pose[3:])
-            labels.append(f"brick {bb.index}: {bb.color} {bb.size}")
-            colors.append([int(255 * c) for c in COLORS[bb.color]])
+            labels.append(f"brick {bb.index}: {bb.spec.color} {bb.spec.size}")
+            colors.append([int(255 * c) for c in COLORS[bb.spec.color]])
         if centers:
             recorder.boxes("world/truth/bricks", np.array(centers), np.array(halves),
                            labels=labels, colors=np.array(colors, dtype=np.uint8),
@@ -495,7 +495,7 @@ class TabletopWorld(PybulletWorld):
         out = []
         for bb in self._bricks:
             pos, orn = bb.pose(self.client)
-            out.append(BrickSpec(bb.size, bb.color, float(pos[0]), float(pos[1]),
+            out.append(BrickSpec(bb.spec.size, bb.spec.color, float(pos[0]), float(pos[1]),
                                  float(pos[2] - TABLE_TOP_Z), yaw_of(orn)))
         return out
 

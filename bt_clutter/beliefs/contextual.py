@@ -27,7 +27,7 @@ import numpy as np
 from bt_clutter.beliefs.search_state import SearchState
 from bt_clutter.cooccurrence.lbp import LBPSettings
 from bt_clutter.cooccurrence.model import ContextModel
-from bt_clutter.cooccurrence.mrf import PairwiseMRF, grid_mrf
+from bt_clutter.cooccurrence.mrf import grid_mrf
 from bt_clutter.cooccurrence.solver import FallbackSettings, Inference, Solver
 
 
@@ -59,16 +59,6 @@ class ContextualBelief:
         for label, name in categories.items():
             state = state.with_category(label, self.model.state_of(name))
         return self.updated(state)
-
-    @property
-    def mrf(self) -> PairwiseMRF:
-        """The co-occurrence MRF the solver runs on."""
-        return self.solver.mrf
-
-    @property
-    def marginals(self) -> np.ndarray:
-        """The last inference's marginals, (m, S): per cell, per state."""
-        return self.inference.marginals
 
     @property
     def p_y(self) -> np.ndarray:

@@ -175,14 +175,6 @@ class Solver:
         self.lbp: LBPSettings = self.settings or LBPSettings()
         self._cache: dict[object, Solve] = {}
 
-    @property
-    def solves(self) -> int:
-        return self.stats.solves
-
-    @property
-    def iterations(self) -> int:
-        return self.stats.iterations
-
     def solve(self, evidence: Evidence) -> Solve:
         key = evidence.key()
         hit = self._cache.get(key)

@@ -94,7 +94,6 @@ import numpy as np
 from bt_clutter.beliefs.contextual import ContextualBelief
 from bt_clutter.beliefs.search_state import CellStatus, SearchState
 from bt_clutter.cooccurrence.evidence import Evidence
-from bt_clutter.cooccurrence.solver import Solver
 
 PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-sc-per-action",
                              "contextual-mc")
@@ -170,30 +169,20 @@ class GainModel:
     target_outcome: bool = False
     _reveal_cache: dict[tuple[int, ...], float] = field(default_factory=dict)
 
-    @property
-    def solver(self) -> Solver:
-        """The belief's MRF solver (its conditioned solves are what the gains cost)."""
-        return self.belief.solver
-
-    @property
-    def state(self) -> SearchState:
-        """The belief's cells and objects."""
-        return self.belief.state
-
     def _infer(self, evidence: Evidence, unseen: np.ndarray) -> Any:
-        return self.solver.infer(evidence, unseen, self.state.target_category)
+        return self.belief.solver.infer(evidence, unseen, self.belief.state.target_category)
 
     def categorize_outcomes(self, cell: int) -> list[tuple[int, float, float]]:
         """``(category state, probability, H(Y | category))`` for the object at ``cell``."""
-        obj = self.state.object_at(cell)
+        obj = self.belief.state.object_at(cell)
         if obj is None:
-            raise ValueError(f"no object at cell {list(self.state.cell(cell))}")
+            raise ValueError(f"no object at cell {list(self.belief.state.cell(cell))}")
         w = obj.origin
-        p = self.belief.marginals[w, 1:].astype(float)
+        p = self.belief.inference.marginals[w, 1:].astype(float)
         total = p.sum()
         p = p / total if total > 0 else np.full(len(p), 1.0 / len(p))
-        evidence = self.state.evidence()
-        unseen = self.state.unseen()
+        evidence = self.belief.state.evidence()
+        unseen = self.belief.state.unseen()
         out = []
         for q, pq in enumerate(p, start=1):
             if pq < 1e-12:
@@ -207,8 +196,8 @@ class GainModel:
 
     def reveal_outcomes(self, order: Sequence[int]) -> list[tuple[str, float, float]]:
         """``(description, probability, H(Y | outcome))`` of revealing ``order`` in turn."""
-        evidence = self.state.evidence()
-        unseen = self.state.unseen().copy()
+        evidence = self.belief.state.evidence()
+        unseen = self.belief.state.unseen().copy()
         out: list[tuple[str, float, float]] = []
         reach = 1.0  # probability that every earlier revealed cell was free
         inf = self.belief.inference
@@ -439,14 +428,14 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     if branch not in BRANCHES:
         raise ValueError(f"branch must be one of {BRANCHES}, got {branch!r}")
     t0 = time.perf_counter()
-    solves0 = belief.solver.solves
+    solves0 = belief.solver.stats.solves
     fallbacks0 = belief.solver.stats.nonconverged
     state = belief.state
 
     def done(actions: Sequence[Action], gain: float, name: str, alts: Sequence[Action] = (),
              exhausted: bool = False) -> Decision:
         return Decision(tuple(actions), float(gain), horizon, name, exhausted, tuple(alts),
-                        time.perf_counter() - t0, belief.solver.solves - solves0,
+                        time.perf_counter() - t0, belief.solver.stats.solves - solves0,
                         belief.solver.stats.nonconverged - fallbacks0)
 
     if planner not in CONTEXTUAL:
