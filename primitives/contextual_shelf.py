@@ -24,8 +24,9 @@ Everything is planned on the belief (perception output); nothing reads the simul
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 
@@ -132,11 +133,24 @@ class _CellPrimitive(ArmPrimitive):
     """Runs the shelf search's primitive ``inner`` on a cell action; the outcome also
     says which object (``label``) and, for a relocate, the cells."""
 
+    primitive_name: ClassVar[str]  # its registered name, which its plans carry
     inner_type: type[Relocate | Remove | Replace]
     inner: Any  # an inner_type, each with its own plan type
 
     def __init__(self) -> None:
         self.inner = self.inner_type()
+
+    def inner_target(self, belief: ContextualShelfBelief,
+                     target: Any) -> tuple[Any, str, list[list[int]] | None]:
+        """What ``inner`` plans for the cell action ``target``, the object's label and
+        (a relocate) the two cells."""
+        raise NotImplementedError  # pragma: no cover - abstract
+
+    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
+        b = require_contextual_shelf(belief, self.primitive_name)
+        inner_target, label, cells = self.inner_target(b, target)
+        inner = self.inner.plan(b.shelf, inner_target, params)
+        return CellPlan(self.primitive_name, inner.target, inner=inner, label=label, cells=cells)
 
     def execute(self, robot: ArmRobot, plan: CellPlan) -> Execution:
         outcome = yield from self.inner.execute(robot, plan.inner)
@@ -147,14 +161,28 @@ class _CellPrimitive(ArmPrimitive):
         return outcome
 
 
-@register_primitive("shelf_contextual.relocate", params=PickPlaceParams,
-                    aliases=("shelf.relocate",),
-                    doc="Move the shelf object of one MRF cell to a free place of another.")
+C = TypeVar("C", bound=type[_CellPrimitive])
+
+
+def _cell_primitive(name: str, alias: str, doc: str) -> Callable[[C], C]:
+    """Register a cell primitive under ``name`` (``alias``: its deprecated old name); its
+    plans carry the name."""
+
+    def deco(cls: C) -> C:
+        cls.primitive_name = name
+        register_primitive(name, params=PickPlaceParams, aliases=(alias,), doc=doc)(cls)
+        return cls
+
+    return deco
+
+
+@_cell_primitive("shelf_contextual.relocate", "shelf.relocate",
+                 "Move the shelf object of one MRF cell to a free place of another.")
 class ShelfRelocate(_CellPrimitive):
     inner_type = Relocate
 
-    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
-        b = require_contextual_shelf(belief, "shelf_contextual.relocate")
+    def inner_target(self, b: ContextualShelfBelief,
+                     target: Any) -> tuple[Move, str, list[list[int]]]:
         try:
             src, dst = target
         except (TypeError, ValueError):
@@ -166,40 +194,33 @@ class ShelfRelocate(_CellPrimitive):
         shift = np.array([spot[0] - box.center[0], spot[1] - box.center[1], 0.0])
         move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
                     tuple(box.hi + shift))
-        inner = self.inner.plan(b.shelf, move, params)
-        return CellPlan("shelf_contextual.relocate", inner.target, inner=inner, label=label,
-                        cells=[list(parse_cell(src)), list(dst_cell)])
+        return move, label, [list(parse_cell(src)), list(dst_cell)]
 
 
-@register_primitive("shelf_contextual.remove", params=PickPlaceParams, aliases=("shelf.remove",),
-                    doc="Take the shelf object of one MRF cell to the holding tray.")
+@_cell_primitive("shelf_contextual.remove", "shelf.remove",
+                 "Take the shelf object of one MRF cell to the holding tray.")
 class ShelfRemove(_CellPrimitive):
     inner_type = Remove
 
-    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
-        b = require_contextual_shelf(belief, "shelf_contextual.remove")
+    def inner_target(self, b: ContextualShelfBelief, target: Any) -> tuple[int, str, None]:
         label, box = object_at(b, target)
         if b.state.held is not None:
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"the robot already holds {b.state.held!r} on its tray")
-        inner = self.inner.plan(b.shelf, box.id, params)
-        return CellPlan("shelf_contextual.remove", inner.target, inner=inner, label=label)
+        return box.id, label, None
 
 
-@register_primitive("shelf_contextual.replace", params=PickPlaceParams,
-                    aliases=("shelf.replace",),
-                    doc="Put the held object back from the tray onto a free place of an MRF cell.")
+@_cell_primitive("shelf_contextual.replace", "shelf.replace",
+                 "Put the held object back from the tray onto a free place of an MRF cell.")
 class ShelfReplace(_CellPrimitive):
     inner_type = Replace
 
-    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
-        b = require_contextual_shelf(belief, "shelf_contextual.replace")
+    def inner_target(self, b: ContextualShelfBelief,
+                     target: Any) -> tuple[dict[str, Any], str, None]:
         held = b.state.held
         record = b.held.get(held) if held is not None else None
         if record is None:
             raise PrimitiveFailure(FailureReason.NO_TARGET, "no object is held on the tray")
         cell = parse_cell(target)
         spot = place_in_cell(b, cell, np.asarray(record["size"], dtype=float))
-        inner = self.inner.plan(b.shelf, {**record, "destination": [float(spot[0]),
-                                                                    float(spot[1])]}, params)
-        return CellPlan("shelf_contextual.replace", inner.target, inner=inner, label=str(held))
+        return {**record, "destination": [float(spot[0]), float(spot[1])]}, str(held), None
