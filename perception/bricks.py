@@ -41,22 +41,23 @@ def color_components(
     points: np.ndarray,
     colors: np.ndarray,
     *,
-    radius: float = 0.006,
-    color_weight: float = 0.1,
-    z_scale: float = 0.5,
+    radius: float,
+    color_weight: float,
+    z_scale: float,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The clustering metric's features (N, 5) and the label of each point's component
     in it, however small (0..K-1 in order of first point): the fine clusters that
     :func:`attach_fragments` turns into bricks and the footprint splitter
-    (:mod:`perception.split`) reads as they are."""
+    (:mod:`perception.split`) reads as they are. The defaults are
+    :func:`color_clusters`'."""
     features = np.hstack(
         [points[:, :2], z_scale * points[:, 2:3], color_weight * chromaticity(colors)]
     )
     return features, radius_components(features, radius)
 
 
-def attach_fragments(features: np.ndarray, labels: np.ndarray, *, min_points: int = 20,
-                     attach_radius: float = 0.02) -> np.ndarray:
+def attach_fragments(features: np.ndarray, labels: np.ndarray, *, min_points: int,
+                     attach_radius: float) -> np.ndarray:
     """Components of :func:`color_components` -> brick labels: a component smaller than
     ``min_points`` is a fragment and joins the nearest big one within ``attach_radius``
     (in the same metric), or is dropped (-1)."""
