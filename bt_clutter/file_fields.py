@@ -31,7 +31,7 @@ The file kinds word their problems two ways (:data:`MUST` for scene files,
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Container, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Generic, TypeVar
@@ -120,6 +120,14 @@ class Fields:
     def wrong(self, node: YNode, what: str, expected: str) -> None:
         """``what`` must be ``expected``, got what ``node`` holds."""
         self.add(node, self.wording.wrong(what, expected, self.wording.shown(node)))
+
+    def once(self, node: YNode, value: object, seen: Container[object], what: str) -> bool:
+        """Whether ``value`` is not in ``seen`` yet; else the problem "``what`` is listed
+        twice" at ``node``."""
+        if value in seen:
+            self.add(node, f"{what} is listed twice")
+            return False
+        return True
 
     def check(self) -> None:
         """Raise every problem collected so far as one SourceFileError."""

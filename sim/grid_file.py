@@ -156,10 +156,7 @@ def parse_grid(doc: YNode) -> GridSpec:
         else:
             for item in listed:
                 cell = _cell(item, "object", f, rows, cols)
-                if cell is None:
-                    continue
-                if cell in objects:
-                    f.add(item, f"object cell {list(cell)} is listed twice")
+                if cell is None or not f.once(item, cell, objects, f"object cell {list(cell)}"):
                     continue
                 objects.append(cell)
     target_node = doc.get("target")

@@ -86,10 +86,7 @@ def _categories(node: YNode, f: Fields) -> tuple[list[str], list[tuple[str, ...]
                     objs = tuple(s for s in (f.text(o, "object name") for o in objs_node) if s)
         else:
             name = f.text(item, "category")
-        if name is None:
-            continue
-        if name in names:
-            f.add(item, f"category {name!r} is listed twice")
+        if name is None or not f.once(item, name, names, f"category {name!r}"):
             continue
         names.append(name)
         objects.append(objs)
