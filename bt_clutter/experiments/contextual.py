@@ -292,15 +292,13 @@ def main(args: argparse.Namespace) -> int:
     if "prior" in studies and "thesis" not in studies:
         studies.insert(0, "thesis")  # these studies are compared with the thesis rows
     searches = [s for study in studies for s in study_searches(study, args)]
-    out = Path(args.out)
     config = {"studies": studies, "searches": args.searches,
               "prior_searches": args.prior_searches, "scaling_searches": args.scaling_searches,
               "categorizer": args.categorizer, "seed": args.seed, "context": args.context}
-    return engine.main_from(args, EXPERIMENT, [s.job for s in searches], out, config,
+    return engine.main_from(args, EXPERIMENT, [s.job for s in searches], args.out, config,
                             "contextual.md, searches.csv and figures")
 
 
 if __name__ == "__main__":  # pragma: no cover
-    ap = argparse.ArgumentParser(description="Thesis chapter 4 experiments")
-    add_arguments(ap)
-    raise SystemExit(main(ap.parse_args()))
+    engine.run_script(argparse.ArgumentParser(description="Thesis chapter 4 experiments"),
+                      add_arguments, main)

@@ -26,6 +26,7 @@ from bt_clutter.experiments.contextual import (
     STUDIES,
     THESIS_TABLE_4_1,
 )
+from bt_clutter.experiments.stats import save_figure
 
 # --- summaries (from rows alone) ----------------------------------------------------
 
@@ -159,10 +160,7 @@ def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     n = len(select(rows, planner="move-only"))
     fig.suptitle(f"Fig. 4.6 reproduced: 4x5 grid, 5 categories, {n} searches per planner "
                  "(mean ± s.e.; random capped at its step limit)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, 110)
 
 
 def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
@@ -195,10 +193,7 @@ def plot_fig_4_7(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     axes[0].set_title("(a) moves vs target depth")
     axes[1].set_title("(b) moves vs number of objects")
     fig.suptitle("Fig. 4.7 reproduced (log scale above 10 moves: the random baseline's tail)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, 110)
 
 
 def plot_prior(rows: Sequence[dict[str, Any]], prior_rows: Sequence[dict[str, Any]],
@@ -221,10 +216,7 @@ def plot_prior(rows: Sequence[dict[str, Any]], prior_rows: Sequence[dict[str, An
     ax.set_xticks(range(len(means)), labels, fontsize=8)
     ax.set_ylabel("Average number of moves (± s.e.)")
     ax.set_title(f"Right vs wrong (swapped) prior, {len(idx)} worlds")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, 110)
 
 
 def scaling_table(rows: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
@@ -266,10 +258,7 @@ def plot_scaling(table: Sequence[dict[str, Any]], path: Path) -> Path:
     b.set_ylabel("Mean time per decision (ms)")
     b.set_yscale("log")
     fig.suptitle("Scaling from 4x5 to 6x8")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, 110)
 
 
 # --- report -----------------------------------------------------------------------

@@ -35,6 +35,7 @@ from bt_clutter.experiments.contextual import LABELS, PLANNERS
 from bt_clutter.experiments.contextual_report import select
 from bt_clutter.experiments.engine import Experiment, Job
 from bt_clutter.experiments.results import Results
+from bt_clutter.experiments.stats import save_figure
 
 MAX_MOVES = 10  # the budget: the target found within 10 moves
 # A search stops after this many decisions (a failed action is re-planned: each failure costs
@@ -182,10 +183,7 @@ def plot_moves(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     n = len(select(rows, planner=present[0])) if present else 0
     ax.set_ylabel("moves until the target is visible")
     ax.set_title(f"Contextual search on the pybullet shelf ({n} scenes per planner)")
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, 120)
 
 
 def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:

@@ -45,7 +45,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field, replace
 from functools import partial
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from bt_clutter import environment
 from bt_clutter.experiments import catalog, provenance
@@ -513,8 +513,17 @@ def main_from(args: argparse.Namespace, experiment: Experiment, jobs: Sequence[J
     return 1 if results.errors else 0
 
 
+def run_script(parser: argparse.ArgumentParser,
+               add_arguments: Callable[[argparse.ArgumentParser], None],
+               main: Callable[[argparse.Namespace], int]) -> NoReturn:
+    """An experiment module run as ``python -m``: ``parser`` given the module's options,
+    ``main`` run on them; exits with its status."""
+    add_arguments(parser)
+    raise SystemExit(main(parser.parse_args()))
+
+
 __all__ = ["BackendError", "Episode", "Experiment", "Job", "Results", "ResultsError",
            "ResultsWriteError", "SweepError", "add_arguments", "backend_from",
            "check_output_dir", "check_resumable", "comparable", "draw", "environment_note",
            "error_row", "execute", "load", "main_from", "pinned", "redraw", "resolve_experiment",
-           "results_path", "run_sweep", "sweep_from"]
+           "results_path", "run_script", "run_sweep", "sweep_from"]

@@ -442,14 +442,12 @@ def main(args: argparse.Namespace) -> int:
     figs = ["3.3", *FIGURES] if args.figure == "all" else [args.figure]
     reading = "thesis" if getattr(args, "thesis", False) else "default"
     tasks = unique_tasks(figs, args.seed, args.placements, reading)
-    out = Path(args.out)
     config = {"figures": figs, "seed": args.seed, "placements": args.placements,
               "reading": reading}
-    return engine.main_from(args, EXPERIMENT, [t.job for t in tasks], out, config,
+    return engine.main_from(args, EXPERIMENT, [t.job for t in tasks], args.out, config,
                             "exploration.md, episodes.csv, fig3_*.csv/png")
 
 
 if __name__ == "__main__":  # pragma: no cover
-    ap = argparse.ArgumentParser(description="Thesis chapter 3 grid experiments")
-    add_arguments(ap)
-    raise SystemExit(main(ap.parse_args()))
+    engine.run_script(argparse.ArgumentParser(description="Thesis chapter 3 grid experiments"),
+                      add_arguments, main)

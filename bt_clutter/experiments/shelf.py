@@ -39,6 +39,7 @@ import numpy as np
 from bt_clutter.experiments import engine
 from bt_clutter.experiments.engine import Experiment, Job
 from bt_clutter.experiments.results import Results
+from bt_clutter.experiments.stats import save_figure
 
 POLICIES = ("adaptive", "greedy", "random")
 OBJECTS = (3, 4, 5, 6, 7, 8)
@@ -191,11 +192,7 @@ def plot(summary: Sequence[dict[str, Any]], out_dir: Path) -> list[Path]:
             ax.grid(alpha=0.3)
         np.atleast_1d(axes)[0].set_ylabel(ylabel)
         np.atleast_1d(axes)[0].legend()
-        fig.tight_layout()
-        path = out_dir / name
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
-        paths.append(path)
+        paths.append(save_figure(fig, out_dir / name, 110))
     return paths
 
 
@@ -285,9 +282,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     jobs = make_jobs(args.objects, args.depths, args.scenes, args.policies, args.seed,
                      args.budget, args.k_t, args.k_v, args.tray)
-    out = Path(args.out)
     config = {"objects": args.objects, "depths": args.depths, "scenes": args.scenes,
               "policies": args.policies, "budget": args.budget, "k_t": args.k_t,
               "k_v": args.k_v, "tray": args.tray, "seed": args.seed}
-    return engine.main_from(args, EXPERIMENT, jobs, out, config,
+    return engine.main_from(args, EXPERIMENT, jobs, args.out, config,
                             "shelf.md, episodes.csv, summary.csv, shelf_*.png")

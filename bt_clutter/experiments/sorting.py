@@ -285,20 +285,12 @@ def _figures(summary: list[dict[str, Any]], approaches: Sequence[str], densities
     for key, title, ylabel in FIGURES:
         fig, ax = plt.subplots(figsize=(5, 3.6))
         draw(ax, key, title, ylabel)
-        fig.tight_layout()
-        path = out_dir / f"fig_{key}.png"
-        fig.savefig(path, dpi=100)
-        plt.close(fig)
-        files[f"fig_{key}"] = path
+        files[f"fig_{key}"] = stats.save_figure(fig, out_dir / f"fig_{key}.png", 100)
     fig, axes = plt.subplots(2, 2, figsize=(10, 7))
     for ax, (key, title, ylabel) in zip(axes.ravel(), FIGURES[:4], strict=True):
         draw(ax, key, title, ylabel)
     fig.suptitle(f"{' vs '.join(approaches)} sorting (cf. thesis Fig. 2.16)")
-    fig.tight_layout()
-    path = out_dir / "figures.png"
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    files["figures"] = path
+    files["figures"] = stats.save_figure(fig, out_dir / "figures.png", 100)
     return files
 
 
@@ -480,6 +472,5 @@ def main(args: argparse.Namespace) -> int:
 
 
 if __name__ == "__main__":  # pragma: no cover
-    p = argparse.ArgumentParser(prog="bt-clutter experiment sorting")
-    add_arguments(p)
-    raise SystemExit(main(p.parse_args()))
+    engine.run_script(argparse.ArgumentParser(prog="bt-clutter experiment sorting"),
+                      add_arguments, main)

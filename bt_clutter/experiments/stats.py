@@ -239,3 +239,13 @@ def write_report(results: Results, out_dir: Path, *, rows_csv: str, markdown: st
                                     "rest.\n\n", 1)
     (out_dir / markdown).write_text(text, encoding="utf-8")
     return text
+
+
+def save_figure(fig: Any, path: Path, dpi: int) -> Path:
+    """Lay ``fig`` out, write it to ``path`` and close it (pyplot keeps every open figure)."""
+    import matplotlib.pyplot as plt
+
+    fig.tight_layout()
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
