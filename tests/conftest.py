@@ -8,6 +8,7 @@ from pathlib import Path
 
 import py_trees
 import pytest
+from tree_text import clock_tree_text
 
 
 @pytest.fixture(autouse=True)
@@ -35,8 +36,6 @@ def clock_tree(write_tree: Callable[..., Path]) -> Callable[..., Path]:
     (default ``work``); ``root`` is the YAML under ``root:`` (dedented)."""
 
     def write(root: str, slot: str = "work", name: str = "tree.yaml") -> Path:
-        body = textwrap.indent(textwrap.dedent(root).strip("\n"), "  ")
-        return write_tree(f"tree: t\nworld: clock\nprimitives: {{{slot}: testing.scripted}}\n"
-                          f"root:\n{body}\n", name)
+        return write_tree(clock_tree_text(root, slot), name)
 
     return write

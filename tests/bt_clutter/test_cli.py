@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from tree_text import clock_tree_text
 
 from bt_clutter.programs.cli import main
 
@@ -19,14 +20,10 @@ def cli(*args: str) -> subprocess.CompletedProcess:
                           text=True, cwd=REPO, timeout=120)
 
 
-GOOD = """
-tree: good
-world: clock
-primitives: {work: testing.scripted}
-root:
-  sequence:
-    - primitive: {slot: work, steps: 2}
-"""
+GOOD = clock_tree_text("""
+sequence:
+  - primitive: {slot: work, steps: 2}
+""", tree="good")
 
 
 def test_validate_exit_codes_and_positions(write_tree):

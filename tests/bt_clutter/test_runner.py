@@ -9,6 +9,7 @@ import sys
 import py_trees
 import pytest
 from py_trees.common import Status
+from tree_text import clock_tree_text
 
 from bt_clutter.nodes.base import Node
 from bt_clutter.registry import Registry, register_node
@@ -27,17 +28,13 @@ class Interrupt(Node):
         raise KeyboardInterrupt
 
 
-SCRIPTED = """
-tree: scripted
-world: clock
-primitives: {work: testing.scripted}
-root:
-  sequence:
-    - primitive: {slot: work, steps: 3}
-    - selector:
-        - primitive: {slot: work, steps: 2, fail: empty_grasp}
-        - primitive: {slot: work, steps: 1}
-"""
+SCRIPTED = clock_tree_text("""
+sequence:
+  - primitive: {slot: work, steps: 3}
+  - selector:
+      - primitive: {slot: work, steps: 2, fail: empty_grasp}
+      - primitive: {slot: work, steps: 1}
+""", tree="scripted")
 
 
 # The installed plugins plus this module's test nodes.
