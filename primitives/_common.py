@@ -7,7 +7,7 @@ and never touches a simulator.
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -158,6 +158,26 @@ def region_cloud(region: Region, bricks: list[Brick]) -> np.ndarray:
     if len(points) == 0:
         points = np.concatenate([np.asarray(b.points, dtype=float).reshape(-1, 3) for b in bricks])
     return points
+
+
+class RegionTarget(NamedTuple):
+    """A region a primitive acts on, with what it reads of it."""
+
+    belief: TableBelief
+    region: Region
+    bricks: list[Brick]  # not empty
+    points: np.ndarray  # (n, 3) its cloud (:func:`region_cloud`)
+
+
+def target_region(belief: Any, target: Any, prefer: tuple[RegionState, ...]) -> RegionTarget:
+    """The region ``target`` names (:func:`resolve_region`) on the belief, its bricks
+    (NO_TARGET when it holds none) and its cloud."""
+    belief = require_belief(belief)
+    region = resolve_region(belief, target, prefer)
+    bricks = belief.bricks_in(region)
+    if not bricks:
+        raise PrimitiveFailure(FailureReason.NO_TARGET, f"region {region.id} holds no brick")
+    return RegionTarget(belief, region, bricks, region_cloud(region, bricks))
 
 
 def travel_z(points: np.ndarray, tops: Iterable[float], table_z: float,

@@ -41,10 +41,9 @@ from bt_clutter.primitives._common import (
     ArmPrimitive,
     guarded,
     most_neighbours,
-    region_cloud,
     require_belief,
     require_reachable,
-    resolve_region,
+    target_region,
     top_center,
     travel_z,
 )
@@ -152,16 +151,12 @@ class Spread(ArmPrimitive):
     """Push the brick with most neighbours along X, then Y, out of its cluttered region."""
 
     def plan(self, belief: Any, target: Any, params: SpreadParams) -> SpreadPlan:
-        belief = require_belief(belief)
         if isinstance(target, SpreadChoice):
-            return self._plan_choice(belief, target, params)
+            return self._plan_choice(require_belief(belief), target, params)
         if isinstance(target, TumbleChoice):  # the fallback of a tumble: spread its region
             target = target.region
-        region = resolve_region(belief, target, (RegionState.CLUTTERED, RegionState.PILED))
-        bricks = belief.bricks_in(region)
-        if not bricks:
-            raise PrimitiveFailure(FailureReason.NO_TARGET, f"region {region.id} holds no brick")
-        points = region_cloud(region, bricks)
+        belief, region, bricks, points = target_region(
+            belief, target, (RegionState.CLUTTERED, RegionState.PILED))
         groups: list[tuple[list[Brick], np.ndarray]] = []
         if len(bricks) > params.max_bricks and len(points):
             center = (points[:, :2].min(0) + points[:, :2].max(0)) / 2

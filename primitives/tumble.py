@@ -37,10 +37,8 @@ from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailur
 from bt_clutter.primitives._common import (
     ArmPrimitive,
     guarded,
-    region_cloud,
-    require_belief,
     require_reachable,
-    resolve_region,
+    target_region,
     top_center,
     travel_z,
 )
@@ -150,12 +148,9 @@ class Tumble(ArmPrimitive):
 
     def plan(self, belief: Any, target: Any, params: TumbleParams) -> TumblePlan:
         o = params
-        belief = require_belief(belief)
         choice = target if isinstance(target, TumbleChoice) else None
-        region = choice.region if choice else resolve_region(belief, target, (RegionState.PILED,))
-        bricks = belief.bricks_in(region)
-        if not bricks:
-            raise PrimitiveFailure(FailureReason.NO_TARGET, f"region {region.id} holds no brick")
+        belief, region, bricks, points = target_region(
+            belief, choice.region if choice else target, (RegionState.PILED,))
         axis = choice.axis if choice else o.axis
         if axis not in ("x", "y"):
             raise PrimitiveFailure(FailureReason.ERROR, f"axis must be 'x' or 'y', not {axis!r}")
@@ -170,7 +165,6 @@ class Tumble(ArmPrimitive):
                 f"region {region.id}: top at {1000 * (float(top.top_z) - float(belief.table_z)):.1f} mm "
                 "is no pile (bricks on their side); spread it")
         p = top_center(top)
-        points = region_cloud(region, bricks)
         sign = choice.sign if choice else tumble_direction(points, p, axis, o.band)
         neg, pos = extents_along(points, p, axis, o.band)
         ahead_of = {1: pos, -1: neg}
