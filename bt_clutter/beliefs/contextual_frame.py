@@ -15,7 +15,7 @@ tray). Shelf perception reads ``.frame`` and ignores the rest.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 from bt_clutter.beliefs.frames import CameraFrame
@@ -25,8 +25,9 @@ from bt_clutter.beliefs.frames import CameraFrame
 class ContextualFrame:
     frame: CameraFrame
     target_category: str
-    columns: int = 4
-    rows: int = 2
-    reach_rows: int = 1  # depth rows the arm can put objects into (front first)
-    held: tuple[Mapping[str, Any], ...] = field(default=())  # tray records with a "label"
+    # Given by the world (its scene decides the grid): no second set of defaults here.
+    columns: int
+    rows: int
+    reach_rows: int  # depth rows the arm can put objects into (front first)
+    held: tuple[Mapping[str, Any], ...]  # tray records with a "label"
     target_label: str = "target"
