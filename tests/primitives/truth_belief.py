@@ -14,6 +14,7 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
+from scipy.sparse.csgraph import connected_components
 
 from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS, BrickSpec
@@ -56,28 +57,18 @@ def truth_belief(specs: Sequence[BrickSpec], stamp: float = 0.0, region_gap: flo
     for i in range(n):
         for j in range(i + 1, n):
             gaps[i, j] = gaps[j, i] = _min_gap(clouds[i], clouds[j])
-    # Regions: connected components at region_gap.
-    region_of = list(range(n))
-
-    def find(i: int) -> int:
-        while region_of[i] != i:
-            region_of[i] = region_of[region_of[i]]
-            i = region_of[i]
-        return i
-
-    for i in range(n):
-        for j in range(i + 1, n):
-            if gaps[i, j] < region_gap:
-                region_of[find(i)] = find(j)
-    roots = sorted({find(i) for i in range(n)}, key=lambda r: min(i for i in range(n) if find(i) == r))
-    rid = {r: k for k, r in enumerate(roots)}
+    # Regions: connected components at region_gap (scipy's, not perception's), numbered
+    # in the order of their first brick.
+    components = connected_components(gaps < region_gap, directed=False)[1] if n else []
+    first: dict[int, int] = {}
+    region_of = [first.setdefault(int(c), len(first)) for c in components]
     bricks = []
     for i, s in enumerate(specs):
         length, width, height = BRICK_SIZES[s.size]
         pts = clouds[i]
         top = TABLE_TOP_Z + s.z + height / 2
         bricks.append(Brick(
-            id=i, region=rid[find(i)], points=pts,
+            id=i, region=region_of[i], points=pts,
             colors=np.tile(np.asarray(COLORS[s.color]), (len(pts), 1)),
             centroid=np.array([s.x, s.y, TABLE_TOP_Z + s.z]), yaw=_wrap(s.yaw),
             extent=np.array([length, width, top - TABLE_TOP_Z]), top_z=top,
@@ -85,7 +76,7 @@ def truth_belief(specs: Sequence[BrickSpec], stamp: float = 0.0, region_gap: flo
             neighbours=int(sum(1 for j in range(n) if j != i and gaps[i, j] < neighbour_gap)),
         ))
     regions = []
-    for _r, k in rid.items():
+    for k in range(len(first)):
         members = [b for b in bricks if b.region == k]
         pts = np.concatenate([b.points for b in members])
         if any(b.top_z - TABLE_TOP_Z > 1.5 * BRICK_SIZES["2x2"][2] for b in members):
