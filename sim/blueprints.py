@@ -132,7 +132,9 @@ def shelf_blueprint(contextual: bool = False) -> Any:
     views = executive_views(plan_log=True)
     scene = rrb.Spatial3DView(
         origin="world", name="shelf (perceived boxes, voxels, plan; world/truth hidden)",
-        contents=["+ $origin/**", "- /world/camera/depth", "- /world/camera/rgb"],
+        # The contextual belief's images have their own 2-D views: in 3-D they are errors.
+        contents=["+ $origin/**", "- /world/camera/depth", "- /world/camera/rgb",
+                  "- /world/belief/grid", "- /world/belief/p_y", "- /world/plan/action"],
         overrides={"world/truth": rrb.EntityBehavior(visible=False)},
         eye_controls=rrb.EyeControls3D(position=(-0.30, -0.55, 1.50),
                                        look_target=(0.62, 0.0, 0.70), eye_up=(0, 0, 1)),

@@ -122,6 +122,17 @@ def test_the_shelf_layout_shows_camera_voxels_samples_plan_and_tray(tmp_path):
     assert {tuple(v.contents) for v in camera} == {("$origin/rgb",), ("$origin/depth",)}
 
 
+def test_the_contextual_shelf_images_stay_out_of_the_3d_view():
+    """A 2-D image in a 3-D view without a pinhole is an error report in the viewer."""
+    from bt_clutter.sim.blueprints import shelf_blueprint
+
+    scene = next(v for v in views(shelf_blueprint(contextual=True))
+                 if v.class_identifier == "3D")
+    for image in ("/world/belief/grid", "/world/belief/p_y", "/world/plan/action"):
+        assert not shows(scene, image), image
+    assert shows(scene, "/world/belief/cells") and shows(scene, "/world/plan/move")
+
+
 def test_metrics_are_filed_by_scale():
     from bt_clutter.recording import metric_path
 
