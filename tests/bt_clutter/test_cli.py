@@ -29,6 +29,7 @@ root:
 """
 
 
+@pytest.mark.slow
 def test_validate_exit_codes_and_positions(write_tree):
     good = write_tree(GOOD, name="good.yaml")
     bad = write_tree("tree: bad\nroot:\n  sequnce: [success]\n", name="bad.yaml")
@@ -40,6 +41,7 @@ def test_validate_exit_codes_and_positions(write_tree):
     assert cli("validate", str(good)).returncode == 0
 
 
+@pytest.mark.slow
 def test_run_invalid_tree_is_clean(write_tree):
     bad = write_tree("tree: bad\nroot: [\n")
     result = cli("run", str(bad))
@@ -97,6 +99,7 @@ def test_nodes_lists_everything_with_params(capsys):
     assert retry["params"]["attempts"]["default"] == 3
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args", [["run"], ["frobnicate"]])
 def test_usage_errors_exit_2(args):
     result = cli(*args)
@@ -117,6 +120,7 @@ def no_traceback(result: subprocess.CompletedProcess) -> None:
     assert "Traceback" not in result.stderr + result.stdout, result.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("args", "message"), [
     (["--seed", "-5"], "argument --seed: expected a non-negative integer, got -5"),
     (["--max-ticks", "-1"], "argument --max-ticks: expected a positive number of ticks, got -1"),
@@ -128,6 +132,7 @@ def test_bad_numbers_are_usage_errors(write_tree, args, message):
     no_traceback(result)
 
 
+@pytest.mark.slow
 def test_bad_output_paths_are_reported_before_the_run(write_tree, tmp_path):
     tree = str(write_tree(GOOD))
     for option, path, why in [("--json", "/proc/x.json", "cannot write there"),
@@ -143,6 +148,7 @@ def test_bad_output_paths_are_reported_before_the_run(write_tree, tmp_path):
     assert result.returncode == 2 and "error: -o /proc/x.dot: cannot write there" in result.stderr
 
 
+@pytest.mark.slow
 def test_world_params_are_checked_before_the_run(write_tree):
     grid = write_tree("""
         tree: g
@@ -160,6 +166,7 @@ def test_world_params_are_checked_before_the_run(write_tree):
     assert result.returncode == 2 and "cannot place 20 objects in a 3x3 grid" in result.stderr
 
 
+@pytest.mark.slow
 def test_primitive_modules_that_fail_to_import_are_problems(write_tree, tmp_path):
     (tmp_path / "broken_syntax_prims.py").write_text("def oops(:\n")
     (tmp_path / "raising_prims.py").write_text("raise RuntimeError('no robot here')\n")
@@ -176,6 +183,7 @@ def test_primitive_modules_that_fail_to_import_are_problems(write_tree, tmp_path
         no_traceback(result)
 
 
+@pytest.mark.slow
 def test_typos_in_overrides_are_errors(write_tree):
     tree = str(write_tree("""
         tree: t
@@ -197,6 +205,7 @@ def test_typos_in_overrides_are_errors(write_tree):
     assert cli("run", tree, "--quiet", "--param", "h0=3").returncode == 0
 
 
+@pytest.mark.slow
 def test_nodes_into_a_closed_pipe_is_quiet():
     # Like `bt-clutter nodes | head -1`, with the reader gone before anything is written.
     proc = subprocess.Popen([sys.executable, "-m", "bt_clutter", "nodes"], cwd=REPO,
@@ -224,6 +233,7 @@ def test_nodes_json_has_json_values_and_plugins(capsys):
     assert records[("node", "sequence")]["plugin"] == "core"
 
 
+@pytest.mark.slow
 def test_validate_counts_problems_and_checks_scene_and_grid_files(write_tree):
     bad = write_tree("tree: bad\nroot:\n  sequence: [succes, falure]\n", name="bad.yaml")
     scene = write_tree("bricks:\n  - {size: 2x2, color: red, x: 0.5, y: 0.0}\n", name="s.yaml")
@@ -238,6 +248,7 @@ def test_validate_counts_problems_and_checks_scene_and_grid_files(write_tree):
     assert result.stderr.rstrip().endswith("3 problems found")
 
 
+@pytest.mark.slow
 def test_small_ones(write_tree, monkeypatch, capsys):
     # --help without RST backticks; the exit statuses and .pdf documented
     help_text = cli("--help").stdout + cli("render", "--help").stdout
@@ -255,6 +266,7 @@ def test_small_ones(write_tree, monkeypatch, capsys):
     assert "warning: --gui needs a display" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_parallel_with_unmatched_selected_is_exit_2_not_a_traceback(write_tree):
     tree = write_tree("""
         tree: p
@@ -315,6 +327,7 @@ def test_summary_says_what_ran_and_how(clock_tree, tmp_path, capsys):
                            "empty_grasp", "1"]
 
 
+@pytest.mark.slow
 def test_grid_summary_names_its_grid_and_progress_shows_cells(tmp_path):
     grid = tmp_path / "g.yaml"
     grid.write_text("name: corner\nrows: 2\ncols: 2\nobjects: [[0, 0]]\n")
@@ -335,6 +348,7 @@ def run_until_ticking(path, *extra):
     return proc
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("signame", "code", "reason"), [
     ("SIGINT", 130, "interrupted by the user (Ctrl-C)"),
     ("SIGTERM", 143, "terminated by SIGTERM"),
@@ -359,6 +373,7 @@ def test_a_signal_stops_a_run_and_leaves_summary_and_recording(write_tree, tmp_p
     assert verify.returncode == 0, verify.stderr
 
 
+@pytest.mark.slow
 def test_a_killed_recording_loses_at_most_the_flush_interval_and_is_recovered(write_tree,
                                                                               tmp_path):
     import signal

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import pytest
+
 from bt_clutter.experiments import contextual as exp
 from bt_clutter.experiments.backends import InlineBackend, LocalBackend
 from bt_clutter.experiments.contextual_report import table_4_1
@@ -32,6 +34,7 @@ def test_episode_is_a_pure_function_of_the_job() -> None:
     assert a["categorize_actions"] >= 1
 
 
+@pytest.mark.slow
 def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
     searches = exp.thesis_searches(2, seed=3)
     here = exp.run_searches(searches, tmp_path / "a", backend=InlineBackend(), progress=False)

@@ -61,6 +61,7 @@ def local_ray() -> Iterator[None]:
     ray.shutdown()
 
 
+@pytest.mark.slow
 def test_reference_sweeps_are_real(one_worker: dict[str, list[dict[str, Any]]]) -> None:
     rows = one_worker["sorting"]
     assert len(rows) == 8 and "error" not in {r["status"] for r in rows}
@@ -71,12 +72,14 @@ def test_reference_sweeps_are_real(one_worker: dict[str, list[dict[str, Any]]]) 
     assert len(explore) == 4 + 16 - 1 and sum(r["explored"] for r in explore) >= 15
 
 
+@pytest.mark.slow
 def test_two_local_workers_give_the_same_rows(
         tmp_path: Path, one_worker: dict[str, list[dict[str, Any]]]) -> None:
     assert sort_rows(tmp_path / "sorting", LocalBackend(2)) == one_worker["sorting"]
     assert explore_rows(tmp_path / "exploration", LocalBackend(2)) == one_worker["exploration"]
 
 
+@pytest.mark.slow
 def test_ray_gives_the_same_rows(tmp_path: Path, local_ray: None,
                                  one_worker: dict[str, list[dict[str, Any]]]) -> None:
     backend = RayBackend()  # joins the Ray this test started
@@ -91,6 +94,7 @@ def _rows_in(path: Path) -> int:
         return 0
 
 
+@pytest.mark.slow
 def test_a_sweep_killed_midway_resumes_to_the_uninterrupted_rows(
         tmp_path: Path, one_worker: dict[str, list[dict[str, Any]]]) -> None:
     out = tmp_path / "killed"

@@ -140,6 +140,7 @@ def test_ctrl_c_keeps_the_rows_written(tmp_path: Path,
     assert "stopped: 2 of 4 jobs recorded" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_local_workers_give_the_inline_rows_and_survive_a_dying_worker(tmp_path: Path) -> None:
     inline = sweep(tmp_path / "inline", jobs(6))
     local = sweep(tmp_path / "local", jobs(6), backend=LocalBackend(2))

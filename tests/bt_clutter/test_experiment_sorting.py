@@ -115,6 +115,7 @@ def test_summary_table_and_figures(tmp_path: Path) -> None:
         assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000
 
 
+@pytest.mark.slow
 def test_parallel_workers_give_the_same_rows(tmp_path: Path) -> None:
     serial = fast(tmp_path / "a", densities=(526.3,), trials=2)
     parallel = fast(tmp_path / "b", densities=(526.3,), trials=2, backend=LocalBackend(2))

@@ -114,6 +114,7 @@ def test_experiment_writes_csv_markdown_and_figures(tmp_path: Path) -> None:
     assert len(rows) == 1 + 8  # header + 2..9 objects
 
 
+@pytest.mark.slow
 def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
     tasks = exp.figure_tasks("3.4", seed=1, placements=2)
     here = exp.run_tasks(tasks, tmp_path / "a", backend=InlineBackend(), progress=False)

@@ -100,6 +100,7 @@ DRIVER = textwrap.dedent('''
 ''')
 
 
+@pytest.mark.slow
 @pytest.mark.mount
 def test_a_disk_filling_up_during_run_record_json_never_hangs_20_times(small_disk: Path,
                                                                         tmp_path: Path) -> None:
@@ -132,6 +133,7 @@ def test_a_disk_filling_up_during_run_record_json_never_hangs_20_times(small_dis
     assert failed_outputs == {"--record", "--json"}  # the disk filled at both
 
 
+@pytest.mark.slow
 @pytest.mark.mount
 @pytest.mark.small_disk_size("200k")
 def test_the_command_itself_ends_with_status_3_on_a_full_disk(small_disk: Path) -> None:
@@ -218,6 +220,7 @@ def no_report(results: Any, out_dir: Path) -> str:
 WORDY = catalog.register(Experiment("wordy", episode=wordy_episode, report=no_report))
 
 
+@pytest.mark.slow
 @pytest.mark.mount
 @pytest.mark.small_disk_size("64k")
 def test_a_full_disk_stops_a_sweep_keeping_whole_rows_and_resume_finishes_it(
@@ -236,6 +239,7 @@ def test_a_full_disk_stops_a_sweep_keeping_whole_rows_and_resume_finishes_it(
     assert len(done.rows) == 12 and [j.id for j in jobs[len(kept.rows):]] == ROWS
 
 
+@pytest.mark.slow
 @pytest.mark.mount
 @pytest.mark.small_disk_size("128k")
 def test_an_experiment_command_on_a_full_disk_exits_3(small_disk: Path) -> None:
@@ -298,6 +302,7 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="reads /proc")
 def test_sigkill_of_a_two_worker_sweep_leaves_no_process_behind(tmp_path: Path) -> None:
     script = tmp_path / "sleepy.py"

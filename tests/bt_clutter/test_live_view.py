@@ -51,6 +51,7 @@ def wait_for(check, seconds: float = 60.0) -> bool:
     return False
 
 
+@pytest.mark.slow
 def test_a_served_run_is_read_back_while_it_goes_on(tmp_path):
     web, grpc = free_port(), free_port()
     release = threading.Event()
@@ -91,6 +92,7 @@ def test_a_served_run_is_read_back_while_it_goes_on(tmp_path):
     assert "/world/grid/image" in entities(tmp_path / "file.rrd")  # --record as well
 
 
+@pytest.mark.slow
 def test_connect_streams_to_a_running_viewer_and_records_too(tmp_path, capsys):
     port = free_port()
     saved = tmp_path / "received.rrd"

@@ -38,6 +38,7 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_wheel_holds_only_bt_clutter_and_its_trees(wheel: Path) -> None:
     names = zipfile.ZipFile(wheel).namelist()
     dist_info = "-".join(wheel.name.split("-")[:2]) + ".dist-info"
@@ -55,6 +56,7 @@ def test_wheel_holds_only_bt_clutter_and_its_trees(wheel: Path) -> None:
     assert "[bt_clutter.plugins]" in text and "sim = bt_clutter.sim:PLUGIN" in text
 
 
+@pytest.mark.slow
 def test_installed_wheel_runs_shipped_trees_from_any_directory(wheel: Path,
                                                                tmp_path: Path) -> None:
     site = tmp_path / "site"

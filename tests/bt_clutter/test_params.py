@@ -168,6 +168,7 @@ def test_a_bad_value_is_reported_at_its_position(write_tree):
     assert any(":7:32:" in p and "'k_t' must be at least 1, got 0" in p for p in found), found
 
 
+@pytest.mark.slow
 def test_bt_clutter_nodes_lists_generated_params_with_ranges_and_units():
     out = subprocess.run([sys.executable, "-m", "bt_clutter", "nodes", "--kind", "primitive"],
                          capture_output=True, text=True, check=True).stdout

@@ -267,6 +267,7 @@ def _other_user() -> list[str] | None:
     return [setpriv, "--reuid=65534", "--regid=65534", "--clear-groups"] if setpriv else None
 
 
+@pytest.mark.slow
 @pytest.mark.skipif(_other_user() is None, reason="needs setpriv to drop root")
 def test_an_unreadable_file_and_a_read_only_output_directory(reference: Path) -> None:
     prefix = _other_user()

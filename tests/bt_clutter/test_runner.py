@@ -79,6 +79,7 @@ def test_exception_reason_reaches_the_summary(write_tree):
     assert summary["reason"] == "RuntimeError in update: boom"
 
 
+@pytest.mark.slow
 def test_ctrl_c_halts_running_primitive_and_keeps_recording(clock_tree, tmp_path):
     rrd = tmp_path / "run.rrd"
     out = tmp_path / "s.json"

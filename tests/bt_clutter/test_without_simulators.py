@@ -6,6 +6,8 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
+
 # Runs in a fresh interpreter where importing pybullet or open3d fails, as on a
 # machine without them.
 SCRIPT = textwrap.dedent("""
@@ -35,6 +37,7 @@ SCRIPT = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow
 def test_grid_exploration_runs_with_pybullet_and_open3d_blocked() -> None:
     proc = subprocess.run([sys.executable, "-c", SCRIPT], capture_output=True, text=True,
                           timeout=120)
@@ -42,6 +45,7 @@ def test_grid_exploration_runs_with_pybullet_and_open3d_blocked() -> None:
     assert proc.stdout.startswith("ok ")
 
 
+@pytest.mark.slow
 def test_validating_a_grid_tree_imports_no_simulator() -> None:
     code = ("import sys; from bt_clutter.programs.cli import main; rc = main(['validate', "
             "'explore']); heavy = [m for m in sys.modules if m.split('.')[0] in "

@@ -9,6 +9,8 @@ import pytest
 from bt_clutter.perception.cloud import frame_to_points, pixel_indices, points_to_pixels
 from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
+pytestmark = pytest.mark.sim
+
 
 @pytest.fixture()
 def box_frame():

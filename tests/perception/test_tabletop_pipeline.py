@@ -13,6 +13,8 @@ from bt_clutter.perception.tabletop import perceive, run_pipeline, tabletop_para
 from bt_clutter.registry import default_registry
 from bt_clutter.sim.tabletop import TabletopWorld
 
+pytestmark = pytest.mark.sim
+
 H = BRICK_SIZES["2x2"][2]
 
 

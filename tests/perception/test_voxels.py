@@ -12,6 +12,8 @@ from bt_clutter.perception.voxels import carve_free, update_voxels
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import generate_shelf_scene
 
+pytestmark = pytest.mark.sim
+
 GRID = VoxelGrid.from_bounds((SHELF.front_x, SHELF.center_y - SHELF.half_width, SHELF.support_z),
                              (SHELF.back_x, SHELF.center_y + SHELF.half_width,
                               SHELF.support_z + 0.12), 0.01)

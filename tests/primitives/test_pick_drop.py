@@ -15,6 +15,8 @@ from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives.pick_drop import PickDrop, PickDropParams
 from bt_clutter.sim.tabletop import TabletopWorld
 
+pytestmark = pytest.mark.sim
+
 H = BRICK_SIZES["2x2"][2]
 SCENE = [
     BrickSpec("2x4", "red", 0.45, 0.12, H / 2, 0.4),  # isolated

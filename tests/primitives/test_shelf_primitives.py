@@ -19,6 +19,8 @@ from bt_clutter.primitives.replace import Replace
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import make_object, make_target
 
+pytestmark = pytest.mark.sim
+
 
 def perceive(observation, previous=None):
     """The shelf pipeline with its parameters filled and the RANSAC seed of these tests."""

@@ -15,6 +15,8 @@ from bt_clutter.primitives.spread import Spread, SpreadParams
 from bt_clutter.primitives.tumble import Tumble, TumbleParams
 from bt_clutter.sim.tabletop import TabletopWorld
 
+pytestmark = pytest.mark.sim
+
 H = BRICK_SIZES["2x2"][2]
 G = BRICK_SIZES["2x2"][0] + 0.001  # centre distance of touching 2x2 bricks
 

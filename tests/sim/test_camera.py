@@ -8,6 +8,8 @@ import pytest
 
 from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 
+pytestmark = pytest.mark.sim
+
 
 @pytest.fixture()
 def client():

@@ -14,6 +14,8 @@ from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.sim.panda_kinematics import CONTROL_DT, normalize_yaw
 from bt_clutter.sim.tabletop import TabletopWorld
 
+pytestmark = pytest.mark.sim
+
 H = BRICK_SIZES["2x2"][2]
 
 

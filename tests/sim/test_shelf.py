@@ -22,6 +22,8 @@ from bt_clutter.sim.shelf_scenes import (
     visible_points,
 )
 
+pytestmark = pytest.mark.sim
+
 
 def run(motion) -> int:
     n = 0

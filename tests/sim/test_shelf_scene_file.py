@@ -81,6 +81,7 @@ def test_either_objects_or_generate(tmp_path):
     assert any("unknown key 'sed' in generate (did you mean 'seed'?)" in m for _, _, m in impossible)
 
 
+@pytest.mark.slow
 def test_cli_reports_a_bad_scene_file_cleanly(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("objects:\n  - {kind: caan, color: green, x: 0.55, y: 0.0}\n")

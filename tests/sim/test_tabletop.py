@@ -15,6 +15,8 @@ from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.sim.layout import WORKSPACE_MAX
 from bt_clutter.sim.tabletop import PHYSICS_DT, TabletopWorld, make_tabletop
 
+pytestmark = pytest.mark.sim
+
 H = BRICK_SIZES["2x2"][2]
 SCENE = [
     BrickSpec("2x2", "red", 0.45, 0.10, H / 2, 0.3),

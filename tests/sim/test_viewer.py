@@ -10,6 +10,8 @@ from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.recording import Recorder
 from bt_clutter.sim.tabletop import TabletopWorld
 
+pytestmark = pytest.mark.sim
+
 
 @pytest.fixture(scope="module")
 def world():

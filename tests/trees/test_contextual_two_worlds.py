@@ -71,6 +71,7 @@ def test_rebinding_errors_name_the_problem() -> None:
     assert any("objects" in p.message for p in exc.value.problems)
 
 
+@pytest.mark.slow
 def test_validate_checks_the_rebinding_from_the_command_line() -> None:
     ok = subprocess.run([sys.executable, "-m", "bt_clutter", "validate", "trees/contextual_search.yaml",
                          "--world", "shelf"], capture_output=True, text=True)

@@ -4,8 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from bt_clutter.domain.duplo import BrickSpec
 from bt_clutter.runner import run_tree
+
+pytestmark = pytest.mark.sim
 
 TREES = Path(__file__).resolve().parents[2] / "trees"
 SCENE = [
