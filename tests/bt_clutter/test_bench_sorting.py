@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 
+import pytest
+
 from bt_clutter.benchmarks import sorting
 
 
@@ -21,6 +23,7 @@ def test_a_repeat_below_one_is_refused(capsys):
     assert "--repeat must be at least 1, got 0" in capsys.readouterr().err
 
 
+@pytest.mark.sim
 def test_one_small_episode_is_timed_by_stage():
     result = sorting.run_size(_args(), 6)
     summary, spent = result["summary"], result["spent"]

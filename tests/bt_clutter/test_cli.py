@@ -283,6 +283,7 @@ def test_parallel_with_unmatched_selected_is_exit_2_not_a_traceback(write_tree):
         no_traceback(result)
 
 
+@pytest.mark.slow
 def test_render_dot_quotes_ids_and_parses(tmp_path):
     import pydot
 

@@ -25,6 +25,7 @@ def test_searches_pair_planners_on_the_same_worlds() -> None:
     assert len({j.id for j in jobs}) == len(jobs)
 
 
+@pytest.mark.slow
 def test_episode_is_a_pure_function_of_the_job() -> None:
     job = exp.Search(1, "contextual-sc", objects=14, depth=2).job
     a, b = exp.episode(job), exp.episode(job)
@@ -44,6 +45,7 @@ def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
         comparable(workers, exp.EXPERIMENT.wall_clock)
 
 
+@pytest.mark.slow
 def test_experiment_writes_results_markdown_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "ctx"
     ap = argparse.ArgumentParser()

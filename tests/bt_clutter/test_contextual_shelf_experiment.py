@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
+
 from bt_clutter.experiments import contextual_shelf as cs
 from bt_clutter.experiments.engine import run_sweep
 
 
+@pytest.mark.slow
 def test_every_planner_searches_the_same_scene_and_the_report_pairs_them(tmp_path) -> None:
     jobs = [s.job for s in cs.searches(1, seed=0, planners=("move-only", "contextual-mc"))]
     assert len({j.seed for j in jobs}) == 1  # the same scene (and seed) for both planners

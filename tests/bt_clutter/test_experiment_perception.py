@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
 from bt_clutter.experiments.perception import benchmark, evaluate, format_report
 
@@ -20,6 +22,7 @@ CLUTTER = [
 ]
 
 
+@pytest.mark.sim
 def test_evaluate_scores_regions_and_bricks():
     result = evaluate([SPARSE, CLUTTER], settle_time=0.25)
     assert result["scenes"] == 2
@@ -40,6 +43,7 @@ def test_evaluate_scores_regions_and_bricks():
     assert result["tracking_id_accuracy"] == 1.0
 
 
+@pytest.mark.sim
 def test_wrong_parameters_show_in_the_score():
     # A pile threshold above two layers hides the pile: the evaluation must notice.
     result = evaluate([CLUTTER], settle_time=0.25, params={"pile_height": 0.05})
@@ -47,6 +51,7 @@ def test_wrong_parameters_show_in_the_score():
     assert result["region_state_confusion"] == {"piled": {"cluttered": 1}}
 
 
+@pytest.mark.sim
 def test_benchmark_reports_every_stage():
     ms = benchmark(SPARSE, repeats=2)
     for stage in ("render", "cloud", "passthrough", "plane", "regions", "bricks_states", "total"):
@@ -54,6 +59,7 @@ def test_benchmark_reports_every_stage():
     assert ms["total"] > 0 and ms["total_min"] <= ms["total"] + 1e-9
 
 
+@pytest.mark.sim
 def test_the_sweep_scores_like_evaluate_and_reports_from_its_results(tmp_path):
     from bt_clutter.experiments import perception
     from bt_clutter.experiments.backends import InlineBackend

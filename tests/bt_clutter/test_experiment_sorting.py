@@ -95,6 +95,7 @@ def test_ttests_match_scipy_and_zero_variance_is_na(tmp_path: Path) -> None:
     assert len(read_csv(tmp_path / "ttests.csv")) == 8
 
 
+@pytest.mark.slow
 def test_summary_table_and_figures(tmp_path: Path) -> None:
     result = fast(tmp_path, figures=True)
     naive_276 = [r for r in result.runs if r["density"] == 276.5 and r["approach"] == "naive"]
@@ -126,6 +127,7 @@ def test_parallel_workers_give_the_same_rows(tmp_path: Path) -> None:
     assert strip(serial.runs) == strip(parallel.runs)
 
 
+@pytest.mark.slow
 def test_report_redraws_the_tables_from_the_results_file(tmp_path: Path) -> None:
     result = fast(tmp_path)
     for name in ("summary.md", "runs.csv", "ttests.csv"):
@@ -152,6 +154,7 @@ def test_scene_seeds_are_derived_and_piling_grows_with_density() -> None:
     assert scene_geometry.piled_count(bricks) >= 4
 
 
+@pytest.mark.slow
 def test_cli_options_and_main(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                               capsys: pytest.CaptureFixture[str]) -> None:
     parser = argparse.ArgumentParser()
@@ -173,6 +176,7 @@ def test_cli_options_and_main(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     assert sorting.main(bad) == 2
 
 
+@pytest.mark.slow
 def test_pathological_sweep_runs_the_packed_scene_with_table_2_2(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
         capsys: pytest.CaptureFixture[str]) -> None:

@@ -100,6 +100,7 @@ def test_search_stops_when_the_target_is_seen() -> None:
     assert explore["metrics"]["actions"] >= summary["metrics"]["actions"]
 
 
+@pytest.mark.slow
 def test_experiment_writes_csv_markdown_and_figures(tmp_path: Path) -> None:
     ap = argparse.ArgumentParser()
     exp.add_arguments(ap)
@@ -123,6 +124,7 @@ def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
         comparable(workers, exp.EXPERIMENT.wall_clock)
 
 
+@pytest.mark.slow
 def test_thesis_reading_runs_exact_plans_observed_at_their_end(tmp_path: Path) -> None:
     # Fig. 3.4's literal reading: plans of exactly H0 moves, so actions grow with H0.
     ap = argparse.ArgumentParser()

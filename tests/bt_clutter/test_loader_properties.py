@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import random
 
+import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -44,6 +45,7 @@ def check(path) -> None:
         loaded.root.tick_once()
 
 
+@pytest.mark.slow
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(tree=trees())
 def test_generated_trees_load_and_tick(tree, write_tree):
@@ -51,6 +53,7 @@ def test_generated_trees_load_and_tick(tree, write_tree):
     load_tree(write_tree(text)).root.tick_once()
 
 
+@pytest.mark.slow
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(tree=trees(), seed=st.integers(0, 2**32 - 1), edits=st.integers(1, 4))
 def test_mutated_trees_load_or_fail_cleanly(tree, seed, edits, write_tree):
@@ -70,6 +73,7 @@ def test_mutated_trees_load_or_fail_cleanly(tree, seed, edits, write_tree):
     check(write_tree("".join(chars)))
 
 
+@pytest.mark.slow
 @settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(text=st.text(max_size=200))
 def test_arbitrary_text_fails_cleanly_or_loads(text, write_tree):

@@ -208,6 +208,7 @@ FLUSH_REGISTRY = Registry.from_entry_points()
 FLUSH_REGISTRY.add_plugin("tests", __name__)
 
 
+@pytest.mark.slow
 def test_the_recording_is_flushed_at_a_bounded_interval(write_tree, tmp_path, monkeypatch):
     import time
 

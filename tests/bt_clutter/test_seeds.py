@@ -118,6 +118,7 @@ def _sort(seed: int, seen: list[np.ndarray], **kwargs) -> tuple[dict, list[np.nd
     return summary, list(seen)
 
 
+@pytest.mark.sim
 def test_seed_reaches_ransac_and_the_same_seed_gives_the_same_run(ransac_samples):
     """The README's claim: every random choice, RANSAC included, is seeded from --seed."""
     a, samples_a = _sort(0, ransac_samples)

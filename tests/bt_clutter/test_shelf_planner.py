@@ -114,6 +114,7 @@ def _occluded_by_pybullet(points: np.ndarray, boxes: list[tuple[np.ndarray, np.n
         p.disconnect(physicsClientId=cid)
 
 
+@pytest.mark.sim
 def test_gain_of_a_hand_built_move_against_brute_force():
     """One box in front, its shadow hidden; moving it aside reveals what it hid, less what the
     box hides at its destination. The planner's count equals ray casts one point at a time."""
@@ -540,6 +541,7 @@ def _box_put_on_seen_free_belief() -> ShelfBelief:
                        VoxelBelief(grid, seen_free, occupied))
 
 
+@pytest.mark.sim
 def test_space_seen_free_stays_free_under_a_box_put_there():
     """The target does not move: no sample overlaps the placed box's footprint (seen free
     before the box came), so moving that box away reveals nothing. The thesis' free state
@@ -557,6 +559,7 @@ def test_space_seen_free_stays_free_under_a_box_put_there():
     assert len(ds) >= 5 and (gains > 0).mean() > 0.5
 
 
+@pytest.mark.sim
 def test_before_giving_up_a_box_put_on_seen_free_space_is_moved():
     """With nothing hidden but the placed box's footprint the search would stop; its last
     resort is the thesis' free state, where moving the box reveals its footprint."""

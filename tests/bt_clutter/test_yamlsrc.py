@@ -44,6 +44,7 @@ def test_python_tags_are_never_constructed(tmp_path):
     assert not marker.exists()
 
 
+@pytest.mark.slow
 def test_alias_bomb_is_rejected_after_bounded_work(monkeypatch):
     # A billion values by aliases: rejected once MAX_NODES values are converted, not
     # after expanding them all (work counted, not timed: speed lives in benchmarks).
@@ -63,6 +64,7 @@ def test_alias_bomb_is_rejected_after_bounded_work(monkeypatch):
     assert calls[0] == MAX_NODES + 1
 
 
+@pytest.mark.slow
 def test_absurd_nesting():
     assert "nesting" in message("[" * 10000 + "]" * 10000)
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from bt_clutter.cooccurrence.exact import exact_distribution
 from bt_clutter.cooccurrence.gibbs import GibbsChain, sample_world
@@ -10,6 +11,7 @@ from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import grid_mrf
 
 
+@pytest.mark.slow
 def test_pair_statistics_match_the_potentials() -> None:
     """Empirical P(x_i, x_j) of every pair against exact enumeration (1x3, 2 categories)."""
     mrf = grid_mrf(ContextModel.build(["A", "B"], groups=[]), 1, 3)

@@ -18,6 +18,7 @@ from bt_clutter.primitives.shelf_categorize import (
 from bt_clutter.sim.shelf_categories import make_contextual_shelf, scene_cells
 
 
+@pytest.mark.sim
 @pytest.mark.parametrize("seed", [0, 5, 9])
 def test_cells_come_from_the_voxel_belief_and_agree_with_the_truth(seed: int) -> None:
     world = make_contextual_shelf(None, seed, objects=6, depth=1)

@@ -23,6 +23,7 @@ def _perceive(objects) -> tuple[ShelfBelief, list]:
         return perceive(world.observe()), world.truth_objects()
 
 
+@pytest.mark.sim
 def test_support_plane_and_planning_box():
     belief, _ = _perceive([make_object("can", "green", 0.55, 0.0), make_target(0.47, 0.2)])
     assert belief.support_z == pytest.approx(SHELF.support_z, abs=0.003)
@@ -33,6 +34,7 @@ def test_support_plane_and_planning_box():
     assert belief.box_hi[0] - belief.box_lo[0] > SHELF.depth - 0.06
 
 
+@pytest.mark.sim
 def test_boxes_of_objects_in_view_match_the_truth():
     objects = [make_object("tea_box", "blue", 0.56, -0.18), make_object("can", "green", 0.55, 0.0),
                make_object("cereal_box", "yellow", 0.57, 0.19), make_target(0.48, 0.09, 0.3)]
@@ -51,6 +53,7 @@ def test_boxes_of_objects_in_view_match_the_truth():
     assert belief.target.center[:2] == pytest.approx([truth[3].x, truth[3].y], abs=0.025)
 
 
+@pytest.mark.sim
 def test_hidden_target_is_not_seen_and_occluded_objects_reach_down_to_the_support():
     objects = [make_object("can", "green", 0.55, 0.0),            # short, in front
                make_object("bottle", "blue", 0.66, 0.0),          # tall, behind it: only its top shows
@@ -63,6 +66,7 @@ def test_hidden_target_is_not_seen_and_occluded_objects_reach_down_to_the_suppor
     assert behind.measured_lo[2] > belief.support_z + 0.05
 
 
+@pytest.mark.sim
 def test_shallow_clusters_get_extra_depth():
     # A 21 cm bottle is taller than the camera sees over: only its front half shows.
     belief, truth = _perceive([make_object("bottle", "purple", 0.56, 0.0), make_target(0.47, 0.2)])
@@ -80,6 +84,7 @@ def test_downsampling_is_deterministic_and_averages():
     assert out_c[0] == pytest.approx([0.5, 0.5, 0.0])
 
 
+@pytest.mark.sim
 def test_the_voxel_grid_is_fixed_by_the_first_observation():
     with ShelfWorld([make_object("can", "green", 0.55, 0.0), make_target(0.65, 0.0)]) as world:
         first = perceive(world.observe())

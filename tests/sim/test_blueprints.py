@@ -98,6 +98,7 @@ WORLDS = {
 NOT_SHOWN = {"contextual_grid": {"/world/primitive/path", "/world/primitive/target"}}
 
 
+@pytest.mark.sim
 @pytest.mark.parametrize("world", list(WORLDS))
 def test_the_layout_shows_everything_the_world_records(world, tmp_path):
     tree, ticks, options, wanted = WORLDS[world]
@@ -109,6 +110,7 @@ def test_the_layout_shows_everything_the_world_records(world, tmp_path):
     assert not hidden, f"{world}: recorded but in no view: {hidden}"
 
 
+@pytest.mark.sim
 def test_the_shelf_layout_shows_camera_voxels_samples_plan_and_tray(tmp_path):
     paths, blueprint = recorded(tmp_path, "shelf_search", 60)
     assert {"/world/shelf/support", "/world/shelf/boards", "/world/tray", "/world/camera",

@@ -25,6 +25,7 @@ def problems(tmp_path: Path, text: str) -> list[tuple[int, int, str]]:
     return [(p.line, p.col, p.message) for p in err.value.problems]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["uncluttered", "cluttered", "piled", "pathological",
                                   "dense-generated"])
 def test_example_scene_files_load_cleanly(name: str) -> None:
@@ -85,6 +86,7 @@ def test_round_trip_through_scene_to_yaml(tmp_path: Path) -> None:
         assert math.remainder(a.yaw - b.yaw, 2 * math.pi) == pytest.approx(0.0, abs=1e-3)
 
 
+@pytest.mark.slow
 def test_resolve_scene_accepts_none_paths_and_lists() -> None:
     assert resolve_scene(None, seed=2).bricks == scenes.default_scene(2)
     assert resolve_scene(ROOT / "trees" / "scenes" / "piled.yaml").name == "piled"

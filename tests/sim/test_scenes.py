@@ -78,6 +78,7 @@ def test_occupancy_density_of_two_bricks_is_n_over_bounding_box_area() -> None:
 # --------------------------------------------------------------------------- generator
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("density,piled", [(276.5, 0), (526.3, 2), (857.1, 4)])
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_thesis_densities_are_hit(density: float, piled: int, seed: int) -> None:
@@ -90,6 +91,7 @@ def test_thesis_densities_are_hit(density: float, piled: int, seed: int) -> None
     assert_piles_supported(bricks)
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(n=st.integers(6, 22), density=st.floats(250.0, 600.0), seed=st.integers(0, 2**31),
        yaw=st.sampled_from(scenes.YAW_MODES), piled=st.integers(0, 3))
@@ -108,6 +110,7 @@ def test_generated_scenes_never_overlap(n: int, density: float, seed: int, yaw: 
             assert abs(math.remainder(b.yaw, math.pi / 2)) < 1e-9
 
 
+@pytest.mark.slow
 def test_generation_is_deterministic_and_seed_dependent() -> None:
     a = scenes.generate_scene(seed=5)
     assert a == scenes.generate_scene(seed=5)

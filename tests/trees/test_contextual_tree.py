@@ -58,6 +58,7 @@ def tree_history(spec: Any, planner: str, seed: int, **kw: Any) -> tuple[dict, l
     return summary, worlds[0].history
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("planner,index", [("contextual-sc", 0), ("contextual-sc", 1),
                                            ("contextual-mc", 2), ("move-only", 3),
                                            ("random", 4)])

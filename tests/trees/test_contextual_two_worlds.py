@@ -96,6 +96,7 @@ def moves(summary) -> int:
     return sum(summary["primitives"][s]["executions"] for s in ("relocate", "remove", "replace"))
 
 
+@pytest.mark.sim
 @pytest.mark.parametrize("world", [None, "shelf"])
 def test_both_worlds_find_the_target_and_context_saves_moves(world) -> None:
     spec = ContextualGridSpec.from_layout(default_context(), LAYOUT, TARGET)
@@ -110,6 +111,7 @@ def test_both_worlds_find_the_target_and_context_saves_moves(world) -> None:
     assert moves(runs["contextual-mc"]) < moves(runs["move-only"])
 
 
+@pytest.mark.sim
 def test_the_cloud_categorizer_stays_available_behind_the_slot_on_the_shelf() -> None:
     spec = ContextualGridSpec.from_layout(default_context(), LAYOUT, TARGET)
     s = run_tree(TREE, scene=spec, world_type="shelf", seed=SEED,

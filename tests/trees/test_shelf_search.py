@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pytest
+
 from bt_clutter.loader import load_tree
 from bt_clutter.runner import run_tree
 
@@ -17,6 +19,7 @@ def test_the_tree_validates_and_shares_the_horizon_subtree():
     assert loaded.world_type == "shelf"
 
 
+@pytest.mark.sim
 def test_a_short_search_finds_the_target():
     summary = run_tree(TREE, seed=0, world_params={"objects": 3, "target_depth": 1},
                        params={"k_t": 5000})
@@ -29,6 +32,7 @@ def test_a_short_search_finds_the_target():
     assert summary["real_time_factor"] > 1
 
 
+@pytest.mark.sim
 def test_target_in_view_needs_no_move():
     summary = run_tree(TREE, seed=1, world_params={"objects": 2, "target_depth": 0, "hidden": 0})
     assert summary["status"] == "success"
@@ -36,6 +40,7 @@ def test_target_in_view_needs_no_move():
     assert m["relocations"] + m["pushes"] + m["removals"] == 0
 
 
+@pytest.mark.sim
 def test_a_target_behind_two_objects_is_found():
     """The second row is within reach: the juice box in front and the can behind it both
     move (the can's grasp target is 0.63 m deep), and the salt shaker in the third row

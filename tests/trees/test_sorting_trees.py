@@ -27,6 +27,7 @@ def test_shipped_trees_validate(tree):
     assert load_tree(TREES / tree).node_count > 3
 
 
+@pytest.mark.sim
 def test_thesis_manipulation_aided_sort_clears_a_small_scene():
     summary = run_tree(TREES / "sort_thesis.yaml", scene=SCENE, seed=1, max_ticks=3000)
     m = summary["metrics"]
@@ -39,6 +40,7 @@ def test_thesis_manipulation_aided_sort_clears_a_small_scene():
     assert summary["sim_time_s"] > 10  # the robot really moved, in simulated time
 
 
+@pytest.mark.sim
 def test_efficient_sort_picks_what_it_can_without_perturbing():
     # The touching pair is cluttered, but the 2x2 can be taken across its other
     # axis, and the 2x4 once the 2x2 is gone: no spread needed.
@@ -51,6 +53,7 @@ def test_efficient_sort_picks_what_it_can_without_perturbing():
     assert 0 < m["sim_time_per_sorted_brick"] < 12
 
 
+@pytest.mark.sim
 def test_efficient_sort_spreads_only_where_nothing_is_pickable():
     # Two 2x4 side by side, long sides touching: no grasp fits; one spread frees both.
     scene = [BrickSpec("2x4", "red", 0.50, 0.0, Z), BrickSpec("2x4", "blue", 0.50, 0.0322, Z),
@@ -62,6 +65,7 @@ def test_efficient_sort_spreads_only_where_nothing_is_pickable():
     assert m["spreads"] == 1 and m["tumbles"] == 0
 
 
+@pytest.mark.sim
 def test_naive_sort_runs_to_a_clear_end_and_sorts_by_size():
     summary = run_tree(TREES / "naive_sort.yaml", scene=SCENE, seed=1, max_ticks=3000,
                        params={"sort_by": "size"})
