@@ -18,43 +18,54 @@ SIM_GUARD_MESSAGE = ("{test} called pybullet.connect but is not marked sim: "
                      "mark it @pytest.mark.sim (or the module with pytestmark = pytest.mark.sim)")
 
 
-@pytest.fixture(autouse=True)
-def sim_marker_guard(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch):
-    """Fail a test that connects to pybullet without the ``sim`` marker.
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_protocol(item: pytest.Item, nextitem: pytest.Item | None):
+    """Refuse pybullet.connect to a test not marked ``sim``, from its setup (module
+    fixtures included: one that builds a world is set up for the first test using it)
+    to its teardown.
 
     pytest.fail raises a BaseException, which ``except Exception`` in a primitive or the
-    runner does not swallow; the teardown check fails a test that passed anyway because
-    something caught even that. Subprocesses are out of reach: mark tests that run the CLI ``slow``."""
+    runner does not swallow; a test that passed anyway because something caught even
+    that fails at teardown. Subprocesses are out of reach: mark tests that run the CLI
+    or worker processes ``slow``."""
     try:
         import pybullet
     except ImportError:   # nothing to guard where pybullet is absent
-        pybullet = None
-    if pybullet is None or request.node.get_closest_marker("sim") is not None:
-        yield
-        return
-
-    calls: list[str] = []
-    message = SIM_GUARD_MESSAGE.format(test=request.node.nodeid)
+        return (yield)
+    if item.get_closest_marker("sim") is not None:
+        return (yield)
+    message = SIM_GUARD_MESSAGE.format(test=item.nodeid)
+    real_connect = pybullet.connect
 
     def refuse_connect(*args, **kwargs):
-        calls.append(message)
+        item.stash[SIM_CALLS] = True
         pytest.fail(message, pytrace=False)
 
-    refuse_connect.real_connect = pybullet.connect  # type: ignore[attr-defined]
-    monkeypatch.setattr(pybullet, "connect", refuse_connect)
-    yield
-    call = getattr(request.node, "report_call", None)
-    if calls and call is not None and call.passed:
-        pytest.fail(message, pytrace=False)
+    refuse_connect.real_connect = real_connect  # type: ignore[attr-defined]
+    pybullet.connect = refuse_connect
+    try:
+        return (yield)
+    finally:
+        pybullet.connect = real_connect
+
+
+SIM_CALLS = pytest.StashKey[bool]()
 
 
 @pytest.hookimpl(wrapper=True)
 def pytest_runtest_makereport(item: pytest.Item, call: pytest.CallInfo):
-    """Keep the call phase's report on the item, for the guard's teardown check."""
+    """Fail the teardown of a test that connected although the refusal was caught."""
     report = yield
     if report.when == "call":
-        item.report_call = report  # type: ignore[attr-defined]
+        item.stash[CALL_PASSED] = report.passed
+    if (report.when == "teardown" and report.passed and item.stash.get(SIM_CALLS, False)
+            and item.stash.get(CALL_PASSED, False)):
+        report.outcome = "failed"
+        report.longrepr = SIM_GUARD_MESSAGE.format(test=item.nodeid)
     return report
+
+
+CALL_PASSED = pytest.StashKey[bool]()
 
 
 @pytest.fixture(autouse=True)
