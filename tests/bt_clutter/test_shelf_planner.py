@@ -69,6 +69,7 @@ def synthetic_belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
                        objects, None, VoxelBelief(grid, free, occupied))
 
 
+@pytest.mark.sim
 def test_target_samples_are_valid(belief):
     params = SearchParams.of(k_t=3000, k_v=10)
     problem = SearchProblem.build(belief, params, seed=1)
@@ -142,6 +143,7 @@ def test_gain_of_a_hand_built_move_against_brute_force():
         assert gains[j] == brute
 
 
+@pytest.mark.sim
 def test_fast_searches_equal_exhaustive_search(belief):
     problem = SearchProblem.build(belief, SearchParams.of(k_t=400, k_v=5), seed=2)
     assert problem.movable_now().sum() >= 2
@@ -153,6 +155,7 @@ def test_fast_searches_equal_exhaustive_search(belief):
     assert problem.best_plan(2).revealed >= problem.best_plan(1).revealed
 
 
+@pytest.mark.sim
 def test_moves_are_valid(belief):
     problem = SearchProblem.build(belief, SearchParams.of(k_t=2000, k_v=20), seed=4)
     plan = problem.best_plan(2)
@@ -179,6 +182,7 @@ def test_moves_are_valid(belief):
             assert abs(m.displacement[1]) <= problem.params.push.max_push + 1e-9
 
 
+@pytest.mark.sim
 def test_same_seed_same_plan(belief):
     a = plan_step("adaptive", belief, 1, SearchParams.of(k_t=2000), np.random.default_rng(7))[0]
     b = plan_step("adaptive", belief, 1, SearchParams.of(k_t=2000), np.random.default_rng(7))[0]
@@ -241,6 +245,7 @@ def test_the_robots_reach_decides_what_is_movable_and_where_it_may_go():
     assert free.access_rects[1][1, 2] == pytest.approx(0.62 + 0.02 - PITCHED_HAND.palm_behind)
 
 
+@pytest.mark.sim
 def test_places_are_reached_through_known_free_space_only(belief):
     problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=20), seed=1)
     hand, fm = problem.params.hand.level, problem.free_map
@@ -257,6 +262,7 @@ def test_places_are_reached_through_known_free_space_only(belief):
                                           y + hand.palm_half_width]]))[0]
 
 
+@pytest.mark.sim
 def test_removes_to_the_tray_reveal_what_the_object_hid_and_hide_nothing(belief):
     thesis = SearchProblem.build(belief, SearchParams.of(k_t=600, k_v=6), seed=2)
     assert REMOVE not in thesis.dest.kind
@@ -275,6 +281,7 @@ def test_removes_to_the_tray_reveal_what_the_object_hid_and_hide_nothing(belief)
     assert removed
 
 
+@pytest.mark.sim
 @pytest.mark.parametrize("slots", [0, 1, 2])
 def test_fast_searches_equal_exhaustive_search_with_the_tray(belief, slots):
     # 0 free slots: the tray holds two objects, either of which a replace may put back.
@@ -367,6 +374,7 @@ def test_before_giving_up_the_thesis_rules_plan_a_place_that_walls_in():
     assert rects_overlap(box, problem.access_rects[1]).any()  # in the can's path after all
 
 
+@pytest.mark.sim
 def test_places_keep_clear_of_other_objects(belief):
     params = SearchParams.of(k_t=500, k_v=20)
     problem = SearchProblem.build(belief, params, seed=1)
@@ -380,6 +388,7 @@ def test_places_keep_clear_of_other_objects(belief):
             assert not rects_overlap(rect, problem.box_rects[others]).any()
 
 
+@pytest.mark.sim
 def test_moves_the_robot_refused_are_not_proposed_again(belief):
     params = SearchParams.of(k_t=500, k_v=20, tray_slots=2)
     problem = SearchProblem.build(belief, params, seed=1)
