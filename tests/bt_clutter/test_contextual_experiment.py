@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import pytest
+
 from bt_clutter.experiments import contextual as exp
 from bt_clutter.experiments.backends import InlineBackend, LocalBackend
 from bt_clutter.experiments.contextual_report import table_4_1
@@ -23,6 +25,7 @@ def test_searches_pair_planners_on_the_same_worlds() -> None:
     assert len({j.id for j in jobs}) == len(jobs)
 
 
+@pytest.mark.slow
 def test_episode_is_a_pure_function_of_the_job() -> None:
     job = exp.Search(1, "contextual-sc", objects=14, depth=2).job
     a, b = exp.episode(job), exp.episode(job)
@@ -32,6 +35,7 @@ def test_episode_is_a_pure_function_of_the_job() -> None:
     assert a["categorize_actions"] >= 1
 
 
+@pytest.mark.slow
 def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
     searches = exp.thesis_searches(2, seed=3)
     here = exp.run_searches(searches, tmp_path / "a", backend=InlineBackend(), progress=False)
@@ -41,6 +45,7 @@ def test_rows_in_this_process_equal_worker_rows(tmp_path: Path) -> None:
         comparable(workers, exp.EXPERIMENT.wall_clock)
 
 
+@pytest.mark.slow
 def test_experiment_writes_results_markdown_and_figures(tmp_path: Path) -> None:
     out = tmp_path / "ctx"
     ap = argparse.ArgumentParser()

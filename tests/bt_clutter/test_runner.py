@@ -76,6 +76,7 @@ def test_exception_reason_reaches_the_summary(write_tree):
     assert summary["reason"] == "RuntimeError in update: boom"
 
 
+@pytest.mark.slow
 def test_ctrl_c_halts_running_primitive_and_keeps_recording(clock_tree, tmp_path):
     rrd = tmp_path / "run.rrd"
     out = tmp_path / "s.json"
@@ -204,6 +205,7 @@ FLUSH_REGISTRY = Registry.from_entry_points()
 FLUSH_REGISTRY.add_plugin("tests", __name__)
 
 
+@pytest.mark.slow
 def test_the_recording_is_flushed_at_a_bounded_interval(write_tree, tmp_path, monkeypatch):
     import time
 

@@ -71,6 +71,7 @@ def test_rebinding_errors_name_the_problem() -> None:
     assert any("objects" in p.message for p in exc.value.problems)
 
 
+@pytest.mark.slow
 def test_validate_checks_the_rebinding_from_the_command_line() -> None:
     ok = subprocess.run([sys.executable, "-m", "bt_clutter", "validate", "trees/contextual_search.yaml",
                          "--world", "shelf"], capture_output=True, text=True)
@@ -95,6 +96,7 @@ def moves(summary) -> int:
     return sum(summary["primitives"][s]["executions"] for s in ("relocate", "remove", "replace"))
 
 
+@pytest.mark.sim
 @pytest.mark.parametrize("world", [None, "shelf"])
 def test_both_worlds_find_the_target_and_context_saves_moves(world) -> None:
     spec = ContextualGridSpec.from_layout(default_context(), LAYOUT, TARGET)
@@ -109,6 +111,7 @@ def test_both_worlds_find_the_target_and_context_saves_moves(world) -> None:
     assert moves(runs["contextual-mc"]) < moves(runs["move-only"])
 
 
+@pytest.mark.sim
 def test_the_cloud_categorizer_stays_available_behind_the_slot_on_the_shelf() -> None:
     spec = ContextualGridSpec.from_layout(default_context(), LAYOUT, TARGET)
     s = run_tree(TREE, scene=spec, world_type="shelf", seed=SEED,
