@@ -4,6 +4,7 @@ They are package data (``bt_clutter.trees``, the ``trees/`` folder of a clone),
 so a name works from any directory, installed or not::
 
     tree_path("sort")           # .../bt_clutter/trees/sort.yaml
+    tree_path("horizon")        # .../bt_clutter/trees/subtrees/horizon.yaml
     tree_path("trees/sort.yaml")  # an existing path is returned as it is
     scene_path("pathological")  # .../trees/scenes/pathological.yaml
 """
@@ -27,6 +28,28 @@ def shipped_trees() -> dict[str, Path]:
     return {p.stem: p for p in sorted(trees_dir().glob("*.yaml"))}
 
 
+def shipped_subtrees() -> dict[str, Path]:
+    """Name -> path of every shipped subtree (``trees/subtrees/``): trees meant to be
+    included, found by name like the shipped trees (which win on a shared name)."""
+    return {p.stem: p for p in sorted((trees_dir() / "subtrees").glob("*.yaml"))}
+
+
+def shipped_tree_names() -> list[str]:
+    """The names ``include: {tree: NAME}`` and ``bt-clutter run NAME`` accept."""
+    return sorted({**shipped_subtrees(), **shipped_trees()})
+
+
+def shipped_tree(name: str) -> Path:
+    """The shipped tree or subtree called ``name``; FileNotFoundError with a "did you
+    mean" and the shipped names otherwise."""
+    found = {**shipped_subtrees(), **shipped_trees()}.get(name)
+    if found is not None:
+        return found
+    known = shipped_tree_names()
+    raise FileNotFoundError(f"no shipped tree named {name!r}{did_you_mean(name, known)}; "
+                            f"shipped: {', '.join(known)}")
+
+
 def _resolve(name: str | Path, folder: Path, what: str) -> Path:
     path = Path(name)
     if path.is_file() or path.suffix in (".yaml", ".yml") or len(path.parts) > 1:
@@ -40,8 +63,18 @@ def _resolve(name: str | Path, folder: Path, what: str) -> Path:
 
 
 def tree_path(name: str | Path) -> Path:
-    """A tree file path, or the shipped tree called ``name`` (``sort`` -> ``sort.yaml``)."""
-    return _resolve(name, trees_dir(), "tree")
+    """A tree file path, or the shipped tree (or subtree) called ``name`` (``sort`` ->
+    ``sort.yaml``, ``horizon`` -> ``subtrees/horizon.yaml``)."""
+    path = Path(name)
+    if path.is_file() or path.suffix in (".yaml", ".yml") or len(path.parts) > 1:
+        return path
+    try:
+        return shipped_tree(str(name))
+    except FileNotFoundError:
+        known = shipped_tree_names()
+        raise FileNotFoundError(
+            f"no tree file or shipped tree named {str(name)!r}{did_you_mean(str(name), known)}; "
+            f"shipped: {', '.join(known)}") from None
 
 
 def scene_path(name: str | Path) -> Path:

@@ -82,7 +82,7 @@ root:
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
-                        remap: {plan_ready: /plan_ready, horizon: /horizon}
+                        remap: {plan_ready: plan_ready, horizon: horizon}  # this tree's keys
                     - plan_search:
                         name: no horizon helps
                         branch: fallback

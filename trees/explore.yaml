@@ -58,7 +58,7 @@ root:
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
-                        remap: {plan_ready: /plan_ready, horizon: /horizon}
+                        remap: {plan_ready: plan_ready, horizon: horizon}  # this tree's keys
           - for_each:
               name: execute the plan
               items: plan

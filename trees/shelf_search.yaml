@@ -79,7 +79,7 @@ root:
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
-                        remap: {plan_ready: /plan_ready, horizon: /horizon}
+                        remap: {plan_ready: plan_ready, horizon: horizon}  # this tree's keys
           - failure_is_success:
               name: a failed move re-plans
               child:

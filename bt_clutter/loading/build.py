@@ -11,6 +11,10 @@ every problem of the file shows at once.
 
     - include: {file: subtrees/horizon.yaml, params: {max_horizon: 3}, scope: h,
                 remap: {horizon: /horizon}}
+    - include: {tree: shelf_search, scope: search}   # a shipped tree, by name
+
+Problems the including tree's wiring causes inside a subtree point at the include
+in the root file (:class:`~bt_clutter.loading.state.IncludeSite`).
 """
 
 from __future__ import annotations
@@ -26,15 +30,16 @@ from bt_clutter.loading.blackboard import subtree_blackboard
 from bt_clutter.loading.hooks import NodeLoad
 from bt_clutter.loading.parameters import check_params, substitute, tree_params
 from bt_clutter.loading.source import read_file, scalar_str
-from bt_clutter.loading.state import BAD, LoadState, NodeInfo, key_node
-from bt_clutter.loading.world import check_requires
+from bt_clutter.loading.state import BAD, IncludeSite, LoadState, NodeInfo, key_node
+from bt_clutter.loading.world import check_requires, included_world
 from bt_clutter.nodes.base import resolve_keys
 from bt_clutter.params import NodeRef, ParamError, describe
 from bt_clutter.registry import Entry
+from bt_clutter.shipped import shipped_tree
 from bt_clutter.yamlsrc import YList, YMap, YNode, YScalar, did_you_mean
 
 Stack = tuple[Path, ...]  # the files being included, outermost first (cycle check)
-INCLUDE_FIELDS = ("file", "params", "scope", "remap", "name")
+INCLUDE_FIELDS = ("tree", "file", "params", "scope", "remap", "name")
 
 
 def build_root(state: LoadState, doc: YMap, ctx: Context, path: Path,
@@ -219,34 +224,74 @@ def build_entry(state: LoadState, entry: Entry, type_node: YNode, body: YNode | 
         return None
     required = tuple(k for k in entry.reads if not k.endswith("?"))
     reads = [ctx.key(k) for k in resolve_keys(required, params)]
+    shown = dict(params) if entry.arity == "decorator" or entry.name == "repeat_until" else \
+        {k: params[k] for k in values if k in params}
     state.info[id(behaviour)] = NodeInfo(entry.name, type_node.file, type_node.line,
-                                         type_node.col, reads, writes)
+                                         type_node.col, reads, writes, params=shown)
+    if state.includes:
+        state.sites[id(behaviour)] = state.includes[0]
     return behaviour
+
+
+def include_path(state: LoadState, body: YMap, ctx: Context, path: Path) -> Path | None:
+    """The file an include names: ``tree: NAME`` (a shipped tree or subtree, as
+    ``bt-clutter run NAME`` finds it) or ``file: PATH`` (relative to the including
+    file); exactly one of the two."""
+    given = [key for key in ("tree", "file") if key in body]
+    if len(given) != 1:
+        at = body.key_node("file") if len(given) == 2 else body
+        state.problems.append(at.problem(
+            "include needs exactly one of 'tree' (a shipped tree's name, e.g. "
+            "{tree: shelf_search}) and 'file' (a path relative to this file)"
+            + (", not both" if given else "")))
+        return None
+    key = given[0]
+    value = substitute(state, body[key], ctx.params)
+    if value is BAD:
+        return None
+    if not isinstance(value, str) or not value:
+        what = "a shipped tree's name" if key == "tree" else "a path string"
+        state.problems.append(body[key].problem(
+            f"include '{key}' must be {what}, got {describe(value)}"))
+        return None
+    if key == "file":
+        sub_path = path.parent / value
+        if not sub_path.is_file():
+            state.problems.append(body["file"].problem(f"included file not found: {sub_path}"))
+            return None
+        return sub_path
+    if "/" in value or value.endswith((".yaml", ".yml")):
+        state.problems.append(body["tree"].problem(
+            f"include 'tree' takes a shipped tree's name (e.g. shelf_search), not a path: "
+            f"use 'file: {value}' for a file"))
+        return None
+    try:
+        return shipped_tree(value)
+    except FileNotFoundError as exc:
+        state.problems.append(body["tree"].problem(f"include: {exc}"))
+        return None
 
 
 def include(state: LoadState, type_node: YNode, body: YNode | None, ctx: Context, path: Path,
             stack: Stack) -> Any:
     """An included subtree: its file, parameters, scope and remaps (cycles are an error)."""
-    if not isinstance(body, YMap) or "file" not in body:
+    if not isinstance(body, YMap):
         state.problems.append((body or type_node).problem(
-            "include needs a mapping with 'file' (and optionally params, scope, remap, name)"))
+            "include needs a mapping with 'tree' (a shipped tree's name) or 'file' (and "
+            "optionally params, scope, remap, name)"))
         return None
     for key in body.entries:
         if key not in INCLUDE_FIELDS:
             state.problems.append(body.key_node(key).problem(
                 f"include has no field {key!r}{did_you_mean(key, INCLUDE_FIELDS)}"))
-    file_value = substitute(state, body["file"], ctx.params)
-    if not isinstance(file_value, str):
-        state.problems.append(body["file"].problem("include 'file' must be a path string"))
+    sub_path = include_path(state, body, ctx, path)
+    if sub_path is None:
         return None
-    sub_path = (path.parent / file_value)
+    source = body["tree"] if "tree" in body else body["file"]
     resolved = sub_path.resolve()
     if resolved in stack:
         chain = " -> ".join(p.name for p in (*stack, resolved))
-        state.problems.append(body["file"].problem(f"include cycle: {chain}"))
-        return None
-    if not sub_path.is_file():
-        state.problems.append(body["file"].problem(f"included file not found: {sub_path}"))
+        state.problems.append(source.problem(f"include cycle: {chain}"))
         return None
     doc = read_file(state, sub_path)
     if doc is None:
@@ -272,9 +317,21 @@ def include(state: LoadState, type_node: YNode, body: YNode | None, ctx: Context
     elif rnode is not None:
         state.problems.append(rnode.problem("include 'remap' must be a mapping of key: parent_key"))
     sub_ctx = ctx.child(f"{ctx.scope}{scope_name}/", sub_params, remap)
-    primitives_section(state, doc, sub_params, override=False)
-    subtree_blackboard(state, doc, sub_ctx, sub_params, type_node, sub_path.name)
-    built = build_root(state, doc, sub_ctx, sub_path, (*stack, resolved))
+    sub_name = str(body["tree"].plain()) if "tree" in body else sub_path.name
+    top = not state.includes  # an include written in the root file
+    if top:
+        state.includes.append(IncludeSite(type_node, sub_name, sub_ctx.scope, remap))
+    world = state.world
+    try:
+        if not included_world(state, doc, sub_params, state.includes[0].node, sub_name):
+            state.world = None  # one problem at the include, not one per node of the subtree
+        primitives_section(state, doc, sub_params, override=False)
+        subtree_blackboard(state, doc, sub_ctx, sub_params, type_node, sub_path.name)
+        built = build_root(state, doc, sub_ctx, sub_path, (*stack, resolved))
+    finally:
+        state.world = world
+        if top:
+            state.includes.pop()
     if built is not None and "name" in body:
         built.name = scalar_str(state, body["name"], "'name'") or built.name
     return built

@@ -43,6 +43,18 @@ class NodeInfo:
     reads: list[str] = field(default_factory=list)  # absolute keys
     writes: list[str] = field(default_factory=list)
     path: str = ""  # unique, readable: "root/one round/pick isolated bricks"
+    params: dict[str, Any] = field(default_factory=dict)  # its parameters, substituted (render)
+
+
+@dataclass(frozen=True)
+class IncludeSite:
+    """An include written in the root file: where problems caused by the including
+    tree's wiring of the subtree under it point (with the ``remap:`` that fixes them)."""
+
+    node: YNode  # the include's key in the root file
+    name: str  # the included tree ("shelf_search") or file ("sub.yaml")
+    scope: str  # the subtree's absolute scope ("/search/")
+    remap: dict[str, str]  # subtree key -> absolute key in the including tree
 
 
 @dataclass
@@ -80,7 +92,12 @@ class LoadState:
     rejected_writes: set[str] = field(default_factory=set)  # declared writes of rejected nodes
     # (absolute key, include node, subtree file, input name): a subtree's inputs,
     # which the including tree must provide.
-    include_inputs: list[tuple[str, YNode, str, str]] = field(default_factory=list)
+    # The root-file include it sits under, if the subtree is nested in another one.
+    include_inputs: list[tuple[str, YNode, str, str, IncludeSite | None]] = field(
+        default_factory=list)
+    includes: list[IncludeSite] = field(default_factory=list)  # root-file includes being built
+    sites: dict[int, IncludeSite] = field(default_factory=dict)  # id(behaviour) -> site
+    root_world: str | None = None  # the type the root file's own `world:` names
     blackboard: dict[str, Any] = field(default_factory=dict)  # absolute key -> initial value
 
     @classmethod

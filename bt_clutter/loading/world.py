@@ -27,15 +27,10 @@ def world_section(state: LoadState, doc: YMap,
                   params: Mapping[str, Any]) -> tuple[str | None, dict[str, Any]]:
     """The tree's world type and its checked parameters (``--world`` may replace it)."""
     node = doc.get("world")
-    if state.world_override is not None:
-        tree_type = None
-        if isinstance(node, YScalar):
-            tree_type = node.value
-        elif isinstance(node, YMap):
-            type_node = node.get("type")
-            tree_type = type_node.value if isinstance(type_node, YScalar) else None
-        if tree_type != state.world_override:
-            return rebound_world(state, state.world_override, tree_type)
+    tree_type = written_type(node)
+    state.root_world = tree_type
+    if state.world_override is not None and tree_type != state.world_override:
+        return rebound_world(state, state.world_override, tree_type)
     if node is None:
         if state.world_overrides:
             state.problems.append(cli_node().problem(
@@ -68,6 +63,51 @@ def world_section(state: LoadState, doc: YMap,
         for message in world_constraints(entry, checked):
             state.problems.append(node_type.problem(f"{what}: {message}"))
     return type_name, checked
+
+
+def written_type(node: YNode | None) -> str | None:
+    """The world type a ``world:`` section names (None: none, or not a string)."""
+    if isinstance(node, YMap):
+        node = node.get("type")
+    if isinstance(node, YScalar) and isinstance(node.value, str) and node.value:
+        return node.value
+    return None
+
+
+def included_world(state: LoadState, doc: YMap, params: Mapping[str, Any], include_node: YNode,
+                   sub_name: str) -> bool:
+    """An included tree's ``world:``: absent, or the root file's world type (its
+    parameters are checked against that type, but the run's world is the root
+    file's: they set nothing). A different type, or a world the root file does
+    not name, is a problem at the include line of the root file; False then (the
+    subtree's nodes are not checked against a world they were not written for)."""
+    node = doc.get("world")
+    if node is None:
+        return True
+    sub_type = written_type(node)
+    where = f"{node.file}:{node.line}:{node.col}"
+    if sub_type is None:
+        state.problems.append(node.problem("'world' must be a world type name or a mapping "
+                                           "with 'type' and its parameters"))
+        return True
+    root = state.root_world
+    if root is None:
+        state.problems.append(include_node.problem(
+            f"included tree {sub_name!r} is written for world {sub_type!r} ({where}) but the "
+            f"including tree names no world: add 'world: {{type: {sub_type}}}' to it"))
+        return False
+    if sub_type != root:
+        state.problems.append(include_node.problem(
+            f"included tree {sub_name!r} is written for world {sub_type!r} ({where}), not for "
+            f"the including tree's world {root!r}: include a tree written for world {root!r} "
+            "or for no world"))
+        return False
+    entry = state.registry.get("world", sub_type)
+    if entry is not None and isinstance(node, YMap):
+        values = {k: v for k, v in node.items() if k != "type"}
+        check_params(state, entry.params, values, node, f"world {sub_type!r}", params,
+                     fill_defaults=False, whole=node["type"])
+    return True
 
 
 def command_line_world_params(state: LoadState, entry: Entry, what: str,

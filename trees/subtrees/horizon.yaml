@@ -5,7 +5,8 @@ doc: |
   planning step, SUCCESS when its plan is ready; otherwise raise `horizon` by
   one and SUCCEED, so the including loop plans again one step further ahead.
   FAILURE when the horizon would exceed $max_horizon: no horizon helps.
-  Include it with `remap: {plan_ready: /plan_ready, horizon: /horizon}`.
+  Include it with `remap: {plan_ready: plan_ready, horizon: horizon}`: the
+  including tree's own keys (a target without a leading / is in its scope).
 params:
   max_horizon: 12       # longest horizon worth trying
 inputs: [plan_ready, horizon]
