@@ -1,7 +1,7 @@
 """Reading a tree file: its YAML with positions, its top-level sections, plain values.
 
-A tree file is a mapping of :data:`TOP_LEVEL_KEYS`; a scene or grid file given
-where a tree is expected is named as such (:func:`file_kind`).
+A tree file is a mapping of :data:`TOP_LEVEL_KEYS`; a scene, grid, shelf scene or
+context file given where a tree is expected is named as such (:func:`file_kind`).
 """
 
 from __future__ import annotations
@@ -21,20 +21,43 @@ from bt_clutter.yamlsrc import (
 )
 
 TOP_LEVEL_KEYS = ("tree", "doc", "world", "primitives", "params", "blackboard", "inputs", "root")
-# Keys that give away a file of another kind (docs/scene-format.md, docs/grid-format.md).
-OTHER_FILE_KINDS = {"scene": ("bricks", "generate"), "grid": ("rows", "cols", "layout")}
+# Keys that give away a file of another kind: a tabletop scene (docs/scene-format.md),
+# a grid (docs/grid-format.md), a shelf scene (docs/shelf-format.md), a context
+# (docs/context-format.md). ``generate:`` is a tabletop or a shelf scene's, by its keys.
+OTHER_FILE_KINDS = {"scene": ("bricks", "sort_by"), "grid": ("rows", "cols", "layout"),
+                    "shelf": ("objects",),
+                    "context": ("context", "categories", "groups", "levels", "bands", "table",
+                                "prior")}
+KIND_NAMES = {"tree": "tree file", "scene": "tabletop scene file", "grid": "grid file",
+              "shelf": "shelf scene file", "context": "context file"}
+# How a tree's run is given a file of each kind.
+KIND_USE = {"scene": "`bt-clutter run TREE --scene {name}`",
+            "grid": "`bt-clutter run TREE --scene {name}`",
+            "shelf": "`bt-clutter run TREE --scene {name}` (a tree of world shelf)",
+            "context": "`bt-clutter run TREE --world-param context={name}`"}
+SHELF_GENERATE = ("objects", "target_depth", "hidden", "large", "columns", "rows")
+TREE_ONLY = ("root", "world", "primitives", "blackboard", "inputs", "params")
+FOLDERS = {"scenes": "scene", "grids": "grid", "shelves": "shelf", "contexts": "context"}
 
 
-def file_kind(doc: YNode) -> str | None:
-    """``"tree"``, ``"scene"`` or ``"grid"`` by a file's top-level keys (None: unclear)."""
+def file_kind(doc: YNode, path: str | Path | None = None) -> str | None:
+    """``"tree"``, ``"scene"``, ``"grid"``, ``"shelf"`` or ``"context"`` by a file's
+    top-level keys, else by the folder it is in (``shelves/``...); None: unclear."""
     if not isinstance(doc, YMap):
         return None
-    if "root" in doc:
+    if any(key in doc for key in TREE_ONLY):
         return "tree"
     for kind, markers in OTHER_FILE_KINDS.items():
         if any(key in doc for key in markers):
             return kind
-    return None
+    generate = doc.get("generate")
+    if isinstance(generate, YMap):
+        return "shelf" if any(key in generate for key in SHELF_GENERATE) else "scene"
+    if path is not None:
+        folder = FOLDERS.get(Path(path).parent.name)
+        if folder is not None:
+            return folder
+    return "scene" if generate is not None else None
 
 
 def read_file(state: LoadState, path: Path) -> YMap | None:
@@ -47,12 +70,12 @@ def read_file(state: LoadState, path: Path) -> YMap | None:
     if not isinstance(doc, YMap):
         state.problems.append(doc.problem(f"expected a tree file (a mapping with {', '.join(TOP_LEVEL_KEYS)}), got {doc.kind}"))
         return None
-    kind = file_kind(doc)
+    kind = file_kind(doc, path)
     if kind in OTHER_FILE_KINDS:
         state.problems.append(doc.problem(
-            f"this is a {kind} file, not a tree file: give it to a tree's world with "
-            f"`bt-clutter run TREE --scene {path.name}` (`bt-clutter validate` checks it "
-            f"by the {kind} file rules)"))
+            f"this is a {KIND_NAMES[kind]}, not a tree file: give it to a tree's world with "
+            f"{KIND_USE[kind].format(name=path.name)} (`bt-clutter validate` checks it "
+            f"by the {KIND_NAMES[kind]} rules)"))
         return None
     for key, _node in doc.items():
         if key not in TOP_LEVEL_KEYS:

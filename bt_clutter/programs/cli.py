@@ -269,34 +269,14 @@ def cmd_trees(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-def _validate_world_file(path: Path, kind: str) -> str:
-    """Check a scene or grid file by its own rules; its one-line description."""
-    if kind == "scene":
-        from bt_clutter.sim.scene_file import load_scene_file
-
-        scene = load_scene_file(path)
-        return f"scene file {scene.name!r}, {plural(len(scene.bricks), 'brick')}"
-    from bt_clutter.sim.grid_file import load_grid_file
-
-    grid = load_grid_file(path)
-    return f"grid file {grid.name!r}, {grid.rows}x{grid.cols}, {plural(len(grid.objects), 'object')}"
-
-
 def cmd_validate(args: argparse.Namespace) -> int:
-    from bt_clutter.loader import file_kind, load_tree
-    from bt_clutter.shipped import tree_path
-    from bt_clutter.yamlsrc import load_yaml_file
+    from bt_clutter.programs.validate import validate_file
 
     status, problems = EXIT_OK, 0
     for name in args.files:
         try:
-            path = tree_path(name)
-            kind = file_kind(load_yaml_file(path)) if path.is_file() else None
-            if kind in ("scene", "grid"):
-                print(f"{name}: ok ({_validate_world_file(path, kind)})")
-                continue
-            loaded = load_tree(path, primitives=dict(args.primitive or []), world=args.world,
-                               world_params=dict(args.world_param or []))
+            what = validate_file(name, args.kind, primitives=dict(args.primitive or []),
+                                 world=args.world, world_params=dict(args.world_param or []))
         except SourceFileError as exc:
             for problem in exc.problems:
                 print(problem, file=sys.stderr)
@@ -308,9 +288,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
             problems += 1
             status = EXIT_INVALID
             continue
-        rebound = "" if not args.world else (f", world {loaded.world_type}: " + ", ".join(
-            f"{slot}={impl}" for slot, impl in loaded.bindings.items()))
-        print(f"{name}: ok ({plural(loaded.node_count, 'node')}, tree {loaded.name!r}{rebound})")
+        print(f"{name}: ok ({what})")
     if problems:
         print(f"{plural(problems, 'problem')} found", file=sys.stderr)
     return status
@@ -504,8 +482,12 @@ def build_parser() -> argparse.ArgumentParser:
     trees = sub.add_parser("trees", help="list the shipped trees")
     trees.set_defaults(func=cmd_trees)
 
-    validate = sub.add_parser("validate", help="check tree, scene or grid files without running them")
-    validate.add_argument("files", nargs="+")
+    validate = sub.add_parser("validate", help="check tree, scene, grid, shelf scene or context "
+                              "files without running them, each by its own rules")
+    validate.add_argument("files", nargs="+", help="files, or shipped names")
+    validate.add_argument("--kind", choices=("tree", "scene", "grid", "shelf", "context"),
+                          help="check the files as this kind (default: told by their keys "
+                          "or folder)")
     validate.add_argument("--primitive", action="append", type=_slot_impl, metavar="SLOT=IMPL")
     validate.add_argument("--world", metavar="TYPE", help="check the trees rebound to another "
                           "world type (as 'run --world' does)")

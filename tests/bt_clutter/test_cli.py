@@ -232,7 +232,7 @@ def test_validate_counts_problems_and_checks_scene_and_grid_files(write_tree):
     grid = write_tree("rows: 3\ncols: 4\nobjects: [[0, 0], [1, 2]]\n", name="g.yaml")
     result = cli("validate", str(bad), str(scene), str(bad_scene), str(grid))
     assert result.returncode == 2
-    assert f"{scene}: ok (scene file 's', 1 brick)" in result.stdout
+    assert f"{scene}: ok (tabletop scene file 's', 1 brick)" in result.stdout
     assert f"{grid}: ok (grid file 'grid', 3x4, 2 objects)" in result.stdout
     assert f"{bad_scene}:2:12: unknown brick size '2x3'" in result.stderr
     assert result.stderr.rstrip().endswith("3 problems found")

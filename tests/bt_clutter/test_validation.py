@@ -341,7 +341,7 @@ def test_a_rejected_node_keeps_its_writes(write_tree):
 def test_scene_and_grid_files_are_recognised(write_tree):
     scene = write_tree("bricks:\n  - {size: 2x2, color: red, x: 0.5, y: 0.0}\n", name="s.yaml")
     grid = write_tree("rows: 3\ncols: 3\nobjects: [[0, 0]]\n", name="g.yaml")
-    assert only(scene).startswith(f"{scene}:1:1: this is a scene file, not a tree file")
+    assert only(scene).startswith(f"{scene}:1:1: this is a tabletop scene file, not a tree file")
     assert only(grid).startswith(f"{grid}:1:1: this is a grid file, not a tree file")
 
 
