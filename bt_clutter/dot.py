@@ -9,8 +9,11 @@ merge and a name with ``:`` becomes an ID with a port (``observe:tabletop`` ->
 from __future__ import annotations
 
 from collections.abc import Mapping
+from typing import Any
 
 import py_trees
+
+from bt_clutter.snapshot import params_text
 
 _SHAPES = {  # as py_trees draws them
     py_trees.composites.Sequence: ("box", "orange"),
@@ -44,8 +47,10 @@ def preorder(root: py_trees.behaviour.Behaviour) -> list[py_trees.behaviour.Beha
 
 
 def tree_dot(root: py_trees.behaviour.Behaviour, name: str = "tree", doc: str = "",
-             types: Mapping[int, str] | None = None) -> str:
-    """DOT text of the tree under ``root``; ``types`` maps ``id(node)`` to its YAML type."""
+             types: Mapping[int, str] | None = None,
+             params: Mapping[int, Mapping[str, Any]] | None = None) -> str:
+    """DOT text of the tree under ``root``; ``types`` maps ``id(node)`` to its YAML type,
+    ``params`` to its parameters as loaded (a third line of the label)."""
     ids: dict[int, str] = {}
     lines = [f"digraph {quote(name)} {{",
              '  fontname="sans";', "  ordering=out;", "  labelloc=t;", "  labeljust=l;"]
@@ -59,8 +64,11 @@ def tree_dot(root: py_trees.behaviour.Behaviour, name: str = "tree", doc: str = 
         shape, color = _style(node)
         kind = (types or {}).get(id(node), "")
         label = " ".join(str(node.name).split())
+        values = params_text((params or {}).get(id(node)) or {}, label)
         if kind and kind not in (label, label.split(":")[0]):
             label += f"\n({kind})"
+        if values:
+            label += f"\n{values}"
         lines.append(f"  {quote(ids[id(node)])} [label={quote(label)}, shape={shape}, "
                      f"fillcolor={quote(color)}];")
     for node in nodes:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping
+from typing import Any
 
 import py_trees
 from py_trees.common import Status
@@ -29,16 +30,61 @@ def _type_name(node: py_trees.behaviour.Behaviour) -> str:
     return re.sub(r"(?<!^)(?=[A-Z])", "_", type(node).__name__).lower()
 
 
+def value_text(value: Any) -> str:
+    """A parameter value as a tree file would write it (``true``, ``0.074``, ``[a, b]``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    if isinstance(value, float):
+        return f"{value:g}"
+    if isinstance(value, list | tuple):
+        return "[" + ", ".join(value_text(v) for v in value) + "]"
+    if isinstance(value, Mapping):
+        return "{" + ", ".join(f"{k}: {value_text(v)}" for k, v in value.items()) + "}"
+    return " ".join(str(value).split())
+
+
+def params_text(params: Mapping[str, Any], name: str = "") -> str:
+    """``attempts=3, seconds=20``: a node's parameters, leaving out what its name
+    already shows (a primitive's slot, an observe's pipeline)."""
+    shown = []
+    for key, value in params.items():
+        text = value_text(value)
+        if f"{key}={text}" in name:
+            continue
+        if isinstance(value, str) and text in (name, name.split("(")[0],
+                                               name.split(":")[-1], name.split(":")[0]):
+            continue
+        shown.append(f"{key}={text}")
+    return ", ".join(shown)
+
+
+def substitute_text(text: str, params: Mapping[str, Any]) -> str:
+    """``text`` (a tree's ``doc:``) with each ``$name`` of a tree parameter replaced by
+    its value, as the loader substitutes values."""
+    def value(match: re.Match[str]) -> str:
+        name = match.group(1)
+        return value_text(params[name]) if name in params else match.group(0)
+
+    return re.sub(r"\$([A-Za-z_][A-Za-z0-9_]*)", value, text)
+
+
 def render_tree(root: py_trees.behaviour.Behaviour, types: Mapping[int, str] | None = None,
-                show_status: bool = True, width: int = 160) -> str:
+                show_status: bool = True, width: int = 160,
+                params: Mapping[int, Mapping[str, Any]] | None = None) -> str:
     """The tree under ``root`` as indented text; ``types`` maps ``id(node)`` to the
-    node's YAML type (shown after its name when they differ)."""
+    node's YAML type (shown after its name when they differ), ``params`` to its
+    parameters as loaded (shown after the type: ``retry attempts=3``)."""
     lines: list[str] = []
 
     def label(node: py_trees.behaviour.Behaviour) -> str:
         kind = (types or {}).get(id(node)) or _type_name(node)
         name = " ".join(str(node.name).split())
-        text = name if kind in (name, name.split(":")[0]) else f"{name}  ({kind})"
+        tail = "" if kind in (name, name.split(":")[0]) else kind
+        values = params_text((params or {}).get(id(node)) or {}, name)
+        tail = f"{tail} {values}".strip()
+        text = f"{name}  ({tail})" if tail else name
         if show_status:
             text = f"{MARKS.get(node.status, '?')} {text}"
             if node.status in (Status.FAILURE, Status.RUNNING) and node.feedback_message:

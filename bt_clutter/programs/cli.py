@@ -297,7 +297,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_render(args: argparse.Namespace) -> int:
     from bt_clutter.dot import tree_dot
     from bt_clutter.loader import load_tree
-    from bt_clutter.snapshot import render_tree
+    from bt_clutter.snapshot import render_tree, substitute_text, value_text
 
     out = Path(args.output) if args.output else None
     suffix = out.suffix.lower().lstrip(".") if out else ""
@@ -314,18 +314,23 @@ def cmd_render(args: argparse.Namespace) -> int:
             print(f"error: {exc}", file=sys.stderr)
             return EXIT_INVALID
     try:
-        loaded = load_tree(args.tree)
+        loaded = load_tree(args.tree, params=dict(args.param or []))
     except SourceFileError as exc:
         return _print_problems(exc)
     types = {key: info.type for key, info in loaded.info.items()}
+    params = {key: info.params for key, info in loaded.info.items()}
+    doc = substitute_text(loaded.doc, loaded.params)
     if out is None:
         print(f"{loaded.name} ({loaded.path})")
-        if loaded.doc:
-            print("\n".join("  " + line for line in loaded.doc.strip().splitlines()))
+        if doc:
+            print("\n".join("  " + line for line in doc.strip().splitlines()))
+        if loaded.params:
+            print("  params: " + ", ".join(f"{k}={value_text(v)}"
+                                           for k, v in loaded.params.items()))
         print()
-        print(render_tree(loaded.root, types, show_status=False))
+        print(render_tree(loaded.root, types, show_status=False, params=params))
         return EXIT_OK
-    text = tree_dot(loaded.root, loaded.name, loaded.doc, types)
+    text = tree_dot(loaded.root, loaded.name, doc, types, params)
     if suffix == "dot":
         out.write_text(text)
     else:
@@ -498,6 +503,8 @@ def build_parser() -> argparse.ArgumentParser:
     render.add_argument("tree")
     render.add_argument("-o", "--output", help="output file: .dot, or .svg/.png/.pdf "
                         "(those need graphviz)")
+    render.add_argument("--param", action="append", type=_key_value, metavar="KEY=VALUE",
+                        help="a tree parameter, as for run (shown substituted)")
     render.set_defaults(func=cmd_render)
 
     nodes = sub.add_parser("nodes", help="list node types, primitives, worlds and pipelines")
