@@ -117,6 +117,16 @@ def check_slots(state: LoadState) -> None:
     for slot, node in state.used_slots:
         if slot not in state.attempted:
             bound = ", ".join(state.bindings) or "none"
+            site = state.slot_sites.get(id(node))
+            if site is not None:  # the including tree's to bind
+                state.attempted.add(slot)  # report each slot once
+                state.problems.append(site.node.problem(
+                    f"included tree {site.name!r}: its node at {node.file}:{node.line}:"
+                    f"{node.col} runs primitive slot {slot!r}, which nothing binds"
+                    f"{did_you_mean(slot, state.bindings)}; bind it in this tree's "
+                    f"'primitives:' ({slot}: IMPLEMENTATION) or with --primitive "
+                    f"{slot}=IMPLEMENTATION (bound slots: {bound})"))
+                continue
             state.problems.append(node.problem(
                 f"primitive slot {slot!r} is not bound{did_you_mean(slot, state.bindings)}; "
                 f"bind it under 'primitives:' (bound slots: {bound})"))

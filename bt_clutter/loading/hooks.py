@@ -77,6 +77,8 @@ class NodeLoad:
     def use_slot(self, slot: str, where: YNode) -> None:
         """Record that the node runs the primitive bound to ``slot``."""
         self._state.used_slots.append((slot, where))
+        if self._state.includes:
+            self._state.slot_sites[id(where)] = self._state.includes[0]
 
     def check_extra_params(self, specs: Mapping[str, Param], owner: str) -> None:
         """Check the node's parameters beyond its declared ones against ``specs`` (those

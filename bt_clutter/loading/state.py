@@ -97,6 +97,7 @@ class LoadState:
         default_factory=list)
     includes: list[IncludeSite] = field(default_factory=list)  # root-file includes being built
     sites: dict[int, IncludeSite] = field(default_factory=dict)  # id(behaviour) -> site
+    slot_sites: dict[int, IncludeSite] = field(default_factory=dict)  # id(slot's node) -> site
     root_world: str | None = None  # the type the root file's own `world:` names
     blackboard: dict[str, Any] = field(default_factory=dict)  # absolute key -> initial value
 

@@ -76,7 +76,8 @@ def written_type(node: YNode | None) -> str | None:
 
 def included_world(state: LoadState, doc: YMap, params: Mapping[str, Any], include_node: YNode,
                    sub_name: str) -> bool:
-    """An included tree's ``world:``: absent, or the root file's world type (its
+    """An included tree's ``world:``: absent, or the root file's world type (or
+    ``--world``'s when the root file names none; its
     parameters are checked against that type, but the run's world is the root
     file's: they set nothing). A different type, or a world the root file does
     not name, is a problem at the include line of the root file; False then (the
@@ -90,7 +91,7 @@ def included_world(state: LoadState, doc: YMap, params: Mapping[str, Any], inclu
         state.problems.append(node.problem("'world' must be a world type name or a mapping "
                                            "with 'type' and its parameters"))
         return True
-    root = state.root_world
+    root = state.root_world or state.world_override  # --world rebinds the whole tree
     if root is None:
         state.problems.append(include_node.problem(
             f"included tree {sub_name!r} is written for world {sub_type!r} ({where}) but the "

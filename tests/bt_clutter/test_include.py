@@ -291,3 +291,41 @@ def test_errors_of_the_root_file_itself_keep_their_own_position(write_tree):
     """)
     assert only(path).startswith(f"{path}:2:8: node 'condition' reads blackboard key "
                                  "'/nowhere' but nothing writes it")
+
+
+def test_a_slot_a_subtree_runs_and_nothing_binds_is_the_includers_to_bind(write_tree):
+    write_tree("""
+        tree: sub
+        root: {primitive: {slot: spread}}
+    """, name="sub.yaml")
+    path = write_tree("""
+        tree: t
+        world: clock
+        primitives: {work: testing.scripted}
+        root:
+          sequence:
+            - primitive: {slot: work}
+            - include: {file: sub.yaml}
+    """)
+    assert only(path) == (
+        f"{path}:7:7: included tree 'sub.yaml': its node at {path.parent / 'sub.yaml'}:2:26 "
+        "runs primitive slot 'spread', which nothing binds; bind it in this tree's "
+        "'primitives:' (spread: IMPLEMENTATION) or with --primitive spread=IMPLEMENTATION "
+        "(bound slots: work)")
+    assert load_tree(path, primitives={"spread": "testing.scripted"}).node_count == 3
+
+
+def test_with_world_an_includer_without_a_world_takes_the_rebound_one(write_tree):
+    write_tree("""
+        tree: sub
+        world: grid
+        root: success
+    """, name="sub.yaml")
+    path = write_tree("""
+        tree: t
+        root:
+          include: {file: sub.yaml}
+    """)
+    assert "the including tree names no world" in only(path)
+    assert load_tree(path, world="grid").world_type == "grid"
+    assert "not for the including tree's world 'clock'" in only(path, world="clock")
