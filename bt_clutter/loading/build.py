@@ -35,7 +35,7 @@ from bt_clutter.loading.world import check_requires, included_world
 from bt_clutter.nodes.base import resolve_keys
 from bt_clutter.params import NodeRef, ParamError, describe
 from bt_clutter.registry import Entry
-from bt_clutter.shipped import shipped_tree
+from bt_clutter.shipped import shipped_tree, shipped_tree_names
 from bt_clutter.yamlsrc import YList, YMap, YNode, YScalar, did_you_mean
 
 Stack = tuple[Path, ...]  # the files being included, outermost first (cycle check)
@@ -257,7 +257,11 @@ def include_path(state: LoadState, body: YMap, ctx: Context, path: Path) -> Path
     if key == "file":
         sub_path = path.parent / value
         if not sub_path.is_file():
-            state.problems.append(body["file"].problem(f"included file not found: {sub_path}"))
+            stem = Path(value).stem
+            hint = (f"; the shipped tree {stem!r} is included with 'tree: {stem}'"
+                    if stem in shipped_tree_names() else "")
+            state.problems.append(body["file"].problem(
+                f"included file not found: {sub_path}{hint}"))
             return None
         return sub_path
     if "/" in value or value.endswith((".yaml", ".yml")):

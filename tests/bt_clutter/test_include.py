@@ -329,3 +329,14 @@ def test_with_world_an_includer_without_a_world_takes_the_rebound_one(write_tree
     assert "the including tree names no world" in only(path)
     assert load_tree(path, world="grid").world_type == "grid"
     assert "not for the including tree's world 'clock'" in only(path, world="clock")
+
+
+def test_a_shipped_name_given_as_file_says_to_use_tree(write_tree):
+    path = write_tree("""
+        tree: t
+        root:
+          include: {file: shelf_search}
+    """)
+    assert only(path) == (f"{path}:3:19: included file not found: {path.parent / 'shelf_search'}"
+                          "; the shipped tree 'shelf_search' is included with "
+                          "'tree: shelf_search'")
