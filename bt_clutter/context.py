@@ -58,6 +58,21 @@ class Transition(NamedTuple):
     status: str
 
 
+class PrimitiveCall(NamedTuple):
+    """One execution of a primitive by a ``primitive`` node, from its plan to its end:
+    what a test of a tree checks (:mod:`bt_clutter.testing`)."""
+
+    slot: str
+    primitive: str  # the implementation bound to the slot ("testing.scripted")
+    target: Any  # what the node read from its ``target`` key (None: it names none)
+    outcome: str  # "success", "failure" (planning or execution) or "halted"
+    reason: str | None  # the FailureReason value of a failure
+    tick: int  # the tick it ended on
+    node: str  # the node's unique path
+    started: int  # the tick it planned on
+    message: str = ""  # a failure's text ("empty_grasp: scripted failure")
+
+
 T = TypeVar("T")
 
 _LEVELS = {"failed": "WARN", "halted": "WARN", "error": "ERROR", "interrupted": "WARN"}
@@ -80,6 +95,8 @@ class RunState:
     # slot -> {"executions": n, "successes": n, "failures": {reason: n}, "plan_failures": n,
     #          "errors": n}
     primitive_stats: dict[str, dict[str, Any]] = field(default_factory=dict)
+    calls: list[PrimitiveCall] = field(default_factory=list)  # every execution, as it ended
+    bindings: dict[str, str] = field(default_factory=dict)  # slot -> implementation name
     # What nodes report about their own work (planning time, plans per horizon), added
     # to the summary's metrics. Belief-side counts only: ground truth is the world's.
     metrics: dict[str, Any] = field(default_factory=dict)

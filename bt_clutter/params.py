@@ -35,7 +35,7 @@ import functools
 import math
 import types
 import typing
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, TypeVar, Union
 
@@ -121,7 +121,9 @@ class Param:
     """One parameter: its type, default (``REQUIRED`` if none) and doc.
 
     ``choices`` restricts the value; ``item_choices`` restricts every element
-    of a list; ``minimum``/``maximum`` bound a number.
+    of a list, and ``item_check`` (an element -> an error message or None) checks
+    each one by rules of its own (the loader points at the bad element);
+    ``minimum``/``maximum`` bound a number.
     """
 
     type: type | tuple[type, ...] = object
@@ -133,6 +135,7 @@ class Param:
     minimum: float | None = None
     maximum: float | None = None
     unit: str = ""  # e.g. "m", "m/s", "s": shown by ``bt-clutter nodes``
+    item_check: Callable[[Any], str | None] | None = None
 
     @property
     def required(self) -> bool:
@@ -164,6 +167,8 @@ class Param:
         """Error message for one element of a list parameter, or None."""
         if self.item_choices is not None and item not in self.item_choices:
             return choice_error(item, self.item_choices)
+        if self.item_check is not None:
+            return self.item_check(item)
         return None
 
     def default_text(self) -> str:
@@ -239,16 +244,19 @@ class _ParamInfo:
     unit: str
     choices: tuple[Any, ...] | None
     item_choices: tuple[Any, ...] | None
+    item_check: Callable[[Any], str | None] | None = None
 
 
 def param(default: Any = REQUIRED, *, doc: str = "", minimum: float | None = None,
           maximum: float | None = None, unit: str = "",
           choices: tuple[Any, ...] | None = None,
-          item_choices: tuple[Any, ...] | None = None) -> Any:
+          item_choices: tuple[Any, ...] | None = None,
+          item_check: Callable[[Any], str | None] | None = None) -> Any:
     """A dataclass field that is a parameter: its default (``REQUIRED``: none) and what
     ``Param`` says about it. The type comes from the field's annotation (``X | None``
-    accepts null; ``Literal[...]`` gives the choices)."""
-    info = _ParamInfo(doc, minimum, maximum, unit, choices, item_choices)
+    accepts null; ``Literal[...]`` gives the choices). ``item_check`` checks each
+    element of a list parameter (an error message, or None when it is fine)."""
+    info = _ParamInfo(doc, minimum, maximum, unit, choices, item_choices, item_check)
     metadata = {_PARAM: info}
     if default is REQUIRED:
         return dataclasses.field(metadata=metadata)
@@ -330,7 +338,8 @@ def params_of(cls: type[Any]) -> dict[str, Param]:
         ptype, nullable, choices = _param_type(hints[f.name])
         out[f.name] = Param(ptype, _default(f), info.doc,
                             info.choices if info.choices is not None else choices,
-                            nullable, info.item_choices, info.minimum, info.maximum, info.unit)
+                            nullable, info.item_choices, info.minimum, info.maximum, info.unit,
+                            info.item_check)
     return out
 
 

@@ -37,13 +37,17 @@ the instance from the tree's values, defaults filled, and passes it to
 step per tick (RUNNING), turns its return value into the outcome on the
 blackboard, and turns a :class:`PrimitiveFailure` into FAILURE with the reason.
 Primitives may define ``halt(robot)`` to stop the robot safely when the tree
-pre-empts them.
+pre-empts them. A primitive instance serves every node bound to its slot; one that
+keeps state per node (``testing.scripted``'s sequence of outcomes) asks
+:func:`planning_node` which node it plans for.
 """
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
-from collections.abc import Generator, Mapping
+from collections.abc import Generator, Iterator, Mapping
+from contextvars import ContextVar
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -109,11 +113,35 @@ def primitive_params(primitive: Any, values: Mapping[str, Any] | None = None) ->
     return None if params_type is None else build_params(params_type, values or {})
 
 
+_PLANNING_NODE: ContextVar[str | None] = ContextVar("bt_clutter_planning_node", default=None)
+
+
+def planning_node() -> str | None:
+    """The unique path of the tree node whose primitive is planning now (None outside
+    :func:`plan_primitive`, or when the caller named no node)."""
+    return _PLANNING_NODE.get()
+
+
+@contextlib.contextmanager
+def _planning_for(node: str | None) -> Iterator[None]:
+    token = _PLANNING_NODE.set(node)
+    try:
+        yield
+    finally:
+        _PLANNING_NODE.reset(token)
+
+
 def plan_primitive(primitive: Any, belief: Any, target: Any,
-                   values: Mapping[str, Any] | None = None) -> Plan:
+                   values: Mapping[str, Any] | None = None, node: str | None = None) -> Plan:
     """``primitive.plan`` with its parameters built from ``values`` by the framework; an
     older-form primitive (a ``params`` dict, no ``params_type``) gets them as keywords,
-    defaults filled."""
+    defaults filled. ``node`` (the calling node's path) is what :func:`planning_node`
+    returns meanwhile."""
+    with _planning_for(node):
+        return _plan(primitive, belief, target, values)
+
+
+def _plan(primitive: Any, belief: Any, target: Any, values: Mapping[str, Any] | None) -> Plan:
     params = primitive_params(primitive, values)
     if params is not None:
         result: Plan = primitive.plan(belief, target, params)

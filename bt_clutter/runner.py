@@ -248,6 +248,7 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
     try:
         loaded = load_tree(tree_path, params=params, primitives=primitives,
                            world_params=world_params, world=world_type, run=run)
+        run.bindings = dict(loaded.bindings)
         setup_nodes(loaded)
         world = make_world(loaded, scene, streams.scene_seed, gui)
         run.attach_world(world)

@@ -14,6 +14,9 @@ first: a success does not clear it, so a planner still sees a move refused
 before a fallback succeeded. Any other exception
 (a bug in the primitive) is the failure reason ``error``: the tree sees it in
 ``last_failure`` like any other failure, it is counted, and logged as an error.
+Every execution, as it ends (succeeded, failed, halted), is appended to the run's
+``calls`` (:class:`~bt_clutter.context.PrimitiveCall`: slot, target, outcome, reason,
+ticks), which tests of trees read (:mod:`bt_clutter.testing`).
 
 The primitive's ``plan`` gets its parameter dataclass built from the other params:
 :func:`~bt_clutter.primitive.plan_primitive`. At load time the node's ``on_load``
@@ -36,11 +39,13 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from py_trees.common import Status
 
+from bt_clutter.context import PrimitiveCall
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure, plan_primitive
 from bt_clutter.registry import register_node
 from bt_clutter.values import as_text, structured
+from bt_clutter.yamlsrc import YList
 
 if TYPE_CHECKING:
     from bt_clutter.loading.hooks import NodeLoad
@@ -78,15 +83,34 @@ def target_point(target: Any) -> np.ndarray | None:
 
 def bind_slot(load: NodeLoad) -> None:
     """Load hook: the options beyond ``slot``, ``target`` and ``belief`` are the bound
-    primitive's parameters (checked against its ``params``, defaults filled); the slot
-    must be bound by the time the whole tree is loaded."""
+    primitive's parameters (checked against its ``params``, defaults filled; each element
+    of a list by the parameter's ``item_choices``/``item_check``, at its position); the
+    slot must be bound by the time the whole tree is loaded."""
     slot = load.params.get("slot")
     if not isinstance(slot, str):
         return
     cls = load.primitive(slot)
     if cls is not None:
-        load.check_extra_params(getattr(cls, "params", {}) or {}, f"primitive slot {slot!r}")
+        specs = getattr(cls, "params", {}) or {}
+        owner = f"primitive slot {slot!r}"
+        load.check_extra_params(specs, owner)
+        for key, spec in specs.items():
+            check_list_items(load, key, spec, owner)
     load.use_slot(slot, load.value("slot"))
+
+
+def check_list_items(load: NodeLoad, key: str, spec: Param, owner: str) -> None:
+    """Each element of the list parameter ``key``, checked; a problem points at it."""
+    value = load.params.get(key)
+    if not isinstance(value, list) or key not in load.params or spec.check(value):
+        return
+    written = load.value(key)
+    for index, item in enumerate(value):
+        error = spec.check_item(item)
+        if error:
+            where = written.items[index] if isinstance(written, YList) \
+                and index < len(written) else written
+            load.problem(where, f"{owner}: {key}[{index}] {error}")
 
 
 @register_node(
@@ -110,6 +134,8 @@ class PrimitiveAction(Node):
         self._execution: Iterator[None] | None = None
         self._failure: PrimitiveFailure | None = None
         self._plan: Plan | None = None
+        self._target: Any = None
+        self._started = 0
 
     @staticmethod
     def display_name(params: dict[str, Any]) -> str:
@@ -138,12 +164,15 @@ class PrimitiveAction(Node):
 
     def initialise(self) -> None:
         self._execution, self._failure, self._plan = None, None, None
+        self._target, self._started = None, self.ctx.run.tick
         stats = self._stats()
         try:
             belief = self.read(self.params.get("belief", "belief"), None)
             target_key = self.params.get("target")
             target = self.read(target_key, None) if target_key else None
-            self._plan = plan_primitive(self.primitive, belief, target, self.options)
+            self._target = target
+            self._plan = plan_primitive(self.primitive, belief, target, self.options,
+                                        node=self.ctx.run.node_path(self))
             self._log_plan("planned")
             robot = self.ctx.world.robot if self.ctx.world is not None else None
             self._execution = iter(self.primitive.execute(robot, self._plan))
@@ -164,6 +193,7 @@ class PrimitiveAction(Node):
                 self.write("last_failure", None)
                 self._stats()["successes"] += 1
                 self.feedback_message = ""
+                self._record_call("success")
                 self._log_plan("succeeded")
                 return Status.SUCCESS
             except PrimitiveFailure as raised:
@@ -183,13 +213,23 @@ class PrimitiveAction(Node):
                       "target": self.read(target_key, None)}
             self.write("failed_targets", [*self.read("failed_targets", []), record])
         self._log_plan(f"failed: {failure}")
+        self._record_call("failure", failure)
         return self.fail(str(failure))
+
+    def _record_call(self, outcome: str, failure: PrimitiveFailure | None = None) -> None:
+        run = self.ctx.run
+        implementation = run.bindings.get(self.slot) or type(self.primitive).__name__
+        run.calls.append(PrimitiveCall(
+            self.slot, implementation, self._target, outcome,
+            failure.reason.value if failure else None, run.tick, run.node_path(self),
+            self._started, str(failure) if failure else ""))
 
     def terminate(self, new_status: Status) -> None:
         if new_status == Status.INVALID and self._execution is not None:
             close = getattr(self._execution, "close", None)
             self._execution = None
             self._log_plan("halted")
+            self._record_call("halted")
             if callable(close):
                 close()
             halt = getattr(self.primitive, "halt", None)
