@@ -292,11 +292,13 @@ class TreeResult:
 
     def node(self, name: str) -> str:
         """The unique path of the node ``name`` names: its path, or the end of it (its
-        name, ``grasp``, or more of it, ``grasp twice/grasp``) when only one node's ends
-        so. LookupError otherwise, listing the candidates."""
+        name, ``grasp``, or more of it, ``grasp twice/grasp``; an unnamed primitive node,
+        ``grasp(steps=3)``, also by its slot) when only one node's ends so. LookupError
+        otherwise, listing the candidates."""
         if name in self.ticked:
             return name
-        found = [p for p in self.nodes if p.endswith("/" + name)]
+        found = [p for p in self.nodes if ("/" + p).endswith("/" + name)
+                 or p.endswith(")") and p.rpartition("/")[2].startswith(name + "(")]
         if len(found) == 1:
             return found[0]
         if found:
@@ -316,6 +318,11 @@ class TreeResult:
             return [c for c in self.calls if c.slot == name]
         path = self.node(name)
         return [c for c in self.calls if c.node == path]
+
+
+def in_order(root: Any) -> list[Any]:
+    """The nodes under ``root``, each before its children (as the tree is written)."""
+    return [root, *(n for child in getattr(root, "children", []) for n in in_order(child))]
 
 
 def is_text(tree: str | Path) -> bool:
@@ -372,7 +379,7 @@ def _run(tree: str | Path, params: Mapping[str, Any] | None,
         if "loaded" not in watched:
             watched["loaded"] = loaded
             watched["nodes"] = [(loaded.paths.get(id(n), n.name), n)
-                                for n in loaded.root.iterate()]
+                                for n in in_order(loaded.root)]
             for path, _ in watched["nodes"]:
                 ticked[path] = []
         for path, node in watched["nodes"]:
