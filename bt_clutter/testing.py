@@ -209,8 +209,10 @@ def tick_lengths(outcome: Outcome, params: ScriptedParams) -> tuple[float, ...]:
 
 @register_primitive("testing.scripted", params=ScriptedParams)
 class ScriptedPrimitive:
-    """Play a script: `steps` ticks of `dt`, then success or the failure `fail`; or the
-    next of `outcomes`, one per execution of the node (the last repeats)."""
+    """A test double: a fixed outcome, or the next of `outcomes` at each execution.
+
+    A fixed outcome is `steps` ticks of `dt`, then success or the failure `fail`;
+    `outcomes` are played one per execution of the node, the last repeating."""
 
     def __init__(self) -> None:
         self.executions: dict[str | None, int] = {}  # node path -> executions planned

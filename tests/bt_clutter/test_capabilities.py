@@ -109,7 +109,7 @@ def test_the_primitive_nodes_hook_checks_options_against_the_bound_primitive(wri
     """)
     assert problems_of(path) == [
         (5, 33, "primitive slot 'spread' has no parameter 'stepz' (did you mean 'steps'?); "
-                "its parameters: steps, dt, fail, fail_in_plan"),
+                "its parameters: steps, dt, fail, fail_in_plan, outcomes"),
         (6, 25, "primitive slot 'tumble' is not bound; bind it under 'primitives:' "
                 "(bound slots: spread)")]
 
