@@ -43,7 +43,7 @@ from bt_clutter.primitive import (
     PrimitiveFailure,
     planning_node,
 )
-from bt_clutter.registry import register_primitive, register_world
+from bt_clutter.registry import Registry, register_primitive, register_world
 from bt_clutter.yamlsrc import did_you_mean
 
 if TYPE_CHECKING:
@@ -334,7 +334,7 @@ def is_text(tree: str | Path) -> bool:
 
 def run(tree: str | Path, *, params: Mapping[str, Any] | None = None,
         primitives: Mapping[str, str] | None = None, world: str | None = None,
-        seed: int = 0, max_ticks: int | None = None, registry: Any = None,
+        seed: int = 0, max_ticks: int | None = None, registry: Registry | None = None,
         on_tick: Callable[[int, LoadedTree], None] | None = None,
         folder: str | Path | None = None, name: str = "tree.yaml",
         **options: Any) -> TreeResult:
@@ -369,7 +369,7 @@ def run(tree: str | Path, *, params: Mapping[str, Any] | None = None,
 
 def _run(tree: str | Path, params: Mapping[str, Any] | None,
          primitives: Mapping[str, str] | None, world: str | None, seed: int,
-         max_ticks: int | None, registry: Any,
+         max_ticks: int | None, registry: Registry | None,
          on_tick: Callable[[int, LoadedTree], None] | None,
          options: Mapping[str, Any]) -> TreeResult:
     from bt_clutter.runner import run_tree  # the runner loads numpy and more: only now
