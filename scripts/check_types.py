@@ -8,6 +8,8 @@ layout with symlinks in a temporary directory, runs both tools there, and
 prints their findings with the repository's own paths.
 
     python scripts/check_types.py          # both; exit status non-zero on a finding
+
+mypy also checks the plugin of ``docs/primitives.md`` (``docs/examples/nudge_plugin``).
 """
 
 from __future__ import annotations
@@ -20,6 +22,10 @@ import tomllib
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+# The documentation's plugin package (docs/primitives.md), checked against the staged
+# bt_clutter as a user's package would be.
+PLUGIN = ROOT / "docs" / "examples" / "nudge_plugin"
+EXAMPLES = (PLUGIN / "nudge_plugin", PLUGIN / "tests" / "test_nudge.py")
 
 
 def stage(into: Path) -> dict[str, str]:
@@ -59,7 +65,9 @@ def main() -> int:
                    here, prefixes)
         types = run([sys.executable, "-m", "mypy", "--config-file", str(ROOT / "pyproject.toml"),
                      "-p", "bt_clutter"], here, prefixes)
-    return 1 if lint or types else 0
+        examples = run([sys.executable, "-m", "mypy", "--config-file",
+                        str(ROOT / "pyproject.toml"), *map(str, EXAMPLES)], here, prefixes)
+    return 1 if lint or types or examples else 0
 
 
 if __name__ == "__main__":

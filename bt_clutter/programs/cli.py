@@ -530,6 +530,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench = sub.add_parser("bench", help="benchmarks that print figures")
     _mount(bench.add_subparsers(dest="bench", required=True), BENCHMARKS, "bench")
     bench.set_defaults(func=cmd_module)
+
+    from bt_clutter.programs.init_plugin import add_parser as add_init_parser
+    add_init_parser(sub)
     return parser
 
 

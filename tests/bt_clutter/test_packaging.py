@@ -48,7 +48,9 @@ def test_wheel_holds_only_bt_clutter_and_its_trees(wheel: Path) -> None:
                      "bt_clutter/perception/tabletop.py", "bt_clutter/primitives/pick_drop.py",
                      "bt_clutter/trees/contexts/default.yaml",
                      "bt_clutter/trees/subtrees/horizon.yaml",
-                     "bt_clutter/cooccurrence/lbp.py", "bt_clutter/py.typed"):
+                     "bt_clutter/cooccurrence/lbp.py", "bt_clutter/py.typed",
+                     "bt_clutter/programs/plugin_template/pyproject.toml.tmpl",
+                     "bt_clutter/programs/plugin_template/PACKAGE/nudge.py.tmpl"):
         assert expected in names
     entry_points = next(n for n in names if n.endswith("entry_points.txt"))
     text = zipfile.ZipFile(wheel).read(entry_points).decode()

@@ -1,0 +1,1 @@
+"""A bt-clutter plugin: primitives registered through the ``bt_clutter.plugins`` entry point."""
