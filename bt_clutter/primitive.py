@@ -16,7 +16,7 @@ the instance from the tree's values, defaults filled, and passes it to
         end: np.ndarray
         params: NudgeParams
 
-    @register_primitive("x.nudge", params=NudgeParams)
+    @register_primitive("x.nudge", params=NudgeParams, requires=(HasArm,))
     class Nudge:
         def plan(self, belief, target, params: NudgeParams) -> NudgePlan:
             if target is None:
@@ -26,12 +26,20 @@ the instance from the tree's values, defaults filled, and passes it to
             return NudgePlan("x.nudge", target, start=start, end=end, params=params)
 
         def execute(self, robot: ArmRobot, plan: NudgePlan) -> Execution:
+            yield from robot.close_gripper(grasp=False)  # ArmRobot's methods only
             yield from robot.move_to(plan.start)   # one tree tick per yield
             yield from robot.move_to(plan.end)
+            yield from robot.go_home()
             return {"moved": True}                 # optional outcome
 
+        def halt(self, robot: ArmRobot) -> None:   # optional: on pre-emption
+            robot.halt()
+
 ``plan`` never touches the world, so it is unit-tested on hand-made beliefs
-(``Nudge().plan(belief, target, NudgeParams(distance=0.1))``).
+(``Nudge().plan(belief, target, NudgeParams(distance=0.1))``). A complete,
+type-checked version of this example, and the tutorial from an empty folder to an
+installed plugin, are in ``docs/primitives.md`` (``docs/examples/arm_push.py``;
+``bt-clutter init plugin DIR`` writes a plugin package to start from).
 ``execute`` is a generator: the generic tree node
 (:class:`bt_clutter.nodes.primitive_action.PrimitiveAction`) advances it by one
 step per tick (RUNNING), turns its return value into the outcome on the

@@ -25,7 +25,8 @@ ROOT = Path(__file__).resolve().parents[1]
 # The documentation's plugin package (docs/primitives.md), checked against the staged
 # bt_clutter as a user's package would be.
 PLUGIN = ROOT / "docs" / "examples" / "nudge_plugin"
-EXAMPLES = (PLUGIN / "nudge_plugin", PLUGIN / "tests" / "test_nudge.py")
+EXAMPLES = (PLUGIN / "nudge_plugin", PLUGIN / "tests" / "test_nudge.py",
+            ROOT / "docs" / "examples" / "arm_push.py")
 
 
 def stage(into: Path) -> dict[str, str]:

@@ -101,6 +101,7 @@ def run_page(page: str, folder: Path, fresh: Iterator[Path]) -> dict[str, object
     found = blocks(page)
     for block in found:
         if block.title:
+            (folder / block.title).parent.mkdir(parents=True, exist_ok=True)
             (folder / block.title).write_text(block.text, encoding="utf-8")
     namespace: dict[str, object] = {"__name__": f"docs_{Path(page).stem.replace('-', '_')}"}
     with inside(folder):
