@@ -52,6 +52,9 @@ validation:
     unrecognized_links: warn
 not_in_nav: |
   /results/log/*.md
+# The tutorial's example files (docs/primitives.md shows them): sources, not pages.
+exclude_docs: |
+  /examples/
 nav:
   - Home: index.md
   - Getting started: getting-started.md
