@@ -9,6 +9,7 @@ import sys
 from pathlib import Path
 
 import pytest
+import setuptools
 
 from bt_clutter.programs.cli import main
 from bt_clutter.programs.init_plugin import plugin_files
@@ -61,6 +62,9 @@ def test_unusable_names_are_refused(tmp_path: Path, capsys, name: str, message: 
 def test_the_plugin_installs_passes_its_test_and_runs_its_tree(tmp_path: Path) -> None:
     """As a user would: init, pip install (offline, no build isolation), then its own test
     and ``bt-clutter run`` from the plugin's folder; the package comes from the install."""
+    version = tuple(int(part) for part in setuptools.__version__.split(".")[:2])
+    assert version >= (70, 1), ("an offline wheel build needs setuptools >= 70.1 (the test "
+                                f"extra: pip install -e '.[test]'), found {setuptools.__version__}")
     plugin, site = tmp_path / "my-prims", tmp_path / "site"
     assert main(["init", "plugin", str(plugin)]) == 0
     install = subprocess.run(
