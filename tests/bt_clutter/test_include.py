@@ -186,7 +186,7 @@ def test_included_primitives_fill_only_the_slots_the_includer_leaves_free(
         write_tree, monkeypatch, tmp_path):
     write_tree("""
         from bt_clutter.testing import ScriptedPrimitive as Mine
-    """, name="my_prims.py")
+    """, name="include_doubles.py")
     monkeypatch.syspath_prepend(str(tmp_path))
     write_tree("""
         tree: sub
@@ -200,11 +200,11 @@ def test_included_primitives_fill_only_the_slots_the_includer_leaves_free(
     path = write_tree("""
         tree: t
         world: clock
-        primitives: {work: "my_prims:Mine"}
+        primitives: {work: "include_doubles:Mine"}
         root:
           include: {file: sub.yaml}
     """)
-    assert load_tree(path).bindings == {"work": "my_prims:Mine", "other": "testing.scripted"}
+    assert load_tree(path).bindings == {"work": "include_doubles:Mine", "other": "testing.scripted"}
 
 
 # ------------------------------------------------------------- wiring errors and remap
