@@ -11,6 +11,13 @@ from bt_clutter.loader import load_tree
 from bt_clutter.shipped import shipped_tree_names, tree_path, trees_dir
 from bt_clutter.yamlsrc import SourceFileError
 
+# A tree with no world whose root is the subtree ``sub.yaml`` beside it.
+INCLUDES_SUB = """
+    tree: t
+    root:
+      include: {file: sub.yaml}
+"""
+
 
 def problems(path, **kwargs) -> list[str]:
     with pytest.raises(SourceFileError) as info:
@@ -105,11 +112,7 @@ def test_file_stays_relative_to_the_including_file(write_tree, tmp_path, monkeyp
         tree: sub
         root: success
     """, name="parts/sub.yaml")
-    path = write_tree("""
-        tree: t
-        root:
-          include: {file: sub.yaml}
-    """, name="parts/main.yaml")
+    path = write_tree(INCLUDES_SUB, name="parts/main.yaml")
     monkeypatch.chdir(tmp_path)
     assert load_tree(path).node_count == 1
 
@@ -293,19 +296,16 @@ def test_errors_of_the_root_file_itself_keep_their_own_position(write_tree):
                                  "'/nowhere' but nothing writes it")
 
 
-def test_a_slot_a_subtree_runs_and_nothing_binds_is_the_includers_to_bind(write_tree):
+def test_a_slot_a_subtree_runs_and_nothing_binds_is_the_includers_to_bind(write_tree,
+                                                                             clock_tree):
     write_tree("""
         tree: sub
         root: {primitive: {slot: spread}}
     """, name="sub.yaml")
-    path = write_tree("""
-        tree: t
-        world: clock
-        primitives: {work: testing.scripted}
-        root:
-          sequence:
-            - primitive: {slot: work}
-            - include: {file: sub.yaml}
+    path = clock_tree("""
+        sequence:
+          - primitive: {slot: work}
+          - include: {file: sub.yaml}
     """)
     assert only(path) == (
         f"{path}:7:7: included tree 'sub.yaml': its node at {path.parent / 'sub.yaml'}:2:26 "
@@ -321,11 +321,7 @@ def test_with_world_an_includer_without_a_world_takes_the_rebound_one(write_tree
         world: grid
         root: success
     """, name="sub.yaml")
-    path = write_tree("""
-        tree: t
-        root:
-          include: {file: sub.yaml}
-    """)
+    path = write_tree(INCLUDES_SUB)
     assert "the including tree names no world" in only(path)
     assert load_tree(path, world="grid").world_type == "grid"
     assert "not for the including tree's world 'clock'" in only(path, world="clock")
