@@ -27,7 +27,7 @@ def test_every_file_the_page_shows_is_the_example_file() -> None:
         assert text == source.read_text(encoding="utf-8"), f"{title} differs from {source}"
 
 
-@pytest.mark.slow
+@pytest.mark.sim
 def test_the_arm_example_pushes_a_brick_on_the_tabletop(monkeypatch: pytest.MonkeyPatch) -> None:
     """``arm_push.PushX`` through the real ArmRobot: brick 0 ends further along +X."""
     monkeypatch.syspath_prepend(str(EXAMPLES))
