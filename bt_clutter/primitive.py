@@ -82,6 +82,42 @@ class FailureReason(StrEnum):
     DROPPED = "dropped"
 
 
+# The kinds of target a primitive acts on; a primitive class declares the ones it accepts
+# in ``targets`` (listed by ``bt-clutter nodes``; the loader checks a reference written in
+# the tree against them). A tree gives a target as a blackboard key (its kind known only
+# when the tree runs) or as a reference written in place: ``{object: ID}`` is an
+# ``object``, ``{object: target}`` the ``target``.
+TARGET_KINDS: dict[str, str] = {
+    "move": "a planned move (the shelf planner's Move or its dict, from the blackboard)",
+    "object": "a perceived object of the belief: {object: ID}, or its box",
+    "target": "the search target, once perceived: {object: target}",
+    "tray_record": "what a remove to the holding tray returned (its slot and size)",
+    "brick": "a perceived brick of the tabletop belief",
+    "region": "a perceived region of bricks (tabletop)",
+    "perturbation": "a chosen perturbation (a region and how to disturb it)",
+    "action": "a contextual-search action (a cell of the grid, or an object of the shelf)",
+    "none": "no target: the primitive chooses from the belief",
+}
+
+
+def reference_kind(reference: Any) -> str | None:
+    """The kind of a target reference written in a tree (``{object: target}`` ->
+    ``target``, ``{object: 3}`` -> ``object``), None when it is no reference."""
+    if not isinstance(reference, Mapping) or set(reference) != {"object"}:
+        return None
+    ident = reference["object"]
+    if ident == "target":
+        return "target"
+    if isinstance(ident, int) and not isinstance(ident, bool):
+        return "object"
+    return None
+
+
+def accepted_targets(primitive: Any) -> tuple[str, ...]:
+    """The target kinds a primitive (class or instance) declares; () when it says none."""
+    return tuple(getattr(primitive, "targets", ()) or ())
+
+
 # What ``execute`` returns: a generator yielding once per tick, returning an outcome.
 Execution = Generator[None, None, Any]
 

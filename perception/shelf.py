@@ -33,7 +33,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from bt_clutter.beliefs.frames import CameraFrame
-from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelGrid
+from bt_clutter.beliefs.shelf import TARGET_ID, ObjectBox, ShelfBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
@@ -233,7 +233,7 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
                     and extent[2] <= t_size[2] + float(prm["target_size_tolerance"]))
             if fits and pixels >= int(prm["min_target_pixels"]):
                 if target is None or pixels > target.points:
-                    target = ObjectBox(-1, box_lo, box_hi, lo, hi, color, pixels, occluded,
+                    target = ObjectBox(TARGET_ID, box_lo, box_hi, lo, hi, color, pixels, occluded,
                                        False, is_target=True)
                 continue
             if fits:

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
+from bt_clutter.beliefs.shelf import TARGET_ID, TARGET_WORD, Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
@@ -53,6 +53,29 @@ def as_move(target: Any) -> Move:
             raise PrimitiveFailure(FailureReason.NO_TARGET, f"not a shelf move: {exc}") from None
     raise PrimitiveFailure(FailureReason.NO_TARGET,
                            f"a shelf primitive needs a move, got {type(target).__name__}")
+
+
+def object_reference(belief: ShelfBelief, target: Any) -> ObjectBox | None:
+    """The box a target reference names, or None when ``target`` is no reference.
+
+    A reference is ``{object: target}`` (the search target, once seen) or
+    ``{object: ID}`` (a perceived object by its id in this belief; the target's is
+    :data:`~bt_clutter.beliefs.shelf.TARGET_ID`), as a tree writes it
+    (``primitive: {slot: remove, target: {object: target}}``) or a node puts it
+    on the blackboard. A move (``source``) or a tray record (``tray_slot``) is not one."""
+    if not isinstance(target, dict) or "object" not in target or target.keys() & {
+            "source", "tray_slot", "kind"}:
+        return None
+    ident = target["object"]
+    if ident == TARGET_WORD:
+        ident = TARGET_ID
+    if isinstance(ident, bool) or not isinstance(ident, int | np.integer):
+        raise PrimitiveFailure(FailureReason.NO_TARGET,
+                               f"an object reference names an id or {TARGET_WORD!r}, got {ident!r}")
+    try:
+        return belief.object(int(ident))
+    except KeyError as exc:
+        raise PrimitiveFailure(FailureReason.NO_TARGET, str(exc.args[0])) from None
 
 
 def find_object(belief: ShelfBelief, lo: Any, hi: Any,
@@ -99,21 +122,25 @@ def front_grasp(lo: np.ndarray, hi: np.ndarray, support_z: float, hand: FrontHan
     return FrontGrasp(x, float((lo[1] + hi[1]) / 2.0), z, float(hi[1] - lo[1]), outside, out)
 
 
+def label(box: ObjectBox) -> str:
+    """How messages name a perceived box: ``the target`` or ``object ID``."""
+    return "the target" if box.is_target else f"object {box.id}"
+
+
 def check_path(belief: ShelfBelief, moving: ObjectBox, rects: np.ndarray,
                what: str, layout: ShelfLayout = SHELF) -> None:
     """``COLLISION`` (before moving) when footprints ``rects`` meet another object's box
     or the shelf's walls."""
     if len(rects) and rects_overlap(rects, wall_rects(layout)).any():
         raise PrimitiveFailure(FailureReason.COLLISION, f"{what} would hit the shelf's wall")
-    others = [o for o in belief.objects if o.id != moving.id]
-    if belief.target is not None:
-        others.append(belief.target)
+    # Every perceived box but the moving one (the target too, unless it is the one moved).
+    others = [o for o in belief.perceived if o.id != moving.id]
     if not others or len(rects) == 0:
         return
     boxes = box_rects(np.array([o.lo for o in others]), np.array([o.hi for o in others]))
     hit = rects_overlap(rects, boxes).any(axis=0)
     if hit.any():
-        names = ", ".join(f"object {others[i].id}" for i in np.flatnonzero(hit))
+        names = ", ".join(label(others[i]) for i in np.flatnonzero(hit))
         raise PrimitiveFailure(FailureReason.COLLISION, f"{what} would hit {names}")
 
 

@@ -130,6 +130,8 @@ class PushPlan(Plan):
 class Push(ArmPrimitive):
     """Push a shelf object sideways with the edge-on hand (planned push or fallback)."""
 
+    targets = ("move",)
+
     def plan(self, belief: Any, target: Any, params: PushParams) -> PushPlan:
         belief = require_shelf_belief(belief)
         move = as_move(target)

@@ -54,6 +54,8 @@ from bt_clutter.registry import register_primitive
 class Relocate(ArmPrimitive):
     """Pick a shelf object from the front and place it at the move's destination."""
 
+    targets = ("move",)
+
     def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> PickPlacePlan:
         belief = require_shelf_belief(belief)
         move = as_move(target)

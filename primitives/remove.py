@@ -53,6 +53,8 @@ from bt_clutter.primitives._shelf import (
     find_object,
     footprint_conflict,
     front_grasp,
+    label,
+    object_reference,
     require_shelf_belief,
 )
 from bt_clutter.registry import register_primitive
@@ -74,8 +76,16 @@ def tray_contents(robot: Any) -> dict[int, dict[str, Any]]:
 
 
 def resolve_object(belief: ShelfBelief, target: Any) -> ObjectBox:
-    """The object a remove names: a move, a move's dict, an object id or an ObjectBox."""
+    """The object a remove names: a move, a move's dict, an object id, an ObjectBox or a
+    reference (``{object: target}``, ``{object: ID}``: :func:`object_reference`)."""
+    named = object_reference(belief, target)
+    if named is not None:
+        return named
     if isinstance(target, ObjectBox):
+        if target.is_target:
+            if belief.target is None:
+                raise PrimitiveFailure(FailureReason.NO_TARGET, "the target is not seen")
+            return belief.target
         return find_object(belief, target.lo, target.hi)
     if isinstance(target, int | np.integer) and not isinstance(target, bool):
         try:
@@ -88,7 +98,8 @@ def resolve_object(belief: ShelfBelief, target: Any) -> ObjectBox:
     if isinstance(target, Move):
         return find_object(belief, target.source_lo, target.source_hi)
     raise PrimitiveFailure(FailureReason.NO_TARGET,
-                           f"remove needs a move or an object, got {type(target).__name__}")
+                           "remove needs a move, an object or {object: target}, got "
+                           f"{type(target).__name__}")
 
 
 # The hand waits and retreats this far in front of an object on the tray (m).
@@ -153,19 +164,21 @@ class RemovePlan(PickPlacePlan):
 class Remove(ArmPrimitive):
     """Take a shelf object out to the farthest free slot of the holding tray."""
 
+    targets = ("move", "object", "target")
+
     def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> RemovePlan:
         belief = require_shelf_belief(belief)
         obj = resolve_object(belief, target)
         if obj.width > max_width(params):
             raise PrimitiveFailure(FailureReason.BLOCKED,
-                                   f"object {obj.id} is too wide for the gripper")
+                                   f"{label(obj)} is too wide for the gripper")
         pitched = ""
         if params.check_collisions:  # only the reach: the tray is no shelf place
             src = front_grasp(obj.lo, obj.hi, belief.support_z)
 
             def reach(hand: FrontHand) -> None:
                 check_path(belief, obj, grasp_rects(hand, SHELF.front_x, src.x, src.y, src.width),
-                           f"the hand reaching for object {obj.id}")
+                           f"the hand reaching for {label(obj)}")
 
             reach(FRONT_HAND)
             pitched = footprint_conflict(lambda: reach(PITCHED_HAND))
@@ -189,11 +202,12 @@ class Remove(ArmPrimitive):
         lift = plan.params.lift
         # Carried across in front of the tray (at the slot's retreat), then in along +X:
         # across at the pulled-out depth, the held object would sweep the tray's slots.
-        yield from pick_and_place(robot, plan, pick_place_poses(plan)[:3] + [
+        width = yield from pick_and_place(robot, plan, pick_place_poses(plan)[:3] + [
             ("in front of the tray slot", dst.point(x=dst.outside_x, dz=lift), 0.0),
             ("the tray slot", dst.point(dz=lift), 0.0)], carried_to(plan.source, dst), dst)
         record = {"object": plan.object, "tray_slot": slot,
-                  "size": [float(v) for v in plan.size], "from": plan.from_xy}
+                  "size": [float(v) for v in plan.size], "from": plan.from_xy,
+                  "grasp_width": float(width)}  # sensed as the fingers closed on it
         tray[slot] = record
         if plan.params.return_home:
             yield from robot.go_home()

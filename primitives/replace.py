@@ -56,6 +56,8 @@ class ReplacePlan(PickPlacePlan):
 class Replace(ArmPrimitive):
     """Take an object from the holding tray back onto a free shelf pose."""
 
+    targets = ("move", "tray_record")
+
     def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> ReplacePlan:
         belief = require_shelf_belief(belief)
         target = record_of_move(target)

@@ -33,6 +33,10 @@ FREE = 0
 OCCUPIED = 1
 HIDDEN = 2
 STATE_NAMES = ("free", "occupied", "hidden")
+# The search target's id in every belief that sees it (perceived objects are 0, 1, ...).
+TARGET_ID = -1
+# What a tree writes for the target in a target reference: ``target: {object: target}``.
+TARGET_WORD = "target"
 
 
 @dataclass(frozen=True)
@@ -215,8 +219,10 @@ class ShelfBelief:
     box_lo: np.ndarray  # (3,) planning bounding box (support extent, up to the grid's top)
     box_hi: np.ndarray
     camera_eye: np.ndarray  # (3,) camera position in the world (from the frame's view matrix)
-    objects: list[ObjectBox] = field(default_factory=list)  # not the target
-    target: ObjectBox | None = None  # the target, when perception sees it
+    # The objects that are not the target: what the search planner may move out of its way.
+    objects: list[ObjectBox] = field(default_factory=list)
+    # The target when perception sees it: a box like the others, id TARGET_ID, is_target.
+    target: ObjectBox | None = None
     voxels: VoxelBelief | None = None
     cloud: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # downsampled object cloud
     cloud_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
@@ -226,6 +232,11 @@ class ShelfBelief:
     @property
     def target_visible(self) -> bool:
         return self.target is not None
+
+    @property
+    def perceived(self) -> list[ObjectBox]:
+        """Every perceived box: the objects, then the target when seen (what a hand may hit)."""
+        return [*self.objects, *([self.target] if self.target is not None else [])]
 
     def log_to(self, recorder: Any, max_free: int = 4000) -> None:
         """Fig. 3.10's perception panels: the cloud and the support, the planning box, the
@@ -271,7 +282,10 @@ class ShelfBelief:
                 recorder.clear(f"world/belief/voxels/{name}")
 
     def object(self, object_id: int) -> ObjectBox:
-        for o in self.objects:
+        """The perceived box ``object_id``; :data:`TARGET_ID` is the target, when seen."""
+        for o in self.perceived:
             if o.id == object_id:
                 return o
+        if object_id == TARGET_ID:
+            raise KeyError("the target is not seen")
         raise KeyError(f"no object {object_id} in the belief")

@@ -8,7 +8,9 @@ halts the robot when the tree pre-empts the primitive. A
 :class:`~bt_clutter.primitive.PrimitiveFailure` becomes FAILURE with its
 reason as the feedback message, written to ``last_failure`` for the tree to
 branch on (a later success clears it) and counted per slot for the run's metrics.
-A primitive given a ``target`` also appends ``{slot, reason, target}`` to
+``target`` names a blackboard key, or is a target reference written in the tree and
+passed as it is (``target: {object: target}``, the shelf search's target once seen;
+``{object: 3}``, a perceived object by id). A primitive given a ``target`` also appends ``{slot, reason, target}`` to
 ``failed_targets``, the run's record of what failed on which target, oldest
 first: a success does not clear it, so a planner still sees a move refused
 before a fallback succeeded. Any other exception
@@ -42,7 +44,14 @@ from py_trees.common import Status
 from bt_clutter.context import PrimitiveCall
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
-from bt_clutter.primitive import FailureReason, Plan, PrimitiveFailure, plan_primitive
+from bt_clutter.primitive import (
+    FailureReason,
+    Plan,
+    PrimitiveFailure,
+    accepted_targets,
+    plan_primitive,
+    reference_kind,
+)
 from bt_clutter.registry import register_node
 from bt_clutter.values import as_text, structured
 from bt_clutter.yamlsrc import YList
@@ -89,6 +98,7 @@ def bind_slot(load: NodeLoad) -> None:
     slot = load.params.get("slot")
     if not isinstance(slot, str):
         return
+    check_reference(load)
     cls = load.primitive(slot)
     if cls is not None:
         specs = getattr(cls, "params", {}) or {}
@@ -96,7 +106,27 @@ def bind_slot(load: NodeLoad) -> None:
         load.check_extra_params(specs, owner)
         for key, spec in specs.items():
             check_list_items(load, key, spec, owner)
+        check_target_kind(load, slot, cls)
     load.use_slot(slot, load.value("slot"))
+
+
+def check_reference(load: NodeLoad) -> None:
+    """A ``target`` written as a mapping must be a target reference."""
+    target = load.params.get("target")
+    if isinstance(target, dict) and reference_kind(target) is None:
+        load.problem(load.value("target"), "a target reference is {object: target} (the "
+                     f"search target) or {{object: ID}} (a perceived object), got {target!r}")
+
+
+def check_target_kind(load: NodeLoad, slot: str, cls: type) -> None:
+    """A reference written in the tree, of a kind the bound primitive does not take."""
+    kind = reference_kind(load.params.get("target"))
+    accepted = accepted_targets(cls)
+    if kind is None or not accepted or kind in accepted:
+        return
+    load.problem(load.value("target"), f"primitive slot {slot!r} takes targets "
+                 f"{', '.join(accepted)}; {{object: {load.params['target']['object']}}} "
+                 f"is a{'n' if kind[0] in 'aeiou' else ''} {kind}")
 
 
 def check_list_items(load: NodeLoad, key: str, spec: Param, owner: str) -> None:
@@ -117,7 +147,9 @@ def check_list_items(load: NodeLoad, key: str, spec: Param, owner: str) -> None:
     "primitive",
     params={
         "slot": Param(str, doc="primitive slot bound in the tree's `primitives:` section"),
-        "target": Param(str, None, "blackboard key holding the target (null: the primitive picks)"),
+        "target": Param((str, dict), None, "blackboard key holding the target, or a target "
+                        "reference written in the tree ({object: target}: the search target; "
+                        "{object: ID}: a perceived object); null: the primitive picks"),
         "belief": Param(str, "belief", "blackboard key holding the belief"),
     },
     reads=("$belief?", "$target", "failed_targets?"),
@@ -144,6 +176,13 @@ class PrimitiveAction(Node):
                             if k not in ("slot", "target", "belief") and v is not None)
         return f"{params.get('slot')}({options})" if options else str(params.get("slot"))
 
+    def _target_value(self) -> Any:
+        """The target: a reference written in the tree as it is, else the blackboard key's value."""
+        target = self.params.get("target")
+        if isinstance(target, dict):
+            return dict(target)
+        return self.read(target, None) if target else None
+
     @property
     def primitive(self) -> Any:
         return self.ctx.primitives[self.slot]
@@ -168,8 +207,7 @@ class PrimitiveAction(Node):
         stats = self._stats()
         try:
             belief = self.read(self.params.get("belief", "belief"), None)
-            target_key = self.params.get("target")
-            target = self.read(target_key, None) if target_key else None
+            target = self._target_value()
             self._target = target
             self._plan = plan_primitive(self.primitive, belief, target, self.options,
                                         node=self.ctx.run.node_path(self))
@@ -207,10 +245,9 @@ class PrimitiveAction(Node):
         counts = self._stats()["failures"]
         counts[failure.reason.value] = counts.get(failure.reason.value, 0) + 1
         self.write("last_failure", failure.reason.value)
-        target_key = self.params.get("target")
-        if target_key:
+        if self.params.get("target"):
             record = {"slot": self.slot, "reason": failure.reason.value,
-                      "target": self.read(target_key, None)}
+                      "target": self._target_value()}
             self.write("failed_targets", [*self.read("failed_targets", []), record])
         self._log_plan(f"failed: {failure}")
         self._record_call("failure", failure)

@@ -351,6 +351,7 @@ def cmd_render(args: argparse.Namespace) -> int:
 def node_records(kinds: Sequence[str]) -> list[dict[str, Any]]:
     """Every registered entry of ``kinds`` as plain JSON data."""
     from bt_clutter.params import json_value
+    from bt_clutter.primitive import accepted_targets
     from bt_clutter.registry import default_registry
 
     registry = default_registry()
@@ -384,6 +385,8 @@ def node_records(kinds: Sequence[str]) -> list[dict[str, Any]]:
                 **({"requires": [c.__name__ for c in entry.requires]} if entry.requires else {}),
                 **({"provides": [c.__name__ for c in entry.provides]} if entry.provides else {}),
                 **({"worlds": list(entry.worlds)} if entry.worlds else {}),
+                **({"targets": list(accepted_targets(entry.target))}
+                   if kind == "primitive" and accepted_targets(entry.target) else {}),
             })
     return records
 
@@ -412,6 +415,8 @@ def cmd_nodes(args: argparse.Namespace) -> int:
                 print(f"    reads: {', '.join(rec['reads'])}")
             if rec["writes"]:
                 print(f"    writes: {', '.join(rec['writes'])}")
+            if rec.get("targets"):  # the target kinds a primitive accepts
+                print(f"    targets: {', '.join(rec['targets'])}")
             for what in ("requires", "provides", "worlds"):  # capabilities; a pipeline's worlds
                 if rec.get(what):
                     print(f"    {what}: {', '.join(rec[what])}")

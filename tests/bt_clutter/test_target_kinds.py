@@ -1,0 +1,67 @@
+"""Target kinds: what each primitive declares, how `nodes` lists it, what the loader checks."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import pytest
+
+from bt_clutter.loader import load_tree
+from bt_clutter.primitive import TARGET_KINDS, accepted_targets, reference_kind
+from bt_clutter.programs.cli import main
+from bt_clutter.registry import default_registry
+from bt_clutter.yamlsrc import SourceFileError
+
+
+def problems_of(path: Any) -> list[tuple[int, int, str]]:
+    with pytest.raises(SourceFileError) as exc:
+        load_tree(path)
+    return [(p.line, p.col, p.message) for p in exc.value.problems]
+
+
+def test_references_have_a_kind_and_other_mappings_none():
+    assert reference_kind({"object": "target"}) == "target"
+    assert reference_kind({"object": 3}) == "object"
+    assert reference_kind({"object": True}) is None
+    assert reference_kind({"object": 1, "kind": "pick"}) is None
+    assert reference_kind("move") is None
+
+
+def test_the_shelf_primitives_declare_known_target_kinds():
+    entries = default_registry().entries("primitive")
+    declared = {name: accepted_targets(entries[name].target) for name in
+                ("shelf_search.relocate", "shelf_search.push", "shelf_search.remove",
+                 "shelf_search.replace")}
+    assert declared["shelf_search.remove"] == ("move", "object", "target")
+    assert declared["shelf_search.relocate"] == ("move",)
+    assert all(set(kinds) <= set(TARGET_KINDS) for kinds in declared.values())
+
+
+def test_nodes_lists_the_targets_in_text_and_json(capsys):
+    assert main(["nodes", "--kind", "primitive"]) == 0
+    text = capsys.readouterr().out
+    block = text.split("\nshelf_search.remove — ")[1].split("\nshelf_search.")[0]
+    assert "    targets: move, object, target" in block
+    assert main(["nodes", "--kind", "primitive", "--json"]) == 0
+    records = {r["name"]: r for r in json.loads(capsys.readouterr().out)}
+    assert records["shelf_search.remove"]["targets"] == ["move", "object", "target"]
+    assert records["shelf_search.push"]["targets"] == ["move"]
+
+
+def test_a_reference_of_a_kind_the_primitive_does_not_take_is_refused_at_it(write_tree):
+    path = write_tree("""
+        tree: t
+        world: {type: shelf}
+        primitives: {relocate: shelf_search.relocate, remove: shelf_search.remove}
+        root:
+          sequence:
+            - primitive: {slot: remove, target: {object: target}}
+            - primitive: {slot: relocate, target: {object: target}}
+            - primitive: {slot: remove, target: {thing: 2}}
+    """)
+    assert problems_of(path) == [
+        (7, 43, "primitive slot 'relocate' takes targets move; {object: target} is a target"),
+        (8, 41, "a target reference is {object: target} (the search target) or {object: ID} "
+                "(a perceived object), got {'thing': 2}")]
+
