@@ -347,6 +347,7 @@ class ShelfWorld(PybulletWorld):
             "lost_objects": where.count("lost"),
             "knocked_over": tilted,
             "on_tray": where.count("tray"),
+            "target_on_tray": where[self.scene.target_index] == "tray",
             "shelf_collisions": self._counts["shelf_collisions"],
             "shelf_contact_ticks": self._counts["collision_ticks"],
             "moved_objects": sum(

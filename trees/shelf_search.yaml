@@ -35,6 +35,7 @@ params:
   k_v: 50               # destinations per object
   min_gain: 0.10        # adaptive: a plan revealing less (fraction of samples) raises the horizon
   tray: true            # also plan removes to the holding tray (false: the thesis' pick / push)
+  keep_tray_slots: 0    # tray slots no remove of the search uses (fetch.yaml keeps one)
   grasp_width: 0.074    # widest perceived box (m) to pick (0.068: the hand's opening less 12 mm)
   keep_hidden_movable: true     # a place never hides or blocks an object hidden now either
   keep_pushes_reversible: true  # a push the hand cannot undo (against a wall): last resort
@@ -70,7 +71,8 @@ root:
                   children:
                     - plan_shelf_search: {planner: $planner, max_horizon: $max_horizon,
                                           k_t: $k_t, k_v: $k_v, min_gain: $min_gain,
-                                          tray: $tray, max_grasp_width: $grasp_width,
+                                          tray: $tray, keep_tray_slots: $keep_tray_slots,
+                                          max_grasp_width: $grasp_width,
                                           keep_hidden_movable: $keep_hidden_movable,
                                           keep_pushes_reversible: $keep_pushes_reversible,
                                           thesis_last_resort: $thesis_last_resort,

@@ -1,4 +1,4 @@
-"""Task-specific node types (sorting, exploration, shelf search), registered through :data:`PLUGIN`."""
+"""Task-specific node types (sorting, exploration, shelf search and fetch), registered through :data:`PLUGIN`."""
 
 PLUGIN = {
     "bt_clutter.tasks.sorting": {"node": ["table_clear", "region_is", "region_larger",
@@ -7,5 +7,6 @@ PLUGIN = {
     "bt_clutter.tasks.exploration": {"node": ["plan_exploration", "explored"]},
     "bt_clutter.tasks.shelf": {"node": ["plan_shelf_search", "target_found", "move_is",
                                         "move_landed"]},
+    "bt_clutter.tasks.fetch": {"node": ["plan_target_clearance", "target_fetched"]},
     "bt_clutter.tasks.contextual": {"node": ["plan_search", "target_visible", "learn_categories"]},
 }

@@ -90,6 +90,9 @@ class PlanShelfSearchParams:
                                     "its object still at the source) this search")
     tray: bool = param(True, doc="also plan removes to the world's holding tray, while it has "
                        "free slots (beyond the thesis' pick / push; false: the thesis' moves)")
+    keep_tray_slots: int = param(0, doc="tray slots never planned for a remove (kept free for "
+                                 "what comes after the search: fetch.yaml keeps one for the "
+                                 "target)", minimum=0)
     search: SearchParams = group(SearchParams)
 
 
@@ -171,7 +174,8 @@ class PlanShelfSearch(Node):
         items = tuple(TrayItem(int(slot), (float(r["size"][0]), float(r["size"][1]),
                                            float(r["size"][2])))
                       for slot, r in sorted(contents.items()))
-        return {"tray_layout": tray, "tray_slots": max(0, tray.slots - len(contents)),
+        free = tray.slots - len(contents) - self.settings.keep_tray_slots
+        return {"tray_layout": tray, "tray_slots": max(0, free),
                 "tray_items": items}
 
     def _log(self, result: ShelfPlan, problem: SearchProblem) -> None:

@@ -65,3 +65,8 @@ def test_a_reference_of_a_kind_the_primitive_does_not_take_is_refused_at_it(writ
         (8, 41, "a target reference is {object: target} (the search target) or {object: ID} "
                 "(a perceived object), got {'thing': 2}")]
 
+
+
+def test_fetch_loads_with_its_target_reference():
+    loaded = load_tree("fetch")
+    assert set(loaded.bindings) == {"relocate", "push", "remove", "replace"}

@@ -1,0 +1,94 @@
+tree: fetch
+doc: |
+  Search the shelf for the target, then fetch it to the holding tray (thesis 4.6's
+  "seen and retrieved"). Runs the shipped shelf_search (included by name, keeping
+  one tray slot free for the target) until perception sees the target. Then clears
+  the target's grasp path: plan_target_clearance takes the search planner's moves
+  (picks, sideways pushes, removes to the tray, with the same placement rules) and
+  the objective "the target's grasp path is clear" instead of "samples revealed" -
+  of the valid moves of the objects standing in the front hand's path to the
+  target (fingers, housing, wrist), the one leaving the fewest there, a remove
+  first on ties; an object in the path that cannot be moved now makes what hides
+  or blocks it the next to clear. Each move is executed and observed, for at most
+  $clear_moves moves. Then removes the target ({object: target}) to the holding
+  tray with shelf_search.remove, observes, and checks from what the robot senses
+  that it has it: the gripper closed on an object of the target's width (and never
+  opened on nothing while carrying it), and the shelf camera no longer sees the
+  target on the shelf (the camera does not see the tray). Metrics:
+  target_fetched (1 when that check passes: what the robot senses), and the
+  world's ground truth target_on_tray (for experiments only).
+world: {type: shelf, objects: 4, target_depth: 1}
+primitives:
+  relocate: shelf_search.relocate
+  push: shelf_search.push
+  remove: shelf_search.remove
+  replace: shelf_search.replace
+params:
+  max_moves: 10         # the search's moves (executed or attempted) before giving up
+  clear_moves: 4        # moves clearing the target's grasp path before giving up
+  grasp_width: 0.074    # widest perceived box (m) to pick
+  fetch_attempts: 2     # removes of the target tried (each after a fresh observation)
+blackboard: {target_clear: false, plan: []}
+root:
+  sequence:
+    name: search, clear the way, fetch
+    memory: true
+    children:
+      - include:
+          tree: shelf_search
+          name: search until the target is seen
+          params: {max_moves: $max_moves, grasp_width: $grasp_width, keep_tray_slots: 1}
+          remap: {belief: belief}   # the search's observations are this tree's belief
+      - repeat_until:
+          name: clear the target's grasp path
+          max: $clear_moves
+          condition:
+            sequence:
+              memory: false
+              children:
+                - observe: {pipeline: shelf}
+                - plan_target_clearance: {max_grasp_width: $grasp_width}
+                - condition: {name: path clear, key: target_clear}
+          child:
+            sequence:
+              name: one clearing move
+              memory: true
+              children:
+                - condition: {name: a move is planned, key: plan}
+                - for_each:
+                    name: execute the move
+                    items: plan
+                    as: move
+                    child:
+                      selector:
+                        name: pick, remove or push
+                        memory: true
+                        children:
+                          - sequence:
+                              memory: true
+                              children:
+                                - move_is: {kind: remove}
+                                - primitive: {slot: remove, target: move, max_width: $grasp_width}
+                          - sequence:
+                              memory: true
+                              children:
+                                - move_is: {kind: pick}
+                                - primitive: {slot: relocate, target: move,
+                                              max_width: $grasp_width}
+                          - sequence:
+                              name: push (planned, or where a pick failed)
+                              memory: true
+                              children:
+                                - observe: {pipeline: shelf}
+                                - primitive: {slot: push, target: move}
+      - retry:
+          name: fetch the target
+          attempts: $fetch_attempts
+          child:
+            sequence:
+              memory: true
+              children:
+                - observe: {pipeline: shelf}
+                - primitive: {slot: remove, target: {object: target}, max_width: $grasp_width}
+      - observe: {pipeline: shelf}
+      - target_fetched
