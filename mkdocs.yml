@@ -68,6 +68,7 @@ nav:
       - Sorting in clutter: tasks/sorting.md
       - Exploration in clutter: tasks/exploration.md
       - Object search on a shelf: tasks/shelf-search.md
+      - Fetch after search: tasks/fetch.md
       - Contextual object search: tasks/contextual-search.md
   - How it works:
       - Sorting: methods/sorting.md

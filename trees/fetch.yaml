@@ -9,8 +9,9 @@ doc: |
   of the valid moves of the objects standing in the front hand's path to the
   target (fingers, housing, wrist), the one leaving the fewest there, a remove
   first on ties; an object in the path that cannot be moved now makes what hides
-  or blocks it the next to clear. Each move is executed and observed, for at most
-  $clear_moves moves. Then removes the target ({object: target}) to the holding
+  or blocks it the next to clear. Each step observes, plans and executes one move,
+  for at most $clear_steps steps (the last one finds the path clear); a step with
+  no move that helps fails with the planner's reason. Then removes the target ({object: target}) to the holding
   tray with shelf_search.remove, observes, and checks from what the robot senses
   that it has it: the gripper closed on an object of the target's width (and never
   opened on nothing while carrying it), and the shelf camera no longer sees the
@@ -25,10 +26,11 @@ primitives:
   replace: shelf_search.replace
 params:
   max_moves: 10         # the search's moves (executed or attempted) before giving up
-  clear_moves: 4        # moves clearing the target's grasp path before giving up
+  clear_steps: 5        # clearing steps (observe, plan, one move) before giving up; the
+                        # last one only finds the path clear
   grasp_width: 0.074    # widest perceived box (m) to pick
   fetch_attempts: 2     # removes of the target tried (each after a fresh observation)
-blackboard: {target_clear: false, plan: []}
+blackboard: {target_clear: false}
 root:
   sequence:
     name: search, clear the way, fetch
@@ -41,20 +43,15 @@ root:
           remap: {belief: belief}   # the search's observations are this tree's belief
       - repeat_until:
           name: clear the target's grasp path
-          max: $clear_moves
-          condition:
+          max: $clear_steps
+          condition: {condition: {name: path clear, key: target_clear}}
+          child:
             sequence:
-              memory: false
+              name: one clearing step
+              memory: true
               children:
                 - observe: {pipeline: shelf}
                 - plan_target_clearance: {max_grasp_width: $grasp_width}
-                - condition: {name: path clear, key: target_clear}
-          child:
-            sequence:
-              name: one clearing move
-              memory: true
-              children:
-                - condition: {name: a move is planned, key: plan}
                 - for_each:
                     name: execute the move
                     items: plan

@@ -14,8 +14,8 @@
   the target's narrower side and its footprint's diagonal, the target turned any way
   about the vertical, give or take ``width_tolerance``; and the remove's carry checks
   the fingers never opened on nothing on the way), and the shelf camera no longer
-  sees the target on the shelf. Writes run metric ``target_fetched`` (also 0 on
-  failure).
+  sees the target on the shelf. Writes run metric ``target_fetched`` (0 from the
+  start of the run, 1 once the check passes).
 """
 
 from __future__ import annotations
@@ -110,6 +110,12 @@ class TargetFetchedParams:
         "no longer sees the target on the shelf.",
 )
 class TargetFetched(Node):
+    def __init__(self, name: str, ctx: Any, **params: Any) -> None:
+        super().__init__(name, ctx, **params)
+        # 0 until the check passes, also in a run that never gets here (the search or the
+        # clearing failed first).
+        ctx.run.metrics.setdefault("target_fetched", 0)
+
     def update(self) -> Status:
         tolerance = build_params(TargetFetchedParams, self.params).width_tolerance
         self.ctx.run.metrics["target_fetched"] = 0

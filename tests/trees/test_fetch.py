@@ -1,0 +1,29 @@
+"""The fetch tree end to end: search the shelf, clear the target's grasp path, take it to the
+tray and check by sensing that the robot has it."""
+
+from __future__ import annotations
+
+import pytest
+
+from bt_clutter.loader import load_tree
+from bt_clutter.runner import run_tree
+
+
+def test_fetch_includes_the_shipped_search_and_keeps_a_tray_slot():
+    loaded = load_tree("fetch")
+    names = [b.name for b in loaded.root.iterate()]
+    assert "search until the target is seen" in names
+    assert "clear the target's grasp path" in names and "target_fetched" in names
+    assert loaded.world_type == "shelf"
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_seed_1_fetches_the_target_to_the_tray():
+    summary = run_tree("fetch", seed=1)
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert m["target_fetched"] == 1  # what the robot sensed ...
+    assert m["target_on_tray"] is True  # ... and the ground truth agrees
+    assert m["dropped_objects"] == 0 and m["knocked_over"] == 0
+    assert m["removals"] >= 1
