@@ -70,3 +70,17 @@ def test_a_reference_of_a_kind_the_primitive_does_not_take_is_refused_at_it(writ
 def test_fetch_loads_with_its_target_reference():
     loaded = load_tree("fetch")
     assert set(loaded.bindings) == {"relocate", "push", "remove", "replace"}
+
+
+def test_a_reference_reaches_the_primitive_as_written():
+    from bt_clutter import testing
+
+    result = testing.run("""
+tree: t
+world: clock
+primitives: {remove: testing.scripted}
+root:
+  primitive: {slot: remove, target: {object: target}}
+""")
+    assert result.status == "success"
+    assert [c.target for c in result.calls] == [{"object": "target"}]
