@@ -10,8 +10,9 @@ an object in the way by the objective **"the target's grasp path is clear"**:
 the fewest objects left in the path after the move, then the least of the moved
 object's footprint left in it (a wide object pushed part of the way out is
 progress: the next step pushes it further), removes to the tray first on ties;
-a push against a side wall (which the hand could not push back) only when
-nothing else clears as much. An object in the way that cannot be moved
+a push against a side wall (which the hand could not push back, and which
+walls the object in where no further push fits) only when it leaves fewer
+objects in the path than every other move. An object in the way that cannot be moved
 now (itself hidden or blocked) makes what hides or blocks it the next thing to
 clear, one level at a time. The target itself is never moved by this plan.
 
@@ -110,7 +111,8 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams,
                    rng: np.random.Generator) -> ShelfPlan:
     """One move that clears the target's grasp path most (see the module docstring). With
     ``keep_pushes_reversible``, a push against a side wall is the last resort: taken only
-    when it leaves fewer objects in the path than any other move."""
+    when it leaves fewer objects in the path than any other move (not for a part of the
+    way out: the object would stand walled in where no further push fits)."""
     t0 = time.perf_counter()
     if belief.target is None:
         return ShelfPlan((), 0.0, 0, 0, 1, exhausted=True, reason=NOT_SEEN)
@@ -132,7 +134,7 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams,
     if params.push.keep_pushes_reversible and (best is None or best[0][0] > 0):
         bold = clearance_problem(belief, params.updated(keep_pushes_reversible=False), rng)
         alt = _best_move(bold, blockers)
-        if alt is not None and (best is None or alt[0][:2] < best[0][:2]):
+        if alt is not None and (best is None or alt[0][0] < best[0][0]):
             best, chosen = alt, bold
     if best is None:
         names = ", ".join(f"object {problem.objects[i].id}" for i in in_path)
