@@ -10,7 +10,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-if ! ldconfig -p 2>/dev/null | grep -q 'libusb-1.0.so.0'; then
+# grep without -q reads all of ldconfig's output: -q would stop at the first match,
+# ldconfig would die of SIGPIPE, and pipefail would call the library missing.
+if ! ldconfig -p 2>/dev/null | grep 'libusb-1.0.so.0' >/dev/null; then
     echo "setup: installing libusb-1.0-0 (needed by open3d)" >&2
     if [ "$(id -u)" = 0 ]; then SUDO=""; else SUDO="sudo"; fi
     $SUDO apt-get update -qq
@@ -25,7 +27,7 @@ fi
 if ! .venv/bin/python -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))'; then
     echo "setup: warning: requirements.lock is for Python 3.11, .venv has $(.venv/bin/python -V)" >&2
 fi
-if ! .venv/bin/python -c "import bt_clutter, py_trees, pybullet, open3d, rerun, rich, pytest, hypothesis, importlinter, mypy, build, ray, mkdocs, material, mkdocstrings, mkdocstrings_handlers.python, include_markdown" 2>/dev/null \
+if ! .venv/bin/python -c "import bt_clutter, py_trees, pybullet, open3d, rerun, rich, pytest, hypothesis, importlinter, mypy, build, ray, mkdocs, material, mkdocstrings, mkdocstrings_handlers.python, mkdocs_include_markdown_plugin" 2>/dev/null \
    || [ pyproject.toml -nt .venv/.installed ] || [ requirements.lock -nt .venv/.installed ]; then
     echo "setup: installing bt-clutter and its dependencies into .venv" >&2
     if ! { .venv/bin/python -m pip install -q --upgrade pip &&
