@@ -45,6 +45,9 @@ from bt_clutter.cooccurrence.evidence import Evidence
 
 Cell = tuple[int, int]
 TARGET_LABEL = "target"
+# A move as the robot tried it: (kind, the object's label, from cell, to cell), -1 for
+# the second gripper (remove: to -1; replace: from -1).
+MoveKey = tuple[str, str, int, int]
 
 
 class CellStatus(IntEnum):
@@ -76,6 +79,9 @@ class SearchState:
     # Cells the robot can put an object into (None: all). The grid's robot reaches every
     # cell; the shelf's Panda only the front row (issue 13), so its moves go there.
     placeable: frozenset[int] | None = None
+    # Moves the robot refused or failed (:meth:`move_key`): the planners do not propose
+    # them again while the same object stands in the same place (issue 24).
+    refused: frozenset[MoveKey] = frozenset()
 
     @classmethod
     def empty(cls, rows: int, cols: int, target_category: int = 1,
@@ -128,6 +134,26 @@ class SearchState:
                 if self.status[i] != CellStatus.FREE:
                     break
         return out
+
+    def move_key(self, kind: str, cells: tuple[int, ...]) -> MoveKey | None:
+        """What identifies a move for the refusal memory: its kind, the object it moves
+        and the places it moves between; None for no move or no object there."""
+        if kind == "relocate":
+            src, dst = cells
+        elif kind == "remove":
+            src, dst = cells[0], -1
+        elif kind == "replace":
+            if self.held is None:
+                return None
+            return (kind, self.held, -1, int(cells[0]))
+        else:
+            return None
+        label = self.occupants.get(int(src))
+        return None if label is None else (kind, label, int(src), int(dst))
+
+    def allows(self, kind: str, cells: tuple[int, ...]) -> bool:
+        """False for a move the robot has refused or failed before (:attr:`refused`)."""
+        return not self.refused or self.move_key(kind, cells) not in self.refused
 
     def visible_free(self) -> list[int]:
         """Free cells nothing stands in front of (destinations of relocate/replace)."""

@@ -86,13 +86,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Protocol
 
 import numpy as np
 
 from bt_clutter.beliefs.contextual import ContextualBelief
-from bt_clutter.beliefs.search_state import CellStatus, SearchState
+from bt_clutter.beliefs.search_state import CellStatus, MoveKey, SearchState
 from bt_clutter.cooccurrence.evidence import Evidence
 
 PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-sc-per-action",
@@ -264,13 +264,15 @@ def move_out(state: SearchState, src: int, p_y: np.ndarray | None) -> Action | N
 
     Relocate to a visible free cell of another column that hides nothing unknown
     (deepest first); else remove when the gripper is free; else relocate where it
-    hides the least."""
+    hides the least. Moves the robot refused before (:meth:`SearchState.allows`) are
+    left out."""
     col = _column(state, src)
-    dsts = [d for d in state.destinations() if _column(state, d) != col]
+    dsts = [d for d in state.destinations()
+            if _column(state, d) != col and state.allows("relocate", (src, d))]
     ranked = sorted(dsts, key=lambda d: (destination_cost(state, d, p_y), -d // state.cols, d))
     if ranked and destination_cost(state, ranked[0], p_y) == 0.0:
         return Action("relocate", (src, ranked[0]))
-    if state.held is None:
+    if state.held is None and state.allows("remove", (src,)):
         return Action("remove", (src,))
     if ranked:
         return Action("relocate", (src, ranked[0]))
@@ -297,7 +299,7 @@ def valid_moves(state: SearchState) -> list[Action]:
         out += [Action("remove", (s,)) for s in state.visible_objects()]
     else:
         out += [Action("replace", (d,)) for d in free]
-    return out
+    return [a for a in out if state.allows(a.kind, a.cells)]
 
 
 def prep_moves(state: SearchState) -> list[Action]:
@@ -310,7 +312,7 @@ def prep_moves(state: SearchState) -> list[Action]:
                 if _column(state, d) != _column(state, s)]
         if state.held is None:
             out.append(Action("remove", (s,)))
-    return out
+    return [a for a in out if state.allows(a.kind, a.cells)]
 
 
 def informative_moves(state: SearchState, p_y: np.ndarray | None) -> list[tuple[Action, list[int]]]:
@@ -411,7 +413,8 @@ BRANCHES: tuple[str, ...] = ("first", "threshold", "gain", "fallback")
 def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon: int = 1,
                 rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
                 max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
-                max_categorized: int = 0, categorize_cost: float = 0.0) -> Decision:
+                max_categorized: int = 0, categorize_cost: float = 0.0,
+                refused: frozenset[MoveKey] = frozenset()) -> Decision:
     """One branch of Algorithm 2's decision (the tree's ``plan_search`` node).
 
     ``first``: contextual planners' forced first categorization (before anything
@@ -421,7 +424,8 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     ``fallback``: reveal the likeliest cell when no horizon helps (contextual).
     ``max_categorized`` > 0 stops categorizing once that many objects are
     categorized (default: the planner's own limit, :func:`categorize_limit`);
-    ``categorize_cost`` is subtracted from categorize gains in the gain branch.
+    ``categorize_cost`` is subtracted from categorize gains in the gain branch;
+    ``refused`` moves (:meth:`SearchState.move_key`) are never proposed.
     A decision without actions means the branch does not apply or found nothing."""
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
@@ -431,6 +435,8 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     solves0 = belief.solver.stats.solves
     fallbacks0 = belief.solver.stats.nonconverged
     state = belief.state
+    if refused:
+        state = replace(state, refused=state.refused | refused)
 
     def done(actions: Sequence[Action], gain: float, name: str, alts: Sequence[Action] = (),
              exhausted: bool = False) -> Decision:
@@ -489,7 +495,7 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
         g = gains.reveal_gain(order)
         cands.append((_with_gain(moves, g), g))
     if branch == "fallback":
-        return _fallback(belief, done, cands)
+        return _fallback(state, belief.p_y, done, cands)
     positive = [c for c in cands if c[1] > MIN_GAIN]
     if positive:
         # largest gain; among equal gains the shorter plan, then categorize first
@@ -498,10 +504,9 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     return done((), max((g for _, g in cands), default=0.0), "none", _ranked(cands))
 
 
-def _fallback(belief: ContextualBelief, done: Done, cands: list[tuple[tuple[Action, ...], float]]
-              ) -> Decision:
+def _fallback(state: SearchState, p_y: np.ndarray, done: Done,
+              cands: list[tuple[tuple[Action, ...], float]]) -> Decision:
     """No positive gain at any horizon: reveal the likeliest cell, else the best move."""
-    state, p_y = belief.state, belief.p_y
     for cell in np.argsort(-p_y, kind="stable"):
         if p_y[cell] <= 0:
             break
@@ -537,7 +542,7 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
            rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
            max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
            use_threshold: bool = True, max_categorized: int = 0,
-           categorize_cost: float = 0.0) -> Decision:
+           categorize_cost: float = 0.0, refused: frozenset[MoveKey] = frozenset()) -> Decision:
     """One planning step of ``planner`` at ``horizon``: the branches in the tree's order.
 
     A decision with no actions and ``exhausted`` False means "no positive gain
@@ -546,7 +551,7 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
     kw: dict[str, Any] = {"horizon": horizon, "rng": rng, "threshold": threshold,
                           "max_horizon": max_horizon, "target_outcome": target_outcome,
                           "max_categorized": max_categorized,
-                          "categorize_cost": categorize_cost}
+                          "categorize_cost": categorize_cost, "refused": refused}
     seconds, solves, fallbacks = 0.0, 0, 0
     d: Decision | None = None
     branches = ["first", "threshold", "gain"] if use_threshold else ["first", "gain"]

@@ -34,6 +34,7 @@ from py_trees.common import Status
 
 from bt_clutter.beliefs.contextual import ContextualBelief, as_contextual
 from bt_clutter.beliefs.contextual_pictures import action_image
+from bt_clutter.beliefs.search_state import MoveKey, SearchState
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import build_params, param
 from bt_clutter.planners.contextual import (
@@ -70,6 +71,25 @@ def categorizer_seconds(primitive: Any, objects: int = 1) -> float:
         value, _ = integrate.quad(lambda t: 1.0 - float(dist.cdf(t)) ** k, 0.0, np.inf)
         return float(value)
     return 0.0
+
+
+MOVE_SLOTS = ("relocate", "remove", "replace")
+
+
+def failed_move_key(state: SearchState, record: dict[str, Any]) -> MoveKey | None:
+    """The move a ``failed_targets`` record names, in ``state`` (None: not a move, or its
+    object is no longer where it was)."""
+    kind, target = record.get("slot"), record.get("target")
+    if kind not in MOVE_SLOTS or not isinstance(target, list | tuple) or not target:
+        return None
+    try:
+        cells = [target] if not isinstance(target[0], list | tuple) else list(target)
+        indices = tuple(state.index((int(c[0]), int(c[1]))) for c in cells)
+    except (TypeError, ValueError, IndexError):
+        return None
+    if len(indices) != (2 if kind == "relocate" else 1):
+        return None
+    return state.move_key(str(kind), indices)
 
 
 def _contextual(node: Node) -> ContextualBelief | None:
@@ -114,9 +134,12 @@ class PlanSearchParams:
 @register_node(
     "plan_search",
     params=PlanSearchParams,
-    reads=("belief", "horizon"),
-    writes=("action_kind", "action_target", "action_gain", "plan_ready", "decision_ms"),
-    doc="One branch of Algorithm 2: write the action it chooses, or FAIL when it has none.",
+    reads=("belief", "horizon", "failed_targets?", "refused_moves?"),
+    writes=("action_kind", "action_target", "action_gain", "plan_ready", "decision_ms",
+            "refused_moves"),
+    doc="One branch of Algorithm 2: write the action it chooses, or FAIL when it has none. "
+        "A move the robot refused or failed is not proposed again for the same object "
+        "in the same place.",
 )
 class PlanSearch(Node):
     def update(self) -> Status:
@@ -129,7 +152,8 @@ class PlanSearch(Node):
         d = plan_branch(belief, o.planner, branch, horizon=horizon, rng=self.ctx.node_rng(self),
                         threshold=o.threshold, max_horizon=o.max_horizon,
                         target_outcome=o.target_outcome, max_categorized=o.max_categorized,
-                        categorize_cost=self._categorize_cost(o))
+                        categorize_cost=self._categorize_cost(o),
+                        refused=self._refused(belief))
         self._count(d, horizon)
         action = d.action
         if action is None:
@@ -145,6 +169,29 @@ class PlanSearch(Node):
         self.write("plan_ready", True)
         self._log(belief, d)
         return Status.SUCCESS
+
+    def _refused(self, belief: ContextualBelief) -> frozenset[MoveKey]:
+        """The moves the robot refused or failed so far, as :meth:`SearchState.move_key`s.
+
+        Read from ``failed_targets`` (every primitive failure with its slot and target).
+        A new failure is resolved to the object then at its source cell, once, by the
+        first ``plan_search`` to see it, and kept in ``refused_moves`` so every branch
+        agrees: the object and the place, not the cells alone, make the move (the same
+        object moved elsewhere, or another object in that place, may be tried)."""
+        records = [r for r in self.read("failed_targets", None) or () if isinstance(r, dict)]
+        memory = self.read("refused_moves", None)
+        if not isinstance(memory, dict):
+            memory = {"failures": 0, "moves": []}
+        moves = [list(m) for m in memory.get("moves", [])]
+        seen = int(memory.get("failures", 0))
+        if len(records) > seen:
+            for record in records[seen:]:
+                key = failed_move_key(belief.state, record)
+                if key is not None and list(key) not in moves:
+                    moves.append(list(key))
+            self.write("refused_moves", {"failures": len(records), "moves": moves})
+            self.ctx.run.metrics["refused_moves"] = len(moves)
+        return frozenset((str(k), str(label), int(a), int(b)) for k, label, a, b in moves)
 
     def _categorize_cost(self, o: PlanSearchParams) -> float:
         price = o.time_cost

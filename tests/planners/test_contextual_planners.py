@@ -179,3 +179,60 @@ def test_a_categorization_cost_is_charged_against_its_gain() -> None:
             assert a.gain == pytest.approx(same.gain - 0.25)
     costly = decide(b, "contextual-sc-per-action", use_threshold=False, categorize_cost=10.0)
     assert costly.action.is_move
+
+
+def test_a_refused_move_is_not_proposed_again_for_that_object_there() -> None:
+    """The refusal memory (issue 24): a move the robot refused is left out of every
+    planner's candidates while the same object stands in the same place."""
+    s = SearchState.empty(3, 3, target_category=CSTAR).observed(
+        free=[(0, 1), (0, 2), (1, 2), (2, 2)], objects={(0, 0): "a", (1, 1): "b"})
+    first = decide(belief(s), "move-only", rng=RNG(0)).action
+    assert (first.kind, first.cells) == ("relocate", (0, 8))
+    key = s.move_key("relocate", first.cells)
+    assert key == ("relocate", "a", 0, 8)
+    refused = frozenset({key})
+    for planner in ("move-only", "random", "contextual-mc"):
+        for seed in range(5):
+            d = decide_adaptive(belief(s), planner, rng=RNG(seed), refused=refused)
+            assert d.actions, planner
+            assert all(s.move_key(a.kind, a.cells) != key for a in d.actions), planner
+    again = decide(belief(s), "move-only", rng=RNG(0), refused=refused).action
+    assert again.cells[0] == 0 and again.cells != (0, 8)  # still column 0, another way
+    # the same cells hold another object after "a" is gone: that one may be tried
+    other = s.relocated(0, 2).relocated(4, 0)
+    assert other.object_at(0).label == "b"
+    assert replace_refused(other, refused).allows("relocate", (0, 8))
+    assert not replace_refused(s, refused).allows("relocate", (0, 8))
+
+
+def test_everything_refused_leaves_no_move() -> None:
+    s = SearchState.empty(1, 2, target_category=CSTAR).observed(free=[(0, 1)],
+                                                                objects={(0, 0): "a"})
+    keys = frozenset(k for a in valid_moves(s) if (k := s.move_key(a.kind, a.cells)))
+    assert keys == {("relocate", "a", 0, 1), ("remove", "a", 0, -1)}
+    assert valid_moves(replace_refused(s, keys)) == []
+    assert move_out(replace_refused(s, keys), 0, None) is None
+
+
+def replace_refused(s: SearchState, keys: frozenset) -> SearchState:
+    from dataclasses import replace
+
+    return replace(s, refused=keys)
+
+
+def test_failed_targets_records_name_the_move_and_its_object() -> None:
+    from bt_clutter.tasks.contextual import failed_move_key
+
+    s = SearchState.empty(3, 3, target_category=CSTAR).observed(
+        free=[(0, 1), (0, 2)], objects={(0, 0): "a"})
+    assert failed_move_key(s, {"slot": "relocate", "target": [[0, 0], [0, 2]]}) == \
+        ("relocate", "a", 0, 2)
+    assert failed_move_key(s, {"slot": "remove", "target": [0, 0]}) == ("remove", "a", 0, -1)
+    held = s.removed(0)
+    assert failed_move_key(held, {"slot": "replace", "target": [0, 1]}) == \
+        ("replace", "a", -1, 1)
+    # not a move, an empty place, a malformed target: nothing to remember
+    assert failed_move_key(s, {"slot": "categorize", "target": [[0, 0]]}) is None
+    assert failed_move_key(s, {"slot": "remove", "target": [0, 1]}) is None
+    assert failed_move_key(s, {"slot": "relocate", "target": [0, 0]}) is None
+    assert failed_move_key(s, {"slot": "remove", "target": "x"}) is None

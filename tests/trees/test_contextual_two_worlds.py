@@ -122,3 +122,18 @@ def test_the_cloud_categorizer_stays_available_behind_the_slot_on_the_shelf() ->
     assert m["photographs"] == 4 and m["categorize_cost"] > 0
     assert m["service_seconds"] == pytest.approx(m["categorize_latency_s"])
     assert s["sim_time_s"] > m["service_seconds"]  # the crowd's minutes count on the clock
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_a_refused_move_is_not_planned_again_on_the_three_row_shelf() -> None:
+    """Issue 24: with three rows and the target at depth 2, seed 8 planned the same
+    relocation 299 times, each refused for a collision, until "no progress after 300
+    iterations". Every failure now enters the refusal memory once, and the search finds
+    the target with other moves."""
+    s = run_tree(TREE, world_type="shelf", seed=8,
+                 world_params={"rows": 3, "target_depth": 2})
+    failures = sum(sum(p["failures"].values()) for p in s["primitives"].values())
+    assert s["status"] == "success", s["reason"]
+    assert s["metrics"]["target_found"]
+    assert 0 < failures == s["metrics"]["refused_moves"] <= 6
