@@ -16,10 +16,16 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
+from mkdocs.plugins import event_priority
+
 ROOT = Path(__file__).resolve().parents[1]
 STAGE = ROOT / "build" / "docs-stage"
 
 
+# First among the plugins: mkdocstrings' python handler resolves its ``paths`` (a glob)
+# when it starts, and a stage that does not exist yet (a fresh clone) is silently
+# replaced by the project folder, whose ``bt_clutter/`` has no ``sim`` subpackage.
+@event_priority(100)
 def on_config(config: Any, **_: Any) -> Any:
     mapping = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"][
         "package-dir"]
