@@ -82,6 +82,7 @@ nav:
       - Shelf search: results/shelf.md
       - Contextual search (grid): results/contextual.md
       - Contextual search (shelf): results/contextual-shelf.md
+      - Loopy BP accuracy: contextual-accuracy.md
   - Reference:
       - Contracts: contracts.md
       - Tree files: tree-format.md
