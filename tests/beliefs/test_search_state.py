@@ -70,3 +70,11 @@ def test_target_and_render() -> None:
     s2 = s.observed(free=[], objects={(1, 0): "target"})
     assert s2.target_visible and s2.target_cell == 3
     assert s.with_category("obj2", 4).render().splitlines()[0] == "? ? 4"
+
+
+def test_a_free_cell_behind_an_object_is_not_visible() -> None:
+    """Column 2 was seen free to obj2; an object put into its front cell hides the cell
+    behind it again: not a destination, not visible."""
+    s = first_view().relocated(0, 2)
+    assert s.status[5] == CellStatus.FREE and not s.is_visible(5)
+    assert s.visible_free() == [0, 1] and 5 not in s.destinations()

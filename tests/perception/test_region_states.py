@@ -13,6 +13,9 @@ def test_states():
     assert region_state(0.0192, [1, 1], one * 2) == RegionState.CLUTTERED
     assert region_state(0.0384, [1, 1], one * 2) == RegionState.PILED
     assert region_state(PILE_HEIGHT + 1e-4, [0, 0], one * 2) == RegionState.PILED
+    # a pile is higher than PILE_HEIGHT (the rule is strict): exactly at it is not one
+    assert region_state(PILE_HEIGHT, [0, 0], one * 2) == RegionState.UNCLUTTERED
+    assert region_state(PILE_HEIGHT, [1, 0], one * 2) == RegionState.CLUTTERED
     # One brick of a known footprint is a pile only above a brick-on-its-side height.
     assert region_state(PILE_HEIGHT + 1e-4, [0], one) == RegionState.UNCLUTTERED
     assert region_state(0.0384, [0], one) == RegionState.PILED

@@ -126,3 +126,35 @@ def test_replace_and_empty_reveals_have_zero_gain() -> None:
     b = ContextualBelief.create(state(), MODEL, method="exact")
     assert GainModel(b).reveal_gain([]) == 0.0
     assert Evidence().key() == ((), ())
+
+
+def test_a_two_cell_reveal_conditions_the_second_cell_on_the_first() -> None:
+    """Eq. 4.7's chain: the second revealed cell is occupied with P(first free, second
+    occupied), not P(first free) P(second occupied), and the unseen cells left over
+    keep H(Y | outcome) > 0, so a wrong weighting changes the gain (a grid where
+    every outcome leaves H = 0 cannot tell)."""
+    s = SearchState.empty(3, 3, target_category=3).observed(
+        free=[(0, 1), (1, 1)], objects={(0, 0): "obj0", (0, 2): "obj2", (2, 1): "obj1"})
+    s = s.with_category("obj1", 3).with_category("obj2", 1)
+    assert s.reveal_order(0) == [3, 6] and s.unseen_cells() == [3, 5, 6, 8]
+    g = GainModel(ContextualBelief.create(s, MODEL, method="exact"))
+    mrf = grid_mrf(MODEL, s.rows, s.cols)
+    x, p = exact_distribution(mrf, s.evidence().allowed(mrf.n_vars, mrf.n_states))
+    joint = p[(x[:, 3] == 0) & (x[:, 6] > 0)].sum()
+    marginal = p[x[:, 3] == 0].sum() * p[x[:, 6] > 0].sum()
+    assert abs(joint - marginal) > 1e-3  # the two cells are correlated here
+    outcomes = {name: prob for name, prob, _ in g.reveal_outcomes([3, 6])}
+    assert outcomes["6 occupied"] == pytest.approx(joint, abs=1e-9)
+    assert outcomes["all free"] == pytest.approx(p[(x[:, 3] == 0) & (x[:, 6] == 0)].sum())
+    assert all(h > 1e-3 for _, _, h in g.reveal_outcomes([3, 6]))
+    assert g.reveal_gain([3, 6]) == pytest.approx(brute_reveal(s, [3, 6]), abs=1e-9)
+
+
+def test_categorize_gain_of_a_moved_object_is_about_its_origin() -> None:
+    """The MRF variable of an object is the cell it was first seen in (its origin),
+    wherever it stands now: categorizing it conditions that variable."""
+    s = state().relocated(0, 1)
+    assert s.object_at(1).origin == 0
+    g = GainModel(ContextualBelief.create(s, MODEL, method="exact"))
+    assert g.categorize_gain(1) == pytest.approx(brute_categorize(s, 1), abs=1e-9)
+    assert g.categorize_gain(1) > 1e-3

@@ -236,3 +236,44 @@ def test_failed_targets_records_name_the_move_and_its_object() -> None:
     assert failed_move_key(s, {"slot": "remove", "target": [0, 1]}) is None
     assert failed_move_key(s, {"slot": "relocate", "target": [0, 0]}) is None
     assert failed_move_key(s, {"slot": "remove", "target": "x"}) is None
+
+
+def test_the_threshold_branch_fires_only_above_the_threshold() -> None:
+    """Algorithm 2: reveal the likeliest cell when its P_Y *exceeds* the threshold."""
+    from bt_clutter.planners.contextual import plan_branch
+
+    b = belief(front_row(free_cols=(4,)).with_category("obj0", CSTAR))
+    top = float(b.p_y.max())
+    at = plan_branch(b, "contextual-mc", "threshold", threshold=top)
+    assert not at.actions
+    above = plan_branch(b, "contextual-mc", "threshold", threshold=float(np.nextafter(top, 0)))
+    assert above.actions and above.branch == "threshold"
+    assert int(np.argmax(b.p_y)) in b.state.reveal_order(above.actions[-1].cells[0])
+
+
+def test_max_categorized_stops_categorizing_for_every_planner() -> None:
+    from bt_clutter.planners.contextual import plan_branch
+
+    b = belief(front_row(free_cols=(4,)).with_category("obj0", FOOD))
+    free = plan_branch(b, "contextual-mc", "gain", max_categorized=0)
+    assert any(a.kind == "categorize" for a in (*free.actions, *free.alternatives))
+    capped = plan_branch(b, "contextual-mc", "gain", max_categorized=1)
+    assert all(a.kind != "categorize" for a in (*capped.actions, *capped.alternatives))
+
+
+def test_categorizing_an_object_updates_the_belief_to_the_new_evidence() -> None:
+    """``with_categories`` re-infers from the new state's evidence: the object's origin
+    variable is fixed to its category and the marginals are the exact ones given it."""
+    from bt_clutter.cooccurrence.exact import exact_marginals
+    from bt_clutter.cooccurrence.mrf import grid_mrf
+
+    s = SearchState.empty(2, 3, target_category=CSTAR).observed(
+        free=[(0, 1), (1, 1)], objects={(0, 0): "a", (0, 2): "b"})
+    b = ContextualBelief.create(s, MODEL, method="exact")
+    after = b.with_categories({"a": "Breakfast Food"})
+    new = after.state.evidence()
+    mrf = grid_mrf(MODEL, 2, 3)
+    expected = exact_marginals(mrf, new.allowed(mrf.n_vars, mrf.n_states))
+    assert after.inference.marginals[0, FOOD] == pytest.approx(1.0)
+    assert np.allclose(after.inference.marginals, expected, atol=1e-9)
+    assert not np.allclose(after.p_y, b.p_y, atol=1e-6)

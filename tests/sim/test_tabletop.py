@@ -183,6 +183,8 @@ def test_escaped_and_fallen_bricks_are_lost_and_the_episode_goes_on(world):
     m = world.metrics()
     assert m["lost_objects"] == 2
     assert m["remaining_on_table"] == 2
+    # the thesis' failures (Table 2.1): empty grasps + double grasps + lost objects
+    assert m["empty_grasps"] == m["double_grasps"] == 0 and m["failures"] == 2
     where = world.truth_where()
     assert where[0] == "lost" and where[1] == "lost"
     # lost bricks are parked, finite, and stay lost
