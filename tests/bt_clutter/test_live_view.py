@@ -8,7 +8,9 @@ server binds 127.0.0.1 on ports the system hands out.
 
 from __future__ import annotations
 
+import os
 import shutil
+import signal
 import socket
 import subprocess
 import sys
@@ -76,7 +78,7 @@ def test_a_served_run_is_read_back_while_it_goes_on(tmp_path):
         reader = subprocess.Popen(
             [RERUN, "--bind", "127.0.0.1", "--port", str(free_port()),
              f"rerun+http://127.0.0.1:{grpc}/proxy", "--save", str(saved)],
-            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
         wanted = {"/bt/tree", "/bt/events", "/world/grid/image", "/world/belief"}
         assert wait_for(lambda: wanted <= entities(saved)), entities(saved)
         assert not summary and ticks[-1] == 3  # read while the run is still going
@@ -86,19 +88,30 @@ def test_a_served_run_is_read_back_while_it_goes_on(tmp_path):
         release.set()
         runner.join(60)
         if reader is not None:
-            reader.terminate()
-            reader.wait(10)
+            stop(reader)
     assert summary["status"] == "success"
     assert "/world/grid/image" in entities(tmp_path / "file.rrd")  # --record as well
 
 
 @pytest.mark.slow
+def stop(viewer: subprocess.Popen) -> None:
+    """End a viewer started with ``start_new_session``: the ``rerun`` script runs the
+    viewer binary as its child, so the whole group goes, or the binary outlives the test."""
+    os.killpg(viewer.pid, signal.SIGTERM)
+    try:
+        viewer.wait(10)
+    except subprocess.TimeoutExpired:
+        os.killpg(viewer.pid, signal.SIGKILL)
+        viewer.wait(10)
+
+
 def test_connect_streams_to_a_running_viewer_and_records_too(tmp_path, capsys):
     port = free_port()
     saved = tmp_path / "received.rrd"
     viewer = subprocess.Popen([RERUN, "--bind", "127.0.0.1", "--port", str(port),
                                "--save", str(saved)],
-                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                              start_new_session=True)
     try:
         time.sleep(1.0)
         code = main(["run", "explore", "--quiet", "--connect", f"127.0.0.1:{port}",
@@ -106,8 +119,7 @@ def test_connect_streams_to_a_running_viewer_and_records_too(tmp_path, capsys):
         assert code == 0
         assert wait_for(lambda: "/world/belief" in entities(saved), 30)
     finally:
-        viewer.terminate()
-        viewer.wait(10)
+        stop(viewer)
     assert "/world/belief" in entities(tmp_path / "run.rrd")
 
 
