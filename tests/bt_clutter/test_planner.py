@@ -307,3 +307,16 @@ def test_readings_are_validated() -> None:
         Reading(plan_length="longest")
     with pytest.raises(ValueError, match="observe"):
         Reading(observe="never")
+
+
+def test_among_plans_of_equal_gain_the_shortest_wins() -> None:
+    """One move reveals everything unknown; at horizon 3, plans that first shuffle the
+    other objects reveal as much, and the planner keeps the one-move plan."""
+    k = Knowledge.parse("""
+        ? . .
+        o . .
+        . o .
+    """)
+    for h in (1, 2, 3):
+        r = best_plan(k, h)
+        assert r.gain == 1 and len(r.moves) == 1, h
