@@ -188,6 +188,10 @@ def _bricks(node: YNode, f: Fields) -> list[BrickSpec]:
     items = f.items(node, "bricks", "one brick")
     if not items:
         return []
+    if len(items) > scene_geometry.MAX_SCENE_BRICKS:
+        f.add(node, f"a scene holds at most {scene_geometry.MAX_SCENE_BRICKS} bricks; this one "
+                    f"lists {len(items)}")
+        return []
     raws = [_read_brick(item, i, f) for i, item in enumerate(items)]
     heights = _resolve_z(raws, f)
     bricks: list[BrickSpec] = []
@@ -219,7 +223,7 @@ def _generate(node: YNode, f: Fields) -> tuple[list[BrickSpec], dict[str, Any]]:
     before = len(f)
     pattern = f.choice(node.get("pattern"), PATTERNS, "pattern") or "clutter"
     args: dict[str, Any] = {}
-    n = f.integer(node.get("n_bricks"), "n_bricks", lo=1)
+    n = f.integer(node.get("n_bricks"), "n_bricks", lo=1, hi=scene_geometry.MAX_SCENE_BRICKS)
     seed = f.integer(node.get("seed"), "seed", lo=0)
     colors = f.choices(node.get("colors"), list(COLORS), "colour")
     if n is not None:
@@ -256,6 +260,14 @@ def _generate(node: YNode, f: Fields) -> tuple[list[BrickSpec], dict[str, Any]]:
             bricks = scenes.pathological_scene(**args)
     except ValueError as exc:
         f.add(node, f"cannot generate this scene: {exc}")
+        return [], args
+    # a generated scene is checked like a written one: a pattern that does not fit the
+    # table is an error here, not bricks lost before the run starts
+    problems = scene_geometry.validate_bricks(bricks)
+    if problems:
+        first = problems[0].message
+        f.add(node, f"the generated scene is not valid ({len(problems)} problems; the first: "
+                    f"{first}); lower n_bricks")
         return [], args
     return [scenes.with_line(b, node.line, node.col) for b in bricks], {"pattern": pattern, **args}
 

@@ -27,6 +27,11 @@ from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, COLORS, BrickSpec
 from bt_clutter.domain.tabletop import TABLE_CENTER_XY, TABLE_HALF_EXTENTS
 
 # Gap kept between neighbouring bricks so bodies never start interpenetrating (m).
+# The most bricks a scene may hold (listed or generated). The reachable scene area
+# (0.30 x 0.40 m) holds about 120 bricks side by side, piles 3 high at most; the
+# thesis' scenes have 18-36. The bound keeps every check of a file (pairs of bricks)
+# and every generator run short.
+MAX_SCENE_BRICKS = 100
 CLEARANCE = 0.001
 # Footprints this far into each other still count as touching, not overlapping (m):
 # bricks written edge to edge (two 2x2 centres 31.8 mm apart) touch to rounding error.
@@ -222,15 +227,37 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
                 (i,), f"{name(i)} (x={b.x:.3f}, y={b.y:.3f}) is off the table (the table top spans "
                       f"x {tx - thx:.2f}..{tx + thx:.2f}, y {ty - thy:.2f}..{ty + thy:.2f} m)"))
     clashing: set[int] = set()
-    for n, i in enumerate(known):
-        for j in known[n + 1:]:
-            a, b = bricks[i], bricks[j]
-            if overlaps(a, b, clearance - contact_tolerance):
-                clashing.update((i, j))
-                problems.append(SceneProblem(
-                    (i, j), f"{name(i)} and {name(j)} overlap (footprints "
-                            f"{-footprint_gap(a, b) * 1000:.1f} mm into each other at "
-                            f"overlapping heights)"))
+    # Identical bricks (a copied line) are one problem with a count, not one per pair.
+    by_pose: dict[tuple[object, ...], list[int]] = {}
+    for i in known:
+        b = bricks[i]
+        by_pose.setdefault((b.size, round(b.x, 4), round(b.y, 4), round(b.z, 4),
+                            round(b.yaw, 3)), []).append(i)
+    for same in by_pose.values():
+        if len(same) > 1:
+            clashing.update(same)
+            others = ", ".join(name(j) for j in same[1:4]) + (", ..." if len(same) > 4 else "")
+            problems.append(SceneProblem(
+                (same[0], same[1]), f"{name(same[0])} is listed {len(same)} times (the same "
+                                    f"size and pose: {others})"))
+    distinct = [same[0] for same in by_pose.values()]
+    # One message per brick, naming the earlier bricks it overlaps: at most one line per
+    # brick whatever the file (every brick of a heap overlapping every other included).
+    for n, j in enumerate(distinct):
+        hits = [i for i in distinct[:n] if overlaps(bricks[i], bricks[j],
+                                                    clearance - contact_tolerance)]
+        if not hits:
+            continue
+        i = hits[0]
+        clashing.update((i, j))
+        clashing.update(hits)
+        others = len(hits) - 1
+        more = (f"; it also overlaps {others} other earlier brick{'s' if others > 1 else ''}"
+                if others else "")
+        problems.append(SceneProblem(
+            (i, j), f"{name(i)} and {name(j)} overlap (footprints "
+                    f"{-footprint_gap(bricks[i], bricks[j]) * 1000:.1f} mm into each other at "
+                    f"overlapping heights){more}"))
     for i in known:
         if i in clashing:  # already reported; its support is moot
             continue

@@ -225,3 +225,36 @@ def test_touching_bricks_start_a_hair_apart() -> None:
     out = separate_touching([a, b, c])
     assert footprint_gap(out[0], out[1]) >= SPAWN_GAP - 1e-9
     assert out[0] == a and out[2] == c and out[1].y == b.y
+
+
+def brick_lines(rows: list[tuple[float, float]]) -> str:
+    return "bricks:\n" + "".join(f"  - {{size: 2x4, color: red, x: {x}, y: {y}}}\n"
+                                 for x, y in rows)
+
+
+def test_the_work_a_file_asks_for_is_bounded(tmp_path: Path) -> None:
+    """Issue 25: at most MAX_SCENE_BRICKS bricks, listed or generated, refused before any
+    pairwise check; a copied brick is one problem with a count; a heap gives at most
+    one message per brick, not one per pair."""
+    limit = scene_geometry.MAX_SCENE_BRICKS
+    [(line, _, msg)] = problems(tmp_path, brick_lines([(0.5, 0.0)] * (limit + 1)))
+    assert line == 2 and f"at most {limit} bricks" in msg and f"lists {limit + 1}" in msg
+    [(_, _, msg)] = problems(tmp_path, f"generate: {{n_bricks: {limit * 1000}}}\n")
+    assert f"n_bricks must be 1..{limit}" in msg
+    [(line, _, msg)] = problems(tmp_path, brick_lines([(0.5, 0.0)] * limit))
+    assert line == 3 and f"the brick at line 2 is listed {limit} times" in msg
+    heap = problems(tmp_path, brick_lines([(0.5 + 0.001 * i, 0.0) for i in range(40)]))
+    assert len(heap) == 39 and "also overlaps 38 other earlier bricks" in heap[-1][2]
+
+
+def test_a_generated_scene_is_checked_like_a_written_one(tmp_path: Path, monkeypatch) -> None:
+    """A generator whose bricks do not fit the table is an error at its generate:, never
+    a scene whose bricks are lost before the run (the pathological rows of 300 bricks
+    were wider than the table)."""
+    assert any("off the table" in p.message for p in
+               scene_geometry.validate_bricks(scenes.pathological_scene(300)))
+    monkeypatch.setattr(scenes, "pathological_scene",
+                        lambda **kw: [scenes.BrickSpec("2x4", "red", 0.95, 0.0, H / 2)])
+    [(line, col, msg)] = problems(tmp_path, "generate: {pattern: pathological, n_bricks: 1}\n")
+    assert (line, col) == (1, 11) and "the generated scene is not valid" in msg
+    assert "off the table" in msg
