@@ -251,9 +251,9 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
         i = hits[0]
         clashing.update((i, j))
         clashing.update(hits)
-        others = len(hits) - 1
-        more = (f"; it also overlaps {others} other earlier brick{'s' if others > 1 else ''}"
-                if others else "")
+        extra = len(hits) - 1
+        more = (f"; it also overlaps {extra} other earlier brick{'s' if extra > 1 else ''}"
+                if extra else "")
         problems.append(SceneProblem(
             (i, j), f"{name(i)} and {name(j)} overlap (footprints "
                     f"{-footprint_gap(bricks[i], bricks[j]) * 1000:.1f} mm into each other at "
