@@ -59,6 +59,10 @@ CATEGORY_KEYS = ("name", "objects")
 FREE_KEYS = ("free", "object")
 BAND_KEYS = ("near", "medium")
 SHIPPED = ("default", "swapped", "thesis-levels")
+# The most categories a context may name: every cell of the MRF has one state per
+# category (plus free) and every pair of cells a table of them, so inference grows with
+# the square; the thesis uses 5. A bound, checked before anything is built.
+MAX_CATEGORIES = 30
 
 
 def _categories(node: YNode, f: Fields) -> tuple[list[str], list[tuple[str, ...]]]:
@@ -67,6 +71,10 @@ def _categories(node: YNode, f: Fields) -> tuple[list[str], list[tuple[str, ...]
     if not isinstance(node, YList) or len(node) == 0:
         f.add(node, "categories: expected a non-empty list of category names "
                     "or {name, objects} mappings")
+        return names, objects
+    if len(node) > MAX_CATEGORIES:
+        f.add(node, f"a context names at most {MAX_CATEGORIES} categories; this one names "
+                    f"{len(node)}")
         return names, objects
     for item in node:
         objs: tuple[str, ...] = ()

@@ -84,3 +84,16 @@ def test_bad_files(text: str, message: str) -> None:
 def test_unknown_shipped_name() -> None:
     with pytest.raises(SourceFileError, match="did you mean 'default'"):
         load_context("defualt")
+
+
+def test_the_number_of_categories_is_bounded_before_anything_is_built() -> None:
+    from bt_clutter.cooccurrence.context_file import MAX_CATEGORIES
+
+    names = "\n".join(f"  - c{i}" for i in range(MAX_CATEGORIES + 1))
+    with pytest.raises(SourceFileError) as err:
+        loads_context(f"categories:\n{names}\n", "big.yaml")
+    [p] = err.value.problems
+    assert (p.file, p.line, p.col) == ("big.yaml", 2, 3)
+    assert f"at most {MAX_CATEGORIES} categories" in p.message
+    ok = "\n".join(f"  - c{i}" for i in range(MAX_CATEGORIES))
+    assert len(loads_context(f"categories:\n{ok}\n").categories) == MAX_CATEGORIES
