@@ -11,7 +11,7 @@ before the arm moves, with the level hand where it reaches, else the pitched one
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import numpy as np
@@ -27,11 +27,11 @@ from bt_clutter.primitives._shelf import (
     as_shelf_failure,
     carry,
     check_free,
-    check_path,
     choose_approach,
-    footprint_conflict,
     front_grasp,
+    path_conflicts,
     reach_in,
+    require_clear,
     require_front_reachable,
     retreat_from_shelf,
 )
@@ -68,6 +68,8 @@ class PickPlacePlan(Plan):
     dest_xy: list[float]  # the footprint's centre at the destination
     pitched_conflict: str  # why the pitched hand would collide ('' if it would not)
     params: PickPlaceParams
+    approach: str = ""  # the planned move's hand ('' the level one where it reaches)
+    conflicts: dict[str, str] = field(default_factory=dict)  # per hand, why it would collide
 
 
 P = TypeVar("P", bound=PickPlacePlan)
@@ -87,10 +89,12 @@ def max_width(params: PickPlaceParams) -> float:
 
 def plan_pick_place(name: str, belief: ShelfBelief, obj: ObjectBox, dest_xy: np.ndarray,
                     params: PickPlaceParams, plan_type: type[P], check_collisions: bool = True,
-                    **extra: Any) -> P:
+                    approach: str = "", **extra: Any) -> P:
     """The plan (a ``plan_type``, with ``extra`` fields) of a front pick of ``obj`` and a
-    place with its footprint centre at ``dest_xy``; ``check_collisions=False`` leaves the
-    belief-side path checks to the caller."""
+    place with its footprint centre at ``dest_xy``, with the hand ``approach`` (a planned
+    move's; '' the level one where it reaches): its path checked on the belief by the
+    planner's own :func:`~bt_clutter.geometry.shelf_moves.move_path`;
+    ``check_collisions=False`` leaves the belief-side path checks to the caller."""
     widest = max_width(params)
     if obj.width > widest:
         raise PrimitiveFailure(FailureReason.BLOCKED,
@@ -100,19 +104,14 @@ def plan_pick_place(name: str, belief: ShelfBelief, obj: ObjectBox, dest_xy: np.
     dlo, dhi = obj.lo + shift, obj.hi + shift
     src = front_grasp(obj.lo, obj.hi, belief.support_z)
     dst = front_grasp(dlo, dhi, belief.support_z)
-    pitched = ""
+    conflicts: dict[str, str] = {}
     if params.check_collisions and check_collisions:
-        def paths(hand: FrontHand) -> None:
-            check_path(belief, obj, grasp_rects(hand, SHELF.front_x, src.x, src.y, src.width),
-                       f"the hand reaching for object {obj.id}")
-            check_path(belief, obj, place_rects(dlo, dhi, dst, hand),
-                       f"object {obj.id} carried to ({dest_xy[0]:.3f}, {dest_xy[1]:.3f})")
-
-        paths(FRONT_HAND)
-        pitched = footprint_conflict(lambda: paths(PITCHED_HAND))
+        conflicts = path_conflicts("pick", belief, obj, obj.lo, obj.hi, dlo, dhi)
+        require_clear(conflicts, approach)
         check_free(belief, (dlo[0], dlo[1], dhi[0], dhi[1]),
                    f"the destination ({dest_xy[0]:.3f}, {dest_xy[1]:.3f})")
-    fields: dict[str, Any] = {"pitched_conflict": pitched, **extra}
+    fields: dict[str, Any] = {"pitched_conflict": conflicts.get(PITCHED_HAND.approach, ""),
+                              "approach": approach, "conflicts": conflicts, **extra}
     return plan_type(name, obj, object=obj.id, source=src, destination=dst,
                      dest_xy=[float(dest_xy[0]), float(dest_xy[1])], params=params, **fields)
 
@@ -153,7 +152,7 @@ def pick_place_approach(robot: ArmRobot, plan: PickPlacePlan, poses: Poses, star
         require_front_reachable(robot, poses, approach)
         robot.check_lines(start, [(w, 0.0) for w, _ in lines], approach=approach)
 
-    return choose_approach(check, plan.pitched_conflict)
+    return choose_approach(check, plan.conflicts or plan.pitched_conflict, plan.approach)
 
 
 def pick_motion(robot: ArmRobot, plan: PickPlacePlan, approach: str) -> Execution:

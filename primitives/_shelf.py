@@ -10,7 +10,7 @@ wrist then clears the support's front edge; :func:`choose_approach`).
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -20,6 +20,7 @@ from bt_clutter.beliefs.shelf import TARGET_ID, TARGET_WORD, Move, ObjectBox, Sh
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
+from bt_clutter.geometry.shelf_moves import HANDS, move_path
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives._common import retreat
 
@@ -174,27 +175,68 @@ def footprint_conflict(check: Callable[[], None]) -> str:
     return ""
 
 
-def choose_approach(check: Callable[[str], None], pitched_conflict: str) -> str:
-    """The level hand when ``check(FRONT)`` passes (every pose and line of the motion
-    planned, without moving), else the pitched hand when ``check(PITCHED)`` does. The
-    pitched hand's housing comes nearer its fingers: ``pitched_conflict`` (from
-    :func:`footprint_conflict` on the belief) makes it a COLLISION. Neither reaches:
-    the level hand's UNREACHABLE."""
+def choose_approach(check: Callable[[str], None], conflicts: Mapping[str, str] | str,
+                    preferred: str = "") -> str:
+    """The hand a motion runs with: ``preferred`` (the planned move's hand, from
+    :func:`~bt_clutter.geometry.shelf_moves.move_path`; '' the level one) when
+    ``check(hand)`` passes (every pose and line of the motion planned, without moving),
+    else the other hand when its check passes and its footprint is clear on the belief:
+    ``conflicts[hand]`` (why it would collide, '' if it would not; a string: the pitched
+    hand's) makes that a COLLISION, never a motion into another object. Neither reaches:
+    the preferred hand's UNREACHABLE."""
+    if isinstance(conflicts, str):
+        conflicts = {PITCHED: conflicts}
+    first = preferred or FRONT
+    other = PITCHED if first == FRONT else FRONT
     try:
-        check(FRONT)
-        return FRONT
-    except PrimitiveFailure as level:
-        if level.reason != FailureReason.UNREACHABLE:
+        check(first)
+        return first
+    except PrimitiveFailure as planned:
+        if planned.reason != FailureReason.UNREACHABLE:
             raise
         try:
-            check(PITCHED)
+            check(other)
         except PrimitiveFailure:
-            raise level from None
-        if pitched_conflict:
-            raise PrimitiveFailure(FailureReason.COLLISION,
-                                   f"only the pitched hand reaches, and {pitched_conflict}"
-                                   ) from None
-        return PITCHED
+            raise planned from None
+        if conflicts.get(other, ""):
+            raise PrimitiveFailure(
+                FailureReason.COLLISION,
+                f"only the {'pitched' if other == PITCHED else 'level'} hand reaches, and "
+                f"{conflicts[other]}") from None
+        return other
+
+
+def path_conflicts(kind: str, belief: ShelfBelief, moving: ObjectBox | None, lo: np.ndarray,
+                   hi: np.ndarray, dest_lo: np.ndarray | None = None,
+                   dest_hi: np.ndarray | None = None, tray_slot: int | None = None,
+                   layout: ShelfLayout = SHELF) -> dict[str, str]:
+    """Per hand, why the path of a ``kind`` move would meet another perceived box or the
+    shelf's walls ('' if it would not): the planner's own
+    :func:`~bt_clutter.geometry.shelf_moves.move_path`, every other perceived box (the
+    target too, unless it is the one moved)."""
+    others = [o for o in belief.perceived if moving is None or o.id != moving.id]
+    olo = np.array([o.lo for o in others]).reshape(-1, 3)
+    ohi = np.array([o.hi for o in others]).reshape(-1, 3)
+    out = {}
+    for hand in HANDS:
+        path = move_path(kind, lo, hi, belief.support_z, olo, ohi, dest_lo, dest_hi,
+                         tray_slot=0 if tray_slot is None and kind != "pick" else tray_slot,
+                         approach=hand.approach, layout=layout)
+        if path.ok:
+            out[hand.approach] = ""
+        else:
+            names = ", ".join(label(others[i]) for i in path.hits)
+            if path.walls:
+                names = ", ".join(x for x in (names, "the shelf's wall") if x)
+            out[hand.approach] = (f"the {'pitched' if hand.approach == PITCHED else 'level'} "
+                                  f"hand's path would hit {names}")
+    return out
+
+
+def require_clear(conflicts: Mapping[str, str], approach: str) -> None:
+    """``COLLISION`` (before moving) when the planned hand's path meets something."""
+    if conflicts.get(approach or FRONT, ""):
+        raise PrimitiveFailure(FailureReason.COLLISION, conflicts[approach or FRONT])
 
 
 def reach_in(robot: ArmRobot, outside: np.ndarray, inside: np.ndarray, yaw: float,

@@ -25,7 +25,7 @@ swept strip and the object's new footprint are checked on the belief
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -124,6 +124,8 @@ class PushPlan(Plan):
     pitched_conflict: str  # why the pitched hand would collide ('' if it would not)
     destination: list[float]  # the object's footprint centre after the push
     params: PushParams
+    approach: str = ""  # the planned push's hand ('' the level one where it reaches)
+    conflicts: dict[str, str] = field(default_factory=dict)  # per hand, why it would collide
 
 
 @register_primitive("shelf_search.push", params=PushParams, aliases=("panda.push",))
@@ -151,7 +153,8 @@ class Push(ArmPrimitive):
         for hand in (FRONT_HAND, PITCHED_HAND):
             hands[hand.approach] = (push_pose(obj.lo, obj.hi, dy, hand, support_z=belief.support_z),
                                     belief.support_z + hand.push_height)
-        pitched = ""
+        conflicts: dict[str, str] = {}
+        approach = move.approach if move.kind == "push" else ""
         if params.check_collisions:
             def path(hand: FrontHand) -> None:
                 pose = hands[hand.approach][0]
@@ -159,12 +162,17 @@ class Push(ArmPrimitive):
                                                    pose.y_start, pose.y_end),
                            f"the hand pushing object {obj.id}")
 
-            path(FRONT_HAND)
-            pitched = footprint_conflict(lambda: path(PITCHED_HAND))
+            # The planned push's hand must be clear (the level one when none is planned).
+            planned = PITCHED_HAND if approach == PITCHED_HAND.approach else FRONT_HAND
+            path(planned)
+            conflicts = {h.approach: footprint_conflict(lambda h=h: path(h))
+                         for h in (FRONT_HAND, PITCHED_HAND)}
+        pitched = conflicts.get(PITCHED_HAND.approach, "")
         dest = [float(obj.center[0]), float(obj.center[1] + dy)]
         return PushPlan("shelf_search.push", obj, object=obj.id, hands=hands,
                         pose=hands[FRONT_HAND.approach][0], pitched_conflict=pitched,
-                        destination=dest, params=params)
+                        destination=dest, params=params, approach=approach,
+                        conflicts=conflicts)
 
     def execute(self, robot: ArmRobot, plan: PushPlan) -> Execution:
         o = plan.params
@@ -187,7 +195,7 @@ class Push(ArmPrimitive):
             robot.check_lines(outside, [([enter], EDGE_ON), ([end], EDGE_ON),
                                         ([back, out], EDGE_ON)], approach=approach)
 
-        approach = choose_approach(check, plan.pitched_conflict)
+        approach = choose_approach(check, plan.conflicts or plan.pitched_conflict, plan.approach)
         pose, (outside, enter, end, back, out) = waypoints(approach)
         try:
             yield from robot.close_gripper(grasp=False)

@@ -62,7 +62,7 @@ class Relocate(ArmPrimitive):
         obj = find_object(belief, move.source_lo, move.source_hi)
         dest = (np.asarray(move.dest_lo[:2]) + np.asarray(move.dest_hi[:2])) / 2.0
         return plan_pick_place("shelf_search.relocate", belief, obj, dest, params,
-                               PickPlacePlan)
+                               PickPlacePlan, approach=move.approach)
 
     def execute(self, robot: ArmRobot, plan: PickPlacePlan) -> Execution:
         width = yield from pick_and_place(robot, plan, pick_place_poses(plan), plan.source,

@@ -33,8 +33,9 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, TRAY, FrontHand
-from bt_clutter.geometry.shelf import FreeMap, box_rects, grasp_rects, rects_overlap
+from bt_clutter.domain.shelf import PITCHED_HAND, TRAY
+from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap
+from bt_clutter.geometry.shelf_moves import usable_tray_slots
 from bt_clutter.primitive import Execution, FailureReason, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._pick_place import (
@@ -49,12 +50,12 @@ from bt_clutter.primitives._pick_place import (
 )
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
-    check_path,
     find_object,
-    footprint_conflict,
     front_grasp,
     label,
     object_reference,
+    path_conflicts,
+    require_clear,
     require_shelf_belief,
 )
 from bt_clutter.registry import register_primitive
@@ -103,7 +104,7 @@ def resolve_object(belief: ShelfBelief, target: Any) -> ObjectBox:
 
 
 # The hand waits and retreats this far in front of an object on the tray (m).
-TRAY_RETREAT = 0.10
+TRAY_RETREAT = TRAY.retreat
 
 
 def tray_grasp(slot: int, size: np.ndarray) -> FrontGrasp:
@@ -158,6 +159,19 @@ class RemovePlan(PickPlacePlan):
 
     size: np.ndarray  # (3,) depth, width, height above the support (m)
     from_xy: list[float]  # where it stood: the record's ``from``
+    slot: int = -1  # the planned move's tray slot (-1: the farthest usable one)
+
+
+def planned_move(target: Any) -> Move | None:
+    """The planned move a remove's target is (its hand and tray slot), or None."""
+    if isinstance(target, Move):
+        return target
+    if isinstance(target, dict) and {"source", "destination", "kind"} <= target.keys():
+        try:
+            return Move.from_dict({"object": -1, **target})
+        except (KeyError, TypeError, ValueError):
+            return None
+    return None
 
 
 @register_primitive("shelf_search.remove", params=PickPlaceParams, aliases=("panda.remove",))
@@ -169,35 +183,37 @@ class Remove(ArmPrimitive):
     def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> RemovePlan:
         belief = require_shelf_belief(belief)
         obj = resolve_object(belief, target)
+        move = planned_move(target)
+        approach = move.approach if move is not None else ""
+        slot = move.tray_slot if move is not None else -1
         if obj.width > max_width(params):
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"{label(obj)} is too wide for the gripper")
-        pitched = ""
+        conflicts: dict[str, str] = {}
         if params.check_collisions:  # only the reach: the tray is no shelf place
-            src = front_grasp(obj.lo, obj.hi, belief.support_z)
-
-            def reach(hand: FrontHand) -> None:
-                check_path(belief, obj, grasp_rects(hand, SHELF.front_x, src.x, src.y, src.width),
-                           f"the hand reaching for {label(obj)}")
-
-            reach(FRONT_HAND)
-            pitched = footprint_conflict(lambda: reach(PITCHED_HAND))
+            # The planner's own path check (move_path): the hand reaching in and pulling
+            # the object out; a planned move's hand must be clear (else the level one).
+            conflicts = path_conflicts("remove", belief, obj, obj.lo, obj.hi,
+                                       tray_slot=max(slot, 0))
+            require_clear(conflicts, approach)
         size = obj.hi - obj.lo
         size[2] = obj.hi[2] - belief.support_z
         plan = plan_pick_place("shelf_search.remove", belief, obj, obj.center[:2], params,
-                               RemovePlan, check_collisions=False, size=size,
-                               from_xy=[float(obj.center[0]), float(obj.center[1])])
-        plan.pitched_conflict = pitched
+                               RemovePlan, check_collisions=False, approach=approach,
+                               size=size, from_xy=[float(obj.center[0]), float(obj.center[1])],
+                               slot=slot)
+        plan.conflicts = conflicts
+        plan.pitched_conflict = conflicts.get(PITCHED_HAND.approach, "")
         return plan
 
     def execute(self, robot: ArmRobot, plan: RemovePlan) -> Execution:
         tray = tray_contents(robot)
-        free = [i for i in range(TRAY.slots) if i not in tray]
-        if not free:
+        # The planned slot, else the farthest usable one: the hand comes in along +X at
+        # the tray's height, so a place behind an occupied slot would sweep its object off.
+        usable = usable_tray_slots(sorted(tray), TRAY)
+        if not usable:
             raise PrimitiveFailure(FailureReason.BLOCKED, "the holding tray is full")
-        # The farthest free slot: the hand comes in along +X at the tray's height, so a
-        # place behind an occupied slot would sweep its object off the tray.
-        slot = free[-1]
+        slot = plan.slot if plan.slot in usable else usable[-1]
         dst = tray_grasp(slot, plan.size)
         lift = plan.params.lift
         # Carried across in front of the tray (at the slot's retreat), then in along +X:

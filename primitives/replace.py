@@ -27,7 +27,12 @@ from bt_clutter.primitives._pick_place import (
     carried_to,
     pick_and_place,
 )
-from bt_clutter.primitives._shelf import front_grasp, require_shelf_belief
+from bt_clutter.primitives._shelf import (
+    front_grasp,
+    path_conflicts,
+    require_clear,
+    require_shelf_belief,
+)
 from bt_clutter.primitives.remove import free_place, tray_contents, tray_grasp
 from bt_clutter.registry import register_primitive
 
@@ -42,7 +47,8 @@ def record_of_move(target: Any) -> Any:
         return target
     lo, hi = np.asarray(target.dest_lo, dtype=float), np.asarray(target.dest_hi, dtype=float)
     return {"tray_slot": int(target.object), "size": [float(v) for v in hi - lo],
-            "destination": [float(lo[0] + hi[0]) / 2.0, float(lo[1] + hi[1]) / 2.0]}
+            "destination": [float(lo[0] + hi[0]) / 2.0, float(lo[1] + hi[1]) / 2.0],
+            "approach": target.approach}
 
 
 @dataclass(kw_only=True)
@@ -73,11 +79,18 @@ class Replace(ArmPrimitive):
         lo = np.array([dest[0] - size[0] / 2.0, dest[1] - size[1] / 2.0, belief.support_z])
         hi = np.array([dest[0] + size[0] / 2.0, dest[1] + size[1] / 2.0, belief.support_z + size[2]])
         slot = int(target["tray_slot"])
+        approach = str(target.get("approach", ""))
+        conflicts: dict[str, str] = {}
+        if params.check_collisions:  # the planner's own path check (move_path)
+            tlo, thi = lo.copy(), hi.copy()
+            conflicts = path_conflicts("replace", belief, None, tlo, thi, lo, hi, tray_slot=slot)
+            require_clear(conflicts, approach)
         return ReplacePlan("shelf_search.replace", target, object=target.get("object"),
                            slot=slot, source=tray_grasp(slot, size),
                            destination=front_grasp(lo, hi, belief.support_z),
-                           dest_xy=[float(dest[0]), float(dest[1])], pitched_conflict="",
-                           params=params)
+                           dest_xy=[float(dest[0]), float(dest[1])],
+                           pitched_conflict=conflicts.get("front_pitched", ""), params=params,
+                           approach=approach, conflicts=conflicts)
 
     def execute(self, robot: ArmRobot, plan: ReplacePlan) -> Execution:
         tray = tray_contents(robot)

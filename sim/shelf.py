@@ -440,7 +440,8 @@ class ShelfWorld(PybulletWorld):
 
 
 _REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand], FrontReach] = {}
-REACH_FIELDS = ("ys", "grasp_x", "push_x", "pitched_grasp_x", "pitched_push_x")
+REACH_FIELDS = ("ys", "grasp_x", "push_x", "pitched_grasp_x", "pitched_push_x", "tray_depths",
+                "tray_reached")
 
 
 def reach_cache_file(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> Path | None:
@@ -509,7 +510,34 @@ def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
         tables = np.concatenate([tables, tables_at(mid)], axis=1)
         order = np.argsort(ys)
         ys, tables = ys[order], tables[:, order]
-    return FrontReach(ys, *tables)
+    depths, reached = tray_reach(robot, hands)
+    return FrontReach(ys, *tables, tray_depths=depths, tray_reached=reached)
+
+
+# Object depths the tray's reach table is sampled at (m).
+TRAY_REACH_DEPTHS = (0.03, 0.05, 0.07, 0.09)
+TRAY_LIFT = 0.015  # a carried object is lifted this much (the pick-and-places' default)
+
+
+def tray_reach(robot: PandaRobot, hands: tuple[FrontHand, FrontHand] = (FRONT_HAND, PITCHED_HAND),
+               tray: TrayLayout = TRAY) -> tuple[np.ndarray, np.ndarray]:
+    """Per hand, tray slot and object depth: whether the hand reaches every pose of a place
+    on or pick from the slot (waiting in front, pulled out, the grasp; lifted and not; at
+    the lowest and highest grasp height). The planner picks a remove's hand and slot by it,
+    as the primitive will (the level hand cannot wait in front of slot 0, x ~0.16 m)."""
+    depths = np.array(TRAY_REACH_DEPTHS)
+    out = np.zeros((len(hands), tray.slots, len(depths)), dtype=bool)
+    for h, hand in enumerate(hands):
+        for slot in range(tray.slots):
+            x, y = tray.slot_xy(slot)
+            for k, depth in enumerate(depths):
+                lo = x - depth / 2.0
+                xs = (lo - tray.retreat, lo - 0.03, lo + min(hand.grasp_depth, depth / 2.0))
+                zs = (tray.top_z + hand.min_grasp_height, tray.top_z + hand.max_grasp_height)
+                out[h, slot, k] = all(
+                    robot.can_reach(np.array([px, y, z + dz]), 0.0, approach=hand.approach)
+                    for px in xs for z in zs for dz in (0.0, TRAY_LIFT))
+    return depths, out
 
 
 def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_depth: int = 1,

@@ -189,6 +189,11 @@ class Move:
     source_hi: tuple[float, float, float]
     dest_lo: tuple[float, float, float]
     dest_hi: tuple[float, float, float]
+    # How the planner means it made (geometry.shelf_moves.move_path, which the primitive
+    # checks the move with too): the hand ("front" level, "front_pitched"; "" undecided)
+    # and, for a remove, the tray slot (-1: the primitive picks).
+    approach: str = ""
+    tray_slot: int = -1
 
     @property
     def displacement(self) -> np.ndarray:
@@ -198,15 +203,20 @@ class Move:
 
     def as_dict(self) -> dict[str, Any]:
         """Plain data for the blackboard and recordings."""
-        return {"object": self.object, "kind": self.kind,
-                "source": [list(self.source_lo), list(self.source_hi)],
-                "destination": [list(self.dest_lo), list(self.dest_hi)]}
+        out: dict[str, Any] = {"object": self.object, "kind": self.kind,
+                               "source": [list(self.source_lo), list(self.source_hi)],
+                               "destination": [list(self.dest_lo), list(self.dest_hi)]}
+        if self.approach:
+            out["approach"] = self.approach
+        if self.tray_slot >= 0:
+            out["tray_slot"] = self.tray_slot
+        return out
 
     @classmethod
     def from_dict(cls, d: dict[str, Any]) -> Move:
         (slo, shi), (dlo, dhi) = d["source"], d["destination"]
         return cls(int(d["object"]), str(d["kind"]), tuple(slo), tuple(shi), tuple(dlo),
-                   tuple(dhi))
+                   tuple(dhi), str(d.get("approach", "")), int(d.get("tray_slot", -1)))
 
 
 @dataclass

@@ -77,6 +77,11 @@ class TrayLayout:
     half_y: float = 0.05
     top_z: float = 0.62
     slots: int = 2
+    # The hand waits and retreats this far in front of an object on the tray (m): folding
+    # the arm home from the pitched front pose keeps it clear of what stands there (from
+    # 3 cm in front the fold sweeps the hand through it). Nearer the robot than ~0.2 m
+    # (slot 0) the level hand's wrist cannot get there: only the pitched hand serves it.
+    retreat: float = 0.10
 
     def slot_xy(self, index: int) -> tuple[float, float]:
         """Centre of slot ``index`` (0 nearest the robot)."""

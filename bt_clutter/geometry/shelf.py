@@ -20,7 +20,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -267,7 +267,10 @@ class FrontReach:
     scene. ``grasp_x[i]`` / ``push_x[i]``: the deepest grasp target x of a level front
     grasp / edge-on push at ``ys[i]`` (NaN: none), along the straight line in from the
     front; ``pitched_grasp_x`` / ``pitched_push_x`` the same for the pitched hand
-    (:data:`~bt_clutter.domain.shelf.PITCHED_HAND`).
+    (:data:`~bt_clutter.domain.shelf.PITCHED_HAND`). ``tray_reached[h, slot, k]``: whether
+    hand ``h`` (0 level, 1 pitched) reaches every pose of a place on and a pick from tray
+    slot ``slot`` (waiting in front, the grasp, lifted, the retreat) of an object up to
+    ``tray_depths[k]`` deep (:meth:`reaches_tray`; empty: not modelled, reached).
 
     A query between two sampled offsets takes the shallower of the two (the sampling is
     coarse and reach falls off towards the walls); offsets outside ``ys`` are not reached.
@@ -287,10 +290,26 @@ class FrontReach:
     push_x: np.ndarray
     pitched_grasp_x: np.ndarray
     pitched_push_x: np.ndarray
+    tray_depths: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    tray_reached: np.ndarray = field(default_factory=lambda: np.zeros((2, 0, 0), dtype=bool))
+
+    def reaches_tray(self, slot: int, depth: float, approach: str = "front") -> bool:
+        """Whether the hand reaches every pose of a pick from or place on tray ``slot`` of
+        an object ``depth`` deep (the next deeper sampled depth decides; deeper than all
+        sampled: not reached). Not modelled: reached."""
+        depths = np.asarray(self.tray_depths, dtype=float)
+        table = np.asarray(self.tray_reached, dtype=bool)
+        if len(depths) == 0 or table.size == 0:
+            return True
+        k = int(np.searchsorted(depths, depth - 1e-9))
+        if k >= len(depths) or not 0 <= slot < table.shape[1]:
+            return False
+        return bool(table[int(approach == "front_pitched"), slot, k])
 
     def deepest(self, kind: str, y: np.ndarray, approach: str = "front") -> np.ndarray:
         """(n,) the deepest x reached at lateral offsets ``y`` (``-inf`` outside)."""
         pitched = approach == "front_pitched"
+        y = np.atleast_1d(np.asarray(y, dtype=float))
         if kind in ("grasp", "pick"):
             table = self.pitched_grasp_x if pitched else self.grasp_x
         elif kind == "push":
@@ -298,7 +317,6 @@ class FrontReach:
         else:
             raise ValueError(f"kind must be grasp, pick or push, got {kind!r}")
         table = np.where(np.isfinite(table), table, -np.inf)
-        y = np.atleast_1d(np.asarray(y, dtype=float))
         i = np.clip(np.searchsorted(self.ys, y, side="right") - 1, 0, len(self.ys) - 1)
         j = np.clip(i + 1, 0, len(self.ys) - 1)
         on_node = np.isclose(y, self.ys[i])

@@ -321,8 +321,10 @@ def test_a_full_tray_is_freed_by_a_replace_for_the_remove_that_reveals():
     assert back.source_lo[2] == pytest.approx(problem.params.tray.tray_layout.top_z)
     assert back.dest_lo[2] == pytest.approx(SHELF.support_z) and back.dest_hi[0] < 0.51
     # Its box hides what it covers again: the pair's gain is brute force with it placed.
-    d1, d2 = (next(d for d in problem.dest.of_object[i] if problem.move(int(d)) == m)
+    d1, d2 = (next(d for d in problem.dest.of_object[i]
+                   if replace(problem.move(int(d)), approach=m.approach, tray_slot=m.tray_slot) == m)
               for i, m in ((len(problem.objects), back), (0, out)))
+    assert out.tray_slot == back.object  # the remove goes to the slot the replace freed
     bits = int(problem.bits[0] | problem.bits[len(problem.objects)])
     assert plan.revealed == problem.revealed_by([d1, d2], bits).sum()
     assert plan.revealed <= problem.revealed_by([], int(problem.bits[0])).sum()

@@ -23,6 +23,7 @@ from bt_clutter.geometry.shelf import (
     rects_overlap,
     segments_hit_boxes,
 )
+from bt_clutter.geometry.shelf_moves import MovePath, move_path, reaches
 from bt_clutter.planners.shelf.samples import footprint_overlap
 from bt_clutter.planners.shelf.settings import (
     REMOVE,
@@ -47,6 +48,7 @@ class Destinations:
     blocks_access: np.ndarray  # (n, N) bool: ... or stands in object j's grasp corridor
     of_object: list[np.ndarray]  # per object (then per tray item), its destination indices
     first_ok: np.ndarray  # (n,) bool: may be the first move (a remove with the tray full may not)
+    approach: list[str]  # the hand the move is made with (move_path's choice)
 
     def __post_init__(self) -> None:
         self.occ_f = self.occ.astype(np.float32)  # for sparse products
@@ -81,6 +83,8 @@ class MoveSampling:
     access_blockers: np.ndarray
     refusal_owners: list[int]
     free_map: FreeMap
+    dest: Destinations
+    remove_paths: dict[tuple[int, tuple[int, ...]], MovePath | None]  # (object, occupied slots)
 
     def _face(self, o: ObjectBox) -> np.ndarray:
         """Points on the box's front face, inset by ``face_margin`` (tested for occlusion)."""
@@ -352,10 +356,11 @@ class MoveSampling:
         los: list[np.ndarray] = []
         his: list[np.ndarray] = []
         rects: list[np.ndarray] = []
+        approaches: list[str] = []
         blo, bhi = self.belief.box_lo, self.belief.box_hi
 
         def keep(i: int, o: ObjectBox, kind: str, dlo: np.ndarray, dhi: np.ndarray,
-                 ok: np.ndarray, r: np.ndarray) -> None:
+                 ok: np.ndarray, r: np.ndarray, hand: str | np.ndarray) -> None:
             """The first ``k_v`` candidates that pass the checks against other objects."""
             refused = self._refused(i, kind)
             if len(refused):
@@ -373,6 +378,7 @@ class MoveSampling:
             for k in cand[: p.placement.k_v]:
                 objs.append(i)
                 kinds.append(kind)
+                approaches.append(str(hand if isinstance(hand, str) else hand[k]))
                 los.append(dlo[k])
                 his.append(dhi[k])
                 rr = r[k]
@@ -410,10 +416,12 @@ class MoveSampling:
                 hands = (hand,) if p.hand.reach is None else (p.hand.level, p.hand.pitched)
                 taken = np.zeros(n, dtype=bool)
                 r = np.zeros((n, 4, 4))
+                push_hand = np.full(n, hand.approach, dtype=object)
                 for h in hands:
                     reach_h, r_h = self._push_with(o, h, sign, dy, strip)
                     use = reach_h & ~taken
                     r[use] = r_h[use]
+                    push_hand[use] = h.approach
                     taken |= use
                 ok &= taken
                 if p.push.keep_pushes_reversible:
@@ -428,23 +436,38 @@ class MoveSampling:
                 # Off the shelf to the tray (first: of equal gains, the move that walls
                 # nothing in, not even what is still unseen): the box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.
-                tx, ty = p.tray.tray_layout.slot_xy(0)
-                shift = np.array([tx - o.center[0], ty - o.center[1],
-                                  p.tray.tray_layout.top_z - o.lo[2]])
-                objs.append(i)
-                kinds.append(REMOVE)
-                los.append(o.lo + shift)
-                his.append(o.hi + shift)
-                rects.append(np.zeros((0, 4)))
-            keep(i, o, kind, dlo, dhi, ok, r)
-        # Replaces: a tray object placed like a pick, with the level hand, anywhere the
-        # hand puts it through known-free space without hiding or walling in an object.
+                # Its hand and slot are the primitive's (move_path): the level hand where
+                # the reach model reaches the grasp and the slot, else the pitched one,
+                # whose larger footprint must be clear too.
+                now = self._tray_after(())
+                # (With the tray full, a replace first frees one of its slots.)
+                options = [now] if p.tray.tray_slots > 0 else [
+                    tuple(q for q in now if q != item.slot) for item in self.tray_items]
+                path = next((q for q in (self._remove_path(i, occ) for occ in options)
+                             if q is not None), None)
+                if path is not None:
+                    tx, ty = p.tray.tray_layout.slot_xy(int(path.tray_slot or 0))
+                    shift = np.array([tx - o.center[0], ty - o.center[1],
+                                      p.tray.tray_layout.top_z - o.lo[2]])
+                    objs.append(i)
+                    kinds.append(REMOVE)
+                    los.append(o.lo + shift)
+                    his.append(o.hi + shift)
+                    rects.append(path.rects)
+                    approaches.append(path.approach)
+            keep(i, o, kind, dlo, dhi, ok, r, hand.approach if kind == "pick" else push_hand)
+        # Replaces: a tray object placed like a pick, anywhere the hand puts it through
+        # known-free space without hiding or walling in an object; with the level hand
+        # where the reach model reaches its tray slot, else the pitched one (move_path's).
         n_obj = len(self.objects)
         for t, item in enumerate(self.tray_items):
             o = self.tray_box(item, on_support=True)
-            placed = self._place_candidates(o, p.hand.level)
+            hand = self._tray_hand(item)
+            if hand is None:
+                continue
+            placed = self._place_candidates(o, hand)
             if placed is not None:
-                keep(n_obj + t, o, REPLACE, *placed)
+                keep(n_obj + t, o, REPLACE, *placed, hand.approach)
         lo = np.array(los).reshape(-1, 3)
         hi = np.array(his).reshape(-1, 3)
         occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
@@ -463,7 +486,53 @@ class MoveSampling:
         obj_arr = np.array(objs, dtype=np.int64)
         return Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
                              [np.flatnonzero(obj_arr == i) for i in range(self.n_items)],
-                             self._first_ok(kinds))
+                             self._first_ok(kinds), approaches)
+
+    def _tray_hand(self, item: TrayItem) -> FrontHand | None:
+        """The hand a replace takes ``item`` off its tray slot with (move_path's choice: the
+        level one where the reach model reaches the slot, else the pitched one)."""
+        for hand in (self.params.hand.level, self.params.hand.pitched):
+            if reaches(self.params.hand.reach, hand, [("tray", float(item.slot), item.size[0])]):
+                return hand
+        return None
+
+    def _tray_after(self, placed: Sequence[int]) -> tuple[int, ...]:
+        """The tray's occupied slots once the moves ``placed`` are made (the robot's record:
+        what stands there now, plus each remove's slot, less each replace's)."""
+        occupied = {item.slot for item in self.params.tray.tray_items}
+        n = len(self.objects)
+        for q in placed:
+            kind = self.dest.kind[q]
+            if kind == REMOVE:
+                path = self._remove_path(int(self.dest.obj[q]), tuple(sorted(occupied)))
+                if path is not None and path.tray_slot is not None:
+                    occupied.add(path.tray_slot)
+            elif kind == REPLACE:
+                occupied.discard(self.tray_items[int(self.dest.obj[q]) - n].slot)
+        return tuple(sorted(occupied))
+
+    def _remove_path(self, i: int, occupied: tuple[int, ...]) -> MovePath | None:
+        """Object ``i``'s remove with the tray's slots ``occupied``: the primitive's own
+        :func:`~bt_clutter.geometry.shelf_moves.move_path` (hand, slot, footprints against
+        every other perceived box), or None when the primitive would refuse it."""
+        key = (i, occupied)
+        cache = self.remove_paths
+        if key not in cache:
+            o = self.objects[i]
+            others = [b for b in self.belief.perceived if b.id != o.id]
+            path = move_path(REMOVE, o.lo, o.hi, self.belief.support_z,
+                             np.array([b.lo for b in others]).reshape(-1, 3),
+                             np.array([b.hi for b in others]).reshape(-1, 3),
+                             tray_occupied=occupied, reach=self.params.hand.reach,
+                             layout=self.params.hand.layout, tray=self.params.tray.tray_layout)
+            cache[key] = path if path.ok else None
+        result: MovePath | None = cache[key]
+        return result
+
+    def remove_path(self, d: int, placed: Sequence[int] = ()) -> MovePath | None:
+        """Destination ``d`` (a remove) made after the moves ``placed``: its path, or None
+        when the primitive would refuse it then (no usable slot a hand reaches clear)."""
+        return self._remove_path(int(self.dest.obj[d]), self._tray_after(placed))
 
     def _first_ok(self, kinds: Sequence[str]) -> np.ndarray:
         """(n,) bool: the destination may be a plan's first move (a remove needs a free

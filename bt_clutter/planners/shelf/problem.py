@@ -120,6 +120,7 @@ class SearchProblem(MoveSampling):
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
+        self.remove_paths = {}
         self.dest = self._sample_destinations()
         self._mark("destinations", t2)
         self.timings["samples_ms"] = self.timings.get("samples_ms", 0.0)
@@ -186,8 +187,8 @@ class SearchProblem(MoveSampling):
                  + int(self.dest.kind[d1] == REPLACE))
         for k, d2 in enumerate(d2s):
             kind = self.dest.kind[d2]
-            if kind == REMOVE:  # needs a free tray slot after the first move
-                out[k] = slots >= 1
+            if kind == REMOVE:  # needs a free tray slot after the first move, reached clear
+                out[k] = slots >= 1 and self.remove_path(int(d2), [d1]) is not None
             elif not first_removes:  # an object on the tray is in nobody's way
                 out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
                 if kind == "pick" and out[k]:  # a place keeps object_clearance
@@ -224,13 +225,14 @@ class SearchProblem(MoveSampling):
 
     def _plan(self, dests: Sequence[int], revealed: int, horizon: int, evaluated: int,
               t0: float, stats: dict[str, Any] | None = None) -> ShelfPlan:
-        moves = tuple(self.move(d) for d in dests)
+        moves = tuple(self.move(d, dests[:k]) for k, d in enumerate(dests))
         return ShelfPlan(moves, revealed / self.k if self.k else 0.0, int(revealed), self.k,
                          horizon, seconds=time.perf_counter() - t0 + self.build_seconds,
                          evaluated=evaluated, stats={**self.timings, **(stats or {})})
 
-    def move(self, d: int) -> Move:
-        """Destination ``d`` as a move (a replace's ``object`` is its tray slot)."""
+    def move(self, d: int, before: Sequence[int] = ()) -> Move:
+        """Destination ``d`` as a move (a replace's ``object`` is its tray slot), made after
+        the moves ``before`` (a remove's slot and hand depend on the tray then)."""
         i = int(self.dest.obj[d])
         if i < len(self.objects):
             o, ident = self.objects[i], self.objects[i].id
@@ -241,8 +243,13 @@ class SearchProblem(MoveSampling):
         def point(v: np.ndarray) -> tuple[float, float, float]:
             return float(v[0]), float(v[1]), float(v[2])
 
+        approach, slot = self.dest.approach[d], -1
+        if self.dest.kind[d] == REMOVE:
+            path = self.remove_path(d, before)
+            if path is not None:
+                approach, slot = path.approach, int(path.tray_slot or 0)
         return Move(ident, self.dest.kind[d], point(o.lo), point(o.hi), point(self.dest.lo[d]),
-                    point(self.dest.hi[d]))
+                    point(self.dest.hi[d]), approach, slot)
 
     def best_plan(self, horizon: int) -> ShelfPlan:
         """The shortest sequence of at most ``horizon`` moves with the most gain (exact)."""
@@ -368,7 +375,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
                 (p.dest.kind[q] == REPLACE) - (p.dest.kind[q] == REMOVE) for q in placed)
             for d in p.dest.of_object[o]:
                 if p.dest.kind[d] == REMOVE:  # on the tray it is in nobody's way
-                    if slots >= 1:
+                    if slots >= 1 and p.remove_path(int(d), placed) is not None:
                         out.append(int(d))
                     continue
                 if all(p.compatible(q, np.array([d]))[0] for q in placed):
