@@ -48,6 +48,7 @@ BUDGET = 10
 MAX_HORIZON = 2
 REASONS = ("unreachable", "collision", "slipped", "dropped", "blocked", "empty_grasp",
            "no_target", "timeout", "object_lost", "error")
+REFUSED = ("unreachable", "collision", "blocked")  # failure reasons counted as refusals
 ANCHORS = ("Anchors: the thesis' PR2 planned 16 s per iteration at H = 1 and 60 s at H = 2 "
            "for 4-6 objects (3.5); LAX-RAY's 2-step lookahead found an occluded shelf target "
            "in 87.3 % of simulated episodes.")
@@ -131,6 +132,10 @@ def episode(job: Job) -> dict[str, Any]:
     for reason in REASONS:
         if reason != "slipped":
             row[f"fail_{reason}"] = int(failures.get(reason, 0))
+    # Planned moves the robot refused before moving (its belief-side and IK checks) among
+    # the primitive runs on planned moves: the planner-primitive disagreements.
+    row["refused"] = sum(int(failures.get(r, 0)) for r in REFUSED)
+    row["attempted"] = moves + sum(int(v) for v in failures.values())
     return row
 
 
@@ -247,6 +252,15 @@ def report(results: Results, out_dir: Path) -> str:
           sum(r["dropped"] for r in ok if r["policy"] == p),
           sum(r["knocked_over"] for r in ok if r["policy"] == p),
           sum(r["shelf_collisions"] for r in ok if r["policy"] == p)]
+         for p in POLICIES if any(r["policy"] == p for r in ok)]))
+    lines += ["", "Refused moves: primitive runs on planned moves that ended `unreachable`, "
+              "`collision` or `blocked`, as a share of all primitive runs on planned moves.", ""]
+    lines.append(markdown_table(
+        ["policy", "primitive runs", "refused moves", "share"],
+        [[p, sum(r.get("attempted", 0) for r in ok if r["policy"] == p),
+          sum(r.get("refused", 0) for r in ok if r["policy"] == p),
+          _percent(sum(r.get("refused", 0) for r in ok if r["policy"] == p)
+                   / max(1, sum(r.get("attempted", 0) for r in ok if r["policy"] == p)))]
          for p in POLICIES if any(r["policy"] == p for r in ok)]))
     lines += ["", "Failed primitive runs are counted per reason over all episodes (a failed "
               "move re-plans, so an episode may still find the target); `slipped` is a move "
