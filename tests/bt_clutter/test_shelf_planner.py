@@ -34,6 +34,7 @@ from bt_clutter.planners.shelf import (
     plan_step,
     search_exhaustive,
     target_lattice,
+    thesis_rules,
 )
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import generate_shelf_scene
@@ -359,10 +360,10 @@ def test_places_never_wall_in_a_hidden_object():
     assert in_the_cans_path(problem) == 0
 
 
-def test_before_giving_up_the_thesis_rules_plan_a_place_that_walls_in():
+def test_the_last_resort_never_walls_in_or_hides_a_seen_object():
     """Only the strip in front of a tea box and the can it hides is seen free, all of it in
-    the can's grasp path: no place keeps the can movable, so the search would stop; the
-    thesis' rules put the tea box there (it reveals what stands behind it)."""
+    the can's grasp path: no place keeps the can movable. The last resort drops only the
+    spacing preferences, so it does not put the tea box there either: the search stops."""
     belief = synthetic_belief(list(_front_and_behind_belief().objects),
                               lambda c: (c[:, 0] < 0.51) & (np.abs(c[:, 1]) < 0.12))
     strict = SearchParams.of(k_t=500, k_v=20).updated(thesis_last_resort=False)
@@ -370,10 +371,12 @@ def test_before_giving_up_the_thesis_rules_plan_a_place_that_walls_in():
     assert stopped.exhausted and stopped.reason == NO_MOVES
     plan, problem = plan_step("adaptive", belief, 2, strict.updated(thesis_last_resort=True),
                               np.random.default_rng(0))
-    assert plan.gain > 0 and plan.stats.get("thesis_rules") and plan.moves[0].object == 0
-    assert not problem.params.placement.keep_hidden_movable and not problem.params.gain.thesis_last_resort
-    box = box_rects(np.array([plan.moves[0].dest_lo]), np.array([plan.moves[0].dest_hi]))
-    assert rects_overlap(box, problem.access_rects[1]).any()  # in the can's path after all
+    assert plan.exhausted and not plan.moves
+    lenient = thesis_rules(strict)
+    assert lenient.placement.keep_others_movable and lenient.placement.keep_hidden_movable
+    last = SearchProblem.build(belief, lenient, seed=0)
+    assert not any(last.dest.blocks_access[d, 1] or last.dest.hides_face[d, 1]
+                   for d in last.dest.of_object[0])
 
 
 @pytest.mark.sim
@@ -584,3 +587,4 @@ def test_before_giving_up_a_box_put_on_seen_free_space_is_moved():
     assert problem.k == 0
     plan, _ = plan_step("adaptive", belief, 2, params, np.random.default_rng(0))
     assert plan.gain > 0 and plan.stats.get("footprints_hidden") and plan.moves[0].object == 0
+

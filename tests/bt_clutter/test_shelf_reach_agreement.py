@@ -1,4 +1,5 @@
-"""The shelf planner and the shelf primitives agree on every move the planner proposes.
+"""The shelf planner and the shelf primitives agree on every move the planner proposes, and
+its last resort keeps what the search has learned.
 
 Over the shelf experiment's generated scenes (3-8 objects, the target behind one or
 two), on beliefs built from the generated boxes (no pybullet: what the camera would
@@ -16,10 +17,24 @@ import numpy as np
 import pytest
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
-from bt_clutter.domain.shelf import CAMERA_EYE, SHELF, TRAY
-from bt_clutter.geometry.shelf import FrontReach, segments_hit_boxes
+from bt_clutter.domain.shelf import CAMERA_EYE, FRONT_HAND, SHELF, TRAY
+from bt_clutter.geometry.shelf import (
+    FrontReach,
+    box_rects,
+    grasp_rects,
+    grasp_x,
+    rects_overlap,
+    segments_hit_boxes,
+)
 from bt_clutter.geometry.shelf_moves import move_path
-from bt_clutter.planners.shelf import REMOVE, REPLACE, SearchParams, SearchProblem, TrayItem
+from bt_clutter.planners.shelf import (
+    REMOVE,
+    REPLACE,
+    SearchParams,
+    SearchProblem,
+    TrayItem,
+    thesis_rules,
+)
 from bt_clutter.primitive import PrimitiveFailure
 from bt_clutter.primitives._pick_place import PickPlaceParams
 from bt_clutter.primitives.push import Push, PushParams
@@ -38,7 +53,7 @@ REACH = FrontReach(
     tray_reached=np.array([[[False] * 3, [True, True, False]], [[True] * 3, [True] * 3]]))
 
 
-def truth_belief(n: int, depth: int, seed: int) -> ShelfBelief:
+def truth_belief(n: int, depth: int, seed: int, target_seen: bool = False) -> ShelfBelief:
     """The generated scene's objects as perceived boxes, and the voxels the camera sees
     free past them (the target hidden: not in the belief, but it hides what is behind)."""
     scene = generate_shelf_scene(n_objects=n, target_depth=depth, seed=seed)
@@ -57,8 +72,13 @@ def truth_belief(n: int, depth: int, seed: int) -> ShelfBelief:
     bhi = np.array([b[2] for b in boxes])
     occupied = grid.in_boxes(blo, bhi)
     free = ~segments_hit_boxes(EYE, grid.centers(), blo, bhi).any(axis=1) & ~occupied
+    target = None
+    if target_seen:  # where it was seen (the belief keeps it once seen)
+        tlo, thi = next((b[1], b[2]) for b in boxes if b[0])
+        target = ObjectBox(-1, tlo, thi, tlo, thi, np.array([0.85, 0.1, 0.1]), 100,
+                           is_target=True)
     return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, lo, hi,
-                       EYE, objects, None, VoxelBelief(grid, free, occupied))
+                       EYE, objects, target, VoxelBelief(grid, free, occupied))
 
 
 def primitive_plan(move, belief):
@@ -152,3 +172,45 @@ def test_a_remove_to_the_near_tray_slot_takes_the_pitched_hand_only_where_it_is_
         assert not path.ok or problem._refused(i, REMOVE).size or not len(
             problem.dest.of_object[i])
     assert TRAY.slots == 2
+
+
+@pytest.mark.parametrize("target_seen", [False, True])
+def test_the_last_resort_never_hides_or_blocks_a_seen_object_or_the_target(target_seen):
+    """The last resort's places (thesis_rules: the spacing preferences dropped) over the
+    generated scenes: never in front of a seen object's face or the target's, never in a
+    grasp path, never nearer another box than min_object_clearance."""
+    checked = 0
+    for n in (5, 7, 8):
+        for depth in (1, 2):
+            for seed in range(3):
+                belief = truth_belief(n, depth, seed, target_seen)
+                params = thesis_rules(SearchParams.of(k_t=300, k_v=20, reach=REACH))
+                c = params.placement.min_object_clearance
+                assert c == pytest.approx(0.03)
+                problem = SearchProblem.build(belief, params, seed=seed)
+                faces = [problem._face(o) for o in belief.perceived]
+                # Grasp paths: each object's with the hand it is moved with (push-only
+                # objects have none), the target's with the level hand.
+                paths = [*problem.access_rects[: len(problem.objects)], *(
+                    [grasp_rects(FRONT_HAND, SHELF.front_x, grasp_x(belief.target, FRONT_HAND),
+                                 float(belief.target.center[1]), belief.target.width)]
+                    if belief.target is not None else [])]
+                ids = [o.id for o in belief.perceived]
+                for d in range(len(problem.dest.obj)):
+                    if problem.dest.kind[d] != "pick":
+                        continue
+                    checked += 1
+                    own = problem.objects[int(problem.dest.obj[d])].id
+                    lo, hi = problem.dest.lo[d:d + 1], problem.dest.hi[d:d + 1]
+                    rect = box_rects(lo, hi)
+                    for j, o in enumerate(belief.perceived):
+                        if ids[j] == own:
+                            continue
+                        walled = problem.access_blockers[j] & int(1 << 62) if j < len(
+                            problem.objects) else 0
+                        if not walled:  # (beyond the hand's reach anyway: may be walled in)
+                            assert not segments_hit_boxes(EYE, faces[j], lo, hi).any()
+                            assert not len(paths[j]) or not rects_overlap(rect, paths[j]).any()
+                        grown = rect + np.array([[-c, -c, c, c]]) * 0.999
+                        assert not rects_overlap(grown, box_rects(o.lo, o.hi)).any()
+    assert checked > 100

@@ -44,8 +44,12 @@ One planning step on a :class:`~bt_clutter.beliefs.shelf.ShelfBelief`:
    once per plan, at most ``tray_slots`` removes). In the tree (:func:`plan_step`), an adaptive plan revealing
    less than ``min_gain`` of the samples below the longest horizon raises the
    horizon instead, like a plan without gain in Algorithm 1; and a step that
-   would end the search (no gain) plans once more with the thesis' own
-   destination rules (``thesis_last_resort``, :func:`thesis_rules`).
+   would end the search (no gain) plans once more without the spacing preferences
+   (``thesis_last_resort``, :func:`thesis_rules`): a place still never hides or blocks
+   an object already seen, nor comes nearer another box than ``min_object_clearance``.
+   Every move comes with the hand and tray slot the primitive will use, from the shared
+   :func:`~bt_clutter.geometry.shelf_moves.move_path` (``Move.approach``,
+   ``Move.tray_slot``): a move the primitive would refuse is never proposed.
 
 Simulating moves is fast because lines of sight are computed once per voxel:
 every sample point is taken at its voxel's centre, and each such voxel gets the

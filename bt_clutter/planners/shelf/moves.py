@@ -17,6 +17,7 @@ from bt_clutter.geometry.shelf import (
     OUTSIDE,
     FreeMap,
     box_rects,
+    grasp_rects,
     grasp_x,
     push_front,
     push_pose,
@@ -198,7 +199,7 @@ class MoveSampling:
         others = np.arange(len(self.objects)) != own
         if not others.any():
             return np.zeros(len(lo), dtype=bool)
-        c = self.params.placement.object_clearance
+        c = self.params.placement.place_clearance
         rects = box_rects(lo, hi) + np.array([[-c, -c, c, c]])
         return np.asarray(rects_overlap(rects, self.box_rects[others]).any(axis=1))
 
@@ -219,6 +220,14 @@ class MoveSampling:
             out |= segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
             if len(self.access_rects[j]):
                 out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
+        target = self.belief.target
+        if target is not None and all(o.id != target.id for o in self.objects):
+            # The target where it was seen: never hidden or walled in again.
+            hand = self.params.hand.level
+            out |= segments_hit_boxes(self.eye, self._face(target), lo, hi).any(axis=0)
+            out |= rects_overlap(rects, grasp_rects(
+                hand, self.params.hand.layout.front_x, grasp_x(target, hand),
+                float(target.center[1]), target.width)).any(axis=1)
         return out
 
     def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
@@ -370,7 +379,7 @@ class MoveSampling:
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
             places = kind in ("pick", REPLACE)
-            if places and len(cand) and p.placement.object_clearance > p.placement.clearance:
+            if places and len(cand) and p.placement.place_clearance > p.placement.clearance:
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.placement.keep_others_movable and len(cand):
                 cand = cand[~self._spoils(dlo[cand], dhi[cand], i,

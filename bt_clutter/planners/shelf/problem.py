@@ -179,7 +179,7 @@ class SearchProblem(MoveSampling):
         r1 = box_rects(self.dest.lo[d1], self.dest.hi[d1])
         r1 = r1 + np.array([[-c, -c, c, c]])
         out = np.ones(len(d2s), dtype=bool)
-        oc = max(c, self.params.placement.object_clearance)
+        oc = max(c, self.params.placement.place_clearance)
         b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
         first_removes = self.dest.kind[d1] == REMOVE
         # Free tray slots once the first move is made (a replace frees one).

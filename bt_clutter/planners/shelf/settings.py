@@ -84,13 +84,16 @@ class GainSettings:
                             "less than this fraction of the samples raises the horizon",
                             minimum=0.0, maximum=1.0)
     # Before a search gives up (no plan with any gain at the longest horizon, or nothing to
-    # move), plan_step plans once more with the thesis' own rules for destinations: the
-    # rules beyond the thesis (keep_others_movable, keep_hidden_movable,
-    # keep_pushes_reversible, object_clearance) are preferences, and any move that
-    # reveals something beats stopping.
+    # move), plan_step plans once more with relaxed rules for destinations: only the
+    # spacing preferences go (object_clearance down to min_object_clearance, pushes
+    # against a side wall). What the search has learned stays: a place never hides or
+    # stands in the grasp path of an object already seen (keep_others_movable,
+    # keep_hidden_movable), and never comes nearer another box than perception can
+    # separate (min_object_clearance). (Dropping those re-hid the target's occluder and
+    # walled in its grasp path until the budget ran out.)
     thesis_last_resort: bool = param(
-        True, doc="before the search gives up (no plan with gain), plan once more with the "
-        "thesis' destination rules only (false: give up)")
+        True, doc="before the search gives up (no plan with gain), plan once more without "
+        "the spacing preferences (never hiding or blocking a seen object; false: give up)")
 
 
 @dataclass(frozen=True)
@@ -104,10 +107,22 @@ class PlacementSettings:
     # two clusters merge in perception (cluster and fragment gaps 1.2-2 cm, 3 cm to
     # attach stragglers) and the planner sees one wide object it can only push. (A push
     # keeps ``clearance``: it slides an object along its row, where room is short.)
-    object_clearance: float = param(0.025, doc="kept between a place and other boxes: "
-                                    "closer, perception merges the two", minimum=0.0,
-                                    unit="m")
+    object_clearance: float = param(0.03, doc="kept between a place and other boxes: "
+                                    "closer, perception merges the two (the last resort keeps "
+                                    "min_object_clearance)", minimum=0.0, unit="m")
+    # The least clearance any rule set keeps between a place and another box, the last
+    # resort included: perception attaches stragglers to a cluster within 3 cm, and a box
+    # placed 2.3 cm in front of a same-coloured can merged with it into one push-only
+    # blob (issue 23). 0.03 until the separation measurement of perception gives its own.
+    min_object_clearance: float = param(0.03, doc="the least clearance between a place and "
+                                        "other boxes under any rules, the last resort "
+                                        "included", minimum=0.0, unit="m")
     min_displacement: float = 0.04  # shortest move worth making, m
+
+    @property
+    def place_clearance(self) -> float:
+        """What a place keeps from other boxes: the preference, at least the minimum."""
+        return max(self.object_clearance, self.min_object_clearance)
     # Never put an object where it hides, or blocks the hand's path to, another object
     # that can be moved now (a one-step plan cannot see that it walls a search in).
     keep_others_movable: bool = True

@@ -37,12 +37,14 @@ def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
 
 
 def thesis_rules(params: SearchParams) -> SearchParams:
-    """``params`` with only the thesis' rules for destinations (free, no collision, within
-    reach): places may hide or block other objects and stand next to them, pushes may
-    strand an object against a side wall."""
-    return params.updated(keep_others_movable=False, keep_hidden_movable=False,
-                          keep_pushes_reversible=False,
-                          object_clearance=params.placement.clearance, thesis_last_resort=False)
+    """``params`` for the last resort: only the spacing preferences dropped (places as near
+    other boxes as ``min_object_clearance``, pushes that strand an object against a side
+    wall). A place still never hides, or stands in the grasp path of, an object already
+    seen (``keep_others_movable``, ``keep_hidden_movable`` stay as set): a fallback keeps
+    what the search has learned."""
+    return params.updated(keep_pushes_reversible=False,
+                          object_clearance=params.placement.min_object_clearance,
+                          thesis_last_resort=False)
 
 
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
@@ -80,8 +82,9 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
     a last resort (adaptive and greedy): planned only when, at the longest horizon (or
     with nothing else to move), no other plan reveals ``min_gain`` of the samples, and
     then only if it reveals more. With ``thesis_last_resort``, a step that would end the
-    search (no gain at all there) plans once more with the thesis' destination rules
-    only (:func:`thesis_rules`); the search ends only when that finds no gain either.
+    search (no gain at all there) plans once more with relaxed destination rules
+    only (:func:`thesis_rules`: the spacing preferences dropped, never a place that hides or
+    blocks a seen object); the search ends only when that finds no gain either.
     """
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
@@ -103,7 +106,7 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
             problem = bold
     if (params.gain.thesis_last_resort and plan.reason != NOT_HERE and plan.gain <= 0
             and (longest or plan.exhausted)):
-        # Before giving up: the thesis' own rules for destinations.
+        # Before giving up: without the spacing preferences (never re-hiding a seen object).
         lenient = SearchProblem.build(belief, thesis_rules(params), rng)
         alt = lenient.best_plan(h)
         if alt.gain > 0:
