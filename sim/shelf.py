@@ -511,7 +511,8 @@ def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
         order = np.argsort(ys)
         ys, tables = ys[order], tables[:, order]
     depths, reached = tray_reach(robot, hands)
-    return FrontReach(ys, *tables, tray_depths=depths, tray_reached=reached)
+    return FrontReach(ys, tables[0], tables[1], tables[2], tables[3], tray_depths=depths,
+                      tray_reached=reached)
 
 
 # Object depths the tray's reach table is sampled at (m).

@@ -195,10 +195,8 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     dlo = None if dest_lo is None else np.asarray(dest_lo, dtype=float)
     dhi = None if dest_hi is None else np.asarray(dest_hi, dtype=float)
-    if kind == REMOVE and tray_slot is None:
-        slots = usable_tray_slots(tray_occupied, tray)[::-1]
-    else:
-        slots = [tray_slot]
+    slots: list[int | None] = (list(usable_tray_slots(tray_occupied, tray)[::-1])
+                               if kind == REMOVE and tray_slot is None else [tray_slot])
     hands = HANDS if approach is None else (hand_named(approach),)
     first: MovePath | None = None
     for slot in slots:

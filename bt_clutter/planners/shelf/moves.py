@@ -471,12 +471,12 @@ class MoveSampling:
         n_obj = len(self.objects)
         for t, item in enumerate(self.tray_items):
             o = self.tray_box(item, on_support=True)
-            hand = self._tray_hand(item)
-            if hand is None:
+            tray_hand = self._tray_hand(item)
+            if tray_hand is None:
                 continue
-            placed = self._place_candidates(o, hand)
+            placed = self._place_candidates(o, tray_hand)
             if placed is not None:
-                keep(n_obj + t, o, REPLACE, *placed, hand.approach)
+                keep(n_obj + t, o, REPLACE, *placed, tray_hand.approach)
         lo = np.array(los).reshape(-1, 3)
         hi = np.array(his).reshape(-1, 3)
         occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
