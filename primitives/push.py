@@ -26,6 +26,7 @@ swept strip and the object's new footprint are checked on the belief
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any
 
 import numpy as np
@@ -165,8 +166,8 @@ class Push(ArmPrimitive):
             # The planned push's hand must be clear (the level one when none is planned).
             planned = PITCHED_HAND if approach == PITCHED_HAND.approach else FRONT_HAND
             path(planned)
-            conflicts = {h.approach: footprint_conflict(lambda h=h: path(h))
-                         for h in (FRONT_HAND, PITCHED_HAND)}
+            for other in (FRONT_HAND, PITCHED_HAND):
+                conflicts[other.approach] = footprint_conflict(partial(path, other))
         pitched = conflicts.get(PITCHED_HAND.approach, "")
         dest = [float(obj.center[0]), float(obj.center[1] + dy)]
         return PushPlan("shelf_search.push", obj, object=obj.id, hands=hands,
