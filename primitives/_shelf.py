@@ -20,7 +20,7 @@ from bt_clutter.beliefs.shelf import TARGET_ID, TARGET_WORD, Move, ObjectBox, Sh
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
-from bt_clutter.geometry.shelf_moves import HANDS, move_path
+from bt_clutter.geometry.shelf_moves import HANDS, collisions, move_path, pick_rects, place_rects
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives._common import retreat
 
@@ -222,15 +222,34 @@ def path_conflicts(kind: str, belief: ShelfBelief, moving: ObjectBox | None, lo:
         path = move_path(kind, lo, hi, belief.support_z, olo, ohi, dest_lo, dest_hi,
                          tray_slot=0 if tray_slot is None and kind != "pick" else tray_slot,
                          approach=hand.approach, layout=layout)
-        if path.ok:
-            out[hand.approach] = ""
-        else:
-            names = ", ".join(label(others[i]) for i in path.hits)
-            if path.walls:
-                names = ", ".join(x for x in (names, "the shelf's wall") if x)
-            out[hand.approach] = (f"the {'pitched' if hand.approach == PITCHED else 'level'} "
-                                  f"hand's path would hit {names}")
+        out[hand.approach] = "" if path.ok else _conflict_detail(
+            kind, hand, moving, lo, hi, dest_lo, dest_hi, others, olo, ohi, layout)
     return out
+
+
+def _conflict_detail(kind: str, hand: FrontHand, moving: ObjectBox | None, lo: np.ndarray,
+                     hi: np.ndarray, dest_lo: np.ndarray | None, dest_hi: np.ndarray | None,
+                     others: list[ObjectBox], olo: np.ndarray, ohi: np.ndarray,
+                     layout: ShelfLayout) -> str:
+    """What a refused path meets, by part: the hand reaching in, or the object carried in
+    and the hand placing it."""
+    who = "the pitched hand" if hand.approach == PITCHED else "the hand"
+    parts = []
+    if kind in ("pick", "remove"):
+        parts.append((pick_rects(hand, lo, hi, layout),
+                      f"{who} reaching for {label(moving) if moving else 'the object'}"))
+    if kind in ("pick", "replace") and dest_lo is not None and dest_hi is not None:
+        cx, cy = (float(dest_lo[0] + dest_hi[0]) / 2.0, float(dest_lo[1] + dest_hi[1]) / 2.0)
+        what = label(moving) if moving else "the object"
+        parts.append((place_rects(hand, dest_lo, dest_hi, layout),
+                      f"{what} carried to ({cx:.3f}, {cy:.3f})"))
+    for rects, what in parts:
+        hits, walls = collisions(rects, olo, ohi, layout)
+        if walls:
+            return f"{what} would hit the shelf's wall"
+        if hits:
+            return f"{what} would hit {', '.join(label(others[i]) for i in hits)}"
+    return f"{who}'s path would meet something"
 
 
 def require_clear(conflicts: Mapping[str, str], approach: str) -> None:
