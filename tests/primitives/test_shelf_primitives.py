@@ -14,7 +14,7 @@ from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives._pick_place import PickPlaceParams
 from bt_clutter.primitives.push import Push, PushParams
 from bt_clutter.primitives.relocate import Relocate
-from bt_clutter.primitives.remove import Remove
+from bt_clutter.primitives.remove import Remove, tray_contents
 from bt_clutter.primitives.replace import Replace
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import make_object, make_target
@@ -161,3 +161,28 @@ def test_remove_to_the_tray_and_replace():
         centre = (np.array(move.dest_lo[:2]) + move.dest_hi[:2]) / 2
         assert np.hypot(truth.x - centre[0], truth.y - centre[1]) < 0.03
         assert world.metrics()["dropped_objects"] == 0 and world.metrics()["knocked_over"] == 0
+
+
+def test_the_planned_remove_to_the_near_tray_slot_runs_with_the_planned_pitched_hand():
+    """The reach table says the level hand cannot serve tray slot 0; with slot 1 taken, the
+    planner's remove goes there with the pitched hand, and the primitive makes that move."""
+    with ShelfWorld(SCENE) as world:
+        reach = world.front_reach()
+        assert not reach.reaches_tray(0, 0.05, "front") and reach.reaches_tray(0, 0.05, "front_pitched")
+        assert reach.reaches_tray(1, 0.05, "front")
+        belief = perceive(world.observe())
+        can = nearest(belief, SCENE[CAN])
+        taken = {"object": 99, "tray_slot": 1, "size": [0.05, 0.05, 0.1], "from": [0.5, 0.0]}
+        tray_contents(world.robot)[1] = taken  # the robot's record: slot 1 holds something
+        params = SearchParams.of(k_t=500, k_v=10, reach=reach, tray_slots=1,
+                                 tray_items=(TrayItem(1, (0.05, 0.05, 0.1)),))
+        problem = SearchProblem.build(belief, params, seed=0)
+        i = next(k for k, o in enumerate(problem.objects) if o.id == can.id)
+        move = next(problem.move(int(d)) for d in problem.dest.of_object[i]
+                    if problem.dest.kind[d] == "remove")
+        assert (move.tray_slot, move.approach) == (0, "front_pitched")
+        plan = Remove().plan(belief, move.as_dict(), PickPlaceParams())
+        assert (plan.slot, plan.approach) == (0, "front_pitched")
+        record = run(Remove().execute(world.robot, plan))
+        assert record["tray_slot"] == 0 and world.truth_where()[CAN] == "tray"
+        assert world.metrics()["knocked_over"] == 0 and world.metrics()["dropped_objects"] == 0
