@@ -222,12 +222,13 @@ class MoveSampling:
                 out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
         target = self.belief.target
         if target is not None and all(o.id != target.id for o in self.objects):
-            # The target where it was seen: never hidden or walled in again.
-            hand = self.params.hand.level
+            # The target where it was seen: never hidden or walled in again (the grasp
+            # path of either hand: the one fetching it is chosen later).
             out |= segments_hit_boxes(self.eye, self._face(target), lo, hi).any(axis=0)
-            out |= rects_overlap(rects, grasp_rects(
-                hand, self.params.hand.layout.front_x, grasp_x(target, hand),
-                float(target.center[1]), target.width)).any(axis=1)
+            for hand in (self.params.hand.level, self.params.hand.pitched):
+                out |= rects_overlap(rects, grasp_rects(
+                    hand, self.params.hand.layout.front_x, grasp_x(target, hand),
+                    float(target.center[1]), target.width)).any(axis=1)
         return out
 
     def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
