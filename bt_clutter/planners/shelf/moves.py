@@ -50,6 +50,9 @@ class Destinations:
     of_object: list[np.ndarray]  # per object (then per tray item), its destination indices
     first_ok: np.ndarray  # (n,) bool: may be the first move (a remove with the tray full may not)
     approach: list[str]  # the hand the move is made with (move_path's choice)
+    # (n, N) bool: the box there, grown by ``landing_margin``, meets object j's grasp
+    # corridor: j may not be a plan's next move (the box lands and is perceived afresh)
+    blocks_after: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.occ_f = self.occ.astype(np.float32)  # for sparse products
@@ -483,6 +486,8 @@ class MoveSampling:
         occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
         hides_face = np.zeros((len(lo), self.n_items), dtype=bool)
         blocks = np.zeros((len(lo), self.n_items), dtype=bool)
+        after = np.zeros((len(lo), self.n_items), dtype=bool)
+        g = p.placement.landing_margin
         removes = np.array([k == REMOVE for k in kinds], dtype=bool)
         if len(lo):
             drects = box_rects(lo, hi)
@@ -490,13 +495,15 @@ class MoveSampling:
                 hides_face[:, j] = segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(0)
                 if len(self.access_rects[j]):
                     blocks[:, j] = rects_overlap(drects, self.access_rects[j]).any(axis=1)
+                    after[:, j] = rects_overlap(drects, self.access_rects[j], g).any(axis=1)
             occ[:, removes] = False
             hides_face[removes] = False
             blocks[removes] = False
+            after[removes] = False
         obj_arr = np.array(objs, dtype=np.int64)
         return Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
                              [np.flatnonzero(obj_arr == i) for i in range(self.n_items)],
-                             self._first_ok(kinds), approaches)
+                             self._first_ok(kinds), approaches, after)
 
     def _tray_hand(self, item: TrayItem) -> FrontHand | None:
         """The hand a replace takes ``item`` off its tray slot with (move_path's choice: the

@@ -168,16 +168,23 @@ class SearchProblem(MoveSampling):
             if j == o1 or len(self.dest.of_object[j]) == 0:
                 continue
             out[j] = ((self.hidden_by[j] & keep) == 0 and (self.access_blockers[j] & keep) == 0
-                      and not self.dest.hides_face[d1, j] and not self.dest.blocks_access[d1, j])
+                      and not self.dest.hides_face[d1, j] and not self.blocks_next(d1, j))
         return out
+
+    def blocks_next(self, d1: int, j: int) -> bool:
+        """Whether the box of move ``d1``, where it lands (``landing_margin``), stands in the
+        grasp corridor of object ``j``."""
+        after = self.dest.blocks_after
+        return bool(self.dest.blocks_access[d1, j] if after is None else after[d1, j])
 
     def compatible(self, d1: int, d2s: np.ndarray) -> np.ndarray:
         """(len(d2s),) bool: destination ``d2`` is still valid with the first object at ``d1``."""
         if len(d2s) == 0:
             return np.zeros(0, dtype=bool)
         c = self.params.placement.clearance
+        g = max(c, self.params.placement.landing_margin)  # where the first object lands
         r1 = box_rects(self.dest.lo[d1], self.dest.hi[d1])
-        r1 = r1 + np.array([[-c, -c, c, c]])
+        r1 = r1 + np.array([[-g, -g, g, g]])
         out = np.ones(len(d2s), dtype=bool)
         oc = max(c, self.params.placement.place_clearance)
         b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
@@ -368,7 +375,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
             keep = ~np.int64(removed)
             if (p.hidden_by[o] & keep) != 0 or (p.access_blockers[o] & keep) != 0:
                 continue
-            if any(p.dest.hides_face[d, o] or p.dest.blocks_access[d, o] for d in placed):
+            if any(p.dest.hides_face[d, o] or p.blocks_next(d, o) for d in placed):
                 continue
             # Free tray slots: the tray's, less the removes so far, plus the replaces.
             slots = p.params.tray.tray_slots + sum(
