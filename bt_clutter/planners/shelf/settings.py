@@ -120,9 +120,10 @@ class PlacementSettings:
     min_displacement: float = 0.04  # shortest move worth making, m
     # A plan's later move keeps its path (the hand reaching for its object, the carried
     # object, the place) this far from where an earlier move puts its box, m: the box
-    # lands within a centimetre or two of plan and is perceived afresh before the next
-    # move, which the primitive checks against that new box (an exact fit was refused).
-    landing_margin: float = 0.015
+    # lands within a few centimetres of plan (a push slid one 1.8 cm on) and is perceived
+    # afresh before the next move, which the primitive checks against that new box (an
+    # exact fit was refused).
+    landing_margin: float = 0.025
 
     @property
     def place_clearance(self) -> float:
