@@ -120,6 +120,7 @@ class SearchProblem(MoveSampling):
         self._mark("movable", t1)
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
+        self.remove_paths = {}
         self.dest = self._sample_destinations()
         self._mark("destinations", t2)
         self.timings["samples_ms"] = self.timings.get("samples_ms", 0.0)
@@ -167,18 +168,25 @@ class SearchProblem(MoveSampling):
             if j == o1 or len(self.dest.of_object[j]) == 0:
                 continue
             out[j] = ((self.hidden_by[j] & keep) == 0 and (self.access_blockers[j] & keep) == 0
-                      and not self.dest.hides_face[d1, j] and not self.dest.blocks_access[d1, j])
+                      and not self.dest.hides_face[d1, j] and not self.blocks_next(d1, j))
         return out
+
+    def blocks_next(self, d1: int, j: int) -> bool:
+        """Whether the box of move ``d1``, where it lands (``landing_margin``), stands in the
+        grasp corridor of object ``j``."""
+        after = self.dest.blocks_after
+        return bool(self.dest.blocks_access[d1, j] if after is None else after[d1, j])
 
     def compatible(self, d1: int, d2s: np.ndarray) -> np.ndarray:
         """(len(d2s),) bool: destination ``d2`` is still valid with the first object at ``d1``."""
         if len(d2s) == 0:
             return np.zeros(0, dtype=bool)
         c = self.params.placement.clearance
+        g = max(c, self.params.placement.landing_margin)  # where the first object lands
         r1 = box_rects(self.dest.lo[d1], self.dest.hi[d1])
-        r1 = r1 + np.array([[-c, -c, c, c]])
+        r1 = r1 + np.array([[-g, -g, g, g]])
         out = np.ones(len(d2s), dtype=bool)
-        oc = max(c, self.params.placement.object_clearance)
+        oc = max(c, self.params.placement.place_clearance)
         b1 = box_rects(self.dest.lo[d1], self.dest.hi[d1]) + np.array([[-oc, -oc, oc, oc]])
         first_removes = self.dest.kind[d1] == REMOVE
         # Free tray slots once the first move is made (a replace frees one).
@@ -186,8 +194,8 @@ class SearchProblem(MoveSampling):
                  + int(self.dest.kind[d1] == REPLACE))
         for k, d2 in enumerate(d2s):
             kind = self.dest.kind[d2]
-            if kind == REMOVE:  # needs a free tray slot after the first move
-                out[k] = slots >= 1
+            if kind == REMOVE:  # needs a free tray slot after the first move, reached clear
+                out[k] = slots >= 1 and self.remove_path(int(d2), [d1]) is not None
             elif not first_removes:  # an object on the tray is in nobody's way
                 out[k] = not rects_overlap(self.dest.rects[d2], r1).any()
                 if kind == "pick" and out[k]:  # a place keeps object_clearance
@@ -224,13 +232,14 @@ class SearchProblem(MoveSampling):
 
     def _plan(self, dests: Sequence[int], revealed: int, horizon: int, evaluated: int,
               t0: float, stats: dict[str, Any] | None = None) -> ShelfPlan:
-        moves = tuple(self.move(d) for d in dests)
+        moves = tuple(self.move(d, dests[:k]) for k, d in enumerate(dests))
         return ShelfPlan(moves, revealed / self.k if self.k else 0.0, int(revealed), self.k,
                          horizon, seconds=time.perf_counter() - t0 + self.build_seconds,
                          evaluated=evaluated, stats={**self.timings, **(stats or {})})
 
-    def move(self, d: int) -> Move:
-        """Destination ``d`` as a move (a replace's ``object`` is its tray slot)."""
+    def move(self, d: int, before: Sequence[int] = ()) -> Move:
+        """Destination ``d`` as a move (a replace's ``object`` is its tray slot), made after
+        the moves ``before`` (a remove's slot and hand depend on the tray then)."""
         i = int(self.dest.obj[d])
         if i < len(self.objects):
             o, ident = self.objects[i], self.objects[i].id
@@ -241,8 +250,13 @@ class SearchProblem(MoveSampling):
         def point(v: np.ndarray) -> tuple[float, float, float]:
             return float(v[0]), float(v[1]), float(v[2])
 
+        approach, slot = self.dest.approach[d], -1
+        if self.dest.kind[d] == REMOVE:
+            path = self.remove_path(d, before)
+            if path is not None:
+                approach, slot = path.approach, int(path.tray_slot or 0)
         return Move(ident, self.dest.kind[d], point(o.lo), point(o.hi), point(self.dest.lo[d]),
-                    point(self.dest.hi[d]))
+                    point(self.dest.hi[d]), approach, slot)
 
     def best_plan(self, horizon: int) -> ShelfPlan:
         """The shortest sequence of at most ``horizon`` moves with the most gain (exact)."""
@@ -361,14 +375,14 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
             keep = ~np.int64(removed)
             if (p.hidden_by[o] & keep) != 0 or (p.access_blockers[o] & keep) != 0:
                 continue
-            if any(p.dest.hides_face[d, o] or p.dest.blocks_access[d, o] for d in placed):
+            if any(p.dest.hides_face[d, o] or p.blocks_next(d, o) for d in placed):
                 continue
             # Free tray slots: the tray's, less the removes so far, plus the replaces.
             slots = p.params.tray.tray_slots + sum(
                 (p.dest.kind[q] == REPLACE) - (p.dest.kind[q] == REMOVE) for q in placed)
             for d in p.dest.of_object[o]:
                 if p.dest.kind[d] == REMOVE:  # on the tray it is in nobody's way
-                    if slots >= 1:
+                    if slots >= 1 and p.remove_path(int(d), placed) is not None:
                         out.append(int(d))
                     continue
                 if all(p.compatible(q, np.array([d]))[0] for q in placed):
