@@ -75,6 +75,7 @@ nav:
       - Exploration: methods/exploration.md
       - Shelf search: methods/shelf-search.md
       - Contextual search: methods/contextual-search.md
+      - Depth noise: methods/depth-noise.md
   - Results:
       - Sorting: results/sorting.md
       - Perception: results/perception.md

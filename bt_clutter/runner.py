@@ -5,7 +5,8 @@ world's simulated clock inside its ``execute`` generator; a tick in which
 nothing moved still advances the clock by ``IDLE_DT`` (through the world's
 ``idle``), so waits and timeouts always progress and a seed fixes the whole run:
 every random choice draws from a named stream of it (:mod:`bt_clutter.seeds`; the
-scene generators, perception's RANSAC, each sampling node), which ``pins`` may fix.
+scene generators, perception's RANSAC, the camera's depth noise, each sampling node),
+which ``pins`` may fix.
 
 Guarantees the CLI relies on:
 
@@ -45,7 +46,7 @@ from bt_clutter.loader import LoadedTree, load_tree
 from bt_clutter.progress import Progress, outer_loop
 from bt_clutter.recording import NullRecorder, Recorder, Sinks, default_blueprint
 from bt_clutter.registry import Registry, default_registry
-from bt_clutter.seeds import PinError, Streams
+from bt_clutter.seeds import SENSOR, PinError, Streams
 from bt_clutter.tree_observer import TreeObserver
 from bt_clutter.watchdog import WriterTimeout, bounded
 from bt_clutter.yamlsrc import Problem, SourceFileError
@@ -251,6 +252,9 @@ def run_tree(tree_path: str | Path, *, scene: Any = None, seed: int = 0,
         run.bindings = dict(loaded.bindings)
         setup_nodes(loaded)
         world = make_world(loaded, scene, streams.scene_seed, gui)
+        seed_sensor = getattr(world, "seed_sensor", None)  # a world with sensor noise
+        if callable(seed_sensor):
+            seed_sensor(streams.generator(SENSOR))
         run.attach_world(world)
         if record or (live is not None and live.live):
             blueprint = getattr(world, "blueprint", None)

@@ -17,7 +17,9 @@ The streams (:data:`STREAMS`):
   before the streams existed;
 * ``perception``: the plane RANSAC of the tabletop and shelf pipelines, one child per
   observation (:meth:`Streams.spawn`: observation ``k`` draws from child ``k``);
-* ``sensor``: reserved for camera noise;
+* ``sensor``: the camera's depth noise (world parameter ``depth_noise``,
+  :mod:`bt_clutter.sim.depth_noise`): one generator for the run, consumed frame by frame
+  (every frame draws the same number of samples);
 * ``node:<path>``: one per node that samples (shelf target poses, random planners,
   the exploration's random policy, ``probabilistic_behaviour``), keyed by the node's
   unique path in the tree (:func:`bt_clutter.loader.unique_paths`).

@@ -10,7 +10,8 @@ millisecond::
 
 Pixel convention of pybullet's TINY renderer (measured against rendered boxes): NDC x is
 taken at pixel ``u`` and NDC y at ``v + 1`` (pixel corners, not centres).
-Far-plane pixels (nothing hit) are dropped.
+Far-plane pixels (nothing hit) and pixels without a measurement (NaN: a noisy
+camera's shadows and dropouts, :mod:`bt_clutter.sim.depth_noise`) are dropped.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ def frame_to_points(
     in row-major pixel order, so the result is deterministic.
     """
     depth = np.asarray(frame.depth_buffer, dtype=np.float64)
-    valid = depth < 1.0 - FAR_EPS
+    valid = depth < 1.0 - FAR_EPS  # False for NaN: no measurement
     if mask is not None:
         valid &= mask
     x_ndc, y_ndc = _pixel_grid(frame.width, frame.height)

@@ -4,7 +4,9 @@ Each update projects every voxel (its centre and corners) into the camera
 and compares its depth with the depth the camera measured there: a voxel
 lying entirely in front of the measured surface is seen *free*
 (:func:`carve_free`, conservative: a free voxel is truly empty). Pixels where
-nothing was hit (the far plane) count as far away.
+nothing was hit (the far plane) count as far away; pixels without a measurement (NaN,
+a noisy camera's shadows and dropouts: :mod:`bt_clutter.sim.depth_noise`) see nothing,
+so no voxel is carved along their rays.
 
 Knowledge is kept across moves: ``seen_free`` only grows, and a voxel is
 occupied when it lies inside one of the *current* object boxes, so space seen
@@ -34,7 +36,8 @@ DEPTH_MARGIN = 0.002
 
 
 def linear_depth(frame: CameraFrame) -> np.ndarray:
-    """(H, W) distance along the optical axis, metres; ``inf`` where nothing was hit."""
+    """(H, W) distance along the optical axis, metres; ``inf`` where nothing was hit, NaN
+    where the sensor gave no measurement."""
     d = np.asarray(frame.depth_buffer, dtype=np.float64)
     z = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
     return np.where(d >= 1.0 - FAR_EPS, np.inf, z)
@@ -69,9 +72,12 @@ def carve_free(grid: VoxelGrid, frame: CameraFrame, margin: float = DEPTH_MARGIN
     pixels), so it covers one of those nine windows: the test never carves a
     voxel behind a surface. Measured against pybullet ray casts on rendered
     shelves: no false free voxel, about 80% of the truly visible ones carved
-    (the layer touching the support never is: its bottom lies on it).
+    (the layer touching the support never is: its bottom lies on it). Pixels without a
+    measurement, and their neighbours, carve nothing.
     """
-    nearest = minimum_filter(linear_depth(frame), size=3, mode="nearest")
+    # A pixel without a measurement (NaN) vouches for no free space: depth 0.
+    nearest = minimum_filter(np.nan_to_num(linear_depth(frame), nan=0.0), size=3,
+                             mode="nearest")
 
     def in_front(points: np.ndarray) -> np.ndarray:
         u, v, depth = project(frame, points)

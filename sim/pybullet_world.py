@@ -21,6 +21,12 @@ with :meth:`~PybulletWorld._floor` and :meth:`~PybulletWorld._box`), its robot
 Nothing here creates a body or sets an engine parameter a world did not ask
 for, so each world keeps its own creation order (what makes a run
 bit-identical on one machine) and its own parameters.
+
+Depth noise (the world parameter ``depth_noise``, :mod:`bt_clutter.sim.depth_noise`): a
+world that calls :meth:`~PybulletWorld._use_depth_noise` gives observations with the
+noise of a Kinect-class camera, drawn from the run's ``sensor`` stream (the runner hands
+it over with :meth:`~PybulletWorld.seed_sensor`; a world built outside a run draws from
+its own seed's ``sensor`` stream). Ground-truth renders stay perfect.
 """
 
 from __future__ import annotations
@@ -35,7 +41,9 @@ import pybullet as p
 
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.clock import SimClock
+from bt_clutter.seeds import SENSOR, Streams
 from bt_clutter.sim.camera import Camera
+from bt_clutter.sim.depth_noise import DepthNoise, model_named, noisy_frame
 from bt_clutter.sim.panda import PandaRobot
 
 PHYSICS_DT = 1.0 / 240.0
@@ -57,6 +65,9 @@ class PybulletWorld:
     gui: bool
     _last_frame: CameraFrame | None = None
     _closed: bool = True
+    depth_noise: str = "none"  # the model's name (bt_clutter.sim.depth_noise.MODELS)
+    _noise: DepthNoise | None = None
+    _sensor_rng: np.random.Generator | None = None
 
     # ------------------------------------------------------------------ building
 
@@ -71,6 +82,18 @@ class PybulletWorld:
         except BaseException:
             self.close()
             raise
+
+    def _use_depth_noise(self, name: str, seed: int) -> None:
+        """Observe through the depth noise ``name`` (``none``: perfect depth); until the
+        runner hands over the run's stream, the noise draws from ``Streams(seed)``'s."""
+        self._noise = model_named(name)
+        self.depth_noise = name
+        self._sensor_rng = Streams(seed).generator(SENSOR) if self._noise is not None else None
+
+    def seed_sensor(self, rng: np.random.Generator) -> None:
+        """Draw the sensor noise from ``rng`` (the run's ``sensor`` stream) from now on."""
+        if self._noise is not None:
+            self._sensor_rng = rng
 
     def _start_physics(self, solver_iterations: int, **engine: Any) -> None:
         """The fixed step, deterministic pair order, ``engine``'s other parameters,
@@ -146,22 +169,39 @@ class PybulletWorld:
 
     # ------------------------------------------------------------------ World protocol
 
+    def _sensed(self, frame: CameraFrame) -> CameraFrame:
+        """What the sensor makes of a perfect render (its depth noise, if any)."""
+        if self._noise is None or self._sensor_rng is None:
+            return frame
+        return noisy_frame(frame, self._sensor_rng, self._noise)
+
     def observe(self) -> CameraFrame:
-        """Render the head camera (RGB-D) at the current simulated time."""
-        self._last_frame = self.camera.render(self.clock.now)
+        """Render the head camera (RGB-D) at the current simulated time, through the
+        world's depth noise."""
+        self._last_frame = self._sensed(self.camera.render(self.clock.now))
         return self._last_frame
 
+    def observe_with_truth(self) -> tuple[CameraFrame, np.ndarray]:
+        """An observation (noisy like :meth:`observe`) and the ground-truth body-id mask
+        of the same render. The mask is for evaluation only."""
+        frame, seg = self.camera.render_with_segmentation(self.clock.now)
+        self._last_frame = self._sensed(frame)
+        return self._last_frame, seg
+
     def _log_images(self, recorder: Any) -> CameraFrame:
-        """The last observation's RGB and metric depth images (rendered if none yet)."""
+        """The last observation's RGB and metric depth images (rendered if none yet);
+        pixels without a measurement are logged as 0 (rerun's "no depth")."""
         frame = self._last_frame or self.observe()
         recorder.image("world/camera/rgb", frame.rgb)
         d = frame.depth_buffer.astype(np.float64)
         depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
-        recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
+        recorder.depth("world/camera/depth", np.nan_to_num(depth, nan=0.0).astype(np.float32),
+                       meter=1.0)
         return frame
 
     def truth_render(self) -> tuple[CameraFrame, np.ndarray]:
-        """The camera's frame and its body-id mask. Evaluation only."""
+        """The camera's perfect frame (no sensor noise) and its body-id mask. Evaluation
+        only."""
         return self.camera.render_with_segmentation(self.clock.now)
 
     def close(self) -> None:

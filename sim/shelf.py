@@ -58,6 +58,7 @@ from bt_clutter.geometry.shelf import OUTSIDE, FrontReach
 from bt_clutter.params import Param
 from bt_clutter.registry import register_world
 from bt_clutter.sim.camera import Camera
+from bt_clutter.sim.depth_noise import MODELS
 from bt_clutter.sim.panda import PandaRobot
 from bt_clutter.sim.pybullet_world import PHYSICS_DT, PybulletWorld
 from bt_clutter.sim.shelf_scenes import ShelfObjectSpec, ShelfScene, generate_shelf_scene
@@ -183,7 +184,8 @@ class ShelfWorld(PybulletWorld):
 
     def __init__(self, scene: ShelfScene | Sequence[ShelfObjectSpec], *, seed: int = 0,
                  gui: bool = False, settle_time: float = 0.3,
-                 camera: dict[str, Any] | None = None) -> None:
+                 camera: dict[str, Any] | None = None, depth_noise: str = "none") -> None:
+        self._use_depth_noise(depth_noise, int(seed))
         if not isinstance(scene, ShelfScene):
             scene = ShelfScene(list(scene), name="objects")
         self.scene = scene
@@ -374,10 +376,7 @@ class ShelfWorld(PybulletWorld):
         frame = self._last_frame or self.observe()
         log_shelf(recorder, shelf_boxes(self.layout, self.tray))
         log_camera(recorder, frame)
-        recorder.image("world/camera/rgb", frame.rgb)
-        d = frame.depth_buffer.astype(np.float64)
-        depth = frame.far * frame.near / (frame.far - (frame.far - frame.near) * d)
-        recorder.depth("world/camera/depth", depth.astype(np.float32), meter=1.0)
+        self._log_images(recorder)
         centers, halves, labels, colors = [], [], [], []
         for ob in self._objects:
             if self._lost[ob.index]:
@@ -548,6 +547,9 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
         "rows": Param(int, 2, "with a context: depth rows of the MRF grid (the Panda reaches "
                       "into the front row; deeper rows are searched by looking)", minimum=1,
                       maximum=3),
+        "depth_noise": Param(str, "none", "the camera's depth noise: none (perfect depth) or "
+                             "kinect (a structured-light RGB-D camera; "
+                             "docs/methods/depth-noise.md)", choices=tuple(MODELS)),
     },
     doc="Thesis 3.4 shelf: objects on a shelf seen from the front, a Panda, a holding tray.",
     # A tree written for another world (trees/contextual_search.yaml) rebound with
@@ -560,7 +562,7 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
 )
 def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, target_depth: int = 1,
                hidden: int = -1, settle_time: float = 0.3, context: str = "", columns: int = 4,
-               rows: int = 2) -> ShelfWorld:
+               rows: int = 2, depth_noise: str = "none") -> ShelfWorld:
     """Pybullet shelf with objects, the target hidden among them, a Panda and a front camera.
 
     With a ``context``: the contextual shelf of issue 13, ``objects`` + 1 categorized
@@ -570,10 +572,11 @@ def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, targe
 
         return make_contextual_shelf(scene, seed, gui, context=context, columns=columns,
                                      rows=rows, objects=objects + 1, depth=target_depth,
-                                     settle_time=settle_time)
+                                     settle_time=settle_time, depth_noise=depth_noise)
     resolved = resolve_shelf_scene(scene, seed, objects, target_depth,
                                    None if hidden < 0 else hidden)
-    return ShelfWorld(resolved, seed=seed, gui=gui, settle_time=settle_time)
+    return ShelfWorld(resolved, seed=seed, gui=gui, settle_time=settle_time,
+                      depth_noise=depth_noise)
 
 
 def _check_shelf_params(params: Mapping[str, Any]) -> list[str]:

@@ -193,11 +193,12 @@ class ContextualShelfWorld(ShelfWorld):
         "remove": "removals", "replace": "replacements"}
 
     def __init__(self, scene: ShelfScene, *, target_category: str, seed: int = 0,
-                 gui: bool = False, settle_time: float = 0.3) -> None:
+                 gui: bool = False, settle_time: float = 0.3, depth_noise: str = "none") -> None:
         self.photographs = 0
         self.service_seconds = 0.0
         self.service_cost = 0.0
-        super().__init__(scene, seed=seed, gui=gui, settle_time=settle_time)
+        super().__init__(scene, seed=seed, gui=gui, settle_time=settle_time,
+                         depth_noise=depth_noise)
         if isinstance(self.robot, ContextualShelfRobot):
             self.robot.world = self
         self.target_category = target_category
@@ -226,7 +227,8 @@ class ContextualShelfWorld(ShelfWorld):
 
 def make_contextual_shelf(scene: Any, seed: int, gui: bool = False, *, context: str = "default",
                           columns: int = 4, rows: int = 2, objects: int = 6, depth: int = 1,
-                          settle_time: float = 0.3) -> ContextualShelfWorld:
+                          settle_time: float = 0.3, depth_noise: str = "none"
+                          ) -> ContextualShelfWorld:
     """A categorized shelf: ``scene`` (a ShelfScene with categories, or a placement spec),
     else sampled from ``context`` with ``seed``."""
     from bt_clutter.cooccurrence.context_file import load_context
@@ -244,4 +246,4 @@ def make_contextual_shelf(scene: Any, seed: int, gui: bool = False, *, context: 
     if not category:
         raise ValueError("the scene's target has no category: a contextual search needs c*")
     return ContextualShelfWorld(scene, target_category=category, seed=seed, gui=gui,
-                                settle_time=settle_time)
+                                settle_time=settle_time, depth_noise=depth_noise)

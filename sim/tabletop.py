@@ -66,6 +66,7 @@ from bt_clutter.registry import register_world
 from bt_clutter.sim.bins import Bin, create_bins
 from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.camera import HEAD_CAMERA, Camera
+from bt_clutter.sim.depth_noise import MODELS
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
 from bt_clutter.sim.panda import PandaRobot
 from bt_clutter.sim.panda_kinematics import EE_LINK, IK_ITERATIONS, PATH_STEP
@@ -147,6 +148,7 @@ class TabletopWorld(PybulletWorld):
     ``"size"`` (which bins exist). ``settle_time``: simulated seconds the
     bricks settle before the clock starts at 0. ``camera``: keyword arguments
     for :class:`sim.camera.Camera` (default: ``sim.camera.HEAD_CAMERA``).
+    ``depth_noise``: the camera's depth noise (:data:`bt_clutter.sim.depth_noise.MODELS`).
     """
 
     # Summary metric counting each primitive slot's executions (thesis Table 2.1).
@@ -167,9 +169,11 @@ class TabletopWorld(PybulletWorld):
         freeze_sorted: bool = False,
         ik_path_step: float = PATH_STEP,
         ik_iterations: int = IK_ITERATIONS,
+        depth_noise: str = "none",
     ) -> None:
         labels = bin_labels(sort_by)
         self.seed = int(seed)
+        self._use_depth_noise(depth_noise, self.seed)
         self.sort_by = sort_by
         self.sleep_resting = bool(sleep_resting)
         self.freeze_sorted = bool(freeze_sorted)
@@ -544,6 +548,10 @@ class TabletopWorld(PybulletWorld):
         "ik_iterations": Param(int, IK_ITERATIONS, "iterations per IK round "
                                                    f"({FAST_IK_ITERATIONS} is faster)",
                                minimum=5, maximum=500),
+        "depth_noise": Param(str, "none", "the head camera's depth noise: none (perfect "
+                                          "depth) or kinect (a structured-light RGB-D camera; "
+                                          "docs/methods/depth-noise.md)",
+                             choices=tuple(MODELS)),
     },
     provides=(HasArm,),
 )

@@ -16,7 +16,9 @@ import numpy as np
 @dataclass(frozen=True)
 class CameraFrame:
     rgb: np.ndarray  # (H, W, 3) uint8
-    depth_buffer: np.ndarray  # (H, W) float32, OpenGL depth buffer in [0, 1]
+    # (H, W) float32, OpenGL depth buffer in [0, 1]: 1 where nothing was hit (far plane),
+    # NaN where the sensor gave no measurement (a noisy camera's shadows and dropouts).
+    depth_buffer: np.ndarray
     view: np.ndarray  # (4, 4) world -> camera
     projection: np.ndarray  # (4, 4) camera -> clip
     near: float

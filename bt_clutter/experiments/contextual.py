@@ -45,7 +45,7 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.experiments import engine
+from bt_clutter.experiments import engine, noise
 from bt_clutter.experiments.backends import Backend
 from bt_clutter.experiments.engine import Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
@@ -257,6 +257,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rows", type=int, default=2, help="shelf: MRF depth rows (default 2)")
     parser.add_argument("--shelf-objects", type=int, default=5,
                         help="shelf: objects besides the target (default 5)")
+    parser.add_argument("--shelf-depth-noise", choices=noise.CHOICES, default=noise.DEFAULT,
+                        help="shelf: the camera's depth noise, kinect (default) or none "
+                             "(the grid world has no camera)")
     parser.add_argument("--shelf-categorizer", default="shelf", choices=("shelf", "oracle"),
                         help="shelf: the categorize slot, shelf_contextual.categorize (perception, "
                         "default) or categorize.oracle")

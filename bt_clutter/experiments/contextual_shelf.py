@@ -54,6 +54,7 @@ class ShelfSearch:
     seed: int = 0
     categorizer: str = "shelf"  # categorize slot: shelf (perception) | oracle
     max_steps: int = MAX_STEPS
+    depth_noise: str = "kinect"  # the camera's (bt_clutter.experiments.noise)
 
     @property
     def scene_seed(self) -> int:
@@ -70,7 +71,8 @@ class ShelfSearch:
             scene={"categorizer": self.categorizer},
             params={"planner": self.planner, "max_steps": self.max_steps},
             world_params={"context": "default", "columns": self.columns, "rows": self.rows,
-                          "objects": self.objects, "target_depth": self.depth},
+                          "objects": self.objects, "target_depth": self.depth,
+                          "depth_noise": self.depth_noise},
             labels={"index": self.index, "planner": self.planner, "columns": self.columns,
                     "rows": self.rows, "objects": self.objects, "depth": self.depth,
                     "categorizer": self.categorizer, "scene_seed": self.scene_seed})
@@ -123,8 +125,10 @@ def episode(job: Job) -> dict[str, Any]:
 
 
 def searches(n: int, seed: int, columns: int = 4, rows: int = 2, objects: int = 5,
-             categorizer: str = "shelf", planners: Sequence[str] = PLANNERS) -> list[ShelfSearch]:
-    return [ShelfSearch(k, p, columns, rows, objects, 1, seed, categorizer)
+             categorizer: str = "shelf", planners: Sequence[str] = PLANNERS,
+             depth_noise: str = "kinect") -> list[ShelfSearch]:
+    return [ShelfSearch(k, p, columns, rows, objects, 1, seed, categorizer,
+                        depth_noise=depth_noise)
             for k in range(n) for p in planners]
 
 
@@ -245,11 +249,12 @@ EXPERIMENT = Experiment("contextual-shelf", episode=episode, report=report, labe
 
 def main(args: argparse.Namespace) -> int:
     n = 50 if args.searches is None else args.searches
+    depth_noise = getattr(args, "shelf_depth_noise", "kinect")
     jobs = [s.job for s in searches(n, args.seed, args.columns, args.rows, args.shelf_objects,
-                                    args.shelf_categorizer)]
+                                    args.shelf_categorizer, depth_noise=depth_noise)]
     out = Path(args.out if args.out != "out/contextual" else "out/contextual-shelf")
     config = {"world": "shelf", "searches": n, "columns": args.columns, "rows": args.rows,
               "objects": args.shelf_objects, "categorizer": args.shelf_categorizer,
-              "seed": args.seed}
+              "seed": args.seed, "depth_noise": depth_noise}
     return engine.main_from(args, EXPERIMENT, jobs, out, config,
                             "contextual_shelf.md, searches.csv and moves.png")

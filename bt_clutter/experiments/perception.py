@@ -15,6 +15,10 @@ simulator's truth through the world's oracle methods:
   pixels (segmentation mask; the points map back to their pixels exactly);
   a perceived brick to the body owning most of its pixels.
 
+The camera is the task world's with depth noise (``--depth-noise``, default ``kinect``:
+:mod:`bt_clutter.sim.depth_noise`), drawn from the scene's seed; ``--depth-noise none``
+scores perfect depth.
+
 Each scene is one job of the experiment engine (``results.jsonl``,
 ``--workers``, ``--backend ray``, ``--resume``); the report writes
 ``perception.json`` and ``perception.md`` from those rows alone::
@@ -44,12 +48,12 @@ from scipy.sparse.csgraph import connected_components
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.beliefs.table import RegionState, TableBelief
 from bt_clutter.domain.duplo import BrickSpec
-from bt_clutter.experiments import engine
+from bt_clutter.experiments import engine, noise
 from bt_clutter.experiments.engine import ERROR, Experiment, Job
 from bt_clutter.experiments.results import Results
 from bt_clutter.perception.cloud import points_to_pixels
 from bt_clutter.perception.tabletop import perceive, run_pipeline, tabletop_params
-from bt_clutter.seeds import Streams
+from bt_clutter.seeds import SENSOR, Streams
 from bt_clutter.sim.scenes import generate_scene
 from bt_clutter.sim.tabletop import TabletopWorld
 
@@ -144,7 +148,7 @@ def score_tracking(world: TabletopWorld, before: TableBelief, frame: CameraFrame
         d = 0.015 * d / np.linalg.norm(d)
         world.teleport_brick(i, (sp.x + d[0], sp.y + d[1], sp.z + 0.002), sp.yaw)
     world.step(0.5)
-    frame2, seg2 = world.truth_render()
+    frame2, seg2 = world.observe_with_truth()
     streams = streams if streams is not None else Streams(0)
     after = perceive(frame2, before, rng=streams.perception(), **tabletop_params(**(params or {})))
     second = _majority_bodies(frame2, seg2, after, bodies)
@@ -160,7 +164,7 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
     draw from ``streams``' perception stream (default ``Streams(0)``)."""
     prm = tabletop_params(**(params or {}))
     streams = streams if streams is not None else Streams(0)
-    frame, seg = world.truth_render()
+    frame, seg = world.observe_with_truth()
     belief: TableBelief = run_pipeline(frame, prm, rng=streams.perception())
     truth = ground_truth(world, prm["region_gap"], prm["neighbour_gap"])
     bodies = world.truth_body_ids()
@@ -360,16 +364,21 @@ def benchmark(
 
 def episode(job: Job) -> dict[str, Any]:
     """Build one scene in the task world, perceive it, score it against the truth; the
-    perception draws from the job's streams (``job.seed``, ``job.pins``)."""
-    with TabletopWorld(list(job.scene), **dict(job.world_params)) as world:
-        return score_scene(world, job.params, Streams(job.seed, job.pins))
+    perception and the camera's noise draw from the job's streams (``job.seed``,
+    ``job.pins``)."""
+    streams = Streams(job.seed, job.pins)
+    with TabletopWorld(list(job.scene), seed=job.seed, **dict(job.world_params)) as world:
+        world.seed_sensor(streams.generator(SENSOR))
+        return score_scene(world, job.params, streams)
 
 
-def make_jobs(seed: int = 0, params: Mapping[str, Any] | None = None) -> list[Job]:
+def make_jobs(seed: int = 0, params: Mapping[str, Any] | None = None,
+              depth_noise: str = noise.DEFAULT) -> list[Job]:
     """One job per scene of :func:`default_scenes`, its seed derived from ``seed`` and
-    the scene's index (each scene's perception draws its own samples)."""
+    the scene's index (each scene's perception and camera noise draw their own samples)."""
     return [Job(f"scene{i:02d}", seed=int(np.random.SeedSequence([seed, i]).generate_state(1)[0]),
                 scene=tuple(bricks), params=dict(params or {}),
+                world_params={"depth_noise": depth_noise},
                 labels={"scene": i, "bricks": len(bricks)})
             for i, bricks in enumerate(default_scenes(seed))]
 
@@ -378,7 +387,7 @@ def report(results: Results, out_dir: Path) -> str:
     """``perception.json`` and ``perception.md`` from the results file alone."""
     rows = [r for r in results.rows if r.get("status") != ERROR]
     result = aggregate(rows)
-    text = format_report(result)
+    text = f"depth noise: {results.config.get('depth_noise', 'none')}\n" + format_report(result)
     if len(rows) < len(results.header.jobs):
         text += (f"\n{len(results.header.jobs) - len(rows)} of {len(results.header.jobs)} "
                  "scenes missing or failed (see results.jsonl)")
@@ -394,14 +403,16 @@ EXPERIMENT = Experiment("perception", episode=episode, report=report, label="sce
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0, help="base seed of the scene set")
     parser.add_argument("--out", default="out/perception", help="output directory")
+    noise.add_argument(parser)
     engine.add_arguments(parser)
 
 
 def main(args: argparse.Namespace) -> int:
     out = Path(args.out)
     try:
-        results = engine.sweep_from(args, EXPERIMENT, make_jobs(args.seed), out,
-                                    {"seed": args.seed})
+        results = engine.sweep_from(args, EXPERIMENT,
+                                    make_jobs(args.seed, depth_noise=args.depth_noise), out,
+                                    {"seed": args.seed, "depth_noise": args.depth_noise})
     except ValueError as exc:  # an unresumable results file, a missing backend
         print(f"error: {exc}", file=sys.stderr)
         return 2

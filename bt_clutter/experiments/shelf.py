@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.experiments import engine
+from bt_clutter.experiments import engine, noise
 from bt_clutter.experiments.engine import Experiment, Job
 from bt_clutter.experiments.results import Results
 from bt_clutter.experiments.stats import save_figure
@@ -59,10 +59,10 @@ def _seed(*parts: int) -> int:
 
 def make_jobs(objects: Sequence[int], depths: Sequence[int], scenes: int, policies: Sequence[str],
               seed: int, budget: int = BUDGET, k_t: int = 20_000, k_v: int = 50,
-              tray: bool = True) -> list[Job]:
+              tray: bool = True, depth_noise: str = noise.DEFAULT) -> list[Job]:
     """One job per (objects, depth, scene, policy); the scene's seed is the policy's too.
     ``tray``: the planner may also remove objects to the holding tray (False: the
-    thesis' pick / push only)."""
+    thesis' pick / push only). ``depth_noise``: the camera's (world parameter)."""
     jobs = []
     for n in objects:
         for d in depths:
@@ -77,6 +77,7 @@ def make_jobs(objects: Sequence[int], depths: Sequence[int], scenes: int, polici
                         scene={"n_objects": n, "target_depth": d, "seed": world_seed},
                         params={"planner": policy, "h0": 1, "max_horizon": MAX_HORIZON,
                                 "max_moves": budget, "k_t": k_t, "k_v": k_v, "tray": tray},
+                        world_params={"depth_noise": depth_noise},
                         labels={"objects": n, "depth": d, "scene": s, "policy": policy,
                                 "world_seed": world_seed}))
     return jobs
@@ -101,7 +102,8 @@ def episode(job: Job) -> dict[str, Any]:
 
     scene = generate_shelf_scene(**job.scene)
     summary = run_tree(tree_path(job.tree or "shelf_search"), scene=scene, seed=job.seed,
-                       params=dict(job.params), pins=dict(job.pins))
+                       params=dict(job.params), pins=dict(job.pins),
+                       world_params=dict(job.world_params))
     m = summary["metrics"]
     budget = int(job.params.get("max_moves", BUDGET))
     moves = (int(m.get("relocations", 0)) + int(m.get("pushes", 0)) + int(m.get("removals", 0))
@@ -214,6 +216,7 @@ def report(results: Results, out_dir: Path) -> str:
              f"scenes for every policy; budget {config.get('budget')} moves; k_t = "
              f"{config.get('k_t')}, k_v = {config.get('k_v')}; holding tray "
              f"{'on' if config.get('tray', True) else 'off (the thesis: pick / push only)'}; "
+             f"depth noise {config.get('depth_noise', 'none')}; "
              f"{len(ok)} episodes. Planning "
              "times are this machine's wall clock (Python, shared cores).", "", ANCHORS, ""]
     if results.shortfall("episodes"):
@@ -276,14 +279,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "removes to the holding tray while it has a free slot)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="out/shelf", help="output directory")
+    noise.add_argument(parser)
     engine.add_arguments(parser)
 
 
 def main(args: argparse.Namespace) -> int:
     jobs = make_jobs(args.objects, args.depths, args.scenes, args.policies, args.seed,
-                     args.budget, args.k_t, args.k_v, args.tray)
+                     args.budget, args.k_t, args.k_v, args.tray, args.depth_noise)
     config = {"objects": args.objects, "depths": args.depths, "scenes": args.scenes,
               "policies": args.policies, "budget": args.budget, "k_t": args.k_t,
-              "k_v": args.k_v, "tray": args.tray, "seed": args.seed}
+              "k_v": args.k_v, "tray": args.tray, "seed": args.seed,
+              "depth_noise": args.depth_noise}
     return engine.main_from(args, EXPERIMENT, jobs, args.out, config,
                             "shelf.md, episodes.csv, summary.csv, shelf_*.png")

@@ -41,7 +41,7 @@ from typing import Any
 
 import numpy as np
 
-from bt_clutter.experiments import engine, stats
+from bt_clutter.experiments import engine, noise, stats
 from bt_clutter.experiments.backends import Backend, LocalBackend
 from bt_clutter.experiments.engine import ERROR, Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
@@ -163,7 +163,7 @@ def episode(job: Job, run: RunFn | None = None) -> dict[str, Any]:
         raise ValueError(f"sorting job {job.id} names no tree")
     summary = (run or default_run)(job.tree, scene=list(job.scene), seed=job.seed,
                                    params=dict(job.params), max_ticks=job.max_ticks,
-                                   pins=dict(job.pins))
+                                   pins=dict(job.pins), world_params=dict(job.world_params))
     row: dict[str, Any] = {"status": summary.get("status"), "reason": summary.get("reason", ""),
                            "ticks": summary.get("ticks")}
     metrics = summary.get("metrics") or {}
@@ -190,10 +190,12 @@ def _scene(density: float, n_bricks: int, s: int) -> tuple[list[Any], str]:
 
 
 def make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int, trials: int,
-              seed: int, sort_by: str, max_ticks: int | None, out_dir: Path) -> list[Job]:
+              seed: int, sort_by: str, max_ticks: int | None, out_dir: Path,
+              depth_noise: str = noise.DEFAULT) -> list[Job]:
     """One job per (density, trial, approach); every approach gets the same scene, which
     is also written to ``out_dir/scenes/`` (the row's ``scene`` is relative to ``out_dir``).
-    A density of :data:`PATHOLOGICAL` stands for the packed scene of Fig. 2.19."""
+    A density of :data:`PATHOLOGICAL` stands for the packed scene of Fig. 2.19. Every run
+    sees through the camera's ``depth_noise`` (its noise drawn from the run's seed)."""
     from bt_clutter.sim import scene_geometry
     from bt_clutter.sim.scene_file import Scene, scene_to_yaml
 
@@ -216,6 +218,7 @@ def make_jobs(trees: Mapping[str, str], densities: Sequence[float], n_bricks: in
             for approach, tree in trees.items():
                 jobs.append(Job(f"{name}-{approach}", seed=s, tree=tree, scene=tuple(bricks),
                                 params={"sort_by": sort_by}, max_ticks=max_ticks,
+                                world_params={"depth_noise": depth_noise},
                                 labels={"density": density, "trial": trial,
                                         "approach": approach, "tree": tree, **labels}))
     return jobs
@@ -325,7 +328,8 @@ def analyse(rows: Sequence[Mapping[str, Any]], config: Mapping[str, Any],
               else "density")
     header = (f"# Sorting in clutter: {' vs '.join(approaches)}\n\n"
               f"{n_bricks} bricks, {config['trials']} trials per {scenes}, base seed "
-              f"{config['seed']}, sort by {config['sort_by']}; trees: "
+              f"{config['seed']}, sort by {config['sort_by']}, depth noise "
+              f"{config.get('depth_noise', 'none')}; trees: "
               + ", ".join(f"{a} = `{t}`" for a, t in trees.items()) + ".")
     return runs, summary, ttests, _markdown(summary, ttests, approaches, header, n_bricks)
 
@@ -363,11 +367,13 @@ EXPERIMENT = Experiment("sorting", episode=episode, report=report, label="runs")
 
 
 def sweep_config(trees: Mapping[str, str], densities: Sequence[float], n_bricks: int,
-                 trials: int, seed: int, sort_by: str, max_ticks: int | None) -> dict[str, Any]:
+                 trials: int, seed: int, sort_by: str, max_ticks: int | None,
+                 depth_noise: str = noise.DEFAULT) -> dict[str, Any]:
     """The options that define the jobs (stored in the results header)."""
     return {"trees": dict(trees), "densities": [float(d) for d in densities],
             "bricks": n_bricks, "trials": trials, "seed": seed, "sort_by": sort_by,
-            "max_ticks": max_ticks, "pathological": list(densities) == [PATHOLOGICAL]}
+            "max_ticks": max_ticks, "pathological": list(densities) == [PATHOLOGICAL],
+            "depth_noise": depth_noise}
 
 
 def run_experiment(trees: Mapping[str, str] | None = None,
@@ -377,7 +383,8 @@ def run_experiment(trees: Mapping[str, str] | None = None,
                    sort_by: str = "color", run: RunFn | None = None,
                    max_ticks: int | None = None, progress: bool = True,
                    figures: bool = True, backend: Backend | None = None,
-                   resume: bool = False, pins: Mapping[str, Any] | None = None) -> Result:
+                   resume: bool = False, pins: Mapping[str, Any] | None = None,
+                   depth_noise: str = noise.DEFAULT) -> Result:
     """Run every approach in ``trees`` on ``trials`` scenes per density; write the
     results, tables and figures to ``out_dir`` and return them. ``run`` is called as
     ``run(tree_path, scene=bricks, seed=s, params={"sort_by": ...}, max_ticks=...)``
@@ -385,7 +392,8 @@ def run_experiment(trees: Mapping[str, str] | None = None,
     a module-level function (it is pickled into the worker processes). ``None``
     means :func:`default_run` (``bt_clutter.runner.run_tree``). ``backend``
     defaults to ``workers`` local processes. ``pins`` fixes random streams of every
-    run (:func:`bt_clutter.seeds.parse_pins`, ``--pin``)."""
+    run (:func:`bt_clutter.seeds.parse_pins`, ``--pin``). ``depth_noise``: the camera's
+    (world parameter ``depth_noise``; ``"none"`` for perfect depth)."""
     trees = dict(DEFAULT_TREES if trees is None else trees)
     if not trees:
         raise ValueError("no trees to compare")
@@ -393,7 +401,8 @@ def run_experiment(trees: Mapping[str, str] | None = None,
         raise ValueError("trials must be at least 1")
     densities = [float(d) for d in densities]
     out = Path(out_dir)
-    config = sweep_config(trees, densities, n_bricks, trials, seed, sort_by, max_ticks)
+    config = sweep_config(trees, densities, n_bricks, trials, seed, sort_by, max_ticks,
+                          depth_noise)
     fixed = parse_pins(pins)
     if fixed:
         config["pins"] = fixed
@@ -401,7 +410,7 @@ def run_experiment(trees: Mapping[str, str] | None = None,
     if resume:
         engine.check_resumable(out, EXPERIMENT.name, config)
     jobs = engine.pinned(make_jobs(trees, densities, n_bricks, trials, seed, sort_by,
-                                   max_ticks, out), fixed)
+                                   max_ticks, out, depth_noise), fixed)
     experiment = EXPERIMENT if run is None else replace(EXPERIMENT,
                                                         episode=partial(episode, run=run))
     results = run_sweep(experiment, jobs, out, config=config,
@@ -440,6 +449,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="which approaches to run (default: all three)")
     parser.add_argument("--max-ticks", type=int, default=None,
                         help="tick limit per run (default: the runner's)")
+    noise.add_argument(parser)
     engine.add_arguments(parser)
 
 
@@ -457,7 +467,8 @@ def main(args: argparse.Namespace) -> int:
                                 trials=args.trials, seed=args.seed, out_dir=args.out,
                                 sort_by=args.sort_by, max_ticks=args.max_ticks,
                                 backend=engine.backend_from(args), resume=args.resume,
-                                progress=not args.no_progress, pins=parse_pins(args.pin))
+                                progress=not args.no_progress, pins=parse_pins(args.pin),
+                                depth_noise=args.depth_noise)
     except ValueError as exc:  # bad options, an unresumable results file, a missing backend
         print(f"error: {exc}", file=sys.stderr)
         return 2
