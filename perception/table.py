@@ -142,6 +142,24 @@ def fit_table_plane(
     return plane, inliers
 
 
+# Points this far below the plane are taken as its noise (nothing stands below a table).
+NOISE_BAND = 0.02
+# Median |N(0, 1)|: turns the median depth below the plane into a standard deviation.
+HALF_NORMAL_MEDIAN = 0.6745
+
+
+def plane_noise(points: np.ndarray, plane: np.ndarray, band: float = NOISE_BAND) -> float:
+    """Robust standard deviation (m) of the surface points about ``plane``, measured on
+    the points up to ``band`` below it: nothing stands below a table or a shelf board,
+    so those are the surface's own noise, whatever stands on it (objects only add points
+    above). 0 with no point below (a perfect render gives about 1e-6)."""
+    h = height_above(points, plane)
+    below = -h[(h < 0.0) & (h > -band)]
+    if len(below) == 0:
+        return 0.0
+    return float(np.median(below)) / HALF_NORMAL_MEDIAN
+
+
 def height_above(points: np.ndarray, plane: np.ndarray) -> np.ndarray:
     """Signed distance of each point from the plane (positive above the table)."""
     return points @ plane[:3] + plane[3]

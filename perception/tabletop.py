@@ -14,6 +14,14 @@ Registered as perception pipeline ``tabletop``; every tunable is a parameter
 :func:`tabletop_params` for a direct caller. :func:`run_pipeline` does the work and
 can record the milliseconds of each stage for :func:`perception.evaluate.benchmark`.
 
+A camera with depth noise (:mod:`bt_clutter.sim.depth_noise`, a real Kinect) scatters
+the table's points a few millimetres about its plane and smears object edges onto the
+table (a pixel of table reads a brick's depth). Two rules keep those out of the objects,
+both measured from the frame and no-ops on perfect depth: objects start
+``noise_margin`` standard deviations of the table's own measured noise above it (not
+less than ``object_margin``), and points of the table's colour (measured on the plane's
+inliers) nearer it than any brick colour are table, whatever their depth.
+
 One table: every height comes from the fitted plane (``table_z``, the plane at the
 scene centre, and each point's height above the plane), never from the a-priori
 table height; the a-priori layout only places the pass-through box.
@@ -36,12 +44,13 @@ import numpy as np
 
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.beliefs.table import Brick, Region, TableBelief
-from bt_clutter.domain.duplo import BRICK_HEIGHT
+from bt_clutter.domain.duplo import BRICK_HEIGHT, COLORS
 from bt_clutter.domain.tabletop import SCENE_CENTER_XY, TABLE_VOLUME_HI, TABLE_VOLUME_LO
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import (
     BrickMeasure,
     attach_fragments,
+    chromaticity,
     color_components,
     measure_brick,
     neighbour_counts,
@@ -57,6 +66,7 @@ from bt_clutter.perception.table import (
     fit_table_plane,
     height_above,
     passthrough,
+    plane_noise,
     plane_random,
     plane_z_at,
 )
@@ -76,6 +86,10 @@ PARAMS: dict[str, Param] = {
                              "0 is how every observation drew before the streams)"),
     "plane_solver": Param(str, "numpy", "RANSAC implementation", choices=("numpy", "open3d")),
     "object_margin": Param(float, 0.004, "object points lie this far above the table plane, m"),
+    "noise_margin": Param(float, 3.0, "and at least this many standard deviations of the "
+                                      "table's measured depth noise above it (0: off)"),
+    "drop_table_colored": Param(bool, True, "points nearer the table's colour than any brick "
+                                            "colour are table (a noisy camera's smeared edges)"),
     "region_gap": Param(float, 0.02, "minimum distance between points of different regions, m"),
     "link_radius": Param(float, 0.006, "point spacing that links a surface (a few pixels), m"),
     "min_region_points": Param(int, 10, "smaller regions are noise"),
@@ -116,6 +130,19 @@ class _Stages:
         now = time.perf_counter()
         self.timings[stage] = self.timings.get(stage, 0.0) + (now - self._t) * 1000.0
         self._t = now
+
+
+def table_colored(colors: np.ndarray, table_colors: np.ndarray) -> np.ndarray:
+    """(N,) bool: ``colors`` (N, 3) whose chromaticity is nearer the table's (the median
+    of ``table_colors``, the plane's inliers) than every brick colour's."""
+    if len(table_colors) == 0:
+        return np.zeros(len(colors), dtype=bool)
+    chroma = chromaticity(colors)
+    table = np.median(chromaticity(table_colors), axis=0)
+    palette = chromaticity(np.array(list(COLORS.values()), dtype=float))
+    to_table = np.sum((chroma - table) ** 2, axis=1)
+    to_brick = np.min(np.sum((chroma[:, None, :] - palette[None]) ** 2, axis=2), axis=1)
+    return to_table < to_brick
 
 
 def _empty(frame: CameraFrame, table_z: float) -> TableBelief:
@@ -204,7 +231,12 @@ def run_pipeline(
     lo_xy = points[inliers, :2].min(axis=0)
     hi_xy = points[inliers, :2].max(axis=0)
     over = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
-    obj = over & (height_above(points, plane) > prm["object_margin"])
+    margin = prm["object_margin"]
+    if prm["noise_margin"] > 0:
+        margin = max(margin, prm["noise_margin"] * plane_noise(points, plane))
+    obj = over & (height_above(points, plane) > margin)
+    if prm["drop_table_colored"] and obj.any():
+        obj[obj] = ~table_colored(colors[obj], colors[inliers])
     points, colors = points[obj], colors[obj]
     st.mark("plane")
     if len(points) == 0:
