@@ -387,13 +387,15 @@ def report(results: Results, out_dir: Path) -> str:
     """``perception.json`` and ``perception.md`` from the results file alone."""
     rows = [r for r in results.rows if r.get("status") != ERROR]
     result = aggregate(rows)
-    text = f"depth noise: {results.config.get('depth_noise', 'none')}\n" + format_report(result)
+    text = format_report(result)
     if len(rows) < len(results.header.jobs):
         text += (f"\n{len(results.header.jobs) - len(rows)} of {len(results.header.jobs)} "
                  "scenes missing or failed (see results.jsonl)")
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "perception.json").write_text(json.dumps(result, indent=2, default=str) + "\n")
-    (out_dir / "perception.md").write_text("# Perception accuracy\n\n```\n" + text + "\n```\n")
+    noise = results.config.get("depth_noise", "none")
+    (out_dir / "perception.md").write_text(f"# Perception accuracy\n\nDepth noise: {noise}.\n\n"
+                                           "```\n" + text + "\n```\n")
     return text
 
 
