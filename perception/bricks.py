@@ -172,8 +172,27 @@ class BrickMeasure:
     bbox_max: np.ndarray
 
 
-def measure_brick(points: np.ndarray, colors: np.ndarray, table_z: float) -> BrickMeasure:
-    """Measure one brick from its points (world frame) and colours."""
+# The top of a noisy brick: the median of its points within this many standard deviations
+# of the depth noise below its 95th-percentile height.
+TOP_BAND_SIGMAS = 3.0
+TOP_PERCENTILE = 95.0
+
+
+def top_height(z: np.ndarray, noise: float = 0.0) -> float:
+    """The height of a brick's top face from its points' heights ``z`` (N,): their
+    maximum on perfect depth (``noise`` 0), else robust to a camera's depth noise of
+    standard deviation ``noise`` (m): the highest point of ~100 noisy ones lies 2-3
+    sigma above the face, and a push planned on it slides over the brick."""
+    if noise <= 0.0:
+        return float(z.max())
+    ref = float(np.percentile(z, TOP_PERCENTILE))
+    return float(np.median(z[z > ref - TOP_BAND_SIGMAS * noise]))
+
+
+def measure_brick(points: np.ndarray, colors: np.ndarray, table_z: float,
+                  noise: float = 0.0) -> BrickMeasure:
+    """Measure one brick from its points (world frame) and colours; ``noise``: the depth
+    noise's standard deviation (m; 0 for a perfect camera), see :func:`top_height`."""
     xy = points[:, :2]
     yaw = principal_yaw(xy)
     lo, hi = _extents_along(xy, yaw)
@@ -181,7 +200,7 @@ def measure_brick(points: np.ndarray, colors: np.ndarray, table_z: float) -> Bri
     mid = (lo + hi) / 2.0
     c, s = np.cos(yaw), np.sin(yaw)
     center_xy = np.array([c * mid[0] - s * mid[1], s * mid[0] + c * mid[1]])
-    top_z = float(points[:, 2].max())
+    top_z = top_height(points[:, 2], noise)
     height = top_z - table_z
     # Grasp height: the middle of the topmost brick layer (a brick is BRICK_HEIGHT tall).
     z = top_z - min(height, BRICK_HEIGHT) / 2.0

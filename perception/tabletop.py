@@ -20,7 +20,8 @@ table (a pixel of table reads a brick's depth). Two rules keep those out of the 
 both measured from the frame and no-ops on perfect depth: objects start
 ``noise_margin`` standard deviations of the table's own measured noise above it (not
 less than ``object_margin``), and points of the table's colour (measured on the plane's
-inliers) nearer it than any brick colour are table, whatever their depth.
+inliers) nearer it than any brick colour are table, whatever their depth. Brick tops
+are then the robust height of their top faces, not their highest point.
 
 One table: every height comes from the fitted plane (``table_z``, the plane at the
 scene centre, and each point's height above the plane), never from the a-priori
@@ -109,6 +110,9 @@ PARAMS: dict[str, Param] = {
 }
 
 OWNER = "tabletop perception"
+# A table noisier than this (m, the robust sigma about its plane) is seen by a noisy camera:
+# brick tops are then measured robustly (perception.bricks.top_height).
+NOISELESS = 1e-4
 
 
 def tabletop_params(**overrides: Any) -> dict[str, Any]:
@@ -231,9 +235,11 @@ def run_pipeline(
     lo_xy = points[inliers, :2].min(axis=0)
     hi_xy = points[inliers, :2].max(axis=0)
     over = np.all((points[:, :2] >= lo_xy) & (points[:, :2] <= hi_xy), axis=1)
+    sigma = plane_noise(points, plane)  # about 1e-6 m on perfect depth
+    noise = sigma if sigma > NOISELESS else 0.0
     margin = prm["object_margin"]
     if prm["noise_margin"] > 0:
-        margin = max(margin, prm["noise_margin"] * plane_noise(points, plane))
+        margin = max(margin, prm["noise_margin"] * sigma)
     obj = over & (height_above(points, plane) > margin)
     if prm["drop_table_colored"] and obj.any():
         obj[obj] = ~table_colored(colors[obj], colors[inliers])
@@ -277,7 +283,7 @@ def run_pipeline(
         ids = []
         footprints = []
         for i, cloud in enumerate(clouds):
-            m = measure_brick(cloud, rc[labels == i], table_z)
+            m = measure_brick(cloud, rc[labels == i], table_z, noise)
             if i in pieces:  # a brick the footprint model found: its pose and size class
                 m = with_piece(m, pieces[i])
             brick = Brick(
