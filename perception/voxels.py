@@ -4,9 +4,9 @@ Each update projects every voxel (its centre and corners) into the camera
 and compares its depth with the depth the camera measured there: a voxel
 lying entirely in front of the measured surface is seen *free*
 (:func:`carve_free`, conservative: a free voxel is truly empty). Pixels where
-nothing was hit (the far plane) count as far away; pixels without a measurement (NaN,
-a noisy camera's shadows and dropouts: :mod:`bt_clutter.sim.depth_noise`) see nothing,
-so no voxel is carved along their rays.
+nothing was hit (the far plane) count as far away; a pixel without a measurement (NaN,
+a noisy camera's projector shadows and edge dropouts: :mod:`bt_clutter.sim.depth_noise`)
+counts as far as a lower bound of its depth (:func:`missing_lower_bound`).
 
 Knowledge is kept across moves: ``seen_free`` only grows, and a voxel is
 occupied when it lies inside one of the *current* object boxes, so space seen
@@ -43,6 +43,31 @@ def linear_depth(frame: CameraFrame) -> np.ndarray:
     return np.where(d >= 1.0 - FAR_EPS, np.inf, z)
 
 
+def missing_lower_bound(z: np.ndarray) -> np.ndarray:
+    """(H, W) depth with each missing pixel (NaN) replaced by a lower bound of what it saw.
+
+    A structured-light camera loses a pixel when its projector does not light it (the
+    surface lies behind an occluder on the projector's side, along the image row: the
+    occluder's pixels end the missing run in that row) or when the pixel straddles a depth
+    edge (its surface is one of those around it). Either way the surface lies at least as
+    far as the nearest of: the valid pixels ending its run in the row, on both sides, and
+    its valid 3 x 3 neighbours. Space in front of that is free along its ray, as it is
+    for a measured pixel. Valid pixels (and inf, nothing hit) are returned as they are."""
+    missing = np.isnan(z)
+    if not missing.any():
+        return z
+    h, w = z.shape
+    cols = np.broadcast_to(np.arange(w), (h, w))
+    left = np.maximum.accumulate(np.where(missing, -1, cols), axis=1)
+    right = np.minimum.accumulate(np.where(missing, w, cols)[:, ::-1], axis=1)[:, ::-1]
+    padded = np.concatenate([np.full((h, 1), np.inf), np.where(missing, np.inf, z),
+                             np.full((h, 1), np.inf)], axis=1)
+    rows = np.arange(h)[:, None]
+    run_ends = np.minimum(padded[rows, left + 1], padded[rows, right + 1])
+    around = minimum_filter(np.where(missing, np.inf, z), size=3, mode="nearest")
+    return np.where(missing, np.minimum(run_ends, around), z)
+
+
 def camera_eye(frame: CameraFrame) -> np.ndarray:
     """The camera's position in the world (from the view matrix)."""
     return np.linalg.inv(frame.view)[:3, 3].copy()
@@ -72,12 +97,12 @@ def carve_free(grid: VoxelGrid, frame: CameraFrame, margin: float = DEPTH_MARGIN
     pixels), so it covers one of those nine windows: the test never carves a
     voxel behind a surface. Measured against pybullet ray casts on rendered
     shelves: no false free voxel, about 80% of the truly visible ones carved
-    (the layer touching the support never is: its bottom lies on it). Pixels without a
-    measurement, and their neighbours, carve nothing.
+    (the layer touching the support never is: its bottom lies on it). A pixel without a
+    measurement counts at a lower bound of its depth (:func:`missing_lower_bound`).
     """
-    # A pixel without a measurement (NaN) vouches for no free space: depth 0.
-    nearest = minimum_filter(np.nan_to_num(linear_depth(frame), nan=0.0), size=3,
-                             mode="nearest")
+    # A pixel without a measurement (NaN) vouches for the space in front of a lower bound
+    # of its depth only.
+    nearest = minimum_filter(missing_lower_bound(linear_depth(frame)), size=3, mode="nearest")
 
     def in_front(points: np.ndarray) -> np.ndarray:
         u, v, depth = project(frame, points)

@@ -8,7 +8,7 @@ import pytest
 
 from bt_clutter.beliefs.shelf import FREE, HIDDEN, OCCUPIED, VoxelGrid
 from bt_clutter.domain.shelf import SHELF
-from bt_clutter.perception.voxels import carve_free, update_voxels
+from bt_clutter.perception.voxels import carve_free, missing_lower_bound, update_voxels
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scenes import generate_shelf_scene
 
@@ -47,6 +47,30 @@ def test_free_voxels_are_truly_free_and_objects_never_free(seed):
         occupied = world.truth_contains(GRID.centers())
         assert occupied.sum() > 500
         assert not (free & occupied).any()
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2, 3, 4])
+def test_a_noisy_camera_carves_no_false_free_voxel(seed):
+    """Kinect-class depth (shadows, dropouts, noise): a missing pixel counts at a lower
+    bound of its depth, and still no voxel of an object is carved free."""
+    scene = generate_shelf_scene(n_objects=4 + seed % 3, target_depth=1 + seed % 2, seed=seed)
+    with ShelfWorld(scene, depth_noise="kinect", seed=seed) as world:
+        frame = world.observe()
+        assert np.isnan(frame.depth_buffer).mean() > 0.005  # shadows and dropouts
+        free = carve_free(GRID, frame)
+        assert _truly_empty(world, np.flatnonzero(free)).all()
+        perfect = carve_free(GRID, world.truth_render()[0])
+        assert free.sum() > 0.8 * perfect.sum()
+
+
+def test_missing_pixels_count_at_the_nearest_depth_ending_their_run():
+    z = np.full((5, 8), 0.9)
+    z[:, 5:] = 0.5                    # an occluder on the right
+    z[:, 2:5] = np.nan                # its shadow on the background
+    bound = missing_lower_bound(z)
+    assert np.allclose(bound[:, 2:5], 0.5)  # behind the occluder's depth at least
+    assert np.array_equal(bound[:, :2], z[:, :2]) and np.array_equal(bound[:, 5:], z[:, 5:])
+    assert np.array_equal(missing_lower_bound(np.full((2, 2), 1.0)), np.full((2, 2), 1.0))
 
 
 def test_most_voxels_the_camera_sees_are_carved():
