@@ -38,7 +38,14 @@ from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
 from bt_clutter.perception.pipeline_params import check_filled, filled
-from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_random
+from bt_clutter.perception.table import (
+    fit_table_plane,
+    height_above,
+    passthrough,
+    plane_noise,
+    plane_random,
+    point_bounds,
+)
 from bt_clutter.perception.voxels import camera_eye, linear_depth, update_voxels
 from bt_clutter.registry import register_perception
 
@@ -197,8 +204,11 @@ def _planning_box(support: np.ndarray, plane_z: float, grid_height: float,
 
 
 def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: np.ndarray,
-           support_z: float, prm: Mapping[str, Any]) -> tuple[list[ObjectBox], ObjectBox | None]:
-    """One box per cluster; the target-coloured cluster of the target's size is the target."""
+           support_z: float, prm: Mapping[str, Any], noise: float = 0.0,
+           ) -> tuple[list[ObjectBox], ObjectBox | None]:
+    """One box per cluster; the target-coloured cluster of the target's size is the target.
+    ``noise``: the support's measured depth noise (m; 0 on perfect depth), which makes
+    the extents robust (:func:`~bt_clutter.perception.table.point_bounds`)."""
     objects: list[ObjectBox] = []
     target: ObjectBox | None = None
     chroma = chromaticity(colors)
@@ -207,7 +217,7 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
     for k in range(int(labels.max()) + 1 if len(labels) else 0):
         idx = labels == k
         pts = points[idx]
-        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        lo, hi = point_bounds(pts, noise)
         color = colors[idx].mean(axis=0)
         pixels = int(counts[idx].sum())
         is_target_color = float(np.linalg.norm(chroma[idx].mean(axis=0) - t_chroma)) < float(
@@ -270,6 +280,7 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
         raise ValueError("shelf perception: the largest plane near the support height is not "
                          f"horizontal (normal {np.round(plane[:3], 2).tolist()})")
     heights = height_above(points, plane)
+    noise = plane_noise(points[near], plane)  # a noisy camera's (about 1e-6 m on perfect depth)
     support = near & (np.abs(heights) < float(prm["plane_threshold"]))
     plane_z = float(-(plane[3] + plane[0] * points[support, 0].mean()
                       + plane[1] * points[support, 1].mean()) / plane[2])
@@ -300,7 +311,7 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
                                 attach_radius=2.5 * float(prm["cluster_gap"]))
     labels = merge_fragments(cloud, cloud_colors, labels, float(prm["depth_scale"]),
                              float(prm["fragment_gap"]), float(prm["fragment_chroma"]))
-    objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm)
+    objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm, noise)
     st.mark("clusters")
 
     everything = objects + ([target] if target is not None else [])

@@ -160,6 +160,23 @@ def plane_noise(points: np.ndarray, plane: np.ndarray, band: float = NOISE_BAND)
     return float(np.median(below)) / HALF_NORMAL_MEDIAN
 
 
+# A surface noisier than this (m, :func:`plane_noise`) is seen by a noisy camera.
+NOISELESS = 2e-4
+# Under depth noise an object's extent runs from this percentile of its points to 100 minus it.
+BOUND_PERCENTILE = 2.0
+
+
+def point_bounds(points: np.ndarray, noise: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Low and high corners (3,) of ``points`` (N, 3): their minimum and maximum on
+    perfect depth (``noise`` at most :data:`NOISELESS`), else the
+    :data:`BOUND_PERCENTILE` percentiles: the extreme of hundreds of noisy points lies
+    several sigma out, and a pixel at an object's edge may read its neighbour's depth."""
+    if noise <= NOISELESS:
+        return points.min(axis=0), points.max(axis=0)
+    return (np.percentile(points, BOUND_PERCENTILE, axis=0),
+            np.percentile(points, 100.0 - BOUND_PERCENTILE, axis=0))
+
+
 def height_above(points: np.ndarray, plane: np.ndarray) -> np.ndarray:
     """Signed distance of each point from the plane (positive above the table)."""
     return points @ plane[:3] + plane[3]

@@ -64,6 +64,7 @@ from bt_clutter.perception.split import Piece, SplitParams, segment_region, top_
 from bt_clutter.perception.states import PILE_HEIGHT, region_state
 from bt_clutter.perception.support import Footprint, support_upgrades
 from bt_clutter.perception.table import (
+    NOISELESS,
     fit_table_plane,
     height_above,
     passthrough,
@@ -110,9 +111,6 @@ PARAMS: dict[str, Param] = {
 }
 
 OWNER = "tabletop perception"
-# A table noisier than this (m, the robust sigma about its plane) is seen by a noisy camera:
-# brick tops are then measured robustly (perception.bricks.top_height).
-NOISELESS = 1e-4
 
 
 def tabletop_params(**overrides: Any) -> dict[str, Any]:
