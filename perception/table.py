@@ -142,6 +142,41 @@ def fit_table_plane(
     return plane, inliers
 
 
+# Points this far below the plane are taken as its noise (nothing stands below a table).
+NOISE_BAND = 0.02
+# Median |N(0, 1)|: turns the median depth below the plane into a standard deviation.
+HALF_NORMAL_MEDIAN = 0.6745
+
+
+def plane_noise(points: np.ndarray, plane: np.ndarray, band: float = NOISE_BAND) -> float:
+    """Robust standard deviation (m) of the surface points about ``plane``, measured on
+    the points up to ``band`` below it: nothing stands below a table or a shelf board,
+    so those are the surface's own noise, whatever stands on it (objects only add points
+    above). 0 with no point below (a perfect render gives about 1e-6)."""
+    h = height_above(points, plane)
+    below = -h[(h < 0.0) & (h > -band)]
+    if len(below) == 0:
+        return 0.0
+    return float(np.median(below)) / HALF_NORMAL_MEDIAN
+
+
+# A surface noisier than this (m, :func:`plane_noise`) is seen by a noisy camera.
+NOISELESS = 2e-4
+# Under depth noise an object's extent runs from this percentile of its points to 100 minus it.
+BOUND_PERCENTILE = 2.0
+
+
+def point_bounds(points: np.ndarray, noise: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Low and high corners (3,) of ``points`` (N, 3): their minimum and maximum on
+    perfect depth (``noise`` at most :data:`NOISELESS`), else the
+    :data:`BOUND_PERCENTILE` percentiles: the extreme of hundreds of noisy points lies
+    several sigma out, and a pixel at an object's edge may read its neighbour's depth."""
+    if noise <= NOISELESS:
+        return points.min(axis=0), points.max(axis=0)
+    return (np.percentile(points, BOUND_PERCENTILE, axis=0),
+            np.percentile(points, 100.0 - BOUND_PERCENTILE, axis=0))
+
+
 def height_above(points: np.ndarray, plane: np.ndarray) -> np.ndarray:
     """Signed distance of each point from the plane (positive above the table)."""
     return points @ plane[:3] + plane[3]
