@@ -2,7 +2,8 @@
 
     frame --unproject--> cloud --pass-through--> shelf volume --RANSAC--> support plane
           (its extent: the planning bounding box) --> object points --downsample-->
-          --spatial clustering, split by colour--> object clusters --> boxes (extra depth,
+          --spatial clustering, split by colour--> clusters --split by gaps across, height
+          steps and size (same-coloured neighbours)--> object clusters --> boxes (extra depth,
           occluded ones extended down to the support) --> target by colour and size
           --> voxel belief (free / occupied / hidden, kept across moves)
 
@@ -38,6 +39,7 @@ from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
 from bt_clutter.perception.pipeline_params import check_filled, filled
+from bt_clutter.perception.shelf_split import SplitParams, split_labels
 from bt_clutter.perception.table import fit_table_plane, height_above, passthrough, plane_random
 from bt_clutter.perception.voxels import camera_eye, linear_depth, update_voxels
 from bt_clutter.registry import register_perception
@@ -66,6 +68,12 @@ PARAMS: dict[str, Param] = {
     "color_weight": Param(float, 0.1, "metres per unit of chromaticity difference"),
     "fragment_gap": Param(float, 0.02, "clusters of one colour this close are one object, m"),
     "fragment_chroma": Param(float, 0.05, "chromaticity difference still taken as one colour"),
+    "split_gap": Param(float, 0.005, "an empty strip across the view this wide between points "
+                       "of one colour separates two objects, m"),
+    "split_step": Param(float, 0.006, "depth slices of one colour whose tops differ by more "
+                        "are two objects (one standing behind the other), m"),
+    "max_object_length": Param(float, 0.135, "a cluster longer than this in x or y is two "
+                               "objects (the largest catalogue object is 0.12 m), m"),
     "depth_threshold": Param(float, 0.045, "a cluster shallower than this (x) gets extra depth, m"),
     "assumed_depth": Param(float, 0.065, "depth given to a shallow cluster's box, m"),
     "touch_tolerance": Param(float, 0.012, "a cluster this close to the support touches it, m"),
@@ -93,17 +101,55 @@ def downsample(points: np.ndarray, colors: np.ndarray,
     """Mean point and colour per ``size`` voxel, and each output's source point count.
 
     Deterministic (output ordered by voxel key), unlike thread-parallel reductions."""
+    return downsample_inverse(points, colors, size)[:3]
+
+
+def downsample_inverse(points: np.ndarray, colors: np.ndarray, size: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`downsample`, and the output index of every input point."""
     if len(points) == 0:
-        return points, colors, np.zeros(0, dtype=np.int64)
+        return points, colors, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     ijk = np.floor(points / size).astype(np.int64)
     ijk -= ijk.min(axis=0)
     dims = ijk.max(axis=0) + 1
     keys = (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2]
+    return _mean_by_key(points, colors, keys)
+
+
+def _mean_by_key(points: np.ndarray, colors: np.ndarray, keys: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Mean point and colour per key (in key order), counts, and each input's output."""
     uniq, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
     n = len(uniq)
     out_p = np.stack([np.bincount(inverse, points[:, a], n) for a in range(3)], axis=1)
     out_c = np.stack([np.bincount(inverse, colors[:, a], n) for a in range(3)], axis=1)
-    return out_p / counts[:, None], out_c / counts[:, None], counts
+    return out_p / counts[:, None], out_c / counts[:, None], counts, inverse
+
+
+def split_neighbours(points: np.ndarray, colors: np.ndarray, inverse: np.ndarray,
+                     labels: np.ndarray, prm: Mapping[str, Any]
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Split the downsampled clusters (``labels``) into the same-coloured objects they
+    hold, on the full-resolution points (:mod:`perception.shelf_split`; gaps across the
+    view show finer there), then downsample again per voxel and part: the cloud,
+    colours, counts and labels (numbered in order of first point). Without a split,
+    exactly the input cloud and labels."""
+    params = SplitParams(gap=float(prm["split_gap"]), step=float(prm["split_step"]),
+                         max_length=float(prm["max_object_length"]))
+    raw = split_labels(points, labels[inverse], params)
+    width = int(raw.max()) + 2
+    cloud, cloud_colors, counts, first_of = _mean_by_key(points, colors,
+                                                         inverse * width + raw + 1)
+    out = np.full(len(cloud), -1, dtype=np.int64)
+    out[first_of] = raw
+    if out.max(initial=-1) >= 0:
+        first = np.full(int(out.max()) + 1, len(out))
+        np.minimum.at(first, out[out >= 0], np.flatnonzero(out >= 0))
+        rank = np.empty(len(first), dtype=np.int64)
+        rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+        out = np.where(out >= 0, rank[np.clip(out, 0, None)], -1)
+    return cloud, cloud_colors, counts, out
 
 
 _RAYS: dict[bytes, np.ndarray] = {}
@@ -287,7 +333,8 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
     st.mark("plane")
 
     # Downsampling, then (d) spatial clustering split by colour.
-    cloud, cloud_colors, counts = downsample(obj_points, obj_colors, float(prm["downsample"]))
+    cloud, cloud_colors, counts, inverse = downsample_inverse(obj_points, obj_colors,
+                                                              float(prm["downsample"]))
     st.mark("downsample")
     labels = np.full(len(cloud), -1, dtype=np.int64)
     if len(cloud):
@@ -300,6 +347,9 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
                                 attach_radius=2.5 * float(prm["cluster_gap"]))
     labels = merge_fragments(cloud, cloud_colors, labels, float(prm["depth_scale"]),
                              float(prm["fragment_gap"]), float(prm["fragment_chroma"]))
+    if len(cloud):
+        cloud, cloud_colors, counts, labels = split_neighbours(obj_points, obj_colors, inverse,
+                                                               labels, prm)
     objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm)
     st.mark("clusters")
 

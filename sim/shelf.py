@@ -187,6 +187,8 @@ class ShelfWorld(PybulletWorld):
         if not isinstance(scene, ShelfScene):
             scene = ShelfScene(list(scene), name="objects")
         self.scene = scene
+        # The scene's name in the run summary (a file's name, or the generator's).
+        self.scene_name: str = scene.name or Path(scene.source or "objects").stem
         self.layout: ShelfLayout = scene.layout
         self.tray: TrayLayout = TRAY
         self.seed = int(seed)

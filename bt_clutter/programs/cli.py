@@ -48,6 +48,7 @@ BENCHMARKS = {
     "sorting": ("bt_clutter.benchmarks.sorting", "real-time factor and stage costs of sorting episodes as the scene grows"),
     "planner": ("bt_clutter.benchmarks.planner", "exploration planner timings (Algorithm 1)"),
     "shelf": ("bt_clutter.benchmarks.shelf", "shelf search: perception + belief update, planning at H=1/H=2, real-time factor"),
+    "separation": ("bt_clutter.benchmarks.separation", "shelf perception: same-coloured pairs separated per clearance (0.5-3 cm)"),
     "contextual": ("bt_clutter.benchmarks.contextual", "loopy BP solve, contextual-SC decision, the 210x4 experiment"),
     "experiments": ("bt_clutter.benchmarks.experiments", "sweep throughput: 1 vs 2 local workers, Ray vs local"),
 }

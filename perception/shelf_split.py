@@ -1,0 +1,176 @@
+"""Same-coloured neighbours on the shelf: split a colour cluster by gaps, height steps and size.
+
+The shelf pipeline links points by distance and colour (:mod:`perception.shelf`),
+with depth (x) shrunk in the metric and fragments of one colour joined, because
+the camera sees top faces nearly edge-on (rows of points 2-3 cm apart in x). Two
+objects of one colour standing a few centimetres apart then become one cluster.
+Three cues tell them apart that one upright box or cylinder cannot show:
+
+1. **A gap across the view** (y, and directions 15 deg from it): the camera
+   samples every 2-3 mm across, and no surface lies between two objects (the
+   support is removed), so a strip wider than ``gap`` with no point at any
+   height runs between two objects.
+2. **A height step in depth** (x): what an object hides of one behind it is its
+   lower part (the camera looks down), so the highest point of every depth slice
+   of one object is its top. Slices whose tops differ by more than ``step`` are
+   two objects. (A gap in depth is no cue: top faces are sampled every 2-3 cm.)
+3. **Size**: a part longer (in x or y) than any object the shelf scenes hold
+   (``max_length``) is two, cut at its widest gap away from its ends.
+
+Pure numpy on world points (N, 3) and cluster labels; each part keeps at least
+``min_points`` points::
+
+    labels = split_labels(points, labels, SplitParams())
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class SplitParams:
+    """Thresholds of :func:`split_labels` (metres, raw points)."""
+
+    gap: float = 0.005  # an empty strip across at least this wide separates two objects
+    step: float = 0.006  # depth slices whose tops differ by more are two objects
+    bin: float = 0.005  # depth slice width for the height profile
+    max_length: float = 0.135  # a part longer than this in x or y is two objects
+    min_points: int = 30  # every part keeps at least this many points
+    min_bin_points: int = 3  # slices with fewer points are ignored (stray points)
+    high_share: float = 0.7  # of the higher side's points in slices near its top
+    min_width: float = 0.015  # either side of a gap across spans at least this much
+    angles_deg: tuple[float, ...] = (-15.0, 0.0, 15.0)  # gap directions from y
+
+
+def split_labels(points: np.ndarray, labels: np.ndarray, params: SplitParams) -> np.ndarray:
+    """Labels (-1: none) with every cluster split into the objects it holds; numbered
+    0..K-1 in order of each part's first point (deterministic)."""
+    out = np.full(len(labels), -1, dtype=np.int64)
+    if len(labels) == 0 or labels.max() < 0:
+        return out
+    parts: list[np.ndarray] = []
+    for k in range(int(labels.max()) + 1):
+        idx = np.flatnonzero(labels == k)
+        if len(idx):
+            parts += [idx[p] for p in split_points(points[idx], params)]
+    for new, idx in enumerate(sorted(parts, key=lambda a: int(a.min()))):
+        out[idx] = new
+    return out
+
+
+def split_points(points: np.ndarray, params: SplitParams, depth: int = 0) -> list[np.ndarray]:
+    """Index arrays (into ``points``, sorted) of the objects one cluster holds."""
+    every = np.arange(len(points))
+    if depth > 6 or len(points) < 2 * params.min_points:
+        return [every]
+    side = across_gap(points, params)
+    if side is None:
+        side = height_step(points, params)
+    if side is None:
+        side = too_long(points, params)
+    if side is None:
+        return [every]
+    out = []
+    for mask in (side, ~side):
+        sub = every[mask]
+        out += [sub[p] for p in split_points(points[sub], params, depth + 1)]
+    return out
+
+
+def across_gap(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
+    """One side of the widest empty strip across the view (wider than ``gap``, with
+    ``min_points`` either side), over the directions of ``angles_deg``; None if none."""
+    best: tuple[float, np.ndarray] | None = None
+    for a in np.radians(params.angles_deg):
+        s = points[:, 0] * -np.sin(a) + points[:, 1] * np.cos(a)
+        cut = _widest_gap(s, params.gap, params.min_points, params.min_width)
+        if cut is not None and (best is None or cut[1] > best[0]):
+            best = (cut[1], s < cut[0])
+    return None if best is None else best[1]
+
+
+def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
+    """The front side of the cut in x between two tops more than ``step`` apart, or None.
+
+    Each depth slice's highest point is the top of the object it shows, except in
+    slices of a few points along a silhouette, or a side seen edge-on (its slices span
+    little across: either side must span ``min_width``). So a cut is taken when the tops
+    either side differ by more than ``step`` and most points of the higher side
+    (``high_share``) lie in slices near its top; of such cuts, the one where most
+    do (a cut inside the lower object puts some of it on the higher side)."""
+    x = points[:, 0]
+    b = np.floor((x - x.min()) / params.bin).astype(np.int64)
+    bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
+    tops = np.full(len(bins), -np.inf)
+    np.maximum.at(tops, inverse, points[:, 2])
+    y_lo, y_hi = np.full(len(bins), np.inf), np.full(len(bins), -np.inf)
+    np.minimum.at(y_lo, inverse, points[:, 1])
+    np.maximum.at(y_hi, inverse, points[:, 1])
+    keep = counts >= params.min_bin_points
+    if keep.sum() < 2:
+        return None
+    tops, counts, edges = tops[keep], counts[keep], bins[keep]
+    # Width across (y) of the slices in front of and behind each cut.
+    front_w = np.maximum.accumulate(y_hi[keep]) - np.minimum.accumulate(y_lo[keep])
+    back_w = (np.maximum.accumulate(y_hi[keep][::-1]) - np.minimum.accumulate(y_lo[keep][::-1]))[::-1]
+    cum = np.cumsum(counts)
+    total = int(cum[-1])
+    best: tuple[float, float, int] | None = None
+    for k in range(1, len(tops)):
+        if (cum[k - 1] < params.min_points or total - cum[k - 1] < params.min_points
+                or min(front_w[k - 1], back_w[k]) < params.min_width):
+            continue
+        front, back = tops[:k], tops[k:]
+        high = (front, counts[:k]) if front.max() > back.max() else (back, counts[k:])
+        diff = abs(float(front.max() - back.max()))
+        if diff <= params.step:
+            continue
+        share = float(high[1][high[0] >= high[0].max() - params.step / 2.0].sum() / high[1].sum())
+        if share >= params.high_share and (best is None or (share, diff) > best[:2]):
+            best = (share, diff, k)
+    if best is None:
+        return None
+    cut = x.min() + edges[best[2]] * params.bin  # the first slice of the back part
+    return x < cut
+
+
+def too_long(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
+    """A part longer than ``max_length`` in x or y, cut at its widest gap at least
+    3 cm from either end; None if it is not too long."""
+    for axis in (0, 1):
+        s = points[:, axis]
+        if s.max() - s.min() <= params.max_length:
+            continue
+        inner = (s > s.min() + 0.03) & (s < s.max() - 0.03)
+        order = np.sort(s[inner])
+        if len(order) < 2:
+            cut = float((s.min() + s.max()) / 2.0)
+        else:
+            i = int(np.argmax(np.diff(order)))
+            cut = float((order[i] + order[i + 1]) / 2.0)
+        side = s < cut
+        if side.sum() >= params.min_points and (~side).sum() >= params.min_points:
+            return side
+    return None
+
+
+def _widest_gap(s: np.ndarray, gap: float, min_points: int,
+                min_width: float) -> tuple[float, float] | None:
+    """(cut, width) of the widest gap between sorted values wider than ``gap`` with at
+    least ``min_points`` values spanning ``min_width`` either side; None if none. (A
+    surface seen edge-on, sampled centimetres apart, leaves narrow slivers: no side.)"""
+    if len(s) < 2 * min_points:
+        return None
+    order = np.sort(s)
+    d = np.diff(order)
+    i = np.arange(len(d))
+    ok = ((i >= min_points - 1) & (i <= len(d) - min_points)
+          & (order[:-1] - order[0] >= min_width) & (order[-1] - order[1:] >= min_width))
+    d = np.where(ok, d, 0.0)
+    j = int(np.argmax(d))
+    if d[j] <= gap:
+        return None
+    return float((order[j] + order[j + 1]) / 2.0), float(d[j])
