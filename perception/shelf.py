@@ -80,8 +80,9 @@ PARAMS: dict[str, Param] = {
     "target_chroma": Param(list, TARGET_CHROMA, "the target's chromaticity (r, g, b) / sum"),
     "target_chroma_tolerance": Param(float, 0.12, "colour distance still taken for the target"),
     "target_size": Param(list, list(TARGET.size), "the target's size x, y, height, m"),
-    "target_size_tolerance": Param(float, 0.015, "a target-coloured cluster larger than the "
-                                   "target's size by this is not the target, m"),
+    "target_size_tolerance": Param(float, 0.015, "a target-coloured cluster wider than the "
+                                   "target by this, or whose top is this much higher or lower "
+                                   "than the target's, is not the target (a decoy), m"),
     "min_target_pixels": Param(int, 30, "target-coloured pixels needed to see the target"),
     "voxel_size": Param(float, 0.01, "edge of the belief's voxels, m"),
     "grid_height": Param(float, 0.12, "the voxel grid covers this much above the support, m"),
@@ -244,7 +245,11 @@ def _planning_box(support: np.ndarray, plane_z: float, grid_height: float,
 
 def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: np.ndarray,
            support_z: float, prm: Mapping[str, Any]) -> tuple[list[ObjectBox], ObjectBox | None]:
-    """One box per cluster; the target-coloured cluster of the target's size is the target."""
+    """One box per cluster; the target-coloured cluster of the target's size is the target.
+
+    Size is judged by the footprint and by the top's height above the support: what
+    hides part of an object hides its lower part (the camera looks down), so a
+    decoy of the target's colour but another height is told apart even half hidden."""
     objects: list[ObjectBox] = []
     target: ObjectBox | None = None
     chroma = chromaticity(colors)
@@ -264,26 +269,24 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
             box_lo[2] = support_z
         else:
             box_lo[2] = max(box_lo[2], support_z)
+        extent, tol = hi - lo, float(prm["target_size_tolerance"])
+        fits = is_target_color and bool(
+            max(extent[0], extent[1]) <= np.hypot(t_size[0], t_size[1]) + tol
+            and abs(hi[2] - support_z - t_size[2]) <= tol)
         deepened = False
-        if is_target_color:
+        if fits:
             # The target's size is known: its box is the known size behind what is seen.
             box_hi[0] = max(box_hi[0], box_lo[0] + min(t_size[0], t_size[1]))
         elif hi[0] - lo[0] < float(prm["depth_threshold"]):
             box_hi[0] = lo[0] + float(prm["assumed_depth"])
             deepened = True
         box = ObjectBox(len(objects), box_lo, box_hi, lo, hi, color, pixels, occluded, deepened)
-        if is_target_color:
-            extent = hi - lo
-            fits = (max(extent[0], extent[1]) <= np.hypot(t_size[0], t_size[1])
-                    + float(prm["target_size_tolerance"])
-                    and extent[2] <= t_size[2] + float(prm["target_size_tolerance"]))
-            if fits and pixels >= int(prm["min_target_pixels"]):
+        if fits:
+            if pixels >= int(prm["min_target_pixels"]):
                 if target is None or pixels > target.points:
                     target = ObjectBox(TARGET_ID, box_lo, box_hi, lo, hi, color, pixels, occluded,
                                        False, is_target=True)
-                continue
-            if fits:
-                continue  # a glimpse of the target too small to be sure: neither target nor object
+            continue  # (a glimpse of the target too small to be sure: neither target nor object)
         objects.append(box)
     objects = [ObjectBox(i, o.lo, o.hi, o.measured_lo, o.measured_hi, o.color, o.points,
                          o.occluded, o.deepened) for i, o in enumerate(objects)]

@@ -38,7 +38,7 @@ class SplitParams:
     step: float = 0.006  # depth slices whose tops differ by more are two objects
     bin: float = 0.005  # depth slice width for the height profile
     max_length: float = 0.135  # a part longer than this in x or y is two objects
-    min_points: int = 30  # every part keeps at least this many points
+    min_points: int = 50  # every part keeps at least this many points
     min_bin_points: int = 3  # slices with fewer points are ignored (stray points)
     high_share: float = 0.7  # of the higher side's points in slices near its top
     min_width: float = 0.015  # either side of a gap across spans at least this much
@@ -96,32 +96,31 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     """The front side of the cut in x between two tops more than ``step`` apart, or None.
 
     Each depth slice's highest point is the top of the object it shows, except in
-    slices of a few points along a silhouette, or a side seen edge-on (its slices span
-    little across: either side must span ``min_width``). So a cut is taken when the tops
-    either side differ by more than ``step`` and most points of the higher side
-    (``high_share``) lie in slices near its top; of such cuts, the one where most
-    do (a cut inside the lower object puts some of it on the higher side)."""
+    slices of a few points along a silhouette, or a side seen edge-on (columns that
+    cover little across: either side must cover ``min_width`` of y). So a cut is taken
+    when the tops either side differ by more than ``step`` and most points of the
+    higher side (``high_share``) lie in slices near its top; of such cuts, the one
+    where most do (a cut inside the lower object puts some of it on the higher side)."""
     x = points[:, 0]
     b = np.floor((x - x.min()) / params.bin).astype(np.int64)
     bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
     tops = np.full(len(bins), -np.inf)
     np.maximum.at(tops, inverse, points[:, 2])
-    y_lo, y_hi = np.full(len(bins), np.inf), np.full(len(bins), -np.inf)
-    np.minimum.at(y_lo, inverse, points[:, 1])
-    np.maximum.at(y_hi, inverse, points[:, 1])
     keep = counts >= params.min_bin_points
     if keep.sum() < 2:
         return None
     tops, counts, edges = tops[keep], counts[keep], bins[keep]
-    # Width across (y) of the slices in front of and behind each cut.
-    front_w = np.maximum.accumulate(y_hi[keep]) - np.minimum.accumulate(y_lo[keep])
-    back_w = (np.maximum.accumulate(y_hi[keep][::-1]) - np.minimum.accumulate(y_lo[keep][::-1]))[::-1]
+    # How much across (y) the slices in front of and behind each cut cover, in bin steps.
+    y_bin = np.floor(points[:, 1] / params.bin).astype(np.int64)
     cum = np.cumsum(counts)
     total = int(cum[-1])
     best: tuple[float, float, int] | None = None
     for k in range(1, len(tops)):
-        if (cum[k - 1] < params.min_points or total - cum[k - 1] < params.min_points
-                or min(front_w[k - 1], back_w[k]) < params.min_width):
+        if cum[k - 1] < params.min_points or total - cum[k - 1] < params.min_points:
+            continue
+        front_side = b < edges[k]
+        cover = min(len(np.unique(y_bin[front_side])), len(np.unique(y_bin[~front_side])))
+        if cover * params.bin < params.min_width:
             continue
         front, back = tops[:k], tops[k:]
         high = (front, counts[:k]) if front.max() > back.max() else (back, counts[k:])

@@ -69,6 +69,12 @@ GRASPABLE_KINDS = ("juice_box", "tea_box", "can", "bottle")
 OCCLUDER_KINDS = GRASPABLE_KINDS + LARGE_KINDS
 OBJECT_COLORS = tuple(c for c in SHELF_COLORS if c != TARGET.color_name)
 
+# A decoy (a non-target object of the target's colour) must be this much taller or lower
+# than the target: twice shelf perception's target_size_tolerance, which identifies the
+# target by colour, footprint and the height of its top (seen even when its lower part is
+# hidden; a footprint is not: half hidden, a wider decoy looks like the target).
+DECOY_HEIGHT_MARGIN = 0.03
+
 # Gap kept between objects, and between objects and the shelf's walls (m).
 CLEARANCE = 0.004
 WALL_MARGIN = 0.005
@@ -232,8 +238,9 @@ class ShelfProblem:
 def validate_objects(objects: Sequence[ShelfObjectSpec], layout: ShelfLayout = SHELF, *,
                      clearance: float = 0.0,
                      name: Callable[[int], str] = lambda i: f"object {i}") -> list[ShelfProblem]:
-    """Every problem of a scene: not exactly one target, another object in the target's
-    colour, unknown colour or shape, outside the shelf or too tall for it, overlapping.
+    """Every problem of a scene: not exactly one target, a decoy (another object in the
+    target's colour) of nearly the target's height, unknown colour or shape, outside the
+    shelf or too tall for it, overlapping.
 
     Shared by the generator's tests and the scene-file loader (which names objects by
     their line through ``name``)."""
@@ -250,10 +257,15 @@ def validate_objects(objects: Sequence[ShelfObjectSpec], layout: ShelfLayout = S
             continue
         if o.color not in SHELF_COLORS:
             problems.append(ShelfProblem((i,), f"{name(i)} has an unknown colour {o.color!r}"))
-        if not o.target and o.color == TARGET.color_name:
+        target_height = TARGET.size[2]  # what perception knows of the target, a priori
+        if (not o.target and o.color == TARGET.color_name
+                and abs(o.height - target_height) < DECOY_HEIGHT_MARGIN - 1e-9):
             problems.append(ShelfProblem((i,), (
-                f"{name(i)} is {TARGET.color_name}, the target's colour; the robot identifies "
-                "the target by its colour, so no other object may have it")))
+                f"{name(i)} is {o.color} like the target and {o.height:.3f} m tall, within "
+                f"{DECOY_HEIGHT_MARGIN * 100:.0f} cm of the target's {target_height:.3f} m; the "
+                "robot tells the target by its colour and size (when partly hidden, by the "
+                "height of its top), so a decoy of its colour must be at least "
+                f"{DECOY_HEIGHT_MARGIN * 100:.0f} cm taller or lower")))
         if min(o.size) <= 0:
             problems.append(ShelfProblem((i,), f"{name(i)} has a size that is not positive"))
             continue
