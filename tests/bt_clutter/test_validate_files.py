@@ -27,6 +27,7 @@ def test_every_shipped_file_validates(capsys, name):
 @pytest.mark.parametrize("name, says", [
     ("shelves/fig-3-10.yaml", "ok (shelf scene file 'fig-3-10', 5 objects and the target)"),
     ("shelves/generated.yaml", "ok (shelf scene file 'six-deep', 6 objects and the target)"),
+    ("shelves/decoy.yaml", "ok (shelf scene file 'decoy', 6 objects and the target)"),
     ("contexts/default.yaml", "ok (context file 'default', 5 categories, 2 groups)"),
     ("grids/thesis_3x4_6.yaml", "ok (grid file 'thesis-3x4-6', 3x4, 6 objects)"),
     ("scenes/piled.yaml", "ok (tabletop scene file 'piled', 18 bricks)"),

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -80,6 +81,17 @@ def test_world_metrics_and_static_geometry(world):
     # The camera sits 19 cm above the support, looking into the shelf.
     eye = np.linalg.inv(frame.view)[:3, 3]
     assert eye[2] == pytest.approx(SHELF.support_z + 0.19)
+
+
+def test_the_world_names_its_scene_for_the_run_summary(world):
+    from bt_clutter.sim.shelf_scene_file import load_shelf_scene
+
+    assert world.scene_name == "objects"  # a list of specs
+    with ShelfWorld(generate_shelf_scene(n_objects=3, target_depth=1, seed=4)) as generated:
+        assert generated.scene_name == "shelf-3-d1-s4"
+    path = Path(__file__).resolve().parents[2] / "trees" / "shelves" / "fig-3-10.yaml"
+    with ShelfWorld(load_shelf_scene(path)) as from_file:
+        assert from_file.scene_name == "fig-3-10"
 
 
 def test_objects_knocked_over_and_dropped_are_counted():

@@ -24,7 +24,7 @@ def problems(tmp_path: Path, text: str) -> list[tuple[int, int, str]]:
     return [(p.line, p.col, p.message) for p in err.value.problems]
 
 
-@pytest.mark.parametrize("name", ["thesis-video", "fig-3-10", "generated"])
+@pytest.mark.parametrize("name", ["thesis-video", "fig-3-10", "generated", "decoy"])
 def test_example_shelf_scenes_load(name):
     scene = load_shelf_scene(ROOT / "trees" / "shelves" / f"{name}.yaml")
     assert validate_objects(scene.objects) == []
@@ -64,12 +64,12 @@ def test_geometry_errors_name_the_objects_line(tmp_path):
     found = problems(tmp_path, """\
 objects:
   - {kind: can, color: green, x: 0.55, y: 0.0}
-  - {kind: tea_box, color: red, x: 0.555, y: 0.02}
+  - {shape: box, size: [0.05, 0.05, 0.115], color: red, x: 0.555, y: 0.02}
   - {kind: bottle, color: blue, x: 0.95, y: 0.0}
 """)
     text = "\n".join(f"{line}:{col}: {msg}" for line, col, msg in found)
     assert "3:5: the object at line 3 overlaps the object at line 2" in text
-    assert "3:5: the object at line 3 is red, the target's colour" in text
+    assert "3:5: the object at line 3 is red like the target and 0.115 m tall" in text
     assert "4:5: the object at line 4" in text and "does not stand inside the shelf" in text
     assert "exactly one object with target: true" in text
 
@@ -91,3 +91,26 @@ def test_cli_reports_a_bad_scene_file_cleanly(tmp_path):
     assert result.returncode == 2
     assert f"{bad}:2:12: unknown kind 'caan' (did you mean 'can'?)" in result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_decoys_of_the_target_colour_need_another_height(tmp_path):
+    """Perception tells the target by colour, footprint and its top's height; only the
+    height survives partial occlusion, so a red decoy must differ by 3 cm in height."""
+    decoy = load_shelf_scene(ROOT / "trees" / "shelves" / "decoy.yaml")
+    red = [o for o in decoy.objects if o.color == "red" and not o.target]
+    assert len(red) == 2 and {o.height > 0.1 for o in red} == {True, False}
+    path = tmp_path / "ok.yaml"
+    path.write_text("""\
+objects:
+  - {kind: can, color: red, x: 0.55, y: 0.0}
+  - {shape: box, size: [0.05, 0.05, 0.07], color: red, x: 0.55, y: 0.2}
+  - {kind: salt_shaker, target: true, x: 0.66, y: 0.0}
+""")
+    assert len(load_shelf_scene(path).objects) == 3  # 3 cm taller, 3 cm lower: decoys
+    found = problems(tmp_path, """\
+objects:
+  - {shape: box, size: [0.06, 0.08, 0.12], color: red, x: 0.55, y: 0.0}
+  - {kind: salt_shaker, target: true, x: 0.66, y: 0.0}
+""")
+    assert [(line, col) for line, col, _ in found] == [(2, 5)]
+    assert "at least 3 cm taller or lower" in found[0][2]

@@ -1,0 +1,131 @@
+"""Splitting same-coloured neighbours (perception.shelf_split), on synthetic point sets
+sampled as the shelf camera samples upright objects: front faces every 2.5 mm, top
+faces seen nearly edge-on in rows 2.5 cm apart in depth."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from bt_clutter.perception.shelf import downsample, shelf_params, split_neighbours
+from bt_clutter.perception.shelf_split import SplitParams, split_labels, split_points
+
+STEP = 0.0025  # the camera's spacing across and up a front face
+ROW = 0.025  # spacing of a top face's rows in depth
+SUPPORT = 0.62
+
+
+def front_face(x, y0, y1, z0, z1):
+    ys, zs = np.meshgrid(np.arange(y0, y1 + 1e-9, STEP), np.arange(z0, z1 + 1e-9, STEP))
+    return np.column_stack([np.full(ys.size, x), ys.ravel(), zs.ravel()])
+
+
+def top_rows(x0, x1, y0, y1, z):
+    xs = np.arange(x0 + ROW, x1 + 1e-9, ROW)
+    ys = np.arange(y0, y1 + 1e-9, STEP)
+    gx, gy = np.meshgrid(xs, ys)
+    return np.column_stack([gx.ravel(), gy.ravel(), np.full(gx.size, z)])
+
+
+def upright(x, y, depth, width, height, visible_from=0.0, top=True):
+    """Points of an upright box whose front face is at x (its part above visible_from)."""
+    z0 = SUPPORT + 0.004 + visible_from
+    parts = [front_face(x, y - width / 2, y + width / 2, z0, SUPPORT + height)]
+    if top:
+        parts.append(top_rows(x, x + depth, y - width / 2, y + width / 2, SUPPORT + height))
+    return np.vstack(parts)
+
+
+def parts(points, params=None):
+    return split_points(points, params or SplitParams())
+
+
+@pytest.mark.parametrize("kind", [(0.06, 0.06, 0.14), (0.064, 0.064, 0.13), (0.06, 0.12, 0.22),
+                                  (0.05, 0.065, 0.17)])
+def test_one_object_stays_one(kind):
+    depth, width, height = kind
+    pts = upright(0.52, 0.0, depth, width, height, top=height < 0.19)
+    assert len(parts(pts)) == 1
+
+
+def test_side_by_side_objects_split_at_an_empty_strip_across():
+    left = upright(0.52, -0.04, 0.06, 0.06, 0.14)
+    right = upright(0.52, -0.01 + 0.01 + 0.032, 0.064, 0.064, 0.14)  # 1 cm apart, as high
+    pts = np.vstack([left, right])
+    found = parts(pts)
+    assert len(found) == 2
+    sizes = sorted(len(p) for p in found)
+    assert sizes == sorted([len(left), len(right)])
+    # A strip narrower than the gap parameter (3 mm against 5 mm) is taken as sampling.
+    close = np.vstack([left, upright(0.52, -0.01 + 0.003 + 0.032, 0.064, 0.064, 0.14)])
+    assert len(parts(close)) == 1
+
+
+def test_a_taller_object_behind_splits_at_the_height_step():
+    front = upright(0.52, 0.0, 0.064, 0.064, 0.13)
+    # 1 cm behind, 1 cm taller: only its face above the front one's top shows, and its top.
+    back = upright(0.52 + 0.064 + 0.01, 0.005, 0.06, 0.06, 0.14, visible_from=0.125)
+    found = parts(np.vstack([front, back]))
+    assert len(found) == 2
+    first = min(found, key=lambda p: p.min())
+    assert set(first) == set(range(len(front)))
+
+
+def test_a_lower_object_behind_splits_too():
+    front = upright(0.52, 0.0, 0.06, 0.06, 0.17)
+    back_top = top_rows(0.60, 0.66, -0.03, 0.03, SUPPORT + 0.13)  # only its top shows
+    assert len(parts(np.vstack([front, back_top]))) == 2
+
+
+def test_equal_heights_front_behind_split_only_when_longer_than_any_object():
+    front = upright(0.52, 0.0, 0.064, 0.064, 0.13)
+    near = upright(0.52 + 0.064 + 0.005, 0.0, 0.064, 0.064, 0.13, visible_from=0.13)
+    assert len(parts(np.vstack([front, near]))) == 1  # 13.3 cm: one long object, maybe
+    far = upright(0.52 + 0.064 + 0.03, 0.0, 0.064, 0.064, 0.13, visible_from=0.13)
+    found = parts(np.vstack([front, far]))  # 15.8 cm: longer than the longest object
+    assert len(found) == 2
+    assert max(p.max() for p in found if p.min() == 0) < len(front)
+
+
+def test_a_side_seen_edge_on_is_not_split_off():
+    box = upright(0.52, 0.0, 0.06, 0.06, 0.17, top=False)
+    # The side face seen nearly edge-on: two columns, 2 and 5 cm behind the front face,
+    # their tops below the top edge (the top face's rim takes the last rows).
+    columns = np.vstack([front_face(0.54, 0.03, 0.03, SUPPORT + 0.004, SUPPORT + 0.16),
+                         front_face(0.57, 0.031, 0.031, SUPPORT + 0.004, SUPPORT + 0.16)])
+    assert len(parts(np.vstack([box, columns]))) == 1
+
+
+def test_split_labels_numbers_parts_in_order_and_keeps_noise():
+    left = upright(0.52, -0.04, 0.06, 0.06, 0.14)
+    right = upright(0.52, 0.045, 0.064, 0.064, 0.14)
+    other = upright(0.60, 0.25, 0.06, 0.06, 0.14)
+    pts = np.vstack([left, right, other, [[0.7, 0.0, 0.7]]])
+    labels = np.concatenate([np.zeros(len(left) + len(right), int), np.ones(len(other), int), [-1]])
+    out = split_labels(pts, labels, SplitParams())
+    assert out[-1] == -1
+    assert sorted(set(out[:-1].tolist())) == [0, 1, 2]
+    assert (out[: len(left)] == 0).all()
+    assert len(set(out[len(left): len(left) + len(right)].tolist())) == 1
+    assert np.array_equal(out, split_labels(pts, labels, SplitParams()))  # deterministic
+
+
+def test_split_neighbours_keeps_the_cloud_when_nothing_splits():
+    pts = upright(0.52, 0.0, 0.06, 0.06, 0.14)
+    colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
+    cloud, cols, counts = downsample(pts, colors, 0.005)
+    from bt_clutter.perception.shelf import downsample_inverse
+
+    _, _, _, inverse = downsample_inverse(pts, colors, 0.005)
+    labels = np.zeros(len(cloud), dtype=np.int64)
+    out = split_neighbours(pts, colors, inverse, labels, shelf_params())
+    assert np.array_equal(out[0], cloud) and np.array_equal(out[2], counts)
+    assert (out[3] == 0).all()
+    # Two objects in one label: the voxels of each come back with their own label.
+    two = np.vstack([pts, upright(0.52, 0.075, 0.06, 0.06, 0.14)])
+    colors = np.tile([0.2, 0.3, 0.8], (len(two), 1))
+    cloud, _, counts, inverse = downsample_inverse(two, colors, 0.005)
+    cloud2, _, counts2, labels2 = split_neighbours(two, colors, inverse,
+                                                   np.zeros(len(cloud), np.int64), shelf_params())
+    assert sorted(set(labels2.tolist())) == [0, 1] and counts2.sum() == len(two)
+    assert (cloud2[labels2 == 0, 1] < 0.04).all() and (cloud2[labels2 == 1, 1] > 0.04).all()
