@@ -282,10 +282,10 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
             deepened = True
         box = ObjectBox(len(objects), box_lo, box_hi, lo, hi, color, pixels, occluded, deepened)
         if fits:
-            if pixels >= int(prm["min_target_pixels"]):
-                if target is None or pixels > target.points:
-                    target = ObjectBox(TARGET_ID, box_lo, box_hi, lo, hi, color, pixels, occluded,
-                                       False, is_target=True)
+            if pixels >= int(prm["min_target_pixels"]) and (target is None
+                                                              or pixels > target.points):
+                target = ObjectBox(TARGET_ID, box_lo, box_hi, lo, hi, color, pixels, occluded,
+                                   False, is_target=True)
             continue  # (a glimpse of the target too small to be sure: neither target nor object)
         objects.append(box)
     objects = [ObjectBox(i, o.lo, o.hi, o.measured_lo, o.measured_hi, o.color, o.points,

@@ -8,10 +8,10 @@ import pytest
 
 from bt_clutter.benchmarks.separation import placement, separated
 from bt_clutter.perception.shelf import perceive, shelf_params
+from bt_clutter.shipped import trees_dir
 from bt_clutter.sim.shelf import ShelfWorld
 from bt_clutter.sim.shelf_scene_file import load_shelf_scene
 from bt_clutter.sim.shelf_scenes import make_object, make_target
-from bt_clutter.shipped import trees_dir
 
 
 def _perceive(objects):

@@ -60,3 +60,19 @@ def test_a_target_behind_two_objects_is_found():
             assert m["removals"] == 2 and m["on_tray"] == 2, m
         else:
             assert m["removals"] == 0
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_decoys_of_the_target_colour_do_not_end_the_search():
+    """trees/shelves/decoy.yaml: a red tea box in plain view and a low red box hidden; the
+    search moves until the real target shows (a decoy taken for it would stop it at once,
+    with the target still hidden)."""
+    scene = TREE.parent / "shelves" / "decoy.yaml"
+    summary = run_tree(TREE, scene=scene, seed=0)
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert summary["scene"] == "decoy"
+    assert m["target_found"]  # the ground truth: the real target is in view
+    assert m["relocations"] + m["pushes"] + m["removals"] >= 1
+    assert m["knocked_over"] == 0 and m["dropped_objects"] == 0
