@@ -1,7 +1,8 @@
 """Interactive object search on a shelf (thesis 3.4): ``bt-clutter experiment shelf``.
 
 Every episode runs the shipped tree ``shelf_search.yaml`` on a generated shelf
-(``objects`` besides the target, the target behind ``depth`` of them), through
+(``objects`` besides the target, 3 to 8 by default, in the generator's 4 x 3 cells;
+the target behind ``depth`` of them), through
 the same runner as ``bt-clutter run``, with one of three policies on the same
 scenes (paired):
 
@@ -219,10 +220,14 @@ def report(results: Results, out_dir: Path) -> str:
     if results.shortfall("episodes"):
         lines += [results.shortfall("episodes") + ".", ""]
     lines += ["## Success within the budget", ""]
+    # Up to 6 objects the thesis' and the published figures; 7 and 8 fill the grid's cells.
     small = {p: [r for r in ok if r["policy"] == p and r["objects"] <= 6] for p in POLICIES}
+    crowded = {p: [r for r in ok if r["policy"] == p and r["objects"] > 6] for p in POLICIES}
     lines.append(markdown_table(
-        ["policy", "episodes (<= 6 objects)", "found", "all episodes", "found"],
-        [[p, len(small[p]), _percent(_rate(small[p])), len([r for r in ok if r["policy"] == p]),
+        ["policy", "episodes (<= 6 objects)", "found", "episodes (7-8 objects)", "found",
+         "all episodes", "found"],
+        [[p, len(small[p]), _percent(_rate(small[p])), len(crowded[p]),
+          _percent(_rate(crowded[p])), len([r for r in ok if r["policy"] == p]),
           _percent(_rate([r for r in ok if r["policy"] == p]))]
          for p in POLICIES if any(r["policy"] == p for r in ok)]))
     lines += ["", "## Per setting", ""]
