@@ -68,6 +68,8 @@ PARAMS: dict[str, Param] = {
     "color_weight": Param(float, 0.1, "metres per unit of chromaticity difference"),
     "fragment_gap": Param(float, 0.02, "clusters of one colour this close are one object, m"),
     "fragment_chroma": Param(float, 0.05, "chromaticity difference still taken as one colour"),
+    "sliver_points": Param(int, 20, "a cluster of fewer (downsampled) points joins one of its "
+                           "colour whose footprint nearly touches its own, at any height"),
     "split_gap": Param(float, 0.005, "an empty strip across the view this wide between points "
                        "of one colour separates two objects, m"),
     "split_step": Param(float, 0.006, "depth slices of one colour whose tops differ by more "
@@ -202,13 +204,18 @@ class _Stages:
 
 
 def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
-                    depth_scale: float, gap: float, chroma_tolerance: float) -> np.ndarray:
+                    depth_scale: float, gap: float, chroma_tolerance: float,
+                    sliver_points: int = 0) -> np.ndarray:
     """Join clusters of one colour whose boxes nearly touch (x scaled by ``depth_scale``).
 
     The camera sees a tall object's top face nearly edge-on: only its far rim
     shows, centimetres behind the front face, and clusters on its own. Two
     objects of the same colour standing this close are taken as one, as the
-    thesis' segmentation would (3.6: "incorrectly segmented as one cluster").
+    thesis' segmentation would (3.6: "incorrectly segmented as one cluster");
+    :func:`split_neighbours` then splits them where the points show two objects.
+    A cluster of fewer than ``sliver_points`` points also joins one whose footprint
+    (x, y) nearly touches its own at any height: a sliver of an upright object seen
+    past an occluder's edge, below or above the rest of it.
     """
     k = int(labels.max()) + 1 if len(labels) and labels.max() >= 0 else 0
     if k < 2:
@@ -217,8 +224,10 @@ def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
     lo = np.array([points[labels == i].min(axis=0) for i in range(k)]) * scale
     hi = np.array([points[labels == i].max(axis=0) for i in range(k)]) * scale
     chroma = np.array([chromaticity(colors[labels == i]).mean(axis=0) for i in range(k)])
+    small = np.bincount(labels[labels >= 0], minlength=k) < sliver_points
     pairs = [(i, j) for i in range(k) for j in range(i + 1, k)
-             if np.maximum(lo[j] - hi[i], lo[i] - hi[j]).max() < gap
+             if np.maximum(lo[j] - hi[i], lo[i] - hi[j])[:3 if not (small[i] or small[j])
+                                                         else 2].max() < gap
              and np.linalg.norm(chroma[i] - chroma[j]) < chroma_tolerance]
     if not pairs:
         return labels
@@ -349,7 +358,8 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
                                 min_points=int(prm["min_cluster_points"]),
                                 attach_radius=2.5 * float(prm["cluster_gap"]))
     labels = merge_fragments(cloud, cloud_colors, labels, float(prm["depth_scale"]),
-                             float(prm["fragment_gap"]), float(prm["fragment_chroma"]))
+                             float(prm["fragment_gap"]), float(prm["fragment_chroma"]),
+                             int(prm["sliver_points"]))
     if len(cloud):
         cloud, cloud_colors, counts, labels = split_neighbours(obj_points, obj_colors, inverse,
                                                                labels, prm)

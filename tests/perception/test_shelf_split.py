@@ -129,3 +129,25 @@ def test_split_neighbours_keeps_the_cloud_when_nothing_splits():
                                                    np.zeros(len(cloud), np.int64), shelf_params())
     assert sorted(set(labels2.tolist())) == [0, 1] and counts2.sum() == len(two)
     assert (cloud2[labels2 == 0, 1] < 0.04).all() and (cloud2[labels2 == 1, 1] > 0.04).all()
+
+
+def test_a_sliver_below_an_occluders_edge_joins_its_object():
+    """An upright box seen above a can and, in a thin strip, beside it near the support:
+    two clusters of one colour 6 cm apart in height, one footprint."""
+    from bt_clutter.perception.shelf import merge_fragments
+
+    upper = front_face(0.60, -0.03, 0.03, SUPPORT + 0.12, SUPPORT + 0.17)
+    sliver = front_face(0.605, 0.031, 0.031, SUPPORT + 0.005, SUPPORT + 0.05)[::10]
+    pts = np.vstack([upper, sliver])
+    colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
+    labels = np.concatenate([np.zeros(len(upper), int), np.ones(len(sliver), int)])
+    kept = merge_fragments(pts, colors, labels, 0.5, 0.02, 0.05, sliver_points=0)
+    assert len(set(kept.tolist())) == 2  # by their boxes in 3-D they are apart
+    joined = merge_fragments(pts, colors, labels, 0.5, 0.02, 0.05, sliver_points=20)
+    assert len(set(joined.tolist())) == 1
+    # A cluster of many points is no sliver: it stays apart.
+    big = front_face(0.605, 0.031, 0.06, SUPPORT + 0.005, SUPPORT + 0.05)
+    pts = np.vstack([upper, big])
+    labels = np.concatenate([np.zeros(len(upper), int), np.ones(len(big), int)])
+    colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
+    assert len(set(merge_fragments(pts, colors, labels, 0.5, 0.02, 0.05, 20).tolist())) == 2
