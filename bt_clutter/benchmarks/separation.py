@@ -37,6 +37,9 @@ COLOR = "blue"
 REQUIRED = 0.99
 MATCH_MARGIN = 0.015  # a perceived box's centre this far outside a footprint still counts
 MIN_VISIBLE = 200  # pixels of each object in view, or the frame's pose is drawn again
+# The pipeline without its same-colour split (colour clustering and fragment merging only).
+WITHOUT_SPLIT = {"split_gap": 1.0, "split_step": 1.0, "max_object_length": 10.0,
+                 "sliver_points": 0}
 
 
 def exact_gap(a: Any, b: Any) -> float:
@@ -126,8 +129,9 @@ def smallest_separating(table: dict[tuple[str, float], float],
 
 
 def measure(arrangements: Sequence[str], clearances_cm: Sequence[float], frames: int,
-            seed: int, box: str) -> dict[tuple[str, float], float]:
-    """Separated fraction per (arrangement, clearance in cm): renders and perceives."""
+            seed: int, box: str, split: bool = True) -> dict[tuple[str, float], float]:
+    """Separated fraction per (arrangement, clearance in cm): renders and perceives
+    (``split=False``: with :data:`WITHOUT_SPLIT`)."""
     from bt_clutter.perception.shelf import perceive, shelf_params
     from bt_clutter.sim.shelf import ShelfWorld
     from bt_clutter.sim.shelf_scenes import make_object, make_target
@@ -137,7 +141,7 @@ def measure(arrangements: Sequence[str], clearances_cm: Sequence[float], frames:
     specs = [make_object(kinds[0], COLOR, 0.5, -0.3), make_object(kinds[1], COLOR, 0.5, 0.3),
              make_target(0.74, 0.3)]  # the target far in a back corner, apart from the pair
     table: dict[tuple[str, float], float] = {}
-    prm = shelf_params()
+    prm = shelf_params(**({} if split else WITHOUT_SPLIT))
     with ShelfWorld(specs, seed=seed, settle_time=0.0) as world:
         for arrangement in arrangements:
             for cm in clearances_cm:
@@ -170,14 +174,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the box kind paired with the can (default: each of tea_box, "
                              "juice_box)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--without-split", action="store_true",
+                        help="perception without its same-colour split, for comparison")
 
 
 def main(args: argparse.Namespace) -> int:
     overall: dict[tuple[str, float], float] = {}
     for box in args.box:
-        table = measure(args.arrangements, args.clearances, args.frames, args.seed, box)
-        print(f"{box} and can, both {COLOR}; {args.frames} frames per cell, seed {args.seed}: "
-              "frames in which perception reports the two objects")
+        table = measure(args.arrangements, args.clearances, args.frames, args.seed, box,
+                        split=not args.without_split)
+        print(f"{box} and can, both {COLOR}; {args.frames} frames per cell, seed {args.seed}"
+              + (", perception without its split" if args.without_split else "")
+              + ": frames in which perception reports the two objects")
         print("clearance | " + " | ".join(args.arrangements))
         for cm in args.clearances:
             cells = [f"{table[(a, cm)] * 100:5.1f} %" for a in args.arrangements]
