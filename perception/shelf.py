@@ -2,7 +2,8 @@
 
     frame --unproject--> cloud --pass-through--> shelf volume --RANSAC--> support plane
           (its extent: the planning bounding box) --> object points --downsample-->
-          --spatial clustering, split by colour--> object clusters --> boxes (extra depth,
+          --spatial clustering, split by colour--> clusters --split by gaps across, height
+          steps and size (same-coloured neighbours)--> object clusters --> boxes (extra depth,
           occluded ones extended down to the support) --> target by colour and size
           --> voxel belief (free / occupied / hidden, kept across moves)
 
@@ -38,6 +39,7 @@ from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
 from bt_clutter.perception.pipeline_params import check_filled, filled
+from bt_clutter.perception.shelf_split import SplitParams, split_labels
 from bt_clutter.perception.table import (
     fit_table_plane,
     height_above,
@@ -73,14 +75,23 @@ PARAMS: dict[str, Param] = {
     "color_weight": Param(float, 0.1, "metres per unit of chromaticity difference"),
     "fragment_gap": Param(float, 0.02, "clusters of one colour this close are one object, m"),
     "fragment_chroma": Param(float, 0.05, "chromaticity difference still taken as one colour"),
+    "sliver_points": Param(int, 20, "a cluster of fewer (downsampled) points joins one of its "
+                           "colour whose footprint nearly touches its own, at any height"),
+    "split_gap": Param(float, 0.005, "an empty strip across the view this wide between points "
+                       "of one colour separates two objects, m"),
+    "split_step": Param(float, 0.006, "depth slices of one colour whose tops differ by more "
+                        "are two objects (one standing behind the other), m"),
+    "max_object_length": Param(float, 0.135, "a cluster longer than this in x or y is two "
+                               "objects (the largest catalogue object is 0.12 m), m"),
     "depth_threshold": Param(float, 0.045, "a cluster shallower than this (x) gets extra depth, m"),
     "assumed_depth": Param(float, 0.065, "depth given to a shallow cluster's box, m"),
     "touch_tolerance": Param(float, 0.012, "a cluster this close to the support touches it, m"),
     "target_chroma": Param(list, TARGET_CHROMA, "the target's chromaticity (r, g, b) / sum"),
     "target_chroma_tolerance": Param(float, 0.12, "colour distance still taken for the target"),
     "target_size": Param(list, list(TARGET.size), "the target's size x, y, height, m"),
-    "target_size_tolerance": Param(float, 0.015, "a target-coloured cluster larger than the "
-                                   "target's size by this is not the target, m"),
+    "target_size_tolerance": Param(float, 0.015, "a target-coloured cluster wider than the "
+                                   "target by this, or whose top is this much higher or lower "
+                                   "than the target's, is not the target (a decoy), m"),
     "min_target_pixels": Param(int, 30, "target-coloured pixels needed to see the target"),
     "voxel_size": Param(float, 0.01, "edge of the belief's voxels, m"),
     "grid_height": Param(float, 0.12, "the voxel grid covers this much above the support, m"),
@@ -100,17 +111,55 @@ def downsample(points: np.ndarray, colors: np.ndarray,
     """Mean point and colour per ``size`` voxel, and each output's source point count.
 
     Deterministic (output ordered by voxel key), unlike thread-parallel reductions."""
+    return downsample_inverse(points, colors, size)[:3]
+
+
+def downsample_inverse(points: np.ndarray, colors: np.ndarray, size: float
+                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`downsample`, and the output index of every input point."""
     if len(points) == 0:
-        return points, colors, np.zeros(0, dtype=np.int64)
+        return points, colors, np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64)
     ijk = np.floor(points / size).astype(np.int64)
     ijk -= ijk.min(axis=0)
     dims = ijk.max(axis=0) + 1
     keys = (ijk[:, 0] * dims[1] + ijk[:, 1]) * dims[2] + ijk[:, 2]
+    return _mean_by_key(points, colors, keys)
+
+
+def _mean_by_key(points: np.ndarray, colors: np.ndarray, keys: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Mean point and colour per key (in key order), counts, and each input's output."""
     uniq, inverse, counts = np.unique(keys, return_inverse=True, return_counts=True)
+    inverse = inverse.ravel()
     n = len(uniq)
     out_p = np.stack([np.bincount(inverse, points[:, a], n) for a in range(3)], axis=1)
     out_c = np.stack([np.bincount(inverse, colors[:, a], n) for a in range(3)], axis=1)
-    return out_p / counts[:, None], out_c / counts[:, None], counts
+    return out_p / counts[:, None], out_c / counts[:, None], counts, inverse
+
+
+def split_neighbours(points: np.ndarray, colors: np.ndarray, inverse: np.ndarray,
+                     labels: np.ndarray, prm: Mapping[str, Any]
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Split the downsampled clusters (``labels``) into the same-coloured objects they
+    hold, on the full-resolution points (:mod:`perception.shelf_split`; gaps across the
+    view show finer there), then downsample again per voxel and part: the cloud,
+    colours, counts and labels (numbered in order of first point). Without a split,
+    exactly the input cloud and labels."""
+    params = SplitParams(gap=float(prm["split_gap"]), step=float(prm["split_step"]),
+                         max_length=float(prm["max_object_length"]))
+    raw = split_labels(points, labels[inverse], params)
+    width = int(raw.max()) + 2
+    cloud, cloud_colors, counts, first_of = _mean_by_key(points, colors,
+                                                         inverse * width + raw + 1)
+    out = np.full(len(cloud), -1, dtype=np.int64)
+    out[first_of] = raw
+    if out.max(initial=-1) >= 0:
+        first = np.full(int(out.max()) + 1, len(out))
+        np.minimum.at(first, out[out >= 0], np.flatnonzero(out >= 0))
+        rank = np.empty(len(first), dtype=np.int64)
+        rank[np.argsort(first, kind="stable")] = np.arange(len(first))
+        out = np.where(out >= 0, rank[np.clip(out, 0, None)], -1)
+    return cloud, cloud_colors, counts, out
 
 
 _RAYS: dict[bytes, np.ndarray] = {}
@@ -162,13 +211,18 @@ class _Stages:
 
 
 def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
-                    depth_scale: float, gap: float, chroma_tolerance: float) -> np.ndarray:
+                    depth_scale: float, gap: float, chroma_tolerance: float,
+                    sliver_points: int = 0) -> np.ndarray:
     """Join clusters of one colour whose boxes nearly touch (x scaled by ``depth_scale``).
 
     The camera sees a tall object's top face nearly edge-on: only its far rim
     shows, centimetres behind the front face, and clusters on its own. Two
     objects of the same colour standing this close are taken as one, as the
-    thesis' segmentation would (3.6: "incorrectly segmented as one cluster").
+    thesis' segmentation would (3.6: "incorrectly segmented as one cluster");
+    :func:`split_neighbours` then splits them where the points show two objects.
+    A cluster of fewer than ``sliver_points`` points also joins one whose footprint
+    (x, y) nearly touches its own at any height: a sliver of an upright object seen
+    past an occluder's edge, below or above the rest of it.
     """
     k = int(labels.max()) + 1 if len(labels) and labels.max() >= 0 else 0
     if k < 2:
@@ -177,8 +231,10 @@ def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
     lo = np.array([points[labels == i].min(axis=0) for i in range(k)]) * scale
     hi = np.array([points[labels == i].max(axis=0) for i in range(k)]) * scale
     chroma = np.array([chromaticity(colors[labels == i]).mean(axis=0) for i in range(k)])
+    small = np.bincount(labels[labels >= 0], minlength=k) < sliver_points
     pairs = [(i, j) for i in range(k) for j in range(i + 1, k)
-             if np.maximum(lo[j] - hi[i], lo[i] - hi[j]).max() < gap
+             if np.maximum(lo[j] - hi[i], lo[i] - hi[j])[:3 if not (small[i] or small[j])
+                                                         else 2].max() < gap
              and np.linalg.norm(chroma[i] - chroma[j]) < chroma_tolerance]
     if not pairs:
         return labels
@@ -207,6 +263,10 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
            support_z: float, prm: Mapping[str, Any], noise: float = 0.0,
            ) -> tuple[list[ObjectBox], ObjectBox | None]:
     """One box per cluster; the target-coloured cluster of the target's size is the target.
+
+    Size is judged by the footprint and by the top's height above the support: what
+    hides part of an object hides its lower part (the camera looks down), so a
+    decoy of the target's colour but another height is told apart even half hidden.
     ``noise``: the support's measured depth noise (m; 0 on perfect depth), which makes
     the extents robust (:func:`~bt_clutter.perception.table.point_bounds`)."""
     objects: list[ObjectBox] = []
@@ -228,26 +288,24 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
             box_lo[2] = support_z
         else:
             box_lo[2] = max(box_lo[2], support_z)
+        extent, tol = hi - lo, float(prm["target_size_tolerance"])
+        fits = is_target_color and bool(
+            max(extent[0], extent[1]) <= np.hypot(t_size[0], t_size[1]) + tol
+            and abs(hi[2] - support_z - t_size[2]) <= tol)
         deepened = False
-        if is_target_color:
+        if fits:
             # The target's size is known: its box is the known size behind what is seen.
             box_hi[0] = max(box_hi[0], box_lo[0] + min(t_size[0], t_size[1]))
         elif hi[0] - lo[0] < float(prm["depth_threshold"]):
             box_hi[0] = lo[0] + float(prm["assumed_depth"])
             deepened = True
         box = ObjectBox(len(objects), box_lo, box_hi, lo, hi, color, pixels, occluded, deepened)
-        if is_target_color:
-            extent = hi - lo
-            fits = (max(extent[0], extent[1]) <= np.hypot(t_size[0], t_size[1])
-                    + float(prm["target_size_tolerance"])
-                    and extent[2] <= t_size[2] + float(prm["target_size_tolerance"]))
-            if fits and pixels >= int(prm["min_target_pixels"]):
-                if target is None or pixels > target.points:
-                    target = ObjectBox(TARGET_ID, box_lo, box_hi, lo, hi, color, pixels, occluded,
-                                       False, is_target=True)
-                continue
-            if fits:
-                continue  # a glimpse of the target too small to be sure: neither target nor object
+        if fits:
+            if pixels >= int(prm["min_target_pixels"]) and (target is None
+                                                              or pixels > target.points):
+                target = ObjectBox(TARGET_ID, box_lo, box_hi, lo, hi, color, pixels, occluded,
+                                   False, is_target=True)
+            continue  # (a glimpse of the target too small to be sure: neither target nor object)
         objects.append(box)
     objects = [ObjectBox(i, o.lo, o.hi, o.measured_lo, o.measured_hi, o.color, o.points,
                          o.occluded, o.deepened) for i, o in enumerate(objects)]
@@ -298,7 +356,8 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
     st.mark("plane")
 
     # Downsampling, then (d) spatial clustering split by colour.
-    cloud, cloud_colors, counts = downsample(obj_points, obj_colors, float(prm["downsample"]))
+    cloud, cloud_colors, counts, inverse = downsample_inverse(obj_points, obj_colors,
+                                                              float(prm["downsample"]))
     st.mark("downsample")
     labels = np.full(len(cloud), -1, dtype=np.int64)
     if len(cloud):
@@ -310,7 +369,11 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
                                 min_points=int(prm["min_cluster_points"]),
                                 attach_radius=2.5 * float(prm["cluster_gap"]))
     labels = merge_fragments(cloud, cloud_colors, labels, float(prm["depth_scale"]),
-                             float(prm["fragment_gap"]), float(prm["fragment_chroma"]))
+                             float(prm["fragment_gap"]), float(prm["fragment_chroma"]),
+                             int(prm["sliver_points"]))
+    if len(cloud):
+        cloud, cloud_colors, counts, labels = split_neighbours(obj_points, obj_colors, inverse,
+                                                               labels, prm)
     objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm, noise)
     st.mark("clusters")
 
