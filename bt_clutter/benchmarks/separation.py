@@ -129,9 +129,11 @@ def smallest_separating(table: dict[tuple[str, float], float],
 
 
 def measure(arrangements: Sequence[str], clearances_cm: Sequence[float], frames: int,
-            seed: int, box: str, split: bool = True) -> dict[tuple[str, float], float]:
+            seed: int, box: str, split: bool = True, depth_noise: str = "none",
+            ) -> dict[tuple[str, float], float]:
     """Separated fraction per (arrangement, clearance in cm): renders and perceives
-    (``split=False``: with :data:`WITHOUT_SPLIT`)."""
+    (``split=False``: with :data:`WITHOUT_SPLIT`; ``depth_noise``: the camera's model,
+    :mod:`bt_clutter.sim.depth_noise`)."""
     from bt_clutter.perception.shelf import perceive, shelf_params
     from bt_clutter.sim.shelf import ShelfWorld
     from bt_clutter.sim.shelf_scenes import make_object, make_target
@@ -142,7 +144,7 @@ def measure(arrangements: Sequence[str], clearances_cm: Sequence[float], frames:
              make_target(0.74, 0.3)]  # the target far in a back corner, apart from the pair
     table: dict[tuple[str, float], float] = {}
     prm = shelf_params(**({} if split else WITHOUT_SPLIT))
-    with ShelfWorld(specs, seed=seed, settle_time=0.0) as world:
+    with ShelfWorld(specs, seed=seed, settle_time=0.0, depth_noise=depth_noise) as world:
         for arrangement in arrangements:
             for cm in clearances_cm:
                 hits = 0
@@ -174,6 +176,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the box kind paired with the can (default: each of tea_box, "
                              "juice_box)")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--depth-noise", choices=("none", "kinect"), default="kinect",
+                        help="the camera's depth noise (default kinect, as in the experiments)")
     parser.add_argument("--without-split", action="store_true",
                         help="perception without its same-colour split, for comparison")
 
@@ -182,8 +186,9 @@ def main(args: argparse.Namespace) -> int:
     overall: dict[tuple[str, float], float] = {}
     for box in args.box:
         table = measure(args.arrangements, args.clearances, args.frames, args.seed, box,
-                        split=not args.without_split)
-        print(f"{box} and can, both {COLOR}; {args.frames} frames per cell, seed {args.seed}"
+                        split=not args.without_split, depth_noise=args.depth_noise)
+        print(f"{box} and can, both {COLOR}; {args.frames} frames per cell, seed {args.seed}, "
+              f"depth noise {args.depth_noise}"
               + (", perception without its split" if args.without_split else "")
               + ": frames in which perception reports the two objects")
         print("clearance | " + " | ".join(args.arrangements))
