@@ -41,6 +41,7 @@ from bt_clutter.perception.bricks import chromaticity, color_clusters
 from bt_clutter.perception.pipeline_params import check_filled, filled
 from bt_clutter.perception.shelf_split import SplitParams, split_labels
 from bt_clutter.perception.table import (
+    NOISELESS,
     fit_table_plane,
     height_above,
     passthrough,
@@ -138,15 +139,17 @@ def _mean_by_key(points: np.ndarray, colors: np.ndarray, keys: np.ndarray
 
 
 def split_neighbours(points: np.ndarray, colors: np.ndarray, inverse: np.ndarray,
-                     labels: np.ndarray, prm: Mapping[str, Any]
+                     labels: np.ndarray, prm: Mapping[str, Any], noise: float = 0.0,
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Split the downsampled clusters (``labels``) into the same-coloured objects they
     hold, on the full-resolution points (:mod:`perception.shelf_split`; gaps across the
     view show finer there), then downsample again per voxel and part: the cloud,
     colours, counts and labels (numbered in order of first point). Without a split,
-    exactly the input cloud and labels."""
+    exactly the input cloud and labels. ``noise``: the support's measured depth noise
+    (m), which widens what counts as an object's top (none below :data:`NOISELESS`)."""
     params = SplitParams(gap=float(prm["split_gap"]), step=float(prm["split_step"]),
-                         max_length=float(prm["max_object_length"]))
+                         max_length=float(prm["max_object_length"]),
+                         noise=noise if noise > NOISELESS else 0.0)
     raw = split_labels(points, labels[inverse], params)
     width = int(raw.max()) + 2
     cloud, cloud_colors, counts, first_of = _mean_by_key(points, colors,
@@ -373,7 +376,7 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
                              int(prm["sliver_points"]))
     if len(cloud):
         cloud, cloud_colors, counts, labels = split_neighbours(obj_points, obj_colors, inverse,
-                                                               labels, prm)
+                                                               labels, prm, noise)
     objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm, noise)
     st.mark("clusters")
 

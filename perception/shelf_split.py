@@ -43,6 +43,9 @@ class SplitParams:
     high_share: float = 0.7  # of the higher side's points in slices near its top
     min_width: float = 0.015  # either side of a gap across spans at least this much
     angles_deg: tuple[float, ...] = (-15.0, 0.0, 15.0)  # gap directions from y
+    # The camera's measured depth noise (m, standard deviation; 0 on perfect depth): a
+    # noisy slice's highest point scatters about the top, so "near the top" widens by 2σ.
+    noise: float = 0.0
 
 
 def split_labels(points: np.ndarray, labels: np.ndarray, params: SplitParams) -> np.ndarray:
@@ -127,7 +130,8 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
         diff = abs(float(front.max() - back.max()))
         if diff <= params.step:
             continue
-        share = float(high[1][high[0] >= high[0].max() - params.step / 2.0].sum() / high[1].sum())
+        band = params.step / 2.0 + 2.0 * params.noise
+        share = float(high[1][high[0] >= high[0].max() - band].sum() / high[1].sum())
         if share >= params.high_share and (best is None or (share, diff) > best[:2]):
             best = (share, diff, k)
     if best is None:

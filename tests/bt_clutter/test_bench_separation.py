@@ -66,3 +66,15 @@ def test_smallest_separating_clearance_holds_from_there_up():
     assert smallest_separating(table) == 1.0
     table[("front-behind", 2.0)] = 0.5
     assert smallest_separating(table) is None
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_a_box_before_a_lower_can_separates_under_depth_noise():
+    """Frames 2 and 10 of seed 0 merged a tea box and the can 3 cm behind it under the
+    Kinect model until the split's "near the top" band took the measured noise into
+    account; every frame of the first 12 separates now."""
+    from bt_clutter.benchmarks.separation import measure
+
+    table = measure(["front-behind"], [3.0], 12, 0, "tea_box", depth_noise="kinect")
+    assert table[("front-behind", 3.0)] == 1.0

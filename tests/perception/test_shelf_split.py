@@ -151,3 +151,4 @@ def test_a_sliver_below_an_occluders_edge_joins_its_object():
     labels = np.concatenate([np.zeros(len(upper), int), np.ones(len(big), int)])
     colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
     assert len(set(merge_fragments(pts, colors, labels, 0.5, 0.02, 0.05, 20).tolist())) == 2
+
