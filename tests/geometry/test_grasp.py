@@ -91,7 +91,6 @@ def test_points_below_the_fingertips_do_not_block():
 
 
 def test_one_point_high_in_the_approach_column_blocks():
-    brick = make_brick(0, "2x4", 0.5, 0.0)
     g = Grasp(0, np.array([0.5, 0.0]), 0.0, 0.004, 0.048)
     finger_y = 0.024 + PANDA_HAND.pad_depth / 2  # middle of the +y finger
     high = np.array([[0.5, finger_y, 0.10]])
@@ -100,7 +99,6 @@ def test_one_point_high_in_the_approach_column_blocks():
     # Beside the pad (along the brick), the same height is free.
     beside = np.array([[0.5 + PANDA_HAND.pad_width / 2 + 0.005, finger_y, 0.10]])
     assert check_grasp(beside, g, PANDA_HAND).feasible
-    assert brick.size == "2x4"
 
 
 def test_merged_same_colour_bricks_are_not_pickable():

@@ -7,7 +7,6 @@ import pytest
 
 from bt_clutter.beliefs.contextual import ContextualBelief
 from bt_clutter.beliefs.search_state import SearchState
-from bt_clutter.cooccurrence.evidence import Evidence
 from bt_clutter.cooccurrence.exact import exact_distribution
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import grid_mrf
@@ -123,9 +122,20 @@ def test_gain_can_be_negative_when_u_shrinks() -> None:
 
 
 def test_replace_and_empty_reveals_have_zero_gain() -> None:
-    b = ContextualBelief.create(state(), MODEL, method="exact")
+    """A replace puts the held object into a visible free cell: it reveals nothing, so
+    no plan ends in one (its gain is that of the empty reveal, 0), and the cells it
+    leaves unseen are the ones before it."""
+    from bt_clutter.planners.contextual import Action, apply, plans_at_horizon
+
+    held = state().removed(0)  # obj0 in the second gripper
+    b = ContextualBelief.create(held, MODEL, method="exact")
     assert GainModel(b).reveal_gain([]) == 0.0
-    assert Evidence().key() == ((), ())
+    replaced = apply(held, Action("replace", (1,)))
+    assert replaced.held is None and replaced.object_at(1).label == "obj0"
+    assert replaced.unseen_cells() == held.unseen_cells()
+    plans = plans_at_horizon(held, 2, None)
+    assert plans and all(moves[-1].kind != "replace" for moves, _ in plans)
+    assert any(a.kind == "replace" for moves, _ in plans for a in moves[:-1])
 
 
 def test_a_two_cell_reveal_conditions_the_second_cell_on_the_first() -> None:
