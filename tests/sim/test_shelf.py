@@ -229,7 +229,7 @@ def test_front_reach_is_the_robots_ik_among_the_boards(world):
 
 def test_the_reach_table_is_kept_on_disk_unchanged(tmp_path, monkeypatch):
     from bt_clutter.geometry.shelf import FrontReach
-    from bt_clutter.sim.shelf import load_front_reach, reach_cache_file, save_front_reach
+    from bt_clutter.sim.shelf_reach import load_front_reach, reach_cache_file, save_front_reach
 
     monkeypatch.setenv("BT_CLUTTER_CACHE", str(tmp_path))
     path = reach_cache_file()
