@@ -13,7 +13,8 @@ def test_every_planner_searches_the_same_scene_and_the_report_pairs_them(tmp_pat
     jobs = [s.job for s in cs.searches(1, seed=0, planners=("move-only", "contextual-mc"))]
     assert len({j.seed for j in jobs}) == 1  # the same scene (and seed) for both planners
     assert jobs[0].world_params == {"context": "default", "columns": 4, "rows": 2,
-                                    "objects": 5, "target_depth": 1}
+                                    "objects": 5, "target_depth": 1,
+                                    "depth_noise": "kinect"}  # the experiments' camera
     results = run_sweep(cs.EXPERIMENT, jobs, tmp_path, config={"searches": 1}, progress=False)
     rows = results.rows
     assert [r["planner"] for r in rows] == ["move-only", "contextual-mc"]
