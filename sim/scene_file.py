@@ -223,7 +223,8 @@ def _generate(node: YNode, f: Fields) -> tuple[list[BrickSpec], dict[str, Any]]:
     before = len(f)
     pattern = f.choice(node.get("pattern"), PATTERNS, "pattern") or "clutter"
     args: dict[str, Any] = {}
-    n = f.integer(node.get("n_bricks"), "n_bricks", lo=1, hi=scene_geometry.MAX_SCENE_BRICKS)
+    n = f.integer(node.get("n_bricks"), "n_bricks", lo=1,
+                  hi=scene_geometry.MAX_GENERATED_BRICKS)
     seed = f.integer(node.get("seed"), "seed", lo=0)
     colors = f.choices(node.get("colors"), list(COLORS), "colour")
     if n is not None:
@@ -234,8 +235,10 @@ def _generate(node: YNode, f: Fields) -> tuple[list[BrickSpec], dict[str, Any]]:
         args["colors"] = colors
     if pattern == "clutter":
         density = f.number(node.get("density"), "density (bricks/m²)")
-        if density is not None and density <= 0:
-            f.add(node["density"], "density must be positive")
+        if density is not None and not 0 < density <= scene_geometry.MAX_GENERATED_DENSITY:
+            f.add(node["density"], f"density must be in 0..{scene_geometry.MAX_GENERATED_DENSITY:g}"
+                                   f" bricks/m² (the thesis' densest scene: 857.1), "
+                                   f"got {density:g}")
         elif density is not None:
             args["density"] = density
         piled = f.integer(node.get("piled"), "piled", lo=0)

@@ -32,6 +32,12 @@ from bt_clutter.domain.tabletop import TABLE_CENTER_XY, TABLE_HALF_EXTENTS
 # thesis' scenes have 18-36. The bound keeps every check of a file (pairs of bricks)
 # and every generator run short.
 MAX_SCENE_BRICKS = 100
+# A generated scene's bounds (scene files' ``generate:``): packing time grows faster than
+# the number of bricks (40 at 900 bricks/m²: about 7 s on this project's machine; 100 at
+# 857.1: a minute), and beyond the thesis' densest scenes (857.1) it climbs steeply
+# (30 bricks at 1000: 38 s).
+MAX_GENERATED_BRICKS = 40
+MAX_GENERATED_DENSITY = 900.0
 CLEARANCE = 0.001
 # Footprints this far into each other still count as touching, not overlapping (m):
 # bricks written edge to edge (two 2x2 centres 31.8 mm apart) touch to rounding error.

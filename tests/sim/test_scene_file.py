@@ -233,14 +233,17 @@ def brick_lines(rows: list[tuple[float, float]]) -> str:
 
 
 def test_the_work_a_file_asks_for_is_bounded(tmp_path: Path) -> None:
-    """Issue 25: at most MAX_SCENE_BRICKS bricks, listed or generated, refused before any
-    pairwise check; a copied brick is one problem with a count; a heap gives at most
+    """Issue 25: at most MAX_SCENE_BRICKS bricks listed, refused before any pairwise
+    check, and generated scenes within the bounds that keep packing to seconds; a copied brick is one problem with a count; a heap gives at most
     one message per brick, not one per pair."""
     limit = scene_geometry.MAX_SCENE_BRICKS
     [(line, _, msg)] = problems(tmp_path, brick_lines([(0.5, 0.0)] * (limit + 1)))
     assert line == 2 and f"at most {limit} bricks" in msg and f"lists {limit + 1}" in msg
+    most = scene_geometry.MAX_GENERATED_BRICKS
     [(_, _, msg)] = problems(tmp_path, f"generate: {{n_bricks: {limit * 1000}}}\n")
-    assert f"n_bricks must be 1..{limit}" in msg
+    assert f"n_bricks must be 1..{most}" in msg
+    [(_, _, msg)] = problems(tmp_path, "generate: {n_bricks: 30, density: 1000}\n")
+    assert "density must be in 0..900 bricks/m²" in msg and "got 1000" in msg
     [(line, _, msg)] = problems(tmp_path, brick_lines([(0.5, 0.0)] * limit))
     assert line == 3 and f"the brick at line 2 is listed {limit} times" in msg
     heap = problems(tmp_path, brick_lines([(0.5 + 0.001 * i, 0.0) for i in range(40)]))
