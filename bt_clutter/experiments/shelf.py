@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import sys
 from collections import Counter
 from collections.abc import Sequence
 from pathlib import Path
@@ -43,6 +44,7 @@ from bt_clutter.experiments.results import Results
 from bt_clutter.experiments.stats import save_figure
 
 POLICIES = ("adaptive", "greedy", "random")
+TASKS = ("search", "fetch")
 OBJECTS = (3, 4, 5, 6, 7, 8)
 DEPTHS = (1, 2)
 BUDGET = 10
@@ -61,10 +63,19 @@ def _seed(*parts: int) -> int:
 
 def make_jobs(objects: Sequence[int], depths: Sequence[int], scenes: int, policies: Sequence[str],
               seed: int, budget: int = BUDGET, k_t: int = 20_000, k_v: int = 50,
-              tray: bool = True, depth_noise: str = noise.DEFAULT) -> list[Job]:
+              tray: bool = True, depth_noise: str = noise.DEFAULT, task: str = "search",
+              ) -> list[Job]:
     """One job per (objects, depth, scene, policy); the scene's seed is the policy's too.
     ``tray``: the planner may also remove objects to the holding tray (False: the
-    thesis' pick / push only). ``depth_noise``: the camera's (world parameter)."""
+    thesis' pick / push only). ``depth_noise``: the camera's (world parameter).
+    ``task``: ``search`` runs ``shelf_search``; ``fetch`` runs ``fetch`` (search, clear
+    the grasp path, remove the target to the tray) with its own search settings: its
+    include of the search has the adaptive planner and the defaults."""
+    if task not in TASKS:
+        raise ValueError(f"task must be one of {TASKS}, got {task!r}")
+    if task == "fetch" and list(policies) != ["adaptive"]:
+        raise ValueError("--task fetch runs trees/fetch.yaml, whose search is the adaptive "
+                         "planner: give --policies adaptive")
     jobs = []
     for n in objects:
         for d in depths:
@@ -73,12 +84,16 @@ def make_jobs(objects: Sequence[int], depths: Sequence[int], scenes: int, polici
             for s in range(scenes):
                 world_seed = _seed(seed, n, d, s)
                 for policy in policies:
+                    params: dict[str, Any] = (
+                        {"max_moves": budget} if task == "fetch" else
+                        {"planner": policy, "h0": 1, "max_horizon": MAX_HORIZON,
+                         "max_moves": budget, "k_t": k_t, "k_v": k_v, "tray": tray})
                     jobs.append(Job(
-                        f"n{n}-d{d}-s{s}-{policy}", seed=_seed(seed, n, d, s, POLICIES.index(policy)),
-                        tree="shelf_search",
+                        f"n{n}-d{d}-s{s}-{policy}" + ("-fetch" if task == "fetch" else ""),
+                        seed=_seed(seed, n, d, s, POLICIES.index(policy)),
+                        tree="fetch" if task == "fetch" else "shelf_search",
                         scene={"n_objects": n, "target_depth": d, "seed": world_seed},
-                        params={"planner": policy, "h0": 1, "max_horizon": MAX_HORIZON,
-                                "max_moves": budget, "k_t": k_t, "k_v": k_v, "tray": tray},
+                        params=params,
                         world_params={"depth_noise": depth_noise},
                         labels={"objects": n, "depth": d, "scene": s, "policy": policy,
                                 "world_seed": world_seed}))
@@ -112,6 +127,9 @@ def episode(job: Job) -> dict[str, Any]:
              + int(m.get("replacements", 0)))
     why = stop_reason(summary, budget)
     found = bool(m.get("target_found")) and why == "found"
+    fetch = job.tree == "fetch"
+    if fetch:  # found: the search saw the target (perception), whatever came after
+        found = bool(m.get("target_seen"))
     row: dict[str, Any] = {
         "status": "ok", "found": int(found), "perceived": int(why == "found"),
         "truth_found": int(bool(m.get("target_found"))), "stop_reason": why, "moves": moves,
@@ -139,6 +157,13 @@ def episode(job: Job) -> dict[str, Any]:
     # the primitive runs on planned moves: the planner-primitive disagreements.
     row["refused"] = sum(int(failures.get(r, 0)) for r in REFUSED)
     row["attempted"] = moves + sum(int(v) for v in failures.values())
+    if fetch:
+        executed = sum(int(summary["primitives"].get(slot, {}).get("executions", 0))
+                       for slot in ("relocate", "push", "remove", "replace"))
+        row["fetched"] = int(m.get("target_fetched", 0))  # what the robot senses
+        row["on_tray"] = int(bool(m.get("target_on_tray")))  # ground truth
+        row["moves_after_found"] = (executed - int(m["moves_when_seen"])
+                                    if found and "moves_when_seen" in m else None)
     return row
 
 
@@ -217,7 +242,10 @@ def report(results: Results, out_dir: Path) -> str:
     write_csv(out_dir / "summary.csv", summary)
     if summary:
         plot(summary, out_dir)
-    lines = ["# Interactive object search on a shelf (thesis 3.4)", "",
+    task = config.get("task", "search")
+    title = ("# Search, then fetch the target on a shelf (trees/fetch.yaml)" if task == "fetch"
+             else "# Interactive object search on a shelf (thesis 3.4)")
+    lines = [title, "",
              f"Seed {config.get('seed')}, {config.get('scenes')} scenes per setting, the same "
              f"scenes for every policy; budget {config.get('budget')} moves; k_t = "
              f"{config.get('k_t')}, k_v = {config.get('k_v')}; holding tray "
@@ -270,12 +298,38 @@ def report(results: Results, out_dir: Path) -> str:
           _percent(sum(r.get("refused", 0) for r in ok if r["policy"] == p)
                    / max(1, sum(r.get("attempted", 0) for r in ok if r["policy"] == p)))]
          for p in POLICIES if any(r["policy"] == p for r in ok)]))
+    if any("on_tray" in r for r in ok):
+        lines += ["", *fetch_section(ok)]
     lines += ["", "Failed primitive runs are counted per reason over all episodes (a failed "
               "move re-plans, so an episode may still find the target); `slipped` is a move "
               "whose object did not land where planned (seen in the next observation).", ""]
     markdown = "\n".join(lines) + "\n"
     (out_dir / "shelf.md").write_text(markdown, encoding="utf-8")
     return markdown
+
+
+def fetch_section(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """``--task fetch``: of the searches that saw the target, how many put it on the tray
+    (ground truth) and how many the robot sensed as fetched; the moves after the target
+    was first seen (the clearing moves and the target's own remove); clean episodes."""
+    from bt_clutter.experiments.stats import fmt_number, markdown_table
+
+    seen = [r for r in rows if r["found"]]
+    after = [r["moves_after_found"] for r in seen if r.get("moves_after_found") is not None]
+    clean = [r for r in rows if not r["dropped"] and not r["knocked_over"]]
+    return ["## Fetch after search", "",
+            "Of the searches that saw the target: on the tray (ground truth), fetched (what "
+            "the robot senses: the grasp width and the camera no longer seeing the target), "
+            "and the moves after the target was first seen (clearing moves and the target's "
+            "own remove).", "",
+            markdown_table(
+                ["episodes", "target seen", "on the tray", "fetched (sensed)",
+                 "moves after found (mean)", "nothing dropped or knocked over"],
+                [[len(rows), len(seen),
+                  f"{sum(r['on_tray'] for r in seen)} ({_percent(_rate(seen, 'on_tray'))})",
+                  f"{sum(r['fetched'] for r in seen)} ({_percent(_rate(seen, 'fetched'))})",
+                  fmt_number(float(np.mean(after)) if after else None),
+                  f"{len(clean)} ({_percent(len(clean) / max(1, len(rows)))})"]])]
 
 
 EXPERIMENT = Experiment("shelf", episode=episode, report=report,
@@ -296,6 +350,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-tray", dest="tray", action="store_false",
                         help="plan picks and pushes only, as the thesis (default: also "
                              "removes to the holding tray while it has a free slot)")
+    parser.add_argument("--task", choices=TASKS, default="search",
+                        help="search (trees/shelf_search.yaml) or fetch (trees/fetch.yaml: "
+                             "search, clear the grasp path, remove the target to the tray; "
+                             "with --policies adaptive)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="out/shelf", help="output directory")
     noise.add_argument(parser)
@@ -303,9 +361,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    jobs = make_jobs(args.objects, args.depths, args.scenes, args.policies, args.seed,
-                     args.budget, args.k_t, args.k_v, args.tray, args.depth_noise)
-    config = {"objects": args.objects, "depths": args.depths, "scenes": args.scenes,
+    try:
+        jobs = make_jobs(args.objects, args.depths, args.scenes, args.policies, args.seed,
+                         args.budget, args.k_t, args.k_v, args.tray, args.depth_noise,
+                         args.task)
+    except ValueError as exc:
+        print(f"bt-clutter experiment shelf: {exc}", file=sys.stderr)
+        return 2
+    config = {"task": args.task, "objects": args.objects, "depths": args.depths, "scenes": args.scenes,
               "policies": args.policies, "budget": args.budget, "k_t": args.k_t,
               "k_v": args.k_v, "tray": args.tray, "seed": args.seed,
               "depth_noise": args.depth_noise}

@@ -250,14 +250,31 @@ class PlanShelfSearch(Node):
                        colors=np.array([TRAY_RECORD_COLOR] * len(items), dtype=np.uint8))
 
 
+MOVE_SLOTS = ("relocate", "push", "remove", "replace")
+
+
+def moves_so_far(run: Any) -> int:
+    """Executed runs of the move slots in this run (the robot moved, planned or not)."""
+    return sum(int(run.primitive_stats.get(slot, {}).get("executions", 0)) for slot in MOVE_SLOTS)
+
+
 @register_node("target_found", reads=("belief",),
-               doc="SUCCESS when perception sees the target (by its known size and colour).")
+               doc="SUCCESS when perception sees the target (by its known size and colour); "
+                   "the first time, run metrics target_seen = 1 and moves_when_seen.")
 class TargetFound(Node):
+    def __init__(self, name: str, ctx: Any, **params: Any) -> None:
+        super().__init__(name, ctx, **params)
+        ctx.run.metrics.setdefault("target_seen", 0)
+
     def update(self) -> Status:
         belief: Any = self.read("belief", None)
         if not isinstance(belief, ShelfBelief):
             return self.fail("nothing observed yet")
         if belief.target is not None:
+            m = self.ctx.run.metrics
+            if not m.get("target_seen"):
+                m["target_seen"] = 1
+                m["moves_when_seen"] = moves_so_far(self.ctx.run)
             return Status.SUCCESS
         return self.fail("target not seen yet")
 

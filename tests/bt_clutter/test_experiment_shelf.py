@@ -41,3 +41,29 @@ def test_summary_per_setting():
     assert s["adaptive"]["ms_per_iteration_h1"] == (100 + 300 + 100) / 4  # all steps, summed
     assert math.isnan(s["adaptive"]["ms_per_iteration_h2"])
     assert math.isnan(s["greedy"]["moves_to_find"])
+
+
+def test_fetch_jobs_run_the_fetch_tree_on_the_search_scenes():
+    import pytest
+
+    search = make_jobs([4], [1, 2], scenes=2, policies=["adaptive"], seed=3)
+    fetch = make_jobs([4], [1, 2], scenes=2, policies=["adaptive"], seed=3, task="fetch")
+    assert [j.scene for j in fetch] == [j.scene for j in search]  # the same scenes
+    assert {j.tree for j in fetch} == {"fetch"} and all(j.id.endswith("-fetch") for j in fetch)
+    assert all(j.params == {"max_moves": 10} for j in fetch)  # the fetch tree's own params
+    with pytest.raises(ValueError, match="--policies adaptive"):
+        make_jobs([4], [1], 1, ["random"], 0, task="fetch")
+    with pytest.raises(ValueError, match="task must be one of"):
+        make_jobs([4], [1], 1, ["adaptive"], 0, task="bring")
+
+
+def test_the_fetch_section_counts_of_the_searches_that_saw_the_target():
+    from bt_clutter.experiments.shelf import fetch_section
+
+    def row(found, on_tray, fetched, after, dropped=0):
+        return {"found": found, "on_tray": on_tray, "fetched": fetched,
+                "moves_after_found": after, "dropped": dropped, "knocked_over": 0}
+
+    rows = [row(1, 1, 1, 1), row(1, 1, 0, 2), row(1, 0, 0, 3, dropped=1), row(0, 0, 0, None)]
+    table = fetch_section(rows)[-1].splitlines()[-1]
+    assert table == "| 4 | 3 | 2 (66.7 %) | 1 (33.3 %) | 2.00 | 3 (75.0 %) |"

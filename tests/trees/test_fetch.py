@@ -27,3 +27,7 @@ def test_seed_1_fetches_the_target_to_the_tray():
     assert m["target_on_tray"] is True  # ... and the ground truth agrees
     assert m["dropped_objects"] == 0 and m["knocked_over"] == 0
     assert m["removals"] >= 1
+    # the search saw the target first, before the clearing moves and the target's remove
+    moves = sum(summary["primitives"][s]["executions"]
+                for s in ("relocate", "push", "remove", "replace"))
+    assert m["target_seen"] == 1 and 0 <= m["moves_when_seen"] < moves
