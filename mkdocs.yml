@@ -81,6 +81,8 @@ nav:
       - Perception: results/perception.md
       - Exploration: results/exploration.md
       - Shelf search: results/shelf.md
+      - Fetch after search: results/fetch.md
+      - Fetch after search (perfect depth): results/fetch-perfect-depth.md
       - Contextual search (grid): results/contextual.md
       - Contextual search (shelf): results/contextual-shelf.md
       - Loopy BP accuracy: contextual-accuracy.md
