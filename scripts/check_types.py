@@ -64,10 +64,10 @@ def main() -> int:
         prefixes = stage(here)
         lint = run([str(bin_dir / "lint-imports"), "--no-cache", str(ROOT / "pyproject.toml")],
                    here, prefixes)
-        types = run([sys.executable, "-m", "mypy", "--config-file", str(ROOT / "pyproject.toml"),
-                     "-p", "bt_clutter"], here, prefixes)
-        examples = run([sys.executable, "-m", "mypy", "--config-file",
-                        str(ROOT / "pyproject.toml"), *map(str, EXAMPLES)], here, prefixes)
+        mypy = [sys.executable, "-m", "mypy", "--config-file", str(ROOT / "pyproject.toml"),
+                "--cache-dir", str(ROOT / "build" / "mypy-cache")]
+        types = run([*mypy, "-p", "bt_clutter"], here, prefixes)
+        examples = run([*mypy, *map(str, EXAMPLES)], here, prefixes)
     return 1 if lint or types or examples else 0
 
 

@@ -222,16 +222,6 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
         if b.color not in COLORS:
             problems.append(SceneProblem((i,), f"{name(i)} has an unknown colour {b.color!r}"))
         known.append(i)
-    tx, ty = table_center
-    thx, thy = table_half_extents
-    for i in known:
-        b = bricks[i]
-        pts = footprint(b)
-        if (pts[:, 0].min() < tx - thx or pts[:, 0].max() > tx + thx
-                or pts[:, 1].min() < ty - thy or pts[:, 1].max() > ty + thy):
-            problems.append(SceneProblem(
-                (i,), f"{name(i)} (x={b.x:.3f}, y={b.y:.3f}) is off the table (the table top spans "
-                      f"x {tx - thx:.2f}..{tx + thx:.2f}, y {ty - thy:.2f}..{ty + thy:.2f} m)"))
     clashing: set[int] = set()
     # Identical bricks (a copied line) are one problem with a count, not one per pair.
     by_pose: dict[tuple[object, ...], list[int]] = {}
@@ -247,6 +237,16 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
                 (same[0], same[1]), f"{name(same[0])} is listed {len(same)} times (the same "
                                     f"size and pose: {others})"))
     distinct = [same[0] for same in by_pose.values()]
+    tx, ty = table_center
+    thx, thy = table_half_extents
+    for i in distinct:  # a copied brick's other problems once, at its first line
+        b = bricks[i]
+        pts = footprint(b)
+        if (pts[:, 0].min() < tx - thx or pts[:, 0].max() > tx + thx
+                or pts[:, 1].min() < ty - thy or pts[:, 1].max() > ty + thy):
+            problems.append(SceneProblem(
+                (i,), f"{name(i)} (x={b.x:.3f}, y={b.y:.3f}) is off the table (the table top spans "
+                      f"x {tx - thx:.2f}..{tx + thx:.2f}, y {ty - thy:.2f}..{ty + thy:.2f} m)"))
     # One message per brick, naming the earlier bricks it overlaps: at most one line per
     # brick whatever the file (every brick of a heap overlapping every other included).
     for n, j in enumerate(distinct):
@@ -255,8 +255,7 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
         if not hits:
             continue
         i = hits[0]
-        clashing.update((i, j))
-        clashing.update(hits)
+        clashing.update((j, *hits))
         extra = len(hits) - 1
         more = (f"; it also overlaps {extra} other earlier brick{'s' if extra > 1 else ''}"
                 if extra else "")

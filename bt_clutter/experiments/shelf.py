@@ -116,6 +116,7 @@ def episode(job: Job) -> dict[str, Any]:
     from bt_clutter.runner import run_tree
     from bt_clutter.shipped import tree_path
     from bt_clutter.sim.shelf_scenes import generate_shelf_scene
+    from bt_clutter.tasks.shelf import MOVE_SLOTS
 
     scene = generate_shelf_scene(**job.scene)
     summary = run_tree(tree_path(job.tree or "shelf_search"), scene=scene, seed=job.seed,
@@ -159,7 +160,7 @@ def episode(job: Job) -> dict[str, Any]:
     row["attempted"] = moves + sum(int(v) for v in failures.values())
     if fetch:
         executed = sum(int(summary["primitives"].get(slot, {}).get("executions", 0))
-                       for slot in ("relocate", "push", "remove", "replace"))
+                       for slot in MOVE_SLOTS)
         row["fetched"] = int(m.get("target_fetched", 0))  # what the robot senses
         row["on_tray"] = int(bool(m.get("target_on_tray")))  # ground truth
         row["moves_after_found"] = (executed - int(m["moves_when_seen"])

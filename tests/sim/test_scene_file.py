@@ -246,6 +246,10 @@ def test_the_work_a_file_asks_for_is_bounded(tmp_path: Path) -> None:
     assert "density must be in 0..900 bricks/m²" in msg and "got 1000" in msg
     [(line, _, msg)] = problems(tmp_path, brick_lines([(0.5, 0.0)] * limit))
     assert line == 3 and f"the brick at line 2 is listed {limit} times" in msg
+    copied_off = [m for _, _, m in problems(tmp_path, brick_lines([(0.95, 0.0)] * 5))]
+    assert len(copied_off) == 2  # the copies once, and off the table once (the first copy)
+    assert sum("listed 5 times" in m for m in copied_off) == 1
+    assert sum("off the table" in m for m in copied_off) == 1
     heap = problems(tmp_path, brick_lines([(0.5 + 0.001 * i, 0.0) for i in range(40)]))
     assert len(heap) == 39 and "also overlaps 38 other earlier bricks" in heap[-1][2]
 
