@@ -131,10 +131,19 @@ class PybulletWorld:
         for _ in range(max(0, round(seconds / PHYSICS_DT))):
             p.stepSimulation(physicsClientId=self.client)
         self._police()
+        lost = self._lost_at_start()
+        if lost:  # an episode that starts with lost objects could only end in a false success
+            shown = "; ".join(lost[:3]) + ("; ..." if len(lost) > 3 else "")
+            raise ValueError(f"the scene starts with {len(lost)} lost object(s) after settling "
+                             f"({shown}): place them on the table or shelf, within reach")
         self.clock = SimClock()
 
     def _police(self) -> None:
         """Park what left the workspace (each world knows its bodies)."""
+        raise NotImplementedError
+
+    def _lost_at_start(self) -> list[str]:
+        """What is lost, or out of the robot's reach, once the scene settled (ground truth)."""
         raise NotImplementedError
 
     # ------------------------------------------------------------------ stepping

@@ -24,7 +24,12 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, COLORS, BrickSpec
-from bt_clutter.domain.tabletop import TABLE_CENTER_XY, TABLE_HALF_EXTENTS
+from bt_clutter.domain.tabletop import (
+    REACH_RADIUS,
+    ROBOT_BASE_XYZ,
+    TABLE_CENTER_XY,
+    TABLE_HALF_EXTENTS,
+)
 
 # Gap kept between neighbouring bricks so bodies never start interpenetrating (m).
 # The most bricks a scene may hold (listed or generated). The reachable scene area
@@ -247,6 +252,11 @@ def validate_bricks(bricks: Sequence[BrickSpec], *, clearance: float = 0.0,
             problems.append(SceneProblem(
                 (i,), f"{name(i)} (x={b.x:.3f}, y={b.y:.3f}) is off the table (the table top spans "
                       f"x {tx - thx:.2f}..{tx + thx:.2f}, y {ty - thy:.2f}..{ty + thy:.2f} m)"))
+        elif math.hypot(b.x - ROBOT_BASE_XYZ[0], b.y - ROBOT_BASE_XYZ[1]) > REACH_RADIUS:
+            # the world counts such a brick lost from the start (sim/tabletop.py)
+            problems.append(SceneProblem(
+                (i,), f"{name(i)} (x={b.x:.3f}, y={b.y:.3f}) is out of the arm's reach "
+                      f"(at most {REACH_RADIUS:.2f} m from the robot base)"))
     # One message per brick, naming the earlier bricks it overlaps: at most one line per
     # brick whatever the file (every brick of a heap overlapping every other included).
     for n, j in enumerate(distinct):

@@ -279,6 +279,16 @@ class ShelfWorld(PybulletWorld):
                 ob.spec.height / 2.0)
         self._park_body(ob.body, spot)
 
+    def _lost_at_start(self) -> list[str]:
+        out = []
+        for ob in self._objects:
+            where = self._where(ob)
+            if where in ("lost", "dropped"):
+                pos, _ = self._pose(ob)
+                out.append(f"object {ob.index} ({ob.spec.kind}) {where} at x={pos[0]:.3f}, "
+                           f"y={pos[1]:.3f}, z={pos[2]:.3f}")
+        return out
+
     def _police(self) -> None:
         lo, hi = np.array(WORKSPACE_MIN), np.array(WORKSPACE_MAX)
         for ob in self._objects:

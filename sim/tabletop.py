@@ -307,6 +307,16 @@ class TabletopWorld(PybulletWorld):
                 FLOOR_Z + h / 2)
         self._park_body(bb.body, spot)
 
+    def _lost_at_start(self) -> list[str]:
+        out = []
+        for bb in self._bricks:
+            where = self._where(bb)
+            if where in ("lost", "transit"):
+                pos, _ = bb.pose(self.client)
+                out.append(f"brick {bb.index} ({bb.spec.color} {bb.spec.size}) at x={pos[0]:.3f}, "
+                           f"y={pos[1]:.3f}, z={pos[2]:.3f}")
+        return out
+
     def _police(self) -> None:
         """Park bricks that left the workspace, and put resting bricks to sleep.
 

@@ -265,3 +265,12 @@ def test_a_generated_scene_is_checked_like_a_written_one(tmp_path: Path, monkeyp
     [(line, col, msg)] = problems(tmp_path, "generate: {pattern: pathological, n_bricks: 1}\n")
     assert (line, col) == (1, 11) and "the generated scene is not valid" in msg
     assert "off the table" in msg
+
+
+def test_a_brick_on_the_table_beyond_the_arms_reach_is_refused_at_its_line(tmp_path: Path) -> None:
+    # the world would count it lost from the start (test_tabletop): the file says so first
+    got = problems(tmp_path, "bricks:\n"
+                             "  - {size: 2x2, color: red, x: 0.50, y: 0.0}\n"
+                             "  - {size: 2x2, color: blue, x: 0.80, y: 0.36}\n")
+    assert [(line, col) for line, col, _ in got] == [(3, 5)]
+    assert "out of the arm's reach (at most 0.72 m" in got[0][2]

@@ -271,3 +271,10 @@ def test_shelf_contacts_count_touches_not_passes_within_bullets_margin():
         run(robot.wait(0.3))
         m = world.metrics()
         assert m["shelf_collisions"] == 1 and m["shelf_contact_ticks"] > 0
+
+
+def test_a_scene_that_starts_with_a_dropped_object_is_refused():
+    # in front of the support board: it falls while the scene settles
+    fallen = make_object("can", "green", SHELF.front_x - 0.15, 0.0)
+    with pytest.raises(ValueError, match=r"starts with 1 lost object.*object 0 \(can\) dropped"):
+        ShelfWorld([fallen, make_target(0.62, 0.18)])

@@ -276,3 +276,13 @@ def test_unknown_sort_by_and_bricks_are_errors():
         TabletopWorld(SCENE, sort_by="shape")
     with pytest.raises(ValueError, match="colour"):
         TabletopWorld([BrickSpec("2x2", "purple", 0.5, 0.0, H / 2)])
+
+
+@pytest.mark.parametrize("pos", [(0.55, 0.60, 0.05), (0.84, 0.38, H / 2)],
+                         ids=["beside the table: falls", "on the table, out of reach"])
+def test_a_scene_that_starts_with_a_lost_brick_is_refused(pos):
+    # the Python API skips the scene file's checks: the world itself refuses, or the
+    # episode would start lost and could end in a false "table clear"
+    bricks = [BrickSpec("2x2", "red", 0.50, 0.0, H / 2), BrickSpec("2x4", "blue", *pos)]
+    with pytest.raises(ValueError, match=r"starts with 1 lost object.*brick 1 \(blue 2x4\)"):
+        TabletopWorld(bricks, sort_by="color")
