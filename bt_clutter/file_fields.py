@@ -37,7 +37,16 @@ from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 from bt_clutter import yamlsrc
-from bt_clutter.yamlsrc import Problem, SourceFileError, YList, YMap, YNode, YScalar, did_you_mean
+from bt_clutter.yamlsrc import (
+    MAX_INT,
+    Problem,
+    SourceFileError,
+    YList,
+    YMap,
+    YNode,
+    YScalar,
+    did_you_mean,
+)
 
 T = TypeVar("T")
 # Integers longer than this are shown by their length, not their digits.
@@ -187,6 +196,12 @@ class Fields:
             return None
         value = self._value(node, what, "a whole number" if self.wording.must else "an integer",
                             lambda v: isinstance(v, int) and not isinstance(v, bool))
+        if value is None:
+            return None
+        # an unbounded field (a seed) still fits 64 bits: numpy refuses more, floats lose it
+        if lo is None or hi is None:
+            value = self._value(node, what, f"a whole number within ±{MAX_INT}",
+                                lambda v: abs(v) <= MAX_INT)
         if value is None:
             return None
         bounds = f"{lo}..{hi}" if lo is not None and hi is not None else \

@@ -39,7 +39,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal, TypeVar, Union
 
-from bt_clutter.yamlsrc import did_you_mean
+from bt_clutter.yamlsrc import MAX_INT, did_you_mean
 
 REQUIRED: Any = object()
 
@@ -82,6 +82,8 @@ def describe(value: Any) -> str:
         return "null"
     if isinstance(value, bool):
         return f"boolean {str(value).lower()}"
+    if isinstance(value, int) and abs(value) > 10**20:
+        return f"a {len(str(abs(value)))}-digit number"
     if isinstance(value, int | float):
         return f"number {value}"
     if isinstance(value, str):
@@ -100,6 +102,12 @@ def _is(value: Any, t: type) -> bool:
     if t is int:
         return isinstance(value, int) and not isinstance(value, bool)
     return isinstance(value, t)
+
+
+def _finite(value: float | int) -> bool:
+    if isinstance(value, int):
+        return abs(value) <= MAX_INT
+    return math.isfinite(value)
 
 
 def json_value(value: Any) -> Any:
@@ -157,6 +165,8 @@ class Param:
                 return f"expected {self.type_name()}, got {describe(value)}"
         if self.choices is not None and value not in self.choices:
             return choice_error(value, self.choices)
+        if _is(value, float) and not _finite(value):  # NaN passes every bound; inf is no setting
+            return f"expected a finite number, got {describe(value)}"
         if self.minimum is not None and _is(value, float) and value < self.minimum:
             return f"must be at least {self.minimum:g}, got {value}"
         if self.maximum is not None and _is(value, float) and value > self.maximum:

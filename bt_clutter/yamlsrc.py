@@ -30,6 +30,9 @@ import yaml
 MAX_BYTES = 256 * 1024
 MAX_NODES = 200_000
 MAX_DEPTH = 64
+# Integers beyond 64 bits are typing accidents, not settings: floats lose them, and numpy
+# refuses them as sizes or seeds (file fields and parameters refuse them).
+MAX_INT = 2**63 - 1
 
 _STANDARD_TAGS = {
     "tag:yaml.org,2002:str",
@@ -218,17 +221,55 @@ def loads(text: str, file: str = "<string>") -> YNode:
     except yaml.YAMLError as exc:
         raise SourceFileError([Problem(file, 1, 1, f"YAML error: {exc}")]) from None
     except RecursionError:
-        raise SourceFileError([Problem(file, 1, 1, "nesting too deep")]) from None
+        line, col = _too_deep_at(text)
+        raise SourceFileError([Problem(file, line, col, f"nesting deeper than {MAX_DEPTH} "
+                                                        "levels")]) from None
     if node is None:
         raise SourceFileError([Problem(file, 1, 1, "the file is empty")])
     converter = _Converter(file)
     try:
         result = converter.convert(node, 0)
     except RecursionError:
-        raise SourceFileError([Problem(file, 1, 1, "nesting too deep")]) from None
+        line, col = _too_deep_at(text)
+        raise SourceFileError([Problem(file, line, col, f"nesting deeper than {MAX_DEPTH} "
+                                                        "levels")]) from None
     if converter.problems:
         raise SourceFileError(converter.problems)
     return result
+
+
+def _too_deep_at(text: str) -> tuple[int, int]:
+    """Where flow brackets (``[[[...``, ``{{{...``) first nest deeper than
+    :data:`MAX_DEPTH`, outside quotes and comments; 1:1 when it is not brackets. Only
+    run once PyYAML has given up (it recurses per level), so it may be simple."""
+    depth, line, col, quote = 0, 1, 0, ""
+    comment = False
+    for ch in text:
+        col += 1
+        if ch == "\n":
+            line, col, comment = line + 1, 0, False
+            continue
+        if comment:
+            continue
+        if quote:
+            quote = "" if ch == quote else quote
+        elif ch in "'\"":
+            quote = ch
+        elif ch == "#":
+            comment = True
+        elif ch in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                return line, col
+        elif ch in "]}":
+            depth = max(0, depth - 1)
+    return 1, 1
+
+
+def _undecodable_at(data: bytes, offset: int) -> tuple[int, int]:
+    """Line and column (in characters) of the byte at ``offset``."""
+    start = data.rfind(b"\n", 0, offset) + 1
+    return data.count(b"\n", 0, offset) + 1, len(data[start:offset].decode("utf-8", "replace")) + 1
 
 
 def load_yaml_file(path: str | Path) -> YNode:
@@ -247,8 +288,10 @@ def load_yaml_file(path: str | Path) -> YNode:
         text = data.decode("utf-8")
     except SourceFileError:
         raise
-    except UnicodeDecodeError:
-        raise SourceFileError([Problem(name, 1, 1, "not a UTF-8 text file")]) from None
+    except UnicodeDecodeError as exc:
+        line, col = _undecodable_at(data, exc.start)
+        raise SourceFileError([Problem(name, line, col, f"not a UTF-8 text file (byte "
+                                                        f"0x{data[exc.start]:02x})")]) from None
     except OSError as exc:
         raise SourceFileError([Problem(name, 1, 1, f"cannot read file: {exc.strerror}")]) from None
     return loads(text, name)

@@ -182,3 +182,14 @@ def test_bt_clutter_nodes_lists_generated_params_with_ranges_and_units():
                                        "default": 20000, "minimum": 1, "range": "[1, ]",
                                        "doc": "target-pose samples"}
     assert search["params"]["object_clearance"]["unit"] == "m"
+
+
+@pytest.mark.parametrize("value, says", [
+    (float("nan"), "expected a finite number, got number nan"),  # NaN passes every bound
+    (float("inf"), "expected a finite number, got number inf"),
+    (10**400, "expected a finite number, got a 401-digit number"),
+])
+def test_a_number_parameter_refuses_what_is_no_setting(value, says):
+    assert Param(float, 0.5, minimum=0.0, maximum=1.0).check(value) == says
+    assert Param(float, 0.5).check(value) == says  # unbounded too
+    assert Param(float, 0.5).check(2**63 - 1) is None
