@@ -92,6 +92,9 @@ def check_output(path: str | Path | None, option: str) -> None:
         target.unlink(missing_ok=True)
 
 
+MAX_ERROR_MESSAGES = 5  # in the summary; every error is in the event log
+
+
 def make_world(loaded: LoadedTree, scene: Any, seed: int, gui: bool) -> World:
     """The tree's world, its scene generated from ``seed`` (the ``scene`` stream's)."""
     if loaded.world_type is None:
@@ -203,6 +206,10 @@ def summarise(loaded: LoadedTree, run: RunState, status: str, reason: str, ticks
         "primitives": primitives,
         "events": len(run.events),
         "errors": run.errors,
+        # the first exceptions caught in nodes, as the user must see them (the recording
+        # holds their tracebacks under bt/errors)
+        "error_messages": [f"tick {e.tick}, {e.node}: {e.message}" for e in run.events
+                           if e.kind == "error"][:MAX_ERROR_MESSAGES],
         "recording": record,
         "environment": environment.describe(),
     }

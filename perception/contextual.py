@@ -43,6 +43,7 @@ from bt_clutter.cooccurrence.view import ContextualView
 from bt_clutter.params import Param
 from bt_clutter.perception.grid import GridBelief
 from bt_clutter.registry import register_perception
+from bt_clutter.yamlsrc import SourceFileError
 
 Cell = tuple[int, int]
 
@@ -83,6 +84,25 @@ SHELF_BRIDGE = "bt_clutter.perception.contextual_shelf:perceive_contextual_shelf
 def _shelf_bridge() -> Any:
     module, _, name = SHELF_BRIDGE.partition(":")
     return getattr(importlib.import_module(module), name)
+
+
+def check_with_world(params: Mapping[str, Any], world: str,
+                     world_params: Mapping[str, Any]) -> list[tuple[str, str]]:
+    """Load-time check: the robot's prior knows every category of the world's context
+    (a grid world samples its objects from one; otherwise the first view fails)."""
+    if world != "contextual_grid" or "context" not in world_params:
+        return []
+    try:
+        robot, truth = load_context(str(params["context"])), load_context(str(world_params["context"]))
+    except (SourceFileError, ValueError):  # reported by the context parameters themselves
+        return []
+    unknown = [c for c in truth.categories if c not in robot.categories]
+    if not unknown:
+        return []
+    return [("context", f"the prior {str(params['context'])!r} ({', '.join(robot.categories)}) "
+                        f"does not know the categories {', '.join(map(repr, unknown))} of the "
+                        f"world's context {str(world_params['context'])!r}: give the robot a "
+                        "prior over the world's categories")]
 
 
 def update_state(previous: SearchState | None, view: ContextualView, target_state: int) -> SearchState:
@@ -138,3 +158,6 @@ def contextual_perception(observation: Any, previous: Any = None, context: str =
                                          method=inference)
     obs = previous.observations + 1 if isinstance(previous, GridBelief) else 1
     return ContextualGridBelief.wrap(belief, obs)
+
+
+contextual_perception.check_with_world = check_with_world

@@ -40,6 +40,7 @@ import numpy as np
 
 from bt_clutter.clock import SimClock
 from bt_clutter.cooccurrence.context_file import ContextParam
+from bt_clutter.cooccurrence.feasibility import infeasible
 from bt_clutter.cooccurrence.gibbs import GibbsChain
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import grid_mrf
@@ -48,6 +49,7 @@ from bt_clutter.params import Param
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.registry import register_world
 from bt_clutter.sim.grid_world import FrontViewGrid
+from bt_clutter.yamlsrc import SourceFileError
 
 Cell = tuple[int, int]
 TARGET_LABEL = "target"
@@ -147,6 +149,9 @@ def sample_spec(model: ContextModel, rows: int, cols: int, *, objects: int | tup
                 depth: int | None, seed: int, burn_in: int = 200, thin: int = 5,
                 max_sweeps: int = 2000, max_chains: int = 50) -> ContextualGridSpec:
     """A world from the MRF (Gibbs, see module doc) with a target at ``depth``."""
+    why = infeasible(model, rows, cols, objects, depth)
+    if why is not None:  # said in a fraction of a second, not after every chain failed
+        raise ValueError(why)
     rng = np.random.default_rng(seed)
     mrf = grid_mrf(model, rows, cols)
 
@@ -379,6 +384,26 @@ class ContextualGridWorld(FrontViewGrid):
         self._log_metrics(recorder)
 
 
+def _check_contextual_params(params: Mapping[str, Any]) -> list[str]:
+    """What :func:`sample_spec` would refuse, for the loader to report at load time:
+    the counts, and whether the context's prior can produce the world at all."""
+    from bt_clutter.cooccurrence.context_file import load_context
+
+    rows, cols, objects, depth = params["rows"], params["cols"], params["objects"], params["depth"]
+    if rows < 1 or cols < 1:
+        return [f"a grid needs at least one row and column, got {rows}x{cols}"]
+    if not 1 <= objects <= rows * cols:
+        return [f"objects must be 1..{rows * cols} in a {rows}x{cols} grid, got {objects}"]
+    if depth < 0:
+        return [f"depth must be at least 0, got {depth}"]
+    try:
+        model = load_context(str(params["context"]))
+    except (SourceFileError, ValueError):  # reported by the context parameter itself
+        return []
+    why = infeasible(model, rows, cols, objects, depth, label=repr(str(params["context"])))
+    return [why] if why else []
+
+
 @register_world("contextual_grid", params={
     "rows": Param(int, 4, doc="grid rows (depth seen from the front)"),
     "cols": Param(int, 5, doc="grid columns"),
@@ -405,3 +430,6 @@ def make_contextual_grid(scene: Any, seed: int, gui: bool = False, rows: int = 4
         raise ValueError("contextual grid worlds are sampled from their context; no scene files")
     return ContextualGridWorld(sample_spec(model, rows, cols, objects=objects, depth=depth,
                                            seed=seed), model)
+
+
+make_contextual_grid.check_params = _check_contextual_params

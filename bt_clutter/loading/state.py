@@ -64,6 +64,9 @@ class WorldBinding:
     name: str
     entry: Entry
     rebound: bool = False  # named by --world instead of the tree
+    # the world's checked parameters with its defaults, once its section is checked:
+    # for checks across the tree and its world (a pipeline's prior against the world's)
+    params: dict[str, Any] = field(default_factory=dict)
 
     def describe(self) -> str:
         return f"world {self.name!r}" + (" (--world)" if self.rebound else "")

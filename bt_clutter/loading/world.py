@@ -62,7 +62,15 @@ def world_section(state: LoadState, doc: YMap,
     if len(state.problems) == before:
         for message in world_constraints(entry, checked):
             state.problems.append(node_type.problem(f"{what}: {message}"))
+    state.world.params = with_defaults(entry, checked)
     return type_name, checked
+
+
+def with_defaults(entry: Entry, checked: Mapping[str, Any]) -> dict[str, Any]:
+    """A world's parameters as its factory will see them: defaults, then the checked."""
+    merged = {k: p.default for k, p in entry.params.items() if not p.required}
+    merged.update(checked)
+    return merged
 
 
 def written_type(node: YNode | None) -> str | None:
@@ -139,9 +147,7 @@ def world_constraints(entry: Entry, checked: dict[str, Any]) -> list[str]:
     check = getattr(entry.target, "check_params", None)
     if not callable(check):
         return []
-    merged = {k: p.default for k, p in entry.params.items() if not p.required}
-    merged.update(checked)
-    return list(check(merged) or ())
+    return list(check(with_defaults(entry, checked)) or ())
 
 
 def rebound_world(state: LoadState, type_name: str,
@@ -164,6 +170,7 @@ def rebound_world(state: LoadState, type_name: str,
     if len(state.problems) == before:
         for message in world_constraints(entry, checked):
             state.problems.append(cli.problem(f"--world {type_name}: {what}: {message}"))
+    state.world.params = with_defaults(entry, checked)
     return type_name, checked
 
 

@@ -43,6 +43,10 @@ def check_pipeline(load: NodeLoad) -> None:
                      f"{accepted} only, not those of {world.describe()}; observe with a "
                      f"pipeline of that world (see `bt-clutter nodes --kind perception`)")
     load.check_extra_params(entry.params, f"perception pipeline {pipeline!r}")
+    check_world = getattr(entry.target, "check_with_world", None)
+    if callable(check_world) and world is not None and world.name in (entry.worlds or ()):
+        for key, message in check_world(load.params, world.name, world.params):
+            load.problem(load.value(key), f"perception pipeline {pipeline!r}: {message}")
 
 
 @register_node(

@@ -209,6 +209,7 @@ def print_summary(summary: dict[str, Any], file: Any = None) -> None:
     from rich import box
     from rich.console import Console
     from rich.table import Table
+    from rich.text import Text
 
     out = file or sys.stdout
     console = Console(file=out, highlight=False, soft_wrap=True,
@@ -233,6 +234,8 @@ def print_summary(summary: dict[str, Any], file: Any = None) -> None:
                           f"wall time {summary['wall_time_s']:.2f} s   "
                           f"(x{summary['real_time_factor']} real time)")
     head.add_row("events", f"{summary['events']} logged, {plural(summary.get('errors', 0), 'error')}")
+    for message in summary.get("error_messages") or ():
+        head.add_row(Text("error", style="red"), Text(message))  # Text: no markup in messages
     console.print(head)
     metrics = {k: v for k, v in summary["metrics"].items() if k not in ("sim_time_s", "wall_time_s")}
     if metrics:

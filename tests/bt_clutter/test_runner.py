@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import io
 import json
+import re
 import subprocess
 import sys
 
@@ -64,6 +66,16 @@ def test_exception_in_node_becomes_failure_with_event(write_tree):
     """)
     summary = run_tree(path, registry=REGISTRY)
     assert summary["status"] == "success"  # the selector fell back past the broken node
+    # a success that hid an exception still says what it was, in the summary
+    assert summary["errors"] == 1
+    assert summary["error_messages"] == ["tick 1, selector/test_explode: RuntimeError in "
+                                         "update: boom"]
+    from bt_clutter.programs.cli import print_summary
+
+    out = io.StringIO()
+    print_summary(summary, file=out)
+    assert re.search(r"^error +tick 1, selector/test_explode: RuntimeError in update: boom",
+                     out.getvalue(), re.M)
 
 
 def test_exception_reason_reaches_the_summary(write_tree):

@@ -31,8 +31,11 @@ def test_sampled_world_meets_its_constraints_and_is_seeded() -> None:
 
 
 def test_impossible_constraints_fail_clearly() -> None:
-    with pytest.raises(ValueError, match="no world"):
+    with pytest.raises(ValueError, match="a target at depth 3 needs more than 2 rows"):
         sample_spec(MODEL, 2, 2, objects=4, depth=3, seed=0, max_chains=2, max_sweeps=210)
+    # within the prior's reach, but every full 2x2 grid has a full front row: unsolvable
+    with pytest.raises(ValueError, match="no world"):
+        sample_spec(MODEL, 2, 2, objects=4, depth=1, seed=0, max_chains=2, max_sweeps=210)
 
 
 def test_view_is_the_front_layer_with_the_task() -> None:
