@@ -216,6 +216,42 @@ def measure_brick(points: np.ndarray, colors: np.ndarray, table_z: float,
     )
 
 
+# A brick's size is known when its points show at least this share of its footprint's
+# top face (experiment perception: below it, a quarter of the size calls were wrong).
+SIZE_FILL = 0.9
+# A footprint sample is seen when a top-face point lies this close to it (m; the head
+# camera's points lie ~3 mm apart on a top face).
+FILL_RADIUS = 0.004
+# Top-face points: within this of the brick's top (m), or 3 sigma of the depth noise.
+TOP_BAND = 0.005
+
+
+def footprint_fill(points: np.ndarray, top_z: float, center: np.ndarray, yaw: float,
+                   length: float, width: float, noise: float = 0.0, n: int = 9) -> float:
+    """Share of a ``length`` x ``width`` footprint (centre ``center``, long axis ``yaw``)
+    whose top face the camera saw: of ``n`` x ``n`` samples over it, those with one of
+    ``points`` (N, 3) near ``top_z`` within :data:`FILL_RADIUS`. A 2x4 half under another
+    brick shows a full 2x2 and a half-filled 2x4; two 2x2s side by side, a full 2x4."""
+    pts = np.asarray(points, float).reshape(-1, 3)
+    top = pts[pts[:, 2] > top_z - max(TOP_BAND, 3.0 * noise), :2]
+    if len(top) == 0:
+        return 0.0
+    g = (np.arange(n) + 0.5) / n - 0.5
+    gu, gv = np.meshgrid(g * length, g * width)
+    c, s = np.cos(yaw), np.sin(yaw)
+    grid = np.c_[center[0] + c * gu.ravel() - s * gv.ravel(),
+                 center[1] + s * gu.ravel() + c * gv.ravel()]
+    d, _ = cKDTree(top).query(grid, k=1, distance_upper_bound=FILL_RADIUS)
+    return float(np.mean(np.isfinite(d)))
+
+
+def size_known(fill: float, threshold: float = SIZE_FILL) -> bool:
+    """Whether a brick whose footprint shows ``fill`` of its top face has a known size:
+    what the camera does not see of a footprint may be the rest of a longer brick (a
+    2x2 call) or another brick (a 2x4 call); ``threshold`` 0 trusts every call."""
+    return fill >= threshold
+
+
 def neighbour_pairs(clouds: list[np.ndarray], gap: float = 0.01) -> list[tuple[int, int]]:
     """Pairs ``(i, j)``, i < j, of clouds whose closest points are nearer than ``gap``."""
     if not clouds:

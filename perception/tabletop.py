@@ -23,6 +23,11 @@ less than ``object_margin``), and points of the table's colour (measured on the 
 inliers) nearer it than any brick colour are table, whatever their depth. Brick tops
 are then the robust height of their top faces, not their highest point.
 
+A brick's size is a claim only when the camera saw its footprint's top face
+(``size_fill``, :func:`perception.bricks.size_known`): a brick partly hidden under
+others keeps the footprint model's best guess as ``size`` with ``size_known=False``.
+On dense piles a quarter of such guesses are wrong, with or without depth noise.
+
 One table: every height comes from the fitted plane (``table_z``, the plane at the
 scene centre, and each point's height above the plane), never from the a-priori
 table height; the a-priori layout only places the pass-through box.
@@ -49,12 +54,15 @@ from bt_clutter.domain.duplo import BRICK_HEIGHT, COLORS
 from bt_clutter.domain.tabletop import SCENE_CENTER_XY, TABLE_VOLUME_HI, TABLE_VOLUME_LO
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import (
+    SIZE_FILL,
     BrickMeasure,
     attach_fragments,
     chromaticity,
     color_components,
+    footprint_fill,
     measure_brick,
     neighbour_counts,
+    size_known,
 )
 from bt_clutter.perception.cloud import frame_to_points
 from bt_clutter.perception.palette import nearest_color
@@ -108,6 +116,9 @@ PARAMS: dict[str, Param] = {
     "track": Param(bool, True, "keep brick ids across observations (perception.tracking)"),
     "support_rule": Param(bool, True, "a half-hidden 2x2 holding up a piled brick is a 2x4 "
                                       "(perception.support)"),
+    "size_fill": Param(float, SIZE_FILL, "a brick's size is known (size_known) when its points "
+                                         "show this share of its footprint's top face (0: "
+                                         "every size is known)", minimum=0.0, maximum=1.0),
 }
 
 OWNER = "tabletop perception"
@@ -192,6 +203,17 @@ def _apply_support(bricks: list[Brick], first: int, region_points: np.ndarray,
             b, size=f.size, yaw=f.yaw,
             centroid=np.array([f.center[0], f.center[1], b.centroid[2]]),
             extent=np.array([f.length, f.width, b.extent[2]]))
+
+
+def _mark_size_known(bricks: list[Brick], first: int, threshold: float, noise: float) -> None:
+    """Each brick of ``bricks[first:]`` whose final footprint its points show less than
+    ``threshold`` of gets ``size_known=False`` (perception.bricks.size_known)."""
+    for k in range(first, len(bricks)):
+        b = bricks[k]
+        fill = footprint_fill(b.points, b.top_z, np.asarray(b.centroid, float)[:2], float(b.yaw),
+                              float(b.extent[0]), float(b.extent[1]), noise)
+        if not size_known(fill, threshold):
+            bricks[k] = replace(b, size_known=False)
 
 
 def run_pipeline(
@@ -304,6 +326,7 @@ def run_pipeline(
             footprints.append((m.extent[0], m.extent[1]))
         if prm["support_rule"]:
             _apply_support(bricks, len(bricks) - len(ids), rp, table_points, table_z)
+        _mark_size_known(bricks, len(bricks) - len(ids), prm["size_fill"], noise)
         state = region_state(
             float(heights[idx].max()),
             counts.tolist(),

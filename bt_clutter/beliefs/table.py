@@ -39,6 +39,9 @@ class Brick:
     # Axis-aligned bounds of its points (world frame), for display and planners.
     bbox_min: np.ndarray = field(default_factory=lambda: np.zeros(3))
     bbox_max: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    # Whether the camera saw enough of its top face to tell its size (``size`` is then a
+    # claim; else the footprint model's best guess, see perception.bricks.size_known).
+    size_known: bool = True
 
     def label(self, sort_by: str) -> str:
         """The bin label this brick belongs to when sorting by ``sort_by``."""

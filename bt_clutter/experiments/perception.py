@@ -15,6 +15,11 @@ simulator's truth through the world's oracle methods:
   pixels (segmentation mask; the points map back to their pixels exactly);
   a perceived brick to the body owning most of its pixels.
 
+Size accuracy is scored twice: over every matched brick (its ``size``, a best guess
+where perception could not see the whole footprint) and over the bricks whose size
+perception claims (``size_known``, :func:`bt_clutter.perception.bricks.size_known`),
+with the share of matched bricks that have one.
+
 The camera is the task world's with depth noise (``--depth-noise``, default ``kinect``:
 :mod:`bt_clutter.sim.depth_noise`), drawn from the scene's seed; ``--depth-noise none``
 scores perfect depth.
@@ -184,7 +189,7 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
         state_hits += int(got == true_state)
 
     # Bricks: each perceived brick -> body owning most of its points.
-    color_hits = size_hits = matched = 0
+    color_hits = size_hits = matched = known = known_hits = 0
     yaw_errors = []
     seen_bodies: set[int] = set()
     for brick in belief.bricks:
@@ -198,6 +203,8 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
         seen_bodies.add(body)
         color_hits += int(brick.color == spec.color)
         size_hits += int(brick.size == spec.size)
+        known += int(brick.size_known)
+        known_hits += int(brick.size_known and brick.size == spec.size)
         if spec.size == "2x4" and brick.neighbours == 0 and brick.size == "2x4":
             true_yaw = spec.yaw
             d = (brick.yaw - true_yaw) % math.pi
@@ -217,6 +224,8 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
         "distinct_matched": len(seen_bodies),
         "color_hits": color_hits,
         "size_hits": size_hits,
+        "size_known_bricks": known,
+        "size_known_hits": known_hits,
         "yaw_errors_deg": yaw_errors,
     }
 
@@ -265,6 +274,7 @@ def aggregate(per_scene: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     """Accuracy figures over scored scenes (rows of :func:`score_scene`)."""
     n_true_regions = sum(s["true_regions"] for s in per_scene)
     matched = sum(s["matched_bricks"] for s in per_scene)
+    n_known = sum(s.get("size_known_bricks", 0) for s in per_scene)
     count_err = [s["perceived_bricks"] - s["true_bricks"] for s in per_scene]
     vis_err = [s["perceived_bricks"] - s["visible_bricks"] for s in per_scene]
     confusion: dict[str, dict[str, int]] = {}
@@ -289,6 +299,10 @@ def aggregate(per_scene: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "region_state_confusion": confusion,
         "color_accuracy": sum(s["color_hits"] for s in per_scene) / max(matched, 1),
         "size_accuracy": sum(s["size_hits"] for s in per_scene) / max(matched, 1),
+        # Sizes perception claims (size_known): how often right, and how many bricks have one.
+        "size_known_accuracy": sum(s.get("size_known_hits", 0) for s in per_scene)
+        / max(1, n_known),
+        "size_known_share": n_known / max(matched, 1),
         "yaw_error_deg_median": float(np.median(yaws)) if yaws else float("nan"),
         "tracking_id_accuracy": sum(s["ids_kept"] for s in per_scene)
         / max(1, sum(s["tracked_bricks"] for s in per_scene)),
@@ -307,6 +321,8 @@ def format_report(result: Mapping[str, Any]) -> str:
         f"region state accuracy: {result['region_state_accuracy']:.1%}",
         f"colour accuracy (matched bricks): {result['color_accuracy']:.1%}",
         f"size accuracy (matched bricks): {result['size_accuracy']:.1%}",
+        f"size accuracy (matched bricks of known size): {result['size_known_accuracy']:.1%}"
+        f"  (known size: {result['size_known_share']:.1%} of matched bricks)",
         f"yaw error, isolated 2x4 (median deg): {result['yaw_error_deg_median']:.1f}",
         f"tracking: bricks keeping their id after two are taken and two shifted 1.5 cm: "
         f"{result['tracking_id_accuracy']:.1%}",

@@ -35,7 +35,11 @@ def test_evaluate_scores_regions_and_bricks():
     assert result["region_state_accuracy"] == 1.0
     assert result["brick_count_mean_abs_error"] == 0.0
     assert result["color_accuracy"] == 1.0 and result["size_accuracy"] == 1.0
+    # The sparse scene's bricks show their whole top faces: their sizes are claimed, and right.
+    assert sparse["size_known_bricks"] == 2 and sparse["size_known_hits"] == 2
+    assert result["size_known_accuracy"] == 1.0 and 0.0 < result["size_known_share"] <= 1.0
     report = format_report(result)
+    assert "size accuracy (matched bricks of known size): 100.0%" in report
     assert "region state accuracy: 100.0%" in report and "piled -> piled: 1" in report
     # Tracking: the sparse scene loses both bricks (taken away), the pile keeps its last one.
     assert sparse["tracked_bricks"] == 0

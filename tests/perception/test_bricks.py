@@ -9,10 +9,14 @@ import pytest
 
 from bt_clutter.domain.duplo import BRICK_SIZES, COLORS
 from bt_clutter.perception.bricks import (
+    FILL_RADIUS,
+    SIZE_FILL,
     color_clusters,
+    footprint_fill,
     measure_brick,
     neighbour_counts,
     principal_yaw,
+    size_known,
 )
 
 
@@ -89,3 +93,55 @@ def test_side_face_fragment_joins_its_brick_not_a_neighbour():
     n = len(top)
     assert set(labels[: n + 9].tolist()) == {labels[0]}
     assert set(labels[n + 9 :].tolist()) == {labels[-1]} and labels[-1] != labels[0]
+
+
+# ------------------------------------------------------------------ size evidence
+
+
+def test_footprint_fill_of_a_whole_top_face_is_one():
+    yaw = math.radians(30)
+    pts = _top_face("2x4", 0.5, 0.1, yaw)
+    fill = footprint_fill(pts, float(pts[:, 2].max()), np.array([0.5, 0.1]), yaw, 0.0636, 0.0318)
+    assert fill == 1.0
+    assert size_known(fill)
+
+
+def test_half_hidden_2x4_fills_half_its_footprint_and_a_whole_2x2():
+    """A 2x4 whose far half lies under another brick shows one 2x2's worth of top face:
+    the 2x2 it is taken for looks whole; the 2x4 it is shows half."""
+    length, width, _ = BRICK_SIZES["2x4"]
+    pts = _top_face("2x4", 0.5, 0.0, 0.0)
+    near = pts[pts[:, 0] <= 0.5]  # the half at x <= 0.5 seen
+    top = float(pts[:, 2].max())
+    as_2x4 = footprint_fill(near, top, np.array([0.5, 0.0]), 0.0, length, width)
+    as_2x2 = footprint_fill(near, top, np.array([0.5 - width / 2, 0.0]), 0.0, width, width)
+    assert 0.4 < as_2x4 < 0.6 and not size_known(as_2x4)
+    assert as_2x2 == 1.0
+
+
+def test_fill_counts_top_face_points_only():
+    """Side-face points (a brick height below the top) show no top face."""
+    pts = _top_face("2x2", 0.5, 0.0, 0.0)
+    side = pts - np.array([0.0, 0.0, 0.015])
+    fill = footprint_fill(side, float(pts[:, 2].max()), np.array([0.5, 0.0]), 0.0, 0.0318, 0.0318)
+    assert fill == 0.0
+    # ... unless the depth noise's band (3 sigma) reaches them.
+    assert footprint_fill(side, float(pts[:, 2].max()), np.array([0.5, 0.0]), 0.0, 0.0318,
+                          0.0318, noise=0.006) == 1.0
+
+
+def test_fill_radius_boundary():
+    """A footprint sample counts as seen with a top point within FILL_RADIUS, not beyond."""
+    top = np.array([[0.0, 0.0, 0.02]])
+    inside = footprint_fill(top + [FILL_RADIUS * 0.99, 0, 0], 0.02, np.zeros(2), 0.0, 1e-4, 1e-4,
+                            n=1)
+    outside = footprint_fill(top + [FILL_RADIUS * 1.01, 0, 0], 0.02, np.zeros(2), 0.0, 1e-4,
+                             1e-4, n=1)
+    assert inside == 1.0 and outside == 0.0
+
+
+def test_size_known_threshold_boundary():
+    assert size_known(SIZE_FILL)
+    assert not size_known(SIZE_FILL - 1e-9)
+    assert size_known(0.0, threshold=0.0)  # 0 trusts every call
+    assert footprint_fill(np.zeros((0, 3)), 0.02, np.zeros(2), 0.0, 0.03, 0.03) == 0.0

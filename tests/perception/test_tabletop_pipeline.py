@@ -82,6 +82,23 @@ def test_rotated_2x4_yaw_and_sizes(perceive):
     assert math.degrees(min(err, math.pi - err)) < 5
     assert blue.size == "2x4" and red.size == "2x2"
     assert abs(blue.extent[0] - 0.0636) < 0.006 and abs(blue.extent[1] - 0.0318) < 0.006
+    assert blue.size_known and red.size_known  # whole top faces in view
+
+
+def test_half_hidden_brick_has_no_known_size(perceive):
+    """A 2x4 with a brick of another colour lying across one half shows a 2x2's worth of
+    top face: whatever size perception guesses, it does not claim one."""
+    belief = perceive([brick("2x4", "blue", 0.5, 0.0),
+                       brick("2x2", "red", 0.5 + 0.0159, 0.0, level=1),
+                       brick("2x2", "green", 0.5, -0.1)])
+    blue = next(b for b in belief.bricks if b.color == "blue")
+    green = next(b for b in belief.bricks if b.color == "green")
+    assert not blue.size_known
+    assert green.size_known and green.size == "2x2"
+    # size_fill 0 trusts every call.
+    trusted = perceive([brick("2x4", "blue", 0.5, 0.0),
+                        brick("2x2", "red", 0.5 + 0.0159, 0.0, level=1)], size_fill=0.0)
+    assert all(b.size_known for b in trusted.bricks)
 
 
 def test_same_frame_same_belief():
