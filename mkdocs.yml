@@ -79,6 +79,7 @@ nav:
   - Results:
       - Sorting: results/sorting.md
       - Perception: results/perception.md
+      - Perception (perfect depth): results/perception-perfect-depth.md
       - Exploration: results/exploration.md
       - Shelf search: results/shelf.md
       - Fetch after search: results/fetch.md
