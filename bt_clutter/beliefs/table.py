@@ -120,7 +120,9 @@ class TableBelief:
                 "world/bricks",
                 centers=[b.centroid for b in self.bricks],
                 half_sizes=[b.extent / 2.0 for b in self.bricks],
-                labels=[f"#{b.id} {b.color} {b.size} (n={b.neighbours})" for b in self.bricks],
+                # "2x4?": a guessed size (size_known false).
+                labels=[f"#{b.id} {b.color} {b.size}{'' if b.size_known else '?'} "
+                        f"(n={b.neighbours})" for b in self.bricks],
                 quaternions=[(0.0, 0.0, float(np.sin(b.yaw / 2)), float(np.cos(b.yaw / 2)))
                              for b in self.bricks],
             )

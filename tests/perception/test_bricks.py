@@ -11,6 +11,7 @@ from bt_clutter.domain.duplo import BRICK_SIZES, COLORS
 from bt_clutter.perception.bricks import (
     FILL_RADIUS,
     SIZE_FILL,
+    TOP_BAND,
     color_clusters,
     footprint_fill,
     measure_brick,
@@ -145,3 +146,13 @@ def test_size_known_threshold_boundary():
     assert not size_known(SIZE_FILL - 1e-9)
     assert size_known(0.0, threshold=0.0)  # 0 trusts every call
     assert footprint_fill(np.zeros((0, 3)), 0.02, np.zeros(2), 0.0, 0.03, 0.03) == 0.0
+
+
+def test_top_band_boundary():
+    """Top-face points lie within TOP_BAND of the brick's top (or 3 sigma of the noise)."""
+    def fill(dz: float, noise: float = 0.0) -> float:
+        return footprint_fill(np.array([[0.0, 0.0, 0.02 - dz]]), 0.02, np.zeros(2), 0.0,
+                              1e-4, 1e-4, noise=noise, n=1)
+    assert fill(TOP_BAND * 0.99) == 1.0 and fill(TOP_BAND * 1.01) == 0.0
+    sigma = TOP_BAND  # 3 sigma = 3 TOP_BAND
+    assert fill(3 * sigma * 0.99, sigma) == 1.0 and fill(3 * sigma * 1.01, sigma) == 0.0
