@@ -39,6 +39,9 @@ class Brick:
     # Axis-aligned bounds of its points (world frame), for display and planners.
     bbox_min: np.ndarray = field(default_factory=lambda: np.zeros(3))
     bbox_max: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    # Whether the camera saw enough of its top face to tell its size (``size`` is then a
+    # claim; else the footprint model's best guess, see perception.bricks.size_known).
+    size_known: bool = True
 
     def label(self, sort_by: str) -> str:
         """The bin label this brick belongs to when sorting by ``sort_by``."""
@@ -117,7 +120,9 @@ class TableBelief:
                 "world/bricks",
                 centers=[b.centroid for b in self.bricks],
                 half_sizes=[b.extent / 2.0 for b in self.bricks],
-                labels=[f"#{b.id} {b.color} {b.size} (n={b.neighbours})" for b in self.bricks],
+                # "2x4?": a guessed size (size_known false).
+                labels=[f"#{b.id} {b.color} {b.size}{'' if b.size_known else '?'} "
+                        f"(n={b.neighbours})" for b in self.bricks],
                 quaternions=[(0.0, 0.0, float(np.sin(b.yaw / 2)), float(np.cos(b.yaw / 2)))
                              for b in self.bricks],
             )
