@@ -86,31 +86,50 @@ class FailureReason(StrEnum):
 # in ``targets`` (listed by ``bt-clutter nodes``; the loader checks a reference written in
 # the tree against them). A tree gives a target as a blackboard key (its kind known only
 # when the tree runs) or as a reference written in place: ``{object: ID}`` is an
-# ``object``, ``{object: target}`` the ``target``.
+# ``object`` (a shelf object or a tabletop brick, by its belief id), ``{object: target}``
+# the ``target``, ``{region: ID}`` a ``region``, ``{cell: [ROW, COL]}`` a ``cell``.
 TARGET_KINDS: dict[str, str] = {
     "move": "a planned move (the shelf planner's Move or its dict, from the blackboard)",
-    "object": "a perceived object of the belief: {object: ID}, or its box",
+    "object": "a perceived object by its belief id: {object: ID} (a shelf object, a brick)",
     "target": "the search target, once perceived: {object: target}",
     "tray_record": "what a remove to the holding tray returned (its slot and size)",
+    "grasp": "a grasp perception checked (an item of list_pickable's list)",
     "brick": "a perceived brick of the tabletop belief",
-    "region": "a perceived region of bricks (tabletop)",
+    "region": "a perceived region of bricks: {region: ID}, or the region itself",
     "perturbation": "a chosen perturbation (a region and how to disturb it)",
+    "cell": "a grid cell: {cell: [ROW, COL]} or [ROW, COL] (a list of them: several)",
     "action": "a contextual-search action (a cell of the grid, or an object of the shelf)",
     "none": "no target: the primitive chooses from the belief",
 }
 
 
+def _whole(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
 def reference_kind(reference: Any) -> str | None:
     """The kind of a target reference written in a tree (``{object: target}`` ->
-    ``target``, ``{object: 3}`` -> ``object``), None when it is no reference."""
-    if not isinstance(reference, Mapping) or set(reference) != {"object"}:
+    ``target``, ``{object: 3}`` -> ``object``, ``{region: 2}`` -> ``region``,
+    ``{cell: [0, 1]}`` -> ``cell``), None when it is no reference."""
+    if not isinstance(reference, Mapping) or len(reference) != 1:
         return None
-    ident = reference["object"]
-    if ident == "target":
-        return "target"
-    if isinstance(ident, int) and not isinstance(ident, bool):
-        return "object"
+    (key, value), = reference.items()
+    if key == "object":
+        return "target" if value == "target" else "object" if _whole(value) else None
+    if key == "region":
+        return "region" if _whole(value) else None
+    if key == "cell" and isinstance(value, list | tuple) and len(value) == 2 \
+            and all(_whole(v) for v in value):
+        return "cell"
     return None
+
+
+def referenced(target: Any, key: str) -> Any:
+    """The value of a ``{key: value}`` reference (``{object: 3}`` -> 3 for ``object``),
+    or ``target`` itself when it is no such reference: what primitives resolve."""
+    if isinstance(target, Mapping) and len(target) == 1 and key in target:
+        return target[key]
+    return target
 
 
 def accepted_targets(primitive: Any) -> tuple[str, ...]:

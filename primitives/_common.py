@@ -14,7 +14,7 @@ import numpy as np
 from bt_clutter.beliefs.table import Brick, Region, RegionState, TableBelief
 from bt_clutter.contracts import ArmRobot, HasArm
 from bt_clutter.domain.vectors import Point
-from bt_clutter.primitive import FailureReason, PrimitiveFailure
+from bt_clutter.primitive import FailureReason, PrimitiveFailure, reference_kind, referenced
 
 # The lowest a hand moving between pushes or above a brick may travel over the table
 # (m, grasp target): clear of any brick lying flat or on its side.
@@ -68,10 +68,32 @@ def most_neighbours(bricks: list[Brick], center: np.ndarray | None = None) -> Br
     return min(bricks, key=key)
 
 
+def _tabletop_reference(belief: Any, target: Any) -> Any:
+    """A target reference of the tabletop as what it names: ``{object: ID}`` -> the
+    brick id, ``{region: ID}`` -> the Region (``{object: target}``: the tabletop has no
+    search target)."""
+    if referenced(target, "object") == "target":
+        raise PrimitiveFailure(FailureReason.NO_TARGET, "the tabletop has no search target "
+                               "({object: target}); name a brick: {object: ID}")
+    region = referenced(target, "region")
+    if region is not target:
+        if isinstance(region, bool) or not isinstance(region, int | np.integer):
+            raise PrimitiveFailure(FailureReason.NO_TARGET, f"a region reference names a "
+                                   f"region id, got {region!r}")
+        try:
+            return belief.region(int(region))
+        except StopIteration:
+            raise PrimitiveFailure(FailureReason.NO_TARGET,
+                                   f"no region {region} in the belief") from None
+    return referenced(target, "object")
+
+
 def resolve_brick(belief: Any, target: Any) -> Brick:
-    """A Brick, a brick id, a Region (its most isolated brick) or None (the most isolated
-    brick of the belief, preferring uncluttered regions)."""
+    """A Brick, a brick id (``{object: ID}``), a Region (``{region: ID}``: its most
+    isolated brick) or None (the most isolated brick of the belief, preferring
+    uncluttered regions)."""
     belief = require_belief(belief)
+    target = _tabletop_reference(belief, target)
     if isinstance(target, Brick):
         return target
     if isinstance(target, int | np.integer) and not isinstance(target, bool):
@@ -93,13 +115,16 @@ def resolve_brick(belief: Any, target: Any) -> Brick:
 
 
 def resolve_region(belief: Any, target: Any, prefer: tuple[RegionState, ...]) -> Region:
-    """A Region, a region id, a Brick (its region) or None: the region in the first state of
-    ``prefer`` that has most bricks (any region with most bricks if none is)."""
+    """A Region (``{region: ID}``), a region id, a Brick (its region; ``{object: ID}``) or
+    None: the region in the first state of ``prefer`` that has most bricks (any region
+    with most bricks if none is)."""
     belief = require_belief(belief)
+    names_brick = reference_kind(target) == "object"
+    target = _tabletop_reference(belief, target)
+    if names_brick or isinstance(target, Brick):  # a brick: its region
+        target = resolve_brick(belief, target).region
     if isinstance(target, Region):
         return target
-    if isinstance(target, Brick):
-        target = target.region
     if isinstance(target, int | np.integer) and not isinstance(target, bool):
         try:
             return belief.region(int(target))

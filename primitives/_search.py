@@ -15,7 +15,7 @@ from typing import Any, Protocol
 from bt_clutter.beliefs.contextual import as_search_state
 from bt_clutter.beliefs.search_state import CellStatus, SearchState
 from bt_clutter.params import param
-from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
+from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure, referenced
 
 Cell = tuple[int, int]
 
@@ -87,7 +87,9 @@ def search_state(belief: Any, primitive: str) -> SearchState:
 
 
 def parse_cell(target: Any) -> Cell:
-    """``[row, col]`` -> (row, col); PrimitiveFailure(no_target) otherwise."""
+    """``[row, col]`` or ``{cell: [row, col]}`` -> (row, col); PrimitiveFailure(no_target)
+    otherwise."""
+    target = referenced(target, "cell")
     try:
         r, c = target
         if isinstance(r, bool) or isinstance(c, bool):

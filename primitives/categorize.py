@@ -175,6 +175,7 @@ class CategorizePlan(Plan):
 
 class _Categorize:
     """The categorize primitive around a categorizer built from its params."""
+    targets: ClassVar[tuple[str, ...]] = ("action", "cell")
 
     name: ClassVar[str] = "categorize"
 

@@ -31,6 +31,7 @@ class ClearViewParams:
 @register_primitive("tabletop.clear_view", params=ClearViewParams)
 class ClearView(ArmPrimitive):
     """Move the arm home, out of the camera's view (at once when it is there)."""
+    targets = ("none",)
 
     manipulates: ClassVar[bool] = False
 

@@ -179,6 +179,7 @@ def _cell_primitive(name: str, alias: str, doc: str) -> Callable[[C], C]:
 @_cell_primitive("shelf_contextual.relocate", "shelf.relocate",
                  "Move the shelf object of one MRF cell to a free place of another.")
 class ShelfRelocate(_CellPrimitive):
+    targets = ("action", "move")
     inner_type = Relocate
 
     def inner_target(self, b: ContextualShelfBelief,
@@ -200,6 +201,7 @@ class ShelfRelocate(_CellPrimitive):
 @_cell_primitive("shelf_contextual.remove", "shelf.remove",
                  "Take the shelf object of one MRF cell to the holding tray.")
 class ShelfRemove(_CellPrimitive):
+    targets = ("action", "cell")
     inner_type = Remove
 
     def inner_target(self, b: ContextualShelfBelief, target: Any) -> tuple[int, str, None]:
@@ -213,6 +215,7 @@ class ShelfRemove(_CellPrimitive):
 @_cell_primitive("shelf_contextual.replace", "shelf.replace",
                  "Put the held object back from the tray onto a free place of an MRF cell.")
 class ShelfReplace(_CellPrimitive):
+    targets = ("action", "cell")
     inner_type = Replace
 
     def inner_target(self, b: ContextualShelfBelief,

@@ -42,6 +42,7 @@ from bt_clutter.registry import register_primitive
 @register_primitive("contextual_grid.remove", params=GridActionParams, aliases=("grid.remove",),
                     doc="Hold a visible grid object in the second gripper.")
 class GridRemove(HandAction):
+    targets = ("action", "cell")
     outcome_key = "removed"
 
     def plan(self, belief: Any, target: Any, params: GridActionParams) -> HandPlan:
@@ -64,6 +65,7 @@ class GridRemove(HandAction):
                     aliases=("grid.replace",),
                     doc="Put the held object on a visible free grid cell.")
 class GridReplace(HandAction):
+    targets = ("action", "cell")
     outcome_key = "replaced"
 
     def plan(self, belief: Any, target: Any, params: GridActionParams) -> HandPlan:

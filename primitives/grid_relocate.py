@@ -79,6 +79,7 @@ def check_move(belief: GridBelief, src: Cell, dst: Cell) -> None:
                     doc="Move a visible grid object to a visible free cell.")
 class GridRelocate:
     """Relocate primitive of the grid world (thesis 3.2: objects are moved, never removed)."""
+    targets = ("action", "move")
 
     def plan(self, belief: Any, target: Any, params: GridActionParams) -> RelocatePlan:
         if not isinstance(belief, GridBelief):

@@ -111,6 +111,7 @@ class PickDropPlan(Plan):
 @register_primitive("tabletop.pick_drop", params=PickDropParams, aliases=("panda.pick_drop",))
 class PickDrop(ArmPrimitive):
     """Pick a brick top-down and drop it into the bin of its perceived label."""
+    targets = ("grasp", "brick", "object", "region", "none")
 
     # Successive drop offsets (in units of ``drop_jitter``).
     _DROP_PATTERN: ClassVar[tuple[tuple[int, int], ...]] = (

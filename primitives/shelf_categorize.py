@@ -107,6 +107,7 @@ class ShelfCategorizePlan(Plan):
                     aliases=("shelf.categorize",),
                     doc="Categorize visible shelf objects from their perceived colour, size, shape.")
 class ShelfCategorize(ArmPrimitive):
+    targets = ("action", "cell")
     def plan(self, belief: Any, target: Any, params: ShelfCategorizeParams) -> ShelfCategorizePlan:
         b = require_contextual_shelf(belief, "shelf_contextual.categorize")
         state = b.state

@@ -149,6 +149,7 @@ class SpreadPlan(Plan):
 @register_primitive("tabletop.spread", params=SpreadParams, aliases=("panda.spread",))
 class Spread(ArmPrimitive):
     """Push the brick with most neighbours along X, then Y, out of its cluttered region."""
+    targets = ("perturbation", "region", "brick", "object", "none")
 
     def plan(self, belief: Any, target: Any, params: SpreadParams) -> SpreadPlan:
         if isinstance(target, SpreadChoice):

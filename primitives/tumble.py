@@ -145,6 +145,7 @@ class TumblePlan(Plan):
 @register_primitive("tabletop.tumble", params=TumbleParams, aliases=("panda.tumble",))
 class Tumble(ArmPrimitive):
     """Sweep through the topmost brick of a pile along X (or Y) to topple the pile."""
+    targets = ("perturbation", "region", "brick", "object", "none")
 
     def plan(self, belief: Any, target: Any, params: TumbleParams) -> TumblePlan:
         o = params

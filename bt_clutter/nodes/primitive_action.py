@@ -115,7 +115,8 @@ def check_reference(load: NodeLoad) -> None:
     target = load.params.get("target")
     if isinstance(target, dict) and reference_kind(target) is None:
         load.problem(load.value("target"), "a target reference is {object: target} (the "
-                     f"search target) or {{object: ID}} (a perceived object), got {target!r}")
+                     "search target), {object: ID} (a perceived object or brick), "
+                     f"{{region: ID}} or {{cell: [ROW, COL]}}, got {target!r}")
 
 
 def check_target_kind(load: NodeLoad, slot: str, cls: type) -> None:
@@ -124,8 +125,9 @@ def check_target_kind(load: NodeLoad, slot: str, cls: type) -> None:
     accepted = accepted_targets(cls)
     if kind is None or not accepted or kind in accepted:
         return
+    (key, value), = load.params["target"].items()
     load.problem(load.value("target"), f"primitive slot {slot!r} takes targets "
-                 f"{', '.join(accepted)}; {{object: {load.params['target']['object']}}} "
+                 f"{', '.join(accepted)}; {{{key}: {value}}} "
                  f"is a{'n' if kind[0] in 'aeiou' else ''} {kind}")
 
 
@@ -149,7 +151,8 @@ def check_list_items(load: NodeLoad, key: str, spec: Param, owner: str) -> None:
         "slot": Param(str, doc="primitive slot bound in the tree's `primitives:` section"),
         "target": Param((str, dict), None, "blackboard key holding the target, or a target "
                         "reference written in the tree ({object: target}: the search target; "
-                        "{object: ID}: a perceived object); null: the primitive picks"),
+                        "{object: ID}: a perceived object or brick; {region: ID}; {cell: "
+                        "[ROW, COL]}); null: the primitive picks"),
         "belief": Param(str, "belief", "blackboard key holding the belief"),
     },
     reads=("$belief?", "$target", "failed_targets?"),
