@@ -8,14 +8,17 @@ Prints figures (it is not a timed test):
    algorithm measured in the same run;
 2. one contextual-SC decision (target <= 0.5 s): the decision after the first
    categorization, on sampled worlds;
-3. with ``--experiment``: the 210-search x 4-planner thesis study with
+3. with ``--growth N``: first decisions on 4x5, 5x6 and 6x8 grids (target <= 0.5 s
+   on each), with the LBP solves per decision and the time per solve;
+4. with ``--experiment``: the 210-search x 4-planner thesis study with
    ``--workers`` processes (target <= 10 min with 2);
-4. with ``--accuracy``: the accuracy table of ``docs/contextual-accuracy.md``
+5. with ``--accuracy``: the accuracy table of ``docs/contextual-accuracy.md``
    (:mod:`bt_clutter.benchmarks.contextual_accuracy`): LBP against exact
    enumeration on 2x3 and 3x3, against long Gibbs runs on 4x5, on first views
    and after categorizations, for both shipped potential levels (minutes).
 
     bt-clutter bench contextual --worlds 20
+    bt-clutter bench contextual --growth 5
     bt-clutter bench contextual --experiment --workers 2
 """
 
@@ -138,6 +141,33 @@ def bench_decision(worlds: int) -> None:
     print(f"  LBP solves per decision: mean {statistics.fmean(solves):.0f}, max {max(solves)}")
 
 
+GROWTH_GRIDS = ((4, 5), (5, 6), (6, 8))
+
+
+def bench_growth(worlds: int) -> None:
+    """How a contextual-SC decision's cost grows with the grid: decision time, LBP solves
+    per decision and time per solve, on first views of sampled worlds (objects as dense
+    as the prior makes them; target at depth 2)."""
+    from bt_clutter.perception.contextual import contextual_perception
+    from bt_clutter.planners.contextual import decide
+    from bt_clutter.sim.contextual_grid import ContextualGridWorld, sample_spec
+
+    model = default_context()
+    for rows, cols in GROWTH_GRIDS:
+        times, solves = [], []
+        for k in range(worlds):
+            spec = sample_spec(model, rows, cols, objects=(1, rows * cols), depth=2, seed=100 + k)
+            b = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual
+            t0 = time.perf_counter()
+            d = decide(b, "contextual-sc")
+            times.append(time.perf_counter() - t0)
+            solves.append(d.solves)
+        per_solve = 1000 * sum(times) / max(1, sum(solves))
+        print(_stats(f"contextual-SC first decision, {rows}x{cols} ({rows * cols} cells)", times, 0.5)
+              + f"; {statistics.fmean(solves):.0f} LBP solves per decision, {per_solve:.1f} ms "
+              "per solve")
+
+
 def bench_experiment(workers: int, searches: int) -> None:
     import tempfile
 
@@ -160,6 +190,9 @@ def bench_experiment(workers: int, searches: int) -> None:
 def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--repeats", type=int, default=200, help="LBP solves timed (default 200)")
     ap.add_argument("--worlds", type=int, default=20, help="worlds for the decision timing")
+    ap.add_argument("--growth", type=int, default=0, metavar="WORLDS",
+                    help="also time first decisions on 4x5, 5x6 and 6x8 grids, WORLDS each "
+                    "(how the cost grows with cells)")
     ap.add_argument("--experiment", action="store_true",
                     help="also time the 210 x 4 thesis study (minutes)")
     ap.add_argument("--searches", type=int, default=210, help="searches per planner (--experiment)")
@@ -178,6 +211,8 @@ def main(args: argparse.Namespace) -> int:
           "(timings on a shared machine are noisy)")
     bench_lbp(args.repeats)
     bench_decision(args.worlds)
+    if args.growth:
+        bench_growth(args.growth)
     if args.accuracy:
         from bt_clutter.benchmarks import contextual_accuracy
 
