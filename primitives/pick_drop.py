@@ -24,7 +24,10 @@ It then opens above the bin (``robot.bins[label]``, a priori knowledge; the
 label is ``brick.label(sort_by)`` with ``sort_by`` from the params or the
 robot) and returns home, out of the camera's view. Outcome::
 
-    {"brick": 3, "label": "red", "grasp_width": 0.0285, "double": False}
+    {"brick": 3, "label": "red", "color": "red", "size": "2x4", "grasp_width": 0.0285,
+     "double": False}
+
+(``color`` and ``size``: the brick as perception classified it when planning.)
 """
 
 from __future__ import annotations
@@ -167,7 +170,8 @@ class PickDrop(ArmPrimitive):
                            open_on_failure=True)
         width = sensed["width"]
         double = width > o.double_ratio * plan.expected_width
-        outcome = {"brick": plan.brick, "label": label, "grasp_width": width, "double": double}
+        outcome = {"brick": plan.brick, "label": label, "color": plan.color, "size": plan.size,
+                   "grasp_width": width, "double": double}
         if double and o.fail_on_double:
             raise PrimitiveFailure(
                 FailureReason.DOUBLE_GRASP,

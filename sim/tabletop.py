@@ -67,6 +67,7 @@ from bt_clutter.sim.bins import Bin, create_bins
 from bt_clutter.sim.bricks import BrickBody, spawn_bricks, yaw_of
 from bt_clutter.sim.camera import HEAD_CAMERA, Camera
 from bt_clutter.sim.depth_noise import MODELS
+from bt_clutter.sim.find_metrics import find_metrics
 from bt_clutter.sim.layout import FLOOR_Z, WORKSPACE_MAX, WORKSPACE_MIN
 from bt_clutter.sim.panda import PandaRobot
 from bt_clutter.sim.panda_kinematics import EE_LINK, IK_ITERATIONS, PATH_STEP
@@ -170,8 +171,12 @@ class TabletopWorld(PybulletWorld):
         ik_path_step: float = PATH_STEP,
         ik_iterations: int = IK_ITERATIONS,
         depth_noise: str = "none",
+        find_color: str | None = None,
+        find_size: str | None = None,
     ) -> None:
         labels = bin_labels(sort_by)
+        # The brick a find task looks for (sim.find_metrics): ground truth for metrics only.
+        self.find = (find_color, find_size) if find_color and find_size else None
         self.seed = int(seed)
         self._use_depth_noise(depth_noise, self.seed)
         self.sort_by = sort_by
@@ -214,7 +219,7 @@ class TabletopWorld(PybulletWorld):
                         "single_grasps": 0}
         self.grasp_log: list[dict[str, Any]] = []
         self._settle(settle_time)  # the episode starts after settling
-        settled = self.truth_bricks()
+        settled = self._settled = self.truth_bricks()
         self._initial_density = occupancy_density(settled) if settled else 0.0
 
     # ------------------------------------------------------------------ construction
@@ -406,7 +411,10 @@ class TabletopWorld(PybulletWorld):
                       if w == f"bin:{bb.label(self.sort_by)}")
         in_bins = sum(1 for w in where if w.startswith("bin:"))
         lost = where.count("lost")
+        found = {} if self.find is None else find_metrics(
+            self._settled, self.truth_bricks(), where, *self.find, sort_by=self.sort_by)
         return {
+            **found,
             "objects": len(self._bricks),
             "sorted_correctly": correct,
             "misplaced": in_bins - correct,
@@ -552,6 +560,12 @@ class TabletopWorld(PybulletWorld):
                                           "depth) or kinect (a structured-light RGB-D camera; "
                                           "docs/methods/depth-noise.md)",
                              choices=tuple(MODELS)),
+        "find_color": Param(str, None, "the colour of the brick a find task looks for: "
+                                       "ground-truth metrics found_and_binned, "
+                                       "other_bricks_moved (sim.find_metrics)",
+                            choices=tuple(COLORS)),
+        "find_size": Param(str, None, "its size class (with find_color)",
+                           choices=tuple(BRICK_SIZES)),
     },
     provides=(HasArm,),
 )

@@ -30,6 +30,7 @@ BUILTIN = {
     "shelf": "bt_clutter.experiments.shelf",
     "contextual": "bt_clutter.experiments.contextual",
     "contextual-shelf": "bt_clutter.experiments.contextual_shelf",
+    "find-brick": "bt_clutter.experiments.find_brick",
 }
 _IN_PROCESS: dict[str, Any] = {}
 

@@ -39,6 +39,7 @@ EXPERIMENTS = {
     "perception": ("bt_clutter.experiments.perception", "perception accuracy vs ground truth"),
     "shelf": ("bt_clutter.experiments.shelf", "thesis 3.4: object search on a shelf, adaptive vs greedy vs random"),
     "contextual": ("bt_clutter.experiments.contextual", "Figs 4.6-4.7 / Table 4.1: contextual object search"),
+    "find-brick": ("bt_clutter.experiments.find_brick", "find one described brick in a pile vs sorting everything"),
     "shelf-categorizer": ("bt_clutter.experiments.shelf_categorizer", "confusion matrix of the shelf's perceptual categorizer"),
     "report": ("bt_clutter.experiments.report", "redraw a sweep's tables and figures from DIR/results.jsonl"),
 }

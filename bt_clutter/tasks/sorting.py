@@ -30,6 +30,7 @@ from bt_clutter.params import Param
 from bt_clutter.registry import register_node
 from bt_clutter.tasks.perturbation import (
     MAX_BRICKS,
+    Candidate,
     rank_candidates,
     reachable,
     regions_without_pickable,
@@ -207,13 +208,42 @@ class ListPickable(Node):
         return Status.SUCCESS
 
 
-@register_node("choose_perturbation",
-               params={"into": Param(str, "perturbation", "blackboard key receiving the choice"),
-                       "kind": Param(str, "perturbation_kind", "key receiving 'spread' or 'tumble'"),
-                       "spread_slot": Param(str, "spread", "slot of the spread primitive"),
-                       "tumble_slot": Param(str, "tumble", "slot of the tumble primitive ('' : none)"),
-                       "max_bricks": Param(int, MAX_BRICKS, "most connected bricks per region "
-                                                            "whose spreads are compared")},
+# The parameters every perturbation-choosing node shares (choose_perturbation here,
+# choose_hiding_perturbation in bt_clutter.tasks.finding).
+PERTURBATION_PARAMS: dict[str, Param] = {
+    "into": Param(str, "perturbation", "blackboard key receiving the choice"),
+    "kind": Param(str, "perturbation_kind", "key receiving 'spread' or 'tumble'"),
+    "spread_slot": Param(str, "spread", "slot of the spread primitive"),
+    "tumble_slot": Param(str, "tumble", "slot of the tumble primitive ('' : none)"),
+    "max_bricks": Param(int, MAX_BRICKS, "most connected bricks per region whose spreads "
+                                         "are compared"),
+}
+
+
+def best_perturbation(node: Node, belief: Any, regions: list[Any],
+                      pickable: list[int]) -> Candidate | None:
+    """The reachable spread or tumble of ``regions`` the push model expects to leave most
+    bricks pickable (:func:`~bt_clutter.tasks.perturbation.rank_candidates`), with the
+    slots and limits of ``node``'s :data:`PERTURBATION_PARAMS`; written to its ``into``
+    and ``kind`` keys and the event log. None when no candidate is reachable."""
+    prims = node.ctx.primitives
+    spread = prims.get(node.params["spread_slot"]) if node.params["spread_slot"] else None
+    tumble = prims.get(node.params["tumble_slot"]) if node.params["tumble_slot"] else None
+    ranked = rank_candidates(belief, regions, spread, tumble, _gripper(node), pickable,
+                             node.params["max_bricks"])
+    robot = node.ctx.world_as(HasArm).robot
+    for cand in ranked:
+        if reachable(robot, cand.plan):
+            node.write(node.params["into"], cand.choice)
+            node.write(node.params["kind"], cand.kind)
+            node.ctx.event(node.name, "chose", cand.describe())
+            if node.ctx.recorder.enabled:
+                node.ctx.recorder.text("world/plan/text", cand.describe())
+            return cand
+    return None
+
+
+@register_node("choose_perturbation", params=PERTURBATION_PARAMS,
                reads=("belief", "pickable_ids"), writes=("$into", "$kind"), requires=(HasArm,),
                doc="Among the regions where no brick is pickable, the spread or tumble the push "
                    "model expects to leave most bricks pickable; FAILURE when no region needs one.")
@@ -224,19 +254,6 @@ class ChoosePerturbation(Node):
         regions = regions_without_pickable(belief, pickable)
         if not regions:
             return self.fail("every region has a pickable brick")
-        prims = self.ctx.primitives
-        spread = prims.get(self.params["spread_slot"]) if self.params["spread_slot"] else None
-        tumble = prims.get(self.params["tumble_slot"]) if self.params["tumble_slot"] else None
-        ranked = rank_candidates(belief, regions, spread, tumble, _gripper(self), pickable,
-                                 self.params["max_bricks"])
-        robot = self.ctx.world_as(HasArm).robot
-        for cand in ranked:
-            if reachable(robot, cand.plan):
-                self.write(self.params["into"], cand.choice)
-                self.write(self.params["kind"], cand.kind)
-                self.ctx.event(self.name, "chose", cand.describe())
-                if self.ctx.recorder.enabled:
-                    self.ctx.recorder.text("world/plan/text", cand.describe())
-                return Status.SUCCESS
+        if best_perturbation(self, belief, regions, pickable) is not None:
+            return Status.SUCCESS
         return self.fail(f"no reachable perturbation of {len(regions)} region(s)")
-
