@@ -15,7 +15,7 @@ region is scored by three counts, all from the belief only::
 * a brick of the colour with the other size is most often the brick partly seen
   (perception reads a partly hidden 2x4 as a 2x2), else a distractor;
 * the *hidden volume* is the space under the region's visible surface deeper than one
-  brick layer: on a 1 cm grid over the region's points, the height of the highest
+  brick layer: on a 5 mm grid over the region's points, the height of the highest
   point of each cell above the table less one brick height (a one-layer region hides
   nothing). Divided by the described brick's volume, it is how many such bricks could
   lie unseen there.
@@ -37,7 +37,7 @@ from bt_clutter.beliefs.table import Region, TableBelief
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 
 # Side of the grid cells the hidden volume is summed over (m).
-CELL = 0.01
+CELL = 0.005
 MATCH_WEIGHT = 3.0
 COLOUR_WEIGHT = 1.0
 HIDDEN_WEIGHT = 1.0
