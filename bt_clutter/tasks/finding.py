@@ -16,7 +16,9 @@ robot senses, never the simulator::
 * ``choose_hiding_perturbation`` — scores the regions by how likely they hide the
   brick (:mod:`bt_clutter.geometry.hiding`) and writes, for the best-scoring region
   with a reachable candidate, the spread or tumble the push model expects to be best
-  there (the same ranking as ``choose_perturbation``, restricted to that region).
+  there: the same candidates and predictions as ``choose_perturbation``, restricted
+  to that region, ranked first by what uncovers the brick (:func:`uncovering_key`),
+  then as ``choose_perturbation`` ranks them.
 * ``described_binned`` — SUCCESS once a ``pick_drop`` succeeded (the gripper held a
   brick from the grasp to the bin) on a brick perceived with the description; sets
   the run metric ``binned_sensed``.
@@ -24,17 +26,19 @@ robot senses, never the simulator::
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from py_trees.common import Status
 
 from bt_clutter.contracts import HasArm
-from bt_clutter.domain.duplo import BRICK_SIZES, COLORS
+from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, COLORS
 from bt_clutter.geometry.grasp import pickable_bricks
 from bt_clutter.geometry.hiding import COLOUR_WEIGHT, HIDDEN_WEIGHT, MATCH_WEIGHT, hiding_scores
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import Param
 from bt_clutter.registry import register_node
+from bt_clutter.tasks.perturbation import Candidate
 from bt_clutter.tasks.sorting import PERTURBATION_PARAMS, _belief, _gripper, best_perturbation
 
 DESCRIPTION: dict[str, Param] = {
@@ -42,6 +46,8 @@ DESCRIPTION: dict[str, Param] = {
     "size": Param(str, "2x4", "size class of the brick to find", choices=tuple(BRICK_SIZES)),
 }
 SENSED_METRIC = "binned_sensed"
+# A brick whose top is this many brick heights above the table lies on another.
+ON_TOP = 1.5
 
 
 def matches(brick: Any, color: str, size: str) -> bool:
@@ -76,6 +82,35 @@ class FindDescribed(Node):
         return Status.SUCCESS
 
 
+def suspects(belief: Any, region: Any, color: str, size: str,
+             pickable: list[int]) -> tuple[set[int], set[int]]:
+    """The region's bricks seen with the description but not pickable, and its other
+    bricks of the colour that are not pickable (perhaps the brick, partly seen)."""
+    can = set(pickable)
+    bricks = [b for b in belief.bricks_in(region) if b.id not in can]
+    match = {b.id for b in bricks if matches(b, color, size)}
+    return match, {b.id for b in bricks if b.color == color} - match
+
+
+def uncovering_key(belief: Any, region: Any, color: str, size: str,
+                   pickable: list[int]) -> Callable[[Candidate], tuple[int, int, int]]:
+    """Sort key of a region's candidates for the search (smaller first): those the push
+    model expects to make a covered match pickable, then a brick of the colour (a match
+    partly seen), then those moving more of the bricks that lie on others (what hides
+    the volume beneath) -- a candidate that frees most bricks in general does not
+    uncover the one sought."""
+    match, colour = suspects(belief, region, color, size, pickable)
+    bricks = belief.bricks_in(region)
+    layer = float(belief.table_z) + ON_TOP * BRICK_HEIGHT
+    tops = {b.id for b in bricks if float(b.top_z) > layer}
+
+    def key(c: Candidate) -> tuple[int, int, int]:
+        o = c.outcome
+        return (-len(match & o.pickable), -len(colour & o.pickable), -len(tops & o.moved))
+
+    return key
+
+
 @register_node("choose_hiding_perturbation",
                params={**DESCRIPTION, **PERTURBATION_PARAMS,
                        "match_weight": Param(float, MATCH_WEIGHT, "score per brick seen with "
@@ -106,7 +141,14 @@ class ChooseHidingPerturbation(Node):
             return self.fail(f"no region can hide a {self.params['color']} "
                              f"{self.params['size']}")
         for s in scores:
-            if best_perturbation(self, belief, [belief.region(s.region)], pickable) is not None:
+            region = belief.region(s.region)
+            key = uncovering_key(belief, region, self.params["color"], self.params["size"],
+                                 pickable)
+            # The suspects' own spreads are candidates too, however few neighbours they have.
+            match, colour = suspects(belief, region, self.params["color"],
+                                     self.params["size"], pickable)
+            if best_perturbation(self, belief, [region], pickable, key,
+                                 sorted(match | colour)) is not None:
                 self.write("hiding_region", s.region)
                 self.ctx.event(self.name, "hiding", s.describe())
                 return Status.SUCCESS

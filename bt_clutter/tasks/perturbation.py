@@ -65,10 +65,14 @@ class Candidate:
                 f"{len(o.out_of_reach)} out of reach, {self.contacts} contacts")
 
 
-def spread_choices(belief: TableBelief, region: Region,
-                   max_bricks: int = MAX_BRICKS) -> list[tuple[SpreadChoice, bool]]:
-    """Spread candidates of a region, each flagged when it is the thesis' own."""
-    bricks = sorted(belief.bricks_in(region), key=lambda b: (-b.neighbours, b.id))[:max_bricks]
+def spread_choices(belief: TableBelief, region: Region, max_bricks: int = MAX_BRICKS,
+                   include: Iterable[int] = ()) -> list[tuple[SpreadChoice, bool]]:
+    """Spread candidates of a region, each flagged when it is the thesis' own: of its
+    ``max_bricks`` most connected bricks, and of the bricks ``include`` names (a task's
+    bricks of interest) besides."""
+    ranked = sorted(belief.bricks_in(region), key=lambda b: (-b.neighbours, b.id))
+    extra = set(include)
+    bricks = ranked[:max_bricks] + [b for b in ranked[max_bricks:] if b.id in extra]
     points = np.asarray(region.points, float).reshape(-1, 3)
     out = []
     for n, b in enumerate(bricks):
@@ -101,8 +105,10 @@ def tumble_choices(belief: TableBelief, region: Region) -> list[tuple[TumbleChoi
 
 def rank_candidates(belief: TableBelief, regions: Iterable[Region], spread: Any, tumble: Any,
                     gripper: GripperGeometry, pickable: Iterable[int],
-                    max_bricks: int = MAX_BRICKS) -> list[Candidate]:
-    """Every candidate perturbation of ``regions``, best first (see the module docstring)."""
+                    max_bricks: int = MAX_BRICKS, include: Iterable[int] = ()) -> list[Candidate]:
+    """Every candidate perturbation of ``regions``, best first (see the module docstring);
+    ``include``: bricks whose spreads are tried too (:func:`spread_choices`)."""
+    include = list(include)
     predictor = PushPredictor(belief, gripper, baseline=pickable)
     out: list[Candidate] = []
     for region in regions:
@@ -110,8 +116,8 @@ def rank_candidates(belief: TableBelief, regions: Iterable[Region], spread: Any,
         if tumble is not None:
             options += [("tumble", tumble, c, t) for c, t in tumble_choices(belief, region)]
         if spread is not None:
-            options += [("spread", spread, c, t) for c, t in spread_choices(belief, region,
-                                                                            max_bricks)]
+            options += [("spread", spread, c, t)
+                        for c, t in spread_choices(belief, region, max_bricks, include)]
         for kind, primitive, choice, thesis in options:
             try:
                 # The primitive's default parameters (the tree's own go to the node that runs it).

@@ -17,6 +17,7 @@ them (``trees/sort.yaml``, ``trees/naive_sort.yaml``)::
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 from py_trees.common import Status
@@ -220,17 +221,23 @@ PERTURBATION_PARAMS: dict[str, Param] = {
 }
 
 
-def best_perturbation(node: Node, belief: Any, regions: list[Any],
-                      pickable: list[int]) -> Candidate | None:
+def best_perturbation(node: Node, belief: Any, regions: list[Any], pickable: list[int],
+                      key: Callable[[Candidate], Any] | None = None,
+                      include: list[int] | None = None) -> Candidate | None:
     """The reachable spread or tumble of ``regions`` the push model expects to leave most
     bricks pickable (:func:`~bt_clutter.tasks.perturbation.rank_candidates`), with the
     slots and limits of ``node``'s :data:`PERTURBATION_PARAMS`; written to its ``into``
-    and ``kind`` keys and the event log. None when no candidate is reachable."""
+    and ``kind`` keys and the event log. ``key`` (a candidate -> a sort key, smaller
+    first) puts a task's own objective before that ranking, which breaks its ties;
+    ``include``: bricks whose spreads are tried besides the most connected ones.
+    None when no candidate is reachable."""
     prims = node.ctx.primitives
     spread = prims.get(node.params["spread_slot"]) if node.params["spread_slot"] else None
     tumble = prims.get(node.params["tumble_slot"]) if node.params["tumble_slot"] else None
     ranked = rank_candidates(belief, regions, spread, tumble, _gripper(node), pickable,
-                             node.params["max_bricks"])
+                             node.params["max_bricks"], include or ())
+    if key is not None:
+        ranked.sort(key=key)  # stable: the push model's ranking among equals
     robot = node.ctx.world_as(HasArm).robot
     for cand in ranked:
         if reachable(robot, cand.plan):

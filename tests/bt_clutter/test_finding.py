@@ -8,6 +8,7 @@ import numpy as np
 import py_trees
 import pytest
 from py_trees.common import Status
+from synthetic import make_brick
 
 from bt_clutter.beliefs.table import Region, RegionState, TableBelief
 from bt_clutter.context import Context, RunState
@@ -17,7 +18,6 @@ from bt_clutter.primitives.spread import Spread
 from bt_clutter.primitives.tumble import Tumble
 from bt_clutter.tasks.finding import ChooseHidingPerturbation, DescribedBinned, FindDescribed
 from bt_clutter.tasks.sorting import MAX_BRICKS
-from synthetic import make_brick
 
 DESCRIPTION = {"color": "red", "size": "2x4"}
 CHOICE = {"into": "perturbation", "kind": "perturbation_kind", "spread_slot": "spread",

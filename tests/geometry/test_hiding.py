@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from synthetic import make_brick
 
 from bt_clutter.beliefs.table import Region, RegionState, TableBelief
 from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES
 from bt_clutter.geometry.hiding import hidden_volume, hiding_scores, region_score
-from synthetic import make_brick
 
 
 def two_regions(pile_colors=("blue", "green"), lone=("yellow", "2x2")):
