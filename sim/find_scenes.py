@@ -46,8 +46,11 @@ def find_scene(n_bricks: int = 12, density: float = 857.1, piled: int = 4,
     others = [c for c in COLORS if c != color]
     for attempt in range(ATTEMPTS):
         rng = np.random.default_rng([seed, attempt])
-        bricks = generate_scene(n_bricks=n_bricks, density=density, piled=piled,
-                                seed=int(rng.integers(2**31)))
+        try:
+            bricks = generate_scene(n_bricks=n_bricks, density=density, piled=piled,
+                                    seed=int(rng.integers(2**31)))
+        except ValueError:  # the packer gave up on this seed: try another
+            continue
         fits = [i for i, b in enumerate(bricks)
                 if b.size == size and (covering(bricks, i) > 0) == buried]
         if not fits:
