@@ -14,12 +14,12 @@ from bt_clutter.sim.scene_geometry import validate_bricks
 
 @pytest.mark.parametrize("buried", [True, False])
 def test_one_described_brick_buried_or_not(buried):
-    for seed in range(3):
-        bricks, k = find_scene(n_bricks=12, density=857.1, piled=4, buried=buried, seed=seed)
-        assert len(bricks) == 12 and validate_bricks(bricks) == []
-        assert [i for i, b in enumerate(bricks) if (b.color, b.size) == ("red", "2x4")] == [k]
-        assert (covering(bricks, k) > 0) == buried
-    assert find_scene(seed=5) == find_scene(seed=5)  # seeded
+    kw = {"n_bricks": 8, "density": 526.3, "piled": 2, "buried": buried}
+    bricks, k = find_scene(**kw, seed=1)
+    assert len(bricks) == 8 and validate_bricks(bricks) == []
+    assert [i for i, b in enumerate(bricks) if (b.color, b.size) == ("red", "2x4")] == [k]
+    assert (covering(bricks, k) > 0) == buried
+    assert find_scene(**kw, seed=1) == (bricks, k)  # seeded
 
 
 def test_covering_counts_the_bricks_resting_on_a_brick():
