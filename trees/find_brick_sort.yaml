@@ -64,7 +64,8 @@ root:
                             slow_height: 0.03
                             speed: 0.5
                             release_wait: 0.1
-          - primitive: {slot: clear_view}
+          # Checked before anything else runs: the next primitive (clear_view) would
+          # replace the last pick's outcome that described_binned reads.
           - selector:
               name: stop once it is binned, else perturb where nothing is pickable
               memory: true
@@ -73,6 +74,7 @@ root:
                 - sequence:
                     memory: true
                     children:
+                      - primitive: {slot: clear_view}
                       - observe: {pipeline: tabletop}
                       - check_progress: {patience: $patience}
                       - list_pickable: {into: pickable}

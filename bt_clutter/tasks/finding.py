@@ -26,9 +26,11 @@ robot senses, never the simulator::
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 from py_trees.common import Status
 
 from bt_clutter.contracts import HasArm
@@ -92,21 +94,42 @@ def suspects(belief: Any, region: Any, color: str, size: str,
     return match, {b.id for b in bricks if b.color == color} - match
 
 
+def covering_bricks(belief: Any, region: Any, ids: set[int]) -> set[int]:
+    """The region's bricks lying on any of ``ids``: higher by more than half a brick,
+    their centre over its footprint (perception's pose and extent)."""
+    bricks = belief.bricks_in(region)
+    under = [b for b in bricks if b.id in ids]
+    out = set()
+    for b in bricks:
+        for u in under:
+            if b.id == u.id or float(b.top_z) < float(u.top_z) + BRICK_HEIGHT / 2:
+                continue
+            d = np.asarray(b.centroid, float)[:2] - np.asarray(u.centroid, float)[:2]
+            c, s = math.cos(float(u.yaw)), math.sin(float(u.yaw))
+            along, across = d[0] * c + d[1] * s, -d[0] * s + d[1] * c
+            if abs(along) <= float(u.extent[0]) / 2 and abs(across) <= float(u.extent[1]) / 2:
+                out.add(b.id)
+    return out
+
+
 def uncovering_key(belief: Any, region: Any, color: str, size: str,
-                   pickable: list[int]) -> Callable[[Candidate], tuple[int, int, int]]:
+                   pickable: list[int]) -> Callable[[Candidate], tuple[int, ...]]:
     """Sort key of a region's candidates for the search (smaller first): those the push
-    model expects to make a covered match pickable, then a brick of the colour (a match
-    partly seen), then those moving more of the bricks that lie on others (what hides
-    the volume beneath) -- a candidate that frees most bricks in general does not
+    model expects to make a covered match pickable; then those that move the bricks lying
+    on a match (what covers it); then the same for the other bricks of the colour (a
+    match partly seen); then those moving more of the bricks that lie on others (what
+    hides the volume beneath). A candidate that frees most bricks in general does not
     uncover the one sought."""
     match, colour = suspects(belief, region, color, size, pickable)
-    bricks = belief.bricks_in(region)
+    on_match = covering_bricks(belief, region, match)
+    on_colour = covering_bricks(belief, region, colour)
     layer = float(belief.table_z) + ON_TOP * BRICK_HEIGHT
-    tops = {b.id for b in bricks if float(b.top_z) > layer}
+    tops = {b.id for b in belief.bricks_in(region) if float(b.top_z) > layer}
 
-    def key(c: Candidate) -> tuple[int, int, int]:
+    def key(c: Candidate) -> tuple[int, ...]:
         o = c.outcome
-        return (-len(match & o.pickable), -len(colour & o.pickable), -len(tops & o.moved))
+        return (-len(match & o.pickable), -len(on_match & o.moved),
+                -len(colour & o.pickable), -len(on_colour & o.moved), -len(tops & o.moved))
 
     return key
 
@@ -144,11 +167,13 @@ class ChooseHidingPerturbation(Node):
             region = belief.region(s.region)
             key = uncovering_key(belief, region, self.params["color"], self.params["size"],
                                  pickable)
-            # The suspects' own spreads are candidates too, however few neighbours they have.
+            # The suspects' spreads, and those of the bricks on them, are candidates too,
+            # however few neighbours they have.
             match, colour = suspects(belief, region, self.params["color"],
                                      self.params["size"], pickable)
+            near = match | colour
             if best_perturbation(self, belief, [region], pickable, key,
-                                 sorted(match | colour)) is not None:
+                                 sorted(near | covering_bricks(belief, region, near))) is not None:
                 self.write("hiding_region", s.region)
                 self.ctx.event(self.name, "hiding", s.describe())
                 return Status.SUCCESS
