@@ -66,6 +66,7 @@ nav:
       - Experiments: experiments.md
   - Tasks:
       - Sorting in clutter: tasks/sorting.md
+      - Finding a brick: tasks/find-brick.md
       - Exploration in clutter: tasks/exploration.md
       - Object search on a shelf: tasks/shelf-search.md
       - Fetch after search: tasks/fetch.md
@@ -79,6 +80,7 @@ nav:
   - Results:
       - Sorting: results/sorting.md
       - Perception: results/perception.md
+      - Finding a brick: results/find-brick.md
       - Exploration: results/exploration.md
       - Shelf search: results/shelf.md
       - Fetch after search: results/fetch.md
