@@ -115,8 +115,11 @@ def covering_bricks(belief: Any, region: Any, ids: set[int]) -> set[int]:
 def uncovering_key(belief: Any, region: Any, color: str, size: str,
                    pickable: list[int]) -> Callable[[Candidate], tuple[int, ...]]:
     """Sort key of a region's candidates for the search (smaller first): those the push
-    model expects to make a covered match pickable; then those that move the bricks lying
-    on a match (what covers it); then the same for the other bricks of the colour (a
+    model expects to make a covered match pickable; then, when perception shows a
+    brick lying on a suspect, tumbles (the thesis' answer to a pile: push its top brick
+    off at its own height -- a spread of the brick on top drags the one beneath along,
+    which the push model does not predict); then those that move the bricks lying on a
+    match (what covers it); then the same for the other bricks of the colour (a
     match partly seen); then those moving more of the bricks that lie on others (what
     hides the volume beneath). A candidate that frees most bricks in general does not
     uncover the one sought."""
@@ -126,9 +129,12 @@ def uncovering_key(belief: Any, region: Any, color: str, size: str,
     layer = float(belief.table_z) + ON_TOP * BRICK_HEIGHT
     tops = {b.id for b in belief.bricks_in(region) if float(b.top_z) > layer}
 
+    covered = bool(on_match or on_colour)
+
     def key(c: Candidate) -> tuple[int, ...]:
         o = c.outcome
-        return (-len(match & o.pickable), -len(on_match & o.moved),
+        tumble = int(covered and c.kind == "tumble")
+        return (-len(match & o.pickable), -tumble, -len(on_match & o.moved),
                 -len(colour & o.pickable), -len(on_colour & o.moved), -len(tops & o.moved))
 
     return key
