@@ -59,7 +59,10 @@ def matches(brick: Any, color: str, size: str) -> bool:
 
 @register_node("find_described",
                params={**DESCRIPTION,
-                       "into": Param(str, "grasp", "blackboard key receiving the grasp")},
+                       "into": Param(str, "grasp", "blackboard key receiving the grasp"),
+                       "known_size": Param(bool, True, "pick only a brick whose size "
+                                           "perception claims (size_known: its top face "
+                                           "seen whole); false: also a guessed size")},
                reads=("belief",), writes=("$into", "pickable_ids"), requires=(HasArm,),
                doc="SUCCESS when a brick perceived with the description (`color`, `size`) is "
                    "pickable; writes its grasp to `into` and every pickable brick's id to "
@@ -74,9 +77,18 @@ class FindDescribed(Node):
         color, size = self.params["color"], self.params["size"]
         grasps = pickable_bricks(belief, _gripper(self))
         self.write("pickable_ids", sorted(grasps))
-        found = [g for bid, g in grasps.items() if matches(belief.brick(bid), color, size)]
+        # A guessed size (a top face partly hidden) is no match to pick: a 2x2 half under
+        # a neighbour can read as a 2x4; the digging nodes still treat it as a suspect.
+        claimed = (lambda b: bool(getattr(b, "size_known", True))) if self.params["known_size"] \
+            else (lambda b: True)
+        found = [g for bid, g in grasps.items()
+                 if matches(belief.brick(bid), color, size) and claimed(belief.brick(bid))]
         if not found:
             seen = sum(1 for b in belief.bricks if matches(b, color, size))
+            guessed = sum(1 for bid in grasps if matches(belief.brick(bid), color, size))
+            if guessed:
+                return self.fail(f"a {color} {size} is pickable but its size is only a guess "
+                                 "(its top face is partly hidden)")
             return self.fail(f"a {color} {size} is seen but not pickable" if seen
                              else f"no {color} {size} in view")
         found.sort(key=lambda g: (float(g.xy[1]), float(g.xy[0]), g.brick))

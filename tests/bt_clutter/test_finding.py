@@ -57,7 +57,7 @@ def belief_of(groups):
 
 
 def write(ctx, key, value):
-    node = FindDescribed("writer", ctx, **DESCRIPTION, into="unused")
+    node = FindDescribed("writer", ctx, **DESCRIPTION, into="unused", known_size=True)
     node.bb.register_key(key=key, access=py_trees.common.Access.WRITE)
     node.bb.set(key, value)
 
@@ -72,14 +72,14 @@ def test_find_described_takes_a_pickable_match_and_names_the_pickable_bricks():
     belief = belief_of([(RegionState.UNCLUTTERED, [make_brick(0, "2x4", 0.45, 0.1, color="red")]),
                         (RegionState.UNCLUTTERED, [make_brick(1, "2x2", 0.45, -0.1, color="red")])])
     write(ctx, "/belief", belief)
-    node = FindDescribed("find", ctx, **DESCRIPTION, into="grasp")
+    node = FindDescribed("find", ctx, **DESCRIPTION, into="grasp", known_size=True)
     assert tick(node) == Status.SUCCESS
     assert node.read("grasp").brick == 0
     assert node.read("pickable_ids") == [0, 1]
     # A red 2x2 is not a red 2x4.
-    other = FindDescribed("find2", ctx, color="red", size="2x2", into="grasp2")
+    other = FindDescribed("find2", ctx, color="red", size="2x2", into="grasp2", known_size=True)
     assert tick(other) == Status.SUCCESS and other.read("grasp2").brick == 1
-    missing = FindDescribed("find3", ctx, color="blue", size="2x4", into="grasp3")
+    missing = FindDescribed("find3", ctx, color="blue", size="2x4", into="grasp3", known_size=True)
     assert tick(missing) == Status.FAILURE and missing.feedback_message == "no blue 2x4 in view"
 
 
@@ -88,7 +88,7 @@ def test_a_covered_match_is_seen_but_not_pickable():
     pile = [make_brick(0, "2x4", 0.45, 0.0, color="red"),
             make_brick(1, "2x2", 0.45, 0.0, color="blue", level=1)]
     write(ctx, "/belief", belief_of([(RegionState.PILED, pile)]))
-    node = FindDescribed("find", ctx, **DESCRIPTION, into="grasp")
+    node = FindDescribed("find", ctx, **DESCRIPTION, into="grasp", known_size=True)
     assert tick(node) == Status.FAILURE
     assert node.feedback_message == "a red 2x4 is seen but not pickable"
     assert node.read("pickable_ids") == [1]
@@ -140,3 +140,17 @@ def test_described_binned_trusts_a_successful_pick_of_a_perceived_match_once():
     # A later outcome (a spread's) does not undo it, for any node of the run.
     write(ctx, "/last_outcome", {"pushed": 1})
     assert tick(second) == Status.SUCCESS
+
+
+def test_a_pickable_match_of_guessed_size_is_no_find_unless_allowed():
+    # its top face partly hidden (perception.bricks.size_known): the size is a guess
+    ctx = context()
+    guessed = make_brick(0, "2x4", 0.45, 0.1, color="red")
+    guessed.size_known = False
+    write(ctx, "/belief", belief_of([(RegionState.UNCLUTTERED, [guessed])]))
+    node = FindDescribed("find", ctx, **DESCRIPTION, into="grasp", known_size=True)
+    assert tick(node) == Status.FAILURE
+    assert node.feedback_message == ("a red 2x4 is pickable but its size is only a guess (its "
+                                     "top face is partly hidden)")
+    lenient = FindDescribed("find2", ctx, **DESCRIPTION, into="grasp2", known_size=False)
+    assert tick(lenient) == Status.SUCCESS and lenient.read("grasp2").brick == 0
