@@ -33,7 +33,7 @@ from bt_clutter.sim.panda import PandaRobot
 REACH_Y_STEP = 0.025
 REACH_X_STEP = 0.02
 REACH_REFINE = 0.05
-REACH_REFINEMENTS = 2
+REACH_REFINEMENTS = 3
 
 
 def front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY

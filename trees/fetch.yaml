@@ -26,7 +26,7 @@ primitives:
   replace: shelf_search.replace
 params:
   max_moves: 10         # the search's moves (executed or attempted) before giving up
-  clear_steps: 5        # clearing steps (observe, plan, one move) before giving up; the
+  clear_steps: 8        # clearing steps (observe, plan, one move) before giving up; the
                         # last one only finds the path clear
   grasp_width: 0.074    # widest perceived box (m) to pick
   fetch_attempts: 2     # removes of the target tried (each after a fresh observation)

@@ -16,8 +16,24 @@ objects in the path than every other move. An object in the way that cannot be m
 now (itself hidden or blocked) makes what hides or blocks it the next thing to
 clear, one level at a time. The target itself is never moved by this plan.
 
+When no single move clears the path (the object in it cannot go far enough: a
+third object stands where it would have to go), the plan looks **two moves
+ahead**: for each valid move of a third object (one out of the target's path:
+a remove to the tray, else its places farthest from the target), it predicts
+the belief after that move (:func:`predicted_belief`: the object at its
+destination, the space it filled known free) and plans the clearing move there;
+the third object's move is taken when the pair leaves fewer objects in the path
+than any single move (or as many, with clearly less of the footprint), so that
+the next step, observing afresh, makes the clearing move. Only then, as before,
+a push against a side wall.
+
     plan = plan_clearance(belief, SearchParams.of(k_t=200), rng)
     plan.moves        # () once the path is clear (plan.gain == 1.0)
+
+A target out of reach as perceived (its path meets the shelf's walls, or neither
+hand reaches its grasp) is final only when the camera sees it whole: while
+something hides part of it, its box is what the camera saw, and that something
+is cleared first (with whatever stands in its path).
 
 ``gain`` is the fraction of the objects in the target's path now that the plan
 takes out of it; ``exhausted`` with a reason when nothing can clear it
@@ -31,7 +47,8 @@ import time
 
 import numpy as np
 
-from bt_clutter.beliefs.shelf import Move, ShelfBelief
+from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief
+from bt_clutter.geometry.shelf import segments_hit_boxes
 from bt_clutter.planners.shelf.problem import SearchProblem
 from bt_clutter.planners.shelf.settings import NO_MOVES, REMOVE, WALL, SearchParams, ShelfPlan
 
@@ -39,6 +56,13 @@ NOT_SEEN = "target not seen"
 OUT_OF_REACH = "target out of reach"
 # Target-pose samples the problem draws: unused by this objective, kept few for speed.
 CLEARANCE_SAMPLES = 200
+# Two moves ahead: per third object, its remove and this many of its other destinations
+# (those farthest from the target) are tried as the first move (each a problem build).
+AHEAD_DESTINATIONS = 3
+# A pair leaving as many objects in the path wins only with this much less of their
+# footprints there (m^2): a third object is not moved for a sliver.
+AHEAD_AREA_MARGIN = 0.001
+Key = tuple[int, float, int, int]
 
 
 def _bits(mask: int, n: int) -> list[int]:
@@ -68,7 +92,7 @@ def _overlap(rects: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
     return float((np.clip(dx, 0, None) * np.clip(dy, 0, None)).sum())
 
 
-def _best_move(problem: SearchProblem, blockers: int) -> tuple[tuple[int, float, int, int], int] | None:
+def _best_move(problem: SearchProblem, blockers: int) -> tuple[Key, int] | None:
     """The move of ``blockers`` (or of what hides or blocks them) that leaves the fewest
     objects in the target's path, then the least of the moved one's footprint in it (an
     object pushed part of the way out is progress), a remove first; None when none helps."""
@@ -86,7 +110,7 @@ def _best_move(problem: SearchProblem, blockers: int) -> tuple[tuple[int, float,
         for i in _bits(wanted, t):
             nxt |= int(problem.hidden_by[i]) | int(problem.access_blockers[i])
         wanted = nxt & ~int(WALL) & ~seen & ~(1 << t)
-    best: tuple[tuple[int, float, int, int], int] | None = None
+    best: tuple[Key, int] | None = None
     for i in _bits(wanted, t):
         if not movable[i]:
             continue
@@ -125,12 +149,23 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams,
                          seconds=time.perf_counter() - t0, stats=dict(problem.timings))
 
     if blockers & int(WALL):
-        return done((), 0.0, OUT_OF_REACH)
+        # Out of reach as perceived: final when the target is seen whole; partly hidden, its
+        # box is what the camera saw of it (perception deepens a sliver behind what it
+        # saw), so clear what hides it, and what stands in its path, to see it whole.
+        hidden = int(problem.hidden_by[t])
+        if not hidden:
+            return done((), 0.0, OUT_OF_REACH)
+        blockers = (blockers & ~int(WALL)) | hidden
     in_path = _bits(blockers, t)
     if not in_path:
         return done((), 1.0)
     best = _best_move(problem, blockers)
     chosen = problem
+    if best is None or best[0][0] > 0:
+        ahead = _two_ahead(belief, problem, params, rng, blockers)
+        if ahead is not None and _pair_wins(ahead[0], None if best is None else best[0]):
+            gain = (len(in_path) - ahead[0][0]) / len(in_path) / 2.0  # half of it: one of two
+            return done((problem.move(ahead[1]),), gain)
     if params.push.keep_pushes_reversible and (best is None or best[0][0] > 0):
         bold = clearance_problem(belief, params.updated(keep_pushes_reversible=False), rng)
         alt = _best_move(bold, blockers)
@@ -141,3 +176,105 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams,
         return done((), 0.0, f"{NO_MOVES}: nothing moves {names} out of the target's path")
     cleared = len(in_path) - best[0][0]
     return done((chosen.move(best[1]),), cleared / len(in_path))
+
+
+def _pair_wins(pair: Key, single: Key | None) -> bool:
+    """A third object's move first: when the pair leaves fewer objects in the path than
+    the best single move, or as many with clearly less of their footprint there."""
+    if single is None:
+        return True
+    return pair[0] < single[0] or (pair[0] == single[0]
+                                   and pair[1] < single[1] - AHEAD_AREA_MARGIN)
+
+
+def predicted_belief(belief: ShelfBelief, problem: SearchProblem, d: int) -> ShelfBelief:
+    """The belief the planner predicts after move ``d`` of ``problem`` (built by
+    :func:`clearance_problem` on ``belief``): the object at its destination (gone from the
+    shelf for a remove); the space its box filled, and the hidden space only it hid from
+    the camera (a voxel around it too), seen free (optimistic about that shadow: the next observation shows what
+    is there, and the next step plans on that); the destination occupied."""
+    i = int(problem.dest.obj[d])
+    moved = problem.objects[i]
+    removes = problem.dest.kind[d] == REMOVE
+    new_lo, new_hi = problem.dest.lo[d], problem.dest.hi[d]
+    objects: list[ObjectBox] = []
+    for o in belief.objects:
+        if o.id != moved.id:
+            objects.append(o)
+        elif not removes:
+            shift = new_lo - o.lo
+            objects.append(dataclasses.replace(o, lo=new_lo.copy(), hi=new_hi.copy(),
+                                               measured_lo=o.measured_lo + shift,
+                                               measured_hi=o.measured_hi + shift))
+    voxels = belief.voxels
+    assert voxels is not None
+    grid = voxels.grid
+    # One voxel around the box: its surface's carving margin was hidden by it too.
+    grow = np.array([grid.size, grid.size, 0.0])
+    was = grid.in_boxes(moved.lo - grow, moved.hi + grow)
+    occupied = voxels.occupied & ~was
+    if not removes:
+        occupied = occupied | grid.in_boxes(new_lo, new_hi)
+    unseen = np.flatnonzero(~voxels.seen_free & ~occupied)
+    if len(unseen):
+        pts = grid.centers()[unseen]
+        eye = np.asarray(belief.camera_eye, dtype=float)
+        by_moved = segments_hit_boxes(eye, pts, (moved.lo - grow)[None],
+                                      (moved.hi + grow)[None]).any(axis=1)
+        rest = [*objects, *([belief.target] if belief.target is not None else [])]
+        if rest:
+            lo = np.array([o.lo for o in rest])
+            hi = np.array([o.hi for o in rest])
+            by_moved &= ~segments_hit_boxes(eye, pts, lo, hi).any(axis=1)
+        was[unseen[by_moved]] = True
+    return dataclasses.replace(belief, objects=objects, voxels=VoxelBelief(
+        grid, voxels.seen_free | (was & ~occupied), occupied))
+
+
+def _first_moves(problem: SearchProblem, blockers: int) -> list[int]:
+    """The third objects' moves tried first: per object movable now and out of the
+    target's path, its remove and the :data:`AHEAD_DESTINATIONS` places farthest from
+    the target, none into the target's path or hiding it."""
+    t = len(problem.objects) - 1
+    movable = problem.movable_now()
+    target_y = float(problem.objects[t].center[1])
+    out: list[int] = []
+    for j in range(t):
+        if not movable[j] or blockers >> j & 1:
+            continue
+        ok = [int(d) for d in problem.dest.of_object[j] if problem.dest.first_ok[d]
+              and not problem.dest.blocks_access[d, t] and not problem.dest.hides_face[d, t]]
+        removes = [d for d in ok if problem.dest.kind[d] == REMOVE]
+        others = sorted((d for d in ok if problem.dest.kind[d] != REMOVE),
+                        key=lambda d: -abs(float(problem.dest.lo[d][1] + problem.dest.hi[d][1])
+                                           / 2.0 - target_y))
+        out += removes + others[:AHEAD_DESTINATIONS]
+    return out
+
+
+def _two_ahead(belief: ShelfBelief, problem: SearchProblem, params: SearchParams,
+               rng: np.random.Generator, blockers: int) -> tuple[Key, int] | None:
+    """The best first move of a third object by what the clearing move after it leaves in
+    the target's path (see the module docstring); None when no pair clears anything."""
+    best: tuple[tuple[int, int, int, float, int], Key] | None = None
+    for d in _first_moves(problem, blockers):
+        after = predicted_belief(belief, problem, d)
+        slots = params.tray.tray_slots - int(problem.dest.kind[d] == REMOVE)
+        nxt = clearance_problem(after, params.updated(tray_slots=max(0, slots)), rng)
+        left_now = target_blockers(nxt)
+        if left_now & int(WALL):
+            continue
+        first_kind = 0 if problem.dest.kind[d] == REMOVE else 1
+        if not _bits(left_now, len(nxt.objects) - 1):
+            key: Key = (0, 0.0, first_kind, d)
+        else:
+            second = _best_move(nxt, left_now)
+            if second is None:
+                continue
+            key = (second[0][0], second[0][1], first_kind, d)
+        # Areas within the margin count as equal: then a remove first (it walls nothing in).
+        rank = (key[0], int(key[1] / AHEAD_AREA_MARGIN), first_kind, key[1], d)
+        if best is None or rank < best[0]:
+            best = (rank, key)
+    return None if best is None else (best[1], best[1][3])
+
