@@ -9,7 +9,10 @@ doc: |
   of the valid moves of the objects standing in the front hand's path to the
   target (fingers, housing, wrist), the one leaving the fewest there, a remove
   first on ties; an object in the path that cannot be moved now makes what hides
-  or blocks it the next to clear. Each step observes, plans and executes one move,
+  or blocks it the next to clear; when no single move clears it, two moves ahead:
+  a third object moved first to make room (planned on the belief predicted after
+  it); a target seen only in part is uncovered before "out of reach" is final.
+  Each step observes, plans and executes one move,
   for at most $clear_steps steps (the last one finds the path clear); a step with
   no move that helps fails with the planner's reason. Then removes the target ({object: target}) to the holding
   tray with shelf_search.remove, observes, and checks from what the robot senses

@@ -3,7 +3,8 @@
 * ``plan_target_clearance`` — one planning step of
   :func:`bt_clutter.planners.shelf.clearance.plan_clearance` on the ``belief``: the
   search planner's moves (picks, pushes, removes to the tray, with the same settings
-  as ``plan_shelf_search``) scored by "the target's grasp path is clear". Writes
+  as ``plan_shelf_search``) scored by "the target's grasp path is clear", two moves
+  ahead when no single move clears it (a third object moved to make room). Writes
   ``plan`` (one move, ``Move.as_dict``, or none), ``plan_gain`` (the fraction of
   the objects in the path the move takes out) and ``target_clear`` (true when
   nothing stands in the path: nothing to plan). FAILS with ``target not seen``,
@@ -53,7 +54,7 @@ class PlanTargetClearanceParams:
     reads=("belief",),
     writes=("plan", "plan_gain", "target_clear"),
     doc="Plan the move that clears the seen target's grasp path most (the search planner's "
-        "moves).",
+        "moves; two moves ahead, a third object first, when no single move clears it).",
 )
 class PlanTargetClearance(Node):
     def __init__(self, name: str, ctx: Any, **params: Any) -> None:

@@ -31,3 +31,17 @@ def test_seed_1_fetches_the_target_to_the_tray():
     moves = sum(summary["primitives"][s]["executions"]
                 for s in ("relocate", "push", "remove", "replace"))
     assert m["target_seen"] == 1 and 0 <= m["moves_when_seen"] < moves
+
+
+@pytest.mark.sim
+@pytest.mark.slow
+def test_seed_6_moves_a_third_object_to_make_room_then_fetches():
+    # The target by the -Y wall behind a box too wide to grasp, a graspable box where that
+    # one has to be pushed: one move alone (the push) cannot clear the hand's path, so
+    # the clearing moves another object first (two moves ahead), then pushes.
+    summary = run_tree("fetch", seed=6)
+    m = summary["metrics"]
+    assert summary["status"] == "success", summary["reason"]
+    assert m["target_fetched"] == 1 and m["target_on_tray"] is True
+    assert m["dropped_objects"] == 0 and m["knocked_over"] == 0
+    assert m["clearance_plans"] >= 2  # the third object's move, then the push(es)

@@ -1,0 +1,108 @@
+"""Clearing the seen target's grasp path (plan_clearance) on hand-built shelf beliefs:
+two moves ahead when no single move clears it, and a partly hidden target's "out of
+reach" not taken as final. Pure geometry (no pybullet): the camera's free space is the
+slab test from its eye past the boxes."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
+from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
+from bt_clutter.geometry.shelf import segments_hit_boxes
+from bt_clutter.planners.shelf import REMOVE, SearchParams
+from bt_clutter.planners.shelf.clearance import (
+    OUT_OF_REACH,
+    clearance_problem,
+    plan_clearance,
+    predicted_belief,
+    target_blockers,
+)
+from bt_clutter.planners.shelf.settings import WALL
+
+EYE = np.array(CAMERA_EYE)
+Z = SHELF.support_z
+
+
+def box(i: int, x0: float, y0: float, x1: float, y1: float, height: float,
+        target: bool = False) -> ObjectBox:
+    lo, hi = np.array([x0, y0, Z]), np.array([x1, y1, Z + height])
+    return ObjectBox(i, lo, hi, lo, hi, np.array([0.85, 0.1, 0.1] if target else [0.2, 0.3, 0.8]),
+                     100, is_target=target)
+
+
+def belief(objects: list[ObjectBox], target: ObjectBox | None) -> ShelfBelief:
+    """The boxes as perceived, the voxels the camera sees past them free."""
+    lo = np.array([SHELF.front_x, SHELF.center_y - SHELF.half_width, Z])
+    hi = np.array([SHELF.back_x, SHELF.center_y + SHELF.half_width, Z + 0.2])
+    grid = VoxelGrid.from_bounds(lo, hi, 0.01)
+    every = [*objects, *([target] if target is not None else [])]
+    blo, bhi = np.array([o.lo for o in every]), np.array([o.hi for o in every])
+    occupied = grid.in_boxes(blo, bhi)
+    free = ~segments_hit_boxes(EYE, grid.centers(), blo, bhi).any(axis=1) & ~occupied
+    return ShelfBelief(0.0, np.array([0, 0, 1.0, -Z]), Z, lo, hi, EYE, list(objects), target,
+                       VoxelBelief(grid, free, occupied))
+
+
+PARAMS = SearchParams.of(k_v=30, tray_slots=1)
+# The target by the -Y wall behind a box too wide to grasp; a graspable box stands where
+# that one would have to be pushed to clear the hand's path (its housing is 21 cm wide).
+TARGET_BOX = box(-1, 0.625, -0.27, 0.665, -0.215, 0.096, target=True)
+WIDE = box(0, 0.516, -0.281, 0.605, -0.192, 0.137)
+THIRD = box(1, 0.519, -0.10, 0.584, -0.036, 0.166)
+
+
+def test_a_third_object_is_moved_when_no_single_move_clears_the_path():
+    start = belief([WIDE, THIRD], TARGET_BOX)
+    first = plan_clearance(start, PARAMS, np.random.default_rng(0))
+    assert not first.exhausted, first.reason
+    (move,) = first.moves
+    assert move.object == THIRD.id  # not the wide one: no push of it alone clears the path
+    # On the belief the planner predicts after that move, a push of the wide box clears
+    # the target's path entirely.
+    rng = np.random.default_rng(0)
+    problem = clearance_problem(start, PARAMS, rng)
+    d = next(d for d in problem.dest.of_object[1] if problem.move(int(d)).dest_lo == move.dest_lo)
+    after = predicted_belief(start, problem, int(d))
+    slots = PARAMS.updated(tray_slots=PARAMS.tray.tray_slots - int(move.kind == REMOVE))
+    second = plan_clearance(after, slots, np.random.default_rng(1))
+    (push,) = second.moves
+    assert push.object == WIDE.id and push.kind == "push"
+    assert second.gain == 1.0  # the one object in the path is out of it
+
+
+def test_without_the_third_object_one_push_clears():
+    plan = plan_clearance(belief([WIDE], TARGET_BOX), PARAMS, np.random.default_rng(0))
+    (push,) = plan.moves
+    assert push.object == WIDE.id and plan.gain == 1.0
+
+
+def test_the_predicted_belief_after_a_remove():
+    start = belief([WIDE, THIRD], TARGET_BOX)
+    problem = clearance_problem(start, PARAMS, np.random.default_rng(0))
+    d = next(int(d) for d in problem.dest.of_object[1] if problem.dest.kind[d] == REMOVE)
+    after = predicted_belief(start, problem, d)
+    assert [o.id for o in after.objects] == [WIDE.id]
+    assert after.target is start.target
+    assert after.voxels is not None and start.voxels is not None
+    grid = after.voxels.grid
+    inside = grid.in_boxes(THIRD.lo + 0.011, THIRD.hi - 0.011)
+    assert after.voxels.free[inside].all() and not start.voxels.free[inside].any()
+    # What only the removed box hid is predicted seen; what the wide box hides is not.
+    behind_wide = grid.in_boxes(np.array([0.69, -0.26, Z + 0.02]), np.array([0.72, -0.23, Z + 0.1]))
+    assert not after.voxels.free[behind_wide].any()
+
+
+def test_a_partly_hidden_target_out_of_reach_is_uncovered_first():
+    # Seen only as a sliver deep by the wall (what perception makes of a side face behind
+    # a box): its path meets the wall as perceived, but something hides the rest of it.
+    sliver = box(-1, 0.70, -0.335, 0.74, -0.325, 0.096, target=True)
+    front = box(0, 0.52, -0.26, 0.585, -0.20, 0.166)
+    hidden = belief([front], sliver)
+    problem = clearance_problem(hidden, PARAMS, np.random.default_rng(0))
+    assert problem.hidden_by[-1] != 0 and target_blockers(problem) & int(WALL)
+    plan = plan_clearance(hidden, PARAMS, np.random.default_rng(0))
+    assert not plan.exhausted and [m.object for m in plan.moves] == [front.id]
+    # Seen whole and still out of reach: final.
+    seen = belief([box(0, 0.52, -0.10, 0.585, -0.04, 0.166)], sliver)
+    assert plan_clearance(seen, PARAMS, np.random.default_rng(0)).reason == OUT_OF_REACH
