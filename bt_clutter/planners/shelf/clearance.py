@@ -21,11 +21,12 @@ third object stands where it would have to go), the plan looks **two moves
 ahead**: for each valid move of a third object (one out of the target's path:
 a remove to the tray, else its places farthest from the target), it predicts
 the belief after that move (:func:`predicted_belief`: the object at its
-destination, the space it filled known free) and plans the clearing move there;
+destination, the space it filled and the shadow only it cast seen free) and plans the clearing move there;
 the third object's move is taken when the pair leaves fewer objects in the path
 than any single move (or as many, with clearly less of the footprint), so that
 the next step, observing afresh, makes the clearing move. Only then, as before,
-a push against a side wall.
+a push against a side wall; and when nothing at all moves, places that may wall
+another object in (never the target), from twice the candidates.
 
     plan = plan_clearance(belief, SearchParams.of(k_t=200), rng)
     plan.moves        # () once the path is clear (plan.gain == 1.0)
@@ -171,6 +172,14 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams,
         alt = _best_move(bold, blockers)
         if alt is not None and (best is None or alt[0][0] < best[0][0]):
             best, chosen = alt, bold
+    if best is None and params.placement.keep_others_movable:
+        # Last: places that may wall another object in (the target never: no place goes
+        # into its path or hides it), from more candidates (valid places are rare there).
+        loose = params.updated(
+            keep_pushes_reversible=False, keep_others_movable=False,
+            candidates_per_destination=2 * params.placement.candidates_per_destination)
+        relaxed = clearance_problem(belief, loose, rng)
+        best, chosen = _best_move(relaxed, blockers), relaxed
     if best is None:
         names = ", ".join(f"object {problem.objects[i].id}" for i in in_path)
         return done((), 0.0, f"{NO_MOVES}: nothing moves {names} out of the target's path")
