@@ -9,7 +9,7 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
-from bt_clutter.geometry.shelf import segments_hit_boxes
+from bt_clutter.geometry.shelf import box_rects, rects_overlap, segments_hit_boxes
 from bt_clutter.planners.shelf import REMOVE, SearchParams
 from bt_clutter.planners.shelf.clearance import (
     OUT_OF_REACH,
@@ -106,3 +106,22 @@ def test_a_partly_hidden_target_out_of_reach_is_uncovered_first():
     # Seen whole and still out of reach: final.
     seen = belief([box(0, 0.52, -0.10, 0.585, -0.04, 0.166)], sliver)
     assert plan_clearance(seen, PARAMS, np.random.default_rng(0)).reason == OUT_OF_REACH
+
+
+def test_when_nothing_else_moves_a_place_may_wall_another_object_in():
+    # Every place of the box in front of the target would stand in the path of, or hide,
+    # one of the boxes of the row behind (which the search's placement rules keep clear).
+    target = box(-1, 0.66, -0.025, 0.70, 0.03, 0.096, target=True)
+    row = [box(k + 1, 0.58, y - 0.03, 0.64, y + 0.03, 0.15)
+           for k, y in enumerate((-0.25, -0.12, 0.12, 0.25))]
+    front = box(0, 0.47, -0.03, 0.53, 0.03, 0.15)
+    crowded = belief([front, *row], target)
+    strict = PARAMS.updated(tray_slots=0)
+    assert len(clearance_problem(crowded, strict, np.random.default_rng(0)).dest.of_object[0]) == 0
+    plan = plan_clearance(crowded, strict, np.random.default_rng(0))
+    (move,) = plan.moves
+    assert move.object == front.id and plan.gain > 0
+    # ... but never into the target's path.
+    path = clearance_problem(crowded, strict, np.random.default_rng(0)).access_rects[-1]
+    dest = box_rects(np.asarray(move.dest_lo), np.asarray(move.dest_hi))
+    assert not rects_overlap(dest, path).any()
