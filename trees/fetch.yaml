@@ -9,7 +9,10 @@ doc: |
   of the valid moves of the objects standing in the front hand's path to the
   target (fingers, housing, wrist), the one leaving the fewest there, a remove
   first on ties; an object in the path that cannot be moved now makes what hides
-  or blocks it the next to clear. Each step observes, plans and executes one move,
+  or blocks it the next to clear; when no single move clears it, two moves ahead:
+  a third object moved first to make room (planned on the belief predicted after
+  it); a target seen only in part is uncovered before "out of reach" is final.
+  Each step observes, plans and executes one move,
   for at most $clear_steps steps (the last one finds the path clear); a step with
   no move that helps fails with the planner's reason. Then removes the target ({object: target}) to the holding
   tray with shelf_search.remove, observes, and checks from what the robot senses
@@ -26,7 +29,7 @@ primitives:
   replace: shelf_search.replace
 params:
   max_moves: 10         # the search's moves (executed or attempted) before giving up
-  clear_steps: 5        # clearing steps (observe, plan, one move) before giving up; the
+  clear_steps: 8        # clearing steps (observe, plan, one move) before giving up; the
                         # last one only finds the path clear
   grasp_width: 0.074    # widest perceived box (m) to pick
   fetch_attempts: 2     # removes of the target tried (each after a fresh observation)
