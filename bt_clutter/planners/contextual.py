@@ -96,7 +96,7 @@ from bt_clutter.beliefs.search_state import CellStatus, MoveKey, SearchState
 from bt_clutter.cooccurrence.evidence import Evidence
 
 PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-sc-per-action",
-                             "contextual-mc")
+                             "contextual-mc", "pomcp")  # pomcp: planners/pomcp.py
 CONTEXTUAL: tuple[str, ...] = ("contextual-sc", "contextual-sc-per-action", "contextual-mc")
 # Objects a planner categorizes per search (0: no limit); ``max_categorized`` overrides.
 CATEGORIZE_LIMIT: dict[str, int] = {"contextual-sc": 1}
@@ -414,7 +414,8 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
                 rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
                 max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
                 max_categorized: int = 0, categorize_cost: float = 0.0,
-                refused: frozenset[MoveKey] = frozenset()) -> Decision:
+                refused: frozenset[MoveKey] = frozenset(),
+                pomcp: dict[str, Any] | None = None) -> Decision:
     """One branch of Algorithm 2's decision (the tree's ``plan_search`` node).
 
     ``first``: contextual planners' forced first categorization (before anything
@@ -426,7 +427,8 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     categorized (default: the planner's own limit, :func:`categorize_limit`);
     ``categorize_cost`` is subtracted from categorize gains in the gain branch;
     ``refused`` moves (:meth:`SearchState.move_key`) are never proposed.
-    A decision without actions means the branch does not apply or found nothing."""
+    ``pomcp``: the POMCP peer's settings (:class:`~bt_clutter.planners.pomcp.PomcpSettings`;
+    it plans in the gain branch only). A decision without actions means the branch does not apply or found nothing."""
     if planner not in PLANNERS:
         raise ValueError(f"planner must be one of {PLANNERS}, got {planner!r}")
     if branch not in BRANCHES:
@@ -449,6 +451,10 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
             return done((), 0.0, "none", exhausted=branch == "fallback")
         if rng is None:
             raise ValueError(f"the {planner} planner needs a numpy Generator")
+        if planner == "pomcp":
+            from bt_clutter.planners.pomcp import decide_pomcp, settings_from
+
+            return decide_pomcp(belief, rng, settings_from(pomcp), state.refused)
         if planner == "random":
             return _random_move(state, rng, done)
         cands = [(_with_gain(moves, float(len(order))), float(len(order)))
