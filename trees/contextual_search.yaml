@@ -15,8 +15,9 @@ doc: |
   Planners: contextual-sc (Algorithm 2 with one categorization per search, the
   reading of thesis 4.5 its results point to), contextual-sc-per-action (one
   object per categorize action, no limit per search), contextual-mc
-  (categorize every visible object first), move-only (reveal the most unknown
-  cells), random. A categorization can be charged its time ($time_cost nats
+  (categorize every visible object first), pomcp (pomdp-py's POMCP on the
+  same prior: Gibbs particles, the same actions; $pomcp_simulations simulations
+  per decision), move-only (reveal the most unknown cells), random. A categorization can be charged its time ($time_cost nats
   per second of the categorizer's answer time); 0 is the thesis' comparison.
   To run it on another world, rebind `world:` and the four primitive slots:
   `--world shelf` runs it unchanged on the pybullet shelf with the shelf's
@@ -28,7 +29,7 @@ primitives:
   remove: contextual_grid.remove
   replace: contextual_grid.replace
 params:
-  planner: contextual-sc  # contextual-sc | contextual-sc-per-action | contextual-mc | move-only | random
+  planner: contextual-sc  # contextual-sc | contextual-sc-per-action | contextual-mc | pomcp | move-only | random
   context: default        # the prior the robot believes (a context file or shipped name)
   threshold: 0.5          # P_Y above which the likeliest cell is revealed directly
   max_horizon: 8          # longest horizon tried before the fallback
@@ -36,6 +37,8 @@ params:
   max_categorized: 0      # stop categorizing after this many objects (0: the planner's limit)
   time_cost: 0.0          # nats of H(Y) a second of categorizer time costs (0: the thesis)
   categorize_seconds: null  # seconds a categorization takes (null: the categorizer's model)
+  pomcp_simulations: 400  # pomcp: POMCP simulations per decision (its decision-time budget)
+  pomcp_particles: 100    # pomcp: Gibbs particles of its root belief
   max_steps: 300          # actions before giving up
 blackboard: {horizon: 1, plan_ready: false, decision_ms: 0.0}
 root:
@@ -79,6 +82,8 @@ root:
                         max_categorized: $max_categorized
                         time_cost: $time_cost
                         categorize_seconds: $categorize_seconds
+                        pomcp_simulations: $pomcp_simulations
+                        pomcp_particles: $pomcp_particles
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}

@@ -15,7 +15,9 @@ Three studies (``--study``):
   ``14 + k % 3`` objects and depth ``1 + (k // 3) % 3`` (70 per depth and per
   object count), every planner on the same worlds and targets. Both readings of
   contextual-SC run: ``contextual-sc`` (one categorization per search) and
-  ``contextual-sc-per-action`` (one object per categorize action);
+  ``contextual-sc-per-action`` (one object per categorize action). ``pomcp``, the
+  POMDP peer (:mod:`bt_clutter.planners.pomcp`), runs ``--pomcp-simulations``
+  per decision; ``--planners ... pomcp-10x`` adds it at ten times as many;
 * ``prior`` — the contextual planners believing the wrong prior
   (``trees/contexts/swapped.yaml``) on the first ``--prior-searches`` of
   those worlds, against move-only and the right prior;
@@ -50,12 +52,21 @@ from bt_clutter.experiments.backends import Backend
 from bt_clutter.experiments.engine import Experiment, Job, run_sweep
 from bt_clutter.experiments.results import Results
 
-PLANNERS = ("random", "move-only", "contextual-sc", "contextual-sc-per-action", "contextual-mc")
+PLANNERS = ("random", "move-only", "contextual-sc", "contextual-sc-per-action", "contextual-mc",
+            "pomcp", "pomcp-10x")
+# The thesis study's planners by default (pomcp-10x, ten times pomcp's simulations, on demand).
+DEFAULT_PLANNERS = PLANNERS[:-1]
 LABELS = {"random": "Random", "move-only": "Move-only", "contextual-sc": "Contextual-SC",
-          "contextual-sc-per-action": "Contextual-SC per action", "contextual-mc": "Contextual-MC"}
+          "contextual-sc-per-action": "Contextual-SC per action", "contextual-mc": "Contextual-MC",
+          "pomcp": "POMCP", "pomcp-10x": "POMCP 10x"}
 # A planner's seed stream is its place in this list: planners added later go at the end, so
 # the planners before keep their seeds (and their searches) from one version to the next.
-SEED_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc", "contextual-sc-per-action")
+SEED_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc", "contextual-sc-per-action",
+              "pomcp", "pomcp-10x")
+# POMCP's simulations per decision in the experiment: calibrated so that its mean decision
+# time matches contextual-MC's on the 4x5 worlds (docs/results/contextual-pomcp.md); the
+# pomcp-10x row runs ten times as many.
+POMCP_SIMULATIONS = 400
 STUDIES = ("thesis", "prior", "scaling")
 # Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
 THESIS_TABLE_4_1 = {
@@ -92,6 +103,7 @@ class Search:
     target_outcome: bool = False
     max_categorized: int = 0  # > 0: override the planner's categorization limit
     max_steps: int = RANDOM_MAX_STEPS
+    pomcp_simulations: int = POMCP_SIMULATIONS  # pomcp's budget (pomcp-10x: ten times it)
 
     @property
     def world_seed(self) -> int:
@@ -121,23 +133,32 @@ class Search:
             suffix += f"-world-{self.world_context}"
         if self.max_categorized:
             suffix += f"-cat{self.max_categorized}"
+        params: dict[str, Any] = {
+            "planner": self.planner, "context": self.planner_context,
+            "threshold": self.threshold, "max_horizon": self.max_horizon,
+            "target_outcome": self.target_outcome, "max_steps": self.max_steps,
+            "max_categorized": self.max_categorized}
+        labels: dict[str, Any] = {}
+        if self.planner.startswith("pomcp"):
+            sims = self.pomcp_simulations * (10 if self.planner == "pomcp-10x" else 1)
+            params.update(planner="pomcp", pomcp_simulations=sims)
+            labels["pomcp_simulations"] = sims
+            if self.pomcp_simulations != POMCP_SIMULATIONS:
+                suffix += f"-sims{sims}"
         return Job(
             f"{self.study}-{self.rows}x{self.cols}-k{self.index}-{self.planner}{suffix}",
             seed=self.planner_seed, tree="contextual_search",
             scene={"context": self.world_context, "rows": self.rows, "cols": self.cols,
                    "objects": objects, "depth": self.depth, "seed": self.world_seed,
                    "categorizer": self.categorizer},
-            params={"planner": self.planner, "context": self.planner_context,
-                    "threshold": self.threshold, "max_horizon": self.max_horizon,
-                    "target_outcome": self.target_outcome, "max_steps": self.max_steps,
-                    "max_categorized": self.max_categorized},
+            params=params,
             world_params={"context": self.world_context},
             labels={"study": self.study, "index": self.index, "planner": self.planner,
                     "rows": self.rows, "cols": self.cols, "objects": self.objects,
                     "depth": self.depth, "planner_context": self.planner_context,
                     "world_context": self.world_context,
                     "categorizer": self.categorizer, "max_categorized": self.max_categorized,
-                    "world_seed": self.world_seed})
+                    "world_seed": self.world_seed, **labels})
 
 
 @lru_cache(maxsize=8)
@@ -194,10 +215,12 @@ def episode(job: Job) -> dict[str, Any]:
 
 
 def thesis_searches(n: int, seed: int, categorizer: str = "oracle", context: str = "default",
-                    planners: Sequence[str] = PLANNERS) -> list[Search]:
+                    planners: Sequence[str] = DEFAULT_PLANNERS,
+                    pomcp_simulations: int = POMCP_SIMULATIONS) -> list[Search]:
     """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3."""
     return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
-                   categorizer=categorizer, world_context=context, planner_context=context)
+                   categorizer=categorizer, world_context=context, planner_context=context,
+                   pomcp_simulations=pomcp_simulations)
             for k in range(n) for p in planners]
 
 
@@ -243,7 +266,7 @@ EXPERIMENT = Experiment("contextual", episode=episode, report=report, label="sea
 def study_searches(study: str, args: argparse.Namespace) -> list[Search]:
     if study == "thesis":
         return thesis_searches(args.searches, args.seed, args.categorizer, args.context,
-                               args.planners or PLANNERS)
+                               args.planners or DEFAULT_PLANNERS, args.pomcp_simulations)
     if study == "prior":
         return prior_searches(min(args.prior_searches, args.searches), args.seed)
     return scaling_searches(args.scaling_searches, args.seed)
@@ -269,7 +292,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="thesis study: the context worlds are sampled from and planners "
                         "believe (default; thesis-levels: 4 / 1 / 0.25)")
     parser.add_argument("--planners", nargs="+", default=None, choices=PLANNERS,
-                        help="thesis study: only these planners (default: all)")
+                        help="thesis study: only these planners (default: all but pomcp-10x)")
+    parser.add_argument("--pomcp-simulations", type=int, default=POMCP_SIMULATIONS,
+                        help=f"POMCP simulations per decision (default {POMCP_SIMULATIONS}, "
+                        "calibrated to contextual-MC's decision time; pomcp-10x: ten times)")
     parser.add_argument("--searches", type=int, default=None,
                         help="searches per planner in the thesis study (default 210; shelf: "
                         "scenes per planner, default 50)")

@@ -132,9 +132,10 @@ def _plt() -> Any:
 
 
 COLORS = {"random": "#9467bd", "move-only": "#1f77b4", "contextual-sc": "#ff7f0e",
-          "contextual-sc-per-action": "#ffbb78", "contextual-mc": "#2ca02c"}
+          "contextual-sc-per-action": "#ffbb78", "contextual-mc": "#2ca02c", "pomcp": "#d62728",
+          "pomcp-10x": "#ff9896"}
 MARKERS = {"random": "o", "move-only": "s", "contextual-sc": "D", "contextual-sc-per-action": "d",
-           "contextual-mc": "^"}
+           "contextual-mc": "^", "pomcp": "v", "pomcp-10x": "<"}
 
 
 def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
@@ -264,6 +265,77 @@ def plot_scaling(table: Sequence[dict[str, Any]], path: Path) -> Path:
 # --- report -----------------------------------------------------------------------
 
 
+def pomcp_table(rows: Sequence[dict[str, Any]], reference: str = "contextual-mc"
+                ) -> list[dict[str, Any]]:
+    """Each POMCP row against ``reference`` on the same worlds: moves, found, decision time,
+    and the paired t-test of moves (POMCP minus the reference)."""
+    out = []
+    ref = select(rows, planner=reference)
+    for p in ("pomcp", "pomcp-10x"):
+        rs = select(rows, planner=p)
+        if not rs or not ref:
+            continue
+        idx = {r["index"] for r in rs}
+        mine = [r for r in ref if r["index"] in idx]
+        t = paired(mine, rs)
+        sims = sorted({int(r.get("pomcp_simulations", 0)) for r in rs})
+        row = {"planner": p, "n": len(rs), "simulations": sims,
+               "reference_moves": float(np.mean(_num(mine, "moves"))),
+               "reference_found": sum(int(r["found"]) for r in mine),
+               "reference_decision_ms": float(np.mean(_num(mine, "decision_ms"))),
+               "reference_max_ms": float(np.max(_num(mine, "max_decision_ms"))),
+               "moves": float(np.mean(_num(rs, "moves"))),
+               "moves_median": float(np.median(_num(rs, "moves"))),
+               "found": sum(int(r["found"]) for r in rs),
+               "decision_ms": float(np.mean(_num(rs, "decision_ms"))),
+               "max_ms": float(np.max(_num(rs, "max_decision_ms"))),
+               "categorize_actions": float(np.mean(_num(rs, "categorize_actions"))),
+               "categorized_objects": float(np.mean(_num(rs, "categorized_objects"))),
+               "diff": t.mean_diff, "p": t.pvalue}
+        for d in (1, 2, 3):
+            a = [r for r in select(mine, depth=d)]
+            b = select(rs, depth=d)
+            row[f"depth{d}"] = (float(np.mean(_num(a, "moves"))) if a else math.nan,
+                                float(np.mean(_num(b, "moves"))) if b else math.nan)
+        out.append(row)
+    return out
+
+
+def pomcp_section(rows: Sequence[dict[str, Any]]) -> list[str]:
+    """The POMDP peer against contextual-MC (Markdown lines; none without POMCP rows)."""
+    from bt_clutter.experiments.stats import fmt_number, markdown_table
+
+    tab = pomcp_table(rows)
+    if not tab:
+        return []
+    lines = ["## POMCP (pomdp-py) vs Contextual-MC on the same worlds", "",
+             "POMCP plans on Gibbs particles of the same prior with the same actions and "
+             "observations (`bt_clutter/planners/pomcp.py`); its budget is a number of "
+             "simulations per decision. Found: the target seen within the tree's step cap "
+             "(`max_steps`). Decision time: the mean over a search's decisions, averaged "
+             "over searches; max: the longest single decision. Paired t-test of moves per "
+             "world (POMCP minus MC).", ""]
+    lines.append(markdown_table(
+        ["planner", "simulations / decision", "n", "found", "moves mean", "median",
+         "MC moves", "MC found", "diff (POMCP - MC)", "p", "ms / decision", "max ms",
+         "MC ms / decision", "MC max ms", "categorize actions", "objects categorized"],
+        [[LABELS[t["planner"]], ", ".join(str(s) for s in t["simulations"]), t["n"],
+          f"{t['found']}/{t['n']}", fmt_number(t["moves"]), fmt_number(t["moves_median"], 1),
+          fmt_number(t["reference_moves"]), f"{t['reference_found']}/{t['n']}",
+          fmt_number(t["diff"]), fmt_p(t["p"]), fmt_number(t["decision_ms"], 0),
+          fmt_number(t["max_ms"], 0), fmt_number(t["reference_decision_ms"], 0),
+          fmt_number(t["reference_max_ms"], 0), fmt_number(t["categorize_actions"]),
+          fmt_number(t["categorized_objects"])] for t in tab]))
+    lines += ["", "Mean moves by target depth (MC / POMCP):", ""]
+    lines.append(markdown_table(
+        ["planner", "depth 1", "depth 2", "depth 3"],
+        [[LABELS[t["planner"]], *[f"{fmt_number(t[f'depth{d}'][0])} / "
+                                  f"{fmt_number(t[f'depth{d}'][1])}" for d in (1, 2, 3)]]
+         for t in tab]))
+    lines.append("")
+    return lines
+
+
 def fmt_p(p: Any) -> str:
     """A p-value with two significant digits (tiny ones too, to compare with Table 4.1)."""
     if p is None or isinstance(p, str) or not math.isfinite(float(p)):
@@ -346,6 +418,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
                                                          for c in conds],
                                              fmt_number(d["all_diff"])] for d in tab41]))
         lines += ["", "![Fig 4.6](fig4_6.png)", "", "![Fig 4.7](fig4_7.png)", ""]
+        lines += pomcp_section(thesis)
     if prior:
         plot_prior(thesis, prior, out / "prior.png")
         idx = {r["index"] for r in prior}

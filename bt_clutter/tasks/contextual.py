@@ -112,7 +112,8 @@ class PlanSearchParams:
     """Parameters of ``plan_search``."""
 
     planner: str = param("contextual-sc", doc="random, move-only, contextual-sc (one "
-                         "categorization per search), contextual-sc-per-action or contextual-mc",
+                         "categorization per search), contextual-sc-per-action, contextual-mc "
+                         "or pomcp (pomdp-py's POMCP on the same prior, gain branch only)",
                          choices=PLANNERS)
     branch: str = param("gain", doc="first, threshold, gain or fallback (Algorithm 2)",
                         choices=BRANCHES)
@@ -129,6 +130,10 @@ class PlanSearchParams:
     categorize_seconds: float | None = param(None, doc="seconds one categorization takes "
                                              "(null: the expected answer time of the "
                                              "categorize slot's model)", minimum=0.0, unit="s")
+    pomcp_simulations: int = param(400, doc="pomcp: POMCP simulations per decision (the "
+                                   "decision-time budget; a count, so runs are deterministic)",
+                                   minimum=1)
+    pomcp_particles: int = param(100, doc="pomcp: Gibbs particles of the root belief", minimum=1)
 
 
 @register_node(
@@ -153,7 +158,9 @@ class PlanSearch(Node):
                         threshold=o.threshold, max_horizon=o.max_horizon,
                         target_outcome=o.target_outcome, max_categorized=o.max_categorized,
                         categorize_cost=self._categorize_cost(o),
-                        refused=self._refused(belief))
+                        refused=self._refused(belief),
+                        pomcp={"simulations": o.pomcp_simulations,
+                               "particles": o.pomcp_particles})
         self._count(d, horizon)
         action = d.action
         if action is None:
