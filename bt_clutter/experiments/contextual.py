@@ -66,7 +66,7 @@ SEED_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc", "contextu
 # POMCP's simulations per decision in the experiment: calibrated so that its mean decision
 # time matches contextual-MC's on the 4x5 worlds (docs/results/contextual-pomcp.md); the
 # pomcp-10x row runs ten times as many.
-POMCP_SIMULATIONS = 400
+POMCP_SIMULATIONS = 100
 STUDIES = ("thesis", "prior", "scaling")
 # Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
 THESIS_TABLE_4_1 = {

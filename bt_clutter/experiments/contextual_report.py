@@ -158,7 +158,7 @@ def plot_fig_4_6(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     axes[0].legend()
     axes[0].set_title("(a) by target depth")
     axes[1].set_title("(b) by number of objects")
-    n = len(select(rows, planner="move-only"))
+    n = max(len(select(rows, planner=p)) for p in present(rows))
     fig.suptitle(f"Fig. 4.6 reproduced: 4x5 grid, 5 categories, {n} searches per planner "
                  "(mean ± s.e.; random capped at its step limit)")
     return save_figure(fig, path, 110)
@@ -360,7 +360,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
     if thesis:
         plot_fig_4_6(thesis, out / "fig4_6.png")
         plot_fig_4_7(thesis, out / "fig4_7.png")
-        n = len(select(thesis, planner="move-only"))
+        n = max(len(select(thesis, planner=p)) for p in present(thesis))
         contexts = sorted({str(r.get("world_context", "default")) for r in thesis})
         lines += [f"## Fig. 4.6 / 4.7: {n} searches per planner, 4x5 grid, 14-16 objects, "
                   f"context {', '.join(contexts)}", "",
@@ -371,7 +371,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
             tab = by_condition(thesis, key, values)
             lines.append(markdown_table(
                 [name, "n", *[LABELS[p] for p in present(thesis)]],
-                [[d[key], d["move-only_n"],
+                [[d[key], max(d[f"{p}_n"] for p in present(thesis)),
                   *[f"{fmt_number(d[f'{p}_mean'])} / {fmt_number(d[f'{p}_median'], 1)}"
                     for p in present(thesis)]] for d in tab]))
             lines.append("")

@@ -57,9 +57,9 @@ KIND_CODES = {"relocate": pw.RELOCATE, "remove": pw.REMOVE, "replace": pw.REPLAC
 class PomcpSettings:
     """POMCP's knobs (``plan_search``'s ``pomcp_*`` parameters)."""
 
-    simulations: int = 400  # POMCP simulations per decision: the decision-time budget
-    particles: int = 100  # Gibbs particles of the root belief
-    burn_in: int = 30  # Gibbs sweeps per particle chain
+    simulations: int = 100  # POMCP simulations per decision: the decision-time budget
+    particles: int = 64  # Gibbs particles of the root belief
+    burn_in: int = 20  # Gibbs sweeps per particle chain
     max_depth: int = 20  # simulation horizon (actions)
     discount: float = 0.95
     exploration: float = 4.0  # UCB1 constant, in moves (rewards are -1 per move)
@@ -137,20 +137,26 @@ class _Policy(pomdp_py.RolloutPolicy):
     def __init__(self, grid: pw.Grid, rng: random.Random) -> None:
         self.grid = grid
         self.rng = rng
-        self._cache: dict[tuple[object, ...], list[PAction]] = {}
+        # valid actions and rollout choices per situation (they read only what the robot knows)
+        self._cache: dict[tuple[object, ...], tuple[list[PAction], list[PAction]]] = {}
 
-    def get_all_actions(self, state: PState | None = None, history: Any = None) -> list[PAction]:
-        assert state is not None
-        s = state.sim
-        key = (s.at, s.held, s.known, s.cats, s.found)  # what the robot knows (and where)
+    def _entry(self, s: pw.Sim) -> tuple[list[PAction], list[PAction]]:
+        key = (s.at, s.held, s.known, s.cats, s.found)  # a superset of what actions read
         hit = self._cache.get(key)
         if hit is None:
-            hit = [PAction(a) for a in pw.actions(self.grid, s)]
+            valid = pw.actions(self.grid, s)
+            hit = ([PAction(a) for a in valid],
+                   [PAction(a) for a in pw.rollout_moves(self.grid, s, valid)])
             self._cache[key] = hit
         return hit
 
+    def get_all_actions(self, state: PState | None = None, history: Any = None) -> list[PAction]:
+        assert state is not None
+        return self._entry(state.sim)[0]
+
     def rollout(self, state: PState, history: Any = None) -> PAction:
-        return PAction(pw.rollout_action(self.grid, state.sim, self.rng))
+        ties = self._entry(state.sim)[1]
+        return ties[self.rng.randrange(len(ties))] if len(ties) > 1 else ties[0]
 
 
 def grid_of(state: SearchState, categorize_cost: float = 0.1,

@@ -102,32 +102,34 @@ def unknown_behind(g: Grid, s: Sim, cell: int) -> int:
     return n
 
 
-def _column_unknown(g: Grid, s: Sim, cell: int) -> int:
-    return sum(1 for i in g.columns[cell % g.cols] if not (s.known >> i) & 1)
+def column_unknown(g: Grid, s: Sim) -> list[int]:
+    """Unknown cells per column (what a destination in that column hides)."""
+    return [sum(1 for i in col if not (s.known >> i) & 1) for col in g.columns]
 
 
 def _allowed(g: Grid, kind: int, obj: int, src: int, dst: int) -> bool:
     return not g.refused or (kind, obj, src, dst) not in g.refused
 
 
-def _destination(g: Grid, s: Sim, free: list[int], col: int, obj: int, src: int,
+def _destination(g: Grid, free: list[int], unknown: list[int], col: int, obj: int, src: int,
                  kind: int) -> int | None:
     """The rule's destination: fewest unknown cells in its column, then deepest, then index."""
     best: tuple[int, int, int] | None = None
+    cols = g.cols
     for d in free:
-        if d % g.cols == col or not _allowed(g, kind, obj, src, d):
+        if d % cols == col or not _allowed(g, kind, obj, src, d):
             continue
-        k = (_column_unknown(g, s, d), -(d // g.cols), d)
+        k = (unknown[d % cols], -(d // cols), d)
         if best is None or k < best:
             best = k
     return None if best is None else best[2]
 
 
-def move_out(g: Grid, s: Sim, src: int, free: list[int]) -> Act | None:
+def move_out(g: Grid, s: Sim, src: int, free: list[int], unknown: list[int]) -> Act | None:
     """The planners' move of the object at ``src`` out of its column (refusals left out)."""
     obj = s.at[src]
-    d = _destination(g, s, free, src % g.cols, obj, src, RELOCATE)
-    if d is not None and _column_unknown(g, s, d) == 0:
+    d = _destination(g, free, unknown, src % g.cols, obj, src, RELOCATE)
+    if d is not None and unknown[d % g.cols] == 0:
         return (RELOCATE, src, d)
     if s.held < 0 and _allowed(g, REMOVE, obj, src, -1):
         return (REMOVE, src, -1)
@@ -145,12 +147,13 @@ def actions(g: Grid, s: Sim) -> list[Act]:
     out += [(CATEGORIZE, i, -1) for i in uncategorized]
     if len(uncategorized) > 1:
         out.append((CATEGORIZE_ALL, -1, -1))
+    unknown = column_unknown(g, s)
     for i in objs:
-        a = move_out(g, s, i, free)
+        a = move_out(g, s, i, free, unknown)
         if a is not None:
             out.append(a)
     if s.held >= 0:
-        d = _destination(g, s, free, -1, s.held, -1, REPLACE)
+        d = _destination(g, free, unknown, -1, s.held, -1, REPLACE)
         if d is not None:
             out.append((REPLACE, d, -1))
     return out or [(STOP, -1, -1)]
@@ -207,13 +210,18 @@ def step(g: Grid, s: Sim, a: Act) -> tuple[Sim, tuple[int, ...], float]:
     return Sim(tuple(at), held, known, s.cats, s.x, s.target, found), tuple(seen), -1.0
 
 
-def rollout_action(g: Grid, s: Sim, rng: random.Random) -> Act:
-    """The rollout policy: move-only (the move revealing the most unknown cells, ties at
-    random; a random move when none reveals anything). Never categorizes."""
-    moves = [a for a in actions(g, s) if a[0] in (RELOCATE, REMOVE, REPLACE)]
+def rollout_moves(g: Grid, s: Sim, valid: list[Act]) -> list[Act]:
+    """The rollout policy's choices among ``valid``: move-only's (the moves revealing the
+    most unknown cells; every move when none reveals anything). Never categorizes."""
+    moves = [a for a in valid if a[0] in (RELOCATE, REMOVE, REPLACE)]
     if not moves:
-        return (STOP, -1, -1)
+        return [(STOP, -1, -1)]
     scored = [(unknown_behind(g, s, a[1]) if a[0] != REPLACE else 0, a) for a in moves]
     top = max(v for v, _ in scored)
-    ties = [a for v, a in scored if v == top]
+    return [a for v, a in scored if v == top]
+
+
+def rollout_action(g: Grid, s: Sim, rng: random.Random) -> Act:
+    """One rollout step: a uniform choice among :func:`rollout_moves`."""
+    ties = rollout_moves(g, s, actions(g, s))
     return ties[rng.randrange(len(ties))] if len(ties) > 1 else ties[0]
