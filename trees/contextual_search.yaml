@@ -37,7 +37,7 @@ params:
   max_categorized: 0      # stop categorizing after this many objects (0: the planner's limit)
   time_cost: 0.0          # nats of H(Y) a second of categorizer time costs (0: the thesis)
   categorize_seconds: null  # seconds a categorization takes (null: the categorizer's model)
-  pomcp_simulations: 100  # pomcp: POMCP simulations per decision (its decision-time budget)
+  pomcp_simulations: 50   # pomcp: POMCP simulations per decision (its decision-time budget)
   pomcp_particles: 64     # pomcp: Gibbs particles of its root belief
   max_steps: 300          # actions before giving up
 blackboard: {horizon: 1, plan_ready: false, decision_ms: 0.0}

@@ -66,7 +66,7 @@ SEED_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc", "contextu
 # POMCP's simulations per decision in the experiment: calibrated so that its mean decision
 # time matches contextual-MC's on the 4x5 worlds (docs/results/contextual-pomcp.md); the
 # pomcp-10x row runs ten times as many.
-POMCP_SIMULATIONS = 100
+POMCP_SIMULATIONS = 50
 STUDIES = ("thesis", "prior", "scaling")
 # Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
 THESIS_TABLE_4_1 = {
@@ -216,12 +216,15 @@ def episode(job: Job) -> dict[str, Any]:
 
 def thesis_searches(n: int, seed: int, categorizer: str = "oracle", context: str = "default",
                     planners: Sequence[str] = DEFAULT_PLANNERS,
-                    pomcp_simulations: int = POMCP_SIMULATIONS) -> list[Search]:
-    """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3."""
+                    pomcp_simulations: int = POMCP_SIMULATIONS,
+                    pomcp_10x_searches: int | None = None) -> list[Search]:
+    """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3
+    (pomcp-10x: the first ``pomcp_10x_searches`` worlds only, when given)."""
+    limit = n if pomcp_10x_searches is None else min(n, pomcp_10x_searches)
     return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
                    categorizer=categorizer, world_context=context, planner_context=context,
                    pomcp_simulations=pomcp_simulations)
-            for k in range(n) for p in planners]
+            for k in range(n) for p in planners if p != "pomcp-10x" or k < limit]
 
 
 def prior_searches(n: int, seed: int) -> list[Search]:
@@ -266,7 +269,8 @@ EXPERIMENT = Experiment("contextual", episode=episode, report=report, label="sea
 def study_searches(study: str, args: argparse.Namespace) -> list[Search]:
     if study == "thesis":
         return thesis_searches(args.searches, args.seed, args.categorizer, args.context,
-                               args.planners or DEFAULT_PLANNERS, args.pomcp_simulations)
+                               args.planners or DEFAULT_PLANNERS, args.pomcp_simulations,
+                               args.pomcp_10x_searches)
     if study == "prior":
         return prior_searches(min(args.prior_searches, args.searches), args.seed)
     return scaling_searches(args.scaling_searches, args.seed)
@@ -296,6 +300,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--pomcp-simulations", type=int, default=POMCP_SIMULATIONS,
                         help=f"POMCP simulations per decision (default {POMCP_SIMULATIONS}, "
                         "calibrated to contextual-MC's decision time; pomcp-10x: ten times)")
+    parser.add_argument("--pomcp-10x-searches", type=int, default=None,
+                        help="pomcp-10x on the first N worlds only (default: all; it takes "
+                        "about ten times pomcp's time)")
     parser.add_argument("--searches", type=int, default=None,
                         help="searches per planner in the thesis study (default 210; shelf: "
                         "scenes per planner, default 50)")
@@ -323,7 +330,9 @@ def main(args: argparse.Namespace) -> int:
     searches = [s for study in studies for s in study_searches(study, args)]
     config = {"studies": studies, "searches": args.searches,
               "prior_searches": args.prior_searches, "scaling_searches": args.scaling_searches,
-              "categorizer": args.categorizer, "seed": args.seed, "context": args.context}
+              "categorizer": args.categorizer, "seed": args.seed, "context": args.context,
+              "pomcp_simulations": args.pomcp_simulations,
+              "pomcp_10x_searches": args.pomcp_10x_searches}
     return engine.main_from(args, EXPERIMENT, [s.job for s in searches], args.out, config,
                             "contextual.md, searches.csv and figures")
 

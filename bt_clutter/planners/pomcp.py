@@ -57,7 +57,7 @@ KIND_CODES = {"relocate": pw.RELOCATE, "remove": pw.REMOVE, "replace": pw.REPLAC
 class PomcpSettings:
     """POMCP's knobs (``plan_search``'s ``pomcp_*`` parameters)."""
 
-    simulations: int = 100  # POMCP simulations per decision: the decision-time budget
+    simulations: int = 50  # POMCP simulations per decision: the decision-time budget
     particles: int = 64  # Gibbs particles of the root belief
     burn_in: int = 20  # Gibbs sweeps per particle chain
     max_depth: int = 20  # simulation horizon (actions)
@@ -70,7 +70,7 @@ class PomcpSettings:
             raise ValueError(f"POMCP settings out of range: {self}")
 
 
-class PState(pomdp_py.State):
+class PState(pomdp_py.State):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
     """A :class:`~bt_clutter.planners.pomcp_world.Sim` with the step that made it."""
 
     def __init__(self, sim: pw.Sim, obs: tuple[int, ...] = (), reward: float = 0.0) -> None:
@@ -89,7 +89,7 @@ class PState(pomdp_py.State):
         return self  # immutable: pomdp-py deep-copies the root belief
 
 
-class PAction(pomdp_py.Action):
+class PAction(pomdp_py.Action):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
     def __init__(self, act: pw.Act) -> None:
         self.act = act
 
@@ -103,7 +103,7 @@ class PAction(pomdp_py.Action):
         return f"PAction{self.act}"
 
 
-class PObservation(pomdp_py.Observation):
+class PObservation(pomdp_py.Observation):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
     def __init__(self, seen: tuple[int, ...]) -> None:
         self.seen = seen
 
@@ -114,7 +114,7 @@ class PObservation(pomdp_py.Observation):
         return isinstance(other, PObservation) and self.seen == other.seen
 
 
-class _Transition(pomdp_py.TransitionModel):
+class _Transition(pomdp_py.TransitionModel):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
     def __init__(self, grid: pw.Grid) -> None:
         self.grid = grid
 
@@ -123,17 +123,17 @@ class _Transition(pomdp_py.TransitionModel):
         return PState(sim, obs, reward)
 
 
-class _Observation(pomdp_py.ObservationModel):
+class _Observation(pomdp_py.ObservationModel):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
     def sample(self, next_state: PState, action: PAction) -> PObservation:
         return PObservation(next_state.obs)
 
 
-class _Reward(pomdp_py.RewardModel):
+class _Reward(pomdp_py.RewardModel):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
     def sample(self, state: PState, action: PAction, next_state: PState) -> float:
         return next_state.reward
 
 
-class _Policy(pomdp_py.RolloutPolicy):
+class _Policy(pomdp_py.RolloutPolicy):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
     def __init__(self, grid: pw.Grid, rng: random.Random) -> None:
         self.grid = grid
         self.rng = rng

@@ -130,7 +130,7 @@ class PlanSearchParams:
     categorize_seconds: float | None = param(None, doc="seconds one categorization takes "
                                              "(null: the expected answer time of the "
                                              "categorize slot's model)", minimum=0.0, unit="s")
-    pomcp_simulations: int = param(100, doc="pomcp: POMCP simulations per decision (the "
+    pomcp_simulations: int = param(50, doc="pomcp: POMCP simulations per decision (the "
                                    "decision-time budget; a count, so runs are deterministic)",
                                    minimum=1)
     pomcp_particles: int = param(64, doc="pomcp: Gibbs particles of the root belief", minimum=1)
