@@ -9,14 +9,15 @@ import pytest
 
 from bt_clutter.experiments import contextual as exp
 from bt_clutter.experiments.backends import InlineBackend, LocalBackend
-from bt_clutter.experiments.contextual_report import table_4_1
+from bt_clutter.experiments.contextual_report import pomcp_section, pomcp_table, table_4_1
 from bt_clutter.experiments.engine import comparable, redraw
 
 
 def test_searches_pair_planners_on_the_same_worlds() -> None:
     searches = exp.thesis_searches(6, seed=0)
-    assert len(searches) == 6 * len(exp.PLANNERS)
-    by_planner = {p: [s.world_seed for s in searches if s.planner == p] for p in exp.PLANNERS}
+    assert len(searches) == 6 * len(exp.DEFAULT_PLANNERS)
+    by_planner = {p: [s.world_seed for s in searches if s.planner == p]
+                  for p in exp.DEFAULT_PLANNERS}
     assert len({tuple(v) for v in by_planner.values()}) == 1
     assert sorted({(s.objects, s.depth) for s in searches if s.planner == "random"}) == [
         (14, 1), (14, 2), (15, 1), (15, 2), (16, 1), (16, 2)]
@@ -82,3 +83,24 @@ def test_categorizer_seconds_come_from_the_categorizer_model() -> None:
     assert one > 60.0 * median_minutes(0.06)  # the slowest of 3 workers
     assert categorizer_seconds(CategorizeCloud(), objects=5) > one
     assert categorizer_seconds(None) == 0.0
+
+
+def test_pomcp_rows_run_the_pomcp_planner_at_their_budget() -> None:
+    """pomcp-10x is the pomcp planner with ten times the simulations, on the same worlds
+    (the first N with a limit); the report pairs each POMCP row with contextual-MC."""
+    searches = exp.thesis_searches(4, seed=0, planners=("contextual-mc", "pomcp", "pomcp-10x"),
+                                   pomcp_simulations=30, pomcp_10x_searches=2)
+    jobs = {(s.index, s.planner): s.job for s in searches}
+    assert jobs[(0, "pomcp")].params["planner"] == "pomcp"
+    assert jobs[(0, "pomcp")].params["pomcp_simulations"] == 30
+    assert jobs[(1, "pomcp-10x")].params["pomcp_simulations"] == 300
+    assert (2, "pomcp-10x") not in jobs and (3, "pomcp") in jobs
+    assert jobs[(0, "pomcp")].scene == jobs[(0, "contextual-mc")].scene
+    rows = [{"study": "thesis", "index": i, "planner": p, "depth": 1 + i % 3, "objects": 14,
+             "moves": m, "found": 1, "decision_ms": 100.0, "max_decision_ms": 200.0,
+             "categorize_actions": 1, "categorized_objects": 3, "pomcp_simulations": 30}
+            for i in range(4) for p, m in (("contextual-mc", 3 + i % 2), ("pomcp", 5 + i % 3))]
+    t = pomcp_table(rows)[0]
+    assert t["planner"] == "pomcp" and t["n"] == 4 and t["diff"] == 2.25
+    assert t["moves"] == 5.75 and t["reference_moves"] == 3.5 and t["p"] is not None
+    assert "POMCP (pomdp-py) vs Contextual-MC" in "\n".join(pomcp_section(rows))
