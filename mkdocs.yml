@@ -84,6 +84,7 @@ nav:
       - Fetch after search: results/fetch.md
       - Fetch after search (perfect depth): results/fetch-perfect-depth.md
       - Contextual search (grid): results/contextual.md
+      - Contextual search vs POMCP: results/contextual-pomcp.md
       - Contextual search (shelf): results/contextual-shelf.md
       - Loopy BP accuracy: contextual-accuracy.md
   - Reference:

@@ -122,3 +122,16 @@ def test_bad_context_file_is_reported_when_the_tree_loads(tmp_path, capsys) -> N
     assert "contextual_search.yaml:" in text and "parameter 'context'" in text
     assert f"{bad}:2:18: unknown category 'Plate' (did you mean 'Plates'?)" in text
     assert "Traceback" not in text
+
+
+def test_pomcp_runs_in_the_tree_and_repeats_from_its_seed() -> None:
+    """planner: pomcp through contextual_search.yaml (the gain branch): it finds the
+    target, and the same seed gives the same search."""
+    spec = sample_spec(MODEL, 3, 3, objects=5, depth=1, seed=4)
+    kw = {"params": {"planner": "pomcp", "pomcp_simulations": 30, "pomcp_particles": 24}}
+    a = run_tree(TREE, scene=spec, seed=2, **kw)
+    b = run_tree(TREE, scene=spec, seed=2, **kw)
+    assert a["status"] == "success" and a["metrics"]["target_found"]
+    assert a["metrics"]["moves"] == b["metrics"]["moves"]
+    assert a["metrics"]["branch_gain"] == a["metrics"]["decisions"] >= 1
+    assert a["metrics"]["categorize_actions"] == b["metrics"]["categorize_actions"]
