@@ -65,7 +65,7 @@ SEED_ORDER = ("random", "move-only", "contextual-sc", "contextual-mc", "contextu
               "pomcp", "pomcp-10x")
 # POMCP's simulations per decision in the experiment: calibrated so that its mean decision
 # time matches contextual-MC's on the 4x5 worlds (docs/results/contextual-pomcp.md); the
-# pomcp-10x row runs ten times as many.
+# pomcp-10x row runs --pomcp-10x-simulations (default ten times as many).
 POMCP_SIMULATIONS = 50
 STUDIES = ("thesis", "prior", "scaling")
 # Thesis Table 4.1: p-values of paired t-tests (depth 1, 2, 3; objects 14, 15, 16).
@@ -103,7 +103,8 @@ class Search:
     target_outcome: bool = False
     max_categorized: int = 0  # > 0: override the planner's categorization limit
     max_steps: int = RANDOM_MAX_STEPS
-    pomcp_simulations: int = POMCP_SIMULATIONS  # pomcp's budget (pomcp-10x: ten times it)
+    pomcp_simulations: int = POMCP_SIMULATIONS  # pomcp's budget
+    pomcp_10x_simulations: int = 0  # pomcp-10x's (0: ten times pomcp's)
 
     @property
     def world_seed(self) -> int:
@@ -140,10 +141,12 @@ class Search:
             "max_categorized": self.max_categorized}
         labels: dict[str, Any] = {}
         if self.planner.startswith("pomcp"):
-            sims = self.pomcp_simulations * (10 if self.planner == "pomcp-10x" else 1)
+            sims = self.pomcp_simulations
+            if self.planner == "pomcp-10x":
+                sims = self.pomcp_10x_simulations or 10 * sims
             params.update(planner="pomcp", pomcp_simulations=sims)
             labels["pomcp_simulations"] = sims
-            if self.pomcp_simulations != POMCP_SIMULATIONS:
+            if self.pomcp_simulations != POMCP_SIMULATIONS or self.pomcp_10x_simulations:
                 suffix += f"-sims{sims}"
         return Job(
             f"{self.study}-{self.rows}x{self.cols}-k{self.index}-{self.planner}{suffix}",
@@ -217,13 +220,15 @@ def episode(job: Job) -> dict[str, Any]:
 def thesis_searches(n: int, seed: int, categorizer: str = "oracle", context: str = "default",
                     planners: Sequence[str] = DEFAULT_PLANNERS,
                     pomcp_simulations: int = POMCP_SIMULATIONS,
-                    pomcp_10x_searches: int | None = None) -> list[Search]:
+                    pomcp_10x_searches: int | None = None,
+                    pomcp_10x_simulations: int = 0) -> list[Search]:
     """Fig. 4.6/4.7's searches: ``n`` per planner over 14-16 objects and depth 1-3
     (pomcp-10x: the first ``pomcp_10x_searches`` worlds only, when given)."""
     limit = n if pomcp_10x_searches is None else min(n, pomcp_10x_searches)
     return [Search(k, p, objects=14 + k % 3, depth=1 + (k // 3) % 3, seed=seed,
                    categorizer=categorizer, world_context=context, planner_context=context,
-                   pomcp_simulations=pomcp_simulations)
+                   pomcp_simulations=pomcp_simulations,
+                   pomcp_10x_simulations=pomcp_10x_simulations)
             for k in range(n) for p in planners if p != "pomcp-10x" or k < limit]
 
 
@@ -270,7 +275,7 @@ def study_searches(study: str, args: argparse.Namespace) -> list[Search]:
     if study == "thesis":
         return thesis_searches(args.searches, args.seed, args.categorizer, args.context,
                                args.planners or DEFAULT_PLANNERS, args.pomcp_simulations,
-                               args.pomcp_10x_searches)
+                               args.pomcp_10x_searches, args.pomcp_10x_simulations)
     if study == "prior":
         return prior_searches(min(args.prior_searches, args.searches), args.seed)
     return scaling_searches(args.scaling_searches, args.seed)
@@ -300,6 +305,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--pomcp-simulations", type=int, default=POMCP_SIMULATIONS,
                         help=f"POMCP simulations per decision (default {POMCP_SIMULATIONS}, "
                         "calibrated to contextual-MC's decision time; pomcp-10x: ten times)")
+    parser.add_argument("--pomcp-10x-simulations", type=int, default=0,
+                        help="pomcp-10x's simulations per decision (default: ten times "
+                        "--pomcp-simulations; set it to reach ten times contextual-MC's "
+                        "decision time, as POMCP's particle sampling costs a fixed time)")
     parser.add_argument("--pomcp-10x-searches", type=int, default=None,
                         help="pomcp-10x on the first N worlds only (default: all; it takes "
                         "about ten times pomcp's time)")
@@ -332,7 +341,8 @@ def main(args: argparse.Namespace) -> int:
               "prior_searches": args.prior_searches, "scaling_searches": args.scaling_searches,
               "categorizer": args.categorizer, "seed": args.seed, "context": args.context,
               "pomcp_simulations": args.pomcp_simulations,
-              "pomcp_10x_searches": args.pomcp_10x_searches}
+              "pomcp_10x_searches": args.pomcp_10x_searches,
+              "pomcp_10x_simulations": args.pomcp_10x_simulations}
     return engine.main_from(args, EXPERIMENT, [s.job for s in searches], args.out, config,
                             "contextual.md, searches.csv and figures")
 
