@@ -168,7 +168,7 @@ def grid_of(state: SearchState, categorize_cost: float = 0.1,
         if obj is not None and kind in KIND_CODES:
             out.add((KIND_CODES[kind], obj.origin, src, dst))
     return pw.Grid(state.rows, state.cols, state.target_category, categorize_cost,
-                   frozenset(out))
+                   frozenset(out), state.placeable)
 
 
 def particles(belief: ContextualBelief, n: int, rng: np.random.Generator, burn_in: int = 30

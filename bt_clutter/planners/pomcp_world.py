@@ -47,6 +47,8 @@ class Grid:
     target_category: int
     categorize_cost: float = 0.1
     refused: frozenset[Refusal] = frozenset()
+    # cells an object may be put into (None: all; the shelf: the rows the hand reaches)
+    placeable: frozenset[int] | None = None
 
     @cached_property
     def columns(self) -> tuple[tuple[int, ...], ...]:
@@ -117,7 +119,8 @@ def _destination(g: Grid, free: list[int], unknown: list[int], col: int, obj: in
     best: tuple[int, int, int] | None = None
     cols = g.cols
     for d in free:
-        if d % cols == col or not _allowed(g, kind, obj, src, d):
+        if d % cols == col or not _allowed(g, kind, obj, src, d) or (
+                g.placeable is not None and d not in g.placeable):
             continue
         k = (unknown[d % cols], -(d // cols), d)
         if best is None or k < best:

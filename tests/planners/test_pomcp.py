@@ -140,3 +140,15 @@ def test_particles_follow_the_mrf_given_the_evidence() -> None:
     sims = particles(ContextualBelief.create(s, MODEL), 50, np.random.default_rng(1), 10)
     assert sims and all(m.target in (3, 4) and m.x[m.target] == CSTAR for m in sims)
     assert all(m.at[0] == 0 and m.at[1] == 1 and m.at[2] == -1 for m in sims)
+
+
+def test_pomcp_puts_objects_only_where_the_robot_reaches() -> None:
+    """With ``placeable`` (the shelf: the front row) every relocation and replacement the
+    model offers ends there."""
+    s = replace(_world().view(SearchState.empty(2, 3, target_category=CSTAR)),
+                placeable=frozenset({0, 1, 2}))
+    sim = particles(ContextualBelief.create(s, MODEL), 1, np.random.default_rng(0), 5)[0]
+    grid = grid_of(s)
+    acts = pw.actions(grid, sim)
+    assert all(a[2] in (0, 1, 2) for a in acts if a[0] == pw.RELOCATE)
+    assert (pw.RELOCATE, 0, 5) not in acts and (pw.RELOCATE, 0, 2) in acts
