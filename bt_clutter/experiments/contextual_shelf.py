@@ -31,11 +31,15 @@ from typing import Any
 import numpy as np
 
 from bt_clutter.experiments import engine
-from bt_clutter.experiments.contextual import LABELS, PLANNERS
+from bt_clutter.experiments.contextual import LABELS
+from bt_clutter.experiments.contextual import PLANNERS as ALL_PLANNERS
 from bt_clutter.experiments.contextual_report import select
 from bt_clutter.experiments.engine import Experiment, Job
 from bt_clutter.experiments.results import Results
 from bt_clutter.experiments.stats import save_figure
+
+# The shelf's planners: the thesis' (the POMCP peer is measured on the grid only).
+PLANNERS = tuple(p for p in ALL_PLANNERS if not p.startswith("pomcp"))
 
 MAX_MOVES = 10  # the issue's budget: the target found within 10 moves
 # A search stops after this many decisions (a failed action is re-planned: each failure costs
