@@ -85,6 +85,7 @@ nav:
       - Fetch after search (perfect depth): results/fetch-perfect-depth.md
       - Contextual search (grid): results/contextual.md
       - Contextual search vs POMCP: results/contextual-pomcp.md
+      - Contextual search vs POMCP (10x simulations): results/contextual-pomcp-sims.md
       - Contextual search (shelf): results/contextual-shelf.md
       - Loopy BP accuracy: contextual-accuracy.md
   - Reference:
