@@ -60,9 +60,12 @@ def matches(brick: Any, color: str, size: str) -> bool:
 @register_node("find_described",
                params={**DESCRIPTION,
                        "into": Param(str, "grasp", "blackboard key receiving the grasp"),
-                       "known_size": Param(bool, True, "pick only a brick whose size "
+                       # False by default: a pickable brick has nothing on it, so a
+                       # partly seen top face is mostly depth noise; requiring the claim
+                       # cost more digging than it saved (docs/tasks/find-brick.md)
+                       "known_size": Param(bool, False, "pick only a brick whose size "
                                            "perception claims (size_known: its top face "
-                                           "seen whole); false: also a guessed size")},
+                                           "seen whole); false: its best guess too")},
                reads=("belief",), writes=("$into", "pickable_ids"), requires=(HasArm,),
                doc="SUCCESS when a brick perceived with the description (`color`, `size`) is "
                    "pickable; writes its grasp to `into` and every pickable brick's id to "
