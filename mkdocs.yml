@@ -82,6 +82,7 @@ nav:
       - Perception: results/perception.md
       - Perception (perfect depth): results/perception-perfect-depth.md
       - Finding a brick: results/find-brick.md
+      - Finding a brick (held-out scenes): results/find-brick-heldout.md
       - Exploration: results/exploration.md
       - Shelf search: results/shelf.md
       - Fetch after search: results/fetch.md
