@@ -6,7 +6,9 @@ own fields, then calls :meth:`PybulletWorld._open` with its builder, which in
 turn calls :meth:`~PybulletWorld._start_physics`, creates its bodies (static ones
 with :meth:`~PybulletWorld._floor` and :meth:`~PybulletWorld._box`), its robot
 (stepping through :meth:`~PybulletWorld._physics_step`) and camera, and ends with
-:meth:`~PybulletWorld._settle`::
+:meth:`~PybulletWorld._settle` (which parks what :meth:`~PybulletWorld._police` finds
+outside the workspace and refuses a scene that :meth:`~PybulletWorld._lost_at_start`
+says starts with lost objects)::
 
     class MyWorld(PybulletWorld):
         def __init__(self, gui=False):
@@ -143,8 +145,10 @@ class PybulletWorld:
         raise NotImplementedError
 
     def _lost_at_start(self) -> list[str]:
-        """What is lost, or out of the robot's reach, once the scene settled (ground truth)."""
-        raise NotImplementedError
+        """What is lost, or out of the robot's reach, once the scene settled (ground truth):
+        one description each. :meth:`_settle` refuses a scene with any; a world that
+        cannot lose objects keeps this default (none)."""
+        return []
 
     # ------------------------------------------------------------------ stepping
 
