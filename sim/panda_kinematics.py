@@ -22,6 +22,7 @@ import numpy as np
 import pybullet as p
 
 from bt_clutter.domain.gripper import PANDA_HAND
+from bt_clutter.domain.shelf import ANGLED_HANDS
 from bt_clutter.domain.tabletop import REACH_RADIUS, TABLE_TOP_Z
 from bt_clutter.domain.vectors import Point
 
@@ -48,6 +49,10 @@ FOLDED_Q = np.array([0.0, 0.25, 0.0, -2.85, 0.0, 3.1, math.pi / 4])
 WORKSPACE_MIN_Z = TABLE_TOP_Z + 0.006  # m
 WORKSPACE_MAX_Z = 0.75
 WORKSPACE_MIN_RADIUS = 0.22  # horizontal distance from the base axis
+# An angled front hand points along the arm, stretched towards an outer column's second
+# row (0.78 m out at x 0.73, |y| 0.275): its grasp target may go this far from the base
+# axis (m; the Panda reaches 0.855 m to the wrist; IK and the boards decide within it).
+ANGLED_REACH_RADIUS = 0.80
 IK_TOLERANCE = 0.0015  # m: an IK solution must reach its point this closely
 IK_ANGLE_TOLERANCE = 0.02  # rad
 # Joint limits as pybullet's IK takes them (seven arm joints, then the two fingers).
@@ -64,8 +69,12 @@ IK_ANGLE_WEIGHT = 0.05
 # A jump of any joint larger than this (rad) between path samples breaks continuity.
 MAX_JOINT_JUMP = 0.5
 TOP_DOWN_ROLL = math.pi
-APPROACHES = ("down", "front", "front_pitched")
-FRONT_APPROACHES = ("front", "front_pitched")
+# The angled front hands: pitched as "front_pitched", turned about the vertical towards a
+# side wall by their heading (rad, + towards +Y).
+HEADINGS = {hand.approach: math.radians(hand.heading_deg) for hand in ANGLED_HANDS}
+APPROACHES = ("down", "front", "front_pitched", *HEADINGS)
+FRONT_APPROACHES = ("front", "front_pitched", *HEADINGS)
+PITCHED_APPROACHES = ("front_pitched", *HEADINGS)
 # The front hand at yaw 0: gripper axis (link 11's z) along +X, fingers closing along Y.
 FRONT_EULER = (math.pi, -math.pi / 2, 0.0)
 # IK seeds of the front hand. First, postures of one IK family that reaches every
@@ -115,7 +124,8 @@ def top_down_quaternion(yaw: float) -> tuple[float, float, float, float]:
 def hand_quaternion(yaw: float, approach: str = "down",
                     pitch: float = 0.0) -> tuple[float, float, float, float]:
     """Orientation of the grasp target for ``approach`` and ``yaw`` (module docstring); a
-    front hand is pitched down by ``pitch`` (rad) about world Y after turning ``yaw``."""
+    front hand is pitched down by ``pitch`` (rad) about world Y after turning ``yaw``, an
+    angled one then turned by its heading (:data:`HEADINGS`) about world Z."""
     if approach == "down":
         return top_down_quaternion(yaw)
     if approach not in FRONT_APPROACHES:
@@ -126,6 +136,10 @@ def hand_quaternion(yaw: float, approach: str = "down",
     if pitch:
         down = (0.0, math.sin(pitch / 2.0), 0.0, math.cos(pitch / 2.0))  # about world Y
         _, quat = p.multiplyTransforms((0, 0, 0), down, (0, 0, 0), quat)
+    heading = HEADINGS.get(approach, 0.0)
+    if heading:
+        turn = (0.0, 0.0, math.sin(heading / 2.0), math.cos(heading / 2.0))  # about world Z
+        _, quat = p.multiplyTransforms((0, 0, 0), turn, (0, 0, 0), quat)
     x, y, z, w = quat
     return x, y, z, w
 
@@ -169,6 +183,10 @@ class PandaKinematics:
 
     def _yaw_of(self, quat: Point, approach: str = "down") -> float:
         m = np.array(p.getMatrixFromQuaternion(quat)).reshape(3, 3)
+        heading = HEADINGS.get(approach, 0.0)
+        if heading:  # undo the turn about the vertical: the yaw is about the gripper axis
+            c, s = math.cos(heading), math.sin(heading)
+            m = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]]) @ m
         if approach in FRONT_APPROACHES:
             # The fingers' closing axis, turned about the gripper axis from -Y towards the
             # axis' "up" (gripper axis x Y: +Z for a level hand, whatever the pitch).
@@ -178,10 +196,10 @@ class PandaKinematics:
         return normalize_yaw(math.atan2(m[1, 0], m[0, 0]))
 
     def pitch_at(self, yaw: float, approach: str = "front_pitched") -> float:
-        """How far the hand points down at ``yaw``: for ``front_pitched``, ``front_pitch``
-        at yaw 0 (a grasp), ``edge_pitch`` turned edge-on (yaw pi/2, a push), in between
-        for turns between; 0 for every other approach."""
-        if approach != "front_pitched":
+        """How far the hand points down at ``yaw``: for ``front_pitched`` (and the angled
+        hands), ``front_pitch`` at yaw 0 (a grasp), ``edge_pitch`` turned edge-on (yaw pi/2,
+        a push), in between for turns between; 0 for every other approach."""
+        if approach not in PITCHED_APPROACHES:
             return 0.0
         c2 = math.cos(float(yaw)) ** 2
         return self.front_pitch * c2 + self.edge_pitch * (1.0 - c2)
@@ -312,7 +330,7 @@ class PandaKinematics:
         from postures facing the target, for ``yaw`` and the equivalent ``yaw + pi``);
         None when unreachable. No effect on the world."""
         target = np.asarray(pos, dtype=float)
-        if not self.in_workspace(target):
+        if not self.in_workspace(target, approach):
             return None
         found = self._solve_pose(target, yaw, seed, approach)
         return None if found is None else found[0]
@@ -351,12 +369,18 @@ class PandaKinematics:
                 return q, np.asarray(quat)
         return None
 
-    def in_workspace(self, pos: Point) -> bool:
-        """Whether a grasp-target position lies in the robot's allowed workspace."""
+    def in_workspace(self, pos: Point, approach: str = "down") -> bool:
+        """Whether a grasp-target position lies in the robot's allowed workspace (for an
+        angled front hand out to :data:`ANGLED_REACH_RADIUS`)."""
         x, y, z = (float(v) for v in pos)
         r = math.hypot(x - self.base_position[0], y - self.base_position[1])
         return (WORKSPACE_MIN_Z - 1e-9 <= z <= WORKSPACE_MAX_Z
-                and WORKSPACE_MIN_RADIUS <= r <= REACH_RADIUS + REACH_SLACK)
+                and WORKSPACE_MIN_RADIUS <= r <= self.reach_radius(approach))
+
+    @staticmethod
+    def reach_radius(approach: str = "down") -> float:
+        """How far from the base axis a grasp target of ``approach`` may go (m)."""
+        return ANGLED_REACH_RADIUS if approach in HEADINGS else REACH_RADIUS + REACH_SLACK
 
     def can_reach(self, pos: Point, yaw: float = 0.0, approach: str = "down") -> bool:
         """IK feasibility of a hand pose; the simulation state is left unchanged."""

@@ -22,15 +22,14 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from bt_clutter.domain.tabletop import REACH_RADIUS
 from bt_clutter.domain.vectors import Point
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.sim.panda_kinematics import (
     ARM_MAX_VELOCITY,
     CONTROL_DT,
     FRONT_APPROACHES,
+    HEADINGS,
     MAX_JOINT_JUMP,
-    REACH_SLACK,
     WORKSPACE_MAX_Z,
     WORKSPACE_MIN_RADIUS,
     WORKSPACE_MIN_Z,
@@ -80,16 +79,16 @@ def _slerp(qa: np.ndarray, qb: np.ndarray, t: float) -> np.ndarray:
 class PandaPaths(PandaKinematics):
     """Straight-line planning for :class:`~bt_clutter.sim.panda.PandaRobot` (module docstring)."""
 
-    def _check_target(self, pos: np.ndarray) -> None:
+    def _check_target(self, pos: np.ndarray, approach: str = "down") -> None:
         if not np.all(np.isfinite(pos)):
             raise PrimitiveFailure(FailureReason.UNREACHABLE, f"non-finite target {pos}")
-        if not self.in_workspace(pos):
+        if not self.in_workspace(pos, approach):
             r = math.hypot(pos[0] - self.base_position[0], pos[1] - self.base_position[1])
             raise PrimitiveFailure(
                 FailureReason.UNREACHABLE,
                 f"target ({pos[0]:.3f}, {pos[1]:.3f}, {pos[2]:.3f}) is outside the workspace "
                 f"(z {WORKSPACE_MIN_Z:.3f}..{WORKSPACE_MAX_Z:.2f}, reach "
-                f"{WORKSPACE_MIN_RADIUS:.2f}..{REACH_RADIUS + REACH_SLACK:.2f} m, here {r:.3f} m)",
+                f"{WORKSPACE_MIN_RADIUS:.2f}..{self.reach_radius(approach):.2f} m, here {r:.3f} m)",
             )
 
 
@@ -107,7 +106,7 @@ class PandaPaths(PandaKinematics):
         if len(yaws) != len(pts):
             raise ValueError("one yaw per waypoint expected")
         for w in pts:
-            self._check_target(w)
+            self._check_target(w, approach)
         if speed <= 0:
             raise ValueError("speed must be positive")
         q0 = self.joint_positions() if start is None else np.asarray(start, dtype=float)
@@ -253,29 +252,38 @@ class PandaPaths(PandaKinematics):
 
     def front_reach_x(self, ys: Sequence[float] | np.ndarray, xs: Sequence[float] | np.ndarray,
                       zs: Sequence[float],
-                      yaw: float = 0.0, approach: str = "front") -> np.ndarray:
+                      yaw: float = 0.0, approach: str = "front", x_ref: float = 0.0
+                      ) -> np.ndarray:
         """Per lateral offset ``y``: the deepest ``x`` among ``xs`` (ascending) the front hand
         at ``yaw`` reaches at every height in ``zs`` along the straight line in from
         ``xs[0]`` (each pose collision-free, continuing the previous posture as
         :meth:`plan_path` does; where that ends, the lines further in planned from their
         end as :meth:`move_through` does), or NaN when not even ``xs[0]``; ``approach``
-        is one of :data:`FRONT_APPROACHES`. The robot's own reach model (IK and its known
-        obstacles); no effect on the world."""
+        is one of :data:`FRONT_APPROACHES`. An angled hand (:data:`HEADINGS`) comes in along
+        its heading: ``ys`` are then its lines' lateral offsets at ``x_ref``, the line of
+        ``y`` at ``x`` being ``y + tan(heading) (x - x_ref)``. The robot's own reach model
+        (IK and its known obstacles); no effect on the world."""
         out = np.full(len(ys), np.nan)
-        for i, y in enumerate(ys):
+        slope = math.tan(HEADINGS.get(approach, 0.0))
+        for i, y_ref in enumerate(ys):
+
+            def line(x: float, y_ref: float = float(y_ref)) -> float:
+                return y_ref + slope * (x - x_ref) if slope else y_ref
+
             deepest = np.inf
             for z in zs:
-                start = np.array([xs[0], y, z], dtype=float)
+                start = np.array([xs[0], line(xs[0]), z], dtype=float)
                 found = self._solve_pose(start, yaw, None, approach) if self.in_workspace(
-                    start) else None
+                    start, approach) else None
                 if found is None:
                     deepest = -np.inf
                     break
                 q, quat = found
                 q_start, reached = q, xs[0]
                 for x in xs[1:]:
-                    pos = np.array([x, y, z], dtype=float)
-                    sol = self._solve_ik(pos, quat, q, rest=q) if self.in_workspace(pos) else None
+                    pos = np.array([x, line(x), z], dtype=float)
+                    sol = (self._solve_ik(pos, quat, q, rest=q)
+                           if self.in_workspace(pos, approach) else None)
                     if (sol is None or np.max(np.abs(sol - q)) > MAX_JOINT_JUMP * 2
                             or self.collides(sol)):
                         break
@@ -289,7 +297,7 @@ class PandaPaths(PandaKinematics):
                     further = []
                 for x in further:
                     try:
-                        self._plan_from_the_end([(x, y, z)], yaw, DEFAULT_SPEED, stuck,
+                        self._plan_from_the_end([(x, line(x), z)], yaw, DEFAULT_SPEED, stuck,
                                                 start=q_start, approach=approach)
                     except PrimitiveFailure:
                         break

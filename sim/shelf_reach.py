@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from bt_clutter.domain.shelf import (
+    ANGLED_HANDS,
     FRONT_HAND,
     PITCHED_HAND,
     SHELF,
@@ -24,7 +25,7 @@ from bt_clutter.domain.shelf import (
     ShelfLayout,
     TrayLayout,
 )
-from bt_clutter.geometry.shelf import OUTSIDE, FrontReach
+from bt_clutter.geometry.shelf import ANGLED_LINE_X, OUTSIDE, FrontReach
 from bt_clutter.sim.panda import PandaRobot
 
 # The robot's reach model for the planner (FrontReach): lateral offsets and depths sampled,
@@ -34,6 +35,11 @@ REACH_Y_STEP = 0.025
 REACH_X_STEP = 0.02
 REACH_REFINE = 0.05
 REACH_REFINEMENTS = 3
+# The angled hands' lines (named by their offset at ANGLED_LINE_X): every ANGLED_Y_STEP
+# from ANGLED_MIN_Y from the middle to the walls (nearer the middle the pitched hand reaches).
+ANGLED_Y_STEP = 0.0125
+ANGLED_MIN_Y = 0.15
+ANGLED_X_STEP = 0.01  # finer than REACH_X_STEP: the second row's grasps lie near its end
 
 
 def front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY
@@ -41,7 +47,7 @@ def front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF, tray: TrayLayout
     """The reach table of this layout and tray: from the process cache, the disk cache
     (:func:`reach_cache_file`: the same layout, hands and robot code give the same
     table), or computed."""
-    key = (layout, tray, FRONT_HAND, PITCHED_HAND)
+    key = (layout, tray, FRONT_HAND, PITCHED_HAND, ANGLED_HANDS)
     if key not in _REACH_CACHE:
         path = reach_cache_file(layout, tray)
         reach = load_front_reach(path) if path is not None else None
@@ -53,9 +59,10 @@ def front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF, tray: TrayLayout
     return _REACH_CACHE[key]
 
 
-_REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand], FrontReach] = {}
+_REACH_CACHE: dict[tuple[ShelfLayout, TrayLayout, FrontHand, FrontHand, tuple[FrontHand, ...]],
+                   FrontReach] = {}
 REACH_FIELDS = ("ys", "grasp_x", "push_x", "pitched_grasp_x", "pitched_push_x", "tray_depths",
-                "tray_reached")
+                "tray_reached", "angled_ys", "angled_grasp_x")
 
 
 def reach_cache_file(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> Path | None:
@@ -66,7 +73,7 @@ def reach_cache_file(layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> Pa
     root = os.environ.get("BT_CLUTTER_CACHE", str(Path.home() / ".cache" / "bt-clutter"))
     if not root:
         return None
-    digest = hashlib.sha256(repr((layout, tray, FRONT_HAND, PITCHED_HAND)).encode())
+    digest = hashlib.sha256(repr((layout, tray, FRONT_HAND, PITCHED_HAND, ANGLED_HANDS)).encode())
     robot = [sys.modules[c.__module__].__file__ or "" for c in PandaRobot.__mro__
              if c.__module__.startswith("bt_clutter.")]
     for source in (__file__, *robot):
@@ -125,8 +132,28 @@ def compute_front_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
         order = np.argsort(ys)
         ys, tables = ys[order], tables[:, order]
     depths, reached = tray_reach(robot, hands)
+    angled_ys, angled_x = angled_reach(robot, layout)
     return FrontReach(ys, tables[0], tables[1], tables[2], tables[3], tray_depths=depths,
-                      tray_reached=reached)
+                      tray_reached=reached, angled_ys=angled_ys, angled_grasp_x=angled_x)
+
+
+def angled_reach(robot: PandaRobot, layout: ShelfLayout = SHELF,
+                 hands: tuple[FrontHand, ...] = ANGLED_HANDS) -> tuple[np.ndarray, np.ndarray]:
+    """The angled hands' lines (their offsets at :data:`ANGLED_LINE_X`, the left hand's
+    > 0, the right one's < 0) and the deepest grasp x each reaches along its line."""
+    z = layout.support_z
+    xs = np.round(np.arange(layout.front_x - OUTSIDE / 2.0, layout.back_x + 1e-9, ANGLED_X_STEP),
+                  4)
+    side = np.round(np.arange(ANGLED_MIN_Y, layout.half_width + 1e-9, ANGLED_Y_STEP), 4)
+    ys, out = [], []
+    for hand in sorted(hands, key=lambda h: h.heading_deg):
+        sign = 1.0 if hand.heading_deg > 0 else -1.0
+        offsets = layout.center_y + sign * (side if sign > 0 else side[::-1])
+        height = (z + (hand.min_grasp_height + hand.max_grasp_height) / 2.0,)
+        ys.append(offsets)
+        out.append(robot.front_reach_x(offsets, xs, height, 0.0, hand.approach,
+                                       x_ref=ANGLED_LINE_X))
+    return np.concatenate(ys), np.concatenate(out)
 
 
 # Object depths the tray's reach table is sampled at (m).

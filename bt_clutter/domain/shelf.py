@@ -19,6 +19,8 @@ volume, generators place objects inside it. All lengths in metres.
 
 from __future__ import annotations
 
+import dataclasses
+import math
 from dataclasses import dataclass
 
 
@@ -172,6 +174,9 @@ class FrontHand:
     pusher_housing_top: float = 0.12
     push_depth: float = 0.03  # the grasp target at most this far behind a pushed object's face
     push_margin: float = 0.005  # kept between the pushing housing and the object's face
+    # Turned about the vertical by this much (deg, + towards +Y): the angled hands come in
+    # from the middle towards a side wall (:data:`ANGLED_HANDS`); 0 for the others.
+    heading_deg: float = 0.0
 
     @property
     def max_grasp_width(self) -> float:
@@ -192,3 +197,20 @@ PITCHED_HAND = FrontHand(
     approach="front_pitched", grasp_pitch_deg=35.0, push_pitch_deg=20.0, finger_reach=0.018,
     palm_behind=0.009, wrist_behind=0.029, push_height=0.105, pusher_wrist_behind=0.072,
     pusher_reach=0.021, pusher_housing_reach=0.004, pusher_lean=0.364)
+# The pitched hand turned ANGLED_HEADING_DEG about the vertical, coming in from the middle
+# towards the nearer side wall: straight in, the 21 cm housing meets a side wall beside an
+# outer column's first row; angled, it stays clear of it to the second row (x ~0.73 m at
+# |y| ~0.275 m, the robot's IK among the boards). Grasps only (no angled push); the fingers
+# close across the object turned (its extent across them: ``angled_width``).
+ANGLED_HEADING_DEG = 33.0
+ANGLED_LEFT_HAND = dataclasses.replace(PITCHED_HAND, approach="front_angled_left",
+                                       heading_deg=ANGLED_HEADING_DEG)
+ANGLED_RIGHT_HAND = dataclasses.replace(PITCHED_HAND, approach="front_angled_right",
+                                        heading_deg=-ANGLED_HEADING_DEG)
+ANGLED_HANDS = (ANGLED_LEFT_HAND, ANGLED_RIGHT_HAND)
+
+
+def angled_width(depth: float, width: float, heading_deg: float) -> float:
+    """An upright box's extent across the fingers of a hand turned ``heading_deg``."""
+    a = math.radians(abs(heading_deg))
+    return width * math.cos(a) + depth * math.sin(a)

@@ -20,17 +20,22 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from bt_clutter.beliefs.shelf import FREE, ObjectBox, VoxelBelief
-from bt_clutter.domain.shelf import FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import ANGLED_HANDS, FrontHand, ShelfLayout, angled_width
 
 # Point-box pairs up to which the slab test runs on all pairs at once (no culling loop).
 DIRECT_PAIRS = 200_000
 # Rectangles of the hand start this far in front of the shelf (it enters from outside).
 OUTSIDE = 0.10
+# The angled hands' lines into the shelf are named by their lateral offset at this depth
+# (m: an outer column's second row), in :class:`FrontReach` (``angled_ys``).
+ANGLED_LINE_X = 0.73
+_ANGLED_SLOPES = {h.approach: math.tan(math.radians(h.heading_deg)) for h in ANGLED_HANDS}
 
 
 def segments_hit_boxes(eye: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: np.ndarray,
@@ -175,16 +180,69 @@ def _rects(*rects: tuple[float, float, float, float]) -> np.ndarray:
 
 
 def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
-                width: float) -> np.ndarray:
-    """Footprints of the hand, opened around an object ``width`` wide, reaching from the
-    front to a grasp at ``(x_grasp, y)``."""
+                width: float, inside: tuple[float, float] | None = None) -> np.ndarray:
+    """Footprints of the hand, opened around an object ``width`` wide (across its
+    fingers), reaching from the front to a grasp at ``(x_grasp, y)``. An angled hand's
+    (its ``heading_deg``) sweep a slanted strip: cut in :data:`ANGLED_SLICE` bands of x,
+    each band's y extent, and within ``inside`` (the interior's y bounds: its walls are
+    the reach model's, the robot's IK among the boards)."""
     x0 = front_x - OUTSIDE
     span = hand.finger_half_span(width)
+    if hand.heading_deg:
+        parts = ((span, hand.finger_reach), (hand.palm_half_width, -hand.palm_behind),
+                 (hand.wrist_half_width, -hand.wrist_behind))
+        return np.vstack([_slanted(x0, x_grasp, y, math.radians(hand.heading_deg), half, ahead,
+                                   inside) for half, ahead in parts])
     return _rects(
         (x0, y - span, x_grasp + hand.finger_reach, y + span),
         (x0, y - hand.palm_half_width, x_grasp - hand.palm_behind, y + hand.palm_half_width),
         (x0, y - hand.wrist_half_width, x_grasp - hand.wrist_behind, y + hand.wrist_half_width),
     )
+
+
+ANGLED_SLICE = 0.01  # m: the bands of x an angled hand's footprints are cut in
+
+
+def _slanted(x0: float, xg: float, yg: float, heading: float, half: float, ahead: float,
+             inside: tuple[float, float] | None) -> np.ndarray:
+    """Bands of the strip ``half`` wide either side of the line through ``(xg, yg)`` at
+    ``heading``, from ``x0`` to ``ahead`` along it past the grasp target."""
+    c, s = math.cos(heading), math.sin(heading)
+    back = (x0 - xg) / c - half * abs(s) / c  # far enough back to cover x0
+    corners = np.array([[xg + t * c - k * half * s, yg + t * s + k * half * c]
+                        for t in (back, ahead) for k in (-1.0, 1.0)])
+    x_hi = float(corners[:, 0].max())
+    out = []
+    for xa in np.arange(x0, x_hi, ANGLED_SLICE):
+        xb = min(xa + ANGLED_SLICE, x_hi)
+        ys = _band_ys(corners[[0, 1, 3, 2]], float(xa), float(xb))
+        if ys is None:
+            continue
+        lo, hi = ys
+        if inside is not None:
+            lo, hi = max(lo, inside[0]), min(hi, inside[1])
+        out.append((float(xa), lo, float(xb), hi))
+    return _rects(*out)
+
+
+def _band_ys(poly: np.ndarray, xa: float, xb: float) -> tuple[float, float] | None:
+    """The y extent of the convex polygon ``poly`` (corners in order) within xa <= x <= xb."""
+    pts = []
+    n = len(poly)
+    for k in range(n):
+        (ax, ay), (bx, by) = poly[k], poly[(k + 1) % n]
+        if xa <= ax <= xb:
+            pts.append(ay)
+        for edge in (xa, xb):
+            if (ax - edge) * (bx - edge) < 0:
+                pts.append(ay + (by - ay) * (edge - ax) / (bx - ax))
+    return (min(pts), max(pts)) if pts else None
+
+
+def across_width(hand: FrontHand, lo: np.ndarray, hi: np.ndarray) -> float:
+    """The box ``lo..hi``'s extent across the hand's fingers (turned, for an angled hand)."""
+    depth, width = float(hi[0] - lo[0]), float(hi[1] - lo[1])
+    return angled_width(depth, width, hand.heading_deg) if hand.heading_deg else width
 
 
 def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: float) -> np.ndarray:
@@ -271,6 +329,11 @@ class FrontReach:
     hand ``h`` (0 level, 1 pitched) reaches every pose of a place on and a pick from tray
     slot ``slot`` (waiting in front, the grasp, lifted, the retreat) of an object up to
     ``tray_depths[k]`` deep (:meth:`reaches_tray`; empty: not modelled, reached).
+    ``angled_grasp_x[i]``: the deepest grasp x of an angled hand
+    (:data:`~bt_clutter.domain.shelf.ANGLED_HANDS`) along its line whose lateral offset
+    at :data:`ANGLED_LINE_X` is ``angled_ys[i]`` (the left hand's where that is > 0, the
+    right one's where < 0; NaN: none; empty: no angled hand); its tray leg is the
+    pitched hand's.
 
     A query between two sampled offsets takes the shallower of the two (the sampling is
     coarse and reach falls off towards the walls); offsets outside ``ys`` are not reached.
@@ -292,6 +355,8 @@ class FrontReach:
     pitched_push_x: np.ndarray
     tray_depths: np.ndarray = field(default_factory=lambda: np.zeros(0))
     tray_reached: np.ndarray = field(default_factory=lambda: np.zeros((2, 0, 0), dtype=bool))
+    angled_ys: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    angled_grasp_x: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     def reaches_tray(self, slot: int, depth: float, approach: str = "front") -> bool:
         """Whether the hand reaches every pose of a pick from or place on tray ``slot`` of
@@ -304,24 +369,36 @@ class FrontReach:
         k = int(np.searchsorted(depths, depth - 1e-9))
         if k >= len(depths) or not 0 <= slot < table.shape[1]:
             return False
-        return bool(table[int(approach == "front_pitched"), slot, k])
+        return bool(table[int(approach != "front"), slot, k])  # angled: the pitched leg
 
     def deepest(self, kind: str, y: np.ndarray, approach: str = "front") -> np.ndarray:
-        """(n,) the deepest x reached at lateral offsets ``y`` (``-inf`` outside)."""
+        """(n,) the deepest x reached at lateral offsets ``y`` (``-inf`` outside); for an
+        angled hand, ``y`` are its lines' offsets at :data:`ANGLED_LINE_X`."""
         pitched = approach == "front_pitched"
         y = np.atleast_1d(np.asarray(y, dtype=float))
+        if approach in _ANGLED_SLOPES:
+            if kind not in ("grasp", "pick") or len(self.angled_ys) == 0:
+                return np.full(len(y), -np.inf)
+            side = np.sign(_ANGLED_SLOPES[approach])
+            ys, table = np.asarray(self.angled_ys), np.asarray(self.angled_grasp_x)
+            table = np.where(np.isfinite(table) & (np.sign(ys) == side), table, -np.inf)
+            return self._lookup(ys, table, y)
         if kind in ("grasp", "pick"):
             table = self.pitched_grasp_x if pitched else self.grasp_x
         elif kind == "push":
             table = self.pitched_push_x if pitched else self.push_x
         else:
             raise ValueError(f"kind must be grasp, pick or push, got {kind!r}")
-        table = np.where(np.isfinite(table), table, -np.inf)
-        i = np.clip(np.searchsorted(self.ys, y, side="right") - 1, 0, len(self.ys) - 1)
-        j = np.clip(i + 1, 0, len(self.ys) - 1)
-        on_node = np.isclose(y, self.ys[i])
+        return self._lookup(self.ys, np.where(np.isfinite(table), table, -np.inf), y)
+
+    @staticmethod
+    def _lookup(ys: np.ndarray, table: np.ndarray, y: np.ndarray) -> np.ndarray:
+        """The table at ``y``: between two samples the shallower, outside ``-inf``."""
+        i = np.clip(np.searchsorted(ys, y, side="right") - 1, 0, len(ys) - 1)
+        j = np.clip(i + 1, 0, len(ys) - 1)
+        on_node = np.isclose(y, ys[i])
         out = np.where(on_node, table[i], np.minimum(table[i], table[j]))
-        inside = (y >= self.ys[0] - 1e-9) & (y <= self.ys[-1] + 1e-9)
+        inside = (y >= ys[0] - 1e-9) & (y <= ys[-1] + 1e-9)
         return np.where(inside, out, -np.inf)
 
     def reachable(self, kind: str, x: np.ndarray | float, y: np.ndarray | float,
@@ -329,5 +406,8 @@ class FrontReach:
         """(n,) bool: a ``kind`` (``grasp``/``pick`` or ``push``) hand pose at ``(x, y)``
         with the level (``front``) or pitched (``front_pitched``) hand."""
         x = np.atleast_1d(np.asarray(x, dtype=float))
-        result: np.ndarray = x <= self.deepest(kind, np.asarray(y, dtype=float), approach) + 1e-9
+        y = np.asarray(y, dtype=float)
+        if approach in _ANGLED_SLOPES:  # the line through (x, y), named at ANGLED_LINE_X
+            y = y - _ANGLED_SLOPES[approach] * (x - ANGLED_LINE_X)
+        result: np.ndarray = x <= self.deepest(kind, y, approach) + 1e-9
         return result

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_clutter.domain.shelf import (
+    ANGLED_HANDS,
     FRONT_HAND,
     PITCHED_HAND,
     SHELF,
@@ -42,6 +43,7 @@ from bt_clutter.domain.shelf import (
 from bt_clutter.geometry.shelf import (
     OUTSIDE,
     FrontReach,
+    across_width,
     box_rects,
     grasp_rects,
     grasp_x,
@@ -50,17 +52,20 @@ from bt_clutter.geometry.shelf import (
 )
 
 HANDS: tuple[FrontHand, FrontHand] = (FRONT_HAND, PITCHED_HAND)
+# A remove's hands: the angled ones last, where neither straight one reaches (an outer
+# column's second row); they take the object out and hand over to the pitched hand's tray leg.
+REMOVE_HANDS: tuple[FrontHand, ...] = (*HANDS, *ANGLED_HANDS)
 PICK, REMOVE, REPLACE = "pick", "remove", "replace"
 # Why a move is refused (the primitives' failure reasons).
 UNREACHABLE, COLLISION = "unreachable", "collision"
 
 
 def hand_named(approach: str) -> FrontHand:
-    """The front hand of ``approach`` (``front`` or ``front_pitched``)."""
-    for hand in HANDS:
+    """The front hand of ``approach`` (``front``, ``front_pitched`` or an angled one)."""
+    for hand in REMOVE_HANDS:
         if hand.approach == approach:
             return hand
-    raise ValueError(f"no front hand {approach!r} (one of {[h.approach for h in HANDS]})")
+    raise ValueError(f"no front hand {approach!r} (one of {[h.approach for h in REMOVE_HANDS]})")
 
 
 def grasp_height(lo: np.ndarray, hi: np.ndarray, support_z: float,
@@ -91,7 +96,17 @@ def pick_rects(hand: FrontHand, lo: np.ndarray, hi: np.ndarray,
                layout: ShelfLayout = SHELF) -> np.ndarray:
     """Footprints of the hand reaching for the box ``lo..hi`` (and pulling it out)."""
     return grasp_rects(hand, layout.front_x, grasp_x((lo, hi), hand), float(lo[1] + hi[1]) / 2.0,
-                       float(hi[1] - lo[1]))
+                       across_width(hand, lo, hi), inside=interior_ys(layout))
+
+
+def interior_ys(layout: ShelfLayout = SHELF) -> tuple[float, float]:
+    """The shelf interior's lateral bounds (an angled hand's footprints are cut to them)."""
+    return (layout.center_y - layout.half_width, layout.center_y + layout.half_width)
+
+
+def hand_word(hand: FrontHand) -> str:
+    """How messages name a hand: level, pitched or angled."""
+    return "angled" if hand.heading_deg else "pitched" if hand.approach != "front" else "level"
 
 
 @dataclass(frozen=True)
@@ -197,10 +212,13 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
     dhi = None if dest_hi is None else np.asarray(dest_hi, dtype=float)
     slots: list[int | None] = (list(usable_tray_slots(tray_occupied, tray)[::-1])
                                if kind == REMOVE and tray_slot is None else [tray_slot])
-    hands = HANDS if approach is None else (hand_named(approach),)
+    hands = ((REMOVE_HANDS if kind == REMOVE else HANDS) if approach is None
+             else (hand_named(approach),))
     first: MovePath | None = None
     for slot in slots:
         for hand in hands:
+            if hand.heading_deg and across_width(hand, lo, hi) > hand.max_grasp_width:
+                continue  # turned, too wide across the fingers
             if approach is None and not reaches(reach, hand,
                                                 reach_poses(kind, hand, lo, hi, dlo, dhi, slot, tray)):
                 continue
@@ -211,7 +229,7 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
             if first is None:
                 what = "the shelf's wall" if walls else ", ".join(f"box {i}" for i in hits)
                 first = MovePath(kind, hand, slot, rects, hits, walls, COLLISION,
-                                 f"the {'pitched' if hand is PITCHED_HAND else 'level'} hand's "
+                                 f"the {hand_word(hand)} hand's "
                                  f"path would hit {what}")
     if first is not None:
         return first
@@ -219,4 +237,4 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
         return MovePath(kind, FRONT_HAND, None, np.zeros((0, 4)), reason="blocked",
                         detail="the holding tray is full")
     return MovePath(kind, FRONT_HAND, slots[0], np.zeros((0, 4)), reason=UNREACHABLE,
-                    detail="neither front hand reaches every pose of the move")
+                    detail="no front hand reaches every pose of the move")

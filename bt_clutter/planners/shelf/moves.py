@@ -11,11 +11,13 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf import (
+    ANGLED_HANDS,
     FrontHand,
 )
 from bt_clutter.geometry.shelf import (
     OUTSIDE,
     FreeMap,
+    across_width,
     box_rects,
     grasp_rects,
     grasp_x,
@@ -101,11 +103,15 @@ class MoveSampling:
     def _hand_for(self, i: int, o: ObjectBox) -> FrontHand | None:
         """The level hand when the robot's reach model says it reaches object ``i``'s grasp
         (graspable) or a push pose on either of its sides, else the pitched hand when that
-        does, else None. Without a reach model: the level hand."""
+        does, else (the target only: it is only removed, the angled hands' one move) the
+        angled hand of its side when that reaches its grasp and fits it, else None. Without
+        a reach model: the level hand."""
         p = self.params
         if p.hand.reach is None:
             return p.hand.level
-        for hand in (p.hand.level, p.hand.pitched):
+        angled = [h for h in ANGLED_HANDS if o.is_target and self.graspable[i]
+                  and across_width(h, o.lo, o.hi) <= h.max_grasp_width]
+        for hand in (p.hand.level, p.hand.pitched, *angled):
             if self.graspable[i]:
                 if p.hand.reach.reachable("grasp", grasp_x(o, hand), float(o.center[1]),
                                      hand.approach)[0]:
