@@ -186,13 +186,15 @@ def place_motion(robot: ArmRobot, plan: PickPlacePlan, src: FrontGrasp, dst: Fro
 
 
 def pick_and_place(robot: ArmRobot, plan: PickPlacePlan, poses: Poses, carried: FrontGrasp,
-                   dst: FrontGrasp) -> Execution:
-    """The whole motion: checked (``poses`` and every line), pick, place at ``dst`` from
-    ``carried`` (the grasp as pulled out); on a failure, retreat out of the shelf and raise
-    it as the shelf's failure. Returns the sensed grasp width."""
+                   dst: FrontGrasp, approach: str | None = None) -> Execution:
+    """The whole motion: checked (``poses`` and every line; ``approach`` given: checked
+    already), pick, place at ``dst`` from ``carried`` (the grasp as pulled out); on a
+    failure, retreat out of the shelf and raise it as the shelf's failure. Returns the
+    sensed grasp width."""
     src = plan.source
-    approach = pick_place_approach(robot, plan, poses, src.point(x=src.outside_x),
-                                   pick_lines(plan) + place_lines(plan, carried, dst))
+    if approach is None:
+        approach = pick_place_approach(robot, plan, poses, src.point(x=src.outside_x),
+                                       pick_lines(plan) + place_lines(plan, carried, dst))
     try:
         width = yield from pick_motion(robot, plan, approach)
         yield from place_motion(robot, plan, carried, dst, approach)

@@ -20,7 +20,15 @@ from bt_clutter.beliefs.shelf import TARGET_ID, TARGET_WORD, Move, ObjectBox, Sh
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
-from bt_clutter.geometry.shelf_moves import HANDS, collisions, move_path, pick_rects, place_rects
+from bt_clutter.geometry.shelf_moves import (
+    HANDS,
+    REMOVE_HANDS,
+    collisions,
+    hand_word,
+    move_path,
+    pick_rects,
+    place_rects,
+)
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives._common import retreat
 
@@ -210,15 +218,15 @@ def path_conflicts(kind: str, belief: ShelfBelief, moving: ObjectBox | None, lo:
                    hi: np.ndarray, dest_lo: np.ndarray | None = None,
                    dest_hi: np.ndarray | None = None, tray_slot: int | None = None,
                    layout: ShelfLayout = SHELF) -> dict[str, str]:
-    """Per hand, why the path of a ``kind`` move would meet another perceived box or the
-    shelf's walls ('' if it would not): the planner's own
+    """Per hand (a remove's: the angled ones too), why the path of a ``kind`` move would
+    meet another perceived box or the shelf's walls ('' if it would not): the planner's own
     :func:`~bt_clutter.geometry.shelf_moves.move_path`, every other perceived box (the
     target too, unless it is the one moved)."""
     others = [o for o in belief.perceived if moving is None or o.id != moving.id]
     olo = np.array([o.lo for o in others]).reshape(-1, 3)
     ohi = np.array([o.hi for o in others]).reshape(-1, 3)
     out = {}
-    for hand in HANDS:
+    for hand in REMOVE_HANDS if kind == "remove" else HANDS:
         path = move_path(kind, lo, hi, belief.support_z, olo, ohi, dest_lo, dest_hi,
                          tray_slot=0 if tray_slot is None and kind != "pick" else tray_slot,
                          approach=hand.approach, layout=layout)
@@ -233,7 +241,7 @@ def _conflict_detail(kind: str, hand: FrontHand, moving: ObjectBox | None, lo: n
                      layout: ShelfLayout) -> str:
     """What a refused path meets, by part: the hand reaching in, or the object carried in
     and the hand placing it."""
-    who = "the pitched hand" if hand.approach == PITCHED else "the hand"
+    who = "the hand" if hand.approach == FRONT else f"the {hand_word(hand)} hand"
     parts = []
     if kind in ("pick", "remove"):
         parts.append((pick_rects(hand, lo, hi, layout),

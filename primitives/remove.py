@@ -33,10 +33,11 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import PITCHED_HAND, TRAY
+from bt_clutter.domain.shelf import PITCHED_HAND, TRAY, angled_width
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap
-from bt_clutter.geometry.shelf_moves import usable_tray_slots
+from bt_clutter.geometry.shelf_moves import HANDS, usable_tray_slots
 from bt_clutter.primitive import Execution, FailureReason, PrimitiveFailure
+from bt_clutter.primitives._angled import ANGLED, angled_hand_for, angled_remove
 from bt_clutter.primitives._common import ArmPrimitive
 from bt_clutter.primitives._pick_place import (
     PickPlaceParams,
@@ -44,7 +45,10 @@ from bt_clutter.primitives._pick_place import (
     carried_to,
     max_width,
     pick_and_place,
+    pick_lines,
+    pick_place_approach,
     pick_place_poses,
+    place_lines,
     place_rects,
     plan_pick_place,
 )
@@ -195,6 +199,10 @@ class Remove(ArmPrimitive):
             # the object out; a planned move's hand must be clear (else the level one).
             conflicts = path_conflicts("remove", belief, obj, obj.lo, obj.hi,
                                        tray_slot=max(slot, 0))
+            side = angled_hand_for(float(obj.center[1])).approach
+            if not approach and all(conflicts.get(h.approach) for h in HANDS) and (
+                    not conflicts.get(side)):
+                approach = side  # an outer column's second row: only angled it is clear
             require_clear(conflicts, approach)
         size = obj.hi - obj.lo
         size[2] = obj.hi[2] - belief.support_z
@@ -218,9 +226,29 @@ class Remove(ArmPrimitive):
         lift = plan.params.lift
         # Carried across in front of the tray (at the slot's retreat), then in along +X:
         # across at the pulled-out depth, the held object would sweep the tray's slots.
-        width = yield from pick_and_place(robot, plan, pick_place_poses(plan)[:3] + [
-            ("in front of the tray slot", dst.point(x=dst.outside_x, dz=lift), 0.0),
-            ("the tray slot", dst.point(dz=lift), 0.0)], carried_to(plan.source, dst), dst)
+        tray_poses = [("in front of the tray slot", dst.point(x=dst.outside_x, dz=lift), 0.0),
+                      ("the tray slot", dst.point(dz=lift), 0.0)]
+        poses, carried = pick_place_poses(plan)[:3] + tray_poses, carried_to(plan.source, dst)
+        approach = plan.approach
+        if approach not in ANGLED:
+            src = plan.source
+            try:
+                approach = pick_place_approach(robot, plan, poses, src.point(x=src.outside_x),
+                                               pick_lines(plan) + place_lines(plan, carried, dst))
+            except PrimitiveFailure as failure:
+                # Neither straight hand reaches: the angled one of its side, if clear.
+                side = angled_hand_for(src.y).approach
+                if failure.reason != FailureReason.UNREACHABLE or plan.conflicts.get(side, "-"):
+                    raise
+                approach = side
+        if approach in ANGLED:
+            heading = ANGLED[approach].heading_deg
+            width = yield from angled_remove(
+                robot, approach, plan.source, angled_width(plan.size[0], plan.size[1], heading),
+                tray_poses, lift, plan.params.speed, plan.params.approach_speed,
+                plan.params.empty_width, f"object {plan.object}")
+        else:
+            width = yield from pick_and_place(robot, plan, poses, carried, dst, approach)
         record = {"object": plan.object, "tray_slot": slot,
                   "size": [float(v) for v in plan.size], "from": plan.from_xy,
                   "grasp_width": float(width)}  # sensed as the fingers closed on it

@@ -413,7 +413,7 @@ class PandaRobot(PandaPaths):
         high above the table or clear of the shelf, e.g. between home, pre-grasp poses
         and bins)."""
         target = np.asarray(pos, dtype=float)
-        self._check_target(target)
+        self._check_target(target, approach)
         q = self.solve_ik(target, yaw, approach=approach)
         if q is None:
             raise PrimitiveFailure(

@@ -180,12 +180,12 @@ def _rects(*rects: tuple[float, float, float, float]) -> np.ndarray:
 
 
 def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
-                width: float, inside: tuple[float, float] | None = None) -> np.ndarray:
+                width: float, inside: tuple[float, float, float] | None = None) -> np.ndarray:
     """Footprints of the hand, opened around an object ``width`` wide (across its
     fingers), reaching from the front to a grasp at ``(x_grasp, y)``. An angled hand's
     (its ``heading_deg``) sweep a slanted strip: cut in :data:`ANGLED_SLICE` bands of x,
-    each band's y extent, and within ``inside`` (the interior's y bounds: its walls are
-    the reach model's, the robot's IK among the boards)."""
+    each band's y extent, and within ``inside`` (the interior's y bounds and its back x:
+    its walls are the reach model's, the robot's IK among the boards)."""
     x0 = front_x - OUTSIDE
     span = hand.finger_half_span(width)
     if hand.heading_deg:
@@ -204,14 +204,15 @@ ANGLED_SLICE = 0.01  # m: the bands of x an angled hand's footprints are cut in
 
 
 def _slanted(x0: float, xg: float, yg: float, heading: float, half: float, ahead: float,
-             inside: tuple[float, float] | None) -> np.ndarray:
+             inside: tuple[float, float, float] | None) -> np.ndarray:
     """Bands of the strip ``half`` wide either side of the line through ``(xg, yg)`` at
     ``heading``, from ``x0`` to ``ahead`` along it past the grasp target."""
     c, s = math.cos(heading), math.sin(heading)
     back = (x0 - xg) / c - half * abs(s) / c  # far enough back to cover x0
     corners = np.array([[xg + t * c - k * half * s, yg + t * s + k * half * c]
                         for t in (back, ahead) for k in (-1.0, 1.0)])
-    x_hi = float(corners[:, 0].max())
+    x_hi = float(corners[:, 0].max()) if inside is None else min(float(corners[:, 0].max()),
+                                                                  inside[2])
     out = []
     for xa in np.arange(x0, x_hi, ANGLED_SLICE):
         xb = min(xa + ANGLED_SLICE, x_hi)

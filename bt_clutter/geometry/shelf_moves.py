@@ -96,12 +96,14 @@ def pick_rects(hand: FrontHand, lo: np.ndarray, hi: np.ndarray,
                layout: ShelfLayout = SHELF) -> np.ndarray:
     """Footprints of the hand reaching for the box ``lo..hi`` (and pulling it out)."""
     return grasp_rects(hand, layout.front_x, grasp_x((lo, hi), hand), float(lo[1] + hi[1]) / 2.0,
-                       across_width(hand, lo, hi), inside=interior_ys(layout))
+                       across_width(hand, lo, hi), inside=interior_bounds(layout))
 
 
-def interior_ys(layout: ShelfLayout = SHELF) -> tuple[float, float]:
-    """The shelf interior's lateral bounds (an angled hand's footprints are cut to them)."""
-    return (layout.center_y - layout.half_width, layout.center_y + layout.half_width)
+def interior_bounds(layout: ShelfLayout = SHELF) -> tuple[float, float, float]:
+    """The shelf interior's lateral bounds and its back (an angled hand's footprints are
+    cut to them: its walls are the reach model's)."""
+    return (layout.center_y - layout.half_width, layout.center_y + layout.half_width,
+            layout.back_x)
 
 
 def hand_word(hand: FrontHand) -> str:

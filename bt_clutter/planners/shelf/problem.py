@@ -23,7 +23,7 @@ from bt_clutter.geometry.shelf import (
     segments_hit_boxes,
     wall_rects,
 )
-from bt_clutter.geometry.shelf_moves import interior_ys
+from bt_clutter.geometry.shelf_moves import interior_bounds
 from bt_clutter.planners.shelf.moves import MoveSampling
 from bt_clutter.planners.shelf.samples import sample_target_poses
 from bt_clutter.planners.shelf.settings import (
@@ -107,7 +107,7 @@ class SearchProblem(MoveSampling):
         # beyond the reach of both (never movable: the wall bit makes that final).
         hands = [self._hand_for(i, o) for i, o in enumerate(self.objects)]
         self.hands = [params.hand.level if h is None else h for h in hands]
-        inside = interior_ys(params.hand.layout)
+        inside = interior_bounds(params.hand.layout)
         self.access_rects = [grasp_rects(h, params.hand.layout.front_x, grasp_x(o, h),
                                          float(o.center[1]), across_width(h, o.lo, o.hi),
                                          inside=inside) if self.graspable[i] else np.zeros(
