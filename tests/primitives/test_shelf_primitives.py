@@ -186,3 +186,20 @@ def test_the_planned_remove_to_the_near_tray_slot_runs_with_the_planned_pitched_
         record = run(Remove().execute(world.robot, plan))
         assert record["tray_slot"] == 0 and world.truth_where()[CAN] == "tray"
         assert world.metrics()["knocked_over"] == 0 and world.metrics()["dropped_objects"] == 0
+
+
+@pytest.mark.parametrize("side", [1.0, -1.0])
+def test_the_angled_hand_takes_a_target_from_an_outer_columns_second_row(side):
+    """At (0.73, +-0.275) the straight hands' housing meets the side wall; the remove takes
+    the perceived target with the angled hand of its side (in and out along its heading,
+    the pitched hand's tray leg) onto the tray, the shelf untouched."""
+    with ShelfWorld([make_target(0.73, side * 0.275)]) as world:
+        belief = perceive(world.observe())
+        plan = Remove().plan(belief, {"object": "target"}, PickPlaceParams())
+        assert plan.approach == ("front_angled_left" if side > 0 else "front_angled_right")
+        assert all(plan.conflicts[a] for a in ("front", "front_pitched"))  # the wall
+        record = run(Remove().execute(world.robot, plan))
+        m = world.metrics()
+        assert record["object"] == -1 and m["target_on_tray"]
+        assert m["shelf_collisions"] == 0 and m["shelf_contact_ticks"] == 0
+        assert m["knocked_over"] == 0 and m["dropped_objects"] == 0

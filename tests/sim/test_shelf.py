@@ -225,6 +225,13 @@ def test_front_reach_is_the_robots_ik_among_the_boards(world):
         robot.check_lines((0.37, y, 0.67), [([(x, y, 0.67)], 0.0)], approach="front_pitched")
     assert not reach.reachable("grasp", 0.60, 0.30, "front_pitched")[0]
     assert robot.solve_ik((0.60, 0.30, 0.67), approach="front_pitched") is None
+    # An outer column's second row: only the angled hand of its side, along its line.
+    for y, hand in ((0.275, "front_angled_left"), (-0.275, "front_angled_right")):
+        assert not reach.reachable("grasp", 0.73, y, "front_pitched")[0]
+        assert reach.reachable("grasp", 0.73, y, hand)[0]
+        heading = math.radians(33.0) * np.sign(y)
+        start = (0.37, y - math.tan(heading) * 0.36, 0.67)
+        robot.check_lines(start, [([(0.73, y, 0.67)], 0.0)], approach=hand)
 
 
 def test_the_reach_table_is_kept_on_disk_unchanged(tmp_path, monkeypatch):
