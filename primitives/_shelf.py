@@ -18,7 +18,14 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import TARGET_ID, TARGET_WORD, Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import (
+    FRONT_HAND,
+    PITCHED_HAND,
+    SHELF,
+    TARGET,
+    FrontHand,
+    ShelfLayout,
+)
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
 from bt_clutter.geometry.shelf_moves import (
     HANDS,
@@ -229,10 +236,17 @@ def path_conflicts(kind: str, belief: ShelfBelief, moving: ObjectBox | None, lo:
     for hand in REMOVE_HANDS if kind == "remove" else HANDS:
         path = move_path(kind, lo, hi, belief.support_z, olo, ohi, dest_lo, dest_hi,
                          tray_slot=0 if tray_slot is None and kind != "pick" else tray_slot,
-                         approach=hand.approach, layout=layout)
+                         approach=hand.approach, layout=layout,
+                         across_cap=across_cap(moving))
         out[hand.approach] = "" if path.ok else _conflict_detail(
             kind, hand, moving, lo, hi, dest_lo, dest_hi, others, olo, ohi, layout)
     return out
+
+
+def across_cap(box: ObjectBox | None) -> float | None:
+    """The target's known footprint diagonal (its extent across turned fingers at most),
+    None for any other object."""
+    return TARGET.diagonal if box is not None and box.is_target else None
 
 
 def _conflict_detail(kind: str, hand: FrontHand, moving: ObjectBox | None, lo: np.ndarray,
@@ -244,7 +258,7 @@ def _conflict_detail(kind: str, hand: FrontHand, moving: ObjectBox | None, lo: n
     who = "the hand" if hand.approach == FRONT else f"the {hand_word(hand)} hand"
     parts = []
     if kind in ("pick", "remove"):
-        parts.append((pick_rects(hand, lo, hi, layout),
+        parts.append((pick_rects(hand, lo, hi, layout, across_cap(moving)),
                       f"{who} reaching for {label(moving) if moving else 'the object'}"))
     if kind in ("pick", "replace") and dest_lo is not None and dest_hi is not None:
         cx, cy = (float(dest_lo[0] + dest_hi[0]) / 2.0, float(dest_lo[1] + dest_hi[1]) / 2.0)

@@ -33,8 +33,8 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import PITCHED_HAND, TRAY, angled_width
-from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap
+from bt_clutter.domain.shelf import PITCHED_HAND, TRAY
+from bt_clutter.geometry.shelf import FreeMap, across_width, box_rects, rects_overlap
 from bt_clutter.geometry.shelf_moves import HANDS, usable_tray_slots
 from bt_clutter.primitive import Execution, FailureReason, PrimitiveFailure
 from bt_clutter.primitives._angled import ANGLED, angled_hand_for, angled_remove
@@ -54,6 +54,7 @@ from bt_clutter.primitives._pick_place import (
 )
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
+    across_cap,
     find_object,
     front_grasp,
     label,
@@ -162,6 +163,7 @@ class RemovePlan(PickPlacePlan):
     record); ``destination`` is the object's own place."""
 
     size: np.ndarray  # (3,) depth, width, height above the support (m)
+    across: float = 0.0  # its extent across the angled hand's fingers (m)
     from_xy: list[float]  # where it stood: the record's ``from``
     slot: int = -1  # the planned move's tray slot (-1: the farthest usable one)
 
@@ -209,7 +211,8 @@ class Remove(ArmPrimitive):
         plan = plan_pick_place("shelf_search.remove", belief, obj, obj.center[:2], params,
                                RemovePlan, check_collisions=False, approach=approach,
                                size=size, from_xy=[float(obj.center[0]), float(obj.center[1])],
-                               slot=slot)
+                               slot=slot, across=across_width(angled_hand_for(float(
+                                   obj.center[1])), obj.lo, obj.hi, across_cap(obj)))
         plan.conflicts = conflicts
         plan.pitched_conflict = conflicts.get(PITCHED_HAND.approach, "")
         return plan
@@ -242,9 +245,8 @@ class Remove(ArmPrimitive):
                     raise
                 approach = side
         if approach in ANGLED:
-            heading = ANGLED[approach].heading_deg
             width = yield from angled_remove(
-                robot, approach, plan.source, angled_width(plan.size[0], plan.size[1], heading),
+                robot, approach, plan.source, plan.across,
                 tray_poses, lift, plan.params.speed, plan.params.approach_speed,
                 plan.params.empty_width, f"object {plan.object}")
         else:

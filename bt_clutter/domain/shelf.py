@@ -65,6 +65,12 @@ class TargetSpec:
     color_name: str = "red"
     rgb: tuple[float, float, float] = (0.85, 0.10, 0.10)
 
+    @property
+    def diagonal(self) -> float:
+        """Its footprint's diagonal: its widest extent across fingers at any turn (its
+        perceived box, axis-aligned, is wider when it stands turned)."""
+        return math.hypot(self.size[0], self.size[1])
+
 
 @dataclass(frozen=True)
 class TrayLayout:

@@ -240,10 +240,15 @@ def _band_ys(poly: np.ndarray, xa: float, xb: float) -> tuple[float, float] | No
     return (min(pts), max(pts)) if pts else None
 
 
-def across_width(hand: FrontHand, lo: np.ndarray, hi: np.ndarray) -> float:
-    """The box ``lo..hi``'s extent across the hand's fingers (turned, for an angled hand)."""
+def across_width(hand: FrontHand, lo: np.ndarray, hi: np.ndarray,
+                 cap: float | None = None) -> float:
+    """The box ``lo..hi``'s extent across the hand's fingers (turned, for an angled hand),
+    at most ``cap`` (an object of known size: its footprint's diagonal)."""
     depth, width = float(hi[0] - lo[0]), float(hi[1] - lo[1])
-    return angled_width(depth, width, hand.heading_deg) if hand.heading_deg else width
+    if not hand.heading_deg:
+        return width
+    across = angled_width(depth, width, hand.heading_deg)
+    return across if cap is None else min(across, cap)
 
 
 def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: float) -> np.ndarray:

@@ -93,10 +93,11 @@ def place_rects(hand: FrontHand, dlo: np.ndarray, dhi: np.ndarray,
 
 
 def pick_rects(hand: FrontHand, lo: np.ndarray, hi: np.ndarray,
-               layout: ShelfLayout = SHELF) -> np.ndarray:
-    """Footprints of the hand reaching for the box ``lo..hi`` (and pulling it out)."""
+               layout: ShelfLayout = SHELF, across_cap: float | None = None) -> np.ndarray:
+    """Footprints of the hand reaching for the box ``lo..hi`` (and pulling it out;
+    ``across_cap``: :func:`~bt_clutter.geometry.shelf.across_width`'s cap)."""
     return grasp_rects(hand, layout.front_x, grasp_x((lo, hi), hand), float(lo[1] + hi[1]) / 2.0,
-                       across_width(hand, lo, hi), inside=interior_bounds(layout))
+                       across_width(hand, lo, hi, across_cap), inside=interior_bounds(layout))
 
 
 def interior_bounds(layout: ShelfLayout = SHELF) -> tuple[float, float, float]:
@@ -140,14 +141,14 @@ class MovePath:
 
 def path_rects(kind: str, hand: FrontHand, lo: np.ndarray, hi: np.ndarray,
                dlo: np.ndarray | None, dhi: np.ndarray | None,
-               layout: ShelfLayout = SHELF) -> np.ndarray:
+               layout: ShelfLayout = SHELF, across_cap: float | None = None) -> np.ndarray:
     """Every footprint inside the shelf of a move of ``kind`` made with ``hand``: the hand
     reaching for the object (``pick``, ``remove``), and the object carried in to
     ``dlo..dhi`` and the hand placing it (``pick``, ``replace``). The tray stands outside
     the shelf: nothing of a path there is inside."""
     parts = []
     if kind in (PICK, REMOVE):
-        parts.append(pick_rects(hand, lo, hi, layout))
+        parts.append(pick_rects(hand, lo, hi, layout, across_cap))
     if kind in (PICK, REPLACE):
         assert dlo is not None and dhi is not None
         parts.append(place_rects(hand, dlo, dhi, layout))
@@ -200,15 +201,18 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
               dest_lo: np.ndarray | None = None, dest_hi: np.ndarray | None = None, *,
               tray_slot: int | None = None, tray_occupied: Sequence[int] = (),
               reach: FrontReach | None = None, approach: str | None = None,
-              layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> MovePath:
+              layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY,
+              across_cap: float | None = None) -> MovePath:
     """The path a front pick-and-place of the box ``lo..hi`` is made on (see the module
     docstring): ``kind`` ``pick`` (to ``dest_lo..dest_hi``), ``remove`` (to ``tray_slot``,
     or the farthest usable slot given ``tray_occupied``) or ``replace`` (``lo..hi`` the box
     on ``tray_slot``; placed at ``dest_lo..dest_hi`` on the shelf). ``approach`` fixes the
     hand (a planned move's); else the level hand where the reach model reaches every pose
-    of the move, else the pitched one; of the slots of a remove, the farthest with such a
-    hand and a clear path. The footprints are checked against the other boxes
-    ``others_lo..others_hi`` (not the moved one) and the shelf's walls."""
+    of the move, else the pitched one (a remove: else the angled hands, for a box at most
+    their grasp width across their fingers, ``across_cap`` capping that extent); of the
+    slots of a remove, the farthest with such a hand and a clear path. The footprints are
+    checked against the other boxes ``others_lo..others_hi`` (not the moved one) and the
+    shelf's walls."""
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     dlo = None if dest_lo is None else np.asarray(dest_lo, dtype=float)
     dhi = None if dest_hi is None else np.asarray(dest_hi, dtype=float)
@@ -219,12 +223,12 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
     first: MovePath | None = None
     for slot in slots:
         for hand in hands:
-            if hand.heading_deg and across_width(hand, lo, hi) > hand.max_grasp_width:
+            if hand.heading_deg and across_width(hand, lo, hi, across_cap) > hand.max_grasp_width:
                 continue  # turned, too wide across the fingers
             if approach is None and not reaches(reach, hand,
                                                 reach_poses(kind, hand, lo, hi, dlo, dhi, slot, tray)):
                 continue
-            rects = path_rects(kind, hand, lo, hi, dlo, dhi, layout)
+            rects = path_rects(kind, hand, lo, hi, dlo, dhi, layout, across_cap)
             hits, walls = collisions(rects, others_lo, others_hi, layout)
             if not hits and not walls:
                 return MovePath(kind, hand, slot, rects)

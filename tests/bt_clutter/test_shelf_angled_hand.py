@@ -19,6 +19,7 @@ from bt_clutter.domain.shelf import (
     CAMERA_EYE,
     PITCHED_HAND,
     SHELF,
+    TARGET,
     angled_width,
 )
 from bt_clutter.geometry.shelf import (
@@ -138,13 +139,19 @@ def test_planner_and_remove_primitive_take_the_outer_second_row_target_with_the_
         Remove().plan(belief, {"object": "target"}, PickPlaceParams())
 
 
-def test_a_wide_object_is_never_taken_angled():
-    target = box(0.73, 0.27, 0.06, 0.06)  # 8.3 cm across the turned fingers: too wide
-    belief = belief_of([], target)
-    problem = clearance_problem(belief, SearchParams.of(k_v=20, reach=REACH),
+def test_a_turned_target_is_taken_angled_a_wide_object_never():
+    """The target's perceived box, axis-aligned, is 5.6 cm square when it stands turned 45
+    deg; across the turned fingers it is at most its known footprint's diagonal (5.7 cm),
+    so it fits. Another object as wide across them (8 cm) does not."""
+    target = box(0.73, 0.27, 0.056, 0.056)
+    problem = clearance_problem(belief_of([], target), SearchParams.of(k_v=20, reach=REACH),
                                 np.random.default_rng(0))
     t = len(problem.objects) - 1
-    assert problem.access_blockers[t] != 0  # out of reach (the wall bit)
-    path = move_path(REMOVE, *target, SHELF.support_z, np.zeros((0, 3)), np.zeros((0, 3)),
+    assert problem.hands[t] is ANGLED_LEFT_HAND and problem.access_blockers[t] == 0
+    wide = box(0.73, 0.27, 0.056, 0.056)
+    path = move_path(REMOVE, *wide, SHELF.support_z, np.zeros((0, 3)), np.zeros((0, 3)),
                      reach=REACH)
     assert not path.ok
+    capped = move_path(REMOVE, *wide, SHELF.support_z, np.zeros((0, 3)), np.zeros((0, 3)),
+                       reach=REACH, across_cap=TARGET.diagonal)
+    assert capped.ok and capped.hand is ANGLED_LEFT_HAND

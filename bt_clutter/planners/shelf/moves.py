@@ -12,6 +12,7 @@ import numpy as np
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf import (
     ANGLED_HANDS,
+    TARGET,
     FrontHand,
 )
 from bt_clutter.geometry.shelf import (
@@ -110,7 +111,7 @@ class MoveSampling:
         if p.hand.reach is None:
             return p.hand.level
         angled = [h for h in ANGLED_HANDS if o.is_target and self.graspable[i]
-                  and across_width(h, o.lo, o.hi) <= h.max_grasp_width]
+                  and across_width(h, o.lo, o.hi, TARGET.diagonal) <= h.max_grasp_width]
         for hand in (p.hand.level, p.hand.pitched, *angled):
             if self.graspable[i]:
                 if p.hand.reach.reachable("grasp", grasp_x(o, hand), float(o.center[1]),

@@ -12,6 +12,7 @@ import numpy as np
 from scipy import sparse
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
+from bt_clutter.domain.shelf import TARGET
 from bt_clutter.geometry.shelf import (
     FreeMap,
     across_width,
@@ -109,7 +110,9 @@ class SearchProblem(MoveSampling):
         self.hands = [params.hand.level if h is None else h for h in hands]
         inside = interior_bounds(params.hand.layout)
         self.access_rects = [grasp_rects(h, params.hand.layout.front_x, grasp_x(o, h),
-                                         float(o.center[1]), across_width(h, o.lo, o.hi),
+                                         float(o.center[1]), across_width(
+                                             h, o.lo, o.hi, TARGET.diagonal if o.is_target
+                                             else None),
                                          inside=inside) if self.graspable[i] else np.zeros(
             (0, 4)) for i, (o, h) in enumerate(zip(self.objects, self.hands, strict=True))]
         self.access_blockers = np.array([self._blockers(r, i) for i, r in
