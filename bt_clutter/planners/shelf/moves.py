@@ -104,13 +104,17 @@ class MoveSampling:
     def _hand_for(self, i: int, o: ObjectBox) -> FrontHand | None:
         """The level hand when the robot's reach model says it reaches object ``i``'s grasp
         (graspable) or a push pose on either of its sides, else the pitched hand when that
-        does, else (the target only: it is only removed, the angled hands' one move) the
-        angled hand of its side when that reaches its grasp and fits it, else None. Without
+        does, else (the target only, seen whole: it is only removed, the angled hands' one
+        move) the angled hand of its side when that reaches its grasp and fits it, else
+        None. Without
         a reach model: the level hand."""
         p = self.params
         if p.hand.reach is None:
             return p.hand.level
+        # The angled hands only once the target is seen whole: partly hidden, its box is
+        # what the camera saw, and clearing what hides it (the wall case) comes first.
         angled = [h for h in ANGLED_HANDS if o.is_target and self.graspable[i]
+                  and not self.hidden_by[i]
                   and across_width(h, o.lo, o.hi, TARGET.diagonal) <= h.max_grasp_width]
         for hand in (p.hand.level, p.hand.pitched, *angled):
             if self.graspable[i]:
