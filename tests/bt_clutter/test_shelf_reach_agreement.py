@@ -50,7 +50,10 @@ REACH = FrontReach(
     YS, np.where(EDGE, np.nan, 0.58), np.where(EDGE, np.nan, 0.56),
     np.where(EDGE, np.nan, 0.70), np.where(EDGE, np.nan, 0.68),
     tray_depths=np.array([0.05, 0.07, 0.09]),
-    tray_reached=np.array([[[False] * 3, [True, True, False]], [[True] * 3, [True] * 3]]))
+    tray_reached=np.array([[[False] * 3, [True, True, False]], [[True] * 3, [True] * 3]]),
+    # The angled hands (sim/shelf_reach.py): their slanted lines reach the second row.
+    angled_ys=np.round(np.r_[-np.arange(0.35, 0.149, -0.0125), np.arange(0.15, 0.351, 0.0125)], 4),
+    angled_grasp_x=np.full(34, 0.74))
 
 
 def truth_belief(n: int, depth: int, seed: int, target_seen: bool = False) -> ShelfBelief:
@@ -129,7 +132,7 @@ def disagreements(problem: SearchProblem, belief: ShelfBelief) -> tuple[list[str
 
 @pytest.mark.parametrize("n", [3, 4, 5, 6, 7, 8])
 def test_every_planned_move_is_one_the_primitive_makes(n):
-    bad, checked, pitched = [], 0, 0
+    bad, checked, pitched, angled = [], 0, 0, 0
     for depth in (1, 2):
         for seed in range(3):
             belief = truth_belief(n, depth, seed)
@@ -143,7 +146,9 @@ def test_every_planned_move_is_one_the_primitive_makes(n):
                 bad += [f"n{n} d{depth} s{seed} {tray}: {b}" for b in found]
                 checked += count
                 pitched += sum(a == "front_pitched" for a in problem.dest.approach)
+                angled += sum(a.startswith("front_angled") for a in problem.dest.approach)
     assert checked > 50
+    assert angled == 0  # the angled hands take only the target (not a search object)
     assert bad == [], "\n".join(bad[:20])
 
 
