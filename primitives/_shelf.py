@@ -18,9 +18,24 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import TARGET_ID, TARGET_WORD, Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, SHELF, FrontHand, ShelfLayout
+from bt_clutter.domain.shelf import (
+    FRONT_HAND,
+    PITCHED_HAND,
+    SHELF,
+    TARGET,
+    FrontHand,
+    ShelfLayout,
+)
 from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
-from bt_clutter.geometry.shelf_moves import HANDS, collisions, move_path, pick_rects, place_rects
+from bt_clutter.geometry.shelf_moves import (
+    HANDS,
+    REMOVE_HANDS,
+    collisions,
+    hand_word,
+    move_path,
+    pick_rects,
+    place_rects,
+)
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.primitives._common import retreat
 
@@ -210,21 +225,28 @@ def path_conflicts(kind: str, belief: ShelfBelief, moving: ObjectBox | None, lo:
                    hi: np.ndarray, dest_lo: np.ndarray | None = None,
                    dest_hi: np.ndarray | None = None, tray_slot: int | None = None,
                    layout: ShelfLayout = SHELF) -> dict[str, str]:
-    """Per hand, why the path of a ``kind`` move would meet another perceived box or the
-    shelf's walls ('' if it would not): the planner's own
+    """Per hand (a remove's: the angled ones too), why the path of a ``kind`` move would
+    meet another perceived box or the shelf's walls ('' if it would not): the planner's own
     :func:`~bt_clutter.geometry.shelf_moves.move_path`, every other perceived box (the
     target too, unless it is the one moved)."""
     others = [o for o in belief.perceived if moving is None or o.id != moving.id]
     olo = np.array([o.lo for o in others]).reshape(-1, 3)
     ohi = np.array([o.hi for o in others]).reshape(-1, 3)
     out = {}
-    for hand in HANDS:
+    for hand in REMOVE_HANDS if kind == "remove" else HANDS:
         path = move_path(kind, lo, hi, belief.support_z, olo, ohi, dest_lo, dest_hi,
                          tray_slot=0 if tray_slot is None and kind != "pick" else tray_slot,
-                         approach=hand.approach, layout=layout)
+                         approach=hand.approach, layout=layout,
+                         across_cap=across_cap(moving))
         out[hand.approach] = "" if path.ok else _conflict_detail(
             kind, hand, moving, lo, hi, dest_lo, dest_hi, others, olo, ohi, layout)
     return out
+
+
+def across_cap(box: ObjectBox | None) -> float | None:
+    """The target's known footprint diagonal (its extent across turned fingers at most),
+    None for any other object."""
+    return TARGET.diagonal if box is not None and box.is_target else None
 
 
 def _conflict_detail(kind: str, hand: FrontHand, moving: ObjectBox | None, lo: np.ndarray,
@@ -233,10 +255,10 @@ def _conflict_detail(kind: str, hand: FrontHand, moving: ObjectBox | None, lo: n
                      layout: ShelfLayout) -> str:
     """What a refused path meets, by part: the hand reaching in, or the object carried in
     and the hand placing it."""
-    who = "the pitched hand" if hand.approach == PITCHED else "the hand"
+    who = "the hand" if hand.approach == FRONT else f"the {hand_word(hand)} hand"
     parts = []
     if kind in ("pick", "remove"):
-        parts.append((pick_rects(hand, lo, hi, layout),
+        parts.append((pick_rects(hand, lo, hi, layout, across_cap(moving)),
                       f"{who} reaching for {label(moving) if moving else 'the object'}"))
     if kind in ("pick", "replace") and dest_lo is not None and dest_hi is not None:
         cx, cy = (float(dest_lo[0] + dest_hi[0]) / 2.0, float(dest_lo[1] + dest_hi[1]) / 2.0)

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from bt_clutter.domain.shelf import (
+    ANGLED_HANDS,
     FRONT_HAND,
     PITCHED_HAND,
     SHELF,
@@ -42,6 +43,7 @@ from bt_clutter.domain.shelf import (
 from bt_clutter.geometry.shelf import (
     OUTSIDE,
     FrontReach,
+    across_width,
     box_rects,
     grasp_rects,
     grasp_x,
@@ -50,17 +52,20 @@ from bt_clutter.geometry.shelf import (
 )
 
 HANDS: tuple[FrontHand, FrontHand] = (FRONT_HAND, PITCHED_HAND)
+# A remove's hands: the angled ones last, where neither straight one reaches (an outer
+# column's second row); they take the object out and hand over to the pitched hand's tray leg.
+REMOVE_HANDS: tuple[FrontHand, ...] = (*HANDS, *ANGLED_HANDS)
 PICK, REMOVE, REPLACE = "pick", "remove", "replace"
 # Why a move is refused (the primitives' failure reasons).
 UNREACHABLE, COLLISION = "unreachable", "collision"
 
 
 def hand_named(approach: str) -> FrontHand:
-    """The front hand of ``approach`` (``front`` or ``front_pitched``)."""
-    for hand in HANDS:
+    """The front hand of ``approach`` (``front``, ``front_pitched`` or an angled one)."""
+    for hand in REMOVE_HANDS:
         if hand.approach == approach:
             return hand
-    raise ValueError(f"no front hand {approach!r} (one of {[h.approach for h in HANDS]})")
+    raise ValueError(f"no front hand {approach!r} (one of {[h.approach for h in REMOVE_HANDS]})")
 
 
 def grasp_height(lo: np.ndarray, hi: np.ndarray, support_z: float,
@@ -88,10 +93,23 @@ def place_rects(hand: FrontHand, dlo: np.ndarray, dhi: np.ndarray,
 
 
 def pick_rects(hand: FrontHand, lo: np.ndarray, hi: np.ndarray,
-               layout: ShelfLayout = SHELF) -> np.ndarray:
-    """Footprints of the hand reaching for the box ``lo..hi`` (and pulling it out)."""
+               layout: ShelfLayout = SHELF, across_cap: float | None = None) -> np.ndarray:
+    """Footprints of the hand reaching for the box ``lo..hi`` (and pulling it out;
+    ``across_cap``: :func:`~bt_clutter.geometry.shelf.across_width`'s cap)."""
     return grasp_rects(hand, layout.front_x, grasp_x((lo, hi), hand), float(lo[1] + hi[1]) / 2.0,
-                       float(hi[1] - lo[1]))
+                       across_width(hand, lo, hi, across_cap), inside=interior_bounds(layout))
+
+
+def interior_bounds(layout: ShelfLayout = SHELF) -> tuple[float, float, float]:
+    """The shelf interior's lateral bounds and its back (an angled hand's footprints are
+    cut to them: its walls are the reach model's)."""
+    return (layout.center_y - layout.half_width, layout.center_y + layout.half_width,
+            layout.back_x)
+
+
+def hand_word(hand: FrontHand) -> str:
+    """How messages name a hand: level, pitched or angled."""
+    return "angled" if hand.heading_deg else "pitched" if hand.approach != "front" else "level"
 
 
 @dataclass(frozen=True)
@@ -123,14 +141,14 @@ class MovePath:
 
 def path_rects(kind: str, hand: FrontHand, lo: np.ndarray, hi: np.ndarray,
                dlo: np.ndarray | None, dhi: np.ndarray | None,
-               layout: ShelfLayout = SHELF) -> np.ndarray:
+               layout: ShelfLayout = SHELF, across_cap: float | None = None) -> np.ndarray:
     """Every footprint inside the shelf of a move of ``kind`` made with ``hand``: the hand
     reaching for the object (``pick``, ``remove``), and the object carried in to
     ``dlo..dhi`` and the hand placing it (``pick``, ``replace``). The tray stands outside
     the shelf: nothing of a path there is inside."""
     parts = []
     if kind in (PICK, REMOVE):
-        parts.append(pick_rects(hand, lo, hi, layout))
+        parts.append(pick_rects(hand, lo, hi, layout, across_cap))
     if kind in (PICK, REPLACE):
         assert dlo is not None and dhi is not None
         parts.append(place_rects(hand, dlo, dhi, layout))
@@ -183,35 +201,41 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
               dest_lo: np.ndarray | None = None, dest_hi: np.ndarray | None = None, *,
               tray_slot: int | None = None, tray_occupied: Sequence[int] = (),
               reach: FrontReach | None = None, approach: str | None = None,
-              layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY) -> MovePath:
+              layout: ShelfLayout = SHELF, tray: TrayLayout = TRAY,
+              across_cap: float | None = None) -> MovePath:
     """The path a front pick-and-place of the box ``lo..hi`` is made on (see the module
     docstring): ``kind`` ``pick`` (to ``dest_lo..dest_hi``), ``remove`` (to ``tray_slot``,
     or the farthest usable slot given ``tray_occupied``) or ``replace`` (``lo..hi`` the box
     on ``tray_slot``; placed at ``dest_lo..dest_hi`` on the shelf). ``approach`` fixes the
     hand (a planned move's); else the level hand where the reach model reaches every pose
-    of the move, else the pitched one; of the slots of a remove, the farthest with such a
-    hand and a clear path. The footprints are checked against the other boxes
-    ``others_lo..others_hi`` (not the moved one) and the shelf's walls."""
+    of the move, else the pitched one (a remove: else the angled hands, for a box at most
+    their grasp width across their fingers, ``across_cap`` capping that extent); of the
+    slots of a remove, the farthest with such a hand and a clear path. The footprints are
+    checked against the other boxes ``others_lo..others_hi`` (not the moved one) and the
+    shelf's walls."""
     lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
     dlo = None if dest_lo is None else np.asarray(dest_lo, dtype=float)
     dhi = None if dest_hi is None else np.asarray(dest_hi, dtype=float)
     slots: list[int | None] = (list(usable_tray_slots(tray_occupied, tray)[::-1])
                                if kind == REMOVE and tray_slot is None else [tray_slot])
-    hands = HANDS if approach is None else (hand_named(approach),)
+    hands = ((REMOVE_HANDS if kind == REMOVE else HANDS) if approach is None
+             else (hand_named(approach),))
     first: MovePath | None = None
     for slot in slots:
         for hand in hands:
+            if hand.heading_deg and across_width(hand, lo, hi, across_cap) > hand.max_grasp_width:
+                continue  # turned, too wide across the fingers
             if approach is None and not reaches(reach, hand,
                                                 reach_poses(kind, hand, lo, hi, dlo, dhi, slot, tray)):
                 continue
-            rects = path_rects(kind, hand, lo, hi, dlo, dhi, layout)
+            rects = path_rects(kind, hand, lo, hi, dlo, dhi, layout, across_cap)
             hits, walls = collisions(rects, others_lo, others_hi, layout)
             if not hits and not walls:
                 return MovePath(kind, hand, slot, rects)
             if first is None:
                 what = "the shelf's wall" if walls else ", ".join(f"box {i}" for i in hits)
                 first = MovePath(kind, hand, slot, rects, hits, walls, COLLISION,
-                                 f"the {'pitched' if hand is PITCHED_HAND else 'level'} hand's "
+                                 f"the {hand_word(hand)} hand's "
                                  f"path would hit {what}")
     if first is not None:
         return first
@@ -219,4 +243,4 @@ def move_path(kind: str, lo: np.ndarray, hi: np.ndarray, support_z: float,
         return MovePath(kind, FRONT_HAND, None, np.zeros((0, 4)), reason="blocked",
                         detail="the holding tray is full")
     return MovePath(kind, FRONT_HAND, slots[0], np.zeros((0, 4)), reason=UNREACHABLE,
-                    detail="neither front hand reaches every pose of the move")
+                    detail="no front hand reaches every pose of the move")
