@@ -28,7 +28,8 @@ from importlib import metadata
 from typing import Any
 
 # The distributions whose versions change figures (and the project itself).
-PACKAGES = ("numpy", "scipy", "pybullet", "open3d", "py-trees", "rerun-sdk", "bt-clutter")
+PACKAGES = ("numpy", "scipy", "pybullet", "open3d", "py-trees", "rerun-sdk", "pomdp-py",
+            "bt-clutter")
 # Environment variables that change which numerical kernels run.
 KERNEL_VARIABLES = ("OPENBLAS_CORETYPE",)
 
