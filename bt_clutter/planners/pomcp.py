@@ -70,7 +70,7 @@ class PomcpSettings:
             raise ValueError(f"POMCP settings out of range: {self}")
 
 
-class PState(pomdp_py.State):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
+class PState(pomdp_py.State):
     """A :class:`~bt_clutter.planners.pomcp_world.Sim` with the step that made it."""
 
     def __init__(self, sim: pw.Sim, obs: tuple[int, ...] = (), reward: float = 0.0) -> None:
@@ -89,7 +89,7 @@ class PState(pomdp_py.State):  # type: ignore[misc]  # pomdp-py is untyped (Cyth
         return self  # immutable: pomdp-py deep-copies the root belief
 
 
-class PAction(pomdp_py.Action):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
+class PAction(pomdp_py.Action):
     def __init__(self, act: pw.Act) -> None:
         self.act = act
 
@@ -103,7 +103,7 @@ class PAction(pomdp_py.Action):  # type: ignore[misc]  # pomdp-py is untyped (Cy
         return f"PAction{self.act}"
 
 
-class PObservation(pomdp_py.Observation):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
+class PObservation(pomdp_py.Observation):
     def __init__(self, seen: tuple[int, ...]) -> None:
         self.seen = seen
 
@@ -114,7 +114,7 @@ class PObservation(pomdp_py.Observation):  # type: ignore[misc]  # pomdp-py is u
         return isinstance(other, PObservation) and self.seen == other.seen
 
 
-class _Transition(pomdp_py.TransitionModel):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
+class _Transition(pomdp_py.TransitionModel):
     def __init__(self, grid: pw.Grid) -> None:
         self.grid = grid
 
@@ -123,17 +123,17 @@ class _Transition(pomdp_py.TransitionModel):  # type: ignore[misc]  # pomdp-py i
         return PState(sim, obs, reward)
 
 
-class _Observation(pomdp_py.ObservationModel):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
+class _Observation(pomdp_py.ObservationModel):
     def sample(self, next_state: PState, action: PAction) -> PObservation:
         return PObservation(next_state.obs)
 
 
-class _Reward(pomdp_py.RewardModel):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
+class _Reward(pomdp_py.RewardModel):
     def sample(self, state: PState, action: PAction, next_state: PState) -> float:
         return next_state.reward
 
 
-class _Policy(pomdp_py.RolloutPolicy):  # type: ignore[misc]  # pomdp-py is untyped (Cython)
+class _Policy(pomdp_py.RolloutPolicy):
     def __init__(self, grid: pw.Grid, rng: random.Random) -> None:
         self.grid = grid
         self.rng = rng
