@@ -147,25 +147,49 @@ GROWTH_GRIDS = ((4, 5), (5, 6), (6, 8))
 def bench_growth(worlds: int) -> None:
     """How a contextual-SC decision's cost grows with the grid: decision time, LBP solves
     per decision and time per solve, on first views of sampled worlds (objects as dense
-    as the prior makes them; target at depth 2)."""
+    as the prior makes them; target at depth 2). Each decision is made twice on fresh
+    solvers, with the decision's solves batched (the default) and one at a time (the
+    old path), in alternating order; the two must choose the same action."""
+    from bt_clutter.beliefs.contextual import ContextualBelief
+    from bt_clutter.cooccurrence.solver import Solver
     from bt_clutter.perception.contextual import contextual_perception
     from bt_clutter.planners.contextual import decide
     from bt_clutter.sim.contextual_grid import ContextualGridWorld, sample_spec
 
     model = default_context()
     for rows, cols in GROWTH_GRIDS:
-        times, solves = [], []
+        mrf = grid_mrf(model, rows, cols)
+        times: dict[bool, list[float]] = {True: [], False: []}
+        solves: list[int] = []
+        iterations: list[int] = []
         for k in range(worlds):
             spec = sample_spec(model, rows, cols, objects=(1, rows * cols), depth=2, seed=100 + k)
-            b = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual
-            t0 = time.perf_counter()
-            d = decide(b, "contextual-sc")
-            times.append(time.perf_counter() - t0)
-            solves.append(d.solves)
-        per_solve = 1000 * sum(times) / max(1, sum(solves))
-        print(_stats(f"contextual-SC first decision, {rows}x{cols} ({rows * cols} cells)", times, 0.5)
-              + f"; {statistics.fmean(solves):.0f} LBP solves per decision, {per_solve:.1f} ms "
-              "per solve")
+            state = contextual_perception(ContextualGridWorld(spec, model).observe(),
+                                          None).contextual.state
+            chosen = {}
+            for batch in ((True, False) if k % 2 == 0 else (False, True)):
+                solver = Solver(mrf, batch=batch)
+                b = ContextualBelief.create(state, model, solver=solver)
+                before = solver.stats.iterations
+                t0 = time.perf_counter()
+                d = decide(b, "contextual-sc")
+                times[batch].append(time.perf_counter() - t0)
+                chosen[batch] = (d.action, d.gain)
+                if batch:
+                    solves.append(d.solves)
+                    iterations.append(solver.stats.iterations - before)
+            if chosen[True][0] != chosen[False][0]:
+                raise AssertionError(f"{rows}x{cols} world {k}: batched and solo decisions differ: "
+                                     f"{chosen[True]} vs {chosen[False]}")
+        new, old = statistics.median(times[True]), statistics.median(times[False])
+        per_solve = 1000 * sum(times[True]) / max(1, sum(solves))
+        print(_stats(f"contextual-SC first decision, {rows}x{cols} ({rows * cols} cells)",
+                     times[True], 0.5)
+              + f"; {statistics.fmean(solves):.0f} LBP solves per decision "
+              f"({statistics.fmean(iterations) / max(1, statistics.fmean(solves)):.0f} "
+              f"iterations each), {per_solve:.1f} ms per solve")
+        print(f"  solves one at a time (the old path): median {1000 * old:.0f} ms -> batched is "
+              f"{old / new:.2f}x faster; the same action in all {worlds} worlds")
 
 
 def bench_experiment(workers: int, searches: int) -> None:

@@ -36,6 +36,7 @@ knowing where the belief came from.
 from __future__ import annotations
 
 import zlib
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,7 +44,8 @@ import numpy as np
 from bt_clutter.cooccurrence.evidence import Evidence
 from bt_clutter.cooccurrence.exact import exact_marginals
 from bt_clutter.cooccurrence.gibbs import gibbs_marginals
-from bt_clutter.cooccurrence.lbp import LBPSettings, loopy_bp
+from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
+from bt_clutter.cooccurrence.lbp_batch import loopy_bp_batch
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 from bt_clutter.cooccurrence.target import entropy, target_distribution
 
@@ -168,6 +170,7 @@ class Solver:
     fallback: FallbackSettings = field(default_factory=FallbackSettings)
     stats: SolverStats = field(default_factory=SolverStats)
     cache_size: int = 1024
+    batch: bool = True  # False: solve_many solves one at a time (the benchmark's baseline)
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
@@ -182,7 +185,32 @@ class Solver:
             return hit
         allowed = evidence.allowed(self.mrf.n_vars, self.mrf.n_states)
         result = (Solve(exact_marginals(self.mrf, allowed), "exact") if self.method == "exact"
-                  else self._solve_lbp(allowed, key))
+                  else self._settle(allowed, key, loopy_bp(self.mrf, allowed, self.lbp)))
+        return self._store(key, result)
+
+    def solve_many(self, evidences: Sequence[Evidence]) -> list[Solve]:
+        """:meth:`solve` of each evidence set; the uncached ones in one batched LBP run.
+
+        Every result, fallbacks and counts included, is what :meth:`solve` gives for
+        that evidence alone (:func:`~bt_clutter.cooccurrence.lbp.loopy_bp_batch`):
+        batching only pays numpy's per-call cost once per iteration for all of them."""
+        keys = [e.key() for e in evidences]
+        done = {k: self._cache[k] for k in keys if k in self._cache}  # before any eviction
+        fresh: dict[object, Evidence] = {}
+        for k, e in zip(keys, evidences, strict=True):
+            if k not in done and k not in fresh:
+                fresh[k] = e
+        if self.method != "lbp" or not self.batch or len(fresh) <= 1:
+            done.update((k, self.solve(e)) for k, e in fresh.items())
+        else:
+            masks = np.stack([e.allowed(self.mrf.n_vars, self.mrf.n_states)
+                              for e in fresh.values()])
+            for (k, mask), r in zip(zip(fresh, masks, strict=True),
+                                    loopy_bp_batch(self.mrf, masks, self.lbp), strict=True):
+                done[k] = self._store(k, self._settle(mask, k, r))
+        return [done[k] for k in keys]
+
+    def _store(self, key: object, result: Solve) -> Solve:
         self.stats.solves += 1
         self.stats.iterations += result.iterations
         if len(self._cache) >= self.cache_size:
@@ -190,9 +218,9 @@ class Solver:
         self._cache[key] = result
         return result
 
-    def _solve_lbp(self, allowed: np.ndarray, key: object) -> Solve:
+    def _settle(self, allowed: np.ndarray, key: object, r: LBPResult) -> Solve:
+        """The solve, given the first LBP run ``r`` (at the configured settings)."""
         s = self.lbp
-        r = loopy_bp(self.mrf, allowed, s)
         attempts = [Attempt(s.damping, r.iterations, r.converged, r.delta)]
         if r.converged:
             return Solve(r.marginals, "lbp", tuple(attempts))
@@ -216,3 +244,13 @@ class Solver:
         r = self.solve(evidence)
         p_y = target_distribution(r.marginals, target_state, unseen)
         return Inference(r.marginals, p_y, entropy(p_y), r)
+
+    def infer_many(self, requests: Sequence[tuple[Evidence, np.ndarray]], target_state: int
+                   ) -> list[Inference]:
+        """:meth:`infer` of each ``(evidence, unseen)``, solved by :meth:`solve_many`."""
+        solves = self.solve_many([e for e, _ in requests])
+        out = []
+        for (_, unseen), r in zip(requests, solves, strict=True):
+            p_y = target_distribution(r.marginals, target_state, unseen)
+            out.append(Inference(r.marginals, p_y, entropy(p_y), r))
+        return out

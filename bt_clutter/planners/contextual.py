@@ -86,14 +86,14 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
 import numpy as np
 
 from bt_clutter.beliefs.contextual import ContextualBelief
 from bt_clutter.beliefs.search_state import CellStatus, MoveKey, SearchState
-from bt_clutter.cooccurrence.evidence import Evidence
+from bt_clutter.planners.contextual_gains import GainModel
 
 PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-sc-per-action",
                              "contextual-mc", "pomcp")  # pomcp: planners/pomcp.py
@@ -158,86 +158,8 @@ class Decision:
         return self.actions[0] if self.actions else None
 
 
-# --- gains -------------------------------------------------------------------------
-
-
-@dataclass
-class GainModel:
-    """Eq. 4.5 gains on one belief, with the conditioned solves shared and cached."""
-
-    belief: ContextualBelief
-    target_outcome: bool = False
-    _reveal_cache: dict[tuple[int, ...], float] = field(default_factory=dict)
-
-    def _infer(self, evidence: Evidence, unseen: np.ndarray) -> Any:
-        return self.belief.solver.infer(evidence, unseen, self.belief.state.target_category)
-
-    def categorize_outcomes(self, cell: int) -> list[tuple[int, float, float]]:
-        """``(category state, probability, H(Y | category))`` for the object at ``cell``."""
-        obj = self.belief.state.object_at(cell)
-        if obj is None:
-            raise ValueError(f"no object at cell {list(self.belief.state.cell(cell))}")
-        w = obj.origin
-        p = self.belief.inference.marginals[w, 1:].astype(float)
-        total = p.sum()
-        p = p / total if total > 0 else np.full(len(p), 1.0 / len(p))
-        evidence = self.belief.state.evidence()
-        unseen = self.belief.state.unseen()
-        out = []
-        for q, pq in enumerate(p, start=1):
-            if pq < 1e-12:
-                continue
-            out.append((q, float(pq), self._infer(evidence.with_state(w, q), unseen).entropy))
-        return out
-
-    def categorize_gain(self, cell: int) -> float:
-        h = self.belief.entropy
-        return float(sum(p * (h - hq) for _, p, hq in self.categorize_outcomes(cell)))
-
-    def reveal_outcomes(self, order: Sequence[int]) -> list[tuple[str, float, float]]:
-        """``(description, probability, H(Y | outcome))`` of revealing ``order`` in turn."""
-        evidence = self.belief.state.evidence()
-        unseen = self.belief.state.unseen().copy()
-        out: list[tuple[str, float, float]] = []
-        reach = 1.0  # probability that every earlier revealed cell was free
-        inf = self.belief.inference
-        for k, u in enumerate(order):
-            if k:
-                inf = self._infer(evidence, unseen)
-            p_free = float(inf.marginals[u, 0])
-            p_occ = 1.0 - p_free
-            gone = unseen.copy()
-            gone[u] = False
-            if p_occ > 1e-12:
-                h_occ = self._infer(evidence.with_occupied(u), gone).entropy
-                if self.target_outcome:
-                    p_t = min(float(inf.p_y[u]), p_occ)
-                    out.append((f"{u} target", reach * p_t, 0.0))
-                    out.append((f"{u} occupied", reach * (p_occ - p_t), h_occ))
-                else:
-                    out.append((f"{u} occupied", reach * p_occ, h_occ))
-            reach *= p_free
-            evidence = evidence.with_state(u, 0)
-            unseen = gone
-            if reach < 1e-12:
-                break
-        if order and reach >= 1e-12:
-            out.append(("all free", reach, self._infer(evidence, unseen).entropy))
-        return out
-
-    def reveal_gain(self, order: Sequence[int]) -> float:
-        key = tuple(order)
-        hit = self._reveal_cache.get(key)
-        if hit is None:
-            h = self.belief.entropy
-            hit = float(sum(p * (h - ho) for _, p, ho in self.reveal_outcomes(order))) \
-                if order else 0.0
-            self._reveal_cache[key] = hit
-        return hit
-
-
+# --- gains: GainModel (contextual_gains.py, eq. 4.5, batched solves) ----------------
 # --- moves -------------------------------------------------------------------------
-
 
 
 class Done(Protocol):
@@ -475,6 +397,7 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
         first = not any(o.category is not None for o in state.objects.values())
         if not (first and uncategorized):
             return done((), 0.0, "none")
+        gains.prefetch(uncategorized)  # every conditioned solve of the decision in one batch
         cands = _categorize_candidates(gains, uncategorized)
         if planner == "contextual-mc":
             total = float(sum(g for _, g in cands))
@@ -496,8 +419,10 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     limit = categorize_limit(planner, max_categorized)
     if limit and categorized >= limit:
         uncategorized = []
+    plans = plans_at_horizon(state, horizon, p_y)
+    gains.prefetch(uncategorized, [order for _, order in plans])
     cands = _categorize_candidates(gains, uncategorized, categorize_cost)
-    for moves, order in plans_at_horizon(state, horizon, p_y):
+    for moves, order in plans:
         g = gains.reveal_gain(order)
         cands.append((_with_gain(moves, g), g))
     if branch == "fallback":

@@ -1,0 +1,119 @@
+"""Loopy BP of many evidence sets on one MRF at once: a decision's solves as one computation.
+
+Why: a contextual planning decision conditions the same MRF on tens of
+evidence sets (one per categorize outcome and revealed prefix). Solved one at a
+time (:func:`~bt_clutter.cooccurrence.lbp.loopy_bp`) each iteration is a dozen
+numpy calls whose fixed cost is as large as their arithmetic on a 4x5 grid.
+Here a window of members advances together on a leading batch axis; a member
+leaves the window at the iteration where its own messages pass the
+convergence test (or at ``max_iter``), exactly as its solo run would, and the
+next queued member takes its place (``window`` caps the working set, so the
+arrays stay in cache on big grids).
+
+The arithmetic per member is :func:`loopy_bp`'s, operation for operation, on
+arrays with one more axis, so every member's marginals and messages equal its
+solo run's (to 1e-12 in ``tests/cooccurrence/test_lbp_batch.py``; bit for bit
+in practice), with the same iteration count and convergence verdict.
+
+Tried and dropped: storing only states 1..S-1 (a log-message of state 0 is 0),
+one logarithm of ``P_b / P_0`` instead of two, and skipping the table of ones.
+They save a sixth of the exponentials and logarithms but were no faster on the
+4x5 and 6x8 grids, and they change the rounding, which moves an LBP fixed point
+along a near-neutral direction by up to 2e-5 in a marginal (two exchangeable
+categories at 0.496 each), more than the tests' 1e-12.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
+from bt_clutter.cooccurrence.mrf import PairwiseMRF
+
+WINDOW_ELEMENTS = 1 << 15  # members x m^2 x S in flight: the arrays of an iteration stay in L2
+
+
+class _Tables:
+    """What one iteration needs from the MRF, precomputed (as :func:`loopy_bp` does)."""
+
+    def __init__(self, mrf: PairwiseMRF) -> None:
+        tables, index = mrf.directed
+        m = mrf.n_vars
+        self.stacked = np.concatenate(list(tables), axis=1)  # (S, K * S)
+        self.rows = np.arange(m * m) * len(tables) + index.ravel()
+        self.k, self.m, self.n = len(tables), m, mrf.n_states
+
+
+def _step(t: _Tables, msg: np.ndarray, log_u: np.ndarray, damping: float
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """One damped flooding iteration of every member: ``(new messages, largest change)``;
+    ``msg`` is (b, m, m, S), :func:`loopy_bp`'s messages with a batch axis."""
+    b, m, n = len(msg), t.m, t.n
+    belief = log_u + msg.sum(axis=1)  # (b, m, S): unary + all incoming
+    belief -= belief.max(axis=2, keepdims=True)
+    cavity = belief[:, :, None, :] - msg.transpose(0, 2, 1, 3)
+    p = np.exp(cavity).reshape(b * m * m, n)
+    products = (p @ t.stacked).reshape(b, m * m * t.k, n)
+    new = np.log(products[:, t.rows]).reshape(b, m, m, n)
+    new -= new[..., :1]
+    diag = np.arange(m)
+    new[:, diag, diag] = 0.0
+    if damping:
+        new = (1.0 - damping) * new + damping * msg
+    deltas = np.abs(new - msg).reshape(b, -1).max(axis=1)
+    return new, deltas
+
+
+def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings | None = None,
+                   window: int | None = None) -> list[LBPResult]:
+    """:func:`loopy_bp` of each mask ``allowed[k]`` (shape ``(B, m, S)``), uniform start.
+
+    ``window``: members iterated together (default: as many as keep
+    ``WINDOW_ELEMENTS`` message entries in flight)."""
+    s = settings or LBPSettings()
+    m, n = mrf.n_vars, mrf.n_states
+    allowed = np.asarray(allowed, dtype=bool)
+    if allowed.ndim != 3 or allowed.shape[1:] != (m, n):
+        raise ValueError(f"allowed masks must be (B, {m}, {n}), got {allowed.shape}")
+    empty = ~allowed.any(axis=2)
+    if empty.any():
+        k, bad = (int(v[0]) for v in np.nonzero(empty))
+        raise ValueError(f"evidence {k} leaves variable {bad} no state")
+    if m == 1:
+        return [loopy_bp(mrf, a, s) for a in allowed]
+    t = _Tables(mrf)
+    with np.errstate(divide="ignore"):
+        log_u_all = np.log(allowed.astype(float))
+    width = window or max(1, WINDOW_ELEMENTS // (m * m * n))
+    out: list[LBPResult | None] = [None] * len(allowed)
+    queue = list(range(len(allowed)))[::-1]
+    ids = np.zeros(0, dtype=np.int64)
+    its = np.zeros(0, dtype=np.int64)
+    msg = np.zeros((0, m, m, n))
+    while queue or len(ids):
+        if queue and len(ids) < width:
+            add = [queue.pop() for _ in range(min(width - len(ids), len(queue)))]
+            ids = np.concatenate([ids, add])
+            its = np.concatenate([its, np.zeros(len(add), dtype=np.int64)])
+            msg = np.concatenate([msg, np.zeros((len(add), m, m, n))])
+        msg, deltas = _step(t, msg, log_u_all[ids], s.damping)
+        its += 1
+        converged = deltas < s.tol
+        leave = converged | (its >= s.max_iter)
+        if leave.any():
+            _finish(out, ids[leave], msg[leave], log_u_all, its[leave], converged[leave],
+                    deltas[leave])
+            keep = ~leave
+            ids, its, msg = ids[keep], its[keep], msg[keep]
+    return [r for r in out if r is not None]
+
+
+def _finish(out: list[LBPResult | None], ids: np.ndarray, msg: np.ndarray, log_u: np.ndarray,
+            its: np.ndarray, converged: np.ndarray, deltas: np.ndarray) -> None:
+    """The leaving members' marginals, as :func:`loopy_bp` computes them."""
+    belief = log_u[ids] + msg.sum(axis=1)
+    belief -= belief.max(axis=2, keepdims=True)
+    p = np.exp(belief)
+    p /= p.sum(axis=2, keepdims=True)
+    for j, k in enumerate(ids):
+        out[int(k)] = LBPResult(p[j], msg[j], int(its[j]), bool(converged[j]), float(deltas[j]))
