@@ -162,23 +162,26 @@ def bench_growth(worlds: int) -> None:
         times: dict[bool, list[float]] = {True: [], False: []}
         solves: list[int] = []
         iterations: list[int] = []
+        gap = 0.0
         for k in range(worlds):
             spec = sample_spec(model, rows, cols, objects=(1, rows * cols), depth=2, seed=100 + k)
             state = contextual_perception(ContextualGridWorld(spec, model).observe(),
                                           None).contextual.state
             chosen = {}
             for batch in ((True, False) if k % 2 == 0 else (False, True)):
-                solver = Solver(mrf, batch=batch)
+                solver = Solver(mrf, batch=batch, symmetry=batch)
                 b = ContextualBelief.create(state, model, solver=solver)
                 before = solver.stats.iterations
                 t0 = time.perf_counter()
                 d = decide(b, "contextual-sc")
                 times[batch].append(time.perf_counter() - t0)
-                chosen[batch] = (d.action, d.gain)
+                assert d.action is not None
+                chosen[batch] = (d.action.kind, d.action.cells, d.gain)
                 if batch:
                     solves.append(d.solves)
                     iterations.append(solver.stats.iterations - before)
-            if chosen[True][0] != chosen[False][0]:
+            gap = max(gap, abs(chosen[True][2] - chosen[False][2]))
+            if chosen[True][:2] != chosen[False][:2]:
                 raise AssertionError(f"{rows}x{cols} world {k}: batched and solo decisions differ: "
                                      f"{chosen[True]} vs {chosen[False]}")
         new, old = statistics.median(times[True]), statistics.median(times[False])
@@ -189,7 +192,8 @@ def bench_growth(worlds: int) -> None:
               f"({statistics.fmean(iterations) / max(1, statistics.fmean(solves)):.0f} "
               f"iterations each), {per_solve:.1f} ms per solve")
         print(f"  solves one at a time (the old path): median {1000 * old:.0f} ms -> batched is "
-              f"{old / new:.2f}x faster; the same action in all {worlds} worlds")
+              f"{old / new:.2f}x faster; the same action in all {worlds} worlds, gains "
+              f"apart by at most {gap:.1e}")
 
 
 def bench_experiment(workers: int, searches: int) -> None:

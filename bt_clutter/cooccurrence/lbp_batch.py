@@ -30,7 +30,9 @@ import numpy as np
 from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 
-WINDOW_ELEMENTS = 1 << 15  # members x m^2 x S in flight: the arrays of an iteration stay in L2
+# members x m^2 x S in flight. Larger windows were slower on the 6x8 grid (its table
+# products, 4 x m^2 x S, leave the cache): this gives 6 members on 4x5, 1 on 6x8.
+WINDOW_ELEMENTS = 1 << 14
 
 
 class _Tables:
@@ -90,28 +92,30 @@ def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings 
     ids = np.zeros(0, dtype=np.int64)
     its = np.zeros(0, dtype=np.int64)
     msg = np.zeros((0, m, m, n))
+    log_u = log_u_all[ids]
     while queue or len(ids):
         if queue and len(ids) < width:
             add = [queue.pop() for _ in range(min(width - len(ids), len(queue)))]
             ids = np.concatenate([ids, add])
             its = np.concatenate([its, np.zeros(len(add), dtype=np.int64)])
             msg = np.concatenate([msg, np.zeros((len(add), m, m, n))])
-        msg, deltas = _step(t, msg, log_u_all[ids], s.damping)
+            log_u = log_u_all[ids]
+        msg, deltas = _step(t, msg, log_u, s.damping)
         its += 1
         converged = deltas < s.tol
         leave = converged | (its >= s.max_iter)
         if leave.any():
-            _finish(out, ids[leave], msg[leave], log_u_all, its[leave], converged[leave],
+            _finish(out, ids[leave], msg[leave], log_u[leave], its[leave], converged[leave],
                     deltas[leave])
             keep = ~leave
-            ids, its, msg = ids[keep], its[keep], msg[keep]
+            ids, its, msg, log_u = ids[keep], its[keep], msg[keep], log_u[keep]
     return [r for r in out if r is not None]
 
 
 def _finish(out: list[LBPResult | None], ids: np.ndarray, msg: np.ndarray, log_u: np.ndarray,
             its: np.ndarray, converged: np.ndarray, deltas: np.ndarray) -> None:
     """The leaving members' marginals, as :func:`loopy_bp` computes them."""
-    belief = log_u[ids] + msg.sum(axis=1)
+    belief = log_u + msg.sum(axis=1)
     belief -= belief.max(axis=2, keepdims=True)
     p = np.exp(belief)
     p /= p.sum(axis=2, keepdims=True)

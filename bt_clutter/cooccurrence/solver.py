@@ -37,7 +37,7 @@ from __future__ import annotations
 
 import zlib
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -47,6 +47,7 @@ from bt_clutter.cooccurrence.gibbs import gibbs_marginals
 from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
 from bt_clutter.cooccurrence.lbp_batch import loopy_bp_batch
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
+from bt_clutter.cooccurrence.symmetry import canonical, exchangeable_classes
 from bt_clutter.cooccurrence.target import entropy, target_distribution
 
 METHODS: tuple[str, ...] = ("lbp", "exact")
@@ -125,6 +126,7 @@ class SolverStats:
     retried: int = 0  # ... and that a damped retry then solved
     gibbs: int = 0  # ... and that fell back to Gibbs
     gibbs_sweeps: int = 0
+    symmetric: int = 0  # answers permuted from the solve of a renamed evidence set
 
     def as_metrics(self) -> dict[str, int]:
         return {"lbp_nonconverged": self.nonconverged, "lbp_retried": self.retried,
@@ -170,49 +172,79 @@ class Solver:
     fallback: FallbackSettings = field(default_factory=FallbackSettings)
     stats: SolverStats = field(default_factory=SolverStats)
     cache_size: int = 1024
-    batch: bool = True  # False: solve_many solves one at a time (the benchmark's baseline)
+    batch: bool = True  # False: solve one evidence set at a time (the benchmark's baseline)
+    symmetry: bool = True  # False: no sharing between renamed categories (the baseline)
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise ValueError(f"inference method must be one of {METHODS}, got {self.method!r}")
         self.lbp: LBPSettings = self.settings or LBPSettings()
         self._cache: dict[object, Solve] = {}
+        self._classes = (exchangeable_classes(self.mrf) if self.symmetry and self.method == "lbp"
+                         else ())
 
     def solve(self, evidence: Evidence) -> Solve:
-        key = evidence.key()
-        hit = self._cache.get(key)
-        if hit is not None:
-            return hit
-        allowed = evidence.allowed(self.mrf.n_vars, self.mrf.n_states)
-        result = (Solve(exact_marginals(self.mrf, allowed), "exact") if self.method == "exact"
-                  else self._settle(allowed, key, loopy_bp(self.mrf, allowed, self.lbp)))
-        return self._store(key, result)
+        return self.solve_many([evidence])[0]
 
     def solve_many(self, evidences: Sequence[Evidence]) -> list[Solve]:
-        """:meth:`solve` of each evidence set; the uncached ones in one batched LBP run.
+        """The solve of each evidence set: cached, else solved, the uncached ones together.
 
-        Every result, fallbacks and counts included, is what :meth:`solve` gives for
-        that evidence alone (:func:`~bt_clutter.cooccurrence.lbp.loopy_bp_batch`):
-        batching only pays numpy's per-call cost once per iteration for all of them."""
-        keys = [e.key() for e in evidences]
-        done = {k: self._cache[k] for k in keys if k in self._cache}  # before any eviction
-        fresh: dict[object, Evidence] = {}
-        for k, e in zip(keys, evidences, strict=True):
-            if k not in done and k not in fresh:
-                fresh[k] = e
-        if self.method != "lbp" or not self.batch or len(fresh) <= 1:
-            done.update((k, self.solve(e)) for k, e in fresh.items())
-        else:
-            masks = np.stack([e.allowed(self.mrf.n_vars, self.mrf.n_states)
-                              for e in fresh.values()])
-            for (k, mask), r in zip(zip(fresh, masks, strict=True),
-                                    loopy_bp_batch(self.mrf, masks, self.lbp), strict=True):
-                done[k] = self._store(k, self._settle(mask, k, r))
-        return [done[k] for k in keys]
+        With ``batch`` they run as one batched LBP computation
+        (:func:`~bt_clutter.cooccurrence.lbp_batch.loopy_bp_batch`), which gives each
+        the result, fallbacks and counts of its solo run. With ``symmetry`` an
+        evidence set is solved in its canonical form
+        (:func:`~bt_clutter.cooccurrence.symmetry.canonical`), so sets that differ
+        by renaming exchangeable categories share one solve (counted in
+        ``stats.symmetric``, not in ``stats.solves``)."""
+        out: dict[object, Solve] = {}
+        plan: list[tuple[object, object, np.ndarray | None]] = []  # key, canonical key, sigma
+        need: dict[object, Evidence] = {}
+        planned: set[object] = set()
+        for e in evidences:
+            key = e.key()
+            if key in out or key in planned:
+                continue
+            hit = self._cache.get(key)
+            if hit is not None:
+                out[key] = hit
+                continue
+            canon, sigma = canonical(e, self._classes, self.mrf.n_states)
+            ckey = canon.key()
+            identity = ckey == key
+            base = self._cache.get(ckey)
+            if base is not None:
+                out[ckey] = base
+            elif ckey not in need:
+                need[ckey] = e if identity else canon
+            plan.append((key, ckey, None if identity else sigma))
+            planned.add(key)
+        out.update(self._run(need))
+        for key, ckey, sigma in plan:
+            if sigma is not None:
+                base = out[ckey]
+                self.stats.symmetric += 1
+                out[key] = self._cache_put(key, replace(base, marginals=base.marginals[:, sigma]))
+        return [out[e.key()] for e in evidences]
+
+    def _run(self, need: dict[object, Evidence]) -> dict[object, Solve]:
+        n, s = self.mrf.n_states, self.mrf.n_vars
+        masks = {k: e.allowed(s, n) for k, e in need.items()}
+        if self.method == "exact":
+            return {k: self._store(k, Solve(exact_marginals(self.mrf, a), "exact"))
+                    for k, a in masks.items()}
+        if not self.batch or len(masks) <= 1:
+            return {k: self._store(k, self._settle(a, k, loopy_bp(self.mrf, a, self.lbp)))
+                    for k, a in masks.items()}
+        runs = loopy_bp_batch(self.mrf, np.stack(list(masks.values())), self.lbp)
+        return {k: self._store(k, self._settle(a, k, r))
+                for (k, a), r in zip(masks.items(), runs, strict=True)}
 
     def _store(self, key: object, result: Solve) -> Solve:
         self.stats.solves += 1
         self.stats.iterations += result.iterations
+        return self._cache_put(key, result)
+
+    def _cache_put(self, key: object, result: Solve) -> Solve:
         if len(self._cache) >= self.cache_size:
             self._cache.clear()
         self._cache[key] = result

@@ -56,10 +56,12 @@ def test_each_member_gets_its_solo_result(context: str, rows: int, cols: int) ->
     evidences = random_evidence(np.random.default_rng(rows * cols), rows * cols, mrf.n_states,
                                 12 if rows * cols < 40 else 4)
     masks = np.stack([e.allowed(mrf.n_vars, mrf.n_states) for e in evidences])
-    batched = loopy_bp_batch(mrf, masks)
-    assert len(batched) == len(masks)
-    for mask, r in zip(masks, batched, strict=True):
-        same_result(r, loopy_bp(mrf, mask))
+    solo = [loopy_bp(mrf, mask) for mask in masks]
+    for window in (None, 1, 5):  # members leave and queued ones join mid-run
+        batched = loopy_bp_batch(mrf, masks, window=window)
+        assert len(batched) == len(masks)
+        for r, ref in zip(batched, solo, strict=True):
+            same_result(r, ref)
     # members stop at different iterations (the freezing is exercised)
     assert len({r.iterations for r in batched}) > 1
 
@@ -89,7 +91,8 @@ def test_solve_many_matches_solve_with_fallbacks_and_counts() -> None:
     evidences = [DAMPING_HELPS, *random_evidence(np.random.default_rng(3), 9, 6, 6),
                  NOTHING_CONVERGES, DAMPING_HELPS]  # a repeat: solved once
     fallback = FallbackSettings(sweeps=50, burn_in=10, chains=4)
-    solo, batched = Solver(mrf, fallback=fallback), Solver(mrf, fallback=fallback)
+    solo = Solver(mrf, fallback=fallback, batch=False, symmetry=False)
+    batched = Solver(mrf, fallback=fallback, symmetry=False)
     one = [solo.solve(e) for e in evidences]
     many = batched.solve_many(evidences)
     for a, b in zip(one, many, strict=True):
@@ -106,7 +109,7 @@ def test_solve_many_matches_solve_with_fallbacks_and_counts() -> None:
 def test_solve_many_without_batching_and_exact() -> None:
     mrf = grid_mrf(THESIS, 2, 3)
     evidences = random_evidence(np.random.default_rng(5), 6, 6, 5)
-    plain = Solver(mrf, batch=False).solve_many(evidences)
+    plain = Solver(mrf, batch=False, symmetry=False).solve_many(evidences)
     batched = Solver(mrf).solve_many(evidences)
     exact = Solver(mrf, method="exact").solve_many(evidences)
     for a, b, c in zip(plain, batched, exact, strict=True):
