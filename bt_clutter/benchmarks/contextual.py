@@ -111,6 +111,23 @@ def bench_lbp(repeats: int) -> None:
               f"{1000 * statistics.median(slow):.1f} ms -> vectorised is "
               f"{statistics.median(slow) / statistics.median(vec):.0f}x faster ({same}); "
               "factorgraph 0.0.3: 610 ms (issue)")
+    # a decision's conditioned solves (each visible object as each category), batched
+    from bt_clutter.cooccurrence.lbp_batch import loopy_bp_batch
+
+    base = state.evidence()
+    masks = np.stack([base.with_state(state.object_at(c).origin, q).allowed(20, 6)
+                      for c in state.uncategorized_visible() for q in range(1, 6)])
+    reps = max(3, repeats // 20)
+    batched = _time(partial(loopy_bp_batch, mrf, masks, settings), reps)
+    solo = _time(lambda: [loopy_bp(mrf, a, settings) for a in masks], reps)
+    err = max(float(np.abs(a.marginals - loopy_bp(mrf, m, settings).marginals).max())
+              for a, m in zip(loopy_bp_batch(mrf, masks, settings), masks, strict=True))
+    per = 1000 * statistics.median(batched) / len(masks)
+    print(f"LBP solves of one first decision ({len(masks)} conditioned evidence sets), batched: "
+          f"median {1000 * statistics.median(batched):.1f} ms, {per:.2f} ms per solve "
+          f"(target <= 10 ms: {'OK' if per <= 10 else 'OVER'}); one at a time "
+          f"{1000 * statistics.median(solo):.1f} ms ({statistics.median(solo) / statistics.median(batched):.2f}x); "
+          f"same marginals to {err:.1e}")
 
 
 def bench_decision(worlds: int) -> None:
@@ -160,6 +177,7 @@ def bench_growth(worlds: int) -> None:
     for rows, cols in GROWTH_GRIDS:
         mrf = grid_mrf(model, rows, cols)
         times: dict[bool, list[float]] = {True: [], False: []}
+        cpu: list[float] = []
         solves: list[int] = []
         iterations: list[int] = []
         gap = 0.0
@@ -172,9 +190,11 @@ def bench_growth(worlds: int) -> None:
                 solver = Solver(mrf, batch=batch, symmetry=batch)
                 b = ContextualBelief.create(state, model, solver=solver)
                 before = solver.stats.iterations
-                t0 = time.perf_counter()
+                t0, c0 = time.perf_counter(), time.process_time()
                 d = decide(b, "contextual-sc")
                 times[batch].append(time.perf_counter() - t0)
+                if batch:
+                    cpu.append(time.process_time() - c0)
                 assert d.action is not None
                 chosen[batch] = (d.action.kind, d.action.cells, d.gain)
                 if batch:
@@ -191,6 +211,8 @@ def bench_growth(worlds: int) -> None:
               + f"; {statistics.fmean(solves):.0f} LBP solves per decision "
               f"({statistics.fmean(iterations) / max(1, statistics.fmean(solves)):.0f} "
               f"iterations each), {per_solve:.1f} ms per solve")
+        print(f"  CPU time of this process per decision: median {1000 * statistics.median(cpu):.0f} ms,"
+              f" max {1000 * max(cpu):.0f} ms (wall time above includes waiting for a core)")
         print(f"  solves one at a time (the old path): median {1000 * old:.0f} ms -> batched is "
               f"{old / new:.2f}x faster; the same action in all {worlds} worlds, gains "
               f"apart by at most {gap:.1e}")

@@ -18,6 +18,14 @@ decision, is built on one. Every fallback is counted (:class:`SolverStats`),
 and the counts reach the run's metrics and recording through the task nodes.
 How far each method is from exact inference: ``docs/contextual-accuracy.md``.
 
+:meth:`Solver.solve_many` serves a planning decision's tens of conditioned
+solves at once: uncached sets run as one batched LBP computation
+(:mod:`~bt_clutter.cooccurrence.lbp_batch`, each with its solo result), and a
+set that renames exchangeable categories of another is answered by permuting
+that one's marginals (:mod:`~bt_clutter.cooccurrence.symmetry`). Both can be
+switched off (``batch``, ``symmetry``), which is the path the benchmark
+compares against (``bt-clutter bench contextual --growth``).
+
 :meth:`Solver.infer` derives ``P_Y`` (eq. 4.3) and ``H(Y)`` (eq. 4.4) as an
 :class:`Inference`. The contextual belief
 (:class:`bt_clutter.beliefs.contextual.ContextualBelief`) holds one solver, so a
