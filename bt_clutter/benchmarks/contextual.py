@@ -9,7 +9,10 @@ Prints figures (it is not a timed test):
 2. one contextual-SC decision (target <= 0.5 s): the decision after the first
    categorization, on sampled worlds;
 3. with ``--growth N``: first decisions on 4x5, 5x6 and 6x8 grids (target <= 0.5 s
-   on each), with the LBP solves per decision and the time per solve;
+   on each), with the LBP solves per decision and the time per solve, against the
+   old path (every solve alone, no sharing) in the same run;
+   ``--same-decisions N``: whole searches both ways
+   (:mod:`bt_clutter.benchmarks.contextual_paths`);
 4. with ``--experiment``: the 210-search x 4-planner thesis study with
    ``--workers`` processes (target <= 10 min with 2);
 5. with ``--accuracy``: the accuracy table of ``docs/contextual-accuracy.md``
@@ -243,6 +246,10 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--growth", type=int, default=0, metavar="WORLDS",
                     help="also time first decisions on 4x5, 5x6 and 6x8 grids, WORLDS each "
                     "(how the cost grows with cells)")
+    ap.add_argument("--same-decisions", type=int, default=0, metavar="SEARCHES",
+                    help="also run the first SEARCHES thesis searches per contextual planner "
+                    "with the solver's batched, shared solves and with the old path, and "
+                    "compare them (minutes)")
     ap.add_argument("--experiment", action="store_true",
                     help="also time the 210 x 4 thesis study (minutes)")
     ap.add_argument("--searches", type=int, default=210, help="searches per planner (--experiment)")
@@ -263,6 +270,10 @@ def main(args: argparse.Namespace) -> int:
     bench_decision(args.worlds)
     if args.growth:
         bench_growth(args.growth)
+    if args.same_decisions:
+        from bt_clutter.benchmarks.contextual_paths import bench_same_decisions
+
+        bench_same_decisions(args.same_decisions)
     if args.accuracy:
         from bt_clutter.benchmarks import contextual_accuracy
 
