@@ -15,10 +15,10 @@ arrays with one more axis, so every member's marginals and messages equal its
 solo run's (to 1e-12 in ``tests/cooccurrence/test_lbp_batch.py``; bit for bit
 in practice), with the same iteration count and convergence verdict.
 
-Tried and dropped: storing only states 1..S-1 (a log-message of state 0 is 0),
-one logarithm of ``P_b / P_0`` instead of two, and skipping the table of ones.
-They save a sixth of the exponentials and logarithms but were no faster on the
-4x5 and 6x8 grids, and they change the rounding, which moves an LBP fixed point
+Tried and dropped: storing only states 1..S-1 (a log-message of state 0 is 0)
+and one logarithm of ``P_b / P_0`` instead of two. They save a sixth of the
+exponentials and logarithms but were no faster on the 4x5 and 6x8 grids, and
+they change the rounding, which moves an LBP fixed point
 along a near-neutral direction by up to 2e-5 in a marginal (two exchangeable
 categories at 0.496 each), more than the tests' 1e-12.
 """
@@ -36,11 +36,17 @@ WINDOW_ELEMENTS = 1 << 14
 
 
 class _Tables:
-    """What one iteration needs from the MRF, precomputed (as :func:`loopy_bp` does)."""
+    """What one iteration needs from the MRF, precomputed (as :func:`loopy_bp` does, but
+    without the table of ones when only the diagonal uses it: its messages are zeroed)."""
 
     def __init__(self, mrf: PairwiseMRF) -> None:
         tables, index = mrf.directed
         m = mrf.n_vars
+        diag = np.arange(m)
+        off = index.copy()
+        off[diag, diag] = 0
+        if not (off == len(tables) - 1).any():
+            index, tables = off, tables[:-1]
         self.stacked = np.concatenate(list(tables), axis=1)  # (S, K * S)
         self.rows = np.arange(m * m) * len(tables) + index.ravel()
         self.k, self.m, self.n = len(tables), m, mrf.n_states
@@ -49,20 +55,26 @@ class _Tables:
 def _step(t: _Tables, msg: np.ndarray, log_u: np.ndarray, damping: float
           ) -> tuple[np.ndarray, np.ndarray]:
     """One damped flooding iteration of every member: ``(new messages, largest change)``;
-    ``msg`` is (b, m, m, S), :func:`loopy_bp`'s messages with a batch axis."""
+    ``msg`` is (b, m, m, S), :func:`loopy_bp`'s messages with a batch axis. The same
+    operations as :func:`loopy_bp`'s, in place where it can."""
     b, m, n = len(msg), t.m, t.n
     belief = log_u + msg.sum(axis=1)  # (b, m, S): unary + all incoming
     belief -= belief.max(axis=2, keepdims=True)
     cavity = belief[:, :, None, :] - msg.transpose(0, 2, 1, 3)
-    p = np.exp(cavity).reshape(b * m * m, n)
-    products = (p @ t.stacked).reshape(b, m * m * t.k, n)
-    new = np.log(products[:, t.rows]).reshape(b, m, m, n)
+    p = np.exp(cavity, out=cavity).reshape(b * m * m, n)
+    products = (p @ t.stacked).reshape(b * m * m * t.k, n)
+    rows = t.rows if b == 1 else (np.arange(b)[:, None] * (m * m * t.k) + t.rows).ravel()
+    new = products.take(rows, axis=0)
+    np.log(new, out=new)
+    new = new.reshape(b, m, m, n)
     new -= new[..., :1]
     diag = np.arange(m)
     new[:, diag, diag] = 0.0
     if damping:
-        new = (1.0 - damping) * new + damping * msg
-    deltas = np.abs(new - msg).reshape(b, -1).max(axis=1)
+        new *= 1.0 - damping
+        new += damping * msg
+    change = new - msg
+    deltas = np.abs(change, out=change).reshape(b, -1).max(axis=1)
     return new, deltas
 
 

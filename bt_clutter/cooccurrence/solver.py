@@ -227,11 +227,11 @@ class Solver:
             plan.append((key, ckey, None if identity else sigma))
             planned.add(key)
         out.update(self._run(need))
-        for key, ckey, sigma in plan:
-            if sigma is not None:
-                base = out[ckey]
+        for k, ck, perm in plan:
+            if perm is not None:
+                solved = out[ck]
                 self.stats.symmetric += 1
-                out[key] = self._cache_put(key, replace(base, marginals=base.marginals[:, sigma]))
+                out[k] = self._cache_put(k, replace(solved, marginals=solved.marginals[:, perm]))
         return [out[e.key()] for e in evidences]
 
     def _run(self, need: dict[object, Evidence]) -> dict[object, Solve]:
