@@ -240,7 +240,7 @@ class Solver:
         if self.method == "exact":
             return {k: self._store(k, Solve(exact_marginals(self.mrf, a), "exact"))
                     for k, a in masks.items()}
-        if not self.batch or len(masks) <= 1:
+        if not self.batch or not masks:
             return {k: self._store(k, self._settle(a, k, loopy_bp(self.mrf, a, self.lbp)))
                     for k, a in masks.items()}
         runs = loopy_bp_batch(self.mrf, np.stack(list(masks.values())), self.lbp)
