@@ -182,6 +182,7 @@ def bench_growth(worlds: int) -> None:
         times: dict[bool, list[float]] = {True: [], False: []}
         cpu: list[float] = []
         solves: list[int] = []
+        old_solves: list[int] = []
         iterations: list[int] = []
         gap = 0.0
         for k in range(worlds):
@@ -203,6 +204,8 @@ def bench_growth(worlds: int) -> None:
                 if batch:
                     solves.append(d.solves)
                     iterations.append(solver.stats.iterations - before)
+                else:
+                    old_solves.append(d.solves)
             gap = max(gap, abs(chosen[True][2] - chosen[False][2]))
             if chosen[True][:2] != chosen[False][:2]:
                 raise AssertionError(f"{rows}x{cols} world {k}: batched and solo decisions differ: "
@@ -216,7 +219,8 @@ def bench_growth(worlds: int) -> None:
               f"iterations each), {per_solve:.1f} ms per solve")
         print(f"  CPU time of this process per decision: median {1000 * statistics.median(cpu):.0f} ms,"
               f" max {1000 * max(cpu):.0f} ms (wall time above includes waiting for a core)")
-        print(f"  solves one at a time (the old path): median {1000 * old:.0f} ms -> batched is "
+        print(f"  solves one at a time, unshared (the old path): {statistics.fmean(old_solves):.0f} "
+              f"LBP solves per decision, median {1000 * old:.0f} ms -> the new path is "
               f"{old / new:.2f}x faster; the same action in all {worlds} worlds, gains "
               f"apart by at most {gap:.1e}")
 
