@@ -254,6 +254,9 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
                     help="also run the first SEARCHES thesis searches per contextual planner "
                     "with the solver's batched, shared solves and with the old path, and "
                     "compare them (minutes)")
+    ap.add_argument("--same-decisions-grid", default="4x5", metavar="ROWSxCOLS",
+                    help="--same-decisions on the thesis' 4x5 worlds (default) or on the "
+                    "scaling study's 5x6, 6x7 or 6x8 worlds")
     ap.add_argument("--experiment", action="store_true",
                     help="also time the 210 x 4 thesis study (minutes)")
     ap.add_argument("--searches", type=int, default=210, help="searches per planner (--experiment)")
@@ -277,7 +280,7 @@ def main(args: argparse.Namespace) -> int:
     if args.same_decisions:
         from bt_clutter.benchmarks.contextual_paths import bench_same_decisions
 
-        bench_same_decisions(args.same_decisions)
+        bench_same_decisions(args.same_decisions, grid=args.same_decisions_grid)
     if args.accuracy:
         from bt_clutter.benchmarks import contextual_accuracy
 

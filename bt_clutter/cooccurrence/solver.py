@@ -128,9 +128,11 @@ class Solve:
 class SolverStats:
     """Counts of a solver's work (the run's metrics ``lbp_*``)."""
 
-    solves: int = 0
+    solves: int = 0  # evidence sets solved (LBP runs or enumerations)
     iterations: int = 0
-    nonconverged: int = 0  # solves whose first LBP run did not converge
+    # Per evidence set answered, a set answered by renaming another's solve (symmetric)
+    # counting as that solve did, so the counts do not depend on the sharing:
+    nonconverged: int = 0  # sets whose first LBP run did not converge
     retried: int = 0  # ... and that a damped retry then solved
     gibbs: int = 0  # ... and that fell back to Gibbs
     gibbs_sweeps: int = 0
@@ -231,6 +233,10 @@ class Solver:
             if perm is not None:
                 solved = out[ck]
                 self.stats.symmetric += 1
+                # the fallback counts are per evidence set, as if it had been solved alone
+                self.stats.nonconverged += solved.fallback
+                self.stats.retried += solved.method == "lbp-damped"
+                self.stats.gibbs += solved.method == "gibbs"
                 out[k] = self._cache_put(k, replace(solved, marginals=solved.marginals[:, perm]))
         return [out[e.key()] for e in evidences]
 

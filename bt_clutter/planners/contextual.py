@@ -7,7 +7,8 @@ one held), ``replace`` the held object on a visible free cell.
 
 **Gain** (eq. 4.5) is the expected reduction of the target-location entropy
 ``H(Y)`` over an action's next states, each scored by conditioning the belief
-and re-running loopy BP:
+and re-running loopy BP (:class:`~bt_clutter.planners.contextual_gains.GainModel`,
+which runs a decision's solves together):
 
 * categorize (4.4.1): the N_c categories of the object's original cell ``w``,
   with probabilities from the current marginals (first level of inference);

@@ -85,8 +85,9 @@ def test_no_decision_on_a_non_converged_belief() -> None:
     d = decide(belief, "contextual-mc")
     assert d.action is not None and d.action.kind == "categorize"
     stats = belief.solver.stats
-    assert d.fallbacks == d.solves > 0
-    assert stats.nonconverged == stats.gibbs == stats.solves
+    # counted per evidence set: those answered by renaming a solved one count too
+    assert d.fallbacks == d.solves + stats.symmetric > d.solves > 0
+    assert stats.nonconverged == stats.gibbs == stats.solves + stats.symmetric
     assert all(r.method == "gibbs" for r in belief.solver._cache.values())
 
 

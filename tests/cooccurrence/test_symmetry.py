@@ -10,7 +10,7 @@ from bt_clutter.cooccurrence.evidence import Evidence
 from bt_clutter.cooccurrence.exact import exact_marginals
 from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.mrf import PairwiseMRF, grid_mrf
-from bt_clutter.cooccurrence.solver import Solver
+from bt_clutter.cooccurrence.solver import FallbackSettings, Solver
 from bt_clutter.cooccurrence.symmetry import canonical, exchangeable_classes
 
 
@@ -66,3 +66,19 @@ def test_no_sharing_without_exchangeable_categories() -> None:
     s = Solver(skewed)
     s.solve_many([Evidence({0: q}) for q in range(1, 6)])
     assert (s.stats.solves, s.stats.symmetric) == (3, 2)
+
+
+def test_a_shared_fallback_counts_for_each_evidence_set() -> None:
+    """Fallback counts are per evidence set, as without sharing: metrics stay comparable."""
+    mrf = grid_mrf(load_context("thesis-levels"), 3, 3)
+    sets = [Evidence({0: 4}, frozenset({1, 2})), Evidence({0: 5}, frozenset({1, 2}))]
+    fallback = FallbackSettings(sweeps=50, burn_in=10, chains=4)
+    shared, alone = Solver(mrf, fallback=fallback), Solver(mrf, fallback=fallback, symmetry=False)
+    a, b = shared.solve_many(sets)
+    assert a.method == b.method == "gibbs"
+    assert np.array_equal(b.marginals, a.marginals[:, [0, 1, 2, 3, 5, 4]])
+    for s in (shared, alone):
+        s.solve_many(sets)
+    assert (shared.stats.nonconverged, shared.stats.gibbs) == (2, 2) == \
+        (alone.stats.nonconverged, alone.stats.gibbs)
+    assert (shared.stats.solves, shared.stats.symmetric, alone.stats.solves) == (1, 1, 2)
