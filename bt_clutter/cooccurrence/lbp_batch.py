@@ -30,9 +30,12 @@ import numpy as np
 from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 
-# members x m^2 x S in flight. Larger windows were slower on the 6x8 grid (its table
-# products, 4 x m^2 x S, leave the cache): this gives 6 members on 4x5, 1 on 6x8.
-WINDOW_ELEMENTS = 1 << 14
+# Members iterated together, at most WINDOW, and fewer on big grids so that about
+# WINDOW_ELEMENTS message entries are in flight. Measured in CPU time on 24 solves of a
+# first decision: 4 members beat 1, 2 and 8 on 4x5 (1.4x over 1) and on 6x8 (1.1x);
+# 8 were slower on both (the table products, 4 x m^2 x S per member, leave the cache).
+WINDOW = 4
+WINDOW_ELEMENTS = 1 << 16
 
 
 class _Tables:
@@ -82,8 +85,8 @@ def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings 
                    window: int | None = None) -> list[LBPResult]:
     """:func:`loopy_bp` of each mask ``allowed[k]`` (shape ``(B, m, S)``), uniform start.
 
-    ``window``: members iterated together (default: as many as keep
-    ``WINDOW_ELEMENTS`` message entries in flight)."""
+    ``window``: members iterated together (default ``WINDOW``, fewer on grids where
+    that would put more than ``WINDOW_ELEMENTS`` message entries in flight)."""
     s = settings or LBPSettings()
     m, n = mrf.n_vars, mrf.n_states
     allowed = np.asarray(allowed, dtype=bool)
@@ -98,7 +101,7 @@ def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings 
     t = _Tables(mrf)
     with np.errstate(divide="ignore"):
         log_u_all = np.log(allowed.astype(float))
-    width = window or max(1, WINDOW_ELEMENTS // (m * m * n))
+    width = window or max(1, min(WINDOW, WINDOW_ELEMENTS // (m * m * n)))
     out: list[LBPResult | None] = [None] * len(allowed)
     queue = list(range(len(allowed)))[::-1]
     ids = np.zeros(0, dtype=np.int64)
