@@ -9,7 +9,10 @@ Prints figures (it is not a timed test):
 2. one contextual-SC decision (target <= 0.5 s): the decision after the first
    categorization, on sampled worlds;
 3. with ``--growth N``: first decisions on 4x5, 5x6 and 6x8 grids (target <= 0.5 s
-   on each), with the LBP solves per decision and the time per solve;
+   on each), with the LBP solves per decision and the time per solve, against the
+   old path (every solve alone, no sharing) in the same run;
+   ``--same-decisions N``: whole searches both ways
+   (:mod:`bt_clutter.benchmarks.contextual_paths`);
 4. with ``--experiment``: the 210-search x 4-planner thesis study with
    ``--workers`` processes (target <= 10 min with 2);
 5. with ``--accuracy``: the accuracy table of ``docs/contextual-accuracy.md``
@@ -111,6 +114,23 @@ def bench_lbp(repeats: int) -> None:
               f"{1000 * statistics.median(slow):.1f} ms -> vectorised is "
               f"{statistics.median(slow) / statistics.median(vec):.0f}x faster ({same}); "
               "factorgraph 0.0.3: 610 ms (issue)")
+    # a decision's conditioned solves (each visible object as each category), batched
+    from bt_clutter.cooccurrence.lbp_batch import loopy_bp_batch
+
+    base = state.evidence()
+    masks = np.stack([base.with_state(state.object_at(c).origin, q).allowed(20, 6)
+                      for c in state.uncategorized_visible() for q in range(1, 6)])
+    reps = max(3, repeats // 20)
+    batched = _time(partial(loopy_bp_batch, mrf, masks, settings), reps)
+    solo = _time(lambda: [loopy_bp(mrf, a, settings) for a in masks], reps)
+    err = max(float(np.abs(a.marginals - loopy_bp(mrf, m, settings).marginals).max())
+              for a, m in zip(loopy_bp_batch(mrf, masks, settings), masks, strict=True))
+    per = 1000 * statistics.median(batched) / len(masks)
+    print(f"LBP solves of one first decision ({len(masks)} conditioned evidence sets), batched: "
+          f"median {1000 * statistics.median(batched):.1f} ms, {per:.2f} ms per solve "
+          f"(target <= 10 ms: {'OK' if per <= 10 else 'OVER'}); one at a time "
+          f"{1000 * statistics.median(solo):.1f} ms ({statistics.median(solo) / statistics.median(batched):.2f}x); "
+          f"same marginals to {err:.1e}")
 
 
 def bench_decision(worlds: int) -> None:
@@ -147,25 +167,62 @@ GROWTH_GRIDS = ((4, 5), (5, 6), (6, 8))
 def bench_growth(worlds: int) -> None:
     """How a contextual-SC decision's cost grows with the grid: decision time, LBP solves
     per decision and time per solve, on first views of sampled worlds (objects as dense
-    as the prior makes them; target at depth 2)."""
+    as the prior makes them; target at depth 2). Each decision is made twice on fresh
+    solvers, with the decision's solves batched (the default) and one at a time (the
+    old path), in alternating order; the two must choose the same action."""
+    from bt_clutter.beliefs.contextual import ContextualBelief
+    from bt_clutter.cooccurrence.solver import Solver
     from bt_clutter.perception.contextual import contextual_perception
     from bt_clutter.planners.contextual import decide
     from bt_clutter.sim.contextual_grid import ContextualGridWorld, sample_spec
 
     model = default_context()
     for rows, cols in GROWTH_GRIDS:
-        times, solves = [], []
+        mrf = grid_mrf(model, rows, cols)
+        times: dict[bool, list[float]] = {True: [], False: []}
+        cpu: list[float] = []
+        solves: list[int] = []
+        old_solves: list[int] = []
+        iterations: list[int] = []
+        gap = 0.0
         for k in range(worlds):
             spec = sample_spec(model, rows, cols, objects=(1, rows * cols), depth=2, seed=100 + k)
-            b = contextual_perception(ContextualGridWorld(spec, model).observe(), None).contextual
-            t0 = time.perf_counter()
-            d = decide(b, "contextual-sc")
-            times.append(time.perf_counter() - t0)
-            solves.append(d.solves)
-        per_solve = 1000 * sum(times) / max(1, sum(solves))
-        print(_stats(f"contextual-SC first decision, {rows}x{cols} ({rows * cols} cells)", times, 0.5)
-              + f"; {statistics.fmean(solves):.0f} LBP solves per decision, {per_solve:.1f} ms "
-              "per solve")
+            state = contextual_perception(ContextualGridWorld(spec, model).observe(),
+                                          None).contextual.state
+            chosen = {}
+            for batch in ((True, False) if k % 2 == 0 else (False, True)):
+                solver = Solver(mrf, batch=batch, symmetry=batch)
+                b = ContextualBelief.create(state, model, solver=solver)
+                before = solver.stats.iterations
+                t0, c0 = time.perf_counter(), time.process_time()
+                d = decide(b, "contextual-sc")
+                times[batch].append(time.perf_counter() - t0)
+                if batch:
+                    cpu.append(time.process_time() - c0)
+                assert d.action is not None
+                chosen[batch] = (d.action.kind, d.action.cells, d.gain)
+                if batch:
+                    solves.append(d.solves)
+                    iterations.append(solver.stats.iterations - before)
+                else:
+                    old_solves.append(d.solves)
+            gap = max(gap, abs(chosen[True][2] - chosen[False][2]))
+            if chosen[True][:2] != chosen[False][:2]:
+                raise AssertionError(f"{rows}x{cols} world {k}: batched and solo decisions differ: "
+                                     f"{chosen[True]} vs {chosen[False]}")
+        new, old = statistics.median(times[True]), statistics.median(times[False])
+        per_solve = 1000 * sum(times[True]) / max(1, sum(solves))
+        print(_stats(f"contextual-SC first decision, {rows}x{cols} ({rows * cols} cells)",
+                     times[True], 0.5)
+              + f"; {statistics.fmean(solves):.0f} LBP solves per decision "
+              f"({statistics.fmean(iterations) / max(1, statistics.fmean(solves)):.0f} "
+              f"iterations each), {per_solve:.1f} ms per solve")
+        print(f"  CPU time of this process per decision: median {1000 * statistics.median(cpu):.0f} ms,"
+              f" max {1000 * max(cpu):.0f} ms (wall time above includes waiting for a core)")
+        print(f"  solves one at a time, unshared (the old path): {statistics.fmean(old_solves):.0f} "
+              f"LBP solves per decision, median {1000 * old:.0f} ms -> the new path is "
+              f"{old / new:.2f}x faster; the same action in all {worlds} worlds, gains "
+              f"apart by at most {gap:.1e}")
 
 
 def bench_experiment(workers: int, searches: int) -> None:
@@ -193,6 +250,13 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--growth", type=int, default=0, metavar="WORLDS",
                     help="also time first decisions on 4x5, 5x6 and 6x8 grids, WORLDS each "
                     "(how the cost grows with cells)")
+    ap.add_argument("--same-decisions", type=int, default=0, metavar="SEARCHES",
+                    help="also run the first SEARCHES thesis searches per contextual planner "
+                    "with the solver's batched, shared solves and with the old path, and "
+                    "compare them (minutes)")
+    ap.add_argument("--same-decisions-grid", default="4x5", metavar="ROWSxCOLS",
+                    help="--same-decisions on the thesis' 4x5 worlds (default) or on the "
+                    "scaling study's 5x6, 6x7 or 6x8 worlds")
     ap.add_argument("--experiment", action="store_true",
                     help="also time the 210 x 4 thesis study (minutes)")
     ap.add_argument("--searches", type=int, default=210, help="searches per planner (--experiment)")
@@ -213,6 +277,10 @@ def main(args: argparse.Namespace) -> int:
     bench_decision(args.worlds)
     if args.growth:
         bench_growth(args.growth)
+    if args.same_decisions:
+        from bt_clutter.benchmarks.contextual_paths import bench_same_decisions
+
+        bench_same_decisions(args.same_decisions, grid=args.same_decisions_grid)
     if args.accuracy:
         from bt_clutter.benchmarks import contextual_accuracy
 

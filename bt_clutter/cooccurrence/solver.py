@@ -18,6 +18,14 @@ decision, is built on one. Every fallback is counted (:class:`SolverStats`),
 and the counts reach the run's metrics and recording through the task nodes.
 How far each method is from exact inference: ``docs/contextual-accuracy.md``.
 
+:meth:`Solver.solve_many` serves a planning decision's tens of conditioned
+solves at once: uncached sets run as one batched LBP computation
+(:mod:`~bt_clutter.cooccurrence.lbp_batch`, each with its solo result), and a
+set that renames exchangeable categories of another is answered by permuting
+that one's marginals (:mod:`~bt_clutter.cooccurrence.symmetry`). Both can be
+switched off (``batch``, ``symmetry``), which is the path the benchmark
+compares against (``bt-clutter bench contextual --growth``).
+
 :meth:`Solver.infer` derives ``P_Y`` (eq. 4.3) and ``H(Y)`` (eq. 4.4) as an
 :class:`Inference`. The contextual belief
 (:class:`bt_clutter.beliefs.contextual.ContextualBelief`) holds one solver, so a
@@ -36,15 +44,18 @@ knowing where the belief came from.
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from bt_clutter.cooccurrence.evidence import Evidence
 from bt_clutter.cooccurrence.exact import exact_marginals
 from bt_clutter.cooccurrence.gibbs import gibbs_marginals
-from bt_clutter.cooccurrence.lbp import LBPSettings, loopy_bp
+from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
+from bt_clutter.cooccurrence.lbp_batch import loopy_bp_batch
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
+from bt_clutter.cooccurrence.symmetry import canonical, exchangeable_classes
 from bt_clutter.cooccurrence.target import entropy, target_distribution
 
 METHODS: tuple[str, ...] = ("lbp", "exact")
@@ -117,12 +128,15 @@ class Solve:
 class SolverStats:
     """Counts of a solver's work (the run's metrics ``lbp_*``)."""
 
-    solves: int = 0
+    solves: int = 0  # evidence sets solved (LBP runs or enumerations)
     iterations: int = 0
-    nonconverged: int = 0  # solves whose first LBP run did not converge
+    # Per evidence set answered, a set answered by renaming another's solve (symmetric)
+    # counting as that solve did, so the counts do not depend on the sharing:
+    nonconverged: int = 0  # sets whose first LBP run did not converge
     retried: int = 0  # ... and that a damped retry then solved
     gibbs: int = 0  # ... and that fell back to Gibbs
     gibbs_sweeps: int = 0
+    symmetric: int = 0  # answers permuted from the solve of a renamed evidence set
 
     def as_metrics(self) -> dict[str, int]:
         return {"lbp_nonconverged": self.nonconverged, "lbp_retried": self.retried,
@@ -168,31 +182,91 @@ class Solver:
     fallback: FallbackSettings = field(default_factory=FallbackSettings)
     stats: SolverStats = field(default_factory=SolverStats)
     cache_size: int = 1024
+    batch: bool = True  # False: solve one evidence set at a time (the benchmark's baseline)
+    symmetry: bool = True  # False: no sharing between renamed categories (the baseline)
 
     def __post_init__(self) -> None:
         if self.method not in METHODS:
             raise ValueError(f"inference method must be one of {METHODS}, got {self.method!r}")
         self.lbp: LBPSettings = self.settings or LBPSettings()
         self._cache: dict[object, Solve] = {}
+        self._classes = (exchangeable_classes(self.mrf) if self.symmetry and self.method == "lbp"
+                         else ())
 
     def solve(self, evidence: Evidence) -> Solve:
-        key = evidence.key()
-        hit = self._cache.get(key)
-        if hit is not None:
-            return hit
-        allowed = evidence.allowed(self.mrf.n_vars, self.mrf.n_states)
-        result = (Solve(exact_marginals(self.mrf, allowed), "exact") if self.method == "exact"
-                  else self._solve_lbp(allowed, key))
+        return self.solve_many([evidence])[0]
+
+    def solve_many(self, evidences: Sequence[Evidence]) -> list[Solve]:
+        """The solve of each evidence set: cached, else solved, the uncached ones together.
+
+        With ``batch`` they run as one batched LBP computation
+        (:func:`~bt_clutter.cooccurrence.lbp_batch.loopy_bp_batch`), which gives each
+        the result, fallbacks and counts of its solo run. With ``symmetry`` an
+        evidence set is solved in its canonical form
+        (:func:`~bt_clutter.cooccurrence.symmetry.canonical`), so sets that differ
+        by renaming exchangeable categories share one solve (counted in
+        ``stats.symmetric``, not in ``stats.solves``)."""
+        out: dict[object, Solve] = {}
+        plan: list[tuple[object, object, np.ndarray | None]] = []  # key, canonical key, sigma
+        need: dict[object, Evidence] = {}
+        planned: set[object] = set()
+        for e in evidences:
+            key = e.key()
+            if key in out or key in planned:
+                continue
+            hit = self._cache.get(key)
+            if hit is not None:
+                out[key] = hit
+                continue
+            canon, sigma = canonical(e, self._classes, self.mrf.n_states)
+            ckey = canon.key()
+            identity = ckey == key
+            base = self._cache.get(ckey)
+            if base is not None:
+                out[ckey] = base
+            elif ckey not in need:
+                need[ckey] = e if identity else canon
+            plan.append((key, ckey, None if identity else sigma))
+            planned.add(key)
+        out.update(self._run(need))
+        for k, ck, perm in plan:
+            if perm is not None:
+                solved = out[ck]
+                self.stats.symmetric += 1
+                # the fallback counts are per evidence set, as if it had been solved alone
+                self.stats.nonconverged += solved.fallback
+                self.stats.retried += solved.method == "lbp-damped"
+                self.stats.gibbs += solved.method == "gibbs"
+                out[k] = self._cache_put(k, replace(solved, marginals=solved.marginals[:, perm]))
+        return [out[e.key()] for e in evidences]
+
+    def _run(self, need: dict[object, Evidence]) -> dict[object, Solve]:
+        n, s = self.mrf.n_states, self.mrf.n_vars
+        masks = {k: e.allowed(s, n) for k, e in need.items()}
+        if self.method == "exact":
+            return {k: self._store(k, Solve(exact_marginals(self.mrf, a), "exact"))
+                    for k, a in masks.items()}
+        if not self.batch or not masks:
+            return {k: self._store(k, self._settle(a, k, loopy_bp(self.mrf, a, self.lbp)))
+                    for k, a in masks.items()}
+        runs = loopy_bp_batch(self.mrf, np.stack(list(masks.values())), self.lbp)
+        return {k: self._store(k, self._settle(a, k, r))
+                for (k, a), r in zip(masks.items(), runs, strict=True)}
+
+    def _store(self, key: object, result: Solve) -> Solve:
         self.stats.solves += 1
         self.stats.iterations += result.iterations
+        return self._cache_put(key, result)
+
+    def _cache_put(self, key: object, result: Solve) -> Solve:
         if len(self._cache) >= self.cache_size:
             self._cache.clear()
         self._cache[key] = result
         return result
 
-    def _solve_lbp(self, allowed: np.ndarray, key: object) -> Solve:
+    def _settle(self, allowed: np.ndarray, key: object, r: LBPResult) -> Solve:
+        """The solve, given the first LBP run ``r`` (at the configured settings)."""
         s = self.lbp
-        r = loopy_bp(self.mrf, allowed, s)
         attempts = [Attempt(s.damping, r.iterations, r.converged, r.delta)]
         if r.converged:
             return Solve(r.marginals, "lbp", tuple(attempts))
@@ -216,3 +290,13 @@ class Solver:
         r = self.solve(evidence)
         p_y = target_distribution(r.marginals, target_state, unseen)
         return Inference(r.marginals, p_y, entropy(p_y), r)
+
+    def infer_many(self, requests: Sequence[tuple[Evidence, np.ndarray]], target_state: int
+                   ) -> list[Inference]:
+        """:meth:`infer` of each ``(evidence, unseen)``, solved by :meth:`solve_many`."""
+        solves = self.solve_many([e for e, _ in requests])
+        out = []
+        for (_, unseen), r in zip(requests, solves, strict=True):
+            p_y = target_distribution(r.marginals, target_state, unseen)
+            out.append(Inference(r.marginals, p_y, entropy(p_y), r))
+        return out
