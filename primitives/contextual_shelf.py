@@ -34,12 +34,12 @@ from bt_clutter.beliefs.contextual_shelf import ContextualShelfBelief
 from bt_clutter.beliefs.shelf import Move, ObjectBox
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
-from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap
+from bt_clutter.geometry.shelf import FreeMap
+from bt_clutter.geometry.shelf_moves import HANDS, collisions, place_rects
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
-from bt_clutter.primitives._pick_place import PickPlaceParams, PickPlacePlan, place_rects
+from bt_clutter.primitives._pick_place import PickPlaceParams, PickPlacePlan
 from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell
-from bt_clutter.primitives._shelf import front_grasp
 from bt_clutter.primitives.relocate import Relocate
 from bt_clutter.primitives.remove import Remove
 from bt_clutter.primitives.replace import Replace
@@ -67,12 +67,20 @@ def object_at(belief: ContextualShelfBelief, target: Any) -> tuple[str, ObjectBo
 
 
 def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
-                  clearance: float = 0.006, step: float = 0.005) -> np.ndarray:
+                  clearance: float = 0.006, step: float = 0.005,
+                  moving: ObjectBox | None = None) -> np.ndarray:
     """The place in ``cell`` (its footprint's centre) nearest the cell's preferred spot
     (front row: in line near the shelf's front; deeper: the cell's centre) for a
     footprint of ``size`` (x, y) that is known free in the voxel belief and that the
     hand reaches from the front without meeting a perceived object (searched on a
-    ``step`` lattice); ``blocked`` when the cell has none."""
+    ``step`` lattice; ``moving``: the object carried there, not an obstacle);
+    ``blocked`` when the cell has none.
+
+    The hand's path is checked by the shelf search's one move model
+    (:func:`~bt_clutter.geometry.shelf_moves.place_rects`) for the level and the pitched
+    hand: which of them the arm takes is settled by its inverse kinematics when it moves
+    (level where it reaches, else pitched; deeper rows need the pitched one), so a place
+    both hands make is preferred, then one the level hand makes."""
     check_visible_free(belief.state, cell)
     shelf, cells = belief.shelf, belief.cells
     if shelf.voxels is None:
@@ -98,17 +106,23 @@ def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
     rects = np.stack([pts[:, 0] - half[0] - clearance, pts[:, 1] - half[1] - clearance,
                       pts[:, 0] + half[0] + clearance, pts[:, 1] + half[1] + clearance], axis=1)
     ok = FreeMap(shelf.voxels).free(rects)
-    others = box_rects(np.array([o.lo for o in shelf.objects]).reshape(-1, 3),
-                       np.array([o.hi for o in shelf.objects]).reshape(-1, 3))
+    others = [o for o in shelf.objects if moving is None or o.id != moving.id]
+    olo = np.array([o.lo for o in others]).reshape(-1, 3)
+    ohi = np.array([o.hi for o in others]).reshape(-1, 3)
     height = float(size[2]) if len(size) > 2 else 0.1
+    level_only: np.ndarray | None = None
     for (x, y), good in zip(pts, ok, strict=True):
         if not good:
             continue
         lo = np.array([x - half[0], y - half[1], shelf.support_z])
         hi = np.array([x + half[0], y + half[1], shelf.support_z + height])
-        path = place_rects(lo, hi, front_grasp(lo, hi, shelf.support_z))
-        if len(others) == 0 or not rects_overlap(path, others).any():
+        clear = [not any(collisions(place_rects(hand, lo, hi), olo, ohi)) for hand in HANDS]
+        if all(clear):
             return np.array([x, y])
+        if clear[0] and level_only is None:
+            level_only = np.array([x, y])
+    if level_only is not None:
+        return level_only
     raise PrimitiveFailure(FailureReason.BLOCKED,
                            f"no known-free place in cell {list(cell)} the hand can reach")
 
@@ -191,7 +205,7 @@ class ShelfRelocate(_CellPrimitive):
                                    f"expected [[row, col], [row, col]], got {target!r}") from None
         label, box = object_at(b, src)
         dst_cell = parse_cell(dst)
-        spot = place_in_cell(b, dst_cell, _size(b, box))
+        spot = place_in_cell(b, dst_cell, _size(b, box), moving=box)
         shift = np.array([spot[0] - box.center[0], spot[1] - box.center[1], 0.0])
         move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
                     tuple(box.hi + shift))

@@ -461,9 +461,12 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
                          "sampled from its MRF over columns x rows cells (empty: plain scenes)"),
         "columns": Param(int, 4, "with a context: front-view columns of the MRF grid",
                          minimum=1),
-        "rows": Param(int, 2, "with a context: depth rows of the MRF grid (the Panda reaches "
-                      "into the front row; deeper rows are searched by looking)", minimum=1,
-                      maximum=3),
+        "rows": Param(int, 2, "with a context: depth rows of the MRF grid (the Panda puts "
+                      "objects into the first reach_rows; deeper rows are searched by "
+                      "looking)", minimum=1, maximum=3),
+        "reach_rows": Param(int, 2, "with a context: depth rows the Panda puts objects into, "
+                            "front first (the pitched hand reaches the second row)",
+                            minimum=1, maximum=2),
         "depth_noise": Param(str, "none", "the camera's depth noise: none (perfect depth) or "
                              "kinect (a structured-light RGB-D camera; "
                              "docs/methods/depth-noise.md)", choices=tuple(MODELS)),
@@ -479,7 +482,7 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
 )
 def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, target_depth: int = 1,
                hidden: int = -1, settle_time: float = 0.3, context: str = "", columns: int = 4,
-               rows: int = 2, depth_noise: str = "none") -> ShelfWorld:
+               rows: int = 2, reach_rows: int = 2, depth_noise: str = "none") -> ShelfWorld:
     """Pybullet shelf with objects, the target hidden among them, a Panda and a front camera.
 
     With a ``context``: the contextual shelf of issue 13, ``objects`` + 1 categorized
@@ -489,7 +492,7 @@ def make_shelf(scene: Any, seed: int, gui: bool = False, objects: int = 4, targe
 
         return make_contextual_shelf(scene, seed, gui, context=context, columns=columns,
                                      rows=rows, objects=objects + 1, depth=target_depth,
-                                     settle_time=settle_time, depth_noise=depth_noise)
+                                     reach_rows=reach_rows, settle_time=settle_time, depth_noise=depth_noise)
     resolved = resolve_shelf_scene(scene, seed, objects, target_depth,
                                    None if hidden < 0 else hidden)
     return ShelfWorld(resolved, seed=seed, gui=gui, settle_time=settle_time,

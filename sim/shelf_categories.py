@@ -62,11 +62,12 @@ from bt_clutter.sim.shelf_scenes import (
 # what the robot put on its tray, which it knows without seeing it.
 TRAY_ATTR = "shelf_tray"
 FRONT_JITTER = 0.01
-# Depth rows the Panda puts objects into: the front row only. The level hand's forearm
-# meets the support's front edge deeper in; the pitched front hand of issue 11b reaches
-# the second row, but contextual placements there are not measured yet. A deeper row is
-# searched by looking into it once the object in front has moved.
-REACH_ROWS = 1
+# Depth rows the Panda puts objects into (the world's reach_rows, at most this): the level
+# hand's forearm meets the support's front edge deeper than the front row; the pitched
+# front hand of issue 11b reaches the second row, the shelf search's one reach model
+# (bt_clutter.geometry.shelf_moves) choosing the hand per move. A deeper row is searched by
+# looking into it once the objects in front have moved.
+REACH_ROWS = 2
 # Placements drawn from the MRF before a scene gives up (see categorized_scene).
 SCENE_REDRAWS = 10
 BOX_YAW = 0.08  # boxes turn a little (a turned box is wider to the gripper)
@@ -193,7 +194,12 @@ class ContextualShelfWorld(ShelfWorld):
         "remove": "removals", "replace": "replacements"}
 
     def __init__(self, scene: ShelfScene, *, target_category: str, seed: int = 0,
-                 gui: bool = False, settle_time: float = 0.3, depth_noise: str = "none") -> None:
+                 gui: bool = False, settle_time: float = 0.3, depth_noise: str = "none",
+                 reach_rows: int = REACH_ROWS) -> None:
+        if not 1 <= reach_rows <= REACH_ROWS:
+            raise ValueError(f"reach_rows={reach_rows}: the Panda puts objects into 1 to "
+                             f"{REACH_ROWS} depth rows")
+        self.reach_rows = reach_rows
         self.photographs = 0
         self.service_seconds = 0.0
         self.service_cost = 0.0
@@ -213,7 +219,7 @@ class ContextualShelfWorld(ShelfWorld):
         held = tuple(dict(r) for _, r in sorted(tray.items()) if "label" in r)
         g = self.scene.generate or {}
         return ContextualFrame(frame, self.target_category, int(g.get("columns", 4)),
-                               int(g.get("rows", 2)), REACH_ROWS, held)
+                               int(g.get("rows", 2)), self.reach_rows, held)
 
     def metrics(self) -> dict[str, Any]:
         m = super().metrics()
@@ -227,8 +233,8 @@ class ContextualShelfWorld(ShelfWorld):
 
 def make_contextual_shelf(scene: Any, seed: int, gui: bool = False, *, context: str = "default",
                           columns: int = 4, rows: int = 2, objects: int = 6, depth: int = 1,
-                          settle_time: float = 0.3, depth_noise: str = "none"
-                          ) -> ContextualShelfWorld:
+                          reach_rows: int = REACH_ROWS, settle_time: float = 0.3,
+                          depth_noise: str = "none") -> ContextualShelfWorld:
     """A categorized shelf: ``scene`` (a ShelfScene with categories, or a placement spec),
     else sampled from ``context`` with ``seed``."""
     from bt_clutter.cooccurrence.context_file import load_context
@@ -246,4 +252,5 @@ def make_contextual_shelf(scene: Any, seed: int, gui: bool = False, *, context: 
     if not category:
         raise ValueError("the scene's target has no category: a contextual search needs c*")
     return ContextualShelfWorld(scene, target_category=category, seed=seed, gui=gui,
-                                settle_time=settle_time, depth_noise=depth_noise)
+                                settle_time=settle_time, depth_noise=depth_noise,
+                                reach_rows=reach_rows)

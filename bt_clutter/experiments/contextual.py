@@ -289,6 +289,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--rows", type=int, default=2, help="shelf: MRF depth rows (default 2)")
     parser.add_argument("--shelf-objects", type=int, default=5,
                         help="shelf: objects besides the target (default 5)")
+    parser.add_argument("--depths", type=int, nargs="+", default=[1],
+                        help="shelf: target depths, rows in front of the target (default 1)")
+    parser.add_argument("--max-moves", type=int, default=None,
+                        help="shelf: the move budget 'found' counts within (default 5 per "
+                        "depth row: 10 on 2 rows, 15 on 3)")
     parser.add_argument("--shelf-depth-noise", choices=noise.CHOICES, default=noise.DEFAULT,
                         help="shelf: the camera's depth noise, kinect (default) or none "
                              "(the grid world has no camera)")
@@ -301,7 +306,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="thesis study: the context worlds are sampled from and planners "
                         "believe (default; thesis-levels: 4 / 1 / 0.25)")
     parser.add_argument("--planners", nargs="+", default=None, choices=PLANNERS,
-                        help="thesis study: only these planners (default: all but pomcp-10x)")
+                        help="thesis study (and shelf): only these planners (default: all but "
+                        "pomcp-10x; the shelf runs the thesis' planners only)")
     parser.add_argument("--pomcp-simulations", type=int, default=POMCP_SIMULATIONS,
                         help=f"POMCP simulations per decision (default {POMCP_SIMULATIONS}, "
                         "calibrated to contextual-MC's decision time; pomcp-10x: ten times)")

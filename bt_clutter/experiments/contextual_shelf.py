@@ -12,8 +12,10 @@ scene index only).
 
     bt-clutter experiment contextual --world shelf --searches 50 --workers 1
 
-Reported per planner: target found within the move budget (``--max-moves``,
-10), moves until the target is visible (relocate + remove + replace, attempts
+    bt-clutter experiment contextual --world shelf --rows 3 --shelf-objects 7 --depths 1 2
+
+Reported per planner and target depth: target found within the move budget
+(``--max-moves``; default 5 moves per depth row: 10 on 2 rows, 15 on 3), moves until the target is visible (relocate + remove + replace, attempts
 included), categorizations, failed actions by reason, dropped or knocked-over
 objects; paired t-tests of moves between every pair of planners (scipy).
 Output: ``results.jsonl``, ``searches.csv``, ``contextual_shelf.md``, ``moves.png``.
@@ -41,10 +43,18 @@ from bt_clutter.experiments.stats import save_figure
 # The shelf's planners: the thesis' (the POMCP peer is measured on the grid only).
 PLANNERS = tuple(p for p in ALL_PLANNERS if not p.startswith("pomcp"))
 
-MAX_MOVES = 10  # the issue's budget: the target found within 10 moves
-# A search stops after this many decisions (a failed action is re-planned: each failure costs
-# a decision). Moves past the budget still count in "moves"; "found" needs moves <= budget.
-MAX_STEPS = 30
+MOVES_PER_ROW = 5  # the budget: 10 moves on 2 depth rows (issue 13), 15 on 3 (issue 24)
+MAX_MOVES = 2 * MOVES_PER_ROW
+# A search stops after this many decisions per move of the budget (a failed action is
+# re-planned: each failure costs a decision). Moves past the budget still count in "moves";
+# "found" needs moves <= budget.
+STEPS_PER_MOVE = 3
+MAX_STEPS = STEPS_PER_MOVE * MAX_MOVES
+
+
+def budget(rows: int) -> int:
+    """The default move budget of a shelf with ``rows`` depth rows."""
+    return MOVES_PER_ROW * rows
 
 
 @dataclass(frozen=True)
@@ -57,8 +67,12 @@ class ShelfSearch:
     depth: int = 1
     seed: int = 0
     categorizer: str = "shelf"  # categorize slot: shelf (perception) | oracle
-    max_steps: int = MAX_STEPS
+    max_moves: int = MAX_MOVES  # the budget "found" is counted within
     depth_noise: str = "kinect"  # the camera's (bt_clutter.experiments.noise)
+
+    @property
+    def max_steps(self) -> int:
+        return STEPS_PER_MOVE * self.max_moves
 
     @property
     def scene_seed(self) -> int:
@@ -69,7 +83,8 @@ class ShelfSearch:
     @property
     def job(self) -> Job:
         return Job(
-            f"shelf-{self.columns}x{self.rows}-n{self.objects}-k{self.index}-{self.planner}"
+            f"shelf-{self.columns}x{self.rows}-n{self.objects}-d{self.depth}-k{self.index}-"
+            f"{self.planner}"
             + ("" if self.categorizer == "shelf" else f"-{self.categorizer}"),
             seed=self.scene_seed, tree="contextual_search",
             scene={"categorizer": self.categorizer},
@@ -79,7 +94,8 @@ class ShelfSearch:
                           "depth_noise": self.depth_noise},
             labels={"index": self.index, "planner": self.planner, "columns": self.columns,
                     "rows": self.rows, "objects": self.objects, "depth": self.depth,
-                    "categorizer": self.categorizer, "scene_seed": self.scene_seed})
+                    "categorizer": self.categorizer, "scene_seed": self.scene_seed,
+                    "max_moves": self.max_moves})
 
 
 def search_summary(job: Job, record: str | Path | None = None) -> dict[str, Any]:
@@ -108,10 +124,11 @@ def episode(job: Job) -> dict[str, Any]:
             failures[reason] = failures.get(reason, 0) + int(n)
     moves = sum(int(prims.get(s, {}).get("executions", 0)) for s in ("relocate", "remove", "replace"))
     found = bool(m.get("target_found")) and summary["status"] == "success"
+    max_moves = int(job.labels.get("max_moves", MAX_MOVES))
     return {
         "status": summary["status"], "reason": summary["reason"],
         "target_category": m.get("target_category"), "found": int(found),
-        "found_within_budget": int(found and moves <= MAX_MOVES),
+        "found_within_budget": int(found and moves <= max_moves),
         "moves": moves, "relocations": int(prims.get("relocate", {}).get("executions", 0)),
         "removals": int(prims.get("remove", {}).get("executions", 0)),
         "replacements": int(prims.get("replace", {}).get("executions", 0)),
@@ -130,10 +147,13 @@ def episode(job: Job) -> dict[str, Any]:
 
 def searches(n: int, seed: int, columns: int = 4, rows: int = 2, objects: int = 5,
              categorizer: str = "shelf", planners: Sequence[str] = PLANNERS,
-             depth_noise: str = "kinect") -> list[ShelfSearch]:
-    return [ShelfSearch(k, p, columns, rows, objects, 1, seed, categorizer,
+             depth_noise: str = "kinect", depths: Sequence[int] = (1,),
+             max_moves: int | None = None) -> list[ShelfSearch]:
+    """``n`` scenes per target depth, each searched by every planner (same scenes)."""
+    moves = budget(rows) if max_moves is None else max_moves
+    return [ShelfSearch(k, p, columns, rows, objects, d, seed, categorizer, moves,
                         depth_noise=depth_noise)
-            for k in range(n) for p in planners]
+            for d in depths for k in range(n) for p in planners]
 
 
 def paired(rows_a: Sequence[dict[str, Any]], rows_b: Sequence[dict[str, Any]]) -> Any:
@@ -178,19 +198,35 @@ def failure_counts(rows: Sequence[dict[str, Any]]) -> dict[str, dict[str, int]]:
 
 
 def plot_moves(rows: Sequence[dict[str, Any]], path: Path) -> Path:
+    """Moves per planner, one box per target depth side by side."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     present = [p for p in PLANNERS if select(rows, planner=p)]
-    fig, ax = plt.subplots(figsize=(6.0, 3.6))
-    ax.boxplot([[r["moves"] for r in select(rows, planner=p)] for p in present], showmeans=True)
+    depths = sorted({int(r["depth"]) for r in rows})
+    width = 0.8 / len(depths)
+    fig, ax = plt.subplots(figsize=(6.0 + 1.5 * (len(depths) - 1), 3.6))
+    for j, depth in enumerate(depths):
+        at = [r for r in rows if int(r["depth"]) == depth]
+        pos = [i + 1 + (j - (len(depths) - 1) / 2) * width for i in range(len(present))]
+        box = ax.boxplot([[r["moves"] for r in select(at, planner=p)] for p in present],
+                         positions=pos, widths=width * 0.9, showmeans=True, patch_artist=True)
+        for patch in box["boxes"]:
+            patch.set_facecolor(f"C{j}")
+            patch.set_alpha(0.5)
+        if len(depths) > 1:
+            ax.plot([], [], color=f"C{j}", lw=6, alpha=0.5, label=f"target depth {depth}")
     ax.set_xticks(range(1, len(present) + 1), [LABELS[p] for p in present])
-    ax.axhline(MAX_MOVES, color="grey", ls=":", lw=1)
-    n = len(select(rows, planner=present[0])) if present else 0
+    budget_moves = int(rows[0].get("max_moves", MAX_MOVES)) if rows else MAX_MOVES
+    ax.axhline(budget_moves, color="grey", ls=":", lw=1)
+    if len(depths) > 1:
+        ax.legend(loc="upper right", fontsize=8)
+    n = len(select(rows, planner=present[0], depth=depths[0])) if present else 0
     ax.set_ylabel("moves until the target is visible")
-    ax.set_title(f"Contextual search on the pybullet shelf ({n} scenes per planner)")
+    ax.set_title(f"Contextual search on the pybullet shelf ({n} scenes per planner"
+                 + (" and depth)" if len(depths) > 1 else ")"))
     return save_figure(fig, path, 120)
 
 
@@ -202,20 +238,36 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
     if not rows:
         return "\n".join(lines + ["No searches finished.", ""])
     r0 = rows[0]
-    n = len(select(rows, planner="move-only")) or len(rows)
-    lines += [f"{n} scenes per planner: {r0['columns']} columns x {r0['rows']} depth rows, "
-              f"{int(r0['objects']) + 1} objects (the target one of them), target depth "
-              f"{r0['depth']}, categorizer `{r0['categorizer']}`; the same scenes for every "
-              f"planner. Budget: {MAX_MOVES} moves.", ""]
-    tot = totals(rows)
-    lines.append(markdown_table(
-        ["planner", f"found within {MAX_MOVES}", "moves mean (found)", "median", "std",
+    depths = sorted({int(r["depth"]) for r in rows})
+    moves_budget = int(r0.get("max_moves", MAX_MOVES))
+    n = len(select(rows, planner="move-only", depth=depths[0])) or len(rows)
+    lines += [f"{n} scenes per planner and target depth: {r0['columns']} columns x "
+              f"{r0['rows']} depth rows, {int(r0['objects']) + 1} objects (the target one of "
+              f"them), target depth {', '.join(map(str, depths))}, categorizer "
+              f"`{r0['categorizer']}`; the same scenes for every planner. Budget: "
+              f"{moves_budget} moves.", ""]
+    for depth in depths:
+        at = [r for r in rows if int(r["depth"]) == depth]
+        if len(depths) > 1:
+            lines += [f"## Target depth {depth}", ""]
+        lines += depth_tables(at, moves_budget, fmt_number, markdown_table)
+    plot_moves(rows, out / "moves.png")
+    lines += ["", "![moves](moves.png)", ""]
+    return "\n".join(lines)
+
+
+def depth_tables(rows: Sequence[dict[str, Any]], moves_budget: int, fmt_number: Any,
+                 markdown_table: Any) -> list[str]:
+    """The totals, paired t-tests and failure reasons of one target depth's searches."""
+    lines = [markdown_table(
+        ["planner", f"found within {moves_budget}", "moves mean (found)", "median", "std",
          "categorize actions", "objects categorized", "failed actions", "dropped/lost",
          "knocked over"],
         [[LABELS[t["planner"]], f"{t['within']}/{t['n']}", fmt_number(t["moves_mean"]),
           fmt_number(t["moves_median"], 1), fmt_number(t["moves_std"]),
           fmt_number(t["categorize_actions"]), fmt_number(t["categorized_objects"]),
-          fmt_number(t["failed_actions"]), t["dropped"], t["knocked_over"]] for t in tot]))
+          fmt_number(t["failed_actions"]), t["dropped"], t["knocked_over"]]
+         for t in totals(rows)])]
     lines += ["", "Paired t-tests of moves (same scenes, those where both planners found the "
               "target):", ""]
     body = []
@@ -234,9 +286,7 @@ def report_from_rows(rows: Sequence[dict[str, Any]], out: Path) -> str:
         lines.append(markdown_table(["planner", *reasons],
                                     [[LABELS[p], *[fails.get(p, {}).get(k, 0) for k in reasons]]
                                      for p in PLANNERS if p in fails]))
-    plot_moves(rows, out / "moves.png")
-    lines += ["", "![moves](moves.png)", ""]
-    return "\n".join(lines)
+    return lines + [""]
 
 
 def report(results: Results, out_dir: Path) -> str:
@@ -254,11 +304,16 @@ EXPERIMENT = Experiment("contextual-shelf", episode=episode, report=report, labe
 def main(args: argparse.Namespace) -> int:
     n = 50 if args.searches is None else args.searches
     depth_noise = getattr(args, "shelf_depth_noise", "kinect")
+    planners = [p for p in (args.planners or PLANNERS) if p in PLANNERS]
+    depths = list(getattr(args, "depths", None) or [1])
+    max_moves = getattr(args, "max_moves", None) or budget(args.rows)
     jobs = [s.job for s in searches(n, args.seed, args.columns, args.rows, args.shelf_objects,
-                                    args.shelf_categorizer, depth_noise=depth_noise)]
+                                    args.shelf_categorizer, planners, depth_noise=depth_noise,
+                                    depths=depths, max_moves=max_moves)]
     out = Path(args.out if args.out != "out/contextual" else "out/contextual-shelf")
     config = {"world": "shelf", "searches": n, "columns": args.columns, "rows": args.rows,
               "objects": args.shelf_objects, "categorizer": args.shelf_categorizer,
-              "seed": args.seed, "depth_noise": depth_noise}
+              "seed": args.seed, "depth_noise": depth_noise, "depths": depths,
+              "planners": planners, "max_moves": max_moves}
     return engine.main_from(args, EXPERIMENT, jobs, out, config,
                             "contextual_shelf.md, searches.csv and moves.png")
