@@ -40,7 +40,8 @@ _MODULES = {
     "bt_clutter.primitives.grid_hand": ["contextual_grid.remove", "contextual_grid.replace"],
     "bt_clutter.primitives.categorize": ["categorize.oracle", "categorize.cloud"],
     "bt_clutter.primitives.contextual_shelf": [
-        "shelf_contextual.relocate", "shelf_contextual.remove", "shelf_contextual.replace"],
+        "shelf_contextual.relocate", "shelf_contextual.remove", "shelf_contextual.replace",
+        "shelf_contextual.push"],
     "bt_clutter.primitives.shelf_categorize": ["shelf_contextual.categorize"],
 }
 

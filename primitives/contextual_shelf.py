@@ -17,7 +17,11 @@ search's: ``shelf_search.relocate``, ``shelf_search.remove``, ``shelf_search.rep
   tray record carries the object's label, so that the next observation knows
   which object the robot holds;
 * ``shelf_contextual.replace`` ``[r, c]`` — the held object comes back from the tray to
-  a known-free place of the cell.
+  a known-free place of the cell;
+* ``shelf_contextual.push`` ``[[r, c], [r2, c2]]`` — the relocate's fallback for an
+  object the gripper cannot hold (``blocked``: too wide): the object in cell ``[r, c]`` is
+  pushed sideways with the edge-on hand towards cell ``[r2, c2]``, as far as known-free
+  space allows (``shelf_search.push``'s fallback push).
 
 Everything is planned on the belief (perception output); nothing reads the simulator.
 """
@@ -38,8 +42,9 @@ from bt_clutter.geometry.shelf import FreeMap
 from bt_clutter.geometry.shelf_moves import HANDS, collisions, place_rects
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
-from bt_clutter.primitives._pick_place import PickPlaceParams, PickPlacePlan
+from bt_clutter.primitives._pick_place import PickPlaceParams
 from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell
+from bt_clutter.primitives.push import Push, PushParams
 from bt_clutter.primitives.relocate import Relocate
 from bt_clutter.primitives.remove import Remove
 from bt_clutter.primitives.replace import Replace
@@ -138,7 +143,7 @@ class CellPlan(Plan):
     """A cell action as the shelf search's move: its plan, the object's label and (a
     relocate) the two cells."""
 
-    inner: PickPlacePlan
+    inner: Plan  # the shelf search primitive's plan
     label: str
     cells: list[list[int]] | None = None
 
@@ -148,7 +153,7 @@ class _CellPrimitive(ArmPrimitive):
     says which object (``label``) and, for a relocate, the cells."""
 
     primitive_name: ClassVar[str]  # its registered name, which its plans carry
-    inner_type: type[Relocate | Remove | Replace]
+    inner_type: type[Relocate | Remove | Replace | Push]
     inner: Any  # an inner_type, each with its own plan type
 
     def __init__(self) -> None:
@@ -160,7 +165,7 @@ class _CellPrimitive(ArmPrimitive):
         (a relocate) the two cells."""
         raise NotImplementedError  # pragma: no cover - abstract
 
-    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
+    def plan(self, belief: Any, target: Any, params: Any) -> CellPlan:
         b = require_contextual_shelf(belief, self.primitive_name)
         inner_target, label, cells = self.inner_target(b, target)
         inner = self.inner.plan(b.shelf, inner_target, params)
@@ -178,13 +183,15 @@ class _CellPrimitive(ArmPrimitive):
 C = TypeVar("C", bound=type[_CellPrimitive])
 
 
-def _cell_primitive(name: str, alias: str, doc: str) -> Callable[[C], C]:
+def _cell_primitive(name: str, alias: str | None, doc: str,
+                    params: type = PickPlaceParams) -> Callable[[C], C]:
     """Register a cell primitive under ``name`` (``alias``: its deprecated old name); its
     plans carry the name."""
 
     def deco(cls: C) -> C:
         cls.primitive_name = name
-        register_primitive(name, params=PickPlaceParams, aliases=(alias,), doc=doc)(cls)
+        register_primitive(name, params=params, aliases=(alias,) if alias else (),
+                           doc=doc)(cls)
         return cls
 
     return deco
@@ -241,3 +248,28 @@ class ShelfReplace(_CellPrimitive):
         cell = parse_cell(target)
         spot = place_in_cell(b, cell, np.asarray(record["size"], dtype=float))
         return {**record, "destination": [float(spot[0]), float(spot[1])]}, str(held), None
+
+
+@_cell_primitive("shelf_contextual.push", None,
+                 "Push the shelf object of one MRF cell sideways towards another cell (the "
+                 "relocate's fallback for an object too wide to grasp).", params=PushParams)
+class ShelfPush(_CellPrimitive):
+    targets = ("action", "move")
+    inner_type = Push
+
+    def inner_target(self, b: ContextualShelfBelief,
+                     target: Any) -> tuple[Move, str, list[list[int]]]:
+        try:
+            src, dst = target
+        except (TypeError, ValueError):
+            raise PrimitiveFailure(FailureReason.NO_TARGET,
+                                   f"expected [[row, col], [row, col]], got {target!r}") from None
+        label, box = object_at(b, src)
+        dst_cell = parse_cell(dst)
+        # Towards the destination cell's centre: the push goes sideways only, as far as
+        # known-free space allows (a failed pick's fallback push).
+        x, y = b.cells.center(*dst_cell)
+        shift = np.array([x - box.center[0], y - box.center[1], 0.0])
+        move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
+                    tuple(box.hi + shift))
+        return move, label, [list(parse_cell(src)), list(dst_cell)]

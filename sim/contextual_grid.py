@@ -414,7 +414,8 @@ def _check_contextual_params(params: Mapping[str, Any]) -> list[str]:
 }, doc="Thesis ch. 4 grid of categorized objects, sampled from the co-occurrence MRF.",
     # A contextual tree written for another world (`--world contextual_grid`) gets these.
     slots={"categorize": "categorize.oracle", "relocate": "grid.relocate",
-           "remove": "contextual_grid.remove", "replace": "contextual_grid.replace"})
+           "remove": "contextual_grid.remove", "replace": "contextual_grid.replace",
+           "push": "grid.relocate"})
 def make_contextual_grid(scene: Any, seed: int, gui: bool = False, rows: int = 4, cols: int = 5,
                          objects: int = 15, depth: int = 2, context: str = "default",
                          **_: Any) -> ContextualGridWorld:

@@ -476,7 +476,7 @@ def resolve_shelf_scene(scene: Any, seed: int = 0, objects: int = 4, target_dept
     # `--world shelf` gets the contextual shelf: categorized objects and these slots.
     slots={"categorize": "shelf_contextual.categorize", "relocate": "shelf_contextual.relocate",
            "remove": "shelf_contextual.remove", "replace": "shelf_contextual.replace",
-           "push": "shelf_search.push"},
+           "push": "shelf_contextual.push"},
     rebind_params={"context": "default", "objects": 5},
     provides=(HasArm, HasTray, HasFrontReach),
 )

@@ -19,7 +19,7 @@ doc: |
   same prior: Gibbs particles, the same actions; $pomcp_simulations simulations
   per decision), move-only (reveal the most unknown cells), random. A categorization can be charged its time ($time_cost nats
   per second of the categorizer's answer time); 0 is the thesis' comparison.
-  To run it on another world, rebind `world:` and the four primitive slots:
+  To run it on another world, rebind `world:` and the five primitive slots:
   `--world shelf` runs it unchanged on the pybullet shelf with the shelf's
   slots; the nodes read only the contextual belief its perception produces.
 world: {type: contextual_grid, rows: 4, cols: 5, objects: 15, depth: 2, context: default}
@@ -28,6 +28,7 @@ primitives:
   relocate: grid.relocate
   remove: contextual_grid.remove
   replace: contextual_grid.replace
+  push: grid.relocate             # the relocate's fallback (on the grid a relocation never blocks)
 params:
   planner: contextual-sc  # contextual-sc | contextual-sc-per-action | contextual-mc | pomcp | move-only | random
   context: default        # the prior the robot believes (a context file or shipped name)
@@ -114,7 +115,17 @@ root:
                         memory: true
                         children:
                           - condition: {key: action_kind, op: "==", value: relocate}
-                          - primitive: {slot: relocate, target: action_target}
+                          - selector:
+                              name: relocate, else push
+                              memory: true
+                              children:
+                                - primitive: {slot: relocate, target: action_target}
+                                - sequence:
+                                    name: push what cannot be grasped
+                                    memory: true
+                                    children:
+                                      - condition: {key: last_failure, op: "==", value: blocked}
+                                      - primitive: {slot: push, target: action_target}
                     - sequence:
                         memory: true
                         children:

@@ -21,7 +21,8 @@ from bt_clutter.yamlsrc import SourceFileError
 
 TREE = "contextual_search"
 SHELF_SLOTS = {"categorize": "shelf_contextual.categorize", "relocate": "shelf_contextual.relocate",
-               "remove": "shelf_contextual.remove", "replace": "shelf_contextual.replace"}
+               "remove": "shelf_contextual.remove", "replace": "shelf_contextual.replace",
+               "push": "shelf_contextual.push"}
 
 
 def structure(loaded):
