@@ -144,9 +144,14 @@ Execution = Generator[None, None, Any]
 class PrimitiveFailure(Exception):
     """Raised by ``plan`` or ``execute`` when the primitive cannot do its job."""
 
-    def __init__(self, reason: FailureReason | str, detail: str = "") -> None:
+    def __init__(self, reason: FailureReason | str, detail: str = "", *,
+                 about: str = "") -> None:
         self.reason = FailureReason(reason)
         self.detail = detail
+        # What the failure is about, when not just this attempt: "object" (the object
+        # cannot be taken from where it stands, wherever it was to go). The primitive node
+        # copies it into its ``failed_targets`` record, for planners that remember refusals.
+        self.about = about
         super().__init__(f"{self.reason.value}: {detail}" if detail else self.reason.value)
 
 

@@ -39,10 +39,10 @@ from bt_clutter.beliefs.shelf import Move, ObjectBox
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
 from bt_clutter.geometry.shelf import FreeMap
-from bt_clutter.geometry.shelf_moves import HANDS, collisions, place_rects
+from bt_clutter.geometry.shelf_moves import HANDS, collisions, pick_rects, place_rects
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
-from bt_clutter.primitives._pick_place import PickPlaceParams
+from bt_clutter.primitives._pick_place import PickPlaceParams, max_width
 from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell
 from bt_clutter.primitives.push import Push, PushParams
 from bt_clutter.primitives.relocate import Relocate
@@ -138,6 +138,18 @@ def _size(belief: ContextualShelfBelief, box: ObjectBox) -> np.ndarray:
     return size
 
 
+def cannot_take(belief: ContextualShelfBelief, box: ObjectBox, params: Any) -> bool:
+    """Whether no front hand can take ``box`` from where it stands, wherever it was to
+    go: too wide for the gripper, or every hand reaching for it meets another perceived
+    object or a wall (the one move model's footprints)."""
+    if box.width > max_width(params):
+        return True
+    others = [o for o in belief.shelf.perceived if o.id != box.id]
+    olo = np.array([o.lo for o in others]).reshape(-1, 3)
+    ohi = np.array([o.hi for o in others]).reshape(-1, 3)
+    return all(any(collisions(pick_rects(hand, box.lo, box.hi), olo, ohi)) for hand in HANDS)
+
+
 @dataclass(kw_only=True)
 class CellPlan(Plan):
     """A cell action as the shelf search's move: its plan, the object's label and (a
@@ -165,10 +177,18 @@ class _CellPrimitive(ArmPrimitive):
         (a relocate) the two cells."""
         raise NotImplementedError  # pragma: no cover - abstract
 
+    takes_object: ClassVar[bool] = False  # grasps the object where it stands (relocate, remove)
+
     def plan(self, belief: Any, target: Any, params: Any) -> CellPlan:
         b = require_contextual_shelf(belief, self.primitive_name)
         inner_target, label, cells = self.inner_target(b, target)
-        inner = self.inner.plan(b.shelf, inner_target, params)
+        try:
+            inner = self.inner.plan(b.shelf, inner_target, params)
+        except PrimitiveFailure as failure:
+            box = b.boxes.get(label)
+            if self.takes_object and box is not None and cannot_take(b, box, params):
+                raise PrimitiveFailure(failure.reason, failure.detail, about="object") from None
+            raise
         return CellPlan(self.primitive_name, inner.target, inner=inner, label=label, cells=cells)
 
     def execute(self, robot: ArmRobot, plan: CellPlan) -> Execution:
@@ -202,6 +222,7 @@ def _cell_primitive(name: str, alias: str | None, doc: str,
 class ShelfRelocate(_CellPrimitive):
     targets = ("action", "move")
     inner_type = Relocate
+    takes_object = True
 
     def inner_target(self, b: ContextualShelfBelief,
                      target: Any) -> tuple[Move, str, list[list[int]]]:
@@ -224,6 +245,7 @@ class ShelfRelocate(_CellPrimitive):
 class ShelfRemove(_CellPrimitive):
     targets = ("action", "cell")
     inner_type = Remove
+    takes_object = True
 
     def inner_target(self, b: ContextualShelfBelief, target: Any) -> tuple[int, str, None]:
         label, box = object_at(b, target)

@@ -46,8 +46,11 @@ from bt_clutter.cooccurrence.evidence import Evidence
 Cell = tuple[int, int]
 TARGET_LABEL = "target"
 # A move as the robot tried it: (kind, the object's label, from cell, to cell), -1 for
-# the second gripper (remove: to -1; replace: from -1).
+# the second gripper (remove: to -1; replace: from -1). Kind TAKE refuses every relocate
+# and remove of the object from that cell: the robot could not take it from there at all
+# (its grasp is blocked, or it is too wide), wherever it was to go.
 MoveKey = tuple[str, str, int, int]
+TAKE = "take"
 
 
 class CellStatus(IntEnum):
@@ -152,8 +155,14 @@ class SearchState:
         return None if label is None else (kind, label, int(src), int(dst))
 
     def allows(self, kind: str, cells: tuple[int, ...]) -> bool:
-        """False for a move the robot has refused or failed before (:attr:`refused`)."""
-        return not self.refused or self.move_key(kind, cells) not in self.refused
+        """False for a move the robot has refused or failed before (:attr:`refused`), or
+        a relocate or remove of an object the robot could not take from its cell."""
+        if not self.refused:
+            return True
+        key = self.move_key(kind, cells)
+        if key in self.refused:
+            return False
+        return key is None or kind == "replace" or (TAKE, key[1], key[2], -1) not in self.refused
 
     def visible_free(self) -> list[int]:
         """Free cells nothing stands in front of (destinations of relocate/replace)."""

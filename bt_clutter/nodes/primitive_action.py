@@ -10,7 +10,8 @@ reason as the feedback message, written to ``last_failure`` for the tree to
 branch on (a later success clears it) and counted per slot for the run's metrics.
 ``target`` names a blackboard key, or is a target reference written in the tree and
 passed as it is (``target: {object: target}``, the shelf search's target once seen;
-``{object: 3}``, a perceived object by id). A primitive given a ``target`` also appends ``{slot, reason, target}`` to
+``{object: 3}``, a perceived object by id). A primitive given a ``target`` also appends ``{slot, reason, target}``
+(and ``about``, when the failure says what it is about) to
 ``failed_targets``, the run's record of what failed on which target, oldest
 first: a success does not clear it, so a planner still sees a move refused
 before a fallback succeeded. Any other exception
@@ -251,6 +252,8 @@ class PrimitiveAction(Node):
         if self.params.get("target"):
             record = {"slot": self.slot, "reason": failure.reason.value,
                       "target": self._target_value()}
+            if failure.about:
+                record["about"] = failure.about
             self.write("failed_targets", [*self.read("failed_targets", []), record])
         self._log_plan(f"failed: {failure}")
         self._record_call("failure", failure)

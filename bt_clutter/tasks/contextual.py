@@ -34,7 +34,7 @@ from py_trees.common import Status
 
 from bt_clutter.beliefs.contextual import ContextualBelief, as_contextual
 from bt_clutter.beliefs.contextual_pictures import action_image
-from bt_clutter.beliefs.search_state import MoveKey, SearchState
+from bt_clutter.beliefs.search_state import TAKE, MoveKey, SearchState
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import build_params, param
 from bt_clutter.planners.contextual import (
@@ -90,6 +90,18 @@ def failed_move_key(state: SearchState, record: dict[str, Any]) -> MoveKey | Non
     if len(indices) != (2 if kind == "relocate" else 1):
         return None
     return state.move_key(str(kind), indices)
+
+
+def failed_move_keys(state: SearchState, record: dict[str, Any]) -> list[MoveKey]:
+    """The refusal memory's keys for a ``failed_targets`` record: the move itself, and
+    (a primitive that said its failure is ``about`` the object: it cannot be taken from
+    where it stands) every relocate and remove of that object from that cell."""
+    key = failed_move_key(state, record)
+    if key is None:
+        return []
+    if record.get("about") == "object" and key[0] in ("relocate", "remove"):
+        return [key, (TAKE, key[1], key[2], -1)]
+    return [key]
 
 
 def _contextual(node: Node) -> ContextualBelief | None:
@@ -184,21 +196,33 @@ class PlanSearch(Node):
         A new failure is resolved to the object then at its source cell, once, by the
         first ``plan_search`` to see it, and kept in ``refused_moves`` so every branch
         agrees: the object and the place, not the cells alone, make the move (the same
-        object moved elsewhere, or another object in that place, may be tried)."""
+        object moved elsewhere, or another object in that place, may be tried).
+        An object the robot could not take at all (a failure ``about`` the object) is
+        refused every relocate and remove from its cell until the robot next moves
+        something: what blocked the grasp may have moved."""
         records = [r for r in self.read("failed_targets", None) or () if isinstance(r, dict)]
         memory = self.read("refused_moves", None)
         if not isinstance(memory, dict):
-            memory = {"failures": 0, "moves": []}
+            memory = {"failures": 0, "moves": [], "objects": []}
         moves = [list(m) for m in memory.get("moves", [])]
+        objects = [list(o) for o in memory.get("objects", [])]
         seen = int(memory.get("failures", 0))
+        epoch = sum(1 for c in self.ctx.run.calls
+                    if c.outcome == "success" and c.slot in (*MOVE_SLOTS, "push"))
         if len(records) > seen:
             for record in records[seen:]:
-                key = failed_move_key(belief.state, record)
-                if key is not None and list(key) not in moves:
-                    moves.append(list(key))
-            self.write("refused_moves", {"failures": len(records), "moves": moves})
+                for key in failed_move_keys(belief.state, record):
+                    if key[0] == TAKE:
+                        objects.append([key[1], key[2], epoch])
+                    elif list(key) not in moves:
+                        moves.append(list(key))
+            self.write("refused_moves", {"failures": len(records), "moves": moves,
+                                         "objects": objects})
             self.ctx.run.metrics["refused_moves"] = len(moves)
-        return frozenset((str(k), str(label), int(a), int(b)) for k, label, a, b in moves)
+            self.ctx.run.metrics["refused_objects"] = len(objects)
+        keys = {(str(k), str(label), int(a), int(b)) for k, label, a, b in moves}
+        keys |= {(TAKE, str(label), int(src), -1) for label, src, at in objects if at == epoch}
+        return frozenset(keys)
 
     def _categorize_cost(self, o: PlanSearchParams) -> float:
         price = o.time_cost

@@ -238,6 +238,27 @@ def test_failed_targets_records_name_the_move_and_its_object() -> None:
     assert failed_move_key(s, {"slot": "remove", "target": "x"}) is None
 
 
+def test_an_object_the_robot_cannot_take_is_not_moved_from_that_cell_again() -> None:
+    from bt_clutter.beliefs.search_state import TAKE
+    from bt_clutter.tasks.contextual import failed_move_keys
+
+    s = SearchState.empty(3, 3, target_category=CSTAR).observed(
+        free=[(0, 1), (0, 2)], objects={(0, 0): "a"})
+    attempt = {"slot": "relocate", "target": [[0, 0], [0, 2]]}
+    assert failed_move_keys(s, attempt) == [("relocate", "a", 0, 2)]
+    keys = failed_move_keys(s, {**attempt, "about": "object"})
+    assert keys == [("relocate", "a", 0, 2), (TAKE, "a", 0, -1)]
+    once = replace_refused(s, frozenset(keys[:1]))
+    assert not once.allows("relocate", (0, 2)) and once.allows("relocate", (0, 1))
+    assert once.allows("remove", (0,))
+    never = replace_refused(s, frozenset(keys))
+    assert not never.allows("relocate", (0, 1)) and not never.allows("remove", (0,))
+    # another object in that cell, or the same object elsewhere, may be taken
+    other = SearchState.empty(3, 3, target_category=CSTAR).observed(
+        free=[(0, 1), (0, 2)], objects={(0, 0): "b"})
+    assert replace_refused(other, frozenset(keys)).allows("relocate", (0, 1))
+
+
 def test_the_threshold_branch_fires_only_above_the_threshold() -> None:
     """Algorithm 2: reveal the likeliest cell when its P_Y *exceeds* the threshold."""
     from bt_clutter.planners.contextual import plan_branch
