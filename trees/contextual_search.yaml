@@ -28,7 +28,7 @@ primitives:
   relocate: grid.relocate
   remove: contextual_grid.remove
   replace: contextual_grid.replace
-  push: grid.relocate             # the relocate's fallback (on the grid a relocation never blocks)
+  push: grid.relocate             # the relocate's fallback (on the grid a relocation is never refused)
 params:
   planner: contextual-sc  # contextual-sc | contextual-sc-per-action | contextual-mc | pomcp | move-only | random
   context: default        # the prior the robot believes (a context file or shipped name)
@@ -124,7 +124,7 @@ root:
                                     name: push what cannot be grasped
                                     memory: true
                                     children:
-                                      - condition: {key: last_failure, op: "==", value: blocked}
+                                      - condition: {key: last_failure, op: in, value: [blocked, collision]}
                                       - primitive: {slot: push, target: action_target}
                     - sequence:
                         memory: true

@@ -43,13 +43,24 @@ from bt_clutter.registry import register_node
 from bt_clutter.yamlsrc import did_you_mean
 
 STATUS_NAMES = ("success", "failure", "running", "invalid")
-OPERATORS = {
+def is_in(current: Any, values: Any) -> bool:
+    """``op: in``: the key's value is one of ``values`` (a list in the tree file)."""
+    return current in values
+
+
+def is_not_in(current: Any, values: Any) -> bool:
+    return current not in values
+
+
+OPERATORS: dict[str, Callable[[Any, Any], Any]] = {
     "==": operator.eq,
     "!=": operator.ne,
     "<": operator.lt,
     "<=": operator.le,
     ">": operator.gt,
     ">=": operator.ge,
+    "in": is_in,
+    "not in": is_not_in,
 }
 LOGIC = {"and": operator.and_, "or": operator.or_, "xor": operator.xor}
 ONE_SHOT_POLICIES = {"on_completion": OneShotPolicy.ON_COMPLETION,

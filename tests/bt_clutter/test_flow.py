@@ -132,3 +132,19 @@ def test_subtree_scope_and_remap(write_tree):
     assert loaded.root.status == Status.SUCCESS
     assert (bb.get("/c1/count"), bb.get("/c2/count")) == (5, 2)
     assert bb.get("/r1") == "done" and bb.get("/c2/result") == "done"
+
+
+def test_condition_in_takes_a_list_of_values(write_tree):
+    def holds(op: str, value: str) -> Status:
+        loaded = load_tree(write_tree(f"""
+            tree: t
+            blackboard: {{last_failure: {value}}}
+            root:
+              condition: {{key: last_failure, op: "{op}", value: [blocked, collision]}}
+        """))
+        return tick(loaded, 1)[0]
+
+    assert holds("in", "collision") == Status.SUCCESS
+    assert holds("in", "unreachable") == Status.FAILURE
+    assert holds("not in", "unreachable") == Status.SUCCESS
+    assert holds("not in", "blocked") == Status.FAILURE

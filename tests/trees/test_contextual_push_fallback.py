@@ -1,5 +1,5 @@
-"""contextual_search.yaml: a relocation the gripper cannot make (``blocked``) falls back
-to the push slot with the same cell action; other refusals do not."""
+"""contextual_search.yaml: a relocation the robot refuses (``blocked``, ``collision``) falls
+back to the push slot with the same cell action; other failures do not."""
 
 from __future__ import annotations
 
@@ -35,6 +35,12 @@ class RelocateCollides(_Refusing):
     reason = FailureReason.COLLISION
 
 
+@register_primitive("test.relocate_unreachable")
+class RelocateUnreachable(_Refusing):
+    targets = ("action", "move")
+    reason = FailureReason.UNREACHABLE
+
+
 REGISTRY = Registry.from_entry_points()
 REGISTRY.add_plugin("tests", __name__)
 
@@ -45,10 +51,13 @@ def run(relocate: str) -> testing.TreeResult:
                        primitives={"relocate": relocate})
 
 
-def test_a_blocked_relocation_is_pushed_towards_the_same_cell() -> None:
-    result = run("test.relocate_blocked")
+@pytest.mark.parametrize("relocate, reason", [("test.relocate_blocked", "blocked"),
+                                              ("test.relocate_collides", "collision")])
+def test_a_refused_relocation_is_pushed_towards_the_same_cell(relocate: str,
+                                                              reason: str) -> None:
+    result = run(relocate)
     relocations = [c for c in result.calls if c.slot == "relocate"]
-    assert relocations and all(c.reason == "blocked" for c in relocations)
+    assert relocations and all(c.reason == reason for c in relocations)
     for c in relocations:  # each refusal is followed by the push of the same action
         following = result.calls[result.calls.index(c) + 1]
         assert (following.slot, following.target) == ("push", c.target)
@@ -56,8 +65,7 @@ def test_a_blocked_relocation_is_pushed_towards_the_same_cell() -> None:
     assert result.status == "success"
 
 
-@pytest.mark.parametrize("relocate", ["test.relocate_collides"])
-def test_any_other_refusal_is_replanned_without_a_push(relocate: str) -> None:
-    result = run(relocate)
-    assert any(c.slot == "relocate" and c.reason == "collision" for c in result.calls)
+def test_any_other_failure_is_replanned_without_a_push() -> None:
+    result = run("test.relocate_unreachable")
+    assert any(c.slot == "relocate" and c.reason == "unreachable" for c in result.calls)
     assert not [c for c in result.calls if c.slot == "push"]
