@@ -15,7 +15,7 @@ scene index only).
     bt-clutter experiment contextual --world shelf --rows 3 --shelf-objects 7 --depths 1 2
 
 Reported per planner and target depth: target found within the move budget
-(``--max-moves``; default 5 moves per depth row: 10 on 2 rows, 15 on 3), moves until the target is visible (relocate + remove + replace, attempts
+(``--max-moves``; default 5 moves per depth row: 10 on 2 rows, 15 on 3), moves until the target is visible (relocate + remove + replace + push, attempts
 included), categorizations, failed actions by reason, dropped or knocked-over
 objects; paired t-tests of moves between every pair of planners (scipy).
 Output: ``results.jsonl``, ``searches.csv``, ``contextual_shelf.md``, ``moves.png``.
@@ -43,6 +43,8 @@ from bt_clutter.experiments.stats import save_figure
 # The shelf's planners: the thesis' (the POMCP peer is measured on the grid only).
 PLANNERS = tuple(p for p in ALL_PLANNERS if not p.startswith("pomcp"))
 
+# What counts as a move: every physical rearrangement, the relocate's push fallback too.
+MOVE_SLOTS = ("relocate", "remove", "replace", "push")
 MOVES_PER_ROW = 5  # the budget: 10 moves on 2 depth rows (issue 13), 15 on 3 (issue 24)
 MAX_MOVES = 2 * MOVES_PER_ROW
 # A search stops after this many decisions per move of the budget (a failed action is
@@ -122,7 +124,7 @@ def episode(job: Job) -> dict[str, Any]:
     for stats in prims.values():
         for reason, n in stats.get("failures", {}).items():
             failures[reason] = failures.get(reason, 0) + int(n)
-    moves = sum(int(prims.get(s, {}).get("executions", 0)) for s in ("relocate", "remove", "replace"))
+    moves = sum(int(prims.get(s, {}).get("executions", 0)) for s in MOVE_SLOTS)
     found = bool(m.get("target_found")) and summary["status"] == "success"
     max_moves = int(job.labels.get("max_moves", MAX_MOVES))
     return {
@@ -132,6 +134,7 @@ def episode(job: Job) -> dict[str, Any]:
         "moves": moves, "relocations": int(prims.get("relocate", {}).get("executions", 0)),
         "removals": int(prims.get("remove", {}).get("executions", 0)),
         "replacements": int(prims.get("replace", {}).get("executions", 0)),
+        "pushes": int(prims.get("push", {}).get("executions", 0)),
         "categorize_actions": int(prims.get("categorize", {}).get("executions", 0)),
         "categorized_objects": int(m.get("categorized_objects", 0)),
         "failed_actions": sum(failures.values()),
