@@ -15,7 +15,8 @@ scene index only).
     bt-clutter experiment contextual --world shelf --rows 3 --shelf-objects 7 --depths 1 2
 
 Reported per planner and target depth: target found within the move budget
-(``--max-moves``; default 5 moves per depth row: 10 on 2 rows, 15 on 3), moves until the target is visible (relocate + remove + replace + push, attempts
+(``--max-moves``; default 5 moves per depth row: 10 on 2 rows, 15 on 3), moves
+until the target is visible (relocate + remove + replace + push, attempts
 included), categorizations, failed actions by reason, dropped or knocked-over
 objects; paired t-tests of moves between every pair of planners (scipy).
 Output: ``results.jsonl``, ``searches.csv``, ``contextual_shelf.md``, ``moves.png``.
