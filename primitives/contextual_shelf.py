@@ -17,7 +17,11 @@ search's: ``shelf_search.relocate``, ``shelf_search.remove``, ``shelf_search.rep
   tray record carries the object's label, so that the next observation knows
   which object the robot holds;
 * ``shelf_contextual.replace`` ``[r, c]`` — the held object comes back from the tray to
-  a known-free place of the cell.
+  a known-free place of the cell;
+* ``shelf_contextual.push`` ``[[r, c], [r2, c2]]`` — the relocate's fallback for an
+  object the gripper cannot hold (``blocked``: too wide): the object in cell ``[r, c]`` is
+  pushed sideways with the edge-on hand towards cell ``[r2, c2]``, as far as known-free
+  space allows (``shelf_search.push``'s fallback push).
 
 Everything is planned on the belief (perception output); nothing reads the simulator.
 """
@@ -34,12 +38,13 @@ from bt_clutter.beliefs.contextual_shelf import ContextualShelfBelief
 from bt_clutter.beliefs.shelf import Move, ObjectBox
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
-from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap
+from bt_clutter.geometry.shelf import FreeMap
+from bt_clutter.geometry.shelf_moves import HANDS, collisions, pick_rects, place_rects
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
-from bt_clutter.primitives._pick_place import PickPlaceParams, PickPlacePlan, place_rects
+from bt_clutter.primitives._pick_place import PickPlaceParams, max_width
 from bt_clutter.primitives._search import check_visible_free, check_visible_object, parse_cell
-from bt_clutter.primitives._shelf import front_grasp
+from bt_clutter.primitives.push import Push, PushParams
 from bt_clutter.primitives.relocate import Relocate
 from bt_clutter.primitives.remove import Remove
 from bt_clutter.primitives.replace import Replace
@@ -67,12 +72,20 @@ def object_at(belief: ContextualShelfBelief, target: Any) -> tuple[str, ObjectBo
 
 
 def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
-                  clearance: float = 0.006, step: float = 0.005) -> np.ndarray:
+                  clearance: float = 0.006, step: float = 0.005,
+                  moving: ObjectBox | None = None) -> np.ndarray:
     """The place in ``cell`` (its footprint's centre) nearest the cell's preferred spot
     (front row: in line near the shelf's front; deeper: the cell's centre) for a
     footprint of ``size`` (x, y) that is known free in the voxel belief and that the
     hand reaches from the front without meeting a perceived object (searched on a
-    ``step`` lattice); ``blocked`` when the cell has none."""
+    ``step`` lattice; ``moving``: the object carried there, not an obstacle);
+    ``blocked`` when the cell has none.
+
+    The hand's path is checked by the shelf search's one move model
+    (:func:`~bt_clutter.geometry.shelf_moves.place_rects`) for the level and the pitched
+    hand: which of them the arm takes is settled by its inverse kinematics when it moves
+    (level where it reaches, else pitched; deeper rows need the pitched one), so a place
+    both hands make is preferred, then one the level hand makes."""
     check_visible_free(belief.state, cell)
     shelf, cells = belief.shelf, belief.cells
     if shelf.voxels is None:
@@ -98,17 +111,23 @@ def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
     rects = np.stack([pts[:, 0] - half[0] - clearance, pts[:, 1] - half[1] - clearance,
                       pts[:, 0] + half[0] + clearance, pts[:, 1] + half[1] + clearance], axis=1)
     ok = FreeMap(shelf.voxels).free(rects)
-    others = box_rects(np.array([o.lo for o in shelf.objects]).reshape(-1, 3),
-                       np.array([o.hi for o in shelf.objects]).reshape(-1, 3))
+    others = [o for o in shelf.objects if moving is None or o.id != moving.id]
+    olo = np.array([o.lo for o in others]).reshape(-1, 3)
+    ohi = np.array([o.hi for o in others]).reshape(-1, 3)
     height = float(size[2]) if len(size) > 2 else 0.1
+    level_only: np.ndarray | None = None
     for (x, y), good in zip(pts, ok, strict=True):
         if not good:
             continue
         lo = np.array([x - half[0], y - half[1], shelf.support_z])
         hi = np.array([x + half[0], y + half[1], shelf.support_z + height])
-        path = place_rects(lo, hi, front_grasp(lo, hi, shelf.support_z))
-        if len(others) == 0 or not rects_overlap(path, others).any():
+        clear = [not any(collisions(place_rects(hand, lo, hi), olo, ohi)) for hand in HANDS]
+        if all(clear):
             return np.array([x, y])
+        if clear[0] and level_only is None:
+            level_only = np.array([x, y])
+    if level_only is not None:
+        return level_only
     raise PrimitiveFailure(FailureReason.BLOCKED,
                            f"no known-free place in cell {list(cell)} the hand can reach")
 
@@ -119,12 +138,24 @@ def _size(belief: ContextualShelfBelief, box: ObjectBox) -> np.ndarray:
     return size
 
 
+def cannot_take(belief: ContextualShelfBelief, box: ObjectBox, params: Any) -> bool:
+    """Whether no front hand can take ``box`` from where it stands, wherever it was to
+    go: too wide for the gripper, or every hand reaching for it meets another perceived
+    object or a wall (the one move model's footprints)."""
+    if box.width > max_width(params):
+        return True
+    others = [o for o in belief.shelf.perceived if o.id != box.id]
+    olo = np.array([o.lo for o in others]).reshape(-1, 3)
+    ohi = np.array([o.hi for o in others]).reshape(-1, 3)
+    return all(any(collisions(pick_rects(hand, box.lo, box.hi), olo, ohi)) for hand in HANDS)
+
+
 @dataclass(kw_only=True)
 class CellPlan(Plan):
     """A cell action as the shelf search's move: its plan, the object's label and (a
     relocate) the two cells."""
 
-    inner: PickPlacePlan
+    inner: Plan  # the shelf search primitive's plan
     label: str
     cells: list[list[int]] | None = None
 
@@ -134,7 +165,7 @@ class _CellPrimitive(ArmPrimitive):
     says which object (``label``) and, for a relocate, the cells."""
 
     primitive_name: ClassVar[str]  # its registered name, which its plans carry
-    inner_type: type[Relocate | Remove | Replace]
+    inner_type: type[Relocate | Remove | Replace | Push]
     inner: Any  # an inner_type, each with its own plan type
 
     def __init__(self) -> None:
@@ -146,10 +177,18 @@ class _CellPrimitive(ArmPrimitive):
         (a relocate) the two cells."""
         raise NotImplementedError  # pragma: no cover - abstract
 
-    def plan(self, belief: Any, target: Any, params: PickPlaceParams) -> CellPlan:
+    takes_object: ClassVar[bool] = False  # grasps the object where it stands (relocate, remove)
+
+    def plan(self, belief: Any, target: Any, params: Any) -> CellPlan:
         b = require_contextual_shelf(belief, self.primitive_name)
         inner_target, label, cells = self.inner_target(b, target)
-        inner = self.inner.plan(b.shelf, inner_target, params)
+        try:
+            inner = self.inner.plan(b.shelf, inner_target, params)
+        except PrimitiveFailure as failure:
+            box = b.boxes.get(label)
+            if self.takes_object and box is not None and cannot_take(b, box, params):
+                raise PrimitiveFailure(failure.reason, failure.detail, about="object") from None
+            raise
         return CellPlan(self.primitive_name, inner.target, inner=inner, label=label, cells=cells)
 
     def execute(self, robot: ArmRobot, plan: CellPlan) -> Execution:
@@ -164,13 +203,15 @@ class _CellPrimitive(ArmPrimitive):
 C = TypeVar("C", bound=type[_CellPrimitive])
 
 
-def _cell_primitive(name: str, alias: str, doc: str) -> Callable[[C], C]:
+def _cell_primitive(name: str, alias: str | None, doc: str,
+                    params: type = PickPlaceParams) -> Callable[[C], C]:
     """Register a cell primitive under ``name`` (``alias``: its deprecated old name); its
     plans carry the name."""
 
     def deco(cls: C) -> C:
         cls.primitive_name = name
-        register_primitive(name, params=PickPlaceParams, aliases=(alias,), doc=doc)(cls)
+        register_primitive(name, params=params, aliases=(alias,) if alias else (),
+                           doc=doc)(cls)
         return cls
 
     return deco
@@ -181,6 +222,7 @@ def _cell_primitive(name: str, alias: str, doc: str) -> Callable[[C], C]:
 class ShelfRelocate(_CellPrimitive):
     targets = ("action", "move")
     inner_type = Relocate
+    takes_object = True
 
     def inner_target(self, b: ContextualShelfBelief,
                      target: Any) -> tuple[Move, str, list[list[int]]]:
@@ -191,7 +233,7 @@ class ShelfRelocate(_CellPrimitive):
                                    f"expected [[row, col], [row, col]], got {target!r}") from None
         label, box = object_at(b, src)
         dst_cell = parse_cell(dst)
-        spot = place_in_cell(b, dst_cell, _size(b, box))
+        spot = place_in_cell(b, dst_cell, _size(b, box), moving=box)
         shift = np.array([spot[0] - box.center[0], spot[1] - box.center[1], 0.0])
         move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
                     tuple(box.hi + shift))
@@ -203,6 +245,7 @@ class ShelfRelocate(_CellPrimitive):
 class ShelfRemove(_CellPrimitive):
     targets = ("action", "cell")
     inner_type = Remove
+    takes_object = True
 
     def inner_target(self, b: ContextualShelfBelief, target: Any) -> tuple[int, str, None]:
         label, box = object_at(b, target)
@@ -227,3 +270,28 @@ class ShelfReplace(_CellPrimitive):
         cell = parse_cell(target)
         spot = place_in_cell(b, cell, np.asarray(record["size"], dtype=float))
         return {**record, "destination": [float(spot[0]), float(spot[1])]}, str(held), None
+
+
+@_cell_primitive("shelf_contextual.push", None,
+                 "Push the shelf object of one MRF cell sideways towards another cell (the "
+                 "relocate's fallback for an object too wide to grasp).", params=PushParams)
+class ShelfPush(_CellPrimitive):
+    targets = ("action", "move")
+    inner_type = Push
+
+    def inner_target(self, b: ContextualShelfBelief,
+                     target: Any) -> tuple[Move, str, list[list[int]]]:
+        try:
+            src, dst = target
+        except (TypeError, ValueError):
+            raise PrimitiveFailure(FailureReason.NO_TARGET,
+                                   f"expected [[row, col], [row, col]], got {target!r}") from None
+        label, box = object_at(b, src)
+        dst_cell = parse_cell(dst)
+        # Towards the destination cell's centre: the push goes sideways only, as far as
+        # known-free space allows (a failed pick's fallback push).
+        x, y = b.cells.center(*dst_cell)
+        shift = np.array([x - box.center[0], y - box.center[1], 0.0])
+        move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
+                    tuple(box.hi + shift))
+        return move, label, [list(parse_cell(src)), list(dst_cell)]
