@@ -93,7 +93,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from bt_clutter.beliefs.contextual import ContextualBelief
-from bt_clutter.beliefs.search_state import CellStatus, MoveKey, SearchState
+from bt_clutter.beliefs.search_state import TAKE, CellStatus, MoveKey, SearchState
 from bt_clutter.planners.contextual_gains import GainModel
 
 PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-sc-per-action",
@@ -203,14 +203,20 @@ def move_out(state: SearchState, src: int, p_y: np.ndarray | None) -> Action | N
 
 
 def apply(state: SearchState, action: Action) -> SearchState:
-    """The state after a move, before observing (nothing revealed)."""
+    """The state after a move, before observing (nothing revealed). An object the robot
+    could not take (a ``TAKE`` refusal) may be taken after any move, as the robot's own
+    memory has it: what blocked its grasp may have moved."""
     if action.kind == "relocate":
-        return state.relocated(*action.cells)
-    if action.kind == "remove":
-        return state.removed(action.cells[0])
-    if action.kind == "replace":
-        return state.replaced(action.cells[0])
-    return state
+        after = state.relocated(*action.cells)
+    elif action.kind == "remove":
+        after = state.removed(action.cells[0])
+    elif action.kind == "replace":
+        after = state.replaced(action.cells[0])
+    else:
+        return state
+    if any(k[0] == TAKE for k in after.refused):
+        after = replace(after, refused=frozenset(k for k in after.refused if k[0] != TAKE))
+    return after
 
 
 def valid_moves(state: SearchState) -> list[Action]:

@@ -166,13 +166,23 @@ class PlanSearch(Node):
         o = build_params(PlanSearchParams, self.params)
         branch = o.branch
         horizon = int(self.read("horizon", 1))
-        d = plan_branch(belief, o.planner, branch, horizon=horizon, rng=self.ctx.node_rng(self),
-                        threshold=o.threshold, max_horizon=o.max_horizon,
-                        target_outcome=o.target_outcome, max_categorized=o.max_categorized,
-                        categorize_cost=self._categorize_cost(o),
-                        refused=self._refused(belief),
-                        pomcp={"simulations": o.pomcp_simulations,
-                               "particles": o.pomcp_particles})
+        refused = self._refused(belief)
+
+        def decide(refused: frozenset[MoveKey]) -> Decision:
+            return plan_branch(belief, o.planner, branch, horizon=horizon,
+                               rng=self.ctx.node_rng(self), threshold=o.threshold,
+                               max_horizon=o.max_horizon, target_outcome=o.target_outcome,
+                               max_categorized=o.max_categorized,
+                               categorize_cost=self._categorize_cost(o), refused=refused,
+                               pomcp={"simulations": o.pomcp_simulations,
+                                      "particles": o.pomcp_particles})
+
+        d = decide(refused)
+        if d.action is None and branch == "fallback" and any(k[0] == TAKE for k in refused):
+            # Nothing else is left: the objects the robot could not take are tried again
+            # (their other moves; the moves refused themselves stay out), rather than
+            # giving up with moves it has not tried.
+            d = decide(frozenset(k for k in refused if k[0] != TAKE))
         self._count(d, horizon)
         action = d.action
         if action is None:

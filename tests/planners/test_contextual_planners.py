@@ -253,6 +253,11 @@ def test_an_object_the_robot_cannot_take_is_not_moved_from_that_cell_again() -> 
     assert once.allows("remove", (0,))
     never = replace_refused(s, frozenset(keys))
     assert not never.allows("relocate", (0, 1)) and not never.allows("remove", (0,))
+    # in the planner's look-ahead, any move frees it again (what blocked it may move)
+    from bt_clutter.planners.contextual import Action, apply
+
+    moved = apply(never, Action("relocate", (0, 1)))
+    assert (TAKE, "a", 0, -1) not in moved.refused and ("relocate", "a", 0, 2) in moved.refused
     # another object in that cell, or the same object elsewhere, may be taken
     other = SearchState.empty(3, 3, target_category=CSTAR).observed(
         free=[(0, 1), (0, 2)], objects={(0, 0): "b"})

@@ -131,10 +131,14 @@ def test_a_refused_move_is_not_planned_again_on_the_three_row_shelf() -> None:
     """Issue 24: with three rows and the target at depth 2, seed 8 planned the same
     relocation 299 times, each refused for a collision, until "no progress after 300
     iterations". Every failure now enters the refusal memory once, and the search finds
-    the target with other moves."""
+    the target with other moves (on the experiments' camera)."""
+    seen: dict = {}
     s = run_tree(TREE, world_type="shelf", seed=8,
-                 world_params={"rows": 3, "target_depth": 2})
-    failures = sum(sum(p["failures"].values()) for p in s["primitives"].values())
+                 world_params={"rows": 3, "target_depth": 2, "depth_noise": "kinect"},
+                 on_tick=lambda tick, loaded: seen.setdefault("run", loaded.ctx.run))
+    failed = [(c.slot, str(c.target)) for c in seen["run"].calls
+              if c.outcome == "failure" and c.slot in ("relocate", "remove", "replace")]
     assert s["status"] == "success", s["reason"]
     assert s["metrics"]["target_found"]
-    assert 0 < failures == s["metrics"]["refused_moves"] <= 6
+    assert 0 < len(failed) == len(set(failed)) <= 6  # no move refused twice
+    assert s["metrics"]["refused_moves"] >= 1 and s["metrics"]["decisions"] <= 12
