@@ -28,6 +28,7 @@ from bt_clutter.geometry.shelf import (
     segments_hit_boxes,
 )
 from bt_clutter.geometry.shelf_moves import MovePath, move_path, reaches
+from bt_clutter.planners.shelf import keep_out
 from bt_clutter.planners.shelf.samples import footprint_overlap
 from bt_clutter.planners.shelf.settings import (
     REMOVE,
@@ -223,6 +224,8 @@ class MoveSampling:
         within the hand's reach: it would be walled in for when it is uncovered)."""
         out = np.zeros(len(lo), dtype=bool)
         rects = box_rects(lo, hi)
+        p = self.params
+        margin = p.placement.sight_margin if every else 0.0
         for j in range(len(self.objects)):
             if j == own:
                 continue
@@ -231,14 +234,22 @@ class MoveSampling:
                     continue
             elif self.hidden_by[j] != 0 or self.access_blockers[j] != 0:
                 continue
-            out |= segments_hit_boxes(self.eye, self.face_points[j], lo, hi).any(axis=0)
+            o = self.objects[j]
+            face = keep_out.edge_face(o) if margin > 0 else self.face_points[j]
+            out |= keep_out.hides(self.eye, face, lo, hi, margin)
             if len(self.access_rects[j]):
                 out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
+            elif every and p.placement.keep_push_room and (
+                    o.hi[2] - self.belief.support_z >= p.push.min_push_height):
+                room = keep_out.push_room(o, self.hands[j], p.push.min_push, p.placement.clearance,
+                                          self.belief.support_z, self.voxels.grid.size,
+                                          self._push_with)
+                out |= keep_out.spoils_push_room(self.eye, room, lo, hi, rects, margin)
         target = self.belief.target
         if target is not None and all(o.id != target.id for o in self.objects):
             # The target where it was seen: never hidden or walled in again (the grasp
             # path of either hand: the one fetching it is chosen later).
-            out |= segments_hit_boxes(self.eye, self._face(target), lo, hi).any(axis=0)
+            out |= keep_out.hides(self.eye, keep_out.edge_face(target), lo, hi, margin)
             for hand in (self.params.hand.level, self.params.hand.pitched):
                 out |= rects_overlap(rects, grasp_rects(
                     hand, self.params.hand.layout.front_x, grasp_x(target, hand),
@@ -494,7 +505,10 @@ class MoveSampling:
                 keep(n_obj + t, o, REPLACE, *placed, tray_hand.approach)
         lo = np.array(los).reshape(-1, 3)
         hi = np.array(his).reshape(-1, 3)
-        occ = segments_hit_boxes(self.eye, self.centers, lo, hi)
+        # What a box put there hides, as the camera sees it: within ``sight_margin`` of its
+        # edges too (the strip a depth camera loses beside a foreground edge).
+        occ = segments_hit_boxes(self.eye, self.centers,
+                                 *keep_out.grown(lo, hi, p.placement.sight_margin))
         hides_face = np.zeros((len(lo), self.n_items), dtype=bool)
         blocks = np.zeros((len(lo), self.n_items), dtype=bool)
         after = np.zeros((len(lo), self.n_items), dtype=bool)

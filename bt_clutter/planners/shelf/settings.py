@@ -137,6 +137,16 @@ class PlacementSettings:
     # object's grasp path). False: only the objects movable now.
     keep_hidden_movable: bool = param(True, doc="a place never hides or blocks an object "
                                       "hidden or blocked now (false: only those movable now)")
+    # A place hides an object's face already when within this of the lines of sight to its
+    # edges (keep_out): the depth camera loses a strip beside every foreground edge (its
+    # projector's shadow, edge dropout), and a neighbour seen narrower is re-planned as
+    # another object. Kept by every rule set, the last resort included.
+    sight_margin: float = param(0.015, doc="a place keeps this clear of the lines of sight to "
+                                "another object's face edges (a noisy camera loses a strip "
+                                "beside each edge; every rule set)", minimum=0.0, unit="m")
+    # ... nor stands in, or hides the front of, the shortest push of an object too wide to
+    # grasp (its push paths are its grasp paths). Kept by every rule set.
+    keep_push_room: bool = True
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,112 @@
+"""What every placement rule keeps out of (issue 23 item 2): a neighbour's face with the
+camera's sight margin, a push-only object's push room; the last resort keeps both."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
+from bt_clutter.domain.shelf import SHELF
+from bt_clutter.planners.shelf import SearchParams, SearchProblem, thesis_rules
+from bt_clutter.planners.shelf import keep_out
+
+EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
+Z = SHELF.support_z
+
+
+def _box(i: int, lo, hi) -> ObjectBox:
+    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
+    return ObjectBox(i, lo, hi, lo, hi, np.array([0.2, 0.2, 0.8]), 100)
+
+
+def _belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
+    """Voxels free where ``free_fn(centres)`` says (the objects' own voxels occupied)."""
+    lo = np.array([SHELF.front_x, SHELF.center_y - 0.3, SHELF.support_z])
+    hi = np.array([SHELF.back_x, SHELF.center_y + 0.3, SHELF.support_z + 0.12])
+    grid = VoxelGrid.from_bounds(lo, hi, 0.01)
+    occupied = grid.in_boxes(np.array([o.lo for o in objects]), np.array([o.hi for o in objects]))
+    free = free_fn(grid.centers()) & ~occupied
+    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, lo, hi, EYE,
+                       objects, None, VoxelBelief(grid, free, occupied))
+
+
+def _places(problem: SearchProblem, i: int) -> tuple[np.ndarray, np.ndarray]:
+    d = [k for k in problem.dest.of_object[i] if problem.dest.kind[k] == "pick"]
+    return problem.dest.lo[d], problem.dest.hi[d]
+
+
+def test_a_place_keeps_the_sight_margin_from_a_neighbours_face_edges():
+    """A juice box to place, a pot too wide to grasp behind in the middle row (its grasp
+    path no rule to keep out of; its push room aside here): with a sight margin no place
+    comes within it of the lines of sight to the pot's face edges (the camera loses a strip
+    beside each foreground edge, and the pot seen narrower is planned as another object);
+    without, some places do; the last resort keeps the margin."""
+    juice = _box(0, [0.52, -0.22, Z], [0.57, -0.155, Z + 0.17])
+    pot = _box(1, [0.62, 0.0, Z], [0.71, 0.09, Z + 0.14])
+    belief = _belief([juice, pot], lambda c: c[:, 0] < 0.61)
+    face = keep_out.edge_face(pot)
+    margin = SearchParams.of().placement.sight_margin
+    assert margin > 0.0
+
+    def near_edges(params: SearchParams) -> int:
+        problem = SearchProblem.build(belief, params, seed=0)
+        assert not problem.graspable[1]
+        lo, hi = _places(problem, 0)
+        assert len(lo) > 5
+        return int(keep_out.hides(EYE, face, lo, hi, margin).sum())
+
+    params = SearchParams.of(k_t=300, k_v=200).updated(keep_push_room=False)
+    assert near_edges(params.updated(sight_margin=0.0)) > 0
+    assert near_edges(params) == 0
+    assert near_edges(thesis_rules(params)) == 0
+
+
+def test_a_place_keeps_out_of_a_push_only_objects_push_room():
+    """A cereal box too wide to grasp in the middle row, pushable both ways: no place of the
+    tea box in front stands in, or hides the front of, its shortest pushes (its push paths
+    are its grasp paths); without the rule some do; the last resort keeps it."""
+    tea = _box(0, [0.52, -0.25, Z], [0.58, -0.19, Z + 0.14])
+    cereal = _box(1, [0.62, -0.06, Z], [0.68, 0.06, Z + 0.22])
+    belief = _belief([tea, cereal], lambda c: (c[:, 0] < 0.61) | (np.abs(c[:, 1]) > 0.065))
+    params = SearchParams.of(k_t=300, k_v=200)
+    problem = SearchProblem.build(belief, params, seed=0)
+    assert not problem.graspable[1]
+    assert any(problem.dest.kind[d] == "push" for d in problem.dest.of_object[1])
+    p = params
+    room = keep_out.push_room(cereal, problem.hands[1], p.push.min_push, p.placement.clearance,
+                              Z, belief.voxels.grid.size, problem._push_with)
+
+    def in_the_room(params: SearchParams) -> int:
+        pr = SearchProblem.build(belief, params, seed=0)
+        lo, hi = _places(pr, 0)
+        assert len(lo) > 5
+        rects = np.stack([lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1]], axis=1)
+        return int(keep_out.spoils_push_room(EYE, room, lo, hi, rects,
+                                             params.placement.sight_margin).sum())
+
+    assert in_the_room(params.updated(keep_push_room=False)) > 0
+    assert in_the_room(params) == 0
+    lenient = thesis_rules(params)
+    assert lenient.placement.keep_push_room
+    assert lenient.placement.sight_margin == params.placement.sight_margin
+    assert in_the_room(lenient) == 0
+
+
+def test_no_place_overlaps_a_target_pose_sample():
+    """Places go onto seen-free space only, and target poses never overlap it: under every
+    rule set (the thesis' free state of the last resort too) no place covers a sample."""
+    tea = _box(0, [0.52, -0.03, Z], [0.58, 0.03, Z + 0.14])
+    belief = _belief([tea], lambda c: c[:, 0] < 0.60)
+    params = SearchParams.of(k_t=500, k_v=100)
+    for rules in (params, thesis_rules(params), thesis_rules(params).updated(
+            seen_free_stays_free=False)):
+        problem = SearchProblem.build(belief, rules, seed=0)
+        lo, hi = _places(problem, 0)
+        assert len(lo) and problem.k > 0
+        half = min(rules.sampling.target_size[:2]) / 2.0
+        xy = problem.poses[:, :2]
+        inside = ((xy[:, None, 0] > lo[None, :, 0] - half) & (xy[:, None, 0] < hi[None, :, 0] + half)
+                  & (xy[:, None, 1] > lo[None, :, 1] - half)
+                  & (xy[:, None, 1] < hi[None, :, 1] + half))
+        # A sample centre within its least half-size of a place: its footprint meets the box.
+        assert not inside.any()
