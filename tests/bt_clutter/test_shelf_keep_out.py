@@ -7,8 +7,7 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF
-from bt_clutter.planners.shelf import SearchParams, SearchProblem, thesis_rules
-from bt_clutter.planners.shelf import keep_out
+from bt_clutter.planners.shelf import SearchParams, SearchProblem, keep_out, thesis_rules
 
 EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
 Z = SHELF.support_z
