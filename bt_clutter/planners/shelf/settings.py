@@ -145,7 +145,8 @@ class PlacementSettings:
                                 "another object's face edges (a noisy camera loses a strip "
                                 "beside each edge; every rule set)", minimum=0.0, unit="m")
     # ... nor stands in, or hides the front of, the shortest push of an object too wide to
-    # grasp (its push paths are its grasp paths). Kept by every rule set.
+    # grasp (its push paths are its grasp paths). A preference: the last resort drops it
+    # (in a crowded shelf it can leave no place at all).
     keep_push_room: bool = True
 
 

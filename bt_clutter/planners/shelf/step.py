@@ -37,14 +37,24 @@ def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
 
 
 def thesis_rules(params: SearchParams) -> SearchParams:
-    """``params`` for the last resort: only the spacing preferences dropped (places as near
-    other boxes as ``min_object_clearance``, pushes that strand an object against a side
-    wall). A place still never hides, or stands in the grasp path of, an object already
-    seen (``keep_others_movable``, ``keep_hidden_movable`` stay as set): a fallback keeps
-    what the search has learned."""
-    return params.updated(keep_pushes_reversible=False,
+    """``params`` for the last resort: only the preferences dropped (places as near other
+    boxes as ``min_object_clearance``, pushes that strand an object against a side wall,
+    places in a push-only object's push room). A place still never hides, or stands in the
+    grasp path of, an object already seen or the target where it was seen, nor comes within
+    ``sight_margin`` of the lines of sight to their faces (``keep_others_movable``,
+    ``keep_hidden_movable``, ``sight_margin`` stay as set), and goes onto seen-free space
+    only, where no target pose lies: a fallback keeps what the search has learned
+    (:data:`KEPT_BY_EVERY_RULE_SET`)."""
+    return params.updated(keep_pushes_reversible=False, keep_push_room=False,
                           object_clearance=params.placement.min_object_clearance,
                           thesis_last_resort=False)
+
+
+# The settings no fallback changes (tests/bt_clutter/test_shelf_keep_out.py checks them).
+KEPT_BY_EVERY_RULE_SET = ("keep_others_movable", "keep_hidden_movable", "sight_margin",
+                          "min_object_clearance")
+# The preferences the last resort drops (to min_object_clearance for object_clearance).
+DROPPED_BY_THE_LAST_RESORT = ("object_clearance", "keep_pushes_reversible", "keep_push_room")
 
 
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
