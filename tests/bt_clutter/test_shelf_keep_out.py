@@ -1,5 +1,6 @@
-"""What every placement rule keeps out of (issue 23 item 2): a neighbour's face with the
-camera's sight margin, a push-only object's push room; the last resort keeps both."""
+"""What placement rules keep out of (issue 23 item 2): every rule set, the last resort's
+included, a neighbour's face with the camera's sight margin and the target's poses; the
+preferences (a push-only object's push room) only until the last resort."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ import numpy as np
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF
 from bt_clutter.planners.shelf import SearchParams, SearchProblem, keep_out, thesis_rules
+from bt_clutter.planners.shelf.step import DROPPED_BY_THE_LAST_RESORT, KEPT_BY_EVERY_RULE_SET
 
 EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
 Z = SHELF.support_z
@@ -85,10 +87,26 @@ def test_a_place_keeps_out_of_a_push_only_objects_push_room():
 
     assert in_the_room(params.updated(keep_push_room=False)) > 0
     assert in_the_room(params) == 0
+    # A preference, like keep_pushes_reversible: in a crowded shelf it can leave no place.
+    assert not thesis_rules(params).placement.keep_push_room
+
+
+def _setting(params: SearchParams, name: str) -> object:
+    return next(getattr(g, name) for g in vars(params).values() if hasattr(g, name))
+
+
+def test_the_last_resort_drops_only_preferences():
+    """Every setting that keeps what the search learned is the same under the last resort;
+    only the named preferences change."""
+    params = SearchParams.of(object_clearance=0.05)
     lenient = thesis_rules(params)
-    assert lenient.placement.keep_push_room
-    assert lenient.placement.sight_margin == params.placement.sight_margin
-    assert in_the_room(lenient) == 0
+    for name in KEPT_BY_EVERY_RULE_SET:
+        assert _setting(lenient, name) == _setting(params, name), name
+    changed = {name for g in ("sampling", "placement", "push", "hand", "tray", "refusals")
+               for name, value in vars(getattr(params, g)).items()
+               if vars(getattr(lenient, g))[name] != value}
+    assert changed <= set(DROPPED_BY_THE_LAST_RESORT)
+    assert lenient.placement.place_clearance == params.placement.min_object_clearance
 
 
 def test_no_place_overlaps_a_target_pose_sample():
