@@ -44,9 +44,12 @@ One planning step on a :class:`~bt_clutter.beliefs.shelf.ShelfBelief`:
    once per plan, at most ``tray_slots`` removes). In the tree (:func:`plan_step`), an adaptive plan revealing
    less than ``min_gain`` of the samples below the longest horizon raises the
    horizon instead, like a plan without gain in Algorithm 1; and a step that
-   would end the search (no gain) plans once more without the spacing preferences
+   would end the search (no gain) plans once more without the preferences
    (``thesis_last_resort``, :func:`thesis_rules`): a place still never hides or blocks
-   an object already seen, nor comes nearer another box than ``min_object_clearance``.
+   an object already seen or the seen target, nor comes within ``sight_margin`` of the
+   lines of sight to their faces (:mod:`.keep_out`: a noisy camera loses a strip beside
+   each edge), nor nearer another box than ``min_object_clearance``, and goes onto
+   seen-free space only, where no target pose lies (``KEPT_BY_EVERY_RULE_SET``).
    Every move comes with the hand and tray slot the primitive will use, from the shared
    :func:`~bt_clutter.geometry.shelf_moves.move_path` (``Move.approach``,
    ``Move.tray_slot``): a move the primitive would refuse is never proposed.
@@ -71,7 +74,8 @@ one by one (the reference the tests compare with, and the path for horizons >= 3
     plan_step("adaptive", belief, horizon, params, rng)   # what the tree's node calls
 
 The package: :mod:`.settings` (the settings, in groups; what a step returns),
-:mod:`.samples` (planning c), :mod:`.moves` (planning b and d), :mod:`.problem`
+:mod:`.samples` (planning c), :mod:`.moves` (planning b and d; :mod:`.keep_out`, what a
+place keeps out of), :mod:`.problem`
 (planning e and f, the exact searches), :mod:`.step` (the tree's step).
 """
 

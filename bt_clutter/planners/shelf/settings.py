@@ -85,11 +85,12 @@ class GainSettings:
                             minimum=0.0, maximum=1.0)
     # Before a search gives up (no plan with any gain at the longest horizon, or nothing to
     # move), plan_step plans once more with relaxed rules for destinations: only the
-    # spacing preferences go (object_clearance down to min_object_clearance, pushes
-    # against a side wall). What the search has learned stays: a place never hides or
-    # stands in the grasp path of an object already seen (keep_others_movable,
-    # keep_hidden_movable), and never comes nearer another box than perception can
-    # separate (min_object_clearance). (Dropping those re-hid the target's occluder and
+    # preferences go (object_clearance down to min_object_clearance, pushes against a
+    # side wall, places in a push-only object's push room). What the search has learned
+    # stays: a place never hides or stands in the grasp path of an object already seen
+    # (keep_others_movable, keep_hidden_movable), keeps sight_margin from the lines of
+    # sight to their faces, and never comes nearer another box than perception can
+    # separate (min_object_clearance): step.KEPT_BY_EVERY_RULE_SET. (Dropping those re-hid the target's occluder and
     # walled in its grasp path until the budget ran out.)
     thesis_last_resort: bool = param(
         True, doc="before the search gives up (no plan with gain), plan once more without "
