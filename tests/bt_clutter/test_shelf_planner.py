@@ -248,14 +248,22 @@ def test_the_robots_reach_decides_what_is_movable_and_where_it_may_go():
 
 @pytest.mark.sim
 def test_places_are_reached_through_known_free_space_only(belief):
+    """... or through where the carried object stood (it has left by then), with the hand
+    the move is made with."""
     problem = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=20), seed=1)
-    hand, fm = problem.params.hand.level, problem.free_map
+    hands = {h.approach: h for h in (problem.params.hand.level, problem.params.hand.pitched)}
     x0 = float(belief.voxels.grid.lo[0])
     for i in range(len(problem.objects)):
+        o = problem.objects[i]
+        fm = problem._vacated(o)
+        centre = np.array([[o.center[0] - 0.005, o.center[1] - 0.005, o.center[0] + 0.005,
+                            o.center[1] + 0.005]])
+        assert fm.free(centre)[0] and not problem.free_map.free(centre)[0]
         for d in problem.dest.of_object[i]:
             m = problem.move(int(d))
             if m.kind != "pick":
                 continue
+            hand = hands[m.approach]
             xg = m.dest_lo[0] + min(hand.grasp_depth, (m.dest_hi[0] - m.dest_lo[0]) / 2)
             y = (m.dest_lo[1] + m.dest_hi[1]) / 2
             if xg - hand.palm_behind > x0:

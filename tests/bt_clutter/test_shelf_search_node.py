@@ -69,16 +69,18 @@ def test_a_move_that_failed_with_its_object_still_there_is_not_planned_again(wri
     assert first.kind == "push"
     again = _plan(remembering, belief, first.as_dict(), failure)
     assert np.linalg.norm(_centre(again) - _centre(first)) > 0.05
-    py_trees.blackboard.Blackboard.clear()
     # Without the memory, whether the planner repeats the push depends on its target-pose
-    # samples (k_t = 400: the two sides of the box score alike): these are the draws the
-    # test was written with, the node stream pinned as before the streams.
-    forgetting = load_tree(write_tree(text % "false", name="forget.yaml"),
-                           run=RunState(streams=Streams(0, BEFORE_STREAMS)))
-    forgetting.seed_blackboard()
-    first = _plan(forgetting, belief)
-    repeated = _plan(forgetting, belief, first.as_dict(), failure)
-    assert np.linalg.norm(_centre(repeated) - _centre(first)) <= 0.05
+    # samples (k_t = 400: the two sides of the box score alike): over a few seeds it does.
+    repeats = 0
+    for seed in range(6):
+        py_trees.blackboard.Blackboard.clear()
+        forgetting = load_tree(write_tree(text % "false", name=f"forget{seed}.yaml"),
+                               run=RunState(streams=Streams(seed, BEFORE_STREAMS)))
+        forgetting.seed_blackboard()
+        first = _plan(forgetting, belief)
+        repeated = _plan(forgetting, belief, first.as_dict(), failure)
+        repeats += int(np.linalg.norm(_centre(repeated) - _centre(first)) <= 0.05)
+    assert repeats > 0
 
 
 def _deep_box_belief() -> ShelfBelief:

@@ -56,7 +56,7 @@ def hides(eye: np.ndarray, points: np.ndarray, lo: np.ndarray, hi: np.ndarray,
     if len(lo) == 0 or len(points) == 0:
         return np.zeros(len(lo), dtype=bool)
     glo, ghi = grown(lo, hi, margin)
-    result: np.ndarray = segments_hit_boxes(eye, points, glo, ghi).any(axis=0)
+    result: np.ndarray = np.asarray(segments_hit_boxes(eye, points, glo, ghi).any(axis=0), dtype=bool)
     return result
 
 
@@ -94,6 +94,6 @@ def spoils_push_room(eye: np.ndarray, room: Sequence[tuple[np.ndarray, np.ndarra
     out = np.zeros(len(lo), dtype=bool)
     for footprints, points in room:
         if len(footprints):
-            out |= np.asarray(rects_overlap(rects, footprints).any(axis=1))
-        out |= hides(eye, points, lo, hi, margin)
+            out |= np.asarray(rects_overlap(rects, footprints).any(axis=1), dtype=bool)
+        out |= np.asarray(hides(eye, points, lo, hi, margin), dtype=bool)
     return out

@@ -29,6 +29,7 @@ from bt_clutter.geometry.shelf import (
 )
 from bt_clutter.geometry.shelf_moves import MovePath, move_path, reaches
 from bt_clutter.planners.shelf import keep_out
+from bt_clutter.planners.shelf.places import PlaceSampling
 from bt_clutter.planners.shelf.samples import footprint_overlap
 from bt_clutter.planners.shelf.settings import (
     REMOVE,
@@ -63,7 +64,7 @@ class Destinations:
 
 
 
-class MoveSampling:
+class MoveSampling(PlaceSampling):
     """The moves half of :class:`~bt_clutter.planners.shelf.problem.SearchProblem`: which
     objects can be moved and where to (planning b and d). A mixin: the state it reads
     is what ``SearchProblem.__init__`` computes, declared here for the type checker."""
@@ -129,19 +130,6 @@ class MoveSampling:
                    for q in poses):
                 return hand
         return None
-
-    def _corridor_free(self, xg: np.ndarray, y: np.ndarray, hand: FrontHand) -> np.ndarray:
-        """(n,) bool: the hand's housing and wrist footprints reaching to grasps at
-        ``(xg, y)`` (the part inside the shelf) lie in known-free columns."""
-        x0 = float(self.voxels.grid.lo[0])
-        out = np.ones(len(xg), dtype=bool)
-        for half, behind in ((hand.palm_half_width, hand.palm_behind),
-                             (hand.wrist_half_width, hand.wrist_behind)):
-            x1 = xg - behind
-            rects = np.stack([np.full(len(xg), x0), y - half, x1, y + half], axis=1)
-            inside = x1 > x0 + 1e-9
-            out &= ~inside | self.free_map.free(rects)
-        return out
 
     def _blockers(self, rects: np.ndarray, own: int) -> int:
         """Bit set of the objects (other than ``own``) whose footprints meet ``rects``,
@@ -339,51 +327,6 @@ class MoveSampling:
             ok &= self.params.hand.reach.reachable("push", np.full(n, x_tip), y_back, hand.approach)
         return ok
 
-    def _place_candidates(self, o: ObjectBox, hand: FrontHand) -> tuple[
-            np.ndarray, np.ndarray, np.ndarray, np.ndarray] | None:
-        """Candidate places of the box ``o`` anywhere on the shelf, put down by ``hand``:
-        the boxes there (lo, hi), whether each is valid so far (free footprint, far enough,
-        within reach, the hand through known-free space) and the footprints that must stay
-        clear (n, 5, 4). None when the box does not fit on the shelf at all."""
-        p = self.params
-        blo, bhi = self.belief.box_lo, self.belief.box_hi
-        x_out = p.hand.layout.front_x - OUTSIDE
-        depth, width = o.hi[0] - o.lo[0], o.hi[1] - o.lo[1]
-        n = p.placement.candidates_per_destination * p.placement.k_v
-        x_hi = bhi[0] - depth / 2 - p.placement.clearance
-        x_lo = blo[0] + depth / 2 + p.placement.clearance
-        c = p.placement.clearance
-        y_lo, y_hi = blo[1] + width / 2 + c, bhi[1] - width / 2 - c
-        if x_hi <= x_lo or y_hi <= y_lo:
-            return None
-        cx = x_lo + self.rng.random(n) * (x_hi - x_lo)
-        cy = y_lo + self.rng.random(n) * (y_hi - y_lo)
-        shift = np.stack([cx - o.center[0], cy - o.center[1], np.zeros(n)], axis=1)
-        dlo, dhi = o.lo[None] + shift, o.hi[None] + shift
-        c = p.placement.clearance
-        footprint = np.stack([dlo[:, 0] - c, dlo[:, 1] - c, dhi[:, 0] + c, dhi[:, 1] + c],
-                             axis=1)
-        ok = np.hypot(shift[:, 0], shift[:, 1]) >= p.placement.min_displacement
-        ok &= self.free_map.free(footprint)
-        xg = dlo[:, 0] + min(hand.grasp_depth, depth / 2.0)
-        if p.hand.reach is not None:  # the place: the grasp pose at the destination
-            ok &= p.hand.reach.reachable("grasp", xg, cy, hand.approach)
-        # The hand placing it reaches through known-free space only: deep in the
-        # shelf, a hand passing unseen space beside the destination would meet
-        # what hides there (and the object placed there could wall it in).
-        ok &= self._corridor_free(xg, cy, hand)
-        span = hand.finger_half_span(width)
-        z = np.zeros(n)
-        r = np.stack([
-            np.stack([z + x_out, dlo[:, 1], dhi[:, 0], dhi[:, 1]], 1),  # carried in
-            np.stack([z + x_out, cy - span, xg + hand.finger_reach, cy + span], 1),
-            np.stack([z + x_out, cy - hand.palm_half_width, xg - hand.palm_behind,
-                      cy + hand.palm_half_width], 1),
-            np.stack([z + x_out, cy - hand.wrist_half_width, xg - hand.wrist_behind,
-                      cy + hand.wrist_half_width], 1),
-            footprint], axis=1)
-        return dlo, dhi, ok, r
-
     def _sample_destinations(self) -> Destinations:
         p = self.params
         objs: list[int] = []
@@ -425,10 +368,10 @@ class MoveSampling:
             hand = self.hands[i]  # a move keeps the hand it picks the object with
             n = p.placement.candidates_per_destination * p.placement.k_v
             if self.graspable[i]:
-                placed = self._place_candidates(o, hand)
+                placed = self._places_either_hand(o, hand, i)
                 if placed is None:
                     continue
-                dlo, dhi, ok, r = placed
+                dlo, dhi, ok, r, place_hand = placed
                 kind = "pick"
             elif o.hi[2] - self.belief.support_z >= p.push.min_push_height:
                 mag = p.push.min_push + self.rng.random(n) * (p.push.max_push - p.push.min_push)
@@ -490,7 +433,7 @@ class MoveSampling:
                     his.append(o.hi + shift)
                     rects.append(path.rects)
                     approaches.append(path.approach)
-            keep(i, o, kind, dlo, dhi, ok, r, hand.approach if kind == "pick" else push_hand)
+            keep(i, o, kind, dlo, dhi, ok, r, place_hand if kind == "pick" else push_hand)
         # Replaces: a tray object placed like a pick, anywhere the hand puts it through
         # known-free space without hiding or walling in an object; with the level hand
         # where the reach model reaches its tray slot, else the pitched one (move_path's).
@@ -500,9 +443,9 @@ class MoveSampling:
             tray_hand = self._tray_hand(item)
             if tray_hand is None:
                 continue
-            placed = self._place_candidates(o, tray_hand)
-            if placed is not None:
-                keep(n_obj + t, o, REPLACE, *placed, tray_hand.approach)
+            candidates = self._place_candidates(o, tray_hand)
+            if candidates is not None:
+                keep(n_obj + t, o, REPLACE, *candidates, tray_hand.approach)
         lo = np.array(los).reshape(-1, 3)
         hi = np.array(his).reshape(-1, 3)
         # What a box put there hides, as the camera sees it: within ``sight_margin`` of its
