@@ -9,7 +9,11 @@ import numpy as np
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF
 from bt_clutter.planners.shelf import SearchParams, SearchProblem, keep_out, thesis_rules
-from bt_clutter.planners.shelf.step import DROPPED_BY_THE_LAST_RESORT, KEPT_BY_EVERY_RULE_SET
+from bt_clutter.planners.shelf.step import (
+    DROPPED_BY_THE_LAST_RESORT,
+    KEPT_BY_EVERY_RULE_SET,
+    walled_in,
+)
 
 EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
 Z = SHELF.support_z
@@ -127,3 +131,27 @@ def test_no_place_overlaps_a_target_pose_sample():
                   & (xy[:, None, 1] < hi[None, :, 1] + half))
         # A sample centre within its least half-size of a place: its footprint meets the box.
         assert not inside.any()
+
+
+def test_an_object_walled_in_by_one_with_no_move_is_not_kept_movable():
+    """A cereal box with no room to push it (nothing beside it seen free) hides a can: the
+    can is walled in for good (walled_in), so the last resort's second round may place the
+    tea box in the can's grasp path, the only free space; the first rounds never do."""
+    cereal = _box(0, [0.52, -0.06, Z], [0.58, 0.06, Z + 0.22])
+    can = _box(1, [0.61, -0.02, Z], [0.674, 0.044, Z + 0.13])
+    tea = _box(2, [0.52, 0.17, Z], [0.58, 0.23, Z + 0.14])
+    belief = _belief([cereal, can, tea], lambda c: (c[:, 0] < 0.51) & (np.abs(c[:, 1]) < 0.16))
+    params = thesis_rules(SearchParams.of(k_t=300, k_v=400))
+    problem = SearchProblem.build(belief, params, seed=0)
+    assert not problem.graspable[0] and not any(
+        problem.dest.first_ok[d] for d in problem.dest.of_object[0])
+    assert problem.hidden_by[1] & problem.bits[0]
+    assert walled_in(problem) == (1,)
+
+    def in_the_cans_path(p: SearchProblem) -> int:
+        d = [k for k in p.dest.of_object[2] if p.dest.kind[k] == "pick"]
+        return int(p.dest.blocks_access[d, 1].sum()) if d else 0
+
+    assert in_the_cans_path(problem) == 0
+    freed = SearchProblem.build(belief, params.updated(unprotected=(1,)), seed=0)
+    assert in_the_cans_path(freed) > 0

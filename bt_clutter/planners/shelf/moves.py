@@ -215,7 +215,7 @@ class MoveSampling(PlaceSampling):
         p = self.params
         margin = p.placement.sight_margin if every else 0.0
         for j in range(len(self.objects)):
-            if j == own:
+            if j == own or j in p.placement.unprotected:
                 continue
             if every:
                 if self.access_blockers[j] & WALL:

@@ -149,6 +149,10 @@ class PlacementSettings:
     # grasp (its push paths are its grasp paths). A preference: the last resort drops it
     # (in a crowded shelf it can leave no place at all).
     keep_push_room: bool = True
+    # Objects (indices into this belief's objects) a place need not keep movable: the last
+    # resort's second round sets it to those walled in (hidden, or the grasp path blocked)
+    # by an object that has no move at all, where keeping them movable keeps nothing.
+    unprotected: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

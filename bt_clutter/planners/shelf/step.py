@@ -57,6 +57,20 @@ KEPT_BY_EVERY_RULE_SET = ("keep_others_movable", "keep_hidden_movable", "sight_m
 DROPPED_BY_THE_LAST_RESORT = ("object_clearance", "keep_pushes_reversible", "keep_push_room")
 
 
+def walled_in(problem: SearchProblem) -> tuple[int, ...]:
+    """The objects hidden, or with their grasp path blocked, by an object that has no move
+    at all (no valid destination, nor a remove): none of them can be moved before that
+    object can, so a place that keeps them movable keeps nothing."""
+    n = len(problem.objects)
+    dest = problem.dest
+    stuck = 0
+    for k in range(n):
+        if not any(bool(dest.first_ok[d]) for d in dest.of_object[k]):
+            stuck |= int(problem.bits[k])
+    return tuple(j for j in range(n)
+                 if (int(problem.hidden_by[j]) | int(problem.access_blockers[j])) & stuck)
+
+
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
               rng: np.random.Generator, max_horizon: int = 2) -> tuple[ShelfPlan, SearchProblem]:
     """One planning step for the tree (:func:`_plan_once`). With ``seen_free_stays_free``,
@@ -119,9 +133,17 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
         # Before giving up: without the spacing preferences (never re-hiding a seen object).
         lenient = SearchProblem.build(belief, thesis_rules(params), rng)
         alt = lenient.best_plan(h)
+        walled = walled_in(lenient) if alt.gain <= 0 else ()
+        if walled:
+            # Objects walled in by one with no move at all: keeping them movable keeps
+            # nothing, and in a full shelf their grasp paths are the only free space.
+            lenient = SearchProblem.build(belief, thesis_rules(params).updated(
+                unprotected=walled), rng)
+            second = lenient.best_plan(h)
+            alt = replace(second, seconds=second.seconds + alt.seconds)
         if alt.gain > 0:
             plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
-                **alt.stats, "thesis_rules": True})
+                **alt.stats, "thesis_rules": True, "walled_in": len(walled)})
             problem = lenient
     if plan.exhausted:
         return plan, problem
