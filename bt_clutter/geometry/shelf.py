@@ -304,17 +304,24 @@ def push_pose(lo: np.ndarray, hi: np.ndarray, dy: float, hand: FrontHand,
     return PushPose(x_tip, y, y + dy, dy)
 
 
+# Beside a foreground edge a structured-light camera loses up to this much (its projector's
+# shadow, edge dropout): with depth noise a cereal box had 3 cm of unseen columns beside it
+# on a shelf otherwise seen free, and no push was ever planned (3 objects, scene 2).
+EDGE_DROPOUT = 0.015
+
+
 def push_front(strip: np.ndarray, obj: ObjectBox, sign: np.ndarray | float,
                cell: float) -> np.ndarray:
     """The part of a push's swept strip (n, 4) that must be seen free: beside the object's
-    front third, two voxel columns away from it. Further back its own shadow (the camera
-    looks from the front) and the carving's margin at depth edges leave the space beside
-    it unseen; that part only has to hold no known object."""
+    front third, two voxel columns and ``EDGE_DROPOUT`` away from it. Further back its own
+    shadow (the camera looks from the front) and the carving's margin at depth edges leave
+    the space beside it unseen; that part only has to hold no known object."""
     out = np.array(strip, dtype=float).reshape(-1, 4).copy()
     out[:, 2] = obj.lo[0] + (obj.hi[0] - obj.lo[0]) / 3.0
     sign = np.broadcast_to(np.asarray(sign, dtype=float), (len(out),))
-    out[:, 1] = np.where(sign > 0, out[:, 1] + 2 * cell, out[:, 1])
-    out[:, 3] = np.where(sign > 0, out[:, 3], out[:, 3] - 2 * cell)
+    gap = 2 * cell + EDGE_DROPOUT
+    out[:, 1] = np.where(sign > 0, np.minimum(out[:, 1] + gap, out[:, 3] - cell), out[:, 1])
+    out[:, 3] = np.where(sign > 0, out[:, 3], np.maximum(out[:, 3] - gap, out[:, 1] + cell))
     return out
 
 

@@ -146,7 +146,8 @@ def test_an_object_walled_in_by_one_with_no_move_is_not_kept_movable():
     assert not problem.graspable[0] and not any(
         problem.dest.first_ok[d] for d in problem.dest.of_object[0])
     assert problem.hidden_by[1] & problem.bits[0]
-    assert walled_in(problem) == (1,)
+    unruled = SearchProblem.build(belief, params.updated(keep_others_movable=False), seed=0)
+    assert walled_in(problem, unruled) == (1,)
 
     def in_the_cans_path(p: SearchProblem) -> int:
         d = [k for k in p.dest.of_object[2] if p.dest.kind[k] == "pick"]

@@ -57,12 +57,14 @@ KEPT_BY_EVERY_RULE_SET = ("keep_others_movable", "keep_hidden_movable", "sight_m
 DROPPED_BY_THE_LAST_RESORT = ("object_clearance", "keep_pushes_reversible", "keep_push_room")
 
 
-def walled_in(problem: SearchProblem) -> tuple[int, ...]:
-    """The objects hidden, or with their grasp path blocked, by an object that has no move
-    at all (no valid destination, nor a remove): none of them can be moved before that
-    object can, so a place that keeps them movable keeps nothing."""
+def walled_in(problem: SearchProblem, unruled: SearchProblem) -> tuple[int, ...]:
+    """The objects hidden, or with their grasp path blocked (in ``problem``), by an object
+    that has no move at all even where no place keeps others movable (``unruled``: the
+    same belief, ``keep_others_movable`` off): none of them can be moved before that
+    object can, so a place that keeps them movable keeps nothing. (An object stuck only
+    because every place would wall another one in is not such a blocker.)"""
     n = len(problem.objects)
-    dest = problem.dest
+    dest = unruled.dest
     stuck = 0
     for k in range(n):
         if not any(bool(dest.first_ok[d]) for d in dest.of_object[k]):
@@ -133,7 +135,8 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
         # Before giving up: without the spacing preferences (never re-hiding a seen object).
         lenient = SearchProblem.build(belief, thesis_rules(params), rng)
         alt = lenient.best_plan(h)
-        walled = walled_in(lenient) if alt.gain <= 0 else ()
+        walled = walled_in(lenient, SearchProblem.build(belief, thesis_rules(params).updated(
+            keep_others_movable=False), rng)) if alt.gain <= 0 else ()
         if walled:
             # Objects walled in by one with no move at all: keeping them movable keeps
             # nothing, and in a full shelf their grasp paths are the only free space.
