@@ -160,10 +160,10 @@ def test_an_object_walled_in_by_one_with_no_move_is_not_kept_movable():
 
 def test_a_push_only_box_with_an_unseen_rim_can_be_pushed():
     """With depth noise a camera loses a strip beside every edge: a cereal box whose sides
-    show 2.5 cm of unseen columns on a shelf otherwise seen free is still pushable (the push
+    show 3 cm of unseen columns on a shelf otherwise seen free is still pushable (the push
     front skips EDGE_DROPOUT)."""
     cereal = _box(0, [0.52, -0.06, Z], [0.58, 0.06, Z + 0.22])
-    belief = _belief([cereal], lambda c: ~((np.abs(c[:, 1]) < 0.085) & (c[:, 0] > 0.51)))
+    belief = _belief([cereal], lambda c: ~((np.abs(c[:, 1]) < 0.09) & (c[:, 0] > 0.51)))
     problem = SearchProblem.build(belief, SearchParams.of(k_t=300, k_v=50), seed=0)
     assert not problem.graspable[0]
     assert any(problem.dest.kind[d] == "push" for d in problem.dest.of_object[0])
