@@ -85,6 +85,8 @@ nav:
       - Finding a brick (held-out scenes): results/find-brick-heldout.md
       - Exploration: results/exploration.md
       - Shelf search: results/shelf.md
+      - Shelf search, crowded (7-8 objects): results/shelf-crowded.md
+      - Shelf search, 3-6 objects (issue 23 check): results/shelf-crowded-small.md
       - Fetch after search: results/fetch.md
       - Fetch after search (perfect depth): results/fetch-perfect-depth.md
       - Contextual search (grid): results/contextual.md
