@@ -40,6 +40,7 @@ params:
   keep_hidden_movable: true     # a place never hides or blocks an object hidden now either
   keep_pushes_reversible: true  # a push the hand cannot undo (against a wall): last resort
   object_clearance: 0.025       # kept (m) between a place and other boxes (closer: merged)
+  sight_margin: 0.015           # a place keeps this (m) off the sight lines to others' face edges
   thesis_last_resort: true      # before giving up, plan with the thesis' destination rules only
   seen_free_stays_free: true    # no target pose in space seen free, also under a box put there
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
@@ -77,7 +78,8 @@ root:
                                           keep_pushes_reversible: $keep_pushes_reversible,
                                           thesis_last_resort: $thesis_last_resort,
                                           seen_free_stays_free: $seen_free_stays_free,
-                                          object_clearance: $object_clearance}
+                                          object_clearance: $object_clearance,
+                                          sight_margin: $sight_margin}
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}
