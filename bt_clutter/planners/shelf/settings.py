@@ -85,11 +85,12 @@ class GainSettings:
                             minimum=0.0, maximum=1.0)
     # Before a search gives up (no plan with any gain at the longest horizon, or nothing to
     # move), plan_step plans once more with relaxed rules for destinations: only the
-    # spacing preferences go (object_clearance down to min_object_clearance, pushes
-    # against a side wall). What the search has learned stays: a place never hides or
-    # stands in the grasp path of an object already seen (keep_others_movable,
-    # keep_hidden_movable), and never comes nearer another box than perception can
-    # separate (min_object_clearance). (Dropping those re-hid the target's occluder and
+    # preferences go (object_clearance down to min_object_clearance, pushes against a
+    # side wall, places in a push-only object's push room). What the search has learned
+    # stays: a place never hides or stands in the grasp path of an object already seen
+    # (keep_others_movable, keep_hidden_movable), keeps sight_margin from the lines of
+    # sight to their faces, and never comes nearer another box than perception can
+    # separate (min_object_clearance): step.KEPT_BY_EVERY_RULE_SET. (Dropping those re-hid the target's occluder and
     # walled in its grasp path until the budget ran out.)
     thesis_last_resort: bool = param(
         True, doc="before the search gives up (no plan with gain), plan once more without "
@@ -137,6 +138,21 @@ class PlacementSettings:
     # object's grasp path). False: only the objects movable now.
     keep_hidden_movable: bool = param(True, doc="a place never hides or blocks an object "
                                       "hidden or blocked now (false: only those movable now)")
+    # A place hides an object's face already when within this of the lines of sight to its
+    # edges (keep_out): the depth camera loses a strip beside every foreground edge (its
+    # projector's shadow, edge dropout), and a neighbour seen narrower is re-planned as
+    # another object. Kept by every rule set, the last resort included.
+    sight_margin: float = param(0.015, doc="a place keeps this clear of the lines of sight to "
+                                "another object's face edges (a noisy camera loses a strip "
+                                "beside each edge; every rule set)", minimum=0.0, unit="m")
+    # ... nor stands in, or hides the front of, the shortest push of an object too wide to
+    # grasp (its push paths are its grasp paths). A preference: the last resort drops it
+    # (in a crowded shelf it can leave no place at all).
+    keep_push_room: bool = True
+    # Objects (indices into this belief's objects) a place need not keep movable: the last
+    # resort's second round sets it to those walled in (hidden, or the grasp path blocked)
+    # by an object that has no move at all, where keeping them movable keeps nothing.
+    unprotected: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -37,14 +37,40 @@ def random_plan(problem: SearchProblem, rng: np.random.Generator) -> ShelfPlan:
 
 
 def thesis_rules(params: SearchParams) -> SearchParams:
-    """``params`` for the last resort: only the spacing preferences dropped (places as near
-    other boxes as ``min_object_clearance``, pushes that strand an object against a side
-    wall). A place still never hides, or stands in the grasp path of, an object already
-    seen (``keep_others_movable``, ``keep_hidden_movable`` stay as set): a fallback keeps
-    what the search has learned."""
-    return params.updated(keep_pushes_reversible=False,
+    """``params`` for the last resort: only the preferences dropped (places as near other
+    boxes as ``min_object_clearance``, pushes that strand an object against a side wall,
+    places in a push-only object's push room). A place still never hides, or stands in the
+    grasp path of, an object already seen or the target where it was seen, nor comes within
+    ``sight_margin`` of the lines of sight to their faces (``keep_others_movable``,
+    ``keep_hidden_movable``, ``sight_margin`` stay as set), and goes onto seen-free space
+    only, where no target pose lies: a fallback keeps what the search has learned
+    (:data:`KEPT_BY_EVERY_RULE_SET`)."""
+    return params.updated(keep_pushes_reversible=False, keep_push_room=False,
                           object_clearance=params.placement.min_object_clearance,
                           thesis_last_resort=False)
+
+
+# The settings no fallback changes (tests/bt_clutter/test_shelf_keep_out.py checks them).
+KEPT_BY_EVERY_RULE_SET = ("keep_others_movable", "keep_hidden_movable", "sight_margin",
+                          "min_object_clearance")
+# The preferences the last resort drops (to min_object_clearance for object_clearance).
+DROPPED_BY_THE_LAST_RESORT = ("object_clearance", "keep_pushes_reversible", "keep_push_room")
+
+
+def walled_in(problem: SearchProblem, unruled: SearchProblem) -> tuple[int, ...]:
+    """The objects hidden, or with their grasp path blocked (in ``problem``), by an object
+    that has no move at all even where no place keeps others movable (``unruled``: the
+    same belief, ``keep_others_movable`` off): none of them can be moved before that
+    object can, so a place that keeps them movable keeps nothing. (An object stuck only
+    because every place would wall another one in is not such a blocker.)"""
+    n = len(problem.objects)
+    dest = unruled.dest
+    stuck = 0
+    for k in range(n):
+        if not any(bool(dest.first_ok[d]) for d in dest.of_object[k]):
+            stuck |= int(problem.bits[k])
+    return tuple(j for j in range(n)
+                 if (int(problem.hidden_by[j]) | int(problem.access_blockers[j])) & stuck)
 
 
 def plan_step(planner: str, belief: ShelfBelief, horizon: int, params: SearchParams,
@@ -109,9 +135,18 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
         # Before giving up: without the spacing preferences (never re-hiding a seen object).
         lenient = SearchProblem.build(belief, thesis_rules(params), rng)
         alt = lenient.best_plan(h)
+        walled = walled_in(lenient, SearchProblem.build(belief, thesis_rules(params).updated(
+            keep_others_movable=False), rng)) if alt.gain <= 0 else ()
+        if walled:
+            # Objects walled in by one with no move at all: keeping them movable keeps
+            # nothing, and in a full shelf their grasp paths are the only free space.
+            lenient = SearchProblem.build(belief, thesis_rules(params).updated(
+                unprotected=walled), rng)
+            second = lenient.best_plan(h)
+            alt = replace(second, seconds=second.seconds + alt.seconds)
         if alt.gain > 0:
             plan = replace(alt, seconds=alt.seconds + plan.seconds, stats={
-                **alt.stats, "thesis_rules": True})
+                **alt.stats, "thesis_rules": True, "walled_in": len(walled)})
             problem = lenient
     if plan.exhausted:
         return plan, problem
