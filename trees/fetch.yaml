@@ -33,6 +33,8 @@ params:
                         # last one only finds the path clear
   grasp_width: 0.074    # widest perceived box (m) to pick
   fetch_attempts: 2     # removes of the target tried (each after a fresh observation)
+  keep_tray_slots: 2    # tray slots the search leaves free: the target's (and, at 2, one
+                        # for clearing its path: a remove walls nothing in)
 blackboard: {target_clear: false}
 root:
   sequence:
@@ -42,7 +44,8 @@ root:
       - include:
           tree: shelf_search
           name: search until the target is seen
-          params: {max_moves: $max_moves, grasp_width: $grasp_width, keep_tray_slots: 1}
+          params: {max_moves: $max_moves, grasp_width: $grasp_width,
+                   keep_tray_slots: $keep_tray_slots}
           remap: {belief: belief}   # the search's observations are this tree's belief
       - repeat_until:
           name: clear the target's grasp path

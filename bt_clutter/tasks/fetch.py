@@ -33,18 +33,25 @@ from bt_clutter.domain.shelf import TARGET
 from bt_clutter.nodes.base import Node
 from bt_clutter.params import build_params, group, param
 from bt_clutter.planners.shelf import SearchParams
-from bt_clutter.planners.shelf.clearance import plan_clearance
+from bt_clutter.planners.shelf.clearance import NOWHERE, plan_clearance
 from bt_clutter.primitives.remove import tray_contents
 from bt_clutter.registry import register_node
 
 # The sensed width may differ this much from the target's (fingers squeeze, sensing noise).
 WIDTH_TOLERANCE = 0.01
+# Objects on the tray stand up to this far (m) beyond its footprint: they land off their
+# slots (seen 6 cm off a slot's centre across, 1 cm over the tray's inner edge).
+TRAY_MARGIN = 0.04
 
 
 @dataclass(frozen=True)
 class PlanTargetClearanceParams:
     tray: bool = param(True, doc="also plan removes to the world's holding tray, while it "
                        "has free slots (the slot the target needs is kept: one slot less)")
+    tray_margin: float = param(
+        TRAY_MARGIN, doc="while the tray holds anything, no pick or push whose hand comes "
+        "this close to the tray's footprint (objects stand off their slots, over its edge)",
+        minimum=0.0, unit="m")
     search: SearchParams = group(SearchParams)
 
 
@@ -69,7 +76,7 @@ class PlanTargetClearance(Node):
         params = self.settings.search.updated(
             reach=reach_world.front_reach() if reach_world is not None else None,
             **self._tray())
-        plan = plan_clearance(belief, params, self.ctx.node_rng(self))
+        plan = plan_clearance(belief, params, self.ctx.node_rng(self), avoid=self._avoid())
         self.write("plan", [m.as_dict() for m in plan.moves])
         self.write("plan_gain", plan.gain)
         self.write("target_clear", not plan.exhausted and not plan.moves)
@@ -79,6 +86,17 @@ class PlanTargetClearance(Node):
             metrics = self.ctx.run.metrics
             metrics["clearance_plans"] = metrics.get("clearance_plans", 0) + 1
         return Status.SUCCESS
+
+    def _avoid(self) -> np.ndarray:
+        """The tray's footprint, grown by ``tray_margin``, while the robot's record says it
+        holds anything (the hand placing an object by the shelf's -Y front corner would sweep
+        what stands there); nothing otherwise."""
+        world = self.ctx.world_if(HasTray)
+        if world is None or world.robot is None or not tray_contents(world.robot):
+            return NOWHERE
+        tray, m = world.tray, self.settings.tray_margin
+        return np.array([[tray.center_x - tray.half_x - m, tray.center_y - tray.half_y - m,
+                          tray.center_x + tray.half_x + m, tray.center_y + tray.half_y + m]])
 
     def _tray(self) -> dict[str, Any]:
         """Free tray slots by the robot's record, less the one the target needs."""

@@ -9,7 +9,7 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
-from bt_clutter.geometry.shelf import box_rects, rects_overlap, segments_hit_boxes
+from bt_clutter.geometry.shelf import FrontReach, box_rects, rects_overlap, segments_hit_boxes
 from bt_clutter.planners.shelf import REMOVE, SearchParams
 from bt_clutter.planners.shelf.clearance import (
     OUT_OF_REACH,
@@ -68,13 +68,15 @@ def test_a_third_object_is_moved_when_no_single_move_clears_the_path():
     second = plan_clearance(after, slots, np.random.default_rng(1))
     (push,) = second.moves
     assert push.object == WIDE.id and push.kind == "push"
-    assert second.gain == 1.0  # the one object in the path is out of it
+    # As far as a push goes (out of the path where planned; landing PUSH_SHORTFALL short,
+    # as pushes do, it would still stand in it, so the gain counts it as still there).
+    assert push.displacement[1] > 0.14 and second.gain == 0.0
 
 
 def test_without_the_third_object_one_push_clears():
     plan = plan_clearance(belief([WIDE], TARGET_BOX), PARAMS, np.random.default_rng(0))
     (push,) = plan.moves
-    assert push.object == WIDE.id and plan.gain == 1.0
+    assert push.object == WIDE.id and push.kind == "push" and push.displacement[1] > 0.14
 
 
 def test_the_predicted_belief_after_a_remove():
@@ -125,3 +127,60 @@ def test_when_nothing_else_moves_a_place_may_wall_another_object_in():
     path = clearance_problem(crowded, strict, np.random.default_rng(0)).access_rects[-1]
     dest = box_rects(np.asarray(move.dest_lo), np.asarray(move.dest_hi))
     assert not rects_overlap(dest, path).any()
+
+
+# A reach model shaped like the Panda's (sim/shelf_reach.py; as in test_shelf_angled_hand):
+# straight in 0.58 m deep (0.50 by the walls), the angled hand 0.74 m up to |y| 0.2875.
+YS = np.round(np.arange(-SHELF.half_width, SHELF.half_width + 1e-9, 0.025), 4)
+EDGE = np.abs(YS) > 0.24
+ANGLED_YS = np.round(np.r_[-np.arange(0.35, 0.149, -0.0125), np.arange(0.15, 0.351, 0.0125)], 4)
+REACH = FrontReach(
+    YS, np.where(EDGE, 0.50, 0.58), np.where(EDGE, 0.50, 0.56),
+    np.where(EDGE, 0.50, 0.74), np.where(EDGE, 0.50, 0.68),
+    tray_depths=np.array([0.05, 0.07, 0.09]),
+    tray_reached=np.array([[[False] * 3, [True] * 3], [[True] * 3, [True] * 3]]),
+    angled_ys=ANGLED_YS,
+    angled_grasp_x=np.where(np.abs(ANGLED_YS) <= 0.2875, 0.74, 0.69))
+
+
+def test_a_target_seen_narrower_than_it_is_is_uncovered_first():
+    # Seen 7 mm across deep by the -Y wall, past the edge of a box in front (which hides
+    # no point of what was seen; n6-d2-s0 of the fetch experiment, with noise): out of
+    # reach as perceived, but the target is 4 cm across, so that is not final: the box
+    # standing in its path is moved first.
+    sliver = box(-1, 0.733, -0.257, 0.773, -0.250, 0.096, target=True)
+    front = box(0, 0.434, -0.247, 0.499, -0.189, 0.125)
+    start = belief([front], sliver)
+    params = PARAMS.updated(reach=REACH)
+    problem = clearance_problem(start, params, np.random.default_rng(0))
+    assert problem.hidden_by[-1] == 0 and target_blockers(problem) & int(WALL)
+    plan = plan_clearance(start, params, np.random.default_rng(0))
+    assert not plan.exhausted and [m.object for m in plan.moves] == [front.id]
+    # Seen 4 cm across there: out of reach, final.
+    whole = box(-1, 0.733, -0.273, 0.773, -0.233, 0.096, target=True)
+    assert plan_clearance(belief([front], whole), params,
+                          np.random.default_rng(0)).reason == OUT_OF_REACH
+
+
+def test_a_place_is_taken_across_from_the_target_and_never_by_a_full_tray():
+    # The target by the +Y side behind a box: of the places clearing its path, the one
+    # farthest across (out of the way of what is cleared next) is by the -Y wall ...
+    target = box(-1, 0.62, 0.08, 0.66, 0.12, 0.096, target=True)
+    front = box(0, 0.47, 0.07, 0.53, 0.13, 0.15)
+    start = belief([front], target)
+    strict = PARAMS.updated(tray_slots=0)
+    (move,) = plan_clearance(start, strict, np.random.default_rng(0)).moves
+    problem = clearance_problem(start, strict, np.random.default_rng(0))  # the plan's own
+    clearing = [d for d in problem.dest.of_object[0] if problem.dest.first_ok[d]
+                and not problem.dest.blocks_access[d, -1] and not problem.dest.hides_face[d, -1]]
+    ys = [(problem.dest.lo[d][1] + problem.dest.hi[d][1]) / 2.0 for d in clearing]
+    assert max(ys) - min(ys) > 0.2  # places on both sides of the target's path
+    y = (move.dest_lo[1] + move.dest_hi[1]) / 2.0
+    assert y < -0.15 and y <= min(ys) + 0.01
+    # ... but while the tray holds something, no hand places by it: the hand's housing
+    # (21 cm wide) would sweep what stands on the tray, in front of the -Y side.
+    avoid = np.array([[0.21, -0.49, 0.45, -0.31]])
+    (move,) = plan_clearance(start, strict, np.random.default_rng(0), avoid=avoid).moves
+    assert move.object == front.id
+    y = (move.dest_lo[1] + move.dest_hi[1]) / 2.0
+    assert y - problem.hands[0].palm_half_width > avoid[0, 3]

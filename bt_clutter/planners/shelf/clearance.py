@@ -49,7 +49,8 @@ import time
 import numpy as np
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief
-from bt_clutter.geometry.shelf import segments_hit_boxes
+from bt_clutter.domain.shelf import TARGET
+from bt_clutter.geometry.shelf import rects_overlap, segments_hit_boxes
 from bt_clutter.planners.shelf.problem import SearchProblem
 from bt_clutter.planners.shelf.settings import NO_MOVES, REMOVE, WALL, SearchParams, ShelfPlan
 
@@ -63,7 +64,17 @@ AHEAD_DESTINATIONS = 3
 # A pair leaving as many objects in the path wins only with this much less of their
 # footprints there (m^2): a third object is not moved for a sliver.
 AHEAD_AREA_MARGIN = 0.001
-Key = tuple[int, float, int, int]
+# (objects left in the path, others walled in, area left, 0 for a remove, -distance across
+# from the target (cm), destination)
+# Pushes land up to this much (m) short of their plan: the hand starts beside the box as
+# perceived (wider than the object under depth noise), and the box turns as it is met
+# (2-5 cm short, 4 pushes of the fetch experiment). A push clears the path only with this to spare.
+PUSH_SHORTFALL = 0.03
+PUSH = "push"  # a move's kind (moves.py's)
+# A target's perceived footprint this much narrower than its known side (m) is a part of it.
+PART_TOLERANCE = 0.012
+NOWHERE = np.zeros((0, 4))  # no footprint to avoid
+Key = tuple[int, int, float, int, float, int]
 
 
 def _bits(mask: int, n: int) -> list[int]:
@@ -93,15 +104,21 @@ def _overlap(rects: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
     return float((np.clip(dx, 0, None) * np.clip(dy, 0, None)).sum())
 
 
-def _best_move(problem: SearchProblem, blockers: int) -> tuple[Key, int] | None:
+def _best_move(problem: SearchProblem, blockers: int,
+               avoid: np.ndarray = NOWHERE) -> tuple[Key, int] | None:
     """The move of ``blockers`` (or of what hides or blocks them) that leaves the fewest
-    objects in the target's path, then the least of the moved one's footprint in it (an
-    object pushed part of the way out is progress), a remove first; None when none helps."""
+    objects in the target's path, then walls in the fewest of the others still in it
+    (stands in their grasp path or hides them: they are the next to move), then the least
+    of the moved one's footprint in it (an object pushed part of the way out is
+    progress), a remove first, then the place farthest across from the target (out of
+    the way of what is cleared next); never a pick or push whose hand footprints meet
+    ``avoid`` (:func:`sweeps`); None when none helps."""
     n = len(problem.objects)
     t = n - 1
     path = problem.access_rects[t]
     movable = problem.movable_now()
     movable[t] = False
+    target_y = float(problem.objects[t].center[1])
     # What to clear: the objects in the path, or (none of them movable now) what hides or
     # blocks them, one level further each time.
     wanted, seen = blockers, 0
@@ -117,23 +134,31 @@ def _best_move(problem: SearchProblem, blockers: int) -> tuple[Key, int] | None:
             continue
         in_path_now = bool(blockers >> i & 1)
         now = _overlap(path, problem.lo[i], problem.hi[i])
+        others = _bits(blockers & ~(1 << i), t)
         for d in problem.dest.of_object[i]:
             d = int(d)
-            if not problem.dest.first_ok[d] or problem.dest.hides_face[d, t]:
+            if (not problem.dest.first_ok[d] or problem.dest.hides_face[d, t]
+                    or sweeps(problem, d, avoid)):
                 continue
-            still = bool(problem.dest.blocks_access[d, t])
-            area = _overlap(path, problem.dest.lo[d], problem.dest.hi[d]) if still else 0.0
+            lo, hi = _landing(problem, i, d)
+            area = _overlap(path, lo, hi)
+            still = bool(problem.dest.blocks_access[d, t]) or area > 0.0
             if still and (not in_path_now or area >= now - 1e-6):
                 continue  # puts it into the path, or no nearer out of it
-            left = len(_bits(blockers & ~(1 << i), t)) + int(still)
-            key = (left, area, 0 if problem.dest.kind[d] == REMOVE else 1, d)
+            left = len(others) + int(still)
+            walls = sum(1 for j in others
+                        if problem.dest.hides_face[d, j] or problem.blocks_next(d, j))
+            across = abs((float(problem.dest.lo[d][1]) + float(problem.dest.hi[d][1])) / 2.0
+                         - target_y)
+            key = (left, walls, area, 0 if problem.dest.kind[d] == REMOVE else 1,
+                   -round(across, 2), d)
             if best is None or key < best[0]:
                 best = (key, d)
     return best
 
 
-def plan_clearance(belief: ShelfBelief, params: SearchParams,
-                   rng: np.random.Generator) -> ShelfPlan:
+def plan_clearance(belief: ShelfBelief, params: SearchParams, rng: np.random.Generator,
+                   avoid: np.ndarray = NOWHERE) -> ShelfPlan:
     """One move that clears the target's grasp path most (see the module docstring). With
     ``keep_pushes_reversible``, a push against a side wall is the last resort: taken only
     when it leaves fewer objects in the path than any other move (not for a part of the
@@ -153,23 +178,38 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams,
         # Out of reach as perceived: final when the target is seen whole; partly hidden, its
         # box is what the camera saw of it (perception deepens a sliver behind what it
         # saw), so clear what hides it, and what stands in its path, to see it whole.
+        # Seen in part without a box hiding it (a sliver past a box's edge): what stands
+        # in its path is what to clear first.
         hidden = int(problem.hidden_by[t])
+        if not hidden and seen_in_part(belief.target):
+            hidden = blockers & ~int(WALL)
         if not hidden:
             return done((), 0.0, OUT_OF_REACH)
         blockers = (blockers & ~int(WALL)) | hidden
     in_path = _bits(blockers, t)
     if not in_path:
         return done((), 1.0)
-    best = _best_move(problem, blockers)
+    best = _best_move(problem, blockers, avoid)
     chosen = problem
+    if (best is None or best[0][0] > 0) and params.placement.keep_others_movable:
+        # Places that wall in an object out of the target's path cost the fetch nothing (it
+        # is never moved again): taken when they leave fewer objects in the path, before a
+        # move that clears only part of it (and needs another move after it).
+        loose = params.updated(
+            keep_others_movable=False,
+            candidates_per_destination=2 * params.placement.candidates_per_destination)
+        walling = clearance_problem(belief, loose, rng)
+        alt = _best_move(walling, blockers, avoid)
+        if alt is not None and (best is None or alt[0][0] < best[0][0]):
+            best, chosen = alt, walling
     if best is None or best[0][0] > 0:
-        ahead = _two_ahead(belief, problem, params, rng, blockers)
+        ahead = _two_ahead(belief, problem, params, rng, blockers, avoid)
         if ahead is not None and _pair_wins(ahead[0], None if best is None else best[0]):
             gain = (len(in_path) - ahead[0][0]) / len(in_path) / 2.0  # half of it: one of two
             return done((problem.move(ahead[1]),), gain)
     if params.push.keep_pushes_reversible and (best is None or best[0][0] > 0):
         bold = clearance_problem(belief, params.updated(keep_pushes_reversible=False), rng)
-        alt = _best_move(bold, blockers)
+        alt = _best_move(bold, blockers, avoid)
         if alt is not None and (best is None or alt[0][0] < best[0][0]):
             best, chosen = alt, bold
     if best is None and params.placement.keep_others_movable:
@@ -179,12 +219,40 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams,
             keep_pushes_reversible=False, keep_others_movable=False,
             candidates_per_destination=2 * params.placement.candidates_per_destination)
         relaxed = clearance_problem(belief, loose, rng)
-        best, chosen = _best_move(relaxed, blockers), relaxed
+        best, chosen = _best_move(relaxed, blockers, avoid), relaxed
     if best is None:
         names = ", ".join(f"object {problem.objects[i].id}" for i in in_path)
         return done((), 0.0, f"{NO_MOVES}: nothing moves {names} out of the target's path")
     cleared = len(in_path) - best[0][0]
     return done((chosen.move(best[1]),), cleared / len(in_path))
+
+
+def _landing(problem: SearchProblem, i: int, d: int) -> tuple[np.ndarray, np.ndarray]:
+    """Where move ``d`` of object ``i`` is counted to leave it: a push
+    :data:`PUSH_SHORTFALL` short of its plan (at most half of it), a pick where planned."""
+    lo, hi = problem.dest.lo[d], problem.dest.hi[d]
+    if problem.dest.kind[d] != PUSH:
+        return lo, hi
+    dy = float(lo[1] - problem.lo[i][1])
+    back = np.array([0.0, -np.sign(dy) * min(PUSH_SHORTFALL, abs(dy) / 2.0), 0.0])
+    return lo + back, hi + back
+
+
+def sweeps(problem: SearchProblem, d: int, avoid: np.ndarray) -> bool:
+    """Whether the hand of move ``d`` (a pick or a push: its footprints, from in front of
+    the shelf) meets the rectangles ``avoid``. A remove's own path goes to the tray."""
+    if len(avoid) == 0 or problem.dest.kind[d] == REMOVE:
+        return False
+    return bool(rects_overlap(problem.dest.rects[d], avoid).any())
+
+
+def seen_in_part(target: ObjectBox) -> bool:
+    """Whether the target's perceived box is narrower across (in y) than the known
+    target's narrower side (:data:`~bt_clutter.domain.shelf.TARGET`: turned any way about
+    the vertical, it spans at least that) by more than :data:`PART_TOLERANCE`: the camera
+    saw only part of it. (Its depth in x is no sign: perception deepens a thin box.)"""
+    side = min(TARGET.size[0], TARGET.size[1]) - PART_TOLERANCE
+    return bool(target.hi[1] - target.lo[1] < side)
 
 
 def _pair_wins(pair: Key, single: Key | None) -> bool:
@@ -193,7 +261,7 @@ def _pair_wins(pair: Key, single: Key | None) -> bool:
     if single is None:
         return True
     return pair[0] < single[0] or (pair[0] == single[0]
-                                   and pair[1] < single[1] - AHEAD_AREA_MARGIN)
+                                   and pair[2] < single[2] - AHEAD_AREA_MARGIN)
 
 
 def predicted_belief(belief: ShelfBelief, problem: SearchProblem, d: int) -> ShelfBelief:
@@ -240,7 +308,7 @@ def predicted_belief(belief: ShelfBelief, problem: SearchProblem, d: int) -> She
         grid, voxels.seen_free | (was & ~occupied), occupied))
 
 
-def _first_moves(problem: SearchProblem, blockers: int) -> list[int]:
+def _first_moves(problem: SearchProblem, blockers: int, avoid: np.ndarray) -> list[int]:
     """The third objects' moves tried first: per object movable now and out of the
     target's path, its remove and the :data:`AHEAD_DESTINATIONS` places farthest from
     the target, none into the target's path or hiding it."""
@@ -252,7 +320,8 @@ def _first_moves(problem: SearchProblem, blockers: int) -> list[int]:
         if not movable[j] or blockers >> j & 1:
             continue
         ok = [int(d) for d in problem.dest.of_object[j] if problem.dest.first_ok[d]
-              and not problem.dest.blocks_access[d, t] and not problem.dest.hides_face[d, t]]
+              and not problem.dest.blocks_access[d, t] and not problem.dest.hides_face[d, t]
+              and not sweeps(problem, int(d), avoid)]
         removes = [d for d in ok if problem.dest.kind[d] == REMOVE]
         others = sorted((d for d in ok if problem.dest.kind[d] != REMOVE),
                         key=lambda d: -abs(float(problem.dest.lo[d][1] + problem.dest.hi[d][1])
@@ -262,11 +331,12 @@ def _first_moves(problem: SearchProblem, blockers: int) -> list[int]:
 
 
 def _two_ahead(belief: ShelfBelief, problem: SearchProblem, params: SearchParams,
-               rng: np.random.Generator, blockers: int) -> tuple[Key, int] | None:
+               rng: np.random.Generator, blockers: int,
+               avoid: np.ndarray) -> tuple[Key, int] | None:
     """The best first move of a third object by what the clearing move after it leaves in
     the target's path (see the module docstring); None when no pair clears anything."""
-    best: tuple[tuple[int, int, int, float, int], Key] | None = None
-    for d in _first_moves(problem, blockers):
+    best: tuple[tuple[int, int, int, int, float, int], Key] | None = None
+    for d in _first_moves(problem, blockers, avoid):
         after = predicted_belief(belief, problem, d)
         slots = params.tray.tray_slots - int(problem.dest.kind[d] == REMOVE)
         nxt = clearance_problem(after, params.updated(tray_slots=max(0, slots)), rng)
@@ -275,15 +345,15 @@ def _two_ahead(belief: ShelfBelief, problem: SearchProblem, params: SearchParams
             continue
         first_kind = 0 if problem.dest.kind[d] == REMOVE else 1
         if not _bits(left_now, len(nxt.objects) - 1):
-            key: Key = (0, 0.0, first_kind, d)
+            key: Key = (0, 0, 0.0, first_kind, 0.0, d)
         else:
-            second = _best_move(nxt, left_now)
+            second = _best_move(nxt, left_now, avoid)
             if second is None:
                 continue
-            key = (second[0][0], second[0][1], first_kind, d)
+            key = (second[0][0], second[0][1], second[0][2], first_kind, 0.0, d)
         # Areas within the margin count as equal: then a remove first (it walls nothing in).
-        rank = (key[0], int(key[1] / AHEAD_AREA_MARGIN), first_kind, key[1], d)
+        rank = (key[0], key[1], int(key[2] / AHEAD_AREA_MARGIN), first_kind, key[2], d)
         if best is None or rank < best[0]:
             best = (rank, key)
-    return None if best is None else (best[1], best[1][3])
+    return None if best is None else (best[1], best[1][5])
 
