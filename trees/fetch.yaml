@@ -7,14 +7,19 @@ doc: |
   (picks, sideways pushes, removes to the tray, with the same placement rules) and
   the objective "the target's grasp path is clear" instead of "samples revealed" -
   of the valid moves of the objects standing in the front hand's path to the
-  target (fingers, housing, wrist), the one leaving the fewest there, a remove
-  first on ties; an object in the path that cannot be moved now makes what hides
-  or blocks it the next to clear; when no single move clears it, two moves ahead:
-  a third object moved first to make room (planned on the belief predicted after
-  it); a target seen only in part is uncovered before "out of reach" is final.
+  target (fingers, housing, wrist), the one leaving the fewest there, walling in
+  none of the others there, a remove first, then the place farthest across from
+  the target; a push counted 3 cm short of its plan (pushes land short); while
+  the tray holds anything, no place by it; places that wall in an object out of
+  the path before a move that clears only part of it; an object in the path that
+  cannot be moved now makes what hides or blocks it the next to clear; when no
+  single move clears it, two moves ahead: a third object moved first to make
+  room (planned on the belief predicted after it); a target seen only in part
+  (hidden, or narrower than it is) is uncovered before "out of reach" is final.
   Each step observes, plans and executes one move,
-  for at most $clear_steps steps (the last one finds the path clear); a step with
-  no move that helps fails with the planner's reason. Then removes the target ({object: target}) to the holding
+  for at most $clear_steps steps (the last one finds the path clear); a move the
+  robot refuses or fails re-plans (it is not planned again); a step with no move
+  that helps fails with the planner's reason. Then removes the target ({object: target}) to the holding
   tray with shelf_search.remove, observes, and checks from what the robot senses
   that it has it: the gripper closed on an object of the target's width (and never
   opened on nothing while carrying it), and the shelf camera no longer sees the
@@ -33,7 +38,7 @@ params:
                         # last one only finds the path clear
   grasp_width: 0.074    # widest perceived box (m) to pick
   fetch_attempts: 2     # removes of the target tried (each after a fresh observation)
-  keep_tray_slots: 2    # tray slots the search leaves free: the target's (and, at 2, one
+  keep_tray_slots: 1    # tray slots the search leaves free: the target's (and, at 2, one
                         # for clearing its path: a remove walls nothing in)
 blackboard: {target_clear: false}
 root:
@@ -58,32 +63,36 @@ root:
               children:
                 - observe: {pipeline: shelf}
                 - plan_target_clearance: {max_grasp_width: $grasp_width}
-                - for_each:
-                    name: execute the move
-                    items: plan
-                    as: move
+                - failure_is_success:
+                    name: a failed move re-plans   # (not planned again: plan_target_clearance)
                     child:
-                      selector:
-                        name: pick, remove or push
-                        memory: true
-                        children:
-                          - sequence:
-                              memory: true
-                              children:
-                                - move_is: {kind: remove}
-                                - primitive: {slot: remove, target: move, max_width: $grasp_width}
-                          - sequence:
-                              memory: true
-                              children:
-                                - move_is: {kind: pick}
-                                - primitive: {slot: relocate, target: move,
-                                              max_width: $grasp_width}
-                          - sequence:
-                              name: push (planned, or where a pick failed)
-                              memory: true
-                              children:
-                                - observe: {pipeline: shelf}
-                                - primitive: {slot: push, target: move}
+                      for_each:
+                        name: execute the move
+                        items: plan
+                        as: move
+                        child:
+                          selector:
+                            name: pick, remove or push
+                            memory: true
+                            children:
+                              - sequence:
+                                  memory: true
+                                  children:
+                                    - move_is: {kind: remove}
+                                    - primitive: {slot: remove, target: move,
+                                                  max_width: $grasp_width}
+                              - sequence:
+                                  memory: true
+                                  children:
+                                    - move_is: {kind: pick}
+                                    - primitive: {slot: relocate, target: move,
+                                                  max_width: $grasp_width}
+                              - sequence:
+                                  name: push (planned, or where a pick failed)
+                                  memory: true
+                                  children:
+                                    - observe: {pipeline: shelf}
+                                    - primitive: {slot: push, target: move}
       - retry:
           name: fetch the target
           attempts: $fetch_attempts

@@ -8,7 +8,10 @@
   ``plan`` (one move, ``Move.as_dict``, or none), ``plan_gain`` (the fraction of
   the objects in the path the move takes out) and ``target_clear`` (true when
   nothing stands in the path: nothing to plan). FAILS with ``target not seen``,
-  ``target out of reach`` or ``no valid moves``. Run metric ``clearance_plans``.
+  ``target out of reach`` or ``no valid moves``. Run metric ``clearance_plans``. A
+  clearing move the robot refused or failed (``failed_targets``) is not planned again;
+  while the robot's record says the tray holds anything, no place whose hand
+  comes within ``tray_margin`` of the tray's footprint is planned.
 * ``target_fetched`` — after the remove of the target and an observation: SUCCESS
   when the robot's own senses say it holds / placed it: the remove's outcome has
   the gripper closed on an object of the target's width (``grasp_width`` between
@@ -27,7 +30,7 @@ from typing import Any
 import numpy as np
 from py_trees.common import Status
 
-from bt_clutter.beliefs.shelf import ShelfBelief
+from bt_clutter.beliefs.shelf import Move, ShelfBelief
 from bt_clutter.contracts import HasFrontReach, HasTray
 from bt_clutter.domain.shelf import TARGET
 from bt_clutter.nodes.base import Node
@@ -36,12 +39,15 @@ from bt_clutter.planners.shelf import SearchParams
 from bt_clutter.planners.shelf.clearance import NOWHERE, plan_clearance
 from bt_clutter.primitives.remove import tray_contents
 from bt_clutter.registry import register_node
+from bt_clutter.tasks.shelf import REFUSALS
 
 # The sensed width may differ this much from the target's (fingers squeeze, sensing noise).
 WIDTH_TOLERANCE = 0.01
-# Objects on the tray stand up to this far (m) beyond its footprint: they land off their
-# slots (seen 6 cm off a slot's centre across, 1 cm over the tray's inner edge).
-TRAY_MARGIN = 0.04
+MOVE_FIELDS = {"object", "kind", "source", "destination"}  # Move.as_dict's keys
+# The hand keeps this far (m) off the tray's footprint while it holds anything. Placing by
+# the shelf's -Y front corner (y -0.28 and -0.29, the housing reaching 4 cm into the tray's
+# band) knocked what stood there off it; by 4 cm more objects had nowhere to go.
+TRAY_MARGIN = 0.01
 
 
 @dataclass(frozen=True)
@@ -49,8 +55,8 @@ class PlanTargetClearanceParams:
     tray: bool = param(True, doc="also plan removes to the world's holding tray, while it "
                        "has free slots (the slot the target needs is kept: one slot less)")
     tray_margin: float = param(
-        TRAY_MARGIN, doc="while the tray holds anything, no pick or push whose hand comes "
-        "this close to the tray's footprint (objects stand off their slots, over its edge)",
+        TRAY_MARGIN, doc="while the tray holds anything, no place whose hand comes "
+        "this close to the tray's footprint (in front of the shelf's -Y side)",
         minimum=0.0, unit="m")
     search: SearchParams = group(SearchParams)
 
@@ -58,7 +64,7 @@ class PlanTargetClearanceParams:
 @register_node(
     "plan_target_clearance",
     params=PlanTargetClearanceParams,
-    reads=("belief",),
+    reads=("belief", "failed_targets?"),
     writes=("plan", "plan_gain", "target_clear"),
     doc="Plan the move that clears the seen target's grasp path most (the search planner's "
         "moves; two moves ahead, a third object first, when no single move clears it).",
@@ -67,15 +73,30 @@ class PlanTargetClearance(Node):
     def __init__(self, name: str, ctx: Any, **params: Any) -> None:
         super().__init__(name, ctx, **params)
         self.settings = build_params(PlanTargetClearanceParams, params)
+        self._refused: list[Move] = []  # the clearing moves the robot refused or failed
+
+    def _remember_refusals(self) -> None:
+        """The clearing moves the robot refused or failed (``plan_shelf_search``'s
+        :data:`~bt_clutter.tasks.shelf.REFUSALS`, from ``failed_targets``): not planned
+        again while an object stands where their source stood."""
+        for record in self.read("failed_targets", None) or ():
+            if not isinstance(record, dict) or record.get("reason") not in REFUSALS:
+                continue
+            move = record.get("target")
+            if isinstance(move, dict) and move.keys() >= MOVE_FIELDS:
+                move = Move.from_dict(move)
+            if isinstance(move, Move) and move not in self._refused:
+                self._refused.append(move)
 
     def update(self) -> Status:
         belief = self.read("belief", None)
         if not isinstance(belief, ShelfBelief):
             return self.fail("no shelf belief (observe with pipeline: shelf first)")
         reach_world = self.ctx.world_if(HasFrontReach)
+        self._remember_refusals()
         params = self.settings.search.updated(
             reach=reach_world.front_reach() if reach_world is not None else None,
-            **self._tray())
+            refused=tuple(self._refused), **self._tray())
         plan = plan_clearance(belief, params, self.ctx.node_rng(self), avoid=self._avoid())
         self.write("plan", [m.as_dict() for m in plan.moves])
         self.write("plan_gain", plan.gain)

@@ -7,14 +7,26 @@ of other boxes. :func:`plan_clearance` builds the search's
 as one more box (so no destination is sampled on it, into its grasp path, or
 hiding it: the planner's own placement rules), then scores each valid move of
 an object in the way by the objective **"the target's grasp path is clear"**:
-the fewest objects left in the path after the move, then the least of the moved
-object's footprint left in it (a wide object pushed part of the way out is
-progress: the next step pushes it further), removes to the tray first on ties;
-a push against a side wall (which the hand could not push back, and which
-walls the object in where no further push fits) only when it leaves fewer
-objects in the path than every other move. An object in the way that cannot be moved
-now (itself hidden or blocked) makes what hides or blocks it the next thing to
-clear, one level at a time. The target itself is never moved by this plan.
+the fewest objects left in the path after the move; then the fewest of the
+others still in it walled in (the place stands in their grasp path or hides
+them: they are the next to move); then the least of the moved object's
+footprint left in it (a wide object pushed part of the way out is progress: the
+next step pushes it further); a remove to the tray first; then the place
+farthest across from the target (out of the way of what is cleared next). A
+push counts where it lands :data:`PUSH_SHORTFALL` short of its plan (pushes
+land short), so it clears the path only with that to spare. A push against a
+side wall (which the hand could not push back, and which walls the object in
+where no further push fits) only when it leaves fewer objects in the path than
+every other move. An object in the way that cannot be moved now (itself hidden
+or blocked) makes what hides or blocks it the next thing to clear, one level at
+a time. The target itself is never moved by this plan. While the tray holds
+something, no place whose hand sweeps ``avoid`` (the tray's footprint, by
+the shelf's -Y front corner) is taken.
+
+When the best move leaves objects in the path, places that wall in an object
+out of the target's path come next (the search's rule keeps every object
+movable; the fetch never moves those again), from twice the candidates, taken
+when they leave fewer objects in the path.
 
 When no single move clears the path (the object in it cannot go far enough: a
 third object stands where it would have to go), the plan looks **two moves
@@ -34,7 +46,10 @@ another object in (never the target), from twice the candidates.
 A target out of reach as perceived (its path meets the shelf's walls, or neither
 hand reaches its grasp) is final only when the camera sees it whole: while
 something hides part of it, its box is what the camera saw, and that something
-is cleared first (with whatever stands in its path).
+is cleared first (with whatever stands in its path); seen narrower across than
+the known target (:func:`seen_in_part`, a sliver past a box's edge that no box
+hides by the planner's line-of-sight test), what stands in its path is cleared
+first.
 
 ``gain`` is the fraction of the objects in the target's path now that the plan
 takes out of it; ``exhausted`` with a reason when nothing can clear it
@@ -108,10 +123,11 @@ def _best_move(problem: SearchProblem, blockers: int,
                avoid: np.ndarray = NOWHERE) -> tuple[Key, int] | None:
     """The move of ``blockers`` (or of what hides or blocks them) that leaves the fewest
     objects in the target's path, then walls in the fewest of the others still in it
-    (stands in their grasp path or hides them: they are the next to move), then the least
+    (stands in their grasp path or hides them, or, for one too wide to grasp, stands in
+    its band of x, where it can only be pushed: they are the next to move), then the least
     of the moved one's footprint in it (an object pushed part of the way out is
     progress), a remove first, then the place farthest across from the target (out of
-    the way of what is cleared next); never a pick or push whose hand footprints meet
+    the way of what is cleared next); never a place whose hand footprints meet
     ``avoid`` (:func:`sweeps`); None when none helps."""
     n = len(problem.objects)
     t = n - 1
@@ -119,6 +135,7 @@ def _best_move(problem: SearchProblem, blockers: int,
     movable = problem.movable_now()
     movable[t] = False
     target_y = float(problem.objects[t].center[1])
+    c = problem.params.placement.clearance
     # What to clear: the objects in the path, or (none of them movable now) what hides or
     # blocks them, one level further each time.
     wanted, seen = blockers, 0
@@ -135,6 +152,10 @@ def _best_move(problem: SearchProblem, blockers: int,
         in_path_now = bool(blockers >> i & 1)
         now = _overlap(path, problem.lo[i], problem.hi[i])
         others = _bits(blockers & ~(1 << i), t)
+        # Too wide to grasp, the others in the path move only sideways, in their band of x:
+        # a place in that band walls them in too.
+        lanes = [(problem.lo[j][0] - c, problem.hi[j][0] + c) for j in others
+                 if not problem.graspable[j]]
         for d in problem.dest.of_object[i]:
             d = int(d)
             if (not problem.dest.first_ok[d] or problem.dest.hides_face[d, t]
@@ -148,6 +169,7 @@ def _best_move(problem: SearchProblem, blockers: int,
             left = len(others) + int(still)
             walls = sum(1 for j in others
                         if problem.dest.hides_face[d, j] or problem.blocks_next(d, j))
+            walls += sum(1 for x0, x1 in lanes if lo[0] < x1 and hi[0] > x0)
             across = abs((float(problem.dest.lo[d][1]) + float(problem.dest.hi[d][1])) / 2.0
                          - target_y)
             key = (left, walls, area, 0 if problem.dest.kind[d] == REMOVE else 1,
@@ -239,9 +261,10 @@ def _landing(problem: SearchProblem, i: int, d: int) -> tuple[np.ndarray, np.nda
 
 
 def sweeps(problem: SearchProblem, d: int, avoid: np.ndarray) -> bool:
-    """Whether the hand of move ``d`` (a pick or a push: its footprints, from in front of
-    the shelf) meets the rectangles ``avoid``. A remove's own path goes to the tray."""
-    if len(avoid) == 0 or problem.dest.kind[d] == REMOVE:
+    """Whether the hand placing move ``d``'s object (a pick's: its footprints, from in
+    front of the shelf) meets the rectangles ``avoid``. A remove's own path goes to the
+    tray; the edge-on hand of a push is 10 cm across, and it pulls out where it started."""
+    if len(avoid) == 0 or problem.dest.kind[d] in (REMOVE, PUSH):
         return False
     return bool(rects_overlap(problem.dest.rects[d], avoid).any())
 
