@@ -184,3 +184,39 @@ def test_a_place_is_taken_across_from_the_target_and_never_by_a_full_tray():
     assert move.object == front.id
     y = (move.dest_lo[1] + move.dest_hi[1]) / 2.0
     assert y - problem.hands[0].palm_half_width > avoid[0, 3]
+
+
+def test_a_clearing_move_the_robot_refused_is_not_planned_again(write_tree):
+    # The plan_target_clearance node: after the robot refused its move (failed_targets,
+    # as a primitive node records it), the next step plans another one.
+    import py_trees
+    from py_trees.common import Status
+
+    from bt_clutter.beliefs.shelf import Move
+    from bt_clutter.loader import load_tree
+
+    loaded = load_tree(write_tree("""
+        tree: t
+        inputs: [belief]
+        root: {plan_target_clearance: {k_v: 30}}
+    """))
+    loaded.seed_blackboard()
+    bb = py_trees.blackboard.Blackboard
+    bb.set("/belief", belief([WIDE, THIRD], TARGET_BOX))
+
+    def plan() -> Move:
+        loaded.root.tick_once()
+        assert loaded.root.status == Status.SUCCESS, loaded.root.feedback_message
+        return Move.from_dict(bb.get("/plan")[0])
+
+    first = plan()
+    bb.set("/failed_targets", [{"reason": "collision", "target": first.as_dict()}])
+    second = plan()
+    # Not the same move again, nor one landing where it would (the planner's refusal
+    # matching); without the memory the plan takes about the same place again.
+    centre = [(np.asarray(m.dest_lo[:2]) + np.asarray(m.dest_hi[:2])) / 2.0
+              for m in (first, second)]
+    radius = SearchParams().refusals.refused_radius
+    assert second.object != first.object or second.kind != first.kind or (
+        np.linalg.norm(centre[1] - centre[0]) > radius)
+    py_trees.blackboard.Blackboard.clear()
