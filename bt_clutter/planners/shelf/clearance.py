@@ -36,7 +36,8 @@ the belief after that move (:func:`predicted_belief`: the object at its
 destination, the space it filled and the shadow only it cast seen free) and plans the clearing move there;
 the third object's move is taken when the pair leaves fewer objects in the path
 than any single move (or as many, with clearly less of the footprint), so that
-the next step, observing afresh, makes the clearing move. Only then, as before,
+the next step, observing afresh, makes the clearing move (when no third object moves
+by the search's placement rules, by those that may wall in another). Only then, as before,
 a push against a side wall; and when nothing at all moves, places that may wall
 another object in (never the target), from twice the candidates.
 
@@ -213,6 +214,7 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams, rng: np.random.Gen
         return done((), 1.0)
     best = _best_move(problem, blockers, avoid)
     chosen = problem
+    walling: SearchProblem | None = None
     if (best is None or best[0][0] > 0) and params.placement.keep_others_movable:
         # Places that wall in an object out of the target's path cost the fetch nothing (it
         # is never moved again): taken when they leave fewer objects in the path, before a
@@ -225,10 +227,14 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams, rng: np.random.Gen
         if alt is not None and (best is None or alt[0][0] < best[0][0]):
             best, chosen = alt, walling
     if best is None or best[0][0] > 0:
+        first = problem
         ahead = _two_ahead(belief, problem, params, rng, blockers, avoid)
+        if ahead is None and walling is not None:
+            # No third object moves by the search's rules: where it may wall in another.
+            first, ahead = walling, _two_ahead(belief, walling, params, rng, blockers, avoid)
         if ahead is not None and _pair_wins(ahead[0], None if best is None else best[0]):
             gain = (len(in_path) - ahead[0][0]) / len(in_path) / 2.0  # half of it: one of two
-            return done((problem.move(ahead[1]),), gain)
+            return done((first.move(ahead[1]),), gain)
     if params.push.keep_pushes_reversible and (best is None or best[0][0] > 0):
         bold = clearance_problem(belief, params.updated(keep_pushes_reversible=False), rng)
         alt = _best_move(bold, blockers, avoid)
