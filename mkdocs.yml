@@ -93,6 +93,8 @@ nav:
       - Contextual search vs POMCP: results/contextual-pomcp.md
       - Contextual search vs POMCP (10x simulations): results/contextual-pomcp-sims.md
       - Contextual search (shelf): results/contextual-shelf.md
+      - Contextual search (4x3 shelf, target behind two): results/contextual-shelf-4x3.md
+      - Contextual search (4x3 shelf, target behind one): results/contextual-shelf-4x3-depth1.md
       - Loopy BP accuracy: contextual-accuracy.md
   - Reference:
       - Contracts: contracts.md

@@ -21,7 +21,9 @@ search's: ``shelf_search.relocate``, ``shelf_search.remove``, ``shelf_search.rep
 * ``shelf_contextual.push`` ``[[r, c], [r2, c2]]`` — the relocate's fallback for an
   object the gripper cannot hold (``blocked``: too wide): the object in cell ``[r, c]`` is
   pushed sideways with the edge-on hand towards cell ``[r2, c2]``, as far as known-free
-  space allows (``shelf_search.push``'s fallback push).
+  space allows (``shelf_search.push``'s fallback push). It refuses (``blocked``) an
+  object narrow enough to grasp: pushed, the tall narrow objects of a crowded shelf
+  topple.
 
 Everything is planned on the belief (perception output); nothing reads the simulator.
 """
@@ -287,6 +289,12 @@ class ShelfPush(_CellPrimitive):
             raise PrimitiveFailure(FailureReason.NO_TARGET,
                                    f"expected [[row, col], [row, col]], got {target!r}") from None
         label, box = object_at(b, src)
+        if box.width <= max_width(PickPlaceParams()):
+            # Pushing a narrow, tall object in a crowded shelf topples it (measured: 18 of
+            # the 35 4x3 searches that pushed graspable objects knocked one over).
+            raise PrimitiveFailure(FailureReason.BLOCKED,
+                                   f"object {label} is {box.width * 1000:.0f} mm wide: the "
+                                   "gripper holds it, so it is not pushed")
         dst_cell = parse_cell(dst)
         # Towards the destination cell's centre: the push goes sideways only, as far as
         # known-free space allows (a failed pick's fallback push).

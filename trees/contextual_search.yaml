@@ -10,8 +10,11 @@ doc: |
   action of largest expected entropy reduction at the current horizon; a
   longer horizon (subtrees/horizon.yaml, shared with explore.yaml); and, when
   no horizon up to $max_horizon helps, revealing the likeliest cell. The
-  chosen action runs through its slot (categorize, relocate, remove, replace).
-  Ends with SUCCESS when the target is visible.
+  chosen action runs through its slot (categorize, relocate, remove, replace);
+  a relocation the gripper cannot make (blocked: an object too wide to grasp)
+  falls back to the push slot, which moves the object sideways towards the
+  destination with the thin edge-on hand. Ends with SUCCESS when the target is
+  visible.
   Planners: contextual-sc (Algorithm 2 with one categorization per search, the
   reading of thesis 4.5 its results point to), contextual-sc-per-action (one
   object per categorize action, no limit per search), contextual-mc
@@ -124,7 +127,7 @@ root:
                                     name: push what cannot be grasped
                                     memory: true
                                     children:
-                                      - condition: {key: last_failure, op: in, value: [blocked, collision]}
+                                      - condition: {key: last_failure, op: "==", value: blocked}
                                       - primitive: {slot: push, target: action_target}
                     - sequence:
                         memory: true

@@ -229,8 +229,10 @@ def plot_moves(rows: Sequence[dict[str, Any]], path: Path) -> Path:
         ax.legend(loc="upper right", fontsize=8)
     n = len(select(rows, planner=present[0], depth=depths[0])) if present else 0
     ax.set_ylabel("moves until the target is visible")
-    ax.set_title(f"Contextual search on the pybullet shelf ({n} scenes per planner"
-                 + (" and depth)" if len(depths) > 1 else ")"))
+    grid = f"{rows[0]['columns']}x{rows[0]['rows']}" if rows else ""
+    where = "" if len(depths) > 1 else f", target depth {depths[0]}"
+    ax.set_title(f"Contextual search on the {grid} pybullet shelf{where}\n({n} scenes per "
+                 + ("planner and depth)" if len(depths) > 1 else "planner)"), fontsize=10)
     return save_figure(fig, path, 120)
 
 

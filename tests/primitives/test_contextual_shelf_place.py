@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from bt_clutter.perception.contextual import contextual_perception
+from bt_clutter.primitive import PrimitiveFailure
+from bt_clutter.primitives import contextual_shelf
 from bt_clutter.primitives._pick_place import PickPlaceParams
 from bt_clutter.primitives.contextual_shelf import ShelfPush, ShelfRelocate
 from bt_clutter.primitives.push import PushParams
@@ -59,7 +61,7 @@ def test_reach_rows_one_keeps_the_front_row_only() -> None:
         make_contextual_shelf(None, 0, rows=3, objects=5, depth=1, reach_rows=3)
 
 
-def test_the_push_fallback_slides_an_object_sideways_into_the_next_cell() -> None:
+def test_the_push_fallback_slides_an_object_sideways_into_the_next_cell(monkeypatch) -> None:
     world = make_contextual_shelf(None, 0, rows=3, objects=5, depth=1)
     try:
         belief = contextual_perception(world.observe(), None, rng=np.random.default_rng(0))
@@ -68,6 +70,11 @@ def test_the_push_fallback_slides_an_object_sideways_into_the_next_cell() -> Non
         assert state.occupants.get(state.index(src)) not in (None, "target")
         assert state.index(dst) in state.visible_free()
         push = ShelfPush()
+        # the gripper holds this 5.4 cm object, so it is not pushed...
+        with pytest.raises(PrimitiveFailure, match="not pushed"):
+            push.plan(belief, [list(src), list(dst)], PushParams())
+        # ...unless the gripper were narrower than it (every category's look is graspable)
+        monkeypatch.setattr(contextual_shelf, "max_width", lambda params: 0.04)
         plan = push.plan(belief, [list(src), list(dst)], PushParams())
         outcome = run(push.execute(world.robot, plan))
         assert outcome["kind"] == "push" and outcome["distance"] > 0.05

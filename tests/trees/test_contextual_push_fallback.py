@@ -1,5 +1,5 @@
-"""contextual_search.yaml: a relocation the robot refuses (``blocked``, ``collision``) falls
-back to the push slot with the same cell action; other failures do not."""
+"""contextual_search.yaml: a relocation the gripper cannot make (``blocked``) falls back to
+the push slot with the same cell action; other failures do not."""
 
 from __future__ import annotations
 
@@ -51,13 +51,10 @@ def run(relocate: str) -> testing.TreeResult:
                        primitives={"relocate": relocate})
 
 
-@pytest.mark.parametrize("relocate, reason", [("test.relocate_blocked", "blocked"),
-                                              ("test.relocate_collides", "collision")])
-def test_a_refused_relocation_is_pushed_towards_the_same_cell(relocate: str,
-                                                              reason: str) -> None:
-    result = run(relocate)
+def test_a_blocked_relocation_is_pushed_towards_the_same_cell() -> None:
+    result = run("test.relocate_blocked")
     relocations = [c for c in result.calls if c.slot == "relocate"]
-    assert relocations and all(c.reason == reason for c in relocations)
+    assert relocations and all(c.reason == "blocked" for c in relocations)
     for c in relocations:  # each refusal is followed by the push of the same action
         following = result.calls[result.calls.index(c) + 1]
         assert (following.slot, following.target) == ("push", c.target)
@@ -65,7 +62,9 @@ def test_a_refused_relocation_is_pushed_towards_the_same_cell(relocate: str,
     assert result.status == "success"
 
 
-def test_any_other_failure_is_replanned_without_a_push() -> None:
-    result = run("test.relocate_unreachable")
-    assert any(c.slot == "relocate" and c.reason == "unreachable" for c in result.calls)
+@pytest.mark.parametrize("relocate, reason", [("test.relocate_collides", "collision"),
+                                              ("test.relocate_unreachable", "unreachable")])
+def test_any_other_failure_is_replanned_without_a_push(relocate: str, reason: str) -> None:
+    result = run(relocate)
+    assert any(c.slot == "relocate" and c.reason == reason for c in result.calls)
     assert not [c for c in result.calls if c.slot == "push"]
