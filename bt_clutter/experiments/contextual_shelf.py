@@ -215,7 +215,8 @@ def plot_moves(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     for j, depth in enumerate(depths):
         at = [r for r in rows if int(r["depth"]) == depth]
         pos = [i + 1 + (j - (len(depths) - 1) / 2) * width for i in range(len(present))]
-        box = ax.boxplot([[r["moves"] for r in select(at, planner=p)] for p in present],
+        box = ax.boxplot([[r["moves"] for r in select(at, planner=p) if int(r["found"])] or [0]
+                          for p in present],
                          positions=pos, widths=width * 0.9, showmeans=True, patch_artist=True)
         for patch in box["boxes"]:
             patch.set_facecolor(f"C{j}")
@@ -228,7 +229,7 @@ def plot_moves(rows: Sequence[dict[str, Any]], path: Path) -> Path:
     if len(depths) > 1:
         ax.legend(loc="upper right", fontsize=8)
     n = len(select(rows, planner=present[0], depth=depths[0])) if present else 0
-    ax.set_ylabel("moves until the target is visible")
+    ax.set_ylabel("moves until the target is visible\n(searches that found it)")
     grid = f"{rows[0]['columns']}x{rows[0]['rows']}" if rows else ""
     where = "" if len(depths) > 1 else f", target depth {depths[0]}"
     ax.set_title(f"Contextual search on the {grid} pybullet shelf{where}\n({n} scenes per "
