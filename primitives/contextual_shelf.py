@@ -219,6 +219,25 @@ def _cell_primitive(name: str, alias: str | None, doc: str,
     return deco
 
 
+def cell_move(b: ContextualShelfBelief, target: Any) -> tuple[Cell, Cell, str, ObjectBox]:
+    """A ``[[r, c], [r2, c2]]`` action's two cells, and the label and perceived box of the
+    visible object in the first."""
+    try:
+        src, dst = target
+    except (TypeError, ValueError):
+        raise PrimitiveFailure(FailureReason.NO_TARGET,
+                               f"expected [[row, col], [row, col]], got {target!r}") from None
+    label, box = object_at(b, src)
+    return parse_cell(src), parse_cell(dst), label, box
+
+
+def shifted_move(box: ObjectBox, x: float, y: float) -> Move:
+    """A front pick of ``box`` with its footprint centre moved to ``(x, y)``."""
+    shift = np.array([x - box.center[0], y - box.center[1], 0.0])
+    return Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
+                tuple(box.hi + shift))
+
+
 @_cell_primitive("shelf_contextual.relocate", "shelf.relocate",
                  "Move the shelf object of one MRF cell to a free place of another.")
 class ShelfRelocate(_CellPrimitive):
@@ -228,18 +247,9 @@ class ShelfRelocate(_CellPrimitive):
 
     def inner_target(self, b: ContextualShelfBelief,
                      target: Any) -> tuple[Move, str, list[list[int]]]:
-        try:
-            src, dst = target
-        except (TypeError, ValueError):
-            raise PrimitiveFailure(FailureReason.NO_TARGET,
-                                   f"expected [[row, col], [row, col]], got {target!r}") from None
-        label, box = object_at(b, src)
-        dst_cell = parse_cell(dst)
-        spot = place_in_cell(b, dst_cell, _size(b, box), moving=box)
-        shift = np.array([spot[0] - box.center[0], spot[1] - box.center[1], 0.0])
-        move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
-                    tuple(box.hi + shift))
-        return move, label, [list(parse_cell(src)), list(dst_cell)]
+        src, dst, label, box = cell_move(b, target)
+        spot = place_in_cell(b, dst, _size(b, box), moving=box)
+        return shifted_move(box, float(spot[0]), float(spot[1])), label, [list(src), list(dst)]
 
 
 @_cell_primitive("shelf_contextual.remove", "shelf.remove",
@@ -283,23 +293,14 @@ class ShelfPush(_CellPrimitive):
 
     def inner_target(self, b: ContextualShelfBelief,
                      target: Any) -> tuple[Move, str, list[list[int]]]:
-        try:
-            src, dst = target
-        except (TypeError, ValueError):
-            raise PrimitiveFailure(FailureReason.NO_TARGET,
-                                   f"expected [[row, col], [row, col]], got {target!r}") from None
-        label, box = object_at(b, src)
+        src, dst, label, box = cell_move(b, target)
         if box.width <= max_width(PickPlaceParams()):
             # Pushing a narrow, tall object in a crowded shelf topples it (measured: 18 of
             # the 35 4x3 searches that pushed graspable objects knocked one over).
             raise PrimitiveFailure(FailureReason.BLOCKED,
                                    f"object {label} is {box.width * 1000:.0f} mm wide: the "
                                    "gripper holds it, so it is not pushed")
-        dst_cell = parse_cell(dst)
         # Towards the destination cell's centre: the push goes sideways only, as far as
         # known-free space allows (a failed pick's fallback push).
-        x, y = b.cells.center(*dst_cell)
-        shift = np.array([x - box.center[0], y - box.center[1], 0.0])
-        move = Move(box.id, "pick", tuple(box.lo), tuple(box.hi), tuple(box.lo + shift),
-                    tuple(box.hi + shift))
-        return move, label, [list(parse_cell(src)), list(dst_cell)]
+        x, y = b.cells.center(*dst)
+        return shifted_move(box, x, y), label, [list(src), list(dst)]
