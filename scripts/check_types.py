@@ -50,10 +50,17 @@ def stage(into: Path) -> dict[str, str]:
 def run(command: list[str], cwd: Path, prefixes: dict[str, str]) -> int:
     env = dict(os.environ, PYTHONPATH=str(cwd))
     proc = subprocess.run(command, cwd=cwd, env=env, capture_output=True, text=True)
-    for line in (proc.stdout + proc.stderr).splitlines():
+    output = (proc.stdout + proc.stderr).strip()
+    for line in output.splitlines():
         for staged, real in prefixes.items():
             line = line.replace(staged, real)
         print(line)
+    if proc.returncode and not output:
+        # A tool killed by a signal (out of memory, a time limit) prints nothing: say so,
+        # or the failure reads as the previous tool's last, successful line.
+        how = (f"was killed by signal {-proc.returncode}" if proc.returncode < 0
+               else f"exited with status {proc.returncode}")
+        print(f"{Path(command[0]).name} {' '.join(command[1:3])} {how} and printed nothing")
     return proc.returncode
 
 

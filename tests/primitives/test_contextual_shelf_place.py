@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from truth_belief import run
 
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.primitive import PrimitiveFailure
@@ -15,14 +16,6 @@ from bt_clutter.primitives.push import PushParams
 from bt_clutter.sim.shelf_categories import REACH_ROWS, make_contextual_shelf
 
 pytestmark = pytest.mark.sim
-
-
-def run(execution) -> object:
-    try:
-        while True:
-            next(execution)
-    except StopIteration as done:
-        return done.value
 
 
 def test_an_object_from_the_front_row_is_placed_in_the_second_row_and_seen_there() -> None:
@@ -38,7 +31,7 @@ def test_an_object_from_the_front_row_is_placed_in_the_second_row_and_seen_there
         assert free and front, "this scene has a front object and a visible free second-row cell"
         relocate = ShelfRelocate()
         plan = relocate.plan(belief, [list(front[0]), list(free[0])], PickPlaceParams())
-        outcome = run(relocate.execute(world.robot, plan))
+        outcome = run(relocate, world.robot, plan)
         assert outcome["cells"] == [list(front[0]), list(free[0])]
         after = contextual_perception(world.observe(), belief, rng=np.random.default_rng(1))
         seen_at = {after.state.cell(i) for i, label in after.state.occupants.items()
@@ -76,7 +69,7 @@ def test_the_push_fallback_slides_an_object_sideways_into_the_next_cell(monkeypa
         # ...unless the gripper were narrower than it (every category's look is graspable)
         monkeypatch.setattr(contextual_shelf, "max_width", lambda params: 0.04)
         plan = push.plan(belief, [list(src), list(dst)], PushParams())
-        outcome = run(push.execute(world.robot, plan))
+        outcome = run(push, world.robot, plan)
         assert outcome["kind"] == "push" and outcome["distance"] > 0.05
         after = contextual_perception(world.observe(), belief, rng=np.random.default_rng(1))
         assert {after.state.cell(i) for i, label in after.state.occupants.items()
