@@ -37,10 +37,11 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 
 from bt_clutter.beliefs.contextual_shelf import ContextualShelfBelief
+from bt_clutter.beliefs.search_state import CellStatus
 from bt_clutter.beliefs.shelf import Move, ObjectBox
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
-from bt_clutter.geometry.shelf import FreeMap
+from bt_clutter.geometry.shelf import FreeMap, rects_overlap
 from bt_clutter.geometry.shelf_moves import HANDS, collisions, pick_rects, place_rects
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
 from bt_clutter.primitives._common import ArmPrimitive
@@ -83,11 +84,14 @@ def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
     ``step`` lattice; ``moving``: the object carried there, not an obstacle);
     ``blocked`` when the cell has none.
 
-    The hand's path is checked by the shelf search's one move model
-    (:func:`~bt_clutter.geometry.shelf_moves.place_rects`) for the level and the pitched
+    The hand's path, reaching for the object and placing it, is checked by the shelf
+    search's one move model (:func:`~bt_clutter.geometry.shelf_moves.pick_rects`,
+    :func:`~bt_clutter.geometry.shelf_moves.place_rects`) for the level and the pitched
     hand: which of them the arm takes is settled by its inverse kinematics when it moves
     (level where it reaches, else pitched; deeper rows need the pitched one), so a place
-    both hands make is preferred, then one the level hand makes."""
+    both hands make is preferred, then one the level hand makes. Among those, a place that
+    leaves every other object a hand to take it with comes first
+    (:func:`keeps_grasp_paths`)."""
     check_visible_free(belief.state, cell)
     shelf, cells = belief.shelf, belief.cells
     if shelf.voxels is None:
@@ -116,22 +120,118 @@ def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
     others = [o for o in shelf.objects if moving is None or o.id != moving.id]
     olo = np.array([o.lo for o in others]).reshape(-1, 3)
     ohi = np.array([o.hi for o in others]).reshape(-1, 3)
+    keeps = keeps_grasp_paths(belief, cell, others, rects)
+    # One hand makes the whole move (the arm picks it by inverse kinematics, level where it
+    # reaches): a hand whose reach for the object meets another object cannot place it.
+    pick_clear = [moving is None or not any(collisions(pick_rects(hand, moving.lo, moving.hi),
+                                                       olo, ohi)) for hand in HANDS]
     height = float(size[2]) if len(size) > 2 else 0.1
-    level_only: np.ndarray | None = None
-    for (x, y), good in zip(pts, ok, strict=True):
+    # Best first: every other object stays takeable, and both hands can make the move;
+    # then the level hand alone (the arm's first choice); then the same without the grasp
+    # paths (see keeps_grasp_paths); last, the pitched hand alone. A move to or from a
+    # deeper row is the pitched hand's.
+    both, level, pitched = (True, True), (True, False), (False, True)
+    ranks = [(True, both), (True, level), (False, both), (False, level), (True, pitched),
+             (False, pitched)]
+    if deep_move(belief, cell, moving):  # only the pitched hand reaches
+        ranks = [(True, both), (True, pitched), (False, both), (False, pitched)]
+    best: dict[tuple[bool, tuple[bool, bool]], np.ndarray] = {}
+    for (x, y), good, kept in zip(pts, ok, keeps, strict=True):
         if not good:
             continue
         lo = np.array([x - half[0], y - half[1], shelf.support_z])
         hi = np.array([x + half[0], y + half[1], shelf.support_z + height])
-        clear = [not any(collisions(place_rects(hand, lo, hi), olo, ohi)) for hand in HANDS]
-        if all(clear):
+        clear = tuple(hand_clear and not any(collisions(place_rects(hand, lo, hi), olo, ohi))
+                      for hand, hand_clear in zip(HANDS, pick_clear, strict=True))
+        rank = (bool(kept), (bool(clear[0]), bool(clear[1])))
+        if rank == ranks[0]:
             return np.array([x, y])
-        if clear[0] and level_only is None:
-            level_only = np.array([x, y])
-    if level_only is not None:
-        return level_only
+        if rank in ranks:
+            best.setdefault(rank, np.array([x, y]))
+    for rank in ranks:
+        if rank in best:
+            return best[rank]
+    if moving is not None and deep_move(belief, cell, moving) and not pick_clear[1]:
+        # What the arm would say when it set off: a refusal of this move, not of the cell.
+        raise PrimitiveFailure(FailureReason.COLLISION,
+                               f"only the pitched hand reaches cell {list(cell)} or the "
+                               "object, and its path to the object would hit another object")
     raise PrimitiveFailure(FailureReason.BLOCKED,
                            f"no known-free place in cell {list(cell)} the hand can reach")
+
+
+def deep_move(belief: ContextualShelfBelief, cell: Cell, moving: ObjectBox | None) -> bool:
+    """Whether a move into ``cell`` (of ``moving``, from where it stands) reaches past the
+    front row: the level hand grasps no deeper than the front row's objects (the Panda's
+    reach model on this shelf: 0.57 m at most, the second row starts at 0.60 m), so the
+    pitched hand makes it (``reach_rows``: the level hand's row, then the pitched one's)."""
+    if cell[0] >= 1:
+        return True
+    if moving is None:
+        return False
+    return belief.cells.cell_of(float(moving.center[0]), float(moving.center[1]))[0] >= 1
+
+
+def keeps_grasp_paths(belief: ContextualShelfBelief, cell: Cell, others: list[ObjectBox],
+                      rects: np.ndarray) -> np.ndarray:
+    """Per footprint ``rects`` (n, 4) of a place in ``cell``: whether every object a front
+    hand can take now keeps a hand whose path the footprint leaves free.
+
+    The objects are ``others`` (the perceived objects but the one carried) and, in every
+    unknown cell deeper than ``cell``, one of :data:`NOMINAL_SIZE` at the cell's centre:
+    what the search will uncover there must be taken too. The MRF's cells say only that
+    an object hides (and blocks) the cells behind it in its own column; the hand's housing
+    is wider than a column, so a place beside that line can block an object behind it in
+    the next column, which the planners cannot foresee (measured: a front object shuttled
+    between the two columns either side of one it was to clear, for 30 moves). Objects in
+    the cell's own column behind it are left to the planners."""
+    boxes = [(o.lo, o.hi) for o in others]
+    boxes += [nominal_box(belief, i) for i in unknown_cells_behind(belief, cell)]
+    keeps = np.ones(len(rects), dtype=bool)
+    for k, (lo, hi) in enumerate(boxes):
+        row, col = belief.cells.cell_of(float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2)
+        if col == cell[1] and row > cell[0]:
+            continue
+        # What stands in front of it in its own column is moved first (it hides it).
+        rest = [o for j, o in enumerate(others) if j != k and not in_front(belief, o, row, col)]
+        rlo = np.array([o.lo for o in rest]).reshape(-1, 3)
+        rhi = np.array([o.hi for o in rest]).reshape(-1, 3)
+        paths = [pick_rects(hand, lo, hi) for hand in HANDS]
+        open_paths = [r for r in paths if not any(collisions(r, rlo, rhi))]
+        if not open_paths:
+            continue  # not takeable now: nothing to keep
+        keeps &= np.any([~rects_overlap(r, rects).any(axis=0) for r in open_paths], axis=0)
+    return keeps
+
+
+# An object not yet seen, for the grasp paths a place keeps free (m: x, y, height): the
+# narrow end of the categories' objects, so that a place is not refused for a guess.
+NOMINAL_SIZE = (0.06, 0.06, 0.12)
+
+
+def unknown_cells_behind(belief: ContextualShelfBelief, cell: Cell) -> list[int]:
+    """Indices of the unknown cells in other columns than ``cell``'s, deeper than it."""
+    state = belief.state
+    out = []
+    for i, status in enumerate(state.status):
+        r, c = state.cell(i)
+        if status == CellStatus.UNKNOWN and c != cell[1] and r > cell[0]:
+            out.append(i)
+    return out
+
+
+def in_front(belief: ContextualShelfBelief, box: ObjectBox, row: int, col: int) -> bool:
+    """Whether ``box`` stands in column ``col`` in front of row ``row``."""
+    r, c = belief.cells.cell_of(float(box.center[0]), float(box.center[1]))
+    return c == col and r < row
+
+
+def nominal_box(belief: ContextualShelfBelief, index: int) -> tuple[np.ndarray, np.ndarray]:
+    """``lo, hi`` of a :data:`NOMINAL_SIZE` box at the centre of cell ``index``."""
+    x, y = belief.cells.center(*belief.state.cell(index))
+    dx, dy, h = NOMINAL_SIZE
+    z = belief.shelf.support_z
+    return (np.array([x - dx / 2, y - dy / 2, z]), np.array([x + dx / 2, y + dy / 2, z + h]))
 
 
 def _size(belief: ContextualShelfBelief, box: ObjectBox) -> np.ndarray:
