@@ -196,7 +196,8 @@ def keeps_grasp_paths(belief: ContextualShelfBelief, cell: Cell, others: list[Ob
         rest = [o for j, o in enumerate(others) if j != k and not in_front(belief, o, row, col)]
         rlo = np.array([o.lo for o in rest]).reshape(-1, 3)
         rhi = np.array([o.hi for o in rest]).reshape(-1, 3)
-        paths = [pick_rects(hand, lo, hi) for hand in HANDS]
+        # The level hand takes from the front row only (see deep_move).
+        paths = [pick_rects(hand, lo, hi) for hand in (HANDS if row == 0 else HANDS[1:])]
         open_paths = [r for r in paths if not any(collisions(r, rlo, rhi))]
         if not open_paths:
             continue  # not takeable now: nothing to keep
