@@ -174,8 +174,9 @@ def deep_move(belief: ContextualShelfBelief, cell: Cell, moving: ObjectBox | Non
 
 def keeps_grasp_paths(belief: ContextualShelfBelief, cell: Cell, others: list[ObjectBox],
                       rects: np.ndarray) -> np.ndarray:
-    """Per footprint ``rects`` (n, 4) of a place in ``cell``: whether every object a front
-    hand can take now keeps a hand whose path the footprint leaves free.
+    """Per footprint ``rects`` (n, 4) of a place in ``cell``: whether it leaves every other
+    object a hand whose path to it the footprint does not cross (other objects in that
+    path may be moved; this one would be put there).
 
     The objects are ``others`` (the perceived objects but the one carried) and, in every
     unknown cell deeper than ``cell``, one of :data:`NOMINAL_SIZE` at the cell's centre:
@@ -188,20 +189,13 @@ def keeps_grasp_paths(belief: ContextualShelfBelief, cell: Cell, others: list[Ob
     boxes = [(o.lo, o.hi) for o in others]
     boxes += [nominal_box(belief, i) for i in unknown_cells_behind(belief, cell)]
     keeps = np.ones(len(rects), dtype=bool)
-    for k, (lo, hi) in enumerate(boxes):
+    for lo, hi in boxes:
         row, col = belief.cells.cell_of(float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2)
         if col == cell[1] and row > cell[0]:
             continue
-        # What stands in front of it in its own column is moved first (it hides it).
-        rest = [o for j, o in enumerate(others) if j != k and not in_front(belief, o, row, col)]
-        rlo = np.array([o.lo for o in rest]).reshape(-1, 3)
-        rhi = np.array([o.hi for o in rest]).reshape(-1, 3)
         # The level hand takes from the front row only (see deep_move).
         paths = [pick_rects(hand, lo, hi) for hand in (HANDS if row == 0 else HANDS[1:])]
-        open_paths = [r for r in paths if not any(collisions(r, rlo, rhi))]
-        if not open_paths:
-            continue  # not takeable now: nothing to keep
-        keeps &= np.any([~rects_overlap(r, rects).any(axis=0) for r in open_paths], axis=0)
+        keeps &= np.any([~rects_overlap(r, rects).any(axis=0) for r in paths], axis=0)
     return keeps
 
 
@@ -219,12 +213,6 @@ def unknown_cells_behind(belief: ContextualShelfBelief, cell: Cell) -> list[int]
         if status == CellStatus.UNKNOWN and c != cell[1] and r > cell[0]:
             out.append(i)
     return out
-
-
-def in_front(belief: ContextualShelfBelief, box: ObjectBox, row: int, col: int) -> bool:
-    """Whether ``box`` stands in column ``col`` in front of row ``row``."""
-    r, c = belief.cells.cell_of(float(box.center[0]), float(box.center[1]))
-    return c == col and r < row
 
 
 def nominal_box(belief: ContextualShelfBelief, index: int) -> tuple[np.ndarray, np.ndarray]:

@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 from truth_belief import run
 
+from bt_clutter.geometry.shelf import rects_overlap
+from bt_clutter.geometry.shelf_moves import HANDS, pick_rects
 from bt_clutter.perception.contextual import contextual_perception
 from bt_clutter.primitive import PrimitiveFailure
 from bt_clutter.primitives import contextual_shelf
@@ -76,5 +78,37 @@ def test_the_push_fallback_slides_an_object_sideways_into_the_next_cell(monkeypa
                 if label == plan.label} == {dst}
         m = world.metrics()
         assert m["knocked_over"] == 0 and m["shelf_collisions"] == 0
+    finally:
+        world.close()
+
+
+def test_a_front_place_beside_a_hidden_cell_leaves_the_pitched_hand_a_path_into_it() -> None:
+    """The hand's housing is wider than a column: a place at the edge of a front cell would
+    block the pitched hand taking what stands in the next column's second row (found
+    shuttling a front object between the two sides of an object it was to clear)."""
+    world = make_contextual_shelf(None, 1, rows=3, objects=8, depth=1)
+    try:
+        belief = contextual_perception(world.observe(), None, rng=np.random.default_rng(0))
+        state = belief.state
+        # front cell [0, 2] is free; [1, 1] is hidden behind the object in [0, 1]
+        assert state.index((0, 2)) in state.visible_free()
+        assert state.index((1, 1)) in contextual_shelf.unknown_cells_behind(belief, (0, 2))
+        ys = np.arange(0.03, 0.11, 0.01)  # footprint centres across cell [0, 2], 6 cm wide
+        rects = np.stack([np.full_like(ys, 0.52), ys - 0.03, np.full_like(ys, 0.58), ys + 0.03],
+                         axis=1)
+        keeps = contextual_shelf.keeps_grasp_paths(belief, (0, 2), list(belief.shelf.objects),
+                                                   rects)
+        lo, hi = contextual_shelf.nominal_box(belief, state.index((1, 1)))
+        path = pick_rects(HANDS[1], lo, hi)  # the pitched hand into [1, 1]
+        blocks = rects_overlap(path, rects).any(axis=0)
+        assert blocks.any() and not blocks.all()  # the edge towards column 1 blocks it
+        assert not keeps[blocks].any() and keeps[~blocks].any()
+        # and the place the relocate picks there is one that keeps it
+        box = belief.boxes[state.occupants[state.index((0, 0))]]
+        spot = contextual_shelf.place_in_cell(belief, (0, 2), box.hi - box.lo, moving=box)
+        half = (box.hi - box.lo)[:2] / 2
+        footprint = np.array([[spot[0] - half[0], spot[1] - half[1], spot[0] + half[0],
+                               spot[1] + half[1]]])
+        assert not rects_overlap(path, footprint).any()
     finally:
         world.close()
