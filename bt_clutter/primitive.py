@@ -54,7 +54,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-from collections.abc import Generator, Iterator, Mapping
+from collections.abc import Generator, Iterator, Mapping, Sequence
 from contextvars import ContextVar
 from dataclasses import dataclass, field
 from enum import StrEnum
@@ -145,13 +145,16 @@ class PrimitiveFailure(Exception):
     """Raised by ``plan`` or ``execute`` when the primitive cannot do its job."""
 
     def __init__(self, reason: FailureReason | str, detail: str = "", *,
-                 about: str = "") -> None:
+                 about: str = "", blocked_by: Sequence[Any] = ()) -> None:
         self.reason = FailureReason(reason)
         self.detail = detail
         # What the failure is about, when not just this attempt: "object" (the object
         # cannot be taken from where it stands, wherever it was to go). The primitive node
         # copies it into its ``failed_targets`` record, for planners that remember refusals.
         self.about = about
+        # What was in the way, as targets of the primitive's world (cells on a grid or
+        # shelf): until one of them moves, trying again is refused again.
+        self.blocked_by = list(blocked_by)
         super().__init__(f"{self.reason.value}: {detail}" if detail else self.reason.value)
 
 

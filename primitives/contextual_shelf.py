@@ -229,16 +229,29 @@ def _size(belief: ContextualShelfBelief, box: ObjectBox) -> np.ndarray:
     return size
 
 
-def cannot_take(belief: ContextualShelfBelief, box: ObjectBox, params: Any) -> bool:
-    """Whether no front hand can take ``box`` from where it stands, wherever it was to
-    go: too wide for the gripper, or every hand reaching for it meets another perceived
-    object or a wall (the one move model's footprints)."""
+def take_refusal(belief: ContextualShelfBelief, box: ObjectBox,
+                 params: Any) -> list[list[int]] | None:
+    """Whether no hand that reaches ``box`` can take it from where it stands, wherever it
+    was to go (None: one can), and what is in the way: the cells of the perceived objects
+    every such hand meets (the one move model's footprints), empty when the object is too
+    wide for the gripper or a wall is in the way (nothing to move)."""
     if box.width > max_width(params):
-        return True
+        return []
     others = [o for o in belief.shelf.perceived if o.id != box.id]
     olo = np.array([o.lo for o in others]).reshape(-1, 3)
     ohi = np.array([o.hi for o in others]).reshape(-1, 3)
-    return all(any(collisions(pick_rects(hand, box.lo, box.hi), olo, ohi)) for hand in HANDS)
+    row = belief.cells.cell_of(float(box.center[0]), float(box.center[1]))[0]
+    hits: set[int] = set()
+    for hand in HANDS if row == 0 else HANDS[1:]:  # the level hand takes from the front row
+        hit, walls = collisions(pick_rects(hand, box.lo, box.hi), olo, ohi)
+        if not hit and not walls:
+            return None
+        if walls:
+            return []
+        hits.update(hit)
+    cells = {belief.cells.cell_of(float(others[i].center[0]), float(others[i].center[1]))
+             for i in sorted(hits)}
+    return [list(c) for c in sorted(cells)]
 
 
 @dataclass(kw_only=True)
@@ -272,15 +285,28 @@ class _CellPrimitive(ArmPrimitive):
 
     def plan(self, belief: Any, target: Any, params: Any) -> CellPlan:
         b = require_contextual_shelf(belief, self.primitive_name)
-        inner_target, label, cells = self.inner_target(b, target)
         try:
+            inner_target, label, cells = self.inner_target(b, target)
             inner = self.inner.plan(b.shelf, inner_target, params)
         except PrimitiveFailure as failure:
-            box = b.boxes.get(label)
-            if self.takes_object and box is not None and cannot_take(b, box, params):
-                raise PrimitiveFailure(failure.reason, failure.detail, about="object") from None
+            if failure.reason in (FailureReason.COLLISION, FailureReason.BLOCKED,
+                                  FailureReason.UNREACHABLE) and self.takes_object:
+                refusal = self._take_refusal(b, target, params)
+                if refusal is not None:
+                    raise PrimitiveFailure(failure.reason, failure.detail, about="object",
+                                           blocked_by=refusal) from None
             raise
         return CellPlan(self.primitive_name, inner.target, inner=inner, label=label, cells=cells)
+
+    def _take_refusal(self, b: ContextualShelfBelief, target: Any,
+                      params: Any) -> list[list[int]] | None:
+        """:func:`take_refusal` for the object the action takes (None: no such object)."""
+        try:
+            source = target[0] if self.primitive_name.endswith(("relocate", "push")) else target
+            _, box = object_at(b, source)
+        except (PrimitiveFailure, TypeError, IndexError):
+            return None
+        return take_refusal(b, box, params)
 
     def execute(self, robot: ArmRobot, plan: CellPlan) -> Execution:
         outcome = yield from self.inner.execute(robot, plan.inner)

@@ -48,7 +48,8 @@ TARGET_LABEL = "target"
 # A move as the robot tried it: (kind, the object's label, from cell, to cell), -1 for
 # the second gripper (remove: to -1; replace: from -1). Kind TAKE refuses every relocate
 # and remove of the object from that cell: the robot could not take it from there at all
-# (its grasp is blocked, or it is too wide), wherever it was to go.
+# (its grasp is blocked, or it is too wide), wherever it was to go; its last field is a
+# cell whose object was in the way (-1: none named), one key per such cell.
 MoveKey = tuple[str, str, int, int]
 TAKE = "take"
 
@@ -162,7 +163,8 @@ class SearchState:
         key = self.move_key(kind, cells)
         if key in self.refused:
             return False
-        return key is None or kind == "replace" or (TAKE, key[1], key[2], -1) not in self.refused
+        return key is None or kind == "replace" or not any(
+            k[0] == TAKE and k[1] == key[1] and k[2] == key[2] for k in self.refused)
 
     def visible_free(self) -> list[int]:
         """Free cells nothing stands in front of (destinations of relocate/replace)."""

@@ -126,17 +126,30 @@ def render_page(results: Results, body: str, page: Path, *, generated_by: str,
     return "\n".join([MARKER, title, "", *table, "", text, "", *extra]).rstrip() + "\n"
 
 
+def figures_folder(page: Path, results_file: Path) -> Path:
+    """Where a page's figures go: the folder of ``page``'s stem beside it, unless the
+    results file lies in it (``report out --markdown out.md``), then ``<stem>-figures``."""
+    folder = page.with_suffix("")
+    if results_file.resolve().is_relative_to(folder.resolve()):
+        folder = page.with_name(f"{page.stem}-figures")
+    return folder
+
+
 def write_page(where: str | Path, page: str | Path, generated_by: str | None = None) -> Path:
     """Run the report of ``where``'s results file into a scratch folder and write the
-    results page ``page``; figures go to the folder ``page``'s stem beside it."""
+    results page ``page``; figures go to the folder ``page``'s stem beside it
+    (:func:`figures_folder`), whose older figures they replace."""
     results = load(where)
     report = resolve_experiment(results).report
     page = Path(page)
-    figures_dir = page.with_suffix("")
+    figures_dir = figures_folder(page, Path(results.path))
     with tempfile.TemporaryDirectory(prefix="bt-clutter-report-") as tmp:
         body = report(results, Path(tmp))
         made = sorted(p for p in Path(tmp).rglob("*") if p.suffix.lower() in FIGURES)
-        shutil.rmtree(figures_dir, ignore_errors=True)
+        if figures_dir.is_dir():  # the last page's figures; nothing else is removed
+            for old in figures_dir.iterdir():
+                if old.is_file() and old.suffix.lower() in FIGURES:
+                    old.unlink()
         names: dict[str, str] = {}
         for figure in made:
             relative = figure.relative_to(tmp).as_posix()

@@ -11,8 +11,8 @@ branch on (a later success clears it) and counted per slot for the run's metrics
 ``target`` names a blackboard key, or is a target reference written in the tree and
 passed as it is (``target: {object: target}``, the shelf search's target once seen;
 ``{object: 3}``, a perceived object by id). A primitive given a ``target`` also appends ``{slot, reason, target}``
-(and ``about``, when the failure says what it is about) to
-``failed_targets``, the run's record of what failed on which target, oldest
+(and ``about`` and ``blocked_by``, when the failure says what it is about and what was in
+its way) to ``failed_targets``, the run's record of what failed on which target, oldest
 first: a success does not clear it, so a planner still sees a move refused
 before a fallback succeeded. Any other exception
 (a bug in the primitive) is the failure reason ``error``: the tree sees it in
@@ -254,6 +254,8 @@ class PrimitiveAction(Node):
                       "target": self._target_value()}
             if failure.about:
                 record["about"] = failure.about
+            if failure.blocked_by:
+                record["blocked_by"] = failure.blocked_by
             self.write("failed_targets", [*self.read("failed_targets", []), record])
         self._log_plan(f"failed: {failure}")
         self._record_call("failure", failure)

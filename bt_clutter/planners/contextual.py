@@ -204,8 +204,9 @@ def move_out(state: SearchState, src: int, p_y: np.ndarray | None) -> Action | N
 
 def apply(state: SearchState, action: Action) -> SearchState:
     """The state after a move, before observing (nothing revealed). An object the robot
-    could not take (a ``TAKE`` refusal) may be taken after any move, as the robot's own
-    memory has it: what blocked its grasp may have moved."""
+    could not take (a ``TAKE`` refusal) may be taken once an object that was in its way
+    has moved, as the robot's own memory has it, or after any move when its refusal named
+    nothing in the way."""
     if action.kind == "relocate":
         after = state.relocated(*action.cells)
     elif action.kind == "remove":
@@ -215,7 +216,12 @@ def apply(state: SearchState, action: Action) -> SearchState:
     else:
         return state
     if any(k[0] == TAKE for k in after.refused):
-        after = replace(after, refused=frozenset(k for k in after.refused if k[0] != TAKE))
+        moved = action.cells[0] if action.kind in ("relocate", "remove") else -1
+        lifted = {(k[1], k[2]) for k in after.refused
+                  if k[0] == TAKE and (k[3] < 0 or k[3] == moved)}
+        if lifted:
+            after = replace(after, refused=frozenset(
+                k for k in after.refused if k[0] != TAKE or (k[1], k[2]) not in lifted))
     return after
 
 

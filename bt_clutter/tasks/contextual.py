@@ -95,12 +95,15 @@ def failed_move_key(state: SearchState, record: dict[str, Any]) -> MoveKey | Non
 def failed_move_keys(state: SearchState, record: dict[str, Any]) -> list[MoveKey]:
     """The refusal memory's keys for a ``failed_targets`` record: the move itself, and
     (a primitive that said its failure is ``about`` the object: it cannot be taken from
-    where it stands) every relocate and remove of that object from that cell."""
+    where it stands) every relocate and remove of that object from that cell, one key per
+    cell the record says was in the way (``blocked_by``; -1: none named)."""
     key = failed_move_key(state, record)
     if key is None:
         return []
     if record.get("about") == "object" and key[0] in ("relocate", "remove"):
-        return [key, (TAKE, key[1], key[2], -1)]
+        blockers = [state.index((int(c[0]), int(c[1]))) for c in record.get("blocked_by") or ()
+                    if isinstance(c, list | tuple) and len(c) == 2]
+        return [key, *((TAKE, key[1], key[2], b) for b in blockers or (-1,))]
     return [key]
 
 
@@ -208,8 +211,9 @@ class PlanSearch(Node):
         agrees: the object and the place, not the cells alone, make the move (the same
         object moved elsewhere, or another object in that place, may be tried).
         An object the robot could not take at all (a failure ``about`` the object) is
-        refused every relocate and remove from its cell until the robot next moves
-        something: what blocked the grasp may have moved."""
+        refused every relocate and remove from its cell until one of the objects that
+        were in the way (``blocked_by``) has moved, or, when the failure names none, until
+        the robot next moves something."""
         records = [r for r in self.read("failed_targets", None) or () if isinstance(r, dict)]
         memory = self.read("refused_moves", None)
         if not isinstance(memory, dict):
@@ -223,7 +227,10 @@ class PlanSearch(Node):
             for record in records[seen:]:
                 for key in failed_move_keys(belief.state, record):
                     if key[0] == TAKE:
-                        objects.append([key[1], key[2], epoch])
+                        # the blocker's label, to see when it has moved
+                        blocker = belief.state.occupants.get(key[3], "") if key[3] >= 0 else ""
+                        objects.append([key[1], key[2], epoch, key[3] if blocker else -1,
+                                        blocker])
                     elif list(key) not in moves:
                         moves.append(list(key))
             self.write("refused_moves", {"failures": len(records), "moves": moves,
@@ -231,7 +238,15 @@ class PlanSearch(Node):
             self.ctx.run.metrics["refused_moves"] = len(moves)
             self.ctx.run.metrics["refused_objects"] = len(objects)
         keys = {(str(k), str(label), int(a), int(b)) for k, label, a, b in moves}
-        keys |= {(TAKE, str(label), int(src), -1) for label, src, at in objects if at == epoch}
+        occupants = belief.state.occupants
+        refusals: dict[tuple[str, int], list[tuple[int, bool]]] = {}
+        for label, src, at, cell, blocker in objects:
+            # (the blocker's cell, whether it is still in the way)
+            still = at == epoch if int(cell) < 0 else occupants.get(int(cell)) == blocker
+            refusals.setdefault((str(label), int(src)), []).append((int(cell), still))
+        for (label, src), blockers in refusals.items():
+            if all(still for _, still in blockers):  # lifted once any of them has moved
+                keys |= {(TAKE, label, src, cell) for cell, _ in blockers}
         return frozenset(keys)
 
     def _categorize_cost(self, o: PlanSearchParams) -> float:

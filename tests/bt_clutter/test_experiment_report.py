@@ -65,3 +65,22 @@ def test_a_file_written_before_run_records_still_reports(tmp_path, capsys):
     assert cli(["experiment", "report", str(tmp_path / "data"), "--markdown",
                 str(tmp_path / "page.md")]) == 0
     assert "not recorded" in (tmp_path / "page.md").read_text()
+
+
+def test_a_page_named_after_its_results_folder_keeps_the_results(tmp_path):
+    """``report out --markdown out.md``: the figures' folder would be ``out`` itself, so
+    they go to ``out-figures`` and the results file stays."""
+    sweep(tmp_path / "out")
+    (tmp_path / "out" / "notes.txt").write_text("mine")
+    page = write_page(tmp_path / "out", tmp_path / "out.md", generated_by="report")
+    assert (tmp_path / "out" / "results.jsonl").exists()
+    assert (tmp_path / "out" / "notes.txt").read_text() == "mine"
+    assert (tmp_path / "out-figures" / "plot.png").exists()
+    assert "![plot](out-figures/plot.png)" in page.read_text()
+    # a page rewritten keeps its folder's other files, replacing only its figures
+    docs = tmp_path / "docs"
+    write_page(tmp_path / "out", docs / "squares.md", generated_by="report")
+    (docs / "squares" / "keep.txt").write_text("mine")
+    (docs / "squares" / "stale.png").write_bytes(b"old")
+    write_page(tmp_path / "out", docs / "squares.md", generated_by="report")
+    assert (docs / "squares" / "keep.txt").exists() and not (docs / "squares" / "stale.png").exists()

@@ -264,6 +264,28 @@ def test_an_object_the_robot_cannot_take_is_not_moved_from_that_cell_again() -> 
     assert replace_refused(other, frozenset(keys)).allows("relocate", (0, 1))
 
 
+def test_a_refusal_naming_what_was_in_the_way_lasts_until_that_object_moves() -> None:
+    """A refusal ``about`` the object that names the cells in its way (``blocked_by``):
+    moving another object does not free it, in the look-ahead; moving a blocker does."""
+    from bt_clutter.beliefs.search_state import TAKE
+    from bt_clutter.planners.contextual import Action, apply
+    from bt_clutter.tasks.contextual import failed_move_keys
+
+    s = SearchState.empty(3, 3, target_category=CSTAR).observed(
+        free=[(0, 1), (2, 1)], objects={(0, 0): "a", (0, 2): "b", (1, 1): "c"})
+    record = {"slot": "remove", "target": [1, 1], "about": "object", "blocked_by": [[0, 2]]}
+    keys = failed_move_keys(s, record)
+    assert keys == [("remove", "c", 4, -1), (TAKE, "c", 4, 2)]
+    refused = replace_refused(s, frozenset(keys[1:]))
+    assert not refused.allows("relocate", (4, 1)) and not refused.allows("remove", (4,))
+    # moving "a", which was not in the way, changes nothing...
+    after_a = apply(refused, Action("relocate", (0, 1)))
+    assert not after_a.allows("relocate", (4, 7))
+    # ...moving "b", which was, frees "c"
+    after_b = apply(refused, Action("relocate", (2, 1)))
+    assert after_b.allows("relocate", (4, 7)) and after_b.allows("remove", (4,))
+
+
 def test_the_threshold_branch_fires_only_above_the_threshold() -> None:
     """Algorithm 2: reveal the likeliest cell when its P_Y *exceeds* the threshold."""
     from bt_clutter.planners.contextual import plan_branch
