@@ -196,6 +196,18 @@ class MoveSampling(PlaceSampling):
             owners.append(int(next(j for j in order if match[j])))
         return owners
 
+    def _sweeps_tray(self, rects: np.ndarray) -> np.ndarray:
+        """(m,) bool: which places' hand footprints ``rects`` (m, k, 4; empty ones unused)
+        come within ``tray_sweep_margin`` of the tray's footprint (in front of the shelf's
+        -Y side): while it holds anything, the hand would sweep it."""
+        t = self.params.tray.tray_layout
+        tray = np.array([[t.center_x - t.half_x, t.center_y - t.half_y,
+                          t.center_x + t.half_x, t.center_y + t.half_y]])
+        real = (rects[..., 2] > rects[..., 0]) & (rects[..., 3] > rects[..., 1])
+        near = rects_overlap(rects.reshape(-1, 4), tray,
+                             self.params.tray.tray_sweep_margin).reshape(real.shape)
+        return np.asarray((near & real).any(axis=1))
+
     def _crowds(self, lo: np.ndarray, hi: np.ndarray, own: int) -> np.ndarray:
         """(n,) bool: the boxes ``lo..hi`` come within ``object_clearance`` of another
         object's box (perception would merge the two)."""
@@ -348,6 +360,8 @@ class MoveSampling(PlaceSampling):
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
             places = kind in ("pick", REPLACE)
+            if places and len(cand) and len(self.tray_items) > int(kind == REPLACE):
+                cand = cand[~self._sweeps_tray(r[cand])]
             if places and len(cand) and p.placement.place_clearance > p.placement.clearance:
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.placement.keep_others_movable and len(cand):

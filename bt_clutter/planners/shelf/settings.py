@@ -204,6 +204,11 @@ class TraySettings:
     # so the pair's gain counts the space it covers again.
     tray_items: tuple[TrayItem, ...] = ()
     tray_layout: TrayLayout = TRAY
+    # While the tray holds anything, no place (pick, or a replace with another object left
+    # there) whose hand comes this close (m) to the tray's footprint: placing by the
+    # shelf's -Y front corner, the hand's 21 cm housing swept a tray object off (fetch
+    # experiment, n6-d2-s0).
+    tray_sweep_margin: float = 0.01
 
 
 @dataclass(frozen=True)
