@@ -596,3 +596,24 @@ def test_before_giving_up_a_box_put_on_seen_free_space_is_moved():
     plan, _ = plan_step("adaptive", belief, 2, params, np.random.default_rng(0))
     assert plan.gain > 0 and plan.stats.get("footprints_hidden") and plan.moves[0].object == 0
 
+
+
+def test_while_the_tray_holds_anything_no_place_sweeps_it():
+    """A place by the shelf's -Y front corner: the hand's 21 cm housing, in front of the
+    shelf, reaches over the tray (fetch experiment n6-d2-s0 swept a tray object off)."""
+    can = _box(0, [0.52, -0.12, SHELF.support_z], [0.57, -0.07, SHELF.support_z + 0.12])
+    belief = synthetic_belief([can], lambda c: c[:, 0] < 0.58)
+    params = SearchParams.of(k_t=300, k_v=200, tray_slots=0)
+    tray = params.tray.tray_layout
+    tray_rect = np.array([[tray.center_x - tray.half_x, tray.center_y - tray.half_y,
+                           tray.center_x + tray.half_x, tray.center_y + tray.half_y]])
+
+    def sweeping(problem: SearchProblem) -> int:
+        return sum(1 for d in problem.dest.of_object[0] if problem.dest.kind[d] == "pick"
+                   and rects_overlap(problem.dest.rects[d], tray_rect, 0.01).any())
+
+    empty = SearchProblem.build(belief, params, seed=0)
+    assert sweeping(empty) > 0  # places by the corner, while the tray is empty
+    held = SearchProblem.build(belief, params.updated(
+        tray_items=(TrayItem(1, (0.05, 0.05, 0.12)),)), seed=0)
+    assert sweeping(held) == 0 and len(held.dest.of_object[0]) > 0
