@@ -80,9 +80,8 @@ AHEAD_DESTINATIONS = 3
 # A pair leaving as many objects in the path wins only with this much less of their
 # footprints there (m^2): a third object is not moved for a sliver.
 AHEAD_AREA_MARGIN = 0.001
-# (objects left in the path, others walled in, area left, 0 for a remove (1 a place out of
-# the path by the landing margin, 2 one nearer), -distance across from the target (cm),
-# destination)
+# (objects left in the path, others walled in, area left, 0 for a remove, -distance across
+# from the target (cm), destination)
 # Pushes land up to this much (m) short of their plan: the hand starts beside the box as
 # perceived (wider than the object under depth noise), and the box turns as it is met
 # (2-5 cm short, 4 pushes of the fetch experiment). A push clears the path only with this to spare.
@@ -154,9 +153,8 @@ def _best_move(problem: SearchProblem, blockers: int,
     (stands in their grasp path or hides them, or, for one too wide to grasp, stands in
     its band of x, where it can only be pushed: they are the next to move), then the least
     of the moved one's footprint in it (an object pushed part of the way out is
-    progress), a remove first, then a place out of the path by ``landing_margin`` before
-    one nearer it, then the place farthest across from the target (out of the way of
-    what is cleared next); never a place whose hand footprints meet
+    progress), a remove first, then the place farthest across from the target (out of
+    the way of what is cleared next); never a place whose hand footprints meet
     ``avoid`` (:func:`sweeps`); None when none helps."""
     n = len(problem.objects)
     t = n - 1
@@ -202,12 +200,8 @@ def _best_move(problem: SearchProblem, blockers: int,
             walls += sum(1 for x0, x1 in lanes if lo[0] < x1 and hi[0] > x0)
             across = abs((float(problem.dest.lo[d][1]) + float(problem.dest.hi[d][1])) / 2.0
                          - target_y)
-            # A remove first, then a place out of the path by the landing margin (a box
-            # lands and is re-perceived a centimetre or so off: n5-d2-s4 placed one 4 mm
-            # clear of the path, seen 7 mm in it, and moved it again), then the others.
-            order = 0 if problem.dest.kind[d] == REMOVE else (
-                2 if not still and problem.blocks_next(d, t) else 1)
-            key = (left, walls, area, order, -round(across, 2), d)
+            key = (left, walls, area, 0 if problem.dest.kind[d] == REMOVE else 1,
+                   -round(across, 2), d)
             if best is None or key < best[0]:
                 best = (key, d)
     return best
