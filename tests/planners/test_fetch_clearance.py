@@ -6,7 +6,6 @@ slab test from its eye past the boxes."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
@@ -221,25 +220,3 @@ def test_a_clearing_move_the_robot_refused_is_not_planned_again(write_tree):
     assert second.object != first.object or second.kind != first.kind or (
         np.linalg.norm(centre[1] - centre[0]) > radius)
     py_trees.blackboard.Blackboard.clear()
-
-
-def test_no_clearing_move_puts_an_object_where_the_forearm_reaches_for_the_target():
-    """A deep target: reaching it, the forearm enters the shelf up to 19 cm to the +Y side
-    of the grasp (fetch n5-d2-s4: a bottle placed there was knocked over)."""
-    import bt_clutter.planners.shelf.clearance as clearance
-
-    deep = box(-1, 0.71, -0.115, 0.75, -0.075, 0.096, target=True)
-    front = box(0, 0.52, -0.125, 0.58, -0.065, 0.166)
-    start = belief([front], deep)
-    problem = clearance_problem(start, PARAMS, np.random.default_rng(0))
-    (zone,) = clearance.arm_zone(problem)
-    assert zone[3] == pytest.approx(-0.095 + 0.19) and zone[2] == pytest.approx(0.73 - 0.14)
-    in_zone = [d for d in problem.dest.of_object[0] if clearance.in_zone(problem, int(d), zone[None])]
-    assert in_zone  # the places the rule takes away
-    (move,) = plan_clearance(start, PARAMS, np.random.default_rng(0)).moves
-    assert move.kind == REMOVE or not rects_overlap(
-        box_rects(move.dest_lo, move.dest_hi), zone[None]).any()
-    # Without the tray either: a place, out of the zone.
-    (place,) = plan_clearance(start, PARAMS.updated(tray_slots=0), np.random.default_rng(0)).moves
-    assert place.kind == "pick"
-    assert not rects_overlap(box_rects(place.dest_lo, place.dest_hi), zone[None]).any()

@@ -67,7 +67,7 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf import TARGET
-from bt_clutter.geometry.shelf import grasp_x, rects_overlap, segments_hit_boxes
+from bt_clutter.geometry.shelf import rects_overlap, segments_hit_boxes
 from bt_clutter.planners.shelf.problem import SearchProblem
 from bt_clutter.planners.shelf.settings import NO_MOVES, REMOVE, WALL, SearchParams, ShelfPlan
 
@@ -91,17 +91,6 @@ PUSH = "push"  # a move's kind (moves.py's)
 # A target's perceived footprint this much narrower than its known side (m) is a part of it.
 PART_TOLERANCE = 0.012
 NOWHERE = np.zeros((0, 4))  # no footprint to avoid
-# The arm's forearm (Panda links 4-5) reaching a grasp at (x, y) enters the shelf at every
-# object height up to ARM_BEHIND (m, per hand) in front of it, beyond the hand's own footprints
-# (10.6 cm either side): up to 19 cm to the +Y side of a grasp at y <= -0.1, 15 cm at
-# y = 0, none beyond them at 0.1, 13 cm to the -Y side at 0.25 (the robot's IK, both
-# straight hands, grasps at x 0.60-0.75, a 2 cm probe 0.62-0.86 m high). Modelled as
-# y + ARM_LO[0] - ARM_LO[1] * y .. y + ARM_HI[0] - ARM_HI[1] * y, clipped to ARM_LO[2:]
-# and ARM_HI[2:]. Fetch n5-d2-s4: a clearing move put a bottle 13-18 cm to the +Y
-# side of a deep target; reaching the target, the forearm knocked it over.
-ARM_BEHIND = {"front": 0.14, "front_pitched": 0.11}  # the angled hands: not measured
-ARM_LO = (-0.06, 0.3, -0.135, -0.05)
-ARM_HI = (0.17, 0.5, 0.09, 0.19)
 Key = tuple[int, int, float, int, float, int]
 
 
@@ -132,21 +121,6 @@ def _overlap(rects: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
     return float((np.clip(dx, 0, None) * np.clip(dy, 0, None)).sum())
 
 
-def arm_zone(problem: SearchProblem) -> np.ndarray:
-    """(1, 4): the footprint the forearm sweeps inside the shelf reaching for the target
-    (the problem's last object) with its hand: no clearing move places an object there."""
-    t = len(problem.objects) - 1
-    target, hand = problem.objects[t], problem.hands[t]
-    if hand.approach not in ARM_BEHIND:
-        return NOWHERE
-    x = grasp_x(target, hand)
-    y = float(target.center[1])
-    lo = y + float(np.clip(ARM_LO[0] - ARM_LO[1] * y, ARM_LO[2], ARM_LO[3]))
-    hi = y + float(np.clip(ARM_HI[0] - ARM_HI[1] * y, ARM_HI[2], ARM_HI[3]))
-    front = problem.params.hand.layout.front_x
-    return np.array([[front, lo, max(front, x - ARM_BEHIND[hand.approach]), hi]])
-
-
 def _best_move(problem: SearchProblem, blockers: int,
                avoid: np.ndarray = NOWHERE) -> tuple[Key, int] | None:
     """The move of ``blockers`` (or of what hides or blocks them) that leaves the fewest
@@ -173,7 +147,6 @@ def _best_move(problem: SearchProblem, blockers: int,
         for i in _bits(wanted, t):
             nxt |= int(problem.hidden_by[i]) | int(problem.access_blockers[i])
         wanted = nxt & ~int(WALL) & ~seen & ~(1 << t)
-    arm = arm_zone(problem)
     best: tuple[Key, int] | None = None
     for i in _bits(wanted, t):
         if not movable[i]:
@@ -188,7 +161,7 @@ def _best_move(problem: SearchProblem, blockers: int,
         for d in problem.dest.of_object[i]:
             d = int(d)
             if (not problem.dest.first_ok[d] or problem.dest.hides_face[d, t]
-                    or sweeps(problem, d, avoid) or in_zone(problem, d, arm)):
+                    or sweeps(problem, d, avoid)):
                 continue
             lo, hi = _landing(problem, i, d)
             area = _overlap(path, lo, hi)
@@ -294,15 +267,6 @@ def _landing(problem: SearchProblem, i: int, d: int) -> tuple[np.ndarray, np.nda
     return lo + back, hi + back
 
 
-def in_zone(problem: SearchProblem, d: int, zone: np.ndarray) -> bool:
-    """Whether move ``d`` puts its object (a pick's or a push's destination) into
-    ``zone`` (a remove goes to the tray)."""
-    if problem.dest.kind[d] == REMOVE:
-        return False
-    lo, hi = problem.dest.lo[d], problem.dest.hi[d]
-    return bool(rects_overlap(np.array([[lo[0], lo[1], hi[0], hi[1]]]), zone).any())
-
-
 def sweeps(problem: SearchProblem, d: int, avoid: np.ndarray) -> bool:
     """Whether the hand placing move ``d``'s object (a pick's: its footprints, from in
     front of the shelf) meets the rectangles ``avoid``. A remove's own path goes to the
@@ -381,14 +345,13 @@ def _first_moves(problem: SearchProblem, blockers: int, avoid: np.ndarray) -> li
     t = len(problem.objects) - 1
     movable = problem.movable_now()
     target_y = float(problem.objects[t].center[1])
-    arm = arm_zone(problem)
     out: list[int] = []
     for j in range(t):
         if not movable[j] or blockers >> j & 1:
             continue
         ok = [int(d) for d in problem.dest.of_object[j] if problem.dest.first_ok[d]
               and not problem.dest.blocks_access[d, t] and not problem.dest.hides_face[d, t]
-              and not sweeps(problem, int(d), avoid) and not in_zone(problem, int(d), arm)]
+              and not sweeps(problem, int(d), avoid)]
         removes = [d for d in ok if problem.dest.kind[d] == REMOVE]
         others = sorted((d for d in ok if problem.dest.kind[d] != REMOVE),
                         key=lambda d: -abs(float(problem.dest.lo[d][1] + problem.dest.hi[d][1])
