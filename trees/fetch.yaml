@@ -10,8 +10,7 @@ doc: |
   target (fingers, housing, wrist), the one leaving the fewest there, walling in
   none of the others there, a remove first, then the place farthest across from
   the target; a push counted 3 cm short of its plan (pushes land short); while
-  the tray holds anything, no place by it (the search too); no place where the
-  forearm reaches into the shelf for the target; places that wall in an object out of
+  the tray holds anything, no place by it (the search too); places that wall in an object out of
   the path before a move that clears only part of it; an object in the path that
   cannot be moved now makes what hides or blocks it the next to clear; when no
   single move clears it, two moves ahead: a third object moved first to make

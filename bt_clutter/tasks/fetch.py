@@ -11,8 +11,7 @@
   ``target out of reach`` or ``no valid moves``. Run metric ``clearance_plans``. A
   clearing move the robot refused or failed (``failed_targets``) is not planned again;
   while the robot's record says the tray holds anything, no place whose hand
-  comes within ``tray_margin`` of the tray's footprint is planned; no place where the
-  forearm reaches into the shelf for the target (``clearance.arm_zone``).
+  comes within ``tray_margin`` of the tray's footprint is planned.
 * ``target_fetched`` — after the remove of the target and an observation: SUCCESS
   when the robot's own senses say it holds / placed it: the remove's outcome has
   the gripper closed on an object of the target's width (``grasp_width`` between

@@ -21,8 +21,7 @@ every other move. An object in the way that cannot be moved now (itself hidden
 or blocked) makes what hides or blocks it the next thing to clear, one level at
 a time. The target itself is never moved by this plan. While the tray holds
 something, no place whose hand sweeps ``avoid`` (the tray's footprint, by
-the shelf's -Y front corner) is taken; and none where the forearm reaches into the
-shelf for the target (:func:`arm_zone`).
+the shelf's -Y front corner) is taken.
 
 When the best move leaves objects in the path, places that wall in an object
 out of the target's path come next (the search's rule keeps every object
