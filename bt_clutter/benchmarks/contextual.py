@@ -257,6 +257,9 @@ def add_arguments(ap: argparse.ArgumentParser) -> None:
     ap.add_argument("--same-decisions-grid", default="4x5", metavar="ROWSxCOLS",
                     help="--same-decisions on the thesis' 4x5 worlds (default) or on the "
                     "scaling study's 5x6, 6x7 or 6x8 worlds")
+    ap.add_argument("--same-decisions-kernel", choices=("linear", "log"), default="linear",
+                    help="--same-decisions: the new path's batched LBP in the linear domain "
+                    "(the default solver) or in the log domain (exact: the old path's arithmetic)")
     ap.add_argument("--experiment", action="store_true",
                     help="also time the 210 x 4 thesis study (minutes)")
     ap.add_argument("--searches", type=int, default=210, help="searches per planner (--experiment)")
@@ -280,7 +283,8 @@ def main(args: argparse.Namespace) -> int:
     if args.same_decisions:
         from bt_clutter.benchmarks.contextual_paths import bench_same_decisions
 
-        bench_same_decisions(args.same_decisions, grid=args.same_decisions_grid)
+        bench_same_decisions(args.same_decisions, grid=args.same_decisions_grid,
+                             kernel=args.same_decisions_kernel)
     if args.accuracy:
         from bt_clutter.benchmarks import contextual_accuracy
 

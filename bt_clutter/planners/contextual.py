@@ -149,7 +149,8 @@ class Decision:
     horizon: int
     branch: str  # first | threshold | gain | fallback | random | none
     exhausted: bool = False  # no plan with positive gain at any horizon up to max
-    alternatives: tuple[Action, ...] = ()  # best candidates by gain, chosen one first
+    alternatives: tuple[Action, ...] = ()  # best candidates by gain (of those weighed to
+    # the end: the gain branch prunes moves that cannot win), chosen one first
     seconds: float = 0.0
     solves: int = 0  # LBP solves this decision ran
     fallbacks: int = 0  # of those, solves whose LBP did not converge (damped retry or Gibbs)
@@ -344,7 +345,7 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
                 max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
                 max_categorized: int = 0, categorize_cost: float = 0.0,
                 refused: frozenset[MoveKey] = frozenset(),
-                pomcp: dict[str, Any] | None = None) -> Decision:
+                pomcp: dict[str, Any] | None = None, prune: bool = True) -> Decision:
     """One branch of Algorithm 2's decision (the tree's ``plan_search`` node).
 
     ``first``: contextual planners' forced first categorization (before anything
@@ -356,6 +357,8 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     categorized (default: the planner's own limit, :func:`categorize_limit`);
     ``categorize_cost`` is subtracted from categorize gains in the gain branch;
     ``refused`` moves (:meth:`SearchState.move_key`) are never proposed.
+    ``prune``: the gain branch stops weighing moves that cannot win (the same decision
+    and gain, fewer solves; :mod:`~bt_clutter.planners.contextual_gains`).
     ``pomcp``: the POMCP peer's settings (:class:`~bt_clutter.planners.pomcp.PomcpSettings`;
     it plans in the gain branch only). A decision without actions means the branch does not apply or found nothing."""
     if planner not in PLANNERS:
@@ -427,11 +430,15 @@ def plan_branch(belief: ContextualBelief, planner: str, branch: str, *, horizon:
     if limit and categorized >= limit:
         uncategorized = []
     plans = plans_at_horizon(state, horizon, p_y)
-    gains.prefetch(uncategorized, [order for _, order in plans])
+    # the gain branch stops weighing a move once it cannot win (contextual_gains: pruning);
+    # the fallback ranks every move
+    gains.prefetch(uncategorized, [order for _, order in plans],
+                   prune=categorize_cost if prune and branch == "gain" else None)
     cands = _categorize_candidates(gains, uncategorized, categorize_cost)
     for moves, order in plans:
-        g = gains.reveal_gain(order)
-        cands.append((_with_gain(moves, g), g))
+        if gains.pruned(order) is None:
+            g = gains.reveal_gain(order)
+            cands.append((_with_gain(moves, g), g))
     if branch == "fallback":
         return _fallback(state, belief.p_y, done, cands)
     positive = [c for c in cands if c[1] > MIN_GAIN]
@@ -480,7 +487,8 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
            rng: np.random.Generator | None = None, threshold: float = DEFAULT_THRESHOLD,
            max_horizon: int = DEFAULT_MAX_HORIZON, target_outcome: bool = False,
            use_threshold: bool = True, max_categorized: int = 0,
-           categorize_cost: float = 0.0, refused: frozenset[MoveKey] = frozenset()) -> Decision:
+           categorize_cost: float = 0.0, refused: frozenset[MoveKey] = frozenset(),
+           prune: bool = True) -> Decision:
     """One planning step of ``planner`` at ``horizon``: the branches in the tree's order.
 
     A decision with no actions and ``exhausted`` False means "no positive gain
@@ -489,7 +497,8 @@ def decide(belief: ContextualBelief, planner: str, *, horizon: int = 1,
     kw: dict[str, Any] = {"horizon": horizon, "rng": rng, "threshold": threshold,
                           "max_horizon": max_horizon, "target_outcome": target_outcome,
                           "max_categorized": max_categorized,
-                          "categorize_cost": categorize_cost, "refused": refused}
+                          "categorize_cost": categorize_cost, "refused": refused,
+                          "prune": prune}
     seconds, solves, fallbacks = 0.0, 0, 0
     d: Decision | None = None
     branches = ["first", "threshold", "gain"] if use_threshold else ["first", "gain"]
