@@ -8,11 +8,12 @@ Prints figures (it is not a timed test):
    algorithm measured in the same run;
 2. one contextual-SC decision (target <= 0.5 s): the decision after the first
    categorization, on sampled worlds;
-3. with ``--growth N``: first decisions on 4x5, 5x6 and 6x8 grids (target <= 0.5 s
-   on each), with the LBP solves per decision and the time per solve, against the
-   old path (every solve alone, no sharing) in the same run;
-   ``--same-decisions N``: whole searches both ways
-   (:mod:`bt_clutter.benchmarks.contextual_paths`);
+3. with ``--growth N``: on 4x5, 5x6 and 6x8 grids (target <= 0.5 s on each), the
+   first decision and the one after the first categorization (which weighs moves),
+   wall and CPU time, LBP solves per decision and time per solve, against the old
+   path (every solve alone in the log domain, no sharing, every move weighed) in
+   the same run; ``--same-decisions N [--same-decisions-grid 6x8]``: every decision
+   of whole searches, both ways (:mod:`bt_clutter.benchmarks.contextual_paths`);
 4. with ``--experiment``: the 210-search x 4-planner thesis study with
    ``--workers`` processes (target <= 10 min with 2);
 5. with ``--accuracy``: the accuracy table of ``docs/contextual-accuracy.md``
@@ -33,6 +34,7 @@ import statistics
 import time
 from collections.abc import Callable
 from functools import partial
+from typing import Any
 
 import numpy as np
 
@@ -131,6 +133,17 @@ def bench_lbp(repeats: int) -> None:
           f"(target <= 10 ms: {'OK' if per <= 10 else 'OVER'}); one at a time "
           f"{1000 * statistics.median(solo):.1f} ms ({statistics.median(solo) / statistics.median(batched):.2f}x); "
           f"same marginals to {err:.1e}")
+    from bt_clutter.cooccurrence.lbp_linear import loopy_bp_linear_batch
+
+    linear = _time(partial(loopy_bp_linear_batch, mrf, masks, settings), reps)
+    gaps = [float(np.abs(a.marginals - loopy_bp(mrf, m, settings).marginals).max())
+            for a, m in zip(loopy_bp_linear_batch(mrf, masks, settings), masks, strict=True)]
+    per = 1000 * statistics.median(linear) / len(masks)
+    print(f"  the same, batched in the linear domain (the solver's kernel): median "
+          f"{1000 * statistics.median(linear):.1f} ms, {per:.2f} ms per solve (target <= 10 ms: "
+          f"{'OK' if per <= 10 else 'OVER'}), {statistics.median(batched) / statistics.median(linear):.2f}x "
+          f"the log-domain batch; marginals within {statistics.median(gaps):.1e} (median), "
+          f"{max(gaps):.1e} (max) of the solo log-domain solves")
 
 
 def bench_decision(worlds: int) -> None:
@@ -164,65 +177,77 @@ def bench_decision(worlds: int) -> None:
 GROWTH_GRIDS = ((4, 5), (5, 6), (6, 8))
 
 
-def bench_growth(worlds: int) -> None:
-    """How a contextual-SC decision's cost grows with the grid: decision time, LBP solves
-    per decision and time per solve, on first views of sampled worlds (objects as dense
-    as the prior makes them; target at depth 2). Each decision is made twice on fresh
-    solvers, with the decision's solves batched (the default) and one at a time (the
-    old path), in alternating order; the two must choose the same action."""
+def _decide_both_ways(state: object, model: object, mrf: PairwiseMRF, new_first: bool
+                      ) -> dict[bool, tuple[Any, float, float, int]]:
+    """One contextual-SC decision on fresh solvers, the new way (linear-domain batched,
+    shared solves, pruned moves) and the old (one log-domain solve at a time, every move
+    weighed), in the given order: ``{new: (decision, wall s, CPU s, LBP iterations)}``."""
     from bt_clutter.beliefs.contextual import ContextualBelief
     from bt_clutter.cooccurrence.solver import Solver
-    from bt_clutter.perception.contextual import contextual_perception
     from bt_clutter.planners.contextual import decide
+
+    out = {}
+    for new in ((True, False) if new_first else (False, True)):
+        solver = Solver(mrf, batch=new, symmetry=new)
+        b = ContextualBelief.create(state, model, solver=solver)  # type: ignore[arg-type]
+        before = solver.stats.iterations
+        t0, c0 = time.perf_counter(), time.process_time()
+        d = decide(b, "contextual-sc", prune=new)
+        out[new] = (d, time.perf_counter() - t0, time.process_time() - c0,
+                    solver.stats.iterations - before)
+        assert d.action is not None
+    return out
+
+
+def bench_growth(worlds: int) -> None:
+    """How a contextual-SC decision's cost grows with the grid, on sampled worlds (objects
+    as dense as the prior makes them; target at depth 2): the first decision (which
+    object to categorize) and the one after that categorization (which weighs every
+    move against the others). Each is made the new way and the old way in the same run,
+    in alternating order; decision time (wall and CPU), LBP solves per decision and time
+    per solve, and how often the two chose the same action."""
+    from bt_clutter.perception.contextual import contextual_perception
     from bt_clutter.sim.contextual_grid import ContextualGridWorld, sample_spec
 
     model = default_context()
     for rows, cols in GROWTH_GRIDS:
         mrf = grid_mrf(model, rows, cols)
-        times: dict[bool, list[float]] = {True: [], False: []}
-        cpu: list[float] = []
-        solves: list[int] = []
-        old_solves: list[int] = []
-        iterations: list[int] = []
-        gap = 0.0
+        runs: dict[tuple[str, bool], list[tuple[Any, float, float, int]]] = {}
+        same = {"first": 0, "after": 0}
         for k in range(worlds):
             spec = sample_spec(model, rows, cols, objects=(1, rows * cols), depth=2, seed=100 + k)
             state = contextual_perception(ContextualGridWorld(spec, model).observe(),
                                           None).contextual.state
-            chosen = {}
-            for batch in ((True, False) if k % 2 == 0 else (False, True)):
-                solver = Solver(mrf, batch=batch, symmetry=batch)
-                b = ContextualBelief.create(state, model, solver=solver)
-                before = solver.stats.iterations
-                t0, c0 = time.perf_counter(), time.process_time()
-                d = decide(b, "contextual-sc")
-                times[batch].append(time.perf_counter() - t0)
-                if batch:
-                    cpu.append(time.process_time() - c0)
-                assert d.action is not None
-                chosen[batch] = (d.action.kind, d.action.cells, d.gain)
-                if batch:
-                    solves.append(d.solves)
-                    iterations.append(solver.stats.iterations - before)
-                else:
-                    old_solves.append(d.solves)
-            gap = max(gap, abs(chosen[True][2] - chosen[False][2]))
-            if chosen[True][:2] != chosen[False][:2]:
-                raise AssertionError(f"{rows}x{cols} world {k}: batched and solo decisions differ: "
-                                     f"{chosen[True]} vs {chosen[False]}")
-        new, old = statistics.median(times[True]), statistics.median(times[False])
-        per_solve = 1000 * sum(times[True]) / max(1, sum(solves))
-        print(_stats(f"contextual-SC first decision, {rows}x{cols} ({rows * cols} cells)",
-                     times[True], 0.5)
-              + f"; {statistics.fmean(solves):.0f} LBP solves per decision "
-              f"({statistics.fmean(iterations) / max(1, statistics.fmean(solves)):.0f} "
-              f"iterations each), {per_solve:.1f} ms per solve")
-        print(f"  CPU time of this process per decision: median {1000 * statistics.median(cpu):.0f} ms,"
-              f" max {1000 * max(cpu):.0f} ms (wall time above includes waiting for a core)")
-        print(f"  solves one at a time, unshared (the old path): {statistics.fmean(old_solves):.0f} "
-              f"LBP solves per decision, median {1000 * old:.0f} ms -> the new path is "
-              f"{old / new:.2f}x faster; the same action in all {worlds} worlds, gains "
-              f"apart by at most {gap:.1e}")
+            first = _decide_both_ways(state, model, mrf, k % 2 == 0)
+            cell = first[True][0].action.cells[0]
+            after = state.with_category(state.occupants[cell],
+                                        model.state_of(spec.objects[state.cell(cell)].category))
+            second = _decide_both_ways(after, model, mrf, k % 2 == 1)
+            for name, got in (("first", first), ("after", second)):
+                for new in (True, False):
+                    runs.setdefault((name, new), []).append(got[new])
+                same[name] += (got[True][0].action.kind, got[True][0].action.cells) == \
+                    (got[False][0].action.kind, got[False][0].action.cells)
+        for name, title in (("first", "first decision"),
+                            ("after", "decision after the first categorization (weighs moves)")):
+            new, old = runs[(name, True)], runs[(name, False)]
+            wall = [r[1] for r in new]
+            cpu = [r[2] for r in new]
+            solves = [r[0].solves for r in new]
+            per_solve = 1000 * sum(cpu) / max(1, sum(solves))
+            print(_stats(f"contextual-SC {title}, {rows}x{cols} ({rows * cols} cells)", wall, 0.5)
+                  + f"; {statistics.fmean(solves):.0f} LBP solves per decision "
+                  f"({sum(r[3] for r in new) / max(1, sum(solves)):.0f} iterations each), "
+                  f"{per_solve:.1f} ms CPU per solve")
+            old_cpu = [r[2] for r in old]
+            print(f"  CPU time of this process per decision: median "
+                  f"{1000 * statistics.median(cpu):.0f} ms, max {1000 * max(cpu):.0f} ms (wall "
+                  f"time above includes waiting for a core); the old path: "
+                  f"{statistics.fmean(r[0].solves for r in old):.0f} solves, CPU median "
+                  f"{1000 * statistics.median(old_cpu):.0f} ms, max {1000 * max(old_cpu):.0f} ms, "
+                  f"wall median {1000 * statistics.median(r[1] for r in old):.0f} ms -> "
+                  f"{statistics.median(old_cpu) / statistics.median(cpu):.2f}x the new path's "
+                  f"CPU median; the same action in {same[name]} of {worlds} worlds")
 
 
 def bench_experiment(workers: int, searches: int) -> None:
