@@ -13,6 +13,7 @@ def test_sign_test() -> None:
     assert contextual_paths._sign_test(0, 6) == pytest.approx(2 / 64)
 
 
+@pytest.mark.slow
 def test_one_search_both_ways_is_the_same_and_every_decision_is_timed(capsys) -> None:
     """The exact variant (batched solves in the log domain, pruned moves) against the old
     path on the thesis study's first world."""

@@ -4,7 +4,8 @@ A decision's conditioned solves run as one computation with a batch axis
 (:func:`loopy_bp_batch`, :meth:`Solver.solve_many`). These tests hold each
 member to its solo run: marginals and messages to 1e-12, the same iteration
 count and convergence verdict, and the same fallback (damped retry, Gibbs) with
-the same counts when a member does not converge."""
+the same counts when a member does not converge. The solver runs this kernel with
+``linear=False``; its default, the linear-domain kernel, is in ``test_lbp_linear.py``."""
 
 from __future__ import annotations
 
@@ -92,7 +93,7 @@ def test_solve_many_matches_solve_with_fallbacks_and_counts() -> None:
                  NOTHING_CONVERGES, DAMPING_HELPS]  # a repeat: solved once
     fallback = FallbackSettings(sweeps=50, burn_in=10, chains=4)
     solo = Solver(mrf, fallback=fallback, batch=False, symmetry=False)
-    batched = Solver(mrf, fallback=fallback, symmetry=False)
+    batched = Solver(mrf, fallback=fallback, symmetry=False, linear=False)
     one = [solo.solve(e) for e in evidences]
     many = batched.solve_many(evidences)
     for a, b in zip(one, many, strict=True):
@@ -110,7 +111,7 @@ def test_solve_many_without_batching_and_exact() -> None:
     mrf = grid_mrf(THESIS, 2, 3)
     evidences = random_evidence(np.random.default_rng(5), 6, 6, 5)
     plain = Solver(mrf, batch=False, symmetry=False).solve_many(evidences)
-    batched = Solver(mrf).solve_many(evidences)
+    batched = Solver(mrf, linear=False).solve_many(evidences)
     exact = Solver(mrf, method="exact").solve_many(evidences)
     for a, b, c in zip(plain, batched, exact, strict=True):
         assert np.abs(a.marginals - b.marginals).max() < 1e-12
