@@ -31,6 +31,7 @@ ACTS = ("found", "moves", "decisions", "categorized_objects")
 FALLBACKS = ("lbp_nonconverged", "lbp_retried", "lbp_gibbs")
 KEYS = ACTS + FALLBACKS
 PLANNERS = ("contextual-sc", "contextual-mc", "contextual-sc-per-action")
+Timed = tuple[float, float, str, int, int]  # wall s, CPU s, branch, solves, non-converged
 
 
 @contextlib.contextmanager
@@ -77,22 +78,25 @@ def log_kernel() -> Iterator[None]:
 
 
 @contextlib.contextmanager
-def timed_decisions(out: list[tuple[float, float, str]]) -> Iterator[None]:
-    """Append ``(wall s, CPU s, branch)`` of every decision the search tree makes: the
-    ``plan_search`` branches and horizons tried from one chosen action to the next."""
+def timed_decisions(out: list[Timed]) -> Iterator[None]:
+    """Append ``(wall s, CPU s, branch, LBP solves, non-converged solves)`` of every
+    decision the search tree makes: the ``plan_search`` branches and horizons tried from
+    one chosen action to the next."""
     import bt_clutter.tasks.contextual as task
 
     inner = task.plan_branch
-    pending = [0.0, 0.0]
+    pending = [0.0, 0.0, 0, 0]
 
     def plan_branch(*args: Any, **kwargs: Any) -> Any:
         t0, c0 = time.perf_counter(), time.process_time()
         d = inner(*args, **kwargs)
         pending[0] += time.perf_counter() - t0
         pending[1] += time.process_time() - c0
+        pending[2] += d.solves
+        pending[3] += d.fallbacks
         if d.action is not None:
-            out.append((pending[0], pending[1], d.branch))
-            pending[:] = [0.0, 0.0]
+            out.append((pending[0], pending[1], d.branch, int(pending[2]), int(pending[3])))
+            pending[:] = [0.0, 0.0, 0, 0]
         return d
 
     task.plan_branch = plan_branch  # type: ignore[assignment]
@@ -137,7 +141,7 @@ def bench_same_decisions(searches: int, seed: int = 0, grid: str = "4x5",
         jobs = [j for j in scaling_searches(searches, seed)
                 if (j.rows, j.cols) == shape and j.planner in planners]
     rows: list[tuple[str, dict[str, Any], dict[str, Any]]] = []
-    timing: dict[tuple[str, bool], list[tuple[float, float, str]]] = {}
+    timing: dict[tuple[str, bool], list[Timed]] = {}
     for k, job in enumerate(jobs):
         for new_path in ((True, False) if k % 2 == 0 else (False, True)):  # alternate order
             times = timing.setdefault((job.planner, new_path), [])
@@ -179,6 +183,10 @@ def bench_same_decisions(searches: int, seed: int = 0, grid: str = "4x5",
                   f"wall {_ms([x[0] for x in d])} ms, CPU {_ms([x[1] for x in d])} ms; the "
                   f"{len(moves)} that weigh moves (gain branch): wall {_ms([x[0] for x in moves])}"
                   f" ms, CPU {_ms([x[1] for x in moves])} ms")
+            if d:
+                top = max(d, key=lambda x: x[1])
+                print(f"      slowest (CPU): {1000 * top[1]:.0f} ms, {top[2]} branch, {top[3]} "
+                      f"solves, {top[4]} not converged by LBP (damped retry or Gibbs)")
         new_cpu = sorted(x[1] for x in timing[(planner, True)])
         old_cpu = sorted(x[1] for x in timing[(planner, False)])
         if new_cpu and old_cpu:
