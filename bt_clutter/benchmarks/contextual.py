@@ -53,13 +53,19 @@ def _stats(name: str, seconds: list[float], target: float | None = None) -> str:
     return text
 
 
-def _time(fn: Callable[[], object], n: int) -> list[float]:
+def _time(fn: Callable[[], object], n: int,
+          clock: Callable[[], float] = time.perf_counter) -> list[float]:
     out = []
     for _ in range(n):
-        t0 = time.perf_counter()
+        t0 = clock()
         fn()
-        out.append(time.perf_counter() - t0)
+        out.append(clock() - t0)
     return out
+
+
+def _cpu(fn: Callable[[], object], n: int) -> str:
+    """Median CPU time of this process per call (a loaded machine inflates wall time)."""
+    return f"CPU median {1000 * statistics.median(_time(fn, n, time.process_time)):.2f} ms"
 
 
 def loop_bp(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings) -> np.ndarray:
@@ -111,7 +117,8 @@ def bench_lbp(repeats: int) -> None:
                 f"marginals differ by up to {err:.2f}: the evidence is left-right symmetric and "
                 "rounding breaks the symmetry towards a different (mirror) fixed point")
         print(_stats(f"LBP solve, 4x5, 6 states, 190 factors, {name} ({r.iterations} iterations,"
-                     f" damping {settings.damping}, tol {settings.tol:g})", vec, 0.010))
+                     f" damping {settings.damping}, tol {settings.tol:g})", vec, 0.010)
+              + f"; {_cpu(partial(loopy_bp, mrf, allowed, settings), repeats)}")
         print(f"  per-message loop of the same algorithm: median "
               f"{1000 * statistics.median(slow):.1f} ms -> vectorised is "
               f"{statistics.median(slow) / statistics.median(vec):.0f}x faster ({same}); "
@@ -139,8 +146,11 @@ def bench_lbp(repeats: int) -> None:
     gaps = [float(np.abs(a.marginals - loopy_bp(mrf, m, settings).marginals).max())
             for a, m in zip(loopy_bp_linear_batch(mrf, masks, settings), masks, strict=True)]
     per = 1000 * statistics.median(linear) / len(masks)
+    cpu = statistics.median(_time(partial(loopy_bp_linear_batch, mrf, masks, settings), reps,
+                                  time.process_time))
     print(f"  the same, batched in the linear domain (the solver's kernel): median "
-          f"{1000 * statistics.median(linear):.1f} ms, {per:.2f} ms per solve (target <= 10 ms: "
+          f"{1000 * statistics.median(linear):.1f} ms ({1000 * cpu / len(masks):.2f} ms CPU per "
+          f"solve), {per:.2f} ms per solve (target <= 10 ms: "
           f"{'OK' if per <= 10 else 'OVER'}), {statistics.median(batched) / statistics.median(linear):.2f}x "
           f"the log-domain batch; marginals within {statistics.median(gaps):.1e} (median), "
           f"{max(gaps):.1e} (max) of the solo log-domain solves")
