@@ -164,23 +164,28 @@ def bench_decision(worlds: int) -> None:
 
     model = default_context()
     first, second, solves = [], [], []
+    cpu: tuple[list[float], list[float]] = ([], [])
     for k in range(worlds):
         job = Search(k, "contextual-sc", objects=14 + k % 3, depth=1 + k % 3)
         spec = world_spec("default", 4, 5, job.objects, job.depth, job.world_seed)
         world = ContextualGridWorld(spec, model)
         b = contextual_perception(world.observe(), None).contextual
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         d = decide(b, "contextual-sc")
         first.append(time.perf_counter() - t0)
+        cpu[0].append(time.process_time() - c0)
         assert d.action is not None and d.action.kind == "categorize"
         cell = d.action.cells[0]
         b2 = b.with_categories({b.state.occupants[cell]: spec.objects[b.state.cell(cell)].category})
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         d2 = decide(b2, "contextual-sc")
         second.append(time.perf_counter() - t0)
+        cpu[1].append(time.process_time() - c0)
         solves.append(d2.solves)
-    print(_stats("contextual-SC first decision (categorize which object)", first, 0.5))
-    print(_stats("contextual-SC decision after the first categorization", second, 0.5))
+    for name, wall, c in (("first decision (categorize which object)", first, cpu[0]),
+                          ("decision after the first categorization", second, cpu[1])):
+        print(_stats(f"contextual-SC {name}", wall, 0.5)
+              + f"; CPU median {1000 * statistics.median(c):.0f} ms, max {1000 * max(c):.0f} ms")
     print(f"  LBP solves per decision: mean {statistics.fmean(solves):.0f}, max {max(solves)}")
 
 
