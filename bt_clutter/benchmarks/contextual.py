@@ -245,22 +245,22 @@ def bench_growth(worlds: int) -> None:
                     (got[False][0].action.kind, got[False][0].action.cells)
         for name, title in (("first", "first decision"),
                             ("after", "decision after the first categorization (weighs moves)")):
-            new, old = runs[(name, True)], runs[(name, False)]
-            wall = [r[1] for r in new]
-            cpu = [r[2] for r in new]
-            solves = [r[0].solves for r in new]
+            fresh, stale = runs[(name, True)], runs[(name, False)]
+            wall = [r[1] for r in fresh]
+            cpu = [r[2] for r in fresh]
+            solves = [r[0].solves for r in fresh]
             per_solve = 1000 * sum(cpu) / max(1, sum(solves))
             print(_stats(f"contextual-SC {title}, {rows}x{cols} ({rows * cols} cells)", wall, 0.5)
                   + f"; {statistics.fmean(solves):.0f} LBP solves per decision "
-                  f"({sum(r[3] for r in new) / max(1, sum(solves)):.0f} iterations each), "
+                  f"({sum(r[3] for r in fresh) / max(1, sum(solves)):.0f} iterations each), "
                   f"{per_solve:.1f} ms CPU per solve")
-            old_cpu = [r[2] for r in old]
+            old_cpu = [r[2] for r in stale]
             print(f"  CPU time of this process per decision: median "
                   f"{1000 * statistics.median(cpu):.0f} ms, max {1000 * max(cpu):.0f} ms (wall "
                   f"time above includes waiting for a core); the old path: "
-                  f"{statistics.fmean(r[0].solves for r in old):.0f} solves, CPU median "
+                  f"{statistics.fmean(r[0].solves for r in stale):.0f} solves, CPU median "
                   f"{1000 * statistics.median(old_cpu):.0f} ms, max {1000 * max(old_cpu):.0f} ms, "
-                  f"wall median {1000 * statistics.median(r[1] for r in old):.0f} ms -> "
+                  f"wall median {1000 * statistics.median(r[1] for r in stale):.0f} ms -> "
                   f"{statistics.median(old_cpu) / statistics.median(cpu):.2f}x the new path's "
                   f"CPU median; the same action in {same[name]} of {worlds} worlds")
 

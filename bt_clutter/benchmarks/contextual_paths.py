@@ -50,12 +50,12 @@ def old_path() -> Iterator[None]:
         init(self)
 
     Solver.__post_init__ = post_init  # type: ignore[method-assign]
-    task.plan_branch = functools.partial(plan, prune=False)  # type: ignore[assignment]
+    task.plan_branch = functools.partial(plan, prune=False)
     try:
         yield
     finally:
         Solver.__post_init__ = init  # type: ignore[method-assign]
-        task.plan_branch = plan  # type: ignore[assignment]
+        task.plan_branch = plan
 
 
 @contextlib.contextmanager
@@ -99,11 +99,11 @@ def timed_decisions(out: list[Timed]) -> Iterator[None]:
             pending[:] = [0.0, 0.0, 0, 0]
         return d
 
-    task.plan_branch = plan_branch  # type: ignore[assignment]
+    task.plan_branch = plan_branch
     try:
         yield
     finally:
-        task.plan_branch = inner  # type: ignore[assignment]
+        task.plan_branch = inner
 
 
 def _sign_test(a: int, b: int) -> float:
