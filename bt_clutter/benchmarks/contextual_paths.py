@@ -157,7 +157,7 @@ def bench_same_decisions(searches: int, seed: int = 0, grid: str = "4x5",
     falls = [all(n[k] == o[k] for k in FALLBACKS) for _, n, o in rows]
     print(f"whole searches, new solver ({kernel} kernel) vs the old path ({grid}, {searches} "
           f"per planner, seed {seed}): {sum(acts)}/{len(rows)} identical in {', '.join(ACTS)}; "
-          f"{sum(falls)}/{len(rows)} also in {', '.join(FALLBACKS)}")
+          f"{sum(falls)}/{len(rows)} in {', '.join(FALLBACKS)}")
     for planner in PLANNERS:
         mine = [(n, o) for p, n, o in rows if p == planner]
         if not mine:

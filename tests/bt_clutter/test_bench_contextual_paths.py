@@ -19,7 +19,7 @@ def test_one_search_both_ways_is_the_same_and_every_decision_is_timed(capsys) ->
     path on the thesis study's first world."""
     contextual_paths.bench_same_decisions(1, kernel="log", planners=("contextual-sc",))
     out = capsys.readouterr().out
-    assert "1/1 identical in found, moves, decisions, categorized_objects; 1/1 also" in out
+    assert "1/1 identical in found, moves, decisions, categorized_objects; 1/1 in lbp_" in out
     assert "new path, " in out and "old path, " in out and "old / new CPU time" in out
     # the tree's plan_branch is restored
     import bt_clutter.tasks.contextual as task
