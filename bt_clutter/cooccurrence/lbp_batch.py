@@ -13,7 +13,11 @@ arrays stay in cache on big grids).
 The arithmetic per member is :func:`loopy_bp`'s, operation for operation, on
 arrays with one more axis, so every member's marginals and messages equal its
 solo run's (to 1e-12 in ``tests/cooccurrence/test_lbp_batch.py``; bit for bit
-in practice), with the same iteration count and convergence verdict.
+in practice), with the same iteration count and convergence verdict. The
+solver's default batch is the linear-domain kernel
+(:mod:`~bt_clutter.cooccurrence.lbp_linear`, about 3x faster on 6x8, the same
+fixed points but not the same rounding); this one is its exact variant,
+``Solver(linear=False)``.
 
 Tried and dropped: storing only states 1..S-1 (a log-message of state 0 is 0)
 and one logarithm of ``P_b / P_0`` instead of two. They save a sixth of the

@@ -32,6 +32,11 @@ searches against the old path (``bt-clutter bench contextual --same-decisions``;
 ``docs/benchmarks.md``). The solo solver and the fallbacks (damped retries,
 Gibbs) stay log-domain.
 
+Tried and dropped (CPU time on a 6x8 search's 248 solves): float32 throughout
+(1.6x slower than float64 here, not examined further), buffers allocated
+once per batch instead of numpy's temporaries (no faster), windows of 1, 2 and 8 members (4 was fastest, as in the log
+kernel).
+
 Products of ``m - 1`` messages stay in floating-point range while the bound of
 a message entry (the largest ratio ``psi(a, b) / psi(a, 0)``) raised to ``m - 1``
 does (:func:`fits`: up to about 300 cells with the thesis' 4/1/0.25 potentials,
