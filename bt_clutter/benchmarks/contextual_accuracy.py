@@ -115,7 +115,9 @@ def measure(worlds: int = 20, big_worlds: int = 6, chains: int = 64, sweeps: int
                 allowed = s.evidence().allowed(mrf.n_vars, mrf.n_states)
                 ref, spread = reference(mrf, allowed, how, chains, sweeps)
                 raw = loopy_bp(mrf, allowed)
-                solver = Solver(mrf)
+                # the log-domain chain the table describes (its fallbacks follow the raw run);
+                # the default batch kernel (lbp_linear) reaches the same fixed points
+                solver = Solver(mrf, linear=False)
                 solved = solver.solve(s.evidence())
                 c.n += 1
                 c.nonconverged += int(not raw.converged)
