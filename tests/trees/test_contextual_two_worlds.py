@@ -131,10 +131,13 @@ def test_a_refused_move_is_not_planned_again_on_the_three_row_shelf() -> None:
     """Issue 24: with three rows and the target at depth 2, seed 8 planned the same
     relocation 299 times, each refused for a collision, until "no progress after 300
     iterations". Every failure now enters the refusal memory once, and the search finds
-    the target with other moves (on the experiments' camera)."""
+    the target with other moves (on the experiments' camera). Placements now keep grasp
+    paths free, so seed 8 is refused nothing; this scene of the 4 x 3 experiment (8
+    objects) starts with an object whose grasp its diagonal neighbours block."""
     seen: dict = {}
-    s = run_tree(TREE, world_type="shelf", seed=8,
-                 world_params={"rows": 3, "target_depth": 2, "depth_noise": "kinect"},
+    s = run_tree(TREE, world_type="shelf", seed=20305916,
+                 world_params={"rows": 3, "objects": 8, "target_depth": 2,
+                               "depth_noise": "kinect"},
                  on_tick=lambda tick, loaded: seen.setdefault("run", loaded.ctx.run))
     failed = [(c.slot, str(c.target)) for c in seen["run"].calls
               if c.outcome == "failure" and c.slot in ("relocate", "remove", "replace")]
