@@ -50,11 +50,12 @@ import numpy as np
 
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.beliefs.table import Brick, Region, TableBelief
-from bt_clutter.domain.duplo import BRICK_HEIGHT, COLORS
+from bt_clutter.domain.duplo import BRICK_HEIGHT, BRICK_SIZES, COLORS
 from bt_clutter.domain.tabletop import SCENE_CENTER_XY, TABLE_VOLUME_HI, TABLE_VOLUME_LO
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import (
     SIZE_FILL,
+    TOP_BAND,
     BrickMeasure,
     attach_fragments,
     chromaticity,
@@ -68,6 +69,7 @@ from bt_clutter.perception.cloud import frame_to_points
 from bt_clutter.perception.palette import nearest_color
 from bt_clutter.perception.pipeline_params import check_filled, filled
 from bt_clutter.perception.regions import regions_by_gap
+from bt_clutter.perception.seams import has_seam, interior_breaks, top_face_breaks
 from bt_clutter.perception.split import Piece, SplitParams, segment_region, top_face_mask
 from bt_clutter.perception.states import PILE_HEIGHT, region_state
 from bt_clutter.perception.support import Footprint, support_upgrades
@@ -82,6 +84,10 @@ from bt_clutter.perception.table import (
 )
 from bt_clutter.perception.tracking import match_ids
 from bt_clutter.registry import register_perception
+
+# A 2x4 top face seen whole shows at most this many other pixels in its interior
+# (experiment perception: 116 of 119 single 2x4s show none or one with Kinect noise).
+MAX_BREAKS = 1
 
 ROI_MIN = list(TABLE_VOLUME_LO)
 ROI_MAX = list(TABLE_VOLUME_HI)
@@ -116,6 +122,12 @@ PARAMS: dict[str, Param] = {
     "track": Param(bool, True, "keep brick ids across observations (perception.tracking)"),
     "support_rule": Param(bool, True, "a half-hidden 2x2 holding up a piled brick is a 2x4 "
                                       "(perception.support)"),
+    "seam_split": Param(bool, True, "a 2x4 seen whole with a seam across its middle in the "
+                                    "colour image is two same-coloured 2x2s (perception.seams)"),
+    "max_breaks": Param(int, MAX_BREAKS, "a 2x4's size is known only when its footprint's "
+                                         "interior shows at most this many pixels of something "
+                                         "other than its top face (perception.seams)",
+                        minimum=0),
     "size_fill": Param(float, SIZE_FILL, "a brick's size is known (size_known) when its points "
                                          "show this share of its footprint's top face (0: "
                                          "every size is known)", minimum=0.0, maximum=1.0),
@@ -205,14 +217,70 @@ def _apply_support(bricks: list[Brick], first: int, region_points: np.ndarray,
             extent=np.array([f.length, f.width, b.extent[2]]))
 
 
-def _mark_size_known(bricks: list[Brick], first: int, threshold: float, noise: float) -> None:
+def _top_breaks(frame: CameraFrame, m: BrickMeasure, points: np.ndarray, colors: np.ndarray,
+                noise: float) -> np.ndarray:
+    """perception.seams.top_face_breaks of a measured brick (its top colour: the median of
+    its top-face points')."""
+    top = points[:, 2] > m.top_z - max(TOP_BAND, 3.0 * noise)
+    rgb = np.median(colors[top] if top.any() else colors, axis=0)
+    return top_face_breaks(frame, np.asarray(m.centroid, float)[:2], float(m.yaw),
+                           float(m.extent[0]), float(m.extent[1]), float(m.top_z), rgb, noise)
+
+
+def _split_seams(frame: CameraFrame, points: np.ndarray, colors: np.ndarray,
+                 labels: np.ndarray, pieces: dict[int, Piece], table_z: float, noise: float,
+                 threshold: float) -> tuple[np.ndarray, dict[int, Piece]]:
+    """Brick labels with every 2x4 whose top face the camera saw whole (``threshold``,
+    size_known) and whose colour image shows a seam across its middle split into two
+    2x2s (perception.seams): two same-coloured 2x2s side by side."""
+    labels, pieces = labels.copy(), dict(pieces)
+    n = int(labels.max()) + 1 if len(labels) else 0
+    side = BRICK_SIZES["2x2"][0]
+    for i in range(n):
+        idx = np.flatnonzero(labels == i)
+        m = measure_brick(points[idx], colors[idx], table_z, noise)
+        if i in pieces:
+            m = with_piece(m, pieces[i])
+        if m.size != "2x4":
+            continue
+        center, length, width = np.asarray(m.centroid, float)[:2], *m.extent[:2].tolist()
+        fill = footprint_fill(points[idx], m.top_z, center, m.yaw, length, width, noise)
+        if not size_known(fill, threshold):
+            continue
+        if not has_seam(_top_breaks(frame, m, points[idx], colors[idx], noise), width):
+            continue
+        axis = np.array([math.cos(m.yaw), math.sin(m.yaw)])
+        far = (points[idx, :2] - center) @ axis > 0.0
+        labels[idx[far]] = n
+        for label, sign, members in ((i, -1.0, idx[~far]), (n, 1.0, idx[far])):
+            pieces[label] = Piece("2x2", center + sign * axis * side / 2, float(m.yaw), side,
+                                  side, float(m.top_z), members)
+        n += 1
+    return labels, pieces
+
+
+def _mark_size_known(frame: CameraFrame, bricks: list[Brick], first: int, threshold: float,
+                     max_breaks: int, noise: float) -> None:
     """Each brick of ``bricks[first:]`` whose final footprint its points show less than
-    ``threshold`` of gets ``size_known=False`` (perception.bricks.size_known)."""
+    ``threshold`` of gets ``size_known=False`` (perception.bricks.size_known), and so
+    does a 2x4 whose footprint's interior shows more than ``max_breaks`` pixels of
+    something other than its top face (perception.seams: two bricks, or the footprint
+    off its brick)."""
     for k in range(first, len(bricks)):
         b = bricks[k]
+        # At least the size class's footprint: a sliver measured as is fills its own.
+        length = max(float(b.extent[0]), BRICK_SIZES[b.size][0])
+        width = max(float(b.extent[1]), BRICK_SIZES[b.size][1])
         fill = footprint_fill(b.points, b.top_z, np.asarray(b.centroid, float)[:2], float(b.yaw),
-                              float(b.extent[0]), float(b.extent[1]), noise)
-        if not size_known(fill, threshold):
+                              length, width, noise)
+        known = size_known(fill, threshold)
+        if known and b.size == "2x4":
+            m = BrickMeasure(np.asarray(b.centroid, float), float(b.yaw),
+                             np.asarray(b.extent, float), float(b.top_z), b.color, b.size,
+                             b.bbox_min, b.bbox_max)
+            breaks = _top_breaks(frame, m, b.points, b.colors, noise)
+            known = interior_breaks(breaks, float(b.extent[0]), float(b.extent[1])) <= max_breaks
+        if not known:
             bricks[k] = replace(b, size_known=False)
 
 
@@ -294,6 +362,9 @@ def run_pipeline(
         pieces: dict[int, Piece] = {}
         if prm["split_bricks"]:
             labels, pieces = _split(rp, rc, components, labels, table_points, cache)
+        if prm["seam_split"]:
+            labels, pieces = _split_seams(frame, rp, rc, labels, pieces, table_z, noise,
+                                          prm["size_fill"])
         k = int(labels.max()) + 1 if len(labels) else 0
         if k == 0:
             continue  # only fragments: not a graspable object
@@ -326,7 +397,8 @@ def run_pipeline(
             footprints.append((m.extent[0], m.extent[1]))
         if prm["support_rule"]:
             _apply_support(bricks, len(bricks) - len(ids), rp, table_points, table_z)
-        _mark_size_known(bricks, len(bricks) - len(ids), prm["size_fill"], noise)
+        _mark_size_known(frame, bricks, len(bricks) - len(ids), prm["size_fill"],
+                         prm["max_breaks"], noise)
         state = region_state(
             float(heights[idx].max()),
             counts.tolist(),
