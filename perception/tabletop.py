@@ -266,6 +266,8 @@ def _mark_size_known(frame: CameraFrame, bricks: list[Brick], first: int, thresh
     does a 2x4 whose footprint's interior shows more than ``max_breaks`` pixels of
     something other than its top face (perception.seams: two bricks, or the footprint
     off its brick)."""
+    if threshold <= 0.0:
+        return  # every call trusted
     for k in range(first, len(bricks)):
         b = bricks[k]
         # At least the size class's footprint: a sliver measured as is fills its own.

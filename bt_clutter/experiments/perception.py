@@ -15,10 +15,15 @@ simulator's truth through the world's oracle methods:
   pixels (segmentation mask; the points map back to their pixels exactly);
   a perceived brick to the body owning most of its pixels.
 
-Size accuracy is scored twice: over every matched brick (its ``size``, a best guess
-where perception could not see the whole footprint) and over the bricks whose size
-perception claims (``size_known``, :func:`bt_clutter.perception.bricks.size_known`),
-with the share of matched bricks that have one.
+Size accuracy is scored over the bricks whose size perception claims (``size_known``,
+:func:`bt_clutter.perception.bricks.size_known`): the denominator is the matched
+perceived bricks with ``size_known`` true; a size-unknown brick counts neither right
+nor wrong there, and the share of matched bricks with a claim is reported beside it.
+Two more figures keep that honest: the accuracy over every matched brick (its
+``size``, a best guess where perception says it does not know), and, over the matched
+bricks whose true top face the camera sees whole (at least :data:`WHOLE_TOP` of it
+shows in the segmentation mask), the share with a claimed and right size (there an
+"unknown" counts as a miss).
 
 The camera is the task world's with depth noise (``--depth-noise``, default ``kinect``:
 :mod:`bt_clutter.sim.depth_noise`), drawn from the scene's seed; ``--depth-noise none``
@@ -52,7 +57,8 @@ from scipy.sparse.csgraph import connected_components
 
 from bt_clutter.beliefs.frames import CameraFrame
 from bt_clutter.beliefs.table import RegionState, TableBelief
-from bt_clutter.domain.duplo import BrickSpec
+from bt_clutter.domain.duplo import BRICK_SIZES, BrickSpec
+from bt_clutter.domain.tabletop import TABLE_TOP_Z
 from bt_clutter.experiments import engine, noise
 from bt_clutter.experiments.engine import ERROR, Experiment, Job
 from bt_clutter.experiments.results import Results
@@ -64,6 +70,8 @@ from bt_clutter.sim.tabletop import TabletopWorld
 
 # A brick whose lowest point is this far above the table lies on something, metres.
 ELEVATED = 0.005
+# A brick's top face is seen whole when this share of it shows in the segmentation mask.
+WHOLE_TOP = 0.9
 
 
 @dataclass(frozen=True)
@@ -110,6 +118,19 @@ def ground_truth(world: TabletopWorld, region_gap: float, neighbour_gap: float) 
         else:
             states.append(RegionState.UNCLUTTERED)
     return Truth(regions=regions, states=states, neighbours=counts)
+
+
+def top_visible(frame: CameraFrame, seg: np.ndarray, body: int, spec: BrickSpec,
+                n: int = 9) -> float:
+    """Share of a true brick's top face (``n`` x ``n`` samples, its pose ``spec``) whose
+    pixels show that body in the segmentation mask ``seg``: what the camera sees of it."""
+    length, width, height = BRICK_SIZES[spec.size]
+    g = (np.arange(n) + 0.5) / n - 0.5
+    gu, gv = (a.ravel() for a in np.meshgrid(g * length, g * width))
+    c, s = math.cos(spec.yaw), math.sin(spec.yaw)
+    pts = np.c_[spec.x + c * gu - s * gv, spec.y + s * gu + c * gv,
+                np.full(n * n, TABLE_TOP_Z + spec.z + height / 2)]
+    return float(np.mean(_owner(frame, seg, pts) == body))
 
 
 def _owner(frame: CameraFrame, seg: np.ndarray, points: np.ndarray) -> np.ndarray:
@@ -189,7 +210,8 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
         state_hits += int(got == true_state)
 
     # Bricks: each perceived brick -> body owning most of its points.
-    color_hits = size_hits = matched = known = known_hits = 0
+    color_hits = size_hits = matched = known = known_hits = whole = whole_hits = 0
+    seen_whole: dict[int, bool] = {}
     yaw_errors = []
     seen_bodies: set[int] = set()
     for brick in belief.bricks:
@@ -205,6 +227,11 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
         size_hits += int(brick.size == spec.size)
         known += int(brick.size_known)
         known_hits += int(brick.size_known and brick.size == spec.size)
+        if body not in seen_whole:
+            seen_whole[body] = top_visible(frame, seg, body, spec) >= WHOLE_TOP
+        if seen_whole[body]:
+            whole += 1
+            whole_hits += int(brick.size_known and brick.size == spec.size)
         if spec.size == "2x4" and brick.neighbours == 0 and brick.size == "2x4":
             true_yaw = spec.yaw
             d = (brick.yaw - true_yaw) % math.pi
@@ -226,6 +253,8 @@ def score_scene(world: TabletopWorld, params: Mapping[str, Any] | None = None,
         "size_hits": size_hits,
         "size_known_bricks": known,
         "size_known_hits": known_hits,
+        "whole_top_bricks": whole,
+        "whole_top_claimed_hits": whole_hits,
         "yaw_errors_deg": yaw_errors,
     }
 
@@ -275,6 +304,7 @@ def aggregate(per_scene: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
     n_true_regions = sum(s["true_regions"] for s in per_scene)
     matched = sum(s["matched_bricks"] for s in per_scene)
     n_known = sum(s.get("size_known_bricks", 0) for s in per_scene)
+    n_whole = sum(s.get("whole_top_bricks", 0) for s in per_scene)
     count_err = [s["perceived_bricks"] - s["true_bricks"] for s in per_scene]
     vis_err = [s["perceived_bricks"] - s["visible_bricks"] for s in per_scene]
     confusion: dict[str, dict[str, int]] = {}
@@ -303,6 +333,12 @@ def aggregate(per_scene: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
         "size_known_accuracy": sum(s.get("size_known_hits", 0) for s in per_scene)
         / max(1, n_known),
         "size_known_share": n_known / max(matched, 1),
+        "size_known_bricks": n_known,
+        "matched_bricks": matched,
+        # Bricks whose top face the camera sees whole: claimed and right (unknown: a miss).
+        "whole_top_bricks": n_whole,
+        "whole_top_claimed_accuracy": sum(s.get("whole_top_claimed_hits", 0)
+                                          for s in per_scene) / max(1, n_whole),
         "yaw_error_deg_median": float(np.median(yaws)) if yaws else float("nan"),
         "tracking_id_accuracy": sum(s["ids_kept"] for s in per_scene)
         / max(1, sum(s["tracked_bricks"] for s in per_scene)),
@@ -320,9 +356,14 @@ def format_report(result: Mapping[str, Any]) -> str:
         f"region count |error|: {result['region_count_mean_abs_error']:.2f}",
         f"region state accuracy: {result['region_state_accuracy']:.1%}",
         f"colour accuracy (matched bricks): {result['color_accuracy']:.1%}",
-        f"size accuracy (matched bricks): {result['size_accuracy']:.1%}",
         f"size accuracy (matched bricks of known size): {result['size_known_accuracy']:.1%}"
-        f"  (known size: {result['size_known_share']:.1%} of matched bricks)",
+        f"  (known size: {result['size_known_share']:.1%} of matched bricks, "
+        f"{result['size_known_bricks']} of {result['matched_bricks']}; the others are "
+        "size-unknown and count neither way)",
+        f"size accuracy (matched bricks, best guess where unknown): "
+        f"{result['size_accuracy']:.1%}",
+        f"size claimed and right (matched bricks whose top face the camera sees whole, "
+        f"{result['whole_top_bricks']}): {result['whole_top_claimed_accuracy']:.1%}",
         f"yaw error, isolated 2x4 (median deg): {result['yaw_error_deg_median']:.1f}",
         f"tracking: bricks keeping their id after two are taken and two shifted 1.5 cm: "
         f"{result['tracking_id_accuracy']:.1%}",

@@ -101,6 +101,27 @@ def test_half_hidden_brick_has_no_known_size(perceive):
     assert all(b.size_known for b in trusted.bricks)
 
 
+@pytest.mark.parametrize("depth_noise", ["none", "kinect"])
+def test_same_coloured_2x2_pair_is_two_bricks(depth_noise):
+    """Two blue 2x2s 2 mm apart fill a 2x4's footprint; the colour image sees the seam
+    between them (perception.seams), so they are two 2x2s, while a blue 2x4 seen whole
+    stays one known 2x4. Without the seam test the pair reads as a 2x4."""
+    yaw, d = 1.0, (BRICK_SIZES["2x2"][0] + 0.002) / 2
+    c, s = math.cos(yaw), math.sin(yaw)
+    scene = [brick("2x2", "blue", 0.5 - c * d, 0.02 - s * d, yaw=yaw),
+             brick("2x2", "blue", 0.5 + c * d, 0.02 + s * d, yaw=yaw),
+             brick("2x4", "blue", 0.5, -0.1, yaw=yaw)]
+    with TabletopWorld(scene, depth_noise=depth_noise) as world:
+        world.seed_sensor(np.random.default_rng(0))
+        frame = world.observe()
+    seen = run_pipeline(frame, tabletop_params(seed=0))
+    pair = sorted((b.size, b.size_known) for b in seen.bricks if b.centroid[1] > -0.05)
+    single = [(b.size, b.size_known) for b in seen.bricks if b.centroid[1] < -0.05]
+    assert pair == [("2x2", True), ("2x2", True)] and single == [("2x4", True)]
+    blind = run_pipeline(frame, tabletop_params(seed=0, seam_split=False, max_breaks=10**6))
+    assert sorted(b.size for b in blind.bricks) == ["2x4", "2x4"]
+
+
 def test_same_frame_same_belief():
     bricks = [
         brick("2x2", "red", 0.45, 0.0),
