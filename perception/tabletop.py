@@ -26,7 +26,11 @@ are then the robust height of their top faces, not their highest point.
 A brick's size is a claim only when the camera saw its footprint's top face
 (``size_fill``, :func:`perception.bricks.size_known`): a brick partly hidden under
 others keeps the footprint model's best guess as ``size`` with ``size_known=False``.
-On dense piles a quarter of such guesses are wrong, with or without depth noise.
+On dense piles a quarter of such guesses are wrong, with or without depth noise. Two
+same-coloured 2x2s side by side fill a 2x4's footprint; the colour image, which depth
+noise leaves alone, sees the gap between them (:mod:`perception.seams`): a 2x4 seen
+whole with a seam across its middle becomes two 2x2s (``seam_split``), and a 2x4 whose
+interior shows anything but its top face claims no size (``max_breaks``).
 
 One table: every height comes from the fitted plane (``table_z``, the plane at the
 scene centre, and each point's height above the plane), never from the a-priori
