@@ -247,7 +247,8 @@ def _split_seams(frame: CameraFrame, points: np.ndarray, colors: np.ndarray,
             m = with_piece(m, pieces[i])
         if m.size != "2x4":
             continue
-        center, length, width = np.asarray(m.centroid, float)[:2], *m.extent[:2].tolist()
+        center = np.asarray(m.centroid, float)[:2]
+        length, width = float(m.extent[0]), float(m.extent[1])
         fill = footprint_fill(points[idx], m.top_z, center, m.yaw, length, width, noise)
         if not size_known(fill, threshold):
             continue
