@@ -28,10 +28,10 @@ from bt_clutter.perception.cloud import FAR_EPS, points_to_pixels
 
 # Samples lie this far inside the footprint (m) and this far apart; the test of a top
 # face seen whole counts only breaks INTERIOR in from every edge (a footprint off its
-# brick by a millimetre or two sees the brick's side face along an edge).
+# brick by a few millimetres, as a piled one's may be, sees the side face along an edge).
 MARGIN = 0.003
 STEP = 0.001
-INTERIOR = 0.005
+INTERIOR = 0.006
 # A pixel shows the top face when its brightness is within this share of the top's and
 # its chromaticity within this distance of the top's (shades of one palette colour
 # differ in brightness only).

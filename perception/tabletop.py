@@ -90,7 +90,8 @@ from bt_clutter.perception.tracking import match_ids
 from bt_clutter.registry import register_perception
 
 # A 2x4 top face seen whole shows at most this many other pixels in its interior
-# (experiment perception: 116 of 119 single 2x4s show none or one with Kinect noise).
+# (experiment perception, seeds 0-2 with Kinect noise: 117 of the 119 lone 2x4s whose
+# size was claimed show none or one; a piled 2x4's footprint may sit 4 mm off its brick).
 MAX_BREAKS = 1
 
 ROI_MIN = list(TABLE_VOLUME_LO)
