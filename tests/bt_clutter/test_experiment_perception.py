@@ -38,6 +38,10 @@ def test_evaluate_scores_regions_and_bricks():
     # The sparse scene's bricks show their whole top faces: their sizes are claimed, and right.
     assert sparse["size_known_bricks"] == 2 and sparse["size_known_hits"] == 2
     assert result["size_known_accuracy"] == 1.0 and 0.0 < result["size_known_share"] <= 1.0
+    # ... and the camera sees both top faces whole (ground truth): claimed and right.
+    assert sparse["whole_top_bricks"] == 2 and sparse["whole_top_claimed_hits"] == 2
+    # The pile's lower bricks are hidden under the yellow one: not seen whole.
+    assert clutter["whole_top_bricks"] < clutter["matched_bricks"]
     report = format_report(result)
     assert "size accuracy (matched bricks of known size): 100.0%" in report
     assert "region state accuracy: 100.0%" in report and "piled -> piled: 1" in report
