@@ -236,8 +236,7 @@ def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
     chroma = np.array([chromaticity(colors[labels == i]).mean(axis=0) for i in range(k)])
     small = np.bincount(labels[labels >= 0], minlength=k) < sliver_points
     pairs = [(i, j) for i in range(k) for j in range(i + 1, k)
-             if np.maximum(lo[j] - hi[i], lo[i] - hi[j])[:3 if not (small[i] or small[j])
-                                                         else 2].max() < gap
+             if _near(lo, hi, i, j, gap, small[i] or small[j])
              and np.linalg.norm(chroma[i] - chroma[j]) < chroma_tolerance]
     if not pairs:
         return labels
@@ -250,6 +249,16 @@ def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
     rank[np.argsort(first)] = np.arange(len(first))
     merged = rank[merged]
     return np.where(labels >= 0, merged[np.clip(labels, 0, None)], -1)
+
+
+def _near(lo: np.ndarray, hi: np.ndarray, i: int, j: int, gap: float, small: bool) -> bool:
+    """Clusters ``i`` and ``j`` (boxes ``lo``/``hi``) are fragments of one object: their
+    boxes nearly touch, or their footprints (x, y) do when one is a sliver, or their
+    footprints overlap at any height (two objects cannot stand on one footprint: a
+    column of an object seen past an occluder's edge, cut off from the rest of it by
+    missing depth along the edge)."""
+    apart = np.maximum(lo[j] - hi[i], lo[i] - hi[j])
+    return bool(apart[:3 if not small else 2].max() < gap or apart[:2].max() < 0.0)
 
 
 def _planning_box(support: np.ndarray, plane_z: float, grid_height: float,

@@ -40,6 +40,11 @@ class SplitParams:
     max_length: float = 0.135  # a part longer than this in x or y is two objects
     min_points: int = 50  # every part keeps at least this many points
     min_bin_points: int = 3  # slices with fewer points are ignored (stray points)
+    # Under depth noise, slices with fewer points are ignored too: pixels along a
+    # silhouette that read the background's depth scatter behind an object a few per
+    # slice, while a row of a top face across an object holds about 25 (half of them
+    # after edge dropout).
+    noisy_bin_points: int = 10
     high_share: float = 0.7  # of the higher side's points in slices near its top
     min_width: float = 0.015  # either side of a gap across spans at least this much
     angles_deg: tuple[float, ...] = (-15.0, 0.0, 15.0)  # gap directions from y
@@ -107,9 +112,8 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     x = points[:, 0]
     b = np.floor((x - x.min()) / params.bin).astype(np.int64)
     bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
-    tops = np.full(len(bins), -np.inf)
-    np.maximum.at(tops, inverse, points[:, 2])
-    keep = counts >= params.min_bin_points
+    tops = _slice_tops(points[:, 2], inverse, len(bins), params)
+    keep = counts >= (params.min_bin_points if params.noise <= 0.0 else params.noisy_bin_points)
     if keep.sum() < 2:
         return None
     tops, counts, edges = tops[keep], counts[keep], bins[keep]
@@ -121,6 +125,8 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     for k in range(1, len(tops)):
         if cum[k - 1] < params.min_points or total - cum[k - 1] < params.min_points:
             continue
+        if min(counts[k - 1], counts[k]) >= params.min_points:
+            continue  # dense slices either side: a cut through one face (a yawed front face)
         front_side = b < edges[k]
         cover = min(len(np.unique(y_bin[front_side])), len(np.unique(y_bin[~front_side])))
         if cover * params.bin < params.min_width:
@@ -130,14 +136,56 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
         diff = abs(float(front.max() - back.max()))
         if diff <= params.step:
             continue
-        band = params.step / 2.0 + 2.0 * params.noise
-        share = float(high[1][high[0] >= high[0].max() - band].sum() / high[1].sum())
+        if params.noise > 0.0 and front.max() > back.max() and not _shows_past(
+                points, front_side, params):
+            continue
+        share = _top_share(high[0], high[1], params)
         if share >= params.high_share and (best is None or (share, diff) > best[:2]):
             best = (share, diff, k)
     if best is None:
         return None
     cut = x.min() + edges[best[2]] * params.bin  # the first slice of the back part
     return x < cut
+
+
+def _shows_past(points: np.ndarray, front: np.ndarray, params: SplitParams) -> bool:
+    """Whether a lower part behind (``~front``) shows ``min_points`` points beside the
+    higher front part's extent across (y). Within it, the front hides a lower object
+    from a camera looking nearly level, and what shows behind the front there is its
+    own ragged top edge and pixels that read the background's depth (under noise)."""
+    lo, hi = points[front, 1].min(), points[front, 1].max()
+    y = points[~front, 1]
+    return int(np.count_nonzero((y < lo) | (y > hi))) >= params.min_points
+
+
+def _top_share(tops: np.ndarray, counts: np.ndarray, params: SplitParams) -> float:
+    """Share of the points in slices whose top lies near the side's top: its highest
+    slice top on perfect depth (within ``step`` / 2); under noise the count-weighted
+    median of its slice tops (the level most of its points show, not one slice's
+    scatter), within ``step`` / 2 + 2 sigma either way."""
+    if params.noise <= 0.0:
+        return float(counts[tops >= tops.max() - params.step / 2.0].sum() / counts.sum())
+    order = np.argsort(tops)
+    cum = np.cumsum(counts[order])
+    level = tops[order][int(np.searchsorted(cum, cum[-1] / 2.0))]
+    band = params.step / 2.0 + 2.0 * params.noise
+    return float(counts[np.abs(tops - level) <= band].sum() / counts.sum())
+
+
+def _slice_tops(z: np.ndarray, inverse: np.ndarray, n: int, params: SplitParams) -> np.ndarray:
+    """Each depth slice's top: its highest point on perfect depth; under noise its
+    ``min_bin_points``-th highest, so that one or two points read a neighbour's depth
+    or scattered high (a slice's maximum lies sigmas above its top) do not make a step."""
+    tops = np.full(n, -np.inf)
+    if params.noise <= 0.0:
+        np.maximum.at(tops, inverse, z)
+        return tops
+    order = np.lexsort((-z, inverse))  # by slice, highest first
+    first = np.searchsorted(inverse[order], np.arange(n))
+    counts = np.bincount(inverse, minlength=n)
+    rank = np.minimum(params.min_bin_points, counts) - 1
+    tops[:] = z[order][first + rank]
+    return tops
 
 
 def too_long(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
