@@ -108,7 +108,9 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     cover little across: either side must cover ``min_width`` of y). So a cut is taken
     when the tops either side differ by more than ``step`` and most points of the
     higher side (``high_share``) lie in slices near its top; of such cuts, the one
-    where most do (a cut inside the lower object puts some of it on the higher side)."""
+    where most of the points of *both* sides do (a cut inside the lower object puts
+    some of it on the higher side; a cut between an object's face and its own top
+    rows leaves those rows with the object behind)."""
     x = points[:, 0]
     b = np.floor((x - x.min()) / params.bin).astype(np.int64)
     bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
@@ -134,28 +136,17 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
         front, back = tops[:k], tops[k:]
         high = (front, counts[:k]) if front.max() > back.max() else (back, counts[k:])
         diff = abs(float(front.max() - back.max()))
-        if diff <= params.step:
-            continue
-        if params.noise > 0.0 and front.max() > back.max() and not _shows_past(
-                points, front_side, params):
+        if diff <= params.step + 2.0 * params.noise:  # (two noisy tops: a wider margin)
             continue
         share = _top_share(high[0], high[1], params)
-        if share >= params.high_share and (best is None or (share, diff) > best[:2]):
-            best = (share, diff, k)
+        low = (back, counts[k:]) if high[0] is front else (front, counts[:k])
+        both = min(share, _top_share(low[0], low[1], params))
+        if share >= params.high_share and (best is None or (both, diff) > best[:2]):
+            best = (both, diff, k)
     if best is None:
         return None
     cut = x.min() + edges[best[2]] * params.bin  # the first slice of the back part
     return x < cut
-
-
-def _shows_past(points: np.ndarray, front: np.ndarray, params: SplitParams) -> bool:
-    """Whether a lower part behind (``~front``) shows ``min_points`` points beside the
-    higher front part's extent across (y). Within it, the front hides a lower object
-    from a camera looking nearly level, and what shows behind the front there is its
-    own ragged top edge and pixels that read the background's depth (under noise)."""
-    lo, hi = points[front, 1].min(), points[front, 1].max()
-    y = points[~front, 1]
-    return int(np.count_nonzero((y < lo) | (y > hi))) >= params.min_points
 
 
 def _top_share(tops: np.ndarray, counts: np.ndarray, params: SplitParams) -> float:
