@@ -18,6 +18,7 @@ smallest clearance from which every listed clearance separates in at least 99 %
 of frames in both arrangements (the planner's minimum placement clearance)::
 
     bt-clutter bench separation --frames 100
+    bt-clutter bench separation --frames 20 --clearances 2 --misses   # and why frames miss
 """
 
 from __future__ import annotations
@@ -128,12 +129,30 @@ def smallest_separating(table: dict[tuple[str, float], float],
     return best
 
 
+def describe_miss(arrangement: str, cm: float, frame: int, objects: Sequence[Any],
+                  truth: Sequence[Any]) -> str:
+    """One line on a frame that did not separate: what stood where, and what perception
+    reported (count, and each box's measured centre, extent and point count): a merge
+    reports one object, an over-split three, a lost object one on a single footprint."""
+    kind = {0: "nothing", 1: "merged or lost"}.get(len(objects), "over-split"
+                                                   if len(objects) > 2 else "misplaced")
+    stood = ", ".join(f"{o.kind} at ({o.x:.3f}, {o.y:.3f})" for o in truth)
+    seen = "; ".join(
+        f"({(o.measured_lo[0] + o.measured_hi[0]) / 2:.3f}, "
+        f"{(o.measured_lo[1] + o.measured_hi[1]) / 2:.3f}) "
+        f"{(o.measured_hi[0] - o.measured_lo[0]) * 100:.1f} x "
+        f"{(o.measured_hi[1] - o.measured_lo[1]) * 100:.1f} cm, {o.points} px"
+        for o in objects)
+    return f"{arrangement} {cm:.1f} cm frame {frame}: {kind}; {stood}; perceived {seen}"
+
+
 def measure(arrangements: Sequence[str], clearances_cm: Sequence[float], frames: int,
             seed: int, box: str, split: bool = True, depth_noise: str = "none",
-            ) -> dict[tuple[str, float], float]:
+            misses: list[str] | None = None) -> dict[tuple[str, float], float]:
     """Separated fraction per (arrangement, clearance in cm): renders and perceives
     (``split=False``: with :data:`WITHOUT_SPLIT`; ``depth_noise``: the camera's model,
-    :mod:`bt_clutter.sim.depth_noise`)."""
+    :mod:`bt_clutter.sim.depth_noise`). ``misses``: gets a line (:func:`describe_miss`)
+    per frame that did not separate."""
     from bt_clutter.perception.shelf import perceive, shelf_params
     from bt_clutter.sim.shelf import ShelfWorld
     from bt_clutter.sim.shelf_scenes import make_object, make_target
@@ -160,7 +179,10 @@ def measure(arrangements: Sequence[str], clearances_cm: Sequence[float], frames:
                             break
                     rng = np.random.default_rng([seed, f])
                     belief = perceive(world.observe(), rng=rng, **prm)
-                    hits += separated(belief.objects, pair)
+                    ok = separated(belief.objects, pair)
+                    hits += ok
+                    if not ok and misses is not None:
+                        misses.append(describe_miss(arrangement, cm, f, belief.objects, pair))
                 table[(arrangement, cm)] = hits / frames
     return table
 
@@ -180,13 +202,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="the camera's depth noise (default kinect, as in the experiments)")
     parser.add_argument("--without-split", action="store_true",
                         help="perception without its same-colour split, for comparison")
+    parser.add_argument("--misses", action="store_true",
+                        help="print each frame that did not separate: the pair's poses and "
+                             "what perception reported (merge, over-split, lost object)")
 
 
 def main(args: argparse.Namespace) -> int:
     overall: dict[tuple[str, float], float] = {}
     for box in args.box:
+        misses: list[str] = []
         table = measure(args.arrangements, args.clearances, args.frames, args.seed, box,
-                        split=not args.without_split, depth_noise=args.depth_noise)
+                        split=not args.without_split, depth_noise=args.depth_noise,
+                        misses=misses)
         print(f"{box} and can, both {COLOR}; {args.frames} frames per cell, seed {args.seed}, "
               f"depth noise {args.depth_noise}"
               + (", perception without its split" if args.without_split else "")
@@ -198,6 +225,11 @@ def main(args: argparse.Namespace) -> int:
         best = smallest_separating(table)
         print(f"  smallest clearance separated in >= {REQUIRED * 100:.0f} %: "
               + (f"{best:.1f} cm" if best is not None else "none of these") + "\n")
+        if args.misses:
+            print(f"frames that did not separate ({box}):")
+            for line in misses:
+                print("  " + line)
+            print()
         for (a, cm), v in table.items():
             overall[(f"{box}/{a}", cm)] = v
     if len(args.box) > 1:

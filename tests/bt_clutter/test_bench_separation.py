@@ -10,6 +10,7 @@ import pytest
 
 from bt_clutter.benchmarks.separation import (
     ARRANGEMENTS,
+    describe_miss,
     exact_gap,
     placement,
     separated,
@@ -54,6 +55,18 @@ def test_separated_needs_two_boxes_one_on_each_object():
     assert separated([on_b, on_a], [a, b])
     assert not separated([both], [a, b])
     assert not separated([on_a, on_a], [a, b])
+
+
+def test_a_miss_is_described_by_what_stood_and_what_perception_reported():
+    a = make_object("tea_box", "blue", 0.55, 0.0)
+    b = make_object("can", "blue", 0.64, 0.0)
+    both = SimpleNamespace(measured_lo=np.array([0.52, -0.03, 0.62]),
+                           measured_hi=np.array([0.62, 0.03, 0.76]), points=1300)
+    line = describe_miss("front-behind", 1.5, 7, [both], [a, b])
+    assert line.startswith("front-behind 1.5 cm frame 7: merged or lost;")
+    assert "tea_box at (0.550, 0.000), can at (0.640, 0.000)" in line
+    assert "(0.570, 0.000) 10.0 x 6.0 cm, 1300 px" in line
+    assert ": over-split;" in describe_miss("side-by-side", 3.0, 0, [both] * 3, [a, b])
 
 
 def test_smallest_separating_clearance_holds_from_there_up():
