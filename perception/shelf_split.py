@@ -110,7 +110,18 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     higher side (``high_share``) lie in slices near its top; of such cuts, the one
     where most of the points of *both* sides do (a cut inside the lower object puts
     some of it on the higher side; a cut between an object's face and its own top
-    rows leaves those rows with the object behind)."""
+    rows leaves those rows with the object behind). Never between two adjacent dense
+    slices (``min_points`` each): one face, yawed across a slice boundary.
+
+    Under depth noise (``noise``, the support's measured sigma) slices are judged by
+    what many points agree on: a slice's top is a high order statistic, not its
+    maximum (:func:`_slice_tops`); slices of fewer than ``noisy_bin_points`` are
+    ignored; the tops must differ by ``step`` + 2 sigma; and a cut is taken only where
+    a face begins (a dense slice after sparse ones). Behind an object's face, its own
+    top rows and the pixels along its edge that read the background's depth leave
+    sparse slices with ragged tops, which would otherwise cut the object in two; the
+    object behind shows its face (of which the bench's pairs show ``min_points``
+    whenever the back object stands out of the front one's silhouette)."""
     x = points[:, 0]
     b = np.floor((x - x.min()) / params.bin).astype(np.int64)
     bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
@@ -127,8 +138,10 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     for k in range(1, len(tops)):
         if cum[k - 1] < params.min_points or total - cum[k - 1] < params.min_points:
             continue
-        if min(counts[k - 1], counts[k]) >= params.min_points:
+        if edges[k] - edges[k - 1] == 1 and min(counts[k - 1], counts[k]) >= params.min_points:
             continue  # dense slices either side: a cut through one face (a yawed front face)
+        if params.noise > 0.0 and counts[k] < params.min_points:
+            continue  # under noise, only where a face begins: see the docstring
         front_side = b < edges[k]
         cover = min(len(np.unique(y_bin[front_side])), len(np.unique(y_bin[~front_side])))
         if cover * params.bin < params.min_width:
