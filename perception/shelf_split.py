@@ -119,9 +119,8 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     ignored; the tops must differ by ``step`` + 2 sigma; and a cut is taken only where
     a face begins (a dense slice after sparse ones). Behind an object's face, its own
     top rows and the pixels along its edge that read the background's depth leave
-    sparse slices with ragged tops, which would otherwise cut the object in two; the
-    object behind shows its face (of which the bench's pairs show ``min_points``
-    whenever the back object stands out of the front one's silhouette)."""
+    sparse slices with ragged tops, which would otherwise cut the object in two; an
+    object behind shows its face."""
     x = points[:, 0]
     b = np.floor((x - x.min()) / params.bin).astype(np.int64)
     bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
