@@ -49,7 +49,7 @@ class SplitParams:
     min_width: float = 0.015  # either side of a gap across spans at least this much
     angles_deg: tuple[float, ...] = (-15.0, 0.0, 15.0)  # gap directions from y
     # The camera's measured depth noise (m, standard deviation; 0 on perfect depth): a
-    # noisy slice's highest point scatters about the top, so "near the top" widens by 2σ.
+    # noisy slice's top scatters, so "near the top" widens by 2σ (height_step).
     noise: float = 0.0
 
 
@@ -116,11 +116,11 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     Under depth noise (``noise``, the support's measured sigma) slices are judged by
     what many points agree on: a slice's top is a high order statistic, not its
     maximum (:func:`_slice_tops`); slices of fewer than ``noisy_bin_points`` are
-    ignored; the tops must differ by ``step`` + 2 sigma; and a cut is taken only where
-    a face begins (a dense slice after sparse ones). Behind an object's face, its own
-    top rows and the pixels along its edge that read the background's depth leave
-    sparse slices with ragged tops, which would otherwise cut the object in two; an
-    object behind shows its face."""
+    ignored; the tops must differ by ``step`` + sigma; and a cut is taken only where
+    a face begins (:func:`_face_begins`: a run of adjacent slices after a gap). Behind
+    an object's face, its own top rows and the pixels along its edge that read the
+    background's depth leave sparse slices with ragged tops, which would otherwise cut
+    the object in two; an object behind shows its face."""
     x = points[:, 0]
     b = np.floor((x - x.min()) / params.bin).astype(np.int64)
     bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
@@ -129,26 +129,26 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     if keep.sum() < 2:
         return None
     tops, counts, edges = tops[keep], counts[keep], bins[keep]
-    # How much across (y) the slices in front of and behind each cut cover, in bin steps.
     y_bin = np.floor(points[:, 1] / params.bin).astype(np.int64)
     cum = np.cumsum(counts)
     total = int(cum[-1])
+    face = _face_begins(counts, edges, params.min_points)
     best: tuple[float, float, int] | None = None
     for k in range(1, len(tops)):
         if cum[k - 1] < params.min_points or total - cum[k - 1] < params.min_points:
             continue
         if edges[k] - edges[k - 1] == 1 and min(counts[k - 1], counts[k]) >= params.min_points:
             continue  # dense slices either side: a cut through one face (a yawed front face)
-        if params.noise > 0.0 and counts[k] < params.min_points:
+        if params.noise > 0.0 and not face[k]:
             continue  # under noise, only where a face begins: see the docstring
         front_side = b < edges[k]
         cover = min(len(np.unique(y_bin[front_side])), len(np.unique(y_bin[~front_side])))
-        if cover * params.bin < params.min_width:
+        if cover * params.bin < params.min_width:  # (how much across each side covers)
             continue
         front, back = tops[:k], tops[k:]
         high = (front, counts[:k]) if front.max() > back.max() else (back, counts[k:])
         diff = abs(float(front.max() - back.max()))
-        if diff <= params.step + 2.0 * params.noise:  # (two noisy tops: a wider margin)
+        if diff <= params.step + params.noise:  # (two noisy tops: a wider margin)
             continue
         share = _top_share(high[0], high[1], params)
         low = (back, counts[k:]) if high[0] is front else (front, counts[:k])
@@ -159,6 +159,16 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
         return None
     cut = x.min() + edges[best[2]] * params.bin  # the first slice of the back part
     return x < cut
+
+
+def _face_begins(counts: np.ndarray, edges: np.ndarray, min_points: int) -> np.ndarray:
+    """Per kept slice: whether it begins a run of adjacent slices (consecutive bins)
+    holding ``min_points`` points in all, a face (a yawed one spans a few slices)."""
+    start = np.ones(len(edges), dtype=bool)
+    start[1:] = np.diff(edges) != 1
+    run = np.cumsum(start) - 1
+    totals = np.bincount(run, weights=counts)
+    return start & (totals[run] >= min_points)
 
 
 def _top_share(tops: np.ndarray, counts: np.ndarray, params: SplitParams) -> float:
