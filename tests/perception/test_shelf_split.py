@@ -7,8 +7,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bt_clutter.perception.shelf import downsample, shelf_params, split_neighbours
-from bt_clutter.perception.shelf_split import SplitParams, split_labels, split_points
+from bt_clutter.perception.shelf import (
+    downsample,
+    merge_fragments,
+    shelf_params,
+    split_neighbours,
+)
+from bt_clutter.perception.shelf_split import (
+    SplitParams,
+    _face_begins,
+    _slice_tops,
+    split_labels,
+    split_points,
+)
 
 STEP = 0.0025  # the camera's spacing across and up a front face
 ROW = 0.025  # spacing of a top face's rows in depth
@@ -152,3 +163,79 @@ def test_a_sliver_below_an_occluders_edge_joins_its_object():
     colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
     assert len(set(merge_fragments(pts, colors, labels, 0.5, 0.02, 0.05, 20).tolist())) == 2
 
+
+# Under depth noise (``noise`` > 0): heights scattered as the Kinect model scatters them
+# (sigma 0.7 mm, the support's measured noise in the separation bench), with the stray
+# points a noisy camera leaves behind an object's face.
+SIGMA = 0.0007
+NOISY = SplitParams(noise=SIGMA)
+
+
+def noisy(points, seed=0):
+    rng = np.random.default_rng(seed)
+    return points + np.column_stack([np.zeros(len(points)), np.zeros(len(points)),
+                                     rng.normal(0.0, SIGMA, len(points))])
+
+
+def stray(x0, x1, y0, y1, per_slice=7, seed=1):
+    """Pixels along a silhouette that read the background's depth: a few per 5 mm of
+    depth, at any height below the object's top."""
+    rng = np.random.default_rng(seed)
+    xs = np.arange(x0, x1, 0.005)
+    n = len(xs) * per_slice
+    return np.column_stack([np.repeat(xs, per_slice) + rng.uniform(0, 0.004, n),
+                            rng.uniform(y0, y1, n), rng.uniform(SUPPORT + 0.02, SUPPORT + 0.16, n)])
+
+
+def test_stray_points_behind_a_face_do_not_cut_its_object_in_two():
+    box = noisy(upright(0.52, 0.0, 0.05, 0.065, 0.17, top=False))
+    pts = np.vstack([box, stray(0.535, 0.58, 0.0, 0.03)])
+    assert len(split_points(pts, NOISY)) == 1
+
+
+def test_a_taller_box_behind_a_can_splits_under_noise_despite_high_strays():
+    can = upright(0.52, 0.0, 0.064, 0.064, 0.13)
+    box = upright(0.52 + 0.064 + 0.01, 0.005, 0.06, 0.06, 0.14, visible_from=0.12)
+    # Two pixels of the can read 6 mm high: its slice's maximum, not its top.
+    high = np.array([[0.521, 0.0, SUPPORT + 0.136], [0.522, 0.01, SUPPORT + 0.136]])
+    pts = np.vstack([noisy(can), high, noisy(box, seed=2)])
+    found = split_points(pts, NOISY)
+    assert len(found) == 2
+    first = min(found, key=lambda p: p.min())
+    assert set(first) >= set(range(len(can)))
+
+
+def test_a_yawed_face_across_slices_is_not_cut():
+    """A front face turned 0.15 rad spans two slices of 5 mm; under noise the lower-
+    reading one must not split off (a cut only where a face begins)."""
+    face = front_face(0.0, -0.03, 0.03, SUPPORT + 0.004, SUPPORT + 0.14)
+    face[:, 0] = 0.52 + 0.15 * (face[:, 1] + 0.03)
+    face[face[:, 0] < 0.524, 2] -= 0.004 * (face[face[:, 0] < 0.524, 2] > SUPPORT + 0.135)
+    assert len(split_points(noisy(face), NOISY)) == 1
+
+
+def test_slice_tops_are_robust_to_a_few_high_points_only_under_noise():
+    z = np.array([0.75, 0.75, 0.749, 0.748, 0.76, 0.761, 0.70, 0.70, 0.70])
+    slices = np.array([0, 0, 0, 0, 0, 0, 1, 1, 1])
+    assert _slice_tops(z, slices, 2, NOISY).tolist() == [0.75, 0.70]
+    assert _slice_tops(z, slices, 2, SplitParams()).tolist() == [0.761, 0.70]
+
+
+def test_a_face_begins_a_run_of_adjacent_slices_holding_enough_points():
+    counts = np.array([300, 120, 12, 20, 25, 15, 400])
+    edges = np.array([0, 1, 4, 12, 13, 14, 20])
+    assert _face_begins(counts, edges, 50).tolist() == [True, False, False, True, False,
+                                                        False, True]
+
+
+def test_clusters_on_one_footprint_merge_at_any_height_and_size():
+    """A column of a box seen past a can's edge, cut off from the box's upper face by
+    missing depth along the edge: many points, 4 cm below, within the box's footprint."""
+    upper = front_face(0.60, -0.03, 0.03, SUPPORT + 0.12, SUPPORT + 0.17)
+    column = front_face(0.60, -0.03, -0.025, SUPPORT + 0.04, SUPPORT + 0.08)
+    upper[:, 0] += np.linspace(0.0, 0.004, len(upper))  # (depth scatters under noise)
+    column[:, 0] += np.linspace(0.0, 0.01, len(column))
+    pts = np.vstack([upper, column])
+    colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
+    labels = np.concatenate([np.zeros(len(upper), int), np.ones(len(column), int)])
+    assert len(set(merge_fragments(pts, colors, labels, 0.5, 0.02, 0.05, 20).tolist())) == 1
