@@ -69,6 +69,9 @@ PARAMS: dict[str, Param] = {
                              "default_rng(seed) (unset: from the run's perception stream; "
                              "0 is how every observation drew before the streams)"),
     "object_margin": Param(float, 0.004, "object points lie this far above the support, m"),
+    "min_object_height": Param(float, 0.02, "a cluster whose top is lower above the support "
+                               "is the support's own depth noise, not an object (every object "
+                               "shows its top; the shortest catalogue kind is 10 cm tall), m"),
     "downsample": Param(float, 0.005, "voxel size of the downsampled object cloud, m"),
     "cluster_gap": Param(float, 0.012, "points closer than this (in the linking metric) are one object"),
     "depth_scale": Param(float, 0.5, "x is scaled by this when linking points (sparse top faces)"),
@@ -290,6 +293,8 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
         idx = labels == k
         pts = points[idx]
         lo, hi = point_bounds(pts, noise)
+        if hi[2] - support_z < float(prm["min_object_height"]):
+            continue  # (noisy support pixels a few mm up, e.g. where the back wall meets it)
         color = colors[idx].mean(axis=0)
         pixels = int(counts[idx].sum())
         is_target_color = float(np.linalg.norm(chroma[idx].mean(axis=0) - t_chroma)) < float(
