@@ -239,3 +239,23 @@ def test_clusters_on_one_footprint_merge_at_any_height_and_size():
     colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
     labels = np.concatenate([np.zeros(len(upper), int), np.ones(len(column), int)])
     assert len(set(merge_fragments(pts, colors, labels, 0.5, 0.02, 0.05, 20).tolist())) == 1
+
+
+def test_a_cluster_a_few_millimetres_above_the_support_is_no_object():
+    """Support pixels a noisy camera reads 4-5 mm up (where the back wall meets the board)
+    cluster like a flat object; every object shows its top, 10 cm up or more."""
+    from bt_clutter.perception.shelf import _boxes
+
+    box = upright(0.52, 0.0, 0.06, 0.06, 0.14)
+    rng = np.random.default_rng(0)
+    patch = np.column_stack([rng.uniform(0.68, 0.76, 40), rng.uniform(-0.35, -0.26, 40),
+                             SUPPORT + rng.uniform(0.004, 0.006, 40)])
+    pts = np.vstack([box, patch])
+    colors = np.tile([0.2, 0.3, 0.8], (len(pts), 1))
+    labels = np.concatenate([np.zeros(len(box), int), np.ones(len(patch), int)])
+    objects, _ = _boxes(pts, colors, np.ones(len(pts)), labels, SUPPORT, shelf_params(),
+                        noise=SIGMA)
+    assert len(objects) == 1 and objects[0].measured_hi[2] > SUPPORT + 0.13
+    kept, _ = _boxes(pts, colors, np.ones(len(pts)), labels, SUPPORT,
+                     shelf_params(min_object_height=0.0), noise=SIGMA)
+    assert len(kept) == 2
