@@ -69,6 +69,9 @@ PARAMS: dict[str, Param] = {
                              "default_rng(seed) (unset: from the run's perception stream; "
                              "0 is how every observation drew before the streams)"),
     "object_margin": Param(float, 0.004, "object points lie this far above the support, m"),
+    "min_object_height": Param(float, 0.02, "a cluster whose top is lower above the support "
+                               "is the support's own depth noise, not an object (every object "
+                               "shows its top; the shortest catalogue kind is 10 cm tall), m"),
     "downsample": Param(float, 0.005, "voxel size of the downsampled object cloud, m"),
     "cluster_gap": Param(float, 0.012, "points closer than this (in the linking metric) are one object"),
     "depth_scale": Param(float, 0.5, "x is scaled by this when linking points (sparse top faces)"),
@@ -236,8 +239,7 @@ def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
     chroma = np.array([chromaticity(colors[labels == i]).mean(axis=0) for i in range(k)])
     small = np.bincount(labels[labels >= 0], minlength=k) < sliver_points
     pairs = [(i, j) for i in range(k) for j in range(i + 1, k)
-             if np.maximum(lo[j] - hi[i], lo[i] - hi[j])[:3 if not (small[i] or small[j])
-                                                         else 2].max() < gap
+             if _near(lo, hi, i, j, gap, small[i] or small[j])
              and np.linalg.norm(chroma[i] - chroma[j]) < chroma_tolerance]
     if not pairs:
         return labels
@@ -250,6 +252,16 @@ def merge_fragments(points: np.ndarray, colors: np.ndarray, labels: np.ndarray,
     rank[np.argsort(first)] = np.arange(len(first))
     merged = rank[merged]
     return np.where(labels >= 0, merged[np.clip(labels, 0, None)], -1)
+
+
+def _near(lo: np.ndarray, hi: np.ndarray, i: int, j: int, gap: float, small: bool) -> bool:
+    """Clusters ``i`` and ``j`` (boxes ``lo``/``hi``) are fragments of one object: their
+    boxes nearly touch, or their footprints (x, y) do when one is a sliver, or their
+    footprints overlap at any height (two objects cannot stand on one footprint: a
+    column of an object seen past an occluder's edge, cut off from the rest of it by
+    missing depth along the edge)."""
+    apart = np.maximum(lo[j] - hi[i], lo[i] - hi[j])
+    return bool(apart[:3 if not small else 2].max() < gap or apart[:2].max() < 0.0)
 
 
 def _planning_box(support: np.ndarray, plane_z: float, grid_height: float,
@@ -281,6 +293,8 @@ def _boxes(points: np.ndarray, colors: np.ndarray, counts: np.ndarray, labels: n
         idx = labels == k
         pts = points[idx]
         lo, hi = point_bounds(pts, noise)
+        if hi[2] - support_z < float(prm["min_object_height"]):
+            continue  # (noisy support pixels a few mm up, e.g. where the back wall meets it)
         color = colors[idx].mean(axis=0)
         pixels = int(counts[idx].sum())
         is_target_color = float(np.linalg.norm(chroma[idx].mean(axis=0) - t_chroma)) < float(

@@ -40,11 +40,16 @@ class SplitParams:
     max_length: float = 0.135  # a part longer than this in x or y is two objects
     min_points: int = 50  # every part keeps at least this many points
     min_bin_points: int = 3  # slices with fewer points are ignored (stray points)
+    # Under depth noise, slices with fewer points are ignored too: pixels along a
+    # silhouette that read the background's depth scatter behind an object a few per
+    # slice, while a row of a top face across an object holds about 25 (half of them
+    # after edge dropout).
+    noisy_bin_points: int = 10
     high_share: float = 0.7  # of the higher side's points in slices near its top
     min_width: float = 0.015  # either side of a gap across spans at least this much
     angles_deg: tuple[float, ...] = (-15.0, 0.0, 15.0)  # gap directions from y
     # The camera's measured depth noise (m, standard deviation; 0 on perfect depth): a
-    # noisy slice's highest point scatters about the top, so "near the top" widens by 2σ.
+    # noisy slice's top scatters, so "near the top" widens by 2σ (height_step).
     noise: float = 0.0
 
 
@@ -103,41 +108,97 @@ def height_step(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     cover little across: either side must cover ``min_width`` of y). So a cut is taken
     when the tops either side differ by more than ``step`` and most points of the
     higher side (``high_share``) lie in slices near its top; of such cuts, the one
-    where most do (a cut inside the lower object puts some of it on the higher side)."""
+    where most of the points of *both* sides do (a cut inside the lower object puts
+    some of it on the higher side; a cut between an object's face and its own top
+    rows leaves those rows with the object behind). Never between two adjacent dense
+    slices (``min_points`` each): one face, yawed across a slice boundary.
+
+    Under depth noise (``noise``, the support's measured sigma) slices are judged by
+    what many points agree on: a slice's top is a high order statistic, not its
+    maximum (:func:`_slice_tops`); slices of fewer than ``noisy_bin_points`` are
+    ignored; the tops must differ by ``step`` + sigma; and a cut is taken only where
+    a face begins (:func:`_face_begins`: a run of adjacent slices after a gap). Behind
+    an object's face, its own top rows and the pixels along its edge that read the
+    background's depth leave sparse slices with ragged tops, which would otherwise cut
+    the object in two; an object behind shows its face."""
     x = points[:, 0]
     b = np.floor((x - x.min()) / params.bin).astype(np.int64)
     bins, inverse, counts = np.unique(b, return_inverse=True, return_counts=True)
-    tops = np.full(len(bins), -np.inf)
-    np.maximum.at(tops, inverse, points[:, 2])
-    keep = counts >= params.min_bin_points
+    tops = _slice_tops(points[:, 2], inverse, len(bins), params)
+    keep = counts >= (params.min_bin_points if params.noise <= 0.0 else params.noisy_bin_points)
     if keep.sum() < 2:
         return None
     tops, counts, edges = tops[keep], counts[keep], bins[keep]
-    # How much across (y) the slices in front of and behind each cut cover, in bin steps.
     y_bin = np.floor(points[:, 1] / params.bin).astype(np.int64)
     cum = np.cumsum(counts)
     total = int(cum[-1])
+    face = _face_begins(counts, edges, params.min_points)
     best: tuple[float, float, int] | None = None
     for k in range(1, len(tops)):
         if cum[k - 1] < params.min_points or total - cum[k - 1] < params.min_points:
             continue
+        if edges[k] - edges[k - 1] == 1 and min(counts[k - 1], counts[k]) >= params.min_points:
+            continue  # dense slices either side: a cut through one face (a yawed front face)
+        if params.noise > 0.0 and not face[k]:
+            continue  # under noise, only where a face begins: see the docstring
         front_side = b < edges[k]
         cover = min(len(np.unique(y_bin[front_side])), len(np.unique(y_bin[~front_side])))
-        if cover * params.bin < params.min_width:
+        if cover * params.bin < params.min_width:  # (how much across each side covers)
             continue
         front, back = tops[:k], tops[k:]
         high = (front, counts[:k]) if front.max() > back.max() else (back, counts[k:])
         diff = abs(float(front.max() - back.max()))
-        if diff <= params.step:
+        if diff <= params.step + params.noise:  # (two noisy tops: a wider margin)
             continue
-        band = params.step / 2.0 + 2.0 * params.noise
-        share = float(high[1][high[0] >= high[0].max() - band].sum() / high[1].sum())
-        if share >= params.high_share and (best is None or (share, diff) > best[:2]):
-            best = (share, diff, k)
+        share = _top_share(high[0], high[1], params)
+        low = (back, counts[k:]) if high[0] is front else (front, counts[:k])
+        both = min(share, _top_share(low[0], low[1], params))
+        if share >= params.high_share and (best is None or (both, diff) > best[:2]):
+            best = (both, diff, k)
     if best is None:
         return None
     cut = x.min() + edges[best[2]] * params.bin  # the first slice of the back part
     return x < cut
+
+
+def _face_begins(counts: np.ndarray, edges: np.ndarray, min_points: int) -> np.ndarray:
+    """Per kept slice: whether it begins a run of adjacent slices (consecutive bins)
+    holding ``min_points`` points in all, a face (a yawed one spans a few slices)."""
+    start = np.ones(len(edges), dtype=bool)
+    start[1:] = np.diff(edges) != 1
+    run = np.cumsum(start) - 1
+    totals = np.bincount(run, weights=counts)
+    return start & (totals[run] >= min_points)
+
+
+def _top_share(tops: np.ndarray, counts: np.ndarray, params: SplitParams) -> float:
+    """Share of the points in slices whose top lies near the side's top: its highest
+    slice top on perfect depth (within ``step`` / 2); under noise the count-weighted
+    median of its slice tops (the level most of its points show, not one slice's
+    scatter), within ``step`` / 2 + 2 sigma either way."""
+    if params.noise <= 0.0:
+        return float(counts[tops >= tops.max() - params.step / 2.0].sum() / counts.sum())
+    order = np.argsort(tops)
+    cum = np.cumsum(counts[order])
+    level = tops[order][int(np.searchsorted(cum, cum[-1] / 2.0))]
+    band = params.step / 2.0 + 2.0 * params.noise
+    return float(counts[np.abs(tops - level) <= band].sum() / counts.sum())
+
+
+def _slice_tops(z: np.ndarray, inverse: np.ndarray, n: int, params: SplitParams) -> np.ndarray:
+    """Each depth slice's top: its highest point on perfect depth; under noise its
+    ``min_bin_points``-th highest, so that one or two points read a neighbour's depth
+    or scattered high (a slice's maximum lies sigmas above its top) do not make a step."""
+    tops = np.full(n, -np.inf)
+    if params.noise <= 0.0:
+        np.maximum.at(tops, inverse, z)
+        return tops
+    order = np.lexsort((-z, inverse))  # by slice, highest first
+    first = np.searchsorted(inverse[order], np.arange(n))
+    counts = np.bincount(inverse, minlength=n)
+    rank = np.minimum(params.min_bin_points, counts) - 1
+    tops[:] = z[order][first + rank]
+    return tops
 
 
 def too_long(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
