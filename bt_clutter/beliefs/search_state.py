@@ -60,6 +60,11 @@ class CellStatus(IntEnum):
     OCCUPIED = 2
 
 
+# The planners' look-ahead compares cells' statuses millions of times; an enum member's
+# lookup costs a metaclass call each time, so hot paths compare with these plain ints.
+UNKNOWN, FREE, OCCUPIED = int(CellStatus.UNKNOWN), int(CellStatus.FREE), int(CellStatus.OCCUPIED)
+
+
 @dataclass(frozen=True)
 class SearchObject:
     """An object the robot has seen: where it was first seen, is now, and its category."""
@@ -126,16 +131,16 @@ class SearchState:
     def is_visible(self, index: int) -> bool:
         """Every cell in front of ``index`` in its column is free now."""
         r, c = divmod(index, self.cols)
-        return all(self.status[k * self.cols + c] == CellStatus.FREE for k in range(r))
+        return all(self.status[k * self.cols + c] == FREE for k in range(r))
 
     def visible_objects(self) -> list[int]:
         """Cells of the objects nothing stands in front of (movable, categorizable)."""
         out = []
         for c in range(self.cols):
             for i in self.column(c):
-                if self.status[i] == CellStatus.OCCUPIED:
+                if self.status[i] == OCCUPIED:
                     out.append(i)
-                if self.status[i] != CellStatus.FREE:
+                if self.status[i] != FREE:
                     break
         return out
 
@@ -171,7 +176,7 @@ class SearchState:
         out = []
         for c in range(self.cols):
             for i in self.column(c):
-                if self.status[i] != CellStatus.FREE:
+                if self.status[i] != FREE:
                     break
                 out.append(i)
         return out
@@ -190,7 +195,7 @@ class SearchState:
 
     @property
     def unknown_count(self) -> int:
-        return int(np.count_nonzero(self.status == CellStatus.UNKNOWN))
+        return int(np.count_nonzero(self.status == UNKNOWN))
 
     def reveal_order(self, index: int) -> list[int]:
         """Unknown cells the camera would see, in order, if the object at ``index`` left.
@@ -204,9 +209,9 @@ class SearchState:
         for k in range(r + 1, self.rows):
             i = k * self.cols + c
             s = self.status[i]
-            if s == CellStatus.OCCUPIED:
+            if s == OCCUPIED:
                 break
-            if s == CellStatus.UNKNOWN:
+            if s == UNKNOWN:
                 out.append(i)
         return out
 
@@ -251,20 +256,20 @@ class SearchState:
         for src, dst in moved:
             si, di = self.index(src), self.index(dst)
             label = self.occupants.get(si)
-            if label is not None and status[si] == CellStatus.OCCUPIED:
-                status[si] = CellStatus.FREE
+            if label is not None and status[si] == OCCUPIED:
+                status[si] = FREE
                 objs[label] = replace(objs[label], cell=di)
-            status[di] = CellStatus.OCCUPIED
+            status[di] = OCCUPIED
         for cell in free:
             i = self.index(cell)
-            status[i] = CellStatus.FREE
+            status[i] = FREE
             if original[i] < 0:
                 original[i] = 0
         seen_now: dict[str, int] = {}
         for cell, label in objects.items():
             i = self.index(cell)
             seen_now[label] = i
-            status[i] = CellStatus.OCCUPIED
+            status[i] = OCCUPIED
             if original[i] < 0:
                 original[i] = 1
         for label, i in seen_now.items():
@@ -277,7 +282,7 @@ class SearchState:
         for label, o in list(objs.items()):
             if label in seen_now or o.cell is None:
                 continue
-            if status[o.cell] == CellStatus.FREE or any(
+            if status[o.cell] == FREE or any(
                     seen_now[x] == o.cell for x in seen_now):
                 objs[label] = replace(o, cell=None)
         if track_held and held is not None and held in objs:
@@ -298,7 +303,7 @@ class SearchState:
         if label is None:
             raise ValueError(f"no object at cell {list(self.cell(src))}")
         status = self.status.copy()
-        status[src], status[dst] = CellStatus.FREE, CellStatus.OCCUPIED
+        status[src], status[dst] = FREE, OCCUPIED
         objs = dict(self.objects)
         objs[label] = replace(objs[label], cell=dst)
         return replace(self, status=status, objects=objs)
@@ -311,7 +316,7 @@ class SearchState:
         if self.held is not None:
             raise ValueError(f"already holding {self.held!r}")
         status = self.status.copy()
-        status[src] = CellStatus.FREE
+        status[src] = FREE
         objs = dict(self.objects)
         objs[label] = replace(objs[label], cell=None)
         return replace(self, status=status, objects=objs, held=label)
@@ -321,7 +326,7 @@ class SearchState:
         if self.held is None:
             raise ValueError("nothing is held")
         status = self.status.copy()
-        status[dst] = CellStatus.OCCUPIED
+        status[dst] = OCCUPIED
         objs = dict(self.objects)
         objs[self.held] = replace(objs[self.held], cell=dst)
         return replace(self, status=status, objects=objs, held=None)
@@ -335,9 +340,9 @@ class SearchState:
             for c in range(self.cols):
                 i = r * self.cols + c
                 s = self.status[i]
-                if s == CellStatus.UNKNOWN:
+                if s == UNKNOWN:
                     chars.append("?")
-                elif s == CellStatus.FREE:
+                elif s == FREE:
                     chars.append(".")
                 else:
                     o = self.object_at(i)

@@ -93,7 +93,13 @@ from typing import Any, Protocol
 import numpy as np
 
 from bt_clutter.beliefs.contextual import ContextualBelief
-from bt_clutter.beliefs.search_state import TAKE, CellStatus, MoveKey, SearchState
+from bt_clutter.beliefs.search_state import (
+    OCCUPIED,
+    TAKE,
+    UNKNOWN,
+    MoveKey,
+    SearchState,
+)
 from bt_clutter.planners.contextual_gains import GainModel
 
 PLANNERS: tuple[str, ...] = ("random", "move-only", "contextual-sc", "contextual-sc-per-action",
@@ -177,7 +183,7 @@ def _column(state: SearchState, i: int) -> int:
 def destination_cost(state: SearchState, dst: int, p_y: np.ndarray | None) -> float:
     """What putting an object on ``dst`` hides: P_Y mass (or count) of its column's unknowns."""
     col = state.column(_column(state, dst))
-    unknown = [i for i in col if state.status[i] == CellStatus.UNKNOWN]
+    unknown = [i for i in col if state.status[i] == UNKNOWN]
     if p_y is None:
         return float(len(unknown))
     return float(sum(p_y[i] for i in unknown)) + 1e-6 * len(unknown)
@@ -298,14 +304,14 @@ def plans_at_horizon(state: SearchState, horizon: int, p_y: np.ndarray | None
 def reveal_plan(state: SearchState, cell: int, p_y: np.ndarray | None) -> tuple[Action, ...] | None:
     """The fewest moves that make the unseen ``cell`` visible (unknown cells in
     front of it assumed free), or None when impossible."""
-    if state.status[cell] != CellStatus.UNKNOWN:
+    if state.status[cell] != UNKNOWN:
         return None
     r, c = divmod(cell, state.cols)
     s = state
     moves: list[Action] = []
     for k in range(r):
         i = k * state.cols + c
-        if s.status[i] != CellStatus.OCCUPIED:
+        if s.status[i] != OCCUPIED:
             continue
         a = move_out(s, i, p_y)
         if a is None:
