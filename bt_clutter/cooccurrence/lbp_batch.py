@@ -85,13 +85,9 @@ def _step(t: _Tables, msg: np.ndarray, log_u: np.ndarray, damping: float
     return new, deltas
 
 
-def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings | None = None,
-                   window: int | None = None) -> list[LBPResult]:
-    """:func:`loopy_bp` of each mask ``allowed[k]`` (shape ``(B, m, S)``), uniform start.
-
-    ``window``: members iterated together (default ``WINDOW``, fewer on grids where
-    that would put more than ``WINDOW_ELEMENTS`` message entries in flight)."""
-    s = settings or LBPSettings()
+def checked_masks(mrf: PairwiseMRF, allowed: np.ndarray) -> np.ndarray:
+    """``allowed`` as a bool ``(B, m, S)`` array; ValueError when its shape is not that or
+    a mask leaves a variable no state."""
     m, n = mrf.n_vars, mrf.n_states
     allowed = np.asarray(allowed, dtype=bool)
     if allowed.ndim != 3 or allowed.shape[1:] != (m, n):
@@ -100,6 +96,18 @@ def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings 
     if empty.any():
         k, bad = (int(v[0]) for v in np.nonzero(empty))
         raise ValueError(f"evidence {k} leaves variable {bad} no state")
+    return allowed
+
+
+def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings | None = None,
+                   window: int | None = None) -> list[LBPResult]:
+    """:func:`loopy_bp` of each mask ``allowed[k]`` (shape ``(B, m, S)``), uniform start.
+
+    ``window``: members iterated together (default ``WINDOW``, fewer on grids where
+    that would put more than ``WINDOW_ELEMENTS`` message entries in flight)."""
+    s = settings or LBPSettings()
+    m, n = mrf.n_vars, mrf.n_states
+    allowed = checked_masks(mrf, allowed)
     if m == 1:
         return [loopy_bp(mrf, a, s) for a in allowed]
     t = _Tables(mrf)

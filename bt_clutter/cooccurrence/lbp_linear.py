@@ -50,7 +50,7 @@ import weakref
 import numpy as np
 
 from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
-from bt_clutter.cooccurrence.lbp_batch import WINDOW, WINDOW_ELEMENTS
+from bt_clutter.cooccurrence.lbp_batch import WINDOW, WINDOW_ELEMENTS, checked_masks
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 
 LOG_RANGE = 600.0  # of float64's 709: the largest log of a belief product allowed
@@ -130,13 +130,7 @@ def loopy_bp_linear_batch(mrf: PairwiseMRF, allowed: np.ndarray,
     The results' ``messages`` are log-messages, as :func:`loopy_bp` returns them."""
     s = settings or LBPSettings()
     m, n = mrf.n_vars, mrf.n_states
-    allowed = np.asarray(allowed, dtype=bool)
-    if allowed.ndim != 3 or allowed.shape[1:] != (m, n):
-        raise ValueError(f"allowed masks must be (B, {m}, {n}), got {allowed.shape}")
-    empty = ~allowed.any(axis=2)
-    if empty.any():
-        k, bad = (int(v[0]) for v in np.nonzero(empty))
-        raise ValueError(f"evidence {k} leaves variable {bad} no state")
+    allowed = checked_masks(mrf, allowed)
     if m == 1:
         return [loopy_bp(mrf, a, s) for a in allowed]
     if not fits(mrf):
