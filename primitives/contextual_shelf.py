@@ -12,7 +12,8 @@ search's: ``shelf_search.relocate``, ``shelf_search.remove``, ``shelf_search.rep
   ``[r, c]`` is picked from the front and placed at the known-free place of
   cell ``[r2, c2]`` nearest its preferred spot (front row: in line near the
   shelf's front; deeper rows: the cell's centre) from which the hand's path
-  meets nothing (``blocked`` when the cell has none);
+  meets nothing (``blocked`` when the cell has none), preferring places that leave
+  every other object a hand to take it with (:func:`keeps_grasp_paths`);
 * ``shelf_contextual.remove`` ``[r, c]`` — the object goes to the holding tray; the
   tray record carries the object's label, so that the next observation knows
   which object the robot holds;
@@ -354,7 +355,8 @@ def shifted_move(box: ObjectBox, x: float, y: float) -> Move:
 
 
 @_cell_primitive("shelf_contextual.relocate", "shelf.relocate",
-                 "Move the shelf object of one MRF cell to a free place of another.")
+                 "Move the shelf object of one MRF cell to a free place of another, "
+                 "preferring places that leave every other object a hand to take it with.")
 class ShelfRelocate(_CellPrimitive):
     targets = ("action", "move")
     inner_type = Relocate
