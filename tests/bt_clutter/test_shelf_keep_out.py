@@ -5,8 +5,10 @@ preferences (a push-only object's push room) only until the last resort."""
 from __future__ import annotations
 
 import numpy as np
+from shelf_beliefs import EYE
+from shelf_beliefs import box as _box
+from shelf_beliefs import synthetic_belief as _belief
 
-from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF
 from bt_clutter.planners.shelf import SearchParams, SearchProblem, keep_out, thesis_rules
 from bt_clutter.planners.shelf.step import (
@@ -15,24 +17,7 @@ from bt_clutter.planners.shelf.step import (
     walled_in,
 )
 
-EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
 Z = SHELF.support_z
-
-
-def _box(i: int, lo, hi) -> ObjectBox:
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return ObjectBox(i, lo, hi, lo, hi, np.array([0.2, 0.2, 0.8]), 100)
-
-
-def _belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
-    """Voxels free where ``free_fn(centres)`` says (the objects' own voxels occupied)."""
-    lo = np.array([SHELF.front_x, SHELF.center_y - 0.3, SHELF.support_z])
-    hi = np.array([SHELF.back_x, SHELF.center_y + 0.3, SHELF.support_z + 0.12])
-    grid = VoxelGrid.from_bounds(lo, hi, 0.01)
-    occupied = grid.in_boxes(np.array([o.lo for o in objects]), np.array([o.hi for o in objects]))
-    free = free_fn(grid.centers()) & ~occupied
-    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, lo, hi, EYE,
-                       objects, None, VoxelBelief(grid, free, occupied))
 
 
 def _places(problem: SearchProblem, i: int) -> tuple[np.ndarray, np.ndarray]:

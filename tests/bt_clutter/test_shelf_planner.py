@@ -9,6 +9,8 @@ from typing import Any
 import numpy as np
 import pybullet as p
 import pytest
+from shelf_beliefs import EYE, synthetic_belief
+from shelf_beliefs import box as _box
 
 from bt_clutter.beliefs.shelf import (
     FREE,
@@ -45,29 +47,12 @@ def perceive(observation, previous=None):
     return shelf_perceive(observation, previous, **shelf_params(seed=0))
 
 
-EYE = np.array([0.0, 0.0, SHELF.support_z + 0.19])
 
 
 @pytest.fixture(scope="module")
 def belief() -> ShelfBelief:
     with ShelfWorld(generate_shelf_scene(n_objects=5, target_depth=1, seed=0)) as world:
         return perceive(world.observe())
-
-
-def _box(i: int, lo, hi) -> ObjectBox:
-    lo, hi = np.asarray(lo, float), np.asarray(hi, float)
-    return ObjectBox(i, lo, hi, lo, hi, np.array([0.2, 0.2, 0.8]), 100)
-
-
-def synthetic_belief(objects: list[ObjectBox], free_fn) -> ShelfBelief:
-    """A belief on the shelf's grid with voxels free where ``free_fn(centres)`` says."""
-    lo = np.array([SHELF.front_x, SHELF.center_y - 0.3, SHELF.support_z])
-    hi = np.array([SHELF.back_x, SHELF.center_y + 0.3, SHELF.support_z + 0.12])
-    grid = VoxelGrid.from_bounds(lo, hi, 0.01)
-    occupied = grid.in_boxes(np.array([o.lo for o in objects]), np.array([o.hi for o in objects]))
-    free = free_fn(grid.centers()) & ~occupied
-    return ShelfBelief(0.0, np.array([0, 0, 1.0, -SHELF.support_z]), SHELF.support_z, lo, hi, EYE,
-                       objects, None, VoxelBelief(grid, free, occupied))
 
 
 @pytest.mark.sim
