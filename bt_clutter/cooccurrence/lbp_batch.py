@@ -29,6 +29,8 @@ categories at 0.496 each), more than the tests' 1e-12.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
@@ -113,30 +115,54 @@ def loopy_bp_batch(mrf: PairwiseMRF, allowed: np.ndarray, settings: LBPSettings 
     t = _Tables(mrf)
     with np.errstate(divide="ignore"):
         log_u_all = np.log(allowed.astype(float))
-    width = window or max(1, min(WINDOW, WINDOW_ELEMENTS // (m * m * n)))
     out: list[LBPResult | None] = [None] * len(allowed)
-    queue = list(range(len(allowed)))[::-1]
+
+    def finish(ids: np.ndarray, msg: np.ndarray, its: np.ndarray, converged: np.ndarray,
+               deltas: np.ndarray) -> None:
+        _finish(out, ids, msg, log_u_all[ids], its, converged, deltas)
+
+    iterate_windowed(len(allowed), window or window_for(m, n),
+                     lambda k: np.zeros((k, m, m, n)),
+                     lambda msg, ids: _step(t, msg, log_u_all[ids], s.damping), finish, s)
+    return [r for r in out if r is not None]
+
+
+def window_for(m: int, n: int) -> int:
+    """Members iterated together: ``WINDOW``, fewer where that would put more than
+    ``WINDOW_ELEMENTS`` message entries in flight."""
+    return max(1, min(WINDOW, WINDOW_ELEMENTS // (m * m * n)))
+
+
+Step = Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]
+Finish = Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray], None]
+
+
+def iterate_windowed(count: int, width: int, fresh: Callable[[int], np.ndarray], step: Step,
+                     finish: Finish, s: LBPSettings) -> None:
+    """Iterate members ``0..count-1`` ``width`` at a time, each from ``fresh`` messages,
+    until it converges or reaches ``s.max_iter``; a member that leaves hands ``finish``
+    its id, messages, iterations, whether it converged and its last change, and the next
+    one in the queue takes its place. ``step(msg, ids)``: one iteration of the members
+    ``ids``, ``(new messages, largest change per member)``. The kernels' shared driver
+    (log domain here, linear in :mod:`~bt_clutter.cooccurrence.lbp_linear`)."""
+    queue = list(range(count))[::-1]
     ids = np.zeros(0, dtype=np.int64)
     its = np.zeros(0, dtype=np.int64)
-    msg = np.zeros((0, m, m, n))
-    log_u = log_u_all[ids]
+    msg = fresh(0)
     while queue or len(ids):
         if queue and len(ids) < width:
             add = [queue.pop() for _ in range(min(width - len(ids), len(queue)))]
-            ids = np.concatenate([ids, add])
+            ids = np.concatenate([ids, np.asarray(add, dtype=np.int64)])
             its = np.concatenate([its, np.zeros(len(add), dtype=np.int64)])
-            msg = np.concatenate([msg, np.zeros((len(add), m, m, n))])
-            log_u = log_u_all[ids]
-        msg, deltas = _step(t, msg, log_u, s.damping)
+            msg = np.concatenate([msg, fresh(len(add))])
+        msg, deltas = step(msg, ids)
         its += 1
         converged = deltas < s.tol
         leave = converged | (its >= s.max_iter)
         if leave.any():
-            _finish(out, ids[leave], msg[leave], log_u[leave], its[leave], converged[leave],
-                    deltas[leave])
+            finish(ids[leave], msg[leave], its[leave], converged[leave], deltas[leave])
             keep = ~leave
-            ids, its, msg, log_u = ids[keep], its[keep], msg[keep], log_u[keep]
-    return [r for r in out if r is not None]
+            ids, its, msg = ids[keep], its[keep], msg[keep]
 
 
 def _finish(out: list[LBPResult | None], ids: np.ndarray, msg: np.ndarray, log_u: np.ndarray,

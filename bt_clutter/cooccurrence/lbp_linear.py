@@ -50,7 +50,7 @@ import weakref
 import numpy as np
 
 from bt_clutter.cooccurrence.lbp import LBPResult, LBPSettings, loopy_bp
-from bt_clutter.cooccurrence.lbp_batch import WINDOW, WINDOW_ELEMENTS, checked_masks
+from bt_clutter.cooccurrence.lbp_batch import checked_masks, iterate_windowed, window_for
 from bt_clutter.cooccurrence.mrf import PairwiseMRF
 
 LOG_RANGE = 600.0  # of float64's 709: the largest log of a belief product allowed
@@ -138,31 +138,18 @@ def loopy_bp_linear_batch(mrf: PairwiseMRF, allowed: np.ndarray,
                          "use loopy_bp_batch")
     layout = _layout(mrf)
     u_all = allowed.astype(float)
-    width = window or max(1, min(WINDOW, WINDOW_ELEMENTS // (m * m * n)))
     out: list[LBPResult | None] = [None] * len(allowed)
-    queue = list(range(len(allowed)))[::-1]
-    ids = np.zeros(0, dtype=np.int64)
-    its = np.zeros(0, dtype=np.int64)
-    msg = np.ones((0, m * m, n))
-    u = u_all[ids]
-    while queue or len(ids):
-        if queue and len(ids) < width:
-            add = [queue.pop() for _ in range(min(width - len(ids), len(queue)))]
-            ids = np.concatenate([ids, add])
-            its = np.concatenate([its, np.zeros(len(add), dtype=np.int64)])
-            msg = np.concatenate([msg, np.ones((len(add), m * m, n))])
-            u = u_all[ids]
-        msg, deltas = _step(layout, msg, u, s.damping)
-        its += 1
-        converged = deltas < s.tol
-        leave = converged | (its >= s.max_iter)
-        if leave.any():
-            dense = msg[leave].take(layout.inverse, axis=1).reshape(-1, m, m, n)
-            p = u[leave] * dense.prod(axis=1)
-            p /= p.sum(axis=2, keepdims=True)
-            for j, key in enumerate(ids[leave]):
-                out[int(key)] = LBPResult(p[j], np.log(dense[j]), int(its[leave][j]),
-                                          bool(converged[leave][j]), float(deltas[leave][j]))
-            keep = ~leave
-            ids, its, msg, u = ids[keep], its[keep], msg[keep], u[keep]
+
+    def finish(ids: np.ndarray, msg: np.ndarray, its: np.ndarray, converged: np.ndarray,
+               deltas: np.ndarray) -> None:
+        dense = msg.take(layout.inverse, axis=1).reshape(-1, m, m, n)
+        p = u_all[ids] * dense.prod(axis=1)
+        p /= p.sum(axis=2, keepdims=True)
+        for j, key in enumerate(ids):
+            out[int(key)] = LBPResult(p[j], np.log(dense[j]), int(its[j]), bool(converged[j]),
+                                      float(deltas[j]))
+
+    iterate_windowed(len(allowed), window or window_for(m, n),
+                     lambda k: np.ones((k, m * m, n)),
+                     lambda msg, ids: _step(layout, msg, u_all[ids], s.damping), finish, s)
     return [r for r in out if r is not None]
