@@ -54,7 +54,9 @@ def run(command: list[str], cwd: Path, prefixes: dict[str, str]) -> int:
     for line in output.splitlines():
         for staged, real in prefixes.items():
             line = line.replace(staged, real)
-        print(line)
+        # flushed: a run stopped from outside (a time or memory limit on the whole script)
+        # still shows how far it got (the stop hook twice saw only the contracts' line)
+        print(line, flush=True)
     if proc.returncode and not output:
         # A tool killed by a signal (out of memory, a time limit) prints nothing: say so,
         # or the failure reads as the previous tool's last, successful line.
@@ -73,6 +75,8 @@ def main() -> int:
                    here, prefixes)
         mypy = [sys.executable, "-m", "mypy", "--config-file", str(ROOT / "pyproject.toml"),
                 "--cache-dir", str(ROOT / "build" / "mypy-cache")]
+        cache = ROOT / "build" / "mypy-cache"
+        print(f"mypy: bt_clutter{'' if cache.is_dir() else ' (no cache yet: about 30-45 s)'}", flush=True)
         types = run([*mypy, "-p", "bt_clutter"], here, prefixes)
         examples = run([*mypy, *map(str, EXAMPLES)], here, prefixes)
     return 1 if lint or types or examples else 0
