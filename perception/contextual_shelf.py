@@ -293,6 +293,7 @@ def perceive_contextual_shelf(observation: ContextualFrame, previous: Any, model
         contextual = prev.contextual.updated(new_state)
     else:
         contextual = ContextualBelief.create(new_state, model, settings, method=method)
-    return ContextualShelfBelief(shelf, contextual, cells, boxes, tracks, held,
+    return ContextualShelfBelief(shelf, contextual, cells, boxes, tracks,
+                                 observation.level_rows, held,
                                  tuple(float(v) for v in fractions),
                                  (prev.observations if prev else 0) + 1, next_label)

@@ -42,6 +42,7 @@ from bt_clutter.beliefs.search_state import CellStatus
 from bt_clutter.beliefs.shelf import Move, ObjectBox
 from bt_clutter.contracts import ArmRobot
 from bt_clutter.domain.front_cells import FRONT_GAP
+from bt_clutter.domain.shelf import FrontHand
 from bt_clutter.geometry.shelf import FreeMap, rects_overlap
 from bt_clutter.geometry.shelf_moves import HANDS, collisions, pick_rects, place_rects
 from bt_clutter.primitive import Execution, FailureReason, Plan, PrimitiveFailure
@@ -163,14 +164,19 @@ def place_in_cell(belief: ContextualShelfBelief, cell: Cell, size: np.ndarray,
 
 def deep_move(belief: ContextualShelfBelief, cell: Cell, moving: ObjectBox | None) -> bool:
     """Whether a move into ``cell`` (of ``moving``, from where it stands) reaches past the
-    front row: the level hand grasps no deeper than the front row's objects (the Panda's
-    reach model on this shelf: 0.57 m at most, the second row starts at 0.60 m), so the
-    pitched hand makes it (``reach_rows``: the level hand's row, then the pitched one's)."""
-    if cell[0] >= 1:
+    rows the level hand grasps from (``belief.level_rows``, from the robot's reach model),
+    so that the pitched hand makes it."""
+    if cell[0] >= belief.level_rows:
         return True
     if moving is None:
         return False
-    return belief.cells.cell_of(float(moving.center[0]), float(moving.center[1]))[0] >= 1
+    row = belief.cells.cell_of(float(moving.center[0]), float(moving.center[1]))[0]
+    return row >= belief.level_rows
+
+
+def hands_for_row(belief: ContextualShelfBelief, row: int) -> tuple[FrontHand, ...]:
+    """The hands that take an object from ``row``: the level hand only in its rows."""
+    return HANDS if row < belief.level_rows else HANDS[1:]
 
 
 def keeps_grasp_paths(belief: ContextualShelfBelief, cell: Cell, others: list[ObjectBox],
@@ -194,8 +200,7 @@ def keeps_grasp_paths(belief: ContextualShelfBelief, cell: Cell, others: list[Ob
         row, col = belief.cells.cell_of(float(lo[0] + hi[0]) / 2, float(lo[1] + hi[1]) / 2)
         if col == cell[1] and row > cell[0]:
             continue
-        # The level hand takes from the front row only (see deep_move).
-        paths = [pick_rects(hand, lo, hi) for hand in (HANDS if row == 0 else HANDS[1:])]
+        paths = [pick_rects(hand, lo, hi) for hand in hands_for_row(belief, row)]
         keeps &= np.any([~rects_overlap(r, rects).any(axis=0) for r in paths], axis=0)
     return keeps
 
@@ -243,7 +248,7 @@ def take_refusal(belief: ContextualShelfBelief, box: ObjectBox,
     ohi = np.array([o.hi for o in others]).reshape(-1, 3)
     row = belief.cells.cell_of(float(box.center[0]), float(box.center[1]))[0]
     hits: set[int] = set()
-    for hand in HANDS if row == 0 else HANDS[1:]:  # the level hand takes from the front row
+    for hand in hands_for_row(belief, row):
         hit, walls = collisions(pick_rects(hand, box.lo, box.hi), olo, ohi)
         if not hit and not walls:
             return None

@@ -42,7 +42,7 @@ from bt_clutter.cooccurrence.model import ContextModel
 from bt_clutter.cooccurrence.view import ObjectImage
 from bt_clutter.domain.category_looks import SIZE_JITTER, look_of
 from bt_clutter.domain.front_cells import FRONT_GAP, FrontCells
-from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
+from bt_clutter.domain.shelf import CAMERA_EYE, FRONT_HAND, SHELF
 from bt_clutter.primitive import FailureReason, PrimitiveFailure
 from bt_clutter.sim.contextual_grid import ContextualGridSpec, sample_spec
 from bt_clutter.sim.panda import PandaRobot
@@ -218,8 +218,16 @@ class ContextualShelfWorld(ShelfWorld):
         tray = getattr(self.robot, TRAY_ATTR, None) or {}
         held = tuple(dict(r) for _, r in sorted(tray.items()) if "label" in r)
         g = self.scene.generate or {}
-        return ContextualFrame(frame, self.target_category, int(g.get("columns", 4)),
-                               int(g.get("rows", 2)), self.reach_rows, held)
+        columns, rows = int(g.get("columns", 4)), int(g.get("rows", 2))
+        return ContextualFrame(frame, self.target_category, columns, rows, self.reach_rows,
+                               self.level_rows(FrontCells(columns, rows, self.layout)), held)
+
+    def level_rows(self, cells: FrontCells) -> int:
+        """The rows whose objects the level hand grasps, from the robot's reach model
+        (:meth:`front_reach`; on the standard shelf the front row only: the level hand
+        grasps 0.57 m deep at most, the second row starts at 0.60 m)."""
+        fronts = [cells.row_band(r)[0] for r in range(cells.rows)]
+        return self.front_reach().rows_grasped(fronts, FRONT_HAND)
 
     def metrics(self) -> dict[str, Any]:
         m = super().metrics()

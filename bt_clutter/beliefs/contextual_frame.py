@@ -6,7 +6,7 @@ shelf world does) together with what the robot knows about itself and its
 task: the category ``c*`` of the object it looks for, the shape of the cell grid
 the search reasons over (:class:`~bt_clutter.domain.front_cells.FrontCells`,
 as a grid view carries its rows and columns) and how many of its rows the arm
-can put objects into, and the records of the
+can put objects into (and how many of them the level hand reaches), and the records of the
 objects it has put on its holding tray (each ``{"label", "tray_slot",
 "size", ...}``: a robot knows what it put down; the camera does not see the
 tray). Shelf perception reads ``.frame`` and ignores the rest.
@@ -29,5 +29,8 @@ class ContextualFrame:
     columns: int
     rows: int
     reach_rows: int  # depth rows the arm can put objects into (front first)
+    # Depth rows whose objects the level hand grasps (the robot's reach model); deeper rows
+    # are the pitched hand's.
+    level_rows: int
     held: tuple[Mapping[str, Any], ...]  # tray records with a "label"
     target_label: str = "target"

@@ -61,6 +61,7 @@ class ContextualShelfBelief:
     cells: FrontCells
     boxes: Mapping[str, ObjectBox]  # label -> perceived box now (visible objects)
     tracks: Mapping[str, Track]  # every labelled object, where last seen
+    level_rows: int  # depth rows the level hand grasps from (the frame's); deeper: pitched
     held: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)  # label -> tray record
     hidden_fraction: tuple[float, ...] = ()  # per cell, for the recording and tests
     observations: int = 0

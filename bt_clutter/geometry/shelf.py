@@ -424,3 +424,17 @@ class FrontReach:
             y = y - _ANGLED_SLOPES[approach] * (x - ANGLED_LINE_X)
         result: np.ndarray = x <= self.deepest(kind, y, approach) + 1e-9
         return result
+
+    def rows_grasped(self, row_fronts: np.ndarray | list[float], hand: FrontHand,
+                     approach: str = "front") -> int:
+        """How many rows, front first, whose objects ``hand`` grasps somewhere along the
+        shelf: its grasp target (``grasp_depth`` behind an object standing at the row's
+        front) within the deepest grasp of the table. The contextual search's cells ask
+        this of the level hand: deeper rows are the pitched hand's."""
+        deepest = self.pitched_grasp_x if approach == "front_pitched" else self.grasp_x
+        finite = np.asarray(deepest, dtype=float)
+        finite = finite[np.isfinite(finite)]
+        if len(finite) == 0:
+            return 0
+        reached = np.asarray(row_fronts, dtype=float) + hand.grasp_depth <= finite.max() + 1e-9
+        return int(np.argmin(reached)) if not reached.all() else len(reached)

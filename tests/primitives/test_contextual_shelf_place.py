@@ -3,6 +3,8 @@ and the push that is the relocate's fallback."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 from truth_belief import run
@@ -50,6 +52,14 @@ def test_reach_rows_one_keeps_the_front_row_only() -> None:
     try:
         belief = contextual_perception(world.observe(), None, rng=np.random.default_rng(0))
         assert belief.state.placeable == frozenset(range(4))
+        # The robot's reach model: the level hand grasps from the front row only, so a move
+        # into the second row is the pitched hand's; a model that reached deeper would say so.
+        assert belief.level_rows == 1
+        assert contextual_shelf.deep_move(belief, (1, 0), None)
+        assert contextual_shelf.hands_for_row(belief, 1) == HANDS[1:]
+        deeper = replace(belief, level_rows=2)
+        assert not contextual_shelf.deep_move(deeper, (1, 0), None)
+        assert contextual_shelf.hands_for_row(deeper, 1) == HANDS
     finally:
         world.close()
     with pytest.raises(ValueError, match="reach_rows=3"):
