@@ -40,6 +40,8 @@ params:
   fetch_attempts: 2     # removes of the target tried (each after a fresh observation)
   keep_tray_slots: 1    # tray slots the search leaves free: the target's (and, at 2, one
                         # for clearing its path: a remove walls nothing in)
+  fetch_weight: 1       # the search's objective: a sample it reveals counts 1 + this when
+                        # the move also leaves the hand's path to it clear (0: the thesis')
 blackboard: {target_clear: false}
 root:
   sequence:
@@ -50,7 +52,7 @@ root:
           tree: shelf_search
           name: search until the target is seen
           params: {max_moves: $max_moves, grasp_width: $grasp_width,
-                   keep_tray_slots: $keep_tray_slots}
+                   keep_tray_slots: $keep_tray_slots, fetch_weight: $fetch_weight}
           remap: {belief: belief}   # the search's observations are this tree's belief
       - repeat_until:
           name: clear the target's grasp path

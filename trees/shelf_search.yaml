@@ -43,6 +43,7 @@ params:
   sight_margin: 0.015           # a place keeps this (m) off the sight lines to others' face edges
   thesis_last_resort: true      # before giving up, plan with the thesis' destination rules only
   seen_free_stays_free: true    # no target pose in space seen free, also under a box put there
+  fetch_weight: 0               # a fetch follows (fetch.yaml: 1): samples revealed with a clear grasp path count 1 + this
 blackboard: {horizon: $h0, plan_ready: false, moves: 0}
 root:
   repeat_until:
@@ -79,7 +80,8 @@ root:
                                           thesis_last_resort: $thesis_last_resort,
                                           seen_free_stays_free: $seen_free_stays_free,
                                           object_clearance: $object_clearance,
-                                          sight_margin: $sight_margin}
+                                          sight_margin: $sight_margin,
+                                          fetch_weight: $fetch_weight}
                     - include:
                         file: subtrees/horizon.yaml
                         params: {max_horizon: $max_horizon}

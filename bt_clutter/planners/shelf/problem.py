@@ -25,6 +25,7 @@ from bt_clutter.geometry.shelf import (
     wall_rects,
 )
 from bt_clutter.geometry.shelf_moves import interior_bounds
+from bt_clutter.planners.shelf.fetch_objective import fetch_scores
 from bt_clutter.planners.shelf.moves import MoveSampling
 from bt_clutter.planners.shelf.samples import sample_target_poses
 from bt_clutter.planners.shelf.settings import (
@@ -282,12 +283,18 @@ class SearchProblem(MoveSampling):
         singles = {int(o): self._single(int(o)) for o in movable}
         best: tuple[int, list[int]] = (0, [])
         evaluated = 0
+        # With a fetch to follow, revealed samples with their grasp path clear count more.
+        weight = self.params.gain.fetch_weight
+        scores = fetch_scores(self, singles, weight) if weight > 0 else {}
+        top = 0.0
         for o in movable:
             ds, gains, _ = singles[int(o)]
             gains = np.where(self.dest.first_ok[ds], gains, -1)  # (a remove with the tray full)
+            score = np.where(gains >= 0, scores[int(o)], -1) if scores else gains
             evaluated += len(ds)
-            if len(ds) and int(gains.max()) > best[0]:
-                best = (int(gains.max()), [int(ds[int(np.argmax(gains))])])
+            if len(ds) and float(score.max()) > top:
+                j = int(np.argmax(score))
+                top, best = float(score[j]), (int(gains[j]), [int(ds[j])])
         if horizon == 1:
             return self._plan(best[1], best[0], 1, evaluated, t0)
         return self._best_pair(movable, singles, best, evaluated, t0)
