@@ -165,6 +165,11 @@ def episode(job: Job) -> dict[str, Any]:
         row["on_tray"] = int(bool(m.get("target_on_tray")))  # ground truth
         row["moves_after_found"] = (executed - int(m["moves_when_seen"])
                                     if found and "moves_when_seen" in m else None)
+        # Of those, the clearing moves (the target's own removes not counted): up to the
+        # step that found the path clear, or all of them when clearing stopped short.
+        cleared_at = int(m.get("moves_when_clear", executed))
+        row["clearing_moves_after_found"] = (cleared_at - int(m["moves_when_seen"])
+                                             if found and "moves_when_seen" in m else None)
     return row
 
 
@@ -317,19 +322,23 @@ def fetch_section(rows: Sequence[dict[str, Any]]) -> list[str]:
 
     seen = [r for r in rows if r["found"]]
     after = [r["moves_after_found"] for r in seen if r.get("moves_after_found") is not None]
+    clearing = [r["clearing_moves_after_found"] for r in seen
+                if r.get("clearing_moves_after_found") is not None]
     clean = [r for r in rows if not r["dropped"] and not r["knocked_over"]]
     return ["## Fetch after search", "",
             "Of the searches that saw the target: on the tray (ground truth), fetched (what "
             "the robot senses: the grasp width and the camera no longer seeing the target), "
-            "and the moves after the target was first seen (clearing moves and the target's "
-            "own remove).", "",
+            "and the moves after the target was first seen: all of them (clearing moves and "
+            "the target's own remove), and the clearing moves only.", "",
             markdown_table(
                 ["episodes", "target seen", "on the tray", "fetched (sensed)",
-                 "moves after found (mean)", "nothing dropped or knocked over"],
+                 "moves after found (mean)", "clearing moves after found (mean)",
+                 "nothing dropped or knocked over"],
                 [[len(rows), len(seen),
                   f"{sum(r['on_tray'] for r in seen)} ({_percent(_rate(seen, 'on_tray'))})",
                   f"{sum(r['fetched'] for r in seen)} ({_percent(_rate(seen, 'fetched'))})",
                   fmt_number(float(np.mean(after)) if after else None),
+                  fmt_number(float(np.mean(clearing)) if clearing else None),
                   f"{len(clean)} ({_percent(len(clean) / max(1, len(rows)))})"]])]
 
 

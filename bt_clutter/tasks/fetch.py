@@ -8,7 +8,8 @@
   ``plan`` (one move, ``Move.as_dict``, or none), ``plan_gain`` (the fraction of
   the objects in the path the move takes out) and ``target_clear`` (true when
   nothing stands in the path: nothing to plan). FAILS with ``target not seen``,
-  ``target out of reach`` or ``no valid moves``. Run metric ``clearance_plans``. A
+  ``target out of reach`` or ``no valid moves``. Run metrics ``clearance_plans`` and
+  ``moves_when_clear`` (the moves executed when it first found the path clear). A
   clearing move the robot refused or failed (``failed_targets``) is not planned again;
   while the robot's record says the tray holds anything, no place whose hand
   comes within ``tray_margin`` of the tray's footprint is planned.
@@ -39,7 +40,7 @@ from bt_clutter.planners.shelf import SearchParams
 from bt_clutter.planners.shelf.clearance import NOWHERE, plan_clearance
 from bt_clutter.primitives.remove import tray_contents
 from bt_clutter.registry import register_node
-from bt_clutter.tasks.shelf import REFUSALS
+from bt_clutter.tasks.shelf import REFUSALS, moves_so_far
 
 # The sensed width may differ this much from the target's (fingers squeeze, sensing noise).
 WIDTH_TOLERANCE = 0.01
@@ -103,9 +104,11 @@ class PlanTargetClearance(Node):
         self.write("target_clear", not plan.exhausted and not plan.moves)
         if plan.exhausted:
             return self.fail(plan.reason)
+        metrics = self.ctx.run.metrics
         if plan.moves:
-            metrics = self.ctx.run.metrics
             metrics["clearance_plans"] = metrics.get("clearance_plans", 0) + 1
+        else:  # the path is clear: the moves made so far are the search's and the clearing's
+            metrics.setdefault("moves_when_clear", moves_so_far(self.ctx.run))
         return Status.SUCCESS
 
     def _avoid(self) -> np.ndarray:

@@ -62,8 +62,12 @@ def test_the_fetch_section_counts_of_the_searches_that_saw_the_target():
 
     def row(found, on_tray, fetched, after, dropped=0):
         return {"found": found, "on_tray": on_tray, "fetched": fetched,
-                "moves_after_found": after, "dropped": dropped, "knocked_over": 0}
+                "moves_after_found": after, "dropped": dropped, "knocked_over": 0,
+                "clearing_moves_after_found": None if after is None else after - 1}
 
     rows = [row(1, 1, 1, 1), row(1, 1, 0, 2), row(1, 0, 0, 3, dropped=1), row(0, 0, 0, None)]
     table = fetch_section(rows)[-1].splitlines()[-1]
-    assert table == "| 4 | 3 | 2 (66.7 %) | 1 (33.3 %) | 2.00 | 3 (75.0 %) |"
+    assert table == "| 4 | 3 | 2 (66.7 %) | 1 (33.3 %) | 2.00 | 1.00 | 3 (75.0 %) |"
+    # Rows of an earlier run (no clearing column) still report.
+    old = [{k: v for k, v in r.items() if k != "clearing_moves_after_found"} for r in rows]
+    assert fetch_section(old)[-1].splitlines()[-1].startswith("| 4 | 3 |")

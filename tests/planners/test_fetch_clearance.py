@@ -6,6 +6,7 @@ slab test from its eye past the boxes."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import CAMERA_EYE, SHELF
@@ -220,3 +221,21 @@ def test_a_clearing_move_the_robot_refused_is_not_planned_again(write_tree):
     assert second.object != first.object or second.kind != first.kind or (
         np.linalg.norm(centre[1] - centre[0]) > radius)
     py_trees.blackboard.Blackboard.clear()
+
+
+def test_escape_counts_the_way_out_of_the_path_to_its_open_side():
+    from bt_clutter.planners.shelf.clearance import NO_ESCAPE, escape
+
+    # A 21 cm band of path (y 0.13-0.34) against a wall at 0.36: a 9 cm pot inside it can
+    # only leave towards -Y, however far it is pushed towards the wall.
+    path = np.array([[0.3, 0.13, 0.65, 0.34]])
+    inside = (-0.36, 0.36)
+    now = escape(path, np.array([0.51, 0.165, Z]), np.array([0.555, 0.255, Z]), inside)
+    assert now == pytest.approx(0.255 - 0.13)
+    towards_open = escape(path, np.array([0.51, 0.105, Z]), np.array([0.555, 0.195, Z]), inside)
+    towards_wall = escape(path, np.array([0.51, 0.245, Z]), np.array([0.555, 0.335, Z]), inside)
+    assert towards_open < now < towards_wall  # the same area in the path all three
+    assert escape(path, np.array([0.51, 0.03, Z]), np.array([0.555, 0.12, Z]), inside) == 0.0
+    # No room on either side: never 0, and more than any real way out.
+    assert escape(path, np.array([0.51, 0.165, Z]), np.array([0.555, 0.255, Z]),
+                  (0.05, 0.36)) > NO_ESCAPE

@@ -9,9 +9,10 @@ hiding it: the planner's own placement rules), then scores each valid move of
 an object in the way by the objective **"the target's grasp path is clear"**:
 the fewest objects left in the path after the move; then the fewest of the
 others still in it walled in (the place stands in their grasp path or hides
-them: they are the next to move); then the least of the moved object's
-footprint left in it (a wide object pushed part of the way out is progress: the
-next step pushes it further); a remove to the tray first; then the place
+them: they are the next to move); then the least way the moved object still
+has to go sideways to leave the path (:func:`escape`: a wide object pushed part
+of the way towards the open side is progress, the next step pushes it further;
+towards a wall with no room beyond the path it is none); a remove to the tray first; then the place
 farthest across from the target (out of the way of what is cleared next). A
 push counts where it lands :data:`PUSH_SHORTFALL` short of its plan (pushes
 land short), so it clears the path only with that to spare. A push against a
@@ -35,7 +36,7 @@ a remove to the tray, else its places farthest from the target), it predicts
 the belief after that move (:func:`predicted_belief`: the object at its
 destination, the space it filled and the shadow only it cast seen free) and plans the clearing move there;
 the third object's move is taken when the pair leaves fewer objects in the path
-than any single move (or as many, with clearly less of the footprint), so that
+than any single move (or as many, with clearly less way to go out of it), so that
 the next step, observing afresh, makes the clearing move (when no third object moves
 by the search's placement rules, by those that may wall in another). Only then, as before,
 a push against a side wall; and when nothing at all moves, places that may wall
@@ -67,6 +68,7 @@ import numpy as np
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf import TARGET
 from bt_clutter.geometry.shelf import rects_overlap, segments_hit_boxes
+from bt_clutter.geometry.shelf_moves import interior_bounds
 from bt_clutter.planners.shelf.problem import SearchProblem
 from bt_clutter.planners.shelf.settings import NO_MOVES, REMOVE, WALL, SearchParams, ShelfPlan
 
@@ -77,11 +79,15 @@ CLEARANCE_SAMPLES = 200
 # Two moves ahead: per third object, its remove and this many of its other destinations
 # (those farthest from the target) are tried as the first move (each a problem build).
 AHEAD_DESTINATIONS = 3
-# A pair leaving as many objects in the path wins only with this much less of their
-# footprints there (m^2): a third object is not moved for a sliver.
-AHEAD_AREA_MARGIN = 0.001
-# (objects left in the path, others walled in, area left, 0 for a remove, -distance across
-# from the target (cm), destination)
+# A pair leaving as many objects in the path wins only when the one left there has this
+# much less (m) still to go sideways to leave it (:func:`escape`): a third object is not
+# moved for a sliver.
+AHEAD_ESCAPE_MARGIN = 0.02
+# Escape (m) of a box that cannot leave the path sideways (no room between it and a wall):
+# more than any real one, its area in the path (m^2) added to order such boxes.
+NO_ESCAPE = 1.0
+# (objects left in the path, others walled in, escape left, 0 for a remove, -distance
+# across from the target (cm), destination)
 # Pushes land up to this much (m) short of their plan: the hand starts beside the box as
 # perceived (wider than the object under depth noise), and the box turns as it is met
 # (2-5 cm short, 4 pushes of the fetch experiment). A push clears the path only with this to spare.
@@ -120,14 +126,37 @@ def _overlap(rects: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
     return float((np.clip(dx, 0, None) * np.clip(dy, 0, None)).sum())
 
 
+def escape(rects: np.ndarray, lo: np.ndarray, hi: np.ndarray,
+           inside: tuple[float, float]) -> float:
+    """How far (m) the footprint ``lo..hi`` must still move sideways to leave the path
+    ``rects`` (0: out of it already): to the nearer side of the path's band at its depth
+    that has room for it before the shelf's side wall (``inside``: the interior's y
+    bounds). A wide object pushed part of the way towards the open side is progress even
+    while all of it is still in the path (its area there is the same); towards a wall with
+    no room beyond the path it is none. :data:`NO_ESCAPE` plus its area in the path when
+    neither side has room."""
+    if len(rects) == 0:
+        return 0.0
+    across = (rects[:, 0] < hi[0]) & (rects[:, 2] > lo[0])
+    meets = across & (rects[:, 1] < hi[1]) & (rects[:, 3] > lo[1])
+    if not meets.any():
+        return 0.0
+    band_lo, band_hi = float(rects[across, 1].min()), float(rects[across, 3].max())
+    width = float(hi[1] - lo[1])
+    ways = [float(hi[1]) - band_lo] if band_lo - width >= inside[0] else []
+    if band_hi + width <= inside[1]:
+        ways.append(band_hi - float(lo[1]))
+    return min(ways) if ways else NO_ESCAPE + _overlap(rects, lo, hi)
+
+
 def _best_move(problem: SearchProblem, blockers: int,
                avoid: np.ndarray = NOWHERE) -> tuple[Key, int] | None:
     """The move of ``blockers`` (or of what hides or blocks them) that leaves the fewest
     objects in the target's path, then walls in the fewest of the others still in it
     (stands in their grasp path or hides them, or, for one too wide to grasp, stands in
     its band of x, where it can only be pushed: they are the next to move), then the least
-    of the moved one's footprint in it (an object pushed part of the way out is
-    progress), a remove first, then the place farthest across from the target (out of
+    way the moved one still has to go sideways out of the path (:func:`escape`), a
+    remove first, then the place farthest across from the target (out of
     the way of what is cleared next); never a place whose hand footprints meet
     ``avoid`` (:func:`sweeps`); None when none helps."""
     n = len(problem.objects)
@@ -137,6 +166,7 @@ def _best_move(problem: SearchProblem, blockers: int,
     movable[t] = False
     target_y = float(problem.objects[t].center[1])
     c = problem.params.placement.clearance
+    inside = interior_bounds(problem.params.hand.layout)[:2]
     # What to clear: the objects in the path, or (none of them movable now) what hides or
     # blocks them, one level further each time.
     wanted, seen = blockers, 0
@@ -151,7 +181,7 @@ def _best_move(problem: SearchProblem, blockers: int,
         if not movable[i]:
             continue
         in_path_now = bool(blockers >> i & 1)
-        now = _overlap(path, problem.lo[i], problem.hi[i])
+        now = escape(path, problem.lo[i], problem.hi[i], inside)
         others = _bits(blockers & ~(1 << i), t)
         # Too wide to grasp, the others in the path move only sideways, in their band of x:
         # a place in that band walls them in too.
@@ -163,9 +193,9 @@ def _best_move(problem: SearchProblem, blockers: int,
                     or sweeps(problem, d, avoid)):
                 continue
             lo, hi = _landing(problem, i, d)
-            area = _overlap(path, lo, hi)
-            still = bool(problem.dest.blocks_access[d, t]) or area > 0.0
-            if still and (not in_path_now or area >= now - 1e-6):
+            left_to_go = escape(path, lo, hi, inside)
+            still = bool(problem.dest.blocks_access[d, t]) or left_to_go > 0.0
+            if still and (not in_path_now or left_to_go >= now - 1e-6):
                 continue  # puts it into the path, or no nearer out of it
             left = len(others) + int(still)
             walls = sum(1 for j in others
@@ -173,7 +203,7 @@ def _best_move(problem: SearchProblem, blockers: int,
             walls += sum(1 for x0, x1 in lanes if lo[0] < x1 and hi[0] > x0)
             across = abs((float(problem.dest.lo[d][1]) + float(problem.dest.hi[d][1])) / 2.0
                          - target_y)
-            key = (left, walls, area, 0 if problem.dest.kind[d] == REMOVE else 1,
+            key = (left, walls, left_to_go, 0 if problem.dest.kind[d] == REMOVE else 1,
                    -round(across, 2), d)
             if best is None or key < best[0]:
                 best = (key, d)
@@ -286,11 +316,12 @@ def seen_in_part(target: ObjectBox) -> bool:
 
 def _pair_wins(pair: Key, single: Key | None) -> bool:
     """A third object's move first: when the pair leaves fewer objects in the path than
-    the best single move, or as many with clearly less of their footprint there."""
+    the best single move, or as many with clearly less way to go out of it (by
+    :data:`AHEAD_ESCAPE_MARGIN`)."""
     if single is None:
         return True
     return pair[0] < single[0] or (pair[0] == single[0]
-                                   and pair[2] < single[2] - AHEAD_AREA_MARGIN)
+                                   and pair[2] < single[2] - AHEAD_ESCAPE_MARGIN)
 
 
 def predicted_belief(belief: ShelfBelief, problem: SearchProblem, d: int) -> ShelfBelief:
@@ -380,8 +411,8 @@ def _two_ahead(belief: ShelfBelief, problem: SearchProblem, params: SearchParams
             if second is None:
                 continue
             key = (second[0][0], second[0][1], second[0][2], first_kind, 0.0, d)
-        # Areas within the margin count as equal: then a remove first (it walls nothing in).
-        rank = (key[0], key[1], int(key[2] / AHEAD_AREA_MARGIN), first_kind, key[2], d)
+        # Escapes within the margin count as equal: then a remove first (it walls nothing in).
+        rank = (key[0], key[1], int(key[2] / AHEAD_ESCAPE_MARGIN), first_kind, key[2], d)
         if best is None or rank < best[0]:
             best = (rank, key)
     return None if best is None else (best[1], best[1][5])

@@ -1,0 +1,62 @@
+"""The search's fetch-aware objective (``fetch_weight``): samples revealed with their grasp
+path clear count more. Pure geometry on hand-built beliefs (no pybullet)."""
+
+from __future__ import annotations
+
+import numpy as np
+from test_fetch_clearance import belief, box
+
+from bt_clutter.planners.shelf import REMOVE, SearchParams, SearchProblem
+from bt_clutter.planners.shelf.fetch_objective import SamplePaths
+
+# A box too wide to grasp (push only) in front of hidden space, a graspable one beside it.
+WIDE = box(0, 0.516, -0.10, 0.605, -0.01, 0.16)
+OTHER = box(1, 0.52, 0.12, 0.58, 0.18, 0.16)
+
+
+def _clear_revealed(problem: SearchProblem, d: int) -> int:
+    """Samples destination ``d``'s move reveals with their grasp path clear after it."""
+    o = int(problem.dest.obj[d])
+    revealed = problem.revealed_by([d], int(problem.bits[o]))
+    clear = SamplePaths.of(problem).clear_after(problem, o, np.array([d]))[:, 0]
+    return int((revealed & clear).sum())
+
+
+def _plan(weight: float, objects=(WIDE, OTHER), **settings):
+    params = SearchParams.of(k_t=3000, k_v=40, fetch_weight=weight, **settings)
+    problem = SearchProblem.build(belief(list(objects), None), params, 0)
+    plan = problem.best_plan(1)
+    (move,) = plan.moves
+    d = next(int(d) for d in problem.dest.of_object[move.object]
+             if problem.move(int(d)) == move)
+    return problem, plan, d
+
+
+def test_a_push_aside_reveals_most_but_leaves_the_pushed_box_in_the_paths_it_reveals():
+    problem, plan, d = _plan(0.0)
+    assert plan.moves[0].kind == "push" and plan.moves[0].object == WIDE.id  # the thesis' pick
+    fetch_problem, fetch_plan, fd = _plan(1.0)
+    assert fetch_plan.moves[0].object == OTHER.id  # it reveals less, every path it reveals clear
+    assert _clear_revealed(fetch_problem, fd) > _clear_revealed(problem, d)
+    assert fetch_plan.revealed < plan.revealed
+    assert fetch_plan.gain >= fetch_problem.params.gain.min_gain  # still worth a move
+
+
+def test_the_weight_only_reorders_moves_worth_a_move():
+    # With min_gain above what a clear move reveals, the thesis' most-revealing move stays.
+    _, plan, _ = _plan(1.0, min_gain=0.5)
+    assert plan.moves[0].object == WIDE.id
+
+
+def test_a_remove_clears_the_paths_behind_its_object():
+    problem = SearchProblem.build(belief([OTHER], None),
+                                  SearchParams.of(k_t=2000, k_v=40, tray_slots=1), 0)
+    paths = SamplePaths.of(problem)
+    behind = problem.poses[:, 1] > OTHER.lo[1] + 0.02
+    behind &= problem.poses[:, 1] < OTHER.hi[1] - 0.02
+    assert behind.any()
+    assert (paths.blockers[paths.group[behind]] & 1).all()  # the box stands in their paths
+    ds = problem.dest.of_object[0]
+    clear = paths.clear_after(problem, 0, ds)
+    removes = [j for j, d in enumerate(ds) if problem.dest.kind[d] == REMOVE]
+    assert removes and clear[behind][:, removes].all()
