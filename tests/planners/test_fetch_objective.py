@@ -60,3 +60,17 @@ def test_a_remove_clears_the_paths_behind_its_object():
     clear = paths.clear_after(problem, 0, ds)
     removes = [j for j, d in enumerate(ds) if problem.dest.kind[d] == REMOVE]
     assert removes and clear[behind][:, removes].all()
+
+
+def test_a_place_keeps_out_of_the_paths_to_where_the_target_may_still_be():
+    problem, plan, d = _plan(1.0)
+    o = plan.moves[0].object
+    ds = problem.dest.of_object[o]
+    _, gains, full = problem._single(o)
+    clear, newly = SamplePaths.of(problem).after_move(problem, o, ds)
+    saved, caused = (full & clear).sum(axis=0), (~full & newly).sum(axis=0)
+    j = list(ds).index(d)
+    # Places revealing and clearing as much exist that stand in the path of hidden samples
+    # (in front of the space the wide box hides); the chosen one stands in the fewest.
+    alike = (gains == gains[j]) & (saved == saved[j])
+    assert caused[j] == caused[alike].min() < caused[alike].max()

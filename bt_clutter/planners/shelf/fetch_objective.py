@@ -12,7 +12,10 @@ says it reaches the sample's grasp, else the pitched one) meets no box: neither 
 object left where it stands nor the moved one at its destination (a push counted
 :data:`PUSH_SHORTFALL` short: pushes land short), nor the shelf's walls. So of two
 moves revealing about as much, the one that also clears the way wins (lifting the
-blocker out rather than pushing it aside).
+blocker out rather than pushing it aside). A place also counts against it, ``w`` each, the
+samples still hidden whose path the moved box now stands in (it did not at its source):
+the target may be there, and the box would have to move again (a place in front of the
+next row is a common one). Each sample thus counts a clearing move saved or caused.
 
 Horizon 1 is scored this way; a move revealing less than ``min_gain`` of the samples
 is not preferred over one that reveals that much (the adaptive planner would raise
@@ -39,6 +42,9 @@ if TYPE_CHECKING:
 # (2-5 cm short, 4 pushes of the fetch experiment; 5 cm in n3-d1-s0).
 PUSH_SHORTFALL = 0.03
 PUSH = "push"  # a move's kind (moves.py's)
+# A move revealing anything scores at least this fraction of what it reveals, however many
+# hidden samples' paths it blocks: it stays a move worth planning.
+SCORE_FLOOR = 1e-3
 # Samples whose grasp (x, y, extent across the fingers) rounds to the same cell of this
 # size (m) share one grasp path: a few hundred paths instead of k_t.
 PATH_CELL = 0.01
@@ -104,8 +110,17 @@ class SamplePaths:
         """(k, len(ds)) bool: sample ``s``'s path meets no box once object ``o`` has moved
         to destination ``ds[j]`` (a remove's object is on the tray; a push's box counted
         where it lands :data:`PUSH_SHORTFALL` short)."""
+        return self.after_move(problem, o, ds)[0]
+
+    def after_move(self, problem: SearchProblem, o: int,
+                   ds: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(k, len(ds)) bool twice, once object ``o`` has moved to destination ``ds[j]``:
+        sample ``s``'s path meets no box (:meth:`clear_after`), and the moved box now
+        stands in sample ``s``'s path where at its source it did not."""
         dest = problem.dest
-        free_now = (self.blockers & ~np.int64(problem.bits[o])) == 0  # (G,)
+        own = np.int64(problem.bits[o])
+        free_now = (self.blockers & ~own) == 0  # (G,)
+        was_in = (self.blockers & own) != 0
         paths = len(self.blockers)
         hit = np.zeros((paths, len(ds)), dtype=bool)
         placed = np.array([dest.kind[d] != REMOVE for d in ds], dtype=bool)
@@ -125,14 +140,16 @@ class SamplePaths:
             np.logical_or.at(per_path, self.owner, meets)
             hit[:, placed] = per_path
         clear: np.ndarray = free_now[:, None] & ~hit
-        return clear[self.group]
+        newly: np.ndarray = hit & ~was_in[:, None]
+        return clear[self.group], newly[self.group]
 
 
 def fetch_scores(problem: SearchProblem, singles: dict[int, tuple[np.ndarray, np.ndarray,
                                                                   np.ndarray]],
                  weight: float) -> dict[int, np.ndarray]:
     """Per movable object, its destinations' scores: samples revealed, each also counting
-    ``weight`` when its grasp path is clear after the move (:class:`SamplePaths`); a move
+    ``weight`` when its grasp path is clear after the move (:class:`SamplePaths`), less
+    ``weight`` for each sample still hidden whose path the moved box now stands in; a move
     revealing less than ``min_gain`` of the samples scores its plain count while another
     reveals that much (it is not preferred over one worth a move). ``singles``:
     :meth:`SearchProblem._single` per object (destinations, counts, revealed matrix)."""
@@ -144,7 +161,10 @@ def fetch_scores(problem: SearchProblem, singles: dict[int, tuple[np.ndarray, np
         if len(ds) == 0:
             out[o] = gains.astype(float)
             continue
-        clear = (full & paths.clear_after(problem, o, ds)).sum(axis=0)
-        score = gains + weight * clear
+        clear, newly = paths.after_move(problem, o, ds)
+        # Each sample counts a clearing move saved (revealed, its path clear) or caused
+        # (still hidden, the moved box now in its path), ``weight`` each.
+        score = gains + weight * ((full & clear).sum(axis=0) - (~full & newly).sum(axis=0))
+        score = np.where(gains > 0, np.maximum(score, SCORE_FLOOR * gains), score)
         out[o] = np.where(gains >= floor, score, gains).astype(float)
     return out
