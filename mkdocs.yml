@@ -75,6 +75,7 @@ nav:
       - Sorting: methods/sorting.md
       - Exploration: methods/exploration.md
       - Shelf search: methods/shelf-search.md
+      - Fetch after search: methods/fetch.md
       - Contextual search: methods/contextual-search.md
       - Depth noise: methods/depth-noise.md
   - Results:

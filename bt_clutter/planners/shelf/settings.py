@@ -96,11 +96,13 @@ class GainSettings:
         True, doc="before the search gives up (no plan with gain), plan once more without "
         "the spacing preferences (never hiding or blocking a seen object; false: give up)")
     # A fetch follows the search (trees/fetch.yaml): a sample a move reveals counts 1 + this
-    # when the hand's path to it is clear after the move (planners/shelf/fetch_objective.py).
+    # when the hand's path to it is clear after the move, a hidden one - this when the moved
+    # box now stands in its path (planners/shelf/fetch_objective.py).
     fetch_weight: float = param(
-        0.0, doc="fetch after the search: a revealed target sample counts 1 + this when the "
-        "move also leaves the hand's grasp path to it clear (horizon 1; 0: samples revealed "
-        "only, the thesis' objective; fetch.yaml: 1)", minimum=0.0)
+        0.0, doc="the search's planning, when a fetch follows: a revealed target sample "
+        "counts 1 + this when the move also leaves the hand's grasp path to it clear, a "
+        "still hidden one - this when the moved box now stands in its path (horizon 1; 0: "
+        "samples revealed only, the thesis' objective; fetch.yaml: 1)", minimum=0.0)
 
 
 @dataclass(frozen=True)
