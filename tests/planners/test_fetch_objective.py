@@ -4,6 +4,7 @@ path clear count more. Pure geometry on hand-built beliefs (no pybullet)."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from test_fetch_clearance import belief, box
 
 from bt_clutter.planners.shelf import REMOVE, SearchParams, SearchProblem
@@ -74,3 +75,49 @@ def test_a_place_keeps_out_of_the_paths_to_where_the_target_may_still_be():
     # (in front of the space the wide box hides); the chosen one stands in the fewest.
     alike = (gains == gains[j]) & (saved == saved[j])
     assert caused[j] == caused[alike].min() < caused[alike].max()
+
+
+def _best_score(problem: SearchProblem, costs) -> float:
+    """Every single move and pair, one by one: the most samples revealed less place costs."""
+    best = 0.0
+    for o1 in np.flatnonzero(problem.movable_items()):
+        for j, d1 in enumerate(problem.dest.of_object[int(o1)]):
+            if not problem.dest.first_ok[d1]:
+                continue
+            first = problem.revealed_by([int(d1)], int(problem.bits[o1]))
+            best = max(best, float(costs.score(np.array([first.sum()]),
+                                               costs.of(int(o1))[j:j + 1])[0]))
+            for o2 in np.flatnonzero(problem.movable_after(int(d1))):
+                for k, d2 in enumerate(problem.dest.of_object[int(o2)]):
+                    if not problem.compatible(int(d1), np.array([d2]))[0]:
+                        continue
+                    bits = int(problem.bits[o1] | problem.bits[o2])
+                    both = (first | problem.revealed_by([int(d1), int(d2)], bits)).sum()
+                    cost = costs.of(int(o1))[j] + costs.of(int(o2))[k]
+                    best = max(best, float(costs.score(np.array([both]), np.array([cost]))[0]))
+    return best
+
+
+def _plan_score(problem: SearchProblem, plan, costs) -> float:
+    done: list[int] = []
+    cost = 0.0
+    for m in plan.moves:
+        o = next(i for i, ob in enumerate(problem.objects) if ob.id == m.object)
+        ds = list(problem.dest.of_object[o])
+        d = next(int(d) for d in ds if problem.move(int(d), done) == m)
+        cost += float(costs.of(o)[ds.index(d)])
+        done.append(d)
+    return float(costs.score(np.array([plan.revealed]), np.array([cost]))[0])
+
+
+def test_horizon_two_is_exact_for_revealed_less_place_costs():
+    from bt_clutter.planners.shelf.fetch_objective import PlaceCosts
+
+    behind = box(2, 0.62, -0.08, 0.68, -0.02, 0.16)
+    for weight in (0.0, 1.0):
+        params = SearchParams.of(k_t=600, k_v=8, fetch_weight=weight)
+        problem = SearchProblem.build(belief([WIDE, OTHER, behind], None), params, 0)
+        costs = PlaceCosts(problem, weight)
+        plan = problem.best_plan(2)
+        assert plan.moves
+        assert _plan_score(problem, plan, costs) == pytest.approx(_best_score(problem, costs))

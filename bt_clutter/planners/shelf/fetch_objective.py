@@ -19,7 +19,9 @@ next row is a common one). Each sample thus counts a clearing move saved or caus
 
 Horizon 1 is scored this way; a move revealing less than ``min_gain`` of the samples
 is not preferred over one that reveals that much (the adaptive planner would raise
-the horizon instead). A horizon-2 pair is still scored by samples revealed only.
+the horizon instead). At horizon 2 (:class:`PlaceCosts`) a pair, and a single move, scores
+its samples revealed less ``w`` for each sample whose path a placed box newly stands in;
+the branch and bound's bound (samples revealed) still bounds that, so it stays exact.
 """
 
 from __future__ import annotations
@@ -168,3 +170,32 @@ def fetch_scores(problem: SearchProblem, singles: dict[int, tuple[np.ndarray, np
         score = np.where(gains > 0, np.maximum(score, SCORE_FLOOR * gains), score)
         out[o] = np.where(gains >= floor, score, gains).astype(float)
     return out
+
+
+class PlaceCosts:
+    """Horizon 2's fetch term: per object, each destination's count of samples whose grasp
+    path the box placed there newly stands in (every sample: a revealed one's path then
+    needs a clearing move too), computed once per object. A pair (and, at horizon 2, a
+    single move) scores its samples revealed less ``weight`` times its places' counts."""
+
+    def __init__(self, problem: SearchProblem, weight: float) -> None:
+        self.problem = problem
+        self.weight = weight
+        self.paths = SamplePaths.of(problem)
+        self._costs: dict[int, np.ndarray] = {}
+
+    def of(self, o: int) -> np.ndarray:
+        """(len(dest.of_object[o]),) float: ``weight`` times the samples each place's box
+        newly stands in the path of."""
+        if o not in self._costs:
+            ds = self.problem.dest.of_object[o]
+            newly = self.paths.after_move(self.problem, o, ds)[1] if len(ds) else (
+                np.zeros((self.problem.k, 0), dtype=bool))
+            self._costs[o] = self.weight * newly.sum(axis=0).astype(float)
+        return self._costs[o]
+
+    def score(self, revealed: np.ndarray, cost: np.ndarray) -> np.ndarray:
+        """Samples revealed less the cost, at least :data:`SCORE_FLOOR` of what is revealed
+        (a move revealing anything stays worth planning)."""
+        score = revealed - cost
+        return np.where(revealed > 0, np.maximum(score, SCORE_FLOOR * revealed), score)

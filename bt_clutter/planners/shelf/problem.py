@@ -25,7 +25,7 @@ from bt_clutter.geometry.shelf import (
     wall_rects,
 )
 from bt_clutter.geometry.shelf_moves import interior_bounds
-from bt_clutter.planners.shelf.fetch_objective import fetch_scores
+from bt_clutter.planners.shelf.fetch_objective import PlaceCosts, fetch_scores
 from bt_clutter.planners.shelf.moves import MoveSampling
 from bt_clutter.planners.shelf.samples import sample_target_poses
 from bt_clutter.planners.shelf.settings import (
@@ -297,12 +297,25 @@ class SearchProblem(MoveSampling):
                 top, best = float(score[j]), (int(gains[j]), [int(ds[j])])
         if horizon == 1:
             return self._plan(best[1], best[0], 1, evaluated, t0)
-        return self._best_pair(movable, singles, best, evaluated, t0)
+        costs = PlaceCosts(self, weight) if weight > 0 else None
+        if costs is not None:  # horizon 2 scores single moves as it scores pairs
+            top = 0.0
+            for o in movable:
+                ds, gains, _ = singles[int(o)]
+                score = costs.score(np.where(self.dest.first_ok[ds], gains, -1), costs.of(int(o)))
+                if len(ds) and float(score.max()) > top:
+                    j = int(np.argmax(score))
+                    top, best = float(score[j]), (int(gains[j]), [int(ds[j])])
+        return self._best_pair(movable, singles, best, evaluated, t0, costs, top)
 
     def _best_pair(self, movable: np.ndarray, singles: dict[int, Any],
-                   best: tuple[int, list[int]], evaluated: int, t0: float) -> ShelfPlan:
-        """Horizon 2 by branch and bound (see the module docstring)."""
+                   best: tuple[int, list[int]], evaluated: int, t0: float,
+                   costs: PlaceCosts | None = None, top: float = 0.0) -> ShelfPlan:
+        """Horizon 2 by branch and bound (see the module docstring). With ``costs`` (a
+        fetch follows), a pair scores its samples revealed less its places' costs; the
+        bound (samples revealed) stays an upper bound of that, so the search stays exact."""
         m = self.params.gain.min_visible
+        bar = float(best[0]) if costs is None else top  # the score a pair must beat
         candidates: list[tuple[int, int, int, int]] = []  # (-bound, o1, o2, d1)
         pair_data: dict[tuple[int, int], tuple[Any, ...]] = {}
         n = len(self.objects)  # second moves: the shelf's objects (a replace adds no gain)
@@ -327,12 +340,12 @@ class SearchProblem(MoveSampling):
                 bound = gains1 + ((after1 >= m) & ~r1).sum(axis=0)
                 pair_data[(o1, o2)] = (rel, a, cnt, after1, r1)
                 for j, b in enumerate(bound):
-                    if b > best[0] and first_ok[j]:
+                    if b > bar and first_ok[j]:
                         candidates.append((-int(b), o1, o2, j))
         candidates.sort()
         expanded = 0
         for neg_bound, o1, o2, j in candidates:
-            if -neg_bound <= best[0]:
+            if -neg_bound <= bar:
                 break
             ds1, gains1, _ = singles[o1]
             d1 = int(ds1[j])
@@ -352,9 +365,13 @@ class SearchProblem(MoveSampling):
             seen = (cnt[rows, None] - np.asarray(a[rows] @ z)) >= m
             total = int(gains1[j]) + seen.sum(axis=0)
             total[~ok] = -1
-            k = int(np.argmax(total))
-            if total[k] > best[0]:
-                best = (int(total[k]), [d1, int(ds2[k])])
+            score = total.astype(float) if costs is None else costs.score(
+                total, costs.of(o1)[j] + costs.of(o2))
+            score[~ok] = -1.0
+            k = int(np.argmax(score))
+            if score[k] > bar:
+                bar, best = float(score[k]), (int(total[k]), [d1, int(ds2[k])])
+
         stats = {"bound_candidates": len(candidates), "expanded_first_moves": expanded}
         return self._plan(best[1], best[0], 2, evaluated, t0, stats)
 

@@ -101,7 +101,8 @@ class GainSettings:
     fetch_weight: float = param(
         0.0, doc="the search's planning, when a fetch follows: a revealed target sample "
         "counts 1 + this when the move also leaves the hand's grasp path to it clear, a "
-        "still hidden one - this when the moved box now stands in its path (horizon 1; 0: "
+        "still hidden one - this when the moved box now stands in its path (horizon 2: the "
+        "places' cost only; 0: "
         "samples revealed only, the thesis' objective; fetch.yaml: 1)", minimum=0.0)
 
 
