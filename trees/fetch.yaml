@@ -2,14 +2,18 @@ tree: fetch
 doc: |
   Search the shelf for the target, then fetch it to the holding tray (thesis 4.6's
   "seen and retrieved"). Runs the shipped shelf_search (included by name, keeping
-  one tray slot free for the target) until perception sees the target. Then clears
+  one tray slot free for the target, its planner told a fetch follows:
+  fetch_weight $fetch_weight, a target sample a move reveals counts more when the hand's path to
+  it is clear after the move, and a hidden one counts against a place in its path)
+  until perception sees the target. Then clears
   the target's grasp path: plan_target_clearance takes the search planner's moves
   (picks, sideways pushes, removes to the tray, with the same placement rules) and
   the objective "the target's grasp path is clear" instead of "samples revealed" -
   of the valid moves of the objects standing in the front hand's path to the
   target (fingers, housing, wrist), the one leaving the fewest there, walling in
   none of the others there, a remove first, then the place farthest across from
-  the target; a push counted 3 cm short of its plan (pushes land short); while
+  the target; a push counted 3 cm short of its plan (pushes land short), and
+  progress the way a blocker still has to go sideways out of the path; while
   the tray holds anything, no place by it (the search too); places that wall in an object out of
   the path before a move that clears only part of it; an object in the path that
   cannot be moved now makes what hides or blocks it the next to clear; when no
