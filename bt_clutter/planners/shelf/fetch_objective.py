@@ -198,4 +198,6 @@ class PlaceCosts:
         """Samples revealed less the cost, at least :data:`SCORE_FLOOR` of what is revealed
         (a move revealing anything stays worth planning)."""
         score = revealed - cost
-        return np.where(revealed > 0, np.maximum(score, SCORE_FLOOR * revealed), score)
+        out: np.ndarray = np.where(revealed > 0, np.maximum(score, SCORE_FLOOR * revealed),
+                                   score)
+        return out
