@@ -218,10 +218,16 @@ class MoveSampling(PlaceSampling):
         rects = box_rects(lo, hi) + np.array([[-c, -c, c, c]])
         return np.asarray(rects_overlap(rects, self.box_rects[others]).any(axis=1))
 
-    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False) -> np.ndarray:
-        """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
-        of, another object that is movable now (``every``: or hidden or blocked now, but
-        within the hand's reach: it would be walled in for when it is uncovered)."""
+    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False,
+                path_margin: float = 0.0) -> np.ndarray:
+        """(n,) bool: the boxes ``lo..hi`` would hide part of, or come within
+        ``path_margin`` of the grasp path of, another object that is movable now
+        (``every``: or hidden or blocked now, but within the hand's reach: it would be
+        walled in for when it is uncovered). A place keeps ``landing_margin`` from grasp
+        paths: the box lands a centimetre or two off plan and is perceived afresh (a
+        cylinder seen 4.6 cm deep comes back 6.5 cm deep), and a place kept 1-5 mm clear
+        of a second-row box's pitched grasp path blocked it once it had landed (n7-d2-s15:
+        the box that hid the target could never be moved again)."""
         out = np.zeros(len(lo), dtype=bool)
         rects = box_rects(lo, hi)
         p = self.params
@@ -238,7 +244,7 @@ class MoveSampling(PlaceSampling):
             face = keep_out.edge_face(o) if margin > 0 else self.face_points[j]
             out |= keep_out.hides(self.eye, face, lo, hi, margin)
             if len(self.access_rects[j]):
-                out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
+                out |= rects_overlap(rects, self.access_rects[j], path_margin).any(axis=1)
             elif every and p.placement.keep_push_room and (
                     o.hi[2] - self.belief.support_z >= p.push.min_push_height):
                 room = keep_out.push_room(o, self.hands[j], p.push.min_push, p.placement.clearance,
@@ -253,7 +259,7 @@ class MoveSampling(PlaceSampling):
             for hand in (self.params.hand.level, self.params.hand.pitched):
                 out |= rects_overlap(rects, grasp_rects(
                     hand, self.params.hand.layout.front_x, grasp_x(target, hand),
-                    float(target.center[1]), target.width)).any(axis=1)
+                    float(target.center[1]), target.width), path_margin).any(axis=1)
         return out
 
     def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
@@ -366,7 +372,9 @@ class MoveSampling(PlaceSampling):
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.placement.keep_others_movable and len(cand):
                 cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
-                                          every=places and p.placement.keep_hidden_movable)]
+                                          every=places and p.placement.keep_hidden_movable,
+                                          path_margin=p.placement.landing_margin if places
+                                          else 0.0)]
             for k in cand[: p.placement.k_v]:
                 objs.append(i)
                 kinds.append(kind)
@@ -424,9 +432,15 @@ class MoveSampling(PlaceSampling):
                 kind = "push"
             else:
                 continue
+            keep(i, o, kind, dlo, dhi, ok, r, place_hand if kind == "pick" else push_hand)
             if kind == "pick" and can_remove and not len(self._refused(i, REMOVE)):
-                # Off the shelf to the tray (first: of equal gains, the move that walls
-                # nothing in, not even what is still unseen): the box stands on the tray,
+                # Off the shelf to the tray, listed after the object's places: of equal
+                # gains the planner places it (the first of the best is taken), and keeps
+                # the tray's few slots for what has no place that reveals as much: deep
+                # occluders, which only the pitched hand reaches and few places fit
+                # (tray spent on front boxes that had a place as good, the search
+                # ended with the box hiding the target movable only to the full tray:
+                # n7-d2-s15, n8-d2-s23). The box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.
                 # Its hand and slot are the primitive's (move_path): the level hand where
                 # the reach model reaches the grasp and the slot, else the pitched one,
@@ -447,7 +461,6 @@ class MoveSampling(PlaceSampling):
                     his.append(o.hi + shift)
                     rects.append(path.rects)
                     approaches.append(path.approach)
-            keep(i, o, kind, dlo, dhi, ok, r, place_hand if kind == "pick" else push_hand)
         # Replaces: a tray object placed like a pick, anywhere the hand puts it through
         # known-free space without hiding or walling in an object; with the level hand
         # where the reach model reaches its tray slot, else the pitched one (move_path's).

@@ -286,8 +286,13 @@ class SearchProblem(MoveSampling):
             ds, gains, _ = singles[int(o)]
             gains = np.where(self.dest.first_ok[ds], gains, -1)  # (a remove with the tray full)
             evaluated += len(ds)
-            if len(ds) and int(gains.max()) > best[0]:
-                best = (int(gains.max()), [int(ds[int(np.argmax(gains))])])
+            if not len(ds):
+                continue
+            d = int(ds[int(np.argmax(gains))])  # of equal gains a place (listed first)
+            gain = int(gains.max())
+            if gain > best[0] or (gain == best[0] > 0 and self.removes(best[1])
+                                  > self.removes([d])):
+                best = (gain, [d])
         if horizon == 1:
             return self._plan(best[1], best[0], 1, evaluated, t0)
         return self._best_pair(movable, singles, best, evaluated, t0)
@@ -324,11 +329,16 @@ class SearchProblem(MoveSampling):
                         candidates.append((-int(b), o1, o2, j))
         candidates.sort()
         expanded = 0
+        # Of equal gains the shorter plan, then the one with fewer removes (the tray's
+        # slots are kept for what has no place as good): a pair ties a pair only.
+        pair_removes = -1  # removes of the best pair (-1: the best is a single move)
         for neg_bound, o1, o2, j in candidates:
-            if -neg_bound <= best[0]:
+            if -neg_bound < best[0] or (-neg_bound == best[0] and pair_removes <= 0):
                 break
             ds1, gains1, _ = singles[o1]
             d1 = int(ds1[j])
+            if -neg_bound == best[0] and self.removes([d1]) >= pair_removes:
+                continue
             if not self.movable_after(d1)[o2]:
                 continue
             ds2 = self.dest.of_object[o2]
@@ -345,11 +355,17 @@ class SearchProblem(MoveSampling):
             seen = (cnt[rows, None] - np.asarray(a[rows] @ z)) >= m
             total = int(gains1[j]) + seen.sum(axis=0)
             total[~ok] = -1
-            k = int(np.argmax(total))
-            if total[k] > best[0]:
+            k = int(np.argmax(total))  # of equal gains a place (listed before a remove)
+            removes = self.removes([d1, int(ds2[k])])
+            if total[k] > best[0] or (total[k] == best[0] and 0 <= removes < pair_removes):
                 best = (int(total[k]), [d1, int(ds2[k])])
+                pair_removes = removes
         stats = {"bound_candidates": len(candidates), "expanded_first_moves": expanded}
         return self._plan(best[1], best[0], 2, evaluated, t0, stats)
+
+    def removes(self, dests: Sequence[int]) -> int:
+        """How many of the destinations ``dests`` are removes to the tray."""
+        return sum(self.dest.kind[d] == REMOVE for d in dests)
 
     # ------------------------------------------------------------------ for exhaustive search
 
