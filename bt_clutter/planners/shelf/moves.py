@@ -218,20 +218,28 @@ class MoveSampling(PlaceSampling):
         rects = box_rects(lo, hi) + np.array([[-c, -c, c, c]])
         return np.asarray(rects_overlap(rects, self.box_rects[others]).any(axis=1))
 
-    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False,
-                path_margin: float = 0.0) -> np.ndarray:
-        """(n,) bool: the boxes ``lo..hi`` would hide part of, or come within
-        ``path_margin`` of the grasp path of, another object that is movable now
-        (``every``: or hidden or blocked now, but within the hand's reach: it would be
-        walled in for when it is uncovered). A place keeps ``landing_margin`` from grasp
-        paths: the box lands a centimetre or two off plan and is perceived afresh (a
-        cylinder seen 4.6 cm deep comes back 6.5 cm deep), and a place kept 1-5 mm clear
-        of a second-row box's pitched grasp path blocked it once it had landed (n7-d2-s15:
-        the box that hid the target could never be moved again)."""
+    def _spoils(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False) -> np.ndarray:
+        """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
+        of, another object that is movable now (``every``: or hidden or blocked now, but
+        within the hand's reach: it would be walled in for when it is uncovered)."""
+        return self._spoils_near(lo, hi, own, every)[0]
+
+    def _spoils_near(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False,
+                     path_margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_spoils`, and (n,) bool: the boxes come within ``path_margin`` of such
+        a grasp path (all False without a margin)."""
         out = np.zeros(len(lo), dtype=bool)
+        near = np.zeros(len(lo), dtype=bool)
         rects = box_rects(lo, hi)
         p = self.params
         margin = p.placement.sight_margin if every else 0.0
+
+        def path(r: np.ndarray) -> None:
+            nonlocal out, near
+            out |= rects_overlap(rects, r).any(axis=1)
+            if path_margin > 0:
+                near |= rects_overlap(rects, r, path_margin).any(axis=1)
+
         for j in range(len(self.objects)):
             if j == own or j in p.placement.unprotected:
                 continue
@@ -244,7 +252,7 @@ class MoveSampling(PlaceSampling):
             face = keep_out.edge_face(o) if margin > 0 else self.face_points[j]
             out |= keep_out.hides(self.eye, face, lo, hi, margin)
             if len(self.access_rects[j]):
-                out |= rects_overlap(rects, self.access_rects[j], path_margin).any(axis=1)
+                path(self.access_rects[j])
             elif every and p.placement.keep_push_room and (
                     o.hi[2] - self.belief.support_z >= p.push.min_push_height):
                 room = keep_out.push_room(o, self.hands[j], p.push.min_push, p.placement.clearance,
@@ -257,10 +265,9 @@ class MoveSampling(PlaceSampling):
             # path of either hand: the one fetching it is chosen later).
             out |= keep_out.hides(self.eye, keep_out.edge_face(target), lo, hi, margin)
             for hand in (self.params.hand.level, self.params.hand.pitched):
-                out |= rects_overlap(rects, grasp_rects(
-                    hand, self.params.hand.layout.front_x, grasp_x(target, hand),
-                    float(target.center[1]), target.width), path_margin).any(axis=1)
-        return out
+                path(grasp_rects(hand, self.params.hand.layout.front_x, grasp_x(target, hand),
+                                 float(target.center[1]), target.width))
+        return out, near
 
     def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
                    strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -371,10 +378,16 @@ class MoveSampling(PlaceSampling):
             if places and len(cand) and p.placement.place_clearance > p.placement.clearance:
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.placement.keep_others_movable and len(cand):
-                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
-                                          every=places and p.placement.keep_hidden_movable,
-                                          path_margin=p.placement.landing_margin if places
-                                          else 0.0)]
+                # A place keeps landing_margin from the others' grasp paths where the
+                # object has such places (a preference): the box lands a centimetre or
+                # two off plan and is perceived afresh (a cylinder seen 4.6 cm deep came
+                # back 6.5 cm deep), and places kept 1-5 mm clear of a second-row box's
+                # pitched grasp path blocked it once landed (n7-d2-s15: the box hiding
+                # the target was never movable again).
+                spoils, near = self._spoils_near(
+                    dlo[cand], dhi[cand], i, every=places and p.placement.keep_hidden_movable,
+                    path_margin=p.placement.landing_margin if places else 0.0)
+                cand = cand[~(spoils | near)] if (~(spoils | near)).any() else cand[~spoils]
             for k in cand[: p.placement.k_v]:
                 objs.append(i)
                 kinds.append(kind)

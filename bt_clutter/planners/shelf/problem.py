@@ -128,6 +128,7 @@ class SearchProblem(MoveSampling):
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
         self.remove_paths = {}
+        self._is_remove: np.ndarray | None = None
         self.dest = self._sample_destinations()
         self._mark("destinations", t2)
         self.timings["samples_ms"] = self.timings.get("samples_ms", 0.0)
@@ -281,6 +282,11 @@ class SearchProblem(MoveSampling):
             return search_exhaustive(self, horizon)
         singles = {int(o): self._single(int(o)) for o in movable}
         best: tuple[int, list[int]] = (0, [])
+        # A plan's score: the samples it reveals less tray_slot_cost per remove (the
+        # tray's slots kept for what has no place as good); the most score wins, of
+        # equal scores the shorter plan. Only plans that reveal something count.
+        cost = self.slot_cost
+        best_score = -np.inf
         evaluated = 0
         for o in movable:
             ds, gains, _ = singles[int(o)]
@@ -288,18 +294,32 @@ class SearchProblem(MoveSampling):
             evaluated += len(ds)
             if not len(ds):
                 continue
-            d = int(ds[int(np.argmax(gains))])  # of equal gains a place (listed first)
-            gain = int(gains.max())
-            if gain > best[0] or (gain == best[0] > 0 and self.removes(best[1])
-                                  > self.removes([d])):
-                best = (gain, [d])
+            scores = np.where(gains > 0, gains - cost * self.is_remove[ds], -np.inf)
+            k = int(np.argmax(scores))  # of equal scores a place (listed first)
+            if scores[k] > best_score:
+                best, best_score = (int(gains[k]), [int(ds[k])]), float(scores[k])
         if horizon == 1:
             return self._plan(best[1], best[0], 1, evaluated, t0)
-        return self._best_pair(movable, singles, best, evaluated, t0)
+        return self._best_pair(movable, singles, best, best_score, evaluated, t0)
+
+    @property
+    def slot_cost(self) -> float:
+        """What a remove costs a plan's score, in samples (``tray_slot_cost`` of them)."""
+        return float(self.params.tray.tray_slot_cost) * self.k
+
+    @property
+    def is_remove(self) -> np.ndarray:
+        """(n,) float: 1.0 for the destinations that are removes to the tray."""
+        if self._is_remove is None:
+            self._is_remove = np.array([k == REMOVE for k in self.dest.kind], dtype=float)
+        return self._is_remove
 
     def _best_pair(self, movable: np.ndarray, singles: dict[int, Any],
-                   best: tuple[int, list[int]], evaluated: int, t0: float) -> ShelfPlan:
-        """Horizon 2 by branch and bound (see the module docstring)."""
+                   best: tuple[int, list[int]], best_score: float, evaluated: int,
+                   t0: float) -> ShelfPlan:
+        """Horizon 2 by branch and bound (see the module docstring): a pair's score is
+        at most its bound (its gain bound, less nothing), so the pruning stays exact."""
+        cost = self.slot_cost
         m = self.params.gain.min_visible
         candidates: list[tuple[int, int, int, int]] = []  # (-bound, o1, o2, d1)
         pair_data: dict[tuple[int, int], tuple[Any, ...]] = {}
@@ -325,19 +345,16 @@ class SearchProblem(MoveSampling):
                 bound = gains1 + ((after1 >= m) & ~r1).sum(axis=0)
                 pair_data[(o1, o2)] = (rel, a, cnt, after1, r1)
                 for j, b in enumerate(bound):
-                    if b > best[0] and first_ok[j]:
+                    if b - cost * self.is_remove[ds1[j]] > best_score and first_ok[j]:
                         candidates.append((-int(b), o1, o2, j))
         candidates.sort()
         expanded = 0
-        # Of equal gains the shorter plan, then the one with fewer removes (the tray's
-        # slots are kept for what has no place as good): a pair ties a pair only.
-        pair_removes = -1  # removes of the best pair (-1: the best is a single move)
         for neg_bound, o1, o2, j in candidates:
-            if -neg_bound < best[0] or (-neg_bound == best[0] and pair_removes <= 0):
+            if -neg_bound <= best_score:
                 break
             ds1, gains1, _ = singles[o1]
             d1 = int(ds1[j])
-            if -neg_bound == best[0] and self.removes([d1]) >= pair_removes:
+            if -neg_bound - cost * self.is_remove[d1] <= best_score:
                 continue
             if not self.movable_after(d1)[o2]:
                 continue
@@ -354,18 +371,13 @@ class SearchProblem(MoveSampling):
             z = (self.dest.occ[:, ds2] | self.dest.occ[:, [d1]]).astype(np.float32)
             seen = (cnt[rows, None] - np.asarray(a[rows] @ z)) >= m
             total = int(gains1[j]) + seen.sum(axis=0)
-            total[~ok] = -1
-            k = int(np.argmax(total))  # of equal gains a place (listed before a remove)
-            removes = self.removes([d1, int(ds2[k])])
-            if total[k] > best[0] or (total[k] == best[0] and 0 <= removes < pair_removes):
-                best = (int(total[k]), [d1, int(ds2[k])])
-                pair_removes = removes
+            scores = np.where(ok & (total > 0), total - cost * (
+                self.is_remove[d1] + self.is_remove[ds2]), -np.inf)
+            k = int(np.argmax(scores))  # of equal scores a place (listed before a remove)
+            if scores[k] > best_score:
+                best, best_score = (int(total[k]), [d1, int(ds2[k])]), float(scores[k])
         stats = {"bound_candidates": len(candidates), "expanded_first_moves": expanded}
         return self._plan(best[1], best[0], 2, evaluated, t0, stats)
-
-    def removes(self, dests: Sequence[int]) -> int:
-        """How many of the destinations ``dests`` are removes to the tray."""
-        return sum(self.dest.kind[d] == REMOVE for d in dests)
 
     # ------------------------------------------------------------------ for exhaustive search
 
@@ -389,6 +401,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
         return ShelfPlan((), 0.0, 0, 0, horizon, exhausted=True, reason=NOT_HERE)
     evaluated = 0
     best: tuple[int, int, tuple[int, ...]] = (0, 0, ())
+    best_score = -np.inf  # best_plan's score: revealed less slot_cost per remove
 
     def valid_moves(placed: tuple[int, ...], removed: int) -> list[int]:
         out = []
@@ -413,7 +426,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
         return out
 
     def recurse(placed: tuple[int, ...], removed: int, revealed: np.ndarray, depth: int) -> None:
-        nonlocal best, evaluated
+        nonlocal best, best_score, evaluated
         for d in valid_moves(placed, removed):
             o = int(p.dest.obj[d])
             new_placed, new_removed = (*placed, d), removed | int(p.bits[o])
@@ -421,8 +434,9 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
             evaluated += 1
             gain = int(now.sum())
             length = len(new_placed)
-            if gain > best[0] or (gain == best[0] and gain > 0 and length < best[1]):
-                best = (gain, length, new_placed)
+            score = gain - p.slot_cost * sum(p.dest.kind[q] == REMOVE for q in new_placed)
+            if gain > 0 and (score > best_score or (score == best_score and length < best[1])):
+                best, best_score = (gain, length, new_placed), score
             if depth > 1:
                 recurse(new_placed, new_removed, now, depth - 1)
 
