@@ -58,6 +58,10 @@ class Destinations:
     # (n, N) bool: the box there, grown by ``landing_margin``, meets object j's grasp
     # corridor: j may not be a plan's next move (the box lands and is perceived afresh)
     blocks_after: np.ndarray | None = None
+    # (n,) bool: a place with space not seen free straight behind it (along the hand's
+    # way in, across its width): it stands in the grasp path of whatever stands there,
+    # also what is not seen yet
+    walls_hidden: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.occ_f = self.occ.astype(np.float32)  # for sparse products
@@ -445,15 +449,11 @@ class MoveSampling(PlaceSampling):
                 kind = "push"
             else:
                 continue
-            keep(i, o, kind, dlo, dhi, ok, r, place_hand if kind == "pick" else push_hand)
             if kind == "pick" and can_remove and not len(self._refused(i, REMOVE)):
-                # Off the shelf to the tray, listed after the object's places: of equal
-                # gains the planner places it (the first of the best is taken), and keeps
-                # the tray's few slots for what has no place that reveals as much: deep
-                # occluders, which only the pitched hand reaches and few places fit
-                # (tray spent on front boxes that had a place as good, the search
-                # ended with the box hiding the target movable only to the full tray:
-                # n7-d2-s15, n8-d2-s23). The box stands on the tray,
+                # Off the shelf to the tray (first: of equal scores, the move that walls
+                # nothing in, not even what is still unseen; a remove spends a tray slot,
+                # tray_slot_cost, so a place revealing as much in front of no hidden
+                # space is taken instead: see SearchProblem.spends). The box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.
                 # Its hand and slot are the primitive's (move_path): the level hand where
                 # the reach model reaches the grasp and the slot, else the pitched one,
@@ -474,6 +474,7 @@ class MoveSampling(PlaceSampling):
                     his.append(o.hi + shift)
                     rects.append(path.rects)
                     approaches.append(path.approach)
+            keep(i, o, kind, dlo, dhi, ok, r, place_hand if kind == "pick" else push_hand)
         # Replaces: a tray object placed like a pick, anywhere the hand puts it through
         # known-free space without hiding or walling in an object; with the level hand
         # where the reach model reaches its tray slot, else the pitched one (move_path's).
@@ -511,7 +512,31 @@ class MoveSampling(PlaceSampling):
         obj_arr = np.array(objs, dtype=np.int64)
         return Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
                              [np.flatnonzero(obj_arr == i) for i in range(self.n_items)],
-                             self._first_ok(kinds), approaches, after)
+                             self._first_ok(kinds), approaches, after,
+                             self._walls_hidden(obj_arr, kinds, lo, hi))
+
+    def _walls_hidden(self, objs: np.ndarray, kinds: Sequence[str], lo: np.ndarray,
+                      hi: np.ndarray) -> np.ndarray:
+        """(n,) bool: places (picks, replaces) with space not seen free straight behind
+        them, across their width, to the back of the planning box (the spot the carried
+        object leaves counts as free): in front of space still hidden, a place stands in
+        the grasp path of whatever may stand there, seen or not. (n7-d2-s6: a front box
+        placed in front of the spot it left walled in the can that stood hidden behind
+        it, with the target behind that can; removed to the tray, it walls nothing in.)"""
+        out = np.zeros(len(kinds), dtype=bool)
+        back = float(self.belief.box_hi[0]) - 1e-6
+        c = self.params.placement.clearance
+        maps: dict[int, FreeMap] = {}
+        for d, kind in enumerate(kinds):
+            if kind not in ("pick", REPLACE) or hi[d, 0] + c >= back:
+                continue
+            i = int(objs[d])
+            if i not in maps:
+                maps[i] = (self._vacated(self.objects[i]) if i < len(self.objects)
+                           else self.free_map)
+            rect = np.array([[hi[d, 0] + c, lo[d, 1], back, hi[d, 1]]])
+            out[d] = not bool(maps[i].free(rect)[0])
+        return out
 
     def _tray_hand(self, item: TrayItem) -> FrontHand | None:
         """The hand a replace takes ``item`` off its tray slot with (move_path's choice: the

@@ -128,7 +128,7 @@ class SearchProblem(MoveSampling):
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
         self.remove_paths = {}
-        self._is_remove: np.ndarray | None = None
+        self._spends: np.ndarray | None = None
         self.dest = self._sample_destinations()
         self._mark("destinations", t2)
         self.timings["samples_ms"] = self.timings.get("samples_ms", 0.0)
@@ -294,7 +294,7 @@ class SearchProblem(MoveSampling):
             evaluated += len(ds)
             if not len(ds):
                 continue
-            scores = np.where(gains > 0, gains - cost * self.is_remove[ds], -np.inf)
+            scores = np.where(gains > 0, gains - cost * self.spends[ds], -np.inf)
             k = int(np.argmax(scores))  # of equal scores a place (listed first)
             if scores[k] > best_score:
                 best, best_score = (int(gains[k]), [int(ds[k])]), float(scores[k])
@@ -308,11 +308,19 @@ class SearchProblem(MoveSampling):
         return float(self.params.tray.tray_slot_cost) * self.k
 
     @property
-    def is_remove(self) -> np.ndarray:
-        """(n,) float: 1.0 for the destinations that are removes to the tray."""
-        if self._is_remove is None:
-            self._is_remove = np.array([k == REMOVE for k in self.dest.kind], dtype=float)
-        return self._is_remove
+    def spends(self) -> np.ndarray:
+        """(n,) float: 1.0 for the destinations that spend what a tray slot is worth
+        (``slot_cost`` of a plan's score): removes (the slot), and places in front of
+        space not seen free (``Destinations.walls_hidden``: the grasp path to what may
+        stand there). Of equal scores the remove, listed first, is taken: it walls
+        nothing in; a place in front of no hidden space that reveals nearly as much is
+        taken before a remove (the tray's few slots kept for what has no such place)."""
+        if self._spends is None:
+            walls = self.dest.walls_hidden
+            self._spends = np.array([k == REMOVE for k in self.dest.kind], dtype=float)
+            if walls is not None:
+                self._spends = np.maximum(self._spends, walls.astype(float))
+        return self._spends
 
     def _best_pair(self, movable: np.ndarray, singles: dict[int, Any],
                    best: tuple[int, list[int]], best_score: float, evaluated: int,
@@ -345,7 +353,7 @@ class SearchProblem(MoveSampling):
                 bound = gains1 + ((after1 >= m) & ~r1).sum(axis=0)
                 pair_data[(o1, o2)] = (rel, a, cnt, after1, r1)
                 for j, b in enumerate(bound):
-                    if b - cost * self.is_remove[ds1[j]] > best_score and first_ok[j]:
+                    if b - cost * self.spends[ds1[j]] > best_score and first_ok[j]:
                         candidates.append((-int(b), o1, o2, j))
         candidates.sort()
         expanded = 0
@@ -354,7 +362,7 @@ class SearchProblem(MoveSampling):
                 break
             ds1, gains1, _ = singles[o1]
             d1 = int(ds1[j])
-            if -neg_bound - cost * self.is_remove[d1] <= best_score:
+            if -neg_bound - cost * self.spends[d1] <= best_score:
                 continue
             if not self.movable_after(d1)[o2]:
                 continue
@@ -372,7 +380,7 @@ class SearchProblem(MoveSampling):
             seen = (cnt[rows, None] - np.asarray(a[rows] @ z)) >= m
             total = int(gains1[j]) + seen.sum(axis=0)
             scores = np.where(ok & (total > 0), total - cost * (
-                self.is_remove[d1] + self.is_remove[ds2]), -np.inf)
+                self.spends[d1] + self.spends[ds2]), -np.inf)
             k = int(np.argmax(scores))  # of equal scores a place (listed before a remove)
             if scores[k] > best_score:
                 best, best_score = (int(total[k]), [d1, int(ds2[k])]), float(scores[k])
@@ -434,7 +442,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
             evaluated += 1
             gain = int(now.sum())
             length = len(new_placed)
-            score = gain - p.slot_cost * sum(p.dest.kind[q] == REMOVE for q in new_placed)
+            score = gain - p.slot_cost * float(p.spends[list(new_placed)].sum())
             if gain > 0 and (score > best_score or (score == best_score and length < best[1])):
                 best, best_score = (gain, length, new_placed), score
             if depth > 1:
