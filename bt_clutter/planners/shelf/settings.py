@@ -210,16 +210,18 @@ class TraySettings:
     # experiment, n6-d2-s0).
     tray_sweep_margin: float = 0.01
     # What a tray slot is worth, as a fraction of the target samples: a plan is scored by
-    # what it reveals less this much per remove, so a remove is planned only where it
-    # reveals this much more than the object's best place (the gain reported is what the
-    # plan reveals). The tray's few slots are for what has no place as good: deep
+    # what it reveals less this much per remove and per place with space not seen free
+    # straight behind it (in the grasp path of what may stand there, seen or not), so a
+    # remove is planned only where it reveals this much more than a place in front of no
+    # hidden space (the gain reported is what the plan reveals). The tray's few slots are for what has no place as good: deep
     # occluders only the pitched hand reaches, where few places fit. Spent on front boxes
     # that had a place revealing as much (the first two moves of most crowded searches),
     # the box hiding the target could later go only to the full tray (n7-d2-s15,
     # n8-d2-s23). 0: of equal gains a place, else the thesis' most gain.
-    tray_slot_cost: float = param(0.02, doc="a remove to the tray is planned only where it "
-                                  "reveals this fraction of the target samples more than a "
-                                  "place (the tray's slots kept for what has no place)",
+    tray_slot_cost: float = param(0.02, doc="what a remove to the tray, or a place in front "
+                                  "of space not seen free, costs a plan's score (fraction of "
+                                  "the target samples): the tray is kept for what has no "
+                                  "place as good (0: of equal gains the remove)",
                                   minimum=0.0, maximum=1.0)
 
 
