@@ -14,8 +14,9 @@ Three cues tell them apart that one upright box or cylinder cannot show:
    lower part (the camera looks down), so the highest point of every depth slice
    of one object is its top. Slices whose tops differ by more than ``step`` are
    two objects. (A gap in depth is no cue: top faces are sampled every 2-3 cm.)
-3. **Size**: a part longer (in x or y) than any object the shelf scenes hold
-   (``max_length``) is two, cut at its widest gap away from its ends.
+3. **Size**: a part longer (along its own axes, the stray pixels of its silhouette
+   trimmed) than any object the shelf scenes hold (``max_length``) is two, cut at its
+   widest gap away from its ends.
 
 Pure numpy on world points (N, 3) and cluster labels; each part keeps at least
 ``min_points`` points::
@@ -37,7 +38,9 @@ class SplitParams:
     gap: float = 0.005  # an empty strip across at least this wide separates two objects
     step: float = 0.006  # depth slices whose tops differ by more are two objects
     bin: float = 0.005  # depth slice width for the height profile
-    max_length: float = 0.135  # a part longer than this in x or y is two objects
+    max_length: float = 0.135  # a part longer than this along its own axes is two objects
+    max_turn: float = 0.5  # rad: the turns of a part's footprint tried (own_length)
+    trim: float = 0.01  # quantile trimmed off either end of a part's extents (stray pixels)
     min_points: int = 50  # every part keeps at least this many points
     min_bin_points: int = 3  # slices with fewer points are ignored (stray points)
     # Under depth noise, slices with fewer points are ignored too: pixels along a
@@ -201,9 +204,33 @@ def _slice_tops(z: np.ndarray, inverse: np.ndarray, n: int, params: SplitParams)
     return tops
 
 
+def own_length(points: np.ndarray, params: SplitParams) -> float:
+    """The longer side (m) of the part's footprint along its own axes: of the frames
+    turned by up to ``max_turn`` about the vertical, the one with the smallest footprint,
+    each extent between the ``trim`` and 1 - ``trim`` quantiles. A box turned on the
+    shelf (a push turns it) is longer along x or y than along its sides (a 12 x 6 cm
+    cereal box turned 0.46 rad spans 13.4 cm), and stray pixels along a noisy silhouette
+    read centimetres off: taken along x and y, one cereal box spanned 13.5-18 cm and
+    was cut in two (a push-only box and a sliver in front of what it hid: five of the
+    seven "no valid moves" at 3 objects behind two, 600-episode sweep)."""
+    xy = points[:, :2] - points[:, :2].mean(axis=0)
+    best = (np.inf, 0.0)
+    for a in np.linspace(-params.max_turn, params.max_turn, 2 * int(params.max_turn / 0.05) + 1):
+        c, s = np.cos(a), np.sin(a)
+        u, v = xy @ np.array([c, s]), xy @ np.array([-s, c])
+        lu = float(np.subtract(*np.quantile(u, [1.0 - params.trim, params.trim])))
+        lv = float(np.subtract(*np.quantile(v, [1.0 - params.trim, params.trim])))
+        if lu * lv < best[0]:
+            best = (lu * lv, max(lu, lv))
+    return best[1]
+
+
 def too_long(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
-    """A part longer than ``max_length`` in x or y, cut at its widest gap at least
-    3 cm from either end; None if it is not too long."""
+    """A part longer than ``max_length`` along its own axes (:func:`own_length`), cut
+    across x or y (where it is longer than that) at its widest gap at least 3 cm from
+    either end; None if it is not too long."""
+    if own_length(points, params) <= params.max_length:
+        return None
     for axis in (0, 1):
         s = points[:, axis]
         if s.max() - s.min() <= params.max_length:

@@ -259,3 +259,33 @@ def test_a_cluster_a_few_millimetres_above_the_support_is_no_object():
     kept, _ = _boxes(pts, colors, np.ones(len(pts)), labels, SUPPORT,
                      shelf_params(min_object_height=0.0), noise=SIGMA)
     assert len(kept) == 2
+
+
+def _turned(points, yaw, about):
+    c, s = np.cos(yaw), np.sin(yaw)
+    xy = points[:, :2] - about
+    out = points.copy()
+    out[:, 0] = about[0] + c * xy[:, 0] - s * xy[:, 1]
+    out[:, 1] = about[1] + s * xy[:, 0] + c * xy[:, 1]
+    return out
+
+
+def test_a_turned_cereal_box_with_stray_pixels_stays_one():
+    """A 12 x 6 cm cereal box turned 0.46 rad (a push turns it) spans 13.4 cm across the
+    view, and stray pixels along its silhouette a centimetre more: longer across than the
+    longest object, but not along its own axes (issue 23: cut in two, a push-only box and
+    a sliver in front of what it hid, the search ended with no valid moves)."""
+    front = front_face(0.52, -0.06, 0.06, SUPPORT + 0.004, SUPPORT + 0.22)
+    side = front_face(0.0, 0.52, 0.58, SUPPORT + 0.004, SUPPORT + 0.22)[:, [1, 0, 2]]
+    side[:, 1] = 0.06  # the side face at the box's +y end, 6 cm deep
+    box = _turned(np.vstack([front, side]), 0.46, np.array([0.55, 0.0]))
+    ends = box[np.argsort(box[:, 1])[[0, -1]]]
+    strays = np.vstack([ends[0] + [0.0, -0.008, 0.0], ends[1] + [0.0, 0.01, -0.05],
+                        ends[1] + [0.0, 0.012, -0.1]])
+    pts = noisy(np.vstack([box, strays]))
+    assert np.ptp(pts[:, 1]) > SplitParams().max_length  # across the view: "too long"
+    assert len(split_points(pts, NOISY)) == 1
+    # Two boxes one behind the other are as long along their own axes: still two.
+    pair = np.vstack([upright(0.52, 0.0, 0.064, 0.064, 0.13),
+                      upright(0.52 + 0.064 + 0.03, 0.0, 0.064, 0.064, 0.13, visible_from=0.13)])
+    assert len(split_points(_turned(pair, 0.3, np.array([0.6, 0.0])), SplitParams())) == 2
