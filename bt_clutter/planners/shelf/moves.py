@@ -255,6 +255,8 @@ class MoveSampling(PlaceSampling):
             o = self.objects[j]
             face = keep_out.edge_face(o) if margin > 0 else self.face_points[j]
             out |= keep_out.hides(self.eye, face, lo, hi, margin)
+            if j in p.placement.open_paths:
+                continue
             if len(self.access_rects[j]):
                 path(self.access_rects[j])
             elif every and p.placement.keep_push_room and (

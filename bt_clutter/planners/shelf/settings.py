@@ -153,6 +153,11 @@ class PlacementSettings:
     # resort's second round sets it to those walled in (hidden, or the grasp path blocked)
     # by an object that has no move at all, where keeping them movable keeps nothing.
     unprotected: tuple[int, ...] = ()
+    # Objects (indices) whose grasp paths a place need not keep clear (their faces stay
+    # unhidden): the last resort sets it to those that hide no target pose, alone or with
+    # others (in no sample's occluder mask): moving them reveals nothing, so a place in
+    # their grasp path walls nothing in the search needs.
+    open_paths: tuple[int, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -57,6 +57,19 @@ KEPT_BY_EVERY_RULE_SET = ("keep_others_movable", "keep_hidden_movable", "sight_m
 DROPPED_BY_THE_LAST_RESORT = ("object_clearance", "keep_pushes_reversible", "keep_push_room")
 
 
+def hiding_nothing(problem: SearchProblem) -> tuple[int, ...]:
+    """The objects that hide no target-pose sample, alone or with others (their bit is in
+    no sample point's occluder mask): moving them reveals nothing, so the last resort's
+    places need not keep their grasp paths clear (their faces stay unhidden). In a
+    crowded shelf the paths of the boxes already cleared aside were all that kept the
+    box hiding the target from any place, with the tray full (n7-d2-s15)."""
+    n = len(problem.objects)
+    if problem.k == 0 or n == 0:
+        return ()
+    used = int(np.bitwise_or.reduce(problem.msv.ravel()))
+    return tuple(j for j in range(n) if not (used >> j) & 1)
+
+
 def walled_in(problem: SearchProblem, unruled: SearchProblem) -> tuple[int, ...]:
     """The objects hidden, or with their grasp path blocked (in ``problem``), by an object
     that has no move at all even where no place keeps others movable (``unruled``: the
@@ -132,16 +145,17 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
             problem = bold
     if (params.gain.thesis_last_resort and plan.reason != NOT_HERE and plan.gain <= 0
             and (longest or plan.exhausted)):
-        # Before giving up: without the spacing preferences (never re-hiding a seen object).
-        lenient = SearchProblem.build(belief, thesis_rules(params), rng)
+        # Before giving up: without the spacing preferences (never re-hiding a seen object),
+        # nor the grasp paths of objects that hide no target pose.
+        rules = thesis_rules(params).updated(open_paths=hiding_nothing(problem))
+        lenient = SearchProblem.build(belief, rules, rng)
         alt = lenient.best_plan(h)
-        walled = walled_in(lenient, SearchProblem.build(belief, thesis_rules(params).updated(
+        walled = walled_in(lenient, SearchProblem.build(belief, rules.updated(
             keep_others_movable=False), rng)) if alt.gain <= 0 else ()
         if walled:
             # Objects walled in by one with no move at all: keeping them movable keeps
             # nothing, and in a full shelf their grasp paths are the only free space.
-            lenient = SearchProblem.build(belief, thesis_rules(params).updated(
-                unprotected=walled), rng)
+            lenient = SearchProblem.build(belief, rules.updated(unprotected=walled), rng)
             second = lenient.best_plan(h)
             alt = replace(second, seconds=second.seconds + alt.seconds)
         if alt.gain > 0:
