@@ -10,6 +10,7 @@ from shelf_beliefs import box, synthetic_belief
 from bt_clutter.domain.shelf import SHELF
 from bt_clutter.geometry.shelf import box_rects, rects_overlap
 from bt_clutter.planners.shelf import REMOVE, SearchParams, SearchProblem, search_exhaustive
+from bt_clutter.planners.shelf.step import hiding_nothing
 
 Z = SHELF.support_z
 
@@ -77,3 +78,28 @@ def test_places_keep_the_landing_margin_from_grasp_paths_where_they_can():
                          loose.access_rects[1], margin).any()
     assert not rects_overlap(box_rects(loose.dest.lo[near], loose.dest.hi[near]),
                              loose.access_rects[1]).any()
+
+
+def test_the_last_resort_may_stand_in_the_path_of_an_object_that_hides_no_target_pose():
+    """A tea box hiding what lies behind it, and a flat box beside it that hides nothing
+    (seen free behind, too shallow to hold the target): a place may stand in the flat
+    box's grasp path once it is open (``open_paths``, the last resort's for the objects
+    ``hiding_nothing`` finds), never in front of its face."""
+    tea = box(0, [0.52, -0.03, Z], [0.58, 0.03, Z + 0.14])
+    flat = box(1, [0.52, 0.14, Z], [0.55, 0.204, Z + 0.13])
+
+    def free(c: np.ndarray) -> np.ndarray:
+        return ~((c[:, 0] > 0.52) & (np.abs(c[:, 1]) < 0.03 * c[:, 0] / 0.52 + 0.01))
+
+    belief = synthetic_belief([tea, flat], free)
+    params = SearchParams.of(k_t=500, k_v=30)
+    problem = SearchProblem.build(belief, params, seed=0)
+    assert hiding_nothing(problem) == (1,)
+    beside = (np.array([[0.44, 0.07, Z]]), np.array([[0.49, 0.10, Z + 0.12]]))  # in its path
+    before = (np.array([[0.44, 0.15, Z]]), np.array([[0.48, 0.19, Z + 0.12]]))  # its face
+    assert rects_overlap(box_rects(*beside), problem.access_rects[1]).any()
+    assert problem._spoils(*beside, 0, every=True)[0]
+    assert problem._spoils(*before, 0, every=True)[0]
+    opened = SearchProblem.build(belief, params.updated(open_paths=(1,)), seed=0)
+    assert not opened._spoils(*beside, 0, every=True)[0]
+    assert opened._spoils(*before, 0, every=True)[0]
