@@ -229,8 +229,9 @@ def too_long(points: np.ndarray, params: SplitParams) -> np.ndarray | None:
     """A part longer than ``max_length`` along its own axes (:func:`own_length`), cut
     across x or y (where it is longer than that) at its widest gap at least 3 cm from
     either end; None if it is not too long."""
-    if own_length(points, params) <= params.max_length:
-        return None
+    if (np.ptp(points[:, :2], axis=0) <= params.max_length).all() or (
+            own_length(points, params) <= params.max_length):
+        return None  # (own_length only where x or y is too long: the rare case, and slow)
     for axis in (0, 1):
         s = points[:, axis]
         if s.max() - s.min() <= params.max_length:
