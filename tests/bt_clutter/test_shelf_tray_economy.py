@@ -20,7 +20,8 @@ def _front_box(free_fn) -> SearchProblem:
     says; two free tray slots."""
     front = box(0, [0.52, -0.03, Z], [0.58, 0.03, Z + 0.14])
     belief = synthetic_belief([front], free_fn)
-    return SearchProblem.build(belief, SearchParams.of(k_t=800, k_v=30, tray_slots=2), seed=0)
+    return SearchProblem.build(belief, SearchParams.of(k_t=800, k_v=30, tray_slots=2,
+                                                       tray_slot_cost=0.02), seed=0)
 
 
 def _shadow_free(c: np.ndarray) -> np.ndarray:
@@ -38,7 +39,7 @@ def test_a_place_in_front_of_no_hidden_space_is_taken_before_a_remove():
     plan = problem.best_plan(1)
     assert plan.moves[0].kind == "pick"
     assert plan.revealed >= gains[remove] - problem.slot_cost  # as good, within a slot's worth
-    # Without what a tray slot is worth, the remove (listed first, nothing placed) wins.
+    # Without what a tray slot is worth (the default), the remove (listed first) wins.
     spent = SearchProblem.build(problem.belief, problem.params.updated(tray_slot_cost=0.0),
                                 seed=0)
     assert spent.best_plan(1).moves[0].kind == REMOVE

@@ -31,8 +31,8 @@ One planning step on a :class:`~bt_clutter.beliefs.shelf.ShelfBelief`:
    tray has free slots (``tray_slots``, 0 by default: the thesis' move set), a
    graspable object may also be taken off the shelf (``remove``): it reveals all
    its object hid and hides nothing, and is listed first, so of equal scores the
-   planner removes rather than places (step 5: a remove spends ``tray_slot_cost``, and
-   so does a place in front of space not seen free); with the tray full, an object on it
+   planner removes rather than places (step 5: a remove may spend ``tray_slot_cost``, 0
+   by default, and so does a place in front of space not seen free); with the tray full, an object on it
    (``tray_items``, the robot's record) may be put back onto a free shelf pose
    (``replace``, sampled like a pick): it reveals nothing, but frees the slot a
    remove needs as the second move of a plan;
@@ -41,7 +41,7 @@ One planning step on a :class:`~bt_clutter.beliefs.shelf.ShelfBelief`:
    ``min_visible`` of its points are in the camera's line of sight once the
    moved objects' boxes stand at their destinations;
 5. **search** (planning f): the sequence of at most ``horizon`` moves with the
-   most score: its gain less ``tray_slot_cost`` of the samples per remove and per place
+   most score: its gain less ``tray_slot_cost`` (0 by default) of the samples per remove and per place
    with space not seen free straight behind it (it stands in the grasp path of what may
    stand there; the tray's few slots are kept for what has no place as good), never moving one object twice in a row (each object moves at most
    once per plan, at most ``tray_slots`` removes). In the tree (:func:`plan_step`), an adaptive plan revealing

@@ -222,11 +222,13 @@ class TraySettings:
     # occluders only the pitched hand reaches, where few places fit. Spent on front boxes
     # that had a place revealing as much (the first two moves of most crowded searches),
     # the box hiding the target could later go only to the full tray (n7-d2-s15,
-    # n8-d2-s23). 0: of equal gains a place, else the thesis' most gain.
-    tray_slot_cost: float = param(0.02, doc="what a remove to the tray, or a place in front "
+    # n8-d2-s23). 0 (the default): of equal gains the remove (listed first), the thesis'
+    # most gain otherwise. On 80 episodes of the sweep's settings 0.02 and 0 found as
+    # many targets, within one or two, so the default keeps the previous rule.
+    tray_slot_cost: float = param(0.0, doc="what a remove to the tray, or a place in front "
                                   "of space not seen free, costs a plan's score (fraction of "
                                   "the target samples): the tray is kept for what has no "
-                                  "place as good (0: of equal gains the remove)",
+                                  "place as good (0: of equal gains the remove; 0.02 tried)",
                                   minimum=0.0, maximum=1.0)
 
 
