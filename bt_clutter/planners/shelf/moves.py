@@ -58,6 +58,10 @@ class Destinations:
     # (n, N) bool: the box there, grown by ``landing_margin``, meets object j's grasp
     # corridor: j may not be a plan's next move (the box lands and is perceived afresh)
     blocks_after: np.ndarray | None = None
+    # (n,) bool: a place with space not seen free straight behind it (along the hand's
+    # way in, across its width): it stands in the grasp path of whatever stands there,
+    # also what is not seen yet
+    walls_hidden: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         self.occ_f = self.occ.astype(np.float32)  # for sparse products
@@ -222,10 +226,24 @@ class MoveSampling(PlaceSampling):
         """(n,) bool: the boxes ``lo..hi`` would hide part of, or stand in the grasp path
         of, another object that is movable now (``every``: or hidden or blocked now, but
         within the hand's reach: it would be walled in for when it is uncovered)."""
+        return self._spoils_near(lo, hi, own, every)[0]
+
+    def _spoils_near(self, lo: np.ndarray, hi: np.ndarray, own: int, every: bool = False,
+                     path_margin: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_spoils`, and (n,) bool: the boxes come within ``path_margin`` of such
+        a grasp path (all False without a margin)."""
         out = np.zeros(len(lo), dtype=bool)
+        near = np.zeros(len(lo), dtype=bool)
         rects = box_rects(lo, hi)
         p = self.params
         margin = p.placement.sight_margin if every else 0.0
+
+        def path(r: np.ndarray) -> None:
+            nonlocal out, near
+            out |= rects_overlap(rects, r).any(axis=1)
+            if path_margin > 0:
+                near |= rects_overlap(rects, r, path_margin).any(axis=1)
+
         for j in range(len(self.objects)):
             if j == own or j in p.placement.unprotected:
                 continue
@@ -238,7 +256,7 @@ class MoveSampling(PlaceSampling):
             face = keep_out.edge_face(o) if margin > 0 else self.face_points[j]
             out |= keep_out.hides(self.eye, face, lo, hi, margin)
             if len(self.access_rects[j]):
-                out |= rects_overlap(rects, self.access_rects[j]).any(axis=1)
+                path(self.access_rects[j])
             elif every and p.placement.keep_push_room and (
                     o.hi[2] - self.belief.support_z >= p.push.min_push_height):
                 room = keep_out.push_room(o, self.hands[j], p.push.min_push, p.placement.clearance,
@@ -251,10 +269,9 @@ class MoveSampling(PlaceSampling):
             # path of either hand: the one fetching it is chosen later).
             out |= keep_out.hides(self.eye, keep_out.edge_face(target), lo, hi, margin)
             for hand in (self.params.hand.level, self.params.hand.pitched):
-                out |= rects_overlap(rects, grasp_rects(
-                    hand, self.params.hand.layout.front_x, grasp_x(target, hand),
-                    float(target.center[1]), target.width)).any(axis=1)
-        return out
+                path(grasp_rects(hand, self.params.hand.layout.front_x, grasp_x(target, hand),
+                                 float(target.center[1]), target.width))
+        return out, near
 
     def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
                    strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -365,8 +382,16 @@ class MoveSampling(PlaceSampling):
             if places and len(cand) and p.placement.place_clearance > p.placement.clearance:
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
             if p.placement.keep_others_movable and len(cand):
-                cand = cand[~self._spoils(dlo[cand], dhi[cand], i,
-                                          every=places and p.placement.keep_hidden_movable)]
+                # A place keeps landing_margin from the others' grasp paths where the
+                # object has such places (a preference): the box lands a centimetre or
+                # two off plan and is perceived afresh (a cylinder seen 4.6 cm deep came
+                # back 6.5 cm deep), and places kept 1-5 mm clear of a second-row box's
+                # pitched grasp path blocked it once landed (n7-d2-s15: the box hiding
+                # the target was never movable again).
+                spoils, near = self._spoils_near(
+                    dlo[cand], dhi[cand], i, every=places and p.placement.keep_hidden_movable,
+                    path_margin=p.placement.landing_margin if places else 0.0)
+                cand = cand[~(spoils | near)] if (~(spoils | near)).any() else cand[~spoils]
             for k in cand[: p.placement.k_v]:
                 objs.append(i)
                 kinds.append(kind)
@@ -425,8 +450,10 @@ class MoveSampling(PlaceSampling):
             else:
                 continue
             if kind == "pick" and can_remove and not len(self._refused(i, REMOVE)):
-                # Off the shelf to the tray (first: of equal gains, the move that walls
-                # nothing in, not even what is still unseen): the box stands on the tray,
+                # Off the shelf to the tray (first: of equal scores, the move that walls
+                # nothing in, not even what is still unseen; a remove spends a tray slot,
+                # tray_slot_cost, so a place revealing as much in front of no hidden
+                # space is taken instead: see SearchProblem.spends). The box stands on the tray,
                 # outside every line of sight into the shelf, and hides or blocks nothing.
                 # Its hand and slot are the primitive's (move_path): the level hand where
                 # the reach model reaches the grasp and the slot, else the pitched one,
@@ -485,7 +512,31 @@ class MoveSampling(PlaceSampling):
         obj_arr = np.array(objs, dtype=np.int64)
         return Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
                              [np.flatnonzero(obj_arr == i) for i in range(self.n_items)],
-                             self._first_ok(kinds), approaches, after)
+                             self._first_ok(kinds), approaches, after,
+                             self._walls_hidden(obj_arr, kinds, lo, hi))
+
+    def _walls_hidden(self, objs: np.ndarray, kinds: Sequence[str], lo: np.ndarray,
+                      hi: np.ndarray) -> np.ndarray:
+        """(n,) bool: places (picks, replaces) with space not seen free straight behind
+        them, across their width, to the back of the planning box (the spot the carried
+        object leaves counts as free): in front of space still hidden, a place stands in
+        the grasp path of whatever may stand there, seen or not. (n7-d2-s6: a front box
+        placed in front of the spot it left walled in the can that stood hidden behind
+        it, with the target behind that can; removed to the tray, it walls nothing in.)"""
+        out = np.zeros(len(kinds), dtype=bool)
+        back = float(self.belief.box_hi[0]) - 1e-6
+        c = self.params.placement.clearance
+        maps: dict[int, FreeMap] = {}
+        for d, kind in enumerate(kinds):
+            if kind not in ("pick", REPLACE) or hi[d, 0] + c >= back:
+                continue
+            i = int(objs[d])
+            if i not in maps:
+                maps[i] = (self._vacated(self.objects[i]) if i < len(self.objects)
+                           else self.free_map)
+            rect = np.array([[hi[d, 0] + c, lo[d, 1], back, hi[d, 1]]])
+            out[d] = not bool(maps[i].free(rect)[0])
+        return out
 
     def _tray_hand(self, item: TrayItem) -> FrontHand | None:
         """The hand a replace takes ``item`` off its tray slot with (move_path's choice: the

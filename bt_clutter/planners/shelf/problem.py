@@ -129,6 +129,7 @@ class SearchProblem(MoveSampling):
         t2 = time.perf_counter()
         self.free_map = FreeMap(self.voxels)
         self.remove_paths = {}
+        self._spends: np.ndarray | None = None
         self.dest = self._sample_destinations()
         self._mark("destinations", t2)
         self.timings["samples_ms"] = self.timings.get("samples_ms", 0.0)
@@ -282,40 +283,72 @@ class SearchProblem(MoveSampling):
             return search_exhaustive(self, horizon)
         singles = {int(o): self._single(int(o)) for o in movable}
         best: tuple[int, list[int]] = (0, [])
-        evaluated = 0
-        # With a fetch to follow, revealed samples with their grasp path clear count more.
+        # A plan's score: the samples it reveals (with a fetch to follow, fetch_weight:
+        # those left with their grasp path clear count more, planners/shelf/fetch_objective)
+        # less tray_slot_cost per remove (the tray's slots kept for what has no place as
+        # good); the most score wins, of equal scores the shorter plan. Only plans that
+        # reveal something count.
+        cost = self.slot_cost
         weight = self.params.gain.fetch_weight
-        scores = fetch_scores(self, singles, weight) if weight > 0 else {}
-        top = 0.0
+        fetch = fetch_scores(self, singles, weight) if weight > 0 else {}
+        best_score = -np.inf
+        evaluated = 0
         for o in movable:
             ds, gains, _ = singles[int(o)]
             gains = np.where(self.dest.first_ok[ds], gains, -1)  # (a remove with the tray full)
-            score = np.where(gains >= 0, scores[int(o)], -1) if scores else gains
             evaluated += len(ds)
-            if len(ds) and float(score.max()) > top:
-                j = int(np.argmax(score))
-                top, best = float(score[j]), (int(gains[j]), [int(ds[j])])
+            if not len(ds):
+                continue
+            value = fetch[int(o)] if fetch else gains
+            scores = np.where(gains > 0, value - cost * self.spends[ds], -np.inf)
+            k = int(np.argmax(scores))  # of equal scores a place (listed first)
+            if scores[k] > best_score:
+                best, best_score = (int(gains[k]), [int(ds[k])]), float(scores[k])
         if horizon == 1:
             return self._plan(best[1], best[0], 1, evaluated, t0)
         costs = PlaceCosts(self, weight) if weight > 0 else None
         if costs is not None:  # horizon 2 scores single moves as it scores pairs
-            top = 0.0
+            best, best_score = (0, []), -np.inf
             for o in movable:
                 ds, gains, _ = singles[int(o)]
-                score = costs.score(np.where(self.dest.first_ok[ds], gains, -1), costs.of(int(o)))
-                if len(ds) and float(score.max()) > top:
-                    j = int(np.argmax(score))
-                    top, best = float(score[j]), (int(gains[j]), [int(ds[j])])
-        return self._best_pair(movable, singles, best, evaluated, t0, costs, top)
+                if not len(ds):
+                    continue
+                gains = np.where(self.dest.first_ok[ds], gains, -1)
+                scores = np.where(gains > 0, costs.score(gains, costs.of(int(o)))
+                                  - cost * self.spends[ds], -np.inf)
+                k = int(np.argmax(scores))
+                if scores[k] > best_score:
+                    best, best_score = (int(gains[k]), [int(ds[k])]), float(scores[k])
+        return self._best_pair(movable, singles, best, best_score, evaluated, t0, costs)
+
+    @property
+    def slot_cost(self) -> float:
+        """What a remove costs a plan's score, in samples (``tray_slot_cost`` of them)."""
+        return float(self.params.tray.tray_slot_cost) * self.k
+
+    @property
+    def spends(self) -> np.ndarray:
+        """(n,) float: 1.0 for the destinations that spend what a tray slot is worth
+        (``slot_cost`` of a plan's score): removes (the slot), and places in front of
+        space not seen free (``Destinations.walls_hidden``: the grasp path to what may
+        stand there). Of equal scores the remove, listed first, is taken: it walls
+        nothing in; a place in front of no hidden space that reveals nearly as much is
+        taken before a remove (the tray's few slots kept for what has no such place)."""
+        if self._spends is None:
+            walls = self.dest.walls_hidden
+            self._spends = np.array([k == REMOVE for k in self.dest.kind], dtype=float)
+            if walls is not None:
+                self._spends = np.maximum(self._spends, walls.astype(float))
+        return self._spends
 
     def _best_pair(self, movable: np.ndarray, singles: dict[int, Any],
-                   best: tuple[int, list[int]], evaluated: int, t0: float,
-                   costs: PlaceCosts | None = None, top: float = 0.0) -> ShelfPlan:
-        """Horizon 2 by branch and bound (see the module docstring). With ``costs`` (a
-        fetch follows), a pair scores its samples revealed less its places' costs; the
-        bound (samples revealed) stays an upper bound of that, so the search stays exact."""
+                   best: tuple[int, list[int]], best_score: float, evaluated: int,
+                   t0: float, costs: PlaceCosts | None = None) -> ShelfPlan:
+        """Horizon 2 by branch and bound (see the module docstring): a pair's score is
+        at most its bound (its samples revealed, less its tray costs; with ``costs``, a
+        fetch to follow, less its places' costs too), so the pruning stays exact."""
+        cost = self.slot_cost
         m = self.params.gain.min_visible
-        bar = float(best[0]) if costs is None else top  # the score a pair must beat
         candidates: list[tuple[int, int, int, int]] = []  # (-bound, o1, o2, d1)
         pair_data: dict[tuple[int, int], tuple[Any, ...]] = {}
         n = len(self.objects)  # second moves: the shelf's objects (a replace adds no gain)
@@ -340,15 +373,17 @@ class SearchProblem(MoveSampling):
                 bound = gains1 + ((after1 >= m) & ~r1).sum(axis=0)
                 pair_data[(o1, o2)] = (rel, a, cnt, after1, r1)
                 for j, b in enumerate(bound):
-                    if b > bar and first_ok[j]:
+                    if b - cost * self.spends[ds1[j]] > best_score and first_ok[j]:
                         candidates.append((-int(b), o1, o2, j))
         candidates.sort()
         expanded = 0
         for neg_bound, o1, o2, j in candidates:
-            if -neg_bound <= bar:
+            if -neg_bound <= best_score:
                 break
             ds1, gains1, _ = singles[o1]
             d1 = int(ds1[j])
+            if -neg_bound - cost * self.spends[d1] <= best_score:
+                continue
             if not self.movable_after(d1)[o2]:
                 continue
             ds2 = self.dest.of_object[o2]
@@ -364,14 +399,13 @@ class SearchProblem(MoveSampling):
             z = (self.dest.occ[:, ds2] | self.dest.occ[:, [d1]]).astype(np.float32)
             seen = (cnt[rows, None] - np.asarray(a[rows] @ z)) >= m
             total = int(gains1[j]) + seen.sum(axis=0)
-            total[~ok] = -1
-            score = total.astype(float) if costs is None else costs.score(
+            value = total.astype(float) if costs is None else costs.score(
                 total, costs.of(o1)[j] + costs.of(o2))
-            score[~ok] = -1.0
-            k = int(np.argmax(score))
-            if score[k] > bar:
-                bar, best = float(score[k]), (int(total[k]), [d1, int(ds2[k])])
-
+            scores = np.where(ok & (total > 0), value - cost * (
+                self.spends[d1] + self.spends[ds2]), -np.inf)
+            k = int(np.argmax(scores))  # of equal scores a place (listed before a remove)
+            if scores[k] > best_score:
+                best, best_score = (int(total[k]), [d1, int(ds2[k])]), float(scores[k])
         stats = {"bound_candidates": len(candidates), "expanded_first_moves": expanded}
         return self._plan(best[1], best[0], 2, evaluated, t0, stats)
 
@@ -397,6 +431,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
         return ShelfPlan((), 0.0, 0, 0, horizon, exhausted=True, reason=NOT_HERE)
     evaluated = 0
     best: tuple[int, int, tuple[int, ...]] = (0, 0, ())
+    best_score = -np.inf  # best_plan's score: revealed less slot_cost per remove
 
     def valid_moves(placed: tuple[int, ...], removed: int) -> list[int]:
         out = []
@@ -421,7 +456,7 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
         return out
 
     def recurse(placed: tuple[int, ...], removed: int, revealed: np.ndarray, depth: int) -> None:
-        nonlocal best, evaluated
+        nonlocal best, best_score, evaluated
         for d in valid_moves(placed, removed):
             o = int(p.dest.obj[d])
             new_placed, new_removed = (*placed, d), removed | int(p.bits[o])
@@ -429,8 +464,9 @@ def search_exhaustive(problem: SearchProblem, horizon: int) -> ShelfPlan:
             evaluated += 1
             gain = int(now.sum())
             length = len(new_placed)
-            if gain > best[0] or (gain == best[0] and gain > 0 and length < best[1]):
-                best = (gain, length, new_placed)
+            score = gain - p.slot_cost * float(p.spends[list(new_placed)].sum())
+            if gain > 0 and (score > best_score or (score == best_score and length < best[1])):
+                best, best_score = (gain, length, new_placed), score
             if depth > 1:
                 recurse(new_placed, new_removed, now, depth - 1)
 

@@ -218,6 +218,22 @@ class TraySettings:
     # shelf's -Y front corner, the hand's 21 cm housing swept a tray object off (fetch
     # experiment, n6-d2-s0).
     tray_sweep_margin: float = 0.01
+    # What a tray slot is worth, as a fraction of the target samples: a plan is scored by
+    # what it reveals less this much per remove and per place with space not seen free
+    # straight behind it (in the grasp path of what may stand there, seen or not), so a
+    # remove is planned only where it reveals this much more than a place in front of no
+    # hidden space (the gain reported is what the plan reveals). The tray's few slots are for what has no place as good: deep
+    # occluders only the pitched hand reaches, where few places fit. Spent on front boxes
+    # that had a place revealing as much (the first two moves of most crowded searches),
+    # the box hiding the target could later go only to the full tray (n7-d2-s15,
+    # n8-d2-s23). 0 (the default): of equal gains the remove (listed first), the thesis'
+    # most gain otherwise. On 80 episodes of the sweep's settings 0.02 and 0 found as
+    # many targets, within one or two, so the default keeps the previous rule.
+    tray_slot_cost: float = param(0.0, doc="what a remove to the tray, or a place in front "
+                                  "of space not seen free, costs a plan's score (fraction of "
+                                  "the target samples): the tray is kept for what has no "
+                                  "place as good (0: of equal gains the remove; 0.02 tried)",
+                                  minimum=0.0, maximum=1.0)
 
 
 @dataclass(frozen=True)

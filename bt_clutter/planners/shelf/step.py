@@ -133,15 +133,15 @@ def _plan_once(planner: str, belief: ShelfBelief, horizon: int, params: SearchPa
     if (params.gain.thesis_last_resort and plan.reason != NOT_HERE and plan.gain <= 0
             and (longest or plan.exhausted)):
         # Before giving up: without the spacing preferences (never re-hiding a seen object).
-        lenient = SearchProblem.build(belief, thesis_rules(params), rng)
+        rules = thesis_rules(params)
+        lenient = SearchProblem.build(belief, rules, rng)
         alt = lenient.best_plan(h)
-        walled = walled_in(lenient, SearchProblem.build(belief, thesis_rules(params).updated(
+        walled = walled_in(lenient, SearchProblem.build(belief, rules.updated(
             keep_others_movable=False), rng)) if alt.gain <= 0 else ()
         if walled:
             # Objects walled in by one with no move at all: keeping them movable keeps
             # nothing, and in a full shelf their grasp paths are the only free space.
-            lenient = SearchProblem.build(belief, thesis_rules(params).updated(
-                unprotected=walled), rng)
+            lenient = SearchProblem.build(belief, rules.updated(unprotected=walled), rng)
             second = lenient.best_plan(h)
             alt = replace(second, seconds=second.seconds + alt.seconds)
         if alt.gain > 0:
