@@ -90,6 +90,7 @@ nav:
       - Shelf search, 3-6 objects (issue 23 check): results/shelf-crowded-small.md
       - Shelf search, 3-8 objects, 600 episodes: results/shelf-600.md
       - Shelf search, 600 episodes, perfect depth: results/shelf-600-perfect-depth.md
+      - Fetch after search, 400 episodes: results/fetch-400.md
       - Fetch after search: results/fetch.md
       - Fetch after search (perfect depth): results/fetch-perfect-depth.md
       - Contextual search (grid): results/contextual.md
