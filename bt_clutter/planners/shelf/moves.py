@@ -513,7 +513,9 @@ class MoveSampling(PlaceSampling):
         return Destinations(obj_arr, kinds, lo, hi, rects, occ, hides_face, blocks,
                              [np.flatnonzero(obj_arr == i) for i in range(self.n_items)],
                              self._first_ok(kinds), approaches, after,
-                             self._walls_hidden(obj_arr, kinds, lo, hi))
+                             # only read where a tray slot has a price (SearchProblem.spends)
+                             self._walls_hidden(obj_arr, kinds, lo, hi)
+                             if self.params.tray.tray_slot_cost > 0 else None)
 
     def _walls_hidden(self, objs: np.ndarray, kinds: Sequence[str], lo: np.ndarray,
                       hi: np.ndarray) -> np.ndarray:
