@@ -73,13 +73,27 @@ def main() -> int:
         prefixes = stage(here)
         lint = run([str(bin_dir / "lint-imports"), "--no-cache", str(ROOT / "pyproject.toml")],
                    here, prefixes)
+        cache = mypy_cache()
         mypy = [sys.executable, "-m", "mypy", "--config-file", str(ROOT / "pyproject.toml"),
-                "--cache-dir", str(ROOT / "build" / "mypy-cache")]
-        cache = ROOT / "build" / "mypy-cache"
+                "--cache-dir", str(cache)]
         print(f"mypy: bt_clutter{'' if cache.is_dir() else ' (no cache yet: about 30-45 s)'}", flush=True)
         types = run([*mypy, "-p", "bt_clutter"], here, prefixes)
         examples = run([*mypy, *map(str, EXAMPLES)], here, prefixes)
-    return 1 if lint or types or examples else 0
+    failed = [name for name, rc in (("contracts", lint), ("types", types),
+                                    ("the plugin example's types", examples)) if rc]
+    # One verdict last: an excerpt of the output then still says what failed.
+    print(f"check_types: {'failed: ' + ', '.join(failed) if failed else 'contracts and types ok'}",
+          flush=True)
+    return 1 if failed else 0
+
+
+def mypy_cache() -> Path:
+    """mypy's cache: shared by every checkout on this machine (``$BT_CLUTTER_CACHE``,
+    default ``~/.cache/bt-clutter``, as the reach table's; mypy keys it by module and
+    source hash), so a fresh clone's first check is not a cold 30-45 s; in the checkout
+    when ``BT_CLUTTER_CACHE`` is empty."""
+    root = os.environ.get("BT_CLUTTER_CACHE", str(Path.home() / ".cache" / "bt-clutter"))
+    return Path(root) / "mypy" if root else ROOT / "build" / "mypy-cache"
 
 
 if __name__ == "__main__":
