@@ -121,6 +121,29 @@ SHELF_COLORS: dict[str, tuple[float, float, float]] = {
 
 
 @dataclass(frozen=True)
+class ArmBand:
+    """Where the arm behind a front hand (the Panda's links 3-6: elbow, forearm) comes
+    down among the objects on the support when the hand reaches deep: from the shelf's
+    front face to ``behind`` in front of the grasp target, from ``right + right_slope *
+    y`` on the -Y side of the grasp's ``y`` to ``left + left_slope * y`` on its +Y side
+    (metres). Fitted to the robot's IK postures (ray casts down on its links over grasps
+    0.56-0.76 m deep, y -0.27..0.27 m; tests/sim/test_arm_band.py checks the fit), a
+    centimetre added: the elbow stands out towards +Y, less so the further the grasp is
+    towards +Y. Reaching the second row, it sweeps the front row beside the hand's housing
+    (a tea box 13 cm beside a deep target was knocked over by the forearm)."""
+
+    behind: float
+    left: float
+    left_slope: float = 0.0
+    right: float = 0.0
+    right_slope: float = 0.0
+
+    def extent(self, y: float) -> tuple[float, float]:
+        """How far the band reaches on the -Y and the +Y side of a grasp at ``y`` (m)."""
+        return self.right + self.right_slope * y, self.left + self.left_slope * y
+
+
+@dataclass(frozen=True)
 class FrontHand:
     """The Panda hand reaching into the shelf along +X, as footprints the planner keeps
     clear (metres, relative to the grasp target; measured on the collision meshes of
@@ -183,6 +206,10 @@ class FrontHand:
     # Turned about the vertical by this much (deg, + towards +Y): the angled hands come in
     # from the middle towards a side wall (:data:`ANGLED_HANDS`); 0 for the others.
     heading_deg: float = 0.0
+    # The arm behind the hand, where it comes down among the objects (None: never): grasping,
+    # and turned edge-on to push (its y extents taken either side of the whole push).
+    arm: ArmBand | None = None
+    pusher_arm: ArmBand | None = None
 
     @property
     def max_grasp_width(self) -> float:
@@ -195,24 +222,31 @@ class FrontHand:
             self.finger_clearance)
 
 
-FRONT_HAND = FrontHand()
+# The level hand's elbow swings to either side (its IK posture flips): both sides, as wide
+# as the widest seen (16 cm). It enters the shelf only past x ~0.58 m, beyond most grasps.
+FRONT_HAND = FrontHand(arm=ArmBand(behind=0.15, left=0.16, right=0.16),
+                       pusher_arm=ArmBand(behind=0.15, left=0.17, right=0.05))
 # Pitched down 35 deg to grasp (the housing's lowest front edge 9 mm behind the grasp target,
 # the fingertips 18 mm past it, the wrist 29 mm behind) and 20 deg to push (the turned
 # housing's bottom 8.6 cm below the grasp target, its top 4 mm past it, leaning tan 20 deg).
 PITCHED_HAND = FrontHand(
     approach="front_pitched", grasp_pitch_deg=35.0, push_pitch_deg=20.0, finger_reach=0.018,
     palm_behind=0.009, wrist_behind=0.029, push_height=0.105, pusher_wrist_behind=0.072,
-    pusher_reach=0.021, pusher_housing_reach=0.004, pusher_lean=0.364)
+    pusher_reach=0.021, pusher_housing_reach=0.004, pusher_lean=0.364,
+    arm=ArmBand(behind=0.13, left=0.135, left_slope=-0.22, right=0.07, right_slope=0.15),
+    pusher_arm=ArmBand(behind=0.15, left=0.13, left_slope=-0.28, right=0.07, right_slope=0.22))
 # The pitched hand turned ANGLED_HEADING_DEG about the vertical, coming in from the middle
 # towards the nearer side wall: straight in, the 21 cm housing meets a side wall beside an
 # outer column's first row; angled, it stays clear of it to the second row (x ~0.73 m at
 # |y| ~0.275 m, the robot's IK among the boards). Grasps only (no angled push); the fingers
 # close across the object turned (its extent across them: ``angled_width``).
 ANGLED_HEADING_DEG = 33.0
-ANGLED_LEFT_HAND = dataclasses.replace(PITCHED_HAND, approach="front_angled_left",
-                                       heading_deg=ANGLED_HEADING_DEG)
-ANGLED_RIGHT_HAND = dataclasses.replace(PITCHED_HAND, approach="front_angled_right",
-                                        heading_deg=-ANGLED_HEADING_DEG)
+ANGLED_LEFT_HAND = dataclasses.replace(
+    PITCHED_HAND, approach="front_angled_left", heading_deg=ANGLED_HEADING_DEG,
+    arm=ArmBand(behind=0.10, left=0.07, left_slope=-0.1, right=0.18))
+ANGLED_RIGHT_HAND = dataclasses.replace(
+    PITCHED_HAND, approach="front_angled_right", heading_deg=-ANGLED_HEADING_DEG,
+    arm=ArmBand(behind=0.08, left=0.19, left_slope=-0.15, right=0.02))
 ANGLED_HANDS = (ANGLED_LEFT_HAND, ANGLED_RIGHT_HAND)
 
 

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bt_clutter.beliefs.shelf import FREE, ObjectBox, VoxelBelief
-from bt_clutter.domain.shelf import ANGLED_HANDS, FrontHand, ShelfLayout, angled_width
+from bt_clutter.domain.shelf import ANGLED_HANDS, SHELF, FrontHand, ShelfLayout, angled_width
 
 # Point-box pairs up to which the slab test runs on all pairs at once (no culling loop).
 DIRECT_PAIRS = 200_000
@@ -188,16 +188,49 @@ def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
     its walls are the reach model's, the robot's IK among the boards)."""
     x0 = front_x - OUTSIDE
     span = hand.finger_half_span(width)
+    arm = arm_rects(hand, front_x, x_grasp, y, inside)
     if hand.heading_deg:
         parts = ((span, hand.finger_reach), (hand.palm_half_width, -hand.palm_behind),
                  (hand.wrist_half_width, -hand.wrist_behind))
-        return np.vstack([_slanted(x0, x_grasp, y, math.radians(hand.heading_deg), half, ahead,
-                                   inside) for half, ahead in parts])
-    return _rects(
+        return np.vstack([*(_slanted(x0, x_grasp, y, math.radians(hand.heading_deg), half,
+                                     ahead, inside) for half, ahead in parts), arm])
+    return np.vstack([_rects(
         (x0, y - span, x_grasp + hand.finger_reach, y + span),
         (x0, y - hand.palm_half_width, x_grasp - hand.palm_behind, y + hand.palm_half_width),
         (x0, y - hand.wrist_half_width, x_grasp - hand.wrist_behind, y + hand.wrist_half_width),
-    )
+    ), arm])
+
+
+def arm_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
+              inside: tuple[float, float, float] | None = None) -> np.ndarray:
+    """The footprint (0 or 1, 4) of the arm behind ``hand`` among the objects when the hand
+    reaches a grasp at ``(x_grasp, y)`` (its :class:`~bt_clutter.domain.shelf.ArmBand`):
+    from the shelf's front face, within the interior's y bounds (``inside``, else the
+    shipped shelf's): the reach model's IK already keeps the arm off the boards, so the
+    band never counts as meeting a wall."""
+    if hand.arm is None:
+        return np.zeros((0, 4))
+    right, left = hand.arm.extent(y)
+    lo_y, hi_y = (inside[0], inside[1]) if inside is not None else (
+        SHELF.center_y - SHELF.half_width, SHELF.center_y + SHELF.half_width)
+    return _rects((front_x, max(y - right, lo_y), x_grasp - hand.arm.behind,
+                   min(y + left, hi_y)))
+
+
+def arm_rects_many(hand: FrontHand, front_x: float, x_grasp: np.ndarray, y: np.ndarray,
+                   inside: tuple[float, float, float] | None = None) -> np.ndarray:
+    """:func:`arm_rects` of many grasps at once: (n, 4), an empty rectangle (x1 <= x0)
+    where the arm stays in front of the shelf."""
+    x_grasp, y = np.asarray(x_grasp, dtype=float), np.asarray(y, dtype=float)
+    if hand.arm is None:
+        return np.tile(np.array([front_x, 0.0, front_x, 0.0]), (len(y), 1))
+    lo_y, hi_y = (inside[0], inside[1]) if inside is not None else (
+        SHELF.center_y - SHELF.half_width, SHELF.center_y + SHELF.half_width)
+    right = hand.arm.right + hand.arm.right_slope * y
+    left = hand.arm.left + hand.arm.left_slope * y
+    return np.stack([np.full(len(y), front_x), np.maximum(y - right, lo_y),
+                     np.maximum(x_grasp - hand.arm.behind, front_x),
+                     np.minimum(y + left, hi_y)], axis=1)
 
 
 ANGLED_SLICE = 0.01  # m: the bands of x an angled hand's footprints are cut in
@@ -257,14 +290,31 @@ def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: flo
     x_start = front_x - OUTSIDE
     lo_y, hi_y = min(y0, y1), max(y0, y1)
     fingers = hand.pusher_finger_half_width
-    return _rects(
+    return np.vstack([_rects(
         (x_tip - hand.pusher_housing_behind, lo_y - fingers, x_tip + hand.pusher_reach,
          hi_y + fingers),
         (x_start, lo_y - hand.pusher_half_width, x_tip + hand.pusher_housing_reach,
          hi_y + hand.pusher_half_width),
         (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.pusher_wrist_behind,
          hi_y + hand.pusher_wrist_half_width),
-    )
+    ), pusher_arm_rects(hand, front_x, x_tip, np.array([y0]), np.array([y1]))])
+
+
+def pusher_arm_rects(hand: FrontHand, front_x: float, x_tip: float, y0: np.ndarray,
+                     y1: np.ndarray) -> np.ndarray:
+    """(n, 4) footprints of the arm behind the turned hand pushing from ``y0`` to ``y1``
+    (its ``pusher_arm``): either side of the whole push, within the shipped shelf's
+    interior; an empty rectangle where the arm stays in front of the shelf."""
+    y0, y1 = np.asarray(y0, dtype=float), np.asarray(y1, dtype=float)
+    lo, hi = np.minimum(y0, y1), np.maximum(y0, y1)
+    arm = hand.pusher_arm
+    if arm is None:
+        return np.tile(np.array([front_x, 0.0, front_x, 0.0]), (len(lo), 1))
+    wall_lo, wall_hi = SHELF.center_y - SHELF.half_width, SHELF.center_y + SHELF.half_width
+    return np.stack([np.full(len(lo), front_x),
+                     np.maximum(lo - (arm.right + arm.right_slope * lo), wall_lo),
+                     np.full(len(lo), max(x_tip - arm.behind, front_x)),
+                     np.minimum(hi + (arm.left + arm.left_slope * hi), wall_hi)], axis=1)
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from bt_clutter.geometry.shelf import (
     grasp_x,
     push_front,
     push_pose,
+    pusher_arm_rects,
     rects_overlap,
     segments_hit_boxes,
 )
@@ -276,7 +277,7 @@ class MoveSampling(PlaceSampling):
     def _push_with(self, o: ObjectBox, hand: FrontHand, sign: np.ndarray, dy: np.ndarray,
                    strip: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Pushes of ``o`` by ``dy`` (n,) with ``hand``: (n,) bool, the robot's reach model
-        reaches where each starts and ends (all, without a model), and (n, 4, 4) the
+        reaches where each starts and ends (all, without a model), and (n, 5, 4) the
         footprints that must stay clear: the newly covered ``strip`` and push_rects."""
         p = self.params
         n = len(dy)
@@ -303,6 +304,7 @@ class MoveSampling(PlaceSampling):
                       y1 + housing], 1),
             np.stack([z + x_out, y0 - wrist, z + x_tip - hand.pusher_wrist_behind,
                       y1 + wrist], 1),
+            pusher_arm_rects(hand, p.hand.layout.front_x, x_tip, y_hand, y_hand + dy),
         ], axis=1)
         return ok, r
 
@@ -432,7 +434,7 @@ class MoveSampling(PlaceSampling):
                 # level one where it reaches the push's start and end, else the pitched one.
                 hands = (hand,) if p.hand.reach is None else (p.hand.level, p.hand.pitched)
                 taken = np.zeros(n, dtype=bool)
-                r = np.zeros((n, 4, 4))
+                r = np.zeros((n, 5, 4))
                 push_hand = np.full(n, hand.approach, dtype=object)
                 for h in hands:
                     reach_h, r_h = self._push_with(o, h, sign, dy, strip)

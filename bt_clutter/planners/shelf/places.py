@@ -10,7 +10,14 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import ObjectBox, ShelfBelief, VoxelBelief
 from bt_clutter.domain.shelf import FrontHand
-from bt_clutter.geometry.shelf import OUTSIDE, FreeMap, across_width, grasp_rects, grasp_x
+from bt_clutter.geometry.shelf import (
+    OUTSIDE,
+    FreeMap,
+    across_width,
+    arm_rects_many,
+    grasp_rects,
+    grasp_x,
+)
 from bt_clutter.geometry.shelf_moves import interior_bounds
 from bt_clutter.planners.shelf.settings import SearchParams
 
@@ -64,7 +71,7 @@ class PlaceSampling:
         """Candidate places of the box ``o`` anywhere on the shelf, put down by ``hand``:
         the boxes there (lo, hi), whether each is valid so far (free footprint, far enough,
         within reach, the hand through known-free space) and the footprints that must stay
-        clear (n, 5, 4). None when the box does not fit on the shelf at all."""
+        clear (n, 6, 4: the arm's last). None when the box does not fit on the shelf at all."""
         p = self.params
         blo, bhi = self.belief.box_lo, self.belief.box_hi
         x_out = p.hand.layout.front_x - OUTSIDE
@@ -101,7 +108,9 @@ class PlaceSampling:
                       cy + hand.palm_half_width], 1),
             np.stack([z + x_out, cy - hand.wrist_half_width, xg - hand.wrist_behind,
                       cy + hand.wrist_half_width], 1),
-            footprint], axis=1)
+            footprint,
+            arm_rects_many(hand, p.hand.layout.front_x, xg, cy,
+                           interior_bounds(p.hand.layout))], axis=1)
         return dlo, dhi, ok, r
 
     def _places_either_hand(self, o: ObjectBox, hand: FrontHand, i: int) -> tuple[
