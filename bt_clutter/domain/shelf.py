@@ -23,6 +23,8 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class ShelfLayout:
@@ -137,10 +139,24 @@ class ArmBand:
     left_slope: float = 0.0
     right: float = 0.0
     right_slope: float = 0.0
+    # From this y on, the posture's elbow stands out the other way (its IK flips): the
+    # two sides swap (None: never).
+    mirror_from: float | None = None
 
     def extent(self, y: float) -> tuple[float, float]:
         """How far the band reaches on the -Y and the +Y side of a grasp at ``y`` (m)."""
-        return self.right + self.right_slope * y, self.left + self.left_slope * y
+        right, left = self.right + self.right_slope * y, self.left + self.left_slope * y
+        if self.mirror_from is not None and y >= self.mirror_from:
+            return left, right
+        return right, left
+
+    def extents(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`extent` of many grasps at once."""
+        right, left = self.right + self.right_slope * y, self.left + self.left_slope * y
+        if self.mirror_from is None:
+            return right, left
+        flip = y >= self.mirror_from
+        return np.where(flip, left, right), np.where(flip, right, left)
 
 
 @dataclass(frozen=True)
@@ -222,9 +238,9 @@ class FrontHand:
             self.finger_clearance)
 
 
-# The level hand's elbow swings to either side (its IK posture flips): both sides, as wide
-# as the widest seen (16 cm). It enters the shelf only past x ~0.58 m, beyond most grasps.
-FRONT_HAND = FrontHand(arm=ArmBand(behind=0.15, left=0.16, right=0.16),
+# The level hand's elbow stands out towards +Y for grasps at y < -0.075 m, towards -Y
+# beyond (its IK posture flips between); it enters the shelf only past x ~0.58 m.
+FRONT_HAND = FrontHand(arm=ArmBand(behind=0.15, left=0.165, right=0.05, mirror_from=-0.075),
                        pusher_arm=ArmBand(behind=0.15, left=0.17, right=0.05))
 # Pitched down 35 deg to grasp (the housing's lowest front edge 9 mm behind the grasp target,
 # the fingertips 18 mm past it, the wrist 29 mm behind) and 20 deg to push (the turned

@@ -226,8 +226,7 @@ def arm_rects_many(hand: FrontHand, front_x: float, x_grasp: np.ndarray, y: np.n
         return np.tile(np.array([front_x, 0.0, front_x, 0.0]), (len(y), 1))
     lo_y, hi_y = (inside[0], inside[1]) if inside is not None else (
         SHELF.center_y - SHELF.half_width, SHELF.center_y + SHELF.half_width)
-    right = hand.arm.right + hand.arm.right_slope * y
-    left = hand.arm.left + hand.arm.left_slope * y
+    right, left = hand.arm.extents(y)
     return np.stack([np.full(len(y), front_x), np.maximum(y - right, lo_y),
                      np.maximum(x_grasp - hand.arm.behind, front_x),
                      np.minimum(y + left, hi_y)], axis=1)

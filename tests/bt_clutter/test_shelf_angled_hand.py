@@ -97,9 +97,10 @@ def test_the_angled_footprints_follow_the_slanted_line_and_stay_inside_the_shelf
     assert not rects_overlap(rects, wall_rects(SHELF)).any()  # the walls: the reach model's
     straight = pick_rects(PITCHED_HAND, lo, hi)
     assert rects_overlap(straight, wall_rects(SHELF)).any()
-    # The hand comes from the middle: a box straight in front of the target is off its
-    # path, one on the line towards the middle is on it.
-    in_front, on_line = box(0.50, 0.315, 0.05, 0.03), box(0.56, 0.16)
+    # The hand comes from the middle: a box straight in front of the target, by the wall,
+    # is off its path (its arm comes down to y ~0.30 there: ArmBand), one on the line
+    # towards the middle is on it.
+    in_front, on_line = box(0.50, 0.335, 0.05, 0.03), box(0.56, 0.16)
     assert not rects_overlap(rects, box_rects(*[np.array([b]) for b in in_front])).any()
     assert rects_overlap(rects, box_rects(*[np.array([b]) for b in on_line])).any()
     assert rects_overlap(straight, box_rects(*[np.array([b]) for b in in_front])).any()

@@ -131,7 +131,8 @@ def test_gain_of_a_hand_built_move_against_brute_force():
 
 @pytest.mark.sim
 def test_fast_searches_equal_exhaustive_search(belief):
-    problem = SearchProblem.build(belief, SearchParams.of(k_t=400, k_v=5), seed=2)
+    # (k_v 20: the arm's band keeps most places in front of the deep objects free.)
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=400, k_v=20), seed=2)
     assert problem.movable_now().sum() >= 2
     for horizon in (1, 2):
         fast = problem.best_plan(horizon)
@@ -280,7 +281,7 @@ def test_removes_to_the_tray_reveal_what_the_object_hid_and_hide_nothing(belief)
 def test_fast_searches_equal_exhaustive_search_with_the_tray(belief, slots):
     # 0 free slots: the tray holds two objects, either of which a replace may put back.
     items = (TrayItem(0, (0.05, 0.065, 0.17)), TrayItem(1, (0.05, 0.06, 0.12)))
-    problem = SearchProblem.build(belief, SearchParams.of(k_t=400, k_v=5, tray_slots=slots,
+    problem = SearchProblem.build(belief, SearchParams.of(k_t=400, k_v=10, tray_slots=slots,
                                                        tray_items=items[: 2 - slots]), seed=2)
     assert (REPLACE in problem.dest.kind) == (slots == 0)
     fast, slow = problem.best_plan(2), search_exhaustive(problem, 2)
@@ -388,13 +389,13 @@ def test_places_keep_clear_of_other_objects(belief):
 
 @pytest.mark.sim
 def test_moves_the_robot_refused_are_not_proposed_again(belief):
-    params = SearchParams.of(k_t=500, k_v=20, tray_slots=2)
+    params = SearchParams.of(k_t=500, k_v=60, tray_slots=2)
     problem = SearchProblem.build(belief, params, seed=1)
     o = int(np.flatnonzero(problem.movable_now() & problem.graspable)[0])
     ds = problem.dest.of_object[o]
     place = next(problem.move(int(d)) for d in ds if problem.dest.kind[d] == "pick")
     remove = next(problem.move(int(d)) for d in ds if problem.dest.kind[d] == REMOVE)
-    again = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=20, tray_slots=2,
+    again = SearchProblem.build(belief, SearchParams.of(k_t=500, k_v=60, tray_slots=2,
                                                      refused=(place, remove)), seed=1)
     target = (np.array(place.dest_lo[:2]) + place.dest_hi[:2]) / 2
     kinds = [again.dest.kind[d] for d in again.dest.of_object[o]]
@@ -602,3 +603,8 @@ def test_while_the_tray_holds_anything_no_place_sweeps_it():
     held = SearchProblem.build(belief, params.updated(
         tray_items=(TrayItem(1, (0.05, 0.05, 0.12)),)), seed=0)
     assert sweeping(held) == 0 and len(held.dest.of_object[0]) > 0
+    # With a slot still free (no replace planned), the object on the tray is there all
+    # the same (shelf experiment n7-d1-s14 swept a bottle off the tray this way).
+    one_free = SearchProblem.build(belief, params.updated(
+        tray_slots=1, tray_items=(TrayItem(1, (0.05, 0.05, 0.12)),)), seed=0)
+    assert sweeping(one_free) == 0 and len(one_free.dest.of_object[0]) > 0

@@ -379,7 +379,9 @@ class MoveSampling(PlaceSampling):
             cand = np.flatnonzero(ok)
             cand = cand[self._blockers_many(r[cand], i) == 0]
             places = kind in ("pick", REPLACE)
-            if places and len(cand) and len(self.tray_items) > int(kind == REPLACE):
+            # While the tray holds anything (the robot's record, whether or not a replace
+            # may take it back now), no place whose hand would sweep it.
+            if places and len(cand) and len(p.tray.tray_items) > int(kind == REPLACE):
                 cand = cand[~self._sweeps_tray(r[cand])]
             if places and len(cand) and p.placement.place_clearance > p.placement.clearance:
                 cand = cand[~self._crowds(dlo[cand], dhi[cand], i)]
