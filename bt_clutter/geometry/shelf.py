@@ -296,7 +296,8 @@ def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: flo
          hi_y + hand.pusher_half_width),
         (x_start, lo_y - hand.pusher_wrist_half_width, x_tip - hand.pusher_wrist_behind,
          hi_y + hand.pusher_wrist_half_width),
-    ), pusher_arm_rects(hand, front_x, x_tip, np.array([y0]), np.array([y1]))])
+    ), _rects(*map(tuple, pusher_arm_rects(hand, front_x, x_tip, np.array([y0]),
+                                           np.array([y1]))))])
 
 
 def pusher_arm_rects(hand: FrontHand, front_x: float, x_tip: float, y0: np.ndarray,
