@@ -26,7 +26,14 @@ from bt_clutter.domain.shelf import (
     FrontHand,
     ShelfLayout,
 )
-from bt_clutter.geometry.shelf import FreeMap, box_rects, rects_overlap, wall_rects
+from bt_clutter.geometry.shelf import (
+    FreeMap,
+    arm_rects,
+    box_rects,
+    grasp_x,
+    rects_overlap,
+    wall_rects,
+)
 from bt_clutter.geometry.shelf_moves import (
     HANDS,
     REMOVE_HANDS,
@@ -258,20 +265,36 @@ def _conflict_detail(kind: str, hand: FrontHand, moving: ObjectBox | None, lo: n
     who = "the hand" if hand.approach == FRONT else f"the {hand_word(hand)} hand"
     parts = []
     if kind in ("pick", "remove"):
+        name = label(moving) if moving else "the object"
         parts.append((pick_rects(hand, lo, hi, layout, across_cap(moving)),
-                      f"{who} reaching for {label(moving) if moving else 'the object'}"))
+                      f"{who} reaching for {name}",
+                      f"the arm behind {who} reaching for {name}", _arm_rows(hand, lo, hi, layout)))
     if kind in ("pick", "replace") and dest_lo is not None and dest_hi is not None:
         cx, cy = (float(dest_lo[0] + dest_hi[0]) / 2.0, float(dest_lo[1] + dest_hi[1]) / 2.0)
         what = label(moving) if moving else "the object"
         parts.append((place_rects(hand, dest_lo, dest_hi, layout),
-                      f"{what} carried to ({cx:.3f}, {cy:.3f})"))
-    for rects, what in parts:
+                      f"{what} carried to ({cx:.3f}, {cy:.3f})",
+                      f"the arm behind {who} placing {what} at ({cx:.3f}, {cy:.3f})",
+                      _arm_rows(hand, dest_lo, dest_hi, layout)))
+    for rects, what, by_arm, n_arm in parts:
         hits, walls = collisions(rects, olo, ohi, layout)
         if walls:
             return f"{what} would hit the shelf's wall"
         if hits:
+            # The arm's band is the footprints' last rectangle (grasp_rects): when only it
+            # meets them, the message says so (the elbow and forearm, beside a deep grasp).
+            hand_hits = set(collisions(rects[: len(rects) - n_arm], olo, ohi, layout)[0])
+            if n_arm and not hand_hits & set(hits):
+                what = by_arm
             return f"{what} would hit {', '.join(label(others[i]) for i in hits)}"
     return f"{who}'s path would meet something"
+
+
+def _arm_rows(hand: FrontHand, lo: np.ndarray, hi: np.ndarray, layout: ShelfLayout) -> int:
+    """How many rectangles (0 or 1) of a grasp's footprints at the box ``lo..hi`` are the
+    arm's band (the last ones: grasp_rects)."""
+    return len(arm_rects(hand, layout.front_x, grasp_x((lo, hi), hand),
+                         float(lo[1] + hi[1]) / 2.0))
 
 
 def require_clear(conflicts: Mapping[str, str], approach: str) -> None:

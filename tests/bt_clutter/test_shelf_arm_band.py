@@ -49,7 +49,8 @@ def test_the_target_remove_takes_the_hand_whose_way_is_clear():
     with pytest.raises(PrimitiveFailure) as refused:
         Remove().plan(deep_target_beside(0.03), {"object": "target"}, PickPlaceParams())
     assert refused.value.reason == FailureReason.COLLISION
-    assert "object 0" in str(refused.value)
+    assert "the arm behind the hand reaching for the target would hit object 0" in str(
+        refused.value)  # clear of the housing: only the arm meets it
 
 
 def test_the_arm_band_is_empty_for_grasps_in_the_front_row():
