@@ -28,10 +28,10 @@ from bt_clutter.primitives._shelf import (
     carry,
     check_free,
     choose_approach,
+    clear_hand,
     front_grasp,
     path_conflicts,
     reach_in,
-    require_clear,
     require_front_reachable,
     retreat_from_shelf,
 )
@@ -107,7 +107,7 @@ def plan_pick_place(name: str, belief: ShelfBelief, obj: ObjectBox, dest_xy: np.
     conflicts: dict[str, str] = {}
     if params.check_collisions and check_collisions:
         conflicts = path_conflicts("pick", belief, obj, obj.lo, obj.hi, dlo, dhi)
-        require_clear(conflicts, approach)
+        approach = clear_hand(conflicts, approach)
         check_free(belief, (dlo[0], dlo[1], dhi[0], dhi[1]),
                    f"the destination ({dest_xy[0]:.3f}, {dest_xy[1]:.3f})")
     fields: dict[str, Any] = {"pitched_conflict": conflicts.get(PITCHED_HAND.approach, ""),

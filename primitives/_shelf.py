@@ -303,6 +303,17 @@ def require_clear(conflicts: Mapping[str, str], approach: str) -> None:
         raise PrimitiveFailure(FailureReason.COLLISION, conflicts[approach or FRONT])
 
 
+def clear_hand(conflicts: Mapping[str, str], approach: str) -> str:
+    """The hand a move is checked and made with: the planned one (``approach``); with none,
+    the level one, else the pitched one where only its way is clear on the belief (its
+    arm's band included: the planner's choice for a deep object, which the level hand does
+    not reach anyway). ``COLLISION`` before moving when that hand's way is not clear."""
+    if not approach and conflicts.get(FRONT) and conflicts.get(PITCHED) == "":
+        approach = PITCHED
+    require_clear(conflicts, approach)
+    return approach
+
+
 def reach_in(robot: ArmRobot, outside: np.ndarray, inside: np.ndarray, yaw: float,
              slow: float, approach: str = FRONT) -> Iterator[None]:
     """From wherever the arm is to ``outside`` (in front of the shelf: joint space, folded

@@ -33,7 +33,7 @@ import numpy as np
 
 from bt_clutter.beliefs.shelf import Move, ObjectBox, ShelfBelief
 from bt_clutter.contracts import ArmRobot
-from bt_clutter.domain.shelf import FRONT_HAND, PITCHED_HAND, TRAY
+from bt_clutter.domain.shelf import PITCHED_HAND, TRAY
 from bt_clutter.geometry.shelf import FreeMap, across_width, box_rects, rects_overlap
 from bt_clutter.geometry.shelf_moves import HANDS, usable_tray_slots
 from bt_clutter.primitive import Execution, FailureReason, PrimitiveFailure
@@ -55,12 +55,12 @@ from bt_clutter.primitives._pick_place import (
 from bt_clutter.primitives._shelf import (
     FrontGrasp,
     across_cap,
+    clear_hand,
     find_object,
     front_grasp,
     label,
     object_reference,
     path_conflicts,
-    require_clear,
     require_shelf_belief,
 )
 from bt_clutter.registry import register_primitive
@@ -202,16 +202,10 @@ class Remove(ArmPrimitive):
             conflicts = path_conflicts("remove", belief, obj, obj.lo, obj.hi,
                                        tray_slot=max(slot, 0))
             side = angled_hand_for(float(obj.center[1])).approach
-            if not approach and conflicts.get(FRONT_HAND.approach) and (
-                    not conflicts.get(PITCHED_HAND.approach)):
-                # The level hand's way (its arm's band included) is blocked, the pitched
-                # one's clear: the planner's choice for a deep object, which the level
-                # hand does not reach anyway (the fetch's clearance clears that hand's).
-                approach = PITCHED_HAND.approach
             if not approach and all(conflicts.get(h.approach) for h in HANDS) and (
                     not conflicts.get(side)):
                 approach = side  # an outer column's second row: only angled it is clear
-            require_clear(conflicts, approach)
+            approach = clear_hand(conflicts, approach)
         size = obj.hi - obj.lo
         size[2] = obj.hi[2] - belief.support_z
         plan = plan_pick_place("shelf_search.remove", belief, obj, obj.center[:2], params,

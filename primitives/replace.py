@@ -28,9 +28,9 @@ from bt_clutter.primitives._pick_place import (
     pick_and_place,
 )
 from bt_clutter.primitives._shelf import (
+    clear_hand,
     front_grasp,
     path_conflicts,
-    require_clear,
     require_shelf_belief,
 )
 from bt_clutter.primitives.remove import free_place, tray_contents, tray_grasp
@@ -84,7 +84,7 @@ class Replace(ArmPrimitive):
         if params.check_collisions:  # the planner's own path check (move_path)
             tlo, thi = lo.copy(), hi.copy()
             conflicts = path_conflicts("replace", belief, None, tlo, thi, lo, hi, tray_slot=slot)
-            require_clear(conflicts, approach)
+            approach = clear_hand(conflicts, approach)
         return ReplacePlan("shelf_search.replace", target, object=target.get("object"),
                            slot=slot, source=tray_grasp(slot, size),
                            destination=front_grasp(lo, hi, belief.support_z),

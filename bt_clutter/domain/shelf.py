@@ -143,15 +143,8 @@ class ArmBand:
     # two sides swap (None: never).
     mirror_from: float | None = None
 
-    def extent(self, y: float) -> tuple[float, float]:
-        """How far the band reaches on the -Y and the +Y side of a grasp at ``y`` (m)."""
-        right, left = self.right + self.right_slope * y, self.left + self.left_slope * y
-        if self.mirror_from is not None and y >= self.mirror_from:
-            return left, right
-        return right, left
-
     def extents(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`extent` of many grasps at once."""
+        """How far the band reaches on the -Y and the +Y side of grasps at ``y`` (m)."""
         right, left = self.right + self.right_slope * y, self.left + self.left_slope * y
         if self.mirror_from is None:
             return right, left

@@ -26,7 +26,14 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from bt_clutter.beliefs.shelf import FREE, ObjectBox, VoxelBelief
-from bt_clutter.domain.shelf import ANGLED_HANDS, SHELF, FrontHand, ShelfLayout, angled_width
+from bt_clutter.domain.shelf import (
+    ANGLED_HANDS,
+    SHELF,
+    ArmBand,
+    FrontHand,
+    ShelfLayout,
+    angled_width,
+)
 
 # Point-box pairs up to which the slab test runs on all pairs at once (no culling loop).
 DIRECT_PAIRS = 200_000
@@ -204,32 +211,37 @@ def grasp_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
 def arm_rects(hand: FrontHand, front_x: float, x_grasp: float, y: float,
               inside: tuple[float, float, float] | None = None) -> np.ndarray:
     """The footprint (0 or 1, 4) of the arm behind ``hand`` among the objects when the hand
-    reaches a grasp at ``(x_grasp, y)`` (its :class:`~bt_clutter.domain.shelf.ArmBand`):
-    from the shelf's front face, within the interior's y bounds (``inside``, else the
-    shipped shelf's): the reach model's IK already keeps the arm off the boards, so the
-    band never counts as meeting a wall."""
-    if hand.arm is None:
-        return np.zeros((0, 4))
-    right, left = hand.arm.extent(y)
-    lo_y, hi_y = (inside[0], inside[1]) if inside is not None else (
-        SHELF.center_y - SHELF.half_width, SHELF.center_y + SHELF.half_width)
-    return _rects((front_x, max(y - right, lo_y), x_grasp - hand.arm.behind,
-                   min(y + left, hi_y)))
+    reaches a grasp at ``(x_grasp, y)`` (its :class:`~bt_clutter.domain.shelf.ArmBand`)."""
+    band = arm_bands(hand.arm, front_x, np.array([x_grasp]), np.array([y]), np.array([y]),
+                     inside)
+    return _rects(*map(tuple, band))
 
 
 def arm_rects_many(hand: FrontHand, front_x: float, x_grasp: np.ndarray, y: np.ndarray,
                    inside: tuple[float, float, float] | None = None) -> np.ndarray:
     """:func:`arm_rects` of many grasps at once: (n, 4), an empty rectangle (x1 <= x0)
     where the arm stays in front of the shelf."""
-    x_grasp, y = np.asarray(x_grasp, dtype=float), np.asarray(y, dtype=float)
-    if hand.arm is None:
-        return np.tile(np.array([front_x, 0.0, front_x, 0.0]), (len(y), 1))
+    y = np.asarray(y, dtype=float)
+    return arm_bands(hand.arm, front_x, np.asarray(x_grasp, dtype=float), y, y, inside)
+
+
+def arm_bands(arm: ArmBand | None, front_x: float, x_hand: np.ndarray, y_lo: np.ndarray,
+              y_hi: np.ndarray, inside: tuple[float, float, float] | None = None) -> np.ndarray:
+    """(n, 4) footprints of ``arm`` while its hand (grasp target at ``x_hand``) spans
+    ``y_lo..y_hi`` (a grasp: one y; a push: its whole way): from the shelf's front face,
+    its -Y extent taken at ``y_lo``, its +Y one at ``y_hi``, within the interior's y bounds
+    (``inside``, else the shipped shelf's): the reach model's IK already keeps the arm off
+    the boards, so a band never counts as meeting a wall. An empty rectangle (x1 <= x0)
+    where the arm stays in front of the shelf, or there is no arm."""
     lo_y, hi_y = (inside[0], inside[1]) if inside is not None else (
         SHELF.center_y - SHELF.half_width, SHELF.center_y + SHELF.half_width)
-    right, left = hand.arm.extents(y)
-    return np.stack([np.full(len(y), front_x), np.maximum(y - right, lo_y),
-                     np.maximum(x_grasp - hand.arm.behind, front_x),
-                     np.minimum(y + left, hi_y)], axis=1)
+    x0 = np.full(len(y_lo), front_x)
+    if arm is None:
+        return np.stack([x0, y_lo, x0, y_hi], axis=1)
+    right, _ = arm.extents(y_lo)
+    _, left = arm.extents(y_hi)
+    return np.stack([x0, np.maximum(y_lo - right, lo_y), np.maximum(x_hand - arm.behind, x0),
+                     np.minimum(y_hi + left, hi_y)], axis=1)
 
 
 ANGLED_SLICE = 0.01  # m: the bands of x an angled hand's footprints are cut in
@@ -303,18 +315,10 @@ def push_rects(hand: FrontHand, front_x: float, x_tip: float, y0: float, y1: flo
 def pusher_arm_rects(hand: FrontHand, front_x: float, x_tip: float, y0: np.ndarray,
                      y1: np.ndarray) -> np.ndarray:
     """(n, 4) footprints of the arm behind the turned hand pushing from ``y0`` to ``y1``
-    (its ``pusher_arm``): either side of the whole push, within the shipped shelf's
-    interior; an empty rectangle where the arm stays in front of the shelf."""
+    (its ``pusher_arm``: :func:`arm_bands` either side of the whole push)."""
     y0, y1 = np.asarray(y0, dtype=float), np.asarray(y1, dtype=float)
-    lo, hi = np.minimum(y0, y1), np.maximum(y0, y1)
-    arm = hand.pusher_arm
-    if arm is None:
-        return np.tile(np.array([front_x, 0.0, front_x, 0.0]), (len(lo), 1))
-    wall_lo, wall_hi = SHELF.center_y - SHELF.half_width, SHELF.center_y + SHELF.half_width
-    return np.stack([np.full(len(lo), front_x),
-                     np.maximum(lo - (arm.right + arm.right_slope * lo), wall_lo),
-                     np.full(len(lo), max(x_tip - arm.behind, front_x)),
-                     np.minimum(hi + (arm.left + arm.left_slope * hi), wall_hi)], axis=1)
+    return arm_bands(hand.pusher_arm, front_x, np.full(len(y0), x_tip), np.minimum(y0, y1),
+                     np.maximum(y0, y1))
 
 
 @dataclass(frozen=True)
