@@ -241,6 +241,7 @@ def _split_seams(frame: CameraFrame, points: np.ndarray, colors: np.ndarray,
     labels, pieces = labels.copy(), dict(pieces)
     n = int(labels.max()) + 1 if len(labels) else 0
     side = BRICK_SIZES["2x2"][0]
+    halves: list[int] = []
     for i in range(n):
         idx = np.flatnonzero(labels == i)
         m = measure_brick(points[idx], colors[idx], table_z, noise)
@@ -261,8 +262,69 @@ def _split_seams(frame: CameraFrame, points: np.ndarray, colors: np.ndarray,
         for label, sign, members in ((i, -1.0, idx[~far]), (n, 1.0, idx[far])):
             pieces[label] = Piece("2x2", center + sign * axis * side / 2, float(m.yaw), side,
                                   side, float(m.top_z), members)
+        halves += [i, n]
         n += 1
-    return labels, pieces
+    return _repair_halves(frame, points, colors, labels, pieces, halves, table_z, noise,
+                          threshold)
+
+
+def _repair_halves(frame: CameraFrame, points: np.ndarray, colors: np.ndarray,
+                   labels: np.ndarray, pieces: dict[int, Piece], halves: list[int],
+                   table_z: float, noise: float, threshold: float
+                   ) -> tuple[np.ndarray, dict[int, Piece]]:
+    """Seam-split halves re-paired: the footprint model may cover three same-coloured
+    2x2 cells (a 2x2 beside a 2x4) with a 2x4 across the seam and a 2x2 over the 2x4's
+    far half. The seam splits the wrong 2x4; the half beside the lone 2x2 and that 2x2
+    are the real 2x4 when together they measure one, seen whole with no seam across."""
+    labels, pieces = labels.copy(), dict(pieces)
+    length4, width4 = BRICK_SIZES["2x4"][0], BRICK_SIZES["2x4"][1]
+    used: set[int] = set()
+    twin = {h: halves[k ^ 1] for k, h in enumerate(halves)}
+    for h in halves:
+        if h in used:
+            continue
+        mine = np.flatnonzero(labels == h)
+        color = measure_brick(points[mine], colors[mine], table_z, noise).color
+        center_h = np.asarray(pieces[h].center, float)
+        for j in (int(x) for x in np.unique(labels[labels >= 0])):
+            if j in (h, twin[h]) or j in used:
+                continue
+            theirs = np.flatnonzero(labels == j)
+            mj = measure_brick(points[theirs], colors[theirs], table_z, noise)
+            if j in pieces:
+                mj = with_piece(mj, pieces[j])
+            if mj.size != "2x2" or mj.color != color:
+                continue
+            if np.linalg.norm(np.asarray(mj.centroid, float)[:2] - center_h) > 1.3 * width4:
+                continue
+            union = np.concatenate([mine, theirs])
+            m = measure_brick(points[union], colors[union], table_z, noise)
+            if not (0.85 * length4 <= m.extent[0] <= 1.15 * length4
+                    and m.extent[1] <= 1.2 * width4):
+                continue
+            center = np.asarray(m.centroid, float)[:2]
+            fill = footprint_fill(points[union], m.top_z, center, m.yaw, length4, width4, noise)
+            m = replace(m, extent=np.array([length4, width4, m.extent[2]]), size="2x4")
+            if not size_known(fill, threshold) or has_seam(
+                    _top_breaks(frame, m, points[union], colors[union], noise), width4):
+                continue
+            labels[theirs] = h
+            pieces[h] = Piece("2x4", center, float(m.yaw), length4, width4, float(m.top_z),
+                              union)
+            pieces.pop(j, None)
+            used |= {h, j}
+            break
+    return _relabel(labels, pieces)
+
+
+def _relabel(labels: np.ndarray, pieces: dict[int, Piece]) -> tuple[np.ndarray, dict[int, Piece]]:
+    """Labels renumbered 0..k-1 in order (a merge leaves a hole), pieces with them."""
+    present = [int(x) for x in np.unique(labels[labels >= 0])]
+    new_of = {old: k for k, old in enumerate(present)}
+    out = labels.copy()
+    for old, k in new_of.items():
+        out[labels == old] = k
+    return out, {new_of[i]: pc for i, pc in pieces.items() if i in new_of}
 
 
 def _mark_size_known(frame: CameraFrame, bricks: list[Brick], first: int, threshold: float,

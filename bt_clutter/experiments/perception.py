@@ -429,15 +429,25 @@ def episode(job: Job) -> dict[str, Any]:
         return score_scene(world, job.params, streams)
 
 
+# Scene sets of the default run: 8 x 12 scenes. One set (12 scenes, ~165 matched bricks)
+# moved the size figures by 1-4 points from one base seed to the next.
+SETS = 8
+
+
 def make_jobs(seed: int = 0, params: Mapping[str, Any] | None = None,
-              depth_noise: str = noise.DEFAULT) -> list[Job]:
-    """One job per scene of :func:`default_scenes`, its seed derived from ``seed`` and
-    the scene's index (each scene's perception and camera noise draw their own samples)."""
-    return [Job(f"scene{i:02d}", seed=int(np.random.SeedSequence([seed, i]).generate_state(1)[0]),
-                scene=tuple(bricks), params=dict(params or {}),
-                world_params={"depth_noise": depth_noise},
-                labels={"scene": i, "bricks": len(bricks)})
-            for i, bricks in enumerate(default_scenes(seed))]
+              depth_noise: str = noise.DEFAULT, sets: int = 1) -> list[Job]:
+    """One job per scene of ``sets`` sets :func:`default_scenes` (base seeds ``seed``,
+    ``seed + 1``, ...), its seed derived from the set's base seed and the scene's index
+    in it (each scene's perception and camera noise draw their own samples)."""
+    jobs: list[Job] = []
+    for k in range(sets):
+        for i, bricks in enumerate(default_scenes(seed + k)):
+            jobs.append(Job(f"scene{len(jobs):02d}",
+                            seed=int(np.random.SeedSequence([seed + k, i]).generate_state(1)[0]),
+                            scene=tuple(bricks), params=dict(params or {}),
+                            world_params={"depth_noise": depth_noise},
+                            labels={"scene": len(jobs), "set": k, "bricks": len(bricks)}))
+    return jobs
 
 
 def report(results: Results, out_dir: Path) -> str:
@@ -460,7 +470,10 @@ EXPERIMENT = Experiment("perception", episode=episode, report=report, label="sce
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--seed", type=int, default=0, help="base seed of the scene set")
+    parser.add_argument("--seed", type=int, default=0, help="base seed of the first scene set")
+    parser.add_argument("--sets", type=int, default=SETS,
+                        help=f"scene sets of 12 scenes, base seeds --seed, --seed + 1, ... "
+                        f"(default {SETS})")
     parser.add_argument("--out", default="out/perception", help="output directory")
     noise.add_argument(parser)
     engine.add_arguments(parser)
@@ -468,10 +481,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def main(args: argparse.Namespace) -> int:
     out = Path(args.out)
+    if args.sets < 1:
+        print(f"error: --sets must be at least 1, got {args.sets}", file=sys.stderr)
+        return 2
     try:
         results = engine.sweep_from(args, EXPERIMENT,
-                                    make_jobs(args.seed, depth_noise=args.depth_noise), out,
-                                    {"seed": args.seed, "depth_noise": args.depth_noise})
+                                    make_jobs(args.seed, depth_noise=args.depth_noise,
+                                              sets=args.sets), out,
+                                    {"seed": args.seed, "sets": args.sets,
+                                     "depth_noise": args.depth_noise})
     except ValueError as exc:  # an unresumable results file, a missing backend
         print(f"error: {exc}", file=sys.stderr)
         return 2

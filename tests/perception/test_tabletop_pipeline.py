@@ -122,6 +122,24 @@ def test_same_coloured_2x2_pair_is_two_bricks(depth_noise):
     assert sorted(b.size for b in blind.bricks) == ["2x4", "2x4"]
 
 
+@pytest.mark.parametrize(("along", "depth_noise"), [(0.008, "none"), (0.016, "none"),
+                                                    (0.012, "kinect"), (0.016, "kinect")])
+def test_a_2x2_beside_a_same_coloured_2x4_keeps_both_sizes(along, depth_noise):
+    """A yellow 2x2 against a yellow 2x4's long side, shifted ``along`` it: three 2x2
+    cells the footprint model may cover with a 2x4 across the seam and a 2x2 over the
+    real 2x4's far half. The seam splits that wrong 2x4; its half beside the lone 2x2
+    re-pairs with it (perception.tabletop._repair_halves), so the scene reads as what it
+    is. Without the re-pairing every case here reads as three 2x2s."""
+    width = BRICK_SIZES["2x4"][1]
+    scene = [brick("2x4", "yellow", 0.55, 0.0),
+             brick("2x2", "yellow", 0.55 - along, -(width + 0.001))]
+    with TabletopWorld(scene, depth_noise=depth_noise) as world:
+        world.seed_sensor(np.random.default_rng(0))
+        frame = world.observe()
+    seen = run_pipeline(frame, tabletop_params(seed=0))
+    assert sorted((b.size, b.size_known) for b in seen.bricks) == [("2x2", True), ("2x4", True)]
+
+
 def test_same_frame_same_belief():
     bricks = [
         brick("2x2", "red", 0.45, 0.0),
