@@ -5,6 +5,7 @@
           --spatial clustering, split by colour--> clusters --split by gaps across, height
           steps and size (same-coloured neighbours)--> object clusters --> boxes (extra depth,
           occluded ones extended down to the support) --> target by colour and size
+          (or, in the projector's shadow, by colour and the support plane alone)
           --> voxel belief (free / occupied / hidden, kept across moves)
 
 Only the camera frame enters, plus what is known a priori: the shelf's
@@ -39,6 +40,7 @@ from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
 from bt_clutter.perception.pipeline_params import check_filled, filled
+from bt_clutter.perception.shelf_shadow import target_in_shadow
 from bt_clutter.perception.shelf_split import SplitParams, split_labels
 from bt_clutter.perception.table import (
     NOISELESS,
@@ -97,6 +99,9 @@ PARAMS: dict[str, Param] = {
                                    "target by this, or whose top is this much higher or lower "
                                    "than the target's, is not the target (a decoy), m"),
     "min_target_pixels": Param(int, 30, "target-coloured pixels needed to see the target"),
+    "shadow_target": Param(bool, True, "see the target where only the colour image shows it "
+                           "(the depth camera's projector shadow), when its pixels show where "
+                           "it stands and its height (perception.shelf_shadow)"),
     "voxel_size": Param(float, 0.01, "edge of the belief's voxels, m"),
     "grid_height": Param(float, 0.12, "the voxel grid covers this much above the support, m"),
 }
@@ -392,6 +397,8 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
         cloud, cloud_colors, counts, labels = split_neighbours(obj_points, obj_colors, inverse,
                                                                labels, prm, noise)
     objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm, noise)
+    if target is None and prm["shadow_target"]:
+        target = target_in_shadow(frame, plane_z, prm)
     st.mark("clusters")
 
     everything = objects + ([target] if target is not None else [])
