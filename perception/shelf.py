@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
@@ -35,7 +36,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from bt_clutter.beliefs.frames import CameraFrame
-from bt_clutter.beliefs.shelf import TARGET_ID, ObjectBox, ShelfBelief, VoxelGrid
+from bt_clutter.beliefs.shelf import TARGET_ID, ObjectBox, ShelfBelief, VoxelBelief, VoxelGrid
 from bt_clutter.domain.shelf import SHELF, TARGET
 from bt_clutter.params import Param
 from bt_clutter.perception.bricks import chromaticity, color_clusters
@@ -99,6 +100,9 @@ PARAMS: dict[str, Param] = {
                                    "target by this, or whose top is this much higher or lower "
                                    "than the target's, is not the target (a decoy), m"),
     "min_target_pixels": Param(int, 30, "target-coloured pixels needed to see the target"),
+    "remember_target": Param(bool, True, "keep the target where an earlier frame saw it while "
+                             "this one shows neither it nor empty space there, nor another "
+                             "object (belief.target_remembered)"),
     "shadow_target": Param(bool, True, "see the target where only the colour image shows it "
                            "(the depth camera's projector shadow), when its pixels show where "
                            "it stands and its height (perception.shelf_shadow)"),
@@ -397,21 +401,55 @@ def run_pipeline(frame: CameraFrame, previous: ShelfBelief | None,
         cloud, cloud_colors, counts, labels = split_neighbours(obj_points, obj_colors, inverse,
                                                                labels, prm, noise)
     objects, target = _boxes(cloud, cloud_colors, counts, labels, plane_z, prm, noise)
+    colour_only = False
     if target is None and prm["shadow_target"]:
         target = target_in_shadow(frame, plane_z, prm)
+        colour_only = target is not None
     st.mark("clusters")
 
     everything = objects + ([target] if target is not None else [])
     voxels = update_voxels(previous.voxels if previous is not None else None, grid, frame,
                            np.array([o.lo for o in everything]).reshape(-1, 3),
                            np.array([o.hi for o in everything]).reshape(-1, 3))
+    remembered = False
+    if (target is None and prm["remember_target"] and previous is not None
+            and previous.target is not None):
+        target = remembered_target(previous.target, objects, voxels)
+        if target is not None:
+            remembered, colour_only = True, previous.target_colour_only
+            voxels = replace(voxels, occupied=voxels.occupied | voxels.grid.in_boxes(
+                target.lo[None], target.hi[None]))
     st.mark("voxels")
     stride = max(1, int(support.sum()) // 3000)
     return ShelfBelief(
         stamp=frame.stamp, plane=plane, support_z=plane_z, box_lo=box_lo, box_hi=box_hi,
-        camera_eye=eye, objects=objects, target=target, voxels=voxels,
+        camera_eye=eye, objects=objects, target=target, target_remembered=remembered,
+        target_colour_only=colour_only, voxels=voxels,
         cloud=cloud[labels >= 0], cloud_colors=cloud_colors[labels >= 0],
         support_points=points[support][::stride], timings_ms=st.timings)
+
+
+# The remembered target has left when more than this share of its box is seen free.
+LEFT_FREE = 0.5
+
+
+def remembered_target(last: ObjectBox, objects: list[ObjectBox],
+                      voxels: VoxelBelief) -> ObjectBox | None:
+    """The target ``last`` seen, still believed where it stood, or None when this frame says
+    it is not there: its box mostly seen free (``voxels``, this frame's carving included),
+    or an object perceived now standing on half its footprint. The target does not move by
+    itself; a frame can miss it (a projector shadow moving with the noise, or an object
+    moved in front of it)."""
+    inside = voxels.grid.in_boxes(last.lo[None], last.hi[None])
+    if not inside.any() or float(voxels.seen_free[inside].mean()) > LEFT_FREE:
+        return None
+    area = float(np.prod(np.maximum(last.hi[:2] - last.lo[:2], 1e-9)))
+    for o in objects:
+        overlap = np.maximum(np.minimum(o.hi[:2], last.hi[:2]) - np.maximum(o.lo[:2], last.lo[:2]),
+                             0.0)
+        if float(np.prod(overlap)) > 0.5 * area:
+            return None
+    return last
 
 
 def _as_frame(observation: Any) -> CameraFrame:

@@ -238,6 +238,12 @@ class ShelfBelief:
     cloud_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     support_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     timings_ms: dict[str, float] = field(default_factory=dict)
+    # The target is where an earlier frame saw it, this frame showing nothing there
+    # (neither the target nor empty space): see perception.shelf's ``remember_target``.
+    target_remembered: bool = False
+    # The target's box was measured from the colour image alone (no depth on it: the
+    # projector's shadow; perception.shelf_shadow): its place is known to a few cm.
+    target_colour_only: bool = False
 
     @property
     def target_visible(self) -> bool:

@@ -173,7 +173,7 @@ class TargetFetched(Node):
                              f"{low * 100:.1f}-{high * 100:.1f} cm across the fingers")
         if not isinstance(belief, ShelfBelief):
             return self.fail("nothing observed after the remove")
-        if belief.target is not None:
+        if belief.target is not None and not belief.target_remembered:
             return self.fail("the camera still sees the target on the shelf")
         self.ctx.run.metrics["target_fetched"] = 1
         return Status.SUCCESS

@@ -34,7 +34,7 @@ def shadowed(objects, dark: list[int], **params):
 def test_a_target_without_depth_is_seen_where_it_stands():
     belief, truth = shadowed([make_object("can", "green", 0.55, 0.15), make_target(0.66, -0.05)],
                              dark=[1])
-    assert belief.target is not None
+    assert belief.target is not None and belief.target_colour_only
     t = truth[1]
     assert belief.target.lo[0] == pytest.approx(t.x - 0.02, abs=0.015)  # its front face
     assert belief.target.center[1] == pytest.approx(t.y, abs=0.01)
@@ -61,3 +61,24 @@ def test_a_target_whose_foot_is_hidden_is_not_measured():
     belief, _ = shadowed([make_object("can", "green", 0.55, -0.05), make_target(0.70, -0.05)],
                          dark=[1])
     assert belief.target is None
+
+
+def test_a_target_a_frame_misses_is_remembered_until_its_place_shows_empty():
+    """Seen, then hidden by a box put in front of it: the belief keeps the target where it
+    was, marked remembered (its place shows neither it nor empty space, and the box does
+    not stand on it). A frame that shows its place empty drops it."""
+    can, target = make_object("can", "green", 0.55, 0.15), make_target(0.66, -0.05)
+    params = shelf_params(seed=0)
+    with ShelfWorld([can, target]) as world:
+        seen = perceive(world.observe(), None, **params)
+    assert seen.target is not None and not seen.target_remembered
+    assert not seen.target_colour_only  # seen with depth
+    with ShelfWorld([can, target, make_object("tea_box", "blue", 0.53, -0.05)]) as world:
+        hidden = world.observe()
+    kept = perceive(hidden, seen, **params)
+    assert kept.target_remembered and kept.target is seen.target
+    assert perceive(hidden, seen, **shelf_params(seed=0, remember_target=False)).target is None
+    assert perceive(hidden, None, **params).target is None  # never seen: nothing to remember
+    with ShelfWorld([can]) as world:  # the target gone: its place in plain view
+        empty = world.observe()
+    assert perceive(empty, seen, **params).target is None

@@ -231,10 +231,11 @@ def plan_clearance(belief: ShelfBelief, params: SearchParams, rng: np.random.Gen
         # Out of reach as perceived: final when the target is seen whole; partly hidden, its
         # box is what the camera saw of it (perception deepens a sliver behind what it
         # saw), so clear what hides it, and what stands in its path, to see it whole.
-        # Seen in part without a box hiding it (a sliver past a box's edge): what stands
-        # in its path is what to clear first.
+        # Seen in part without a box hiding it (a sliver past a box's edge), or placed to a
+        # few cm only (measured in colour alone, or remembered from such a frame): what
+        # stands in its path is what to clear first.
         hidden = int(problem.hidden_by[t])
-        if not hidden and seen_in_part(belief.target):
+        if not hidden and (seen_in_part(belief.target) or belief.target_colour_only):
             hidden = blockers & ~int(WALL)
         if not hidden:
             return done((), 0.0, OUT_OF_REACH)
