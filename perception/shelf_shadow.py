@@ -114,7 +114,8 @@ def _measure(frame: CameraFrame, depth: np.ndarray, eye: np.ndarray, u: np.ndarr
     if below_ok < MIN_BELOW_SHARE * len(cols):
         return None  # its lower part may be hidden: its height and place are not measured
     # The front face: where the lowest pixels' rays meet the support.
-    foot = _on_plane(eye, pixel_rays(frame, cols.astype(float), bottom.astype(float)), support_z)
+    low_rays = pixel_rays(frame, cols.astype(float), bottom.astype(float))
+    foot = _on_plane(eye, low_rays, support_z)
     front_x = float(np.median(foot[:, 0]))
     # The top: where the highest pixels' rays cross the plane x = front_x.
     rays = pixel_rays(frame, cols.astype(float), top.astype(float))
@@ -122,9 +123,8 @@ def _measure(frame: CameraFrame, depth: np.ndarray, eye: np.ndarray, u: np.ndarr
     tops = eye + t[:, None] * rays
     height = float(np.median(tops[:, 2])) - support_z
     # Its width: where the lowest pixels' rays cross the front face.
-    rays = pixel_rays(frame, cols.astype(float), bottom.astype(float))
-    t = (front_x - eye[0]) / np.where(np.abs(rays[:, 0]) < 1e-12, 1e-12, rays[:, 0])
-    across = eye[1] + t * rays[:, 1]
+    t = (front_x - eye[0]) / np.where(np.abs(low_rays[:, 0]) < 1e-12, 1e-12, low_rays[:, 0])
+    across = eye[1] + t * low_rays[:, 1]
     y_lo, y_hi = float(across.min()), float(across.max())
     if abs(height - t_size[2]) > tol or y_hi - y_lo > float(np.hypot(t_size[0], t_size[1])) + tol:
         return None
